@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.22)
+project(vkterrain VERSION 0.1.0 LANGUAGES C CXX)
+
+# Layout (see README "For developers"):
+#   shaders/*.comp      -> compiled to SPIR-V, validated, embedded in vkt_runtime
+#   runtime/*.cpp       -> vkt_runtime (the thin Vulkan runtime)
+#   host/<area>/*.cpp   -> vkt_host (algorithms: CPU references + Vulkan orchestration)
+#   tools/vkterrain/    -> bin/vkterrain (the CLI)
+#   tests/<area>/       -> one GoogleTest binary per area, one ctest entry each
+#   perf/bench_*.cpp    -> one Google Benchmark binary each
+# New files are picked up by globs: add a file, re-run cmake (CONFIGURE_DEPENDS does it).
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(VKT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VKT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(VKT_BUILD_TESTS "Build the tests" ON)
+option(VKT_BUILD_PERF "Build the benchmarks" ON)
+
+# -ffp-contract=off: no silent fma contraction, so CPU references match shaders bit for bit.
+add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O2)
+endif()
+if(VKT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(PNG REQUIRED)
+find_library(SVM_LIBRARY NAMES svm REQUIRED)
+find_path(SVM_INCLUDE_DIR NAMES libsvm/svm.h REQUIRED)
+find_library(LZF_LIBRARY NAMES lzf REQUIRED)
+find_path(LZF_INCLUDE_DIR NAMES lzf.h PATH_SUFFIXES liblzf REQUIRED)
+find_path(GLM_INCLUDE_DIR NAMES glm/glm.hpp REQUIRED)
+find_path(VULKAN_HEADERS_DIR NAMES vulkan/vulkan.h REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+
+include(cmake/Shaders.cmake)
+
+# ---- runtime ---------------------------------------------------------------
+file(GLOB VKT_RUNTIME_SOURCES CONFIGURE_DEPENDS runtime/*.cpp)
+add_library(vkt_runtime STATIC ${VKT_RUNTIME_SOURCES} ${VKT_SHADER_SOURCES})
+target_include_directories(vkt_runtime PUBLIC ${CMAKE_SOURCE_DIR} ${VULKAN_HEADERS_DIR}
+                                               ${VKT_SHADER_INCLUDE_DIR})
+# We load libvulkan.so.1 ourselves (runtime/vk_loader), so that a machine without a loader
+# gets a clear message instead of a dynamic-linker failure.
+target_compile_definitions(vkt_runtime PUBLIC VK_NO_PROTOTYPES)
+target_link_libraries(vkt_runtime PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+add_dependencies(vkt_runtime vkt_shaders)
+
+# ---- host algorithms -------------------------------------------------------
+file(GLOB_RECURSE VKT_HOST_SOURCES CONFIGURE_DEPENDS host/*.cpp)
+add_library(vkt_host STATIC ${VKT_HOST_SOURCES})
+target_include_directories(vkt_host PUBLIC ${CMAKE_SOURCE_DIR} ${SVM_INCLUDE_DIR} ${LZF_INCLUDE_DIR}
+                                           ${GLM_INCLUDE_DIR})
+target_link_libraries(vkt_host PUBLIC vkt_runtime Eigen3::Eigen nlohmann_json::nlohmann_json
+                                      PNG::PNG ${SVM_LIBRARY} ${LZF_LIBRARY})
+
+# ---- CLI -------------------------------------------------------------------
+file(GLOB VKT_CLI_SOURCES CONFIGURE_DEPENDS tools/vkterrain/*.cpp)
+add_executable(vkterrain ${VKT_CLI_SOURCES})
+target_link_libraries(vkterrain PRIVATE vkt_host CLI11::CLI11)
+
+# ---- tests -----------------------------------------------------------------
+if(VKT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- benchmarks ------------------------------------------------------------
+if(VKT_BUILD_PERF)
+  add_subdirectory(perf)
+endif()

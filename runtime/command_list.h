@@ -1,0 +1,110 @@
+// CommandList: many dispatches recorded into one command buffer, submitted once, resubmittable
+// (a whole annealing schedule is one submission). Dependent dispatches are separated by a
+// compute-to-compute barrier automatically; call concurrent() before a dispatch that does not
+// depend on the one before it to leave that barrier out.
+//
+//   vkt::CommandList list(ctx);
+//   list.begin();
+//   list.begin_region("scale");
+//   list.dispatch(kernel, {&in, &out}, Push{n, 2.0f}, {n});
+//   list.end_region();
+//   list.end();
+//   list.run(&profiler);   // submit + wait; timings go to the profiler
+#pragma once
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "runtime/kernel.h"
+
+namespace vkt {
+
+class Context;
+class BufferBase;
+class Profiler;
+
+class CommandList {
+ public:
+  explicit CommandList(Context& context, uint32_t max_timestamps = 4096);
+  ~CommandList();
+  CommandList(const CommandList&) = delete;
+  CommandList& operator=(const CommandList&) = delete;
+
+  void begin();  // starts a new recording (the previous one is discarded)
+  void end();
+
+  // Dispatches enough workgroups to cover `elements` invocations.
+  template <class Push>
+  void dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const Push& push,
+                Extent elements) {
+    check_push<Push>();
+    record_dispatch(kernel, buffers, &push, sizeof(Push), kernel.groups_for(elements));
+  }
+  void dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, Extent elements) {
+    record_dispatch(kernel, buffers, nullptr, 0, kernel.groups_for(elements));
+  }
+  // Dispatches exactly `groups` workgroups (checked against the device's limits).
+  template <class Push>
+  void dispatch_groups(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                       const Push& push, Extent groups) {
+    check_push<Push>();
+    kernel.check_groups(groups);
+    record_dispatch(kernel, buffers, &push, sizeof(Push), groups);
+  }
+
+  void concurrent();  // the next dispatch is independent of the previous: no barrier before it
+  void barrier();     // compute/transfer writes -> compute/transfer reads and writes
+  void copy(const BufferBase& src, BufferBase& dst);
+  void fill(BufferBase& dst, uint32_t word);
+
+  // Timestamped regions (nestable). Names repeat freely: the profiler aggregates them.
+  void begin_region(const std::string& name);
+  void end_region();
+
+  void submit(Profiler* profiler = nullptr);  // returns at once
+  void wait();                                // blocks; collects timings into the profiler
+  void run(Profiler* profiler = nullptr) {
+    submit(profiler);
+    wait();
+  }
+
+  uint32_t dispatch_count() const { return dispatches_; }
+  // GPU milliseconds from the first to the last timestamp of the last run (0 without regions).
+  double last_gpu_ms() const { return last_gpu_ms_; }
+
+ private:
+  template <class Push>
+  static void check_push() {
+    static_assert(std::is_trivially_copyable_v<Push>, "push constants must be a plain struct");
+    static_assert(sizeof(Push) <= 128, "push constants are limited to 128 bytes");
+  }
+  void record_dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                       const void* push, uint32_t push_bytes, Extent groups);
+  void before_command();
+  void collect_timestamps();
+
+  struct Region {
+    std::string name;
+    uint32_t begin_query, end_query;
+  };
+
+  Context& context_;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  uint32_t max_timestamps_;
+  uint32_t used_timestamps_ = 0;
+  std::vector<Region> regions_;
+  std::vector<size_t> open_regions_;
+  bool recording_ = false, recorded_ = false, in_flight_ = false;
+  bool pending_writes_ = false, skip_barrier_ = false;
+  uint32_t dispatches_ = 0;
+  Profiler* profiler_ = nullptr;
+  double submit_ms_ = 0, last_gpu_ms_ = 0;
+};
+
+}  // namespace vkt

@@ -1,0 +1,33 @@
+# One GoogleTest binary per folder (tests/<area>/*_test.cpp -> test_<area>), one ctest entry
+# each, run on lavapipe with the validation layer on: any validation message fails the test.
+find_package(GTest REQUIRED)
+file(GLOB VKT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(vkt_test_support STATIC ${VKT_TEST_SUPPORT})
+target_link_libraries(vkt_test_support PUBLIC vkt_host GTest::gtest)
+
+set(VKT_LVP_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json)
+set(VKT_TEST_ENV
+    "VK_ICD_FILENAMES=${VKT_LVP_ICD}"
+    "VKTERRAIN_VALIDATION=1"
+    "VKTERRAIN_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/pipeline-cache"
+    "VKTERRAIN_PROGRESS=0"
+    "VKT_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+    "VKT_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+    "ASAN_OPTIONS=detect_leaks=0")
+
+file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${VKT_TEST_AREAS})
+  get_filename_component(area ${dir} NAME)
+  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "support")
+    continue()
+  endif()
+  file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(NOT srcs)
+    continue()
+  endif()
+  add_executable(test_${area} ${srcs})
+  target_link_libraries(test_${area} PRIVATE vkt_test_support)
+  add_dependencies(test_${area} vkterrain)
+  add_test(NAME ${area} COMMAND test_${area})
+  set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)
+endforeach()

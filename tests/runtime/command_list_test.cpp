@@ -1,0 +1,95 @@
+// CommandList: dependent dispatches, resubmission, interface checks.
+#include "runtime/command_list.h"
+
+#include "tests/support/vk_test.h"
+
+namespace vkt {
+namespace {
+
+struct NPush {
+  uint32_t n;
+};
+static_assert(sizeof(NPush) == 4);
+
+class CommandListTest : public test::VulkanTest {};
+
+// dst[i] = src[(i + 1) % n] + 1, ping-ponged `steps` times.
+std::vector<uint32_t> shift_increment_cpu(std::vector<uint32_t> v, int steps) {
+  size_t n = v.size();
+  std::vector<uint32_t> next(n);
+  for (int s = 0; s < steps; ++s) {
+    for (size_t i = 0; i < n; ++i) next[i] = v[(i + 1) % n] + 1;
+    v.swap(next);
+  }
+  return v;
+}
+
+TEST_F(CommandListTest, ThousandDependentDispatchesGiveTheExactResult) {
+  const uint32_t n = 1031;
+  const int steps = 1000;
+  auto init = test::random_uints(n, 7, 1u << 20);
+  Buffer<uint32_t> a(ctx(), std::span<const uint32_t>(init)), b(ctx(), n);
+  b.fill_bytes(0xAB);
+  Kernel k(ctx(), "shift_increment", {64, 1, 1});
+  CommandList list(ctx());
+  list.begin();
+  for (int s = 0; s < steps; ++s) {
+    if (s % 2 == 0) list.dispatch(k, {&a, &b}, NPush{n}, {n});
+    else list.dispatch(k, {&b, &a}, NPush{n}, {n});
+  }
+  list.end();
+  EXPECT_EQ(list.dispatch_count(), uint32_t(steps));
+  list.run();
+  EXPECT_EQ(a.download(), shift_increment_cpu(init, steps));
+
+  // Resubmitting the recorded list continues from where the first run left off.
+  list.run();
+  EXPECT_EQ(a.download(), shift_increment_cpu(init, 2 * steps));
+}
+
+TEST_F(CommandListTest, RejectsWrongPushConstantSize) {
+  Buffer<uint32_t> a(ctx(), 4), b(ctx(), 4);
+  Kernel k(ctx(), "shift_increment");
+  CommandList list(ctx());
+  list.begin();
+  struct TooBig {
+    uint32_t n, extra;
+  };
+  EXPECT_THROW(list.dispatch(k, {&a, &b}, TooBig{4, 0}, {4}), VulkanError);
+  EXPECT_THROW(list.dispatch(k, {&a}, NPush{4}, {4}), VulkanError);  // one binding missing
+  list.end();
+}
+
+TEST_F(CommandListTest, ReflectsTheShaderInterface) {
+  Kernel k(ctx(), "saxpy", {128, 1, 1});
+  EXPECT_EQ(k.buffer_count(), 2u);
+  EXPECT_EQ(k.push_constant_bytes(), 8u);
+  EXPECT_EQ(k.groups_for({1000}).x, 8u);
+  EXPECT_EQ(k.groups_for({0}).x, 0u);
+}
+
+TEST_F(CommandListTest, GroupCountsAreCheckedAgainstDeviceLimits) {
+  Kernel k(ctx(), "saxpy", {1, 1, 1});
+  uint32_t too_many = ctx().limits().maxComputeWorkGroupCount[1] + 1u;
+  EXPECT_THROW(k.groups_for({1, too_many, 1}), VulkanError);
+  EXPECT_THROW(Kernel(ctx(), "saxpy", {1u << 20, 1, 1}), VulkanError);
+  EXPECT_THROW(Kernel(ctx(), "no_such_shader"), VulkanError);
+}
+
+TEST_F(CommandListTest, CopyAndFillAreOrderedWithDispatches) {
+  const uint32_t n = 777;
+  Buffer<uint32_t> a(ctx(), n), b(ctx(), n);
+  Kernel k(ctx(), "shift_increment");
+  CommandList list(ctx());
+  list.begin();
+  list.fill(a, 5);
+  list.dispatch(k, {&a, &b}, NPush{n}, {n});  // b = 6
+  list.copy(b, a);                            // a = 6
+  list.dispatch(k, {&a, &b}, NPush{n}, {n});  // b = 7
+  list.end();
+  list.run();
+  EXPECT_EQ(b.download(), std::vector<uint32_t>(n, 7u));
+}
+
+}  // namespace
+}  // namespace vkt

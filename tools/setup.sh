@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# vkterrain set-up: installs the Debian 12 packages the project needs (as root, idempotent,
+# skipping what is already there), then configures and builds with CMake.
+#   bash tools/setup.sh            # packages + Release build in ./build
+#   VKT_BUILD_TYPE=Debug VKT_BUILD_DIR=build-debug bash tools/setup.sh
+#   VKT_SANITIZE=ON VKT_BUILD_DIR=build-asan bash tools/setup.sh   # ASan + UBSan
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
+  glslang-tools glslang-dev spirv-tools
+  libeigen3-dev libglm-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libsvm-dev liblzf-dev libpng-dev libcli11-dev nlohmann-json3-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "setup: missing Debian packages (${missing[*]}); run this script as root" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+BUILD_DIR=${VKT_BUILD_DIR:-build}
+BUILD_TYPE=${VKT_BUILD_TYPE:-Release}
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" \
+  -DVKT_SANITIZE="${VKT_SANITIZE:-OFF}" >/dev/null
+cmake --build "$BUILD_DIR" -j "$(nproc)"

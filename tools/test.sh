@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The whole test suite after doing all set-up itself: packages, a Release build, then ctest
+# on lavapipe with the validation layer on (tests/CMakeLists.txt sets the environment).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+bash "$root/tools/setup.sh"
+cd "$root/${VKT_BUILD_DIR:-build}"
+ctest --output-on-failure -j "$(nproc)" "$@"

@@ -1,0 +1,46 @@
+#include "tools/vkterrain/cli_common.h"
+
+#include <cstdio>
+#include <iostream>
+
+namespace vkt::cli {
+
+void warn(const std::string& message) { std::fprintf(stderr, "vkterrain: warning: %s\n", message.c_str()); }
+
+void add_common_options(CLI::App* command, CommonOptions& o, bool with_backend) {
+  if (with_backend) {
+    command->add_option("--backend", o.backend, "auto (Vulkan, else CPU with a warning), vulkan or cpu")
+        ->check(CLI::IsMember({"auto", "vulkan", "cpu"}))
+        ->capture_default_str();
+    command->add_option("--device", o.device, "Vulkan device index (see `vkterrain devices`); "
+                                              "default: VKTERRAIN_DEVICE or the best device");
+  }
+  command->add_flag("--profile", o.profile, "per-pass timing table on stderr");
+  command->add_option("--trace", o.trace, "write a Chrome trace (opens in Perfetto) to this file");
+  command->add_flag("--json", o.json, "print one JSON object on stdout");
+}
+
+Session::Session(const CommonOptions& options, bool needs_backend) : options_(options) {
+  if (!needs_backend) {
+    choice_.backend = "cpu";
+    choice_.device = "cpu";
+    return;
+  }
+  ContextOptions co;
+  co.device = options.device;
+  choice_ = choose_backend(parse_backend(options.backend), co, warn);
+}
+
+void Session::finish(nlohmann::json result) {
+  result["backend"] = choice_.backend;
+  result["device"] = choice_.device;
+  result["total_ms"] = profiler_.now_ms();
+  if (options_.profile) {
+    result["passes"] = profiler_.passes_json();
+    profiler_.print_table(std::cerr);
+  }
+  if (!options_.trace.empty()) profiler_.write_trace(options_.trace);
+  if (options_.json) std::cout << result.dump(2) << std::endl;
+}
+
+}  // namespace vkt::cli

@@ -1,0 +1,57 @@
+// What every vkterrain command shares: --backend, --device, --profile, --trace, --json, and
+// the Session that picks the backend, times the run and prints the result. The contract
+// (README "Command-line output"): with --json a command prints exactly one JSON object on
+// stdout holding at least backend, device, total_ms and, with --profile, passes.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "runtime/vkt.h"
+
+namespace vkt::cli {
+
+struct CommonOptions {
+  std::string backend = "auto";
+  int device = -1;
+  bool profile = false;
+  std::string trace;
+  bool json = false;
+};
+
+// Adds the shared flags; with_backend=false for commands that never touch the GPU.
+void add_common_options(CLI::App* command, CommonOptions& options, bool with_backend = true);
+
+class Session {
+ public:
+  // Chooses the backend now (when needs_backend), so a Vulkan problem is reported before work.
+  explicit Session(const CommonOptions& options, bool needs_backend = true);
+
+  Context* context() { return choice_.context.get(); }  // null on the CPU backend
+  Profiler* profiler() { return &profiler_; }
+  const std::string& backend() const { return choice_.backend; }
+  const std::string& device() const { return choice_.device; }
+  bool json() const { return options_.json; }
+
+  // Adds backend, device, total_ms (and passes with --profile) to `result`, prints it on stdout
+  // with --json, prints the pass table on stderr with --profile, writes --trace.
+  void finish(nlohmann::json result = nlohmann::json::object());
+
+ private:
+  CommonOptions options_;
+  BackendChoice choice_;
+  Profiler profiler_;
+};
+
+// One line on stderr, "vkterrain: warning: ...".
+void warn(const std::string& message);
+
+// Every command group's subcommands are registered by one function (commands.h).
+struct CommandGroups {
+  CLI::App* app;
+  CLI::App* simulate;  // vkterrain simulate scan|drive|striper
+  CLI::App* features;  // vkterrain features cells|glcm|psd|...
+  CLI::App* bench;     // vkterrain bench table1|...
+};
+
+}  // namespace vkt::cli
