@@ -61,12 +61,41 @@ target_link_libraries(vkt_runtime PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
 add_dependencies(vkt_runtime vkt_shaders)
 
 # ---- host algorithms -------------------------------------------------------
-file(GLOB_RECURSE VKT_HOST_SOURCES CONFIGURE_DEPENDS host/*.cpp)
-add_library(vkt_host STATIC ${VKT_HOST_SOURCES})
-target_include_directories(vkt_host PUBLIC ${CMAKE_SOURCE_DIR} ${SVM_INCLUDE_DIR} ${LZF_INCLUDE_DIR}
-                                           ${GLM_INCLUDE_DIR})
-target_link_libraries(vkt_host PUBLIC vkt_runtime Eigen3::Eigen nlohmann_json::nlohmann_json
-                                      PNG::PNG ${SVM_LIBRARY} ${LZF_LIBRARY})
+# One static library per capability folder: host/<area>/*.cpp -> vkt_<area>. Its
+# host/<area>/CMakeLists.txt names the other areas it uses: vkt_area(<area> DEPENDS io ...).
+# vkt_host links them all (the CLI and the benchmarks use it).
+add_library(vkt_deps INTERFACE)
+target_include_directories(vkt_deps INTERFACE ${CMAKE_SOURCE_DIR} ${SVM_INCLUDE_DIR}
+                                              ${LZF_INCLUDE_DIR} ${GLM_INCLUDE_DIR})
+target_link_libraries(vkt_deps INTERFACE vkt_runtime Eigen3::Eigen nlohmann_json::nlohmann_json
+                                         PNG::PNG ${SVM_LIBRARY} ${LZF_LIBRARY})
+set(VKT_AREAS "" CACHE INTERNAL "")
+function(vkt_area name)
+  cmake_parse_arguments(A "" "" "DEPENDS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  if(srcs)
+    add_library(vkt_${name} STATIC ${srcs})
+    set(scope PUBLIC)
+  else()
+    add_library(vkt_${name} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_link_libraries(vkt_${name} ${scope} vkt_deps)
+  foreach(dep ${A_DEPENDS})
+    target_link_libraries(vkt_${name} ${scope} vkt_${dep})
+  endforeach()
+  set(VKT_AREAS ${VKT_AREAS} ${name} CACHE INTERNAL "")
+endfunction()
+file(GLOB VKT_HOST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*)
+foreach(dir ${VKT_HOST_DIRS})
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+add_library(vkt_host INTERFACE)
+foreach(area ${VKT_AREAS})
+  target_link_libraries(vkt_host INTERFACE vkt_${area})
+endforeach()
 
 # ---- CLI -------------------------------------------------------------------
 file(GLOB VKT_CLI_SOURCES CONFIGURE_DEPENDS tools/vkterrain/*.cpp)

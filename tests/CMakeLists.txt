@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 file(GLOB VKT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(vkt_test_support STATIC ${VKT_TEST_SUPPORT})
-target_link_libraries(vkt_test_support PUBLIC vkt_host GTest::gtest)
+target_link_libraries(vkt_test_support PUBLIC vkt_runtime GTest::gtest)
 
 set(VKT_LVP_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json)
 set(VKT_TEST_ENV
@@ -26,7 +26,13 @@ foreach(dir ${VKT_TEST_AREAS})
     continue()
   endif()
   add_executable(test_${area} ${srcs})
-  target_link_libraries(test_${area} PRIVATE vkt_test_support)
+  # A test folder links its own area's library (and what that uses), so a half-finished
+  # file elsewhere in host/ does not stop it building; tests/cli links everything.
+  if(TARGET vkt_${area})
+    target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_${area})
+  else()
+    target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_host)
+  endif()
   add_dependencies(test_${area} vkterrain)
   add_test(NAME ${area} COMMAND test_${area})
   set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)

@@ -1,0 +1,1 @@
+vkt_area(classify DEPENDS common)

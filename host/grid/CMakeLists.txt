@@ -1,0 +1,1 @@
+vkt_area(grid DEPENDS io common)

@@ -1,0 +1,1 @@
+vkt_area(mrf DEPENDS grid io sim common)

@@ -1,0 +1,1 @@
+vkt_area(sim DEPENDS io grid common)
