@@ -160,6 +160,7 @@ int best_device(const std::vector<DeviceInfo>& infos, const std::vector<VkPhysic
 }  // namespace
 
 uint64_t Context::validation_message_count() { return g_validation_messages.load(); }
+void Context::forget_validation_messages(uint64_t count) { g_validation_messages -= count; }
 
 std::vector<DeviceInfo> Context::list_devices(int* chosen) {
   ListingInstance li;
@@ -240,6 +241,13 @@ void Context::create_instance(bool validation) {
   ci.ppEnabledLayerNames = layers.data();
   ci.enabledExtensionCount = uint32_t(extensions.size());
   ci.ppEnabledExtensionNames = extensions.data();
+  // Synchronization validation too: a missing barrier between dependent dispatches is then
+  // reported even on lavapipe, whose serial execution would otherwise hide it.
+  VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = enables;
+  if (validation) ci.pNext = &features;
   VkResult r = vkCreateInstance(&ci, nullptr, &instance_);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER) throw NoVulkanError(kNoDriver);
   check(r, "vkCreateInstance");

@@ -65,6 +65,9 @@ class Context {
 
   // Validation messages (warnings and errors) seen by any context of this process.
   static uint64_t validation_message_count();
+  // Tests that provoke a message on purpose take it off the count afterwards.
+  static void forget_validation_messages(uint64_t count);
+  bool validation_enabled() const { return messenger_ != VK_NULL_HANDLE; }
 
  private:
   void create_instance(bool validation);

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <mutex>
 
 #include "runtime/error.h"
@@ -22,10 +23,14 @@ std::string loader_error;
 
 void load_vulkan_loader() {
   std::call_once(loader_once, [] {
-    void* lib = dlopen("libvulkan.so.1", RTLD_NOW | RTLD_LOCAL);
-    if (!lib) lib = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
+    // VKTERRAIN_VULKAN_LOADER names another loader (tests use it to play a machine without one).
+    const char* override_path = std::getenv("VKTERRAIN_VULKAN_LOADER");
+    const char* path = override_path && *override_path ? override_path : "libvulkan.so.1";
+    void* lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!lib && path != override_path) lib = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
-      loader_error = "no Vulkan loader (libvulkan.so.1 not found; Debian package libvulkan1)";
+      loader_error = std::string("no Vulkan loader (") + path +
+                     " not found; Debian package libvulkan1)";
       return;
     }
     get_instance_proc =

@@ -30,10 +30,14 @@ foreach(dir ${VKT_TEST_AREAS})
   # file elsewhere in host/ does not stop it building; tests/cli links everything.
   if(TARGET vkt_${area})
     target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_${area})
-  else()
-    target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_host)
+  elseif(area STREQUAL "runtime")
+    target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_selfcheck)
+  else()  # e.g. tests/cli: drives bin/vkterrain, links only the runtime
+    target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_runtime nlohmann_json::nlohmann_json)
   endif()
-  add_dependencies(test_${area} vkterrain)
+  if(area STREQUAL "cli")
+    add_dependencies(test_${area} vkterrain)  # CLI tests run bin/vkterrain
+  endif()
   add_test(NAME ${area} COMMAND test_${area})
   set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)
 endforeach()

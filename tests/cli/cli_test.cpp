@@ -121,3 +121,21 @@ TEST(Cli, EverySubcommandHasHelp) {
 
 }  // namespace
 }  // namespace vkt
+
+namespace vkt {
+namespace {
+
+TEST(Cli, NoLoaderFallsBackOrFailsInOneLine) {
+  const char* env = "VKTERRAIN_VULKAN_LOADER=/nonexistent/libvulkan.so.1";
+  auto fallback = test::run_vkterrain("selfcheck --elements 10 --json", env);
+  ASSERT_EQ(fallback.exit_code, 0) << fallback.err;
+  auto err = test::lines(fallback.err);
+  ASSERT_EQ(err.size(), 1u) << fallback.err;
+  EXPECT_NE(err[0].find("libvulkan1"), std::string::npos) << "names the package";
+  auto strict = test::run_vkterrain("devices", env);
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_EQ(test::lines(strict.err).size(), 1u) << strict.err;
+}
+
+}  // namespace
+}  // namespace vkt
