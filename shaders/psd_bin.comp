@@ -1,0 +1,41 @@
+#version 450
+// The spectrum averaged onto a frequency grid (host/spectral/spectrum.h, BandRule): a band
+// with bins takes their mean, an empty band the spectrum interpolated at its centre, a band
+// above the Nyquist frequency 0.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+struct Rule {
+  uint first;
+  uint count;
+  uint lo;
+  float weight;
+};
+layout(std430, binding = 0) readonly buffer Spectrum { float S[]; };  // count x bins
+layout(std430, binding = 1) readonly buffer Rules { Rule rules[]; };  // bands
+layout(std430, binding = 2) writeonly buffer Out { float B[]; };      // count x bands
+layout(push_constant) uniform Push {
+  uint bins;
+  uint bands;
+  uint count;
+  uint first;
+} pc;
+
+const uint kNoBin = 0xffffffffu;
+
+void main() {
+  uint b = gl_GlobalInvocationID.x;
+  uint profile = pc.first + gl_GlobalInvocationID.y;
+  if (b >= pc.bands || profile >= pc.count) return;
+  Rule rule = rules[b];
+  uint base = profile * pc.bins;
+  float value = 0.0;
+  if (rule.count > 0u) {
+    float sum = 0.0;
+    for (uint k = 0; k < rule.count; ++k) sum += S[base + rule.first + k];
+    value = sum / float(rule.count);
+  } else if (rule.lo != kNoBin) {
+    value = (1.0 - rule.weight) * S[base + rule.lo] + rule.weight * S[base + rule.lo + 1u];
+  }
+  B[profile * pc.bands + b] = value;
+}
