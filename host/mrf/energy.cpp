@@ -1,0 +1,167 @@
+#include "host/mrf/energy.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "host/mrf/gibbs_math.h"
+
+namespace vkt::mrf {
+namespace {
+constexpr float kEnergyClamp = 1e30f;  // bits 0x7149f2ca, as in feature_energy.comp
+}
+
+void EnergyModel::prepare(int stride, const std::string& what) {
+  size_t k = feature_index.size();
+  if (k == 0) throw std::invalid_argument(what + ": the model has no features");
+  for (int c = 0; c < 3; ++c) {
+    if (mean[c].size() != k || stddev[c].size() != k) {
+      throw std::invalid_argument(what + ": class " + std::to_string(c) + " has " +
+                                  std::to_string(mean[c].size()) + " means and " +
+                                  std::to_string(stddev[c].size()) + " deviations for " +
+                                  std::to_string(k) + " features");
+    }
+  }
+  for (size_t t = 0; t < k; ++t) {
+    if (feature_index[t] < 0 || feature_index[t] >= stride) {
+      throw std::invalid_argument(what + ": feature index " + std::to_string(feature_index[t]) +
+                                  " outside the " + std::to_string(stride) + " cell features");
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    inv_two_var[c].assign(k, 0.0f);
+    double logs = 0;
+    for (size_t t = 0; t < k; ++t) {
+      float s = stddev[c][t], m = mean[c][t];
+      if (!(s > 0.0f) || !std::isfinite(s) || !std::isfinite(m)) {
+        throw std::invalid_argument(what + ": class " + std::to_string(c) + " feature " +
+                                    std::to_string(t) + " needs a finite mean and a standard "
+                                    "deviation > 0");
+      }
+      inv_two_var[c][t] = float(1.0 / (2.0 * double(s) * double(s)));
+      logs += std::log(std::sqrt(2.0 * M_PI) * double(s));
+    }
+    log_sum[c] = float(logs);
+  }
+}
+
+float class_feature_energy(const float* f, const EnergyModel& model, int c) {
+  float e = 0.0f;
+  const auto& mean = model.mean[c];
+  const auto& inv = model.inv_two_var[c];
+  for (size_t t = 0; t < model.feature_index.size(); ++t) {
+    float v = f[model.feature_index[t]];
+    if (!std::isfinite(v)) continue;
+    float d = v - mean[t];
+    float term = d * d * inv[t];
+    e = e + term;
+  }
+  e = e + model.log_sum[c];
+  return std::min(e, kEnergyClamp);
+}
+
+void check_features(const FeatureGrid& g, const std::string& what) {
+  if (g.rows <= 0 || g.cols <= 0) throw std::invalid_argument(what + ": empty grid");
+  if (g.stride < 1) throw std::invalid_argument(what + ": no features per cell");
+  if (g.values.size() != g.cells() * size_t(g.stride)) {
+    throw std::invalid_argument(what + ": " + std::to_string(g.values.size()) + " values for " +
+                                std::to_string(g.rows) + " x " + std::to_string(g.cols) + " x " +
+                                std::to_string(g.stride));
+  }
+}
+
+EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
+  check_features(g);
+  EnergyField field;
+  field.rows = g.rows;
+  field.cols = g.cols;
+  field.ef.assign(g.cells() * 4, 0.0f);
+  field.initial.assign(g.cells(), kUnknownLabel);
+  for (size_t cell = 0; cell < g.cells(); ++cell) {
+    const float* f = g.values.data() + cell * size_t(g.stride);
+    if (!(f[0] > 0.0f)) continue;
+    float* e = field.ef.data() + cell * 4;
+    for (int c = 0; c < 3; ++c) e[c] = class_feature_energy(f, model, c);
+    field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
+  }
+  return field;
+}
+
+double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha, bool eight) {
+  if (labels.size() != field.cells()) throw std::invalid_argument("total_energy: label count differs");
+  double total = 0;
+  for (int y = 0; y < field.rows; ++y) {
+    for (int x = 0; x < field.cols; ++x) {
+      size_t i = size_t(y) * field.cols + x;
+      uint32_t degree = 0;
+      uint32_t packed = count_neighbours(labels.data(), x, y, field.rows, field.cols, eight, degree);
+      uint8_t l = labels[i];
+      int same = int((packed >> (8 * l)) & 255u);
+      total += double(int(degree) - 2 * same);
+      if (l < 3) total += double(alpha) * double(field.ef[i * 4 + l]);
+    }
+  }
+  return total;
+}
+
+FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int stride, const EnergyModel& model)
+    : rows_(rows), cols_(cols), stride_(stride),
+      terms_(ctx, 3 * model.feature_index.size() * 4),
+      kernel_(ctx, "feature_energy", {64, 1, 1}) {
+  if (model.inv_two_var[0].size() != model.feature_index.size()) {
+    throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
+  }
+  size_t k = model.feature_index.size();
+  std::vector<float> terms(3 * k * 4, 0.0f);
+  for (int c = 0; c < 3; ++c) {
+    for (size_t t = 0; t < k; ++t) {
+      float* term = terms.data() + (c * k + t) * 4;
+      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]));
+      term[1] = model.mean[c][t];
+      term[2] = model.inv_two_var[c][t];
+    }
+  }
+  terms_.upload(terms);
+  push_.cells = uint32_t(size_t(rows) * size_t(cols));
+  push_.stride = uint32_t(stride);
+  push_.terms_per_class = uint32_t(k);
+  for (int c = 0; c < 3; ++c) push_.log_sum[c] = model.log_sum[c];
+}
+
+void FeatureEnergyPass::record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
+                               Buffer<uint32_t>& labels) {
+  size_t cells = size_t(rows_) * size_t(cols_);
+  if (features.size() < cells * size_t(stride_) || ef.size() < cells * 4 || labels.size() < cells) {
+    throw std::invalid_argument("FeatureEnergyPass: buffers smaller than the grid");
+  }
+  list.dispatch(kernel_, {&features, &terms_, &ef, &labels}, push_, {uint32_t(cells)});
+}
+
+EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& g, const EnergyModel& model,
+                                  Profiler* profiler) {
+  check_features(g);
+  Buffer<float> features(ctx, g.values);
+  Buffer<float> ef(ctx, g.cells() * 4);
+  Buffer<uint32_t> labels(ctx, g.cells());
+  ef.fill_bytes(0xff);  // poison: an unwritten element shows up as NaN
+  labels.fill_bytes(0xff);
+  FeatureEnergyPass pass(ctx, g.rows, g.cols, g.stride, model);
+  CommandList list(ctx);
+  list.begin();
+  list.begin_region("feature_energy");
+  pass.record(list, features, ef, labels);
+  list.end_region();
+  list.end();
+  list.run(profiler);
+  EnergyField field;
+  field.rows = g.rows;
+  field.cols = g.cols;
+  field.ef = ef.download();
+  auto l = labels.download();
+  field.initial.assign(l.begin(), l.end());
+  for (uint32_t v : l) {
+    if (v > 3) throw std::runtime_error("feature_energy: the shader left a label unwritten");
+  }
+  return field;
+}
+
+}  // namespace vkt::mrf

@@ -1,0 +1,93 @@
+// Feature energy (000 Eq. 4) and the total MRF energy (Eq. 1-3).
+//
+// Ef[cell][c] = sum_k ( (f_k - mu_ck)^2 / (2 sigma_ck^2) + log(sqrt(2 pi) sigma_ck) ), computed
+// once per scan, for the classes road (0), rough (1) and obstacle (2). Reading of Eq. 4 used
+// here: the sum runs over the model's features k, mu and sigma are those of the class c being
+// scored (not of the cell's current label only), so every cell gets three energies.
+// The division by 2 sigma^2 is done as a product with inv_two_var = 1 / (2 sigma^2) (float,
+// computed once), and the log terms are summed once per class: both the CPU and the shader
+// use these same floats in the same order, so Ef agrees to the bit.
+//
+// Cells without returns (point count, feature 0, not > 0) get Ef = 0 and the label unknown (3);
+// they stay unknown and are never sampled. Cells with returns are only ever sampled among road,
+// rough and obstacle, so neighbours can never turn them unknown (an unknown neighbour adds +1 to
+// every candidate label's Potts energy, so it does not change the draw).
+// A feature value that is NaN or inf contributes nothing to Ef; Ef is clamped to 1e30.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "runtime/vkt.h"
+
+namespace vkt::mrf {
+
+// Per-cell features, rows x cols x stride floats, row-major, feature 0 = point count.
+struct FeatureGrid {
+  int rows = 0, cols = 0, stride = 0;
+  std::span<const float> values;
+  size_t cells() const { return size_t(rows) * size_t(cols); }
+};
+
+// The Gaussian class model of Eq. 4 for the three classes with returns.
+struct EnergyModel {
+  std::vector<int> feature_index;              // which features of the cell vector enter Eq. 4
+  std::array<std::vector<float>, 3> mean, stddev;  // per class (road, rough, obstacle), per term
+
+  // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
+  std::array<std::vector<float>, 3> inv_two_var;
+  std::array<float, 3> log_sum{};
+
+  // Checks sizes, indices (< stride) and sigma > 0 (finite); throws std::invalid_argument
+  // naming `what`. Fills the derived fields.
+  void prepare(int stride, const std::string& what = "model");
+};
+
+// Ef for one cell and one class (the Basic algorithm calls this inside its sweeps).
+float class_feature_energy(const float* cell_features, const EnergyModel& model, int c);
+
+// Ef (4 floats per cell: road, rough, obstacle, 0) and the initial labels (per-cell maximum
+// likelihood: the class of least Ef, ties to the lower id; unknown for empty cells).
+struct EnergyField {
+  int rows = 0, cols = 0;
+  std::vector<float> ef;          // rows * cols * 4
+  std::vector<uint8_t> initial;   // rows * cols
+  size_t cells() const { return size_t(rows) * size_t(cols); }
+};
+
+void check_features(const FeatureGrid& grid, const std::string& what = "features");
+EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model);
+
+// Total energy sum over all cells of EN + alpha * Ef(label) (unknown cells: EN only), in double.
+// EN over the 8 (eight = true) or 4 neighbours, each pair counted from both sides, as in Eq. 1.
+double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha, bool eight);
+
+// Push constants of shaders/feature_energy.comp.
+struct FeatureEnergyPush {
+  uint32_t cells, stride, terms_per_class, pad;
+  float log_sum[3];
+  float pad2;
+};
+static_assert(sizeof(FeatureEnergyPush) == 32);
+
+// The Vulkan pass: features buffer (cells x stride) -> ef (4 floats per cell) + labels (uint).
+class FeatureEnergyPass {
+ public:
+  FeatureEnergyPass(Context& ctx, int rows, int cols, int stride, const EnergyModel& model);
+  void record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
+              Buffer<uint32_t>& labels);
+
+ private:
+  int rows_, cols_, stride_;
+  FeatureEnergyPush push_{};
+  Buffer<float> terms_;
+  Kernel kernel_;
+};
+
+// Convenience for tests and the CLI: uploads `grid`, runs the pass, downloads the field.
+EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& grid, const EnergyModel& model,
+                                  Profiler* profiler = nullptr);
+
+}  // namespace vkt::mrf

@@ -1,0 +1,293 @@
+#include "host/mrf/gibbs.h"
+
+#include <algorithm>
+#include <barrier>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "host/common/philox.h"
+#include "host/mrf/gibbs_math.h"
+
+namespace vkt::mrf {
+
+const char* to_string(CpuAlgorithm a) {
+  switch (a) {
+    case CpuAlgorithm::Basic: return "basic";
+    case CpuAlgorithm::Feature: return "feature";
+    case CpuAlgorithm::Multicore: return "multicore";
+  }
+  return "?";
+}
+
+void Schedule::check() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("schedule: " + what); };
+  if (!(t0 > 0.0f) || !std::isfinite(t0)) bad("start temperature must be > 0, got " + std::to_string(t0));
+  if (!(rate > 0.0f && rate <= 1.0f)) bad("rate must be in (0, 1], got " + std::to_string(rate));
+  if (!(tmin >= 0.0f) || !std::isfinite(tmin)) bad("end temperature must be >= 0, got " + std::to_string(tmin));
+  if (max_sweeps < 0 || max_sweeps > 100000) bad("sweeps must be in [0, 100000], got " + std::to_string(max_sweeps));
+  if (!(stop_fraction >= 0.0 && stop_fraction <= 1.0)) bad("stop fraction must be in [0, 1]");
+}
+
+std::vector<float> Schedule::temperatures() const {
+  check();
+  std::vector<float> t;
+  for (int s = 0; s < max_sweeps; ++s) {
+    double T = double(t0) * std::pow(double(rate), double(s));
+    if (T < double(tmin) || T < 1e-30) break;
+    t.push_back(float(T));
+  }
+  return t;
+}
+
+uint32_t Schedule::stop_threshold(size_t cells) const {
+  if (stop_fraction <= 0.0) return 0;
+  return std::max<uint32_t>(1, uint32_t(std::ceil(stop_fraction * double(cells))));
+}
+
+namespace {
+
+// Everything one sweep phase needs; the phase's rows are split over threads.
+struct Sweeper {
+  const EnergyField& field;
+  const MrfOptions& o;
+  CpuAlgorithm algorithm;
+  const FeatureGrid* features;
+  const EnergyModel* model;
+  int rows, cols;
+
+  // Ef of a cell: precomputed (Feature, Multicore) or recomputed (Basic).
+  void energies(size_t index, float* ef) const {
+    if (algorithm != CpuAlgorithm::Basic) {
+      std::copy_n(field.ef.data() + index * 4, 3, ef);
+      return;
+    }
+    const float* f = features->values.data() + index * size_t(features->stride);
+    for (int c = 0; c < 3; ++c) ef[c] = class_feature_energy(f, *model, c);
+  }
+
+  // Rows of a phase: chromatic 8-neighbourhood colours use every other row.
+  int phase_rows(int colour) const {
+    if (o.update == Update::Chromatic && o.eight()) return (rows - (colour >> 1) + 1) / 2;
+    return rows;
+  }
+
+  // Updates rows [ry0, ry1) of colour `colour` in place; returns the cells changed.
+  uint32_t chromatic(uint8_t* labels, int colour, int sweep, float inv_t, int ry0, int ry1) const {
+    uint32_t blocks = uint32_t(((cols + 1) / 2 + 3) / 4);
+    uint32_t changed = 0;
+    float ef[3];
+    for (int ry = ry0; ry < ry1; ++ry) {
+      int y = o.eight() ? 2 * ry + (colour >> 1) : ry;
+      int px = o.eight() ? (colour & 1) : ((colour + y) & 1);
+      for (uint32_t bx = 0; bx < blocks; ++bx) {
+        auto r = philox4x32_10({uint32_t(y) * blocks + bx, uint32_t(sweep), uint32_t(colour), 0},
+                               {o.seed, o.stream});
+        for (int j = 0; j < 4; ++j) {
+          int x = px + 2 * int(4 * bx + j);
+          if (x >= cols) break;
+          size_t index = size_t(y) * cols + x;
+          uint8_t old = labels[index];
+          if (old == kUnknownLabel) continue;
+          uint32_t degree = 0;
+          uint32_t packed = count_neighbours(labels, x, y, rows, cols, o.eight(), degree);
+          energies(index, ef);
+          uint8_t next = gibbs_choose(packed, degree, ef, o.alpha, inv_t, philox_uniform(r[j]));
+          if (next != old) {
+            labels[index] = next;
+            ++changed;
+          }
+        }
+      }
+    }
+    return changed;
+  }
+
+  // Synchronous: rows [y0, y1) of `out` from the snapshot `in`.
+  uint32_t synchronous(const uint8_t* in, uint8_t* out, int sweep, float inv_t, int y0, int y1) const {
+    uint32_t blocks = uint32_t((cols + 3) / 4);
+    uint32_t changed = 0;
+    float ef[3];
+    for (int y = y0; y < y1; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        size_t index = size_t(y) * cols + x;
+        uint8_t old = in[index];
+        if (old == kUnknownLabel) {
+          out[index] = old;
+          continue;
+        }
+        auto r = philox4x32_10({uint32_t(y) * blocks + uint32_t(x) / 4, uint32_t(sweep), 4, 0},
+                               {o.seed, o.stream});
+        uint32_t degree = 0;
+        uint32_t packed = count_neighbours(in, x, y, rows, cols, o.eight(), degree);
+        energies(index, ef);
+        uint8_t next = gibbs_choose(packed, degree, ef, o.alpha, inv_t, philox_uniform(r[x & 3]));
+        out[index] = next;
+        changed += next != old;
+      }
+    }
+    return changed;
+  }
+};
+
+}  // namespace
+
+SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
+                     CpuAlgorithm algorithm, int threads, const FeatureGrid* features,
+                     const EnergyModel* model) {
+  if (labels.size() != field.cells()) throw std::invalid_argument("gibbs: label count differs from the grid");
+  if (algorithm == CpuAlgorithm::Basic) {
+    if (!features || !model) throw std::invalid_argument("gibbs: the Basic algorithm needs the features and the model");
+    check_features(*features);
+    if (features->rows != field.rows || features->cols != field.cols) {
+      throw std::invalid_argument("gibbs: features and energy field differ in shape");
+    }
+  }
+  const std::vector<float> temps = o.schedule.temperatures();
+  const uint32_t threshold = o.schedule.stop_threshold(field.cells());
+  Sweeper sw{field, o, algorithm, features, model, field.rows, field.cols};
+  const int colours = o.colours();
+  int workers = algorithm == CpuAlgorithm::Multicore
+                    ? (threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))
+                    : 1;
+  workers = std::min(workers, std::max(1, field.rows / 2));
+
+  std::vector<uint8_t> other(o.update == Update::Synchronous ? labels.size() : 0);
+  uint8_t* buffers[2] = {labels.data(), other.data()};
+  SweepStats stats;
+  std::vector<uint32_t> changed(size_t(workers), 0);
+  bool stop = false;
+  int sweep = 0, colour = 0;
+
+  // Runs after every phase, on one thread: sums the counts, advances sweep/colour, decides stop.
+  auto phase_done = [&]() noexcept {
+    if (++colour < colours) return;
+    uint32_t total = 0;
+    for (auto& c : changed) total += std::exchange(c, 0u);
+    stats.changes.push_back(total);
+    colour = 0;
+    ++sweep;
+    stats.sweeps = sweep;
+    if (sweep >= int(temps.size()) || (threshold > 0 && total < threshold)) stop = true;
+  };
+  auto work = [&](int t, auto&& sync) {
+    while (!stop) {
+      int n = sw.phase_rows(colour);
+      int r0 = int(int64_t(n) * t / workers), r1 = int(int64_t(n) * (t + 1) / workers);
+      float inv_t = float(1.0 / double(temps[size_t(sweep)]));
+      if (o.update == Update::Synchronous) {
+        changed[size_t(t)] += sw.synchronous(buffers[sweep & 1], buffers[(sweep + 1) & 1], sweep, inv_t, r0, r1);
+      } else {
+        changed[size_t(t)] += sw.chromatic(labels.data(), colour, sweep, inv_t, r0, r1);
+      }
+      sync();
+    }
+  };
+  if (temps.empty()) return stats;
+  if (workers == 1) {
+    work(0, [&] { phase_done(); });
+  } else {
+    std::barrier barrier(workers, phase_done);
+    std::vector<std::thread> pool;
+    for (int t = 1; t < workers; ++t) pool.emplace_back([&, t] { work(t, [&] { barrier.arrive_and_wait(); }); });
+    work(0, [&] { barrier.arrive_and_wait(); });
+    for (auto& th : pool) th.join();
+  }
+  if (o.update == Update::Synchronous && (stats.sweeps & 1)) std::copy(other.begin(), other.end(), labels.begin());
+  return stats;
+}
+
+// ---- Vulkan ---------------------------------------------------------------------------------
+
+namespace {
+const char* shader_for(const MrfOptions& o, GibbsKernel k) {
+  if (o.update == Update::Synchronous) return "gibbs_synchronous";
+  return k == GibbsKernel::Naive ? "gibbs_naive" : "gibbs_chromatic";
+}
+std::array<uint32_t, 3> local_size_for(const MrfOptions& o, GibbsKernel k) {
+  if (o.update == Update::Synchronous || k == GibbsKernel::Naive) return {8, 8, 1};
+  return {16, 4, 1};
+}
+}  // namespace
+
+GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options, GibbsKernel kernel)
+    : rows_(rows), cols_(cols), options_(options), which_(kernel),
+      temperatures_(options.schedule.temperatures()),
+      stop_threshold_(options.schedule.stop_threshold(size_t(rows) * size_t(cols))),
+      counts_(ctx, std::max<size_t>(1, temperatures_.size())),
+      scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
+      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel)) {
+  if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
+}
+
+void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels) {
+  size_t cells = size_t(rows_) * size_t(cols_);
+  if (ef.size() < cells * 4 || labels.size() < cells) throw std::invalid_argument("gibbs: buffers smaller than the grid");
+  if (temperatures_.empty()) return;
+  list.fill(counts_, 0);
+  GibbsPush push{uint32_t(rows_), uint32_t(cols_), 0, 0, options_.seed, options_.stream,
+                 options_.eight() ? 1u : 0u, stop_threshold_, options_.alpha, 0.0f};
+  const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
+  const uint32_t blocks = ((cols + 1) / 2 + 3) / 4;
+  for (size_t s = 0; s < temperatures_.size(); ++s) {
+    push.sweep = uint32_t(s);
+    push.inv_t = float(1.0 / double(temperatures_[s]));
+    if (options_.update == Update::Synchronous) {
+      Buffer<uint32_t>& in = (s & 1) ? scratch_ : labels;
+      Buffer<uint32_t>& out = (s & 1) ? labels : scratch_;
+      push.colour = 4;
+      list.dispatch(kernel_, {&ef, &in, &out, &counts_}, push, {cols, rows});
+      continue;
+    }
+    for (int c = 0; c < options_.colours(); ++c) {
+      push.colour = uint32_t(c);
+      if (which_ == GibbsKernel::Naive) {
+        list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {cols, rows});
+      } else {
+        uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
+        list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {blocks, colour_rows});
+      }
+    }
+  }
+  if (options_.update == Update::Synchronous && (temperatures_.size() & 1)) list.copy(scratch_, labels);
+}
+
+SweepStats GibbsPass::stats() const {
+  SweepStats st;
+  st.sweeps = int(temperatures_.size());
+  if (stop_threshold_ == 0) return st;
+  auto counts = counts_.download();
+  for (size_t s = 0; s < temperatures_.size(); ++s) {
+    st.changes.push_back(counts[s]);
+    if (counts[s] < stop_threshold_) {
+      st.sweeps = int(s) + 1;
+      break;
+    }
+  }
+  return st;
+}
+
+SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
+                        const MrfOptions& options, Profiler* profiler, GibbsKernel kernel) {
+  if (labels.size() != field.cells()) throw std::invalid_argument("gibbs: label count differs from the grid");
+  Buffer<float> ef(ctx, field.ef);
+  std::vector<uint32_t> wide(labels.begin(), labels.end());
+  Buffer<uint32_t> lab(ctx, wide);
+  GibbsPass pass(ctx, field.rows, field.cols, options, kernel);
+  CommandList list(ctx);
+  list.begin();
+  list.begin_region("gibbs");
+  pass.record(list, ef, lab);
+  list.end_region();
+  list.end();
+  list.run(profiler);
+  lab.download(std::span<uint32_t>(wide));
+  for (size_t i = 0; i < wide.size(); ++i) {
+    if (wide[i] > 3) throw std::runtime_error("gibbs: the shader wrote label " + std::to_string(wide[i]));
+    labels[i] = uint8_t(wide[i]);
+  }
+  return pass.stats();
+}
+
+}  // namespace vkt::mrf

@@ -1,0 +1,110 @@
+// Gibbs sweeps with simulated annealing over the terrain MRF (000 Sec. III-IV): the CPU
+// reference (and the Basic, Feature and Multicore algorithms of 000 Table I) and the Vulkan
+// pass, side by side. Same seed and schedule give identical labels on the CPU and lavapipe.
+//
+// Sweep s runs at temperature T_s = t0 * rate^s (computed in double, used as float 1/T_s),
+// for s = 0, 1, ... while T_s >= tmin, at most max_sweeps sweeps. With stop_fraction > 0 the
+// schedule also ends after the first sweep in which fewer than
+// ceil(stop_fraction * rows * cols) cells changed (that sweep counts as run).
+//
+// Chromatic update (default): an 8-neighbourhood uses four colours, colour = (x mod 2) +
+// 2 (y mod 2), updated one after the other; a 4-neighbourhood two, colour = (x + y) mod 2.
+// Within a colour the cells are independent, so the parallel update equals a sequential
+// sweep in colour order. Synchronous update (000 Sec. IV-B): every cell from the previous
+// sweep's labels.
+//
+// Random numbers: Philox4x32-10, key = {seed, stream}. Chromatic: the cells of one colour in
+// row y are x = px + 2 xx (px = the colour's first column in that row); cell xx uses word
+// xx mod 4 of the draw with counter {y * B + xx / 4, sweep, colour, 0}, B = ceil(ceil(cols/2)/4).
+// Synchronous: word x mod 4 of counter {y * ceil(cols / 4) + x / 4, sweep, 4, 0}.
+// The draw of a cell: heat-bath over road, rough, obstacle (gibbs_math.h).
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "host/mrf/energy.h"
+#include "runtime/vkt.h"
+
+namespace vkt::mrf {
+
+enum class Neighbourhood { Eight, Four };
+enum class Update { Chromatic, Synchronous };
+enum class CpuAlgorithm { Basic, Feature, Multicore };  // 000 Table I
+
+const char* to_string(CpuAlgorithm a);
+
+struct Schedule {
+  float t0 = 3.0f;
+  float rate = 0.96f;
+  float tmin = 0.05f;
+  int max_sweeps = 100;
+  double stop_fraction = 0.0;  // 0: no early stop
+
+  void check() const;  // throws std::invalid_argument with the offending value
+  std::vector<float> temperatures() const;
+  uint32_t stop_threshold(size_t cells) const;  // 0 when the early stop is off
+};
+
+struct MrfOptions {
+  float alpha = 0.8f;  // weight of the feature energy (000: 0.8)
+  Neighbourhood neighbourhood = Neighbourhood::Eight;
+  Update update = Update::Chromatic;
+  Schedule schedule;
+  uint32_t seed = 1;
+  uint32_t stream = 0;
+  bool eight() const { return neighbourhood == Neighbourhood::Eight; }
+  int colours() const { return update == Update::Synchronous ? 1 : (eight() ? 4 : 2); }
+};
+
+struct SweepStats {
+  int sweeps = 0;                  // sweeps run
+  std::vector<uint32_t> changes;   // cells changed per sweep run (GPU: only with the early stop)
+};
+
+// Runs the schedule on `labels` (start: field.initial; cells labelled 3 are never sampled).
+// Basic recomputes Ef from `features` and `model` at every visit (both needed); Feature reads
+// the precomputed field; Multicore splits each colour's rows over `threads` std::threads
+// (0: hardware concurrency). All three give identical labels.
+SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& options,
+                     CpuAlgorithm algorithm = CpuAlgorithm::Feature, int threads = 0,
+                     const FeatureGrid* features = nullptr, const EnergyModel* model = nullptr);
+
+// Push constants of shaders/gibbs_{chromatic,naive,synchronous}.comp.
+struct GibbsPush {
+  uint32_t rows, cols, colour, sweep;
+  uint32_t seed, stream, eight, stop_threshold;
+  float alpha, inv_t;
+};
+static_assert(sizeof(GibbsPush) == 40);
+
+enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf baseline)
+
+// The Vulkan pass. record() puts the whole schedule into `list` (one dispatch per colour per
+// sweep, barriers between them, the change counters cleared first); the labels are updated in
+// place. Buffers and pipelines are created by the constructor only.
+class GibbsPass {
+ public:
+  GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
+            GibbsKernel kernel = GibbsKernel::Fast);
+  void record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels);
+  SweepStats stats() const;  // after the list ran
+  int planned_sweeps() const { return int(temperatures_.size()); }
+
+ private:
+  int rows_, cols_;
+  MrfOptions options_;
+  GibbsKernel which_;
+  std::vector<float> temperatures_;
+  uint32_t stop_threshold_;
+  Buffer<uint32_t> counts_;
+  Buffer<uint32_t> scratch_;  // the synchronous variant's second label buffer
+  Kernel kernel_;
+};
+
+// Convenience: uploads field.ef and `labels`, runs the pass once, downloads the labels.
+SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
+                        const MrfOptions& options, Profiler* profiler = nullptr,
+                        GibbsKernel kernel = GibbsKernel::Fast);
+
+}  // namespace vkt::mrf

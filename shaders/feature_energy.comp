@@ -1,0 +1,55 @@
+#version 450
+// Feature energy Ef[cell][class] (000 Eq. 4), once per scan, and the initial labels (the
+// per-cell maximum-likelihood class). Ef(c) = sum_k (f_k - mu_ck)^2 * inv_two_var_ck
+// + log_sum_c, where inv_two_var = 1 / (2 sigma^2) and log_sum_c = sum_k log(sqrt(2 pi) sigma_ck)
+// are computed once on the host (host/mrf/energy.cpp, same order of operations). A cell is
+// empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A feature
+// that is not finite adds nothing. Ef is clamped to 1e30 so that no inf reaches the sweeps.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+struct Term {
+  uint feature;      // index into the cell's feature vector
+  float mean;
+  float inv_two_var;
+  float pad;
+};
+
+layout(std430, binding = 0) readonly buffer Features { float features[]; };
+layout(std430, binding = 1) readonly buffer Terms { Term terms[]; };  // 3 classes x terms_per_class
+layout(std430, binding = 2) writeonly buffer Energy { vec4 ef[]; };
+layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };
+layout(push_constant) uniform Push {
+  uint cells, stride, terms_per_class, pad;
+  float log_sum0, log_sum1, log_sum2, pad2;
+} pc;
+
+float class_energy(uint base, uint c, float log_sum) {
+  precise float e = 0.0;
+  for (uint k = 0u; k < pc.terms_per_class; ++k) {
+    Term t = terms[c * pc.terms_per_class + k];
+    float f = features[base + t.feature];
+    if (isnan(f) || isinf(f)) continue;
+    precise float d = f - t.mean;
+    precise float term = d * d * t.inv_two_var;
+    e = e + term;
+  }
+  e = e + log_sum;
+  return min(e, uintBitsToFloat(0x7149f2cau));  // 1e30f
+}
+
+void main() {
+  uint cell = gl_GlobalInvocationID.x;
+  if (cell >= pc.cells) return;
+  uint base = cell * pc.stride;
+  if (!(features[base] > 0.0)) {
+    ef[cell] = vec4(0.0);
+    labels[cell] = 3u;
+    return;
+  }
+  float e0 = class_energy(base, 0u, pc.log_sum0);
+  float e1 = class_energy(base, 1u, pc.log_sum1);
+  float e2 = class_energy(base, 2u, pc.log_sum2);
+  ef[cell] = vec4(e0, e1, e2, 0.0);
+  labels[cell] = e0 <= e1 && e0 <= e2 ? 0u : (e1 <= e2 ? 1u : 2u);
+}

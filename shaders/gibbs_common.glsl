@@ -1,0 +1,72 @@
+// The heat-bath step shared by the gibbs_* shaders; host/mrf/gibbs_math.h is the same code in
+// C++ (operation for operation, `precise` everywhere so nothing is contracted into an fma).
+// Labels: 0 road, 1 rough, 2 obstacle, 3 unknown (cells without returns, never sampled).
+#ifndef VKT_GIBBS_COMMON_GLSL
+#define VKT_GIBBS_COMMON_GLSL
+#include "rng.glsl"
+
+const uint kUnknown = 3u;
+
+// exp(x) for x <= 0, written out so that CPU and GPU agree to the bit (lavapipe's exp and
+// glibc's expf differ in the last bit): x = n ln2 + r, |r| <= ln2/2, Taylor degree 6 for e^r
+// (relative error < 2e-7), 2^n built from its exponent bits. Below -87: 0.
+float exp_neg(float x) {
+  if (x < uintBitsToFloat(0xc2ae0000u)) return 0.0;
+  precise float n = floor(x * uintBitsToFloat(0x3fb8aa3bu) + 0.5);
+  precise float r = x - n * uintBitsToFloat(0x3f317200u);
+  r = r - n * uintBitsToFloat(0x35bfbe8eu);
+  precise float p = uintBitsToFloat(0x3ab60b61u);
+  p = p * r + uintBitsToFloat(0x3c088889u);
+  p = p * r + uintBitsToFloat(0x3d2aaaabu);
+  p = p * r + uintBitsToFloat(0x3e2aaaabu);
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  precise float scaled = p * intBitsToFloat((int(n) + 127) << 23);
+  return scaled;
+}
+
+// One Gibbs draw for a cell. `packed` holds the neighbour counts per label, 8 bits each
+// (label l at bits 8l); `degree` is the number of neighbours the cell has. Potts energy
+// EN(l) = sum over neighbours of (-1 if equal, +1 if not) = degree - 2 n_l (000 Eq. 3);
+// E(l) = EN(l) + alpha Ef(l) (Eq. 1); P(l) ~ exp(-(E(l) - Emin) / T); u in [0, 1).
+uint gibbs_choose(uint packed, uint degree, vec4 ef, float alpha, float inv_t, float u) {
+  int d = int(degree);
+  precise float e0 = float(d - 2 * int(packed & 255u)) + alpha * ef.x;
+  precise float e1 = float(d - 2 * int((packed >> 8u) & 255u)) + alpha * ef.y;
+  precise float e2 = float(d - 2 * int((packed >> 16u) & 255u)) + alpha * ef.z;
+  float emin = min(e0, min(e1, e2));
+  precise float w0 = exp_neg((emin - e0) * inv_t);
+  precise float w1 = exp_neg((emin - e1) * inv_t);
+  precise float w2 = exp_neg((emin - e2) * inv_t);
+  precise float c01 = w0 + w1;
+  precise float total = c01 + w2;
+  precise float t = u * total;
+  return t < w0 ? 0u : (t < c01 ? 1u : 2u);
+}
+
+#ifdef VKT_GIBBS_NEIGHBOURS
+// The including shader defines `uint neighbour_label(uint index)` (its label buffer).
+uint neighbour_label(uint index);
+
+// Counts per label of the cell's existing neighbours (8 or 4), packed 8 bits per label, and
+// the number of neighbours (border cells have fewer: they use the neighbours they have).
+uint count_neighbours(int x, int y, int rows, int cols, bool eight, out uint degree) {
+  uint packed = 0u;
+  degree = 0u;
+  for (int dy = -1; dy <= 1; ++dy) {
+    int ny = y + dy;
+    if (ny < 0 || ny >= rows) continue;
+    for (int dx = -1; dx <= 1; ++dx) {
+      if ((dx == 0 && dy == 0) || (!eight && dx != 0 && dy != 0)) continue;
+      int nx = x + dx;
+      if (nx < 0 || nx >= cols) continue;
+      packed += 1u << (8u * neighbour_label(uint(ny * cols + nx)));
+      degree += 1u;
+    }
+  }
+  return packed;
+}
+#endif
+
+#endif
