@@ -1,0 +1,107 @@
+// Cell features of pipeline A (000 Sec. III): points are binned into the sensor-centred grid
+// (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first:
+//
+//   0 count               number of points in the cell
+//   1 mean_height         mean z (m, sensor frame), computed as zmin + sum(z - zmin) / n
+//   2 height_std          population standard deviation of z: sqrt(sum (z - mean)^2 / n)
+//   3 height_range        max z - min z
+//   4 height_disturbance  "local height disturbance" (000 cites its ref. [12] for it; we take
+//                         the usual reading: roughness left after removing the local slope):
+//                         RMS residual of z about a least-squares plane z = m + a dx + b dy
+//                         through the cell's points (dx, dy from the points' mean x, y),
+//                         ridge-regularised with lambda = n * (0.05 m)^2 on a and b so that
+//                         the collinear points of one scan ring give a stable, flat fit.
+//   5 max_step            largest |mean_height - mean_height of an 8-neighbour| over the
+//                         occupied neighbours (cells outside the grid are not neighbours).
+// An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
+// Points outside the grid or with NaN/Inf x, y, z are dropped and counted (dropped_points).
+//
+// GPU: bin_points_count (cell per point, integer atomic counts) -> bin_points_scan (exclusive
+// prefix sum: per-cell offsets) -> bin_points_scatter (integer atomic cursor: points gathered
+// cell by cell) -> cell_features (one invocation per cell) -> cell_features_step (max_step).
+// No float atomics. Counts are exact; the order of points inside a cell after the scatter is
+// not fixed, so float sums may differ from the CPU in the last bits (tests: 1e-5 relative).
+#pragma once
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "host/grid/grid_spec.h"
+#include "host/io/point_cloud.h"
+#include "runtime/vkt.h"
+
+namespace vkt::grid {
+
+constexpr int kCellFeatureCount = 6;
+enum CellFeature : int { kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep };
+// Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
+constexpr float kDisturbanceRidge = 0.0025f;
+
+std::vector<std::string> cell_feature_names();  // in order, "count" first
+int cell_feature_index(const std::string& name);  // -1 if unknown
+
+struct CellFeatures {
+  int rows = 0, cols = 0, features = 0;
+  std::vector<float> values;  // rows x cols x features, row-major
+  size_t dropped_points = 0;
+  float at(int row, int col, int feature) const {
+    return values[(size_t(row) * size_t(cols) + size_t(col)) * size_t(features) + size_t(feature)];
+  }
+};
+
+CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid);
+
+// Push constants shared by the binning shaders.
+struct BinPush {
+  uint32_t points;
+  uint32_t cells_per_side;
+  float half_extent;
+  float inv_cell;
+};
+static_assert(sizeof(BinPush) == 16);
+struct CellFeaturePush {
+  uint32_t cells_per_side;
+  float half_extent;
+  float cell_m;
+  float ridge;
+};
+static_assert(sizeof(CellFeaturePush) == 16);
+
+// The reusable onboard pass: buffers and pipelines are made once for up to max_points points;
+// per scan: upload(), record() into a command list (or run()), then read features() on the
+// device or download().
+class CellFeaturePass {
+ public:
+  CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points);
+  // Copies the points into the device buffer (throws if more than max_points).
+  void upload(std::span<const io::Point> points);
+  // Appends the binning and feature dispatches (with their own timing regions).
+  void record(CommandList& list);
+  // upload + record + submit + wait with a list owned by the pass.
+  void run(std::span<const io::Point> points, Profiler* profiler = nullptr);
+  Buffer<float>& features() { return features_; }
+  Buffer<uint32_t>& counts() { return counts_; }
+  CellFeatures download() const;
+  const GridSpec& grid() const { return grid_; }
+  size_t max_points() const { return max_points_; }
+
+ private:
+  Context& ctx_;
+  GridSpec grid_;
+  size_t max_points_;
+  uint32_t n_ = 0, cells_;
+  uint32_t points_ = 0;
+  Buffer<io::Point> points_buf_;
+  Buffer<uint32_t> cell_of_, counts_, offsets_, cursor_, dropped_;
+  Buffer<io::Point> sorted_;
+  Buffer<float> features_;
+  Kernel count_k_, scan_k_, scatter_k_, features_k_, step_k_;
+  CommandList list_;
+  bool list_recorded_ = false;
+};
+
+CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud, const GridSpec& grid,
+                                          Profiler* profiler = nullptr);
+
+}  // namespace vkt::grid

@@ -1,0 +1,50 @@
+// The terrain grid of pipeline A: a square of size_m x size_m metres centred on the sensor,
+// cut into cells of cell_m x cell_m metres (cells_per_side() = round(size_m / cell_m)).
+//
+// ORIENTATION (the one used by truth, features, labels, PNG, PGM and .npy everywhere):
+// sensor frame x forward, y left, z up. Grids are row-major, rows x cols, and drawn as a map
+// seen from above with the vehicle's forward direction up:
+//   row 0 is the far edge ahead (largest x); rows increase backwards (decreasing x);
+//   col 0 is the left edge (largest y);       cols increase to the right (decreasing y).
+//   row = floor((half - x) * inv_cell),  col = floor((half - y) * inv_cell),
+//   half = cells_per_side() * cell_m / 2, inv_cell = 1 / cell_m (float; products in float,
+//   no fma, so the CPU and every GPU put a point in the same cell).
+// A point is in the grid when 0 <= row, col < cells_per_side(); points outside (and points
+// with NaN/Inf coordinates) are dropped and counted.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace vkt::grid {
+
+struct GridSpec {
+  float size_m = 100.0f;  // side of the square, 10 .. 200 m
+  float cell_m = 0.5f;    // side of a cell, >= 0.1 m
+  int cells_per_side() const { return int(std::lround(double(size_m) / double(cell_m))); }
+  float half_extent() const { return float(cells_per_side()) * cell_m * 0.5f; }
+  float inv_cell() const { return 1.0f / cell_m; }
+  // Throws std::invalid_argument naming the bad value (size outside 10..200, cell < 0.1,
+  // or a cell larger than the grid).
+  void validate() const;
+  // Centre of cell (row, col) in the sensor frame.
+  float cell_center_x(int row) const { return half_extent() - (float(row) + 0.5f) * cell_m; }
+  float cell_center_y(int col) const { return half_extent() - (float(col) + 0.5f) * cell_m; }
+};
+
+// Linear cell index row * n + col, or -1 when the point is outside the grid or not finite.
+// The exact operations are mirrored by shaders/bin_points_count.comp.
+inline int64_t cell_index(const GridSpec& g, float x, float y) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return -1;
+  const int n = g.cells_per_side();
+  const float half = g.half_extent(), inv = g.inv_cell();
+  const float u = (half - x) * inv;  // rounded per operation (-ffp-contract=off)
+  const float v = (half - y) * inv;
+  const float fu = u, fv = v;
+  if (!(fu >= 0.0f && fu < float(n) && fv >= 0.0f && fv < float(n))) return -1;
+  int row = int(fu), col = int(fv);
+  if (row >= n || col >= n) return -1;
+  return int64_t(row) * n + col;
+}
+
+}  // namespace vkt::grid

@@ -1,0 +1,427 @@
+#include "host/io/point_cloud.h"
+
+#include <lzf.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "host/io/npy.h"
+
+namespace vkt::io {
+namespace {
+
+[[noreturn]] void fail(const std::string& name, const std::string& what) {
+  throw std::runtime_error(name + ": " + what);
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool finite(const Point& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.intensity);
+}
+
+// Checks every point; throws on the first non-finite one, or drops and counts them.
+void check_points(PointCloud& cloud, const std::string& name, bool drop_invalid, size_t* dropped) {
+  size_t bad = 0;
+  if (drop_invalid) {
+    auto end = std::remove_if(cloud.begin(), cloud.end(), [](const Point& p) { return !finite(p); });
+    bad = size_t(cloud.end() - end);
+    cloud.erase(end, cloud.end());
+  } else {
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      if (!finite(cloud[i])) {
+        fail(name, "point " + std::to_string(i) +
+                       " has a NaN or infinite value (--drop-invalid skips such points)");
+      }
+    }
+  }
+  if (dropped) *dropped = bad;
+  if (cloud.empty()) fail(name, bad ? "no valid points (all " + std::to_string(bad) + " are NaN or infinite)"
+                                    : "no points");
+}
+
+PointCloud parse_kitti(std::span<const uint8_t> f, const std::string& name) {
+  if (f.size() % 16 != 0) {
+    fail(name, "size " + std::to_string(f.size()) +
+                   " bytes is not a multiple of 16 (KITTI .bin holds float32 x, y, z, reflectance; truncated?)");
+  }
+  PointCloud cloud(f.size() / 16);
+  if (!cloud.empty()) std::memcpy(cloud.data(), f.data(), f.size());
+  return cloud;
+}
+
+PointCloud parse_npy_cloud(std::span<const uint8_t> f, const std::string& name) {
+  NpyArray a = parse_npy(f, name);
+  if (a.dtype != "f4") fail(name, "point array dtype is " + a.dtype + ", expected f4 (float32)");
+  if (a.shape.size() != 2 || (a.shape[1] != 3 && a.shape[1] != 4)) {
+    std::string s;
+    for (size_t d : a.shape) s += (s.empty() ? "" : ", ") + std::to_string(d);
+    fail(name, "point array has shape (" + s + "), expected (N, 3) or (N, 4)");
+  }
+  size_t n = a.shape[0], cols = a.shape[1];
+  PointCloud cloud(n);
+  const float* v = reinterpret_cast<const float*>(a.bytes.data());
+  for (size_t i = 0; i < n; ++i) {
+    float tmp[4] = {0, 0, 0, 0};
+    std::memcpy(tmp, a.bytes.data() + i * cols * 4, cols * 4);
+    cloud[i] = {tmp[0], tmp[1], tmp[2], tmp[3]};
+  }
+  (void)v;
+  return cloud;
+}
+
+// ---- PCD ---------------------------------------------------------------------------------
+
+struct PcdField {
+  std::string name;
+  int size = 4;
+  char type = 'F';
+  int count = 1;
+  size_t offset = 0;  // byte offset inside one point record (binary)
+};
+
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  size_t width = 0, height = 1, points = 0;
+  bool have_points = false, have_width = false;
+  std::string data;
+  size_t data_start = 0;  // byte offset of the data after the DATA line
+  size_t point_bytes = 0;
+  int coord[4] = {-1, -1, -1, -1};  // field index of x, y, z, intensity
+};
+
+std::vector<std::string> split_words(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream in(line);
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+size_t parse_count(const std::string& word, const std::string& name, const std::string& what) {
+  size_t v = 0;
+  auto [p, ec] = std::from_chars(word.data(), word.data() + word.size(), v);
+  if (ec != std::errc() || p != word.data() + word.size()) {
+    fail(name, "PCD header: " + what + " '" + word + "' is not a non-negative integer");
+  }
+  return v;
+}
+
+PcdHeader parse_pcd_header(std::span<const uint8_t> f, const std::string& name) {
+  PcdHeader h;
+  std::vector<size_t> sizes, counts;
+  std::vector<char> types;
+  size_t pos = 0;
+  while (true) {
+    if (pos >= f.size()) fail(name, "PCD header ends before its DATA line (truncated?)");
+    size_t end = pos;
+    while (end < f.size() && f[end] != '\n') ++end;
+    std::string line(reinterpret_cast<const char*>(f.data() + pos), end - pos);
+    pos = std::min(end + 1, f.size());
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto words = split_words(line);
+    if (words.empty() || words[0][0] == '#') continue;
+    const std::string& key = words[0];
+    std::vector<std::string> args(words.begin() + 1, words.end());
+    if (key == "VERSION") {
+    } else if (key == "FIELDS" || key == "COLUMNS") {
+      h.fields.clear();
+      for (auto& a : args) h.fields.push_back({a});
+    } else if (key == "SIZE") {
+      for (auto& a : args) sizes.push_back(parse_count(a, name, "SIZE"));
+    } else if (key == "TYPE") {
+      for (auto& a : args) {
+        if (a.size() != 1 || (a[0] != 'F' && a[0] != 'I' && a[0] != 'U')) fail(name, "PCD header: unsupported TYPE '" + a + "'");
+        types.push_back(a[0]);
+      }
+    } else if (key == "COUNT") {
+      for (auto& a : args) counts.push_back(parse_count(a, name, "COUNT"));
+    } else if (key == "WIDTH" && args.size() == 1) {
+      h.width = parse_count(args[0], name, "WIDTH");
+      h.have_width = true;
+    } else if (key == "HEIGHT" && args.size() == 1) {
+      h.height = parse_count(args[0], name, "HEIGHT");
+    } else if (key == "VIEWPOINT") {
+    } else if (key == "POINTS" && args.size() == 1) {
+      h.points = parse_count(args[0], name, "POINTS");
+      h.have_points = true;
+    } else if (key == "DATA" && args.size() == 1) {
+      h.data = args[0];
+      h.data_start = pos;
+      break;
+    } else {
+      fail(name, "PCD header: unexpected line '" + line.substr(0, 60) + "'");
+    }
+  }
+  if (h.fields.empty()) fail(name, "PCD header has no FIELDS");
+  size_t nf = h.fields.size();
+  if (sizes.size() != nf) fail(name, "PCD header: SIZE has " + std::to_string(sizes.size()) + " entries for " + std::to_string(nf) + " fields");
+  if (types.size() != nf) fail(name, "PCD header: TYPE has " + std::to_string(types.size()) + " entries for " + std::to_string(nf) + " fields");
+  if (counts.empty()) counts.assign(nf, 1);
+  if (counts.size() != nf) fail(name, "PCD header: COUNT has " + std::to_string(counts.size()) + " entries for " + std::to_string(nf) + " fields");
+  for (size_t i = 0; i < nf; ++i) {
+    PcdField& fd = h.fields[i];
+    fd.size = int(sizes[i]);
+    fd.type = types[i];
+    if (counts[i] < 1 || counts[i] > 1 << 20) fail(name, "PCD header: bad COUNT " + std::to_string(counts[i]) + " for field " + fd.name);
+    fd.count = int(counts[i]);
+    bool ok = fd.type == 'F' ? (fd.size == 4 || fd.size == 8)
+                             : (fd.size == 1 || fd.size == 2 || fd.size == 4 || fd.size == 8);
+    if (!ok) fail(name, std::string("PCD header: unsupported TYPE ") + fd.type + " with SIZE " + std::to_string(fd.size) + " for field " + fd.name);
+    fd.offset = h.point_bytes;
+    h.point_bytes += size_t(fd.size) * size_t(fd.count);
+    std::string n = lower(fd.name);
+    int slot = n == "x" ? 0 : n == "y" ? 1 : n == "z" ? 2 : (n == "intensity" || n == "i" || n == "reflectance") ? 3 : -1;
+    if (slot >= 0 && h.coord[slot] < 0) h.coord[slot] = int(i);
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (h.coord[k] < 0) fail(name, std::string("PCD has no field '") + "xyz"[k] + "' (x, y and z are required)");
+  }
+  if (!h.have_points) {
+    if (!h.have_width) fail(name, "PCD header has neither POINTS nor WIDTH");
+    h.points = h.width * h.height;
+  }
+  if (h.have_width && h.width * h.height != h.points) {
+    fail(name, "PCD header: WIDTH x HEIGHT = " + std::to_string(h.width * h.height) + " but POINTS = " + std::to_string(h.points));
+  }
+  if (h.points > (size_t(1) << 32)) fail(name, "PCD header: too many POINTS");
+  return h;
+}
+
+double load_scalar(const uint8_t* p, const PcdField& f) {
+  switch (f.type) {
+    case 'F': {
+      if (f.size == 4) { float v; std::memcpy(&v, p, 4); return v; }
+      double v; std::memcpy(&v, p, 8); return v;
+    }
+    case 'I':
+      switch (f.size) {
+        case 1: { int8_t v; std::memcpy(&v, p, 1); return v; }
+        case 2: { int16_t v; std::memcpy(&v, p, 2); return v; }
+        case 4: { int32_t v; std::memcpy(&v, p, 4); return v; }
+        default: { int64_t v; std::memcpy(&v, p, 8); return double(v); }
+      }
+    default:
+      switch (f.size) {
+        case 1: return p[0];
+        case 2: { uint16_t v; std::memcpy(&v, p, 2); return v; }
+        case 4: { uint32_t v; std::memcpy(&v, p, 4); return v; }
+        default: { uint64_t v; std::memcpy(&v, p, 8); return double(v); }
+      }
+  }
+}
+
+// Point records laid out one after another (binary): record i at base + i * stride, field
+// k of point i at base + i * stride + offset(k). For the field-after-field layout of
+// binary_compressed the caller passes per-field bases instead.
+void points_from_records(const PcdHeader& h, PointCloud& cloud, const uint8_t* const field_base[4],
+                         const size_t field_stride[4]) {
+  for (size_t i = 0; i < h.points; ++i) {
+    float v[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4; ++k) {
+      if (h.coord[k] < 0) continue;
+      v[k] = float(load_scalar(field_base[k] + i * field_stride[k], h.fields[size_t(h.coord[k])]));
+    }
+    cloud[i] = {v[0], v[1], v[2], v[3]};
+  }
+}
+
+PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
+  PcdHeader h = parse_pcd_header(f, name);
+  std::span<const uint8_t> data = f.subspan(h.data_start);
+  PointCloud cloud(h.points);
+  const uint8_t* base[4] = {};
+  size_t stride[4] = {};
+  if (h.data == "binary") {
+    size_t need = h.points * h.point_bytes;
+    if (data.size() < need) {
+      fail(name, "truncated PCD binary data: header declares " + std::to_string(h.points) + " points of " +
+                     std::to_string(h.point_bytes) + " bytes (" + std::to_string(need) + " bytes), file has " +
+                     std::to_string(data.size()));
+    }
+    for (int k = 0; k < 4; ++k) {
+      if (h.coord[k] < 0) continue;
+      base[k] = data.data() + h.fields[size_t(h.coord[k])].offset;
+      stride[k] = h.point_bytes;
+    }
+    points_from_records(h, cloud, base, stride);
+  } else if (h.data == "binary_compressed") {
+    if (data.size() < 8) fail(name, "truncated PCD binary_compressed data (no size words)");
+    uint32_t compressed = 0, raw = 0;
+    std::memcpy(&compressed, data.data(), 4);
+    std::memcpy(&raw, data.data() + 4, 4);
+    size_t need = h.points * h.point_bytes;
+    if (raw != need) {
+      fail(name, "PCD binary_compressed: uncompressed size " + std::to_string(raw) + " disagrees with the header (" +
+                     std::to_string(h.points) + " points x " + std::to_string(h.point_bytes) + " bytes = " +
+                     std::to_string(need) + ")");
+    }
+    if (data.size() - 8 < compressed) {
+      fail(name, "truncated PCD binary_compressed data: " + std::to_string(compressed) + " compressed bytes declared, " +
+                     std::to_string(data.size() - 8) + " present");
+    }
+    std::vector<uint8_t> buffer(need);
+    if (need > 0) {
+      unsigned got = lzf_decompress(data.data() + 8, compressed, buffer.data(), unsigned(need));
+      if (got != need) fail(name, "PCD binary_compressed: corrupt LZF data");
+    }
+    // Field-after-field: field j occupies points * size * count bytes, in header order.
+    size_t field_start = 0;
+    std::vector<size_t> starts;
+    for (const auto& fd : h.fields) {
+      starts.push_back(field_start);
+      field_start += h.points * size_t(fd.size) * size_t(fd.count);
+    }
+    for (int k = 0; k < 4; ++k) {
+      if (h.coord[k] < 0) continue;
+      const PcdField& fd = h.fields[size_t(h.coord[k])];
+      base[k] = buffer.data() + starts[size_t(h.coord[k])];
+      stride[k] = size_t(fd.size) * size_t(fd.count);
+    }
+    points_from_records(h, cloud, base, stride);
+  } else if (h.data == "ascii") {
+    size_t values_per_point = 0;
+    for (const auto& fd : h.fields) values_per_point += size_t(fd.count);
+    std::vector<size_t> first_value(h.fields.size());
+    for (size_t j = 0, acc = 0; j < h.fields.size(); ++j) first_value[j] = acc, acc += size_t(h.fields[j].count);
+    const char* p = reinterpret_cast<const char*>(data.data());
+    const char* end = p + data.size();
+    std::string token;
+    std::vector<double> row(values_per_point);
+    for (size_t i = 0; i < h.points; ++i) {
+      for (size_t v = 0; v < values_per_point; ++v) {
+        while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+        if (p >= end) {
+          fail(name, "truncated PCD ascii data: header declares " + std::to_string(h.points) + " points, data ends in point " +
+                         std::to_string(i));
+        }
+        const char* s = p;
+        while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+        token.assign(s, p);
+        std::string t = lower(token);
+        if (t == "nan" || t == "-nan") row[v] = std::numeric_limits<double>::quiet_NaN();
+        else if (t == "inf" || t == "+inf") row[v] = std::numeric_limits<double>::infinity();
+        else if (t == "-inf") row[v] = -std::numeric_limits<double>::infinity();
+        else {
+          char* stop = nullptr;
+          row[v] = std::strtod(token.c_str(), &stop);
+          if (stop != token.c_str() + token.size()) {
+            fail(name, "PCD ascii: point " + std::to_string(i) + " has a bad number '" + token.substr(0, 30) + "'");
+          }
+        }
+      }
+      float out[4] = {0, 0, 0, 0};
+      for (int k = 0; k < 4; ++k) {
+        if (h.coord[k] >= 0) out[k] = float(row[first_value[size_t(h.coord[k])]]);
+      }
+      cloud[i] = {out[0], out[1], out[2], out[3]};
+    }
+    while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+    if (p != end) fail(name, "PCD ascii: more data than the header's " + std::to_string(h.points) + " points");
+  } else {
+    fail(name, "PCD DATA '" + h.data + "' is not ascii, binary or binary_compressed");
+  }
+  return cloud;
+}
+
+std::string pcd_header(size_t n, const char* data) {
+  return "# .PCD v0.7 - Point Cloud Data file format (written by vkterrain)\nVERSION 0.7\n"
+         "FIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
+         std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data + "\n";
+}
+
+}  // namespace
+
+CloudFormat cloud_format_for(const std::string& path) {
+  std::string p = lower(path);
+  auto ends = [&](const char* e) { return p.size() >= std::strlen(e) && p.compare(p.size() - std::strlen(e), std::string::npos, e) == 0; };
+  if (ends(".bin")) return CloudFormat::KittiBin;
+  if (ends(".pcd")) return CloudFormat::Pcd;
+  if (ends(".npy")) return CloudFormat::Npy;
+  fail(path, "unknown point-cloud extension (expected .bin, .pcd or .npy)");
+}
+
+PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format, const std::string& name,
+                             bool drop_invalid, size_t* dropped) {
+  PointCloud cloud;
+  switch (format) {
+    case CloudFormat::KittiBin: cloud = parse_kitti(file, name); break;
+    case CloudFormat::Pcd: cloud = parse_pcd(file, name); break;
+    case CloudFormat::Npy: cloud = parse_npy_cloud(file, name); break;
+  }
+  check_points(cloud, name, drop_invalid, dropped);
+  return cloud;
+}
+
+PointCloud read_point_cloud(const std::string& path, bool drop_invalid, size_t* dropped) {
+  CloudFormat format = cloud_format_for(path);
+  return parse_point_cloud(read_file_bytes(path), format, path, drop_invalid, dropped);
+}
+
+PointCloud read_point_cloud(const std::string& path, bool drop_invalid) {
+  return read_point_cloud(path, drop_invalid, nullptr);
+}
+
+void write_pcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
+  std::string header;
+  std::vector<uint8_t> out;
+  size_t n = cloud.size();
+  if (encoding == PcdEncoding::Ascii) {
+    std::string text = pcd_header(n, "ascii");
+    char buf[160];
+    for (const Point& p : cloud) {
+      std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g %.9g\n", p.x, p.y, p.z, p.intensity);
+      text += buf;
+    }
+    out.assign(text.begin(), text.end());
+  } else if (encoding == PcdEncoding::Binary) {
+    header = pcd_header(n, "binary");
+    out.assign(header.begin(), header.end());
+    const uint8_t* b = reinterpret_cast<const uint8_t*>(cloud.data());
+    out.insert(out.end(), b, b + n * sizeof(Point));
+  } else {
+    header = pcd_header(n, "binary_compressed");
+    out.assign(header.begin(), header.end());
+    std::vector<float> soa(n * 4);
+    for (size_t i = 0; i < n; ++i) {
+      soa[i] = cloud[i].x;
+      soa[n + i] = cloud[i].y;
+      soa[2 * n + i] = cloud[i].z;
+      soa[3 * n + i] = cloud[i].intensity;
+    }
+    uint32_t raw = uint32_t(soa.size() * 4);
+    std::vector<uint8_t> packed(raw + raw / 16 + 64);
+    uint32_t compressed = raw ? lzf_compress(soa.data(), raw, packed.data(), unsigned(packed.size())) : 0;
+    if (raw && compressed == 0) fail(path, "LZF compression failed");
+    uint8_t words[8];
+    std::memcpy(words, &compressed, 4);
+    std::memcpy(words + 4, &raw, 4);
+    out.insert(out.end(), words, words + 8);
+    out.insert(out.end(), packed.begin(), packed.begin() + compressed);
+  }
+  write_file_bytes(path, out);
+}
+
+void write_point_cloud(const std::string& path, const PointCloud& cloud) {
+  switch (cloud_format_for(path)) {
+    case CloudFormat::KittiBin:
+      write_file_bytes(path, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(cloud.data()), cloud.size() * sizeof(Point)));
+      break;
+    case CloudFormat::Pcd: write_pcd(path, cloud, PcdEncoding::Binary); break;
+    case CloudFormat::Npy: {
+      std::span<const float> flat(reinterpret_cast<const float*>(cloud.data()), cloud.size() * 4);
+      write_npy<float>(path, flat, {cloud.size(), 4});
+      break;
+    }
+  }
+}
+
+}  // namespace vkt::io

@@ -1,0 +1,75 @@
+#version 450
+// Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of one
+// cell per invocation from its binned points; the same float operations as features_of_cell
+// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+const uint F = 6;
+struct Point { float x, y, z, intensity; };
+layout(std430, binding = 0) readonly buffer Sorted { Point pts[]; };
+layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = 2) writeonly buffer Features { float features[]; };
+layout(push_constant) uniform Push {
+  uint cells_per_side;
+  float half_extent;
+  float cell_m;
+  float ridge;
+} pc;
+
+void main() {
+  uint cell = gl_GlobalInvocationID.x;
+  uint n_side = pc.cells_per_side;
+  if (cell >= n_side * n_side) return;
+  uint first = offsets[cell], last = offsets[cell + 1];
+  uint base = cell * F;
+  uint n = last - first;
+  if (n == 0) {
+    for (uint k = 0; k < F; ++k) features[base + k] = 0.0;
+    return;
+  }
+  uint row = cell / n_side, col = cell % n_side;
+  precise float cx = pc.half_extent - (float(row) + 0.5) * pc.cell_m;
+  precise float cy = pc.half_extent - (float(col) + 0.5) * pc.cell_m;
+  float zmin = pts[first].z, zmax = zmin;
+  precise float sx = 0.0, sy = 0.0;
+  for (uint i = first; i < last; ++i) {
+    Point p = pts[i];
+    zmin = min(zmin, p.z);
+    zmax = max(zmax, p.z);
+    sx += p.x - cx;
+    sy += p.y - cy;
+  }
+  float inv_n = 1.0 / float(n);
+  precise float sz = 0.0;
+  for (uint i = first; i < last; ++i) sz += pts[i].z - zmin;
+  precise float mean = zmin + sz * inv_n;
+  precise float mx = sx * inv_n, my = sy * inv_n;
+  precise float szz = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0, sxz = 0.0, syz = 0.0;
+  for (uint i = first; i < last; ++i) {
+    Point p = pts[i];
+    precise float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
+    szz += dz * dz;
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
+    sxz += dx * dz;
+    syz += dy * dz;
+  }
+  precise float lambda = float(n) * pc.ridge;
+  precise float A = sxx + lambda, C = syy + lambda;
+  precise float det = A * C - sxy * sxy;
+  precise float a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
+  precise float ssr = 0.0;
+  for (uint i = first; i < last; ++i) {
+    Point p = pts[i];
+    precise float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
+    precise float r = dz - a * dx - b * dy;
+    ssr += r * r;
+  }
+  features[base + 0] = float(n);
+  features[base + 1] = mean;
+  features[base + 2] = sqrt(szz * inv_n);
+  features[base + 3] = zmax - zmin;
+  features[base + 4] = sqrt(ssr * inv_n);
+}
