@@ -1,1 +1,1 @@
-vkt_area(classify DEPENDS common)
+vkt_area(classify DEPENDS common io)
