@@ -1,0 +1,144 @@
+#include "host/texture/glcm_vulkan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace vkt::texture {
+namespace {
+
+constexpr uint32_t kFeatureGroup = 256;  // power of two: the shader's tree reduction needs it
+
+size_t chunk_for(const Context& ctx, size_t count, size_t offsets, int levels, bool average,
+                 size_t chunk_bytes) {
+  size_t matrix_bytes = offsets * size_t(levels) * size_t(levels) * sizeof(uint32_t);
+  size_t budget = std::min<size_t>(chunk_bytes, ctx.limits().maxStorageBufferRange);
+  size_t by_memory = std::max<size_t>(1, budget / matrix_bytes);
+  size_t by_groups = 65535 / (average ? 1 : offsets);
+  return std::max<size_t>(1, std::min({count, by_memory, by_groups, size_t(65535)}));
+}
+
+FeaturesPush features_push(int levels, const Conventions& c) {
+  FeaturesPush p{};
+  p.levels = uint32_t(levels);
+  p.first_level = float(c.first_level);
+  p.homogeneity_squared = c.homogeneity == Conventions::Homogeneity::Squared;
+  p.energy_root = c.energy == Conventions::Energy::Root;
+  p.correlation_variance = c.correlation == Conventions::Correlation::Variance;
+  p.sum_variance_entropy = c.sum_variance == Conventions::SumVariance::AboutSumEntropy;
+  p.constant_correlation = float(c.constant_correlation);
+  p.inv_ln_base = float(1.0 / std::log(c.log_base));
+  return p;
+}
+
+std::vector<int32_t> flat_offsets(const std::vector<Offset>& offsets) {
+  std::vector<int32_t> v;
+  for (Offset o : offsets) v.insert(v.end(), {o.dx, o.dy});
+  return v;
+}
+
+std::vector<float> offset_scales(const GlcmOptions& o, int height, int width) {
+  std::vector<float> s;
+  for (Offset off : o.offsets) {
+    double total = double(pair_count(off, height, width)) * (o.symmetric ? 2.0 : 1.0);
+    s.push_back(float(1.0 / (total * (o.average ? double(o.offsets.size()) : 1.0))));
+  }
+  return s;
+}
+
+}  // namespace
+
+GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels,
+                       const GlcmOptions& options, const Conventions& conventions, size_t chunk_bytes)
+    : ctx_(ctx),
+      count_(count),
+      height_(height),
+      width_(width),
+      levels_(levels),
+      options_(options),
+      features_push_(features_push(levels, conventions)),
+      matrices_(count * (options.average ? 1 : options.offsets.size())),
+      chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes)),
+      count_kernel_(ctx, "glcm_count", {16, 16, 1}),
+      normalize_kernel_(ctx, "glcm_normalize", {256, 1, 1}),
+      features_kernel_(ctx, "glcm_features", {kFeatureGroup, 1, 1}),
+      levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4),
+      offsets_buf_(ctx, std::span<const int32_t>(flat_offsets(options.offsets))),
+      scale_buf_(ctx, std::span<const float>(offset_scales(options, height, width))),
+      counts_buf_(ctx, chunk_images_ * options.offsets.size() * size_t(levels) * size_t(levels)),
+      matrices_buf_(ctx, chunk_images_ * (options.average ? 1 : options.offsets.size()) * size_t(levels) *
+                             size_t(levels)),
+      features_buf_(ctx, matrices_ * kFeatureCount),
+      list_(ctx) {
+  if (!(conventions.log_base > 1.0)) throw std::invalid_argument("log base must be > 1");
+}
+
+GlcmVulkan::~GlcmVulkan() = default;
+
+void GlcmVulkan::poison_outputs() {
+  matrices_buf_.fill_bytes(0xff);
+  features_buf_.fill_bytes(0xff);
+}
+
+void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images) {
+  const uint32_t A = uint32_t(options_.offsets.size()), L = uint32_t(levels_);
+  const uint32_t out = uint32_t(images * (options_.average ? 1 : A));
+  list.fill(counts_buf_, 0u);
+  list.begin_region("glcm_count");
+  list.dispatch(count_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
+                CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
+                {uint32_t(width_), uint32_t(height_), uint32_t(images)});
+  list.end_region();
+  list.begin_region("glcm_normalize");
+  list.dispatch(normalize_kernel_, {&counts_buf_, &scale_buf_, &matrices_buf_},
+                NormalizePush{L, A, out, options_.symmetric, options_.average}, {out * L * L});
+  list.end_region();
+  FeaturesPush push = features_push_;
+  push.first_matrix = uint32_t(first_image * (options_.average ? 1 : A));
+  list.begin_region("glcm_features");
+  list.dispatch_groups(features_kernel_, {&matrices_buf_, &features_buf_}, push, {out, 1, 1});
+  list.end_region();
+}
+
+std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, std::vector<float>* matrices) {
+  if (batch.count != count_ || batch.height != height_ || batch.width != width_ || batch.levels != levels_) {
+    throw std::invalid_argument("glcm: batch shape differs from the one the pipeline was built for");
+  }
+  validate(batch, options_);
+  {
+    Profiler::CpuScope s(profiler, "glcm_upload");
+    levels_buf_.write_bytes(batch.pixels.data(), batch.pixels.size());
+  }
+  const size_t per_image = options_.average ? 1 : options_.offsets.size();
+  const size_t LL = size_t(levels_) * size_t(levels_);
+  if (matrices) matrices->assign(matrices_ * LL, 0.0f);
+  if (!matrices) {  // every chunk in one submission
+    list_.begin();
+    for (size_t first = 0; first < count_; first += chunk_images_) {
+      record_chunk(list_, first, std::min(chunk_images_, count_ - first));
+    }
+    list_.end();
+    list_.run(profiler);
+  } else {
+    for (size_t first = 0; first < count_; first += chunk_images_) {
+      size_t images = std::min(chunk_images_, count_ - first);
+      list_.begin();
+      record_chunk(list_, first, images);
+      list_.end();
+      list_.run(profiler);
+      matrices_buf_.download(std::span<float>(matrices->data() + first * per_image * LL, images * per_image * LL));
+    }
+  }
+  Profiler::CpuScope s(profiler, "glcm_download");
+  return features_buf_.download();
+}
+
+std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch, const GlcmOptions& options,
+                                        const Conventions& conventions, Profiler* profiler,
+                                        std::vector<float>* matrices) {
+  validate(batch, options);
+  GlcmVulkan pipeline(ctx, batch.count, batch.height, batch.width, batch.levels, options, conventions);
+  return pipeline.run(batch, profiler, matrices);
+}
+
+}  // namespace vkt::texture

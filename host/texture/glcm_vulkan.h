@@ -1,0 +1,81 @@
+// The Vulkan GLCM pipeline: shaders/glcm_count.comp (integer atomics), glcm_normalize.comp
+// (symmetrise, normalise, average) and glcm_features.comp (one workgroup per matrix), all in one
+// command list. Same results as glcm_cpu + features_cpu (host/texture/glcm.h, features.h) in
+// float: within 1e-5 relative per feature (tests/texture).
+//
+// Memory: the raw counts of a chunk of images take images x offsets x L^2 x 4 bytes; big
+// batches at many levels are processed in chunks of at most kChunkBytes (and at most 65535
+// matrices, the workgroup-count limit), recorded into the same command list.
+#pragma once
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "host/texture/features.h"
+#include "host/texture/glcm.h"
+
+namespace vkt::texture {
+
+struct CountPush {
+  uint32_t width, height, images, first_image, levels, offset_count;
+};
+static_assert(sizeof(CountPush) == 24);
+
+struct NormalizePush {
+  uint32_t levels, offset_count, matrices_out, symmetric, average;
+};
+static_assert(sizeof(NormalizePush) == 20);
+
+struct FeaturesPush {
+  uint32_t levels, first_matrix;
+  float first_level;
+  uint32_t homogeneity_squared, energy_root, correlation_variance, sum_variance_entropy;
+  float constant_correlation, inv_ln_base;
+};
+static_assert(sizeof(FeaturesPush) == 36);
+
+// Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
+// called again and again with new pixels of that shape without allocating.
+class GlcmVulkan {
+ public:
+  static constexpr size_t kChunkBytes = size_t(64) << 20;
+
+  GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels, const GlcmOptions& options,
+             const Conventions& conventions, size_t chunk_bytes = kChunkBytes);
+  ~GlcmVulkan();
+
+  // Fills the matrices and features buffers with NaN bytes (tests: an unwritten element fails).
+  void poison_outputs();
+
+  // Features [matrix][kFeatureCount]. With `matrices`, also the normalised GLCMs [matrix][L][L]
+  // (then each chunk is its own submission).
+  std::vector<float> run(const LevelBatch& batch, Profiler* profiler = nullptr,
+                         std::vector<float>* matrices = nullptr);
+
+  size_t matrix_count() const { return matrices_; }
+  size_t chunk_images() const { return chunk_images_; }
+
+ private:
+  void record_chunk(CommandList& list, size_t first_image, size_t images);
+
+  Context& ctx_;
+  size_t count_;
+  int height_, width_, levels_;
+  GlcmOptions options_;
+  FeaturesPush features_push_{};
+  size_t matrices_, chunk_images_;
+  Kernel count_kernel_, normalize_kernel_, features_kernel_;
+  Buffer<uint32_t> levels_buf_;
+  Buffer<int32_t> offsets_buf_;
+  Buffer<float> scale_buf_;
+  Buffer<uint32_t> counts_buf_;
+  Buffer<float> matrices_buf_, features_buf_;
+  CommandList list_;
+};
+
+// One-shot convenience: validate, build the pipeline, run once.
+std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch, const GlcmOptions& options,
+                                        const Conventions& conventions, Profiler* profiler = nullptr,
+                                        std::vector<float>* matrices = nullptr);
+
+}  // namespace vkt::texture
