@@ -194,7 +194,11 @@ void svm_finish_prediction(const SvmModel& model, SvmPrediction& p) {
         r[a * C + b] = std::min(std::max(pr, min_prob), 1 - min_prob);
         r[b * C + a] = 1 - r[a * C + b];
       }
-    couple_pairwise(C, r, prob);
+    if (C == 2) {
+      prob = {r[1], r[2]};  // libsvm >= 3.24 takes the pair's sigmoid directly for two classes
+    } else {
+      couple_pairwise(C, r, prob);
+    }
     uint32_t vote_best = 0, prob_best = 0;
     for (uint32_t c = 1; c < C; ++c) {
       if (votes[c] > votes[vote_best]) vote_best = c;

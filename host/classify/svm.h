@@ -10,7 +10,7 @@
 // in the model's label order); "probability" labels are svm_predict_probability's (argmax of
 // the coupled probabilities). Probabilities: Platt's sigmoid per pair clamped to
 // [1e-7, 1 - 1e-7], then Wu-Lin-Weng coupling (libsvm's multiclass_probability, reproduced
-// here in double).
+// here in double; with two classes the pair sigmoid itself, as libsvm 3.24).
 #pragma once
 #include <cstdint>
 #include <memory>
