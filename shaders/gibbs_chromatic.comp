@@ -26,6 +26,27 @@ layout(push_constant) uniform Push {
 
 uint neighbour_label(uint index) { return labels[index]; }
 
+// Branch-free neighbour count (the SIMD lanes of a CPU driver stay converged): out-of-grid
+// neighbours are read at a clamped index and masked out.
+uint count_fast(uint x, uint y, out uint degree) {
+  uint packed = 0u;
+  degree = 0u;
+  bool has_up = y > 0u, has_down = y + 1u < pc.rows, has_left = x > 0u, has_right = x + 1u < pc.cols;
+  uint row = y * pc.cols;
+  uint up = has_up ? row - pc.cols : row, down = has_down ? row + pc.cols : row;
+  uint left = has_left ? x - 1u : x, right = has_right ? x + 1u : x;
+  bool eight = pc.eight != 0u;
+  bool n[8] = bool[8](has_up, has_down, has_left, has_right, eight && has_up && has_left,
+                      eight && has_up && has_right, eight && has_down && has_left, eight && has_down && has_right);
+  uint idx[8] = uint[8](up + x, down + x, row + left, row + right, up + left, up + right, down + left, down + right);
+  for (int k = 0; k < 8; ++k) {
+    uint l = labels[idx[k]];
+    packed += n[k] ? (1u << (8u * l)) : 0u;
+    degree += n[k] ? 1u : 0u;
+  }
+  return packed;
+}
+
 void main() {
   if (pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold) return;
   uint bx = gl_GlobalInvocationID.x, ry = gl_GlobalInvocationID.y;
@@ -37,14 +58,12 @@ void main() {
   uint changed = 0u;
   for (uint j = 0u; j < 4u; ++j) {
     uint x = px + 2u * (4u * bx + j);
-    if (x >= pc.cols) break;
-    uint index = y * pc.cols + x;
+    uint index = y * pc.cols + min(x, pc.cols - 1u);
     uint old = labels[index];
-    if (old == kUnknown) continue;
     uint degree;
-    uint packed = count_neighbours(int(x), int(y), int(pc.rows), int(pc.cols), pc.eight != 0u, degree);
+    uint packed = count_fast(min(x, pc.cols - 1u), y, degree);
     uint next = gibbs_choose(packed, degree, ef[index], pc.alpha, pc.inv_t, philox_uniform(r[j]));
-    if (next != old) {
+    if (x < pc.cols && old != kUnknown && next != old) {
       labels[index] = next;
       changed += 1u;
     }

@@ -11,7 +11,8 @@ const uint kUnknown = 3u;
 // glibc's expf differ in the last bit): x = n ln2 + r, |r| <= ln2/2, Taylor degree 6 for e^r
 // (relative error < 2e-7), 2^n built from its exponent bits. Below -87: 0.
 float exp_neg(float x) {
-  if (x < uintBitsToFloat(0xc2ae0000u)) return 0.0;
+  bool underflow = x < uintBitsToFloat(0xc2ae0000u);
+  x = max(x, uintBitsToFloat(0xc2ae0000u));  // branch-free: the result is masked below
   precise float n = floor(x * uintBitsToFloat(0x3fb8aa3bu) + 0.5);
   precise float r = x - n * uintBitsToFloat(0x3f317200u);
   r = r - n * uintBitsToFloat(0x35bfbe8eu);
@@ -23,7 +24,7 @@ float exp_neg(float x) {
   p = p * r + 1.0;
   p = p * r + 1.0;
   precise float scaled = p * intBitsToFloat((int(n) + 127) << 23);
-  return scaled;
+  return underflow ? 0.0 : scaled;
 }
 
 // One Gibbs draw for a cell. `packed` holds the neighbour counts per label, 8 bits each

@@ -1,0 +1,95 @@
+// Feature energy (000 Eq. 4): CPU against a double-precision transcription of the equation,
+// shader against CPU bit for bit, empty cells, bad models and bad features.
+#include "host/mrf/energy.h"
+
+#include <cmath>
+
+#include "tests/mrf/field_support.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt::mrf {
+namespace {
+
+double eq4(const float* f, const EnergyModel& m, int c) {
+  double e = 0;
+  for (size_t k = 0; k < m.feature_index.size(); ++k) {
+    double d = double(f[m.feature_index[k]]) - m.mean[c][k], s = m.stddev[c][k];
+    e += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
+  }
+  return e;
+}
+
+TEST(FeatureEnergy, MatchesEquation4AndMarksEmptyCells) {
+  auto f = test::random_field(17, 23, 5);
+  EnergyField field = feature_energy_cpu(f.grid(), f.model);
+  ASSERT_EQ(field.ef.size(), size_t(17 * 23 * 4));
+  size_t empty = 0;
+  for (size_t i = 0; i < field.cells(); ++i) {
+    const float* v = f.values.data() + i * 4;
+    if (v[0] == 0) {
+      ++empty;
+      EXPECT_EQ(field.initial[i], kUnknownLabel);
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(field.ef[i * 4 + c], 0.0f);
+      continue;
+    }
+    double best = 1e300;
+    int arg = -1;
+    for (int c = 0; c < 3; ++c) {
+      double ref = eq4(v, f.model, c);
+      EXPECT_NEAR(field.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i;
+      if (ref < best) best = ref, arg = c;
+    }
+    EXPECT_EQ(field.initial[i], arg) << "cell " << i;
+  }
+  EXPECT_GT(empty, 0u);
+}
+
+TEST(FeatureEnergy, NonFiniteFeaturesAddNothing) {
+  auto f = test::random_field(3, 3, 9, 1.0f, 0.0f);
+  f.values[4 + 2] = NAN;
+  f.values[8 + 3] = INFINITY;
+  EnergyField field = feature_energy_cpu(f.grid(), f.model);
+  for (float e : field.ef) EXPECT_TRUE(std::isfinite(e));
+}
+
+TEST(FeatureEnergy, RejectsBadModelsAndGrids) {
+  auto f = test::random_field(4, 4, 1);
+  EnergyModel m = f.model;
+  m.stddev[1][0] = 0.0f;
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  m = f.model;
+  m.feature_index[0] = 7;
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  m = f.model;
+  m.mean[2].pop_back();
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  m = f.model;
+  m.mean[0][1] = NAN;
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  FeatureGrid g = f.grid();
+  g.values = g.values.subspan(1);
+  EXPECT_THROW(feature_energy_cpu(g, f.model), std::invalid_argument);
+  g = f.grid();
+  g.rows = 0;
+  EXPECT_THROW(feature_energy_cpu(g, f.model), std::invalid_argument);
+}
+
+class FeatureEnergyVulkanTest : public vkt::test::VulkanTest,
+                                public ::testing::WithParamInterface<std::pair<int, int>> {};
+
+TEST_P(FeatureEnergyVulkanTest, ShaderMatchesCpuBitForBit) {
+  auto [rows, cols] = GetParam();
+  auto f = test::random_field(rows, cols, uint32_t(rows * 131 + cols), 2.0f);
+  if (rows * cols > 3) f.values[4 * 2 + 1] = NAN;  // a non-finite feature in a cell with returns
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
+  EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+  EXPECT_EQ(gpu.initial, cpu.initial);
+}
+
+INSTANTIATE_TEST_SUITE_P(OddSizes, FeatureEnergyVulkanTest,
+                         ::testing::Values(std::pair{1, 1}, std::pair{7, 13}, std::pair{200, 200}));
+
+}  // namespace
+}  // namespace vkt::mrf
