@@ -1,0 +1,1 @@
+vkt_area(striper DEPENDS io common sim spectral texture classify)
