@@ -7,3 +7,7 @@ foreach(src ${VKT_BENCHES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE vkt_host benchmark::benchmark)
 endforeach()
+# FFTW (GPL) is the spectral benchmark's peer only, never linked into a vkt_* library.
+if(TARGET bench_spectral)
+  target_link_libraries(bench_spectral PRIVATE fftw3f)
+endif()
