@@ -1,1 +1,1 @@
-vkt_area(mrf DEPENDS io common)
+vkt_area(mrf DEPENDS grid io sim common)

@@ -1,0 +1,88 @@
+#include "host/mrf/evaluate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace vkt::mrf {
+namespace {
+constexpr const char* kNames[4] = {"road", "rough", "obstacle", "unknown"};
+double ratio(uint64_t a, uint64_t b) { return b ? double(a) / double(b) : std::numeric_limits<double>::quiet_NaN(); }
+nlohmann::json number_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+}  // namespace
+
+Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8_t> labels) {
+  if (truth.size() != labels.size()) {
+    throw std::invalid_argument("truth has " + std::to_string(truth.size()) + " cells, labels " +
+                                std::to_string(labels.size()));
+  }
+  Evaluation e;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] > 3 || labels[i] > 3) {
+      throw std::invalid_argument("cell " + std::to_string(i) + ": class id " +
+                                  std::to_string(std::max(truth[i], labels[i])) + " above 3");
+    }
+    ++e.confusion[truth[i]][labels[i]];
+  }
+  e.cells = truth.size();
+  uint64_t correct = 0;
+  for (int c = 0; c < 4; ++c) {
+    uint64_t row = 0, col = 0;
+    for (int k = 0; k < 4; ++k) row += e.confusion[c][k], col += e.confusion[k][c];
+    e.recall[c] = ratio(e.confusion[c][c], row);
+    e.precision[c] = ratio(e.confusion[c][c], col);
+    correct += e.confusion[c][c];
+  }
+  uint64_t drivable = 0, drivable_ok = 0;
+  for (int t = 0; t < 2; ++t) {
+    for (int p = 0; p < 4; ++p) drivable += e.confusion[t][p];
+    drivable_ok += e.confusion[t][0] + e.confusion[t][1];
+  }
+  e.drivable_recall = ratio(drivable_ok, drivable);
+  e.obstacle_recall = e.recall[2];
+  e.accuracy = ratio(correct, e.cells);
+  return e;
+}
+
+nlohmann::json Evaluation::to_json() const {
+  nlohmann::json j;
+  j["classes"] = {"road", "rough", "obstacle", "unknown"};
+  j["confusion"] = confusion;
+  nlohmann::json r = nlohmann::json::object(), p = nlohmann::json::object();
+  for (int c = 0; c < 4; ++c) {
+    r[kNames[c]] = number_or_null(recall[c]);
+    p[kNames[c]] = number_or_null(precision[c]);
+  }
+  j["recall"] = r;
+  j["precision"] = p;
+  j["drivable_recall"] = number_or_null(drivable_recall);
+  j["obstacle_recall"] = number_or_null(obstacle_recall);
+  j["accuracy"] = number_or_null(accuracy);
+  j["cells"] = cells;
+  return j;
+}
+
+std::string Evaluation::table() const {
+  std::string out = "| truth \\ label | road | rough | obstacle | unknown | recall |\n|---|---|---|---|---|---|\n";
+  char buf[256];
+  auto fmt = [&](double v) {
+    if (std::isnan(v)) return std::string("-");
+    std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * v);
+    return std::string(buf);
+  };
+  for (int t = 0; t < 4; ++t) {
+    std::snprintf(buf, sizeof buf, "| %s | %llu | %llu | %llu | %llu | ", kNames[t],
+                  (unsigned long long)confusion[t][0], (unsigned long long)confusion[t][1],
+                  (unsigned long long)confusion[t][2], (unsigned long long)confusion[t][3]);
+    out += buf;
+    out += fmt(recall[t]) + " |\n";
+  }
+  out += "| precision |";
+  for (int c = 0; c < 4; ++c) out += " " + fmt(precision[c]) + " |";
+  out += "  |\n\ndrivable recall " + fmt(drivable_recall) + ", obstacle recall " + fmt(obstacle_recall) +
+         ", accuracy " + fmt(accuracy) + " over " + std::to_string(cells) + " cells\n";
+  return out;
+}
+
+}  // namespace vkt::mrf

@@ -1,0 +1,29 @@
+// Label maps against ground truth (`vkterrain eval`, the quality tests, `vkterrain demo`).
+// confusion[t][p] counts cells of truth class t labelled p (ids 0 road, 1 rough, 2 obstacle,
+// 3 unknown). recall[c] = confusion[c][c] / sum_p confusion[c][p]; precision[c] =
+// confusion[c][c] / sum_t confusion[t][c] (NaN when the denominator is 0, null in JSON).
+// drivable_recall: of the truth road-or-rough cells, the fraction labelled road or rough (000's
+// "drivable"); obstacle_recall = recall[obstacle].
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace vkt::mrf {
+
+struct Evaluation {
+  std::array<std::array<uint64_t, 4>, 4> confusion{};
+  std::array<double, 4> recall{}, precision{};
+  double drivable_recall = 0, obstacle_recall = 0, accuracy = 0;  // accuracy over all cells
+  uint64_t cells = 0;
+  nlohmann::json to_json() const;
+  std::string table() const;  // Markdown: confusion matrix, precision, recall, summary line
+};
+
+// Throws std::invalid_argument when the sizes differ or a label is above 3.
+Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8_t> labels);
+
+}  // namespace vkt::mrf

@@ -1,0 +1,144 @@
+#include "host/mrf/terrain_classifier.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "host/mrf/gibbs_math.h"
+
+namespace vkt::mrf {
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+EnergyModel energy_model_from(const grid::ClassModel& model) {
+  EnergyModel m;
+  m.feature_index = model.feature_index;
+  m.mean = model.mean;
+  m.stddev = model.stddev;
+  m.prepare(grid::kCellFeatureCount, "class model");
+  return m;
+}
+
+struct TerrainClassifier::Gpu {
+  Gpu(Context& ctx, const ClassifierOptions& o, const EnergyModel& model, int n)
+      : features(ctx, o.grid, o.max_points),
+        energy(ctx, n, n, grid::kCellFeatureCount, model),
+        gibbs(ctx, n, n, o.mrf),
+        ef(ctx, size_t(n) * n * 4),
+        labels(ctx, size_t(n) * n),
+        ml(ctx, o.keep_ml_labels ? size_t(n) * n : 1),
+        bin_list(ctx, 16),
+        mrf_list(ctx, 16) {
+    // Recorded once: energies and initial labels, the whole annealing schedule.
+    mrf_list.begin();
+    mrf_list.barrier();  // after the binning list submitted just before
+    mrf_list.begin_region("feature_energy");
+    energy.record(mrf_list, features.features(), ef, labels);
+    mrf_list.end_region();
+    if (o.keep_ml_labels) mrf_list.copy(labels, ml);
+    mrf_list.begin_region("gibbs_sweeps");
+    gibbs.record(mrf_list, ef, labels);
+    mrf_list.end_region();
+    mrf_list.end();
+  }
+  grid::CellFeaturePass features;
+  FeatureEnergyPass energy;
+  GibbsPass gibbs;
+  Buffer<float> ef;
+  Buffer<uint32_t> labels, ml;
+  CommandList bin_list, mrf_list;
+  Profiler profiler;
+};
+
+TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model,
+                                     const ClassifierOptions& options)
+    : ctx_(ctx), options_(options), model_(energy_model_from(model)) {
+  options_.grid.validate();
+  options_.mrf.schedule.check();
+  if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
+  n_ = options_.grid.cells_per_side();
+  size_t cells = size_t(n_) * size_t(n_);
+  labels_.assign(cells, kUnknownLabel);
+  ml_.assign(options_.keep_ml_labels ? cells : 0, kUnknownLabel);
+  wide_.assign(cells, 0);
+  result_.rows = result_.cols = n_;
+  result_.labels = labels_;
+  result_.ml_labels = ml_;
+  result_.sweeps.changes.reserve(size_t(options_.mrf.schedule.max_sweeps));
+  if (ctx_) gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, n_);
+}
+
+TerrainClassifier::~TerrainClassifier() = default;
+
+const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points) {
+  if (points.size() > options_.max_points) {
+    throw std::invalid_argument("classifier: " + std::to_string(points.size()) + " points exceed max_points " +
+                                std::to_string(options_.max_points));
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  result_.timings = {};
+  if (ctx_) {
+    classify_vulkan(points);
+  } else {
+    classify_cpu(points);
+  }
+  finish_counts();
+  result_.timings.total_ms = ms_since(t0);
+  return result_;
+}
+
+void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
+  Gpu& g = *gpu_;
+  auto t = std::chrono::steady_clock::now();
+  g.features.upload(points);
+  g.bin_list.begin();
+  g.bin_list.begin_region("features");
+  g.features.record(g.bin_list);
+  g.bin_list.end_region();
+  g.bin_list.end();
+  result_.timings.upload_ms = ms_since(t);
+  g.profiler.clear();
+  g.bin_list.submit(&g.profiler);
+  g.mrf_list.submit(&g.profiler);
+  g.bin_list.wait();
+  g.mrf_list.wait();
+  for (const PassStats& p : g.profiler.passes()) {
+    if (p.name == "features") result_.timings.features_ms = p.total_ms;
+    if (p.name == "feature_energy") result_.timings.energy_ms = p.total_ms;
+    if (p.name == "gibbs_sweeps") result_.timings.sweeps_ms = p.total_ms;
+  }
+  t = std::chrono::steady_clock::now();
+  g.labels.download(std::span<uint32_t>(wide_));
+  for (size_t i = 0; i < wide_.size(); ++i) labels_[i] = uint8_t(wide_[i] & 3u);
+  if (options_.keep_ml_labels) {
+    g.ml.download(std::span<uint32_t>(wide_));
+    for (size_t i = 0; i < wide_.size(); ++i) ml_[i] = uint8_t(wide_[i] & 3u);
+  }
+  result_.sweeps = g.gibbs.stats();
+  result_.timings.download_ms = ms_since(t);
+}
+
+void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
+  auto t = std::chrono::steady_clock::now();
+  io::PointCloud cloud(points.begin(), points.end());
+  grid::CellFeatures f = grid::compute_cell_features_cpu(cloud, options_.grid);
+  result_.timings.features_ms = ms_since(t);
+  t = std::chrono::steady_clock::now();
+  FeatureGrid fg{f.rows, f.cols, f.features, f.values};
+  EnergyField field = feature_energy_cpu(fg, model_);
+  result_.timings.energy_ms = ms_since(t);
+  t = std::chrono::steady_clock::now();
+  std::copy(field.initial.begin(), field.initial.end(), labels_.begin());
+  if (options_.keep_ml_labels) ml_ = field.initial;
+  result_.sweeps = gibbs_cpu(field, labels_, options_.mrf, options_.cpu_algorithm, 0, &fg, &model_);
+  result_.timings.sweeps_ms = ms_since(t);
+}
+
+void TerrainClassifier::finish_counts() {
+  result_.cells = {};
+  for (uint8_t l : labels_) ++result_.cells[l & 3u];
+}
+
+}  // namespace vkt::mrf

@@ -1,0 +1,87 @@
+// The onboard library API of pipeline A: points in, terrain labels out, once per scan.
+//
+//   vkt::Context ctx;                                   // or nullptr: the CPU reference path
+//   vkt::mrf::TerrainClassifier classifier(&ctx, vkt::grid::ClassModel::builtin(), {});
+//   for (;;) {
+//     const auto& r = classifier.classify(points);      // std::span<const vkt::io::Point>
+//     use(r.labels, r.rows, r.cols);                    // valid until the next classify()
+//   }
+//
+// The constructor creates every pipeline and buffer (sized for options.max_points points) and
+// records the feature-energy + Gibbs command list once. classify() uploads the points, records
+// the small binning list (the point count is a push constant), submits both lists and waits,
+// and downloads the labels into storage owned by the classifier: after the first call no
+// buffer, pipeline or descriptor set is created (the label and timing storage is reused).
+// The CPU path (ctx == nullptr) runs the same algorithms and allocates per call.
+// Thread safety: one classifier is used from one thread at a time (it owns a Vulkan context's
+// queue submissions); two classifiers on two contexts may run in parallel.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "host/grid/cell_features.h"
+#include "host/grid/class_model.h"
+#include "host/grid/grid_spec.h"
+#include "host/io/point_cloud.h"
+#include "host/mrf/energy.h"
+#include "host/mrf/gibbs.h"
+#include "runtime/vkt.h"
+
+namespace vkt::mrf {
+
+// The class model's Gaussians as the energy pass uses them (checked, with derived terms).
+EnergyModel energy_model_from(const grid::ClassModel& model);
+
+struct ClassifierOptions {
+  grid::GridSpec grid;          // 100 m at 0.5 m: 200 x 200 cells
+  MrfOptions mrf;               // alpha, neighbourhood, update, schedule, seed
+  size_t max_points = 262144;   // the largest scan the buffers hold
+  bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
+  CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
+};
+
+struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
+  double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0, total_ms = 0;
+};
+
+struct ScanResult {
+  int rows = 0, cols = 0;
+  std::span<const uint8_t> labels;     // rows x cols: 0 road, 1 rough, 2 obstacle, 3 unknown
+  std::span<const uint8_t> ml_labels;  // per-cell ML (only with keep_ml_labels)
+  std::array<size_t, 4> cells{};       // cells per class
+  SweepStats sweeps;
+  ScanTimings timings;
+};
+
+class TerrainClassifier {
+ public:
+  TerrainClassifier(Context* ctx, const grid::ClassModel& model, const ClassifierOptions& options);
+  ~TerrainClassifier();
+  TerrainClassifier(const TerrainClassifier&) = delete;
+  TerrainClassifier& operator=(const TerrainClassifier&) = delete;
+
+  // Throws std::invalid_argument for more than max_points points (no partial result).
+  const ScanResult& classify(std::span<const io::Point> points);
+  const ClassifierOptions& options() const { return options_; }
+  bool vulkan() const { return ctx_ != nullptr; }
+
+ private:
+  void classify_vulkan(std::span<const io::Point> points);
+  void classify_cpu(std::span<const io::Point> points);
+  void finish_counts();
+
+  Context* ctx_;
+  ClassifierOptions options_;
+  EnergyModel model_;
+  int n_;
+  ScanResult result_;
+  std::vector<uint8_t> labels_, ml_;
+  std::vector<uint32_t> wide_;
+  struct Gpu;
+  std::unique_ptr<Gpu> gpu_;
+};
+
+}  // namespace vkt::mrf
