@@ -40,7 +40,7 @@ RoadSpec road_preset(const std::string& name) {
 }
 
 double road_psd(const RoadSpec& s, double n) {
-  if (!(n > 0)) return 0.0;
+  if (!(n > 0) || (s.n_max > 0 && n > s.n_max)) return 0.0;
   double g = s.gd_n0 * std::pow(std::max(n, s.n_min) / s.n0, -s.waviness);
   if (s.texture_gd > 0) g += s.texture_gd * std::pow(n / s.texture_n, -s.texture_waviness);
   return g;

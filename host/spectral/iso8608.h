@@ -22,6 +22,7 @@ struct RoadSpec {
   double texture_gd = 0;  // Gt(nt), m^2 / (cycles/m); 0: none
   double texture_n = 10;  // nt, cycles/m
   double texture_waviness = 1.0;
+  double n_max = 0;  // cycles/m; above it the PSD is 0 (band-limited roads); 0: up to Nyquist
 };
 
 // 'A'..'H' (either case); throws std::invalid_argument otherwise.

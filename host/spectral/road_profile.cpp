@@ -82,6 +82,11 @@ std::vector<double> displacement(std::span<const double> speed, double speed_rat
 std::vector<double> resample_uniform(std::span<const double> x, std::span<const double> y,
                                      double x0, double dx, size_t count) {
   if (x.size() != y.size() || x.empty()) throw std::invalid_argument("resample: x and y differ in length or are empty");
+  // Slope at sample i from its neighbours (Catmull-Rom on non-uniform abscissae); where x
+  // repeats (a stop) the nearest distinct neighbours are used.
+  auto slope = [&](size_t i, size_t lo, size_t hi) {
+    return x[hi] > x[lo] ? (y[hi] - y[lo]) / (x[hi] - x[lo]) : 0.0;
+  };
   std::vector<double> out(count);
   size_t i = 0;
   for (size_t j = 0; j < count; ++j) {
@@ -93,8 +98,14 @@ std::vector<double> resample_uniform(std::span<const double> x, std::span<const 
     } else if (i + 1 >= x.size()) {
       out[j] = y.back();
     } else {
-      double t = (target - x[i]) / (x[i + 1] - x[i]);  // x[i] <= target < x[i+1]: width > 0
-      out[j] = y[i] + t * (y[i + 1] - y[i]);
+      // Cubic Hermite on [x[i], x[i+1]] (width > 0): linear interpolation would attenuate
+      // short wavelengths (power by (1 - cos(2 pi n dx)) / 3 on average).
+      double h = x[i + 1] - x[i], t = (target - x[i]) / h;
+      double m0 = i > 0 ? slope(i, i - 1, i + 1) : (y[i + 1] - y[i]) / h;
+      double m1 = i + 2 < x.size() ? slope(i + 1, i, i + 2) : (y[i + 1] - y[i]) / h;
+      double t2 = t * t, t3 = t2 * t;
+      out[j] = (2 * t3 - 3 * t2 + 1) * y[i] + (t3 - 2 * t2 + t) * h * m0 + (-2 * t3 + 3 * t2) * y[i + 1] +
+               (t3 - t2) * h * m1;
     }
   }
   return out;

@@ -6,8 +6,8 @@
 //      x(t) = integral of |v| dt (trapezoids). 001 interpolates x(t) itself nearest-neighbour;
 //      that makes x a staircase and y(x) many-valued, so we take the speed nearest-neighbour and
 //      integrate at the sensor rate instead (the same x at the 10 Hz instants, continuous between);
-//   4. y(x) linearly interpolated onto a uniform grid (stops, where x does not advance, keep the
-//      last height) and cut into segments of segment_m metres (4 m, the vehicle's length in 001)
+//   4. y(x) interpolated onto a uniform grid by cubic Hermite (Catmull-Rom slopes; stops, where x
+//      does not advance, keep the last height) and cut into segments of segment_m metres (4 m, the vehicle's length in 001)
 //      of samples_per_segment samples each (dx = segment_m / samples_per_segment); a partial
 //      last segment is dropped.
 #pragma once

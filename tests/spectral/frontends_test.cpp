@@ -109,10 +109,14 @@ TEST(RoadProfile, LowpassAndDisplacement) {
   EXPECT_NEAR(x[999], 12 * 9.99, 1e-9);
   // A stop: x stays put and resampling keeps the height.
   auto y = resample_uniform(std::vector<double>{0, 1, 1, 2}, std::vector<double>{0, 1, 5, 6}, 0, 0.5, 5);
-  EXPECT_DOUBLE_EQ(y[1], 0.5);
+  EXPECT_DOUBLE_EQ(y[0], 0.0);
   EXPECT_DOUBLE_EQ(y[2], 5.0);
-  EXPECT_DOUBLE_EQ(y[3], 5.5);
   EXPECT_DOUBLE_EQ(y[4], 6.0);
+  // The cubic reproduces a line exactly on non-uniform samples.
+  std::vector<double> xs, ys;
+  for (int k = 0; k < 20; ++k) xs.push_back(k * 0.37 + 0.01 * (k % 3)), ys.push_back(2 - xs.back());
+  auto lin = resample_uniform(xs, ys, 0.5, 0.1, 50);
+  for (size_t j = 0; j < lin.size(); ++j) EXPECT_NEAR(lin[j], 2 - (0.5 + 0.1 * j), 1e-12);
 }
 
 // Mean PSD over segments on the 0.5:20:0.5 grid.
@@ -128,12 +132,20 @@ void round_trip(const std::function<double(double)>& speed_of_t, double toleranc
   // Road, then the car driven over it at speed v(t): accelerometer at 2 kHz, GPS speed at 10 Hz.
   const double rate = 2000, duration = 24, road_dx = 0.002;
   RoadSpec spec = road_preset("gravel");
+  // Band-limited below both spatial Nyquist frequencies (100 cycles/m for 2 kHz at 10 m/s, 128
+  // for the 1024-sample segments): otherwise truth and recovery alias differently.
+  spec.n_max = 60;
   auto road = synthesize_road(spec, 400, road_dx, 2024);
   std::vector<double> road_x(road.size());
   for (size_t i = 0; i < road.size(); ++i) road_x[i] = double(i) * road_dx;
-  const size_t n = size_t(duration * rate);
+  // The car is simulated at 4x the accelerometer's rate (its road input is piecewise linear
+  // between simulation samples: at 2 kHz that alone would cost 6 % of the power at 20 cycles/m).
+  const size_t sim = 4, n = size_t(duration * rate) * sim;
+  const double sim_rate = rate * sim;
   std::vector<double> x_true(n, 0.0), speed(size_t(duration * 10) + 1);
-  for (size_t j = 1; j < n; ++j) x_true[j] = x_true[j - 1] + 0.5 * (speed_of_t((j - 1) / rate) + speed_of_t(j / rate)) / rate;
+  for (size_t j = 1; j < n; ++j) {
+    x_true[j] = x_true[j - 1] + 0.5 * (speed_of_t((j - 1) / sim_rate) + speed_of_t(j / sim_rate)) / sim_rate;
+  }
   for (size_t i = 0; i < speed.size(); ++i) speed[i] = speed_of_t(i / 10.0);
   std::vector<double> under_wheel(n);
   for (size_t j = 0; j < n; ++j) {  // the road is uniform: interpolate directly
@@ -141,7 +153,9 @@ void round_trip(const std::function<double(double)>& speed_of_t, double toleranc
     size_t i = size_t(u);
     under_wheel[j] = road[i] + (u - double(i)) * (road[i + 1] - road[i]);
   }
-  auto accel = quarter_car_forward(QuarterCar{}, under_wheel, rate);
+  auto accel_fine = quarter_car_forward(QuarterCar{}, under_wheel, sim_rate, 2);
+  std::vector<double> accel;
+  for (size_t j = 0; j < n; j += sim) accel.push_back(accel_fine[j]);
 
   RoadProfileOptions o;
   o.samples_per_segment = 1024;
@@ -164,10 +178,9 @@ TEST(RoadProfile, RoundTripRecoversTheRoadPsdAtConstantSpeed) {
   round_trip([](double) { return 10.0; }, 0.10);
 }
 
-// 10 Hz speed taken nearest-neighbour jitters the position by up to 0.05 s of speed change;
-// that smears the shortest wavelengths a little: 15 % here (the 10 % contract is constant speed).
+// 7-13 m/s: the 10 Hz speed, low-passed, taken nearest-neighbour and integrated.
 TEST(RoadProfile, RoundTripRecoversTheRoadPsdAtVaryingSpeed) {
-  round_trip([](double t) { return 10.0 + 3.0 * std::sin(2 * pi * t / 12.0); }, 0.15);
+  round_trip([](double t) { return 10.0 + 3.0 * std::sin(2 * pi * t / 12.0); }, 0.10);
 }
 
 TEST(RoadProfile, RejectsBadInput) {
