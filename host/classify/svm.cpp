@@ -92,6 +92,16 @@ void SvmModel::save(const std::string& path) const {
   if (svm_save_model(path.c_str(), model_) != 0) throw std::runtime_error(path + ": cannot write model");
 }
 
+void SvmModel::pad_to(uint32_t dims) {
+  if (dims < dims_ || dims > kMaxDims) throw std::invalid_argument("SVM: cannot narrow the feature dimension");
+  if (dims == dims_) return;
+  std::vector<float> padded(size_t(refs_.rows()) * dims, 0.0f);
+  for (uint32_t r = 0; r < refs_.rows(); ++r)
+    std::copy_n(&refs_.data[size_t(r) * dims_], dims_, &padded[size_t(r) * dims]);
+  refs_.data = std::move(padded);
+  refs_.dims = dims_ = dims;
+}
+
 SvmModel svm_fit(std::span<const float> x, uint32_t dims, std::span<const int32_t> labels,
                  const SvmParams& params) {
   if (dims == 0 || dims > kMaxDims) throw std::invalid_argument("SVM: bad feature dimension");

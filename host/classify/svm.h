@@ -42,6 +42,8 @@ class SvmModel {
 
   static SvmModel load(const std::string& path);  // libsvm's text format
   void save(const std::string& path) const;
+  // Widens the model to `dims` features (libsvm files omit trailing features no SV uses).
+  void pad_to(uint32_t dims);
 
   const svm_model* raw() const { return model_; }
   uint32_t classes() const { return classes_; }
