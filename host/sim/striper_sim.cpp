@@ -49,6 +49,13 @@ class Rng {
     double u1 = std::max(uniform(), 1e-300), u2 = uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
   }
+  // Cheap near-Gaussian noise (Irwin-Hall of four 16-bit uniforms, rescaled to unit variance)
+  // for the per-pixel terms, where Box-Muller's log and cos dominated the rendering time.
+  double noise() {
+    uint64_t r = next();
+    double s = double(r & 0xffff) + double((r >> 16) & 0xffff) + double((r >> 32) & 0xffff) + double(r >> 48);
+    return (s / 65536.0 - 2.0) * 1.7320508075688772;
+  }
   double exponential(double mean) { return -mean * std::log(std::max(uniform(), 1e-300)); }
 
  private:
@@ -166,7 +173,7 @@ class Albedo {
     }
   }
   void add_white(Rng& rng, double amp) {
-    for (auto& x : a_) x += float(amp * rng.normal());
+    for (auto& x : a_) x += float(amp * rng.noise());
   }
   void fill(float value) { std::fill(a_.begin(), a_.end(), value); }
   void disc(double cu, double cv, double r, float value) {
@@ -211,7 +218,7 @@ void gravel_albedo(Albedo& a, Rng& rng) {
       for (int j = std::max(0, cj - 1); j <= std::min(gh - 1, cj + 1); ++j)
         for (int i = std::max(0, ci - 1); i <= std::min(gw - 1, ci + 1); ++i) {
           const Stone& s = stones[size_t(j) * gw + i];
-          double d = std::hypot(u - s.u, v - s.v);
+          double d = (u - s.u) * (u - s.u) + (v - s.v) * (v - s.v);  // squared
           if (d < d1) {
             d2 = d1;
             d1 = d;
@@ -220,6 +227,8 @@ void gravel_albedo(Albedo& a, Rng& rng) {
             d2 = d;
           }
         }
+      d1 = std::sqrt(d1);
+      d2 = std::sqrt(d2);
       double edge = std::min(1.0, (d2 - d1) / 3.0);  // dark gaps between stones
       double shade = 1.0 - 0.25 * std::min(1.0, d1 / cell);
       a.at(u, v) = float(alb * (0.35 + 0.65 * edge) * shade);
@@ -408,11 +417,12 @@ StriperImage render_striper_image(const StriperGeometry& g, const StriperImageSp
   for (int v = 0; v < g.height; ++v) {
     for (int u = 0; u < g.width; ++u) {
       double a = std::clamp(double(albedo.at(u, v)), 0.0, 1.0);
-      double value = 3.0 + ambient * a + 1.5 * rng.normal();
+      double value = 3.0 + ambient * a + 1.5 * rng.noise();
       float row = img.line_row[u];
-      if (!std::isnan(row)) {
-        double d = v - double(row);
-        double band = std::exp(-d * d / (2 * look.sigma_px * look.sigma_px)) + look.halo * std::exp(-std::abs(d) / look.halo_px);
+      double d = std::isnan(row) ? 1e9 : v - double(row), ad = std::abs(d);
+      if (ad < 8 * look.halo_px) {  // beyond, the band is below a hundredth of a grey level
+        double band = look.halo * std::exp(-ad / look.halo_px);
+        if (ad < 8 * look.sigma_px) band += std::exp(-d * d / (2 * look.sigma_px * look.sigma_px));
         value += look.peak * gain[u] * band * (0.3 + 0.7 * a);
       }
       img.image.pixels[size_t(v) * g.width + u] = uint8_t(std::clamp(std::lround(value), 0L, 255L));

@@ -11,5 +11,6 @@ void register_mrf_commands(CommandGroups& groups);       // classify, eval, demo
 void register_spectral_commands(CommandGroups& groups);  // features psd
 void register_texture_commands(CommandGroups& groups);   // features glcm
 void register_classify_commands(CommandGroups& groups);  // classifier commands (pnn, svm, pca, update rule)
+void register_striper_commands(CommandGroups& groups);   // simulate striper, striper
 
 }  // namespace vkt::cli
