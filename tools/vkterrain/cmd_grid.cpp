@@ -1,7 +1,269 @@
+// Pipeline A, front half (issue 3):
+//   vkterrain convert IN OUT            point clouds between .bin, .pcd and .npy
+//   vkterrain simulate scan             HDL-64E S2 scan of a procedural scene with truth
+//   vkterrain features cells SCAN       binning + cell features -> rows x cols x features .npy
+//   vkterrain train --scans DIR...      class model (per class mean/stddev) -> JSON
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "host/grid/cell_features.h"
+#include "host/grid/class_model.h"
+#include "host/io/npy.h"
+#include "host/io/point_cloud.h"
+#include "host/sim/scan_sim.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
+namespace {
 
-void register_grid_commands(CommandGroups& groups) { (void)groups; }
+grid::GridSpec checked_grid(float size, float cell) {
+  grid::GridSpec g{size, cell};
+  try {
+    g.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--grid-size/--cell: ") + e.what());
+  }
+  return g;
+}
+
+io::PointCloud load_cloud(const std::string& path, bool drop_invalid) {
+  size_t dropped = 0;
+  io::PointCloud cloud = io::read_point_cloud(path, drop_invalid, &dropped);
+  if (dropped) warn(path + ": dropped " + std::to_string(dropped) + " points with NaN or infinite values");
+  return cloud;
+}
+
+// ---- convert -------------------------------------------------------------------------------
+
+struct ConvertArgs {
+  std::string in, out, encoding = "binary";
+  bool drop_invalid = false;
+};
+
+void run_convert(const CommonOptions& o, const ConvertArgs& a) {
+  Session session(o, false);
+  io::cloud_format_for(a.out);  // refuse an unknown output extension before reading
+  io::PointCloud cloud;
+  {
+    Profiler::CpuScope s(session.profiler(), "read");
+    cloud = load_cloud(a.in, a.drop_invalid);
+  }
+  {
+    Profiler::CpuScope s(session.profiler(), "write");
+    if (io::cloud_format_for(a.out) == io::CloudFormat::Pcd) {
+      io::PcdEncoding e = a.encoding == "ascii" ? io::PcdEncoding::Ascii
+                          : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
+                                                              : io::PcdEncoding::Binary;
+      io::write_pcd(a.out, cloud, e);
+    } else {
+      io::write_point_cloud(a.out, cloud);
+    }
+  }
+  if (!o.json) std::printf("%s -> %s: %zu points\n", a.in.c_str(), a.out.c_str(), cloud.size());
+  session.finish({{"input", a.in}, {"output", a.out}, {"points", cloud.size()}});
+}
+
+// ---- simulate scan ---------------------------------------------------------------------------
+
+void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, float cell, const std::string& out) {
+  Session session(o, false);
+  s.grid = checked_grid(size, cell);
+  sim::SimulatedScan scan;
+  {
+    Profiler::CpuScope p(session.profiler(), "simulate_scan");
+    try {
+      scan = sim::simulate_scan(s);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("simulate scan: ") + e.what());
+    }
+  }
+  {
+    Profiler::CpuScope p(session.profiler(), "write");
+    sim::write_simulated_scan(out, scan);
+  }
+  size_t classes[4] = {0, 0, 0, 0};
+  for (uint8_t t : scan.truth) ++classes[t];
+  if (!o.json) {
+    std::printf("%s scene, seed %llu: %zu returns of %zu shots, pitch %.2f deg, roll %.2f deg -> %s/{scan.bin,truth.npy,truth.png}\n",
+                s.scene.c_str(), (unsigned long long)s.seed, scan.points.size(), scan.shots, scan.pitch_deg,
+                scan.roll_deg, out.c_str());
+    std::printf("truth %d x %d: road %zu, rough %zu, obstacle %zu, unknown %zu cells\n", scan.rows, scan.cols, classes[0],
+                classes[1], classes[2], classes[3]);
+  }
+  session.finish({{"scene", s.scene}, {"seed", s.seed}, {"points", scan.points.size()}, {"shots", scan.shots},
+                  {"pitch_deg", scan.pitch_deg}, {"roll_deg", scan.roll_deg}, {"rows", scan.rows}, {"cols", scan.cols},
+                  {"cells", {{"road", classes[0]}, {"rough", classes[1]}, {"obstacle", classes[2]}, {"unknown", classes[3]}}},
+                  {"out", out}});
+}
+
+// ---- features cells ---------------------------------------------------------------------------
+
+grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& cloud, const grid::GridSpec& g) {
+  if (Context* ctx = session.context()) return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler());
+  Profiler::CpuScope p(session.profiler(), "cell_features_cpu");
+  return grid::compute_cell_features_cpu(cloud, g);
+}
+
+struct CellArgs {
+  std::string scan, out;
+  float size = 100.0f, cell = 0.5f;
+  bool list = false, drop_invalid = false;
+};
+
+void run_cells(const CommonOptions& o, const CellArgs& a) {
+  if (a.list) {
+    Session session(o, false);
+    auto names = grid::cell_feature_names();
+    if (!o.json) for (const auto& n : names) std::printf("%s\n", n.c_str());
+    session.finish({{"features", names}});
+    return;
+  }
+  if (a.scan.empty()) throw std::runtime_error("features cells: a SCAN file is required (or --list)");
+  if (a.out.empty()) throw std::runtime_error("features cells: --out F.npy is required");
+  if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy") throw std::runtime_error(a.out + ": --out must end in .npy");
+  grid::GridSpec g = checked_grid(a.size, a.cell);
+  Session session(o);
+  io::PointCloud cloud;
+  {
+    Profiler::CpuScope p(session.profiler(), "read");
+    cloud = load_cloud(a.scan, a.drop_invalid);
+  }
+  grid::CellFeatures f = features_on_backend(session, cloud, g);
+  io::write_npy<float>(a.out, f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
+  size_t occupied = 0;
+  for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
+  if (f.dropped_points) warn(a.scan + ": " + std::to_string(f.dropped_points) + " points outside the grid were dropped");
+  if (!o.json) {
+    std::printf("%s: %zu points -> %d x %d cells x %d features (%zu occupied, %zu points outside) -> %s\n",
+                a.scan.c_str(), cloud.size(), f.rows, f.cols, f.features, occupied, f.dropped_points, a.out.c_str());
+  }
+  session.finish({{"scan", a.scan}, {"points", cloud.size()}, {"rows", f.rows}, {"cols", f.cols},
+                  {"features", grid::cell_feature_names()}, {"occupied_cells", occupied},
+                  {"dropped_points", f.dropped_points}, {"out", a.out}});
+}
+
+// ---- train ---------------------------------------------------------------------------------------
+
+struct TrainArgs {
+  std::vector<std::string> scans;
+  std::string out, features;
+  float size = 100.0f, cell = 0.5f;
+};
+
+std::string scan_file_in(const std::string& dir) {
+  for (const char* name : {"scan.bin", "scan.pcd", "scan.npy"}) {
+    if (std::filesystem::exists(dir + "/" + name)) return dir + "/" + name;
+  }
+  throw std::runtime_error(dir + ": no scan.bin, scan.pcd or scan.npy in this directory");
+}
+
+void run_train(const CommonOptions& o, const TrainArgs& a) {
+  std::vector<std::string> names;
+  if (a.features.empty()) {
+    names = grid::default_model_features();
+  } else {
+    std::stringstream ss(a.features);
+    for (std::string n; std::getline(ss, n, ',');) {
+      if (grid::cell_feature_index(n) < 0) throw std::runtime_error("--features: unknown feature '" + n + "' (see `vkterrain features cells --list`)");
+      names.push_back(n);
+    }
+  }
+  grid::GridSpec g = checked_grid(a.size, a.cell);
+  Session session(o);
+  std::vector<grid::CellFeatures> feats;
+  std::vector<std::vector<uint8_t>> truths;
+  for (const auto& dir : a.scans) {
+    io::PointCloud cloud = load_cloud(scan_file_in(dir), false);
+    std::vector<size_t> shape;
+    auto truth = io::read_npy_as<uint8_t>(dir + "/truth.npy", &shape);
+    size_t n = size_t(g.cells_per_side());
+    if (shape.size() != 2 || shape[0] != n || shape[1] != n) {
+      std::string s;
+      for (size_t d : shape) s += (s.empty() ? "" : " x ") + std::to_string(d);
+      throw std::runtime_error(dir + "/truth.npy: shape " + s + " does not match the " + std::to_string(n) + " x " +
+                               std::to_string(n) + " grid (set --grid-size and --cell as in the simulation)");
+    }
+    for (uint8_t t : truth) {
+      if (t > 3) throw std::runtime_error(dir + "/truth.npy: class id " + std::to_string(t) + " is not 0..3");
+    }
+    feats.push_back(features_on_backend(session, cloud, g));
+    truths.push_back(std::move(truth));
+  }
+  grid::ClassModel m;
+  try {
+    m = grid::train_class_model(feats, truths, names);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  m.save(a.out);
+  if (!o.json) {
+    std::printf("trained on %zu scans (road %zu, rough %zu, obstacle %zu cells) -> %s\n", a.scans.size(),
+                m.training_cells[0], m.training_cells[1], m.training_cells[2], a.out.c_str());
+    for (size_t k = 0; k < m.features.size(); ++k) {
+      std::printf("  %-20s road %.4f +- %.4f   rough %.4f +- %.4f   obstacle %.4f +- %.4f\n", m.features[k].c_str(),
+                  m.mean[0][k], m.stddev[0][k], m.mean[1][k], m.stddev[1][k], m.mean[2][k], m.stddev[2][k]);
+    }
+  }
+  session.finish(nlohmann::json::parse(m.to_json()));
+}
+
+}  // namespace
+
+void register_grid_commands(CommandGroups& groups) {
+  static CommonOptions conv_opts;
+  static ConvertArgs conv;
+  CLI::App* c = groups.app->add_subcommand("convert", "convert a point cloud between KITTI .bin, PCD and .npy (by extension)");
+  c->add_option("IN", conv.in, "input point cloud (.bin, .pcd, .npy)")->required();
+  c->add_option("OUT", conv.out, "output point cloud (.bin, .pcd, .npy)")->required();
+  c->add_flag("--drop-invalid", conv.drop_invalid, "drop points with NaN/Inf values (with a counted warning) instead of failing");
+  c->add_option("--pcd-encoding", conv.encoding, "DATA of a .pcd output")
+      ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
+      ->capture_default_str();
+  add_common_options(c, conv_opts, false);
+  c->callback([] { run_convert(conv_opts, conv); });
+
+  static CommonOptions sim_opts;
+  static sim::ScanSimOptions so;
+  static float sim_size = 100.0f, sim_cell = 0.5f;
+  static std::string sim_out;
+  CLI::App* s = groups.simulate->add_subcommand("scan", "simulate an HDL-64E S2 scan with ground truth (scan.bin, truth.npy, truth.png)");
+  s->add_option("--scene", so.scene, "urban, rural or forest")->check(CLI::IsMember(sim::scene_names()))->capture_default_str();
+  s->add_option("--seed", so.seed, "random seed (same seed, same files)")->capture_default_str();
+  s->add_option("--grid-size", sim_size, "truth grid side in metres (10 .. 200)")->capture_default_str();
+  s->add_option("--cell", sim_cell, "truth cell side in metres (>= 0.1)")->capture_default_str();
+  s->add_option("--azimuth-steps", so.azimuth_steps, "shots per laser and turn")->capture_default_str();
+  s->add_option("--range-noise", so.range_noise_m, "range noise sigma (m)")->capture_default_str();
+  s->add_option("--attitude-sigma", so.attitude_sigma_deg, "pitch and roll sigma (degrees)")->capture_default_str();
+  s->add_option("--sensor-height", so.sensor_height_m, "sensor height above the ground (m)")->capture_default_str();
+  s->add_option("--obstacle-density", so.obstacle_density, "multiplies the number of objects")->capture_default_str();
+  s->add_option("--out", sim_out, "output directory")->required();
+  add_common_options(s, sim_opts, false);
+  s->callback([] { run_simulate(sim_opts, so, sim_size, sim_cell, sim_out); });
+
+  static CommonOptions cell_opts;
+  static CellArgs cell;
+  CLI::App* f = groups.features->add_subcommand("cells", "bin a scan into the grid and compute cell features (.npy rows x cols x features)");
+  f->add_option("SCAN", cell.scan, "point cloud (.bin, .pcd, .npy)");
+  f->add_option("--out", cell.out, "output .npy (float32, rows x cols x features, count first)");
+  f->add_option("--grid-size", cell.size, "grid side in metres (10 .. 200)")->capture_default_str();
+  f->add_option("--cell", cell.cell, "cell side in metres (>= 0.1)")->capture_default_str();
+  f->add_flag("--list", cell.list, "print the feature names in order and exit");
+  f->add_flag("--drop-invalid", cell.drop_invalid, "drop points with NaN/Inf values (with a counted warning)");
+  add_common_options(f, cell_opts);
+  f->callback([] { run_cells(cell_opts, cell); });
+
+  static CommonOptions train_opts;
+  static TrainArgs train;
+  CLI::App* t = groups.app->add_subcommand("train", "learn a class model (per class mean/stddev of cell features) from scans with truth");
+  t->add_option("--scans", train.scans, "directories holding scan.bin (or .pcd/.npy) and truth.npy")->required()->expected(1, -1);
+  t->add_option("--out", train.out, "output model JSON")->required();
+  t->add_option("--features", train.features, "comma-separated feature names (default: height_std,height_range,height_disturbance,max_step)");
+  t->add_option("--grid-size", train.size, "grid side in metres, as simulated")->capture_default_str();
+  t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
+  add_common_options(t, train_opts);
+  t->callback([] { run_train(train_opts, train); });
+}
 
 }  // namespace vkt::cli

@@ -1,0 +1,539 @@
+#include "host/sim/scan_sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "host/grid/class_model.h"
+#include "host/io/image.h"
+#include "host/io/npy.h"
+#include "host/sim/hdl64e_s2_elevations.h"
+
+namespace vkt::sim {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr float kRes = 0.1f;      // raster pixel (m)
+constexpr float kExtent = 122.0f; // raster covers [-kExtent, kExtent]^2
+constexpr int kBlock = 16;        // coarse max-height block, in pixels
+constexpr float kObstacleHeight = 0.25f;
+
+enum Material : uint8_t { kAsphalt, kDirt, kGrass, kRock, kBush, kWall, kWood, kMetal, kCar };
+constexpr float kReflectance[] = {0.12f, 0.25f, 0.35f, 0.45f, 0.5f, 0.6f, 0.3f, 0.7f, 0.55f};
+
+// Own RNG (splitmix64 + Box-Muller) so that a seed gives the same scan on every platform.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : s_(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
+  uint64_t next() {
+    uint64_t z = (s_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  float uniform() { return float(next() >> 40) * (1.0f / 16777216.0f); }  // [0, 1)
+  float uniform(float lo, float hi) { return lo + (hi - lo) * uniform(); }
+  float normal() {
+    float u1 = std::max(uniform(), 1e-7f), u2 = uniform();
+    return std::sqrt(-2.0f * std::log(u1)) * std::cos(2.0f * kPi * u2);
+  }
+
+ private:
+  uint64_t s_;
+};
+
+inline uint32_t hash32(uint64_t a) {
+  a ^= a >> 33;
+  a *= 0xff51afd7ed558ccdull;
+  a ^= a >> 33;
+  a *= 0xc4ceb9fe1a85ec53ull;
+  a ^= a >> 33;
+  return uint32_t(a);
+}
+
+// Smooth random field: random values on a lattice of `spacing` metres, bilinear in between.
+class NoiseLayer {
+ public:
+  NoiseLayer(Rng& rng, float spacing, float amplitude) : spacing_(spacing), amp_(amplitude) {
+    n_ = int(2 * kExtent / spacing) + 3;
+    v_.resize(size_t(n_) * n_);
+    for (auto& x : v_) x = rng.uniform(-1.0f, 1.0f);
+  }
+  float operator()(float x, float y) const {
+    float u = (x + kExtent) / spacing_, w = (y + kExtent) / spacing_;
+    int i = std::clamp(int(u), 0, n_ - 2), j = std::clamp(int(w), 0, n_ - 2);
+    float fu = u - float(i), fw = w - float(j);
+    fu = fu * fu * (3 - 2 * fu);
+    fw = fw * fw * (3 - 2 * fw);
+    const float* r0 = &v_[size_t(j) * n_ + i];
+    const float* r1 = r0 + n_;
+    return amp_ * ((r0[0] * (1 - fu) + r0[1] * fu) * (1 - fw) + (r1[0] * (1 - fu) + r1[1] * fu) * fw);
+  }
+
+ private:
+  float spacing_, amp_;
+  int n_;
+  std::vector<float> v_;
+};
+
+struct Raster {
+  int n = 0;
+  std::vector<float> height;
+  std::vector<uint8_t> cls, material;
+  int nb = 0;
+  std::vector<float> block_max;
+
+  explicit Raster(int size) : n(size), height(size_t(size) * size), cls(size_t(size) * size), material(size_t(size) * size) {}
+  size_t index(int ix, int iy) const { return size_t(iy) * size_t(n) + size_t(ix); }
+  int to_pixel(float v) const { return int(std::floor((v + kExtent) / kRes)); }
+  float pixel_center(int i) const { return -kExtent + (float(i) + 0.5f) * kRes; }
+  bool inside(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < n && iy < n; }
+  void build_blocks() {
+    nb = (n + kBlock - 1) / kBlock;
+    block_max.assign(size_t(nb) * nb, -std::numeric_limits<float>::infinity());
+    for (int iy = 0; iy < n; ++iy)
+      for (int ix = 0; ix < n; ++ix) {
+        float& m = block_max[size_t(iy / kBlock) * nb + size_t(ix / kBlock)];
+        m = std::max(m, height[index(ix, iy)]);
+      }
+  }
+};
+
+// Objects raise the surface above the current ground; pixels of an object higher than
+// kObstacleHeight become obstacle, lower rims become rough.
+struct Stamper {
+  Raster& r;
+  void apply(int ix, int iy, float above, Material m) {
+    if (!r.inside(ix, iy) || above <= 0.0f) return;
+    size_t i = r.index(ix, iy);
+    r.height[i] += above;
+    r.material[i] = m;
+    r.cls[i] = above >= kObstacleHeight ? uint8_t(grid::kObstacle) : std::max<uint8_t>(r.cls[i], grid::kRough);
+  }
+  template <class Profile>  // profile(dx, dy) -> height above ground (<= 0 outside)
+  void area(float cx, float cy, float radius, Material m, Profile profile) {
+    int x0 = r.to_pixel(cx - radius), x1 = r.to_pixel(cx + radius);
+    int y0 = r.to_pixel(cy - radius), y1 = r.to_pixel(cy + radius);
+    for (int iy = y0; iy <= y1; ++iy)
+      for (int ix = x0; ix <= x1; ++ix) apply(ix, iy, profile(r.pixel_center(ix) - cx, r.pixel_center(iy) - cy), m);
+  }
+  // Trunks and poles: at least the centre pixel, so thin poles are never lost.
+  void cylinder(float cx, float cy, float radius, float h, Material m) {
+    area(cx, cy, radius + kRes, m, [&](float dx, float dy) { return dx * dx + dy * dy <= radius * radius ? h : 0.0f; });
+    int ix = r.to_pixel(cx), iy = r.to_pixel(cy);
+    if (r.inside(ix, iy) && r.cls[r.index(ix, iy)] != grid::kObstacle) apply(ix, iy, h, m);
+  }
+  void dome(float cx, float cy, float radius, float h, Material m, Rng* rough = nullptr) {
+    uint64_t salt = rough ? rough->next() : 0;
+    area(cx, cy, radius, m, [&](float dx, float dy) {
+      float d2 = (dx * dx + dy * dy) / (radius * radius);
+      if (d2 >= 1.0f) return 0.0f;
+      float v = h * std::sqrt(1.0f - d2);
+      if (rough) v *= 0.75f + 0.25f * float(hash32(salt ^ uint64_t(std::lround(dx * 1000)) * 31 ^ uint64_t(std::lround(dy * 1000)))) / 4294967296.0f;
+      return v;
+    });
+  }
+  // A box of half sizes (hx, hy) rotated by yaw.
+  void box(float cx, float cy, float hx, float hy, float yaw, float h, Material m) {
+    float c = std::cos(yaw), s = std::sin(yaw);
+    area(cx, cy, std::sqrt(hx * hx + hy * hy), m, [&](float dx, float dy) {
+      float u = c * dx + s * dy, v = -s * dx + c * dy;
+      return (std::abs(u) <= hx && std::abs(v) <= hy) ? h : 0.0f;
+    });
+  }
+};
+
+// ---- scene descriptions ------------------------------------------------------------------
+
+struct Scene {
+  // Base terrain before objects: ground height and whether a pixel is road.
+  virtual void ground(float x, float y, float& h, uint8_t& cls, uint8_t& material) const = 0;
+  virtual void objects(Stamper& s, Rng& rng, float density) const = 0;
+  virtual ~Scene() = default;
+};
+
+struct Terrain {
+  NoiseLayer hills, swell, bumps, tufts;
+  Terrain(Rng& rng, float hill_amp, float swell_amp, float bump_amp)
+      : hills(rng, 40.0f, hill_amp), swell(rng, 6.0f, swell_amp), bumps(rng, 0.6f, bump_amp), tufts(rng, 0.35f, 0.8f) {}
+};
+
+// Low vegetation up to `top`: tufts (a 0.35 m noise layer; grazing beams see the tops of the
+// tufts, so the heights of returns vary from tuft to tuft) plus per-pixel blades, patchy
+// through a 5 m noise layer.
+float grass(float x, float y, uint64_t salt, float top, const NoiseLayer& patch, const NoiseLayer& tufts) {
+  uint32_t h = hash32(salt ^ (uint64_t(uint32_t(std::lround(x * 10))) << 32 | uint32_t(std::lround(y * 10))));
+  float density = std::clamp(0.6f + patch(x, y), 0.1f, 1.0f);
+  float tuft = std::clamp(0.5f + tufts(x, y), 0.0f, 1.0f);
+  return top * density * (0.75f * tuft + 0.25f * float(h) / 4294967296.0f);
+}
+
+bool near_road_at_origin(float x, float y) { return std::abs(y) < 8.0f && std::abs(x) < 15.0f; }
+
+struct RuralScene : Scene {
+  Terrain t;
+  NoiseLayer patch;
+  float amp, wavelength, phase;
+  float road_half = 3.0f, ditch_depth = 0.6f;
+  uint64_t salt;
+  float descent_x;
+  RuralScene(Rng& rng)
+      : t(rng, 2.0f, 0.25f, 0.08f), patch(rng, 5.0f, 0.5f), amp(rng.uniform(4, 12)), wavelength(rng.uniform(120, 220)),
+        phase(rng.uniform(0, 2 * kPi)), salt(rng.next()), descent_x(rng.uniform(-60, 60)) {}
+  float center(float x) const { return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase)); }
+  void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
+    float d = std::abs(y - center(x));
+    float base = t.hills(x, y) - t.hills(0, 0);
+    // A descent: the far side (y < -25 m) drops 2.5 m over 5 m between x = descent_x +- 20.
+    if (y < -25.0f && std::abs(x - descent_x) < 20.0f) base -= 2.5f * std::clamp((-25.0f - y) / 5.0f, 0.0f, 1.0f);
+    if (d <= road_half) {
+      h = base + 0.003f * t.bumps(x, y) / 0.08f;
+      cls = grid::kRoad;
+      mat = kAsphalt;
+      return;
+    }
+    float ditch = 0.0f;
+    if (d < road_half + 2.5f) ditch = -ditch_depth * std::sin(kPi * (d - road_half) / 2.5f);
+    h = base + ditch + t.swell(x, y) + t.bumps(x, y) + grass(x, y, salt, 0.3f, patch, t.tufts);
+    cls = grid::kRough;
+    mat = kGrass;
+  }
+  void objects(Stamper& s, Rng& rng, float density) const override {
+    auto off_road = [&](float x, float y, float margin) { return std::abs(y - center(x)) > road_half + margin; };
+    int rocks = int(120 * density), bushes = int(150 * density), trees = int(40 * density);
+    for (int i = 0; i < rocks; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.3f, 1.2f);
+      float h = rng.uniform(0.3f, 1.1f);
+      if (off_road(x, y, r + 0.5f)) s.dome(x, y, r, h, kRock);
+    }
+    for (int i = 0; i < bushes; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.5f, 1.8f);
+      float h = rng.uniform(0.6f, 1.8f);
+      if (off_road(x, y, r + 0.5f)) s.dome(x, y, r, h, kBush, &rng);
+    }
+    for (int i = 0; i < trees; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent);
+      if (off_road(x, y, 4.0f)) s.cylinder(x, y, rng.uniform(0.15f, 0.4f), rng.uniform(6, 14), kWood);
+    }
+    // Fence posts every 4 m along the left side, 5 m from the road centre line.
+    for (float x = -kExtent; x < kExtent; x += 4.0f * std::max(0.25f, 1.0f / std::max(density, 0.01f))) {
+      s.cylinder(x, center(x) + road_half + 3.0f, rng.uniform(0.05f, 0.08f), 1.3f, kWood);
+    }
+    // A 1 m stone wall segment on the right side.
+    float wx = rng.uniform(-50, 50);
+    for (float x = wx - 15; x < wx + 15; x += 0.1f) s.box(x, center(x) - road_half - 6.0f, 0.06f, 0.3f, 0.0f, 1.0f, kRock);
+  }
+};
+
+struct UrbanScene : Scene {
+  Terrain t;
+  NoiseLayer patch;
+  float street_pitch = 60.0f, road_half = 5.0f, sidewalk = 3.0f;
+  float cross_offset;
+  uint64_t salt;
+  UrbanScene(Rng& rng)
+      : t(rng, 0.4f, 0.05f, 0.04f), patch(rng, 4.0f, 0.5f), cross_offset(rng.uniform(-30, 30)), salt(rng.next()) {}
+  // Distance to the nearest street centre line (streets along x at y = k * pitch and along y
+  // at x = cross_offset + k * pitch).
+  float street_distance(float x, float y) const {
+    auto d = [&](float v) { return std::abs(v - street_pitch * std::round(v / street_pitch)); };
+    return std::min(d(y), d(x - cross_offset));
+  }
+  void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
+    float d = street_distance(x, y);
+    float base = t.hills(x, y) - t.hills(0, 0);
+    if (d <= road_half) {
+      h = base + 0.003f * t.bumps(x, y) / 0.04f;
+      cls = grid::kRoad;
+      mat = kAsphalt;
+    } else if (d <= road_half + 0.3f) {  // curb
+      h = base + 0.15f;
+      cls = grid::kRough;
+      mat = kAsphalt;
+    } else if (d <= road_half + sidewalk) {
+      h = base + 0.15f + 0.002f * t.bumps(x, y) / 0.04f;
+      cls = grid::kRoad;
+      mat = kAsphalt;
+    } else {  // lawns between buildings
+      h = base + 0.15f + t.swell(x, y) + t.bumps(x, y) + grass(x, y, salt, 0.15f, patch, t.tufts);
+      cls = grid::kRough;
+      mat = kGrass;
+    }
+  }
+  void objects(Stamper& s, Rng& rng, float density) const override {
+    // Buildings: one per block quadrant, set back 2-8 m from the sidewalk.
+    for (float bx = -120; bx <= 120; bx += street_pitch)
+      for (float by = -120; by <= 120; by += street_pitch) {
+        float cx = cross_offset + bx + street_pitch / 2, cy = by + street_pitch / 2;
+        float room = street_pitch / 2 - road_half - sidewalk;
+        float hx = room - rng.uniform(2, 8), hy = room - rng.uniform(2, 8), h = rng.uniform(6, 20);
+        // Walls only (hollow): rays hit the outer faces, the inside is never seen.
+        s.box(cx, cy + hy, hx, 0.2f, 0, h, kWall);
+        s.box(cx, cy - hy, hx, 0.2f, 0, h, kWall);
+        s.box(cx + hx, cy, 0.2f, hy, 0, h, kWall);
+        s.box(cx - hx, cy, 0.2f, hy, 0, h, kWall);
+      }
+    int cars = int(60 * density), poles = int(80 * density), trees = int(50 * density), hedges = int(40 * density);
+    for (int i = 0; i < cars; ++i) {  // parked along the street edge, never next to the vehicle
+      float x = rng.uniform(-kExtent, kExtent), side = rng.uniform() < 0.5f ? -1.0f : 1.0f;
+      float y = street_pitch * std::round(rng.uniform(-2, 2)) + side * (road_half - 1.1f);
+      if (near_road_at_origin(x, y) && std::abs(x) < 12) continue;
+      s.box(x, y, 2.25f, 0.9f, 0.0f, rng.uniform(1.4f, 1.7f), kCar);
+    }
+    for (int i = 0; i < poles; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), side = rng.uniform() < 0.5f ? -1.0f : 1.0f;
+      float y = street_pitch * std::round(rng.uniform(-2, 2)) + side * (road_half + sidewalk - 0.5f);
+      s.cylinder(x, y, rng.uniform(0.06f, 0.12f), rng.uniform(3, 7), kMetal);
+    }
+    for (int i = 0; i < trees + hedges; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent);
+      if (street_distance(x, y) < road_half + sidewalk + 1.5f) continue;
+      if (i < trees) s.cylinder(x, y, rng.uniform(0.15f, 0.3f), rng.uniform(5, 10), kWood);
+      else s.dome(x, y, rng.uniform(0.6f, 1.2f), rng.uniform(0.5f, 1.2f), kBush, &rng);
+    }
+  }
+};
+
+struct ForestScene : Scene {
+  Terrain t;
+  NoiseLayer patch;
+  float amp, wavelength, phase, track_half = 1.75f;
+  uint64_t salt;
+  ForestScene(Rng& rng)
+      : t(rng, 3.5f, 0.35f, 0.1f), patch(rng, 3.0f, 0.5f), amp(rng.uniform(3, 8)), wavelength(rng.uniform(80, 150)),
+        phase(rng.uniform(0, 2 * kPi)), salt(rng.next()) {}
+  float center(float x) const { return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase)); }
+  void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
+    float d = std::abs(y - center(x));
+    float base = t.hills(x, y) - t.hills(0, 0);
+    if (d <= track_half) {
+      h = base + 0.006f * t.bumps(x, y) / 0.1f;
+      cls = grid::kRoad;
+      mat = kDirt;
+      return;
+    }
+    h = base + t.swell(x, y) + t.bumps(x, y) + grass(x, y, salt, 0.4f, patch, t.tufts);
+    cls = grid::kRough;
+    mat = kGrass;
+  }
+  void objects(Stamper& s, Rng& rng, float density) const override {
+    auto off_track = [&](float x, float y, float margin) { return std::abs(y - center(x)) > track_half + margin; };
+    int trees = int(2500 * density), bushes = int(600 * density), rocks = int(200 * density);
+    for (int i = 0; i < trees; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.12f, 0.45f);
+      if (off_track(x, y, r + 1.0f)) s.cylinder(x, y, r, rng.uniform(8, 20), kWood);
+    }
+    for (int i = 0; i < bushes; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.4f, 1.5f);
+      if (off_track(x, y, r + 0.5f)) s.dome(x, y, r, rng.uniform(0.5f, 1.6f), kBush, &rng);
+    }
+    for (int i = 0; i < rocks; ++i) {
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.3f, 1.0f);
+      if (off_track(x, y, r + 0.5f)) s.dome(x, y, r, rng.uniform(0.3f, 1.0f), kRock);
+    }
+  }
+};
+
+// A calibration scene for tests: flat road everywhere and one 2.5 m wall 10 m ahead,
+// 10 m wide, whose shadow must receive no returns.
+struct WallTestScene : Scene {
+  void ground(float, float, float& h, uint8_t& cls, uint8_t& mat) const override {
+    h = 0.0f;
+    cls = grid::kRoad;
+    mat = kAsphalt;
+  }
+  void objects(Stamper& s, Rng&, float) const override { s.box(10.15f, 0.0f, 0.15f, 5.0f, 0.0f, 2.5f, kWall); }
+};
+
+std::unique_ptr<Scene> make_scene(const std::string& name, Rng& rng) {
+  if (name == "test-wall") return std::make_unique<WallTestScene>();
+  if (name == "rural") return std::make_unique<RuralScene>(rng);
+  if (name == "urban") return std::make_unique<UrbanScene>(rng);
+  if (name == "forest") return std::make_unique<ForestScene>(rng);
+  throw std::invalid_argument("unknown scene '" + name + "' (expected urban, rural or forest)");
+}
+
+Raster build_raster(const Scene& scene, Rng& rng, float density) {
+  Raster r(int(std::lround(2 * kExtent / kRes)));
+  for (int iy = 0; iy < r.n; ++iy) {
+    float y = r.pixel_center(iy);
+    for (int ix = 0; ix < r.n; ++ix) {
+      size_t i = r.index(ix, iy);
+      scene.ground(r.pixel_center(ix), y, r.height[i], r.cls[i], r.material[i]);
+    }
+  }
+  Stamper s{r};
+  scene.objects(s, rng, density);
+  // Terrain steeper than 45 degrees (the descent's edge, ditch walls on slopes) is an obstacle.
+  for (int iy = 1; iy + 1 < r.n; ++iy)
+    for (int ix = 1; ix + 1 < r.n; ++ix) {
+      size_t i = r.index(ix, iy);
+      if (r.cls[i] == grid::kObstacle) continue;
+      float gx = (r.height[i + 1] - r.height[i - 1]) / (2 * kRes);
+      float gy = (r.height[i + size_t(r.n)] - r.height[i - size_t(r.n)]) / (2 * kRes);
+      if (r.material[i] != kGrass && gx * gx + gy * gy > 1.0f) r.cls[i] = grid::kObstacle;
+    }
+  r.build_blocks();
+  return r;
+}
+
+// 2-D Amanatides-Woo walk over cells of size `cell` (in metres, cells indexed from -kExtent)
+// along the ray's horizontal projection, between distances t0 and t1 along the 3-D ray.
+// visit(ix, iy, ta, tb) returns true to stop.
+template <class Visit>
+bool walk(glm::vec3 o, glm::vec3 d, float t0, float t1, float cell, Visit visit) {
+  float px = o.x + d.x * t0 + kExtent, py = o.y + d.y * t0 + kExtent;
+  int ix = int(std::floor(px / cell)), iy = int(std::floor(py / cell));
+  int sx = d.x > 0 ? 1 : -1, sy = d.y > 0 ? 1 : -1;
+  const float inf = std::numeric_limits<float>::infinity();
+  float tdx = d.x != 0 ? cell / std::abs(d.x) : inf, tdy = d.y != 0 ? cell / std::abs(d.y) : inf;
+  float tx = d.x != 0 ? t0 + ((float(ix + (sx > 0)) * cell) - px) / d.x : inf;
+  float ty = d.y != 0 ? t0 + ((float(iy + (sy > 0)) * cell) - py) / d.y : inf;
+  float t = t0;
+  while (t < t1) {
+    float tn = std::min({tx, ty, t1});
+    if (visit(ix, iy, t, tn)) return true;
+    t = tn;
+    if (tx <= ty) ix += sx, tx += tdx;
+    else iy += sy, ty += tdy;
+  }
+  return false;
+}
+
+// Distance along the ray to the first surface hit, or -1.
+float cast(const Raster& r, glm::vec3 o, glm::vec3 d, float t_max) {
+  float hit = -1.0f;
+  const float block = kRes * kBlock;
+  walk(o, d, 0.0f, t_max, block, [&](int bx, int by, float ta, float tb) {
+    if (bx < 0 || by < 0 || bx >= r.nb || by >= r.nb) return true;  // left the scene
+    float zlow = o.z + d.z * (d.z < 0 ? tb : ta);
+    if (zlow > r.block_max[size_t(by) * r.nb + size_t(bx)]) return false;
+    return walk(o, d, ta, tb, kRes, [&](int ix, int iy, float a, float b) {
+      if (!r.inside(ix, iy)) return false;
+      float h = r.height[r.index(ix, iy)];
+      float za = o.z + d.z * a, zb = o.z + d.z * b;
+      if (std::min(za, zb) > h) return false;
+      hit = za <= h ? a : a + (h - za) / d.z;  // a vertical face, or the top surface
+      return true;
+    });
+  });
+  return hit;
+}
+
+}  // namespace
+
+std::vector<std::string> scene_names() { return {"urban", "rural", "forest", "test-wall"}; }
+
+SimulatedScan simulate_scan(const ScanSimOptions& o) {
+  o.grid.validate();
+  if (o.azimuth_steps < 16 || o.azimuth_steps > 100000) throw std::invalid_argument("azimuth steps must be 16 .. 100000");
+  if (!(o.max_range_m > 3.0f && o.max_range_m <= 120.0f)) throw std::invalid_argument("max range must be in (3, 120] m");
+  if (!(o.range_noise_m >= 0.0f && o.range_noise_m < 1.0f)) throw std::invalid_argument("range noise must be in [0, 1) m");
+  if (!(o.sensor_height_m > 0.3f && o.sensor_height_m < 10.0f)) throw std::invalid_argument("sensor height must be in (0.3, 10) m");
+  if (!(o.attitude_sigma_deg >= 0.0f && o.attitude_sigma_deg <= 10.0f)) throw std::invalid_argument("attitude sigma must be in [0, 10] deg");
+  if (!(o.obstacle_density >= 0.0f && o.obstacle_density <= 10.0f)) throw std::invalid_argument("obstacle density must be in [0, 10]");
+  Rng rng(o.seed);
+  auto scene = make_scene(o.scene, rng);
+  Raster r = build_raster(*scene, rng, o.obstacle_density);
+
+  SimulatedScan out;
+  auto clipped = [&](float sigma) { return std::clamp(rng.normal(), -3.0f, 3.0f) * sigma; };
+  out.pitch_deg = clipped(o.attitude_sigma_deg);
+  out.roll_deg = clipped(o.attitude_sigma_deg);
+  // Sensor frame -> level frame: pitch about y (nose down for positive pitch), then roll about x.
+  glm::mat4 rot = glm::rotate(glm::mat4(1.0f), glm::radians(out.pitch_deg), glm::vec3(0, 1, 0));
+  rot = glm::rotate(rot, glm::radians(out.roll_deg), glm::vec3(1, 0, 0));
+  glm::mat3 R(rot);
+  const size_t o_idx = r.index(r.to_pixel(0.0f), r.to_pixel(0.0f));
+  glm::vec3 origin(0.0f, 0.0f, r.height[o_idx] + o.sensor_height_m);
+
+  out.points.reserve(size_t(o.azimuth_steps) * 64);
+  std::vector<uint8_t> hit_obstacle;  // per point: the return came from an obstacle pixel
+  hit_obstacle.reserve(size_t(o.azimuth_steps) * 64);
+  for (int a = 0; a < o.azimuth_steps; ++a) {
+    float az = 2 * kPi * float(a) / float(o.azimuth_steps);
+    for (int laser = 0; laser < 64; ++laser) {
+      float el = kHdl64eS2ElevationsDeg[laser] * kPi / 180.0f;
+      glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      glm::vec3 dw = R * ds;
+      ++out.shots;
+      float noise = rng.normal() * o.range_noise_m;
+      float intensity_noise = rng.normal() * 0.03f;
+      float t = cast(r, origin, dw, o.max_range_m);
+      if (t < 0) continue;
+      float range = t + noise;
+      if (range < 2.5f || range > o.max_range_m) continue;
+      glm::vec3 hw = origin + dw * t;
+      int ix = r.to_pixel(hw.x), iy = r.to_pixel(hw.y);
+      float refl = r.inside(ix, iy) ? kReflectance[r.material[r.index(ix, iy)]] : 0.3f;
+      hit_obstacle.push_back(r.inside(ix, iy) && r.cls[r.index(ix, iy)] == grid::kObstacle);
+      glm::vec3 p = ds * range;  // the sensor measures along its own beam
+      out.points.push_back({p.x, p.y, p.z, std::clamp(refl + intensity_noise, 0.0f, 1.0f)});
+    }
+  }
+
+  // Truth in the level frame at the sensor, then unknown where no return was binned.
+  const GridSpec& g = o.grid;
+  const int n = g.cells_per_side();
+  out.rows = out.cols = n;
+  out.truth.assign(size_t(n) * n, grid::kUnknown);
+  std::vector<uint8_t> has_points(size_t(n) * n, 0);
+  for (size_t i = 0; i < out.points.size(); ++i) {
+    int64_t c = grid::cell_index(g, out.points[i].x, out.points[i].y);
+    if (c >= 0) has_points[size_t(c)] |= uint8_t(1 + 2 * hit_obstacle[i]);
+  }
+  const float half = g.half_extent();
+  for (int row = 0; row < n; ++row) {
+    float x_hi = half - float(row) * g.cell_m, x_lo = x_hi - g.cell_m;
+    int px0 = r.to_pixel(x_lo + 0.5f * kRes), px1 = std::max(px0, r.to_pixel(x_hi - 0.5f * kRes));
+    for (int col = 0; col < n; ++col) {
+      size_t c = size_t(row) * n + col;
+      if (!has_points[c]) continue;
+      float y_hi = half - float(col) * g.cell_m, y_lo = y_hi - g.cell_m;
+      int py0 = r.to_pixel(y_lo + 0.5f * kRes), py1 = std::max(py0, r.to_pixel(y_hi - 0.5f * kRes));
+      int road = 0, obstacle = 0, total = 0;
+      for (int iy = py0; iy <= py1; ++iy)
+        for (int ix = px0; ix <= px1; ++ix) {
+          uint8_t k = r.cls[r.index(ix, iy)];
+          obstacle += k == grid::kObstacle;
+          road += k == grid::kRoad;
+          ++total;
+        }
+      bool seen_obstacle = (has_points[c] & 2) != 0;
+      out.truth[c] = (seen_obstacle || 2 * obstacle >= total) ? grid::kObstacle
+                     : (2 * road >= total ? grid::kRoad : grid::kRough);
+    }
+  }
+  return out;
+}
+
+void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows, int cols) {
+  static const uint8_t colours[4][3] = {{128, 128, 128}, {139, 90, 43}, {220, 0, 0}, {0, 0, 0}};
+  if (rows <= 0 || cols <= 0 || labels.size() != size_t(rows) * size_t(cols)) {
+    throw std::runtime_error(path + ": label grid of " + std::to_string(labels.size()) + " cells is not " +
+                             std::to_string(rows) + " x " + std::to_string(cols));
+  }
+  io::RgbImage img{cols, rows, {}};
+  img.rgb.reserve(labels.size() * 3);
+  for (uint8_t l : labels) {
+    if (l > 3) throw std::runtime_error(path + ": class id " + std::to_string(l) + " is not 0..3");
+    img.rgb.insert(img.rgb.end(), colours[l], colours[l] + 3);
+  }
+  io::write_png(path, img);
+}
+
+void write_simulated_scan(const std::string& dir, const SimulatedScan& scan) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
+  io::write_point_cloud(dir + "/scan.bin", scan.points);
+  io::write_npy<uint8_t>(dir + "/truth.npy", scan.truth, {size_t(scan.rows), size_t(scan.cols)});
+  write_truth_png(dir + "/truth.png", scan.truth, scan.rows, scan.cols);
+}
+
+}  // namespace vkt::sim

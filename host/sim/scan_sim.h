@@ -1,0 +1,76 @@
+// Simulated Velodyne HDL-64E S2 scans with ground truth (pipeline A, 000 Sec. III).
+//
+// A procedural scene is built as a 2.5-D surface on a 0.1 m raster covering +-122 m around
+// the vehicle (height and class per pixel; no overhangs), and each laser shot is ray cast
+// through it (two-level DDA with 1.6 m max-height blocks), so obstacles shadow what is behind
+// them. Scenes (all with the vehicle on a drivable surface at the origin, facing +x):
+//   urban:  a street grid (10 m roads every 60 m, 3 m sidewalks behind 0.15 m curbs), building
+//           walls 6-20 m high, parked cars, street poles, lawns with trees and low hedges.
+//   rural:  a winding 6 m road with 0.6 m ditches, grass fields on rolling hills, rocks,
+//           bushes, thin fence posts, scattered trees, a stone wall and a 2.5 m descent.
+//   forest: a curving 3.5 m dirt track on steeper hills, dense trunks, bushes, rocks,
+//           undergrowth up to 0.4 m.
+//   test-wall: flat road and one 2.5 m high, 10 m wide wall 10 m ahead (checks the shadows).
+// Pixel classes: road (paved or track surface), rough (everything else walkable: grass,
+// undergrowth, curbs, ditches, slopes up to 45 deg), obstacle (any object part >= 0.25 m above
+// its ground, and terrain steeper than 45 deg).
+//
+// Sensor: HDL-64E S2 with the 64 elevations of a real calibration (hdl64e_s2_elevations.h,
+// +4.97 .. -24.85 deg), `azimuth_steps` shots per laser and turn (2048: ~131k shots, ~100-125k
+// returns), returns between 2.5 m and max_range, Gaussian range noise (sigma range_noise_m),
+// mounted sensor_height_m above the ground at the origin; the vehicle's pitch and roll are drawn
+// from N(0, attitude_sigma_deg) clipped to 3 sigma. Points are given in the sensor frame (x
+// forward, y left, z up, tilted with the vehicle), as the sensor reports them; intensity is a
+// material reflectance in [0, 1] with noise.
+//
+// Truth: grid rows x cols (grid_spec.h orientation) in the gravity-aligned frame at the sensor:
+// obstacle if a return binned into the cell hit an obstacle pixel, or if obstacle pixels cover
+// at least half the cell; else road if at least half its pixels are road; else rough; and
+// unknown (3) for every cell that received no return. Returns are binned with grid::cell_index
+// on the sensor-frame points, exactly as the feature pass bins them. (An obstacle whose pixels
+// touch a cell but that no return in the cell hit is invisible to any classifier there.)
+// Deterministic: the same options give the same points and truth on every platform (own RNG).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/grid/grid_spec.h"
+#include "host/io/point_cloud.h"
+
+namespace vkt::sim {
+
+using grid::GridSpec;
+
+struct ScanSimOptions {
+  std::string scene = "rural";  // urban | rural | forest
+  uint64_t seed = 1;
+  GridSpec grid;
+  float sensor_height_m = 2.0f;
+  int azimuth_steps = 2048;
+  float max_range_m = 120.0f;
+  float range_noise_m = 0.02f;
+  float attitude_sigma_deg = 1.0f;
+  float obstacle_density = 1.0f;  // multiplies the number of rocks, bushes, trees, poles, cars
+};
+
+struct SimulatedScan {
+  io::PointCloud points;
+  std::vector<uint8_t> truth;  // rows x cols, class ids (0 road, 1 rough, 2 obstacle, 3 unknown)
+  int rows = 0, cols = 0;
+  float pitch_deg = 0, roll_deg = 0;
+  size_t shots = 0;  // laser shots fired (points.size() returned)
+};
+
+std::vector<std::string> scene_names();  // urban, rural, forest, test-wall
+// Throws std::invalid_argument for an unknown scene or out-of-range options.
+SimulatedScan simulate_scan(const ScanSimOptions& options);
+
+// 000 Fig. 1 colours: road grey (128,128,128), rough brown (139,90,43), obstacle red
+// (220,0,0), unknown black. Throws on a size mismatch or a class id above 3.
+void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows, int cols);
+
+// Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png (creates DIR).
+void write_simulated_scan(const std::string& dir, const SimulatedScan& scan);
+
+}  // namespace vkt::sim

@@ -1,0 +1,146 @@
+// The scan simulator: determinism, sensor geometry, occlusion, truth, and the cell-feature
+// passes agreeing on the CPU and on lavapipe for scans of all three scenes.
+#include "host/sim/scan_sim.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "host/grid/cell_features.h"
+#include "host/grid/class_model.h"
+#include "host/io/image.h"
+#include "host/io/npy.h"
+#include "host/sim/hdl64e_s2_elevations.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt::sim {
+namespace {
+
+ScanSimOptions small(const std::string& scene, uint64_t seed, int steps = 512) {
+  ScanSimOptions o;
+  o.scene = scene;
+  o.seed = seed;
+  o.grid = {40.0f, 0.5f};
+  o.azimuth_steps = steps;
+  return o;
+}
+
+TEST(ScanSim, SameSeedSameScanOtherSeedOtherScan) {
+  SimulatedScan a = simulate_scan(small("rural", 7)), b = simulate_scan(small("rural", 7));
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(io::Point)));
+  EXPECT_EQ(a.truth, b.truth);
+  SimulatedScan c = simulate_scan(small("rural", 8));
+  EXPECT_NE(a.truth, c.truth);
+}
+
+TEST(ScanSim, FullScanHasAboutHundredTwentyThousandReturnsAndRealGeometry) {
+  ScanSimOptions o;
+  o.scene = "urban";
+  o.seed = 3;
+  auto t0 = std::chrono::steady_clock::now();
+  SimulatedScan s = simulate_scan(o);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(s.shots, 2048u * 64u);
+  EXPECT_GT(s.points.size(), 80000u);
+  EXPECT_LE(s.points.size(), s.shots);
+  EXPECT_LT(seconds, 10.0) << "a scan must stay cheap (the MRF tests simulate many)";
+  EXPECT_EQ(s.rows, 200);
+  float max_el = -90, min_el = 90, max_r = 0;
+  for (const auto& p : s.points) {
+    float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+    float el = std::asin(p.z / r) * 180.0f / 3.14159265f;
+    max_el = std::max(max_el, el), min_el = std::min(min_el, el), max_r = std::max(max_r, r);
+    ASSERT_GE(r, 2.4f);
+    ASSERT_GE(p.intensity, 0.0f);
+    ASSERT_LE(p.intensity, 1.0f);
+  }
+  EXPECT_LE(max_el, 4.98f);
+  EXPECT_GE(min_el, -24.86f);
+  EXPECT_LT(min_el, -24.0f);
+  EXPECT_LE(max_r, 120.0f);
+}
+
+TEST(ScanSim, WallCastsAShadowWithoutReturns) {
+  ScanSimOptions o = small("test-wall", 1, 1024);
+  o.attitude_sigma_deg = 0.0f;
+  SimulatedScan s = simulate_scan(o);
+  size_t on_wall = 0, in_shadow = 0, beside = 0;
+  for (const auto& p : s.points) {
+    if (p.x > 9.9f && p.x < 10.4f && std::abs(p.y) < 5.0f) ++on_wall;
+    if (p.x > 10.6f && std::abs(p.y) < 0.45f * p.x) ++in_shadow;
+    if (p.x > 12.0f && std::abs(p.y) > 0.6f * p.x) ++beside;
+  }
+  EXPECT_GT(on_wall, 100u);
+  EXPECT_EQ(in_shadow, 0u);
+  EXPECT_GT(beside, 100u);
+  // Truth: the wall's cells are obstacle, the shadow is unknown, the open ground road.
+  grid::GridSpec g = o.grid;
+  auto cell = [&](float x, float y) { return s.truth[size_t(grid::cell_index(g, x, y))]; };
+  EXPECT_EQ(cell(10.2f, 0.0f), grid::kObstacle);
+  EXPECT_EQ(cell(15.0f, 0.0f), grid::kUnknown);
+  EXPECT_EQ(cell(-8.0f, 0.0f), grid::kRoad);
+}
+
+TEST(ScanSim, EverySceneHasEveryClass) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
+    SimulatedScan s = simulate_scan(small(scene, 11, 1024));
+    size_t n[4] = {0, 0, 0, 0};
+    for (uint8_t t : s.truth) {
+      ASSERT_LE(t, 3);
+      ++n[t];
+    }
+    for (int k = 0; k < 4; ++k) EXPECT_GT(n[k], 10u) << scene << " class " << k;
+  }
+}
+
+TEST(ScanSim, BadOptionsAreRefused) {
+  ScanSimOptions o = small("desert", 1);
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+  o = small("rural", 1);
+  o.grid.size_m = 500;
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+  o = small("rural", 1);
+  o.range_noise_m = NAN;
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+}
+
+TEST(ScanSim, WritesScanTruthAndPicture) {
+  std::string dir = test::temp_dir("sim_write") + "/out";
+  SimulatedScan s = simulate_scan(small("forest", 2, 256));
+  write_simulated_scan(dir, s);
+  io::PointCloud back = io::read_point_cloud(dir + "/scan.bin");
+  EXPECT_EQ(back.size(), s.points.size());
+  std::vector<size_t> shape;
+  EXPECT_EQ(io::read_npy_as<uint8_t>(dir + "/truth.npy", &shape), s.truth);
+  EXPECT_EQ(shape, (std::vector<size_t>{80, 80}));
+  io::GrayImage png = io::read_gray_image(dir + "/truth.png");
+  EXPECT_EQ(png.width, 80);
+  EXPECT_EQ(png.height, 80);
+  EXPECT_THROW(write_truth_png(dir + "/bad.png", {0, 1, 9, 2}, 2, 2), std::runtime_error);
+  EXPECT_THROW(write_truth_png(dir + "/bad.png", {0, 1, 2}, 2, 2), std::runtime_error);
+}
+
+class ScanFeaturesVulkan : public test::VulkanTest {};
+
+TEST_F(ScanFeaturesVulkan, AllScenesBinAndFeaturiseIdentically) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
+    SimulatedScan s = simulate_scan(small(scene, 5, 1024));
+    grid::GridSpec g{30.0f, 0.4f};
+    grid::CellFeatures ref = grid::compute_cell_features_cpu(s.points, g);
+    grid::CellFeaturePass pass(ctx(), g, s.points.size());
+    pass.features().fill_bytes(0xff);
+    pass.run(s.points);
+    grid::CellFeatures got = pass.download();
+    ASSERT_EQ(got.values.size(), ref.values.size());
+    EXPECT_EQ(got.dropped_points, ref.dropped_points);
+    EXPECT_GT(ref.dropped_points, 0u);
+    for (size_t i = 0; i < ref.values.size(); ++i) {
+      float r = ref.values[i], v = got.values[i];
+      if (i % size_t(ref.features) == 0) ASSERT_EQ(v, r) << scene << " count of cell " << i / 6;
+      else ASSERT_LE(std::abs(v - r), 1e-5f * std::abs(r) + 1e-6f) << scene << " element " << i << ": " << v << " vs " << r;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vkt::sim
