@@ -13,6 +13,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "host/texture/features.h"
 #include "host/texture/glcm.h"
@@ -50,7 +51,8 @@ GlcmOptions four_angles() {
 }
 
 // Worst per-feature normwise relative error of `gpu` against the double reference.
-double worst_feature_error(const std::vector<float>& gpu, const std::vector<double>& ref) {
+double worst_feature_error(const std::vector<float>& gpu, const std::vector<double>& ref,
+                           std::string* worst_name) {
   size_t rows = ref.size() / kFeatureCount;
   double worst = 0;
   for (int f = 0; f < kFeatureCount; ++f) {
@@ -61,7 +63,9 @@ double worst_feature_error(const std::vector<float>& gpu, const std::vector<doub
       num += (g - c) * (g - c);
       den += c * c;
     }
-    worst = std::max(worst, den > 0 ? std::sqrt(num / den) : std::sqrt(num));
+    double e = den > 0 ? std::sqrt(num / den) : std::sqrt(num);
+    if (e > worst) *worst_name = feature_names()[f];
+    worst = std::max(worst, e);
   }
   return worst;
 }
@@ -73,9 +77,10 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
   auto conv = paper_conventions();
   GlcmVulkan gpu(context(), count, h, w, L, opt, conv);
   auto got = gpu.run(batch);
-  double err = worst_feature_error(got, features_cpu(glcm_cpu(batch, opt), L, conv));
+  std::string worst;
+  double err = worst_feature_error(got, features_cpu(glcm_cpu(batch, opt), L, conv), &worst);
   if (!(err < 1e-5)) {
-    state.SkipWithError(("Vulkan disagrees with the CPU reference: " + std::to_string(err)).c_str());
+    state.SkipWithError(("Vulkan disagrees with the CPU reference: " + worst + " " + std::to_string(err)).c_str());
     return;
   }
   for (auto _ : state) benchmark::DoNotOptimize(gpu.run(batch));

@@ -1,8 +1,12 @@
 #version 450
-// Haralick features of normalised GLCMs (host/texture/glcm_vulkan.cpp; definitions and
-// sources in host/texture/features.h). One workgroup per matrix: the marginals px, py, p_{x+y},
-// p_{x-y} go to shared memory, then three passes of per-invocation partial sums, each reduced
-// in shared memory by a tree (any power-of-two workgroup size; no subgroup operations).
+// Haralick features of GLCMs (host/texture/glcm_vulkan.cpp; definitions and sources in
+// host/texture/features.h). One workgroup per output matrix, reading the raw integer counts of
+// glcm_count.comp: p(i,j) = sum over the matrix's offsets a of (c_a(i,j) [+ c_a(j,i)]) scale[a].
+// The marginals px, py, p_{x+y}, p_{x-y} are summed exactly in integers per offset and scaled
+// once (float sums of float probabilities cost cluster shade, a small third moment of a
+// near-symmetric distribution, up to 3e-4 of relative accuracy on a 640 x 480 image). They go to
+// shared memory; then three passes of per-invocation partial sums, each reduced in shared
+// memory by a tree (any power-of-two workgroup size; no subgroup operations).
 // Features that depend on i - j only (contrast, dissimilarity, homogeneity, idn, idmn) are
 // summed over p_{x-y}; those on i + j (cluster shade, prominence) over p_{x+y}; HXY - HXY1 is
 // minus the mutual information, summed directly as p log(p / (px py)).
@@ -13,10 +17,14 @@ const uint MAX_LEVELS = 256;
 const uint FEATURES = 21;  // kFeatureCount, enum order of features.h
 const uint WG = gl_WorkGroupSize.x;
 
-layout(std430, binding = 0) readonly buffer Matrices { float P[]; };  // [matrix][L][L]
-layout(std430, binding = 1) buffer Features { float F[]; };           // [matrix][FEATURES]
+layout(std430, binding = 0) readonly buffer Counts { uint C[]; };     // [image][offset][L][L]
+layout(std430, binding = 1) readonly buffer Scale { float scale[]; };  // per offset
+layout(std430, binding = 2) buffer Features { float F[]; };            // [matrix][FEATURES]
 layout(push_constant) uniform Push {
   uint levels;
+  uint offset_count;
+  uint symmetric;
+  uint average;               // 1: one matrix per image, the mean over its offsets
   uint first_matrix;          // output row of this dispatch's first matrix
   float first_level;          // g0: 1 (paper) or 0 (skimage)
   uint homogeneity_squared;   // 0: 1/(1+|i-j|), 1: 1/(1+(i-j)^2)
@@ -52,19 +60,43 @@ void reduce(uint t, inout vec4 v0, inout vec4 v1, inout vec4 v2, inout vec4 v3) 
 
 float xlogx(float x) { return x > 0.0 ? x * log(x) : 0.0; }
 
+// The offsets summed into output matrix m: [first, first + count) of the counts buffer.
+uint first_counts, counts_in_matrix;
+
+uint count_at(uint a, uint i, uint j) {
+  uint base = (first_counts + a) * pc.levels * pc.levels;
+  uint c = C[base + i * pc.levels + j];
+  if (pc.symmetric != 0u) c += C[base + j * pc.levels + i];
+  return c;
+}
+
+float scale_of(uint a) { return scale[(first_counts + a) % pc.offset_count]; }
+
+float p_at(uint i, uint j) {
+  float p = 0.0;
+  for (uint a = 0; a < counts_in_matrix; ++a) p += float(count_at(a, i, j)) * scale_of(a);
+  return p;
+}
+
 void main() {
   uint t = gl_LocalInvocationID.x, m = gl_WorkGroupID.x, L = pc.levels;
-  uint base = m * L * L;
+  first_counts = pc.average != 0u ? m * pc.offset_count : m;
+  counts_in_matrix = pc.average != 0u ? pc.offset_count : 1u;
   float g0 = pc.first_level, fL = float(L);
   if (t == 0) { nonzero_x = 0; nonzero_y = 0; }
   barrier();
 
-  // Marginals.
+  // Marginals: exact integer sums per offset, scaled once.
   for (uint i = t; i < L; i += WG) {
     float sx = 0.0, sy = 0.0;
-    for (uint j = 0; j < L; ++j) {
-      sx += P[base + i * L + j];
-      sy += P[base + j * L + i];
+    for (uint a = 0; a < counts_in_matrix; ++a) {
+      uint cx = 0, cy = 0;
+      for (uint j = 0; j < L; ++j) {
+        cx += count_at(a, i, j);
+        cy += count_at(a, j, i);
+      }
+      sx += float(cx) * scale_of(a);
+      sy += float(cy) * scale_of(a);
     }
     px[i] = sx; py[i] = sy;
     lpx[i] = sx > 0.0 ? log(sx) : 0.0;
@@ -75,14 +107,22 @@ void main() {
   for (uint k = t; k < 2 * L - 1; k += WG) {
     uint i0 = k < L ? 0 : k - L + 1, i1 = min(k, L - 1);
     float s = 0.0;
-    for (uint i = i0; i <= i1; ++i) s += P[base + i * L + (k - i)];
+    for (uint a = 0; a < counts_in_matrix; ++a) {
+      uint c = 0;
+      for (uint i = i0; i <= i1; ++i) c += count_at(a, i, k - i);
+      s += float(c) * scale_of(a);
+    }
     psum[k] = s;
   }
   for (uint k = t; k < L; k += WG) {
     float s = 0.0;
-    for (uint i = 0; i + k < L; ++i) {
-      s += P[base + i * L + i + k];
-      if (k > 0) s += P[base + (i + k) * L + i];
+    for (uint a = 0; a < counts_in_matrix; ++a) {
+      uint c = 0;
+      for (uint i = 0; i + k < L; ++i) {
+        c += count_at(a, i, i + k);
+        if (k > 0) c += count_at(a, i + k, i);
+      }
+      s += float(c) * scale_of(a);
     }
     pdiff[k] = s;
   }
@@ -123,9 +163,9 @@ void main() {
   // Pass 3: the joint distribution itself.
   vec4 c0 = vec4(0), c1 = vec4(0), c2 = vec4(0), c3 = vec4(0);
   for (uint e = t; e < L * L; e += WG) {
-    float v = P[base + e];
+    uint i = e / L, j = e - i * L;
+    float v = p_at(i, j);
     if (v > 0.0) {
-      uint i = e / L, j = e - i * L;
       float fa = float(i) + g0, fb = float(j) + g0, lv = log(v);
       c0 += vec4(fa * fb * v, v * v, -v * lv, (fa - mux) * (fb - muy) * v);
       c1.x += v * (lv - lpx[i] - lpy[j]);

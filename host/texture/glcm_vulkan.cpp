@@ -66,8 +66,6 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       offsets_buf_(ctx, std::span<const int32_t>(flat_offsets(options.offsets))),
       scale_buf_(ctx, std::span<const float>(offset_scales(options, height, width))),
       counts_buf_(ctx, chunk_images_ * options.offsets.size() * size_t(levels) * size_t(levels)),
-      matrices_buf_(ctx, chunk_images_ * (options.average ? 1 : options.offsets.size()) * size_t(levels) *
-                             size_t(levels)),
       features_buf_(ctx, matrices_ * kFeatureCount),
       list_(ctx) {
   if (!(conventions.log_base > 1.0)) throw std::invalid_argument("log base must be > 1");
@@ -76,11 +74,18 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
 GlcmVulkan::~GlcmVulkan() = default;
 
 void GlcmVulkan::poison_outputs() {
-  matrices_buf_.fill_bytes(0xff);
+  ensure_matrices();
+  matrices_buf_->fill_bytes(0xff);
   features_buf_.fill_bytes(0xff);
 }
 
-void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images) {
+void GlcmVulkan::ensure_matrices() {
+  if (matrices_buf_) return;
+  size_t per_image = options_.average ? 1 : options_.offsets.size();
+  matrices_buf_ = std::make_unique<Buffer<float>>(ctx_, chunk_images_ * per_image * size_t(levels_) * size_t(levels_));
+}
+
+void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images, bool with_matrices) {
   const uint32_t A = uint32_t(options_.offsets.size()), L = uint32_t(levels_);
   const uint32_t out = uint32_t(images * (options_.average ? 1 : A));
   list.fill(counts_buf_, 0u);
@@ -89,15 +94,21 @@ void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t imag
                 CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
                 {uint32_t(width_), uint32_t(height_), uint32_t(images)});
   list.end_region();
-  list.begin_region("glcm_normalize");
-  list.dispatch(normalize_kernel_, {&counts_buf_, &scale_buf_, &matrices_buf_},
-                NormalizePush{L, A, out, options_.symmetric, options_.average}, {out * L * L});
-  list.end_region();
   FeaturesPush push = features_push_;
+  push.offset_count = A;
+  push.symmetric = options_.symmetric;
+  push.average = options_.average;
   push.first_matrix = uint32_t(first_image * (options_.average ? 1 : A));
   list.begin_region("glcm_features");
-  list.dispatch_groups(features_kernel_, {&matrices_buf_, &features_buf_}, push, {out, 1, 1});
+  list.dispatch_groups(features_kernel_, {&counts_buf_, &scale_buf_, &features_buf_}, push, {out, 1, 1});
   list.end_region();
+  if (with_matrices) {  // reads the counts only, so it may overlap the features pass
+    list.concurrent();
+    list.begin_region("glcm_normalize");
+    list.dispatch(normalize_kernel_, {&counts_buf_, &scale_buf_, matrices_buf_.get()},
+                  NormalizePush{L, A, out, options_.symmetric, options_.average}, {out * L * L});
+    list.end_region();
+  }
 }
 
 std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, std::vector<float>* matrices) {
@@ -111,11 +122,14 @@ std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, 
   }
   const size_t per_image = options_.average ? 1 : options_.offsets.size();
   const size_t LL = size_t(levels_) * size_t(levels_);
-  if (matrices) matrices->assign(matrices_ * LL, 0.0f);
+  if (matrices) {
+    matrices->assign(matrices_ * LL, 0.0f);
+    ensure_matrices();
+  }
   if (!matrices) {  // every chunk in one submission
     list_.begin();
     for (size_t first = 0; first < count_; first += chunk_images_) {
-      record_chunk(list_, first, std::min(chunk_images_, count_ - first));
+      record_chunk(list_, first, std::min(chunk_images_, count_ - first), false);
     }
     list_.end();
     list_.run(profiler);
@@ -123,10 +137,10 @@ std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, 
     for (size_t first = 0; first < count_; first += chunk_images_) {
       size_t images = std::min(chunk_images_, count_ - first);
       list_.begin();
-      record_chunk(list_, first, images);
+      record_chunk(list_, first, images, true);
       list_.end();
       list_.run(profiler);
-      matrices_buf_.download(std::span<float>(matrices->data() + first * per_image * LL, images * per_image * LL));
+      matrices_buf_->download(std::span<float>(matrices->data() + first * per_image * LL, images * per_image * LL));
     }
   }
   Profiler::CpuScope s(profiler, "glcm_download");

@@ -1,6 +1,7 @@
-// The Vulkan GLCM pipeline: shaders/glcm_count.comp (integer atomics), glcm_normalize.comp
-// (symmetrise, normalise, average) and glcm_features.comp (one workgroup per matrix), all in one
-// command list. Same results as glcm_cpu + features_cpu (host/texture/glcm.h, features.h) in
+// The Vulkan GLCM pipeline: shaders/glcm_count.comp (integer atomics) and glcm_features.comp
+// (one workgroup per matrix, reading the integer counts: symmetrisation, normalisation and
+// averaging happen there), all in one command list; glcm_normalize.comp writes the normalised
+// float matrices only when the caller asks for them. Same results as glcm_cpu + features_cpu (host/texture/glcm.h, features.h) in
 // float: within 1e-5 relative per feature (tests/texture).
 //
 // Memory: the raw counts of a chunk of images take images x offsets x L^2 x 4 bytes; big
@@ -27,12 +28,12 @@ struct NormalizePush {
 static_assert(sizeof(NormalizePush) == 20);
 
 struct FeaturesPush {
-  uint32_t levels, first_matrix;
+  uint32_t levels, offset_count, symmetric, average, first_matrix;
   float first_level;
   uint32_t homogeneity_squared, energy_root, correlation_variance, sum_variance_entropy;
   float constant_correlation, inv_ln_base;
 };
-static_assert(sizeof(FeaturesPush) == 36);
+static_assert(sizeof(FeaturesPush) == 48);
 
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
 // called again and again with new pixels of that shape without allocating.
@@ -44,7 +45,7 @@ class GlcmVulkan {
              const Conventions& conventions, size_t chunk_bytes = kChunkBytes);
   ~GlcmVulkan();
 
-  // Fills the matrices and features buffers with NaN bytes (tests: an unwritten element fails).
+  // Fills the (allocated) matrices and features buffers with NaN bytes (tests: an unwritten element fails).
   void poison_outputs();
 
   // Features [matrix][kFeatureCount]. With `matrices`, also the normalised GLCMs [matrix][L][L]
@@ -56,7 +57,8 @@ class GlcmVulkan {
   size_t chunk_images() const { return chunk_images_; }
 
  private:
-  void record_chunk(CommandList& list, size_t first_image, size_t images);
+  void ensure_matrices();
+  void record_chunk(CommandList& list, size_t first_image, size_t images, bool with_matrices);
 
   Context& ctx_;
   size_t count_;
@@ -69,7 +71,8 @@ class GlcmVulkan {
   Buffer<int32_t> offsets_buf_;
   Buffer<float> scale_buf_;
   Buffer<uint32_t> counts_buf_;
-  Buffer<float> matrices_buf_, features_buf_;
+  Buffer<float> features_buf_;
+  std::unique_ptr<Buffer<float>> matrices_buf_;  // allocated on the first run that wants matrices
   CommandList list_;
 };
 

@@ -89,6 +89,25 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"L64_odd_offsets", 3, 21, 37, 64, {{2, -1}, {-3, 0}, {0, -2}}, false, true, "paper"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
+// A camera-sized smooth texture (the benchmark's): near-symmetric level distributions make
+// cluster shade a small difference of large terms, the hardest case for float accuracy.
+TEST_F(GlcmVulkanTest, CameraSizedSmoothTextureMatches) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<uint8_t> raw(480 * 640);
+  for (int y = 0; y < 480; ++y) {
+    double walk = u(rng);
+    for (int x = 0; x < 640; ++x) {
+      walk = std::clamp(walk + 0.1 * (u(rng) - 0.5), 0.0, 1.0);
+      raw[y * 640 + x] = uint8_t(std::min(255.0, 255.0 * (0.7 * walk + 0.3 * u(rng))));
+    }
+  }
+  for (int L : {32, 256}) {
+    SCOPED_TRACE(L);
+    expect_equivalent(ctx(), quantize_u8(raw, 1, 480, 640, L), GlcmOptions{kFour, true, false}, paper_conventions());
+  }
+}
+
 TEST_F(GlcmVulkanTest, AlternativeConventionsMatch) {
   auto b = random_texture(3, 24, 24, 16, 99);
   Conventions c = paper_conventions();
