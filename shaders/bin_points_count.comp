@@ -1,6 +1,8 @@
 #version 450
 // Binning, step 1 of 3: the cell of every point (or 0xffffffff when it is outside the grid or
 // not finite) and integer atomic counts per cell. Mirrors vkt::grid::cell_index (grid_spec.h).
+// Dropped points are not counted here (one shared counter would serialise the atomics): the
+// host takes points - offsets[cells] after the scan.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -8,7 +10,6 @@ struct Point { float x, y, z, intensity; };
 layout(std430, binding = 0) readonly buffer Points { Point points[]; };
 layout(std430, binding = 1) writeonly buffer CellOf { uint cell_of[]; };
 layout(std430, binding = 2) buffer Counts { uint counts[]; };
-layout(std430, binding = 3) buffer Dropped { uint dropped; };
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -33,6 +34,5 @@ void main() {
     }
   }
   cell_of[i] = cell;
-  if (cell == 0xffffffffu) atomicAdd(dropped, 1u);
-  else atomicAdd(counts[cell], 1u);
+  if (cell != 0xffffffffu) atomicAdd(counts[cell], 1u);
 }

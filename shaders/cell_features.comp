@@ -31,24 +31,23 @@ void main() {
   uint row = cell / n_side, col = cell % n_side;
   precise float cx = pc.half_extent - (float(row) + 0.5) * pc.cell_m;
   precise float cy = pc.half_extent - (float(col) + 0.5) * pc.cell_m;
-  float zmin = pts[first].z, zmax = zmin;
-  precise float sx = 0.0, sy = 0.0;
+  float zref = pts[first].z;
+  float zmin = zref, zmax = zref;
+  precise float sx = 0.0, sy = 0.0, sz = 0.0;
   for (uint i = first; i < last; ++i) {
     Point p = pts[i];
     zmin = min(zmin, p.z);
     zmax = max(zmax, p.z);
     sx += p.x - cx;
     sy += p.y - cy;
+    sz += p.z - zref;
   }
   float inv_n = 1.0 / float(n);
-  precise float sz = 0.0;
-  for (uint i = first; i < last; ++i) sz += pts[i].z - zmin;
-  precise float mean = zmin + sz * inv_n;
-  precise float mx = sx * inv_n, my = sy * inv_n;
+  precise float mx = sx * inv_n, my = sy * inv_n, mz = sz * inv_n;
   precise float szz = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0, sxz = 0.0, syz = 0.0;
   for (uint i = first; i < last; ++i) {
     Point p = pts[i];
-    precise float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
+    precise float dz = (p.z - zref) - mz, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
     szz += dz * dz;
     sxx += dx * dx;
     sxy += dx * dy;
@@ -60,13 +59,9 @@ void main() {
   precise float A = sxx + lambda, C = syy + lambda;
   precise float det = A * C - sxy * sxy;
   precise float a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
-  precise float ssr = 0.0;
-  for (uint i = first; i < last; ++i) {
-    Point p = pts[i];
-    precise float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
-    precise float r = dz - a * dx - b * dy;
-    ssr += r * r;
-  }
+  precise float fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
+  precise float ssr = max(0.0, szz - 2.0 * (a * sxz + b * syz) + fit);
+  precise float mean = zref + mz;
   features[base + 0] = float(n);
   features[base + 1] = mean;
   features[base + 2] = sqrt(szz * inv_n);

@@ -14,20 +14,24 @@ void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float 
   const size_t n = pts.size();
   for (int k = 0; k < kCellFeatureCount; ++k) out[k] = 0.0f;
   if (n == 0) return;
-  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin, sx = 0, sy = 0;
+  // Pass 1: extremes and sums of x, y, z shifted by the cell centre and the first point's z
+  // (shifts keep the float sums small; which point comes first does not change the result
+  // beyond rounding).
+  const float zref = pts[0].z;
+  float zmin = zref, zmax = zref, sx = 0, sy = 0, sz = 0;
   for (const auto& p : pts) {
     zmin = std::min(zmin, p.z);
     zmax = std::max(zmax, p.z);
     sx += p.x - cx;
     sy += p.y - cy;
+    sz += p.z - zref;
   }
   const float inv_n = 1.0f / float(n);
-  float sz = 0;
-  for (const auto& p : pts) sz += p.z - zmin;
-  const float mean = zmin + sz * inv_n, mx = sx * inv_n, my = sy * inv_n;
+  const float mx = sx * inv_n, my = sy * inv_n, mz = sz * inv_n;
+  // Pass 2: centred second moments.
   float szz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
   for (const auto& p : pts) {
-    const float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
+    const float dz = (p.z - zref) - mz, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
     szz += dz * dz;
     sxx += dx * dx;
     sxy += dx * dy;
@@ -35,18 +39,15 @@ void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float 
     sxz += dx * dz;
     syz += dy * dz;
   }
+  // Ridge plane fit dz = a dx + b dy and its residual sum of squares in closed form.
   const float lambda = float(n) * ridge;
   const float A = sxx + lambda, C = syy + lambda;
   const float det = A * C - sxy * sxy;
   const float a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
-  float ssr = 0;
-  for (const auto& p : pts) {
-    const float dz = p.z - mean, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
-    const float r = dz - a * dx - b * dy;
-    ssr += r * r;
-  }
+  const float fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
+  const float ssr = std::max(0.0f, szz - 2.0f * (a * sxz + b * syz) + fit);
   out[kCount] = float(n);
-  out[kMeanHeight] = mean;
+  out[kMeanHeight] = zref + mz;
   out[kHeightStd] = std::sqrt(szz * inv_n);
   out[kHeightRange] = zmax - zmin;
   out[kHeightDisturbance] = std::sqrt(ssr * inv_n);
@@ -137,7 +138,6 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       counts_(ctx, cells_),
       offsets_(ctx, size_t(cells_) + 1),
       cursor_(ctx, cells_),
-      dropped_(ctx, 1),
       sorted_(ctx, max_points),
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       count_k_(ctx, "bin_points_count", {256, 1, 1}),
@@ -162,16 +162,20 @@ void CellFeaturePass::upload(std::span<const io::Point> points) {
 void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
   const CellFeaturePush feat{n_, grid_.half_extent(), grid_.cell_m, kDisturbanceRidge};
-  list.begin_region("bin_points");
+  list.begin_region("bin_points_count");
   list.fill(counts_, 0);
-  list.concurrent();
-  list.fill(dropped_, 0);
-  list.dispatch(count_k_, {&points_buf_, &cell_of_, &counts_, &dropped_}, bin, {std::max(points_, 1u)});
+  list.dispatch(count_k_, {&points_buf_, &cell_of_, &counts_}, bin, {std::max(points_, 1u)});
+  list.end_region();
+  list.begin_region("bin_points_scan");
   list.dispatch_groups(scan_k_, {&counts_, &offsets_, &cursor_}, bin, {1, 1, 1});
+  list.end_region();
+  list.begin_region("bin_points_scatter");
   list.dispatch(scatter_k_, {&points_buf_, &cell_of_, &cursor_, &sorted_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
   list.dispatch(features_k_, {&sorted_, &offsets_, &features_}, feat, {cells_});
+  list.end_region();
+  list.begin_region("cell_features_step");
   list.dispatch(step_k_, {&features_}, feat, {n_, n_});
   list.end_region();
 }
@@ -192,7 +196,9 @@ CellFeatures CellFeaturePass::download() const {
   f.rows = f.cols = int(n_);
   f.features = kCellFeatureCount;
   f.values = features_.download();
-  f.dropped_points = dropped_.download()[0];
+  uint32_t binned = 0;
+  offsets_.download(std::span<uint32_t>(&binned, 1), cells_);
+  f.dropped_points = points_ - binned;
   return f;
 }
 

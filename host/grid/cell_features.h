@@ -2,7 +2,7 @@
 // (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first:
 //
 //   0 count               number of points in the cell
-//   1 mean_height         mean z (m, sensor frame), computed as zmin + sum(z - zmin) / n
+//   1 mean_height         mean z (m, sensor frame)
 //   2 height_std          population standard deviation of z: sqrt(sum (z - mean)^2 / n)
 //   3 height_range        max z - min z
 //   4 height_disturbance  "local height disturbance" (000 cites its ref. [12] for it; we take
@@ -11,6 +11,7 @@
 //                         through the cell's points (dx, dy from the points' mean x, y),
 //                         ridge-regularised with lambda = n * (0.05 m)^2 on a and b so that
 //                         the collinear points of one scan ring give a stable, flat fit.
+//                         (Residual from the centred moments in closed form: two passes.)
 //   5 max_step            largest |mean_height - mean_height of an 8-neighbour| over the
 //                         occupied neighbours (cells outside the grid are not neighbours).
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
@@ -93,7 +94,7 @@ class CellFeaturePass {
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0;
   Buffer<io::Point> points_buf_;
-  Buffer<uint32_t> cell_of_, counts_, offsets_, cursor_, dropped_;
+  Buffer<uint32_t> cell_of_, counts_, offsets_, cursor_;
   Buffer<io::Point> sorted_;
   Buffer<float> features_;
   Kernel count_k_, scan_k_, scatter_k_, features_k_, step_k_;

@@ -1,0 +1,73 @@
+// Binning + cell features of one simulated HDL-64E scan (rural, seed 1, ~112k returns) into
+// a 100 m grid of 0.5 m cells (200 x 200), on the Vulkan device and with the CPU reference,
+// in one run. Both are checked against each other before anything is timed.
+//   BM_CellFeaturesVulkan  upload + the recorded binning/feature dispatches + wait (the
+//                          onboard path: CellFeaturePass made once, reused every scan)
+//   BM_CellFeaturesCpu     compute_cell_features_cpu
+// Run: VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json \
+//      build/bin/bench_grid --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+// Target (issue 3): Vulkan <= 5 ms on lavapipe (2 cores) and not slower than the CPU.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "host/grid/cell_features.h"
+#include "host/sim/scan_sim.h"
+#include "runtime/vkt.h"
+
+namespace {
+
+const vkt::sim::SimulatedScan& scan() {
+  static vkt::sim::SimulatedScan s = [] {
+    vkt::sim::ScanSimOptions o;
+    o.scene = "rural";
+    o.seed = 1;
+    return vkt::sim::simulate_scan(o);
+  }();
+  return s;
+}
+
+const vkt::grid::GridSpec kGrid{100.0f, 0.5f};
+
+vkt::Context& context() {
+  static auto ctx = std::make_unique<vkt::Context>();
+  return *ctx;
+}
+
+void check_equal(const vkt::grid::CellFeatures& got, const vkt::grid::CellFeatures& ref) {
+  if (got.values.size() != ref.values.size() || got.dropped_points != ref.dropped_points)
+    throw std::runtime_error("bench_grid: Vulkan and CPU disagree on the grid shape or dropped points");
+  for (size_t i = 0; i < ref.values.size(); ++i) {
+    float g = got.values[i], r = ref.values[i];
+    bool ok = i % size_t(ref.features) == 0 ? g == r : std::abs(g - r) <= 1e-5f * std::abs(r) + 1e-6f;
+    if (!ok) throw std::runtime_error("bench_grid: Vulkan and CPU disagree at element " + std::to_string(i));
+  }
+}
+
+void BM_CellFeaturesVulkan(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& pts = scan().points;
+  vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size());
+  pass.run(pts);
+  check_equal(pass.download(), vkt::grid::compute_cell_features_cpu(pts, kGrid));
+  vkt::Profiler profiler;
+  for (auto _ : state) pass.run(pts);
+  state.counters["points"] = double(pts.size());
+  state.SetLabel(ctx.info().name);
+}
+BENCHMARK(BM_CellFeaturesVulkan)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_CellFeaturesCpu(benchmark::State& state) {
+  const auto& pts = scan().points;
+  for (auto _ : state) benchmark::DoNotOptimize(vkt::grid::compute_cell_features_cpu(pts, kGrid));
+  state.counters["points"] = double(pts.size());
+  state.SetLabel("cpu reference, 1 thread");
+}
+BENCHMARK(BM_CellFeaturesCpu)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
