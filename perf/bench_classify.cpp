@@ -13,6 +13,8 @@
 #include <benchmark/benchmark.h>
 #include <libsvm/svm.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <memory>
 #include <random>
@@ -24,6 +26,22 @@
 namespace {
 
 using namespace vkt::classify;
+
+// CPU time of the whole process (all threads, lavapipe's workers included), in ms: on a shared
+// 2-core VM the wall time depends on what else runs; this does not.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
+// Times the loop body and reports the process CPU time per iteration as a counter.
+template <class F>
+void timed_loop(benchmark::State& state, F&& body) {
+  double start = process_cpu_ms();
+  for (auto _ : state) body();
+  state.counters["process_cpu_ms"] = (process_cpu_ms() - start) / double(state.iterations());
+}
 
 vkt::Context& context() {
   static auto ctx = std::make_unique<vkt::Context>();
@@ -79,7 +97,7 @@ void BM_PnnVulkan(benchmark::State& state) {
   auto& ctx = context();
   const auto& c = pnn_case();
   const uint32_t n = uint32_t(c.queries.size() / 14);
-  KernelDistancePass pass(ctx, KernelMode::LogSum, DistanceForm(state.range(0)));
+  KernelDistancePass pass(ctx, KernelMode::LogSum, c.model.refs, DistanceForm(state.range(0)));
   KernelRefsGpu refs(ctx, c.model.refs);
   auto scale = pnn_scale(c.model.groups, c.model.sigma);
   vkt::Buffer<float> q(ctx, std::span<const float>(c.queries)), s(ctx, std::span<const float>(scale));
@@ -92,7 +110,7 @@ void BM_PnnVulkan(benchmark::State& state) {
   list.run();
   auto f = out.download();
   check_pnn(state, pnn_from_log_sums(c.model, std::vector<double>(f.begin(), f.end())));
-  for (auto _ : state) list.run();
+  timed_loop(state, [&] { list.run(); });
   state.SetLabel(ctx.info().name);
 }
 BENCHMARK(BM_PnnVulkan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -101,14 +119,14 @@ void BM_PnnVulkanEndToEnd(benchmark::State& state) {
   auto& ctx = context();
   const auto& c = pnn_case();
   check_pnn(state, pnn_predict_vulkan(ctx, c.model, c.queries));
-  for (auto _ : state) benchmark::DoNotOptimize(pnn_predict_vulkan(ctx, c.model, c.queries));
+  timed_loop(state, [&] { benchmark::DoNotOptimize(pnn_predict_vulkan(ctx, c.model, c.queries)); });
   state.SetLabel(ctx.info().name);
 }
 BENCHMARK(BM_PnnVulkanEndToEnd)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PnnCpu(benchmark::State& state) {
   const auto& c = pnn_case();
-  for (auto _ : state) benchmark::DoNotOptimize(pnn_predict_cpu(c.model, c.queries));
+  timed_loop(state, [&] { benchmark::DoNotOptimize(pnn_predict_cpu(c.model, c.queries)); });
 }
 BENCHMARK(BM_PnnCpu)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
@@ -146,7 +164,7 @@ void BM_SvmVulkan(benchmark::State& state) {
   state.counters["max_prob_err"] = prob;
   state.counters["label_agreement"] = double(same) / double(got.probability_labels.size());
   if (!(dec < 1e-4 && prob < 1e-4)) state.SkipWithError("SVM differs from libsvm");
-  for (auto _ : state) benchmark::DoNotOptimize(svm_predict_vulkan(ctx, c.model, c.queries));
+  timed_loop(state, [&] { benchmark::DoNotOptimize(svm_predict_vulkan(ctx, c.model, c.queries)); });
   state.SetLabel(ctx.info().name);
 }
 BENCHMARK(BM_SvmVulkan)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -162,16 +180,17 @@ void BM_SvmLibsvm(benchmark::State& state) {
     nodes[i * (D + 1) + D] = {-1, 0.0};
   }
   std::vector<double> prob(c.model.classes());
-  for (auto _ : state)
+  timed_loop(state, [&] {
     for (size_t i = 0; i < n; ++i)
       benchmark::DoNotOptimize(svm_predict_probability(c.model.raw(), &nodes[i * (D + 1)], prob.data()));
+  });
   state.counters["support_vectors"] = c.model.support_vectors();
 }
 BENCHMARK(BM_SvmLibsvm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_SvmCpu(benchmark::State& state) {
   const auto& c = svm_case();
-  for (auto _ : state) benchmark::DoNotOptimize(svm_predict_cpu(c.model, c.queries));
+  timed_loop(state, [&] { benchmark::DoNotOptimize(svm_predict_cpu(c.model, c.queries)); });
 }
 BENCHMARK(BM_SvmCpu)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 

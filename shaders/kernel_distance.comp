@@ -6,117 +6,117 @@
 // (seed 002 Eq. 14-15); scale_d = sqrt(gamma) gives libsvm's RBF kernel.
 //   MODE 0 (PNN):  out[q][b] = log sum_r K(q, r), kept as a running max + shifted sum (log-sum-exp)
 //                  so that far queries do not underflow to 0.
-//   MODE 1 (SVM):  out[q][b][w] = sum_r coef[r][w] K(q, r), w < W (libsvm's sv_coef, transposed).
-// One workgroup: local_size_x queries (one per invocation) against one block; reference tiles
-// of TR x DC values are staged in shared memory, dimensions in chunks of DC.
+//   MODE 1 (SVM):  out[q][b][w] = sum_r coef[r][w] K(q, r), w < WEIGHTS (libsvm's sv_coef, transposed).
+// One workgroup: QT x local_size_x queries (QT per invocation, strided by the local size)
+// against one block. Tiles of TR references are staged (pre-scaled) in shared memory; each
+// staged value is then used for QT queries. DIMS, WEIGHTS and TR are specialization constants so
+// that the loops over dimensions and weights unroll and the per-query state stays in registers
+// (lavapipe otherwise turns indexed private arrays into scratch memory).
 // EXPANSION 0: squared distance from direct differences; 1: |x|^2 + |r|^2 - 2 x.r clamped at 0.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 layout(constant_id = 3) const uint MODE = 0;
 layout(constant_id = 4) const uint EXPANSION = 0;
-
-#define TR 32
-#define DC 8
-#define MAXW 15
+layout(constant_id = 5) const uint DIMS = 16;
+layout(constant_id = 6) const uint WEIGHTS = 1;
+layout(constant_id = 7) const uint TR = 32;
+#define QT 4
 
 layout(std430, binding = 0) readonly buffer Queries { float queries[]; };     // Q x D
 layout(std430, binding = 1) readonly buffer Refs { float refs[]; };           // R x D
 layout(std430, binding = 2) readonly buffer Scale { float scale[]; };         // D
 layout(std430, binding = 3) readonly buffer BlockStart { uint block_start[]; };  // B + 1
 layout(std430, binding = 4) readonly buffer Coef { float coef[]; };           // R x W (MODE 1)
-layout(std430, binding = 5) writeonly buffer Out { float result[]; };         // Q x B x max(W,1)
+layout(std430, binding = 5) writeonly buffer Out { float result[]; };         // Q x B x W
 layout(push_constant) uniform Push {
   uint queries;
-  uint dims;
+  uint dims;  // == DIMS (checked on the host)
   uint blocks;
-  uint weights;  // W (MODE 1), 1 otherwise
+  uint weights;  // == WEIGHTS in MODE 1, 1 otherwise
 } pc;
 
-shared float tile[TR][DC];
+shared float tile[TR * DIMS];
 shared float tile_norm[TR];
 
 void main() {
+  const uint WG = gl_WorkGroupSize.x;
   uint lid = gl_LocalInvocationID.x;
-  uint q = gl_WorkGroupID.x * gl_WorkGroupSize.x + lid;
+  uint qbase = gl_WorkGroupID.x * WG * QT + lid;
   uint b = gl_WorkGroupID.y;
-  bool in_range = q < pc.queries;
-  uint qrow = (in_range ? q : 0) * pc.dims;
   uint r_begin = block_start[b], r_end = block_start[b + 1];
-  uint tile_elems = TR * DC;
 
-  float run_max = -1.0 / 0.0;  // MODE 0: running max of -dist
-  float run_sum = 0.0;         // MODE 0: sum of exp(-dist - run_max)
-  float sums[MAXW];            // MODE 1
-  for (uint w = 0; w < MAXW; ++w) sums[w] = 0.0;
-  float qnorm = 0.0;
-  bool qnorm_done = false;
+  float xq[QT][DIMS];
+  float qnorm[QT];
+  float run_max[QT];  // MODE 0: running max of -dist
+  float run_sum[QT];  // MODE 0: sum of exp(-dist - run_max)
+  float sums[QT][WEIGHTS];
+  for (uint i = 0; i < QT; ++i) {
+    uint q = min(qbase + i * WG, pc.queries - 1);
+    qnorm[i] = 0.0;
+    for (uint d = 0; d < DIMS; ++d) {
+      xq[i][d] = queries[q * DIMS + d] * scale[d];
+      qnorm[i] += xq[i][d] * xq[i][d];
+    }
+    run_max[i] = -1.0 / 0.0;
+    run_sum[i] = 0.0;
+    for (uint w = 0; w < WEIGHTS; ++w) sums[i][w] = 0.0;
+  }
 
   for (uint r0 = r_begin; r0 < r_end; r0 += TR) {
-    float acc[TR];
-    for (uint r = 0; r < TR; ++r) acc[r] = 0.0;
-    if (EXPANSION == 1) {
-      barrier();
-      if (lid < TR) tile_norm[lid] = 0.0;
+    uint valid = min(TR, r_end - r0);
+    barrier();  // the previous tile is no longer read
+    for (uint e = lid; e < TR * DIMS; e += WG) {
+      uint d = e % DIMS;
+      tile[e] = e < valid * DIMS ? refs[r0 * DIMS + e] * scale[d] : 0.0;
     }
-    for (uint d0 = 0; d0 < pc.dims; d0 += DC) {
-      barrier();
-      for (uint e = lid; e < tile_elems; e += gl_WorkGroupSize.x) {
-        uint r = e / DC, d = e % DC;
-        uint rr = r0 + r, dd = d0 + d;
-        tile[r][d] = (rr < r_end && dd < pc.dims) ? refs[rr * pc.dims + dd] * scale[dd] : 0.0;
+    barrier();
+    if (EXPANSION == 1) {
+      for (uint r = lid; r < TR; r += WG) {
+        float n = 0.0;
+        for (uint d = 0; d < DIMS; ++d) n += tile[r * DIMS + d] * tile[r * DIMS + d];
+        tile_norm[r] = n;
       }
       barrier();
-      float xq[DC];
-      for (uint d = 0; d < DC; ++d) {
-        uint dd = d0 + d;
-        xq[d] = dd < pc.dims ? queries[qrow + dd] * scale[dd] : 0.0;
-      }
-      if (EXPANSION == 1) {
-        if (lid < TR) {
-          float n = 0.0;
-          for (uint d = 0; d < DC; ++d) n += tile[lid][d] * tile[lid][d];
-          tile_norm[lid] += n;
-        }
-        if (!qnorm_done) for (uint d = 0; d < DC; ++d) qnorm += xq[d] * xq[d];
-        for (uint r = 0; r < TR; ++r)
-          for (uint d = 0; d < DC; ++d) acc[r] += xq[d] * tile[r][d];
-      } else {
-        for (uint r = 0; r < TR; ++r)
-          for (uint d = 0; d < DC; ++d) {
-            float diff = xq[d] - tile[r][d];
-            acc[r] += diff * diff;
+    }
+    for (uint r = 0; r < valid; ++r) {
+      float acc[QT];
+      for (uint i = 0; i < QT; ++i) acc[i] = 0.0;
+      for (uint d = 0; d < DIMS; ++d) {
+        float t = tile[r * DIMS + d];
+        for (uint i = 0; i < QT; ++i) {
+          if (EXPANSION == 1) {
+            acc[i] += xq[i][d] * t;
+          } else {
+            float diff = xq[i][d] - t;
+            acc[i] += diff * diff;
           }
+        }
       }
-    }
-    qnorm_done = true;
-    if (EXPANSION == 1) {
-      barrier();  // tile_norm complete
-      for (uint r = 0; r < TR; ++r) acc[r] = max(qnorm + tile_norm[r] - 2.0 * acc[r], 0.0);
-    }
-    uint valid = min(uint(TR), r_end - r0);
-    if (MODE == 0) {
-      float tile_max = -1.0 / 0.0;
-      for (uint r = 0; r < valid; ++r) tile_max = max(tile_max, -acc[r]);
-      float new_max = max(run_max, tile_max);
-      float s = run_sum * exp(run_max - new_max);
-      for (uint r = 0; r < valid; ++r) s += exp(-acc[r] - new_max);
-      run_sum = s;
-      run_max = new_max;
-    } else {
-      for (uint r = 0; r < valid; ++r) {
-        float k = exp(-acc[r]);
-        uint crow = (r0 + r) * pc.weights;
-        for (uint w = 0; w < pc.weights; ++w) sums[w] += coef[crow + w] * k;
+      for (uint i = 0; i < QT; ++i) {
+        float dist = EXPANSION == 1 ? max(qnorm[i] + tile_norm[r] - 2.0 * acc[i], 0.0) : acc[i];
+        if (MODE == 0) {
+          float v = -dist;
+          if (v > run_max[i]) {  // rare after the first references: one exp per reference
+            run_sum[i] *= exp(run_max[i] - v);
+            run_max[i] = v;
+          }
+          run_sum[i] += exp(v - run_max[i]);
+        } else {
+          float k = exp(-dist);
+          for (uint w = 0; w < WEIGHTS; ++w) sums[i][w] += coef[(r0 + r) * WEIGHTS + w] * k;
+        }
       }
     }
   }
 
-  if (!in_range) return;
-  if (MODE == 0) {
-    result[q * pc.blocks + b] = run_sum > 0.0 ? run_max + log(run_sum) : -1.0 / 0.0;
-  } else {
-    uint base = (q * pc.blocks + b) * pc.weights;
-    for (uint w = 0; w < pc.weights; ++w) result[base + w] = sums[w];
+  for (uint i = 0; i < QT; ++i) {
+    uint q = qbase + i * WG;
+    if (q >= pc.queries) continue;
+    if (MODE == 0) {
+      result[q * pc.blocks + b] = run_sum[i] > 0.0 ? run_max[i] + log(run_sum[i]) : -1.0 / 0.0;
+    } else {
+      for (uint w = 0; w < WEIGHTS; ++w) result[(q * pc.blocks + b) * WEIGHTS + w] = sums[i][w];
+    }
   }
 }

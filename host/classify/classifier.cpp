@@ -209,7 +209,7 @@ std::vector<double> run_on_gpu(Context& ctx, const ClassifierModel& m, std::span
                                Profiler* profiler) {
   const uint32_t n = uint32_t(x.size() / m.pre.in_dims);
   PreprocessPass pre(ctx, m.pre);
-  KernelDistancePass pass(ctx, mode);
+  KernelDistancePass pass(ctx, mode, refs);
   KernelRefsGpu gpu_refs(ctx, refs);
   Buffer<float> raw(ctx, x), projected(ctx, size_t(n) * m.pre.out_dims), bscale(ctx, scale);
   Buffer<float> out(ctx, size_t(n) * gpu_refs.blocks * pass.out_width(gpu_refs));

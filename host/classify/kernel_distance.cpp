@@ -83,19 +83,28 @@ KernelRefsGpu::KernelRefsGpu(Context& ctx, const KernelRefs& refs)
   refs.check();
 }
 
-KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, DistanceForm form)
-    : mode_(mode),
-      kernel_(std::make_unique<Kernel>(ctx, "kernel_distance", std::array<uint32_t, 3>{64, 1, 1},
-                                       std::vector<uint32_t>{uint32_t(mode), uint32_t(form)})) {}
+KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, uint32_t dims, uint32_t weights,
+                                       DistanceForm form)
+    : mode_(mode), dims_(dims), weights_(mode == KernelMode::Weighted ? weights : 1) {
+  if (dims == 0 || dims > kMaxDims || weights_ == 0 || weights_ > kMaxWeights)
+    throw std::invalid_argument("kernel distance: dimension or weight count out of range");
+  uint32_t tile_refs = std::clamp<uint32_t>(4096 / dims, 1, 64);
+  kernel_ = std::make_unique<Kernel>(
+      ctx, "kernel_distance", std::array<uint32_t, 3>{kLocalSize, 1, 1},
+      std::vector<uint32_t>{uint32_t(mode), uint32_t(form), dims, weights_, tile_refs});
+}
 
 void KernelDistancePass::record(CommandList& list, const Buffer<float>& queries, uint32_t n,
                                 const KernelRefsGpu& refs, const Buffer<float>& scale,
                                 Buffer<float>& out) {
   if (n == 0) return;
+  if (refs.dims != dims_ || out_width(refs) != weights_)
+    throw std::invalid_argument("kernel distance: pass built for another dimension or weight count");
   if (queries.size() < size_t(n) * refs.dims || scale.size() < refs.dims ||
       out.size() < size_t(n) * refs.blocks * out_width(refs))
     throw std::invalid_argument("kernel distance: buffer sizes do not match the problem");
-  uint32_t groups_x = (n + 63) / 64;
+  const uint32_t per_group = kLocalSize * kQueriesPerInvocation;
+  uint32_t groups_x = (n + per_group - 1) / per_group;
   list.dispatch_groups(*kernel_, {&queries, &refs.data, &scale, &refs.block_start, &refs.coef, &out},
                        KernelDistancePush{n, refs.dims, refs.blocks, out_width(refs)},
                        {groups_x, refs.blocks, 1});
@@ -110,7 +119,7 @@ std::vector<float> kernel_distance_vulkan(Context& ctx, std::span<const float> q
   if (mode == KernelMode::Weighted && refs.coef.empty())
     throw std::invalid_argument("kernel distance: weighted mode needs coefficients");
   uint32_t n = uint32_t(queries.size() / refs.dims);
-  KernelDistancePass pass(ctx, mode, form);
+  KernelDistancePass pass(ctx, mode, refs, form);
   KernelRefsGpu gpu_refs(ctx, refs);
   Buffer<float> bq(ctx, queries), bs(ctx, scale);
   Buffer<float> out(ctx, size_t(n) * gpu_refs.blocks * pass.out_width(gpu_refs));

@@ -62,18 +62,27 @@ struct KernelRefsGpu {
   uint32_t dims, blocks, weights;
 };
 
+// The pipeline is specialised for one dimension and one weight count (so that its loops unroll):
+// build one pass per model. Tiles hold TR = clamp(4096 / dims, 1, 64) references (<= 16 KiB).
 class KernelDistancePass {
  public:
-  KernelDistancePass(Context& ctx, KernelMode mode, DistanceForm form = DistanceForm::Direct);
+  KernelDistancePass(Context& ctx, KernelMode mode, uint32_t dims, uint32_t weights = 1,
+                     DistanceForm form = DistanceForm::Direct);
+  KernelDistancePass(Context& ctx, KernelMode mode, const KernelRefs& refs,
+                     DistanceForm form = DistanceForm::Direct)
+      : KernelDistancePass(ctx, mode, refs.dims, refs.weights, form) {}
   // Records one dispatch: queries (n x dims) against refs; out holds n x blocks x out_width().
   void record(CommandList& list, const Buffer<float>& queries, uint32_t n, const KernelRefsGpu& refs,
               const Buffer<float>& scale, Buffer<float>& out);
   uint32_t out_width(const KernelRefsGpu& refs) const {
     return mode_ == KernelMode::Weighted ? refs.weights : 1;
   }
+  static constexpr uint32_t kQueriesPerInvocation = 4;  // QT in the shader
+  static constexpr uint32_t kLocalSize = 64;
 
  private:
   KernelMode mode_;
+  uint32_t dims_, weights_;
   std::unique_ptr<Kernel> kernel_;
 };
 

@@ -158,7 +158,7 @@ std::vector<std::vector<double>> evaluate(Context* ctx, const PnnModel& m, std::
     return out;
   }
   const uint32_t n = uint32_t(xv.size() / m.dims());
-  KernelDistancePass pass(*ctx, KernelMode::LogSum);
+  KernelDistancePass pass(*ctx, KernelMode::LogSum, m.refs);
   KernelRefsGpu refs(*ctx, m.refs);
   Buffer<float> queries(*ctx, xv);
   std::vector<std::unique_ptr<Buffer<float>>> scales, results;

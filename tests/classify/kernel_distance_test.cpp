@@ -82,7 +82,7 @@ TEST_F(KernelDistanceTest, PoisonedOutputIsOverwritten) {
   auto queries = test::random_floats(size_t(c.queries) * c.dims, 4);
   auto scale = make_scale(c.dims, 0.5f);
   for (KernelMode mode : {KernelMode::LogSum, KernelMode::Weighted}) {
-    KernelDistancePass pass(ctx(), mode);
+    KernelDistancePass pass(ctx(), mode, refs);
     KernelRefsGpu gpu(ctx(), refs);
     Buffer<float> bq(ctx(), std::span<const float>(queries)), bs(ctx(), std::span<const float>(scale));
     Buffer<float> out(ctx(), size_t(c.queries) * 3 * pass.out_width(gpu));
