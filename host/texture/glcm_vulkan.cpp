@@ -10,8 +10,8 @@ namespace {
 constexpr uint32_t kFeatureGroup = 256;  // power of two: the shader's tree reduction needs it
 
 size_t chunk_for(const Context& ctx, size_t count, size_t offsets, int levels, bool average,
-                 size_t chunk_bytes) {
-  size_t matrix_bytes = offsets * size_t(levels) * size_t(levels) * sizeof(uint32_t);
+                 size_t chunk_bytes, uint32_t bands) {
+  size_t matrix_bytes = bands * offsets * size_t(levels) * size_t(levels) * sizeof(uint32_t);
   size_t budget = std::min<size_t>(chunk_bytes, ctx.limits().maxStorageBufferRange);
   size_t by_memory = std::max<size_t>(1, budget / matrix_bytes);
   size_t by_groups = 65535 / (average ? 1 : offsets);
@@ -49,7 +49,8 @@ std::vector<float> offset_scales(const GlcmOptions& o, int height, int width) {
 }  // namespace
 
 GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels,
-                       const GlcmOptions& options, const Conventions& conventions, size_t chunk_bytes)
+                       const GlcmOptions& options, const Conventions& conventions, size_t chunk_bytes,
+                       CountMethod method)
     : ctx_(ctx),
       count_(count),
       height_(height),
@@ -58,7 +59,16 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       options_(options),
       features_push_(features_push(levels, conventions)),
       matrices_(count * (options.average ? 1 : options.offsets.size())),
-      chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes)),
+      private_counts_(method == CountMethod::Private ||
+                      (method == CountMethod::Auto && ctx.info().type == "cpu")),
+      size_bands_(private_counts_ ? uint32_t((size_t(height) * size_t(width) + kMaxSerialPairs - 1) / kMaxSerialPairs)
+                                  : 1u),
+      chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes,
+                              size_bands_)),
+      // Also enough (offset, band, image) invocations for a few CPU threads.
+      bands_(private_counts_ && chunk_images_ < 4
+                 ? std::max(size_bands_, uint32_t((4 + chunk_images_ - 1) / chunk_images_))
+                 : size_bands_),
       count_kernel_(ctx, "glcm_count", {16, 16, 1}),
       normalize_kernel_(ctx, "glcm_normalize", {256, 1, 1}),
       features_kernel_(ctx, "glcm_features", {kFeatureGroup, 1, 1}),
@@ -69,6 +79,13 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       features_buf_(ctx, matrices_ * kFeatureCount),
       list_(ctx) {
   if (!(conventions.log_base > 1.0)) throw std::invalid_argument("log base must be > 1");
+  if (private_counts_) {
+    private_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{4, 1, 1});
+    if (bands_ > 1) {
+      reduce_kernel_ = std::make_unique<Kernel>(ctx, "glcm_reduce_bands", std::array<uint32_t, 3>{256, 1, 1});
+      bands_buf_ = std::make_unique<Buffer<uint32_t>>(ctx, counts_buf_.size() * bands_);
+    }
+  }
 }
 
 GlcmVulkan::~GlcmVulkan() = default;
@@ -88,11 +105,25 @@ void GlcmVulkan::ensure_matrices() {
 void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images, bool with_matrices) {
   const uint32_t A = uint32_t(options_.offsets.size()), L = uint32_t(levels_);
   const uint32_t out = uint32_t(images * (options_.average ? 1 : A));
-  list.fill(counts_buf_, 0u);
   list.begin_region("glcm_count");
-  list.dispatch(count_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
-                CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
-                {uint32_t(width_), uint32_t(height_), uint32_t(images)});
+  if (!private_counts_) {
+    list.fill(counts_buf_, 0u);
+    list.dispatch(count_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
+                  CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
+                  {uint32_t(width_), uint32_t(height_), uint32_t(images)});
+  } else {
+    Buffer<uint32_t>& target = bands_ > 1 ? *bands_buf_ : counts_buf_;
+    list.fill(target, 0u);
+    list.dispatch(*private_kernel_, {&levels_buf_, &offsets_buf_, &target},
+                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image),
+                                   L, A, bands_},
+                  {A, bands_, uint32_t(images)});
+    if (bands_ > 1) {
+      uint32_t per_image = A * L * L, total = uint32_t(images) * per_image;
+      list.dispatch(*reduce_kernel_, {bands_buf_.get(), &counts_buf_}, ReduceBandsPush{per_image, bands_, total},
+                    {total});
+    }
+  }
   list.end_region();
   FeaturesPush push = features_push_;
   push.offset_count = A;

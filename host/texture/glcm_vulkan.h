@@ -22,6 +22,16 @@ struct CountPush {
 };
 static_assert(sizeof(CountPush) == 24);
 
+struct CountPrivatePush {
+  uint32_t width, height, images, first_image, levels, offset_count, bands;
+};
+static_assert(sizeof(CountPrivatePush) == 28);
+
+struct ReduceBandsPush {
+  uint32_t per_image, bands, total;
+};
+static_assert(sizeof(ReduceBandsPush) == 12);
+
 struct NormalizePush {
   uint32_t levels, offset_count, matrices_out, symmetric, average;
 };
@@ -35,6 +45,16 @@ struct FeaturesPush {
 };
 static_assert(sizeof(FeaturesPush) == 48);
 
+// How the counting pass avoids conflicts. Atomic: one invocation per pixel, atomicAdd into the
+// matrices (GPUs). Private: one invocation per (offset, row band, image) counting serially
+// into a histogram it owns, bands summed afterwards (CPU devices such as lavapipe, where
+// atomics cost ~50 ns and few long invocations are cheap). Auto: Private on CPU devices,
+// Atomic elsewhere. lavapipe stops any shader loop after 65535 iterations (gallivm's loop
+// limit), so a private invocation counts at most kMaxSerialPairs pairs: big images are split
+// into more bands.
+enum class CountMethod { Auto, Atomic, Private };
+constexpr size_t kMaxSerialPairs = 60000;
+
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
 // called again and again with new pixels of that shape without allocating.
 class GlcmVulkan {
@@ -42,7 +62,8 @@ class GlcmVulkan {
   static constexpr size_t kChunkBytes = size_t(64) << 20;
 
   GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels, const GlcmOptions& options,
-             const Conventions& conventions, size_t chunk_bytes = kChunkBytes);
+             const Conventions& conventions, size_t chunk_bytes = kChunkBytes,
+             CountMethod method = CountMethod::Auto);
   ~GlcmVulkan();
 
   // Fills the (allocated) matrices and features buffers with NaN bytes (tests: an unwritten element fails).
@@ -55,6 +76,8 @@ class GlcmVulkan {
 
   size_t matrix_count() const { return matrices_; }
   size_t chunk_images() const { return chunk_images_; }
+  bool private_counts() const { return private_counts_; }
+  uint32_t bands() const { return bands_; }
 
  private:
   void ensure_matrices();
@@ -65,8 +88,14 @@ class GlcmVulkan {
   int height_, width_, levels_;
   GlcmOptions options_;
   FeaturesPush features_push_{};
-  size_t matrices_, chunk_images_;
+  size_t matrices_;
+  bool private_counts_;
+  uint32_t size_bands_;  // private counts: bands that keep each invocation's loop short
+  size_t chunk_images_;
+  uint32_t bands_;
   Kernel count_kernel_, normalize_kernel_, features_kernel_;
+  std::unique_ptr<Kernel> private_kernel_, reduce_kernel_;
+  std::unique_ptr<Buffer<uint32_t>> bands_buf_;
   Buffer<uint32_t> levels_buf_;
   Buffer<int32_t> offsets_buf_;
   Buffer<float> scale_buf_;

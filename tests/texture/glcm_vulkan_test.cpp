@@ -49,7 +49,10 @@ void expect_equivalent(Context& ctx, const LevelBatch& b, const GlcmOptions& o, 
                        size_t chunk_bytes = GlcmVulkan::kChunkBytes) {
   auto ref_p = glcm_cpu(b, o);
   auto ref_f = features_cpu(ref_p, b.levels, c);
-  GlcmVulkan gpu(ctx, b.count, b.height, b.width, b.levels, o, c, chunk_bytes);
+  for (CountMethod method : {CountMethod::Atomic, CountMethod::Private}) {
+  SCOPED_TRACE(method == CountMethod::Atomic ? "atomic counts" : "private counts");
+  GlcmVulkan gpu(ctx, b.count, b.height, b.width, b.levels, o, c, chunk_bytes, method);
+  EXPECT_EQ(gpu.private_counts(), method == CountMethod::Private);
   gpu.poison_outputs();
   std::vector<float> got_p;
   auto got_f = gpu.run(b, nullptr, &got_p);
@@ -69,6 +72,7 @@ void expect_equivalent(Context& ctx, const LevelBatch& b, const GlcmOptions& o, 
   gpu.poison_outputs();
   auto again = gpu.run(b);
   EXPECT_EQ(again, got_f);
+  }
 }
 
 TEST_P(GlcmVulkanTest, MatchesCpuReference) {
