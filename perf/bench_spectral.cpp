@@ -1,5 +1,5 @@
 // Spectral passes on 4096 profiles of 512 samples (issue 5), side by side in one run:
-//   BM_VulkanRealFft        the batched real FFT alone (fft_r2c.comp), resubmitted list
+//   BM_VulkanRealFft/P      the batched real FFT alone, resubmitted list (P: path, below)
 //   BM_VulkanPsdPipeline    detrend + FFT + PSD + binning onto 0:150:0.5 (dx = 4 m / 512)
 //   BM_FftwRealFft          FFTW 3 float r2c, one thread, plan_many with FFTW_MEASURE (peer only:
 //                           FFTW is GPL and is linked into this benchmark, never the library)
@@ -62,7 +62,8 @@ std::vector<double> reference_fft_flat() {
 
 void BM_VulkanRealFft(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};
-  cfg.force_global_fft = state.range(0) == 1;
+  using Path = SpectrumPlan::Config::FftPath;
+  cfg.fft_path = state.range(0) == 0 ? Path::Auto : state.range(0) == 1 ? Path::Shared : Path::Global;
   SpectrumPlan plan(context(), cfg);
   std::vector<float> out(2 * kCount * spectrum_bins(kLength));
   plan.run_fft_only(profiles(), out);
@@ -70,10 +71,10 @@ void BM_VulkanRealFft(benchmark::State& state) {
   if (!(err < 1e-5)) return state.SkipWithError("Vulkan FFT disagrees with the CPU reference");
   for (auto _ : state) plan.resubmit(true);
   state.counters["rel_error"] = err;
-  state.SetLabel(context().info().name + (plan.uses_shared_fft() ? " shared" : " global"));
+  state.SetLabel(context().info().name + " " + plan.fft_path_name());
 }
-// Arg 0: shared-memory FFT (the default here), 1: global-memory stages.
-BENCHMARK(BM_VulkanRealFft)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arg 0: the default path for the device, 1: shared-memory Stockham, 2: global-memory stages.
+BENCHMARK(BM_VulkanRealFft)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VulkanPsdPipeline(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};

@@ -15,17 +15,21 @@ layout(push_constant) uniform Push {
   float scale;
 } pc;
 
+// Grid-stride over the flattened count x bins values: a bounded number of workgroups (each
+// costs a task on CPU drivers).
 void main() {
-  uint k = gl_GlobalInvocationID.x;
-  uint profile = pc.first + gl_GlobalInvocationID.y;
-  if (k >= pc.bins || profile >= pc.count) return;
-  uint at = profile * pc.bins + k;
-  vec2 x = X[at];
-  float power = x.x * x.x + x.y * x.y;
-  if (pc.magnitude == 1u) {
-    P[at] = sqrt(power);
-  } else {
-    float c = (k == 0u || k == pc.bins - 1u) ? 1.0 : 2.0;
-    P[at] = c * pc.scale * power;
+  uint total = (pc.count - pc.first) * pc.bins;
+  uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+  for (uint e = gl_GlobalInvocationID.x; e < total; e += stride) {
+    uint at = pc.first * pc.bins + e;
+    uint k = at % pc.bins;
+    vec2 x = X[at];
+    float power = x.x * x.x + x.y * x.y;
+    if (pc.magnitude == 1u) {
+      P[at] = sqrt(power);
+    } else {
+      float c = (k == 0u || k == pc.bins - 1u) ? 1.0 : 2.0;
+      P[at] = c * pc.scale * power;
+    }
   }
 }

@@ -23,12 +23,7 @@ layout(push_constant) uniform Push {
 
 const uint kNoBin = 0xffffffffu;
 
-void main() {
-  uint b = gl_GlobalInvocationID.x;
-  uint profile = pc.first + gl_GlobalInvocationID.y;
-  if (b >= pc.bands || profile >= pc.count) return;
-  Rule rule = rules[b];
-  uint base = profile * pc.bins;
+float band_value(Rule rule, uint base) {
   float value = 0.0;
   if (rule.count > 0u) {
     float sum = 0.0;
@@ -37,5 +32,17 @@ void main() {
   } else if (rule.lo != kNoBin) {
     value = (1.0 - rule.weight) * S[base + rule.lo] + rule.weight * S[base + rule.lo + 1u];
   }
-  B[profile * pc.bands + b] = value;
+  return value;
 }
+
+// Grid-stride over the flattened count x bands values (see psd.comp).
+void main() {
+  uint total = (pc.count - pc.first) * pc.bands;
+  uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
+  for (uint e = gl_GlobalInvocationID.x; e < total; e += stride) {
+    uint profile = pc.first + e / pc.bands;
+    uint b = e % pc.bands;
+    B[profile * pc.bands + b] = band_value(rules[b], profile * pc.bins);
+  }
+}
+

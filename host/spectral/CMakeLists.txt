@@ -1,1 +1,1 @@
-vkt_area(spectral DEPENDS common)
+vkt_area(spectral DEPENDS common io)

@@ -1,6 +1,7 @@
 #include "host/spectral/spectrum.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <bit>
 #include <cmath>
 #include <numbers>
@@ -248,6 +249,8 @@ struct SpectrumPlan::Impl {
   uint32_t per_group = 1;  // profiles per workgroup of fft_r2c
   uint32_t chunk = 1;      // profiles per dispatch (workgroup-count limits)
   bool shared_fft = false;
+  bool lane_fft = false;      // one invocation per profile (CPU devices)
+  bool lane_detrend = false;
 
   Buffer<float> input, detrended, twiddle, spectrum, power;
   std::optional<Buffer<float>> scratch_a, scratch_b;  // global-memory FFT only
@@ -270,7 +273,8 @@ struct SpectrumPlan::Impl {
         list(c) {
     plan_fft();
     upload_twiddles();
-    k_detrend = std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
+    k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{8, 1, 1})
+                             : std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
     k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
     if (cfg.bins) {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
@@ -280,6 +284,10 @@ struct SpectrumPlan::Impl {
     }
   }
 
+  // Workgroups of 64 for a grid-stride pass over `total` values: at most 1024 (CPU drivers pay
+  // per workgroup; 65536 invocations keep a GPU busy on these memory-bound passes).
+  static uint32_t stride_groups(size_t total) { return uint32_t(std::clamp<size_t>((total + 63) / 64, 1, 1024)); }
+
   uint32_t detrend_threads() const {
     uint32_t t = 32;
     while (t < 256 && t * 4 < cfg.length) t *= 2;  // about 4 samples per invocation
@@ -288,9 +296,23 @@ struct SpectrumPlan::Impl {
 
   void plan_fft() {
     const auto& lim = ctx.limits();
+    using Path = Config::FftPath;
+    const bool cpu_device = ctx.info().type == "cpu";
     const size_t threads = m / 4;
-    shared_fft = !cfg.force_global_fft && m * sizeof(float) * 2 <= lim.maxComputeSharedMemorySize &&
-                 threads <= lim.maxComputeWorkGroupInvocations && threads <= lim.maxComputeWorkGroupSize[0];
+    const bool shared_fits = m * sizeof(float) * 2 <= lim.maxComputeSharedMemorySize &&
+                             threads <= lim.maxComputeWorkGroupInvocations &&
+                             threads <= lim.maxComputeWorkGroupSize[0];
+    Path path = cfg.fft_path;
+    if (path == Path::Auto) path = cpu_device && cfg.length <= 1024 ? Path::PerInvocation : Path::Shared;
+    if (path == Path::PerInvocation && cfg.length > 1024) path = Path::Shared;  // private arrays
+    if (path == Path::Shared && !shared_fits) path = Path::Global;
+    lane_fft = path == Path::PerInvocation;
+    lane_detrend = cpu_device || lane_fft;
+    if (lane_fft) {
+      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{8, 1, 1},
+                                       std::vector<uint32_t>{log2_of(m)});
+    }
+    shared_fft = path == Path::Shared;
     if (shared_fft) {
       // Enough profiles per group for ~64 invocations, within shared memory and group limits.
       while (threads * per_group < 64 && (per_group * 2) * m * 8 <= lim.maxComputeSharedMemorySize &&
@@ -301,7 +323,7 @@ struct SpectrumPlan::Impl {
       k_fft = std::make_unique<Kernel>(ctx, "fft_r2c",
                                        std::array<uint32_t, 3>{uint32_t(threads), per_group, 1},
                                        std::vector<uint32_t>{log2_of(m), uint32_t(per_group * m)});
-    } else {
+    } else if (path == Path::Global) {
       scratch_a.emplace(ctx, 2 * cfg.count * m);
       scratch_b.emplace(ctx, 2 * cfg.count * m);
       k_stage = std::make_unique<Kernel>(ctx, "fft_stage", std::array<uint32_t, 3>{64, 1, 1});
@@ -328,6 +350,11 @@ struct SpectrumPlan::Impl {
     list.begin_region("fft");
     for (uint32_t first = 0; first < cfg.count; first += chunk) {
       uint32_t count = uint32_t(cfg.count);
+      if (lane_fft) {
+        uint32_t n = std::min<uint32_t>(chunk, count - first);
+        list.dispatch(*k_fft, {&src, &spectrum, &twiddle}, FftPush{count, first}, {n, 1, 1});
+        continue;
+      }
       if (shared_fft) {
         uint32_t n = std::min<uint32_t>(chunk, count - first);
         list.dispatch_groups(*k_fft, {&src, &spectrum, &twiddle}, FftPush{count, first},
@@ -365,33 +392,29 @@ struct SpectrumPlan::Impl {
     list.begin_region("detrend");
     for (uint32_t first = 0; first < count; first += chunk) {
       uint32_t n = std::min<uint32_t>(chunk, count - first);
-      list.dispatch_groups(*k_detrend, {&input, &detrended, &twiddle},
-                           DetrendPush{uint32_t(cfg.length), count, first,
-                                       uint32_t(cfg.options.detrend), uint32_t(cfg.options.window)},
-                           {n, 1, 1});
+      DetrendPush push{uint32_t(cfg.length), count, first, uint32_t(cfg.options.detrend),
+                       uint32_t(cfg.options.window)};
+      if (lane_detrend) {
+        list.dispatch(*k_detrend, {&input, &detrended, &twiddle}, push, {n, 1, 1});
+      } else {
+        list.dispatch_groups(*k_detrend, {&input, &detrended, &twiddle}, push, {n, 1, 1});
+      }
     }
     list.end_region();
     record_fft(detrended);
     list.begin_region("psd");
     double sw2 = 0;
     for (double w : window_weights(cfg.options.window, cfg.length)) sw2 += w * w;
-    for (uint32_t first = 0; first < count; first += chunk) {
-      uint32_t n = std::min<uint32_t>(chunk, count - first);
-      list.dispatch(*k_psd, {&spectrum, &power},
-                    PsdPush{uint32_t(bins), count, first,
-                            uint32_t(cfg.options.scaling == Scaling::Magnitude),
-                            float(cfg.options.dx / sw2)},
-                    {uint32_t(bins), n, 1});
-    }
+    list.dispatch_groups(*k_psd, {&spectrum, &power},
+                         PsdPush{uint32_t(bins), count, 0, uint32_t(cfg.options.scaling == Scaling::Magnitude),
+                                 float(cfg.options.dx / sw2)},
+                         {stride_groups(cfg.count * bins), 1, 1});
     list.end_region();
     if (cfg.bins) {
       list.begin_region("psd_bin");
       uint32_t bands = uint32_t(rules->size());
-      for (uint32_t first = 0; first < count; first += chunk) {
-        uint32_t n = std::min<uint32_t>(chunk, count - first);
-        list.dispatch(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, first},
-                      {bands, n, 1});
-      }
+      list.dispatch_groups(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, 0},
+                           {stride_groups(cfg.count * bands), 1, 1});
       list.end_region();
     }
     list.end();
@@ -427,7 +450,9 @@ SpectrumPlan::~SpectrumPlan() = default;
 size_t SpectrumPlan::output_columns() const {
   return impl_->cfg.bins ? impl_->cfg.grid.count() : impl_->bins;
 }
-bool SpectrumPlan::uses_shared_fft() const { return impl_->shared_fft; }
+const char* SpectrumPlan::fft_path_name() const {
+  return impl_->lane_fft ? "per-invocation" : impl_->shared_fft ? "shared" : "global";
+}
 
 void SpectrumPlan::run(std::span<const float> profiles, std::span<float> out, Profiler* profiler) {
   Impl& p = *impl_;

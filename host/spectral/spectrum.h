@@ -3,6 +3,8 @@
 // frequency grid. CPU reference (Eigen's FFT, double) and the Vulkan passes side by side:
 //
 //   shaders/detrend.comp   least-squares line (or mean) removal, window      one group / profile
+//   shaders/detrend_lane.comp, fft_r2c_lane.comp  the same, one invocation per profile (CPU
+//                          devices, where invocations are SIMD lanes)
 //   shaders/fft_r2c.comp   real FFT of length L through a complex FFT of L/2 (Stockham,
 //                          radix 4 with one radix-2 stage, in shared memory) and a post-twiddle
 //   shaders/fft_stage.comp one Stockham stage in global memory (lengths whose L/2 complex
@@ -100,7 +102,10 @@ class SpectrumPlan {
     SpectrumOptions options;
     bool bins = false;  // average onto `grid`
     BinGrid grid;
-    bool force_global_fft = false;  // the global-memory FFT even when shared memory would do
+    // Auto: per-invocation kernels on CPU devices (lavapipe: invocations are SIMD lanes, and
+    // barriers and workgroups are costly) for L <= 1024, else the shared-memory Stockham FFT
+    // when L/2 complex values fit in shared memory, else global-memory stages.
+    enum class FftPath { Auto, Shared, Global, PerInvocation } fft_path = FftPath::Auto;
     bool poison = false;  // tests: fill every intermediate and output with NaN before a run
   };
   SpectrumPlan(Context& ctx, const Config& config);
@@ -109,7 +114,7 @@ class SpectrumPlan {
   SpectrumPlan& operator=(const SpectrumPlan&) = delete;
 
   size_t output_columns() const;  // grid.count() or L/2+1
-  bool uses_shared_fft() const;
+  const char* fft_path_name() const;  // "shared", "global" or "per-invocation"
   // profiles: count x length; out: count x output_columns().
   void run(std::span<const float> profiles, std::span<float> out, Profiler* profiler = nullptr);
   // The FFT alone on the uploaded profiles (no detrend, window or PSD): count x (L/2+1)

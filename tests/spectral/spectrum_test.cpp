@@ -143,12 +143,16 @@ std::vector<float> run_plan(Context& ctx, SpectrumPlan::Config cfg, std::span<co
   return out;
 }
 
+using Path = SpectrumPlan::Config::FftPath;
+
 TEST_F(SpectrumVulkan, RealFftMatchesEigenForEveryPowerOfTwoLength) {
-  for (size_t L = 8; L <= 8192; L *= 2) {
+  for (Path path : {Path::Shared, Path::PerInvocation})
+  for (size_t L = 8; L <= (path == Path::Shared ? 8192u : 1024u); L *= 2) {
     size_t count = std::max<size_t>(3, 16384 / L) + 1;  // odd batch: partial workgroups
     auto x = test::random_floats(count * L, uint32_t(L) + 100);
     SpectrumPlan::Config cfg{count, L, {}};
     cfg.poison = true;
+    cfg.fft_path = path;
     SpectrumPlan plan(ctx(), cfg);
     std::vector<float> got(2 * count * (L / 2 + 1), std::nanf(""));
     plan.run_fft_only(x, got);
@@ -156,7 +160,7 @@ TEST_F(SpectrumVulkan, RealFftMatchesEigenForEveryPowerOfTwoLength) {
     auto ref = rfft_cpu(xd, L);
     std::vector<double> flat(2 * ref.size());
     for (size_t i = 0; i < ref.size(); ++i) flat[2 * i] = ref[i].real(), flat[2 * i + 1] = ref[i].imag();
-    EXPECT_LT(test::normwise_relative_error(got, flat), 1e-6) << "L " << L << " shared " << plan.uses_shared_fft();
+    EXPECT_LT(test::normwise_relative_error(got, flat), 1e-6) << "L " << L << " " << plan.fft_path_name();
   }
 }
 
@@ -165,7 +169,7 @@ TEST_F(SpectrumVulkan, GlobalMemoryFftMatchesToo) {
     size_t count = 5;
     auto x = test::random_floats(count * L, uint32_t(L) + 200);
     SpectrumPlan::Config cfg{count, L, {0.01, Detrend::Linear, Window::Hann, Scaling::Density}};
-    cfg.force_global_fft = true;
+    cfg.fft_path = Path::Global;
     auto got = run_plan(ctx(), cfg, x);
     auto ref = spectrum_cpu(x, L, cfg.options);
     EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5) << "L " << L;
@@ -173,7 +177,7 @@ TEST_F(SpectrumVulkan, GlobalMemoryFftMatchesToo) {
 }
 
 TEST_F(SpectrumVulkan, PsdMatchesCpuForEveryOption) {
-  for (size_t L : {8u, 32u, 512u, 8192u}) {
+  for (size_t L : {8u, 32u, 512u, 2048u, 8192u}) {
     size_t count = L >= 8192 ? 3 : 21;
     auto x = test::random_floats(count * L, uint32_t(L) + 300, -2.0f, 3.0f);
     for (Detrend d : {Detrend::None, Detrend::Mean, Detrend::Linear}) {
