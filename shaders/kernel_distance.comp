@@ -21,7 +21,7 @@ layout(constant_id = 4) const uint EXPANSION = 0;
 layout(constant_id = 5) const uint DIMS = 16;
 layout(constant_id = 6) const uint WEIGHTS = 1;
 layout(constant_id = 7) const uint TR = 32;
-#define QT 4
+layout(constant_id = 8) const uint QT = 4;  // queries per invocation (the host keeps QT x DIMS <= 256)
 
 layout(std430, binding = 0) readonly buffer Queries { float queries[]; };     // Q x D
 layout(std430, binding = 1) readonly buffer Refs { float refs[]; };           // R x D
@@ -79,6 +79,9 @@ void main() {
       }
       barrier();
     }
+    float tile_sums[QT][WEIGHTS];  // MODE 1: per-tile partial sums, then added to the totals
+    for (uint i = 0; i < QT; ++i)
+      for (uint w = 0; w < WEIGHTS; ++w) tile_sums[i][w] = 0.0;
     for (uint r = 0; r < valid; ++r) {
       float acc[QT];
       for (uint i = 0; i < QT; ++i) acc[i] = 0.0;
@@ -104,9 +107,13 @@ void main() {
           run_sum[i] += exp(v - run_max[i]);
         } else {
           float k = exp(-dist);
-          for (uint w = 0; w < WEIGHTS; ++w) sums[i][w] += coef[(r0 + r) * WEIGHTS + w] * k;
+          for (uint w = 0; w < WEIGHTS; ++w) tile_sums[i][w] += coef[(r0 + r) * WEIGHTS + w] * k;
         }
       }
+    }
+    if (MODE == 1) {  // two-level summation: rounding grows with TR + R/TR, not R
+      for (uint i = 0; i < QT; ++i)
+        for (uint w = 0; w < WEIGHTS; ++w) sums[i][w] += tile_sums[i][w];
     }
   }
 

@@ -89,9 +89,16 @@ KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, uint32_t d
   if (dims == 0 || dims > kMaxDims || weights_ == 0 || weights_ > kMaxWeights)
     throw std::invalid_argument("kernel distance: dimension or weight count out of range");
   uint32_t tile_refs = std::clamp<uint32_t>(4096 / dims, 1, 64);
+  qt_ = queries_per_invocation(dims);
   kernel_ = std::make_unique<Kernel>(
       ctx, "kernel_distance", std::array<uint32_t, 3>{kLocalSize, 1, 1},
-      std::vector<uint32_t>{uint32_t(mode), uint32_t(form), dims, weights_, tile_refs});
+      std::vector<uint32_t>{uint32_t(mode), uint32_t(form), dims, weights_, tile_refs, qt_});
+}
+
+uint32_t KernelDistancePass::queries_per_invocation(uint32_t dims) {
+  uint32_t qt = 16;
+  while (qt > 1 && qt * dims > 256) qt /= 2;
+  return qt;
 }
 
 void KernelDistancePass::record(CommandList& list, const Buffer<float>& queries, uint32_t n,
@@ -103,7 +110,7 @@ void KernelDistancePass::record(CommandList& list, const Buffer<float>& queries,
   if (queries.size() < size_t(n) * refs.dims || scale.size() < refs.dims ||
       out.size() < size_t(n) * refs.blocks * out_width(refs))
     throw std::invalid_argument("kernel distance: buffer sizes do not match the problem");
-  const uint32_t per_group = kLocalSize * kQueriesPerInvocation;
+  const uint32_t per_group = kLocalSize * qt_;
   uint32_t groups_x = (n + per_group - 1) / per_group;
   list.dispatch_groups(*kernel_, {&queries, &refs.data, &scale, &refs.block_start, &refs.coef, &out},
                        KernelDistancePush{n, refs.dims, refs.blocks, out_width(refs)},

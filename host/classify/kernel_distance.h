@@ -77,12 +77,16 @@ class KernelDistancePass {
   uint32_t out_width(const KernelRefsGpu& refs) const {
     return mode_ == KernelMode::Weighted ? refs.weights : 1;
   }
-  static constexpr uint32_t kQueriesPerInvocation = 4;  // QT in the shader
   static constexpr uint32_t kLocalSize = 64;
+  // QT in the shader: 16 queries per invocation for dims <= 16, halving as dims double, so that
+  // each invocation's query registers stay <= 256 floats. Each staged reference value is reused
+  // QT times: on lavapipe every shared/storage load is a per-lane gather, so this reuse is what
+  // makes the pass fast (see perf/RESULTS.md).
+  static uint32_t queries_per_invocation(uint32_t dims);
 
  private:
   KernelMode mode_;
-  uint32_t dims_, weights_;
+  uint32_t dims_, weights_, qt_;
   std::unique_ptr<Kernel> kernel_;
 };
 
