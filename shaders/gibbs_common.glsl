@@ -31,7 +31,7 @@ float exp_neg(float x) {
 // (label l at bits 8l); `degree` is the number of neighbours the cell has. Potts energy
 // EN(l) = sum over neighbours of (-1 if equal, +1 if not) = degree - 2 n_l (000 Eq. 3);
 // E(l) = EN(l) + alpha Ef(l) (Eq. 1); P(l) ~ exp(-(E(l) - Emin) / T); u in [0, 1).
-uint gibbs_choose(uint packed, uint degree, vec4 ef, float alpha, float inv_t, float u) {
+vec3 gibbs_weights(uint packed, uint degree, vec4 ef, float alpha, float inv_t) {
   int d = int(degree);
   precise float e0 = float(d - 2 * int(packed & 255u)) + alpha * ef.x;
   precise float e1 = float(d - 2 * int((packed >> 8u) & 255u)) + alpha * ef.y;
@@ -40,10 +40,21 @@ uint gibbs_choose(uint packed, uint degree, vec4 ef, float alpha, float inv_t, f
   precise float w0 = exp_neg((emin - e0) * inv_t);
   precise float w1 = exp_neg((emin - e1) * inv_t);
   precise float w2 = exp_neg((emin - e2) * inv_t);
-  precise float c01 = w0 + w1;
-  precise float total = c01 + w2;
+  return vec3(w0, w1, w2);
+}
+
+// The draw from the weights. When only one weight is non-zero the result does not depend on
+// u (t = u w < w for the first non-zero w ... and 0 < 0 fails for the zero ones), so callers
+// may skip the random draw then and pass any u.
+uint gibbs_pick(vec3 w, float u) {
+  precise float c01 = w.x + w.y;
+  precise float total = c01 + w.z;
   precise float t = u * total;
-  return t < w0 ? 0u : (t < c01 ? 1u : 2u);
+  return t < w.x ? 0u : (t < c01 ? 1u : 2u);
+}
+
+uint gibbs_choose(uint packed, uint degree, vec4 ef, float alpha, float inv_t, float u) {
+  return gibbs_pick(gibbs_weights(packed, degree, ef, alpha, inv_t), u);
 }
 
 #ifdef VKT_GIBBS_NEIGHBOURS

@@ -209,6 +209,8 @@ std::array<uint32_t, 3> local_size_for(const MrfOptions& o, GibbsKernel k) {
   if (o.update == Update::Synchronous || k == GibbsKernel::Naive) return {8, 8, 1};
   return {16, 4, 1};
 }
+bool uses_packed(const MrfOptions& o, GibbsKernel k) { return o.update == Update::Chromatic && k == GibbsKernel::Fast; }
+uint32_t pitch_for(int cols) { return (uint32_t(cols) + 3) / 4; }
 }  // namespace
 
 GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options, GibbsKernel kernel)
@@ -217,8 +219,13 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
       stop_threshold_(options.schedule.stop_threshold(size_t(rows) * size_t(cols))),
       counts_(ctx, std::max<size_t>(1, temperatures_.size())),
       scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
+      packed_(ctx, uses_packed(options, kernel) ? size_t(rows) * pitch_for(cols) : 1),
       kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
+  if (uses_packed(options, kernel)) {
+    pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
+    unpack_ = std::make_unique<Kernel>(ctx, "gibbs_unpack", std::array<uint32_t, 3>{8, 8, 1});
+  }
 }
 
 void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels) {
@@ -226,6 +233,11 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   if (ef.size() < cells * 4 || labels.size() < cells) throw std::invalid_argument("gibbs: buffers smaller than the grid");
   if (temperatures_.empty()) return;
   list.fill(counts_, 0);
+  const GibbsPackPush pack{uint32_t(rows_), uint32_t(cols_), pitch_for(cols_), 0};
+  if (pack_) {
+    list.concurrent();
+    list.dispatch(*pack_, {&labels, &packed_}, pack, {pack.pitch, pack.rows});
+  }
   GibbsPush push{uint32_t(rows_), uint32_t(cols_), 0, 0, options_.seed, options_.stream,
                  options_.eight() ? 1u : 0u, stop_threshold_, options_.alpha, 0.0f};
   const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
@@ -246,11 +258,12 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
         list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {cols, rows});
       } else {
         uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
-        list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {blocks, colour_rows});
+        list.dispatch(kernel_, {&ef, &packed_, &counts_}, push, {blocks, colour_rows});
       }
     }
   }
   if (options_.update == Update::Synchronous && (temperatures_.size() & 1)) list.copy(scratch_, labels);
+  if (unpack_) list.dispatch(*unpack_, {&packed_, &labels}, pack, {pack.cols, pack.rows});
 }
 
 SweepStats GibbsPass::stats() const {

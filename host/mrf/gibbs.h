@@ -20,6 +20,7 @@
 // The draw of a cell: heat-bath over road, rough, obstacle (gibbs_math.h).
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -78,6 +79,12 @@ struct GibbsPush {
 };
 static_assert(sizeof(GibbsPush) == 40);
 
+// Push constants of shaders/gibbs_pack.comp and gibbs_unpack.comp.
+struct GibbsPackPush {
+  uint32_t rows, cols, pitch, pad;
+};
+static_assert(sizeof(GibbsPackPush) == 16);
+
 enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf baseline)
 
 // The Vulkan pass. record() puts the whole schedule into `list` (one dispatch per colour per
@@ -99,7 +106,9 @@ class GibbsPass {
   uint32_t stop_threshold_;
   Buffer<uint32_t> counts_;
   Buffer<uint32_t> scratch_;  // the synchronous variant's second label buffer
+  Buffer<uint32_t> packed_;   // the fast chromatic kernel's byte labels (4 per word)
   Kernel kernel_;
+  std::unique_ptr<Kernel> pack_, unpack_;
 };
 
 // Convenience: uploads field.ef and `labels`, runs the pass once, downloads the labels.

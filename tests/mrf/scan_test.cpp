@@ -32,7 +32,7 @@ const grid::ClassModel& trained_model(const std::string& only_scene = "", float 
   if (it != cache.end()) return it->second;
   std::vector<grid::CellFeatures> features;
   std::vector<std::vector<uint8_t>> truths;
-  for (const auto& scene : sim::scene_names()) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
     if (!only_scene.empty() && scene != only_scene) continue;
     for (uint64_t seed : {1001, 1002}) {
       auto s = scan(scene, seed, size_m);
@@ -147,7 +147,7 @@ SceneQuality scene_quality(Context& ctx, const std::string& scene) {
 
 // Issue 4 quality targets that hold with the simulator's features and the Gaussian model today.
 TEST_F(ScanTest, QualityDrivableEverywhereObstaclesInUrban) {
-  for (const auto& scene : sim::scene_names()) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
     SceneQuality q = scene_quality(ctx(), scene);
     EXPECT_GE(q.mrf.drivable_recall, 0.90) << scene;
     if (scene == "urban") EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
@@ -160,7 +160,7 @@ TEST_F(ScanTest, QualityDrivableEverywhereObstaclesInUrban) {
 // the Potts prior removes most isolated per-cell obstacles whose feature-energy margin is below
 // 16 / alpha. Run with --gtest_also_run_disabled_tests to see the figures.
 TEST_F(ScanTest, DISABLED_QualityObstaclesAndIsolatedObstaclesEverywhere) {
-  for (const auto& scene : sim::scene_names()) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
     SceneQuality q = scene_quality(ctx(), scene);
     EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
     if (q.isolated > 0) EXPECT_GE(double(q.isolated_kept) / double(q.isolated), 0.95) << scene;

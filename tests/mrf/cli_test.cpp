@@ -1,0 +1,177 @@
+// The mrf commands end to end, as a user runs them: classify (outputs, summary line, JSON),
+// eval, demo, bench table1 (tiny), the onboard example, and bad input of every kind.
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "host/io/npy.h"
+#include "host/io/point_cloud.h"
+#include "host/sim/scan_sim.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small simulated scan on disk (40 m grid keeps the runs short).
+std::string scan_dir() {
+  static std::string dir;
+  if (!dir.empty()) return dir;
+  dir = test::temp_dir("mrf_cli_scan");
+  sim::ScanSimOptions o;
+  o.seed = 3;
+  o.grid.size_m = 40.0f;
+  sim::write_simulated_scan(dir, sim::simulate_scan(o));
+  return dir;
+}
+
+TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
+  std::string out = test::temp_dir("mrf_cli_classify");
+  for (const char* backend : {"vulkan", "cpu"}) {
+    auto r = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --sweeps 30 --backend " +
+                                 backend + " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto l = test::lines(r.out);
+    ASSERT_EQ(l.size(), 1u) << r.out;
+    EXPECT_NE(l[0].find("80 x 80 cells"), std::string::npos) << l[0];
+    EXPECT_NE(l[0].find("30 sweeps"), std::string::npos) << l[0];
+    std::vector<size_t> shape;
+    auto labels = io::read_npy_as<uint8_t>(out + "/labels.npy", &shape);
+    EXPECT_EQ(shape, (std::vector<size_t>{80, 80}));
+    for (uint8_t v : labels) ASSERT_LE(v, 3);
+    for (const char* f : {"labels.png", "map.pgm", "map.yaml"}) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+  std::ifstream yaml(out + "/map.yaml");
+  std::string text((std::istreambuf_iterator<char>(yaml)), {});
+  EXPECT_NE(text.find("image: map.pgm"), std::string::npos);
+  EXPECT_NE(text.find("resolution: 0.5"), std::string::npos);
+  EXPECT_NE(text.find("origin: [-20, -20, 0.0]"), std::string::npos) << text;
+}
+
+TEST(MrfCli, ClassifyJsonAndOptions) {
+  std::string out = test::temp_dir("mrf_cli_json");
+  auto r = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --neighbourhood 4 --schedule synchronous "
+                               "--t0 2 --rate 0.9 --tmin 0.1 --stop-fraction 0.01 --seed 5 --alpha 1.2 --profile --json --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rows"], 80);
+  EXPECT_LE(j["sweeps"].get<int>(), 29);  // 2 * 0.9^s >= 0.1: s <= 28
+  EXPECT_TRUE(j.contains("passes"));
+  EXPECT_TRUE(j.contains("backend") && j.contains("device") && j.contains("total_ms"));
+  size_t total = 0;
+  for (auto& [k, v] : j["cells"].items()) total += v.get<size_t>();
+  EXPECT_EQ(total, 6400u);
+}
+
+TEST(MrfCli, EvalPrintsTableAndJson) {
+  std::string out = test::temp_dir("mrf_cli_eval");
+  ASSERT_EQ(test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --out " + out).exit_code, 0);
+  auto r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out + "/labels.npy --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"confusion", "recall", "precision", "drivable_recall", "obstacle_recall"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["confusion"].size(), 4u);
+  r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out + "/labels.npy");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("| truth \\ label |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("obstacle recall"), std::string::npos);
+}
+
+TEST(MrfCli, DemoRunsOutOfTheBox) {
+  std::string out = test::temp_dir("mrf_cli_demo");
+  auto r = test::run_vkterrain("demo --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("drivable recall"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pictures:"), std::string::npos);
+  for (const char* f : {"labels.png", "truth.png", "map.pgm", "map.yaml", "labels.npy", "truth.npy", "scan.bin"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  }
+}
+
+TEST(MrfCli, Table1TinyRunHasEveryRowAndThePlot) {
+  std::string out = test::temp_dir("mrf_cli_table1");
+  auto r = test::run_vkterrain("bench table1 --frames 1 --grids 20 --svg " + out + "/t.svg --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rows"].size(), 4u * 2u * 2u);  // algorithms x scopes x schedules
+  for (auto& row : j["rows"]) {
+    for (const char* k : {"algorithm", "scope", "grid_m", "sweeps", "frames", "mean_ms", "std_ms", "min_ms", "max_ms"}) {
+      ASSERT_TRUE(row.contains(k)) << k;
+    }
+    EXPECT_GT(row["mean_ms"].get<double>(), 0.0);
+  }
+  std::ifstream svg(out + "/t.svg");
+  std::string text((std::istreambuf_iterator<char>(svg)), {});
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+  EXPECT_NE(text.find("67 ms"), std::string::npos);
+}
+
+TEST(MrfCli, OnboardExampleRuns) {
+  auto bin = test::bin_dir() + "/example_onboard";
+  ASSERT_TRUE(fs::exists(bin)) << bin;
+  for (const char* args : {"1", "--cpu 1"}) {
+    std::string cmd = bin + " " + args + " > " + test::temp_dir("mrf_example") + "/out.txt 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+}
+
+TEST(MrfCli, BadInputGetsOneClearLine) {
+  std::string dir = test::temp_dir("mrf_cli_bad");
+  {  // a truncated KITTI file (not a multiple of 16 bytes)
+    std::ofstream f(dir + "/trunc.bin", std::ios::binary);
+    f << "0123456789";
+  }
+  {  // a NaN point
+    float p[8] = {1, 2, 0, 0, NAN, 1, 0, 0};
+    std::ofstream f(dir + "/nan.bin", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(p), sizeof p);
+  }
+  { std::ofstream f(dir + "/empty.bin", std::ios::binary); }
+  {
+    std::vector<uint8_t> wrong(10, 0);
+    io::write_npy<uint8_t>(dir + "/wrong.npy", wrong, {2, 5});
+    std::vector<float> floats(4, 0.0f);
+    io::write_npy<float>(dir + "/float.npy", floats, {2, 2});
+    std::vector<uint8_t> bad(4, 7);
+    io::write_npy<uint8_t>(dir + "/bad.npy", bad, {2, 2});
+  }
+  {
+    std::ofstream f(dir + "/model.json");
+    f << "{\"format\": \"vkterrain-class-model\", \"version\": 1";
+  }
+  const std::string scan = scan_dir() + "/scan.bin", truth = scan_dir() + "/truth.npy";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"classify " + dir + "/trunc.bin --out " + dir + "/o", "trunc.bin"},
+      {"classify " + dir + "/nan.bin --out " + dir + "/o", "nan.bin"},
+      {"classify " + dir + "/empty.bin --out " + dir + "/o", "empty.bin"},
+      {"classify " + dir + "/missing.bin --out " + dir + "/o", "missing.bin"},
+      {"classify " + scan + " --model " + dir + "/model.json --out " + dir + "/o", "model.json"},
+      {"classify " + scan + " --rate 1.5 --out " + dir + "/o", "rate"},
+      {"classify " + scan + " --cell 0 --out " + dir + "/o", "cell"},
+      {"classify " + scan + " --alpha nan --out " + dir + "/o", "alpha"},
+      {"classify " + scan + " --neighbourhood 6 --out " + dir + "/o", "neighbourhood"},
+      {"classify " + scan + " --bogus --out " + dir + "/o", "bogus"},
+      {"classify " + scan, "--out"},
+      {"eval --truth " + truth + " --labels " + dir + "/wrong.npy", "wrong.npy"},
+      {"eval --truth " + truth + " --labels " + dir + "/float.npy", "float.npy"},
+      {"eval --truth " + dir + "/bad.npy --labels " + dir + "/bad.npy", "bad.npy"},
+      {"eval --truth " + truth, "--labels"},
+      {"bench table1 --frames 0", "frames"},
+  };
+  for (const auto& [args, needle] : cases) {
+    auto r = test::run_vkterrain(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_LT(r.exit_code, 128) << "crashed: " << args;
+    auto l = test::lines(r.err);
+    ASSERT_EQ(l.size(), 1u) << args << "\n" << r.err;
+    EXPECT_EQ(l[0].rfind("vkterrain: error: ", 0), 0u) << l[0];
+    EXPECT_NE(l[0].find(needle), std::string::npos) << args << " -> " << l[0];
+  }
+}
+
+}  // namespace
+}  // namespace vkt
