@@ -1,0 +1,1 @@
+vkt_area(fusion DEPENDS io common spectral texture classify)

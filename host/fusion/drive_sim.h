@@ -1,0 +1,106 @@
+// The drive simulator of pipeline B (seed 001 Sec. 2 and 4.2): a vehicle driving over
+// stretches of asphalt, concrete, grass and gravel with turns, starts and stops, logging the
+// sensors of 001's CRUISE vehicle, time-stamped, with ground truth per road position.
+//
+// Road surface: height h(s, l) at path position s (m) and lateral offset l (m, left > 0) =
+//   ISO 8608 longitudinal profile (one class per stretch, road_models.h)
+// + isotropic short-wavelength texture: a sum of 64 random plane waves per stretch, PSD ~ n^-1.5
+//   between the terrain's band limits, RMS per terrain (drawn per stretch, so terrains overlap)
+// + concrete: a 3 mm deep, 2 cm wide expansion joint every 5 m.
+// Stretch lengths are multiples of the 4 m patch, so each road patch has one true terrain.
+//
+// Vehicle (reference point = rear axle, on the path): speed per stretch as 001 Sec. 4.2
+// (asphalt 20-70 km/h, concrete 20-40, grass 20-30, gravel 18-22), slower in turns
+// (lateral acceleration <= 2.5 m/s^2), stops of 1-3 s with probability 0.3 per stretch,
+// acceleration <= 1.5 m/s^2, braking <= 3 m/s^2.
+//
+// Sensors (longitudinal offsets are of the sensor's footprint from the reference point):
+//   accelerometer  1000 Hz, on the sprung side of the rear-left suspension (lateral +0.7 m),
+//                  quarter car driven by the road under the tyre (5 cm tyre envelope),
+//                  noise 0.03 m/s^2
+//   GPS speed      10 Hz, noise 0.1 m/s (clipped at 0), and x, y positions (noise 0.5 m)
+//   lrf_down       50 Hz, 541 ranges over -135..135 deg by 0.5 (0 = straight down, > 0 towards
+//                  the left), 2.2 m above the road on the rear frame (footprint -0.8 m), body
+//                  heave included, noise 1 mm, quantised to 1 mm; 0 = no return
+//   lrf_fwd        75 Hz, 201 ranges over -50..50 deg by 0.5 in a plane tilted 43.5 deg down,
+//                  on the roof 1.9 m up, footprint +4.0 m; roof vibration: range noise
+//                  3 mm + 4 mm per m/s^2 of body acceleration and a pitch jitter of 2 mrad;
+//                  quantised to 1 mm. The noisiest sensor, as 001 Sec. 3.1 observes.
+//   camera         30 fps, 64 x 64 grey pixels of 1 cm looking down (footprint -0.6 m), one
+//                  procedural texture per terrain in road coordinates (overlapping frames at
+//                  low speed see the same road), 3 ms exposure motion blur, gain and noise
+// Files: see write_drive() and host/fusion/README.md.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace vkt::fusion {
+
+enum Terrain : int32_t { kAsphalt = 0, kConcrete = 1, kGrass = 2, kGravel = 3, kTerrainCount = 4 };
+const char* terrain_name(int terrain);  // "asphalt", ...
+
+constexpr double kPatchLength = 4.0;  // m, 001 Sec. 2.1.4 (the vehicle's length)
+
+struct DriveSimConfig {
+  uint64_t seed = 1;
+  double minutes = 2.0;
+  bool write_png = true;  // camera frames as PNG under camera/ besides camera.npy
+};
+
+// One stretch of road: [start_m, end_m) of path length, one terrain.
+struct Stretch {
+  double start_m = 0, end_m = 0;
+  int32_t terrain = 0;
+  double gd_n0 = 0;          // ISO 8608 Gd(n0), m^3
+  double texture_rms = 0;    // m
+  double target_kmh = 0;
+  double stop_at_m = -1;     // < 0: no stop
+};
+int32_t terrain_at(const std::vector<Stretch>& stretches, double s);  // -1 outside
+
+// A laser scanner: beam j at angle first_deg + j step_deg in its scan plane.
+struct LrfGeometry {
+  int beams = 0;
+  double first_deg = 0, step_deg = 0.5;
+  double height_m = 0;     // above the road
+  double tilt_deg = 0;     // scan plane tilt below the horizontal (90 = straight down)
+  double footprint_m = 0;  // longitudinal offset of the scan line from the reference point
+  double roi_m = 1.3;      // width of the region of interest (001 Sec. 2.3.2)
+};
+
+struct DriveLog {
+  uint64_t seed = 0;
+  double duration_s = 0;
+  std::vector<Stretch> stretches;
+  double accel_hz = 1000, gps_hz = 10;
+  double accel_lateral_m = 0.7;
+  double camera_footprint_m = -0.6, camera_pixel_m = 0.01;
+  int camera_width = 64, camera_height = 64;
+  LrfGeometry down_geo, fwd_geo;  // lrf_down, lrf_fwd
+
+  std::vector<double> accel_t;  std::vector<float> accel;        // m/s^2
+  std::vector<double> gps_t;    std::vector<float> gps_speed;    // m/s
+  std::vector<float> gps_xy;                                     // N x 2, m
+  std::vector<double> lrf_down_t; std::vector<float> lrf_down;   // N x beams, m
+  std::vector<double> lrf_fwd_t;  std::vector<float> lrf_fwd;    // N x beams, m
+  std::vector<double> camera_t;   std::vector<uint8_t> camera;   // N x H x W
+  // Ground truth at 100 Hz: path position of the reference point and the terrain under it.
+  std::vector<double> truth_t, truth_s;
+  std::vector<int32_t> truth_terrain;
+
+  nlohmann::json manifest() const;
+};
+
+DriveLog simulate_drive(const DriveSimConfig& config);
+
+// DIR/manifest.json and the .npy files it lists (+ camera/NNNNNN.png, truth.png).
+void write_drive(const DriveLog& log, const std::string& dir, bool write_png = true);
+// Reads and checks a drive directory: every file present, dtypes and shapes consistent with
+// the manifest and each other, times finite and increasing, values finite. Throws
+// std::runtime_error("<file>: <what is wrong>").
+DriveLog read_drive(const std::string& dir);
+
+}  // namespace vkt::fusion

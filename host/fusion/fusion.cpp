@@ -1,0 +1,166 @@
+#include "host/fusion/fusion.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace vkt::fusion {
+
+PatchLabels majority_vote(std::span<const int32_t> sample_patch, std::span<const int32_t> sample_label,
+                          std::span<const float> sample_probs, size_t patches, int classes) {
+  if (sample_patch.size() != sample_label.size())
+    throw std::invalid_argument("majority_vote: " + std::to_string(sample_patch.size()) + " patch indices for " +
+                                std::to_string(sample_label.size()) + " labels");
+  bool have_probs = !sample_probs.empty();
+  if (have_probs && sample_probs.size() != sample_label.size() * size_t(classes))
+    throw std::invalid_argument("majority_vote: probabilities are not samples x classes");
+  std::vector<uint32_t> count(patches * classes, 0), total(patches, 0);
+  std::vector<double> prob(patches * classes, 0.0);
+  for (size_t s = 0; s < sample_label.size(); ++s) {
+    int32_t j = sample_patch[s], c = sample_label[s];
+    if (j < 0 || size_t(j) >= patches) continue;
+    if (c < 0 || c >= classes) throw std::invalid_argument("majority_vote: label " + std::to_string(c) + " out of range");
+    ++count[size_t(j) * classes + c];
+    ++total[j];
+    for (int k = 0; k < classes; ++k)
+      prob[size_t(j) * classes + k] += have_probs ? sample_probs[s * classes + k] : (k == c ? 1.0 : 0.0);
+  }
+  PatchLabels out;
+  out.label.assign(patches, -1);
+  out.confidence.assign(patches, 0.0f);
+  for (size_t j = 0; j < patches; ++j) {
+    if (total[j] == 0) continue;
+    int best = 0;
+    for (int k = 1; k < classes; ++k) {
+      uint32_t ck = count[j * classes + k], cb = count[j * classes + best];
+      if (ck > cb || (ck == cb && prob[j * classes + k] > prob[j * classes + best])) best = k;
+    }
+    out.label[j] = best;
+    out.confidence[j] = float(prob[j * classes + best] / double(total[j]));
+  }
+  return out;
+}
+
+void check_chain(const ChainMrf& m) {
+  size_t n = m.forward.size();
+  auto check = [&](const PatchLabels& p, const char* what) {
+    if (p.label.size() != n || p.confidence.size() != n)
+      throw std::invalid_argument(std::string("chain MRF: ") + what + " has " + std::to_string(p.label.size()) +
+                                  " patches, the forward scanner " + std::to_string(n));
+    for (size_t i = 0; i < n; ++i) {
+      if (p.label[i] < -1 || p.label[i] >= m.classes)
+        throw std::invalid_argument(std::string("chain MRF: ") + what + " label out of range at patch " + std::to_string(i));
+      if (!(p.confidence[i] >= 0) || !std::isfinite(p.confidence[i]))
+        throw std::invalid_argument(std::string("chain MRF: ") + what + " weight not finite and >= 0 at patch " + std::to_string(i));
+    }
+  };
+  if (m.forward.confidence.size() != n) throw std::invalid_argument("chain MRF: forward weights and labels differ in length");
+  check(m.forward, "forward scanner");
+  check(m.others[0], "camera");
+  check(m.others[1], "accelerometer");
+  check(m.others[2], "downward scanner");
+  if (m.classes < 2 || m.classes > 4) throw std::invalid_argument("chain MRF: 2..4 classes (one-hot codes of 4 bits)");
+  if (!(m.p >= 0)) throw std::invalid_argument("chain MRF: p must be >= 0");
+}
+
+namespace {
+
+// The energy terms that involve x_i = state (Phi_i + Lambda_i + both Psi cliques).
+double local_energy(const ChainMrf& m, std::span<const int32_t> x, size_t i, int state) {
+  double e = 0;
+  if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
+  ptrdiff_t o = ptrdiff_t(i) - m.lag;
+  if (o >= 0 && size_t(o) < x.size())
+    for (const PatchLabels& s : m.others)
+      if (s.label[o] >= 0) e += s.confidence[o] * label_differs(state, s.label[o]);
+  if (i > 0) e += m.p * label_differs(state, x[i - 1]);
+  if (i + 1 < x.size()) e += m.p * label_differs(x[i + 1], state);
+  return e;
+}
+
+}  // namespace
+
+double chain_mrf_energy(const ChainMrf& m, std::span<const int32_t> x) {
+  double e = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(x[i], m.forward.label[i]);
+    ptrdiff_t o = ptrdiff_t(i) - m.lag;
+    if (o >= 0 && size_t(o) < x.size())
+      for (const PatchLabels& s : m.others)
+        if (s.label[o] >= 0) e += s.confidence[o] * label_differs(x[i], s.label[o]);
+    if (i > 0) e += m.p * label_differs(x[i], x[i - 1]);
+  }
+  return e;
+}
+
+ChainMrfResult chain_mrf_icm(const ChainMrf& m) {
+  check_chain(m);
+  size_t n = m.forward.size();
+  ChainMrfResult r;
+  r.labels.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    int y = m.forward.label[i];
+    if (y < 0) {  // no forward observation: the others' weighted choice
+      std::array<double, 4> w{};
+      ptrdiff_t o = ptrdiff_t(i) - m.lag;
+      if (o >= 0 && size_t(o) < n)
+        for (const PatchLabels& s : m.others)
+          if (s.label[o] >= 0) w[s.label[o]] += s.confidence[o] + 1e-6;
+      y = 0;
+      for (int k = 1; k < m.classes; ++k)
+        if (w[k] > w[y]) y = k;
+    }
+    r.labels[i] = y;
+  }
+  r.initial_energy = chain_mrf_energy(m, r.labels);
+  for (r.sweeps = 0; r.sweeps < m.max_sweeps;) {
+    ++r.sweeps;
+    bool changed = false;
+    for (size_t i = 0; i < n; ++i) {
+      int best = r.labels[i];
+      double best_e = local_energy(m, r.labels, i, best);
+      for (int s = 0; s < m.classes; ++s) {
+        double e = local_energy(m, r.labels, i, s);
+        if (e < best_e - 1e-12) {
+          best = s;
+          best_e = e;
+        }
+      }
+      if (best != r.labels[i]) {
+        r.labels[i] = best;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  r.final_energy = chain_mrf_energy(m, r.labels);
+  for (size_t i = 0; i < n; ++i) r.changed += r.labels[i] != m.forward.label[i];
+  return r;
+}
+
+Accuracy accuracy(std::span<const int32_t> truth, std::span<const int32_t> predicted, std::span<const uint8_t> mask) {
+  if (truth.size() != predicted.size() || (!mask.empty() && mask.size() != truth.size()))
+    throw std::invalid_argument("accuracy: truth, labels and mask differ in length");
+  Accuracy a;
+  std::array<size_t, 4> right{};
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] < 0 || truth[i] > 3 || (!mask.empty() && !mask[i])) continue;
+    ++a.patches[truth[i]];
+    right[truth[i]] += predicted[i] == truth[i];
+  }
+  double sum = 0;
+  int present = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (a.patches[k] == 0) {
+      a.per_class[k] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    a.per_class[k] = double(right[k]) / double(a.patches[k]);
+    sum += a.per_class[k];
+    ++present;
+  }
+  a.average = present ? sum / present : std::numeric_limits<double>::quiet_NaN();
+  return a;
+}
+
+}  // namespace vkt::fusion

@@ -1,0 +1,86 @@
+// The fusion stage of seed 001 (Sec. 3): a majority vote of each sensor's labels per road
+// patch, then the chain MRF of 001 Fig. 4 minimised by ICM. Host only (a few hundred nodes).
+//
+// Majority vote (001 Sec. 3.2, its ref. [12]): the label most samples of the patch carry; a tie
+// goes to the tied label with the larger summed SVM probability, then to the smaller id. The
+// patch's confidence is the mean, over all of its samples, of the probability the SVM gave the
+// winning label (agreement and certainty both raise it). A patch without samples gets label -1
+// and confidence 0.
+//
+// Chain MRF (001 Sec. 3.1-3.6). Labels are one-hot codes (asphalt 1000b, concrete 0100b, grass
+// 0010b, gravel 0001b); f(x, y) = 1 when x XOR y is non-zero, i.e. when the labels differ (for
+// one-hot codes, the Potts indicator). Nodes: x_i the reset labels, y_i the forward scanner's
+// (LRF1) labels, u, w, v the camera's, accelerometer's and downward scanner's. Energy (Eq. 5-7):
+//   E(x) = Psi + Phi + Lambda
+//   Phi    = sum_i r_i f(x_i, y_i)                         r_i: LRF1's patch confidence
+//   Lambda = sum_i k1 f(x_i, u_{i-lag}) + k2 f(x_i, w_{i-lag}) + k3 f(x_i, v_{i-lag})
+//            k1..k3: the camera's, accelerometer's, downward scanner's patch confidences
+//   Psi    = sum_{i>=1} p f(x_i, x_{i-1}),  p = 1             (001 leaves Psi undefined; we read
+//            it as the x_i - x_{i-1} clique weighted by p, the only clique left in Fig. 4)
+// A missing observation (label -1) contributes nothing. ICM (001 Sec. 3.6): start from x = y
+// (where y is missing, from the label with the largest summed weight of the others), visit
+// i = 0..n-1 in order, set x_i to the state of lowest energy with all other nodes fixed (so
+// both of its Psi cliques count; ties keep the current state), repeat until a sweep changes
+// nothing. Every change lowers E strictly, so ICM stops.
+//
+// Indexing: 001 links x_i to u_{i-1}: its sequences count reports, and the downward sensors'
+// record of a road patch sits one report away from the forward scanner's. host/fusion's
+// pipeline assigns every sample to the road patch its footprint covers (mount offsets from
+// the manifest), so its sequences are aligned by road patch and it fuses with lag = 0; lag = 1
+// fuses report-indexed sequences exactly as 001 writes them (tests check both agree).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vkt::fusion {
+
+struct PatchLabels {
+  std::vector<int32_t> label;     // per patch, -1 = no observation
+  std::vector<float> confidence;  // per patch, in [0, 1]
+  size_t size() const { return label.size(); }
+};
+
+// samples: patch index of each sample (< 0 or >= patches: ignored), its label and its
+// probabilities (N x classes, may be empty: then every probability is 1 for the label).
+PatchLabels majority_vote(std::span<const int32_t> sample_patch, std::span<const int32_t> sample_label,
+                          std::span<const float> sample_probs, size_t patches, int classes);
+
+struct ChainMrf {
+  PatchLabels forward;               // y, r
+  std::array<PatchLabels, 3> others;  // u (camera), w (accelerometer), v (downward scanner): k1..k3
+  double p = 1.0;
+  int lag = 0;         // x_i is linked to others[i - lag]
+  int classes = 4;
+  int max_sweeps = 100;
+};
+
+struct ChainMrfResult {
+  std::vector<int32_t> labels;
+  double initial_energy = 0, final_energy = 0;
+  int sweeps = 0;
+  size_t changed = 0;  // labels that differ from y
+};
+
+// f(x, y) on one-hot codes: 1 where they differ.
+inline int one_hot(int label) { return label < 0 ? 0 : 1 << (3 - label); }  // asphalt -> 1000b
+inline double label_differs(int x, int y) { return (one_hot(x) ^ one_hot(y)) != 0 ? 1.0 : 0.0; }
+
+double chain_mrf_energy(const ChainMrf& mrf, std::span<const int32_t> x);
+ChainMrfResult chain_mrf_icm(const ChainMrf& mrf);
+// Throws std::invalid_argument on mismatched lengths or labels out of range.
+void check_chain(const ChainMrf& mrf);
+
+// Per-terrain recall over the patches where truth >= 0 and mask (if given) is set, and their
+// mean over the terrains present ("average", as 001 Table 1). Labels -1 count as wrong.
+struct Accuracy {
+  std::array<double, 4> per_class{};  // NaN where a terrain has no patch
+  std::array<size_t, 4> patches{};
+  double average = 0;
+};
+Accuracy accuracy(std::span<const int32_t> truth, std::span<const int32_t> predicted,
+                  std::span<const uint8_t> mask = {});
+
+}  // namespace vkt::fusion

@@ -1,0 +1,210 @@
+#include "host/fusion/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "host/classify/preprocess.h"
+#include "host/io/image.h"
+
+namespace vkt::fusion {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct Predicted {
+  std::vector<int32_t> label;
+  std::vector<float> probs;  // rows x 4, terrain order
+};
+
+Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth, const std::vector<uint8_t>& test,
+                        uint32_t pca, const classify::SvmParams& params, Context* ctx, Profiler* profiler,
+                        SensorOutcome& out, const char* name) {
+  std::vector<float> train_x;
+  std::vector<int32_t> train_y;
+  for (size_t r = 0; r < f.rows(); ++r) {
+    int32_t j = f.patch[r];
+    if (j < 0 || test[j] || truth[j] < 0) continue;
+    train_x.insert(train_x.end(), f.x.begin() + r * f.dims, f.x.begin() + (r + 1) * f.dims);
+    train_y.push_back(truth[j]);
+  }
+  out.rows = f.rows();
+  out.train_rows = train_y.size();
+  out.dims_in = f.dims;
+  int classes_seen = 0;
+  for (int k = 0; k < kTerrainCount; ++k) classes_seen += std::count(train_y.begin(), train_y.end(), k) > 0;
+  if (classes_seen < 2)
+    throw std::runtime_error(std::string(name) + ": training patches hold fewer than two terrains (drive too short?)");
+  classify::PcaChoice choice;
+  if (pca > 0) choice.count = std::min<uint32_t>({pca, f.dims, uint32_t(train_y.size() - 1)});
+  classify::check_finite(f.x, f.dims, std::string(name) + " features");
+  classify::Preprocessor pre =
+      classify::fit_preprocessor(train_x, f.dims, {}, classify::Normalisation::MinMax, choice);
+  out.dims_out = pre.out_dims;
+  std::vector<float> train_p = pre.apply_cpu(train_x);
+  classify::SvmModel model = classify::svm_fit(train_p, pre.out_dims, train_y, params);
+  std::vector<float> all_p =
+      ctx ? classify::preprocess_vulkan(*ctx, pre, f.x, profiler) : pre.apply_cpu(f.x);
+  classify::SvmPrediction pred =
+      ctx ? classify::svm_predict_vulkan(*ctx, model, all_p, profiler) : classify::svm_predict_cpu(model, all_p);
+  Predicted p;
+  p.probs.assign(f.rows() * kTerrainCount, 0.0f);
+  p.label.resize(f.rows());
+  const auto& labels = model.labels();
+  for (size_t r = 0; r < f.rows(); ++r) {
+    int best = 0;
+    for (size_t c = 0; c < labels.size(); ++c) p.probs[r * kTerrainCount + labels[c]] = float(pred.probabilities[r * labels.size() + c]);
+    for (int k = 1; k < kTerrainCount; ++k)
+      if (p.probs[r * kTerrainCount + k] > p.probs[r * kTerrainCount + best]) best = k;
+    p.label[r] = best;
+  }
+  return p;
+}
+
+nlohmann::json accuracy_json(const Accuracy& a) {
+  nlohmann::json j;
+  for (int k = 0; k < kTerrainCount; ++k) j[terrain_name(k)] = std::isnan(a.per_class[k]) ? nlohmann::json() : nlohmann::json(a.per_class[k]);
+  j["average"] = a.average;
+  return j;
+}
+
+std::string percent(double v) {
+  if (std::isnan(v)) return "-";
+  char b[16];
+  std::snprintf(b, sizeof b, "%.1f %%", 100.0 * v);
+  return b;
+}
+
+}  // namespace
+
+std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction) {
+  if (!(train_fraction > 0 && train_fraction < 1)) throw std::invalid_argument("--train-fraction must be in (0, 1)");
+  std::array<size_t, kTerrainCount> total{}, used{};
+  for (int32_t t : truth)
+    if (t >= 0) ++total[t];
+  std::vector<uint8_t> test(truth.size(), 1);
+  for (size_t j = 0; j < truth.size(); ++j) {
+    int32_t t = truth[j];
+    if (t < 0) continue;
+    size_t want = std::max<size_t>(2, size_t(std::ceil(train_fraction * double(total[t]))));
+    if (used[t] < want && used[t] + 1 < total[t]) {  // keep at least one test patch
+      test[j] = 0;
+      ++used[t];
+    }
+  }
+  return test;
+}
+
+FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler) {
+  DriveFeatures f = extract_features(log, config.features, ctx, profiler);
+  FuseResult r;
+  r.patches = f.patches;
+  r.truth = f.truth;
+  r.test_mask = test_mask_for(f.truth, config.train_fraction);
+  std::array<Predicted, kSensorCount> pred;
+  for (int s = 0; s < kSensorCount; ++s) {
+    auto t0 = Clock::now();
+    pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config.svm, ctx, profiler, r.sensor[s],
+                            sensor_key(s));
+    r.sensor[s].classify_ms = ms_since(t0);
+    r.sensor[s].feature_ms = f.feature_ms[s];
+  }
+  auto t0 = Clock::now();
+  for (int s = 0; s < kSensorCount; ++s)
+    r.sensor[s].patches = majority_vote(f.sensor[s].patch, pred[s].label, pred[s].probs, r.patches, kTerrainCount);
+  ChainMrf mrf;
+  mrf.forward = r.sensor[kLrfForward].patches;
+  mrf.others = {r.sensor[kCamera].patches, r.sensor[kAccelerometer].patches, r.sensor[kLrfDown].patches};
+  r.mrf = chain_mrf_icm(mrf);
+  // The four sensors' plain vote per patch, for comparison.
+  std::vector<int32_t> vp, vl;
+  std::vector<float> vprob;
+  for (size_t j = 0; j < r.patches; ++j)
+    for (int s = 0; s < kSensorCount; ++s) {
+      int32_t l = r.sensor[s].patches.label[j];
+      if (l < 0) continue;
+      vp.push_back(int32_t(j));
+      vl.push_back(l);
+      for (int k = 0; k < kTerrainCount; ++k) vprob.push_back(k == l ? r.sensor[s].patches.confidence[j] : 0.0f);
+    }
+  PatchLabels vote = majority_vote(vp, vl, vprob, r.patches, kTerrainCount);
+  r.fusion_ms = ms_since(t0);
+  for (int s = 0; s < kSensorCount; ++s) r.sensor[s].accuracy = accuracy(r.truth, r.sensor[s].patches.label, r.test_mask);
+  r.fused = accuracy(r.truth, r.mrf.labels, r.test_mask);
+  r.vote = accuracy(r.truth, vote.label, r.test_mask);
+  return r;
+}
+
+nlohmann::json FuseResult::to_json() const {
+  nlohmann::json acc, sensors;
+  double feature_ms = 0, classify_ms = 0;
+  for (int s = 0; s < kSensorCount; ++s) {
+    acc[sensor_key(s)] = accuracy_json(sensor[s].accuracy);
+    sensors[sensor_key(s)] = {{"rows", sensor[s].rows}, {"train_rows", sensor[s].train_rows},
+                              {"dims_in", sensor[s].dims_in}, {"dims_out", sensor[s].dims_out},
+                              {"feature_ms", sensor[s].feature_ms}, {"classify_ms", sensor[s].classify_ms}};
+    feature_ms += sensor[s].feature_ms;
+    classify_ms += sensor[s].classify_ms;
+  }
+  acc["fused"] = accuracy_json(fused);
+  acc["vote"] = accuracy_json(vote);
+  size_t test = 0;
+  for (uint8_t m : test_mask) test += m;
+  return {{"accuracy", acc},
+          {"patches", patches},
+          {"test_patches", test},
+          {"sensors", sensors},
+          {"mrf", {{"sweeps", mrf.sweeps}, {"changed", mrf.changed}, {"initial_energy", mrf.initial_energy},
+                   {"final_energy", mrf.final_energy}}},
+          {"feature_ms", feature_ms},
+          {"classify_ms", classify_ms},
+          {"fusion_ms", fusion_ms}};
+}
+
+std::string FuseResult::markdown_table() const {
+  std::string t = "| | asphalt | concrete | grass | gravel | average |\n| --- | --- | --- | --- | --- | --- |\n";
+  auto row = [&](const std::string& name, const Accuracy& a) {
+    t += "| " + name;
+    for (int k = 0; k < kTerrainCount; ++k) t += " | " + percent(a.per_class[k]);
+    t += " | " + percent(a.average) + " |\n";
+  };
+  const char* names[] = {"accelerometer", "camera", "LRF1 (forward)", "LRF2 (downward)"};
+  for (int s = 0; s < kSensorCount; ++s) row(names[s], sensor[s].accuracy);
+  row("majority vote of the four", vote);
+  row("MRF-based (fused)", fused);
+  return t;
+}
+
+void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
+  static const uint8_t colour[5][3] = {{70, 70, 70}, {190, 190, 190}, {60, 170, 60}, {150, 110, 60}, {0, 0, 0}};
+  const int rows = 6, row_h = 3 * cell, gap = 2;
+  io::RgbImage img;
+  img.width = int(r.patches) * cell;
+  img.height = rows * (row_h + gap) + gap;
+  if (img.width == 0) throw std::runtime_error(path + ": no patches to draw");
+  img.rgb.assign(size_t(img.width) * img.height * 3, 255);
+  auto put = [&](int x, int y, const uint8_t* c) {
+    uint8_t* p = &img.rgb[(size_t(y) * img.width + x) * 3];
+    p[0] = c[0], p[1] = c[1], p[2] = c[2];
+  };
+  for (int row = 0; row < rows; ++row) {
+    for (size_t j = 0; j < r.patches; ++j) {
+      int32_t l = row == 0 ? r.truth[j] : row == 5 ? r.mrf.labels[j] : r.sensor[row - 1].patches.label[j];
+      const uint8_t* c = colour[l < 0 || l > 3 ? 4 : l];
+      for (int y = 0; y < row_h; ++y)
+        for (int x = 0; x < cell; ++x) put(int(j) * cell + x, gap + row * (row_h + gap) + y, c);
+      if (row == 0 && !r.test_mask[j]) {  // training patch: a white tick in the middle of the truth row
+        static const uint8_t white[3] = {255, 255, 255};
+        put(int(j) * cell + cell / 2, gap + row_h / 2, white);
+      }
+    }
+  }
+  io::write_png(path, img);
+}
+
+}  // namespace vkt::fusion

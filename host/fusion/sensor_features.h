@@ -1,0 +1,76 @@
+// The single-sensor feature stage of seed 001 (Sec. 2) on a simulated or logged drive, with
+// every feature pass on the GPU (host/spectral's PSD, host/texture's GLCM) or on the CPU
+// reference when no Vulkan context is given.
+//
+// Synchronisation: the vehicle's displacement x(t) comes from the GPS speed (low-pass
+// filtered, nearest-neighbour interpolated to the accelerometer's clock, |v| integrated:
+// 001 Sec. 2.1.2); a sample taken at time t by a sensor whose footprint is `footprint_m`
+// ahead of the reference point covers road position x(t) + footprint_m and belongs to road
+// patch floor((x(t) + footprint_m) / 4 m). Patches j = 0 .. floor(x_end / 4) - 1.
+//
+//   accelerometer: the road profile y(t) from the quarter car's inverse, resampled uniformly
+//                  in x over each patch (profile_samples points, linear interpolation), one
+//                  PSD per patch on 0:150:0.5 cycles/m (300 features). One row per patch.
+//   camera:        each frame quantised to glcm_levels grey levels, symmetric GLCMs at
+//                  distance 1 and 0, 45, 90, 135 degrees, the twenty features of 001 per
+//                  angle (80 features). One row per frame; frames vote per patch.
+//   lrf_down/fwd:  each scan to a lateral profile (001 Eq. 2-3: z = H - r cos(theta),
+//                  l = r sin(theta); the forward scanner's ranges through its tilt alpha:
+//                  z = H - r cos(phi) sin(alpha), l = r sin(phi)), points with |l| <= roi/2,
+//                  linearly resampled onto lateral_samples points across the ROI, one PSD per
+//                  scan on 0:35:0.1 cycles/m (350 features). Aggregation per 4 m patch: the
+//                  mean of the PSDs of the patch's scans (a Welch-style average: the scan
+//                  count varies with speed, 35-145 per patch in 001, so a mean keeps the
+//                  feature's scale independent of speed). One row per patch.
+// Ground truth per patch: the terrain under the reference point when x(t) crosses the
+// patch's middle (truth_terrain.npy).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/fusion/drive_sim.h"
+#include "host/spectral/spectrum.h"
+#include "runtime/vkt.h"
+
+namespace vkt::fusion {
+
+struct FeatureConfig {
+  spectral::BinGrid accel_grid{0, 150, 0.5};
+  size_t profile_samples = 1024;  // per 4 m patch (3.9 mm spacing, Nyquist 128 cycles/m)
+  spectral::BinGrid lrf_grid{0, 35, 0.1};
+  size_t lateral_samples = 64;  // across the ROI
+  int glcm_levels = 16;
+};
+
+enum Sensor : int { kAccelerometer = 0, kCamera = 1, kLrfForward = 2, kLrfDown = 3, kSensorCount = 4 };
+const char* sensor_key(int sensor);  // "accelerometer", "camera", "lrf1", "lrf2" (001's names)
+
+// One sensor's feature rows and the road patch of each.
+struct SensorFeatures {
+  std::vector<float> x;  // rows x dims
+  uint32_t dims = 0;
+  std::vector<int32_t> patch;
+  size_t rows() const { return patch.size(); }
+};
+
+struct DriveFeatures {
+  size_t patches = 0;
+  std::vector<int32_t> truth;  // per patch, -1 unknown
+  SensorFeatures sensor[kSensorCount];
+  double feature_ms[kSensorCount] = {};  // wall time of each sensor's feature stage
+};
+
+// Displacement x(t) at the accelerometer's time stamps (the odometry every sensor shares).
+std::vector<double> odometry(const DriveLog& log);
+
+// Lateral profiles of `scans` (rows of `beams` ranges) in the ROI, resampled: rows x samples.
+// Rows with fewer than 8 points in the ROI are dropped; `kept` receives the kept scan indices.
+std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g, size_t samples,
+                                    std::vector<size_t>& kept);
+
+// ctx null: CPU reference for every pass.
+DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& config, Context* ctx,
+                               Profiler* profiler = nullptr);
+
+}  // namespace vkt::fusion

@@ -1,0 +1,266 @@
+// The drive simulator: determinism per seed, sensor rates and shapes, speeds per terrain as
+// 001 Sec. 4.2, terrain signatures in the data, the directory round trip and its bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "host/fusion/drive_sim.h"
+#include "host/io/npy.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt::fusion {
+namespace {
+
+namespace fs = std::filesystem;
+
+const DriveLog& short_drive() {
+  static DriveLog log = [] {
+    DriveSimConfig c;
+    c.seed = 7;
+    c.minutes = 0.25;
+    return simulate_drive(c);
+  }();
+  return log;
+}
+
+TEST(DriveSim, SameSeedGivesTheSameDriveAndAnotherSeedAnother) {
+  DriveSimConfig c;
+  c.seed = 7;
+  c.minutes = 0.25;
+  DriveLog b = simulate_drive(c);
+  const DriveLog& a = short_drive();
+  EXPECT_EQ(a.accel, b.accel);
+  EXPECT_EQ(a.gps_speed, b.gps_speed);
+  EXPECT_EQ(a.lrf_down, b.lrf_down);
+  EXPECT_EQ(a.lrf_fwd, b.lrf_fwd);
+  EXPECT_EQ(a.camera, b.camera);
+  EXPECT_EQ(a.truth_s, b.truth_s);
+  EXPECT_EQ(a.manifest().dump(), b.manifest().dump());
+  c.seed = 8;
+  DriveLog d = simulate_drive(c);
+  EXPECT_NE(a.accel, d.accel);
+  EXPECT_NE(a.camera, d.camera);
+}
+
+TEST(DriveSim, SensorRatesAndShapesAreThoseOf001) {
+  const DriveLog& log = short_drive();
+  double T = log.duration_s;
+  EXPECT_EQ(log.accel.size(), size_t(T * 1000));
+  EXPECT_NEAR(double(log.gps_t.size()), T * 10, 1.0);
+  EXPECT_NEAR(double(log.lrf_down_t.size()), T * 50, 1.0);
+  EXPECT_NEAR(double(log.lrf_fwd_t.size()), T * 75, 1.0);
+  EXPECT_NEAR(double(log.camera_t.size()), T * 30, 1.0);
+  EXPECT_EQ(log.lrf_down.size(), log.lrf_down_t.size() * 541);
+  EXPECT_EQ(log.lrf_fwd.size(), log.lrf_fwd_t.size() * 201);
+  EXPECT_EQ(log.camera.size(), log.camera_t.size() * 64 * 64);
+  EXPECT_EQ(log.down_geo.beams, 541);
+  EXPECT_DOUBLE_EQ(log.down_geo.first_deg + 540 * log.down_geo.step_deg, 135.0);
+  EXPECT_EQ(log.fwd_geo.beams, 201);
+  EXPECT_DOUBLE_EQ(log.fwd_geo.first_deg + 200 * log.fwd_geo.step_deg, 50.0);
+  // The downward scanner's straight-down beam (index 270) sees the road about 2.2 m below.
+  for (size_t k = 0; k < log.lrf_down_t.size(); k += 25) {
+    EXPECT_NEAR(log.lrf_down[k * 541 + 270], 2.2, 0.05);
+    EXPECT_EQ(log.lrf_down[k * 541 + 0], 0.0f);  // beam at -135 deg: no return
+  }
+  for (float a : log.accel) ASSERT_TRUE(std::isfinite(a));
+}
+
+TEST(DriveSim, SpeedsStayWithinEachTerrainsRangeWithStartsAndStops) {
+  DriveSimConfig c;
+  c.seed = 3;
+  c.minutes = 1.0;
+  DriveLog log = simulate_drive(c);
+  const double kmh_max[4] = {70, 40, 30, 22};
+  bool stopped_after_start = false;
+  for (size_t i = 1; i < log.truth_t.size(); ++i) {
+    double v = (log.truth_s[i] - log.truth_s[i - 1]) / (log.truth_t[i] - log.truth_t[i - 1]) * 3.6;
+    int t = log.truth_terrain[i];
+    ASSERT_GE(t, 0);
+    // Braking into a slower stretch begins before it: allow the previous stretch's speed there.
+    double s = log.truth_s[i];
+    int before = terrain_at(log.stretches, s + 60.0);
+    double limit = std::max(kmh_max[t], before >= 0 ? kmh_max[before] : 0.0);
+    int behind = terrain_at(log.stretches, std::max(0.0, s - 1.0));
+    if (behind >= 0) limit = std::max(limit, kmh_max[behind]);
+    EXPECT_LE(v, limit + 1.0) << "at " << log.truth_t[i] << " s on " << terrain_name(t);
+    if (log.truth_t[i] > 5 && v < 0.01) stopped_after_start = true;
+  }
+  bool planned_stop = false;
+  for (const Stretch& st : log.stretches)
+    if (st.stop_at_m >= 0 && st.stop_at_m < log.truth_s.back()) planned_stop = true;
+  EXPECT_EQ(planned_stop, stopped_after_start);
+}
+
+// Detrended RMS of the downward scanner's region of interest, per terrain.
+TEST(DriveSim, RougherTerrainsGiveRougherLateralProfiles) {
+  DriveSimConfig c;
+  c.seed = 11;
+  c.minutes = 1.0;
+  DriveLog log = simulate_drive(c);
+  double sum[4] = {}, n[4] = {};
+  for (size_t k = 0; k < log.lrf_down_t.size(); ++k) {
+    size_t i = std::min(log.truth_t.size() - 1, size_t(log.lrf_down_t[k] * 100));
+    int t = terrain_at(log.stretches, log.truth_s[i] + log.down_geo.footprint_m);
+    if (t < 0) continue;
+    std::vector<double> z;
+    for (int j = 270 - 16; j <= 270 + 16; ++j) {
+      double th = (-135 + 0.5 * j) * 3.14159265358979 / 180;
+      z.push_back(2.2 - log.lrf_down[k * 541 + j] * std::cos(th));
+    }
+    double mean = 0;
+    for (double v : z) mean += v;
+    mean /= double(z.size());
+    double var = 0;
+    for (double v : z) var += (v - mean) * (v - mean);
+    sum[t] += std::sqrt(var / double(z.size()));
+    n[t] += 1;
+  }
+  for (int t = 0; t < 4; ++t) ASSERT_GT(n[t], 0) << terrain_name(t);
+  double rms[4];
+  for (int t = 0; t < 4; ++t) rms[t] = sum[t] / n[t];
+  EXPECT_LT(rms[kConcrete], rms[kGrass]);
+  EXPECT_LT(rms[kAsphalt], rms[kGrass]);
+  EXPECT_LT(rms[kAsphalt], rms[kGravel]);
+}
+
+TEST(DriveSim, TheFirstFourStretchesCoverAllTerrainsInPatchMultiples) {
+  const DriveLog& log = short_drive();
+  ASSERT_GE(log.stretches.size(), 4u);
+  int seen = 0;
+  for (int k = 0; k < 4; ++k) seen |= 1 << log.stretches[k].terrain;
+  EXPECT_EQ(seen, 15);
+  for (const Stretch& s : log.stretches) {
+    EXPECT_DOUBLE_EQ(std::fmod(s.start_m, kPatchLength), 0.0);
+    EXPECT_DOUBLE_EQ(std::fmod(s.end_m, kPatchLength), 0.0);
+  }
+}
+
+TEST(DriveSim, BadMinutesAreRejected) {
+  DriveSimConfig c;
+  c.minutes = 0;
+  EXPECT_THROW(simulate_drive(c), std::invalid_argument);
+  c.minutes = NAN;
+  EXPECT_THROW(simulate_drive(c), std::invalid_argument);
+}
+
+class DriveDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::temp_dir("fusion_drive_dir");
+    write_drive(short_drive(), dir_, false);
+  }
+  std::string file(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+  // The message read_drive throws, "" if it reads.
+  std::string read_error() {
+    try {
+      read_drive(dir_);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  std::string dir_;
+};
+
+TEST_F(DriveDir, RoundTripKeepsEverything) {
+  DriveLog back = read_drive(dir_);
+  const DriveLog& a = short_drive();
+  EXPECT_EQ(back.accel, a.accel);
+  EXPECT_EQ(back.lrf_down, a.lrf_down);
+  EXPECT_EQ(back.lrf_fwd, a.lrf_fwd);
+  EXPECT_EQ(back.camera, a.camera);
+  EXPECT_EQ(back.truth_terrain, a.truth_terrain);
+  EXPECT_EQ(back.stretches.size(), a.stretches.size());
+  EXPECT_DOUBLE_EQ(back.fwd_geo.tilt_deg, a.fwd_geo.tilt_deg);
+}
+
+TEST_F(DriveDir, MissingFileIsNamed) {
+  fs::remove(file("lrf_fwd.npy"));
+  {
+    std::string e = read_error();
+    EXPECT_NE(e.find("lrf_fwd.npy"), std::string::npos) << e;
+    EXPECT_NE(e.find("missing"), std::string::npos) << e;
+  }
+}
+
+TEST_F(DriveDir, MissingManifestIsNamed) {
+  fs::remove(file("manifest.json"));
+  EXPECT_NE(read_error().find("manifest.json: missing"), std::string::npos);
+}
+
+TEST_F(DriveDir, BrokenManifestIsNamed) {
+  std::ofstream(file("manifest.json")) << "{\"format\": \"vkterrain-drive\", ";
+  EXPECT_NE(read_error().find("not valid JSON"), std::string::npos);
+}
+
+TEST_F(DriveDir, WrongShapeIsNamed) {
+  std::vector<float> wrong(10 * 540, 1.0f);
+  io::write_npy<float>(file("lrf_down.npy"), wrong, {10, 540});
+  std::string e = read_error();
+  EXPECT_NE(e.find("lrf_down.npy: shape (10, 540), expected (N, 541)"), std::string::npos) << e;
+}
+
+TEST_F(DriveDir, MismatchedTimeStampsAreNamed) {
+  std::vector<double> t{0.0, 0.1, 0.2};
+  io::write_npy<double>(file("camera_t.npy"), t, {3});
+  std::string e = read_error();
+  EXPECT_NE(e.find("camera_t.npy: 3 time stamps for"), std::string::npos) << e;
+}
+
+TEST_F(DriveDir, NaNIsNamed) {
+  std::vector<float> a = short_drive().accel;
+  a[17] = NAN;
+  io::write_npy<float>(file("accel.npy"), a, {a.size()});
+  std::string e = read_error();
+  EXPECT_NE(e.find("accel.npy: value 17 is not finite"), std::string::npos) << e;
+}
+
+TEST_F(DriveDir, WrongDtypeIsNamed) {
+  std::vector<double> a(short_drive().accel.begin(), short_drive().accel.end());
+  io::write_npy<double>(file("accel.npy"), a, {a.size()});
+  std::string e = read_error();
+  EXPECT_NE(e.find("accel.npy"), std::string::npos) << e;
+}
+
+TEST_F(DriveDir, TruncatedFileIsNamed) {
+  auto bytes = io::read_file_bytes(file("lrf_down.npy"));
+  bytes.resize(bytes.size() / 2);
+  io::write_file_bytes(file("lrf_down.npy"), bytes);
+  std::string e = read_error();
+  EXPECT_NE(e.find("lrf_down.npy"), std::string::npos) << e;
+}
+
+TEST_F(DriveDir, NonIncreasingTimesAreNamed) {
+  std::vector<double> t = short_drive().gps_t;
+  t[5] = t[4];
+  io::write_npy<double>(file("gps_t.npy"), t, {t.size()});
+  std::string e = read_error();
+  EXPECT_NE(e.find("gps_t.npy: time stamps not increasing at 5"), std::string::npos) << e;
+}
+
+TEST(DriveCli, SimulateDriveWritesADirectoryThatReadsBack) {
+  std::string dir = test::temp_dir("fusion_cli_sim");
+  auto r = test::run_vkterrain("simulate drive --seed 4 --minutes 0.1 --json --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["seed"], 4);
+  EXPECT_GT(j["camera_frames"].get<int>(), 150);
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "camera" / "000000.png"));
+  DriveLog log = read_drive(dir);
+  EXPECT_EQ(log.seed, 4u);
+}
+
+TEST(DriveCli, BadArgumentsGetOneLine) {
+  std::string dir = test::temp_dir("fusion_cli_bad");
+  auto r = test::run_vkterrain("simulate drive --minutes -3 --out " + dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  r = test::run_vkterrain("simulate drive --bogus --out " + dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
+}
+
+}  // namespace
+}  // namespace vkt::fusion

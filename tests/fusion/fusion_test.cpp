@@ -1,0 +1,189 @@
+// Majority vote and the chain MRF of 001 (host/fusion/fusion.h) on hand cases and on
+// synthetic per-sensor labels and probabilities.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "host/fusion/fusion.h"
+
+namespace vkt::fusion {
+namespace {
+
+TEST(MajorityVote, MostFrequentLabelWinsTiesGoToTheMoreProbable) {
+  std::vector<int32_t> patch{0, 0, 0, 1, 1, 2, -1, 7};
+  std::vector<int32_t> label{2, 2, 1, 0, 3, 1, 0, 0};
+  std::vector<float> prob{
+      0.1f, 0.1f, 0.7f, 0.1f,  0.2f, 0.1f, 0.6f, 0.1f,  0.1f, 0.5f, 0.3f, 0.1f,  // patch 0
+      0.6f, 0.1f, 0.1f, 0.2f,  0.1f, 0.1f, 0.1f, 0.7f,                           // patch 1: tie 0/3
+      0.1f, 0.8f, 0.05f, 0.05f,                                                   // patch 2
+      1, 0, 0, 0,  1, 0, 0, 0};                                                   // ignored
+  PatchLabels v = majority_vote(patch, label, prob, 4, 4);
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_EQ(v.label[0], 2);
+  EXPECT_NEAR(v.confidence[0], (0.7 + 0.6 + 0.3) / 3, 1e-6);
+  EXPECT_EQ(v.label[1], 3);  // tie: summed probability 0.2 + 0.7 > 0.6 + 0.1
+  EXPECT_NEAR(v.confidence[1], 0.45, 1e-6);
+  EXPECT_EQ(v.label[2], 1);
+  EXPECT_EQ(v.label[3], -1);  // no samples
+  EXPECT_EQ(v.confidence[3], 0.0f);
+}
+
+TEST(MajorityVote, BadInputIsRejected) {
+  std::vector<int32_t> patch{0, 1}, label{0, 9};
+  EXPECT_THROW(majority_vote(patch, label, {}, 2, 4), std::invalid_argument);
+  std::vector<int32_t> one{0};
+  EXPECT_THROW(majority_vote(patch, one, {}, 2, 4), std::invalid_argument);
+  std::vector<float> short_probs{1, 0, 0};
+  std::vector<int32_t> ok{0, 1};
+  EXPECT_THROW(majority_vote(patch, ok, short_probs, 2, 4), std::invalid_argument);
+}
+
+PatchLabels patches(std::vector<int32_t> l, float c) {
+  PatchLabels p;
+  p.label = std::move(l);
+  p.confidence.assign(p.label.size(), c);
+  return p;
+}
+
+TEST(ChainMrf, OneHotDifferenceIsThePottsIndicator) {
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) EXPECT_EQ(label_differs(a, b), a == b ? 0.0 : 1.0);
+  EXPECT_EQ(one_hot(0), 0b1000);
+  EXPECT_EQ(one_hot(3), 0b0001);
+}
+
+TEST(ChainMrf, HandCaseEnergyAndIcm) {
+  ChainMrf m;
+  m.forward = patches({0, 1, 0, 0}, 0.6f);
+  m.others = {patches({0, 0, 0, 0}, 0.9f), patches({0, 0, 2, 0}, 0.5f), patches({0, 0, 0, 3}, 0.4f)};
+  std::vector<int32_t> y = m.forward.label;
+  // E(y): Phi 0; Lambda: patch 1: 0.9 + 0.5 + 0.4, patch 2: 0.5, patch 3: 0.4; Psi: 2 changes.
+  EXPECT_NEAR(chain_mrf_energy(m, y), 1.8 + 0.5 + 0.4 + 2.0, 1e-6);
+  ChainMrfResult r = chain_mrf_icm(m);
+  EXPECT_EQ(r.labels, (std::vector<int32_t>{0, 0, 0, 0}));
+  // E(all asphalt): Phi 0.6 (patch 1), Lambda 0.5 + 0.4, Psi 0.
+  EXPECT_NEAR(r.final_energy, 0.6 + 0.5 + 0.4, 1e-6);
+  EXPECT_LT(r.final_energy, r.initial_energy);
+  EXPECT_EQ(r.changed, 1u);
+}
+
+TEST(ChainMrf, LagOneOnReportIndexedSequencesEqualsLagZeroOnAlignedOnes) {
+  std::mt19937 g(5);
+  const size_t n = 60;
+  ChainMrf aligned;
+  aligned.forward = patches(std::vector<int32_t>(n), 0);
+  for (auto& o : aligned.others) o = patches(std::vector<int32_t>(n), 0);
+  for (size_t i = 0; i < n; ++i) {
+    aligned.forward.label[i] = int(g() % 4);
+    aligned.forward.confidence[i] = float(g() % 1000) / 1000.0f;
+    for (auto& o : aligned.others) {
+      o.label[i] = int(g() % 4);
+      o.confidence[i] = float(g() % 1000) / 1000.0f;
+    }
+  }
+  ChainMrf shifted = aligned;
+  shifted.lag = 1;
+  for (auto& o : shifted.others) {  // report-indexed: the record of patch i sits at i - 1
+    o.label.erase(o.label.begin());
+    o.label.push_back(-1);
+    o.confidence.erase(o.confidence.begin());
+    o.confidence.push_back(0);
+  }
+  // With lag 1, x_0 has no partner; give patch 0 the same chance in the aligned run.
+  for (auto& o : aligned.others) o.label[0] = -1;
+  auto a = chain_mrf_icm(aligned);
+  auto b = chain_mrf_icm(shifted);
+  EXPECT_EQ(a.labels, b.labels);
+  EXPECT_NEAR(a.final_energy, b.final_energy, 1e-9);
+}
+
+TEST(ChainMrf, IcmNeverRaisesTheEnergyAndStops) {
+  std::mt19937 g(9);
+  for (int trial = 0; trial < 20; ++trial) {
+    size_t n = 5 + g() % 50;
+    ChainMrf m;
+    m.forward = patches(std::vector<int32_t>(n), 0);
+    for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
+    for (size_t i = 0; i < n; ++i) {
+      m.forward.label[i] = int(g() % 5) - 1;
+      m.forward.confidence[i] = float(g() % 100) / 100.0f;
+      for (auto& o : m.others) {
+        o.label[i] = int(g() % 5) - 1;
+        o.confidence[i] = float(g() % 100) / 100.0f;
+      }
+    }
+    auto r = chain_mrf_icm(m);
+    EXPECT_LE(r.final_energy, r.initial_energy + 1e-12);
+    EXPECT_LT(r.sweeps, m.max_sweeps);
+    // A local minimum: no single change lowers the energy.
+    for (size_t i = 0; i < n; ++i)
+      for (int s = 0; s < 4; ++s) {
+        auto x = r.labels;
+        x[i] = s;
+        EXPECT_GE(chain_mrf_energy(m, x), r.final_energy - 1e-9);
+      }
+  }
+}
+
+// Synthetic sensors: each reports the true terrain of a patch with its own accuracy and a
+// confidence that is higher when right. The fused chain must beat every sensor.
+TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {
+  std::mt19937 g(21);
+  std::uniform_real_distribution<float> u(0, 1);
+  const size_t n = 600;
+  std::vector<int32_t> truth(n);
+  int t = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i % 25 == 0) t = int(g() % 4);
+    truth[i] = t;
+  }
+  const double rates[4] = {0.68, 0.88, 0.70, 0.82};  // LRF1, camera, accelerometer, LRF2 (001 Table 1)
+  auto sensor = [&](double rate) {
+    PatchLabels p = patches(std::vector<int32_t>(n), 0);
+    for (size_t i = 0; i < n; ++i) {
+      bool right = u(g) < rate;
+      p.label[i] = right ? truth[i] : (truth[i] + 1 + int(g() % 3)) % 4;
+      p.confidence[i] = right ? 0.5f + 0.5f * u(g) : 0.3f + 0.5f * u(g);
+    }
+    return p;
+  };
+  ChainMrf m;
+  m.forward = sensor(rates[0]);
+  for (int s = 0; s < 3; ++s) m.others[s] = sensor(rates[s + 1]);
+  auto r = chain_mrf_icm(m);
+  double fused = accuracy(truth, r.labels).average;
+  EXPECT_GT(fused, accuracy(truth, m.forward.label).average);
+  for (const auto& o : m.others) EXPECT_GT(fused, accuracy(truth, o.label).average);
+  EXPECT_GT(fused, 0.93);
+}
+
+TEST(ChainMrf, MismatchedOrBadInputIsRejected) {
+  ChainMrf m;
+  m.forward = patches({0, 1, 2}, 0.5f);
+  m.others = {patches({0, 1, 2}, 0.5f), patches({0, 1}, 0.5f), patches({0, 1, 2}, 0.5f)};
+  EXPECT_THROW(chain_mrf_icm(m), std::invalid_argument);
+  m.others[1] = patches({0, 1, 7}, 0.5f);
+  EXPECT_THROW(chain_mrf_icm(m), std::invalid_argument);
+  m.others[1] = patches({0, 1, 2}, NAN);
+  EXPECT_THROW(chain_mrf_icm(m), std::invalid_argument);
+}
+
+TEST(Accuracy, PerTerrainRecallAndTheirMean) {
+  std::vector<int32_t> truth{0, 0, 0, 0, 1, 1, 2, 3, -1};
+  std::vector<int32_t> pred{0, 0, 0, 1, 1, -1, 2, 0, 2};
+  Accuracy a = accuracy(truth, pred);
+  EXPECT_DOUBLE_EQ(a.per_class[0], 0.75);
+  EXPECT_DOUBLE_EQ(a.per_class[1], 0.5);
+  EXPECT_DOUBLE_EQ(a.per_class[2], 1.0);
+  EXPECT_DOUBLE_EQ(a.per_class[3], 0.0);
+  EXPECT_DOUBLE_EQ(a.average, (0.75 + 0.5 + 1.0 + 0.0) / 4);
+  std::vector<uint8_t> mask{1, 1, 0, 0, 1, 1, 0, 0, 1};
+  Accuracy b = accuracy(truth, pred, mask);
+  EXPECT_DOUBLE_EQ(b.per_class[0], 1.0);
+  EXPECT_TRUE(std::isnan(b.per_class[2]));
+  EXPECT_DOUBLE_EQ(b.average, 0.75);
+}
+
+}  // namespace
+}  // namespace vkt::fusion

@@ -1,0 +1,121 @@
+// Pipeline B (seed 001): `vkterrain simulate drive` writes a simulated multi-sensor drive;
+// `vkterrain fuse` runs the per-sensor classifiers and the fusion on one (host/fusion/).
+#include <chrono>
+#include <cstdio>
+
+#include <filesystem>
+#include <fstream>
+
+#include "host/fusion/drive_sim.h"
+#include "host/fusion/pipeline.h"
+#include "host/io/npy.h"
+#include "tools/vkterrain/commands.h"
+
+namespace vkt::cli {
+namespace {
+
+struct SimulateDriveOptions {
+  CommonOptions common;
+  fusion::DriveSimConfig config;
+  std::string out;
+  bool no_png = false;
+};
+
+void run_simulate_drive(const SimulateDriveOptions& o) {
+  Session session(o.common, false);
+  fusion::DriveLog log;
+  {
+    Profiler::CpuScope s(session.profiler(), "simulate");
+    log = fusion::simulate_drive(o.config);
+  }
+  {
+    Profiler::CpuScope s(session.profiler(), "write");
+    fusion::write_drive(log, o.out, !o.no_png);
+  }
+  double distance = log.truth_s.empty() ? 0.0 : log.truth_s.back();
+  if (!o.common.json)
+    std::printf("drive: %.1f s, %.0f m, %zu stretches, %zu camera frames, %zu + %zu laser scans -> %s\n",
+                log.duration_s, distance, log.stretches.size(), log.camera_t.size(), log.lrf_down_t.size(),
+                log.lrf_fwd_t.size(), o.out.c_str());
+  session.finish({{"out", o.out}, {"seed", o.config.seed}, {"duration_s", log.duration_s},
+                  {"distance_m", distance}, {"stretches", log.stretches.size()},
+                  {"camera_frames", log.camera_t.size()}, {"lrf_down_scans", log.lrf_down_t.size()},
+                  {"lrf_fwd_scans", log.lrf_fwd_t.size()}, {"accel_samples", log.accel.size()}});
+}
+
+struct FuseOptions {
+  CommonOptions common;
+  fusion::FuseConfig config;
+  std::string drive, out;
+};
+
+void run_fuse(const FuseOptions& o) {
+  Session session(o.common);
+  fusion::DriveLog log;
+  {
+    Profiler::CpuScope s(session.profiler(), "read_drive");
+    log = fusion::read_drive(o.drive);
+  }
+  fusion::FuseResult r = fusion::run_fusion(log, o.config, session.context(), session.profiler());
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) throw std::runtime_error(o.out + ": cannot create directory: " + ec.message());
+  auto path = [&](const char* name) { return (std::filesystem::path(o.out) / name).string(); };
+  nlohmann::json j = r.to_json();
+  j["drive"] = o.drive;
+  j["train_fraction"] = o.config.train_fraction;
+  j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
+                      double(std::max<size_t>(1, r.patches));
+  std::string table = r.markdown_table();
+  {
+    std::ofstream f(path("table.md"));
+    f << "Per-sensor and fused accuracy on the test patches of " << o.drive << " (" << j["test_patches"]
+      << " of " << r.patches << " patches; train fraction " << o.config.train_fraction << ")\n\n" << table;
+  }
+  {
+    std::ofstream f(path("fusion.json"));
+    f << j.dump(2) << "\n";
+  }
+  // labels.npy: 6 x patches int32: truth, accelerometer, camera, lrf1, lrf2, fused (-1 = none).
+  std::vector<int32_t> labels(r.truth);
+  for (int s = 0; s < fusion::kSensorCount; ++s)
+    labels.insert(labels.end(), r.sensor[s].patches.label.begin(), r.sensor[s].patches.label.end());
+  labels.insert(labels.end(), r.mrf.labels.begin(), r.mrf.labels.end());
+  io::write_npy<int32_t>(path("labels.npy"), labels, {6, r.patches});
+  fusion::write_strip_png(r, path("strip.png"));
+  if (!o.common.json) std::printf("%s", table.c_str());
+  session.finish(j);
+}
+
+}  // namespace
+
+void register_fusion_commands(CommandGroups& groups) {
+  auto sim = std::make_shared<SimulateDriveOptions>();
+  CLI::App* cmd = groups.simulate->add_subcommand(
+      "drive", "simulate a multi-sensor drive over asphalt, concrete, grass and gravel (seed 001)");
+  cmd->add_option("--seed", sim->config.seed, "random seed (same seed, same drive)");
+  cmd->add_option("--minutes", sim->config.minutes, "drive duration in minutes")->check(CLI::Range(0.05, 120.0));
+  cmd->add_option("--out", sim->out, "output directory")->required();
+  cmd->add_flag("--no-png", sim->no_png, "skip the per-frame camera PNGs (camera.npy is always written)");
+  add_common_options(cmd, sim->common, false);
+  cmd->callback([sim] { run_simulate_drive(*sim); });
+
+  auto fo = std::make_shared<FuseOptions>();
+  CLI::App* fuse = groups.app->add_subcommand(
+      "fuse", "classify a drive per sensor (SVM) and fuse the four sensors with 001's chain MRF");
+  fuse->add_option("--drive", fo->drive, "drive directory (vkterrain simulate drive)")->required();
+  fuse->add_option("--out", fo->out, "output directory: fusion.json, table.md, labels.npy, strip.png")->required();
+  fuse->add_option("--train-fraction", fo->config.train_fraction,
+                   "fraction of each terrain's patches (the first ones driven) used for training")
+      ->check(CLI::Range(0.01, 0.9));
+  fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer], "PCA components, accelerometer (0: none)");
+  fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera], "PCA components, camera (0: none)");
+  fuse->add_option("--C", fo->config.svm.C, "SVM cost C")->check(CLI::PositiveNumber);
+  fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions)")->check(CLI::NonNegativeNumber);
+  fuse->add_option("--glcm-levels", fo->config.features.glcm_levels, "camera grey levels for the GLCM")
+      ->check(CLI::Range(2, 256));
+  add_common_options(fuse, fo->common);
+  fuse->callback([fo] { run_fuse(*fo); });
+}
+
+}  // namespace vkt::cli
