@@ -12,5 +12,6 @@ void register_spectral_commands(CommandGroups& groups);  // features psd
 void register_texture_commands(CommandGroups& groups);   // features glcm
 void register_classify_commands(CommandGroups& groups);  // classifier commands (pnn, svm, pca, update rule)
 void register_striper_commands(CommandGroups& groups);   // simulate striper, striper
+void register_fusion_commands(CommandGroups& groups);    // simulate drive, fuse
 
 }  // namespace vkt::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   vkt::cli::register_texture_commands(groups);
   vkt::cli::register_classify_commands(groups);
   vkt::cli::register_striper_commands(groups);
+  vkt::cli::register_fusion_commands(groups);
 
   // Groups without subcommands yet stay out of the help text.
   for (CLI::App* g : {groups.simulate, groups.features, groups.bench}) {
