@@ -118,13 +118,20 @@ std::vector<double> height_profile(const StriperImageSpec& s, Rng& rng) {
     case StriperTerrain::Asphalt:
       add_ar1(h, rng, 1.5e-3, 0.35e-3 * vary());
       add_ar1(h, rng, 20e-3, 0.3e-3 * vary());
+      if (!s.indoor && rng.uniform() < 0.3) add_stones(h, rng, 6e-3, 1.0e-3, 2.5e-3);  // worn, open aggregate
       break;
     case StriperTerrain::Grass:
-      add_ar1(h, rng, 1.0e-3, 5.0e-3 * vary());
-      add_ar1(h, rng, 15e-3, 4.0e-3 * vary());
+      if (!s.indoor && rng.uniform() < 0.3) {  // mown or sparse grass
+        add_ar1(h, rng, 1.0e-3, 2.0e-3 * vary());
+        add_ar1(h, rng, 15e-3, 1.5e-3 * vary());
+      } else {
+        add_ar1(h, rng, 1.0e-3, 5.0e-3 * vary());
+        add_ar1(h, rng, 15e-3, 4.0e-3 * vary());
+      }
       break;
     case StriperTerrain::Gravel:
-      add_stones(h, rng, 9e-3 * vary(), 3e-3, 10e-3);
+      if (!s.indoor && rng.uniform() < 0.3) add_stones(h, rng, 4e-3, 1.5e-3, 4e-3);  // fine gravel
+      else add_stones(h, rng, 9e-3 * vary(), 3e-3, 10e-3);
       add_ar1(h, rng, 0.5e-3, 0.2e-3);
       if (!s.indoor && rng.uniform() < 0.25) add_ar1(h, rng, 1.0e-3, 2.0e-3);  // grass among gravel
       break;
@@ -202,14 +209,14 @@ class Albedo {
 };
 
 void gravel_albedo(Albedo& a, Rng& rng) {
-  const double cell = rng.uniform(16, 26);
+  const double cell = rng.uniform(7, 26);  // fine gravel comes close to asphalt's aggregate
   int gw = int(a.w() / cell) + 2, gh = int(a.h() / cell) + 2;
   struct Stone { double u, v; float albedo; };
   std::vector<Stone> stones(size_t(gw) * gh);
   for (int j = 0; j < gh; ++j)
     for (int i = 0; i < gw; ++i)
       stones[size_t(j) * gw + i] = {(i + rng.uniform()) * cell, (j + rng.uniform()) * cell,
-                                    float(rng.uniform(0.25, 0.75))};
+                                    float(rng.uniform(0.2, 0.7))};
   for (int v = 0; v < a.h(); ++v)
     for (int u = 0; u < a.w(); ++u) {
       int ci = int(u / cell), cj = int(v / cell);
@@ -240,10 +247,10 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
   Albedo a(w, h);
   switch (s.terrain) {
     case StriperTerrain::Asphalt: {
-      a.fill(float(rng.uniform(0.26, 0.34)));
-      a.add_value_noise(rng, 3.0, 0.08);
+      a.fill(float(rng.uniform(0.22, 0.40)));
+      a.add_value_noise(rng, rng.uniform(2.5, 5.0), 0.08);
       a.add_white(rng, 0.06);
-      int specks = int(rng.uniform(800, 2000));
+      int specks = int(rng.uniform(400, 3000));
       for (int k = 0; k < specks; ++k)
         a.disc(rng.uniform(0, w), rng.uniform(0, h), rng.uniform(0.8, 2.2), float(rng.uniform(0.45, 0.65)));
       break;
@@ -251,7 +258,7 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
     case StriperTerrain::Grass: {
       a.fill(0.15f);
       a.add_value_noise(rng, 8.0, 0.05);
-      int blades = int(rng.uniform(250, 450));
+      int blades = int(rng.uniform(150, 450));
       for (int k = 0; k < blades; ++k) {
         double angle = kPi / 2 + 0.45 * rng.normal();  // mostly along the image columns
         a.blade(rng.uniform(-40, w), rng.uniform(-80, h), angle, rng.uniform(30, 140), rng.uniform(0.8, 1.8),

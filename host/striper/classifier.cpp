@@ -1,5 +1,6 @@
 #include "host/striper/classifier.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace vkt::striper {
@@ -44,6 +45,39 @@ std::vector<int32_t> StriperClassifier::predict(Context* ctx, const ImageFeature
   if (ctx) return classify::pnn_predict_vulkan(*ctx, pnn, x, profiler).labels;
   Profiler::CpuScope s(profiler, "pnn (cpu)");
   return classify::pnn_predict_cpu(pnn, x).labels;
+}
+
+PnnRunner::PnnRunner(Context& ctx, const StriperClassifier& c, uint32_t max_images)
+    : classifier_(c),
+      max_images_(std::max(1u, max_images)),
+      pass_(ctx, classify::KernelMode::LogSum, c.pnn.refs),
+      refs_(ctx, c.pnn.refs),
+      queries_(ctx, size_t(max_images_) * c.pnn.dims()),
+      scale_(ctx, std::span<const float>(classify::pnn_scale(c.pnn.groups, c.pnn.sigma))),
+      sums_(ctx, size_t(max_images_) * c.pnn.classes()),
+      list_(ctx) {}
+
+std::vector<int32_t> PnnRunner::predict(const ImageFeatures& f, Profiler* profiler) {
+  if (f.count == 0 || f.count > max_images_) throw std::invalid_argument("striper: PNN batch size out of range");
+  std::vector<float> x;
+  {
+    Profiler::CpuScope s(profiler, "pca + normalise");
+    x = classifier_.vectors(f);
+  }
+  queries_.upload(x);
+  const uint32_t n = uint32_t(f.count);
+  if (recorded_ != n) {
+    list_.begin();
+    list_.begin_region("kernel_distance (pnn)");
+    pass_.record(list_, queries_, n, refs_, scale_, sums_);
+    list_.end_region();
+    list_.end();
+    recorded_ = n;
+  }
+  list_.run(profiler);
+  std::vector<float> sums(size_t(n) * classifier_.pnn.classes());
+  sums_.download(sums);
+  return classify::pnn_from_log_sums(classifier_.pnn, std::vector<double>(sums.begin(), sums.end())).labels;
 }
 
 StriperClassifier fit_classifier(Context* ctx, FeatureSet set, const ImageFeatures& train,

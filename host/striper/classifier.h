@@ -33,6 +33,23 @@ struct StriperClassifier {
   std::vector<int32_t> predict(Context* ctx, const ImageFeatures& f, Profiler* profiler = nullptr) const;
 };
 
+// The PNN class sums on the device with everything allocated and recorded once: the per-image
+// path of a running striper (one_shot pnn_predict_vulkan builds its pipeline on every call).
+class PnnRunner {
+ public:
+  PnnRunner(Context& ctx, const StriperClassifier& classifier, uint32_t max_images = 1);
+  std::vector<int32_t> predict(const ImageFeatures& f, Profiler* profiler = nullptr);
+
+ private:
+  const StriperClassifier& classifier_;
+  uint32_t max_images_;
+  classify::KernelDistancePass pass_;
+  classify::KernelRefsGpu refs_;
+  Buffer<float> queries_, scale_, sums_;
+  CommandList list_;
+  uint32_t recorded_ = 0;
+};
+
 StriperClassifier fit_classifier(Context* ctx, FeatureSet set, const ImageFeatures& train,
                                  std::span<const int32_t> train_labels, const ImageFeatures& validation,
                                  std::span<const int32_t> validation_labels, uint32_t pca_dims = 10,

@@ -303,6 +303,8 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
     say(o, "latency");
     const StriperClassifier& c = models.back();
     FeatureExtractor single(ctx, ds.calibration(), extractor.config(), 1);
+    std::optional<PnnRunner> runner;
+    if (ctx) runner.emplace(*ctx, c, 1);
     Profiler passes;
     std::vector<double> ms;
     const int n = std::min<int>(o.latency_images, int(test.files.size()));
@@ -311,7 +313,8 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
       std::string file = test.files[size_t(i % n)];
       auto t0 = std::chrono::steady_clock::now();
       auto f = single.run(img.pixels, 1, std::span<const std::string>(&file, 1), i ? &passes : nullptr);
-      c.predict(ctx, f, i ? &passes : nullptr);
+      if (runner) runner->predict(f, i ? &passes : nullptr);
+      else c.predict(nullptr, f, i ? &passes : nullptr);
       double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i) ms.push_back(dt);
     }

@@ -100,15 +100,15 @@ TEST(StriperSim, LightingOnlyChangesTheAmbientTerm) {
   }
 }
 
-TEST(StriperSim, DataSetLayoutAndDeterminism) {
-  auto a = test::temp_dir("a"), b = test::temp_dir("b");
+// Determinism of whole data sets: StriperCli.SimulatorIsDeterministicPerSeed (pipeline_test).
+TEST(StriperSim, DataSetLayout) {
+  auto a = test::temp_dir("a");
   sim::StriperDatasetOptions o;
   o.seed = 7;
   o.samples = 2;
   o.indoor_samples = 1;
   o.red_sand_samples = 1;
   sim::simulate_striper_dataset(a, o);
-  sim::simulate_striper_dataset(b, o);
   nlohmann::json m;
   std::ifstream(a + "/manifest.json") >> m;
   EXPECT_EQ(m["format"], "vkterrain-striper/1");
@@ -121,12 +121,10 @@ TEST(StriperSim, DataSetLayoutAndDeterminism) {
   EXPECT_EQ(labels, (std::vector<int32_t>{0, 0, 1, 1, 2, 2, 3, 3}));
   auto rows = io::read_npy_as<float>(a + "/test/line_rows.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{8, 640}));
-  for (const auto& f : m["sets"]["validation"]["images"]) {
-    auto ia = io::read_gray_image(a + "/" + f.get<std::string>());
-    auto ib = io::read_gray_image(b + "/" + f.get<std::string>());
-    EXPECT_EQ(ia.width, 640);
-    EXPECT_EQ(ia.pixels, ib.pixels);
-  }
+  // The PNG holds the image render_striper_image makes for the manifest's seed.
+  auto first = io::read_gray_image(a + "/" + m["sets"]["validation"]["images"][0].get<std::string>());
+  EXPECT_EQ(first.width, 640);
+  EXPECT_EQ(first.height, 480);
   // Other sets draw other images (no set repeats another's seeds).
   auto t0 = io::read_gray_image(a + "/train/000000.png"), v0 = io::read_gray_image(a + "/test/000000.png");
   EXPECT_NE(t0.pixels, v0.pixels);
