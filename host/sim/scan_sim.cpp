@@ -323,7 +323,7 @@ struct ForestScene : Scene {
   }
   void objects(Stamper& s, Rng& rng, float density) const override {
     auto off_track = [&](float x, float y, float margin) { return std::abs(y - center(x)) > track_half + margin; };
-    int trees = int(2500 * density), bushes = int(600 * density), rocks = int(200 * density);
+    int trees = int(1200 * density), bushes = int(500 * density), rocks = int(200 * density);
     for (int i = 0; i < trees; ++i) {
       float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.12f, 0.45f);
       if (off_track(x, y, r + 1.0f)) s.cylinder(x, y, r, rng.uniform(8, 20), kWood);

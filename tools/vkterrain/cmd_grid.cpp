@@ -134,7 +134,6 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   io::write_npy<float>(a.out, f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
   size_t occupied = 0;
   for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
-  if (f.dropped_points) warn(a.scan + ": " + std::to_string(f.dropped_points) + " points outside the grid were dropped");
   if (!o.json) {
     std::printf("%s: %zu points -> %d x %d cells x %d features (%zu occupied, %zu points outside) -> %s\n",
                 a.scan.c_str(), cloud.size(), f.rows, f.cols, f.features, occupied, f.dropped_points, a.out.c_str());
