@@ -121,6 +121,11 @@ RoadSegments road_profile_segments(std::span<const double> accel, double rate_hz
   if (!(o.segment_m > 0) || !std::isfinite(o.segment_m)) throw std::invalid_argument("segment length must be a positive number");
   if (o.samples_per_segment < 2) throw std::invalid_argument("a segment needs at least 2 samples");
   if (speed.size() < 2) throw std::invalid_argument("speed: need at least 2 samples");
+  const double accel_s = double(accel.size() - 1) / rate_hz, speed_s = double(speed.size()) / speed_rate_hz;
+  if (speed_s + 1e-9 < accel_s) {
+    throw std::invalid_argument("the speed covers " + std::to_string(speed_s) + " s but the acceleration " +
+                                std::to_string(accel_s) + " s");
+  }
   double speed_cutoff = std::min(o.speed_cutoff_hz, 0.45 * speed_rate_hz);
   auto y = quarter_car_inverse(o.car, accel, rate_hz, o.highpass_hz);
   auto v = lowpass_zero_phase(speed, speed_rate_hz, speed_cutoff);

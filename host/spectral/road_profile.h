@@ -41,7 +41,8 @@ std::vector<double> displacement(std::span<const double> speed, double speed_rat
 // y at x0 + j dx for j < count, from samples (x non-decreasing, y); step 4.
 std::vector<double> resample_uniform(std::span<const double> x, std::span<const double> y,
                                      double x0, double dx, size_t count);
-// Steps 1-4. Throws std::invalid_argument naming the fault (empty, non-finite, too short...).
+// Steps 1-4. Throws std::invalid_argument naming the fault (empty, non-finite, a speed record
+// shorter than the acceleration's, a drive shorter than one segment...).
 RoadSegments road_profile_segments(std::span<const double> accel, double rate_hz,
                                    std::span<const double> speed, double speed_rate_hz,
                                    const RoadProfileOptions& options = {});

@@ -273,7 +273,7 @@ struct SpectrumPlan::Impl {
         list(c) {
     plan_fft();
     upload_twiddles();
-    k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{8, 1, 1})
+    k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
                              : std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
     k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
     if (cfg.bins) {
@@ -287,6 +287,10 @@ struct SpectrumPlan::Impl {
   // Workgroups of 64 for a grid-stride pass over `total` values: at most 1024 (CPU drivers pay
   // per workgroup; 65536 invocations keep a GPU busy on these memory-bound passes).
   static uint32_t stride_groups(size_t total) { return uint32_t(std::clamp<size_t>((total + 63) / 64, 1, 1024)); }
+
+  // Invocations per group of the per-invocation kernels: one SIMD vector on lavapipe (8, 16 and
+  // 128 measured the same within the noise of the shared 2-core machine).
+  static uint32_t lane_group() { return 8u; }
 
   uint32_t detrend_threads() const {
     uint32_t t = 32;
@@ -309,7 +313,7 @@ struct SpectrumPlan::Impl {
     lane_fft = path == Path::PerInvocation;
     lane_detrend = cpu_device || lane_fft;
     if (lane_fft) {
-      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{8, 1, 1},
+      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{lane_group(), 1, 1},
                                        std::vector<uint32_t>{log2_of(m)});
     }
     shared_fft = path == Path::Shared;

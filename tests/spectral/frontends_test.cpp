@@ -184,15 +184,17 @@ TEST(RoadProfile, RoundTripRecoversTheRoadPsdAtVaryingSpeed) {
 }
 
 TEST(RoadProfile, RejectsBadInput) {
-  std::vector<double> a(4000, 0.0), v(20, 10.0);
+  std::vector<double> a(4000, 0.0), v(50, 10.0);
   EXPECT_THROW(road_profile_segments({}, 1000, v, 10), std::invalid_argument);
   EXPECT_THROW(road_profile_segments(a, 1000, {}, 10), std::invalid_argument);
   auto vn = v;
   vn[3] = INFINITY;
   EXPECT_THROW(road_profile_segments(a, 1000, vn, 10), std::invalid_argument);
   EXPECT_THROW(road_profile_segments(a, -5, v, 10), std::invalid_argument);
-  std::vector<double> slow(20, 0.1);  // 0.4 m in 4 s: no whole segment
+  std::vector<double> slow(50, 0.1);  // 0.4 m in 4 s: no whole segment
   EXPECT_THROW(road_profile_segments(a, 1000, slow, 10), std::invalid_argument);
+  EXPECT_THROW(road_profile_segments(a, 1000, std::vector<double>(20, 10.0), 10), std::invalid_argument);  // 2 s of 4
+  EXPECT_EQ(road_profile_segments(a, 1000, v, 10).count, 9u);  // 39.99 m to the last sample
 }
 
 TEST(Lateral, FlatFloorIsZeroAndTiltIsAccountedFor) {
