@@ -41,3 +41,7 @@ foreach(dir ${VKT_TEST_AREAS})
   add_test(NAME ${area} COMMAND test_${area})
   set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)
 endforeach()
+
+if(VKT_FUZZ)
+  add_subdirectory(fuzz)
+endif()

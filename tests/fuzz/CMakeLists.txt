@@ -1,0 +1,14 @@
+# libFuzzer targets for the parsers (configure with CC=clang CXX=clang++ -DVKT_FUZZ=ON):
+#   build/bin/fuzz_point_cloud -max_total_time=600 corpus/
+# Each links only the I/O library, built here with the fuzzer and sanitizer instrumentation.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VKT_FUZZ needs clang (libFuzzer)")
+endif()
+file(GLOB VKT_IO_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/io/*.cpp)
+foreach(name fuzz_npy fuzz_image fuzz_point_cloud)
+  add_executable(${name} ${name}.cpp ${VKT_IO_FUZZ_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR} ${LZF_INCLUDE_DIR})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -g)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE PNG::PNG ${LZF_LIBRARY} nlohmann_json::nlohmann_json)
+endforeach()
