@@ -147,6 +147,7 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       step_k_(ctx, "cell_features_step", {8, 8, 1}),
       list_(ctx) {
   if (max_points > 0xffffffu * 16ull) throw std::invalid_argument("CellFeaturePass: too many points");
+  counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
 }
 
 void CellFeaturePass::upload(std::span<const io::Point> points) {
@@ -163,7 +164,6 @@ void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
   const CellFeaturePush feat{n_, grid_.half_extent(), grid_.cell_m, kDisturbanceRidge};
   list.begin_region("bin_points_count");
-  list.fill(counts_, 0);
   list.dispatch(count_k_, {&points_buf_, &cell_of_, &counts_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("bin_points_scan");

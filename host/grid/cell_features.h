@@ -18,7 +18,7 @@
 // Points outside the grid or with NaN/Inf x, y, z are dropped and counted (dropped_points).
 //
 // GPU: bin_points_count (cell per point, integer atomic counts) -> bin_points_scan (exclusive
-// prefix sum: per-cell offsets) -> bin_points_scatter (integer atomic cursor: points gathered
+// prefix sum: per-cell offsets; it also clears the counts for the next scan) -> bin_points_scatter (integer atomic cursor: points gathered
 // cell by cell) -> cell_features (one invocation per cell) -> cell_features_step (max_step).
 // No float atomics. Counts are exact; the order of points inside a cell after the scatter is
 // not fixed, so float sums may differ from the CPU in the last bits (tests: 1e-5 relative).
@@ -82,7 +82,6 @@ class CellFeaturePass {
   // upload + record + submit + wait with a list owned by the pass.
   void run(std::span<const io::Point> points, Profiler* profiler = nullptr);
   Buffer<float>& features() { return features_; }
-  Buffer<uint32_t>& counts() { return counts_; }
   CellFeatures download() const;
   const GridSpec& grid() const { return grid_; }
   size_t max_points() const { return max_points_; }
