@@ -5,7 +5,9 @@
 //   BM_PnnVulkanEndToEnd  the same with upload, download and the host posteriors
 //   BM_PnnCpu             the CPU reference (double)
 //   BM_SvmVulkan          RBF-SVM with probabilities: 4,000 queries x 28 dims, ~1,500 SVs,
-//                         4 classes; upload, kernel pass, download, decision values, coupling
+//                         4 classes; SvmPredictor (model resident): upload, kernel pass, download,
+//                         decision values, coupling
+//   BM_SvmVulkanOneShot   the same through svm_predict_vulkan (pipeline + SV upload per call)
 //   BM_SvmLibsvm          libsvm's svm_predict_probability loop on the same data
 //   BM_SvmCpu             our CPU reference (double kernel sums + the same coupling)
 // Every Vulkan result is checked against the CPU reference / libsvm before timing.
@@ -165,7 +167,10 @@ void BM_SvmVulkan(benchmark::State& state) {
   state.counters["max_prob_err"] = prob;
   state.counters["label_agreement"] = double(same) / double(got.probability_labels.size());
   if (!(dec < 1e-4 && prob < 1e-4)) state.SkipWithError("SVM differs from libsvm");
-  timed_loop(state, [&] { benchmark::DoNotOptimize(svm_predict_vulkan(ctx, c.model, c.queries)); });
+  SvmPredictor predictor(ctx, c.model);
+  SvmPrediction again = predictor.predict(c.queries);
+  if (again.probabilities != got.probabilities) state.SkipWithError("the resident predictor differs");
+  timed_loop(state, [&] { benchmark::DoNotOptimize(predictor.predict(c.queries)); });
   state.SetLabel(ctx.info().name);
 }
 BENCHMARK(BM_SvmVulkan)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -187,6 +192,28 @@ void BM_SvmLibsvm(benchmark::State& state) {
   });
   state.counters["support_vectors"] = c.model.support_vectors();
 }
+// The host side alone (decision values -> labels, Platt sigmoids, Wu-Lin-Weng coupling): part of
+// both BM_SvmVulkan and libsvm's loop.
+void BM_SvmCoupling(benchmark::State& state) {
+  const auto& c = svm_case();
+  timed_loop(state, [&] {
+    SvmPrediction p;
+    p.decision = c.libsvm.decision;
+    svm_finish_prediction(c.model, p);
+    benchmark::DoNotOptimize(p);
+  });
+}
+BENCHMARK(BM_SvmCoupling)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One-shot: pipeline creation, support-vector upload and all, per call.
+void BM_SvmVulkanOneShot(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& c = svm_case();
+  timed_loop(state, [&] { benchmark::DoNotOptimize(svm_predict_vulkan(ctx, c.model, c.queries)); });
+  state.SetLabel(ctx.info().name);
+}
+BENCHMARK(BM_SvmVulkanOneShot)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 BENCHMARK(BM_SvmLibsvm)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_SvmCpu(benchmark::State& state) {

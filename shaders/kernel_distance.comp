@@ -21,7 +21,7 @@ layout(constant_id = 4) const uint EXPANSION = 0;
 layout(constant_id = 5) const uint DIMS = 16;
 layout(constant_id = 6) const uint WEIGHTS = 1;
 layout(constant_id = 7) const uint TR = 32;
-layout(constant_id = 8) const uint QT = 4;  // queries per invocation (the host keeps QT x DIMS <= 256)
+layout(constant_id = 8) const uint QT = 4;  // queries per invocation (the host keeps QT x DIMS <= 1024)
 
 layout(std430, binding = 0) readonly buffer Queries { float queries[]; };     // Q x D
 layout(std430, binding = 1) readonly buffer Refs { float refs[]; };           // R x D
@@ -83,6 +83,8 @@ void main() {
     for (uint i = 0; i < QT; ++i)
       for (uint w = 0; w < WEIGHTS; ++w) tile_sums[i][w] = 0.0;
     for (uint r = 0; r < valid; ++r) {
+      float c[WEIGHTS];  // MODE 1: this reference's coefficients, loaded once for QT queries
+      for (uint w = 0; w < WEIGHTS; ++w) c[w] = MODE == 1 ? coef[(r0 + r) * WEIGHTS + w] : 0.0;
       float acc[QT];
       for (uint i = 0; i < QT; ++i) acc[i] = 0.0;
       for (uint d = 0; d < DIMS; ++d) {
@@ -107,7 +109,7 @@ void main() {
           run_sum[i] += exp(v - run_max[i]);
         } else {
           float k = exp(-dist);
-          for (uint w = 0; w < WEIGHTS; ++w) tile_sums[i][w] += coef[(r0 + r) * WEIGHTS + w] * k;
+          for (uint w = 0; w < WEIGHTS; ++w) tile_sums[i][w] += c[w] * k;
         }
       }
     }

@@ -96,8 +96,8 @@ KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, uint32_t d
 }
 
 uint32_t KernelDistancePass::queries_per_invocation(uint32_t dims) {
-  uint32_t qt = 16;
-  while (qt > 1 && qt * dims > 256) qt /= 2;
+  uint32_t qt = 32;
+  while (qt > 1 && qt * dims > 1024) qt /= 2;
   return qt;
 }
 

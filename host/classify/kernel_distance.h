@@ -78,8 +78,9 @@ class KernelDistancePass {
     return mode_ == KernelMode::Weighted ? refs.weights : 1;
   }
   static constexpr uint32_t kLocalSize = 64;
-  // QT in the shader: 16 queries per invocation for dims <= 16, halving as dims double, so that
-  // each invocation's query registers stay <= 256 floats. Each staged reference value is reused
+  // QT in the shader: 32 queries per invocation for dims <= 32, halving as dims double, so that
+  // each invocation's query registers stay <= 1024 floats (tuned on lavapipe; a discrete GPU
+  // would want a smaller QT for occupancy). Each staged reference value is reused
   // QT times: on lavapipe every shared/storage load is a per-lane gather, so this reuse is what
   // makes the pass fast (see perf/RESULTS.md).
   static uint32_t queries_per_invocation(uint32_t dims);

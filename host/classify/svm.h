@@ -88,6 +88,25 @@ SvmPrediction svm_predict_cpu(const SvmModel& model, std::span<const float> x); 
 SvmPrediction svm_predict_vulkan(Context& ctx, const SvmModel& model, std::span<const float> x,
                                  Profiler* profiler = nullptr);
 
+// A model resident on the device: pipeline built and support vectors uploaded once, so that
+// each predict() is one upload, one dispatch, one download and the host coupling (what a
+// vehicle does per frame; svm_predict_vulkan builds all of that per call).
+class SvmPredictor {
+ public:
+  SvmPredictor(Context& ctx, const SvmModel& model);
+  SvmPrediction predict(std::span<const float> x, Profiler* profiler = nullptr);
+
+ private:
+  Context& ctx_;
+  const SvmModel& model_;
+  KernelDistancePass pass_;
+  KernelRefsGpu refs_;
+  Buffer<float> scale_;
+  std::unique_ptr<Buffer<float>> queries_, out_;
+  CommandList list_;
+  uint32_t recorded_rows_ = 0;
+};
+
 // Pair sums from the Weighted pass (N x classes x (classes-1)) to decision values.
 std::vector<double> svm_decisions_from_sums(const SvmModel& model, std::span<const double> sums);
 
