@@ -1,0 +1,117 @@
+// Pipeline A's sweeps and whole path on the current device (VK_ICD_FILENAMES picks lavapipe):
+//   BM_Sweeps/fast, BM_Sweeps/naive   100 sweeps of the 4-colour schedule on a 200 x 200 field
+//                                     (the feature energies of a simulated rural scan), one
+//                                     submission each; gibbs_chromatic vs the naive
+//                                     one-invocation-per-cell gibbs_naive, same labels.
+//   BM_ScanToLabels                   TerrainClassifier::classify: a ~120k-point scan in memory ->
+//                                     labels in memory, 200 x 200 cells, 100 sweeps (the 67 ms
+//                                     target: mean and max_ms).
+// Every benchmark checks its labels against the CPU reference before timing.
+// Run: build/bin/bench_mrf --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include "host/grid/cell_features.h"
+#include "host/grid/class_model.h"
+#include "host/mrf/gibbs.h"
+#include "host/mrf/terrain_classifier.h"
+#include "host/sim/scan_sim.h"
+#include "runtime/vkt.h"
+
+namespace {
+
+using namespace vkt;
+
+Context& context() {
+  static auto ctx = std::make_unique<Context>();
+  return *ctx;
+}
+
+const sim::SimulatedScan& rural_scan() {
+  static sim::SimulatedScan scan = [] {
+    sim::ScanSimOptions o;
+    o.azimuth_steps = 2300;  // ~120k returns
+    return sim::simulate_scan(o);
+  }();
+  return scan;
+}
+
+mrf::MrfOptions fixed_100_sweeps() {
+  mrf::MrfOptions o;
+  o.schedule.tmin = 0.0f;
+  o.schedule.max_sweeps = 100;
+  return o;
+}
+
+const mrf::EnergyField& field() {
+  static mrf::EnergyField f = [] {
+    auto cf = grid::compute_cell_features_cpu(rural_scan().points, grid::GridSpec{});
+    mrf::FeatureGrid g{cf.rows, cf.cols, cf.features, cf.values};
+    return mrf::feature_energy_cpu(g, mrf::energy_model_from(grid::ClassModel::builtin()));
+  }();
+  return f;
+}
+
+void BM_Sweeps(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& f = field();
+  auto kernel = state.range(0) == 0 ? mrf::GibbsKernel::Fast : mrf::GibbsKernel::Naive;
+  auto o = fixed_100_sweeps();
+  // Check against the CPU reference first.
+  auto cpu = f.initial, gpu = f.initial;
+  mrf::gibbs_cpu(f, cpu, o);
+  mrf::gibbs_vulkan(ctx, f, gpu, o, nullptr, kernel);
+  if (cpu != gpu) {
+    state.SkipWithError("labels differ from the CPU reference");
+    return;
+  }
+  Buffer<float> ef(ctx, f.ef);
+  std::vector<uint32_t> wide(f.initial.begin(), f.initial.end());
+  Buffer<uint32_t> initial(ctx, wide), labels(ctx, wide.size());
+  mrf::GibbsPass pass(ctx, f.rows, f.cols, o, kernel);
+  CommandList list(ctx);
+  list.begin();
+  list.copy(initial, labels);
+  pass.record(list, ef, labels);
+  list.end();
+  for (auto _ : state) list.run();
+  state.counters["ms_per_sweep"] = benchmark::Counter(double(pass.planned_sweeps()) * double(state.iterations()) * 1e-3,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(std::string(kernel == mrf::GibbsKernel::Fast ? "gibbs_chromatic" : "gibbs_naive") + " on " + ctx.info().name);
+}
+BENCHMARK(BM_Sweeps)->Arg(0)->Arg(1)->ArgName("naive")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_ScanToLabels(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& scan = rural_scan();
+  mrf::ClassifierOptions o;
+  o.mrf = fixed_100_sweeps();
+  o.max_points = scan.points.size();
+  mrf::TerrainClassifier gpu(&ctx, grid::ClassModel::builtin(), o), cpu(nullptr, grid::ClassModel::builtin(), o);
+  auto a = gpu.classify(scan.points).labels;
+  std::vector<uint8_t> got(a.begin(), a.end());
+  auto b = cpu.classify(scan.points).labels;
+  size_t same = 0;
+  for (size_t i = 0; i < got.size(); ++i) same += got[i] == b[i];
+  if (double(same) < 0.995 * double(got.size())) {
+    state.SkipWithError("labels differ from the CPU reference on more than 0.5 % of the cells");
+    return;
+  }
+  double max_ms = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(gpu.classify(scan.points).labels.data());
+    max_ms = std::max(max_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  state.counters["max_ms"] = max_ms;
+  state.counters["points"] = double(scan.points.size());
+  state.SetLabel(ctx.info().name);
+}
+BENCHMARK(BM_ScanToLabels)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
