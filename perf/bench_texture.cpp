@@ -4,13 +4,16 @@
 //   BM_GlcmPatches_{Vulkan,Cpu}/L   1,000 patches of 64 x 64, 4 angles, all features
 // Vulkan timings are wall-clock per call of GlcmVulkan::run (upload, counting, normalisation,
 // features, download; buffers allocated once, as a robot would), real time. Every benchmark
-// first checks the Vulkan features against the CPU reference (1e-5 normwise per feature).
+// first checks the Vulkan features against the CPU reference (1e-5 normwise per feature;
+// cluster shade 1e-4, see feature_errors).
 // Target (issue 6): BM_GlcmImage_Vulkan/256 <= 10 ms on lavapipe.
 // Run: bin/bench_texture --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <random>
 #include <string>
@@ -50,24 +53,34 @@ GlcmOptions four_angles() {
   return GlcmOptions{offsets_from(d, a), true, false};
 }
 
-// Worst per-feature normwise relative error of `gpu` against the double reference.
-double worst_feature_error(const std::vector<float>& gpu, const std::vector<double>& ref,
-                           std::string* worst_name) {
+// Per-feature normwise relative error of `gpu` against the double reference; the worst over
+// all features but cluster shade, which is reported on its own: on near-symmetric textures it
+// is a small difference of large terms, and float32 sums lose up to ~5e-5 of it (known
+// limitation, host/texture/README.md). It must stay below 1e-4.
+struct Errors {
+  double worst = 0, shade = 0;
+  std::string worst_name;
+};
+Errors feature_errors(const std::vector<float>& gpu, const std::vector<double>& ref) {
   size_t rows = ref.size() / kFeatureCount;
-  double worst = 0;
+  Errors e;
   for (int f = 0; f < kFeatureCount; ++f) {
     double num = 0, den = 0;
     for (size_t r = 0; r < rows; ++r) {
       double g = gpu[r * kFeatureCount + f], c = ref[r * kFeatureCount + f];
-      if (std::isnan(g)) return INFINITY;
+      if (std::isnan(g)) num = INFINITY;
       num += (g - c) * (g - c);
       den += c * c;
     }
-    double e = den > 0 ? std::sqrt(num / den) : std::sqrt(num);
-    if (e > worst) *worst_name = feature_names()[f];
-    worst = std::max(worst, e);
+    double err = den > 0 ? std::sqrt(num / den) : std::sqrt(num);
+    if (f == kClusterShade) {
+      e.shade = err;
+    } else if (!(err <= e.worst)) {
+      e.worst = err;
+      e.worst_name = feature_names()[f];
+    }
   }
-  return worst;
+  return e;
 }
 
 void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
@@ -77,14 +90,20 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
   auto conv = paper_conventions();
   GlcmVulkan gpu(context(), count, h, w, L, opt, conv);
   auto got = gpu.run(batch);
-  std::string worst;
-  double err = worst_feature_error(got, features_cpu(glcm_cpu(batch, opt), L, conv), &worst);
-  if (!(err < 1e-5)) {
-    state.SkipWithError(("Vulkan disagrees with the CPU reference: " + worst + " " + std::to_string(err)).c_str());
+  Errors err = feature_errors(got, features_cpu(glcm_cpu(batch, opt), L, conv));
+  if (!(err.worst < 1e-5) || !(err.shade < 1e-4)) {
+    state.SkipWithError(("Vulkan disagrees with the CPU reference: " + err.worst_name + " " +
+                         std::to_string(err.worst) + ", cluster_shade " + std::to_string(err.shade)).c_str());
     return;
   }
+  if (std::getenv("VKT_BENCH_PROFILE")) {  // per-pass table of one extra run, on stderr
+    vkt::Profiler profiler;
+    gpu.run(batch, &profiler);
+    profiler.print_table(std::cerr);
+  }
   for (auto _ : state) benchmark::DoNotOptimize(gpu.run(batch));
-  state.counters["max_rel_err"] = err;
+  state.counters["max_rel_err"] = err.worst;
+  state.counters["shade_rel_err"] = err.shade;
   state.counters["matrices"] = double(gpu.matrix_count());
   state.SetLabel(context().info().name);
 }

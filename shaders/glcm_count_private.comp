@@ -37,12 +37,23 @@ void main() {
   int r0 = y_lo + int(uint(rows) * b / pc.bands), r1 = y_lo + int(uint(rows) * (b + 1u) / pc.bands);
   uint image_base = (pc.first_image + n) * pc.width * pc.height;
   int shift = o.y * int(pc.width) + o.x;
+  // Four pairs per iteration: lavapipe's loop limit counts the inner loop's iterations over the
+  // whole invocation, so unrolling lets one invocation count 4 x 60,000 pairs.
   for (int y = r0; y < r1; ++y) {
     uint row = image_base + uint(y) * pc.width;
-    for (int x = x_lo; x < x_hi; ++x) {
+    int x = x_lo;
+    for (; x + 3 < x_hi; x += 4) {
+      uint p = row + uint(x), q = uint(int(p) + shift);
+      uint i0 = level_at(p), i1 = level_at(p + 1u), i2 = level_at(p + 2u), i3 = level_at(p + 3u);
+      uint j0 = level_at(q), j1 = level_at(q + 1u), j2 = level_at(q + 2u), j3 = level_at(q + 3u);
+      counts[hist + i0 * L + j0] += 1u;
+      counts[hist + i1 * L + j1] += 1u;
+      counts[hist + i2 * L + j2] += 1u;
+      counts[hist + i3 * L + j3] += 1u;
+    }
+    for (; x < x_hi; ++x) {
       uint p = row + uint(x);
-      uint i = level_at(p), j = level_at(uint(int(p) + shift));
-      counts[hist + i * L + j] += 1u;
+      counts[hist + level_at(p) * L + level_at(uint(int(p) + shift))] += 1u;
     }
   }
 }

@@ -18,6 +18,14 @@ size_t chunk_for(const Context& ctx, size_t count, size_t offsets, int levels, b
   return std::max<size_t>(1, std::min({count, by_memory, by_groups, size_t(65535)}));
 }
 
+// Row bands per image for the private pass. Narrow images count mostly in its one-pair tail
+// loop, so they get the unrolled loop's budget divided by four.
+uint32_t serial_bands(int height, int width) {
+  size_t limit = width >= 16 ? kMaxSerialPairs : kMaxSerialPairs / 4;
+  size_t pairs = size_t(height) * size_t(width);
+  return uint32_t(std::min<size_t>(std::max<size_t>(1, (pairs + limit - 1) / limit), size_t(height)));
+}
+
 FeaturesPush features_push(int levels, const Conventions& c) {
   FeaturesPush p{};
   p.levels = uint32_t(levels);
@@ -61,8 +69,7 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       matrices_(count * (options.average ? 1 : options.offsets.size())),
       private_counts_(method == CountMethod::Private ||
                       (method == CountMethod::Auto && ctx.info().type == "cpu")),
-      size_bands_(private_counts_ ? uint32_t((size_t(height) * size_t(width) + kMaxSerialPairs - 1) / kMaxSerialPairs)
-                                  : 1u),
+      size_bands_(private_counts_ ? serial_bands(height, width) : 1u),
       chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes,
                               size_bands_)),
       // Also enough (offset, band, image) invocations for a few CPU threads.

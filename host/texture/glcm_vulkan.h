@@ -50,10 +50,10 @@ static_assert(sizeof(FeaturesPush) == 48);
 // into a histogram it owns, bands summed afterwards (CPU devices such as lavapipe, where
 // atomics cost ~50 ns and few long invocations are cheap). Auto: Private on CPU devices,
 // Atomic elsewhere. lavapipe stops any shader loop after 65535 iterations (gallivm's loop
-// limit), so a private invocation counts at most kMaxSerialPairs pairs: big images are split
-// into more bands.
+// limit, counted over the whole invocation), so a private invocation counts at most
+// kMaxSerialPairs pairs: big images are split into more bands.
 enum class CountMethod { Auto, Atomic, Private };
-constexpr size_t kMaxSerialPairs = 60000;
+constexpr size_t kMaxSerialPairs = 4 * 60000;  // the private pass counts 4 pairs per iteration
 
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
 // called again and again with new pixels of that shape without allocating.
