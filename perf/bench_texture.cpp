@@ -1,7 +1,8 @@
 // GLCM + Haralick features, Vulkan pipeline against the CPU reference, in one run (issue 6):
 //   BM_GlcmImage_{Vulkan,Cpu}/L     one 640 x 480 image (002's camera), 4 angles (d = 1,
 //                                   symmetric), all twenty features, L = 256 and 32 levels
-//   BM_GlcmPatches_{Vulkan,Cpu}/L   1,000 patches of 64 x 64, 4 angles, all features
+//   BM_GlcmPatches_{Vulkan,Cpu}/L   1,000 patches of 64 x 64, 4 angles, all features, L = 32
+//                                   (at 256 levels Vulkan took ~60 s on lavapipe: left out)
 // Vulkan timings are wall-clock per call of GlcmVulkan::run (upload, counting, normalisation,
 // features, download; buffers allocated once, as a robot would), real time. Every benchmark
 // first checks the Vulkan features against the CPU reference (1e-5 normwise per feature;
@@ -124,8 +125,8 @@ void BM_GlcmPatches_Cpu(benchmark::State& s) { run_cpu(s, 1000, 64, 64); }
 
 BENCHMARK(BM_GlcmImage_Vulkan)->Arg(256)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GlcmImage_Cpu)->Arg(256)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_GlcmPatches_Vulkan)->Arg(32)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_GlcmPatches_Cpu)->Arg(32)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_GlcmPatches_Vulkan)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GlcmPatches_Cpu)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 
