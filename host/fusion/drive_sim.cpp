@@ -173,8 +173,8 @@ Road plan_road(uint64_t seed, double max_length) {
     if (plan.uniform() < 0.3) st.stop_at_m = st.start_m + plan.uniform(0.3, 0.7) * (st.end_m - st.start_m);
     road.stretches.push_back(st);
     road.waves.push_back(make_waves(spec, st.texture_rms, wave_rng));
-    road.brightness.push_back(plan.uniform(-12, 12));
-    road.contrast.push_back(plan.uniform(0.85, 1.15));
+    road.brightness.push_back(plan.uniform(-30, 30));
+    road.contrast.push_back(plan.uniform(0.7, 1.3));
     prev = terrain;
     s = st.end_m;
   }
@@ -216,14 +216,14 @@ float camera_texture(const Road& road, size_t k, double s, double l) {
   float g = 0;
   switch (st.terrain) {
     case kAsphalt: {
-      g = 85 + 60 * (value_noise(s / 0.012, l / 0.012, salt) - 0.5f) +
+      g = 110 + 60 * (value_noise(s / 0.012, l / 0.012, salt) - 0.5f) +
           20 * (value_noise(s / 0.06, l / 0.06, salt + 1) - 0.5f);
       if (hash01(int64_t(std::floor(s / 0.015)), int64_t(std::floor(l / 0.015)), salt + 2) > 0.93f) g += 45;
       break;
     }
     case kConcrete: {
-      g = 160 + 24 * (value_noise(s / 0.08, l / 0.08, salt) - 0.5f) +
-          14 * (value_noise(s / 0.015, l / 0.015, salt + 1) - 0.5f);
+      g = 140 + 24 * (value_noise(s / 0.08, l / 0.08, salt) - 0.5f) +
+          40 * (value_noise(s / 0.015, l / 0.015, salt + 1) - 0.5f);
       if (hash01(int64_t(std::floor(s / 0.01)), int64_t(std::floor(l / 0.01)), salt + 2) > 0.97f) g -= 40;
       if (std::fmod(s - st.start_m, 5.0) < 0.015) g -= 70;  // joint
       break;
@@ -429,7 +429,7 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   for (double t = 0; t < log.duration_s; t += 1.0 / 30.0) {
     size_t i = step_at(t);
     double sc = s_at[i] + log.camera_footprint_m;
-    double gain = cam.uniform(0.9, 1.1), blur = v_at[i] * exposure;
+    double gain = cam.uniform(0.8, 1.2), blur = v_at[i] * exposure;
     int samples = std::clamp(int(blur / pix + 0.5), 1, 4);
     log.camera_t.push_back(t);
     for (int r = 0; r < H; ++r)
@@ -440,7 +440,7 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
           double sb = sp - blur * (double(b) / samples);
           g += camera_texture(road, road.stretch_index(sb), sb, lp);
         }
-        g = (g / samples - 128) * gain + 128 + 4.0 * cam.normal();
+        g = (g / samples - 128) * gain + 128 + 6.0 * cam.normal();
         log.camera.push_back(uint8_t(std::clamp(std::lround(g), 0L, 255L)));
       }
   }

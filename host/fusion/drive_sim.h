@@ -28,7 +28,8 @@
 //                  quantised to 1 mm. The noisiest sensor, as 001 Sec. 3.1 observes.
 //   camera         30 fps, 64 x 64 grey pixels of 1 cm looking down (footprint -0.6 m), one
 //                  procedural texture per terrain in road coordinates (overlapping frames at
-//                  low speed see the same road), 3 ms exposure motion blur, gain and noise
+//                  low speed see the same road), brightness x contrast per stretch, 3 ms
+//                  exposure motion blur, gain 0.8-1.2 per frame (auto-exposure), noise 6 grey levels
 // Files: see write_drive() and host/fusion/README.md.
 #pragma once
 #include <cstdint>

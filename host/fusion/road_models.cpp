@@ -3,22 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <unsupported/Eigen/FFT>
+
+#include "host/spectral/iso8608.h"
+#include "host/spectral/quarter_car.h"
 
 namespace vkt::fusion {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-size_t next_pow2(size_t n) {
-  size_t p = 1;
-  while (p < n) p <<= 1;
-  return p;
-}
-
-// A uniform double in [0, 1) from 53 bits: the same on every standard library (unlike
-// std::uniform_real_distribution, whose algorithm is unspecified).
-double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
 
 }  // namespace
 
@@ -30,24 +22,11 @@ double iso8608_gd(int class_index) {
 std::vector<double> iso8608_profile(size_t count, double dx, double gd_n0, double n_lo,
                                     std::mt19937_64& rng) {
   if (count < 2 || !(dx > 0) || !(gd_n0 >= 0)) throw std::invalid_argument("iso8608_profile: bad arguments");
-  size_t n = next_pow2(count);
-  double df = 1.0 / (double(n) * dx), n0 = 0.1;
-  std::vector<std::complex<double>> spec(n / 2 + 1);
-  for (size_t k = 1; k < spec.size(); ++k) {
-    double f = double(k) * df;
-    if (f < n_lo) continue;
-    double gd = gd_n0 * (n0 / f) * (n0 / f);
-    // One-sided PSD Gd: amplitude of the cosine sqrt(2 Gd df); numpy-style unnormalised
-    // inverse FFT gives x[m] = (1/n) sum X[k] e^{...}, so |X[k]| = n/2 * amplitude.
-    double amp = std::sqrt(2.0 * gd * df) * double(n) / 2.0;
-    double phase = 2.0 * kPi * uniform01(rng);
-    spec[k] = std::polar(amp, phase);
-  }
-  spec.back() = 0;
-  Eigen::FFT<double> fft;
-  std::vector<double> out;
-  fft.inv(out, spec, n);
-  out.resize(count);
+  spectral::RoadSpec spec;  // host/spectral's synthesis: Gd(n0) (n/n0)^-2, random phases
+  spec.gd_n0 = gd_n0;
+  spec.n_min = n_lo;
+  std::vector<double> out = spectral::synthesize_road(spec, double(count) * dx, dx, rng());
+  out.resize(count, out.empty() ? 0.0 : out.back());
   return out;
 }
 
@@ -96,29 +75,12 @@ std::vector<double> quarter_car_forward(const QuarterCar& c, std::span<const dou
 
 std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel, double fs,
                                         double f_lo) {
-  if (accel.empty()) return {};
-  size_t n = next_pow2(accel.size() * 2);  // zero padding against wrap-around
-  std::vector<double> padded(n, 0.0);
-  double mean = 0;
-  for (double a : accel) mean += a;
-  mean /= double(accel.size());
-  for (size_t i = 0; i < accel.size(); ++i) padded[i] = accel[i] - mean;
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> spec;
-  fft.fwd(spec, padded);
-  double df = fs / double(n);
-  for (size_t k = 0; k < spec.size(); ++k) {
-    double f = double(k) * df;
-    if (f < f_lo) {
-      spec[k] = 0;
-      continue;
-    }
-    spec[k] /= car.body_accel_response(f);
-  }
-  std::vector<double> out;
-  fft.inv(out, spec, n);
-  out.resize(accel.size());
-  return out;
+  spectral::QuarterCar c;  // host/spectral's inverse (same golden-car parameters)
+  c.ks = car.ks;
+  c.kt = car.kt;
+  c.cs = car.cs;
+  c.mu = car.mu;
+  return spectral::quarter_car_inverse(c, accel, fs, f_lo);
 }
 
 std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::span<const float> gps_v,

@@ -1,9 +1,10 @@
 // Road and vehicle models the drive simulator and the accelerometer stage need: ISO 8608 road
 // profiles, the quarter-car model (forward and inverse) and speed-to-displacement integration.
 //
-// PLACEHOLDER: issue 5 (host/spectral) owns these front-ends. Until they land, this file holds
-// the smallest versions the fusion pipeline needs, with the same definitions; replace the
-// bodies by calls into host/spectral when its header exists.
+// The ISO 8608 synthesis and the quarter car's inverse are host/spectral's (issue 5); these are
+// thin adapters. Kept here: the forward model with the body displacement as a second output
+// (the simulator lifts the laser scanners with the body; host/spectral's returns acceleration
+// only) and the displacement from time-stamped GPS speeds (host/spectral's takes a fixed rate).
 //
 // ISO 8608: displacement PSD Gd(n) = Gd(n0) (n / n0)^-w, n0 = 0.1 cycles/m, waviness w = 2;
 // classes A..H have Gd(n0) = 16e-6 * 4^k m^3 (k = 0..7, the geometric means of the classes).

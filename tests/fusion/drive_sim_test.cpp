@@ -264,3 +264,50 @@ TEST(DriveCli, BadArgumentsGetOneLine) {
 
 }  // namespace
 }  // namespace vkt::fusion
+
+namespace vkt::fusion {
+namespace {
+
+TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
+  std::string dir = test::temp_dir("fusion_fuse_drive"), out = test::temp_dir("fusion_fuse_out");
+  auto r = test::run_vkterrain("simulate drive --seed 2 --minutes 0.6 --no-png --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 0.3 --json --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2", "fused"}) {
+    ASSERT_TRUE(j["accuracy"].contains(s)) << s;
+    double avg = j["accuracy"][s]["average"].get<double>();
+    EXPECT_GE(avg, 0.0);
+    EXPECT_LE(avg, 1.0);
+  }
+  EXPECT_GT(j["patches"].get<int>(), 20);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "strip.png"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "table.md"));
+  std::vector<size_t> shape;
+  auto labels = io::read_npy_as<int32_t>((fs::path(out) / "labels.npy").string(), &shape);
+  ASSERT_EQ(shape.size(), 2u);
+  EXPECT_EQ(shape[0], 6u);
+}
+
+TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
+  std::string out = test::temp_dir("fusion_fuse_bad");
+  auto r = test::run_vkterrain("fuse --drive /nonexistent/drive --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  ASSERT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/drive"), std::string::npos);
+  std::string dir = test::temp_dir("fusion_fuse_mismatch");
+  write_drive(short_drive(), dir, false);
+  std::vector<float> wrong(30 * 200, 1.0f);
+  io::write_npy<float>((fs::path(dir) / "lrf_fwd.npy").string(), wrong, {30, 200});
+  r = test::run_vkterrain("fuse --drive " + dir + " --out " + out);
+  EXPECT_EQ(r.exit_code, 1);
+  ASSERT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("lrf_fwd.npy: shape (30, 200)"), std::string::npos) << r.err;
+  r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 2 --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
+}
+
+}  // namespace
+}  // namespace vkt::fusion
