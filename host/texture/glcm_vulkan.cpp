@@ -7,7 +7,9 @@
 namespace vkt::texture {
 namespace {
 
-constexpr uint32_t kFeatureGroup = 256;  // power of two: the shader's tree reduction needs it
+// Feature workgroup: a power of two (the shader's tree reduction needs it) near L, since most
+// loops run over L or 2L - 1 entries and every reduction step is a barrier.
+uint32_t feature_group(int levels) { return levels <= 32 ? 32u : levels <= 64 ? 64u : 256u; }
 
 size_t chunk_for(const Context& ctx, size_t count, size_t offsets, int levels, bool average,
                  size_t chunk_bytes, uint32_t bands) {
@@ -78,7 +80,7 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
                  : size_bands_),
       count_kernel_(ctx, "glcm_count", {16, 16, 1}),
       normalize_kernel_(ctx, "glcm_normalize", {256, 1, 1}),
-      features_kernel_(ctx, "glcm_features", {kFeatureGroup, 1, 1}),
+      features_kernel_(ctx, "glcm_features", {feature_group(levels), 1, 1}),
       levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4),
       offsets_buf_(ctx, std::span<const int32_t>(flat_offsets(options.offsets))),
       scale_buf_(ctx, std::span<const float>(offset_scales(options, height, width))),
