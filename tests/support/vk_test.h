@@ -13,7 +13,8 @@
 namespace vkt::test {
 
 // One context per test binary (validation on through VKTERRAIN_VALIDATION=1 from ctest).
-// Null when Vulkan is unavailable; VKT_REQUIRE_VULKAN() turns that into a failure.
+// Null when Vulkan is unavailable; the VulkanTest fixture turns that into a failure
+// (or a skip with VKTERRAIN_TEST_ALLOW_NO_VULKAN=1).
 Context* shared_context();
 
 std::vector<float> random_floats(size_t n, uint32_t seed, float lo = -1.0f, float hi = 1.0f);
