@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -81,6 +83,21 @@ nlohmann::json stats_json(const classify::UpdateRuleStats& s) {
           {"accurate_switches", s.accurate_switches},
           {"transitions", s.transitions},
           {"missed", s.missed}};
+}
+
+// Leave-one-out PNN classes of the training set: each sample's own kernel term (exactly 1, at
+// distance 0) is taken out of its class sum, so the training set yields realistic errors.
+std::vector<int32_t> leave_one_out(const StriperClassifier& c, const ImageFeatures& train, std::span<const int32_t> labels) {
+  auto x = c.vectors(train);
+  auto sums = classify::kernel_distance_cpu(x, c.pnn.refs, classify::pnn_scale(c.pnn.groups, c.pnn.sigma),
+                                            classify::KernelMode::LogSum);
+  const size_t B = c.pnn.classes();
+  for (size_t q = 0; q < labels.size(); ++q) {
+    size_t own = size_t(std::find(c.pnn.labels.begin(), c.pnn.labels.end(), labels[q]) - c.pnn.labels.begin());
+    double& ls = sums[q * B + own];  // log(sum) -> log(sum - 1)
+    ls = ls > 1e-12 ? ls + std::log1p(-std::exp(-ls)) : -std::numeric_limits<double>::infinity();
+  }
+  return classify::pnn_from_log_sums(c.pnn, sums).labels;
 }
 
 double median(std::vector<double> v) {
@@ -220,6 +237,11 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
   auto vseq = ds.sequence("validation_transitions", &vset), tseq = ds.sequence("test_transitions", &tset);
   if (vset != "validation" || tset != "test") throw std::runtime_error(dir + "/manifest.json: transition sequences must index validation and test");
   auto vtruth = pick<int32_t>(valid.labels, vseq), ttruth = pick<int32_t>(test.labels, tseq);
+  std::vector<int32_t> trseq;  // the training set in terrain order
+  for (int t = 0; t < kTerrains; ++t)
+    for (size_t i = 0; i < train.labels.size(); ++i)
+      if (train.labels[i] == t) trseq.push_back(int32_t(i));
+  auto trtruth = pick<int32_t>(train.labels, trseq);
 
   std::optional<LabelledSet> red;
   if (ds.has_set("red_sand")) {
@@ -239,14 +261,19 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
     r["validation_accuracy"][name] = c.sweep.accuracy;
     if (set != FeatureSet::Texture) r["pca_variance_kept"] = c.frequency_variance_kept;
 
-    // Update rule: (n, eta) from the validation sequence, judged on the test sequence.
+    // Update rule: (n, eta) from the training set's leave-one-out classes followed by the
+    // validation set's (each in terrain order), judged on the test sequence.
     auto vpred = pick<int32_t>(c.predict(ctx, valid.features, profiler), vseq);
-    auto search = classify::pareto_search(vpred, vtruth);
+    auto tr_pred = pick<int32_t>(leave_one_out(c, train.features, train.labels), trseq);
+    auto sel_pred = tr_pred, sel_truth = trtruth;
+    sel_pred.insert(sel_pred.end(), vpred.begin(), vpred.end());
+    sel_truth.insert(sel_truth.end(), vtruth.begin(), vtruth.end());
+    auto search = classify::pareto_search(sel_pred, sel_truth);
     const auto& chosen = search.all[search.chosen];
     auto tpred = pick<int32_t>(predicted, tseq);
     auto on_test = classify::evaluate_update_rule(tpred, ttruth, chosen.n, chosen.eta);
     nlohmann::json ur = stats_json(on_test);
-    ur["validation"] = stats_json(chosen);
+    ur["selection"] = stats_json(chosen);  // on the leave-one-out training + validation sequence
     ur["pareto"] = nlohmann::json::array();
     for (size_t i : search.pareto) ur["pareto"].push_back({{"n", search.all[i].n}, {"eta", search.all[i].eta},
                                                            {"robustness", search.all[i].robustness},
@@ -353,7 +380,7 @@ std::string report_markdown(const nlohmann::json& r) {
   }
   if (r.contains("pca_variance_kept"))
     s << "PCA: the kept components of |Y| hold " << pct(r["pca_variance_kept"]) << " of its variance (002: > 90 %).\n\n";
-  s << "## Update rule (002 Sec. 3.3.5)\n\n(n, eta) chosen on the validation transition sequence (highest robustness, then "
+  s << "## Update rule (002 Sec. 3.3.5)\n\n(n, eta) chosen on the leave-one-out training + validation sequences (highest robustness, then "
        "smallest mean delay), judged on the test transition sequence.\n\n"
     << "| features | n | eta | robustness | mean delay | max delay | classifier errors in sequence |\n|---|---|---|---|---|---|---|\n";
   for (auto& [name, u] : r["update_rules"].items()) {

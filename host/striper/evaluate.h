@@ -4,9 +4,10 @@
 //    confusion matrix on "test" (002 Tables 1-3: columns = tested terrain, rows = detected,
 //    fractions of the tested terrain's images);
 //  * update rule: the Pareto search over n = 1..20, eta = 0.5..1 (step 0.025) on the
-//    classifications of the validation transition sequence (terrains in order, three
-//    transitions), the chosen (n, eta) then applied to the test transition sequence: its
-//    robustness and maximum delay (002 Sec. 3.3.5, Fig. 13-15);
+//    leave-one-out PNN classes of the training set (002: "using training data") followed by the
+//    validation set's classes, each in terrain order (three transitions each), the chosen
+//    (n, eta) then applied to the test transition sequence: its robustness and maximum delay
+//    (002 Sec. 3.3.5, Fig. 13-15);
 //  * lighting (002 Sec. 3.3.6, Fig. 16): classifiers fitted on the 653 lux indoor set (even
 //    images; sigma chosen on the odd ones), tested on 338, 293 and 0.24 lux (and the odd half at
 //    653 lux);
