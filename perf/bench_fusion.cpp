@@ -147,6 +147,47 @@ void BM_PatchFeaturesAndFusion(benchmark::State& state) {
   state.counters["scans"] = kDownScans + kFwdScans;
 }
 
+// The four sensors' feature passes alone (plans built once, as a vehicle would keep them).
+void BM_PatchFeaturesOnly(benchmark::State& state) {
+  const PatchData& d = patch();
+  auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
+  auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
+  auto fwd = plan(kFwdScans, kLateral, 1.3 / kLateral, "0:35:0.1");
+  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(), texture::paper_conventions());
+  std::vector<float> road_out(300), down_out(kDownScans * 350), fwd_out(kFwdScans * 350);
+  for (auto _ : state) {
+    road->run(d.road, road_out);
+    down->run(d.down, down_out);
+    fwd->run(d.fwd, fwd_out);
+    benchmark::DoNotOptimize(glcm.run(d.frames));
+  }
+}
+
+// Features on the GPU, the few per-patch SVM rows on the CPU reference (no one-shot GPU setup).
+void BM_PatchFeaturesGpuSvmCpu(benchmark::State& state) {
+  const PatchData& d = patch();
+  auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
+  auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
+  auto fwd = plan(kFwdScans, kLateral, 1.3 / kLateral, "0:35:0.1");
+  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(), texture::paper_conventions());
+  std::vector<float> road_out(300), down_out(kDownScans * 350), fwd_out(kFwdScans * 350);
+  static classify::SvmModel acc_m = model_of(28, 1), cam_m = model_of(75, 2), lrf_m = model_of(350, 3);
+  std::vector<float> acc_x(28, 0.5f), cam_x(kFrames * 75, 0.5f), lrf_x(350, 0.5f);
+  for (auto _ : state) {
+    road->run(d.road, road_out);
+    down->run(d.down, down_out);
+    fwd->run(d.fwd, fwd_out);
+    benchmark::DoNotOptimize(glcm.run(d.frames));
+    benchmark::DoNotOptimize(classify::svm_predict_cpu(acc_m, acc_x));
+    auto pc = classify::svm_predict_cpu(cam_m, cam_x);
+    benchmark::DoNotOptimize(classify::svm_predict_cpu(lrf_m, lrf_x));
+    benchmark::DoNotOptimize(classify::svm_predict_cpu(lrf_m, lrf_x));
+    std::vector<int32_t> patch_of(kFrames, 0), labels(pc.probability_labels.begin(), pc.probability_labels.end());
+    std::vector<float> probs(pc.probabilities.begin(), pc.probabilities.end());
+    benchmark::DoNotOptimize(fusion::majority_vote(patch_of, labels, probs, 1, 4));
+  }
+}
+
 void BM_ChainMrf300Patches(benchmark::State& state) {
   fusion::ChainMrf m;
   uint32_t s = 7;
@@ -167,5 +208,7 @@ void BM_ChainMrf300Patches(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_PatchFeaturesAndFusion)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PatchFeaturesOnly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PatchFeaturesGpuSvmCpu)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_ChainMrf300Patches)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();
