@@ -35,9 +35,15 @@ foreach(dir ${VKT_TEST_AREAS})
   else()  # e.g. tests/cli: drives bin/vkterrain, links only the runtime
     target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_runtime nlohmann_json::nlohmann_json)
   endif()
-  if(area STREQUAL "cli")
-    add_dependencies(test_${area} vkterrain)  # CLI tests run bin/vkterrain
-  endif()
+  # Test folders that run bin/vkterrain (through run_vkterrain) rebuild it first, so that a
+  # `--target test_<area>` build never tests a stale binary.
+  foreach(src ${srcs})
+    file(STRINGS ${src} runs_cli REGEX "run_vkterrain")
+    if(runs_cli)
+      add_dependencies(test_${area} vkterrain)
+      break()
+    endif()
+  endforeach()
   add_test(NAME ${area} COMMAND test_${area})
   set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)
 endforeach()

@@ -1,5 +1,6 @@
 // Binning and cell features: definitions on hand-made cells, the documented orientation, and
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
+// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan, bin_points_scatter, cell_features, cell_features_step.
 #include "host/grid/cell_features.h"
 
 #include <cmath>

@@ -2,6 +2,7 @@
 // within 1e-5) for 8 and 4 neighbourhoods, chromatic and synchronous, the fast and the naive
 // shader, with and without the early stop, on odd sizes; unknown cells stay unknown, cells
 // with returns never become unknown; annealing lowers the energy.
+// Shaders exercised against their CPU reference here: gibbs_chromatic, gibbs_naive, gibbs_synchronous, gibbs_pack, gibbs_unpack, gibbs_rng_check.
 #include "host/mrf/gibbs.h"
 
 #include <cmath>

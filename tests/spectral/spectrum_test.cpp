@@ -1,6 +1,7 @@
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.
+// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_stage, fft_post, psd, psd_bin.
 #include "host/spectral/spectrum.h"
 
 #include <cmath>

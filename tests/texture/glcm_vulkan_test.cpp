@@ -1,6 +1,7 @@
 // The Vulkan GLCM pipeline against the CPU reference on fresh random images: matrices and
 // every feature within 1e-5 (normwise relative, per feature over all matrices), outputs
 // poisoned before the run; plus the closed forms on the GPU and chunked batches.
+// Shaders exercised against their CPU reference here: glcm_count, glcm_count_private, glcm_reduce_bands, glcm_normalize, glcm_features.
 #include <cmath>
 #include <random>
 
