@@ -11,17 +11,9 @@
 namespace vkt {
 namespace {
 
-using sim::StriperTerrain;
+using striper::calibration_of;
 
-striper::Calibration calibration_of(const sim::StriperGeometry& g) {
-  striper::Calibration c;
-  glm::dmat3 h = g.homography();
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) c.h[r * 3 + k] = h[k][r];
-  c.width = g.width;
-  c.height = g.height;
-  return c;
-}
+using sim::StriperTerrain;
 
 std::vector<uint8_t> random_images(int w, int h, int n, uint32_t seed) {
   // Random background with one bright random line per column, some columns without one.

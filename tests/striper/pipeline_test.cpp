@@ -15,16 +15,10 @@
 namespace vkt {
 namespace {
 
+using striper::calibration_of;
+
 namespace fs = std::filesystem;
 using sim::StriperTerrain;
-
-striper::Calibration calibration_of(const sim::StriperGeometry& g) {
-  striper::Calibration c;
-  glm::dmat3 h = g.homography();
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) c.h[r * 3 + k] = h[k][r];
-  return c;
-}
 
 // n images per terrain, seeds from `seed`, with their labels.
 std::vector<uint8_t> render_batch(int per_terrain, uint64_t seed, std::vector<int32_t>& labels,
