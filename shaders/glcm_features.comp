@@ -1,24 +1,37 @@
 #version 450
 // Haralick features of GLCMs (host/texture/glcm_vulkan.cpp; definitions and sources in
-// host/texture/features.h). One workgroup per output matrix, reading the raw integer counts of
-// glcm_count.comp: p(i,j) = sum over the matrix's offsets a of (c_a(i,j) [+ c_a(j,i)]) scale[a].
-// The marginals px, py, p_{x+y}, p_{x-y} are summed exactly in integers per offset and scaled
-// once (float sums of float probabilities cost cluster shade, a small third moment of a
-// near-symmetric distribution, up to 3e-4 of relative accuracy on a 640 x 480 image). They go to
-// shared memory; then three passes of per-invocation partial sums, each reduced in shared
-// memory by a tree (any power-of-two workgroup size; no subgroup operations).
-// Features that depend on i - j only (contrast, dissimilarity, homogeneity, idn, idmn) are
-// summed over p_{x-y}; those on i + j (cluster shade, prominence) over p_{x+y}; HXY - HXY1 is
-// minus the mutual information, summed directly as p log(p / (px py)).
+// host/texture/features.h). One workgroup per output matrix, reading the raw integer counts c_a
+// of its offsets a: p(i,j) = sum_a (c_a(i,j) [+ c_a(j,i)]) scale[a].
+//
+// 1. Count sweep: invocation t owns row t and column t (-> px, py), the anti-diagonals i+j = t
+//    and L+t (-> p_{x+y}) and the diagonals j-i = t and t-L (-> p_{x-y}); cell (q, (t-q) mod L)
+//    and (q, (q+t) mod L) at step q, so every lane runs L steps and sums exactly in integers.
+//    The sums are scaled once into float-float (glcm_df.glsl) shared arrays.
+// 2. Cell sweep (row t): entropy, ASM, maximum and the mutual information sum p log(p/(px py)),
+//    plus the first moments and entropies of the marginals.
+// 3. Central moments of the marginals about the float-float means.
+// Everything that is a polynomial in i, j comes from the marginals: sum i j p =
+// (E[(i+j)^2] - E[(i-j)^2]) / 4 and cov = (Var(i+j) - Var(i-j)) / 4, Var(i-j) = contrast -
+// (mux - muy)^2 (exact identities). Means, spreads, cluster shade / prominence and covariance are
+// float-float sums: cluster shade, a small third moment of a near-symmetric distribution, lost
+// ~5e-5 of relative accuracy to float cancellation when summed in float. Reductions: a
+// subgroup butterfly (subgroupShuffleXor) per subgroup, then one invocation over the subgroups.
+// Loops: at most ~3 L x (offsets per matrix) iterations per invocation (lavapipe's 65,535 loop
+// limit; the host checks it).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_shuffle : require
 #include "common.glsl"
+#include "glcm_df.glsl"
 
 const uint MAX_LEVELS = 256;
 const uint FEATURES = 21;  // kFeatureCount, enum order of features.h
-const uint WG = gl_WorkGroupSize.x;
+const uint WG = gl_WorkGroupSize.x;  // a power of two >= levels
+const uint MAX_SUBGROUPS = 64;
+const uint SLOTS = 8;  // vec4 slots per reduction (two float-floats each)
 
 layout(std430, binding = 0) readonly buffer Counts { uint C[]; };     // [image][offset][L][L]
-layout(std430, binding = 1) readonly buffer Scale { float scale[]; };  // per offset
+layout(std430, binding = 1) readonly buffer Scale { vec2 scale[]; };   // per offset, float-float
 layout(std430, binding = 2) buffer Features { float F[]; };            // [matrix][FEATURES]
 layout(push_constant) uniform Push {
   uint levels;
@@ -35,167 +48,195 @@ layout(push_constant) uniform Push {
   float inv_ln_base;          // 1 / ln(log base)
 } pc;
 
-shared float px[MAX_LEVELS], py[MAX_LEVELS], lpx[MAX_LEVELS], lpy[MAX_LEVELS];
-shared float psum[2 * MAX_LEVELS], pdiff[MAX_LEVELS];
-shared vec4 red0[WG], red1[WG], red2[WG], red3[WG];
-shared uint nonzero_x, nonzero_y;
+shared vec2 px[MAX_LEVELS], py[MAX_LEVELS], pdiff[MAX_LEVELS], pdiff_neg[MAX_LEVELS];
+shared vec2 psum[2 * MAX_LEVELS];
+shared float lpx[MAX_LEVELS], lpy[MAX_LEVELS];
+shared vec4 red[SLOTS][MAX_SUBGROUPS];
+shared vec4 total[SLOTS];
+shared uint nonzero_x, nonzero_y, max_bits;
 
-// Sums v0..v3 over the workgroup (v3.w is maximised instead); every invocation gets the result.
-void reduce(uint t, inout vec4 v0, inout vec4 v1, inout vec4 v2, inout vec4 v3) {
-  red0[t] = v0; red1[t] = v1; red2[t] = v2; red3[t] = v3;
-  barrier();
-  for (uint s = WG / 2; s > 0; s >>= 1) {
-    if (t < s) {
-      red0[t] += red0[t + s];
-      red1[t] += red1[t + s];
-      red2[t] += red2[t + s];
-      vec4 a = red3[t], b = red3[t + s];
-      red3[t] = vec4(a.xyz + b.xyz, max(a.w, b.w));
+// Sums the float-floats v[k].xy and v[k].zw over the workgroup; every invocation gets the sums.
+void reduce(inout vec4 v[SLOTS], uint slots) {
+  uint width = min(gl_SubgroupSize, WG);
+  for (uint k = 0; k < slots; ++k) {
+    vec4 a = v[k];
+    for (uint o = 1; o < width; o <<= 1) {
+      vec4 b = subgroupShuffleXor(a, o);
+      a = vec4(df_add(a.xy, b.xy), df_add(a.zw, b.zw));
     }
-    barrier();
+    v[k] = a;
   }
-  v0 = red0[0]; v1 = red1[0]; v2 = red2[0]; v3 = red3[0];
+  if (gl_SubgroupInvocationID == 0)
+    for (uint k = 0; k < slots; ++k) red[k][gl_SubgroupID] = v[k];
+  barrier();
+  if (gl_LocalInvocationID.x == 0) {
+    uint groups = (WG + width - 1) / width;
+    for (uint k = 0; k < slots; ++k) {
+      vec4 a = red[k][0];
+      for (uint g = 1; g < groups; ++g) a = vec4(df_add(a.xy, red[k][g].xy), df_add(a.zw, red[k][g].zw));
+      total[k] = a;
+    }
+  }
+  barrier();
+  for (uint k = 0; k < slots; ++k) v[k] = total[k];
   barrier();
 }
 
 float xlogx(float x) { return x > 0.0 ? x * log(x) : 0.0; }
 
-// The offsets summed into output matrix m: [first, first + count) of the counts buffer.
-uint first_counts, counts_in_matrix;
-
-uint count_at(uint a, uint i, uint j) {
-  uint base = (first_counts + a) * pc.levels * pc.levels;
-  uint c = C[base + i * pc.levels + j];
-  if (pc.symmetric != 0u) c += C[base + j * pc.levels + i];
-  return c;
-}
-
-float scale_of(uint a) { return scale[(first_counts + a) % pc.offset_count]; }
-
-float p_at(uint i, uint j) {
-  float p = 0.0;
-  for (uint a = 0; a < counts_in_matrix; ++a) p += float(count_at(a, i, j)) * scale_of(a);
-  return p;
-}
-
 void main() {
-  uint t = gl_LocalInvocationID.x, m = gl_WorkGroupID.x, L = pc.levels;
-  first_counts = pc.average != 0u ? m * pc.offset_count : m;
-  counts_in_matrix = pc.average != 0u ? pc.offset_count : 1u;
-  float g0 = pc.first_level, fL = float(L);
-  if (t == 0) { nonzero_x = 0; nonzero_y = 0; }
-  barrier();
+  const uint t = gl_LocalInvocationID.x, m = gl_WorkGroupID.x, L = pc.levels;
+  const uint first = pc.average != 0u ? m * pc.offset_count : m;
+  const uint offsets = pc.average != 0u ? pc.offset_count : 1u;
+  const bool sym = pc.symmetric != 0u;
+  const float g0 = pc.first_level, fL = float(L);
+  if (t == 0) { nonzero_x = 0; nonzero_y = 0; max_bits = 0; }
 
-  // Marginals: exact integer sums per offset, scaled once.
-  for (uint i = t; i < L; i += WG) {
-    float sx = 0.0, sy = 0.0;
-    for (uint a = 0; a < counts_in_matrix; ++a) {
-      uint cx = 0, cy = 0;
-      for (uint j = 0; j < L; ++j) {
-        cx += count_at(a, i, j);
-        cy += count_at(a, j, i);
+  // 1. Count sweep. Lane t writes only its own slots (pdiff_neg[L - t] included).
+  if (t < L) {
+    vec2 sx = vec2(0), sy = vec2(0), s1 = vec2(0), s2 = vec2(0), dp = vec2(0), dn = vec2(0);
+    for (uint a = 0; a < offsets; ++a) {
+      const uint base = (first + a) * L * L;
+      uint row = 0, col = 0, anti1 = 0, anti2 = 0, diag_p = 0, diag_n = 0;
+      for (uint q = 0; q < L; ++q) {
+        row += C[base + t * L + q];
+        col += C[base + q * L + t];
+        bool wrap_a = q > t, wrap_d = q + t >= L;
+        uint ja = wrap_a ? L + t - q : t - q, jd = wrap_d ? q + t - L : q + t;
+        uint ca = C[base + q * L + ja], cd = C[base + q * L + jd];
+        anti1 += wrap_a ? 0u : ca;
+        anti2 += wrap_a ? ca : 0u;
+        diag_p += wrap_d ? 0u : cd;
+        diag_n += wrap_d ? cd : 0u;
       }
-      sx += float(cx) * scale_of(a);
-      sy += float(cy) * scale_of(a);
+      vec2 s = scale[(first + a) % pc.offset_count];
+      vec2 r = df_from_uint(row), c = df_from_uint(col);
+      if (sym) { r = df_add(r, c); c = r; }
+      float f = sym ? 2.0 : 1.0;  // p + p^T doubles the sums over i+j and |i-j|
+      sx = df_add(sx, df_mul(r, s));
+      sy = df_add(sy, df_mul(c, s));
+      s1 = df_add(s1, df_mul(df_from_uint(anti1), s) * f);
+      s2 = df_add(s2, df_mul(df_from_uint(anti2), s) * f);
+      dp = df_add(dp, df_mul(df_from_uint(diag_p), s) * f);
+      dn = df_add(dn, df_mul(df_from_uint(diag_n), s) * f);
     }
-    px[i] = sx; py[i] = sy;
-    lpx[i] = sx > 0.0 ? log(sx) : 0.0;
-    lpy[i] = sy > 0.0 ? log(sy) : 0.0;
-    if (sx > 0.0) atomicAdd(nonzero_x, 1u);
-    if (sy > 0.0) atomicAdd(nonzero_y, 1u);
-  }
-  for (uint k = t; k < 2 * L - 1; k += WG) {
-    uint i0 = k < L ? 0 : k - L + 1, i1 = min(k, L - 1);
-    float s = 0.0;
-    for (uint a = 0; a < counts_in_matrix; ++a) {
-      uint c = 0;
-      for (uint i = i0; i <= i1; ++i) c += count_at(a, i, k - i);
-      s += float(c) * scale_of(a);
-    }
-    psum[k] = s;
-  }
-  for (uint k = t; k < L; k += WG) {
-    float s = 0.0;
-    for (uint a = 0; a < counts_in_matrix; ++a) {
-      uint c = 0;
-      for (uint i = 0; i + k < L; ++i) {
-        c += count_at(a, i, i + k);
-        if (k > 0) c += count_at(a, i + k, i);
-      }
-      s += float(c) * scale_of(a);
-    }
-    pdiff[k] = s;
+    px[t] = sx;
+    py[t] = sy;
+    psum[t] = s1;
+    if (t + 1 < L) psum[L + t] = s2;
+    pdiff[t] = dp;
+    if (t > 0) pdiff_neg[L - t] = dn;
+    else pdiff_neg[0] = vec2(0);
   }
   barrier();
+  if (t < L) {
+    pdiff[t] = df_add(pdiff[t], pdiff_neg[t]);
+    lpx[t] = px[t].x > 0.0 ? log(px[t].x) : 0.0;
+    lpy[t] = py[t].x > 0.0 ? log(py[t].x) : 0.0;
+    if (px[t].x > 0.0) atomicAdd(nonzero_x, 1u);
+    if (py[t].x > 0.0) atomicAdd(nonzero_y, 1u);
+  }
+  barrier();
 
-  // Pass 1: means and entropies of the marginals, features of |i - j|.
-  vec4 a0 = vec4(0), a1 = vec4(0), a2 = vec4(0), a3 = vec4(0);
-  for (uint i = t; i < L; i += WG) {
-    float fi = float(i), pd = pdiff[i];
-    a0 += vec4((fi + g0) * px[i], (fi + g0) * py[i], -px[i] * lpx[i], -py[i] * lpy[i]);
-    float hk = pc.homogeneity_squared != 0u ? fi * fi : fi;
-    a1 += vec4(fi * pd, -xlogx(pd), fi * fi * pd, pd / (1.0 + hk));
-    a2 += vec4(pd / (1.0 + fi / fL), pd / (1.0 + (fi * fi) / (fL * fL)), 0.0, 0.0);
-  }
-  for (uint k = t; k < 2 * L - 1; k += WG) {
-    a3.xy += vec2((float(k) + 2.0 * g0) * psum[k], -xlogx(psum[k]));
-  }
-  reduce(t, a0, a1, a2, a3);
-  float mux = a0.x, muy = a0.y, hx = a0.z, hy = a0.w;
-  float diff_mean = a1.x, diff_ent = a1.y, contrast = a1.z, homog = a1.w;
-  float idn = a2.x, idmn = a2.y, sum_avg = a3.x, sum_ent_ln = a3.y;
+  // 2. Cell sweep over row t, and the first moments / entropies of the marginals.
+  vec4 v[SLOTS];
+  for (uint k = 0; k < SLOTS; ++k) v[k] = vec4(0);
+  // v0 (mux, muy) v1 (hx, hy) v2 (contrast, dissimilarity) v3 (difference entropy, sum average)
+  // v4 (sum entropy, E[(i+j)^2]) v5 (ASM, HXY) v6 (mutual information, homogeneity) v7 (idn, idmn)
+  if (t < L) {
+    float fi = float(t) + g0;
+    vec2 pxi = px[t], pyi = py[t], pd = pdiff[t];
+    v[0] = vec4(df_mul_f(pxi, fi), df_mul_f(pyi, fi));
+    v[1] = vec4(-xlogx(pxi.x), 0.0, -xlogx(pyi.x), 0.0);
+    float k = float(t), hk = pc.homogeneity_squared != 0u ? k * k : k;
+    v[2] = vec4(df_mul_f(pd, k * k), df_mul_f(pd, k));
+    v[3].xy = vec2(-xlogx(pd.x), 0.0);
+    v[6].zw = vec2(pd.x / (1.0 + hk), 0.0);
+    v[7] = vec4(pd.x / (1.0 + k / fL), 0.0, pd.x / (1.0 + (k * k) / (fL * fL)), 0.0);
+    for (uint kk = t; kk < 2 * L - 1; kk += L) {
+      float ks = float(kk) + 2.0 * g0;
+      vec2 ps = psum[kk];
+      v[3].zw = df_add(v[3].zw, df_mul_f(ps, ks));
+      v[4].xy = df_add_f(v[4].xy, -xlogx(ps.x));
+      v[4].zw = df_add(v[4].zw, df_mul_f(ps, ks * ks));
+    }
 
-  // Pass 2: spreads about the means.
-  float centre = pc.sum_variance_entropy != 0u ? sum_ent_ln * pc.inv_ln_base : sum_avg;
-  vec4 b0 = vec4(0), b1 = vec4(0), b2 = vec4(0), b3 = vec4(0);
-  for (uint i = t; i < L; i += WG) {
-    float dx = float(i) + g0 - mux, dy = float(i) + g0 - muy, dd = float(i) - diff_mean;
-    b0 += vec4(dx * dx * px[i], dy * dy * py[i], dd * dd * pdiff[i], 0.0);
+    float lxi = lpx[t], maxv = 0.0;
+    vec2 asm_ = vec2(0), hxy = vec2(0), mi = vec2(0);
+    for (uint q = 0; q < L; ++q) {
+      float p = 0.0;
+      for (uint a = 0; a < offsets; ++a) {
+        const uint base = (first + a) * L * L;
+        uint c = C[base + t * L + q];
+        if (sym) c += C[base + q * L + t];
+        p += float(c) * scale[(first + a) % pc.offset_count].x;
+      }
+      if (p > 0.0) {
+        float lp = log(p);
+        asm_ = df_add_f(asm_, p * p);
+        hxy = df_add_f(hxy, -p * lp);
+        mi = df_add_f(mi, p * (lp - lxi - lpy[q]));
+        maxv = max(maxv, p);
+      }
+    }
+    v[5] = vec4(asm_, hxy);
+    v[6].xy = mi;
+    atomicMax(max_bits, floatBitsToUint(maxv));  // p >= 0: the bits order as the floats
   }
-  for (uint k = t; k < 2 * L - 1; k += WG) {
-    float ks = float(k) + 2.0 * g0, s = ks - mux - muy, c = ks - centre, q = psum[k];
-    b1 += vec4(c * c * q, s * s * s * q, s * s * s * s * q, 0.0);
-  }
-  reduce(t, b0, b1, b2, b3);
-  float varx = b0.x, vary = b0.y, diff_var = b0.z;
-  float sum_var = b1.x, shade = b1.y, prom = b1.z;
+  reduce(v, SLOTS);
+  vec2 mux = v[0].xy, muy = v[0].zw, hx = v[1].xy, hy = v[1].zw;
+  vec2 contrast = v[2].xy, diff_mean = v[2].zw, sum_avg = v[3].zw, es2 = v[4].zw;
+  float diff_ent = v[3].x, sum_ent_ln = v[4].x, asm_ = v[5].x, hxy = v[5].z;
+  float mi = max(v[6].x, 0.0), homog = v[6].z, idn = v[7].x, idmn = v[7].z;
 
-  // Pass 3: the joint distribution itself.
-  vec4 c0 = vec4(0), c1 = vec4(0), c2 = vec4(0), c3 = vec4(0);
-  for (uint e = t; e < L * L; e += WG) {
-    uint i = e / L, j = e - i * L;
-    float v = p_at(i, j);
-    if (v > 0.0) {
-      float fa = float(i) + g0, fb = float(j) + g0, lv = log(v);
-      c0 += vec4(fa * fb * v, v * v, -v * lv, (fa - mux) * (fb - muy) * v);
-      c1.x += v * (lv - lpx[i] - lpy[j]);
-      c3.w = max(c3.w, v);
+  // 3. Central moments about the float-float means.
+  vec4 w[SLOTS];
+  for (uint k = 0; k < SLOTS; ++k) w[k] = vec4(0);
+  // w0 (varx, vary) w1 (difference variance, sum variance) w2 (shade, prominence) w3 (Var(i+j), -)
+  vec2 mus = df_add(mux, muy);
+  vec2 centre = pc.sum_variance_entropy != 0u ? vec2(sum_ent_ln * pc.inv_ln_base, 0.0) : sum_avg;
+  if (t < L) {
+    float fi = float(t) + g0;
+    vec2 dx = df_add_f(-mux, fi), dy = df_add_f(-muy, fi), dd = df_add_f(-diff_mean, float(t));
+    w[0] = vec4(df_mul(df_mul(dx, dx), px[t]), df_mul(df_mul(dy, dy), py[t]));
+    w[1].xy = df_mul(df_mul(dd, dd), pdiff[t]);
+    for (uint kk = t; kk < 2 * L - 1; kk += L) {
+      float ks = float(kk) + 2.0 * g0;
+      vec2 ps = psum[kk], c = df_add_f(-centre, ks), s = df_add_f(-mus, ks);
+      vec2 s2 = df_mul(s, s), s2p = df_mul(s2, ps), s3p = df_mul(s2p, s);
+      w[1].zw = df_add(w[1].zw, df_mul(df_mul(c, c), ps));
+      w[2].xy = df_add(w[2].xy, s3p);
+      w[2].zw = df_add(w[2].zw, df_mul(s3p, s));
+      w[3].xy = df_add(w[3].xy, s2p);
     }
   }
-  reduce(t, c0, c1, c2, c3);
+  reduce(w, 4);
 
   if (t == 0) {
-    float autoc = c0.x, asm_ = c0.y, hxy = c0.z, cov = c0.w, mi = max(c1.x, 0.0), maxp = c3.w;
+    vec2 varx = w[0].xy, vary = w[0].zw, dmu = df_add(mux, -muy);
+    // cov = (Var(i+j) - contrast + (mux - muy)^2) / 4; sum i j p = (E[(i+j)^2] - contrast) / 4
+    vec2 cov4 = df_add(df_add(w[3].xy, -contrast), df_mul(dmu, dmu));
+    float cov = 0.25 * cov4.x, autoc = 0.25 * df_add(es2, -contrast).x;
     float s = pc.inv_ln_base;
     bool constant = nonzero_x <= 1u || nonzero_y <= 1u;
-    float denom = pc.correlation_variance != 0u ? varx * vary : sqrt(varx * vary);
-    float hmax = max(hx, hy) * s;
+    float denom = pc.correlation_variance != 0u ? varx.x * vary.x : sqrt(varx.x * vary.x);
+    float hmax = max(hx.x, hy.x) * s;
     uint o = (pc.first_matrix + m) * FEATURES;
     F[o + 0] = autoc;
-    F[o + 1] = contrast;
+    F[o + 1] = contrast.x;
     F[o + 2] = constant ? pc.constant_correlation : cov / denom;
-    F[o + 3] = prom;
-    F[o + 4] = shade;
-    F[o + 5] = diff_mean;  // dissimilarity = sum |i-j| p = mean of p_{x-y}
+    F[o + 3] = w[2].z;
+    F[o + 4] = w[2].x;
+    F[o + 5] = diff_mean.x;  // dissimilarity = sum |i-j| p = mean of p_{x-y}
     F[o + 6] = pc.energy_root != 0u ? sqrt(asm_) : asm_;
     F[o + 7] = hxy * s;
     F[o + 8] = homog;
-    F[o + 9] = maxp;
-    F[o + 10] = varx;  // sum of squares about mux = variance of px
-    F[o + 11] = sum_avg;
-    F[o + 12] = sum_var;
+    F[o + 9] = uintBitsToFloat(max_bits);
+    F[o + 10] = varx.x;  // sum of squares about mux = variance of px
+    F[o + 11] = sum_avg.x;
+    F[o + 12] = w[1].z;
     F[o + 13] = sum_ent_ln * s;
-    F[o + 14] = diff_var;
+    F[o + 14] = w[1].x;
     F[o + 15] = diff_ent * s;
     F[o + 16] = hmax > 0.0 ? -mi * s / hmax : 0.0;
     F[o + 17] = sqrt(max(0.0, 1.0 - exp(-2.0 * mi * s)));

@@ -6,7 +6,7 @@
 #include "common.glsl"
 
 layout(std430, binding = 0) readonly buffer Counts { uint counts[]; };  // [image][offset][L][L]
-layout(std430, binding = 1) readonly buffer Scale { float scale[]; };   // per offset
+layout(std430, binding = 1) readonly buffer Scale { vec2 scale[]; };    // per offset, float-float
 layout(std430, binding = 2) buffer Matrices { float matrices[]; };      // [matrix][L][L]
 layout(push_constant) uniform Push {
   uint levels;
@@ -20,7 +20,7 @@ float entry(uint m, uint a, uint i, uint j) {
   uint base = m * pc.levels * pc.levels;
   uint c = counts[base + i * pc.levels + j];
   if (pc.symmetric != 0u) c += counts[base + j * pc.levels + i];
-  return float(c) * scale[a];
+  return float(c) * scale[a].x;
 }
 
 void main() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace vkt::texture {
 namespace {
@@ -51,7 +52,10 @@ std::vector<float> offset_scales(const GlcmOptions& o, int height, int width) {
   std::vector<float> s;
   for (Offset off : o.offsets) {
     double total = double(pair_count(off, height, width)) * (o.symmetric ? 2.0 : 1.0);
-    s.push_back(float(1.0 / (total * (o.average ? double(o.offsets.size()) : 1.0))));
+    double scale = 1.0 / (total * (o.average ? double(o.offsets.size()) : 1.0));
+    float hi = float(scale);
+    s.push_back(hi);  // float-float: the features pass needs the means to ~1e-10
+    s.push_back(float(scale - double(hi)));
   }
   return s;
 }
@@ -88,6 +92,14 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       features_buf_(ctx, matrices_ * kFeatureCount),
       list_(ctx) {
   if (!(conventions.log_base > 1.0)) throw std::invalid_argument("log base must be > 1");
+  // glcm_features.comp runs ~3 x L x (offsets per matrix) loop iterations per invocation;
+  // lavapipe silently stops a shader after 65,535 (host/texture/README.md).
+  size_t per_matrix = options.average ? options.offsets.size() : 1;
+  if (3 * size_t(levels) * per_matrix + 64 > kMaxLoopIterations) {
+    throw std::invalid_argument("glcm: " + std::to_string(per_matrix) + " offsets averaged at " +
+                                std::to_string(levels) + " levels exceed the feature pass's loop budget (" +
+                                std::to_string(kMaxLoopIterations / (3 * size_t(levels))) + " offsets at most)");
+  }
   if (private_counts_) {
     private_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{4, 1, 1});
     if (bands_ > 1) {

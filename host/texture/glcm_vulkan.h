@@ -54,6 +54,7 @@ static_assert(sizeof(FeaturesPush) == 48);
 // kMaxSerialPairs pairs: big images are split into more bands.
 enum class CountMethod { Auto, Atomic, Private };
 constexpr size_t kMaxSerialPairs = 4 * 60000;  // the private pass counts 4 pairs per iteration
+constexpr size_t kMaxLoopIterations = 60000;   // below lavapipe's 65,535, with a margin
 
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
 // called again and again with new pixels of that shape without allocating.
