@@ -23,8 +23,9 @@ constexpr float kExtent = 122.0f; // raster covers [-kExtent, kExtent]^2
 constexpr int kBlock = 16;        // coarse max-height block, in pixels
 constexpr float kObstacleHeight = 0.25f;
 
-enum Material : uint8_t { kAsphalt, kDirt, kGrass, kRock, kBush, kWall, kWood, kMetal, kCar };
-constexpr float kReflectance[] = {0.12f, 0.25f, 0.35f, 0.45f, 0.5f, 0.6f, 0.3f, 0.7f, 0.55f};
+// kWood: tree trunks; kPost: thin wooden fence posts (same reflectance as wood).
+enum Material : uint8_t { kAsphalt, kDirt, kGrass, kRock, kBush, kWall, kWood, kMetal, kCar, kPost };
+constexpr float kReflectance[] = {0.12f, 0.25f, 0.35f, 0.45f, 0.5f, 0.6f, 0.3f, 0.7f, 0.55f, 0.3f};
 
 // Own RNG (splitmix64 + Box-Muller) so that a seed gives the same scan on every platform.
 class Rng {
@@ -83,12 +84,12 @@ class NoiseLayer {
 
 struct Raster {
   int n = 0;
-  std::vector<float> height;
+  std::vector<float> height, ground;  // surface, and the ground under the objects
   std::vector<uint8_t> cls, material;
   int nb = 0;
   std::vector<float> block_max;
 
-  explicit Raster(int size) : n(size), height(size_t(size) * size), cls(size_t(size) * size), material(size_t(size) * size) {}
+  explicit Raster(int size) : n(size), height(size_t(size) * size), ground(size_t(size) * size), cls(size_t(size) * size), material(size_t(size) * size) {}
   size_t index(int ix, int iy) const { return size_t(iy) * size_t(n) + size_t(ix); }
   int to_pixel(float v) const { return int(std::floor((v + kExtent) / kRes)); }
   float pixel_center(int i) const { return -kExtent + (float(i) + 0.5f) * kRes; }
@@ -222,7 +223,7 @@ struct RuralScene : Scene {
     }
     // Fence posts every 4 m along the left side, 5 m from the road centre line.
     for (float x = -kExtent; x < kExtent; x += 4.0f * std::max(0.25f, 1.0f / std::max(density, 0.01f))) {
-      s.cylinder(x, center(x) + road_half + 3.0f, rng.uniform(0.05f, 0.08f), 1.3f, kWood);
+      s.cylinder(x, center(x) + road_half + 3.0f, rng.uniform(0.05f, 0.08f), 1.3f, kPost);
     }
     // A 1 m stone wall segment on the right side.
     float wx = rng.uniform(-50, 50);
@@ -367,16 +368,23 @@ Raster build_raster(const Scene& scene, Rng& rng, float density) {
       scene.ground(r.pixel_center(ix), y, r.height[i], r.cls[i], r.material[i]);
     }
   }
+  r.ground = r.height;
   Stamper s{r};
   scene.objects(s, rng, density);
-  // Terrain steeper than 45 degrees (the descent's edge, ditch walls on slopes) is an obstacle.
-  for (int iy = 1; iy + 1 < r.n; ++iy)
-    for (int ix = 1; ix + 1 < r.n; ++ix) {
+  // Terrain steeper than 45 degrees is an obstacle (a slope the vehicle cannot climb). The slope
+  // is that of the ground under the objects (objects are judged by their height above it, so
+  // the pixels next to a car or a rock's rim are not "steep"), over a vehicle-scale baseline of
+  // 2 * kSlopeHalfBase (grass blades and tufts do not make a slope).
+  constexpr int kSlopeHalfBase = 5;  // pixels: 1 m baseline
+  const float inv_base = 1.0f / (2 * kSlopeHalfBase * kRes);
+  const size_t row = size_t(r.n);
+  for (int iy = kSlopeHalfBase; iy + kSlopeHalfBase < r.n; ++iy)
+    for (int ix = kSlopeHalfBase; ix + kSlopeHalfBase < r.n; ++ix) {
       size_t i = r.index(ix, iy);
       if (r.cls[i] == grid::kObstacle) continue;
-      float gx = (r.height[i + 1] - r.height[i - 1]) / (2 * kRes);
-      float gy = (r.height[i + size_t(r.n)] - r.height[i - size_t(r.n)]) / (2 * kRes);
-      if (r.material[i] != kGrass && gx * gx + gy * gy > 1.0f) r.cls[i] = grid::kObstacle;
+      float gx = (r.ground[i + kSlopeHalfBase] - r.ground[i - kSlopeHalfBase]) * inv_base;
+      float gy = (r.ground[i + kSlopeHalfBase * row] - r.ground[i - kSlopeHalfBase * row]) * inv_base;
+      if (gx * gx + gy * gy > 1.0f) r.cls[i] = grid::kObstacle;
     }
   r.build_blocks();
   return r;
@@ -405,8 +413,10 @@ bool walk(glm::vec3 o, glm::vec3 d, float t0, float t1, float cell, Visit visit)
   return false;
 }
 
-// Distance along the ray to the first surface hit, or -1.
-float cast(const Raster& r, glm::vec3 o, glm::vec3 d, float t_max) {
+// Distance along the ray to the first surface hit, or -1; `pixel` = the raster pixel hit (the
+// pixel whose face or top the ray met: recomputing it from the hit point can land on the pixel
+// in front of a vertical face).
+float cast(const Raster& r, glm::vec3 o, glm::vec3 d, float t_max, size_t& pixel) {
   float hit = -1.0f;
   const float block = kRes * kBlock;
   walk(o, d, 0.0f, t_max, block, [&](int bx, int by, float ta, float tb) {
@@ -419,6 +429,7 @@ float cast(const Raster& r, glm::vec3 o, glm::vec3 d, float t_max) {
       float za = o.z + d.z * a, zb = o.z + d.z * b;
       if (std::min(za, zb) > h) return false;
       hit = za <= h ? a : a + (h - za) / d.z;  // a vertical face, or the top surface
+      pixel = r.index(ix, iy);
       return true;
     });
   });
@@ -428,6 +439,10 @@ float cast(const Raster& r, glm::vec3 o, glm::vec3 d, float t_max) {
 }  // namespace
 
 std::vector<std::string> scene_names() { return {"urban", "rural", "forest", "test-wall"}; }
+
+std::vector<std::string> truth_source_names() {
+  return {"none", "ground", "rock", "bush", "wall", "tree", "post", "car", "steep"};
+}
 
 SimulatedScan simulate_scan(const ScanSimOptions& o) {
   o.grid.validate();
@@ -453,8 +468,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   glm::vec3 origin(0.0f, 0.0f, r.height[o_idx] + o.sensor_height_m);
 
   out.points.reserve(size_t(o.azimuth_steps) * 64);
-  std::vector<uint8_t> hit_obstacle;  // per point: the return came from an obstacle pixel
-  hit_obstacle.reserve(size_t(o.azimuth_steps) * 64);
+  constexpr uint32_t kOutside = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> hit_pixel;  // per point: the raster pixel the return came from
+  hit_pixel.reserve(size_t(o.azimuth_steps) * 64);
   for (int a = 0; a < o.azimuth_steps; ++a) {
     float az = 2 * kPi * float(a) / float(o.azimuth_steps);
     for (int laser = 0; laser < 64; ++laser) {
@@ -464,14 +480,13 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
       ++out.shots;
       float noise = rng.normal() * o.range_noise_m;
       float intensity_noise = rng.normal() * 0.03f;
-      float t = cast(r, origin, dw, o.max_range_m);
+      size_t px = 0;
+      float t = cast(r, origin, dw, o.max_range_m, px);
       if (t < 0) continue;
       float range = t + noise;
       if (range < 2.5f || range > o.max_range_m) continue;
-      glm::vec3 hw = origin + dw * t;
-      int ix = r.to_pixel(hw.x), iy = r.to_pixel(hw.y);
-      float refl = r.inside(ix, iy) ? kReflectance[r.material[r.index(ix, iy)]] : 0.3f;
-      hit_obstacle.push_back(r.inside(ix, iy) && r.cls[r.index(ix, iy)] == grid::kObstacle);
+      float refl = kReflectance[r.material[px]];
+      hit_pixel.push_back(uint32_t(px));
       glm::vec3 p = ds * range;  // the sensor measures along its own beam
       out.points.push_back({p.x, p.y, p.z, std::clamp(refl + intensity_noise, 0.0f, 1.0f)});
     }
@@ -482,10 +497,34 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   const int n = g.cells_per_side();
   out.rows = out.cols = n;
   out.truth.assign(size_t(n) * n, grid::kUnknown);
+  out.truth_source.assign(size_t(n) * n, kSourceNone);
+  out.obstacle_returns.assign(size_t(n) * n, 0);
+  out.object_height.assign(size_t(n) * n, 0.0f);
+  auto above = [&](size_t px) { return r.height[px] - r.ground[px]; };
+  auto source_of = [&](size_t px) -> uint8_t {  // an obstacle pixel's source
+    if (above(px) < kObstacleHeight) return kSourceSteep;
+    switch (r.material[px]) {
+      case kRock: return kSourceRock;
+      case kBush: return kSourceBush;
+      case kWall: return kSourceWall;
+      case kWood: return kSourceTree;
+      case kMetal:
+      case kPost: return kSourcePost;
+      case kCar: return kSourceCar;
+      default: return kSourceSteep;
+    }
+  };
   std::vector<uint8_t> has_points(size_t(n) * n, 0);
+  std::vector<uint32_t> tallest_hit(size_t(n) * n, kOutside);  // tallest obstacle pixel a return hit
   for (size_t i = 0; i < out.points.size(); ++i) {
     int64_t c = grid::cell_index(g, out.points[i].x, out.points[i].y);
-    if (c >= 0) has_points[size_t(c)] |= uint8_t(1 + 2 * hit_obstacle[i]);
+    if (c < 0) continue;
+    has_points[size_t(c)] = 1;
+    uint32_t px = hit_pixel[i];
+    if (px == kOutside || r.cls[px] != grid::kObstacle) continue;
+    out.obstacle_returns[size_t(c)] = uint16_t(std::min<int>(out.obstacle_returns[size_t(c)] + 1, 65535));
+    uint32_t& t = tallest_hit[size_t(c)];
+    if (t == kOutside || above(px) > above(t)) t = px;
   }
   const float half = g.half_extent();
   for (int row = 0; row < n; ++row) {
@@ -497,16 +536,27 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
       float y_hi = half - float(col) * g.cell_m, y_lo = y_hi - g.cell_m;
       int py0 = r.to_pixel(y_lo + 0.5f * kRes), py1 = std::max(py0, r.to_pixel(y_hi - 0.5f * kRes));
       int road = 0, obstacle = 0, total = 0;
+      size_t tallest_obstacle = kOutside;
+      float top = 0.0f;
       for (int iy = py0; iy <= py1; ++iy)
         for (int ix = px0; ix <= px1; ++ix) {
-          uint8_t k = r.cls[r.index(ix, iy)];
+          size_t px = r.index(ix, iy);
+          uint8_t k = r.cls[px];
+          top = std::max(top, above(px));
+          if (k == grid::kObstacle && (tallest_obstacle == kOutside || above(px) > above(tallest_obstacle))) tallest_obstacle = px;
           obstacle += k == grid::kObstacle;
           road += k == grid::kRoad;
           ++total;
         }
-      bool seen_obstacle = (has_points[c] & 2) != 0;
-      out.truth[c] = (seen_obstacle || 2 * obstacle >= total) ? grid::kObstacle
-                     : (2 * road >= total ? grid::kRoad : grid::kRough);
+      out.object_height[c] = top;
+      bool seen_obstacle = tallest_hit[c] != kOutside;
+      if (seen_obstacle || 2 * obstacle >= total) {
+        out.truth[c] = grid::kObstacle;
+        out.truth_source[c] = source_of(seen_obstacle ? tallest_hit[c] : tallest_obstacle);
+      } else {
+        out.truth[c] = 2 * road >= total ? grid::kRoad : grid::kRough;
+        out.truth_source[c] = kSourceGround;
+      }
     }
   }
   return out;

@@ -54,10 +54,22 @@ struct ScanSimOptions {
   float obstacle_density = 1.0f;  // multiplies the number of rocks, bushes, trees, poles, cars
 };
 
+// Why a cell's truth is what it is (diagnostics, SimulatedScan::truth_source): no return, road or
+// rough ground, or the object whose obstacle pixel made the cell an obstacle (the tallest one a
+// return hit, else the tallest in the cell); steep = terrain steeper than 45 deg.
+enum TruthSource : uint8_t { kSourceNone, kSourceGround, kSourceRock, kSourceBush, kSourceWall, kSourceTree,
+                             kSourcePost, kSourceCar, kSourceSteep };
+std::vector<std::string> truth_source_names();  // indexed by TruthSource
+
 struct SimulatedScan {
   io::PointCloud points;
   std::vector<uint8_t> truth;  // rows x cols, class ids (0 road, 1 rough, 2 obstacle, 3 unknown)
   int rows = 0, cols = 0;
+  // Diagnostics per cell (rows x cols; not written to disk): TruthSource, returns that hit an
+  // obstacle pixel, and the tallest surface in the cell above the ground under the objects (m).
+  std::vector<uint8_t> truth_source;
+  std::vector<uint16_t> obstacle_returns;
+  std::vector<float> object_height;
   float pitch_deg = 0, roll_deg = 0;
   size_t shots = 0;  // laser shots fired (points.size() returned)
 };

@@ -3,6 +3,7 @@
 //   vkterrain eval --truth T.npy --labels L.npy confusion matrix, precision, recall
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 //   vkterrain bench table1 [--frames N]          000 Table I and Fig. 4 (Markdown + SVG)
+//   vkterrain bench quality [--seeds ...]        recall on simulated scans, models from other seeds
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "host/io/point_cloud.h"
 #include "host/mrf/evaluate.h"
 #include "host/mrf/outputs.h"
+#include "host/mrf/quality.h"
 #include "host/mrf/table1.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
@@ -198,6 +200,48 @@ void run_table1(const CommonOptions& co, const Table1Args& a) {
   session.finish({{"rows", jr}, {"svg", a.svg}});
 }
 
+struct QualityArgs {
+  std::vector<std::string> scenes = {"urban", "rural", "forest"};
+  std::vector<uint64_t> seeds = {1, 2, 3}, train_seeds = {1001, 1002};
+  float grid_size = 100.0f, noise = 0.02f, alpha = 0.8f;
+  bool shared_model = false, breakdown = false;
+  std::string model;
+  std::vector<std::string> features;
+};
+
+void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
+  Session session(co);
+  mrf::QualityOptions o;
+  o.scenes = a.scenes;
+  o.seeds = a.seeds;
+  o.train_seeds = a.train_seeds;
+  o.model_per_scene = !a.shared_model;
+  o.range_noise_m = a.noise;
+  if (!a.features.empty()) o.features = a.features;
+  o.classifier.grid.size_m = a.grid_size;
+  o.classifier.mrf.alpha = a.alpha;
+  if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
+  if (!(a.noise >= 0 && a.noise < 1)) throw std::runtime_error("--noise must be in [0, 1) m");
+  try {
+    o.classifier.grid.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("bad option: ") + e.what());
+  }
+  for (uint64_t t : a.train_seeds)
+    for (uint64_t s : a.seeds)
+      if (s == t && a.model.empty()) throw std::runtime_error("--seeds and --train-seeds share seed " + std::to_string(s));
+  grid::ClassModel fixed;
+  if (!a.model.empty()) fixed = a.model == "builtin" ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
+  auto rows = mrf::run_quality(o, session.context(), a.model.empty() ? nullptr : &fixed);
+  if (!co.json) {
+    std::printf("quality on simulated %g m scans, seeds", a.grid_size);
+    for (auto s : a.seeds) std::printf(" %llu", (unsigned long long)s);
+    std::printf("; model: %s\n\n%s", a.model.empty() ? (a.shared_model ? "trained on all scenes" : "trained per scene") : a.model.c_str(),
+                mrf::quality_markdown(rows, a.breakdown).c_str());
+  }
+  session.finish({{"scenes", mrf::quality_json(rows)}});
+}
+
 }  // namespace
 
 void register_mrf_commands(CommandGroups& groups) {
@@ -253,6 +297,22 @@ void register_mrf_commands(CommandGroups& groups) {
   t->add_option("--markdown", ta.markdown, "also write the Markdown table to this file");
   add_common_options(t, table_opts);
   t->callback([] { run_table1(table_opts, ta); });
+
+  static CommonOptions quality_opts;
+  static QualityArgs qa;
+  CLI::App* q = groups.bench->add_subcommand("quality", "recall of the MRF and of per-cell ML on simulated scans (issue 4 quality)");
+  q->add_option("--scenes", qa.scenes, "scenes")->check(CLI::IsMember({"urban", "rural", "forest"}))->capture_default_str();
+  q->add_option("--seeds", qa.seeds, "scan seeds evaluated")->capture_default_str();
+  q->add_option("--train-seeds", qa.train_seeds, "scan seeds the models are trained on")->capture_default_str();
+  q->add_option("--grid-size", qa.grid_size, "grid side in metres")->capture_default_str();
+  q->add_option("--noise", qa.noise, "range noise sigma in metres")->capture_default_str();
+  q->add_option("--alpha", qa.alpha, "weight of the feature energy")->capture_default_str();
+  q->add_option("--model", qa.model, "use this model (JSON, or 'builtin') instead of training");
+  q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features)");
+  q->add_flag("--shared-model", qa.shared_model, "one model trained on every scene instead of one per scene");
+  q->add_flag("--breakdown", qa.breakdown, "also print obstacle recall by truth source and by point count");
+  add_common_options(q, quality_opts);
+  q->callback([] { run_quality_bench(quality_opts, qa); });
 }
 
 }  // namespace vkt::cli

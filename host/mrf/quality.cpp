@@ -1,0 +1,183 @@
+#include "host/mrf/quality.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "host/grid/cell_features.h"
+#include "host/mrf/gibbs_math.h"
+
+namespace vkt::mrf {
+namespace {
+
+constexpr std::array<int, 5> kCountEdges = {1, 2, 4, 10, 30};  // buckets 1, 2-3, 4-9, 10-29, 30+
+
+std::vector<QualityBucket> count_buckets() {
+  return {{"1 point"}, {"2-3 points"}, {"4-9 points"}, {"10-29 points"}, {"30+ points"}};
+}
+
+size_t count_bucket(uint32_t count) {
+  size_t b = 0;
+  while (b + 1 < kCountEdges.size() && int(count) >= kCountEdges[b + 1]) ++b;
+  return b;
+}
+
+bool drivable(uint8_t l) { return l == kRoadLabel || l == kRoughLabel; }
+
+}  // namespace
+
+sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
+                                         float range_noise_m) {
+  sim::ScanSimOptions o;
+  o.scene = scene;
+  o.seed = seed;
+  o.grid = grid;
+  o.range_noise_m = range_noise_m;
+  return o;
+}
+
+grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
+                                    const grid::GridSpec& grid, float range_noise_m,
+                                    const std::vector<std::string>& feature_names) {
+  std::vector<grid::CellFeatures> features;
+  std::vector<std::vector<uint8_t>> truths;
+  for (const auto& scene : scenes) {
+    for (uint64_t seed : seeds) {
+      sim::SimulatedScan s = sim::simulate_scan(quality_scan_options(scene, seed, grid, range_noise_m));
+      features.push_back(grid::compute_cell_features_cpu(s.points, grid));
+      truths.push_back(std::move(s.truth));
+    }
+  }
+  return grid::train_class_model(features, truths, feature_names);
+}
+
+void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const ScanResult& r,
+                        const grid::GridSpec& spec) {
+  const size_t cells = size_t(r.rows) * size_t(r.cols);
+  if (scan.truth.size() != cells || r.labels.size() != cells || r.ml_labels.size() != cells) {
+    throw std::invalid_argument("quality: truth, labels and per-cell labels must all be rows x cols");
+  }
+  if (q.obstacle_by_source.empty()) {
+    for (const auto& name : sim::truth_source_names()) q.obstacle_by_source.push_back({name});
+    q.obstacle_by_count = count_buckets();
+    q.drivable_by_count = count_buckets();
+  }
+  std::vector<uint32_t> counts(cells, 0);  // points per cell, binned as the feature pass bins
+  for (const auto& p : scan.points) {
+    int64_t c = grid::cell_index(spec, p.x, p.y);
+    if (c >= 0) ++counts[size_t(c)];
+  }
+  for (size_t i = 0; i < cells; ++i) {
+    uint8_t t = scan.truth[i];
+    if (t == kObstacleLabel) {
+      bool ml = r.ml_labels[i] == kObstacleLabel, mrf = r.labels[i] == kObstacleLabel;
+      for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]], &q.obstacle_by_count[count_bucket(counts[i])]}) {
+        ++b->cells;
+        b->ml_right += ml;
+        b->mrf_right += mrf;
+      }
+    } else if (drivable(t)) {
+      QualityBucket& b = q.drivable_by_count[count_bucket(counts[i])];
+      ++b.cells;
+      b.ml_right += drivable(r.ml_labels[i]);
+      b.mrf_right += drivable(r.labels[i]);
+    }
+  }
+  for (int y = 1; y + 1 < r.rows; ++y) {
+    for (int x = 1; x + 1 < r.cols; ++x) {
+      size_t i = size_t(y) * r.cols + x;
+      if (r.ml_labels[i] != kObstacleLabel) continue;
+      bool alone = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if ((dx || dy) && r.ml_labels[i + dy * r.cols + dx] == kObstacleLabel) alone = false;
+      if (!alone) continue;
+      ++q.isolated;
+      q.isolated_kept += r.labels[i] == kObstacleLabel;
+    }
+  }
+  q.truth.insert(q.truth.end(), scan.truth.begin(), scan.truth.end());
+  q.mrf_labels.insert(q.mrf_labels.end(), r.labels.begin(), r.labels.end());
+  q.ml_labels.insert(q.ml_labels.end(), r.ml_labels.begin(), r.ml_labels.end());
+}
+
+void SceneQuality::finish() {
+  mrf = evaluate_labels(truth, mrf_labels);
+  ml = evaluate_labels(truth, ml_labels);
+}
+
+std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, const grid::ClassModel* model) {
+  ClassifierOptions co = o.classifier;
+  co.keep_ml_labels = true;
+  co.max_points = std::max<size_t>(co.max_points, 200000);
+  grid::ClassModel shared;
+  if (!model && !o.model_per_scene) shared = train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features);
+  std::vector<SceneQuality> out;
+  for (const auto& scene : o.scenes) {
+    grid::ClassModel own;
+    const grid::ClassModel* m = model ? model : (o.model_per_scene ? nullptr : &shared);
+    if (!m) {
+      own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features);
+      m = &own;
+    }
+    TerrainClassifier classifier(ctx, *m, co);
+    SceneQuality q;
+    q.scene = scene;
+    for (uint64_t seed : o.seeds) {
+      sim::SimulatedScan s = sim::simulate_scan(quality_scan_options(scene, seed, co.grid, o.range_noise_m));
+      accumulate_quality(q, s, classifier.classify(s.points), co.grid);
+    }
+    q.finish();
+    out.push_back(std::move(q));
+  }
+  return out;
+}
+
+std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdown) {
+  std::string s;
+  char buf[512];
+  s += "| scene | cells | drivable recall MRF | drivable recall ML | obstacle recall MRF | obstacle recall ML | "
+       "accuracy MRF | accuracy ML | isolated obstacles kept |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& q : rows) {
+    std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f %% | %.2f %% | %llu / %llu (%.1f %%) |\n",
+                  q.scene.c_str(), (unsigned long long)q.mrf.cells, 100 * q.mrf.drivable_recall, 100 * q.ml.drivable_recall,
+                  100 * q.mrf.obstacle_recall, 100 * q.ml.obstacle_recall, 100 * q.mrf.accuracy, 100 * q.ml.accuracy,
+                  (unsigned long long)q.isolated_kept, (unsigned long long)q.isolated, 100 * q.isolated_kept_fraction());
+    s += buf;
+  }
+  if (!breakdown) return s;
+  auto table = [&](const char* title, const SceneQuality& q, const std::vector<QualityBucket>& bs) {
+    std::snprintf(buf, sizeof buf, "\n%s, %s (cells; fraction right: MRF, per-cell ML)\n\n| bucket | cells | MRF | ML |\n|---|---|---|---|\n",
+                  q.scene.c_str(), title);
+    s += buf;
+    for (const auto& b : bs) {
+      if (!b.cells) continue;
+      std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% |\n", b.name.c_str(), (unsigned long long)b.cells,
+                    100.0 * double(b.mrf_right) / double(b.cells), 100.0 * double(b.ml_right) / double(b.cells));
+      s += buf;
+    }
+  };
+  for (const auto& q : rows) {
+    table("truth obstacles by source", q, q.obstacle_by_source);
+    table("truth obstacles by point count", q, q.obstacle_by_count);
+    table("truth drivable by point count", q, q.drivable_by_count);
+  }
+  return s;
+}
+
+nlohmann::json quality_json(const std::vector<SceneQuality>& rows) {
+  auto buckets = [](const std::vector<QualityBucket>& bs) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& b : bs) j.push_back({{"bucket", b.name}, {"cells", b.cells}, {"mrf_right", b.mrf_right}, {"ml_right", b.ml_right}});
+    return j;
+  };
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& q : rows) {
+    j.push_back({{"scene", q.scene}, {"mrf", q.mrf.to_json()}, {"per_cell_ml", q.ml.to_json()},
+                 {"isolated_obstacles", q.isolated}, {"isolated_obstacles_kept", q.isolated_kept},
+                 {"obstacle_by_source", buckets(q.obstacle_by_source)}, {"obstacle_by_count", buckets(q.obstacle_by_count)},
+                 {"drivable_by_count", buckets(q.drivable_by_count)}});
+  }
+  return j;
+}
+
+}  // namespace vkt::mrf

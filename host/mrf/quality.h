@@ -1,0 +1,72 @@
+// Quality of pipeline A on simulated scans (issue 4 "Quality"; tests/mrf, `vkterrain bench quality`).
+//
+// For each scene and seed: simulate a scan (host/sim), classify it with a TerrainClassifier (MRF)
+// and keep the per-cell maximum-likelihood labels (the initial labels, no MRF) for comparison;
+// the class model is trained on OTHER seeds (train_seeds) of the same scene (or of all scenes).
+// Reported per scene (all seeds pooled): the Evaluation of both, isolated obstacles (a per-cell
+// ML obstacle none of whose 8 neighbours is one; interior cells) and how many the sweeps keep,
+// and the truth-obstacle and truth-drivable cells broken down by the simulator's truth source
+// (rock, bush, wall, tree, post, car, steep) and by the cell's point count, with the fraction
+// each labelling gets right.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "host/grid/class_model.h"
+#include "host/mrf/evaluate.h"
+#include "host/mrf/terrain_classifier.h"
+#include "host/sim/scan_sim.h"
+#include "runtime/vkt.h"
+
+namespace vkt::mrf {
+
+struct QualityOptions {
+  std::vector<std::string> scenes = {"urban", "rural", "forest"};
+  std::vector<uint64_t> seeds = {1, 2, 3};
+  std::vector<uint64_t> train_seeds = {1001, 1002};
+  bool model_per_scene = true;  // else one model trained on train_seeds of every scene
+  std::vector<std::string> features = grid::default_model_features();  // of the trained models
+  float range_noise_m = 0.02f;
+  ClassifierOptions classifier;  // grid, MRF options (keep_ml_labels is forced on)
+};
+
+struct QualityBucket {
+  std::string name;
+  uint64_t cells = 0, ml_right = 0, mrf_right = 0;
+};
+
+struct SceneQuality {
+  std::string scene;
+  Evaluation mrf, ml;
+  uint64_t isolated = 0, isolated_kept = 0;
+  std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, drivable_by_count;
+  double isolated_kept_fraction() const { return isolated ? double(isolated_kept) / double(isolated) : 1.0; }
+  std::vector<uint8_t> truth, mrf_labels, ml_labels;  // pooled over the scans (accumulate_quality)
+  void finish();                                      // mrf, ml from the pooled labels
+};
+
+// Simulation options of one quality scan (the grid of `classifier`).
+sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
+                                         float range_noise_m);
+
+// Trains a model (default features) on the CPU features of the given scenes x seeds.
+grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
+                                    const grid::GridSpec& grid, float range_noise_m = 0.02f,
+                                    const std::vector<std::string>& features = grid::default_model_features());
+
+// Adds one classified scan to q (labels and ml_labels of r, rows x cols like scan.truth);
+// call q.finish() after the last one.
+void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const ScanResult& r,
+                        const grid::GridSpec& grid);
+
+// ctx == nullptr: the CPU path. model == nullptr: train per QualityOptions.
+std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, const grid::ClassModel* model = nullptr);
+
+std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdown);
+nlohmann::json quality_json(const std::vector<SceneQuality>& rows);
+
+}  // namespace vkt::mrf
