@@ -4,13 +4,19 @@
 //   BM_CellFeaturesVulkan  upload + the recorded binning/feature dispatches + wait (the
 //                          onboard path: CellFeaturePass made once, reused every scan)
 //   BM_CellFeaturesCpu     compute_cell_features_cpu
-// Run: VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json \
-//      build/bin/bench_grid --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+//   BM_CellFeaturesVulkanPasses  the same Vulkan run with GPU timestamps per pass; counters are
+//                          the median per-pass milliseconds over the iterations
+// Run (one line):
+//   VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json build/bin/bench_grid
+//   --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true
+//   --benchmark_report_aggregates_only=true
 // Target (issue 3): Vulkan <= 5 ms on lavapipe (2 cores) and not slower than the CPU.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
@@ -53,12 +59,31 @@ void BM_CellFeaturesVulkan(benchmark::State& state) {
   vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size());
   pass.run(pts);
   check_equal(pass.download(), vkt::grid::compute_cell_features_cpu(pts, kGrid));
-  vkt::Profiler profiler;
   for (auto _ : state) pass.run(pts);
   state.counters["points"] = double(pts.size());
   state.SetLabel(ctx.info().name);
 }
 BENCHMARK(BM_CellFeaturesVulkan)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_CellFeaturesVulkanPasses(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& pts = scan().points;
+  vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size());
+  pass.run(pts);
+  std::map<std::string, std::vector<double>> ms;
+  vkt::Profiler profiler;
+  for (auto _ : state) {
+    profiler.clear();
+    pass.run(pts, &profiler);
+    for (const auto& p : profiler.passes()) ms[p.name].push_back(p.total_ms);
+  }
+  for (auto& [name, v] : ms) {
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    state.counters[name] = v[v.size() / 2];
+  }
+  state.SetLabel(ctx.info().name);
+}
+BENCHMARK(BM_CellFeaturesVulkanPasses)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 void BM_CellFeaturesCpu(benchmark::State& state) {
   const auto& pts = scan().points;

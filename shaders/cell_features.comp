@@ -1,15 +1,17 @@
 #version 450
 // Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of one
 // cell per invocation from its binned points; the same float operations as features_of_cell
-// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h).
+// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h). Also the cell's
+// min and max z (+inf, -inf when empty) for the neighbourhood pass (cell_features_step).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-const uint F = 6;
+const uint F = 7;
 struct Point { float x, y, z, intensity; };
 layout(std430, binding = 0) readonly buffer Sorted { Point pts[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
+layout(std430, binding = 3) writeonly buffer ZExtent { vec2 zext[]; };
 layout(push_constant) uniform Push {
   uint cells_per_side;
   float half_extent;
@@ -26,6 +28,7 @@ void main() {
   uint n = last - first;
   if (n == 0) {
     for (uint k = 0; k < F; ++k) features[base + k] = 0.0;
+    zext[cell] = vec2(uintBitsToFloat(0x7f800000u), uintBitsToFloat(0xff800000u));
     return;
   }
   uint row = cell / n_side, col = cell % n_side;
@@ -67,4 +70,5 @@ void main() {
   features[base + 2] = sqrt(szz * inv_n);
   features[base + 3] = zmax - zmin;
   features[base + 4] = sqrt(ssr * inv_n);
+  zext[cell] = vec2(zmin, zmax);
 }

@@ -10,9 +10,13 @@ namespace {
 
 // Features 0..4 of one cell from its points, in the order given. shaders/cell_features.comp
 // performs the same float operations (-ffp-contract=off here, `precise` there).
-void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float ridge, float* out) {
+// Also the cell's min and max z (+inf and -inf for an empty cell).
+void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float ridge, float* out, float* zlo,
+                      float* zhi) {
   const size_t n = pts.size();
   for (int k = 0; k < kCellFeatureCount; ++k) out[k] = 0.0f;
+  *zlo = std::numeric_limits<float>::infinity();
+  *zhi = -std::numeric_limits<float>::infinity();
   if (n == 0) return;
   // Pass 1: extremes and sums of x, y, z shifted by the cell centre and the first point's z
   // (shifts keep the float sums small; which point comes first does not change the result
@@ -51,11 +55,24 @@ void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float 
   out[kHeightStd] = std::sqrt(szz * inv_n);
   out[kHeightRange] = zmax - zmin;
   out[kHeightDisturbance] = std::sqrt(ssr * inv_n);
+  *zlo = zmin;
+  *zhi = zmax;
 }
 
-// Feature 5 from features 0 and 1 of the 8-neighbours (shaders/cell_features_step.comp).
-void add_max_step(CellFeatures& f) {
+// Features 5 (from features 0 and 1 of the 8-neighbours) and 6 (from the min/max z of the
+// cells in the window; the window minimum taken separably, rows then columns) as
+// shaders/cell_features_step.comp computes them.
+void add_neighbourhood(CellFeatures& f, const std::vector<float>& zlo, const std::vector<float>& zhi, int R) {
   const int n = f.rows, F = f.features;
+  // Lowest min z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
+  std::vector<float> across(zlo.size());
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      float m = std::numeric_limits<float>::infinity();
+      for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) m = std::min(m, zlo[size_t(r) * n + cc]);
+      across[size_t(r) * n + c] = m;
+    }
+  }
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       float* cell = &f.values[(size_t(r) * n + c) * F];
@@ -71,6 +88,9 @@ void add_max_step(CellFeatures& f) {
         }
       }
       cell[kMaxStep] = step;
+      float ground = std::numeric_limits<float>::infinity();
+      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr) ground = std::min(ground, across[size_t(rr) * n + c]);
+      cell[kHeightAboveGround] = zhi[size_t(r) * n + c] - ground;
     }
   }
 }
@@ -80,7 +100,7 @@ constexpr uint32_t kInvalidCell = 0xffffffffu;
 }  // namespace
 
 std::vector<std::string> cell_feature_names() {
-  return {"count", "mean_height", "height_std", "height_range", "height_disturbance", "max_step"};
+  return {"count", "mean_height", "height_std", "height_range", "height_disturbance", "max_step", "height_above_ground"};
 }
 
 int cell_feature_index(const std::string& name) {
@@ -113,15 +133,16 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (cell_of[i] != kInvalidCell) sorted[cursor[cell_of[i]]++] = cloud[i];
   }
+  std::vector<float> zlo(cells), zhi(cells);
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       size_t cell = size_t(r) * n + c;
       std::span<const io::Point> pts(sorted.data() + start[cell], start[cell + 1] - start[cell]);
       features_of_cell(pts, grid.cell_center_x(r), grid.cell_center_y(c), kDisturbanceRidge,
-                       &f.values[cell * kCellFeatureCount]);
+                       &f.values[cell * kCellFeatureCount], &zlo[cell], &zhi[cell]);
     }
   }
-  add_max_step(f);
+  add_neighbourhood(f, zlo, zhi, grid.ground_window_cells());
   return f;
 }
 
@@ -140,11 +161,12 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       cursor_(ctx, cells_),
       sorted_(ctx, max_points),
       features_(ctx, size_t(cells_) * kCellFeatureCount),
+      zext_(ctx, size_t(cells_) * 2),
       count_k_(ctx, "bin_points_count", {256, 1, 1}),
       scan_k_(ctx, "bin_points_scan", {256, 1, 1}),
       scatter_k_(ctx, "bin_points_scatter", {256, 1, 1}),
       features_k_(ctx, "cell_features", {64, 1, 1}),
-      step_k_(ctx, "cell_features_step", {8, 8, 1}),
+      step_k_(ctx, "cell_features_step", {16, 16, 1}),
       list_(ctx) {
   if (max_points > 0xffffffu * 16ull) throw std::invalid_argument("CellFeaturePass: too many points");
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
@@ -173,10 +195,11 @@ void CellFeaturePass::record(CommandList& list) {
   list.dispatch(scatter_k_, {&points_buf_, &cell_of_, &cursor_, &sorted_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
-  list.dispatch(features_k_, {&sorted_, &offsets_, &features_}, feat, {cells_});
+  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &zext_}, feat, {cells_});
   list.end_region();
   list.begin_region("cell_features_step");
-  list.dispatch(step_k_, {&features_}, feat, {n_, n_});
+  const NeighbourhoodPush nb{n_, grid_.ground_window_cells(), 0, 0};
+  list.dispatch(step_k_, {&features_, &zext_}, nb, {n_, n_});
   list.end_region();
 }
 

@@ -14,12 +14,21 @@
 //                         (Residual from the centred moments in closed form: two passes.)
 //   5 max_step            largest |mean_height - mean_height of an 8-neighbour| over the
 //                         occupied neighbours (cells outside the grid are not neighbours).
+//   6 height_above_ground max z of the cell - the lowest min z over the occupied cells of the
+//                         (2r+1) x (2r+1) window centred on it (the cell included, cells outside
+//                         the grid left out), r = GridSpec::ground_window_cells() (default
+//                         1.5 m: 3 cells of 0.5 m, a 3.5 m window). Sparse returns on top of a
+//                         rock or a bush look flat to features 2..5; this one sees them stand
+//                         above the ground around them. Exact (min/max and one subtraction), so
+//                         the GPU equals the CPU bit for bit.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 // Points outside the grid or with NaN/Inf x, y, z are dropped and counted (dropped_points).
 //
 // GPU: bin_points_count (cell per point, integer atomic counts) -> bin_points_scan (exclusive
 // prefix sum: per-cell offsets; it also clears the counts for the next scan) -> bin_points_scatter (integer atomic cursor: points gathered
-// cell by cell) -> cell_features (one invocation per cell) -> cell_features_step (max_step).
+// cell by cell) -> cell_features (one invocation per cell; also min/max z per cell) ->
+// cell_features_step (max_step and height_above_ground, 16 x 16 tiles with the window's min z
+// taken separably in shared memory).
 // No float atomics. Counts are exact; the order of points inside a cell after the scatter is
 // not fixed, so float sums may differ from the CPU in the last bits (tests: 1e-5 relative).
 #pragma once
@@ -34,8 +43,10 @@
 
 namespace vkt::grid {
 
-constexpr int kCellFeatureCount = 6;
-enum CellFeature : int { kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep };
+constexpr int kCellFeatureCount = 7;
+enum CellFeature : int {
+  kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep, kHeightAboveGround
+};
 // Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
 constexpr float kDisturbanceRidge = 0.0025f;
 
@@ -68,6 +79,12 @@ struct CellFeaturePush {
   float ridge;
 };
 static_assert(sizeof(CellFeaturePush) == 16);
+struct NeighbourhoodPush {
+  uint32_t cells_per_side;
+  int32_t ground_r;  // GridSpec::ground_window_cells()
+  uint32_t pad0, pad1;
+};
+static_assert(sizeof(NeighbourhoodPush) == 16);
 
 // The reusable onboard pass: buffers and pipelines are made once for up to max_points points;
 // per scan: upload(), record() into a command list (or run()), then read features() on the
@@ -96,6 +113,7 @@ class CellFeaturePass {
   Buffer<uint32_t> cell_of_, counts_, offsets_, cursor_;
   Buffer<io::Point> sorted_;
   Buffer<float> features_;
+  Buffer<float> zext_;  // per cell min z, max z (+inf, -inf when empty)
   Kernel count_k_, scan_k_, scatter_k_, features_k_, step_k_;
   CommandList list_;
   bool list_recorded_ = false;

@@ -21,11 +21,18 @@ namespace vkt::grid {
 struct GridSpec {
   float size_m = 100.0f;  // side of the square, 10 .. 200 m
   float cell_m = 0.5f;    // side of a cell, >= 0.1 m
+  // Half-width of the window of the height_above_ground feature (cell_features.h): the window
+  // is (2r+1) x (2r+1) cells with r = round(ground_window_m / cell_m), 0 <= r <= 24
+  // (default 1.5 m: r = 3 at 0.5 m cells, a 3.5 m x 3.5 m window).
+  float ground_window_m = 1.5f;
   int cells_per_side() const { return int(std::lround(double(size_m) / double(cell_m))); }
   float half_extent() const { return float(cells_per_side()) * cell_m * 0.5f; }
   float inv_cell() const { return 1.0f / cell_m; }
+  int ground_window_cells() const { return int(std::lround(double(ground_window_m) / double(cell_m))); }
+  static constexpr int kMaxGroundWindowCells = 24;
   // Throws std::invalid_argument naming the bad value (size outside 10..200, cell < 0.1,
-  // or a cell larger than the grid).
+  // a cell larger than the grid, or a ground window that is negative or wider than
+  // kMaxGroundWindowCells cells).
   void validate() const;
   // Centre of cell (row, col) in the sensor frame.
   float cell_center_x(int row) const { return half_extent() - (float(row) + 0.5f) * cell_m; }

@@ -57,6 +57,8 @@ TEST(CellFeatures, NamesCountFirst) {
   ASSERT_EQ(int(names.size()), kCellFeatureCount);
   EXPECT_EQ(names[0], "count");
   EXPECT_EQ(cell_feature_index("max_step"), kMaxStep);
+  EXPECT_EQ(names[6], "height_above_ground");
+  EXPECT_EQ(cell_feature_index("height_above_ground"), kHeightAboveGround);
   EXPECT_EQ(cell_feature_index("nope"), -1);
 }
 
@@ -107,20 +109,51 @@ TEST(CellFeatures, DefinitionsOnHandMadeCells) {
   EXPECT_NEAR(f.at(0, 0, kMaxStep), 0.5f, 1e-6);
 }
 
+TEST(CellFeatures, HeightAboveGroundOverTheWindow) {
+  GridSpec g{10.0f, 0.5f};  // 20 x 20 cells, default window 1.5 m = 3 cells
+  ASSERT_EQ(g.ground_window_cells(), 3);
+  auto at = [&](int row, int col, float z) {
+    return io::Point{g.cell_center_x(row), g.cell_center_y(col), z, 0.0f};
+  };
+  io::PointCloud c = {at(5, 5, -1.0f), at(5, 5, -0.4f),  // a bush: max -0.4
+                      at(5, 8, -1.8f),                     // ground 3 columns right: in the window
+                      at(5, 9, -2.5f),                     // 4 columns right: outside it
+                      at(2, 2, -1.9f),                     // 3 rows up, 3 columns left: corner of the window
+                      at(0, 19, -1.0f)};                   // alone in the grid's corner
+  CellFeatures f = compute_cell_features_cpu(c, g);
+  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), -0.4f - -1.9f);
+  EXPECT_FLOAT_EQ(f.at(5, 8, kHeightAboveGround), -1.8f - -2.5f);  // (5, 9) is its neighbour
+  EXPECT_FLOAT_EQ(f.at(5, 9, kHeightAboveGround), 0.0f);           // itself the lowest
+  EXPECT_FLOAT_EQ(f.at(0, 19, kHeightAboveGround), 0.0f);          // one point: max = min
+  EXPECT_FLOAT_EQ(f.at(2, 2, kHeightAboveGround), 0.0f);
+  EXPECT_EQ(f.at(5, 6, kHeightAboveGround), 0.0f);                 // empty
+  EXPECT_EQ(f.at(5, 5, kMaxStep), 0.0f);                           // no occupied 8-neighbour
+  // The window is in metres: 0.5 m is one cell at 0.5 m, so (5, 5) sees only itself.
+  g.ground_window_m = 0.5f;
+  f = compute_cell_features_cpu(c, g);
+  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), 0.6f);
+  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), f.at(5, 5, kHeightRange));
+}
+
 TEST(CellFeatures, BadGridsAreRefused) {
   io::PointCloud c = random_cloud(10, 5, 1);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{5.0f, 0.5f}), std::invalid_argument);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{300.0f, 0.5f}), std::invalid_argument);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{50.0f, 0.05f}), std::invalid_argument);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{NAN, 0.5f}), std::invalid_argument);
+  EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.5f, -0.5f}), std::invalid_argument);
+  EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.1f, 2.5f}), std::invalid_argument);  // 25 cells
+  EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.5f, NAN}), std::invalid_argument);
 }
 
 class CellFeaturesVulkan : public test::VulkanTest {};
 
 TEST_F(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
   struct Case { size_t n; GridSpec g; float extent; };
+  // Ground windows of 3 (default), 15 and 24 cells (the most), 2 and 0.
   for (const Case& k : {Case{20000, {20.0f, 0.5f}, 12.0f}, Case{3001, {10.0f, 0.1f}, 6.0f},
-                        Case{50000, {37.0f, 0.7f}, 20.0f}, Case{1, {10.0f, 0.5f}, 1.0f}}) {
+                        Case{30000, {12.0f, 0.1f, 2.4f}, 7.0f}, Case{50000, {37.0f, 0.7f}, 20.0f},
+                        Case{8000, {15.0f, 0.3f, 0.1f}, 9.0f}, Case{1, {10.0f, 0.5f}, 1.0f}}) {
     io::PointCloud c = random_cloud(k.n, k.extent, uint32_t(k.n));
     CellFeaturePass pass(ctx(), k.g, c.size());
     pass.features().fill_bytes(0xff);  // NaN poison: an unwritten feature fails

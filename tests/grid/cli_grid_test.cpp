@@ -31,7 +31,7 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   }
   std::vector<size_t> shape;
   auto cpu = io::read_npy_as<float>(dir + "/f_cpu.npy", &shape);
-  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, 6}));
+  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, 7}));
   auto gpu = io::read_npy_as<float>(dir + "/f_vulkan.npy", &shape);
   EXPECT_LT(test::normwise_relative_error(gpu, cpu), 1e-6);
 
@@ -80,6 +80,10 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
   EXPECT_NE(dropped.err.find("dropped 1 points with NaN or infinite values"), std::string::npos) << dropped.err;
   expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --grid-size 5 --out " + dir + "/f.npy"),
                         "grid size");
+  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --ground-window 20 --out " + dir + "/f.npy"),
+                        "ground window");
+  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --ground-window -1 --out " + dir + "/f.npy"),
+                        "ground window");
   expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --out " + dir + "/f.png"), "must end in .npy");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"), "no scan.bin");
   auto unknown = test::run_vkterrain("simulate scan --scene moon --out " + dir + "/x");

@@ -18,12 +18,12 @@
 namespace vkt::cli {
 namespace {
 
-grid::GridSpec checked_grid(float size, float cell) {
-  grid::GridSpec g{size, cell};
+grid::GridSpec checked_grid(float size, float cell, float ground_window = grid::GridSpec{}.ground_window_m) {
+  grid::GridSpec g{size, cell, ground_window};
   try {
     g.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("--grid-size/--cell: ") + e.what());
+    throw std::runtime_error(std::string("--grid-size/--cell/--ground-window: ") + e.what());
   }
   return g;
 }
@@ -108,7 +108,7 @@ grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& c
 
 struct CellArgs {
   std::string scan, out;
-  float size = 100.0f, cell = 0.5f;
+  float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
   bool list = false, drop_invalid = false;
 };
 
@@ -123,7 +123,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   if (a.scan.empty()) throw std::runtime_error("features cells: a SCAN file is required (or --list)");
   if (a.out.empty()) throw std::runtime_error("features cells: --out F.npy is required");
   if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy") throw std::runtime_error(a.out + ": --out must end in .npy");
-  grid::GridSpec g = checked_grid(a.size, a.cell);
+  grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   io::PointCloud cloud;
   {
@@ -148,7 +148,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
 struct TrainArgs {
   std::vector<std::string> scans;
   std::string out, features;
-  float size = 100.0f, cell = 0.5f;
+  float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
 };
 
 std::string scan_file_in(const std::string& dir) {
@@ -169,7 +169,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
       names.push_back(n);
     }
   }
-  grid::GridSpec g = checked_grid(a.size, a.cell);
+  grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
@@ -248,6 +248,8 @@ void register_grid_commands(CommandGroups& groups) {
   f->add_option("--out", cell.out, "output .npy (float32, rows x cols x features, count first)");
   f->add_option("--grid-size", cell.size, "grid side in metres (10 .. 200)")->capture_default_str();
   f->add_option("--cell", cell.cell, "cell side in metres (>= 0.1)")->capture_default_str();
+  f->add_option("--ground-window", cell.ground, "half-width in metres of the height_above_ground window (rounded to cells, <= 24 cells)")
+      ->capture_default_str();
   f->add_flag("--list", cell.list, "print the feature names in order and exit");
   f->add_flag("--drop-invalid", cell.drop_invalid, "drop points with NaN/Inf values (with a counted warning)");
   add_common_options(f, cell_opts);
@@ -261,6 +263,7 @@ void register_grid_commands(CommandGroups& groups) {
   t->add_option("--features", train.features, "comma-separated feature names (default: height_std,height_range,height_disturbance,max_step)");
   t->add_option("--grid-size", train.size, "grid side in metres, as simulated")->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
+  t->add_option("--ground-window", train.ground, "half-width in metres of the height_above_ground window")->capture_default_str();
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }
