@@ -63,7 +63,8 @@ std::vector<double> reference_fft_flat() {
 void BM_VulkanRealFft(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};
   using Path = SpectrumPlan::Config::FftPath;
-  cfg.fft_path = state.range(0) == 0 ? Path::Auto : state.range(0) == 1 ? Path::Shared : Path::Global;
+  const Path paths[] = {Path::Auto, Path::Shared, Path::Global, Path::PerInvocation, Path::Registers};
+  cfg.fft_path = paths[state.range(0)];
   SpectrumPlan plan(context(), cfg);
   std::vector<float> out(2 * kCount * spectrum_bins(kLength));
   plan.run_fft_only(profiles(), out);
@@ -73,8 +74,9 @@ void BM_VulkanRealFft(benchmark::State& state) {
   state.counters["rel_error"] = err;
   state.SetLabel(context().info().name + " " + plan.fft_path_name());
 }
-// Arg 0: the default path for the device, 1: shared-memory Stockham, 2: global-memory stages.
-BENCHMARK(BM_VulkanRealFft)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arg 0: the default path for the device, 1: shared-memory Stockham, 2: global-memory stages,
+// 3: one invocation per profile with private arrays, 4: one invocation per profile in registers.
+BENCHMARK(BM_VulkanRealFft)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_VulkanPsdPipeline(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};

@@ -227,6 +227,11 @@ struct PostPush {
   uint32_t count, first, m;
 };
 static_assert(sizeof(PostPush) == 12);
+struct PsdRegPush {
+  uint32_t count, first;
+  float scale;
+};
+static_assert(sizeof(PsdRegPush) == 12);
 struct PsdPush {
   uint32_t bins, count, first, magnitude;
   float scale;
@@ -240,6 +245,8 @@ static_assert(sizeof(BandRule) == 16);
 
 uint32_t log2_of(size_t v) { return uint32_t(std::countr_zero(v)); }
 
+constexpr size_t kMaxRegistersLength = 512;  // fft_r2c_reg / psd_reg: L <= 512
+
 }  // namespace
 
 struct SpectrumPlan::Impl {
@@ -250,6 +257,7 @@ struct SpectrumPlan::Impl {
   uint32_t chunk = 1;      // profiles per dispatch (workgroup-count limits)
   bool shared_fft = false;
   bool lane_fft = false;      // one invocation per profile (CPU devices)
+  bool reg_fft = false;       // ... held in registers (fft_r2c_reg)
   bool lane_detrend = false;
 
   Buffer<float> input, detrended, twiddle, spectrum, power;
@@ -257,6 +265,7 @@ struct SpectrumPlan::Impl {
   std::optional<Buffer<BandRule>> rules;
   std::optional<Buffer<float>> binned;
   std::unique_ptr<Kernel> k_detrend, k_fft, k_stage, k_post, k_psd, k_bin;
+  std::unique_ptr<Kernel> k_psd_reg;  // registers path: detrend + window + FFT + PSD in one pass
   CommandList list;
   bool recorded_fft_only = false, recorded = false;
 
@@ -273,9 +282,11 @@ struct SpectrumPlan::Impl {
         list(c) {
     plan_fft();
     upload_twiddles();
-    k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
-                             : std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
-    k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
+    if (!reg_fft) {  // the registers path builds its kernels when first recorded (psd_reg, fft_r2c_reg)
+      k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
+                               : std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
+      k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
+    }
     if (cfg.bins) {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
       rules.emplace(ctx, std::span<const BandRule>(r));
@@ -307,12 +318,16 @@ struct SpectrumPlan::Impl {
                              threads <= lim.maxComputeWorkGroupInvocations &&
                              threads <= lim.maxComputeWorkGroupSize[0];
     Path path = cfg.fft_path;
-    if (path == Path::Auto) path = cpu_device && cfg.length <= 1024 ? Path::PerInvocation : Path::Shared;
-    if (path == Path::PerInvocation && cfg.length > 1024) path = Path::Shared;  // private arrays
+    // Registers up to L = 512: unrolled, L = 1024 takes lavapipe ~10x longer to compile than
+    // 512 (tens of seconds), so 1024 keeps the private-array kernel.
+    if (path == Path::Auto) path = cpu_device && cfg.length <= 1024 ? Path::Registers : Path::Shared;
+    if (path == Path::Registers && cfg.length > kMaxRegistersLength) path = Path::PerInvocation;
+    if (path == Path::PerInvocation && cfg.length > 1024) path = Path::Shared;
     if (path == Path::Shared && !shared_fits) path = Path::Global;
-    lane_fft = path == Path::PerInvocation;
+    reg_fft = path == Path::Registers;
+    lane_fft = path == Path::PerInvocation || reg_fft;
     lane_detrend = cpu_device || lane_fft;
-    if (lane_fft) {
+    if (lane_fft && !reg_fft) {
       k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{lane_group(), 1, 1},
                                        std::vector<uint32_t>{log2_of(m)});
     }
@@ -351,6 +366,10 @@ struct SpectrumPlan::Impl {
 
   // Records the real FFT of `src` (count x L floats) into `spectrum` (count x (M+1) complex).
   void record_fft(const Buffer<float>& src) {
+    if (reg_fft && !k_fft) {
+      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
+                                       std::vector<uint32_t>{log2_of(m)});
+    }
     list.begin_region("fft");
     for (uint32_t first = 0; first < cfg.count; first += chunk) {
       uint32_t count = uint32_t(cfg.count);
@@ -392,7 +411,29 @@ struct SpectrumPlan::Impl {
 
   void record_full() {
     const uint32_t count = uint32_t(cfg.count);
+    double sw2 = 0;
+    for (double w : window_weights(cfg.options.window, cfg.length)) sw2 += w * w;
     list.begin();
+    if (reg_fft) {  // one fused pass
+      if (!k_psd_reg) {
+        k_psd_reg = std::make_unique<Kernel>(
+            ctx, "psd_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
+            std::vector<uint32_t>{log2_of(m), uint32_t(cfg.options.detrend), uint32_t(cfg.options.window),
+                                  uint32_t(cfg.options.scaling == Scaling::Magnitude)});
+      }
+      list.begin_region("psd_reg");
+      for (uint32_t first = 0; first < count; first += chunk) {
+        uint32_t n = std::min<uint32_t>(chunk, count - first);
+        list.dispatch(*k_psd_reg, {&input, &power}, PsdRegPush{count, first, float(cfg.options.dx / sw2)},
+                      {n, 1, 1});
+      }
+      list.end_region();
+      record_bins();
+      list.end();
+      recorded = true;
+      recorded_fft_only = false;
+      return;
+    }
     list.begin_region("detrend");
     for (uint32_t first = 0; first < count; first += chunk) {
       uint32_t n = std::min<uint32_t>(chunk, count - first);
@@ -407,23 +448,25 @@ struct SpectrumPlan::Impl {
     list.end_region();
     record_fft(detrended);
     list.begin_region("psd");
-    double sw2 = 0;
-    for (double w : window_weights(cfg.options.window, cfg.length)) sw2 += w * w;
     list.dispatch_groups(*k_psd, {&spectrum, &power},
                          PsdPush{uint32_t(bins), count, 0, uint32_t(cfg.options.scaling == Scaling::Magnitude),
                                  float(cfg.options.dx / sw2)},
                          {stride_groups(cfg.count * bins), 1, 1});
     list.end_region();
-    if (cfg.bins) {
-      list.begin_region("psd_bin");
-      uint32_t bands = uint32_t(rules->size());
-      list.dispatch_groups(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, 0},
-                           {stride_groups(cfg.count * bands), 1, 1});
-      list.end_region();
-    }
+    record_bins();
     list.end();
     recorded = true;
     recorded_fft_only = false;
+  }
+
+  void record_bins() {
+    if (!cfg.bins) return;
+    list.begin_region("psd_bin");
+    uint32_t bands = uint32_t(rules->size());
+    list.dispatch_groups(*k_bin, {&power, &*rules, &*binned},
+                         BinPush{uint32_t(bins), bands, uint32_t(cfg.count), 0},
+                         {stride_groups(cfg.count * bands), 1, 1});
+    list.end_region();
   }
 
   void record_fft_only() {
@@ -455,6 +498,7 @@ size_t SpectrumPlan::output_columns() const {
   return impl_->cfg.bins ? impl_->cfg.grid.count() : impl_->bins;
 }
 const char* SpectrumPlan::fft_path_name() const {
+  if (impl_->reg_fft) return "registers";
   return impl_->lane_fft ? "per-invocation" : impl_->shared_fft ? "shared" : "global";
 }
 

@@ -102,10 +102,13 @@ class SpectrumPlan {
     SpectrumOptions options;
     bool bins = false;  // average onto `grid`
     BinGrid grid;
-    // Auto: per-invocation kernels on CPU devices (lavapipe: invocations are SIMD lanes, and
-    // barriers and workgroups are costly) for L <= 1024, else the shared-memory Stockham FFT
-    // when L/2 complex values fit in shared memory, else global-memory stages.
-    enum class FftPath { Auto, Shared, Global, PerInvocation } fft_path = FftPath::Auto;
+    // Auto: on CPU devices (lavapipe: invocations are SIMD lanes, and barriers, workgroups and
+    // memory accesses with computed indices are costly) one invocation per profile for
+    // L <= 1024: Registers (fully unrolled, detrend + FFT + PSD fused in one pass) up to
+    // L = 512, PerInvocation (private arrays, separate passes) for 1024. Else the shared-memory
+    // Stockham FFT when L/2 complex values fit in shared memory, else global-memory stages.
+    // Registers asked for L = 1024 runs PerInvocation.
+    enum class FftPath { Auto, Shared, Global, PerInvocation, Registers } fft_path = FftPath::Auto;
     bool poison = false;  // tests: fill every intermediate and output with NaN before a run
   };
   SpectrumPlan(Context& ctx, const Config& config);
@@ -114,7 +117,7 @@ class SpectrumPlan {
   SpectrumPlan& operator=(const SpectrumPlan&) = delete;
 
   size_t output_columns() const;  // grid.count() or L/2+1
-  const char* fft_path_name() const;  // "shared", "global" or "per-invocation"
+  const char* fft_path_name() const;  // "shared", "global", "per-invocation" or "registers"
   // profiles: count x length; out: count x output_columns().
   void run(std::span<const float> profiles, std::span<float> out, Profiler* profiler = nullptr);
   // The FFT alone on the uploaded profiles (no detrend, window or PSD): count x (L/2+1)

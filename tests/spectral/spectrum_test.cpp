@@ -1,7 +1,7 @@
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.
-// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_stage, fft_post, psd, psd_bin.
+// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin.
 #include "host/spectral/spectrum.h"
 
 #include <cmath>
@@ -147,7 +147,7 @@ std::vector<float> run_plan(Context& ctx, SpectrumPlan::Config cfg, std::span<co
 using Path = SpectrumPlan::Config::FftPath;
 
 TEST_F(SpectrumVulkan, RealFftMatchesEigenForEveryPowerOfTwoLength) {
-  for (Path path : {Path::Shared, Path::PerInvocation})
+  for (Path path : {Path::Shared, Path::PerInvocation, Path::Registers})
   for (size_t L = 8; L <= (path == Path::Shared ? 8192u : 1024u); L *= 2) {
     size_t count = std::max<size_t>(3, 16384 / L) + 1;  // odd batch: partial workgroups
     auto x = test::random_floats(count * L, uint32_t(L) + 100);
@@ -177,18 +177,30 @@ TEST_F(SpectrumVulkan, GlobalMemoryFftMatchesToo) {
   }
 }
 
+// L <= 1024: the fused registers pass (psd_reg) and the separate per-invocation passes
+// (detrend_lane, fft_r2c_lane, psd); longer: the device's default (shared-memory FFT).
 TEST_F(SpectrumVulkan, PsdMatchesCpuForEveryOption) {
   for (size_t L : {8u, 32u, 512u, 2048u, 8192u}) {
     size_t count = L >= 8192 ? 3 : 21;
     auto x = test::random_floats(count * L, uint32_t(L) + 300, -2.0f, 3.0f);
+    std::vector<Path> paths{Path::Auto};
+    if (L <= 1024) paths = {Path::Registers, Path::PerInvocation};
+    for (Path path : paths)
     for (Detrend d : {Detrend::None, Detrend::Mean, Detrend::Linear}) {
       for (Window w : {Window::None, Window::Hann}) {
         for (Scaling s : {Scaling::Density, Scaling::Magnitude}) {
+          // psd_reg takes the options as specialization constants: one pipeline each, and an
+          // unrolled L = 512 pipeline takes seconds to build, so there every option once only.
+          bool some = d == Detrend::Linear || (w == Window::Hann && s == Scaling::Magnitude);
+          if (path == Path::Registers && L == 512 && !some) continue;
           SpectrumOptions o{0.004, d, w, s};
-          auto got = run_plan(ctx(), {count, L, o}, x);
+          SpectrumPlan::Config cfg{count, L, o};
+          cfg.fft_path = path;
+          auto got = run_plan(ctx(), cfg, x);
           auto ref = spectrum_cpu(x, L, o);
           EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5)
-              << "L " << L << " detrend " << int(d) << " window " << int(w) << " scaling " << int(s);
+              << "L " << L << " detrend " << int(d) << " window " << int(w) << " scaling " << int(s)
+              << " path " << int(path);
         }
       }
     }
