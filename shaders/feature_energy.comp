@@ -1,18 +1,19 @@
 #version 450
 // Feature energy Ef[cell][class] (000 Eq. 4), once per scan, and the initial labels (the
 // per-cell maximum-likelihood class). Ef(c) = sum_k (f_k - mu_ck)^2 * inv_two_var_ck
-// + log_sum_c, where inv_two_var = 1 / (2 sigma^2) and log_sum_c = sum_k log(sqrt(2 pi) sigma_ck)
-// are computed once on the host (host/mrf/energy.cpp, same order of operations). A cell is
+// + sum_k log_ck, where inv_two_var = 1 / (2 sigma^2) and log_ck = log(sqrt(2 pi) sigma_ck)
+// are computed once on the host (host/mrf/energy.cpp, same order of operations); a term whose
+// min_count exceeds the cell's point count is left out (both parts). A cell is
 // empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A feature
 // that is not finite adds nothing. Ef is clamped to 1e30 so that no inf reaches the sweeps.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 struct Term {
-  uint feature;      // index into the cell's feature vector
+  uint feature;      // index into the cell's feature vector (low 16 bits), min_count (high 16)
   float mean;
   float inv_two_var;
-  float pad;
+  float log_term;    // log(sqrt(2 pi) sigma)
 };
 
 layout(std430, binding = 0) readonly buffer Features { float features[]; };
@@ -24,17 +25,21 @@ layout(push_constant) uniform Push {
   float log_sum0, log_sum1, log_sum2, pad2;
 } pc;
 
-float class_energy(uint base, uint c, float log_sum) {
+float class_energy(uint base, uint c) {
   precise float e = 0.0;
+  precise float logs = 0.0;
+  float count = features[base];
   for (uint k = 0u; k < pc.terms_per_class; ++k) {
     Term t = terms[c * pc.terms_per_class + k];
-    float f = features[base + t.feature];
+    if (count < float(t.feature >> 16)) continue;  // the minimum-count rule
+    logs = logs + t.log_term;
+    float f = features[base + (t.feature & 0xffffu)];
     if (isnan(f) || isinf(f)) continue;
     precise float d = f - t.mean;
     precise float term = d * d * t.inv_two_var;
     e = e + term;
   }
-  e = e + log_sum;
+  e = e + logs;
   return min(e, uintBitsToFloat(0x7149f2cau));  // 1e30f
 }
 
@@ -47,9 +52,9 @@ void main() {
     labels[cell] = 3u;
     return;
   }
-  float e0 = class_energy(base, 0u, pc.log_sum0);
-  float e1 = class_energy(base, 1u, pc.log_sum1);
-  float e2 = class_energy(base, 2u, pc.log_sum2);
+  float e0 = class_energy(base, 0u);
+  float e1 = class_energy(base, 1u);
+  float e2 = class_energy(base, 2u);
   ef[cell] = vec4(e0, e1, e2, 0.0);
   labels[cell] = e0 <= e1 && e0 <= e2 ? 0u : (e1 <= e2 ? 1u : 2u);
 }

@@ -27,8 +27,14 @@ void EnergyModel::prepare(int stride, const std::string& what) {
                                   " outside the " + std::to_string(stride) + " cell features");
     }
   }
+  if (min_count.empty()) min_count.assign(k, 1u);
+  if (min_count.size() != k) throw std::invalid_argument(what + ": min_count needs one entry per feature");
+  for (uint32_t m : min_count) {
+    if (m > 65535u) throw std::invalid_argument(what + ": min_count above 65535");
+  }
   for (int c = 0; c < 3; ++c) {
     inv_two_var[c].assign(k, 0.0f);
+    log_term[c].assign(k, 0.0f);
     double logs = 0;
     for (size_t t = 0; t < k; ++t) {
       float s = stddev[c][t], m = mean[c][t];
@@ -38,24 +44,35 @@ void EnergyModel::prepare(int stride, const std::string& what) {
                                     "deviation > 0");
       }
       inv_two_var[c][t] = float(1.0 / (2.0 * double(s) * double(s)));
+      log_term[c][t] = float(std::log(std::sqrt(2.0 * M_PI) * double(s)));
       logs += std::log(std::sqrt(2.0 * M_PI) * double(s));
     }
     log_sum[c] = float(logs);
   }
 }
 
+uint32_t feature_min_count(const std::string& name) {
+  if (name == "height_std" || name == "height_range") return 2;
+  if (name == "height_disturbance") return 3;
+  return 1;
+}
+
 float class_feature_energy(const float* f, const EnergyModel& model, int c) {
-  float e = 0.0f;
+  float e = 0.0f, logs = 0.0f;
   const auto& mean = model.mean[c];
   const auto& inv = model.inv_two_var[c];
+  const auto& lt = model.log_term[c];
+  const float count = f[0];
   for (size_t t = 0; t < model.feature_index.size(); ++t) {
+    if (count < float(model.min_count[t])) continue;
+    logs = logs + lt[t];
     float v = f[model.feature_index[t]];
     if (!std::isfinite(v)) continue;
     float d = v - mean[t];
     float term = d * d * inv[t];
     e = e + term;
   }
-  e = e + model.log_sum[c];
+  e = e + logs;
   return std::min(e, kEnergyClamp);
 }
 
@@ -115,9 +132,10 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   for (int c = 0; c < 3; ++c) {
     for (size_t t = 0; t < k; ++t) {
       float* term = terms.data() + (c * k + t) * 4;
-      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]));
+      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (model.min_count[t] << 16));
       term[1] = model.mean[c][t];
       term[2] = model.inv_two_var[c][t];
+      term[3] = model.log_term[c][t];
     }
   }
   terms_.upload(terms);

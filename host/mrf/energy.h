@@ -13,6 +13,12 @@
 // rough and obstacle, so neighbours can never turn them unknown (an unknown neighbour adds +1 to
 // every candidate label's Potts energy, so it does not change the draw).
 // A feature value that is NaN or inf contributes nothing to Ef; Ef is clamped to 1e30.
+//
+// Minimum-count rule (sparse cells): a term whose feature needs more points than the cell has
+// (min_count, e.g. 2 for a spread, 3 for a plane residual: with fewer points the feature is 0 by
+// construction and says nothing about the terrain) is left out of Ef for every class, both its
+// quadratic and its log(sqrt(2 pi) sigma) part, i.e. the Gaussian is marginalised. Per term:
+//   Ef(c) = sum_{k active} d_k^2 inv_two_var_ck  +  sum_{k active} log_ck   (two sums, in k order)
 #pragma once
 #include <array>
 #include <cstdint>
@@ -35,15 +41,20 @@ struct FeatureGrid {
 struct EnergyModel {
   std::vector<int> feature_index;              // which features of the cell vector enter Eq. 4
   std::array<std::vector<float>, 3> mean, stddev;  // per class (road, rough, obstacle), per term
+  std::vector<uint32_t> min_count;  // per term: points the feature needs (empty: 1 for all), <= 65535
 
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
-  std::array<std::vector<float>, 3> inv_two_var;
-  std::array<float, 3> log_sum{};
+  std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)
+  std::array<float, 3> log_sum{};                            // sum of log_term (all terms active)
 
   // Checks sizes, indices (< stride) and sigma > 0 (finite); throws std::invalid_argument
   // naming `what`. Fills the derived fields.
   void prepare(int stride, const std::string& what = "model");
 };
+
+// The points a cell feature needs to carry information (the minimum-count rule above): 2 for
+// height_std and height_range, 3 for height_disturbance, 1 otherwise.
+uint32_t feature_min_count(const std::string& feature_name);
 
 // Ef for one cell and one class (the Basic algorithm calls this inside its sweeps).
 float class_feature_energy(const float* cell_features, const EnergyModel& model, int c);

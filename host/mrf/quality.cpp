@@ -82,14 +82,16 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
       b.mrf_right += drivable(r.labels[i]);
     }
   }
+  // Isolated obstacles: a truth obstacle cell none of whose 8 neighbours is a truth obstacle (a
+  // pole, a thin trunk) that the per-cell classifier labels obstacle; kept if the sweeps do too.
   for (int y = 1; y + 1 < r.rows; ++y) {
     for (int x = 1; x + 1 < r.cols; ++x) {
       size_t i = size_t(y) * r.cols + x;
-      if (r.ml_labels[i] != kObstacleLabel) continue;
+      if (scan.truth[i] != kObstacleLabel || r.ml_labels[i] != kObstacleLabel) continue;
       bool alone = true;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          if ((dx || dy) && r.ml_labels[i + dy * r.cols + dx] == kObstacleLabel) alone = false;
+          if ((dx || dy) && scan.truth[i + dy * r.cols + dx] == kObstacleLabel) alone = false;
       if (!alone) continue;
       ++q.isolated;
       q.isolated_kept += r.labels[i] == kObstacleLabel;

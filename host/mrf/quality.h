@@ -3,8 +3,9 @@
 // For each scene and seed: simulate a scan (host/sim), classify it with a TerrainClassifier (MRF)
 // and keep the per-cell maximum-likelihood labels (the initial labels, no MRF) for comparison;
 // the class model is trained on OTHER seeds (train_seeds) of the same scene (or of all scenes).
-// Reported per scene (all seeds pooled): the Evaluation of both, isolated obstacles (a per-cell
-// ML obstacle none of whose 8 neighbours is one; interior cells) and how many the sweeps keep,
+// Reported per scene (all seeds pooled): the Evaluation of both, isolated obstacles (a truth
+// obstacle cell with no truth-obstacle 8-neighbour, e.g. a pole, that per-cell ML labels
+// obstacle; interior cells) and how many of them the sweeps keep,
 // and the truth-obstacle and truth-drivable cells broken down by the simulator's truth source
 // (rock, bush, wall, tree, post, car, steep) and by the cell's point count, with the fraction
 // each labelling gets right.

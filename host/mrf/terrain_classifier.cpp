@@ -12,11 +12,12 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-EnergyModel energy_model_from(const grid::ClassModel& model) {
+EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule) {
   EnergyModel m;
   m.feature_index = model.feature_index;
   m.mean = model.mean;
   m.stddev = model.stddev;
+  for (const auto& name : model.features) m.min_count.push_back(min_count_rule ? feature_min_count(name) : 1u);
   m.prepare(grid::kCellFeatureCount, "class model");
   return m;
 }
@@ -54,7 +55,7 @@ struct TerrainClassifier::Gpu {
 
 TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model,
                                      const ClassifierOptions& options)
-    : ctx_(ctx), options_(options), model_(energy_model_from(model)) {
+    : ctx_(ctx), options_(options), model_(energy_model_from(model, options.min_count_rule)) {
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");

@@ -32,8 +32,9 @@
 
 namespace vkt::mrf {
 
-// The class model's Gaussians as the energy pass uses them (checked, with derived terms).
-EnergyModel energy_model_from(const grid::ClassModel& model);
+// The class model's Gaussians as the energy pass uses them (checked, with derived terms);
+// min_count_rule: each term's min_count from feature_min_count() (energy.h), else 1.
+EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule = true);
 
 struct ClassifierOptions {
   grid::GridSpec grid;          // 100 m at 0.5 m: 200 x 200 cells
@@ -41,6 +42,7 @@ struct ClassifierOptions {
   size_t max_points = 262144;   // the largest scan the buffers hold
   bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
   CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
+  bool min_count_rule = true;   // sparse cells: leave out features they cannot have (energy.h)
 };
 
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock

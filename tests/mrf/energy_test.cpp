@@ -44,6 +44,44 @@ TEST(FeatureEnergy, MatchesEquation4AndMarksEmptyCells) {
   EXPECT_GT(empty, 0u);
 }
 
+// The minimum-count rule: a term whose min_count exceeds the cell's point count is left out
+// (quadratic and log part) for every class; the shader agrees to the bit.
+test::RandomField sparse_field(int rows, int cols, uint32_t seed) {
+  auto f = test::random_field(rows, cols, seed);
+  f.model.min_count = {1, 5, 20};  // counts are 1..50
+  f.model.prepare(f.stride);
+  return f;
+}
+
+TEST(FeatureEnergy, MinimumCountRuleLeavesOutTermsOfSparseCells) {
+  auto f = sparse_field(19, 21, 3);
+  EnergyField field = feature_energy_cpu(f.grid(), f.model);
+  size_t partial = 0;
+  for (size_t i = 0; i < field.cells(); ++i) {
+    const float* v = f.values.data() + i * 4;
+    if (v[0] == 0) continue;
+    partial += v[0] < 20;
+    for (int c = 0; c < 3; ++c) {
+      double ref = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        if (v[0] < float(f.model.min_count[k])) continue;
+        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k], s = f.model.stddev[c][k];
+        ref += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
+      }
+      EXPECT_NEAR(field.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i;
+    }
+  }
+  EXPECT_GT(partial, 20u);
+  EnergyModel m = f.model;
+  m.min_count = {1, 2};
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  m.min_count = {1, 2, 70000};
+  EXPECT_THROW(m.prepare(4), std::invalid_argument);
+  EXPECT_EQ(feature_min_count("height_std"), 2u);
+  EXPECT_EQ(feature_min_count("height_disturbance"), 3u);
+  EXPECT_EQ(feature_min_count("max_step"), 1u);
+}
+
 TEST(FeatureEnergy, NonFiniteFeaturesAddNothing) {
   auto f = test::random_field(3, 3, 9, 1.0f, 0.0f);
   f.values[4 + 2] = NAN;
@@ -74,6 +112,8 @@ TEST(FeatureEnergy, RejectsBadModelsAndGrids) {
   EXPECT_THROW(feature_energy_cpu(g, f.model), std::invalid_argument);
 }
 
+class FeatureEnergyRuleTest : public vkt::test::VulkanTest {};
+
 class FeatureEnergyVulkanTest : public vkt::test::VulkanTest,
                                 public ::testing::WithParamInterface<std::pair<int, int>> {};
 
@@ -83,6 +123,14 @@ TEST_P(FeatureEnergyVulkanTest, ShaderMatchesCpuBitForBit) {
   if (rows * cols > 3) f.values[4 * 2 + 1] = NAN;  // a non-finite feature in a cell with returns
   EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
   EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+  EXPECT_EQ(gpu.initial, cpu.initial);
+}
+
+TEST_F(FeatureEnergyRuleTest, ShaderAppliesTheMinimumCountRuleBitForBit) {
+  auto f = sparse_field(37, 23, 9);
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model), gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
   ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
   for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
   EXPECT_EQ(gpu.initial, cpu.initial);
