@@ -17,6 +17,10 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <chrono>
+#include <sys/resource.h>
+#include <set>
+#include <utility>
 #include <string>
 
 #include "host/texture/features.h"
@@ -54,6 +58,19 @@ GlcmOptions four_angles() {
   return GlcmOptions{offsets_from(d, a), true, false};
 }
 
+// CPU time of the whole process (lavapipe's worker threads included), ms: steadier than wall
+// time on the shared VM.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
 // Per-feature normwise relative error of `gpu` against the double reference; the worst over
 // all features but cluster shade, which is reported on its own: on near-symmetric textures it
 // is a small difference of large terms, and float32 sums lose up to ~5e-5 of it (known
@@ -89,7 +106,11 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
   auto batch = texture_batch(count, h, w, L, 42);
   auto opt = four_angles();
   auto conv = paper_conventions();
-  GlcmVulkan gpu(context(), count, h, w, L, opt, conv);
+  CountMethod method = CountMethod::Auto;
+  if (const char* m = std::getenv("VKT_GLCM_COUNT")) {  // atomic | private | rows (default: auto)
+    method = std::string(m) == "atomic" ? CountMethod::Atomic : std::string(m) == "private" ? CountMethod::Private : CountMethod::Rows;
+  }
+  GlcmVulkan gpu(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, method);
   auto got = gpu.run(batch);
   Errors err = feature_errors(got, features_cpu(glcm_cpu(batch, opt), L, conv));
   if (!(err.worst < 1e-5) || !(err.shade < 1e-4)) {
@@ -97,10 +118,28 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
                          std::to_string(err.worst) + ", cluster_shade " + std::to_string(err.shade)).c_str());
     return;
   }
-  if (std::getenv("VKT_BENCH_PROFILE")) {  // per-pass table of one extra run, on stderr
-    vkt::Profiler profiler;
-    gpu.run(batch, &profiler);
-    profiler.print_table(std::cerr);
+  static std::set<std::string> profiled;
+  if (std::getenv("VKT_BENCH_PROFILE") && profiled.insert(std::to_string(count) + "/" + std::to_string(L)).second) {
+    // Per-pass means over 20 runs of each counting method, interleaved, on stderr (once per benchmark).
+    std::vector<std::pair<const char*, CountMethod>> methods = {{"rows", CountMethod::Rows}, {"private", CountMethod::Private}};
+    std::vector<std::unique_ptr<GlcmVulkan>> pipes;
+    std::vector<vkt::Profiler> profilers(methods.size());
+    for (auto& m : methods) pipes.push_back(std::make_unique<GlcmVulkan>(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, m.second));
+    std::vector<std::vector<double>> cpu(methods.size()), wall(methods.size());
+    for (int rep = 0; rep < 40; ++rep)
+      for (size_t k = 0; k < methods.size(); ++k) {
+        double c0 = process_cpu_ms();
+        auto t0 = std::chrono::steady_clock::now();
+        pipes[k]->run(batch, &profilers[k]);
+        wall[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        cpu[k].push_back(process_cpu_ms() - c0);
+      }
+    for (size_t k = 0; k < methods.size(); ++k) {
+      std::cerr << count << " x " << h << " x " << w << " L " << L << " counting: " << methods[k].first
+                << "  median wall " << median(wall[k]) << " ms (min " << *std::min_element(wall[k].begin(), wall[k].end())
+                << "), process CPU " << median(cpu[k]) << " ms (min " << *std::min_element(cpu[k].begin(), cpu[k].end()) << ")\n";
+      profilers[k].print_table(std::cerr);
+    }
   }
   for (auto _ : state) benchmark::DoNotOptimize(gpu.run(batch));
   state.counters["max_rel_err"] = err.worst;

@@ -7,7 +7,7 @@
 //    and L+t (-> p_{x+y}) and the diagonals j-i = t and t-L (-> p_{x-y}); cell (q, (t-q) mod L)
 //    and (q, (q+t) mod L) at step q, so every lane runs L steps and sums exactly in integers.
 //    The sums are scaled once into float-float (glcm_df.glsl) shared arrays.
-// 2. Cell sweep (row t): entropy, ASM, maximum and the mutual information sum p log(p/(px py)),
+// 2. Cell sweep (row t; half of it for symmetric matrices): entropy, ASM, maximum and the mutual information sum p log(p/(px py)),
 //    plus the first moments and entropies of the marginals.
 // 3. Central moments of the marginals about the float-float means.
 // Everything that is a polynomial in i, j comes from the marginals: sum i j p =
@@ -161,21 +161,27 @@ void main() {
       v[4].zw = df_add(v[4].zw, df_mul_f(ps, ks * ks));
     }
 
+    // Symmetric matrices: only cells (t, (t + q) mod L) with q <= L / 2, each standing for
+    // (i, j) and (j, i) (weight 2; the pairs q = L / 2 of even L are reached from both ends: counted by lanes < L / 2).
     float lxi = lpx[t], maxv = 0.0;
     vec2 asm_ = vec2(0), hxy = vec2(0), mi = vec2(0);
-    for (uint q = 0; q < L; ++q) {
+    const uint steps = sym ? L / 2u + 1u : L;
+    for (uint q = 0; q < steps; ++q) {
+      uint j = sym ? (t + q >= L ? t + q - L : t + q) : q;
       float p = 0.0;
       for (uint a = 0; a < offsets; ++a) {
         const uint base = (first + a) * L * L;
-        uint c = C[base + t * L + q];
-        if (sym) c += C[base + q * L + t];
-        p += float(c) * scale[(first + a) % pc.offset_count].x;
+        uint c = C[base + t * L + j];
+        if (sym) c += C[base + j * L + t];
+        p += float(c) * scale[pc.average != 0u ? a : m % pc.offset_count].x;
       }
-      if (p > 0.0) {
-        float lp = log(p);
-        asm_ = df_add_f(asm_, p * p);
-        hxy = df_add_f(hxy, -p * lp);
-        mi = df_add_f(mi, p * (lp - lxi - lpy[q]));
+      bool twice = sym && q > 0u;
+      bool counted = !(sym && (L & 1u) == 0u && q == L / 2u && t >= L / 2u);
+      if (p > 0.0 && counted) {
+        float lp = log(p), w = twice ? 2.0 : 1.0;
+        asm_ = df_add_f(asm_, w * p * p);
+        hxy = df_add_f(hxy, -w * p * lp);
+        mi = df_add_f(mi, w * p * (lp - lxi - lpy[j]));
         maxv = max(maxv, p);
       }
     }

@@ -21,12 +21,35 @@ size_t chunk_for(const Context& ctx, size_t count, size_t offsets, int levels, b
   return std::max<size_t>(1, std::min({count, by_memory, by_groups, size_t(65535)}));
 }
 
-// Row bands per image for the private pass. Narrow images count mostly in its one-pair tail
-// loop, so they get the unrolled loop's budget divided by four.
+// Row bands per image for the private pass: an invocation's loop iterations (rows + rows x
+// ceil(run / 4)) stay under kMaxLoopIterations.
 uint32_t serial_bands(int height, int width) {
-  size_t limit = width >= 16 ? kMaxSerialPairs : kMaxSerialPairs / 4;
-  size_t pairs = size_t(height) * size_t(width);
-  return uint32_t(std::min<size_t>(std::max<size_t>(1, (pairs + limit - 1) / limit), size_t(height)));
+  size_t per_row = 1 + (size_t(width) + 3) / 4;
+  size_t rows_per_band = std::max<size_t>(1, kMaxLoopIterations / per_row);
+  return uint32_t(std::max<size_t>(1, (size_t(height) + rows_per_band - 1) / rows_per_band));
+}
+
+// Rows counting: bands per (image, offset) such that an invocation's loop iterations (rows +
+// rows x ceil(run / 4)) stay under kMaxLoopIterations; at least the workgroup's 8 lanes.
+constexpr uint32_t kRowsGroup = 8;
+uint32_t rows_bands(int height, int width) {
+  size_t per_row = 1 + (size_t(width) + 3) / 4;
+  size_t rows_per_band = std::max<size_t>(1, kMaxLoopIterations / per_row);
+  size_t bands = (size_t(height) + rows_per_band - 1) / rows_per_band;
+  return uint32_t((std::max<size_t>(bands, 1) + kRowsGroup - 1) / kRowsGroup * kRowsGroup);
+}
+
+// CPU devices: the atomic-free private pass where its per-band histograms are small or not
+// needed (one band: a batch of small images), the row pass (atomics, no band histograms to clear
+// and sum) for big images at many levels; other devices: one atomic per pixel and offset.
+// (Measured on lavapipe, perf/RESULTS.md: at 32 levels private needs half the CPU time of rows;
+// at 256 levels on 640 x 480, where private clears and sums 4 MiB of band histograms, rows wins.)
+CountMethod resolve(CountMethod m, const Context& ctx, size_t count, size_t offsets, int height, int width,
+                    int levels) {
+  if (m != CountMethod::Auto) return m;
+  if (ctx.info().type != "cpu") return CountMethod::Atomic;
+  bool one_band = serial_bands(height, width) == 1 && count * offsets >= 16;
+  return levels <= 64 || one_band ? CountMethod::Private : CountMethod::Rows;
 }
 
 FeaturesPush features_push(int levels, const Conventions& c) {
@@ -71,21 +94,22 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       width_(width),
       levels_(levels),
       options_(options),
+      method_(resolve(method, ctx, count, options.offsets.size(), height, width, levels)),
+      row_bands_(rows_bands(height, width)),
       features_push_(features_push(levels, conventions)),
       matrices_(count * (options.average ? 1 : options.offsets.size())),
-      private_counts_(method == CountMethod::Private ||
-                      (method == CountMethod::Auto && ctx.info().type == "cpu")),
+      private_counts_(method_ == CountMethod::Private),
       size_bands_(private_counts_ ? serial_bands(height, width) : 1u),
       chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes,
                               size_bands_)),
-      // Also enough (offset, band, image) invocations for a few CPU threads.
-      bands_(private_counts_ && chunk_images_ < 4
-                 ? std::max(size_bands_, uint32_t((4 + chunk_images_ - 1) / chunk_images_))
-                 : size_bands_),
+      // Also enough (offset, band, image) invocations for two workgroups of 8 (two CPU threads).
+      bands_(private_counts_ ? std::max(size_bands_, uint32_t((16 + chunk_images_ * options.offsets.size() - 1) /
+                                                              (chunk_images_ * options.offsets.size())))
+                             : size_bands_),
       count_kernel_(ctx, "glcm_count", {16, 16, 1}),
       normalize_kernel_(ctx, "glcm_normalize", {256, 1, 1}),
       features_kernel_(ctx, "glcm_features", {feature_group(levels), 1, 1}),
-      levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4),
+      levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4 + 2),  // glcm_count_rows reads a word ahead
       offsets_buf_(ctx, std::span<const int32_t>(flat_offsets(options.offsets))),
       scale_buf_(ctx, std::span<const float>(offset_scales(options, height, width))),
       counts_buf_(ctx, chunk_images_ * options.offsets.size() * size_t(levels) * size_t(levels)),
@@ -100,8 +124,11 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
                                 std::to_string(levels) + " levels exceed the feature pass's loop budget (" +
                                 std::to_string(kMaxLoopIterations / (3 * size_t(levels))) + " offsets at most)");
   }
+  if (method_ == CountMethod::Rows) {
+    rows_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_rows", std::array<uint32_t, 3>{kRowsGroup, 1, 1});
+  }
   if (private_counts_) {
-    private_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{4, 1, 1});
+    private_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{8, 1, 1});
     if (bands_ > 1) {
       reduce_kernel_ = std::make_unique<Kernel>(ctx, "glcm_reduce_bands", std::array<uint32_t, 3>{256, 1, 1});
       bands_buf_ = std::make_unique<Buffer<uint32_t>>(ctx, counts_buf_.size() * bands_);
@@ -127,7 +154,13 @@ void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t imag
   const uint32_t A = uint32_t(options_.offsets.size()), L = uint32_t(levels_);
   const uint32_t out = uint32_t(images * (options_.average ? 1 : A));
   list.begin_region("glcm_count");
-  if (!private_counts_) {
+  if (method_ == CountMethod::Rows) {
+    list.fill(counts_buf_, 0u);
+    list.dispatch(*rows_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
+                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L,
+                                   A, row_bands_},
+                  {row_bands_, A, uint32_t(images)});
+  } else if (!private_counts_) {
     list.fill(counts_buf_, 0u);
     list.dispatch(count_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
                   CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
@@ -138,11 +171,11 @@ void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t imag
     list.dispatch(*private_kernel_, {&levels_buf_, &offsets_buf_, &target},
                   CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image),
                                    L, A, bands_},
-                  {A, bands_, uint32_t(images)});
+                  {uint32_t(images) * A * bands_});
     if (bands_ > 1) {
-      uint32_t per_image = A * L * L, total = uint32_t(images) * per_image;
-      list.dispatch(*reduce_kernel_, {bands_buf_.get(), &counts_buf_}, ReduceBandsPush{per_image, bands_, total},
-                    {total});
+      uint32_t per_image = A * L * L;
+      list.dispatch(*reduce_kernel_, {bands_buf_.get(), &counts_buf_}, ReduceBandsPush{per_image, bands_, uint32_t(images)},
+                    {per_image, uint32_t(images)});
     }
   }
   list.end_region();

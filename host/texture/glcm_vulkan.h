@@ -28,7 +28,7 @@ struct CountPrivatePush {
 static_assert(sizeof(CountPrivatePush) == 28);
 
 struct ReduceBandsPush {
-  uint32_t per_image, bands, total;
+  uint32_t per_image, bands, images;
 };
 static_assert(sizeof(ReduceBandsPush) == 12);
 
@@ -52,7 +52,7 @@ static_assert(sizeof(FeaturesPush) == 48);
 // Atomic elsewhere. lavapipe stops any shader loop after 65535 iterations (gallivm's loop
 // limit, counted over the whole invocation), so a private invocation counts at most
 // kMaxSerialPairs pairs: big images are split into more bands.
-enum class CountMethod { Auto, Atomic, Private };
+enum class CountMethod { Auto, Atomic, Private, Rows };
 constexpr size_t kMaxSerialPairs = 4 * 60000;  // the private pass counts 4 pairs per iteration
 constexpr size_t kMaxLoopIterations = 60000;   // below lavapipe's 65,535, with a margin
 
@@ -78,6 +78,7 @@ class GlcmVulkan {
   size_t matrix_count() const { return matrices_; }
   size_t chunk_images() const { return chunk_images_; }
   bool private_counts() const { return private_counts_; }
+  CountMethod method() const { return method_; }
   uint32_t bands() const { return bands_; }
 
  private:
@@ -88,6 +89,8 @@ class GlcmVulkan {
   size_t count_;
   int height_, width_, levels_;
   GlcmOptions options_;
+  CountMethod method_;
+  uint32_t row_bands_;  // Rows: bands per (image, offset), a multiple of the workgroup size
   FeaturesPush features_push_{};
   size_t matrices_;
   bool private_counts_;
@@ -95,7 +98,7 @@ class GlcmVulkan {
   size_t chunk_images_;
   uint32_t bands_;
   Kernel count_kernel_, normalize_kernel_, features_kernel_;
-  std::unique_ptr<Kernel> private_kernel_, reduce_kernel_;
+  std::unique_ptr<Kernel> private_kernel_, reduce_kernel_, rows_kernel_;
   std::unique_ptr<Buffer<uint32_t>> bands_buf_;
   Buffer<uint32_t> levels_buf_;
   Buffer<int32_t> offsets_buf_;

@@ -50,8 +50,8 @@ void expect_equivalent(Context& ctx, const LevelBatch& b, const GlcmOptions& o, 
                        size_t chunk_bytes = GlcmVulkan::kChunkBytes) {
   auto ref_p = glcm_cpu(b, o);
   auto ref_f = features_cpu(ref_p, b.levels, c);
-  for (CountMethod method : {CountMethod::Atomic, CountMethod::Private}) {
-  SCOPED_TRACE(method == CountMethod::Atomic ? "atomic counts" : "private counts");
+  for (CountMethod method : {CountMethod::Atomic, CountMethod::Private, CountMethod::Rows}) {
+  SCOPED_TRACE(method == CountMethod::Atomic ? "atomic counts" : method == CountMethod::Private ? "private counts" : "row counts");
   GlcmVulkan gpu(ctx, b.count, b.height, b.width, b.levels, o, c, chunk_bytes, method);
   EXPECT_EQ(gpu.private_counts(), method == CountMethod::Private);
   gpu.poison_outputs();
