@@ -21,9 +21,23 @@ size_t count_bucket(uint32_t count) {
   return b;
 }
 
+std::vector<QualityBucket> height_buckets() {
+  return {{"below 0.25 m (steep or a face)"}, {"0.25-0.4 m"}, {"0.4-0.7 m"}, {"0.7-1.5 m"}, {"1.5 m and more"}};
+}
+
+size_t height_bucket(float h) {
+  return h < 0.25f ? 0 : h < 0.4f ? 1 : h < 0.7f ? 2 : h < 1.5f ? 3 : 4;
+}
+
 bool drivable(uint8_t l) { return l == kRoadLabel || l == kRoughLabel; }
 
 }  // namespace
+
+std::vector<std::string> mrf_model_features() {
+  auto f = grid::default_model_features();
+  f.push_back("height_above_ground");
+  return f;
+}
 
 sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
                                          float range_noise_m) {
@@ -59,6 +73,7 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
   if (q.obstacle_by_source.empty()) {
     for (const auto& name : sim::truth_source_names()) q.obstacle_by_source.push_back({name});
     q.obstacle_by_count = count_buckets();
+    q.obstacle_by_height = height_buckets();
     q.drivable_by_count = count_buckets();
   }
   std::vector<uint32_t> counts(cells, 0);  // points per cell, binned as the feature pass bins
@@ -70,7 +85,8 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
     uint8_t t = scan.truth[i];
     if (t == kObstacleLabel) {
       bool ml = r.ml_labels[i] == kObstacleLabel, mrf = r.labels[i] == kObstacleLabel;
-      for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]], &q.obstacle_by_count[count_bucket(counts[i])]}) {
+      for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]], &q.obstacle_by_count[count_bucket(counts[i])],
+                      &q.obstacle_by_height[height_bucket(scan.object_height[i])]}) {
         ++b->cells;
         b->ml_right += ml;
         b->mrf_right += mrf;
@@ -161,6 +177,7 @@ std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdo
   for (const auto& q : rows) {
     table("truth obstacles by source", q, q.obstacle_by_source);
     table("truth obstacles by point count", q, q.obstacle_by_count);
+    table("truth obstacles by object height", q, q.obstacle_by_height);
     table("truth drivable by point count", q, q.drivable_by_count);
   }
   return s;
@@ -177,6 +194,7 @@ nlohmann::json quality_json(const std::vector<SceneQuality>& rows) {
     j.push_back({{"scene", q.scene}, {"mrf", q.mrf.to_json()}, {"per_cell_ml", q.ml.to_json()},
                  {"isolated_obstacles", q.isolated}, {"isolated_obstacles_kept", q.isolated_kept},
                  {"obstacle_by_source", buckets(q.obstacle_by_source)}, {"obstacle_by_count", buckets(q.obstacle_by_count)},
+                 {"obstacle_by_height", buckets(q.obstacle_by_height)},
                  {"drivable_by_count", buckets(q.drivable_by_count)}});
   }
   return j;

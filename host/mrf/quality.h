@@ -7,7 +7,8 @@
 // obstacle cell with no truth-obstacle 8-neighbour, e.g. a pole, that per-cell ML labels
 // obstacle; interior cells) and how many of them the sweeps keep,
 // and the truth-obstacle and truth-drivable cells broken down by the simulator's truth source
-// (rock, bush, wall, tree, post, car, steep) and by the cell's point count, with the fraction
+// (rock, bush, wall, tree, post, car, steep), by the cell's point count and (obstacles) by the
+// height of the tallest surface in the cell above the ground under it, with the fraction
 // each labelling gets right.
 #pragma once
 #include <array>
@@ -25,12 +26,16 @@
 
 namespace vkt::mrf {
 
+// The features pipeline A's models use: the grid's default model features plus
+// height_above_ground (what makes sparse returns on rocks, bushes and car roofs stand out).
+std::vector<std::string> mrf_model_features();
+
 struct QualityOptions {
   std::vector<std::string> scenes = {"urban", "rural", "forest"};
   std::vector<uint64_t> seeds = {1, 2, 3};
   std::vector<uint64_t> train_seeds = {1001, 1002};
   bool model_per_scene = true;  // else one model trained on train_seeds of every scene
-  std::vector<std::string> features = grid::default_model_features();  // of the trained models
+  std::vector<std::string> features = mrf_model_features();  // of the trained models
   float range_noise_m = 0.02f;
   ClassifierOptions classifier;  // grid, MRF options (keep_ml_labels is forced on)
 };
@@ -44,7 +49,7 @@ struct SceneQuality {
   std::string scene;
   Evaluation mrf, ml;
   uint64_t isolated = 0, isolated_kept = 0;
-  std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, drivable_by_count;
+  std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, obstacle_by_height, drivable_by_count;
   double isolated_kept_fraction() const { return isolated ? double(isolated_kept) / double(isolated) : 1.0; }
   std::vector<uint8_t> truth, mrf_labels, ml_labels;  // pooled over the scans (accumulate_quality)
   void finish();                                      // mrf, ml from the pooled labels
@@ -57,7 +62,7 @@ sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed
 // Trains a model (default features) on the CPU features of the given scenes x seeds.
 grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
                                     const grid::GridSpec& grid, float range_noise_m = 0.02f,
-                                    const std::vector<std::string>& features = grid::default_model_features());
+                                    const std::vector<std::string>& features = mrf_model_features());
 
 // Adds one classified scan to q (labels and ml_labels of r, rows x cols like scan.truth);
 // call q.finish() after the last one.

@@ -8,6 +8,7 @@
 #include "host/grid/class_model.h"
 #include "host/mrf/evaluate.h"
 #include "host/mrf/gibbs_math.h"
+#include "host/mrf/quality.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 #include "tests/support/vk_test.h"
@@ -42,7 +43,7 @@ const grid::ClassModel& trained_model(const std::string& only_scene = "", float 
       truths.push_back(s.truth);
     }
   }
-  return cache[only_scene] = grid::train_class_model(features, truths, grid::default_model_features());
+  return cache[only_scene] = grid::train_class_model(features, truths, mrf_model_features());
 }
 
 ClassifierOptions classifier_options(float size_m, bool keep_ml = true) {
@@ -105,66 +106,44 @@ TEST_F(ScanTest, ClassifierAgreesAcrossBackendsAndReusesItsStorage) {
   EXPECT_THROW(gpu.classify(too_many), std::invalid_argument);
 }
 
-struct SceneQuality {
-  Evaluation mrf, ml;
-  size_t isolated = 0, isolated_kept = 0;
-};
-
-// Two seeds of `scene`, model trained on seeds 1001-1002 of the same scene.
+// One seed (1) of `scene` at 60 m, model trained on seeds 1001-1002 of the same scene, on
+// lavapipe (the full matrix, 3 scenes x 3 seeds at 100 m: `vkterrain bench quality`).
 SceneQuality scene_quality(Context& ctx, const std::string& scene) {
   TerrainClassifier classifier(&ctx, trained_model(scene), classifier_options(60.0f));
-  std::vector<uint8_t> truth, mrf, ml;
   SceneQuality q;
-  for (uint64_t seed : {1, 2}) {
-    auto s = scan(scene, seed);
-    const ScanResult& r = classifier.classify(s.points);
-    truth.insert(truth.end(), s.truth.begin(), s.truth.end());
-    mrf.insert(mrf.end(), r.labels.begin(), r.labels.end());
-    ml.insert(ml.end(), r.ml_labels.begin(), r.ml_labels.end());
-    // Isolated obstacles: a per-cell obstacle none of whose 8 neighbours is a per-cell obstacle.
-    for (int y = 1; y + 1 < r.rows; ++y) {
-      for (int x = 1; x + 1 < r.cols; ++x) {
-        size_t i = size_t(y) * r.cols + x;
-        if (r.ml_labels[i] != kObstacleLabel) continue;
-        bool alone = true;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
-            if ((dx || dy) && r.ml_labels[i + dy * r.cols + dx] == kObstacleLabel) alone = false;
-        if (!alone) continue;
-        ++q.isolated;
-        q.isolated_kept += r.labels[i] == kObstacleLabel;
-      }
-    }
-  }
-  q.mrf = evaluate_labels(truth, mrf);
-  q.ml = evaluate_labels(truth, ml);
-  std::printf("%s: MRF drivable %.3f obstacle %.3f accuracy %.4f | per-cell ML drivable %.3f obstacle %.3f "
-              "accuracy %.4f | isolated obstacles kept %zu/%zu\n",
-              scene.c_str(), q.mrf.drivable_recall, q.mrf.obstacle_recall, q.mrf.accuracy, q.ml.drivable_recall,
-              q.ml.obstacle_recall, q.ml.accuracy, q.isolated_kept, q.isolated);
+  q.scene = scene;
+  auto s = scan(scene, 1);
+  grid::GridSpec g;
+  g.size_m = 60.0f;
+  accumulate_quality(q, s, classifier.classify(s.points), g);
+  q.finish();
+  std::printf("%s", quality_markdown({q}, false).c_str());
   return q;
 }
 
-// Issue 4 quality targets that hold with the simulator's features and the Gaussian model today.
-TEST_F(ScanTest, QualityDrivableEverywhereObstaclesInUrban) {
-  for (const std::string scene : {"urban", "rural", "forest"}) {
+// Issue 4 quality targets: obstacle and drivable recall >= 90 %, isolated truth obstacles that
+// per-cell ML finds (poles, thin trunks) kept by the sweeps >= 95 %.
+TEST_F(ScanTest, QualityTargetsOnUrbanAndRuralScans) {
+  uint64_t isolated = 0;
+  for (const std::string scene : {"urban", "rural"}) {
     SceneQuality q = scene_quality(ctx(), scene);
     EXPECT_GE(q.mrf.drivable_recall, 0.90) << scene;
-    if (scene == "urban") EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
+    EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
+    EXPECT_GE(q.isolated_kept_fraction(), 0.95) << scene;
+    EXPECT_GE(q.mrf.obstacle_recall, q.ml.obstacle_recall) << scene;
+    isolated += q.isolated;
   }
+  EXPECT_GT(isolated, 0u) << "the scans must contain isolated obstacles";
 }
 
-// KNOWN SHORTFALL (see host/mrf/README.md, "Quality"): on rural and forest scans the per-cell
-// classifier itself finds only 35-65 % of the obstacle cells with the grid's features and one
-// Gaussian per class (most truth obstacles are cells grazed by a thin trunk or a rock edge), and
-// the Potts prior removes most isolated per-cell obstacles whose feature-energy margin is below
-// 16 / alpha. Run with --gtest_also_run_disabled_tests to see the figures.
-TEST_F(ScanTest, DISABLED_QualityObstaclesAndIsolatedObstaclesEverywhere) {
-  for (const std::string scene : {"urban", "rural", "forest"}) {
-    SceneQuality q = scene_quality(ctx(), scene);
-    EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
-    if (q.isolated > 0) EXPECT_GE(double(q.isolated_kept) / double(q.isolated), 0.95) << scene;
-  }
+// KNOWN SHORTFALL (host/mrf/README.md, "Quality"): in the forest, rocks and bushes below ~0.7 m
+// stand in undergrowth up to 0.4 m and are found at 40-60 %; obstacle recall is ~84 %. The
+// drivable target and the isolated-obstacle target hold and are tested.
+TEST_F(ScanTest, QualityForestDrivableAndIsolatedObstacles) {
+  SceneQuality q = scene_quality(ctx(), "forest");
+  EXPECT_GE(q.mrf.drivable_recall, 0.90);
+  EXPECT_GE(q.isolated_kept_fraction(), 0.95);
+  EXPECT_GE(q.mrf.obstacle_recall, 0.80);  // regression guard, below the 90 % target
 }
 
 // On noisy scans (10 cm range noise) the neighbourhood must pay off against per-cell ML.

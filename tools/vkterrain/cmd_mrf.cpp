@@ -309,7 +309,7 @@ void register_mrf_commands(CommandGroups& groups) {
   q->add_option("--noise", qa.noise, "range noise sigma in metres")->capture_default_str();
   q->add_option("--alpha", qa.alpha, "weight of the feature energy")->capture_default_str();
   q->add_option("--model", qa.model, "use this model (JSON, or 'builtin') instead of training");
-  q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features)");
+  q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features and height_above_ground)");
   q->add_flag("--no-min-count", qa.no_min_count, "let every feature score sparse cells (no minimum-count rule)");
   q->add_flag("--shared-model", qa.shared_model, "one model trained on every scene instead of one per scene");
   q->add_flag("--breakdown", qa.breakdown, "also print obstacle recall by truth source and by point count");
