@@ -1,6 +1,8 @@
 // Class models: training statistics, JSON round trip, the built-in model, malformed files.
 #include "host/grid/class_model.h"
 
+#include <algorithm>
+
 #include <fstream>
 
 #include "tests/support/vk_test.h"
@@ -61,7 +63,12 @@ TEST(ClassModel, JsonRoundTripAndBuiltin) {
   EXPECT_EQ(back.training_cells, m.training_cells);
   ClassModel b = ClassModel::builtin();
   EXPECT_EQ(b.version, 1);
-  EXPECT_EQ(b.features, default_model_features());
+  ASSERT_FALSE(b.features.empty());
+  for (const auto& name : b.features) {  // the built-in model uses (some of) the default features
+    auto d = default_model_features();
+    d.push_back("height_above_ground");  // and the neighbourhood feature (host/mrf: mrf_model_features)
+    EXPECT_NE(std::find(d.begin(), d.end(), name), d.end()) << name;
+  }
   EXPECT_GT(b.training_scans, 0u);
   // Trained on simulated scans: obstacles are taller and rougher than rough ground, rough than road.
   for (size_t k = 0; k < b.features.size(); ++k) {
