@@ -1,6 +1,7 @@
 #include "host/mrf/terrain_classifier.h"
 
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "host/mrf/gibbs_math.h"
@@ -68,7 +69,28 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   result_.labels = labels_;
   result_.ml_labels = ml_;
   result_.sweeps.changes.reserve(size_t(options_.mrf.schedule.max_sweeps));
-  if (ctx_) gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, n_);
+  if (ctx_) {
+    gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, n_);
+    warm_up();
+  }
+}
+
+// One whole scan through every pass before the first real one: lavapipe (llvmpipe) compiles a
+// shader's machine code on its first dispatch, which made the first classify() several times
+// slower than the rest (measured: cell features 320 ms instead of ~10-25 ms under load).
+// A synthetic scan: a flat floor 2 m below the sensor with one raised block, a few points in
+// every 4th cell, so that every kernel runs with real work.
+void TerrainClassifier::warm_up() {
+  std::vector<io::Point> points;
+  const float half = options_.grid.half_extent(), step = 4.0f * options_.grid.cell_m;
+  for (float x = -half + 0.25f * step; x < half && points.size() + 2 <= options_.max_points; x += step)
+    for (float y = -half + 0.25f * step; y < half && points.size() + 2 <= options_.max_points; y += step) {
+      float z = (std::abs(x) < 3 * step && std::abs(y) < 3 * step) ? -1.0f : -2.0f;
+      points.push_back({x, y, z, 0.5f});
+      points.push_back({x + 0.01f, y + 0.01f, z + 0.02f, 0.5f});
+    }
+  classify(points);
+  result_.timings = {};
 }
 
 TerrainClassifier::~TerrainClassifier() = default;

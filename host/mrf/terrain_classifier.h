@@ -7,8 +7,10 @@
 //     use(r.labels, r.rows, r.cols);                    // valid until the next classify()
 //   }
 //
-// The constructor creates every pipeline and buffer (sized for options.max_points points) and
-// records the feature-energy + Gibbs command list once. classify() uploads the points, records
+// The constructor creates every pipeline and buffer (sized for options.max_points points),
+// records the feature-energy + Gibbs command list once and runs one synthetic scan through it
+// (lavapipe compiles each shader on its first dispatch: without this the first real scan took
+// several times longer than the others). classify() uploads the points, records
 // the small binning list (the point count is a push constant), submits both lists and waits,
 // and downloads the labels into storage owned by the classifier: after the first call no
 // buffer, pipeline or descriptor set is created (the label and timing storage is reused).
@@ -74,6 +76,7 @@ class TerrainClassifier {
   void classify_vulkan(std::span<const io::Point> points);
   void classify_cpu(std::span<const io::Point> points);
   void finish_counts();
+  void warm_up();  // the constructor runs one synthetic scan through the Vulkan passes
 
   Context* ctx_;
   ClassifierOptions options_;
