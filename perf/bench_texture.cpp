@@ -125,8 +125,9 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
     std::vector<std::unique_ptr<GlcmVulkan>> pipes;
     std::vector<vkt::Profiler> profilers(methods.size());
     for (auto& m : methods) pipes.push_back(std::make_unique<GlcmVulkan>(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, m.second));
+    const int reps = std::getenv("VKT_BENCH_REPS") ? std::atoi(std::getenv("VKT_BENCH_REPS")) : 40;
     std::vector<std::vector<double>> cpu(methods.size()), wall(methods.size());
-    for (int rep = 0; rep < 40; ++rep)
+    for (int rep = 0; rep < reps; ++rep)
       for (size_t k = 0; k < methods.size(); ++k) {
         double c0 = process_cpu_ms();
         auto t0 = std::chrono::steady_clock::now();

@@ -7,7 +7,8 @@
 //    and L+t (-> p_{x+y}) and the diagonals j-i = t and t-L (-> p_{x-y}); cell (q, (t-q) mod L)
 //    and (q, (q+t) mod L) at step q, so every lane runs L steps and sums exactly in integers.
 //    The sums are scaled once into float-float (glcm_df.glsl) shared arrays.
-// 2. Cell sweep (row t; half of it for symmetric matrices): entropy, ASM, maximum and the mutual information sum p log(p/(px py)),
+// 2. Cell sweep (row t; half of it for symmetric matrices): entropy, ASM, maximum and the mutual
+//    information as sum q g(p/q - 1), q = px py (kl_g below, no cancellation),
 //    plus the first moments and entropies of the marginals.
 // 3. Central moments of the marginals about the float-float means.
 // Everything that is a polynomial in i, j comes from the marginals: sum i j p =
@@ -50,7 +51,6 @@ layout(push_constant) uniform Push {
 
 shared vec2 px[MAX_LEVELS], py[MAX_LEVELS], pdiff[MAX_LEVELS], pdiff_neg[MAX_LEVELS];
 shared vec2 psum[2 * MAX_LEVELS];
-shared float lpx[MAX_LEVELS], lpy[MAX_LEVELS];
 shared vec4 red[SLOTS][MAX_SUBGROUPS];
 shared vec4 total[SLOTS];
 shared uint nonzero_x, nonzero_y, max_bits;
@@ -83,6 +83,30 @@ void reduce(inout vec4 v[SLOTS], uint slots) {
 }
 
 float xlogx(float x) { return x > 0.0 ? x * log(x) : 0.0; }
+
+// g(d) = (1 + d) log(1 + d) - d >= 0, d = p / q - 1: the mutual information is
+// sum q g(p / q - 1) over all cells, q = px py (= sum p log(p / q), as sum (p - q) = 0), a sum of
+// non-negative terms even where p ~ q (near-independent images, where sum p log(p / q) and
+// HX + HY - HXY cancel). Small |d|: g = 2 z^2 (1 + z/3 + z^2/3 + z^3/5 + z^4/5 + ...) / (1 - z),
+// z = d / (2 + d) (from log(1 + d) = 2 atanh z), truncated after z^18 (|z| < 0.3: < 1e-9).
+float kl_g(float d) {
+  if (d <= -1.0) return 1.0;  // p = 0
+  float z = d / (2.0 + d);
+  if (abs(z) < 0.3) {
+    float s = 0.0;
+    for (int k = 16; k >= 0; --k) s = s * z + 1.0 / float(2 * ((k + 1) / 2) + 1);
+    return 2.0 * z * z * s / (1.0 - z);
+  }
+  return (1.0 + d) * log(1.0 + d) - d;
+}
+
+// 1 - exp(-x) for x >= 0 without cancellation at small x (imc2 of near-independent images).
+float one_minus_exp_neg(float x) {
+  if (x >= 0.25) return 1.0 - exp(-x);
+  float s = 1.0;
+  for (int k = 10; k >= 1; --k) s = 1.0 - s * x / float(k + 1);
+  return x * s;
+}
 
 void main() {
   const uint t = gl_LocalInvocationID.x, m = gl_WorkGroupID.x, L = pc.levels;
@@ -131,8 +155,6 @@ void main() {
   barrier();
   if (t < L) {
     pdiff[t] = df_add(pdiff[t], pdiff_neg[t]);
-    lpx[t] = px[t].x > 0.0 ? log(px[t].x) : 0.0;
-    lpy[t] = py[t].x > 0.0 ? log(py[t].x) : 0.0;
     if (px[t].x > 0.0) atomicAdd(nonzero_x, 1u);
     if (py[t].x > 0.0) atomicAdd(nonzero_y, 1u);
   }
@@ -163,25 +185,26 @@ void main() {
 
     // Symmetric matrices: only cells (t, (t + q) mod L) with q <= L / 2, each standing for
     // (i, j) and (j, i) (weight 2; the pairs q = L / 2 of even L are reached from both ends: counted by lanes < L / 2).
-    float lxi = lpx[t], maxv = 0.0;
+    float maxv = 0.0;
     vec2 asm_ = vec2(0), hxy = vec2(0), mi = vec2(0);
     const uint steps = sym ? L / 2u + 1u : L;
     for (uint q = 0; q < steps; ++q) {
       uint j = sym ? (t + q >= L ? t + q - L : t + q) : q;
-      float p = 0.0;
+      vec2 pp = vec2(0);  // float-float p(t, j)
       for (uint a = 0; a < offsets; ++a) {
         const uint base = (first + a) * L * L;
         uint c = C[base + t * L + j];
         if (sym) c += C[base + j * L + t];
-        p += float(c) * scale[pc.average != 0u ? a : m % pc.offset_count].x;
+        pp = df_add(pp, df_mul(df_from_uint(c), scale[pc.average != 0u ? a : m % pc.offset_count]));
       }
-      bool twice = sym && q > 0u;
+      float p = pp.x, w = sym && q > 0u ? 2.0 : 1.0;
       bool counted = !(sym && (L & 1u) == 0u && q == L / 2u && t >= L / 2u);
+      vec2 qq = df_mul(pxi, py[j]);
+      if (counted && qq.x > 0.0) mi = df_add_f(mi, w * qq.x * kl_g(df_add(pp, -qq).x / qq.x));
       if (p > 0.0 && counted) {
-        float lp = log(p), w = twice ? 2.0 : 1.0;
+        float lp = log(p);
         asm_ = df_add_f(asm_, w * p * p);
         hxy = df_add_f(hxy, -w * p * lp);
-        mi = df_add_f(mi, w * p * (lp - lxi - lpy[j]));
         maxv = max(maxv, p);
       }
     }
@@ -245,7 +268,7 @@ void main() {
     F[o + 14] = w[1].x;
     F[o + 15] = diff_ent * s;
     F[o + 16] = hmax > 0.0 ? -mi * s / hmax : 0.0;
-    F[o + 17] = sqrt(max(0.0, 1.0 - exp(-2.0 * mi * s)));
+    F[o + 17] = sqrt(one_minus_exp_neg(2.0 * mi * s));
     F[o + 18] = idn;
     F[o + 19] = idmn;
     F[o + 20] = asm_;

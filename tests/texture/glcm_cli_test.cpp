@@ -136,6 +136,8 @@ TEST(GlcmCli, BadInputGetsOneLine) {
     std::ofstream(dir + "/trunc.npy", std::ios::binary) << bytes.substr(0, bytes.size() - 10);
   }
   const std::string ok = " --out " + dir + "/o.npy";
+  std::string eighty = "1:0";
+  for (int k = 1; k < 80; ++k) eighty += ",1:0";
   struct Bad { std::string args, needle; };
   const std::vector<Bad> cases = {
       {"--input " + dir + "/ok.npy --levels 1" + ok, "levels"},
@@ -156,6 +158,7 @@ TEST(GlcmCli, BadInputGetsOneLine) {
       {"--levels 8" + ok, "--input"},
       {"--input " + dir + "/ok.npy --levels 8 --convention matlab" + ok, "convention"},
       {"--input " + dir + "/ok.npy --levels 8 --no-such-flag" + ok, "no-such-flag"},
+      {"--input " + dir + "/ok.npy --levels 256 --average --backend vulkan --offsets " + eighty + ok, "loop budget"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

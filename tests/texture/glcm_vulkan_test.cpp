@@ -1,7 +1,8 @@
 // The Vulkan GLCM pipeline against the CPU reference on fresh random images: matrices and
 // every feature within 1e-5 (normwise relative, per feature over all matrices), outputs
 // poisoned before the run; plus the closed forms on the GPU and chunked batches.
-// Shaders exercised against their CPU reference here: glcm_count, glcm_count_private, glcm_reduce_bands, glcm_normalize, glcm_features.
+// Shaders exercised against their CPU reference here: glcm_count, glcm_count_private, glcm_count_rows,
+// glcm_reduce_bands, glcm_normalize, glcm_features.
 #include <cmath>
 #include <random>
 
@@ -159,6 +160,31 @@ TEST_F(GlcmVulkanTest, ClosedFormsOnGpu) {
   EXPECT_NEAR(c[kImc2], std::sqrt(0.75f), 1e-5);
   EXPECT_NEAR(c[kSumEntropy], 0.0f, 1e-6);
   EXPECT_NEAR(c[kAutocorrelation], 256.0f, 1e-3);  // levels 1 and 256
+}
+
+// lavapipe stops a shader after 65,535 loop iterations: 24,000 rows x (1 + 8 / 4) would be
+// 72,000 for one invocation, so every counting method must split the rows into bands.
+TEST_F(GlcmVulkanTest, TallImageIsSplitIntoBands) {
+  auto b = random_texture(1, 24000, 8, 8, 31);
+  GlcmOptions o{kFour, true, false};
+  GlcmVulkan probe(ctx(), 1, 24000, 8, 8, o, paper_conventions(), GlcmVulkan::kChunkBytes, CountMethod::Private);
+  EXPECT_GE(probe.bands(), 2u);
+  expect_equivalent(ctx(), b, o, paper_conventions());
+}
+
+// The feature pass runs ~3 L loop iterations per averaged offset: 80 offsets at 256 levels
+// exceed lavapipe's budget and are refused with a message, never silently truncated.
+TEST_F(GlcmVulkanTest, RejectsTooManyAveragedOffsets) {
+  GlcmOptions o{std::vector<Offset>(80, Offset{1, 0}), true, true};
+  try {
+    GlcmVulkan gpu(ctx(), 1, 16, 16, 256, o, paper_conventions());
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("loop budget"), std::string::npos) << e.what();
+  }
+  o.offsets.resize(70);  // 3 x 256 x 70 = 53,760: accepted, and right
+  auto b = random_texture(1, 16, 16, 256, 3);
+  expect_equivalent(ctx(), b, o, paper_conventions());
 }
 
 TEST_F(GlcmVulkanTest, RejectsBadBatches) {
