@@ -8,9 +8,8 @@
 #include "common.glsl"
 
 layout(constant_id = 3) const uint LOG2M = 8;  // L = 2M samples
-layout(constant_id = 4) const uint DETREND = 2;  // 0 none, 1 mean, 2 linear
-layout(constant_id = 5) const uint WINDOW = 0;   // 0 none, 1 Hann
-layout(constant_id = 6) const uint MAGNITUDE = 0;
+layout(constant_id = 4) const uint WINDOW = 0;   // 0 none, 1 Hann
+layout(constant_id = 5) const uint MAGNITUDE = 0;
 #include "fft_reg.glsl"
 
 layout(std430, binding = 0) readonly buffer In { vec4 x[]; };    // count x L/4
@@ -19,6 +18,11 @@ layout(push_constant) uniform Push {
   uint count;
   uint first;
   float scale;  // dx / sum(w^2)
+  // Detrend as two factors (none 0 0, mean 1 0, linear 1 1), not a specialization constant:
+  // one pipeline serves the three modes (an unrolled L = 512 pipeline takes lavapipe seconds
+  // to build; Mesa's shader cache then keeps it).
+  float mean_on;
+  float slope_on;
 } pc;
 
 const uint L = 2u * M;
@@ -33,21 +37,17 @@ void main() {
     vec4 v = x[base + i];
     a[2u * i] = v.xy;
     a[2u * i + 1u] = v.zw;
-    if (DETREND >= 1u) s0 += (v.x + v.y) + (v.z + v.w);
-    if (DETREND == 2u) {
-      float n = float(4u * i) - centre;
-      s1 += (n * v.x + (n + 1.0) * v.y) + ((n + 2.0) * v.z + (n + 3.0) * v.w);
-    }
+    s0 += (v.x + v.y) + (v.z + v.w);
+    float n = float(4u * i) - centre;
+    s1 += (n * v.x + (n + 1.0) * v.y) + ((n + 2.0) * v.z + (n + 3.0) * v.w);
   }
   const float fL = float(L);
-  float mean = DETREND >= 1u ? s0 / fL : 0.0;
-  float slope = DETREND == 2u ? s1 / (fL * (fL * fL - 1.0) / 12.0) : 0.0;
-  if (DETREND >= 1u || WINDOW == 1u) {
-    [[unroll]] for (uint n = 0u; n < L; n += 2u) {
-      vec2 v = a[n / 2u] - mean - slope * (vec2(float(n), float(n + 1u)) - centre);
-      if (WINDOW == 1u) v *= 0.5 - 0.5 * vec2(expi(n, L).x, expi(n + 1u, L).x);
-      a[n / 2u] = v;
-    }
+  float mean = pc.mean_on * (s0 / fL);
+  float slope = pc.slope_on * (s1 / (fL * (fL * fL - 1.0) / 12.0));
+  [[unroll]] for (uint n = 0u; n < L; n += 2u) {
+    vec2 v = a[n / 2u] - mean - slope * (vec2(float(n), float(n + 1u)) - centre);
+    if (WINDOW == 1u) v *= 0.5 - 0.5 * vec2(expi(n, L).x, expi(n + 1u, L).x);
+    a[n / 2u] = v;
   }
   fft_reg_forward();
   uint out_base = profile * (M + 1u);

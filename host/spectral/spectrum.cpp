@@ -229,9 +229,9 @@ struct PostPush {
 static_assert(sizeof(PostPush) == 12);
 struct PsdRegPush {
   uint32_t count, first;
-  float scale;
+  float scale, mean_on, slope_on;
 };
-static_assert(sizeof(PsdRegPush) == 12);
+static_assert(sizeof(PsdRegPush) == 20);
 struct PsdPush {
   uint32_t bins, count, first, magnitude;
   float scale;
@@ -291,7 +291,8 @@ struct SpectrumPlan::Impl {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
       rules.emplace(ctx, std::span<const BandRule>(r));
       binned.emplace(ctx, cfg.count * r.size());
-      k_bin = std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
+      k_bin = lane_fft ? std::make_unique<Kernel>(ctx, "psd_bin_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
+                       : std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
     }
   }
 
@@ -418,14 +419,16 @@ struct SpectrumPlan::Impl {
       if (!k_psd_reg) {
         k_psd_reg = std::make_unique<Kernel>(
             ctx, "psd_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
-            std::vector<uint32_t>{log2_of(m), uint32_t(cfg.options.detrend), uint32_t(cfg.options.window),
+            std::vector<uint32_t>{log2_of(m), uint32_t(cfg.options.window),
                                   uint32_t(cfg.options.scaling == Scaling::Magnitude)});
       }
       list.begin_region("psd_reg");
       for (uint32_t first = 0; first < count; first += chunk) {
         uint32_t n = std::min<uint32_t>(chunk, count - first);
-        list.dispatch(*k_psd_reg, {&input, &power}, PsdRegPush{count, first, float(cfg.options.dx / sw2)},
-                      {n, 1, 1});
+        float mean_on = cfg.options.detrend == Detrend::None ? 0.0f : 1.0f;
+        float slope_on = cfg.options.detrend == Detrend::Linear ? 1.0f : 0.0f;
+        list.dispatch(*k_psd_reg, {&input, &power},
+                      PsdRegPush{count, first, float(cfg.options.dx / sw2), mean_on, slope_on}, {n, 1, 1});
       }
       list.end_region();
       record_bins();
@@ -462,10 +465,16 @@ struct SpectrumPlan::Impl {
   void record_bins() {
     if (!cfg.bins) return;
     list.begin_region("psd_bin");
-    uint32_t bands = uint32_t(rules->size());
-    list.dispatch_groups(*k_bin, {&power, &*rules, &*binned},
-                         BinPush{uint32_t(bins), bands, uint32_t(cfg.count), 0},
-                         {stride_groups(cfg.count * bands), 1, 1});
+    uint32_t bands = uint32_t(rules->size()), count = uint32_t(cfg.count);
+    if (lane_fft) {  // psd_bin_lane: one invocation per profile
+      for (uint32_t first = 0; first < count; first += chunk) {
+        list.dispatch(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, first},
+                      {std::min<uint32_t>(chunk, count - first), 1, 1});
+      }
+    } else {
+      list.dispatch_groups(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, 0},
+                           {stride_groups(cfg.count * bands), 1, 1});
+    }
     list.end_region();
   }
 

@@ -1,7 +1,7 @@
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.
-// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin.
+// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin, psd_bin_lane.
 #include "host/spectral/spectrum.h"
 
 #include <cmath>
@@ -189,10 +189,10 @@ TEST_F(SpectrumVulkan, PsdMatchesCpuForEveryOption) {
     for (Detrend d : {Detrend::None, Detrend::Mean, Detrend::Linear}) {
       for (Window w : {Window::None, Window::Hann}) {
         for (Scaling s : {Scaling::Density, Scaling::Magnitude}) {
-          // psd_reg takes the options as specialization constants: one pipeline each, and an
-          // unrolled L = 512 pipeline takes seconds to build, so there every option once only.
-          bool some = d == Detrend::Linear || (w == Window::Hann && s == Scaling::Magnitude);
-          if (path == Path::Registers && L == 512 && !some) continue;
+          // An unrolled L = 512 psd_reg takes lavapipe seconds to build (per window and
+          // scaling, cold cache), so at 512 one combination; 8 and 32 take every one.
+          bool one = d == Detrend::Linear && w == Window::Hann && s == Scaling::Density;
+          if (path == Path::Registers && L == 512 && !one) continue;
           SpectrumOptions o{0.004, d, w, s};
           SpectrumPlan::Config cfg{count, L, o};
           cfg.fft_path = path;
@@ -225,6 +225,8 @@ TEST_F(SpectrumVulkan, BinnedPsdMatchesCpu) {
     double dx;
     const char* grid;
   } cases[] = {{1024, 4.0 / 1024, "0:150:0.5"}, {64, 1.3 / 64, "0:35:0.1"}, {16, 0.1, "0.7:5.4:0.1"}};
+  // Per-invocation paths bin with psd_bin_lane, the others with psd_bin.
+  for (Path path : {Path::Registers, Path::PerInvocation, Path::Shared})
   for (const Case& c : cases) {
     size_t count = 9;
     auto x = test::random_floats(count * c.L, uint32_t(c.L) + 400);
@@ -232,10 +234,11 @@ TEST_F(SpectrumVulkan, BinnedPsdMatchesCpu) {
     SpectrumPlan::Config cfg{count, c.L, o};
     cfg.bins = true;
     cfg.grid = BinGrid::parse(c.grid);
+    cfg.fft_path = path;
     auto got = run_plan(ctx(), cfg, x);
     auto ref = bin_spectrum_cpu(spectrum_cpu(x, c.L, o), c.L, c.dx, cfg.grid);
     ASSERT_EQ(got.size(), ref.size());
-    EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5) << c.grid;
+    EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5) << c.grid << " path " << int(path);
   }
 }
 
