@@ -1,18 +1,24 @@
 // Pipeline B per-patch latency (issue 8): the features of all four sensors for one 4 m road
-// patch, their SVM predictions, and the fusion step, on lavapipe (or the chosen device).
+// patch, their normalisation + PCA and SVM predictions, and the fusion step, on lavapipe (or the
+// chosen device); BM_PatchResident/1 is the resident path, /0 its CPU reference,
+// BM_PatchOneShotSvm the previous path (one-shot GPU SVM calls).
 // The patch is the worst case of 001's speeds, 20 km/h: 4 m take 0.72 s, i.e. 22 camera
 // frames, 36 downward and 54 forward scans, one 1024-sample road profile. Each GPU result is
 // checked against the CPU reference before timing. Budget: 4 m at 70 km/h = 206 ms.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "host/classify/preprocess.h"
 #include "host/classify/svm.h"
 #include "host/fusion/drive_sim.h"
 #include "host/fusion/fusion.h"
+#include "host/fusion/patch_classifier.h"
+#include "host/fusion/pipeline.h"
 #include "host/fusion/sensor_features.h"
 #include "host/texture/features.h"
 #include "host/texture/glcm.h"
@@ -56,14 +62,7 @@ const PatchData& patch() {
   return p;
 }
 
-texture::GlcmOptions glcm_options() {
-  texture::GlcmOptions o;
-  std::vector<int> d{1};
-  std::vector<double> a{0, 45, 90, 135};
-  o.offsets = texture::offsets_from(d, a);
-  o.symmetric = true;
-  return o;
-}
+texture::GlcmOptions glcm_options() { return fusion::camera_glcm_options(); }
 
 std::unique_ptr<spectral::SpectrumPlan> plan(size_t count, size_t length, double dx, const char* grid) {
   spectral::SpectrumPlan::Config c;
@@ -101,7 +100,9 @@ classify::SvmModel model_of(uint32_t dims, uint32_t seed) {
   return classify::svm_fit(x, dims, y, p);
 }
 
-void BM_PatchFeaturesAndFusion(benchmark::State& state) {
+// "Before": the features on resident plans but each SVM through one-shot svm_predict_vulkan
+// (pipeline built and support vectors uploaded per call), on random models of the pipeline's size.
+void BM_PatchOneShotSvm(benchmark::State& state) {
   const PatchData& d = patch();
   auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
   auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
@@ -134,7 +135,6 @@ void BM_PatchFeaturesAndFusion(benchmark::State& state) {
     auto pc = classify::svm_predict_vulkan(ctx(), cam_m, cam_x);
     auto p1 = classify::svm_predict_vulkan(ctx(), lrf_m, lrf_x);
     auto p2 = classify::svm_predict_vulkan(ctx(), lrf_m, lrf_x);
-    // Fusion step: the camera's vote over its frames and the MRF over a 300-patch chain.
     std::vector<int32_t> patch_of(kFrames, 0), labels(pc.probability_labels.begin(), pc.probability_labels.end());
     std::vector<float> probs(pc.probabilities.begin(), pc.probabilities.end());
     auto vote = fusion::majority_vote(patch_of, labels, probs, 1, 4);
@@ -143,49 +143,79 @@ void BM_PatchFeaturesAndFusion(benchmark::State& state) {
     benchmark::DoNotOptimize(p1);
     benchmark::DoNotOptimize(p2);
   }
-  state.counters["frames"] = kFrames;
-  state.counters["scans"] = kDownScans + kFwdScans;
 }
 
-// The four sensors' feature passes alone (plans built once, as a vehicle would keep them).
-void BM_PatchFeaturesOnly(benchmark::State& state) {
-  const PatchData& d = patch();
-  auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
-  auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
-  auto fwd = plan(kFwdScans, kLateral, 1.3 / kLateral, "0:35:0.1");
-  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(), texture::paper_conventions());
-  std::vector<float> road_out(300), down_out(kDownScans * 350), fwd_out(kFwdScans * 350);
-  for (auto _ : state) {
-    road->run(d.road, road_out);
-    down->run(d.down, down_out);
-    fwd->run(d.fwd, fwd_out);
-    benchmark::DoNotOptimize(glcm.run(d.frames));
-  }
+// The models of pipeline B trained (CPU) on a simulated drive, and one of its patches at 20 km/h
+// as raw sensor data: 22 frames, 36 downward and 54 forward scans, one road profile.
+struct Trained {
+  fusion::DriveLog log;
+  fusion::FuseResult result;
+  fusion::PatchInput input;
+};
+const Trained& trained() {
+  static Trained t = [] {
+    Trained t;
+    fusion::DriveSimConfig c;
+    c.seed = 5;
+    c.minutes = 1.5;
+    c.write_png = false;
+    t.log = fusion::simulate_drive(c);
+    fusion::FuseConfig fc;
+    t.result = fusion::run_fusion(t.log, fc, nullptr);
+    const auto& l = t.log;
+    t.input.lrf_down.assign(l.lrf_down.begin(), l.lrf_down.begin() + kDownScans * l.down_geo.beams);
+    t.input.lrf_fwd.assign(l.lrf_fwd.begin(), l.lrf_fwd.begin() + kFwdScans * l.fwd_geo.beams);
+    t.input.frames.assign(l.camera.begin(), l.camera.begin() + kFrames * 64 * 64);
+    t.input.road = patch().road;
+    return t;
+  }();
+  return t;
 }
 
-// Features on the GPU, the few per-patch SVM rows on the CPU reference (no one-shot GPU setup).
-void BM_PatchFeaturesGpuSvmCpu(benchmark::State& state) {
-  const PatchData& d = patch();
-  auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
-  auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
-  auto fwd = plan(kFwdScans, kLateral, 1.3 / kLateral, "0:35:0.1");
-  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(), texture::paper_conventions());
-  std::vector<float> road_out(300), down_out(kDownScans * 350), fwd_out(kFwdScans * 350);
-  static classify::SvmModel acc_m = model_of(28, 1), cam_m = model_of(75, 2), lrf_m = model_of(350, 3);
-  std::vector<float> acc_x(28, 0.5f), cam_x(kFrames * 75, 0.5f), lrf_x(350, 0.5f);
-  for (auto _ : state) {
-    road->run(d.road, road_out);
-    down->run(d.down, down_out);
-    fwd->run(d.fwd, fwd_out);
-    benchmark::DoNotOptimize(glcm.run(d.frames));
-    benchmark::DoNotOptimize(classify::svm_predict_cpu(acc_m, acc_x));
-    auto pc = classify::svm_predict_cpu(cam_m, cam_x);
-    benchmark::DoNotOptimize(classify::svm_predict_cpu(lrf_m, lrf_x));
-    benchmark::DoNotOptimize(classify::svm_predict_cpu(lrf_m, lrf_x));
-    std::vector<int32_t> patch_of(kFrames, 0), labels(pc.probability_labels.begin(), pc.probability_labels.end());
-    std::vector<float> probs(pc.probabilities.begin(), pc.probabilities.end());
-    benchmark::DoNotOptimize(fusion::majority_vote(patch_of, labels, probs, 1, 4));
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// "After": the whole per-patch path resident (fusion::PatchClassifier): features of the four
+// sensors, normalisation + PCA and SVM per sensor on the device, the camera's vote and the chain
+// MRF step on the host. Counters: median and max per patch, and the median of each stage.
+// Arg 0: the CPU reference of the same path (every stage on the host), for comparison.
+void BM_PatchResident(benchmark::State& state) {
+  const Trained& t = trained();
+  bool gpu = state.range(0) == 1;
+  fusion::FeatureConfig fcfg;
+  fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
+  if (gpu) {  // the device path agrees with the CPU reference on this patch
+    fusion::PatchClassifier ref(nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
+    auto a = pc.classify(t.input), b = ref.classify(t.input);
+    for (int s = 0; s < fusion::kSensorCount; ++s)
+      if (a.label[s] != b.label[s] || std::fabs(a.confidence[s] - b.confidence[s]) > 1e-3f) {
+        std::fprintf(stderr, "bench_fusion: sensor %d: device label %d (%.4f) != CPU %d (%.4f)\n", s, a.label[s],
+                     a.confidence[s], b.label[s], b.confidence[s]);
+        std::exit(1);
+      }
   }
+  std::vector<double> total, feat[4], cls[4], fus;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(pc.classify(t.input));
+    const auto& ms = pc.last_ms();
+    total.push_back(ms.total);
+    for (int s = 0; s < 4; ++s) {
+      feat[s].push_back(ms.features[s]);
+      cls[s].push_back(ms.classify[s]);
+    }
+    fus.push_back(ms.fusion);
+  }
+  state.counters["median_ms"] = median(total);
+  state.counters["max_ms"] = *std::max_element(total.begin(), total.end());
+  const char* key[] = {"acc", "cam", "lrf1", "lrf2"};
+  for (int s = 0; s < 4; ++s) {
+    state.counters[std::string(key[s]) + "_feat_ms"] = median(feat[s]);
+    state.counters[std::string(key[s]) + "_svm_ms"] = median(cls[s]);
+  }
+  state.counters["fusion_ms"] = median(fus);
+  state.counters["patches"] = double(total.size());
 }
 
 void BM_ChainMrf300Patches(benchmark::State& state) {
@@ -207,8 +237,7 @@ void BM_ChainMrf300Patches(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_PatchFeaturesAndFusion)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_PatchFeaturesOnly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_PatchFeaturesGpuSvmCpu)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PatchOneShotSvm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PatchResident)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK(BM_ChainMrf300Patches)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -98,6 +98,7 @@ nlohmann::json DriveLog::manifest() const {
       {"patch_length_m", kPatchLength},
       {"terrains", {"asphalt", "concrete", "grass", "gravel"}},
       {"stretches", st},
+      {"nuisances", nuisances},
       {"sensors",
        {{"accelerometer", {{"file", "accel.npy"}, {"t_file", "accel_t.npy"}, {"rate_hz", accel_hz},
                            {"units", "m/s^2, body (sprung mass) vertical acceleration"},
@@ -178,6 +179,7 @@ DriveLog read_drive(const std::string& dir) {
 
   DriveLog log;
   log.seed = m.value("seed", uint64_t(0));
+  if (m.contains("nuisances") && m["nuisances"].is_object()) log.nuisances = m["nuisances"];
   log.duration_s = number(m, "duration_s", mpath);
   log.accel_hz = number(s["accelerometer"], "rate_hz", mpath);
   log.accel_lateral_m = number(s["accelerometer"], "lateral_m", mpath);

@@ -38,7 +38,10 @@ struct Rng {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
   }
 };
-enum Stream : uint64_t { kPlan = 1, kTurns, kProfile, kWaves, kAccelNoise, kGps, kLrfDown, kLrfFwd, kCamera };
+enum Stream : uint64_t {
+  kPlan = 1, kTurns, kProfile, kWaves, kAccelNoise, kGps, kLrfDown, kLrfFwd, kCamera,
+  kTunnels, kDefects, kEngine, kRoof, kSalt
+};
 
 // Integer lattice hash -> [0, 1).
 float hash01(int64_t x, int64_t y, uint32_t salt) {
@@ -85,10 +88,10 @@ struct TerrainSpec {
   double kmh_lo, kmh_hi;
 };
 constexpr std::array<TerrainSpec, kTerrainCount> kSpecs{{
-    {16e-6, 1.5e-3, 1.7, 3.0, 60.0, 20, 70},   // asphalt: class A, chip macrotexture
-    {32e-6, 0.7e-3, 1.7, 2.0, 40.0, 20, 40},   // concrete: class A/B, smooth, joints
-    {256e-6, 6.0e-3, 1.5, 1.0, 30.0, 20, 30},  // grass: class C, tufts
-    {512e-6, 4.0e-3, 1.5, 4.0, 60.0, 18, 22},  // gravel: class C/D, stones
+    {16e-6, 1.5e-3, 1.3, 3.0, 60.0, 20, 70},   // asphalt: class A, chip macrotexture
+    {32e-6, 0.7e-3, 1.3, 2.0, 40.0, 20, 40},   // concrete: class A/B, smooth, joints
+    {256e-6, 6.0e-3, 1.25, 1.0, 30.0, 20, 30}, // grass: class C, tufts
+    {512e-6, 4.0e-3, 1.25, 4.0, 60.0, 18, 22}, // gravel: class C/D, stones
 }};
 
 // A sum of plane waves: texture of one stretch.
@@ -121,7 +124,19 @@ struct Turn {
   double start, end, kappa;
 };
 
+struct Defect {
+  double start, length, height;  // raised cosine over [start, start + length), m
+};
+double smoothstep(double lo, double hi, double x) {
+  double t = std::clamp((x - lo) / (hi - lo), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
 struct Road {
+  NuisanceConfig nz;
+  uint32_t salt = 0;                        // per seed, for the nuisance fields
+  std::vector<std::array<double, 2>> tunnels;  // [start, end) of path length
+  std::vector<Defect> defects;              // in the left wheel track, sorted by start
   std::vector<Stretch> stretches;
   std::vector<Waves> waves;              // per stretch
   std::vector<double> brightness, contrast;  // camera look per stretch
@@ -139,11 +154,52 @@ struct Road {
     double f = g - double(i);
     return profile[i] * (1 - f) + profile[i + 1] * f;
   }
+  // Texture amplitude factor: wear and repairs vary along and across the road.
+  double texture_factor(double s, double l) const {
+    if (!nz.enabled || nz.texture_variation <= 0) return 1.0;
+    return std::exp(nz.texture_variation * (2.0 * value_noise(s / 5.0, l / 0.7, salt + 11) - 1.0));
+  }
+  // Wheel-track defects: the 14 cm wide band of the left tyre (l in [0.63, 0.77]).
+  double defect_height(double s, double l) const {
+    if (defects.empty() || l < 0.63 || l > 0.77) return 0.0;
+    auto it = std::upper_bound(defects.begin(), defects.end(), s, [](double v, const Defect& d) { return v < d.start; });
+    double h = 0;
+    for (int back = 0; back < 3 && it != defects.begin(); ++back) {
+      --it;
+      if (s < it->start + it->length) h += it->height * 0.5 * (1 - std::cos(2.0 * kPi * (s - it->start) / it->length));
+    }
+    return h;
+  }
   // Height of the surface; the texture only within `texture_half_width` of the centre line.
   double height(double s, double l, double texture_half_width = 1.0) const {
-    double h = longitudinal(s);
-    if (std::fabs(l) <= texture_half_width) h += waves[stretch_index(s)].eval(s, l);
+    double h = longitudinal(s) + defect_height(s, l);
+    if (std::fabs(l) <= texture_half_width) h += texture_factor(s, l) * waves[stretch_index(s)].eval(s, l);
     return h;
+  }
+  // Camera illumination (sun = 1): tunnels, tree shadows in shaded 20 m sections.
+  double illumination(double s, double l) const {
+    if (!nz.enabled) return 1.0;
+    for (const auto& t : tunnels) {
+      if (s >= t[0] - 0.5 && s < t[1] + 0.5) {  // 0.5 m dusk at each portal
+        double w = std::min(smoothstep(t[0] - 0.5, t[0] + 0.5, s), 1.0 - smoothstep(t[1] - 0.5, t[1] + 0.5, s));
+        return 1.0 - (1.0 - nz.tunnel_light) * w;
+      }
+    }
+    int64_t section = int64_t(std::floor(s / 20.0));
+    if (hash01(section, 0, salt + 13) >= nz.shade_cover) return 1.0;
+    double shade = smoothstep(0.46, 0.54, value_noise(s / 1.5, l / 1.5, salt + 17));  // soft-edged crowns
+    return 1.0 - (1.0 - nz.shade_light) * shade;
+  }
+  // Wet (darker, flatter) or dirty (lighter, flatter) spots in a wet_cover fraction of 3 m cells.
+  double wet_grey(double s, double l, double g) const {
+    if (!nz.enabled || nz.wet_cover <= 0) return g;
+    int64_t cell = int64_t(std::floor(s / 3.0));
+    float h = hash01(cell, 1, salt + 19);
+    if (h >= nz.wet_cover) return g;
+    double w = smoothstep(0.35, 0.5, value_noise(s / 0.8, l / 0.8, salt + 23));
+    bool wet = h < 0.5 * nz.wet_cover;
+    double flat = 128 + (wet ? 0.5 : 0.6) * (g - 128) + (wet ? -30.0 : 25.0);
+    return g + w * (flat - g);
   }
   double kappa(double s) const {
     for (const Turn& t : turns)
@@ -152,8 +208,10 @@ struct Road {
   }
 };
 
-Road plan_road(uint64_t seed, double max_length) {
+Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
   Road road;
+  road.nz = nz;
+  road.salt = uint32_t(splitmix64(seed ^ kSalt) >> 40);
   Rng plan(seed, kPlan), wave_rng(seed, kWaves);
   std::array<int, 4> order{0, 1, 2, 3};
   for (int i = 3; i > 0; --i) std::swap(order[i], order[plan.integer(0, i)]);
@@ -167,14 +225,14 @@ Road plan_road(uint64_t seed, double max_length) {
     st.start_m = s;
     st.end_m = s + kPatchLength * plan.integer(10, 30);
     st.terrain = terrain;
-    st.gd_n0 = spec.gd_n0 * std::pow(2.0, plan.uniform(-1, 1));
+    st.gd_n0 = spec.gd_n0 * std::pow(2.0, plan.uniform(-0.5, 0.5));
     st.texture_rms = spec.texture_rms * std::pow(spec.spread, plan.uniform(-1, 1));
     st.target_kmh = plan.uniform(spec.kmh_lo, spec.kmh_hi);
     if (plan.uniform() < 0.3) st.stop_at_m = st.start_m + plan.uniform(0.3, 0.7) * (st.end_m - st.start_m);
     road.stretches.push_back(st);
     road.waves.push_back(make_waves(spec, st.texture_rms, wave_rng));
-    road.brightness.push_back(plan.uniform(-30, 30));
-    road.contrast.push_back(plan.uniform(0.7, 1.3));
+    road.brightness.push_back(plan.uniform(-20, 20));
+    road.contrast.push_back(plan.uniform(0.85, 1.15));
     prev = terrain;
     s = st.end_m;
   }
@@ -184,6 +242,22 @@ Road plan_road(uint64_t seed, double max_length) {
     double len = turns.uniform(15, 50), radius = turns.uniform(20, 80);
     road.turns.push_back({p, p + len, (turns.uniform() < 0.5 ? -1.0 : 1.0) / radius});
     p += len + turns.uniform(30, 150);
+  }
+  if (nz.enabled) {
+    // Underpasses / tunnels on asphalt (001 Sec. 4.2: the asphalt data include tunnels), 10-40 m.
+    Rng tun(seed, kTunnels);
+    for (const Stretch& st : road.stretches) {
+      if (st.terrain != kAsphalt || tun.uniform() >= nz.tunnel_probability) continue;
+      double len = std::min(tun.uniform(10, 40), 0.8 * (st.end_m - st.start_m));
+      double a = st.start_m + tun.uniform(0.1, 0.9) * (st.end_m - st.start_m - len);
+      road.tunnels.push_back({a, a + len});
+    }
+    // Wheel-track defects: a Poisson process, 0.2-1.2 m long, height N(0, depth).
+    Rng def(seed, kDefects);
+    double rate = nz.defects_per_100m / 100.0;
+    for (double p = rate > 0 ? -std::log(std::max(def.uniform(), 1e-12)) / rate : s; p < s;
+         p += -std::log(std::max(def.uniform(), 1e-12)) / rate)
+      road.defects.push_back({p, def.uniform(0.2, 1.2), nz.defect_depth_m * def.normal()});
   }
   // Longitudinal profile: one unit ISO 8608 profile scaled by sqrt(Gd(n0)) per stretch (blended
   // over 1 m at boundaries), plus concrete joints.
@@ -243,7 +317,7 @@ float camera_texture(const Road& road, size_t k, double s, double l) {
       break;
     }
   }
-  return float(road.brightness[k]) + float(road.contrast[k]) * (g - 128) + 128;
+  return float(road.wet_grey(s, l, road.brightness[k] + road.contrast[k] * (g - 128) + 128));
 }
 
 LrfGeometry down_geometry() {
@@ -269,6 +343,26 @@ LrfGeometry forward_geometry() {
 
 }  // namespace
 
+nlohmann::json to_json(const NuisanceConfig& n) {
+  return {{"enabled", n.enabled},
+          {"texture_variation", n.texture_variation},
+          {"shade_cover", n.shade_cover},
+          {"shade_light", n.shade_light},
+          {"tunnel_probability", n.tunnel_probability},
+          {"tunnel_light", n.tunnel_light},
+          {"wet_cover", n.wet_cover},
+          {"exposure_sun_ms", n.exposure_sun_ms},
+          {"exposure_max_ms", n.exposure_max_ms},
+          {"exposure_tau_s", n.exposure_tau_s},
+          {"defects_per_100m", n.defects_per_100m},
+          {"defect_depth_m", n.defect_depth_m},
+          {"engine_accel", n.engine_accel},
+          {"wind_accel_per_mps", n.wind_accel_per_mps},
+          {"roof_noise_per_mps", n.roof_noise_per_mps},
+          {"roof_resonance", n.roof_resonance},
+          {"roof_resonance_s", n.roof_resonance_s}};
+}
+
 const char* terrain_name(int terrain) {
   static const char* names[] = {"asphalt", "concrete", "grass", "gravel"};
   return terrain >= 0 && terrain < kTerrainCount ? names[terrain] : "unknown";
@@ -289,8 +383,10 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   log.duration_s = config.minutes * 60.0;
   log.down_geo = down_geometry();
   log.fwd_geo = forward_geometry();
-  Road road = plan_road(config.seed, log.duration_s * 20.0 + 200.0);
+  const NuisanceConfig& nz = config.nuisance;
+  Road road = plan_road(config.seed, log.duration_s * 20.0 + 200.0, nz);
   log.stretches = road.stretches;
+  log.nuisances = to_json(nz);
 
   // Speed limits on a 1 m grid: the stretch's target, turns (lateral acceleration 2.5 m/s^2),
   // then braking (3 m/s^2) backwards so that every limit is reachable.
@@ -359,12 +455,31 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   QuarterCar car;
   std::vector<double> body;
   std::vector<double> acc = quarter_car_forward(car, zr, dt, &body);
-  Rng acc_noise(config.seed, kAccelNoise);
+  Rng acc_noise(config.seed, kAccelNoise), engine(config.seed, kEngine);
   log.accel_t.resize(steps);
   log.accel.resize(steps);
+  // Engine: 4-cylinder firing frequency 2 rpm / 60 and its second harmonic, amplitude ~ rpm^2;
+  // the highest of five gears (8, 14, 21, 29, 37 km/h per 1000 rpm) that keeps >= 1500 rpm.
+  static const double kKmhPer1000[] = {8, 14, 21, 29, 37};
+  double phase = 2.0 * kPi * engine.uniform();
   for (size_t i = 0; i < steps; ++i) {
     log.accel_t[i] = double(i) * dt;
-    log.accel[i] = float(acc[i] + 0.03 * acc_noise.normal());
+    double a = acc[i] + 0.03 * acc_noise.normal();
+    if (nz.enabled) {
+      double kmh = v_at[i] * 3.6, rpm = 800;
+      for (int g = 4; g >= 0; --g) {
+        double r = kmh / kKmhPer1000[g] * 1000.0;
+        if (r >= 1500 || g == 0) {
+          rpm = std::max(800.0, r);
+          break;
+        }
+      }
+      phase += 2.0 * kPi * (2.0 * rpm / 60.0) * dt;
+      double amp = nz.engine_accel * (rpm / 2000.0) * (rpm / 2000.0);
+      a += amp * (std::sin(phase) + 0.5 * std::sin(2.0 * phase + 1.0));
+      a += nz.wind_accel_per_mps * v_at[i] * engine.normal();
+    }
+    log.accel[i] = float(a);
   }
   auto step_at = [&](double t) { return std::min(steps - 1, size_t(std::llround(t / dt))); };
 
@@ -403,13 +518,17 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   }
 
   // Forward-looking laser scanner on the roof.
-  Rng fwd(config.seed, kLrfFwd);
+  Rng fwd(config.seed, kLrfFwd), roof(config.seed, kRoof);
   const LrfGeometry& gf = log.fwd_geo;
+  const double rho = nz.enabled ? std::exp(-1.0 / (75.0 * nz.roof_resonance_s)) : 0.0;
+  double z = roof.normal();  // the roof's resonance state, AR(1), unit variance
   for (double t = 0; t < log.duration_s; t += 1.0 / 75.0) {
     size_t i = step_at(t);
-    double alpha = gf.tilt_deg * kDeg + 0.002 * fwd.normal();
+    z = rho * z + std::sqrt(1 - rho * rho) * roof.normal();
+    double resonance = nz.enabled ? std::exp(nz.roof_resonance * z) : 1.0;
+    double alpha = gf.tilt_deg * kDeg + 0.002 * resonance * fwd.normal();
     double hgt = gf.height_m + body[i];
-    double sigma = 0.003 + 0.004 * std::fabs(acc[i]);
+    double sigma = (0.003 + 0.004 * std::fabs(acc[i]) + (nz.enabled ? nz.roof_noise_per_mps * v_at[i] : 0.0)) * resonance;
     log.lrf_fwd_t.push_back(t);
     for (int j = 0; j < gf.beams; ++j) {
       double ph = (gf.first_deg + gf.step_deg * j) * kDeg;
@@ -423,24 +542,45 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   }
 
   // Downward camera.
+  // Auto-exposure: the exposure E (1 in full sun) follows 1 / (mean illumination of the frame)
+  // with a first-order lag; exposure time t = clamp(E t_sun, t_sun, t_max), the rest is analogue
+  // gain G = E t_sun / t (which amplifies the noise). Motion blur: the road moves v t during the
+  // exposure, a box average over 1 cm rows. Noise sigma = G sqrt(9 + 0.21 signal / G) grey levels
+  // (6 at mid grey in sun). Saturates at 0 and 255.
   Rng cam(config.seed, kCamera);
   const int W = log.camera_width, H = log.camera_height;
-  const double pix = log.camera_pixel_m, exposure = 0.003;
+  const double pix = log.camera_pixel_m, t_sun = nz.exposure_sun_ms * 1e-3, t_max = nz.exposure_max_ms * 1e-3;
+  const double lag = nz.enabled ? 1.0 - std::exp(-1.0 / (30.0 * nz.exposure_tau_s)) : 1.0;
+  double E = -1;
+  std::vector<double> rows;
   for (double t = 0; t < log.duration_s; t += 1.0 / 30.0) {
     size_t i = step_at(t);
     double sc = s_at[i] + log.camera_footprint_m;
-    double gain = cam.uniform(0.8, 1.2), blur = v_at[i] * exposure;
-    int samples = std::clamp(int(blur / pix + 0.5), 1, 4);
+    // Metering: the mean grey of a 4 x 4 grid over the frame at E = 1 (albedo x illumination).
+    double metered = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        double sp = sc + (1.5 - a) * H * pix / 4, lp = (1.5 - b) * W * pix / 4;
+        metered += camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp) / 16.0;
+      }
+    double target = nz.enabled ? 128.0 / std::max(metered, 2.0) : 1.0;
+    E = E < 0 ? target : E + (target - E) * lag;
+    double t_exp = std::clamp(E * t_sun, t_sun, std::max(t_sun, t_max)), gain = std::max(1.0, E * t_sun / t_exp);
+    double flicker = cam.uniform(0.97, 1.03);
+    int nb = std::clamp(int(std::lround(v_at[i] * t_exp / pix)), 1, 32);
+    rows.assign(size_t(H + nb - 1) * W, 0.0);
+    for (int r = 0; r < H + nb - 1; ++r)
+      for (int c = 0; c < W; ++c) {
+        double sp = sc + (H / 2.0 - r - 0.5) * pix, lp = (W / 2.0 - c - 0.5) * pix;
+        rows[size_t(r) * W + c] = camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp);
+      }
     log.camera_t.push_back(t);
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) {
-        double sp = sc + (H / 2.0 - r - 0.5) * pix, lp = (W / 2.0 - c - 0.5) * pix;
         double g = 0;
-        for (int b = 0; b < samples; ++b) {
-          double sb = sp - blur * (double(b) / samples);
-          g += camera_texture(road, road.stretch_index(sb), sb, lp);
-        }
-        g = (g / samples - 128) * gain + 128 + 6.0 * cam.normal();
+        for (int b = 0; b < nb; ++b) g += rows[size_t(r + b) * W + c];
+        g = g / nb * E * flicker;
+        g += gain * std::sqrt(9.0 + 0.21 * std::max(0.0, g) / gain) * cam.normal();
         log.camera.push_back(uint8_t(std::clamp(std::lround(g), 0L, 255L)));
       }
   }

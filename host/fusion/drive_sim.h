@@ -45,11 +45,43 @@ const char* terrain_name(int terrain);  // "asphalt", ...
 
 constexpr double kPatchLength = 4.0;  // m, 001 Sec. 2.1.4 (the vehicle's length)
 
+// How each simulated sensor fails (001 Sec. 3.1 and 4.3.1; host/fusion/README.md, "Nuisances",
+// says which observation of 001 each models). Levels are chosen from 001's description and
+// physical plausibility, not fitted to any seed's accuracies. `enabled = false` turns them all
+// off (sun everywhere at the sunny exposure, uniform texture, no defects, engine or wind, a
+// steady roof).
+struct NuisanceConfig {
+  bool enabled = true;
+  // Surface: texture RMS varies along and across the road (wear, repairs): factor
+  // exp(texture_variation * (2 n - 1)), n value noise with cells of 5 m x 0.7 m.
+  double texture_variation = 0.35;
+  // Camera (001: "except the asphalt terrain, image-based approach produced very good rates").
+  double shade_cover = 0.35;        // fraction of the road in tree-lined (shaded) sections
+  double shade_light = 0.3;         // illumination in a shadow (sun = 1)
+  double tunnel_probability = 0.35; // per asphalt stretch: one underpass/tunnel (001 Sec. 4.2)
+  double tunnel_light = 0.08;       // illumination in a tunnel
+  double wet_cover = 0.08;          // fraction of the road with wet or dirty spots
+  double exposure_sun_ms = 1.0;     // exposure time in full sun; auto-exposure lengthens it
+  double exposure_max_ms = 8.0;     //   up to this, then raises the analogue gain
+  double exposure_tau_s = 0.3;      // auto-exposure lag (over/under-exposed frames at edges)
+  // Accelerometer (001: asphalt "often confused ... to be concrete"; speed dependence).
+  double defects_per_100m = 4.0;    // patches, cracks, manholes in the left wheel track
+  double defect_depth_m = 0.012;    // their RMS height
+  double engine_accel = 0.08;       // m/s^2 at 2000 rpm at the rear suspension (~rpm^2)
+  double wind_accel_per_mps = 0.004;// broadband body noise added per m/s of speed, m/s^2
+  // Forward scanner (001: "the tilt angle of LRF1 magnifies the vibration amplitude").
+  double roof_noise_per_mps = 0.0001;  // range noise per m/s of speed, m (on top of 3 mm + 4 mm/(m/s^2))
+  double roof_resonance = 0.4;         // roof vibration x exp(roof_resonance z(t)), z AR(1)
+  double roof_resonance_s = 0.7;       //   with this correlation time
+};
+
 struct DriveSimConfig {
   uint64_t seed = 1;
   double minutes = 2.0;
   bool write_png = true;  // camera frames as PNG under camera/ besides camera.npy
+  NuisanceConfig nuisance;
 };
+nlohmann::json to_json(const NuisanceConfig& n);
 
 // One stretch of road: [start_m, end_m) of path length, one terrain.
 struct Stretch {
@@ -91,6 +123,7 @@ struct DriveLog {
   // Ground truth at 100 Hz: path position of the reference point and the terrain under it.
   std::vector<double> truth_t, truth_s;
   std::vector<int32_t> truth_terrain;
+  nlohmann::json nuisances = nlohmann::json::object();  // the NuisanceConfig the drive was made with
 
   nlohmann::json manifest() const;
 };

@@ -24,7 +24,7 @@ struct Predicted {
 
 Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth, const std::vector<uint8_t>& test,
                         uint32_t pca, const classify::SvmParams& params, Context* ctx, Profiler* profiler,
-                        SensorOutcome& out, const char* name) {
+                        SensorOutcome& out, SensorModel& trained, const char* name) {
   std::vector<float> train_x;
   std::vector<int32_t> train_y;
   for (size_t r = 0; r < f.rows(); ++r) {
@@ -43,26 +43,18 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
   classify::PcaChoice choice;
   if (pca > 0) choice.count = std::min<uint32_t>({pca, f.dims, uint32_t(train_y.size() - 1)});
   classify::check_finite(f.x, f.dims, std::string(name) + " features");
-  classify::Preprocessor pre =
-      classify::fit_preprocessor(train_x, f.dims, {}, classify::Normalisation::MinMax, choice);
+  trained.pre = classify::fit_preprocessor(train_x, f.dims, {}, classify::Normalisation::MinMax, choice);
+  const classify::Preprocessor& pre = trained.pre;
   out.dims_out = pre.out_dims;
   std::vector<float> train_p = pre.apply_cpu(train_x);
-  classify::SvmModel model = classify::svm_fit(train_p, pre.out_dims, train_y, params);
+  trained.svm = classify::svm_fit(train_p, pre.out_dims, train_y, params);
+  const classify::SvmModel& model = trained.svm;
   std::vector<float> all_p =
       ctx ? classify::preprocess_vulkan(*ctx, pre, f.x, profiler) : pre.apply_cpu(f.x);
   classify::SvmPrediction pred =
       ctx ? classify::svm_predict_vulkan(*ctx, model, all_p, profiler) : classify::svm_predict_cpu(model, all_p);
   Predicted p;
-  p.probs.assign(f.rows() * kTerrainCount, 0.0f);
-  p.label.resize(f.rows());
-  const auto& labels = model.labels();
-  for (size_t r = 0; r < f.rows(); ++r) {
-    int best = 0;
-    for (size_t c = 0; c < labels.size(); ++c) p.probs[r * kTerrainCount + labels[c]] = float(pred.probabilities[r * labels.size() + c]);
-    for (int k = 1; k < kTerrainCount; ++k)
-      if (p.probs[r * kTerrainCount + k] > p.probs[r * kTerrainCount + best]) best = k;
-    p.label[r] = best;
-  }
+  terrain_probabilities(model, pred, p.label, p.probs);
   return p;
 }
 
@@ -81,6 +73,21 @@ std::string percent(double v) {
 }
 
 }  // namespace
+
+void terrain_probabilities(const classify::SvmModel& model, const classify::SvmPrediction& pred,
+                           std::vector<int32_t>& label, std::vector<float>& probs) {
+  const auto& labels = model.labels();
+  size_t rows = labels.empty() ? 0 : pred.probabilities.size() / labels.size();
+  probs.assign(rows * kTerrainCount, 0.0f);
+  label.resize(rows);
+  for (size_t r = 0; r < rows; ++r) {
+    int best = 0;
+    for (size_t c = 0; c < labels.size(); ++c) probs[r * kTerrainCount + labels[c]] = float(pred.probabilities[r * labels.size() + c]);
+    for (int k = 1; k < kTerrainCount; ++k)
+      if (probs[r * kTerrainCount + k] > probs[r * kTerrainCount + best]) best = k;
+    label[r] = best;
+  }
+}
 
 std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction) {
   if (!(train_fraction > 0 && train_fraction < 1)) throw std::invalid_argument("--train-fraction must be in (0, 1)");
@@ -107,10 +114,11 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   r.truth = f.truth;
   r.test_mask = test_mask_for(f.truth, config.train_fraction);
   std::array<Predicted, kSensorCount> pred;
+  r.models = std::make_shared<TrainedModels>();
   for (int s = 0; s < kSensorCount; ++s) {
     auto t0 = Clock::now();
     pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config.svm, ctx, profiler, r.sensor[s],
-                            sensor_key(s));
+                            (*r.models)[s], sensor_key(s));
     r.sensor[s].classify_ms = ms_since(t0);
     r.sensor[s].feature_ms = f.feature_ms[s];
   }

@@ -12,6 +12,7 @@
 // scanners; capped at the feature count and at training rows - 1.
 #pragma once
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 
 #include "host/classify/svm.h"
 #include "host/fusion/fusion.h"
+#include "host/fusion/patch_classifier.h"
 #include "host/fusion/sensor_features.h"
 
 namespace vkt::fusion {
@@ -46,9 +48,15 @@ struct FuseResult {
   ChainMrfResult mrf;
   Accuracy fused, vote;  // chain MRF; plain majority vote of the four sensors' patch labels
   double fusion_ms = 0;  // majority votes + chain MRF
+  std::shared_ptr<TrainedModels> models;  // each sensor's normalisation, PCA and SVM
   nlohmann::json to_json() const;
   std::string markdown_table() const;
 };
+
+// An SVM prediction as probabilities in terrain order (rows x 4; terrains the model lacks get 0)
+// and labels = their argmax (ties to the smaller terrain id).
+void terrain_probabilities(const classify::SvmModel& model, const classify::SvmPrediction& pred,
+                           std::vector<int32_t>& label, std::vector<float>& probs);
 
 // First train_fraction of each terrain's patches (in order) -> 0 in the returned test mask.
 std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction);

@@ -40,11 +40,17 @@ std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, 
   opt.dx = dx;
   opt.detrend = spectral::Detrend::Linear;
   if (profiles.empty()) return {};
-  if (ctx) return spectral::binned_spectrum_vulkan(*ctx, profiles, length, opt, grid, profiler);
-  Profiler::CpuScope s(profiler, region);
-  auto spec = spectral::spectrum_cpu(profiles, length, opt);
-  auto bins = spectral::bin_spectrum_cpu(spec, length, dx, grid);
-  return std::vector<float>(bins.begin(), bins.end());
+  std::vector<float> out;
+  if (ctx) {
+    out = spectral::binned_spectrum_vulkan(*ctx, profiles, length, opt, grid, profiler);
+  } else {
+    Profiler::CpuScope s(profiler, region);
+    auto spec = spectral::spectrum_cpu(profiles, length, opt);
+    auto bins = spectral::bin_spectrum_cpu(spec, length, dx, grid);
+    out.assign(bins.begin(), bins.end());
+  }
+  flush_psd_rounding(out, grid.count());
+  return out;
 }
 
 SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<double>& x, size_t patches,
@@ -81,12 +87,8 @@ SensorFeatures camera_features(const DriveLog& log, const std::vector<double>& x
   size_t frames = log.camera_t.size();
   int H = log.camera_height, W = log.camera_width;
   texture::LevelBatch batch = texture::quantize_u8(log.camera, frames, H, W, c.glcm_levels);
-  texture::GlcmOptions opt;
-  std::vector<int> d{1};
-  std::vector<double> angles{0, 45, 90, 135};
-  opt.offsets = texture::offsets_from(d, angles);
-  opt.symmetric = true;
-  opt.average = false;
+  texture::GlcmOptions opt = camera_glcm_options();
+  const size_t angles = 4;
   texture::Conventions conv = texture::paper_conventions();
   std::vector<float> all;  // [frame * angle][kFeatureCount]
   if (ctx) {
@@ -100,7 +102,7 @@ SensorFeatures camera_features(const DriveLog& log, const std::vector<double>& x
   std::vector<int> which = texture::parse_features("all");
   std::vector<float> sel = texture::select_features<float>(all, which);  // [frame * angle][20]
   SensorFeatures out;
-  out.dims = uint32_t(which.size() * angles.size());
+  out.dims = uint32_t(which.size() * angles);
   out.x = std::move(sel);  // frame-major, then angle, then feature: already frames x 80
   for (size_t f = 0; f < frames; ++f)
     out.patch.push_back(patch_of(interp(log.accel_t, x, log.camera_t[f]) + log.camera_footprint_m, patches));
@@ -135,6 +137,26 @@ SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<
 }
 
 }  // namespace
+
+texture::GlcmOptions camera_glcm_options() {
+  texture::GlcmOptions o;
+  std::vector<int> d{1};
+  std::vector<double> angles{0, 45, 90, 135};
+  o.offsets = texture::offsets_from(d, angles);
+  o.symmetric = true;
+  o.average = false;
+  return o;
+}
+
+void flush_psd_rounding(std::vector<float>& psd, size_t bins) {
+  if (bins == 0) return;
+  for (size_t r = 0; r + bins <= psd.size(); r += bins) {
+    float top = 0;
+    for (size_t b = 0; b < bins; ++b) top = std::max(top, std::fabs(psd[r + b]));
+    for (size_t b = 0; b < bins; ++b)
+      if (std::fabs(psd[r + b]) < 1e-6f * top) psd[r + b] = 0.0f;
+  }
+}
 
 const char* sensor_key(int sensor) {
   static const char* keys[] = {"accelerometer", "camera", "lrf1", "lrf2"};

@@ -31,6 +31,7 @@
 
 #include "host/fusion/drive_sim.h"
 #include "host/spectral/spectrum.h"
+#include "host/texture/glcm.h"
 #include "runtime/vkt.h"
 
 namespace vkt::fusion {
@@ -68,6 +69,16 @@ std::vector<double> odometry(const DriveLog& log);
 // Rows with fewer than 8 points in the ROI are dropped; `kept` receives the kept scan indices.
 std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g, size_t samples,
                                     std::vector<size_t>& kept);
+
+// The camera's GLCM options (001 Sec. 2.2): distance 1 at 0, 45, 90, 135 degrees, symmetric,
+// one matrix per angle.
+texture::GlcmOptions camera_glcm_options();
+
+// Per row of `bins` PSD values: values below 1e-6 of the row's largest are set to 0. They are
+// below float32's resolution of the spectrum (the DC bin after the linear detrend is ~1e-39 in
+// the double CPU reference and ~1e-18 on the device), and [0,1] normalisation would blow that
+// rounding noise up to a feature. Both backends apply it.
+void flush_psd_rounding(std::vector<float>& psd, size_t bins);
 
 // ctx null: CPU reference for every pass.
 DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& config, Context* ctx,

@@ -67,11 +67,19 @@ TEST(DriveSim, SensorRatesAndShapesAreThoseOf001) {
   for (float a : log.accel) ASSERT_TRUE(std::isfinite(a));
 }
 
+// One minute, all four terrains (shared: simulating costs seconds on the CI's two cores).
+const DriveLog& minute_drive() {
+  static DriveLog log = [] {
+    DriveSimConfig c;
+    c.seed = 11;
+    c.minutes = 1.0;
+    return simulate_drive(c);
+  }();
+  return log;
+}
+
 TEST(DriveSim, SpeedsStayWithinEachTerrainsRangeWithStartsAndStops) {
-  DriveSimConfig c;
-  c.seed = 3;
-  c.minutes = 1.0;
-  DriveLog log = simulate_drive(c);
+  const DriveLog& log = minute_drive();
   const double kmh_max[4] = {70, 40, 30, 22};
   bool stopped_after_start = false;
   for (size_t i = 1; i < log.truth_t.size(); ++i) {
@@ -95,10 +103,7 @@ TEST(DriveSim, SpeedsStayWithinEachTerrainsRangeWithStartsAndStops) {
 
 // Detrended RMS of the downward scanner's region of interest, per terrain.
 TEST(DriveSim, RougherTerrainsGiveRougherLateralProfiles) {
-  DriveSimConfig c;
-  c.seed = 11;
-  c.minutes = 1.0;
-  DriveLog log = simulate_drive(c);
+  const DriveLog& log = minute_drive();
   double sum[4] = {}, n[4] = {};
   for (size_t k = 0; k < log.lrf_down_t.size(); ++k) {
     size_t i = std::min(log.truth_t.size() - 1, size_t(log.lrf_down_t[k] * 100));

@@ -1,0 +1,86 @@
+// Pipeline B per road patch on the device, everything resident (issue 8, "Speed"): what a
+// vehicle runs every 4 m. Built once from the trained per-sensor models (pipeline.h); per patch:
+//   accelerometer  the patch's road profile (profile_samples heights; the quarter-car inverse
+//                  runs on the host before) -> PSD on 0:150:0.5 (host/spectral SpectrumPlan)
+//   lrf1, lrf2     the patch's raw scans -> lateral profiles (host, lateral_profiles) -> one PSD
+//                  per scan on 0:35:0.1 (SpectrumPlan) -> their mean (host)
+//   camera         the patch's frames -> 16 grey levels -> GLCM features (host/texture GlcmVulkan)
+//   each sensor    [0,1] normalisation and PCA (classify::PreprocessPass) and the SVM with
+//                  probabilities (classify::SvmPredictor: pipeline and support vectors uploaded
+//                  once), then the camera's frames vote (majority_vote)
+//   fusion         the patch joins a window of the last `window` patches, chain MRF by ICM on
+//                  the window (fusion.h); the fused label of the newest patch is reported.
+// Plans are cached per row count (scan and frame counts vary with speed). Features, PCA and
+// SVM are the same definitions as extract_features + run_fusion (a test checks the labels
+// against the CPU reference path). Stage wall times of the last patch are kept for the bench.
+#pragma once
+#include <array>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "host/classify/preprocess.h"
+#include "host/classify/svm.h"
+#include "host/fusion/fusion.h"
+#include "host/fusion/sensor_features.h"
+
+namespace vkt::texture {
+class GlcmVulkan;
+}
+
+namespace vkt::fusion {
+
+// One sensor's trained stage: normalisation + PCA, and the SVM on its output.
+struct SensorModel {
+  classify::Preprocessor pre;
+  classify::SvmModel svm;
+};
+using TrainedModels = std::array<SensorModel, kSensorCount>;
+
+struct PatchInput {
+  std::vector<float> road;                     // profile_samples heights, m
+  std::vector<float> lrf_down, lrf_fwd;        // scans x beams raw ranges, m
+  std::vector<uint8_t> frames;                 // frames x H x W grey
+  int height = 64, width = 64;
+};
+
+struct PatchOutput {
+  std::array<int32_t, kSensorCount> label{};    // per sensor, -1 = no sample
+  std::array<float, kSensorCount> confidence{};
+  int32_t fused = -1;
+};
+
+struct PatchStageMs {
+  std::array<double, kSensorCount> features{}, classify{};  // classify = preprocess + SVM + vote
+  double fusion = 0, total = 0;
+};
+
+class PatchClassifier {
+ public:
+  // models must outlive the classifier. ctx null: the CPU reference of every stage
+  // (spectrum_cpu, glcm_cpu + features_cpu, Preprocessor::apply_cpu, svm_predict_cpu).
+  PatchClassifier(Context* ctx, const TrainedModels& models, const FeatureConfig& features,
+                  const LrfGeometry& down, const LrfGeometry& fwd, size_t window = 32);
+  ~PatchClassifier();
+  PatchOutput classify(const PatchInput& patch);
+  // The features alone (per sensor: rows x dims), as extract_features would give them.
+  std::array<std::vector<float>, kSensorCount> features(const PatchInput& patch);
+  const PatchStageMs& last_ms() const { return ms_; }
+
+ private:
+  struct Sensor;
+  std::vector<float> psd(size_t rows, size_t length, double dx, const spectral::BinGrid& grid,
+                         const std::vector<float>& profiles, std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache);
+  Context* ctx_;
+  const TrainedModels& models_;
+  FeatureConfig fc_;
+  LrfGeometry down_, fwd_;
+  size_t window_;
+  std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>> road_plans_, down_plans_, fwd_plans_;
+  std::map<size_t, std::unique_ptr<texture::GlcmVulkan>> glcm_;
+  std::array<std::unique_ptr<Sensor>, kSensorCount> sensor_;
+  std::array<PatchLabels, kSensorCount> chain_;
+  PatchStageMs ms_;
+};
+
+}  // namespace vkt::fusion

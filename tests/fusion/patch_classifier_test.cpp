@@ -1,0 +1,141 @@
+// Pipeline B on both backends: the fused labels of run_fusion on the CPU reference and on
+// Vulkan, and the resident per-patch path (PatchClassifier) on the device against its CPU
+// reference, on a small simulated drive; and the per-patch path's bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "host/fusion/drive_sim.h"
+#include "host/fusion/patch_classifier.h"
+#include "host/fusion/pipeline.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt::fusion {
+namespace {
+
+struct SmallDrive {
+  DriveLog log;
+  FuseConfig config;
+  FuseResult cpu;
+};
+const SmallDrive& small_drive() {
+  static SmallDrive d = [] {
+    SmallDrive d;
+    DriveSimConfig c;
+    c.seed = 3;
+    c.minutes = 0.45;
+    d.log = simulate_drive(c);
+    d.config.train_fraction = 0.3;
+    d.cpu = run_fusion(d.log, d.config, nullptr);
+    return d;
+  }();
+  return d;
+}
+
+// Labels of two backends agree, except on near-ties: where they differ, neither backend was sure.
+void expect_same_labels(const PatchLabels& a, const PatchLabels& b, const char* what, size_t& differing) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (size_t j = 0; j < a.size(); ++j) {
+    if (a.label[j] == b.label[j]) continue;
+    ++differing;
+    EXPECT_LT(std::max(a.confidence[j], b.confidence[j]), 0.75f)
+        << what << " patch " << j << ": " << a.label[j] << " vs " << b.label[j] << " with a clear margin";
+  }
+}
+
+class FusionBackends : public test::VulkanTest {};
+
+TEST_F(FusionBackends, FusedLabelsOfCpuAndVulkanAgree) {
+  const SmallDrive& d = small_drive();
+  FuseResult gpu = run_fusion(d.log, d.config, &ctx());
+  ASSERT_EQ(gpu.patches, d.cpu.patches);
+  ASSERT_GT(gpu.patches, 30u);
+  size_t differing = 0;
+  for (int s = 0; s < kSensorCount; ++s)
+    expect_same_labels(d.cpu.sensor[s].patches, gpu.sensor[s].patches, sensor_key(s), differing);
+  EXPECT_LE(differing, gpu.patches / 20) << "sensor labels differ on more than 5 % of the patches";
+  size_t fused_differ = 0;
+  for (size_t j = 0; j < gpu.patches; ++j) fused_differ += gpu.mrf.labels[j] != d.cpu.mrf.labels[j];
+  if (differing == 0) {
+    EXPECT_EQ(fused_differ, 0u) << "same sensor labels, different fused labels";
+  }
+  EXPECT_LE(fused_differ, gpu.patches / 20);
+  EXPECT_NEAR(gpu.fused.average, d.cpu.fused.average, 0.05);
+}
+
+// Patch j's raw data: frames and scans whose footprint lies on the patch; a synthetic road profile
+// (the quarter-car inverse runs on the host before the per-patch path).
+PatchInput patch_input(const DriveLog& log, size_t j) {
+  PatchInput p;
+  std::vector<double> x = odometry(log);
+  auto in_patch = [&](double t, double footprint) {
+    size_t i = std::min(x.size() - 1, size_t(std::lround(t * log.accel_hz)));
+    return std::floor((x[i] + footprint) / kPatchLength) == double(j);
+  };
+  for (size_t f = 0; f < log.camera_t.size(); ++f)
+    if (in_patch(log.camera_t[f], log.camera_footprint_m))
+      p.frames.insert(p.frames.end(), log.camera.begin() + f * 64 * 64, log.camera.begin() + (f + 1) * 64 * 64);
+  for (size_t k = 0; k < log.lrf_down_t.size(); ++k)
+    if (in_patch(log.lrf_down_t[k], log.down_geo.footprint_m))
+      p.lrf_down.insert(p.lrf_down.end(), log.lrf_down.begin() + k * 541, log.lrf_down.begin() + (k + 1) * 541);
+  for (size_t k = 0; k < log.lrf_fwd_t.size(); ++k)
+    if (in_patch(log.lrf_fwd_t[k], log.fwd_geo.footprint_m))
+      p.lrf_fwd.insert(p.lrf_fwd.end(), log.lrf_fwd.begin() + k * 201, log.lrf_fwd.begin() + (k + 1) * 201);
+  p.road.resize(FeatureConfig{}.profile_samples);
+  for (size_t m = 0; m < p.road.size(); ++m) p.road[m] = float(1e-3 * std::sin(0.01 * double(m * (j + 1))));
+  return p;
+}
+
+TEST_F(FusionBackends, ResidentPatchPathMatchesItsCpuReference) {
+  const SmallDrive& d = small_drive();
+  FeatureConfig fc;
+  PatchClassifier gpu(&ctx(), *d.cpu.models, fc, d.log.down_geo, d.log.fwd_geo);
+  PatchClassifier cpu(nullptr, *d.cpu.models, fc, d.log.down_geo, d.log.fwd_geo);
+  size_t differing = 0, checked = 0;
+  for (size_t j : {3u, 11u, 19u, 27u}) {
+    PatchInput p = patch_input(d.log, j);
+    ASSERT_FALSE(p.frames.empty()) << j;
+    auto fg = gpu.features(p), fr = cpu.features(p);
+    for (int s = 0; s < kSensorCount; ++s) {
+      ASSERT_EQ(fg[s].size(), fr[s].size()) << sensor_key(s);
+      EXPECT_LT(test::normwise_relative_error(fg[s], fr[s]), 1e-4) << sensor_key(s) << " patch " << j;
+    }
+    PatchOutput a = gpu.classify(p), b = cpu.classify(p);
+    for (int s = 0; s < kSensorCount; ++s) {
+      ++checked;
+      EXPECT_NEAR(a.confidence[s], b.confidence[s], 0.01) << sensor_key(s) << " patch " << j;
+      if (a.label[s] != b.label[s]) {
+        ++differing;
+        EXPECT_LT(std::max(a.confidence[s], b.confidence[s]), 0.75f) << sensor_key(s) << " patch " << j;
+      }
+    }
+    EXPECT_EQ(a.fused, b.fused) << "patch " << j;
+    EXPECT_GT(gpu.last_ms().total, 0.0);
+  }
+  EXPECT_LE(differing, checked / 8);
+}
+
+TEST(PatchClassifierInput, BadShapesAreRejected) {
+  const SmallDrive& d = small_drive();
+  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log.down_geo, d.log.fwd_geo);
+  PatchInput p = patch_input(d.log, 5);
+  PatchInput bad = p;
+  bad.road.resize(100);
+  EXPECT_THROW(cpu.classify(bad), std::invalid_argument);
+  bad = p;
+  bad.lrf_fwd.push_back(1.0f);
+  EXPECT_THROW(cpu.classify(bad), std::invalid_argument);
+  bad = p;
+  bad.frames.resize(bad.frames.size() - 7);
+  EXPECT_THROW(cpu.classify(bad), std::invalid_argument);
+  // A patch without scans or frames still classifies what it has.
+  bad = p;
+  bad.lrf_down.clear();
+  PatchOutput o = cpu.classify(bad);
+  EXPECT_EQ(o.label[kLrfDown], -1);
+  EXPECT_GE(o.label[kCamera], 0);
+}
+
+}  // namespace
+}  // namespace vkt::fusion
