@@ -5,8 +5,11 @@
 //                                   (at 256 levels Vulkan took ~60 s on lavapipe: left out)
 // Vulkan timings are wall-clock per call of GlcmVulkan::run (upload, counting, normalisation,
 // features, download; buffers allocated once, as a robot would), real time. Every benchmark
-// first checks the Vulkan features against the CPU reference (1e-5 normwise per feature;
-// cluster shade 1e-4, see feature_errors).
+// first checks the Vulkan features against the CPU reference (1e-5 normwise per feature,
+// cluster shade included; its error is also reported on its own).
+// VKT_BENCH_PROFILE=1: per-pass table, median / minimum wall and process CPU time of the row and
+// private counting methods, interleaved (VKT_BENCH_REPS runs each, default 40), on stderr.
+// VKT_GLCM_COUNT=atomic|private|rows forces the counting method of the timed pipeline.
 // Target (issue 6): BM_GlcmImage_Vulkan/256 <= 10 ms on lavapipe.
 // Run: bin/bench_texture --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -73,8 +76,8 @@ double median(std::vector<double> v) {
 
 // Per-feature normwise relative error of `gpu` against the double reference; the worst over
 // all features but cluster shade, which is reported on its own: on near-symmetric textures it
-// is a small difference of large terms, and float32 sums lose up to ~5e-5 of it (known
-// limitation, host/texture/README.md). It must stay below 1e-4.
+// is a small difference of large terms (float32 sums lost ~5e-5 of it before the float-float
+// moments). Both must stay below 1e-5.
 struct Errors {
   double worst = 0, shade = 0;
   std::string worst_name;
@@ -113,7 +116,7 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
   GlcmVulkan gpu(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, method);
   auto got = gpu.run(batch);
   Errors err = feature_errors(got, features_cpu(glcm_cpu(batch, opt), L, conv));
-  if (!(err.worst < 1e-5) || !(err.shade < 1e-4)) {
+  if (!(err.worst < 1e-5) || !(err.shade < 1e-5)) {
     state.SkipWithError(("Vulkan disagrees with the CPU reference: " + err.worst_name + " " +
                          std::to_string(err.worst) + ", cluster_shade " + std::to_string(err.shade)).c_str());
     return;

@@ -93,8 +93,24 @@ float kl_g(float d) {
   if (d <= -1.0) return 1.0;  // p = 0
   float z = d / (2.0 + d);
   if (abs(z) < 0.3) {
-    float s = 0.0;
-    for (int k = 16; k >= 0; --k) s = s * z + 1.0 / float(2 * ((k + 1) / 2) + 1);
+    // Horner on c_k = 1 / (2 ceil(k / 2) + 1), k = 16 .. 0 (unrolled: no loop iterations).
+    float s = 1.0 / 17.0;
+    s = s * z + 1.0 / 17.0;
+    s = s * z + 1.0 / 15.0;
+    s = s * z + 1.0 / 15.0;
+    s = s * z + 1.0 / 13.0;
+    s = s * z + 1.0 / 13.0;
+    s = s * z + 1.0 / 11.0;
+    s = s * z + 1.0 / 11.0;
+    s = s * z + 1.0 / 9.0;
+    s = s * z + 1.0 / 9.0;
+    s = s * z + 1.0 / 7.0;
+    s = s * z + 1.0 / 7.0;
+    s = s * z + 1.0 / 5.0;
+    s = s * z + 1.0 / 5.0;
+    s = s * z + 1.0 / 3.0;
+    s = s * z + 1.0 / 3.0;
+    s = s * z + 1.0;
     return 2.0 * z * z * s / (1.0 - z);
   }
   return (1.0 + d) * log(1.0 + d) - d;

@@ -31,7 +31,8 @@
 //  ASM                  sum p^2                                    Haralick f1; skimage
 // HX, HY: entropies of px, py; HXY the entropy of p; HXY1 = -sum p log(px py),
 // HXY2 = -sum px py log(px py) (both equal HX + HY, so HXY - HXY1 is minus the mutual
-// information; the GPU computes that mutual information directly, which is more accurate).
+// information; the GPU sums it as sum q g(p/q - 1), q = px py, g(d) = (1+d) log(1+d) - d >= 0,
+// which does not cancel for near-independent images).
 // (*) 002 prints sigma_i as a variance (Eq. 5); we divide by standard deviations as Haralick,
 //     MATLAB and skimage do (bounded in [-1, 1]); Correlation::Variance gives 002's literal form.
 //     A constant marginal (sx or sy = 0) gives Conventions::constant_correlation (default 1, as

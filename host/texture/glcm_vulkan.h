@@ -1,8 +1,10 @@
-// The Vulkan GLCM pipeline: shaders/glcm_count.comp (integer atomics) and glcm_features.comp
-// (one workgroup per matrix, reading the integer counts: symmetrisation, normalisation and
-// averaging happen there), all in one command list; glcm_normalize.comp writes the normalised
-// float matrices only when the caller asks for them. Same results as glcm_cpu + features_cpu (host/texture/glcm.h, features.h) in
-// float: within 1e-5 relative per feature (tests/texture).
+// The Vulkan GLCM pipeline: a counting pass (shaders/glcm_count.comp with atomics on GPUs;
+// glcm_count_private.comp + glcm_reduce_bands.comp or glcm_count_rows.comp on CPU devices, see
+// CountMethod) and glcm_features.comp (one workgroup per matrix, reading the integer counts:
+// symmetrisation, normalisation and averaging happen there), all in one command list;
+// glcm_normalize.comp writes the normalised float matrices only when the caller asks for them.
+// Same results as glcm_cpu + features_cpu (host/texture/glcm.h, features.h) in float: within
+// 1e-5 relative per feature (tests/texture; ~1e-7 measured, float-float moments).
 //
 // Memory: the raw counts of a chunk of images take images x offsets x L^2 x 4 bytes; big
 // batches at many levels are processed in chunks of at most kChunkBytes (and at most 65535
@@ -46,14 +48,14 @@ struct FeaturesPush {
 static_assert(sizeof(FeaturesPush) == 48);
 
 // How the counting pass avoids conflicts. Atomic: one invocation per pixel, atomicAdd into the
-// matrices (GPUs). Private: one invocation per (offset, row band, image) counting serially
-// into a histogram it owns, bands summed afterwards (CPU devices such as lavapipe, where
-// atomics cost ~50 ns and few long invocations are cheap). Auto: Private on CPU devices,
-// Atomic elsewhere. lavapipe stops any shader loop after 65535 iterations (gallivm's loop
-// limit, counted over the whole invocation), so a private invocation counts at most
-// kMaxSerialPairs pairs: big images are split into more bands.
+// matrices (GPUs). Private: invocations (image, row band, offset), eight per workgroup, count
+// serially into histograms they own, bands summed afterwards (no atomics: lavapipe's cost ~17
+// cycles per lane). Rows: a workgroup's eight invocations are row bands of one matrix and add
+// into it atomically (nothing to sum). Auto: Atomic on GPUs; on CPU devices Private when
+// L <= 64 or when no bands are needed, else Rows. lavapipe stops a shader's loops after 65535
+// iterations in all (gallivm's loop limiter), so the CPU passes split images into row bands
+// whose rows + rows x ceil(width / 4) stay under kMaxLoopIterations.
 enum class CountMethod { Auto, Atomic, Private, Rows };
-constexpr size_t kMaxSerialPairs = 4 * 60000;  // the private pass counts 4 pairs per iteration
 constexpr size_t kMaxLoopIterations = 60000;   // below lavapipe's 65,535, with a margin
 
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
