@@ -14,6 +14,7 @@ layout(push_constant) uniform Push {
   uint bands;
   uint count;
   uint first;
+  uint live;  // bands from here on are above Nyquist: 0 without reading a rule
 } pc;
 
 const uint kNoBin = 0xffffffffu;
@@ -39,11 +40,15 @@ void main() {
   if (profile >= pc.count) return;
   uint base = profile * pc.bins, out_base = profile * pc.bands;
   if ((pc.bands & 3u) == 0u) {  // rows of whole vec4s: one store per four bands
-    for (uint b = 0u; b < pc.bands; b += 4u) {
+    uint b = 0u;
+    for (; b < pc.live; b += 4u) {
       B4[(out_base + b) / 4u] = vec4(band_value(b, base), band_value(b + 1u, base),
                                      band_value(b + 2u, base), band_value(b + 3u, base));
     }
+    for (; b < pc.bands; b += 4u) B4[(out_base + b) / 4u] = vec4(0.0);
   } else {
-    for (uint b = 0u; b < pc.bands; ++b) B[out_base + b] = band_value(b, base);
+    uint b = 0u;
+    for (; b < pc.live; ++b) B[out_base + b] = band_value(b, base);
+    for (; b < pc.bands; ++b) B[out_base + b] = 0.0;
   }
 }

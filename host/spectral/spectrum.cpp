@@ -241,6 +241,10 @@ struct BinPush {
   uint32_t bins, bands, count, first;
 };
 static_assert(sizeof(BinPush) == 16);
+struct BinLanePush {
+  uint32_t bins, bands, count, first, active;
+};
+static_assert(sizeof(BinLanePush) == 20);
 static_assert(sizeof(BandRule) == 16);
 
 uint32_t log2_of(size_t v) { return uint32_t(std::countr_zero(v)); }
@@ -263,6 +267,7 @@ struct SpectrumPlan::Impl {
   Buffer<float> input, detrended, twiddle, spectrum, power;
   std::optional<Buffer<float>> scratch_a, scratch_b;  // global-memory FFT only
   std::optional<Buffer<BandRule>> rules;
+  uint32_t active_bands = 0;  // bands after these are above Nyquist (all 0)
   std::optional<Buffer<float>> binned;
   std::unique_ptr<Kernel> k_detrend, k_fft, k_stage, k_post, k_psd, k_bin;
   std::unique_ptr<Kernel> k_psd_reg;  // registers path: detrend + window + FFT + PSD in one pass
@@ -290,6 +295,8 @@ struct SpectrumPlan::Impl {
     if (cfg.bins) {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
       rules.emplace(ctx, std::span<const BandRule>(r));
+      active_bands = uint32_t(r.size());
+      while (active_bands > 0 && r[active_bands - 1].count == 0 && r[active_bands - 1].lo == kNoBin) --active_bands;
       binned.emplace(ctx, cfg.count * r.size());
       k_bin = lane_fft ? std::make_unique<Kernel>(ctx, "psd_bin_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
                        : std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
@@ -468,7 +475,8 @@ struct SpectrumPlan::Impl {
     uint32_t bands = uint32_t(rules->size()), count = uint32_t(cfg.count);
     if (lane_fft) {  // psd_bin_lane: one invocation per profile
       for (uint32_t first = 0; first < count; first += chunk) {
-        list.dispatch(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, first},
+        list.dispatch(*k_bin, {&power, &*rules, &*binned},
+                      BinLanePush{uint32_t(bins), bands, count, first, active_bands},
                       {std::min<uint32_t>(chunk, count - first), 1, 1});
       }
     } else {
