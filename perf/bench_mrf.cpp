@@ -3,9 +3,10 @@
 //                                     (the feature energies of a simulated rural scan), one
 //                                     submission each; gibbs_chromatic vs the naive
 //                                     one-invocation-per-cell gibbs_naive, same labels.
-//   BM_ScanToLabels                   TerrainClassifier::classify: a ~120k-point scan in memory ->
-//                                     labels in memory, 200 x 200 cells, 100 sweeps (the 67 ms
-//                                     target: mean and max_ms).
+//   BM_ScanToLabels/cpu:0, /cpu:1     TerrainClassifier::classify on Vulkan and on the CPU
+//                                     reference path: a ~120k-point scan in memory -> labels in
+//                                     memory, 200 x 200 cells, 100 sweeps, 60 timed scans (the
+//                                     67 ms target: mean and max_ms; also median_ms, first_ms).
 // Every benchmark checks its labels against the CPU reference before timing.
 // Run: build/bin/bench_mrf --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -84,33 +85,49 @@ void BM_Sweeps(benchmark::State& state) {
 }
 BENCHMARK(BM_Sweeps)->Arg(0)->Arg(1)->ArgName("naive")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
+// Arg 0: Vulkan, 1: the CPU reference path (Feature sweeps), same scan, same schedule. Every
+// iteration is timed on its own: median_ms, max_ms over the iterations (>= 50), and first_ms =
+// the first classify() of a freshly constructed classifier (the constructor warms it up).
 void BM_ScanToLabels(benchmark::State& state) {
   auto& ctx = context();
   const auto& scan = rural_scan();
+  const bool cpu_path = state.range(0) == 1;
   mrf::ClassifierOptions o;
   o.mrf = fixed_100_sweeps();
   o.max_points = scan.points.size();
-  mrf::TerrainClassifier gpu(&ctx, grid::ClassModel::builtin(), o), cpu(nullptr, grid::ClassModel::builtin(), o);
-  auto a = gpu.classify(scan.points).labels;
-  std::vector<uint8_t> got(a.begin(), a.end());
-  auto b = cpu.classify(scan.points).labels;
-  size_t same = 0;
-  for (size_t i = 0; i < got.size(); ++i) same += got[i] == b[i];
-  if (double(same) < 0.995 * double(got.size())) {
-    state.SkipWithError("labels differ from the CPU reference on more than 0.5 % of the cells");
-    return;
+  auto t_construct = std::chrono::steady_clock::now();
+  mrf::TerrainClassifier classifier(cpu_path ? nullptr : &ctx, grid::ClassModel::builtin(), o);
+  auto t_first = std::chrono::steady_clock::now();
+  auto a = classifier.classify(scan.points).labels;
+  double first_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_first).count();
+  double construct_ms = std::chrono::duration<double, std::milli>(t_first - t_construct).count();
+  if (!cpu_path) {
+    std::vector<uint8_t> got(a.begin(), a.end());
+    mrf::TerrainClassifier reference(nullptr, grid::ClassModel::builtin(), o);
+    auto b = reference.classify(scan.points).labels;
+    size_t same = 0;
+    for (size_t i = 0; i < got.size(); ++i) same += got[i] == b[i];
+    if (double(same) < 0.995 * double(got.size())) {
+      state.SkipWithError("labels differ from the CPU reference on more than 0.5 % of the cells");
+      return;
+    }
   }
-  double max_ms = 0;
+  std::vector<double> times;
+  times.reserve(state.max_iterations);
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(gpu.classify(scan.points).labels.data());
-    max_ms = std::max(max_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(classifier.classify(scan.points).labels.data());
+    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  state.counters["max_ms"] = max_ms;
+  std::sort(times.begin(), times.end());
+  state.counters["median_ms"] = times[times.size() / 2];
+  state.counters["max_ms"] = times.back();
+  state.counters["first_ms"] = first_ms;
+  state.counters["construct_ms"] = construct_ms;
   state.counters["points"] = double(scan.points.size());
-  state.SetLabel(ctx.info().name);
+  state.SetLabel(cpu_path ? std::string("cpu reference (feature sweeps)") : ctx.info().name);
 }
-BENCHMARK(BM_ScanToLabels)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+BENCHMARK(BM_ScanToLabels)->Arg(0)->Arg(1)->ArgName("cpu")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
 
 }  // namespace
 

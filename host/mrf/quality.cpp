@@ -1,5 +1,6 @@
 #include "host/mrf/quality.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -35,7 +36,7 @@ bool drivable(uint8_t l) { return l == kRoadLabel || l == kRoughLabel; }
 
 std::vector<std::string> mrf_model_features() {
   auto f = grid::default_model_features();
-  f.push_back("height_above_ground");
+  if (std::find(f.begin(), f.end(), "height_above_ground") == f.end()) f.push_back("height_above_ground");
   return f;
 }
 
