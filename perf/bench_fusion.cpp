@@ -209,6 +209,10 @@ void BM_PatchResident(benchmark::State& state) {
   }
   state.counters["median_ms"] = median(total);
   state.counters["max_ms"] = *std::max_element(total.begin(), total.end());
+  std::vector<double> sorted = total;
+  std::sort(sorted.begin(), sorted.end());
+  state.counters["p99_ms"] = sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
+  state.counters["over_200ms"] = double(std::count_if(total.begin(), total.end(), [](double v) { return v > 200.0; }));
   const char* key[] = {"acc", "cam", "lrf1", "lrf2"};
   for (int s = 0; s < 4; ++s) {
     state.counters[std::string(key[s]) + "_feat_ms"] = median(feat[s]);
