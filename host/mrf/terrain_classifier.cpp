@@ -78,17 +78,22 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
 // One whole scan through every pass before the first real one: lavapipe (llvmpipe) compiles a
 // shader's machine code on its first dispatch, which made the first classify() several times
 // slower than the rest (measured: cell features 320 ms instead of ~10-25 ms under load).
-// A synthetic scan: a flat floor 2 m below the sensor with one raised block, a few points in
-// every 4th cell, so that every kernel runs with real work.
+// A synthetic scan of max_points points (so that every buffer is touched once, as a full scan
+// touches it): a floor 2 m below the sensor with one raised block, points spread over every
+// 4th cell and repeated with small offsets until the buffers are full, so that every kernel
+// runs with real work.
 void TerrainClassifier::warm_up() {
   std::vector<io::Point> points;
+  points.reserve(options_.max_points);
   const float half = options_.grid.half_extent(), step = 4.0f * options_.grid.cell_m;
-  for (float x = -half + 0.25f * step; x < half && points.size() + 2 <= options_.max_points; x += step)
-    for (float y = -half + 0.25f * step; y < half && points.size() + 2 <= options_.max_points; y += step) {
-      float z = (std::abs(x) < 3 * step && std::abs(y) < 3 * step) ? -1.0f : -2.0f;
-      points.push_back({x, y, z, 0.5f});
-      points.push_back({x + 0.01f, y + 0.01f, z + 0.02f, 0.5f});
-    }
+  for (int k = 0; points.size() < options_.max_points; ++k) {
+    const float d = 0.01f * float(k % 16);
+    for (float x = -half + 0.25f * step; x < half && points.size() < options_.max_points; x += step)
+      for (float y = -half + 0.25f * step; y < half && points.size() < options_.max_points; y += step) {
+        float z = (std::abs(x) < 3 * step && std::abs(y) < 3 * step) ? -1.0f : -2.0f;
+        points.push_back({x + d, y + d, z + 0.5f * d, 0.5f});
+      }
+  }
   classify(points);
   result_.timings = {};
 }
