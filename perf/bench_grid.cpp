@@ -6,12 +6,15 @@
 //   BM_CellFeaturesCpu     compute_cell_features_cpu
 //   BM_CellFeaturesVulkanPasses  the same Vulkan run with GPU timestamps per pass; counters are
 //                          the median per-pass milliseconds over the iterations
+// Counter process_cpu_ms: CPU time of the whole process per iteration, every thread (for
+// lavapipe: its worker threads), the work done regardless of how the scheduler shares cores.
 // Run (one line):
 //   VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json build/bin/bench_grid
 //   --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true
 //   --benchmark_report_aggregates_only=true
 // Target (issue 3): Vulkan <= 5 ms on lavapipe (2 cores) and not slower than the CPU.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <algorithm>
@@ -38,6 +41,15 @@ const vkt::sim::SimulatedScan& scan() {
 
 const vkt::grid::GridSpec kGrid{100.0f, 0.5f};
 
+// CPU time of the whole process (every thread: lavapipe's workers too), in ms. On a loaded
+// machine wall time mostly measures the scheduler; this measures the work done.
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (double(u.ru_utime.tv_sec) + double(u.ru_stime.tv_sec)) * 1e3 +
+         (double(u.ru_utime.tv_usec) + double(u.ru_stime.tv_usec)) * 1e-3;
+}
+
 vkt::Context& context() {
   static auto ctx = std::make_unique<vkt::Context>();
   return *ctx;
@@ -59,7 +71,9 @@ void BM_CellFeaturesVulkan(benchmark::State& state) {
   vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size());
   pass.run(pts);
   check_equal(pass.download(), vkt::grid::compute_cell_features_cpu(pts, kGrid));
+  double t0 = process_cpu_ms();
   for (auto _ : state) pass.run(pts);
+  state.counters["process_cpu_ms"] = (process_cpu_ms() - t0) / double(state.iterations());
   state.counters["points"] = double(pts.size());
   state.SetLabel(ctx.info().name);
 }
@@ -87,7 +101,9 @@ BENCHMARK(BM_CellFeaturesVulkanPasses)->Unit(benchmark::kMillisecond)->UseRealTi
 
 void BM_CellFeaturesCpu(benchmark::State& state) {
   const auto& pts = scan().points;
+  double t0 = process_cpu_ms();
   for (auto _ : state) benchmark::DoNotOptimize(vkt::grid::compute_cell_features_cpu(pts, kGrid));
+  state.counters["process_cpu_ms"] = (process_cpu_ms() - t0) / double(state.iterations());
   state.counters["points"] = double(pts.size());
   state.SetLabel("cpu reference, 1 thread");
 }

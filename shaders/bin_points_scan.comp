@@ -1,6 +1,5 @@
 #version 450
-// Binning, step 2 of 3: exclusive prefix sum of the per-cell counts -> offsets[0..cells] and a
-// copy in cursor[] for the scatter. One workgroup: each invocation scans a contiguous chunk
+// Binning, step 2 of 3: exclusive prefix sum of the per-cell counts -> offsets[0..cells]. One workgroup: each invocation scans a contiguous chunk
 // sequentially, the chunk totals are scanned in shared memory (no subgroup size assumed).
 // The counts are reset to zero once read, so the next scan needs no separate clearing command.
 #extension GL_GOOGLE_include_directive : require
@@ -8,7 +7,6 @@
 
 layout(std430, binding = 0) buffer Counts { uint counts[]; };
 layout(std430, binding = 1) writeonly buffer Offsets { uint offsets[]; };
-layout(std430, binding = 2) writeonly buffer Cursor { uint cursor[]; };
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -37,7 +35,6 @@ void main() {
   uint running = chunk_total[t] - sum;  // exclusive
   for (uint c = first; c < last; ++c) {
     offsets[c] = running;
-    cursor[c] = running;
     running += counts[c];
     counts[c] = 0u;
   }

@@ -1,8 +1,10 @@
 #version 450
 // Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of one
 // cell per invocation from its binned points; the same float operations as features_of_cell
-// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h). Also the cell's
-// min and max z (+inf, -inf when empty) for the neighbourhood pass (cell_features_step).
+// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h). Also, for the
+// neighbourhood pass (cell_features_step), the cell's (min z, mean, max z, 0). Empty cells
+// are skipped: the host fills the features with 0 and the extents with +inf beforehand.
+// Features 5 and 6 are left to cell_features_step.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -11,7 +13,7 @@ struct Point { float x, y, z, intensity; };
 layout(std430, binding = 0) readonly buffer Sorted { Point pts[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
-layout(std430, binding = 3) writeonly buffer ZExtent { vec2 zext[]; };
+layout(std430, binding = 3) writeonly buffer Extent { vec4 ext[]; };
 layout(push_constant) uniform Push {
   uint cells_per_side;
   float half_extent;
@@ -20,18 +22,15 @@ layout(push_constant) uniform Push {
 } pc;
 
 void main() {
-  uint cell = gl_GlobalInvocationID.x;
+  // 2-D dispatch (x = column, y = row): no integer division, which llvmpipe scalarises.
+  uint col = gl_GlobalInvocationID.x, row = gl_GlobalInvocationID.y;
   uint n_side = pc.cells_per_side;
-  if (cell >= n_side * n_side) return;
+  if (col >= n_side || row >= n_side) return;
+  uint cell = row * n_side + col;
   uint first = offsets[cell], last = offsets[cell + 1];
   uint base = cell * F;
   uint n = last - first;
-  if (n == 0) {
-    for (uint k = 0; k < F; ++k) features[base + k] = 0.0;
-    zext[cell] = vec2(uintBitsToFloat(0x7f800000u), uintBitsToFloat(0xff800000u));
-    return;
-  }
-  uint row = cell / n_side, col = cell % n_side;
+  if (n == 0) return;
   precise float cx = pc.half_extent - (float(row) + 0.5) * pc.cell_m;
   precise float cy = pc.half_extent - (float(col) + 0.5) * pc.cell_m;
   float zref = pts[first].z;
@@ -70,5 +69,5 @@ void main() {
   features[base + 2] = sqrt(szz * inv_n);
   features[base + 3] = zmax - zmin;
   features[base + 4] = sqrt(ssr * inv_n);
-  zext[cell] = vec2(zmin, zmax);
+  ext[cell] = vec4(zmin, mean, zmax, 0.0);
 }

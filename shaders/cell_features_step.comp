@@ -1,68 +1,54 @@
 #version 450
-// The neighbourhood features, one invocation per cell in 16 x 16 tiles (local size 16 x 16):
-//   5 max_step: the largest |mean_height difference| to an occupied 8-neighbour (0 for an
-//     empty cell or one without occupied neighbours); reads features 0 and 1.
+// The neighbourhood features of one occupied cell per invocation (2-D dispatch, x = column,
+// y = row; the features of empty cells are left at the zeros the pass filled in):
+//   5 max_step: the largest |mean_height difference| to an occupied 8-neighbour (0 without
+//     one). Taken as max(hi - h, h - lo), hi and lo the largest and smallest mean over the
+//     occupied cells of the 3 x 3 block (the cell itself included, which adds |h - h| = 0):
+//     float subtraction is monotonic, so this is exactly the CPU's maximum of |mean - h|.
 //   6 height_above_ground: the cell's max z - the lowest min z over the occupied cells of the
-//     (2R+1) x (2R+1) window centred on it (R = pc.ground_r <= RMAX); 0 for an empty cell.
-//     The tile's window minima are taken separably in shared memory: the tile plus an R-cell
-//     halo of min z is loaded, minimised along rows, then along columns.
-// Same operations as add_neighbourhood in host/grid/cell_features.cpp (exact: min and one
-// subtraction).
+//     (2R+1) x (2R+1) window centred on it (R = pc.ground_r), cells outside the grid left out.
+// Reads the per-cell (min z, mean, max z, -) that cell_features writes (+inf everywhere for an
+// empty cell, so empty cells need no test in the window). Same results as add_neighbourhood
+// in host/grid/cell_features.cpp (exact: min, max and one subtraction). A direct loop over the
+// window: on llvmpipe every memory access costs about the same and only a quarter of the
+// cells of a scan are occupied, so this reads less than a shared-memory tile of all cells.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 const uint F = 7;
-const int T = 16;     // tile side = local size
-const int RMAX = 24;  // GridSpec::kMaxGroundWindowCells
-const int WMAX = T + 2 * RMAX;
-layout(std430, binding = 0) buffer Features { float features[]; };
-layout(std430, binding = 1) readonly buffer ZExtent { vec2 zext[]; };
+layout(std430, binding = 0) writeonly buffer Features { float features[]; };
+layout(std430, binding = 1) readonly buffer Extent { vec4 ext[]; };  // min z, mean, max z, -
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
   uint pad0, pad1;
 } pc;
 
-shared float zlo[WMAX * WMAX];  // min z of the tile and its halo (+inf: empty or outside)
-shared float across[WMAX * T];  // minimum over 2R+1 columns, for every row of the halo
-
 void main() {
-  int n = int(pc.cells_per_side), R = pc.ground_r, W = T + 2 * R;
-  int li = int(gl_LocalInvocationIndex);
-  int row0 = int(gl_WorkGroupID.y) * T - R, col0 = int(gl_WorkGroupID.x) * T - R;
   const float inf = uintBitsToFloat(0x7f800000u);
-  for (int k = li; k < W * W; k += T * T) {
-    int r = row0 + k / W, c = col0 + k % W;
-    zlo[k] = (r >= 0 && c >= 0 && r < n && c < n) ? zext[r * n + c].x : inf;
-  }
-  barrier();
-  for (int k = li; k < W * T; k += T * T) {
-    int r = k / T, c = k % T;
-    float m = inf;
-    for (int d = 0; d <= 2 * R; ++d) m = min(m, zlo[r * W + c + d]);
-    across[k] = m;
-  }
-  barrier();
+  int n = int(pc.cells_per_side), R = pc.ground_r;
   int col = int(gl_GlobalInvocationID.x), row = int(gl_GlobalInvocationID.y);
   if (col >= n || row >= n) return;
-  uint base = uint(row * n + col) * F;
-  float step = 0.0, above = 0.0;
-  if (features[base] != 0.0) {
-    float h = features[base + 1];
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        int rr = row + dr, cc = col + dc;
-        if ((dr == 0 && dc == 0) || rr < 0 || cc < 0 || rr >= n || cc >= n) continue;
-        uint nb = uint(rr * n + cc) * F;
-        if (features[nb] == 0.0) continue;
-        step = max(step, abs(features[nb + 1] - h));
+  int cell = row * n + col;
+  float zmin = ext[cell].x;
+  if (zmin == inf) return;  // empty
+  float h = ext[cell].y, lo = h, hi = h;
+  int r0 = max(row - 1, 0), r1 = min(row + 1, n - 1), c0 = max(col - 1, 0), c1 = min(col + 1, n - 1);
+  for (int r = r0; r <= r1; ++r) {
+    for (int c = c0; c <= c1; ++c) {
+      float m = ext[r * n + c].y;
+      if (m != inf) {
+        lo = min(lo, m);
+        hi = max(hi, m);
       }
     }
-    int lx = int(gl_LocalInvocationID.x), ly = int(gl_LocalInvocationID.y);
-    float ground = inf;
-    for (int d = 0; d <= 2 * R; ++d) ground = min(ground, across[(ly + d) * T + lx]);
-    above = zext[row * n + col].y - ground;
   }
-  features[base + 5] = step;
-  features[base + 6] = above;
+  float ground = zmin;
+  r0 = max(row - R, 0), r1 = min(row + R, n - 1), c0 = max(col - R, 0), c1 = min(col + R, n - 1);
+  for (int r = r0; r <= r1; ++r) {
+    for (int c = c0; c <= c1; ++c) ground = min(ground, ext[r * n + c].x);
+  }
+  uint base = uint(cell) * F;
+  features[base + 5] = max(hi - h, h - lo);
+  features[base + 6] = ext[cell].z - ground;
 }

@@ -155,20 +155,19 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       n_(uint32_t(grid.cells_per_side())),
       cells_(n_ * n_),
       points_buf_(ctx, max_points),
-      cell_of_(ctx, max_points),
+      rank_(ctx, max_points),
       counts_(ctx, cells_),
       offsets_(ctx, size_t(cells_) + 1),
-      cursor_(ctx, cells_),
       sorted_(ctx, max_points),
       features_(ctx, size_t(cells_) * kCellFeatureCount),
-      zext_(ctx, size_t(cells_) * 2),
+      ext_(ctx, size_t(cells_) * 4),
       count_k_(ctx, "bin_points_count", {256, 1, 1}),
       scan_k_(ctx, "bin_points_scan", {256, 1, 1}),
       scatter_k_(ctx, "bin_points_scatter", {256, 1, 1}),
       features_k_(ctx, "cell_features", {64, 1, 1}),
-      step_k_(ctx, "cell_features_step", {16, 16, 1}),
+      step_k_(ctx, "cell_features_step", {8, 8, 1}),
       list_(ctx) {
-  if (max_points > 0xffffffu * 16ull) throw std::invalid_argument("CellFeaturePass: too many points");
+  if (max_points >= 0xffffffffull) throw std::invalid_argument("CellFeaturePass: too many points");
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
 }
 
@@ -185,21 +184,26 @@ void CellFeaturePass::upload(std::span<const io::Point> points) {
 void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
   const CellFeaturePush feat{n_, grid_.half_extent(), grid_.cell_m, kDisturbanceRidge};
+  list.begin_region("clear");
+  list.fill(features_, 0u);           // empty cells keep these zeros
+  list.concurrent();
+  list.fill(ext_, 0x7f800000u);       // +inf: empty
+  list.end_region();
   list.begin_region("bin_points_count");
-  list.dispatch(count_k_, {&points_buf_, &cell_of_, &counts_}, bin, {std::max(points_, 1u)});
+  list.dispatch(count_k_, {&points_buf_, &rank_, &counts_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("bin_points_scan");
-  list.dispatch_groups(scan_k_, {&counts_, &offsets_, &cursor_}, bin, {1, 1, 1});
+  list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
-  list.dispatch(scatter_k_, {&points_buf_, &cell_of_, &cursor_, &sorted_}, bin, {std::max(points_, 1u)});
+  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
-  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &zext_}, feat, {cells_});
+  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, feat, {n_, n_});
   list.end_region();
   list.begin_region("cell_features_step");
   const NeighbourhoodPush nb{n_, grid_.ground_window_cells(), 0, 0};
-  list.dispatch(step_k_, {&features_, &zext_}, nb, {n_, n_});
+  list.dispatch(step_k_, {&features_, &ext_}, nb, {n_, n_});
   list.end_region();
 }
 
@@ -219,8 +223,8 @@ CellFeatures CellFeaturePass::download() const {
   f.rows = f.cols = int(n_);
   f.features = kCellFeatureCount;
   f.values = features_.download();
-  uint32_t binned = 0;
-  offsets_.download(std::span<uint32_t>(&binned, 1), cells_);
+  size_t binned = 0;
+  for (size_t c = 0; c < f.values.size(); c += kCellFeatureCount) binned += size_t(f.values[c]);
   f.dropped_points = points_ - binned;
   return f;
 }

@@ -24,13 +24,17 @@
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 // Points outside the grid or with NaN/Inf x, y, z are dropped and counted (dropped_points).
 //
-// GPU: bin_points_count (cell per point, integer atomic counts) -> bin_points_scan (exclusive
-// prefix sum: per-cell offsets; it also clears the counts for the next scan) -> bin_points_scatter (integer atomic cursor: points gathered
-// cell by cell) -> cell_features (one invocation per cell; also min/max z per cell) ->
-// cell_features_step (max_step and height_above_ground, 16 x 16 tiles with the window's min z
-// taken separably in shared memory).
-// No float atomics. Counts are exact; the order of points inside a cell after the scatter is
-// not fixed, so float sums may differ from the CPU in the last bits (tests: 1e-5 relative).
+// GPU (no float atomics), one recorded list: two fills (features 0, extents +inf) ->
+// bin_points_count (cell per point, integer atomic count; the value returned is the point's
+// rank in its cell) -> bin_points_scan (exclusive prefix sum: per-cell offsets; it also clears
+// the counts for the next scan) -> bin_points_scatter (recomputes the cell, puts x, y, z at
+// offsets[cell] + rank: no second atomic) -> cell_features (2-D, one invocation per occupied
+// cell, two passes over its points: features 0..4 and the cell's min z, mean, max z) ->
+// cell_features_step (2-D, features 5 and 6 of occupied cells by direct loops over the
+// neighbours and the window). No integer division in a per-invocation path (llvmpipe
+// scalarises it). Counts are exact, dropped points = points - the sum of the counts; the
+// order inside a cell is that of the atomics, so float sums may differ from the CPU in the
+// last bits (tests: 1e-5 relative); features 5 and 6 are exact.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -110,10 +114,11 @@ class CellFeaturePass {
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0;
   Buffer<io::Point> points_buf_;
-  Buffer<uint32_t> cell_of_, counts_, offsets_, cursor_;
+  Buffer<uint32_t> rank_;  // per binned point: its rank in its cell (from the counting atomic)
+  Buffer<uint32_t> counts_, offsets_;
   Buffer<io::Point> sorted_;
   Buffer<float> features_;
-  Buffer<float> zext_;  // per cell min z, max z (+inf, -inf when empty)
+  Buffer<float> ext_;  // per cell min z, mean, mean, max z (+inf, +inf, -inf, -inf when empty)
   Kernel count_k_, scan_k_, scatter_k_, features_k_, step_k_;
   CommandList list_;
   bool list_recorded_ = false;

@@ -29,7 +29,7 @@ const char* terrain_name(int t) {
 }
 
 std::vector<std::string> default_model_features() {
-  return {"height_std", "height_range", "height_disturbance", "max_step"};
+  return {"height_std", "height_range", "height_disturbance", "max_step", "height_above_ground"};
 }
 
 void ClassModel::validate(const std::string& name) const {

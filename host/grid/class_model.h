@@ -50,7 +50,8 @@ struct ClassModel {
 };
 
 // The default features of a new model (those that separate the classes without depending on
-// the sensor height): height_std, height_range, height_disturbance, max_step.
+// the sensor height): height_std, height_range, height_disturbance, max_step,
+// height_above_ground.
 std::vector<std::string> default_model_features();
 
 // truths[i] is rows x cols class ids of features[i] (same orientation). Throws

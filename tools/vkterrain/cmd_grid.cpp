@@ -260,7 +260,7 @@ void register_grid_commands(CommandGroups& groups) {
   CLI::App* t = groups.app->add_subcommand("train", "learn a class model (per class mean/stddev of cell features) from scans with truth");
   t->add_option("--scans", train.scans, "directories holding scan.bin (or .pcd/.npy) and truth.npy")->required()->expected(1, -1);
   t->add_option("--out", train.out, "output model JSON")->required();
-  t->add_option("--features", train.features, "comma-separated feature names (default: height_std,height_range,height_disturbance,max_step)");
+  t->add_option("--features", train.features, "comma-separated feature names (default: height_std,height_range,height_disturbance,max_step,height_above_ground)");
   t->add_option("--grid-size", train.size, "grid side in metres, as simulated")->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
   t->add_option("--ground-window", train.ground, "half-width in metres of the height_above_ground window")->capture_default_str();
