@@ -60,6 +60,40 @@ TEST(ScanSim, FullScanHasAboutHundredTwentyThousandReturnsAndRealGeometry) {
   EXPECT_LE(max_r, 120.0f);
 }
 
+// The truth rule (host/sim/README.md): a return that meets the wall's vertical face counts as
+// a wall hit; the flat ground in front of the wall is not "steep"; sources and heights.
+TEST(ScanSim, TruthCreditsVerticalFacesAndKeepsFlatGroundNextToThemDrivable) {
+  ScanSimOptions o = small("test-wall", 1, 1024);
+  o.attitude_sigma_deg = 0.0f;
+  SimulatedScan s = simulate_scan(o);
+  ASSERT_EQ(s.truth_source.size(), s.truth.size());
+  ASSERT_EQ(s.object_height.size(), s.truth.size());
+  grid::GridSpec g = o.grid;
+  size_t face = 0, face_obstacle = 0;
+  for (size_t i = 0; i < s.points.size(); ++i) {
+    const auto& p = s.points[i];
+    if (!(p.x > 9.95f && p.x < 10.05f && std::abs(p.y) < 4.5f && p.z > -1.5f)) continue;  // on the face
+    size_t c = size_t(grid::cell_index(g, p.x, p.y));
+    ++face;
+    face_obstacle += s.truth[c] == grid::kObstacle && s.truth_source[c] == kSourceWall && s.obstacle_returns[c] > 0;
+  }
+  EXPECT_GT(face, 50u);
+  EXPECT_EQ(face_obstacle, face);
+  size_t steep = 0, obstacles = 0;
+  for (size_t c = 0; c < s.truth.size(); ++c) {
+    steep += s.truth_source[c] == kSourceSteep;
+    if (s.truth[c] == grid::kObstacle) {
+      ++obstacles;
+      EXPECT_EQ(s.truth_source[c], kSourceWall);
+    }
+  }
+  EXPECT_EQ(steep, 0u) << "flat ground next to a wall is not a slope";
+  EXPECT_GT(obstacles, 0u);
+  EXPECT_EQ(s.truth[size_t(grid::cell_index(g, 9.25f, 0.0f))], grid::kRoad) << "the ground in front of the wall";
+  EXPECT_NEAR(s.object_height[size_t(grid::cell_index(g, 10.2f, 0.0f))], 2.5f, 1e-3f);
+  EXPECT_EQ(truth_source_names().size(), size_t(kSourceSteep) + 1);
+}
+
 TEST(ScanSim, WallCastsAShadowWithoutReturns) {
   ScanSimOptions o = small("test-wall", 1, 1024);
   o.attitude_sigma_deg = 0.0f;
