@@ -17,19 +17,21 @@
 // Sensors (longitudinal offsets are of the sensor's footprint from the reference point):
 //   accelerometer  1000 Hz, on the sprung side of the rear-left suspension (lateral +0.7 m),
 //                  quarter car driven by the road under the tyre (5 cm tyre envelope),
-//                  noise 0.03 m/s^2
+//                  noise 0.03 m/s^2; engine, wind and wheel-track defects (NuisanceConfig)
 //   GPS speed      10 Hz, noise 0.1 m/s (clipped at 0), and x, y positions (noise 0.5 m)
 //   lrf_down       50 Hz, 541 ranges over -135..135 deg by 0.5 (0 = straight down, > 0 towards
 //                  the left), 2.2 m above the road on the rear frame (footprint -0.8 m), body
 //                  heave included, noise 1 mm, quantised to 1 mm; 0 = no return
 //   lrf_fwd        75 Hz, 201 ranges over -50..50 deg by 0.5 in a plane tilted 43.5 deg down,
 //                  on the roof 1.9 m up, footprint +4.0 m; roof vibration: range noise
-//                  3 mm + 4 mm per m/s^2 of body acceleration and a pitch jitter of 2 mrad;
+//                  3 mm + 4 mm per m/s^2 of body acceleration (+ a speed term) and a pitch
+//                  jitter of 2 mrad, both times the roof's resonance (NuisanceConfig);
 //                  quantised to 1 mm. The noisiest sensor, as 001 Sec. 3.1 observes.
 //   camera         30 fps, 64 x 64 grey pixels of 1 cm looking down (footprint -0.6 m), one
 //                  procedural texture per terrain in road coordinates (overlapping frames at
-//                  low speed see the same road), brightness x contrast per stretch, 3 ms
-//                  exposure motion blur, gain 0.8-1.2 per frame (auto-exposure), noise 6 grey levels
+//                  low speed see the same road), brightness x contrast per stretch; shadows,
+//                  tunnels, wet/dirty spots, auto-exposure with lag, motion blur of the
+//                  exposure time, gain-dependent noise (6 grey levels in sun; NuisanceConfig)
 // Files: see write_drive() and host/fusion/README.md.
 #pragma once
 #include <cstdint>
