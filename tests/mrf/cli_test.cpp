@@ -110,6 +110,25 @@ TEST(MrfCli, Table1TinyRunHasEveryRowAndThePlot) {
   EXPECT_NE(text.find("67 ms"), std::string::npos);
 }
 
+// One scene, one seed, a 20 m grid: the quality table, the breakdown and the JSON keys.
+TEST(MrfCli, QualityTinyRunReportsBothLabellings) {
+  auto r = test::run_vkterrain("bench quality --scenes urban --seeds 4 --grid-size 20 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["scenes"].size(), 1u);
+  auto& q = j["scenes"][0];
+  EXPECT_EQ(q["scene"], "urban");
+  for (const char* k : {"mrf", "per_cell_ml", "isolated_obstacles", "isolated_obstacles_kept", "obstacle_by_source",
+                        "obstacle_by_count", "obstacle_by_height", "drivable_by_count"}) {
+    EXPECT_TRUE(q.contains(k)) << k;
+  }
+  EXPECT_GT(q["mrf"]["drivable_recall"].get<double>(), 0.5);
+  r = test::run_vkterrain("bench quality --scenes rural --seeds 4 --grid-size 20 --breakdown --backend cpu");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("| rural |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("truth obstacles by source"), std::string::npos) << r.out;
+}
+
 TEST(MrfCli, OnboardExampleRuns) {
   auto bin = test::bin_dir() + "/example_onboard";
   ASSERT_TRUE(fs::exists(bin)) << bin;
@@ -161,6 +180,11 @@ TEST(MrfCli, BadInputGetsOneClearLine) {
       {"eval --truth " + dir + "/bad.npy --labels " + dir + "/bad.npy", "bad.npy"},
       {"eval --truth " + truth, "--labels"},
       {"bench table1 --frames 0", "frames"},
+      {"bench quality --seeds 1 1001", "share seed 1001"},
+      {"bench quality --noise 2", "noise"},
+      {"bench quality --alpha -1", "alpha"},
+      {"bench quality --model " + dir + "/missing.json", "missing.json"},
+      {"bench quality --scenes moon", "moon"},
   };
   for (const auto& [args, needle] : cases) {
     auto r = test::run_vkterrain(args);
