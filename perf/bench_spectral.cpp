@@ -9,7 +9,9 @@
 //      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <fftw3.h>
+#include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -42,6 +44,22 @@ const std::vector<float>& profiles() {
 SpectrumOptions options() { return {kDx, Detrend::Linear, Window::None, Scaling::Density}; }
 BinGrid grid() { return BinGrid::parse("0:150:0.5"); }
 
+// CPU seconds of the whole process, every thread (lavapipe's workers included): on the shared,
+// loaded machine this is steadier than wall time. Reported per iteration as "cpu_ms_all".
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+template <class F>
+void timed_loop(benchmark::State& state, F&& body) {
+  double cpu0 = process_cpu_seconds();
+  for (auto _ : state) body();
+  double cpu = process_cpu_seconds() - cpu0;
+  state.counters["cpu_ms_all"] = 1e3 * cpu / double(std::max<int64_t>(1, state.iterations()));
+}
+
 double rel_error(std::span<const float> got, std::span<const double> ref) {
   double num = 0, den = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
@@ -70,7 +88,7 @@ void BM_VulkanRealFft(benchmark::State& state) {
   plan.run_fft_only(profiles(), out);
   double err = rel_error(out, reference_fft_flat());
   if (!(err < 1e-5)) return state.SkipWithError("Vulkan FFT disagrees with the CPU reference");
-  for (auto _ : state) plan.resubmit(true);
+  timed_loop(state, [&] { plan.resubmit(true); });
   state.counters["rel_error"] = err;
   state.SetLabel(context().info().name + " " + plan.fft_path_name());
 }
@@ -88,7 +106,7 @@ void BM_VulkanPsdPipeline(benchmark::State& state) {
   auto ref = bin_spectrum_cpu(spectrum_cpu(profiles(), kLength, options()), kLength, kDx, grid());
   double err = rel_error(out, ref);
   if (!(err < 1e-5)) return state.SkipWithError("Vulkan PSD disagrees with the CPU reference");
-  for (auto _ : state) plan.resubmit(false);
+  timed_loop(state, [&] { plan.resubmit(false); });
   state.counters["rel_error"] = err;
   state.SetLabel(context().info().name);
 }
@@ -107,10 +125,10 @@ void BM_FftwRealFft(benchmark::State& state) {
   if (!(err < 1e-5)) {
     state.SkipWithError("FFTW disagrees with the CPU reference");
   } else {
-    for (auto _ : state) {
+    timed_loop(state, [&] {
       fftwf_execute(plan);
       benchmark::ClobberMemory();
-    }
+    });
     state.counters["rel_error"] = err;
   }
   fftwf_destroy_plan(plan);
