@@ -142,6 +142,34 @@ TEST(DriveSim, TheFirstFourStretchesCoverAllTerrainsInPatchMultiples) {
   }
 }
 
+// The nuisances change what the sensors record, not how the vehicle drives; the manifest says
+// which were used.
+TEST(DriveSim, NuisancesChangeTheSensorsNotTheDrive) {
+  DriveSimConfig c;
+  c.seed = 7;
+  c.minutes = 0.25;
+  c.nuisance.enabled = false;
+  DriveLog clean = simulate_drive(c);
+  const DriveLog& noisy = short_drive();
+  EXPECT_EQ(clean.truth_s, noisy.truth_s);
+  EXPECT_EQ(clean.gps_speed, noisy.gps_speed);
+  EXPECT_EQ(clean.truth_terrain, noisy.truth_terrain);
+  EXPECT_FALSE(clean.manifest()["nuisances"]["enabled"].get<bool>());
+  EXPECT_TRUE(noisy.manifest()["nuisances"]["enabled"].get<bool>());
+  EXPECT_EQ(noisy.manifest()["nuisances"]["roof_resonance"].get<double>(), NuisanceConfig{}.roof_resonance);
+  // Engine and wind: the moving vehicle's accelerometer reads more.
+  double extra = 0, n = 0;
+  for (size_t i = 0; i < clean.accel.size(); ++i) {
+    double d = double(noisy.accel[i]) - double(clean.accel[i]);
+    extra += d * d;
+    n += 1;
+  }
+  EXPECT_GT(std::sqrt(extra / n), 0.02);
+  ASSERT_EQ(clean.camera.size(), noisy.camera.size());
+  EXPECT_NE(clean.camera, noisy.camera);
+  EXPECT_NE(clean.lrf_fwd, noisy.lrf_fwd);
+}
+
 TEST(DriveSim, BadMinutesAreRejected) {
   DriveSimConfig c;
   c.minutes = 0;
