@@ -91,6 +91,7 @@ DeviceInfo describe(VkPhysicalDevice pd, int index) {
                     ? std::string(driver.driverName) + " " + driver.driverInfo
                     : "driver " + std::to_string(props.driverVersion);
   info.subgroup_size = subgroup.subgroupSize;
+  if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) info.subgroup_operations = subgroup.supportedOperations;
   info.shared_memory_bytes = props.limits.maxComputeSharedMemorySize;
   uint32_t ts_bits = 0;
   compute_queue_family(pd, &ts_bits);

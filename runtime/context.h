@@ -19,6 +19,7 @@ struct DeviceInfo {
   std::string driver;        // driver name and version
   std::string api_version;   // e.g. 1.3.238
   uint32_t subgroup_size = 0;
+  uint32_t subgroup_operations = 0;  // VkSubgroupFeatureFlags usable in compute shaders (0 if none)
   uint32_t shared_memory_bytes = 0;
   bool timestamps = false;   // timestampComputeAndGraphics and valid bits on the compute queue
   double timestamp_period_ns = 0;

@@ -12,6 +12,10 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
     : context_(context), name_(shader), local_size_(local_size) {
   ShaderCode code = shader_code(shader);
   interface_ = reflect(code);
+  if (uint32_t missing = interface_.subgroup_operations & ~context.info().subgroup_operations) {
+    throw VulkanError(shader + ": needs subgroup operations (" + subgroup_operation_names(missing) +
+                      ") that " + context.info().name + " does not support in compute shaders");
+  }
   const auto& lim = context.limits();
   uint64_t invocations = uint64_t(local_size[0]) * local_size[1] * local_size[2];
   for (int i = 0; i < 3; ++i) {

@@ -19,7 +19,7 @@ namespace {
 
 // SPIR-V opcodes and decorations used below (SPIR-V spec, section 3).
 enum : uint32_t {
-  OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeMatrix = 24, OpTypeArray = 28,
+  OpCapability = 17, OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeMatrix = 24, OpTypeArray = 28,
   OpTypeStruct = 30, OpTypePointer = 32, OpConstant = 43, OpVariable = 59, OpDecorate = 71,
   OpMemberDecorate = 72,
   DecorationArrayStride = 6, DecorationMatrixStride = 7, DecorationBinding = 33,
@@ -67,13 +67,32 @@ struct Module {
   }
 };
 
+// SPIR-V capabilities GroupNonUniform (61) .. GroupNonUniformQuad (68) map in order onto
+// VkSubgroupFeatureFlagBits BASIC (0x1) .. QUAD (0x80) (SPIR-V spec 3.31; Vulkan spec, the
+// "Subgroup Operations" table of supportedOperations).
+uint32_t subgroup_bit_of_capability(uint32_t capability) {
+  constexpr uint32_t kGroupNonUniform = 61, kGroupNonUniformQuad = 68;
+  if (capability < kGroupNonUniform || capability > kGroupNonUniformQuad) return 0;
+  return 1u << (capability - kGroupNonUniform);
+}
+
 }  // namespace
+
+std::string subgroup_operation_names(uint32_t flags) {
+  static const char* names[] = {"basic", "vote", "arithmetic", "ballot", "shuffle", "shuffle_relative",
+                                "clustered", "quad"};
+  std::string out;
+  for (int b = 0; b < 8; ++b)
+    if (flags & (1u << b)) out += (out.empty() ? "" : ", ") + std::string(names[b]);
+  return out;
+}
 
 ShaderInterface reflect(const ShaderCode& code) {
   if (code.count < 5 || code.words[0] != 0x07230203u) throw VulkanError("not a SPIR-V module");
   Module m;
   std::vector<std::pair<uint32_t, uint32_t>> variables;  // (pointer type, storage class) by id
   std::unordered_map<uint32_t, std::pair<uint32_t, uint32_t>> var_info;
+  uint32_t out_subgroup = 0;
   for (size_t i = 5; i < code.count;) {
     uint32_t op = code.words[i] & 0xffff, len = code.words[i] >> 16;
     if (len == 0 || i + len > code.count) throw VulkanError("truncated SPIR-V module");
@@ -96,10 +115,14 @@ ShaderInterface reflect(const ShaderCode& code) {
       case OpVariable:
         var_info[w[2]] = {w[1], w[3]};
         break;
+      case OpCapability:
+        if (len >= 2) out_subgroup |= subgroup_bit_of_capability(w[1]);
+        break;
     }
     i += len;
   }
   ShaderInterface out;
+  out.subgroup_operations = out_subgroup;
   for (const auto& [id, info] : var_info) {
     auto [pointer_type, storage] = info;
     if (storage == StoragePushConstant) {

@@ -21,8 +21,14 @@ ShaderCode shader_code(const std::string& name);
 struct ShaderInterface {
   uint32_t storage_buffers = 0;      // bindings 0..n-1 of set 0, each a storage buffer
   uint32_t push_constant_bytes = 0;  // size of the push-constant block, 0 if none
+  // The subgroup operations the shader needs, as VkSubgroupFeatureFlags bits, from its
+  // OpCapability GroupNonUniform* declarations: a device that lacks one must refuse the kernel.
+  uint32_t subgroup_operations = 0;
 };
-// Reads OpDecorate/OpVariable/OpTypeStruct from the SPIR-V words.
+// Reads OpCapability/OpDecorate/OpVariable/OpTypeStruct from the SPIR-V words.
 ShaderInterface reflect(const ShaderCode& code);
+
+// "basic, shuffle" for VkSubgroupFeatureFlags bits (for error messages).
+std::string subgroup_operation_names(uint32_t flags);
 
 }  // namespace vkt

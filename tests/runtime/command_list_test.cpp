@@ -68,6 +68,19 @@ TEST_F(CommandListTest, ReflectsTheShaderInterface) {
   EXPECT_EQ(k.groups_for({0}).x, 0u);
 }
 
+TEST_F(CommandListTest, ReflectsTheSubgroupOperationsAShaderNeeds) {
+  EXPECT_EQ(reflect(shader_code("saxpy")).subgroup_operations, 0u);
+  uint32_t needs = reflect(shader_code("glcm_features")).subgroup_operations;
+  EXPECT_EQ(needs, uint32_t(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT));
+  EXPECT_EQ(subgroup_operation_names(needs), "basic, shuffle");
+  // A device that has them builds the kernel; Kernel refuses one that lacks any (one line).
+  if ((ctx().info().subgroup_operations & needs) == needs) {
+    EXPECT_NO_THROW(Kernel(ctx(), "glcm_features", {32, 1, 1}));
+  } else {
+    EXPECT_THROW(Kernel(ctx(), "glcm_features", {32, 1, 1}), VulkanError);
+  }
+}
+
 TEST_F(CommandListTest, GroupCountsAreCheckedAgainstDeviceLimits) {
   Kernel k(ctx(), "saxpy", {1, 1, 1});
   uint32_t too_many = ctx().limits().maxComputeWorkGroupCount[1] + 1u;

@@ -16,6 +16,7 @@ namespace {
 nlohmann::json device_json(const DeviceInfo& d, bool chosen) {
   return {{"index", d.index}, {"name", d.name}, {"type", d.type}, {"driver", d.driver},
           {"api_version", d.api_version}, {"subgroup_size", d.subgroup_size},
+          {"subgroup_operations", subgroup_operation_names(d.subgroup_operations)},
           {"shared_memory_bytes", d.shared_memory_bytes}, {"timestamps", d.timestamps},
           {"chosen", chosen}};
 }
