@@ -40,7 +40,7 @@ struct Rng {
 };
 enum Stream : uint64_t {
   kPlan = 1, kTurns, kProfile, kWaves, kAccelNoise, kGps, kLrfDown, kLrfFwd, kCamera,
-  kTunnels, kDefects, kEngine, kRoof, kSalt
+  kTunnels, kDefects, kEngine, kRoof, kSalt, kJoints
 };
 
 // Integer lattice hash -> [0, 1).
@@ -141,6 +141,11 @@ struct Road {
   std::vector<Waves> waves;              // per stretch
   std::vector<double> brightness, contrast;  // camera look per stretch
   std::vector<double> profile;           // ISO profile + joints on the 1 cm grid
+  std::vector<double> joints;            // transverse joints of the concrete slabs, sorted
+  bool on_joint(double s, double width) const {
+    auto it = std::upper_bound(joints.begin(), joints.end(), s);
+    return it != joints.begin() && s - *(it - 1) < width;
+  }
   std::vector<Turn> turns;
 
   size_t stretch_index(double s) const {
@@ -261,6 +266,23 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
   }
   // Longitudinal profile: one unit ISO 8608 profile scaled by sqrt(Gd(n0)) per stretch (blended
   // over 1 m at boundaries), plus concrete joints.
+  // Jointed plain concrete: slabs of 4-6 m (random spacing), each faulted (its approach end
+  // lower than the previous slab's leave end by f ~ N(2.5, 1) mm, >= 0, rising over the slab:
+  // a sawtooth) and curled (edges up by c ~ U(0.5, 1.5) mm, parabolic); a sealed 1 cm gap 4 mm
+  // deep at each joint. The tyre envelope and the quarter car turn these into the periodic
+  // "thump" a driver feels on concrete.
+  Rng jr(seed, kJoints);
+  struct Slab { double start, end, fault, curl; };
+  std::vector<Slab> slabs;
+  for (const Stretch& st : road.stretches) {
+    if (st.terrain != kConcrete) continue;
+    for (double a = st.start_m + jr.uniform(0, 4); a < st.end_m;) {
+      double len = jr.uniform(4.0, 6.0), b = std::min(a + len, st.end_m);
+      slabs.push_back({a, b, std::max(0.0, 2.5e-3 + 1e-3 * jr.normal()), jr.uniform(0.5e-3, 1.5e-3)});
+      if (a > st.start_m) road.joints.push_back(a);
+      a += len;
+    }
+  }
   Rng prof(seed, kProfile);
   size_t n = size_t(s / kGridDx) + 2;
   road.profile = iso8608_profile(n, kGridDx, 1.0, 0.02, prof.g);
@@ -277,8 +299,15 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
       g = g * (1 - w) + std::sqrt(road.stretches[k - 1].gd_n0) * w;
     }
     road.profile[i] *= g;
-    if (road.stretches[k].terrain == kConcrete && std::fmod(x - road.stretches[k].start_m, 5.0) < 0.02)
-      road.profile[i] -= 0.003;
+  }
+  for (const Slab& sl : slabs) {
+    size_t i0 = size_t(std::ceil(sl.start / kGridDx)), i1 = std::min(n, size_t(std::ceil(sl.end / kGridDx)));
+    double len = sl.end - sl.start;
+    for (size_t i = i0; i < i1; ++i) {
+      double u = (double(i) * kGridDx - sl.start) / len, c = 2 * u - 1;
+      road.profile[i] += sl.fault * (u - 0.5) + sl.curl * (c * c - 1.0 / 3.0);
+      if (double(i) * kGridDx - sl.start < 0.01 && road.on_joint(double(i) * kGridDx, 0.01)) road.profile[i] -= 0.004;
+    }
   }
   return road;
 }
@@ -299,7 +328,7 @@ float camera_texture(const Road& road, size_t k, double s, double l) {
       g = 140 + 24 * (value_noise(s / 0.08, l / 0.08, salt) - 0.5f) +
           40 * (value_noise(s / 0.015, l / 0.015, salt + 1) - 0.5f);
       if (hash01(int64_t(std::floor(s / 0.01)), int64_t(std::floor(l / 0.01)), salt + 2) > 0.97f) g -= 40;
-      if (std::fmod(s - st.start_m, 5.0) < 0.015) g -= 70;  // joint
+      if (road.on_joint(s, 0.012)) g -= 70;  // sealed joint
       break;
     }
     case kGrass: {

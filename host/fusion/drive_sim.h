@@ -6,7 +6,8 @@
 //   ISO 8608 longitudinal profile (one class per stretch, road_models.h)
 // + isotropic short-wavelength texture: a sum of 64 random plane waves per stretch, PSD ~ n^-1.5
 //   between the terrain's band limits, RMS per terrain (drawn per stretch, so terrains overlap)
-// + concrete: a 3 mm deep, 2 cm wide expansion joint every 5 m.
+// + concrete: jointed slabs of 4-6 m, faulted (sawtooth, 2.5 +- 1 mm), curled (0.5-1.5 mm) and a
+//   sealed 1 cm x 4 mm gap at each joint (plan_road).
 // Stretch lengths are multiples of the 4 m patch, so each road patch has one true terrain.
 //
 // Vehicle (reference point = rear axle, on the path): speed per stretch as 001 Sec. 4.2

@@ -83,6 +83,24 @@ std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const d
   return spectral::quarter_car_inverse(c, accel, fs, f_lo);
 }
 
+void lowpass_zero_phase(std::vector<double>& y, double fs, double f_c) {
+  if (!(f_c > 0) || !(f_c < 0.5 * fs)) throw std::invalid_argument("lowpass: cut-off outside (0, fs/2)");
+  if (y.size() < 2) return;
+  double k = std::tan(kPi * f_c / fs);
+  for (double q : {0.54119610, 1.30656296}) {  // 1 / (2 cos) of the 4th-order Butterworth poles
+    double norm = 1.0 / (1.0 + k / q + k * k);
+    double b0 = k * k * norm, b1 = 2 * b0, b2 = b0, a1 = 2 * (k * k - 1) * norm, a2 = (1 - k / q + k * k) * norm;
+    for (int pass = 0; pass < 2; ++pass) {
+      double x1 = y.front(), x2 = y.front(), y1 = y.front(), y2 = y.front();  // start settled
+      for (double& v : y) {
+        double out = b0 * v + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+        x2 = x1; x1 = v; y2 = y1; y1 = out; v = out;
+      }
+      std::reverse(y.begin(), y.end());
+    }
+  }
+}
+
 std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::span<const float> gps_v,
                                             std::span<const double> t, int smooth) {
   if (gps_t.size() != gps_v.size() || gps_t.empty()) throw std::invalid_argument("speed: empty or mismatched");

@@ -48,6 +48,10 @@ std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const d
 std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel, double fs,
                                         double f_lo = 0.5);
 
+// Zero-phase low-pass in place: a 4th-order Butterworth (two biquads) at f_c Hz, run forward
+// then backward (8th-order magnitude, -6 dB at f_c, no delay). Throws on f_c outside (0, fs/2).
+void lowpass_zero_phase(std::vector<double>& y, double fs, double f_c);
+
 // 001 Sec. 2.1.2: GPS speed (rate gps_hz) low-pass filtered (centred moving average over
 // `smooth` samples), nearest-neighbour interpolated to times `t`, |v| integrated (trapezoid).
 std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::span<const float> gps_v,

@@ -60,6 +60,7 @@ SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<dou
   {
     Profiler::CpuScope s(profiler, "quarter_car_inverse");
     y = quarter_car_inverse(QuarterCar{}, a, log.accel_hz);
+    if (c.accel_f_hi_hz > 0) lowpass_zero_phase(y, log.accel_hz, c.accel_f_hi_hz);
   }
   // Uniform resampling in x: x is non-decreasing (flat while stopped); interpolate between the
   // last sample at or before and the first after.

@@ -38,6 +38,11 @@ namespace vkt::fusion {
 
 struct FeatureConfig {
   spectral::BinGrid accel_grid{0, 150, 0.5};
+  // The quarter-car inverse divides by H(f), which falls above the wheel hop (~10 Hz): above a
+  // few tens of Hz the "road" it returns is amplified sensor, engine and wind noise, whose
+  // spatial spectrum depends on speed only. The inverse is band-limited to accel_f_hi_hz
+  // (zero-phase Butterworth low-pass, 4th order run forward and backward); 0 = none.
+  double accel_f_hi_hz = 50;
   size_t profile_samples = 1024;  // per 4 m patch (3.9 mm spacing, Nyquist 128 cycles/m)
   spectral::BinGrid lrf_grid{0, 35, 0.1};
   size_t lateral_samples = 64;  // across the ROI

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "host/fusion/fusion.h"
+#include "host/fusion/road_models.h"
 
 namespace vkt::fusion {
 namespace {
@@ -187,3 +188,27 @@ TEST(Accuracy, PerTerrainRecallAndTheirMean) {
 
 }  // namespace
 }  // namespace vkt::fusion
+
+// The band limit of the quarter-car inverse: a zero-phase low-pass keeps a wave well below the
+// cut-off (amplitude and phase), removes one well above it, and rejects a cut-off outside (0, fs/2).
+TEST(RoadModels, ZeroPhaseLowPassKeepsLowAndRemovesHighFrequencies) {
+  const double fs = 1000, pi = 3.14159265358979323846;
+  std::vector<double> low(4000), high(4000);
+  for (size_t i = 0; i < low.size(); ++i) {
+    low[i] = std::sin(2 * pi * 5.0 * double(i) / fs);
+    high[i] = std::sin(2 * pi * 200.0 * double(i) / fs);
+  }
+  std::vector<double> lo = low, hi = high;
+  vkt::fusion::lowpass_zero_phase(lo, fs, 50);
+  vkt::fusion::lowpass_zero_phase(hi, fs, 50);
+  double err = 0, rms_hi = 0;
+  for (size_t i = 1000; i < 3000; ++i) {  // away from the ends
+    err = std::max(err, std::fabs(lo[i] - low[i]));
+    rms_hi += hi[i] * hi[i];
+  }
+  EXPECT_LT(err, 1e-3);                       // no delay, no loss at 5 Hz
+  EXPECT_LT(std::sqrt(rms_hi / 2000), 1e-4);  // 200 Hz: 8th-order magnitude, ~ -96 dB
+  std::vector<double> y(16, 1.0);
+  EXPECT_THROW(vkt::fusion::lowpass_zero_phase(y, fs, 0), std::invalid_argument);
+  EXPECT_THROW(vkt::fusion::lowpass_zero_phase(y, fs, 500), std::invalid_argument);
+}

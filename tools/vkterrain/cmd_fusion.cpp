@@ -97,6 +97,8 @@ void register_fusion_commands(CommandGroups& groups) {
   cmd->add_option("--minutes", sim->config.minutes, "drive duration in minutes")->check(CLI::Range(0.05, 120.0));
   cmd->add_option("--out", sim->out, "output directory")->required();
   cmd->add_flag("--no-png", sim->no_png, "skip the per-frame camera PNGs (camera.npy is always written)");
+  cmd->add_flag("--no-nuisances", [sim](int64_t) { sim->config.nuisance.enabled = false; },
+                "sensors without 001's nuisances (texture variation, shadows, engine, defects, roof)");
   add_common_options(cmd, sim->common, false);
   cmd->callback([sim] { run_simulate_drive(*sim); });
 
