@@ -103,6 +103,7 @@ std::array<std::vector<float>, kSensorCount> PatchClassifier::features(const Pat
                                 std::to_string(fc_.profile_samples));
   f[kAccelerometer] = psd(1, fc_.profile_samples, kPatchLength / double(fc_.profile_samples), fc_.accel_grid, p.road,
                           road_plans_);
+  if (fc_.psd_db) psd_to_db(f[kAccelerometer]);
   ms_.features[kAccelerometer] = ms_since(t0);
   // Scanners: lateral profiles, PSD per scan, mean over the patch.
   auto scanner = [&](const std::vector<float>& ranges, const LrfGeometry& g, auto& cache) {
@@ -118,6 +119,7 @@ std::array<std::vector<float>, kSensorCount> PatchClassifier::features(const Pat
       for (size_t b = 0; b < bins; ++b) sum[b] += per[r * bins + b];
     std::vector<float> mean(bins);
     for (size_t b = 0; b < bins; ++b) mean[b] = float(sum[b] / double(kept.size()));
+    if (fc_.psd_db) psd_to_db(mean);
     return mean;
   };
   t0 = Clock::now();

@@ -78,6 +78,7 @@ SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<dou
     }
   SensorFeatures out;
   out.x = binned_psd(ctx, profiles, L, dx, c.accel_grid, profiler, "accel_psd");
+  if (c.psd_db) psd_to_db(out.x);
   out.dims = uint32_t(c.accel_grid.count());
   for (size_t j = 0; j < patches; ++j) out.patch.push_back(int32_t(j));
   return out;
@@ -134,6 +135,7 @@ SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<
     out.patch.push_back(int32_t(j));
     for (size_t b = 0; b < bins; ++b) out.x.push_back(float(sum[j * bins + b] / count[j]));
   }
+  if (c.psd_db) psd_to_db(out.x);
   return out;
 }
 
@@ -147,6 +149,10 @@ texture::GlcmOptions camera_glcm_options() {
   o.symmetric = true;
   o.average = false;
   return o;
+}
+
+void psd_to_db(std::vector<float>& psd) {
+  for (float& v : psd) v = 10.0f * std::log10(std::max(v, 1e-14f));
 }
 
 void flush_psd_rounding(std::vector<float>& psd, size_t bins) {

@@ -43,6 +43,11 @@ struct FeatureConfig {
   // spatial spectrum depends on speed only. The inverse is band-limited to accel_f_hi_hz
   // (zero-phase Butterworth low-pass, 4th order run forward and backward); 0 = none.
   double accel_f_hi_hz = 50;
+  // The accelerometer's and scanners' patch PSDs in dB (10 log10, floor -140 dB) before the
+  // [0, 1] normalisation: the PSDs span five decades between asphalt and gravel, and a linear
+  // min-max scale put asphalt and concrete within ~1 % of the range of each other (the SVM then
+  // gave both the label of whichever had more training patches). false: linear, as before.
+  bool psd_db = true;
   size_t profile_samples = 1024;  // per 4 m patch (3.9 mm spacing, Nyquist 128 cycles/m)
   spectral::BinGrid lrf_grid{0, 35, 0.1};
   size_t lateral_samples = 64;  // across the ROI
@@ -83,6 +88,8 @@ texture::GlcmOptions camera_glcm_options();
 // below float32's resolution of the spectrum (the DC bin after the linear detrend is ~1e-39 in
 // the double CPU reference and ~1e-18 on the device), and [0,1] normalisation would blow that
 // rounding noise up to a feature. Both backends apply it.
+// In place: v -> 10 log10(max(v, 1e-14)) (the patch feature rows of a PSD).
+void psd_to_db(std::vector<float>& psd);
 void flush_psd_rounding(std::vector<float>& psd, size_t bins);
 
 // ctx null: CPU reference for every pass.

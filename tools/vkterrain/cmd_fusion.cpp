@@ -110,6 +110,8 @@ void register_fusion_commands(CommandGroups& groups) {
   fuse->add_option("--train-fraction", fo->config.train_fraction,
                    "fraction of each terrain's patches (the first ones driven) used for training")
       ->check(CLI::Range(0.01, 0.9));
+  fuse->add_flag("--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
+                 "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
   fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer], "PCA components, accelerometer (0: none)");
   fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera], "PCA components, camera (0: none)");
   fuse->add_option("--C", fo->config.svm.C, "SVM cost C")->check(CLI::PositiveNumber);
