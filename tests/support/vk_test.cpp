@@ -87,11 +87,14 @@ std::string bin_dir() {
   return d ? d : "bin";
 }
 
+std::string temp_root() {
+  return (std::filesystem::temp_directory_path() / ("vkterrain-test-" + std::to_string(::getpid()))).string();
+}
+
 std::string temp_dir(const std::string& name) {
   auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "test";
-  auto dir = std::filesystem::temp_directory_path() /
-             ("vkterrain-" + std::to_string(::getpid()) + "-" + test + "-" + name);
+  auto dir = std::filesystem::path(temp_root()) / (test + "-" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();

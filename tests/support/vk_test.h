@@ -44,6 +44,9 @@ struct CommandResult {
 CommandResult run_vkterrain(const std::string& args, const std::string& env = "");
 std::string bin_dir();
 std::string temp_dir(const std::string& name);  // a fresh empty directory for one test
+// Where temp_dir() puts its directories: one folder per test process, removed when the binary
+// ends (tests/support/main.cpp) unless VKTERRAIN_KEEP_TEST_DIRS=1.
+std::string temp_root();
 // Lines of `text` (without empty trailing line).
 std::vector<std::string> lines(const std::string& text);
 
