@@ -44,9 +44,9 @@ struct FeatureConfig {
   // (zero-phase Butterworth low-pass, 4th order run forward and backward); 0 = none.
   double accel_f_hi_hz = 50;
   // The accelerometer's and scanners' patch PSDs in dB (10 log10, floor -140 dB) before the
-  // [0, 1] normalisation: the PSDs span five decades between asphalt and gravel, and a linear
-  // min-max scale put asphalt and concrete within ~1 % of the range of each other (the SVM then
-  // gave both the label of whichever had more training patches). false: linear, as before.
+  // [0, 1] normalisation: the PSDs span decades between asphalt and gravel; on the linear scale
+  // the SVMs gave asphalt and concrete mostly one label, which one depending on the training
+  // patches (perf/RESULTS.md, issue 8). false: linear, as before.
   bool psd_db = true;
   size_t profile_samples = 1024;  // per 4 m patch (3.9 mm spacing, Nyquist 128 cycles/m)
   spectral::BinGrid lrf_grid{0, 35, 0.1};
