@@ -285,6 +285,14 @@ TEST(DriveCli, SimulateDriveWritesADirectoryThatReadsBack) {
   EXPECT_EQ(log.seed, 4u);
 }
 
+TEST(DriveCli, NoNuisancesIsRecordedInTheManifest) {
+  std::string dir = test::temp_dir("fusion_cli_clean");
+  auto r = test::run_vkterrain("simulate drive --seed 4 --minutes 0.05 --no-png --no-nuisances --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  DriveLog log = read_drive(dir);
+  EXPECT_FALSE(log.nuisances["enabled"].get<bool>());
+}
+
 TEST(DriveCli, BadArgumentsGetOneLine) {
   std::string dir = test::temp_dir("fusion_cli_bad");
   auto r = test::run_vkterrain("simulate drive --minutes -3 --out " + dir);

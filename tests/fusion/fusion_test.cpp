@@ -7,6 +7,7 @@
 
 #include "host/fusion/fusion.h"
 #include "host/fusion/road_models.h"
+#include "host/fusion/sensor_features.h"
 
 namespace vkt::fusion {
 namespace {
@@ -211,4 +212,13 @@ TEST(RoadModels, ZeroPhaseLowPassKeepsLowAndRemovesHighFrequencies) {
   std::vector<double> y(16, 1.0);
   EXPECT_THROW(vkt::fusion::lowpass_zero_phase(y, fs, 0), std::invalid_argument);
   EXPECT_THROW(vkt::fusion::lowpass_zero_phase(y, fs, 500), std::invalid_argument);
+}
+
+TEST(SensorFeatures, PsdToDbIsTenLog10WithAFloor) {
+  std::vector<float> v{1.0f, 1e-3f, 0.0f, 1e-20f};
+  vkt::fusion::psd_to_db(v);
+  EXPECT_FLOAT_EQ(v[0], 0.0f);
+  EXPECT_NEAR(v[1], -30.0f, 1e-4);
+  EXPECT_NEAR(v[2], -140.0f, 1e-3);  // flushed bins and underflow sit on the floor
+  EXPECT_NEAR(v[3], -140.0f, 1e-3);
 }
