@@ -68,15 +68,7 @@ std::vector<float> PatchClassifier::psd(size_t rows, size_t length, double dx, c
                                         const std::vector<float>& profiles,
                                         std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache) {
   if (rows == 0) return {};
-  if (!ctx_) {
-    spectral::SpectrumOptions o;
-    o.dx = dx;
-    o.detrend = spectral::Detrend::Linear;
-    auto bins = spectral::bin_spectrum_cpu(spectral::spectrum_cpu(profiles, length, o), length, dx, grid);
-    std::vector<float> out(bins.begin(), bins.end());
-    flush_psd_rounding(out, grid.count());
-    return out;
-  }
+  if (!ctx_) return binned_psd(nullptr, profiles, length, dx, grid, nullptr, "psd");
   auto& plan = cache[rows];
   if (!plan) {
     spectral::SpectrumPlan::Config c;

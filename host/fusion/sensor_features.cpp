@@ -34,25 +34,6 @@ int32_t patch_of(double x, size_t patches) {
   return j >= 0 && j < double(patches) ? int32_t(j) : -1;
 }
 
-std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length, double dx,
-                              const spectral::BinGrid& grid, Profiler* profiler, const char* region) {
-  spectral::SpectrumOptions opt;
-  opt.dx = dx;
-  opt.detrend = spectral::Detrend::Linear;
-  if (profiles.empty()) return {};
-  std::vector<float> out;
-  if (ctx) {
-    out = spectral::binned_spectrum_vulkan(*ctx, profiles, length, opt, grid, profiler);
-  } else {
-    Profiler::CpuScope s(profiler, region);
-    auto spec = spectral::spectrum_cpu(profiles, length, opt);
-    auto bins = spectral::bin_spectrum_cpu(spec, length, dx, grid);
-    out.assign(bins.begin(), bins.end());
-  }
-  flush_psd_rounding(out, grid.count());
-  return out;
-}
-
 SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<double>& x, size_t patches,
                                       const FeatureConfig& c, Context* ctx, Profiler* profiler) {
   std::vector<double> a(log.accel.begin(), log.accel.end());
@@ -140,6 +121,25 @@ SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<
 }
 
 }  // namespace
+
+std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length, double dx,
+                              const spectral::BinGrid& grid, Profiler* profiler, const char* region) {
+  spectral::SpectrumOptions opt;
+  opt.dx = dx;
+  opt.detrend = spectral::Detrend::Linear;
+  if (profiles.empty()) return {};
+  std::vector<float> out;
+  if (ctx) {
+    out = spectral::binned_spectrum_vulkan(*ctx, profiles, length, opt, grid, profiler);
+  } else {
+    Profiler::CpuScope s(profiler, region);
+    auto spec = spectral::spectrum_cpu(profiles, length, opt);
+    auto bins = spectral::bin_spectrum_cpu(spec, length, dx, grid);
+    out.assign(bins.begin(), bins.end());
+  }
+  flush_psd_rounding(out, grid.count());
+  return out;
+}
 
 texture::GlcmOptions camera_glcm_options() {
   texture::GlcmOptions o;

@@ -84,13 +84,18 @@ std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfG
 // one matrix per angle.
 texture::GlcmOptions camera_glcm_options();
 
+// In place: v -> 10 log10(max(v, 1e-14)) (the patch feature rows of a PSD).
+void psd_to_db(std::vector<float>& psd);
 // Per row of `bins` PSD values: values below 1e-6 of the row's largest are set to 0. They are
 // below float32's resolution of the spectrum (the DC bin after the linear detrend is ~1e-39 in
 // the double CPU reference and ~1e-18 on the device), and [0,1] normalisation would blow that
 // rounding noise up to a feature. Both backends apply it.
-// In place: v -> 10 log10(max(v, 1e-14)) (the patch feature rows of a PSD).
-void psd_to_db(std::vector<float>& psd);
 void flush_psd_rounding(std::vector<float>& psd, size_t bins);
+// Rows of `length` samples at spacing dx -> linear detrend, one-sided density PSD averaged onto
+// `grid`, rounding flushed. ctx null: the CPU reference (timed as `region`); else a one-shot
+// Vulkan pass. Empty profiles give an empty result.
+std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length, double dx,
+                              const spectral::BinGrid& grid, Profiler* profiler, const char* region);
 
 // ctx null: CPU reference for every pass.
 DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& config, Context* ctx,

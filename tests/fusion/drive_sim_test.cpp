@@ -15,21 +15,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+DriveLog simulate(uint64_t seed, double minutes) {
+  DriveSimConfig c;
+  c.seed = seed;
+  c.minutes = minutes;
+  return simulate_drive(c);
+}
+
 const DriveLog& short_drive() {
-  static DriveLog log = [] {
-    DriveSimConfig c;
-    c.seed = 7;
-    c.minutes = 0.25;
-    return simulate_drive(c);
-  }();
+  static const DriveLog log = simulate(7, 0.25);
   return log;
 }
 
 TEST(DriveSim, SameSeedGivesTheSameDriveAndAnotherSeedAnother) {
-  DriveSimConfig c;
-  c.seed = 7;
-  c.minutes = 0.25;
-  DriveLog b = simulate_drive(c);
+  DriveLog b = simulate(7, 0.25);
   const DriveLog& a = short_drive();
   EXPECT_EQ(a.accel, b.accel);
   EXPECT_EQ(a.gps_speed, b.gps_speed);
@@ -38,8 +37,7 @@ TEST(DriveSim, SameSeedGivesTheSameDriveAndAnotherSeedAnother) {
   EXPECT_EQ(a.camera, b.camera);
   EXPECT_EQ(a.truth_s, b.truth_s);
   EXPECT_EQ(a.manifest().dump(), b.manifest().dump());
-  c.seed = 8;
-  DriveLog d = simulate_drive(c);
+  DriveLog d = simulate(8, 0.25);
   EXPECT_NE(a.accel, d.accel);
   EXPECT_NE(a.camera, d.camera);
 }
@@ -69,12 +67,7 @@ TEST(DriveSim, SensorRatesAndShapesAreThoseOf001) {
 
 // One minute, all four terrains (shared: simulating costs seconds on the CI's two cores).
 const DriveLog& minute_drive() {
-  static DriveLog log = [] {
-    DriveSimConfig c;
-    c.seed = 11;
-    c.minutes = 1.0;
-    return simulate_drive(c);
-  }();
+  static const DriveLog log = simulate(11, 1.0);
   return log;
 }
 
