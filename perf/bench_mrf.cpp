@@ -113,14 +113,37 @@ void BM_ScanToLabels(benchmark::State& state) {
     }
   }
   std::vector<double> times;
+  std::vector<mrf::ScanTimings> passes;  // per scan, to see which pass makes the maximum
   times.reserve(state.max_iterations);
+  passes.reserve(state.max_iterations);
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(classifier.classify(scan.points).labels.data());
+    const auto& r = classifier.classify(scan.points);
+    benchmark::DoNotOptimize(r.labels.data());
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    passes.push_back(r.timings);
   }
+  const size_t worst = size_t(std::max_element(times.begin(), times.end()) - times.begin());
+  auto median_of = [&](auto pick) {
+    std::vector<double> v;
+    for (const auto& p : passes) v.push_back(pick(p));
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  // Per pass: the median over the scans and the value in the slowest scan (GPU passes from
+  // timestamps; "rest" = total - features - energy - sweeps: upload, submit, wake-ups, wait, download).
+  auto rest = [](const mrf::ScanTimings& p) { return p.total_ms - p.features_ms - p.energy_ms - p.sweeps_ms; };
+  state.counters["features_med"] = median_of([](const auto& p) { return p.features_ms; });
+  state.counters["energy_med"] = median_of([](const auto& p) { return p.energy_ms; });
+  state.counters["sweeps_med"] = median_of([](const auto& p) { return p.sweeps_ms; });
+  state.counters["rest_med"] = median_of(rest);
+  state.counters["features_worst"] = passes[worst].features_ms;
+  state.counters["energy_worst"] = passes[worst].energy_ms;
+  state.counters["sweeps_worst"] = passes[worst].sweeps_ms;
+  state.counters["rest_worst"] = rest(passes[worst]);
   std::sort(times.begin(), times.end());
   state.counters["median_ms"] = times[times.size() / 2];
+  state.counters["p90_ms"] = times[times.size() * 9 / 10];
   state.counters["max_ms"] = times.back();
   state.counters["first_ms"] = first_ms;
   state.counters["construct_ms"] = construct_ms;

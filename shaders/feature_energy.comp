@@ -3,14 +3,15 @@
 // per-cell maximum-likelihood class). Ef(c) = sum_k (f_k - mu_ck)^2 * inv_two_var_ck
 // + sum_k log_ck, where inv_two_var = 1 / (2 sigma^2) and log_ck = log(sqrt(2 pi) sigma_ck)
 // are computed once on the host (host/mrf/energy.cpp, same order of operations); a term whose
-// min_count exceeds the cell's point count is left out (both parts). A cell is
+// min_count exceeds the cell's point count is left out (both parts); a one-sided term adds
+// nothing when the feature is above the mean (the obstacle class). A cell is
 // empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A feature
 // that is not finite adds nothing. Ef is clamped to 1e30 so that no inf reaches the sweeps.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 struct Term {
-  uint feature;      // index into the cell's feature vector (low 16 bits), min_count (high 16)
+  uint feature;      // index into the feature vector (bits 0-14), one-sided (bit 15), min_count (16-31)
   float mean;
   float inv_two_var;
   float log_term;    // log(sqrt(2 pi) sigma)
@@ -33,9 +34,10 @@ float class_energy(uint base, uint c) {
     Term t = terms[c * pc.terms_per_class + k];
     if (count < float(t.feature >> 16)) continue;  // the minimum-count rule
     logs = logs + t.log_term;
-    float f = features[base + (t.feature & 0xffffu)];
+    float f = features[base + (t.feature & 0x7fffu)];
     if (isnan(f) || isinf(f)) continue;
     precise float d = f - t.mean;
+    if ((t.feature & 0x8000u) != 0u && d > 0.0) d = 0.0;  // one-sided: only below the mean
     precise float term = d * d * t.inv_two_var;
     e = e + term;
   }

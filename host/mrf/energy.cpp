@@ -13,6 +13,7 @@ constexpr float kEnergyClamp = 1e30f;  // bits 0x7149f2ca, as in feature_energy.
 void EnergyModel::prepare(int stride, const std::string& what) {
   size_t k = feature_index.size();
   if (k == 0) throw std::invalid_argument(what + ": the model has no features");
+  if (stride > 32768) throw std::invalid_argument(what + ": more than 32768 cell features");
   for (int c = 0; c < 3; ++c) {
     if (mean[c].size() != k || stddev[c].size() != k) {
       throw std::invalid_argument(what + ": class " + std::to_string(c) + " has " +
@@ -31,6 +32,10 @@ void EnergyModel::prepare(int stride, const std::string& what) {
   if (min_count.size() != k) throw std::invalid_argument(what + ": min_count needs one entry per feature");
   for (uint32_t m : min_count) {
     if (m > 65535u) throw std::invalid_argument(what + ": min_count above 65535");
+  }
+  for (int c = 0; c < 3; ++c) {
+    if (one_sided[c].empty()) one_sided[c].assign(k, 0);
+    if (one_sided[c].size() != k) throw std::invalid_argument(what + ": one_sided needs one entry per feature");
   }
   for (int c = 0; c < 3; ++c) {
     inv_two_var[c].assign(k, 0.0f);
@@ -62,6 +67,7 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
   const auto& mean = model.mean[c];
   const auto& inv = model.inv_two_var[c];
   const auto& lt = model.log_term[c];
+  const auto& one_sided = model.one_sided[c];
   const float count = f[0];
   for (size_t t = 0; t < model.feature_index.size(); ++t) {
     if (count < float(model.min_count[t])) continue;
@@ -69,6 +75,7 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
     float v = f[model.feature_index[t]];
     if (!std::isfinite(v)) continue;
     float d = v - mean[t];
+    if (one_sided[t] && d > 0.0f) d = 0.0f;
     float term = d * d * inv[t];
     e = e + term;
   }
@@ -132,7 +139,9 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   for (int c = 0; c < 3; ++c) {
     for (size_t t = 0; t < k; ++t) {
       float* term = terms.data() + (c * k + t) * 4;
-      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (model.min_count[t] << 16));
+      // feature index (bits 0-14), one-sided flag (bit 15), min_count (bits 16-31)
+      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (uint32_t(model.one_sided[c][t] != 0) << 15) |
+                                     (model.min_count[t] << 16));
       term[1] = model.mean[c][t];
       term[2] = model.inv_two_var[c][t];
       term[3] = model.log_term[c][t];

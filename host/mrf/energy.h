@@ -42,6 +42,11 @@ struct EnergyModel {
   std::vector<int> feature_index;              // which features of the cell vector enter Eq. 4
   std::array<std::vector<float>, 3> mean, stddev;  // per class (road, rough, obstacle), per term
   std::vector<uint32_t> min_count;  // per term: points the feature needs (empty: 1 for all), <= 65535
+  // Per class and term (empty: none): 1 = one-sided, only values below the mean are penalised
+  // (d = 0 when f > mu). Used for the obstacle class, whose features are all magnitudes
+  // (spread, step, height above the ground): an obstacle taller or rougher than the mean
+  // obstacle is no less an obstacle (see host/mrf/README.md, "one-sided obstacle energy").
+  std::array<std::vector<uint8_t>, 3> one_sided;
 
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
   std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)

@@ -32,6 +32,15 @@ size_t height_bucket(float h) {
 
 bool drivable(uint8_t l) { return l == kRoadLabel || l == kRoughLabel; }
 
+std::vector<QualityBucket> visibility_buckets() {
+  return {{"visible: a return on it >= 0.25 m above the ground"}, {"returns on it only below 0.25 m"},
+          {"no return on it (obstacle by area)"}};
+}
+
+size_t visibility_bucket(const sim::SimulatedScan& s, size_t i) {
+  return s.visible_obstacle_returns[i] > 0 ? 0 : s.obstacle_returns[i] > 0 ? 1 : 2;
+}
+
 }  // namespace
 
 std::vector<std::string> mrf_model_features() {
@@ -76,6 +85,7 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
     q.obstacle_by_count = count_buckets();
     q.obstacle_by_height = height_buckets();
     q.drivable_by_count = count_buckets();
+    q.obstacle_by_visibility = visibility_buckets();
   }
   std::vector<uint32_t> counts(cells, 0);  // points per cell, binned as the feature pass bins
   for (const auto& p : scan.points) {
@@ -87,7 +97,8 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
     if (t == kObstacleLabel) {
       bool ml = r.ml_labels[i] == kObstacleLabel, mrf = r.labels[i] == kObstacleLabel;
       for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]], &q.obstacle_by_count[count_bucket(counts[i])],
-                      &q.obstacle_by_height[height_bucket(scan.object_height[i])]}) {
+                      &q.obstacle_by_height[height_bucket(scan.object_height[i])],
+                      &q.obstacle_by_visibility[visibility_bucket(scan, i)]}) {
         ++b->cells;
         b->ml_right += ml;
         b->mrf_right += mrf;
@@ -117,6 +128,12 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
   q.truth.insert(q.truth.end(), scan.truth.begin(), scan.truth.end());
   q.mrf_labels.insert(q.mrf_labels.end(), r.labels.begin(), r.labels.end());
   q.ml_labels.insert(q.ml_labels.end(), r.ml_labels.begin(), r.ml_labels.end());
+}
+
+double SceneQuality::visible_obstacle_recall(bool mrf_labels) const {
+  if (obstacle_by_visibility.empty() || obstacle_by_visibility[0].cells == 0) return 1.0;
+  const QualityBucket& b = obstacle_by_visibility[0];
+  return double(mrf_labels ? b.mrf_right : b.ml_right) / double(b.cells);
 }
 
 void SceneQuality::finish() {
@@ -155,11 +172,13 @@ std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdo
   std::string s;
   char buf[512];
   s += "| scene | cells | drivable recall MRF | drivable recall ML | obstacle recall MRF | obstacle recall ML | "
-       "accuracy MRF | accuracy ML | isolated obstacles kept |\n|---|---|---|---|---|---|---|---|---|\n";
+       "visible obstacle recall MRF | ML | accuracy MRF | accuracy ML | isolated obstacles kept |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& q : rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f %% | %.2f %% | %llu / %llu (%.1f %%) |\n",
+    std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f %% | %.2f %% | %llu / %llu (%.1f %%) |\n",
                   q.scene.c_str(), (unsigned long long)q.mrf.cells, 100 * q.mrf.drivable_recall, 100 * q.ml.drivable_recall,
-                  100 * q.mrf.obstacle_recall, 100 * q.ml.obstacle_recall, 100 * q.mrf.accuracy, 100 * q.ml.accuracy,
+                  100 * q.mrf.obstacle_recall, 100 * q.ml.obstacle_recall, 100 * q.visible_obstacle_recall(true),
+                  100 * q.visible_obstacle_recall(false), 100 * q.mrf.accuracy, 100 * q.ml.accuracy,
                   (unsigned long long)q.isolated_kept, (unsigned long long)q.isolated, 100 * q.isolated_kept_fraction());
     s += buf;
   }
@@ -176,6 +195,7 @@ std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdo
     }
   };
   for (const auto& q : rows) {
+    table("truth obstacles by visibility", q, q.obstacle_by_visibility);
     table("truth obstacles by source", q, q.obstacle_by_source);
     table("truth obstacles by point count", q, q.obstacle_by_count);
     table("truth obstacles by object height", q, q.obstacle_by_height);
@@ -194,6 +214,9 @@ nlohmann::json quality_json(const std::vector<SceneQuality>& rows) {
   for (const auto& q : rows) {
     j.push_back({{"scene", q.scene}, {"mrf", q.mrf.to_json()}, {"per_cell_ml", q.ml.to_json()},
                  {"isolated_obstacles", q.isolated}, {"isolated_obstacles_kept", q.isolated_kept},
+                 {"visible_obstacle_recall", q.visible_obstacle_recall(true)},
+                 {"visible_obstacle_recall_ml", q.visible_obstacle_recall(false)},
+                 {"obstacle_by_visibility", buckets(q.obstacle_by_visibility)},
                  {"obstacle_by_source", buckets(q.obstacle_by_source)}, {"obstacle_by_count", buckets(q.obstacle_by_count)},
                  {"obstacle_by_height", buckets(q.obstacle_by_height)},
                  {"drivable_by_count", buckets(q.drivable_by_count)}});

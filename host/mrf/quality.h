@@ -10,6 +10,12 @@
 // (rock, bush, wall, tree, post, car, steep), by the cell's point count and (obstacles) by the
 // height of the tallest surface in the cell above the ground under it, with the fraction
 // each labelling gets right.
+// Visible obstacles: truth obstacle cells with at least one return on the object at least the
+// clearance (0.25 m) above the ground under it (SimulatedScan::visible_obstacle_returns);
+// cells whose obstacle returns all lie lower (a grazing ray meeting a rock's foot, a steep
+// slope) or that are obstacle by area with no return on the object look like the ground
+// around them to any classifier. Recall is reported on all truth obstacles and on the
+// visible ones (obstacle_by_visibility, visible_obstacle_recall()); the truth is unchanged.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -50,6 +56,8 @@ struct SceneQuality {
   Evaluation mrf, ml;
   uint64_t isolated = 0, isolated_kept = 0;
   std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, obstacle_by_height, drivable_by_count;
+  std::vector<QualityBucket> obstacle_by_visibility;  // [0]: visible, [1]: hit only below 0.25 m, [2]: no return on it
+  double visible_obstacle_recall(bool mrf_labels = true) const;
   double isolated_kept_fraction() const { return isolated ? double(isolated_kept) / double(isolated) : 1.0; }
   std::vector<uint8_t> truth, mrf_labels, ml_labels;  // pooled over the scans (accumulate_quality)
   void finish();                                      // mrf, ml from the pooled labels

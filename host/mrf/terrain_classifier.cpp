@@ -13,12 +13,13 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule) {
+EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule, bool one_sided_obstacle) {
   EnergyModel m;
   m.feature_index = model.feature_index;
   m.mean = model.mean;
   m.stddev = model.stddev;
   for (const auto& name : model.features) m.min_count.push_back(min_count_rule ? feature_min_count(name) : 1u);
+  m.one_sided[kObstacleLabel].assign(model.features.size(), one_sided_obstacle ? 1 : 0);
   m.prepare(grid::kCellFeatureCount, "class model");
   return m;
 }
@@ -56,7 +57,7 @@ struct TerrainClassifier::Gpu {
 
 TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model,
                                      const ClassifierOptions& options)
-    : ctx_(ctx), options_(options), model_(energy_model_from(model, options.min_count_rule)) {
+    : ctx_(ctx), options_(options), model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)) {
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");

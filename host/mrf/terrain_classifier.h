@@ -36,7 +36,9 @@ namespace vkt::mrf {
 
 // The class model's Gaussians as the energy pass uses them (checked, with derived terms);
 // min_count_rule: each term's min_count from feature_min_count() (energy.h), else 1.
-EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule = true);
+// one_sided_obstacle: the obstacle class's terms penalise only values below its mean.
+EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule = true,
+                              bool one_sided_obstacle = false);
 
 struct ClassifierOptions {
   grid::GridSpec grid;          // 100 m at 0.5 m: 200 x 200 cells
@@ -45,6 +47,7 @@ struct ClassifierOptions {
   bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
   CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
   bool min_count_rule = true;   // sparse cells: leave out features they cannot have (energy.h)
+  bool one_sided_obstacle = false;  // obstacle terms one-sided (energy.h, EnergyModel::one_sided)
 };
 
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock

@@ -470,7 +470,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   out.points.reserve(size_t(o.azimuth_steps) * 64);
   constexpr uint32_t kOutside = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> hit_pixel;  // per point: the raster pixel the return came from
+  std::vector<float> hit_above;     // per point: height of the (noise-free) hit above the ground under it
   hit_pixel.reserve(size_t(o.azimuth_steps) * 64);
+  hit_above.reserve(size_t(o.azimuth_steps) * 64);
   for (int a = 0; a < o.azimuth_steps; ++a) {
     float az = 2 * kPi * float(a) / float(o.azimuth_steps);
     for (int laser = 0; laser < 64; ++laser) {
@@ -487,6 +489,7 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
       if (range < 2.5f || range > o.max_range_m) continue;
       float refl = kReflectance[r.material[px]];
       hit_pixel.push_back(uint32_t(px));
+      hit_above.push_back(origin.z + dw.z * t - r.ground[px]);
       glm::vec3 p = ds * range;  // the sensor measures along its own beam
       out.points.push_back({p.x, p.y, p.z, std::clamp(refl + intensity_noise, 0.0f, 1.0f)});
     }
@@ -499,6 +502,7 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   out.truth.assign(size_t(n) * n, grid::kUnknown);
   out.truth_source.assign(size_t(n) * n, kSourceNone);
   out.obstacle_returns.assign(size_t(n) * n, 0);
+  out.visible_obstacle_returns.assign(size_t(n) * n, 0);
   out.object_height.assign(size_t(n) * n, 0.0f);
   auto above = [&](size_t px) { return r.height[px] - r.ground[px]; };
   auto source_of = [&](size_t px) -> uint8_t {  // an obstacle pixel's source
@@ -523,6 +527,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
     uint32_t px = hit_pixel[i];
     if (px == kOutside || r.cls[px] != grid::kObstacle) continue;
     out.obstacle_returns[size_t(c)] = uint16_t(std::min<int>(out.obstacle_returns[size_t(c)] + 1, 65535));
+    if (hit_above[i] >= kObstacleHeight) {
+      out.visible_obstacle_returns[size_t(c)] = uint16_t(std::min<int>(out.visible_obstacle_returns[size_t(c)] + 1, 65535));
+    }
     uint32_t& t = tallest_hit[size_t(c)];
     if (t == kOutside || above(px) > above(t)) t = px;
   }

@@ -66,9 +66,14 @@ struct SimulatedScan {
   std::vector<uint8_t> truth;  // rows x cols, class ids (0 road, 1 rough, 2 obstacle, 3 unknown)
   int rows = 0, cols = 0;
   // Diagnostics per cell (rows x cols; not written to disk): TruthSource, returns that hit an
-  // obstacle pixel, and the tallest surface in the cell above the ground under the objects (m).
+  // obstacle pixel, those of them whose hit point is at least the clearance (0.25 m) above the
+  // ground under the pixel (the laser saw the part of the object that stands above the
+  // vegetation's surface: a grazing ray that meets a rock's side at its foot, or a return from
+  // a steep slope, does not count), and the tallest surface in the cell above the ground under
+  // the objects (m).
   std::vector<uint8_t> truth_source;
   std::vector<uint16_t> obstacle_returns;
+  std::vector<uint16_t> visible_obstacle_returns;
   std::vector<float> object_height;
   float pitch_deg = 0, roll_deg = 0;
   size_t shots = 0;  // laser shots fired (points.size() returned)

@@ -137,6 +137,37 @@ TEST_F(FeatureEnergyRuleTest, ShaderAppliesTheMinimumCountRuleBitForBit) {
   EXPECT_EQ(gpu.initial, cpu.initial);
 }
 
+// One-sided terms (the obstacle class's option): d = 0 above the mean, the Gaussian below it;
+// the log part stays. CPU against a double reference, the shader to the bit.
+TEST_F(FeatureEnergyRuleTest, OneSidedTermsPenaliseOnlyValuesBelowTheMean) {
+  auto f = sparse_field(23, 19, 5);
+  f.model.one_sided[2] = {1, 0, 1};
+  f.model.prepare(f.stride);
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
+  size_t above = 0;
+  for (size_t i = 0; i < cpu.cells(); ++i) {
+    const float* v = f.values.data() + i * 4;
+    if (v[0] == 0) continue;
+    for (int c = 0; c < 3; ++c) {
+      double ref = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        if (v[0] < float(f.model.min_count[k])) continue;
+        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k], s = f.model.stddev[c][k];
+        if (f.model.one_sided[c][k] && d > 0) d = 0, above += c == 2;
+        ref += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
+      }
+      EXPECT_NEAR(cpu.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i;
+    }
+  }
+  EXPECT_GT(above, 20u);
+  EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+  EXPECT_EQ(gpu.initial, cpu.initial);
+  EnergyModel m = f.model;
+  m.one_sided[1] = {1};
+  EXPECT_THROW(m.prepare(f.stride), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(OddSizes, FeatureEnergyVulkanTest,
                          ::testing::Values(std::pair{1, 1}, std::pair{7, 13}, std::pair{200, 200}));
 

@@ -91,6 +91,16 @@ TEST(ScanSim, TruthCreditsVerticalFacesAndKeepsFlatGroundNextToThemDrivable) {
   EXPECT_GT(obstacles, 0u);
   EXPECT_EQ(s.truth[size_t(grid::cell_index(g, 9.25f, 0.0f))], grid::kRoad) << "the ground in front of the wall";
   EXPECT_NEAR(s.object_height[size_t(grid::cell_index(g, 10.2f, 0.0f))], 2.5f, 1e-3f);
+  // Visible returns: on the wall above the clearance; the face cells in front (returns from
+  // 0.25 m up to 2.5 m) have them, and no cell has more visible than obstacle returns.
+  ASSERT_EQ(s.visible_obstacle_returns.size(), s.truth.size());
+  size_t visible_cells = 0;
+  for (size_t c = 0; c < s.truth.size(); ++c) {
+    EXPECT_LE(s.visible_obstacle_returns[c], s.obstacle_returns[c]);
+    visible_cells += s.visible_obstacle_returns[c] > 0;
+  }
+  EXPECT_GT(visible_cells, 0u);
+  EXPECT_GT(s.visible_obstacle_returns[size_t(grid::cell_index(g, 10.02f, 0.0f))], 0u);
   EXPECT_EQ(truth_source_names().size(), size_t(kSourceSteep) + 1);
 }
 

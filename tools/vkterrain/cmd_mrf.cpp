@@ -204,7 +204,7 @@ struct QualityArgs {
   std::vector<std::string> scenes = {"urban", "rural", "forest"};
   std::vector<uint64_t> seeds = {1, 2, 3}, train_seeds = {1001, 1002};
   float grid_size = 100.0f, noise = 0.02f, alpha = 0.8f;
-  bool shared_model = false, breakdown = false, no_min_count = false;
+  bool shared_model = false, breakdown = false, no_min_count = false, one_sided = false;
   std::string model;
   std::vector<std::string> features;
 };
@@ -221,6 +221,7 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
   o.classifier.grid.size_m = a.grid_size;
   o.classifier.mrf.alpha = a.alpha;
   o.classifier.min_count_rule = !a.no_min_count;
+  o.classifier.one_sided_obstacle = a.one_sided;
   if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
   if (!(a.noise >= 0 && a.noise < 1)) throw std::runtime_error("--noise must be in [0, 1) m");
   try {
@@ -311,6 +312,7 @@ void register_mrf_commands(CommandGroups& groups) {
   q->add_option("--model", qa.model, "use this model (JSON, or 'builtin') instead of training");
   q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features and height_above_ground)");
   q->add_flag("--no-min-count", qa.no_min_count, "let every feature score sparse cells (no minimum-count rule)");
+  q->add_flag("--one-sided-obstacle", qa.one_sided, "obstacle energy terms penalise only values below the obstacle mean");
   q->add_flag("--shared-model", qa.shared_model, "one model trained on every scene instead of one per scene");
   q->add_flag("--breakdown", qa.breakdown, "also print obstacle recall by truth source and by point count");
   add_common_options(q, quality_opts);
