@@ -292,6 +292,15 @@ void Context::create_device() {
   VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   di.queueCreateInfoCount = 1;
   di.pQueueCreateInfos = &qi;
+  // 64-bit integers and doubles (exact integer cell moments, host/grid), when the device has both.
+  VkPhysicalDeviceFeatures have{}, enable{};
+  vkGetPhysicalDeviceFeatures(physical_, &have);
+  if (have.shaderInt64 && have.shaderFloat64) {
+    enable.shaderInt64 = VK_TRUE;
+    enable.shaderFloat64 = VK_TRUE;
+    di.pEnabledFeatures = &enable;
+    info_.int64_float64 = true;
+  }
   VKT_CHECK(vkCreateDevice(physical_, &di, nullptr, &device_));
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 

@@ -24,6 +24,9 @@ struct DeviceInfo {
   bool timestamps = false;   // timestampComputeAndGraphics and valid bits on the compute queue
   double timestamp_period_ns = 0;
   bool unified_memory = false;  // CPU or integrated device: buffers are mapped directly
+  // shaderInt64 and shaderFloat64, enabled on the device when both are supported (set by the
+  // Context; list_devices() leaves it false).
+  bool int64_float64 = false;
 };
 
 struct ContextOptions {

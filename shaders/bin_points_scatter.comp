@@ -1,17 +1,14 @@
 #version 450
-// Binning, step 3 of 3: every binned point's x, y, z go to sorted[offsets[cell] + rank], the
-// rank its counting atomic returned (so the order inside a cell is that of the atomics: not
-// fixed). The cell is recomputed (grid_cell.glsl) rather than stored: on llvmpipe every
-// memory access is scalarised per lane, arithmetic is cheap. The 4th component is not copied.
+// Binning, step 3 of 3: every binned point goes, packed in 64 bits ((U | V << 16) << 32 | Z,
+// from bin_points_count), to slot offs[cell].first + rank. The order inside a cell is that of
+// the atomics (not fixed); cell_features sums exact integers, so it does not matter.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "common.glsl"
-#include "grid_cell.glsl"
 
-struct Point { float x, y, z, intensity; };
-layout(std430, binding = 0) readonly buffer Points { Point points[]; };
-layout(std430, binding = 1) readonly buffer Rank { uint rank[]; };
-layout(std430, binding = 2) readonly buffer Offsets { uint offsets[]; };
-layout(std430, binding = 3) writeonly buffer Sorted { Point sorted_points[]; };
+layout(std430, binding = 0) readonly buffer Binned { uvec4 binned[]; };
+layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
+layout(std430, binding = 2) writeonly buffer Sorted { uint64_t sorted_points[]; };
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -22,11 +19,7 @@ layout(push_constant) uniform Push {
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.points) return;
-  vec3 p = vec3(points[i].x, points[i].y, points[i].z);
-  uint cell = grid_cell(p, pc.cells_per_side, pc.half_extent, pc.inv_cell);
-  if (cell == 0xffffffffu) return;
-  uint slot = offsets[cell] + rank[i];
-  sorted_points[slot].x = p.x;
-  sorted_points[slot].y = p.y;
-  sorted_points[slot].z = p.z;
+  uvec4 b = binned[i];
+  if (b.x == 0xffffffffu) return;
+  sorted_points[offs[b.x].x + b.y] = (uint64_t(b.z) << 32) | uint64_t(b.w);
 }

@@ -1,73 +1,102 @@
 #version 450
-// Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of one
-// cell per invocation from its binned points; the same float operations as features_of_cell
-// in host/grid/cell_features.cpp (definitions in host/grid/cell_features.h). Also, for the
-// neighbourhood pass (cell_features_step), the cell's (min z, mean, max z, 0). Empty cells
-// are skipped: the host fills the features with 0 and the extents with +inf beforehand.
-// Features 5 and 6 are left to cell_features_step.
+// Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of
+// every cell (2-D dispatch, x = column, y = row; an empty cell gets zeros) from its binned
+// points, 4 packed points per 32-byte load: exact integer sums (CellMoments in
+// host/grid/cell_features.h), then the same double operations as features_from_moments in
+// host/grid/cell_features.cpp. Also, for the neighbourhood passes, ext[cell] = (min Z, max Z,
+// mean height bits, 0), (INT_MAX, INT_MIN, +inf, 0) for an empty cell.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "common.glsl"
 
 const uint F = 7;
-struct Point { float x, y, z, intensity; };
-layout(std430, binding = 0) readonly buffer Sorted { Point pts[]; };
-layout(std430, binding = 1) readonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = 0) readonly buffer Sorted { u64vec4 pts4[]; };
+layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
-layout(std430, binding = 3) writeonly buffer Extent { vec4 ext[]; };
+layout(std430, binding = 3) writeonly buffer Ext { ivec4 ext[]; };
 layout(push_constant) uniform Push {
   uint cells_per_side;
-  float half_extent;
+  int ground_r;
   float cell_m;
   float ridge;
 } pc;
 
+// hi * 2^32 + lo of a sum kept as (sum of high halves, sum of low halves), carry moved up.
+double pair_value(int64_t hi, uint64_t lo) {
+  int64_t h = hi + int64_t(lo >> 32);
+  return double(h) * 4294967296.0LF + double(lo & 0xffffffffUL);
+}
+
 void main() {
-  // 2-D dispatch (x = column, y = row): no integer division, which llvmpipe scalarises.
   uint col = gl_GlobalInvocationID.x, row = gl_GlobalInvocationID.y;
   uint n_side = pc.cells_per_side;
   if (col >= n_side || row >= n_side) return;
   uint cell = row * n_side + col;
-  uint first = offsets[cell], last = offsets[cell + 1];
+  uvec2 o = offs[cell];
+  uint n = o.y, first = o.x >> 2;
+  uint64_t su = 0, sv = 0, suu = 0, svv = 0, suv = 0, szzlo = 0, suzlo = 0, svzlo = 0;
+  int64_t sz = 0, szzhi = 0, suzhi = 0, svzhi = 0;
+  int zmin = 0x7fffffff, zmax = -0x7fffffff - 1;
+  for (uint j = 0u; j < n; j += 4u) {
+    u64vec4 w = pts4[first + (j >> 2)];
+    for (uint k = 0u; k < 4u; ++k) {
+      if (j + k < n) {
+        uint uv = uint(w[k] >> 32);
+        int64_t U = int64_t(uv & 0xffffu), V = int64_t(uv >> 16);
+        int Zi = int(uint(w[k] & 0xffffffffUL));
+        int64_t Z = Zi;
+        su += uint64_t(U);
+        sv += uint64_t(V);
+        sz += Z;
+        suu += uint64_t(U * U);
+        svv += uint64_t(V * V);
+        suv += uint64_t(U * V);
+        int64_t uz = U * Z, vz = V * Z, zz = Z * Z;
+        suzhi += uz >> 32;
+        suzlo += uint64_t(uz) & 0xffffffffUL;
+        svzhi += vz >> 32;
+        svzlo += uint64_t(vz) & 0xffffffffUL;
+        szzhi += zz >> 32;
+        szzlo += uint64_t(zz) & 0xffffffffUL;
+        zmin = min(zmin, Zi);
+        zmax = max(zmax, Zi);
+      }
+    }
+  }
+  float f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, f4 = 0.0;
+  float mean_out = uintBitsToFloat(0x7f800000u);
+  if (n != 0u) {
+    precise double dn = double(n);
+    precise double dsu = double(su), dsv = double(sv), dsz = double(sz);
+    precise double Suu = double(suu) - dsu * dsu / dn;
+    precise double Svv = double(svv) - dsv * dsv / dn;
+    precise double Suv = double(suv) - dsu * dsv / dn;
+    precise double Suz = pair_value(suzhi, suzlo) - dsu * dsz / dn;
+    precise double Svz = pair_value(svzhi, svzlo) - dsv * dsz / dn;
+    precise double Szz = pair_value(szzhi, szzlo) - dsz * dsz / dn;
+    precise double hx = double(pc.cell_m) / 65536.0LF, hz = 1.0LF / 1048576.0LF;
+    precise double sxx = Suu * hx * hx, syy = Svv * hx * hx, sxy = Suv * hx * hx;
+    precise double sxz = Suz * hx * hz, syz = Svz * hx * hz, szz = max(Szz, 0.0LF) * hz * hz;
+    precise double lambda = dn * double(pc.ridge);
+    precise double A = sxx + lambda, C = syy + lambda;
+    precise double det = A * C - sxy * sxy;
+    precise double sa = (C * sxz - sxy * syz) / det, sb = (A * syz - sxy * sxz) / det;
+    precise double fit = sa * (sa * sxx + sb * sxy) + sb * (sa * sxy + sb * syy);
+    precise double ssr = max(0.0LF, szz - 2.0LF * (sa * sxz + sb * syz) + fit);
+    precise double range = (double(zmax) - double(zmin)) * hz;
+    float mean = float(dsz / dn * hz);
+    f0 = float(n);
+    f1 = mean;
+    f2 = float(sqrt(szz / dn));
+    f3 = float(range);
+    f4 = float(sqrt(ssr / dn));
+    mean_out = mean;
+  }
   uint base = cell * F;
-  uint n = last - first;
-  if (n == 0) return;
-  precise float cx = pc.half_extent - (float(row) + 0.5) * pc.cell_m;
-  precise float cy = pc.half_extent - (float(col) + 0.5) * pc.cell_m;
-  float zref = pts[first].z;
-  float zmin = zref, zmax = zref;
-  precise float sx = 0.0, sy = 0.0, sz = 0.0;
-  for (uint i = first; i < last; ++i) {
-    Point p = pts[i];
-    zmin = min(zmin, p.z);
-    zmax = max(zmax, p.z);
-    sx += p.x - cx;
-    sy += p.y - cy;
-    sz += p.z - zref;
-  }
-  float inv_n = 1.0 / float(n);
-  precise float mx = sx * inv_n, my = sy * inv_n, mz = sz * inv_n;
-  precise float szz = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0, sxz = 0.0, syz = 0.0;
-  for (uint i = first; i < last; ++i) {
-    Point p = pts[i];
-    precise float dz = (p.z - zref) - mz, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
-    szz += dz * dz;
-    sxx += dx * dx;
-    sxy += dx * dy;
-    syy += dy * dy;
-    sxz += dx * dz;
-    syz += dy * dz;
-  }
-  precise float lambda = float(n) * pc.ridge;
-  precise float A = sxx + lambda, C = syy + lambda;
-  precise float det = A * C - sxy * sxy;
-  precise float a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
-  precise float fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
-  precise float ssr = max(0.0, szz - 2.0 * (a * sxz + b * syz) + fit);
-  precise float mean = zref + mz;
-  features[base + 0] = float(n);
-  features[base + 1] = mean;
-  features[base + 2] = sqrt(szz * inv_n);
-  features[base + 3] = zmax - zmin;
-  features[base + 4] = sqrt(ssr * inv_n);
-  ext[cell] = vec4(zmin, mean, zmax, 0.0);
+  features[base + 0] = f0;
+  features[base + 1] = f1;
+  features[base + 2] = f2;
+  features[base + 3] = f3;
+  features[base + 4] = f4;
+  ext[cell] = ivec4(zmin, zmax, floatBitsToInt(mean_out), 0);
 }

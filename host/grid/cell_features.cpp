@@ -2,73 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
 namespace vkt::grid {
 namespace {
 
-// Features 0..4 of one cell from its points, in the order given. shaders/cell_features.comp
-// performs the same float operations (-ffp-contract=off here, `precise` there).
-// Also the cell's min and max z (+inf and -inf for an empty cell).
-void features_of_cell(std::span<const io::Point> pts, float cx, float cy, float ridge, float* out, float* zlo,
-                      float* zhi) {
-  const size_t n = pts.size();
-  for (int k = 0; k < kCellFeatureCount; ++k) out[k] = 0.0f;
-  *zlo = std::numeric_limits<float>::infinity();
-  *zhi = -std::numeric_limits<float>::infinity();
-  if (n == 0) return;
-  // Pass 1: extremes and sums of x, y, z shifted by the cell centre and the first point's z
-  // (shifts keep the float sums small; which point comes first does not change the result
-  // beyond rounding).
-  const float zref = pts[0].z;
-  float zmin = zref, zmax = zref, sx = 0, sy = 0, sz = 0;
-  for (const auto& p : pts) {
-    zmin = std::min(zmin, p.z);
-    zmax = std::max(zmax, p.z);
-    sx += p.x - cx;
-    sy += p.y - cy;
-    sz += p.z - zref;
-  }
-  const float inv_n = 1.0f / float(n);
-  const float mx = sx * inv_n, my = sy * inv_n, mz = sz * inv_n;
-  // Pass 2: centred second moments.
-  float szz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0;
-  for (const auto& p : pts) {
-    const float dz = (p.z - zref) - mz, dx = (p.x - cx) - mx, dy = (p.y - cy) - my;
-    szz += dz * dz;
-    sxx += dx * dx;
-    sxy += dx * dy;
-    syy += dy * dy;
-    sxz += dx * dz;
-    syz += dy * dz;
-  }
-  // Ridge plane fit dz = a dx + b dy and its residual sum of squares in closed form.
-  const float lambda = float(n) * ridge;
-  const float A = sxx + lambda, C = syy + lambda;
-  const float det = A * C - sxy * sxy;
-  const float a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
-  const float fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
-  const float ssr = std::max(0.0f, szz - 2.0f * (a * sxz + b * syz) + fit);
-  out[kCount] = float(n);
-  out[kMeanHeight] = zref + mz;
-  out[kHeightStd] = std::sqrt(szz * inv_n);
-  out[kHeightRange] = zmax - zmin;
-  out[kHeightDisturbance] = std::sqrt(ssr * inv_n);
-  *zlo = zmin;
-  *zhi = zmax;
+constexpr double kTwo32 = 4294967296.0;
+
+// hi * 2^32 + lo of an exact sum T, split as the shader's pair_value does: hi = floor(T / 2^32),
+// lo = T mod 2^32.
+double pair_value(__int128 t) {
+  const int64_t hi = int64_t(t >> 32);
+  const uint64_t lo = uint64_t(t) & 0xffffffffull;
+  return double(hi) * kTwo32 + double(lo);
 }
 
-// Features 5 (from features 0 and 1 of the 8-neighbours) and 6 (from the min/max z of the
+// Features 5 (from features 0 and 1 of the 8-neighbours) and 6 (from the min/max Z of the
 // cells in the window; the window minimum taken separably, rows then columns) as
-// shaders/cell_features_step.comp computes them.
-void add_neighbourhood(CellFeatures& f, const std::vector<float>& zlo, const std::vector<float>& zhi, int R) {
+// shaders/cell_features_rowmin.comp and cell_features_step.comp compute them.
+void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const std::vector<int32_t>& zhi, int R) {
   const int n = f.rows, F = f.features;
-  // Lowest min z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
-  std::vector<float> across(zlo.size());
+  // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
+  std::vector<int32_t> across(zlo.size());
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
-      float m = std::numeric_limits<float>::infinity();
+      int32_t m = std::numeric_limits<int32_t>::max();
       for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) m = std::min(m, zlo[size_t(r) * n + cc]);
       across[size_t(r) * n + c] = m;
     }
@@ -88,14 +48,12 @@ void add_neighbourhood(CellFeatures& f, const std::vector<float>& zlo, const std
         }
       }
       cell[kMaxStep] = step;
-      float ground = std::numeric_limits<float>::infinity();
+      int32_t ground = std::numeric_limits<int32_t>::max();
       for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr) ground = std::min(ground, across[size_t(rr) * n + c]);
-      cell[kHeightAboveGround] = zhi[size_t(r) * n + c] - ground;
+      cell[kHeightAboveGround] = float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
     }
   }
 }
-
-constexpr uint32_t kInvalidCell = 0xffffffffu;
 
 }  // namespace
 
@@ -109,6 +67,65 @@ int cell_feature_index(const std::string& name) {
   return it == names.end() ? -1 : int(it - names.begin());
 }
 
+bool bin_point(const GridSpec& g, const io::Point& p, BinnedPoint* out) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(std::abs(p.z) < kMaxAbsZ)) return false;
+  const int n = g.cells_per_side();
+  const float half = g.half_extent(), inv = g.inv_cell();
+  const float u = (half - p.x) * inv, v = (half - p.y) * inv;  // as cell_index (-ffp-contract=off)
+  if (!(u >= 0.0f && u < float(n) && v >= 0.0f && v < float(n))) return false;
+  const int row = int(u), col = int(v);
+  if (row >= n || col >= n) return false;
+  out->cell = uint32_t(row) * uint32_t(n) + uint32_t(col);
+  out->u = uint32_t((u - float(row)) * 65536.0f);  // exact difference, exact scaling, floor
+  out->v = uint32_t((v - float(col)) * 65536.0f);
+  out->z = int32_t(std::nearbyint(p.z * 1048576.0f));  // round half to even (default mode)
+  return true;
+}
+
+void CellMoments::add(const BinnedPoint& p) {
+  ++n;
+  su += p.u;
+  sv += p.v;
+  sz += p.z;
+  suu += uint64_t(p.u) * p.u;
+  svv += uint64_t(p.v) * p.v;
+  suv += uint64_t(p.u) * p.v;
+  suz += __int128(int64_t(p.u) * p.z);
+  svz += __int128(int64_t(p.v) * p.z);
+  szz += __int128(int64_t(p.z) * p.z);
+  z_min = std::min(z_min, p.z);
+  z_max = std::max(z_max, p.z);
+}
+
+void features_from_moments(const CellMoments& m, float cell_m, float ridge, float out[5]) {
+  for (int k = 0; k < 5; ++k) out[k] = 0.0f;
+  if (m.n == 0) return;
+  // The same double operations, in the same order, as shaders/cell_features.comp.
+  constexpr double hz = 1.0 / 1048576.0;
+  const double dn = double(m.n);
+  const double su = double(m.su), sv = double(m.sv), sz = double(m.sz);
+  const double Suu = double(m.suu) - su * su / dn;
+  const double Svv = double(m.svv) - sv * sv / dn;
+  const double Suv = double(m.suv) - su * sv / dn;
+  const double Suz = pair_value(m.suz) - su * sz / dn;
+  const double Svz = pair_value(m.svz) - sv * sz / dn;
+  const double Szz = pair_value(m.szz) - sz * sz / dn;
+  const double hx = double(cell_m) / 65536.0;
+  const double sxx = Suu * hx * hx, syy = Svv * hx * hx, sxy = Suv * hx * hx;
+  const double sxz = Suz * hx * hz, syz = Svz * hx * hz, szz = std::max(Szz, 0.0) * hz * hz;
+  const double lambda = dn * double(ridge);
+  const double A = sxx + lambda, C = syy + lambda;
+  const double det = A * C - sxy * sxy;
+  const double a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
+  const double fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
+  const double ssr = std::max(0.0, szz - 2.0 * (a * sxz + b * syz) + fit);
+  out[kCount] = float(m.n);
+  out[kMeanHeight] = float(sz / dn * hz);
+  out[kHeightStd] = float(std::sqrt(szz / dn));
+  out[kHeightRange] = float((double(m.z_max) - double(m.z_min)) * hz);
+  out[kHeightDisturbance] = float(std::sqrt(ssr / dn));
+}
+
 CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid) {
   grid.validate();
   const int n = grid.cells_per_side();
@@ -117,30 +134,19 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
-  // Counting sort by cell, keeping the input order inside each cell.
-  std::vector<uint32_t> cell_of(cloud.size());
-  std::vector<uint32_t> start(cells + 1, 0);
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud[i];
-    int64_t c = std::isfinite(p.z) ? cell_index(grid, p.x, p.y) : -1;
-    cell_of[i] = c < 0 ? kInvalidCell : uint32_t(c);
-    if (c < 0) ++f.dropped_points;
-    else ++start[size_t(c) + 1];
+  // One pass over the points: exact integer moments per cell.
+  std::vector<CellMoments> moments(cells);
+  BinnedPoint b;
+  for (const auto& p : cloud) {
+    if (bin_point(grid, p, &b)) moments[b.cell].add(b);
+    else ++f.dropped_points;
   }
-  for (size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  std::vector<io::Point> sorted(cloud.size() - f.dropped_points);
-  std::vector<uint32_t> cursor(start.begin(), start.end() - 1);
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    if (cell_of[i] != kInvalidCell) sorted[cursor[cell_of[i]]++] = cloud[i];
-  }
-  std::vector<float> zlo(cells), zhi(cells);
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) {
-      size_t cell = size_t(r) * n + c;
-      std::span<const io::Point> pts(sorted.data() + start[cell], start[cell + 1] - start[cell]);
-      features_of_cell(pts, grid.cell_center_x(r), grid.cell_center_y(c), kDisturbanceRidge,
-                       &f.values[cell * kCellFeatureCount], &zlo[cell], &zhi[cell]);
-    }
+  std::vector<int32_t> zlo(cells), zhi(cells);
+  for (size_t cell = 0; cell < cells; ++cell) {
+    const CellMoments& m = moments[cell];
+    features_from_moments(m, grid.cell_m, kDisturbanceRidge, &f.values[cell * kCellFeatureCount]);
+    zlo[cell] = m.z_min;  // INT32_MAX for an empty cell
+    zhi[cell] = m.z_max;
   }
   add_neighbourhood(f, zlo, zhi, grid.ground_window_cells());
   return f;
@@ -148,27 +154,43 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
 
 // ---- Vulkan ------------------------------------------------------------------------------
 
+namespace {
+size_t round4(size_t n) { return (n + 3) & ~size_t(3); }
+size_t checked_max_points(size_t max_points) {
+  if (max_points >= (size_t(1) << 24)) {
+    throw std::invalid_argument("CellFeaturePass: " + std::to_string(max_points) +
+                                " points is more than the 2^24 - 1 the exact 64-bit sums allow");
+  }
+  return max_points;
+}
+}  // namespace
+
 CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points)
     : ctx_(ctx),
       grid_((grid.validate(), grid)),
-      max_points_(max_points),
+      max_points_(checked_max_points(max_points)),
       n_(uint32_t(grid.cells_per_side())),
       cells_(n_ * n_),
       points_buf_(ctx, max_points),
-      rank_(ctx, max_points),
-      counts_(ctx, cells_),
-      offsets_(ctx, size_t(cells_) + 1),
-      sorted_(ctx, max_points),
+      binned_(ctx, max_points * 4),
+      counts_(ctx, round4(cells_)),
+      offsets_(ctx, round4(cells_) * 2),
+      sorted_(ctx, max_points + 3 * size_t(cells_) + 4),  // each cell's run padded to 4 slots
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       ext_(ctx, size_t(cells_) * 4),
-      count_k_(ctx, "bin_points_count", {256, 1, 1}),
+      rowmin_(ctx, cells_),
+      count_k_(ctx, "bin_points_count", {64, 1, 1}),
       scan_k_(ctx, "bin_points_scan", {256, 1, 1}),
-      scatter_k_(ctx, "bin_points_scatter", {256, 1, 1}),
-      features_k_(ctx, "cell_features", {64, 1, 1}),
+      scatter_k_(ctx, "bin_points_scatter", {64, 1, 1}),
+      features_k_(ctx, "cell_features", {8, 8, 1}),
+      rowmin_k_(ctx, "cell_features_rowmin", {8, 8, 1}),
       step_k_(ctx, "cell_features_step", {8, 8, 1}),
       list_(ctx) {
-  if (max_points >= 0xffffffffull) throw std::invalid_argument("CellFeaturePass: too many points");
+  if (!ctx.info().int64_float64) {
+    throw VulkanError(ctx.info().name + ": cell features need shaderInt64 and shaderFloat64 (use --backend cpu)");
+  }
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
+  sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
 }
 
 void CellFeaturePass::upload(std::span<const io::Point> points) {
@@ -178,33 +200,32 @@ void CellFeaturePass::upload(std::span<const io::Point> points) {
   }
   points_ = uint32_t(points.size());
   points_buf_.upload(points);
-  list_recorded_ = false;  // the point count is baked into the recorded push constants
+  if (points_ != recorded_points_) list_recorded_ = false;  // the count is baked into the push constants
 }
 
 void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
-  const CellFeaturePush feat{n_, grid_.half_extent(), grid_.cell_m, kDisturbanceRidge};
-  list.begin_region("clear");
-  list.fill(features_, 0u);           // empty cells keep these zeros
-  list.concurrent();
-  list.fill(ext_, 0x7f800000u);       // +inf: empty
-  list.end_region();
+  const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge};
+  const NeighbourhoodPush np{n_, grid_.ground_window_cells(), 0, 0};
   list.begin_region("bin_points_count");
-  list.dispatch(count_k_, {&points_buf_, &rank_, &counts_}, bin, {std::max(points_, 1u)});
+  list.dispatch(count_k_, {&points_buf_, &binned_, &counts_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("bin_points_scan");
   list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
-  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
+  list.dispatch(scatter_k_, {&binned_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
-  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, feat, {n_, n_});
+  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});
+  list.end_region();
+  list.begin_region("cell_features_rowmin");
+  list.dispatch(rowmin_k_, {&ext_, &rowmin_}, np, {n_, n_});
   list.end_region();
   list.begin_region("cell_features_step");
-  const NeighbourhoodPush nb{n_, grid_.ground_window_cells(), 0, 0};
-  list.dispatch(step_k_, {&features_, &ext_}, nb, {n_, n_});
+  list.dispatch(step_k_, {&features_, &ext_, &rowmin_}, np, {n_, n_});
   list.end_region();
+  recorded_points_ = points_;
 }
 
 void CellFeaturePass::run(std::span<const io::Point> points, Profiler* profiler) {

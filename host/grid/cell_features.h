@@ -11,7 +11,6 @@
 //                         through the cell's points (dx, dy from the points' mean x, y),
 //                         ridge-regularised with lambda = n * (0.05 m)^2 on a and b so that
 //                         the collinear points of one scan ring give a stable, flat fit.
-//                         (Residual from the centred moments in closed form: two passes.)
 //   5 max_step            largest |mean_height - mean_height of an 8-neighbour| over the
 //                         occupied neighbours (cells outside the grid are not neighbours).
 //   6 height_above_ground max z of the cell - the lowest min z over the occupied cells of the
@@ -19,22 +18,31 @@
 //                         the grid left out), r = GridSpec::ground_window_cells() (default
 //                         1.5 m: 3 cells of 0.5 m, a 3.5 m window). Sparse returns on top of a
 //                         rock or a bush look flat to features 2..5; this one sees them stand
-//                         above the ground around them. Exact (min/max and one subtraction), so
-//                         the GPU equals the CPU bit for bit.
+//                         above the ground around them.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
-// Points outside the grid or with NaN/Inf x, y, z are dropped and counted (dropped_points).
+// Points outside the grid, with NaN/Inf x, y, z or with |z| >= 2048 m (kMaxAbsZ: the grid's
+// vertical extent) are dropped and counted (dropped_points).
 //
-// GPU (no float atomics), one recorded list: two fills (features 0, extents +inf) ->
-// bin_points_count (cell per point, integer atomic count; the value returned is the point's
-// rank in its cell) -> bin_points_scan (exclusive prefix sum: per-cell offsets; it also clears
-// the counts for the next scan) -> bin_points_scatter (recomputes the cell, puts x, y, z at
-// offsets[cell] + rank: no second atomic) -> cell_features (2-D, one invocation per occupied
-// cell, two passes over its points: features 0..4 and the cell's min z, mean, max z) ->
-// cell_features_step (2-D, features 5 and 6 of occupied cells by direct loops over the
-// neighbours and the window). No integer division in a per-invocation path (llvmpipe
-// scalarises it). Counts are exact, dropped points = points - the sum of the counts; the
-// order inside a cell is that of the atomics, so float sums may differ from the CPU in the
-// last bits (tests: 1e-5 relative); features 5 and 6 are exact.
+// EXACT MOMENTS (the definition both backends compute, bit for bit): every binned point is
+// quantised (bin_point) to U, V = floor(65536 * its position inside the cell along rows and
+// columns), i.e. 1/65536 of a cell (7.6 um at 0.5 m), and Z = round-half-even(z * 2^20), i.e.
+// 2^-20 m (0.95 um); per cell the integer sums n, sum U, V, Z, U^2, V^2, UV, UZ, VZ, Z^2 are
+// exact (CellMoments), so they do not depend on the order of the points. Features 1, 2 and 4
+// are evaluated from them in double (features_from_moments: centred sums S = sum - sum*sum/n,
+// then the closed-form ridge plane fit), height_range and the window minimum from the exact
+// float min and max z. Against a double-precision two-pass evaluation of the formulas above
+// on the unquantised points the differences are below 1e-5 relative + 1e-6 m (test
+// CellFeatures.MomentsMatchTheFloatDefinitions).
+//
+// GPU (no float atomics), one recorded list of six dispatches, no fills:
+// bin_points_count (per point: cell, U, V, Z and a 32-bit integer atomic count per cell whose
+// return value is the point's rank) -> bin_points_scan (exclusive prefix sum of the counts,
+// each rounded up to 4; clears the counts) -> bin_points_scatter (the point packed in 64
+// bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over its
+// points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
+// cell_features_rowmin -> cell_features_step (2-D, every cell: features 5 and 6, the window
+// minimum separably). Needs shaderInt64 and shaderFloat64 (DeviceInfo::int64_float64); no
+// 64-bit atomics. Counts and features equal the CPU's bit for bit, whatever the point order.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -68,7 +76,30 @@ struct CellFeatures {
 
 CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid);
 
-// Push constants shared by the binning shaders.
+// The vertical extent of the grid: points with |z| >= kMaxAbsZ m are dropped (Z fits 32 bits).
+constexpr float kMaxAbsZ = 2048.0f;
+
+// One point's cell and quantised coordinates (EXACT MOMENTS above); false when it is dropped.
+struct BinnedPoint {
+  uint32_t cell;
+  uint32_t u, v;  // 0 .. 65535
+  int32_t z;      // z in units of 2^-20 m
+};
+bool bin_point(const GridSpec& grid, const io::Point& p, BinnedPoint* out);
+
+// The exact integer moments of one cell (the sums the GPU pass accumulates with atomics).
+struct CellMoments {
+  uint64_t n = 0, su = 0, sv = 0;
+  int64_t sz = 0;
+  uint64_t suu = 0, svv = 0, suv = 0;
+  __int128 suz = 0, svz = 0, szz = 0;
+  int32_t z_min = 0x7fffffff, z_max = -0x7fffffff - 1;
+  void add(const BinnedPoint& p);
+};
+// Features 0..4 of a cell from its moments (all 0 for an empty cell).
+void features_from_moments(const CellMoments& m, float cell_m, float ridge, float out[5]);
+
+// Push constants of the shaders.
 struct BinPush {
   uint32_t points;
   uint32_t cells_per_side;
@@ -78,14 +109,14 @@ struct BinPush {
 static_assert(sizeof(BinPush) == 16);
 struct CellFeaturePush {
   uint32_t cells_per_side;
-  float half_extent;
+  int32_t ground_r;  // GridSpec::ground_window_cells()
   float cell_m;
   float ridge;
 };
 static_assert(sizeof(CellFeaturePush) == 16);
 struct NeighbourhoodPush {
   uint32_t cells_per_side;
-  int32_t ground_r;  // GridSpec::ground_window_cells()
+  int32_t ground_r;
   uint32_t pad0, pad1;
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
@@ -95,6 +126,8 @@ static_assert(sizeof(NeighbourhoodPush) == 16);
 // device or download().
 class CellFeaturePass {
  public:
+  // Throws when max_points >= 2^24 (the exact 64-bit sums) or when the device lacks 64-bit
+  // integers or doubles.
   CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points);
   // Copies the points into the device buffer (throws if more than max_points).
   void upload(std::span<const io::Point> points);
@@ -112,14 +145,15 @@ class CellFeaturePass {
   GridSpec grid_;
   size_t max_points_;
   uint32_t n_ = 0, cells_;
-  uint32_t points_ = 0;
+  uint32_t points_ = 0, recorded_points_ = 0xffffffffu;
   Buffer<io::Point> points_buf_;
-  Buffer<uint32_t> rank_;  // per binned point: its rank in its cell (from the counting atomic)
-  Buffer<uint32_t> counts_, offsets_;
-  Buffer<io::Point> sorted_;
+  Buffer<uint32_t> binned_;   // per point: cell (~0 when dropped), rank, U | V << 16, Z
+  Buffer<uint32_t> counts_, offsets_;  // per cell (padded to 4 cells): count; (first slot, count)
+  Buffer<uint64_t> sorted_;   // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
-  Buffer<float> ext_;  // per cell min z, mean, mean, max z (+inf, +inf, -inf, -inf when empty)
-  Kernel count_k_, scan_k_, scatter_k_, features_k_, step_k_;
+  Buffer<int32_t> ext_;       // per cell: min Z, max Z, mean height bits, 0
+  Buffer<int32_t> rowmin_;    // per cell: lowest min Z over the window's columns
+  Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
   CommandList list_;
   bool list_recorded_ = false;
 };

@@ -1,11 +1,13 @@
 // Binning and cell features: definitions on hand-made cells, the documented orientation, and
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
-// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan, bin_points_scatter, cell_features, cell_features_step.
+// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan, bin_points_scatter, cell_features, cell_features_rowmin, cell_features_step.
 #include "host/grid/cell_features.h"
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "tests/support/vk_test.h"
 
@@ -29,7 +31,81 @@ io::PointCloud random_cloud(size_t n, float extent, uint32_t seed) {
   return c;
 }
 
-void expect_equivalent(const CellFeatures& got, const CellFeatures& ref) {
+
+// The float definitions of cell_features.h evaluated in double, two passes over the raw
+// (unquantised) points of each cell: what the exact-moment features approximate.
+CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
+  const int n = g.cells_per_side();
+  std::vector<std::vector<io::Point>> by_cell(size_t(n) * n);
+  for (const auto& p : cloud) {
+    int64_t c = std::isfinite(p.z) && std::abs(p.z) < kMaxAbsZ ? cell_index(g, p.x, p.y) : -1;
+    if (c >= 0) by_cell[size_t(c)].push_back(p);
+  }
+  CellFeatures f;
+  f.dropped_points = cloud.size();
+  for (const auto& v : by_cell) f.dropped_points -= v.size();
+  f.rows = f.cols = n;
+  f.features = kCellFeatureCount;
+  f.values.assign(by_cell.size() * kCellFeatureCount, 0.0f);
+  std::vector<double> zlo(by_cell.size(), INFINITY), zhi(by_cell.size(), -INFINITY), mean(by_cell.size(), 0);
+  for (size_t c = 0; c < by_cell.size(); ++c) {
+    const auto& pts = by_cell[c];
+    if (pts.empty()) continue;
+    const double cx = g.cell_center_x(int(c) / n), cy = g.cell_center_y(int(c) % n), dn = double(pts.size());
+    double mx = 0, my = 0, mz = 0;
+    for (const auto& p : pts) mx += p.x - cx, my += p.y - cy, mz += p.z, zlo[c] = std::min(zlo[c], double(p.z)), zhi[c] = std::max(zhi[c], double(p.z));
+    mx /= dn, my /= dn, mz /= dn;
+    double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, szz = 0;
+    for (const auto& p : pts) {
+      const double dx = p.x - cx - mx, dy = p.y - cy - my, dz = p.z - mz;
+      sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz, szz += dz * dz;
+    }
+    const double lambda = dn * double(kDisturbanceRidge), A = sxx + lambda, C = syy + lambda, det = A * C - sxy * sxy;
+    const double a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
+    const double ssr = std::max(0.0, szz - 2 * (a * sxz + b * syz) + a * (a * sxx + b * sxy) + b * (a * sxy + b * syy));
+    float* o = &f.values[c * kCellFeatureCount];
+    o[kCount] = float(dn);
+    o[kMeanHeight] = float(mz);
+    o[kHeightStd] = float(std::sqrt(szz / dn));
+    o[kHeightRange] = float(zhi[c] - zlo[c]);
+    o[kHeightDisturbance] = float(std::sqrt(ssr / dn));
+    mean[c] = mz;
+  }
+  const int R = g.ground_window_cells();
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const size_t k = size_t(r) * n + c;
+      if (by_cell[k].empty()) continue;
+      double step = 0, ground = INFINITY;
+      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
+        for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) {
+          const size_t q = size_t(rr) * n + cc;
+          ground = std::min(ground, zlo[q]);
+          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && !by_cell[q].empty()) step = std::max(step, std::abs(mean[q] - mean[k]));
+        }
+      f.values[k * kCellFeatureCount + kMaxStep] = float(step);
+      f.values[k * kCellFeatureCount + kHeightAboveGround] = float(zhi[k] - ground);
+    }
+  return f;
+}
+
+// Planar patches (tilted, 2 mm noise) and a few tall outliers: near-zero residuals.
+io::PointCloud smooth_cloud(size_t n, float extent, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> xy(-extent, extent), u(0.0f, 1.0f);
+  std::normal_distribution<float> noise(0.0f, 0.002f);
+  io::PointCloud c(n);
+  for (auto& p : c) {
+    p.x = xy(rng);
+    p.y = xy(rng);
+    p.z = -1.8f + 0.08f * p.x - 0.03f * p.y + noise(rng) + (u(rng) < 0.01f ? 2.0f : 0.0f);
+    p.intensity = 0.5f;
+  }
+  return c;
+}
+
+// disturbance_rel: the relative tolerance of height_disturbance (the others: 1e-5).
+void expect_equivalent(const CellFeatures& got, const CellFeatures& ref, float disturbance_rel = 1e-5f) {
   ASSERT_EQ(got.rows, ref.rows);
   ASSERT_EQ(got.cols, ref.cols);
   ASSERT_EQ(got.features, ref.features);
@@ -45,7 +121,8 @@ void expect_equivalent(const CellFeatures& got, const CellFeatures& ref) {
       occupied += r > 0;
     } else {
       // 1e-5 relative, with a 1e-6 m floor for values that are zero up to rounding.
-      ASSERT_LE(std::abs(g - r), 1e-5f * std::abs(r) + 1e-6f)
+      const float rel = k == kHeightDisturbance ? disturbance_rel : 1e-5f;
+      ASSERT_LE(std::abs(g - r), rel * std::abs(r) + 1e-6f)
           << cell_feature_names()[size_t(k)] << " of cell " << i / size_t(ref.features) << ": " << g << " vs " << r;
     }
   }
@@ -121,8 +198,10 @@ TEST(CellFeatures, HeightAboveGroundOverTheWindow) {
                       at(2, 2, -1.9f),                     // 3 rows up, 3 columns left: corner of the window
                       at(0, 19, -1.0f)};                   // alone in the grid's corner
   CellFeatures f = compute_cell_features_cpu(c, g);
-  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), -0.4f - -1.9f);
-  EXPECT_FLOAT_EQ(f.at(5, 8, kHeightAboveGround), -1.8f - -2.5f);  // (5, 9) is its neighbour
+  // Heights are quantised to 2^-20 m (cell_features.h, EXACT MOMENTS): differences within 1e-6 m.
+  const float q = 1e-6f;
+  EXPECT_NEAR(f.at(5, 5, kHeightAboveGround), -0.4f - -1.9f, q);
+  EXPECT_NEAR(f.at(5, 8, kHeightAboveGround), -1.8f - -2.5f, q);  // (5, 9) is its neighbour
   EXPECT_FLOAT_EQ(f.at(5, 9, kHeightAboveGround), 0.0f);           // itself the lowest
   EXPECT_FLOAT_EQ(f.at(0, 19, kHeightAboveGround), 0.0f);          // one point: max = min
   EXPECT_FLOAT_EQ(f.at(2, 2, kHeightAboveGround), 0.0f);
@@ -131,8 +210,31 @@ TEST(CellFeatures, HeightAboveGroundOverTheWindow) {
   // The window is in metres: 0.5 m is one cell at 0.5 m, so (5, 5) sees only itself.
   g.ground_window_m = 0.5f;
   f = compute_cell_features_cpu(c, g);
-  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), 0.6f);
-  EXPECT_FLOAT_EQ(f.at(5, 5, kHeightAboveGround), f.at(5, 5, kHeightRange));
+  EXPECT_NEAR(f.at(5, 5, kHeightAboveGround), 0.6f, q);
+  EXPECT_EQ(f.at(5, 5, kHeightAboveGround), f.at(5, 5, kHeightRange));  // the same integers
+}
+
+TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
+  // The exact-moment features (quantised to 1/65536 cell and 2^-20 m) against the float
+  // definitions evaluated in double on the raw points: within 1e-5 relative + 1e-6 m, except
+  // height_disturbance of rough cells (steep fitted planes: the 1/65536-cell quantisation of
+  // x, y times the slope), seen up to 1.3e-5 relative: 3e-5 relative + 1e-6 m.
+  struct Case { io::PointCloud c; GridSpec g; };
+  for (const Case& k : {Case{random_cloud(30000, 12.0f, 5), {20.0f, 0.5f}}, Case{smooth_cloud(40000, 9.0f, 6), {20.0f, 0.3f}},
+                        Case{smooth_cloud(20000, 40.0f, 7), {90.0f, 2.0f}}, Case{random_cloud(5000, 6.0f, 8), {10.0f, 0.1f}}}) {
+    SCOPED_TRACE("cell " + std::to_string(k.g.cell_m));
+    expect_equivalent(compute_cell_features_cpu(k.c, k.g), float_definitions(k.c, k.g), 3e-5f);
+  }
+}
+
+TEST(CellFeatures, PointsBeyondTheVerticalExtentAreDropped) {
+  GridSpec g{10.0f, 0.5f};
+  io::PointCloud c = {{1.0f, 1.0f, -1.0f, 0}, {1.0f, 1.0f, 2048.0f, 0}, {1.0f, 1.0f, -3000.0f, 0}, {1.0f, 1.0f, 2047.0f, 0}};
+  CellFeatures f = compute_cell_features_cpu(c, g);
+  EXPECT_EQ(f.dropped_points, 2u);
+  const int64_t cell = cell_index(g, 1.0f, 1.0f);
+  EXPECT_EQ(f.values[size_t(cell) * kCellFeatureCount + kCount], 2.0f);
+  EXPECT_NEAR(f.values[size_t(cell) * kCellFeatureCount + kHeightRange], 2048.0f, 1e-3f);
 }
 
 TEST(CellFeatures, BadGridsAreRefused) {
@@ -173,6 +275,29 @@ TEST_F(CellFeaturesVulkan, PassIsReusableAcrossScans) {
     expect_equivalent(pass.download(), compute_cell_features_cpu(c, g));
   }
   EXPECT_THROW(pass.upload(random_cloud(30001, 1.0f, 9)), std::invalid_argument);
+}
+
+TEST_F(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
+  GridSpec g{30.0f, 0.4f, 2.0f};
+  io::PointCloud c = random_cloud(40000, 17.0f, 21);
+  io::PointCloud s = smooth_cloud(20000, 14.0f, 22);
+  c.insert(c.end(), s.begin(), s.end());
+  c.push_back({0.3f, 0.3f, 2048.5f, 0.0f});  // beyond the vertical extent: dropped
+  CellFeatures ref = compute_cell_features_cpu(c, g);
+  CellFeaturePass pass(ctx(), g, c.size());
+  std::mt19937 rng(23);
+  for (int round = 0; round < 3; ++round) {
+    pass.features().fill_bytes(0xff);
+    pass.run(c);
+    CellFeatures got = pass.download();
+    ASSERT_EQ(got.dropped_points, ref.dropped_points);
+    for (size_t i = 0; i < ref.values.size(); ++i) ASSERT_EQ(got.values[i], ref.values[i]) << "element " << i << " round " << round;
+    std::shuffle(c.begin(), c.end(), rng);
+  }
+}
+
+TEST_F(CellFeaturesVulkan, TooManyPointsAreRefused) {
+  EXPECT_THROW(CellFeaturePass(ctx(), GridSpec{10.0f, 0.5f}, size_t(1) << 24), std::invalid_argument);
 }
 
 TEST_F(CellFeaturesVulkan, ConvenienceAndEmptyCloud) {
