@@ -5,12 +5,30 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <random>
 #include <stdexcept>
 
 namespace vkt::classify {
 
 namespace {
 void silent(const char*) {}
+
+// libsvm's parameter block for an RBF C-SVC.
+svm_parameter libsvm_param(const SvmParams& p, double C, double gamma, bool probability) {
+  svm_parameter param{};
+  param.svm_type = C_SVC;
+  param.kernel_type = RBF;
+  param.gamma = gamma;
+  param.C = C;
+  param.cache_size = p.cache_mb;
+  param.eps = p.eps;
+  param.shrinking = 1;
+  param.probability = probability ? 1 : 0;
+  return param;
+}
 
 std::vector<svm_node> dense_nodes(const float* x, uint32_t dims) {
   std::vector<svm_node> nodes(dims + 1);
@@ -119,15 +137,7 @@ SvmModel svm_fit(std::span<const float> x, uint32_t dims, std::span<const int32_
   }
   for (size_t i = 0; i < labels.size(); ++i) rows.push_back(storage->data() + i * (dims + 1));
   svm_problem prob{int(labels.size()), y.data(), rows.data()};
-  svm_parameter param{};
-  param.svm_type = C_SVC;
-  param.kernel_type = RBF;
-  param.gamma = params.gamma > 0 ? params.gamma : 1.0 / dims;
-  param.C = params.C;
-  param.cache_size = params.cache_mb;
-  param.eps = params.eps;
-  param.shrinking = 1;
-  param.probability = 1;
+  svm_parameter param = libsvm_param(params, params.C, params.gamma > 0 ? params.gamma : 1.0 / dims, true);
   if (const char* err = svm_check_parameter(&prob, &param)) throw std::invalid_argument(std::string("SVM: ") + err);
   if (std::adjacent_find(labels.begin(), labels.end(), std::not_equal_to<>()) == labels.end())
     throw std::invalid_argument("SVM: training labels hold a single class");
@@ -320,6 +330,267 @@ SvmPrediction SvmPredictor::predict(std::span<const float> x, Profiler* profiler
   p.decision = svm_decisions_from_sums(model_, std::vector<double>(sums.begin(), sums.end()));
   svm_finish_prediction(model_, p);
   return p;
+}
+
+}  // namespace vkt::classify
+
+namespace vkt::classify {
+
+std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<const int32_t> groups, uint32_t folds,
+                                  uint32_t seed, uint32_t& used) {
+  const size_t n = labels.size();
+  if (!groups.empty() && groups.size() != n) throw std::invalid_argument("SVM folds: one group per row");
+  // Groups in order of first appearance, each with the label of its first row.
+  std::map<int32_t, size_t> group_index;
+  std::vector<size_t> row_group(n);
+  std::vector<int32_t> group_label;
+  for (size_t i = 0; i < n; ++i) {
+    int32_t g = groups.empty() ? int32_t(i) : groups[i];
+    auto [it, fresh] = group_index.emplace(g, group_label.size());
+    if (fresh) group_label.push_back(labels[i]);
+    row_group[i] = it->second;
+  }
+  used = uint32_t(std::min<size_t>(folds, group_label.size()));
+  if (used < 2) throw std::invalid_argument("SVM folds: need at least two groups");
+  std::vector<int32_t> classes(group_label);
+  std::sort(classes.begin(), classes.end());
+  classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
+  // Stratified fold of each group: per label, its groups shuffled, dealt round-robin.
+  std::mt19937 rng(seed);
+  std::vector<uint32_t> group_fold(group_label.size());
+  uint32_t next = 0;
+  for (int32_t c : classes) {
+    std::vector<size_t> gs;
+    for (size_t g = 0; g < group_label.size(); ++g)
+      if (group_label[g] == c) gs.push_back(g);
+    std::shuffle(gs.begin(), gs.end(), rng);
+    for (size_t g : gs) group_fold[g] = next++ % used;
+  }
+  std::vector<uint32_t> fold(n);
+  for (size_t i = 0; i < n; ++i) fold[i] = group_fold[row_group[i]];
+  return fold;
+}
+
+SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::span<const int32_t> labels_all,
+                              std::span<const int32_t> groups_all, const SvmGrid& grid, const SvmParams& params) {
+  if (dims == 0 || dims > kMaxDims) throw std::invalid_argument("SVM grid: bad feature dimension");
+  if (labels_all.empty() || x_all.size() != labels_all.size() * dims)
+    throw std::invalid_argument("SVM grid: rows and labels differ");
+  if (!groups_all.empty() && groups_all.size() != labels_all.size())
+    throw std::invalid_argument("SVM grid: one group per row");
+  // Every step-th row (step 1 unless max_rows asks for fewer).
+  const size_t step = grid.max_rows > 0 ? (labels_all.size() + grid.max_rows - 1) / grid.max_rows : 1;
+  std::vector<float> x;
+  std::vector<int32_t> labels, groups;
+  for (size_t i = 0; i < labels_all.size(); i += step) {
+    x.insert(x.end(), x_all.begin() + i * dims, x_all.begin() + (i + 1) * dims);
+    labels.push_back(labels_all[i]);
+    groups.push_back(groups_all.empty() ? int32_t(i) : groups_all[i]);
+  }
+  const size_t n = labels.size();
+  if (grid.folds < 2 || grid.log2_C.empty() || grid.log2_gamma.empty())
+    throw std::invalid_argument("SVM grid: need >= 2 folds and a non-empty grid");
+  std::vector<int32_t> classes(labels.begin(), labels.end());
+  std::sort(classes.begin(), classes.end());
+  classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
+  if (classes.size() < 2) throw std::invalid_argument("SVM grid: training labels hold a single class");
+  uint32_t folds = 0;
+  const std::vector<uint32_t> row_fold = group_folds(labels, groups, grid.folds, params.seed, folds);
+  std::vector<svm_node> storage;
+  storage.reserve(n * (dims + 1));
+  for (size_t i = 0; i < n; ++i) {
+    auto nodes = dense_nodes(&x[i * dims], dims);
+    storage.insert(storage.end(), nodes.begin(), nodes.end());
+  }
+  svm_set_print_string_function(silent);
+  SvmGridResult best;
+  best.folds = folds;
+  best.rows = n;
+  best.score = -1;
+  best.scores.assign(grid.log2_C.size() * grid.log2_gamma.size(), 0.0);
+  std::vector<int32_t> predicted(n);
+  for (size_t ci = 0; ci < grid.log2_C.size(); ++ci)
+    for (size_t gi = 0; gi < grid.log2_gamma.size(); ++gi) {
+      const double C = std::exp2(grid.log2_C[ci]), gamma = std::exp2(grid.log2_gamma[gi]);
+      for (uint32_t f = 0; f < folds; ++f) {
+        std::vector<svm_node*> rows;
+        std::vector<double> y;
+        for (size_t i = 0; i < n; ++i)
+          if (row_fold[i] != f) {
+            rows.push_back(storage.data() + i * (dims + 1));
+            y.push_back(labels[i]);
+          }
+        svm_problem prob{int(y.size()), y.data(), rows.data()};
+        bool one_class = std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end();
+        svm_parameter param = libsvm_param(params, C, gamma, false);
+        svm_model* m = one_class ? nullptr : svm_train(&prob, &param);
+        for (size_t i = 0; i < n; ++i)
+          if (row_fold[i] == f)
+            predicted[i] = m ? int32_t(svm_predict(m, storage.data() + i * (dims + 1))) : int32_t(y[0]);
+        if (m) svm_free_and_destroy_model(&m);
+      }
+      double score = 0;
+      for (int32_t c : classes) {
+        size_t right = 0, total = 0;
+        for (size_t i = 0; i < n; ++i)
+          if (labels[i] == c) ++total, right += predicted[i] == c;
+        score += double(right) / double(total);
+      }
+      score /= double(classes.size());
+      best.scores[ci * grid.log2_gamma.size() + gi] = score;
+      bool better = score > best.score + 1e-12 ||
+                    (std::fabs(score - best.score) <= 1e-12 &&
+                     (C < best.C || (C == best.C && gamma < best.gamma)));
+      if (better) {
+        best.score = score;
+        best.C = C;
+        best.gamma = gamma;
+      }
+    }
+  return best;
+}
+
+}  // namespace vkt::classify
+
+namespace vkt::classify {
+
+void SvmModel::set_sigmoids(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != pairs() || b.size() != pairs()) throw std::invalid_argument("SVM: one sigmoid per pair");
+  for (uint32_t k = 0; k < pairs(); ++k) {
+    model_->probA[k] = a[k];
+    model_->probB[k] = b[k];
+  }
+  prob_a_ = a;
+  prob_b_ = b;
+}
+
+void platt_fit(std::span<const double> dec, std::span<const uint8_t> positive, double& A, double& B) {
+  const size_t l = dec.size();
+  if (positive.size() != l) throw std::invalid_argument("Platt: one label per decision value");
+  double prior1 = 0, prior0 = 0;
+  for (uint8_t p : positive) (p ? prior1 : prior0) += 1;
+  const int max_iter = 100;
+  const double min_step = 1e-10, sigma = 1e-12, eps = 1e-5;
+  const double hi = (prior1 + 1.0) / (prior1 + 2.0), lo = 1 / (prior0 + 2.0);
+  std::vector<double> t(l);
+  for (size_t i = 0; i < l; ++i) t[i] = positive[i] ? hi : lo;
+  auto objective = [&](double a, double b) {
+    double f = 0;
+    for (size_t i = 0; i < l; ++i) {
+      double z = dec[i] * a + b;
+      f += z >= 0 ? t[i] * z + std::log1p(std::exp(-z)) : (t[i] - 1) * z + std::log1p(std::exp(z));
+    }
+    return f;
+  };
+  A = 0.0;
+  B = std::log((prior0 + 1.0) / (prior1 + 1.0));
+  double fval = objective(A, B);
+  for (int iter = 0; iter < max_iter; ++iter) {
+    double h11 = sigma, h22 = sigma, h21 = 0, g1 = 0, g2 = 0;
+    for (size_t i = 0; i < l; ++i) {
+      double z = dec[i] * A + B, p, q;
+      if (z >= 0) {
+        p = std::exp(-z) / (1.0 + std::exp(-z));
+        q = 1.0 / (1.0 + std::exp(-z));
+      } else {
+        p = 1.0 / (1.0 + std::exp(z));
+        q = std::exp(z) / (1.0 + std::exp(z));
+      }
+      double d2 = p * q, d1 = t[i] - p;
+      h11 += dec[i] * dec[i] * d2;
+      h22 += d2;
+      h21 += dec[i] * d2;
+      g1 += dec[i] * d1;
+      g2 += d1;
+    }
+    if (std::fabs(g1) < eps && std::fabs(g2) < eps) break;
+    double det = h11 * h22 - h21 * h21;
+    double dA = -(h22 * g1 - h21 * g2) / det, dB = -(-h21 * g1 + h11 * g2) / det, gd = g1 * dA + g2 * dB;
+    double step = 1;
+    while (step >= min_step) {
+      double na = A + step * dA, nb = B + step * dB, nf = objective(na, nb);
+      if (nf < fval + 0.0001 * step * gd) {
+        A = na, B = nb, fval = nf;
+        break;
+      }
+      step /= 2.0;
+    }
+    if (step < min_step) break;
+  }
+}
+
+SvmModel svm_fit_grouped(std::span<const float> x, uint32_t dims, std::span<const int32_t> labels,
+                         std::span<const int32_t> groups, const SvmParams& params, uint32_t folds) {
+  SvmModel model = svm_fit(x, dims, labels, params);
+  if (folds < 2) throw std::invalid_argument("SVM: need >= 2 folds");
+  uint32_t used = 0;
+  const std::vector<uint32_t> fold = group_folds(labels, groups, folds, params.seed, used);
+  const size_t n = labels.size();
+  const uint32_t C = model.classes(), P = model.pairs();
+  std::vector<svm_node> storage;
+  storage.reserve(n * (dims + 1));
+  for (size_t i = 0; i < n; ++i) {
+    auto nodes = dense_nodes(&x[i * dims], dims);
+    storage.insert(storage.end(), nodes.begin(), nodes.end());
+  }
+  // Held-out decision value of every row for every pair (a, b) of the final model's labels
+  // (NaN where the fold model lacks a or b).
+  std::vector<double> dec(n * P, std::numeric_limits<double>::quiet_NaN());
+  svm_set_print_string_function(silent);
+  for (uint32_t f = 0; f < used; ++f) {
+    std::vector<svm_node*> rows;
+    std::vector<double> y;
+    for (size_t i = 0; i < n; ++i)
+      if (fold[i] != f) {
+        rows.push_back(storage.data() + i * (dims + 1));
+        y.push_back(labels[i]);
+      }
+    if (y.empty() || std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end()) continue;
+    svm_problem prob{int(y.size()), y.data(), rows.data()};
+    svm_parameter param = libsvm_param(params, model.raw()->param.C, model.gamma(), false);
+    svm_model* m = svm_train(&prob, &param);
+    const int fc = m->nr_class;
+    std::vector<int> where(C, -1);  // final class -> fold model class
+    for (uint32_t c = 0; c < C; ++c)
+      for (int k = 0; k < fc; ++k)
+        if (m->label[k] == model.labels()[c]) where[c] = k;
+    std::vector<double> fdec(size_t(fc) * (fc - 1) / 2);
+    auto fold_pair = [fc](int a, int b) {  // libsvm's index of pair (a, b), a < b
+      return a * fc - a * (a + 1) / 2 + (b - a - 1);
+    };
+    for (size_t i = 0; i < n; ++i) {
+      if (fold[i] != f) continue;
+      svm_predict_values(m, storage.data() + i * (dims + 1), fdec.data());
+      uint32_t k = 0;
+      for (uint32_t a = 0; a < C; ++a)
+        for (uint32_t b = a + 1; b < C; ++b, ++k) {
+          int fa = where[a], fb = where[b];
+          if (fa < 0 || fb < 0) continue;
+          dec[i * P + k] = fa < fb ? fdec[fold_pair(fa, fb)] : -fdec[fold_pair(fb, fa)];
+        }
+    }
+    svm_free_and_destroy_model(&m);
+  }
+  std::vector<double> A = model.prob_a(), B = model.prob_b();
+  uint32_t k = 0;
+  for (uint32_t a = 0; a < C; ++a)
+    for (uint32_t b = a + 1; b < C; ++b, ++k) {
+      std::vector<double> d;
+      std::vector<uint8_t> pos;
+      size_t na = 0, nb = 0;
+      for (size_t i = 0; i < n; ++i) {
+        double v = dec[i * P + k];
+        if (std::isnan(v)) continue;
+        if (labels[i] == model.labels()[a]) {
+          d.push_back(v), pos.push_back(1), ++na;
+        } else if (labels[i] == model.labels()[b]) {
+          d.push_back(v), pos.push_back(0), ++nb;
+        }
+      }
+      if (na > 0 && nb > 0) platt_fit(d, pos, A[k], B[k]);
+    }
+  model.set_sigmoids(A, B);
+  return model;
 }
 
 }  // namespace vkt::classify

@@ -23,15 +23,20 @@ struct Predicted {
 };
 
 Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth, const std::vector<uint8_t>& test,
-                        uint32_t pca, const classify::SvmParams& params, Context* ctx, Profiler* profiler,
+                        uint32_t pca, const FuseConfig& config, Context* ctx, Profiler* profiler,
                         SensorOutcome& out, SensorModel& trained, const char* name) {
   std::vector<float> train_x;
-  std::vector<int32_t> train_y;
+  // Cross-validation groups: the run of one terrain (stretch) a training patch lies in, so that a
+  // fold holds out whole stretches (neighbouring patches share speed, texture and nuisances).
+  std::vector<int32_t> run(truth.size(), 0);
+  for (size_t j = 1; j < truth.size(); ++j) run[j] = run[j - 1] + (truth[j] != truth[j - 1]);
+  std::vector<int32_t> train_y, train_group;
   for (size_t r = 0; r < f.rows(); ++r) {
     int32_t j = f.patch[r];
     if (j < 0 || test[j] || truth[j] < 0) continue;
     train_x.insert(train_x.end(), f.x.begin() + r * f.dims, f.x.begin() + (r + 1) * f.dims);
     train_y.push_back(truth[j]);
+    train_group.push_back(run[j]);
   }
   out.rows = f.rows();
   out.train_rows = train_y.size();
@@ -47,7 +52,19 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
   const classify::Preprocessor& pre = trained.pre;
   out.dims_out = pre.out_dims;
   std::vector<float> train_p = pre.apply_cpu(train_x);
-  trained.svm = classify::svm_fit(train_p, pre.out_dims, train_y, params);
+  classify::SvmParams params = config.svm;
+  if (config.svm_search) {
+    Profiler::CpuScope scope(profiler, "svm_grid_search");
+    classify::SvmGridResult g = classify::svm_grid_search(train_p, pre.out_dims, train_y, train_group, config.grid, params);
+    params.C = g.C;
+    params.gamma = g.gamma;
+    out.cv_score = g.score;
+  }
+  trained.svm = config.grouped_platt
+                    ? classify::svm_fit_grouped(train_p, pre.out_dims, train_y, train_group, params, config.grid.folds)
+                    : classify::svm_fit(train_p, pre.out_dims, train_y, params);
+  out.C = params.C;
+  out.gamma = trained.svm.gamma();
   const classify::SvmModel& model = trained.svm;
   std::vector<float> all_p =
       ctx ? classify::preprocess_vulkan(*ctx, pre, f.x, profiler) : pre.apply_cpu(f.x);
@@ -89,20 +106,33 @@ void terrain_probabilities(const classify::SvmModel& model, const classify::SvmP
   }
 }
 
-std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction) {
+std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction, TrainSplit split) {
   if (!(train_fraction > 0 && train_fraction < 1)) throw std::invalid_argument("--train-fraction must be in (0, 1)");
   std::array<size_t, kTerrainCount> total{}, used{};
   for (int32_t t : truth)
     if (t >= 0) ++total[t];
   std::vector<uint8_t> test(truth.size(), 1);
+  auto take = [&](size_t j) {
+    test[j] = 0;
+    ++used[truth[j]];
+  };
+  if (split == TrainSplit::Run) {
+    for (size_t a = 0; a < truth.size();) {
+      size_t b = a + 1;
+      while (b < truth.size() && truth[b] == truth[a]) ++b;
+      if (truth[a] >= 0 && b - a >= 2) {  // a run of one patch stays a test patch
+        size_t want = std::min(b - a - 1, std::max<size_t>(1, size_t(std::ceil(train_fraction * double(b - a)))));
+        for (size_t j = a; j < a + want; ++j) take(j);
+      }
+      a = b;
+    }
+  }
+  // Terrain split, and the top-up to 2 training patches per terrain for the run split.
   for (size_t j = 0; j < truth.size(); ++j) {
     int32_t t = truth[j];
-    if (t < 0) continue;
-    size_t want = std::max<size_t>(2, size_t(std::ceil(train_fraction * double(total[t]))));
-    if (used[t] < want && used[t] + 1 < total[t]) {  // keep at least one test patch
-      test[j] = 0;
-      ++used[t];
-    }
+    if (t < 0 || !test[j]) continue;
+    size_t want = std::max<size_t>(2, split == TrainSplit::Terrain ? size_t(std::ceil(train_fraction * double(total[t]))) : 0);
+    if (used[t] < want && used[t] + 1 < total[t]) take(j);  // keep at least one test patch
   }
   return test;
 }
@@ -112,12 +142,12 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   FuseResult r;
   r.patches = f.patches;
   r.truth = f.truth;
-  r.test_mask = test_mask_for(f.truth, config.train_fraction);
+  r.test_mask = test_mask_for(f.truth, config.train_fraction, config.split);
   std::array<Predicted, kSensorCount> pred;
   r.models = std::make_shared<TrainedModels>();
   for (int s = 0; s < kSensorCount; ++s) {
     auto t0 = Clock::now();
-    pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config.svm, ctx, profiler, r.sensor[s],
+    pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config, ctx, profiler, r.sensor[s],
                             (*r.models)[s], sensor_key(s));
     r.sensor[s].classify_ms = ms_since(t0);
     r.sensor[s].feature_ms = f.feature_ms[s];
@@ -155,6 +185,8 @@ nlohmann::json FuseResult::to_json() const {
     acc[sensor_key(s)] = accuracy_json(sensor[s].accuracy);
     sensors[sensor_key(s)] = {{"rows", sensor[s].rows}, {"train_rows", sensor[s].train_rows},
                               {"dims_in", sensor[s].dims_in}, {"dims_out", sensor[s].dims_out},
+                              {"C", sensor[s].C}, {"gamma", sensor[s].gamma},
+                              {"cv_score", sensor[s].cv_score < 0 ? nlohmann::json() : nlohmann::json(sensor[s].cv_score)},
                               {"feature_ms", sensor[s].feature_ms}, {"classify_ms", sensor[s].classify_ms}};
     feature_ms += sensor[s].feature_ms;
     classify_ms += sensor[s].classify_ms;

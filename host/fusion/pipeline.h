@@ -3,13 +3,21 @@
 // the drive, the majority vote per road patch and the chain MRF (fusion.h), evaluated as 001
 // Table 1.
 //
-// Training split: for each terrain, the first train_fraction of its patches in driving order
-// (at least 2 per terrain) are the training patches; all others are the test patches the
-// accuracies are computed on (001 Sec. 4.3.1: "a small part of the data sets were used for
-// training and all the others were arranged in collecting sequence"). A sensor's training rows
-// are its rows whose patch is a training patch, labelled with that patch's true terrain.
+// Training split (001 Sec. 4.3.1: "a small part of the data sets were used for training and all
+// the others were arranged in collecting sequence"). TrainSplit::Run (default): the first
+// train_fraction of every run of one terrain (a stretch: maximal sequence of patches with the
+// same true terrain) in driving order, at least one patch per run, at least one test patch left
+// per run, at least 2 per terrain; so the training part samples every stretch's speed, ISO class
+// and texture, as 001's several data sets per terrain did. TrainSplit::Terrain (session 1-2):
+// the first train_fraction of each terrain's patches in driving order (at least 2), which on a
+// 4-minute drive is about one stretch per terrain, one speed. All other patches are the test
+// patches the accuracies are computed on. A sensor's training rows are its rows whose patch is
+// a training patch, labelled with that patch's true terrain.
 // PCA: 28 components for the accelerometer and 75 for the camera (001 Sec. 4.3), none for the
-// scanners; capped at the feature count and at training rows - 1.
+// scanners; capped at the feature count and at training rows - 1. SVM: C and gamma from a
+// 5-fold cross-validated grid search on the (normalised, projected) training rows, folds by road
+// patch; then trained on all training rows with libsvm's probabilities (Platt's sigmoids fitted
+// on libsvm's own internal 5-fold cross-validated decision values, svm_binary_svc_probability).
 #pragma once
 #include <array>
 #include <memory>
@@ -25,10 +33,21 @@
 
 namespace vkt::fusion {
 
+enum class TrainSplit { Run, Terrain };
+
 struct FuseConfig {
   double train_fraction = 0.25;
+  TrainSplit split = TrainSplit::Run;
   std::array<uint32_t, kSensorCount> pca{28, 75, 0, 0};  // 0: none
-  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};
+  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};  // C and gamma used when svm_search is off
+  // C and gamma per sensor by libsvm's cross-validated grid search on the training part (folds by
+  // road patch, so a patch's camera frames stay in one fold; classify::svm_grid_search).
+  // The search uses at most 400 rows (every k-th; the camera has ~1600 frames on a 4-minute drive).
+  bool svm_search = true;
+  classify::SvmGrid grid{.max_rows = 400};
+  // Platt's sigmoids on decision values of the same stretch-wise folds (classify::svm_fit_grouped)
+  // rather than libsvm's random row folds; false: libsvm's.
+  bool grouped_platt = false;
   FeatureConfig features;
 };
 
@@ -37,6 +56,7 @@ struct SensorOutcome {
   Accuracy accuracy;
   size_t train_rows = 0, rows = 0;
   uint32_t dims_in = 0, dims_out = 0;
+  double C = 0, gamma = 0, cv_score = -1;  // the SVM's; cv_score: grid search's balanced accuracy (-1: no search)
   double feature_ms = 0, classify_ms = 0;
 };
 
@@ -58,8 +78,9 @@ struct FuseResult {
 void terrain_probabilities(const classify::SvmModel& model, const classify::SvmPrediction& pred,
                            std::vector<int32_t>& label, std::vector<float>& probs);
 
-// First train_fraction of each terrain's patches (in order) -> 0 in the returned test mask.
-std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction);
+// Training patches (see TrainSplit above) -> 0 in the returned test mask, test patches -> 1.
+std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction,
+                                   TrainSplit split = TrainSplit::Run);
 
 FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler = nullptr);
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -14,6 +15,15 @@ namespace vkt::fusion {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The CLI tests run bin/vkterrain from VKT_BIN_DIR, which ctest sets; run by hand from another
+// working directory, the binary next to this test executable (both are built into bin/) is used.
+const bool kBinDirSet = [] {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) ::setenv("VKT_BIN_DIR", exe.parent_path().c_str(), 0);
+  return true;
+}();
 
 DriveLog simulate(uint64_t seed, double minutes) {
   DriveSimConfig c;
@@ -322,6 +332,31 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   auto labels = io::read_npy_as<int32_t>((fs::path(out) / "labels.npy").string(), &shape);
   ASSERT_EQ(shape.size(), 2u);
   EXPECT_EQ(shape[0], 6u);
+  EXPECT_EQ(j["train_split"], "run");
+  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
+    const auto& m = j["sensors"][s];
+    ASSERT_TRUE(m["cv_score"].is_number()) << s;
+    EXPECT_GE(m["cv_score"].get<double>(), 0.0);
+    EXPECT_LE(m["cv_score"].get<double>(), 1.0);
+    double log2_c = std::log2(m["C"].get<double>()), log2_g = std::log2(m["gamma"].get<double>());
+    EXPECT_NEAR(log2_c, std::round(log2_c), 1e-9) << s;  // on libsvm's grid
+    EXPECT_NEAR(log2_g, std::round(log2_g), 1e-9) << s;
+  }
+  auto confidence = io::read_npy_as<float>((fs::path(out) / "confidence.npy").string(), &shape);
+  ASSERT_EQ(shape.size(), 2u);
+  EXPECT_EQ(shape[0], 4u);
+  EXPECT_EQ(shape[1], size_t(j["patches"].get<int>()));
+  for (float c : confidence) {
+    EXPECT_GE(c, 0.0f);
+    EXPECT_LE(c, 1.0f);
+  }
+  // Fixed C and gamma without the search; the terrain split of sessions 1-2.
+  r = test::run_vkterrain("fuse --drive " + dir + " --no-svm-search --C 4 --train-split terrain --json --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["train_split"], "terrain");
+  EXPECT_EQ(j["sensors"]["camera"]["C"].get<double>(), 4.0);
+  EXPECT_TRUE(j["sensors"]["camera"]["cv_score"].is_null());
 }
 
 TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
@@ -341,6 +376,11 @@ TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
   r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 2 --out " + out);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  for (const char* bad : {" --train-split stretch", " --platt rows"}) {
+    r = test::run_vkterrain("fuse --drive " + dir + bad + " --out " + out);
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  }
 }
 
 }  // namespace

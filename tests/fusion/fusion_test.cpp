@@ -6,6 +6,7 @@
 #include <random>
 
 #include "host/fusion/fusion.h"
+#include "host/fusion/pipeline.h"
 #include "host/fusion/road_models.h"
 #include "host/fusion/sensor_features.h"
 
@@ -221,4 +222,34 @@ TEST(SensorFeatures, PsdToDbIsTenLog10WithAFloor) {
   EXPECT_NEAR(v[1], -30.0f, 1e-4);
   EXPECT_NEAR(v[2], -140.0f, 1e-3);  // flushed bins and underflow sit on the floor
   EXPECT_NEAR(v[3], -140.0f, 1e-3);
+}
+
+TEST(TrainSplit, RunSplitTrainsOnTheStartOfEveryStretch) {
+  using vkt::fusion::TrainSplit;
+  // Runs: 0 x8, 1 x4, 0 x12, -1 x2, 2 x1, 3 x6, 2 x5.
+  std::vector<int32_t> truth;
+  for (auto [t, n] : std::vector<std::pair<int, int>>{{0, 8}, {1, 4}, {0, 12}, {-1, 2}, {2, 1}, {3, 6}, {2, 5}})
+    truth.insert(truth.end(), n, t);
+  auto test = vkt::fusion::test_mask_for(truth, 0.25, TrainSplit::Run);
+  ASSERT_EQ(test.size(), truth.size());
+  // ceil(0.25 n) at the start of each run: 2 of 8, 1 of 4 (+1: at least 2 per terrain), 3 of 12,
+  // none of the unknown and the one-patch run, 2 of 6, 2 of 5.
+  std::vector<uint8_t> want;
+  for (auto [train, n] : std::vector<std::pair<int, int>>{{2, 8}, {2, 4}, {3, 12}, {0, 2}, {0, 1}, {2, 6}, {2, 5}})
+    for (int j = 0; j < n; ++j) want.push_back(j < train ? 0 : 1);
+  EXPECT_EQ(test, want);
+  // Runs shorter than 4 still give 1, and a run keeps at least one test patch.
+  std::vector<int32_t> short_runs{0, 0, 0, 1, 1, 1, 1, 0, 0, 0};
+  auto t2 = vkt::fusion::test_mask_for(short_runs, 0.25, TrainSplit::Run);
+  EXPECT_EQ(t2, (std::vector<uint8_t>{0, 1, 1, 0, 0, 1, 1, 0, 1, 1}));
+  // The terrain split: the first quarter of each terrain's patches, whatever the runs.
+  auto t3 = vkt::fusion::test_mask_for(truth, 0.25, TrainSplit::Terrain);
+  size_t asphalt_train = 0;
+  for (size_t j = 0; j < truth.size(); ++j)
+    if (truth[j] == 0 && !t3[j]) {
+      EXPECT_LT(j, 8u);  // all five from the first asphalt run
+      ++asphalt_train;
+    }
+  EXPECT_EQ(asphalt_train, 5u);  // ceil(0.25 * 20)
+  EXPECT_THROW(vkt::fusion::test_mask_for(truth, 0.0, TrainSplit::Run), std::invalid_argument);
 }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "host/fusion/drive_sim.h"
 #include "host/fusion/pipeline.h"
@@ -64,6 +65,9 @@ void run_fuse(const FuseOptions& o) {
   nlohmann::json j = r.to_json();
   j["drive"] = o.drive;
   j["train_fraction"] = o.config.train_fraction;
+  j["train_split"] = o.config.split == fusion::TrainSplit::Run ? "run" : "terrain";
+  j["svm_search"] = o.config.svm_search;
+  j["platt"] = o.config.grouped_platt ? "stretch" : "libsvm";
   j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
                       double(std::max<size_t>(1, r.patches));
   std::string table = r.markdown_table();
@@ -82,6 +86,11 @@ void run_fuse(const FuseOptions& o) {
     labels.insert(labels.end(), r.sensor[s].patches.label.begin(), r.sensor[s].patches.label.end());
   labels.insert(labels.end(), r.mrf.labels.begin(), r.mrf.labels.end());
   io::write_npy<int32_t>(path("labels.npy"), labels, {6, r.patches});
+  // confidence.npy: 4 x patches float32: each sensor's patch confidence (the MRF weights r, k).
+  std::vector<float> confidence;
+  for (int s = 0; s < fusion::kSensorCount; ++s)
+    confidence.insert(confidence.end(), r.sensor[s].patches.confidence.begin(), r.sensor[s].patches.confidence.end());
+  io::write_npy<float>(path("confidence.npy"), confidence, {size_t(fusion::kSensorCount), r.patches});
   fusion::write_strip_png(r, path("strip.png"));
   if (!o.common.json) std::printf("%s", table.c_str());
   session.finish(j);
@@ -108,14 +117,25 @@ void register_fusion_commands(CommandGroups& groups) {
   fuse->add_option("--drive", fo->drive, "drive directory (vkterrain simulate drive)")->required();
   fuse->add_option("--out", fo->out, "output directory: fusion.json, table.md, labels.npy, strip.png")->required();
   fuse->add_option("--train-fraction", fo->config.train_fraction,
-                   "fraction of each terrain's patches (the first ones driven) used for training")
+                   "fraction of each stretch's (--train-split terrain: each terrain's) patches, the first "
+                   "ones driven, used for training")
       ->check(CLI::Range(0.01, 0.9));
+  fuse->add_option("--train-split", fo->config.split,
+                   "run: the first patches of every stretch (default); terrain: of each terrain (sessions 1-2)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, fusion::TrainSplit>{{"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
   fuse->add_flag("--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
                  "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
   fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer], "PCA components, accelerometer (0: none)");
   fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera], "PCA components, camera (0: none)");
-  fuse->add_option("--C", fo->config.svm.C, "SVM cost C")->check(CLI::PositiveNumber);
-  fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions)")->check(CLI::NonNegativeNumber);
+  fuse->add_flag("--no-svm-search", [fo](int64_t) { fo->config.svm_search = false; },
+                 "fixed SVM C and gamma (--C, --gamma) instead of the cross-validated grid search");
+  fuse->add_option("--platt", fo->config.grouped_platt,
+                   "folds of the Platt sigmoids' cross-validation: libsvm (random rows, default) or stretch")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"libsvm", false}, {"stretch", true}}));
+  fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")->check(CLI::PositiveNumber);
+  fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions), with --no-svm-search")
+      ->check(CLI::NonNegativeNumber);
   fuse->add_option("--glcm-levels", fo->config.features.glcm_levels, "camera grey levels for the GLCM")
       ->check(CLI::Range(2, 256));
   add_common_options(fuse, fo->common);
