@@ -95,6 +95,7 @@ std::array<std::vector<float>, kSensorCount> PatchClassifier::features(const Pat
                                 std::to_string(fc_.profile_samples));
   f[kAccelerometer] = psd(1, fc_.profile_samples, kPatchLength / double(fc_.profile_samples), fc_.accel_grid, p.road,
                           road_plans_);
+  band_limit_psd(f[kAccelerometer], fc_.accel_grid, fc_.accel_n_hi);
   if (fc_.psd_db) psd_to_db(f[kAccelerometer]);
   ms_.features[kAccelerometer] = ms_since(t0);
   // Scanners: lateral profiles, PSD per scan, mean over the patch.

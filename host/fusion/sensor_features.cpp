@@ -59,6 +59,7 @@ SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<dou
     }
   SensorFeatures out;
   out.x = binned_psd(ctx, profiles, L, dx, c.accel_grid, profiler, "accel_psd");
+  band_limit_psd(out.x, c.accel_grid, c.accel_n_hi);
   if (c.psd_db) psd_to_db(out.x);
   out.dims = uint32_t(c.accel_grid.count());
   for (size_t j = 0; j < patches; ++j) out.patch.push_back(int32_t(j));
@@ -149,6 +150,14 @@ texture::GlcmOptions camera_glcm_options() {
   o.symmetric = true;
   o.average = false;
   return o;
+}
+
+void band_limit_psd(std::vector<float>& psd, const spectral::BinGrid& grid, double n_hi) {
+  const size_t bins = grid.count();
+  if (n_hi <= 0 || bins == 0) return;
+  for (size_t r = 0; r < psd.size() / bins; ++r)
+    for (size_t k = 0; k < bins; ++k)
+      if (grid.start + double(k) * grid.step >= n_hi - 1e-9) psd[r * bins + k] = 0.0f;
 }
 
 void psd_to_db(std::vector<float>& psd) {

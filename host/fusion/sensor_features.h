@@ -43,6 +43,11 @@ struct FeatureConfig {
   // spatial spectrum depends on speed only. The inverse is band-limited to accel_f_hi_hz
   // (zero-phase Butterworth low-pass, 4th order run forward and backward); 0 = none.
   double accel_f_hi_hz = 50;
+  // The patch PSD's bins whose lower edge is at or above accel_n_hi cycles/m set to 0 (the dB
+  // floor) before the dB scale: the 50 Hz limit in time is f_hi / v in space (2.6 cycles/m at
+  // 70 km/h, 9 at 20 km/h), so above ~2.5 cycles/m the bins hold the filter's roll-off, whose
+  // place encodes the speed, not the road. 0 = none.
+  double accel_n_hi = 0;
   // The accelerometer's and scanners' patch PSDs in dB (10 log10, floor -140 dB) before the
   // [0, 1] normalisation: the PSDs span decades between asphalt and gravel; on the linear scale
   // the SVMs gave asphalt and concrete mostly one label, which one depending on the training
@@ -84,6 +89,8 @@ std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfG
 // one matrix per angle.
 texture::GlcmOptions camera_glcm_options();
 
+// In place, every row of grid.count() bins: bins whose lower edge is >= n_hi set to 0 (n_hi <= 0: none).
+void band_limit_psd(std::vector<float>& psd, const spectral::BinGrid& grid, double n_hi);
 // In place: v -> 10 log10(max(v, 1e-14)) (the patch feature rows of a PSD).
 void psd_to_db(std::vector<float>& psd);
 // Per row of `bins` PSD values: values below 1e-6 of the row's largest are set to 0. They are

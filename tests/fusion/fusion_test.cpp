@@ -253,3 +253,13 @@ TEST(TrainSplit, RunSplitTrainsOnTheStartOfEveryStretch) {
   EXPECT_EQ(asphalt_train, 5u);  // ceil(0.25 * 20)
   EXPECT_THROW(vkt::fusion::test_mask_for(truth, 0.0, TrainSplit::Run), std::invalid_argument);
 }
+
+TEST(SensorFeatures, BandLimitSetsTheBinsFromNHiToZeroInEveryRow) {
+  vkt::spectral::BinGrid grid{0, 3, 0.5};  // 6 bins: lower edges 0, 0.5, ..., 2.5
+  std::vector<float> v(12, 1.0f);
+  vkt::fusion::band_limit_psd(v, grid, 1.5);
+  EXPECT_EQ(v, (std::vector<float>{1, 1, 1, 0, 0, 0, 1, 1, 1, 0, 0, 0}));
+  std::vector<float> w(6, 2.0f);
+  vkt::fusion::band_limit_psd(w, grid, 0);  // none
+  EXPECT_EQ(w, std::vector<float>(6, 2.0f));
+}

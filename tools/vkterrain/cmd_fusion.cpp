@@ -126,6 +126,9 @@ void register_fusion_commands(CommandGroups& groups) {
           std::map<std::string, fusion::TrainSplit>{{"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
   fuse->add_flag("--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
                  "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
+  fuse->add_option("--accel-n-hi", fo->config.features.accel_n_hi,
+                   "accelerometer PSD bins from this spatial frequency (cycles/m) up set to the floor (0: none)")
+      ->check(CLI::NonNegativeNumber);
   fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer], "PCA components, accelerometer (0: none)");
   fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera], "PCA components, camera (0: none)");
   fuse->add_flag("--no-svm-search", [fo](int64_t) { fo->config.svm_search = false; },
