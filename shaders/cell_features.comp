@@ -42,22 +42,26 @@ void main() {
     for (uint k = 0u; k < 4u; ++k) {
       if (j + k < n) {
         uint uv = uint(w[k] >> 32);
-        int64_t U = int64_t(uv & 0xffffu), V = int64_t(uv >> 16);
+        uint U = uv & 0xffffu, V = uv >> 16;
         int Zi = int(uint(w[k] & 0xffffffffUL));
-        int64_t Z = Zi;
-        su += uint64_t(U);
-        sv += uint64_t(V);
-        sz += Z;
-        suu += uint64_t(U * U);
-        svv += uint64_t(V * V);
-        suv += uint64_t(U * V);
-        int64_t uz = U * Z, vz = V * Z, zz = Z * Z;
-        suzhi += uz >> 32;
-        suzlo += uint64_t(uz) & 0xffffffffUL;
-        svzhi += vz >> 32;
-        svzlo += uint64_t(vz) & 0xffffffffUL;
-        szzhi += zz >> 32;
-        szzlo += uint64_t(zz) & 0xffffffffUL;
+        su += U;
+        sv += V;
+        sz += Zi;
+        suu += U * U;  // < 2^32: 32-bit products
+        svv += V * V;
+        suv += U * V;
+        // 32 x 32 -> 64-bit products as (high, low) words: exactly the pairs the sums keep.
+        int hi;
+        uint lo;
+        imulExtended(int(U), Zi, hi, lo);
+        suzhi += hi;
+        suzlo += lo;
+        imulExtended(int(V), Zi, hi, lo);
+        svzhi += hi;
+        svzlo += lo;
+        imulExtended(Zi, Zi, hi, lo);
+        szzhi += hi;
+        szzlo += lo;
         zmin = min(zmin, Zi);
         zmax = max(zmax, Zi);
       }
@@ -66,30 +70,30 @@ void main() {
   float f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, f4 = 0.0;
   float mean_out = uintBitsToFloat(0x7f800000u);
   if (n != 0u) {
-    precise double dn = double(n);
+    precise double dn = double(n), inv_n = 1.0LF / dn;
     precise double dsu = double(su), dsv = double(sv), dsz = double(sz);
-    precise double Suu = double(suu) - dsu * dsu / dn;
-    precise double Svv = double(svv) - dsv * dsv / dn;
-    precise double Suv = double(suv) - dsu * dsv / dn;
-    precise double Suz = pair_value(suzhi, suzlo) - dsu * dsz / dn;
-    precise double Svz = pair_value(svzhi, svzlo) - dsv * dsz / dn;
-    precise double Szz = pair_value(szzhi, szzlo) - dsz * dsz / dn;
+    precise double Suu = double(suu) - dsu * dsu * inv_n;
+    precise double Svv = double(svv) - dsv * dsv * inv_n;
+    precise double Suv = double(suv) - dsu * dsv * inv_n;
+    precise double Suz = pair_value(suzhi, suzlo) - dsu * dsz * inv_n;
+    precise double Svz = pair_value(svzhi, svzlo) - dsv * dsz * inv_n;
+    precise double Szz = pair_value(szzhi, szzlo) - dsz * dsz * inv_n;
     precise double hx = double(pc.cell_m) / 65536.0LF, hz = 1.0LF / 1048576.0LF;
     precise double sxx = Suu * hx * hx, syy = Svv * hx * hx, sxy = Suv * hx * hx;
     precise double sxz = Suz * hx * hz, syz = Svz * hx * hz, szz = max(Szz, 0.0LF) * hz * hz;
     precise double lambda = dn * double(pc.ridge);
     precise double A = sxx + lambda, C = syy + lambda;
-    precise double det = A * C - sxy * sxy;
-    precise double sa = (C * sxz - sxy * syz) / det, sb = (A * syz - sxy * sxz) / det;
+    precise double inv_det = 1.0LF / (A * C - sxy * sxy);
+    precise double sa = (C * sxz - sxy * syz) * inv_det, sb = (A * syz - sxy * sxz) * inv_det;
     precise double fit = sa * (sa * sxx + sb * sxy) + sb * (sa * sxy + sb * syy);
     precise double ssr = max(0.0LF, szz - 2.0LF * (sa * sxz + sb * syz) + fit);
     precise double range = (double(zmax) - double(zmin)) * hz;
-    float mean = float(dsz / dn * hz);
+    float mean = float(dsz * inv_n * hz);
     f0 = float(n);
     f1 = mean;
-    f2 = float(sqrt(szz / dn));
+    f2 = float(sqrt(szz * inv_n));
     f3 = float(range);
-    f4 = float(sqrt(ssr / dn));
+    f4 = float(sqrt(ssr * inv_n));
     mean_out = mean;
   }
   uint base = cell * F;

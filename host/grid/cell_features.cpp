@@ -102,28 +102,28 @@ void features_from_moments(const CellMoments& m, float cell_m, float ridge, floa
   if (m.n == 0) return;
   // The same double operations, in the same order, as shaders/cell_features.comp.
   constexpr double hz = 1.0 / 1048576.0;
-  const double dn = double(m.n);
+  const double dn = double(m.n), inv_n = 1.0 / dn;
   const double su = double(m.su), sv = double(m.sv), sz = double(m.sz);
-  const double Suu = double(m.suu) - su * su / dn;
-  const double Svv = double(m.svv) - sv * sv / dn;
-  const double Suv = double(m.suv) - su * sv / dn;
-  const double Suz = pair_value(m.suz) - su * sz / dn;
-  const double Svz = pair_value(m.svz) - sv * sz / dn;
-  const double Szz = pair_value(m.szz) - sz * sz / dn;
+  const double Suu = double(m.suu) - su * su * inv_n;
+  const double Svv = double(m.svv) - sv * sv * inv_n;
+  const double Suv = double(m.suv) - su * sv * inv_n;
+  const double Suz = pair_value(m.suz) - su * sz * inv_n;
+  const double Svz = pair_value(m.svz) - sv * sz * inv_n;
+  const double Szz = pair_value(m.szz) - sz * sz * inv_n;
   const double hx = double(cell_m) / 65536.0;
   const double sxx = Suu * hx * hx, syy = Svv * hx * hx, sxy = Suv * hx * hx;
   const double sxz = Suz * hx * hz, syz = Svz * hx * hz, szz = std::max(Szz, 0.0) * hz * hz;
   const double lambda = dn * double(ridge);
   const double A = sxx + lambda, C = syy + lambda;
-  const double det = A * C - sxy * sxy;
-  const double a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
+  const double inv_det = 1.0 / (A * C - sxy * sxy);
+  const double a = (C * sxz - sxy * syz) * inv_det, b = (A * syz - sxy * sxz) * inv_det;
   const double fit = a * (a * sxx + b * sxy) + b * (a * sxy + b * syy);
   const double ssr = std::max(0.0, szz - 2.0 * (a * sxz + b * syz) + fit);
   out[kCount] = float(m.n);
-  out[kMeanHeight] = float(sz / dn * hz);
-  out[kHeightStd] = float(std::sqrt(szz / dn));
+  out[kMeanHeight] = float(sz * inv_n * hz);
+  out[kHeightStd] = float(std::sqrt(szz * inv_n));
   out[kHeightRange] = float((double(m.z_max) - double(m.z_min)) * hz);
-  out[kHeightDisturbance] = float(std::sqrt(ssr / dn));
+  out[kHeightDisturbance] = float(std::sqrt(ssr * inv_n));
 }
 
 CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid) {
@@ -134,7 +134,7 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
-  // One pass over the points: exact integer moments per cell.
+  // One pass over the points: the exact integer moments of every cell.
   std::vector<CellMoments> moments(cells);
   BinnedPoint b;
   for (const auto& p : cloud) {

@@ -152,7 +152,7 @@ class CellFeaturePass {
   Buffer<uint64_t> sorted_;   // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
   Buffer<int32_t> ext_;       // per cell: min Z, max Z, mean height bits, 0
-  Buffer<int32_t> rowmin_;    // per cell: lowest min Z over the window's columns
+  Buffer<int32_t> rowmin_;    // per cell: lowest min Z over the window's columns of its row
   Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
   CommandList list_;
   bool list_recorded_ = false;
