@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <memory>
 
 #include "host/grid/cell_features.h"
@@ -25,6 +26,14 @@
 namespace {
 
 using namespace vkt;
+
+// CPU time of the whole process (every thread: lavapipe's workers included), ms. On this shared
+// machine it is disturbed far less by other work than wall time.
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 Context& context() {
   static auto ctx = std::make_unique<Context>();
@@ -78,7 +87,9 @@ void BM_Sweeps(benchmark::State& state) {
   list.copy(initial, labels);
   pass.record(list, ef, labels);
   list.end();
+  const double cpu0 = process_cpu_ms();
   for (auto _ : state) list.run();
+  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
   state.counters["ms_per_sweep"] = benchmark::Counter(double(pass.planned_sweeps()) * double(state.iterations()) * 1e-3,
                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(std::string(kernel == mrf::GibbsKernel::Fast ? "gibbs_chromatic" : "gibbs_naive") + " on " + ctx.info().name);
@@ -116,6 +127,7 @@ void BM_ScanToLabels(benchmark::State& state) {
   std::vector<mrf::ScanTimings> passes;  // per scan, to see which pass makes the maximum
   times.reserve(state.max_iterations);
   passes.reserve(state.max_iterations);
+  const double cpu0 = process_cpu_ms();
   for (auto _ : state) {
     auto t0 = std::chrono::steady_clock::now();
     const auto& r = classifier.classify(scan.points);
@@ -123,6 +135,7 @@ void BM_ScanToLabels(benchmark::State& state) {
     times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     passes.push_back(r.timings);
   }
+  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
   const size_t worst = size_t(std::max_element(times.begin(), times.end()) - times.begin());
   auto median_of = [&](auto pick) {
     std::vector<double> v;

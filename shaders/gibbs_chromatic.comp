@@ -15,6 +15,11 @@
 // B = ceil(ceil(cols / 2) / 4); the draw is skipped when no cell of the block needs it
 // (all weights but one are 0: the label does not depend on u).
 //
+// With an 8-neighbourhood each colour has its own pipeline (specialization constant 3 =
+// the colour): the cell's byte positions in the loaded window are then compile-time
+// constants. llvmpipe runs every line of a shader for every invocation (masked, no branch
+// skipped), so what is folded away at pipeline creation is what makes it faster.
+//
 // Early stop inside one submission: counts[s] collects the cells changed in sweep s; when
 // stop_threshold > 0 and counts[sweep - 1] < stop_threshold, the sweep does nothing (and so
 // do all later ones, whose counts stay 0).
@@ -30,6 +35,9 @@ layout(push_constant) uniform Push {
   uint seed, stream, eight, stop_threshold;
   float alpha, inv_t;
 } pc;
+// 0..3: this pipeline updates that colour of an 8-neighbourhood (pc.colour and pc.eight are
+// then not read); 4: colour and neighbourhood from the push constants.
+layout(constant_id = 3) const uint kFixedColour = 4u;
 
 // Byte of column 8 bx - 4 + i (i in 0..15) from the four words w[0..3] of one row.
 uint byte_of(uvec4 w, uint i) { return (w[i >> 2u] >> (8u * (i & 3u))) & 255u; }
@@ -47,11 +55,13 @@ void main() {
   if (pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold) return;
   uint bx = gl_GlobalInvocationID.x, ry = gl_GlobalInvocationID.y;
   uint blocks_per_row = ((pc.cols + 1u) / 2u + 3u) / 4u;
-  uint y = pc.eight != 0u ? 2u * ry + (pc.colour >> 1u) : ry;
+  const bool fixed_colour = kFixedColour < 4u;
+  uint colour = fixed_colour ? kFixedColour : pc.colour;
+  bool eight = fixed_colour || pc.eight != 0u;
+  uint y = eight ? 2u * ry + (colour >> 1u) : ry;
   if (bx >= blocks_per_row || y >= pc.rows) return;
-  uint px = pc.eight != 0u ? (pc.colour & 1u) : ((pc.colour + y) & 1u);
+  uint px = eight ? (colour & 1u) : ((colour + y) & 1u);
   uint pitch = (pc.cols + 3u) / 4u;
-  bool eight = pc.eight != 0u;
   bool has_up = y > 0u, has_down = y + 1u < pc.rows;
   uint first = 2u * bx - 1u;
   uvec4 mid = load_row(y, first, pitch);
@@ -91,12 +101,12 @@ void main() {
       if (has_down && has_right) { packed += 1u << (8u * byte_of(down, i + 1u)); degree += 1u; }
     }
     vec4 e = old[j] != kUnknown ? ef[y * pc.cols + x] : vec4(0.0);
-    w[j] = gibbs_weights(packed, degree, e, pc.alpha, pc.inv_t);
+    w[j] = gibbs_weights_two_exp(packed, degree, e, pc.alpha, pc.inv_t);
     uint nonzero = uint(w[j].x > 0.0) + uint(w[j].y > 0.0) + uint(w[j].z > 0.0);
     need_u = need_u || (old[j] != kUnknown && nonzero > 1u);
   }
   uvec4 r = uvec4(0u);
-  if (need_u) r = philox4x32_10(uvec4(y * blocks_per_row + bx, pc.sweep, pc.colour, 0u), uvec2(pc.seed, pc.stream));
+  if (need_u) r = philox4x32_10(uvec4(y * blocks_per_row + bx, pc.sweep, colour, 0u), uvec2(pc.seed, pc.stream));
 
   uint word0 = mid[1], word1 = mid[2];  // words 2 bx and 2 bx + 1
   uint changed = 0u;

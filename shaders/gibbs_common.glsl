@@ -43,6 +43,23 @@ vec3 gibbs_weights(uint packed, uint degree, vec4 ef, float alpha, float inv_t) 
   return vec3(w0, w1, w2);
 }
 
+// The same weights with two exp_neg calls instead of three (for shaders where every line runs
+// for every invocation, as on llvmpipe): the weight of the first least-energy label is
+// exp_neg(0 * inv_t) = exp_neg(0) = 1.0 exactly (n = 0, r = 0, p = 1), so it is set to 1.0 and
+// only the other two are computed, by the same operations: bit-identical to gibbs_weights.
+vec3 gibbs_weights_two_exp(uint packed, uint degree, vec4 ef, float alpha, float inv_t) {
+  int d = int(degree);
+  precise float e0 = float(d - 2 * int(packed & 255u)) + alpha * ef.x;
+  precise float e1 = float(d - 2 * int((packed >> 8u) & 255u)) + alpha * ef.y;
+  precise float e2 = float(d - 2 * int((packed >> 16u) & 255u)) + alpha * ef.z;
+  float emin = min(e0, min(e1, e2));
+  bool m0 = e0 == emin, m1 = !m0 && e1 == emin, m2 = !m0 && !m1;
+  float a = m0 ? e1 : e0, b = m2 ? e1 : e2;  // the labels other than the minimum, in order
+  precise float wa = exp_neg((emin - a) * inv_t);
+  precise float wb = exp_neg((emin - b) * inv_t);
+  return vec3(m0 ? 1.0 : wa, m0 ? wa : (m1 ? 1.0 : wb), m2 ? 1.0 : wb);
+}
+
 // The draw from the weights. When only one weight is non-zero the result does not depend on
 // u (t = u w < w for the first non-zero w ... and 0 < 0 fails for the zero ones), so callers
 // may skip the random draw then and pass any u.

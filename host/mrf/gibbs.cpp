@@ -223,6 +223,13 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
       kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
   if (uses_packed(options, kernel)) {
+    // One pipeline per colour (specialization constant 3): byte positions fold to constants.
+    if (options.eight()) {
+      for (uint32_t c = 0; c < 4; ++c) {
+        colour_kernels_.push_back(std::make_unique<Kernel>(ctx, "gibbs_chromatic", local_size_for(options, kernel),
+                                                           std::vector<uint32_t>{c}));
+      }
+    }
     pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
     unpack_ = std::make_unique<Kernel>(ctx, "gibbs_unpack", std::array<uint32_t, 3>{8, 8, 1});
   }
@@ -258,7 +265,8 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
         list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {cols, rows});
       } else {
         uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
-        list.dispatch(kernel_, {&ef, &packed_, &counts_}, push, {blocks, colour_rows});
+        Kernel& k = colour_kernels_.empty() ? kernel_ : *colour_kernels_[size_t(c)];
+        list.dispatch(k, {&ef, &packed_, &counts_}, push, {blocks, colour_rows});
       }
     }
   }

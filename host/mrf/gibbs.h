@@ -108,6 +108,7 @@ class GibbsPass {
   Buffer<uint32_t> scratch_;  // the synchronous variant's second label buffer
   Buffer<uint32_t> packed_;   // the fast chromatic kernel's byte labels (4 per word)
   Kernel kernel_;
+  std::vector<std::unique_ptr<Kernel>> colour_kernels_;  // fast 8-neighbourhood: one per colour
   std::unique_ptr<Kernel> pack_, unpack_;
 };
 
