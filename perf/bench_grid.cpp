@@ -1,7 +1,8 @@
 // Binning + cell features of one simulated HDL-64E scan (rural, seed 1, ~112k returns) into
 // a 100 m grid of 0.5 m cells (200 x 200), on the Vulkan device and with the CPU reference,
-// in one run. Both are checked against each other before anything is timed.
-//   BM_CellFeaturesVulkan  upload + the recorded binning/feature dispatches + wait (the
+// in one run. Both are checked to agree bit for bit (exact integer moments, cell_features.h)
+// before anything is timed.
+//   BM_CellFeaturesVulkan  upload + the 6 recorded binning/feature dispatches + wait (the
 //                          onboard path: CellFeaturePass made once, reused every scan)
 //   BM_CellFeaturesCpu     compute_cell_features_cpu
 //   BM_CellFeaturesVulkanPasses  the same Vulkan run with GPU timestamps per pass; counters are
@@ -9,7 +10,7 @@
 // Counter process_cpu_ms: CPU time of the whole process per iteration, every thread (for
 // lavapipe: its worker threads), the work done regardless of how the scheduler shares cores.
 // Run (one line):
-//   VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json build/bin/bench_grid
+//   VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json build-grid/bin/bench_grid
 //   --benchmark_repetitions=9 --benchmark_enable_random_interleaving=true
 //   --benchmark_report_aggregates_only=true
 // Target (issue 3): Vulkan <= 5 ms on lavapipe (2 cores) and not slower than the CPU.
@@ -59,9 +60,8 @@ void check_equal(const vkt::grid::CellFeatures& got, const vkt::grid::CellFeatur
   if (got.values.size() != ref.values.size() || got.dropped_points != ref.dropped_points)
     throw std::runtime_error("bench_grid: Vulkan and CPU disagree on the grid shape or dropped points");
   for (size_t i = 0; i < ref.values.size(); ++i) {
-    float g = got.values[i], r = ref.values[i];
-    bool ok = i % size_t(ref.features) == 0 ? g == r : std::abs(g - r) <= 1e-5f * std::abs(r) + 1e-6f;
-    if (!ok) throw std::runtime_error("bench_grid: Vulkan and CPU disagree at element " + std::to_string(i));
+    if (got.values[i] != ref.values[i])
+      throw std::runtime_error("bench_grid: Vulkan and CPU disagree at element " + std::to_string(i));
   }
 }
 

@@ -31,8 +31,9 @@
 // are evaluated from them in double (features_from_moments: centred sums S = sum - sum*sum/n,
 // then the closed-form ridge plane fit), height_range and the window minimum from the exact
 // float min and max z. Against a double-precision two-pass evaluation of the formulas above
-// on the unquantised points the differences are below 1e-5 relative + 1e-6 m (test
-// CellFeatures.MomentsMatchTheFloatDefinitions).
+// on the unquantised points the differences are below 1e-5 relative + 1e-6 m, except
+// height_disturbance of rough cells (x, y quantisation times a steep fitted slope: up to
+// 1.6e-5 relative seen; test CellFeatures.MomentsMatchTheFloatDefinitions allows 3e-5).
 //
 // GPU (no float atomics), one recorded list of six dispatches, no fills:
 // bin_points_count (per point: cell, U, V, Z and a 32-bit integer atomic count per cell whose

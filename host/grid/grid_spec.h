@@ -40,7 +40,7 @@ struct GridSpec {
 };
 
 // Linear cell index row * n + col, or -1 when the point is outside the grid or not finite.
-// The exact operations are mirrored by shaders/bin_points_count.comp.
+// The exact operations are mirrored by shaders/grid_cell.glsl (bin_points_count).
 inline int64_t cell_index(const GridSpec& g, float x, float y) {
   if (!std::isfinite(x) || !std::isfinite(y)) return -1;
   const int n = g.cells_per_side();

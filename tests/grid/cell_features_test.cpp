@@ -218,7 +218,7 @@ TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
   // The exact-moment features (quantised to 1/65536 cell and 2^-20 m) against the float
   // definitions evaluated in double on the raw points: within 1e-5 relative + 1e-6 m, except
   // height_disturbance of rough cells (steep fitted planes: the 1/65536-cell quantisation of
-  // x, y times the slope), seen up to 1.3e-5 relative: 3e-5 relative + 1e-6 m.
+  // x, y times the slope), seen up to 1.6e-5 relative: 3e-5 relative + 1e-6 m.
   struct Case { io::PointCloud c; GridSpec g; };
   for (const Case& k : {Case{random_cloud(30000, 12.0f, 5), {20.0f, 0.5f}}, Case{smooth_cloud(40000, 9.0f, 6), {20.0f, 0.3f}},
                         Case{smooth_cloud(20000, 40.0f, 7), {90.0f, 2.0f}}, Case{random_cloud(5000, 6.0f, 8), {10.0f, 0.1f}}}) {
