@@ -26,23 +26,25 @@ layout(push_constant) uniform Push {
   float log_sum0, log_sum1, log_sum2, pad2;
 } pc;
 
-float class_energy(uint base, uint c) {
-  precise float e = 0.0;
-  precise float logs = 0.0;
-  float count = features[base];
-  for (uint k = 0u; k < pc.terms_per_class; ++k) {
-    Term t = terms[c * pc.terms_per_class + k];
-    if (count < float(t.feature >> 16)) continue;  // the minimum-count rule
-    logs = logs + t.log_term;
-    float f = features[base + (t.feature & 0x7fffu)];
-    if (isnan(f) || isinf(f)) continue;
-    precise float d = f - t.mean;
-    if ((t.feature & 0x8000u) != 0u && d > 0.0) d = 0.0;  // one-sided: only below the mean
-    precise float term = d * d * t.inv_two_var;
-    e = e + term;
-  }
-  e = e + logs;
-  return min(e, uintBitsToFloat(0x7149f2cau));  // 1e30f
+// One class's term k added to its two running sums (same operations, same order as the C++
+// class_feature_energy). The three classes share one loop over k, so each feature value is
+// loaded once per cell (the terms are at uniform indices: one scalar load each on llvmpipe).
+void add_term(uint index, float count, float f, inout float e, inout float logs) {
+  Term t = terms[index];
+  if (count < float(t.feature >> 16)) return;  // the minimum-count rule
+  precise float nl = logs + t.log_term;
+  logs = nl;
+  if (isnan(f) || isinf(f)) return;
+  precise float d = f - t.mean;
+  if ((t.feature & 0x8000u) != 0u && d > 0.0) d = 0.0;  // one-sided: only below the mean
+  precise float term = d * d * t.inv_two_var;
+  precise float ne = e + term;
+  e = ne;
+}
+
+float finish_energy(float e, float logs) {
+  precise float total = e + logs;
+  return min(total, uintBitsToFloat(0x7149f2cau));  // 1e30f
 }
 
 void main() {
@@ -54,9 +56,19 @@ void main() {
     labels[cell] = 3u;
     return;
   }
-  float e0 = class_energy(base, 0u);
-  float e1 = class_energy(base, 1u);
-  float e2 = class_energy(base, 2u);
+  // The feature index of term k is the same for every class (one model feature list).
+  float count = features[base];
+  precise float s0 = 0.0, s1 = 0.0, s2 = 0.0, l0 = 0.0, l1 = 0.0, l2 = 0.0;
+  uint n = pc.terms_per_class;
+  for (uint k = 0u; k < n; ++k) {
+    float f = features[base + (terms[k].feature & 0x7fffu)];
+    add_term(k, count, f, s0, l0);
+    add_term(n + k, count, f, s1, l1);
+    add_term(2u * n + k, count, f, s2, l2);
+  }
+  float e0 = finish_energy(s0, l0);
+  float e1 = finish_energy(s1, l1);
+  float e2 = finish_energy(s2, l2);
   ef[cell] = vec4(e0, e1, e2, 0.0);
   labels[cell] = e0 <= e1 && e0 <= e2 ? 0u : (e1 <= e2 ? 1u : 2u);
 }
