@@ -152,8 +152,10 @@ struct Trained {
   fusion::FuseResult result;
   fusion::PatchInput input;
 };
-const Trained& trained() {
-  static Trained t = [] {
+// search: the session-3 models (stretch split, cross-validated C and gamma); false: round 2's
+// (terrain split, C = 10, gamma = 1/dims), for a side-by-side figure.
+Trained make_trained(bool search) {
+  {
     Trained t;
     fusion::DriveSimConfig c;
     c.seed = 5;
@@ -161,6 +163,10 @@ const Trained& trained() {
     c.write_png = false;
     t.log = fusion::simulate_drive(c);
     fusion::FuseConfig fc;
+    if (!search) {
+      fc.svm_search = false;
+      fc.split = fusion::TrainSplit::Terrain;
+    }
     t.result = fusion::run_fusion(t.log, fc, nullptr);
     const auto& l = t.log;
     t.input.lrf_down.assign(l.lrf_down.begin(), l.lrf_down.begin() + kDownScans * l.down_geo.beams);
@@ -168,8 +174,13 @@ const Trained& trained() {
     t.input.frames.assign(l.camera.begin(), l.camera.begin() + kFrames * 64 * 64);
     t.input.road = patch().road;
     return t;
-  }();
-  return t;
+  }
+}
+const Trained& trained(bool search = true) {
+  static Trained now = make_trained(true);
+  if (search) return now;
+  static Trained before = make_trained(false);
+  return before;
 }
 
 double median(std::vector<double> v) {
@@ -180,9 +191,10 @@ double median(std::vector<double> v) {
 // "After": the whole per-patch path resident (fusion::PatchClassifier): features of the four
 // sensors, normalisation + PCA and SVM per sensor on the device, the camera's vote and the chain
 // MRF step on the host. Counters: median and max per patch, and the median of each stage.
-// Arg 0: the CPU reference of the same path (every stage on the host), for comparison.
+// Arg 0: the CPU reference of the same path (every stage on the host), for comparison. Second
+// arg: 1 the session-3 models, 0 round 2's (fewer support vectors, C = 10).
 void BM_PatchResident(benchmark::State& state) {
-  const Trained& t = trained();
+  const Trained& t = trained(state.range(1) == 1);
   bool gpu = state.range(0) == 1;
   fusion::FeatureConfig fcfg;
   fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
@@ -220,6 +232,7 @@ void BM_PatchResident(benchmark::State& state) {
   }
   state.counters["fusion_ms"] = median(fus);
   state.counters["patches"] = double(total.size());
+  for (int s = 0; s < 4; ++s) state.counters[std::string(key[s]) + "_svs"] = double((*t.result.models)[s].svm.support_vectors());
 }
 
 void BM_ChainMrf300Patches(benchmark::State& state) {
@@ -242,6 +255,12 @@ void BM_ChainMrf300Patches(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_PatchOneShotSvm)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_PatchResident)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_PatchResident)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 BENCHMARK(BM_ChainMrf300Patches)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();
