@@ -59,7 +59,7 @@ void main() {
   // The feature index of term k is the same for every class (one model feature list).
   float count = features[base];
   precise float s0 = 0.0, s1 = 0.0, s2 = 0.0, l0 = 0.0, l1 = 0.0, l2 = 0.0;
-  uint n = pc.terms_per_class;
+  uint n = pc.terms_per_class;  // (a specialization constant, unrolled, was 2-3x slower on llvmpipe)
   for (uint k = 0u; k < n; ++k) {
     float f = features[base + (terms[k].feature & 0x7fffu)];
     add_term(k, count, f, s0, l0);
