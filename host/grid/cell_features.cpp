@@ -67,20 +67,29 @@ int cell_feature_index(const std::string& name) {
   return it == names.end() ? -1 : int(it - names.begin());
 }
 
-bool bin_point(const GridSpec& g, const io::Point& p, BinnedPoint* out) {
+namespace {
+// bin_point with the grid's constants computed once per cloud, not per point.
+struct GridConstants {
+  int n;
+  float half, inv;
+  explicit GridConstants(const GridSpec& g) : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
+};
+
+inline bool bin_point(const GridConstants& g, const io::Point& p, BinnedPoint* out) {
   if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(std::abs(p.z) < kMaxAbsZ)) return false;
-  const int n = g.cells_per_side();
-  const float half = g.half_extent(), inv = g.inv_cell();
-  const float u = (half - p.x) * inv, v = (half - p.y) * inv;  // as cell_index (-ffp-contract=off)
-  if (!(u >= 0.0f && u < float(n) && v >= 0.0f && v < float(n))) return false;
+  const float u = (g.half - p.x) * g.inv, v = (g.half - p.y) * g.inv;  // as cell_index (-ffp-contract=off)
+  if (!(u >= 0.0f && u < float(g.n) && v >= 0.0f && v < float(g.n))) return false;
   const int row = int(u), col = int(v);
-  if (row >= n || col >= n) return false;
-  out->cell = uint32_t(row) * uint32_t(n) + uint32_t(col);
+  if (row >= g.n || col >= g.n) return false;
+  out->cell = uint32_t(row) * uint32_t(g.n) + uint32_t(col);
   out->u = uint32_t((u - float(row)) * 65536.0f);  // exact difference, exact scaling, floor
   out->v = uint32_t((v - float(col)) * 65536.0f);
   out->z = int32_t(std::nearbyint(p.z * 1048576.0f));  // round half to even (default mode)
   return true;
 }
+}  // namespace
+
+bool bin_point(const GridSpec& g, const io::Point& p, BinnedPoint* out) { return bin_point(GridConstants(g), p, out); }
 
 void CellMoments::add(const BinnedPoint& p) {
   ++n;
@@ -136,9 +145,10 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   f.values.assign(cells * kCellFeatureCount, 0.0f);
   // One pass over the points: the exact integer moments of every cell.
   std::vector<CellMoments> moments(cells);
+  const GridConstants gc(grid);
   BinnedPoint b;
   for (const auto& p : cloud) {
-    if (bin_point(grid, p, &b)) moments[b.cell].add(b);
+    if (bin_point(gc, p, &b)) moments[b.cell].add(b);
     else ++f.dropped_points;
   }
   std::vector<int32_t> zlo(cells), zhi(cells);
