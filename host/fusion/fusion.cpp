@@ -138,6 +138,50 @@ ChainMrfResult chain_mrf_icm(const ChainMrf& m) {
   return r;
 }
 
+ChainMrfResult chain_mrf_exact(const ChainMrf& m) {
+  ChainMrfResult r = chain_mrf_icm(ChainMrf{m.forward, m.others, m.p, m.lag, m.classes, 0});  // x = y, checked
+  const size_t n = m.forward.size();
+  const int C = m.classes;
+  if (n == 0) return r;
+  auto unary = [&](size_t i, int state) {
+    double e = 0;
+    if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
+    ptrdiff_t o = ptrdiff_t(i) - m.lag;
+    if (o >= 0 && size_t(o) < n)
+      for (const PatchLabels& s : m.others)
+        if (s.label[o] >= 0) e += s.confidence[o] * label_differs(state, s.label[o]);
+    return e;
+  };
+  std::vector<double> cost(C), next(C);
+  std::vector<int> from(n * C, 0);
+  for (int c = 0; c < C; ++c) cost[c] = unary(0, c);
+  for (size_t i = 1; i < n; ++i) {
+    for (int c = 0; c < C; ++c) {
+      int best = 0;
+      double best_e = cost[0] + m.p * label_differs(c, 0);
+      for (int b = 1; b < C; ++b) {
+        double e = cost[b] + m.p * label_differs(c, b);
+        if (e < best_e - 1e-12) best = b, best_e = e;
+      }
+      from[i * C + c] = best;
+      next[c] = best_e + unary(i, c);
+    }
+    cost = next;
+  }
+  int state = 0;
+  for (int c = 1; c < C; ++c)
+    if (cost[c] < cost[state] - 1e-12) state = c;
+  for (size_t i = n; i-- > 0;) {
+    r.labels[i] = state;
+    state = from[i * C + state];
+  }
+  r.sweeps = 0;
+  r.final_energy = chain_mrf_energy(m, r.labels);
+  r.changed = 0;
+  for (size_t i = 0; i < n; ++i) r.changed += r.labels[i] != m.forward.label[i];
+  return r;
+}
+
 Accuracy accuracy(std::span<const int32_t> truth, std::span<const int32_t> predicted, std::span<const uint8_t> mask) {
   if (truth.size() != predicted.size() || (!mask.empty() && mask.size() != truth.size()))
     throw std::invalid_argument("accuracy: truth, labels and mask differ in length");

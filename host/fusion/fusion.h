@@ -70,6 +70,10 @@ inline double label_differs(int x, int y) { return (one_hot(x) ^ one_hot(y)) != 
 
 double chain_mrf_energy(const ChainMrf& mrf, std::span<const int32_t> x);
 ChainMrfResult chain_mrf_icm(const ChainMrf& mrf);
+// Not 001's minimiser, for comparison: the exact minimum of the same energy E (a chain with
+// pairwise Potts terms: dynamic programming, Viterbi, O(n classes^2)); ties to the smaller label.
+// sweeps = 0; initial_energy is that of x = y as for ICM.
+ChainMrfResult chain_mrf_exact(const ChainMrf& mrf);
 // Throws std::invalid_argument on mismatched lengths or labels out of range.
 void check_chain(const ChainMrf& mrf);
 

@@ -158,7 +158,7 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   ChainMrf mrf;
   mrf.forward = r.sensor[kLrfForward].patches;
   mrf.others = {r.sensor[kCamera].patches, r.sensor[kAccelerometer].patches, r.sensor[kLrfDown].patches};
-  r.mrf = chain_mrf_icm(mrf);
+  r.mrf = config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
   // The four sensors' plain vote per patch, for comparison.
   std::vector<int32_t> vp, vl;
   std::vector<float> vprob;

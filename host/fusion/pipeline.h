@@ -48,6 +48,9 @@ struct FuseConfig {
   // Platt's sigmoids on decision values of the same stretch-wise folds (classify::svm_fit_grouped)
   // rather than libsvm's random row folds; false: libsvm's.
   bool grouped_platt = false;
+  // false: ICM from x = y (001); true: the exact minimum of the same energy (chain_mrf_exact), a
+  // comparison only, not 001's method.
+  bool exact_mrf = false;
   FeatureConfig features;
 };
 

@@ -351,12 +351,21 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
     EXPECT_LE(c, 1.0f);
   }
   // Fixed C and gamma without the search; the terrain split of sessions 1-2.
-  r = test::run_vkterrain("fuse --drive " + dir + " --no-svm-search --C 4 --train-split terrain --json --out " + out);
+  EXPECT_EQ(j["mrf_minimiser"], "icm");
+  const std::string fixed = "fuse --drive " + dir + " --no-svm-search --C 4 --train-split terrain --json --out " + out;
+  r = test::run_vkterrain(fixed);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["train_split"], "terrain");
   EXPECT_EQ(j["sensors"]["camera"]["C"].get<double>(), 4.0);
   EXPECT_TRUE(j["sensors"]["camera"]["cv_score"].is_null());
+  // The exact minimiser of the MRF's energy (a comparison): never a higher energy than ICM's.
+  double icm_energy = j["mrf"]["final_energy"].get<double>();
+  r = test::run_vkterrain(fixed + " --mrf exact");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mrf_minimiser"], "exact");
+  EXPECT_LE(j["mrf"]["final_energy"].get<double>(), icm_energy + 1e-9);
 }
 
 TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
@@ -376,7 +385,7 @@ TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
   r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 2 --out " + out);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
-  for (const char* bad : {" --train-split stretch", " --platt rows"}) {
+  for (const char* bad : {" --train-split stretch", " --platt rows", " --mrf viterbi"}) {
     r = test::run_vkterrain("fuse --drive " + dir + bad + " --out " + out);
     EXPECT_NE(r.exit_code, 0) << bad;
     EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;

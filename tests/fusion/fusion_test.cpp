@@ -129,6 +129,59 @@ TEST(ChainMrf, IcmNeverRaisesTheEnergyAndStops) {
   }
 }
 
+TEST(ChainMrf, ExactMinimiserFindsTheBruteForceMinimumAndIcmIsNeverBelowIt) {
+  std::mt19937 g(17);
+  for (int trial = 0; trial < 30; ++trial) {
+    size_t n = trial < 15 ? 1 + g() % 6 : 20 + g() % 40;  // short chains: brute force over 4^n
+    ChainMrf m;
+    m.lag = int(g() % 2);
+    m.p = trial % 3 == 0 ? 0.5 : 1.0;
+    m.forward = patches(std::vector<int32_t>(n), 0);
+    for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
+    for (size_t i = 0; i < n; ++i) {
+      m.forward.label[i] = int(g() % 5) - 1;
+      m.forward.confidence[i] = float(g() % 100) / 100.0f;
+      for (auto& o : m.others) {
+        o.label[i] = int(g() % 5) - 1;
+        o.confidence[i] = float(g() % 100) / 100.0f;
+      }
+    }
+    auto exact = chain_mrf_exact(m);
+    auto icm = chain_mrf_icm(m);
+    ASSERT_EQ(exact.labels.size(), n);
+    EXPECT_NEAR(exact.final_energy, chain_mrf_energy(m, exact.labels), 1e-9);
+    EXPECT_LE(exact.final_energy, icm.final_energy + 1e-9);
+    EXPECT_DOUBLE_EQ(exact.initial_energy, icm.initial_energy);
+    if (n <= 6) {
+      double best = 1e300;
+      std::vector<int32_t> x(n);
+      for (size_t code = 0; code < (size_t(1) << (2 * n)); ++code) {
+        for (size_t i = 0; i < n; ++i) x[i] = int32_t((code >> (2 * i)) & 3);
+        best = std::min(best, chain_mrf_energy(m, x));
+      }
+      EXPECT_NEAR(exact.final_energy, best, 1e-9) << "n " << n;
+    }
+  }
+  // A run of y that ICM from x = y cannot leave: LRF1 and one sensor wrong (weights 0.57, 0.6),
+  // two sensors right (0.94, 0.85) on 10 patches between right ones.
+  const size_t n = 14;
+  ChainMrf m;
+  m.forward = patches(std::vector<int32_t>(n, 1), 0.9f);
+  for (auto& o : m.others) o = patches(std::vector<int32_t>(n, 1), 0.9f);
+  for (size_t i = 2; i < 12; ++i) {
+    m.forward.label[i] = 1, m.forward.confidence[i] = 0.57f;
+    m.others[1].label[i] = 1, m.others[1].confidence[i] = 0.6f;
+    m.others[0].label[i] = 0, m.others[0].confidence[i] = 0.94f;
+    m.others[2].label[i] = 0, m.others[2].confidence[i] = 0.85f;
+  }
+  EXPECT_EQ(chain_mrf_icm(m).labels, std::vector<int32_t>(n, 1));
+  auto e = chain_mrf_exact(m).labels;
+  for (size_t i = 0; i < n; ++i) EXPECT_EQ(e[i], i >= 2 && i < 12 ? 0 : 1) << i;
+  ChainMrf bad = m;
+  bad.others[0].label.pop_back();
+  EXPECT_THROW(chain_mrf_exact(bad), std::invalid_argument);
+}
+
 // Synthetic sensors: each reports the true terrain of a patch with its own accuracy and a
 // confidence that is higher when right. The fused chain must beat every sensor.
 TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {

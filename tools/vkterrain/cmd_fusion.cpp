@@ -68,6 +68,7 @@ void run_fuse(const FuseOptions& o) {
   j["train_split"] = o.config.split == fusion::TrainSplit::Run ? "run" : "terrain";
   j["svm_search"] = o.config.svm_search;
   j["platt"] = o.config.grouped_platt ? "stretch" : "libsvm";
+  j["mrf_minimiser"] = o.config.exact_mrf ? "exact" : "icm";
   j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
                       double(std::max<size_t>(1, r.patches));
   std::string table = r.markdown_table();
@@ -136,6 +137,9 @@ void register_fusion_commands(CommandGroups& groups) {
   fuse->add_option("--platt", fo->config.grouped_platt,
                    "folds of the Platt sigmoids' cross-validation: libsvm (random rows, default) or stretch")
       ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"libsvm", false}, {"stretch", true}}));
+  fuse->add_option("--mrf", fo->config.exact_mrf,
+                   "minimiser of the chain MRF's energy: icm (001: ICM from x = y, default) or exact (Viterbi, for comparison)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
   fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")->check(CLI::PositiveNumber);
   fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions), with --no-svm-search")
       ->check(CLI::NonNegativeNumber);
