@@ -166,6 +166,7 @@ Trained make_trained(bool search) {
     if (!search) {
       fc.svm_search = false;
       fc.split = fusion::TrainSplit::Terrain;
+      fc.sensor_weights = fusion::FuseConfig::SensorWeights::Probability;  // no CV score without the search
     }
     t.result = fusion::run_fusion(t.log, fc, nullptr);
     const auto& l = t.log;

@@ -1,5 +1,6 @@
 #include "host/fusion/fusion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -61,6 +62,23 @@ void check_chain(const ChainMrf& m) {
   check(m.others[2], "downward scanner");
   if (m.classes < 2 || m.classes > 4) throw std::invalid_argument("chain MRF: 2..4 classes (one-hot codes of 4 bits)");
   if (!(m.p >= 0)) throw std::invalid_argument("chain MRF: p must be >= 0");
+}
+
+double reliability_weight(double a, int classes, double eps) {
+  if (classes < 2) throw std::invalid_argument("reliability_weight: at least 2 classes");
+  double lo = 1.0 / classes;
+  if (!(eps > 0) || !(lo + eps < 1 - eps))
+    throw std::invalid_argument("reliability_weight: eps must lie in (0, (1 - 1/C) / 2)");
+  if (!std::isfinite(a)) throw std::invalid_argument("reliability_weight: accuracy not finite");
+  a = std::clamp(a, lo + eps, 1 - eps);
+  return std::log(a * (classes - 1) / (1 - a));
+}
+
+PatchLabels scaled(const PatchLabels& p, double w) {
+  if (!(w >= 0) || !std::isfinite(w)) throw std::invalid_argument("scaled: weight must be finite and >= 0");
+  PatchLabels out = p;
+  for (float& c : out.confidence) c = float(c * w);
+  return out;
 }
 
 namespace {

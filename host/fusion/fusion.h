@@ -77,6 +77,20 @@ ChainMrfResult chain_mrf_exact(const ChainMrf& mrf);
 // Throws std::invalid_argument on mismatched lengths or labels out of range.
 void check_chain(const ChainMrf& mrf);
 
+// Sensor reliability (our reading of 001's "weights from the SVM probabilities"; 001 gives no
+// formula): a probability is comparable across sensors only once calibrated on held-out data, so
+// each sensor's patch confidences are scaled by the log-odds weight of an optimal weighted vote
+// of independent classifiers of accuracy a over C classes,
+//   w = log(a (C - 1) / (1 - a)),   a clamped into [1/C + eps, 1 - eps]
+// (w = 0 at chance, w > 0 and finite for every input; eps = 0.01 caps w at log(99 (C - 1)),
+// 5.69 for C = 4: a cross-validated score of 1 on a few dozen training patches is no evidence
+// of more than 99 %). Throws std::invalid_argument for a not finite, or classes < 2, eps not in
+// (0, 1/2 - 1/(2C)).
+inline constexpr double kReliabilityEps = 0.01;
+double reliability_weight(double accuracy, int classes = 4, double eps = kReliabilityEps);
+// The patch labels with every confidence multiplied by w >= 0 (the MRF weights r_i or k_j).
+PatchLabels scaled(const PatchLabels& patches, double w);
+
 // Per-terrain recall over the patches where truth >= 0 and mask (if given) is set, and their
 // mean over the terrains present ("average", as 001 Table 1). Labels -1 count as wrong.
 struct Accuracy {

@@ -180,8 +180,10 @@ PatchOutput PatchClassifier::classify(const PatchInput& p) {
     }
   }
   ChainMrf mrf;
-  mrf.forward = chain_[kLrfForward];
-  mrf.others = {chain_[kCamera], chain_[kAccelerometer], chain_[kLrfDown]};
+  mrf.forward = scaled(chain_[kLrfForward], models_[kLrfForward].weight);
+  mrf.others = {scaled(chain_[kCamera], models_[kCamera].weight),
+                scaled(chain_[kAccelerometer], models_[kAccelerometer].weight),
+                scaled(chain_[kLrfDown], models_[kLrfDown].weight)};
   out.fused = chain_mrf_icm(mrf).labels.back();
   ms_.fusion = ms_since(t0);
   ms_.total = ms_since(start);

@@ -9,7 +9,8 @@
 //                  probabilities (classify::SvmPredictor: pipeline and support vectors uploaded
 //                  once), then the camera's frames vote (majority_vote)
 //   fusion         the patch joins a window of the last `window` patches, chain MRF by ICM on
-//                  the window (fusion.h); the fused label of the newest patch is reported.
+//                  the window (fusion.h), each sensor's confidences scaled by its model's
+//                  weight as run_fusion does; the fused label of the newest patch is reported.
 // Plans are cached per row count (scan and frame counts vary with speed). Features, PCA and
 // SVM are the same definitions as extract_features + run_fusion (a test checks the labels
 // against the CPU reference path). Stage wall times of the last patch are kept for the bench.
@@ -34,6 +35,9 @@ namespace vkt::fusion {
 struct SensorModel {
   classify::Preprocessor pre;
   classify::SvmModel svm;
+  // The sensor's factor in the chain MRF's weights (r_i = weight * confidence_i, k_j likewise;
+  // FuseConfig::sensor_weights): 1 = probability only, or reliability_weight of its CV score.
+  double weight = 1.0;
 };
 using TrainedModels = std::array<SensorModel, kSensorCount>;
 

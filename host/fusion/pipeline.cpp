@@ -138,6 +138,10 @@ std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double tra
 }
 
 FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler) {
+  if (config.sensor_weights == FuseConfig::SensorWeights::Reliability && !config.svm_search)
+    throw std::invalid_argument(
+        "sensor weights 'reliability' need the grid search's cross-validated scores: drop --no-svm-search or use "
+        "--sensor-weights probability");
   DriveFeatures f = extract_features(log, config.features, ctx, profiler);
   FuseResult r;
   r.patches = f.patches;
@@ -155,9 +159,16 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   auto t0 = Clock::now();
   for (int s = 0; s < kSensorCount; ++s)
     r.sensor[s].patches = majority_vote(f.sensor[s].patch, pred[s].label, pred[s].probs, r.patches, kTerrainCount);
+  for (int s = 0; s < kSensorCount; ++s) {
+    double w = 1;
+    if (config.sensor_weights == FuseConfig::SensorWeights::Reliability)
+      w = reliability_weight(r.sensor[s].cv_score, kTerrainCount);
+    r.sensor[s].weight = (*r.models)[s].weight = w;
+  }
+  auto weighted = [&](int s) { return scaled(r.sensor[s].patches, r.sensor[s].weight); };
   ChainMrf mrf;
-  mrf.forward = r.sensor[kLrfForward].patches;
-  mrf.others = {r.sensor[kCamera].patches, r.sensor[kAccelerometer].patches, r.sensor[kLrfDown].patches};
+  mrf.forward = weighted(kLrfForward);
+  mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
   r.mrf = config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
   // The four sensors' plain vote per patch, for comparison.
   std::vector<int32_t> vp, vl;
@@ -187,6 +198,7 @@ nlohmann::json FuseResult::to_json() const {
                               {"dims_in", sensor[s].dims_in}, {"dims_out", sensor[s].dims_out},
                               {"C", sensor[s].C}, {"gamma", sensor[s].gamma},
                               {"cv_score", sensor[s].cv_score < 0 ? nlohmann::json() : nlohmann::json(sensor[s].cv_score)},
+                              {"weight", sensor[s].weight},
                               {"feature_ms", sensor[s].feature_ms}, {"classify_ms", sensor[s].classify_ms}};
     feature_ms += sensor[s].feature_ms;
     classify_ms += sensor[s].classify_ms;

@@ -51,6 +51,11 @@ struct FuseConfig {
   // false: ICM from x = y (001); true: the exact minimum of the same energy (chain_mrf_exact), a
   // comparison only, not 001's method.
   bool exact_mrf = false;
+  // The chain MRF's weights: Probability = the patch's mean SVM probability of its label (rounds
+  // 1-3); Reliability = that times the sensor's reliability_weight (fusion.h) of its grid
+  // search's cross-validated balanced accuracy on the training patches (cv_score); without the
+  // search (svm_search off) there is no held-out score and Reliability is refused.
+  enum class SensorWeights { Reliability, Probability } sensor_weights = SensorWeights::Reliability;
   FeatureConfig features;
 };
 
@@ -60,6 +65,7 @@ struct SensorOutcome {
   size_t train_rows = 0, rows = 0;
   uint32_t dims_in = 0, dims_out = 0;
   double C = 0, gamma = 0, cv_score = -1;  // the SVM's; cv_score: grid search's balanced accuracy (-1: no search)
+  double weight = 1;  // w_s, the factor of its confidences in the chain MRF's weights
   double feature_ms = 0, classify_ms = 0;
 };
 

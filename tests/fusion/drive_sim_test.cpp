@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "host/fusion/drive_sim.h"
+#include "host/fusion/fusion.h"
 #include "host/io/npy.h"
 #include "tests/support/vk_test.h"
 
@@ -333,6 +334,11 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   ASSERT_EQ(shape.size(), 2u);
   EXPECT_EQ(shape[0], 6u);
   EXPECT_EQ(j["train_split"], "run");
+  EXPECT_EQ(j["sensor_weights"], "reliability");  // the default: w_s of each sensor's CV score
+  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"})
+    EXPECT_NEAR(j["sensors"][s]["weight"].get<double>(), reliability_weight(j["sensors"][s]["cv_score"].get<double>()),
+                1e-12)
+        << s;
   for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
     const auto& m = j["sensors"][s];
     ASSERT_TRUE(m["cv_score"].is_number()) << s;
@@ -352,13 +358,15 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   }
   // Fixed C and gamma without the search; the terrain split of sessions 1-2.
   EXPECT_EQ(j["mrf_minimiser"], "icm");
-  const std::string fixed = "fuse --drive " + dir + " --no-svm-search --C 4 --train-split terrain --json --out " + out;
+  const std::string fixed = "fuse --drive " + dir + " --no-svm-search --sensor-weights probability --C 4 --train-split terrain --json --out " + out;
   r = test::run_vkterrain(fixed);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["train_split"], "terrain");
   EXPECT_EQ(j["sensors"]["camera"]["C"].get<double>(), 4.0);
   EXPECT_TRUE(j["sensors"]["camera"]["cv_score"].is_null());
+  EXPECT_EQ(j["sensor_weights"], "probability");
+  EXPECT_EQ(j["sensors"]["camera"]["weight"].get<double>(), 1.0);
   // The exact minimiser of the MRF's energy (a comparison): never a higher energy than ICM's.
   double icm_energy = j["mrf"]["final_energy"].get<double>();
   r = test::run_vkterrain(fixed + " --mrf exact");
@@ -385,7 +393,8 @@ TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
   r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 2 --out " + out);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
-  for (const char* bad : {" --train-split stretch", " --platt rows", " --mrf viterbi"}) {
+  for (const char* bad : {" --train-split stretch", " --platt rows", " --mrf viterbi", " --sensor-weights cv",
+                          " --no-svm-search --sensor-weights reliability"}) {
     r = test::run_vkterrain("fuse --drive " + dir + bad + " --out " + out);
     EXPECT_NE(r.exit_code, 0) << bad;
     EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;

@@ -2,6 +2,7 @@
 // synthetic per-sensor labels and probabilities.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -212,6 +213,66 @@ TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {
   EXPECT_GT(fused, accuracy(truth, m.forward.label).average);
   for (const auto& o : m.others) EXPECT_GT(fused, accuracy(truth, o.label).average);
   EXPECT_GT(fused, 0.93);
+}
+
+TEST(SensorWeights, LogOddsOfTheAccuracyClampedToChanceAndOneMinusEps) {
+  // w = log(a (C - 1) / (1 - a))
+  EXPECT_NEAR(reliability_weight(0.75), std::log(0.75 * 3 / 0.25), 1e-12);  // log 9
+  EXPECT_NEAR(reliability_weight(0.9, 2), std::log(9.0), 1e-12);
+  EXPECT_NEAR(reliability_weight(0.5), std::log(3.0), 1e-12);
+  // Clamped: at or below chance (1/C) -> a = 1/C + eps, a small positive weight; 1 -> 1 - eps.
+  double lo = std::log((0.25 + kReliabilityEps) * 3 / (0.75 - kReliabilityEps));
+  EXPECT_GT(lo, 0.0);
+  EXPECT_NEAR(reliability_weight(0.25), lo, 1e-12);
+  EXPECT_NEAR(reliability_weight(0.0), lo, 1e-12);
+  EXPECT_NEAR(reliability_weight(-3.0), lo, 1e-12);
+  double hi = std::log((1 - kReliabilityEps) * 3 / kReliabilityEps);
+  EXPECT_NEAR(reliability_weight(1.0), hi, 1e-12);
+  EXPECT_NEAR(reliability_weight(7.0), hi, 1e-12);
+  EXPECT_TRUE(std::isfinite(hi));
+  EXPECT_NEAR(hi, std::log(297.0), 1e-12);  // eps = 0.01
+  // Monotone in a between the clamps.
+  for (double a = 0.27; a < 0.99; a += 0.01) EXPECT_LT(reliability_weight(a), reliability_weight(a + 0.005)) << a;
+  EXPECT_THROW(reliability_weight(std::nan("")), std::invalid_argument);
+  EXPECT_THROW(reliability_weight(0.8, 1), std::invalid_argument);
+  EXPECT_THROW(reliability_weight(0.8, 4, 0.0), std::invalid_argument);
+  EXPECT_THROW(reliability_weight(0.8, 4, 0.4), std::invalid_argument);
+  PatchLabels p{{0, 1, -1}, {0.5f, 1.0f, 0.0f}};
+  PatchLabels q = scaled(p, 2.0);
+  EXPECT_EQ(q.label, p.label);
+  EXPECT_EQ(q.confidence, (std::vector<float>{1.0f, 2.0f, 0.0f}));
+  EXPECT_THROW(scaled(p, -1.0), std::invalid_argument);
+}
+
+TEST(SensorWeights, ReliableSensorsOutvoteTwoUnreliableOnesThatAgreeWrongly) {
+  // 40 patches of concrete; the forward scanner and the accelerometer (CV score 0.70 each) say
+  // asphalt on patches 10..29, confidently (0.95); the camera and the downward scanner (0.97,
+  // 0.99) say concrete there, less confidently (0.8). Probability-only weights: 0.95 + 0.95 >
+  // 0.8 + 0.8, the stretch goes wrong; with the reliability factors, the reliable pair wins.
+  const size_t n = 40;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> jitter(-0.03f, 0.03f);
+  auto sensor = [&](bool wrong, float conf) {
+    PatchLabels p;
+    for (size_t i = 0; i < n; ++i) {
+      bool bad = wrong && i >= 10 && i < 30;
+      p.label.push_back(bad ? 0 : 1);
+      p.confidence.push_back(conf + jitter(rng));
+    }
+    return p;
+  };
+  PatchLabels lrf1 = sensor(true, 0.95f), accel = sensor(true, 0.95f);
+  PatchLabels camera = sensor(false, 0.8f), lrf2 = sensor(false, 0.8f);
+  ChainMrf plain{lrf1, {camera, accel, lrf2}};
+  ChainMrfResult a = chain_mrf_icm(plain);
+  size_t wrong_plain = std::count(a.labels.begin(), a.labels.end(), 0);
+  EXPECT_EQ(wrong_plain, 20u);  // the unreliable pair wins the whole stretch
+  double w_lrf1 = reliability_weight(0.70), w_accel = reliability_weight(0.70);
+  double w_camera = reliability_weight(0.97), w_lrf2 = reliability_weight(0.99);
+  ChainMrf rel{scaled(lrf1, w_lrf1), {scaled(camera, w_camera), scaled(accel, w_accel), scaled(lrf2, w_lrf2)}};
+  ChainMrfResult b = chain_mrf_icm(rel);
+  EXPECT_EQ(b.labels, std::vector<int32_t>(n, 1));
+  EXPECT_EQ(chain_mrf_exact(rel).labels, std::vector<int32_t>(n, 1));
 }
 
 TEST(ChainMrf, MismatchedOrBadInputIsRejected) {

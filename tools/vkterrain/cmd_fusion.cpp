@@ -69,6 +69,8 @@ void run_fuse(const FuseOptions& o) {
   j["svm_search"] = o.config.svm_search;
   j["platt"] = o.config.grouped_platt ? "stretch" : "libsvm";
   j["mrf_minimiser"] = o.config.exact_mrf ? "exact" : "icm";
+  j["sensor_weights"] =
+      o.config.sensor_weights == fusion::FuseConfig::SensorWeights::Reliability ? "reliability" : "probability";
   j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
                       double(std::max<size_t>(1, r.patches));
   std::string table = r.markdown_table();
@@ -140,6 +142,12 @@ void register_fusion_commands(CommandGroups& groups) {
   fuse->add_option("--mrf", fo->config.exact_mrf,
                    "minimiser of the chain MRF's energy: icm (001: ICM from x = y, default) or exact (Viterbi, for comparison)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
+  fuse->add_option("--sensor-weights", fo->config.sensor_weights,
+                   "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
+                   "cross-validated score, default) or probability (patch confidence only, rounds 1-3)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, fusion::FuseConfig::SensorWeights>{
+          {"reliability", fusion::FuseConfig::SensorWeights::Reliability},
+          {"probability", fusion::FuseConfig::SensorWeights::Probability}}));
   fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")->check(CLI::PositiveNumber);
   fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions), with --no-svm-search")
       ->check(CLI::NonNegativeNumber);
