@@ -116,6 +116,31 @@ TEST_F(FusionBackends, ResidentPatchPathMatchesItsCpuReference) {
   EXPECT_LE(differing, checked / 8);
 }
 
+TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
+  // run_fusion's default weights are the sensors' reliability factors, kept in the models; the
+  // per-patch path's fused label is ICM on its window with the same factors.
+  const SmallDrive& d = small_drive();
+  bool any_not_one = false;
+  for (int s = 0; s < kSensorCount; ++s) {
+    EXPECT_EQ((*d.cpu.models)[s].weight, d.cpu.sensor[s].weight) << sensor_key(s);
+    EXPECT_NEAR(d.cpu.sensor[s].weight, reliability_weight(d.cpu.sensor[s].cv_score), 1e-12) << sensor_key(s);
+    any_not_one |= std::abs(d.cpu.sensor[s].weight - 1.0) > 1e-3;
+  }
+  EXPECT_TRUE(any_not_one);
+  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log.down_geo, d.log.fwd_geo);
+  std::array<PatchLabels, kSensorCount> seq;
+  for (size_t j = 4; j < 10; ++j) {
+    PatchOutput o = cpu.classify(patch_input(d.log, j));
+    for (int s = 0; s < kSensorCount; ++s) {
+      seq[s].label.push_back(o.label[s]);
+      seq[s].confidence.push_back(o.confidence[s]);
+    }
+    auto w = [&](int s) { return scaled(seq[s], d.cpu.sensor[s].weight); };
+    ChainMrf mrf{w(kLrfForward), {w(kCamera), w(kAccelerometer), w(kLrfDown)}};
+    EXPECT_EQ(o.fused, chain_mrf_icm(mrf).labels.back()) << "patch " << j;
+  }
+}
+
 TEST(PatchClassifierInput, BadShapesAreRejected) {
   const SmallDrive& d = small_drive();
   PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log.down_geo, d.log.fwd_geo);
