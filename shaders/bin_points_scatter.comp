@@ -1,14 +1,20 @@
 #version 450
-// Binning, step 3 of 3: every binned point goes, packed in 64 bits ((U | V << 16) << 32 | Z,
-// from bin_points_count), to slot offs[cell].first + rank. The order inside a cell is that of
-// the atomics (not fixed); cell_features sums exact integers, so it does not matter.
+// Binning, step 3 of 3: every binned point is quantised (grid_cell.glsl; the same operations
+// as vkt::grid::bin_point: U, V = the position inside the cell in 1/65536 of a cell, Z = z in
+// units of 2^-20 m, round half to even) and goes, packed in 64 bits as (U | V << 16) << 32 | Z,
+// to slot offs[cell].first + rank. The cell is recomputed rather than stored by the count
+// pass (on llvmpipe every memory access is a per-lane scalar fetch, arithmetic is cheap). The
+// order inside a cell is that of the atomics (not fixed); cell_features sums exact integers,
+// so it does not matter.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "common.glsl"
+#include "grid_cell.glsl"
 
-layout(std430, binding = 0) readonly buffer Binned { uvec4 binned[]; };
-layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
-layout(std430, binding = 2) writeonly buffer Sorted { uint64_t sorted_points[]; };
+layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = 1) readonly buffer Rank { uint rank[]; };
+layout(std430, binding = 2) readonly buffer Offsets { uvec2 offs[]; };
+layout(std430, binding = 3) writeonly buffer Sorted { uint64_t sorted_points[]; };
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -19,7 +25,11 @@ layout(push_constant) uniform Push {
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= pc.points) return;
-  uvec4 b = binned[i];
-  if (b.x == 0xffffffffu) return;
-  sorted_points[offs[b.x].x + b.y] = (uint64_t(b.z) << 32) | uint64_t(b.w);
+  vec3 q = points[i].xyz;
+  vec2 frac;
+  uint cell = grid_cell_frac(q, pc.cells_per_side, pc.half_extent, pc.inv_cell, frac);
+  if (cell == 0xffffffffu || !(abs(q.z) < 2048.0)) return;
+  uint U = uint(frac.x * 65536.0), V = uint(frac.y * 65536.0);
+  int Z = int(roundEven(q.z * 1048576.0));
+  sorted_points[offs[cell].x + rank[i]] = (uint64_t(U | (V << 16)) << 32) | uint64_t(uint(Z));
 }

@@ -1,7 +1,7 @@
 // The cell of a point in the sensor-centred grid, or 0xffffffff when it is outside the grid or
 // not finite (the same float operations as vkt::grid::cell_index and bin_point in
 // host/grid), and its position inside the cell: frac = (u - row, v - col) in [0, 1), exact
-// (Sterbenz). Used by bin_points_count.
+// (Sterbenz). Used by bin_points_count and bin_points_scatter.
 #ifndef VKT_GRID_CELL_GLSL
 #define VKT_GRID_CELL_GLSL
 uint grid_cell_frac(vec3 p, uint cells_per_side, float half_extent, float inv_cell, out vec2 frac) {

@@ -182,7 +182,7 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       n_(uint32_t(grid.cells_per_side())),
       cells_(n_ * n_),
       points_buf_(ctx, max_points),
-      binned_(ctx, max_points * 4),
+      rank_(ctx, max_points),
       counts_(ctx, round4(cells_)),
       offsets_(ctx, round4(cells_) * 2),
       sorted_(ctx, max_points + 3 * size_t(cells_) + 4),  // each cell's run padded to 4 slots
@@ -218,13 +218,13 @@ void CellFeaturePass::record(CommandList& list) {
   const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge};
   const NeighbourhoodPush np{n_, grid_.ground_window_cells(), 0, 0};
   list.begin_region("bin_points_count");
-  list.dispatch(count_k_, {&points_buf_, &binned_, &counts_}, bin, {std::max(points_, 1u)});
+  list.dispatch(count_k_, {&points_buf_, &rank_, &counts_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("bin_points_scan");
   list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
-  list.dispatch(scatter_k_, {&binned_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
+  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
   list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});

@@ -36,10 +36,10 @@
 // 1.6e-5 relative seen; test CellFeatures.MomentsMatchTheFloatDefinitions allows 3e-5).
 //
 // GPU (no float atomics), one recorded list of six dispatches, no fills:
-// bin_points_count (per point: cell, U, V, Z and a 32-bit integer atomic count per cell whose
+// bin_points_count (per point its cell and a 32-bit integer atomic count per cell whose
 // return value is the point's rank) -> bin_points_scan (exclusive prefix sum of the counts,
-// each rounded up to 4; clears the counts) -> bin_points_scatter (the point packed in 64
-// bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over its
+// each rounded up to 4; clears the counts) -> bin_points_scatter (the point quantised and
+// packed in 64 bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over its
 // points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
 // cell_features_rowmin -> cell_features_step (2-D, every cell: features 5 and 6, the window
 // minimum separably). Needs shaderInt64 and shaderFloat64 (DeviceInfo::int64_float64); no
@@ -148,7 +148,7 @@ class CellFeaturePass {
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0, recorded_points_ = 0xffffffffu;
   Buffer<io::Point> points_buf_;
-  Buffer<uint32_t> binned_;   // per point: cell (~0 when dropped), rank, U | V << 16, Z
+  Buffer<uint32_t> rank_;     // per binned point: its rank in its cell (the counting atomic's value)
   Buffer<uint32_t> counts_, offsets_;  // per cell (padded to 4 cells): count; (first slot, count)
   Buffer<uint64_t> sorted_;   // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
