@@ -445,6 +445,8 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
         best.score = score;
         best.C = C;
         best.gamma = gamma;
+        best.cv_labels = labels;
+        best.cv_predicted = predicted;
       }
     }
   return best;

@@ -95,6 +95,9 @@ struct SvmGridResult {
   std::vector<double> scores;  // log2_C.size() x log2_gamma.size()
   uint32_t folds = 0;          // folds used (at most the number of groups)
   size_t rows = 0;             // rows the search used
+  // At the chosen (C, gamma): the label and the cross-validated prediction of each row used
+  // (for a confusion matrix of held-out predictions).
+  std::vector<int32_t> cv_labels, cv_predicted;
 };
 
 // groups: one id per row (any int32 values); empty: every row its own group. Needs at least two

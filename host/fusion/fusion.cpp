@@ -81,6 +81,19 @@ PatchLabels scaled(const PatchLabels& p, double w) {
   return out;
 }
 
+PatchLabels scaled(const PatchLabels& p, std::span<const double> w) {
+  for (double x : w)
+    if (!(x >= 0) || !std::isfinite(x)) throw std::invalid_argument("scaled: weights must be finite and >= 0");
+  PatchLabels out = p;
+  for (size_t i = 0; i < out.size(); ++i) {
+    int32_t l = out.label[i];
+    if (l < 0) continue;
+    if (size_t(l) >= w.size()) throw std::invalid_argument("scaled: label without a weight");
+    out.confidence[i] = float(out.confidence[i] * w[l]);
+  }
+  return out;
+}
+
 namespace {
 
 // The energy terms that involve x_i = state (Phi_i + Lambda_i + both Psi cliques).

@@ -90,6 +90,8 @@ inline constexpr double kReliabilityEps = 0.01;
 double reliability_weight(double accuracy, int classes = 4, double eps = kReliabilityEps);
 // The patch labels with every confidence multiplied by w >= 0 (the MRF weights r_i or k_j).
 PatchLabels scaled(const PatchLabels& patches, double w);
+// Per label: confidence_i * w[label_i] (labels -1 keep theirs); w one entry per class, each >= 0.
+PatchLabels scaled(const PatchLabels& patches, std::span<const double> w);
 
 // Per-terrain recall over the patches where truth >= 0 and mask (if given) is set, and their
 // mean over the terrains present ("average", as 001 Table 1). Labels -1 count as wrong.

@@ -35,9 +35,10 @@ namespace vkt::fusion {
 struct SensorModel {
   classify::Preprocessor pre;
   classify::SvmModel svm;
-  // The sensor's factor in the chain MRF's weights (r_i = weight * confidence_i, k_j likewise;
-  // FuseConfig::sensor_weights): 1 = probability only, or reliability_weight of its CV score.
-  double weight = 1.0;
+  // The sensor's factor in the chain MRF's weights per label it gives (r_i = weight[y_i] *
+  // confidence_i, k_j likewise; FuseConfig::sensor_weights): 1 = probability only, or
+  // reliability_weight of its CV score (the same for every label unless per class).
+  std::array<double, kTerrainCount> weight{1, 1, 1, 1};
 };
 using TrainedModels = std::array<SensorModel, kSensorCount>;
 

@@ -59,6 +59,10 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
     params.C = g.C;
     params.gamma = g.gamma;
     out.cv_score = g.score;
+    for (size_t i = 0; i < g.cv_labels.size(); ++i)
+      if (g.cv_labels[i] >= 0 && g.cv_labels[i] < kTerrainCount && g.cv_predicted[i] >= 0 &&
+          g.cv_predicted[i] < kTerrainCount)
+        ++out.cv_confusion[g.cv_labels[i]][g.cv_predicted[i]];
   }
   trained.svm = config.grouped_platt
                     ? classify::svm_fit_grouped(train_p, pre.out_dims, train_y, train_group, params, config.grid.folds)
@@ -138,10 +142,10 @@ std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double tra
 }
 
 FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler) {
-  if (config.sensor_weights == FuseConfig::SensorWeights::Reliability && !config.svm_search)
+  if (config.sensor_weights != FuseConfig::SensorWeights::Probability && !config.svm_search)
     throw std::invalid_argument(
-        "sensor weights 'reliability' need the grid search's cross-validated scores: drop --no-svm-search or use "
-        "--sensor-weights probability");
+        "sensor weights other than 'probability' need the grid search's cross-validated scores: drop "
+        "--no-svm-search or use --sensor-weights probability");
   DriveFeatures f = extract_features(log, config.features, ctx, profiler);
   FuseResult r;
   r.patches = f.patches;
@@ -159,13 +163,22 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   auto t0 = Clock::now();
   for (int s = 0; s < kSensorCount; ++s)
     r.sensor[s].patches = majority_vote(f.sensor[s].patch, pred[s].label, pred[s].probs, r.patches, kTerrainCount);
+  using SW = FuseConfig::SensorWeights;
   for (int s = 0; s < kSensorCount; ++s) {
-    double w = 1;
-    if (config.sensor_weights == FuseConfig::SensorWeights::Reliability)
-      w = reliability_weight(r.sensor[s].cv_score, kTerrainCount);
-    r.sensor[s].weight = (*r.models)[s].weight = w;
+    SensorOutcome& o = r.sensor[s];
+    double w = config.sensor_weights == SW::Probability ? 1.0 : reliability_weight(o.cv_score, kTerrainCount);
+    o.weight = w;
+    o.label_weight.fill(w);
+    if (config.sensor_weights == SW::ClassRecall || config.sensor_weights == SW::ClassPrecision)
+      for (int l = 0; l < kTerrainCount; ++l) {
+        uint64_t right = o.cv_confusion[l][l], total = 0;
+        for (int k = 0; k < kTerrainCount; ++k)
+          total += config.sensor_weights == SW::ClassRecall ? o.cv_confusion[l][k] : o.cv_confusion[k][l];
+        if (total > 0) o.label_weight[l] = reliability_weight(double(right) / double(total), kTerrainCount);
+      }
+    (*r.models)[s].weight = o.label_weight;
   }
-  auto weighted = [&](int s) { return scaled(r.sensor[s].patches, r.sensor[s].weight); };
+  auto weighted = [&](int s) { return scaled(r.sensor[s].patches, r.sensor[s].label_weight); };
   ChainMrf mrf;
   mrf.forward = weighted(kLrfForward);
   mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
@@ -199,6 +212,8 @@ nlohmann::json FuseResult::to_json() const {
                               {"C", sensor[s].C}, {"gamma", sensor[s].gamma},
                               {"cv_score", sensor[s].cv_score < 0 ? nlohmann::json() : nlohmann::json(sensor[s].cv_score)},
                               {"weight", sensor[s].weight},
+                              {"label_weight", sensor[s].label_weight},
+                              {"cv_confusion", sensor[s].cv_confusion},
                               {"feature_ms", sensor[s].feature_ms}, {"classify_ms", sensor[s].classify_ms}};
     feature_ms += sensor[s].feature_ms;
     classify_ms += sensor[s].classify_ms;

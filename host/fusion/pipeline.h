@@ -55,7 +55,12 @@ struct FuseConfig {
   // 1-3); Reliability = that times the sensor's reliability_weight (fusion.h) of its grid
   // search's cross-validated balanced accuracy on the training patches (cv_score); without the
   // search (svm_search off) there is no held-out score and Reliability is refused.
-  enum class SensorWeights { Reliability, Probability } sensor_weights = SensorWeights::Reliability;
+  // ClassRecall / ClassPrecision (options, not 001): per label L the sensor gives, a = the
+  // recall of L (held-out rows of terrain L predicted L) or the precision of L (held-out rows
+  // predicted L that are L) in the grid search's confusion at its C, gamma; a_s where L has no
+  // such row. Rows are the search's rows (camera: frames), not patches.
+  enum class SensorWeights { Reliability, Probability, ClassRecall, ClassPrecision } sensor_weights =
+      SensorWeights::Reliability;
   FeatureConfig features;
 };
 
@@ -66,6 +71,10 @@ struct SensorOutcome {
   uint32_t dims_in = 0, dims_out = 0;
   double C = 0, gamma = 0, cv_score = -1;  // the SVM's; cv_score: grid search's balanced accuracy (-1: no search)
   double weight = 1;  // w_s, the factor of its confidences in the chain MRF's weights
+  // Per label the sensor gave (ClassRecall / ClassPrecision; else all = weight).
+  std::array<double, kTerrainCount> label_weight{1, 1, 1, 1};
+  // The grid search's held-out predictions at its C, gamma: [truth][predicted] rows (all 0: no search).
+  std::array<std::array<uint32_t, kTerrainCount>, kTerrainCount> cv_confusion{};
   double feature_ms = 0, classify_ms = 0;
 };
 

@@ -335,10 +335,34 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   EXPECT_EQ(shape[0], 6u);
   EXPECT_EQ(j["train_split"], "run");
   EXPECT_EQ(j["sensor_weights"], "reliability");  // the default: w_s of each sensor's CV score
-  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"})
-    EXPECT_NEAR(j["sensors"][s]["weight"].get<double>(), reliability_weight(j["sensors"][s]["cv_score"].get<double>()),
-                1e-12)
-        << s;
+  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {
+    const auto& m = j["sensors"][s];
+    EXPECT_NEAR(m["weight"].get<double>(), reliability_weight(m["cv_score"].get<double>()), 1e-12) << s;
+    for (int l = 0; l < 4; ++l) EXPECT_EQ(m["label_weight"][l].get<double>(), m["weight"].get<double>()) << s;
+    // The CV confusion at the chosen C, gamma gives the CV score (balanced accuracy).
+    double recall = 0;
+    int present = 0;
+    for (int t = 0; t < 4; ++t) {
+      double row = 0;
+      for (int k = 0; k < 4; ++k) row += m["cv_confusion"][t][k].get<double>();
+      if (row > 0) recall += m["cv_confusion"][t][t].get<double>() / row, ++present;
+    }
+    ASSERT_GT(present, 1) << s;
+    EXPECT_NEAR(recall / present, m["cv_score"].get<double>(), 1e-9) << s;
+  }
+  {  // Per class (an option): the log-odds weight of the precision of the label given.
+    auto rc = test::run_vkterrain("fuse --drive " + dir + " --sensor-weights class-precision --json --out " + out);
+    ASSERT_EQ(rc.exit_code, 0) << rc.err;
+    auto jc = nlohmann::json::parse(rc.out);
+    EXPECT_EQ(jc["sensor_weights"], "class-precision");
+    const auto& m = jc["sensors"]["lrf2"];
+    for (int l = 0; l < 4; ++l) {
+      double right = m["cv_confusion"][l][l].get<double>(), col = 0;
+      for (int t = 0; t < 4; ++t) col += m["cv_confusion"][t][l].get<double>();
+      double expect = col > 0 ? reliability_weight(right / col) : m["weight"].get<double>();
+      EXPECT_NEAR(m["label_weight"][l].get<double>(), expect, 1e-12) << l;
+    }
+  }
   for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
     const auto& m = j["sensors"][s];
     ASSERT_TRUE(m["cv_score"].is_number()) << s;

@@ -122,7 +122,7 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
   const SmallDrive& d = small_drive();
   bool any_not_one = false;
   for (int s = 0; s < kSensorCount; ++s) {
-    EXPECT_EQ((*d.cpu.models)[s].weight, d.cpu.sensor[s].weight) << sensor_key(s);
+    for (int l = 0; l < kTerrainCount; ++l) EXPECT_EQ((*d.cpu.models)[s].weight[l], d.cpu.sensor[s].weight) << sensor_key(s);
     EXPECT_NEAR(d.cpu.sensor[s].weight, reliability_weight(d.cpu.sensor[s].cv_score), 1e-12) << sensor_key(s);
     any_not_one |= std::abs(d.cpu.sensor[s].weight - 1.0) > 1e-3;
   }

@@ -69,8 +69,12 @@ void run_fuse(const FuseOptions& o) {
   j["svm_search"] = o.config.svm_search;
   j["platt"] = o.config.grouped_platt ? "stretch" : "libsvm";
   j["mrf_minimiser"] = o.config.exact_mrf ? "exact" : "icm";
-  j["sensor_weights"] =
-      o.config.sensor_weights == fusion::FuseConfig::SensorWeights::Reliability ? "reliability" : "probability";
+  using SW = fusion::FuseConfig::SensorWeights;
+  const SW sw = o.config.sensor_weights;
+  j["sensor_weights"] = sw == SW::Reliability      ? "reliability"
+                        : sw == SW::Probability    ? "probability"
+                        : sw == SW::ClassRecall    ? "class-recall"
+                                                   : "class-precision";
   j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
                       double(std::max<size_t>(1, r.patches));
   std::string table = r.markdown_table();
@@ -144,10 +148,13 @@ void register_fusion_commands(CommandGroups& groups) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
   fuse->add_option("--sensor-weights", fo->config.sensor_weights,
                    "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
-                   "cross-validated score, default) or probability (patch confidence only, rounds 1-3)")
+                   "cross-validated score, default), probability (patch confidence only, rounds 1-3), "
+                   "class-recall or class-precision (the log-odds weight per label given, from the CV confusion)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, fusion::FuseConfig::SensorWeights>{
           {"reliability", fusion::FuseConfig::SensorWeights::Reliability},
-          {"probability", fusion::FuseConfig::SensorWeights::Probability}}));
+          {"probability", fusion::FuseConfig::SensorWeights::Probability},
+          {"class-recall", fusion::FuseConfig::SensorWeights::ClassRecall},
+          {"class-precision", fusion::FuseConfig::SensorWeights::ClassPrecision}}));
   fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")->check(CLI::PositiveNumber);
   fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions), with --no-svm-search")
       ->check(CLI::NonNegativeNumber);
