@@ -292,10 +292,11 @@ void Context::create_device() {
   VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   di.queueCreateInfoCount = 1;
   di.pQueueCreateInfos = &qi;
-  // 64-bit integers and doubles (exact integer cell moments, host/grid), when the device has both.
+  // 64-bit integers and doubles (exact integer cell moments, host/grid), when the device has both
+  // (VKTERRAIN_NO_INT64=1 leaves them off, to test what a device without them gets).
   VkPhysicalDeviceFeatures have{}, enable{};
   vkGetPhysicalDeviceFeatures(physical_, &have);
-  if (have.shaderInt64 && have.shaderFloat64) {
+  if (have.shaderInt64 && have.shaderFloat64 && !env_flag("VKTERRAIN_NO_INT64")) {
     enable.shaderInt64 = VK_TRUE;
     enable.shaderFloat64 = VK_TRUE;
     di.pEnabledFeatures = &enable;

@@ -122,6 +122,11 @@ struct NeighbourhoodPush {
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
 
+// Whether a device can run CellFeaturePass (the constructor throws VulkanError otherwise),
+// and what it lacks when it cannot: the CLI moves --backend auto to the CPU for such devices.
+inline bool cell_features_supported(const DeviceInfo& info) { return info.int64_float64; }
+inline constexpr const char* kCellFeaturesNeed = "shaderInt64 and shaderFloat64 (cell features)";
+
 // The reusable onboard pass: buffers and pipelines are made once for up to max_points points;
 // per scan: upload(), record() into a command list (or run()), then read features() on the
 // device or download().

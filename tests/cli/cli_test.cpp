@@ -74,6 +74,34 @@ TEST(Cli, NoDriverWithVulkanBackendIsOneErrorLine) {
   }
 }
 
+// A device without shaderInt64/shaderFloat64 (VKTERRAIN_NO_INT64=1 leaves them off on lavapipe):
+// pipeline A's cell features move to the CPU under --backend auto, and --backend vulkan refuses.
+TEST(Cli, DeviceWithoutInt64RunsCellFeaturesOnTheCpu) {
+  std::string dir = test::temp_dir("cli_no_int64");
+  {
+    const float pts[3][4] = {{1.0f, 1.0f, -1.8f, 0.5f}, {1.1f, 1.2f, -1.7f, 0.5f}, {-2.0f, 3.0f, -1.9f, 0.4f}};
+    std::ofstream out(dir + "/scan.bin", std::ios::binary);
+    out.write(reinterpret_cast<const char*>(pts), sizeof pts);
+  }
+  const std::string cmd = "features cells " + dir + "/scan.bin --grid-size 10 --json --out " + dir + "/f.npy";
+  auto r = test::run_vkterrain(cmd, "VKTERRAIN_NO_INT64=1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["backend"], "cpu");
+  auto err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_NE(err[0].find("warning"), std::string::npos) << err[0];
+  EXPECT_NE(err[0].find("shaderInt64"), std::string::npos) << err[0];
+  auto v = test::run_vkterrain(cmd + " --backend vulkan", "VKTERRAIN_NO_INT64=1");
+  EXPECT_NE(v.exit_code, 0);
+  err = test::lines(v.err);
+  ASSERT_EQ(err.size(), 1u) << v.err;
+  EXPECT_NE(err[0].find("vkterrain: error:"), std::string::npos) << err[0];
+  EXPECT_NE(err[0].find("shaderInt64"), std::string::npos) << err[0];
+  auto ok = test::run_vkterrain(cmd);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(nlohmann::json::parse(ok.out)["backend"], "vulkan");
+}
+
 TEST(Cli, DeviceIndexOutOfRangeIsOneErrorLine) {
   auto r = test::run_vkterrain("selfcheck --backend vulkan --device 99");
   EXPECT_NE(r.exit_code, 0);

@@ -31,6 +31,16 @@ Session::Session(const CommonOptions& options, bool needs_backend) : options_(op
   choice_ = choose_backend(parse_backend(options.backend), co, warn);
 }
 
+void Session::require_device(bool (*supported)(const DeviceInfo&), const std::string& what) {
+  if (!choice_.context || supported(choice_.context->info())) return;
+  std::string msg = choice_.device + " lacks " + what;
+  if (options_.backend == "vulkan") throw VulkanError(msg + " (use --backend cpu)");
+  warn(msg + "; falling back to the CPU backend");
+  choice_.context.reset();
+  choice_.backend = "cpu";
+  choice_.device = "cpu";
+}
+
 void Session::finish(nlohmann::json result) {
   result["backend"] = choice_.backend;
   result["device"] = choice_.device;

@@ -37,6 +37,12 @@ class Session {
   // with --json, prints the pass table on stderr with --profile, writes --trace.
   void finish(nlohmann::json result = nlohmann::json::object());
 
+  // For passes that need optional device features (e.g. the grid's cell features need
+  // shaderInt64 + shaderFloat64, which many GPUs lack): when the chosen device does not have
+  // them, --backend auto moves the whole command to the CPU backend with one warning and
+  // --backend vulkan throws VulkanError naming the device and what it lacks.
+  void require_device(bool (*supported)(const DeviceInfo&), const std::string& what);
+
  private:
   CommonOptions options_;
   BackendChoice choice_;

@@ -125,6 +125,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy") throw std::runtime_error(a.out + ": --out must end in .npy");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   io::PointCloud cloud;
   {
     Profiler::CpuScope p(session.profiler(), "read");
@@ -171,6 +172,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   }
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& dir : a.scans) {

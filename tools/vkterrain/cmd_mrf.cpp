@@ -87,6 +87,7 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 
 void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   Session session(co);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   io::PointCloud cloud = io::read_point_cloud(a.scan);  // throws "<path>: ..." on bad files
   grid::ClassModel model = a.model.empty() ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
   auto options = classifier_options(a, cloud.size());
@@ -130,6 +131,7 @@ struct DemoArgs {
 
 void run_demo(const CommonOptions& co, const DemoArgs& a) {
   Session session(co);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   sim::ScanSimOptions so;
   so.scene = a.scene;
   so.seed = a.seed;
@@ -181,6 +183,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 void run_table1(const CommonOptions& co, const Table1Args& a) {
   Session session(co);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   mrf::Table1Options o;
   o.frames = a.frames;
   o.grids_m = a.grids;
@@ -211,6 +214,7 @@ struct QualityArgs {
 
 void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
   Session session(co);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   mrf::QualityOptions o;
   o.scenes = a.scenes;
   o.seeds = a.seeds;
