@@ -102,21 +102,26 @@ TEST(ChainMrf, LagOneOnReportIndexedSequencesEqualsLagZeroOnAlignedOnes) {
   EXPECT_NEAR(a.final_energy, b.final_energy, 1e-9);
 }
 
+// Random labels (-1 = missing .. 3) and confidences for all four sensors over n patches.
+void randomise_observations(ChainMrf& m, size_t n, std::mt19937& g) {
+  m.forward = patches(std::vector<int32_t>(n), 0);
+  for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
+  for (size_t i = 0; i < n; ++i) {
+    m.forward.label[i] = int(g() % 5) - 1;
+    m.forward.confidence[i] = float(g() % 100) / 100.0f;
+    for (auto& o : m.others) {
+      o.label[i] = int(g() % 5) - 1;
+      o.confidence[i] = float(g() % 100) / 100.0f;
+    }
+  }
+}
+
 TEST(ChainMrf, IcmNeverRaisesTheEnergyAndStops) {
   std::mt19937 g(9);
   for (int trial = 0; trial < 20; ++trial) {
     size_t n = 5 + g() % 50;
     ChainMrf m;
-    m.forward = patches(std::vector<int32_t>(n), 0);
-    for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
-    for (size_t i = 0; i < n; ++i) {
-      m.forward.label[i] = int(g() % 5) - 1;
-      m.forward.confidence[i] = float(g() % 100) / 100.0f;
-      for (auto& o : m.others) {
-        o.label[i] = int(g() % 5) - 1;
-        o.confidence[i] = float(g() % 100) / 100.0f;
-      }
-    }
+    randomise_observations(m, n, g);
     auto r = chain_mrf_icm(m);
     EXPECT_LE(r.final_energy, r.initial_energy + 1e-12);
     EXPECT_LT(r.sweeps, m.max_sweeps);
@@ -137,16 +142,7 @@ TEST(ChainMrf, ExactMinimiserFindsTheBruteForceMinimumAndIcmIsNeverBelowIt) {
     ChainMrf m;
     m.lag = int(g() % 2);
     m.p = trial % 3 == 0 ? 0.5 : 1.0;
-    m.forward = patches(std::vector<int32_t>(n), 0);
-    for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
-    for (size_t i = 0; i < n; ++i) {
-      m.forward.label[i] = int(g() % 5) - 1;
-      m.forward.confidence[i] = float(g() % 100) / 100.0f;
-      for (auto& o : m.others) {
-        o.label[i] = int(g() % 5) - 1;
-        o.confidence[i] = float(g() % 100) / 100.0f;
-      }
-    }
+    randomise_observations(m, n, g);
     auto exact = chain_mrf_exact(m);
     auto icm = chain_mrf_icm(m);
     ASSERT_EQ(exact.labels.size(), n);
