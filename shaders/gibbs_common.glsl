@@ -27,15 +27,21 @@ float exp_neg(float x) {
   return underflow ? 0.0 : scaled;
 }
 
-// One Gibbs draw for a cell. `packed` holds the neighbour counts per label, 8 bits each
-// (label l at bits 8l); `degree` is the number of neighbours the cell has. Potts energy
+// The energies of labels 0..2 of a cell, shared by the weights below. `packed` holds the
+// neighbour counts per label, 8 bits each (label l at bits 8l); `degree` is the number of neighbours the cell has. Potts energy
 // EN(l) = sum over neighbours of (-1 if equal, +1 if not) = degree - 2 n_l (000 Eq. 3);
 // E(l) = EN(l) + alpha Ef(l) (Eq. 1); P(l) ~ exp(-(E(l) - Emin) / T); u in [0, 1).
-vec3 gibbs_weights(uint packed, uint degree, vec4 ef, float alpha, float inv_t) {
+vec3 gibbs_energies(uint packed, uint degree, vec4 ef, float alpha) {
   int d = int(degree);
   precise float e0 = float(d - 2 * int(packed & 255u)) + alpha * ef.x;
   precise float e1 = float(d - 2 * int((packed >> 8u) & 255u)) + alpha * ef.y;
   precise float e2 = float(d - 2 * int((packed >> 16u) & 255u)) + alpha * ef.z;
+  return vec3(e0, e1, e2);
+}
+
+vec3 gibbs_weights(uint packed, uint degree, vec4 ef, float alpha, float inv_t) {
+  vec3 e = gibbs_energies(packed, degree, ef, alpha);
+  float e0 = e.x, e1 = e.y, e2 = e.z;
   float emin = min(e0, min(e1, e2));
   precise float w0 = exp_neg((emin - e0) * inv_t);
   precise float w1 = exp_neg((emin - e1) * inv_t);
@@ -48,10 +54,8 @@ vec3 gibbs_weights(uint packed, uint degree, vec4 ef, float alpha, float inv_t) 
 // exp_neg(0 * inv_t) = exp_neg(0) = 1.0 exactly (n = 0, r = 0, p = 1), so it is set to 1.0 and
 // only the other two are computed, by the same operations: bit-identical to gibbs_weights.
 vec3 gibbs_weights_two_exp(uint packed, uint degree, vec4 ef, float alpha, float inv_t) {
-  int d = int(degree);
-  precise float e0 = float(d - 2 * int(packed & 255u)) + alpha * ef.x;
-  precise float e1 = float(d - 2 * int((packed >> 8u) & 255u)) + alpha * ef.y;
-  precise float e2 = float(d - 2 * int((packed >> 16u) & 255u)) + alpha * ef.z;
+  vec3 e = gibbs_energies(packed, degree, ef, alpha);
+  float e0 = e.x, e1 = e.y, e2 = e.z;
   float emin = min(e0, min(e1, e2));
   bool m0 = e0 == emin, m1 = !m0 && e1 == emin, m2 = !m0 && !m1;
   float a = m0 ? e1 : e0, b = m2 ? e1 : e2;  // the labels other than the minimum, in order

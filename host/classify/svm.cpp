@@ -36,6 +36,30 @@ std::vector<svm_node> dense_nodes(const float* x, uint32_t dims) {
   nodes[dims] = {-1, 0.0};
   return nodes;
 }
+
+// Every row of x (n x dims) as libsvm nodes, back to back: row i starts at i * (dims + 1).
+std::vector<svm_node> dense_rows(std::span<const float> x, size_t n, uint32_t dims) {
+  std::vector<svm_node> storage;
+  storage.reserve(n * (dims + 1));
+  for (size_t i = 0; i < n; ++i) {
+    auto nodes = dense_nodes(&x[i * dims], dims);
+    storage.insert(storage.end(), nodes.begin(), nodes.end());
+  }
+  return storage;
+}
+
+// The training set of cross-validation fold f: the rows whose fold is not f, and their labels.
+void fold_training_set(std::vector<svm_node>& storage, uint32_t dims, std::span<const int32_t> labels,
+                       std::span<const uint32_t> fold, uint32_t f, std::vector<svm_node*>& rows,
+                       std::vector<double>& y) {
+  rows.clear();
+  y.clear();
+  for (size_t i = 0; i < labels.size(); ++i)
+    if (fold[i] != f) {
+      rows.push_back(storage.data() + i * (dims + 1));
+      y.push_back(labels[i]);
+    }
+}
 }  // namespace
 
 SvmModel::SvmModel(svm_model* owned) : model_(owned) { extract(); }
@@ -127,14 +151,9 @@ SvmModel svm_fit(std::span<const float> x, uint32_t dims, std::span<const int32_
     throw std::invalid_argument("SVM: " + std::to_string(labels.size()) + " labels for " +
                                 std::to_string(x.size() / dims) + " training rows");
   // The trained model points into the problem's nodes, so they live in the SvmModel.
-  auto storage = std::make_shared<std::vector<svm_node>>();
-  storage->reserve(labels.size() * (dims + 1));
+  auto storage = std::make_shared<std::vector<svm_node>>(dense_rows(x, labels.size(), dims));
   std::vector<svm_node*> rows;
   std::vector<double> y(labels.begin(), labels.end());
-  for (size_t i = 0; i < labels.size(); ++i) {
-    auto nodes = dense_nodes(&x[i * dims], dims);
-    storage->insert(storage->end(), nodes.begin(), nodes.end());
-  }
   for (size_t i = 0; i < labels.size(); ++i) rows.push_back(storage->data() + i * (dims + 1));
   svm_problem prob{int(labels.size()), y.data(), rows.data()};
   svm_parameter param = libsvm_param(params, params.C, params.gamma > 0 ? params.gamma : 1.0 / dims, true);
@@ -396,12 +415,7 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
   if (classes.size() < 2) throw std::invalid_argument("SVM grid: training labels hold a single class");
   uint32_t folds = 0;
   const std::vector<uint32_t> row_fold = group_folds(labels, groups, grid.folds, params.seed, folds);
-  std::vector<svm_node> storage;
-  storage.reserve(n * (dims + 1));
-  for (size_t i = 0; i < n; ++i) {
-    auto nodes = dense_nodes(&x[i * dims], dims);
-    storage.insert(storage.end(), nodes.begin(), nodes.end());
-  }
+  std::vector<svm_node> storage = dense_rows(x, n, dims);
   svm_set_print_string_function(silent);
   SvmGridResult best;
   best.folds = folds;
@@ -415,11 +429,7 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
       for (uint32_t f = 0; f < folds; ++f) {
         std::vector<svm_node*> rows;
         std::vector<double> y;
-        for (size_t i = 0; i < n; ++i)
-          if (row_fold[i] != f) {
-            rows.push_back(storage.data() + i * (dims + 1));
-            y.push_back(labels[i]);
-          }
+        fold_training_set(storage, dims, labels, row_fold, f, rows, y);
         svm_problem prob{int(y.size()), y.data(), rows.data()};
         bool one_class = std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end();
         svm_parameter param = libsvm_param(params, C, gamma, false);
@@ -529,12 +539,7 @@ SvmModel svm_fit_grouped(std::span<const float> x, uint32_t dims, std::span<cons
   const std::vector<uint32_t> fold = group_folds(labels, groups, folds, params.seed, used);
   const size_t n = labels.size();
   const uint32_t C = model.classes(), P = model.pairs();
-  std::vector<svm_node> storage;
-  storage.reserve(n * (dims + 1));
-  for (size_t i = 0; i < n; ++i) {
-    auto nodes = dense_nodes(&x[i * dims], dims);
-    storage.insert(storage.end(), nodes.begin(), nodes.end());
-  }
+  std::vector<svm_node> storage = dense_rows(x, n, dims);
   // Held-out decision value of every row for every pair (a, b) of the final model's labels
   // (NaN where the fold model lacks a or b).
   std::vector<double> dec(n * P, std::numeric_limits<double>::quiet_NaN());
@@ -542,11 +547,7 @@ SvmModel svm_fit_grouped(std::span<const float> x, uint32_t dims, std::span<cons
   for (uint32_t f = 0; f < used; ++f) {
     std::vector<svm_node*> rows;
     std::vector<double> y;
-    for (size_t i = 0; i < n; ++i)
-      if (fold[i] != f) {
-        rows.push_back(storage.data() + i * (dims + 1));
-        y.push_back(labels[i]);
-      }
+    fold_training_set(storage, dims, labels, fold, f, rows, y);
     if (y.empty() || std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end()) continue;
     svm_problem prob{int(y.size()), y.data(), rows.data()};
     svm_parameter param = libsvm_param(params, model.raw()->param.C, model.gamma(), false);

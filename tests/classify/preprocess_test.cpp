@@ -61,7 +61,9 @@ TEST_F(PreprocessTest, PerGroupPcaIsBlockDiagonal) {
   ASSERT_EQ(p.out_dims, 5u);
   for (uint32_t d = 0; d < 7; ++d)
     for (uint32_t k = 0; k < 5; ++k)
-      if ((d < 5) != (k < 3)) EXPECT_EQ(p.components[d * 5 + k], 0.0);
+      if ((d < 5) != (k < 3)) {
+        EXPECT_EQ(p.components[d * 5 + k], 0.0);
+      }
 }
 
 TEST_F(PreprocessTest, GpuProjectionMatchesCpu) {
