@@ -16,6 +16,10 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
     throw VulkanError(shader + ": needs subgroup operations (" + subgroup_operation_names(missing) +
                       ") that " + context.info().name + " does not support in compute shaders");
   }
+  if ((interface_.int64 || interface_.float64) && !context.info().int64_float64) {
+    throw VulkanError(shader + ": needs shaderInt64 and shaderFloat64, which " + context.info().name +
+                      " does not have enabled");
+  }
   const auto& lim = context.limits();
   uint64_t invocations = uint64_t(local_size[0]) * local_size[1] * local_size[2];
   for (int i = 0; i < 3; ++i) {

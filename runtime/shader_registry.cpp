@@ -22,6 +22,7 @@ enum : uint32_t {
   OpCapability = 17, OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeMatrix = 24, OpTypeArray = 28,
   OpTypeStruct = 30, OpTypePointer = 32, OpConstant = 43, OpVariable = 59, OpDecorate = 71,
   OpMemberDecorate = 72,
+  CapabilityFloat64 = 10, CapabilityInt64 = 11,
   DecorationArrayStride = 6, DecorationMatrixStride = 7, DecorationBinding = 33,
   DecorationOffset = 35,
   StorageUniform = 2, StoragePushConstant = 9, StorageStorageBuffer = 12,
@@ -93,6 +94,7 @@ ShaderInterface reflect(const ShaderCode& code) {
   std::vector<std::pair<uint32_t, uint32_t>> variables;  // (pointer type, storage class) by id
   std::unordered_map<uint32_t, std::pair<uint32_t, uint32_t>> var_info;
   uint32_t out_subgroup = 0;
+  bool out_int64 = false, out_float64 = false;
   for (size_t i = 5; i < code.count;) {
     uint32_t op = code.words[i] & 0xffff, len = code.words[i] >> 16;
     if (len == 0 || i + len > code.count) throw VulkanError("truncated SPIR-V module");
@@ -116,13 +118,19 @@ ShaderInterface reflect(const ShaderCode& code) {
         var_info[w[2]] = {w[1], w[3]};
         break;
       case OpCapability:
-        if (len >= 2) out_subgroup |= subgroup_bit_of_capability(w[1]);
+        if (len >= 2) {
+          out_subgroup |= subgroup_bit_of_capability(w[1]);
+          out_int64 |= w[1] == CapabilityInt64;
+          out_float64 |= w[1] == CapabilityFloat64;
+        }
         break;
     }
     i += len;
   }
   ShaderInterface out;
   out.subgroup_operations = out_subgroup;
+  out.int64 = out_int64;
+  out.float64 = out_float64;
   for (const auto& [id, info] : var_info) {
     auto [pointer_type, storage] = info;
     if (storage == StoragePushConstant) {

@@ -24,6 +24,9 @@ struct ShaderInterface {
   // The subgroup operations the shader needs, as VkSubgroupFeatureFlags bits, from its
   // OpCapability GroupNonUniform* declarations: a device that lacks one must refuse the kernel.
   uint32_t subgroup_operations = 0;
+  // OpCapability Int64 / Float64: 64-bit integers or doubles, which a device must have enabled
+  // (DeviceInfo::int64_float64).
+  bool int64 = false, float64 = false;
 };
 // Reads OpCapability/OpDecorate/OpVariable/OpTypeStruct from the SPIR-V words.
 ShaderInterface reflect(const ShaderCode& code);

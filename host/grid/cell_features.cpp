@@ -196,9 +196,6 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       rowmin_k_(ctx, "cell_features_rowmin", {8, 8, 1}),
       step_k_(ctx, "cell_features_step", {8, 8, 1}),
       list_(ctx) {
-  if (!ctx.info().int64_float64) {
-    throw VulkanError(ctx.info().name + ": cell features need shaderInt64 and shaderFloat64 (use --backend cpu)");
-  }
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
 }

@@ -122,7 +122,8 @@ struct NeighbourhoodPush {
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
 
-// Whether a device can run CellFeaturePass (the constructor throws VulkanError otherwise),
+// Whether a device can run CellFeaturePass (otherwise its kernels throw VulkanError, as the
+// runtime's Kernel refuses any shader whose SPIR-V needs Int64/Float64 the device lacks),
 // and what it lacks when it cannot: the CLI moves --backend auto to the CPU for such devices.
 inline bool cell_features_supported(const DeviceInfo& info) { return info.int64_float64; }
 inline constexpr const char* kCellFeaturesNeed = "shaderInt64 and shaderFloat64 (cell features)";

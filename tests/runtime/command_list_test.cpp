@@ -81,6 +81,19 @@ TEST_F(CommandListTest, ReflectsTheSubgroupOperationsAShaderNeeds) {
   }
 }
 
+TEST_F(CommandListTest, ReflectsWhetherAShaderNeeds64BitTypes) {
+  auto saxpy = reflect(shader_code("saxpy")), features = reflect(shader_code("cell_features"));
+  EXPECT_FALSE(saxpy.int64 || saxpy.float64);
+  EXPECT_TRUE(features.int64 && features.float64);
+  // lavapipe has both, so the Context enabled them and the kernel builds (VKTERRAIN_NO_INT64=1
+  // is tested through the CLI in tests/cli).
+  if (ctx().info().int64_float64) {
+    EXPECT_NO_THROW(Kernel(ctx(), "cell_features", {8, 8, 1}));
+  } else {
+    EXPECT_THROW(Kernel(ctx(), "cell_features", {8, 8, 1}), VulkanError);
+  }
+}
+
 TEST_F(CommandListTest, GroupCountsAreCheckedAgainstDeviceLimits) {
   Kernel k(ctx(), "saxpy", {1, 1, 1});
   uint32_t too_many = ctx().limits().maxComputeWorkGroupCount[1] + 1u;
