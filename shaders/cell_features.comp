@@ -9,7 +9,7 @@
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "common.glsl"
 
-const uint F = 7;
+const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) readonly buffer Sorted { u64vec4 pts4[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };

@@ -8,11 +8,14 @@
 //     float subtraction is monotonic, so this is exactly the CPU's maximum of |mean - h|.
 //   6 height_above_ground: (the cell's max Z - the lowest min Z over the occupied cells of the
 //     (2R+1) x (2R+1) window centred on it) * 2^-20 m: the column minimum of the row minima.
+//   7 height_above_neighbours: (the cell's max Z - the mean min Z of its occupied 8-neighbours
+//     inside the grid) * 2^-20 m, 0 without one; the sum is an exact 64-bit integer.
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #include "common.glsl"
 
-const uint F = 7;
+const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) writeonly buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
 layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
@@ -30,7 +33,7 @@ void main() {
   int cell = row * n + col;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
-  float f5 = 0.0, f6 = 0.0;
+  float f5 = 0.0, f6 = 0.0, f7 = 0.0;
   if (h != inf) {
     float lo = h, hi = h;
     int cl = max(col - 1, 0), cr = min(col + 1, n - 1);
@@ -46,8 +49,25 @@ void main() {
     for (int d = -R; d <= R; ++d) ground = min(ground, rowmin[clamp(row + d, 0, n - 1) * n + col]);
     f5 = max(hi - h, h - lo);
     f6 = float((double(e.y) - double(ground)) * (1.0LF / 1048576.0LF));
+    int64_t nsum = 0;
+    int ncnt = 0;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        int r = row + dr, c = col + dc;
+        if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= n || c >= n) continue;
+        ivec4 q = ext[r * n + c];
+        if (intBitsToFloat(q.z) == inf) continue;  // empty
+        nsum += int64_t(q.x);
+        ++ncnt;
+      }
+    }
+    if (ncnt > 0) {
+      precise double above = (double(e.y) - double(nsum) / double(ncnt)) * (1.0LF / 1048576.0LF);
+      f7 = float(above);
+    }
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;
   features[base + 6] = f6;
+  features[base + 7] = f7;
 }

@@ -4,7 +4,8 @@
 // + sum_k log_ck, where inv_two_var = 1 / (2 sigma^2) and log_ck = log(sqrt(2 pi) sigma_ck)
 // are computed once on the host (host/mrf/energy.cpp, same order of operations); a term whose
 // min_count exceeds the cell's point count is left out (both parts); a one-sided term adds
-// nothing when the feature is above the mean (the obstacle class). A cell is
+// nothing when the feature is above the mean (the obstacle class). A class with several mixture
+// components takes the least (component energy + its -log weight); then the class offset. A cell is
 // empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A feature
 // that is not finite adds nothing. Ef is clamped to 1e30 so that no inf reaches the sweeps.
 #extension GL_GOOGLE_include_directive : require
@@ -22,8 +23,11 @@ layout(std430, binding = 1) readonly buffer Terms { Term terms[]; };  // 3 class
 layout(std430, binding = 2) writeonly buffer Energy { vec4 ef[]; };
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };
 layout(push_constant) uniform Push {
-  uint cells, stride, terms_per_class, pad;
-  float log_sum0, log_sum1, log_sum2, pad2;
+  uint cells, stride, terms_per_class, extras;
+  float offset0, offset1, offset2, pad2;  // per class, added after the terms (EnergyModel::offset)
+  float weight0, weight1, weight2, pad3;  // per class, -log weight of its first component
+  float from0, from1, from2, pad4;        // per class, the count band of its first component
+  float to0, to1, to2, pad5;
 } pc;
 
 // One class's term k added to its two running sums (same operations, same order as the C++
@@ -42,9 +46,15 @@ void add_term(uint index, float count, float f, inout float e, inout float logs)
   e = ne;
 }
 
-float finish_energy(float e, float logs) {
+float component_energy(float e, float logs, float weight) {
   precise float total = e + logs;
-  return min(total, uintBitsToFloat(0x7149f2cau));  // 1e30f
+  precise float weighted = total + weight;
+  return weighted;
+}
+
+float finish_energy(float best, float offset) {
+  precise float shifted = best + offset;
+  return min(shifted, uintBitsToFloat(0x7149f2cau));  // 1e30f
 }
 
 void main() {
@@ -66,9 +76,29 @@ void main() {
     add_term(n + k, count, f, s1, l1);
     add_term(2u * n + k, count, f, s2, l2);
   }
-  float e0 = finish_energy(s0, l0);
-  float e1 = finish_energy(s1, l1);
-  float e2 = finish_energy(s2, l2);
+  const float inf = uintBitsToFloat(0x7f800000u);
+  float b0 = count >= pc.from0 && count < pc.to0 ? component_energy(s0, l0, pc.weight0) : inf;
+  float b1 = count >= pc.from1 && count < pc.to1 ? component_energy(s1, l1, pc.weight1) : inf;
+  float b2 = count >= pc.from2 && count < pc.to2 ? component_energy(s2, l2, pc.weight2) : inf;
+  // Further mixture components: a header term (class, weight energy, count band), then n terms.
+  for (uint x = 0u; x < pc.extras; ++x) {
+    uint head = 3u * n + x * (n + 1u);
+    uint c = terms[head].feature;
+    float w = terms[head].mean;
+    if (!(count >= terms[head].inv_two_var && count < terms[head].log_term)) continue;
+    precise float s = 0.0, l = 0.0;
+    for (uint k = 0u; k < n; ++k) {
+      float f = features[base + (terms[head + 1u + k].feature & 0x7fffu)];
+      add_term(head + 1u + k, count, f, s, l);
+    }
+    float e = component_energy(s, l, w);
+    if (c == 0u) b0 = min(b0, e);
+    else if (c == 1u) b1 = min(b1, e);
+    else b2 = min(b2, e);
+  }
+  float e0 = finish_energy(b0, pc.offset0);
+  float e1 = finish_energy(b1, pc.offset1);
+  float e2 = finish_energy(b2, pc.offset2);
   ef[cell] = vec4(e0, e1, e2, 0.0);
   labels[cell] = e0 <= e1 && e0 <= e2 ? 0u : (e1 <= e2 ? 1u : 2u);
 }

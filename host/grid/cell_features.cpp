@@ -19,9 +19,10 @@ double pair_value(__int128 t) {
   return double(hi) * kTwo32 + double(lo);
 }
 
-// Features 5 (from features 0 and 1 of the 8-neighbours) and 6 (from the min/max Z of the
-// cells in the window; the window minimum taken separably, rows then columns) as
-// shaders/cell_features_rowmin.comp and cell_features_step.comp compute them.
+// Features 5 (from features 0 and 1 of the 8-neighbours), 6 (from the min/max Z of the
+// cells in the window; the window minimum taken separably, rows then columns) and 7 (max Z and
+// the 8-neighbours' min Z) as shaders/cell_features_rowmin.comp and cell_features_step.comp
+// compute them.
 void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const std::vector<int32_t>& zhi, int R) {
   const int n = f.rows, F = f.features;
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
@@ -51,6 +52,21 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const s
       int32_t ground = std::numeric_limits<int32_t>::max();
       for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr) ground = std::min(ground, across[size_t(rr) * n + c]);
       cell[kHeightAboveGround] = float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
+      {  // 7: max Z - the mean min Z of the occupied 8-neighbours (exact integer sum)
+        int64_t sum = 0;
+        int64_t cnt = 0;
+        for (int dr = -1; dr <= 1; ++dr) {
+          for (int dc = -1; dc <= 1; ++dc) {
+            int rr = r + dr, cc = c + dc;
+            if ((dr == 0 && dc == 0) || rr < 0 || cc < 0 || rr >= n || cc >= n) continue;
+            if (f.values[(size_t(rr) * n + cc) * F] == 0.0f) continue;
+            sum += zlo[size_t(rr) * n + cc];
+            ++cnt;
+          }
+        }
+        cell[kHeightAboveNeighbours] =
+            cnt ? float((double(zhi[size_t(r) * n + c]) - double(sum) / double(cnt)) * (1.0 / 1048576.0)) : 0.0f;
+      }
     }
   }
 }
@@ -58,7 +74,8 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const s
 }  // namespace
 
 std::vector<std::string> cell_feature_names() {
-  return {"count", "mean_height", "height_std", "height_range", "height_disturbance", "max_step", "height_above_ground"};
+  return {"count", "mean_height", "height_std", "height_range", "height_disturbance", "max_step", "height_above_ground",
+          "height_above_neighbours"};
 }
 
 int cell_feature_index(const std::string& name) {

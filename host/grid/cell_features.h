@@ -19,6 +19,9 @@
 //                         1.5 m: 3 cells of 0.5 m, a 3.5 m window). Sparse returns on top of a
 //                         rock or a bush look flat to features 2..5; this one sees them stand
 //                         above the ground around them.
+//   7 height_above_neighbours max z of the cell - the mean min z of its occupied 8-neighbours
+//                         (inside the grid; 0 without one): the height above the local ground
+//                         without the window minimum's pull towards ditches and downhill.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 // Points outside the grid, with NaN/Inf x, y, z or with |z| >= 2048 m (kMaxAbsZ: the grid's
 // vertical extent) are dropped and counted (dropped_points).
@@ -41,8 +44,8 @@
 // each rounded up to 4; clears the counts) -> bin_points_scatter (the point quantised and
 // packed in 64 bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over its
 // points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
-// cell_features_rowmin -> cell_features_step (2-D, every cell: features 5 and 6, the window
-// minimum separably). Needs shaderInt64 and shaderFloat64 (DeviceInfo::int64_float64); no
+// cell_features_rowmin -> cell_features_step (2-D, every cell: features 5, 6 and 7, the window
+// minimum separably, the neighbours' min Z as an exact 64-bit sum). Needs shaderInt64 and shaderFloat64 (DeviceInfo::int64_float64); no
 // 64-bit atomics. Counts and features equal the CPU's bit for bit, whatever the point order.
 #pragma once
 #include <cstddef>
@@ -56,9 +59,10 @@
 
 namespace vkt::grid {
 
-constexpr int kCellFeatureCount = 7;
+constexpr int kCellFeatureCount = 8;
 enum CellFeature : int {
-  kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep, kHeightAboveGround
+  kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep, kHeightAboveGround,
+  kHeightAboveNeighbours
 };
 // Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
 constexpr float kDisturbanceRidge = 0.0025f;

@@ -1,6 +1,7 @@
 #include "host/grid/class_model.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -28,13 +29,56 @@ const char* terrain_name(int t) {
   }
 }
 
+int model_class_from_name(const std::string& n) { return n == "road" ? 0 : n == "rough" ? 1 : n == "obstacle" ? 2 : -1; }
+
+std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
+  const size_t colon = s.find(':');
+  const int c = model_class_from_name(s.substr(0, colon));
+  if (c < 0 || colon == std::string::npos) throw std::invalid_argument("expected CLASS:V1[,V2...], got '" + s + "'");
+  std::vector<float> v;
+  std::stringstream vs(s.substr(colon + 1));
+  for (std::string x; std::getline(vs, x, ',');) {
+    char* end = nullptr;
+    const float f = std::strtof(x.c_str(), &end);
+    if (x.empty() || *end || !std::isfinite(f)) throw std::invalid_argument("'" + x + "' is not a number");
+    v.push_back(f);
+  }
+  if (v.empty()) throw std::invalid_argument("no values in '" + s + "'");
+  return {c, v};
+}
+
 std::vector<std::string> default_model_features() {
   return {"height_std", "height_range", "height_disturbance", "max_step", "height_above_ground"};
 }
 
 void ClassModel::validate(const std::string& name) const {
   auto bad = [&](const std::string& what) { throw std::runtime_error(name + ": " + what); };
-  if (version != 1) bad("unsupported class-model version " + std::to_string(version) + " (this build reads 1)");
+  if (version != 1 && version != 2) bad("unsupported class-model version " + std::to_string(version) + " (this build reads 1 and 2)");
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(class_offset[size_t(c)])) bad(std::string("non-finite class_offset for class ") + kClassNames[c]);
+    if (version == 1 && class_offset[size_t(c)] != 0.0f) bad("a version 1 class model has no class_offset");
+  }
+  if (version == 1 && !components.empty()) bad("a version 1 class model has no components");
+  if (!components.empty()) {
+    std::array<bool, 3> seen{};
+    for (const auto& k : components) {
+      if (k.cls < 0 || k.cls > 2) bad("a component's class must be road, rough or obstacle");
+      seen[size_t(k.cls)] = true;
+      if (!(k.weight > 0.0f && k.weight <= 1.0f)) bad("a component's weight must be in (0, 1]");
+      if (!std::isfinite(k.offset)) bad("a component's offset must be finite");
+      if (!(k.count_from < k.count_to)) bad("a component's count band needs from < to");
+      if (k.mean.size() != features.size() || k.stddev.size() != features.size()) {
+        bad("a component must have one mean and stddev per feature (" + std::to_string(features.size()) + ")");
+      }
+      for (size_t f = 0; f < features.size(); ++f) {
+        if (!std::isfinite(k.mean[f]) || !(k.stddev[f] > 0.0f) || !std::isfinite(k.stddev[f])) {
+          bad(std::string("component of class ") + kClassNames[k.cls] + ": means must be finite and stddevs positive");
+        }
+      }
+    }
+    for (int c = 0; c < 3; ++c)
+      if (!seen[size_t(c)]) bad(std::string("components given, but none for class ") + kClassNames[c]);
+  }
   if (features.empty()) bad("class model uses no features");
   if (feature_index.size() != features.size()) bad("feature_index and features differ in length");
   for (size_t k = 0; k < features.size(); ++k) {
@@ -66,6 +110,28 @@ std::string ClassModel::to_json() const {
     j["mean"][kClassNames[c]] = mean[size_t(c)];
     j["stddev"][kClassNames[c]] = stddev[size_t(c)];
   }
+  if (version >= 2) {
+    for (int c = 0; c < 3; ++c) j["class_offset"][kClassNames[c]] = class_offset[size_t(c)];
+    if (!components.empty()) {
+      j["components"] = nlohmann::ordered_json::array();
+      for (const auto& k : components) {
+        nlohmann::ordered_json jc;
+        jc["class"] = kClassNames[k.cls];
+        jc["split"] = {{"feature", k.split_feature}, {"from", std::isfinite(k.from) ? nlohmann::ordered_json(k.from) : nullptr},
+                       {"to", std::isfinite(k.to) ? nlohmann::ordered_json(k.to) : nullptr}};
+        jc["weight"] = k.weight;
+        if (std::isfinite(k.count_from) || std::isfinite(k.count_to)) {
+          jc["count"] = {{"from", std::isfinite(k.count_from) ? nlohmann::ordered_json(k.count_from) : nullptr},
+                         {"to", std::isfinite(k.count_to) ? nlohmann::ordered_json(k.count_to) : nullptr}};
+        }
+        jc["offset"] = k.offset;
+        jc["cells"] = k.cells;
+        jc["mean"] = k.mean;
+        jc["stddev"] = k.stddev;
+        j["components"].push_back(jc);
+      }
+    }
+  }
   j["training"]["scans"] = training_scans;
   for (int c = 0; c < 3; ++c) j["training"]["cells"][kClassNames[c]] = training_cells[size_t(c)];
   return j.dump(2) + "\n";
@@ -84,7 +150,7 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
     if (!j.is_object() || j.value("format", "") != kFormat) bad(std::string("not a class model (\"format\" must be \"") + kFormat + "\")");
     if (!j.contains("version") || !j["version"].is_number_integer()) bad("class model lacks an integer \"version\"");
     m.version = j["version"].get<int>();
-    if (m.version != 1) bad("unsupported class-model version " + std::to_string(m.version) + " (this build reads 1)");
+    if (m.version != 1 && m.version != 2) bad("unsupported class-model version " + std::to_string(m.version) + " (this build reads 1 and 2)");
     m.features = j.at("features").get<std::vector<std::string>>();
     for (const auto& f : m.features) m.feature_index.push_back(cell_feature_index(f));
     if (j.contains("feature_index") && j["feature_index"].get<std::vector<int>>() != m.feature_index) {
@@ -93,6 +159,36 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
     for (int c = 0; c < 3; ++c) {
       m.mean[size_t(c)] = j.at("mean").at(kClassNames[c]).get<std::vector<float>>();
       m.stddev[size_t(c)] = j.at("stddev").at(kClassNames[c]).get<std::vector<float>>();
+    }
+    if (j.contains("class_offset")) {
+      if (m.version < 2) bad("\"class_offset\" needs version 2");
+      for (int c = 0; c < 3; ++c) m.class_offset[size_t(c)] = j["class_offset"].value(kClassNames[c], 0.0f);
+    }
+    if (j.contains("components")) {
+      if (m.version < 2) bad("\"components\" needs version 2");
+      for (const auto& jc : j.at("components")) {
+        ClassModel::Component k;
+        const std::string cls = jc.at("class").get<std::string>();
+        k.cls = model_class_from_name(cls);
+        if (k.cls < 0) bad("unknown component class '" + cls + "'");
+        if (jc.contains("split")) {
+          const auto& sp = jc["split"];
+          k.split_feature = sp.value("feature", "");
+          k.from = sp.contains("from") && !sp["from"].is_null() ? sp["from"].get<float>() : -INFINITY;
+          k.to = sp.contains("to") && !sp["to"].is_null() ? sp["to"].get<float>() : INFINITY;
+        }
+        k.weight = jc.at("weight").get<float>();
+        if (jc.contains("count")) {
+          const auto& cn = jc["count"];
+          k.count_from = cn.contains("from") && !cn["from"].is_null() ? cn["from"].get<float>() : -INFINITY;
+          k.count_to = cn.contains("to") && !cn["to"].is_null() ? cn["to"].get<float>() : INFINITY;
+        }
+        k.offset = jc.value("offset", 0.0f);
+        k.cells = jc.value("cells", size_t(0));
+        k.mean = jc.at("mean").get<std::vector<float>>();
+        k.stddev = jc.at("stddev").get<std::vector<float>>();
+        m.components.push_back(std::move(k));
+      }
     }
     if (j.contains("training")) {
       m.training_scans = j["training"].value("scans", size_t(0));
@@ -123,8 +219,51 @@ void ClassModel::save(const std::string& path) const {
 
 ClassModel ClassModel::builtin() { return from_json(kBuiltinModel, "built-in class model"); }
 
+void apply_band_offsets(ClassModel& m, int c, const std::vector<float>& off) {
+  {
+    // Components are stored count band by count band: the band index steps where count_from does.
+    size_t band = 0;
+    bool any = false;
+    float last = 0.0f;
+    for (auto& k : m.components) {
+      if (k.cls != c) continue;
+      if (any && k.count_from != last) ++band;
+      any = true;
+      last = k.count_from;
+      if (band >= off.size()) throw std::invalid_argument(std::string("class ") + terrain_name(c) + " has more count bands than offsets");
+      k.offset = off[band];
+    }
+    if (!any || band + 1 != off.size()) {
+      throw std::invalid_argument(std::string("class ") + terrain_name(c) + " has " +
+                                  std::to_string(any ? band + 1 : 0) + " count bands, " + std::to_string(off.size()) + " offsets given");
+    }
+  }
+}
+
+ComponentSplit parse_component_split(const std::string& spec) {
+  auto bad = [&](const std::string& what) { throw std::invalid_argument("split '" + spec + "': " + what); };
+  size_t a = spec.find(':'), b = a == std::string::npos ? a : spec.find(':', a + 1);
+  if (b == std::string::npos) bad("expected CLASS:FEATURE:EDGE[,EDGE...]");
+  ComponentSplit s;
+  const std::string cls = spec.substr(0, a);
+  s.cls = model_class_from_name(cls);
+  if (s.cls < 0) bad("class must be road, rough or obstacle");
+  s.feature = spec.substr(a + 1, b - a - 1);
+  if (cell_feature_index(s.feature) < 0) bad("unknown feature '" + s.feature + "'");
+  std::stringstream edges(spec.substr(b + 1));
+  for (std::string e; std::getline(edges, e, ',');) {
+    char* end = nullptr;
+    float v = std::strtof(e.c_str(), &end);
+    if (e.empty() || *end != '\0' || !std::isfinite(v)) bad("edge '" + e + "' is not a number");
+    if (!s.edges.empty() && !(v > s.edges.back())) bad("edges must increase");
+    s.edges.push_back(v);
+  }
+  if (s.edges.empty()) bad("no edges");
+  return s;
+}
+
 ClassModel train_class_model(const std::vector<CellFeatures>& features, const std::vector<std::vector<uint8_t>>& truths,
-                             const std::vector<std::string>& names) {
+                             const std::vector<std::string>& names, const std::vector<ComponentSplit>& splits) {
   if (features.size() != truths.size()) throw std::invalid_argument("train: features and truths differ in number");
   if (features.empty()) throw std::invalid_argument("train: no scans");
   ClassModel m;
@@ -169,6 +308,89 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
     }
   }
   m.training_scans = features.size();
+  if (splits.empty()) return m;
+  // Mixture components: per class, the cells of each band of its split feature (a class
+  // without a split is one component, its whole-class Gaussian).
+  m.version = 2;
+  for (int t = 0; t < 3; ++t) {
+    // At most one split on the point count (hard bands: the count is observed) and one on
+    // another feature (a mixture within each count band).
+    const ComponentSplit *gate = nullptr, *mix = nullptr;
+    for (const auto& s : splits) {
+      if (s.cls != t) continue;
+      const ComponentSplit*& slot = s.feature == "count" ? gate : mix;
+      if (slot) throw std::invalid_argument(std::string("train: class ") + terrain_name(t) + " split twice on the " +
+                                            (s.feature == "count" ? "point count" : "features"));
+      slot = &s;
+    }
+    const size_t ng = gate ? gate->edges.size() + 1 : 1, nm = mix ? mix->edges.size() + 1 : 1;
+    const int mf = mix ? cell_feature_index(mix->feature) : -1;
+    if (mix && mf < 0) throw std::invalid_argument("train: unknown split feature '" + mix->feature + "'");
+    std::vector<std::vector<double>> bsum(ng * nm, std::vector<double>(K, 0.0)), bsum2 = bsum;
+    std::vector<size_t> bn(ng * nm, 0);
+    auto band = [](const ComponentSplit* sp, float v) {
+      size_t b = 0;
+      if (sp)
+        while (b < sp->edges.size() && v >= sp->edges[b]) ++b;
+      return b;
+    };
+    for (size_t s = 0; s < features.size(); ++s) {
+      const CellFeatures& f = features[s];
+      for (size_t c = 0; c < truths[s].size(); ++c) {
+        const float* v = &f.values[c * size_t(f.features)];
+        if (truths[s][c] != t || v[kCount] == 0.0f) continue;
+        const size_t b = band(gate, v[kCount]) * nm + (mix ? band(mix, v[mf]) : 0);
+        ++bn[b];
+        for (size_t k = 0; k < K; ++k) {
+          double x = v[m.feature_index[k]];
+          bsum[b][k] += x;
+          bsum2[b][k] += x * x;
+        }
+      }
+    }
+    auto lo = [](const ComponentSplit* sp, size_t b) { return !sp || b == 0 ? -INFINITY : sp->edges[b - 1]; };
+    auto hi = [](const ComponentSplit* sp, size_t b) { return !sp || b == sp->edges.size() ? INFINITY : sp->edges[b]; };
+    for (size_t g = 0; g < ng; ++g) {
+      const size_t first = m.components.size();
+      size_t kept = 0;
+      for (size_t q = 0; q < nm; ++q) {
+        const size_t b = g * nm + q;
+        if (bn[b] < kMinComponentCells && nm > 1) continue;  // too few cells for a Gaussian of its own
+        if (bn[b] < kMinComponentCells) break;                // the count band's fallback, below
+        ClassModel::Component k;
+        k.cls = t;
+        k.split_feature = mix ? mix->feature : "";
+        k.from = lo(mix, q);
+        k.to = hi(mix, q);
+        k.count_from = lo(gate, g);
+        k.count_to = hi(gate, g);
+        k.cells = bn[b];
+        for (size_t e = 0; e < K; ++e) {
+          double mu = bsum[b][e] / double(bn[b]);
+          double var = std::max(0.0, bsum2[b][e] / double(bn[b]) - mu * mu);
+          k.mean.push_back(float(mu));
+          k.stddev.push_back(std::max(kMinStddev, float(std::sqrt(var))));
+        }
+        kept += bn[b];
+        m.components.push_back(std::move(k));
+      }
+      if (kept == 0) {
+        // A count band with too few cells of the class: its whole-class Gaussian.
+        ClassModel::Component k;
+        k.cls = t;
+        k.from = -INFINITY;
+        k.to = INFINITY;
+        k.count_from = lo(gate, g);
+        k.count_to = hi(gate, g);
+        k.mean = m.mean[size_t(t)];
+        k.stddev = m.stddev[size_t(t)];
+        m.components.push_back(std::move(k));
+        continue;
+      }
+      // Mixture weights within the count band: the components' shares of its cells.
+      for (size_t i = first; i < m.components.size(); ++i) m.components[i].weight = float(double(m.components[i].cells) / double(kept));
+    }
+  }
   return m;
 }
 

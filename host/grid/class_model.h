@@ -2,7 +2,8 @@
 // mean and standard deviation of the feature over training cells ("initial learning", 000
 // Sec. III, feeding the Gaussian feature energy of its Eq. 4).
 //
-// JSON format (version 1), written by save() and `vkterrain train`:
+// JSON format (version 2; version 1 is the same without "class_offset"), written by save() and
+// `vkterrain train`:
 //   {
 //     "format": "vkterrain-class-model",
 //     "version": 1,
@@ -10,6 +11,7 @@
 //     "features": ["height_std", "height_disturbance", ...],  // names from cell_feature_names()
 //     "mean":   {"road": [...], "rough": [...], "obstacle": [...]},  // one value per feature
 //     "stddev": {"road": [...], "rough": [...], "obstacle": [...]},  // > 0
+//     "class_offset": {"road": 0, "rough": 0, "obstacle": -1.5},  // version 2, optional: added to Ef
 //     "training": {"scans": 12, "cells": {"road": 1234, "rough": ..., "obstacle": ...}}  // optional
 //   }
 // feature_index is derived from the names on load (an optional "feature_index" array must agree).
@@ -17,8 +19,10 @@
 // standard deviations are population ones, floored at kMinStddev.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/grid/cell_features.h"
@@ -27,14 +31,37 @@ namespace vkt::grid {
 
 enum Terrain : uint8_t { kRoad = 0, kRough = 1, kObstacle = 2, kUnknown = 3 };
 const char* terrain_name(int terrain);  // "road", "rough", "obstacle", "unknown"
+int model_class_from_name(const std::string& name);  // 0, 1, 2 for road, rough, obstacle; else -1
 
 constexpr float kMinStddev = 1e-3f;
 
+constexpr int kClassModelVersion = 2;  // written by save(); versions 1 and 2 load
+
 struct ClassModel {
-  int version = 1;
+  int version = kClassModelVersion;
   std::vector<std::string> features;  // names feeding the energy
   std::vector<int> feature_index;     // into cell_feature_names()
   std::array<std::vector<float>, 3> mean, stddev;  // per class road/rough/obstacle, per used feature
+  // Version 2: per class road/rough/obstacle a constant added to the feature energy Ef (a class
+  // prior / cost offset, chosen on validation scans; host/mrf/README.md). Version 1: all 0.
+  std::array<float, 3> class_offset{};
+  // Version 2: mixture components (empty: one Gaussian per class, mean/stddev above). Each is a
+  // Gaussian over `features` of the class's training cells whose split feature lies in
+  // [from, to); weight = its share of the class's cells. The energy takes, per class, the
+  // least (Eq. 4 of a component - log weight) (host/mrf/README.md "Mixture components").
+  struct Component {
+    int cls = 0;
+    std::string split_feature;  // cell feature the class was split on
+    float from = 0.0f, to = 0.0f;  // its range, [from, to); +-inf at the ends
+    float weight = 1.0f;
+    // Point-count band (a split on "count"): the component scores only cells whose count is in
+    // [count_from, count_to); +-inf: every cell.
+    float count_from = -INFINITY, count_to = INFINITY;
+    float offset = 0.0f;  // energy added to this component (a per-band class offset)
+    size_t cells = 0;
+    std::vector<float> mean, stddev;
+  };
+  std::vector<Component> components;
   size_t training_scans = 0;
   std::array<size_t, 3> training_cells{};
 
@@ -54,10 +81,28 @@ struct ClassModel {
 // height_above_ground.
 std::vector<std::string> default_model_features();
 
+// A class split into mixture components by one cell feature at the given increasing edges
+// (edges {a, b}: components f < a, a <= f < b, f >= b). Parsed from "class:feature:a,b".
+struct ComponentSplit {
+  int cls = 0;
+  std::string feature;
+  std::vector<float> edges;
+};
+ComponentSplit parse_component_split(const std::string& spec);  // throws std::invalid_argument
+// Sets the offset of class cls's components per point-count band, in band order (the model's
+// components are stored band by band); throws std::invalid_argument when the numbers differ.
+void apply_band_offsets(ClassModel& m, int cls, const std::vector<float>& offsets);
+// "CLASS:V1,V2,..." -> the class id and the offsets; throws std::invalid_argument.
+std::pair<int, std::vector<float>> parse_band_offsets(const std::string& spec);
+// Components with fewer training cells than this are left out (their Gaussian would be noise).
+constexpr size_t kMinComponentCells = 30;
+
 // truths[i] is rows x cols class ids of features[i] (same orientation). Throws
 // std::invalid_argument on mismatched sizes, unknown features or a class without cells.
+// With splits: the model also gets mixture components (version 2).
 ClassModel train_class_model(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
-                             const std::vector<std::string>& feature_names);
+                             const std::vector<std::string>& feature_names,
+                             const std::vector<ComponentSplit>& splits = {});
 
 }  // namespace vkt::grid

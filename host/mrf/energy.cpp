@@ -34,6 +34,7 @@ void EnergyModel::prepare(int stride, const std::string& what) {
     if (m > 65535u) throw std::invalid_argument(what + ": min_count above 65535");
   }
   for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(offset[c])) throw std::invalid_argument(what + ": class offsets must be finite");
     if (one_sided[c].empty()) one_sided[c].assign(k, 0);
     if (one_sided[c].size() != k) throw std::invalid_argument(what + ": one_sided needs one entry per feature");
   }
@@ -53,6 +54,25 @@ void EnergyModel::prepare(int stride, const std::string& what) {
       logs += std::log(std::sqrt(2.0 * M_PI) * double(s));
     }
     log_sum[c] = float(logs);
+    if (!std::isfinite(weight_energy[c])) throw std::invalid_argument(what + ": weight energies must be finite");
+    if (std::isnan(count_from[c]) || std::isnan(count_to[c])) throw std::invalid_argument(what + ": count gates must not be NaN");
+  }
+  for (auto& x : extra) {
+    if (x.cls < 0 || x.cls > 2) throw std::invalid_argument(what + ": a mixture component's class must be 0, 1 or 2");
+    if (x.mean.size() != k || x.stddev.size() != k) {
+      throw std::invalid_argument(what + ": a mixture component needs one mean and deviation per feature");
+    }
+    if (!std::isfinite(x.weight_energy)) throw std::invalid_argument(what + ": weight energies must be finite");
+    x.inv_two_var.assign(k, 0.0f);
+    x.log_term.assign(k, 0.0f);
+    for (size_t t = 0; t < k; ++t) {
+      float s = x.stddev[t], m = x.mean[t];
+      if (!(s > 0.0f) || !std::isfinite(s) || !std::isfinite(m)) {
+        throw std::invalid_argument(what + ": a mixture component needs finite means and deviations > 0");
+      }
+      x.inv_two_var[t] = float(1.0 / (2.0 * double(s) * double(s)));
+      x.log_term[t] = float(std::log(std::sqrt(2.0 * M_PI) * double(s)));
+    }
   }
 }
 
@@ -62,12 +82,12 @@ uint32_t feature_min_count(const std::string& name) {
   return 1;
 }
 
-float class_feature_energy(const float* f, const EnergyModel& model, int c) {
+namespace {
+// Eq. 4 of one Gaussian (both sums, in term order), as add_term/finish_energy in the shader.
+float gaussian_energy(const float* f, const EnergyModel& model, const std::vector<float>& mean,
+                      const std::vector<float>& inv, const std::vector<float>& lt,
+                      const std::vector<uint8_t>& one_sided) {
   float e = 0.0f, logs = 0.0f;
-  const auto& mean = model.mean[c];
-  const auto& inv = model.inv_two_var[c];
-  const auto& lt = model.log_term[c];
-  const auto& one_sided = model.one_sided[c];
   const float count = f[0];
   for (size_t t = 0; t < model.feature_index.size(); ++t) {
     if (count < float(model.min_count[t])) continue;
@@ -80,7 +100,25 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
     e = e + term;
   }
   e = e + logs;
-  return std::min(e, kEnergyClamp);
+  return e;
+}
+}  // namespace
+
+float class_feature_energy(const float* f, const EnergyModel& model, int c) {
+  const float count = f[0];
+  float best = INFINITY;
+  if (count >= model.count_from[c] && count < model.count_to[c]) {
+    best = gaussian_energy(f, model, model.mean[c], model.inv_two_var[c], model.log_term[c], model.one_sided[c]);
+    best = best + model.weight_energy[c];
+  }
+  for (const auto& x : model.extra) {
+    if (x.cls != c || !(count >= x.count_from && count < x.count_to)) continue;
+    float e = gaussian_energy(f, model, x.mean, x.inv_two_var, x.log_term, model.one_sided[c]);
+    e = e + x.weight_energy;
+    best = std::min(best, e);
+  }
+  best = best + model.offset[c];
+  return std::min(best, kEnergyClamp);
 }
 
 void check_features(const FeatureGrid& g, const std::string& what) {
@@ -129,29 +167,45 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
 
 FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int stride, const EnergyModel& model)
     : rows_(rows), cols_(cols), stride_(stride),
-      terms_(ctx, 3 * model.feature_index.size() * 4),
+      terms_(ctx, (3 * model.feature_index.size() + model.extra.size() * (model.feature_index.size() + 1)) * 4),
       kernel_(ctx, "feature_energy", {64, 1, 1}) {
   if (model.inv_two_var[0].size() != model.feature_index.size()) {
     throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
   }
   size_t k = model.feature_index.size();
-  std::vector<float> terms(3 * k * 4, 0.0f);
+  std::vector<float> terms((3 * k + model.extra.size() * (k + 1)) * 4, 0.0f);
+  auto put = [&](float* term, int c, size_t t, float mean, float inv_two_var, float log_term) {
+    // feature index (bits 0-14), one-sided flag (bit 15), min_count (bits 16-31)
+    term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (uint32_t(model.one_sided[c][t] != 0) << 15) |
+                                   (model.min_count[t] << 16));
+    term[1] = mean;
+    term[2] = inv_two_var;
+    term[3] = log_term;
+  };
   for (int c = 0; c < 3; ++c) {
     for (size_t t = 0; t < k; ++t) {
-      float* term = terms.data() + (c * k + t) * 4;
-      // feature index (bits 0-14), one-sided flag (bit 15), min_count (bits 16-31)
-      term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (uint32_t(model.one_sided[c][t] != 0) << 15) |
-                                     (model.min_count[t] << 16));
-      term[1] = model.mean[c][t];
-      term[2] = model.inv_two_var[c][t];
-      term[3] = model.log_term[c][t];
+      put(terms.data() + (c * k + t) * 4, c, t, model.mean[c][t], model.inv_two_var[c][t], model.log_term[c][t]);
     }
+  }
+  // Each extra component: a header (class, weight energy) and its k terms.
+  for (size_t x = 0; x < model.extra.size(); ++x) {
+    const auto& e = model.extra[x];
+    float* head = terms.data() + (3 * k + x * (k + 1)) * 4;
+    head[0] = std::bit_cast<float>(uint32_t(e.cls));
+    head[1] = e.weight_energy;
+    head[2] = e.count_from;
+    head[3] = e.count_to;
+    for (size_t t = 0; t < k; ++t) put(head + (t + 1) * 4, e.cls, t, e.mean[t], e.inv_two_var[t], e.log_term[t]);
   }
   terms_.upload(terms);
   push_.cells = uint32_t(size_t(rows) * size_t(cols));
   push_.stride = uint32_t(stride);
   push_.terms_per_class = uint32_t(k);
-  for (int c = 0; c < 3; ++c) push_.log_sum[c] = model.log_sum[c];
+  push_.extras = uint32_t(model.extra.size());
+  for (int c = 0; c < 3; ++c) push_.offset[c] = model.offset[c];
+  for (int c = 0; c < 3; ++c) push_.weight_energy[c] = model.weight_energy[c];
+  for (int c = 0; c < 3; ++c) push_.count_from[c] = model.count_from[c];
+  for (int c = 0; c < 3; ++c) push_.count_to[c] = model.count_to[c];
 }
 
 void FeatureEnergyPass::record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,

@@ -21,6 +21,7 @@
 //   Ef(c) = sum_{k active} d_k^2 inv_two_var_ck  +  sum_{k active} log_ck   (two sums, in k order)
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -47,6 +48,27 @@ struct EnergyModel {
   // (spread, step, height above the ground): an obstacle taller or rougher than the mean
   // obstacle is no less an obstacle (see host/mrf/README.md, "one-sided obstacle energy").
   std::array<std::vector<uint8_t>, 3> one_sided;
+  // Per class: a constant added to Ef after the Gaussian terms (a class prior / cost offset,
+  // -log pi_c style; host/mrf/README.md "Class offset"). 0 = plain Eq. 4. Must be finite.
+  std::array<float, 3> offset{};
+  // Mixture classes (host/mrf/README.md "Mixture components"): mean/stddev above are each
+  // class's first Gaussian, weight_energy[c] = -log of its mixture weight (0 for a single
+  // Gaussian); `extra` holds further Gaussians of a class over the same features. Ef(c) is the
+  // least of (Eq. 4 of a component + its weight_energy) over the class's components, then +
+  // offset[c] (hard-assignment mixture: the best-fitting component explains the cell).
+  std::array<float, 3> weight_energy{};
+  // Count gates: a component scores only cells whose point count is in [count_from, count_to)
+  // (point-count bands); a class none of whose components applies gets Ef = 1e30.
+  std::array<float, 3> count_from{0.0f, 0.0f, 0.0f};
+  std::array<float, 3> count_to{INFINITY, INFINITY, INFINITY};
+  struct Extra {
+    int cls = 0;
+    float weight_energy = 0.0f;
+    float count_from = 0.0f, count_to = INFINITY;
+    std::vector<float> mean, stddev;
+    std::vector<float> inv_two_var, log_term;  // derived by prepare()
+  };
+  std::vector<Extra> extra;
 
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
   std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)
@@ -82,11 +104,17 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
 
 // Push constants of shaders/feature_energy.comp.
 struct FeatureEnergyPush {
-  uint32_t cells, stride, terms_per_class, pad;
-  float log_sum[3];
+  uint32_t cells, stride, terms_per_class, extras;  // extras: EnergyModel::extra.size()
+  float offset[3];  // EnergyModel::offset
   float pad2;
+  float weight_energy[3];  // EnergyModel::weight_energy
+  float pad3;
+  float count_from[3];  // EnergyModel::count_from, count_to
+  float pad4;
+  float count_to[3];
+  float pad5;
 };
-static_assert(sizeof(FeatureEnergyPush) == 32);
+static_assert(sizeof(FeatureEnergyPush) == 80);
 
 // The Vulkan pass: features buffer (cells x stride) -> ef (4 floats per cell) + labels (uint).
 class FeatureEnergyPass {

@@ -43,9 +43,24 @@ size_t visibility_bucket(const sim::SimulatedScan& s, size_t i) {
 
 }  // namespace
 
+void apply_component_offsets(grid::ClassModel& m, const std::array<std::vector<float>, 3>& offsets) {
+  for (int c = 0; c < 3; ++c)
+    if (!offsets[size_t(c)].empty()) grid::apply_band_offsets(m, c, offsets[size_t(c)]);
+}
+
+std::vector<grid::ComponentSplit> mrf_model_splits() {
+  std::vector<grid::ComponentSplit> s;
+  for (const char* spec : {"road:count:4,30", "rough:count:4,30", "obstacle:count:4,30", "obstacle:height_above_ground:1"})
+    s.push_back(grid::parse_component_split(spec));
+  return s;
+}
+
+std::array<std::vector<float>, 3> mrf_band_offsets() { return {{{}, {}, {-1.5f, 0.0f, 0.0f}}}; }
+
 std::vector<std::string> mrf_model_features() {
   auto f = grid::default_model_features();
-  if (std::find(f.begin(), f.end(), "height_above_ground") == f.end()) f.push_back("height_above_ground");
+  for (const char* name : {"height_above_ground", "height_above_neighbours"})
+    if (std::find(f.begin(), f.end(), name) == f.end()) f.push_back(name);
   return f;
 }
 
@@ -61,7 +76,8 @@ sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed
 
 grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
                                     const grid::GridSpec& grid, float range_noise_m,
-                                    const std::vector<std::string>& feature_names) {
+                                    const std::vector<std::string>& feature_names,
+                                    const std::vector<grid::ComponentSplit>& splits) {
   std::vector<grid::CellFeatures> features;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& scene : scenes) {
@@ -71,7 +87,7 @@ grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, cons
       truths.push_back(std::move(s.truth));
     }
   }
-  return grid::train_class_model(features, truths, feature_names);
+  return grid::train_class_model(features, truths, feature_names, splits);
 }
 
 void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const ScanResult& r,
@@ -146,14 +162,29 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
   co.keep_ml_labels = true;
   co.max_points = std::max<size_t>(co.max_points, 200000);
   grid::ClassModel shared;
-  if (!model && !o.model_per_scene) shared = train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features);
+  if (!model && !o.model_per_scene) shared = train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
+  if (!model && !o.model_per_scene) apply_component_offsets(shared, o.component_offsets);
+  grid::ClassModel given;
+  if (model && o.class_offset) {
+    given = *model;
+    given.version = grid::kClassModelVersion;
+    model = &given;
+  }
   std::vector<SceneQuality> out;
   for (const auto& scene : o.scenes) {
     grid::ClassModel own;
     const grid::ClassModel* m = model ? model : (o.model_per_scene ? nullptr : &shared);
     if (!m) {
-      own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features);
+      own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
+      apply_component_offsets(own, o.component_offsets);
       m = &own;
+    }
+    grid::ClassModel with_offset;
+    if (o.class_offset) {
+      with_offset = *m;
+      with_offset.version = grid::kClassModelVersion;
+      with_offset.class_offset = *o.class_offset;
+      m = &with_offset;
     }
     TerrainClassifier classifier(ctx, *m, co);
     SceneQuality q;

@@ -19,6 +19,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,8 +34,14 @@
 namespace vkt::mrf {
 
 // The features pipeline A's models use: the grid's default model features plus
-// height_above_ground (what makes sparse returns on rocks, bushes and car roofs stand out).
+// height_above_ground (what makes sparse returns on rocks, bushes and car roofs stand out) and
+// height_above_neighbours.
 std::vector<std::string> mrf_model_features();
+// The model structure chosen on validation seeds 2001-2003 (host/mrf/README.md "Class model"):
+// every class in point-count bands 1-3, 4-29, 30+ points; the obstacle class of each band a
+// mixture split at height_above_ground 1 m; obstacle offset -1.5 in the 1-3 point band.
+std::vector<grid::ComponentSplit> mrf_model_splits();
+std::array<std::vector<float>, 3> mrf_band_offsets();
 
 struct QualityOptions {
   std::vector<std::string> scenes = {"urban", "rural", "forest"};
@@ -43,6 +50,12 @@ struct QualityOptions {
   bool model_per_scene = true;  // else one model trained on train_seeds of every scene
   std::vector<std::string> features = mrf_model_features();  // of the trained models
   float range_noise_m = 0.02f;
+  // When set: the class offsets (ClassModel::class_offset) of every model used, trained or given.
+  std::optional<std::array<float, 3>> class_offset;
+  std::vector<grid::ComponentSplit> splits = mrf_model_splits();  // components of the trained models
+  // Per class (road, rough, obstacle): one offset per point-count band of its components
+  // (ClassModel::Component::offset) for the trained models; empty: 0.
+  std::array<std::vector<float>, 3> component_offsets = mrf_band_offsets();
   ClassifierOptions classifier;  // grid, MRF options (keep_ml_labels is forced on)
 };
 
@@ -63,6 +76,9 @@ struct SceneQuality {
   void finish();                                      // mrf, ml from the pooled labels
 };
 
+// Sets the offsets of the model's components of each class per count band (throws when the numbers differ).
+void apply_component_offsets(grid::ClassModel& m, const std::array<std::vector<float>, 3>& offsets);
+
 // Simulation options of one quality scan (the grid of `classifier`).
 sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
                                          float range_noise_m);
@@ -70,7 +86,8 @@ sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed
 // Trains a model (default features) on the CPU features of the given scenes x seeds.
 grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
                                     const grid::GridSpec& grid, float range_noise_m = 0.02f,
-                                    const std::vector<std::string>& features = mrf_model_features());
+                                    const std::vector<std::string>& features = mrf_model_features(),
+                                    const std::vector<grid::ComponentSplit>& splits = {});
 
 // Adds one classified scan to q (labels and ml_labels of r, rows x cols like scan.truth);
 // call q.finish() after the last one.

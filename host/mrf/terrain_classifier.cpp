@@ -20,6 +20,23 @@ EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule
   m.stddev = model.stddev;
   for (const auto& name : model.features) m.min_count.push_back(min_count_rule ? feature_min_count(name) : 1u);
   m.one_sided[kObstacleLabel].assign(model.features.size(), one_sided_obstacle ? 1 : 0);
+  m.offset = model.class_offset;
+  // Mixture components: each class's first one in mean/stddev, the rest as extras.
+  std::array<bool, 3> first{true, true, true};
+  for (const auto& k : model.components) {
+    const float we = float(-std::log(double(k.weight)) + double(k.offset));
+    const float lo = k.count_from, hi = k.count_to;
+    if (first[size_t(k.cls)]) {
+      m.mean[size_t(k.cls)] = k.mean;
+      m.stddev[size_t(k.cls)] = k.stddev;
+      m.weight_energy[size_t(k.cls)] = we;
+      m.count_from[size_t(k.cls)] = lo;
+      m.count_to[size_t(k.cls)] = hi;
+      first[size_t(k.cls)] = false;
+    } else {
+      m.extra.push_back({k.cls, we, lo, hi, k.mean, k.stddev, {}, {}});
+    }
+  }
   m.prepare(grid::kCellFeatureCount, "class model");
   return m;
 }

@@ -76,15 +76,18 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
     for (int c = 0; c < n; ++c) {
       const size_t k = size_t(r) * n + c;
       if (by_cell[k].empty()) continue;
-      double step = 0, ground = INFINITY;
+      double step = 0, ground = INFINITY, nsum = 0;
+      int ncount = 0;
       for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
         for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) {
           const size_t q = size_t(rr) * n + cc;
           ground = std::min(ground, zlo[q]);
           if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && !by_cell[q].empty()) step = std::max(step, std::abs(mean[q] - mean[k]));
+          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && q != k && !by_cell[q].empty()) nsum += zlo[q], ++ncount;
         }
       f.values[k * kCellFeatureCount + kMaxStep] = float(step);
       f.values[k * kCellFeatureCount + kHeightAboveGround] = float(zhi[k] - ground);
+      f.values[k * kCellFeatureCount + kHeightAboveNeighbours] = ncount ? float(zhi[k] - nsum / ncount) : 0.0f;
     }
   return f;
 }
@@ -212,6 +215,27 @@ TEST(CellFeatures, HeightAboveGroundOverTheWindow) {
   f = compute_cell_features_cpu(c, g);
   EXPECT_NEAR(f.at(5, 5, kHeightAboveGround), 0.6f, q);
   EXPECT_EQ(f.at(5, 5, kHeightAboveGround), f.at(5, 5, kHeightRange));  // the same integers
+}
+
+TEST(CellFeatures, HeightAboveNeighboursUsesTheOccupiedEightNeighbours) {
+  GridSpec g{10.0f, 0.5f};
+  auto at = [&](int row, int col, float z) {
+    return io::Point{g.cell_center_x(row), g.cell_center_y(col), z, 0.0f};
+  };
+  io::PointCloud c = {at(5, 5, -1.5f), at(5, 5, -1.2f),   // a rock: max -1.2
+                      at(4, 4, -2.0f), at(4, 4, -1.9f),   // neighbours' min: -2.0, -1.8, -1.6
+                      at(6, 5, -1.8f), at(5, 6, -1.6f),
+                      at(5, 7, -3.0f),                    // two columns away: not a neighbour
+                      at(0, 0, -1.0f), at(1, 1, -1.4f),   // the grid's corner: one neighbour
+                      at(9, 9, -1.0f)};                   // alone: 0
+  CellFeatures f = compute_cell_features_cpu(c, g);
+  const float q = 1e-6f;
+  EXPECT_NEAR(f.at(5, 5, kHeightAboveNeighbours), -1.2f - (-2.0f - 1.8f - 1.6f) / 3.0f, q);
+  EXPECT_NEAR(f.at(0, 0, kHeightAboveNeighbours), -1.0f - -1.4f, q);
+  EXPECT_NEAR(f.at(1, 1, kHeightAboveNeighbours), -1.4f - -1.0f, q);  // below its neighbour: negative
+  EXPECT_EQ(f.at(9, 9, kHeightAboveNeighbours), 0.0f);
+  EXPECT_EQ(f.at(3, 3, kHeightAboveNeighbours), 0.0f);  // empty
+  EXPECT_EQ(cell_feature_index("height_above_neighbours"), kHeightAboveNeighbours);
 }
 
 TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {

@@ -31,7 +31,7 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   }
   std::vector<size_t> shape;
   auto cpu = io::read_npy_as<float>(dir + "/f_cpu.npy", &shape);
-  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, 7}));
+  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, 8}));
   auto gpu = io::read_npy_as<float>(dir + "/f_vulkan.npy", &shape);
   EXPECT_LT(test::normwise_relative_error(gpu, cpu), 1e-6);
 
@@ -86,6 +86,14 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
                         "ground window");
   expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --out " + dir + "/f.png"), "must end in .npy");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"), "no scan.bin");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split tree:count:4"), "--split");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split road:count:4,2"), "edges must increase");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --band-offset obstacle:-1"), "needs --split");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split road:count:4 --band-offset road:x"),
+                        "not a number");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --class-offset 0 0 nan"), "finite");
+  expect_one_error_line(test::run_vkterrain("bench quality --scenes rural --seeds 7 --split obstacle:colour:1"), "unknown feature");
+  expect_one_error_line(test::run_vkterrain("bench quality --scenes rural --seeds 7 --component-offset obstacle:1,2"), "count bands");
   auto unknown = test::run_vkterrain("simulate scan --scene moon --out " + dir + "/x");
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_EQ(test::lines(unknown.err).size(), 1u) << unknown.err;

@@ -4,6 +4,7 @@
 #include "host/mrf/energy.h"
 
 #include <cmath>
+#include <random>
 
 #include "tests/mrf/field_support.h"
 #include "tests/support/vk_test.h"
@@ -166,6 +167,93 @@ TEST_F(FeatureEnergyRuleTest, OneSidedTermsPenaliseOnlyValuesBelowTheMean) {
   EnergyModel m = f.model;
   m.one_sided[1] = {1};
   EXPECT_THROW(m.prepare(f.stride), std::invalid_argument);
+}
+
+// Mixture components, point-count gates and class offsets (host/mrf/README.md "Class model"):
+// Ef(c) = min over the class's components whose count band holds the cell of (Eq. 4 + weight
+// energy), + offset[c]; 1e30 when no component applies. CPU against a double reference, the
+// shader to the bit (fresh random components on a random field).
+TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForBit) {
+  for (uint32_t seed : {3u, 11u}) {
+    auto f = sparse_field(41, 29, seed);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+    f.model.weight_energy = {0.3f, 0.0f, 1.1f};
+    f.model.count_from = {0.0f, 0.0f, 10.0f};  // obstacle's first component: 10+ points only
+    f.model.count_to = {INFINITY, 25.0f, INFINITY};  // rough's: below 25
+    f.model.offset = {0.0f, -0.7f, -2.5f};
+    for (int x = 0; x < 4; ++x) {
+      EnergyModel::Extra e;
+      e.cls = x % 2 ? 2 : 0;
+      e.weight_energy = 0.2f + uni(rng);
+      e.count_from = x == 3 ? 1.0f : 0.0f;
+      e.count_to = x == 3 ? 10.0f : INFINITY;
+      for (int k = 0; k < 3; ++k) {
+        e.mean.push_back(float(e.cls) * 1.5f + 2.0f * uni(rng) - 1.0f);
+        e.stddev.push_back(0.3f + uni(rng));
+      }
+      f.model.extra.push_back(e);
+    }
+    f.model.prepare(f.stride);
+    auto gauss = [&](const float* v, const std::vector<float>& mean, const std::vector<float>& sd) {
+      double e = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        if (v[0] < float(f.model.min_count[k])) continue;
+        double d = double(v[f.model.feature_index[k]]) - mean[k], s = sd[k];
+        e += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
+      }
+      return e;
+    };
+    EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
+    size_t from_extra = 0, none = 0;
+    for (size_t i = 0; i < cpu.cells(); ++i) {
+      const float* v = f.values.data() + i * 4;
+      if (v[0] == 0) continue;
+      for (int c = 0; c < 3; ++c) {
+        double best = INFINITY;
+        bool extra_won = false;
+        if (v[0] >= f.model.count_from[c] && v[0] < f.model.count_to[c])
+          best = gauss(v, f.model.mean[c], f.model.stddev[c]) + f.model.weight_energy[c];
+        for (const auto& e : f.model.extra) {
+          if (e.cls != c || !(v[0] >= e.count_from && v[0] < e.count_to)) continue;
+          double g = gauss(v, e.mean, e.stddev) + e.weight_energy;
+          if (g < best) best = g, extra_won = true;
+        }
+        if (std::isinf(best)) {
+          ++none;
+          EXPECT_EQ(cpu.ef[i * 4 + c], 1e30f) << "cell " << i;  // no component for this count
+          continue;
+        }
+        from_extra += extra_won;
+        double ref = best + f.model.offset[c];
+        EXPECT_NEAR(cpu.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i << " class " << c;
+      }
+    }
+    EXPECT_GT(from_extra, 50u);
+    EXPECT_GT(none, 50u);  // rough from 25 points: no component (obstacle below 10: the gated extra)
+    EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+    ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+    for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+    EXPECT_EQ(gpu.initial, cpu.initial);
+  }
+  // A class left without any component for some counts gets 1e30 on both backends.
+  auto f = sparse_field(9, 7, 2);
+  f.model.count_from[2] = 1e6f;
+  f.model.prepare(f.stride);
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model), gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  for (size_t i = 0; i < cpu.cells(); ++i) {
+    if (f.values[i * 4] > 0) EXPECT_EQ(cpu.ef[i * 4 + 2], 1e30f);
+    for (int c = 0; c < 4; ++c) ASSERT_EQ(gpu.ef[i * 4 + c], cpu.ef[i * 4 + c]);
+  }
+  EnergyModel bad = f.model;
+  bad.extra.push_back({5, 0.0f, 0.0f, INFINITY, {0, 0, 0}, {1, 1, 1}, {}, {}});
+  EXPECT_THROW(bad.prepare(f.stride), std::invalid_argument);
+  bad = f.model;
+  bad.extra.push_back({1, 0.0f, 0.0f, INFINITY, {0, 0}, {1, 1}, {}, {}});
+  EXPECT_THROW(bad.prepare(f.stride), std::invalid_argument);
+  bad = f.model;
+  bad.offset[1] = NAN;
+  EXPECT_THROW(bad.prepare(f.stride), std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(OddSizes, FeatureEnergyVulkanTest,

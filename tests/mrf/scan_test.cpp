@@ -43,7 +43,10 @@ const grid::ClassModel& trained_model(const std::string& only_scene = "", float 
       truths.push_back(s.truth);
     }
   }
-  return cache[only_scene] = grid::train_class_model(features, truths, mrf_model_features());
+  // The delivered model structure (count bands, obstacle mixture, sparse-band offset).
+  grid::ClassModel m = grid::train_class_model(features, truths, mrf_model_features(), mrf_model_splits());
+  apply_component_offsets(m, mrf_band_offsets());
+  return cache[only_scene] = m;
 }
 
 ClassifierOptions classifier_options(float size_m, bool keep_ml = true) {
@@ -121,11 +124,13 @@ SceneQuality scene_quality(Context& ctx, const std::string& scene) {
   return q;
 }
 
-// Issue 4 quality targets: obstacle and drivable recall >= 90 %, isolated truth obstacles that
-// per-cell ML finds (poles, thin trunks) kept by the sweeps >= 95 %.
-TEST_F(ScanTest, QualityTargetsOnUrbanAndRuralScans) {
+// Issue 4 quality targets on every scene: obstacle and drivable recall >= 90 %, isolated truth
+// obstacles that per-cell ML finds (poles, thin trunks) kept by the sweeps >= 95 %, with the
+// delivered model structure (count bands, obstacle mixture, sparse-band offset; trained on
+// seeds 1001-1002, chosen on validation seeds 2001-2003, host/mrf/README.md "Class model").
+TEST_F(ScanTest, QualityTargetsOnUrbanRuralAndForestScans) {
   uint64_t isolated = 0;
-  for (const std::string scene : {"urban", "rural"}) {
+  for (const std::string scene : {"urban", "rural", "forest"}) {
     SceneQuality q = scene_quality(ctx(), scene);
     EXPECT_GE(q.mrf.drivable_recall, 0.90) << scene;
     EXPECT_GE(q.mrf.obstacle_recall, 0.90) << scene;
@@ -134,16 +139,6 @@ TEST_F(ScanTest, QualityTargetsOnUrbanAndRuralScans) {
     isolated += q.isolated;
   }
   EXPECT_GT(isolated, 0u) << "the scans must contain isolated obstacles";
-}
-
-// KNOWN SHORTFALL (host/mrf/README.md, "Quality"): in the forest, rocks and bushes below ~0.7 m
-// stand in undergrowth up to 0.4 m and are found at 40-60 %; obstacle recall is ~84 %. The
-// drivable target and the isolated-obstacle target hold and are tested.
-TEST_F(ScanTest, QualityForestDrivableAndIsolatedObstacles) {
-  SceneQuality q = scene_quality(ctx(), "forest");
-  EXPECT_GE(q.mrf.drivable_recall, 0.90);
-  EXPECT_GE(q.isolated_kept_fraction(), 0.95);
-  EXPECT_GE(q.mrf.obstacle_recall, 0.80);  // regression guard, below the 90 % target
 }
 
 // On noisy scans (10 cm range noise) the neighbourhood must pay off against per-cell ML.

@@ -4,7 +4,10 @@
 //   vkterrain features cells SCAN       binning + cell features -> rows x cols x features .npy
 //   vkterrain train --scans DIR...      class model (per class mean/stddev) -> JSON
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -150,7 +153,17 @@ struct TrainArgs {
   std::vector<std::string> scans;
   std::string out, features;
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
+  std::vector<std::string> splits, band_offsets;  // CLASS:FEATURE:EDGES, CLASS:V1,V2,...
+  std::vector<float> class_offset;                // road rough obstacle
 };
+
+std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
+  try {
+    return grid::parse_band_offsets(s);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--band-offset: ") + e.what());
+  }
+}
 
 std::string scan_file_in(const std::string& dir) {
   for (const char* name : {"scan.bin", "scan.pcd", "scan.npy"}) {
@@ -169,6 +182,22 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
       if (grid::cell_feature_index(n) < 0) throw std::runtime_error("--features: unknown feature '" + n + "' (see `vkterrain features cells --list`)");
       names.push_back(n);
     }
+  }
+  std::vector<grid::ComponentSplit> splits;
+  for (const auto& s : a.splits) {
+    try {
+      splits.push_back(grid::parse_component_split(s));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--split: ") + e.what());
+    }
+  }
+  std::vector<std::pair<int, std::vector<float>>> band_offsets;
+  for (const auto& s : a.band_offsets) band_offsets.push_back(parse_band_offsets(s));
+  if (!band_offsets.empty() && splits.empty()) throw std::runtime_error("--band-offset needs --split (components to offset)");
+  if (!a.class_offset.empty()) {
+    if (a.class_offset.size() != 3) throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
+    for (float v : a.class_offset)
+      if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
   }
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
@@ -194,9 +223,14 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   }
   grid::ClassModel m;
   try {
-    m = grid::train_class_model(feats, truths, names);
+    m = grid::train_class_model(feats, truths, names, splits);
+    for (const auto& [c, v] : band_offsets) grid::apply_band_offsets(m, c, v);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
+  }
+  if (!a.class_offset.empty()) {
+    m.version = 2;
+    m.class_offset = {a.class_offset[0], a.class_offset[1], a.class_offset[2]};
   }
   m.save(a.out);
   if (!o.json) {
@@ -205,6 +239,14 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     for (size_t k = 0; k < m.features.size(); ++k) {
       std::printf("  %-20s road %.4f +- %.4f   rough %.4f +- %.4f   obstacle %.4f +- %.4f\n", m.features[k].c_str(),
                   m.mean[0][k], m.stddev[0][k], m.mean[1][k], m.stddev[1][k], m.mean[2][k], m.stddev[2][k]);
+    }
+    if (m.class_offset != std::array<float, 3>{}) {
+      std::printf("  class offsets: road %g, rough %g, obstacle %g\n", m.class_offset[0], m.class_offset[1], m.class_offset[2]);
+    }
+    for (const auto& k : m.components) {
+      std::printf("  component %-8s points [%g, %g)", grid::terrain_name(k.cls), k.count_from, k.count_to);
+      if (!k.split_feature.empty()) std::printf("  %s [%g, %g)", k.split_feature.c_str(), k.from, k.to);
+      std::printf("  weight %.3f  offset %g  cells %zu\n", k.weight, k.offset, k.cells);
     }
   }
   session.finish(nlohmann::json::parse(m.to_json()));
@@ -266,6 +308,10 @@ void register_grid_commands(CommandGroups& groups) {
   t->add_option("--grid-size", train.size, "grid side in metres, as simulated")->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
   t->add_option("--ground-window", train.ground, "half-width in metres of the height_above_ground window")->capture_default_str();
+  t->add_option("--split", train.splits,
+                "components: CLASS:count:E1,E2 (point-count bands) or CLASS:FEATURE:E1,... (a mixture), repeatable");
+  t->add_option("--band-offset", train.band_offsets, "CLASS:V1,V2,...: energy added to the class's components per point-count band");
+  t->add_option("--class-offset", train.class_offset, "energy added to Ef per class (road rough obstacle)")->expected(3);
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }

@@ -4,7 +4,10 @@
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 //   vkterrain bench table1 [--frames N]          000 Table I and Fig. 4 (Markdown + SVG)
 //   vkterrain bench quality [--seeds ...]        recall on simulated scans, models from other seeds
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 
@@ -207,9 +210,11 @@ struct QualityArgs {
   std::vector<std::string> scenes = {"urban", "rural", "forest"};
   std::vector<uint64_t> seeds = {1, 2, 3}, train_seeds = {1001, 1002};
   float grid_size = 100.0f, noise = 0.02f, alpha = 0.8f;
-  bool shared_model = false, breakdown = false, no_min_count = false, one_sided = false;
+  bool shared_model = false, breakdown = false, no_min_count = false, one_sided = false, plain_model = false;
   std::string model;
   std::vector<std::string> features;
+  std::vector<float> class_offset;
+  std::vector<std::string> splits, component_offsets;
 };
 
 void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
@@ -226,6 +231,33 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
   o.classifier.mrf.alpha = a.alpha;
   o.classifier.min_count_rule = !a.no_min_count;
   o.classifier.one_sided_obstacle = a.one_sided;
+  if (a.plain_model) {
+    o.splits.clear();
+    o.component_offsets = {};
+  }
+  if (!a.splits.empty()) o.splits.clear();
+  if (!a.component_offsets.empty()) o.component_offsets = {};
+  for (const auto& s : a.splits) {
+    try {
+      o.splits.push_back(grid::parse_component_split(s));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--split: ") + e.what());
+    }
+  }
+  for (const auto& s : a.component_offsets) {  // CLASS:V1,V2,...
+    try {
+      auto [c, v] = grid::parse_band_offsets(s);
+      o.component_offsets[size_t(c)] = v;
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("--component-offset: ") + e.what());
+    }
+  }
+  if (!a.class_offset.empty()) {
+    if (a.class_offset.size() != 3) throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
+    for (float v : a.class_offset)
+      if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
+    o.class_offset = std::array<float, 3>{a.class_offset[0], a.class_offset[1], a.class_offset[2]};
+  }
   if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
   if (!(a.noise >= 0 && a.noise < 1)) throw std::runtime_error("--noise must be in [0, 1) m");
   try {
@@ -317,6 +349,13 @@ void register_mrf_commands(CommandGroups& groups) {
   q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features and height_above_ground)");
   q->add_flag("--no-min-count", qa.no_min_count, "let every feature score sparse cells (no minimum-count rule)");
   q->add_flag("--one-sided-obstacle", qa.one_sided, "obstacle energy terms penalise only values below the obstacle mean");
+  q->add_option("--class-offset", qa.class_offset, "energy added to Ef per class (road rough obstacle) of every model used")
+      ->expected(3);
+  q->add_option("--split", qa.splits,
+                "components of the trained models, CLASS:FEATURE:EDGE[,EDGE...] (repeatable; replaces the default "
+                "road/rough/obstacle:count:4,30 and obstacle:height_above_ground:1)");
+  q->add_flag("--plain-model", qa.plain_model, "trained models with one Gaussian per class and no offsets (000 Eq. 4 as is)");
+  q->add_option("--component-offset", qa.component_offsets, "CLASS:V1,V2,...: energy added to the class's components in each point-count band of the trained models (repeatable)");
   q->add_flag("--shared-model", qa.shared_model, "one model trained on every scene instead of one per scene");
   q->add_flag("--breakdown", qa.breakdown, "also print obstacle recall by truth source and by point count");
   add_common_options(q, quality_opts);
