@@ -36,31 +36,27 @@ void main() {
   float f5 = 0.0, f6 = 0.0, f7 = 0.0;
   if (h != inf) {
     float lo = h, hi = h;
+    int64_t nsum = 0;  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
+    int ncnt = 0;
     int cl = max(col - 1, 0), cr = min(col + 1, n - 1);
+    bool left = col > 0, right = col + 1 < n;
     for (int d = -1; d <= 1; ++d) {
-      int r = clamp(row + d, 0, n - 1);  // clamped indices repeat a cell of the block: harmless
+      int r = clamp(row + d, 0, n - 1);  // clamped indices repeat a cell of the block: harmless for 5
+      bool inside = row + d >= 0 && row + d < n;
       float m0 = intBitsToFloat(ext[r * n + cl].z), m1 = intBitsToFloat(ext[r * n + col].z),
             m2 = intBitsToFloat(ext[r * n + cr].z);
+      int z0 = ext[r * n + cl].x, z1 = ext[r * n + col].x, z2 = ext[r * n + cr].x;
       if (m0 != inf) lo = min(lo, m0), hi = max(hi, m0);
       if (m1 != inf) lo = min(lo, m1), hi = max(hi, m1);
       if (m2 != inf) lo = min(lo, m2), hi = max(hi, m2);
+      if (inside && left && m0 != inf) nsum += int64_t(z0), ++ncnt;
+      if (inside && d != 0 && m1 != inf) nsum += int64_t(z1), ++ncnt;
+      if (inside && right && m2 != inf) nsum += int64_t(z2), ++ncnt;
     }
     int ground = 0x7fffffff;
     for (int d = -R; d <= R; ++d) ground = min(ground, rowmin[clamp(row + d, 0, n - 1) * n + col]);
     f5 = max(hi - h, h - lo);
     f6 = float((double(e.y) - double(ground)) * (1.0LF / 1048576.0LF));
-    int64_t nsum = 0;
-    int ncnt = 0;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        int r = row + dr, c = col + dc;
-        if ((dr == 0 && dc == 0) || r < 0 || c < 0 || r >= n || c >= n) continue;
-        ivec4 q = ext[r * n + c];
-        if (intBitsToFloat(q.z) == inf) continue;  // empty
-        nsum += int64_t(q.x);
-        ++ncnt;
-      }
-    }
     if (ncnt > 0) {
       precise double above = (double(e.y) - double(nsum) / double(ncnt)) * (1.0LF / 1048576.0LF);
       f7 = float(above);
