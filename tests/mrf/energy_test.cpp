@@ -242,7 +242,9 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
   f.model.prepare(f.stride);
   EnergyField cpu = feature_energy_cpu(f.grid(), f.model), gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
   for (size_t i = 0; i < cpu.cells(); ++i) {
-    if (f.values[i * 4] > 0) EXPECT_EQ(cpu.ef[i * 4 + 2], 1e30f);
+    if (f.values[i * 4] > 0) {
+      EXPECT_EQ(cpu.ef[i * 4 + 2], 1e30f);
+    }
     for (int c = 0; c < 4; ++c) ASSERT_EQ(gpu.ef[i * 4 + c], cpu.ef[i * 4 + c]);
   }
   EnergyModel bad = f.model;
