@@ -19,6 +19,10 @@
 // the colour): the cell's byte positions in the loaded window are then compile-time
 // constants. llvmpipe runs every line of a shader for every invocation (masked, no branch
 // skipped), so what is folded away at pipeline creation is what makes it faster.
+// The dispatch is one-dimensional over the colour's blocks, row after row (specialization
+// constant 4 = B, the blocks per row, so that the division folds into a multiplication):
+// a 2-D dispatch rounds each row of B blocks up to whole workgroups, and llvmpipe runs those
+// idle invocations in full (25 blocks in 32 invocations at 200 columns).
 //
 // Early stop inside one submission: counts[s] collects the cells changed in sweep s; when
 // stop_threshold > 0 and counts[sweep - 1] < stop_threshold, the sweep does nothing (and so
@@ -38,6 +42,8 @@ layout(push_constant) uniform Push {
 // 0..3: this pipeline updates that colour of an 8-neighbourhood (pc.colour and pc.eight are
 // then not read); 4: colour and neighbourhood from the push constants.
 layout(constant_id = 3) const uint kFixedColour = 4u;
+// ceil(ceil(cols / 2) / 4): the blocks of one colour in one row (the host sets it from pc.cols).
+layout(constant_id = 4) const uint kBlocksPerRow = 1u;
 
 // Byte of column 8 bx - 4 + i (i in 0..15) from the four words w[0..3] of one row.
 uint byte_of(uvec4 w, uint i) { return (w[i >> 2u] >> (8u * (i & 3u))) & 255u; }
@@ -53,13 +59,13 @@ uvec4 load_row(uint y, uint first_word, uint pitch) {
 
 void main() {
   if (pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold) return;
-  uint bx = gl_GlobalInvocationID.x, ry = gl_GlobalInvocationID.y;
-  uint blocks_per_row = ((pc.cols + 1u) / 2u + 3u) / 4u;
+  const uint blocks_per_row = kBlocksPerRow;
+  uint bx = gl_GlobalInvocationID.x % blocks_per_row, ry = gl_GlobalInvocationID.x / blocks_per_row;
   const bool fixed_colour = kFixedColour < 4u;
   uint colour = fixed_colour ? kFixedColour : pc.colour;
   bool eight = fixed_colour || pc.eight != 0u;
   uint y = eight ? 2u * ry + (colour >> 1u) : ry;
-  if (bx >= blocks_per_row || y >= pc.rows) return;
+  if (y >= pc.rows) return;
   uint px = eight ? (colour & 1u) : ((colour + y) & 1u);
   uint pitch = (pc.cols + 3u) / 4u;
   bool has_up = y > 0u, has_down = y + 1u < pc.rows;

@@ -8,21 +8,22 @@
 const uint kUnknown = 3u;
 
 // exp(x) for x <= 0, written out so that CPU and GPU agree to the bit (lavapipe's exp and
-// glibc's expf differ in the last bit): x = n ln2 + r, |r| <= ln2/2, Taylor degree 6 for e^r
-// (relative error < 2e-7), 2^n built from its exponent bits. Below -87: 0.
+// glibc's expf differ in the last bit): y = x log2(e) = n + f, n = floor(y + 1/2), |f| <= 1/2;
+// 2^f by a degree-4 near-minimax polynomial with p(0) = 1 and 2^n from its exponent bits;
+// relative error < 1.1e-5 (every float in [-87, 0] checked), so a draw's probabilities move by
+// at most that. Below -87: 0.
+// (Taylor degree 6 after a two-part ln 2 reduction was 10 % slower for all 100 sweeps on llvmpipe.)
 float exp_neg(float x) {
   bool underflow = x < uintBitsToFloat(0xc2ae0000u);
   x = max(x, uintBitsToFloat(0xc2ae0000u));  // branch-free: the result is masked below
-  precise float n = floor(x * uintBitsToFloat(0x3fb8aa3bu) + 0.5);
-  precise float r = x - n * uintBitsToFloat(0x3f317200u);
-  r = r - n * uintBitsToFloat(0x35bfbe8eu);
-  precise float p = uintBitsToFloat(0x3ab60b61u);
-  p = p * r + uintBitsToFloat(0x3c088889u);
-  p = p * r + uintBitsToFloat(0x3d2aaaabu);
-  p = p * r + uintBitsToFloat(0x3e2aaaabu);
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  precise float y = x * uintBitsToFloat(0x3fb8aa3bu);
+  precise float n = floor(y + 0.5);
+  precise float f = y - n;
+  precise float p = uintBitsToFloat(0x3c1e372eu);
+  p = p * f + uintBitsToFloat(0x3d64b6afu);
+  p = p * f + uintBitsToFloat(0x3e75fd9fu);
+  p = p * f + uintBitsToFloat(0x3f317169u);
+  p = p * f + 1.0;
   precise float scaled = p * intBitsToFloat((int(n) + 127) << 23);
   return underflow ? 0.0 : scaled;
 }

@@ -47,6 +47,9 @@ uint32_t Schedule::stop_threshold(size_t cells) const {
 }
 
 namespace {
+// Blocks of four cells of one colour per row in the chromatic order (Philox counters, and
+// gibbs_chromatic's invocations): ceil(ceil(cols / 2) / 4).
+uint32_t blocks_per_row(int cols) { return ((uint32_t(cols) + 1) / 2 + 3) / 4; }
 
 // Everything one sweep phase needs; the phase's rows are split over threads.
 struct Sweeper {
@@ -75,7 +78,7 @@ struct Sweeper {
 
   // Updates rows [ry0, ry1) of colour `colour` in place; returns the cells changed.
   uint32_t chromatic(uint8_t* labels, int colour, int sweep, float inv_t, int ry0, int ry1) const {
-    uint32_t blocks = uint32_t(((cols + 1) / 2 + 3) / 4);
+    uint32_t blocks = blocks_per_row(cols);
     uint32_t changed = 0;
     float ef[3];
     for (int ry = ry0; ry < ry1; ++ry) {
@@ -207,10 +210,16 @@ const char* shader_for(const MrfOptions& o, GibbsKernel k) {
 }
 std::array<uint32_t, 3> local_size_for(const MrfOptions& o, GibbsKernel k) {
   if (o.update == Update::Synchronous || k == GibbsKernel::Naive) return {8, 8, 1};
-  return {16, 4, 1};
+  return {64, 1, 1};  // gibbs_chromatic: one-dimensional over the colour's blocks
 }
 bool uses_packed(const MrfOptions& o, GibbsKernel k) { return o.update == Update::Chromatic && k == GibbsKernel::Fast; }
 uint32_t pitch_for(int cols) { return (uint32_t(cols) + 3) / 4; }
+// Specialization constants 3, 4 of gibbs_chromatic: the colour (4: from the push constants)
+// and the blocks per row.
+std::vector<uint32_t> chromatic_constants(uint32_t colour, int cols) { return {colour, blocks_per_row(cols)}; }
+std::vector<uint32_t> constants_for(const MrfOptions& o, GibbsKernel k, int cols) {
+  return uses_packed(o, k) ? chromatic_constants(4, cols) : std::vector<uint32_t>{};
+}
 }  // namespace
 
 GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options, GibbsKernel kernel)
@@ -220,14 +229,14 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
       counts_(ctx, std::max<size_t>(1, temperatures_.size())),
       scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
       packed_(ctx, uses_packed(options, kernel) ? size_t(rows) * pitch_for(cols) : 1),
-      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel)) {
+      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel), constants_for(options, kernel, cols)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
   if (uses_packed(options, kernel)) {
     // One pipeline per colour (specialization constant 3): byte positions fold to constants.
     if (options.eight()) {
       for (uint32_t c = 0; c < 4; ++c) {
         colour_kernels_.push_back(std::make_unique<Kernel>(ctx, "gibbs_chromatic", local_size_for(options, kernel),
-                                                           std::vector<uint32_t>{c}));
+                                                           chromatic_constants(c, cols)));
       }
     }
     pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
@@ -248,7 +257,7 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   GibbsPush push{uint32_t(rows_), uint32_t(cols_), 0, 0, options_.seed, options_.stream,
                  options_.eight() ? 1u : 0u, stop_threshold_, options_.alpha, 0.0f};
   const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
-  const uint32_t blocks = ((cols + 1) / 2 + 3) / 4;
+  const uint32_t blocks = blocks_per_row(cols_);
   for (size_t s = 0; s < temperatures_.size(); ++s) {
     push.sweep = uint32_t(s);
     push.inv_t = float(1.0 / double(temperatures_[s]));
@@ -266,7 +275,7 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
       } else {
         uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
         Kernel& k = colour_kernels_.empty() ? kernel_ : *colour_kernels_[size_t(c)];
-        list.dispatch(k, {&ef, &packed_, &counts_}, push, {blocks, colour_rows});
+        list.dispatch(k, {&ef, &packed_, &counts_}, push, {blocks * colour_rows});
       }
     }
   }

@@ -13,20 +13,19 @@ constexpr uint8_t kRoadLabel = 0, kRoughLabel = 1, kObstacleLabel = 2, kUnknownL
 
 inline float f32(uint32_t bits) { return std::bit_cast<float>(bits); }
 
-// exp(x) for x <= 0 (see gibbs_common.glsl): range reduction by ln2 in two parts, Taylor
-// degree 6, 2^n from its exponent bits; 0 below -87. Relative error < 2e-7 against expf.
+// exp(x) for x <= 0 (see gibbs_common.glsl): y = x log2(e) = n + f, |f| <= 1/2, 2^f by a
+// degree-4 polynomial with p(0) = 1, 2^n from its exponent bits; 0 below -87. Relative error
+// < 1.1e-5 against exp (every float in [-87, 0] checked).
 inline float exp_neg(float x) {
   if (x < f32(0xc2ae0000u)) return 0.0f;
-  float n = std::floor(x * f32(0x3fb8aa3bu) + 0.5f);
-  float r = x - n * f32(0x3f317200u);
-  r = r - n * f32(0x35bfbe8eu);
-  float p = f32(0x3ab60b61u);
-  p = p * r + f32(0x3c088889u);
-  p = p * r + f32(0x3d2aaaabu);
-  p = p * r + f32(0x3e2aaaabu);
-  p = p * r + 0.5f;
-  p = p * r + 1.0f;
-  p = p * r + 1.0f;
+  float y = x * f32(0x3fb8aa3bu);
+  float n = std::floor(y + 0.5f);
+  float f = y - n;
+  float p = f32(0x3c1e372eu);
+  p = p * f + f32(0x3d64b6afu);
+  p = p * f + f32(0x3e75fd9fu);
+  p = p * f + f32(0x3f317169u);
+  p = p * f + 1.0f;
   return p * std::bit_cast<float>(uint32_t(int32_t(n) + 127) << 23);
 }
 

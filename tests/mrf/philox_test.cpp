@@ -30,7 +30,7 @@ TEST(ExpNeg, CloseToStdExp) {
   EXPECT_EQ(mrf::exp_neg(-88.0f), 0.0f);
   for (float x = -86.9f; x <= 0.0f; x += 0.0137f) {
     double ref = std::exp(double(x));
-    EXPECT_NEAR(mrf::exp_neg(x) / ref, 1.0, 3e-7) << x;
+    EXPECT_NEAR(mrf::exp_neg(x) / ref, 1.0, 1.1e-5) << x;
   }
 }
 
