@@ -423,6 +423,11 @@ TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
     EXPECT_NE(r.exit_code, 0) << bad;
     EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
   }
+  // A wrong name is answered with the names only, not with the enum's numbers.
+  r = test::run_vkterrain("fuse --drive " + dir + " --sensor-weights cv --out " + out);
+  EXPECT_NE(r.err.find("'cv' is not one of: class-precision, class-recall, probability, reliability"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("->"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <string>
 
 #include "runtime/vkt.h"
@@ -48,6 +49,23 @@ class Session {
   BackendChoice choice_;
   Profiler profiler_;
 };
+
+// A named choice for an option whose value is an enum or a bool: maps each name to its value
+// and rejects anything else with the names only ("'cv' is not one of: probability, reliability"),
+// where CLI's CheckedTransformer would also offer the values' numbers.
+template <class T>
+CLI::Validator choice(const std::map<std::string, T>& names) {
+  std::string list;
+  for (const auto& entry : names) list += (list.empty() ? "" : ", ") + entry.first;
+  return CLI::Validator(
+      [names, list](std::string& value) -> std::string {
+        auto it = names.find(value);
+        if (it == names.end()) return "'" + value + "' is not one of: " + list;
+        value = std::to_string(static_cast<long long>(it->second));  // what CLI then converts to T
+        return {};
+      },
+      "{" + list + "}");
+}
 
 // One line on stderr, "vkterrain: warning: ...".
 void warn(const std::string& message);

@@ -129,7 +129,7 @@ void register_fusion_commands(CommandGroups& groups) {
       ->check(CLI::Range(0.01, 0.9));
   fuse->add_option("--train-split", fo->config.split,
                    "run: the first patches of every stretch (default); terrain: of each terrain (sessions 1-2)")
-      ->transform(CLI::CheckedTransformer(
+      ->transform(choice(
           std::map<std::string, fusion::TrainSplit>{{"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
   fuse->add_flag("--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
                  "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
@@ -142,15 +142,15 @@ void register_fusion_commands(CommandGroups& groups) {
                  "fixed SVM C and gamma (--C, --gamma) instead of the cross-validated grid search");
   fuse->add_option("--platt", fo->config.grouped_platt,
                    "folds of the Platt sigmoids' cross-validation: libsvm (random rows, default) or stretch")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"libsvm", false}, {"stretch", true}}));
+      ->transform(choice(std::map<std::string, bool>{{"libsvm", false}, {"stretch", true}}));
   fuse->add_option("--mrf", fo->config.exact_mrf,
                    "minimiser of the chain MRF's energy: icm (001: ICM from x = y, default) or exact (Viterbi, for comparison)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
+      ->transform(choice(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
   fuse->add_option("--sensor-weights", fo->config.sensor_weights,
                    "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
                    "cross-validated score, default), probability (patch confidence only, rounds 1-3), "
                    "class-recall or class-precision (the log-odds weight per label given, from the CV confusion)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, fusion::FuseConfig::SensorWeights>{
+      ->transform(choice(std::map<std::string, fusion::FuseConfig::SensorWeights>{
           {"reliability", fusion::FuseConfig::SensorWeights::Reliability},
           {"probability", fusion::FuseConfig::SensorWeights::Probability},
           {"class-recall", fusion::FuseConfig::SensorWeights::ClassRecall},
