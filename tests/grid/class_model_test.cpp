@@ -168,8 +168,11 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
   EXPECT_NEAR(w_low, 1.0, 1e-6);   // weights sum to 1 within each count band
   EXPECT_NEAR(w_high, 1.0, 1e-6);
   apply_band_offsets(m, kObstacle, {-1.5f, 0.25f});
-  for (const auto& k : m.components)
-    if (k.cls == kObstacle) EXPECT_EQ(k.offset, k.count_to == 10.0f ? -1.5f : 0.25f);
+  for (const auto& k : m.components) {
+    if (k.cls == kObstacle) {
+      EXPECT_EQ(k.offset, k.count_to == 10.0f ? -1.5f : 0.25f);
+    }
+  }
   EXPECT_THROW(apply_band_offsets(m, kObstacle, {-1.0f}), std::invalid_argument);
   EXPECT_THROW(apply_band_offsets(m, kRough, {-1.0f, 0.0f}), std::invalid_argument);
   m.class_offset = {0.0f, 0.5f, -0.5f};
