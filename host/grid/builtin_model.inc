@@ -77,8 +77,8 @@ R"json(
     ]
   },
   "class_offset": {
-    "road": 0.0,
-    "rough": 0.0,
+    "road": 1.6486634016036987,
+    "rough": 0.21357296407222748,
     "obstacle": 0.0
   },
   "components": [

@@ -219,6 +219,14 @@ void ClassModel::save(const std::string& path) const {
 
 ClassModel ClassModel::builtin() { return from_json(kBuiltinModel, "built-in class model"); }
 
+void apply_drivable_prior(ClassModel& m) {
+  const double road = double(m.training_cells[kRoad]), rough = double(m.training_cells[kRough]);
+  if (!(road > 0 && rough > 0)) throw std::invalid_argument("the road/rough prior needs road and rough training cells");
+  m.class_offset[kRoad] = float(-std::log(road / (road + rough)));
+  m.class_offset[kRough] = float(-std::log(rough / (road + rough)));
+  m.version = kClassModelVersion;
+}
+
 void apply_band_offsets(ClassModel& m, int c, const std::vector<float>& off) {
   {
     // Components are stored count band by count band: the band index steps where count_from does.

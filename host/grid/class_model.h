@@ -92,6 +92,11 @@ ComponentSplit parse_component_split(const std::string& spec);  // throws std::i
 // Sets the offset of class cls's components per point-count band, in band order (the model's
 // components are stored band by band); throws std::invalid_argument when the numbers differ.
 void apply_band_offsets(ClassModel& m, int cls, const std::vector<float>& offsets);
+// The road/rough prior (MAP between the two drivable classes): class_offset[road] =
+// -log(n_road / (n_road + n_rough)), class_offset[rough] likewise, from training_cells; the
+// obstacle offset is left as it is (obstacles are scored cost-sensitively, not by frequency).
+// Throws std::invalid_argument when the model has no road or no rough training cells.
+void apply_drivable_prior(ClassModel& m);
 // "CLASS:V1,V2,..." -> the class id and the offsets; throws std::invalid_argument.
 std::pair<int, std::vector<float>> parse_band_offsets(const std::string& spec);
 // Components with fewer training cells than this are left out (their Gaussian would be noise).

@@ -163,7 +163,10 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
   co.max_points = std::max<size_t>(co.max_points, 200000);
   grid::ClassModel shared;
   if (!model && !o.model_per_scene) shared = train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
-  if (!model && !o.model_per_scene) apply_component_offsets(shared, o.component_offsets);
+  if (!model && !o.model_per_scene) {
+    apply_component_offsets(shared, o.component_offsets);
+    if (o.drivable_prior) grid::apply_drivable_prior(shared);
+  }
   grid::ClassModel given;
   if (model && o.class_offset) {
     given = *model;
@@ -177,6 +180,7 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
     if (!m) {
       own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
       apply_component_offsets(own, o.component_offsets);
+      if (o.drivable_prior) grid::apply_drivable_prior(own);
       m = &own;
     }
     grid::ClassModel with_offset;

@@ -52,6 +52,9 @@ struct QualityOptions {
   float range_noise_m = 0.02f;
   // When set: the class offsets (ClassModel::class_offset) of every model used, trained or given.
   std::optional<std::array<float, 3>> class_offset;
+  // Trained models get the road/rough prior (grid::apply_drivable_prior: MAP between the two
+  // drivable classes from their training frequencies; host/mrf/README.md "Road/rough prior").
+  bool drivable_prior = true;
   std::vector<grid::ComponentSplit> splits = mrf_model_splits();  // components of the trained models
   // Per class (road, rough, obstacle): one offset per point-count band of its components
   // (ClassModel::Component::offset) for the trained models; empty: 0.

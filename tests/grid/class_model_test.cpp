@@ -49,6 +49,27 @@ TEST(ClassModel, TrainsPerClassMeanAndStddev) {
   EXPECT_THROW(train_class_model(f, t, {"bogus"}), std::invalid_argument);
 }
 
+TEST(ClassModel, DrivablePriorFromTrainingShares) {
+  std::vector<CellFeatures> f;
+  std::vector<std::vector<uint8_t>> t;
+  make_training(f, t);
+  ClassModel m = train_class_model(f, t, {"height_std"});
+  m.training_cells = {100, 300, 7};
+  m.class_offset[kObstacle] = -1.5f;
+  apply_drivable_prior(m);
+  EXPECT_FLOAT_EQ(m.class_offset[kRoad], float(-std::log(0.25)));
+  EXPECT_FLOAT_EQ(m.class_offset[kRough], float(-std::log(0.75)));
+  EXPECT_EQ(m.class_offset[kObstacle], -1.5f);  // obstacles keep their cost-sensitive offset
+  EXPECT_EQ(m.version, kClassModelVersion);
+  m.training_cells[kRoad] = 0;
+  EXPECT_THROW(apply_drivable_prior(m), std::invalid_argument);
+  // The built-in model carries the prior of its own training cells.
+  ClassModel b = ClassModel::builtin();
+  const double road = double(b.training_cells[kRoad]), rough = double(b.training_cells[kRough]);
+  EXPECT_NEAR(b.class_offset[kRoad], -std::log(road / (road + rough)), 1e-5);
+  EXPECT_NEAR(b.class_offset[kRough], -std::log(rough / (road + rough)), 1e-5);
+}
+
 TEST(ClassModel, JsonRoundTripAndBuiltin) {
   std::vector<CellFeatures> f;
   std::vector<std::vector<uint8_t>> t;

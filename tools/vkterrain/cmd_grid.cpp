@@ -155,6 +155,7 @@ struct TrainArgs {
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
   std::vector<std::string> splits, band_offsets;  // CLASS:FEATURE:EDGES, CLASS:V1,V2,...
   std::vector<float> class_offset;                // road rough obstacle
+  bool drivable_prior = false;                    // road/rough offsets from the training shares
 };
 
 std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
@@ -199,6 +200,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     for (float v : a.class_offset)
       if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
   }
+  if (a.drivable_prior && !a.class_offset.empty()) throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
@@ -231,6 +233,13 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   if (!a.class_offset.empty()) {
     m.version = 2;
     m.class_offset = {a.class_offset[0], a.class_offset[1], a.class_offset[2]};
+  }
+  if (a.drivable_prior) {
+    try {
+      grid::apply_drivable_prior(m);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
   }
   m.save(a.out);
   if (!o.json) {
@@ -312,6 +321,8 @@ void register_grid_commands(CommandGroups& groups) {
                 "components: CLASS:count:E1,E2 (point-count bands) or CLASS:FEATURE:E1,... (a mixture), repeatable");
   t->add_option("--band-offset", train.band_offsets, "CLASS:V1,V2,...: energy added to the class's components per point-count band");
   t->add_option("--class-offset", train.class_offset, "energy added to Ef per class (road rough obstacle)")->expected(3);
+  t->add_flag("--drivable-prior", train.drivable_prior,
+              "road and rough class offsets from their training shares (-log), a MAP prior between the drivable classes");
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }

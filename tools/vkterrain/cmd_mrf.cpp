@@ -214,6 +214,7 @@ struct QualityArgs {
   std::string model;
   std::vector<std::string> features;
   std::vector<float> class_offset;
+  bool no_drivable_prior = false;
   std::vector<std::string> splits, component_offsets;
 };
 
@@ -258,6 +259,8 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
       if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
     o.class_offset = std::array<float, 3>{a.class_offset[0], a.class_offset[1], a.class_offset[2]};
   }
+  // --class-offset sets the offsets itself; the plain model has none
+  o.drivable_prior = !a.no_drivable_prior && !o.class_offset && !a.plain_model;
   if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
   if (!(a.noise >= 0 && a.noise < 1)) throw std::runtime_error("--noise must be in [0, 1) m");
   try {
@@ -349,6 +352,8 @@ void register_mrf_commands(CommandGroups& groups) {
   q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features and height_above_ground)");
   q->add_flag("--no-min-count", qa.no_min_count, "let every feature score sparse cells (no minimum-count rule)");
   q->add_flag("--one-sided-obstacle", qa.one_sided, "obstacle energy terms penalise only values below the obstacle mean");
+  q->add_flag("--no-drivable-prior", qa.no_drivable_prior,
+              "trained models without the road/rough prior (class offsets -log of each drivable class's training share)");
   q->add_option("--class-offset", qa.class_offset, "energy added to Ef per class (road rough obstacle) of every model used")
       ->expected(3);
   q->add_option("--split", qa.splits,
