@@ -99,8 +99,10 @@ BufferBase::BufferBase(Context& context, size_t bytes) : context_(&context), byt
   }
   // Round up to 4 bytes: vkCmdFillBuffer and storage-buffer access work in 32-bit words.
   size_t alloc = (bytes + 3) & ~size_t(3);
+  // Indirect: a buffer a kernel writes may hold the workgroup counts of a later dispatch
+  // (CommandList::dispatch_indirect).
   VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-                             VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+                             VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   RawBuffer r;
   if (context.use_staging()) {
     r = allocate(context, alloc, usage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, 0);

@@ -85,15 +85,36 @@ void CommandList::record_dispatch(Kernel& kernel, std::initializer_list<const Bu
   ++dispatches_;
 }
 
+void CommandList::record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                                           const void* push, uint32_t push_bytes, const BufferBase& counts,
+                                           size_t offset_bytes) {
+  if (push_bytes != kernel.push_constant_bytes()) {
+    throw VulkanError(kernel.name() + ": shader expects " + std::to_string(kernel.push_constant_bytes()) +
+                      " push-constant bytes, the caller gave " + std::to_string(push_bytes));
+  }
+  if (offset_bytes % 4 != 0 || offset_bytes + 12 > counts.bytes()) {
+    throw VulkanError(kernel.name() + ": indirect workgroup counts at byte " + std::to_string(offset_bytes) +
+                      " do not fit a " + std::to_string(counts.bytes()) + "-byte buffer on a 4-byte boundary");
+  }
+  VkDescriptorSet set = kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
+  before_command();
+  vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &set, 0, nullptr);
+  if (push_bytes) vkCmdPushConstants(cmd_, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  vkCmdDispatchIndirect(cmd_, counts.handle(), offset_bytes);
+  ++dispatches_;
+}
+
 void CommandList::concurrent() { skip_barrier_ = true; }
 
 void CommandList::barrier() {
   VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
-                    VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                    VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
   VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
-  vkCmdPipelineBarrier(cmd_, stages, stages, 0, 1, &b, 0, nullptr, 0, nullptr);
+  // The indirect stage too: a dispatch_indirect reads its counts there, before its shader runs.
+  vkCmdPipelineBarrier(cmd_, stages, stages | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
   pending_writes_ = false;
 }
 

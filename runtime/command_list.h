@@ -56,6 +56,17 @@ class CommandList {
     record_dispatch(kernel, buffers, &push, sizeof(Push), groups);
   }
 
+  // Dispatches the workgroup counts x, y, z (uint32 each) found at `offset_bytes` of `counts`
+  // when the command runs: an earlier dispatch of the list may write them (0 workgroups: the
+  // dispatch does nothing). The barrier before it covers that read. The counts must be within
+  // the device's limits (not checked: they are not known when recording).
+  template <class Push>
+  void dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const Push& push,
+                         const BufferBase& counts, size_t offset_bytes) {
+    check_push<Push>();
+    record_dispatch_indirect(kernel, buffers, &push, sizeof(Push), counts, offset_bytes);
+  }
+
   void concurrent();  // the next dispatch is independent of the previous: no barrier before it
   void barrier();     // compute/transfer writes -> compute/transfer reads and writes
   void copy(const BufferBase& src, BufferBase& dst);
@@ -84,6 +95,8 @@ class CommandList {
   }
   void record_dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
                        const void* push, uint32_t push_bytes, Extent groups);
+  void record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const void* push,
+                                uint32_t push_bytes, const BufferBase& counts, size_t offset_bytes);
   void before_command();
   void collect_timestamps();
 

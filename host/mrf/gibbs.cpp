@@ -229,6 +229,7 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
       counts_(ctx, std::max<size_t>(1, temperatures_.size())),
       scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
       packed_(ctx, uses_packed(options, kernel) ? size_t(rows) * pitch_for(cols) : 1),
+      stop_args_(ctx, skips_stopped_sweeps() ? std::max<size_t>(1, temperatures_.size()) * 12 : 1),
       kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel), constants_for(options, kernel, cols)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
   if (uses_packed(options, kernel)) {
@@ -242,6 +243,33 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
     pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
     unpack_ = std::make_unique<Kernel>(ctx, "gibbs_unpack", std::array<uint32_t, 3>{8, 8, 1});
   }
+  if (skips_stopped_sweeps()) {
+    stop_args_kernel_ = std::make_unique<Kernel>(ctx, "gibbs_stop_args", std::array<uint32_t, 3>{1, 1, 1});
+    // Sweep 0 always runs in full; the counts of the later sweeps are written by the list.
+    std::vector<uint32_t> args(stop_args_.size(), 0);
+    for (int d = 0; d < int(sweep_dispatches().size()); ++d) {
+      Extent g = sweep_dispatches()[size_t(d)].kernel->groups_for(sweep_dispatches()[size_t(d)].elements);
+      args[size_t(d) * 3] = g.x;
+      args[size_t(d) * 3 + 1] = g.y;
+      args[size_t(d) * 3 + 2] = 1;
+    }
+    stop_args_.upload(args);
+  }
+}
+
+std::vector<GibbsPass::SweepDispatch> GibbsPass::sweep_dispatches() {
+  const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
+  std::vector<SweepDispatch> d;
+  if (options_.update == Update::Synchronous || which_ == GibbsKernel::Naive) {
+    for (int c = 0; c < options_.colours(); ++c) d.push_back({&kernel_, {cols, rows}});
+    return d;
+  }
+  for (int c = 0; c < options_.colours(); ++c) {
+    uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
+    Kernel* k = colour_kernels_.empty() ? &kernel_ : colour_kernels_[size_t(c)].get();
+    d.push_back({k, {blocks_per_row(cols_) * colour_rows}});
+  }
+  return d;
 }
 
 void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels) {
@@ -256,26 +284,40 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   }
   GibbsPush push{uint32_t(rows_), uint32_t(cols_), 0, 0, options_.seed, options_.stream,
                  options_.eight() ? 1u : 0u, stop_threshold_, options_.alpha, 0.0f};
-  const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
-  const uint32_t blocks = blocks_per_row(cols_);
+  const std::vector<SweepDispatch> dispatches = sweep_dispatches();
+  GibbsStopArgsPush args{0, stop_threshold_, uint32_t(dispatches.size()), 0, {}, {}};
+  for (size_t d = 0; d < dispatches.size(); ++d) {
+    Extent g = dispatches[d].kernel->groups_for(dispatches[d].elements);
+    args.groups_x[d] = g.x;
+    args.groups_y[d] = g.y;
+  }
   for (size_t s = 0; s < temperatures_.size(); ++s) {
     push.sweep = uint32_t(s);
     push.inv_t = float(1.0 / double(temperatures_[s]));
-    if (options_.update == Update::Synchronous) {
-      Buffer<uint32_t>& in = (s & 1) ? scratch_ : labels;
-      Buffer<uint32_t>& out = (s & 1) ? labels : scratch_;
-      push.colour = 4;
-      list.dispatch(kernel_, {&ef, &in, &out, &counts_}, push, {cols, rows});
-      continue;
+    const bool indirect = skips_stopped_sweeps() && s > 0;
+    if (indirect) {
+      args.sweep = uint32_t(s);
+      list.dispatch(*stop_args_kernel_, {&counts_, &stop_args_}, args, {1});
     }
-    for (int c = 0; c < options_.colours(); ++c) {
-      push.colour = uint32_t(c);
-      if (which_ == GibbsKernel::Naive) {
-        list.dispatch(kernel_, {&ef, &labels, &counts_}, push, {cols, rows});
+    // Dispatch d of sweep s, directly or with the counts gibbs_stop_args wrote.
+    auto issue = [&](size_t d, std::initializer_list<const BufferBase*> buffers) {
+      push.colour = options_.update == Update::Synchronous ? 4u : uint32_t(d);
+      Kernel& k = *dispatches[d].kernel;
+      if (indirect) {
+        list.dispatch_indirect(k, buffers, push, stop_args_, (s * 4 + d) * 12);
       } else {
-        uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
-        Kernel& k = colour_kernels_.empty() ? kernel_ : *colour_kernels_[size_t(c)];
-        list.dispatch(k, {&ef, &packed_, &counts_}, push, {blocks * colour_rows});
+        list.dispatch(k, buffers, push, dispatches[d].elements);
+      }
+    };
+    for (size_t d = 0; d < dispatches.size(); ++d) {
+      if (options_.update == Update::Synchronous) {
+        Buffer<uint32_t>& in = (s & 1) ? scratch_ : labels;
+        Buffer<uint32_t>& out = (s & 1) ? labels : scratch_;
+        issue(d, {&ef, &in, &out, &counts_});
+      } else if (which_ == GibbsKernel::Naive) {
+        issue(d, {&ef, &labels, &counts_});
+      } else {
+        issue(d, {&ef, &packed_, &counts_});
       }
     }
   }

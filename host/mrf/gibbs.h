@@ -85,11 +85,20 @@ struct GibbsPackPush {
 };
 static_assert(sizeof(GibbsPackPush) == 16);
 
+// Push constants of shaders/gibbs_stop_args.comp.
+struct GibbsStopArgsPush {
+  uint32_t sweep, stop_threshold, dispatches, pad;
+  uint32_t groups_x[4], groups_y[4];
+};
+static_assert(sizeof(GibbsStopArgsPush) == 48);
+
 enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf baseline)
 
 // The Vulkan pass. record() puts the whole schedule into `list` (one dispatch per colour per
 // sweep, barriers between them, the change counters cleared first); the labels are updated in
-// place. Buffers and pipelines are created by the constructor only.
+// place. With the early stop, sweeps 1, 2, ... are indirect dispatches whose workgroup counts
+// gibbs_stop_args writes from the previous sweep's changes (0 once stopped), so the stopped
+// chromatic sweeps cost no shader work (a stopped synchronous sweep copies its input). Buffers and pipelines are created by the constructor only.
 class GibbsPass {
  public:
   GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
@@ -99,6 +108,15 @@ class GibbsPass {
   int planned_sweeps() const { return int(temperatures_.size()); }
 
  private:
+  struct SweepDispatch {  // one of a sweep's dispatches (one per colour; 1 when synchronous)
+    Kernel* kernel;
+    Extent elements;
+  };
+  std::vector<SweepDispatch> sweep_dispatches();
+  // Early stop with the chromatic update: sweeps after the stop are indirect dispatches of 0
+  // workgroups. (A stopped synchronous sweep must still copy its input to its output.)
+  bool skips_stopped_sweeps() const { return stop_threshold_ > 0 && options_.update == Update::Chromatic; }
+
   int rows_, cols_;
   MrfOptions options_;
   GibbsKernel which_;
@@ -107,6 +125,8 @@ class GibbsPass {
   Buffer<uint32_t> counts_;
   Buffer<uint32_t> scratch_;  // the synchronous variant's second label buffer
   Buffer<uint32_t> packed_;   // the fast chromatic kernel's byte labels (4 per word)
+  Buffer<uint32_t> stop_args_;  // with the early stop: x, y, z of each dispatch, 4 per sweep
+  std::unique_ptr<Kernel> stop_args_kernel_;
   Kernel kernel_;
   std::vector<std::unique_ptr<Kernel>> colour_kernels_;  // fast 8-neighbourhood: one per colour
   std::unique_ptr<Kernel> pack_, unpack_;

@@ -60,6 +60,39 @@ TEST_F(CommandListTest, RejectsWrongPushConstantSize) {
   list.end();
 }
 
+// A dispatch whose workgroup counts are read from a buffer when it runs: the counts are changed
+// between two runs of the same recording, and a count of 0 does nothing.
+TEST_F(CommandListTest, IndirectDispatchReadsItsCountsWhenItRuns) {
+  struct SaxpyPush {
+    uint32_t n;
+    float a;
+  };
+  const uint32_t n = 1000;
+  std::vector<float> x(n, 1.0f);
+  Buffer<float> xb(ctx(), std::span<const float>(x)), yb(ctx(), n);
+  Buffer<uint32_t> counts(ctx(), std::vector<uint32_t>{8, 1, 1, 0, 1, 1});  // 8 x 128 >= 1000; none
+  Kernel k(ctx(), "saxpy", {128, 1, 1});
+  CommandList list(ctx());
+  list.begin();
+  list.fill(yb, 0);
+  list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 2.0f}, counts, 0);   // y = 2
+  list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 5.0f}, counts, 12);  // 0 groups: y stays 2
+  list.end();
+  list.run();
+  EXPECT_EQ(yb.download(), std::vector<float>(n, 2.0f));
+  counts.upload(std::vector<uint32_t>{4, 1, 1, 8, 1, 1});  // the first half, then every element
+  list.run();
+  auto y = yb.download();
+  EXPECT_EQ(y[0], 7.0f);
+  EXPECT_EQ(y[511], 7.0f);
+  EXPECT_EQ(y[512], 5.0f);
+  EXPECT_EQ(y[n - 1], 5.0f);
+  list.begin();
+  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 16), VulkanError);  // past the end
+  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 2), VulkanError);   // unaligned
+  list.end();
+}
+
 TEST_F(CommandListTest, ReflectsTheShaderInterface) {
   Kernel k(ctx(), "saxpy", {128, 1, 1});
   EXPECT_EQ(k.buffer_count(), 2u);
