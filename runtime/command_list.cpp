@@ -69,40 +69,41 @@ void CommandList::before_command() {
   pending_writes_ = true;
 }
 
-void CommandList::record_dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
-                                  const void* push, uint32_t push_bytes, Extent groups) {
+VkDescriptorSet CommandList::checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                                         uint32_t push_bytes) {
   if (push_bytes != kernel.push_constant_bytes()) {
     throw VulkanError(kernel.name() + ": shader expects " + std::to_string(kernel.push_constant_bytes()) +
                       " push-constant bytes, the caller gave " + std::to_string(push_bytes));
   }
-  VkDescriptorSet set = kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
-  if (groups.x == 0 || groups.y == 0 || groups.z == 0) return;  // nothing to do, no barrier
+  return kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
+}
+
+void CommandList::bind(Kernel& kernel, VkDescriptorSet set, const void* push, uint32_t push_bytes) {
   before_command();
   vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
   vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &set, 0, nullptr);
   if (push_bytes) vkCmdPushConstants(cmd_, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
-  vkCmdDispatch(cmd_, groups.x, groups.y, groups.z);
   ++dispatches_;
+}
+
+void CommandList::record_dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                                  const void* push, uint32_t push_bytes, Extent groups) {
+  VkDescriptorSet set = checked_set(kernel, buffers, push_bytes);
+  if (groups.x == 0 || groups.y == 0 || groups.z == 0) return;  // nothing to do, no barrier
+  bind(kernel, set, push, push_bytes);
+  vkCmdDispatch(cmd_, groups.x, groups.y, groups.z);
 }
 
 void CommandList::record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
                                            const void* push, uint32_t push_bytes, const BufferBase& counts,
                                            size_t offset_bytes) {
-  if (push_bytes != kernel.push_constant_bytes()) {
-    throw VulkanError(kernel.name() + ": shader expects " + std::to_string(kernel.push_constant_bytes()) +
-                      " push-constant bytes, the caller gave " + std::to_string(push_bytes));
-  }
+  VkDescriptorSet set = checked_set(kernel, buffers, push_bytes);
   if (offset_bytes % 4 != 0 || offset_bytes + 12 > counts.bytes()) {
     throw VulkanError(kernel.name() + ": indirect workgroup counts at byte " + std::to_string(offset_bytes) +
                       " do not fit a " + std::to_string(counts.bytes()) + "-byte buffer on a 4-byte boundary");
   }
-  VkDescriptorSet set = kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
-  before_command();
-  vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
-  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &set, 0, nullptr);
-  if (push_bytes) vkCmdPushConstants(cmd_, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  bind(kernel, set, push, push_bytes);
   vkCmdDispatchIndirect(cmd_, counts.handle(), offset_bytes);
-  ++dispatches_;
 }
 
 void CommandList::concurrent() { skip_barrier_ = true; }

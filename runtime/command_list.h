@@ -97,6 +97,10 @@ class CommandList {
                        const void* push, uint32_t push_bytes, Extent groups);
   void record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const void* push,
                                 uint32_t push_bytes, const BufferBase& counts, size_t offset_bytes);
+  // The kernel's descriptor set for `buffers`, after checking the push-constant size.
+  VkDescriptorSet checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, uint32_t push_bytes);
+  // Barrier if needed, then pipeline, set and push constants of the next dispatch.
+  void bind(Kernel& kernel, VkDescriptorSet set, const void* push, uint32_t push_bytes);
   void before_command();
   void collect_timestamps();
 

@@ -243,17 +243,9 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
     pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
     unpack_ = std::make_unique<Kernel>(ctx, "gibbs_unpack", std::array<uint32_t, 3>{8, 8, 1});
   }
+  // Sweep 0 is dispatched directly; the counts of the later sweeps are written by the list itself.
   if (skips_stopped_sweeps()) {
     stop_args_kernel_ = std::make_unique<Kernel>(ctx, "gibbs_stop_args", std::array<uint32_t, 3>{1, 1, 1});
-    // Sweep 0 always runs in full; the counts of the later sweeps are written by the list.
-    std::vector<uint32_t> args(stop_args_.size(), 0);
-    for (int d = 0; d < int(sweep_dispatches().size()); ++d) {
-      Extent g = sweep_dispatches()[size_t(d)].kernel->groups_for(sweep_dispatches()[size_t(d)].elements);
-      args[size_t(d) * 3] = g.x;
-      args[size_t(d) * 3 + 1] = g.y;
-      args[size_t(d) * 3 + 2] = 1;
-    }
-    stop_args_.upload(args);
   }
 }
 
@@ -261,13 +253,14 @@ std::vector<GibbsPass::SweepDispatch> GibbsPass::sweep_dispatches() {
   const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
   std::vector<SweepDispatch> d;
   if (options_.update == Update::Synchronous || which_ == GibbsKernel::Naive) {
-    for (int c = 0; c < options_.colours(); ++c) d.push_back({&kernel_, {cols, rows}});
+    for (int c = 0; c < options_.colours(); ++c) d.push_back({&kernel_, {cols, rows}, kernel_.groups_for({cols, rows})});
     return d;
   }
   for (int c = 0; c < options_.colours(); ++c) {
     uint32_t colour_rows = options_.eight() ? (rows - uint32_t(c >> 1) + 1) / 2 : rows;
     Kernel* k = colour_kernels_.empty() ? &kernel_ : colour_kernels_[size_t(c)].get();
-    d.push_back({k, {blocks_per_row(cols_) * colour_rows}});
+    Extent elements{blocks_per_row(cols_) * colour_rows};
+    d.push_back({k, elements, k->groups_for(elements)});
   }
   return d;
 }
@@ -287,9 +280,8 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   const std::vector<SweepDispatch> dispatches = sweep_dispatches();
   GibbsStopArgsPush args{0, stop_threshold_, uint32_t(dispatches.size()), 0, {}, {}};
   for (size_t d = 0; d < dispatches.size(); ++d) {
-    Extent g = dispatches[d].kernel->groups_for(dispatches[d].elements);
-    args.groups_x[d] = g.x;
-    args.groups_y[d] = g.y;
+    args.groups_x[d] = dispatches[d].groups.x;
+    args.groups_y[d] = dispatches[d].groups.y;
   }
   for (size_t s = 0; s < temperatures_.size(); ++s) {
     push.sweep = uint32_t(s);

@@ -110,7 +110,7 @@ class GibbsPass {
  private:
   struct SweepDispatch {  // one of a sweep's dispatches (one per colour; 1 when synchronous)
     Kernel* kernel;
-    Extent elements;
+    Extent elements, groups;  // invocations, and the workgroups covering them
   };
   std::vector<SweepDispatch> sweep_dispatches();
   // Early stop with the chromatic update: sweeps after the stop are indirect dispatches of 0

@@ -104,6 +104,41 @@ TEST(GibbsCpu, RejectsBadInput) {
   EXPECT_THROW(gibbs_cpu(field, labels, o), std::invalid_argument);
 }
 
+// gibbs_stop_args against the rule it implements (the CPU schedule's early stop): sweep s's
+// dispatches get their full workgroup counts while counts[s - 1] >= the threshold, else 0 in x.
+class GibbsStopArgsTest : public vkt::test::VulkanTest {};
+
+TEST_F(GibbsStopArgsTest, WritesFullCountsUntilTheStopThenZero) {
+  const std::vector<uint32_t> changes = {500, 120, 99, 0, 300};  // cells changed per sweep
+  const uint32_t threshold = 100;
+  Buffer<uint32_t> counts(ctx(), changes), args(ctx(), changes.size() * 12);
+  args.fill_bytes(0xff);
+  Kernel k(ctx(), "gibbs_stop_args", {1, 1, 1});
+  GibbsStopArgsPush push{0, threshold, 3, 0, {7, 8, 9, 0}, {2, 3, 4, 0}};
+  CommandList list(ctx());
+  list.begin();
+  for (uint32_t s = 1; s < changes.size(); ++s) {
+    push.sweep = s;
+    list.dispatch(k, {&counts, &args}, push, {1});
+  }
+  list.end();
+  list.run();
+  auto got = args.download();
+  for (uint32_t s = 1; s < changes.size(); ++s) {
+    const bool stopped = changes[s - 1] < threshold;
+    for (uint32_t d = 0; d < 4; ++d) {
+      const size_t at = (s * 4 + d) * 3;
+      if (d == 3) {  // not one of the sweep's 3 dispatches: left alone
+        EXPECT_EQ(got[at], 0xffffffffu) << s;
+        continue;
+      }
+      EXPECT_EQ(got[at], stopped ? 0u : push.groups_x[d]) << "sweep " << s << " dispatch " << d;
+      EXPECT_EQ(got[at + 1], push.groups_y[d]);
+      EXPECT_EQ(got[at + 2], 1u);
+    }
+  }
+}
+
 using Case = std::tuple<std::pair<int, int>, Neighbourhood, Update, GibbsKernel, double>;
 class GibbsVulkanTest : public vkt::test::VulkanTest, public ::testing::WithParamInterface<Case> {};
 
