@@ -34,7 +34,8 @@ using namespace vkt::classify;
 double process_cpu_ms() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+         (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
 }
 
 // Times the loop body and reports the process CPU time per iteration as a counter.
@@ -93,7 +94,8 @@ void check_pnn(benchmark::State& state, const PnnPrediction& got, bool must_pass
     err = std::max(err, double(std::fabs(got.posteriors[i] - ref.posteriors[i])));
   state.counters["max_posterior_err"] = err;
   // The expansion form is timed for comparison and its error reported, not required to pass.
-  if (must_pass && !(err < 1e-5)) state.SkipWithError("PNN posteriors differ from the CPU reference");
+  if (must_pass && !(err < 1e-5))
+    state.SkipWithError("PNN posteriors differ from the CPU reference");
 }
 
 void BM_PnnVulkan(benchmark::State& state) {
@@ -103,7 +105,8 @@ void BM_PnnVulkan(benchmark::State& state) {
   KernelDistancePass pass(ctx, KernelMode::LogSum, c.model.refs, DistanceForm(state.range(0)));
   KernelRefsGpu refs(ctx, c.model.refs);
   auto scale = pnn_scale(c.model.groups, c.model.sigma);
-  vkt::Buffer<float> q(ctx, std::span<const float>(c.queries)), s(ctx, std::span<const float>(scale));
+  vkt::Buffer<float> q(ctx, std::span<const float>(c.queries)),
+      s(ctx, std::span<const float>(scale));
   vkt::Buffer<float> out(ctx, size_t(n) * c.model.classes());
   out.fill_bytes(0xff);
   vkt::CommandList list(ctx);
@@ -112,7 +115,8 @@ void BM_PnnVulkan(benchmark::State& state) {
   list.end();
   list.run();
   auto f = out.download();
-  check_pnn(state, pnn_from_log_sums(c.model, std::vector<double>(f.begin(), f.end())), state.range(0) == 0);
+  check_pnn(state, pnn_from_log_sums(c.model, std::vector<double>(f.begin(), f.end())),
+            state.range(0) == 0);
   timed_loop(state, [&] { list.run(); });
   state.SetLabel(ctx.info().name);
 }
@@ -158,10 +162,12 @@ void BM_SvmVulkan(benchmark::State& state) {
   SvmPrediction got = svm_predict_vulkan(ctx, c.model, c.queries);
   double dec = 0, prob = 0;
   size_t same = 0;
-  for (size_t i = 0; i < got.decision.size(); ++i) dec = std::max(dec, std::fabs(got.decision[i] - c.libsvm.decision[i]));
+  for (size_t i = 0; i < got.decision.size(); ++i)
+    dec = std::max(dec, std::fabs(got.decision[i] - c.libsvm.decision[i]));
   for (size_t i = 0; i < got.probabilities.size(); ++i)
     prob = std::max(prob, std::fabs(got.probabilities[i] - c.libsvm.probabilities[i]));
-  for (size_t i = 0; i < got.probability_labels.size(); ++i) same += got.probability_labels[i] == c.libsvm.probability_labels[i];
+  for (size_t i = 0; i < got.probability_labels.size(); ++i)
+    same += got.probability_labels[i] == c.libsvm.probability_labels[i];
   state.counters["support_vectors"] = c.model.support_vectors();
   state.counters["max_decision_err"] = dec;
   state.counters["max_prob_err"] = prob;
@@ -169,7 +175,8 @@ void BM_SvmVulkan(benchmark::State& state) {
   if (!(dec < 1e-4 && prob < 1e-4)) state.SkipWithError("SVM differs from libsvm");
   SvmPredictor predictor(ctx, c.model);
   SvmPrediction again = predictor.predict(c.queries);
-  if (again.probabilities != got.probabilities) state.SkipWithError("the resident predictor differs");
+  if (again.probabilities != got.probabilities)
+    state.SkipWithError("the resident predictor differs");
   timed_loop(state, [&] { benchmark::DoNotOptimize(predictor.predict(c.queries)); });
   state.SetLabel(ctx.info().name);
 }
@@ -182,13 +189,15 @@ void BM_SvmLibsvm(benchmark::State& state) {
   const size_t n = c.queries.size() / D;
   std::vector<svm_node> nodes(n * (D + 1));
   for (size_t i = 0; i < n; ++i) {
-    for (uint32_t d = 0; d < D; ++d) nodes[i * (D + 1) + d] = {int(d + 1), double(c.queries[i * D + d])};
+    for (uint32_t d = 0; d < D; ++d)
+      nodes[i * (D + 1) + d] = {int(d + 1), double(c.queries[i * D + d])};
     nodes[i * (D + 1) + D] = {-1, 0.0};
   }
   std::vector<double> prob(c.model.classes());
   timed_loop(state, [&] {
     for (size_t i = 0; i < n; ++i)
-      benchmark::DoNotOptimize(svm_predict_probability(c.model.raw(), &nodes[i * (D + 1)], prob.data()));
+      benchmark::DoNotOptimize(
+          svm_predict_probability(c.model.raw(), &nodes[i * (D + 1)], prob.data()));
   });
   state.counters["support_vectors"] = c.model.support_vectors();
 }

@@ -54,7 +54,8 @@ const PatchData& patch() {
     d.down.assign(down.begin(), down.begin() + kDownScans * kLateral);
     d.fwd.assign(fwd.begin(), fwd.begin() + kFwdScans * kLateral);
     d.road.resize(kProfile);
-    for (size_t i = 0; i < kProfile; ++i) d.road[i] = float(1e-3 * std::sin(0.05 * i) + 1e-4 * log.accel[i]);
+    for (size_t i = 0; i < kProfile; ++i)
+      d.road[i] = float(1e-3 * std::sin(0.05 * i) + 1e-4 * log.accel[i]);
     std::vector<uint8_t> px(log.camera.begin(), log.camera.begin() + kFrames * 64 * 64);
     d.frames = texture::quantize_u8(px, kFrames, 64, 64, 16);
     return d;
@@ -64,7 +65,8 @@ const PatchData& patch() {
 
 texture::GlcmOptions glcm_options() { return fusion::camera_glcm_options(); }
 
-std::unique_ptr<spectral::SpectrumPlan> plan(size_t count, size_t length, double dx, const char* grid) {
+std::unique_ptr<spectral::SpectrumPlan> plan(size_t count, size_t length, double dx,
+                                             const char* grid) {
   spectral::SpectrumPlan::Config c;
   c.count = count;
   c.length = length;
@@ -107,24 +109,32 @@ void BM_PatchOneShotSvm(benchmark::State& state) {
   auto road = plan(1, kProfile, 4.0 / kProfile, "0:150:0.5");
   auto down = plan(kDownScans, kLateral, 1.3 / kLateral, "0:35:0.1");
   auto fwd = plan(kFwdScans, kLateral, 1.3 / kLateral, "0:35:0.1");
-  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(), texture::paper_conventions());
+  texture::GlcmVulkan glcm(ctx(), kFrames, 64, 64, 16, glcm_options(),
+                           texture::paper_conventions());
   std::vector<float> road_out(300), down_out(kDownScans * 350), fwd_out(kFwdScans * 350);
 
   // Check against the CPU references once.
   spectral::SpectrumOptions o;
   o.dx = 1.3 / kLateral;
   down->run(d.down, down_out);
-  check(down_out, spectral::bin_spectrum_cpu(spectral::spectrum_cpu(d.down, kLateral, o), kLateral, o.dx,
-                                             spectral::BinGrid::parse("0:35:0.1")), "lateral PSD");
+  check(down_out,
+        spectral::bin_spectrum_cpu(spectral::spectrum_cpu(d.down, kLateral, o), kLateral, o.dx,
+                                   spectral::BinGrid::parse("0:35:0.1")),
+        "lateral PSD");
   o.dx = 4.0 / kProfile;
   road->run(d.road, road_out);
-  check(road_out, spectral::bin_spectrum_cpu(spectral::spectrum_cpu(d.road, kProfile, o), kProfile, o.dx,
-                                             spectral::BinGrid::parse("0:150:0.5")), "road PSD");
+  check(road_out,
+        spectral::bin_spectrum_cpu(spectral::spectrum_cpu(d.road, kProfile, o), kProfile, o.dx,
+                                   spectral::BinGrid::parse("0:150:0.5")),
+        "road PSD");
   std::vector<float> feats = glcm.run(d.frames);
-  check(feats, texture::features_cpu(texture::glcm_cpu(d.frames, glcm_options()), 16, texture::paper_conventions()),
+  check(feats,
+        texture::features_cpu(texture::glcm_cpu(d.frames, glcm_options()), 16,
+                              texture::paper_conventions()),
         "GLCM features");
 
-  static classify::SvmModel acc_m = model_of(28, 1), cam_m = model_of(75, 2), lrf_m = model_of(350, 3);
+  static classify::SvmModel acc_m = model_of(28, 1), cam_m = model_of(75, 2),
+                            lrf_m = model_of(350, 3);
   std::vector<float> acc_x(28, 0.5f), cam_x(kFrames * 75, 0.5f), lrf_x(350, 0.5f);
   for (auto _ : state) {
     road->run(d.road, road_out);
@@ -135,7 +145,8 @@ void BM_PatchOneShotSvm(benchmark::State& state) {
     auto pc = classify::svm_predict_vulkan(ctx(), cam_m, cam_x);
     auto p1 = classify::svm_predict_vulkan(ctx(), lrf_m, lrf_x);
     auto p2 = classify::svm_predict_vulkan(ctx(), lrf_m, lrf_x);
-    std::vector<int32_t> patch_of(kFrames, 0), labels(pc.probability_labels.begin(), pc.probability_labels.end());
+    std::vector<int32_t> patch_of(kFrames, 0),
+        labels(pc.probability_labels.begin(), pc.probability_labels.end());
     std::vector<float> probs(pc.probabilities.begin(), pc.probabilities.end());
     auto vote = fusion::majority_vote(patch_of, labels, probs, 1, 4);
     benchmark::DoNotOptimize(vote);
@@ -166,7 +177,8 @@ Trained make_trained(bool search) {
     if (!search) {
       fc.svm_search = false;
       fc.split = fusion::TrainSplit::Terrain;
-      fc.sensor_weights = fusion::FuseConfig::SensorWeights::Probability;  // no CV score without the search
+      fc.sensor_weights =
+          fusion::FuseConfig::SensorWeights::Probability;  // no CV score without the search
     }
     t.result = fusion::run_fusion(t.log, fc, nullptr);
     const auto& l = t.log;
@@ -186,7 +198,9 @@ const Trained& trained(bool search = true) {
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  return v.empty()      ? 0.0
+         : v.size() % 2 ? v[v.size() / 2]
+                        : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
 // "After": the whole per-patch path resident (fusion::PatchClassifier): features of the four
@@ -198,14 +212,15 @@ void BM_PatchResident(benchmark::State& state) {
   const Trained& t = trained(state.range(1) == 1);
   bool gpu = state.range(0) == 1;
   fusion::FeatureConfig fcfg;
-  fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
+  fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log.down_geo,
+                             t.log.fwd_geo);
   if (gpu) {  // the device path agrees with the CPU reference on this patch
     fusion::PatchClassifier ref(nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
     auto a = pc.classify(t.input), b = ref.classify(t.input);
     for (int s = 0; s < fusion::kSensorCount; ++s)
       if (a.label[s] != b.label[s] || std::fabs(a.confidence[s] - b.confidence[s]) > 1e-3f) {
-        std::fprintf(stderr, "bench_fusion: sensor %d: device label %d (%.4f) != CPU %d (%.4f)\n", s, a.label[s],
-                     a.confidence[s], b.label[s], b.confidence[s]);
+        std::fprintf(stderr, "bench_fusion: sensor %d: device label %d (%.4f) != CPU %d (%.4f)\n",
+                     s, a.label[s], a.confidence[s], b.label[s], b.confidence[s]);
         std::exit(1);
       }
   }
@@ -224,8 +239,10 @@ void BM_PatchResident(benchmark::State& state) {
   state.counters["max_ms"] = *std::max_element(total.begin(), total.end());
   std::vector<double> sorted = total;
   std::sort(sorted.begin(), sorted.end());
-  state.counters["p99_ms"] = sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
-  state.counters["over_200ms"] = double(std::count_if(total.begin(), total.end(), [](double v) { return v > 200.0; }));
+  state.counters["p99_ms"] =
+      sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
+  state.counters["over_200ms"] =
+      double(std::count_if(total.begin(), total.end(), [](double v) { return v > 200.0; }));
   const char* key[] = {"acc", "cam", "lrf1", "lrf2"};
   for (int s = 0; s < 4; ++s) {
     state.counters[std::string(key[s]) + "_feat_ms"] = median(feat[s]);
@@ -233,7 +250,9 @@ void BM_PatchResident(benchmark::State& state) {
   }
   state.counters["fusion_ms"] = median(fus);
   state.counters["patches"] = double(total.size());
-  for (int s = 0; s < 4; ++s) state.counters[std::string(key[s]) + "_svs"] = double((*t.result.models)[s].svm.support_vectors());
+  for (int s = 0; s < 4; ++s)
+    state.counters[std::string(key[s]) + "_svs"] =
+        double((*t.result.models)[s].svm.support_vectors());
 }
 
 void BM_ChainMrf300Patches(benchmark::State& state) {

@@ -58,10 +58,12 @@ vkt::Context& context() {
 
 void check_equal(const vkt::grid::CellFeatures& got, const vkt::grid::CellFeatures& ref) {
   if (got.values.size() != ref.values.size() || got.dropped_points != ref.dropped_points)
-    throw std::runtime_error("bench_grid: Vulkan and CPU disagree on the grid shape or dropped points");
+    throw std::runtime_error(
+        "bench_grid: Vulkan and CPU disagree on the grid shape or dropped points");
   for (size_t i = 0; i < ref.values.size(); ++i) {
     if (got.values[i] != ref.values[i])
-      throw std::runtime_error("bench_grid: Vulkan and CPU disagree at element " + std::to_string(i));
+      throw std::runtime_error("bench_grid: Vulkan and CPU disagree at element " +
+                               std::to_string(i));
   }
 }
 

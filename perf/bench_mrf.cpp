@@ -90,11 +90,19 @@ void BM_Sweeps(benchmark::State& state) {
   const double cpu0 = process_cpu_ms();
   for (auto _ : state) list.run();
   state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
-  state.counters["ms_per_sweep"] = benchmark::Counter(double(pass.planned_sweeps()) * double(state.iterations()) * 1e-3,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.SetLabel(std::string(kernel == mrf::GibbsKernel::Fast ? "gibbs_chromatic" : "gibbs_naive") + " on " + ctx.info().name);
+  state.counters["ms_per_sweep"] =
+      benchmark::Counter(double(pass.planned_sweeps()) * double(state.iterations()) * 1e-3,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(std::string(kernel == mrf::GibbsKernel::Fast ? "gibbs_chromatic" : "gibbs_naive") +
+                 " on " + ctx.info().name);
 }
-BENCHMARK(BM_Sweeps)->Arg(0)->Arg(1)->ArgName("naive")->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Sweeps)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("naive")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 
 // Arg 0: Vulkan, 1: the CPU reference path (Feature sweeps), same scan, same schedule. Every
 // iteration is timed on its own: median_ms, max_ms over the iterations (>= 50), and first_ms =
@@ -110,7 +118,8 @@ void BM_ScanToLabels(benchmark::State& state) {
   mrf::TerrainClassifier classifier(cpu_path ? nullptr : &ctx, grid::ClassModel::builtin(), o);
   auto t_first = std::chrono::steady_clock::now();
   auto a = classifier.classify(scan.points).labels;
-  double first_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_first).count();
+  double first_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_first).count();
   double construct_ms = std::chrono::duration<double, std::milli>(t_first - t_construct).count();
   if (!cpu_path) {
     std::vector<uint8_t> got(a.begin(), a.end());
@@ -132,7 +141,8 @@ void BM_ScanToLabels(benchmark::State& state) {
     auto t0 = std::chrono::steady_clock::now();
     const auto& r = classifier.classify(scan.points);
     benchmark::DoNotOptimize(r.labels.data());
-    times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    times.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     passes.push_back(r.timings);
   }
   state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
@@ -144,8 +154,11 @@ void BM_ScanToLabels(benchmark::State& state) {
     return v[v.size() / 2];
   };
   // Per pass: the median over the scans and the value in the slowest scan (GPU passes from
-  // timestamps; "rest" = total - features - energy - sweeps: upload, submit, wake-ups, wait, download).
-  auto rest = [](const mrf::ScanTimings& p) { return p.total_ms - p.features_ms - p.energy_ms - p.sweeps_ms; };
+  // timestamps; "rest" = total - features - energy - sweeps: upload, submit, wake-ups, wait,
+  // download).
+  auto rest = [](const mrf::ScanTimings& p) {
+    return p.total_ms - p.features_ms - p.energy_ms - p.sweeps_ms;
+  };
   state.counters["features_med"] = median_of([](const auto& p) { return p.features_ms; });
   state.counters["energy_med"] = median_of([](const auto& p) { return p.energy_ms; });
   state.counters["sweeps_med"] = median_of([](const auto& p) { return p.sweeps_ms; });
@@ -163,7 +176,13 @@ void BM_ScanToLabels(benchmark::State& state) {
   state.counters["points"] = double(scan.points.size());
   state.SetLabel(cpu_path ? std::string("cpu reference (feature sweeps)") : ctx.info().name);
 }
-BENCHMARK(BM_ScanToLabels)->Arg(0)->Arg(1)->ArgName("cpu")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(60);
+BENCHMARK(BM_ScanToLabels)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("cpu")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(60);
 
 }  // namespace
 

@@ -49,7 +49,8 @@ BinGrid grid() { return BinGrid::parse("0:150:0.5"); }
 double process_cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 template <class F>
@@ -81,7 +82,8 @@ std::vector<double> reference_fft_flat() {
 void BM_VulkanRealFft(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};
   using Path = SpectrumPlan::Config::FftPath;
-  const Path paths[] = {Path::Auto, Path::Shared, Path::Global, Path::PerInvocation, Path::Registers};
+  const Path paths[] = {Path::Auto, Path::Shared, Path::Global, Path::PerInvocation,
+                        Path::Registers};
   cfg.fft_path = paths[state.range(0)];
   SpectrumPlan plan(context(), cfg);
   std::vector<float> out(2 * kCount * spectrum_bins(kLength));
@@ -94,7 +96,14 @@ void BM_VulkanRealFft(benchmark::State& state) {
 }
 // Arg 0: the default path for the device, 1: shared-memory Stockham, 2: global-memory stages,
 // 3: one invocation per profile with private arrays, 4: one invocation per profile in registers.
-BENCHMARK(BM_VulkanRealFft)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VulkanRealFft)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(3)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_VulkanPsdPipeline(benchmark::State& state) {
   SpectrumPlan::Config cfg{kCount, kLength, options()};
@@ -120,7 +129,8 @@ void BM_FftwRealFft(benchmark::State& state) {
                                             bins, FFTW_MEASURE);  // MEASURE overwrites `in`
   std::copy(profiles().begin(), profiles().end(), in);
   fftwf_execute(plan);
-  std::vector<float> flat(reinterpret_cast<float*>(out), reinterpret_cast<float*>(out) + 2 * kCount * bins);
+  std::vector<float> flat(reinterpret_cast<float*>(out),
+                          reinterpret_cast<float*>(out) + 2 * kCount * bins);
   double err = rel_error(flat, reference_fft_flat());
   if (!(err < 1e-5)) {
     state.SkipWithError("FFTW disagrees with the CPU reference");

@@ -57,13 +57,20 @@ void BM_LineExtract(benchmark::State& state) {
       }
   }
   for (auto _ : state) {
-    if (gpu) ex->run(img.image.pixels, 1, got);
-    else striper::extract_line_cpu(cal, img.image.pixels, 640, 480, 1, {}, got);
+    if (gpu)
+      ex->run(img.image.pixels, 1, got);
+    else
+      striper::extract_line_cpu(cal, img.image.pixels, 640, 480, 1, {}, got);
     benchmark::DoNotOptimize(got.data());
   }
   state.SetLabel(gpu ? context().info().name : "cpu");
 }
-BENCHMARK(BM_LineExtract)->Arg(0)->Arg(1)->ArgName("gpu")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LineExtract)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("gpu")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A combined-features classifier fitted on a few simulated images (the model is not what is timed).
 struct Model {
@@ -85,8 +92,8 @@ const Model& model() {
           (set ? mm->valid : mm->train).append(f);
           (set ? mm->lva : mm->ltr).push_back(t);
         }
-    mm->classifier = striper::fit_classifier(nullptr, striper::FeatureSet::Combined, mm->train, mm->ltr, mm->valid,
-                                             mm->lva, 10);
+    mm->classifier = striper::fit_classifier(nullptr, striper::FeatureSet::Combined, mm->train,
+                                             mm->ltr, mm->valid, mm->lva, 10);
     return mm;
   }();
   return *m;
@@ -103,7 +110,8 @@ void BM_ImageToClass(benchmark::State& state) {
   std::unique_ptr<striper::FeatureExtractor> gfx;
   std::unique_ptr<striper::PnnRunner> runner;
   if (gpu) {
-    gfx = std::make_unique<striper::FeatureExtractor>(&context(), calibration(), striper::FeatureConfig{}, 1);
+    gfx = std::make_unique<striper::FeatureExtractor>(&context(), calibration(),
+                                                      striper::FeatureConfig{}, 1);
     runner = std::make_unique<striper::PnnRunner>(context(), m.classifier, 1);
     if (runner->predict(gfx->run(img.image.pixels, 1, names))[0] != expect) {
       state.SkipWithError("GPU class differs from the CPU reference");
@@ -117,7 +125,12 @@ void BM_ImageToClass(benchmark::State& state) {
   }
   state.SetLabel(gpu ? context().info().name : "cpu");
 }
-BENCHMARK(BM_ImageToClass)->Arg(0)->Arg(1)->ArgName("gpu")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ImageToClass)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("gpu")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_RenderImage(benchmark::State& state) {
   uint64_t seed = 1;

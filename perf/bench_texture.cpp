@@ -49,7 +49,8 @@ LevelBatch texture_batch(size_t count, int h, int w, int levels, uint32_t seed) 
       double walk = u(rng);
       for (int x = 0; x < w; ++x) {
         walk = std::clamp(walk + 0.1 * (u(rng) - 0.5), 0.0, 1.0);
-        raw[(n * h + y) * size_t(w) + x] = uint8_t(std::min(255.0, 255.0 * (0.7 * walk + 0.3 * u(rng))));
+        raw[(n * h + y) * size_t(w) + x] =
+            uint8_t(std::min(255.0, 255.0 * (0.7 * walk + 0.3 * u(rng))));
       }
     }
   return quantize_u8(raw, count, h, w, levels);
@@ -66,7 +67,8 @@ GlcmOptions four_angles() {
 double process_cpu_ms() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 +
+         (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
 }
 
 double median(std::vector<double> v) {
@@ -111,23 +113,31 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
   auto conv = paper_conventions();
   CountMethod method = CountMethod::Auto;
   if (const char* m = std::getenv("VKT_GLCM_COUNT")) {  // atomic | private | rows (default: auto)
-    method = std::string(m) == "atomic" ? CountMethod::Atomic : std::string(m) == "private" ? CountMethod::Private : CountMethod::Rows;
+    method = std::string(m) == "atomic"    ? CountMethod::Atomic
+             : std::string(m) == "private" ? CountMethod::Private
+                                           : CountMethod::Rows;
   }
   GlcmVulkan gpu(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, method);
   auto got = gpu.run(batch);
   Errors err = feature_errors(got, features_cpu(glcm_cpu(batch, opt), L, conv));
   if (!(err.worst < 1e-5) || !(err.shade < 1e-5)) {
     state.SkipWithError(("Vulkan disagrees with the CPU reference: " + err.worst_name + " " +
-                         std::to_string(err.worst) + ", cluster_shade " + std::to_string(err.shade)).c_str());
+                         std::to_string(err.worst) + ", cluster_shade " + std::to_string(err.shade))
+                            .c_str());
     return;
   }
   static std::set<std::string> profiled;
-  if (std::getenv("VKT_BENCH_PROFILE") && profiled.insert(std::to_string(count) + "/" + std::to_string(L)).second) {
-    // Per-pass means over 20 runs of each counting method, interleaved, on stderr (once per benchmark).
-    std::vector<std::pair<const char*, CountMethod>> methods = {{"rows", CountMethod::Rows}, {"private", CountMethod::Private}};
+  if (std::getenv("VKT_BENCH_PROFILE") &&
+      profiled.insert(std::to_string(count) + "/" + std::to_string(L)).second) {
+    // Per-pass means over 20 runs of each counting method, interleaved, on stderr (once per
+    // benchmark).
+    std::vector<std::pair<const char*, CountMethod>> methods = {{"rows", CountMethod::Rows},
+                                                                {"private", CountMethod::Private}};
     std::vector<std::unique_ptr<GlcmVulkan>> pipes;
     std::vector<vkt::Profiler> profilers(methods.size());
-    for (auto& m : methods) pipes.push_back(std::make_unique<GlcmVulkan>(context(), count, h, w, L, opt, conv, GlcmVulkan::kChunkBytes, m.second));
+    for (auto& m : methods)
+      pipes.push_back(std::make_unique<GlcmVulkan>(context(), count, h, w, L, opt, conv,
+                                                   GlcmVulkan::kChunkBytes, m.second));
     const int reps = std::getenv("VKT_BENCH_REPS") ? std::atoi(std::getenv("VKT_BENCH_REPS")) : 40;
     std::vector<std::vector<double>> cpu(methods.size()), wall(methods.size());
     for (int rep = 0; rep < reps; ++rep)
@@ -135,13 +145,17 @@ void run_vulkan(benchmark::State& state, size_t count, int h, int w) {
         double c0 = process_cpu_ms();
         auto t0 = std::chrono::steady_clock::now();
         pipes[k]->run(batch, &profilers[k]);
-        wall[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        wall[k].push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
         cpu[k].push_back(process_cpu_ms() - c0);
       }
     for (size_t k = 0; k < methods.size(); ++k) {
-      std::cerr << count << " x " << h << " x " << w << " L " << L << " counting: " << methods[k].first
-                << "  median wall " << median(wall[k]) << " ms (min " << *std::min_element(wall[k].begin(), wall[k].end())
-                << "), process CPU " << median(cpu[k]) << " ms (min " << *std::min_element(cpu[k].begin(), cpu[k].end()) << ")\n";
+      std::cerr << count << " x " << h << " x " << w << " L " << L
+                << " counting: " << methods[k].first << "  median wall " << median(wall[k])
+                << " ms (min " << *std::min_element(wall[k].begin(), wall[k].end())
+                << "), process CPU " << median(cpu[k]) << " ms (min "
+                << *std::min_element(cpu[k].begin(), cpu[k].end()) << ")\n";
       profilers[k].print_table(std::cerr);
     }
   }

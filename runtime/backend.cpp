@@ -26,8 +26,10 @@ BackendChoice choose_backend(Backend requested, const ContextOptions& options,
     } catch (const VulkanError& e) {
       if (requested == Backend::Vulkan) throw;
       std::string msg = std::string(e.what()) + "; falling back to the CPU backend";
-      if (warn) warn(msg);
-      else std::fprintf(stderr, "vkterrain: warning: %s\n", msg.c_str());
+      if (warn)
+        warn(msg);
+      else
+        std::fprintf(stderr, "vkterrain: warning: %s\n", msg.c_str());
     }
   }
   choice.backend = "cpu";

@@ -194,9 +194,8 @@ void BufferBase::fill_bytes(uint8_t value) {
     return;
   }
   uint32_t word = value * 0x01010101u;
-  context_->run_once([&](VkCommandBuffer cmd) {
-    vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, word);
-  });
+  context_->run_once(
+      [&](VkCommandBuffer cmd) { vkCmdFillBuffer(cmd, buffer_, 0, VK_WHOLE_SIZE, word); });
 }
 
 }  // namespace vkt

@@ -59,7 +59,9 @@ class Buffer : public BufferBase {
     check_range(first, data.size());
     write_bytes(data.data(), data.size() * sizeof(T), first * sizeof(T));
   }
-  void upload(const std::vector<T>& data, size_t first = 0) { upload(std::span<const T>(data), first); }
+  void upload(const std::vector<T>& data, size_t first = 0) {
+    upload(std::span<const T>(data), first);
+  }
   void download(std::span<T> out, size_t first = 0) const {
     check_range(first, out.size());
     read_bytes(out.data(), out.size() * sizeof(T), first * sizeof(T));

@@ -50,7 +50,8 @@ void CommandList::begin() {
 
 void CommandList::end() {
   if (!recording_) throw VulkanError("CommandList::end without begin");
-  if (!open_regions_.empty()) throw VulkanError("region '" + regions_[open_regions_.back()].name + "' not ended");
+  if (!open_regions_.empty())
+    throw VulkanError("region '" + regions_[open_regions_.back()].name + "' not ended");
   // Make the last writes visible to the host after the fence.
   VkMemoryBarrier barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -69,10 +70,12 @@ void CommandList::before_command() {
   pending_writes_ = true;
 }
 
-VkDescriptorSet CommandList::checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+VkDescriptorSet CommandList::checked_set(Kernel& kernel,
+                                         std::initializer_list<const BufferBase*> buffers,
                                          uint32_t push_bytes) {
   if (push_bytes != kernel.push_constant_bytes()) {
-    throw VulkanError(kernel.name() + ": shader expects " + std::to_string(kernel.push_constant_bytes()) +
+    throw VulkanError(kernel.name() + ": shader expects " +
+                      std::to_string(kernel.push_constant_bytes()) +
                       " push-constant bytes, the caller gave " + std::to_string(push_bytes));
   }
   return kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
@@ -81,8 +84,10 @@ VkDescriptorSet CommandList::checked_set(Kernel& kernel, std::initializer_list<c
 void CommandList::bind(Kernel& kernel, VkDescriptorSet set, const void* push, uint32_t push_bytes) {
   before_command();
   vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.pipeline());
-  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &set, 0, nullptr);
-  if (push_bytes) vkCmdPushConstants(cmd_, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, kernel.layout(), 0, 1, &set, 0,
+                          nullptr);
+  if (push_bytes)
+    vkCmdPushConstants(cmd_, kernel.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
   ++dispatches_;
 }
 
@@ -94,13 +99,15 @@ void CommandList::record_dispatch(Kernel& kernel, std::initializer_list<const Bu
   vkCmdDispatch(cmd_, groups.x, groups.y, groups.z);
 }
 
-void CommandList::record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
-                                           const void* push, uint32_t push_bytes, const BufferBase& counts,
-                                           size_t offset_bytes) {
+void CommandList::record_dispatch_indirect(Kernel& kernel,
+                                           std::initializer_list<const BufferBase*> buffers,
+                                           const void* push, uint32_t push_bytes,
+                                           const BufferBase& counts, size_t offset_bytes) {
   VkDescriptorSet set = checked_set(kernel, buffers, push_bytes);
   if (offset_bytes % 4 != 0 || offset_bytes + 12 > counts.bytes()) {
-    throw VulkanError(kernel.name() + ": indirect workgroup counts at byte " + std::to_string(offset_bytes) +
-                      " do not fit a " + std::to_string(counts.bytes()) + "-byte buffer on a 4-byte boundary");
+    throw VulkanError(kernel.name() + ": indirect workgroup counts at byte " +
+                      std::to_string(offset_bytes) + " do not fit a " +
+                      std::to_string(counts.bytes()) + "-byte buffer on a 4-byte boundary");
   }
   bind(kernel, set, push, push_bytes);
   vkCmdDispatchIndirect(cmd_, counts.handle(), offset_bytes);
@@ -111,16 +118,20 @@ void CommandList::concurrent() { skip_barrier_ = true; }
 void CommandList::barrier() {
   VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
   b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
-  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
-                    VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
-  VkPipelineStageFlags stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+  b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                    VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT |
+                    VK_ACCESS_INDIRECT_COMMAND_READ_BIT;
+  VkPipelineStageFlags stages =
+      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
   // The indirect stage too: a dispatch_indirect reads its counts there, before its shader runs.
-  vkCmdPipelineBarrier(cmd_, stages, stages | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &b, 0, nullptr, 0, nullptr);
+  vkCmdPipelineBarrier(cmd_, stages, stages | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, 0, 1, &b, 0,
+                       nullptr, 0, nullptr);
   pending_writes_ = false;
 }
 
 void CommandList::copy(const BufferBase& src, BufferBase& dst) {
-  if (dst.bytes() < src.bytes()) throw VulkanError("CommandList::copy: destination smaller than source");
+  if (dst.bytes() < src.bytes())
+    throw VulkanError("CommandList::copy: destination smaller than source");
   before_command();
   VkBufferCopy region{0, 0, src.bytes()};
   vkCmdCopyBuffer(cmd_, src.handle(), dst.handle(), 1, &region);
@@ -141,7 +152,8 @@ void CommandList::begin_region(const std::string& name) {
                       " timed regions in one recording");
   }
   regions_.back().begin_query = used_timestamps_++;
-  vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, regions_.back().begin_query);
+  vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_,
+                      regions_.back().begin_query);
 }
 
 void CommandList::end_region() {

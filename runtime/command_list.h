@@ -61,8 +61,8 @@ class CommandList {
   // dispatch does nothing). The barrier before it covers that read. The counts must be within
   // the device's limits (not checked: they are not known when recording).
   template <class Push>
-  void dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const Push& push,
-                         const BufferBase& counts, size_t offset_bytes) {
+  void dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                         const Push& push, const BufferBase& counts, size_t offset_bytes) {
     check_push<Push>();
     record_dispatch_indirect(kernel, buffers, &push, sizeof(Push), counts, offset_bytes);
   }
@@ -95,10 +95,12 @@ class CommandList {
   }
   void record_dispatch(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
                        const void* push, uint32_t push_bytes, Extent groups);
-  void record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, const void* push,
-                                uint32_t push_bytes, const BufferBase& counts, size_t offset_bytes);
+  void record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                                const void* push, uint32_t push_bytes, const BufferBase& counts,
+                                size_t offset_bytes);
   // The kernel's descriptor set for `buffers`, after checking the push-constant size.
-  VkDescriptorSet checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers, uint32_t push_bytes);
+  VkDescriptorSet checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
+                              uint32_t push_bytes);
   // Barrier if needed, then pipeline, set and push constants of the next dispatch.
   void bind(Kernel& kernel, VkDescriptorSet set, const void* push, uint32_t push_bytes);
   void before_command();

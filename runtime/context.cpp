@@ -75,7 +75,8 @@ uint32_t compute_queue_family(VkPhysicalDevice pd, uint32_t* timestamp_bits) {
 DeviceInfo describe(VkPhysicalDevice pd, int index) {
   VkPhysicalDeviceProperties props{};
   vkGetPhysicalDeviceProperties(pd, &props);
-  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
   props2.pNext = &subgroup;
@@ -91,7 +92,8 @@ DeviceInfo describe(VkPhysicalDevice pd, int index) {
                     ? std::string(driver.driverName) + " " + driver.driverInfo
                     : "driver " + std::to_string(props.driverVersion);
   info.subgroup_size = subgroup.subgroupSize;
-  if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) info.subgroup_operations = subgroup.supportedOperations;
+  if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT)
+    info.subgroup_operations = subgroup.supportedOperations;
   info.shared_memory_bytes = props.limits.maxComputeSharedMemorySize;
   uint32_t ts_bits = 0;
   compute_queue_family(pd, &ts_bits);
@@ -129,7 +131,8 @@ std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
   uint32_t n = 0;
   VkResult r = vkEnumeratePhysicalDevices(instance, &n, nullptr);
   if (r == VK_ERROR_INITIALIZATION_FAILED || n == 0) {
-    throw NoVulkanError("no Vulkan device found; Debian package mesa-vulkan-drivers brings lavapipe");
+    throw NoVulkanError(
+        "no Vulkan device found; Debian package mesa-vulkan-drivers brings lavapipe");
   }
   std::vector<VkPhysicalDevice> devices(n);
   VKT_CHECK(vkEnumeratePhysicalDevices(instance, &n, devices.data()));
@@ -142,7 +145,8 @@ int requested_device(int option) {
   if (const char* env = std::getenv("VKTERRAIN_DEVICE"); env && *env) {
     char* end = nullptr;
     long v = std::strtol(env, &end, 10);
-    if (*end != '\0' || v < 0) throw VulkanError(std::string("VKTERRAIN_DEVICE='") + env + "' is not a device index");
+    if (*end != '\0' || v < 0)
+      throw VulkanError(std::string("VKTERRAIN_DEVICE='") + env + "' is not a device index");
     return int(v);
   }
   return -1;
@@ -180,7 +184,8 @@ Context::Context(const ContextOptions& options) {
     create_instance(options.validation || env_flag("VKTERRAIN_VALIDATION"));
     pick_device(requested_device(options.device));
     create_device();
-    use_staging_ = !info_.unified_memory || options.force_staging || env_flag("VKTERRAIN_FORCE_STAGING");
+    use_staging_ =
+        !info_.unified_memory || options.force_staging || env_flag("VKTERRAIN_FORCE_STAGING");
     if (options.pipeline_cache) load_pipeline_cache();
     if (!pipeline_cache_) {
       VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
@@ -244,7 +249,8 @@ void Context::create_instance(bool validation) {
   ci.ppEnabledExtensionNames = extensions.data();
   // Synchronization validation too: a missing barrier between dependent dispatches is then
   // reported even on lavapipe, whose serial execution would otherwise hide it.
-  VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeatureEnableEXT enables[] = {
+      VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
   VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
   features.enabledValidationFeatureCount = 1;
   features.pEnabledValidationFeatures = enables;
@@ -379,7 +385,8 @@ void Context::load_pipeline_cache() {
   VkPhysicalDeviceProperties props{};
   vkGetPhysicalDeviceProperties(physical_, &props);
   char uuid[2 * VK_UUID_SIZE + 1];
-  for (unsigned i = 0; i < VK_UUID_SIZE; ++i) std::snprintf(uuid + 2 * i, 3, "%02x", props.pipelineCacheUUID[i]);
+  for (unsigned i = 0; i < VK_UUID_SIZE; ++i)
+    std::snprintf(uuid + 2 * i, 3, "%02x", props.pipelineCacheUUID[i]);
   cache_path_ = dir + "/pipelines-" + std::to_string(props.vendorID) + "-" +
                 std::to_string(props.deviceID) + "-" + uuid + ".bin";
 
@@ -407,7 +414,8 @@ void Context::load_pipeline_cache() {
 void Context::save_pipeline_cache() {
   if (cache_path_.empty() || !pipeline_cache_) return;
   size_t size = 0;
-  if (vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr) != VK_SUCCESS || !size) return;
+  if (vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr) != VK_SUCCESS || !size)
+    return;
   std::vector<char> data(size);
   if (vkGetPipelineCacheData(device_, pipeline_cache_, &size, data.data()) != VK_SUCCESS) return;
   std::error_code ec;

@@ -15,13 +15,13 @@ namespace vkt {
 struct DeviceInfo {
   int index = -1;
   std::string name;
-  std::string type;          // discrete, integrated, virtual, cpu, other
-  std::string driver;        // driver name and version
-  std::string api_version;   // e.g. 1.3.238
+  std::string type;         // discrete, integrated, virtual, cpu, other
+  std::string driver;       // driver name and version
+  std::string api_version;  // e.g. 1.3.238
   uint32_t subgroup_size = 0;
   uint32_t subgroup_operations = 0;  // VkSubgroupFeatureFlags usable in compute shaders (0 if none)
   uint32_t shared_memory_bytes = 0;
-  bool timestamps = false;   // timestampComputeAndGraphics and valid bits on the compute queue
+  bool timestamps = false;  // timestampComputeAndGraphics and valid bits on the compute queue
   double timestamp_period_ns = 0;
   bool unified_memory = false;  // CPU or integrated device: buffers are mapped directly
   // shaderInt64 and shaderFloat64, enabled on the device when both are supported (set by the
@@ -30,8 +30,8 @@ struct DeviceInfo {
 };
 
 struct ContextOptions {
-  int device = -1;           // -1: VKTERRAIN_DEVICE if set, else the best device
-  bool validation = false;   // also switched on by VKTERRAIN_VALIDATION=1
+  int device = -1;             // -1: VKTERRAIN_DEVICE if set, else the best device
+  bool validation = false;     // also switched on by VKTERRAIN_VALIDATION=1
   bool force_staging = false;  // also VKTERRAIN_FORCE_STAGING=1: staging copies even when unified
   bool pipeline_cache = true;  // on-disk cache, $VKTERRAIN_PIPELINE_CACHE or ~/.cache/vkterrain
 };

@@ -5,8 +5,7 @@ namespace vkt {
 const char* result_name(VkResult result) {
   switch (result) {
 #define VKT_NAME(r) \
-  case r:           \
-    return #r;
+  case r: return #r;
     VKT_NAME(VK_SUCCESS)
     VKT_NAME(VK_NOT_READY)
     VKT_NAME(VK_TIMEOUT)
@@ -34,8 +33,7 @@ const char* result_name(VkResult result) {
     VKT_NAME(VK_ERROR_SURFACE_LOST_KHR)
     VKT_NAME(VK_ERROR_VALIDATION_FAILED_EXT)
 #undef VKT_NAME
-    default:
-      return "VK_RESULT_UNKNOWN";
+    default: return "VK_RESULT_UNKNOWN";
   }
 }
 

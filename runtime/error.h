@@ -28,8 +28,8 @@ inline void check(VkResult result, const char* call) {
 }  // namespace vkt
 
 // VKT_CHECK(vkCreateBuffer(...)) throws "vkCreateBuffer: VK_ERROR_...".
-#define VKT_CHECK(call)                                  \
-  do {                                                   \
-    VkResult vkt_result_ = (call);                       \
+#define VKT_CHECK(call)                                              \
+  do {                                                               \
+    VkResult vkt_result_ = (call);                                   \
     if (vkt_result_ != VK_SUCCESS) ::vkt::check(vkt_result_, #call); \
   } while (0)

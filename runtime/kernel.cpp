@@ -17,8 +17,8 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
                       ") that " + context.info().name + " does not support in compute shaders");
   }
   if ((interface_.int64 || interface_.float64) && !context.info().int64_float64) {
-    throw VulkanError(shader + ": needs shaderInt64 and shaderFloat64, which " + context.info().name +
-                      " does not have enabled");
+    throw VulkanError(shader + ": needs shaderInt64 and shaderFloat64, which " +
+                      context.info().name + " does not have enabled");
   }
   const auto& lim = context.limits();
   uint64_t invocations = uint64_t(local_size[0]) * local_size[1] * local_size[2];
@@ -60,7 +60,8 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
     values.insert(values.end(), extra_constants.begin(), extra_constants.end());
     std::vector<VkSpecializationMapEntry> entries(values.size());
     for (uint32_t i = 0; i < values.size(); ++i) entries[i] = {i, i * 4, 4};
-    VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), values.size() * 4, values.data()};
+    VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), values.size() * 4,
+                              values.data()};
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -108,14 +109,16 @@ void Kernel::check_groups(Extent g) const {
 
 VkDescriptorSet Kernel::descriptor_set(std::span<const BufferBase* const> buffers) {
   if (buffers.size() != interface_.storage_buffers) {
-    throw VulkanError(name_ + ": " + std::to_string(buffers.size()) + " buffers given, shader has " +
-                      std::to_string(interface_.storage_buffers) + " bindings");
+    throw VulkanError(name_ + ": " + std::to_string(buffers.size()) +
+                      " buffers given, shader has " + std::to_string(interface_.storage_buffers) +
+                      " bindings");
   }
   std::vector<uint64_t> key;
   for (const BufferBase* b : buffers) key.push_back(b->id());
   if (auto it = sets_.find(key); it != sets_.end()) return it->second;
   if (sets_.size() >= 256) {  // bound the cache: buffers of finished frames are gone anyway
-    for (auto& [k, set] : sets_) vkFreeDescriptorSets(context_.device(), context_.descriptor_pool(), 1, &set);
+    for (auto& [k, set] : sets_)
+      vkFreeDescriptorSets(context_.device(), context_.descriptor_pool(), 1, &set);
     sets_.clear();
   }
   VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};

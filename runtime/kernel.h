@@ -27,7 +27,8 @@ struct Extent {
 
 class Kernel {
  public:
-  Kernel(Context& context, const std::string& shader, std::array<uint32_t, 3> local_size = {64, 1, 1},
+  Kernel(Context& context, const std::string& shader,
+         std::array<uint32_t, 3> local_size = {64, 1, 1},
          std::vector<uint32_t> extra_constants = {});
   ~Kernel();
   Kernel(const Kernel&) = delete;

@@ -9,7 +9,8 @@ namespace vkt {
 Profiler::Profiler() : origin_(std::chrono::steady_clock::now()) {}
 
 double Profiler::now_ms() const {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - origin_).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - origin_)
+      .count();
 }
 
 void Profiler::record(const std::string& name, double start_ms, double duration_ms,
@@ -49,8 +50,11 @@ void Profiler::print_table(std::ostream& out) const {
 nlohmann::json Profiler::passes_json() const {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& p : passes_) {
-    list.push_back({{"name", p.name}, {"calls", p.calls}, {"total_ms", p.total_ms},
-                    {"mean_ms", p.mean_ms()}, {"max_ms", p.max_ms}});
+    list.push_back({{"name", p.name},
+                    {"calls", p.calls},
+                    {"total_ms", p.total_ms},
+                    {"mean_ms", p.mean_ms()},
+                    {"max_ms", p.max_ms}});
   }
   return list;
 }
@@ -59,12 +63,18 @@ void Profiler::write_trace(const std::string& path) const {
   // Chrome trace event format: complete events ("ph": "X"), times in microseconds.
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : events_) {
-    events.push_back({{"name", e.name}, {"cat", e.track}, {"ph", "X"}, {"pid", 1},
-                      {"tid", e.track == "gpu" ? 2 : 1}, {"ts", e.start_ms * 1000.0},
+    events.push_back({{"name", e.name},
+                      {"cat", e.track},
+                      {"ph", "X"},
+                      {"pid", 1},
+                      {"tid", e.track == "gpu" ? 2 : 1},
+                      {"ts", e.start_ms * 1000.0},
                       {"dur", e.duration_ms * 1000.0}});
   }
-  events.push_back({{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", 1}, {"args", {{"name", "cpu"}}}});
-  events.push_back({{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", 2}, {"args", {{"name", "gpu"}}}});
+  events.push_back(
+      {{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", 1}, {"args", {{"name", "cpu"}}}});
+  events.push_back(
+      {{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", 2}, {"args", {{"name", "gpu"}}}});
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write trace file " + path);
   out << nlohmann::json{{"traceEvents", events}, {"displayTimeUnit", "ms"}}.dump() << "\n";

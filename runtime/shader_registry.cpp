@@ -19,22 +19,36 @@ namespace {
 
 // SPIR-V opcodes and decorations used below (SPIR-V spec, section 3).
 enum : uint32_t {
-  OpCapability = 17, OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeMatrix = 24, OpTypeArray = 28,
-  OpTypeStruct = 30, OpTypePointer = 32, OpConstant = 43, OpVariable = 59, OpDecorate = 71,
+  OpCapability = 17,
+  OpTypeInt = 21,
+  OpTypeFloat = 22,
+  OpTypeVector = 23,
+  OpTypeMatrix = 24,
+  OpTypeArray = 28,
+  OpTypeStruct = 30,
+  OpTypePointer = 32,
+  OpConstant = 43,
+  OpVariable = 59,
+  OpDecorate = 71,
   OpMemberDecorate = 72,
-  CapabilityFloat64 = 10, CapabilityInt64 = 11,
-  DecorationArrayStride = 6, DecorationMatrixStride = 7, DecorationBinding = 33,
+  CapabilityFloat64 = 10,
+  CapabilityInt64 = 11,
+  DecorationArrayStride = 6,
+  DecorationMatrixStride = 7,
+  DecorationBinding = 33,
   DecorationOffset = 35,
-  StorageUniform = 2, StoragePushConstant = 9, StorageStorageBuffer = 12,
+  StorageUniform = 2,
+  StoragePushConstant = 9,
+  StorageStorageBuffer = 12,
 };
 
 struct Module {
   std::unordered_map<uint32_t, std::vector<uint32_t>> types;  // id -> instruction words
   std::unordered_map<uint32_t, uint32_t> constants;           // id -> 32-bit value
   std::unordered_map<uint32_t, uint32_t> array_stride;
-  std::unordered_map<uint32_t, uint32_t> matrix_stride;       // struct id * 65536 + member
-  std::unordered_map<uint64_t, uint32_t> member_offset;       // struct id << 32 | member
-  std::unordered_map<uint32_t, uint32_t> binding;             // variable id -> binding
+  std::unordered_map<uint32_t, uint32_t> matrix_stride;  // struct id * 65536 + member
+  std::unordered_map<uint64_t, uint32_t> member_offset;  // struct id << 32 | member
+  std::unordered_map<uint32_t, uint32_t> binding;        // variable id -> binding
 
   uint32_t size_of(uint32_t type) const {
     auto it = types.find(type);
@@ -42,10 +56,8 @@ struct Module {
     const auto& w = it->second;
     switch (w[0] & 0xffff) {
       case OpTypeInt:
-      case OpTypeFloat:
-        return w[2] / 8;
-      case OpTypeVector:
-        return w[3] * size_of(w[2]);
+      case OpTypeFloat: return w[2] / 8;
+      case OpTypeVector: return w[3] * size_of(w[2]);
       case OpTypeMatrix:
         return w[3] * 16;  // column-major, vec4-aligned columns (std430 upper bound)
       case OpTypeArray: {
@@ -62,8 +74,7 @@ struct Module {
         }
         return end;
       }
-      default:
-        return 0;
+      default: return 0;
     }
   }
 };
@@ -80,8 +91,8 @@ uint32_t subgroup_bit_of_capability(uint32_t capability) {
 }  // namespace
 
 std::string subgroup_operation_names(uint32_t flags) {
-  static const char* names[] = {"basic", "vote", "arithmetic", "ballot", "shuffle", "shuffle_relative",
-                                "clustered", "quad"};
+  static const char* names[] = {
+      "basic", "vote", "arithmetic", "ballot", "shuffle", "shuffle_relative", "clustered", "quad"};
   std::string out;
   for (int b = 0; b < 8; ++b)
     if (flags & (1u << b)) out += (out.empty() ? "" : ", ") + std::string(names[b]);
@@ -100,10 +111,13 @@ ShaderInterface reflect(const ShaderCode& code) {
     if (len == 0 || i + len > code.count) throw VulkanError("truncated SPIR-V module");
     const uint32_t* w = code.words + i;
     switch (op) {
-      case OpTypeInt: case OpTypeFloat: case OpTypeVector: case OpTypeMatrix:
-      case OpTypeArray: case OpTypeStruct: case OpTypePointer:
-        m.types[w[1]] = std::vector<uint32_t>(w, w + len);
-        break;
+      case OpTypeInt:
+      case OpTypeFloat:
+      case OpTypeVector:
+      case OpTypeMatrix:
+      case OpTypeArray:
+      case OpTypeStruct:
+      case OpTypePointer: m.types[w[1]] = std::vector<uint32_t>(w, w + len); break;
       case OpConstant:
         if (len >= 4) m.constants[w[2]] = w[3];
         break;
@@ -112,11 +126,10 @@ ShaderInterface reflect(const ShaderCode& code) {
         if (len >= 4 && w[2] == DecorationBinding) m.binding[w[1]] = w[3];
         break;
       case OpMemberDecorate:
-        if (len >= 5 && w[3] == DecorationOffset) m.member_offset[(uint64_t(w[1]) << 32) | w[2]] = w[4];
+        if (len >= 5 && w[3] == DecorationOffset)
+          m.member_offset[(uint64_t(w[1]) << 32) | w[2]] = w[4];
         break;
-      case OpVariable:
-        var_info[w[2]] = {w[1], w[3]};
-        break;
+      case OpVariable: var_info[w[2]] = {w[1], w[3]}; break;
       case OpCapability:
         if (len >= 2) {
           out_subgroup |= subgroup_bit_of_capability(w[1]);

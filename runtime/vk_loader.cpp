@@ -29,8 +29,8 @@ void load_vulkan_loader() {
     void* lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib && path != override_path) lib = dlopen("libvulkan.so", RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
-      loader_error = std::string("no Vulkan loader (") + path +
-                     " not found; Debian package libvulkan1)";
+      loader_error =
+          std::string("no Vulkan loader (") + path + " not found; Debian package libvulkan1)";
       return;
     }
     get_instance_proc =
@@ -39,7 +39,8 @@ void load_vulkan_loader() {
       loader_error = "the Vulkan loader has no vkGetInstanceProcAddr (broken libvulkan1)";
       return;
     }
-#define VKT_LOAD_GLOBAL(name) name = reinterpret_cast<PFN_##name>(get_instance_proc(nullptr, #name));
+#define VKT_LOAD_GLOBAL(name) \
+  name = reinterpret_cast<PFN_##name>(get_instance_proc(nullptr, #name));
     VKT_GLOBAL_FUNCTIONS(VKT_LOAD_GLOBAL)
 #undef VKT_LOAD_GLOBAL
   });

@@ -6,83 +6,83 @@
 
 #include <string>
 
-#define VKT_GLOBAL_FUNCTIONS(X) \
-  X(vkCreateInstance)           \
+#define VKT_GLOBAL_FUNCTIONS(X)             \
+  X(vkCreateInstance)                       \
   X(vkEnumerateInstanceExtensionProperties) \
   X(vkEnumerateInstanceLayerProperties)     \
   X(vkEnumerateInstanceVersion)
 
-#define VKT_INSTANCE_FUNCTIONS(X)            \
-  X(vkDestroyInstance)                       \
-  X(vkEnumeratePhysicalDevices)              \
-  X(vkGetPhysicalDeviceProperties)           \
-  X(vkGetPhysicalDeviceProperties2)          \
-  X(vkGetPhysicalDeviceFeatures)             \
+#define VKT_INSTANCE_FUNCTIONS(X)             \
+  X(vkDestroyInstance)                        \
+  X(vkEnumeratePhysicalDevices)               \
+  X(vkGetPhysicalDeviceProperties)            \
+  X(vkGetPhysicalDeviceProperties2)           \
+  X(vkGetPhysicalDeviceFeatures)              \
   X(vkGetPhysicalDeviceQueueFamilyProperties) \
-  X(vkGetPhysicalDeviceMemoryProperties)     \
-  X(vkEnumerateDeviceExtensionProperties)    \
-  X(vkCreateDevice)                          \
+  X(vkGetPhysicalDeviceMemoryProperties)      \
+  X(vkEnumerateDeviceExtensionProperties)     \
+  X(vkCreateDevice)                           \
   X(vkGetDeviceProcAddr)
 
-#define VKT_DEBUG_FUNCTIONS(X)        \
-  X(vkCreateDebugUtilsMessengerEXT)   \
+#define VKT_DEBUG_FUNCTIONS(X)      \
+  X(vkCreateDebugUtilsMessengerEXT) \
   X(vkDestroyDebugUtilsMessengerEXT)
 
-#define VKT_DEVICE_FUNCTIONS(X)        \
-  X(vkDestroyDevice)                   \
-  X(vkGetDeviceQueue)                  \
-  X(vkDeviceWaitIdle)                  \
-  X(vkCreateBuffer)                    \
-  X(vkDestroyBuffer)                   \
-  X(vkGetBufferMemoryRequirements)     \
-  X(vkAllocateMemory)                  \
-  X(vkFreeMemory)                      \
-  X(vkBindBufferMemory)                \
-  X(vkMapMemory)                       \
-  X(vkUnmapMemory)                     \
-  X(vkFlushMappedMemoryRanges)         \
-  X(vkInvalidateMappedMemoryRanges)    \
-  X(vkCreateShaderModule)              \
-  X(vkDestroyShaderModule)             \
-  X(vkCreateDescriptorSetLayout)       \
-  X(vkDestroyDescriptorSetLayout)      \
-  X(vkCreatePipelineLayout)            \
-  X(vkDestroyPipelineLayout)           \
-  X(vkCreateComputePipelines)          \
-  X(vkDestroyPipeline)                 \
-  X(vkCreatePipelineCache)             \
-  X(vkDestroyPipelineCache)            \
-  X(vkGetPipelineCacheData)            \
-  X(vkCreateDescriptorPool)            \
-  X(vkDestroyDescriptorPool)           \
-  X(vkAllocateDescriptorSets)          \
-  X(vkFreeDescriptorSets)              \
-  X(vkUpdateDescriptorSets)            \
-  X(vkCreateCommandPool)               \
-  X(vkDestroyCommandPool)              \
-  X(vkAllocateCommandBuffers)          \
-  X(vkFreeCommandBuffers)              \
-  X(vkBeginCommandBuffer)              \
-  X(vkEndCommandBuffer)                \
-  X(vkResetCommandBuffer)              \
-  X(vkCmdBindPipeline)                 \
-  X(vkCmdBindDescriptorSets)           \
-  X(vkCmdPushConstants)                \
-  X(vkCmdDispatch)                     \
-  X(vkCmdDispatchIndirect)             \
-  X(vkCmdPipelineBarrier)              \
-  X(vkCmdCopyBuffer)                   \
-  X(vkCmdFillBuffer)                   \
-  X(vkCmdWriteTimestamp)               \
-  X(vkCmdResetQueryPool)               \
-  X(vkCreateQueryPool)                 \
-  X(vkDestroyQueryPool)                \
-  X(vkGetQueryPoolResults)             \
-  X(vkQueueSubmit)                     \
-  X(vkQueueWaitIdle)                   \
-  X(vkCreateFence)                     \
-  X(vkDestroyFence)                    \
-  X(vkWaitForFences)                   \
+#define VKT_DEVICE_FUNCTIONS(X)     \
+  X(vkDestroyDevice)                \
+  X(vkGetDeviceQueue)               \
+  X(vkDeviceWaitIdle)               \
+  X(vkCreateBuffer)                 \
+  X(vkDestroyBuffer)                \
+  X(vkGetBufferMemoryRequirements)  \
+  X(vkAllocateMemory)               \
+  X(vkFreeMemory)                   \
+  X(vkBindBufferMemory)             \
+  X(vkMapMemory)                    \
+  X(vkUnmapMemory)                  \
+  X(vkFlushMappedMemoryRanges)      \
+  X(vkInvalidateMappedMemoryRanges) \
+  X(vkCreateShaderModule)           \
+  X(vkDestroyShaderModule)          \
+  X(vkCreateDescriptorSetLayout)    \
+  X(vkDestroyDescriptorSetLayout)   \
+  X(vkCreatePipelineLayout)         \
+  X(vkDestroyPipelineLayout)        \
+  X(vkCreateComputePipelines)       \
+  X(vkDestroyPipeline)              \
+  X(vkCreatePipelineCache)          \
+  X(vkDestroyPipelineCache)         \
+  X(vkGetPipelineCacheData)         \
+  X(vkCreateDescriptorPool)         \
+  X(vkDestroyDescriptorPool)        \
+  X(vkAllocateDescriptorSets)       \
+  X(vkFreeDescriptorSets)           \
+  X(vkUpdateDescriptorSets)         \
+  X(vkCreateCommandPool)            \
+  X(vkDestroyCommandPool)           \
+  X(vkAllocateCommandBuffers)       \
+  X(vkFreeCommandBuffers)           \
+  X(vkBeginCommandBuffer)           \
+  X(vkEndCommandBuffer)             \
+  X(vkResetCommandBuffer)           \
+  X(vkCmdBindPipeline)              \
+  X(vkCmdBindDescriptorSets)        \
+  X(vkCmdPushConstants)             \
+  X(vkCmdDispatch)                  \
+  X(vkCmdDispatchIndirect)          \
+  X(vkCmdPipelineBarrier)           \
+  X(vkCmdCopyBuffer)                \
+  X(vkCmdFillBuffer)                \
+  X(vkCmdWriteTimestamp)            \
+  X(vkCmdResetQueryPool)            \
+  X(vkCreateQueryPool)              \
+  X(vkDestroyQueryPool)             \
+  X(vkGetQueryPoolResults)          \
+  X(vkQueueSubmit)                  \
+  X(vkQueueWaitIdle)                \
+  X(vkCreateFence)                  \
+  X(vkDestroyFence)                 \
+  X(vkWaitForFences)                \
   X(vkResetFences)
 
 #define VKT_DECLARE_PFN(name) extern PFN_##name name;

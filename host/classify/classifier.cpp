@@ -23,9 +23,9 @@ std::vector<double> expand_sigma(std::vector<double> sigma, size_t groups) {
   return sigma;
 }
 
-void fit_pnn(Context* ctx, ClassifierModel& m, std::span<const float> xt, std::span<const int32_t> y,
-             const FitOptions& o, std::span<const float> xv_raw, std::span<const int32_t> yv,
-             Profiler* profiler) {
+void fit_pnn(Context* ctx, ClassifierModel& m, std::span<const float> xt,
+             std::span<const int32_t> y, const FitOptions& o, std::span<const float> xv_raw,
+             std::span<const int32_t> yv, Profiler* profiler) {
   const uint32_t K = m.pre.out_dims;
   const auto& groups = m.pre.groups_out;
   if (!o.sigma.empty()) {
@@ -54,13 +54,15 @@ void fit_pnn(Context* ctx, ClassifierModel& m, std::span<const float> xt, std::s
       }
     }
     if (sorted_labels(ys) != m.labels)
-      throw std::invalid_argument("training labels: too few rows per class to hold out a validation set; "
-                                  "give --sigma or --validation");
+      throw std::invalid_argument(
+          "training labels: too few rows per class to hold out a validation set; "
+          "give --sigma or --validation");
     sweep_model = pnn_fit(xs, K, ys, groups, std::vector<double>(groups.size(), 1.0), o.priors);
     m.report["sigma_selection"] = "every 5th training row held out";
   }
   auto sweep = pnn_select_sigma(ctx, sweep_model, xv, yv_used, profiler);
-  m.report["sigma_sweep"] = {{"sigma", sweep.sigma}, {"validation_accuracy", sweep.accuracy},
+  m.report["sigma_sweep"] = {{"sigma", sweep.sigma},
+                             {"validation_accuracy", sweep.accuracy},
                              {"mean_log_posterior", sweep.mean_log_posterior},
                              {"evaluations", sweep.evaluations}};
   m.pnn = pnn_fit(xt, K, y, groups, sweep.sigma, o.priors);
@@ -80,17 +82,19 @@ ClassifierModel fit_classifier(Context* ctx, std::span<const float> x, uint32_t 
   if (!xv.empty() || !yv.empty()) {
     if (xv.size() != yv.size() * dims)
       throw std::invalid_argument("validation data: " + std::to_string(yv.size()) + " labels for " +
-                                  std::to_string(xv.size() / dims) + " rows of " + std::to_string(dims) +
-                                  " columns");
+                                  std::to_string(xv.size() / dims) + " rows of " +
+                                  std::to_string(dims) + " columns");
     check_finite(xv, dims, "validation data");
   }
   ClassifierModel m;
   m.kind = o.kind;
   m.labels = sorted_labels(y);
-  if (m.labels.size() < 2) throw std::invalid_argument("training labels: need at least two classes");
+  if (m.labels.size() < 2)
+    throw std::invalid_argument("training labels: need at least two classes");
   for (int32_t l : yv)
     if (!std::binary_search(m.labels.begin(), m.labels.end(), l))
-      throw std::invalid_argument("validation labels: " + std::to_string(l) + " is not a training class");
+      throw std::invalid_argument("validation labels: " + std::to_string(l) +
+                                  " is not a training class");
   m.pre = fit_preprocessor(x, dims, o.groups, o.normalisation, o.pca);
   std::vector<float> xt = m.pre.apply_cpu(x);
   if (m.pre.pca) m.report["explained_variance_ratio"] = m.pre.explained_variance_ratio;
@@ -108,16 +112,23 @@ void save_classifier(const ClassifierModel& m, const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
-  nlohmann::json j = {{"format", "vkterrain-classifier"}, {"version", 1}, {"kind", m.kind},
-                      {"labels", m.labels}, {"preprocessor", m.pre.to_json()}, {"report", m.report}};
+  nlohmann::json j = {{"format", "vkterrain-classifier"},
+                      {"version", 1},
+                      {"kind", m.kind},
+                      {"labels", m.labels},
+                      {"preprocessor", m.pre.to_json()},
+                      {"report", m.report}};
   if (m.pnn) {
-    j["pnn"] = {{"groups", m.pnn->groups}, {"sigma", m.pnn->sigma}, {"priors", m.pnn->priors},
-                {"block_start", m.pnn->refs.block_start}, {"train", "pnn_train.npy"}};
+    j["pnn"] = {{"groups", m.pnn->groups},
+                {"sigma", m.pnn->sigma},
+                {"priors", m.pnn->priors},
+                {"block_start", m.pnn->refs.block_start},
+                {"train", "pnn_train.npy"}};
     io::write_npy<float>(dir + "/pnn_train.npy", m.pnn->refs.data,
                          {m.pnn->refs.rows(), m.pnn->refs.dims});
   } else {
-    j["svm"] = {{"model", "svm.model"}, {"gamma", m.svm->gamma()},
-                {"model_label_order", m.svm->labels()}};
+    j["svm"] = {
+        {"model", "svm.model"}, {"gamma", m.svm->gamma()}, {"model_label_order", m.svm->labels()}};
     m.svm->save(dir + "/svm.model");
   }
   std::ofstream out(dir + "/model.json");
@@ -137,7 +148,8 @@ ClassifierModel load_classifier(const std::string& dir) {
   }
   ClassifierModel m;
   try {
-    if (j.value("format", "") != "vkterrain-classifier") throw std::runtime_error("not a vkterrain classifier");
+    if (j.value("format", "") != "vkterrain-classifier")
+      throw std::runtime_error("not a vkterrain classifier");
     m.kind = j.at("kind").get<std::string>();
     m.labels = j.at("labels").get<std::vector<int32_t>>();
     m.pre = Preprocessor::from_json(j.at("preprocessor"));
@@ -198,15 +210,16 @@ ClassifierOutput svm_output(const ClassifierModel& m, const SvmPrediction& p) {
   const size_t n = p.probability_labels.size();
   out.posteriors.resize(n * C);
   for (size_t i = 0; i < n; ++i)
-    for (uint32_t c = 0; c < C; ++c) out.posteriors[i * C + column[c]] = float(p.probabilities[i * C + c]);
+    for (uint32_t c = 0; c < C; ++c)
+      out.posteriors[i * C + column[c]] = float(p.probabilities[i * C + c]);
   out.labels = p.probability_labels;
   return out;
 }
 
 // Preprocess + kernel distances in one submission; returns the pass's raw output.
 std::vector<double> run_on_gpu(Context& ctx, const ClassifierModel& m, std::span<const float> x,
-                               const KernelRefs& refs, std::span<const float> scale, KernelMode mode,
-                               Profiler* profiler) {
+                               const KernelRefs& refs, std::span<const float> scale,
+                               KernelMode mode, Profiler* profiler) {
   const uint32_t n = uint32_t(x.size() / m.pre.in_dims);
   PreprocessPass pre(ctx, m.pre);
   KernelDistancePass pass(ctx, mode, refs);
@@ -229,10 +242,11 @@ std::vector<double> run_on_gpu(Context& ctx, const ClassifierModel& m, std::span
 
 }  // namespace
 
-ClassifierOutput predict_classifier(Context* ctx, const ClassifierModel& m, std::span<const float> x,
-                                    Profiler* profiler) {
+ClassifierOutput predict_classifier(Context* ctx, const ClassifierModel& m,
+                                    std::span<const float> x, Profiler* profiler) {
   if (x.size() % m.pre.in_dims)
-    throw std::invalid_argument("input: not rows x the model's " + std::to_string(m.pre.in_dims) + " columns");
+    throw std::invalid_argument("input: not rows x the model's " + std::to_string(m.pre.in_dims) +
+                                " columns");
   check_finite(x, m.pre.in_dims, "input");
   if (x.empty()) return {};
   if (!ctx) {

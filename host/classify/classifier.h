@@ -24,12 +24,12 @@
 namespace vkt::classify {
 
 struct FitOptions {
-  std::string kind = "pnn";          // "pnn" or "svm"
-  std::vector<uint32_t> groups;      // input columns per feature group (empty: one group)
+  std::string kind = "pnn";      // "pnn" or "svm"
+  std::vector<uint32_t> groups;  // input columns per feature group (empty: one group)
   Normalisation normalisation = Normalisation::MinMax;
   PcaChoice pca;
-  std::vector<double> sigma;         // PNN: one per group, or one for all; empty: sweep
-  std::vector<double> priors;        // PNN: per class in ascending label order; empty: frequencies
+  std::vector<double> sigma;   // PNN: one per group, or one for all; empty: sweep
+  std::vector<double> priors;  // PNN: per class in ascending label order; empty: frequencies
   SvmParams svm;
 };
 

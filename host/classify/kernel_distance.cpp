@@ -50,7 +50,8 @@ std::vector<double> kernel_distance_cpu(std::span<const float> queries, const Ke
           neg_dist.push_back(-d2);
         } else {
           double k = std::exp(-d2);
-          for (size_t w = 0; w < W; ++w) out[(q * B + b) * W + w] += refs.coef[size_t(r) * W + w] * k;
+          for (size_t w = 0; w < W; ++w)
+            out[(q * B + b) * W + w] += refs.coef[size_t(r) * W + w] * k;
         }
       }
       if (mode == KernelMode::LogSum) {
@@ -83,8 +84,8 @@ KernelRefsGpu::KernelRefsGpu(Context& ctx, const KernelRefs& refs)
   refs.check();
 }
 
-KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, uint32_t dims, uint32_t weights,
-                                       DistanceForm form)
+KernelDistancePass::KernelDistancePass(Context& ctx, KernelMode mode, uint32_t dims,
+                                       uint32_t weights, DistanceForm form)
     : mode_(mode), dims_(dims), weights_(mode == KernelMode::Weighted ? weights : 1) {
   if (dims == 0 || dims > kMaxDims || weights_ == 0 || weights_ > kMaxWeights)
     throw std::invalid_argument("kernel distance: dimension or weight count out of range");
@@ -106,15 +107,16 @@ void KernelDistancePass::record(CommandList& list, const Buffer<float>& queries,
                                 Buffer<float>& out) {
   if (n == 0) return;
   if (refs.dims != dims_ || out_width(refs) != weights_)
-    throw std::invalid_argument("kernel distance: pass built for another dimension or weight count");
+    throw std::invalid_argument(
+        "kernel distance: pass built for another dimension or weight count");
   if (queries.size() < size_t(n) * refs.dims || scale.size() < refs.dims ||
       out.size() < size_t(n) * refs.blocks * out_width(refs))
     throw std::invalid_argument("kernel distance: buffer sizes do not match the problem");
   const uint32_t per_group = kLocalSize * qt_;
   uint32_t groups_x = (n + per_group - 1) / per_group;
-  list.dispatch_groups(*kernel_, {&queries, &refs.data, &scale, &refs.block_start, &refs.coef, &out},
-                       KernelDistancePush{n, refs.dims, refs.blocks, out_width(refs)},
-                       {groups_x, refs.blocks, 1});
+  list.dispatch_groups(
+      *kernel_, {&queries, &refs.data, &scale, &refs.block_start, &refs.coef, &out},
+      KernelDistancePush{n, refs.dims, refs.blocks, out_width(refs)}, {groups_x, refs.blocks, 1});
 }
 
 std::vector<float> kernel_distance_vulkan(Context& ctx, std::span<const float> queries,

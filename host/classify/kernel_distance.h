@@ -72,8 +72,8 @@ class KernelDistancePass {
                      DistanceForm form = DistanceForm::Direct)
       : KernelDistancePass(ctx, mode, refs.dims, refs.weights, form) {}
   // Records one dispatch: queries (n x dims) against refs; out holds n x blocks x out_width().
-  void record(CommandList& list, const Buffer<float>& queries, uint32_t n, const KernelRefsGpu& refs,
-              const Buffer<float>& scale, Buffer<float>& out);
+  void record(CommandList& list, const Buffer<float>& queries, uint32_t n,
+              const KernelRefsGpu& refs, const Buffer<float>& scale, Buffer<float>& out);
   uint32_t out_width(const KernelRefsGpu& refs) const {
     return mode_ == KernelMode::Weighted ? refs.weights : 1;
   }

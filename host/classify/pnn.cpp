@@ -20,19 +20,22 @@ uint32_t class_index(const PnnModel& m, int32_t label) {
   return uint32_t(it - m.labels.begin());
 }
 
-void check_groups(const std::vector<uint32_t>& groups, const std::vector<double>& sigma, uint32_t dims) {
+void check_groups(const std::vector<uint32_t>& groups, const std::vector<double>& sigma,
+                  uint32_t dims) {
   if (std::accumulate(groups.begin(), groups.end(), 0u) != dims)
     throw std::invalid_argument("PNN: feature groups do not sum to " + std::to_string(dims));
   if (sigma.size() != groups.size())
     throw std::invalid_argument("PNN: need one sigma per feature group (" +
-                                std::to_string(groups.size()) + "), got " + std::to_string(sigma.size()));
+                                std::to_string(groups.size()) + "), got " +
+                                std::to_string(sigma.size()));
   for (double s : sigma)
     if (!(s > 0) || !std::isfinite(s)) throw std::invalid_argument("PNN: sigma must be positive");
 }
 }  // namespace
 
 PnnModel pnn_fit(std::span<const float> x, uint32_t dims, std::span<const int32_t> labels,
-                 std::vector<uint32_t> groups, std::vector<double> sigma, std::vector<double> priors) {
+                 std::vector<uint32_t> groups, std::vector<double> sigma,
+                 std::vector<double> priors) {
   if (dims == 0 || dims > kMaxDims)
     throw std::invalid_argument("PNN: dimension must be 1.." + std::to_string(kMaxDims));
   if (labels.empty()) throw std::invalid_argument("PNN: no training samples");
@@ -53,11 +56,13 @@ PnnModel pnn_fit(std::span<const float> x, uint32_t dims, std::span<const int32_
   m.refs.dims = dims;
   m.refs.block_start = {0};
   for (uint32_t c = 0; c < C; ++c) {
-    for (uint32_t i : rows[c]) m.refs.data.insert(m.refs.data.end(), &x[size_t(i) * dims], &x[size_t(i) * dims] + dims);
+    for (uint32_t i : rows[c])
+      m.refs.data.insert(m.refs.data.end(), &x[size_t(i) * dims], &x[size_t(i) * dims] + dims);
     m.refs.block_start.push_back(uint32_t(m.refs.data.size() / dims));
   }
   if (priors.empty()) {
-    for (uint32_t c = 0; c < C; ++c) priors.push_back(double(rows[c].size()) / double(labels.size()));
+    for (uint32_t c = 0; c < C; ++c)
+      priors.push_back(double(rows[c].size()) / double(labels.size()));
   }
   if (priors.size() != C)
     throw std::invalid_argument("PNN: " + std::to_string(priors.size()) + " priors for " +
@@ -72,7 +77,8 @@ PnnModel pnn_fit(std::span<const float> x, uint32_t dims, std::span<const int32_
   return m;
 }
 
-std::vector<float> pnn_scale(const std::vector<uint32_t>& groups, const std::vector<double>& sigma) {
+std::vector<float> pnn_scale(const std::vector<uint32_t>& groups,
+                             const std::vector<double>& sigma) {
   std::vector<float> s;
   for (size_t g = 0; g < groups.size(); ++g)
     s.insert(s.end(), groups[g], float(1.0 / (std::sqrt(2.0) * sigma[g])));
@@ -83,7 +89,8 @@ PnnPrediction pnn_from_log_sums(const PnnModel& m, std::span<const double> log_s
   const uint32_t C = m.classes();
   const size_t n = log_sums.size() / C;
   double log_norm = -0.5 * double(m.dims()) * kLog2Pi;
-  for (size_t g = 0; g < m.groups.size(); ++g) log_norm -= double(m.groups[g]) * std::log(m.sigma[g]);
+  for (size_t g = 0; g < m.groups.size(); ++g)
+    log_norm -= double(m.groups[g]) * std::log(m.sigma[g]);
   PnnPrediction p;
   p.posteriors.resize(n * C);
   p.log_density.resize(n * C);
@@ -129,7 +136,8 @@ namespace {
 struct Score {
   double accuracy = -1, mean_log_posterior = -std::numeric_limits<double>::infinity();
   bool better_than(const Score& o) const {
-    return accuracy > o.accuracy || (accuracy == o.accuracy && mean_log_posterior > o.mean_log_posterior);
+    return accuracy > o.accuracy ||
+           (accuracy == o.accuracy && mean_log_posterior > o.mean_log_posterior);
   }
 };
 
@@ -147,14 +155,16 @@ Score score(const PnnModel& m, std::span<const double> log_sums, std::span<const
 }
 
 // Evaluates every candidate sigma vector; returns the log sums of each (n x C).
-std::vector<std::vector<double>> evaluate(Context* ctx, const PnnModel& m, std::span<const float> xv,
+std::vector<std::vector<double>> evaluate(Context* ctx, const PnnModel& m,
+                                          std::span<const float> xv,
                                           const std::vector<std::vector<double>>& candidates,
                                           Profiler* profiler) {
   std::vector<std::vector<double>> out;
   if (!ctx) {
     Profiler::CpuScope scope(profiler, "pnn_sigma_sweep");
     for (const auto& sigma : candidates)
-      out.push_back(kernel_distance_cpu(xv, m.refs, pnn_scale(m.groups, sigma), KernelMode::LogSum));
+      out.push_back(
+          kernel_distance_cpu(xv, m.refs, pnn_scale(m.groups, sigma), KernelMode::LogSum));
     return out;
   }
   const uint32_t n = uint32_t(xv.size() / m.dims());

@@ -2,7 +2,8 @@
 // feature group. The class sums run through the kernel-distance pass (kernel_distance.h).
 //
 // Reading of Eq. 11/14 chosen here: the class-conditional density is the Parzen estimate
-//   f_i(x) = 1 / (m_i (2 pi)^(l/2) prod_g sigma_g^(l_g)) sum_j exp(-sum_g |x_g - x_ij,g|^2 / (2 sigma_g^2))
+//   f_i(x) = 1 / (m_i (2 pi)^(l/2) prod_g sigma_g^(l_g)) sum_j exp(-sum_g |x_g - x_ij,g|^2 / (2
+//   sigma_g^2))
 // and the posterior is P(C_i | x) = pi_i f_i(x) / sum_k pi_k f_k(x). With the default priors
 // pi_i = m_i / M (the class frequencies of the training set) this is exactly Eq. 11/14 as
 // printed (a plain sum over the class's samples, no 1/m_i), normalised over classes; given
@@ -32,9 +33,9 @@ struct PnnModel {
 };
 
 struct PnnPrediction {
-  std::vector<float> posteriors;      // N x classes
-  std::vector<double> log_density;    // N x classes: log f_i(x), constant included
-  std::vector<int32_t> labels;        // N, labels as given at fit
+  std::vector<float> posteriors;    // N x classes
+  std::vector<double> log_density;  // N x classes: log f_i(x), constant included
+  std::vector<int32_t> labels;      // N, labels as given at fit
 };
 
 // Stores the (already preprocessed) training vectors by class. priors empty => class

@@ -144,8 +144,8 @@ Preprocessor fit_preprocessor(std::span<const float> x, uint32_t dims, std::vect
 std::vector<float> Preprocessor::apply_cpu(std::span<const float> x) const {
   if (x.size() % in_dims)
     throw std::invalid_argument("input has " + std::to_string(x.size()) +
-                                " values, not a multiple of the model's " + std::to_string(in_dims) +
-                                " columns");
+                                " values, not a multiple of the model's " +
+                                std::to_string(in_dims) + " columns");
   const size_t n = x.size() / in_dims;
   std::vector<float> y(n * out_dims);
   std::vector<double> row(in_dims);
@@ -166,9 +166,14 @@ std::vector<float> Preprocessor::apply_cpu(std::span<const float> x) const {
 }
 
 nlohmann::json Preprocessor::to_json() const {
-  nlohmann::json j = {{"normalisation", to_string(normalisation)}, {"in_dims", in_dims},
-                      {"out_dims", out_dims}, {"groups_in", groups_in}, {"groups_out", groups_out},
-                      {"offset", offset}, {"scale", scale}, {"pca", pca}};
+  nlohmann::json j = {{"normalisation", to_string(normalisation)},
+                      {"in_dims", in_dims},
+                      {"out_dims", out_dims},
+                      {"groups_in", groups_in},
+                      {"groups_out", groups_out},
+                      {"offset", offset},
+                      {"scale", scale},
+                      {"pca", pca}};
   if (pca) {
     j["mean"] = mean;
     j["components"] = components;
@@ -196,7 +201,8 @@ Preprocessor Preprocessor::from_json(const nlohmann::json& j) {
     p.explained_variance_ratio = j.at("explained_variance_ratio").get<std::vector<double>>();
   }
   if (p.in_dims == 0 || p.offset.size() != p.in_dims || p.scale.size() != p.in_dims ||
-      p.mean.size() != p.in_dims || (p.pca && p.components.size() != size_t(p.in_dims) * p.out_dims) ||
+      p.mean.size() != p.in_dims ||
+      (p.pca && p.components.size() != size_t(p.in_dims) * p.out_dims) ||
       (!p.pca && p.out_dims != p.in_dims))
     throw std::invalid_argument("preprocessor: inconsistent sizes");
   return p;
@@ -217,7 +223,8 @@ PreprocessPass::PreprocessPass(Context& ctx, const Preprocessor& p)
   w_ = std::make_unique<Buffer<float>>(ctx, std::span<const float>(w));
 }
 
-void PreprocessPass::record(CommandList& list, const Buffer<float>& x, uint32_t rows, Buffer<float>& y) {
+void PreprocessPass::record(CommandList& list, const Buffer<float>& x, uint32_t rows,
+                            Buffer<float>& y) {
   if (rows == 0) return;
   if (x.size() < size_t(rows) * in_dims_ || y.size() < size_t(rows) * out_dims_)
     throw std::invalid_argument("pca_project: buffer sizes do not match");

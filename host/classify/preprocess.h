@@ -42,10 +42,10 @@ struct Preprocessor {
   std::vector<uint32_t> groups_in, groups_out;  // dims per feature group, before and after PCA
   std::vector<double> offset, scale;            // x' = (x - offset) * scale, per input column
   bool pca = false;
-  std::vector<double> mean;                       // PCA mean of x' per input column (0 without PCA)
-  std::vector<double> components;                 // in_dims x out_dims, block diagonal by group
-  std::vector<double> explained_variance;         // per output column
-  std::vector<double> explained_variance_ratio;   // per output column, within its group
+  std::vector<double> mean;                      // PCA mean of x' per input column (0 without PCA)
+  std::vector<double> components;                // in_dims x out_dims, block diagonal by group
+  std::vector<double> explained_variance;        // per output column
+  std::vector<double> explained_variance_ratio;  // per output column, within its group
 
   // N x in_dims -> N x out_dims, in double, rounded to float at the end.
   std::vector<float> apply_cpu(std::span<const float> x) const;

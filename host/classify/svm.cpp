@@ -49,9 +49,9 @@ std::vector<svm_node> dense_rows(std::span<const float> x, size_t n, uint32_t di
 }
 
 // The training set of cross-validation fold f: the rows whose fold is not f, and their labels.
-void fold_training_set(std::vector<svm_node>& storage, uint32_t dims, std::span<const int32_t> labels,
-                       std::span<const uint32_t> fold, uint32_t f, std::vector<svm_node*>& rows,
-                       std::vector<double>& y) {
+void fold_training_set(std::vector<svm_node>& storage, uint32_t dims,
+                       std::span<const int32_t> labels, std::span<const uint32_t> fold, uint32_t f,
+                       std::vector<svm_node*>& rows, std::vector<double>& y) {
   rows.clear();
   y.clear();
   for (size_t i = 0; i < labels.size(); ++i)
@@ -103,7 +103,8 @@ void SvmModel::extract() {
   prob_b_.assign(m->probB, m->probB + P);
   dims_ = 0;
   for (int s = 0; s < m->l; ++s)
-    for (const svm_node* n = m->SV[s]; n->index != -1; ++n) dims_ = std::max(dims_, uint32_t(n->index));
+    for (const svm_node* n = m->SV[s]; n->index != -1; ++n)
+      dims_ = std::max(dims_, uint32_t(n->index));
   if (dims_ == 0 || dims_ > kMaxDims) throw std::runtime_error("SVM model: bad feature dimension");
   refs_ = KernelRefs{};
   refs_.dims = dims_;
@@ -117,7 +118,8 @@ void SvmModel::extract() {
       refs_.coef[size_t(s) * refs_.weights + w] = float(m->sv_coef[w][s]);
   }
   refs_.block_start = {0};
-  for (uint32_t c = 0; c < classes_; ++c) refs_.block_start.push_back(refs_.block_start.back() + m->nSV[c]);
+  for (uint32_t c = 0; c < classes_; ++c)
+    refs_.block_start.push_back(refs_.block_start.back() + m->nSV[c]);
 }
 
 SvmModel SvmModel::load(const std::string& path) {
@@ -131,11 +133,13 @@ SvmModel SvmModel::load(const std::string& path) {
 }
 
 void SvmModel::save(const std::string& path) const {
-  if (svm_save_model(path.c_str(), model_) != 0) throw std::runtime_error(path + ": cannot write model");
+  if (svm_save_model(path.c_str(), model_) != 0)
+    throw std::runtime_error(path + ": cannot write model");
 }
 
 void SvmModel::pad_to(uint32_t dims) {
-  if (dims < dims_ || dims > kMaxDims) throw std::invalid_argument("SVM: cannot narrow the feature dimension");
+  if (dims < dims_ || dims > kMaxDims)
+    throw std::invalid_argument("SVM: cannot narrow the feature dimension");
   if (dims == dims_) return;
   std::vector<float> padded(size_t(refs_.rows()) * dims, 0.0f);
   for (uint32_t r = 0; r < refs_.rows(); ++r)
@@ -156,8 +160,10 @@ SvmModel svm_fit(std::span<const float> x, uint32_t dims, std::span<const int32_
   std::vector<double> y(labels.begin(), labels.end());
   for (size_t i = 0; i < labels.size(); ++i) rows.push_back(storage->data() + i * (dims + 1));
   svm_problem prob{int(labels.size()), y.data(), rows.data()};
-  svm_parameter param = libsvm_param(params, params.C, params.gamma > 0 ? params.gamma : 1.0 / dims, true);
-  if (const char* err = svm_check_parameter(&prob, &param)) throw std::invalid_argument(std::string("SVM: ") + err);
+  svm_parameter param =
+      libsvm_param(params, params.C, params.gamma > 0 ? params.gamma : 1.0 / dims, true);
+  if (const char* err = svm_check_parameter(&prob, &param))
+    throw std::invalid_argument(std::string("SVM: ") + err);
   if (std::adjacent_find(labels.begin(), labels.end(), std::not_equal_to<>()) == labels.end())
     throw std::invalid_argument("SVM: training labels hold a single class");
   svm_set_print_string_function(silent);
@@ -266,7 +272,8 @@ std::vector<double> svm_decisions_from_sums(const SvmModel& model, std::span<con
 namespace {
 void check_input(const SvmModel& model, std::span<const float> x) {
   if (x.size() % model.dims())
-    throw std::invalid_argument("SVM: input is not rows x " + std::to_string(model.dims()) + " columns");
+    throw std::invalid_argument("SVM: input is not rows x " + std::to_string(model.dims()) +
+                                " columns");
 }
 std::vector<float> rbf_scale(const SvmModel& model) {
   return std::vector<float>(model.dims(), float(std::sqrt(model.gamma())));
@@ -285,9 +292,10 @@ SvmPrediction svm_predict_libsvm(const SvmModel& model, std::span<const float> x
   p.probability_labels.resize(n);
   for (size_t i = 0; i < n; ++i) {
     auto nodes = dense_nodes(&x[i * model.dims()], model.dims());
-    p.vote_labels[i] = int32_t(svm_predict_values(model.raw(), nodes.data(), &p.decision[i * p.pairs]));
-    p.probability_labels[i] =
-        int32_t(svm_predict_probability(model.raw(), nodes.data(), &p.probabilities[i * p.classes]));
+    p.vote_labels[i] =
+        int32_t(svm_predict_values(model.raw(), nodes.data(), &p.decision[i * p.pairs]));
+    p.probability_labels[i] = int32_t(
+        svm_predict_probability(model.raw(), nodes.data(), &p.probabilities[i * p.classes]));
   }
   return p;
 }
@@ -334,7 +342,8 @@ SvmPrediction SvmPredictor::predict(std::span<const float> x, Profiler* profiler
   if (n == 0) return p;
   if (n != recorded_rows_) {  // buffers and the recorded list are reused while the size stays
     queries_ = std::make_unique<Buffer<float>>(ctx_, size_t(n) * model_.dims());
-    out_ = std::make_unique<Buffer<float>>(ctx_, size_t(n) * model_.classes() * (model_.classes() - 1));
+    out_ = std::make_unique<Buffer<float>>(ctx_,
+                                           size_t(n) * model_.classes() * (model_.classes() - 1));
     list_.begin();
     list_.begin_region("svm_kernel_distance");
     pass_.record(list_, *queries_, n, refs_, scale_, *out_);
@@ -355,10 +364,11 @@ SvmPrediction SvmPredictor::predict(std::span<const float> x, Profiler* profiler
 
 namespace vkt::classify {
 
-std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<const int32_t> groups, uint32_t folds,
-                                  uint32_t seed, uint32_t& used) {
+std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<const int32_t> groups,
+                                  uint32_t folds, uint32_t seed, uint32_t& used) {
   const size_t n = labels.size();
-  if (!groups.empty() && groups.size() != n) throw std::invalid_argument("SVM folds: one group per row");
+  if (!groups.empty() && groups.size() != n)
+    throw std::invalid_argument("SVM folds: one group per row");
   // Groups in order of first appearance, each with the label of its first row.
   std::map<int32_t, size_t> group_index;
   std::vector<size_t> row_group(n);
@@ -390,15 +400,18 @@ std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<con
   return fold;
 }
 
-SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::span<const int32_t> labels_all,
-                              std::span<const int32_t> groups_all, const SvmGrid& grid, const SvmParams& params) {
+SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims,
+                              std::span<const int32_t> labels_all,
+                              std::span<const int32_t> groups_all, const SvmGrid& grid,
+                              const SvmParams& params) {
   if (dims == 0 || dims > kMaxDims) throw std::invalid_argument("SVM grid: bad feature dimension");
   if (labels_all.empty() || x_all.size() != labels_all.size() * dims)
     throw std::invalid_argument("SVM grid: rows and labels differ");
   if (!groups_all.empty() && groups_all.size() != labels_all.size())
     throw std::invalid_argument("SVM grid: one group per row");
   // Every step-th row (step 1 unless max_rows asks for fewer).
-  const size_t step = grid.max_rows > 0 ? (labels_all.size() + grid.max_rows - 1) / grid.max_rows : 1;
+  const size_t step =
+      grid.max_rows > 0 ? (labels_all.size() + grid.max_rows - 1) / grid.max_rows : 1;
   std::vector<float> x;
   std::vector<int32_t> labels, groups;
   for (size_t i = 0; i < labels_all.size(); i += step) {
@@ -412,9 +425,11 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
   std::vector<int32_t> classes(labels.begin(), labels.end());
   std::sort(classes.begin(), classes.end());
   classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
-  if (classes.size() < 2) throw std::invalid_argument("SVM grid: training labels hold a single class");
+  if (classes.size() < 2)
+    throw std::invalid_argument("SVM grid: training labels hold a single class");
   uint32_t folds = 0;
-  const std::vector<uint32_t> row_fold = group_folds(labels, groups, grid.folds, params.seed, folds);
+  const std::vector<uint32_t> row_fold =
+      group_folds(labels, groups, grid.folds, params.seed, folds);
   std::vector<svm_node> storage = dense_rows(x, n, dims);
   svm_set_print_string_function(silent);
   SvmGridResult best;
@@ -436,7 +451,8 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
         svm_model* m = one_class ? nullptr : svm_train(&prob, &param);
         for (size_t i = 0; i < n; ++i)
           if (row_fold[i] == f)
-            predicted[i] = m ? int32_t(svm_predict(m, storage.data() + i * (dims + 1))) : int32_t(y[0]);
+            predicted[i] =
+                m ? int32_t(svm_predict(m, storage.data() + i * (dims + 1))) : int32_t(y[0]);
         if (m) svm_free_and_destroy_model(&m);
       }
       double score = 0;
@@ -448,9 +464,9 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
       }
       score /= double(classes.size());
       best.scores[ci * grid.log2_gamma.size() + gi] = score;
-      bool better = score > best.score + 1e-12 ||
-                    (std::fabs(score - best.score) <= 1e-12 &&
-                     (C < best.C || (C == best.C && gamma < best.gamma)));
+      bool better =
+          score > best.score + 1e-12 || (std::fabs(score - best.score) <= 1e-12 &&
+                                         (C < best.C || (C == best.C && gamma < best.gamma)));
       if (better) {
         best.score = score;
         best.C = C;
@@ -467,7 +483,8 @@ SvmGridResult svm_grid_search(std::span<const float> x_all, uint32_t dims, std::
 namespace vkt::classify {
 
 void SvmModel::set_sigmoids(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != pairs() || b.size() != pairs()) throw std::invalid_argument("SVM: one sigmoid per pair");
+  if (a.size() != pairs() || b.size() != pairs())
+    throw std::invalid_argument("SVM: one sigmoid per pair");
   for (uint32_t k = 0; k < pairs(); ++k) {
     model_->probA[k] = a[k];
     model_->probB[k] = b[k];
@@ -476,7 +493,8 @@ void SvmModel::set_sigmoids(const std::vector<double>& a, const std::vector<doub
   prob_b_ = b;
 }
 
-void platt_fit(std::span<const double> dec, std::span<const uint8_t> positive, double& A, double& B) {
+void platt_fit(std::span<const double> dec, std::span<const uint8_t> positive, double& A,
+               double& B) {
   const size_t l = dec.size();
   if (positive.size() != l) throw std::invalid_argument("Platt: one label per decision value");
   double prior1 = 0, prior0 = 0;
@@ -517,7 +535,8 @@ void platt_fit(std::span<const double> dec, std::span<const uint8_t> positive, d
     }
     if (std::fabs(g1) < eps && std::fabs(g2) < eps) break;
     double det = h11 * h22 - h21 * h21;
-    double dA = -(h22 * g1 - h21 * g2) / det, dB = -(-h21 * g1 + h11 * g2) / det, gd = g1 * dA + g2 * dB;
+    double dA = -(h22 * g1 - h21 * g2) / det, dB = -(-h21 * g1 + h11 * g2) / det,
+           gd = g1 * dA + g2 * dB;
     double step = 1;
     while (step >= min_step) {
       double na = A + step * dA, nb = B + step * dB, nf = objective(na, nb);
@@ -548,7 +567,8 @@ SvmModel svm_fit_grouped(std::span<const float> x, uint32_t dims, std::span<cons
     std::vector<svm_node*> rows;
     std::vector<double> y;
     fold_training_set(storage, dims, labels, fold, f, rows, y);
-    if (y.empty() || std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end()) continue;
+    if (y.empty() || std::adjacent_find(y.begin(), y.end(), std::not_equal_to<>()) == y.end())
+      continue;
     svm_problem prob{int(y.size()), y.data(), rows.data()};
     svm_parameter param = libsvm_param(params, model.raw()->param.C, model.gamma(), false);
     svm_model* m = svm_train(&prob, &param);

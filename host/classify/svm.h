@@ -3,7 +3,8 @@
 // through the kernel-distance pass in Weighted mode.
 //
 // Decision value of pair (i, j), i < j, as libsvm's svm_predict_values:
-//   dec_ij(x) = sum_{s in class i} coef[j-1][s] K(x, s) + sum_{s in class j} coef[i][s] K(x, s) - rho_ij
+//   dec_ij(x) = sum_{s in class i} coef[j-1][s] K(x, s) + sum_{s in class j} coef[i][s] K(x, s) -
+//   rho_ij
 // with K = exp(-gamma |x - s|^2). The pass gives, per query and per class c, the C-1 sums
 // sum_{s in c} coef[w][s] K(x, s) (w = 0..C-2); the host combines them into pairs.
 // Labels: "vote" labels are libsvm's svm_predict (one-vs-one voting, ties to the earlier class
@@ -35,7 +36,8 @@ struct SvmParams {
 class SvmModel {
  public:
   SvmModel() = default;
-  explicit SvmModel(svm_model* owned);  // takes ownership; checks it is an RBF C-SVC with probabilities
+  explicit SvmModel(
+      svm_model* owned);  // takes ownership; checks it is an RBF C-SVC with probabilities
   SvmModel(SvmModel&&) noexcept;
   SvmModel& operator=(SvmModel&&) noexcept;
   ~SvmModel();
@@ -68,7 +70,8 @@ class SvmModel {
   std::vector<double> rho_, prob_a_, prob_b_;
   KernelRefs refs_;
   std::shared_ptr<void> storage_;  // training nodes a freshly trained model points into
-  friend SvmModel svm_fit(std::span<const float>, uint32_t, std::span<const int32_t>, const SvmParams&);
+  friend SvmModel svm_fit(std::span<const float>, uint32_t, std::span<const int32_t>,
+                          const SvmParams&);
 };
 
 // x: N x dims (preprocessed). Needs at least two classes.
@@ -102,18 +105,20 @@ struct SvmGridResult {
 
 // groups: one id per row (any int32 values); empty: every row its own group. Needs at least two
 // classes and two groups; throws std::invalid_argument otherwise. params: cache, eps, seed.
-SvmGridResult svm_grid_search(std::span<const float> x, uint32_t dims, std::span<const int32_t> labels,
-                              std::span<const int32_t> groups, const SvmGrid& grid, const SvmParams& params);
+SvmGridResult svm_grid_search(std::span<const float> x, uint32_t dims,
+                              std::span<const int32_t> labels, std::span<const int32_t> groups,
+                              const SvmGrid& grid, const SvmParams& params);
 
 // Row -> fold for k-fold cross-validation keeping each group (any int32 id; groups empty: each row
 // its own) in one fold, stratified by the label of the group's first row, groups shuffled with
 // `seed` and dealt round-robin. used = min(folds, groups); throws if fewer than two groups.
-std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<const int32_t> groups, uint32_t folds,
-                                  uint32_t seed, uint32_t& used);
+std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<const int32_t> groups,
+                                  uint32_t folds, uint32_t seed, uint32_t& used);
 
 // libsvm's sigmoid_train (Platt, with Lin, Lin and Weng's Newton method and targets):
 // P(positive | f) = 1 / (1 + exp(A f + B)).
-void platt_fit(std::span<const double> decision, std::span<const uint8_t> positive, double& A, double& B);
+void platt_fit(std::span<const double> decision, std::span<const uint8_t> positive, double& A,
+               double& B);
 
 // svm_fit, then Platt's sigmoids refitted on the decision values of a k-fold cross-validation
 // whose folds keep every group in one fold (group_folds; fold models with the same C and gamma,
@@ -122,11 +127,12 @@ void platt_fit(std::span<const double> decision, std::span<const uint8_t> positi
 // held-out decision values are as good as on training data and the sigmoids come out too steep
 // (over-confident). A pair without held-out decision values of both its classes keeps libsvm's.
 SvmModel svm_fit_grouped(std::span<const float> x, uint32_t dims, std::span<const int32_t> labels,
-                         std::span<const int32_t> groups, const SvmParams& params, uint32_t folds = 5);
+                         std::span<const int32_t> groups, const SvmParams& params,
+                         uint32_t folds = 5);
 
 struct SvmPrediction {
   uint32_t classes = 0, pairs = 0;
-  std::vector<double> decision;       // N x pairs, libsvm's pair order (0,1), (0,2), ..., (1,2), ...
+  std::vector<double> decision;  // N x pairs, libsvm's pair order (0,1), (0,2), ..., (1,2), ...
   std::vector<double> probabilities;  // N x classes, in the model's label order
   std::vector<int32_t> vote_labels, probability_labels;
 };

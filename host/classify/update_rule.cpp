@@ -48,11 +48,12 @@ std::vector<int32_t> apply_update_rule(std::span<const int32_t> predicted, uint3
   return modes;
 }
 
-UpdateRuleStats evaluate_update_rule(std::span<const int32_t> predicted, std::span<const int32_t> truth,
-                                     uint32_t n, double eta) {
+UpdateRuleStats evaluate_update_rule(std::span<const int32_t> predicted,
+                                     std::span<const int32_t> truth, uint32_t n, double eta) {
   if (predicted.size() != truth.size())
     throw std::invalid_argument("update rule: " + std::to_string(predicted.size()) +
-                                " predictions for " + std::to_string(truth.size()) + " true labels");
+                                " predictions for " + std::to_string(truth.size()) +
+                                " true labels");
   if (predicted.empty()) throw std::invalid_argument("update rule: empty sequence");
   auto modes = apply_update_rule(predicted, n, eta);
   UpdateRuleStats s;
@@ -128,10 +129,13 @@ std::string pareto_svg(const ParetoSearch& search) {
   }
   min_rob = std::max(0.0, std::floor(min_rob * 20) / 20 - 0.05);
   auto px = [&](double delay) { return L + (W - L - R) * delay / (max_delay * 1.05); };
-  auto py = [&](double rob) { return T + (H - T - B) * (1 - (rob - min_rob) / (1.0 - min_rob + 1e-12)); };
+  auto py = [&](double rob) {
+    return T + (H - T - B) * (1 - (rob - min_rob) / (1.0 - min_rob + 1e-12));
+  };
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
-    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
+       "fill=\"white\"/>\n";
   o << "<line x1=\"" << L << "\" y1=\"" << H - B << "\" x2=\"" << W - R << "\" y2=\"" << H - B
     << "\" stroke=\"black\"/>\n<line x1=\"" << L << "\" y1=\"" << T << "\" x2=\"" << L << "\" y2=\""
     << H - B << "\" stroke=\"black\"/>\n";
@@ -157,7 +161,8 @@ std::string pareto_svg(const ParetoSearch& search) {
   const auto& c = search.all[search.chosen];
   o << "<circle cx=\"" << px(c.sensitivity) << "\" cy=\"" << py(c.robustness)
     << "\" r=\"8\" fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"2\"/>\n";
-  o << "<text x=\"" << W - R << "\" y=\"" << T - 10 << "\" text-anchor=\"end\">grey: all (n, eta); red: Pareto set; "
+  o << "<text x=\"" << W - R << "\" y=\"" << T - 10
+    << "\" text-anchor=\"end\">grey: all (n, eta); red: Pareto set; "
     << "blue ring: chosen n=" << c.n << " eta=" << c.eta << "</text>\n</svg>\n";
   return o.str();
 }

@@ -42,13 +42,13 @@ struct UpdateRuleStats {
 };
 
 std::vector<int32_t> apply_update_rule(std::span<const int32_t> predicted, uint32_t n, double eta);
-UpdateRuleStats evaluate_update_rule(std::span<const int32_t> predicted, std::span<const int32_t> truth,
-                                     uint32_t n, double eta);
+UpdateRuleStats evaluate_update_rule(std::span<const int32_t> predicted,
+                                     std::span<const int32_t> truth, uint32_t n, double eta);
 
 struct ParetoSearch {
-  std::vector<UpdateRuleStats> all;   // every (n, eta), n outer, eta inner
-  std::vector<size_t> pareto;         // indices into all
-  size_t chosen = 0;                  // index into all
+  std::vector<UpdateRuleStats> all;  // every (n, eta), n outer, eta inner
+  std::vector<size_t> pareto;        // indices into all
+  size_t chosen = 0;                 // index into all
 };
 // Defaults: n = 1..20, eta = 0.5, 0.525, ..., 1.0 (seed 002 Sec. 2.5).
 std::vector<double> default_etas();

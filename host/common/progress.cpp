@@ -16,8 +16,12 @@ bool Progress::enabled() {
 }
 
 Progress::Progress(std::string label, size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), active_(enabled()),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      active_(enabled()),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 Progress::~Progress() {
   if (active_ && done_ > 0) {

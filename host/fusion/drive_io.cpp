@@ -16,10 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 
 nlohmann::json lrf_json(const LrfGeometry& g, const std::string& name, double rate) {
-  return {{"file", name + ".npy"}, {"t_file", name + "_t.npy"}, {"rate_hz", rate}, {"beams", g.beams},
-          {"first_deg", g.first_deg}, {"step_deg", g.step_deg}, {"height_m", g.height_m},
-          {"tilt_deg", g.tilt_deg}, {"footprint_m", g.footprint_m}, {"roi_m", g.roi_m},
-          {"units", "m, 0 = no return"}};
+  return {{"file", name + ".npy"},  {"t_file", name + "_t.npy"},  {"rate_hz", rate},
+          {"beams", g.beams},       {"first_deg", g.first_deg},   {"step_deg", g.step_deg},
+          {"height_m", g.height_m}, {"tilt_deg", g.tilt_deg},     {"footprint_m", g.footprint_m},
+          {"roi_m", g.roi_m},       {"units", "m, 0 = no return"}};
 }
 
 [[noreturn]] void fail(const std::string& file, const std::string& what) {
@@ -35,7 +35,8 @@ std::string shape_text(const std::vector<size_t>& shape) {
 }
 
 template <class T>
-std::vector<T> read_array(const std::string& dir, const std::string& name, std::vector<size_t> expect) {
+std::vector<T> read_array(const std::string& dir, const std::string& name,
+                          std::vector<size_t> expect) {
   std::string path = (fs::path(dir) / name).string();
   if (!fs::exists(path)) fail(path, "missing (the manifest lists it)");
   std::vector<size_t> shape;
@@ -44,17 +45,20 @@ std::vector<T> read_array(const std::string& dir, const std::string& name, std::
   for (size_t i = 0; ok && i < shape.size(); ++i) ok = expect[i] == 0 || expect[i] == shape[i];
   if (!ok) {
     std::string want = "(";
-    for (size_t i = 0; i < expect.size(); ++i) want += (i ? ", " : "") + (expect[i] ? std::to_string(expect[i]) : std::string("N"));
+    for (size_t i = 0; i < expect.size(); ++i)
+      want += (i ? ", " : "") + (expect[i] ? std::to_string(expect[i]) : std::string("N"));
     fail(path, "shape " + shape_text(shape) + ", expected " + want + ")");
   }
   if constexpr (std::is_floating_point_v<T>) {
     for (size_t i = 0; i < data.size(); ++i)
-      if (!std::isfinite(double(data[i]))) fail(path, "value " + std::to_string(i) + " is not finite");
+      if (!std::isfinite(double(data[i])))
+        fail(path, "value " + std::to_string(i) + " is not finite");
   }
   return data;
 }
 
-void check_times(const std::string& dir, const std::string& name, const std::vector<double>& t, size_t rows) {
+void check_times(const std::string& dir, const std::string& name, const std::vector<double>& t,
+                 size_t rows) {
   std::string path = (fs::path(dir) / name).string();
   if (t.size() != rows)
     fail(path, std::to_string(t.size()) + " time stamps for " + std::to_string(rows) + " samples");
@@ -64,7 +68,8 @@ void check_times(const std::string& dir, const std::string& name, const std::vec
 }
 
 double number(const nlohmann::json& j, const char* key, const std::string& file) {
-  if (!j.contains(key) || !j[key].is_number()) fail(file, std::string("missing number '") + key + "'");
+  if (!j.contains(key) || !j[key].is_number())
+    fail(file, std::string("missing number '") + key + "'");
   return j[key].get<double>();
 }
 
@@ -87,9 +92,14 @@ LrfGeometry lrf_from_json(const nlohmann::json& j, const std::string& file) {
 nlohmann::json DriveLog::manifest() const {
   nlohmann::json st = nlohmann::json::array();
   for (const Stretch& s : stretches)
-    st.push_back({{"start_m", s.start_m}, {"end_m", s.end_m}, {"terrain", terrain_name(s.terrain)},
-                  {"terrain_id", s.terrain}, {"gd_n0_m3", s.gd_n0}, {"texture_rms_m", s.texture_rms},
-                  {"target_kmh", s.target_kmh}, {"stop_at_m", s.stop_at_m}});
+    st.push_back({{"start_m", s.start_m},
+                  {"end_m", s.end_m},
+                  {"terrain", terrain_name(s.terrain)},
+                  {"terrain_id", s.terrain},
+                  {"gd_n0_m3", s.gd_n0},
+                  {"texture_rms_m", s.texture_rms},
+                  {"target_kmh", s.target_kmh},
+                  {"stop_at_m", s.stop_at_m}});
   return {
       {"format", "vkterrain-drive"},
       {"version", 1},
@@ -100,19 +110,39 @@ nlohmann::json DriveLog::manifest() const {
       {"stretches", st},
       {"nuisances", nuisances},
       {"sensors",
-       {{"accelerometer", {{"file", "accel.npy"}, {"t_file", "accel_t.npy"}, {"rate_hz", accel_hz},
-                           {"units", "m/s^2, body (sprung mass) vertical acceleration"},
-                           {"lateral_m", accel_lateral_m}, {"footprint_m", 0.0},
-                           {"quarter_car", {{"ks", 63.3}, {"kt", 653.0}, {"cs", 6.0}, {"mu", 0.15}}}}},
-        {"gps", {{"file", "gps_speed.npy"}, {"t_file", "gps_t.npy"}, {"xy_file", "gps_xy.npy"},
-                 {"rate_hz", gps_hz}, {"units", "m/s; x, y in m"}}},
+       {{"accelerometer",
+         {{"file", "accel.npy"},
+          {"t_file", "accel_t.npy"},
+          {"rate_hz", accel_hz},
+          {"units", "m/s^2, body (sprung mass) vertical acceleration"},
+          {"lateral_m", accel_lateral_m},
+          {"footprint_m", 0.0},
+          {"quarter_car", {{"ks", 63.3}, {"kt", 653.0}, {"cs", 6.0}, {"mu", 0.15}}}}},
+        {"gps",
+         {{"file", "gps_speed.npy"},
+          {"t_file", "gps_t.npy"},
+          {"xy_file", "gps_xy.npy"},
+          {"rate_hz", gps_hz},
+          {"units", "m/s; x, y in m"}}},
         {"lrf_down", lrf_json(down_geo, "lrf_down", 50.0)},
         {"lrf_fwd", lrf_json(fwd_geo, "lrf_fwd", 75.0)},
-        {"camera", {{"file", "camera.npy"}, {"t_file", "camera_t.npy"}, {"png_dir", "camera"}, {"fps", 30.0},
-                    {"width", camera_width}, {"height", camera_height}, {"pixel_m", camera_pixel_m},
-                    {"footprint_m", camera_footprint_m}, {"rows", "row 0 ahead, column 0 left"}}}}},
-      {"truth", {{"t_file", "truth_t.npy"}, {"s_file", "truth_s.npy"}, {"terrain_file", "truth_terrain.npy"},
-                 {"rate_hz", 100.0}, {"meaning", "path position (m) of the reference point (rear axle) and the terrain under it"}}},
+        {"camera",
+         {{"file", "camera.npy"},
+          {"t_file", "camera_t.npy"},
+          {"png_dir", "camera"},
+          {"fps", 30.0},
+          {"width", camera_width},
+          {"height", camera_height},
+          {"pixel_m", camera_pixel_m},
+          {"footprint_m", camera_footprint_m},
+          {"rows", "row 0 ahead, column 0 left"}}}}},
+      {"truth",
+       {{"t_file", "truth_t.npy"},
+        {"s_file", "truth_s.npy"},
+        {"terrain_file", "truth_terrain.npy"},
+        {"rate_hz", 100.0},
+        {"meaning",
+         "path position (m) of the reference point (rear axle) and the terrain under it"}}},
   };
 }
 
@@ -140,8 +170,9 @@ void write_drive(const DriveLog& log, const std::string& dir, bool write_png) {
   w2("lrf_fwd.npy", log.lrf_fwd, size_t(log.fwd_geo.beams));
   w1("camera_t.npy", log.camera_t);
   size_t frame = size_t(log.camera_width) * size_t(log.camera_height);
-  io::write_npy<uint8_t>(path("camera.npy"), log.camera,
-                         {log.camera.size() / frame, size_t(log.camera_height), size_t(log.camera_width)});
+  io::write_npy<uint8_t>(
+      path("camera.npy"), log.camera,
+      {log.camera.size() / frame, size_t(log.camera_height), size_t(log.camera_width)});
   w1("truth_t.npy", log.truth_t);
   w1("truth_s.npy", log.truth_s);
   w1("truth_terrain.npy", log.truth_terrain);
@@ -149,7 +180,8 @@ void write_drive(const DriveLog& log, const std::string& dir, bool write_png) {
     fs::create_directories(path("camera"), ec);
     for (size_t f = 0; f < log.camera_t.size(); ++f) {
       io::GrayImage img{log.camera_width, log.camera_height,
-                        std::vector<uint8_t>(log.camera.begin() + f * frame, log.camera.begin() + (f + 1) * frame)};
+                        std::vector<uint8_t>(log.camera.begin() + f * frame,
+                                             log.camera.begin() + (f + 1) * frame)};
       char name[32];
       std::snprintf(name, sizeof name, "camera/%06zu.png", f);
       io::write_png(path(name), img);
@@ -163,7 +195,8 @@ void write_drive(const DriveLog& log, const std::string& dir, bool write_png) {
 DriveLog read_drive(const std::string& dir) {
   std::string mpath = (fs::path(dir) / "manifest.json").string();
   if (!fs::is_directory(dir)) fail(dir, "not a directory");
-  if (!fs::exists(mpath)) fail(mpath, "missing: not a drive directory (vkterrain simulate drive writes one)");
+  if (!fs::exists(mpath))
+    fail(mpath, "missing: not a drive directory (vkterrain simulate drive writes one)");
   nlohmann::json m;
   try {
     std::ifstream in(mpath);
@@ -171,7 +204,8 @@ DriveLog read_drive(const std::string& dir) {
   } catch (const std::exception& e) {
     fail(mpath, std::string("not valid JSON: ") + e.what());
   }
-  if (!m.is_object() || m.value("format", "") != "vkterrain-drive") fail(mpath, "not a vkterrain-drive manifest");
+  if (!m.is_object() || m.value("format", "") != "vkterrain-drive")
+    fail(mpath, "not a vkterrain-drive manifest");
   if (!m.contains("sensors") || !m["sensors"].is_object()) fail(mpath, "no 'sensors'");
   const auto& s = m["sensors"];
   for (const char* k : {"accelerometer", "gps", "lrf_down", "lrf_fwd", "camera"})
@@ -190,7 +224,8 @@ DriveLog read_drive(const std::string& dir) {
   log.camera_height = int(number(s["camera"], "height", mpath));
   log.camera_pixel_m = number(s["camera"], "pixel_m", mpath);
   log.camera_footprint_m = number(s["camera"], "footprint_m", mpath);
-  if (log.camera_width < 8 || log.camera_height < 8 || log.camera_width > 4096 || log.camera_height > 4096)
+  if (log.camera_width < 8 || log.camera_height < 8 || log.camera_width > 4096 ||
+      log.camera_height > 4096)
     fail(mpath, "implausible camera size");
   if (m.contains("stretches") && m["stretches"].is_array()) {
     for (const auto& j : m["stretches"]) {
@@ -220,15 +255,18 @@ DriveLog read_drive(const std::string& dir) {
   std::vector<float> f = read_array<float>(dir, "lrf_fwd.npy", {0, size_t(log.fwd_geo.beams)});
   check_times(dir, "lrf_fwd_t.npy", log.lrf_fwd_t, f.size() / size_t(log.fwd_geo.beams));
   log.camera_t = read_array<double>(dir, "camera_t.npy", {0});
-  log.camera = read_array<uint8_t>(dir, "camera.npy", {0, size_t(log.camera_height), size_t(log.camera_width)});
-  check_times(dir, "camera_t.npy", log.camera_t, log.camera.size() / (size_t(log.camera_width) * log.camera_height));
+  log.camera = read_array<uint8_t>(dir, "camera.npy",
+                                   {0, size_t(log.camera_height), size_t(log.camera_width)});
+  check_times(dir, "camera_t.npy", log.camera_t,
+              log.camera.size() / (size_t(log.camera_width) * log.camera_height));
   log.truth_t = read_array<double>(dir, "truth_t.npy", {0});
   log.truth_s = read_array<double>(dir, "truth_s.npy", {log.truth_t.size()});
   log.truth_terrain = read_array<int32_t>(dir, "truth_terrain.npy", {log.truth_t.size()});
   check_times(dir, "truth_t.npy", log.truth_t, log.truth_s.size());
   for (size_t i = 0; i < log.truth_terrain.size(); ++i)
     if (log.truth_terrain[i] < -1 || log.truth_terrain[i] >= kTerrainCount)
-      fail((fs::path(dir) / "truth_terrain.npy").string(), "terrain id " + std::to_string(log.truth_terrain[i]) + " out of range");
+      fail((fs::path(dir) / "truth_terrain.npy").string(),
+           "terrain id " + std::to_string(log.truth_terrain[i]) + " out of range");
   for (float r : d)
     if (r < 0) fail((fs::path(dir) / "lrf_down.npy").string(), "negative range");
   for (float r : f)

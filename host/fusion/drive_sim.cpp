@@ -29,7 +29,8 @@ uint64_t splitmix64(uint64_t x) {
 }
 struct Rng {
   std::mt19937_64 g;
-  Rng(uint64_t seed, uint64_t stream) : g(splitmix64(seed * 0x100000001B3ull + splitmix64(stream))) {}
+  Rng(uint64_t seed, uint64_t stream)
+      : g(splitmix64(seed * 0x100000001B3ull + splitmix64(stream))) {}
   double uniform() { return double(g() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   int integer(int lo, int hi) { return lo + int(uniform() * double(hi - lo + 1)); }  // [lo, hi]
@@ -39,13 +40,27 @@ struct Rng {
   }
 };
 enum Stream : uint64_t {
-  kPlan = 1, kTurns, kProfile, kWaves, kAccelNoise, kGps, kLrfDown, kLrfFwd, kCamera,
-  kTunnels, kDefects, kEngine, kRoof, kSalt, kJoints
+  kPlan = 1,
+  kTurns,
+  kProfile,
+  kWaves,
+  kAccelNoise,
+  kGps,
+  kLrfDown,
+  kLrfFwd,
+  kCamera,
+  kTunnels,
+  kDefects,
+  kEngine,
+  kRoof,
+  kSalt,
+  kJoints
 };
 
 // Integer lattice hash -> [0, 1).
 float hash01(int64_t x, int64_t y, uint32_t salt) {
-  uint64_t h = splitmix64(uint64_t(x) * 0x9E3779B1ull ^ splitmix64(uint64_t(y) + (uint64_t(salt) << 32)));
+  uint64_t h =
+      splitmix64(uint64_t(x) * 0x9E3779B1ull ^ splitmix64(uint64_t(y) + (uint64_t(salt) << 32)));
   return float(h >> 40) * 0x1.0p-24f;
 }
 float value_noise(double x, double y, uint32_t salt) {
@@ -65,7 +80,8 @@ void worley(double x, double y, uint32_t salt, float& f1, float& f2, float& id) 
   id = 0;
   for (int64_t j = iy - 1; j <= iy + 1; ++j)
     for (int64_t i = ix - 1; i <= ix + 1; ++i) {
-      uint64_t h = splitmix64(uint64_t(i) * 0x9E3779B1ull ^ splitmix64(uint64_t(j) + (uint64_t(salt) << 32)));
+      uint64_t h = splitmix64(uint64_t(i) * 0x9E3779B1ull ^
+                              splitmix64(uint64_t(j) + (uint64_t(salt) << 32)));
       float px = float(h >> 40) * 0x1.0p-24f, py = float((h >> 16) & 0xffffff) * 0x1.0p-24f;
       float dx = float(x - double(i)) - px, dy = float(y - double(j)) - py;
       float d = std::sqrt(dx * dx + dy * dy);
@@ -81,17 +97,17 @@ void worley(double x, double y, uint32_t salt, float& f1, float& f2, float& id) 
 
 // ---- terrain parameters (001 Sec. 4.2 speeds; classes and textures are our choice) ----------
 struct TerrainSpec {
-  double gd_n0;            // nominal ISO 8608 Gd(n0)
-  double texture_rms;      // nominal texture RMS, m
-  double spread;           // per-stretch factor drawn in [1/spread, spread] (log-uniform)
-  double band_lo, band_hi; // texture band, cycles/m
+  double gd_n0;             // nominal ISO 8608 Gd(n0)
+  double texture_rms;       // nominal texture RMS, m
+  double spread;            // per-stretch factor drawn in [1/spread, spread] (log-uniform)
+  double band_lo, band_hi;  // texture band, cycles/m
   double kmh_lo, kmh_hi;
 };
 constexpr std::array<TerrainSpec, kTerrainCount> kSpecs{{
-    {16e-6, 1.5e-3, 1.3, 3.0, 60.0, 20, 70},   // asphalt: class A, chip macrotexture
-    {32e-6, 0.7e-3, 1.3, 2.0, 40.0, 20, 40},   // concrete: class A/B, smooth, joints
-    {256e-6, 6.0e-3, 1.25, 1.0, 30.0, 20, 30}, // grass: class C, tufts
-    {512e-6, 4.0e-3, 1.25, 4.0, 60.0, 18, 22}, // gravel: class C/D, stones
+    {16e-6, 1.5e-3, 1.3, 3.0, 60.0, 20, 70},    // asphalt: class A, chip macrotexture
+    {32e-6, 0.7e-3, 1.3, 2.0, 40.0, 20, 40},    // concrete: class A/B, smooth, joints
+    {256e-6, 6.0e-3, 1.25, 1.0, 30.0, 20, 30},  // grass: class C, tufts
+    {512e-6, 4.0e-3, 1.25, 4.0, 60.0, 18, 22},  // gravel: class C/D, stones
 }};
 
 // A sum of plane waves: texture of one stretch.
@@ -100,7 +116,8 @@ struct Waves {
   std::array<double, kCount> amp{}, ks{}, kl{}, phase{};
   double eval(double s, double l) const {
     double h = 0;
-    for (int k = 0; k < kCount; ++k) h += amp[k] * std::cos(2.0 * kPi * (ks[k] * s + kl[k] * l) + phase[k]);
+    for (int k = 0; k < kCount; ++k)
+      h += amp[k] * std::cos(2.0 * kPi * (ks[k] * s + kl[k] * l) + phase[k]);
     return h;
   }
 };
@@ -134,14 +151,14 @@ double smoothstep(double lo, double hi, double x) {
 
 struct Road {
   NuisanceConfig nz;
-  uint32_t salt = 0;                        // per seed, for the nuisance fields
+  uint32_t salt = 0;                           // per seed, for the nuisance fields
   std::vector<std::array<double, 2>> tunnels;  // [start, end) of path length
-  std::vector<Defect> defects;              // in the left wheel track, sorted by start
+  std::vector<Defect> defects;                 // in the left wheel track, sorted by start
   std::vector<Stretch> stretches;
-  std::vector<Waves> waves;              // per stretch
+  std::vector<Waves> waves;                  // per stretch
   std::vector<double> brightness, contrast;  // camera look per stretch
-  std::vector<double> profile;           // ISO profile + joints on the 1 cm grid
-  std::vector<double> joints;            // transverse joints of the concrete slabs, sorted
+  std::vector<double> profile;               // ISO profile + joints on the 1 cm grid
+  std::vector<double> joints;                // transverse joints of the concrete slabs, sorted
   bool on_joint(double s, double width) const {
     auto it = std::upper_bound(joints.begin(), joints.end(), s);
     return it != joints.begin() && s - *(it - 1) < width;
@@ -167,18 +184,21 @@ struct Road {
   // Wheel-track defects: the 14 cm wide band of the left tyre (l in [0.63, 0.77]).
   double defect_height(double s, double l) const {
     if (defects.empty() || l < 0.63 || l > 0.77) return 0.0;
-    auto it = std::upper_bound(defects.begin(), defects.end(), s, [](double v, const Defect& d) { return v < d.start; });
+    auto it = std::upper_bound(defects.begin(), defects.end(), s,
+                               [](double v, const Defect& d) { return v < d.start; });
     double h = 0;
     for (int back = 0; back < 3 && it != defects.begin(); ++back) {
       --it;
-      if (s < it->start + it->length) h += it->height * 0.5 * (1 - std::cos(2.0 * kPi * (s - it->start) / it->length));
+      if (s < it->start + it->length)
+        h += it->height * 0.5 * (1 - std::cos(2.0 * kPi * (s - it->start) / it->length));
     }
     return h;
   }
   // Height of the surface; the texture only within `texture_half_width` of the centre line.
   double height(double s, double l, double texture_half_width = 1.0) const {
     double h = longitudinal(s) + defect_height(s, l);
-    if (std::fabs(l) <= texture_half_width) h += texture_factor(s, l) * waves[stretch_index(s)].eval(s, l);
+    if (std::fabs(l) <= texture_half_width)
+      h += texture_factor(s, l) * waves[stretch_index(s)].eval(s, l);
     return h;
   }
   // Camera illumination (sun = 1): tunnels, tree shadows in shaded 20 m sections.
@@ -186,13 +206,15 @@ struct Road {
     if (!nz.enabled) return 1.0;
     for (const auto& t : tunnels) {
       if (s >= t[0] - 0.5 && s < t[1] + 0.5) {  // 0.5 m dusk at each portal
-        double w = std::min(smoothstep(t[0] - 0.5, t[0] + 0.5, s), 1.0 - smoothstep(t[1] - 0.5, t[1] + 0.5, s));
+        double w = std::min(smoothstep(t[0] - 0.5, t[0] + 0.5, s),
+                            1.0 - smoothstep(t[1] - 0.5, t[1] + 0.5, s));
         return 1.0 - (1.0 - nz.tunnel_light) * w;
       }
     }
     int64_t section = int64_t(std::floor(s / 20.0));
     if (hash01(section, 0, salt + 13) >= nz.shade_cover) return 1.0;
-    double shade = smoothstep(0.46, 0.54, value_noise(s / 1.5, l / 1.5, salt + 17));  // soft-edged crowns
+    double shade =
+        smoothstep(0.46, 0.54, value_noise(s / 1.5, l / 1.5, salt + 17));  // soft-edged crowns
     return 1.0 - (1.0 - nz.shade_light) * shade;
   }
   // Wet (darker, flatter) or dirty (lighter, flatter) spots in a wet_cover fraction of 3 m cells.
@@ -233,7 +255,8 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
     st.gd_n0 = spec.gd_n0 * std::pow(2.0, plan.uniform(-0.5, 0.5));
     st.texture_rms = spec.texture_rms * std::pow(spec.spread, plan.uniform(-1, 1));
     st.target_kmh = plan.uniform(spec.kmh_lo, spec.kmh_hi);
-    if (plan.uniform() < 0.3) st.stop_at_m = st.start_m + plan.uniform(0.3, 0.7) * (st.end_m - st.start_m);
+    if (plan.uniform() < 0.3)
+      st.stop_at_m = st.start_m + plan.uniform(0.3, 0.7) * (st.end_m - st.start_m);
     road.stretches.push_back(st);
     road.waves.push_back(make_waves(spec, st.texture_rms, wave_rng));
     road.brightness.push_back(plan.uniform(-20, 20));
@@ -272,13 +295,16 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
   // deep at each joint. The tyre envelope and the quarter car turn these into the periodic
   // "thump" a driver feels on concrete.
   Rng jr(seed, kJoints);
-  struct Slab { double start, end, fault, curl; };
+  struct Slab {
+    double start, end, fault, curl;
+  };
   std::vector<Slab> slabs;
   for (const Stretch& st : road.stretches) {
     if (st.terrain != kConcrete) continue;
     for (double a = st.start_m + jr.uniform(0, 4); a < st.end_m;) {
       double len = jr.uniform(4.0, 6.0), b = std::min(a + len, st.end_m);
-      slabs.push_back({a, b, std::max(0.0, 2.5e-3 + 1e-3 * jr.normal()), jr.uniform(0.5e-3, 1.5e-3)});
+      slabs.push_back(
+          {a, b, std::max(0.0, 2.5e-3 + 1e-3 * jr.normal()), jr.uniform(0.5e-3, 1.5e-3)});
       if (a > st.start_m) road.joints.push_back(a);
       a += len;
     }
@@ -301,12 +327,14 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
     road.profile[i] *= g;
   }
   for (const Slab& sl : slabs) {
-    size_t i0 = size_t(std::ceil(sl.start / kGridDx)), i1 = std::min(n, size_t(std::ceil(sl.end / kGridDx)));
+    size_t i0 = size_t(std::ceil(sl.start / kGridDx)),
+           i1 = std::min(n, size_t(std::ceil(sl.end / kGridDx)));
     double len = sl.end - sl.start;
     for (size_t i = i0; i < i1; ++i) {
       double u = (double(i) * kGridDx - sl.start) / len, c = 2 * u - 1;
       road.profile[i] += sl.fault * (u - 0.5) + sl.curl * (c * c - 1.0 / 3.0);
-      if (double(i) * kGridDx - sl.start < 0.01 && road.on_joint(double(i) * kGridDx, 0.01)) road.profile[i] -= 0.004;
+      if (double(i) * kGridDx - sl.start < 0.01 && road.on_joint(double(i) * kGridDx, 0.01))
+        road.profile[i] -= 0.004;
     }
   }
   return road;
@@ -321,13 +349,15 @@ float camera_texture(const Road& road, size_t k, double s, double l) {
     case kAsphalt: {
       g = 110 + 60 * (value_noise(s / 0.012, l / 0.012, salt) - 0.5f) +
           20 * (value_noise(s / 0.06, l / 0.06, salt + 1) - 0.5f);
-      if (hash01(int64_t(std::floor(s / 0.015)), int64_t(std::floor(l / 0.015)), salt + 2) > 0.93f) g += 45;
+      if (hash01(int64_t(std::floor(s / 0.015)), int64_t(std::floor(l / 0.015)), salt + 2) > 0.93f)
+        g += 45;
       break;
     }
     case kConcrete: {
       g = 140 + 24 * (value_noise(s / 0.08, l / 0.08, salt) - 0.5f) +
           40 * (value_noise(s / 0.015, l / 0.015, salt + 1) - 0.5f);
-      if (hash01(int64_t(std::floor(s / 0.01)), int64_t(std::floor(l / 0.01)), salt + 2) > 0.97f) g -= 40;
+      if (hash01(int64_t(std::floor(s / 0.01)), int64_t(std::floor(l / 0.01)), salt + 2) > 0.97f)
+        g -= 40;
       if (road.on_joint(s, 0.012)) g -= 70;  // sealed joint
       break;
     }
@@ -366,7 +396,7 @@ LrfGeometry forward_geometry() {
   g.step_deg = 0.5;
   g.height_m = 1.9;
   g.tilt_deg = std::atan2(1.9, 2.0) / kDeg;  // the scan line 2 m ahead of the roof mount
-  g.footprint_m = 4.0;                        // roof mount at +2 m
+  g.footprint_m = 4.0;                       // roof mount at +2 m
   return g;
 }
 
@@ -428,7 +458,8 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
     if (kappa > 0) v = std::min(v, std::sqrt(a_lat / kappa));
     vmax[m] = v;
   }
-  for (size_t m = metres - 1; m-- > 0;) vmax[m] = std::min(vmax[m], std::sqrt(vmax[m + 1] * vmax[m + 1] + 2 * a_brake));
+  for (size_t m = metres - 1; m-- > 0;)
+    vmax[m] = std::min(vmax[m], std::sqrt(vmax[m + 1] * vmax[m + 1] + 2 * a_brake));
 
   // Drive at 1 kHz (the accelerometer's rate).
   const double dt = 1.0 / log.accel_hz;
@@ -439,7 +470,8 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   auto stop_position = [&](size_t k) { return road.stretches[k].stop_at_m; };
   Rng plan_wait(config.seed, kPlan + 100);
   for (size_t i = 0; i < steps; ++i) {
-    while (next_stop < road.stretches.size() && (stop_position(next_stop) < 0 || stop_position(next_stop) < s - 1.0))
+    while (next_stop < road.stretches.size() &&
+           (stop_position(next_stop) < 0 || stop_position(next_stop) < s - 1.0))
       ++next_stop;
     // Preview by the controller's lag (0.5 s), so that limits hold when the vehicle gets there.
     double vdes = vmax[std::min(metres - 1, size_t(s + 0.6 * v))];
@@ -469,10 +501,12 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   // Road under the tyre on the 1 cm grid, averaged over the 5 cm tyre envelope -> quarter car.
   size_t track_n = size_t((s + 1.0) / kGridDx) + 5;
   std::vector<double> track(track_n), envelope(track_n);
-  for (size_t k = 0; k < track_n; ++k) track[k] = road.height(double(k) * kGridDx, log.accel_lateral_m);
+  for (size_t k = 0; k < track_n; ++k)
+    track[k] = road.height(double(k) * kGridDx, log.accel_lateral_m);
   for (size_t k = 0; k < track_n; ++k) {
     double h = 0;
-    for (int j = -2; j <= 2; ++j) h += track[std::clamp<ptrdiff_t>(ptrdiff_t(k) + j, 0, ptrdiff_t(track_n) - 1)];
+    for (int j = -2; j <= 2; ++j)
+      h += track[std::clamp<ptrdiff_t>(ptrdiff_t(k) + j, 0, ptrdiff_t(track_n) - 1)];
     envelope[k] = h / 5.0;
   }
   for (size_t i = 0; i < steps; ++i) {
@@ -557,7 +591,9 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
     double resonance = nz.enabled ? std::exp(nz.roof_resonance * z) : 1.0;
     double alpha = gf.tilt_deg * kDeg + 0.002 * resonance * fwd.normal();
     double hgt = gf.height_m + body[i];
-    double sigma = (0.003 + 0.004 * std::fabs(acc[i]) + (nz.enabled ? nz.roof_noise_per_mps * v_at[i] : 0.0)) * resonance;
+    double sigma =
+        (0.003 + 0.004 * std::fabs(acc[i]) + (nz.enabled ? nz.roof_noise_per_mps * v_at[i] : 0.0)) *
+        resonance;
     log.lrf_fwd_t.push_back(t);
     for (int j = 0; j < gf.beams; ++j) {
       double ph = (gf.first_deg + gf.step_deg * j) * kDeg;
@@ -578,7 +614,8 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
   // (6 at mid grey in sun). Saturates at 0 and 255.
   Rng cam(config.seed, kCamera);
   const int W = log.camera_width, H = log.camera_height;
-  const double pix = log.camera_pixel_m, t_sun = nz.exposure_sun_ms * 1e-3, t_max = nz.exposure_max_ms * 1e-3;
+  const double pix = log.camera_pixel_m, t_sun = nz.exposure_sun_ms * 1e-3,
+               t_max = nz.exposure_max_ms * 1e-3;
   const double lag = nz.enabled ? 1.0 - std::exp(-1.0 / (30.0 * nz.exposure_tau_s)) : 1.0;
   double E = -1;
   std::vector<double> rows;
@@ -590,18 +627,21 @@ DriveLog simulate_drive(const DriveSimConfig& config) {
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b) {
         double sp = sc + (1.5 - a) * H * pix / 4, lp = (1.5 - b) * W * pix / 4;
-        metered += camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp) / 16.0;
+        metered +=
+            camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp) / 16.0;
       }
     double target = nz.enabled ? 128.0 / std::max(metered, 2.0) : 1.0;
     E = E < 0 ? target : E + (target - E) * lag;
-    double t_exp = std::clamp(E * t_sun, t_sun, std::max(t_sun, t_max)), gain = std::max(1.0, E * t_sun / t_exp);
+    double t_exp = std::clamp(E * t_sun, t_sun, std::max(t_sun, t_max)),
+           gain = std::max(1.0, E * t_sun / t_exp);
     double flicker = cam.uniform(0.97, 1.03);
     int nb = std::clamp(int(std::lround(v_at[i] * t_exp / pix)), 1, 32);
     rows.assign(size_t(H + nb - 1) * W, 0.0);
     for (int r = 0; r < H + nb - 1; ++r)
       for (int c = 0; c < W; ++c) {
         double sp = sc + (H / 2.0 - r - 0.5) * pix, lp = (W / 2.0 - c - 0.5) * pix;
-        rows[size_t(r) * W + c] = camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp);
+        rows[size_t(r) * W + c] =
+            camera_texture(road, road.stretch_index(sp), sp, lp) * road.illumination(sp, lp);
       }
     log.camera_t.push_back(t);
     for (int r = 0; r < H; ++r)

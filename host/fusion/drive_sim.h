@@ -59,23 +59,24 @@ struct NuisanceConfig {
   // exp(texture_variation * (2 n - 1)), n value noise with cells of 5 m x 0.7 m.
   double texture_variation = 0.35;
   // Camera (001: "except the asphalt terrain, image-based approach produced very good rates").
-  double shade_cover = 0.35;        // fraction of the road in tree-lined (shaded) sections
-  double shade_light = 0.3;         // illumination in a shadow (sun = 1)
-  double tunnel_probability = 0.35; // per asphalt stretch: one underpass/tunnel (001 Sec. 4.2)
-  double tunnel_light = 0.08;       // illumination in a tunnel
-  double wet_cover = 0.08;          // fraction of the road with wet or dirty spots
-  double exposure_sun_ms = 1.0;     // exposure time in full sun; auto-exposure lengthens it
-  double exposure_max_ms = 8.0;     //   up to this, then raises the analogue gain
-  double exposure_tau_s = 0.3;      // auto-exposure lag (over/under-exposed frames at edges)
+  double shade_cover = 0.35;         // fraction of the road in tree-lined (shaded) sections
+  double shade_light = 0.3;          // illumination in a shadow (sun = 1)
+  double tunnel_probability = 0.35;  // per asphalt stretch: one underpass/tunnel (001 Sec. 4.2)
+  double tunnel_light = 0.08;        // illumination in a tunnel
+  double wet_cover = 0.08;           // fraction of the road with wet or dirty spots
+  double exposure_sun_ms = 1.0;      // exposure time in full sun; auto-exposure lengthens it
+  double exposure_max_ms = 8.0;      //   up to this, then raises the analogue gain
+  double exposure_tau_s = 0.3;       // auto-exposure lag (over/under-exposed frames at edges)
   // Accelerometer (001: asphalt "often confused ... to be concrete"; speed dependence).
-  double defects_per_100m = 4.0;    // patches, cracks, manholes in the left wheel track
-  double defect_depth_m = 0.012;    // their RMS height
-  double engine_accel = 0.08;       // m/s^2 at 2000 rpm at the rear suspension (~rpm^2)
-  double wind_accel_per_mps = 0.004;// broadband body noise added per m/s of speed, m/s^2
+  double defects_per_100m = 4.0;      // patches, cracks, manholes in the left wheel track
+  double defect_depth_m = 0.012;      // their RMS height
+  double engine_accel = 0.08;         // m/s^2 at 2000 rpm at the rear suspension (~rpm^2)
+  double wind_accel_per_mps = 0.004;  // broadband body noise added per m/s of speed, m/s^2
   // Forward scanner (001: "the tilt angle of LRF1 magnifies the vibration amplitude").
-  double roof_noise_per_mps = 0.0001;  // range noise per m/s of speed, m (on top of 3 mm + 4 mm/(m/s^2))
-  double roof_resonance = 0.4;         // roof vibration x exp(roof_resonance z(t)), z AR(1)
-  double roof_resonance_s = 0.7;       //   with this correlation time
+  double roof_noise_per_mps =
+      0.0001;                     // range noise per m/s of speed, m (on top of 3 mm + 4 mm/(m/s^2))
+  double roof_resonance = 0.4;    // roof vibration x exp(roof_resonance z(t)), z AR(1)
+  double roof_resonance_s = 0.7;  //   with this correlation time
 };
 
 struct DriveSimConfig {
@@ -90,10 +91,10 @@ nlohmann::json to_json(const NuisanceConfig& n);
 struct Stretch {
   double start_m = 0, end_m = 0;
   int32_t terrain = 0;
-  double gd_n0 = 0;          // ISO 8608 Gd(n0), m^3
-  double texture_rms = 0;    // m
+  double gd_n0 = 0;        // ISO 8608 Gd(n0), m^3
+  double texture_rms = 0;  // m
   double target_kmh = 0;
-  double stop_at_m = -1;     // < 0: no stop
+  double stop_at_m = -1;  // < 0: no stop
 };
 int32_t terrain_at(const std::vector<Stretch>& stretches, double s);  // -1 outside
 
@@ -117,16 +118,22 @@ struct DriveLog {
   int camera_width = 64, camera_height = 64;
   LrfGeometry down_geo, fwd_geo;  // lrf_down, lrf_fwd
 
-  std::vector<double> accel_t;  std::vector<float> accel;        // m/s^2
-  std::vector<double> gps_t;    std::vector<float> gps_speed;    // m/s
-  std::vector<float> gps_xy;                                     // N x 2, m
-  std::vector<double> lrf_down_t; std::vector<float> lrf_down;   // N x beams, m
-  std::vector<double> lrf_fwd_t;  std::vector<float> lrf_fwd;    // N x beams, m
-  std::vector<double> camera_t;   std::vector<uint8_t> camera;   // N x H x W
+  std::vector<double> accel_t;
+  std::vector<float> accel;  // m/s^2
+  std::vector<double> gps_t;
+  std::vector<float> gps_speed;  // m/s
+  std::vector<float> gps_xy;     // N x 2, m
+  std::vector<double> lrf_down_t;
+  std::vector<float> lrf_down;  // N x beams, m
+  std::vector<double> lrf_fwd_t;
+  std::vector<float> lrf_fwd;  // N x beams, m
+  std::vector<double> camera_t;
+  std::vector<uint8_t> camera;  // N x H x W
   // Ground truth at 100 Hz: path position of the reference point and the terrain under it.
   std::vector<double> truth_t, truth_s;
   std::vector<int32_t> truth_terrain;
-  nlohmann::json nuisances = nlohmann::json::object();  // the NuisanceConfig the drive was made with
+  nlohmann::json nuisances =
+      nlohmann::json::object();  // the NuisanceConfig the drive was made with
 
   nlohmann::json manifest() const;
 };

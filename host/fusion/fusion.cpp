@@ -7,11 +7,13 @@
 
 namespace vkt::fusion {
 
-PatchLabels majority_vote(std::span<const int32_t> sample_patch, std::span<const int32_t> sample_label,
+PatchLabels majority_vote(std::span<const int32_t> sample_patch,
+                          std::span<const int32_t> sample_label,
                           std::span<const float> sample_probs, size_t patches, int classes) {
   if (sample_patch.size() != sample_label.size())
-    throw std::invalid_argument("majority_vote: " + std::to_string(sample_patch.size()) + " patch indices for " +
-                                std::to_string(sample_label.size()) + " labels");
+    throw std::invalid_argument("majority_vote: " + std::to_string(sample_patch.size()) +
+                                " patch indices for " + std::to_string(sample_label.size()) +
+                                " labels");
   bool have_probs = !sample_probs.empty();
   if (have_probs && sample_probs.size() != sample_label.size() * size_t(classes))
     throw std::invalid_argument("majority_vote: probabilities are not samples x classes");
@@ -20,11 +22,13 @@ PatchLabels majority_vote(std::span<const int32_t> sample_patch, std::span<const
   for (size_t s = 0; s < sample_label.size(); ++s) {
     int32_t j = sample_patch[s], c = sample_label[s];
     if (j < 0 || size_t(j) >= patches) continue;
-    if (c < 0 || c >= classes) throw std::invalid_argument("majority_vote: label " + std::to_string(c) + " out of range");
+    if (c < 0 || c >= classes)
+      throw std::invalid_argument("majority_vote: label " + std::to_string(c) + " out of range");
     ++count[size_t(j) * classes + c];
     ++total[j];
     for (int k = 0; k < classes; ++k)
-      prob[size_t(j) * classes + k] += have_probs ? sample_probs[s * classes + k] : (k == c ? 1.0 : 0.0);
+      prob[size_t(j) * classes + k] +=
+          have_probs ? sample_probs[s * classes + k] : (k == c ? 1.0 : 0.0);
   }
   PatchLabels out;
   out.label.assign(patches, -1);
@@ -46,21 +50,26 @@ void check_chain(const ChainMrf& m) {
   size_t n = m.forward.size();
   auto check = [&](const PatchLabels& p, const char* what) {
     if (p.label.size() != n || p.confidence.size() != n)
-      throw std::invalid_argument(std::string("chain MRF: ") + what + " has " + std::to_string(p.label.size()) +
+      throw std::invalid_argument(std::string("chain MRF: ") + what + " has " +
+                                  std::to_string(p.label.size()) +
                                   " patches, the forward scanner " + std::to_string(n));
     for (size_t i = 0; i < n; ++i) {
       if (p.label[i] < -1 || p.label[i] >= m.classes)
-        throw std::invalid_argument(std::string("chain MRF: ") + what + " label out of range at patch " + std::to_string(i));
+        throw std::invalid_argument(std::string("chain MRF: ") + what +
+                                    " label out of range at patch " + std::to_string(i));
       if (!(p.confidence[i] >= 0) || !std::isfinite(p.confidence[i]))
-        throw std::invalid_argument(std::string("chain MRF: ") + what + " weight not finite and >= 0 at patch " + std::to_string(i));
+        throw std::invalid_argument(std::string("chain MRF: ") + what +
+                                    " weight not finite and >= 0 at patch " + std::to_string(i));
     }
   };
-  if (m.forward.confidence.size() != n) throw std::invalid_argument("chain MRF: forward weights and labels differ in length");
+  if (m.forward.confidence.size() != n)
+    throw std::invalid_argument("chain MRF: forward weights and labels differ in length");
   check(m.forward, "forward scanner");
   check(m.others[0], "camera");
   check(m.others[1], "accelerometer");
   check(m.others[2], "downward scanner");
-  if (m.classes < 2 || m.classes > 4) throw std::invalid_argument("chain MRF: 2..4 classes (one-hot codes of 4 bits)");
+  if (m.classes < 2 || m.classes > 4)
+    throw std::invalid_argument("chain MRF: 2..4 classes (one-hot codes of 4 bits)");
   if (!(m.p >= 0)) throw std::invalid_argument("chain MRF: p must be >= 0");
 }
 
@@ -75,7 +84,8 @@ double reliability_weight(double a, int classes, double eps) {
 }
 
 PatchLabels scaled(const PatchLabels& p, double w) {
-  if (!(w >= 0) || !std::isfinite(w)) throw std::invalid_argument("scaled: weight must be finite and >= 0");
+  if (!(w >= 0) || !std::isfinite(w))
+    throw std::invalid_argument("scaled: weight must be finite and >= 0");
   PatchLabels out = p;
   for (float& c : out.confidence) c = float(c * w);
   return out;
@@ -83,7 +93,8 @@ PatchLabels scaled(const PatchLabels& p, double w) {
 
 PatchLabels scaled(const PatchLabels& p, std::span<const double> w) {
   for (double x : w)
-    if (!(x >= 0) || !std::isfinite(x)) throw std::invalid_argument("scaled: weights must be finite and >= 0");
+    if (!(x >= 0) || !std::isfinite(x))
+      throw std::invalid_argument("scaled: weights must be finite and >= 0");
   PatchLabels out = p;
   for (size_t i = 0; i < out.size(); ++i) {
     int32_t l = out.label[i];
@@ -99,7 +110,8 @@ namespace {
 // The energy terms that involve x_i = state (Phi_i + Lambda_i + both Psi cliques).
 double local_energy(const ChainMrf& m, std::span<const int32_t> x, size_t i, int state) {
   double e = 0;
-  if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
+  if (m.forward.label[i] >= 0)
+    e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
   ptrdiff_t o = ptrdiff_t(i) - m.lag;
   if (o >= 0 && size_t(o) < x.size())
     for (const PatchLabels& s : m.others)
@@ -114,7 +126,8 @@ double local_energy(const ChainMrf& m, std::span<const int32_t> x, size_t i, int
 double chain_mrf_energy(const ChainMrf& m, std::span<const int32_t> x) {
   double e = 0;
   for (size_t i = 0; i < x.size(); ++i) {
-    if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(x[i], m.forward.label[i]);
+    if (m.forward.label[i] >= 0)
+      e += m.forward.confidence[i] * label_differs(x[i], m.forward.label[i]);
     ptrdiff_t o = ptrdiff_t(i) - m.lag;
     if (o >= 0 && size_t(o) < x.size())
       for (const PatchLabels& s : m.others)
@@ -170,13 +183,15 @@ ChainMrfResult chain_mrf_icm(const ChainMrf& m) {
 }
 
 ChainMrfResult chain_mrf_exact(const ChainMrf& m) {
-  ChainMrfResult r = chain_mrf_icm(ChainMrf{m.forward, m.others, m.p, m.lag, m.classes, 0});  // x = y, checked
+  ChainMrfResult r =
+      chain_mrf_icm(ChainMrf{m.forward, m.others, m.p, m.lag, m.classes, 0});  // x = y, checked
   const size_t n = m.forward.size();
   const int C = m.classes;
   if (n == 0) return r;
   auto unary = [&](size_t i, int state) {
     double e = 0;
-    if (m.forward.label[i] >= 0) e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
+    if (m.forward.label[i] >= 0)
+      e += m.forward.confidence[i] * label_differs(state, m.forward.label[i]);
     ptrdiff_t o = ptrdiff_t(i) - m.lag;
     if (o >= 0 && size_t(o) < n)
       for (const PatchLabels& s : m.others)
@@ -213,7 +228,8 @@ ChainMrfResult chain_mrf_exact(const ChainMrf& m) {
   return r;
 }
 
-Accuracy accuracy(std::span<const int32_t> truth, std::span<const int32_t> predicted, std::span<const uint8_t> mask) {
+Accuracy accuracy(std::span<const int32_t> truth, std::span<const int32_t> predicted,
+                  std::span<const uint8_t> mask) {
   if (truth.size() != predicted.size() || (!mask.empty() && mask.size() != truth.size()))
     throw std::invalid_argument("accuracy: truth, labels and mask differ in length");
   Accuracy a;

@@ -45,14 +45,15 @@ struct PatchLabels {
 
 // samples: patch index of each sample (< 0 or >= patches: ignored), its label and its
 // probabilities (N x classes, may be empty: then every probability is 1 for the label).
-PatchLabels majority_vote(std::span<const int32_t> sample_patch, std::span<const int32_t> sample_label,
+PatchLabels majority_vote(std::span<const int32_t> sample_patch,
+                          std::span<const int32_t> sample_label,
                           std::span<const float> sample_probs, size_t patches, int classes);
 
 struct ChainMrf {
-  PatchLabels forward;               // y, r
+  PatchLabels forward;                // y, r
   std::array<PatchLabels, 3> others;  // u (camera), w (accelerometer), v (downward scanner): k1..k3
   double p = 1.0;
-  int lag = 0;         // x_i is linked to others[i - lag]
+  int lag = 0;  // x_i is linked to others[i - lag]
   int classes = 4;
   int max_sweeps = 100;
 };

@@ -56,17 +56,24 @@ struct PatchClassifier::Sensor {
   uint32_t rows = 0;
 };
 
-PatchClassifier::PatchClassifier(Context* ctx, const TrainedModels& models, const FeatureConfig& features,
-                                 const LrfGeometry& down, const LrfGeometry& fwd, size_t window)
-    : ctx_(ctx), models_(models), fc_(features), down_(down), fwd_(fwd), window_(std::max<size_t>(2, window)) {
+PatchClassifier::PatchClassifier(Context* ctx, const TrainedModels& models,
+                                 const FeatureConfig& features, const LrfGeometry& down,
+                                 const LrfGeometry& fwd, size_t window)
+    : ctx_(ctx),
+      models_(models),
+      fc_(features),
+      down_(down),
+      fwd_(fwd),
+      window_(std::max<size_t>(2, window)) {
   for (int s = 0; s < kSensorCount; ++s) sensor_[s] = std::make_unique<Sensor>(ctx, models[s]);
 }
 
 PatchClassifier::~PatchClassifier() = default;
 
-std::vector<float> PatchClassifier::psd(size_t rows, size_t length, double dx, const spectral::BinGrid& grid,
-                                        const std::vector<float>& profiles,
-                                        std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache) {
+std::vector<float> PatchClassifier::psd(
+    size_t rows, size_t length, double dx, const spectral::BinGrid& grid,
+    const std::vector<float>& profiles,
+    std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache) {
   if (rows == 0) return {};
   if (!ctx_) return binned_psd(nullptr, profiles, length, dx, grid, nullptr, "psd");
   auto& plan = cache[rows];
@@ -91,20 +98,21 @@ std::array<std::vector<float>, kSensorCount> PatchClassifier::features(const Pat
   // Accelerometer: one profile.
   auto t0 = Clock::now();
   if (p.road.size() != fc_.profile_samples)
-    throw std::invalid_argument("patch: road profile has " + std::to_string(p.road.size()) + " samples, expected " +
-                                std::to_string(fc_.profile_samples));
-  f[kAccelerometer] = psd(1, fc_.profile_samples, kPatchLength / double(fc_.profile_samples), fc_.accel_grid, p.road,
-                          road_plans_);
+    throw std::invalid_argument("patch: road profile has " + std::to_string(p.road.size()) +
+                                " samples, expected " + std::to_string(fc_.profile_samples));
+  f[kAccelerometer] = psd(1, fc_.profile_samples, kPatchLength / double(fc_.profile_samples),
+                          fc_.accel_grid, p.road, road_plans_);
   band_limit_psd(f[kAccelerometer], fc_.accel_grid, fc_.accel_n_hi);
   if (fc_.psd_db) psd_to_db(f[kAccelerometer]);
   ms_.features[kAccelerometer] = ms_since(t0);
   // Scanners: lateral profiles, PSD per scan, mean over the patch.
   auto scanner = [&](const std::vector<float>& ranges, const LrfGeometry& g, auto& cache) {
-    if (ranges.size() % size_t(g.beams)) throw std::invalid_argument("patch: scans are not rows of the beam count");
+    if (ranges.size() % size_t(g.beams))
+      throw std::invalid_argument("patch: scans are not rows of the beam count");
     std::vector<size_t> kept;
     std::vector<float> prof = lateral_profiles(ranges, g, fc_.lateral_samples, kept);
-    std::vector<float> per = psd(kept.size(), fc_.lateral_samples, g.roi_m / double(fc_.lateral_samples), fc_.lrf_grid,
-                                 prof, cache);
+    std::vector<float> per = psd(kept.size(), fc_.lateral_samples,
+                                 g.roi_m / double(fc_.lateral_samples), fc_.lrf_grid, prof, cache);
     size_t bins = fc_.lrf_grid.count();
     if (kept.empty()) return std::vector<float>{};
     std::vector<double> sum(bins, 0.0);
@@ -124,20 +132,23 @@ std::array<std::vector<float>, kSensorCount> PatchClassifier::features(const Pat
   // Camera: GLCM features per frame.
   t0 = Clock::now();
   size_t pixels = size_t(p.height) * size_t(p.width);
-  if (pixels == 0 || p.frames.size() % pixels) throw std::invalid_argument("patch: frames are not H x W images");
+  if (pixels == 0 || p.frames.size() % pixels)
+    throw std::invalid_argument("patch: frames are not H x W images");
   size_t frames = p.frames.size() / pixels;
   if (frames > 0) {
-    texture::LevelBatch batch = texture::quantize_u8(p.frames, frames, p.height, p.width, fc_.glcm_levels);
+    texture::LevelBatch batch =
+        texture::quantize_u8(p.frames, frames, p.height, p.width, fc_.glcm_levels);
     std::vector<float> all;
     if (ctx_) {
       auto& g = glcm_[frames];
       if (!g)
         g = std::make_unique<texture::GlcmVulkan>(*ctx_, frames, p.height, p.width, fc_.glcm_levels,
-                                                  camera_glcm_options(), texture::paper_conventions());
+                                                  camera_glcm_options(),
+                                                  texture::paper_conventions());
       all = g->run(batch);
     } else {
-      auto f = texture::features_cpu(texture::glcm_cpu(batch, camera_glcm_options()), fc_.glcm_levels,
-                                     texture::paper_conventions());
+      auto f = texture::features_cpu(texture::glcm_cpu(batch, camera_glcm_options()),
+                                     fc_.glcm_levels, texture::paper_conventions());
       all.assign(f.begin(), f.end());
     }
     std::vector<int> which = texture::parse_features("all");

@@ -43,14 +43,14 @@ struct SensorModel {
 using TrainedModels = std::array<SensorModel, kSensorCount>;
 
 struct PatchInput {
-  std::vector<float> road;                     // profile_samples heights, m
-  std::vector<float> lrf_down, lrf_fwd;        // scans x beams raw ranges, m
-  std::vector<uint8_t> frames;                 // frames x H x W grey
+  std::vector<float> road;               // profile_samples heights, m
+  std::vector<float> lrf_down, lrf_fwd;  // scans x beams raw ranges, m
+  std::vector<uint8_t> frames;           // frames x H x W grey
   int height = 64, width = 64;
 };
 
 struct PatchOutput {
-  std::array<int32_t, kSensorCount> label{};    // per sensor, -1 = no sample
+  std::array<int32_t, kSensorCount> label{};  // per sensor, -1 = no sample
   std::array<float, kSensorCount> confidence{};
   int32_t fused = -1;
 };
@@ -75,7 +75,8 @@ class PatchClassifier {
  private:
   struct Sensor;
   std::vector<float> psd(size_t rows, size_t length, double dx, const spectral::BinGrid& grid,
-                         const std::vector<float>& profiles, std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache);
+                         const std::vector<float>& profiles,
+                         std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache);
   Context* ctx_;
   const TrainedModels& models_;
   FeatureConfig fc_;

@@ -22,9 +22,10 @@ struct Predicted {
   std::vector<float> probs;  // rows x 4, terrain order
 };
 
-Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth, const std::vector<uint8_t>& test,
-                        uint32_t pca, const FuseConfig& config, Context* ctx, Profiler* profiler,
-                        SensorOutcome& out, SensorModel& trained, const char* name) {
+Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth,
+                        const std::vector<uint8_t>& test, uint32_t pca, const FuseConfig& config,
+                        Context* ctx, Profiler* profiler, SensorOutcome& out, SensorModel& trained,
+                        const char* name) {
   std::vector<float> train_x;
   // Cross-validation groups: the run of one terrain (stretch) a training patch lies in, so that a
   // fold holds out whole stretches (neighbouring patches share speed, texture and nuisances).
@@ -42,20 +43,24 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
   out.train_rows = train_y.size();
   out.dims_in = f.dims;
   int classes_seen = 0;
-  for (int k = 0; k < kTerrainCount; ++k) classes_seen += std::count(train_y.begin(), train_y.end(), k) > 0;
+  for (int k = 0; k < kTerrainCount; ++k)
+    classes_seen += std::count(train_y.begin(), train_y.end(), k) > 0;
   if (classes_seen < 2)
-    throw std::runtime_error(std::string(name) + ": training patches hold fewer than two terrains (drive too short?)");
+    throw std::runtime_error(std::string(name) +
+                             ": training patches hold fewer than two terrains (drive too short?)");
   classify::PcaChoice choice;
   if (pca > 0) choice.count = std::min<uint32_t>({pca, f.dims, uint32_t(train_y.size() - 1)});
   classify::check_finite(f.x, f.dims, std::string(name) + " features");
-  trained.pre = classify::fit_preprocessor(train_x, f.dims, {}, classify::Normalisation::MinMax, choice);
+  trained.pre =
+      classify::fit_preprocessor(train_x, f.dims, {}, classify::Normalisation::MinMax, choice);
   const classify::Preprocessor& pre = trained.pre;
   out.dims_out = pre.out_dims;
   std::vector<float> train_p = pre.apply_cpu(train_x);
   classify::SvmParams params = config.svm;
   if (config.svm_search) {
     Profiler::CpuScope scope(profiler, "svm_grid_search");
-    classify::SvmGridResult g = classify::svm_grid_search(train_p, pre.out_dims, train_y, train_group, config.grid, params);
+    classify::SvmGridResult g =
+        classify::svm_grid_search(train_p, pre.out_dims, train_y, train_group, config.grid, params);
     params.C = g.C;
     params.gamma = g.gamma;
     out.cv_score = g.score;
@@ -65,15 +70,16 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
         ++out.cv_confusion[g.cv_labels[i]][g.cv_predicted[i]];
   }
   trained.svm = config.grouped_platt
-                    ? classify::svm_fit_grouped(train_p, pre.out_dims, train_y, train_group, params, config.grid.folds)
+                    ? classify::svm_fit_grouped(train_p, pre.out_dims, train_y, train_group, params,
+                                                config.grid.folds)
                     : classify::svm_fit(train_p, pre.out_dims, train_y, params);
   out.C = params.C;
   out.gamma = trained.svm.gamma();
   const classify::SvmModel& model = trained.svm;
   std::vector<float> all_p =
       ctx ? classify::preprocess_vulkan(*ctx, pre, f.x, profiler) : pre.apply_cpu(f.x);
-  classify::SvmPrediction pred =
-      ctx ? classify::svm_predict_vulkan(*ctx, model, all_p, profiler) : classify::svm_predict_cpu(model, all_p);
+  classify::SvmPrediction pred = ctx ? classify::svm_predict_vulkan(*ctx, model, all_p, profiler)
+                                     : classify::svm_predict_cpu(model, all_p);
   Predicted p;
   terrain_probabilities(model, pred, p.label, p.probs);
   return p;
@@ -81,7 +87,9 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
 
 nlohmann::json accuracy_json(const Accuracy& a) {
   nlohmann::json j;
-  for (int k = 0; k < kTerrainCount; ++k) j[terrain_name(k)] = std::isnan(a.per_class[k]) ? nlohmann::json() : nlohmann::json(a.per_class[k]);
+  for (int k = 0; k < kTerrainCount; ++k)
+    j[terrain_name(k)] =
+        std::isnan(a.per_class[k]) ? nlohmann::json() : nlohmann::json(a.per_class[k]);
   j["average"] = a.average;
   return j;
 }
@@ -103,15 +111,18 @@ void terrain_probabilities(const classify::SvmModel& model, const classify::SvmP
   label.resize(rows);
   for (size_t r = 0; r < rows; ++r) {
     int best = 0;
-    for (size_t c = 0; c < labels.size(); ++c) probs[r * kTerrainCount + labels[c]] = float(pred.probabilities[r * labels.size() + c]);
+    for (size_t c = 0; c < labels.size(); ++c)
+      probs[r * kTerrainCount + labels[c]] = float(pred.probabilities[r * labels.size() + c]);
     for (int k = 1; k < kTerrainCount; ++k)
       if (probs[r * kTerrainCount + k] > probs[r * kTerrainCount + best]) best = k;
     label[r] = best;
   }
 }
 
-std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction, TrainSplit split) {
-  if (!(train_fraction > 0 && train_fraction < 1)) throw std::invalid_argument("--train-fraction must be in (0, 1)");
+std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction,
+                                   TrainSplit split) {
+  if (!(train_fraction > 0 && train_fraction < 1))
+    throw std::invalid_argument("--train-fraction must be in (0, 1)");
   std::array<size_t, kTerrainCount> total{}, used{};
   for (int32_t t : truth)
     if (t >= 0) ++total[t];
@@ -125,7 +136,8 @@ std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double tra
       size_t b = a + 1;
       while (b < truth.size() && truth[b] == truth[a]) ++b;
       if (truth[a] >= 0 && b - a >= 2) {  // a run of one patch stays a test patch
-        size_t want = std::min(b - a - 1, std::max<size_t>(1, size_t(std::ceil(train_fraction * double(b - a)))));
+        size_t want = std::min(
+            b - a - 1, std::max<size_t>(1, size_t(std::ceil(train_fraction * double(b - a)))));
         for (size_t j = a; j < a + want; ++j) take(j);
       }
       a = b;
@@ -135,16 +147,19 @@ std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double tra
   for (size_t j = 0; j < truth.size(); ++j) {
     int32_t t = truth[j];
     if (t < 0 || !test[j]) continue;
-    size_t want = std::max<size_t>(2, split == TrainSplit::Terrain ? size_t(std::ceil(train_fraction * double(total[t]))) : 0);
+    size_t want = std::max<size_t>(
+        2, split == TrainSplit::Terrain ? size_t(std::ceil(train_fraction * double(total[t]))) : 0);
     if (used[t] < want && used[t] + 1 < total[t]) take(j);  // keep at least one test patch
   }
   return test;
 }
 
-FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler) {
+FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx,
+                      Profiler* profiler) {
   if (config.sensor_weights != FuseConfig::SensorWeights::Probability && !config.svm_search)
     throw std::invalid_argument(
-        "sensor weights other than 'probability' need the grid search's cross-validated scores: drop "
+        "sensor weights other than 'probability' need the grid search's cross-validated scores: "
+        "drop "
         "--no-svm-search or use --sensor-weights probability");
   DriveFeatures f = extract_features(log, config.features, ctx, profiler);
   FuseResult r;
@@ -155,26 +170,31 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   r.models = std::make_shared<TrainedModels>();
   for (int s = 0; s < kSensorCount; ++s) {
     auto t0 = Clock::now();
-    pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config, ctx, profiler, r.sensor[s],
-                            (*r.models)[s], sensor_key(s));
+    pred[s] = classify_rows(f.sensor[s], r.truth, r.test_mask, config.pca[s], config, ctx, profiler,
+                            r.sensor[s], (*r.models)[s], sensor_key(s));
     r.sensor[s].classify_ms = ms_since(t0);
     r.sensor[s].feature_ms = f.feature_ms[s];
   }
   auto t0 = Clock::now();
   for (int s = 0; s < kSensorCount; ++s)
-    r.sensor[s].patches = majority_vote(f.sensor[s].patch, pred[s].label, pred[s].probs, r.patches, kTerrainCount);
+    r.sensor[s].patches =
+        majority_vote(f.sensor[s].patch, pred[s].label, pred[s].probs, r.patches, kTerrainCount);
   using SW = FuseConfig::SensorWeights;
   for (int s = 0; s < kSensorCount; ++s) {
     SensorOutcome& o = r.sensor[s];
-    double w = config.sensor_weights == SW::Probability ? 1.0 : reliability_weight(o.cv_score, kTerrainCount);
+    double w = config.sensor_weights == SW::Probability
+                   ? 1.0
+                   : reliability_weight(o.cv_score, kTerrainCount);
     o.weight = w;
     o.label_weight.fill(w);
     if (config.sensor_weights == SW::ClassRecall || config.sensor_weights == SW::ClassPrecision)
       for (int l = 0; l < kTerrainCount; ++l) {
         uint64_t right = o.cv_confusion[l][l], total = 0;
         for (int k = 0; k < kTerrainCount; ++k)
-          total += config.sensor_weights == SW::ClassRecall ? o.cv_confusion[l][k] : o.cv_confusion[k][l];
-        if (total > 0) o.label_weight[l] = reliability_weight(double(right) / double(total), kTerrainCount);
+          total += config.sensor_weights == SW::ClassRecall ? o.cv_confusion[l][k]
+                                                            : o.cv_confusion[k][l];
+        if (total > 0)
+          o.label_weight[l] = reliability_weight(double(right) / double(total), kTerrainCount);
       }
     (*r.models)[s].weight = o.label_weight;
   }
@@ -192,11 +212,13 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
       if (l < 0) continue;
       vp.push_back(int32_t(j));
       vl.push_back(l);
-      for (int k = 0; k < kTerrainCount; ++k) vprob.push_back(k == l ? r.sensor[s].patches.confidence[j] : 0.0f);
+      for (int k = 0; k < kTerrainCount; ++k)
+        vprob.push_back(k == l ? r.sensor[s].patches.confidence[j] : 0.0f);
     }
   PatchLabels vote = majority_vote(vp, vl, vprob, r.patches, kTerrainCount);
   r.fusion_ms = ms_since(t0);
-  for (int s = 0; s < kSensorCount; ++s) r.sensor[s].accuracy = accuracy(r.truth, r.sensor[s].patches.label, r.test_mask);
+  for (int s = 0; s < kSensorCount; ++s)
+    r.sensor[s].accuracy = accuracy(r.truth, r.sensor[s].patches.label, r.test_mask);
   r.fused = accuracy(r.truth, r.mrf.labels, r.test_mask);
   r.vote = accuracy(r.truth, vote.label, r.test_mask);
   return r;
@@ -207,14 +229,20 @@ nlohmann::json FuseResult::to_json() const {
   double feature_ms = 0, classify_ms = 0;
   for (int s = 0; s < kSensorCount; ++s) {
     acc[sensor_key(s)] = accuracy_json(sensor[s].accuracy);
-    sensors[sensor_key(s)] = {{"rows", sensor[s].rows}, {"train_rows", sensor[s].train_rows},
-                              {"dims_in", sensor[s].dims_in}, {"dims_out", sensor[s].dims_out},
-                              {"C", sensor[s].C}, {"gamma", sensor[s].gamma},
-                              {"cv_score", sensor[s].cv_score < 0 ? nlohmann::json() : nlohmann::json(sensor[s].cv_score)},
-                              {"weight", sensor[s].weight},
-                              {"label_weight", sensor[s].label_weight},
-                              {"cv_confusion", sensor[s].cv_confusion},
-                              {"feature_ms", sensor[s].feature_ms}, {"classify_ms", sensor[s].classify_ms}};
+    sensors[sensor_key(s)] = {
+        {"rows", sensor[s].rows},
+        {"train_rows", sensor[s].train_rows},
+        {"dims_in", sensor[s].dims_in},
+        {"dims_out", sensor[s].dims_out},
+        {"C", sensor[s].C},
+        {"gamma", sensor[s].gamma},
+        {"cv_score",
+         sensor[s].cv_score < 0 ? nlohmann::json() : nlohmann::json(sensor[s].cv_score)},
+        {"weight", sensor[s].weight},
+        {"label_weight", sensor[s].label_weight},
+        {"cv_confusion", sensor[s].cv_confusion},
+        {"feature_ms", sensor[s].feature_ms},
+        {"classify_ms", sensor[s].classify_ms}};
     feature_ms += sensor[s].feature_ms;
     classify_ms += sensor[s].classify_ms;
   }
@@ -226,15 +254,20 @@ nlohmann::json FuseResult::to_json() const {
           {"patches", patches},
           {"test_patches", test},
           {"sensors", sensors},
-          {"mrf", {{"sweeps", mrf.sweeps}, {"changed", mrf.changed}, {"initial_energy", mrf.initial_energy},
-                   {"final_energy", mrf.final_energy}}},
+          {"mrf",
+           {{"sweeps", mrf.sweeps},
+            {"changed", mrf.changed},
+            {"initial_energy", mrf.initial_energy},
+            {"final_energy", mrf.final_energy}}},
           {"feature_ms", feature_ms},
           {"classify_ms", classify_ms},
           {"fusion_ms", fusion_ms}};
 }
 
 std::string FuseResult::markdown_table() const {
-  std::string t = "| | asphalt | concrete | grass | gravel | average |\n| --- | --- | --- | --- | --- | --- |\n";
+  std::string t =
+      "| | asphalt | concrete | grass | gravel | average |\n| --- | --- | --- | --- | --- | --- "
+      "|\n";
   auto row = [&](const std::string& name, const Accuracy& a) {
     t += "| " + name;
     for (int k = 0; k < kTerrainCount; ++k) t += " | " + percent(a.per_class[k]);
@@ -248,7 +281,8 @@ std::string FuseResult::markdown_table() const {
 }
 
 void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
-  static const uint8_t colour[5][3] = {{70, 70, 70}, {190, 190, 190}, {60, 170, 60}, {150, 110, 60}, {0, 0, 0}};
+  static const uint8_t colour[5][3] = {
+      {70, 70, 70}, {190, 190, 190}, {60, 170, 60}, {150, 110, 60}, {0, 0, 0}};
   const int rows = 6, row_h = 3 * cell, gap = 2;
   io::RgbImage img;
   img.width = int(r.patches) * cell;
@@ -261,11 +295,14 @@ void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
   };
   for (int row = 0; row < rows; ++row) {
     for (size_t j = 0; j < r.patches; ++j) {
-      int32_t l = row == 0 ? r.truth[j] : row == 5 ? r.mrf.labels[j] : r.sensor[row - 1].patches.label[j];
+      int32_t l = row == 0   ? r.truth[j]
+                  : row == 5 ? r.mrf.labels[j]
+                             : r.sensor[row - 1].patches.label[j];
       const uint8_t* c = colour[l < 0 || l > 3 ? 4 : l];
       for (int y = 0; y < row_h; ++y)
         for (int x = 0; x < cell; ++x) put(int(j) * cell + x, gap + row * (row_h + gap) + y, c);
-      if (row == 0 && !r.test_mask[j]) {  // training patch: a white tick in the middle of the truth row
+      if (row == 0 &&
+          !r.test_mask[j]) {  // training patch: a white tick in the middle of the truth row
         static const uint8_t white[3] = {255, 255, 255};
         put(int(j) * cell + cell / 2, gap + row_h / 2, white);
       }

@@ -39,7 +39,7 @@ struct FuseConfig {
   double train_fraction = 0.25;
   TrainSplit split = TrainSplit::Run;
   std::array<uint32_t, kSensorCount> pca{28, 75, 0, 0};  // 0: none
-  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};  // C and gamma used when svm_search is off
+  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};    // C and gamma used when svm_search is off
   // C and gamma per sensor by libsvm's cross-validated grid search on the training part (folds by
   // road patch, so a patch's camera frames stay in one fold; classify::svm_grid_search).
   // The search uses at most 400 rows (every k-th; the camera has ~1600 frames on a 4-minute drive).
@@ -59,8 +59,12 @@ struct FuseConfig {
   // recall of L (held-out rows of terrain L predicted L) or the precision of L (held-out rows
   // predicted L that are L) in the grid search's confusion at its C, gamma; a_s where L has no
   // such row. Rows are the search's rows (camera: frames), not patches.
-  enum class SensorWeights { Reliability, Probability, ClassRecall, ClassPrecision } sensor_weights =
-      SensorWeights::Reliability;
+  enum class SensorWeights {
+    Reliability,
+    Probability,
+    ClassRecall,
+    ClassPrecision
+  } sensor_weights = SensorWeights::Reliability;
   FeatureConfig features;
 };
 
@@ -69,11 +73,13 @@ struct SensorOutcome {
   Accuracy accuracy;
   size_t train_rows = 0, rows = 0;
   uint32_t dims_in = 0, dims_out = 0;
-  double C = 0, gamma = 0, cv_score = -1;  // the SVM's; cv_score: grid search's balanced accuracy (-1: no search)
-  double weight = 1;  // w_s, the factor of its confidences in the chain MRF's weights
+  double C = 0, gamma = 0,
+         cv_score = -1;  // the SVM's; cv_score: grid search's balanced accuracy (-1: no search)
+  double weight = 1;     // w_s, the factor of its confidences in the chain MRF's weights
   // Per label the sensor gave (ClassRecall / ClassPrecision; else all = weight).
   std::array<double, kTerrainCount> label_weight{1, 1, 1, 1};
-  // The grid search's held-out predictions at its C, gamma: [truth][predicted] rows (all 0: no search).
+  // The grid search's held-out predictions at its C, gamma: [truth][predicted] rows (all 0: no
+  // search).
   std::array<std::array<uint32_t, kTerrainCount>, kTerrainCount> cv_confusion{};
   double feature_ms = 0, classify_ms = 0;
 };
@@ -100,7 +106,8 @@ void terrain_probabilities(const classify::SvmModel& model, const classify::SvmP
 std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction,
                                    TrainSplit split = TrainSplit::Run);
 
-FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx, Profiler* profiler = nullptr);
+FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx,
+                      Profiler* profiler = nullptr);
 
 // A picture along the drive: one row of cells per patch for the truth, each sensor, the fused
 // labels (asphalt dark grey, concrete light grey, grass green, gravel brown, none black);

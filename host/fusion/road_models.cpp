@@ -15,13 +15,15 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 double iso8608_gd(int class_index) {
-  if (class_index < 0 || class_index > 7) throw std::invalid_argument("ISO 8608 class must be A..H");
+  if (class_index < 0 || class_index > 7)
+    throw std::invalid_argument("ISO 8608 class must be A..H");
   return 16e-6 * std::pow(4.0, class_index);
 }
 
 std::vector<double> iso8608_profile(size_t count, double dx, double gd_n0, double n_lo,
                                     std::mt19937_64& rng) {
-  if (count < 2 || !(dx > 0) || !(gd_n0 >= 0)) throw std::invalid_argument("iso8608_profile: bad arguments");
+  if (count < 2 || !(dx > 0) || !(gd_n0 >= 0))
+    throw std::invalid_argument("iso8608_profile: bad arguments");
   spectral::RoadSpec spec;  // host/spectral's synthesis: Gd(n0) (n/n0)^-2, random phases
   spec.gd_n0 = gd_n0;
   spec.n_min = n_lo;
@@ -33,7 +35,7 @@ std::vector<double> iso8608_profile(size_t count, double dx, double gd_n0, doubl
 std::complex<double> QuarterCar::body_accel_response(double f) const {
   // Laplace-domain transfer function Zs/Zr of the two-mass model, times s^2.
   std::complex<double> s(0.0, 2.0 * kPi * f);
-  std::complex<double> susp = ks + cs * s;  // suspension force per unit relative displacement
+  std::complex<double> susp = ks + cs * s;   // suspension force per unit relative displacement
   std::complex<double> body = s * s + susp;  // zs (s^2 + susp) = susp zu
   std::complex<double> wheel = mu * s * s + susp + kt;  // zu (mu s^2 + susp + kt) = susp zs + kt zr
   // zs = susp zu / body;  zu (wheel - susp^2 / body) = kt zr
@@ -42,8 +44,8 @@ std::complex<double> QuarterCar::body_accel_response(double f) const {
   return s * s * zs_per_zr;
 }
 
-std::vector<double> quarter_car_forward(const QuarterCar& c, std::span<const double> road, double dt,
-                                        std::vector<double>* body_height) {
+std::vector<double> quarter_car_forward(const QuarterCar& c, std::span<const double> road,
+                                        double dt, std::vector<double>* body_height) {
   // state: zs, vs, zu, vu
   auto deriv = [&](const double* x, double zr, double* d) {
     double f = c.ks * (x[2] - x[0]) + c.cs * (x[3] - x[1]);
@@ -73,8 +75,8 @@ std::vector<double> quarter_car_forward(const QuarterCar& c, std::span<const dou
   return acc;
 }
 
-std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel, double fs,
-                                        double f_lo) {
+std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel,
+                                        double fs, double f_lo) {
   spectral::QuarterCar c;  // host/spectral's inverse (same golden-car parameters)
   c.ks = car.ks;
   c.kt = car.kt;
@@ -84,26 +86,34 @@ std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const d
 }
 
 void lowpass_zero_phase(std::vector<double>& y, double fs, double f_c) {
-  if (!(f_c > 0) || !(f_c < 0.5 * fs)) throw std::invalid_argument("lowpass: cut-off outside (0, fs/2)");
+  if (!(f_c > 0) || !(f_c < 0.5 * fs))
+    throw std::invalid_argument("lowpass: cut-off outside (0, fs/2)");
   if (y.size() < 2) return;
   double k = std::tan(kPi * f_c / fs);
   for (double q : {0.54119610, 1.30656296}) {  // 1 / (2 cos) of the 4th-order Butterworth poles
     double norm = 1.0 / (1.0 + k / q + k * k);
-    double b0 = k * k * norm, b1 = 2 * b0, b2 = b0, a1 = 2 * (k * k - 1) * norm, a2 = (1 - k / q + k * k) * norm;
+    double b0 = k * k * norm, b1 = 2 * b0, b2 = b0, a1 = 2 * (k * k - 1) * norm,
+           a2 = (1 - k / q + k * k) * norm;
     for (int pass = 0; pass < 2; ++pass) {
       double x1 = y.front(), x2 = y.front(), y1 = y.front(), y2 = y.front();  // start settled
       for (double& v : y) {
         double out = b0 * v + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-        x2 = x1; x1 = v; y2 = y1; y1 = out; v = out;
+        x2 = x1;
+        x1 = v;
+        y2 = y1;
+        y1 = out;
+        v = out;
       }
       std::reverse(y.begin(), y.end());
     }
   }
 }
 
-std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::span<const float> gps_v,
-                                            std::span<const double> t, int smooth) {
-  if (gps_t.size() != gps_v.size() || gps_t.empty()) throw std::invalid_argument("speed: empty or mismatched");
+std::vector<double> displacement_from_speed(std::span<const double> gps_t,
+                                            std::span<const float> gps_v, std::span<const double> t,
+                                            int smooth) {
+  if (gps_t.size() != gps_v.size() || gps_t.empty())
+    throw std::invalid_argument("speed: empty or mismatched");
   std::vector<double> v(gps_v.size());
   int h = std::max(0, smooth / 2);
   for (size_t i = 0; i < v.size(); ++i) {
@@ -116,7 +126,8 @@ std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::
   size_t j = 0;
   double prev_v = 0;
   for (size_t i = 0; i < t.size(); ++i) {
-    while (j + 1 < gps_t.size() && std::fabs(gps_t[j + 1] - t[i]) <= std::fabs(gps_t[j] - t[i])) ++j;
+    while (j + 1 < gps_t.size() && std::fabs(gps_t[j + 1] - t[i]) <= std::fabs(gps_t[j] - t[i]))
+      ++j;
     double vi = v[j];
     if (i > 0) x[i] = x[i - 1] + 0.5 * (vi + prev_v) * (t[i] - t[i - 1]);
     prev_v = vi;

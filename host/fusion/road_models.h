@@ -39,14 +39,14 @@ struct QuarterCar {
 // Forward: road heights under the tyre at steps of dt (s) -> body accelerations (m/s^2) at the
 // same steps (RK4, the road linearly interpolated within a step).
 // With body_height, also the body displacement zs at each step (m).
-std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const double> road, double dt,
-                                        std::vector<double>* body_height = nullptr);
+std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const double> road,
+                                        double dt, std::vector<double>* body_height = nullptr);
 
 // Inverse (001 Sec. 2.1.1): body accelerations at rate fs -> road heights, by dividing the
 // spectrum by H(f) (one FFT of the whole record, zero padded to a power of two), below
 // f_lo Hz set to zero (the double integration has no information there).
-std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel, double fs,
-                                        double f_lo = 0.5);
+std::vector<double> quarter_car_inverse(const QuarterCar& car, std::span<const double> accel,
+                                        double fs, double f_lo = 0.5);
 
 // Zero-phase low-pass in place: a 4th-order Butterworth (two biquads) at f_c Hz, run forward
 // then backward (8th-order magnitude, -6 dB at f_c, no delay). Throws on f_c outside (0, fs/2).
@@ -54,7 +54,8 @@ void lowpass_zero_phase(std::vector<double>& y, double fs, double f_c);
 
 // 001 Sec. 2.1.2: GPS speed (rate gps_hz) low-pass filtered (centred moving average over
 // `smooth` samples), nearest-neighbour interpolated to times `t`, |v| integrated (trapezoid).
-std::vector<double> displacement_from_speed(std::span<const double> gps_t, std::span<const float> gps_v,
-                                            std::span<const double> t, int smooth = 5);
+std::vector<double> displacement_from_speed(std::span<const double> gps_t,
+                                            std::span<const float> gps_v, std::span<const double> t,
+                                            int smooth = 5);
 
 }  // namespace vkt::fusion

@@ -34,8 +34,9 @@ int32_t patch_of(double x, size_t patches) {
   return j >= 0 && j < double(patches) ? int32_t(j) : -1;
 }
 
-SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<double>& x, size_t patches,
-                                      const FeatureConfig& c, Context* ctx, Profiler* profiler) {
+SensorFeatures accelerometer_features(const DriveLog& log, const std::vector<double>& x,
+                                      size_t patches, const FeatureConfig& c, Context* ctx,
+                                      Profiler* profiler) {
   std::vector<double> a(log.accel.begin(), log.accel.end());
   std::vector<double> y;
   {
@@ -89,17 +90,20 @@ SensorFeatures camera_features(const DriveLog& log, const std::vector<double>& x
   out.dims = uint32_t(which.size() * angles);
   out.x = std::move(sel);  // frame-major, then angle, then feature: already frames x 80
   for (size_t f = 0; f < frames; ++f)
-    out.patch.push_back(patch_of(interp(log.accel_t, x, log.camera_t[f]) + log.camera_footprint_m, patches));
+    out.patch.push_back(
+        patch_of(interp(log.accel_t, x, log.camera_t[f]) + log.camera_footprint_m, patches));
   return out;
 }
 
-SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<double>& t, const LrfGeometry& g,
-                            const DriveLog& log, const std::vector<double>& x, size_t patches,
-                            const FeatureConfig& c, Context* ctx, Profiler* profiler, const char* region) {
+SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<double>& t,
+                            const LrfGeometry& g, const DriveLog& log, const std::vector<double>& x,
+                            size_t patches, const FeatureConfig& c, Context* ctx,
+                            Profiler* profiler, const char* region) {
   std::vector<size_t> kept;
   std::vector<float> profiles = lateral_profiles(ranges, g, c.lateral_samples, kept);
   double dx = g.roi_m / double(c.lateral_samples);
-  std::vector<float> psd = binned_psd(ctx, profiles, c.lateral_samples, dx, c.lrf_grid, profiler, region);
+  std::vector<float> psd =
+      binned_psd(ctx, profiles, c.lateral_samples, dx, c.lrf_grid, profiler, region);
   size_t bins = c.lrf_grid.count();
   // Mean PSD per patch.
   std::vector<double> sum(patches * bins, 0.0);
@@ -123,8 +127,9 @@ SensorFeatures lrf_features(const std::vector<float>& ranges, const std::vector<
 
 }  // namespace
 
-std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length, double dx,
-                              const spectral::BinGrid& grid, Profiler* profiler, const char* region) {
+std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length,
+                              double dx, const spectral::BinGrid& grid, Profiler* profiler,
+                              const char* region) {
   spectral::SpectrumOptions opt;
   opt.dx = dx;
   opt.detrend = spectral::Detrend::Linear;
@@ -183,8 +188,8 @@ std::vector<double> odometry(const DriveLog& log) {
   return displacement_from_speed(log.gps_t, log.gps_speed, log.accel_t);
 }
 
-std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g, size_t samples,
-                                    std::vector<size_t>& kept) {
+std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g,
+                                    size_t samples, std::vector<size_t>& kept) {
   size_t beams = size_t(g.beams), scans = ranges.size() / beams;
   double half = 0.5 * g.roi_m, alpha = g.tilt_deg * kPi / 180.0;
   bool downward = std::fabs(g.tilt_deg - 90.0) < 1e-9;
@@ -222,19 +227,23 @@ std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfG
   return out;
 }
 
-DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& c, Context* ctx, Profiler* profiler) {
-  if (log.accel.size() < 16 || log.gps_t.size() < 2) throw std::runtime_error("drive: too short to classify");
+DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& c, Context* ctx,
+                               Profiler* profiler) {
+  if (log.accel.size() < 16 || log.gps_t.size() < 2)
+    throw std::runtime_error("drive: too short to classify");
   DriveFeatures f;
   std::vector<double> x = odometry(log);
   f.patches = size_t(std::max(0.0, std::floor(x.back() / kPatchLength)));
   if (f.patches < 8)
-    throw std::runtime_error("drive: only " + std::to_string(f.patches) + " patches of 4 m driven (need 8)");
+    throw std::runtime_error("drive: only " + std::to_string(f.patches) +
+                             " patches of 4 m driven (need 8)");
   f.truth.assign(f.patches, -1);
   for (size_t j = 0; j < f.patches; ++j) {
     double mid = (double(j) + 0.5) * kPatchLength;
     size_t k = size_t(std::lower_bound(x.begin(), x.end(), mid) - x.begin());
     double t = log.accel_t[std::min(k, x.size() - 1)];
-    size_t i = size_t(std::lower_bound(log.truth_t.begin(), log.truth_t.end(), t) - log.truth_t.begin());
+    size_t i =
+        size_t(std::lower_bound(log.truth_t.begin(), log.truth_t.end(), t) - log.truth_t.begin());
     if (i < log.truth_terrain.size()) f.truth[j] = log.truth_terrain[i];
   }
   auto t0 = Clock::now();
@@ -244,10 +253,12 @@ DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& c, Cont
   f.sensor[kCamera] = camera_features(log, x, f.patches, c, ctx, profiler);
   f.feature_ms[kCamera] = ms_since(t0);
   t0 = Clock::now();
-  f.sensor[kLrfForward] = lrf_features(log.lrf_fwd, log.lrf_fwd_t, log.fwd_geo, log, x, f.patches, c, ctx, profiler, "lrf1_psd");
+  f.sensor[kLrfForward] = lrf_features(log.lrf_fwd, log.lrf_fwd_t, log.fwd_geo, log, x, f.patches,
+                                       c, ctx, profiler, "lrf1_psd");
   f.feature_ms[kLrfForward] = ms_since(t0);
   t0 = Clock::now();
-  f.sensor[kLrfDown] = lrf_features(log.lrf_down, log.lrf_down_t, log.down_geo, log, x, f.patches, c, ctx, profiler, "lrf2_psd");
+  f.sensor[kLrfDown] = lrf_features(log.lrf_down, log.lrf_down_t, log.down_geo, log, x, f.patches,
+                                    c, ctx, profiler, "lrf2_psd");
   f.feature_ms[kLrfDown] = ms_since(t0);
   return f;
 }

@@ -59,7 +59,13 @@ struct FeatureConfig {
   int glcm_levels = 16;
 };
 
-enum Sensor : int { kAccelerometer = 0, kCamera = 1, kLrfForward = 2, kLrfDown = 3, kSensorCount = 4 };
+enum Sensor : int {
+  kAccelerometer = 0,
+  kCamera = 1,
+  kLrfForward = 2,
+  kLrfDown = 3,
+  kSensorCount = 4
+};
 const char* sensor_key(int sensor);  // "accelerometer", "camera", "lrf1", "lrf2" (001's names)
 
 // One sensor's feature rows and the road patch of each.
@@ -82,14 +88,15 @@ std::vector<double> odometry(const DriveLog& log);
 
 // Lateral profiles of `scans` (rows of `beams` ranges) in the ROI, resampled: rows x samples.
 // Rows with fewer than 8 points in the ROI are dropped; `kept` receives the kept scan indices.
-std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g, size_t samples,
-                                    std::vector<size_t>& kept);
+std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g,
+                                    size_t samples, std::vector<size_t>& kept);
 
 // The camera's GLCM options (001 Sec. 2.2): distance 1 at 0, 45, 90, 135 degrees, symmetric,
 // one matrix per angle.
 texture::GlcmOptions camera_glcm_options();
 
-// In place, every row of grid.count() bins: bins whose lower edge is >= n_hi set to 0 (n_hi <= 0: none).
+// In place, every row of grid.count() bins: bins whose lower edge is >= n_hi set to 0 (n_hi <= 0:
+// none).
 void band_limit_psd(std::vector<float>& psd, const spectral::BinGrid& grid, double n_hi);
 // In place: v -> 10 log10(max(v, 1e-14)) (the patch feature rows of a PSD).
 void psd_to_db(std::vector<float>& psd);
@@ -101,8 +108,9 @@ void flush_psd_rounding(std::vector<float>& psd, size_t bins);
 // Rows of `length` samples at spacing dx -> linear detrend, one-sided density PSD averaged onto
 // `grid`, rounding flushed. ctx null: the CPU reference (timed as `region`); else a one-shot
 // Vulkan pass. Empty profiles give an empty result.
-std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length, double dx,
-                              const spectral::BinGrid& grid, Profiler* profiler, const char* region);
+std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, size_t length,
+                              double dx, const spectral::BinGrid& grid, Profiler* profiler,
+                              const char* region);
 
 // ctx null: CPU reference for every pass.
 DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& config, Context* ctx,

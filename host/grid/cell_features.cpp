@@ -23,14 +23,16 @@ double pair_value(__int128 t) {
 // cells in the window; the window minimum taken separably, rows then columns) and 7 (max Z and
 // the 8-neighbours' min Z) as shaders/cell_features_rowmin.comp and cell_features_step.comp
 // compute them.
-void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const std::vector<int32_t>& zhi, int R) {
+void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
+                       const std::vector<int32_t>& zhi, int R) {
   const int n = f.rows, F = f.features;
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
   std::vector<int32_t> across(zlo.size());
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       int32_t m = std::numeric_limits<int32_t>::max();
-      for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) m = std::min(m, zlo[size_t(r) * n + cc]);
+      for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc)
+        m = std::min(m, zlo[size_t(r) * n + cc]);
       across[size_t(r) * n + c] = m;
     }
   }
@@ -50,8 +52,10 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const s
       }
       cell[kMaxStep] = step;
       int32_t ground = std::numeric_limits<int32_t>::max();
-      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr) ground = std::min(ground, across[size_t(rr) * n + c]);
-      cell[kHeightAboveGround] = float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
+      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
+        ground = std::min(ground, across[size_t(rr) * n + c]);
+      cell[kHeightAboveGround] =
+          float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
       {  // 7: max Z - the mean min Z of the occupied 8-neighbours (exact integer sum)
         int64_t sum = 0;
         int64_t cnt = 0;
@@ -65,7 +69,9 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const s
           }
         }
         cell[kHeightAboveNeighbours] =
-            cnt ? float((double(zhi[size_t(r) * n + c]) - double(sum) / double(cnt)) * (1.0 / 1048576.0)) : 0.0f;
+            cnt ? float((double(zhi[size_t(r) * n + c]) - double(sum) / double(cnt)) *
+                        (1.0 / 1048576.0))
+                : 0.0f;
       }
     }
   }
@@ -74,7 +80,13 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo, const s
 }  // namespace
 
 std::vector<std::string> cell_feature_names() {
-  return {"count", "mean_height", "height_std", "height_range", "height_disturbance", "max_step", "height_above_ground",
+  return {"count",
+          "mean_height",
+          "height_std",
+          "height_range",
+          "height_disturbance",
+          "max_step",
+          "height_above_ground",
           "height_above_neighbours"};
 }
 
@@ -89,12 +101,16 @@ namespace {
 struct GridConstants {
   int n;
   float half, inv;
-  explicit GridConstants(const GridSpec& g) : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
+  explicit GridConstants(const GridSpec& g)
+      : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
 };
 
 inline bool bin_point(const GridConstants& g, const io::Point& p, BinnedPoint* out) {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(std::abs(p.z) < kMaxAbsZ)) return false;
-  const float u = (g.half - p.x) * g.inv, v = (g.half - p.y) * g.inv;  // as cell_index (-ffp-contract=off)
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+      !(std::abs(p.z) < kMaxAbsZ))
+    return false;
+  const float u = (g.half - p.x) * g.inv,
+              v = (g.half - p.y) * g.inv;  // as cell_index (-ffp-contract=off)
   if (!(u >= 0.0f && u < float(g.n) && v >= 0.0f && v < float(g.n))) return false;
   const int row = int(u), col = int(v);
   if (row >= g.n || col >= g.n) return false;
@@ -106,7 +122,9 @@ inline bool bin_point(const GridConstants& g, const io::Point& p, BinnedPoint* o
 }
 }  // namespace
 
-bool bin_point(const GridSpec& g, const io::Point& p, BinnedPoint* out) { return bin_point(GridConstants(g), p, out); }
+bool bin_point(const GridSpec& g, const io::Point& p, BinnedPoint* out) {
+  return bin_point(GridConstants(g), p, out);
+}
 
 void CellMoments::add(const BinnedPoint& p) {
   ++n;
@@ -165,8 +183,10 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   const GridConstants gc(grid);
   BinnedPoint b;
   for (const auto& p : cloud) {
-    if (bin_point(gc, p, &b)) moments[b.cell].add(b);
-    else ++f.dropped_points;
+    if (bin_point(gc, p, &b))
+      moments[b.cell].add(b);
+    else
+      ++f.dropped_points;
   }
   std::vector<int32_t> zlo(cells), zhi(cells);
   for (size_t cell = 0; cell < cells; ++cell) {
@@ -219,12 +239,14 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
 
 void CellFeaturePass::upload(std::span<const io::Point> points) {
   if (points.size() > max_points_) {
-    throw std::invalid_argument("CellFeaturePass: " + std::to_string(points.size()) + " points exceed the " +
-                                std::to_string(max_points_) + " it was made for");
+    throw std::invalid_argument("CellFeaturePass: " + std::to_string(points.size()) +
+                                " points exceed the " + std::to_string(max_points_) +
+                                " it was made for");
   }
   points_ = uint32_t(points.size());
   points_buf_.upload(points);
-  if (points_ != recorded_points_) list_recorded_ = false;  // the count is baked into the push constants
+  if (points_ != recorded_points_)
+    list_recorded_ = false;  // the count is baked into the push constants
 }
 
 void CellFeaturePass::record(CommandList& list) {
@@ -238,7 +260,8 @@ void CellFeaturePass::record(CommandList& list) {
   list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
-  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin, {std::max(points_, 1u)});
+  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin,
+                {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("cell_features");
   list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});
@@ -274,8 +297,8 @@ CellFeatures CellFeaturePass::download() const {
   return f;
 }
 
-CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud, const GridSpec& grid,
-                                          Profiler* profiler) {
+CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
+                                          const GridSpec& grid, Profiler* profiler) {
   CellFeaturePass pass(ctx, grid, cloud.size());
   pass.run(cloud, profiler);
   return pass.download();

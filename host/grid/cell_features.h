@@ -42,11 +42,12 @@
 // bin_points_count (per point its cell and a 32-bit integer atomic count per cell whose
 // return value is the point's rank) -> bin_points_scan (exclusive prefix sum of the counts,
 // each rounded up to 4; clears the counts) -> bin_points_scatter (the point quantised and
-// packed in 64 bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over its
-// points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
+// packed in 64 bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over
+// its points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
 // cell_features_rowmin -> cell_features_step (2-D, every cell: features 5, 6 and 7, the window
-// minimum separably, the neighbours' min Z as an exact 64-bit sum). Needs shaderInt64 and shaderFloat64 (DeviceInfo::int64_float64); no
-// 64-bit atomics. Counts and features equal the CPU's bit for bit, whatever the point order.
+// minimum separably, the neighbours' min Z as an exact 64-bit sum). Needs shaderInt64 and
+// shaderFloat64 (DeviceInfo::int64_float64); no 64-bit atomics. Counts and features equal the CPU's
+// bit for bit, whatever the point order.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -61,13 +62,19 @@ namespace vkt::grid {
 
 constexpr int kCellFeatureCount = 8;
 enum CellFeature : int {
-  kCount, kMeanHeight, kHeightStd, kHeightRange, kHeightDisturbance, kMaxStep, kHeightAboveGround,
+  kCount,
+  kMeanHeight,
+  kHeightStd,
+  kHeightRange,
+  kHeightDisturbance,
+  kMaxStep,
+  kHeightAboveGround,
   kHeightAboveNeighbours
 };
 // Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
 constexpr float kDisturbanceRidge = 0.0025f;
 
-std::vector<std::string> cell_feature_names();  // in order, "count" first
+std::vector<std::string> cell_feature_names();    // in order, "count" first
 int cell_feature_index(const std::string& name);  // -1 if unknown
 
 struct CellFeatures {
@@ -158,18 +165,18 @@ class CellFeaturePass {
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0, recorded_points_ = 0xffffffffu;
   Buffer<io::Point> points_buf_;
-  Buffer<uint32_t> rank_;     // per binned point: its rank in its cell (the counting atomic's value)
+  Buffer<uint32_t> rank_;  // per binned point: its rank in its cell (the counting atomic's value)
   Buffer<uint32_t> counts_, offsets_;  // per cell (padded to 4 cells): count; (first slot, count)
-  Buffer<uint64_t> sorted_;   // packed points (U | V << 16) << 32 | Z in cell order
+  Buffer<uint64_t> sorted_;            // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
-  Buffer<int32_t> ext_;       // per cell: min Z, max Z, mean height bits, 0
-  Buffer<int32_t> rowmin_;    // per cell: lowest min Z over the window's columns of its row
+  Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, 0
+  Buffer<int32_t> rowmin_;  // per cell: lowest min Z over the window's columns of its row
   Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
   CommandList list_;
   bool list_recorded_ = false;
 };
 
-CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud, const GridSpec& grid,
-                                          Profiler* profiler = nullptr);
+CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
+                                          const GridSpec& grid, Profiler* profiler = nullptr);
 
 }  // namespace vkt::grid

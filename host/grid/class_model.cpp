@@ -29,18 +29,22 @@ const char* terrain_name(int t) {
   }
 }
 
-int model_class_from_name(const std::string& n) { return n == "road" ? 0 : n == "rough" ? 1 : n == "obstacle" ? 2 : -1; }
+int model_class_from_name(const std::string& n) {
+  return n == "road" ? 0 : n == "rough" ? 1 : n == "obstacle" ? 2 : -1;
+}
 
 std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
   const size_t colon = s.find(':');
   const int c = model_class_from_name(s.substr(0, colon));
-  if (c < 0 || colon == std::string::npos) throw std::invalid_argument("expected CLASS:V1[,V2...], got '" + s + "'");
+  if (c < 0 || colon == std::string::npos)
+    throw std::invalid_argument("expected CLASS:V1[,V2...], got '" + s + "'");
   std::vector<float> v;
   std::stringstream vs(s.substr(colon + 1));
   for (std::string x; std::getline(vs, x, ',');) {
     char* end = nullptr;
     const float f = std::strtof(x.c_str(), &end);
-    if (x.empty() || *end || !std::isfinite(f)) throw std::invalid_argument("'" + x + "' is not a number");
+    if (x.empty() || *end || !std::isfinite(f))
+      throw std::invalid_argument("'" + x + "' is not a number");
     v.push_back(f);
   }
   if (v.empty()) throw std::invalid_argument("no values in '" + s + "'");
@@ -53,10 +57,14 @@ std::vector<std::string> default_model_features() {
 
 void ClassModel::validate(const std::string& name) const {
   auto bad = [&](const std::string& what) { throw std::runtime_error(name + ": " + what); };
-  if (version != 1 && version != 2) bad("unsupported class-model version " + std::to_string(version) + " (this build reads 1 and 2)");
+  if (version != 1 && version != 2)
+    bad("unsupported class-model version " + std::to_string(version) +
+        " (this build reads 1 and 2)");
   for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(class_offset[size_t(c)])) bad(std::string("non-finite class_offset for class ") + kClassNames[c]);
-    if (version == 1 && class_offset[size_t(c)] != 0.0f) bad("a version 1 class model has no class_offset");
+    if (!std::isfinite(class_offset[size_t(c)]))
+      bad(std::string("non-finite class_offset for class ") + kClassNames[c]);
+    if (version == 1 && class_offset[size_t(c)] != 0.0f)
+      bad("a version 1 class model has no class_offset");
   }
   if (version == 1 && !components.empty()) bad("a version 1 class model has no components");
   if (!components.empty()) {
@@ -68,32 +76,39 @@ void ClassModel::validate(const std::string& name) const {
       if (!std::isfinite(k.offset)) bad("a component's offset must be finite");
       if (!(k.count_from < k.count_to)) bad("a component's count band needs from < to");
       if (k.mean.size() != features.size() || k.stddev.size() != features.size()) {
-        bad("a component must have one mean and stddev per feature (" + std::to_string(features.size()) + ")");
+        bad("a component must have one mean and stddev per feature (" +
+            std::to_string(features.size()) + ")");
       }
       for (size_t f = 0; f < features.size(); ++f) {
         if (!std::isfinite(k.mean[f]) || !(k.stddev[f] > 0.0f) || !std::isfinite(k.stddev[f])) {
-          bad(std::string("component of class ") + kClassNames[k.cls] + ": means must be finite and stddevs positive");
+          bad(std::string("component of class ") + kClassNames[k.cls] +
+              ": means must be finite and stddevs positive");
         }
       }
     }
     for (int c = 0; c < 3; ++c)
-      if (!seen[size_t(c)]) bad(std::string("components given, but none for class ") + kClassNames[c]);
+      if (!seen[size_t(c)])
+        bad(std::string("components given, but none for class ") + kClassNames[c]);
   }
   if (features.empty()) bad("class model uses no features");
   if (feature_index.size() != features.size()) bad("feature_index and features differ in length");
   for (size_t k = 0; k < features.size(); ++k) {
-    if (cell_feature_index(features[k]) < 0) bad("unknown feature '" + features[k] + "' (see `vkterrain features cells --list`)");
-    if (feature_index[k] != cell_feature_index(features[k])) bad("feature_index disagrees with feature '" + features[k] + "'");
+    if (cell_feature_index(features[k]) < 0)
+      bad("unknown feature '" + features[k] + "' (see `vkterrain features cells --list`)");
+    if (feature_index[k] != cell_feature_index(features[k]))
+      bad("feature_index disagrees with feature '" + features[k] + "'");
   }
   for (int c = 0; c < 3; ++c) {
     if (mean[size_t(c)].size() != features.size() || stddev[size_t(c)].size() != features.size()) {
-      bad(std::string("mean/stddev of class ") + kClassNames[c] + " must have one value per feature (" +
-          std::to_string(features.size()) + ")");
+      bad(std::string("mean/stddev of class ") + kClassNames[c] +
+          " must have one value per feature (" + std::to_string(features.size()) + ")");
     }
     for (size_t k = 0; k < features.size(); ++k) {
-      if (!std::isfinite(mean[size_t(c)][k])) bad(std::string("non-finite mean for class ") + kClassNames[c]);
+      if (!std::isfinite(mean[size_t(c)][k]))
+        bad(std::string("non-finite mean for class ") + kClassNames[c]);
       if (!(stddev[size_t(c)][k] > 0.0f) || !std::isfinite(stddev[size_t(c)][k])) {
-        bad(std::string("stddev for class ") + kClassNames[c] + ", feature " + features[k] + " must be positive and finite");
+        bad(std::string("stddev for class ") + kClassNames[c] + ", feature " + features[k] +
+            " must be positive and finite");
       }
     }
   }
@@ -117,12 +132,15 @@ std::string ClassModel::to_json() const {
       for (const auto& k : components) {
         nlohmann::ordered_json jc;
         jc["class"] = kClassNames[k.cls];
-        jc["split"] = {{"feature", k.split_feature}, {"from", std::isfinite(k.from) ? nlohmann::ordered_json(k.from) : nullptr},
+        jc["split"] = {{"feature", k.split_feature},
+                       {"from", std::isfinite(k.from) ? nlohmann::ordered_json(k.from) : nullptr},
                        {"to", std::isfinite(k.to) ? nlohmann::ordered_json(k.to) : nullptr}};
         jc["weight"] = k.weight;
         if (std::isfinite(k.count_from) || std::isfinite(k.count_to)) {
-          jc["count"] = {{"from", std::isfinite(k.count_from) ? nlohmann::ordered_json(k.count_from) : nullptr},
-                         {"to", std::isfinite(k.count_to) ? nlohmann::ordered_json(k.count_to) : nullptr}};
+          jc["count"] = {
+              {"from",
+               std::isfinite(k.count_from) ? nlohmann::ordered_json(k.count_from) : nullptr},
+              {"to", std::isfinite(k.count_to) ? nlohmann::ordered_json(k.count_to) : nullptr}};
         }
         jc["offset"] = k.offset;
         jc["cells"] = k.cells;
@@ -147,13 +165,18 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
   }
   ClassModel m;
   try {
-    if (!j.is_object() || j.value("format", "") != kFormat) bad(std::string("not a class model (\"format\" must be \"") + kFormat + "\")");
-    if (!j.contains("version") || !j["version"].is_number_integer()) bad("class model lacks an integer \"version\"");
+    if (!j.is_object() || j.value("format", "") != kFormat)
+      bad(std::string("not a class model (\"format\" must be \"") + kFormat + "\")");
+    if (!j.contains("version") || !j["version"].is_number_integer())
+      bad("class model lacks an integer \"version\"");
     m.version = j["version"].get<int>();
-    if (m.version != 1 && m.version != 2) bad("unsupported class-model version " + std::to_string(m.version) + " (this build reads 1 and 2)");
+    if (m.version != 1 && m.version != 2)
+      bad("unsupported class-model version " + std::to_string(m.version) +
+          " (this build reads 1 and 2)");
     m.features = j.at("features").get<std::vector<std::string>>();
     for (const auto& f : m.features) m.feature_index.push_back(cell_feature_index(f));
-    if (j.contains("feature_index") && j["feature_index"].get<std::vector<int>>() != m.feature_index) {
+    if (j.contains("feature_index") &&
+        j["feature_index"].get<std::vector<int>>() != m.feature_index) {
       bad("feature_index disagrees with the feature names");
     }
     for (int c = 0; c < 3; ++c) {
@@ -162,7 +185,8 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
     }
     if (j.contains("class_offset")) {
       if (m.version < 2) bad("\"class_offset\" needs version 2");
-      for (int c = 0; c < 3; ++c) m.class_offset[size_t(c)] = j["class_offset"].value(kClassNames[c], 0.0f);
+      for (int c = 0; c < 3; ++c)
+        m.class_offset[size_t(c)] = j["class_offset"].value(kClassNames[c], 0.0f);
     }
     if (j.contains("components")) {
       if (m.version < 2) bad("\"components\" needs version 2");
@@ -174,13 +198,15 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         if (jc.contains("split")) {
           const auto& sp = jc["split"];
           k.split_feature = sp.value("feature", "");
-          k.from = sp.contains("from") && !sp["from"].is_null() ? sp["from"].get<float>() : -INFINITY;
+          k.from =
+              sp.contains("from") && !sp["from"].is_null() ? sp["from"].get<float>() : -INFINITY;
           k.to = sp.contains("to") && !sp["to"].is_null() ? sp["to"].get<float>() : INFINITY;
         }
         k.weight = jc.at("weight").get<float>();
         if (jc.contains("count")) {
           const auto& cn = jc["count"];
-          k.count_from = cn.contains("from") && !cn["from"].is_null() ? cn["from"].get<float>() : -INFINITY;
+          k.count_from =
+              cn.contains("from") && !cn["from"].is_null() ? cn["from"].get<float>() : -INFINITY;
           k.count_to = cn.contains("to") && !cn["to"].is_null() ? cn["to"].get<float>() : INFINITY;
         }
         k.offset = jc.value("offset", 0.0f);
@@ -192,7 +218,8 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
     }
     if (j.contains("training")) {
       m.training_scans = j["training"].value("scans", size_t(0));
-      for (int c = 0; c < 3; ++c) m.training_cells[size_t(c)] = j["training"]["cells"].value(kClassNames[c], size_t(0));
+      for (int c = 0; c < 3; ++c)
+        m.training_cells[size_t(c)] = j["training"]["cells"].value(kClassNames[c], size_t(0));
     }
   } catch (const nlohmann::json::exception& e) {
     bad(std::string("malformed class model (") + e.what() + ")");
@@ -221,7 +248,8 @@ ClassModel ClassModel::builtin() { return from_json(kBuiltinModel, "built-in cla
 
 void apply_drivable_prior(ClassModel& m) {
   const double road = double(m.training_cells[kRoad]), rough = double(m.training_cells[kRough]);
-  if (!(road > 0 && rough > 0)) throw std::invalid_argument("the road/rough prior needs road and rough training cells");
+  if (!(road > 0 && rough > 0))
+    throw std::invalid_argument("the road/rough prior needs road and rough training cells");
   m.class_offset[kRoad] = float(-std::log(road / (road + rough)));
   m.class_offset[kRough] = float(-std::log(rough / (road + rough)));
   m.version = kClassModelVersion;
@@ -238,18 +266,23 @@ void apply_band_offsets(ClassModel& m, int c, const std::vector<float>& off) {
       if (any && k.count_from != last) ++band;
       any = true;
       last = k.count_from;
-      if (band >= off.size()) throw std::invalid_argument(std::string("class ") + terrain_name(c) + " has more count bands than offsets");
+      if (band >= off.size())
+        throw std::invalid_argument(std::string("class ") + terrain_name(c) +
+                                    " has more count bands than offsets");
       k.offset = off[band];
     }
     if (!any || band + 1 != off.size()) {
       throw std::invalid_argument(std::string("class ") + terrain_name(c) + " has " +
-                                  std::to_string(any ? band + 1 : 0) + " count bands, " + std::to_string(off.size()) + " offsets given");
+                                  std::to_string(any ? band + 1 : 0) + " count bands, " +
+                                  std::to_string(off.size()) + " offsets given");
     }
   }
 }
 
 ComponentSplit parse_component_split(const std::string& spec) {
-  auto bad = [&](const std::string& what) { throw std::invalid_argument("split '" + spec + "': " + what); };
+  auto bad = [&](const std::string& what) {
+    throw std::invalid_argument("split '" + spec + "': " + what);
+  };
   size_t a = spec.find(':'), b = a == std::string::npos ? a : spec.find(':', a + 1);
   if (b == std::string::npos) bad("expected CLASS:FEATURE:EDGE[,EDGE...]");
   ComponentSplit s;
@@ -270,9 +303,12 @@ ComponentSplit parse_component_split(const std::string& spec) {
   return s;
 }
 
-ClassModel train_class_model(const std::vector<CellFeatures>& features, const std::vector<std::vector<uint8_t>>& truths,
-                             const std::vector<std::string>& names, const std::vector<ComponentSplit>& splits) {
-  if (features.size() != truths.size()) throw std::invalid_argument("train: features and truths differ in number");
+ClassModel train_class_model(const std::vector<CellFeatures>& features,
+                             const std::vector<std::vector<uint8_t>>& truths,
+                             const std::vector<std::string>& names,
+                             const std::vector<ComponentSplit>& splits) {
+  if (features.size() != truths.size())
+    throw std::invalid_argument("train: features and truths differ in number");
   if (features.empty()) throw std::invalid_argument("train: no scans");
   ClassModel m;
   m.features = names;
@@ -290,8 +326,10 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
     const CellFeatures& f = features[s];
     size_t cells = size_t(f.rows) * size_t(f.cols);
     if (truths[s].size() != cells) {
-      throw std::invalid_argument("train: scan " + std::to_string(s) + " has " + std::to_string(truths[s].size()) +
-                                  " truth cells for a " + std::to_string(f.rows) + " x " + std::to_string(f.cols) + " grid");
+      throw std::invalid_argument("train: scan " + std::to_string(s) + " has " +
+                                  std::to_string(truths[s].size()) + " truth cells for a " +
+                                  std::to_string(f.rows) + " x " + std::to_string(f.cols) +
+                                  " grid");
     }
     for (size_t c = 0; c < cells; ++c) {
       uint8_t t = truths[s][c];
@@ -307,7 +345,9 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
   }
   for (int t = 0; t < 3; ++t) {
     size_t n = m.training_cells[size_t(t)];
-    if (n == 0) throw std::invalid_argument(std::string("train: no occupied cells of class ") + terrain_name(t));
+    if (n == 0)
+      throw std::invalid_argument(std::string("train: no occupied cells of class ") +
+                                  terrain_name(t));
     for (size_t k = 0; k < K; ++k) {
       double mu = sum[size_t(t)][k] / double(n);
       double var = std::max(0.0, sum2[size_t(t)][k] / double(n) - mu * mu);
@@ -327,13 +367,16 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
     for (const auto& s : splits) {
       if (s.cls != t) continue;
       const ComponentSplit*& slot = s.feature == "count" ? gate : mix;
-      if (slot) throw std::invalid_argument(std::string("train: class ") + terrain_name(t) + " split twice on the " +
-                                            (s.feature == "count" ? "point count" : "features"));
+      if (slot)
+        throw std::invalid_argument(std::string("train: class ") + terrain_name(t) +
+                                    " split twice on the " +
+                                    (s.feature == "count" ? "point count" : "features"));
       slot = &s;
     }
     const size_t ng = gate ? gate->edges.size() + 1 : 1, nm = mix ? mix->edges.size() + 1 : 1;
     const int mf = mix ? cell_feature_index(mix->feature) : -1;
-    if (mix && mf < 0) throw std::invalid_argument("train: unknown split feature '" + mix->feature + "'");
+    if (mix && mf < 0)
+      throw std::invalid_argument("train: unknown split feature '" + mix->feature + "'");
     std::vector<std::vector<double>> bsum(ng * nm, std::vector<double>(K, 0.0)), bsum2 = bsum;
     std::vector<size_t> bn(ng * nm, 0);
     auto band = [](const ComponentSplit* sp, float v) {
@@ -356,15 +399,20 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
         }
       }
     }
-    auto lo = [](const ComponentSplit* sp, size_t b) { return !sp || b == 0 ? -INFINITY : sp->edges[b - 1]; };
-    auto hi = [](const ComponentSplit* sp, size_t b) { return !sp || b == sp->edges.size() ? INFINITY : sp->edges[b]; };
+    auto lo = [](const ComponentSplit* sp, size_t b) {
+      return !sp || b == 0 ? -INFINITY : sp->edges[b - 1];
+    };
+    auto hi = [](const ComponentSplit* sp, size_t b) {
+      return !sp || b == sp->edges.size() ? INFINITY : sp->edges[b];
+    };
     for (size_t g = 0; g < ng; ++g) {
       const size_t first = m.components.size();
       size_t kept = 0;
       for (size_t q = 0; q < nm; ++q) {
         const size_t b = g * nm + q;
-        if (bn[b] < kMinComponentCells && nm > 1) continue;  // too few cells for a Gaussian of its own
-        if (bn[b] < kMinComponentCells) break;                // the count band's fallback, below
+        if (bn[b] < kMinComponentCells && nm > 1)
+          continue;                             // too few cells for a Gaussian of its own
+        if (bn[b] < kMinComponentCells) break;  // the count band's fallback, below
         ClassModel::Component k;
         k.cls = t;
         k.split_feature = mix ? mix->feature : "";
@@ -396,7 +444,8 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features, const st
         continue;
       }
       // Mixture weights within the count band: the components' shares of its cells.
-      for (size_t i = first; i < m.components.size(); ++i) m.components[i].weight = float(double(m.components[i].cells) / double(kept));
+      for (size_t i = first; i < m.components.size(); ++i)
+        m.components[i].weight = float(double(m.components[i].cells) / double(kept));
     }
   }
   return m;

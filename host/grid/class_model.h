@@ -11,8 +11,9 @@
 //     "features": ["height_std", "height_disturbance", ...],  // names from cell_feature_names()
 //     "mean":   {"road": [...], "rough": [...], "obstacle": [...]},  // one value per feature
 //     "stddev": {"road": [...], "rough": [...], "obstacle": [...]},  // > 0
-//     "class_offset": {"road": 0, "rough": 0, "obstacle": -1.5},  // version 2, optional: added to Ef
-//     "training": {"scans": 12, "cells": {"road": 1234, "rough": ..., "obstacle": ...}}  // optional
+//     "class_offset": {"road": 0, "rough": 0, "obstacle": -1.5},  // version 2, optional: added to
+//     Ef "training": {"scans": 12, "cells": {"road": 1234, "rough": ..., "obstacle": ...}}  //
+//     optional
 //   }
 // feature_index is derived from the names on load (an optional "feature_index" array must agree).
 // Training uses only cells with at least one point (count > 0) whose truth is 0, 1 or 2;
@@ -30,7 +31,7 @@
 namespace vkt::grid {
 
 enum Terrain : uint8_t { kRoad = 0, kRough = 1, kObstacle = 2, kUnknown = 3 };
-const char* terrain_name(int terrain);  // "road", "rough", "obstacle", "unknown"
+const char* terrain_name(int terrain);               // "road", "rough", "obstacle", "unknown"
 int model_class_from_name(const std::string& name);  // 0, 1, 2 for road, rough, obstacle; else -1
 
 constexpr float kMinStddev = 1e-3f;
@@ -41,7 +42,8 @@ struct ClassModel {
   int version = kClassModelVersion;
   std::vector<std::string> features;  // names feeding the energy
   std::vector<int> feature_index;     // into cell_feature_names()
-  std::array<std::vector<float>, 3> mean, stddev;  // per class road/rough/obstacle, per used feature
+  std::array<std::vector<float>, 3> mean,
+      stddev;  // per class road/rough/obstacle, per used feature
   // Version 2: per class road/rough/obstacle a constant added to the feature energy Ef (a class
   // prior / cost offset, chosen on validation scans; host/mrf/README.md). Version 1: all 0.
   std::array<float, 3> class_offset{};
@@ -51,7 +53,7 @@ struct ClassModel {
   // least (Eq. 4 of a component - log weight) (host/mrf/README.md "Mixture components").
   struct Component {
     int cls = 0;
-    std::string split_feature;  // cell feature the class was split on
+    std::string split_feature;     // cell feature the class was split on
     float from = 0.0f, to = 0.0f;  // its range, [from, to); +-inf at the ends
     float weight = 1.0f;
     // Point-count band (a split on "count"): the component scores only cells whose count is in

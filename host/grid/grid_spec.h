@@ -28,7 +28,9 @@ struct GridSpec {
   int cells_per_side() const { return int(std::lround(double(size_m) / double(cell_m))); }
   float half_extent() const { return float(cells_per_side()) * cell_m * 0.5f; }
   float inv_cell() const { return 1.0f / cell_m; }
-  int ground_window_cells() const { return int(std::lround(double(ground_window_m) / double(cell_m))); }
+  int ground_window_cells() const {
+    return int(std::lround(double(ground_window_m) / double(cell_m)));
+  }
   static constexpr int kMaxGroundWindowCells = 24;
   // Throws std::invalid_argument naming the bad value (size outside 10..200, cell < 0.1,
   // a cell larger than the grid, or a ground window that is negative or wider than

@@ -29,7 +29,8 @@ GrayImage parse_png(std::span<const uint8_t> f, const std::string& name) {
   }
   if (img.width == 0 || img.height == 0 || long(img.width) * long(img.height) > kMaxPixels) {
     png_image_free(&img);
-    fail(name, "unsupported PNG size " + std::to_string(img.width) + " x " + std::to_string(img.height));
+    fail(name,
+         "unsupported PNG size " + std::to_string(img.width) + " x " + std::to_string(img.height));
   }
   img.format = PNG_FORMAT_GRAY;
   GrayImage out;
@@ -51,7 +52,8 @@ class PgmReader {
   long number(const char* what) {
     skip_space_and_comments();
     if (pos_ >= f_.size() || f_[pos_] < '0' || f_[pos_] > '9') {
-      fail(name_, std::string("bad PGM: expected ") + what + (pos_ >= f_.size() ? " (truncated)" : ""));
+      fail(name_,
+           std::string("bad PGM: expected ") + what + (pos_ >= f_.size() ? " (truncated)" : ""));
     }
     long v = 0;
     while (pos_ < f_.size() && f_[pos_] >= '0' && f_[pos_] <= '9') {
@@ -91,14 +93,17 @@ GrayImage parse_pgm(std::span<const uint8_t> f, const std::string& name) {
   if (w <= 0 || h <= 0 || w * h > kMaxPixels) {
     fail(name, "bad PGM: unsupported size " + std::to_string(w) + " x " + std::to_string(h));
   }
-  if (maxval <= 0 || maxval > 65535) fail(name, "bad PGM: maxval " + std::to_string(maxval) + " not in 1..65535");
+  if (maxval <= 0 || maxval > 65535)
+    fail(name, "bad PGM: maxval " + std::to_string(maxval) + " not in 1..65535");
   GrayImage out;
   out.width = int(w);
   out.height = int(h);
   size_t n = size_t(w) * size_t(h);
   out.pixels.resize(n);
   auto scale = [&](long v) -> uint8_t {
-    if (v > maxval) fail(name, "bad PGM: sample " + std::to_string(v) + " above maxval " + std::to_string(maxval));
+    if (v > maxval)
+      fail(name,
+           "bad PGM: sample " + std::to_string(v) + " above maxval " + std::to_string(maxval));
     return uint8_t(std::lround(double(v) * 255.0 / double(maxval)));
   };
   if (binary) {
@@ -129,11 +134,13 @@ GrayImage parse_gray_image(std::span<const uint8_t> f, const std::string& name) 
   fail(name, "not a PNG or PGM (P2/P5) image");
 }
 
-GrayImage read_gray_image(const std::string& path) { return parse_gray_image(read_file_bytes(path), path); }
+GrayImage read_gray_image(const std::string& path) {
+  return parse_gray_image(read_file_bytes(path), path);
+}
 
 namespace {
-void write_png_pixels(const std::string& path, int width, int height, uint32_t format, const uint8_t* data,
-                      size_t expected, size_t have) {
+void write_png_pixels(const std::string& path, int width, int height, uint32_t format,
+                      const uint8_t* data, size_t expected, size_t have) {
   if (width <= 0 || height <= 0) fail(path, "cannot write an empty image");
   if (have != expected) fail(path, "image buffer size does not match width x height");
   png_image img;
@@ -152,12 +159,14 @@ void write_png_pixels(const std::string& path, int width, int height, uint32_t f
 
 void write_png(const std::string& path, const GrayImage& image) {
   write_png_pixels(path, image.width, image.height, PNG_FORMAT_GRAY, image.pixels.data(),
-                   size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0)), image.pixels.size());
+                   size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0)),
+                   image.pixels.size());
 }
 
 void write_png(const std::string& path, const RgbImage& image) {
   write_png_pixels(path, image.width, image.height, PNG_FORMAT_RGB, image.rgb.data(),
-                   size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0)) * 3, image.rgb.size());
+                   size_t(std::max(image.width, 0)) * size_t(std::max(image.height, 0)) * 3,
+                   image.rgb.size());
 }
 
 void write_pgm(const std::string& path, const GrayImage& image) {
@@ -165,7 +174,8 @@ void write_pgm(const std::string& path, const GrayImage& image) {
   if (image.pixels.size() != size_t(image.width) * size_t(image.height)) {
     fail(path, "image buffer size does not match width x height");
   }
-  std::string header = "P5\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
+  std::string header =
+      "P5\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
   std::vector<uint8_t> out(header.begin(), header.end());
   out.insert(out.end(), image.pixels.begin(), image.pixels.end());
   write_file_bytes(path, out);

@@ -53,7 +53,8 @@ class HeaderParser {
       skip_space();
       if (peek() != '}') bad("expected ',' or '}'");
     }
-    if (!have_descr || !have_order || !have_shape) bad("header lacks descr, fortran_order or shape");
+    if (!have_descr || !have_order || !have_shape)
+      bad("header lacks descr, fortran_order or shape");
   }
 
  private:
@@ -101,8 +102,10 @@ class HeaderParser {
       }
       dims.push_back(v);
       skip_space();
-      if (peek() == ',') ++pos_;
-      else if (peek() != ')') bad("expected ',' or ')'");
+      if (peek() == ',')
+        ++pos_;
+      else if (peek() != ')')
+        bad("expected ',' or ')'");
     }
     ++pos_;
     return dims;
@@ -142,7 +145,8 @@ void write_file_bytes(const std::string& path, std::span<const uint8_t> bytes) {
 
 NpyArray parse_npy(std::span<const uint8_t> f, const std::string& name) {
   static const uint8_t magic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
-  if (f.size() < 10 || std::memcmp(f.data(), magic, 6) != 0) fail(name, "not an .npy file (bad magic)");
+  if (f.size() < 10 || std::memcmp(f.data(), magic, 6) != 0)
+    fail(name, "not an .npy file (bad magic)");
   int major = f[6];
   size_t header_len = 0, header_start = 0;
   if (major == 1) {
@@ -157,7 +161,8 @@ NpyArray parse_npy(std::span<const uint8_t> f, const std::string& name) {
   }
   if (header_len > f.size() - header_start) fail(name, "truncated .npy header");
   std::string header(reinterpret_cast<const char*>(f.data() + header_start), header_len);
-  while (!header.empty() && (header.back() == '\n' || header.back() == ' ' || header.back() == '\0'))
+  while (!header.empty() &&
+         (header.back() == '\n' || header.back() == ' ' || header.back() == '\0'))
     header.pop_back();
 
   std::string descr;
@@ -176,19 +181,20 @@ NpyArray parse_npy(std::span<const uint8_t> f, const std::string& name) {
 
   size_t count = 1;
   for (size_t d : a.shape) {
-    if (d != 0 && count > std::numeric_limits<size_t>::max() / d / item) fail(name, "shape too large");
+    if (d != 0 && count > std::numeric_limits<size_t>::max() / d / item)
+      fail(name, "shape too large");
     count *= d;
   }
   size_t data_start = header_start + header_len;
   size_t have = f.size() - data_start;
   size_t want = count * item;
   if (have < want) {
-    fail(name, "truncated data: the header's shape needs " + std::to_string(want) + " bytes, the file has " +
-                   std::to_string(have));
+    fail(name, "truncated data: the header's shape needs " + std::to_string(want) +
+                   " bytes, the file has " + std::to_string(have));
   }
   if (have > want) {
-    fail(name, "the header's shape needs " + std::to_string(want) + " data bytes but the file has " +
-                   std::to_string(have));
+    fail(name, "the header's shape needs " + std::to_string(want) +
+                   " data bytes but the file has " + std::to_string(have));
   }
   a.bytes.assign(f.begin() + std::ptrdiff_t(data_start), f.end());
   return a;
@@ -196,10 +202,22 @@ NpyArray parse_npy(std::span<const uint8_t> f, const std::string& name) {
 
 NpyArray read_npy(const std::string& path) { return parse_npy(read_file_bytes(path), path); }
 
-template <> const char* npy_dtype<uint8_t>() { return "u1"; }
-template <> const char* npy_dtype<int32_t>() { return "i4"; }
-template <> const char* npy_dtype<float>() { return "f4"; }
-template <> const char* npy_dtype<double>() { return "f8"; }
+template <>
+const char* npy_dtype<uint8_t>() {
+  return "u1";
+}
+template <>
+const char* npy_dtype<int32_t>() {
+  return "i4";
+}
+template <>
+const char* npy_dtype<float>() {
+  return "f4";
+}
+template <>
+const char* npy_dtype<double>() {
+  return "f8";
+}
 
 template <class T>
 std::vector<T> read_npy_as(const std::string& path, std::vector<size_t>* shape) {
@@ -223,8 +241,10 @@ void write_npy(const std::string& path, std::span<const T> data, const std::vect
   }
   std::string dims;
   for (size_t d : shape) dims += std::to_string(d) + ", ";
-  if (shape.size() > 1) dims.resize(dims.size() - 2);  // (3, 4) but (5,) for one dimension
-  else if (shape.size() == 1) dims.pop_back();
+  if (shape.size() > 1)
+    dims.resize(dims.size() - 2);  // (3, 4) but (5,) for one dimension
+  else if (shape.size() == 1)
+    dims.pop_back();
   std::string header = std::string("{'descr': '") + (sizeof(T) == 1 ? "|" : "<") + npy_dtype<T>() +
                        "', 'fortran_order': False, 'shape': (" + dims + "), }";
   // Pad with spaces and a newline so that the data starts on a multiple of 64 bytes.
@@ -247,7 +267,7 @@ void write_npy(const std::string& path, std::span<const T> data, const std::vect
   write_file_bytes(path, out);
 }
 
-#define VKT_NPY_INSTANTIATE(T)                                                        \
+#define VKT_NPY_INSTANTIATE(T)                                                      \
   template std::vector<T> read_npy_as<T>(const std::string&, std::vector<size_t>*); \
   template void write_npy<T>(const std::string&, std::span<const T>, const std::vector<size_t>&);
 VKT_NPY_INSTANTIATE(uint8_t)

@@ -26,10 +26,14 @@ NpyArray parse_npy(std::span<const uint8_t> file, const std::string& name);
 // The dtype code of T: "u1" (uint8_t), "i4" (int32_t), "f4" (float), "f8" (double).
 template <class T>
 const char* npy_dtype();
-template <> const char* npy_dtype<uint8_t>();
-template <> const char* npy_dtype<int32_t>();
-template <> const char* npy_dtype<float>();
-template <> const char* npy_dtype<double>();
+template <>
+const char* npy_dtype<uint8_t>();
+template <>
+const char* npy_dtype<int32_t>();
+template <>
+const char* npy_dtype<float>();
+template <>
+const char* npy_dtype<double>();
 
 // Reads `path` and checks that its dtype is exactly T's; `shape` (optional) receives the shape.
 template <class T>

@@ -26,14 +26,16 @@ std::string lower(std::string s) {
 }
 
 bool finite(const Point& p) {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.intensity);
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
+         std::isfinite(p.intensity);
 }
 
 // Checks every point; throws on the first non-finite one, or drops and counts them.
 void check_points(PointCloud& cloud, const std::string& name, bool drop_invalid, size_t* dropped) {
   size_t bad = 0;
   if (drop_invalid) {
-    auto end = std::remove_if(cloud.begin(), cloud.end(), [](const Point& p) { return !finite(p); });
+    auto end =
+        std::remove_if(cloud.begin(), cloud.end(), [](const Point& p) { return !finite(p); });
     bad = size_t(cloud.end() - end);
     cloud.erase(end, cloud.end());
   } else {
@@ -45,14 +47,16 @@ void check_points(PointCloud& cloud, const std::string& name, bool drop_invalid,
     }
   }
   if (dropped) *dropped = bad;
-  if (cloud.empty()) fail(name, bad ? "no valid points (all " + std::to_string(bad) + " are NaN or infinite)"
-                                    : "no points");
+  if (cloud.empty())
+    fail(name, bad ? "no valid points (all " + std::to_string(bad) + " are NaN or infinite)"
+                   : "no points");
 }
 
 PointCloud parse_kitti(std::span<const uint8_t> f, const std::string& name) {
   if (f.size() % 16 != 0) {
     fail(name, "size " + std::to_string(f.size()) +
-                   " bytes is not a multiple of 16 (KITTI .bin holds float32 x, y, z, reflectance; truncated?)");
+                   " bytes is not a multiple of 16 (KITTI .bin holds float32 x, y, z, reflectance; "
+                   "truncated?)");
   }
   PointCloud cloud(f.size() / 16);
   if (!cloud.empty()) std::memcpy(cloud.data(), f.data(), f.size());
@@ -139,7 +143,8 @@ PcdHeader parse_pcd_header(std::span<const uint8_t> f, const std::string& name) 
       for (auto& a : args) sizes.push_back(parse_count(a, name, "SIZE"));
     } else if (key == "TYPE") {
       for (auto& a : args) {
-        if (a.size() != 1 || (a[0] != 'F' && a[0] != 'I' && a[0] != 'U')) fail(name, "PCD header: unsupported TYPE '" + a + "'");
+        if (a.size() != 1 || (a[0] != 'F' && a[0] != 'I' && a[0] != 'U'))
+          fail(name, "PCD header: unsupported TYPE '" + a + "'");
         types.push_back(a[0]);
       }
     } else if (key == "COUNT") {
@@ -163,34 +168,49 @@ PcdHeader parse_pcd_header(std::span<const uint8_t> f, const std::string& name) 
   }
   if (h.fields.empty()) fail(name, "PCD header has no FIELDS");
   size_t nf = h.fields.size();
-  if (sizes.size() != nf) fail(name, "PCD header: SIZE has " + std::to_string(sizes.size()) + " entries for " + std::to_string(nf) + " fields");
-  if (types.size() != nf) fail(name, "PCD header: TYPE has " + std::to_string(types.size()) + " entries for " + std::to_string(nf) + " fields");
+  if (sizes.size() != nf)
+    fail(name, "PCD header: SIZE has " + std::to_string(sizes.size()) + " entries for " +
+                   std::to_string(nf) + " fields");
+  if (types.size() != nf)
+    fail(name, "PCD header: TYPE has " + std::to_string(types.size()) + " entries for " +
+                   std::to_string(nf) + " fields");
   if (counts.empty()) counts.assign(nf, 1);
-  if (counts.size() != nf) fail(name, "PCD header: COUNT has " + std::to_string(counts.size()) + " entries for " + std::to_string(nf) + " fields");
+  if (counts.size() != nf)
+    fail(name, "PCD header: COUNT has " + std::to_string(counts.size()) + " entries for " +
+                   std::to_string(nf) + " fields");
   for (size_t i = 0; i < nf; ++i) {
     PcdField& fd = h.fields[i];
     fd.size = int(sizes[i]);
     fd.type = types[i];
-    if (counts[i] < 1 || counts[i] > 1 << 20) fail(name, "PCD header: bad COUNT " + std::to_string(counts[i]) + " for field " + fd.name);
+    if (counts[i] < 1 || counts[i] > 1 << 20)
+      fail(name, "PCD header: bad COUNT " + std::to_string(counts[i]) + " for field " + fd.name);
     fd.count = int(counts[i]);
     bool ok = fd.type == 'F' ? (fd.size == 4 || fd.size == 8)
                              : (fd.size == 1 || fd.size == 2 || fd.size == 4 || fd.size == 8);
-    if (!ok) fail(name, std::string("PCD header: unsupported TYPE ") + fd.type + " with SIZE " + std::to_string(fd.size) + " for field " + fd.name);
+    if (!ok)
+      fail(name, std::string("PCD header: unsupported TYPE ") + fd.type + " with SIZE " +
+                     std::to_string(fd.size) + " for field " + fd.name);
     fd.offset = h.point_bytes;
     h.point_bytes += size_t(fd.size) * size_t(fd.count);
     std::string n = lower(fd.name);
-    int slot = n == "x" ? 0 : n == "y" ? 1 : n == "z" ? 2 : (n == "intensity" || n == "i" || n == "reflectance") ? 3 : -1;
+    int slot = n == "x"                                               ? 0
+               : n == "y"                                             ? 1
+               : n == "z"                                             ? 2
+               : (n == "intensity" || n == "i" || n == "reflectance") ? 3
+                                                                      : -1;
     if (slot >= 0 && h.coord[slot] < 0) h.coord[slot] = int(i);
   }
   for (int k = 0; k < 3; ++k) {
-    if (h.coord[k] < 0) fail(name, std::string("PCD has no field '") + "xyz"[k] + "' (x, y and z are required)");
+    if (h.coord[k] < 0)
+      fail(name, std::string("PCD has no field '") + "xyz"[k] + "' (x, y and z are required)");
   }
   if (!h.have_points) {
     if (!h.have_width) fail(name, "PCD header has neither POINTS nor WIDTH");
     h.points = h.width * h.height;
   }
   if (h.have_width && h.width * h.height != h.points) {
-    fail(name, "PCD header: WIDTH x HEIGHT = " + std::to_string(h.width * h.height) + " but POINTS = " + std::to_string(h.points));
+    fail(name, "PCD header: WIDTH x HEIGHT = " + std::to_string(h.width * h.height) +
+                   " but POINTS = " + std::to_string(h.points));
   }
   if (h.points > (size_t(1) << 32)) fail(name, "PCD header: too many POINTS");
   return h;
@@ -199,22 +219,56 @@ PcdHeader parse_pcd_header(std::span<const uint8_t> f, const std::string& name) 
 double load_scalar(const uint8_t* p, const PcdField& f) {
   switch (f.type) {
     case 'F': {
-      if (f.size == 4) { float v; std::memcpy(&v, p, 4); return v; }
-      double v; std::memcpy(&v, p, 8); return v;
+      if (f.size == 4) {
+        float v;
+        std::memcpy(&v, p, 4);
+        return v;
+      }
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
     }
     case 'I':
       switch (f.size) {
-        case 1: { int8_t v; std::memcpy(&v, p, 1); return v; }
-        case 2: { int16_t v; std::memcpy(&v, p, 2); return v; }
-        case 4: { int32_t v; std::memcpy(&v, p, 4); return v; }
-        default: { int64_t v; std::memcpy(&v, p, 8); return double(v); }
+        case 1: {
+          int8_t v;
+          std::memcpy(&v, p, 1);
+          return v;
+        }
+        case 2: {
+          int16_t v;
+          std::memcpy(&v, p, 2);
+          return v;
+        }
+        case 4: {
+          int32_t v;
+          std::memcpy(&v, p, 4);
+          return v;
+        }
+        default: {
+          int64_t v;
+          std::memcpy(&v, p, 8);
+          return double(v);
+        }
       }
     default:
       switch (f.size) {
         case 1: return p[0];
-        case 2: { uint16_t v; std::memcpy(&v, p, 2); return v; }
-        case 4: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-        default: { uint64_t v; std::memcpy(&v, p, 8); return double(v); }
+        case 2: {
+          uint16_t v;
+          std::memcpy(&v, p, 2);
+          return v;
+        }
+        case 4: {
+          uint32_t v;
+          std::memcpy(&v, p, 4);
+          return v;
+        }
+        default: {
+          uint64_t v;
+          std::memcpy(&v, p, 8);
+          return double(v);
+        }
       }
   }
 }
@@ -243,9 +297,9 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
   if (h.data == "binary") {
     size_t need = h.points * h.point_bytes;
     if (data.size() < need) {
-      fail(name, "truncated PCD binary data: header declares " + std::to_string(h.points) + " points of " +
-                     std::to_string(h.point_bytes) + " bytes (" + std::to_string(need) + " bytes), file has " +
-                     std::to_string(data.size()));
+      fail(name, "truncated PCD binary data: header declares " + std::to_string(h.points) +
+                     " points of " + std::to_string(h.point_bytes) + " bytes (" +
+                     std::to_string(need) + " bytes), file has " + std::to_string(data.size()));
     }
     for (int k = 0; k < 4; ++k) {
       if (h.coord[k] < 0) continue;
@@ -260,13 +314,13 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
     std::memcpy(&raw, data.data() + 4, 4);
     size_t need = h.points * h.point_bytes;
     if (raw != need) {
-      fail(name, "PCD binary_compressed: uncompressed size " + std::to_string(raw) + " disagrees with the header (" +
-                     std::to_string(h.points) + " points x " + std::to_string(h.point_bytes) + " bytes = " +
-                     std::to_string(need) + ")");
+      fail(name, "PCD binary_compressed: uncompressed size " + std::to_string(raw) +
+                     " disagrees with the header (" + std::to_string(h.points) + " points x " +
+                     std::to_string(h.point_bytes) + " bytes = " + std::to_string(need) + ")");
     }
     if (data.size() - 8 < compressed) {
-      fail(name, "truncated PCD binary_compressed data: " + std::to_string(compressed) + " compressed bytes declared, " +
-                     std::to_string(data.size() - 8) + " present");
+      fail(name, "truncated PCD binary_compressed data: " + std::to_string(compressed) +
+                     " compressed bytes declared, " + std::to_string(data.size() - 8) + " present");
     }
     std::vector<uint8_t> buffer(need);
     if (need > 0) {
@@ -291,7 +345,8 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
     size_t values_per_point = 0;
     for (const auto& fd : h.fields) values_per_point += size_t(fd.count);
     std::vector<size_t> first_value(h.fields.size());
-    for (size_t j = 0, acc = 0; j < h.fields.size(); ++j) first_value[j] = acc, acc += size_t(h.fields[j].count);
+    for (size_t j = 0, acc = 0; j < h.fields.size(); ++j)
+      first_value[j] = acc, acc += size_t(h.fields[j].count);
     const char* p = reinterpret_cast<const char*>(data.data());
     const char* end = p + data.size();
     std::string token;
@@ -300,21 +355,25 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
       for (size_t v = 0; v < values_per_point; ++v) {
         while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
         if (p >= end) {
-          fail(name, "truncated PCD ascii data: header declares " + std::to_string(h.points) + " points, data ends in point " +
-                         std::to_string(i));
+          fail(name, "truncated PCD ascii data: header declares " + std::to_string(h.points) +
+                         " points, data ends in point " + std::to_string(i));
         }
         const char* s = p;
         while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
         token.assign(s, p);
         std::string t = lower(token);
-        if (t == "nan" || t == "-nan") row[v] = std::numeric_limits<double>::quiet_NaN();
-        else if (t == "inf" || t == "+inf") row[v] = std::numeric_limits<double>::infinity();
-        else if (t == "-inf") row[v] = -std::numeric_limits<double>::infinity();
+        if (t == "nan" || t == "-nan")
+          row[v] = std::numeric_limits<double>::quiet_NaN();
+        else if (t == "inf" || t == "+inf")
+          row[v] = std::numeric_limits<double>::infinity();
+        else if (t == "-inf")
+          row[v] = -std::numeric_limits<double>::infinity();
         else {
           char* stop = nullptr;
           row[v] = std::strtod(token.c_str(), &stop);
           if (stop != token.c_str() + token.size()) {
-            fail(name, "PCD ascii: point " + std::to_string(i) + " has a bad number '" + token.substr(0, 30) + "'");
+            fail(name, "PCD ascii: point " + std::to_string(i) + " has a bad number '" +
+                           token.substr(0, 30) + "'");
           }
         }
       }
@@ -325,7 +384,8 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
       cloud[i] = {out[0], out[1], out[2], out[3]};
     }
     while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
-    if (p != end) fail(name, "PCD ascii: more data than the header's " + std::to_string(h.points) + " points");
+    if (p != end)
+      fail(name, "PCD ascii: more data than the header's " + std::to_string(h.points) + " points");
   } else {
     fail(name, "PCD DATA '" + h.data + "' is not ascii, binary or binary_compressed");
   }
@@ -335,22 +395,26 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
 std::string pcd_header(size_t n, const char* data) {
   return "# .PCD v0.7 - Point Cloud Data file format (written by vkterrain)\nVERSION 0.7\n"
          "FIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
-         std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data + "\n";
+         std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+         "\nDATA " + data + "\n";
 }
 
 }  // namespace
 
 CloudFormat cloud_format_for(const std::string& path) {
   std::string p = lower(path);
-  auto ends = [&](const char* e) { return p.size() >= std::strlen(e) && p.compare(p.size() - std::strlen(e), std::string::npos, e) == 0; };
+  auto ends = [&](const char* e) {
+    return p.size() >= std::strlen(e) &&
+           p.compare(p.size() - std::strlen(e), std::string::npos, e) == 0;
+  };
   if (ends(".bin")) return CloudFormat::KittiBin;
   if (ends(".pcd")) return CloudFormat::Pcd;
   if (ends(".npy")) return CloudFormat::Npy;
   fail(path, "unknown point-cloud extension (expected .bin, .pcd or .npy)");
 }
 
-PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format, const std::string& name,
-                             bool drop_invalid, size_t* dropped) {
+PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format,
+                             const std::string& name, bool drop_invalid, size_t* dropped) {
   PointCloud cloud;
   switch (format) {
     case CloudFormat::KittiBin: cloud = parse_kitti(file, name); break;
@@ -399,7 +463,8 @@ void write_pcd(const std::string& path, const PointCloud& cloud, PcdEncoding enc
     }
     uint32_t raw = uint32_t(soa.size() * 4);
     std::vector<uint8_t> packed(raw + raw / 16 + 64);
-    uint32_t compressed = raw ? lzf_compress(soa.data(), raw, packed.data(), unsigned(packed.size())) : 0;
+    uint32_t compressed =
+        raw ? lzf_compress(soa.data(), raw, packed.data(), unsigned(packed.size())) : 0;
     if (raw && compressed == 0) fail(path, "LZF compression failed");
     uint8_t words[8];
     std::memcpy(words, &compressed, 4);
@@ -413,7 +478,9 @@ void write_pcd(const std::string& path, const PointCloud& cloud, PcdEncoding enc
 void write_point_cloud(const std::string& path, const PointCloud& cloud) {
   switch (cloud_format_for(path)) {
     case CloudFormat::KittiBin:
-      write_file_bytes(path, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(cloud.data()), cloud.size() * sizeof(Point)));
+      write_file_bytes(path,
+                       std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(cloud.data()),
+                                                cloud.size() * sizeof(Point)));
       break;
     case CloudFormat::Pcd: write_pcd(path, cloud, PcdEncoding::Binary); break;
     case CloudFormat::Npy: {

@@ -36,8 +36,9 @@ PointCloud read_point_cloud(const std::string& path, bool drop_invalid = false);
 // As above; `dropped` (optional) receives the number of non-finite points skipped.
 PointCloud read_point_cloud(const std::string& path, bool drop_invalid, size_t* dropped);
 // The parser proper, on bytes in memory (`name` names the source in errors; fuzzers use this).
-PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format, const std::string& name,
-                             bool drop_invalid = false, size_t* dropped = nullptr);
+PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format,
+                             const std::string& name, bool drop_invalid = false,
+                             size_t* dropped = nullptr);
 
 enum class PcdEncoding { Ascii, Binary, BinaryCompressed };
 

@@ -29,14 +29,17 @@ void EnergyModel::prepare(int stride, const std::string& what) {
     }
   }
   if (min_count.empty()) min_count.assign(k, 1u);
-  if (min_count.size() != k) throw std::invalid_argument(what + ": min_count needs one entry per feature");
+  if (min_count.size() != k)
+    throw std::invalid_argument(what + ": min_count needs one entry per feature");
   for (uint32_t m : min_count) {
     if (m > 65535u) throw std::invalid_argument(what + ": min_count above 65535");
   }
   for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(offset[c])) throw std::invalid_argument(what + ": class offsets must be finite");
+    if (!std::isfinite(offset[c]))
+      throw std::invalid_argument(what + ": class offsets must be finite");
     if (one_sided[c].empty()) one_sided[c].assign(k, 0);
-    if (one_sided[c].size() != k) throw std::invalid_argument(what + ": one_sided needs one entry per feature");
+    if (one_sided[c].size() != k)
+      throw std::invalid_argument(what + ": one_sided needs one entry per feature");
   }
   for (int c = 0; c < 3; ++c) {
     inv_two_var[c].assign(k, 0.0f);
@@ -46,7 +49,8 @@ void EnergyModel::prepare(int stride, const std::string& what) {
       float s = stddev[c][t], m = mean[c][t];
       if (!(s > 0.0f) || !std::isfinite(s) || !std::isfinite(m)) {
         throw std::invalid_argument(what + ": class " + std::to_string(c) + " feature " +
-                                    std::to_string(t) + " needs a finite mean and a standard "
+                                    std::to_string(t) +
+                                    " needs a finite mean and a standard "
                                     "deviation > 0");
       }
       inv_two_var[c][t] = float(1.0 / (2.0 * double(s) * double(s)));
@@ -54,21 +58,27 @@ void EnergyModel::prepare(int stride, const std::string& what) {
       logs += std::log(std::sqrt(2.0 * M_PI) * double(s));
     }
     log_sum[c] = float(logs);
-    if (!std::isfinite(weight_energy[c])) throw std::invalid_argument(what + ": weight energies must be finite");
-    if (std::isnan(count_from[c]) || std::isnan(count_to[c])) throw std::invalid_argument(what + ": count gates must not be NaN");
+    if (!std::isfinite(weight_energy[c]))
+      throw std::invalid_argument(what + ": weight energies must be finite");
+    if (std::isnan(count_from[c]) || std::isnan(count_to[c]))
+      throw std::invalid_argument(what + ": count gates must not be NaN");
   }
   for (auto& x : extra) {
-    if (x.cls < 0 || x.cls > 2) throw std::invalid_argument(what + ": a mixture component's class must be 0, 1 or 2");
+    if (x.cls < 0 || x.cls > 2)
+      throw std::invalid_argument(what + ": a mixture component's class must be 0, 1 or 2");
     if (x.mean.size() != k || x.stddev.size() != k) {
-      throw std::invalid_argument(what + ": a mixture component needs one mean and deviation per feature");
+      throw std::invalid_argument(what +
+                                  ": a mixture component needs one mean and deviation per feature");
     }
-    if (!std::isfinite(x.weight_energy)) throw std::invalid_argument(what + ": weight energies must be finite");
+    if (!std::isfinite(x.weight_energy))
+      throw std::invalid_argument(what + ": weight energies must be finite");
     x.inv_two_var.assign(k, 0.0f);
     x.log_term.assign(k, 0.0f);
     for (size_t t = 0; t < k; ++t) {
       float s = x.stddev[t], m = x.mean[t];
       if (!(s > 0.0f) || !std::isfinite(s) || !std::isfinite(m)) {
-        throw std::invalid_argument(what + ": a mixture component needs finite means and deviations > 0");
+        throw std::invalid_argument(what +
+                                    ": a mixture component needs finite means and deviations > 0");
       }
       x.inv_two_var[t] = float(1.0 / (2.0 * double(s) * double(s)));
       x.log_term[t] = float(std::log(std::sqrt(2.0 * M_PI) * double(s)));
@@ -108,7 +118,8 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
   const float count = f[0];
   float best = INFINITY;
   if (count >= model.count_from[c] && count < model.count_to[c]) {
-    best = gaussian_energy(f, model, model.mean[c], model.inv_two_var[c], model.log_term[c], model.one_sided[c]);
+    best = gaussian_energy(f, model, model.mean[c], model.inv_two_var[c], model.log_term[c],
+                           model.one_sided[c]);
     best = best + model.weight_energy[c];
   }
   for (const auto& x : model.extra) {
@@ -148,14 +159,17 @@ EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
   return field;
 }
 
-double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha, bool eight) {
-  if (labels.size() != field.cells()) throw std::invalid_argument("total_energy: label count differs");
+double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha,
+                    bool eight) {
+  if (labels.size() != field.cells())
+    throw std::invalid_argument("total_energy: label count differs");
   double total = 0;
   for (int y = 0; y < field.rows; ++y) {
     for (int x = 0; x < field.cols; ++x) {
       size_t i = size_t(y) * field.cols + x;
       uint32_t degree = 0;
-      uint32_t packed = count_neighbours(labels.data(), x, y, field.rows, field.cols, eight, degree);
+      uint32_t packed =
+          count_neighbours(labels.data(), x, y, field.rows, field.cols, eight, degree);
       uint8_t l = labels[i];
       int same = int((packed >> (8 * l)) & 255u);
       total += double(int(degree) - 2 * same);
@@ -165,9 +179,14 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
   return total;
 }
 
-FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int stride, const EnergyModel& model)
-    : rows_(rows), cols_(cols), stride_(stride),
-      terms_(ctx, (3 * model.feature_index.size() + model.extra.size() * (model.feature_index.size() + 1)) * 4),
+FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int stride,
+                                     const EnergyModel& model)
+    : rows_(rows),
+      cols_(cols),
+      stride_(stride),
+      terms_(ctx, (3 * model.feature_index.size() +
+                   model.extra.size() * (model.feature_index.size() + 1)) *
+                      4),
       kernel_(ctx, "feature_energy", {64, 1, 1}) {
   if (model.inv_two_var[0].size() != model.feature_index.size()) {
     throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
@@ -176,7 +195,8 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   std::vector<float> terms((3 * k + model.extra.size() * (k + 1)) * 4, 0.0f);
   auto put = [&](float* term, int c, size_t t, float mean, float inv_two_var, float log_term) {
     // feature index (bits 0-14), one-sided flag (bit 15), min_count (bits 16-31)
-    term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) | (uint32_t(model.one_sided[c][t] != 0) << 15) |
+    term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) |
+                                   (uint32_t(model.one_sided[c][t] != 0) << 15) |
                                    (model.min_count[t] << 16));
     term[1] = mean;
     term[2] = inv_two_var;
@@ -184,7 +204,8 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   };
   for (int c = 0; c < 3; ++c) {
     for (size_t t = 0; t < k; ++t) {
-      put(terms.data() + (c * k + t) * 4, c, t, model.mean[c][t], model.inv_two_var[c][t], model.log_term[c][t]);
+      put(terms.data() + (c * k + t) * 4, c, t, model.mean[c][t], model.inv_two_var[c][t],
+          model.log_term[c][t]);
     }
   }
   // Each extra component: a header (class, weight energy) and its k terms.
@@ -195,7 +216,8 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
     head[1] = e.weight_energy;
     head[2] = e.count_from;
     head[3] = e.count_to;
-    for (size_t t = 0; t < k; ++t) put(head + (t + 1) * 4, e.cls, t, e.mean[t], e.inv_two_var[t], e.log_term[t]);
+    for (size_t t = 0; t < k; ++t)
+      put(head + (t + 1) * 4, e.cls, t, e.mean[t], e.inv_two_var[t], e.log_term[t]);
   }
   terms_.upload(terms);
   push_.cells = uint32_t(size_t(rows) * size_t(cols));

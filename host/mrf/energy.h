@@ -40,9 +40,10 @@ struct FeatureGrid {
 
 // The Gaussian class model of Eq. 4 for the three classes with returns.
 struct EnergyModel {
-  std::vector<int> feature_index;              // which features of the cell vector enter Eq. 4
+  std::vector<int> feature_index;                  // which features of the cell vector enter Eq. 4
   std::array<std::vector<float>, 3> mean, stddev;  // per class (road, rough, obstacle), per term
-  std::vector<uint32_t> min_count;  // per term: points the feature needs (empty: 1 for all), <= 65535
+  std::vector<uint32_t>
+      min_count;  // per term: points the feature needs (empty: 1 for all), <= 65535
   // Per class and term (empty: none): 1 = one-sided, only values below the mean are penalised
   // (d = 0 when f > mu). Used for the obstacle class, whose features are all magnitudes
   // (spread, step, height above the ground): an obstacle taller or rougher than the mean
@@ -72,7 +73,7 @@ struct EnergyModel {
 
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
   std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)
-  std::array<float, 3> log_sum{};                            // sum of log_term (all terms active)
+  std::array<float, 3> log_sum{};                           // sum of log_term (all terms active)
 
   // Checks sizes, indices (< stride) and sigma > 0 (finite); throws std::invalid_argument
   // naming `what`. Fills the derived fields.
@@ -90,8 +91,8 @@ float class_feature_energy(const float* cell_features, const EnergyModel& model,
 // likelihood: the class of least Ef, ties to the lower id; unknown for empty cells).
 struct EnergyField {
   int rows = 0, cols = 0;
-  std::vector<float> ef;          // rows * cols * 4
-  std::vector<uint8_t> initial;   // rows * cols
+  std::vector<float> ef;         // rows * cols * 4
+  std::vector<uint8_t> initial;  // rows * cols
   size_t cells() const { return size_t(rows) * size_t(cols); }
 };
 
@@ -100,12 +101,13 @@ EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model
 
 // Total energy sum over all cells of EN + alpha * Ef(label) (unknown cells: EN only), in double.
 // EN over the 8 (eight = true) or 4 neighbours, each pair counted from both sides, as in Eq. 1.
-double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha, bool eight);
+double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha,
+                    bool eight);
 
 // Push constants of shaders/feature_energy.comp.
 struct FeatureEnergyPush {
   uint32_t cells, stride, terms_per_class, extras;  // extras: EnergyModel::extra.size()
-  float offset[3];  // EnergyModel::offset
+  float offset[3];                                  // EnergyModel::offset
   float pad2;
   float weight_energy[3];  // EnergyModel::weight_energy
   float pad3;

@@ -8,8 +8,12 @@
 namespace vkt::mrf {
 namespace {
 constexpr const char* kNames[4] = {"road", "rough", "obstacle", "unknown"};
-double ratio(uint64_t a, uint64_t b) { return b ? double(a) / double(b) : std::numeric_limits<double>::quiet_NaN(); }
-nlohmann::json number_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+double ratio(uint64_t a, uint64_t b) {
+  return b ? double(a) / double(b) : std::numeric_limits<double>::quiet_NaN();
+}
+nlohmann::json number_or_null(double v) {
+  return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
 }  // namespace
 
 Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8_t> labels) {
@@ -64,7 +68,9 @@ nlohmann::json Evaluation::to_json() const {
 }
 
 std::string Evaluation::table() const {
-  std::string out = "| truth \\ label | road | rough | obstacle | unknown | recall |\n|---|---|---|---|---|---|\n";
+  std::string out =
+      "| truth \\ label | road | rough | obstacle | unknown | recall "
+      "|\n|---|---|---|---|---|---|\n";
   char buf[256];
   auto fmt = [&](double v) {
     if (std::isnan(v)) return std::string("-");
@@ -80,8 +86,9 @@ std::string Evaluation::table() const {
   }
   out += "| precision |";
   for (int c = 0; c < 4; ++c) out += " " + fmt(precision[c]) + " |";
-  out += "  |\n\ndrivable recall " + fmt(drivable_recall) + ", obstacle recall " + fmt(obstacle_recall) +
-         ", accuracy " + fmt(accuracy) + " over " + std::to_string(cells) + " cells\n";
+  out += "  |\n\ndrivable recall " + fmt(drivable_recall) + ", obstacle recall " +
+         fmt(obstacle_recall) + ", accuracy " + fmt(accuracy) + " over " + std::to_string(cells) +
+         " cells\n";
   return out;
 }
 

@@ -23,10 +23,13 @@ const char* to_string(CpuAlgorithm a) {
 
 void Schedule::check() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("schedule: " + what); };
-  if (!(t0 > 0.0f) || !std::isfinite(t0)) bad("start temperature must be > 0, got " + std::to_string(t0));
+  if (!(t0 > 0.0f) || !std::isfinite(t0))
+    bad("start temperature must be > 0, got " + std::to_string(t0));
   if (!(rate > 0.0f && rate <= 1.0f)) bad("rate must be in (0, 1], got " + std::to_string(rate));
-  if (!(tmin >= 0.0f) || !std::isfinite(tmin)) bad("end temperature must be >= 0, got " + std::to_string(tmin));
-  if (max_sweeps < 0 || max_sweeps > 100000) bad("sweeps must be in [0, 100000], got " + std::to_string(max_sweeps));
+  if (!(tmin >= 0.0f) || !std::isfinite(tmin))
+    bad("end temperature must be >= 0, got " + std::to_string(tmin));
+  if (max_sweeps < 0 || max_sweeps > 100000)
+    bad("sweeps must be in [0, 100000], got " + std::to_string(max_sweeps));
   if (!(stop_fraction >= 0.0 && stop_fraction <= 1.0)) bad("stop fraction must be in [0, 1]");
 }
 
@@ -108,7 +111,8 @@ struct Sweeper {
   }
 
   // Synchronous: rows [y0, y1) of `out` from the snapshot `in`.
-  uint32_t synchronous(const uint8_t* in, uint8_t* out, int sweep, float inv_t, int y0, int y1) const {
+  uint32_t synchronous(const uint8_t* in, uint8_t* out, int sweep, float inv_t, int y0,
+                       int y1) const {
     uint32_t blocks = uint32_t((cols + 3) / 4);
     uint32_t changed = 0;
     float ef[3];
@@ -139,9 +143,11 @@ struct Sweeper {
 SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
                      CpuAlgorithm algorithm, int threads, const FeatureGrid* features,
                      const EnergyModel* model) {
-  if (labels.size() != field.cells()) throw std::invalid_argument("gibbs: label count differs from the grid");
+  if (labels.size() != field.cells())
+    throw std::invalid_argument("gibbs: label count differs from the grid");
   if (algorithm == CpuAlgorithm::Basic) {
-    if (!features || !model) throw std::invalid_argument("gibbs: the Basic algorithm needs the features and the model");
+    if (!features || !model)
+      throw std::invalid_argument("gibbs: the Basic algorithm needs the features and the model");
     check_features(*features);
     if (features->rows != field.rows || features->cols != field.cols) {
       throw std::invalid_argument("gibbs: features and energy field differ in shape");
@@ -151,9 +157,10 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
   const uint32_t threshold = o.schedule.stop_threshold(field.cells());
   Sweeper sw{field, o, algorithm, features, model, field.rows, field.cols};
   const int colours = o.colours();
-  int workers = algorithm == CpuAlgorithm::Multicore
-                    ? (threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))
-                    : 1;
+  int workers =
+      algorithm == CpuAlgorithm::Multicore
+          ? (threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))
+          : 1;
   workers = std::min(workers, std::max(1, field.rows / 2));
 
   std::vector<uint8_t> other(o.update == Update::Synchronous ? labels.size() : 0);
@@ -180,7 +187,8 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
       int r0 = int(int64_t(n) * t / workers), r1 = int(int64_t(n) * (t + 1) / workers);
       float inv_t = float(1.0 / double(temps[size_t(sweep)]));
       if (o.update == Update::Synchronous) {
-        changed[size_t(t)] += sw.synchronous(buffers[sweep & 1], buffers[(sweep + 1) & 1], sweep, inv_t, r0, r1);
+        changed[size_t(t)] +=
+            sw.synchronous(buffers[sweep & 1], buffers[(sweep + 1) & 1], sweep, inv_t, r0, r1);
       } else {
         changed[size_t(t)] += sw.chromatic(labels.data(), colour, sweep, inv_t, r0, r1);
       }
@@ -193,11 +201,13 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
   } else {
     std::barrier barrier(workers, phase_done);
     std::vector<std::thread> pool;
-    for (int t = 1; t < workers; ++t) pool.emplace_back([&, t] { work(t, [&] { barrier.arrive_and_wait(); }); });
+    for (int t = 1; t < workers; ++t)
+      pool.emplace_back([&, t] { work(t, [&] { barrier.arrive_and_wait(); }); });
     work(0, [&] { barrier.arrive_and_wait(); });
     for (auto& th : pool) th.join();
   }
-  if (o.update == Update::Synchronous && (stats.sweeps & 1)) std::copy(other.begin(), other.end(), labels.begin());
+  if (o.update == Update::Synchronous && (stats.sweeps & 1))
+    std::copy(other.begin(), other.end(), labels.begin());
   return stats;
 }
 
@@ -212,32 +222,41 @@ std::array<uint32_t, 3> local_size_for(const MrfOptions& o, GibbsKernel k) {
   if (o.update == Update::Synchronous || k == GibbsKernel::Naive) return {8, 8, 1};
   return {64, 1, 1};  // gibbs_chromatic: one-dimensional over the colour's blocks
 }
-bool uses_packed(const MrfOptions& o, GibbsKernel k) { return o.update == Update::Chromatic && k == GibbsKernel::Fast; }
+bool uses_packed(const MrfOptions& o, GibbsKernel k) {
+  return o.update == Update::Chromatic && k == GibbsKernel::Fast;
+}
 uint32_t pitch_for(int cols) { return (uint32_t(cols) + 3) / 4; }
 // Specialization constants 3, 4 of gibbs_chromatic: the colour (4: from the push constants)
 // and the blocks per row.
-std::vector<uint32_t> chromatic_constants(uint32_t colour, int cols) { return {colour, blocks_per_row(cols)}; }
+std::vector<uint32_t> chromatic_constants(uint32_t colour, int cols) {
+  return {colour, blocks_per_row(cols)};
+}
 std::vector<uint32_t> constants_for(const MrfOptions& o, GibbsKernel k, int cols) {
   return uses_packed(o, k) ? chromatic_constants(4, cols) : std::vector<uint32_t>{};
 }
 }  // namespace
 
-GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options, GibbsKernel kernel)
-    : rows_(rows), cols_(cols), options_(options), which_(kernel),
+GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
+                     GibbsKernel kernel)
+    : rows_(rows),
+      cols_(cols),
+      options_(options),
+      which_(kernel),
       temperatures_(options.schedule.temperatures()),
       stop_threshold_(options.schedule.stop_threshold(size_t(rows) * size_t(cols))),
       counts_(ctx, std::max<size_t>(1, temperatures_.size())),
       scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
       packed_(ctx, uses_packed(options, kernel) ? size_t(rows) * pitch_for(cols) : 1),
       stop_args_(ctx, skips_stopped_sweeps() ? std::max<size_t>(1, temperatures_.size()) * 12 : 1),
-      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel), constants_for(options, kernel, cols)) {
+      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel),
+              constants_for(options, kernel, cols)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
   if (uses_packed(options, kernel)) {
     // One pipeline per colour (specialization constant 3): byte positions fold to constants.
     if (options.eight()) {
       for (uint32_t c = 0; c < 4; ++c) {
-        colour_kernels_.push_back(std::make_unique<Kernel>(ctx, "gibbs_chromatic", local_size_for(options, kernel),
-                                                           chromatic_constants(c, cols)));
+        colour_kernels_.push_back(std::make_unique<Kernel>(
+            ctx, "gibbs_chromatic", local_size_for(options, kernel), chromatic_constants(c, cols)));
       }
     }
     pack_ = std::make_unique<Kernel>(ctx, "gibbs_pack", std::array<uint32_t, 3>{8, 8, 1});
@@ -245,7 +264,8 @@ GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options
   }
   // Sweep 0 is dispatched directly; the counts of the later sweeps are written by the list itself.
   if (skips_stopped_sweeps()) {
-    stop_args_kernel_ = std::make_unique<Kernel>(ctx, "gibbs_stop_args", std::array<uint32_t, 3>{1, 1, 1});
+    stop_args_kernel_ =
+        std::make_unique<Kernel>(ctx, "gibbs_stop_args", std::array<uint32_t, 3>{1, 1, 1});
   }
 }
 
@@ -253,7 +273,8 @@ std::vector<GibbsPass::SweepDispatch> GibbsPass::sweep_dispatches() {
   const uint32_t rows = uint32_t(rows_), cols = uint32_t(cols_);
   std::vector<SweepDispatch> d;
   if (options_.update == Update::Synchronous || which_ == GibbsKernel::Naive) {
-    for (int c = 0; c < options_.colours(); ++c) d.push_back({&kernel_, {cols, rows}, kernel_.groups_for({cols, rows})});
+    for (int c = 0; c < options_.colours(); ++c)
+      d.push_back({&kernel_, {cols, rows}, kernel_.groups_for({cols, rows})});
     return d;
   }
   for (int c = 0; c < options_.colours(); ++c) {
@@ -267,7 +288,8 @@ std::vector<GibbsPass::SweepDispatch> GibbsPass::sweep_dispatches() {
 
 void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels) {
   size_t cells = size_t(rows_) * size_t(cols_);
-  if (ef.size() < cells * 4 || labels.size() < cells) throw std::invalid_argument("gibbs: buffers smaller than the grid");
+  if (ef.size() < cells * 4 || labels.size() < cells)
+    throw std::invalid_argument("gibbs: buffers smaller than the grid");
   if (temperatures_.empty()) return;
   list.fill(counts_, 0);
   const GibbsPackPush pack{uint32_t(rows_), uint32_t(cols_), pitch_for(cols_), 0};
@@ -275,8 +297,16 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
     list.concurrent();
     list.dispatch(*pack_, {&labels, &packed_}, pack, {pack.pitch, pack.rows});
   }
-  GibbsPush push{uint32_t(rows_), uint32_t(cols_), 0, 0, options_.seed, options_.stream,
-                 options_.eight() ? 1u : 0u, stop_threshold_, options_.alpha, 0.0f};
+  GibbsPush push{uint32_t(rows_),
+                 uint32_t(cols_),
+                 0,
+                 0,
+                 options_.seed,
+                 options_.stream,
+                 options_.eight() ? 1u : 0u,
+                 stop_threshold_,
+                 options_.alpha,
+                 0.0f};
   const std::vector<SweepDispatch> dispatches = sweep_dispatches();
   GibbsStopArgsPush args{0, stop_threshold_, uint32_t(dispatches.size()), 0, {}, {}};
   for (size_t d = 0; d < dispatches.size(); ++d) {
@@ -313,7 +343,8 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
       }
     }
   }
-  if (options_.update == Update::Synchronous && (temperatures_.size() & 1)) list.copy(scratch_, labels);
+  if (options_.update == Update::Synchronous && (temperatures_.size() & 1))
+    list.copy(scratch_, labels);
   if (unpack_) list.dispatch(*unpack_, {&packed_, &labels}, pack, {pack.cols, pack.rows});
 }
 
@@ -334,7 +365,8 @@ SweepStats GibbsPass::stats() const {
 
 SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
                         const MrfOptions& options, Profiler* profiler, GibbsKernel kernel) {
-  if (labels.size() != field.cells()) throw std::invalid_argument("gibbs: label count differs from the grid");
+  if (labels.size() != field.cells())
+    throw std::invalid_argument("gibbs: label count differs from the grid");
   Buffer<float> ef(ctx, field.ef);
   std::vector<uint32_t> wide(labels.begin(), labels.end());
   Buffer<uint32_t> lab(ctx, wide);
@@ -348,7 +380,8 @@ SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_
   list.run(profiler);
   lab.download(std::span<uint32_t>(wide));
   for (size_t i = 0; i < wide.size(); ++i) {
-    if (wide[i] > 3) throw std::runtime_error("gibbs: the shader wrote label " + std::to_string(wide[i]));
+    if (wide[i] > 3)
+      throw std::runtime_error("gibbs: the shader wrote label " + std::to_string(wide[i]));
     labels[i] = uint8_t(wide[i]);
   }
   return pass.stats();

@@ -59,8 +59,8 @@ struct MrfOptions {
 };
 
 struct SweepStats {
-  int sweeps = 0;                  // sweeps run
-  std::vector<uint32_t> changes;   // cells changed per sweep run (GPU: only with the early stop)
+  int sweeps = 0;                 // sweeps run
+  std::vector<uint32_t> changes;  // cells changed per sweep run (GPU: only with the early stop)
 };
 
 // Runs the schedule on `labels` (start: field.initial; cells labelled 3 are never sampled).
@@ -98,7 +98,8 @@ enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf
 // sweep, barriers between them, the change counters cleared first); the labels are updated in
 // place. With the early stop, sweeps 1, 2, ... are indirect dispatches whose workgroup counts
 // gibbs_stop_args writes from the previous sweep's changes (0 once stopped), so the stopped
-// chromatic sweeps cost no shader work (a stopped synchronous sweep copies its input). Buffers and pipelines are created by the constructor only.
+// chromatic sweeps cost no shader work (a stopped synchronous sweep copies its input). Buffers and
+// pipelines are created by the constructor only.
 class GibbsPass {
  public:
   GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
@@ -115,7 +116,9 @@ class GibbsPass {
   std::vector<SweepDispatch> sweep_dispatches();
   // Early stop with the chromatic update: sweeps after the stop are indirect dispatches of 0
   // workgroups. (A stopped synchronous sweep must still copy its input to its output.)
-  bool skips_stopped_sweeps() const { return stop_threshold_ > 0 && options_.update == Update::Chromatic; }
+  bool skips_stopped_sweeps() const {
+    return stop_threshold_ > 0 && options_.update == Update::Chromatic;
+  }
 
   int rows_, cols_;
   MrfOptions options_;
@@ -123,8 +126,8 @@ class GibbsPass {
   std::vector<float> temperatures_;
   uint32_t stop_threshold_;
   Buffer<uint32_t> counts_;
-  Buffer<uint32_t> scratch_;  // the synchronous variant's second label buffer
-  Buffer<uint32_t> packed_;   // the fast chromatic kernel's byte labels (4 per word)
+  Buffer<uint32_t> scratch_;    // the synchronous variant's second label buffer
+  Buffer<uint32_t> packed_;     // the fast chromatic kernel's byte labels (4 per word)
   Buffer<uint32_t> stop_args_;  // with the early stop: x, y, z of each dispatch, 4 per sweep
   std::unique_ptr<Kernel> stop_args_kernel_;
   Kernel kernel_;

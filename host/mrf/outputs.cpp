@@ -11,11 +11,12 @@
 
 namespace vkt::mrf {
 
-OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows, int cols,
-                                float cell_m) {
+OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows,
+                                int cols, float cell_m) {
   if (rows <= 0 || rows != cols || labels.size() != size_t(rows) * size_t(cols)) {
-    throw std::runtime_error(dir + ": a square label grid is needed, got " + std::to_string(labels.size()) +
-                             " cells for " + std::to_string(rows) + " x " + std::to_string(cols));
+    throw std::runtime_error(dir + ": a square label grid is needed, got " +
+                             std::to_string(labels.size()) + " cells for " + std::to_string(rows) +
+                             " x " + std::to_string(cols));
   }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

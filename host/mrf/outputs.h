@@ -18,7 +18,7 @@ struct OutputPaths {
 };
 
 // Creates `dir`; throws std::runtime_error "<path>: <what>" on I/O failure.
-OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows, int cols,
-                                float cell_m);
+OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows,
+                                int cols, float cell_m);
 
 }  // namespace vkt::mrf

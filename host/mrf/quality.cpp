@@ -23,7 +23,11 @@ size_t count_bucket(uint32_t count) {
 }
 
 std::vector<QualityBucket> height_buckets() {
-  return {{"below 0.25 m (steep or a face)"}, {"0.25-0.4 m"}, {"0.4-0.7 m"}, {"0.7-1.5 m"}, {"1.5 m and more"}};
+  return {{"below 0.25 m (steep or a face)"},
+          {"0.25-0.4 m"},
+          {"0.4-0.7 m"},
+          {"0.7-1.5 m"},
+          {"1.5 m and more"}};
 }
 
 size_t height_bucket(float h) {
@@ -33,7 +37,8 @@ size_t height_bucket(float h) {
 bool drivable(uint8_t l) { return l == kRoadLabel || l == kRoughLabel; }
 
 std::vector<QualityBucket> visibility_buckets() {
-  return {{"visible: a return on it >= 0.25 m above the ground"}, {"returns on it only below 0.25 m"},
+  return {{"visible: a return on it >= 0.25 m above the ground"},
+          {"returns on it only below 0.25 m"},
           {"no return on it (obstacle by area)"}};
 }
 
@@ -43,14 +48,16 @@ size_t visibility_bucket(const sim::SimulatedScan& s, size_t i) {
 
 }  // namespace
 
-void apply_component_offsets(grid::ClassModel& m, const std::array<std::vector<float>, 3>& offsets) {
+void apply_component_offsets(grid::ClassModel& m,
+                             const std::array<std::vector<float>, 3>& offsets) {
   for (int c = 0; c < 3; ++c)
     if (!offsets[size_t(c)].empty()) grid::apply_band_offsets(m, c, offsets[size_t(c)]);
 }
 
 std::vector<grid::ComponentSplit> mrf_model_splits() {
   std::vector<grid::ComponentSplit> s;
-  for (const char* spec : {"road:count:4,30", "rough:count:4,30", "obstacle:count:4,30", "obstacle:height_above_ground:1"})
+  for (const char* spec : {"road:count:4,30", "rough:count:4,30", "obstacle:count:4,30",
+                           "obstacle:height_above_ground:1"})
     s.push_back(grid::parse_component_split(spec));
   return s;
 }
@@ -64,8 +71,8 @@ std::vector<std::string> mrf_model_features() {
   return f;
 }
 
-sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
-                                         float range_noise_m) {
+sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed,
+                                         const grid::GridSpec& grid, float range_noise_m) {
   sim::ScanSimOptions o;
   o.scene = scene;
   o.seed = seed;
@@ -74,15 +81,17 @@ sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed
   return o;
 }
 
-grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
-                                    const grid::GridSpec& grid, float range_noise_m,
+grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes,
+                                    const std::vector<uint64_t>& seeds, const grid::GridSpec& grid,
+                                    float range_noise_m,
                                     const std::vector<std::string>& feature_names,
                                     const std::vector<grid::ComponentSplit>& splits) {
   std::vector<grid::CellFeatures> features;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& scene : scenes) {
     for (uint64_t seed : seeds) {
-      sim::SimulatedScan s = sim::simulate_scan(quality_scan_options(scene, seed, grid, range_noise_m));
+      sim::SimulatedScan s =
+          sim::simulate_scan(quality_scan_options(scene, seed, grid, range_noise_m));
       features.push_back(grid::compute_cell_features_cpu(s.points, grid));
       truths.push_back(std::move(s.truth));
     }
@@ -94,7 +103,8 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
                         const grid::GridSpec& spec) {
   const size_t cells = size_t(r.rows) * size_t(r.cols);
   if (scan.truth.size() != cells || r.labels.size() != cells || r.ml_labels.size() != cells) {
-    throw std::invalid_argument("quality: truth, labels and per-cell labels must all be rows x cols");
+    throw std::invalid_argument(
+        "quality: truth, labels and per-cell labels must all be rows x cols");
   }
   if (q.obstacle_by_source.empty()) {
     for (const auto& name : sim::truth_source_names()) q.obstacle_by_source.push_back({name});
@@ -112,7 +122,8 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
     uint8_t t = scan.truth[i];
     if (t == kObstacleLabel) {
       bool ml = r.ml_labels[i] == kObstacleLabel, mrf = r.labels[i] == kObstacleLabel;
-      for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]], &q.obstacle_by_count[count_bucket(counts[i])],
+      for (auto* b : {&q.obstacle_by_source[scan.truth_source[i]],
+                      &q.obstacle_by_count[count_bucket(counts[i])],
                       &q.obstacle_by_height[height_bucket(scan.object_height[i])],
                       &q.obstacle_by_visibility[visibility_bucket(scan, i)]}) {
         ++b->cells;
@@ -157,12 +168,15 @@ void SceneQuality::finish() {
   ml = evaluate_labels(truth, ml_labels);
 }
 
-std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, const grid::ClassModel* model) {
+std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx,
+                                      const grid::ClassModel* model) {
   ClassifierOptions co = o.classifier;
   co.keep_ml_labels = true;
   co.max_points = std::max<size_t>(co.max_points, 200000);
   grid::ClassModel shared;
-  if (!model && !o.model_per_scene) shared = train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
+  if (!model && !o.model_per_scene)
+    shared =
+        train_on_simulated(o.scenes, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
   if (!model && !o.model_per_scene) {
     apply_component_offsets(shared, o.component_offsets);
     if (o.drivable_prior) grid::apply_drivable_prior(shared);
@@ -178,7 +192,8 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
     grid::ClassModel own;
     const grid::ClassModel* m = model ? model : (o.model_per_scene ? nullptr : &shared);
     if (!m) {
-      own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features, o.splits);
+      own = train_on_simulated({scene}, o.train_seeds, co.grid, o.range_noise_m, o.features,
+                               o.splits);
       apply_component_offsets(own, o.component_offsets);
       if (o.drivable_prior) grid::apply_drivable_prior(own);
       m = &own;
@@ -194,7 +209,8 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
     SceneQuality q;
     q.scene = scene;
     for (uint64_t seed : o.seeds) {
-      sim::SimulatedScan s = sim::simulate_scan(quality_scan_options(scene, seed, co.grid, o.range_noise_m));
+      sim::SimulatedScan s =
+          sim::simulate_scan(quality_scan_options(scene, seed, co.grid, o.range_noise_m));
       accumulate_quality(q, s, classifier.classify(s.points), co.grid);
     }
     q.finish();
@@ -206,26 +222,34 @@ std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, con
 std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdown) {
   std::string s;
   char buf[512];
-  s += "| scene | cells | drivable recall MRF | drivable recall ML | obstacle recall MRF | obstacle recall ML | "
+  s += "| scene | cells | drivable recall MRF | drivable recall ML | obstacle recall MRF | "
+       "obstacle recall ML | "
        "visible obstacle recall MRF | ML | accuracy MRF | accuracy ML | isolated obstacles kept |\n"
        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& q : rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f %% | %.2f %% | %llu / %llu (%.1f %%) |\n",
-                  q.scene.c_str(), (unsigned long long)q.mrf.cells, 100 * q.mrf.drivable_recall, 100 * q.ml.drivable_recall,
-                  100 * q.mrf.obstacle_recall, 100 * q.ml.obstacle_recall, 100 * q.visible_obstacle_recall(true),
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %llu | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f "
+                  "%% | %.2f %% | %llu / %llu (%.1f %%) |\n",
+                  q.scene.c_str(), (unsigned long long)q.mrf.cells, 100 * q.mrf.drivable_recall,
+                  100 * q.ml.drivable_recall, 100 * q.mrf.obstacle_recall,
+                  100 * q.ml.obstacle_recall, 100 * q.visible_obstacle_recall(true),
                   100 * q.visible_obstacle_recall(false), 100 * q.mrf.accuracy, 100 * q.ml.accuracy,
-                  (unsigned long long)q.isolated_kept, (unsigned long long)q.isolated, 100 * q.isolated_kept_fraction());
+                  (unsigned long long)q.isolated_kept, (unsigned long long)q.isolated,
+                  100 * q.isolated_kept_fraction());
     s += buf;
   }
   if (!breakdown) return s;
   auto table = [&](const char* title, const SceneQuality& q, const std::vector<QualityBucket>& bs) {
-    std::snprintf(buf, sizeof buf, "\n%s, %s (cells; fraction right: MRF, per-cell ML)\n\n| bucket | cells | MRF | ML |\n|---|---|---|---|\n",
+    std::snprintf(buf, sizeof buf,
+                  "\n%s, %s (cells; fraction right: MRF, per-cell ML)\n\n| bucket | cells | MRF | "
+                  "ML |\n|---|---|---|---|\n",
                   q.scene.c_str(), title);
     s += buf;
     for (const auto& b : bs) {
       if (!b.cells) continue;
-      std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% |\n", b.name.c_str(), (unsigned long long)b.cells,
-                    100.0 * double(b.mrf_right) / double(b.cells), 100.0 * double(b.ml_right) / double(b.cells));
+      std::snprintf(buf, sizeof buf, "| %s | %llu | %.1f %% | %.1f %% |\n", b.name.c_str(),
+                    (unsigned long long)b.cells, 100.0 * double(b.mrf_right) / double(b.cells),
+                    100.0 * double(b.ml_right) / double(b.cells));
       s += buf;
     }
   };
@@ -242,17 +266,25 @@ std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdo
 nlohmann::json quality_json(const std::vector<SceneQuality>& rows) {
   auto buckets = [](const std::vector<QualityBucket>& bs) {
     nlohmann::json j = nlohmann::json::array();
-    for (const auto& b : bs) j.push_back({{"bucket", b.name}, {"cells", b.cells}, {"mrf_right", b.mrf_right}, {"ml_right", b.ml_right}});
+    for (const auto& b : bs)
+      j.push_back({{"bucket", b.name},
+                   {"cells", b.cells},
+                   {"mrf_right", b.mrf_right},
+                   {"ml_right", b.ml_right}});
     return j;
   };
   nlohmann::json j = nlohmann::json::array();
   for (const auto& q : rows) {
-    j.push_back({{"scene", q.scene}, {"mrf", q.mrf.to_json()}, {"per_cell_ml", q.ml.to_json()},
-                 {"isolated_obstacles", q.isolated}, {"isolated_obstacles_kept", q.isolated_kept},
+    j.push_back({{"scene", q.scene},
+                 {"mrf", q.mrf.to_json()},
+                 {"per_cell_ml", q.ml.to_json()},
+                 {"isolated_obstacles", q.isolated},
+                 {"isolated_obstacles_kept", q.isolated_kept},
                  {"visible_obstacle_recall", q.visible_obstacle_recall(true)},
                  {"visible_obstacle_recall_ml", q.visible_obstacle_recall(false)},
                  {"obstacle_by_visibility", buckets(q.obstacle_by_visibility)},
-                 {"obstacle_by_source", buckets(q.obstacle_by_source)}, {"obstacle_by_count", buckets(q.obstacle_by_count)},
+                 {"obstacle_by_source", buckets(q.obstacle_by_source)},
+                 {"obstacle_by_count", buckets(q.obstacle_by_count)},
                  {"obstacle_by_height", buckets(q.obstacle_by_height)},
                  {"drivable_by_count", buckets(q.drivable_by_count)}});
   }

@@ -1,4 +1,5 @@
-// Quality of pipeline A on simulated scans (issue 4 "Quality"; tests/mrf, `vkterrain bench quality`).
+// Quality of pipeline A on simulated scans (issue 4 "Quality"; tests/mrf, `vkterrain bench
+// quality`).
 //
 // For each scene and seed: simulate a scan (host/sim), classify it with a TerrainClassifier (MRF)
 // and keep the per-cell maximum-likelihood labels (the initial labels, no MRF) for comparison;
@@ -55,7 +56,8 @@ struct QualityOptions {
   // Trained models get the road/rough prior (grid::apply_drivable_prior: MAP between the two
   // drivable classes from their training frequencies; host/mrf/README.md "Road/rough prior").
   bool drivable_prior = true;
-  std::vector<grid::ComponentSplit> splits = mrf_model_splits();  // components of the trained models
+  std::vector<grid::ComponentSplit> splits =
+      mrf_model_splits();  // components of the trained models
   // Per class (road, rough, obstacle): one offset per point-count band of its components
   // (ClassModel::Component::offset) for the trained models; empty: 0.
   std::array<std::vector<float>, 3> component_offsets = mrf_band_offsets();
@@ -71,24 +73,30 @@ struct SceneQuality {
   std::string scene;
   Evaluation mrf, ml;
   uint64_t isolated = 0, isolated_kept = 0;
-  std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, obstacle_by_height, drivable_by_count;
-  std::vector<QualityBucket> obstacle_by_visibility;  // [0]: visible, [1]: hit only below 0.25 m, [2]: no return on it
+  std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, obstacle_by_height,
+      drivable_by_count;
+  std::vector<QualityBucket>
+      obstacle_by_visibility;  // [0]: visible, [1]: hit only below 0.25 m, [2]: no return on it
   double visible_obstacle_recall(bool mrf_labels = true) const;
-  double isolated_kept_fraction() const { return isolated ? double(isolated_kept) / double(isolated) : 1.0; }
+  double isolated_kept_fraction() const {
+    return isolated ? double(isolated_kept) / double(isolated) : 1.0;
+  }
   std::vector<uint8_t> truth, mrf_labels, ml_labels;  // pooled over the scans (accumulate_quality)
   void finish();                                      // mrf, ml from the pooled labels
 };
 
-// Sets the offsets of the model's components of each class per count band (throws when the numbers differ).
+// Sets the offsets of the model's components of each class per count band (throws when the numbers
+// differ).
 void apply_component_offsets(grid::ClassModel& m, const std::array<std::vector<float>, 3>& offsets);
 
 // Simulation options of one quality scan (the grid of `classifier`).
-sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed, const grid::GridSpec& grid,
-                                         float range_noise_m);
+sim::ScanSimOptions quality_scan_options(const std::string& scene, uint64_t seed,
+                                         const grid::GridSpec& grid, float range_noise_m);
 
 // Trains a model (default features) on the CPU features of the given scenes x seeds.
-grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes, const std::vector<uint64_t>& seeds,
-                                    const grid::GridSpec& grid, float range_noise_m = 0.02f,
+grid::ClassModel train_on_simulated(const std::vector<std::string>& scenes,
+                                    const std::vector<uint64_t>& seeds, const grid::GridSpec& grid,
+                                    float range_noise_m = 0.02f,
                                     const std::vector<std::string>& features = mrf_model_features(),
                                     const std::vector<grid::ComponentSplit>& splits = {});
 
@@ -98,7 +106,8 @@ void accumulate_quality(SceneQuality& q, const sim::SimulatedScan& scan, const S
                         const grid::GridSpec& grid);
 
 // ctx == nullptr: the CPU path. model == nullptr: train per QualityOptions.
-std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx, const grid::ClassModel* model = nullptr);
+std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx,
+                                      const grid::ClassModel* model = nullptr);
 
 std::string quality_markdown(const std::vector<SceneQuality>& rows, bool breakdown);
 nlohmann::json quality_json(const std::vector<SceneQuality>& rows);

@@ -49,7 +49,8 @@ MrfOptions schedule_options(const std::string& schedule) {
 
 }  // namespace
 
-std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassModel& model, Context* ctx) {
+std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassModel& model,
+                                  Context* ctx) {
   if (opt.frames < 1) throw std::invalid_argument("table1: frames must be >= 1");
   std::vector<io::PointCloud> clouds;
   {
@@ -67,7 +68,8 @@ std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassMod
   for (const auto& c : clouds) max_points = std::max(max_points, c.size());
 
   std::vector<Table1Row> rows;
-  size_t runs = opt.grids_m.size() * opt.schedules.size() * opt.algorithms.size() * size_t(opt.frames);
+  size_t runs =
+      opt.grids_m.size() * opt.schedules.size() * opt.algorithms.size() * size_t(opt.frames);
   Progress progress("table1", runs, "scans");
   for (float grid_m : opt.grids_m) {
     for (const auto& schedule : opt.schedules) {
@@ -77,10 +79,14 @@ std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassMod
         co.grid.size_m = grid_m;
         co.mrf = schedule_options(schedule);
         co.max_points = std::max<size_t>(1, max_points);
-        if (algorithm == "basic") co.cpu_algorithm = CpuAlgorithm::Basic;
-        else if (algorithm == "feature") co.cpu_algorithm = CpuAlgorithm::Feature;
-        else if (algorithm == "multicore") co.cpu_algorithm = CpuAlgorithm::Multicore;
-        else if (algorithm != "vulkan") throw std::invalid_argument("table1: unknown algorithm '" + algorithm + "'");
+        if (algorithm == "basic")
+          co.cpu_algorithm = CpuAlgorithm::Basic;
+        else if (algorithm == "feature")
+          co.cpu_algorithm = CpuAlgorithm::Feature;
+        else if (algorithm == "multicore")
+          co.cpu_algorithm = CpuAlgorithm::Multicore;
+        else if (algorithm != "vulkan")
+          throw std::invalid_argument("table1: unknown algorithm '" + algorithm + "'");
         TerrainClassifier classifier(algorithm == "vulkan" ? ctx : nullptr, model, co);
         classifier.classify(clouds[0]);  // warm-up: first-use costs are not what is timed
         std::vector<double> sweeps_ms, total_ms;
@@ -94,8 +100,8 @@ std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassMod
         }
         for (const char* scope : {"sweeps", "scan_to_labels"}) {
           Summary s = summarise(std::string(scope) == "sweeps" ? sweeps_ms : total_ms);
-          rows.push_back({algorithm, scope, schedule, grid_m, sweeps / double(clouds.size()), opt.frames,
-                          s.mean, s.std, s.min, s.max});
+          rows.push_back({algorithm, scope, schedule, grid_m, sweeps / double(clouds.size()),
+                          opt.frames, s.mean, s.std, s.min, s.max});
         }
       }
     }
@@ -104,15 +110,19 @@ std::vector<Table1Row> run_table1(const Table1Options& opt, const grid::ClassMod
 }
 
 std::string table1_markdown(const std::vector<Table1Row>& rows, const std::string& device) {
-  std::string out = "Table I on " + device + " (ms; * = under 67 ms)\n\n"
-                    "| algorithm | scope | schedule | grid [m] | sweeps | frames | mean | std | min | max |\n"
-                    "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string out =
+      "Table I on " + device +
+      " (ms; * = under 67 ms)\n\n"
+      "| algorithm | scope | schedule | grid [m] | sweeps | frames | mean | std | min | max |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (const auto& r : rows) {
     auto star = [](double v) { return v < 67.0 ? "*" : ""; };
-    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.0f x %.0f | %.1f | %d | %.2f%s | %.2f | %.2f | %.2f%s |\n",
-                  r.algorithm.c_str(), r.scope.c_str(), r.schedule.c_str(), r.grid_m, r.grid_m, r.sweeps, r.frames,
-                  r.mean_ms, star(r.mean_ms), r.std_ms, r.min_ms, r.max_ms, star(r.max_ms));
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %s | %s | %.0f x %.0f | %.1f | %d | %.2f%s | %.2f | %.2f | %.2f%s |\n",
+                  r.algorithm.c_str(), r.scope.c_str(), r.schedule.c_str(), r.grid_m, r.grid_m,
+                  r.sweeps, r.frames, r.mean_ms, star(r.mean_ms), r.std_ms, r.min_ms, r.max_ms,
+                  star(r.max_ms));
     out += buf;
   }
   return out;
@@ -133,42 +143,54 @@ std::string table1_svg(const std::vector<Table1Row>& rows, const std::string& de
   char buf[512];
   std::string s;
   std::snprintf(buf, sizeof buf,
-                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" font-family=\"sans-serif\" "
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+                "font-family=\"sans-serif\" "
                 "font-size=\"12\">\n<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n",
                 W, H);
   s += buf;
-  std::snprintf(buf, sizeof buf, "<text x=\"%.0f\" y=\"20\" font-size=\"14\">Mean runtime of the sweeps (000 Fig. 4) on %s</text>\n",
+  std::snprintf(buf, sizeof buf,
+                "<text x=\"%.0f\" y=\"20\" font-size=\"14\">Mean runtime of the sweeps (000 Fig. "
+                "4) on %s</text>\n",
                 left, device.c_str());
   s += buf;
   // Axes and ticks.
-  std::snprintf(buf, sizeof buf, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n"
+  std::snprintf(buf, sizeof buf,
+                "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n"
                 "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n",
                 left, H - bottom, W - right, H - bottom, left, top, left, H - bottom);
   s += buf;
   for (const auto& r : rows) {
-    if (r.scope != "sweeps" || r.algorithm != rows.front().algorithm || r.schedule != rows.front().schedule) continue;
-    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.0f x %.0f</text>\n", X(r.grid_m),
-                  H - bottom + 18, r.grid_m, r.grid_m);
+    if (r.scope != "sweeps" || r.algorithm != rows.front().algorithm ||
+        r.schedule != rows.front().schedule)
+      continue;
+    std::snprintf(buf, sizeof buf,
+                  "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.0f x %.0f</text>\n",
+                  X(r.grid_m), H - bottom + 18, r.grid_m, r.grid_m);
     s += buf;
   }
   for (int i = 0; i <= 5; ++i) {
     double v = ymax * i / 5;
-    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.0f</text>\n", left - 6, Y(v) + 4, v);
+    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.0f</text>\n",
+                  left - 6, Y(v) + 4, v);
     s += buf;
   }
   std::snprintf(buf, sizeof buf,
                 "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">grid size [m x m]</text>\n"
-                "<text x=\"16\" y=\"%.1f\" transform=\"rotate(-90 16 %.1f)\" text-anchor=\"middle\">mean [ms]</text>\n",
+                "<text x=\"16\" y=\"%.1f\" transform=\"rotate(-90 16 %.1f)\" "
+                "text-anchor=\"middle\">mean [ms]</text>\n",
                 (left + W - right) / 2, H - 20, (top + H - bottom) / 2, (top + H - bottom) / 2);
   s += buf;
   // The 67 ms real-time line (dashed orange, as in 000 Fig. 4).
   std::snprintf(buf, sizeof buf,
-                "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"orange\" stroke-dasharray=\"6 4\" stroke-width=\"2\"/>\n"
+                "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"orange\" "
+                "stroke-dasharray=\"6 4\" stroke-width=\"2\"/>\n"
                 "<text x=\"%.1f\" y=\"%.1f\" fill=\"orange\">67 ms</text>\n",
                 left, Y(67), W - right, Y(67), W - right + 6, Y(67) + 4);
   s += buf;
-  const std::map<std::string, std::string> colour = {
-      {"basic", "#1f77b4"}, {"feature", "#2ca02c"}, {"multicore", "#9467bd"}, {"vulkan", "#d62728"}};
+  const std::map<std::string, std::string> colour = {{"basic", "#1f77b4"},
+                                                     {"feature", "#2ca02c"},
+                                                     {"multicore", "#9467bd"},
+                                                     {"vulkan", "#d62728"}};
   std::map<std::string, std::vector<const Table1Row*>> series;
   std::vector<std::string> order;
   for (const auto& r : rows) {
@@ -187,18 +209,21 @@ std::string table1_svg(const std::vector<Table1Row>& rows, const std::string& de
       std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X(r->grid_m), Y(r->mean_ms));
       poly += buf;
     }
-    std::snprintf(buf, sizeof buf, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\"%s points=\"%s\"/>\n",
+    std::snprintf(buf, sizeof buf,
+                  "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\"%s points=\"%s\"/>\n",
                   c.c_str(), dashed ? " stroke-dasharray=\"2 3\"" : "", poly.c_str());
     s += buf;
     for (const auto* r : pts) {
-      std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n", X(r->grid_m), Y(r->mean_ms), c.c_str());
+      std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n",
+                    X(r->grid_m), Y(r->mean_ms), c.c_str());
       s += buf;
     }
-    std::snprintf(buf, sizeof buf,
-                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/>"
-                  "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
-                  W - right + 10, ly, W - right + 30, ly, c.c_str(), dashed ? " stroke-dasharray=\"2 3\"" : "",
-                  W - right + 34, ly + 4, key.c_str());
+    std::snprintf(
+        buf, sizeof buf,
+        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/>"
+        "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
+        W - right + 10, ly, W - right + 30, ly, c.c_str(),
+        dashed ? " stroke-dasharray=\"2 3\"" : "", W - right + 34, ly + 4, key.c_str());
     s += buf;
     ly += 18;
   }

@@ -34,7 +34,8 @@ struct Table1Row {
 };
 
 // ctx may be null: the vulkan rows are then left out.
-std::vector<Table1Row> run_table1(const Table1Options& options, const grid::ClassModel& model, Context* ctx);
+std::vector<Table1Row> run_table1(const Table1Options& options, const grid::ClassModel& model,
+                                  Context* ctx);
 std::string table1_markdown(const std::vector<Table1Row>& rows, const std::string& device);
 // Means of scope "sweeps" against grid size per algorithm and schedule, with the 67 ms line.
 std::string table1_svg(const std::vector<Table1Row>& rows, const std::string& device);

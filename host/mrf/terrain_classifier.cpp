@@ -13,12 +13,14 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule, bool one_sided_obstacle) {
+EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule,
+                              bool one_sided_obstacle) {
   EnergyModel m;
   m.feature_index = model.feature_index;
   m.mean = model.mean;
   m.stddev = model.stddev;
-  for (const auto& name : model.features) m.min_count.push_back(min_count_rule ? feature_min_count(name) : 1u);
+  for (const auto& name : model.features)
+    m.min_count.push_back(min_count_rule ? feature_min_count(name) : 1u);
   m.one_sided[kObstacleLabel].assign(model.features.size(), one_sided_obstacle ? 1 : 0);
   m.offset = model.class_offset;
   // Mixture components: each class's first one in mean/stddev, the rest as extras.
@@ -74,7 +76,9 @@ struct TerrainClassifier::Gpu {
 
 TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model,
                                      const ClassifierOptions& options)
-    : ctx_(ctx), options_(options), model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)) {
+    : ctx_(ctx),
+      options_(options),
+      model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)) {
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
@@ -107,7 +111,8 @@ void TerrainClassifier::warm_up() {
   for (int k = 0; points.size() < options_.max_points; ++k) {
     const float d = 0.01f * float(k % 16);
     for (float x = -half + 0.25f * step; x < half && points.size() < options_.max_points; x += step)
-      for (float y = -half + 0.25f * step; y < half && points.size() < options_.max_points; y += step) {
+      for (float y = -half + 0.25f * step; y < half && points.size() < options_.max_points;
+           y += step) {
         float z = (std::abs(x) < 3 * step && std::abs(y) < 3 * step) ? -1.0f : -2.0f;
         points.push_back({x + d, y + d, z + 0.5f * d, 0.5f});
       }
@@ -120,8 +125,8 @@ TerrainClassifier::~TerrainClassifier() = default;
 
 const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points) {
   if (points.size() > options_.max_points) {
-    throw std::invalid_argument("classifier: " + std::to_string(points.size()) + " points exceed max_points " +
-                                std::to_string(options_.max_points));
+    throw std::invalid_argument("classifier: " + std::to_string(points.size()) +
+                                " points exceed max_points " + std::to_string(options_.max_points));
   }
   auto t0 = std::chrono::steady_clock::now();
   result_.timings = {};

@@ -46,12 +46,13 @@ struct ClassifierOptions {
   size_t max_points = 262144;   // the largest scan the buffers hold
   bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
   CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
-  bool min_count_rule = true;   // sparse cells: leave out features they cannot have (energy.h)
+  bool min_count_rule = true;       // sparse cells: leave out features they cannot have (energy.h)
   bool one_sided_obstacle = false;  // obstacle terms one-sided (energy.h, EnergyModel::one_sided)
 };
 
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
-  double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0, total_ms = 0;
+  double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0,
+         total_ms = 0;
 };
 
 struct ScanResult {

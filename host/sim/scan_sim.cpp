@@ -18,13 +18,24 @@ namespace vkt::sim {
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
-constexpr float kRes = 0.1f;      // raster pixel (m)
-constexpr float kExtent = 122.0f; // raster covers [-kExtent, kExtent]^2
-constexpr int kBlock = 16;        // coarse max-height block, in pixels
+constexpr float kRes = 0.1f;       // raster pixel (m)
+constexpr float kExtent = 122.0f;  // raster covers [-kExtent, kExtent]^2
+constexpr int kBlock = 16;         // coarse max-height block, in pixels
 constexpr float kObstacleHeight = 0.25f;
 
 // kWood: tree trunks; kPost: thin wooden fence posts (same reflectance as wood).
-enum Material : uint8_t { kAsphalt, kDirt, kGrass, kRock, kBush, kWall, kWood, kMetal, kCar, kPost };
+enum Material : uint8_t {
+  kAsphalt,
+  kDirt,
+  kGrass,
+  kRock,
+  kBush,
+  kWall,
+  kWood,
+  kMetal,
+  kCar,
+  kPost
+};
 constexpr float kReflectance[] = {0.12f, 0.25f, 0.35f, 0.45f, 0.5f, 0.6f, 0.3f, 0.7f, 0.55f, 0.3f};
 
 // Own RNG (splitmix64 + Box-Muller) so that a seed gives the same scan on every platform.
@@ -73,7 +84,8 @@ class NoiseLayer {
     fw = fw * fw * (3 - 2 * fw);
     const float* r0 = &v_[size_t(j) * n_ + i];
     const float* r1 = r0 + n_;
-    return amp_ * ((r0[0] * (1 - fu) + r0[1] * fu) * (1 - fw) + (r1[0] * (1 - fu) + r1[1] * fu) * fw);
+    return amp_ *
+           ((r0[0] * (1 - fu) + r0[1] * fu) * (1 - fw) + (r1[0] * (1 - fu) + r1[1] * fu) * fw);
   }
 
  private:
@@ -89,7 +101,12 @@ struct Raster {
   int nb = 0;
   std::vector<float> block_max;
 
-  explicit Raster(int size) : n(size), height(size_t(size) * size), ground(size_t(size) * size), cls(size_t(size) * size), material(size_t(size) * size) {}
+  explicit Raster(int size)
+      : n(size),
+        height(size_t(size) * size),
+        ground(size_t(size) * size),
+        cls(size_t(size) * size),
+        material(size_t(size) * size) {}
   size_t index(int ix, int iy) const { return size_t(iy) * size_t(n) + size_t(ix); }
   int to_pixel(float v) const { return int(std::floor((v + kExtent) / kRes)); }
   float pixel_center(int i) const { return -kExtent + (float(i) + 0.5f) * kRes; }
@@ -114,18 +131,21 @@ struct Stamper {
     size_t i = r.index(ix, iy);
     r.height[i] += above;
     r.material[i] = m;
-    r.cls[i] = above >= kObstacleHeight ? uint8_t(grid::kObstacle) : std::max<uint8_t>(r.cls[i], grid::kRough);
+    r.cls[i] = above >= kObstacleHeight ? uint8_t(grid::kObstacle)
+                                        : std::max<uint8_t>(r.cls[i], grid::kRough);
   }
   template <class Profile>  // profile(dx, dy) -> height above ground (<= 0 outside)
   void area(float cx, float cy, float radius, Material m, Profile profile) {
     int x0 = r.to_pixel(cx - radius), x1 = r.to_pixel(cx + radius);
     int y0 = r.to_pixel(cy - radius), y1 = r.to_pixel(cy + radius);
     for (int iy = y0; iy <= y1; ++iy)
-      for (int ix = x0; ix <= x1; ++ix) apply(ix, iy, profile(r.pixel_center(ix) - cx, r.pixel_center(iy) - cy), m);
+      for (int ix = x0; ix <= x1; ++ix)
+        apply(ix, iy, profile(r.pixel_center(ix) - cx, r.pixel_center(iy) - cy), m);
   }
   // Trunks and poles: at least the centre pixel, so thin poles are never lost.
   void cylinder(float cx, float cy, float radius, float h, Material m) {
-    area(cx, cy, radius + kRes, m, [&](float dx, float dy) { return dx * dx + dy * dy <= radius * radius ? h : 0.0f; });
+    area(cx, cy, radius + kRes, m,
+         [&](float dx, float dy) { return dx * dx + dy * dy <= radius * radius ? h : 0.0f; });
     int ix = r.to_pixel(cx), iy = r.to_pixel(cy);
     if (r.inside(ix, iy) && r.cls[r.index(ix, iy)] != grid::kObstacle) apply(ix, iy, h, m);
   }
@@ -135,7 +155,11 @@ struct Stamper {
       float d2 = (dx * dx + dy * dy) / (radius * radius);
       if (d2 >= 1.0f) return 0.0f;
       float v = h * std::sqrt(1.0f - d2);
-      if (rough) v *= 0.75f + 0.25f * float(hash32(salt ^ uint64_t(std::lround(dx * 1000)) * 31 ^ uint64_t(std::lround(dy * 1000)))) / 4294967296.0f;
+      if (rough)
+        v *= 0.75f + 0.25f *
+                         float(hash32(salt ^ uint64_t(std::lround(dx * 1000)) * 31 ^
+                                      uint64_t(std::lround(dy * 1000)))) /
+                         4294967296.0f;
       return v;
     });
   }
@@ -161,14 +185,19 @@ struct Scene {
 struct Terrain {
   NoiseLayer hills, swell, bumps, tufts;
   Terrain(Rng& rng, float hill_amp, float swell_amp, float bump_amp)
-      : hills(rng, 40.0f, hill_amp), swell(rng, 6.0f, swell_amp), bumps(rng, 0.6f, bump_amp), tufts(rng, 0.35f, 0.8f) {}
+      : hills(rng, 40.0f, hill_amp),
+        swell(rng, 6.0f, swell_amp),
+        bumps(rng, 0.6f, bump_amp),
+        tufts(rng, 0.35f, 0.8f) {}
 };
 
 // Low vegetation up to `top`: tufts (a 0.35 m noise layer; grazing beams see the tops of the
 // tufts, so the heights of returns vary from tuft to tuft) plus per-pixel blades, patchy
 // through a 5 m noise layer.
-float grass(float x, float y, uint64_t salt, float top, const NoiseLayer& patch, const NoiseLayer& tufts) {
-  uint32_t h = hash32(salt ^ (uint64_t(uint32_t(std::lround(x * 10))) << 32 | uint32_t(std::lround(y * 10))));
+float grass(float x, float y, uint64_t salt, float top, const NoiseLayer& patch,
+            const NoiseLayer& tufts) {
+  uint32_t h = hash32(
+      salt ^ (uint64_t(uint32_t(std::lround(x * 10))) << 32 | uint32_t(std::lround(y * 10))));
   float density = std::clamp(0.6f + patch(x, y), 0.1f, 1.0f);
   float tuft = std::clamp(0.5f + tufts(x, y), 0.0f, 1.0f);
   return top * density * (0.75f * tuft + 0.25f * float(h) / 4294967296.0f);
@@ -184,14 +213,22 @@ struct RuralScene : Scene {
   uint64_t salt;
   float descent_x;
   RuralScene(Rng& rng)
-      : t(rng, 2.0f, 0.25f, 0.08f), patch(rng, 5.0f, 0.5f), amp(rng.uniform(4, 12)), wavelength(rng.uniform(120, 220)),
-        phase(rng.uniform(0, 2 * kPi)), salt(rng.next()), descent_x(rng.uniform(-60, 60)) {}
-  float center(float x) const { return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase)); }
+      : t(rng, 2.0f, 0.25f, 0.08f),
+        patch(rng, 5.0f, 0.5f),
+        amp(rng.uniform(4, 12)),
+        wavelength(rng.uniform(120, 220)),
+        phase(rng.uniform(0, 2 * kPi)),
+        salt(rng.next()),
+        descent_x(rng.uniform(-60, 60)) {}
+  float center(float x) const {
+    return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase));
+  }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
     float base = t.hills(x, y) - t.hills(0, 0);
     // A descent: the far side (y < -25 m) drops 2.5 m over 5 m between x = descent_x +- 20.
-    if (y < -25.0f && std::abs(x - descent_x) < 20.0f) base -= 2.5f * std::clamp((-25.0f - y) / 5.0f, 0.0f, 1.0f);
+    if (y < -25.0f && std::abs(x - descent_x) < 20.0f)
+      base -= 2.5f * std::clamp((-25.0f - y) / 5.0f, 0.0f, 1.0f);
     if (d <= road_half) {
       h = base + 0.003f * t.bumps(x, y) / 0.08f;
       cls = grid::kRoad;
@@ -205,29 +242,36 @@ struct RuralScene : Scene {
     mat = kGrass;
   }
   void objects(Stamper& s, Rng& rng, float density) const override {
-    auto off_road = [&](float x, float y, float margin) { return std::abs(y - center(x)) > road_half + margin; };
+    auto off_road = [&](float x, float y, float margin) {
+      return std::abs(y - center(x)) > road_half + margin;
+    };
     int rocks = int(120 * density), bushes = int(150 * density), trees = int(40 * density);
     for (int i = 0; i < rocks; ++i) {
-      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.3f, 1.2f);
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent),
+            r = rng.uniform(0.3f, 1.2f);
       float h = rng.uniform(0.3f, 1.1f);
       if (off_road(x, y, r + 0.5f)) s.dome(x, y, r, h, kRock);
     }
     for (int i = 0; i < bushes; ++i) {
-      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.5f, 1.8f);
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent),
+            r = rng.uniform(0.5f, 1.8f);
       float h = rng.uniform(0.6f, 1.8f);
       if (off_road(x, y, r + 0.5f)) s.dome(x, y, r, h, kBush, &rng);
     }
     for (int i = 0; i < trees; ++i) {
       float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent);
-      if (off_road(x, y, 4.0f)) s.cylinder(x, y, rng.uniform(0.15f, 0.4f), rng.uniform(6, 14), kWood);
+      if (off_road(x, y, 4.0f))
+        s.cylinder(x, y, rng.uniform(0.15f, 0.4f), rng.uniform(6, 14), kWood);
     }
     // Fence posts every 4 m along the left side, 5 m from the road centre line.
-    for (float x = -kExtent; x < kExtent; x += 4.0f * std::max(0.25f, 1.0f / std::max(density, 0.01f))) {
+    for (float x = -kExtent; x < kExtent;
+         x += 4.0f * std::max(0.25f, 1.0f / std::max(density, 0.01f))) {
       s.cylinder(x, center(x) + road_half + 3.0f, rng.uniform(0.05f, 0.08f), 1.3f, kPost);
     }
     // A 1 m stone wall segment on the right side.
     float wx = rng.uniform(-50, 50);
-    for (float x = wx - 15; x < wx + 15; x += 0.1f) s.box(x, center(x) - road_half - 6.0f, 0.06f, 0.3f, 0.0f, 1.0f, kRock);
+    for (float x = wx - 15; x < wx + 15; x += 0.1f)
+      s.box(x, center(x) - road_half - 6.0f, 0.06f, 0.3f, 0.0f, 1.0f, kRock);
   }
 };
 
@@ -238,7 +282,10 @@ struct UrbanScene : Scene {
   float cross_offset;
   uint64_t salt;
   UrbanScene(Rng& rng)
-      : t(rng, 0.4f, 0.05f, 0.04f), patch(rng, 4.0f, 0.5f), cross_offset(rng.uniform(-30, 30)), salt(rng.next()) {}
+      : t(rng, 0.4f, 0.05f, 0.04f),
+        patch(rng, 4.0f, 0.5f),
+        cross_offset(rng.uniform(-30, 30)),
+        salt(rng.next()) {}
   // Distance to the nearest street centre line (streets along x at y = k * pitch and along y
   // at x = cross_offset + k * pitch).
   float street_distance(float x, float y) const {
@@ -279,7 +326,8 @@ struct UrbanScene : Scene {
         s.box(cx + hx, cy, 0.2f, hy, 0, h, kWall);
         s.box(cx - hx, cy, 0.2f, hy, 0, h, kWall);
       }
-    int cars = int(60 * density), poles = int(80 * density), trees = int(50 * density), hedges = int(40 * density);
+    int cars = int(60 * density), poles = int(80 * density), trees = int(50 * density),
+        hedges = int(40 * density);
     for (int i = 0; i < cars; ++i) {  // parked along the street edge, never next to the vehicle
       float x = rng.uniform(-kExtent, kExtent), side = rng.uniform() < 0.5f ? -1.0f : 1.0f;
       float y = street_pitch * std::round(rng.uniform(-2, 2)) + side * (road_half - 1.1f);
@@ -288,14 +336,17 @@ struct UrbanScene : Scene {
     }
     for (int i = 0; i < poles; ++i) {
       float x = rng.uniform(-kExtent, kExtent), side = rng.uniform() < 0.5f ? -1.0f : 1.0f;
-      float y = street_pitch * std::round(rng.uniform(-2, 2)) + side * (road_half + sidewalk - 0.5f);
+      float y =
+          street_pitch * std::round(rng.uniform(-2, 2)) + side * (road_half + sidewalk - 0.5f);
       s.cylinder(x, y, rng.uniform(0.06f, 0.12f), rng.uniform(3, 7), kMetal);
     }
     for (int i = 0; i < trees + hedges; ++i) {
       float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent);
       if (street_distance(x, y) < road_half + sidewalk + 1.5f) continue;
-      if (i < trees) s.cylinder(x, y, rng.uniform(0.15f, 0.3f), rng.uniform(5, 10), kWood);
-      else s.dome(x, y, rng.uniform(0.6f, 1.2f), rng.uniform(0.5f, 1.2f), kBush, &rng);
+      if (i < trees)
+        s.cylinder(x, y, rng.uniform(0.15f, 0.3f), rng.uniform(5, 10), kWood);
+      else
+        s.dome(x, y, rng.uniform(0.6f, 1.2f), rng.uniform(0.5f, 1.2f), kBush, &rng);
     }
   }
 };
@@ -306,9 +357,15 @@ struct ForestScene : Scene {
   float amp, wavelength, phase, track_half = 1.75f;
   uint64_t salt;
   ForestScene(Rng& rng)
-      : t(rng, 3.5f, 0.35f, 0.1f), patch(rng, 3.0f, 0.5f), amp(rng.uniform(3, 8)), wavelength(rng.uniform(80, 150)),
-        phase(rng.uniform(0, 2 * kPi)), salt(rng.next()) {}
-  float center(float x) const { return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase)); }
+      : t(rng, 3.5f, 0.35f, 0.1f),
+        patch(rng, 3.0f, 0.5f),
+        amp(rng.uniform(3, 8)),
+        wavelength(rng.uniform(80, 150)),
+        phase(rng.uniform(0, 2 * kPi)),
+        salt(rng.next()) {}
+  float center(float x) const {
+    return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase));
+  }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
     float base = t.hills(x, y) - t.hills(0, 0);
@@ -323,18 +380,23 @@ struct ForestScene : Scene {
     mat = kGrass;
   }
   void objects(Stamper& s, Rng& rng, float density) const override {
-    auto off_track = [&](float x, float y, float margin) { return std::abs(y - center(x)) > track_half + margin; };
+    auto off_track = [&](float x, float y, float margin) {
+      return std::abs(y - center(x)) > track_half + margin;
+    };
     int trees = int(1200 * density), bushes = int(500 * density), rocks = int(200 * density);
     for (int i = 0; i < trees; ++i) {
-      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.12f, 0.45f);
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent),
+            r = rng.uniform(0.12f, 0.45f);
       if (off_track(x, y, r + 1.0f)) s.cylinder(x, y, r, rng.uniform(8, 20), kWood);
     }
     for (int i = 0; i < bushes; ++i) {
-      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.4f, 1.5f);
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent),
+            r = rng.uniform(0.4f, 1.5f);
       if (off_track(x, y, r + 0.5f)) s.dome(x, y, r, rng.uniform(0.5f, 1.6f), kBush, &rng);
     }
     for (int i = 0; i < rocks; ++i) {
-      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent), r = rng.uniform(0.3f, 1.0f);
+      float x = rng.uniform(-kExtent, kExtent), y = rng.uniform(-kExtent, kExtent),
+            r = rng.uniform(0.3f, 1.0f);
       if (off_track(x, y, r + 0.5f)) s.dome(x, y, r, rng.uniform(0.3f, 1.0f), kRock);
     }
   }
@@ -348,7 +410,9 @@ struct WallTestScene : Scene {
     cls = grid::kRoad;
     mat = kAsphalt;
   }
-  void objects(Stamper& s, Rng&, float) const override { s.box(10.15f, 0.0f, 0.15f, 5.0f, 0.0f, 2.5f, kWall); }
+  void objects(Stamper& s, Rng&, float) const override {
+    s.box(10.15f, 0.0f, 0.15f, 5.0f, 0.0f, 2.5f, kWall);
+  }
 };
 
 std::unique_ptr<Scene> make_scene(const std::string& name, Rng& rng) {
@@ -383,7 +447,8 @@ Raster build_raster(const Scene& scene, Rng& rng, float density) {
       size_t i = r.index(ix, iy);
       if (r.cls[i] == grid::kObstacle) continue;
       float gx = (r.ground[i + kSlopeHalfBase] - r.ground[i - kSlopeHalfBase]) * inv_base;
-      float gy = (r.ground[i + kSlopeHalfBase * row] - r.ground[i - kSlopeHalfBase * row]) * inv_base;
+      float gy =
+          (r.ground[i + kSlopeHalfBase * row] - r.ground[i - kSlopeHalfBase * row]) * inv_base;
       if (gx * gx + gy * gy > 1.0f) r.cls[i] = grid::kObstacle;
     }
   r.build_blocks();
@@ -407,8 +472,10 @@ bool walk(glm::vec3 o, glm::vec3 d, float t0, float t1, float cell, Visit visit)
     float tn = std::min({tx, ty, t1});
     if (visit(ix, iy, t, tn)) return true;
     t = tn;
-    if (tx <= ty) ix += sx, tx += tdx;
-    else iy += sy, ty += tdy;
+    if (tx <= ty)
+      ix += sx, tx += tdx;
+    else
+      iy += sy, ty += tdy;
   }
   return false;
 }
@@ -446,12 +513,18 @@ std::vector<std::string> truth_source_names() {
 
 SimulatedScan simulate_scan(const ScanSimOptions& o) {
   o.grid.validate();
-  if (o.azimuth_steps < 16 || o.azimuth_steps > 100000) throw std::invalid_argument("azimuth steps must be 16 .. 100000");
-  if (!(o.max_range_m > 3.0f && o.max_range_m <= 120.0f)) throw std::invalid_argument("max range must be in (3, 120] m");
-  if (!(o.range_noise_m >= 0.0f && o.range_noise_m < 1.0f)) throw std::invalid_argument("range noise must be in [0, 1) m");
-  if (!(o.sensor_height_m > 0.3f && o.sensor_height_m < 10.0f)) throw std::invalid_argument("sensor height must be in (0.3, 10) m");
-  if (!(o.attitude_sigma_deg >= 0.0f && o.attitude_sigma_deg <= 10.0f)) throw std::invalid_argument("attitude sigma must be in [0, 10] deg");
-  if (!(o.obstacle_density >= 0.0f && o.obstacle_density <= 10.0f)) throw std::invalid_argument("obstacle density must be in [0, 10]");
+  if (o.azimuth_steps < 16 || o.azimuth_steps > 100000)
+    throw std::invalid_argument("azimuth steps must be 16 .. 100000");
+  if (!(o.max_range_m > 3.0f && o.max_range_m <= 120.0f))
+    throw std::invalid_argument("max range must be in (3, 120] m");
+  if (!(o.range_noise_m >= 0.0f && o.range_noise_m < 1.0f))
+    throw std::invalid_argument("range noise must be in [0, 1) m");
+  if (!(o.sensor_height_m > 0.3f && o.sensor_height_m < 10.0f))
+    throw std::invalid_argument("sensor height must be in (0.3, 10) m");
+  if (!(o.attitude_sigma_deg >= 0.0f && o.attitude_sigma_deg <= 10.0f))
+    throw std::invalid_argument("attitude sigma must be in [0, 10] deg");
+  if (!(o.obstacle_density >= 0.0f && o.obstacle_density <= 10.0f))
+    throw std::invalid_argument("obstacle density must be in [0, 10]");
   Rng rng(o.seed);
   auto scene = make_scene(o.scene, rng);
   Raster r = build_raster(*scene, rng, o.obstacle_density);
@@ -470,7 +543,8 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   out.points.reserve(size_t(o.azimuth_steps) * 64);
   constexpr uint32_t kOutside = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> hit_pixel;  // per point: the raster pixel the return came from
-  std::vector<float> hit_above;     // per point: height of the (noise-free) hit above the ground under it
+  std::vector<float>
+      hit_above;  // per point: height of the (noise-free) hit above the ground under it
   hit_pixel.reserve(size_t(o.azimuth_steps) * 64);
   hit_above.reserve(size_t(o.azimuth_steps) * 64);
   for (int a = 0; a < o.azimuth_steps; ++a) {
@@ -519,16 +593,19 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
     }
   };
   std::vector<uint8_t> has_points(size_t(n) * n, 0);
-  std::vector<uint32_t> tallest_hit(size_t(n) * n, kOutside);  // tallest obstacle pixel a return hit
+  std::vector<uint32_t> tallest_hit(size_t(n) * n,
+                                    kOutside);  // tallest obstacle pixel a return hit
   for (size_t i = 0; i < out.points.size(); ++i) {
     int64_t c = grid::cell_index(g, out.points[i].x, out.points[i].y);
     if (c < 0) continue;
     has_points[size_t(c)] = 1;
     uint32_t px = hit_pixel[i];
     if (px == kOutside || r.cls[px] != grid::kObstacle) continue;
-    out.obstacle_returns[size_t(c)] = uint16_t(std::min<int>(out.obstacle_returns[size_t(c)] + 1, 65535));
+    out.obstacle_returns[size_t(c)] =
+        uint16_t(std::min<int>(out.obstacle_returns[size_t(c)] + 1, 65535));
     if (hit_above[i] >= kObstacleHeight) {
-      out.visible_obstacle_returns[size_t(c)] = uint16_t(std::min<int>(out.visible_obstacle_returns[size_t(c)] + 1, 65535));
+      out.visible_obstacle_returns[size_t(c)] =
+          uint16_t(std::min<int>(out.visible_obstacle_returns[size_t(c)] + 1, 65535));
     }
     uint32_t& t = tallest_hit[size_t(c)];
     if (t == kOutside || above(px) > above(t)) t = px;
@@ -550,7 +627,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
           size_t px = r.index(ix, iy);
           uint8_t k = r.cls[px];
           top = std::max(top, above(px));
-          if (k == grid::kObstacle && (tallest_obstacle == kOutside || above(px) > above(tallest_obstacle))) tallest_obstacle = px;
+          if (k == grid::kObstacle &&
+              (tallest_obstacle == kOutside || above(px) > above(tallest_obstacle)))
+            tallest_obstacle = px;
           obstacle += k == grid::kObstacle;
           road += k == grid::kRoad;
           ++total;
@@ -569,11 +648,13 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   return out;
 }
 
-void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows, int cols) {
+void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows,
+                     int cols) {
   static const uint8_t colours[4][3] = {{128, 128, 128}, {139, 90, 43}, {220, 0, 0}, {0, 0, 0}};
   if (rows <= 0 || cols <= 0 || labels.size() != size_t(rows) * size_t(cols)) {
-    throw std::runtime_error(path + ": label grid of " + std::to_string(labels.size()) + " cells is not " +
-                             std::to_string(rows) + " x " + std::to_string(cols));
+    throw std::runtime_error(path + ": label grid of " + std::to_string(labels.size()) +
+                             " cells is not " + std::to_string(rows) + " x " +
+                             std::to_string(cols));
   }
   io::RgbImage img{cols, rows, {}};
   img.rgb.reserve(labels.size() * 3);

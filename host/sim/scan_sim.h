@@ -57,8 +57,17 @@ struct ScanSimOptions {
 // Why a cell's truth is what it is (diagnostics, SimulatedScan::truth_source): no return, road or
 // rough ground, or the object whose obstacle pixel made the cell an obstacle (the tallest one a
 // return hit, else the tallest in the cell); steep = terrain steeper than 45 deg.
-enum TruthSource : uint8_t { kSourceNone, kSourceGround, kSourceRock, kSourceBush, kSourceWall, kSourceTree,
-                             kSourcePost, kSourceCar, kSourceSteep };
+enum TruthSource : uint8_t {
+  kSourceNone,
+  kSourceGround,
+  kSourceRock,
+  kSourceBush,
+  kSourceWall,
+  kSourceTree,
+  kSourcePost,
+  kSourceCar,
+  kSourceSteep
+};
 std::vector<std::string> truth_source_names();  // indexed by TruthSource
 
 struct SimulatedScan {
@@ -85,7 +94,8 @@ SimulatedScan simulate_scan(const ScanSimOptions& options);
 
 // 000 Fig. 1 colours: road grey (128,128,128), rough brown (139,90,43), obstacle red
 // (220,0,0), unknown black. Throws on a size mismatch or a class id above 3.
-void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows, int cols);
+void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows,
+                     int cols);
 
 // Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png (creates DIR).
 void write_simulated_scan(const std::string& dir, const SimulatedScan& scan);

@@ -53,7 +53,8 @@ class Rng {
   // for the per-pixel terms, where Box-Muller's log and cos dominated the rendering time.
   double noise() {
     uint64_t r = next();
-    double s = double(r & 0xffff) + double((r >> 16) & 0xffff) + double((r >> 32) & 0xffff) + double(r >> 48);
+    double s = double(r & 0xffff) + double((r >> 16) & 0xffff) + double((r >> 32) & 0xffff) +
+               double(r >> 48);
     return (s / 65536.0 - 2.0) * 1.7320508075688772;
   }
   double exponential(double mean) { return -mean * std::log(std::max(uniform(), 1e-300)); }
@@ -89,7 +90,8 @@ void add_sinusoids(std::vector<double>& h, Rng& rng, int count, double min_wave,
   for (int k = 0; k < count; ++k) {
     double wave = rng.uniform(min_wave, max_wave), phase = rng.uniform(0, 2 * kPi);
     double a = amplitude * rng.uniform(0.5, 1.0);
-    for (size_t i = 0; i < h.size(); ++i) h[i] += a * std::sin(2 * kPi * double(i) * kProfileStep / wave + phase);
+    for (size_t i = 0; i < h.size(); ++i)
+      h[i] += a * std::sin(2 * kPi * double(i) * kProfileStep / wave + phase);
   }
 }
 
@@ -99,7 +101,8 @@ void add_stones(std::vector<double>& h, Rng& rng, double spacing_m, double rmin,
   double length = double(h.size()) * kProfileStep;
   for (double c = rng.exponential(spacing_m); c < length; c += rng.exponential(spacing_m)) {
     double r = rng.uniform(rmin, rmax), k = rng.uniform(0.4, 0.9);
-    long i0 = std::max(0L, long((c - r) / kProfileStep)), i1 = std::min(long(h.size()) - 1, long((c + r) / kProfileStep));
+    long i0 = std::max(0L, long((c - r) / kProfileStep)),
+         i1 = std::min(long(h.size()) - 1, long((c + r) / kProfileStep));
     for (long i = i0; i <= i1; ++i) {
       double d = double(i) * kProfileStep - c;
       if (std::abs(d) < r) top[i] = std::max(top[i], k * std::sqrt(r * r - d * d));
@@ -118,7 +121,8 @@ std::vector<double> height_profile(const StriperImageSpec& s, Rng& rng) {
     case StriperTerrain::Asphalt:
       add_ar1(h, rng, 1.5e-3, 0.35e-3 * vary());
       add_ar1(h, rng, 20e-3, 0.3e-3 * vary());
-      if (!s.indoor && rng.uniform() < 0.3) add_stones(h, rng, 6e-3, 1.0e-3, 2.5e-3);  // worn, open aggregate
+      if (!s.indoor && rng.uniform() < 0.3)
+        add_stones(h, rng, 6e-3, 1.0e-3, 2.5e-3);  // worn, open aggregate
       break;
     case StriperTerrain::Grass:
       if (!s.indoor && rng.uniform() < 0.3) {  // mown or sparse grass
@@ -130,8 +134,10 @@ std::vector<double> height_profile(const StriperImageSpec& s, Rng& rng) {
       }
       break;
     case StriperTerrain::Gravel:
-      if (!s.indoor && rng.uniform() < 0.3) add_stones(h, rng, 4e-3, 1.5e-3, 4e-3);  // fine gravel
-      else add_stones(h, rng, 9e-3 * vary(), 3e-3, 10e-3);
+      if (!s.indoor && rng.uniform() < 0.3)
+        add_stones(h, rng, 4e-3, 1.5e-3, 4e-3);  // fine gravel
+      else
+        add_stones(h, rng, 9e-3 * vary(), 3e-3, 10e-3);
       add_ar1(h, rng, 0.5e-3, 0.2e-3);
       if (!s.indoor && rng.uniform() < 0.25) add_ar1(h, rng, 1.0e-3, 2.0e-3);  // grass among gravel
       break;
@@ -145,7 +151,8 @@ std::vector<double> height_profile(const StriperImageSpec& s, Rng& rng) {
   }
   // Tilt and offset of the ground under the robot (002 removes them by detrending).
   double slope = rng.uniform(-0.05, 0.05), offset = rng.uniform(-8e-3, 8e-3);
-  for (size_t i = 0; i < h.size(); ++i) h[i] += offset + slope * (double(i) * kProfileStep - kProfileHalf);
+  for (size_t i = 0; i < h.size(); ++i)
+    h[i] += offset + slope * (double(i) * kProfileStep - kProfileHalf);
   return h;
 }
 
@@ -192,8 +199,10 @@ class Albedo {
   void blade(double u0, double v0, double angle, double len, double hw, float value) {
     double du = std::cos(angle), dv = std::sin(angle);
     double u1 = u0 + du * len, v1 = v0 + dv * len;
-    int umin = std::max(0, int(std::min(u0, u1) - hw - 1)), umax = std::min(w_ - 1, int(std::max(u0, u1) + hw + 1));
-    int vmin = std::max(0, int(std::min(v0, v1) - hw - 1)), vmax = std::min(h_ - 1, int(std::max(v0, v1) + hw + 1));
+    int umin = std::max(0, int(std::min(u0, u1) - hw - 1)),
+        umax = std::min(w_ - 1, int(std::max(u0, u1) + hw + 1));
+    int vmin = std::max(0, int(std::min(v0, v1) - hw - 1)),
+        vmax = std::min(h_ - 1, int(std::max(v0, v1) + hw + 1));
     for (int v = vmin; v <= vmax; ++v)
       for (int u = umin; u <= umax; ++u) {
         double t = (u - u0) * du + (v - v0) * dv;
@@ -211,7 +220,10 @@ class Albedo {
 void gravel_albedo(Albedo& a, Rng& rng) {
   const double cell = rng.uniform(7, 26);  // fine gravel comes close to asphalt's aggregate
   int gw = int(a.w() / cell) + 2, gh = int(a.h() / cell) + 2;
-  struct Stone { double u, v; float albedo; };
+  struct Stone {
+    double u, v;
+    float albedo;
+  };
   std::vector<Stone> stones(size_t(gw) * gh);
   for (int j = 0; j < gh; ++j)
     for (int i = 0; i < gw; ++i)
@@ -252,7 +264,8 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
       a.add_white(rng, 0.06);
       int specks = int(rng.uniform(400, 3000));
       for (int k = 0; k < specks; ++k)
-        a.disc(rng.uniform(0, w), rng.uniform(0, h), rng.uniform(0.8, 2.2), float(rng.uniform(0.45, 0.65)));
+        a.disc(rng.uniform(0, w), rng.uniform(0, h), rng.uniform(0.8, 2.2),
+               float(rng.uniform(0.45, 0.65)));
       break;
     }
     case StriperTerrain::Grass: {
@@ -261,7 +274,8 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
       int blades = int(rng.uniform(150, 450));
       for (int k = 0; k < blades; ++k) {
         double angle = kPi / 2 + 0.45 * rng.normal();  // mostly along the image columns
-        a.blade(rng.uniform(-40, w), rng.uniform(-80, h), angle, rng.uniform(30, 140), rng.uniform(0.8, 1.8),
+        a.blade(rng.uniform(-40, w), rng.uniform(-80, h), angle, rng.uniform(30, 140),
+                rng.uniform(0.8, 1.8),
                 float(rng.uniform(0.55, 0.95)));  // chlorophyll is bright in the near infrared
       }
       a.add_white(rng, 0.03);
@@ -272,8 +286,8 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
       if (!s.indoor && rng.uniform() < 0.3) {  // outdoor gravel is seldom pure (002 Sec. 3.3.6)
         int blades = int(rng.uniform(20, 80));
         for (int k = 0; k < blades; ++k)
-          a.blade(rng.uniform(0, w), rng.uniform(0, h), kPi / 2 + 0.5 * rng.normal(), rng.uniform(30, 100),
-                  rng.uniform(0.8, 1.5), float(rng.uniform(0.55, 0.9)));
+          a.blade(rng.uniform(0, w), rng.uniform(0, h), kPi / 2 + 0.5 * rng.normal(),
+                  rng.uniform(30, 100), rng.uniform(0.8, 1.5), float(rng.uniform(0.55, 0.9)));
       }
       break;
     }
@@ -385,7 +399,8 @@ glm::dmat3 StriperGeometry::homography() const {
   glm::dvec3 ax, ay, az;
   camera_axes(*this, ax, ay, az);
   glm::dvec3 p0 = plane_to_world(0, 0) - camera_position();
-  glm::dvec3 e1 = plane_to_world(1, 0) - plane_to_world(0, 0), e2 = plane_to_world(0, 1) - plane_to_world(0, 0);
+  glm::dvec3 e1 = plane_to_world(1, 0) - plane_to_world(0, 0),
+             e2 = plane_to_world(0, 1) - plane_to_world(0, 0);
   double f = focal_px(), cx = 0.5 * (width - 1), cy = 0.5 * (height - 1);
   auto image_of = [&](const glm::dvec3& d) {  // K R d
     double xc = glm::dot(d, ax), yc = glm::dot(d, ay), zc = glm::dot(d, az);
@@ -445,15 +460,20 @@ static nlohmann::json calibration_json(const StriperGeometry& g) {
   glm::dvec3 cam = g.camera_position();
   return {
       {"format", "vkterrain-striper-calibration/1"},
-      {"comment", "image (u = column, v = row, pixel centres at integers) -> laser plane: "
-                  "[x, y, w] = H [u, v, 1]; x lateral (m, left positive), y height above ground (m)"},
+      {"comment",
+       "image (u = column, v = row, pixel centres at integers) -> laser plane: "
+       "[x, y, w] = H [u, v, 1]; x lateral (m, left positive), y height above ground (m)"},
       {"homography", rows},
       {"width", g.width},
       {"height", g.height},
       {"laser", {{"height_m", g.laser_height_m}, {"pitch_deg", g.laser_pitch_deg}}},
       {"camera",
-       {{"height_m", g.camera_height_m}, {"pitch_deg", g.camera_pitch_deg}, {"forward_m", cam.x},
-        {"focal_px", g.focal_px()}, {"cx", 0.5 * (g.width - 1)}, {"cy", 0.5 * (g.height - 1)}}},
+       {{"height_m", g.camera_height_m},
+        {"pitch_deg", g.camera_pitch_deg},
+        {"forward_m", cam.x},
+        {"focal_px", g.focal_px()},
+        {"cx", 0.5 * (g.width - 1)},
+        {"cy", 0.5 * (g.height - 1)}}},
   };
 }
 
@@ -503,12 +523,14 @@ std::vector<int32_t> terrain_order_sequence(const SetPlan& set) {
 std::string simulate_striper_dataset(const std::string& out, const StriperDatasetOptions& o,
                                      const std::function<void(size_t, size_t)>& progress) {
   if (o.samples < 1) throw std::runtime_error("simulate striper: --samples must be at least 1");
-  const int indoor = o.indoor_samples >= 0 ? std::max(1, o.indoor_samples) : std::max(1, o.samples / 2);
-  const int red = o.red_sand_samples >= 0 ? std::max(1, o.red_sand_samples) : std::max(1, o.samples / 2);
-  const std::vector<StriperTerrain> all = {StriperTerrain::Asphalt, StriperTerrain::Grass, StriperTerrain::Gravel,
-                                           StriperTerrain::Sand};
-  const std::vector<StriperTerrain> indoor_terrains = {StriperTerrain::Grass, StriperTerrain::Gravel,
-                                                       StriperTerrain::Sand};
+  const int indoor =
+      o.indoor_samples >= 0 ? std::max(1, o.indoor_samples) : std::max(1, o.samples / 2);
+  const int red =
+      o.red_sand_samples >= 0 ? std::max(1, o.red_sand_samples) : std::max(1, o.samples / 2);
+  const std::vector<StriperTerrain> all = {StriperTerrain::Asphalt, StriperTerrain::Grass,
+                                           StriperTerrain::Gravel, StriperTerrain::Sand};
+  const std::vector<StriperTerrain> indoor_terrains = {
+      StriperTerrain::Grass, StriperTerrain::Gravel, StriperTerrain::Sand};
   std::vector<SetPlan> sets;
   uint64_t id = 0;
   for (const char* name : {"train", "test", "validation"}) {
@@ -519,7 +541,8 @@ std::string simulate_striper_dataset(const std::string& out, const StriperDatase
   for (double lux : kIndoorLux) {
     char name[32];
     std::snprintf(name, sizeof name, "indoor_%g", lux);
-    SetPlan s{name, {}, {{"role", lux == kIndoorLux[0] ? "indoor_train" : "indoor_test"}, {"lux", lux}}};
+    SetPlan s{
+        name, {}, {{"role", lux == kIndoorLux[0] ? "indoor_train" : "indoor_test"}, {"lux", lux}}};
     add_terrain_blocks(s, indoor_terrains, indoor, o.seed, ++id, lux, true, false);
     sets.push_back(std::move(s));
   }
@@ -592,7 +615,8 @@ std::string simulate_striper_dataset(const std::string& out, const StriperDatase
   nlohmann::json sequences = nlohmann::json::object();
   for (const auto& set : sets)
     if (set.name == "test" || set.name == "validation")
-      sequences[set.name + "_transitions"] = {{"set", set.name}, {"indices", terrain_order_sequence(set)}};
+      sequences[set.name + "_transitions"] = {{"set", set.name},
+                                              {"indices", terrain_order_sequence(set)}};
 
   nlohmann::json manifest = {
       {"format", "vkterrain-striper/1"},

@@ -76,9 +76,9 @@ void write_striper_calibration(const std::string& path, const StriperGeometry& g
 
 struct StriperDatasetOptions {
   uint64_t seed = 1;
-  int samples = 100;         // per terrain in each of train, test, validation (002: 500)
-  int indoor_samples = -1;   // per terrain and lighting level; -1: samples / 2 (at least 1)
-  int red_sand_samples = -1; // -1: samples / 2 (at least 1)
+  int samples = 100;          // per terrain in each of train, test, validation (002: 500)
+  int indoor_samples = -1;    // per terrain and lighting level; -1: samples / 2 (at least 1)
+  int red_sand_samples = -1;  // -1: samples / 2 (at least 1)
   int threads = 2;
 };
 

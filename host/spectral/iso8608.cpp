@@ -12,7 +12,8 @@ namespace vkt::spectral {
 
 RoadSpec iso8608_class(char road_class) {
   int c = std::toupper(static_cast<unsigned char>(road_class)) - 'A';
-  if (c < 0 || c > 7) throw std::invalid_argument(std::string("unknown ISO 8608 class '") + road_class + "' (A-H)");
+  if (c < 0 || c > 7)
+    throw std::invalid_argument(std::string("unknown ISO 8608 class '") + road_class + "' (A-H)");
   RoadSpec s;
   s.gd_n0 = 16e-6 * std::pow(4.0, c);
   return s;
@@ -34,7 +35,8 @@ RoadSpec road_preset(const std::string& name) {
     s = iso8608_class('C');
     s.texture_gd = 2e-7, s.texture_waviness = 0.8;
   } else {
-    throw std::invalid_argument("unknown road '" + name + "' (asphalt, concrete, grass, gravel or A-H)");
+    throw std::invalid_argument("unknown road '" + name +
+                                "' (asphalt, concrete, grass, gravel or A-H)");
   }
   return s;
 }
@@ -60,9 +62,12 @@ struct SplitMix {
 };
 }  // namespace
 
-std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, double dx, uint64_t seed) {
-  if (!(dx > 0) || !std::isfinite(dx)) throw std::invalid_argument("road: dx must be a positive number");
-  if (!(length_m >= 2 * dx) || !std::isfinite(length_m)) throw std::invalid_argument("road: length must cover two samples");
+std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, double dx,
+                                    uint64_t seed) {
+  if (!(dx > 0) || !std::isfinite(dx))
+    throw std::invalid_argument("road: dx must be a positive number");
+  if (!(length_m >= 2 * dx) || !std::isfinite(length_m))
+    throw std::invalid_argument("road: length must cover two samples");
   if (length_m / dx > 1e8) throw std::invalid_argument("road: more than 1e8 samples");
   const size_t samples = size_t(std::llround(length_m / dx));
   const size_t n = std::bit_ceil(samples);  // a power of two: fast FFT; the tail is dropped

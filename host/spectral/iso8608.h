@@ -15,8 +15,8 @@
 namespace vkt::spectral {
 
 struct RoadSpec {
-  double gd_n0 = 64e-6;   // Gd(n0), m^2 / (cycles/m); class B
-  double n0 = 0.1;        // cycles/m
+  double gd_n0 = 64e-6;  // Gd(n0), m^2 / (cycles/m); class B
+  double n0 = 0.1;       // cycles/m
   double waviness = 2.0;
   double n_min = 0.01;    // cycles/m
   double texture_gd = 0;  // Gt(nt), m^2 / (cycles/m); 0: none
@@ -33,6 +33,7 @@ RoadSpec road_preset(const std::string& name);
 double road_psd(const RoadSpec& spec, double n);  // one-sided, m^2 / (cycles/m)
 
 // Heights (m) at x = j dx, j < round(length_m / dx); the same seed gives the same road.
-std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, double dx, uint64_t seed);
+std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, double dx,
+                                    uint64_t seed);
 
 }  // namespace vkt::spectral

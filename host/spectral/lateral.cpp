@@ -12,8 +12,10 @@ namespace vkt::spectral {
 
 void ScanGeometry::validate() const {
   if (!std::isfinite(height_m)) throw std::invalid_argument("scan: height must be finite");
-  if (!(roi_m > 0) || !std::isfinite(roi_m)) throw std::invalid_argument("scan: region of interest must be a positive width");
-  if (!(std::abs(tilt_rad) < 1.5) ) throw std::invalid_argument("scan: tilt must lie within (-1.5, 1.5) rad");
+  if (!(roi_m > 0) || !std::isfinite(roi_m))
+    throw std::invalid_argument("scan: region of interest must be a positive width");
+  if (!(std::abs(tilt_rad) < 1.5))
+    throw std::invalid_argument("scan: tilt must lie within (-1.5, 1.5) rad");
   if (samples < 2) throw std::invalid_argument("scan: need at least 2 samples per profile");
 }
 
@@ -28,7 +30,8 @@ LateralPoints lateral_points(std::span<const double> ranges, std::span<const dou
   const double ct = std::cos(g.tilt_rad);
   for (size_t i = 0; i < ranges.size(); ++i) {
     double r = ranges[i], th = angles[i];
-    if (!std::isfinite(th)) throw std::invalid_argument("scan: beam angle " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(th))
+      throw std::invalid_argument("scan: beam angle " + std::to_string(i) + " is not finite");
     if (!(r > 0) || !std::isfinite(r)) continue;  // no return
     double x = r * std::sin(th);
     if (std::abs(x) > 0.5 * g.roi_m) continue;
@@ -52,7 +55,8 @@ std::vector<double> lateral_profile(std::span<const double> ranges, std::span<co
 
 std::vector<float> lateral_profiles(std::span<const double> ranges, size_t beams,
                                     std::span<const double> angles, const ScanGeometry& g) {
-  if (beams == 0 || ranges.size() % beams != 0) throw std::invalid_argument("scan: ranges are not scans x beams");
+  if (beams == 0 || ranges.size() % beams != 0)
+    throw std::invalid_argument("scan: ranges are not scans x beams");
   std::vector<float> out;
   out.reserve(ranges.size() / beams * g.samples);
   for (size_t s = 0; s < ranges.size() / beams; ++s) {

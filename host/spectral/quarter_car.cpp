@@ -12,7 +12,8 @@ namespace vkt::spectral {
 
 void QuarterCar::validate() const {
   for (double v : {ks, kt, cs, mu}) {
-    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("quarter car: parameters must be positive numbers");
+    if (!(v > 0) || !std::isfinite(v))
+      throw std::invalid_argument("quarter car: parameters must be positive numbers");
   }
 }
 
@@ -26,10 +27,12 @@ namespace {
 
 void check_signal(std::span<const double> v, double rate_hz, const char* what) {
   if (v.size() < 2) throw std::invalid_argument(std::string(what) + ": need at least 2 samples");
-  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) throw std::invalid_argument(std::string(what) + ": rate must be a positive number");
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz))
+    throw std::invalid_argument(std::string(what) + ": rate must be a positive number");
   for (size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
-      throw std::invalid_argument(std::string(what) + ": sample " + std::to_string(i) + " is not finite");
+      throw std::invalid_argument(std::string(what) + ": sample " + std::to_string(i) +
+                                  " is not finite");
     }
   }
 }
@@ -51,7 +54,9 @@ std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const d
   const double h = 1.0 / (rate_hz * substeps);
   State x{road[0], 0.0, road[0], 0.0};
   std::vector<double> accel(road.size());
-  auto body_accel = [&](const State& s) { return -(car.ks * (s[0] - s[2]) + car.cs * (s[1] - s[3])); };
+  auto body_accel = [&](const State& s) {
+    return -(car.ks * (s[0] - s[2]) + car.cs * (s[1] - s[3]));
+  };
   accel[0] = body_accel(x);
   for (size_t i = 1; i < road.size(); ++i) {
     for (int j = 0; j < substeps; ++j) {

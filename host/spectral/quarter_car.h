@@ -19,10 +19,10 @@
 namespace vkt::spectral {
 
 struct QuarterCar {
-  double ks = 63.3;  // suspension stiffness / ms, 1/s^2
-  double kt = 653;   // tyre stiffness / ms, 1/s^2
-  double cs = 6;     // damping / ms, 1/s
-  double mu = 0.15;  // unsprung / sprung mass
+  double ks = 63.3;       // suspension stiffness / ms, 1/s^2
+  double kt = 653;        // tyre stiffness / ms, 1/s^2
+  double cs = 6;          // damping / ms, 1/s
+  double mu = 0.15;       // unsprung / sprung mass
   void validate() const;  // throws std::invalid_argument unless all are positive and finite
 };
 

@@ -13,12 +13,14 @@ namespace {
 void require_finite(std::span<const double> v, const std::string& what) {
   if (v.empty()) throw std::invalid_argument(what + ": no samples");
   for (size_t i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i])) throw std::invalid_argument(what + ": sample " + std::to_string(i) + " is not finite");
+    if (!std::isfinite(v[i]))
+      throw std::invalid_argument(what + ": sample " + std::to_string(i) + " is not finite");
   }
 }
 
 void require_rate(double r, const std::string& what) {
-  if (!(r > 0) || !std::isfinite(r)) throw std::invalid_argument(what + " must be a positive number");
+  if (!(r > 0) || !std::isfinite(r))
+    throw std::invalid_argument(what + " must be a positive number");
 }
 
 // One pass of a biquad (direct form II transposed).
@@ -38,7 +40,8 @@ void biquad(std::vector<double>& v, const double b[3], const double a[3]) {
 
 }  // namespace
 
-std::vector<double> lowpass_zero_phase(std::span<const double> v, double rate_hz, double cutoff_hz) {
+std::vector<double> lowpass_zero_phase(std::span<const double> v, double rate_hz,
+                                       double cutoff_hz) {
   require_finite(v, "low-pass");
   require_rate(rate_hz, "low-pass: rate");
   if (!(cutoff_hz > 0) || !(cutoff_hz < rate_hz / 2)) {
@@ -81,7 +84,8 @@ std::vector<double> displacement(std::span<const double> speed, double speed_rat
 
 std::vector<double> resample_uniform(std::span<const double> x, std::span<const double> y,
                                      double x0, double dx, size_t count) {
-  if (x.size() != y.size() || x.empty()) throw std::invalid_argument("resample: x and y differ in length or are empty");
+  if (x.size() != y.size() || x.empty())
+    throw std::invalid_argument("resample: x and y differ in length or are empty");
   // Slope at sample i from its neighbours (Catmull-Rom on non-uniform abscissae); where x
   // repeats (a stop) the nearest distinct neighbours are used.
   auto slope = [&](size_t i, size_t lo, size_t hi) {
@@ -104,8 +108,8 @@ std::vector<double> resample_uniform(std::span<const double> x, std::span<const 
       double m0 = i > 0 ? slope(i, i - 1, i + 1) : (y[i + 1] - y[i]) / h;
       double m1 = i + 2 < x.size() ? slope(i + 1, i, i + 2) : (y[i + 1] - y[i]) / h;
       double t2 = t * t, t3 = t2 * t;
-      out[j] = (2 * t3 - 3 * t2 + 1) * y[i] + (t3 - 2 * t2 + t) * h * m0 + (-2 * t3 + 3 * t2) * y[i + 1] +
-               (t3 - t2) * h * m1;
+      out[j] = (2 * t3 - 3 * t2 + 1) * y[i] + (t3 - 2 * t2 + t) * h * m0 +
+               (-2 * t3 + 3 * t2) * y[i + 1] + (t3 - t2) * h * m1;
     }
   }
   return out;
@@ -118,13 +122,15 @@ RoadSegments road_profile_segments(std::span<const double> accel, double rate_hz
   require_finite(speed, "speed");
   require_rate(rate_hz, "acceleration rate");
   require_rate(speed_rate_hz, "speed rate");
-  if (!(o.segment_m > 0) || !std::isfinite(o.segment_m)) throw std::invalid_argument("segment length must be a positive number");
+  if (!(o.segment_m > 0) || !std::isfinite(o.segment_m))
+    throw std::invalid_argument("segment length must be a positive number");
   if (o.samples_per_segment < 2) throw std::invalid_argument("a segment needs at least 2 samples");
   if (speed.size() < 2) throw std::invalid_argument("speed: need at least 2 samples");
-  const double accel_s = double(accel.size() - 1) / rate_hz, speed_s = double(speed.size()) / speed_rate_hz;
+  const double accel_s = double(accel.size() - 1) / rate_hz,
+               speed_s = double(speed.size()) / speed_rate_hz;
   if (speed_s + 1e-9 < accel_s) {
-    throw std::invalid_argument("the speed covers " + std::to_string(speed_s) + " s but the acceleration " +
-                                std::to_string(accel_s) + " s");
+    throw std::invalid_argument("the speed covers " + std::to_string(speed_s) +
+                                " s but the acceleration " + std::to_string(accel_s) + " s");
   }
   double speed_cutoff = std::min(o.speed_cutoff_hz, 0.45 * speed_rate_hz);
   auto y = quarter_car_inverse(o.car, accel, rate_hz, o.highpass_hz);
@@ -137,7 +143,8 @@ RoadSegments road_profile_segments(std::span<const double> accel, double rate_hz
   seg.count = size_t(std::floor(seg.distance / o.segment_m + 1e-9));
   if (seg.count == 0) {
     throw std::invalid_argument("the drive covers " + std::to_string(seg.distance) +
-                                " m, less than one segment of " + std::to_string(o.segment_m) + " m");
+                                " m, less than one segment of " + std::to_string(o.segment_m) +
+                                " m");
   }
   auto uniform = resample_uniform(x, y, 0.0, seg.dx, seg.count * seg.samples);
   seg.heights.assign(uniform.begin(), uniform.end());

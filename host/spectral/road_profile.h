@@ -7,9 +7,9 @@
 //      that makes x a staircase and y(x) many-valued, so we take the speed nearest-neighbour and
 //      integrate at the sensor rate instead (the same x at the 10 Hz instants, continuous between);
 //   4. y(x) interpolated onto a uniform grid by cubic Hermite (Catmull-Rom slopes; stops, where x
-//      does not advance, keep the last height) and cut into segments of segment_m metres (4 m, the vehicle's length in 001)
-//      of samples_per_segment samples each (dx = segment_m / samples_per_segment); a partial
-//      last segment is dropped.
+//      does not advance, keep the last height) and cut into segments of segment_m metres (4 m, the
+//      vehicle's length in 001) of samples_per_segment samples each (dx = segment_m /
+//      samples_per_segment); a partial last segment is dropped.
 #pragma once
 #include <span>
 #include <vector>
@@ -20,8 +20,8 @@ namespace vkt::spectral {
 
 struct RoadProfileOptions {
   QuarterCar car;
-  double highpass_hz = 0.5;        // inverse quarter car
-  double speed_cutoff_hz = 1.0;    // speed low-pass
+  double highpass_hz = 0.5;      // inverse quarter car
+  double speed_cutoff_hz = 1.0;  // speed low-pass
   double segment_m = 4.0;
   size_t samples_per_segment = 1024;  // dx = 3.9 mm: up to 128 cycles/m
 };

@@ -54,7 +54,8 @@ BinGrid BinGrid::parse(const std::string& text) {
   } catch (const std::out_of_range&) {
     throw bad("number out of range");
   }
-  if (!std::isfinite(g.start) || !std::isfinite(g.stop) || !std::isfinite(g.step)) throw bad("not finite");
+  if (!std::isfinite(g.start) || !std::isfinite(g.stop) || !std::isfinite(g.step))
+    throw bad("not finite");
   if (g.start < 0) throw bad("start must be >= 0");
   if (g.step <= 0) throw bad("step must be > 0");
   if (g.stop <= g.start) throw bad("stop must exceed start");
@@ -104,7 +105,8 @@ std::vector<double> window_weights(Window window, size_t length) {
 namespace {
 
 void check_shape(std::span<const float> profiles, size_t length, const char* who) {
-  if (length < 2) throw std::invalid_argument(std::string(who) + ": profiles need at least 2 samples");
+  if (length < 2)
+    throw std::invalid_argument(std::string(who) + ": profiles need at least 2 samples");
   if (profiles.size() % length != 0) {
     throw std::invalid_argument(std::string(who) + ": " + std::to_string(profiles.size()) +
                                 " values are not a whole number of profiles of " +
@@ -260,8 +262,8 @@ struct SpectrumPlan::Impl {
   uint32_t per_group = 1;  // profiles per workgroup of fft_r2c
   uint32_t chunk = 1;      // profiles per dispatch (workgroup-count limits)
   bool shared_fft = false;
-  bool lane_fft = false;      // one invocation per profile (CPU devices)
-  bool reg_fft = false;       // ... held in registers (fft_r2c_reg)
+  bool lane_fft = false;  // one invocation per profile (CPU devices)
+  bool reg_fft = false;   // ... held in registers (fft_r2c_reg)
   bool lane_detrend = false;
 
   Buffer<float> input, detrended, twiddle, spectrum, power;
@@ -287,25 +289,34 @@ struct SpectrumPlan::Impl {
         list(c) {
     plan_fft();
     upload_twiddles();
-    if (!reg_fft) {  // the registers path builds its kernels when first recorded (psd_reg, fft_r2c_reg)
-      k_detrend = lane_detrend ? std::make_unique<Kernel>(ctx, "detrend_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
-                               : std::make_unique<Kernel>(ctx, "detrend", std::array<uint32_t, 3>{detrend_threads(), 1, 1});
+    if (!reg_fft) {  // the registers path builds its kernels when first recorded (psd_reg,
+                     // fft_r2c_reg)
+      k_detrend = lane_detrend
+                      ? std::make_unique<Kernel>(ctx, "detrend_lane",
+                                                 std::array<uint32_t, 3>{lane_group(), 1, 1})
+                      : std::make_unique<Kernel>(ctx, "detrend",
+                                                 std::array<uint32_t, 3>{detrend_threads(), 1, 1});
       k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
     }
     if (cfg.bins) {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
       rules.emplace(ctx, std::span<const BandRule>(r));
       active_bands = uint32_t(r.size());
-      while (active_bands > 0 && r[active_bands - 1].count == 0 && r[active_bands - 1].lo == kNoBin) --active_bands;
+      while (active_bands > 0 && r[active_bands - 1].count == 0 && r[active_bands - 1].lo == kNoBin)
+        --active_bands;
       binned.emplace(ctx, cfg.count * r.size());
-      k_bin = lane_fft ? std::make_unique<Kernel>(ctx, "psd_bin_lane", std::array<uint32_t, 3>{lane_group(), 1, 1})
-                       : std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
+      k_bin = lane_fft
+                  ? std::make_unique<Kernel>(ctx, "psd_bin_lane",
+                                             std::array<uint32_t, 3>{lane_group(), 1, 1})
+                  : std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
     }
   }
 
   // Workgroups of 64 for a grid-stride pass over `total` values: at most 1024 (CPU drivers pay
   // per workgroup; 65536 invocations keep a GPU busy on these memory-bound passes).
-  static uint32_t stride_groups(size_t total) { return uint32_t(std::clamp<size_t>((total + 63) / 64, 1, 1024)); }
+  static uint32_t stride_groups(size_t total) {
+    return uint32_t(std::clamp<size_t>((total + 63) / 64, 1, 1024));
+  }
 
   // Invocations per group of the per-invocation kernels: one SIMD vector on lavapipe (8, 16 and
   // 128 measured the same within the noise of the shared 2-core machine).
@@ -328,7 +339,8 @@ struct SpectrumPlan::Impl {
     Path path = cfg.fft_path;
     // Registers up to L = 512: unrolled, L = 1024 takes lavapipe ~10x longer to compile than
     // 512 (tens of seconds), so 1024 keeps the private-array kernel.
-    if (path == Path::Auto) path = cpu_device && cfg.length <= 1024 ? Path::Registers : Path::Shared;
+    if (path == Path::Auto)
+      path = cpu_device && cfg.length <= 1024 ? Path::Registers : Path::Shared;
     if (path == Path::Registers && cfg.length > kMaxRegistersLength) path = Path::PerInvocation;
     if (path == Path::PerInvocation && cfg.length > 1024) path = Path::Shared;
     if (path == Path::Shared && !shared_fits) path = Path::Global;
@@ -336,13 +348,15 @@ struct SpectrumPlan::Impl {
     lane_fft = path == Path::PerInvocation || reg_fft;
     lane_detrend = cpu_device || lane_fft;
     if (lane_fft && !reg_fft) {
-      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{lane_group(), 1, 1},
-                                       std::vector<uint32_t>{log2_of(m)});
+      k_fft =
+          std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{lane_group(), 1, 1},
+                                   std::vector<uint32_t>{log2_of(m)});
     }
     shared_fft = path == Path::Shared;
     if (shared_fft) {
       // Enough profiles per group for ~64 invocations, within shared memory and group limits.
-      while (threads * per_group < 64 && (per_group * 2) * m * 8 <= lim.maxComputeSharedMemorySize &&
+      while (threads * per_group < 64 &&
+             (per_group * 2) * m * 8 <= lim.maxComputeSharedMemorySize &&
              per_group * 2 <= lim.maxComputeWorkGroupSize[1] &&
              threads * per_group * 2 <= lim.maxComputeWorkGroupInvocations) {
         per_group *= 2;
@@ -357,8 +371,11 @@ struct SpectrumPlan::Impl {
       k_post = std::make_unique<Kernel>(ctx, "fft_post", std::array<uint32_t, 3>{64, 1, 1});
     }
     // Profiles per dispatch: 2D dispatches put profiles on y, shared FFT groups on x.
-    size_t max_profiles = std::min<size_t>(lim.maxComputeWorkGroupCount[0], lim.maxComputeWorkGroupCount[1]);
-    if (shared_fft) max_profiles = std::min<size_t>(max_profiles, size_t(lim.maxComputeWorkGroupCount[0]) * per_group);
+    size_t max_profiles =
+        std::min<size_t>(lim.maxComputeWorkGroupCount[0], lim.maxComputeWorkGroupCount[1]);
+    if (shared_fft)
+      max_profiles =
+          std::min<size_t>(max_profiles, size_t(lim.maxComputeWorkGroupCount[0]) * per_group);
     chunk = uint32_t(std::max<size_t>(1, std::min(max_profiles, cfg.count)));
   }
 
@@ -375,8 +392,9 @@ struct SpectrumPlan::Impl {
   // Records the real FFT of `src` (count x L floats) into `spectrum` (count x (M+1) complex).
   void record_fft(const Buffer<float>& src) {
     if (reg_fft && !k_fft) {
-      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
-                                       std::vector<uint32_t>{log2_of(m)});
+      k_fft =
+          std::make_unique<Kernel>(ctx, "fft_r2c_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
+                                   std::vector<uint32_t>{log2_of(m)});
     }
     list.begin_region("fft");
     for (uint32_t first = 0; first < cfg.count; first += chunk) {
@@ -412,7 +430,8 @@ struct SpectrumPlan::Impl {
   }
 
   void poison_all() {
-    for (BufferBase* b : std::initializer_list<BufferBase*>{&detrended, &spectrum, &power}) b->fill_bytes(0xff);
+    for (BufferBase* b : std::initializer_list<BufferBase*>{&detrended, &spectrum, &power})
+      b->fill_bytes(0xff);
     if (scratch_a) scratch_a->fill_bytes(0xff), scratch_b->fill_bytes(0xff);
     if (binned) binned->fill_bytes(0xff);
   }
@@ -435,7 +454,8 @@ struct SpectrumPlan::Impl {
         float mean_on = cfg.options.detrend == Detrend::None ? 0.0f : 1.0f;
         float slope_on = cfg.options.detrend == Detrend::Linear ? 1.0f : 0.0f;
         list.dispatch(*k_psd_reg, {&input, &power},
-                      PsdRegPush{count, first, float(cfg.options.dx / sw2), mean_on, slope_on}, {n, 1, 1});
+                      PsdRegPush{count, first, float(cfg.options.dx / sw2), mean_on, slope_on},
+                      {n, 1, 1});
       }
       list.end_region();
       record_bins();
@@ -458,10 +478,11 @@ struct SpectrumPlan::Impl {
     list.end_region();
     record_fft(detrended);
     list.begin_region("psd");
-    list.dispatch_groups(*k_psd, {&spectrum, &power},
-                         PsdPush{uint32_t(bins), count, 0, uint32_t(cfg.options.scaling == Scaling::Magnitude),
-                                 float(cfg.options.dx / sw2)},
-                         {stride_groups(cfg.count * bins), 1, 1});
+    list.dispatch_groups(
+        *k_psd, {&spectrum, &power},
+        PsdPush{uint32_t(bins), count, 0, uint32_t(cfg.options.scaling == Scaling::Magnitude),
+                float(cfg.options.dx / sw2)},
+        {stride_groups(cfg.count * bins), 1, 1});
     list.end_region();
     record_bins();
     list.end();
@@ -480,7 +501,8 @@ struct SpectrumPlan::Impl {
                       {std::min<uint32_t>(chunk, count - first), 1, 1});
       }
     } else {
-      list.dispatch_groups(*k_bin, {&power, &*rules, &*binned}, BinPush{uint32_t(bins), bands, count, 0},
+      list.dispatch_groups(*k_bin, {&power, &*rules, &*binned},
+                           BinPush{uint32_t(bins), bands, count, 0},
                            {stride_groups(cfg.count * bands), 1, 1});
     }
     list.end_region();
@@ -502,7 +524,8 @@ SpectrumPlan::SpectrumPlan(Context& ctx, const Config& config) {
                                 "use the CPU backend or resample)");
   }
   if (config.count == 0) throw std::invalid_argument("spectrum: no profiles");
-  if (config.count > 0xffffffffull / config.length) throw std::invalid_argument("spectrum: too many profiles");
+  if (config.count > 0xffffffffull / config.length)
+    throw std::invalid_argument("spectrum: too many profiles");
   if (!(config.options.dx > 0) || !std::isfinite(config.options.dx)) {
     throw std::invalid_argument("spectrum: dx must be a positive number");
   }
@@ -521,7 +544,8 @@ const char* SpectrumPlan::fft_path_name() const {
 
 void SpectrumPlan::run(std::span<const float> profiles, std::span<float> out, Profiler* profiler) {
   Impl& p = *impl_;
-  if (profiles.size() != p.cfg.count * p.cfg.length || out.size() != p.cfg.count * output_columns()) {
+  if (profiles.size() != p.cfg.count * p.cfg.length ||
+      out.size() != p.cfg.count * output_columns()) {
     throw std::invalid_argument("spectrum plan: input or output size differs from the plan");
   }
   p.input.upload(profiles);
@@ -534,7 +558,8 @@ void SpectrumPlan::run(std::span<const float> profiles, std::span<float> out, Pr
 void SpectrumPlan::run_fft_only(std::span<const float> profiles, std::span<float> out_complex,
                                 Profiler* profiler) {
   Impl& p = *impl_;
-  if (profiles.size() != p.cfg.count * p.cfg.length || out_complex.size() != 2 * p.cfg.count * p.bins) {
+  if (profiles.size() != p.cfg.count * p.cfg.length ||
+      out_complex.size() != 2 * p.cfg.count * p.bins) {
     throw std::invalid_argument("spectrum plan: input or output size differs from the plan");
   }
   p.input.upload(profiles);

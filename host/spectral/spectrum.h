@@ -25,9 +25,10 @@
 //   * magnitude: |X[k]|, X[k] = sum_n w[n] y[n] e^{-2 pi i k n / L}, unnormalised as numpy's
 //     abs(rfft(y)): 002's x_f.
 //   * grid start:stop:step: band b = [start + b step, start + (b+1) step), b < floor((stop -
-//     start) / step) (whole bands). A band holding bins gets their mean. A band holding none (bins wider than
-//     the step: short lateral scans) gets the spectrum linearly interpolated at its centre; a
-//     band whose centre lies above the Nyquist frequency gets 0 (no power measured there).
+//     start) / step) (whole bands). A band holding bins gets their mean. A band holding none (bins
+//     wider than the step: short lateral scans) gets the spectrum linearly interpolated at its
+//     centre; a band whose centre lies above the Nyquist frequency gets 0 (no power measured
+//     there).
 #pragma once
 #include <complex>
 #include <cstdint>
@@ -86,8 +87,8 @@ std::vector<std::complex<double>> rfft_cpu(std::span<const double> rows, size_t 
 std::vector<double> spectrum_cpu(std::span<const float> profiles, size_t length,
                                  const SpectrumOptions& options);
 // N x bins_per_row -> N x grid.count().
-std::vector<double> bin_spectrum_cpu(std::span<const double> spectrum, size_t length,
-                                     double dx, const BinGrid& grid);
+std::vector<double> bin_spectrum_cpu(std::span<const double> spectrum, size_t length, double dx,
+                                     const BinGrid& grid);
 
 // ---- Vulkan ------------------------------------------------------------------------------
 // True when the Vulkan passes take this length: a power of two in [8, 8192].
@@ -116,7 +117,7 @@ class SpectrumPlan {
   SpectrumPlan(const SpectrumPlan&) = delete;
   SpectrumPlan& operator=(const SpectrumPlan&) = delete;
 
-  size_t output_columns() const;  // grid.count() or L/2+1
+  size_t output_columns() const;      // grid.count() or L/2+1
   const char* fft_path_name() const;  // "shared", "global", "per-invocation" or "registers"
   // profiles: count x length; out: count x output_columns().
   void run(std::span<const float> profiles, std::span<float> out, Profiler* profiler = nullptr);

@@ -9,7 +9,8 @@
 namespace vkt::striper {
 
 bool Calibration::to_plane(double u, double v, double& x, double& y) const {
-  double X = h[0] * u + h[1] * v + h[2], Y = h[3] * u + h[4] * v + h[5], W = h[6] * u + h[7] * v + h[8];
+  double X = h[0] * u + h[1] * v + h[2], Y = h[3] * u + h[4] * v + h[5],
+         W = h[6] * u + h[7] * v + h[8];
   if (W == 0) return false;
   x = X / W;
   y = Y / W;
@@ -17,7 +18,8 @@ bool Calibration::to_plane(double u, double v, double& x, double& y) const {
 }
 
 Calibration read_calibration(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": calibration file not found");
+  if (!std::filesystem::exists(path))
+    throw std::runtime_error(path + ": calibration file not found");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   nlohmann::json j;
@@ -29,21 +31,27 @@ Calibration read_calibration(const std::string& path) {
   if (!j.is_object() || !j.contains("homography"))
     throw std::runtime_error(path + ": no \"homography\" (3 x 3 numbers) in the calibration");
   const auto& hm = j["homography"];
-  if (!hm.is_array() || hm.size() != 3) throw std::runtime_error(path + ": \"homography\" must have 3 rows");
+  if (!hm.is_array() || hm.size() != 3)
+    throw std::runtime_error(path + ": \"homography\" must have 3 rows");
   Calibration c;
   for (int r = 0; r < 3; ++r) {
-    if (!hm[r].is_array() || hm[r].size() != 3) throw std::runtime_error(path + ": \"homography\" rows must hold 3 numbers");
+    if (!hm[r].is_array() || hm[r].size() != 3)
+      throw std::runtime_error(path + ": \"homography\" rows must hold 3 numbers");
     for (int k = 0; k < 3; ++k) {
-      if (!hm[r][k].is_number()) throw std::runtime_error(path + ": \"homography\" holds a non-number");
+      if (!hm[r][k].is_number())
+        throw std::runtime_error(path + ": \"homography\" holds a non-number");
       c.h[r * 3 + k] = hm[r][k].get<double>();
-      if (!std::isfinite(c.h[r * 3 + k])) throw std::runtime_error(path + ": \"homography\" is not finite");
+      if (!std::isfinite(c.h[r * 3 + k]))
+        throw std::runtime_error(path + ": \"homography\" is not finite");
     }
   }
   const auto& h = c.h;
-  double det = h[0] * (h[4] * h[8] - h[5] * h[7]) - h[1] * (h[3] * h[8] - h[5] * h[6]) + h[2] * (h[3] * h[7] - h[4] * h[6]);
+  double det = h[0] * (h[4] * h[8] - h[5] * h[7]) - h[1] * (h[3] * h[8] - h[5] * h[6]) +
+               h[2] * (h[3] * h[7] - h[4] * h[6]);
   if (!(std::abs(det) > 1e-300)) throw std::runtime_error(path + ": \"homography\" is singular");
   if (j.contains("width") || j.contains("height")) {
-    if (!j.value("width", nlohmann::json()).is_number_integer() || !j.value("height", nlohmann::json()).is_number_integer())
+    if (!j.value("width", nlohmann::json()).is_number_integer() ||
+        !j.value("height", nlohmann::json()).is_number_integer())
       throw std::runtime_error(path + ": \"width\" and \"height\" must be integers");
     c.width = j["width"].get<int>();
     c.height = j["height"].get<int>();

@@ -18,7 +18,8 @@ FeatureSet parse_feature_set(const std::string& name) {
   if (name == "frequency") return FeatureSet::Frequency;
   if (name == "texture") return FeatureSet::Texture;
   if (name == "combined") return FeatureSet::Combined;
-  throw std::invalid_argument("unknown feature set '" + name + "' (frequency, texture or combined)");
+  throw std::invalid_argument("unknown feature set '" + name +
+                              "' (frequency, texture or combined)");
 }
 
 std::vector<float> StriperClassifier::vectors(const ImageFeatures& f) const {
@@ -36,7 +37,8 @@ std::vector<float> StriperClassifier::vectors(const ImageFeatures& f) const {
   return x;
 }
 
-std::vector<int32_t> StriperClassifier::predict(Context* ctx, const ImageFeatures& f, Profiler* profiler) const {
+std::vector<int32_t> StriperClassifier::predict(Context* ctx, const ImageFeatures& f,
+                                                Profiler* profiler) const {
   std::vector<float> x;
   {
     Profiler::CpuScope s(profiler, "pca + normalise");
@@ -58,7 +60,8 @@ PnnRunner::PnnRunner(Context& ctx, const StriperClassifier& c, uint32_t max_imag
       list_(ctx) {}
 
 std::vector<int32_t> PnnRunner::predict(const ImageFeatures& f, Profiler* profiler) {
-  if (f.count == 0 || f.count > max_images_) throw std::invalid_argument("striper: PNN batch size out of range");
+  if (f.count == 0 || f.count > max_images_)
+    throw std::invalid_argument("striper: PNN batch size out of range");
   std::vector<float> x;
   {
     Profiler::CpuScope s(profiler, "pca + normalise");
@@ -77,13 +80,17 @@ std::vector<int32_t> PnnRunner::predict(const ImageFeatures& f, Profiler* profil
   list_.run(profiler);
   std::vector<float> sums(size_t(n) * classifier_.pnn.classes());
   sums_.download(sums);
-  return classify::pnn_from_log_sums(classifier_.pnn, std::vector<double>(sums.begin(), sums.end())).labels;
+  return classify::pnn_from_log_sums(classifier_.pnn, std::vector<double>(sums.begin(), sums.end()))
+      .labels;
 }
 
 StriperClassifier fit_classifier(Context* ctx, FeatureSet set, const ImageFeatures& train,
-                                 std::span<const int32_t> train_labels, const ImageFeatures& validation,
-                                 std::span<const int32_t> validation_labels, uint32_t pca_dims, Profiler* profiler) {
-  if (train.count == 0 || train.count != train_labels.size()) throw std::invalid_argument("striper: empty or unlabelled training set");
+                                 std::span<const int32_t> train_labels,
+                                 const ImageFeatures& validation,
+                                 std::span<const int32_t> validation_labels, uint32_t pca_dims,
+                                 Profiler* profiler) {
+  if (train.count == 0 || train.count != train_labels.size())
+    throw std::invalid_argument("striper: empty or unlabelled training set");
   StriperClassifier c;
   c.set = set;
   std::vector<uint32_t> groups;
@@ -91,12 +98,14 @@ StriperClassifier fit_classifier(Context* ctx, FeatureSet set, const ImageFeatur
     const uint32_t bins = uint32_t(train.spectrum.size() / train.count);
     classify::PcaChoice pca;
     pca.count = pca_dims;
-    c.frequency = classify::fit_preprocessor(train.spectrum, bins, {}, classify::Normalisation::None, pca);
+    c.frequency =
+        classify::fit_preprocessor(train.spectrum, bins, {}, classify::Normalisation::None, pca);
     for (double r : c.frequency.explained_variance_ratio) c.frequency_variance_kept += r;
     groups.push_back(c.frequency.out_dims);
   }
   if (set != FeatureSet::Frequency) {
-    c.texture = classify::fit_preprocessor(train.texture, kTextureFeatures, {}, classify::Normalisation::ZScore, {});
+    c.texture = classify::fit_preprocessor(train.texture, kTextureFeatures, {},
+                                           classify::Normalisation::ZScore, {});
     groups.push_back(c.texture.out_dims);
   }
   auto x = c.vectors(train);

@@ -18,7 +18,7 @@
 namespace vkt::striper {
 
 enum class FeatureSet { Frequency = 0, Texture = 1, Combined = 2 };
-const char* feature_set_name(FeatureSet s);       // "frequency", "texture", "combined"
+const char* feature_set_name(FeatureSet s);             // "frequency", "texture", "combined"
 FeatureSet parse_feature_set(const std::string& name);  // throws std::invalid_argument
 
 struct StriperClassifier {
@@ -30,7 +30,8 @@ struct StriperClassifier {
 
   // The classifier's input vectors, N x pnn.dims().
   std::vector<float> vectors(const ImageFeatures& f) const;
-  std::vector<int32_t> predict(Context* ctx, const ImageFeatures& f, Profiler* profiler = nullptr) const;
+  std::vector<int32_t> predict(Context* ctx, const ImageFeatures& f,
+                               Profiler* profiler = nullptr) const;
 };
 
 // The PNN class sums on the device with everything allocated and recorded once: the per-image
@@ -51,7 +52,8 @@ class PnnRunner {
 };
 
 StriperClassifier fit_classifier(Context* ctx, FeatureSet set, const ImageFeatures& train,
-                                 std::span<const int32_t> train_labels, const ImageFeatures& validation,
+                                 std::span<const int32_t> train_labels,
+                                 const ImageFeatures& validation,
                                  std::span<const int32_t> validation_labels, uint32_t pca_dims = 10,
                                  Profiler* profiler = nullptr);
 

@@ -26,11 +26,13 @@ void say(const EvaluationOptions& o, const std::string& what) {
 }
 
 // conf[detected][tested]: fraction of the tested terrain's images detected as each terrain.
-std::vector<std::vector<double>> confusion(std::span<const int32_t> truth, std::span<const int32_t> predicted) {
+std::vector<std::vector<double>> confusion(std::span<const int32_t> truth,
+                                           std::span<const int32_t> predicted) {
   std::vector<std::vector<double>> conf(kTerrains, std::vector<double>(kTerrains, 0.0));
   std::vector<double> total(kTerrains, 0.0);
   for (size_t i = 0; i < truth.size(); ++i) {
-    if (truth[i] < 0 || truth[i] >= kTerrains || predicted[i] < 0 || predicted[i] >= kTerrains) continue;
+    if (truth[i] < 0 || truth[i] >= kTerrains || predicted[i] < 0 || predicted[i] >= kTerrains)
+      continue;
     conf[predicted[i]][truth[i]] += 1;
     total[truth[i]] += 1;
   }
@@ -60,7 +62,8 @@ template <class T>
 std::vector<T> pick(std::span<const T> v, std::span<const int32_t> idx, size_t width = 1) {
   std::vector<T> out;
   out.reserve(idx.size() * width);
-  for (int32_t i : idx) out.insert(out.end(), v.begin() + size_t(i) * width, v.begin() + size_t(i + 1) * width);
+  for (int32_t i : idx)
+    out.insert(out.end(), v.begin() + size_t(i) * width, v.begin() + size_t(i + 1) * width);
   return out;
 }
 
@@ -87,13 +90,15 @@ nlohmann::json stats_json(const classify::UpdateRuleStats& s) {
 
 // Leave-one-out PNN classes of the training set: each sample's own kernel term (exactly 1, at
 // distance 0) is taken out of its class sum, so the training set yields realistic errors.
-std::vector<int32_t> leave_one_out(const StriperClassifier& c, const ImageFeatures& train, std::span<const int32_t> labels) {
+std::vector<int32_t> leave_one_out(const StriperClassifier& c, const ImageFeatures& train,
+                                   std::span<const int32_t> labels) {
   auto x = c.vectors(train);
-  auto sums = classify::kernel_distance_cpu(x, c.pnn.refs, classify::pnn_scale(c.pnn.groups, c.pnn.sigma),
-                                            classify::KernelMode::LogSum);
+  auto sums = classify::kernel_distance_cpu(
+      x, c.pnn.refs, classify::pnn_scale(c.pnn.groups, c.pnn.sigma), classify::KernelMode::LogSum);
   const size_t B = c.pnn.classes();
   for (size_t q = 0; q < labels.size(); ++q) {
-    size_t own = size_t(std::find(c.pnn.labels.begin(), c.pnn.labels.end(), labels[q]) - c.pnn.labels.begin());
+    size_t own = size_t(std::find(c.pnn.labels.begin(), c.pnn.labels.end(), labels[q]) -
+                        c.pnn.labels.begin());
     double& ls = sums[q * B + own];  // log(sum) -> log(sum - 1)
     ls = ls > 1e-12 ? ls + std::log1p(-std::exp(-ls)) : -std::numeric_limits<double>::infinity();
   }
@@ -112,7 +117,9 @@ double median(std::vector<double> v) {
 
 StriperDataset::StriperDataset(const std::string& dir) : dir_(dir) {
   std::string path = (fs::path(dir) / "manifest.json").string();
-  if (!fs::exists(path)) throw std::runtime_error(path + ": not found (write a data set with `vkterrain simulate striper`)");
+  if (!fs::exists(path))
+    throw std::runtime_error(path +
+                             ": not found (write a data set with `vkterrain simulate striper`)");
   std::ifstream in(path);
   try {
     in >> manifest_;
@@ -127,26 +134,33 @@ StriperDataset::StriperDataset(const std::string& dir) : dir_(dir) {
   calibration_ = read_calibration((fs::path(dir) / cal).string());
 }
 
-bool StriperDataset::has_set(const std::string& name) const { return manifest_["sets"].contains(name); }
+bool StriperDataset::has_set(const std::string& name) const {
+  return manifest_["sets"].contains(name);
+}
 
-LabelledSet StriperDataset::load(const std::string& name, FeatureExtractor& extractor, Profiler* profiler) const {
+LabelledSet StriperDataset::load(const std::string& name, FeatureExtractor& extractor,
+                                 Profiler* profiler) const {
   const std::string mpath = (fs::path(dir_) / "manifest.json").string();
   if (!has_set(name)) throw std::runtime_error(mpath + ": no set \"" + name + "\"");
   const auto& entry = manifest_["sets"][name];
   LabelledSet s;
   try {
-    for (const auto& f : entry.at("images")) s.files.push_back((fs::path(dir_) / f.get<std::string>()).string());
+    for (const auto& f : entry.at("images"))
+      s.files.push_back((fs::path(dir_) / f.get<std::string>()).string());
     std::vector<size_t> shape;
-    s.labels = io::read_npy_as<int32_t>((fs::path(dir_) / entry.at("labels").get<std::string>()).string(), &shape);
+    s.labels = io::read_npy_as<int32_t>(
+        (fs::path(dir_) / entry.at("labels").get<std::string>()).string(), &shape);
   } catch (const nlohmann::json::exception&) {
     throw std::runtime_error(mpath + ": set \"" + name + "\" needs \"images\" and \"labels\"");
   }
   if (s.files.empty()) throw std::runtime_error(mpath + ": set \"" + name + "\" holds no images");
   if (s.labels.size() != s.files.size())
-    throw std::runtime_error(mpath + ": set \"" + name + "\" has " + std::to_string(s.files.size()) + " images but " +
+    throw std::runtime_error(mpath + ": set \"" + name + "\" has " +
+                             std::to_string(s.files.size()) + " images but " +
                              std::to_string(s.labels.size()) + " labels");
   for (int32_t l : s.labels)
-    if (l < 0 || l >= kTerrains) throw std::runtime_error(mpath + ": set \"" + name + "\" has a label outside 0..3");
+    if (l < 0 || l >= kTerrains)
+      throw std::runtime_error(mpath + ": set \"" + name + "\" has a label outside 0..3");
   const int W = calibration_.width, H = calibration_.height, B = extractor.max_batch();
   std::vector<uint8_t> pixels;
   for (size_t first = 0; first < s.files.size(); first += size_t(B)) {
@@ -158,8 +172,9 @@ LabelledSet StriperDataset::load(const std::string& name, FeatureExtractor& extr
         const std::string& file = s.files[first + i];
         io::GrayImage img = io::read_gray_image(file);
         if (img.width != W || img.height != H)
-          throw std::runtime_error(file + ": image is " + std::to_string(img.width) + " x " + std::to_string(img.height) +
-                                   ", the calibration is for " + std::to_string(W) + " x " + std::to_string(H));
+          throw std::runtime_error(file + ": image is " + std::to_string(img.width) + " x " +
+                                   std::to_string(img.height) + ", the calibration is for " +
+                                   std::to_string(W) + " x " + std::to_string(H));
         std::copy(img.pixels.begin(), img.pixels.end(), pixels.begin() + i * W * H);
       }
     }
@@ -178,7 +193,8 @@ std::vector<int32_t> StriperDataset::sequence(const std::string& name, std::stri
   auto idx = s.value("indices", std::vector<int32_t>{});
   size_t count = has_set(*set) ? manifest_["sets"][*set].value("count", size_t(0)) : 0;
   for (int32_t i : idx)
-    if (i < 0 || size_t(i) >= count) throw std::runtime_error(mpath + ": sequence \"" + name + "\" indexes outside its set");
+    if (i < 0 || size_t(i) >= count)
+      throw std::runtime_error(mpath + ": sequence \"" + name + "\" indexes outside its set");
   return idx;
 }
 
@@ -190,7 +206,8 @@ std::string sequence_svg(std::span<const int32_t> truth, std::span<const int32_t
   const double W = 900, bar = 40, left = 130;
   const size_t n = std::max<size_t>(1, truth.size());
   std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << left + W + 20 << "\" height=\"230\" font-family=\"sans-serif\" font-size=\"13\">\n"
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << left + W + 20
+    << "\" height=\"230\" font-family=\"sans-serif\" font-size=\"13\">\n"
     << "<text x=\"10\" y=\"20\">" << title << "</text>\n";
   auto row = [&](std::span<const int32_t> v, int r, const char* label) {
     double y = 40 + r * (bar + 15);
@@ -199,8 +216,8 @@ std::string sequence_svg(std::span<const int32_t> truth, std::span<const int32_t
       size_t j = i;
       while (j < v.size() && v[j] == v[i]) ++j;
       const char* c = v[i] >= 0 && v[i] < kTerrains ? colours[v[i]] : "#ffffff";
-      s << "<rect x=\"" << left + W * double(i) / n << "\" y=\"" << y << "\" width=\"" << W * double(j - i) / n
-        << "\" height=\"" << bar << "\" fill=\"" << c << "\"/>\n";
+      s << "<rect x=\"" << left + W * double(i) / n << "\" y=\"" << y << "\" width=\""
+        << W * double(j - i) / n << "\" height=\"" << bar << "\" fill=\"" << c << "\"/>\n";
       i = j;
     }
   };
@@ -208,15 +225,17 @@ std::string sequence_svg(std::span<const int32_t> truth, std::span<const int32_t
   row(predicted, 1, "classifier");
   row(modes, 2, "update rule");
   for (int t = 0; t < kTerrains; ++t)
-    s << "<rect x=\"" << left + 150 * t << "\" y=\"208\" width=\"14\" height=\"14\" fill=\"" << colours[t] << "\"/><text x=\""
-      << left + 150 * t + 20 << "\" y=\"220\">" << kTerrainNames[t] << "</text>\n";
+    s << "<rect x=\"" << left + 150 * t << "\" y=\"208\" width=\"14\" height=\"14\" fill=\""
+      << colours[t] << "\"/><text x=\"" << left + 150 * t + 20 << "\" y=\"220\">"
+      << kTerrainNames[t] << "</text>\n";
   s << "</svg>\n";
   return s.str();
 }
 
 // ---- the experiments ----------------------------------------------------------------------
 
-EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const EvaluationOptions& o, Profiler* profiler) {
+EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const EvaluationOptions& o,
+                                  Profiler* profiler) {
   if (o.sets.empty()) throw std::invalid_argument("striper: no feature set to evaluate");
   StriperDataset ds(dir);
   FeatureExtractor extractor(ctx, ds.calibration());
@@ -231,11 +250,16 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
   LabelledSet valid = ds.load("validation", extractor, profiler);
   say(o, "features: test");
   LabelledSet test = ds.load("test", extractor, profiler);
-  r["counts"] = {{"train", train.files.size()}, {"validation", valid.files.size()}, {"test", test.files.size()}};
+  r["counts"] = {{"train", train.files.size()},
+                 {"validation", valid.files.size()},
+                 {"test", test.files.size()}};
 
   std::string vset, tset;
-  auto vseq = ds.sequence("validation_transitions", &vset), tseq = ds.sequence("test_transitions", &tset);
-  if (vset != "validation" || tset != "test") throw std::runtime_error(dir + "/manifest.json: transition sequences must index validation and test");
+  auto vseq = ds.sequence("validation_transitions", &vset),
+       tseq = ds.sequence("test_transitions", &tset);
+  if (vset != "validation" || tset != "test")
+    throw std::runtime_error(dir +
+                             "/manifest.json: transition sequences must index validation and test");
   auto vtruth = pick<int32_t>(valid.labels, vseq), ttruth = pick<int32_t>(test.labels, tseq);
   std::vector<int32_t> trseq;  // the training set in terrain order
   for (int t = 0; t < kTerrains; ++t)
@@ -253,7 +277,8 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
   for (FeatureSet set : o.sets) {
     const std::string name = feature_set_name(set);
     say(o, "classifier: " + name);
-    StriperClassifier c = fit_classifier(ctx, set, train.features, train.labels, valid.features, valid.labels, o.pca_dims, profiler);
+    StriperClassifier c = fit_classifier(ctx, set, train.features, train.labels, valid.features,
+                                         valid.labels, o.pca_dims, profiler);
     auto predicted = c.predict(ctx, test.features, profiler);
     r["accuracy"][name] = accuracy_json(test.labels, predicted);
     r["confusion"][name] = confusion(test.labels, predicted);
@@ -275,18 +300,22 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
     nlohmann::json ur = stats_json(on_test);
     ur["selection"] = stats_json(chosen);  // on the leave-one-out training + validation sequence
     ur["pareto"] = nlohmann::json::array();
-    for (size_t i : search.pareto) ur["pareto"].push_back({{"n", search.all[i].n}, {"eta", search.all[i].eta},
-                                                           {"robustness", search.all[i].robustness},
-                                                           {"sensitivity", search.all[i].sensitivity}});
+    for (size_t i : search.pareto)
+      ur["pareto"].push_back({{"n", search.all[i].n},
+                              {"eta", search.all[i].eta},
+                              {"robustness", search.all[i].robustness},
+                              {"sensitivity", search.all[i].sensitivity}});
     size_t wrong = 0;
     for (size_t i = 0; i < tpred.size(); ++i) wrong += tpred[i] != ttruth[i];
     ur["classifier_errors_in_sequence"] = wrong;
     r["update_rules"][name] = ur;
     auto modes = classify::apply_update_rule(tpred, chosen.n, chosen.eta);
     out.files.push_back({"pareto_" + name + ".svg", classify::pareto_svg(search)});
-    out.files.push_back({"sequence_" + name + ".svg",
-                         sequence_svg(ttruth, tpred, modes, "test transitions, " + name + " features, n = " +
-                                      std::to_string(chosen.n) + ", eta = " + std::to_string(chosen.eta).substr(0, 5))});
+    out.files.push_back(
+        {"sequence_" + name + ".svg",
+         sequence_svg(ttruth, tpred, modes,
+                      "test transitions, " + name + " features, n = " + std::to_string(chosen.n) +
+                          ", eta = " + std::to_string(chosen.eta).substr(0, 5))});
     if (red) {
       auto rp = c.predict(ctx, red->features, profiler);
       nlohmann::json fr = nlohmann::json::object();
@@ -296,12 +325,18 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
     }
     models.push_back(std::move(c));
   }
-  const std::string main_set = std::find(o.sets.begin(), o.sets.end(), FeatureSet::Combined) != o.sets.end()
-                                   ? "combined" : feature_set_name(o.sets.back());
+  const std::string main_set =
+      std::find(o.sets.begin(), o.sets.end(), FeatureSet::Combined) != o.sets.end()
+          ? "combined"
+          : feature_set_name(o.sets.back());
   {
     const auto& ur = r["update_rules"][main_set];
-    r["update_rule"] = {{"features", main_set}, {"n", ur["n"]}, {"eta", ur["eta"]}, {"robustness", ur["robustness"]},
-                        {"max_delay", ur["max_delay"]}, {"sensitivity", ur["sensitivity"]}};
+    r["update_rule"] = {{"features", main_set},
+                        {"n", ur["n"]},
+                        {"eta", ur["eta"]},
+                        {"robustness", ur["robustness"]},
+                        {"max_delay", ur["max_delay"]},
+                        {"sensitivity", ur["sensitivity"]}};
   }
 
   // Lighting: indoor sets (grass, gravel, sand).
@@ -319,8 +354,11 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
       for (FeatureSet set : o.sets) {
         const std::string name = feature_set_name(set);
         auto c = fit_classifier(ctx, set, ftr, ltr, fva, lva, o.pca_dims, profiler);
-        r["indoor"][name]["653 (held-out half)"] = accuracy_json(lva, c.predict(ctx, fva, profiler));
-        for (auto& [tn, ts] : tests) r["indoor"][name][tn.substr(7)] = accuracy_json(ts.labels, c.predict(ctx, ts.features, profiler));
+        r["indoor"][name]["653 (held-out half)"] =
+            accuracy_json(lva, c.predict(ctx, fva, profiler));
+        for (auto& [tn, ts] : tests)
+          r["indoor"][name][tn.substr(7)] =
+              accuracy_json(ts.labels, c.predict(ctx, ts.features, profiler));
       }
     }
   }
@@ -339,10 +377,14 @@ EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const Ev
       io::GrayImage img = io::read_gray_image(test.files[size_t(i % n)]);
       std::string file = test.files[size_t(i % n)];
       auto t0 = std::chrono::steady_clock::now();
-      auto f = single.run(img.pixels, 1, std::span<const std::string>(&file, 1), i ? &passes : nullptr);
-      if (runner) runner->predict(f, i ? &passes : nullptr);
-      else c.predict(nullptr, f, i ? &passes : nullptr);
-      double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      auto f =
+          single.run(img.pixels, 1, std::span<const std::string>(&file, 1), i ? &passes : nullptr);
+      if (runner)
+        runner->predict(f, i ? &passes : nullptr);
+      else
+        c.predict(nullptr, f, i ? &passes : nullptr);
+      double dt =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i) ms.push_back(dt);
     }
     r["latency"] = {{"features", feature_set_name(c.set)},
@@ -365,49 +407,62 @@ std::string report_markdown(const nlohmann::json& r) {
     return std::string(b);
   };
   s << "# Striper terrain classification (seed 002)\n\nData: `" << r.value("data", "") << "` (seed "
-    << r.value("seed", 0) << "); images: train " << r["counts"]["train"] << ", validation " << r["counts"]["validation"]
-    << ", test " << r["counts"]["test"] << ".\n\n";
+    << r.value("seed", 0) << "); images: train " << r["counts"]["train"] << ", validation "
+    << r["counts"]["validation"] << ", test " << r["counts"]["test"] << ".\n\n";
   for (auto& [name, conf] : r["confusion"].items()) {
-    s << "## " << name << " features (test set)\n\nColumns: tested terrain; rows: detected terrain (002 Tables 1-3).\n\n"
+    s << "## " << name
+      << " features (test set)\n\nColumns: tested terrain; rows: detected terrain (002 Tables "
+         "1-3).\n\n"
       << "| detected \\ tested | asphalt | grass | gravel | sand |\n|---|---|---|---|---|\n";
     for (int d = 0; d < kTerrains; ++d) {
       s << "| " << kTerrainNames[d];
       for (int t = 0; t < kTerrains; ++t) s << " | " << pct(conf[d][t].get<double>());
       s << " |\n";
     }
-    s << "\nAverage accuracy " << pct(r["accuracy"][name]["average"]) << "; sigma = " << r["sigma"][name].dump()
-      << " (validation accuracy " << pct(r["validation_accuracy"][name]) << ").\n\n";
+    s << "\nAverage accuracy " << pct(r["accuracy"][name]["average"])
+      << "; sigma = " << r["sigma"][name].dump() << " (validation accuracy "
+      << pct(r["validation_accuracy"][name]) << ").\n\n";
   }
   if (r.contains("pca_variance_kept"))
-    s << "PCA: the kept components of |Y| hold " << pct(r["pca_variance_kept"]) << " of its variance (002: > 90 %).\n\n";
-  s << "## Update rule (002 Sec. 3.3.5)\n\n(n, eta) chosen on the leave-one-out training + validation sequences (highest robustness, then "
+    s << "PCA: the kept components of |Y| hold " << pct(r["pca_variance_kept"])
+      << " of its variance (002: > 90 %).\n\n";
+  s << "## Update rule (002 Sec. 3.3.5)\n\n(n, eta) chosen on the leave-one-out training + "
+       "validation sequences (highest robustness, then "
        "smallest mean delay), judged on the test transition sequence.\n\n"
-    << "| features | n | eta | robustness | mean delay | max delay | classifier errors in sequence |\n|---|---|---|---|---|---|---|\n";
+    << "| features | n | eta | robustness | mean delay | max delay | classifier errors in sequence "
+       "|\n|---|---|---|---|---|---|---|\n";
   for (auto& [name, u] : r["update_rules"].items()) {
     char eta[16];
     std::snprintf(eta, sizeof eta, "%.3f", u["eta"].get<double>());
     s << "| " << name << " | " << u["n"] << " | " << eta << " | " << pct(u["robustness"]) << " | "
-      << u["sensitivity"].get<double>() << " | " << u["max_delay"] << " | " << u["classifier_errors_in_sequence"] << " |\n";
+      << u["sensitivity"].get<double>() << " | " << u["max_delay"] << " | "
+      << u["classifier_errors_in_sequence"] << " |\n";
   }
   if (r.contains("red_sand")) {
-    s << "\n## Red sand, classifiers trained on white sand only (002 Table 4)\n\n| features | asphalt | grass | gravel | sand |\n|---|---|---|---|---|\n";
+    s << "\n## Red sand, classifiers trained on white sand only (002 Table 4)\n\n| features | "
+         "asphalt | grass | gravel | sand |\n|---|---|---|---|---|\n";
     for (auto& [name, f] : r["red_sand"].items())
-      s << "| " << name << " | " << pct(f["asphalt"]) << " | " << pct(f["grass"]) << " | " << pct(f["gravel"]) << " | "
-        << pct(f["sand"]) << " |\n";
+      s << "| " << name << " | " << pct(f["asphalt"]) << " | " << pct(f["grass"]) << " | "
+        << pct(f["gravel"]) << " | " << pct(f["sand"]) << " |\n";
   }
   if (r.contains("indoor")) {
-    s << "\n## Lighting, indoor patches (002 Fig. 16): trained at 653 lux\n\n| features | lux | grass | gravel | sand | average |\n|---|---|---|---|---|---|\n";
+    s << "\n## Lighting, indoor patches (002 Fig. 16): trained at 653 lux\n\n| features | lux | "
+         "grass | gravel | sand | average |\n|---|---|---|---|---|---|\n";
     for (auto& [name, byl] : r["indoor"].items())
       for (auto& [lux, a] : byl.items())
-        s << "| " << name << " | " << lux << " | " << pct(a.value("grass", 0.0)) << " | " << pct(a.value("gravel", 0.0)) << " | "
-          << pct(a.value("sand", 0.0)) << " | " << pct(a["average"]) << " |\n";
+        s << "| " << name << " | " << lux << " | " << pct(a.value("grass", 0.0)) << " | "
+          << pct(a.value("gravel", 0.0)) << " | " << pct(a.value("sand", 0.0)) << " | "
+          << pct(a["average"]) << " |\n";
   }
   if (r.contains("latency")) {
     const auto& l = r["latency"];
-    s << "\n## Speed: one image to a class (" << l["features"].get<std::string>() << " features)\n\nMedian "
-      << l["median_ms"].get<double>() << " ms, max " << l["max_ms"].get<double>() << " ms over " << l["images"]
+    s << "\n## Speed: one image to a class (" << l["features"].get<std::string>()
+      << " features)\n\nMedian " << l["median_ms"].get<double>() << " ms, max "
+      << l["max_ms"].get<double>() << " ms over " << l["images"]
       << " images (budget at 15 Hz: 66.7 ms).\n\n| pass | calls | mean ms |\n|---|---|---|\n";
-    for (const auto& p : l["passes"]) s << "| " << p["name"].get<std::string>() << " | " << p["calls"] << " | " << p["mean_ms"].get<double>() << " |\n";
+    for (const auto& p : l["passes"])
+      s << "| " << p["name"].get<std::string>() << " | " << p["calls"] << " | "
+        << p["mean_ms"].get<double>() << " |\n";
   }
   return s.str();
 }

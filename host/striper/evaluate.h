@@ -37,7 +37,8 @@ class StriperDataset {
   bool has_set(const std::string& name) const;
   const nlohmann::json& manifest() const { return manifest_; }
   // Reads the set's images (each checked against the calibration's size) and extracts features.
-  LabelledSet load(const std::string& set, FeatureExtractor& extractor, Profiler* profiler = nullptr) const;
+  LabelledSet load(const std::string& set, FeatureExtractor& extractor,
+                   Profiler* profiler = nullptr) const;
   // Indices into `set` of a transition sequence named in the manifest.
   std::vector<int32_t> sequence(const std::string& name, std::string* set) const;
   const std::string& dir() const { return dir_; }
@@ -56,12 +57,12 @@ struct EvaluationOptions {
 };
 
 struct EvaluationOutput {
-  nlohmann::json result;                             // the JSON the CLI prints and writes
+  nlohmann::json result;                                   // the JSON the CLI prints and writes
   std::vector<std::pair<std::string, std::string>> files;  // name -> contents (svg)
 };
 
-EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir, const EvaluationOptions& options,
-                                  Profiler* profiler = nullptr);
+EvaluationOutput evaluate_striper(Context* ctx, const std::string& dir,
+                                  const EvaluationOptions& options, Profiler* profiler = nullptr);
 
 std::string report_markdown(const nlohmann::json& result);
 

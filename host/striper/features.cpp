@@ -9,8 +9,8 @@
 namespace vkt::striper {
 namespace {
 
-constexpr int kTextureColumns[kTextureFeatures] = {texture::kContrast, texture::kCorrelation, texture::kEnergy,
-                                                   texture::kHomogeneity};
+constexpr int kTextureColumns[kTextureFeatures] = {texture::kContrast, texture::kCorrelation,
+                                                   texture::kEnergy, texture::kHomogeneity};
 
 texture::GlcmOptions glcm_options() {
   texture::GlcmOptions o;
@@ -40,14 +40,15 @@ void ImageFeatures::append(const ImageFeatures& o) {
   texture.insert(texture.end(), o.texture.begin(), o.texture.end());
 }
 
-std::vector<float> resample_profile(std::span<const LinePoint> line, const FeatureConfig& c, const std::string& what) {
+std::vector<float> resample_profile(std::span<const LinePoint> line, const FeatureConfig& c,
+                                    const std::string& what) {
   std::vector<std::pair<double, double>> pts;
   for (const LinePoint& p : line)
     if (p.valid() && std::isfinite(p.x) && std::isfinite(p.y)) pts.push_back({p.x, p.y});
   if (pts.empty()) throw std::runtime_error(what + ": no laser line found in the image");
   if (double(pts.size()) < c.min_line_fraction * double(line.size()))
-    throw std::runtime_error(what + ": laser line found in only " + std::to_string(pts.size()) + " of " +
-                             std::to_string(line.size()) + " columns");
+    throw std::runtime_error(what + ": laser line found in only " + std::to_string(pts.size()) +
+                             " of " + std::to_string(line.size()) + " columns");
   std::sort(pts.begin(), pts.end());
   std::vector<float> out(c.profile_length);
   const double step = c.profile_step_m();
@@ -86,12 +87,14 @@ struct FeatureExtractor::GpuPlans {
   std::unique_ptr<texture::GlcmVulkan> glcm;
 };
 
-FeatureExtractor::FeatureExtractor(Context* ctx, const Calibration& calibration, FeatureConfig config, int max_batch)
+FeatureExtractor::FeatureExtractor(Context* ctx, const Calibration& calibration,
+                                   FeatureConfig config, int max_batch)
     : ctx_(ctx), calibration_(calibration), config_(config), max_batch_(std::max(1, max_batch)) {
   if (config_.profile_length < 8 || (config_.profile_length & (config_.profile_length - 1)))
     throw std::invalid_argument("striper: profile length must be a power of two >= 8");
-  if (ctx_) line_ = std::make_unique<LineExtractor>(*ctx_, calibration_, calibration_.width, calibration_.height,
-                                                    max_batch_, config_.line);
+  if (ctx_)
+    line_ = std::make_unique<LineExtractor>(*ctx_, calibration_, calibration_.width,
+                                            calibration_.height, max_batch_, config_.line);
 }
 
 FeatureExtractor::~FeatureExtractor() = default;
@@ -113,10 +116,11 @@ FeatureExtractor::GpuPlans& FeatureExtractor::plans_for(int images) {
   return *p;
 }
 
-ImageFeatures FeatureExtractor::run(std::span<const uint8_t> pixels, int images, std::span<const std::string> names,
-                                    Profiler* profiler) {
+ImageFeatures FeatureExtractor::run(std::span<const uint8_t> pixels, int images,
+                                    std::span<const std::string> names, Profiler* profiler) {
   const int W = calibration_.width, H = calibration_.height;
-  if (images < 1 || images > max_batch_) throw std::invalid_argument("striper: batch of " + std::to_string(images) + " images");
+  if (images < 1 || images > max_batch_)
+    throw std::invalid_argument("striper: batch of " + std::to_string(images) + " images");
   if (pixels.size() != size_t(W) * H * images || names.size() != size_t(images))
     throw std::invalid_argument("striper: pixels or names do not match the batch");
   // 1. the line, per column
@@ -140,7 +144,8 @@ ImageFeatures FeatureExtractor::run(std::span<const uint8_t> pixels, int images,
       auto prof = resample_profile(li, config_, names[i]);
       f.profile.insert(f.profile.end(), prof.begin(), prof.end());
       int top = band_top(li, H, band);
-      std::copy_n(pixels.data() + (size_t(i) * H + top) * W, size_t(band) * W, bands.data() + size_t(i) * band * W);
+      std::copy_n(pixels.data() + (size_t(i) * H + top) * W, size_t(band) * W,
+                  bands.data() + size_t(i) * band * W);
     }
   }
   auto levels = texture::quantize_u8(bands, size_t(images), band, W, config_.glcm_levels);
@@ -154,7 +159,8 @@ ImageFeatures FeatureExtractor::run(std::span<const uint8_t> pixels, int images,
   } else {
     {
       Profiler::CpuScope s(profiler, "spectrum (cpu)");
-      auto spec = spectral::spectrum_cpu(f.profile, config_.profile_length, spectrum_options(config_));
+      auto spec =
+          spectral::spectrum_cpu(f.profile, config_.profile_length, spectrum_options(config_));
       f.spectrum.assign(spec.begin(), spec.end());
     }
     Profiler::CpuScope s(profiler, "glcm (cpu)");
@@ -165,7 +171,8 @@ ImageFeatures FeatureExtractor::run(std::span<const uint8_t> pixels, int images,
   f.texture.resize(size_t(images) * kTextureFeatures);
   for (int i = 0; i < images; ++i)
     for (int k = 0; k < kTextureFeatures; ++k)
-      f.texture[size_t(i) * kTextureFeatures + k] = all_texture[size_t(i) * texture::kFeatureCount + kTextureColumns[k]];
+      f.texture[size_t(i) * kTextureFeatures + k] =
+          all_texture[size_t(i) * texture::kFeatureCount + kTextureColumns[k]];
   return f;
 }
 

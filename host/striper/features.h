@@ -64,7 +64,8 @@ int band_top(std::span<const LinePoint> line, int height, int band_rows);
 // plans are made once per batch size and reused.
 class FeatureExtractor {
  public:
-  FeatureExtractor(Context* ctx, const Calibration& calibration, FeatureConfig config = {}, int max_batch = 64);
+  FeatureExtractor(Context* ctx, const Calibration& calibration, FeatureConfig config = {},
+                   int max_batch = 64);
   ~FeatureExtractor();
   // pixels: images x height x width (the calibration's size); names: one per image (errors).
   ImageFeatures run(std::span<const uint8_t> pixels, int images, std::span<const std::string> names,

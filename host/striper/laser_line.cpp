@@ -10,11 +10,14 @@ namespace {
 
 void check_sizes(size_t pixels, int width, int height, int images, size_t out) {
   if (width < 1 || height < 1 || images < 0)
-    throw std::invalid_argument("laser line: bad image size " + std::to_string(width) + " x " + std::to_string(height));
+    throw std::invalid_argument("laser line: bad image size " + std::to_string(width) + " x " +
+                                std::to_string(height));
   if (pixels != size_t(width) * height * images)
-    throw std::invalid_argument("laser line: " + std::to_string(pixels) + " pixels for " + std::to_string(images) +
-                                " images of " + std::to_string(width) + " x " + std::to_string(height));
-  if (out != size_t(width) * images) throw std::invalid_argument("laser line: output holds the wrong number of points");
+    throw std::invalid_argument("laser line: " + std::to_string(pixels) + " pixels for " +
+                                std::to_string(images) + " images of " + std::to_string(width) +
+                                " x " + std::to_string(height));
+  if (out != size_t(width) * images)
+    throw std::invalid_argument("laser line: output holds the wrong number of points");
 }
 
 std::array<float, 12> homography_floats(const Calibration& c) {
@@ -25,8 +28,8 @@ std::array<float, 12> homography_floats(const Calibration& c) {
 
 }  // namespace
 
-void extract_line_cpu(const Calibration& calibration, std::span<const uint8_t> pixels, int width, int height,
-                      int images, const LineParams& params, std::span<LinePoint> out) {
+void extract_line_cpu(const Calibration& calibration, std::span<const uint8_t> pixels, int width,
+                      int height, int images, const LineParams& params, std::span<LinePoint> out) {
   check_sizes(pixels.size(), width, height, images, out.size());
   const auto h = homography_floats(calibration);
   const uint32_t H = uint32_t(height), W = uint32_t(width);
@@ -71,8 +74,8 @@ void extract_line_cpu(const Calibration& calibration, std::span<const uint8_t> p
   }
 }
 
-LineExtractor::LineExtractor(Context& ctx, const Calibration& calibration, int width, int height, int max_images,
-                             LineParams params)
+LineExtractor::LineExtractor(Context& ctx, const Calibration& calibration, int width, int height,
+                             int max_images, LineParams params)
     : ctx_(ctx),
       calibration_(calibration),
       width_(width),
@@ -84,14 +87,21 @@ LineExtractor::LineExtractor(Context& ctx, const Calibration& calibration, int w
       points_(ctx, size_t(width) * max_images_),
       list_(ctx) {}
 
-void LineExtractor::run(std::span<const uint8_t> pixels, int images, std::span<LinePoint> out, Profiler* profiler) {
+void LineExtractor::run(std::span<const uint8_t> pixels, int images, std::span<LinePoint> out,
+                        Profiler* profiler) {
   check_sizes(pixels.size(), width_, height_, images, out.size());
-  if (images > max_images_) throw std::invalid_argument("laser line: more images than the extractor was made for");
+  if (images > max_images_)
+    throw std::invalid_argument("laser line: more images than the extractor was made for");
   if (images == 0) return;
   pixels_.write_bytes(pixels.data(), pixels.size());
   if (recorded_images_ != images) {  // record once per batch size, resubmit afterwards
-    LineExtractPush push{uint32_t(width_), uint32_t(height_), uint32_t(images), params_.half_window,
-                         params_.min_contrast, {0, 0, 0}, {}};
+    LineExtractPush push{uint32_t(width_),
+                         uint32_t(height_),
+                         uint32_t(images),
+                         params_.half_window,
+                         params_.min_contrast,
+                         {0, 0, 0},
+                         {}};
     auto h = homography_floats(calibration_);
     std::copy(h.begin(), h.end(), push.h);
     list_.begin();

@@ -38,15 +38,16 @@ static_assert(sizeof(LineExtractPush) == 80);
 
 // `pixels`: `images` grey images of width x height, row-major, one after the other.
 // `out`: images * width points.
-void extract_line_cpu(const Calibration& calibration, std::span<const uint8_t> pixels, int width, int height,
-                      int images, const LineParams& params, std::span<LinePoint> out);
+void extract_line_cpu(const Calibration& calibration, std::span<const uint8_t> pixels, int width,
+                      int height, int images, const LineParams& params, std::span<LinePoint> out);
 
 // The Vulkan pass, with its buffers allocated once for up to `max_images` images per call.
 class LineExtractor {
  public:
-  LineExtractor(Context& ctx, const Calibration& calibration, int width, int height, int max_images = 1,
-                LineParams params = {});
-  void run(std::span<const uint8_t> pixels, int images, std::span<LinePoint> out, Profiler* profiler = nullptr);
+  LineExtractor(Context& ctx, const Calibration& calibration, int width, int height,
+                int max_images = 1, LineParams params = {});
+  void run(std::span<const uint8_t> pixels, int images, std::span<LinePoint> out,
+           Profiler* profiler = nullptr);
 
  private:
   Context& ctx_;

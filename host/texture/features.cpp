@@ -8,13 +8,27 @@
 namespace vkt::texture {
 
 const std::vector<std::string>& feature_names() {
-  static const std::vector<std::string> names = {
-      "autocorrelation", "contrast",        "correlation",     "cluster_prominence",
-      "cluster_shade",   "dissimilarity",   "energy",          "entropy",
-      "homogeneity",     "max_probability", "sum_of_squares",  "sum_average",
-      "sum_variance",    "sum_entropy",     "difference_variance", "difference_entropy",
-      "imc1",            "imc2",            "idn",             "idmn",
-      "ASM"};
+  static const std::vector<std::string> names = {"autocorrelation",
+                                                 "contrast",
+                                                 "correlation",
+                                                 "cluster_prominence",
+                                                 "cluster_shade",
+                                                 "dissimilarity",
+                                                 "energy",
+                                                 "entropy",
+                                                 "homogeneity",
+                                                 "max_probability",
+                                                 "sum_of_squares",
+                                                 "sum_average",
+                                                 "sum_variance",
+                                                 "sum_entropy",
+                                                 "difference_variance",
+                                                 "difference_entropy",
+                                                 "imc1",
+                                                 "imc2",
+                                                 "idn",
+                                                 "idmn",
+                                                 "ASM"};
   return names;
 }
 
@@ -39,7 +53,8 @@ std::vector<int> parse_features(const std::string& list) {
     if (end == std::string::npos) end = list.size();
     std::string name = canonical(list.substr(start, end - start));
     const auto& names = feature_names();
-    auto it = std::find_if(names.begin(), names.end(), [&](const std::string& n) { return canonical(n) == name; });
+    auto it = std::find_if(names.begin(), names.end(),
+                           [&](const std::string& n) { return canonical(n) == name; });
     if (it == names.end()) {
       throw std::invalid_argument("unknown feature '" + list.substr(start, end - start) +
                                   "' (vkterrain features glcm --list names them)");
@@ -111,7 +126,8 @@ void features_of(const double* p, int L, const Conventions& c, double* f) {
       dissim += std::abs(d) * v;
       asm_ += v * v;
       hxy -= xlogx(v, inv_ln);
-      homog += v / (1.0 + (c.homogeneity == Conventions::Homogeneity::Squared ? d * d : std::abs(d)));
+      homog +=
+          v / (1.0 + (c.homogeneity == Conventions::Homogeneity::Squared ? d * d : std::abs(d)));
       maxp = std::max(maxp, v);
       sos += (a - mux) * (a - mux) * v;
       idn += v / (1.0 + std::abs(d) / L);
@@ -131,12 +147,14 @@ void features_of(const double* p, int L, const Conventions& c, double* f) {
   }
   double centre = c.sum_variance == Conventions::SumVariance::AboutSumAverage ? sum_avg : sum_ent;
   double sum_var = 0, diff_var = 0;
-  for (int k = 0; k < 2 * L - 1; ++k) sum_var += (k + 2 * g0 - centre) * (k + 2 * g0 - centre) * psum[k];
+  for (int k = 0; k < 2 * L - 1; ++k)
+    sum_var += (k + 2 * g0 - centre) * (k + 2 * g0 - centre) * psum[k];
   for (int k = 0; k < L; ++k) diff_var += (k - diff_mean) * (k - diff_mean) * pdiff[k];
 
   // A marginal with a single non-zero level has exactly zero spread.
   bool constant = nonzero_x <= 1 || nonzero_y <= 1;
-  double denom = c.correlation == Conventions::Correlation::StdDev ? std::sqrt(varx * vary) : varx * vary;
+  double denom =
+      c.correlation == Conventions::Correlation::StdDev ? std::sqrt(varx * vary) : varx * vary;
   double hmax = std::max(hx, hy);
 
   f[kAutocorrelation] = autoc;
@@ -164,14 +182,17 @@ void features_of(const double* p, int L, const Conventions& c, double* f) {
 
 }  // namespace
 
-std::vector<double> features_cpu(std::span<const double> matrices, int levels, const Conventions& c) {
+std::vector<double> features_cpu(std::span<const double> matrices, int levels,
+                                 const Conventions& c) {
   if (levels < 2 || levels > 256) throw std::invalid_argument("levels must be in [2, 256]");
   if (!(c.log_base > 1.0)) throw std::invalid_argument("log base must be > 1");
   size_t LL = size_t(levels) * levels;
-  if (matrices.size() % LL != 0) throw std::invalid_argument("matrix data is not a multiple of L x L");
+  if (matrices.size() % LL != 0)
+    throw std::invalid_argument("matrix data is not a multiple of L x L");
   size_t m = matrices.size() / LL;
   std::vector<double> out(m * kFeatureCount);
-  for (size_t k = 0; k < m; ++k) features_of(matrices.data() + k * LL, levels, c, out.data() + k * kFeatureCount);
+  for (size_t k = 0; k < m; ++k)
+    features_of(matrices.data() + k * LL, levels, c, out.data() + k * kFeatureCount);
   return out;
 }
 

@@ -16,8 +16,8 @@
 //  dissimilarity        sum |i-j| p                                Soh 1999; skimage
 //  energy               sum p^2 (= ASM)  | root: sqrt(ASM)         002 Eq. 7, MATLAB | skimage
 //  entropy              -sum p log p                               Haralick f9
-//  homogeneity          sum p / (1+|i-j|) | squared: 1/(1+(i-j)^2) 002 Eq. 8, MATLAB | skimage, Haralick f5
-//  max_probability      max p                                      Soh 1999
+//  homogeneity          sum p / (1+|i-j|) | squared: 1/(1+(i-j)^2) 002 Eq. 8, MATLAB | skimage,
+//  Haralick f5 max_probability      max p                                      Soh 1999
 //  sum_of_squares       sum (i-mux)^2 p                            Haralick f4 (mu read as mux)
 //  sum_average          sum k p_{x+y}(k)                           Haralick f6
 //  sum_variance         sum (k - sum_average)^2 p_{x+y}(k)         Haralick f7 (**)
@@ -48,9 +48,27 @@
 namespace vkt::texture {
 
 enum Feature : int {
-  kAutocorrelation, kContrast, kCorrelation, kClusterProminence, kClusterShade, kDissimilarity,
-  kEnergy, kEntropy, kHomogeneity, kMaxProbability, kSumOfSquares, kSumAverage, kSumVariance,
-  kSumEntropy, kDifferenceVariance, kDifferenceEntropy, kImc1, kImc2, kIdn, kIdmn, kAsm,
+  kAutocorrelation,
+  kContrast,
+  kCorrelation,
+  kClusterProminence,
+  kClusterShade,
+  kDissimilarity,
+  kEnergy,
+  kEntropy,
+  kHomogeneity,
+  kMaxProbability,
+  kSumOfSquares,
+  kSumAverage,
+  kSumVariance,
+  kSumEntropy,
+  kDifferenceVariance,
+  kDifferenceEntropy,
+  kImc1,
+  kImc2,
+  kIdn,
+  kIdmn,
+  kAsm,
   kFeatureCount
 };
 constexpr int kPaperFeatureCount = 20;  // the twenty of seed 001; "all" selects these
@@ -64,8 +82,11 @@ struct Conventions {
   enum class Homogeneity { Absolute, Squared } homogeneity = Homogeneity::Absolute;
   enum class Energy { Asm, Root } energy = Energy::Asm;
   enum class Correlation { StdDev, Variance } correlation = Correlation::StdDev;
-  enum class SumVariance { AboutSumAverage, AboutSumEntropy } sum_variance = SumVariance::AboutSumAverage;
-  int first_level = 1;               // grey levels counted from 1 (Haralick, MATLAB) or 0 (skimage)
+  enum class SumVariance {
+    AboutSumAverage,
+    AboutSumEntropy
+  } sum_variance = SumVariance::AboutSumAverage;
+  int first_level = 1;  // grey levels counted from 1 (Haralick, MATLAB) or 0 (skimage)
   double log_base = 2.718281828459045;  // e (Haralick's exp in f13, skimage's entropy) or 2
   double constant_correlation = 1.0;    // correlation when sx or sy is 0
 };
@@ -74,7 +95,8 @@ Conventions skimage_conventions();  // graycoprops: squared homogeneity, sqrt en
 Conventions conventions_named(const std::string& name);  // "paper" | "skimage"
 
 // Features of `matrices` normalised L x L matrices: [matrix][kFeatureCount].
-std::vector<double> features_cpu(std::span<const double> matrices, int levels, const Conventions& c);
+std::vector<double> features_cpu(std::span<const double> matrices, int levels,
+                                 const Conventions& c);
 
 // Picks columns `which` out of [rows][kFeatureCount].
 template <class T>
@@ -82,7 +104,8 @@ std::vector<float> select_features(std::span<const T> all, std::span<const int> 
   size_t rows = all.size() / kFeatureCount;
   std::vector<float> out(rows * which.size());
   for (size_t r = 0; r < rows; ++r)
-    for (size_t f = 0; f < which.size(); ++f) out[r * which.size() + f] = float(all[r * kFeatureCount + which[f]]);
+    for (size_t f = 0; f < which.size(); ++f)
+      out[r * which.size() + f] = float(all[r * kFeatureCount + which[f]]);
   return out;
 }
 

@@ -42,7 +42,8 @@ LevelBatch quantize_real(std::span<const F> values, size_t count, int height, in
 
 }  // namespace
 
-std::vector<Offset> offsets_from(std::span<const int> distances, std::span<const double> angles_deg) {
+std::vector<Offset> offsets_from(std::span<const int> distances,
+                                 std::span<const double> angles_deg) {
   std::vector<Offset> out;
   for (int d : distances) {
     if (d < 1) throw std::invalid_argument("distance must be >= 1, got " + std::to_string(d));
@@ -56,11 +57,13 @@ std::vector<Offset> offsets_from(std::span<const int> distances, std::span<const
   return out;
 }
 
-LevelBatch quantize_u8(std::span<const uint8_t> values, size_t count, int height, int width, int levels) {
+LevelBatch quantize_u8(std::span<const uint8_t> values, size_t count, int height, int width,
+                       int levels) {
   check_levels(levels);
   check_shape(values.size(), count, height, width);
   LevelBatch b{count, height, width, levels, std::vector<uint8_t>(values.size())};
-  for (size_t k = 0; k < values.size(); ++k) b.pixels[k] = uint8_t((unsigned(values[k]) * levels) >> 8);
+  for (size_t k = 0; k < values.size(); ++k)
+    b.pixels[k] = uint8_t((unsigned(values[k]) * levels) >> 8);
   return b;
 }
 
@@ -108,11 +111,12 @@ void validate(const LevelBatch& batch, const GlcmOptions& options) {
   check_shape(batch.pixels.size(), batch.count, batch.height, batch.width);
   if (options.offsets.empty()) throw std::invalid_argument("no offset given");
   for (Offset o : options.offsets) {
-    if (o.dx == 0 && o.dy == 0) throw std::invalid_argument("offset (0, 0) pairs a pixel with itself");
+    if (o.dx == 0 && o.dy == 0)
+      throw std::invalid_argument("offset (0, 0) pairs a pixel with itself");
     if (pair_count(o, batch.height, batch.width) == 0) {
       throw std::invalid_argument("offset (" + std::to_string(o.dx) + ", " + std::to_string(o.dy) +
-                                  ") leaves no pixel pair in a " + std::to_string(batch.height) + "x" +
-                                  std::to_string(batch.width) + " image");
+                                  ") leaves no pixel pair in a " + std::to_string(batch.height) +
+                                  "x" + std::to_string(batch.width) + " image");
     }
   }
   for (uint8_t v : batch.pixels) {

@@ -37,7 +37,8 @@ struct Offset {
 
 // skimage's offsets for every (distance, angle in degrees), distance-major. Throws on a
 // distance < 1 or a non-finite angle.
-std::vector<Offset> offsets_from(std::span<const int> distances, std::span<const double> angles_deg);
+std::vector<Offset> offsets_from(std::span<const int> distances,
+                                 std::span<const double> angles_deg);
 
 // A batch of equally sized images of grey levels in [0, levels), row-major, image-major.
 struct LevelBatch {
@@ -47,7 +48,8 @@ struct LevelBatch {
   std::vector<uint8_t> pixels;  // count * height * width
 };
 
-LevelBatch quantize_u8(std::span<const uint8_t> values, size_t count, int height, int width, int levels);
+LevelBatch quantize_u8(std::span<const uint8_t> values, size_t count, int height, int width,
+                       int levels);
 // `what` names the input in error messages ("in.npy").
 LevelBatch quantize_float(std::span<const float> values, size_t count, int height, int width,
                           int levels, const std::string& what = "input");

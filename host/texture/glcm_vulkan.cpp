@@ -44,8 +44,8 @@ uint32_t rows_bands(int height, int width) {
 // and sum) for big images at many levels; other devices: one atomic per pixel and offset.
 // (Measured on lavapipe, perf/RESULTS.md: at 32 levels private needs half the CPU time of rows;
 // at 256 levels on 640 x 480, where private clears and sums 4 MiB of band histograms, rows wins.)
-CountMethod resolve(CountMethod m, const Context& ctx, size_t count, size_t offsets, int height, int width,
-                    int levels) {
+CountMethod resolve(CountMethod m, const Context& ctx, size_t count, size_t offsets, int height,
+                    int width, int levels) {
   if (m != CountMethod::Auto) return m;
   if (ctx.info().type != "cpu") return CountMethod::Atomic;
   bool one_band = serial_bands(height, width) == 1 && count * offsets >= 16;
@@ -86,8 +86,8 @@ std::vector<float> offset_scales(const GlcmOptions& o, int height, int width) {
 }  // namespace
 
 GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels,
-                       const GlcmOptions& options, const Conventions& conventions, size_t chunk_bytes,
-                       CountMethod method)
+                       const GlcmOptions& options, const Conventions& conventions,
+                       size_t chunk_bytes, CountMethod method)
     : ctx_(ctx),
       count_(count),
       height_(height),
@@ -100,16 +100,18 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
       matrices_(count * (options.average ? 1 : options.offsets.size())),
       private_counts_(method_ == CountMethod::Private),
       size_bands_(private_counts_ ? serial_bands(height, width) : 1u),
-      chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average, chunk_bytes,
-                              size_bands_)),
+      chunk_images_(chunk_for(ctx, count, options.offsets.size(), levels, options.average,
+                              chunk_bytes, size_bands_)),
       // Also enough (offset, band, image) invocations for two workgroups of 8 (two CPU threads).
-      bands_(private_counts_ ? std::max(size_bands_, uint32_t((16 + chunk_images_ * options.offsets.size() - 1) /
-                                                              (chunk_images_ * options.offsets.size())))
+      bands_(private_counts_ ? std::max(size_bands_,
+                                        uint32_t((16 + chunk_images_ * options.offsets.size() - 1) /
+                                                 (chunk_images_ * options.offsets.size())))
                              : size_bands_),
       count_kernel_(ctx, "glcm_count", {16, 16, 1}),
       normalize_kernel_(ctx, "glcm_normalize", {256, 1, 1}),
       features_kernel_(ctx, "glcm_features", {feature_group(levels), 1, 1}),
-      levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4 + 2),  // glcm_count_rows reads a word ahead
+      levels_buf_(ctx, (count * size_t(height) * size_t(width) + 3) / 4 +
+                           2),  // glcm_count_rows reads a word ahead
       offsets_buf_(ctx, std::span<const int32_t>(flat_offsets(options.offsets))),
       scale_buf_(ctx, std::span<const float>(offset_scales(options, height, width))),
       counts_buf_(ctx, chunk_images_ * options.offsets.size() * size_t(levels) * size_t(levels)),
@@ -120,17 +122,21 @@ GlcmVulkan::GlcmVulkan(Context& ctx, size_t count, int height, int width, int le
   // lavapipe silently stops a shader after 65,535 (host/texture/README.md).
   size_t per_matrix = options.average ? options.offsets.size() : 1;
   if (3 * size_t(levels) * per_matrix + 64 > kMaxLoopIterations) {
-    throw std::invalid_argument("glcm: " + std::to_string(per_matrix) + " offsets averaged at " +
-                                std::to_string(levels) + " levels exceed the feature pass's loop budget (" +
-                                std::to_string(kMaxLoopIterations / (3 * size_t(levels))) + " offsets at most)");
+    throw std::invalid_argument(
+        "glcm: " + std::to_string(per_matrix) + " offsets averaged at " + std::to_string(levels) +
+        " levels exceed the feature pass's loop budget (" +
+        std::to_string(kMaxLoopIterations / (3 * size_t(levels))) + " offsets at most)");
   }
   if (method_ == CountMethod::Rows) {
-    rows_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_rows", std::array<uint32_t, 3>{kRowsGroup, 1, 1});
+    rows_kernel_ =
+        std::make_unique<Kernel>(ctx, "glcm_count_rows", std::array<uint32_t, 3>{kRowsGroup, 1, 1});
   }
   if (private_counts_) {
-    private_kernel_ = std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{8, 1, 1});
+    private_kernel_ =
+        std::make_unique<Kernel>(ctx, "glcm_count_private", std::array<uint32_t, 3>{8, 1, 1});
     if (bands_ > 1) {
-      reduce_kernel_ = std::make_unique<Kernel>(ctx, "glcm_reduce_bands", std::array<uint32_t, 3>{256, 1, 1});
+      reduce_kernel_ =
+          std::make_unique<Kernel>(ctx, "glcm_reduce_bands", std::array<uint32_t, 3>{256, 1, 1});
       bands_buf_ = std::make_unique<Buffer<uint32_t>>(ctx, counts_buf_.size() * bands_);
     }
   }
@@ -147,34 +153,38 @@ void GlcmVulkan::poison_outputs() {
 void GlcmVulkan::ensure_matrices() {
   if (matrices_buf_) return;
   size_t per_image = options_.average ? 1 : options_.offsets.size();
-  matrices_buf_ = std::make_unique<Buffer<float>>(ctx_, chunk_images_ * per_image * size_t(levels_) * size_t(levels_));
+  matrices_buf_ = std::make_unique<Buffer<float>>(
+      ctx_, chunk_images_ * per_image * size_t(levels_) * size_t(levels_));
 }
 
-void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images, bool with_matrices) {
+void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t images,
+                              bool with_matrices) {
   const uint32_t A = uint32_t(options_.offsets.size()), L = uint32_t(levels_);
   const uint32_t out = uint32_t(images * (options_.average ? 1 : A));
   list.begin_region("glcm_count");
   if (method_ == CountMethod::Rows) {
     list.fill(counts_buf_, 0u);
     list.dispatch(*rows_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
-                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L,
-                                   A, row_bands_},
+                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images),
+                                   uint32_t(first_image), L, A, row_bands_},
                   {row_bands_, A, uint32_t(images)});
   } else if (!private_counts_) {
     list.fill(counts_buf_, 0u);
     list.dispatch(count_kernel_, {&levels_buf_, &offsets_buf_, &counts_buf_},
-                  CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image), L, A},
+                  CountPush{uint32_t(width_), uint32_t(height_), uint32_t(images),
+                            uint32_t(first_image), L, A},
                   {uint32_t(width_), uint32_t(height_), uint32_t(images)});
   } else {
     Buffer<uint32_t>& target = bands_ > 1 ? *bands_buf_ : counts_buf_;
     list.fill(target, 0u);
     list.dispatch(*private_kernel_, {&levels_buf_, &offsets_buf_, &target},
-                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images), uint32_t(first_image),
-                                   L, A, bands_},
+                  CountPrivatePush{uint32_t(width_), uint32_t(height_), uint32_t(images),
+                                   uint32_t(first_image), L, A, bands_},
                   {uint32_t(images) * A * bands_});
     if (bands_ > 1) {
       uint32_t per_image = A * L * L;
-      list.dispatch(*reduce_kernel_, {bands_buf_.get(), &counts_buf_}, ReduceBandsPush{per_image, bands_, uint32_t(images)},
+      list.dispatch(*reduce_kernel_, {bands_buf_.get(), &counts_buf_},
+                    ReduceBandsPush{per_image, bands_, uint32_t(images)},
                     {per_image, uint32_t(images)});
     }
   }
@@ -185,7 +195,8 @@ void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t imag
   push.average = options_.average;
   push.first_matrix = uint32_t(first_image * (options_.average ? 1 : A));
   list.begin_region("glcm_features");
-  list.dispatch_groups(features_kernel_, {&counts_buf_, &scale_buf_, &features_buf_}, push, {out, 1, 1});
+  list.dispatch_groups(features_kernel_, {&counts_buf_, &scale_buf_, &features_buf_}, push,
+                       {out, 1, 1});
   list.end_region();
   if (with_matrices) {  // reads the counts only, so it may overlap the features pass
     list.concurrent();
@@ -196,9 +207,12 @@ void GlcmVulkan::record_chunk(CommandList& list, size_t first_image, size_t imag
   }
 }
 
-std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, std::vector<float>* matrices) {
-  if (batch.count != count_ || batch.height != height_ || batch.width != width_ || batch.levels != levels_) {
-    throw std::invalid_argument("glcm: batch shape differs from the one the pipeline was built for");
+std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler,
+                                   std::vector<float>* matrices) {
+  if (batch.count != count_ || batch.height != height_ || batch.width != width_ ||
+      batch.levels != levels_) {
+    throw std::invalid_argument(
+        "glcm: batch shape differs from the one the pipeline was built for");
   }
   validate(batch, options_);
   {
@@ -225,18 +239,20 @@ std::vector<float> GlcmVulkan::run(const LevelBatch& batch, Profiler* profiler, 
       record_chunk(list_, first, images, true);
       list_.end();
       list_.run(profiler);
-      matrices_buf_->download(std::span<float>(matrices->data() + first * per_image * LL, images * per_image * LL));
+      matrices_buf_->download(
+          std::span<float>(matrices->data() + first * per_image * LL, images * per_image * LL));
     }
   }
   Profiler::CpuScope s(profiler, "glcm_download");
   return features_buf_.download();
 }
 
-std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch, const GlcmOptions& options,
-                                        const Conventions& conventions, Profiler* profiler,
-                                        std::vector<float>* matrices) {
+std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch,
+                                        const GlcmOptions& options, const Conventions& conventions,
+                                        Profiler* profiler, std::vector<float>* matrices) {
   validate(batch, options);
-  GlcmVulkan pipeline(ctx, batch.count, batch.height, batch.width, batch.levels, options, conventions);
+  GlcmVulkan pipeline(ctx, batch.count, batch.height, batch.width, batch.levels, options,
+                      conventions);
   return pipeline.run(batch, profiler, matrices);
 }
 

@@ -56,7 +56,7 @@ static_assert(sizeof(FeaturesPush) == 48);
 // iterations in all (gallivm's loop limiter), so the CPU passes split images into row bands
 // whose rows + rows x ceil(width / 4) stay under kMaxLoopIterations.
 enum class CountMethod { Auto, Atomic, Private, Rows };
-constexpr size_t kMaxLoopIterations = 60000;   // below lavapipe's 65,535, with a margin
+constexpr size_t kMaxLoopIterations = 60000;  // below lavapipe's 65,535, with a margin
 
 // Buffers and kernels for one batch shape (count x height x width at `levels`); run() may be
 // called again and again with new pixels of that shape without allocating.
@@ -64,12 +64,13 @@ class GlcmVulkan {
  public:
   static constexpr size_t kChunkBytes = size_t(64) << 20;
 
-  GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels, const GlcmOptions& options,
-             const Conventions& conventions, size_t chunk_bytes = kChunkBytes,
-             CountMethod method = CountMethod::Auto);
+  GlcmVulkan(Context& ctx, size_t count, int height, int width, int levels,
+             const GlcmOptions& options, const Conventions& conventions,
+             size_t chunk_bytes = kChunkBytes, CountMethod method = CountMethod::Auto);
   ~GlcmVulkan();
 
-  // Fills the (allocated) matrices and features buffers with NaN bytes (tests: an unwritten element fails).
+  // Fills the (allocated) matrices and features buffers with NaN bytes (tests: an unwritten element
+  // fails).
   void poison_outputs();
 
   // Features [matrix][kFeatureCount]. With `matrices`, also the normalised GLCMs [matrix][L][L]
@@ -112,8 +113,9 @@ class GlcmVulkan {
 };
 
 // One-shot convenience: validate, build the pipeline, run once.
-std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch, const GlcmOptions& options,
-                                        const Conventions& conventions, Profiler* profiler = nullptr,
+std::vector<float> glcm_features_vulkan(Context& ctx, const LevelBatch& batch,
+                                        const GlcmOptions& options, const Conventions& conventions,
+                                        Profiler* profiler = nullptr,
                                         std::vector<float>* matrices = nullptr);
 
 }  // namespace vkt::texture

@@ -23,7 +23,8 @@ Files write_data(const std::string& name) {
   f.dir = test::temp_dir(name);
   auto train = blobs(300, 6, {-3, 8, 1000}, 0.3, 50), valid = blobs(100, 6, {-3, 8, 1000}, 0.3, 51),
        test_set = blobs(120, 6, {-3, 8, 1000}, 0.3, 52);
-  auto put = [&](const test_data::Labelled& d, const std::string& stem, std::string* xp, std::string* yp) {
+  auto put = [&](const test_data::Labelled& d, const std::string& stem, std::string* xp,
+                 std::string* yp) {
     *xp = f.dir + "/" + stem + "_x.npy";
     *yp = f.dir + "/" + stem + "_y.npy";
     io::write_npy<float>(*xp, d.x, {d.rows(), d.dims});
@@ -44,16 +45,18 @@ class ClassifierCliTest : public test::VulkanTest {};
 
 TEST_F(ClassifierCliTest, PnnFitPredictRoundTrip) {
   Files f = write_data("cli_pnn");
-  auto fit = json_of(test::run_vkterrain("classifier fit --kind pnn --train " + f.x + " --labels " + f.y +
-                                         " --groups 4,2 --validation " + f.xv + " --validation-labels " +
-                                         f.yv + " --pca-var 0.9 --out " + f.dir + "/model --json"));
+  auto fit =
+      json_of(test::run_vkterrain("classifier fit --kind pnn --train " + f.x + " --labels " + f.y +
+                                  " --groups 4,2 --validation " + f.xv + " --validation-labels " +
+                                  f.yv + " --pca-var 0.9 --out " + f.dir + "/model --json"));
   EXPECT_EQ(fit["classes"], (std::vector<int32_t>{-3, 8, 1000}));
   EXPECT_EQ(fit["sigma"].size(), 2u);
   EXPECT_TRUE(fit["report"].contains("explained_variance_ratio"));
   for (std::string backend : {"vulkan", "cpu"}) {
-    auto pred = json_of(test::run_vkterrain("classifier predict --model " + f.dir + "/model --input " + f.xt +
-                                            " --out " + f.dir + "/p_" + backend + ".npy --labels-out " + f.dir +
-                                            "/y_" + backend + ".npy --truth " + f.yt + " --json --backend " + backend));
+    auto pred = json_of(test::run_vkterrain(
+        "classifier predict --model " + f.dir + "/model --input " + f.xt + " --out " + f.dir +
+        "/p_" + backend + ".npy --labels-out " + f.dir + "/y_" + backend + ".npy --truth " + f.yt +
+        " --json --backend " + backend));
     EXPECT_GT(pred["accuracy"].get<double>(), 0.9);
     EXPECT_EQ(pred["backend"], backend);
   }
@@ -69,15 +72,17 @@ TEST_F(ClassifierCliTest, PnnFitPredictRoundTrip) {
 
 TEST_F(ClassifierCliTest, SvmFitPredictMatchesLibsvmModelFile) {
   Files f = write_data("cli_svm");
-  auto fit = json_of(test::run_vkterrain("classifier fit --kind svm --train " + f.x + " --labels " + f.y +
-                                         " --normalise zscore --C 2 --out " + f.dir + "/model --json"));
+  auto fit =
+      json_of(test::run_vkterrain("classifier fit --kind svm --train " + f.x + " --labels " + f.y +
+                                  " --normalise zscore --C 2 --out " + f.dir + "/model --json"));
   EXPECT_GT(fit["report"]["support_vectors"].get<int>(), 0);
   std::ifstream libsvm_file(f.dir + "/model/svm.model");
   std::string first;
   std::getline(libsvm_file, first);
   EXPECT_EQ(first, "svm_type c_svc");
-  auto pred = json_of(test::run_vkterrain("classifier predict --model " + f.dir + "/model --input " + f.xt +
-                                          " --out " + f.dir + "/p.npy --truth " + f.yt + " --json"));
+  auto pred =
+      json_of(test::run_vkterrain("classifier predict --model " + f.dir + "/model --input " + f.xt +
+                                  " --out " + f.dir + "/p.npy --truth " + f.yt + " --json"));
   EXPECT_GT(pred["accuracy"].get<double>(), 0.9);
   // The same model through libsvm itself (CPU) gives the same probabilities.
   ClassifierModel m = load_classifier(f.dir + "/model");
@@ -86,7 +91,8 @@ TEST_F(ClassifierCliTest, SvmFitPredictMatchesLibsvmModelFile) {
   auto got = io::read_npy_as<float>(f.dir + "/p.npy", nullptr);
   for (size_t i = 0; i < 120; ++i)
     for (uint32_t c = 0; c < 3; ++c) {
-      size_t col = std::lower_bound(m.labels.begin(), m.labels.end(), m.svm->labels()[c]) - m.labels.begin();
+      size_t col =
+          std::lower_bound(m.labels.begin(), m.labels.end(), m.svm->labels()[c]) - m.labels.begin();
       ASSERT_NEAR(got[i * 3 + col], ref.probabilities[i * 3 + c], 1e-4);
     }
 }
@@ -100,14 +106,15 @@ TEST_F(ClassifierCliTest, UpdateRuleJsonAndPlot) {
   pred[10] = 0;
   io::write_npy<int32_t>(dir + "/t.npy", truth, {24});
   io::write_npy<int32_t>(dir + "/p.npy", pred, {24});
-  auto one = json_of(test::run_vkterrain("update-rule --predicted " + dir + "/p.npy --truth " + dir +
-                                         "/t.npy --n 3 --eta 1.0 --json"));
+  auto one = json_of(test::run_vkterrain("update-rule --predicted " + dir + "/p.npy --truth " +
+                                         dir + "/t.npy --n 3 --eta 1.0 --json"));
   EXPECT_EQ(one["n"], 3);
   EXPECT_DOUBLE_EQ(one["robustness"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(one["sensitivity"].get<double>(), 3.5);
   EXPECT_EQ(one["max_delay"], 5);
-  auto all = json_of(test::run_vkterrain("update-rule --predicted " + dir + "/p.npy --truth " + dir +
-                                         "/t.npy --pareto --json --plot " + dir + "/plane.svg"));
+  auto all =
+      json_of(test::run_vkterrain("update-rule --predicted " + dir + "/p.npy --truth " + dir +
+                                  "/t.npy --pareto --json --plot " + dir + "/plane.svg"));
   EXPECT_EQ(all["n"], 2);
   EXPECT_DOUBLE_EQ(all["eta"].get<double>(), 0.5);
   EXPECT_FALSE(all["pareto"].empty());
@@ -143,34 +150,52 @@ TEST_F(ClassifierCliTest, BadInputGetsOneClearLine) {
   io::write_npy<int32_t>(d + "/short_y.npy", std::vector<int32_t>{1, 2, 3}, {3});
   io::write_npy<float>(d + "/wide.npy", std::vector<float>(14), {2, 7});
   std::string fit = "classifier fit --out " + d + "/m ";
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/trunc.npy --labels " + f.y), "trunc.npy");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/nan.npy --labels " + f.y), "non-finite");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/flat.npy --labels " + f.y), "2-D");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/empty.npy --labels " + f.y), "empty");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + f.x + " --labels " + d + "/flabels.npy"), "int32");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + f.x + " --labels " + d + "/short_y.npy"), "3 labels");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --groups 4,4"), "groups");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma 1,2,3"), "sigma");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma abc"), "--sigma");
-  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/missing.npy --labels " + f.y), "missing.npy");
+  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/trunc.npy --labels " + f.y),
+                        "trunc.npy");
+  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/nan.npy --labels " + f.y),
+                        "non-finite");
+  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/flat.npy --labels " + f.y),
+                        "2-D");
+  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/empty.npy --labels " + f.y),
+                        "empty");
+  expect_one_line_error(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + d + "/flabels.npy"), "int32");
+  expect_one_line_error(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + d + "/short_y.npy"), "3 labels");
+  expect_one_line_error(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --groups 4,4"), "groups");
+  expect_one_line_error(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma 1,2,3"), "sigma");
+  expect_one_line_error(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma abc"), "--sigma");
+  expect_one_line_error(test::run_vkterrain(fit + "--train " + d + "/missing.npy --labels " + f.y),
+                        "missing.npy");
   auto unknown = test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --frobnicate");
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_EQ(test::lines(unknown.err).size(), 1u);
   // predict: no model, wrong width, corrupt model.json.
   std::string pred = "classifier predict --out " + d + "/p.npy ";
-  expect_one_line_error(test::run_vkterrain(pred + "--model " + d + "/nomodel --input " + f.xt), "model.json");
-  ASSERT_EQ(test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma 0.3").exit_code, 0);
-  expect_one_line_error(test::run_vkterrain(pred + "--model " + d + "/m --input " + d + "/wide.npy"), "7 features");
+  expect_one_line_error(test::run_vkterrain(pred + "--model " + d + "/nomodel --input " + f.xt),
+                        "model.json");
+  ASSERT_EQ(
+      test::run_vkterrain(fit + "--train " + f.x + " --labels " + f.y + " --sigma 0.3").exit_code,
+      0);
+  expect_one_line_error(
+      test::run_vkterrain(pred + "--model " + d + "/m --input " + d + "/wide.npy"), "7 features");
   std::ofstream(d + "/m/model.json") << "{ \"format\": \"vkterrain-classifier\", \"kind\": ";
-  expect_one_line_error(test::run_vkterrain(pred + "--model " + d + "/m --input " + f.xt), "not valid JSON");
+  expect_one_line_error(test::run_vkterrain(pred + "--model " + d + "/m --input " + f.xt),
+                        "not valid JSON");
   // update-rule: lengths differ, neither rule nor search.
   io::write_npy<int32_t>(d + "/p5.npy", std::vector<int32_t>{1, 1, 2, 2, 2}, {5});
-  expect_one_line_error(test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " + d + "/short_y.npy --pareto"),
+  expect_one_line_error(test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " +
+                                            d + "/short_y.npy --pareto"),
                         "3 labels for 5");
-  expect_one_line_error(test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " + d + "/p5.npy"),
-                        "--pareto");
-  expect_one_line_error(test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " + d +
-                                            "/p5.npy --n 3 --eta 1.5"), "eta");
+  expect_one_line_error(
+      test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " + d + "/p5.npy"),
+      "--pareto");
+  expect_one_line_error(test::run_vkterrain("update-rule --predicted " + d + "/p5.npy --truth " +
+                                            d + "/p5.npy --n 3 --eta 1.5"),
+                        "eta");
 }
 
 }  // namespace

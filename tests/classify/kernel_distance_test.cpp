@@ -42,7 +42,8 @@ void expect_close(const std::vector<float>& got, const std::vector<double>& ref,
   ASSERT_EQ(got.size(), ref.size());
   for (size_t i = 0; i < got.size(); ++i) {
     ASSERT_FALSE(std::isnan(got[i])) << what << " element " << i;
-    ASSERT_NEAR(got[i], ref[i], tol_rel * std::max(1.0, std::fabs(ref[i]))) << what << " element " << i;
+    ASSERT_NEAR(got[i], ref[i], tol_rel * std::max(1.0, std::fabs(ref[i])))
+        << what << " element " << i;
   }
 }
 
@@ -71,10 +72,10 @@ TEST_P(KernelDistanceTest, WeightedMatchesCpu) {
   expect_close(got, ref, 1e-6 * scale_sum / refs.weights, "weighted");
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, KernelDistanceTest,
-    ::testing::Values(Case{1, 1, {1}, 1}, Case{65, 14, {40, 1, 77, 32}, 3},
-                      Case{130, 37, {100, 3}, 1}, Case{70, 512, {33, 20}, 15}));
+INSTANTIATE_TEST_SUITE_P(Shapes, KernelDistanceTest,
+                         ::testing::Values(Case{1, 1, {1}, 1}, Case{65, 14, {40, 1, 77, 32}, 3},
+                                           Case{130, 37, {100, 3}, 1},
+                                           Case{70, 512, {33, 20}, 15}));
 
 TEST_F(KernelDistanceTest, PoisonedOutputIsOverwritten) {
   Case c{100, 14, {50, 60, 10}, 2};
@@ -84,7 +85,8 @@ TEST_F(KernelDistanceTest, PoisonedOutputIsOverwritten) {
   for (KernelMode mode : {KernelMode::LogSum, KernelMode::Weighted}) {
     KernelDistancePass pass(ctx(), mode, refs);
     KernelRefsGpu gpu(ctx(), refs);
-    Buffer<float> bq(ctx(), std::span<const float>(queries)), bs(ctx(), std::span<const float>(scale));
+    Buffer<float> bq(ctx(), std::span<const float>(queries)),
+        bs(ctx(), std::span<const float>(scale));
     Buffer<float> out(ctx(), size_t(c.queries) * 3 * pass.out_width(gpu));
     out.fill_bytes(0xff);  // NaN everywhere
     CommandList list(ctx());

@@ -48,7 +48,8 @@ TEST_F(PreprocessTest, PcaFindsTheDominantDirectionAndHonoursTheVarianceFraction
   EXPECT_NEAR(p.components[1], 2.0 / 3, 1e-3);
   Preprocessor all = fit_preprocessor(x, 3, {}, Normalisation::None, PcaChoice{3, 0});
   ASSERT_EQ(all.out_dims, 3u);
-  EXPECT_NEAR(std::accumulate(all.explained_variance_ratio.begin(), all.explained_variance_ratio.end(), 0.0),
+  EXPECT_NEAR(std::accumulate(all.explained_variance_ratio.begin(),
+                              all.explained_variance_ratio.end(), 0.0),
               1.0, 1e-12);
   EXPECT_GE(all.explained_variance[0], all.explained_variance[1]);
   EXPECT_GE(all.explained_variance[1], all.explained_variance[2]);
@@ -95,7 +96,8 @@ TEST_F(PreprocessTest, RejectsBadInput) {
   EXPECT_THROW(fit_preprocessor(ok, 4, {}, Normalisation::MinMax, {}), std::invalid_argument);
   EXPECT_THROW(fit_preprocessor(ok, 2, {1, 2}, Normalisation::MinMax, {}), std::invalid_argument);
   EXPECT_THROW(fit_preprocessor({}, 2, {}, Normalisation::MinMax, {}), std::invalid_argument);
-  EXPECT_THROW(fit_preprocessor(ok, 2, {}, Normalisation::MinMax, PcaChoice{0, 1.5}), std::invalid_argument);
+  EXPECT_THROW(fit_preprocessor(ok, 2, {}, Normalisation::MinMax, PcaChoice{0, 1.5}),
+               std::invalid_argument);
   EXPECT_THROW(parse_normalisation("l2"), std::invalid_argument);
   Preprocessor p = fit_preprocessor(ok, 2, {}, Normalisation::MinMax, {});
   std::vector<float> three = {1, 2, 3};

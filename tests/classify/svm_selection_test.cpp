@@ -85,11 +85,15 @@ TEST(SvmGridSearch, RejectsBadInput) {
   std::vector<int32_t> one_class(40, 1), short_groups(10, 0);
   EXPECT_THROW(svm_grid_search(train.x, 3, one_class, {}, grid, {}), std::invalid_argument);
   EXPECT_THROW(svm_grid_search(train.x, 3, train.y, short_groups, grid, {}), std::invalid_argument);
-  EXPECT_THROW(svm_grid_search(train.x, 3, std::span<const int32_t>(train.y).first(10), {}, grid, {}),
+  EXPECT_THROW(
+      svm_grid_search(train.x, 3, std::span<const int32_t>(train.y).first(10), {}, grid, {}),
+      std::invalid_argument);
+  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, {}, SvmGrid{{}, {0}, 5}, {}),
                std::invalid_argument);
-  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, {}, SvmGrid{{}, {0}, 5}, {}), std::invalid_argument);
-  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, {}, SvmGrid{{0}, {0}, 1}, {}), std::invalid_argument);
-  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, std::vector<int32_t>(40, 2), grid, {}), std::invalid_argument);
+  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, {}, SvmGrid{{0}, {0}, 1}, {}),
+               std::invalid_argument);
+  EXPECT_THROW(svm_grid_search(train.x, 3, train.y, std::vector<int32_t>(40, 2), grid, {}),
+               std::invalid_argument);
 }
 
 TEST(PlattFit, RecoversAKnownSigmoid) {
@@ -143,11 +147,12 @@ TEST(SvmFitGrouped, SigmoidsFromGroupFoldsAreLessConfidentOnCopiedRows) {
   };
   double max_rows = 0, max_groups = 0;
   double loss_rows = loss(row_folds, max_rows), loss_groups = loss(group_folds_model, max_groups);
-  EXPECT_LT(max_groups, max_rows);    // less confident
-  EXPECT_LT(loss_groups, loss_rows);  // and better calibrated on fresh data
+  EXPECT_LT(max_groups, max_rows);                         // less confident
+  EXPECT_LT(loss_groups, loss_rows);                       // and better calibrated on fresh data
   auto p = svm_predict_libsvm(group_folds_model, test.x);  // libsvm reads the new sigmoids too
   auto q = svm_predict_cpu(group_folds_model, test.x);
-  for (size_t i = 0; i < p.probabilities.size(); ++i) EXPECT_NEAR(p.probabilities[i], q.probabilities[i], 1e-5);
+  for (size_t i = 0; i < p.probabilities.size(); ++i)
+    EXPECT_NEAR(p.probabilities[i], q.probabilities[i], 1e-5);
 }
 
 }  // namespace

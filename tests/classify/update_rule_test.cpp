@@ -119,7 +119,8 @@ TEST(UpdateRuleTest, ParetoSetAndChoice) {
 
 TEST(UpdateRuleTest, RejectsBadInput) {
   auto p = predicted(), t = truth();
-  EXPECT_THROW(evaluate_update_rule(p, std::span<const int32_t>(t).first(5), 3, 0.6), std::invalid_argument);
+  EXPECT_THROW(evaluate_update_rule(p, std::span<const int32_t>(t).first(5), 3, 0.6),
+               std::invalid_argument);
   EXPECT_THROW(evaluate_update_rule({}, {}, 3, 0.6), std::invalid_argument);
   EXPECT_THROW(apply_update_rule(p, 0, 0.6), std::invalid_argument);
   EXPECT_THROW(apply_update_rule(p, 3, 1.5), std::invalid_argument);

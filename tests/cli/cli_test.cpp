@@ -32,7 +32,8 @@ TEST(Cli, SelfcheckJsonHoldsTheContract) {
   ASSERT_TRUE(j["passes"].is_array());
   ASSERT_GE(j["passes"].size(), 1u);
   for (auto& p : j["passes"]) {
-    for (const char* key : {"name", "calls", "total_ms", "mean_ms", "max_ms"}) EXPECT_TRUE(p.contains(key)) << key;
+    for (const char* key : {"name", "calls", "total_ms", "mean_ms", "max_ms"})
+      EXPECT_TRUE(p.contains(key)) << key;
   }
   EXPECT_NE(r.err.find("pass"), std::string::npos) << "--profile prints the table on stderr";
   EXPECT_TRUE(j["ok"].get<bool>());
@@ -79,11 +80,13 @@ TEST(Cli, NoDriverWithVulkanBackendIsOneErrorLine) {
 TEST(Cli, DeviceWithoutInt64RunsCellFeaturesOnTheCpu) {
   std::string dir = test::temp_dir("cli_no_int64");
   {
-    const float pts[3][4] = {{1.0f, 1.0f, -1.8f, 0.5f}, {1.1f, 1.2f, -1.7f, 0.5f}, {-2.0f, 3.0f, -1.9f, 0.4f}};
+    const float pts[3][4] = {
+        {1.0f, 1.0f, -1.8f, 0.5f}, {1.1f, 1.2f, -1.7f, 0.5f}, {-2.0f, 3.0f, -1.9f, 0.4f}};
     std::ofstream out(dir + "/scan.bin", std::ios::binary);
     out.write(reinterpret_cast<const char*>(pts), sizeof pts);
   }
-  const std::string cmd = "features cells " + dir + "/scan.bin --grid-size 10 --json --out " + dir + "/f.npy";
+  const std::string cmd =
+      "features cells " + dir + "/scan.bin --grid-size 10 --json --out " + dir + "/f.npy";
   auto r = test::run_vkterrain(cmd, "VKTERRAIN_NO_INT64=1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["backend"], "cpu");

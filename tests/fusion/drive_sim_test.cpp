@@ -160,7 +160,8 @@ TEST(DriveSim, NuisancesChangeTheSensorsNotTheDrive) {
   EXPECT_EQ(clean.truth_terrain, noisy.truth_terrain);
   EXPECT_FALSE(clean.manifest()["nuisances"]["enabled"].get<bool>());
   EXPECT_TRUE(noisy.manifest()["nuisances"]["enabled"].get<bool>());
-  EXPECT_EQ(noisy.manifest()["nuisances"]["roof_resonance"].get<double>(), NuisanceConfig{}.roof_resonance);
+  EXPECT_EQ(noisy.manifest()["nuisances"]["roof_resonance"].get<double>(),
+            NuisanceConfig{}.roof_resonance);
   // Engine and wind: the moving vehicle's accelerometer reads more.
   double extra = 0, n = 0;
   for (size_t i = 0; i < clean.accel.size(); ++i) {
@@ -291,7 +292,8 @@ TEST(DriveCli, SimulateDriveWritesADirectoryThatReadsBack) {
 
 TEST(DriveCli, NoNuisancesIsRecordedInTheManifest) {
   std::string dir = test::temp_dir("fusion_cli_clean");
-  auto r = test::run_vkterrain("simulate drive --seed 4 --minutes 0.05 --no-png --no-nuisances --out " + dir);
+  auto r = test::run_vkterrain(
+      "simulate drive --seed 4 --minutes 0.05 --no-png --no-nuisances --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   DriveLog log = read_drive(dir);
   EXPECT_FALSE(log.nuisances["enabled"].get<bool>());
@@ -337,8 +339,10 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   EXPECT_EQ(j["sensor_weights"], "reliability");  // the default: w_s of each sensor's CV score
   for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {
     const auto& m = j["sensors"][s];
-    EXPECT_NEAR(m["weight"].get<double>(), reliability_weight(m["cv_score"].get<double>()), 1e-12) << s;
-    for (int l = 0; l < 4; ++l) EXPECT_EQ(m["label_weight"][l].get<double>(), m["weight"].get<double>()) << s;
+    EXPECT_NEAR(m["weight"].get<double>(), reliability_weight(m["cv_score"].get<double>()), 1e-12)
+        << s;
+    for (int l = 0; l < 4; ++l)
+      EXPECT_EQ(m["label_weight"][l].get<double>(), m["weight"].get<double>()) << s;
     // The CV confusion at the chosen C, gamma gives the CV score (balanced accuracy).
     double recall = 0;
     int present = 0;
@@ -351,7 +355,8 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
     EXPECT_NEAR(recall / present, m["cv_score"].get<double>(), 1e-9) << s;
   }
   {  // Per class (an option): the log-odds weight of the precision of the label given.
-    auto rc = test::run_vkterrain("fuse --drive " + dir + " --sensor-weights class-precision --json --out " + out);
+    auto rc = test::run_vkterrain("fuse --drive " + dir +
+                                  " --sensor-weights class-precision --json --out " + out);
     ASSERT_EQ(rc.exit_code, 0) << rc.err;
     auto jc = nlohmann::json::parse(rc.out);
     EXPECT_EQ(jc["sensor_weights"], "class-precision");
@@ -363,7 +368,8 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
       EXPECT_NEAR(m["label_weight"][l].get<double>(), expect, 1e-12) << l;
     }
   }
-  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
+  for (const char* s :
+       {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
     const auto& m = j["sensors"][s];
     ASSERT_TRUE(m["cv_score"].is_number()) << s;
     EXPECT_GE(m["cv_score"].get<double>(), 0.0);
@@ -382,7 +388,10 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   }
   // Fixed C and gamma without the search; the terrain split of sessions 1-2.
   EXPECT_EQ(j["mrf_minimiser"], "icm");
-  const std::string fixed = "fuse --drive " + dir + " --no-svm-search --sensor-weights probability --C 4 --train-split terrain --json --out " + out;
+  const std::string fixed =
+      "fuse --drive " + dir +
+      " --no-svm-search --sensor-weights probability --C 4 --train-split terrain --json --out " +
+      out;
   r = test::run_vkterrain(fixed);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
@@ -417,15 +426,18 @@ TEST(FuseCli, MissingOrMismatchedDriveGetsOneLine) {
   r = test::run_vkterrain("fuse --drive " + dir + " --train-fraction 2 --out " + out);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
-  for (const char* bad : {" --train-split stretch", " --platt rows", " --mrf viterbi", " --sensor-weights cv",
-                          " --no-svm-search --sensor-weights reliability"}) {
+  for (const char* bad :
+       {" --train-split stretch", " --platt rows", " --mrf viterbi", " --sensor-weights cv",
+        " --no-svm-search --sensor-weights reliability"}) {
     r = test::run_vkterrain("fuse --drive " + dir + bad + " --out " + out);
     EXPECT_NE(r.exit_code, 0) << bad;
     EXPECT_EQ(test::lines(r.err).size(), 1u) << r.err;
   }
   // A wrong name is answered with the names only, not with the enum's numbers.
   r = test::run_vkterrain("fuse --drive " + dir + " --sensor-weights cv --out " + out);
-  EXPECT_NE(r.err.find("'cv' is not one of: class-precision, class-recall, probability, reliability"), std::string::npos)
+  EXPECT_NE(
+      r.err.find("'cv' is not one of: class-precision, class-recall, probability, reliability"),
+      std::string::npos)
       << r.err;
   EXPECT_EQ(r.err.find("->"), std::string::npos) << r.err;
 }

@@ -17,11 +17,11 @@ namespace {
 TEST(MajorityVote, MostFrequentLabelWinsTiesGoToTheMoreProbable) {
   std::vector<int32_t> patch{0, 0, 0, 1, 1, 2, -1, 7};
   std::vector<int32_t> label{2, 2, 1, 0, 3, 1, 0, 0};
-  std::vector<float> prob{
-      0.1f, 0.1f, 0.7f, 0.1f,  0.2f, 0.1f, 0.6f, 0.1f,  0.1f, 0.5f, 0.3f, 0.1f,  // patch 0
-      0.6f, 0.1f, 0.1f, 0.2f,  0.1f, 0.1f, 0.1f, 0.7f,                           // patch 1: tie 0/3
-      0.1f, 0.8f, 0.05f, 0.05f,                                                   // patch 2
-      1, 0, 0, 0,  1, 0, 0, 0};                                                   // ignored
+  std::vector<float> prob{0.1f, 0.1f, 0.7f,  0.1f,  0.2f, 0.1f, 0.6f, 0.1f,
+                          0.1f, 0.5f, 0.3f,  0.1f,                           // patch 0
+                          0.6f, 0.1f, 0.1f,  0.2f,  0.1f, 0.1f, 0.1f, 0.7f,  // patch 1: tie 0/3
+                          0.1f, 0.8f, 0.05f, 0.05f,                          // patch 2
+                          1,    0,    0,     0,     1,    0,    0,    0};    // ignored
   PatchLabels v = majority_vote(patch, label, prob, 4, 4);
   ASSERT_EQ(v.size(), 4u);
   EXPECT_EQ(v.label[0], 2);
@@ -60,7 +60,8 @@ TEST(ChainMrf, OneHotDifferenceIsThePottsIndicator) {
 TEST(ChainMrf, HandCaseEnergyAndIcm) {
   ChainMrf m;
   m.forward = patches({0, 1, 0, 0}, 0.6f);
-  m.others = {patches({0, 0, 0, 0}, 0.9f), patches({0, 0, 2, 0}, 0.5f), patches({0, 0, 0, 3}, 0.4f)};
+  m.others = {patches({0, 0, 0, 0}, 0.9f), patches({0, 0, 2, 0}, 0.5f),
+              patches({0, 0, 0, 3}, 0.4f)};
   std::vector<int32_t> y = m.forward.label;
   // E(y): Phi 0; Lambda: patch 1: 0.9 + 0.5 + 0.4, patch 2: 0.5, patch 3: 0.4; Psi: 2 changes.
   EXPECT_NEAR(chain_mrf_energy(m, y), 1.8 + 0.5 + 0.4 + 2.0, 1e-6);
@@ -191,7 +192,8 @@ TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {
     if (i % 25 == 0) t = int(g() % 4);
     truth[i] = t;
   }
-  const double rates[4] = {0.68, 0.88, 0.70, 0.82};  // LRF1, camera, accelerometer, LRF2 (001 Table 1)
+  const double rates[4] = {0.68, 0.88, 0.70,
+                           0.82};  // LRF1, camera, accelerometer, LRF2 (001 Table 1)
   auto sensor = [&](double rate) {
     PatchLabels p = patches(std::vector<int32_t>(n), 0);
     for (size_t i = 0; i < n; ++i) {
@@ -228,7 +230,8 @@ TEST(SensorWeights, LogOddsOfTheAccuracyClampedToChanceAndOneMinusEps) {
   EXPECT_TRUE(std::isfinite(hi));
   EXPECT_NEAR(hi, std::log(297.0), 1e-12);  // eps = 0.01
   // Monotone in a between the clamps.
-  for (double a = 0.27; a < 0.99; a += 0.01) EXPECT_LT(reliability_weight(a), reliability_weight(a + 0.005)) << a;
+  for (double a = 0.27; a < 0.99; a += 0.01)
+    EXPECT_LT(reliability_weight(a), reliability_weight(a + 0.005)) << a;
   EXPECT_THROW(reliability_weight(std::nan("")), std::invalid_argument);
   EXPECT_THROW(reliability_weight(0.8, 1), std::invalid_argument);
   EXPECT_THROW(reliability_weight(0.8, 4, 0.0), std::invalid_argument);
@@ -265,7 +268,8 @@ TEST(SensorWeights, ReliableSensorsOutvoteTwoUnreliableOnesThatAgreeWrongly) {
   EXPECT_EQ(wrong_plain, 20u);  // the unreliable pair wins the whole stretch
   double w_lrf1 = reliability_weight(0.70), w_accel = reliability_weight(0.70);
   double w_camera = reliability_weight(0.97), w_lrf2 = reliability_weight(0.99);
-  ChainMrf rel{scaled(lrf1, w_lrf1), {scaled(camera, w_camera), scaled(accel, w_accel), scaled(lrf2, w_lrf2)}};
+  ChainMrf rel{scaled(lrf1, w_lrf1),
+               {scaled(camera, w_camera), scaled(accel, w_accel), scaled(lrf2, w_lrf2)}};
   ChainMrfResult b = chain_mrf_icm(rel);
   EXPECT_EQ(b.labels, std::vector<int32_t>(n, 1));
   EXPECT_EQ(chain_mrf_exact(rel).labels, std::vector<int32_t>(n, 1));
@@ -302,7 +306,8 @@ TEST(Accuracy, PerTerrainRecallAndTheirMean) {
 }  // namespace vkt::fusion
 
 // The band limit of the quarter-car inverse: a zero-phase low-pass keeps a wave well below the
-// cut-off (amplitude and phase), removes one well above it, and rejects a cut-off outside (0, fs/2).
+// cut-off (amplitude and phase), removes one well above it, and rejects a cut-off outside (0,
+// fs/2).
 TEST(RoadModels, ZeroPhaseLowPassKeepsLowAndRemovesHighFrequencies) {
   const double fs = 1000, pi = 3.14159265358979323846;
   std::vector<double> low(4000), high(4000);
@@ -338,14 +343,16 @@ TEST(TrainSplit, RunSplitTrainsOnTheStartOfEveryStretch) {
   using vkt::fusion::TrainSplit;
   // Runs: 0 x8, 1 x4, 0 x12, -1 x2, 2 x1, 3 x6, 2 x5.
   std::vector<int32_t> truth;
-  for (auto [t, n] : std::vector<std::pair<int, int>>{{0, 8}, {1, 4}, {0, 12}, {-1, 2}, {2, 1}, {3, 6}, {2, 5}})
+  for (auto [t, n] :
+       std::vector<std::pair<int, int>>{{0, 8}, {1, 4}, {0, 12}, {-1, 2}, {2, 1}, {3, 6}, {2, 5}})
     truth.insert(truth.end(), n, t);
   auto test = vkt::fusion::test_mask_for(truth, 0.25, TrainSplit::Run);
   ASSERT_EQ(test.size(), truth.size());
   // ceil(0.25 n) at the start of each run: 2 of 8, 1 of 4 (+1: at least 2 per terrain), 3 of 12,
   // none of the unknown and the one-patch run, 2 of 6, 2 of 5.
   std::vector<uint8_t> want;
-  for (auto [train, n] : std::vector<std::pair<int, int>>{{2, 8}, {2, 4}, {3, 12}, {0, 2}, {0, 1}, {2, 6}, {2, 5}})
+  for (auto [train, n] :
+       std::vector<std::pair<int, int>>{{2, 8}, {2, 4}, {3, 12}, {0, 2}, {0, 1}, {2, 6}, {2, 5}})
     for (int j = 0; j < n; ++j) want.push_back(j < train ? 0 : 1);
   EXPECT_EQ(test, want);
   // Runs shorter than 4 still give 1, and a run keeps at least one test patch.

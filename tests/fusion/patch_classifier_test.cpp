@@ -34,13 +34,15 @@ const SmallDrive& small_drive() {
 }
 
 // Labels of two backends agree, except on near-ties: where they differ, neither backend was sure.
-void expect_same_labels(const PatchLabels& a, const PatchLabels& b, const char* what, size_t& differing) {
+void expect_same_labels(const PatchLabels& a, const PatchLabels& b, const char* what,
+                        size_t& differing) {
   ASSERT_EQ(a.size(), b.size()) << what;
   for (size_t j = 0; j < a.size(); ++j) {
     if (a.label[j] == b.label[j]) continue;
     ++differing;
     EXPECT_LT(std::max(a.confidence[j], b.confidence[j]), 0.75f)
-        << what << " patch " << j << ": " << a.label[j] << " vs " << b.label[j] << " with a clear margin";
+        << what << " patch " << j << ": " << a.label[j] << " vs " << b.label[j]
+        << " with a clear margin";
   }
 }
 
@@ -75,15 +77,19 @@ PatchInput patch_input(const DriveLog& log, size_t j) {
   };
   for (size_t f = 0; f < log.camera_t.size(); ++f)
     if (in_patch(log.camera_t[f], log.camera_footprint_m))
-      p.frames.insert(p.frames.end(), log.camera.begin() + f * 64 * 64, log.camera.begin() + (f + 1) * 64 * 64);
+      p.frames.insert(p.frames.end(), log.camera.begin() + f * 64 * 64,
+                      log.camera.begin() + (f + 1) * 64 * 64);
   for (size_t k = 0; k < log.lrf_down_t.size(); ++k)
     if (in_patch(log.lrf_down_t[k], log.down_geo.footprint_m))
-      p.lrf_down.insert(p.lrf_down.end(), log.lrf_down.begin() + k * 541, log.lrf_down.begin() + (k + 1) * 541);
+      p.lrf_down.insert(p.lrf_down.end(), log.lrf_down.begin() + k * 541,
+                        log.lrf_down.begin() + (k + 1) * 541);
   for (size_t k = 0; k < log.lrf_fwd_t.size(); ++k)
     if (in_patch(log.lrf_fwd_t[k], log.fwd_geo.footprint_m))
-      p.lrf_fwd.insert(p.lrf_fwd.end(), log.lrf_fwd.begin() + k * 201, log.lrf_fwd.begin() + (k + 1) * 201);
+      p.lrf_fwd.insert(p.lrf_fwd.end(), log.lrf_fwd.begin() + k * 201,
+                       log.lrf_fwd.begin() + (k + 1) * 201);
   p.road.resize(FeatureConfig{}.profile_samples);
-  for (size_t m = 0; m < p.road.size(); ++m) p.road[m] = float(1e-3 * std::sin(0.01 * double(m * (j + 1))));
+  for (size_t m = 0; m < p.road.size(); ++m)
+    p.road[m] = float(1e-3 * std::sin(0.01 * double(m * (j + 1))));
   return p;
 }
 
@@ -99,7 +105,8 @@ TEST_F(FusionBackends, ResidentPatchPathMatchesItsCpuReference) {
     auto fg = gpu.features(p), fr = cpu.features(p);
     for (int s = 0; s < kSensorCount; ++s) {
       ASSERT_EQ(fg[s].size(), fr[s].size()) << sensor_key(s);
-      EXPECT_LT(test::normwise_relative_error(fg[s], fr[s]), 1e-4) << sensor_key(s) << " patch " << j;
+      EXPECT_LT(test::normwise_relative_error(fg[s], fr[s]), 1e-4)
+          << sensor_key(s) << " patch " << j;
     }
     PatchOutput a = gpu.classify(p), b = cpu.classify(p);
     for (int s = 0; s < kSensorCount; ++s) {
@@ -107,7 +114,8 @@ TEST_F(FusionBackends, ResidentPatchPathMatchesItsCpuReference) {
       EXPECT_NEAR(a.confidence[s], b.confidence[s], 0.01) << sensor_key(s) << " patch " << j;
       if (a.label[s] != b.label[s]) {
         ++differing;
-        EXPECT_LT(std::max(a.confidence[s], b.confidence[s]), 0.75f) << sensor_key(s) << " patch " << j;
+        EXPECT_LT(std::max(a.confidence[s], b.confidence[s]), 0.75f)
+            << sensor_key(s) << " patch " << j;
       }
     }
     EXPECT_EQ(a.fused, b.fused) << "patch " << j;
@@ -122,8 +130,10 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
   const SmallDrive& d = small_drive();
   bool any_not_one = false;
   for (int s = 0; s < kSensorCount; ++s) {
-    for (int l = 0; l < kTerrainCount; ++l) EXPECT_EQ((*d.cpu.models)[s].weight[l], d.cpu.sensor[s].weight) << sensor_key(s);
-    EXPECT_NEAR(d.cpu.sensor[s].weight, reliability_weight(d.cpu.sensor[s].cv_score), 1e-12) << sensor_key(s);
+    for (int l = 0; l < kTerrainCount; ++l)
+      EXPECT_EQ((*d.cpu.models)[s].weight[l], d.cpu.sensor[s].weight) << sensor_key(s);
+    EXPECT_NEAR(d.cpu.sensor[s].weight, reliability_weight(d.cpu.sensor[s].cv_score), 1e-12)
+        << sensor_key(s);
     any_not_one |= std::abs(d.cpu.sensor[s].weight - 1.0) > 1e-3;
   }
   EXPECT_TRUE(any_not_one);

@@ -1,6 +1,7 @@
 // Binning and cell features: definitions on hand-made cells, the documented orientation, and
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
-// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan, bin_points_scatter, cell_features, cell_features_rowmin, cell_features_step.
+// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan,
+// bin_points_scatter, cell_features, cell_features_rowmin, cell_features_step.
 #include "host/grid/cell_features.h"
 
 #include <cmath>
@@ -31,7 +32,6 @@ io::PointCloud random_cloud(size_t n, float extent, uint32_t seed) {
   return c;
 }
 
-
 // The float definitions of cell_features.h evaluated in double, two passes over the raw
 // (unquantised) points of each cell: what the exact-moment features approximate.
 CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
@@ -47,22 +47,29 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
   f.values.assign(by_cell.size() * kCellFeatureCount, 0.0f);
-  std::vector<double> zlo(by_cell.size(), INFINITY), zhi(by_cell.size(), -INFINITY), mean(by_cell.size(), 0);
+  std::vector<double> zlo(by_cell.size(), INFINITY), zhi(by_cell.size(), -INFINITY),
+      mean(by_cell.size(), 0);
   for (size_t c = 0; c < by_cell.size(); ++c) {
     const auto& pts = by_cell[c];
     if (pts.empty()) continue;
-    const double cx = g.cell_center_x(int(c) / n), cy = g.cell_center_y(int(c) % n), dn = double(pts.size());
+    const double cx = g.cell_center_x(int(c) / n), cy = g.cell_center_y(int(c) % n),
+                 dn = double(pts.size());
     double mx = 0, my = 0, mz = 0;
-    for (const auto& p : pts) mx += p.x - cx, my += p.y - cy, mz += p.z, zlo[c] = std::min(zlo[c], double(p.z)), zhi[c] = std::max(zhi[c], double(p.z));
+    for (const auto& p : pts)
+      mx += p.x - cx, my += p.y - cy, mz += p.z, zlo[c] = std::min(zlo[c], double(p.z)),
+                                                 zhi[c] = std::max(zhi[c], double(p.z));
     mx /= dn, my /= dn, mz /= dn;
     double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, szz = 0;
     for (const auto& p : pts) {
       const double dx = p.x - cx - mx, dy = p.y - cy - my, dz = p.z - mz;
-      sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz, szz += dz * dz;
+      sxx += dx * dx, syy += dy * dy, sxy += dx * dy, sxz += dx * dz, syz += dy * dz,
+          szz += dz * dz;
     }
-    const double lambda = dn * double(kDisturbanceRidge), A = sxx + lambda, C = syy + lambda, det = A * C - sxy * sxy;
+    const double lambda = dn * double(kDisturbanceRidge), A = sxx + lambda, C = syy + lambda,
+                 det = A * C - sxy * sxy;
     const double a = (C * sxz - sxy * syz) / det, b = (A * syz - sxy * sxz) / det;
-    const double ssr = std::max(0.0, szz - 2 * (a * sxz + b * syz) + a * (a * sxx + b * sxy) + b * (a * sxy + b * syy));
+    const double ssr = std::max(
+        0.0, szz - 2 * (a * sxz + b * syz) + a * (a * sxx + b * sxy) + b * (a * sxy + b * syy));
     float* o = &f.values[c * kCellFeatureCount];
     o[kCount] = float(dn);
     o[kMeanHeight] = float(mz);
@@ -82,12 +89,15 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
         for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) {
           const size_t q = size_t(rr) * n + cc;
           ground = std::min(ground, zlo[q]);
-          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && !by_cell[q].empty()) step = std::max(step, std::abs(mean[q] - mean[k]));
-          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && q != k && !by_cell[q].empty()) nsum += zlo[q], ++ncount;
+          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && !by_cell[q].empty())
+            step = std::max(step, std::abs(mean[q] - mean[k]));
+          if (std::abs(rr - r) <= 1 && std::abs(cc - c) <= 1 && q != k && !by_cell[q].empty())
+            nsum += zlo[q], ++ncount;
         }
       f.values[k * kCellFeatureCount + kMaxStep] = float(step);
       f.values[k * kCellFeatureCount + kHeightAboveGround] = float(zhi[k] - ground);
-      f.values[k * kCellFeatureCount + kHeightAboveNeighbours] = ncount ? float(zhi[k] - nsum / ncount) : 0.0f;
+      f.values[k * kCellFeatureCount + kHeightAboveNeighbours] =
+          ncount ? float(zhi[k] - nsum / ncount) : 0.0f;
     }
   return f;
 }
@@ -108,7 +118,8 @@ io::PointCloud smooth_cloud(size_t n, float extent, uint32_t seed) {
 }
 
 // disturbance_rel: the relative tolerance of height_disturbance (the others: 1e-5).
-void expect_equivalent(const CellFeatures& got, const CellFeatures& ref, float disturbance_rel = 1e-5f) {
+void expect_equivalent(const CellFeatures& got, const CellFeatures& ref,
+                       float disturbance_rel = 1e-5f) {
   ASSERT_EQ(got.rows, ref.rows);
   ASSERT_EQ(got.cols, ref.cols);
   ASSERT_EQ(got.features, ref.features);
@@ -126,7 +137,8 @@ void expect_equivalent(const CellFeatures& got, const CellFeatures& ref, float d
       // 1e-5 relative, with a 1e-6 m floor for values that are zero up to rounding.
       const float rel = k == kHeightDisturbance ? disturbance_rel : 1e-5f;
       ASSERT_LE(std::abs(g - r), rel * std::abs(r) + 1e-6f)
-          << cell_feature_names()[size_t(k)] << " of cell " << i / size_t(ref.features) << ": " << g << " vs " << r;
+          << cell_feature_names()[size_t(k)] << " of cell " << i / size_t(ref.features) << ": " << g
+          << " vs " << r;
     }
   }
   EXPECT_GT(occupied, 0u);
@@ -145,10 +157,10 @@ TEST(CellFeatures, NamesCountFirst) {
 TEST(CellFeatures, OrientationRowZeroAheadColZeroLeft) {
   GridSpec g{20.0f, 0.5f};
   ASSERT_EQ(g.cells_per_side(), 40);
-  EXPECT_EQ(cell_index(g, 9.9f, 9.9f), 0);                  // ahead, left
-  EXPECT_EQ(cell_index(g, 9.9f, -9.9f), 39);                // ahead, right
-  EXPECT_EQ(cell_index(g, -9.9f, 9.9f), 39 * 40);           // behind, left
-  EXPECT_EQ(cell_index(g, 0.1f, 0.1f), 19 * 40 + 19);       // just ahead-left of the sensor
+  EXPECT_EQ(cell_index(g, 9.9f, 9.9f), 0);             // ahead, left
+  EXPECT_EQ(cell_index(g, 9.9f, -9.9f), 39);           // ahead, right
+  EXPECT_EQ(cell_index(g, -9.9f, 9.9f), 39 * 40);      // behind, left
+  EXPECT_EQ(cell_index(g, 0.1f, 0.1f), 19 * 40 + 19);  // just ahead-left of the sensor
   EXPECT_EQ(cell_index(g, 10.1f, 0.0f), -1);
   EXPECT_EQ(cell_index(g, std::nanf(""), 0.0f), -1);
   EXPECT_FLOAT_EQ(g.cell_center_x(0), 9.75f);
@@ -158,15 +170,16 @@ TEST(CellFeatures, OrientationRowZeroAheadColZeroLeft) {
 TEST(CellFeatures, DefinitionsOnHandMadeCells) {
   GridSpec g{10.0f, 1.0f};
   io::PointCloud c;
-  // Cell (0, 0): centre x 4.5, y 4.5. A 4 x 4 lattice on a tilted plane with a +-0.1 m checkerboard.
+  // Cell (0, 0): centre x 4.5, y 4.5. A 4 x 4 lattice on a tilted plane with a +-0.1 m
+  // checkerboard.
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       float x = 4.125f + 0.25f * float(i), y = 4.125f + 0.25f * float(j);
       float bump = ((i + j) % 2 ? 0.1f : -0.1f);
       c.push_back({x, y, -2.0f + 0.2f * (x - 4.5f) + bump, 0.0f});
     }
-  c.push_back({0.5f, 4.5f, -1.0f, 0}); // cell (4, 0): one point
-  c.push_back({20.0f, 0.0f, 0.0f, 0}); // outside
+  c.push_back({0.5f, 4.5f, -1.0f, 0});  // cell (4, 0): one point
+  c.push_back({20.0f, 0.0f, 0.0f, 0});  // outside
   CellFeatures f = compute_cell_features_cpu(c, g);
   EXPECT_EQ(f.rows, 10);
   EXPECT_EQ(f.dropped_points, 1u);
@@ -196,20 +209,20 @@ TEST(CellFeatures, HeightAboveGroundOverTheWindow) {
     return io::Point{g.cell_center_x(row), g.cell_center_y(col), z, 0.0f};
   };
   io::PointCloud c = {at(5, 5, -1.0f), at(5, 5, -0.4f),  // a bush: max -0.4
-                      at(5, 8, -1.8f),                     // ground 3 columns right: in the window
-                      at(5, 9, -2.5f),                     // 4 columns right: outside it
-                      at(2, 2, -1.9f),                     // 3 rows up, 3 columns left: corner of the window
-                      at(0, 19, -1.0f)};                   // alone in the grid's corner
+                      at(5, 8, -1.8f),                   // ground 3 columns right: in the window
+                      at(5, 9, -2.5f),                   // 4 columns right: outside it
+                      at(2, 2, -1.9f),    // 3 rows up, 3 columns left: corner of the window
+                      at(0, 19, -1.0f)};  // alone in the grid's corner
   CellFeatures f = compute_cell_features_cpu(c, g);
   // Heights are quantised to 2^-20 m (cell_features.h, EXACT MOMENTS): differences within 1e-6 m.
   const float q = 1e-6f;
   EXPECT_NEAR(f.at(5, 5, kHeightAboveGround), -0.4f - -1.9f, q);
   EXPECT_NEAR(f.at(5, 8, kHeightAboveGround), -1.8f - -2.5f, q);  // (5, 9) is its neighbour
-  EXPECT_FLOAT_EQ(f.at(5, 9, kHeightAboveGround), 0.0f);           // itself the lowest
-  EXPECT_FLOAT_EQ(f.at(0, 19, kHeightAboveGround), 0.0f);          // one point: max = min
+  EXPECT_FLOAT_EQ(f.at(5, 9, kHeightAboveGround), 0.0f);          // itself the lowest
+  EXPECT_FLOAT_EQ(f.at(0, 19, kHeightAboveGround), 0.0f);         // one point: max = min
   EXPECT_FLOAT_EQ(f.at(2, 2, kHeightAboveGround), 0.0f);
-  EXPECT_EQ(f.at(5, 6, kHeightAboveGround), 0.0f);                 // empty
-  EXPECT_EQ(f.at(5, 5, kMaxStep), 0.0f);                           // no occupied 8-neighbour
+  EXPECT_EQ(f.at(5, 6, kHeightAboveGround), 0.0f);  // empty
+  EXPECT_EQ(f.at(5, 5, kMaxStep), 0.0f);            // no occupied 8-neighbour
   // The window is in metres: 0.5 m is one cell at 0.5 m, so (5, 5) sees only itself.
   g.ground_window_m = 0.5f;
   f = compute_cell_features_cpu(c, g);
@@ -222,17 +235,18 @@ TEST(CellFeatures, HeightAboveNeighboursUsesTheOccupiedEightNeighbours) {
   auto at = [&](int row, int col, float z) {
     return io::Point{g.cell_center_x(row), g.cell_center_y(col), z, 0.0f};
   };
-  io::PointCloud c = {at(5, 5, -1.5f), at(5, 5, -1.2f),   // a rock: max -1.2
-                      at(4, 4, -2.0f), at(4, 4, -1.9f),   // neighbours' min: -2.0, -1.8, -1.6
+  io::PointCloud c = {at(5, 5, -1.5f), at(5, 5, -1.2f),  // a rock: max -1.2
+                      at(4, 4, -2.0f), at(4, 4, -1.9f),  // neighbours' min: -2.0, -1.8, -1.6
                       at(6, 5, -1.8f), at(5, 6, -1.6f),
-                      at(5, 7, -3.0f),                    // two columns away: not a neighbour
-                      at(0, 0, -1.0f), at(1, 1, -1.4f),   // the grid's corner: one neighbour
-                      at(9, 9, -1.0f)};                   // alone: 0
+                      at(5, 7, -3.0f),                   // two columns away: not a neighbour
+                      at(0, 0, -1.0f), at(1, 1, -1.4f),  // the grid's corner: one neighbour
+                      at(9, 9, -1.0f)};                  // alone: 0
   CellFeatures f = compute_cell_features_cpu(c, g);
   const float q = 1e-6f;
   EXPECT_NEAR(f.at(5, 5, kHeightAboveNeighbours), -1.2f - (-2.0f - 1.8f - 1.6f) / 3.0f, q);
   EXPECT_NEAR(f.at(0, 0, kHeightAboveNeighbours), -1.0f - -1.4f, q);
-  EXPECT_NEAR(f.at(1, 1, kHeightAboveNeighbours), -1.4f - -1.0f, q);  // below its neighbour: negative
+  EXPECT_NEAR(f.at(1, 1, kHeightAboveNeighbours), -1.4f - -1.0f,
+              q);  // below its neighbour: negative
   EXPECT_EQ(f.at(9, 9, kHeightAboveNeighbours), 0.0f);
   EXPECT_EQ(f.at(3, 3, kHeightAboveNeighbours), 0.0f);  // empty
   EXPECT_EQ(cell_feature_index("height_above_neighbours"), kHeightAboveNeighbours);
@@ -243,9 +257,14 @@ TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
   // definitions evaluated in double on the raw points: within 1e-5 relative + 1e-6 m, except
   // height_disturbance of rough cells (steep fitted planes: the 1/65536-cell quantisation of
   // x, y times the slope), seen up to 1.6e-5 relative: 3e-5 relative + 1e-6 m.
-  struct Case { io::PointCloud c; GridSpec g; };
-  for (const Case& k : {Case{random_cloud(30000, 12.0f, 5), {20.0f, 0.5f}}, Case{smooth_cloud(40000, 9.0f, 6), {20.0f, 0.3f}},
-                        Case{smooth_cloud(20000, 40.0f, 7), {90.0f, 2.0f}}, Case{random_cloud(5000, 6.0f, 8), {10.0f, 0.1f}}}) {
+  struct Case {
+    io::PointCloud c;
+    GridSpec g;
+  };
+  for (const Case& k : {Case{random_cloud(30000, 12.0f, 5), {20.0f, 0.5f}},
+                        Case{smooth_cloud(40000, 9.0f, 6), {20.0f, 0.3f}},
+                        Case{smooth_cloud(20000, 40.0f, 7), {90.0f, 2.0f}},
+                        Case{random_cloud(5000, 6.0f, 8), {10.0f, 0.1f}}}) {
     SCOPED_TRACE("cell " + std::to_string(k.g.cell_m));
     expect_equivalent(compute_cell_features_cpu(k.c, k.g), float_definitions(k.c, k.g), 3e-5f);
   }
@@ -253,7 +272,10 @@ TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
 
 TEST(CellFeatures, PointsBeyondTheVerticalExtentAreDropped) {
   GridSpec g{10.0f, 0.5f};
-  io::PointCloud c = {{1.0f, 1.0f, -1.0f, 0}, {1.0f, 1.0f, 2048.0f, 0}, {1.0f, 1.0f, -3000.0f, 0}, {1.0f, 1.0f, 2047.0f, 0}};
+  io::PointCloud c = {{1.0f, 1.0f, -1.0f, 0},
+                      {1.0f, 1.0f, 2048.0f, 0},
+                      {1.0f, 1.0f, -3000.0f, 0},
+                      {1.0f, 1.0f, 2047.0f, 0}};
   CellFeatures f = compute_cell_features_cpu(c, g);
   EXPECT_EQ(f.dropped_points, 2u);
   const int64_t cell = cell_index(g, 1.0f, 1.0f);
@@ -268,14 +290,19 @@ TEST(CellFeatures, BadGridsAreRefused) {
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{50.0f, 0.05f}), std::invalid_argument);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{NAN, 0.5f}), std::invalid_argument);
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.5f, -0.5f}), std::invalid_argument);
-  EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.1f, 2.5f}), std::invalid_argument);  // 25 cells
+  EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.1f, 2.5f}),
+               std::invalid_argument);  // 25 cells
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.5f, NAN}), std::invalid_argument);
 }
 
 class CellFeaturesVulkan : public test::VulkanTest {};
 
 TEST_F(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
-  struct Case { size_t n; GridSpec g; float extent; };
+  struct Case {
+    size_t n;
+    GridSpec g;
+    float extent;
+  };
   // Ground windows of 3 (default), 15 and 24 cells (the most), 2 and 0.
   for (const Case& k : {Case{20000, {20.0f, 0.5f}, 12.0f}, Case{3001, {10.0f, 0.1f}, 6.0f},
                         Case{30000, {12.0f, 0.1f, 2.4f}, 7.0f}, Case{50000, {37.0f, 0.7f}, 20.0f},
@@ -315,13 +342,15 @@ TEST_F(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
     pass.run(c);
     CellFeatures got = pass.download();
     ASSERT_EQ(got.dropped_points, ref.dropped_points);
-    for (size_t i = 0; i < ref.values.size(); ++i) ASSERT_EQ(got.values[i], ref.values[i]) << "element " << i << " round " << round;
+    for (size_t i = 0; i < ref.values.size(); ++i)
+      ASSERT_EQ(got.values[i], ref.values[i]) << "element " << i << " round " << round;
     std::shuffle(c.begin(), c.end(), rng);
   }
 }
 
 TEST_F(CellFeaturesVulkan, TooManyPointsAreRefused) {
-  EXPECT_THROW(CellFeaturePass(ctx(), GridSpec{10.0f, 0.5f}, size_t(1) << 24), std::invalid_argument);
+  EXPECT_THROW(CellFeaturePass(ctx(), GridSpec{10.0f, 0.5f}, size_t(1) << 24),
+               std::invalid_argument);
 }
 
 TEST_F(CellFeaturesVulkan, ConvenienceAndEmptyCloud) {

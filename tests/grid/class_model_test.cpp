@@ -85,23 +85,27 @@ TEST(ClassModel, JsonRoundTripAndBuiltin) {
   EXPECT_EQ(back.training_cells, m.training_cells);
   ClassModel b = ClassModel::builtin();
   EXPECT_EQ(b.version, 2);
-  EXPECT_FALSE(b.components.empty());  // count bands and the obstacle mixture (host/mrf: mrf_model_splits)
+  EXPECT_FALSE(
+      b.components.empty());  // count bands and the obstacle mixture (host/mrf: mrf_model_splits)
   ASSERT_FALSE(b.features.empty());
   for (const auto& name : b.features) {  // the built-in model uses (some of) the default features
     auto d = default_model_features();
-    d.push_back("height_above_ground");  // and the neighbourhood features (host/mrf: mrf_model_features)
+    d.push_back(
+        "height_above_ground");  // and the neighbourhood features (host/mrf: mrf_model_features)
     d.push_back("height_above_neighbours");
     EXPECT_NE(std::find(d.begin(), d.end(), name), d.end()) << name;
   }
   EXPECT_GT(b.training_scans, 0u);
-  // Trained on simulated scans: obstacles are taller and rougher than rough ground, rough than road.
+  // Trained on simulated scans: obstacles are taller and rougher than rough ground, rough than
+  // road.
   for (size_t k = 0; k < b.features.size(); ++k) {
     EXPECT_LT(b.mean[0][k], b.mean[1][k]) << b.features[k];
     EXPECT_LT(b.mean[1][k], b.mean[2][k]) << b.features[k];
   }
 }
 
-void expect_load_error(const std::string& dir, const std::string& name, const std::string& text, const std::string& fragment) {
+void expect_load_error(const std::string& dir, const std::string& name, const std::string& text,
+                       const std::string& fragment) {
   std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   try {
@@ -116,28 +120,44 @@ void expect_load_error(const std::string& dir, const std::string& name, const st
 
 TEST(ClassModel, MalformedFilesGiveOneClearError) {
   std::string dir = test::temp_dir("model_bad");
-  const std::string head = R"({"format": "vkterrain-class-model", "version": 1, "features": ["height_std"], )";
-  const std::string ok_stats = R"("mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})";
+  const std::string head =
+      R"({"format": "vkterrain-class-model", "version": 1, "features": ["height_std"], )";
+  const std::string ok_stats =
+      R"("mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})";
   expect_load_error(dir, "missing.json", "", "not valid JSON");
   expect_load_error(dir, "garbage.json", "{nope", "not valid JSON");
   expect_load_error(dir, "format.json", R"({"version": 1})", "not a class model");
-  expect_load_error(dir, "version.json", R"({"format": "vkterrain-class-model", "version": 7})", "version 7");
-  expect_load_error(dir, "feature.json", R"({"format": "vkterrain-class-model", "version": 1, "features": ["colour"], )" + ok_stats,
-                    "unknown feature 'colour'");
-  expect_load_error(dir, "length.json", head + R"("mean": {"road": [0, 1], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})",
-                    "one value per feature");
-  expect_load_error(dir, "sigma.json", head + R"("mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [0], "rough": [1], "obstacle": [1]}})",
-                    "must be positive");
-  expect_load_error(dir, "class.json", head + R"("mean": {"road": [0], "rough": [1]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})",
-                    "malformed class model");
-  expect_load_error(dir, "index.json", head + R"("feature_index": [4], )" + ok_stats, "feature_index disagrees");
+  expect_load_error(dir, "version.json", R"({"format": "vkterrain-class-model", "version": 7})",
+                    "version 7");
+  expect_load_error(
+      dir, "feature.json",
+      R"({"format": "vkterrain-class-model", "version": 1, "features": ["colour"], )" + ok_stats,
+      "unknown feature 'colour'");
+  expect_load_error(
+      dir, "length.json",
+      head +
+          R"("mean": {"road": [0, 1], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})",
+      "one value per feature");
+  expect_load_error(
+      dir, "sigma.json",
+      head +
+          R"("mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [0], "rough": [1], "obstacle": [1]}})",
+      "must be positive");
+  expect_load_error(
+      dir, "class.json",
+      head +
+          R"("mean": {"road": [0], "rough": [1]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})",
+      "malformed class model");
+  expect_load_error(dir, "index.json", head + R"("feature_index": [4], )" + ok_stats,
+                    "feature_index disagrees");
   EXPECT_THROW(ClassModel::load(dir + "/does-not-exist.json"), std::runtime_error);
 }
 
-
-// Four scans of 20 x 20 cells: point counts 1..40, class t cells get height_std t + 0.1 * (count >= 10)
+// Four scans of 20 x 20 cells: point counts 1..40, class t cells get height_std t + 0.1 * (count >=
+// 10)
 // + a little spread, max_step 1 or 3 (the mixture split).
-void make_banded_training(std::vector<CellFeatures>& feats, std::vector<std::vector<uint8_t>>& truths) {
+void make_banded_training(std::vector<CellFeatures>& feats,
+                          std::vector<std::vector<uint8_t>>& truths) {
   for (int s = 0; s < 4; ++s) {
     CellFeatures f;
     f.rows = f.cols = 20;
@@ -178,7 +198,8 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     }
     if (k.cls == kRoad) {
       EXPECT_EQ(k.weight, 1.0f);
-      EXPECT_NEAR(k.mean[0], k.count_to == 10.0f ? 0.015f : 0.115f, 2e-3) << k.count_to;  // the band's own mean
+      EXPECT_NEAR(k.mean[0], k.count_to == 10.0f ? 0.015f : 0.115f, 2e-3)
+          << k.count_to;  // the band's own mean
     }
     if (k.cls == kObstacle) {
       (k.count_to == 10.0f ? w_low : w_high) += k.weight;
@@ -186,7 +207,7 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
       EXPECT_EQ(k.stddev[1], kMinStddev);
     }
   }
-  EXPECT_NEAR(w_low, 1.0, 1e-6);   // weights sum to 1 within each count band
+  EXPECT_NEAR(w_low, 1.0, 1e-6);  // weights sum to 1 within each count band
   EXPECT_NEAR(w_high, 1.0, 1e-6);
   apply_band_offsets(m, kObstacle, {-1.5f, 0.25f});
   for (const auto& k : m.components) {
@@ -217,41 +238,60 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     EXPECT_EQ(b.stddev, a.stddev);
   }
   // Splits: one clear error for each bad spec or combination.
-  for (const char* bad : {"obstacle", "tree:count:4", "road:colour:1", "road:count:", "road:count:4,2", "road:count:x"})
+  for (const char* bad : {"obstacle", "tree:count:4", "road:colour:1",
+                          "road:count:", "road:count:4,2", "road:count:x"})
     EXPECT_THROW(parse_component_split(bad), std::invalid_argument) << bad;
-  EXPECT_THROW(train_class_model(f, t, {"height_std"}, {parse_component_split("road:count:4"), parse_component_split("road:count:8")}),
+  EXPECT_THROW(train_class_model(
+                   f, t, {"height_std"},
+                   {parse_component_split("road:count:4"), parse_component_split("road:count:8")}),
                std::invalid_argument);
 }
 
 TEST(ClassModel, VersionTwoFieldsAreChecked) {
   std::string dir = test::temp_dir("model_v2_bad");
-  const std::string stats = R"("features": ["height_std"], "mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]})";
+  const std::string stats =
+      R"("features": ["height_std"], "mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]})";
   const std::string v2 = R"({"format": "vkterrain-class-model", "version": 2, )" + stats;
   auto component = [](const std::string& cls, const std::string& extra) {
     return R"({"class": ")" + cls + R"(", "weight": 1, "mean": [0], "stddev": [1])" + extra + "}";
   };
-  const std::string all3 = component("road", "") + ", " + component("rough", "") + ", " + component("obstacle", "");
+  const std::string all3 =
+      component("road", "") + ", " + component("rough", "") + ", " + component("obstacle", "");
   // A version 1 file still loads (no offsets, no components); version 2 reads both.
-  std::ofstream(dir + "/v1.json") << R"({"format": "vkterrain-class-model", "version": 1, )" + stats + "}";
+  std::ofstream(dir + "/v1.json") << R"({"format": "vkterrain-class-model", "version": 1, )" +
+                                         stats + "}";
   ClassModel v1 = ClassModel::load(dir + "/v1.json");
   EXPECT_EQ(v1.version, 1);
   EXPECT_TRUE(v1.components.empty());
   EXPECT_EQ(v1.class_offset, (std::array<float, 3>{}));
-  std::ofstream(dir + "/v2.json") << v2 + R"(, "class_offset": {"obstacle": -2}, "components": [)" + all3 + "]}";
+  std::ofstream(dir + "/v2.json") << v2 + R"(, "class_offset": {"obstacle": -2}, "components": [)" +
+                                         all3 + "]}";
   ClassModel two = ClassModel::load(dir + "/v2.json");
   EXPECT_EQ(two.class_offset[2], -2.0f);
   EXPECT_EQ(two.components.size(), 3u);
-  expect_load_error(dir, "v1off.json", R"({"format": "vkterrain-class-model", "version": 1, )" + stats + R"(, "class_offset": {"road": 1}})",
+  expect_load_error(dir, "v1off.json",
+                    R"({"format": "vkterrain-class-model", "version": 1, )" + stats +
+                        R"(, "class_offset": {"road": 1}})",
                     "needs version 2");
-  expect_load_error(dir, "cls.json", v2 + R"(, "components": [)" + component("tree", "") + "]}", "unknown component class 'tree'");
-  expect_load_error(dir, "missing.json", v2 + R"(, "components": [)" + component("road", "") + "]}", "none for class rough");
-  expect_load_error(dir, "weight.json", v2 + R"(, "components": [)" + component("road", "") + ", " + component("rough", "") + ", " +
-                    R"({"class": "obstacle", "weight": 0, "mean": [0], "stddev": [1]}]})", "weight");
-  expect_load_error(dir, "band.json", v2 + R"(, "components": [)" + all3 + ", " +
-                    component("road", R"(, "count": {"from": 5, "to": 2})") + "]}", "count band");
-  expect_load_error(dir, "len.json", v2 + R"(, "components": [)" + all3 + ", " +
-                    R"({"class": "road", "weight": 1, "mean": [0, 1], "stddev": [1, 1]}]})", "one mean and stddev per feature");
-  expect_load_error(dir, "offtype.json", v2 + R"(, "class_offset": [1, 2]})", "malformed class model");
+  expect_load_error(dir, "cls.json", v2 + R"(, "components": [)" + component("tree", "") + "]}",
+                    "unknown component class 'tree'");
+  expect_load_error(dir, "missing.json", v2 + R"(, "components": [)" + component("road", "") + "]}",
+                    "none for class rough");
+  expect_load_error(dir, "weight.json",
+                    v2 + R"(, "components": [)" + component("road", "") + ", " +
+                        component("rough", "") + ", " +
+                        R"({"class": "obstacle", "weight": 0, "mean": [0], "stddev": [1]}]})",
+                    "weight");
+  expect_load_error(dir, "band.json",
+                    v2 + R"(, "components": [)" + all3 + ", " +
+                        component("road", R"(, "count": {"from": 5, "to": 2})") + "]}",
+                    "count band");
+  expect_load_error(dir, "len.json",
+                    v2 + R"(, "components": [)" + all3 + ", " +
+                        R"({"class": "road", "weight": 1, "mean": [0, 1], "stddev": [1, 1]}]})",
+                    "one mean and stddev per feature");
+  expect_load_error(dir, "offtype.json", v2 + R"(, "class_offset": [1, 2]})",
+                    "malformed class model");
 }
 
 }  // namespace

@@ -14,16 +14,21 @@ namespace {
 
 TEST(GridCli, SimulateFeaturesTrainConvert) {
   std::string dir = test::temp_dir("cli_grid");
-  auto sim = test::run_vkterrain("simulate scan --scene urban --seed 4 --grid-size 30 --cell 0.5 --azimuth-steps 512 --out " + dir + "/s");
+  auto sim = test::run_vkterrain(
+      "simulate scan --scene urban --seed 4 --grid-size 30 --cell 0.5 --azimuth-steps 512 --out " +
+      dir + "/s");
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  auto again = test::run_vkterrain("simulate scan --scene urban --seed 4 --grid-size 30 --cell 0.5 --azimuth-steps 512 --out " + dir + "/t");
+  auto again = test::run_vkterrain(
+      "simulate scan --scene urban --seed 4 --grid-size 30 --cell 0.5 --azimuth-steps 512 --out " +
+      dir + "/t");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(io::read_file_bytes(dir + "/s/scan.bin"), io::read_file_bytes(dir + "/t/scan.bin"));
   EXPECT_EQ(io::read_file_bytes(dir + "/s/truth.png"), io::read_file_bytes(dir + "/t/truth.png"));
 
   for (const char* backend : {"cpu", "vulkan"}) {
-    auto f = test::run_vkterrain(std::string("features cells ") + dir + "/s/scan.bin --grid-size 30 --cell 0.5 --backend " +
-                                 backend + " --json --out " + dir + "/f_" + backend + ".npy");
+    auto f = test::run_vkterrain(std::string("features cells ") + dir +
+                                 "/s/scan.bin --grid-size 30 --cell 0.5 --backend " + backend +
+                                 " --json --out " + dir + "/f_" + backend + ".npy");
     ASSERT_EQ(f.exit_code, 0) << f.err;
     auto j = nlohmann::json::parse(f.out);
     EXPECT_EQ(j["backend"], backend);
@@ -39,13 +44,16 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   ASSERT_EQ(list.exit_code, 0);
   EXPECT_EQ(test::lines(list.out), grid::cell_feature_names());
 
-  auto train = test::run_vkterrain("train --scans " + dir + "/s " + dir + "/t --grid-size 30 --cell 0.5 --backend cpu --out " + dir + "/m.json");
+  auto train =
+      test::run_vkterrain("train --scans " + dir + "/s " + dir +
+                          "/t --grid-size 30 --cell 0.5 --backend cpu --out " + dir + "/m.json");
   ASSERT_EQ(train.exit_code, 0) << train.err;
   grid::ClassModel m = grid::ClassModel::load(dir + "/m.json");
   EXPECT_EQ(m.training_scans, 2u);
   EXPECT_EQ(m.features, grid::default_model_features());
 
-  auto conv = test::run_vkterrain("convert " + dir + "/s/scan.bin " + dir + "/c.pcd --pcd-encoding binary_compressed");
+  auto conv = test::run_vkterrain("convert " + dir + "/s/scan.bin " + dir +
+                                  "/c.pcd --pcd-encoding binary_compressed");
   ASSERT_EQ(conv.exit_code, 0) << conv.err;
   auto conv2 = test::run_vkterrain("convert " + dir + "/c.pcd " + dir + "/c.bin");
   ASSERT_EQ(conv2.exit_code, 0) << conv2.err;
@@ -66,34 +74,64 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
     io::write_file_bytes(dir + "/" + name, std::vector<uint8_t>(bytes.begin(), bytes.end()));
     return dir + "/" + name;
   };
-  expect_one_error_line(test::run_vkterrain("convert " + put("t.bin", std::string(17, 'x')) + " " + dir + "/o.pcd"),
-                        "not a multiple of 16");
-  expect_one_error_line(test::run_vkterrain("convert " + put("e.bin", "") + " " + dir + "/o.pcd"), "no points");
-  expect_one_error_line(test::run_vkterrain("convert " + dir + "/missing.pcd " + dir + "/o.bin"), "cannot open");
-  expect_one_error_line(test::run_vkterrain("convert " + put("ok.bin", std::string(16, '\0')) + " " + dir + "/o.txt"),
-                        "unknown point-cloud extension");
+  expect_one_error_line(
+      test::run_vkterrain("convert " + put("t.bin", std::string(17, 'x')) + " " + dir + "/o.pcd"),
+      "not a multiple of 16");
+  expect_one_error_line(test::run_vkterrain("convert " + put("e.bin", "") + " " + dir + "/o.pcd"),
+                        "no points");
+  expect_one_error_line(test::run_vkterrain("convert " + dir + "/missing.pcd " + dir + "/o.bin"),
+                        "cannot open");
+  expect_one_error_line(
+      test::run_vkterrain("convert " + put("ok.bin", std::string(16, '\0')) + " " + dir + "/o.txt"),
+      "unknown point-cloud extension");
   io::PointCloud c = {{1, 2, -1, 0}, {NAN, 0, 0, 0}, {3, 1, -1, 0}};
   io::write_point_cloud(dir + "/nan.bin", c);
-  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --backend cpu --out " + dir + "/f.npy"), "NaN");
-  auto dropped = test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --backend cpu --out " + dir + "/f.npy");
+  expect_one_error_line(test::run_vkterrain("features cells " + dir +
+                                            "/nan.bin --backend cpu --out " + dir + "/f.npy"),
+                        "NaN");
+  auto dropped = test::run_vkterrain(
+      "features cells " + dir + "/nan.bin --drop-invalid --backend cpu --out " + dir + "/f.npy");
   EXPECT_EQ(dropped.exit_code, 0) << dropped.err;
-  EXPECT_NE(dropped.err.find("dropped 1 points with NaN or infinite values"), std::string::npos) << dropped.err;
-  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --grid-size 5 --out " + dir + "/f.npy"),
-                        "grid size");
-  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --ground-window 20 --out " + dir + "/f.npy"),
-                        "ground window");
-  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --ground-window -1 --out " + dir + "/f.npy"),
-                        "ground window");
-  expect_one_error_line(test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --out " + dir + "/f.png"), "must end in .npy");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"), "no scan.bin");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split tree:count:4"), "--split");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split road:count:4,2"), "edges must increase");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --band-offset obstacle:-1"), "needs --split");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --split road:count:4 --band-offset road:x"),
+  EXPECT_NE(dropped.err.find("dropped 1 points with NaN or infinite values"), std::string::npos)
+      << dropped.err;
+  expect_one_error_line(
+      test::run_vkterrain("features cells " + dir + "/nan.bin --drop-invalid --grid-size 5 --out " +
+                          dir + "/f.npy"),
+      "grid size");
+  expect_one_error_line(
+      test::run_vkterrain("features cells " + dir +
+                          "/nan.bin --drop-invalid --ground-window 20 --out " + dir + "/f.npy"),
+      "ground window");
+  expect_one_error_line(
+      test::run_vkterrain("features cells " + dir +
+                          "/nan.bin --drop-invalid --ground-window -1 --out " + dir + "/f.npy"),
+      "ground window");
+  expect_one_error_line(test::run_vkterrain("features cells " + dir +
+                                            "/nan.bin --drop-invalid --out " + dir + "/f.png"),
+                        "must end in .npy");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"),
+                        "no scan.bin");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
+                                            "/m.json --split tree:count:4"),
+                        "--split");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
+                                            "/m.json --split road:count:4,2"),
+                        "edges must increase");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
+                                            "/m.json --band-offset obstacle:-1"),
+                        "needs --split");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
+                                            "/m.json --split road:count:4 --band-offset road:x"),
                         "not a number");
-  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json --class-offset 0 0 nan"), "finite");
-  expect_one_error_line(test::run_vkterrain("bench quality --scenes rural --seeds 7 --split obstacle:colour:1"), "unknown feature");
-  expect_one_error_line(test::run_vkterrain("bench quality --scenes rural --seeds 7 --component-offset obstacle:1,2"), "count bands");
+  expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
+                                            "/m.json --class-offset 0 0 nan"),
+                        "finite");
+  expect_one_error_line(
+      test::run_vkterrain("bench quality --scenes rural --seeds 7 --split obstacle:colour:1"),
+      "unknown feature");
+  expect_one_error_line(
+      test::run_vkterrain("bench quality --scenes rural --seeds 7 --component-offset obstacle:1,2"),
+      "count bands");
   auto unknown = test::run_vkterrain("simulate scan --scene moon --out " + dir + "/x");
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_EQ(test::lines(unknown.err).size(), 1u) << unknown.err;

@@ -11,7 +11,8 @@
 namespace vkt::io {
 namespace {
 
-std::string write_raw(const std::string& dir, const std::string& name, const std::vector<uint8_t>& bytes) {
+std::string write_raw(const std::string& dir, const std::string& name,
+                      const std::vector<uint8_t>& bytes) {
   std::string path = dir + "/" + name;
   write_file_bytes(path, bytes);
   return path;
@@ -70,7 +71,8 @@ TEST(Npy, HeaderIsNumpyCompatible) {
   write_npy<float>(path, v, {3});
   auto bytes = read_file_bytes(path);
   std::string text(bytes.begin(), bytes.end());
-  EXPECT_NE(text.find("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }"), std::string::npos);
+  EXPECT_NE(text.find("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }"),
+            std::string::npos);
   size_t header_len = bytes[8] | bytes[9] << 8;
   EXPECT_EQ((10 + header_len) % 64, 0u);
   EXPECT_EQ(bytes.size(), 10 + header_len + 12);
@@ -78,7 +80,8 @@ TEST(Npy, HeaderIsNumpyCompatible) {
 
 TEST(Npy, ReadsVersion2AndOtherKeyOrders) {
   std::string dir = test::temp_dir("npy_v2");
-  auto path = write_raw(dir, "v2.npy", npy_bytes("{'shape': (2, 3), 'fortran_order': False, 'descr': '<i4'}", 24, 2));
+  auto path = write_raw(
+      dir, "v2.npy", npy_bytes("{'shape': (2, 3), 'fortran_order': False, 'descr': '<i4'}", 24, 2));
   std::vector<size_t> shape;
   auto v = read_npy_as<int32_t>(path, &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{2, 3}));
@@ -109,16 +112,27 @@ TEST(Npy, BadFilesGiveOneClearError) {
   auto extra = good;
   extra.push_back(0);
   expect_error(write_raw(dir, "extra.npy", extra), "needs 48 data bytes but the file has 49");
-  expect_error(write_raw(dir, "dtype.npy", npy_bytes("{'descr': '<c8', 'fortran_order': False, 'shape': (2,), }", 16)),
-               "unsupported dtype");
-  expect_error(write_raw(dir, "be.npy", npy_bytes("{'descr': '>f4', 'fortran_order': False, 'shape': (2,), }", 8)),
+  expect_error(
+      write_raw(dir, "dtype.npy",
+                npy_bytes("{'descr': '<c8', 'fortran_order': False, 'shape': (2,), }", 16)),
+      "unsupported dtype");
+  expect_error(write_raw(dir, "be.npy",
+                         npy_bytes("{'descr': '>f4', 'fortran_order': False, 'shape': (2,), }", 8)),
                "big-endian");
-  expect_error(write_raw(dir, "fo.npy", npy_bytes("{'descr': '<f4', 'fortran_order': True, 'shape': (2,), }", 8)),
+  expect_error(write_raw(dir, "fo.npy",
+                         npy_bytes("{'descr': '<f4', 'fortran_order': True, 'shape': (2,), }", 8)),
                "Fortran");
-  expect_error(write_raw(dir, "dict.npy", npy_bytes("{'descr': '<f4', 'shape': (2,), }", 8)), "malformed");
-  expect_error(write_raw(dir, "garbage.npy", npy_bytes("{'descr': '<f4', 'fortran_order': Maybe}", 8)), "malformed");
-  expect_error(write_raw(dir, "huge.npy", npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (99999999999999999999,), }", 8)),
+  expect_error(write_raw(dir, "dict.npy", npy_bytes("{'descr': '<f4', 'shape': (2,), }", 8)),
                "malformed");
+  expect_error(
+      write_raw(dir, "garbage.npy", npy_bytes("{'descr': '<f4', 'fortran_order': Maybe}", 8)),
+      "malformed");
+  expect_error(
+      write_raw(
+          dir, "huge.npy",
+          npy_bytes("{'descr': '<f8', 'fortran_order': False, 'shape': (99999999999999999999,), }",
+                    8)),
+      "malformed");
   expect_error(write_raw(dir, "ver.npy", {0x93, 'N', 'U', 'M', 'P', 'Y', 9, 0, 0, 0}), "version");
 }
 

@@ -77,7 +77,8 @@ TEST(PointCloud, PcdAnyFieldOrderTypesAndCounts) {
   std::string dir = test::temp_dir("pc_pcd");
   // intensity as uint8, z as double, an rgb field with COUNT 3 in between, y before x.
   std::string h =
-      "# comment\nVERSION .7\nFIELDS intensity z rgb y x\nSIZE 1 8 4 4 4\nTYPE U F U F F\nCOUNT 1 1 3 1 1\n"
+      "# comment\nVERSION .7\nFIELDS intensity z rgb y x\nSIZE 1 8 4 4 4\nTYPE U F U F F\nCOUNT 1 "
+      "1 3 1 1\n"
       "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n";
   std::string data;
   auto add = [&](const void* p, size_t n) { data.append(static_cast<const char*>(p), n); };
@@ -95,8 +96,9 @@ TEST(PointCloud, PcdAnyFieldOrderTypesAndCounts) {
   EXPECT_EQ(c[1].z, -2.5f);
   EXPECT_EQ(c[1].intensity, 11.0f);
 
-  std::string ascii = "VERSION 0.7\nFIELDS y x z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                      "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  std::string ascii =
+      "VERSION 0.7\nFIELDS y x z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
   c = read_point_cloud(put(dir, "a.pcd", ascii));
   ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c[0].x, 2);
@@ -120,7 +122,8 @@ TEST(PointCloud, DropInvalidCountsAndKeepsTheRest) {
   PointCloud all_bad(3, Point{NAN, 0, 0, 0});
   write_point_cloud(dir + "/allbad.pcd", all_bad);
   expect_error(dir + "/allbad.pcd", "no valid points", true);
-  put(dir, "nan.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\nnan 1 2\n");
+  put(dir, "nan.pcd",
+      "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\nnan 1 2\n");
   expect_error(dir + "/nan.pcd", "NaN");
 }
 
@@ -148,16 +151,29 @@ TEST(PointCloud, BadInputGivesOneClearError) {
 
   const std::string xyz = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
   expect_error(put(dir, "nodata.pcd", xyz + "WIDTH 1\nPOINTS 1\n"), "ends before its DATA line");
-  expect_error(put(dir, "noz.pcd", "FIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2\n"), "no field 'z'");
-  expect_error(put(dir, "type.pcd", "FIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA binary\n" + std::string(10, 'a')),
+  expect_error(
+      put(dir, "noz.pcd", "FIELDS x y\nSIZE 4 4\nTYPE F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2\n"),
+      "no field 'z'");
+  expect_error(put(dir, "type.pcd",
+                   "FIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA binary\n" +
+                       std::string(10, 'a')),
                "unsupported TYPE F with SIZE 2");
-  expect_error(put(dir, "typeq.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA binary\n"), "unsupported TYPE 'Q'");
-  expect_error(put(dir, "size.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA binary\n"), "SIZE has 2 entries");
-  expect_error(put(dir, "wh.pcd", xyz + "WIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n"), "POINTS = 2");
-  expect_error(put(dir, "short.pcd", xyz + "WIDTH 2\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n"), "truncated PCD ascii");
-  expect_error(put(dir, "long.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n4 5 6\n"), "more data than");
-  expect_error(put(dir, "word.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA ascii\n1 two 3\n"), "bad number 'two'");
-  expect_error(put(dir, "enc.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA zip\n"), "not ascii, binary or binary_compressed");
+  expect_error(put(dir, "typeq.pcd",
+                   "FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nPOINTS 1\nDATA binary\n"),
+               "unsupported TYPE 'Q'");
+  expect_error(
+      put(dir, "size.pcd", "FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA binary\n"),
+      "SIZE has 2 entries");
+  expect_error(put(dir, "wh.pcd", xyz + "WIDTH 3\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n"),
+               "POINTS = 2");
+  expect_error(put(dir, "short.pcd", xyz + "WIDTH 2\nPOINTS 2\nDATA ascii\n1 2 3\n4 5\n"),
+               "truncated PCD ascii");
+  expect_error(put(dir, "long.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n4 5 6\n"),
+               "more data than");
+  expect_error(put(dir, "word.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA ascii\n1 two 3\n"),
+               "bad number 'two'");
+  expect_error(put(dir, "enc.pcd", xyz + "WIDTH 1\nPOINTS 1\nDATA zip\n"),
+               "not ascii, binary or binary_compressed");
   expect_error(put(dir, "zero.pcd", xyz + "WIDTH 0\nPOINTS 0\nDATA binary\n"), "no points");
   std::vector<float> flat = {1, 2};
   write_npy<float>(dir + "/shape.npy", flat, {1, 2});

@@ -30,8 +30,9 @@ std::string scan_dir() {
 TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
   std::string out = test::temp_dir("mrf_cli_classify");
   for (const char* backend : {"vulkan", "cpu"}) {
-    auto r = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --sweeps 30 --backend " +
-                                 backend + " --out " + out);
+    auto r = test::run_vkterrain("classify " + scan_dir() +
+                                 "/scan.bin --grid-size 40 --sweeps 30 --backend " + backend +
+                                 " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto l = test::lines(r.out);
     ASSERT_EQ(l.size(), 1u) << r.out;
@@ -41,7 +42,8 @@ TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
     auto labels = io::read_npy_as<uint8_t>(out + "/labels.npy", &shape);
     EXPECT_EQ(shape, (std::vector<size_t>{80, 80}));
     for (uint8_t v : labels) ASSERT_LE(v, 3);
-    for (const char* f : {"labels.png", "map.pgm", "map.yaml"}) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+    for (const char* f : {"labels.png", "map.pgm", "map.yaml"})
+      EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
   std::ifstream yaml(out + "/map.yaml");
   std::string text((std::istreambuf_iterator<char>(yaml)), {});
@@ -52,8 +54,11 @@ TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
 
 TEST(MrfCli, ClassifyJsonAndOptions) {
   std::string out = test::temp_dir("mrf_cli_json");
-  auto r = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --neighbourhood 4 --schedule synchronous "
-                               "--t0 2 --rate 0.9 --tmin 0.1 --stop-fraction 0.01 --seed 5 --alpha 1.2 --profile --json --out " + out);
+  auto r = test::run_vkterrain("classify " + scan_dir() +
+                               "/scan.bin --grid-size 40 --neighbourhood 4 --schedule synchronous "
+                               "--t0 2 --rate 0.9 --tmin 0.1 --stop-fraction 0.01 --seed 5 --alpha "
+                               "1.2 --profile --json --out " +
+                               out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["rows"], 80);
@@ -67,15 +72,19 @@ TEST(MrfCli, ClassifyJsonAndOptions) {
 
 TEST(MrfCli, EvalPrintsTableAndJson) {
   std::string out = test::temp_dir("mrf_cli_eval");
-  ASSERT_EQ(test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --out " + out).exit_code, 0);
-  auto r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out + "/labels.npy --json");
+  ASSERT_EQ(test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --out " + out)
+                .exit_code,
+            0);
+  auto r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out +
+                               "/labels.npy --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"confusion", "recall", "precision", "drivable_recall", "obstacle_recall"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["confusion"].size(), 4u);
-  r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out + "/labels.npy");
+  r = test::run_vkterrain("eval --truth " + scan_dir() + "/truth.npy --labels " + out +
+                          "/labels.npy");
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("| truth \\ label |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("obstacle recall"), std::string::npos);
@@ -87,7 +96,8 @@ TEST(MrfCli, DemoRunsOutOfTheBox) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("drivable recall"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pictures:"), std::string::npos);
-  for (const char* f : {"labels.png", "truth.png", "map.pgm", "map.yaml", "labels.npy", "truth.npy", "scan.bin"}) {
+  for (const char* f :
+       {"labels.png", "truth.png", "map.pgm", "map.yaml", "labels.npy", "truth.npy", "scan.bin"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
 }
@@ -99,7 +109,8 @@ TEST(MrfCli, Table1TinyRunHasEveryRowAndThePlot) {
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["rows"].size(), 4u * 2u * 2u);  // algorithms x scopes x schedules
   for (auto& row : j["rows"]) {
-    for (const char* k : {"algorithm", "scope", "grid_m", "sweeps", "frames", "mean_ms", "std_ms", "min_ms", "max_ms"}) {
+    for (const char* k : {"algorithm", "scope", "grid_m", "sweeps", "frames", "mean_ms", "std_ms",
+                          "min_ms", "max_ms"}) {
       ASSERT_TRUE(row.contains(k)) << k;
     }
     EXPECT_GT(row["mean_ms"].get<double>(), 0.0);
@@ -118,12 +129,14 @@ TEST(MrfCli, QualityTinyRunReportsBothLabellings) {
   ASSERT_EQ(j["scenes"].size(), 1u);
   auto& q = j["scenes"][0];
   EXPECT_EQ(q["scene"], "urban");
-  for (const char* k : {"mrf", "per_cell_ml", "isolated_obstacles", "isolated_obstacles_kept", "obstacle_by_source",
-                        "obstacle_by_count", "obstacle_by_height", "drivable_by_count"}) {
+  for (const char* k :
+       {"mrf", "per_cell_ml", "isolated_obstacles", "isolated_obstacles_kept", "obstacle_by_source",
+        "obstacle_by_count", "obstacle_by_height", "drivable_by_count"}) {
     EXPECT_TRUE(q.contains(k)) << k;
   }
   EXPECT_GT(q["mrf"]["drivable_recall"].get<double>(), 0.5);
-  r = test::run_vkterrain("bench quality --scenes rural --seeds 4 --grid-size 20 --breakdown --backend cpu");
+  r = test::run_vkterrain(
+      "bench quality --scenes rural --seeds 4 --grid-size 20 --breakdown --backend cpu");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("| rural |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("truth obstacles by source"), std::string::npos) << r.out;

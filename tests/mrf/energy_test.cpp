@@ -67,7 +67,8 @@ TEST(FeatureEnergy, MinimumCountRuleLeavesOutTermsOfSparseCells) {
       double ref = 0;
       for (size_t k = 0; k < 3; ++k) {
         if (v[0] < float(f.model.min_count[k])) continue;
-        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k], s = f.model.stddev[c][k];
+        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k],
+               s = f.model.stddev[c][k];
         ref += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
       }
       EXPECT_NEAR(field.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i;
@@ -132,7 +133,8 @@ TEST_P(FeatureEnergyVulkanTest, ShaderMatchesCpuBitForBit) {
 
 TEST_F(FeatureEnergyRuleTest, ShaderAppliesTheMinimumCountRuleBitForBit) {
   auto f = sparse_field(37, 23, 9);
-  EnergyField cpu = feature_energy_cpu(f.grid(), f.model), gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model),
+              gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
   ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
   for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
   EXPECT_EQ(gpu.initial, cpu.initial);
@@ -153,7 +155,8 @@ TEST_F(FeatureEnergyRuleTest, OneSidedTermsPenaliseOnlyValuesBelowTheMean) {
       double ref = 0;
       for (size_t k = 0; k < 3; ++k) {
         if (v[0] < float(f.model.min_count[k])) continue;
-        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k], s = f.model.stddev[c][k];
+        double d = double(v[f.model.feature_index[k]]) - f.model.mean[c][k],
+               s = f.model.stddev[c][k];
         if (f.model.one_sided[c][k] && d > 0) d = 0, above += c == 2;
         ref += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
       }
@@ -179,7 +182,7 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> uni(0.0f, 1.0f);
     f.model.weight_energy = {0.3f, 0.0f, 1.1f};
-    f.model.count_from = {0.0f, 0.0f, 10.0f};  // obstacle's first component: 10+ points only
+    f.model.count_from = {0.0f, 0.0f, 10.0f};        // obstacle's first component: 10+ points only
     f.model.count_to = {INFINITY, 25.0f, INFINITY};  // rough's: below 25
     f.model.offset = {0.0f, -0.7f, -2.5f};
     for (int x = 0; x < 4; ++x) {
@@ -226,11 +229,13 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
         }
         from_extra += extra_won;
         double ref = best + f.model.offset[c];
-        EXPECT_NEAR(cpu.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref))) << "cell " << i << " class " << c;
+        EXPECT_NEAR(cpu.ef[i * 4 + c], ref, 1e-5 * std::max(1.0, std::abs(ref)))
+            << "cell " << i << " class " << c;
       }
     }
     EXPECT_GT(from_extra, 50u);
-    EXPECT_GT(none, 50u);  // rough from 25 points: no component (obstacle below 10: the gated extra)
+    EXPECT_GT(none,
+              50u);  // rough from 25 points: no component (obstacle below 10: the gated extra)
     EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
     ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
     for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
@@ -240,7 +245,8 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
   auto f = sparse_field(9, 7, 2);
   f.model.count_from[2] = 1e6f;
   f.model.prepare(f.stride);
-  EnergyField cpu = feature_energy_cpu(f.grid(), f.model), gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  EnergyField cpu = feature_energy_cpu(f.grid(), f.model),
+              gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
   for (size_t i = 0; i < cpu.cells(); ++i) {
     if (f.values[i * 4] > 0) {
       EXPECT_EQ(cpu.ef[i * 4 + 2], 1e30f);

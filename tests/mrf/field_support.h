@@ -46,7 +46,8 @@ inline RandomField random_field(int rows, int cols, uint32_t seed, float noise =
       uint8_t c = block_class[size_t(y / 5) * (cols / 5 + 1) + x / 5];
       f.truth[i] = c;
       v[0] = float(1 + rng() % 50);
-      for (int k = 0; k < 3; ++k) v[1 + k] = f.model.mean[c][k] + noise * f.model.stddev[c][k] * gauss(rng);
+      for (int k = 0; k < 3; ++k)
+        v[1 + k] = f.model.mean[c][k] + noise * f.model.stddev[c][k] * gauss(rng);
     }
   }
   return f;

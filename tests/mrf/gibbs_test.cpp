@@ -2,7 +2,8 @@
 // within 1e-5) for 8 and 4 neighbourhoods, chromatic and synchronous, the fast and the naive
 // shader, with and without the early stop, on odd sizes; unknown cells stay unknown, cells
 // with returns never become unknown; annealing lowers the energy.
-// Shaders exercised against their CPU reference here: gibbs_chromatic, gibbs_naive, gibbs_synchronous, gibbs_pack, gibbs_unpack, gibbs_rng_check.
+// Shaders exercised against their CPU reference here: gibbs_chromatic, gibbs_naive,
+// gibbs_synchronous, gibbs_pack, gibbs_unpack, gibbs_rng_check.
 #include "host/mrf/gibbs.h"
 
 #include <cmath>
@@ -83,7 +84,8 @@ TEST(GibbsCpu, AnnealingLowersEnergyAndSmoothsNoise) {
   EnergyField field = feature_energy_cpu(f.grid(), f.model);
   auto labels = field.initial;
   gibbs_cpu(field, labels, options(Neighbourhood::Eight, Update::Chromatic, 100));
-  EXPECT_LT(total_energy(field, labels, 0.8f, true), total_energy(field, field.initial, 0.8f, true));
+  EXPECT_LT(total_energy(field, labels, 0.8f, true),
+            total_energy(field, field.initial, 0.8f, true));
   size_t ml_right = 0, mrf_right = 0;
   for (size_t i = 0; i < labels.size(); ++i) {
     ml_right += field.initial[i] == f.truth[i];
@@ -160,7 +162,8 @@ TEST_P(GibbsVulkanTest, IdenticalToCpu) {
       EXPECT_EQ(sgpu.changes, scpu.changes);
     }
     bool eight = n == Neighbourhood::Eight;
-    double ec = total_energy(field, cpu, o.alpha, eight), eg = total_energy(field, gpu, o.alpha, eight);
+    double ec = total_energy(field, cpu, o.alpha, eight),
+           eg = total_energy(field, gpu, o.alpha, eight);
     EXPECT_LE(std::abs(eg - ec), 1e-5 * std::max(1.0, std::abs(ec)));
   }
 }

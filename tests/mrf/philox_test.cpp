@@ -15,8 +15,9 @@ TEST(Philox, KnownAnswers) {
             (Philox4x32Counter{0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8}));
   EXPECT_EQ(philox4x32_10({~0u, ~0u, ~0u, ~0u}, {~0u, ~0u}),
             (Philox4x32Counter{0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd}));
-  EXPECT_EQ(philox4x32_10({0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344}, {0xa4093822, 0x299f31d0}),
-            (Philox4x32Counter{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}));
+  EXPECT_EQ(
+      philox4x32_10({0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344}, {0xa4093822, 0x299f31d0}),
+      (Philox4x32Counter{0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}));
 }
 
 TEST(Philox, UniformIsInUnitInterval) {
@@ -47,7 +48,9 @@ TEST_F(PhiloxVulkanTest, GlslMatchesCpp) {
   out.fill_bytes(0xab);
   exps.fill_bytes(0xff);
   Kernel kernel(ctx(), "gibbs_rng_check", {64, 1, 1});
-  struct Push { uint32_t n, key0, key1; } push{n, 0xdeadbeef, 12345};
+  struct Push {
+    uint32_t n, key0, key1;
+  } push{n, 0xdeadbeef, 12345};
   CommandList list(ctx());
   list.begin();
   list.dispatch(kernel, {&counters, &out, &bargs, &exps}, push, {n});
@@ -58,7 +61,8 @@ TEST_F(PhiloxVulkanTest, GlslMatchesCpp) {
   for (uint32_t i = 0; i < n; ++i) {
     auto want = philox4x32_10({words[4 * i], words[4 * i + 1], words[4 * i + 2], words[4 * i + 3]},
                               {0xdeadbeef, 12345});
-    for (int w = 0; w < 4; ++w) ASSERT_EQ(got[4 * i + w], want[w]) << "counter " << i << " word " << w;
+    for (int w = 0; w < 4; ++w)
+      ASSERT_EQ(got[4 * i + w], want[w]) << "counter " << i << " word " << w;
     ASSERT_EQ(got_exp[i], mrf::exp_neg(args[i])) << "exp_neg(" << args[i] << ")";
   }
 }

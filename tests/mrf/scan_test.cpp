@@ -16,7 +16,8 @@
 namespace vkt::mrf {
 namespace {
 
-sim::SimulatedScan scan(const std::string& scene, uint64_t seed, float size_m = 60.0f, float noise = 0.02f) {
+sim::SimulatedScan scan(const std::string& scene, uint64_t seed, float size_m = 60.0f,
+                        float noise = 0.02f) {
   sim::ScanSimOptions o;
   o.scene = scene;
   o.seed = seed;
@@ -44,7 +45,8 @@ const grid::ClassModel& trained_model(const std::string& only_scene = "", float 
     }
   }
   // The delivered model structure (count bands, obstacle mixture, sparse-band offset).
-  grid::ClassModel m = grid::train_class_model(features, truths, mrf_model_features(), mrf_model_splits());
+  grid::ClassModel m =
+      grid::train_class_model(features, truths, mrf_model_features(), mrf_model_splits());
   apply_component_offsets(m, mrf_band_offsets());
   return cache[only_scene] = m;
 }
@@ -149,7 +151,8 @@ TEST_F(ScanTest, MrfBeatsPerCellMaximumLikelihoodOnNoisyScans) {
     auto s = scan(scene, 5, 60.0f, 0.10f);
     const ScanResult& r = classifier.classify(s.points);
     Evaluation em = evaluate_labels(s.truth, r.labels), eml = evaluate_labels(s.truth, r.ml_labels);
-    std::printf("%s noisy: accuracy MRF %.4f vs per-cell ML %.4f\n", scene.c_str(), em.accuracy, eml.accuracy);
+    std::printf("%s noisy: accuracy MRF %.4f vs per-cell ML %.4f\n", scene.c_str(), em.accuracy,
+                eml.accuracy);
     EXPECT_GT(em.accuracy, eml.accuracy) << scene;
   }
 }

@@ -34,8 +34,10 @@ TEST_F(CommandListTest, ThousandDependentDispatchesGiveTheExactResult) {
   CommandList list(ctx());
   list.begin();
   for (int s = 0; s < steps; ++s) {
-    if (s % 2 == 0) list.dispatch(k, {&a, &b}, NPush{n}, {n});
-    else list.dispatch(k, {&b, &a}, NPush{n}, {n});
+    if (s % 2 == 0)
+      list.dispatch(k, {&a, &b}, NPush{n}, {n});
+    else
+      list.dispatch(k, {&b, &a}, NPush{n}, {n});
   }
   list.end();
   EXPECT_EQ(list.dispatch_count(), uint32_t(steps));
@@ -88,8 +90,10 @@ TEST_F(CommandListTest, IndirectDispatchReadsItsCountsWhenItRuns) {
   EXPECT_EQ(y[512], 5.0f);
   EXPECT_EQ(y[n - 1], 5.0f);
   list.begin();
-  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 16), VulkanError);  // past the end
-  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 2), VulkanError);   // unaligned
+  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 16),
+               VulkanError);  // past the end
+  EXPECT_THROW(list.dispatch_indirect(k, {&xb, &yb}, SaxpyPush{n, 1.0f}, counts, 2),
+               VulkanError);  // unaligned
   list.end();
 }
 

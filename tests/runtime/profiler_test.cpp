@@ -34,7 +34,8 @@ TEST_F(ProfilerTest, GpuRegionsArePositiveAndWithinWallTime) {
   Profiler p;
   auto t0 = std::chrono::steady_clock::now();
   list.run(&p);
-  double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  double wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   ASSERT_EQ(p.passes().size(), 2u);
   const PassStats& s = p.passes()[0];
@@ -52,9 +53,7 @@ TEST_F(ProfilerTest, GpuRegionsArePositiveAndWithinWallTime) {
 
 TEST(ProfilerCpu, TableJsonAndTrace) {
   Profiler p;
-  {
-    Profiler::CpuScope a(&p, "binning");
-  }
+  { Profiler::CpuScope a(&p, "binning"); }
   p.record("sweep", 1.0, 2.0, "gpu");
   p.record("sweep", 3.0, 4.0, "gpu");
   auto j = p.passes_json();

@@ -72,10 +72,12 @@ TEST(ScanSim, TruthCreditsVerticalFacesAndKeepsFlatGroundNextToThemDrivable) {
   size_t face = 0, face_obstacle = 0;
   for (size_t i = 0; i < s.points.size(); ++i) {
     const auto& p = s.points[i];
-    if (!(p.x > 9.95f && p.x < 10.05f && std::abs(p.y) < 4.5f && p.z > -1.5f)) continue;  // on the face
+    if (!(p.x > 9.95f && p.x < 10.05f && std::abs(p.y) < 4.5f && p.z > -1.5f))
+      continue;  // on the face
     size_t c = size_t(grid::cell_index(g, p.x, p.y));
     ++face;
-    face_obstacle += s.truth[c] == grid::kObstacle && s.truth_source[c] == kSourceWall && s.obstacle_returns[c] > 0;
+    face_obstacle += s.truth[c] == grid::kObstacle && s.truth_source[c] == kSourceWall &&
+                     s.obstacle_returns[c] > 0;
   }
   EXPECT_GT(face, 50u);
   EXPECT_EQ(face_obstacle, face);
@@ -89,7 +91,8 @@ TEST(ScanSim, TruthCreditsVerticalFacesAndKeepsFlatGroundNextToThemDrivable) {
   }
   EXPECT_EQ(steep, 0u) << "flat ground next to a wall is not a slope";
   EXPECT_GT(obstacles, 0u);
-  EXPECT_EQ(s.truth[size_t(grid::cell_index(g, 9.25f, 0.0f))], grid::kRoad) << "the ground in front of the wall";
+  EXPECT_EQ(s.truth[size_t(grid::cell_index(g, 9.25f, 0.0f))], grid::kRoad)
+      << "the ground in front of the wall";
   EXPECT_NEAR(s.object_height[size_t(grid::cell_index(g, 10.2f, 0.0f))], 2.5f, 1e-3f);
   // Visible returns: on the wall above the clearance; the face cells in front (returns from
   // 0.25 m up to 2.5 m) have them, and no cell has more visible than obstacle returns.
@@ -180,8 +183,11 @@ TEST_F(ScanFeaturesVulkan, AllScenesBinAndFeaturiseIdentically) {
     EXPECT_GT(ref.dropped_points, 0u);
     for (size_t i = 0; i < ref.values.size(); ++i) {
       float r = ref.values[i], v = got.values[i];
-      if (i % size_t(ref.features) == 0) ASSERT_EQ(v, r) << scene << " count of cell " << i / 6;
-      else ASSERT_LE(std::abs(v - r), 1e-5f * std::abs(r) + 1e-6f) << scene << " element " << i << ": " << v << " vs " << r;
+      if (i % size_t(ref.features) == 0)
+        ASSERT_EQ(v, r) << scene << " count of cell " << i / 6;
+      else
+        ASSERT_LE(std::abs(v - r), 1e-5f * std::abs(r) + 1e-6f)
+            << scene << " element " << i << ": " << v << " vs " << r;
     }
   }
 }

@@ -40,7 +40,8 @@ TEST(Iso8608, PeriodogramOfTheRoadIsTheModel) {
   auto P = spectrum_cpu(rf, n, o);
   const double df = 1.0 / (n * dx);
   for (size_t k = 1; k < n / 2; ++k) {
-    EXPECT_NEAR(P[k], road_psd(spec, k * df), 1e-5 * road_psd(spec, k * df)) << "bin " << k;  // float input
+    EXPECT_NEAR(P[k], road_psd(spec, k * df), 1e-5 * road_psd(spec, k * df))
+        << "bin " << k;  // float input
   }
 }
 
@@ -69,7 +70,8 @@ TEST(QuarterCar, ForwardMatchesTheTransferFunctionOnASinusoid) {
     EXPECT_NEAR(peak, expect, 0.01 * expect) << f << " Hz";
   }
   // The golden car's body resonance is near 1.3 Hz (sqrt(63.3 * 653 / 716) / 2 pi).
-  EXPECT_GT(std::abs(body_acceleration_response(car, 1.2)), std::abs(body_acceleration_response(car, 0.4)));
+  EXPECT_GT(std::abs(body_acceleration_response(car, 1.2)),
+            std::abs(body_acceleration_response(car, 0.4)));
 }
 
 TEST(QuarterCar, InverseUndoesForward) {
@@ -82,7 +84,8 @@ TEST(QuarterCar, InverseUndoesForward) {
   }
   auto back = quarter_car_inverse(car, quarter_car_forward(car, road, rate), rate, 1.0);
   double num = 0, den = 0;
-  for (size_t i = 1000; i < 5000; ++i) num += std::pow(back[i] - road[i], 2), den += road[i] * road[i];
+  for (size_t i = 1000; i < 5000; ++i)
+    num += std::pow(back[i] - road[i], 2), den += road[i] * road[i];
   EXPECT_LT(std::sqrt(num / den), 0.02);
 }
 
@@ -108,7 +111,8 @@ TEST(RoadProfile, LowpassAndDisplacement) {
   auto x = displacement(std::vector<double>(101, -12.0), 10, 1000, 100);
   EXPECT_NEAR(x[999], 12 * 9.99, 1e-9);
   // A stop: x stays put and resampling keeps the height.
-  auto y = resample_uniform(std::vector<double>{0, 1, 1, 2}, std::vector<double>{0, 1, 5, 6}, 0, 0.5, 5);
+  auto y =
+      resample_uniform(std::vector<double>{0, 1, 1, 2}, std::vector<double>{0, 1, 5, 6}, 0, 0.5, 5);
   EXPECT_DOUBLE_EQ(y[0], 0.0);
   EXPECT_DOUBLE_EQ(y[2], 5.0);
   EXPECT_DOUBLE_EQ(y[4], 6.0);
@@ -121,7 +125,8 @@ TEST(RoadProfile, LowpassAndDisplacement) {
 
 // Mean PSD over segments on the 0.5:20:0.5 grid.
 std::vector<double> mean_binned_psd(std::span<const float> segs, size_t samples, double dx) {
-  auto b = bin_spectrum_cpu(spectrum_cpu(segs, samples, {dx}), samples, dx, BinGrid::parse("0.5:20:0.5"));
+  auto b = bin_spectrum_cpu(spectrum_cpu(segs, samples, {dx}), samples, dx,
+                            BinGrid::parse("0.5:20:0.5"));
   const size_t bands = b.size() / (segs.size() / samples);
   std::vector<double> mean(bands, 0.0);
   for (size_t i = 0; i < b.size(); ++i) mean[i % bands] += b[i] / double(segs.size() / samples);
@@ -144,7 +149,8 @@ void round_trip(const std::function<double(double)>& speed_of_t, double toleranc
   const double sim_rate = rate * sim;
   std::vector<double> x_true(n, 0.0), speed(size_t(duration * 10) + 1);
   for (size_t j = 1; j < n; ++j) {
-    x_true[j] = x_true[j - 1] + 0.5 * (speed_of_t((j - 1) / sim_rate) + speed_of_t(j / sim_rate)) / sim_rate;
+    x_true[j] = x_true[j - 1] +
+                0.5 * (speed_of_t((j - 1) / sim_rate) + speed_of_t(j / sim_rate)) / sim_rate;
   }
   for (size_t i = 0; i < speed.size(); ++i) speed[i] = speed_of_t(i / 10.0);
   std::vector<double> under_wheel(n);
@@ -193,7 +199,8 @@ TEST(RoadProfile, RejectsBadInput) {
   EXPECT_THROW(road_profile_segments(a, -5, v, 10), std::invalid_argument);
   std::vector<double> slow(50, 0.1);  // 0.4 m in 4 s: no whole segment
   EXPECT_THROW(road_profile_segments(a, 1000, slow, 10), std::invalid_argument);
-  EXPECT_THROW(road_profile_segments(a, 1000, std::vector<double>(20, 10.0), 10), std::invalid_argument);  // 2 s of 4
+  EXPECT_THROW(road_profile_segments(a, 1000, std::vector<double>(20, 10.0), 10),
+               std::invalid_argument);                         // 2 s of 4
   EXPECT_EQ(road_profile_segments(a, 1000, v, 10).count, 9u);  // 39.99 m to the last sample
 }
 
@@ -206,7 +213,8 @@ TEST(Lateral, FlatFloorIsZeroAndTiltIsAccountedFor) {
       double th = i * 0.5 * pi / 180;
       angles.push_back(th);
       // A flat floor H below the scanner; beyond 80 degrees no return.
-      ranges.push_back(std::abs(th) < 80 * pi / 180 ? g.height_m / (std::cos(th) * std::cos(tilt)) : 0.0);
+      ranges.push_back(std::abs(th) < 80 * pi / 180 ? g.height_m / (std::cos(th) * std::cos(tilt))
+                                                    : 0.0);
     }
     auto p = lateral_profile(ranges, angles, g);
     ASSERT_EQ(p.size(), 64u);

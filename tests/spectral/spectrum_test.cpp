@@ -1,7 +1,8 @@
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.
-// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane, fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin, psd_bin_lane.
+// Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane,
+// fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin, psd_bin_lane.
 #include "host/spectral/spectrum.h"
 
 #include <cmath>
@@ -129,7 +130,7 @@ TEST(BinGrid, BandsAverageBinsInterpolateEmptyOnesAndZeroAboveNyquist) {
   auto fine = bin_spectrum_cpu(s, L, 0.1, BinGrid::parse("0.7:5.4:0.1"));
   // [0.7, 0.8): centre 0.75 = bin 1.2
   EXPECT_NEAR(fine[0], 0.8 * s[1] + 0.2 * s[2], 1e-6);  // weight is a float
-  EXPECT_EQ(fine.back(), 0.0);  // [5.3, 5.4) beyond Nyquist
+  EXPECT_EQ(fine.back(), 0.0);                          // [5.3, 5.4) beyond Nyquist
 }
 
 // ---- Vulkan ------------------------------------------------------------------------------
@@ -148,21 +149,23 @@ using Path = SpectrumPlan::Config::FftPath;
 
 TEST_F(SpectrumVulkan, RealFftMatchesEigenForEveryPowerOfTwoLength) {
   for (Path path : {Path::Shared, Path::PerInvocation, Path::Registers})
-  for (size_t L = 8; L <= (path == Path::Shared ? 8192u : 1024u); L *= 2) {
-    size_t count = std::max<size_t>(3, 16384 / L) + 1;  // odd batch: partial workgroups
-    auto x = test::random_floats(count * L, uint32_t(L) + 100);
-    SpectrumPlan::Config cfg{count, L, {}};
-    cfg.poison = true;
-    cfg.fft_path = path;
-    SpectrumPlan plan(ctx(), cfg);
-    std::vector<float> got(2 * count * (L / 2 + 1), std::nanf(""));
-    plan.run_fft_only(x, got);
-    std::vector<double> xd(x.begin(), x.end());
-    auto ref = rfft_cpu(xd, L);
-    std::vector<double> flat(2 * ref.size());
-    for (size_t i = 0; i < ref.size(); ++i) flat[2 * i] = ref[i].real(), flat[2 * i + 1] = ref[i].imag();
-    EXPECT_LT(test::normwise_relative_error(got, flat), 1e-6) << "L " << L << " " << plan.fft_path_name();
-  }
+    for (size_t L = 8; L <= (path == Path::Shared ? 8192u : 1024u); L *= 2) {
+      size_t count = std::max<size_t>(3, 16384 / L) + 1;  // odd batch: partial workgroups
+      auto x = test::random_floats(count * L, uint32_t(L) + 100);
+      SpectrumPlan::Config cfg{count, L, {}};
+      cfg.poison = true;
+      cfg.fft_path = path;
+      SpectrumPlan plan(ctx(), cfg);
+      std::vector<float> got(2 * count * (L / 2 + 1), std::nanf(""));
+      plan.run_fft_only(x, got);
+      std::vector<double> xd(x.begin(), x.end());
+      auto ref = rfft_cpu(xd, L);
+      std::vector<double> flat(2 * ref.size());
+      for (size_t i = 0; i < ref.size(); ++i)
+        flat[2 * i] = ref[i].real(), flat[2 * i + 1] = ref[i].imag();
+      EXPECT_LT(test::normwise_relative_error(got, flat), 1e-6)
+          << "L " << L << " " << plan.fft_path_name();
+    }
 }
 
 TEST_F(SpectrumVulkan, GlobalMemoryFftMatchesToo) {
@@ -186,24 +189,24 @@ TEST_F(SpectrumVulkan, PsdMatchesCpuForEveryOption) {
     std::vector<Path> paths{Path::Auto};
     if (L <= 1024) paths = {Path::Registers, Path::PerInvocation};
     for (Path path : paths)
-    for (Detrend d : {Detrend::None, Detrend::Mean, Detrend::Linear}) {
-      for (Window w : {Window::None, Window::Hann}) {
-        for (Scaling s : {Scaling::Density, Scaling::Magnitude}) {
-          // An unrolled L = 512 psd_reg takes lavapipe seconds to build (per window and
-          // scaling, cold cache), so at 512 one combination; 8 and 32 take every one.
-          bool one = d == Detrend::Linear && w == Window::Hann && s == Scaling::Density;
-          if (path == Path::Registers && L == 512 && !one) continue;
-          SpectrumOptions o{0.004, d, w, s};
-          SpectrumPlan::Config cfg{count, L, o};
-          cfg.fft_path = path;
-          auto got = run_plan(ctx(), cfg, x);
-          auto ref = spectrum_cpu(x, L, o);
-          EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5)
-              << "L " << L << " detrend " << int(d) << " window " << int(w) << " scaling " << int(s)
-              << " path " << int(path);
+      for (Detrend d : {Detrend::None, Detrend::Mean, Detrend::Linear}) {
+        for (Window w : {Window::None, Window::Hann}) {
+          for (Scaling s : {Scaling::Density, Scaling::Magnitude}) {
+            // An unrolled L = 512 psd_reg takes lavapipe seconds to build (per window and
+            // scaling, cold cache), so at 512 one combination; 8 and 32 take every one.
+            bool one = d == Detrend::Linear && w == Window::Hann && s == Scaling::Density;
+            if (path == Path::Registers && L == 512 && !one) continue;
+            SpectrumOptions o{0.004, d, w, s};
+            SpectrumPlan::Config cfg{count, L, o};
+            cfg.fft_path = path;
+            auto got = run_plan(ctx(), cfg, x);
+            auto ref = spectrum_cpu(x, L, o);
+            EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5)
+                << "L " << L << " detrend " << int(d) << " window " << int(w) << " scaling "
+                << int(s) << " path " << int(path);
+          }
         }
       }
-    }
   }
 }
 
@@ -224,22 +227,23 @@ TEST_F(SpectrumVulkan, BinnedPsdMatchesCpu) {
     size_t L;
     double dx;
     const char* grid;
-  } cases[] = {{1024, 4.0 / 1024, "0:150:0.5"}, {64, 1.3 / 64, "0:35:0.1"}, {16, 0.1, "0.7:5.4:0.1"}};
+  } cases[] = {
+      {1024, 4.0 / 1024, "0:150:0.5"}, {64, 1.3 / 64, "0:35:0.1"}, {16, 0.1, "0.7:5.4:0.1"}};
   // Per-invocation paths bin with psd_bin_lane, the others with psd_bin.
   for (Path path : {Path::Registers, Path::PerInvocation, Path::Shared})
-  for (const Case& c : cases) {
-    size_t count = 9;
-    auto x = test::random_floats(count * c.L, uint32_t(c.L) + 400);
-    SpectrumOptions o{c.dx, Detrend::Linear, Window::None, Scaling::Density};
-    SpectrumPlan::Config cfg{count, c.L, o};
-    cfg.bins = true;
-    cfg.grid = BinGrid::parse(c.grid);
-    cfg.fft_path = path;
-    auto got = run_plan(ctx(), cfg, x);
-    auto ref = bin_spectrum_cpu(spectrum_cpu(x, c.L, o), c.L, c.dx, cfg.grid);
-    ASSERT_EQ(got.size(), ref.size());
-    EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5) << c.grid << " path " << int(path);
-  }
+    for (const Case& c : cases) {
+      size_t count = 9;
+      auto x = test::random_floats(count * c.L, uint32_t(c.L) + 400);
+      SpectrumOptions o{c.dx, Detrend::Linear, Window::None, Scaling::Density};
+      SpectrumPlan::Config cfg{count, c.L, o};
+      cfg.bins = true;
+      cfg.grid = BinGrid::parse(c.grid);
+      cfg.fft_path = path;
+      auto got = run_plan(ctx(), cfg, x);
+      auto ref = bin_spectrum_cpu(spectrum_cpu(x, c.L, o), c.L, c.dx, cfg.grid);
+      ASSERT_EQ(got.size(), ref.size());
+      EXPECT_LT(test::normwise_relative_error(got, ref), 1e-5) << c.grid << " path " << int(path);
+    }
 }
 
 TEST_F(SpectrumVulkan, PlanIsReusableAcrossRuns) {

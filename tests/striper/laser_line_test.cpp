@@ -27,7 +27,9 @@ std::vector<uint8_t> random_images(int w, int h, int n, uint32_t seed) {
       int r = int(rows[size_t(i) * w + u]);
       for (int d = -3; d <= 3; ++d) {
         int v = r + d;
-        if (v >= 0 && v < h) px[(size_t(i) * h + v) * w + u] = uint8_t(std::min(255, 250 - 30 * std::abs(d) + int(noise[u] % 5)));
+        if (v >= 0 && v < h)
+          px[(size_t(i) * h + v) * w + u] =
+              uint8_t(std::min(255, 250 - 30 * std::abs(d) + int(noise[u] % 5)));
       }
     }
   return px;
@@ -58,8 +60,8 @@ TEST_F(LaserLineTest, GpuMatchesCpuOnRandomImages) {
       EXPECT_NEAR(gpu[i].x, cpu[i].x, 1e-5 * (std::abs(cpu[i].x) + 1e-3)) << "column " << i;
       EXPECT_NEAR(gpu[i].y, cpu[i].y, 1e-5 * (std::abs(cpu[i].y) + 1e-3)) << "column " << i;
     }
-    EXPECT_GT(valid, int(cpu.size() / 2));   // most columns hold a line
-    EXPECT_LT(valid, int(cpu.size()));       // and some were dropped
+    EXPECT_GT(valid, int(cpu.size() / 2));  // most columns hold a line
+    EXPECT_LT(valid, int(cpu.size()));      // and some were dropped
   }
 }
 
@@ -109,8 +111,9 @@ TEST_F(LaserLineTest, RecoversTheSimulatedLineAndHeights) {
     // Albedo changes across the band pull the centre of mass; grass (wide, bright, saturating
     // line on blades) is the worst case.
     EXPECT_LT(row_err, spec.terrain == StriperTerrain::Grass ? 0.6 : 0.35);  // pixels
-    RecordProperty(std::string("rms_row_px_") + sim::striper_terrain_name(spec.terrain), std::to_string(row_err));
-    EXPECT_LT(height_err, 0.5e-3);     // metres: sub-millimetre
+    RecordProperty(std::string("rms_row_px_") + sim::striper_terrain_name(spec.terrain),
+                   std::to_string(row_err));
+    EXPECT_LT(height_err, 0.5e-3);  // metres: sub-millimetre
   }
 }
 
@@ -131,7 +134,8 @@ TEST_F(LaserLineTest, WrongSizesAreRejected) {
   std::vector<uint8_t> px(64 * 47);
   std::vector<striper::LinePoint> pts(64);
   EXPECT_THROW(ex.run(px, 1, pts), std::invalid_argument);
-  EXPECT_THROW(striper::extract_line_cpu(calibration_of(g), px, 64, 48, 1, {}, pts), std::invalid_argument);
+  EXPECT_THROW(striper::extract_line_cpu(calibration_of(g), px, 64, 48, 1, {}, pts),
+               std::invalid_argument);
 }
 
 TEST(Calibration, FaultsNameTheFile) {

@@ -56,14 +56,16 @@ TEST_F(StriperPipelineTest, GpuFeaturesMatchCpu) {
   EXPECT_LT(test::normwise_relative_error(fg.spectrum, fc.spectrum), 1e-4);
   for (int k = 0; k < 4; ++k) {  // per texture feature (their scales differ)
     std::vector<float> a, b;
-    for (int i = 0; i < 8; ++i) a.push_back(fg.texture[i * 4 + k]), b.push_back(fc.texture[i * 4 + k]);
+    for (int i = 0; i < 8; ++i)
+      a.push_back(fg.texture[i * 4 + k]), b.push_back(fc.texture[i * 4 + k]);
     EXPECT_LT(test::normwise_relative_error(a, b), 1e-4) << "texture feature " << k;
   }
   for (float v : fg.spectrum) ASSERT_TRUE(std::isfinite(v));
   // A partial batch through the same extractor gives the same rows.
   auto f3 = gpu.run(std::span<const uint8_t>(px.data(), px.size() / 8 * 3), 3,
                     std::span<const std::string>(names.data(), 3));
-  for (size_t i = 0; i < f3.spectrum.size(); ++i) ASSERT_NEAR(f3.spectrum[i], fg.spectrum[i], 1e-6 + 1e-5 * std::abs(fg.spectrum[i]));
+  for (size_t i = 0; i < f3.spectrum.size(); ++i)
+    ASSERT_NEAR(f3.spectrum[i], fg.spectrum[i], 1e-6 + 1e-5 * std::abs(fg.spectrum[i]));
 }
 
 TEST(StriperProfile, ResamplesOntoTheGridAndRejectsMissingLines) {
@@ -87,7 +89,8 @@ TEST(StriperProfile, ResamplesOntoTheGridAndRejectsMissingLines) {
     striper::resample_profile(line, c, "empty.png");
     ADD_FAILURE();
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("empty.png: no laser line"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("empty.png: no laser line"), std::string::npos)
+        << e.what();
   }
   for (int u = 0; u < 30; ++u) line[u].strength = 10;
   try {
@@ -109,14 +112,18 @@ TEST(StriperProfile, BandStaysInsideTheImage) {
 TEST_F(StriperPipelineTest, ClassifiesSimulatedTerrains) {
   std::vector<int32_t> ltr, lva, lte;
   std::vector<std::string> ntr, nva, nte;
-  auto ptr = render_batch(6, 1000, ltr, ntr), pva = render_batch(4, 2000, lva, nva), pte = render_batch(4, 3000, lte, nte);
+  auto ptr = render_batch(6, 1000, ltr, ntr), pva = render_batch(4, 2000, lva, nva),
+       pte = render_batch(4, 3000, lte, nte);
   auto cal = calibration_of(sim::StriperGeometry{});
   striper::FeatureExtractor fx(&ctx(), cal, {}, 24);
   auto ftr = fx.run(ptr, 24, ntr), fva = fx.run(pva, 16, nva), fte = fx.run(pte, 16, nte);
-  for (auto set : {striper::FeatureSet::Frequency, striper::FeatureSet::Texture, striper::FeatureSet::Combined}) {
+  for (auto set : {striper::FeatureSet::Frequency, striper::FeatureSet::Texture,
+                   striper::FeatureSet::Combined}) {
     SCOPED_TRACE(striper::feature_set_name(set));
     auto c = striper::fit_classifier(&ctx(), set, ftr, ltr, fva, lva, 10);
-    EXPECT_EQ(c.pnn.dims(), set == striper::FeatureSet::Frequency ? 10u : set == striper::FeatureSet::Texture ? 4u : 14u);
+    EXPECT_EQ(c.pnn.dims(), set == striper::FeatureSet::Frequency ? 10u
+                            : set == striper::FeatureSet::Texture ? 4u
+                                                                  : 14u);
     EXPECT_EQ(c.pnn.sigma.size(), set == striper::FeatureSet::Combined ? 2u : 1u);
     auto gpu = c.predict(&ctx(), fte), cpu = c.predict(nullptr, fte);
     EXPECT_EQ(gpu, cpu);
@@ -134,7 +141,9 @@ class StriperCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     data_ = new std::string(test::temp_dir("striper-data"));
-    auto r = test::run_vkterrain("simulate striper --seed 3 --samples 2 --indoor-samples 2 --red-sand-samples 2 --out " + *data_);
+    auto r = test::run_vkterrain(
+        "simulate striper --seed 3 --samples 2 --indoor-samples 2 --red-sand-samples 2 --out " +
+        *data_);
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   static void TearDownTestSuite() {
@@ -160,7 +169,8 @@ std::string* StriperCli::data_ = nullptr;
 
 TEST_F(StriperCli, RunsEndToEndWithJson) {
   auto out = test::temp_dir("out");
-  auto r = test::run_vkterrain("striper --data " + *data_ + " --out " + out + " --latency-images 2 --json");
+  auto r = test::run_vkterrain("striper --data " + *data_ + " --out " + out +
+                               " --latency-images 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   for (const char* set : {"frequency", "texture", "combined"}) {
@@ -186,18 +196,21 @@ TEST_F(StriperCli, RunsEndToEndWithJson) {
 
 TEST_F(StriperCli, SimulatorIsDeterministicPerSeed) {
   auto one = test::temp_dir("one"), two = test::temp_dir("two"), three = test::temp_dir("three");
-  const std::string args = "simulate striper --samples 1 --indoor-samples 1 --red-sand-samples 1 --out ";
+  const std::string args =
+      "simulate striper --samples 1 --indoor-samples 1 --red-sand-samples 1 --out ";
   ASSERT_EQ(test::run_vkterrain(args + one + " --seed 5").exit_code, 0);
   ASSERT_EQ(test::run_vkterrain(args + two + " --seed 5").exit_code, 0);
   ASSERT_EQ(test::run_vkterrain(args + three + " --seed 6").exit_code, 0);
-  for (const char* f : {"train/000003.png", "red_sand/000000.png", "indoor_0.24/000002.png", "test/line_rows.npy",
-                        "manifest.json", "calibration.json"}) {
+  for (const char* f : {"train/000003.png", "red_sand/000000.png", "indoor_0.24/000002.png",
+                        "test/line_rows.npy", "manifest.json", "calibration.json"}) {
     std::ifstream a(one + "/" + f, std::ios::binary), b(two + "/" + f, std::ios::binary);
-    std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    std::string sa((std::istreambuf_iterator<char>(a)), {}),
+        sb((std::istreambuf_iterator<char>(b)), {});
     EXPECT_FALSE(sa.empty()) << f;
     EXPECT_EQ(sa, sb) << f;
   }
-  EXPECT_NE(io::read_gray_image(one + "/train/000003.png").pixels, io::read_gray_image(three + "/train/000003.png").pixels);
+  EXPECT_NE(io::read_gray_image(one + "/train/000003.png").pixels,
+            io::read_gray_image(three + "/train/000003.png").pixels);
 }
 
 TEST_F(StriperCli, ImageOfTheWrongSize) {
@@ -207,8 +220,9 @@ TEST_F(StriperCli, ImageOfTheWrongSize) {
   small.height = 240;
   small.pixels.assign(320 * 240, 7);
   io::write_png(dir + "/train/000001.png", small);
-  expect_one_line_error(test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o --backend cpu"),
-                        "train/000001.png: image is 320 x 240, the calibration is for 640 x 480");
+  expect_one_line_error(
+      test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o --backend cpu"),
+      "train/000001.png: image is 320 x 240, the calibration is for 640 x 480");
 }
 
 TEST_F(StriperCli, MissingCalibration) {
@@ -222,24 +236,30 @@ TEST_F(StriperCli, EmptyLine) {
   auto dir = copy("noline");
   sim::StriperImageSpec s;
   s.laser_off = true;
-  io::write_png(dir + "/validation/000002.png", sim::render_striper_image(sim::StriperGeometry{}, s).image);
+  io::write_png(dir + "/validation/000002.png",
+                sim::render_striper_image(sim::StriperGeometry{}, s).image);
   expect_one_line_error(test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o"),
                         "validation/000002.png: no laser line found");
 }
 
 TEST_F(StriperCli, OtherBadInput) {
   auto dir = copy("bad");
-  expect_one_line_error(test::run_vkterrain("striper --data " + dir + "/nothing --out " + dir + "/o"), "no such data directory");
+  expect_one_line_error(
+      test::run_vkterrain("striper --data " + dir + "/nothing --out " + dir + "/o"),
+      "no such data directory");
   {  // truncated image
     std::string f = dir + "/test/000000.png";
     auto size = fs::file_size(f);
     fs::resize_file(f, size / 2);
-    expect_one_line_error(test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o --backend cpu"), "000000.png");
+    expect_one_line_error(
+        test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o --backend cpu"),
+        "000000.png");
   }
   {  // truncated manifest
     std::string f = dir + "/manifest.json";
     fs::resize_file(f, 40);
-    expect_one_line_error(test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o"), "manifest.json: not valid JSON");
+    expect_one_line_error(test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o"),
+                          "manifest.json: not valid JSON");
   }
   auto r = test::run_vkterrain("striper --data " + dir + " --out " + dir + "/o --features colour");
   EXPECT_EQ(r.exit_code, 2);

@@ -67,7 +67,8 @@ TEST(StriperSim, RoughnessOrderFollowsThePaper) {
       double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
       for (int u = 0; u < g.width; ++u)
         if (!std::isnan(img.height_m[u])) {
-          n += 1, sx += u, sy += img.height_m[u], sxx += double(u) * u, sxy += u * double(img.height_m[u]);
+          n += 1, sx += u, sy += img.height_m[u], sxx += double(u) * u,
+              sxy += u * double(img.height_m[u]);
         }
       double b = (n * sxy - sx * sy) / (n * sxx - sx * sx), a = (sy - b * sx) / n, r = 0;
       for (int u = 0; u < g.width; ++u)
@@ -91,12 +92,15 @@ TEST(StriperSim, LightingOnlyChangesTheAmbientTerm) {
   s.lux = 0.24;
   auto dark = sim::render_striper_image(g, s);
   double mb = 0, md = 0;
-  for (size_t i = 0; i < bright.image.pixels.size(); ++i) mb += bright.image.pixels[i], md += dark.image.pixels[i];
+  for (size_t i = 0; i < bright.image.pixels.size(); ++i)
+    mb += bright.image.pixels[i], md += dark.image.pixels[i];
   EXPECT_GT(mb, md);
   ASSERT_EQ(bright.line_row.size(), dark.line_row.size());  // the same terrain, the same line
   for (size_t u = 0; u < bright.line_row.size(); ++u) {
-    if (std::isnan(bright.line_row[u])) EXPECT_TRUE(std::isnan(dark.line_row[u]));
-    else EXPECT_EQ(bright.line_row[u], dark.line_row[u]);
+    if (std::isnan(bright.line_row[u]))
+      EXPECT_TRUE(std::isnan(dark.line_row[u]));
+    else
+      EXPECT_EQ(bright.line_row[u], dark.line_row[u]);
   }
 }
 
@@ -122,11 +126,13 @@ TEST(StriperSim, DataSetLayout) {
   auto rows = io::read_npy_as<float>(a + "/test/line_rows.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{8, 640}));
   // The PNG holds the image render_striper_image makes for the manifest's seed.
-  auto first = io::read_gray_image(a + "/" + m["sets"]["validation"]["images"][0].get<std::string>());
+  auto first =
+      io::read_gray_image(a + "/" + m["sets"]["validation"]["images"][0].get<std::string>());
   EXPECT_EQ(first.width, 640);
   EXPECT_EQ(first.height, 480);
   // Other sets draw other images (no set repeats another's seeds).
-  auto t0 = io::read_gray_image(a + "/train/000000.png"), v0 = io::read_gray_image(a + "/test/000000.png");
+  auto t0 = io::read_gray_image(a + "/train/000000.png"),
+       v0 = io::read_gray_image(a + "/test/000000.png");
   EXPECT_NE(t0.pixels, v0.pixels);
   EXPECT_TRUE(std::filesystem::exists(a + "/calibration.json"));
 }

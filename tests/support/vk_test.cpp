@@ -49,7 +49,8 @@ static double rel_error(std::span<const float> got, std::span<const R> ref) {
   if (got.size() != ref.size()) return std::numeric_limits<double>::infinity();
   double num = 0, den = 0;
   for (size_t i = 0; i < got.size(); ++i) {
-    if (std::isnan(got[i]) || std::isnan(double(ref[i]))) return std::numeric_limits<double>::infinity();
+    if (std::isnan(got[i]) || std::isnan(double(ref[i])))
+      return std::numeric_limits<double>::infinity();
     double d = double(got[i]) - double(ref[i]);
     num += d * d;
     den += double(ref[i]) * double(ref[i]);
@@ -88,7 +89,8 @@ std::string bin_dir() {
 }
 
 std::string temp_root() {
-  return (std::filesystem::temp_directory_path() / ("vkterrain-test-" + std::to_string(::getpid()))).string();
+  return (std::filesystem::temp_directory_path() / ("vkterrain-test-" + std::to_string(::getpid())))
+      .string();
 }
 
 std::string temp_dir(const std::string& name) {
@@ -109,8 +111,9 @@ static std::string slurp(const std::string& path) {
 
 CommandResult run_vkterrain(const std::string& args, const std::string& env) {
   static int counter = 0;
-  std::string base = std::filesystem::temp_directory_path() /
-                     ("vkterrain-cmd-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::string base =
+      std::filesystem::temp_directory_path() /
+      ("vkterrain-cmd-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::string cmd = env + " " + bin_dir() + "/vkterrain " + args + " >" + base + ".out 2>" + base +
                     ".err </dev/null";
   int status = std::system(cmd.c_str());

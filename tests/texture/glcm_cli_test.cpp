@@ -47,8 +47,10 @@ TEST(GlcmCli, BatchMatchesLibraryOnBothBackends) {
   auto ref = features_cpu(glcm_cpu(batch, o), 32, paper_conventions());
   std::vector<int> all = parse_features("all");
   for (std::string backend : {"cpu", "vulkan"}) {
-    auto r = test::run_vkterrain("features glcm --input " + dir + "/in.npy --levels 32 --distances 1,2 --angles 0,90 "
-                                 "--symmetric --json --backend " + backend + " --out " + dir + "/" + backend + ".npy");
+    auto r = test::run_vkterrain("features glcm --input " + dir +
+                                 "/in.npy --levels 32 --distances 1,2 --angles 0,90 "
+                                 "--symmetric --json --backend " +
+                                 backend + " --out " + dir + "/" + backend + ".npy");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("\"backend\": \"" + backend + "\""), std::string::npos) << r.out;
     std::vector<size_t> shape;
@@ -63,36 +65,46 @@ TEST(GlcmCli, AverageTilesPngAndFloat) {
   std::string dir = test::temp_dir("glcm_cli_shapes");
   auto raw = random_u8(16 * 20, 5);
   io::write_npy<uint8_t>(dir + "/in.npy", raw, {16, 20});
-  auto r = test::run_vkterrain("features glcm --input " + dir + "/in.npy --levels 8 --average --features contrast,energy "
-                               "--out " + dir + "/avg.npy");
+  auto r = test::run_vkterrain("features glcm --input " + dir +
+                               "/in.npy --levels 8 --average --features contrast,energy "
+                               "--out " +
+                               dir + "/avg.npy");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<size_t> shape;
   io::read_npy_as<float>(dir + "/avg.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{1, 2}));
 
-  r = test::run_vkterrain("features glcm --input " + dir + "/in.npy --levels 8 --tile 8x10 --offsets 1:0,0:1,2:-1 "
-                          "--out " + dir + "/tiles.npy");
+  r = test::run_vkterrain("features glcm --input " + dir +
+                          "/in.npy --levels 8 --tile 8x10 --offsets 1:0,0:1,2:-1 "
+                          "--out " +
+                          dir + "/tiles.npy");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto tiles = io::read_npy_as<float>(dir + "/tiles.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{1, 2, 2, 3, 20}));
   // The second tile (top right) equals the library on that tile alone.
   LevelBatch img = quantize_u8(raw, 1, 16, 20, 8);
   LevelBatch t = tiles_of(img, 8, 10);
-  LevelBatch second{1, 8, 10, 8, std::vector<uint8_t>(t.pixels.begin() + 80, t.pixels.begin() + 160)};
-  auto f = features_cpu(glcm_cpu(second, GlcmOptions{{{1, 0}, {0, 1}, {2, -1}}, false, false}), 8, paper_conventions());
-  for (int k = 0; k < 20; ++k) EXPECT_NEAR(tiles[3 * 20 + k], f[k], 1e-4 * (1 + std::abs(f[k]))) << k;
+  LevelBatch second{1, 8, 10, 8,
+                    std::vector<uint8_t>(t.pixels.begin() + 80, t.pixels.begin() + 160)};
+  auto f = features_cpu(glcm_cpu(second, GlcmOptions{{{1, 0}, {0, 1}, {2, -1}}, false, false}), 8,
+                        paper_conventions());
+  for (int k = 0; k < 20; ++k)
+    EXPECT_NEAR(tiles[3 * 20 + k], f[k], 1e-4 * (1 + std::abs(f[k]))) << k;
 
   io::GrayImage png{20, 16, raw};
   io::write_png(dir + "/in.png", png);
-  r = test::run_vkterrain("features glcm --input " + dir + "/in.png --levels 8 --out " + dir + "/png.npy");
+  r = test::run_vkterrain("features glcm --input " + dir + "/in.png --levels 8 --out " + dir +
+                          "/png.npy");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto from_png = io::read_npy_as<float>(dir + "/png.npy", &shape);
   EXPECT_EQ(shape, (std::vector<size_t>{1, 4, 20}));
 
   std::vector<float> fl(16 * 20);
-  for (size_t k = 0; k < fl.size(); ++k) fl[k] = (raw[k] + 0.5f) / 256.0f;  // same levels as the uint8 image
+  for (size_t k = 0; k < fl.size(); ++k)
+    fl[k] = (raw[k] + 0.5f) / 256.0f;  // same levels as the uint8 image
   io::write_npy<float>(dir + "/in_f.npy", fl, {1, 16, 20});
-  r = test::run_vkterrain("features glcm --input " + dir + "/in_f.npy --levels 8 --out " + dir + "/f.npy");
+  r = test::run_vkterrain("features glcm --input " + dir + "/in_f.npy --levels 8 --out " + dir +
+                          "/f.npy");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(io::read_npy_as<float>(dir + "/f.npy", &shape), from_png);
 }
@@ -102,10 +114,12 @@ TEST(GlcmCli, SkimageConventionReproducesGraycoprops) {
   std::string dir = test::temp_dir("glcm_cli_skimage");
   std::vector<uint8_t> img = {0, 0, 1, 1, 0, 0, 1, 1, 0, 2, 2, 2, 2, 2, 3, 3};
   io::write_npy<uint8_t>(dir + "/img.npy", img, {4, 4});
-  auto r = test::run_vkterrain("features glcm --input " + dir + "/img.npy --quantized --levels 4 --distances 1,2 "
-                               "--angles 0,90 --symmetric --convention skimage "
-                               "--features contrast,dissimilarity,homogeneity,energy,correlation,ASM --out " +
-                               dir + "/p.npy");
+  auto r = test::run_vkterrain(
+      "features glcm --input " + dir +
+      "/img.npy --quantized --levels 4 --distances 1,2 "
+      "--angles 0,90 --symmetric --convention skimage "
+      "--features contrast,dissimilarity,homogeneity,energy,correlation,ASM --out " +
+      dir + "/p.npy");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<size_t> shape;
   auto p = io::read_npy_as<float>(dir + "/p.npy", &shape);
@@ -113,8 +127,8 @@ TEST(GlcmCli, SkimageConventionReproducesGraycoprops) {
   const double contrast[4] = {0.58333333, 1.0, 1.25, 2.75};  // graycoprops docstring
   for (int m = 0; m < 4; ++m) EXPECT_NEAR(p[m * 6], contrast[m], 1e-5);
   // d = 1, angle 0, hand-computed (glcm_cpu_test.cpp): dissimilarity .. ASM.
-  const double row0[6] = {0.5833333333333333, 0.4166666666666667, 0.8083333333333335, 0.38188130791298663,
-                          0.7195325542570953, 0.14583333333333331};
+  const double row0[6] = {0.5833333333333333,  0.4166666666666667, 0.8083333333333335,
+                          0.38188130791298663, 0.7195325542570953, 0.14583333333333331};
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(p[k], row0[k], 1e-5) << k;
 }
 
@@ -138,7 +152,9 @@ TEST(GlcmCli, BadInputGetsOneLine) {
   const std::string ok = " --out " + dir + "/o.npy";
   std::string eighty = "1:0";
   for (int k = 1; k < 80; ++k) eighty += ",1:0";
-  struct Bad { std::string args, needle; };
+  struct Bad {
+    std::string args, needle;
+  };
   const std::vector<Bad> cases = {
       {"--input " + dir + "/ok.npy --levels 1" + ok, "levels"},
       {"--input " + dir + "/ok.npy --levels 257" + ok, "levels"},
@@ -158,7 +174,9 @@ TEST(GlcmCli, BadInputGetsOneLine) {
       {"--levels 8" + ok, "--input"},
       {"--input " + dir + "/ok.npy --levels 8 --convention matlab" + ok, "convention"},
       {"--input " + dir + "/ok.npy --levels 8 --no-such-flag" + ok, "no-such-flag"},
-      {"--input " + dir + "/ok.npy --levels 256 --average --backend vulkan --offsets " + eighty + ok, "loop budget"},
+      {"--input " + dir + "/ok.npy --levels 256 --average --backend vulkan --offsets " + eighty +
+           ok,
+       "loop budget"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

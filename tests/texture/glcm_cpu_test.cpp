@@ -30,11 +30,10 @@ TEST(GlcmCpu, OffsetsFollowSkimage) {
 
 TEST(GlcmCpu, MatchesSkimageDocstringCounts) {
   // graycomatrix(image, [1], [0, pi/4, pi/2, 3pi/4], levels=4) as printed in skimage's docs.
-  const uint32_t expect[4][16] = {
-      {2, 2, 1, 0, 0, 2, 0, 0, 0, 0, 3, 1, 0, 0, 0, 1},
-      {1, 1, 3, 0, 0, 1, 1, 0, 0, 0, 0, 2, 0, 0, 0, 0},
-      {3, 0, 2, 0, 0, 2, 2, 0, 0, 0, 1, 2, 0, 0, 0, 0},
-      {2, 0, 0, 0, 1, 1, 2, 0, 0, 0, 2, 1, 0, 0, 0, 0}};
+  const uint32_t expect[4][16] = {{2, 2, 1, 0, 0, 2, 0, 0, 0, 0, 3, 1, 0, 0, 0, 1},
+                                  {1, 1, 3, 0, 0, 1, 1, 0, 0, 0, 0, 2, 0, 0, 0, 0},
+                                  {3, 0, 2, 0, 0, 2, 2, 0, 0, 0, 1, 2, 0, 0, 0, 0},
+                                  {2, 0, 0, 0, 1, 1, 2, 0, 0, 0, 2, 1, 0, 0, 0, 0}};
   std::vector<int> d = {1};
   std::vector<double> a = {0, 45, 90, 135};
   GlcmOptions o{offsets_from(d, a), false, false};
@@ -42,7 +41,8 @@ TEST(GlcmCpu, MatchesSkimageDocstringCounts) {
   ASSERT_EQ(p.size(), 4u * 16u);
   for (int m = 0; m < 4; ++m) {
     double total = double(pair_count(o.offsets[m], 4, 4));
-    for (int e = 0; e < 16; ++e) EXPECT_DOUBLE_EQ(p[m * 16 + e] * total, expect[m][e]) << "angle " << m << " entry " << e;
+    for (int e = 0; e < 16; ++e)
+      EXPECT_DOUBLE_EQ(p[m * 16 + e] * total, expect[m][e]) << "angle " << m << " entry " << e;
   }
 }
 
@@ -60,12 +60,17 @@ TEST(GlcmCpu, SkimageContrastDocstring) {
 TEST(GlcmCpu, SkimageAllSixProperties) {
   // Hand-computed from skimage's formulas on the docstring image, symmetric, normed, d = 1.
   // E.g. angle 0: P + P^T = [[4,2,1,0],[2,4,0,0],[1,0,6,1],[0,0,1,2]] / 24, so ASM = 84 / 576.
-  struct Row { double contrast, dissimilarity, homogeneity, energy, correlation, asm_; };
+  struct Row {
+    double contrast, dissimilarity, homogeneity, energy, correlation, asm_;
+  };
   const Row expect[4] = {
-      {0.5833333333333333, 0.4166666666666667, 0.8083333333333335, 0.38188130791298663, 0.7195325542570953, 0.14583333333333331},
-      {1.777777777777778, 1.1111111111111112, 0.5111111111111112, 0.34246744460938755, 0.1627906976744186, 0.11728395061728394},
+      {0.5833333333333333, 0.4166666666666667, 0.8083333333333335, 0.38188130791298663,
+       0.7195325542570953, 0.14583333333333331},
+      {1.777777777777778, 1.1111111111111112, 0.5111111111111112, 0.34246744460938755,
+       0.1627906976744186, 0.11728395061728394},
       {1.0, 0.6666666666666666, 0.7, 0.37267799624996495, 0.4857142857142858, 0.1388888888888889},
-      {0.4444444444444444, 0.4444444444444444, 0.7777777777777778, 0.3849001794597505, 0.7352941176470589, 0.14814814814814814}};
+      {0.4444444444444444, 0.4444444444444444, 0.7777777777777778, 0.3849001794597505,
+       0.7352941176470589, 0.14814814814814814}};
   std::vector<int> d = {1};
   std::vector<double> a = {0, 45, 90, 135};
   GlcmOptions o{offsets_from(d, a), true, false};
@@ -139,8 +144,8 @@ void expect_alternating(const double* f, int L, double g0, double tol) {
   EXPECT_NEAR(f[kSumEntropy], 0, tol);
   EXPECT_NEAR(f[kDifferenceVariance], 0, tol);
   EXPECT_NEAR(f[kDifferenceEntropy], 0, tol);
-  EXPECT_NEAR(f[kImc1], -1, tol);                    // (ln2 - 2 ln2) / ln2
-  EXPECT_NEAR(f[kImc2], std::sqrt(0.75), tol);       // sqrt(1 - exp(-2 ln 2))
+  EXPECT_NEAR(f[kImc1], -1, tol);               // (ln2 - 2 ln2) / ln2
+  EXPECT_NEAR(f[kImc2], std::sqrt(0.75), tol);  // sqrt(1 - exp(-2 ln 2))
   EXPECT_NEAR(f[kIdn], 1 / (1 + d / L), tol);
   EXPECT_NEAR(f[kIdmn], 1 / (1 + d * d / (double(L) * L)), tol);
   EXPECT_NEAR(f[kAsm], 0.5, tol);
@@ -212,7 +217,8 @@ TEST(GlcmCpu, AlternativeConventions) {
   c.log_base = 2;
   auto f = features_cpu(p, L, c);
   EXPECT_NEAR(f[kEntropy], 1.0, 1e-12);  // one bit
-  EXPECT_NEAR(f[kImc2], std::sqrt(1 - std::exp(-2.0)), 1e-12);  // MI = 1 bit, Haralick's exp as written
+  EXPECT_NEAR(f[kImc2], std::sqrt(1 - std::exp(-2.0)),
+              1e-12);  // MI = 1 bit, Haralick's exp as written
   c = paper_conventions();
   c.correlation = Conventions::Correlation::Variance;  // 002's Eq. 3 with Eq. 5 read literally
   f = features_cpu(p, L, c);
@@ -236,8 +242,8 @@ TEST(GlcmCpu, TilesAndQuantisation) {
   auto t = tiles_of(img, 2, 3);  // 2 x 2 tiles
   ASSERT_EQ(t.count, 4u);
   EXPECT_EQ(t.pixels[0], img.pixels[0]);
-  EXPECT_EQ(t.pixels[6], img.pixels[3]);       // second tile starts at column 3
-  EXPECT_EQ(t.pixels[12], img.pixels[12]);     // third tile starts at row 2
+  EXPECT_EQ(t.pixels[6], img.pixels[3]);    // second tile starts at column 3
+  EXPECT_EQ(t.pixels[12], img.pixels[12]);  // third tile starts at row 2
   EXPECT_THROW(tiles_of(img, 5, 1), std::invalid_argument);
 }
 
@@ -257,7 +263,8 @@ TEST(GlcmCpu, BadInputIsRejected) {
   b.pixels[0] = 4;  // >= levels
   EXPECT_THROW(glcm_cpu(b, GlcmOptions{}), std::invalid_argument);
   EXPECT_THROW(parse_features("contrast,bogus"), std::invalid_argument);
-  EXPECT_EQ(parse_features("Contrast,ASM,sum-entropy"), (std::vector<int>{kContrast, kAsm, kSumEntropy}));
+  EXPECT_EQ(parse_features("Contrast,ASM,sum-entropy"),
+            (std::vector<int>{kContrast, kAsm, kSumEntropy}));
   EXPECT_EQ(parse_features("all").size(), 20u);
 }
 

@@ -1,8 +1,8 @@
 // The Vulkan GLCM pipeline against the CPU reference on fresh random images: matrices and
 // every feature within 1e-5 (normwise relative, per feature over all matrices), outputs
 // poisoned before the run; plus the closed forms on the GPU and chunked batches.
-// Shaders exercised against their CPU reference here: glcm_count, glcm_count_private, glcm_count_rows,
-// glcm_reduce_bands, glcm_normalize, glcm_features.
+// Shaders exercised against their CPU reference here: glcm_count, glcm_count_private,
+// glcm_count_rows, glcm_reduce_bands, glcm_normalize, glcm_features.
 #include <cmath>
 #include <random>
 
@@ -27,7 +27,8 @@ LevelBatch random_texture(size_t count, int h, int w, int levels, uint32_t seed)
       for (int x = 0; x < w; ++x) {
         walk = std::clamp(walk + 0.2 * (u(rng) - 0.5), 0.0, 1.0);
         double v = mix * walk + (1 - mix) * u(rng);
-        b.pixels[(n * h + y) * size_t(w) + x] = uint8_t(std::min(levels - 1.0, std::floor(v * v * levels)));
+        b.pixels[(n * h + y) * size_t(w) + x] =
+            uint8_t(std::min(levels - 1.0, std::floor(v * v * levels)));
       }
     }
   }
@@ -47,52 +48,58 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 class GlcmVulkanTest : public test::VulkanTest, public ::testing::WithParamInterface<Case> {};
 
-void expect_equivalent(Context& ctx, const LevelBatch& b, const GlcmOptions& o, const Conventions& c,
-                       size_t chunk_bytes = GlcmVulkan::kChunkBytes) {
+void expect_equivalent(Context& ctx, const LevelBatch& b, const GlcmOptions& o,
+                       const Conventions& c, size_t chunk_bytes = GlcmVulkan::kChunkBytes) {
   auto ref_p = glcm_cpu(b, o);
   auto ref_f = features_cpu(ref_p, b.levels, c);
   for (CountMethod method : {CountMethod::Atomic, CountMethod::Private, CountMethod::Rows}) {
-  SCOPED_TRACE(method == CountMethod::Atomic ? "atomic counts" : method == CountMethod::Private ? "private counts" : "row counts");
-  GlcmVulkan gpu(ctx, b.count, b.height, b.width, b.levels, o, c, chunk_bytes, method);
-  EXPECT_EQ(gpu.private_counts(), method == CountMethod::Private);
-  gpu.poison_outputs();
-  std::vector<float> got_p;
-  auto got_f = gpu.run(b, nullptr, &got_p);
-  EXPECT_LT(test::normwise_relative_error(got_p, ref_p), 1e-6) << "matrices";
-  size_t rows = ref_f.size() / kFeatureCount;
-  ASSERT_EQ(got_f.size(), ref_f.size());
-  for (int f = 0; f < kFeatureCount; ++f) {
-    std::vector<float> g(rows);
-    std::vector<double> r(rows);
-    for (size_t k = 0; k < rows; ++k) {
-      g[k] = got_f[k * kFeatureCount + f];
-      r[k] = ref_f[k * kFeatureCount + f];
+    SCOPED_TRACE(method == CountMethod::Atomic    ? "atomic counts"
+                 : method == CountMethod::Private ? "private counts"
+                                                  : "row counts");
+    GlcmVulkan gpu(ctx, b.count, b.height, b.width, b.levels, o, c, chunk_bytes, method);
+    EXPECT_EQ(gpu.private_counts(), method == CountMethod::Private);
+    gpu.poison_outputs();
+    std::vector<float> got_p;
+    auto got_f = gpu.run(b, nullptr, &got_p);
+    EXPECT_LT(test::normwise_relative_error(got_p, ref_p), 1e-6) << "matrices";
+    size_t rows = ref_f.size() / kFeatureCount;
+    ASSERT_EQ(got_f.size(), ref_f.size());
+    for (int f = 0; f < kFeatureCount; ++f) {
+      std::vector<float> g(rows);
+      std::vector<double> r(rows);
+      for (size_t k = 0; k < rows; ++k) {
+        g[k] = got_f[k * kFeatureCount + f];
+        r[k] = ref_f[k * kFeatureCount + f];
+      }
+      EXPECT_LT(test::normwise_relative_error(g, r), 1e-5)
+          << feature_names()[f] << " cpu " << r[0] << " gpu " << g[0];
     }
-    EXPECT_LT(test::normwise_relative_error(g, r), 1e-5) << feature_names()[f] << " cpu " << r[0] << " gpu " << g[0];
-  }
-  // Without the matrices the whole batch is one submission: same features.
-  gpu.poison_outputs();
-  auto again = gpu.run(b);
-  EXPECT_EQ(again, got_f);
+    // Without the matrices the whole batch is one submission: same features.
+    gpu.poison_outputs();
+    auto again = gpu.run(b);
+    EXPECT_EQ(again, got_f);
   }
 }
 
 TEST_P(GlcmVulkanTest, MatchesCpuReference) {
   const Case& k = GetParam();
-  auto b = random_texture(k.count, k.h, k.w, k.levels, 1234 + uint32_t(k.levels) * 7 + uint32_t(k.count));
-  expect_equivalent(ctx(), b, GlcmOptions{k.offsets, k.symmetric, k.average}, conventions_named(k.convention));
+  auto b = random_texture(k.count, k.h, k.w, k.levels,
+                          1234 + uint32_t(k.levels) * 7 + uint32_t(k.count));
+  expect_equivalent(ctx(), b, GlcmOptions{k.offsets, k.symmetric, k.average},
+                    conventions_named(k.convention));
 }
 
 const std::vector<Offset> kFour = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}};
 
 INSTANTIATE_TEST_SUITE_P(
     RandomImages, GlcmVulkanTest,
-    ::testing::Values(Case{"L2_one_offset", 3, 17, 23, 2, {{1, 0}}, false, false, "paper"},
-                      Case{"L8_four_symmetric", 4, 31, 29, 8, kFour, true, false, "paper"},
-                      Case{"L32_average_skimage", 5, 40, 33, 32, kFour, true, true, "skimage"},
-                      Case{"L256_four", 2, 64, 48, 256, kFour, false, false, "paper"},
-                      Case{"L256_symmetric_skimage", 1, 80, 70, 256, kFour, true, false, "skimage"},
-                      Case{"L64_odd_offsets", 3, 21, 37, 64, {{2, -1}, {-3, 0}, {0, -2}}, false, true, "paper"}),
+    ::testing::Values(
+        Case{"L2_one_offset", 3, 17, 23, 2, {{1, 0}}, false, false, "paper"},
+        Case{"L8_four_symmetric", 4, 31, 29, 8, kFour, true, false, "paper"},
+        Case{"L32_average_skimage", 5, 40, 33, 32, kFour, true, true, "skimage"},
+        Case{"L256_four", 2, 64, 48, 256, kFour, false, false, "paper"},
+        Case{"L256_symmetric_skimage", 1, 80, 70, 256, kFour, true, false, "skimage"},
+        Case{"L64_odd_offsets", 3, 21, 37, 64, {{2, -1}, {-3, 0}, {0, -2}}, false, true, "paper"}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 // A camera-sized smooth texture (the benchmark's): near-symmetric level distributions make
@@ -110,7 +117,8 @@ TEST_F(GlcmVulkanTest, CameraSizedSmoothTextureMatches) {
   }
   for (int L : {32, 256}) {
     SCOPED_TRACE(L);
-    expect_equivalent(ctx(), quantize_u8(raw, 1, 480, 640, L), GlcmOptions{kFour, true, false}, paper_conventions());
+    expect_equivalent(ctx(), quantize_u8(raw, 1, 480, 640, L), GlcmOptions{kFour, true, false},
+                      paper_conventions());
   }
 }
 
@@ -140,7 +148,7 @@ TEST_F(GlcmVulkanTest, ClosedFormsOnGpu) {
   LevelBatch b{2, 8, 8, L, std::vector<uint8_t>(128)};
   for (int y = 0; y < 8; ++y)
     for (int x = 0; x < 8; ++x) {
-      b.pixels[y * 8 + x] = 77;                                    // constant
+      b.pixels[y * 8 + x] = 77;                                     // constant
       b.pixels[64 + y * 8 + x] = (x + y) % 2 ? uint8_t(L - 1) : 0;  // checkerboard
     }
   GlcmOptions o{{{1, 0}}, true, false};
@@ -167,7 +175,8 @@ TEST_F(GlcmVulkanTest, ClosedFormsOnGpu) {
 TEST_F(GlcmVulkanTest, TallImageIsSplitIntoBands) {
   auto b = random_texture(1, 24000, 8, 8, 31);
   GlcmOptions o{kFour, true, false};
-  GlcmVulkan probe(ctx(), 1, 24000, 8, 8, o, paper_conventions(), GlcmVulkan::kChunkBytes, CountMethod::Private);
+  GlcmVulkan probe(ctx(), 1, 24000, 8, 8, o, paper_conventions(), GlcmVulkan::kChunkBytes,
+                   CountMethod::Private);
   EXPECT_GE(probe.bands(), 2u);
   expect_equivalent(ctx(), b, o, paper_conventions());
 }
@@ -189,10 +198,12 @@ TEST_F(GlcmVulkanTest, RejectsTooManyAveragedOffsets) {
 
 TEST_F(GlcmVulkanTest, RejectsBadBatches) {
   LevelBatch b{1, 2, 2, 4, {0, 1, 2, 9}};
-  EXPECT_THROW(glcm_features_vulkan(ctx(), b, GlcmOptions{}, paper_conventions()), std::invalid_argument);
-  b.pixels[3] = 3;
-  EXPECT_THROW(glcm_features_vulkan(ctx(), b, GlcmOptions{{{0, 5}}, false, false}, paper_conventions()),
+  EXPECT_THROW(glcm_features_vulkan(ctx(), b, GlcmOptions{}, paper_conventions()),
                std::invalid_argument);
+  b.pixels[3] = 3;
+  EXPECT_THROW(
+      glcm_features_vulkan(ctx(), b, GlcmOptions{{{0, 5}}, false, false}, paper_conventions()),
+      std::invalid_argument);
   GlcmVulkan gpu(ctx(), 1, 2, 2, 4, GlcmOptions{}, paper_conventions());
   LevelBatch other{2, 2, 2, 4, std::vector<uint8_t>(8, 1)};
   EXPECT_THROW(gpu.run(other), std::invalid_argument);

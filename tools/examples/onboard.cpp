@@ -29,10 +29,12 @@ int main(int argc, char** argv) {
 
       // Once per scan: points in, labels out (valid until the next call; one thread at a time).
       const vkt::mrf::ScanResult& r = classifier.classify(points);
-      std::printf("scan %d: %zu points -> %d x %d cells, obstacle %zu, road %zu, rough %zu, unknown %zu; "
-                  "%d sweeps; %.2f ms (cell features %.2f, energy %.2f, sweeps %.2f)\n",
-                  i, points.size(), r.rows, r.cols, r.cells[2], r.cells[0], r.cells[1], r.cells[3], r.sweeps.sweeps,
-                  r.timings.total_ms, r.timings.features_ms, r.timings.energy_ms, r.timings.sweeps_ms);
+      std::printf(
+          "scan %d: %zu points -> %d x %d cells, obstacle %zu, road %zu, rough %zu, unknown %zu; "
+          "%d sweeps; %.2f ms (cell features %.2f, energy %.2f, sweeps %.2f)\n",
+          i, points.size(), r.rows, r.cols, r.cells[2], r.cells[0], r.cells[1], r.cells[3],
+          r.sweeps.sweeps, r.timings.total_ms, r.timings.features_ms, r.timings.energy_ms,
+          r.timings.sweeps_ms);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "example_onboard: error: %s\n", e.what());

@@ -5,15 +5,20 @@
 
 namespace vkt::cli {
 
-void warn(const std::string& message) { std::fprintf(stderr, "vkterrain: warning: %s\n", message.c_str()); }
+void warn(const std::string& message) {
+  std::fprintf(stderr, "vkterrain: warning: %s\n", message.c_str());
+}
 
 void add_common_options(CLI::App* command, CommonOptions& o, bool with_backend) {
   if (with_backend) {
-    command->add_option("--backend", o.backend, "auto (Vulkan, else CPU with a warning), vulkan or cpu")
+    command
+        ->add_option("--backend", o.backend,
+                     "auto (Vulkan, else CPU with a warning), vulkan or cpu")
         ->check(CLI::IsMember({"auto", "vulkan", "cpu"}))
         ->capture_default_str();
-    command->add_option("--device", o.device, "Vulkan device index (see `vkterrain devices`); "
-                                              "default: VKTERRAIN_DEVICE or the best device");
+    command->add_option("--device", o.device,
+                        "Vulkan device index (see `vkterrain devices`); "
+                        "default: VKTERRAIN_DEVICE or the best device");
   }
   command->add_flag("--profile", o.profile, "per-pass timing table on stderr");
   command->add_option("--trace", o.trace, "write a Chrome trace (opens in Perfetto) to this file");

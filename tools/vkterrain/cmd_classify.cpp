@@ -41,8 +41,9 @@ std::vector<float> read_features(const std::string& path, uint32_t* dims) {
   }
   for (size_t i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]))
-      throw std::runtime_error(path + ": non-finite value at row " + std::to_string(i / a.shape[1]) +
-                               ", column " + std::to_string(i % a.shape[1]));
+      throw std::runtime_error(path + ": non-finite value at row " +
+                               std::to_string(i / a.shape[1]) + ", column " +
+                               std::to_string(i % a.shape[1]));
   *dims = uint32_t(a.shape[1]);
   return x;
 }
@@ -74,7 +75,8 @@ std::vector<T> parse_list(const std::string& text, const std::string& flag) {
   while (std::getline(ss, item, ',')) {
     std::istringstream is(item);
     T v;
-    if (!(is >> v) || !is.eof()) throw std::runtime_error(flag + ": '" + item + "' is not a number");
+    if (!(is >> v) || !is.eof())
+      throw std::runtime_error(flag + ": '" + item + "' is not a number");
     out.push_back(v);
   }
   if (out.empty()) throw std::runtime_error(flag + ": empty list");
@@ -103,8 +105,8 @@ void run_fit(const CommonOptions& o, const FitArgs& a) {
   if (!a.validation.empty()) {
     xv = read_features(a.validation, &vdims);
     if (vdims != dims)
-      throw std::runtime_error(a.validation + ": " + std::to_string(vdims) + " features, training has " +
-                               std::to_string(dims));
+      throw std::runtime_error(a.validation + ": " + std::to_string(vdims) +
+                               " features, training has " + std::to_string(dims));
     yv = read_labels(a.validation_labels, xv.size() / vdims);
   }
   FitOptions f;
@@ -117,7 +119,8 @@ void run_fit(const CommonOptions& o, const FitArgs& a) {
   f.pca = PcaChoice{a.pca, a.pca_var};
   f.svm = SvmParams{a.C, a.gamma, a.seed};
   if (a.kind == "svm" && (!f.sigma.empty() || !f.priors.empty()))
-    throw std::runtime_error("--sigma and --priors are PNN options (the SVM takes --C and --gamma)");
+    throw std::runtime_error(
+        "--sigma and --priors are PNN options (the SVM takes --C and --gamma)");
   ClassifierModel model;
   try {
     model = fit_classifier(session.context(), x, dims, y, f, xv, yv, session.profiler());
@@ -125,14 +128,17 @@ void run_fit(const CommonOptions& o, const FitArgs& a) {
     throw std::runtime_error(a.train + ": " + e.what());
   }
   save_classifier(model, a.out);
-  nlohmann::json result = {{"kind", model.kind}, {"model", a.out}, {"rows", y.size()},
-                           {"features", dims}, {"classes", model.labels}, {"dims_after_preprocessing", model.pre.out_dims},
-                           {"report", model.report}};
+  nlohmann::json result = {
+      {"kind", model.kind},      {"model", a.out},
+      {"rows", y.size()},        {"features", dims},
+      {"classes", model.labels}, {"dims_after_preprocessing", model.pre.out_dims},
+      {"report", model.report}};
   if (model.pnn) result["sigma"] = model.pnn->sigma;
   if (model.svm) result["gamma"] = model.svm->gamma();
   if (!o.json) {
     std::printf("%s model: %zu rows, %u features -> %u after preprocessing, %zu classes -> %s\n",
-                model.kind.c_str(), y.size(), dims, model.pre.out_dims, model.labels.size(), a.out.c_str());
+                model.kind.c_str(), y.size(), dims, model.pre.out_dims, model.labels.size(),
+                a.out.c_str());
     if (model.pnn) {
       std::printf("sigma per group:");
       for (double s : model.pnn->sigma) std::printf(" %.6g", s);
@@ -141,7 +147,9 @@ void run_fit(const CommonOptions& o, const FitArgs& a) {
     if (model.report.contains("sigma_sweep"))
       std::printf("validation accuracy at that sigma: %.4f\n",
                   model.report["sigma_sweep"]["validation_accuracy"].get<double>());
-    if (model.svm) std::printf("support vectors: %u, gamma %.6g\n", model.svm->support_vectors(), model.svm->gamma());
+    if (model.svm)
+      std::printf("support vectors: %u, gamma %.6g\n", model.svm->support_vectors(),
+                  model.svm->gamma());
   }
   session.finish(result);
 }
@@ -164,7 +172,8 @@ void run_predict(const CommonOptions& o, const PredictArgs& a) {
   const size_t n = x.size() / dims, C = model.labels.size();
   io::write_npy<float>(a.out, out.posteriors, {n, C});
   if (!a.labels_out.empty()) io::write_npy<int32_t>(a.labels_out, out.labels, {n});
-  nlohmann::json result = {{"kind", model.kind}, {"rows", n}, {"classes", model.labels}, {"posteriors", a.out}};
+  nlohmann::json result = {
+      {"kind", model.kind}, {"rows", n}, {"classes", model.labels}, {"posteriors", a.out}};
   if (!a.labels_out.empty()) result["labels"] = a.labels_out;
   if (!a.truth.empty()) {
     auto t = read_labels(a.truth, n);
@@ -174,7 +183,8 @@ void run_predict(const CommonOptions& o, const PredictArgs& a) {
   }
   if (!o.json) {
     std::printf("%s: %zu rows -> %s (%zu classes)\n", a.input.c_str(), n, a.out.c_str(), C);
-    if (result.contains("accuracy")) std::printf("accuracy: %.4f\n", result["accuracy"].get<double>());
+    if (result.contains("accuracy"))
+      std::printf("accuracy: %.4f\n", result["accuracy"].get<double>());
   }
   session.finish(result);
 }
@@ -189,9 +199,16 @@ struct UpdateArgs {
 };
 
 nlohmann::json stats_json(const UpdateRuleStats& s) {
-  return {{"n", s.n}, {"eta", s.eta}, {"robustness", s.robustness}, {"sensitivity", s.sensitivity},
-          {"max_delay", s.max_delay}, {"switches", s.switches}, {"accurate_switches", s.accurate_switches},
-          {"transitions", s.transitions}, {"missed_transitions", s.missed}, {"first_mode_at", s.first_mode_at}};
+  return {{"n", s.n},
+          {"eta", s.eta},
+          {"robustness", s.robustness},
+          {"sensitivity", s.sensitivity},
+          {"max_delay", s.max_delay},
+          {"switches", s.switches},
+          {"accurate_switches", s.accurate_switches},
+          {"transitions", s.transitions},
+          {"missed_transitions", s.missed},
+          {"first_mode_at", s.first_mode_at}};
 }
 
 void run_update_rule(const CommonOptions& o, const UpdateArgs& a) {
@@ -220,7 +237,10 @@ void run_update_rule(const CommonOptions& o, const UpdateArgs& a) {
     nlohmann::json front = nlohmann::json::array();
     for (size_t i : search.pareto) {
       const auto& s = search.all[i];
-      front.push_back({{"n", s.n}, {"eta", s.eta}, {"robustness", s.robustness}, {"sensitivity", s.sensitivity}});
+      front.push_back({{"n", s.n},
+                       {"eta", s.eta},
+                       {"robustness", s.robustness},
+                       {"sensitivity", s.sensitivity}});
     }
     result["pareto"] = front;
     result["evaluated"] = search.all.size();
@@ -231,11 +251,14 @@ void run_update_rule(const CommonOptions& o, const UpdateArgs& a) {
     }
   }
   if (!o.json) {
-    std::printf("n=%u eta=%.3f: robustness %.4f (%u of %u switches accurate), sensitivity %.3f samples "
-                "mean delay, max %u\n", chosen.n, chosen.eta, chosen.robustness, chosen.accurate_switches,
-                chosen.switches, chosen.sensitivity, chosen.max_delay);
-    if (a.pareto) std::printf("Pareto set: %zu of %zu (n, eta) pairs\n", result["pareto"].size(),
-                              result["evaluated"].get<size_t>());
+    std::printf(
+        "n=%u eta=%.3f: robustness %.4f (%u of %u switches accurate), sensitivity %.3f samples "
+        "mean delay, max %u\n",
+        chosen.n, chosen.eta, chosen.robustness, chosen.accurate_switches, chosen.switches,
+        chosen.sensitivity, chosen.max_delay);
+    if (a.pareto)
+      std::printf("Pareto set: %zu of %zu (n, eta) pairs\n", result["pareto"].size(),
+                  result["evaluated"].get<size_t>());
   }
   session.finish(result);
 }
@@ -248,46 +271,63 @@ void register_classify_commands(CommandGroups& groups) {
   static PredictArgs pred;
   static UpdateArgs upd;
 
-  CLI::App* cls = groups.app->add_subcommand("classifier", "PNN and RBF-SVM classifiers on .npy features");
+  CLI::App* cls =
+      groups.app->add_subcommand("classifier", "PNN and RBF-SVM classifiers on .npy features");
   cls->require_subcommand(1);
 
-  CLI::App* f = cls->add_subcommand("fit", "fit a PNN or SVM (with normalisation and PCA) and save MODEL_DIR");
-  f->add_option("--kind", fit.kind, "pnn or svm")->check(CLI::IsMember({"pnn", "svm"}))->capture_default_str();
+  CLI::App* f = cls->add_subcommand(
+      "fit", "fit a PNN or SVM (with normalisation and PCA) and save MODEL_DIR");
+  f->add_option("--kind", fit.kind, "pnn or svm")
+      ->check(CLI::IsMember({"pnn", "svm"}))
+      ->capture_default_str();
   f->add_option("--train", fit.train, "training features, N x D float32/float64 .npy")->required();
   f->add_option("--labels", fit.labels, "training labels, N int32 .npy (any values)")->required();
-  f->add_option("--groups", fit.groups, "feature group sizes, e.g. 10,4 (one sigma / PCA per group)");
+  f->add_option("--groups", fit.groups,
+                "feature group sizes, e.g. 10,4 (one sigma / PCA per group)");
   f->add_option("--validation", fit.validation, "validation features for the PNN's sigma sweep");
   f->add_option("--validation-labels", fit.validation_labels, "validation labels");
   f->add_option("--normalise", fit.normalise, "minmax, zscore or none")
-      ->check(CLI::IsMember({"minmax", "zscore", "none"}))->capture_default_str();
+      ->check(CLI::IsMember({"minmax", "zscore", "none"}))
+      ->capture_default_str();
   f->add_option("--pca", fit.pca, "keep K principal components per group");
-  f->add_option("--pca-var", fit.pca_var, "keep the fewest components reaching this variance fraction per group")
+  f->add_option("--pca-var", fit.pca_var,
+                "keep the fewest components reaching this variance fraction per group")
       ->check(CLI::Range(0.0, 1.0));
   f->add_option("--C", fit.C, "SVM: cost C")->check(CLI::PositiveNumber)->capture_default_str();
   f->add_option("--gamma", fit.gamma, "SVM: RBF gamma (default 1 / features after preprocessing)")
       ->check(CLI::PositiveNumber);
-  f->add_option("--seed", fit.seed, "SVM: seed of libsvm's probability cross-validation")->capture_default_str();
-  f->add_option("--sigma", fit.sigma, "PNN: smoothing factor(s), one or one per group (default: sweep)");
-  f->add_option("--priors", fit.priors, "PNN: class priors in ascending label order (default: class frequencies)");
+  f->add_option("--seed", fit.seed, "SVM: seed of libsvm's probability cross-validation")
+      ->capture_default_str();
+  f->add_option("--sigma", fit.sigma,
+                "PNN: smoothing factor(s), one or one per group (default: sweep)");
+  f->add_option("--priors", fit.priors,
+                "PNN: class priors in ascending label order (default: class frequencies)");
   f->add_option("--out", fit.out, "model directory")->required();
   add_common_options(f, fit_common);
   f->callback([] { run_fit(fit_common, fit); });
 
-  CLI::App* p = cls->add_subcommand("predict", "posteriors (N x classes float32) and labels from MODEL_DIR");
+  CLI::App* p =
+      cls->add_subcommand("predict", "posteriors (N x classes float32) and labels from MODEL_DIR");
   p->add_option("--model", pred.model, "model directory from `classifier fit`")->required();
   p->add_option("--input", pred.input, "features, N x D .npy")->required();
-  p->add_option("--out", pred.out, "posteriors .npy (float32, N x classes, ascending labels)")->required();
+  p->add_option("--out", pred.out, "posteriors .npy (float32, N x classes, ascending labels)")
+      ->required();
   p->add_option("--labels-out", pred.labels_out, "predicted labels .npy (int32)");
   p->add_option("--truth", pred.truth, "true labels .npy: report accuracy");
   add_common_options(p, predict_common);
   p->callback([] { run_predict(predict_common, pred); });
 
-  CLI::App* u = groups.app->add_subcommand("update-rule", "control modes from classifications (002 Sec. 2.5): one rule or the Pareto search");
-  u->add_option("--predicted", upd.predicted, "classified terrain per sample, int32 .npy")->required();
+  CLI::App* u = groups.app->add_subcommand(
+      "update-rule",
+      "control modes from classifications (002 Sec. 2.5): one rule or the Pareto search");
+  u->add_option("--predicted", upd.predicted, "classified terrain per sample, int32 .npy")
+      ->required();
   u->add_option("--truth", upd.truth, "true terrain per sample, int32 .npy")->required();
   u->add_option("--n", upd.n, "window width n (>= 1)")->check(CLI::PositiveNumber);
   u->add_option("--eta", upd.eta, "threshold eta in (0, 1]")->check(CLI::PositiveNumber);
-  u->add_flag("--pareto", upd.pareto, "search n = 1..20, eta = 0.5..1.0 by 0.025; choose perfect robustness, then best sensitivity");
+  u->add_flag("--pareto", upd.pareto,
+              "search n = 1..20, eta = 0.5..1.0 by 0.025; choose perfect robustness, then best "
+              "sensitivity");
   u->add_option("--plot", upd.plot, "with --pareto: robustness-sensitivity plane as SVG");
   add_common_options(u, update_common, false);
   u->callback([] { run_update_rule(update_common, upd); });

@@ -14,10 +14,15 @@ namespace vkt::cli {
 namespace {
 
 nlohmann::json device_json(const DeviceInfo& d, bool chosen) {
-  return {{"index", d.index}, {"name", d.name}, {"type", d.type}, {"driver", d.driver},
-          {"api_version", d.api_version}, {"subgroup_size", d.subgroup_size},
+  return {{"index", d.index},
+          {"name", d.name},
+          {"type", d.type},
+          {"driver", d.driver},
+          {"api_version", d.api_version},
+          {"subgroup_size", d.subgroup_size},
           {"subgroup_operations", subgroup_operation_names(d.subgroup_operations)},
-          {"shared_memory_bytes", d.shared_memory_bytes}, {"timestamps", d.timestamps},
+          {"shared_memory_bytes", d.shared_memory_bytes},
+          {"timestamps", d.timestamps},
           {"chosen", chosen}};
 }
 
@@ -32,9 +37,9 @@ void run_devices(const CommonOptions& o) {
     std::printf("  %-3s %-40s %-10s %-8s %-9s %-10s %s\n", "#", "name", "type", "subgroup",
                 "shared KiB", "timestamps", "driver");
     for (const auto& d : devices) {
-      std::printf("%c %-3d %-40s %-10s %-8u %-10u %-10s %s\n", d.index == chosen ? '*' : ' ', d.index,
-                  d.name.c_str(), d.type.c_str(), d.subgroup_size, d.shared_memory_bytes / 1024,
-                  d.timestamps ? "yes" : "no", d.driver.c_str());
+      std::printf("%c %-3d %-40s %-10s %-8u %-10u %-10s %s\n", d.index == chosen ? '*' : ' ',
+                  d.index, d.name.c_str(), d.type.c_str(), d.subgroup_size,
+                  d.shared_memory_bytes / 1024, d.timestamps ? "yes" : "no", d.driver.c_str());
     }
   }
   session.finish({{"devices", list}});
@@ -67,19 +72,23 @@ void run_selfcheck(const CommonOptions& o, size_t n) {
   bool ok = mismatches == 0 && sum_err < 1e-4;
   if (!o.json) {
     std::printf("selfcheck on %s (%s): saxpy %zu/%zu exact, sum %.6f vs %.6f: %s\n",
-                session.device().c_str(), session.backend().c_str(), n - mismatches, n, sum, sum_ref,
-                ok ? "ok" : "FAILED");
+                session.device().c_str(), session.backend().c_str(), n - mismatches, n, sum,
+                sum_ref, ok ? "ok" : "FAILED");
   }
-  session.finish({{"ok", ok}, {"elements", n}, {"saxpy_mismatches", mismatches},
+  session.finish({{"ok", ok},
+                  {"elements", n},
+                  {"saxpy_mismatches", mismatches},
                   {"sum_relative_error", sum_err}});
-  if (!ok) throw std::runtime_error("selfcheck failed: the device disagrees with the CPU reference");
+  if (!ok)
+    throw std::runtime_error("selfcheck failed: the device disagrees with the CPU reference");
 }
 
 }  // namespace
 
 void register_device_commands(CommandGroups& groups) {
   static CommonOptions devices_opts;
-  CLI::App* devices = groups.app->add_subcommand("devices", "list Vulkan devices; '*' marks the one used");
+  CLI::App* devices =
+      groups.app->add_subcommand("devices", "list Vulkan devices; '*' marks the one used");
   add_common_options(devices, devices_opts);
   devices->callback([] { run_devices(devices_opts); });
 
@@ -88,7 +97,9 @@ void register_device_commands(CommandGroups& groups) {
   CLI::App* check = groups.app->add_subcommand(
       "selfcheck", "run a map kernel and a reduction on the chosen device against the CPU");
   add_common_options(check, check_opts);
-  check->add_option("--elements", n, "input length")->capture_default_str()->check(CLI::Range(1, 1 << 28));
+  check->add_option("--elements", n, "input length")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 28));
   check->callback([] { run_selfcheck(check_opts, n); });
 }
 

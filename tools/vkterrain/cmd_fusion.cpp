@@ -35,13 +35,19 @@ void run_simulate_drive(const SimulateDriveOptions& o) {
   }
   double distance = log.truth_s.empty() ? 0.0 : log.truth_s.back();
   if (!o.common.json)
-    std::printf("drive: %.1f s, %.0f m, %zu stretches, %zu camera frames, %zu + %zu laser scans -> %s\n",
-                log.duration_s, distance, log.stretches.size(), log.camera_t.size(), log.lrf_down_t.size(),
-                log.lrf_fwd_t.size(), o.out.c_str());
-  session.finish({{"out", o.out}, {"seed", o.config.seed}, {"duration_s", log.duration_s},
-                  {"distance_m", distance}, {"stretches", log.stretches.size()},
-                  {"camera_frames", log.camera_t.size()}, {"lrf_down_scans", log.lrf_down_t.size()},
-                  {"lrf_fwd_scans", log.lrf_fwd_t.size()}, {"accel_samples", log.accel.size()}});
+    std::printf(
+        "drive: %.1f s, %.0f m, %zu stretches, %zu camera frames, %zu + %zu laser scans -> %s\n",
+        log.duration_s, distance, log.stretches.size(), log.camera_t.size(), log.lrf_down_t.size(),
+        log.lrf_fwd_t.size(), o.out.c_str());
+  session.finish({{"out", o.out},
+                  {"seed", o.config.seed},
+                  {"duration_s", log.duration_s},
+                  {"distance_m", distance},
+                  {"stretches", log.stretches.size()},
+                  {"camera_frames", log.camera_t.size()},
+                  {"lrf_down_scans", log.lrf_down_t.size()},
+                  {"lrf_fwd_scans", log.lrf_fwd_t.size()},
+                  {"accel_samples", log.accel.size()}});
 }
 
 struct FuseOptions {
@@ -71,17 +77,20 @@ void run_fuse(const FuseOptions& o) {
   j["mrf_minimiser"] = o.config.exact_mrf ? "exact" : "icm";
   using SW = fusion::FuseConfig::SensorWeights;
   const SW sw = o.config.sensor_weights;
-  j["sensor_weights"] = sw == SW::Reliability      ? "reliability"
-                        : sw == SW::Probability    ? "probability"
-                        : sw == SW::ClassRecall    ? "class-recall"
-                                                   : "class-precision";
-  j["per_patch_ms"] = (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
-                      double(std::max<size_t>(1, r.patches));
+  j["sensor_weights"] = sw == SW::Reliability   ? "reliability"
+                        : sw == SW::Probability ? "probability"
+                        : sw == SW::ClassRecall ? "class-recall"
+                                                : "class-precision";
+  j["per_patch_ms"] =
+      (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
+      double(std::max<size_t>(1, r.patches));
   std::string table = r.markdown_table();
   {
     std::ofstream f(path("table.md"));
-    f << "Per-sensor and fused accuracy on the test patches of " << o.drive << " (" << j["test_patches"]
-      << " of " << r.patches << " patches; train fraction " << o.config.train_fraction << ")\n\n" << table;
+    f << "Per-sensor and fused accuracy on the test patches of " << o.drive << " ("
+      << j["test_patches"] << " of " << r.patches << " patches; train fraction "
+      << o.config.train_fraction << ")\n\n"
+      << table;
   }
   {
     std::ofstream f(path("fusion.json"));
@@ -96,8 +105,10 @@ void run_fuse(const FuseOptions& o) {
   // confidence.npy: 4 x patches float32: each sensor's patch confidence (the MRF weights r, k).
   std::vector<float> confidence;
   for (int s = 0; s < fusion::kSensorCount; ++s)
-    confidence.insert(confidence.end(), r.sensor[s].patches.confidence.begin(), r.sensor[s].patches.confidence.end());
-  io::write_npy<float>(path("confidence.npy"), confidence, {size_t(fusion::kSensorCount), r.patches});
+    confidence.insert(confidence.end(), r.sensor[s].patches.confidence.begin(),
+                      r.sensor[s].patches.confidence.end());
+  io::write_npy<float>(path("confidence.npy"), confidence,
+                       {size_t(fusion::kSensorCount), r.patches});
   fusion::write_strip_png(r, path("strip.png"));
   if (!o.common.json) std::printf("%s", table.c_str());
   session.finish(j);
@@ -110,11 +121,14 @@ void register_fusion_commands(CommandGroups& groups) {
   CLI::App* cmd = groups.simulate->add_subcommand(
       "drive", "simulate a multi-sensor drive over asphalt, concrete, grass and gravel (seed 001)");
   cmd->add_option("--seed", sim->config.seed, "random seed (same seed, same drive)");
-  cmd->add_option("--minutes", sim->config.minutes, "drive duration in minutes")->check(CLI::Range(0.05, 120.0));
+  cmd->add_option("--minutes", sim->config.minutes, "drive duration in minutes")
+      ->check(CLI::Range(0.05, 120.0));
   cmd->add_option("--out", sim->out, "output directory")->required();
-  cmd->add_flag("--no-png", sim->no_png, "skip the per-frame camera PNGs (camera.npy is always written)");
-  cmd->add_flag("--no-nuisances", [sim](int64_t) { sim->config.nuisance.enabled = false; },
-                "sensors without 001's nuisances (texture variation, shadows, engine, defects, roof)");
+  cmd->add_flag("--no-png", sim->no_png,
+                "skip the per-frame camera PNGs (camera.npy is always written)");
+  cmd->add_flag(
+      "--no-nuisances", [sim](int64_t) { sim->config.nuisance.enabled = false; },
+      "sensors without 001's nuisances (texture variation, shadows, engine, defects, roof)");
   add_common_options(cmd, sim->common, false);
   cmd->callback([sim] { run_simulate_drive(*sim); });
 
@@ -122,43 +136,59 @@ void register_fusion_commands(CommandGroups& groups) {
   CLI::App* fuse = groups.app->add_subcommand(
       "fuse", "classify a drive per sensor (SVM) and fuse the four sensors with 001's chain MRF");
   fuse->add_option("--drive", fo->drive, "drive directory (vkterrain simulate drive)")->required();
-  fuse->add_option("--out", fo->out, "output directory: fusion.json, table.md, labels.npy, strip.png")->required();
-  fuse->add_option("--train-fraction", fo->config.train_fraction,
-                   "fraction of each stretch's (--train-split terrain: each terrain's) patches, the first "
-                   "ones driven, used for training")
+  fuse->add_option("--out", fo->out,
+                   "output directory: fusion.json, table.md, labels.npy, strip.png")
+      ->required();
+  fuse->add_option(
+          "--train-fraction", fo->config.train_fraction,
+          "fraction of each stretch's (--train-split terrain: each terrain's) patches, the first "
+          "ones driven, used for training")
       ->check(CLI::Range(0.01, 0.9));
   fuse->add_option("--train-split", fo->config.split,
-                   "run: the first patches of every stretch (default); terrain: of each terrain (sessions 1-2)")
-      ->transform(choice(
-          std::map<std::string, fusion::TrainSplit>{{"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
-  fuse->add_flag("--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
-                 "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
+                   "run: the first patches of every stretch (default); terrain: of each terrain "
+                   "(sessions 1-2)")
+      ->transform(choice(std::map<std::string, fusion::TrainSplit>{
+          {"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
+  fuse->add_flag(
+      "--linear-psd", [fo](int64_t) { fo->config.features.psd_db = false; },
+      "accelerometer and scanner PSDs on a linear scale before normalisation (default: dB)");
   fuse->add_option("--accel-n-hi", fo->config.features.accel_n_hi,
-                   "accelerometer PSD bins from this spatial frequency (cycles/m) up set to the floor (0: none)")
+                   "accelerometer PSD bins from this spatial frequency (cycles/m) up set to the "
+                   "floor (0: none)")
       ->check(CLI::NonNegativeNumber);
-  fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer], "PCA components, accelerometer (0: none)");
-  fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera], "PCA components, camera (0: none)");
-  fuse->add_flag("--no-svm-search", [fo](int64_t) { fo->config.svm_search = false; },
-                 "fixed SVM C and gamma (--C, --gamma) instead of the cross-validated grid search");
-  fuse->add_option("--platt", fo->config.grouped_platt,
-                   "folds of the Platt sigmoids' cross-validation: libsvm (random rows, default) or stretch")
+  fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer],
+                   "PCA components, accelerometer (0: none)");
+  fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera],
+                   "PCA components, camera (0: none)");
+  fuse->add_flag(
+      "--no-svm-search", [fo](int64_t) { fo->config.svm_search = false; },
+      "fixed SVM C and gamma (--C, --gamma) instead of the cross-validated grid search");
+  fuse->add_option(
+          "--platt", fo->config.grouped_platt,
+          "folds of the Platt sigmoids' cross-validation: libsvm (random rows, default) or stretch")
       ->transform(choice(std::map<std::string, bool>{{"libsvm", false}, {"stretch", true}}));
   fuse->add_option("--mrf", fo->config.exact_mrf,
-                   "minimiser of the chain MRF's energy: icm (001: ICM from x = y, default) or exact (Viterbi, for comparison)")
+                   "minimiser of the chain MRF's energy: icm (001: ICM from x = y, default) or "
+                   "exact (Viterbi, for comparison)")
       ->transform(choice(std::map<std::string, bool>{{"icm", false}, {"exact", true}}));
-  fuse->add_option("--sensor-weights", fo->config.sensor_weights,
-                   "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
-                   "cross-validated score, default), probability (patch confidence only, rounds 1-3), "
-                   "class-recall or class-precision (the log-odds weight per label given, from the CV confusion)")
+  fuse->add_option(
+          "--sensor-weights", fo->config.sensor_weights,
+          "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
+          "cross-validated score, default), probability (patch confidence only, rounds 1-3), "
+          "class-recall or class-precision (the log-odds weight per label given, from the CV "
+          "confusion)")
       ->transform(choice(std::map<std::string, fusion::FuseConfig::SensorWeights>{
           {"reliability", fusion::FuseConfig::SensorWeights::Reliability},
           {"probability", fusion::FuseConfig::SensorWeights::Probability},
           {"class-recall", fusion::FuseConfig::SensorWeights::ClassRecall},
           {"class-precision", fusion::FuseConfig::SensorWeights::ClassPrecision}}));
-  fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")->check(CLI::PositiveNumber);
-  fuse->add_option("--gamma", fo->config.svm.gamma, "RBF gamma (0: 1 / dimensions), with --no-svm-search")
+  fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")
+      ->check(CLI::PositiveNumber);
+  fuse->add_option("--gamma", fo->config.svm.gamma,
+                   "RBF gamma (0: 1 / dimensions), with --no-svm-search")
       ->check(CLI::NonNegativeNumber);
-  fuse->add_option("--glcm-levels", fo->config.features.glcm_levels, "camera grey levels for the GLCM")
+  fuse->add_option("--glcm-levels", fo->config.features.glcm_levels,
+                   "camera grey levels for the GLCM")
       ->check(CLI::Range(2, 256));
   add_common_options(fuse, fo->common);
   fuse->callback([fo] { run_fuse(*fo); });

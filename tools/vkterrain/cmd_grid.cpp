@@ -21,7 +21,8 @@
 namespace vkt::cli {
 namespace {
 
-grid::GridSpec checked_grid(float size, float cell, float ground_window = grid::GridSpec{}.ground_window_m) {
+grid::GridSpec checked_grid(float size, float cell,
+                            float ground_window = grid::GridSpec{}.ground_window_m) {
   grid::GridSpec g{size, cell, ground_window};
   try {
     g.validate();
@@ -34,7 +35,8 @@ grid::GridSpec checked_grid(float size, float cell, float ground_window = grid::
 io::PointCloud load_cloud(const std::string& path, bool drop_invalid) {
   size_t dropped = 0;
   io::PointCloud cloud = io::read_point_cloud(path, drop_invalid, &dropped);
-  if (dropped) warn(path + ": dropped " + std::to_string(dropped) + " points with NaN or infinite values");
+  if (dropped)
+    warn(path + ": dropped " + std::to_string(dropped) + " points with NaN or infinite values");
   return cloud;
 }
 
@@ -56,7 +58,7 @@ void run_convert(const CommonOptions& o, const ConvertArgs& a) {
   {
     Profiler::CpuScope s(session.profiler(), "write");
     if (io::cloud_format_for(a.out) == io::CloudFormat::Pcd) {
-      io::PcdEncoding e = a.encoding == "ascii" ? io::PcdEncoding::Ascii
+      io::PcdEncoding e = a.encoding == "ascii"               ? io::PcdEncoding::Ascii
                           : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
                                                               : io::PcdEncoding::Binary;
       io::write_pcd(a.out, cloud, e);
@@ -70,7 +72,8 @@ void run_convert(const CommonOptions& o, const ConvertArgs& a) {
 
 // ---- simulate scan ---------------------------------------------------------------------------
 
-void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, float cell, const std::string& out) {
+void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, float cell,
+                  const std::string& out) {
   Session session(o, false);
   s.grid = checked_grid(size, cell);
   sim::SimulatedScan scan;
@@ -89,22 +92,36 @@ void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, flo
   size_t classes[4] = {0, 0, 0, 0};
   for (uint8_t t : scan.truth) ++classes[t];
   if (!o.json) {
-    std::printf("%s scene, seed %llu: %zu returns of %zu shots, pitch %.2f deg, roll %.2f deg -> %s/{scan.bin,truth.npy,truth.png}\n",
-                s.scene.c_str(), (unsigned long long)s.seed, scan.points.size(), scan.shots, scan.pitch_deg,
-                scan.roll_deg, out.c_str());
-    std::printf("truth %d x %d: road %zu, rough %zu, obstacle %zu, unknown %zu cells\n", scan.rows, scan.cols, classes[0],
-                classes[1], classes[2], classes[3]);
+    std::printf(
+        "%s scene, seed %llu: %zu returns of %zu shots, pitch %.2f deg, roll %.2f deg -> "
+        "%s/{scan.bin,truth.npy,truth.png}\n",
+        s.scene.c_str(), (unsigned long long)s.seed, scan.points.size(), scan.shots, scan.pitch_deg,
+        scan.roll_deg, out.c_str());
+    std::printf("truth %d x %d: road %zu, rough %zu, obstacle %zu, unknown %zu cells\n", scan.rows,
+                scan.cols, classes[0], classes[1], classes[2], classes[3]);
   }
-  session.finish({{"scene", s.scene}, {"seed", s.seed}, {"points", scan.points.size()}, {"shots", scan.shots},
-                  {"pitch_deg", scan.pitch_deg}, {"roll_deg", scan.roll_deg}, {"rows", scan.rows}, {"cols", scan.cols},
-                  {"cells", {{"road", classes[0]}, {"rough", classes[1]}, {"obstacle", classes[2]}, {"unknown", classes[3]}}},
+  session.finish({{"scene", s.scene},
+                  {"seed", s.seed},
+                  {"points", scan.points.size()},
+                  {"shots", scan.shots},
+                  {"pitch_deg", scan.pitch_deg},
+                  {"roll_deg", scan.roll_deg},
+                  {"rows", scan.rows},
+                  {"cols", scan.cols},
+                  {"cells",
+                   {{"road", classes[0]},
+                    {"rough", classes[1]},
+                    {"obstacle", classes[2]},
+                    {"unknown", classes[3]}}},
                   {"out", out}});
 }
 
 // ---- features cells ---------------------------------------------------------------------------
 
-grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& cloud, const grid::GridSpec& g) {
-  if (Context* ctx = session.context()) return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler());
+grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& cloud,
+                                       const grid::GridSpec& g) {
+  if (Context* ctx = session.context())
+    return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler());
   Profiler::CpuScope p(session.profiler(), "cell_features_cpu");
   return grid::compute_cell_features_cpu(cloud, g);
 }
@@ -119,13 +136,16 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   if (a.list) {
     Session session(o, false);
     auto names = grid::cell_feature_names();
-    if (!o.json) for (const auto& n : names) std::printf("%s\n", n.c_str());
+    if (!o.json)
+      for (const auto& n : names) std::printf("%s\n", n.c_str());
     session.finish({{"features", names}});
     return;
   }
-  if (a.scan.empty()) throw std::runtime_error("features cells: a SCAN file is required (or --list)");
+  if (a.scan.empty())
+    throw std::runtime_error("features cells: a SCAN file is required (or --list)");
   if (a.out.empty()) throw std::runtime_error("features cells: --out F.npy is required");
-  if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy") throw std::runtime_error(a.out + ": --out must end in .npy");
+  if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy")
+    throw std::runtime_error(a.out + ": --out must end in .npy");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
@@ -139,15 +159,23 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   size_t occupied = 0;
   for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
   if (!o.json) {
-    std::printf("%s: %zu points -> %d x %d cells x %d features (%zu occupied, %zu points outside) -> %s\n",
-                a.scan.c_str(), cloud.size(), f.rows, f.cols, f.features, occupied, f.dropped_points, a.out.c_str());
+    std::printf(
+        "%s: %zu points -> %d x %d cells x %d features (%zu occupied, %zu points outside) -> %s\n",
+        a.scan.c_str(), cloud.size(), f.rows, f.cols, f.features, occupied, f.dropped_points,
+        a.out.c_str());
   }
-  session.finish({{"scan", a.scan}, {"points", cloud.size()}, {"rows", f.rows}, {"cols", f.cols},
-                  {"features", grid::cell_feature_names()}, {"occupied_cells", occupied},
-                  {"dropped_points", f.dropped_points}, {"out", a.out}});
+  session.finish({{"scan", a.scan},
+                  {"points", cloud.size()},
+                  {"rows", f.rows},
+                  {"cols", f.cols},
+                  {"features", grid::cell_feature_names()},
+                  {"occupied_cells", occupied},
+                  {"dropped_points", f.dropped_points},
+                  {"out", a.out}});
 }
 
-// ---- train ---------------------------------------------------------------------------------------
+// ---- train
+// ---------------------------------------------------------------------------------------
 
 struct TrainArgs {
   std::vector<std::string> scans;
@@ -180,7 +208,9 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   } else {
     std::stringstream ss(a.features);
     for (std::string n; std::getline(ss, n, ',');) {
-      if (grid::cell_feature_index(n) < 0) throw std::runtime_error("--features: unknown feature '" + n + "' (see `vkterrain features cells --list`)");
+      if (grid::cell_feature_index(n) < 0)
+        throw std::runtime_error("--features: unknown feature '" + n +
+                                 "' (see `vkterrain features cells --list`)");
       names.push_back(n);
     }
   }
@@ -194,13 +224,16 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   }
   std::vector<std::pair<int, std::vector<float>>> band_offsets;
   for (const auto& s : a.band_offsets) band_offsets.push_back(parse_band_offsets(s));
-  if (!band_offsets.empty() && splits.empty()) throw std::runtime_error("--band-offset needs --split (components to offset)");
+  if (!band_offsets.empty() && splits.empty())
+    throw std::runtime_error("--band-offset needs --split (components to offset)");
   if (!a.class_offset.empty()) {
-    if (a.class_offset.size() != 3) throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
+    if (a.class_offset.size() != 3)
+      throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
     for (float v : a.class_offset)
       if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
   }
-  if (a.drivable_prior && !a.class_offset.empty()) throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
+  if (a.drivable_prior && !a.class_offset.empty())
+    throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
@@ -214,11 +247,14 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     if (shape.size() != 2 || shape[0] != n || shape[1] != n) {
       std::string s;
       for (size_t d : shape) s += (s.empty() ? "" : " x ") + std::to_string(d);
-      throw std::runtime_error(dir + "/truth.npy: shape " + s + " does not match the " + std::to_string(n) + " x " +
-                               std::to_string(n) + " grid (set --grid-size and --cell as in the simulation)");
+      throw std::runtime_error(dir + "/truth.npy: shape " + s + " does not match the " +
+                               std::to_string(n) + " x " + std::to_string(n) +
+                               " grid (set --grid-size and --cell as in the simulation)");
     }
     for (uint8_t t : truth) {
-      if (t > 3) throw std::runtime_error(dir + "/truth.npy: class id " + std::to_string(t) + " is not 0..3");
+      if (t > 3)
+        throw std::runtime_error(dir + "/truth.npy: class id " + std::to_string(t) +
+                                 " is not 0..3");
     }
     feats.push_back(features_on_backend(session, cloud, g));
     truths.push_back(std::move(truth));
@@ -243,18 +279,23 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   }
   m.save(a.out);
   if (!o.json) {
-    std::printf("trained on %zu scans (road %zu, rough %zu, obstacle %zu cells) -> %s\n", a.scans.size(),
-                m.training_cells[0], m.training_cells[1], m.training_cells[2], a.out.c_str());
+    std::printf("trained on %zu scans (road %zu, rough %zu, obstacle %zu cells) -> %s\n",
+                a.scans.size(), m.training_cells[0], m.training_cells[1], m.training_cells[2],
+                a.out.c_str());
     for (size_t k = 0; k < m.features.size(); ++k) {
-      std::printf("  %-20s road %.4f +- %.4f   rough %.4f +- %.4f   obstacle %.4f +- %.4f\n", m.features[k].c_str(),
-                  m.mean[0][k], m.stddev[0][k], m.mean[1][k], m.stddev[1][k], m.mean[2][k], m.stddev[2][k]);
+      std::printf("  %-20s road %.4f +- %.4f   rough %.4f +- %.4f   obstacle %.4f +- %.4f\n",
+                  m.features[k].c_str(), m.mean[0][k], m.stddev[0][k], m.mean[1][k], m.stddev[1][k],
+                  m.mean[2][k], m.stddev[2][k]);
     }
     if (m.class_offset != std::array<float, 3>{}) {
-      std::printf("  class offsets: road %g, rough %g, obstacle %g\n", m.class_offset[0], m.class_offset[1], m.class_offset[2]);
+      std::printf("  class offsets: road %g, rough %g, obstacle %g\n", m.class_offset[0],
+                  m.class_offset[1], m.class_offset[2]);
     }
     for (const auto& k : m.components) {
-      std::printf("  component %-8s points [%g, %g)", grid::terrain_name(k.cls), k.count_from, k.count_to);
-      if (!k.split_feature.empty()) std::printf("  %s [%g, %g)", k.split_feature.c_str(), k.from, k.to);
+      std::printf("  component %-8s points [%g, %g)", grid::terrain_name(k.cls), k.count_from,
+                  k.count_to);
+      if (!k.split_feature.empty())
+        std::printf("  %s [%g, %g)", k.split_feature.c_str(), k.from, k.to);
       std::printf("  weight %.3f  offset %g  cells %zu\n", k.weight, k.offset, k.cells);
     }
   }
@@ -266,10 +307,12 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
 void register_grid_commands(CommandGroups& groups) {
   static CommonOptions conv_opts;
   static ConvertArgs conv;
-  CLI::App* c = groups.app->add_subcommand("convert", "convert a point cloud between KITTI .bin, PCD and .npy (by extension)");
+  CLI::App* c = groups.app->add_subcommand(
+      "convert", "convert a point cloud between KITTI .bin, PCD and .npy (by extension)");
   c->add_option("IN", conv.in, "input point cloud (.bin, .pcd, .npy)")->required();
   c->add_option("OUT", conv.out, "output point cloud (.bin, .pcd, .npy)")->required();
-  c->add_flag("--drop-invalid", conv.drop_invalid, "drop points with NaN/Inf values (with a counted warning) instead of failing");
+  c->add_flag("--drop-invalid", conv.drop_invalid,
+              "drop points with NaN/Inf values (with a counted warning) instead of failing");
   c->add_option("--pcd-encoding", conv.encoding, "DATA of a .pcd output")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
       ->capture_default_str();
@@ -280,49 +323,75 @@ void register_grid_commands(CommandGroups& groups) {
   static sim::ScanSimOptions so;
   static float sim_size = 100.0f, sim_cell = 0.5f;
   static std::string sim_out;
-  CLI::App* s = groups.simulate->add_subcommand("scan", "simulate an HDL-64E S2 scan with ground truth (scan.bin, truth.npy, truth.png)");
-  s->add_option("--scene", so.scene, "urban, rural or forest")->check(CLI::IsMember(sim::scene_names()))->capture_default_str();
+  CLI::App* s = groups.simulate->add_subcommand(
+      "scan", "simulate an HDL-64E S2 scan with ground truth (scan.bin, truth.npy, truth.png)");
+  s->add_option("--scene", so.scene, "urban, rural or forest")
+      ->check(CLI::IsMember(sim::scene_names()))
+      ->capture_default_str();
   s->add_option("--seed", so.seed, "random seed (same seed, same files)")->capture_default_str();
-  s->add_option("--grid-size", sim_size, "truth grid side in metres (10 .. 200)")->capture_default_str();
+  s->add_option("--grid-size", sim_size, "truth grid side in metres (10 .. 200)")
+      ->capture_default_str();
   s->add_option("--cell", sim_cell, "truth cell side in metres (>= 0.1)")->capture_default_str();
-  s->add_option("--azimuth-steps", so.azimuth_steps, "shots per laser and turn")->capture_default_str();
+  s->add_option("--azimuth-steps", so.azimuth_steps, "shots per laser and turn")
+      ->capture_default_str();
   s->add_option("--range-noise", so.range_noise_m, "range noise sigma (m)")->capture_default_str();
-  s->add_option("--attitude-sigma", so.attitude_sigma_deg, "pitch and roll sigma (degrees)")->capture_default_str();
-  s->add_option("--sensor-height", so.sensor_height_m, "sensor height above the ground (m)")->capture_default_str();
-  s->add_option("--obstacle-density", so.obstacle_density, "multiplies the number of objects")->capture_default_str();
+  s->add_option("--attitude-sigma", so.attitude_sigma_deg, "pitch and roll sigma (degrees)")
+      ->capture_default_str();
+  s->add_option("--sensor-height", so.sensor_height_m, "sensor height above the ground (m)")
+      ->capture_default_str();
+  s->add_option("--obstacle-density", so.obstacle_density, "multiplies the number of objects")
+      ->capture_default_str();
   s->add_option("--out", sim_out, "output directory")->required();
   add_common_options(s, sim_opts, false);
   s->callback([] { run_simulate(sim_opts, so, sim_size, sim_cell, sim_out); });
 
   static CommonOptions cell_opts;
   static CellArgs cell;
-  CLI::App* f = groups.features->add_subcommand("cells", "bin a scan into the grid and compute cell features (.npy rows x cols x features)");
+  CLI::App* f = groups.features->add_subcommand(
+      "cells", "bin a scan into the grid and compute cell features (.npy rows x cols x features)");
   f->add_option("SCAN", cell.scan, "point cloud (.bin, .pcd, .npy)");
   f->add_option("--out", cell.out, "output .npy (float32, rows x cols x features, count first)");
   f->add_option("--grid-size", cell.size, "grid side in metres (10 .. 200)")->capture_default_str();
   f->add_option("--cell", cell.cell, "cell side in metres (>= 0.1)")->capture_default_str();
-  f->add_option("--ground-window", cell.ground, "half-width in metres of the height_above_ground window (rounded to cells, <= 24 cells)")
+  f->add_option(
+       "--ground-window", cell.ground,
+       "half-width in metres of the height_above_ground window (rounded to cells, <= 24 cells)")
       ->capture_default_str();
   f->add_flag("--list", cell.list, "print the feature names in order and exit");
-  f->add_flag("--drop-invalid", cell.drop_invalid, "drop points with NaN/Inf values (with a counted warning)");
+  f->add_flag("--drop-invalid", cell.drop_invalid,
+              "drop points with NaN/Inf values (with a counted warning)");
   add_common_options(f, cell_opts);
   f->callback([] { run_cells(cell_opts, cell); });
 
   static CommonOptions train_opts;
   static TrainArgs train;
-  CLI::App* t = groups.app->add_subcommand("train", "learn a class model (per class mean/stddev of cell features) from scans with truth");
-  t->add_option("--scans", train.scans, "directories holding scan.bin (or .pcd/.npy) and truth.npy")->required()->expected(1, -1);
+  CLI::App* t = groups.app->add_subcommand(
+      "train",
+      "learn a class model (per class mean/stddev of cell features) from scans with truth");
+  t->add_option("--scans", train.scans, "directories holding scan.bin (or .pcd/.npy) and truth.npy")
+      ->required()
+      ->expected(1, -1);
   t->add_option("--out", train.out, "output model JSON")->required();
-  t->add_option("--features", train.features, "comma-separated feature names (default: height_std,height_range,height_disturbance,max_step,height_above_ground)");
-  t->add_option("--grid-size", train.size, "grid side in metres, as simulated")->capture_default_str();
+  t->add_option("--features", train.features,
+                "comma-separated feature names (default: "
+                "height_std,height_range,height_disturbance,max_step,height_above_ground)");
+  t->add_option("--grid-size", train.size, "grid side in metres, as simulated")
+      ->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
-  t->add_option("--ground-window", train.ground, "half-width in metres of the height_above_ground window")->capture_default_str();
+  t->add_option("--ground-window", train.ground,
+                "half-width in metres of the height_above_ground window")
+      ->capture_default_str();
   t->add_option("--split", train.splits,
-                "components: CLASS:count:E1,E2 (point-count bands) or CLASS:FEATURE:E1,... (a mixture), repeatable");
-  t->add_option("--band-offset", train.band_offsets, "CLASS:V1,V2,...: energy added to the class's components per point-count band");
-  t->add_option("--class-offset", train.class_offset, "energy added to Ef per class (road rough obstacle)")->expected(3);
+                "components: CLASS:count:E1,E2 (point-count bands) or CLASS:FEATURE:E1,... (a "
+                "mixture), repeatable");
+  t->add_option("--band-offset", train.band_offsets,
+                "CLASS:V1,V2,...: energy added to the class's components per point-count band");
+  t->add_option("--class-offset", train.class_offset,
+                "energy added to Ef per class (road rough obstacle)")
+      ->expected(3);
   t->add_flag("--drivable-prior", train.drivable_prior,
-              "road and rough class offsets from their training shares (-log), a MAP prior between the drivable classes");
+              "road and rough class offsets from their training shares (-log), a MAP prior between "
+              "the drivable classes");
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }

@@ -50,7 +50,8 @@ mrf::ClassifierOptions classifier_options(const ClassifyArgs& a, size_t points) 
   o.mrf.schedule.stop_fraction = a.stop_fraction;
   o.mrf.seed = a.seed;
   o.max_points = std::max<size_t>(1, points);
-  if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
+  if (!std::isfinite(a.alpha) || a.alpha < 0)
+    throw std::runtime_error("--alpha must be a finite number >= 0");
   try {
     o.grid.validate();
     o.mrf.schedule.check();
@@ -70,21 +71,37 @@ void record_timings(Profiler* p, const mrf::ScanTimings& t) {
 }
 
 nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& paths) {
-  return {{"rows", r.rows}, {"cols", r.cols},
-          {"cells", {{"road", r.cells[0]}, {"rough", r.cells[1]}, {"obstacle", r.cells[2]}, {"unknown", r.cells[3]}}},
+  return {{"rows", r.rows},
+          {"cols", r.cols},
+          {"cells",
+           {{"road", r.cells[0]},
+            {"rough", r.cells[1]},
+            {"obstacle", r.cells[2]},
+            {"unknown", r.cells[3]}}},
           {"sweeps", r.sweeps.sweeps},
-          {"timings_ms", {{"upload", r.timings.upload_ms}, {"cell_features", r.timings.features_ms},
-                          {"feature_energy", r.timings.energy_ms}, {"gibbs_sweeps", r.timings.sweeps_ms},
-                          {"download", r.timings.download_ms}, {"classify", r.timings.total_ms}}},
-          {"outputs", {{"labels_npy", paths.npy}, {"labels_png", paths.png}, {"map_pgm", paths.pgm}, {"map_yaml", paths.yaml}}}};
+          {"timings_ms",
+           {{"upload", r.timings.upload_ms},
+            {"cell_features", r.timings.features_ms},
+            {"feature_energy", r.timings.energy_ms},
+            {"gibbs_sweeps", r.timings.sweeps_ms},
+            {"download", r.timings.download_ms},
+            {"classify", r.timings.total_ms}}},
+          {"outputs",
+           {{"labels_npy", paths.npy},
+            {"labels_png", paths.png},
+            {"map_pgm", paths.pgm},
+            {"map_yaml", paths.yaml}}}};
 }
 
-std::string summary_line(const mrf::ScanResult& r, size_t points, const Session& s, const std::string& out) {
+std::string summary_line(const mrf::ScanResult& r, size_t points, const Session& s,
+                         const std::string& out) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "%zu points -> %d x %d cells: road %zu, rough %zu, obstacle %zu, unknown %zu; %d sweeps; %.1f ms on %s (%s); wrote %s",
-                points, r.rows, r.cols, r.cells[0], r.cells[1], r.cells[2], r.cells[3], r.sweeps.sweeps, r.timings.total_ms,
-                s.device().c_str(), s.backend().c_str(), out.c_str());
+                "%zu points -> %d x %d cells: road %zu, rough %zu, obstacle %zu, unknown %zu; %d "
+                "sweeps; %.1f ms on %s (%s); wrote %s",
+                points, r.rows, r.cols, r.cells[0], r.cells[1], r.cells[2], r.cells[3],
+                r.sweeps.sweeps, r.timings.total_ms, s.device().c_str(), s.backend().c_str(),
+                out.c_str());
   return buf;
 }
 
@@ -92,7 +109,8 @@ void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   Session session(co);
   session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   io::PointCloud cloud = io::read_point_cloud(a.scan);  // throws "<path>: ..." on bad files
-  grid::ClassModel model = a.model.empty() ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
+  grid::ClassModel model =
+      a.model.empty() ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
   auto options = classifier_options(a, cloud.size());
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
@@ -113,14 +131,16 @@ std::vector<uint8_t> read_label_grid(const std::string& path, std::vector<size_t
   return v;
 }
 
-void run_eval(const CommonOptions& co, const std::string& truth_path, const std::string& labels_path) {
+void run_eval(const CommonOptions& co, const std::string& truth_path,
+              const std::string& labels_path) {
   Session session(co, false);
   std::vector<size_t> ts, ls;
   auto truth = read_label_grid(truth_path, ts);
   auto labels = read_label_grid(labels_path, ls);
   if (ts != ls) {
-    throw std::runtime_error(labels_path + ": shape " + std::to_string(ls[0]) + " x " + std::to_string(ls[1]) +
-                             " differs from the truth's " + std::to_string(ts[0]) + " x " + std::to_string(ts[1]));
+    throw std::runtime_error(labels_path + ": shape " + std::to_string(ls[0]) + " x " +
+                             std::to_string(ls[1]) + " differs from the truth's " +
+                             std::to_string(ts[0]) + " x " + std::to_string(ts[1]));
   }
   mrf::Evaluation e = mrf::evaluate_labels(truth, labels);
   if (!co.json) std::printf("%s", e.table().c_str());
@@ -154,14 +174,21 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
   mrf::Evaluation e = mrf::evaluate_labels(scan.truth, r.labels);
   mrf::Evaluation ml = mrf::evaluate_labels(scan.truth, r.ml_labels);
   if (!co.json) {
-    std::printf("vkterrain demo: simulated a %s scan (seed %llu, %zu points), classified it with the built-in model\n\n",
-                a.scene.c_str(), (unsigned long long)a.seed, scan.points.size());
+    std::printf(
+        "vkterrain demo: simulated a %s scan (seed %llu, %zu points), classified it with the "
+        "built-in model\n\n",
+        a.scene.c_str(), (unsigned long long)a.seed, scan.points.size());
     std::printf("%s\n", e.table().c_str());
-    std::printf("per-cell maximum likelihood (no MRF): drivable recall %.1f %%, obstacle recall %.1f %%, accuracy %.1f %%\n",
-                100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.accuracy);
+    std::printf(
+        "per-cell maximum likelihood (no MRF): drivable recall %.1f %%, obstacle recall %.1f %%, "
+        "accuracy %.1f %%\n",
+        100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.accuracy);
     std::printf("%s\n", summary_line(r, scan.points.size(), session, a.out).c_str());
-    std::printf("pictures: %s (labels), %s/truth.png (truth), %s + %s (ROS map); scan: %s/scan.bin, truth: %s/truth.npy\n",
-                paths.png.c_str(), a.out.c_str(), paths.pgm.c_str(), paths.yaml.c_str(), a.out.c_str(), a.out.c_str());
+    std::printf(
+        "pictures: %s (labels), %s/truth.png (truth), %s + %s (ROS map); scan: %s/scan.bin, truth: "
+        "%s/truth.npy\n",
+        paths.png.c_str(), a.out.c_str(), paths.pgm.c_str(), paths.yaml.c_str(), a.out.c_str(),
+        a.out.c_str());
   }
   nlohmann::json j = result_json(r, paths);
   j["evaluation"] = e.to_json();
@@ -199,9 +226,16 @@ void run_table1(const CommonOptions& co, const Table1Args& a) {
   if (!co.json) std::printf("%s\nplot: %s\n", md.c_str(), a.svg.empty() ? "(none)" : a.svg.c_str());
   nlohmann::json jr = nlohmann::json::array();
   for (const auto& r : rows) {
-    jr.push_back({{"algorithm", r.algorithm}, {"scope", r.scope}, {"schedule", r.schedule}, {"grid_m", r.grid_m},
-                  {"sweeps", r.sweeps}, {"frames", r.frames}, {"mean_ms", r.mean_ms}, {"std_ms", r.std_ms},
-                  {"min_ms", r.min_ms}, {"max_ms", r.max_ms}});
+    jr.push_back({{"algorithm", r.algorithm},
+                  {"scope", r.scope},
+                  {"schedule", r.schedule},
+                  {"grid_m", r.grid_m},
+                  {"sweeps", r.sweeps},
+                  {"frames", r.frames},
+                  {"mean_ms", r.mean_ms},
+                  {"std_ms", r.std_ms},
+                  {"min_ms", r.min_ms},
+                  {"max_ms", r.max_ms}});
   }
   session.finish({{"rows", jr}, {"svg", a.svg}});
 }
@@ -210,7 +244,8 @@ struct QualityArgs {
   std::vector<std::string> scenes = {"urban", "rural", "forest"};
   std::vector<uint64_t> seeds = {1, 2, 3}, train_seeds = {1001, 1002};
   float grid_size = 100.0f, noise = 0.02f, alpha = 0.8f;
-  bool shared_model = false, breakdown = false, no_min_count = false, one_sided = false, plain_model = false;
+  bool shared_model = false, breakdown = false, no_min_count = false, one_sided = false,
+       plain_model = false;
   std::string model;
   std::vector<std::string> features;
   std::vector<float> class_offset;
@@ -254,14 +289,16 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
     }
   }
   if (!a.class_offset.empty()) {
-    if (a.class_offset.size() != 3) throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
+    if (a.class_offset.size() != 3)
+      throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
     for (float v : a.class_offset)
       if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
     o.class_offset = std::array<float, 3>{a.class_offset[0], a.class_offset[1], a.class_offset[2]};
   }
   // --class-offset sets the offsets itself; the plain model has none
   o.drivable_prior = !a.no_drivable_prior && !o.class_offset && !a.plain_model;
-  if (!std::isfinite(a.alpha) || a.alpha < 0) throw std::runtime_error("--alpha must be a finite number >= 0");
+  if (!std::isfinite(a.alpha) || a.alpha < 0)
+    throw std::runtime_error("--alpha must be a finite number >= 0");
   if (!(a.noise >= 0 && a.noise < 1)) throw std::runtime_error("--noise must be in [0, 1) m");
   try {
     o.classifier.grid.validate();
@@ -270,14 +307,18 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
   }
   for (uint64_t t : a.train_seeds)
     for (uint64_t s : a.seeds)
-      if (s == t && a.model.empty()) throw std::runtime_error("--seeds and --train-seeds share seed " + std::to_string(s));
+      if (s == t && a.model.empty())
+        throw std::runtime_error("--seeds and --train-seeds share seed " + std::to_string(s));
   grid::ClassModel fixed;
-  if (!a.model.empty()) fixed = a.model == "builtin" ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
+  if (!a.model.empty())
+    fixed = a.model == "builtin" ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
   auto rows = mrf::run_quality(o, session.context(), a.model.empty() ? nullptr : &fixed);
   if (!co.json) {
     std::printf("quality on simulated %g m scans, seeds", a.grid_size);
     for (auto s : a.seeds) std::printf(" %llu", (unsigned long long)s);
-    std::printf("; model: %s\n\n%s", a.model.empty() ? (a.shared_model ? "trained on all scenes" : "trained per scene") : a.model.c_str(),
+    std::printf("; model: %s\n\n%s",
+                a.model.empty() ? (a.shared_model ? "trained on all scenes" : "trained per scene")
+                                : a.model.c_str(),
                 mrf::quality_markdown(rows, a.breakdown).c_str());
   }
   session.finish({{"scenes", mrf::quality_json(rows)}});
@@ -288,20 +329,26 @@ void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
 void register_mrf_commands(CommandGroups& groups) {
   static CommonOptions classify_opts;
   static ClassifyArgs ca;
-  CLI::App* c = groups.app->add_subcommand("classify", "classify a scan into road/rough/obstacle/unknown cells (MRF, Gibbs sweeps)");
+  CLI::App* c = groups.app->add_subcommand(
+      "classify", "classify a scan into road/rough/obstacle/unknown cells (MRF, Gibbs sweeps)");
   c->add_option("SCAN", ca.scan, "point cloud: KITTI .bin, .pcd or .npy")->required();
   c->add_option("--model", ca.model, "class model JSON (default: the built-in model)");
   c->add_option("--grid-size", ca.grid_size, "grid side in metres")->capture_default_str();
   c->add_option("--cell", ca.cell, "cell side in metres")->capture_default_str();
-  c->add_option("--alpha", ca.alpha, "weight of the feature energy (000 Eq. 1)")->capture_default_str();
+  c->add_option("--alpha", ca.alpha, "weight of the feature energy (000 Eq. 1)")
+      ->capture_default_str();
   c->add_option("--sweeps", ca.sweeps, "maximum number of sweeps")->capture_default_str();
   c->add_option("--t0", ca.t0, "start temperature")->capture_default_str();
   c->add_option("--rate", ca.rate, "geometric cooling rate per sweep")->capture_default_str();
   c->add_option("--tmin", ca.tmin, "end temperature (0: run all sweeps)")->capture_default_str();
-  c->add_option("--stop-fraction", ca.stop_fraction, "stop once fewer than this fraction of cells change in a sweep (0: off)")
+  c->add_option("--stop-fraction", ca.stop_fraction,
+                "stop once fewer than this fraction of cells change in a sweep (0: off)")
       ->capture_default_str();
-  c->add_option("--neighbourhood", ca.neighbourhood, "8 or 4 neighbours")->check(CLI::IsMember({4, 8}))->capture_default_str();
-  c->add_option("--schedule", ca.schedule, "chromatic (colours in turn) or synchronous (one snapshot per sweep)")
+  c->add_option("--neighbourhood", ca.neighbourhood, "8 or 4 neighbours")
+      ->check(CLI::IsMember({4, 8}))
+      ->capture_default_str();
+  c->add_option("--schedule", ca.schedule,
+                "chromatic (colours in turn) or synchronous (one snapshot per sweep)")
       ->check(CLI::IsMember({"chromatic", "synchronous"}))
       ->capture_default_str();
   c->add_option("--seed", ca.seed, "random seed (Philox key)")->capture_default_str();
@@ -311,7 +358,8 @@ void register_mrf_commands(CommandGroups& groups) {
 
   static CommonOptions eval_opts;
   static std::string truth, labels;
-  CLI::App* e = groups.app->add_subcommand("eval", "compare a label grid with the truth (confusion, precision, recall)");
+  CLI::App* e = groups.app->add_subcommand(
+      "eval", "compare a label grid with the truth (confusion, precision, recall)");
   e->add_option("--truth", truth, "truth labels, uint8 .npy (rows, cols)")->required();
   e->add_option("--labels", labels, "labels to evaluate, uint8 .npy (rows, cols)")->required();
   add_common_options(e, eval_opts, false);
@@ -319,50 +367,73 @@ void register_mrf_commands(CommandGroups& groups) {
 
   static CommonOptions demo_opts;
   static DemoArgs da;
-  CLI::App* d = groups.app->add_subcommand("demo", "simulate a rural scan, classify it, evaluate it and write the pictures");
+  CLI::App* d = groups.app->add_subcommand(
+      "demo", "simulate a rural scan, classify it, evaluate it and write the pictures");
   d->add_option("--out", da.out, "output directory")->capture_default_str();
-  d->add_option("--scene", da.scene, "urban, rural or forest")->check(CLI::IsMember({"urban", "rural", "forest"}))->capture_default_str();
+  d->add_option("--scene", da.scene, "urban, rural or forest")
+      ->check(CLI::IsMember({"urban", "rural", "forest"}))
+      ->capture_default_str();
   d->add_option("--seed", da.seed, "scan seed")->capture_default_str();
   add_common_options(d, demo_opts);
   d->callback([] { run_demo(demo_opts, da); });
 
   static CommonOptions table_opts;
   static Table1Args ta;
-  CLI::App* t = groups.bench->add_subcommand("table1", "000 Table I: Basic, Feature, Multicore and Vulkan over 20-100 m grids");
-  t->add_option("--frames", ta.frames, "simulated scans per configuration")->check(CLI::Range(1, 10000))->capture_default_str();
+  CLI::App* t = groups.bench->add_subcommand(
+      "table1", "000 Table I: Basic, Feature, Multicore and Vulkan over 20-100 m grids");
+  t->add_option("--frames", ta.frames, "simulated scans per configuration")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   t->add_option("--grids", ta.grids, "grid sizes in metres")->capture_default_str();
   t->add_option("--algorithms", ta.algorithms, "basic, feature, multicore, vulkan")
       ->check(CLI::IsMember({"basic", "feature", "multicore", "vulkan"}))
       ->capture_default_str();
-  t->add_option("--svg", ta.svg, "SVG plot of the means (like 000 Fig. 4); empty: none")->capture_default_str();
+  t->add_option("--svg", ta.svg, "SVG plot of the means (like 000 Fig. 4); empty: none")
+      ->capture_default_str();
   t->add_option("--markdown", ta.markdown, "also write the Markdown table to this file");
   add_common_options(t, table_opts);
   t->callback([] { run_table1(table_opts, ta); });
 
   static CommonOptions quality_opts;
   static QualityArgs qa;
-  CLI::App* q = groups.bench->add_subcommand("quality", "recall of the MRF and of per-cell ML on simulated scans (issue 4 quality)");
-  q->add_option("--scenes", qa.scenes, "scenes")->check(CLI::IsMember({"urban", "rural", "forest"}))->capture_default_str();
+  CLI::App* q = groups.bench->add_subcommand(
+      "quality", "recall of the MRF and of per-cell ML on simulated scans (issue 4 quality)");
+  q->add_option("--scenes", qa.scenes, "scenes")
+      ->check(CLI::IsMember({"urban", "rural", "forest"}))
+      ->capture_default_str();
   q->add_option("--seeds", qa.seeds, "scan seeds evaluated")->capture_default_str();
-  q->add_option("--train-seeds", qa.train_seeds, "scan seeds the models are trained on")->capture_default_str();
+  q->add_option("--train-seeds", qa.train_seeds, "scan seeds the models are trained on")
+      ->capture_default_str();
   q->add_option("--grid-size", qa.grid_size, "grid side in metres")->capture_default_str();
   q->add_option("--noise", qa.noise, "range noise sigma in metres")->capture_default_str();
   q->add_option("--alpha", qa.alpha, "weight of the feature energy")->capture_default_str();
   q->add_option("--model", qa.model, "use this model (JSON, or 'builtin') instead of training");
-  q->add_option("--features", qa.features, "features of the trained models (default: the grid's default model features and height_above_ground)");
-  q->add_flag("--no-min-count", qa.no_min_count, "let every feature score sparse cells (no minimum-count rule)");
-  q->add_flag("--one-sided-obstacle", qa.one_sided, "obstacle energy terms penalise only values below the obstacle mean");
+  q->add_option("--features", qa.features,
+                "features of the trained models (default: the grid's default model features and "
+                "height_above_ground)");
+  q->add_flag("--no-min-count", qa.no_min_count,
+              "let every feature score sparse cells (no minimum-count rule)");
+  q->add_flag("--one-sided-obstacle", qa.one_sided,
+              "obstacle energy terms penalise only values below the obstacle mean");
   q->add_flag("--no-drivable-prior", qa.no_drivable_prior,
-              "trained models without the road/rough prior (class offsets -log of each drivable class's training share)");
-  q->add_option("--class-offset", qa.class_offset, "energy added to Ef per class (road rough obstacle) of every model used")
+              "trained models without the road/rough prior (class offsets -log of each drivable "
+              "class's training share)");
+  q->add_option("--class-offset", qa.class_offset,
+                "energy added to Ef per class (road rough obstacle) of every model used")
       ->expected(3);
   q->add_option("--split", qa.splits,
-                "components of the trained models, CLASS:FEATURE:EDGE[,EDGE...] (repeatable; replaces the default "
+                "components of the trained models, CLASS:FEATURE:EDGE[,EDGE...] (repeatable; "
+                "replaces the default "
                 "road/rough/obstacle:count:4,30 and obstacle:height_above_ground:1)");
-  q->add_flag("--plain-model", qa.plain_model, "trained models with one Gaussian per class and no offsets (000 Eq. 4 as is)");
-  q->add_option("--component-offset", qa.component_offsets, "CLASS:V1,V2,...: energy added to the class's components in each point-count band of the trained models (repeatable)");
-  q->add_flag("--shared-model", qa.shared_model, "one model trained on every scene instead of one per scene");
-  q->add_flag("--breakdown", qa.breakdown, "also print obstacle recall by truth source and by point count");
+  q->add_flag("--plain-model", qa.plain_model,
+              "trained models with one Gaussian per class and no offsets (000 Eq. 4 as is)");
+  q->add_option("--component-offset", qa.component_offsets,
+                "CLASS:V1,V2,...: energy added to the class's components in each point-count band "
+                "of the trained models (repeatable)");
+  q->add_flag("--shared-model", qa.shared_model,
+              "one model trained on every scene instead of one per scene");
+  q->add_flag("--breakdown", qa.breakdown,
+              "also print obstacle recall by truth source and by point count");
   add_common_options(q, quality_opts);
   q->callback([] { run_quality_bench(quality_opts, qa); });
 }

@@ -101,7 +101,9 @@ void run_psd(const PsdArgs& a) {
   }
   Matrix m = read_matrix(a.input, "profiles");
   require_finite(m, a.input);
-  if (m.cols < 2) throw std::runtime_error(a.input + ": profiles need at least 2 samples, not " + std::to_string(m.cols));
+  if (m.cols < 2)
+    throw std::runtime_error(a.input + ": profiles need at least 2 samples, not " +
+                             std::to_string(m.cols));
   std::vector<float> x(m.values.begin(), m.values.end());
 
   Session session(a.common);
@@ -129,12 +131,13 @@ void run_psd(const PsdArgs& a) {
   io::write_npy<float>(a.out, out, {m.rows, columns});
   double df = 1.0 / (double(m.cols) * a.dx);
   if (!a.common.json) {
-    std::printf("%zu profiles of %zu samples -> %s (%zu x %zu, %s, df %.6g cycles/m)\n", m.rows, m.cols,
-                a.out.c_str(), m.rows, columns, a.scaling.c_str(), df);
+    std::printf("%zu profiles of %zu samples -> %s (%zu x %zu, %s, df %.6g cycles/m)\n", m.rows,
+                m.cols, a.out.c_str(), m.rows, columns, a.scaling.c_str(), df);
   }
-  nlohmann::json j = {{"input", a.input}, {"output", a.out}, {"profiles", m.rows}, {"length", m.cols},
-                      {"columns", columns}, {"dx", a.dx}, {"df", df}, {"detrend", a.detrend},
-                      {"window", a.window}, {"scaling", a.scaling}};
+  nlohmann::json j = {
+      {"input", a.input},   {"output", a.out},     {"profiles", m.rows}, {"length", m.cols},
+      {"columns", columns}, {"dx", a.dx},          {"df", df},           {"detrend", a.detrend},
+      {"window", a.window}, {"scaling", a.scaling}};
   if (grid) j["bins"] = a.bins;
   session.finish(j);
 }
@@ -160,7 +163,8 @@ QuarterCar parse_car(const std::string& text) {
       v.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw std::runtime_error("--car: '" + item + "' is not a number (expected ks,kt,cs,mu per unit sprung mass)");
+      throw std::runtime_error("--car: '" + item +
+                               "' is not a number (expected ks,kt,cs,mu per unit sprung mass)");
     }
   }
   if (v.size() != 4) throw std::runtime_error("--car: expected four numbers ks,kt,cs,mu");
@@ -177,7 +181,8 @@ void run_road_profile(const RoadArgs& a) {
   require_positive(a.rate, "--rate");
   require_positive(a.speed_rate, "--speed-rate");
   require_positive(a.segment, "--segment");
-  if (a.samples < 8 || a.samples > (1u << 20)) throw std::runtime_error("--samples must lie in [8, 1048576]");
+  if (a.samples < 8 || a.samples > (1u << 20))
+    throw std::runtime_error("--samples must lie in [8, 1048576]");
   RoadProfileOptions o;
   o.car = parse_car(a.car);
   o.segment_m = a.segment;
@@ -194,15 +199,21 @@ void run_road_profile(const RoadArgs& a) {
   RoadSegments seg;
   {
     Profiler::CpuScope s(session.profiler(), "road profile (cpu)");
-    seg = naming(a.accel, [&] { return road_profile_segments(acc.values, a.rate, v.values, a.speed_rate, o); });
+    seg = naming(a.accel, [&] {
+      return road_profile_segments(acc.values, a.rate, v.values, a.speed_rate, o);
+    });
   }
   io::write_npy<float>(a.out, seg.heights, {seg.count, seg.samples});
   if (!a.common.json) {
-    std::printf("%.1f m driven -> %zu segments of %g m x %zu samples (dx %.6g m) -> %s\n", seg.distance,
-                seg.count, a.segment, seg.samples, seg.dx, a.out.c_str());
+    std::printf("%.1f m driven -> %zu segments of %g m x %zu samples (dx %.6g m) -> %s\n",
+                seg.distance, seg.count, a.segment, seg.samples, seg.dx, a.out.c_str());
   }
-  session.finish({{"output", a.out}, {"segments", seg.count}, {"samples", seg.samples}, {"dx", seg.dx},
-                  {"distance_m", seg.distance}, {"segment_m", a.segment}});
+  session.finish({{"output", a.out},
+                  {"segments", seg.count},
+                  {"samples", seg.samples},
+                  {"dx", seg.dx},
+                  {"distance_m", seg.distance},
+                  {"segment_m", a.segment}});
 }
 
 // ---- features lateral --------------------------------------------------------------------
@@ -227,8 +238,8 @@ void run_lateral(const LateralArgs& a) {
   Matrix th = read_matrix(a.angles, "beam angles", false);
   require_finite(th, a.angles);
   if (th.cols != r.cols) {
-    throw std::runtime_error(a.angles + ": " + std::to_string(th.cols) + " beam angles for scans of " +
-                             std::to_string(r.cols) + " ranges");
+    throw std::runtime_error(a.angles + ": " + std::to_string(th.cols) +
+                             " beam angles for scans of " + std::to_string(r.cols) + " ranges");
   }
   std::vector<float> z;
   {
@@ -237,8 +248,8 @@ void run_lateral(const LateralArgs& a) {
   }
   io::write_npy<float>(a.out, z, {r.rows, g.samples});
   if (!a.common.json) {
-    std::printf("%zu scans -> %zu x %zu lateral profiles (dx %.6g m) -> %s\n", r.rows, r.rows, g.samples,
-                g.dx(), a.out.c_str());
+    std::printf("%zu scans -> %zu x %zu lateral profiles (dx %.6g m) -> %s\n", r.rows, r.rows,
+                g.samples, g.dx(), a.out.c_str());
   }
   session.finish({{"output", a.out}, {"scans", r.rows}, {"samples", g.samples}, {"dx", g.dx()}});
 }
@@ -261,7 +272,8 @@ void run_sim_road(const SimRoadArgs& a) {
   }
   require_positive(a.dx, "--dx");
   require_positive(a.length, "--length");
-  if (a.n_max < 0 || !std::isfinite(a.n_max)) throw std::runtime_error("--max-frequency must be >= 0");
+  if (a.n_max < 0 || !std::isfinite(a.n_max))
+    throw std::runtime_error("--max-frequency must be >= 0");
   spec.n_max = a.n_max;
   Session session(a.common, false);
   std::vector<double> road;
@@ -275,11 +287,16 @@ void run_sim_road(const SimRoadArgs& a) {
   }
   io::write_npy<double>(a.out, road, {road.size()});
   if (!a.common.json) {
-    std::printf("road '%s' (Gd(0.1) %.3g m^3), %zu samples at %g m, seed %llu -> %s\n", a.surface.c_str(),
-                spec.gd_n0, road.size(), a.dx, static_cast<unsigned long long>(a.seed), a.out.c_str());
+    std::printf("road '%s' (Gd(0.1) %.3g m^3), %zu samples at %g m, seed %llu -> %s\n",
+                a.surface.c_str(), spec.gd_n0, road.size(), a.dx,
+                static_cast<unsigned long long>(a.seed), a.out.c_str());
   }
-  session.finish({{"output", a.out}, {"surface", a.surface}, {"gd_n0", spec.gd_n0}, {"samples", road.size()},
-                  {"dx", a.dx}, {"seed", a.seed}});
+  session.finish({{"output", a.out},
+                  {"surface", a.surface},
+                  {"gd_n0", spec.gd_n0},
+                  {"samples", road.size()},
+                  {"dx", a.dx},
+                  {"seed", a.seed}});
 }
 
 }  // namespace
@@ -287,56 +304,78 @@ void run_sim_road(const SimRoadArgs& a) {
 void register_spectral_commands(CommandGroups& groups) {
   static PsdArgs psd;
   CLI::App* c = groups.features->add_subcommand(
-      "psd", "detrend, window, real FFT and one-sided PSD (or |Y|) of N x L profiles, optionally "
-             "averaged onto a frequency grid");
-  c->add_option("--input", psd.input, "N x L profiles (.npy, float32 or float64; 1-D: one profile)")->required();
+      "psd",
+      "detrend, window, real FFT and one-sided PSD (or |Y|) of N x L profiles, optionally "
+      "averaged onto a frequency grid");
+  c->add_option("--input", psd.input, "N x L profiles (.npy, float32 or float64; 1-D: one profile)")
+      ->required();
   c->add_option("--dx", psd.dx, "sample spacing in metres (fs = 1/dx)")->required();
   c->add_option("--detrend", psd.detrend, "linear (least-squares line), mean or none")
-      ->check(CLI::IsMember({"linear", "mean", "constant", "none"}))->capture_default_str();
-  c->add_option("--window", psd.window, "hann (periodic) or none")->check(CLI::IsMember({"hann", "none"}))
+      ->check(CLI::IsMember({"linear", "mean", "constant", "none"}))
       ->capture_default_str();
-  c->add_option("--scaling", psd.scaling, "density (m^2 per cycle/m, as scipy.signal.periodogram) or magnitude (|Y|)")
-      ->check(CLI::IsMember({"density", "magnitude"}))->capture_default_str();
-  c->add_option("--bins", psd.bins, "average onto bands start:stop:step in cycles/m (001: 0:150:0.5, 0:35:0.1)");
+  c->add_option("--window", psd.window, "hann (periodic) or none")
+      ->check(CLI::IsMember({"hann", "none"}))
+      ->capture_default_str();
+  c->add_option("--scaling", psd.scaling,
+                "density (m^2 per cycle/m, as scipy.signal.periodogram) or magnitude (|Y|)")
+      ->check(CLI::IsMember({"density", "magnitude"}))
+      ->capture_default_str();
+  c->add_option("--bins", psd.bins,
+                "average onto bands start:stop:step in cycles/m (001: 0:150:0.5, 0:35:0.1)");
   c->add_option("--out", psd.out, "output .npy, float32, N x (L/2+1) or N x bands")->required();
   add_common_options(c, psd.common);
   c->callback([] { run_psd(psd); });
 
   static RoadArgs road;
   c = groups.features->add_subcommand(
-      "road-profile", "accelerometer + speed -> road profile y(x) by the inverse quarter car, cut into segments");
+      "road-profile",
+      "accelerometer + speed -> road profile y(x) by the inverse quarter car, cut into segments");
   c->add_option("--accel", road.accel, "body acceleration, m/s^2 (.npy, 1-D)")->required();
   c->add_option("--rate", road.rate, "accelerometer rate, Hz")->required();
   c->add_option("--speed", road.speed, "vehicle speed, m/s (.npy, 1-D)")->required();
   c->add_option("--speed-rate", road.speed_rate, "speed rate, Hz")->capture_default_str();
   c->add_option("--segment", road.segment, "segment length, m")->capture_default_str();
   c->add_option("--samples", road.samples, "samples per segment")->capture_default_str();
-  c->add_option("--speed-cutoff", road.speed_cutoff, "speed low-pass cut-off, Hz")->capture_default_str();
-  c->add_option("--highpass", road.highpass, "inverse quarter car: frequencies below this (Hz) are dropped")
+  c->add_option("--speed-cutoff", road.speed_cutoff, "speed low-pass cut-off, Hz")
       ->capture_default_str();
-  c->add_option("--car", road.car, "quarter car ks,kt,cs,mu per unit sprung mass (default: golden car 63.3,653,6,0.15)");
-  c->add_option("--out", road.out, "output .npy, float32, segments x samples (heights, m)")->required();
+  c->add_option("--highpass", road.highpass,
+                "inverse quarter car: frequencies below this (Hz) are dropped")
+      ->capture_default_str();
+  c->add_option(
+      "--car", road.car,
+      "quarter car ks,kt,cs,mu per unit sprung mass (default: golden car 63.3,653,6,0.15)");
+  c->add_option("--out", road.out, "output .npy, float32, segments x samples (heights, m)")
+      ->required();
   add_common_options(c, road.common, false);
   c->callback([] { run_road_profile(road); });
 
   static LateralArgs lat;
-  c = groups.features->add_subcommand("lateral", "laser scans (ranges at beam angles) -> uniform lateral profiles");
-  c->add_option("--ranges", lat.ranges, "scans x beams ranges, m (.npy; <= 0 or NaN: no return)")->required();
-  c->add_option("--angles", lat.angles, "beam angles from the downward axis, radians (.npy, 1-D)")->required();
-  c->add_option("--height", lat.height, "scanner height above the road H, m")->capture_default_str();
+  c = groups.features->add_subcommand(
+      "lateral", "laser scans (ranges at beam angles) -> uniform lateral profiles");
+  c->add_option("--ranges", lat.ranges, "scans x beams ranges, m (.npy; <= 0 or NaN: no return)")
+      ->required();
+  c->add_option("--angles", lat.angles, "beam angles from the downward axis, radians (.npy, 1-D)")
+      ->required();
+  c->add_option("--height", lat.height, "scanner height above the road H, m")
+      ->capture_default_str();
   c->add_option("--roi", lat.roi, "region of interest width, m")->capture_default_str();
-  c->add_option("--tilt-deg", lat.tilt_deg, "forward tilt of the scan plane, degrees")->capture_default_str();
-  c->add_option("--samples", lat.samples, "samples per profile (dx = roi / samples)")->capture_default_str();
+  c->add_option("--tilt-deg", lat.tilt_deg, "forward tilt of the scan plane, degrees")
+      ->capture_default_str();
+  c->add_option("--samples", lat.samples, "samples per profile (dx = roi / samples)")
+      ->capture_default_str();
   c->add_option("--out", lat.out, "output .npy, float32, scans x samples (heights, m)")->required();
   add_common_options(c, lat.common, false);
   c->callback([] { run_lateral(lat); });
 
   static SimRoadArgs sim;
-  c = groups.simulate->add_subcommand("road", "ISO 8608 road profile (class A-H or asphalt|concrete|grass|gravel)");
-  c->add_option("--surface", sim.surface, "A-H or asphalt, concrete, grass, gravel")->capture_default_str();
+  c = groups.simulate->add_subcommand(
+      "road", "ISO 8608 road profile (class A-H or asphalt|concrete|grass|gravel)");
+  c->add_option("--surface", sim.surface, "A-H or asphalt, concrete, grass, gravel")
+      ->capture_default_str();
   c->add_option("--length", sim.length, "metres")->capture_default_str();
   c->add_option("--dx", sim.dx, "sample spacing, m")->capture_default_str();
-  c->add_option("--max-frequency", sim.n_max, "band limit, cycles/m (0: none)")->capture_default_str();
+  c->add_option("--max-frequency", sim.n_max, "band limit, cycles/m (0: none)")
+      ->capture_default_str();
   c->add_option("--seed", sim.seed, "random seed")->capture_default_str();
   c->add_option("--out", sim.out, "output .npy, float64 heights, m")->required();
   add_common_options(c, sim.common, false);

@@ -61,7 +61,8 @@ void run_simulate(const SimulateOptions& o) {
   std::ifstream(manifest) >> m;
   size_t images = 0;
   for (auto& [name, set] : m["sets"].items()) images += set["count"].get<size_t>();
-  nlohmann::json result = {{"out", o.out}, {"manifest", manifest}, {"images", images}, {"seed", o.seed}};
+  nlohmann::json result = {
+      {"out", o.out}, {"manifest", manifest}, {"images", images}, {"seed", o.seed}};
   if (!session.json()) std::cout << "wrote " << images << " images and " << manifest << "\n";
   session.finish(result);
 }
@@ -89,33 +90,41 @@ void run_striper(const StriperOptions& o) {
   session.finish(out.result);
 }
 
-
 }  // namespace
 
 void register_striper_commands(CommandGroups& groups) {
   auto sim_opts = std::make_shared<SimulateOptions>();
   CLI::App* sim = groups.simulate->add_subcommand(
-      "striper", "laser line striper images (seed 002): asphalt, grass, gravel, sand, lighting, red sand");
-  sim->add_option("--seed", sim_opts->seed, "random seed (same seed, same images)")->capture_default_str();
-  sim->add_option("--samples", sim_opts->samples, "images per terrain in each of train, test and validation (002: 500)")
+      "striper",
+      "laser line striper images (seed 002): asphalt, grass, gravel, sand, lighting, red sand");
+  sim->add_option("--seed", sim_opts->seed, "random seed (same seed, same images)")
+      ->capture_default_str();
+  sim->add_option("--samples", sim_opts->samples,
+                  "images per terrain in each of train, test and validation (002: 500)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  sim->add_option("--indoor-samples", sim_opts->indoor, "images per terrain and lighting level (default samples/2)")
+  sim->add_option("--indoor-samples", sim_opts->indoor,
+                  "images per terrain and lighting level (default samples/2)")
       ->check(CLI::Range(1, 100000));
-  sim->add_option("--red-sand-samples", sim_opts->red, "red-sand images (default samples/2)")->check(CLI::Range(1, 100000));
+  sim->add_option("--red-sand-samples", sim_opts->red, "red-sand images (default samples/2)")
+      ->check(CLI::Range(1, 100000));
   sim->add_option("--out", sim_opts->out, "output directory")->required();
   add_common_options(sim, sim_opts->common, false);
   sim->callback([sim_opts] { run_simulate(*sim_opts); });
 
   auto opts = std::make_shared<StriperOptions>();
   CLI::App* cmd = groups.app->add_subcommand(
-      "striper", "laser line striper terrain classification (seed 002): tables, update rule, speed");
-  cmd->add_option("--data", opts->data, "data set directory (vkterrain simulate striper)")->required();
+      "striper",
+      "laser line striper terrain classification (seed 002): tables, update rule, speed");
+  cmd->add_option("--data", opts->data, "data set directory (vkterrain simulate striper)")
+      ->required();
   cmd->add_option("--features", opts->features, "frequency, texture, combined or all")
       ->check(CLI::IsMember({"frequency", "texture", "combined", "all"}))
       ->capture_default_str();
-  cmd->add_option("--out", opts->out, "output directory: report.md, result.json, *.svg")->required();
-  cmd->add_option("--latency-images", opts->latency_images, "single images timed from pixels to class")
+  cmd->add_option("--out", opts->out, "output directory: report.md, result.json, *.svg")
+      ->required();
+  cmd->add_option("--latency-images", opts->latency_images,
+                  "single images timed from pixels to class")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   add_common_options(cmd, opts->common);

@@ -41,13 +41,14 @@ std::string lower_extension(const std::string& path) {
 // N x H x W (or H x W) from .npy, else a one-image batch from a PNG/PGM.
 // uint8 values are quantised (v -> floor(v L / 256)) unless `quantized` says they already are
 // grey levels in [0, L), as skimage's graycomatrix takes them.
-texture::LevelBatch from_u8(std::span<const uint8_t> v, size_t n, int h, int w, int levels, bool quantized,
-                            const std::string& path) {
+texture::LevelBatch from_u8(std::span<const uint8_t> v, size_t n, int h, int w, int levels,
+                            bool quantized, const std::string& path) {
   if (!quantized) return texture::quantize_u8(v, n, h, w, levels);
   for (size_t k = 0; k < v.size(); ++k) {
     if (v[k] >= levels) {
       throw std::runtime_error(path + ": --quantized value " + std::to_string(v[k]) + " at pixel " +
-                               std::to_string(k) + " is not below --levels " + std::to_string(levels));
+                               std::to_string(k) + " is not below --levels " +
+                               std::to_string(levels));
     }
   }
   return texture::LevelBatch{n, h, w, levels, std::vector<uint8_t>(v.begin(), v.end())};
@@ -61,13 +62,14 @@ texture::LevelBatch read_input(const std::string& path, int levels, bool quantiz
   }
   io::NpyArray a = io::read_npy(path);
   if (a.shape.size() != 2 && a.shape.size() != 3) {
-    throw std::runtime_error(path + ": expected shape N x H x W or H x W, got " + std::to_string(a.shape.size()) +
-                             " dimensions");
+    throw std::runtime_error(path + ": expected shape N x H x W or H x W, got " +
+                             std::to_string(a.shape.size()) + " dimensions");
   }
   size_t n = a.shape.size() == 3 ? a.shape[0] : 1;
   size_t h = a.shape[a.shape.size() - 2], w = a.shape.back();
   if (n == 0 || h == 0 || w == 0) throw std::runtime_error(path + ": empty array");
-  if (h > (1u << 16) || w > (1u << 16)) throw std::runtime_error(path + ": image larger than 65536 pixels on a side");
+  if (h > (1u << 16) || w > (1u << 16))
+    throw std::runtime_error(path + ": image larger than 65536 pixels on a side");
   if (a.dtype == "u1") return from_u8(a.bytes, n, int(h), int(w), levels, quantized, path);
   if (quantized) throw std::runtime_error(path + ": --quantized needs uint8 input, got " + a.dtype);
   if (a.dtype == "f4") {
@@ -80,7 +82,8 @@ texture::LevelBatch read_input(const std::string& path, int levels, bool quantiz
     std::memcpy(v.data(), a.bytes.data(), v.size() * sizeof(double));
     return texture::quantize_double(v, n, int(h), int(w), levels, path);
   }
-  throw std::runtime_error(path + ": dtype " + a.dtype + " is not supported (uint8, or float32/float64 in [0, 1])");
+  throw std::runtime_error(path + ": dtype " + a.dtype +
+                           " is not supported (uint8, or float32/float64 in [0, 1])");
 }
 
 // "dx:dy,dx:dy,..."
@@ -122,36 +125,56 @@ Conventions conventions_from(const GlcmArgs& a) {
     return std::runtime_error(flag + ": unknown value '" + v + "'");
   };
   if (!a.homogeneity.empty()) {
-    if (a.homogeneity == "absolute") c.homogeneity = Conventions::Homogeneity::Absolute;
-    else if (a.homogeneity == "squared") c.homogeneity = Conventions::Homogeneity::Squared;
-    else throw bad("--homogeneity", a.homogeneity);
+    if (a.homogeneity == "absolute")
+      c.homogeneity = Conventions::Homogeneity::Absolute;
+    else if (a.homogeneity == "squared")
+      c.homogeneity = Conventions::Homogeneity::Squared;
+    else
+      throw bad("--homogeneity", a.homogeneity);
   }
   if (!a.energy.empty()) {
-    if (a.energy == "asm") c.energy = Conventions::Energy::Asm;
-    else if (a.energy == "root") c.energy = Conventions::Energy::Root;
-    else throw bad("--energy", a.energy);
+    if (a.energy == "asm")
+      c.energy = Conventions::Energy::Asm;
+    else if (a.energy == "root")
+      c.energy = Conventions::Energy::Root;
+    else
+      throw bad("--energy", a.energy);
   }
   if (!a.correlation.empty()) {
-    if (a.correlation == "std") c.correlation = Conventions::Correlation::StdDev;
-    else if (a.correlation == "variance") c.correlation = Conventions::Correlation::Variance;
-    else throw bad("--correlation", a.correlation);
+    if (a.correlation == "std")
+      c.correlation = Conventions::Correlation::StdDev;
+    else if (a.correlation == "variance")
+      c.correlation = Conventions::Correlation::Variance;
+    else
+      throw bad("--correlation", a.correlation);
   }
   if (!a.sum_variance.empty()) {
-    if (a.sum_variance == "sum-average") c.sum_variance = Conventions::SumVariance::AboutSumAverage;
-    else if (a.sum_variance == "sum-entropy") c.sum_variance = Conventions::SumVariance::AboutSumEntropy;
-    else throw bad("--sum-variance", a.sum_variance);
+    if (a.sum_variance == "sum-average")
+      c.sum_variance = Conventions::SumVariance::AboutSumAverage;
+    else if (a.sum_variance == "sum-entropy")
+      c.sum_variance = Conventions::SumVariance::AboutSumEntropy;
+    else
+      throw bad("--sum-variance", a.sum_variance);
   }
   if (!a.log_base.empty()) {
-    if (a.log_base == "e") c.log_base = std::exp(1.0);
-    else if (a.log_base == "2") c.log_base = 2;
-    else if (a.log_base == "10") c.log_base = 10;
-    else throw bad("--log-base", a.log_base);
+    if (a.log_base == "e")
+      c.log_base = std::exp(1.0);
+    else if (a.log_base == "2")
+      c.log_base = 2;
+    else if (a.log_base == "10")
+      c.log_base = 10;
+    else
+      throw bad("--log-base", a.log_base);
   }
   if (!a.constant_correlation.empty()) {
-    if (a.constant_correlation == "nan") c.constant_correlation = std::nan("");
-    else if (a.constant_correlation == "0") c.constant_correlation = 0;
-    else if (a.constant_correlation == "1") c.constant_correlation = 1;
-    else throw bad("--constant-correlation", a.constant_correlation);
+    if (a.constant_correlation == "nan")
+      c.constant_correlation = std::nan("");
+    else if (a.constant_correlation == "0")
+      c.constant_correlation = 0;
+    else if (a.constant_correlation == "1")
+      c.constant_correlation = 1;
+    else
+      throw bad("--constant-correlation", a.constant_correlation);
   }
   if (a.first_level >= 0) c.first_level = a.first_level;
   return c;
@@ -179,7 +202,8 @@ void run_glcm(const GlcmArgs& a) {
   opt.symmetric = a.symmetric;
   opt.average = a.average;
   try {
-    opt.offsets = a.offsets.empty() ? texture::offsets_from(a.distances, a.angles) : parse_offsets(a.offsets);
+    opt.offsets =
+        a.offsets.empty() ? texture::offsets_from(a.distances, a.angles) : parse_offsets(a.offsets);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(std::string("offsets: ") + e.what());
   }
@@ -210,7 +234,8 @@ void run_glcm(const GlcmArgs& a) {
 
   std::vector<float> all;
   if (Context* ctx = session.context()) {
-    texture::GlcmVulkan pipeline(*ctx, batch.count, batch.height, batch.width, batch.levels, opt, conv);
+    texture::GlcmVulkan pipeline(*ctx, batch.count, batch.height, batch.width, batch.levels, opt,
+                                 conv);
     all = pipeline.run(batch, session.profiler());
   } else {
     Profiler::CpuScope s(session.profiler(), "glcm_cpu");
@@ -234,12 +259,21 @@ void run_glcm(const GlcmArgs& a) {
     for (size_t k = 0; k < shape.size(); ++k) dims += (k ? " x " : "") + std::to_string(shape[k]);
     std::printf("glcm: %zu matrices of %d levels (%zu offsets%s) on %s -> %s (%s float32)\n",
                 texture::matrix_count(batch, opt), batch.levels, opt.offsets.size(),
-                opt.average ? ", averaged" : "", session.device().c_str(), a.out.c_str(), dims.c_str());
+                opt.average ? ", averaged" : "", session.device().c_str(), a.out.c_str(),
+                dims.c_str());
   }
-  session.finish({{"input", a.input}, {"out", a.out}, {"images", images}, {"height", batch.height},
-                  {"width", batch.width}, {"levels", batch.levels}, {"offsets", offsets},
-                  {"symmetric", opt.symmetric}, {"average", opt.average}, {"convention", a.convention},
-                  {"features", names}, {"shape", shape}});
+  session.finish({{"input", a.input},
+                  {"out", a.out},
+                  {"images", images},
+                  {"height", batch.height},
+                  {"width", batch.width},
+                  {"levels", batch.levels},
+                  {"offsets", offsets},
+                  {"symmetric", opt.symmetric},
+                  {"average", opt.average},
+                  {"convention", a.convention},
+                  {"features", names},
+                  {"shape", shape}});
 }
 
 }  // namespace
@@ -249,29 +283,43 @@ void register_texture_commands(CommandGroups& groups) {
   CLI::App* cmd = groups.features->add_subcommand(
       "glcm", "grey-level co-occurrence matrices and Haralick texture features (seeds 001, 002)");
   add_common_options(cmd, a.common);
-  cmd->add_option("--input", a.input, "images: .npy (N x H x W or H x W, uint8 or float in [0, 1]) or PNG/PGM");
+  cmd->add_option("--input", a.input,
+                  "images: .npy (N x H x W or H x W, uint8 or float in [0, 1]) or PNG/PGM");
   cmd->add_option("--out", a.out, "output .npy, float32: N [x TY x TX] [x A] x F");
   cmd->add_option("--levels", a.levels, "grey levels L, 2..256 (uint8 v -> floor(v L / 256))");
-  cmd->add_option("--distances", a.distances, "pixel distances (with --angles)")->delimiter(',')->capture_default_str();
-  cmd->add_option("--angles", a.angles, "angles in degrees, skimage's convention: 0 right, 90 the row below")
+  cmd->add_option("--distances", a.distances, "pixel distances (with --angles)")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--offsets", a.offsets, "explicit offsets dx:dy,... instead of distances x angles");
+  cmd->add_option("--angles", a.angles,
+                  "angles in degrees, skimage's convention: 0 right, 90 the row below")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--offsets", a.offsets,
+                  "explicit offsets dx:dy,... instead of distances x angles");
   cmd->add_option("--tile", a.tile, "features of the non-overlapping H or HxW tiles of each image");
-  cmd->add_flag("--quantized", a.quantized, "uint8 input already holds grey levels in [0, L) (skimage's input)");
+  cmd->add_flag("--quantized", a.quantized,
+                "uint8 input already holds grey levels in [0, L) (skimage's input)");
   cmd->add_flag("--symmetric", a.symmetric, "count each pair in both orders (P + P^T)");
-  cmd->add_flag("--average", a.average, "one matrix per image: the mean of the offsets' normalised matrices");
-  cmd->add_option("--features", a.features, "all (the twenty of seed 001) or a comma-separated list")->capture_default_str();
+  cmd->add_flag("--average", a.average,
+                "one matrix per image: the mean of the offsets' normalised matrices");
+  cmd->add_option("--features", a.features,
+                  "all (the twenty of seed 001) or a comma-separated list")
+      ->capture_default_str();
   cmd->add_option("--convention", a.convention, "paper (seeds 001/002) or skimage (graycoprops)")
       ->check(CLI::IsMember({"paper", "skimage"}))
       ->capture_default_str();
-  cmd->add_option("--homogeneity", a.homogeneity, "override: absolute (1/(1+|i-j|)) or squared (1/(1+(i-j)^2))");
+  cmd->add_option("--homogeneity", a.homogeneity,
+                  "override: absolute (1/(1+|i-j|)) or squared (1/(1+(i-j)^2))");
   cmd->add_option("--energy", a.energy, "override: asm (sum p^2) or root (sqrt of it)");
-  cmd->add_option("--correlation", a.correlation, "override: std (cov / sx sy) or variance (002's Eq. 3 literally)");
-  cmd->add_option("--sum-variance", a.sum_variance, "override: sum-average or sum-entropy (Haralick's typo)");
+  cmd->add_option("--correlation", a.correlation,
+                  "override: std (cov / sx sy) or variance (002's Eq. 3 literally)");
+  cmd->add_option("--sum-variance", a.sum_variance,
+                  "override: sum-average or sum-entropy (Haralick's typo)");
   cmd->add_option("--log-base", a.log_base, "override: e, 2 or 10");
-  cmd->add_option("--constant-correlation", a.constant_correlation, "override: correlation of a constant image, 1, 0 or nan");
-  cmd->add_option("--first-level", a.first_level, "override: grey levels counted from 0 or 1")->check(CLI::Range(0, 1));
+  cmd->add_option("--constant-correlation", a.constant_correlation,
+                  "override: correlation of a constant image, 1, 0 or nan");
+  cmd->add_option("--first-level", a.first_level, "override: grey levels counted from 0 or 1")
+      ->check(CLI::Range(0, 1));
   cmd->add_flag("--list", a.list, "print the feature names in output order and exit");
   cmd->callback([] { run_glcm(a); });
 }

@@ -7,8 +7,9 @@
 #include "tools/vkterrain/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"vkterrain: terrain classification on the GPU through Vulkan compute, "
-               "with a CPU reference for every pass"};
+  CLI::App app{
+      "vkterrain: terrain classification on the GPU through Vulkan compute, "
+      "with a CPU reference for every pass"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "vkterrain 0.1.0");
   vkt::cli::CommandGroups groups{&app, nullptr, nullptr, nullptr};
