@@ -23,6 +23,13 @@ option(VKT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(VKT_BUILD_TESTS "Build the tests" ON)
 option(VKT_BUILD_PERF "Build the benchmarks" ON)
 
+# ccache, where installed, makes rebuilds (and builds of a second checkout) cheap on 2 cores.
+find_program(VKT_CCACHE ccache)
+if(VKT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VKT_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${VKT_CCACHE})
+endif()
+
 # -ffp-contract=off: no silent fma contraction, so CPU references match shaders bit for bit.
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")

@@ -13,6 +13,8 @@ PACKAGES=(
   glslang-tools glslang-dev spirv-tools
   libeigen3-dev libglm-dev libgtest-dev libgmock-dev libbenchmark-dev
   libsvm-dev liblzf-dev libpng-dev libcli11-dev nlohmann-json3-dev
+  libfftw3-dev
+  clang-format ccache
 )
 
 missing=()
