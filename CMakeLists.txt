@@ -40,20 +40,7 @@ if(VKT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(Threads REQUIRED)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 CONFIG REQUIRED)
-find_package(PNG REQUIRED)
-find_library(SVM_LIBRARY NAMES svm REQUIRED)
-find_path(SVM_INCLUDE_DIR NAMES libsvm/svm.h REQUIRED)
-find_library(LZF_LIBRARY NAMES lzf REQUIRED)
-find_path(LZF_INCLUDE_DIR NAMES lzf.h PATH_SUFFIXES liblzf REQUIRED)
-find_path(GLM_INCLUDE_DIR NAMES glm/glm.hpp REQUIRED)
-find_path(VULKAN_HEADERS_DIR NAMES vulkan/vulkan.h REQUIRED)
-find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
-find_program(SPIRV_VAL spirv-val REQUIRED)
-
+include(cmake/Dependencies.cmake)
 include(cmake/Shaders.cmake)
 
 # ---- runtime ---------------------------------------------------------------

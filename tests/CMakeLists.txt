@@ -1,6 +1,6 @@
 # One GoogleTest binary per folder (tests/<area>/*_test.cpp -> test_<area>), one ctest entry
 # each, run on lavapipe with the validation layer on: any validation message fails the test.
-find_package(GTest REQUIRED)
+vkt_find_package(GTest libgtest-dev)
 file(GLOB VKT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(vkt_test_support STATIC ${VKT_TEST_SUPPORT})
 target_link_libraries(vkt_test_support PUBLIC vkt_runtime GTest::gtest)
@@ -51,3 +51,8 @@ endforeach()
 if(VKT_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The CI package guard's own test (tools/check-packages.sh, run by tools/test.sh after the build).
+add_test(NAME tools.check_packages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_packages_test.sh)
+set_tests_properties(tools.check_packages PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}"
+                     SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # vkterrain set-up: installs the Debian 12 packages the project needs (as root, idempotent,
 # skipping what is already there), then configures and builds with CMake.
-#   bash tools/setup.sh            # packages + Release build in ./build
+#   bash tools/setup.sh            # packages + Release build of everything in ./build
+#   bash tools/setup.sh vkterrain  # ... of the named targets only (tools/vkt: the CLI alone)
 #   VKT_BUILD_TYPE=Debug VKT_BUILD_DIR=build-debug bash tools/setup.sh
 #   VKT_SANITIZE=ON VKT_BUILD_DIR=build-asan bash tools/setup.sh   # ASan + UBSan
 set -euo pipefail
@@ -36,4 +37,8 @@ BUILD_DIR=${VKT_BUILD_DIR:-build}
 BUILD_TYPE=${VKT_BUILD_TYPE:-Release}
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" \
   -DVKT_SANITIZE="${VKT_SANITIZE:-OFF}" >/dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)"
+if [ "$#" -gt 0 ]; then
+  cmake --build "$BUILD_DIR" -j "$(nproc)" --target "$@"
+else
+  cmake --build "$BUILD_DIR" -j "$(nproc)"
+fi

@@ -4,5 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/tools/setup.sh"
+# Every system file the build used must come from a package setup.sh installs (CI guard).
+bash "$root/tools/check-packages.sh" "$root/${VKT_BUILD_DIR:-build}" "$root/tools/setup.sh"
 cd "$root/${VKT_BUILD_DIR:-build}"
 ctest --output-on-failure -j "$(nproc)" "$@"
