@@ -26,8 +26,11 @@ option(VKT_BUILD_PERF "Build the benchmarks" ON)
 # ccache, where installed, makes rebuilds (and builds of a second checkout) cheap on 2 cores.
 find_program(VKT_CCACHE ccache)
 if(VKT_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${VKT_CCACHE})
-  set(CMAKE_C_COMPILER_LAUNCHER ${VKT_CCACHE})
+  # The sloppiness lets ccache cache files built with the CLI's precompiled header.
+  set(VKT_CCACHE_LAUNCH ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros
+                        ${VKT_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VKT_CCACHE_LAUNCH})
+  set(CMAKE_C_COMPILER_LAUNCHER ${VKT_CCACHE_LAUNCH})
 endif()
 
 # -ffp-contract=off: no silent fma contraction, so CPU references match shaders bit for bit.
@@ -95,6 +98,9 @@ endforeach()
 file(GLOB VKT_CLI_SOURCES CONFIGURE_DEPENDS tools/vkterrain/*.cpp)
 add_executable(vkterrain ${VKT_CLI_SOURCES})
 target_link_libraries(vkterrain PRIVATE vkt_host CLI11::CLI11)
+# CLI11 is header-only and heavy: every command file parsed it again, and together they were
+# most of the CLI's build time (issue 15: the demo's first build). One precompiled header.
+target_precompile_headers(vkterrain PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
 
 # ---- tests -----------------------------------------------------------------
 if(VKT_BUILD_TESTS)

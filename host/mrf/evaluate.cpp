@@ -46,6 +46,9 @@ Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8
   e.drivable_recall = ratio(drivable_ok, drivable);
   e.obstacle_recall = e.recall[2];
   e.accuracy = ratio(correct, e.cells);
+  e.unknown_cells = e.confusion[3][3];
+  e.observed_cells = e.cells - e.unknown_cells;
+  e.observed_accuracy = ratio(correct - e.unknown_cells, e.observed_cells);
   return e;
 }
 
@@ -64,6 +67,9 @@ nlohmann::json Evaluation::to_json() const {
   j["obstacle_recall"] = number_or_null(obstacle_recall);
   j["accuracy"] = number_or_null(accuracy);
   j["cells"] = cells;
+  j["observed_accuracy"] = number_or_null(observed_accuracy);
+  j["observed_cells"] = observed_cells;
+  j["unknown_cells"] = unknown_cells;
   return j;
 }
 
@@ -87,8 +93,10 @@ std::string Evaluation::table() const {
   out += "| precision |";
   for (int c = 0; c < 4; ++c) out += " " + fmt(precision[c]) + " |";
   out += "  |\n\ndrivable recall " + fmt(drivable_recall) + ", obstacle recall " +
-         fmt(obstacle_recall) + ", accuracy " + fmt(accuracy) + " over " + std::to_string(cells) +
-         " cells\n";
+         fmt(obstacle_recall) + ", accuracy " + fmt(observed_accuracy) + " over the " +
+         std::to_string(observed_cells) + " observed cells (with points); " +
+         std::to_string(unknown_cells) + " of " + std::to_string(cells) +
+         " cells have no points (unknown in truth and labels)\n";
   return out;
 }
 

@@ -174,5 +174,20 @@ TEST(Evaluate, CountsAndRejectsBadInput) {
   EXPECT_THROW(evaluate_labels(truth, labels), std::invalid_argument);
 }
 
+// Cells without points (unknown in truth and labels) are trivially right; the accuracy people
+// read counts only the observed ones, and the table says how many were left out.
+TEST(Evaluate, AccuracyOverObservedCellsLeavesOutCellsWithoutPoints) {
+  std::vector<uint8_t> truth = {0, 1, 2, 3, 3, 3, 3, 0}, labels = {0, 0, 2, 3, 3, 3, 2, 3};
+  Evaluation e = evaluate_labels(truth, labels);
+  EXPECT_EQ(e.unknown_cells, 3u);
+  EXPECT_EQ(e.observed_cells, 5u);
+  EXPECT_DOUBLE_EQ(e.observed_accuracy, 2.0 / 5.0);  // road and obstacle right, 3 wrong
+  EXPECT_DOUBLE_EQ(e.accuracy, 5.0 / 8.0);
+  EXPECT_NE(e.table().find("accuracy 40.0 % over the 5 observed cells"), std::string::npos)
+      << e.table();
+  EXPECT_NE(e.table().find("3 of 8 cells have no points"), std::string::npos) << e.table();
+  EXPECT_EQ(e.to_json()["observed_cells"], 5u);
+}
+
 }  // namespace
 }  // namespace vkt::mrf

@@ -181,8 +181,8 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
     std::printf("%s\n", e.table().c_str());
     std::printf(
         "per-cell maximum likelihood (no MRF): drivable recall %.1f %%, obstacle recall %.1f %%, "
-        "accuracy %.1f %%\n",
-        100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.accuracy);
+        "accuracy %.1f %% over the observed cells\n",
+        100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.observed_accuracy);
     std::printf("%s\n", summary_line(r, scan.points.size(), session, a.out).c_str());
     std::printf(
         "pictures: %s (labels), %s/truth.png (truth), %s + %s (ROS map); scan: %s/scan.bin, truth: "
