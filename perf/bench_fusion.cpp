@@ -15,7 +15,7 @@
 
 #include "host/classify/preprocess.h"
 #include "host/classify/svm.h"
-#include "host/fusion/drive_sim.h"
+#include "host/sim/drive_sim.h"
 #include "host/fusion/fusion.h"
 #include "host/fusion/patch_classifier.h"
 #include "host/fusion/pipeline.h"
@@ -43,10 +43,10 @@ Context& ctx() {
 
 const PatchData& patch() {
   static PatchData p = [] {
-    fusion::DriveSimConfig c;
+    sim::DriveSimConfig c;
     c.seed = 5;
     c.minutes = 0.1;
-    fusion::DriveLog log = fusion::simulate_drive(c);
+    fusion::DriveLog log = sim::simulate_drive(c);
     PatchData d;
     std::vector<size_t> kept;
     auto down = fusion::lateral_profiles(log.lrf_down, log.down_geo, kLateral, kept);
@@ -168,11 +168,11 @@ struct Trained {
 Trained make_trained(bool search) {
   {
     Trained t;
-    fusion::DriveSimConfig c;
+    sim::DriveSimConfig c;
     c.seed = 5;
     c.minutes = 1.5;
     c.write_png = false;
-    t.log = fusion::simulate_drive(c);
+    t.log = sim::simulate_drive(c);
     fusion::FuseConfig fc;
     if (!search) {
       fc.svm_search = false;

@@ -35,6 +35,10 @@ foreach(dir ${VKT_TEST_AREAS})
   else()  # e.g. tests/cli: drives bin/vkterrain, links only the runtime
     target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_runtime nlohmann_json::nlohmann_json)
   endif()
+  # The fusion tests run on simulated drives; vkt_fusion itself does not link the simulator.
+  if(area STREQUAL "fusion")
+    target_link_libraries(test_${area} PRIVATE vkt_sim)
+  endif()
   # Test folders that run bin/vkterrain (through run_vkterrain) rebuild it first, so that a
   # `--target test_<area>` build never tests a stale binary.
   foreach(src ${srcs})

@@ -1,4 +1,5 @@
 // Drive directory format (host/fusion/README.md): manifest.json plus one .npy per stream.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -6,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "host/fusion/drive_sim.h"
+#include "host/fusion/drive_log.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
 
@@ -88,6 +89,18 @@ LrfGeometry lrf_from_json(const nlohmann::json& j, const std::string& file) {
 }
 
 }  // namespace
+
+const char* terrain_name(int terrain) {
+  static const char* names[] = {"asphalt", "concrete", "grass", "gravel"};
+  return terrain >= 0 && terrain < kTerrainCount ? names[terrain] : "unknown";
+}
+
+int32_t terrain_at(const std::vector<Stretch>& stretches, double s) {
+  auto it = std::upper_bound(stretches.begin(), stretches.end(), s,
+                             [](double v, const Stretch& st) { return v < st.end_m; });
+  if (it == stretches.end() || s < it->start_m) return -1;
+  return it->terrain;
+}
 
 nlohmann::json DriveLog::manifest() const {
   nlohmann::json st = nlohmann::json::array();

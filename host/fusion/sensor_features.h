@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "host/fusion/drive_sim.h"
+#include "host/fusion/drive_log.h"
 #include "host/spectral/spectrum.h"
 #include "host/texture/glcm.h"
 #include "runtime/vkt.h"

@@ -1,1 +1,1 @@
-vkt_area(sim DEPENDS io grid common)
+vkt_area(sim DEPENDS io grid common fusion)

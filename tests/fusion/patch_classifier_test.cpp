@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "host/fusion/drive_sim.h"
+#include "host/sim/drive_sim.h"
 #include "host/fusion/patch_classifier.h"
 #include "host/fusion/pipeline.h"
 #include "tests/support/vk_test.h"
@@ -22,10 +22,10 @@ struct SmallDrive {
 const SmallDrive& small_drive() {
   static SmallDrive d = [] {
     SmallDrive d;
-    DriveSimConfig c;
+    sim::DriveSimConfig c;
     c.seed = 3;
     c.minutes = 0.45;
-    d.log = simulate_drive(c);
+    d.log = sim::simulate_drive(c);
     d.config.train_fraction = 0.3;
     d.cpu = run_fusion(d.log, d.config, nullptr);
     return d;

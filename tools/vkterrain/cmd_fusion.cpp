@@ -7,7 +7,7 @@
 #include <fstream>
 #include <map>
 
-#include "host/fusion/drive_sim.h"
+#include "host/sim/drive_sim.h"
 #include "host/fusion/pipeline.h"
 #include "host/io/npy.h"
 #include "tools/vkterrain/commands.h"
@@ -17,7 +17,7 @@ namespace {
 
 struct SimulateDriveOptions {
   CommonOptions common;
-  fusion::DriveSimConfig config;
+  sim::DriveSimConfig config;
   std::string out;
   bool no_png = false;
 };
@@ -27,7 +27,7 @@ void run_simulate_drive(const SimulateDriveOptions& o) {
   fusion::DriveLog log;
   {
     Profiler::CpuScope s(session.profiler(), "simulate");
-    log = fusion::simulate_drive(o.config);
+    log = sim::simulate_drive(o.config);
   }
   {
     Profiler::CpuScope s(session.profiler(), "write");
