@@ -5,6 +5,7 @@ project(vkterrain VERSION 0.1.0 LANGUAGES C CXX)
 #   shaders/*.comp      -> compiled to SPIR-V, validated, embedded in vkt_runtime
 #   runtime/*.cpp       -> vkt_runtime (the thin Vulkan runtime)
 #   host/<area>/*.cpp   -> vkt_host (algorithms: CPU references + Vulkan orchestration)
+#   perf/repro/*.cpp    -> vkt_experiments (the papers' tables and plots, quality studies)
 #   tools/vkterrain/    -> bin/vkterrain (the CLI)
 #   tests/<area>/       -> one GoogleTest binary per area, one ctest entry each
 #   perf/bench_*.cpp    -> one Google Benchmark binary each
@@ -89,6 +90,7 @@ foreach(dir ${VKT_HOST_DIRS})
     add_subdirectory(${dir})
   endif()
 endforeach()
+add_subdirectory(perf/repro)  # vkt_experiments (tables, plots, quality studies)
 add_library(vkt_host INTERFACE)
 foreach(area ${VKT_AREAS})
   target_link_libraries(vkt_host INTERFACE vkt_${area})

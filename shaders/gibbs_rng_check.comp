@@ -1,5 +1,5 @@
 #version 450
-// Test kernel for the Gibbs sweeps' generator (tests/mrf/philox_test.cpp): out[i] =
+// Test kernel for the Gibbs sweeps' generator (tests/common/philox_test.cpp): out[i] =
 // philox4x32_10(counters[i], key) and the exp_neg() of a given argument, so the C++ and GLSL
 // twins can be compared word for word.
 #extension GL_GOOGLE_include_directive : require

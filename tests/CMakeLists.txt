@@ -15,6 +15,17 @@ set(VKT_TEST_ENV
     "VKT_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
     "ASAN_OPTIONS=detect_leaks=0")
 
+# Links lib into target when one of srcs includes a header under prefix.
+function(vkt_link_if_included target srcs prefix lib)
+  foreach(src ${srcs})
+    file(STRINGS ${src} uses REGEX "#include \"${prefix}")
+    if(uses)
+      target_link_libraries(${target} PRIVATE ${lib})
+      return()
+    endif()
+  endforeach()
+endfunction()
+
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
@@ -35,10 +46,10 @@ foreach(dir ${VKT_TEST_AREAS})
   else()  # e.g. tests/cli: drives bin/vkterrain, links only the runtime
     target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_runtime nlohmann_json::nlohmann_json)
   endif()
-  # The fusion tests run on simulated drives; vkt_fusion itself does not link the simulator.
-  if(area STREQUAL "fusion")
-    target_link_libraries(test_${area} PRIVATE vkt_sim)
-  endif()
+  # Tests that make their scenes with the simulators (e.g. the fusion tests' simulated drives) or
+  # check the experiments link those too; the onboard libraries never do.
+  vkt_link_if_included(test_${area} "${srcs}" "host/sim/" vkt_sim)
+  vkt_link_if_included(test_${area} "${srcs}" "perf/repro/" vkt_experiments)
   # Test folders that run bin/vkterrain (through run_vkterrain) rebuild it first, so that a
   # `--target test_<area>` build never tests a stale binary.
   foreach(src ${srcs})

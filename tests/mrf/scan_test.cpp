@@ -8,7 +8,7 @@
 #include "host/grid/class_model.h"
 #include "host/mrf/evaluate.h"
 #include "host/mrf/gibbs_math.h"
-#include "host/mrf/quality.h"
+#include "perf/repro/quality.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 #include "tests/support/vk_test.h"

@@ -9,7 +9,7 @@
 #include "host/io/image.h"
 #include "host/sim/striper_sim.h"
 #include "host/striper/classifier.h"
-#include "host/striper/evaluate.h"
+#include "perf/repro/striper_experiments.h"
 #include "tests/support/vk_test.h"
 
 namespace vkt {

@@ -11,7 +11,7 @@
 
 #include "host/common/progress.h"
 #include "host/sim/striper_sim.h"
-#include "host/striper/evaluate.h"
+#include "perf/repro/striper_experiments.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {

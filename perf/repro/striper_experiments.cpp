@@ -1,4 +1,4 @@
-#include "host/striper/evaluate.h"
+#include "perf/repro/striper_experiments.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "host/mrf/quality.h"
+#include "perf/repro/quality.h"
 
 #include <algorithm>
 #include <cstdio>

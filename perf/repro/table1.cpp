@@ -1,4 +1,4 @@
-#include "host/mrf/table1.h"
+#include "perf/repro/table1.h"
 
 #include <algorithm>
 #include <cmath>
