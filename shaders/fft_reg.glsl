@@ -1,5 +1,5 @@
-// Register-resident complex FFT of M = 2^LOG2M values for one invocation (fft_r2c_reg.comp,
-// psd_reg.comp): for CPU Vulkan drivers (lavapipe), where invocations are SIMD lanes and every
+// Register-resident complex FFT of M = 2^LOG2M values for one invocation (spectrum_fft_r2c_reg.comp,
+// spectrum_psd_reg.comp): for CPU Vulkan drivers (lavapipe), where invocations are SIMD lanes and every
 // buffer, shared or private-array access with a computed index costs a loop over the lanes.
 // Every loop has a trip count fixed by the specialization constant LOG2M (declared by the
 // includer) and is unrolled, so the values live in SSA registers (LLVM spills them as whole
@@ -90,7 +90,7 @@ void fft_reg_forward() {
 }
 
 // Bin k (0..M) of the real FFT of length 2M whose samples were packed as a[n] = (x[2n], x[2n+1])
-// before fft_reg_forward(): the post-twiddle of fft_r2c.comp. k must be a constant.
+// before fft_reg_forward(): the post-twiddle of spectrum_fft_r2c.comp. k must be a constant.
 vec2 fft_reg_output(uint k) {
   vec2 zk = a[fft_reg_position(k & (M - 1u))];
   vec2 zc = a[fft_reg_position((M - k) & (M - 1u))];

@@ -217,7 +217,7 @@ PreprocessPass::PreprocessPass(Context& ctx, const Preprocessor& p)
   }
   std::vector<float> w = project_ ? std::vector<float>(p.components.begin(), p.components.end())
                                   : std::vector<float>{0.0f};
-  kernel_ = std::make_unique<Kernel>(ctx, "pca_project", std::array<uint32_t, 3>{64, 1, 1});
+  kernel_ = std::make_unique<Kernel>(ctx, "preprocess_pca", std::array<uint32_t, 3>{64, 1, 1});
   a_ = std::make_unique<Buffer<float>>(ctx, std::span<const float>(a));
   c_ = std::make_unique<Buffer<float>>(ctx, std::span<const float>(c));
   w_ = std::make_unique<Buffer<float>>(ctx, std::span<const float>(w));

@@ -1,6 +1,6 @@
 // Preprocessing before a classifier: per-column normalisation fitted on the training data, then
 // optional PCA (Eigen), fitted per feature group; the projection runs on the GPU
-// (shaders/pca_project.comp) or on the CPU (the reference, in double).
+// (shaders/preprocess_pca.comp) or on the CPU (the reference, in double).
 //
 // Definitions (the same as scikit-learn's, so figures compare):
 //   minmax:  x' = (x - min) / (max - min), min/max of the training column (seed 001 Sec. 4.1:
@@ -61,7 +61,7 @@ Preprocessor fit_preprocessor(std::span<const float> x, uint32_t dims, std::vect
 // Throws std::invalid_argument naming the first NaN/inf (row, column) of an N x dims array.
 void check_finite(std::span<const float> x, uint32_t dims, const std::string& what);
 
-// Push constants of shaders/pca_project.comp.
+// Push constants of shaders/preprocess_pca.comp.
 struct PcaProjectPush {
   uint32_t rows, dims, outputs, project;
 };

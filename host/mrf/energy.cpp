@@ -7,7 +7,7 @@
 
 namespace vkt::mrf {
 namespace {
-constexpr float kEnergyClamp = 1e30f;  // bits 0x7149f2ca, as in feature_energy.comp
+constexpr float kEnergyClamp = 1e30f;  // bits 0x7149f2ca, as in energy.comp
 }
 
 void EnergyModel::prepare(int stride, const std::string& what) {
@@ -187,7 +187,7 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
       terms_(ctx, (3 * model.feature_index.size() +
                    model.extra.size() * (model.feature_index.size() + 1)) *
                       4),
-      kernel_(ctx, "feature_energy", {64, 1, 1}) {
+      kernel_(ctx, "energy", {64, 1, 1}) {
   if (model.inv_two_var[0].size() != model.feature_index.size()) {
     throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
   }

@@ -104,7 +104,7 @@ EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model
 double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha,
                     bool eight);
 
-// Push constants of shaders/feature_energy.comp.
+// Push constants of shaders/energy.comp.
 struct FeatureEnergyPush {
   uint32_t cells, stride, terms_per_class, extras;  // extras: EnergyModel::extra.size()
   float offset[3];                                  // EnergyModel::offset

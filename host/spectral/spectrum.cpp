@@ -292,11 +292,11 @@ struct SpectrumPlan::Impl {
     if (!reg_fft) {  // the registers path builds its kernels when first recorded (psd_reg,
                      // fft_r2c_reg)
       k_detrend = lane_detrend
-                      ? std::make_unique<Kernel>(ctx, "detrend_lane",
+                      ? std::make_unique<Kernel>(ctx, "spectrum_detrend_lane",
                                                  std::array<uint32_t, 3>{lane_group(), 1, 1})
-                      : std::make_unique<Kernel>(ctx, "detrend",
+                      : std::make_unique<Kernel>(ctx, "spectrum_detrend",
                                                  std::array<uint32_t, 3>{detrend_threads(), 1, 1});
-      k_psd = std::make_unique<Kernel>(ctx, "psd", std::array<uint32_t, 3>{64, 1, 1});
+      k_psd = std::make_unique<Kernel>(ctx, "spectrum_psd", std::array<uint32_t, 3>{64, 1, 1});
     }
     if (cfg.bins) {
       auto r = band_rules(cfg.grid, cfg.length, cfg.options.dx);
@@ -305,10 +305,10 @@ struct SpectrumPlan::Impl {
       while (active_bands > 0 && r[active_bands - 1].count == 0 && r[active_bands - 1].lo == kNoBin)
         --active_bands;
       binned.emplace(ctx, cfg.count * r.size());
-      k_bin = lane_fft
-                  ? std::make_unique<Kernel>(ctx, "psd_bin_lane",
-                                             std::array<uint32_t, 3>{lane_group(), 1, 1})
-                  : std::make_unique<Kernel>(ctx, "psd_bin", std::array<uint32_t, 3>{64, 1, 1});
+      k_bin = lane_fft ? std::make_unique<Kernel>(ctx, "spectrum_psd_bin_lane",
+                                                  std::array<uint32_t, 3>{lane_group(), 1, 1})
+                       : std::make_unique<Kernel>(ctx, "spectrum_psd_bin",
+                                                  std::array<uint32_t, 3>{64, 1, 1});
     }
   }
 
@@ -348,9 +348,9 @@ struct SpectrumPlan::Impl {
     lane_fft = path == Path::PerInvocation || reg_fft;
     lane_detrend = cpu_device || lane_fft;
     if (lane_fft && !reg_fft) {
-      k_fft =
-          std::make_unique<Kernel>(ctx, "fft_r2c_lane", std::array<uint32_t, 3>{lane_group(), 1, 1},
-                                   std::vector<uint32_t>{log2_of(m)});
+      k_fft = std::make_unique<Kernel>(ctx, "spectrum_fft_r2c_lane",
+                                       std::array<uint32_t, 3>{lane_group(), 1, 1},
+                                       std::vector<uint32_t>{log2_of(m)});
     }
     shared_fft = path == Path::Shared;
     if (shared_fft) {
@@ -361,14 +361,16 @@ struct SpectrumPlan::Impl {
              threads * per_group * 2 <= lim.maxComputeWorkGroupInvocations) {
         per_group *= 2;
       }
-      k_fft = std::make_unique<Kernel>(ctx, "fft_r2c",
+      k_fft = std::make_unique<Kernel>(ctx, "spectrum_fft_r2c",
                                        std::array<uint32_t, 3>{uint32_t(threads), per_group, 1},
                                        std::vector<uint32_t>{log2_of(m), uint32_t(per_group * m)});
     } else if (path == Path::Global) {
       scratch_a.emplace(ctx, 2 * cfg.count * m);
       scratch_b.emplace(ctx, 2 * cfg.count * m);
-      k_stage = std::make_unique<Kernel>(ctx, "fft_stage", std::array<uint32_t, 3>{64, 1, 1});
-      k_post = std::make_unique<Kernel>(ctx, "fft_post", std::array<uint32_t, 3>{64, 1, 1});
+      k_stage =
+          std::make_unique<Kernel>(ctx, "spectrum_fft_stage", std::array<uint32_t, 3>{64, 1, 1});
+      k_post =
+          std::make_unique<Kernel>(ctx, "spectrum_fft_post", std::array<uint32_t, 3>{64, 1, 1});
     }
     // Profiles per dispatch: 2D dispatches put profiles on y, shared FFT groups on x.
     size_t max_profiles =
@@ -392,9 +394,9 @@ struct SpectrumPlan::Impl {
   // Records the real FFT of `src` (count x L floats) into `spectrum` (count x (M+1) complex).
   void record_fft(const Buffer<float>& src) {
     if (reg_fft && !k_fft) {
-      k_fft =
-          std::make_unique<Kernel>(ctx, "fft_r2c_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
-                                   std::vector<uint32_t>{log2_of(m)});
+      k_fft = std::make_unique<Kernel>(ctx, "spectrum_fft_r2c_reg",
+                                       std::array<uint32_t, 3>{lane_group(), 1, 1},
+                                       std::vector<uint32_t>{log2_of(m)});
     }
     list.begin_region("fft");
     for (uint32_t first = 0; first < cfg.count; first += chunk) {
@@ -444,7 +446,7 @@ struct SpectrumPlan::Impl {
     if (reg_fft) {  // one fused pass
       if (!k_psd_reg) {
         k_psd_reg = std::make_unique<Kernel>(
-            ctx, "psd_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
+            ctx, "spectrum_psd_reg", std::array<uint32_t, 3>{lane_group(), 1, 1},
             std::vector<uint32_t>{log2_of(m), uint32_t(cfg.options.window),
                                   uint32_t(cfg.options.scaling == Scaling::Magnitude)});
       }

@@ -2,15 +2,16 @@
 // optional Hann window, real FFT, one-sided PSD (or |Y|), and the PSD averaged onto a
 // frequency grid. CPU reference (Eigen's FFT, double) and the Vulkan passes side by side:
 //
-//   shaders/detrend.comp   least-squares line (or mean) removal, window      one group / profile
-//   shaders/detrend_lane.comp, fft_r2c_lane.comp  the same, one invocation per profile (CPU
+//   shaders/spectrum_detrend.comp   least-squares line (or mean) removal, window      one group /
+//   profile shaders/spectrum_detrend_lane.comp, spectrum_fft_r2c_lane.comp  the same, one
+//   invocation per profile (CPU
 //                          devices, where invocations are SIMD lanes)
-//   shaders/fft_r2c.comp   real FFT of length L through a complex FFT of L/2 (Stockham,
+//   shaders/spectrum_fft_r2c.comp   real FFT of length L through a complex FFT of L/2 (Stockham,
 //                          radix 4 with one radix-2 stage, in shared memory) and a post-twiddle
-//   shaders/fft_stage.comp one Stockham stage in global memory (lengths whose L/2 complex
-//   shaders/fft_post.comp  values do not fit in shared memory), then the post-twiddle
-//   shaders/psd.comp       |X|^2 scaled to a density (or |X|)
-//   shaders/psd_bin.comp   average onto the grid
+//   shaders/spectrum_fft_stage.comp one Stockham stage in global memory (lengths whose L/2 complex
+//   shaders/spectrum_fft_post.comp  values do not fit in shared memory), then the post-twiddle
+//   shaders/spectrum_psd.comp       |X|^2 scaled to a density (or |X|)
+//   shaders/spectrum_psd_bin.comp   average onto the grid
 //
 // Conventions (they match scipy.signal.periodogram(x, fs=1/dx, window, detrend, 'density')):
 //   * profiles: N x L row-major float32, samples dx metres apart; spectrum: N x (L/2+1),

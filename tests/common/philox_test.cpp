@@ -47,7 +47,7 @@ TEST_F(PhiloxVulkanTest, GlslMatchesCpp) {
   Buffer<float> bargs(ctx(), args), exps(ctx(), n);
   out.fill_bytes(0xab);
   exps.fill_bytes(0xff);
-  Kernel kernel(ctx(), "gibbs_rng_check", {64, 1, 1});
+  Kernel kernel(ctx(), "philox_check", {64, 1, 1});
   struct Push {
     uint32_t n, key0, key1;
   } push{n, 0xdeadbeef, 12345};

@@ -8,12 +8,13 @@ namespace vkt::cli {
 
 void register_device_commands(CommandGroups& groups);  // devices, selfcheck
 void register_grid_commands(
-    CommandGroups& groups);                         // convert, simulate scan, features cells, train
-void register_classify_commands(CommandGroups& groups);  // classify, eval, demo, bench table1/quality
+    CommandGroups& groups);  // convert, simulate scan, features cells, train
+void register_classify_commands(
+    CommandGroups& groups);  // classify, eval, demo, bench table1/quality
 void register_spectral_commands(CommandGroups& groups);  // features psd
 void register_texture_commands(CommandGroups& groups);   // features glcm
 void register_classifier_commands(
-    CommandGroups& groups);  // classifier (pnn, svm, pca), update-rule
+    CommandGroups& groups);                             // classifier (pnn, svm, pca), update-rule
 void register_striper_commands(CommandGroups& groups);  // simulate striper, striper
 void register_fusion_commands(CommandGroups& groups);   // simulate drive, fuse
 

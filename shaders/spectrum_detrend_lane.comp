@@ -1,6 +1,6 @@
 #version 450
-// detrend.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so eight
-// profiles share a SIMD vector and no barrier is needed. Same definitions as detrend.comp.
+// spectrum_detrend.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so eight
+// profiles share a SIMD vector and no barrier is needed. Same definitions as spectrum_detrend.comp.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

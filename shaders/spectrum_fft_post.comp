@@ -1,6 +1,6 @@
 #version 450
 // Post-twiddle of the real FFT (global-memory path): Z = FFT_M of the packed profile ->
-// X[k] = E[k] + W_L^k O[k], k = 0..M (see fft_r2c.comp).
+// X[k] = E[k] + W_L^k O[k], k = 0..M (see spectrum_fft_r2c.comp).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

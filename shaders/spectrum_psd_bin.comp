@@ -35,7 +35,7 @@ float band_value(Rule rule, uint base) {
   return value;
 }
 
-// Grid-stride over the flattened count x bands values (see psd.comp).
+// Grid-stride over the flattened count x bands values (see spectrum_psd.comp).
 void main() {
   uint total = (pc.count - pc.first) * pc.bands;
   uint stride = gl_NumWorkGroups.x * gl_WorkGroupSize.x;

@@ -1,7 +1,7 @@
 #version 450
 // Batched real FFT, one invocation per profile, held in registers (fft_reg.glsl): for CPU
 // Vulkan drivers (lavapipe). One vec4 load per two packed inputs, one vec2 store per output.
-// Same packing and post-twiddle as fft_r2c.comp (real FFT of L = 2M via a complex FFT of M).
+// Same packing and post-twiddle as spectrum_fft_r2c.comp (real FFT of L = 2M via a complex FFT of M).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

@@ -1,5 +1,5 @@
 #version 450
-// psd_bin.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so the eight
+// spectrum_psd_bin.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so the eight
 // lanes of a SIMD vector walk the same band rule together (uniform loop bounds, no integer
 // division per value, one rule load per band for eight profiles; one vec4 store per four
 // bands when the band count is a multiple of 4). Same definitions.

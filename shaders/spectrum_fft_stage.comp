@@ -1,7 +1,7 @@
 #version 450
 // One Stockham stage (radix 2 or 4) of the batched complex FFT of length M in global memory,
 // for lengths whose M complex values do not fit in shared memory (host/spectral/spectrum.h).
-// Same indexing as fft_r2c.comp: butterfly i, k = i mod p, inputs i + r M/R, outputs
+// Same indexing as spectrum_fft_r2c.comp: butterfly i, k = i mod p, inputs i + r M/R, outputs
 // (i - k) R + k + r p. Twiddles tw[j] = exp(-2 pi i j / 2M).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"

@@ -2,8 +2,8 @@
 // Detrend, window, real FFT and one-sided spectrum in one pass, one invocation per profile held
 // in registers (fft_reg.glsl): for CPU Vulkan drivers (lavapipe), where each separate pass
 // costs a loop over the SIMD lanes per value loaded or stored. Same definitions as
-// detrend_lane.comp (least-squares line or mean removed, periodic Hann window; the weights
-// fold to constants) and psd.comp (density c_k |X[k]|^2 scale, or magnitude |X[k]|).
+// spectrum_detrend_lane.comp (least-squares line or mean removed, periodic Hann window; the weights
+// fold to constants) and spectrum_psd.comp (density c_k |X[k]|^2 scale, or magnitude |X[k]|).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 

@@ -2,8 +2,8 @@
 // Batched real FFT, one invocation per profile (host/spectral/spectrum.h): for CPU Vulkan
 // drivers (lavapipe), where invocations are SIMD lanes. Eight lanes run the same radix-4
 // Stockham FFT on eight profiles in lockstep with uniform indices, without shared memory and
-// without barriers (which cost a coroutine switch per SIMD chunk there). GPUs use fft_r2c.comp.
-// Same packing, stages and post-twiddle as fft_r2c.comp; the ping-pong arrays are private.
+// without barriers (which cost a coroutine switch per SIMD chunk there). GPUs use spectrum_fft_r2c.comp.
+// Same packing, stages and post-twiddle as spectrum_fft_r2c.comp; the ping-pong arrays are private.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
