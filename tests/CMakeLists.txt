@@ -71,3 +71,13 @@ endif()
 add_test(NAME tools.check_packages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_packages_test.sh)
 set_tests_properties(tools.check_packages PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}"
                      SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The onboard libraries never use the simulators (the simulators and the experiments use them).
+set(VKT_ONBOARD_AREAS io common grid mrf spectral texture classify fusion striper)
+set(onboard_libs "")
+foreach(area ${VKT_ONBOARD_AREAS})
+  list(APPEND onboard_libs $<TARGET_FILE:vkt_${area}>)
+endforeach()
+add_test(NAME layout.onboard_no_sim
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${onboard_libs}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/no_sim_symbols.cmake)

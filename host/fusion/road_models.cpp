@@ -1,5 +1,6 @@
 #include "host/fusion/road_models.h"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -8,11 +9,7 @@
 #include "host/spectral/quarter_car.h"
 
 namespace vkt::fusion {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-}  // namespace
+namespace {}  // namespace
 
 double iso8608_gd(int class_index) {
   if (class_index < 0 || class_index > 7)
@@ -34,7 +31,7 @@ std::vector<double> iso8608_profile(size_t count, double dx, double gd_n0, doubl
 
 std::complex<double> QuarterCar::body_accel_response(double f) const {
   // Laplace-domain transfer function Zs/Zr of the two-mass model, times s^2.
-  std::complex<double> s(0.0, 2.0 * kPi * f);
+  std::complex<double> s(0.0, 2.0 * std::numbers::pi * f);
   std::complex<double> susp = ks + cs * s;   // suspension force per unit relative displacement
   std::complex<double> body = s * s + susp;  // zs (s^2 + susp) = susp zu
   std::complex<double> wheel = mu * s * s + susp + kt;  // zu (mu s^2 + susp + kt) = susp zs + kt zr
@@ -89,7 +86,7 @@ void lowpass_zero_phase(std::vector<double>& y, double fs, double f_c) {
   if (!(f_c > 0) || !(f_c < 0.5 * fs))
     throw std::invalid_argument("lowpass: cut-off outside (0, fs/2)");
   if (y.size() < 2) return;
-  double k = std::tan(kPi * f_c / fs);
+  double k = std::tan(std::numbers::pi * f_c / fs);
   for (double q : {0.54119610, 1.30656296}) {  // 1 / (2 cos) of the 4th-order Butterworth poles
     double norm = 1.0 / (1.0 + k / q + k * k);
     double b0 = k * k * norm, b1 = 2 * b0, b2 = b0, a1 = 2 * (k * k - 1) * norm,

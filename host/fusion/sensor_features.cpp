@@ -1,5 +1,6 @@
 #include "host/fusion/sensor_features.h"
 
+#include <numbers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,8 +13,6 @@
 
 namespace vkt::fusion {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
@@ -191,7 +190,7 @@ std::vector<double> odometry(const DriveLog& log) {
 std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfGeometry& g,
                                     size_t samples, std::vector<size_t>& kept) {
   size_t beams = size_t(g.beams), scans = ranges.size() / beams;
-  double half = 0.5 * g.roi_m, alpha = g.tilt_deg * kPi / 180.0;
+  double half = 0.5 * g.roi_m, alpha = g.tilt_deg * std::numbers::pi / 180.0;
   bool downward = std::fabs(g.tilt_deg - 90.0) < 1e-9;
   std::vector<float> out;
   std::vector<double> l, z;
@@ -202,7 +201,7 @@ std::vector<float> lateral_profiles(const std::vector<float>& ranges, const LrfG
     for (size_t j = 0; j < beams; ++j) {
       double r = ranges[s * beams + j];
       if (!(r > 0)) continue;  // no return
-      double th = (g.first_deg + g.step_deg * double(j)) * kPi / 180.0;
+      double th = (g.first_deg + g.step_deg * double(j)) * std::numbers::pi / 180.0;
       double lat = r * std::sin(th);
       double vert = downward ? r * std::cos(th) : r * std::cos(th) * std::sin(alpha);
       if (std::fabs(lat) > half || std::cos(th) <= 0) continue;

@@ -1,1 +1,1 @@
-vkt_area(mrf DEPENDS grid io sim common)
+vkt_area(mrf DEPENDS grid io common)

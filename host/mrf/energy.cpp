@@ -1,6 +1,7 @@
 #include "host/mrf/energy.h"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "host/mrf/gibbs_math.h"
@@ -54,8 +55,8 @@ void EnergyModel::prepare(int stride, const std::string& what) {
                                     "deviation > 0");
       }
       inv_two_var[c][t] = float(1.0 / (2.0 * double(s) * double(s)));
-      log_term[c][t] = float(std::log(std::sqrt(2.0 * M_PI) * double(s)));
-      logs += std::log(std::sqrt(2.0 * M_PI) * double(s));
+      log_term[c][t] = float(std::log(std::sqrt(2.0 * std::numbers::pi) * double(s)));
+      logs += std::log(std::sqrt(2.0 * std::numbers::pi) * double(s));
     }
     log_sum[c] = float(logs);
     if (!std::isfinite(weight_energy[c]))
@@ -81,7 +82,7 @@ void EnergyModel::prepare(int stride, const std::string& what) {
                                     ": a mixture component needs finite means and deviations > 0");
       }
       x.inv_two_var[t] = float(1.0 / (2.0 * double(s) * double(s)));
-      x.log_term[t] = float(std::log(std::sqrt(2.0 * M_PI) * double(s)));
+      x.log_term[t] = float(std::log(std::sqrt(2.0 * std::numbers::pi) * double(s)));
     }
   }
 }

@@ -5,9 +5,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "host/io/class_palette.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
-#include "host/sim/scan_sim.h"
 
 namespace vkt::mrf {
 
@@ -23,7 +23,7 @@ OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t>
   if (ec) throw std::runtime_error(dir + ": cannot create the directory: " + ec.message());
   OutputPaths p{dir + "/labels.npy", dir + "/labels.png", dir + "/map.pgm", dir + "/map.yaml"};
   io::write_npy<uint8_t>(p.npy, labels, {size_t(rows), size_t(cols)});
-  sim::write_truth_png(p.png, std::vector<uint8_t>(labels.begin(), labels.end()), rows, cols);
+  io::write_class_png(p.png, labels, rows, cols);
 
   io::GrayImage map;
   map.width = cols;

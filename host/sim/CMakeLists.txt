@@ -1,1 +1,1 @@
-vkt_area(sim DEPENDS io grid common fusion)
+vkt_area(sim DEPENDS io grid common fusion striper)

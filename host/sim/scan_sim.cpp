@@ -1,5 +1,6 @@
 #include "host/sim/scan_sim.h"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -9,7 +10,9 @@
 #include <memory>
 #include <stdexcept>
 
+#include "host/common/random.h"
 #include "host/grid/class_model.h"
+#include "host/io/class_palette.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
 #include "host/sim/hdl64e_s2_elevations.h"
@@ -17,7 +20,6 @@
 namespace vkt::sim {
 namespace {
 
-constexpr float kPi = 3.14159265358979f;
 constexpr float kRes = 0.1f;       // raster pixel (m)
 constexpr float kExtent = 122.0f;  // raster covers [-kExtent, kExtent]^2
 constexpr int kBlock = 16;         // coarse max-height block, in pixels
@@ -38,25 +40,11 @@ enum Material : uint8_t {
 };
 constexpr float kReflectance[] = {0.12f, 0.25f, 0.35f, 0.45f, 0.5f, 0.6f, 0.3f, 0.7f, 0.55f, 0.3f};
 
-// Own RNG (splitmix64 + Box-Muller) so that a seed gives the same scan on every platform.
-class Rng {
+// The scan's numbers: splitmix64, float uniforms and Box-Muller (host/common/random.h), so
+// that a seed gives the same scan on every platform.
+class Rng : public Random<SplitMix64, float> {
  public:
-  explicit Rng(uint64_t seed) : s_(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
-  uint64_t next() {
-    uint64_t z = (s_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  float uniform() { return float(next() >> 40) * (1.0f / 16777216.0f); }  // [0, 1)
-  float uniform(float lo, float hi) { return lo + (hi - lo) * uniform(); }
-  float normal() {
-    float u1 = std::max(uniform(), 1e-7f), u2 = uniform();
-    return std::sqrt(-2.0f * std::log(u1)) * std::cos(2.0f * kPi * u2);
-  }
-
- private:
-  uint64_t s_;
+  explicit Rng(uint64_t seed) : Random(seed * kGoldenGamma + 0x1234567ull) {}
 };
 
 inline uint32_t hash32(uint64_t a) {
@@ -217,11 +205,12 @@ struct RuralScene : Scene {
         patch(rng, 5.0f, 0.5f),
         amp(rng.uniform(4, 12)),
         wavelength(rng.uniform(120, 220)),
-        phase(rng.uniform(0, 2 * kPi)),
+        phase(rng.uniform(0, 2 * std::numbers::pi_v<float>)),
         salt(rng.next()),
         descent_x(rng.uniform(-60, 60)) {}
   float center(float x) const {
-    return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase));
+    return amp *
+           (std::sin(2 * std::numbers::pi_v<float> * x / wavelength + phase) - std::sin(phase));
   }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
@@ -236,7 +225,8 @@ struct RuralScene : Scene {
       return;
     }
     float ditch = 0.0f;
-    if (d < road_half + 2.5f) ditch = -ditch_depth * std::sin(kPi * (d - road_half) / 2.5f);
+    if (d < road_half + 2.5f)
+      ditch = -ditch_depth * std::sin(std::numbers::pi_v<float> * (d - road_half) / 2.5f);
     h = base + ditch + t.swell(x, y) + t.bumps(x, y) + grass(x, y, salt, 0.3f, patch, t.tufts);
     cls = grid::kRough;
     mat = kGrass;
@@ -361,10 +351,11 @@ struct ForestScene : Scene {
         patch(rng, 3.0f, 0.5f),
         amp(rng.uniform(3, 8)),
         wavelength(rng.uniform(80, 150)),
-        phase(rng.uniform(0, 2 * kPi)),
+        phase(rng.uniform(0, 2 * std::numbers::pi_v<float>)),
         salt(rng.next()) {}
   float center(float x) const {
-    return amp * (std::sin(2 * kPi * x / wavelength + phase) - std::sin(phase));
+    return amp *
+           (std::sin(2 * std::numbers::pi_v<float> * x / wavelength + phase) - std::sin(phase));
   }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
@@ -548,9 +539,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   hit_pixel.reserve(size_t(o.azimuth_steps) * 64);
   hit_above.reserve(size_t(o.azimuth_steps) * 64);
   for (int a = 0; a < o.azimuth_steps; ++a) {
-    float az = 2 * kPi * float(a) / float(o.azimuth_steps);
+    float az = 2 * std::numbers::pi_v<float> * float(a) / float(o.azimuth_steps);
     for (int laser = 0; laser < 64; ++laser) {
-      float el = kHdl64eS2ElevationsDeg[laser] * kPi / 180.0f;
+      float el = kHdl64eS2ElevationsDeg[laser] * std::numbers::pi_v<float> / 180.0f;
       glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       glm::vec3 dw = R * ds;
       ++out.shots;
@@ -648,30 +639,13 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   return out;
 }
 
-void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows,
-                     int cols) {
-  static const uint8_t colours[4][3] = {{128, 128, 128}, {139, 90, 43}, {220, 0, 0}, {0, 0, 0}};
-  if (rows <= 0 || cols <= 0 || labels.size() != size_t(rows) * size_t(cols)) {
-    throw std::runtime_error(path + ": label grid of " + std::to_string(labels.size()) +
-                             " cells is not " + std::to_string(rows) + " x " +
-                             std::to_string(cols));
-  }
-  io::RgbImage img{cols, rows, {}};
-  img.rgb.reserve(labels.size() * 3);
-  for (uint8_t l : labels) {
-    if (l > 3) throw std::runtime_error(path + ": class id " + std::to_string(l) + " is not 0..3");
-    img.rgb.insert(img.rgb.end(), colours[l], colours[l] + 3);
-  }
-  io::write_png(path, img);
-}
-
 void write_simulated_scan(const std::string& dir, const SimulatedScan& scan) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
   io::write_point_cloud(dir + "/scan.bin", scan.points);
   io::write_npy<uint8_t>(dir + "/truth.npy", scan.truth, {size_t(scan.rows), size_t(scan.cols)});
-  write_truth_png(dir + "/truth.png", scan.truth, scan.rows, scan.cols);
+  io::write_class_png(dir + "/truth.png", scan.truth, scan.rows, scan.cols);
 }
 
 }  // namespace vkt::sim

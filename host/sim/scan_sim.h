@@ -92,12 +92,8 @@ std::vector<std::string> scene_names();  // urban, rural, forest, test-wall
 // Throws std::invalid_argument for an unknown scene or out-of-range options.
 SimulatedScan simulate_scan(const ScanSimOptions& options);
 
-// 000 Fig. 1 colours: road grey (128,128,128), rough brown (139,90,43), obstacle red
-// (220,0,0), unknown black. Throws on a size mismatch or a class id above 3.
-void write_truth_png(const std::string& path, const std::vector<uint8_t>& labels, int rows,
-                     int cols);
-
-// Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png (creates DIR).
+// Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png (io::write_class_png;
+// creates DIR).
 void write_simulated_scan(const std::string& dir, const SimulatedScan& scan);
 
 }  // namespace vkt::sim

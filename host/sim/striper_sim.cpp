@@ -1,5 +1,6 @@
 #include "host/sim/striper_sim.h"
 
+#include <numbers>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -11,44 +12,20 @@
 #include <stdexcept>
 #include <thread>
 
+#include "host/common/random.h"
 #include "host/io/npy.h"
 
 namespace vkt::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// splitmix64-seeded xoshiro256**: our own generator and distributions, so a seed gives the
-// same images on every standard library.
-class Rng {
+// xoshiro256** and double Box-Muller (host/common/random.h), so that a seed gives the same
+// images on every standard library.
+class Rng : public Random<Xoshiro256ss> {
  public:
-  explicit Rng(uint64_t seed) {
-    for (auto& s : s_) {
-      seed += 0x9e3779b97f4a7c15ull;
-      uint64_t z = seed;
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-      s = z ^ (z >> 31);
-    }
-  }
-  uint64_t next() {
-    uint64_t r = rotl(s_[1] * 5, 7) * 9, t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return r;
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  double normal() {  // Box-Muller, one value per call
-    double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
+  using Random::Random;
   // Cheap near-Gaussian noise (Irwin-Hall of four 16-bit uniforms, rescaled to unit variance)
   // for the per-pixel terms, where Box-Muller's log and cos dominated the rendering time.
   double noise() {
@@ -57,18 +34,10 @@ class Rng {
                double(r >> 48);
     return (s / 65536.0 - 2.0) * 1.7320508075688772;
   }
-  double exponential(double mean) { return -mean * std::log(std::max(uniform(), 1e-300)); }
-
- private:
-  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  uint64_t s_[4];
 };
 
 uint64_t mix_seed(uint64_t a, uint64_t b) {
-  uint64_t z = a * 0x9e3779b97f4a7c15ull + b + 0x632be59bd9b4e019ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
+  return splitmix64_mix(a * kGoldenGamma + b + 0x632be59bd9b4e019ull);
 }
 
 // ---- height profiles along the line (lateral spacing kProfileStep) ------------------------
@@ -88,10 +57,10 @@ void add_ar1(std::vector<double>& h, Rng& rng, double corr_m, double sigma_m) {
 void add_sinusoids(std::vector<double>& h, Rng& rng, int count, double min_wave, double max_wave,
                    double amplitude) {
   for (int k = 0; k < count; ++k) {
-    double wave = rng.uniform(min_wave, max_wave), phase = rng.uniform(0, 2 * kPi);
+    double wave = rng.uniform(min_wave, max_wave), phase = rng.uniform(0, 2 * std::numbers::pi);
     double a = amplitude * rng.uniform(0.5, 1.0);
     for (size_t i = 0; i < h.size(); ++i)
-      h[i] += a * std::sin(2 * kPi * double(i) * kProfileStep / wave + phase);
+      h[i] += a * std::sin(2 * std::numbers::pi * double(i) * kProfileStep / wave + phase);
   }
 }
 
@@ -273,7 +242,8 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
       a.add_value_noise(rng, 8.0, 0.05);
       int blades = int(rng.uniform(150, 450));
       for (int k = 0; k < blades; ++k) {
-        double angle = kPi / 2 + 0.45 * rng.normal();  // mostly along the image columns
+        double angle =
+            std::numbers::pi / 2 + 0.45 * rng.normal();  // mostly along the image columns
         a.blade(rng.uniform(-40, w), rng.uniform(-80, h), angle, rng.uniform(30, 140),
                 rng.uniform(0.8, 1.8),
                 float(rng.uniform(0.55, 0.95)));  // chlorophyll is bright in the near infrared
@@ -286,7 +256,7 @@ Albedo surface_albedo(const StriperImageSpec& s, int w, int h, Rng& rng) {
       if (!s.indoor && rng.uniform() < 0.3) {  // outdoor gravel is seldom pure (002 Sec. 3.3.6)
         int blades = int(rng.uniform(20, 80));
         for (int k = 0; k < blades; ++k)
-          a.blade(rng.uniform(0, w), rng.uniform(0, h), kPi / 2 + 0.5 * rng.normal(),
+          a.blade(rng.uniform(0, w), rng.uniform(0, h), std::numbers::pi / 2 + 0.5 * rng.normal(),
                   rng.uniform(30, 100), rng.uniform(0.8, 1.5), float(rng.uniform(0.55, 0.9)));
       }
       break;
@@ -475,6 +445,16 @@ static nlohmann::json calibration_json(const StriperGeometry& g) {
         {"cx", 0.5 * (g.width - 1)},
         {"cy", 0.5 * (g.height - 1)}}},
   };
+}
+
+striper::Calibration calibration_of(const StriperGeometry& geometry) {
+  striper::Calibration c;
+  glm::dmat3 h = geometry.homography();  // glm is column-major: h[column][row]
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) c.h[r * 3 + k] = h[k][r];
+  c.width = geometry.width;
+  c.height = geometry.height;
+  return c;
 }
 
 void write_striper_calibration(const std::string& path, const StriperGeometry& geometry) {

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "host/io/image.h"
+#include "host/striper/calibration.h"
 
 namespace vkt::sim {
 
@@ -73,6 +74,9 @@ StriperImage render_striper_image(const StriperGeometry& geometry, const Striper
 
 // The calibration file written beside the images (JSON): homography and the geometry.
 void write_striper_calibration(const std::string& path, const StriperGeometry& geometry);
+// The calibration of a geometry, as striper::read_calibration would read the calibration.json
+// that write_striper_calibration writes for it (no file round trip).
+striper::Calibration calibration_of(const StriperGeometry& geometry);
 
 struct StriperDatasetOptions {
   uint64_t seed = 1;

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <unsupported/Eigen/FFT>
 
+#include "host/common/random.h"
+
 namespace vkt::spectral {
 
 RoadSpec iso8608_class(char road_class) {
@@ -48,20 +50,6 @@ double road_psd(const RoadSpec& s, double n) {
   return g;
 }
 
-namespace {
-// splitmix64: a portable seeded stream (std distributions differ between libraries).
-struct SplitMix {
-  uint64_t state;
-  uint64_t next() {
-    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-};
-}  // namespace
-
 std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, double dx,
                                     uint64_t seed) {
   if (!(dx > 0) || !std::isfinite(dx))
@@ -72,7 +60,7 @@ std::vector<double> synthesize_road(const RoadSpec& spec, double length_m, doubl
   const size_t samples = size_t(std::llround(length_m / dx));
   const size_t n = std::bit_ceil(samples);  // a power of two: fast FFT; the tail is dropped
   const double dn = 1.0 / (double(n) * dx);
-  SplitMix rng{seed};
+  Random<SplitMix64> rng(seed);  // portable: std distributions differ between libraries
   std::vector<std::complex<double>> c(n, 0.0);
   for (size_t k = 1; k < n / 2; ++k) {
     double amp = std::sqrt(2.0 * road_psd(spec, double(k) * dn) * dn);

@@ -1,1 +1,1 @@
-vkt_area(striper DEPENDS io common sim spectral texture classify)
+vkt_area(striper DEPENDS io common spectral texture classify)

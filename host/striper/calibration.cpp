@@ -61,14 +61,4 @@ Calibration read_calibration(const std::string& path) {
   return c;
 }
 
-Calibration calibration_of(const sim::StriperGeometry& geometry) {
-  Calibration c;
-  glm::dmat3 h = geometry.homography();  // glm is column-major: h[column][row]
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k) c.h[r * 3 + k] = h[k][r];
-  c.width = geometry.width;
-  c.height = geometry.height;
-  return c;
-}
-
 }  // namespace vkt::striper

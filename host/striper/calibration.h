@@ -7,8 +7,6 @@
 #include <array>
 #include <string>
 
-#include "host/sim/striper_sim.h"
-
 namespace vkt::striper {
 
 struct Calibration {
@@ -22,9 +20,5 @@ struct Calibration {
 // Throws std::runtime_error "<path>: <what is wrong>" (missing file, not JSON, no or malformed
 // homography, singular or non-finite matrix, bad image size).
 Calibration read_calibration(const std::string& path);
-
-// The calibration of a simulated striper geometry, as read_calibration would read the
-// calibration.json that `vkterrain simulate striper` writes for it (no file round trip).
-Calibration calibration_of(const sim::StriperGeometry& geometry);
 
 }  // namespace vkt::striper

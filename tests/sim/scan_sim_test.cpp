@@ -163,8 +163,6 @@ TEST(ScanSim, WritesScanTruthAndPicture) {
   io::GrayImage png = io::read_gray_image(dir + "/truth.png");
   EXPECT_EQ(png.width, 80);
   EXPECT_EQ(png.height, 80);
-  EXPECT_THROW(write_truth_png(dir + "/bad.png", {0, 1, 9, 2}, 2, 2), std::runtime_error);
-  EXPECT_THROW(write_truth_png(dir + "/bad.png", {0, 1, 2}, 2, 2), std::runtime_error);
 }
 
 class ScanFeaturesVulkan : public test::VulkanTest {};

@@ -11,7 +11,7 @@
 namespace vkt {
 namespace {
 
-using striper::calibration_of;
+using sim::calibration_of;
 
 using sim::StriperTerrain;
 

@@ -15,7 +15,7 @@
 namespace vkt {
 namespace {
 
-using striper::calibration_of;
+using sim::calibration_of;
 
 namespace fs = std::filesystem;
 using sim::StriperTerrain;
