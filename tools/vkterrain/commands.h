@@ -9,8 +9,8 @@ namespace vkt::cli {
 void register_device_commands(CommandGroups& groups);  // devices, selfcheck
 void register_grid_commands(
     CommandGroups& groups);  // convert, simulate scan, features cells, train
-void register_classify_commands(
-    CommandGroups& groups);  // classify, eval, demo, bench table1/quality
+void register_classify_commands(CommandGroups& groups);  // classify, eval, demo
+void register_bench_commands(CommandGroups& groups);     // bench table1, bench quality
 void register_spectral_commands(CommandGroups& groups);  // features psd
 void register_texture_commands(CommandGroups& groups);   // features glcm
 void register_classifier_commands(

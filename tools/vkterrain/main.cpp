@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   vkt::cli::register_device_commands(groups);
   vkt::cli::register_grid_commands(groups);
   vkt::cli::register_classify_commands(groups);
+  vkt::cli::register_bench_commands(groups);
   vkt::cli::register_spectral_commands(groups);
   vkt::cli::register_texture_commands(groups);
   vkt::cli::register_classifier_commands(groups);
