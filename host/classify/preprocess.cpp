@@ -1,3 +1,5 @@
+// Shaders (shaders/<name>.comp) this file drives:
+//   preprocess_pca  normalisation and projection of query rows (PcaProjector)
 #include "host/classify/preprocess.h"
 
 #include <Eigen/Dense>

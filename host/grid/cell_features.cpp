@@ -1,3 +1,10 @@
+// Shaders (shaders/<name>.comp) this file drives, in dispatch order:
+//   cell_features_bin_count    points -> atomic count per cell
+//   cell_features_bin_scan     exclusive prefix sum of the counts (each cell's slot range)
+//   cell_features_bin_scatter  points -> their cell's slots, quantised
+//   cell_features              per-cell features 0..4 (count, mean, std, range, disturbance)
+//   cell_features_rowmin       first, separable half of the height_above_ground window
+//   cell_features_step         the neighbourhood features (max_step, height_above_ground, ...)
 #include "host/grid/cell_features.h"
 
 #include <algorithm>

@@ -50,7 +50,7 @@ struct ClassModel {
   // Version 2: mixture components (empty: one Gaussian per class, mean/stddev above). Each is a
   // Gaussian over `features` of the class's training cells whose split feature lies in
   // [from, to); weight = its share of the class's cells. The energy takes, per class, the
-  // least (Eq. 4 of a component - log weight) (host/mrf/README.md "Mixture components").
+  // least (Eq. 4 of a component - log weight) (host/mrf/README.md "Class model").
   struct Component {
     int cls = 0;
     std::string split_feature;     // cell feature the class was split on

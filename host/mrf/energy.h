@@ -47,12 +47,12 @@ struct EnergyModel {
   // Per class and term (empty: none): 1 = one-sided, only values below the mean are penalised
   // (d = 0 when f > mu). Used for the obstacle class, whose features are all magnitudes
   // (spread, step, height above the ground): an obstacle taller or rougher than the mean
-  // obstacle is no less an obstacle (see host/mrf/README.md, "one-sided obstacle energy").
+  // obstacle is no less an obstacle (see host/mrf/README.md, "One-sided obstacle energy").
   std::array<std::vector<uint8_t>, 3> one_sided;
   // Per class: a constant added to Ef after the Gaussian terms (a class prior / cost offset,
-  // -log pi_c style; host/mrf/README.md "Class offset"). 0 = plain Eq. 4. Must be finite.
+  // -log pi_c style; host/mrf/README.md "Class model"). 0 = plain Eq. 4. Must be finite.
   std::array<float, 3> offset{};
-  // Mixture classes (host/mrf/README.md "Mixture components"): mean/stddev above are each
+  // Mixture classes (host/mrf/README.md "Class model"): mean/stddev above are each
   // class's first Gaussian, weight_energy[c] = -log of its mixture weight (0 for a single
   // Gaussian); `extra` holds further Gaussians of a class over the same features. Ef(c) is the
   // least of (Eq. 4 of a component + its weight_energy) over the class's components, then +

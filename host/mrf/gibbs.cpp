@@ -1,3 +1,9 @@
+// Shaders (shaders/<name>.comp) this file drives:
+//   gibbs_pack / gibbs_unpack  labels <-> the packed bytes gibbs_chromatic updates in place
+//   gibbs_chromatic            one colour of one sweep (the default schedule)
+//   gibbs_synchronous          one sweep from a snapshot (000 Sec. IV-B)
+//   gibbs_stop_args            the early stop: the next sweeps' indirect workgroup counts
+//   gibbs_naive                the naive baseline of perf/bench_mrf.cpp
 #include "host/mrf/gibbs.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// Shaders (shaders/<name>.comp) this file drives:
+//   reduce_sum  one level of a parallel sum
 #include "host/selfcheck/reduce_sum.h"
 
 #include <utility>

@@ -1,3 +1,5 @@
+// Shaders (shaders/<name>.comp) this file drives:
+//   saxpy  y = a x + y
 #include "host/selfcheck/saxpy.h"
 
 #include <cmath>

@@ -1,3 +1,9 @@
+// Shaders (shaders/<name>.comp) this file drives, per path (spectrum.h):
+//   shared memory  spectrum_detrend, spectrum_fft_r2c (or spectrum_fft_stage + spectrum_fft_post
+//                  when L/2 complex values exceed shared memory), spectrum_psd, spectrum_psd_bin
+//   per invocation spectrum_detrend_lane, spectrum_fft_r2c_lane, spectrum_psd,
+//                  spectrum_psd_bin_lane
+//   registers      spectrum_psd_reg (all in one), spectrum_fft_r2c_reg (run_fft_only)
 #include "host/spectral/spectrum.h"
 
 #include <algorithm>

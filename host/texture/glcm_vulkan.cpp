@@ -1,3 +1,10 @@
+// Shaders (shaders/<name>.comp) this file drives:
+//   glcm_count          counting with atomics (GPUs)
+//   glcm_count_private  counting without atomics, per band (CPU devices), then
+//   glcm_reduce_bands   the bands' histograms summed
+//   glcm_count_rows     counting per band of rows (CPU devices)
+//   glcm_normalize      counts -> p(i, j)
+//   glcm_features       the Haralick features
 #include "host/texture/glcm_vulkan.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
 // What every vkterrain command shares: --backend, --device, --profile, --trace, --json, and
 // the Session that picks the backend, times the run and prints the result. The contract
-// (README "Command-line output"): with --json a command prints exactly one JSON object on
+// (README "Commands"): with --json a command prints exactly one JSON object on
 // stdout holding at least backend, device, total_ms and, with --profile, passes.
 #pragma once
 #include <CLI/CLI.hpp>

@@ -145,8 +145,7 @@ void register_fusion_commands(CommandGroups& groups) {
           "ones driven, used for training")
       ->check(CLI::Range(0.01, 0.9));
   fuse->add_option("--train-split", fo->config.split,
-                   "run: the first patches of every stretch (default); terrain: of each terrain "
-                   "(sessions 1-2)")
+                   "run: the first patches of every stretch (default); terrain: of each terrain")
       ->transform(choice(std::map<std::string, fusion::TrainSplit>{
           {"run", fusion::TrainSplit::Run}, {"terrain", fusion::TrainSplit::Terrain}}));
   fuse->add_flag(
@@ -174,7 +173,7 @@ void register_fusion_commands(CommandGroups& groups) {
   fuse->add_option(
           "--sensor-weights", fo->config.sensor_weights,
           "chain MRF weights: reliability (patch confidence x the sensor's log-odds weight of its "
-          "cross-validated score, default), probability (patch confidence only, rounds 1-3), "
+          "cross-validated score, default), probability (patch confidence only), "
           "class-recall or class-precision (the log-odds weight per label given, from the CV "
           "confusion)")
       ->transform(choice(std::map<std::string, fusion::FuseConfig::SensorWeights>{
