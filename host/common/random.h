@@ -65,6 +65,8 @@ class Mt19937_64 {
  public:
   explicit Mt19937_64(uint64_t seed) : g_(seed) {}
   uint64_t next() { return g_(); }
+  // The engine itself, for code that takes a standard engine (fusion::iso8608_profile).
+  std::mt19937_64& engine() { return g_; }
 
  private:
   std::mt19937_64 g_;

@@ -1,8 +1,8 @@
 #include "host/fusion/road_models.h"
 
-#include <numbers>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "host/spectral/iso8608.h"

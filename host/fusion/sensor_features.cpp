@@ -1,9 +1,9 @@
 #include "host/fusion/sensor_features.h"
 
-#include <numbers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "host/fusion/road_models.h"

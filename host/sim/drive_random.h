@@ -7,29 +7,19 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <random>
+#include <numbers>
+
+#include "host/common/random.h"
 
 namespace vkt::sim::drive {
 
-constexpr double kPi = 3.14159265358979323846;
+using vkt::splitmix64;  // host/common/random.h
 
-inline uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-struct Rng {
-  std::mt19937_64 g;
+// One stream per (seed, stream): std::mt19937_64 (its sequence is fixed by the standard)
+// seeded through splitmix64, with host/common/random.h's uniforms and Box-Muller.
+struct Rng : Random<Mt19937_64> {
   Rng(uint64_t seed, uint64_t stream)
-      : g(splitmix64(seed * 0x100000001B3ull + splitmix64(stream))) {}
-  double uniform() { return double(g() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  int integer(int lo, int hi) { return lo + int(uniform() * double(hi - lo + 1)); }  // [lo, hi]
-  double normal() {
-    double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
+      : Random(splitmix64(seed * 0x100000001B3ull + splitmix64(stream))) {}
 };
 enum Stream : uint64_t {
   kPlan = 1,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "host/fusion/road_models.h"
 
@@ -29,10 +30,10 @@ Waves make_waves(const TerrainSpec& spec, double rms, Rng& rng) {
   double total = 0;
   for (int k = 0; k < Waves::kCount; ++k) {
     double n = spec.band_lo * std::pow(spec.band_hi / spec.band_lo, rng.uniform());
-    double dir = kPi * rng.uniform();
+    double dir = std::numbers::pi * rng.uniform();
     w.ks[k] = n * std::cos(dir);
     w.kl[k] = n * std::sin(dir);
-    w.phase[k] = 2.0 * kPi * rng.uniform();
+    w.phase[k] = 2.0 * std::numbers::pi * rng.uniform();
     w.amp[k] = std::pow(n, -0.25);  // PSD ~ n^-1.5 with log-uniform frequencies: a^2 ~ n^-0.5
     total += 0.5 * w.amp[k] * w.amp[k];
   }
@@ -118,7 +119,7 @@ Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
   }
   Rng prof(seed, kProfile);
   size_t n = size_t(s / kGridDx) + 2;
-  road.profile = fusion::iso8608_profile(n, kGridDx, 1.0, 0.02, prof.g);
+  road.profile = fusion::iso8608_profile(n, kGridDx, 1.0, 0.02, prof.engine());
   for (size_t i = 0; i < n; ++i) {
     double x = double(i) * kGridDx;
     size_t k = road.stretch_index(x);

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "host/fusion/drive_log.h"
@@ -22,7 +23,7 @@ using fusion::kPatchLength;
 using fusion::kTerrainCount;
 using fusion::Stretch;
 
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kGridDx = 0.01;  // road profile grid, m
 
 // A sum of plane waves: texture of one stretch.
@@ -32,7 +33,7 @@ struct Waves {
   double eval(double s, double l) const {
     double h = 0;
     for (int k = 0; k < kCount; ++k)
-      h += amp[k] * std::cos(2.0 * kPi * (ks[k] * s + kl[k] * l) + phase[k]);
+      h += amp[k] * std::cos(2.0 * std::numbers::pi * (ks[k] * s + kl[k] * l) + phase[k]);
     return h;
   }
 };
@@ -90,7 +91,8 @@ struct Road {
     for (int back = 0; back < 3 && it != defects.begin(); ++back) {
       --it;
       if (s < it->start + it->length)
-        h += it->height * 0.5 * (1 - std::cos(2.0 * kPi * (s - it->start) / it->length));
+        h += it->height * 0.5 *
+             (1 - std::cos(2.0 * std::numbers::pi * (s - it->start) / it->length));
     }
     return h;
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "host/fusion/road_models.h"
 
@@ -122,7 +123,7 @@ void simulate_accelerometer(const Motion& m, const NuisanceConfig& nz, uint64_t 
   // Engine: 4-cylinder firing frequency 2 rpm / 60 and its second harmonic, amplitude ~ rpm^2;
   // the highest of five gears (8, 14, 21, 29, 37 km/h per 1000 rpm) that keeps >= 1500 rpm.
   static const double kKmhPer1000[] = {8, 14, 21, 29, 37};
-  double phase = 2.0 * kPi * engine.uniform();
+  double phase = 2.0 * std::numbers::pi * engine.uniform();
   for (size_t i = 0; i < steps; ++i) {
     log.accel_t[i] = double(i) * m.dt;
     double a = m.body_accel[i] + 0.03 * acc_noise.normal();
@@ -135,7 +136,7 @@ void simulate_accelerometer(const Motion& m, const NuisanceConfig& nz, uint64_t 
           break;
         }
       }
-      phase += 2.0 * kPi * (2.0 * rpm / 60.0) * m.dt;
+      phase += 2.0 * std::numbers::pi * (2.0 * rpm / 60.0) * m.dt;
       double amp = nz.engine_accel * (rpm / 2000.0) * (rpm / 2000.0);
       a += amp * (std::sin(phase) + 0.5 * std::sin(2.0 * phase + 1.0));
       a += nz.wind_accel_per_mps * m.v[i] * engine.normal();

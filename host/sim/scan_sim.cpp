@@ -1,6 +1,5 @@
 #include "host/sim/scan_sim.h"
 
-#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 
 #include "host/common/random.h"

@@ -1,6 +1,5 @@
 #include "host/sim/striper_sim.h"
 
-#include <numbers>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <stdexcept>
 #include <thread>
 
