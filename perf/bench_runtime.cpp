@@ -44,7 +44,8 @@ void BM_BareVulkanDispatch(benchmark::State& state) {
   vkt::Buffer<uint32_t> data(ctx, 64);
   vkt::Kernel kernel(ctx, "empty", {64, 1, 1});  // pipeline creation is not what is timed
   const vkt::BufferBase* buffers[] = {&data};
-  VkDescriptorSet set = kernel.descriptor_set(buffers);
+  vkt::DescriptorSetRef set_ref = kernel.descriptor_set(buffers);
+  VkDescriptorSet set = set_ref->handle();
   VkDevice dev = ctx.device();
   VkCommandBuffer cmd;
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};

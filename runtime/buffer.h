@@ -1,6 +1,6 @@
 // Buffer<T>: a typed storage buffer. On CPU and unified-memory devices (lavapipe, integrated
 // GPUs) the memory is mapped directly; on discrete GPUs it is device-local and uploads and
-// downloads go through a staging buffer that the context reuses.
+// downloads go through the context's staging buffer (Context::staging).
 #pragma once
 #include <vulkan/vulkan.h>
 
@@ -82,8 +82,5 @@ class Buffer : public BufferBase {
   }
   size_t count_;
 };
-
-// Frees the staging buffer a context's uploads used (called when the context goes away).
-void release_staging_for(Context& context);
 
 }  // namespace vkt

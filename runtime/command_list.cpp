@@ -42,6 +42,7 @@ void CommandList::begin() {
   used_timestamps_ = 0;
   regions_.clear();
   open_regions_.clear();
+  held_sets_.clear();  // the old recording is gone (the wait above made sure it finished)
   dispatches_ = 0;
   pending_writes_ = skip_barrier_ = false;
   recording_ = true;
@@ -78,7 +79,10 @@ VkDescriptorSet CommandList::checked_set(Kernel& kernel,
                       std::to_string(kernel.push_constant_bytes()) +
                       " push-constant bytes, the caller gave " + std::to_string(push_bytes));
   }
-  return kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
+  DescriptorSetRef set =
+      kernel.descriptor_set(std::span<const BufferBase* const>(buffers.begin(), buffers.size()));
+  if (held_sets_.empty() || held_sets_.back() != set) held_sets_.push_back(set);
+  return set->handle();
 }
 
 void CommandList::bind(Kernel& kernel, VkDescriptorSet set, const void* push, uint32_t push_bytes) {

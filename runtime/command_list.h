@@ -98,7 +98,8 @@ class CommandList {
   void record_dispatch_indirect(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
                                 const void* push, uint32_t push_bytes, const BufferBase& counts,
                                 size_t offset_bytes);
-  // The kernel's descriptor set for `buffers`, after checking the push-constant size.
+  // The kernel's descriptor set for `buffers`, after checking the push-constant size; the list
+  // holds it until the next begin() or its destruction, so resubmitting stays valid.
   VkDescriptorSet checked_set(Kernel& kernel, std::initializer_list<const BufferBase*> buffers,
                               uint32_t push_bytes);
   // Barrier if needed, then pipeline, set and push constants of the next dispatch.
@@ -118,6 +119,7 @@ class CommandList {
   uint32_t max_timestamps_;
   uint32_t used_timestamps_ = 0;
   std::vector<Region> regions_;
+  std::vector<DescriptorSetRef> held_sets_;  // every set the current recording binds
   std::vector<size_t> open_regions_;
   bool recording_ = false, recorded_ = false, in_flight_ = false;
   bool pending_writes_ = false, skip_barrier_ = false;

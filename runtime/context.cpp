@@ -8,7 +8,7 @@
 #include <iterator>
 #include <unistd.h>
 
-#include "runtime/buffer.h"
+#include "runtime/staging_buffer.h"
 #include "runtime/error.h"
 #include "runtime/vk_loader.h"
 
@@ -202,7 +202,7 @@ Context::~Context() { release(); }
 void Context::release() {
   if (device_) {
     vkDeviceWaitIdle(device_);
-    release_staging_for(*this);
+    staging_.reset();
     save_pipeline_cache();
     if (pipeline_cache_) vkDestroyPipelineCache(device_, pipeline_cache_, nullptr);
     if (once_fence_) vkDestroyFence(device_, once_fence_, nullptr);
@@ -342,6 +342,11 @@ uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required
 
 VkMemoryPropertyFlags Context::memory_flags(uint32_t type_index) const {
   return memory_.memoryTypes[type_index].propertyFlags;
+}
+
+StagingBuffer& Context::staging() {
+  if (!staging_) staging_ = std::make_unique<StagingBuffer>(*this);
+  return *staging_;
 }
 
 void Context::run_once(const std::function<void(VkCommandBuffer)>& record) {

@@ -12,6 +12,8 @@
 
 namespace vkt {
 
+class StagingBuffer;
+
 struct DeviceInfo {
   int index = -1;
   std::string name;
@@ -64,6 +66,10 @@ class Context {
                        VkMemoryPropertyFlags preferred = 0) const;
   VkMemoryPropertyFlags memory_flags(uint32_t type_index) const;
 
+  // The staging buffer that uploads and downloads of device-local buffers copy through (made on
+  // first use, freed with the context).
+  StagingBuffer& staging();
+
   // Records a command buffer, submits it and waits (uploads, downloads, staging copies).
   void run_once(const std::function<void(VkCommandBuffer)>& record);
 
@@ -96,6 +102,7 @@ class Context {
   VkPhysicalDeviceMemoryProperties memory_{};
   uint32_t timestamp_valid_bits_ = 0;
   bool use_staging_ = false;
+  std::unique_ptr<StagingBuffer> staging_;
   std::string cache_path_;
   DeviceInfo info_;
 };

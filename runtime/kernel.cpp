@@ -78,11 +78,12 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
     throw;
   }
   vkDestroyShaderModule(context.device(), module, nullptr);
+  sets_ = std::make_unique<DescriptorSetCache>(context, set_layout_);
 }
 
 Kernel::~Kernel() {
   VkDevice d = context_.device();
-  for (auto& [key, set] : sets_) vkFreeDescriptorSets(d, context_.descriptor_pool(), 1, &set);
+  sets_.reset();  // sets a CommandList still holds are freed when it lets go of them
   vkDestroyPipeline(d, pipeline_, nullptr);
   vkDestroyPipelineLayout(d, layout_, nullptr);
   vkDestroyDescriptorSetLayout(d, set_layout_, nullptr);
@@ -107,40 +108,13 @@ void Kernel::check_groups(Extent g) const {
   }
 }
 
-VkDescriptorSet Kernel::descriptor_set(std::span<const BufferBase* const> buffers) {
+DescriptorSetRef Kernel::descriptor_set(std::span<const BufferBase* const> buffers) {
   if (buffers.size() != interface_.storage_buffers) {
     throw VulkanError(name_ + ": " + std::to_string(buffers.size()) +
                       " buffers given, shader has " + std::to_string(interface_.storage_buffers) +
                       " bindings");
   }
-  std::vector<uint64_t> key;
-  for (const BufferBase* b : buffers) key.push_back(b->id());
-  if (auto it = sets_.find(key); it != sets_.end()) return it->second;
-  if (sets_.size() >= 256) {  // bound the cache: buffers of finished frames are gone anyway
-    for (auto& [k, set] : sets_)
-      vkFreeDescriptorSets(context_.device(), context_.descriptor_pool(), 1, &set);
-    sets_.clear();
-  }
-  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-  ai.descriptorPool = context_.descriptor_pool();
-  ai.descriptorSetCount = 1;
-  ai.pSetLayouts = &set_layout_;
-  VkDescriptorSet set = VK_NULL_HANDLE;
-  VKT_CHECK(vkAllocateDescriptorSets(context_.device(), &ai, &set));
-  std::vector<VkDescriptorBufferInfo> infos(buffers.size());
-  std::vector<VkWriteDescriptorSet> writes(buffers.size());
-  for (size_t i = 0; i < buffers.size(); ++i) {
-    infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
-    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    writes[i].dstSet = set;
-    writes[i].dstBinding = uint32_t(i);
-    writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
-  }
-  vkUpdateDescriptorSets(context_.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
-  sets_[key] = set;
-  return set;
+  return sets_->get(buffers);
 }
 
 }  // namespace vkt

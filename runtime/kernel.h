@@ -9,11 +9,12 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "runtime/descriptor_sets.h"
 #include "runtime/shader_registry.h"
 
 namespace vkt {
@@ -44,8 +45,10 @@ class Kernel {
   // Workgroups covering `elements` invocations, checked against maxComputeWorkGroupCount.
   Extent groups_for(Extent elements) const;
   void check_groups(Extent groups) const;
-  // A descriptor set binding `buffers` to bindings 0..n-1 (cached per set of buffers).
-  VkDescriptorSet descriptor_set(std::span<const BufferBase* const> buffers);
+  // A descriptor set binding `buffers` to bindings 0..n-1 (cached per set of buffers). It stays
+  // valid while the caller holds the reference (a CommandList holds those it records).
+  DescriptorSetRef descriptor_set(std::span<const BufferBase* const> buffers);
+  size_t cached_descriptor_sets() const { return sets_->size(); }
 
  private:
   Context& context_;
@@ -55,7 +58,7 @@ class Kernel {
   VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
   VkPipelineLayout layout_ = VK_NULL_HANDLE;
   VkPipeline pipeline_ = VK_NULL_HANDLE;
-  std::map<std::vector<uint64_t>, VkDescriptorSet> sets_;
+  std::unique_ptr<DescriptorSetCache> sets_;  // after set_layout_ exists
 };
 
 }  // namespace vkt
