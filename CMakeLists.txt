@@ -23,6 +23,7 @@ option(VKT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(VKT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(VKT_BUILD_TESTS "Build the tests" ON)
 option(VKT_BUILD_PERF "Build the benchmarks" ON)
+option(VKT_WERROR "Treat compiler warnings as errors (CI turns it on: tools/test.sh with CI=true)" OFF)
 
 # ccache, where installed, makes rebuilds (and builds of a second checkout) cheap on 2 cores.
 find_program(VKT_CCACHE ccache)
@@ -38,6 +39,9 @@ endif()
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O2)
+endif()
+if(VKT_WERROR)
+  add_compile_options(-Werror)
 endif()
 if(VKT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,6 +1,9 @@
-# One GoogleTest binary per folder (tests/<area>/*_test.cpp -> test_<area>), one ctest entry
-# each, run on lavapipe with the validation layer on: any validation message fails the test.
+# One GoogleTest binary per folder (tests/<area>/*_test.cpp -> test_<area>), run on lavapipe
+# with the validation layer on: any validation message fails the test. ctest lists every
+# GoogleTest case as its own test, named <area>.<Suite>.<Case> and labelled <area>, so a failure
+# names its case (`ctest -R mrf` or `ctest -L mrf` still runs an area).
 vkt_find_package(GTest libgtest-dev)
+include(GoogleTest)
 file(GLOB VKT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(vkt_test_support STATIC ${VKT_TEST_SUPPORT})
 target_link_libraries(vkt_test_support PUBLIC vkt_runtime GTest::gtest)
@@ -26,6 +29,7 @@ function(vkt_link_if_included target srcs prefix lib)
   endforeach()
 endfunction()
 
+set(VKT_TEST_ENV_SCRIPT "")
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
@@ -59,9 +63,22 @@ foreach(dir ${VKT_TEST_AREAS})
       break()
     endif()
   endforeach()
-  add_test(NAME ${area} COMMAND test_${area})
-  set_tests_properties(${area} PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" TIMEOUT 1200)
+  # One process per case: main() still fails a process whose case made the validation layer
+  # speak. PRE_TEST: the cases are listed when ctest runs, not at build time, so a build never
+  # runs a test binary (and a sanitizer build lists its cases the same way).
+  gtest_discover_tests(test_${area} TEST_PREFIX "${area}." DISCOVERY_MODE PRE_TEST
+                       DISCOVERY_TIMEOUT 60 TEST_LIST test_${area}_cases
+                       PROPERTIES LABELS ${area} TIMEOUT 600)
+  string(APPEND VKT_TEST_ENV_SCRIPT "if(test_${area}_cases)\n"
+         "  set_tests_properties(\${test_${area}_cases} PROPERTIES ENVIRONMENT [==[${VKT_TEST_ENV}]==])\n"
+         "endif()\n")
 endforeach()
+
+# The environment goes on once ctest has listed the cases: gtest_discover_tests would split a
+# list-valued property (CMake 3.25), and a bracket argument keeps the list one value.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_environment.cmake "${VKT_TEST_ENV_SCRIPT}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+             ${CMAKE_CURRENT_BINARY_DIR}/test_environment.cmake)
 
 if(VKT_FUZZ)
   add_subdirectory(fuzz)

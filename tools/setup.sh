@@ -5,6 +5,9 @@
 #   bash tools/setup.sh vkterrain  # ... of the named targets only (tools/vkt: the CLI alone)
 #   VKT_BUILD_TYPE=Debug VKT_BUILD_DIR=build-debug bash tools/setup.sh
 #   VKT_SANITIZE=ON VKT_BUILD_DIR=build-asan bash tools/setup.sh   # ASan + UBSan
+#   VKT_WERROR=ON bash tools/setup.sh   # warnings are errors (CI)
+# clang and libclang-rt-14-dev: the libFuzzer targets (tools/ci-extra.sh fuzz); python3:
+# perf/run.sh's tables.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,6 +19,7 @@ PACKAGES=(
   libsvm-dev liblzf-dev libpng-dev libcli11-dev nlohmann-json3-dev
   libfftw3-dev
   clang-format ccache
+  clang libclang-rt-14-dev python3
 )
 
 missing=()
@@ -36,7 +40,7 @@ fi
 BUILD_DIR=${VKT_BUILD_DIR:-build}
 BUILD_TYPE=${VKT_BUILD_TYPE:-Release}
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" \
-  -DVKT_SANITIZE="${VKT_SANITIZE:-OFF}" >/dev/null
+  -DVKT_SANITIZE="${VKT_SANITIZE:-OFF}" -DVKT_WERROR="${VKT_WERROR:-OFF}" >/dev/null
 if [ "$#" -gt 0 ]; then
   cmake --build "$BUILD_DIR" -j "$(nproc)" --target "$@"
 else

@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # The whole test suite after doing all set-up itself: packages, a Release build, then ctest
 # on lavapipe with the validation layer on (tests/CMakeLists.txt sets the environment).
+# In CI (CI=true) warnings are errors, and tools/ci-extra.sh follows: the format check, the
+# suite under ASan + UBSan, and a short run of every fuzz target.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+if [ "${CI:-}" = true ]; then export VKT_WERROR=${VKT_WERROR:-ON}; fi
 bash "$root/tools/setup.sh"
 # Every system file the build used must come from a package setup.sh installs (CI guard).
 bash "$root/tools/check-packages.sh" "$root/${VKT_BUILD_DIR:-build}" "$root/tools/setup.sh"
 cd "$root/${VKT_BUILD_DIR:-build}"
 ctest --output-on-failure -j "$(nproc)" "$@"
+if [ "${CI:-}" = true ]; then bash "$root/tools/ci-extra.sh"; fi

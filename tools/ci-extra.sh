@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# CI's checks beyond the Release suite (tools/test.sh runs them all when CI=true):
+#   format  clang-format: every C++ file changed since .clang-format last changed is formatted
+#   asan    the whole suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer
+#           (build-asan: -O1, no benchmarks; a report or a UB trap fails its case)
+#   fuzz    every libFuzzer target (tests/fuzz/fuzz_*.cpp, built with clang in build-fuzz) for
+#           VKT_FUZZ_SECONDS (default 60) each; a crash prints its input's path and fails
+#
+#   bash tools/ci-extra.sh                # all three, in that order
+#   bash tools/ci-extra.sh fuzz           # one of them
+#   VKT_FUZZ_SECONDS=600 bash tools/ci-extra.sh fuzz
+# Packages (clang, libclang-rt-14-dev for libFuzzer) come from tools/setup.sh, which runs first.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+jobs=$(nproc)
+
+step_format() {
+  # The commit that last changed the style reformatted every file, so "changed since then" is
+  # every file whose formatting a later commit could have broken.
+  local base
+  base=$(git log -1 --format=%H -- .clang-format 2>/dev/null || true)
+  bash tools/format.sh --check "${base:-HEAD~1}"
+}
+
+step_asan() {
+  local dir=${VKT_ASAN_BUILD_DIR:-build-asan}
+  # -O1: ASan's advice, and the suite's CPU references stay quick enough for CI's time.
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+    -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DVKT_SANITIZE=ON -DVKT_BUILD_PERF=OFF >/dev/null
+  cmake --build "$dir" -j "$jobs"
+  bash tools/check-packages.sh "$dir" tools/setup.sh
+  (cd "$dir" && ctest --output-on-failure -j "$jobs")
+}
+
+step_fuzz() {
+  local dir=${VKT_FUZZ_BUILD_DIR:-build-fuzz} seconds=${VKT_FUZZ_SECONDS:-60} targets=() t
+  for t in tests/fuzz/fuzz_*.cpp; do targets+=("$(basename "$t" .cpp)"); done
+  CC=clang CXX=clang++ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DVKT_FUZZ=ON \
+    -DVKT_BUILD_PERF=OFF >/dev/null
+  cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
+  for t in "${targets[@]}"; do
+    # The corpus grows across runs in the same build folder; crashes land in $dir/crashes.
+    mkdir -p "$dir/corpus/$t" "$dir/crashes"
+    if ! "$dir/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -artifact_prefix="$dir/crashes/$t-" "$dir/corpus/$t" >"$dir/$t.log" 2>&1; then
+      tail -n 40 "$dir/$t.log" >&2
+      echo "ci-extra: $t failed; its input: $(ls -t "$dir/crashes/$t-"* 2>/dev/null | head -n 1)" >&2
+      return 1
+    fi
+    echo "ci-extra: $t: $(grep -E '^#[0-9]+.*DONE' "$dir/$t.log" | tail -n 1)"
+  done
+}
+
+steps=("$@")
+[ "${#steps[@]}" -gt 0 ] || steps=(format asan fuzz)
+for s in "${steps[@]}"; do
+  case "$s" in
+    format | asan | fuzz)
+      echo "ci-extra: $s" >&2
+      start=$SECONDS
+      "step_$s"
+      echo "ci-extra: $s passed in $((SECONDS - start)) s" >&2 ;;
+    *) echo "ci-extra: unknown step '$s' (format, asan, fuzz)" >&2; exit 2 ;;
+  esac
+done
