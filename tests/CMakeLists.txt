@@ -8,10 +8,18 @@ file(GLOB VKT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support
 add_library(vkt_test_support STATIC ${VKT_TEST_SUPPORT})
 target_link_libraries(vkt_test_support PUBLIC vkt_runtime GTest::gtest)
 
+# The sanitizer run (tools/ci-extra.sh asan) turns the layer off: the Release run has checked the
+# Vulkan usage already, and the layer's own cost is not what that run is for.
+option(VKT_TEST_VALIDATION "Run the tests with the Vulkan validation layer on" ON)
+if(VKT_TEST_VALIDATION)
+  set(VKT_TEST_VALIDATION_VALUE 1)
+else()
+  set(VKT_TEST_VALIDATION_VALUE 0)
+endif()
 set(VKT_LVP_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json)
 set(VKT_TEST_ENV
     "VK_ICD_FILENAMES=${VKT_LVP_ICD}"
-    "VKTERRAIN_VALIDATION=1"
+    "VKTERRAIN_VALIDATION=${VKT_TEST_VALIDATION_VALUE}"
     "VKTERRAIN_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/pipeline-cache"
     "VKTERRAIN_PROGRESS=0"
     "VKT_BIN_DIR=${CMAKE_BINARY_DIR}/bin"

@@ -2,7 +2,8 @@
 # CI's checks beyond the Release suite (tools/test.sh runs them all when CI=true):
 #   format  clang-format: every C++ file changed since .clang-format last changed is formatted
 #   asan    the whole suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer
-#           (build-asan: -O1, no benchmarks; a report or a UB trap fails its case)
+#           (build-asan: -O1, no benchmarks; a report or a UB trap fails its case); without the
+#           validation layer, which the Release run had on (the host code is checked here)
 #   fuzz    every libFuzzer target (tests/fuzz/fuzz_*.cpp, built with clang in build-fuzz) for
 #           VKT_FUZZ_SECONDS (default 60) each; a crash prints its input's path and fails
 #
@@ -27,7 +28,8 @@ step_asan() {
   local dir=${VKT_ASAN_BUILD_DIR:-build-asan}
   # -O1: ASan's advice, and the suite's CPU references stay quick enough for CI's time.
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-    -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DVKT_SANITIZE=ON -DVKT_BUILD_PERF=OFF >/dev/null
+    -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" -DVKT_SANITIZE=ON -DVKT_BUILD_PERF=OFF \
+    -DVKT_TEST_VALIDATION=OFF >/dev/null
   cmake --build "$dir" -j "$jobs"
   bash tools/check-packages.sh "$dir" tools/setup.sh
   (cd "$dir" && ctest --output-on-failure -j "$jobs")
