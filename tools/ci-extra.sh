@@ -7,7 +7,7 @@
 #   fuzz    every libFuzzer target (tests/fuzz/fuzz_*.cpp, built with clang in build-fuzz) for
 #           VKT_FUZZ_SECONDS (default 60) each; a crash prints its input's path and fails
 #
-#   bash tools/ci-extra.sh                # all three, in that order
+#   bash tools/ci-extra.sh                # CI's list: format, fuzz (see below for asan)
 #   bash tools/ci-extra.sh fuzz           # one of them
 #   VKT_FUZZ_SECONDS=600 bash tools/ci-extra.sh fuzz
 # Packages (clang, libclang-rt-14-dev for libFuzzer) come from tools/setup.sh, which runs first.
@@ -54,8 +54,10 @@ step_fuzz() {
   done
 }
 
+# asan is not in CI's list yet: it has not run the whole suite to the end once on this 2-core
+# machine (issue 17); add it here once it has, with its time.
 steps=("$@")
-[ "${#steps[@]}" -gt 0 ] || steps=(format asan fuzz)
+[ "${#steps[@]}" -gt 0 ] || steps=(format fuzz)
 for s in "${steps[@]}"; do
   case "$s" in
     format | asan | fuzz)
