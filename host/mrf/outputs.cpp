@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "host/io/class_palette.h"
+#include "host/io/class_picture.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
 
@@ -23,7 +23,8 @@ OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t>
   if (ec) throw std::runtime_error(dir + ": cannot create the directory: " + ec.message());
   OutputPaths p{dir + "/labels.npy", dir + "/labels.png", dir + "/map.pgm", dir + "/map.yaml"};
   io::write_npy<uint8_t>(p.npy, labels, {size_t(rows), size_t(cols)});
-  io::write_class_png(p.png, labels, rows, cols);
+  io::ClassGrid grid{labels, rows, cols, "labels"};
+  io::write_class_picture(p.png, std::span<const io::ClassGrid>(&grid, 1));
 
   io::GrayImage map;
   map.width = cols;

@@ -12,7 +12,7 @@
 
 #include "host/common/random.h"
 #include "host/grid/class_model.h"
-#include "host/io/class_palette.h"
+#include "host/io/class_picture.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
 #include "host/sim/hdl64e_s2_elevations.h"
@@ -645,7 +645,8 @@ void write_simulated_scan(const std::string& dir, const SimulatedScan& scan) {
   if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
   io::write_point_cloud(dir + "/scan.bin", scan.points);
   io::write_npy<uint8_t>(dir + "/truth.npy", scan.truth, {size_t(scan.rows), size_t(scan.cols)});
-  io::write_class_png(dir + "/truth.png", scan.truth, scan.rows, scan.cols);
+  io::ClassGrid grid{scan.truth, scan.rows, scan.cols, "truth"};
+  io::write_class_picture(dir + "/truth.png", std::span<const io::ClassGrid>(&grid, 1));
 }
 
 }  // namespace vkt::sim

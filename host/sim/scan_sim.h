@@ -92,8 +92,8 @@ std::vector<std::string> scene_names();  // urban, rural, forest, test-wall
 // Throws std::invalid_argument for an unknown scene or out-of-range options.
 SimulatedScan simulate_scan(const ScanSimOptions& options);
 
-// Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png (io::write_class_png;
-// creates DIR).
+// Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png
+// (io::write_class_picture; creates DIR).
 void write_simulated_scan(const std::string& dir, const SimulatedScan& scan);
 
 }  // namespace vkt::sim

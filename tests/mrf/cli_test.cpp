@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/io/image.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/sim/scan_sim.h"
@@ -96,10 +97,20 @@ TEST(MrfCli, DemoRunsOutOfTheBox) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("drivable recall"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pictures:"), std::string::npos);
-  for (const char* f :
-       {"labels.png", "truth.png", "map.pgm", "map.yaml", "labels.npy", "truth.npy", "scan.bin"}) {
+  // The accuracy a person reads counts the observed cells only, and says so.
+  EXPECT_NE(r.out.find("observed cells"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cells have no points"), std::string::npos) << r.out;
+  for (const char* f : {"compare.png", "labels.png", "truth.png", "map.pgm", "map.yaml",
+                        "labels.npy", "truth.npy", "scan.bin"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
+  // 200 x 200 cells at 4 pixels each; compare.png holds two grids side by side.
+  io::GrayImage labels = io::read_gray_image(out + "/labels.png");
+  io::GrayImage both = io::read_gray_image(out + "/compare.png");
+  EXPECT_GT(labels.width, 800);
+  EXPECT_GT(labels.height, 800);
+  EXPECT_GT(both.width, 1600);
+  EXPECT_EQ(both.height, labels.height);
 }
 
 TEST(MrfCli, Table1TinyRunHasEveryRowAndThePlot) {

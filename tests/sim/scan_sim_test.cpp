@@ -160,9 +160,10 @@ TEST(ScanSim, WritesScanTruthAndPicture) {
   std::vector<size_t> shape;
   EXPECT_EQ(io::read_npy_as<uint8_t>(dir + "/truth.npy", &shape), s.truth);
   EXPECT_EQ(shape, (std::vector<size_t>{80, 80}));
+  // 4 pixels a cell, with a title and a legend around the grid.
   io::GrayImage png = io::read_gray_image(dir + "/truth.png");
-  EXPECT_EQ(png.width, 80);
-  EXPECT_EQ(png.height, 80);
+  EXPECT_GT(png.width, 80 * 4);
+  EXPECT_GT(png.height, 80 * 4);
 }
 
 class ScanFeaturesVulkan : public test::VulkanTest {};

@@ -3,6 +3,7 @@
 //   vkterrain eval --truth T.npy --labels L.npy confusion matrix, precision, recall
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 // (`vkterrain bench table1` and `bench quality`: cmd_bench.cpp.)
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <fstream>
 
 #include "host/grid/class_model.h"
+#include "host/io/class_picture.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/evaluate.h"
@@ -168,6 +170,11 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
   record_timings(session.profiler(), r.timings);
   auto paths = mrf::write_label_outputs(a.out, r.labels, r.rows, r.cols, o.grid.cell_m);
   sim::write_simulated_scan(a.out, scan);
+  // The picture to look at first: truth and labels side by side, one legend.
+  const std::string compare = a.out + "/compare.png";
+  std::array<io::ClassGrid, 2> both{io::ClassGrid{scan.truth, scan.rows, scan.cols, "truth"},
+                                    io::ClassGrid{r.labels, r.rows, r.cols, "labels"}};
+  io::write_class_picture(compare, both);
   mrf::Evaluation e = mrf::evaluate_labels(scan.truth, r.labels);
   mrf::Evaluation ml = mrf::evaluate_labels(scan.truth, r.ml_labels);
   if (!co.json) {
@@ -182,14 +189,15 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
         100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.observed_accuracy);
     std::printf("%s\n", summary_line(r, scan.points.size(), session, a.out).c_str());
     std::printf(
-        "pictures: %s (labels), %s/truth.png (truth), %s + %s (ROS map); scan: %s/scan.bin, truth: "
-        "%s/truth.npy\n",
-        paths.png.c_str(), a.out.c_str(), paths.pgm.c_str(), paths.yaml.c_str(), a.out.c_str(),
-        a.out.c_str());
+        "pictures: %s (truth | labels), %s (labels), %s/truth.png (truth), %s + %s (ROS map); "
+        "scan: %s/scan.bin, truth: %s/truth.npy\n",
+        compare.c_str(), paths.png.c_str(), a.out.c_str(), paths.pgm.c_str(), paths.yaml.c_str(),
+        a.out.c_str(), a.out.c_str());
   }
   nlohmann::json j = result_json(r, paths);
   j["evaluation"] = e.to_json();
   j["per_cell_ml"] = ml.to_json();
+  j["compare_png"] = compare;
   j["scene"] = a.scene;
   j["seed"] = a.seed;
   session.finish(j);
