@@ -23,6 +23,21 @@ std::complex<double> body_acceleration_response(const QuarterCar& c, double f_hz
   return c.kt * b * s2 / ((s2 + b) * (c.mu * s2 + c.kt) + b * s2);
 }
 
+std::complex<double> suspension_stroke_response(const QuarterCar& c, double f_hz) {
+  const std::complex<double> s(0.0, 2.0 * std::numbers::pi * f_hz), s2 = s * s;
+  const std::complex<double> b = c.cs * s + c.ks;
+  return -c.kt * s2 / ((s2 + b) * (c.mu * s2 + c.kt) + b * s2);
+}
+
+QuarterCarStateSpace quarter_car_state_space(const QuarterCar& c) {
+  c.validate();
+  return {{0, 1, 0, 0,                //
+           -c.ks, -c.cs, c.ks, c.cs,  //
+           0, 0, 0, 1,                //
+           c.ks / c.mu, c.cs / c.mu, -(c.ks + c.kt) / c.mu, -c.cs / c.mu},
+          {0, 0, 0, c.kt / c.mu}};
+}
+
 namespace {
 
 void check_signal(std::span<const double> v, double rate_hz, const char* what) {
@@ -46,18 +61,15 @@ State derivative(const QuarterCar& c, const State& x, double zr) {
 
 }  // namespace
 
-std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const double> road,
-                                        double rate_hz, int substeps) {
+std::vector<State> quarter_car_states(const QuarterCar& car, std::span<const double> road,
+                                      double rate_hz, State start, int substeps) {
   car.validate();
   check_signal(road, rate_hz, "quarter car forward");
   if (substeps < 1) throw std::invalid_argument("quarter car forward: substeps must be >= 1");
   const double h = 1.0 / (rate_hz * substeps);
-  State x{road[0], 0.0, road[0], 0.0};
-  std::vector<double> accel(road.size());
-  auto body_accel = [&](const State& s) {
-    return -(car.ks * (s[0] - s[2]) + car.cs * (s[1] - s[3]));
-  };
-  accel[0] = body_accel(x);
+  State x = start;
+  std::vector<State> states(road.size());
+  states[0] = x;
   for (size_t i = 1; i < road.size(); ++i) {
     for (int j = 0; j < substeps; ++j) {
       auto zr = [&](double t) { return road[i - 1] + (road[i] - road[i - 1]) * t; };  // t in [0, 1]
@@ -71,7 +83,20 @@ std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const d
       State k4 = derivative(car, s, zr(t1));
       for (int q = 0; q < 4; ++q) x[q] += h / 6.0 * (k1[q] + 2 * k2[q] + 2 * k3[q] + k4[q]);
     }
-    accel[i] = body_accel(x);
+    states[i] = x;
+  }
+  return states;
+}
+
+std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const double> road,
+                                        double rate_hz, int substeps) {
+  check_signal(road, rate_hz, "quarter car forward");
+  const std::vector<State> states =
+      quarter_car_states(car, road, rate_hz, {road[0], 0.0, road[0], 0.0}, substeps);
+  std::vector<double> accel(road.size());
+  for (size_t i = 0; i < road.size(); ++i) {
+    const State& s = states[i];
+    accel[i] = -(car.ks * (s[0] - s[2]) + car.cs * (s[1] - s[3]));
   }
   return accel;
 }

@@ -12,6 +12,7 @@
 // so frequencies below highpass_hz are set to zero (the road's slow undulation cannot be
 // recovered from an accelerometer). 001 refers to [9] for the procedure; this is our reading.
 #pragma once
+#include <array>
 #include <complex>
 #include <span>
 #include <vector>
@@ -27,6 +28,22 @@ struct QuarterCar {
 };
 
 std::complex<double> body_acceleration_response(const QuarterCar& car, double f_hz);
+// Suspension stroke per road height, (zs - zu) / zr = -kt s^2 / ((s^2 + B)(mu s^2 + kt) + B s^2):
+// the quantity the IRI rectifies (iri.h).
+std::complex<double> suspension_stroke_response(const QuarterCar& car, double f_hz);
+
+// The model as x' = A x + b zr, x = (zs, zs', zu, zu'), row-major A (4 x 4) and b (4).
+struct QuarterCarStateSpace {
+  double a[16], b[4];
+};
+QuarterCarStateSpace quarter_car_state_space(const QuarterCar& car);
+
+// The forward model's states (zs, zs', zu, zu') at each road sample, by the same RK4 as
+// quarter_car_forward, from the given start state.
+std::vector<std::array<double, 4>> quarter_car_states(const QuarterCar& car,
+                                                      std::span<const double> road, double rate_hz,
+                                                      std::array<double, 4> start,
+                                                      int substeps = 8);
 
 // Road heights (m) sampled at rate_hz -> body acceleration (m/s^2) at the same instants.
 std::vector<double> quarter_car_forward(const QuarterCar& car, std::span<const double> road,

@@ -18,4 +18,9 @@ void register_classifier_commands(
 void register_striper_commands(CommandGroups& groups);  // simulate striper, striper
 void register_fusion_commands(CommandGroups& groups);   // simulate drive, fuse
 
+void register_iri_commands(CommandGroups& groups);     // features iri
+void register_window_commands(CommandGroups& groups);  // features window
+// classifier cv (after the classifier family is registered)
+void register_classifier_cv_command(CommandGroups& groups);
+
 }  // namespace vkt::cli

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   vkt::cli::register_classifier_commands(groups);
   vkt::cli::register_striper_commands(groups);
   vkt::cli::register_fusion_commands(groups);
+  vkt::cli::register_iri_commands(groups);
+  vkt::cli::register_window_commands(groups);
+  vkt::cli::register_classifier_cv_command(groups);
 
   // Groups without subcommands yet stay out of the help text.
   for (CLI::App* g : {groups.simulate, groups.features, groups.bench}) {
