@@ -18,6 +18,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The static libraries are also linked into the Python module (python/), a shared object:
+# position-independent code everywhere (on x86-64 it costs nothing measurable against -fPIE).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(VKT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
@@ -107,6 +110,9 @@ target_link_libraries(vkterrain PRIVATE vkt_host CLI11::CLI11)
 # CLI11 is header-only and heavy: every command file parsed it again, and together they were
 # most of the CLI's build time (issue 15: the demo's first build). One precompiled header.
 target_precompile_headers(vkterrain PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
+
+# ---- Python module (python/: pybind11, for Debian's /usr/bin/python3) -----------
+add_subdirectory(python)
 
 # ---- tests -----------------------------------------------------------------
 if(VKT_BUILD_TESTS)

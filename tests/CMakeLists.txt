@@ -106,3 +106,20 @@ endforeach()
 add_test(NAME layout.onboard_no_sim
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${onboard_libs}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/no_sim_symbols.cmake)
+
+# tests/python: pytest with Debian's interpreter (VKT_PYTHON, python/CMakeLists.txt), the one the
+# module is built for, whatever python3 comes first on PATH; the environment above, plus the
+# module's directory.
+if(TARGET vkterrain_python)
+  execute_process(COMMAND ${VKT_PYTHON} -c "import pytest" RESULT_VARIABLE vkt_pytest_missing
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(vkt_pytest_missing)
+    message(STATUS "Python tests left out: ${VKT_PYTHON} cannot import pytest "
+                   "(Debian package python3-pytest)")
+  else()
+    add_test(NAME python COMMAND ${VKT_PYTHON} -m pytest -q -p no:cacheprovider
+                                 ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python PROPERTIES
+                         ENVIRONMENT "${VKT_TEST_ENV};PYTHONPATH=${VKT_PYTHON_DIR}" TIMEOUT 1200)
+  endif()
+endif()

@@ -20,6 +20,8 @@ PACKAGES=(
   libfftw3-dev
   clang-format ccache
   clang libclang-rt-14-dev python3
+  pybind11-dev python3-dev python3-pybind11 python3-numpy python3-pytest
+  python3-dask python3-distributed python3-venv python3-pip python3-setuptools
 )
 
 missing=()

@@ -1,0 +1,64 @@
+#include "host/mrf/atomic_outputs.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <stdexcept>
+
+namespace vkt::mrf {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temporary_name() {
+  static std::atomic<unsigned> counter{0};
+  char host[64] = "host";
+  gethostname(host, sizeof host - 1);
+  return ".tmp-" + std::string(host) + "-" + std::to_string(getpid()) + "-" +
+         std::to_string(counter++);
+}
+
+void move_into_place(const std::string& from, const std::string& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);  // rename(2): atomic, replaces an existing file
+  if (ec) throw std::runtime_error(to + ": cannot rename the temporary file: " + ec.message());
+}
+
+}  // namespace
+
+OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const uint8_t> labels,
+                                       int rows, int cols, float cell_m) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create the directory: " + ec.message());
+  const std::string tmp = (fs::path(dir) / temporary_name()).string();
+  OutputPaths t;
+  try {
+    t = write_label_outputs(tmp, labels, rows, cols, cell_m);
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  OutputPaths p{dir + "/labels.npy", dir + "/labels.png", dir + "/map.pgm", dir + "/map.yaml"};
+  move_into_place(t.png, p.png);
+  move_into_place(t.pgm, p.pgm);
+  move_into_place(t.yaml, p.yaml);
+  move_into_place(t.npy, p.npy);
+  fs::remove_all(tmp, ec);
+  return p;
+}
+
+size_t remove_stale_temporaries(const std::string& dir) {
+  size_t removed = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_directory() && e.path().filename().string().rfind(".tmp-", 0) == 0) {
+      fs::remove_all(e.path(), ec);
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+}  // namespace vkt::mrf

@@ -1,0 +1,97 @@
+"""TerrainClassifier against the CLI: the same scan and seed give the same labels, byte for byte;
+one classifier over many scans equals a fresh one per scan; the GIL is released while it works."""
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import vkterrain
+from conftest import SMALL_FLAGS, SMALL_KW, run_cli
+
+
+@pytest.mark.parametrize("backend", ["vulkan", "cpu"])
+def test_labels_equal_the_cli(scans, tmp_path, backend):
+    scan = scans[0]
+    run_cli("classify", scan, *SMALL_FLAGS, "--backend", backend, "--out", tmp_path)
+    cli = np.load(tmp_path / "labels.npy")
+    clf = vkterrain.TerrainClassifier(model="sim", backend=backend, **SMALL_KW)
+    assert clf.backend == backend
+    r = clf.classify(vkterrain.read_points(scan))
+    assert r.labels.dtype == np.uint8 and r.labels.shape == (80, 80)
+    assert np.array_equal(r.labels, cli)
+    assert sum(r.cells.values()) == 80 * 80
+    assert r.cells["road"] == int((r.labels == 0).sum())
+    assert r.sweeps == 30
+    assert set(r.timings) == {"upload", "cell_features", "feature_energy", "gibbs_sweeps",
+                              "download", "classify"}
+    # write_outputs writes the CLI's bytes
+    vkterrain.write_outputs(str(tmp_path / "py"), r.labels, 0.5)
+    for f in ("labels.npy", "labels.png", "map.pgm", "map.yaml"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / f).read_bytes(), f
+
+
+def test_default_model_is_the_clis(scans, tmp_path):
+    run_cli("classify", scans[1], *SMALL_FLAGS, "--backend", "cpu", "--out", tmp_path)
+    r = vkterrain.TerrainClassifier(backend="cpu", **SMALL_KW).classify(
+        vkterrain.read_points(scans[1]))
+    assert np.array_equal(r.labels, np.load(tmp_path / "labels.npy"))
+
+
+def test_one_classifier_for_many_scans_equals_one_each(scans):
+    clf = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+    reused = [clf.classify(vkterrain.read_points(s)).labels for s in scans + scans[:1]]
+    for s, labels in zip(scans + scans[:1], reused):
+        fresh = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+        assert np.array_equal(fresh.classify(vkterrain.read_points(s)).labels, labels)
+
+
+def test_layouts_xyz_strided_and_growing_buffers(scans):
+    p = vkterrain.read_points(scans[0])
+    clf = vkterrain.TerrainClassifier(backend="cpu", max_points=1000, **SMALL_KW)
+    full = clf.classify(p)  # more points than max_points: the buffers are remade once
+    assert clf.max_points >= len(p)
+    xyz = np.ascontiguousarray(p[:, :3])
+    xyz[:, :] = p[:, :3]
+    wide = np.zeros((len(p), 8), np.float32)
+    wide[:, :4] = p
+    with_zero_i = p.copy()
+    with_zero_i[:, 3] = 0
+    ref = clf.classify(with_zero_i).labels
+    assert np.array_equal(clf.classify(xyz).labels, ref)  # (N, 3): intensity 0
+    assert np.array_equal(clf.classify(wide[:, :4]).labels, full.labels)  # strided: one copy
+    assert full.labels.flags.owndata or full.labels.base is not None
+    first = full.labels.copy()
+    clf.classify(p[: len(p) // 2])
+    assert np.array_equal(full.labels, first)  # results own their memory
+
+
+def test_gil_is_released_during_classify(scans):
+    clf = vkterrain.TerrainClassifier(backend="cpu", grid_size=40.0, sweeps=100)
+    p = vkterrain.read_points(scans[0])
+    clf.classify(p)
+    t0 = time.perf_counter()
+    clf.classify(p)
+    one = time.perf_counter() - t0
+    ticks = 0
+    worker = threading.Thread(target=lambda: [clf.classify(p) for _ in range(3)])
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    # Holding the GIL for ~3 x `one` would leave this thread a handful of ticks at most.
+    assert ticks >= max(8, int(one * 1000 * 3 * 0.1)), (ticks, one)
+
+
+def test_docstrings_everywhere():
+    for name in vkterrain.__all__:
+        obj = getattr(vkterrain, name)
+        assert obj.__doc__ and len(obj.__doc__) > 20, name
+    for obj in (vkterrain.features.cells, vkterrain.features.psd, vkterrain.features.glcm,
+                vkterrain.classify.Pnn, vkterrain.classify.Svm,
+                vkterrain.TerrainClassifier.classify, vkterrain.ScanResult.labels):
+        assert obj.__doc__, obj
+    text = vkterrain.TerrainClassifier.__doc__
+    for word in ("model", "grid_size", "backend", "seed", "ValueError", "GIL"):
+        assert word in text, word
