@@ -39,7 +39,11 @@ void Progress::update(size_t done) {
   double seconds = std::chrono::duration<double>(now - start_).count();
   double pct = total_ ? 100.0 * double(done) / double(total_) : 100.0;
   double rate = seconds > 0 ? double(done) / seconds : 0.0;
-  std::fprintf(stderr, "\r%s %5.1f%%  %.1f %s/s   ", label_.c_str(), pct, rate, unit_.c_str());
+  char eta[32] = "";
+  if (rate > 0 && done < total_)
+    std::snprintf(eta, sizeof eta, "  ETA %.0f s", double(total_ - done) / rate);
+  std::fprintf(stderr, "\r%s %5.1f%%  %.1f %s/s%s   ", label_.c_str(), pct, rate, unit_.c_str(),
+               eta);
   std::fflush(stderr);
 }
 

@@ -1,4 +1,4 @@
-// A progress line on stderr ("label  42%  1234.5 items/s") for long work, shown only when
+// A progress line on stderr ("label  42%  1234.5 items/s  ETA 12 s") for long work, shown only when
 // stderr is a terminal, so logs and CI output stay quiet.
 #pragma once
 #include <chrono>

@@ -71,6 +71,38 @@ TEST(MrfCli, ClassifyJsonAndOptions) {
   EXPECT_EQ(total, 6400u);
 }
 
+// Many scans through one classifier: DIR/<stem>/ equal to one run per scan; a bad scan among
+// them is named, skipped and makes the exit 1; no temporary is left behind.
+TEST(MrfCli, ClassifyManyScansEqualsOneByOneAndSkipsABadOne) {
+  std::string in = test::temp_dir("mrf_cli_many_in"), out = test::temp_dir("mrf_cli_many");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/a.bin");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/c.bin");
+  { std::ofstream(in + "/b.bin", std::ios::binary) << "trunc"; }
+  auto r = test::run_vkterrain(
+      "classify " + in + " --grid-size 40 --sweeps 20 --backend cpu --out " + out + " --json");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  auto err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 2u) << r.err;
+  EXPECT_NE(err[0].find("b.bin"), std::string::npos) << err[0];
+  EXPECT_NE(err[1].find("1 of 3 scans failed"), std::string::npos) << err[1];
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["classified"], 2);
+  EXPECT_FALSE(fs::exists(out + "/b"));
+  std::string one = test::temp_dir("mrf_cli_many_one");
+  ASSERT_EQ(test::run_vkterrain("classify " + in +
+                                "/a.bin --grid-size 40 --sweeps 20 --backend "
+                                "cpu --out " +
+                                one)
+                .exit_code,
+            0);
+  auto expect = io::read_npy_as<uint8_t>(one + "/labels.npy", nullptr);
+  for (const char* stem : {"a", "c"}) {
+    EXPECT_EQ(io::read_npy_as<uint8_t>(out + "/" + stem + "/labels.npy", nullptr), expect) << stem;
+    for (const auto& e : fs::directory_iterator(out + "/" + stem))
+      EXPECT_NE(e.path().filename().string().rfind(".tmp-", 0), 0u) << e.path();
+  }
+}
+
 TEST(MrfCli, EvalPrintsTableAndJson) {
   std::string out = test::temp_dir("mrf_cli_eval");
   ASSERT_EQ(test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --out " + out)

@@ -1,5 +1,6 @@
 // Pipeline A's back half on the command line (host/mrf):
-//   vkterrain classify SCAN --out DIR [...]     points -> labels.npy, labels.png, map.pgm/yaml
+//   vkterrain classify SCAN... --out DIR [...]  points -> labels.npy, labels.png, map.pgm/yaml
+//                                                (many scans: classify_scans.h)
 //   vkterrain eval --truth T.npy --labels L.npy confusion matrix, precision, recall
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 // (`vkterrain bench table1` and `bench quality`: cmd_bench.cpp.)
@@ -12,20 +13,24 @@
 #include <fstream>
 
 #include "host/grid/class_model.h"
+#include "host/grid/model_names.h"
 #include "host/io/class_picture.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/mrf/atomic_outputs.h"
 #include "host/mrf/evaluate.h"
 #include "host/mrf/outputs.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
+#include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
 namespace {
 
 struct ClassifyArgs {
-  std::string scan, model, out;
+  std::vector<std::string> scans;
+  std::string model, out;
   float grid_size = 100.0f, cell = 0.5f, alpha = 0.8f;
   int sweeps = 100;
   float t0 = 3.0f, rate = 0.96f, tmin = 0.05f;
@@ -105,16 +110,23 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 }
 
 void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
+  std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
   Session session(co);
   session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
-  io::PointCloud cloud = io::read_point_cloud(a.scan);  // throws "<path>: ..." on bad files
-  grid::ClassModel model =
-      a.model.empty() ? grid::ClassModel::builtin() : grid::ClassModel::load(a.model);
+  grid::ClassModel model = grid::class_model_named(a.model);
+  if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
+    classify_scans(session, model, classifier_options(a, 1), jobs, a.out);  // DIR/<stem>/
+    return;
+  }
+  // One scan file: its outputs go into DIR itself.
+  const std::string& scan = a.scans[0];
+  io::PointCloud cloud = io::read_point_cloud(scan);  // throws "<path>: ..." on bad files
   auto options = classifier_options(a, cloud.size());
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
   record_timings(session.profiler(), r.timings);
-  auto paths = mrf::write_label_outputs(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
+  auto paths =
+      mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
   if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
@@ -210,8 +222,15 @@ void register_classify_commands(CommandGroups& groups) {
   static ClassifyArgs ca;
   CLI::App* c = groups.app->add_subcommand(
       "classify", "classify a scan into road/rough/obstacle/unknown cells (MRF, Gibbs sweeps)");
-  c->add_option("SCAN", ca.scan, "point cloud: KITTI .bin, .pcd or .npy")->required();
-  c->add_option("--model", ca.model, "class model JSON (default: the built-in model)");
+  c->add_option("SCAN", ca.scans,
+                "point clouds (KITTI .bin, .pcd or .npy), directories of them or SemanticKITTI "
+                "sequence folders (velodyne/*.bin); one file writes into DIR, several into "
+                "DIR/<stem>/ through one classifier")
+      ->required()
+      ->expected(1, -1);
+  c->add_option("--model", ca.model,
+                "\"sim\" (the simulator's built-in model) or a class model JSON (default: " +
+                    grid::default_model_name() + ")");
   c->add_option("--grid-size", ca.grid_size, "grid side in metres")->capture_default_str();
   c->add_option("--cell", ca.cell, "cell side in metres")->capture_default_str();
   c->add_option("--alpha", ca.alpha, "weight of the feature energy (000 Eq. 1)")

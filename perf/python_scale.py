@@ -1,0 +1,196 @@
+"""Issue 18's figures, side by side in one run, written to perf/results/python-scale.md.
+
+    PYTHONPATH=build/python /usr/bin/python3 perf/python_scale.py [--scans 100] [--out FILE]
+
+1. `vkterrain classify DIR` on 100 scans in one process against 100 x its warmed per-scan time
+   plus one set-up (target <= 1.3x), and against single-scan processes (10 of them, scaled).
+2. Python's classify() overhead over C++ at about 120k points: the call's wall time minus the
+   C++ classifier's own total (ScanResult.timings["classify"]), median of repeats (target 1 ms).
+3. Dask on the CPU backend: throughput of 2 local workers against 1 (target >= 1.6x), runs
+   alternated, medians.
+Every figure records the device, the tree and the load (uptime) around it.
+"""
+import argparse
+import glob
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+CLI = os.path.join(ROOT, "build", "bin", "vkterrain")
+
+
+def sh(*args, **kw):
+    return subprocess.run([str(a) for a in args], check=True, capture_output=True, text=True, **kw)
+
+
+def load():
+    return open("/proc/loadavg").read().split()[0]
+
+
+def make_scans(d, distinct, total, azimuth_steps):
+    """`distinct` simulated scans, linked under `total` names (the same work, more files)."""
+    src = os.path.join(d, "src")
+    scenes = ("rural", "urban", "forest")
+    for k in range(distinct):
+        out = os.path.join(src, str(k))
+        sh(CLI, "simulate", "scan", "--scene", scenes[k % 3], "--seed", 100 + k,
+           "--azimuth-steps", azimuth_steps, "--out", out)
+    many = os.path.join(d, f"scans{total}")
+    os.makedirs(many)
+    for k in range(total):
+        os.symlink(os.path.join(src, str(k % distinct), "scan.bin"),
+                   os.path.join(many, f"{k:06d}.bin"))
+    return many
+
+
+def figure_stream(d, scans, backend):
+    load0 = load()
+    t0 = time.perf_counter()
+    r = sh(CLI, "classify", scans, "--backend", backend, "--json", "--out", os.path.join(d, "o"))
+    wall = time.perf_counter() - t0
+    j = json.loads(r.stdout)
+    n = j["classified"]
+    bound = n * j["per_scan_ms"]["median"] + j["setup_ms"]
+    files = sorted(glob.glob(os.path.join(scans, "*.bin")))[:10]
+    singles = []
+    for f in files:
+        t = time.perf_counter()
+        sh(CLI, "classify", f, "--backend", backend, "--out", os.path.join(d, "single"))
+        singles.append(time.perf_counter() - t)
+    return {"backend": backend, "device": j["device"], "scans": n, "total_ms": j["total_ms"],
+            "process_wall_s": wall, "setup_ms": j["setup_ms"],
+            "per_scan_median_ms": j["per_scan_ms"]["median"],
+            "per_scan_max_ms": j["per_scan_ms"]["max"], "bound_ms": bound,
+            "ratio": (j["total_ms"] - j["setup_ms"]) / (n * j["per_scan_ms"]["median"]),
+            "single_process_median_s": statistics.median(singles),
+            "load": f"{load0} -> {load()}"}
+
+
+def figure_overhead(scan, backend, repeats):
+    import numpy as np
+    import vkterrain
+    p4 = vkterrain.read_points(scan)
+    p3 = np.ascontiguousarray(p4[:, :3])
+    clf = vkterrain.TerrainClassifier(model="sim", backend=backend)
+    out = {"backend": clf.backend, "device": clf.device, "points": len(p4), "load0": load()}
+    for name, pts in (("n4_zero_copy", p4), ("n3_one_copy", p3)):
+        for _ in range(3):
+            clf.classify(pts)
+        over, inner = [], []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            r = clf.classify(pts)
+            wall = 1000 * (time.perf_counter() - t)
+            over.append(wall - r.timings["classify"])
+            inner.append(r.timings["classify"])
+        out[name] = {"overhead_median_ms": statistics.median(over), "overhead_max_ms": max(over),
+                     "classify_median_ms": statistics.median(inner)}
+    out["load"] = f"{out.pop('load0')} -> {load()}"
+    return out
+
+
+def figure_dask(scans, d, rounds):
+    runs = {1: [], 2: []}
+    load0 = load()
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "build", "python"))
+    for k in range(rounds):
+        for n in (1, 2):
+            r = sh(sys.executable, "-m", "vkterrain.batch", scans, "--backend", "cpu",
+                   "--scheduler", f"local:{n}", "--json", "--out", os.path.join(d, f"dask{n}"),
+                   env=env)
+            runs[n].append(json.loads(r.stdout)["scans_per_s"])
+    one, two = statistics.median(runs[1]), statistics.median(runs[2])
+    return {"one_worker_scans_per_s": one, "two_workers_scans_per_s": two, "ratio": two / one,
+            "runs": runs, "load": f"{load0} -> {load()}"}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scans", type=int, default=100)
+    ap.add_argument("--distinct", type=int, default=10)
+    ap.add_argument("--dask-scans", type=int, default=40)
+    ap.add_argument("--dask-rounds", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=30)
+    ap.add_argument("--out", default=os.path.join(HERE, "results", "python-scale.md"))
+    ap.add_argument("--skip", default="", help="comma-separated: stream, overhead, dask")
+    a = ap.parse_args()
+    skip = set(filter(None, a.skip.split(",")))
+    tree = sh("git", "-C", ROOT, "rev-parse", "--short", "HEAD").stdout.strip()
+    date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    res = {"tree": tree, "date": date, "nproc": os.cpu_count()}
+    with tempfile.TemporaryDirectory() as d:
+        # 120k points a scan: HDL-64E at 2000 shots per laser and turn (KITTI's scans: 121-125k)
+        scans = make_scans(d, a.distinct, a.scans, 2000)
+        if "stream" not in skip:
+            res["stream"] = [figure_stream(d, scans, b) for b in ("vulkan", "cpu")]
+        if "overhead" not in skip:
+            first = sorted(glob.glob(os.path.join(scans, "*.bin")))[0]
+            res["overhead"] = [figure_overhead(first, b, a.repeats) for b in ("vulkan", "cpu")]
+        if "dask" not in skip:
+            few = os.path.join(d, "dask_in")
+            os.makedirs(few)
+            for f in sorted(glob.glob(os.path.join(scans, "*.bin")))[: a.dask_scans]:
+                os.symlink(os.path.realpath(f), os.path.join(few, os.path.basename(f)))
+            res["dask"] = figure_dask(few, d, a.dask_rounds)
+    print(json.dumps(res, indent=2))
+    write_markdown(res, a)
+
+
+def write_markdown(res, a):
+    cmd = "PYTHONPATH=build/python /usr/bin/python3 perf/python_scale.py"
+    lines = [f"# Python and scale (issue 18)", "",
+             f"`{cmd}` at tree {res['tree']}, {res['date']}, {res['nproc']} cores; load is the "
+             "1-minute average before -> after each figure. Scans: simulated HDL-64E (2000 shots "
+             f"per laser and turn, about 120k points), {a.distinct} distinct ones linked under "
+             f"{a.scans} names.", ""]
+    if "stream" in res:
+        lines += ["## Many scans in one `vkterrain classify` process (target: total <= 1.3 x "
+                  "(N x warmed per-scan) + one set-up)", "",
+                  "| backend | device | scans | total s | set-up ms | per scan median ms (read, "
+                  "classify, write) | max ms | (total - set-up) / (N x median) | one scan in its "
+                  "own process, median s | load |", "|" + " --- |" * 10]
+        for s in res["stream"]:
+            lines.append(f"| {s['backend']} | {s['device']} | {s['scans']} | "
+                         f"{s['total_ms'] / 1000:.2f} | {s['setup_ms']:.0f} | "
+                         f"{s['per_scan_median_ms']:.1f} | {s['per_scan_max_ms']:.1f} | "
+                         f"{s['ratio']:.3f} | {s['single_process_median_s']:.3f} | {s['load']} |")
+        lines.append("")
+    if "overhead" in res:
+        lines += ["## Python classify() overhead over C++ (target <= 1 ms a scan at 120k points)",
+                  "", f"Wall time of the Python call minus the C++ classifier's own total, "
+                  f"median and max of {a.repeats} calls after 3 warm-ups.", "",
+                  "| backend | device | points | input | overhead median ms | max ms | C++ "
+                  "classify median ms | load |", "|" + " --- |" * 8]
+        for o in res["overhead"]:
+            for name in ("n4_zero_copy", "n3_one_copy"):
+                v = o[name]
+                label = "(N, 4) float32, zero-copy" if name[1] == "4" else "(N, 3), one copy"
+                lines.append(f"| {o['backend']} | {o['device']} | {o['points']} | {label} | "
+                             f"{v['overhead_median_ms']:.3f} | {v['overhead_max_ms']:.3f} | "
+                             f"{v['classify_median_ms']:.1f} | {o['load']} |")
+        lines.append("")
+    if "dask" in res:
+        k = res["dask"]
+        lines += ["## Dask, CPU backend: 2 local workers against 1 (target >= 1.6x)", "",
+                  f"`python3 -m vkterrain.batch` on {a.dask_scans} scans, `--backend cpu`, runs "
+                  f"alternated 1, 2, 1, 2, ... ({a.dask_rounds} each); scans/s over the run "
+                  "without the cluster's start (each worker's classifier set-up included).", "",
+                  "| workers | scans/s (median) | runs | load |", "| --- | --- | --- | --- |",
+                  f"| 1 | {k['one_worker_scans_per_s']:.2f} | "
+                  f"{', '.join(f'{x:.2f}' for x in k['runs']['1' if '1' in k['runs'] else 1])} | "
+                  f"{k['load']} |",
+                  f"| 2 | {k['two_workers_scans_per_s']:.2f} | "
+                  f"{', '.join(f'{x:.2f}' for x in k['runs']['2' if '2' in k['runs'] else 2])} | |",
+                  "", f"Ratio 2 / 1: **{k['ratio']:.2f}x**.", ""]
+    with open(a.out, "w") as f:
+        f.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

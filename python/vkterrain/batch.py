@@ -1,0 +1,236 @@
+"""Many scans on a Dask cluster: ``python3 -m vkterrain.batch SCAN... --out DIR --scheduler S``.
+
+Run it with Debian's interpreter (/usr/bin/python3: python3-dask, python3-distributed and
+python3-numpy live there), e.g.::
+
+    PYTHONPATH=build/python /usr/bin/python3 -m vkterrain.batch scans/ --out labels/ \\
+        --scheduler local:2 --backend cpu
+
+SCAN arguments are read as ``vkterrain classify`` reads them (files; a directory's .bin, .pcd
+and .npy files; a SemanticKITTI sequence folder's velodyne/*.bin) and the outputs are the same:
+DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, byte for byte the CLI's for the same
+options and seed. The classify options are the CLI's (--model, --grid-size, --cell, --alpha,
+--sweeps, --t0, --rate, --tmin, --stop-fraction, --neighbourhood, --schedule, --seed,
+--backend, --device).
+
+--scheduler local:N starts N worker processes on this machine, one thread each; every worker
+builds one TerrainClassifier (one Vulkan context) the first time it gets a scan and keeps it
+for the rest of the run (a per-process cache). --scheduler tcp://HOST:PORT uses a running
+cluster (``dask-scheduler`` on one machine, ``dask-worker tcp://HOST:PORT --nthreads 1`` on
+each worker machine, with vkterrain importable there); scans and DIR must then be paths every
+worker sees (a shared filesystem). With several GPUs on a machine and no --device, worker k uses
+GPU k mod (number of discrete or integrated devices).
+
+Each output file is written under a temporary name and renamed, so a worker killed in the middle
+of a scan leaves no partial file; Dask runs its task again on another worker, which writes the
+same bytes. A bad scan is reported by name and skipped; the run then exits 1.
+"""
+import argparse
+import os
+import sys
+import time
+
+import vkterrain
+
+SCAN_EXTENSIONS = (".bin", ".pcd", ".npy")
+
+# Per worker process: classify options -> the TerrainClassifier made for them (made once).
+_CLASSIFIERS = {}
+_GPUS = None
+
+
+def expand_scans(args):
+    """[(path, stem)] for SCAN arguments, as `vkterrain classify` expands them."""
+    jobs, seen = [], {}
+    for a in args:
+        if not os.path.exists(a):
+            raise SystemExit(f"vkterrain: error: {a}: no such file or directory")
+        if os.path.isdir(a):
+            d = os.path.join(a, "velodyne") if os.path.isdir(os.path.join(a, "velodyne")) else a
+            files = sorted(os.path.join(d, f) for f in os.listdir(d)
+                           if f.lower().endswith(SCAN_EXTENSIONS)
+                           and os.path.isfile(os.path.join(d, f)))
+            if not files:
+                raise SystemExit(f"vkterrain: error: {d}: no .bin, .pcd or .npy scans in it")
+        else:
+            files = [a]
+        for f in files:
+            stem = os.path.splitext(os.path.basename(f))[0]
+            if stem in seen:
+                raise SystemExit(f"vkterrain: error: {f} and {seen[stem]} would both write {stem}/")
+            seen[stem] = f
+            jobs.append((f, stem))
+    return jobs
+
+
+def _spread_device(options):
+    """Worker k's GPU when the machine has several and no device was asked for."""
+    global _GPUS
+    if options.get("device") is not None or options.get("backend") == "cpu":
+        return options
+    if _GPUS is None:
+        try:
+            _GPUS = [d["index"] for d in vkterrain.devices()
+                     if d["type"] in ("discrete", "integrated")]
+        except RuntimeError:
+            _GPUS = []
+    if len(_GPUS) < 2:
+        return options
+    try:
+        from distributed import get_worker
+        name = str(get_worker().name)
+    except (ImportError, ValueError):
+        return options
+    k = int(name) if name.isdigit() else sum(map(ord, name))
+    return dict(options, device=_GPUS[k % len(_GPUS)])
+
+
+def classifier_for(options):
+    """This process's classifier for `options` (a dict of TerrainClassifier arguments)."""
+    key = tuple(sorted(options.items()))
+    clf = _CLASSIFIERS.get(key)
+    if clf is None:
+        clf = _CLASSIFIERS[key] = vkterrain.TerrainClassifier(**_spread_device(options))
+    return clf
+
+
+def classify_one(path, stem, out, options):
+    """Classifies one scan into out/<stem>/; returns a dict (with "error" for a bad scan)."""
+    t0 = time.perf_counter()
+    clf = classifier_for(options)
+    try:
+        points = vkterrain.read_points(path)
+        r = clf.classify(points)
+    except (ValueError, OSError) as e:
+        msg = str(e)
+        return {"path": path, "error": msg if msg.startswith(path) else f"{path}: {msg}"}
+    vkterrain.write_outputs(os.path.join(out, stem), r.labels, clf.cell)
+    return {"path": path, "stem": stem, "ms": 1000 * (time.perf_counter() - t0),
+            "classify_ms": r.timings["classify"], "pid": os.getpid(), "device": clf.device}
+
+
+def options_from(ns):
+    return {"model": ns.model, "grid_size": ns.grid_size, "cell": ns.cell,
+            "backend": ns.backend, "device": ns.device, "alpha": ns.alpha,
+            "sweeps": ns.sweeps, "t0": ns.t0, "rate": ns.rate, "tmin": ns.tmin,
+            "stop_fraction": ns.stop_fraction, "neighbourhood": ns.neighbourhood,
+            "schedule": ns.schedule, "seed": ns.seed}
+
+
+def make_client(scheduler):
+    """A distributed.Client for "local:N" or a scheduler address."""
+    from distributed import Client, LocalCluster
+    if scheduler.startswith("local:"):
+        try:
+            n = int(scheduler[len("local:"):])
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise SystemExit(f"vkterrain: error: --scheduler {scheduler}: N must be >= 1")
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        return Client(cluster)
+    return Client(scheduler)
+
+
+def run(jobs, out, options, client, progress=None):
+    """Maps every job over the cluster; returns (results, errors) in job order."""
+    from distributed import as_completed
+    futures = [client.submit(classify_one, path, stem, out, options, pure=False)
+               for path, stem in jobs]
+    done = {}
+    for future in as_completed(futures):
+        r = future.result()
+        done[r["path"]] = r
+        if progress:
+            progress(len(done), len(jobs))
+    results = [done[path] for path, _ in jobs]
+    for stem_dir in {os.path.join(out, stem) for _, stem in jobs}:
+        _remove_temporaries(stem_dir)  # what a killed worker left behind
+    return [r for r in results if "error" not in r], [r for r in results if "error" in r]
+
+
+def _remove_temporaries(d):
+    import shutil
+    if os.path.isdir(d):
+        for e in os.listdir(d):
+            if e.startswith(".tmp-"):
+                shutil.rmtree(os.path.join(d, e), ignore_errors=True)
+
+
+def _progress_line():
+    if os.environ.get("VKTERRAIN_PROGRESS", "") == "0":
+        return None
+    if os.environ.get("VKTERRAIN_PROGRESS", "") != "1" and not sys.stderr.isatty():
+        return None
+    start = time.perf_counter()
+
+    def show(done, total):
+        s = time.perf_counter() - start
+        rate = done / s if s > 0 else 0
+        eta = f"  ETA {(total - done) / rate:.0f} s" if rate > 0 and done < total else ""
+        sys.stderr.write(f"\rbatch {100 * done / total:5.1f}%  {rate:.1f} scans/s{eta}   ")
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+    return show
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python3 -m vkterrain.batch",
+                                description="classify many scans on a Dask cluster "
+                                            "(labels identical to `vkterrain classify`)")
+    p.add_argument("scans", nargs="+", metavar="SCAN", help="scan files or directories")
+    p.add_argument("--out", required=True, help="output directory: OUT/<stem>/labels.npy ...")
+    p.add_argument("--scheduler", default="local:1",
+                   help="local:N (N worker processes here) or tcp://HOST:PORT")
+    p.add_argument("--model", default=None, help="\"sim\" or a model JSON (default: the CLI's)")
+    p.add_argument("--grid-size", type=float, default=100.0)
+    p.add_argument("--cell", type=float, default=0.5)
+    p.add_argument("--alpha", type=float, default=0.8)
+    p.add_argument("--sweeps", type=int, default=100)
+    p.add_argument("--t0", type=float, default=3.0)
+    p.add_argument("--rate", type=float, default=0.96)
+    p.add_argument("--tmin", type=float, default=0.05)
+    p.add_argument("--stop-fraction", type=float, default=0.0)
+    p.add_argument("--neighbourhood", type=int, choices=(8, 4), default=8)
+    p.add_argument("--schedule", choices=("chromatic", "synchronous"), default="chromatic")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--backend", choices=("auto", "vulkan", "cpu"), default="auto")
+    p.add_argument("--device", type=int, default=None)
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    ns = p.parse_args(argv)
+    jobs = expand_scans(ns.scans)
+    options = options_from(ns)
+    # Bad options fail here, once, with the module's ValueError, not on every worker.
+    vkterrain.TerrainClassifier(**dict(options, backend="cpu"))
+    t0 = time.perf_counter()
+    with make_client(ns.scheduler) as client:
+        workers = len(client.scheduler_info()["workers"])
+        t1 = time.perf_counter()
+        ok, bad = run(jobs, ns.out, options, client, _progress_line())
+    t2 = time.perf_counter()
+    for r in bad:
+        print(f"vkterrain: error: {r['error']}", file=sys.stderr)
+    ms = sorted(r["ms"] for r in ok)
+    median = ms[len(ms) // 2] if ms else 0.0
+    summary = {"scans": len(jobs), "classified": len(ok), "failed": [r["path"] for r in bad],
+               "workers": workers, "cluster_start_s": t1 - t0, "run_s": t2 - t1,
+               "scans_per_s": len(ok) / (t2 - t1) if t2 > t1 else 0.0,
+               "per_scan_ms": {"median": median, "max": ms[-1] if ms else 0.0}, "out": ns.out}
+    if ns.json:
+        import json
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"classified {len(ok)} of {len(jobs)} scans on {workers} workers in "
+              f"{t2 - t1:.2f} s ({summary['scans_per_s']:.1f} scans/s, cluster start "
+              f"{t1 - t0:.1f} s); per scan median {median:.1f} ms (set-up included on each "
+              f"worker's first); wrote {ns.out}/<scan>/")
+    if bad:
+        print(f"vkterrain: error: {len(bad)} of {len(jobs)} scans failed", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""Many scans: `vkterrain classify SCAN... --out DIR` (one classifier) equals one process per
+scan, reports a bad file by name and skips it; `python3 -m vkterrain.batch` on a local Dask
+cluster of 2 workers equals the CLI byte for byte, also with a worker killed mid-run."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import vkterrain
+from conftest import SMALL_FLAGS, SMALL_KW, python_env, run_cli
+
+OUTPUTS = ("labels.npy", "labels.png", "map.pgm", "map.yaml")
+
+
+def stems(d):
+    return sorted(e for e in os.listdir(d) if not e.startswith("."))
+
+
+def assert_same_outputs(a, b, names):
+    for stem in names:
+        for f in OUTPUTS:
+            assert (a / stem / f).read_bytes() == (b / stem / f).read_bytes(), (stem, f)
+        assert not [e for e in os.listdir(b / stem) if e.startswith(".tmp-")], stem
+
+
+@pytest.fixture(scope="module")
+def one_by_one(scans, tmp_path_factory):
+    """The CLI on each scan alone (one process each): DIR/<stem>/..."""
+    root = tmp_path_factory.mktemp("one_by_one")
+    for s in scans:
+        run_cli("classify", s, *SMALL_FLAGS, "--backend", "cpu", "--out",
+                root / os.path.splitext(os.path.basename(s))[0])
+    return root
+
+
+def test_cli_many_scans_equal_one_by_one(scans, one_by_one, tmp_path):
+    r = run_cli("classify", os.path.dirname(scans[0]), *SMALL_FLAGS, "--backend", "cpu",
+                "--out", tmp_path, "--json")
+    import json
+    j = json.loads(r.stdout)
+    assert j["scans"] == 3 and j["classified"] == 3 and j["failed"] == []
+    assert j["per_scan_ms"]["median"] > 0 and j["scans_per_s"] > 0
+    assert stems(tmp_path) == ["s1", "s2", "s3"]
+    assert_same_outputs(one_by_one, tmp_path, ["s1", "s2", "s3"])
+    # Vulkan through one classifier == the CPU reference
+    run_cli("classify", *scans, *SMALL_FLAGS, "--backend", "vulkan", "--out", tmp_path / "vk")
+    assert_same_outputs(one_by_one, tmp_path / "vk", ["s1", "s2", "s3"])
+
+
+def test_cli_many_scans_summary_line(scans, tmp_path):
+    r = run_cli("classify", *scans, *SMALL_FLAGS, "--backend", "cpu", "--out", tmp_path)
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 1 and "classified 3 of 3 scans" in lines[0] and "scans/s" in lines[0]
+    assert r.stderr == ""
+
+
+def test_cli_bad_scan_among_many_is_reported_and_skipped(scans, one_by_one, tmp_path):
+    bad = tmp_path / "in"
+    bad.mkdir()
+    for s in scans:
+        shutil.copy(s, bad)
+    (bad / "s0_trunc.bin").write_bytes(b"\0" * 10)
+    np.save(bad / "s9_nan.npy", np.array([[1, 2, np.nan]], np.float32))
+    r = run_cli("classify", bad, *SMALL_FLAGS, "--backend", "cpu", "--out", tmp_path / "o",
+                check=False)
+    assert r.returncode == 1, r.stderr
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 3, r.stderr
+    assert err[0].startswith("vkterrain: error: ") and "s0_trunc.bin" in err[0]
+    assert "s9_nan.npy" in err[1]
+    assert err[2].startswith("vkterrain: error: 2 of 5 scans failed")
+    assert stems(tmp_path / "o") == ["s1", "s2", "s3"]  # nothing for the bad ones
+    assert_same_outputs(one_by_one, tmp_path / "o", ["s1", "s2", "s3"])
+
+
+def test_cli_bad_command_lines(scans, tmp_path):
+    for args in ([str(tmp_path / "missing.bin"), scans[0]], [scans[0], scans[0]]):
+        r = run_cli("classify", *args, "--out", tmp_path / "o", check=False)
+        assert r.returncode == 2, r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1 and "vkterrain: error: " in r.stderr
+
+
+def run_batch(*args, check=True):
+    r = subprocess.run([sys.executable, "-m", "vkterrain.batch", *map(str, args)],
+                       capture_output=True, text=True, env=python_env(), timeout=600)
+    if check:
+        assert r.returncode == 0, r.stdout + r.stderr
+    return r
+
+
+def test_dask_batch_equals_the_cli(scans, one_by_one, tmp_path):
+    r = run_batch(*scans, *SMALL_FLAGS, "--backend", "cpu", "--scheduler", "local:2",
+                  "--out", tmp_path)
+    assert "classified 3 of 3 scans on 2 workers" in r.stdout, r.stdout
+    assert stems(tmp_path) == ["s1", "s2", "s3"]
+    assert_same_outputs(one_by_one, tmp_path, ["s1", "s2", "s3"])
+
+
+def test_dask_reports_bad_scans(scans, tmp_path):
+    (tmp_path / "trunc.bin").write_bytes(b"\0" * 10)
+    r = run_batch(scans[0], tmp_path / "trunc.bin", *SMALL_FLAGS, "--backend", "cpu",
+                  "--scheduler", "local:1", "--out", tmp_path / "o", check=False)
+    assert r.returncode == 1
+    assert "vkterrain: error: " in r.stderr and "trunc.bin" in r.stderr
+    assert stems(tmp_path / "o") == ["s1"]
+
+
+def test_dask_survives_a_worker_killed_mid_run(scans, one_by_one, tmp_path):
+    """Twelve tasks (the three scans four times over) on two workers; once the first results
+    are in, the worker processing a task is killed. Dask's nanny restarts it, the scheduler
+    reruns its task elsewhere, and every output is complete, once, and equal to the CLI's."""
+    from distributed import Client, LocalCluster, as_completed
+    from vkterrain import batch
+    jobs = [(s, f"{os.path.splitext(os.path.basename(s))[0]}_{k}") for k in range(4)
+            for s in scans]
+    options = dict(SMALL_KW, backend="cpu")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        futures = [client.submit(batch.classify_one, p, stem, str(tmp_path), options,
+                                 pure=False) for p, stem in jobs]
+        done = 0
+        killed = None
+        for f in as_completed(futures):
+            assert "error" not in f.result()
+            done += 1
+            if killed is None and done >= 2:
+                busy = [w for w, tasks in client.processing().items() if tasks]
+                if busy:
+                    pids = client.run(os.getpid, workers=[busy[0]])
+                    killed = pids[busy[0]]
+                    os.kill(killed, signal.SIGKILL)
+        for _, stem in jobs:  # the runner's clean-up of what the killed worker left, as run()
+            batch._remove_temporaries(str(tmp_path / stem))
+        results = [f.result() for f in futures]
+    assert killed is not None, "no worker was busy to kill"
+    assert len({r["stem"] for r in results}) == len(jobs)
+    assert stems(tmp_path) == sorted(stem for _, stem in jobs)
+    for p, stem in jobs:
+        base = os.path.splitext(os.path.basename(p))[0]
+        for f in OUTPUTS:
+            assert (tmp_path / stem / f).read_bytes() == (one_by_one / base / f).read_bytes()

@@ -1,0 +1,157 @@
+#include "tools/vkterrain/classify_scans.h"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "host/common/progress.h"
+#include "host/io/point_cloud.h"
+#include "host/mrf/atomic_outputs.h"
+
+namespace vkt::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The scan size the buffers are first made for (one HDL-64E scan, about 120k points, fits);
+// the Python module uses the same.
+constexpr size_t kFirstMaxPoints = size_t(1) << 17;
+
+bool is_scan_file(const fs::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".bin" || ext == ".pcd" || ext == ".npy";
+}
+
+std::vector<fs::path> scans_in(const fs::path& dir) {
+  fs::path from = fs::is_directory(dir / "velodyne") ? dir / "velodyne" : dir;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(from))
+    if (e.is_regular_file() && is_scan_file(e.path())) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty())
+    throw CLI::ValidationError("SCAN", from.string() + ": no .bin, .pcd or .npy scans in it");
+  return files;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+struct Latency {
+  double median = 0, mean = 0, max = 0;
+};
+
+Latency summarise(std::vector<double> v) {
+  Latency l;
+  if (v.empty()) return l;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  l.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  for (double x : v) l.mean += x / double(n);
+  l.max = v.back();
+  return l;
+}
+
+nlohmann::json latency_json(const Latency& l) {
+  return {{"median", l.median}, {"mean", l.mean}, {"max", l.max}};
+}
+
+// "<file>: <fault>" (the readers already name the file; the classifier does not).
+std::string named(const std::string& path, const std::string& what) {
+  return what.rfind(path, 0) == 0 ? what : path + ": " + what;
+}
+
+}  // namespace
+
+std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
+  std::vector<ScanJob> jobs;
+  std::map<std::string, std::string> seen;  // stem -> path
+  for (const auto& a : args) {
+    std::error_code ec;
+    if (!fs::exists(a, ec)) throw CLI::ValidationError("SCAN", a + ": no such file or directory");
+    std::vector<fs::path> files = fs::is_directory(a) ? scans_in(a) : std::vector<fs::path>{a};
+    for (const auto& f : files) {
+      std::string stem = f.stem().string();
+      auto [it, fresh] = seen.emplace(stem, f.string());
+      if (!fresh)
+        throw CLI::ValidationError(
+            "SCAN", f.string() + " and " + it->second + " would both write " + stem + "/");
+      jobs.push_back({f.string(), stem});
+    }
+  }
+  return jobs;
+}
+
+void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
+                    const std::vector<ScanJob>& jobs, const std::string& out) {
+  const auto start = std::chrono::steady_clock::now();
+  options.max_points = kFirstMaxPoints;
+  auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+  double setup_ms = ms_since(start);
+  std::vector<double> scan_ms, classify_ms;
+  std::vector<std::string> failed;
+  size_t points = 0;
+  {
+    Progress progress("classify", jobs.size(), "scans");
+    for (const auto& job : jobs) {
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        io::PointCloud cloud = io::read_point_cloud(job.path);
+        if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
+          options.max_points = std::bit_ceil(cloud.size());
+          classifier.reset();
+          const auto s = std::chrono::steady_clock::now();
+          classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+          setup_ms += ms_since(s);
+        }
+        const mrf::ScanResult& r = classifier->classify(cloud);
+        mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
+                                        r.cols, options.grid.cell_m);
+        classify_ms.push_back(r.timings.total_ms);
+        scan_ms.push_back(ms_since(t0));
+        points += cloud.size();
+      } catch (const VulkanError&) {
+        throw;  // the device is gone: every later scan would fail the same way
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "vkterrain: error: %s\n", named(job.path, e.what()).c_str());
+        failed.push_back(job.path);
+      }
+      progress.advance();
+    }
+  }
+  const double total_ms = ms_since(start);
+  const double work_s = (total_ms - setup_ms) / 1000.0;
+  const double rate = work_s > 0 ? double(scan_ms.size()) / work_s : 0.0;
+  Latency whole = summarise(scan_ms), inner = summarise(classify_ms);
+  if (!session.json()) {
+    std::printf(
+        "classified %zu of %zu scans in %.2f s on %s (%s): set-up %.0f ms, then %.1f scans/s; "
+        "per scan (read, classify, write) median %.1f ms, mean %.1f ms, max %.1f ms; classify "
+        "alone median %.1f ms; wrote %s/<scan>/\n",
+        scan_ms.size(), jobs.size(), total_ms / 1000.0, session.device().c_str(),
+        session.backend().c_str(), setup_ms, rate, whole.median, whole.mean, whole.max,
+        inner.median, out.c_str());
+  }
+  session.finish({{"scans", jobs.size()},
+                  {"classified", scan_ms.size()},
+                  {"failed", failed},
+                  {"points", points},
+                  {"setup_ms", setup_ms},
+                  {"scans_per_s", rate},
+                  {"per_scan_ms", latency_json(whole)},
+                  {"classify_ms", latency_json(inner)},
+                  {"out", out}});
+  if (!failed.empty()) {
+    std::string list;
+    for (size_t k = 0; k < failed.size() && k < 5; ++k) list += (k ? ", " : "") + failed[k];
+    if (failed.size() > 5) list += ", ...";
+    throw std::runtime_error(std::to_string(failed.size()) + " of " + std::to_string(jobs.size()) +
+                             " scans failed (" + list + ")");
+  }
+}
+
+}  // namespace vkt::cli

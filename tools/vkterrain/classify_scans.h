@@ -1,0 +1,35 @@
+// `vkterrain classify` on many scans: one classifier, built once, streams every scan through
+// it (the set-up costs ten scans' work: pipelines, buffers and lavapipe's shader compiles).
+//   SCAN arguments: files as given; a directory: its .bin, .pcd and .npy files sorted by name;
+//   a SemanticKITTI sequence folder (one holding velodyne/): velodyne/*.bin sorted.
+//   Outputs: DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, each written under a
+//   temporary name and renamed (host/mrf/atomic_outputs.h), so a killed run leaves no partial
+//   file. A bad scan is reported by name ("vkterrain: error: <file>: <fault>"), skipped, and
+//   makes the run exit 1 at the end; the other scans' outputs are complete.
+//   On a terminal a progress line (scans/s, ETA); at the end one summary of throughput and
+//   per-scan latency (with --json: one object holding the same).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "host/grid/class_model.h"
+#include "host/mrf/terrain_classifier.h"
+#include "tools/vkterrain/cli_common.h"
+
+namespace vkt::cli {
+
+struct ScanJob {
+  std::string path, stem;
+};
+
+// Throws CLI::ValidationError (exit 2) for a missing path, a directory without scans, or two
+// scans with the same stem (their outputs would collide).
+std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
+
+// Runs every job through one classifier made from `options` (max_points grows, once, when a
+// scan needs it) and writes DIR/<stem>/. Throws std::runtime_error after the summary when a
+// scan failed; a Vulkan failure stops the run at once.
+void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
+                    const std::vector<ScanJob>& jobs, const std::string& out);
+
+}  // namespace vkt::cli
