@@ -40,9 +40,12 @@ endif()
 
 # -ffp-contract=off: no silent fma contraction, so CPU references match shaders bit for bit.
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
-if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-O2)
-endif()
+# Release builds at -O2, set as the Release flags so that no second -O overrides CMake's -O3:
+# side by side on the CPU references (perf/results/build_flags.md), -O3 was no faster (geometric
+# mean of CPU time 1.00 over 7 benchmarks, within the noise), and at -O2 the figures stay
+# comparable with every one recorded so far. -ffp-contract=off keeps the results the same either way.
+string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
 if(VKT_WERROR)
   add_compile_options(-Werror)
 endif()
