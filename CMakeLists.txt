@@ -43,7 +43,8 @@ add_compile_options(-ffp-contract=off -Wall -Wextra -Wno-unused-parameter -Wno-m
 # Release builds at -O2, set as the Release flags so that no second -O overrides CMake's -O3:
 # side by side on the CPU references (perf/results/build_flags.md), -O3 was no faster (geometric
 # mean of CPU time 1.00 over 7 benchmarks, within the noise), and at -O2 the figures stay
-# comparable with every one recorded so far. -ffp-contract=off keeps the results the same either way.
+# comparable with every one recorded so far; GCC 12 at -O3 also warns falsely (-Wrestrict inside
+# std::string, host/mrf/evaluate.cpp), which VKT_WERROR would stop on.
 string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
 if(VKT_WERROR)
