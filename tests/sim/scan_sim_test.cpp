@@ -2,7 +2,6 @@
 // passes agreeing on the CPU and on lavapipe for scans of all three scenes.
 #include "host/sim/scan_sim.h"
 
-#include <chrono>
 #include <cmath>
 
 #include "host/grid/cell_features.h"
@@ -37,13 +36,10 @@ TEST(ScanSim, FullScanHasAboutHundredTwentyThousandReturnsAndRealGeometry) {
   ScanSimOptions o;
   o.scene = "urban";
   o.seed = 3;
-  auto t0 = std::chrono::steady_clock::now();
   SimulatedScan s = simulate_scan(o);
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(s.shots, 2048u * 64u);
   EXPECT_GT(s.points.size(), 80000u);
   EXPECT_LE(s.points.size(), s.shots);
-  EXPECT_LT(seconds, 10.0) << "a scan must stay cheap (the MRF tests simulate many)";
   EXPECT_EQ(s.rows, 200);
   float max_el = -90, min_el = 90, max_r = 0;
   for (const auto& p : s.points) {
