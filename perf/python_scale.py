@@ -22,7 +22,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-CLI = os.path.join(ROOT, "build", "bin", "vkterrain")
+# VKT_CLI / PYTHONPATH name another build's binaries (default: build/).
+CLI = os.environ.get("VKT_CLI", os.path.join(ROOT, "build", "bin", "vkterrain"))
 
 
 def sh(*args, **kw):
@@ -98,7 +99,8 @@ def figure_overhead(scan, backend, repeats):
 def figure_dask(scans, d, rounds):
     runs = {1: [], 2: []}
     load0 = load()
-    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "build", "python"))
+    env = dict(os.environ)
+    env.setdefault("PYTHONPATH", os.path.join(ROOT, "build", "python"))
     for k in range(rounds):
         for n in (1, 2):
             r = sh(sys.executable, "-m", "vkterrain.batch", scans, "--backend", "cpu",
@@ -121,7 +123,8 @@ def main():
     ap.add_argument("--skip", default="", help="comma-separated: stream, overhead, dask")
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(",")))
-    tree = sh("git", "-C", ROOT, "rev-parse", "--short", "HEAD").stdout.strip()
+    tree = os.environ.get("VKT_TREE") or sh("git", "-C", ROOT, "rev-parse", "--short",
+                                           "HEAD").stdout.strip()
     date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     res = {"tree": tree, "date": date, "nproc": os.cpu_count()}
     with tempfile.TemporaryDirectory() as d:
