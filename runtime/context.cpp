@@ -72,6 +72,16 @@ uint32_t compute_queue_family(VkPhysicalDevice pd, uint32_t* timestamp_bits) {
   throw VulkanError("the device has no compute queue");
 }
 
+// VKTERRAIN_PATHS: "gpu" or "cpu" forces those code paths on any device; unset, empty or
+// "device": none forced ("").
+std::string forced_paths() {
+  const char* v = std::getenv("VKTERRAIN_PATHS");
+  std::string s = v ? v : "";
+  if (s == "gpu" || s == "cpu") return s;
+  if (s.empty() || s == "device") return "";
+  throw VulkanError("VKTERRAIN_PATHS=" + s + " is not gpu, cpu or device");
+}
+
 DeviceInfo describe(VkPhysicalDevice pd, int index) {
   VkPhysicalDeviceProperties props{};
   vkGetPhysicalDeviceProperties(pd, &props);
@@ -101,6 +111,8 @@ DeviceInfo describe(VkPhysicalDevice pd, int index) {
   info.timestamp_period_ns = props.limits.timestampPeriod;
   info.unified_memory = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ||
                         props.deviceType == VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU;
+  info.paths = forced_paths();
+  if (info.paths.empty()) info.paths = info.type == "cpu" ? "cpu" : "gpu";
   return info;
 }
 
@@ -184,8 +196,9 @@ Context::Context(const ContextOptions& options) {
     create_instance(options.validation || env_flag("VKTERRAIN_VALIDATION"));
     pick_device(requested_device(options.device));
     create_device();
-    use_staging_ =
-        !info_.unified_memory || options.force_staging || env_flag("VKTERRAIN_FORCE_STAGING");
+    // Discrete-GPU paths forced on a unified device stage too (as a discrete GPU would).
+    use_staging_ = !info_.unified_memory || options.force_staging ||
+                   env_flag("VKTERRAIN_FORCE_STAGING") || forced_paths() == "gpu";
     if (options.pipeline_cache) load_pipeline_cache();
     if (!pipeline_cache_) {
       VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};

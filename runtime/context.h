@@ -29,6 +29,11 @@ struct DeviceInfo {
   // shaderInt64 and shaderFloat64, enabled on the device when both are supported (set by the
   // Context; list_devices() leaves it false).
   bool int64_float64 = false;
+  // Which code paths the passes take where CPU devices and GPUs want different ones (FFT, GLCM
+  // counting, ...): "cpu" on CPU devices, "gpu" on the rest; VKTERRAIN_PATHS=gpu|cpu overrides
+  // it (VKTERRAIN_PATHS=gpu on lavapipe tests every discrete-GPU path, staging included).
+  std::string paths;
+  bool cpu_paths() const { return paths == "cpu"; }
 };
 
 struct ContextOptions {

@@ -38,6 +38,7 @@ function(vkt_link_if_included target srcs prefix lib)
 endfunction()
 
 set(VKT_TEST_ENV_SCRIPT "")
+set(VKT_CPU_ONLY_TEST_AREAS common io)
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
@@ -80,6 +81,15 @@ foreach(dir ${VKT_TEST_AREAS})
   string(APPEND VKT_TEST_ENV_SCRIPT "if(test_${area}_cases)\n"
          "  set_tests_properties(\${test_${area}_cases} PROPERTIES ENVIRONMENT [==[${VKT_TEST_ENV}]==])\n"
          "endif()\n")
+  # The same cases with every pass on the path a discrete GPU takes (VKTERRAIN_PATHS=gpu:
+  # staging copies, the shared-memory FFT, atomic GLCM counts, ...), label gpu_paths: one
+  # process per area (not per case, to keep CI's time), the areas without a Vulkan pass left out.
+  if(NOT area IN_LIST VKT_CPU_ONLY_TEST_AREAS)
+    add_test(NAME gpu_paths.${area} COMMAND test_${area})
+    set_tests_properties(gpu_paths.${area} PROPERTIES
+                         ENVIRONMENT "${VKT_TEST_ENV};VKTERRAIN_PATHS=gpu" LABELS gpu_paths
+                         TIMEOUT 1200)
+  endif()
 endforeach()
 
 # The environment goes on once ctest has listed the cases: gtest_discover_tests would split a
@@ -87,6 +97,13 @@ endforeach()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_environment.cmake "${VKT_TEST_ENV_SCRIPT}")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
              ${CMAKE_CURRENT_BINARY_DIR}/test_environment.cmake)
+
+# tools/gpu-check.sh in its short mode (on lavapipe, a few small cases of every step), so that
+# the one command a GPU machine runs cannot rot; label gpu_check.
+add_test(NAME gpu_check_quick
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tools/gpu-check.sh ${CMAKE_BINARY_DIR}/gpu-check-quick --quick)
+set_tests_properties(gpu_check_quick PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS gpu_check
+                     TIMEOUT 900)
 
 if(VKT_FUZZ)
   add_subdirectory(fuzz)

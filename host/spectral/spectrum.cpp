@@ -337,7 +337,7 @@ struct SpectrumPlan::Impl {
   void plan_fft() {
     const auto& lim = ctx.limits();
     using Path = Config::FftPath;
-    const bool cpu_device = ctx.info().type == "cpu";
+    const bool cpu_device = ctx.info().cpu_paths();
     const size_t threads = m / 4;
     const bool shared_fits = m * sizeof(float) * 2 <= lim.maxComputeSharedMemorySize &&
                              threads <= lim.maxComputeWorkGroupInvocations &&

@@ -54,7 +54,7 @@ uint32_t rows_bands(int height, int width) {
 CountMethod resolve(CountMethod m, const Context& ctx, size_t count, size_t offsets, int height,
                     int width, int levels) {
   if (m != CountMethod::Auto) return m;
-  if (ctx.info().type != "cpu") return CountMethod::Atomic;
+  if (!ctx.info().cpu_paths()) return CountMethod::Atomic;
   bool one_band = serial_bands(height, width) == 1 && count * offsets >= 16;
   return levels <= 64 || one_band ? CountMethod::Private : CountMethod::Rows;
 }

@@ -168,6 +168,17 @@ TEST_F(SpectrumVulkan, RealFftMatchesEigenForEveryPowerOfTwoLength) {
     }
 }
 
+// Auto takes the per-lane paths on CPU devices and the shared-memory Stockham FFT elsewhere
+// (DeviceInfo::paths: VKTERRAIN_PATHS=gpu makes lavapipe take the GPU's; ctest runs both).
+TEST_F(SpectrumVulkan, AutoPathFollowsTheDevicePaths) {
+  const bool cpu = ctx().info().cpu_paths();
+  for (size_t L : {256u, 1024u, 4096u}) {
+    SpectrumPlan plan(ctx(), SpectrumPlan::Config{3, L, {}});
+    std::string want = !cpu || L > 1024 ? "shared" : L <= 512 ? "registers" : "per-invocation";
+    EXPECT_EQ(plan.fft_path_name(), want) << "L " << L << ", paths " << ctx().info().paths;
+  }
+}
+
 TEST_F(SpectrumVulkan, GlobalMemoryFftMatchesToo) {
   for (size_t L : {8u, 16u, 64u, 512u, 2048u}) {
     size_t count = 5;

@@ -104,6 +104,22 @@ INSTANTIATE_TEST_SUITE_P(
 
 // A camera-sized smooth texture (the benchmark's): near-symmetric level distributions make
 // cluster shade a small difference of large terms, the hardest case for float accuracy.
+// Auto counts with one atomic per pair on GPUs and without atomics (Private, or Rows for big
+// images at many levels) on CPU devices (DeviceInfo::paths; ctest runs both on lavapipe).
+TEST_F(GlcmVulkanTest, AutoCountMethodFollowsTheDevicePaths) {
+  GlcmOptions o;
+  Conventions c;
+  GlcmVulkan small(ctx(), 4, 32, 32, 16, o, c);
+  GlcmVulkan big(ctx(), 1, 480, 640, 256, o, c);
+  if (ctx().info().cpu_paths()) {
+    EXPECT_EQ(small.method(), CountMethod::Private);
+    EXPECT_EQ(big.method(), CountMethod::Rows);
+  } else {
+    EXPECT_EQ(small.method(), CountMethod::Atomic);
+    EXPECT_EQ(big.method(), CountMethod::Atomic);
+  }
+}
+
 TEST_F(GlcmVulkanTest, CameraSizedSmoothTextureMatches) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
