@@ -5,6 +5,8 @@
 //   cell_features              per-cell features 0..4 (count, mean, std, range, disturbance)
 //   cell_features_rowmin       first, separable half of the height_above_ground window
 //   cell_features_step         the neighbourhood features (max_step, height_above_ground, ...)
+// Without shaderInt64/shaderFloat64 (MomentPath::Int32Pairs) the three 64-bit passes are their
+// _i32 variants: cell_features_bin_scatter_i32, cell_features_i32, cell_features_step_i32.
 #include "host/grid/cell_features.h"
 
 #include <algorithm>
@@ -217,12 +219,23 @@ size_t checked_max_points(size_t max_points) {
   }
   return max_points;
 }
+// The shader of a 64-bit pass for the moment path: NAME or NAME_i32.
+std::string variant(const char* name, MomentPath path) {
+  return path == MomentPath::Int64 ? std::string(name) : std::string(name) + "_i32";
+}
 }  // namespace
 
-CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points)
+MomentPath resolve_moment_path(MomentPath path, const DeviceInfo& info) {
+  if (path != MomentPath::Auto) return path;
+  return info.int64_float64 ? MomentPath::Int64 : MomentPath::Int32Pairs;
+}
+
+CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points,
+                                 MomentPath path)
     : ctx_(ctx),
       grid_((grid.validate(), grid)),
       max_points_(checked_max_points(max_points)),
+      path_(resolve_moment_path(path, ctx.info())),
       n_(uint32_t(grid.cells_per_side())),
       cells_(n_ * n_),
       points_buf_(ctx, max_points),
@@ -235,10 +248,10 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       rowmin_(ctx, cells_),
       count_k_(ctx, "cell_features_bin_count", {64, 1, 1}),
       scan_k_(ctx, "cell_features_bin_scan", {256, 1, 1}),
-      scatter_k_(ctx, "cell_features_bin_scatter", {64, 1, 1}),
-      features_k_(ctx, "cell_features", {8, 8, 1}),
+      scatter_k_(ctx, variant("cell_features_bin_scatter", path_), {64, 1, 1}),
+      features_k_(ctx, variant("cell_features", path_), {8, 8, 1}),
       rowmin_k_(ctx, "cell_features_rowmin", {8, 8, 1}),
-      step_k_(ctx, "cell_features_step", {8, 8, 1}),
+      step_k_(ctx, variant("cell_features_step", path_), {8, 8, 1}),
       list_(ctx) {
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
@@ -305,8 +318,9 @@ CellFeatures CellFeaturePass::download() const {
 }
 
 CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
-                                          const GridSpec& grid, Profiler* profiler) {
-  CellFeaturePass pass(ctx, grid, cloud.size());
+                                          const GridSpec& grid, Profiler* profiler,
+                                          MomentPath path) {
+  CellFeaturePass pass(ctx, grid, cloud.size(), path);
   pass.run(cloud, profiler);
   return pass.download();
 }

@@ -45,9 +45,13 @@
 // packed in 64 bits to its cell's slot) -> cell_features (2-D, every cell: exact integer sums over
 // its points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
 // cell_features_rowmin -> cell_features_step (2-D, every cell: features 5, 6 and 7, the window
-// minimum separably, the neighbours' min Z as an exact 64-bit sum). Needs shaderInt64 and
-// shaderFloat64 (DeviceInfo::int64_float64); no 64-bit atomics. Counts and features equal the CPU's
-// bit for bit, whatever the point order.
+// minimum separably, the neighbours' min Z as an exact 64-bit sum). No 64-bit atomics.
+// Two variants of the three 64-bit passes (MomentPath): Int64 with shaderInt64 and
+// shaderFloat64 (DeviceInfo::int64_float64), and Int32Pairs for devices without them
+// (cell_features_bin_scatter_i32, cell_features_i32, cell_features_step_i32: the same sums in 32-bit
+// word pairs with carries, the same double operations in shaders/soft_f64.glsl's correctly
+// rounded binary64 on 32-bit integers). Either way counts and features equal the CPU's bit for
+// bit, whatever the point order.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -133,20 +137,21 @@ struct NeighbourhoodPush {
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
 
-// Whether a device can run CellFeaturePass (otherwise its kernels throw VulkanError, as the
-// runtime's Kernel refuses any shader whose SPIR-V needs Int64/Float64 the device lacks),
-// and what it lacks when it cannot: the CLI moves --backend auto to the CPU for such devices.
-inline bool cell_features_supported(const DeviceInfo& info) { return info.int64_float64; }
-inline constexpr const char* kCellFeaturesNeed = "shaderInt64 and shaderFloat64 (cell features)";
+// Which variant of the 64-bit passes CellFeaturePass runs: Auto takes Int64 where the device
+// has 64-bit integers and doubles (faster: perf/results/gpu-ready.md), else Int32Pairs.
+enum class MomentPath { Auto, Int64, Int32Pairs };
+MomentPath resolve_moment_path(MomentPath path, const DeviceInfo& info);
 
 // The reusable onboard pass: buffers and pipelines are made once for up to max_points points;
 // per scan: upload(), record() into a command list (or run()), then read features() on the
 // device or download().
 class CellFeaturePass {
  public:
-  // Throws when max_points >= 2^24 (the exact 64-bit sums) or when the device lacks 64-bit
-  // integers or doubles.
-  CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points);
+  // Throws when max_points >= 2^24 (the exact 64-bit sums), or for MomentPath::Int64 on a
+  // device without 64-bit integers or doubles.
+  CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points,
+                  MomentPath path = MomentPath::Auto);
+  MomentPath moment_path() const { return path_; }
   // Copies the points into the device buffer (throws if more than max_points).
   void upload(std::span<const io::Point> points);
   // Appends the binning and feature dispatches (with their own timing regions).
@@ -162,6 +167,7 @@ class CellFeaturePass {
   Context& ctx_;
   GridSpec grid_;
   size_t max_points_;
+  MomentPath path_;
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0, recorded_points_ = 0xffffffffu;
   Buffer<io::Point> points_buf_;
@@ -177,6 +183,7 @@ class CellFeaturePass {
 };
 
 CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
-                                          const GridSpec& grid, Profiler* profiler = nullptr);
+                                          const GridSpec& grid, Profiler* profiler = nullptr,
+                                          MomentPath path = MomentPath::Auto);
 
 }  // namespace vkt::grid

@@ -3,6 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <vector>
+#include <iterator>
+#include <random>
 
 #include "tests/support/vk_test.h"
 
@@ -75,34 +78,44 @@ TEST(Cli, NoDriverWithVulkanBackendIsOneErrorLine) {
   }
 }
 
-// A device without shaderInt64/shaderFloat64 (VKTERRAIN_NO_INT64=1 leaves them off on lavapipe):
-// pipeline A's cell features move to the CPU under --backend auto, and --backend vulkan refuses.
-TEST(Cli, DeviceWithoutInt64RunsCellFeaturesOnTheCpu) {
+// A device without shaderInt64/shaderFloat64 (VKTERRAIN_NO_INT64=1 leaves them off on lavapipe)
+// runs pipeline A on Vulkan through the grid's int32-pair passes: no warning, and the same
+// feature and label bytes as the CPU backend.
+TEST(Cli, DeviceWithoutInt64RunsPipelineAOnVulkan) {
   std::string dir = test::temp_dir("cli_no_int64");
   {
-    const float pts[3][4] = {
-        {1.0f, 1.0f, -1.8f, 0.5f}, {1.1f, 1.2f, -1.7f, 0.5f}, {-2.0f, 3.0f, -1.9f, 0.4f}};
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> xy(-9.0f, 9.0f), z(-2.0f, 0.5f);
+    std::vector<float> pts;
+    for (int i = 0; i < 6000; ++i) pts.insert(pts.end(), {xy(rng), xy(rng), z(rng), 0.5f});
     std::ofstream out(dir + "/scan.bin", std::ios::binary);
-    out.write(reinterpret_cast<const char*>(pts), sizeof pts);
+    out.write(reinterpret_cast<const char*>(pts.data()), std::streamsize(pts.size() * 4));
   }
-  const std::string cmd =
-      "features cells " + dir + "/scan.bin --grid-size 10 --json --out " + dir + "/f.npy";
-  auto r = test::run_vkterrain(cmd, "VKTERRAIN_NO_INT64=1");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["backend"], "cpu");
-  auto err = test::lines(r.err);
-  ASSERT_EQ(err.size(), 1u) << r.err;
-  EXPECT_NE(err[0].find("warning"), std::string::npos) << err[0];
-  EXPECT_NE(err[0].find("shaderInt64"), std::string::npos) << err[0];
-  auto v = test::run_vkterrain(cmd + " --backend vulkan", "VKTERRAIN_NO_INT64=1");
-  EXPECT_NE(v.exit_code, 0);
-  err = test::lines(v.err);
-  ASSERT_EQ(err.size(), 1u) << v.err;
-  EXPECT_NE(err[0].find("vkterrain: error:"), std::string::npos) << err[0];
-  EXPECT_NE(err[0].find("shaderInt64"), std::string::npos) << err[0];
-  auto ok = test::run_vkterrain(cmd);
-  ASSERT_EQ(ok.exit_code, 0) << ok.err;
-  EXPECT_EQ(nlohmann::json::parse(ok.out)["backend"], "vulkan");
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  for (std::string backend : {"cpu", "vulkan"}) {
+    std::string env = backend == "vulkan" ? "VKTERRAIN_NO_INT64=1" : "";
+    auto f =
+        test::run_vkterrain("features cells " + dir + "/scan.bin --grid-size 20 --json --out " +
+                                dir + "/f_" + backend + ".npy --backend " + backend,
+                            env);
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    EXPECT_EQ(f.err, "") << "no warning";
+    EXPECT_EQ(nlohmann::json::parse(f.out)["backend"], backend);
+    auto c =
+        test::run_vkterrain("classify " + dir + "/scan.bin --grid-size 20 --sweeps 30 --json " +
+                                "--out " + dir + "/c_" + backend + " --backend " + backend,
+                            env);
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    EXPECT_EQ(c.err, "") << "no warning";
+    EXPECT_EQ(nlohmann::json::parse(c.out)["backend"], backend);
+  }
+  EXPECT_EQ(bytes(dir + "/f_cpu.npy"), bytes(dir + "/f_vulkan.npy"));
+  std::string labels = bytes(dir + "/c_cpu/labels.npy");
+  EXPECT_GT(labels.size(), 400u);
+  EXPECT_EQ(labels, bytes(dir + "/c_vulkan/labels.npy"));
 }
 
 TEST(Cli, DeviceIndexOutOfRangeIsOneErrorLine) {

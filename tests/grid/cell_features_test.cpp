@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <algorithm>
+#include <bit>
 #include <random>
 #include <vector>
 
@@ -295,9 +296,19 @@ TEST(CellFeatures, BadGridsAreRefused) {
   EXPECT_THROW(compute_cell_features_cpu(c, GridSpec{20.0f, 0.5f, NAN}), std::invalid_argument);
 }
 
-class CellFeaturesVulkan : public test::VulkanTest {};
+// Every Vulkan test runs both moment paths: Int64 (lavapipe has shaderInt64 and
+// shaderFloat64) and Int32Pairs (what a device without them runs).
+class CellFeaturesVulkan : public test::VulkanTest,
+                           public ::testing::WithParamInterface<MomentPath> {
+ protected:
+  void SetUp() override {
+    test::VulkanTest::SetUp();
+    if (!IsSkipped() && GetParam() == MomentPath::Int64 && !ctx().info().int64_float64)
+      GTEST_SKIP() << "the device has no shaderInt64 + shaderFloat64 (or VKTERRAIN_NO_INT64=1)";
+  }
+};
 
-TEST_F(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
+TEST_P(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
   struct Case {
     size_t n;
     GridSpec g;
@@ -308,7 +319,7 @@ TEST_F(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
                         Case{30000, {12.0f, 0.1f, 2.4f}, 7.0f}, Case{50000, {37.0f, 0.7f}, 20.0f},
                         Case{8000, {15.0f, 0.3f, 0.1f}, 9.0f}, Case{1, {10.0f, 0.5f}, 1.0f}}) {
     io::PointCloud c = random_cloud(k.n, k.extent, uint32_t(k.n));
-    CellFeaturePass pass(ctx(), k.g, c.size());
+    CellFeaturePass pass(ctx(), k.g, c.size(), GetParam());
     pass.features().fill_bytes(0xff);  // NaN poison: an unwritten feature fails
     pass.run(c);
     SCOPED_TRACE("n = " + std::to_string(k.n));
@@ -316,9 +327,9 @@ TEST_F(CellFeaturesVulkan, MatchesCpuOnRandomClouds) {
   }
 }
 
-TEST_F(CellFeaturesVulkan, PassIsReusableAcrossScans) {
+TEST_P(CellFeaturesVulkan, PassIsReusableAcrossScans) {
   GridSpec g{24.0f, 0.4f};
-  CellFeaturePass pass(ctx(), g, 30000);
+  CellFeaturePass pass(ctx(), g, 30000, GetParam());
   for (uint32_t seed : {3u, 4u, 5u}) {
     io::PointCloud c = random_cloud(10000 + seed * 3000, 14.0f, seed);
     pass.features().fill_bytes(0xff);
@@ -328,14 +339,14 @@ TEST_F(CellFeaturesVulkan, PassIsReusableAcrossScans) {
   EXPECT_THROW(pass.upload(random_cloud(30001, 1.0f, 9)), std::invalid_argument);
 }
 
-TEST_F(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
+void expect_bit_for_bit_in_any_order(Context& ctx, MomentPath path) {
   GridSpec g{30.0f, 0.4f, 2.0f};
   io::PointCloud c = random_cloud(40000, 17.0f, 21);
   io::PointCloud s = smooth_cloud(20000, 14.0f, 22);
   c.insert(c.end(), s.begin(), s.end());
   c.push_back({0.3f, 0.3f, 2048.5f, 0.0f});  // beyond the vertical extent: dropped
   CellFeatures ref = compute_cell_features_cpu(c, g);
-  CellFeaturePass pass(ctx(), g, c.size());
+  CellFeaturePass pass(ctx, g, c.size(), path);
   std::mt19937 rng(23);
   for (int round = 0; round < 3; ++round) {
     pass.features().fill_bytes(0xff);
@@ -348,19 +359,72 @@ TEST_F(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
   }
 }
 
-TEST_F(CellFeaturesVulkan, TooManyPointsAreRefused) {
-  EXPECT_THROW(CellFeaturePass(ctx(), GridSpec{10.0f, 0.5f}, size_t(1) << 24),
+TEST_P(CellFeaturesVulkan, TooManyPointsAreRefused) {
+  EXPECT_THROW(CellFeaturePass(ctx(), GridSpec{10.0f, 0.5f}, size_t(1) << 24, GetParam()),
                std::invalid_argument);
 }
 
-TEST_F(CellFeaturesVulkan, ConvenienceAndEmptyCloud) {
+TEST_P(CellFeaturesVulkan, ConvenienceAndEmptyCloud) {
   GridSpec g{10.0f, 0.5f};
   io::PointCloud c = random_cloud(4000, 6.0f, 77);
-  expect_equivalent(compute_cell_features_vulkan(ctx(), c, g), compute_cell_features_cpu(c, g));
+  expect_equivalent(compute_cell_features_vulkan(ctx(), c, g, nullptr, GetParam()),
+                    compute_cell_features_cpu(c, g));
   io::PointCloud outside = {{50.0f, 0.0f, 0.0f, 0.0f}};
-  CellFeatures f = compute_cell_features_vulkan(ctx(), outside, g);
+  CellFeatures f = compute_cell_features_vulkan(ctx(), outside, g, nullptr, GetParam());
   EXPECT_EQ(f.dropped_points, 1u);
   for (float v : f.values) ASSERT_EQ(v, 0.0f);
+}
+
+// Thousands of points per cell at heights up to +-2000 m: sums that need every word of the
+// pairs (sum Z^2 ~ 2^76), negative and positive, bit for bit.
+void expect_bit_for_bit_with_large_sums(Context& ctx, MomentPath path) {
+  GridSpec g{10.0f, 5.0f};  // 2 x 2 cells
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> xy(-4.9f, 4.9f), z(-2000.0f, 2000.0f), up(1500.0f, 2040.0f);
+  io::PointCloud c(60000);
+  for (size_t i = 0; i < c.size(); ++i) {
+    float x = xy(rng), y = xy(rng);
+    // one cell all high (positive sums), one all low (negative), two mixed
+    float h = x > 0 && y > 0 ? up(rng) : x < 0 && y < 0 ? -up(rng) : z(rng);
+    c[i] = {x, y, h, 0.0f};
+  }
+  CellFeaturePass pass(ctx, g, c.size(), path);
+  pass.features().fill_bytes(0xff);
+  pass.run(c);
+  CellFeatures got = pass.download(), ref = compute_cell_features_cpu(c, g);
+  for (size_t i = 0; i < ref.values.size(); ++i)
+    ASSERT_EQ(std::bit_cast<uint32_t>(got.values[i]), std::bit_cast<uint32_t>(ref.values[i]))
+        << "element " << i << ": " << got.values[i] << " vs " << ref.values[i];
+}
+
+TEST_P(CellFeaturesVulkan, ResolvesTheMomentPath) {
+  CellFeaturePass pass(ctx(), GridSpec{10.0f, 0.5f}, 10, GetParam());
+  EXPECT_EQ(pass.moment_path(), GetParam());
+  DeviceInfo no64;
+  EXPECT_EQ(resolve_moment_path(MomentPath::Auto, no64), MomentPath::Int32Pairs);
+  no64.int64_float64 = true;
+  EXPECT_EQ(resolve_moment_path(MomentPath::Auto, no64), MomentPath::Int64);
+}
+
+TEST_P(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
+  expect_bit_for_bit_in_any_order(ctx(), GetParam());
+}
+TEST_P(CellFeaturesVulkan, BitForBitWithLargeSums) {
+  expect_bit_for_bit_with_large_sums(ctx(), GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan, ::testing::Values(MomentPath::Int64),
+                         [](const auto&) { return "Int64"; });
+
+// The int32-pair path, asked for on lavapipe (which has int64; VKTERRAIN_NO_INT64=1 is tested
+// through the CLI): the two bit-for-bit tests. Few cases: lavapipe takes ~15 s to build the
+// soft-double pipelines of each pass.
+class CellFeaturesInt32Pairs : public test::VulkanTest {};
+TEST_F(CellFeaturesInt32Pairs, BitForBitInAnyOrderAndWithLargeSums) {
+  expect_bit_for_bit_in_any_order(ctx(), MomentPath::Int32Pairs);
+  expect_bit_for_bit_with_large_sums(ctx(), MomentPath::Int32Pairs);
+  CellFeaturePass pass(ctx(), GridSpec{10.0f, 0.5f}, 10, MomentPath::Int32Pairs);
+  EXPECT_EQ(pass.moment_path(), MomentPath::Int32Pairs);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "tools/vkterrain/auto_backend.h"
+
 namespace vkt::cli {
 
 void warn(const std::string& message) {
@@ -10,6 +12,9 @@ void warn(const std::string& message) {
 }
 
 void add_common_options(CLI::App* command, CommonOptions& o, bool with_backend) {
+  o.command = command->get_name();
+  for (CLI::App* p = command->get_parent(); p && p->get_parent(); p = p->get_parent())
+    o.command = p->get_name() + " " + o.command;
   if (with_backend) {
     command
         ->add_option("--backend", o.backend,
@@ -34,22 +39,23 @@ Session::Session(const CommonOptions& options, bool needs_backend) : options_(op
   ContextOptions co;
   co.device = options.device;
   choice_ = choose_backend(parse_backend(options.backend), co, warn);
-}
-
-void Session::require_device(bool (*supported)(const DeviceInfo&), const std::string& what) {
-  if (!choice_.context || supported(choice_.context->info())) return;
-  std::string msg = choice_.device + " lacks " + what;
-  if (options_.backend == "vulkan") throw VulkanError(msg + " (use --backend cpu)");
-  warn(msg + "; falling back to the CPU backend");
-  choice_.context.reset();
-  choice_.backend = "cpu";
-  choice_.device = "cpu";
+  if (options.backend == "auto" && choice_.context) {
+    AutoChoice a = auto_backend(options.command, choice_.context->info());
+    auto_reason_ = a.reason;
+    if (a.backend == "cpu") {
+      choice_.context.reset();
+      choice_.backend = "cpu";
+      choice_.device = "cpu";
+    }
+  }
 }
 
 void Session::finish(nlohmann::json result) {
   result["backend"] = choice_.backend;
   result["device"] = choice_.device;
   result["total_ms"] = profiler_.now_ms();
+  if (!auto_reason_.empty())
+    result["auto"] = {{"backend", choice_.backend}, {"reason", auto_reason_}};
   if (options_.profile) {
     result["passes"] = profiler_.passes_json();
     profiler_.print_table(std::cerr);

@@ -18,6 +18,7 @@ struct CommonOptions {
   bool profile = false;
   std::string trace;
   bool json = false;
+  std::string command;  // "classify", "features glcm", ...: set by add_common_options
 };
 
 // Adds the shared flags; with_backend=false for commands that never touch the GPU.
@@ -38,15 +39,10 @@ class Session {
   // with --json, prints the pass table on stderr with --profile, writes --trace.
   void finish(nlohmann::json result = nlohmann::json::object());
 
-  // For passes that need optional device features (e.g. the grid's cell features need
-  // shaderInt64 + shaderFloat64, which many GPUs lack): when the chosen device does not have
-  // them, --backend auto moves the whole command to the CPU backend with one warning and
-  // --backend vulkan throws VulkanError naming the device and what it lacks.
-  void require_device(bool (*supported)(const DeviceInfo&), const std::string& what);
-
  private:
   CommonOptions options_;
   BackendChoice choice_;
+  std::string auto_reason_;  // why --backend auto took this backend (README "Commands")
   Profiler profiler_;
 };
 

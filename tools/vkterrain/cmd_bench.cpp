@@ -32,7 +32,6 @@ void write_text(const std::string& path, const std::string& text) {
 
 void run_table1(const CommonOptions& co, const Table1Args& a) {
   Session session(co);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   mrf::Table1Options o;
   o.frames = a.frames;
   o.grids_m = a.grids;
@@ -74,7 +73,6 @@ struct QualityArgs {
 
 void run_quality_bench(const CommonOptions& co, const QualityArgs& a) {
   Session session(co);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   mrf::QualityOptions o;
   o.scenes = a.scenes;
   o.seeds = a.seeds;

@@ -112,7 +112,6 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
   Session session(co);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   grid::ClassModel model = grid::class_model_named(a.model);
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
     classify_scans(session, model, classifier_options(a, 1), jobs, a.out);  // DIR/<stem>/
@@ -165,7 +164,6 @@ struct DemoArgs {
 
 void run_demo(const CommonOptions& co, const DemoArgs& a) {
   Session session(co);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   sim::ScanSimOptions so;
   so.scene = a.scene;
   so.seed = a.seed;

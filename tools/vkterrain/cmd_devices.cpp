@@ -8,10 +8,19 @@
 
 #include "host/selfcheck/reduce_sum.h"
 #include "host/selfcheck/saxpy.h"
+#include "tools/vkterrain/auto_backend.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
 namespace {
+
+// What --backend auto runs on this device, per command that differs from Vulkan.
+nlohmann::json auto_json(const DeviceInfo& d) {
+  nlohmann::json a = nlohmann::json::object();
+  for (const AutoChoice& c : auto_table(d)) a[c.command] = c.backend;
+  a["other commands"] = "vulkan";
+  return a;
+}
 
 nlohmann::json device_json(const DeviceInfo& d, bool chosen) {
   return {{"index", d.index},
@@ -23,6 +32,8 @@ nlohmann::json device_json(const DeviceInfo& d, bool chosen) {
           {"subgroup_operations", subgroup_operation_names(d.subgroup_operations)},
           {"shared_memory_bytes", d.shared_memory_bytes},
           {"timestamps", d.timestamps},
+          {"paths", d.paths},
+          {"auto", auto_json(d)},
           {"chosen", chosen}};
 }
 
@@ -40,6 +51,15 @@ void run_devices(const CommonOptions& o) {
       std::printf("%c %-3d %-40s %-10s %-8u %-10u %-10s %s\n", d.index == chosen ? '*' : ' ',
                   d.index, d.name.c_str(), d.type.c_str(), d.subgroup_size,
                   d.shared_memory_bytes / 1024, d.timestamps ? "yes" : "no", d.driver.c_str());
+    }
+    for (const auto& d : devices) {
+      if (d.index != chosen) continue;
+      std::string cpu;
+      for (const AutoChoice& c : auto_table(d))
+        if (c.backend == "cpu") cpu += (cpu.empty() ? "" : ", ") + c.command;
+      std::printf("--backend auto on device %d: %s\n", d.index,
+                  cpu.empty() ? "Vulkan for every command"
+                              : ("the CPU for " + cpu + "; Vulkan for the rest").c_str());
     }
   }
   session.finish({{"devices", list}});

@@ -148,7 +148,6 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
     throw std::runtime_error(a.out + ": --out must end in .npy");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   io::PointCloud cloud;
   {
     Profiler::CpuScope p(session.profiler(), "read");
@@ -236,7 +235,6 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& dir : a.scans) {

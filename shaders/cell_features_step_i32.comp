@@ -1,0 +1,78 @@
+#version 450
+// cell_features_step for devices without shaderInt64 and shaderFloat64: the 64-bit sum as a
+// word pair and the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits).
+//
+// The neighbourhood features of every cell (2-D dispatch, x = column, y = row; zeros for an
+// empty cell), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
+// cell_features_rowmin:
+//   5 max_step: the largest |mean_height difference| to an occupied 8-neighbour (0 without
+//     one). Taken as max(hi - h, h - lo), hi and lo the largest and smallest mean over the
+//     occupied cells of the 3 x 3 block (the cell itself included, which adds |h - h| = 0):
+//     float subtraction is monotonic, so this is exactly the CPU's maximum of |mean - h|.
+//   6 height_above_ground: (the cell's max Z - the lowest min Z over the occupied cells of the
+//     (2R+1) x (2R+1) window centred on it) * 2^-20 m: the column minimum of the row minima.
+//   7 height_above_neighbours: (the cell's max Z - the mean min Z of its occupied 8-neighbours
+//     inside the grid) * 2^-20 m, 0 without one; the sum is an exact 64-bit integer.
+// Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+#include "soft_f64.glsl"
+
+const uint F = 8;  // kCellFeatureCount
+layout(std430, binding = 0) writeonly buffer Features { float features[]; };
+layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
+layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
+layout(push_constant) uniform Push {
+  uint cells_per_side;
+  int ground_r;
+  uint pad0, pad1;
+} pc;
+
+void add_signed(inout uvec2 a, int b) {
+  uint c;
+  a.x = uaddCarry(a.x, uint(b), c);
+  a.y += c + (b < 0 ? 0xffffffffu : 0u);
+}
+
+void main() {
+  const float inf = uintBitsToFloat(0x7f800000u);
+  int n = int(pc.cells_per_side), R = pc.ground_r;
+  int col = int(gl_GlobalInvocationID.x), row = int(gl_GlobalInvocationID.y);
+  if (col >= n || row >= n) return;
+  int cell = row * n + col;
+  ivec4 e = ext[cell];
+  float h = intBitsToFloat(e.z);
+  float f5 = 0.0, f6 = 0.0, f7 = 0.0;
+  if (h != inf) {
+    float lo = h, hi = h;
+    uvec2 nsum = uvec2(0u);  // feature 7 (a two's complement 64-bit sum): the occupied 8-neighbours' min Z (not the clamped repeats)
+    int ncnt = 0;
+    int cl = max(col - 1, 0), cr = min(col + 1, n - 1);
+    bool left = col > 0, right = col + 1 < n;
+    for (int d = -1; d <= 1; ++d) {
+      int r = clamp(row + d, 0, n - 1);  // clamped indices repeat a cell of the block: harmless for 5
+      bool inside = row + d >= 0 && row + d < n;
+      float m0 = intBitsToFloat(ext[r * n + cl].z), m1 = intBitsToFloat(ext[r * n + col].z),
+            m2 = intBitsToFloat(ext[r * n + cr].z);
+      int z0 = ext[r * n + cl].x, z1 = ext[r * n + col].x, z2 = ext[r * n + cr].x;
+      if (m0 != inf) lo = min(lo, m0), hi = max(hi, m0);
+      if (m1 != inf) lo = min(lo, m1), hi = max(hi, m1);
+      if (m2 != inf) lo = min(lo, m2), hi = max(hi, m2);
+      if (inside && left && m0 != inf) add_signed(nsum, z0), ++ncnt;
+      if (inside && d != 0 && m1 != inf) add_signed(nsum, z1), ++ncnt;
+      if (inside && right && m2 != inf) add_signed(nsum, z2), ++ncnt;
+    }
+    int ground = 0x7fffffff;
+    for (int d = -R; d <= R; ++d) ground = min(ground, rowmin[clamp(row + d, 0, n - 1) * n + col]);
+    f5 = max(hi - h, h - lo);
+    const uvec2 hz = uvec2(0u, 0x3eb00000u);  // 2^-20
+    uvec2 zmax = sf_from_i32(e.y);
+    f6 = sf_to_f32(sf_mul(sf_sub(zmax, sf_from_i32(ground)), hz));
+    if (ncnt > 0)
+      f7 = sf_to_f32(sf_mul(sf_sub(zmax, sf_div(sf_from_i64(nsum), sf_from_i32(ncnt))), hz));
+  }
+  uint base = uint(cell) * F;
+  features[base + 5] = f5;
+  features[base + 6] = f6;
+  features[base + 7] = f7;
+}

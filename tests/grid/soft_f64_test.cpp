@@ -1,0 +1,133 @@
+// shaders/soft_f64.glsl compiled as C++ (with glm's uvec2) against the host's double: every
+// operation the grid's no-int64 shaders use, on random operands of every magnitude and on
+// the special cases, must give the same bits.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include <glm/glm.hpp>
+
+namespace soft {
+using uint = uint32_t;
+using glm::uvec2;
+inline int sf_clz32(uint x) { return __builtin_clz(x); }
+inline uvec2 sf_mul32(uint a, uint b) {
+  uint64_t p = uint64_t(a) * b;
+  return uvec2(uint(p), uint(p >> 32));
+}
+inline uint sf_f32_bits(float f) { return std::bit_cast<uint>(f); }
+inline float sf_f32_from_bits(uint b) { return std::bit_cast<float>(b); }
+#include "shaders/soft_f64.glsl"
+}  // namespace soft
+
+namespace {
+
+glm::uvec2 bits(double d) {
+  uint64_t b = std::bit_cast<uint64_t>(d);
+  return {uint32_t(b), uint32_t(b >> 32)};
+}
+double value(glm::uvec2 v) { return std::bit_cast<double>(uint64_t(v.y) << 32 | v.x); }
+
+// Same bits, or both NaN.
+::testing::AssertionResult same(double want, glm::uvec2 got, const char* what, double a,
+                                double b = 0) {
+  double g = value(got);
+  if ((std::isnan(want) && std::isnan(g)) ||
+      std::bit_cast<uint64_t>(want) == std::bit_cast<uint64_t>(g))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << what << "(" << std::hexfloat << a << ", " << b << ") = " << want << ", soft " << g;
+}
+
+// Random doubles: random sign, exponent over the whole range or near 0, random fraction;
+// some share the other operand's exponent (cancellation), some are subnormal or special.
+struct Operands {
+  std::mt19937_64 rng{20260};
+  double any() {
+    uint64_t r = rng();
+    switch (r % 16) {
+      case 0: return 0.0;
+      case 1: return -0.0;
+      case 2: return std::numeric_limits<double>::infinity();
+      case 3: return std::bit_cast<double>(rng() & 0x800fffffffffffffull);  // subnormal
+      case 4: return std::numeric_limits<double>::quiet_NaN();
+      case 5: return double(int64_t(rng()) >> (rng() % 64));  // integers
+      default: break;
+    }
+    uint64_t e = (r % 3 == 0) ? rng() % 2047 : 1023 - 60 + rng() % 120;
+    return std::bit_cast<double>((rng() & 0x800fffffffffffffull) | e << 52);
+  }
+  // b near a: same exponent, or a's neighbours
+  double near(double a) {
+    uint64_t b = std::bit_cast<uint64_t>(a);
+    switch (rng() % 3) {
+      case 0: return std::bit_cast<double>(b ^ (rng() & 0x000fffffffffffffull));
+      case 1: return std::bit_cast<double>(b + rng() % 5 - 2);
+      default: return -std::bit_cast<double>(b ^ (rng() & 0xffull));
+    }
+  }
+};
+
+constexpr int kOperations = 300000;
+
+TEST(SoftF64, AddSubMulDivAsTheHost) {
+  Operands o;
+  for (int i = 0; i < kOperations; ++i) {
+    double a = o.any(), b = (i % 4 == 0) ? o.near(a) : o.any();
+    ASSERT_TRUE(same(a + b, soft::sf_add(bits(a), bits(b)), "add", a, b));
+    ASSERT_TRUE(same(a - b, soft::sf_sub(bits(a), bits(b)), "sub", a, b));
+    ASSERT_TRUE(same(a * b, soft::sf_mul(bits(a), bits(b)), "mul", a, b));
+    ASSERT_TRUE(same(a / b, soft::sf_div(bits(a), bits(b)), "div", a, b));
+    ASSERT_EQ(a < b, soft::sf_lt(bits(a), bits(b))) << std::hexfloat << a << " < " << b;
+  }
+}
+
+TEST(SoftF64, SqrtAsTheHost) {
+  Operands o;
+  for (int i = 0; i < kOperations; ++i) {
+    double a = o.any();
+    if (i % 2) a = std::abs(a);
+    ASSERT_TRUE(same(std::sqrt(a), soft::sf_sqrt(bits(a)), "sqrt", a));
+    double s = std::sqrt(std::abs(a));  // squares of doubles: exact roots and their neighbours
+    double sq = s * s;
+    ASSERT_TRUE(same(std::sqrt(sq), soft::sf_sqrt(bits(sq)), "sqrt", sq));
+  }
+}
+
+TEST(SoftF64, ConversionsAsTheHost) {
+  Operands o;
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < kOperations; ++i) {
+    uint64_t u = rng() >> (rng() % 64);
+    int64_t s = int64_t(rng()) >> (rng() % 64);
+    glm::uvec2 ub(uint32_t(u), uint32_t(u >> 32)), sb(uint32_t(s), uint32_t(uint64_t(s) >> 32));
+    ASSERT_TRUE(same(double(u), soft::sf_from_u64(ub), "from_u64", double(u)));
+    ASSERT_TRUE(same(double(s), soft::sf_from_i64(sb), "from_i64", double(s)));
+    ASSERT_TRUE(same(double(int32_t(s)), soft::sf_from_i32(int32_t(s)), "from_i32", double(s)));
+    ASSERT_TRUE(same(double(uint32_t(u)), soft::sf_from_u32(uint32_t(u)), "from_u32", double(u)));
+    double d = o.any();
+    float f = float(d), g = soft::sf_to_f32(bits(d));
+    ASSERT_TRUE((std::isnan(f) && std::isnan(g)) ||
+                std::bit_cast<uint32_t>(f) == std::bit_cast<uint32_t>(g))
+        << std::hexfloat << d << " -> " << f << ", soft " << g;
+    float h = std::bit_cast<float>(uint32_t(rng()));
+    ASSERT_TRUE(same(double(h), soft::sf_from_f32(h), "from_f32", double(h)));
+  }
+  int64_t edge[] = {0,
+                    1,
+                    -1,
+                    std::numeric_limits<int64_t>::min(),
+                    std::numeric_limits<int64_t>::max(),
+                    (int64_t(1) << 53) + 1};
+  for (int64_t s : edge) {
+    glm::uvec2 sb(uint32_t(s), uint32_t(uint64_t(s) >> 32));
+    EXPECT_TRUE(same(double(s), soft::sf_from_i64(sb), "from_i64", double(s)));
+  }
+}
+
+}  // namespace

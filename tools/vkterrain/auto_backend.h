@@ -1,0 +1,22 @@
+// What `--backend auto` runs per command: Vulkan on GPUs; on CPU-type Vulkan devices (lavapipe)
+// the path the benchmarks found faster there (README "Commands", perf/results/gpu-ready.md).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "runtime/vkt.h"
+
+namespace vkt::cli {
+
+struct AutoChoice {
+  std::string command;  // "classify", "features glcm", ...
+  std::string backend;  // "vulkan" or "cpu"
+  std::string reason;   // the measurement behind it, one line
+};
+
+// The backend auto takes for `command` on `device` (a command not in the table: Vulkan).
+AutoChoice auto_backend(const std::string& command, const DeviceInfo& device);
+// The whole table for one device (`vkterrain devices`).
+std::vector<AutoChoice> auto_table(const DeviceInfo& device);
+
+}  // namespace vkt::cli
