@@ -67,19 +67,29 @@ void check_equal(const vkt::grid::CellFeatures& got, const vkt::grid::CellFeatur
   }
 }
 
+// Arg 0: the device's moment path (Int64 on lavapipe), 1: the int32-pair path.
 void BM_CellFeaturesVulkan(benchmark::State& state) {
   auto& ctx = context();
   const auto& pts = scan().points;
-  vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size());
+  const auto path =
+      state.range(0) ? vkt::grid::MomentPath::Int32Pairs : vkt::grid::MomentPath::Auto;
+  vkt::grid::CellFeaturePass pass(ctx, kGrid, pts.size(), path);
   pass.run(pts);
   check_equal(pass.download(), vkt::grid::compute_cell_features_cpu(pts, kGrid));
   double t0 = process_cpu_ms();
   for (auto _ : state) pass.run(pts);
   state.counters["process_cpu_ms"] = (process_cpu_ms() - t0) / double(state.iterations());
   state.counters["points"] = double(pts.size());
-  state.SetLabel(ctx.info().name);
+  state.SetLabel(ctx.info().name +
+                 (pass.moment_path() == vkt::grid::MomentPath::Int64 ? " int64" : " int32 pairs"));
 }
-BENCHMARK(BM_CellFeaturesVulkan)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_CellFeaturesVulkan)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("int32_pairs")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 void BM_CellFeaturesVulkanPasses(benchmark::State& state) {
   auto& ctx = context();
