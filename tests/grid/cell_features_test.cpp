@@ -339,24 +339,55 @@ TEST_P(CellFeaturesVulkan, PassIsReusableAcrossScans) {
   EXPECT_THROW(pass.upload(random_cloud(30001, 1.0f, 9)), std::invalid_argument);
 }
 
-void expect_bit_for_bit_in_any_order(Context& ctx, MomentPath path) {
-  GridSpec g{30.0f, 0.4f, 2.0f};
+// Each feature of `pass` on `c` has the CPU reference's bits (poisoned first).
+void expect_bits(CellFeaturePass& pass, const io::PointCloud& c, const char* what) {
+  CellFeatures ref = compute_cell_features_cpu(c, pass.grid());
+  pass.features().fill_bytes(0xff);
+  pass.run(c);
+  CellFeatures got = pass.download();
+  ASSERT_EQ(got.dropped_points, ref.dropped_points) << what;
+  for (size_t i = 0; i < ref.values.size(); ++i)
+    ASSERT_EQ(std::bit_cast<uint32_t>(got.values[i]), std::bit_cast<uint32_t>(ref.values[i]))
+        << what << ": element " << i << ", " << got.values[i] << " vs " << ref.values[i];
+}
+
+const GridSpec kBitsGrid{30.0f, 0.4f, 2.0f};
+
+// Random and smooth patches, shuffled between runs: the order of the points never matters.
+io::PointCloud mixed_cloud() {
   io::PointCloud c = random_cloud(40000, 17.0f, 21);
   io::PointCloud s = smooth_cloud(20000, 14.0f, 22);
   c.insert(c.end(), s.begin(), s.end());
   c.push_back({0.3f, 0.3f, 2048.5f, 0.0f});  // beyond the vertical extent: dropped
-  CellFeatures ref = compute_cell_features_cpu(c, g);
-  CellFeaturePass pass(ctx, g, c.size(), path);
+  return c;
+}
+
+// 15,000 points in each of four cells at heights up to +-2040 m: sums that need every word of
+// the pairs (sum Z^2 ~ 2^76), one cell all high (positive sums), one all low, two mixed.
+io::PointCloud large_sums_cloud() {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> off(-0.15f, 0.15f), z(-2000.0f, 2000.0f),
+      up(1500.0f, 2040.0f);
+  io::PointCloud c(60000);
+  for (size_t i = 0; i < c.size(); ++i) {
+    int k = int(i % 4), row = k < 2 ? 10 : 40, col = k % 2 ? 12 : 50;
+    float h = k == 0 ? up(rng) : k == 3 ? -up(rng) : z(rng);
+    c[i] = {kBitsGrid.cell_center_x(row) + off(rng), kBitsGrid.cell_center_y(col) + off(rng), h,
+            0.0f};
+  }
+  return c;
+}
+
+void expect_bit_for_bit(Context& ctx, MomentPath path) {
+  io::PointCloud c = mixed_cloud();
+  CellFeaturePass pass(ctx, kBitsGrid, c.size(), path);
+  EXPECT_EQ(pass.moment_path(), path);
   std::mt19937 rng(23);
-  for (int round = 0; round < 3; ++round) {
-    pass.features().fill_bytes(0xff);
-    pass.run(c);
-    CellFeatures got = pass.download();
-    ASSERT_EQ(got.dropped_points, ref.dropped_points);
-    for (size_t i = 0; i < ref.values.size(); ++i)
-      ASSERT_EQ(got.values[i], ref.values[i]) << "element " << i << " round " << round;
+  for (int round = 0; round < 2; ++round) {
+    expect_bits(pass, c, round ? "shuffled" : "mixed");
     std::shuffle(c.begin(), c.end(), rng);
   }
+  expect_bits(pass, large_sums_cloud(), "large sums");
 }
 
 TEST_P(CellFeaturesVulkan, TooManyPointsAreRefused) {
@@ -375,28 +406,6 @@ TEST_P(CellFeaturesVulkan, ConvenienceAndEmptyCloud) {
   for (float v : f.values) ASSERT_EQ(v, 0.0f);
 }
 
-// Thousands of points per cell at heights up to +-2000 m: sums that need every word of the
-// pairs (sum Z^2 ~ 2^76), negative and positive, bit for bit.
-void expect_bit_for_bit_with_large_sums(Context& ctx, MomentPath path) {
-  GridSpec g{10.0f, 5.0f};  // 2 x 2 cells
-  std::mt19937 rng(31);
-  std::uniform_real_distribution<float> xy(-4.9f, 4.9f), z(-2000.0f, 2000.0f), up(1500.0f, 2040.0f);
-  io::PointCloud c(60000);
-  for (size_t i = 0; i < c.size(); ++i) {
-    float x = xy(rng), y = xy(rng);
-    // one cell all high (positive sums), one all low (negative), two mixed
-    float h = x > 0 && y > 0 ? up(rng) : x < 0 && y < 0 ? -up(rng) : z(rng);
-    c[i] = {x, y, h, 0.0f};
-  }
-  CellFeaturePass pass(ctx, g, c.size(), path);
-  pass.features().fill_bytes(0xff);
-  pass.run(c);
-  CellFeatures got = pass.download(), ref = compute_cell_features_cpu(c, g);
-  for (size_t i = 0; i < ref.values.size(); ++i)
-    ASSERT_EQ(std::bit_cast<uint32_t>(got.values[i]), std::bit_cast<uint32_t>(ref.values[i]))
-        << "element " << i << ": " << got.values[i] << " vs " << ref.values[i];
-}
-
 TEST_P(CellFeaturesVulkan, ResolvesTheMomentPath) {
   CellFeaturePass pass(ctx(), GridSpec{10.0f, 0.5f}, 10, GetParam());
   EXPECT_EQ(pass.moment_path(), GetParam());
@@ -406,25 +415,19 @@ TEST_P(CellFeaturesVulkan, ResolvesTheMomentPath) {
   EXPECT_EQ(resolve_moment_path(MomentPath::Auto, no64), MomentPath::Int64);
 }
 
-TEST_P(CellFeaturesVulkan, BitForBitAndIndependentOfThePointOrder) {
-  expect_bit_for_bit_in_any_order(ctx(), GetParam());
-}
-TEST_P(CellFeaturesVulkan, BitForBitWithLargeSums) {
-  expect_bit_for_bit_with_large_sums(ctx(), GetParam());
+TEST_P(CellFeaturesVulkan, BitForBitInAnyOrderAndWithLargeSums) {
+  expect_bit_for_bit(ctx(), GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan, ::testing::Values(MomentPath::Int64),
                          [](const auto&) { return "Int64"; });
 
 // The int32-pair path, asked for on lavapipe (which has int64; VKTERRAIN_NO_INT64=1 is tested
-// through the CLI): the two bit-for-bit tests. Few cases: lavapipe takes ~15 s to build the
-// soft-double pipelines of each pass.
+// through the CLI): the bit-for-bit test on one pass, since lavapipe takes 15-50 s (load 5-24)
+// to build the soft-double pipelines of a pass.
 class CellFeaturesInt32Pairs : public test::VulkanTest {};
 TEST_F(CellFeaturesInt32Pairs, BitForBitInAnyOrderAndWithLargeSums) {
-  expect_bit_for_bit_in_any_order(ctx(), MomentPath::Int32Pairs);
-  expect_bit_for_bit_with_large_sums(ctx(), MomentPath::Int32Pairs);
-  CellFeaturePass pass(ctx(), GridSpec{10.0f, 0.5f}, 10, MomentPath::Int32Pairs);
-  EXPECT_EQ(pass.moment_path(), MomentPath::Int32Pairs);
+  expect_bit_for_bit(ctx(), MomentPath::Int32Pairs);
 }
 
 }  // namespace
