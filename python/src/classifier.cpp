@@ -63,7 +63,7 @@ class Classifier {
     o_.mrf.seed = seed;
     if (max_points && *max_points == 0) bad_argument("max_points", "must be > 0");
     o_.max_points = max_points.value_or(kDefaultMaxPoints);
-    choice_ = choose(backend, device, grid::cell_features_supported, grid::kCellFeaturesNeed);
+    choice_ = choose(backend, device);  // every Vulkan device runs the grid (MomentPath)
     build();
   }
 

@@ -27,11 +27,6 @@ pb::array_t<float> cells(pb::handle points, float grid_size, float cell, const s
   }
   SharedBackend& b = shared_backend(backend, device);
   Context* ctx = b.choice.context.get();
-  if (ctx && !grid::cell_features_supported(ctx->info())) {
-    if (backend == "vulkan")
-      throw VulkanError(b.choice.device + " lacks " + grid::kCellFeaturesNeed);
-    ctx = nullptr;  // as the CLI's --backend auto: the CPU reference
-  }
   grid::CellFeatures f;
   {
     pb::gil_scoped_release release;
