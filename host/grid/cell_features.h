@@ -48,8 +48,8 @@
 // minimum separably, the neighbours' min Z as an exact 64-bit sum). No 64-bit atomics.
 // Two variants of the three 64-bit passes (MomentPath): Int64 with shaderInt64 and
 // shaderFloat64 (DeviceInfo::int64_float64), and Int32Pairs for devices without them
-// (cell_features_bin_scatter_i32, cell_features_i32, cell_features_step_i32: the same sums in 32-bit
-// word pairs with carries, the same double operations in shaders/soft_f64.glsl's correctly
+// (cell_features_bin_scatter_i32, cell_features_i32, cell_features_step_i32: the same sums in
+// 32-bit word pairs with carries, the same double operations in shaders/soft_f64.glsl's correctly
 // rounded binary64 on 32-bit integers). Either way counts and features equal the CPU's bit for
 // bit, whatever the point order.
 #pragma once
