@@ -17,6 +17,9 @@ const char* kFormat = "vkterrain-class-model";
 const char* kBuiltinModel =
 #include "host/grid/builtin_model.inc"
     ;
+constexpr const char* kBuiltinRealModel =
+#include "host/grid/builtin_real_model.inc"
+    ;
 
 }  // namespace
 
@@ -150,6 +153,13 @@ std::string ClassModel::to_json() const {
       }
     }
   }
+  if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
+  if (version >= 2 && sweeps.set) {
+    j["sweeps"] = {{"t0", sweeps.t0},
+                   {"rate", sweeps.rate},
+                   {"tmin", sweeps.tmin},
+                   {"stop_fraction", sweeps.stop_fraction}};
+  }
   j["training"]["scans"] = training_scans;
   for (int c = 0; c < 3; ++c) j["training"]["cells"][kClassNames[c]] = training_cells[size_t(c)];
   return j.dump(2) + "\n";
@@ -216,6 +226,24 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         m.components.push_back(std::move(k));
       }
     }
+    if (j.contains("point_filter")) {
+      if (m.version < 2) bad("\"point_filter\" needs version 2");
+      m.max_z = j["point_filter"].at("max_z").get<float>();
+      if (!std::isfinite(m.max_z)) bad("point_filter.max_z must be a finite number");
+    }
+    if (j.contains("sweeps")) {
+      if (m.version < 2) bad("\"sweeps\" needs version 2");
+      const auto& sw = j["sweeps"];
+      m.sweeps.set = true;
+      m.sweeps.t0 = sw.at("t0").get<float>();
+      m.sweeps.rate = sw.at("rate").get<float>();
+      m.sweeps.tmin = sw.at("tmin").get<float>();
+      m.sweeps.stop_fraction = sw.value("stop_fraction", 0.0);
+      if (!(m.sweeps.t0 > 0 && m.sweeps.rate > 0 && m.sweeps.rate <= 1 && m.sweeps.tmin >= 0 &&
+            m.sweeps.stop_fraction >= 0 && m.sweeps.stop_fraction <= 1 &&
+            std::isfinite(m.sweeps.t0) && std::isfinite(m.sweeps.tmin)))
+        bad("sweeps needs t0 > 0, 0 < rate <= 1, tmin >= 0 and stop_fraction in [0, 1]");
+    }
     if (j.contains("training")) {
       m.training_scans = j["training"].value("scans", size_t(0));
       for (int c = 0; c < 3; ++c)
@@ -245,6 +273,16 @@ void ClassModel::save(const std::string& path) const {
 }
 
 ClassModel ClassModel::builtin() { return from_json(kBuiltinModel, "built-in class model"); }
+
+ClassModel ClassModel::builtin_real() {
+  return from_json(kBuiltinRealModel, "built-in real-scan class model");
+}
+
+ClassModel ClassModel::named(const std::string& name) {
+  if (name == "real") return builtin_real();
+  if (name == "sim") return builtin();
+  return load(name);
+}
 
 void apply_drivable_prior(ClassModel& m) {
   const double road = double(m.training_cells[kRoad]), rough = double(m.training_cells[kRough]);

@@ -64,6 +64,19 @@ struct ClassModel {
     std::vector<float> mean, stddev;
   };
   std::vector<Component> components;
+  // Version 2, optional ("point_filter": {"max_z": Z}): points with z > max_z (sensor frame, m)
+  // are left out before binning, in training and classification alike, so that canopies, roofs
+  // and signs over the road do not make the cells under them look like obstacles (real scans;
+  // host/grid/README.md "Real scans"). +inf: every point is used (the simulator's model).
+  float max_z = INFINITY;
+  // Version 2, optional ("sweeps": {"t0", "rate", "tmin", "stop_fraction"}): the annealing
+  // schedule to classify with (host/mrf use_model_sweeps; the caller's own options win).
+  // Unset: the MRF's defaults (t0 3, rate 0.96, tmin 0.05, no early stop).
+  struct Sweeps {
+    bool set = false;
+    float t0 = 0, rate = 0, tmin = 0;
+    double stop_fraction = 0;
+  } sweeps;
   size_t training_scans = 0;
   std::array<size_t, 3> training_cells{};
 
@@ -73,8 +86,14 @@ struct ClassModel {
   static ClassModel from_json(const std::string& text, const std::string& name);
   void save(const std::string& path) const;
   std::string to_json() const;
-  // Embedded default (host/grid/builtin_model.inc), trained on simulated scans; README says how.
+  // Embedded model trained on simulated scans (host/grid/builtin_model.inc; README says how):
+  // `demo`, Table I and the simulator's quality runs use it.
   static ClassModel builtin();
+  // Embedded model trained on real labelled HDL-64E scans (host/grid/builtin_real_model.inc,
+  // README "Real scans" says on which): the default of `classify`.
+  static ClassModel builtin_real();
+  // "real" and "sim": the embedded models; anything else is a path for load().
+  static ClassModel named(const std::string& name_or_path);
   void validate(const std::string& name) const;
 };
 

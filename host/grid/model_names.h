@@ -1,5 +1,6 @@
 // Class models by name, as `vkterrain classify --model` and `vkterrain.TerrainClassifier(model=)`
 // take them (one table, so the CLI and Python agree):
+//   "real"     the built-in model learned from real labelled scans (ClassModel::builtin_real())
 //   "sim"      the simulator's built-in model (ClassModel::builtin(): trained on simulated scans)
 //   ""         the default model: default_model_name()
 //   otherwise  a path to a model JSON (ClassModel::load; errors name the file)

@@ -23,13 +23,17 @@ Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8
   }
   Evaluation e;
   for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] == kIgnoredTruth && labels[i] <= 3) {
+      ++e.ignored_cells;
+      continue;
+    }
     if (truth[i] > 3 || labels[i] > 3) {
       throw std::invalid_argument("cell " + std::to_string(i) + ": class id " +
                                   std::to_string(std::max(truth[i], labels[i])) + " above 3");
     }
     ++e.confusion[truth[i]][labels[i]];
   }
-  e.cells = truth.size();
+  e.cells = truth.size() - e.ignored_cells;
   uint64_t correct = 0;
   for (int c = 0; c < 4; ++c) {
     uint64_t row = 0, col = 0;
@@ -70,6 +74,7 @@ nlohmann::json Evaluation::to_json() const {
   j["observed_accuracy"] = number_or_null(observed_accuracy);
   j["observed_cells"] = observed_cells;
   j["unknown_cells"] = unknown_cells;
+  j["ignored_cells"] = ignored_cells;
   return j;
 }
 
@@ -96,7 +101,9 @@ std::string Evaluation::table() const {
          fmt(obstacle_recall) + ", accuracy " + fmt(observed_accuracy) + " over the " +
          std::to_string(observed_cells) + " observed cells (with points); " +
          std::to_string(unknown_cells) + " of " + std::to_string(cells) +
-         " cells have no points (unknown in truth and labels)\n";
+         " cells have no points (unknown in truth and labels)" +
+         (ignored_cells ? "; " + std::to_string(ignored_cells) + " ignored cells left out" : "") +
+         "\n";
   return out;
 }
 

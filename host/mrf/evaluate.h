@@ -3,7 +3,8 @@
 // 3 unknown). recall[c] = confusion[c][c] / sum_p confusion[c][p]; precision[c] =
 // confusion[c][c] / sum_t confusion[t][c] (NaN when the denominator is 0, null in JSON).
 // drivable_recall: of the truth road-or-rough cells, the fraction labelled road or rough (000's
-// "drivable"); obstacle_recall = recall[obstacle].
+// "drivable"); obstacle_recall = recall[obstacle]. Truth cells holding kIgnoredTruth (255, the
+// "ignored" cells of truth from point labels, host/grid/label_truth.h) are left out and counted.
 // Observed cells are those with points: a truth or a label other than unknown. Most of a 100 m
 // grid has no points (unknown in both, trivially right), so observed_accuracy is the figure to
 // read; accuracy counts every cell and is kept for comparison with earlier runs.
@@ -17,13 +18,16 @@
 
 namespace vkt::mrf {
 
+constexpr uint8_t kIgnoredTruth = 255;  // == grid::kIgnored
+
 struct Evaluation {
   std::array<std::array<uint64_t, 4>, 4> confusion{};
   std::array<double, 4> recall{}, precision{};
   double drivable_recall = 0, obstacle_recall = 0;
   double accuracy = 0;           // over all cells
   double observed_accuracy = 0;  // over the observed cells
-  uint64_t cells = 0, observed_cells = 0;
+  uint64_t cells = 0, observed_cells = 0;  // cells scored (ignored ones left out)
+  uint64_t ignored_cells = 0;              // truth kIgnoredTruth, left out
   uint64_t unknown_cells = 0;  // unknown in both truth and labels
   nlohmann::json to_json() const;
   std::string table() const;  // Markdown: confusion matrix, precision, recall, summary line

@@ -93,7 +93,16 @@ struct Sweeper {
     for (int ry = ry0; ry < ry1; ++ry) {
       int y = o.eight() ? 2 * ry + (colour >> 1) : ry;
       int px = o.eight() ? (colour & 1) : ((colour + y) & 1);
+      const uint8_t* row = labels + size_t(y) * cols;
       for (uint32_t bx = 0; bx < blocks; ++bx) {
+        // Far from the sensor most cells are unknown (never sampled): a block with none to
+        // sample skips its Philox draw, which nothing else reads (the shader does the same).
+        bool any = false;
+        for (int j = 0; j < 4; ++j) {
+          int x = px + 2 * int(4 * bx + j);
+          any |= x < cols && row[x] != kUnknownLabel;
+        }
+        if (!any) continue;
         auto r = philox4x32_10({uint32_t(y) * blocks + bx, uint32_t(sweep), uint32_t(colour), 0},
                                {o.seed, o.stream});
         for (int j = 0; j < 4; ++j) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/grid/point_filter.h"
 #include "host/mrf/gibbs_math.h"
 
 namespace vkt::mrf {
@@ -43,6 +44,14 @@ EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule
   return m;
 }
 
+void use_model_sweeps(ClassifierOptions& o, const grid::ClassModel& m) {
+  if (!m.sweeps.set) return;
+  o.mrf.schedule.t0 = m.sweeps.t0;
+  o.mrf.schedule.rate = m.sweeps.rate;
+  o.mrf.schedule.tmin = m.sweeps.tmin;
+  o.mrf.schedule.stop_fraction = m.sweeps.stop_fraction;
+}
+
 struct TerrainClassifier::Gpu {
   Gpu(Context& ctx, const ClassifierOptions& o, const EnergyModel& model, int n)
       : features(ctx, o.grid, o.max_points),
@@ -78,7 +87,8 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
                                      const ClassifierOptions& options)
     : ctx_(ctx),
       options_(options),
-      model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)) {
+      model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)),
+      max_z_(model.max_z) {
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
@@ -87,6 +97,7 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   labels_.assign(cells, kUnknownLabel);
   ml_.assign(options_.keep_ml_labels ? cells : 0, kUnknownLabel);
   wide_.assign(cells, 0);
+  if (std::isfinite(max_z_)) filtered_.reserve(options_.max_points);
   result_.rows = result_.cols = n_;
   result_.labels = labels_;
   result_.ml_labels = ml_;
@@ -130,6 +141,10 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points)
   }
   auto t0 = std::chrono::steady_clock::now();
   result_.timings = {};
+  if (std::isfinite(max_z_)) {
+    grid::keep_points_below(points, max_z_, filtered_);
+    points = filtered_;
+  }
   if (ctx_) {
     classify_vulkan(points);
   } else {

@@ -50,6 +50,9 @@ struct ClassifierOptions {
   bool one_sided_obstacle = false;  // obstacle terms one-sided (energy.h, EnergyModel::one_sided)
 };
 
+// The model's annealing schedule (ClassModel::sweeps), when it has one, into options.mrf.
+void use_model_sweeps(ClassifierOptions& options, const grid::ClassModel& model);
+
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
   double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0,
          total_ms = 0;
@@ -71,7 +74,8 @@ class TerrainClassifier {
   TerrainClassifier(const TerrainClassifier&) = delete;
   TerrainClassifier& operator=(const TerrainClassifier&) = delete;
 
-  // Throws std::invalid_argument for more than max_points points (no partial result).
+  // Throws std::invalid_argument for more than max_points points (no partial result). Points
+  // above the model's max_z (ClassModel::max_z) are left out first.
   const ScanResult& classify(std::span<const io::Point> points);
   const ClassifierOptions& options() const { return options_; }
   bool vulkan() const { return ctx_ != nullptr; }
@@ -86,6 +90,8 @@ class TerrainClassifier {
   ClassifierOptions options_;
   EnergyModel model_;
   int n_;
+  float max_z_;                      // the model's point filter (ClassModel::max_z)
+  std::vector<io::Point> filtered_;  // the points below it (storage reused)
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;

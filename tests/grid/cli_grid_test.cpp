@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "host/grid/class_model.h"
+#include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "tests/support/vk_test.h"
@@ -50,7 +51,19 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   ASSERT_EQ(train.exit_code, 0) << train.err;
   grid::ClassModel m = grid::ClassModel::load(dir + "/m.json");
   EXPECT_EQ(m.training_scans, 2u);
-  EXPECT_EQ(m.features, grid::default_model_features());
+  // no options: the built-in recipe (bands, obstacle mixture, prior, point filter)
+  const grid::TrainRecipe recipe = grid::builtin_recipe();
+  EXPECT_EQ(m.features, recipe.features);
+  EXPECT_FALSE(m.components.empty());
+  EXPECT_NE(m.class_offset[grid::kRoad], 0.0f);
+  EXPECT_EQ(m.max_z, recipe.max_z);
+  auto plain = test::run_vkterrain("train --plain --scans " + dir + "/s " + dir +
+                                   "/t --grid-size 30 --backend cpu --out " + dir + "/p.json");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  grid::ClassModel p = grid::ClassModel::load(dir + "/p.json");
+  EXPECT_EQ(p.features, grid::default_model_features());
+  EXPECT_TRUE(p.components.empty());
+  EXPECT_FALSE(std::isfinite(p.max_z));
 
   auto conv = test::run_vkterrain("convert " + dir + "/s/scan.bin " + dir +
                                   "/c.pcd --pcd-encoding binary_compressed");

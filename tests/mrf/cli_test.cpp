@@ -32,8 +32,8 @@ TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
   std::string out = test::temp_dir("mrf_cli_classify");
   for (const char* backend : {"vulkan", "cpu"}) {
     auto r = test::run_vkterrain("classify " + scan_dir() +
-                                 "/scan.bin --grid-size 40 --sweeps 30 --backend " + backend +
-                                 " --out " + out);
+                                 "/scan.bin --model sim --grid-size 40 --sweeps 30 --backend " +
+                                 backend + " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto l = test::lines(r.out);
     ASSERT_EQ(l.size(), 1u) << r.out;

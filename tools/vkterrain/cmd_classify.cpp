@@ -1,7 +1,6 @@
 // Pipeline A's back half on the command line (host/mrf):
 //   vkterrain classify SCAN... --out DIR [...]  points -> labels.npy, labels.png, map.pgm/yaml
 //                                                (many scans: classify_scans.h)
-//   vkterrain eval --truth T.npy --labels L.npy confusion matrix, precision, recall
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 // (`vkterrain bench table1` and `bench quality`: cmd_bench.cpp.)
 #include <array>
@@ -38,6 +37,7 @@ struct ClassifyArgs {
   int neighbourhood = 8;
   std::string schedule = "chromatic";
   uint32_t seed = 1;
+  bool schedule_given = false;  // --t0/--rate/--tmin/--stop-fraction: else the model's sweeps
 };
 
 mrf::ClassifierOptions classifier_options(const ClassifyArgs& a, size_t points) {
@@ -114,13 +114,16 @@ void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   Session session(co);
   grid::ClassModel model = grid::class_model_named(a.model);
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
-    classify_scans(session, model, classifier_options(a, 1), jobs, a.out);  // DIR/<stem>/
+    auto options = classifier_options(a, 1);
+    if (!a.schedule_given) mrf::use_model_sweeps(options, model);
+    classify_scans(session, model, options, jobs, a.out);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
   const std::string& scan = a.scans[0];
   io::PointCloud cloud = io::read_point_cloud(scan);  // throws "<path>: ..." on bad files
   auto options = classifier_options(a, cloud.size());
+  if (!a.schedule_given) mrf::use_model_sweeps(options, model);
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
   record_timings(session.profiler(), r.timings);
@@ -130,31 +133,6 @@ void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
   session.finish(j);
-}
-
-std::vector<uint8_t> read_label_grid(const std::string& path, std::vector<size_t>& shape) {
-  auto v = io::read_npy_as<uint8_t>(path, &shape);
-  if (shape.size() != 2) throw std::runtime_error(path + ": expected a 2-D (rows, cols) array");
-  for (uint8_t l : v) {
-    if (l > 3) throw std::runtime_error(path + ": class id " + std::to_string(l) + " is not 0..3");
-  }
-  return v;
-}
-
-void run_eval(const CommonOptions& co, const std::string& truth_path,
-              const std::string& labels_path) {
-  Session session(co, false);
-  std::vector<size_t> ts, ls;
-  auto truth = read_label_grid(truth_path, ts);
-  auto labels = read_label_grid(labels_path, ls);
-  if (ts != ls) {
-    throw std::runtime_error(labels_path + ": shape " + std::to_string(ls[0]) + " x " +
-                             std::to_string(ls[1]) + " differs from the truth's " +
-                             std::to_string(ts[0]) + " x " + std::to_string(ts[1]));
-  }
-  mrf::Evaluation e = mrf::evaluate_labels(truth, labels);
-  if (!co.json) std::printf("%s", e.table().c_str());
-  session.finish(e.to_json());
 }
 
 struct DemoArgs {
@@ -227,7 +205,8 @@ void register_classify_commands(CommandGroups& groups) {
       ->required()
       ->expected(1, -1);
   c->add_option("--model", ca.model,
-                "\"sim\" (the simulator's built-in model) or a class model JSON (default: " +
+                "\"real\" (built in, learned from real labelled HDL-64E scans), \"sim\" (built in, "
+                "learned from simulated scans) or a class model JSON (default: " +
                     grid::default_model_name() + ")");
   c->add_option("--grid-size", ca.grid_size, "grid side in metres")->capture_default_str();
   c->add_option("--cell", ca.cell, "cell side in metres")->capture_default_str();
@@ -250,16 +229,11 @@ void register_classify_commands(CommandGroups& groups) {
   c->add_option("--seed", ca.seed, "random seed (Philox key)")->capture_default_str();
   c->add_option("--out", ca.out, "output directory")->required();
   add_common_options(c, classify_opts);
-  c->callback([] { run_classify(classify_opts, ca); });
-
-  static CommonOptions eval_opts;
-  static std::string truth, labels;
-  CLI::App* e = groups.app->add_subcommand(
-      "eval", "compare a label grid with the truth (confusion, precision, recall)");
-  e->add_option("--truth", truth, "truth labels, uint8 .npy (rows, cols)")->required();
-  e->add_option("--labels", labels, "labels to evaluate, uint8 .npy (rows, cols)")->required();
-  add_common_options(e, eval_opts, false);
-  e->callback([] { run_eval(eval_opts, truth, labels); });
+  c->callback([c] {
+    for (const char* o : {"--t0", "--rate", "--tmin", "--stop-fraction"})
+      ca.schedule_given |= c->count(o) > 0;
+    run_classify(classify_opts, ca);
+  });
 
   static CommonOptions demo_opts;
   static DemoArgs da;

@@ -13,6 +13,9 @@
 
 #include "host/grid/cell_features.h"
 #include "host/grid/class_model.h"
+#include "host/grid/label_truth.h"
+#include "host/grid/point_filter.h"
+#include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/sim/scan_sim.h"
@@ -182,7 +185,10 @@ struct TrainArgs {
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
   std::vector<std::string> splits, band_offsets;  // CLASS:FEATURE:EDGES, CLASS:V1,V2,...
   std::vector<float> class_offset;                // road rough obstacle
-  bool drivable_prior = false;                    // road/rough offsets from the training shares
+  bool drivable_prior = false;     // accepted for old scripts: the recipe's prior is on anyway
+  bool no_drivable_prior = false;  // leave the road/rough prior out
+  bool plain = false;              // 000 Eq. 4 as is: one Gaussian per class, no offsets
+  std::string max_z;               // "none" or metres; empty: the recipe's
 };
 
 std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
@@ -200,39 +206,61 @@ std::string scan_file_in(const std::string& dir) {
   throw std::runtime_error(dir + ": no scan.bin, scan.pcd or scan.npy in this directory");
 }
 
-void run_train(const CommonOptions& o, const TrainArgs& a) {
-  std::vector<std::string> names;
-  if (a.features.empty()) {
-    names = grid::default_model_features();
-  } else {
+// The built-in recipe (or the plain one), each part replaced by the options that set it.
+grid::TrainRecipe train_recipe(const TrainArgs& a) {
+  grid::TrainRecipe r = a.plain ? grid::plain_recipe() : grid::builtin_recipe();
+  if (!a.features.empty()) {
+    r.features.clear();
     std::stringstream ss(a.features);
     for (std::string n; std::getline(ss, n, ',');) {
       if (grid::cell_feature_index(n) < 0)
         throw std::runtime_error("--features: unknown feature '" + n +
                                  "' (see `vkterrain features cells --list`)");
-      names.push_back(n);
+      r.features.push_back(n);
     }
   }
-  std::vector<grid::ComponentSplit> splits;
-  for (const auto& s : a.splits) {
-    try {
-      splits.push_back(grid::parse_component_split(s));
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(std::string("--split: ") + e.what());
+  if (!a.splits.empty()) {
+    r.splits.clear();
+    r.band_offsets = {};  // the recipe's offsets belong to the recipe's bands
+    for (const auto& s : a.splits) {
+      try {
+        r.splits.push_back(grid::parse_component_split(s));
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(std::string("--split: ") + e.what());
+      }
     }
   }
-  std::vector<std::pair<int, std::vector<float>>> band_offsets;
-  for (const auto& s : a.band_offsets) band_offsets.push_back(parse_band_offsets(s));
-  if (!band_offsets.empty() && splits.empty())
-    throw std::runtime_error("--band-offset needs --split (components to offset)");
+  if (!a.band_offsets.empty()) {
+    if (r.splits.empty()) throw std::runtime_error("--band-offset needs --split (components)");
+    r.band_offsets = {};
+    for (const auto& s : a.band_offsets) {
+      auto [c, v] = parse_band_offsets(s);
+      r.band_offsets[size_t(c)] = v;
+    }
+  }
   if (!a.class_offset.empty()) {
     if (a.class_offset.size() != 3)
       throw std::runtime_error("--class-offset needs three numbers (road rough obstacle)");
     for (float v : a.class_offset)
       if (!std::isfinite(v)) throw std::runtime_error("--class-offset values must be finite");
+    if (a.drivable_prior)
+      throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
+    r.drivable_prior = false;
   }
-  if (a.drivable_prior && !a.class_offset.empty())
-    throw std::runtime_error("--drivable-prior and --class-offset both set the class offsets");
+  if (a.no_drivable_prior) r.drivable_prior = false;
+  if (a.max_z == "none") {
+    r.max_z = INFINITY;
+  } else if (!a.max_z.empty()) {
+    char* end = nullptr;
+    r.max_z = std::strtof(a.max_z.c_str(), &end);
+    if (end == a.max_z.c_str() || *end || !std::isfinite(r.max_z))
+      throw std::runtime_error("--max-z: '" + a.max_z + "' is not a number of metres or none");
+  }
+  return r;
+}
+
+void run_train(const CommonOptions& o, const TrainArgs& a) {
+  const grid::TrainRecipe recipe = train_recipe(a);
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   Session session(o);
   std::vector<grid::CellFeatures> feats;
@@ -250,30 +278,27 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
                                " grid (set --grid-size and --cell as in the simulation)");
     }
     for (uint8_t t : truth) {
-      if (t > 3)
+      if (t > 3 && t != grid::kIgnored)
         throw std::runtime_error(dir + "/truth.npy: class id " + std::to_string(t) +
-                                 " is not 0..3");
+                                 " is not 0..3 or 255 (ignored)");
+    }
+    if (std::isfinite(recipe.max_z)) {
+      io::PointCloud kept;
+      grid::keep_points_below(cloud, recipe.max_z, kept);
+      cloud = std::move(kept);
     }
     feats.push_back(features_on_backend(session, cloud, g));
     truths.push_back(std::move(truth));
   }
   grid::ClassModel m;
   try {
-    m = grid::train_class_model(feats, truths, names, splits);
-    for (const auto& [c, v] : band_offsets) grid::apply_band_offsets(m, c, v);
+    m = grid::train_with_recipe(feats, truths, recipe);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
   if (!a.class_offset.empty()) {
     m.version = 2;
     m.class_offset = {a.class_offset[0], a.class_offset[1], a.class_offset[2]};
-  }
-  if (a.drivable_prior) {
-    try {
-      grid::apply_drivable_prior(m);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(e.what());
-    }
   }
   m.save(a.out);
   if (!o.json) {
@@ -366,13 +391,15 @@ void register_grid_commands(CommandGroups& groups) {
   CLI::App* t = groups.app->add_subcommand(
       "train",
       "learn a class model (per class mean/stddev of cell features) from scans with truth");
-  t->add_option("--scans", train.scans, "directories holding scan.bin (or .pcd/.npy) and truth.npy")
+  t->add_option("--scans", train.scans,
+                "directories holding scan.bin (or .pcd/.npy) and truth.npy (simulate scan or "
+                "vkterrain truth; 255 = ignored cells)")
       ->required()
       ->expected(1, -1);
   t->add_option("--out", train.out, "output model JSON")->required();
   t->add_option("--features", train.features,
-                "comma-separated feature names (default: "
-                "height_std,height_range,height_disturbance,max_step,height_above_ground)");
+                "comma-separated feature names (default: height_std,height_range,"
+                "height_disturbance,max_step,height_above_ground,height_above_neighbours)");
   t->add_option("--grid-size", train.size, "grid side in metres, as simulated")
       ->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();
@@ -381,15 +408,24 @@ void register_grid_commands(CommandGroups& groups) {
       ->capture_default_str();
   t->add_option("--split", train.splits,
                 "components: CLASS:count:E1,E2 (point-count bands) or CLASS:FEATURE:E1,... (a "
-                "mixture), repeatable");
+                "mixture), repeatable (default: road, rough, obstacle:count:4,30 and "
+                "obstacle:height_above_ground:1)");
   t->add_option("--band-offset", train.band_offsets,
-                "CLASS:V1,V2,...: energy added to the class's components per point-count band");
+                "CLASS:V1,V2,...: energy added to the class's components per point-count band "
+                "(default: obstacle:-1.5,0,0)");
   t->add_option("--class-offset", train.class_offset,
                 "energy added to Ef per class (road rough obstacle)")
       ->expected(3);
   t->add_flag("--drivable-prior", train.drivable_prior,
               "road and rough class offsets from their training shares (-log), a MAP prior between "
-              "the drivable classes");
+              "the drivable classes (on by default)");
+  t->add_flag("--no-drivable-prior", train.no_drivable_prior, "leave the road/rough prior out");
+  t->add_flag("--plain", train.plain,
+              "000 Eq. 4 as is: one Gaussian per class of the grid's default features, no "
+              "components, offsets or prior (options above still apply)");
+  t->add_option("--max-z", train.max_z,
+                "leave out points above this z (sensor frame, m) in training and, through the "
+                "model, in classification; none: keep every point (default: the recipe's)");
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }

@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   vkt::cli::register_iri_commands(groups);
   vkt::cli::register_window_commands(groups);
   vkt::cli::register_classifier_cv_command(groups);
+  vkt::cli::register_truth_commands(groups);
+  vkt::cli::register_eval_commands(groups);
+  vkt::cli::register_bench_scans_commands(groups);
 
   // Groups without subcommands yet stay out of the help text.
   for (CLI::App* g : {groups.simulate, groups.features, groups.bench}) {

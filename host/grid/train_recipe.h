@@ -1,0 +1,38 @@
+// The recipe the built-in class models are trained with, and the default of `vkterrain train`
+// (a user retraining on their own scans gets the same kind of model without knowing its flags):
+// the model features (default_model_features() + height_above_neighbours), one Gaussian per
+// point-count band 1-3, 4-29, 30+ for every class, the obstacle class split into a mixture at
+// height_above_ground 1 m, an obstacle offset of -1.5 in the 1-3 point band, and the road/rough
+// prior (apply_drivable_prior), the point filter max_z = 0.27 m and a short annealing schedule
+// (t0 1, rate 0.85, early stop below 0.1 % changed cells). host/mrf/README.md "Class model" and
+// host/grid/README.md "Real scans" say why each part is there.
+#pragma once
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "host/grid/class_model.h"
+
+namespace vkt::grid {
+
+struct TrainRecipe {
+  std::vector<std::string> features;
+  std::vector<ComponentSplit> splits;
+  std::array<std::vector<float>, 3> band_offsets;  // per class, per point-count band
+  bool drivable_prior = true;
+  float max_z = INFINITY;     // the model's point filter (ClassModel::max_z); the caller filters
+  ClassModel::Sweeps sweeps;  // the model's annealing schedule (unset: the MRF's defaults)
+};
+
+TrainRecipe builtin_recipe();
+// 000 Eq. 4 as is: default_model_features(), one Gaussian per class, no offsets, no prior.
+TrainRecipe plain_recipe();
+
+// train_class_model with the recipe's features and splits, then its offsets and prior.
+// Throws std::invalid_argument as train_class_model does, or when the offsets do not fit.
+ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
+                             const std::vector<std::vector<uint8_t>>& truths,
+                             const TrainRecipe& recipe);
+
+}  // namespace vkt::grid

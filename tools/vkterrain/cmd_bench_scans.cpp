@@ -1,0 +1,97 @@
+// Speed on logged scans (issue 16): one warmed classifier over the given files.
+//   vkterrain bench scans SCAN... [--repeat K] [--model real|sim|M.json] [--backend B] [--json]
+// Prints backend, device, scans and per_scan_ms {median, mean, max} over every classify() call
+// (K calls per scan, the scans in turn); the files are read before timing.
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+
+#include "host/grid/cell_features.h"
+#include "host/grid/class_model.h"
+#include "host/io/point_cloud.h"
+#include "host/mrf/terrain_classifier.h"
+#include "tools/vkterrain/commands.h"
+
+namespace vkt::cli {
+namespace {
+
+struct BenchScansArgs {
+  std::vector<std::string> scans;
+  int repeat = 5;
+  std::string model = "real";
+};
+
+nlohmann::json stats_json(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+  const size_t m = v.size() / 2;
+  const double median = v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+  return {{"median", median}, {"mean", mean}, {"max", v.back()}, {"min", v.front()}};
+}
+
+void run_bench_scans(const CommonOptions& co, const BenchScansArgs& a) {
+  Session session(co);
+  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
+  std::vector<io::PointCloud> clouds;
+  size_t most = 1;
+  for (const auto& s : a.scans) {
+    clouds.push_back(io::read_point_cloud(s));
+    most = std::max(most, clouds.back().size());
+  }
+  mrf::ClassifierOptions o;
+  o.max_points = most;
+  const grid::ClassModel model = grid::ClassModel::named(a.model);
+  mrf::use_model_sweeps(o, model);
+  mrf::TerrainClassifier classifier(session.context(), model, o);
+  std::vector<double> total, features, energy, sweeps;
+  Profiler* p = session.profiler();
+  for (int r = 0; r < a.repeat; ++r) {
+    for (const auto& cloud : clouds) {
+      const mrf::ScanResult& res = classifier.classify(cloud);
+      const mrf::ScanTimings& t = res.timings;
+      total.push_back(t.total_ms);
+      features.push_back(t.features_ms);
+      energy.push_back(t.energy_ms);
+      sweeps.push_back(t.sweeps_ms);
+      const double now = p->now_ms();
+      p->record("cell_features", now, t.features_ms);
+      p->record("feature_energy", now, t.energy_ms);
+      p->record("gibbs_sweeps", now, t.sweeps_ms);
+      p->record("classify", now, t.total_ms);
+    }
+  }
+  nlohmann::json per = stats_json(total);
+  if (!co.json) {
+    std::printf(
+        "%zu scans x %d on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max %.2f "
+        "ms\n",
+        clouds.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
+        a.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
+        per["max"].get<double>());
+  }
+  session.finish({{"scans", a.scans.size()},
+                  {"repeat", a.repeat},
+                  {"model", a.model},
+                  {"per_scan_ms", per},
+                  {"cell_features_ms", stats_json(features)},
+                  {"feature_energy_ms", stats_json(energy)},
+                  {"gibbs_sweeps_ms", stats_json(sweeps)}});
+}
+
+}  // namespace
+
+void register_bench_scans_commands(CommandGroups& groups) {
+  static CommonOptions opts;
+  static BenchScansArgs a;
+  CLI::App* b = groups.bench->add_subcommand(
+      "scans", "time one warmed classifier over logged scans (per-scan median, mean, max)");
+  b->add_option("SCAN", a.scans, "point clouds (.bin, .pcd, .npy)")->required()->expected(1, -1);
+  b->add_option("--repeat", a.repeat, "classify each scan this many times")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--model", a.model, "real, sim or a class model JSON")->capture_default_str();
+  add_common_options(b, opts);
+  b->callback([] { run_bench_scans(opts, a); });
+}
+
+}  // namespace vkt::cli

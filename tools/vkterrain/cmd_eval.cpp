@@ -1,0 +1,156 @@
+// Label maps against truth (host/mrf/evaluate.h) and ground points against per-point labels
+// (host/mrf/ground_eval.h):
+//   vkterrain eval --truth T.npy --labels L.npy                      cell confusion and recalls
+//   vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy]
+//                                                                    + ground precision/recall/F1
+//   vkterrain eval --ground-mask M.npy --points SCAN --point-labels FILE [--grid-size G]
+//                                                                    another method's ground mask
+#include <cmath>
+#include <cstdio>
+
+#include "host/grid/label_truth.h"
+#include "host/io/npy.h"
+#include "host/io/point_cloud.h"
+#include "host/io/point_labels.h"
+#include "host/mrf/evaluate.h"
+#include "host/mrf/ground_eval.h"
+#include "tools/vkterrain/commands.h"
+
+namespace vkt::cli {
+namespace {
+
+struct EvalArgs {
+  std::string truth, labels, points, point_labels, ground_mask;
+  float cell = 0.5f, grid_size = 0.0f;  // grid_size 0: rows x cell of the labels (else 100 m)
+};
+
+std::vector<uint8_t> read_label_grid(const std::string& path, std::vector<size_t>& shape,
+                                     bool truth) {
+  auto v = io::read_npy_as<uint8_t>(path, &shape);
+  if (shape.size() != 2 || shape[0] != shape[1])
+    throw std::runtime_error(path + ": expected a square 2-D (rows, cols) array");
+  for (uint8_t l : v) {
+    if (l > 3 && !(truth && l == grid::kIgnored)) {
+      throw std::runtime_error(path + ": class id " + std::to_string(l) + " is not 0..3" +
+                               (truth ? " or 255 (ignored)" : ""));
+    }
+  }
+  return v;
+}
+
+std::string shape_text(const std::vector<size_t>& s) {
+  return std::to_string(s[0]) + " x " + std::to_string(s[1]);
+}
+
+grid::GridSpec grid_for(const EvalArgs& a, size_t rows) {
+  grid::GridSpec g{a.grid_size > 0 ? a.grid_size : (rows ? float(rows) * a.cell : 100.0f), a.cell};
+  try {
+    g.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("--grid-size/--cell: ") + e.what());
+  }
+  if (rows && size_t(g.cells_per_side()) != rows) {
+    throw std::runtime_error("--grid-size " + std::to_string(g.size_m) + " / --cell " +
+                             std::to_string(g.cell_m) + " do not give the labels' " +
+                             std::to_string(rows) + " rows");
+  }
+  return g;
+}
+
+void run_eval(const CommonOptions& co, const EvalArgs& a) {
+  Session session(co, false);
+  const bool points = !a.points.empty() || !a.point_labels.empty();
+  if (points && (a.points.empty() || a.point_labels.empty()))
+    throw std::runtime_error("--points and --point-labels go together");
+  if (a.labels.empty() == a.ground_mask.empty())
+    throw std::runtime_error("give one of --labels (a label grid) and --ground-mask (per point)");
+  if (!a.ground_mask.empty() && !points)
+    throw std::runtime_error("--ground-mask needs --points and --point-labels");
+  if (a.truth.empty() && !points)
+    throw std::runtime_error("--truth (or --points with --point-labels) is required");
+  nlohmann::json j = nlohmann::json::object();
+  std::vector<size_t> ls{0, 0};
+  std::vector<uint8_t> labels;
+  if (!a.labels.empty()) labels = read_label_grid(a.labels, ls, false);
+  grid::GridSpec g = grid_for(a, ls[0]);
+  io::PointCloud cloud;
+  std::vector<uint8_t> ids;
+  if (points) {
+    cloud = io::read_point_cloud(a.points);
+    ids = io::read_point_labels(a.point_labels, cloud.size());
+  }
+  if (!labels.empty()) {
+    std::vector<size_t> ts;
+    std::vector<uint8_t> truth;
+    if (!a.truth.empty()) {
+      truth = read_label_grid(a.truth, ts, true);
+      if (ts != ls) {
+        throw std::runtime_error(a.labels + ": shape " + shape_text(ls) + " differs from the " +
+                                 "truth's " + shape_text(ts));
+      }
+    } else {
+      truth = grid::truth_from_point_labels(cloud, ids, g);
+    }
+    mrf::Evaluation e = mrf::evaluate_labels(truth, labels);
+    if (!co.json) std::printf("%s", e.table().c_str());
+    j = e.to_json();
+  }
+  if (points) {
+    std::vector<uint8_t> in_grid = mrf::ground_mask_from_labels(
+        cloud,
+        labels.empty()
+            ? std::vector<uint8_t>(size_t(g.cells_per_side()) * size_t(g.cells_per_side()), 0)
+            : labels,
+        g);
+    std::vector<uint8_t> predicted = in_grid;
+    if (!a.ground_mask.empty()) {
+      std::vector<size_t> ms;
+      predicted = io::read_npy_as<uint8_t>(a.ground_mask, &ms);
+      if (ms.size() != 1 || ms[0] != cloud.size()) {
+        throw std::runtime_error(a.ground_mask + ": expected " + std::to_string(cloud.size()) +
+                                 " uint8 values, one per point");
+      }
+      for (uint8_t& m : predicted) m = m != 0;
+    }
+    mrf::GroundEvaluation ge = mrf::evaluate_ground(ids, predicted, in_grid);
+    if (!co.json) {
+      std::printf(
+          "ground points (inside the %g m grid, labelled): precision %.4f, recall %.4f, F1 %.4f "
+          "(%llu labelled points scored, %llu unlabeled and %llu outside left out)\n",
+          g.size_m, ge.precision, ge.recall, ge.f1,
+          (unsigned long long)(ge.true_positive + ge.false_positive + ge.false_negative +
+                               ge.true_negative),
+          (unsigned long long)ge.unlabeled, (unsigned long long)ge.outside_grid);
+    }
+    j.update(ge.to_json());
+  }
+  session.finish(j);
+}
+
+}  // namespace
+
+void register_eval_commands(CommandGroups& groups) {
+  static CommonOptions opts;
+  static EvalArgs a;
+  CLI::App* e = groups.app->add_subcommand(
+      "eval",
+      "compare a label grid with the truth (confusion, precision, recall) and, with per-point "
+      "labels, score the ground points");
+  e->add_option("--truth", a.truth,
+                "truth labels, uint8 .npy (rows, cols; 255 = ignored); default with "
+                "--point-labels: the truth from the points' labels (vkterrain truth)");
+  e->add_option("--labels", a.labels, "labels to evaluate, uint8 .npy (rows, cols)");
+  e->add_option("--points", a.points, "the scan the labels came from (.bin, .pcd, .npy)");
+  e->add_option("--point-labels", a.point_labels,
+                "per-point labels of the scan: SemanticKITTI .label or learning-id .npy");
+  e->add_option("--ground-mask", a.ground_mask,
+                "instead of --labels: uint8 .npy, 1 per ground point (another method's output), "
+                "scored on the points inside the grid");
+  e->add_option("--cell", a.cell, "cell side in metres")->capture_default_str();
+  e->add_option("--grid-size", a.grid_size,
+                "grid side in metres (default: the labels' rows x --cell, else 100)");
+  add_common_options(e, opts, false);
+  e->callback([] { run_eval(opts, a); });
+}
+
+}  // namespace vkt::cli
