@@ -24,11 +24,11 @@ struct Evaluation {
   std::array<std::array<uint64_t, 4>, 4> confusion{};
   std::array<double, 4> recall{}, precision{};
   double drivable_recall = 0, obstacle_recall = 0;
-  double accuracy = 0;           // over all cells
-  double observed_accuracy = 0;  // over the observed cells
+  double accuracy = 0;                     // over all cells
+  double observed_accuracy = 0;            // over the observed cells
   uint64_t cells = 0, observed_cells = 0;  // cells scored (ignored ones left out)
   uint64_t ignored_cells = 0;              // truth kIgnoredTruth, left out
-  uint64_t unknown_cells = 0;  // unknown in both truth and labels
+  uint64_t unknown_cells = 0;              // unknown in both truth and labels
   nlohmann::json to_json() const;
   std::string table() const;  // Markdown: confusion matrix, precision, recall, summary line
 };
