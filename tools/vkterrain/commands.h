@@ -17,8 +17,8 @@ void register_classifier_commands(
     CommandGroups& groups);                             // classifier (pnn, svm, pca), update-rule
 void register_striper_commands(CommandGroups& groups);  // simulate striper, striper
 void register_fusion_commands(CommandGroups& groups);   // simulate drive, fuse
-void register_truth_commands(CommandGroups& groups);        // truth (from per-point labels)
-void register_eval_commands(CommandGroups& groups);         // eval (cells and ground points)
+void register_truth_commands(CommandGroups& groups);    // truth (from per-point labels)
+void register_eval_commands(CommandGroups& groups);     // eval (cells and ground points)
 void register_bench_scans_commands(CommandGroups& groups);  // bench scans (speed on real scans)
 
 void register_iri_commands(CommandGroups& groups);     // features iri
