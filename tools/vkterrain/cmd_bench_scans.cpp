@@ -31,7 +31,6 @@ nlohmann::json stats_json(std::vector<double> v) {
 
 void run_bench_scans(const CommonOptions& co, const BenchScansArgs& a) {
   Session session(co);
-  session.require_device(grid::cell_features_supported, grid::kCellFeaturesNeed);
   std::vector<io::PointCloud> clouds;
   size_t most = 1;
   for (const auto& s : a.scans) {
