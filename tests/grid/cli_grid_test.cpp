@@ -131,8 +131,8 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
                                             "/m.json --split road:count:4,2"),
                         "edges must increase");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
-                                            "/m.json --band-offset obstacle:-1"),
-                        "needs --split");
+                                            "/m.json --plain --band-offset obstacle:-1"),
+                        "needs --split");  // the built-in recipe has bands; the plain one none
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
                                             "/m.json --split road:count:4 --band-offset road:x"),
                         "not a number");
