@@ -30,8 +30,9 @@ class Classifier {
  public:
   Classifier(const std::optional<std::string>& model, float grid_size, float cell,
              const std::string& backend, std::optional<int> device, float alpha, int sweeps,
-             float t0, float rate, float tmin, double stop_fraction, int neighbourhood,
-             const std::string& schedule, uint32_t seed, std::optional<size_t> max_points)
+             std::optional<float> t0, std::optional<float> rate, std::optional<float> tmin,
+             std::optional<double> stop_fraction, int neighbourhood, const std::string& schedule,
+             uint32_t seed, std::optional<size_t> max_points)
       : model_name_(model.value_or(grid::default_model_name())) {
     if (!grid::is_builtin_model_name(model_name_)) require_file(model_name_);
     try {
@@ -50,11 +51,14 @@ class Classifier {
     if (schedule != "chromatic" && schedule != "synchronous")
       bad_argument("schedule", "'" + schedule + "' is not one of: chromatic, synchronous");
     o_.mrf.update = schedule == "synchronous" ? mrf::Update::Synchronous : mrf::Update::Chromatic;
-    o_.mrf.schedule.t0 = t0;
-    o_.mrf.schedule.rate = rate;
-    o_.mrf.schedule.tmin = tmin;
+    // As `vkterrain classify`: the CLI's defaults, and the model's own schedule (a real-scan
+    // model's short one) unless the caller sets any of t0, rate, tmin, stop_fraction.
+    o_.mrf.schedule.t0 = t0.value_or(3.0f);
+    o_.mrf.schedule.rate = rate.value_or(0.96f);
+    o_.mrf.schedule.tmin = tmin.value_or(0.05f);
     o_.mrf.schedule.max_sweeps = sweeps;
-    o_.mrf.schedule.stop_fraction = stop_fraction;
+    o_.mrf.schedule.stop_fraction = stop_fraction.value_or(0.0);
+    if (!t0 && !rate && !tmin && !stop_fraction) mrf::use_model_sweeps(o_, model_);
     try {
       o_.mrf.schedule.check();
     } catch (const std::invalid_argument& e) {
@@ -183,6 +187,8 @@ Arguments (the `vkterrain classify` flags by the same names and defaults):
   sweeps, t0, rate, tmin   the annealing schedule: at most `sweeps` sweeps, temperature t0 *
                  rate^k down to tmin
   stop_fraction  stop once fewer than this fraction of cells change in a sweep (0: off)
+                 t0, rate, tmin, stop_fraction: None (all four) takes the model's own schedule
+                 where it has one, as `vkterrain classify` does; else 3.0, 0.96, 0.05 and 0
   neighbourhood  8 or 4;  schedule: "chromatic" or "synchronous"
   seed           the Gibbs sampler's seed (the same seed gives the same labels)
   max_points     points the buffers are made for (default 131072); a bigger scan remakes
@@ -199,13 +205,15 @@ Example:
     result.labels          # (200, 200) uint8
 )doc")
       .def(pb::init<const std::optional<std::string>&, float, float, const std::string&,
-                    std::optional<int>, float, int, float, float, float, double, int,
-                    const std::string&, uint32_t, std::optional<size_t>>(),
+                    std::optional<int>, float, int, std::optional<float>, std::optional<float>,
+                    std::optional<float>, std::optional<double>, int, const std::string&, uint32_t,
+                    std::optional<size_t>>(),
            pb::arg("model") = pb::none(), pb::arg("grid_size") = 100.0f, pb::arg("cell") = 0.5f,
            pb::arg("backend") = "auto", pb::arg("device") = pb::none(), pb::kw_only(),
-           pb::arg("alpha") = 0.8f, pb::arg("sweeps") = 100, pb::arg("t0") = 3.0f,
-           pb::arg("rate") = 0.96f, pb::arg("tmin") = 0.05f, pb::arg("stop_fraction") = 0.0,
-           pb::arg("neighbourhood") = 8, pb::arg("schedule") = "chromatic", pb::arg("seed") = 1u,
+           pb::arg("alpha") = 0.8f, pb::arg("sweeps") = 100, pb::arg("t0") = pb::none(),
+           pb::arg("rate") = pb::none(), pb::arg("tmin") = pb::none(),
+           pb::arg("stop_fraction") = pb::none(), pb::arg("neighbourhood") = 8,
+           pb::arg("schedule") = "chromatic", pb::arg("seed") = 1u,
            pb::arg("max_points") = pb::none())
       .def("classify", &Classifier::classify, pb::arg("points"), R"doc(
 Classifies one scan.

@@ -13,7 +13,8 @@ from conftest import SMALL_FLAGS, SMALL_KW, run_cli
 @pytest.mark.parametrize("backend", ["vulkan", "cpu"])
 def test_labels_equal_the_cli(scans, tmp_path, backend):
     scan = scans[0]
-    run_cli("classify", scan, *SMALL_FLAGS, "--backend", backend, "--out", tmp_path)
+    run_cli("classify", scan, *SMALL_FLAGS, "--model", "sim", "--backend", backend, "--out",
+            tmp_path)
     cli = np.load(tmp_path / "labels.npy")
     clf = vkterrain.TerrainClassifier(model="sim", backend=backend, **SMALL_KW)
     assert clf.backend == backend
