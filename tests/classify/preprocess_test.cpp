@@ -1,5 +1,5 @@
 // Normalisation and PCA (Eigen) on the host, the projection on the GPU against the CPU.
-// Shaders exercised against their CPU reference here: pca_project.
+// Shaders exercised against their CPU reference here: preprocess_pca.
 #include "host/classify/preprocess.h"
 
 #include <cmath>

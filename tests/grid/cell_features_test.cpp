@@ -1,7 +1,9 @@
 // Binning and cell features: definitions on hand-made cells, the documented orientation, and
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
-// Shaders exercised against their CPU reference here: bin_points_count, bin_points_scan,
-// bin_points_scatter, cell_features, cell_features_rowmin, cell_features_step.
+// Shaders exercised against their CPU reference here: cell_features_bin_count,
+// cell_features_bin_scan, cell_features_bin_scatter, cell_features, cell_features_rowmin,
+// cell_features_step, and the int32-pair path's cell_features_bin_scatter_i32,
+// cell_features_i32, cell_features_step_i32 (MomentPaths/*, CellFeaturesInt32Pairs).
 #include "host/grid/cell_features.h"
 
 #include <cmath>

@@ -1,6 +1,9 @@
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.
+// Shaders exercised against their CPU reference here: spectrum_detrend, spectrum_detrend_lane,
+// spectrum_fft_r2c, spectrum_fft_r2c_lane, spectrum_fft_r2c_reg, spectrum_fft_stage,
+// spectrum_fft_post, spectrum_psd, spectrum_psd_reg, spectrum_psd_bin, spectrum_psd_bin_lane.
 // Shaders exercised against their CPU reference here: detrend, detrend_lane, fft_r2c, fft_r2c_lane,
 // fft_r2c_reg, fft_stage, fft_post, psd, psd_reg, psd_bin, psd_bin_lane.
 #include "host/spectral/spectrum.h"
