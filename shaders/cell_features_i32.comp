@@ -1,9 +1,10 @@
 #version 450
-// cell_features for devices without shaderInt64 and shaderFloat64: the same exact integer
-// moments, kept as 32-bit word pairs with carries (uvec2(lo, hi), two's complement where
-// signed), and the same double operations as features_from_moments in
-// host/grid/cell_features.cpp done in soft_f64.glsl's correctly rounded binary64, so that
-// every feature has the CPU's bits. Points come 2 per 16-byte load as (Z, U | V << 16).
+// The int32-pair path's cell features 1, 2, 4 (mean_height, height_std, height_disturbance) and
+// the mean of ext, for the occupied cells that cell_features_i32_moments listed (1-D indirect
+// dispatch over the list): the same double operations as features_from_moments in
+// host/grid/cell_features.cpp done in soft_f64.glsl's correctly rounded binary64 on the exact
+// sums, so that every feature has the CPU's bits. Straight-line form (GPUs): every soft-double
+// operation its own call site.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"

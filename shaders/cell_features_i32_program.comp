@@ -1,12 +1,8 @@
 #version 450
 // cell_features_i32 with features_from_moments as a soft-double step program (one loop, a few
-// call sites): for CPU devices, where the straight-line form takes lavapipe 20 s to build.
+// call sites): for CPU devices, where the straight-line form takes lavapipe many seconds to build.
+// Over the occupied cells that cell_features_i32_moments listed (1-D indirect dispatch).
 #define VKT_SOFT_PROGRAM
-// cell_features for devices without shaderInt64 and shaderFloat64: the same exact integer
-// moments, kept as 32-bit word pairs with carries (uvec2(lo, hi), two's complement where
-// signed), and the same double operations as features_from_moments in
-// host/grid/cell_features.cpp done in soft_f64.glsl's correctly rounded binary64, so that
-// every feature has the CPU's bits. Points come 2 per 16-byte load as (Z, U | V << 16).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"

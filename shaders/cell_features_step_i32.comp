@@ -2,8 +2,8 @@
 // cell_features_step for devices without shaderInt64 and shaderFloat64: the 64-bit sum as a
 // word pair and the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits).
 //
-// The neighbourhood features of every cell (2-D dispatch, x = column, y = row; zeros for an
-// empty cell), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
+// The neighbourhood features of the occupied cells that cell_features_i32_moments listed (1-D
+// indirect dispatch over the list; it wrote zeros for the empty cells), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
 // cell_features_rowmin:
 //   5 max_step: the largest |mean_height difference| to an occupied 8-neighbour (0 without
 //     one). Taken as max(hi - h, h - lo), hi and lo the largest and smallest mean over the
@@ -11,6 +11,8 @@
 //     float subtraction is monotonic, so this is exactly the CPU's maximum of |mean - h|.
 //   6 height_above_ground: (the cell's max Z - the lowest min Z over the occupied cells of the
 //     (2R+1) x (2R+1) window centred on it) * 2^-20 m: the column minimum of the row minima.
+//     The difference is an exact integer in [0, 2^32), and so is the CPU's double difference;
+//     times 2^-20 it is exact too, so one correctly rounded conversion to float gives its bits.
 //   7 height_above_neighbours: (the cell's max Z - the mean min Z of its occupied 8-neighbours
 //     inside the grid) * 2^-20 m, 0 without one; the sum is an exact 64-bit integer.
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
@@ -22,6 +24,8 @@ const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) writeonly buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
 layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
+layout(std430, binding = 3) readonly buffer Moments { uvec4 mom[]; };  // .x of each 6th: the cell
+layout(std430, binding = 4) readonly buffer Work { uint work[4]; };    // work[3]: listed cells
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
@@ -37,13 +41,14 @@ void add_signed(inout uvec2 a, int b) {
 void main() {
   const float inf = uintBitsToFloat(0x7f800000u);
   int n = int(pc.cells_per_side), R = pc.ground_r;
-  int col = int(gl_GlobalInvocationID.x), row = int(gl_GlobalInvocationID.y);
-  if (col >= n || row >= n) return;
-  int cell = row * n + col;
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= work[3]) return;
+  int cell = int(mom[i * 6u].x);
+  int row = cell / n, col = cell - row * n;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
   float f5 = 0.0, f6 = 0.0, f7 = 0.0;
-  if (h != inf) {
+  {
     float lo = h, hi = h;
     uvec2 nsum = uvec2(0u);  // feature 7 (a two's complement 64-bit sum): the occupied 8-neighbours' min Z (not the clamped repeats)
     int ncnt = 0;
@@ -66,8 +71,8 @@ void main() {
     for (int d = -R; d <= R; ++d) ground = min(ground, rowmin[clamp(row + d, 0, n - 1) * n + col]);
     f5 = max(hi - h, h - lo);
     const uvec2 hz = uvec2(0u, 0x3eb00000u);  // 2^-20
+    f6 = float(uint(e.y) - uint(ground)) * (1.0 / 1048576.0);
     uvec2 zmax = sf_from_i32(e.y);
-    f6 = sf_to_f32(sf_mul(sf_sub(zmax, sf_from_i32(ground)), hz));
     if (ncnt > 0)
       f7 = sf_to_f32(sf_mul(sf_sub(zmax, sf_div(sf_from_i64(nsum), sf_from_i32(ncnt))), hz));
   }

@@ -231,6 +231,16 @@ MomentPath resolve_moment_path(MomentPath path, const DeviceInfo& info) {
   return info.int64_float64 ? MomentPath::Int64 : MomentPath::Int32Pairs;
 }
 
+namespace {
+constexpr size_t kMomentWords = 24;    // per listed cell (cell_features_i32_moments.comp)
+constexpr uint32_t kNTableMax = 4096;  // 1/n, n * ridge tabled for n < this
+bool int32_pairs(MomentPath p) { return p == MomentPath::Int32Pairs; }
+// The int32-pair path's feature shaders, by step.
+std::string features_shader(MomentPath path) {
+  return int32_pairs(path) ? "cell_features_i32_moments" : "cell_features";
+}
+}  // namespace
+
 CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points,
                                  MomentPath path)
     : ctx_(ctx),
@@ -247,20 +257,40 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       ext_(ctx, size_t(cells_) * 4),
       rowmin_(ctx, cells_),
+      moments_(ctx, int32_pairs(path_)
+                        ? std::max<size_t>(1, std::min<size_t>(cells_, max_points)) * kMomentWords
+                        : 4),
+      work_(ctx, 4),
+      ntable_(ctx, int32_pairs(path_) ? size_t(kNTableMax) * 4 : 4),
       count_k_(ctx, "cell_features_bin_count", {64, 1, 1}),
-      scan_k_(ctx, "cell_features_bin_scan", {256, 1, 1}),
+      scan_k_(ctx, variant("cell_features_bin_scan", path_), {256, 1, 1}),
       scatter_k_(ctx, variant("cell_features_bin_scatter", path_), {64, 1, 1}),
-      // Int32Pairs: the soft-double step program on CPU devices (lavapipe builds it in 0.2-0.6 s
-      // instead of 16-20 s), the straight-line code on GPUs (shaders/cell_features_i32.glsl).
-      features_k_(ctx,
-                  variant("cell_features", path_) +
-                      (path_ != MomentPath::Int64 && ctx.info().cpu_paths() ? "_program" : ""),
-                  {8, 8, 1}),
+      features_k_(ctx, features_shader(path_), {8, 8, 1}),
       rowmin_k_(ctx, "cell_features_rowmin", {8, 8, 1}),
-      step_k_(ctx, variant("cell_features_step", path_), {8, 8, 1}),
+      step_k_(ctx, variant("cell_features_step", path_),
+              int32_pairs(path_) ? std::array<uint32_t, 3>{64, 1, 1}
+                                 : std::array<uint32_t, 3>{8, 8, 1}),
       list_(ctx) {
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
+  if (int32_pairs(path_)) {
+    // The soft-double features of the listed cells: the step program on CPU devices (lavapipe
+    // builds it in well under a second; the straight-line form takes many), the straight-line
+    // code on GPUs (shaders/cell_features_i32.glsl).
+    soft_k_ = std::make_unique<Kernel>(
+        ctx, std::string("cell_features_i32") + (ctx.info().cpu_paths() ? "_program" : ""),
+        std::array<uint32_t, 3>{64, 1, 1});
+    // 1 / n and n * ridge as the CPU computes them (features_from_moments), for small n.
+    std::vector<uint32_t> t(size_t(kNTableMax) * 4, 0);
+    for (uint32_t k = 1; k < kNTableMax; ++k) {
+      const double dn = double(k), inv = 1.0 / dn, lambda = dn * double(kDisturbanceRidge);
+      std::memcpy(&t[size_t(k) * 4], &inv, 8);
+      std::memcpy(&t[size_t(k) * 4 + 2], &lambda, 8);
+    }
+    ntable_.upload(t);
+    table_n_ = kNTableMax;
+    work_.upload(std::vector<uint32_t>{0, 1, 1, 0});
+  }
 }
 
 void CellFeaturePass::upload(std::span<const io::Point> points) {
@@ -279,24 +309,47 @@ void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
   const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge};
   const NeighbourhoodPush np{n_, grid_.ground_window_cells(), 0, 0};
+  const bool i32 = int32_pairs(path_);
   list.begin_region("bin_points_count");
   list.dispatch(count_k_, {&points_buf_, &rank_, &counts_}, bin, {std::max(points_, 1u)});
   list.end_region();
   list.begin_region("bin_points_scan");
-  list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
+  if (i32)
+    list.dispatch_groups(scan_k_, {&counts_, &offsets_, &work_}, bin, {1, 1, 1});
+  else
+    list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
   list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin,
                 {std::max(points_, 1u)});
   list.end_region();
-  list.begin_region("cell_features");
-  list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});
-  list.end_region();
+  if (i32) {
+    // Sums of every cell, list of the occupied ones; soft double over the list only.
+    list.begin_region("cell_features_moments");
+    list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_, &work_, &moments_}, fp,
+                  {n_, n_});
+    list.end_region();
+    SoftFeaturePush sp{table_n_, 0, {0, 0}, {0, 0}};
+    const double hx = double(grid_.cell_m) / 65536.0, ridge = double(kDisturbanceRidge);
+    std::memcpy(sp.hx, &hx, 8);
+    std::memcpy(sp.ridge, &ridge, 8);
+    list.begin_region("cell_features");
+    list.dispatch_indirect(*soft_k_, {&moments_, &work_, &features_, &ext_, &ntable_}, sp, work_,
+                           0);
+    list.end_region();
+  } else {
+    list.begin_region("cell_features");
+    list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});
+    list.end_region();
+  }
   list.begin_region("cell_features_rowmin");
   list.dispatch(rowmin_k_, {&ext_, &rowmin_}, np, {n_, n_});
   list.end_region();
   list.begin_region("cell_features_step");
-  list.dispatch(step_k_, {&features_, &ext_, &rowmin_}, np, {n_, n_});
+  if (i32)
+    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &moments_, &work_}, np, work_, 0);
+  else
+    list.dispatch(step_k_, {&features_, &ext_, &rowmin_}, np, {n_, n_});
   list.end_region();
   recorded_points_ = points_;
 }

@@ -54,6 +54,7 @@
 // bit, whatever the point order.
 #pragma once
 #include <cstddef>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -136,6 +137,14 @@ struct NeighbourhoodPush {
   uint32_t pad0, pad1;
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
+// cell_features_i32 / _program (the int32-pair path's soft-double pass over the occupied cells).
+struct SoftFeaturePush {
+  uint32_t table_n;  // entries of the 1/n, n * ridge table
+  uint32_t pad;
+  uint32_t hx[2];     // double(cell_m) / 65536 as (low, high) words
+  uint32_t ridge[2];  // double(kDisturbanceRidge)
+};
+static_assert(sizeof(SoftFeaturePush) == 24);
 
 // Which variant of the 64-bit passes CellFeaturePass runs: Auto takes Int64 where the device
 // has 64-bit integers and doubles (faster: perf/results/gpu-ready.md), else Int32Pairs.
@@ -177,7 +186,12 @@ class CellFeaturePass {
   Buffer<float> features_;
   Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, 0
   Buffer<int32_t> rowmin_;  // per cell: lowest min Z over the window's columns of its row
+  // Int32Pairs only (a few words otherwise): the occupied cells' sums (cell_features_i32_moments),
+  // the list's counts (indirect dispatch: workgroups, 1, 1, cells) and the 1/n, n * ridge table.
+  Buffer<uint32_t> moments_, work_, ntable_;
+  uint32_t table_n_ = 0;
   Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
+  std::unique_ptr<Kernel> soft_k_;  // Int32Pairs: cell_features_i32 (or _program)
   CommandList list_;
   bool list_recorded_ = false;
 };

@@ -435,5 +435,47 @@ TEST_F(CellFeaturesInt32Pairs, BitForBitInAnyOrderAndWithLargeSums) {
   expect_bit_for_bit(ctx(), MomentPath::Int32Pairs);
 }
 
+// The occupied-cell list of the int32-pair path (cell_features_i32_moments lists the occupied
+// cells; cell_features_i32 and cell_features_step_i32 run over the list only, by indirect
+// dispatch) on fresh random clouds each run (the seed is printed): mostly empty cells, single
+// points, a few points, dense cells on both sides of the 1/n table's end (4095, 4096, 4097 and
+// 6000 points), the grid's corners and edges, a cloud that occupies no cell and one point. Every
+// feature has the CPU's bits (poisoned first), and the pass is reused with fewer cells than
+// before (stale list entries must not be read).
+TEST_F(CellFeaturesInt32Pairs, OccupiedCellListOnFreshRandomClouds) {
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  const GridSpec g{16.0f, 0.5f, 1.0f};  // 32 x 32 cells
+  const int n = g.cells_per_side();
+  std::uniform_real_distribution<float> off(-0.249f, 0.249f), z(-3.0f, 3.0f), u(0.0f, 1.0f);
+  std::uniform_int_distribution<int> cell(0, n - 1);
+  auto at = [&](int row, int col, float h) {
+    return io::Point{g.cell_center_x(row) + off(rng), g.cell_center_y(col) + off(rng), h, 0.0f};
+  };
+  io::PointCloud c;
+  for (int k = 0; k < 40; ++k) c.push_back(at(cell(rng), cell(rng), z(rng)));  // single points
+  for (int k = 0; k < 10; ++k) {                                               // a few points
+    int row = cell(rng), col = cell(rng), m = 2 + int(u(rng) * 6);
+    for (int j = 0; j < m; ++j) c.push_back(at(row, col, z(rng) * 0.1f));
+  }
+  for (int m : {4095, 4096, 4097, 6000}) {  // dense, around the table's end
+    int row = cell(rng), col = cell(rng);
+    float base = z(rng);
+    for (int j = 0; j < m; ++j) c.push_back(at(row, col, base + 0.2f * off(rng)));
+  }
+  for (int row : {0, n - 1})  // corners and edges
+    for (int col : {0, n / 2, n - 1}) c.push_back(at(row, col, z(rng)));
+  CellFeaturePass pass(ctx(), g, c.size() + 10, MomentPath::Int32Pairs);
+  for (int round = 0; round < 2; ++round) {
+    std::shuffle(c.begin(), c.end(), rng);
+    expect_bits(pass, c, round ? "shuffled" : "random cells");
+  }
+  io::PointCloud fewer(c.begin(), c.begin() + long(c.size() / 50));
+  expect_bits(pass, fewer, "fewer cells");
+  expect_bits(pass, io::PointCloud{{100.0f, 0.0f, 0.0f, 0.0f}}, "no cell");
+  expect_bits(pass, io::PointCloud{at(3, 4, 1.25f)}, "one point");
+}
+
 }  // namespace
 }  // namespace vkt::grid
