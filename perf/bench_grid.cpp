@@ -112,6 +112,12 @@ void BM_CellFeaturesVulkanPasses(benchmark::State& state) {
     std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
     state.counters[name] = v[v.size() / 2];
   }
+  // Occupied cells: those the int32-pair path's soft-double passes run over (its indirect
+  // dispatches); the int64 pass runs every cell.
+  const auto f = pass.download();
+  size_t occupied = 0;
+  for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
+  state.counters["occupied_cells"] = double(occupied);
   state.SetLabel(ctx.info().name +
                  (pass.moment_path() == vkt::grid::MomentPath::Int64 ? " int64" : " int32 pairs"));
 }

@@ -3,10 +3,8 @@
 // the mean of ext, for the occupied cells that cell_features_i32_moments listed (1-D indirect
 // dispatch over the list): the same double operations as features_from_moments in
 // host/grid/cell_features.cpp done in soft_f64.glsl's correctly rounded binary64 on the exact
-// sums, so that every feature has the CPU's bits. Straight-line form (GPUs): every soft-double
-// operation its own call site.
+// sums, so that every feature has the CPU's bits (GPUs and CPU devices alike).
 #extension GL_GOOGLE_include_directive : require
-#extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 #include "soft_f64.glsl"
 

@@ -1,6 +1,7 @@
 #version 450
 // cell_features_step for devices without shaderInt64 and shaderFloat64: the 64-bit sum as a
-// word pair and the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits).
+// word pair and the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits;
+// the lean sf_*_n forms: every operand and result here is zero or a normal double).
 //
 // The neighbourhood features of the occupied cells that cell_features_i32_moments listed (1-D
 // indirect dispatch over the list; it wrote zeros for the empty cells), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
@@ -74,7 +75,8 @@ void main() {
     f6 = float(uint(e.y) - uint(ground)) * (1.0 / 1048576.0);
     uvec2 zmax = sf_from_i32(e.y);
     if (ncnt > 0)
-      f7 = sf_to_f32(sf_mul(sf_sub(zmax, sf_div(sf_from_i64(nsum), sf_from_i32(ncnt))), hz));
+      f7 = sf_to_f32(
+          sf_mul_n(sf_sub_n(zmax, sf_div(sf_from_i64(nsum), sf_from_i32(ncnt))), hz));
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;

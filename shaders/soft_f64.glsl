@@ -299,16 +299,19 @@ uvec2 sf_div(uvec2 a, uvec2 b) {
     --ez;
     sa = u64_shl(sa, 1);
   }
-  // sb <= sa < 2 sb: 63 quotient bits of sa / sb (leading 1 at bit 62), restoring division.
+  // sb <= sa < 2 sb: 55 quotient bits of sa / sb (leading 1 at bit 54), restoring division; the
+  // 53 result bits, the round bit and one more, the remainder as a sticky bit, placed as
+  // sf_round_pack wants them (leading 1 at bit 62).
   uvec2 q = uvec2(0u), rem = sa;
-  for (int i = 0; i < 63; ++i) {
-    q = u64_shl(q, 1);
+  for (int i = 0; i < 55; ++i) {
+    q = uvec2(q.x << 1, (q.y << 1) | (q.x >> 31));
     if (!u64_lt(rem, sb)) {
       rem = u64_sub(rem, sb);
       q.x |= 1u;
     }
-    rem = u64_shl(rem, 1);
+    rem = uvec2(rem.x << 1, (rem.y << 1) | (rem.x >> 31));
   }
+  q = uvec2(q.x << 8, (q.y << 8) | (q.x >> 24));
   if (!u64_is_zero(rem)) q.x |= 1u;
   return sf_round_pack(sign, ez, q);
 }
@@ -333,12 +336,16 @@ uvec2 sf_sqrt(uvec2 a) {
   int odd = E & 1;
   int s = 56 + odd;
   int half_e = (E - odd) / 2;
+  // The radicand's bits 2k+1-s and 2k-s for k = 54..0, two per step from the top of t: sig
+  // shifted so that its bit 109-s (k = 54's first bit) is bit 63 (zeros below sig's bit 0).
+  uvec2 t = u64_shl(sig, s - 46);
   uvec2 root = uvec2(0u), rem = uvec2(0u);
   for (int k = 54; k >= 0; --k) {
-    uint two = (u64_bit(sig, 2 * k + 1 - s) << 1) | u64_bit(sig, 2 * k - s);
-    rem = u64_add(u64_shl(rem, 2), uvec2(two, 0u));
-    uvec2 trial = u64_add(u64_shl(root, 2), uvec2(1u, 0u));
-    root = u64_shl(root, 1);
+    uint two = t.y >> 30;
+    t = uvec2(t.x << 2, (t.y << 2) | (t.x >> 30));
+    rem = u64_add(uvec2(rem.x << 2, (rem.y << 2) | (rem.x >> 30)), uvec2(two, 0u));
+    uvec2 trial = uvec2((root.x << 2) | 1u, (root.y << 2) | (root.x >> 30));
+    root = uvec2(root.x << 1, (root.y << 1) | (root.x >> 31));
     if (!u64_lt(rem, trial)) {
       rem = u64_sub(rem, trial);
       root.x |= 1u;
@@ -348,6 +355,61 @@ uvec2 sf_sqrt(uvec2 a) {
   if (!u64_is_zero(rem)) s62.x |= 1u;
   return sf_round_pack(false, half_e + 0x3fe, s62);
 }
+
+
+// ---- lean operations for a known domain ------------------------------------------------------
+// sf_mul_n, sf_add_n, sf_sub_n: the same correctly rounded results as sf_mul, sf_add, sf_sub
+// when both operands are zero or normal (finite) and the exact result is zero or of normal
+// magnitude (no overflow, no subnormal result), without the special-case code. On llvmpipe,
+// which runs every branch of a shader under a lane mask, that code costs as much as the
+// arithmetic. The grid's features stay far inside that domain (cell_features_i32.glsl).
+
+// Round sig (leading 1 at bit 62, bits below 10 the round and sticky bits) to nearest even
+// and pack with ex = biased exponent - 1 (sf_round_pack for a normal, finite result).
+uvec2 sf_round_pack_n(uint sign, int ex, uvec2 sig) {
+  uint round_bits = sig.x & 0x3ffu;
+  uint lo = sig.x + 0x200u;
+  uint hi = sig.y + (lo < sig.x ? 1u : 0u);
+  uvec2 r = uvec2((lo >> 10) | (hi << 22), hi >> 10);
+  if (round_bits == 0x200u) r.x &= ~1u;  // a tie: to even
+  return u64_add(uvec2(0u, sign + (uint(ex) << 20)), r);
+}
+
+uvec2 sf_mul_n(uvec2 a, uvec2 b) {
+  uint sign = (a.y ^ b.y) & 0x80000000u;
+  int ez = sf_exp(a) + sf_exp(b) - 0x3ff;
+  // significands with the hidden bit, at bits 62 and 63: the 128-bit product's high half is in
+  // [2^61, 2^63), the low half a sticky bit
+  uint ah = (a.y & 0xfffffu) | 0x100000u, bh = (b.y & 0xfffffu) | 0x100000u;
+  uvec2 sa = uvec2(a.x << 10, (ah << 10) | (a.x >> 22)), sb = uvec2(b.x << 11, (bh << 11) | (b.x >> 21));
+  uvec2 s = u64_mul_hi_jam(sa, sb);
+  if (s.y < 0x40000000u) {
+    --ez;
+    s = uvec2(s.x << 1, (s.y << 1) | (s.x >> 31));
+  }
+  uvec2 r = sf_round_pack_n(sign, ez, s);
+  return sf_is_zero(a) || sf_is_zero(b) ? uvec2(0u, sign) : r;
+}
+
+uvec2 sf_add_n(uvec2 a, uvec2 b) {
+  // x the operand of larger magnitude, y the other
+  bool swap = u64_lt(uvec2(a.x, a.y & 0x7fffffffu), uvec2(b.x, b.y & 0x7fffffffu));
+  uvec2 x = swap ? b : a, y = swap ? a : b;
+  int ex = sf_exp(x), ey = sf_exp(y);
+  // significands with the hidden bit at bit 61
+  uint xh = (x.y & 0xfffffu) | 0x100000u, yh = (y.y & 0xfffffu) | 0x100000u;
+  uvec2 sx = uvec2(x.x << 9, (xh << 9) | (x.x >> 23)), sy = uvec2(y.x << 9, (yh << 9) | (y.x >> 23));
+  sy = u64_shr_jam(sy, ex - ey);
+  bool subtract = ((x.y ^ y.y) >> 31) != 0u;
+  // a sum in [2^61, 2^63); a difference in (0, 2^62), exact when it cancels (ex - ey <= 1)
+  uvec2 s = subtract ? u64_sub(sx, sy) : u64_add(sx, sy);
+  int k = u64_clz(s) - 1;  // to leading bit 62: a left shift keeps the sticky bit nonzero
+  uvec2 r = sf_round_pack_n(x.y & 0x80000000u, ex - k, u64_shl(s, k));
+  if (u64_is_zero(s)) r = uvec2(0u);                             // x + (-x) = +0
+  if (sf_is_zero(y)) r = sf_is_zero(x) ? uvec2(0u, a.y & b.y & 0x80000000u) : x;  // 0s' signs
+  return r;
+}
+uvec2 sf_sub_n(uvec2 a, uvec2 b) { return sf_add_n(a, sf_neg(b)); }
 
 // a < b (false when either is NaN; -0 == +0).
 bool sf_lt(uvec2 a, uvec2 b) {

@@ -5,9 +5,11 @@
 //   cell_features              per-cell features 0..4 (count, mean, std, range, disturbance)
 //   cell_features_rowmin       first, separable half of the height_above_ground window
 //   cell_features_step         the neighbourhood features (max_step, height_above_ground, ...)
-// Without shaderInt64/shaderFloat64 (MomentPath::Int32Pairs) the three 64-bit passes are their
-// _i32 variants: cell_features_bin_scatter_i32, cell_features_i32 (cell_features_i32_program on
-// CPU devices), cell_features_step_i32.
+// Without shaderInt64/shaderFloat64 (MomentPath::Int32Pairs): cell_features_bin_scan_i32 (also
+// resets the occupied-cell list), cell_features_bin_scatter_i32, cell_features_i32_moments (the
+// exact sums of every cell as 32-bit word pairs; lists the occupied cells), cell_features_i32
+// (soft double over the list: indirect dispatch), cell_features_rowmin, cell_features_step_i32
+// (over the list).
 #include "host/grid/cell_features.h"
 
 #include <algorithm>
@@ -274,12 +276,14 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
   if (int32_pairs(path_)) {
-    // The soft-double features of the listed cells: the step program on CPU devices (lavapipe
-    // builds it in well under a second; the straight-line form takes many), the straight-line
-    // code on GPUs (shaders/cell_features_i32.glsl).
-    soft_k_ = std::make_unique<Kernel>(
-        ctx, std::string("cell_features_i32") + (ctx.info().cpu_paths() ? "_program" : ""),
-        std::array<uint32_t, 3>{64, 1, 1});
+    // The soft-double features of the listed cells (straight-line lean soft double, on GPUs and
+    // CPU devices alike); hx = cell_m / 65536 a power of two (0.5 m, 0.25 m, ...) makes its
+    // multiplications exponent shifts (specialization constants 3 and 4).
+    int e = 0;
+    const double hx = double(grid_.cell_m) / 65536.0;
+    const bool pow2 = std::frexp(hx, &e) == 0.5;
+    soft_k_ = std::make_unique<Kernel>(ctx, "cell_features_i32", std::array<uint32_t, 3>{64, 1, 1},
+                                       std::vector<uint32_t>{pow2 ? 1u : 0u, uint32_t(e - 1)});
     // 1 / n and n * ridge as the CPU computes them (features_from_moments), for small n.
     std::vector<uint32_t> t(size_t(kNTableMax) * 4, 0);
     for (uint32_t k = 1; k < kNTableMax; ++k) {

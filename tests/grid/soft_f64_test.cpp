@@ -87,6 +87,53 @@ TEST(SoftF64, AddSubMulDivAsTheHost) {
   }
 }
 
+// The lean sf_mul_n, sf_add_n, sf_sub_n on their domain (operands zero or normal, results zero
+// or normal: exponents within +-300 here): random magnitudes, signed zeros, cancellation (the
+// same exponent, neighbours, x and -x), operands far apart (the sticky bit), ties.
+TEST(SoftF64, LeanOperationsAsTheHostOnTheirDomain) {
+  std::mt19937_64 rng(20261);
+  auto normal = [&] {
+    uint64_t e = 1023 - 300 + rng() % 601;
+    return std::bit_cast<double>((rng() & 0x800fffffffffffffull) | e << 52);
+  };
+  auto operand = [&]() -> double {
+    switch (rng() % 16) {
+      case 0: return 0.0;
+      case 1: return -0.0;
+      case 2: return double(int64_t(rng()) >> (rng() % 64));  // integers
+      default: return normal();
+    }
+  };
+  auto other = [&](double a) -> double {
+    uint64_t b = std::bit_cast<uint64_t>(a);
+    switch (rng() % 8) {
+      case 0: return a;
+      case 1: return -a;
+      case 2: return std::bit_cast<double>(b ^ (rng() & 0x000fffffffffffffull));  // same exponent
+      case 3: return std::bit_cast<double>(b + rng() % 5 - 2);                    // neighbours
+      case 4: return -std::bit_cast<double>(b ^ (rng() & 0xffull));
+      case 5: return std::ldexp(a, -int(rng() % 70)) * (rng() % 2 ? 1.0 : -1.0);  // far apart
+      case 6: return std::ldexp(1.0, int(rng() % 120) - 60) * (rng() % 2 ? 1.0 : -1.0);  // ties
+      default: return operand();
+    }
+  };
+  auto in_domain = [](double x) { return x == 0.0 || std::isnormal(x); };
+  int checked = 0;
+  for (int i = 0; i < kOperations; ++i) {
+    double a = operand(), b = (i % 2) ? other(a) : operand();
+    if (!in_domain(a) || !in_domain(b)) continue;  // neighbours of 0 are subnormal
+    ASSERT_TRUE(same(a + b, soft::sf_add_n(bits(a), bits(b)), "add_n", a, b));
+    ASSERT_TRUE(same(b + a, soft::sf_add_n(bits(b), bits(a)), "add_n", b, a));
+    ASSERT_TRUE(same(a - b, soft::sf_sub_n(bits(a), bits(b)), "sub_n", a, b));
+    ASSERT_TRUE(same(a * b, soft::sf_mul_n(bits(a), bits(b)), "mul_n", a, b));
+    double c = (i % 3) ? other(a) : std::ldexp(1.0, int(rng() % 80) - 40);
+    if (!in_domain(c)) continue;
+    ASSERT_TRUE(same(a * c, soft::sf_mul_n(bits(a), bits(c)), "mul_n", a, c));
+    ++checked;
+  }
+  EXPECT_GT(checked, kOperations / 2);
+}
+
 TEST(SoftF64, SqrtAsTheHost) {
   Operands o;
   for (int i = 0; i < kOperations; ++i) {
