@@ -88,8 +88,8 @@ void main() {
   uvec2 g2 = times_pow2(sf_add_n(sf_mul_n(a, sxz), sf_mul_n(b, syz)), 1);  // 2 (a sxz + b syz)
   uvec2 ssr = sf_max(zero, sf_add_n(sf_sub_n(szz, g2), fit));
   float f1 = sf_to_f32(times_hz(sf_mul_n(dsz, inv_n)));
-  float f2 = sf_to_f32(sf_sqrt(sf_mul_n(szz, inv_n)));
-  float f4 = sf_to_f32(sf_sqrt(sf_mul_n(ssr, inv_n)));
+  float f2 = sf_sqrt_to_f32(sf_mul_n(szz, inv_n));
+  float f4 = sf_sqrt_to_f32(sf_mul_n(ssr, inv_n));
   uint base = cell * F;
   features[base + 1] = f1;
   features[base + 2] = f2;

@@ -25,6 +25,8 @@ uvec2 sf_mul32(uint a, uint b) {
 uint sf_f32_bits(float f) { return floatBitsToUint(f); }
 float sf_f32_from_bits(uint b) { return uintBitsToFloat(b); }
 #endif
+// (sf_sqrt_to_f32 also uses float sqrt and round, which C++'s <cmath> provides too: any
+// approximation does, the result is corrected exactly.)
 
 // ---- 64-bit unsigned integers as uvec2(lo, hi) ------------------------------------------------
 uvec2 u64_add(uvec2 a, uvec2 b) {
@@ -410,6 +412,44 @@ uvec2 sf_add_n(uvec2 a, uvec2 b) {
   return r;
 }
 uvec2 sf_sub_n(uvec2 a, uvec2 b) { return sf_add_n(a, sf_neg(b)); }
+
+// float(sqrt(x)): the float of the correctly rounded double square root (sf_to_f32(sf_sqrt(x))),
+// for x >= 0 zero or normal, without the 55-step root. With x = M 2^E (M the 53-bit significand)
+// and N = M 2^t, t = E mod 2: sqrt(x) = sqrt(N) 2^((E - t) / 2), sqrt(N) in [2^26, 2^27). The
+// integer root r = floor(sqrt(N)) and N - r^2 come from a float seed, one Newton step and an
+// exact fix-up; the float keeps r's top 24 bits. Rounding the double first moves the result
+// only where the double lands on a float midpoint m = 8 q + 4 without sqrt(N) being one: the
+// double's ulp is 2^-26, so that needs |sqrt(N) - m| <= 2^-27, i.e. |N - m^2| <= 2^-27 (sqrt(N) +
+// m) < 2: N = m^2 + 1 (r = m, N - r^2 = 1) or N = m^2 - 1 (r = m - 1, N - r^2 = 2 r); those are
+// ties (to even), as for N = m^2. Float results outside the normal range, and x < 0, take
+// sf_sqrt + sf_to_f32 (on llvmpipe a masked-off call costs one step of its root loop).
+float sf_sqrt_to_f32(uvec2 x) {
+  int E = sf_exp(x) - 1075;
+  int t = E & 1;
+  uvec2 N = uvec2(x.x, (x.y & 0xfffffu) | 0x100000u);
+  if (t != 0) N = uvec2(N.x << 1, (N.y << 1) | (N.x >> 31));  // [2^52, 2^54)
+  uint r = uint(sqrt(float(N.y) * 4294967296.0 + float(N.x)));  // within a few units
+  uvec2 d = u64_sub(N, sf_mul32(r, r));
+  float fd = float(int(d.y)) * 4294967296.0 + float(d.x);
+  r = uint(int(r) + int(round(fd / (2.0 * float(r)))));  // floor(sqrt(N)) or one more
+  int rem = int(N.x - r * r);                            // N - r^2, |.| < 2^29: exact mod 2^32
+  if (rem < 0) {
+    r -= 1u;
+    rem += int(2u * r + 1u);
+  }
+  if (rem > int(2u * r)) {
+    rem -= int(2u * r + 1u);
+    r += 1u;
+  }
+  uint low = r & 7u, q = r >> 3;
+  bool tie = (low == 4u && rem <= 1) || (low == 3u && rem == int(2u * r));
+  bool up = tie ? (q & 1u) != 0u : (low > 4u || (low == 4u && rem > 1));
+  int fe = 153 + ((E - t) >> 1);  // the float's biased exponent for q in [2^23, 2^24)
+  float f = sf_f32_from_bits((uint(fe - 1) << 23) + q + (up ? 1u : 0u));
+  if (sf_is_zero(x)) f = sf_f32_from_bits(x.y & 0x80000000u);  // sqrt(-0) = -0
+  else if (fe < 1 || fe > 253 || sf_sign(x)) f = sf_to_f32(sf_sqrt(x));
+  return f;
+}
 
 // a < b (false when either is NaN; -0 == +0).
 bool sf_lt(uvec2 a, uvec2 b) {

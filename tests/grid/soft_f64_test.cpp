@@ -146,6 +146,37 @@ TEST(SoftF64, SqrtAsTheHost) {
   }
 }
 
+// sf_sqrt_to_f32 = float(sqrt(x)) for x >= 0: every magnitude (float results subnormal, zero
+// and infinite included: the fallback), exact squares, and the double-rounding cases: sqrt(N)
+// next to a float midpoint m = 8 q + 4 (N = m^2 - 2 .. m^2 + 2, times even powers of two).
+TEST(SoftF64, SqrtToFloatAsTheHost) {
+  Operands o;
+  std::mt19937_64 rng(20262);
+  auto check = [](double a) {
+    float want = float(std::sqrt(a)), got = soft::sf_sqrt_to_f32(bits(a));
+    return (std::isnan(want) && std::isnan(got)) ||
+           std::bit_cast<uint32_t>(want) == std::bit_cast<uint32_t>(got);
+  };
+  for (int i = 0; i < kOperations; ++i) {
+    double a = std::abs(o.any());
+    ASSERT_TRUE(check(a)) << std::hexfloat << a;
+    double s = double(float(std::sqrt(a)));  // squares of floats and their neighbours
+    double sq = std::nextafter(s * s, (i % 3 == 0) ? 0.0 : (i % 3 == 1) ? INFINITY : s * s);
+    ASSERT_TRUE(check(sq)) << std::hexfloat << sq;
+    const uint64_t m = 8 * ((uint64_t(1) << 23) + rng() % ((uint64_t(1) << 23) / 3)) + 4;
+    const int k = int(rng() % 5) - 2;  // N = m^2 + k in [2^52, 2^53), or 2M in [2^53, 2^54)
+    const double scale = std::ldexp(1.0, 2 * (int(rng() % 200) - 100));
+    ASSERT_TRUE(check(double(m * m + uint64_t(int64_t(k))) * scale)) << m << " " << k;
+    const uint64_t m2 = 8 * ((uint64_t(1) << 23) * 3 / 2 + rng() % ((uint64_t(1) << 22))) + 4;
+    if (k % 2 == 0) {
+      ASSERT_TRUE(check(double(m2 * m2 + uint64_t(int64_t(k))) * scale)) << m2;
+    }
+  }
+  EXPECT_TRUE(check(0.0));
+  EXPECT_TRUE(check(-0.0));
+  EXPECT_TRUE(check(-1.0));
+}
+
 TEST(SoftF64, ConversionsAsTheHost) {
   Operands o;
   std::mt19937_64 rng(7);
