@@ -10,19 +10,40 @@
 #ifndef VKT_CELL_FEATURES_I32_GLSL
 #define VKT_CELL_FEATURES_I32_GLSL
 const uint F = 8;  // kCellFeatureCount
-layout(std430, binding = 0) readonly buffer Moments { uvec4 mom[]; };  // cell_features_i32_moments
-layout(std430, binding = 1) readonly buffer Work { uint work[4]; };    // work[3]: listed cells
+layout(std430, binding = 0) readonly buffer Sorted { uvec4 pts2[]; };  // 2 points per load: (Z, U | V << 16)
+layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
-layout(std430, binding = 3) writeonly buffer Ext { int ext[]; };  // (min Z, max Z, mean, 0) per cell
+layout(std430, binding = 3) writeonly buffer Ext { ivec4 ext[]; };
+layout(std430, binding = 4) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
+layout(std430, binding = 5) readonly buffer List { uint list[]; };   // the occupied cells
 // Per n < pc.table_n: the CPU's 1.0 / double(n) and double(n) * double(ridge) (host-computed, so
 // its bits; larger n divide and multiply in soft double).
-layout(std430, binding = 4) readonly buffer NTable { uvec4 ntab[]; };
+layout(std430, binding = 6) readonly buffer NTable { uvec4 ntab[]; };
 layout(push_constant) uniform Push {
   uint table_n;
   uint pad;
   uvec2 hx;     // double(cell_m) / 65536 (exact)
   uvec2 ridge;  // double(ridge)
 } pc;
+
+// a += b (64-bit words)
+void acc(inout uvec2 a, uint b) {
+  uint c;
+  a.x = uaddCarry(a.x, b, c);
+  a.y += c;
+}
+// a += b sign-extended (a two's complement 64-bit integer)
+void acc_signed(inout uvec2 a, int b) {
+  uint c;
+  a.x = uaddCarry(a.x, uint(b), c);
+  a.y += c + (b < 0 ? 0xffffffffu : 0u);
+}
+// hi + the carry word of lo: floor(T / 2^32) of a product sum T kept as (high words, low words)
+uvec2 carry_up(uvec2 hi, uvec2 lo) {
+  uint c;
+  uint x = uaddCarry(hi.x, lo.y, c);
+  return uvec2(x, hi.y + c);
+}
 
 // x * 2^32 for a double x that is an integer of at most 64 bits: exact, the exponent moved up
 // (zero stays zero).
@@ -49,12 +70,48 @@ uvec2 times_hx(uvec2 x) { return HX_POW2 ? times_pow2(x, HX_LOG2) : sf_mul_n(x, 
 void main() {
   uint i = gl_GlobalInvocationID.x;
   if (i >= work[3]) return;
-  uint m = i * 6u;
-  uvec4 m0 = mom[m], m1 = mom[m + 1u], m2 = mom[m + 2u], m3 = mom[m + 3u], m4 = mom[m + 4u],
-        m5 = mom[m + 5u];
-  uint cell = m0.x, n = m0.y;  // n >= 1
-  uvec2 su = m0.zw, sv = m1.xy, sz = m1.zw, suu = m2.xy, svv = m2.zw, suv = m3.xy;
-  uvec2 suzh = m3.zw, svzh = m4.xy, szzh = m4.zw;
+  uint cell = list[i];
+  uvec2 o = offs[cell];
+  uint n = o.y, first = o.x >> 1;  // n >= 1
+  // The exact sums of CellMoments as 32-bit word pairs with carries (two's complement where
+  // signed; the UZ, VZ, ZZ products as imulExtended's (high, low) words summed apart, exactly
+  // as the 64-bit pass does).
+  uvec2 su = uvec2(0u), sv = uvec2(0u), sz = uvec2(0u), suu = uvec2(0u), svv = uvec2(0u),
+        suv = uvec2(0u);
+  uvec2 suzhi = uvec2(0u), suzlo = uvec2(0u), svzhi = uvec2(0u), svzlo = uvec2(0u),
+        szzhi = uvec2(0u), szzlo = uvec2(0u);
+  int zmin = 0x7fffffff, zmax = -0x7fffffff - 1;
+  for (uint j = 0u; j < n; j += 2u) {
+    uvec4 w = pts2[first + (j >> 1)];
+    for (uint k = 0u; k < 2u; ++k) {
+      if (j + k < n) {
+        uint uv = k == 0u ? w.y : w.w;
+        int Zi = int(k == 0u ? w.x : w.z);
+        uint U = uv & 0xffffu, V = uv >> 16;
+        acc(su, U);
+        acc(sv, V);
+        acc_signed(sz, Zi);
+        acc(suu, U * U);  // < 2^32: 32-bit products
+        acc(svv, V * V);
+        acc(suv, U * V);
+        int hi;
+        uint lo;
+        imulExtended(int(U), Zi, hi, lo);
+        acc_signed(suzhi, hi);
+        acc(suzlo, lo);
+        imulExtended(int(V), Zi, hi, lo);
+        acc_signed(svzhi, hi);
+        acc(svzlo, lo);
+        imulExtended(Zi, Zi, hi, lo);
+        acc_signed(szzhi, hi);
+        acc(szzlo, lo);
+        zmin = min(zmin, Zi);
+        zmax = max(zmax, Zi);
+      }
+    }
+  }
+  uvec2 suzh = carry_up(suzhi, suzlo), svzh = carry_up(svzhi, svzlo),
+        szzh = carry_up(szzhi, szzlo);
   const uvec2 one = uvec2(0u, 0x3ff00000u);
   uvec2 dn = sf_from_u32(n), inv_n, lambda;
   if (n < pc.table_n) {
@@ -72,9 +129,9 @@ void main() {
   uvec2 Suu = sf_sub_n(sf_from_u64(suu), mul3(dsu, dsu, inv_n));
   uvec2 Svv = sf_sub_n(sf_from_u64(svv), mul3(dsv, dsv, inv_n));
   uvec2 Suv = sf_sub_n(sf_from_u64(suv), mul3(dsu, dsv, inv_n));
-  uvec2 Suz = sf_sub_n(pair_value(suzh, m5.x), mul3(dsu, dsz, inv_n));
-  uvec2 Svz = sf_sub_n(pair_value(svzh, m5.y), mul3(dsv, dsz, inv_n));
-  uvec2 Szz = sf_sub_n(pair_value(szzh, m5.z), mul3(dsz, dsz, inv_n));
+  uvec2 Suz = sf_sub_n(pair_value(suzh, suzlo.x), mul3(dsu, dsz, inv_n));
+  uvec2 Svz = sf_sub_n(pair_value(svzh, svzlo.x), mul3(dsv, dsz, inv_n));
+  uvec2 Szz = sf_sub_n(pair_value(szzh, szzlo.x), mul3(dsz, dsz, inv_n));
   uvec2 sxx = times_hx(times_hx(Suu)), syy = times_hx(times_hx(Svv)),
         sxy = times_hx(times_hx(Suv));
   uvec2 sxz = times_hz(times_hx(Suz)), syz = times_hz(times_hx(Svz)),
@@ -90,10 +147,16 @@ void main() {
   float f1 = sf_to_f32(times_hz(sf_mul_n(dsz, inv_n)));
   float f2 = sf_sqrt_to_f32(sf_mul_n(szz, inv_n));
   float f4 = sf_sqrt_to_f32(sf_mul_n(ssr, inv_n));
+  // height_range: max Z - min Z < 2^32 as an unsigned word, converted once (correctly rounded)
+  // and scaled by 2^-20 exactly; the CPU's (double(max Z) - double(min Z)) * 2^-20 is exact in
+  // double, so its float is the same correctly rounded value.
+  float range = float(uint(zmax) - uint(zmin)) * (1.0 / 1048576.0);
   uint base = cell * F;
+  features[base + 0] = float(n);
   features[base + 1] = f1;
   features[base + 2] = f2;
+  features[base + 3] = range;
   features[base + 4] = f4;
-  ext[cell * 4u + 2u] = floatBitsToInt(f1);
+  ext[cell] = ivec4(zmin, zmax, floatBitsToInt(f1), 0);
 }
 #endif

@@ -3,8 +3,8 @@
 // word pair and the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits;
 // the lean sf_*_n forms: every operand and result here is zero or a normal double).
 //
-// The neighbourhood features of the occupied cells that cell_features_i32_moments listed (1-D
-// indirect dispatch over the list; it wrote zeros for the empty cells), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
+// The neighbourhood features of the occupied cells that cell_features_bin_scan_i32 listed (1-D
+// indirect dispatch over the list; cell_features_i32_clear wrote zeros for the empty cells), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of
 // cell_features_rowmin:
 //   5 max_step: the largest |mean_height difference| to an occupied 8-neighbour (0 without
 //     one). Taken as max(hi - h, h - lo), hi and lo the largest and smallest mean over the
@@ -25,8 +25,8 @@ const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) writeonly buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
 layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
-layout(std430, binding = 3) readonly buffer Moments { uvec4 mom[]; };  // .x of each 6th: the cell
-layout(std430, binding = 4) readonly buffer Work { uint work[4]; };    // work[3]: listed cells
+layout(std430, binding = 3) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
+layout(std430, binding = 4) readonly buffer List { uint list[]; };   // the occupied cells
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
@@ -44,7 +44,7 @@ void main() {
   int n = int(pc.cells_per_side), R = pc.ground_r;
   uint i = gl_GlobalInvocationID.x;
   if (i >= work[3]) return;
-  int cell = int(mom[i * 6u].x);
+  int cell = int(list[i]);
   int row = cell / n, col = cell - row * n;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);

@@ -6,10 +6,10 @@
 //   cell_features_rowmin       first, separable half of the height_above_ground window
 //   cell_features_step         the neighbourhood features (max_step, height_above_ground, ...)
 // Without shaderInt64/shaderFloat64 (MomentPath::Int32Pairs): cell_features_bin_scan_i32 (also
-// resets the occupied-cell list), cell_features_bin_scatter_i32, cell_features_i32_moments (the
-// exact sums of every cell as 32-bit word pairs; lists the occupied cells), cell_features_i32
-// (soft double over the list: indirect dispatch), cell_features_rowmin, cell_features_step_i32
-// (over the list).
+// lists the occupied cells), cell_features_bin_scatter_i32, cell_features_i32_clear (the empty
+// cells' values), cell_features_i32 (over the listed cells, indirect dispatch: the exact sums
+// as 32-bit word pairs, features 0..4 in soft double), cell_features_rowmin,
+// cell_features_step_i32 (over the list).
 #include "host/grid/cell_features.h"
 
 #include <algorithm>
@@ -239,7 +239,7 @@ constexpr uint32_t kNTableMax = 4096;  // 1/n, n * ridge tabled for n < this
 bool int32_pairs(MomentPath p) { return p == MomentPath::Int32Pairs; }
 // The int32-pair path's feature shaders, by step.
 std::string features_shader(MomentPath path) {
-  return int32_pairs(path) ? "cell_features_i32_moments" : "cell_features";
+  return int32_pairs(path) ? "cell_features_i32_clear" : "cell_features";
 }
 }  // namespace
 
@@ -259,9 +259,8 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       ext_(ctx, size_t(cells_) * 4),
       rowmin_(ctx, cells_),
-      moments_(ctx, int32_pairs(path_)
-                        ? std::max<size_t>(1, std::min<size_t>(cells_, max_points)) * kMomentWords
-                        : 4),
+      occupied_(ctx,
+                int32_pairs(path_) ? std::max<size_t>(1, std::min<size_t>(cells_, max_points)) : 1),
       work_(ctx, 4),
       ntable_(ctx, int32_pairs(path_) ? size_t(kNTableMax) * 4 : 4),
       count_k_(ctx, "cell_features_bin_count", {64, 1, 1}),
@@ -293,7 +292,6 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
     }
     ntable_.upload(t);
     table_n_ = kNTableMax;
-    work_.upload(std::vector<uint32_t>{0, 1, 1, 0});
   }
 }
 
@@ -319,7 +317,7 @@ void CellFeaturePass::record(CommandList& list) {
   list.end_region();
   list.begin_region("bin_points_scan");
   if (i32)
-    list.dispatch_groups(scan_k_, {&counts_, &offsets_, &work_}, bin, {1, 1, 1});
+    list.dispatch_groups(scan_k_, {&counts_, &offsets_, &work_, &occupied_}, bin, {1, 1, 1});
   else
     list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
@@ -328,18 +326,18 @@ void CellFeaturePass::record(CommandList& list) {
                 {std::max(points_, 1u)});
   list.end_region();
   if (i32) {
-    // Sums of every cell, list of the occupied ones; soft double over the list only.
-    list.begin_region("cell_features_moments");
-    list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_, &work_, &moments_}, fp,
-                  {n_, n_});
+    // The empty cells' values; then sums and soft double over the occupied cells only.
+    list.begin_region("cell_features_clear");
+    list.dispatch(features_k_, {&offsets_, &features_, &ext_}, fp, {n_, n_});
     list.end_region();
     SoftFeaturePush sp{table_n_, 0, {0, 0}, {0, 0}};
     const double hx = double(grid_.cell_m) / 65536.0, ridge = double(kDisturbanceRidge);
     std::memcpy(sp.hx, &hx, 8);
     std::memcpy(sp.ridge, &ridge, 8);
     list.begin_region("cell_features");
-    list.dispatch_indirect(*soft_k_, {&moments_, &work_, &features_, &ext_, &ntable_}, sp, work_,
-                           0);
+    list.dispatch_indirect(*soft_k_,
+                           {&sorted_, &offsets_, &features_, &ext_, &work_, &occupied_, &ntable_},
+                           sp, work_, 0);
     list.end_region();
   } else {
     list.begin_region("cell_features");
@@ -351,7 +349,8 @@ void CellFeaturePass::record(CommandList& list) {
   list.end_region();
   list.begin_region("cell_features_step");
   if (i32)
-    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &moments_, &work_}, np, work_, 0);
+    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &work_, &occupied_}, np, work_,
+                           0);
   else
     list.dispatch(step_k_, {&features_, &ext_, &rowmin_}, np, {n_, n_});
   list.end_region();

@@ -186,9 +186,10 @@ class CellFeaturePass {
   Buffer<float> features_;
   Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, 0
   Buffer<int32_t> rowmin_;  // per cell: lowest min Z over the window's columns of its row
-  // Int32Pairs only (a few words otherwise): the occupied cells' sums (cell_features_i32_moments),
-  // the list's counts (indirect dispatch: workgroups, 1, 1, cells) and the 1/n, n * ridge table.
-  Buffer<uint32_t> moments_, work_, ntable_;
+  // Int32Pairs only (a few words otherwise): the occupied cells in cell order and their count as
+  // indirect dispatch counts (workgroups of 64, 1, 1, cells), both from cell_features_bin_scan_i32,
+  // and the 1/n, n * ridge table of cell_features_i32.
+  Buffer<uint32_t> occupied_, work_, ntable_;
   uint32_t table_n_ = 0;
   Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
   std::unique_ptr<Kernel> soft_k_;  // Int32Pairs: cell_features_i32 (or _program)
