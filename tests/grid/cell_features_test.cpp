@@ -2,11 +2,11 @@
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
 // Shaders exercised against their CPU reference here: cell_features_bin_count,
 // cell_features_bin_scan, cell_features_bin_scatter, cell_features, cell_features_rowmin,
-// cell_features_step, and the int32-pair path's cell_features_bin_scatter_i32,
-// cell_features_i32, cell_features_step_i32 (MomentPaths/*, CellFeaturesInt32Pairs). The
-// int32-pair features have two forms: cell_features_i32_program (the soft-double step program,
-// taken on CPU devices: lavapipe in CellFeaturesInt32Pairs) and the straight-line
-// cell_features_i32 (GPUs; on lavapipe under VKTERRAIN_PATHS=gpu, ctest gpu_paths.grid).
+// cell_features_step, and the int32-pair path's cell_features_bin_scan_i32 (with the
+// occupied-cell list), cell_features_bin_scatter_i32, cell_features_i32_clear,
+// cell_features_i32 (soft double over the listed cells, one form on every device) and
+// cell_features_step_i32 (MomentPaths/*/Int32Pairs, CellFeaturesInt32Pairs.*; soft_f64.glsl
+// itself in soft_f64_test.cpp).
 #include "host/grid/cell_features.h"
 
 #include <cmath>
@@ -424,16 +424,15 @@ TEST_P(CellFeaturesVulkan, BitForBitInAnyOrderAndWithLargeSums) {
   expect_bit_for_bit(ctx(), GetParam());
 }
 
-INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan, ::testing::Values(MomentPath::Int64),
-                         [](const auto&) { return "Int64"; });
+INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan,
+                         ::testing::Values(MomentPath::Int64, MomentPath::Int32Pairs),
+                         [](const auto& p) {
+                           return p.param == MomentPath::Int64 ? "Int64" : "Int32Pairs";
+                         });
 
-// The int32-pair path, asked for on lavapipe (which has int64; VKTERRAIN_NO_INT64=1 is tested
-// through the CLI): the bit-for-bit test on one pass, since lavapipe takes 15-50 s (load 5-24)
-// to build the soft-double pipelines of a pass.
+// The int32-pair path's occupied-cell list, asked for on lavapipe (which has int64;
+// VKTERRAIN_NO_INT64=1 is tested through the CLI).
 class CellFeaturesInt32Pairs : public test::VulkanTest {};
-TEST_F(CellFeaturesInt32Pairs, BitForBitInAnyOrderAndWithLargeSums) {
-  expect_bit_for_bit(ctx(), MomentPath::Int32Pairs);
-}
 
 // The occupied-cell list of the int32-pair path (cell_features_i32_moments lists the occupied
 // cells; cell_features_i32 and cell_features_step_i32 run over the list only, by indirect
