@@ -54,7 +54,7 @@ uvec2 times_pow2(uvec2 x, int k) { return sf_is_zero(x) ? x : uvec2(x.x, x.y + u
 // h * 2^32 + lo, h = floor(T / 2^32) (carry already moved up), lo = T mod 2^32: the CPU's
 // pair_value.
 uvec2 pair_value(uvec2 h, uint lo) {
-  return sf_add_n(times_2_32(sf_from_i64(h)), sf_from_u32(lo));
+  return sf_add_n(times_2_32(sf_from_i64_n(h)), sf_from_u64_n(uvec2(lo, 0u)));
 }
 // x * y * z, left to right
 uvec2 mul3(uvec2 x, uvec2 y, uvec2 z) { return sf_mul_n(sf_mul_n(x, y), z); }
@@ -113,7 +113,7 @@ void main() {
   uvec2 suzh = carry_up(suzhi, suzlo), svzh = carry_up(svzhi, svzlo),
         szzh = carry_up(szzhi, szzlo);
   const uvec2 one = uvec2(0u, 0x3ff00000u);
-  uvec2 dn = sf_from_u32(n), inv_n, lambda;
+  uvec2 dn = sf_from_u64_n(uvec2(n, 0u)), inv_n, lambda;
   if (n < pc.table_n) {
     uvec4 t = ntab[n];
     inv_n = t.xy;
@@ -125,10 +125,10 @@ void main() {
   // features_from_moments' double operations in its order (the CPU reference is built with
   // -ffp-contract=off), each correctly rounded, so each result has the CPU's bits.
   const uvec2 zero = uvec2(0u);
-  uvec2 dsu = sf_from_u64(su), dsv = sf_from_u64(sv), dsz = sf_from_i64(sz);
-  uvec2 Suu = sf_sub_n(sf_from_u64(suu), mul3(dsu, dsu, inv_n));
-  uvec2 Svv = sf_sub_n(sf_from_u64(svv), mul3(dsv, dsv, inv_n));
-  uvec2 Suv = sf_sub_n(sf_from_u64(suv), mul3(dsu, dsv, inv_n));
+  uvec2 dsu = sf_from_u64_n(su), dsv = sf_from_u64_n(sv), dsz = sf_from_i64_n(sz);
+  uvec2 Suu = sf_sub_n(sf_from_u64_n(suu), mul3(dsu, dsu, inv_n));
+  uvec2 Svv = sf_sub_n(sf_from_u64_n(svv), mul3(dsv, dsv, inv_n));
+  uvec2 Suv = sf_sub_n(sf_from_u64_n(suv), mul3(dsu, dsv, inv_n));
   uvec2 Suz = sf_sub_n(pair_value(suzh, suzlo.x), mul3(dsu, dsz, inv_n));
   uvec2 Svz = sf_sub_n(pair_value(svzh, svzlo.x), mul3(dsv, dsz, inv_n));
   uvec2 Szz = sf_sub_n(pair_value(szzh, szzlo.x), mul3(dsz, dsz, inv_n));

@@ -413,6 +413,17 @@ uvec2 sf_add_n(uvec2 a, uvec2 b) {
 }
 uvec2 sf_sub_n(uvec2 a, uvec2 b) { return sf_add_n(a, sf_neg(b)); }
 
+// sf_from_i64 for |a| < 2^63 (a two's complement 64-bit integer) and sf_from_u64 for a < 2^63:
+// one path, the leading bit moved to bit 62 and rounded (exact below 2^53: the round bits are 0).
+uvec2 sf_from_i64_n(uvec2 a) {
+  bool neg = (a.y >> 31) != 0u;
+  uvec2 mag = neg ? u64_sub(uvec2(0u), a) : a;
+  int k = u64_clz(mag) - 1;
+  uvec2 r = sf_round_pack_n(neg ? 0x80000000u : 0u, 0x43c - k, u64_shl(mag, k));
+  return u64_is_zero(mag) ? uvec2(0u) : r;
+}
+uvec2 sf_from_u64_n(uvec2 a) { return sf_from_i64_n(a); }
+
 // float(sqrt(x)): the float of the correctly rounded double square root (sf_to_f32(sf_sqrt(x))),
 // for x >= 0 zero or normal, without the 55-step root. With x = M 2^E (M the 53-bit significand)
 // and N = M 2^t, t = E mod 2: sqrt(x) = sqrt(N) 2^((E - t) / 2), sqrt(N) in [2^26, 2^27). The

@@ -188,6 +188,12 @@ TEST(SoftF64, ConversionsAsTheHost) {
     ASSERT_TRUE(same(double(s), soft::sf_from_i64(sb), "from_i64", double(s)));
     ASSERT_TRUE(same(double(int32_t(s)), soft::sf_from_i32(int32_t(s)), "from_i32", double(s)));
     ASSERT_TRUE(same(double(uint32_t(u)), soft::sf_from_u32(uint32_t(u)), "from_u32", double(u)));
+    if (u >> 63 == 0) {
+      ASSERT_TRUE(same(double(u), soft::sf_from_u64_n(ub), "from_u64_n", double(u)));
+    }
+    if (s != std::numeric_limits<int64_t>::min()) {
+      ASSERT_TRUE(same(double(s), soft::sf_from_i64_n(sb), "from_i64_n", double(s)));
+    }
     double d = o.any();
     float f = float(d), g = soft::sf_to_f32(bits(d));
     ASSERT_TRUE((std::isnan(f) && std::isnan(g)) ||
