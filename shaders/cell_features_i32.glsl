@@ -144,7 +144,7 @@ void main() {
                        sf_mul_n(b, sf_add_n(sf_mul_n(a, sxy), sf_mul_n(b, syy))));
   uvec2 g2 = times_pow2(sf_add_n(sf_mul_n(a, sxz), sf_mul_n(b, syz)), 1);  // 2 (a sxz + b syz)
   uvec2 ssr = sf_max(zero, sf_add_n(sf_sub_n(szz, g2), fit));
-  float f1 = sf_to_f32(times_hz(sf_mul_n(dsz, inv_n)));
+  float f1 = sf_to_f32_n(times_hz(sf_mul_n(dsz, inv_n)));  // |mean| in [2^-44, 2^11] or 0
   float f2 = sf_sqrt_to_f32(sf_mul_n(szz, inv_n));
   float f4 = sf_sqrt_to_f32(sf_mul_n(ssr, inv_n));
   // height_range: max Z - min Z < 2^32 as an unsigned word, converted once (correctly rounded)

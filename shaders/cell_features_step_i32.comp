@@ -73,10 +73,11 @@ void main() {
     f5 = max(hi - h, h - lo);
     const uvec2 hz = uvec2(0u, 0x3eb00000u);  // 2^-20
     f6 = float(uint(e.y) - uint(ground)) * (1.0 / 1048576.0);
-    uvec2 zmax = sf_from_i32(e.y);
+    uvec2 zmax = sf_from_i32_n(e.y);
+    // |f7| is 0 or in [2^-45, 2^12]: a normal float
     if (ncnt > 0)
-      f7 = sf_to_f32(
-          sf_mul_n(sf_sub_n(zmax, sf_div(sf_from_i64(nsum), sf_from_i32(ncnt))), hz));
+      f7 = sf_to_f32_n(
+          sf_mul_n(sf_sub_n(zmax, sf_div(sf_from_i64_n(nsum), sf_from_i32_n(ncnt))), hz));
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;

@@ -423,6 +423,18 @@ uvec2 sf_from_i64_n(uvec2 a) {
   return u64_is_zero(mag) ? uvec2(0u) : r;
 }
 uvec2 sf_from_u64_n(uvec2 a) { return sf_from_i64_n(a); }
+uvec2 sf_from_i32_n(int a) { return sf_from_i64_n(uvec2(uint(a), a < 0 ? 0xffffffffu : 0u)); }
+
+// sf_to_f32 for a zero or a double with 2^-126 <= |a| and a finite float: the
+// 53-bit significand's top 24 bits, rounded to nearest even on the 29 below.
+float sf_to_f32_n(uvec2 a) {
+  uint sign = a.y & 0x80000000u;
+  uint m = (((a.y & 0xfffffu) | 0x100000u) << 3) | (a.x >> 29);  // leading 1 at bit 23
+  uint rest = a.x & 0x1fffffffu;
+  bool up = rest > 0x10000000u || (rest == 0x10000000u && (m & 1u) != 0u);
+  uint bits = sign + (uint(sf_exp(a) - 897) << 23) + m + (up ? 1u : 0u);
+  return sf_f32_from_bits(sf_is_zero(a) ? sign : bits);
+}
 
 // float(sqrt(x)): the float of the correctly rounded double square root (sf_to_f32(sf_sqrt(x))),
 // for x >= 0 zero or normal, without the 55-step root. With x = M 2^E (M the 53-bit significand)

@@ -191,6 +191,7 @@ TEST(SoftF64, ConversionsAsTheHost) {
     if (u >> 63 == 0) {
       ASSERT_TRUE(same(double(u), soft::sf_from_u64_n(ub), "from_u64_n", double(u)));
     }
+    ASSERT_TRUE(same(double(int32_t(s)), soft::sf_from_i32_n(int32_t(s)), "from_i32_n", double(s)));
     if (s != std::numeric_limits<int64_t>::min()) {
       ASSERT_TRUE(same(double(s), soft::sf_from_i64_n(sb), "from_i64_n", double(s)));
     }
@@ -199,6 +200,16 @@ TEST(SoftF64, ConversionsAsTheHost) {
     ASSERT_TRUE((std::isnan(f) && std::isnan(g)) ||
                 std::bit_cast<uint32_t>(f) == std::bit_cast<uint32_t>(g))
         << std::hexfloat << d << " -> " << f << ", soft " << g;
+    if (d == 0.0 ||
+        (std::abs(d) >= double(std::numeric_limits<float>::min()) && std::isfinite(f))) {
+      float g2 = soft::sf_to_f32_n(bits(d));
+      ASSERT_EQ(std::bit_cast<uint32_t>(f), std::bit_cast<uint32_t>(g2))
+          << std::hexfloat << d << " -> " << f << ", soft (lean) " << g2;
+    }
+    double dn =
+        std::ldexp(double(int64_t(rng() | (uint64_t(1) << 62))), -int(rng() % 150));  // >= 2^-88
+    float fn = float(dn), gn = soft::sf_to_f32_n(bits(dn));
+    ASSERT_EQ(std::bit_cast<uint32_t>(fn), std::bit_cast<uint32_t>(gn)) << std::hexfloat << dn;
     float h = std::bit_cast<float>(uint32_t(rng()));
     ASSERT_TRUE(same(double(h), soft::sf_from_f32(h), "from_f32", double(h)));
   }
