@@ -46,11 +46,13 @@
 // its points, 4 per 32-byte load, then features 0..4; per cell min Z, max Z, mean) ->
 // cell_features_rowmin -> cell_features_step (2-D, every cell: features 5, 6 and 7, the window
 // minimum separably, the neighbours' min Z as an exact 64-bit sum). No 64-bit atomics.
-// Two variants of the three 64-bit passes (MomentPath): Int64 with shaderInt64 and
-// shaderFloat64 (DeviceInfo::int64_float64), and Int32Pairs for devices without them
-// (cell_features_bin_scatter_i32, cell_features_i32, cell_features_step_i32: the same sums in
-// 32-bit word pairs with carries, the same double operations in shaders/soft_f64.glsl's correctly
-// rounded binary64 on 32-bit integers). Either way counts and features equal the CPU's bit for
+// Two variants (MomentPath): Int64 with shaderInt64 and shaderFloat64
+// (DeviceInfo::int64_float64), and Int32Pairs for devices without them: the scan also lists the
+// occupied cells (cell_features_bin_scan_i32), cell_features_bin_scatter_i32, then
+// cell_features_i32_clear (the empty cells' values, every cell) and, by indirect dispatch over
+// the occupied cells only, cell_features_i32 (the same sums in 32-bit word pairs with carries, the
+// same double operations in shaders/soft_f64.glsl's correctly rounded binary64 on 32-bit
+// integers) and cell_features_step_i32. Either way counts and features equal the CPU's bit for
 // bit, whatever the point order.
 #pragma once
 #include <cstddef>
@@ -137,7 +139,7 @@ struct NeighbourhoodPush {
   uint32_t pad0, pad1;
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
-// cell_features_i32 / _program (the int32-pair path's soft-double pass over the occupied cells).
+// cell_features_i32 (the int32-pair path's soft-double pass over the occupied cells).
 struct SoftFeaturePush {
   uint32_t table_n;  // entries of the 1/n, n * ridge table
   uint32_t pad;
@@ -192,7 +194,7 @@ class CellFeaturePass {
   Buffer<uint32_t> occupied_, work_, ntable_;
   uint32_t table_n_ = 0;
   Kernel count_k_, scan_k_, scatter_k_, features_k_, rowmin_k_, step_k_;
-  std::unique_ptr<Kernel> soft_k_;  // Int32Pairs: cell_features_i32 (or _program)
+  std::unique_ptr<Kernel> soft_k_;  // Int32Pairs: cell_features_i32
   CommandList list_;
   bool list_recorded_ = false;
 };
