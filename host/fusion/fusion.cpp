@@ -184,6 +184,13 @@ ChainMrfResult chain_mrf_icm(const ChainMrf& m) {
       for (int k = 1; k < m.classes; ++k)
         if (w[k] > w[y]) y = k;
     }
+    if (m.start == ChainMrf::Start::Unary) {
+      double best_e = unary_energy(m, n, i, y);
+      for (int s = 0; s < m.classes; ++s) {
+        double e = unary_energy(m, n, i, s);
+        if (e < best_e - 1e-12) y = s, best_e = e;
+      }
+    }
     r.labels[i] = y;
   }
   r.initial_energy = chain_mrf_energy(m, r.labels);

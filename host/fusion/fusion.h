@@ -60,6 +60,12 @@ struct ChainMrf {
   // 001), or classes x classes costs c[y * classes + x] >= 0 that replace f(x, y): the term is
   // weight_i c(x_i, y_i). Used with a sensor's confusion (confusion_costs).
   std::array<std::vector<double>, 4> cost{};
+  // ICM's start (chain_mrf_icm): Forward = x = y, the forward scanner's labels (001; the
+  // others' weighted choice where it has none); Unary = per patch the label of least unary
+  // energy, the weighted vote of all four under their weights and costs (Besag's start from the
+  // maximum-likelihood labels; ties to y). From a constant y (a forward scanner that gives one
+  // label everywhere) ICM cannot leave the constant chain: each single change costs 2 p.
+  enum class Start { Forward, Unary } start = Start::Forward;
 };
 
 // A sensor's costs from its confusion matrix (rows truth, columns predicted; add-one smoothed

@@ -197,6 +197,7 @@ PatchOutput PatchClassifier::classify(const PatchInput& p) {
                 scaled(chain_[kLrfDown], models_[kLrfDown].weight)};
   mrf.cost = {models_[kLrfForward].cost, models_[kCamera].cost, models_[kAccelerometer].cost,
               models_[kLrfDown].cost};
+  mrf.start = models_[kLrfForward].icm_start;
   out.fused = chain_mrf_icm(mrf).labels.back();
   ms_.fusion = ms_since(t0);
   ms_.total = ms_since(start);

@@ -42,6 +42,9 @@ struct SensorModel {
   // Its costs in the chain MRF (ChainMrf::cost): empty = 001's f, or the confusion costs the
   // fusion's choice took (FuseConfig::choose_by_cv).
   std::vector<double> cost;
+  // ICM's start (ChainMrf::start, FuseConfig::icm_start): the same in every sensor's model; the
+  // per-patch path uses the forward scanner's.
+  ChainMrf::Start icm_start = ChainMrf::Start::Forward;
 };
 using TrainedModels = std::array<SensorModel, kSensorCount>;
 

@@ -91,12 +91,12 @@ PatchLabels held_out_patch_labels(const std::vector<float>& x, uint32_t dims,
 }
 
 // The chain MRF on the training patches alone (in driving order), each sensor's held-out patch
-// labels scaled by w[s]; the mean per-terrain recall of its labels there.
-double held_out_fusion_accuracy(
+// labels scaled by w[s] with costs cost[s]; its labels there (-1 on the test patches).
+std::vector<int32_t> held_out_fusion_labels(
     const std::array<SensorOutcome, kSensorCount>& sensor, const std::vector<int32_t>& truth,
     const std::vector<uint8_t>& test,
     const std::array<std::array<double, kTerrainCount>, kSensorCount>& w,
-    const std::array<std::vector<double>, kSensorCount>& cost, bool exact) {
+    const std::array<std::vector<double>, kSensorCount>& cost, bool exact, ChainMrf::Start start) {
   std::vector<size_t> train;
   for (size_t j = 0; j < truth.size(); ++j)
     if (!test[j] && truth[j] >= 0) train.push_back(j);
@@ -112,9 +112,28 @@ double held_out_fusion_accuracy(
   mrf.forward = seq(kLrfForward);
   mrf.others = {seq(kCamera), seq(kAccelerometer), seq(kLrfDown)};
   mrf.cost = {cost[kLrfForward], cost[kCamera], cost[kAccelerometer], cost[kLrfDown]};
-  std::vector<int32_t> t;
-  for (size_t j : train) t.push_back(truth[j]);
-  return accuracy(t, exact ? chain_mrf_exact(mrf).labels : chain_mrf_icm(mrf).labels).average;
+  mrf.start = start;
+  std::vector<int32_t> x = exact ? chain_mrf_exact(mrf).labels : chain_mrf_icm(mrf).labels;
+  std::vector<int32_t> out(truth.size(), -1);
+  for (size_t i = 0; i < train.size(); ++i) out[train[i]] = x[i];
+  return out;
+}
+
+// The fold of each training patch (-1: test patch or no truth), as held_out_patch_labels cuts
+// them: every stretch's training patches in `folds` contiguous blocks, block k of each in fold k.
+std::vector<int32_t> training_patch_folds(const std::vector<int32_t>& truth,
+                                          const std::vector<uint8_t>& test, uint32_t folds) {
+  std::vector<int32_t> fold(truth.size(), -1);
+  for (size_t a = 0; a < truth.size();) {
+    size_t b = a + 1;
+    while (b < truth.size() && truth[b] == truth[a]) ++b;
+    std::vector<size_t> list;
+    for (size_t j = a; j < b; ++j)
+      if (!test[j] && truth[j] >= 0) list.push_back(j);
+    for (size_t i = 0; i < list.size(); ++i) fold[list[i]] = int32_t(i * folds / list.size());
+    a = b;
+  }
+  return fold;
 }
 
 Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& truth,
@@ -184,32 +203,106 @@ Predicted classify_rows(const SensorFeatures& f, const std::vector<int32_t>& tru
   return p;
 }
 
-// FuseConfig::choose_by_cv: sets every sensor's label_weight to the best candidate's.
-void choose_weights_by_cv(const FuseConfig& config, FuseResult& r) {
+// The standard error of the difference in mean per-terrain recall between two label sets on the
+// patches with truth >= 0 (run: each patch's stretch id), paired by patch: d_j = [a_j right] - [b_j
+// right]. by_stretch false: patches as independent units, per terrain the sample variance of d over
+// its n_t patches / n_t (a terrain of one patch counts 1). by_stretch true (cluster-robust,
+// stretches as the units: the patches of one stretch share its speed, texture and nuisances): per
+// terrain with K >= 2 stretches, K / (K - 1) sum_k (D_k - n_k dbar)^2 / N^2 (D_k, n_k: stretch k's
+// sum of d and patch count, N = sum n_k); a terrain in one stretch counts 1 (no evidence beyond
+// that stretch). Var = sum_t var_t / T^2 over the T terrains present.
+double paired_recall_se(const std::vector<int32_t>& truth, const std::vector<int32_t>& run,
+                        const std::vector<int32_t>& a, const std::vector<int32_t>& b,
+                        bool by_stretch) {
+  struct Unit {
+    double d = 0;
+    size_t n = 0;
+  };
+  std::array<std::vector<Unit>, kTerrainCount> units;
+  std::array<int32_t, kTerrainCount> last_run;
+  last_run.fill(-1);
+  for (size_t j = 0; j < truth.size(); ++j) {
+    int32_t t = truth[j];
+    if (t < 0 || t >= kTerrainCount) continue;
+    if (!by_stretch || units[t].empty() || run[j] != last_run[t]) units[t].push_back({});
+    units[t].back().d += double(a[j] == t) - double(b[j] == t);
+    ++units[t].back().n;
+    last_run[t] = run[j];
+  }
+  double var = 0;
+  int present = 0;
+  for (int t = 0; t < kTerrainCount; ++t) {
+    const std::vector<Unit>& u = units[t];
+    if (u.empty()) continue;
+    ++present;
+    const size_t K = u.size();
+    if (K < 2) {
+      var += 1.0;
+      continue;
+    }
+    double D = 0, N = 0;
+    for (const Unit& x : u) D += x.d, N += double(x.n);
+    double mean = D / N, ss = 0;
+    for (const Unit& x : u) ss += (x.d - double(x.n) * mean) * (x.d - double(x.n) * mean);
+    var += double(K) / double(K - 1) * ss / (N * N);
+  }
+  return present ? std::sqrt(var) / present : 0.0;
+}
+
+const char* choice_rule_name(FuseConfig::ChoiceRule rule) {
+  switch (rule) {
+    case FuseConfig::ChoiceRule::Argmax: return "argmax";
+    case FuseConfig::ChoiceRule::Nested: return "nested";
+    case FuseConfig::ChoiceRule::NestedSe: return "nested-se";
+    case FuseConfig::ChoiceRule::Guarded: return "guarded";
+  }
+  return "?";
+}
+
+// FuseConfig::choose_by_cv: sets every sensor's label_weight and cost to the candidate the
+// configured choice_rule picks; r.choice_rules gets every rule's pick (applied by run_fusion).
+struct CvChoice {
   using Weights = std::array<std::array<double, kTerrainCount>, kSensorCount>;
   using Costs = std::array<std::vector<double>, kSensorCount>;
-  struct Candidate {
-    std::string name;
-    Weights w;
-    Costs cost;
-  };
-  std::vector<Candidate> candidates;
-  Weights configured, equal, precision, held_out;
-  Costs potts, confusion;
+  std::vector<std::string> names;
+  std::vector<Weights> w;
+  std::vector<Costs> cost;
+  std::array<size_t, 4> pick{};  // per ChoiceRule
+};
+
+CvChoice choose_weights_by_cv(const FuseConfig& config, FuseResult& r, bool uncertain) {
+  using Weights = CvChoice::Weights;
+  using Costs = CvChoice::Costs;
   std::vector<int32_t> train_truth(r.truth);
   for (size_t j = 0; j < train_truth.size(); ++j)
     if (r.test_mask[j]) train_truth[j] = -1;
+  const size_t n = train_truth.size();
+  // The candidates' weights and costs fitted on the held-out labels of the training patches
+  // with use[j] set (all of them for the choice; all but one fold for its nested estimate).
+  auto fit_confusion = [&](const std::vector<uint8_t>& use, Costs& confusion, Weights& held_out) {
+    for (int s = 0; s < kSensorCount; ++s) {
+      const SensorOutcome& o = r.sensor[s];
+      std::array<std::array<uint32_t, kTerrainCount>, kTerrainCount> m{};
+      std::vector<int32_t> t(n, -1);
+      for (size_t j = 0; j < n; ++j)
+        if (use[j] && train_truth[j] >= 0) {
+          t[j] = train_truth[j];
+          if (o.cv_patches.label[j] >= 0) ++m[train_truth[j]][o.cv_patches.label[j]];
+        }
+      confusion[s] = confusion_costs(m, kTerrainCount);
+      held_out[s].fill(reliability_weight(accuracy(t, o.cv_patches.label).average, kTerrainCount));
+    }
+  };
+  Weights configured, equal, precision, held_out;
+  Costs potts, confusion;
+  std::vector<uint8_t> all(n, 0);
+  for (size_t j = 0; j < n; ++j) all[j] = train_truth[j] >= 0;
+  fit_confusion(all, confusion, held_out);
   for (int s = 0; s < kSensorCount; ++s) {
     SensorOutcome& o = r.sensor[s];
     o.cv_patch_accuracy = accuracy(train_truth, o.cv_patches.label).average;
-    std::array<std::array<uint32_t, kTerrainCount>, kTerrainCount> held_out_confusion{};
-    for (size_t j = 0; j < train_truth.size(); ++j)
-      if (train_truth[j] >= 0 && o.cv_patches.label[j] >= 0)
-        ++held_out_confusion[train_truth[j]][o.cv_patches.label[j]];
-    confusion[s] = confusion_costs(held_out_confusion, kTerrainCount);
     configured[s] = o.label_weight;
     equal[s].fill(1.0);
-    held_out[s].fill(reliability_weight(o.cv_patch_accuracy, kTerrainCount));
     precision[s].fill(reliability_weight(o.cv_score, kTerrainCount));
     for (int l = 0; l < kTerrainCount; ++l) {
       uint64_t right = o.cv_confusion[l][l], total = 0;
@@ -218,30 +311,106 @@ void choose_weights_by_cv(const FuseConfig& config, FuseResult& r) {
         precision[s][l] = reliability_weight(double(right) / double(total), kTerrainCount);
     }
   }
+  // Candidates: 0 kind fitted on the held-out confusion (nested estimate refits it), 1 fixed.
+  enum Fit { None, Confusion, HeldOut };
+  struct Candidate {
+    std::string name;
+    Weights w;
+    Costs cost;
+    Fit fit;
+    bool alone;
+  };
+  std::vector<Candidate> c;
   using SW = FuseConfig::SensorWeights;
-  candidates.push_back({"mrf-confusion", equal, confusion});
-  candidates.push_back({"mrf", configured, potts});
-  candidates.push_back({"mrf-held-out", held_out, potts});
-  if (config.sensor_weights != SW::Probability) candidates.push_back({"mrf-equal", equal, potts});
+  c.push_back({"mrf-confusion", equal, confusion, Confusion, false});
+  c.push_back({"mrf", configured, potts, None, false});
+  c.push_back({"mrf-held-out", held_out, potts, HeldOut, false});
+  if (config.sensor_weights != SW::Probability)
+    c.push_back({"mrf-equal", equal, potts, None, false});
   if (config.sensor_weights != SW::ClassPrecision)
-    candidates.push_back({"mrf-class-precision", precision, potts});
+    c.push_back({"mrf-class-precision", precision, potts, None, false});
   for (int s = 0; s < kSensorCount; ++s) {
     Weights alone{};
     alone[s].fill(kSoleSensorWeight);
-    candidates.push_back({sensor_key(s), alone, potts});
+    c.push_back({sensor_key(s), alone, potts, None, true});
   }
-  size_t best = 0;
-  for (size_t c = 0; c < candidates.size(); ++c) {
-    double a = held_out_fusion_accuracy(r.sensor, r.truth, r.test_mask, candidates[c].w,
-                                        candidates[c].cost, config.exact_mrf);
-    r.fusion_cv.push_back({candidates[c].name, a});
-    if (a > r.fusion_cv[best].second + 1e-12) best = c;
+  // Each candidate's labels of the training patches: as fitted on all of them (in-sample for
+  // the fitted kinds) and nested (fold k's labels from the chain with weights and costs fitted
+  // on the other folds' held-out labels; the same as in-sample for the fixed kinds).
+  const uint32_t folds = std::max<uint32_t>(2, config.grid.folds);
+  std::vector<int32_t> fold = training_patch_folds(r.truth, r.test_mask, folds);
+  std::vector<std::vector<int32_t>> in_sample(c.size()), nested(c.size());
+  std::vector<double> acc_in(c.size()), acc_nested(c.size());
+  for (size_t k = 0; k < c.size(); ++k) {
+    in_sample[k] = held_out_fusion_labels(r.sensor, r.truth, r.test_mask, c[k].w, c[k].cost,
+                                          config.exact_mrf, config.icm_start);
+    nested[k] = in_sample[k];
+    if (c[k].fit != None) {
+      for (uint32_t f = 0; f < folds; ++f) {
+        std::vector<uint8_t> use(n, 0);
+        bool any = false;
+        for (size_t j = 0; j < n; ++j) {
+          use[j] = all[j] && fold[j] != int32_t(f);
+          any |= all[j] && fold[j] == int32_t(f);
+        }
+        if (!any) continue;
+        Costs fc;
+        Weights fw;
+        fit_confusion(use, fc, fw);
+        std::vector<int32_t> x =
+            c[k].fit == Confusion
+                ? held_out_fusion_labels(r.sensor, r.truth, r.test_mask, equal, fc,
+                                         config.exact_mrf, config.icm_start)
+                : held_out_fusion_labels(r.sensor, r.truth, r.test_mask, fw, potts,
+                                         config.exact_mrf, config.icm_start);
+        for (size_t j = 0; j < n; ++j)
+          if (all[j] && fold[j] == int32_t(f)) nested[k][j] = x[j];
+      }
+    }
+    acc_in[k] = accuracy(train_truth, in_sample[k]).average;
+    acc_nested[k] = accuracy(train_truth, nested[k]).average;
   }
+  auto argmax = [&](const std::vector<double>& a, int which) {  // which: 0 all, 1 fusion, 2 alone
+    size_t best = c.size();
+    for (size_t k = 0; k < c.size(); ++k) {
+      if ((which == 1 && c[k].alone) || (which == 2 && !c[k].alone)) continue;
+      if (best == c.size() || a[k] > a[best] + 1e-12) best = k;
+    }
+    return best;
+  };
+  CvChoice out;
+  out.pick[size_t(FuseConfig::ChoiceRule::Argmax)] = argmax(acc_in, 0);
+  out.pick[size_t(FuseConfig::ChoiceRule::Nested)] = argmax(acc_nested, 0);
+  {
+    std::vector<int32_t> run(n, 0);
+    for (size_t j = 1; j < n; ++j) run[j] = run[j - 1] + (r.truth[j] != r.truth[j - 1]);
+    const size_t f = argmax(acc_nested, 1), b = argmax(acc_nested, 2);
+    const double margin = acc_nested[f] - acc_nested[b];
+    const double se = paired_recall_se(train_truth, run, nested[f], nested[b], false);
+    const double se_stretch = paired_recall_se(train_truth, run, nested[f], nested[b], true);
+    out.pick[size_t(FuseConfig::ChoiceRule::NestedSe)] =
+        margin > config.se_factor * se + 1e-12 ? f : b;
+    out.pick[size_t(FuseConfig::ChoiceRule::Guarded)] =
+        !uncertain ? out.pick[size_t(FuseConfig::ChoiceRule::Nested)]
+                   : (margin > config.se_factor * se_stretch + 1e-12 ? f : b);
+    r.fusion_margin = margin;
+    r.fusion_margin_se = uncertain ? se_stretch : se;
+    r.fusion_uncertain = uncertain;
+  }
+  const bool use_nested = config.choice_rule != FuseConfig::ChoiceRule::Argmax;
+  for (size_t k = 0; k < c.size(); ++k) {
+    r.fusion_cv.push_back({c[k].name, use_nested ? acc_nested[k] : acc_in[k]});
+    out.names.push_back(c[k].name);
+    out.w.push_back(c[k].w);
+    out.cost.push_back(c[k].cost);
+  }
+  size_t best = out.pick[size_t(config.choice_rule)];
   for (int s = 0; s < kSensorCount; ++s) {
-    r.sensor[s].label_weight = candidates[best].w[s];
-    r.sensor[s].cost = candidates[best].cost[s];
+    r.sensor[s].label_weight = c[best].w[s];
+    r.sensor[s].cost = c[best].cost[s];
   }
-  r.fusion_choice = candidates[best].name;
+  r.fusion_choice = c[best].name;
+  return out;
 }
 
 }  // namespace
@@ -378,10 +547,15 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   if (std::string w = too_few_patches_warning(r.truth, r.test_mask, config.min_train_patches);
       !w.empty())
     r.warnings.push_back(w);
-  if (config.svm_search && config.choose_by_cv) choose_weights_by_cv(config, r);
+  CvChoice cv;
+  // The guarded choice's condition: a terrain whose training patches lie in one stretch (the
+  // warning's stretch condition alone: min_patches 0).
+  if (config.svm_search && config.choose_by_cv)
+    cv = choose_weights_by_cv(config, r, !too_few_patches_warning(r.truth, r.test_mask, 0).empty());
   for (int s = 0; s < kSensorCount; ++s) {
     (*r.models)[s].weight = r.sensor[s].label_weight;
     (*r.models)[s].cost = r.sensor[s].cost;
+    (*r.models)[s].icm_start = config.icm_start;
   }
   auto weighted = [&](int s) { return scaled(r.sensor[s].patches, r.sensor[s].label_weight); };
   ChainMrf mrf;
@@ -389,7 +563,24 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
   mrf.cost = {r.sensor[kLrfForward].cost, r.sensor[kCamera].cost, r.sensor[kAccelerometer].cost,
               r.sensor[kLrfDown].cost};
+  mrf.start = config.icm_start;
   r.mrf = config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
+  // Every choice rule's pick and its fused accuracy on the test patches (a comparison; the
+  // labels above are the configured rule's).
+  const size_t rules = cv.names.empty() ? 0 : cv.pick.size();
+  for (size_t k = 0; k < rules; ++k) {
+    ChainMrf m;
+    const size_t c = cv.pick[k];
+    auto sc = [&](int s) { return scaled(r.sensor[s].patches, cv.w[c][s]); };
+    m.forward = sc(kLrfForward);
+    m.others = {sc(kCamera), sc(kAccelerometer), sc(kLrfDown)};
+    m.cost = {cv.cost[c][kLrfForward], cv.cost[c][kCamera], cv.cost[c][kAccelerometer],
+              cv.cost[c][kLrfDown]};
+    m.start = config.icm_start;
+    std::vector<int32_t> x = config.exact_mrf ? chain_mrf_exact(m).labels : chain_mrf_icm(m).labels;
+    r.choice_rules.push_back({choice_rule_name(FuseConfig::ChoiceRule(k)), cv.names[c],
+                              accuracy(r.truth, x, r.test_mask).average});
+  }
   // The four sensors' plain vote per patch, for comparison.
   std::vector<int32_t> vp, vl;
   std::vector<float> vprob;

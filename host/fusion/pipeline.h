@@ -49,6 +49,10 @@ struct FuseConfig {
   // false: ICM from x = y (001); true: the exact minimum of the same energy (chain_mrf_exact), a
   // comparison only, not 001's method.
   bool exact_mrf = false;
+  // ICM's start (ChainMrf::start): Unary (session 7) = the weighted vote of the four under the
+  // chosen weights and costs; Forward = 001's x = y, which on a 1-minute drive of seed 3, where
+  // LRF1 gave one label to every test patch, left the fused labels constant (25 %).
+  ChainMrf::Start icm_start = ChainMrf::Start::Unary;
   // The chain MRF's weights: Probability = the patch's mean SVM probability of its label (rounds
   // 1-3); Reliability = that times the sensor's reliability_weight (fusion.h) of its grid
   // search's cross-validated balanced accuracy on the training patches (cv_score); without the
@@ -74,6 +78,22 @@ struct FuseConfig {
   // used (ties: the earlier in that order), so on those patches the fusion is never below the
   // best single sensor. false: the configured weights, no choice.
   bool choose_by_cv = true;
+  // How the held-out accuracies pick a candidate (issue 19: "it never falls below the best
+  // single sensor, whatever the size of the training set"; host/fusion/README.md, "Fusion that
+  // holds"). Argmax (sessions 5-6): the highest held-out accuracy, the fitted candidates
+  // (confusion costs, held-out weights) scored on the held-out labels they were fitted on.
+  // Nested: those scored by nested cross-validation (fold k's patches fused with costs / weights
+  // fitted on the other folds' held-out labels), then the highest (ties: the earlier, fusion
+  // before the sensors alone). NestedSe: nested scores; the best fusion candidate only if it
+  // beats the best single sensor by more than se_factor standard errors of their paired
+  // difference (patches as units), else that sensor alone. Guarded (the default): Nested where
+  // every terrain has training patches in >= 2 stretches; where one terrain's lie in a single
+  // stretch, the best single sensor unless the best fusion candidate beats it by more than
+  // se_factor standard errors with stretches as the units (so in practice the sensor: a terrain
+  // in one stretch counts as no evidence, its held-out patches sharing that stretch's speed,
+  // texture and nuisances with the patches they were trained on).
+  enum class ChoiceRule { Argmax, Nested, NestedSe, Guarded } choice_rule = ChoiceRule::Guarded;
+  double se_factor = 1.0;
   // A terrain with fewer training patches than this, or all in one stretch, gets the one-line
   // warning of FuseResult::warnings (its held-out estimates rest on too little).
   size_t min_train_patches = 10;
@@ -122,6 +142,18 @@ struct FuseResult {
   // "mrf-class-precision"; a sensor's key = that sensor alone). Empty without the choice.
   std::vector<std::pair<std::string, double>> fusion_cv;
   std::string fusion_choice;
+  // NestedSe's margin: the best fusion candidate's nested score minus the best single sensor's,
+  // and its standard error.
+  // fusion_margin_se: with stretches as units where fusion_uncertain (the warning's condition).
+  double fusion_margin = 0, fusion_margin_se = 0;
+  bool fusion_uncertain = false;
+  // Every ChoiceRule's pick and the fused mean per-terrain recall on the test patches it gives
+  // (a comparison; fused / mrf are the configured rule's).
+  struct RuleOutcome {
+    std::string rule, choice;
+    double accuracy;
+  };
+  std::vector<RuleOutcome> choice_rules;
   // One line each: terrains with too few training patches (FuseConfig::min_train_patches).
   std::vector<std::string> warnings;
 };

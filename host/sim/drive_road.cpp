@@ -43,18 +43,33 @@ Waves make_waves(const TerrainSpec& spec, double rms, Rng& rng) {
 
 }  // namespace
 
-Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz) {
+Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz, bool balanced) {
   Road road;
   road.nz = nz;
   road.salt = uint32_t(splitmix64(seed ^ kSalt) >> 40);
   Rng plan(seed, kPlan), wave_rng(seed, kWaves);
+  // The terrains in a shuffled cycle: every 4 consecutive stretches from the start (0-3, 4-7,
+  // ...) hold each terrain once, in a fresh random order, never the previous stretch's terrain
+  // twice in a row; so a drive of n stretches has floor(n / 4) or more of every terrain. (Until
+  // session 7 the terrains after the first four were independent draws: at 4 minutes some
+  // seeds had a terrain on 2-3 short stretches, 9 training patches.)
   std::array<int, 4> order{0, 1, 2, 3};
-  for (int i = 3; i > 0; --i) std::swap(order[i], order[plan.integer(0, i)]);
   double s = 0;
   int prev = -1;
   for (size_t k = 0; s < max_length; ++k) {
-    int terrain = k < 4 ? order[k] : plan.integer(0, 3);
-    if (k >= 4 && terrain == prev) terrain = (terrain + 1 + plan.integer(0, 2)) % 4;
+    int terrain;
+    if (balanced) {
+      if (k % 4 == 0) {
+        for (int i = 3; i > 0; --i) std::swap(order[i], order[plan.integer(0, i)]);
+        if (order[0] == prev) std::swap(order[0], order[plan.integer(1, 3)]);
+      }
+      terrain = order[k % 4];
+    } else {
+      if (k == 0)
+        for (int i = 3; i > 0; --i) std::swap(order[i], order[plan.integer(0, i)]);
+      terrain = k < 4 ? order[k] : plan.integer(0, 3);
+      if (k >= 4 && terrain == prev) terrain = (terrain + 1 + plan.integer(0, 2)) % 4;
+    }
     const TerrainSpec& spec = kSpecs[terrain];
     Stretch st;
     st.start_m = s;

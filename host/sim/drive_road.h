@@ -137,8 +137,10 @@ struct Road {
   }
 };
 
-// The road of one seed, long enough for max_length metres of driving.
-Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz);
+// The road of one seed, long enough for max_length metres of driving. balanced: the stretches'
+// terrains in a shuffled cycle (each 4 consecutive stretches hold every terrain once); false:
+// a random order of the four, then independent draws (no terrain twice in a row).
+Road plan_road(uint64_t seed, double max_length, const NuisanceConfig& nz, bool balanced = true);
 
 // Camera grey value of the road at (s, l) of stretch k before exposure, gain and noise.
 float camera_texture(const Road& road, size_t k, double s, double l);

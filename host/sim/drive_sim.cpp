@@ -85,7 +85,8 @@ fusion::DriveLog simulate_drive(const DriveSimConfig& config) {
   log.down_geo = drive::down_geometry();
   log.fwd_geo = drive::forward_geometry();
   const NuisanceConfig& nz = config.nuisance;
-  drive::Road road = drive::plan_road(config.seed, log.duration_s * 20.0 + 200.0, nz);
+  drive::Road road =
+      drive::plan_road(config.seed, log.duration_s * 20.0 + 200.0, nz, config.balanced_route);
   log.stretches = road.stretches;
   log.nuisances = to_json(nz);
 

@@ -88,6 +88,10 @@ struct DriveSimConfig {
   uint64_t seed = 1;
   double minutes = 4.0;   // ~300-400 patches (host/sim/README.md, "Calibration")
   bool write_png = true;  // camera frames as PNG under camera/ besides camera.npy
+  // The terrains of the stretches in a shuffled cycle (every 4 stretches hold each terrain once,
+  // host/sim/README.md "Calibration"); false: independent draws after the first four (until
+  // session 7; kept for comparisons).
+  bool balanced_route = true;
   NuisanceConfig nuisance;
 };
 nlohmann::json to_json(const NuisanceConfig& n);

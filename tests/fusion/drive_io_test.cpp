@@ -164,11 +164,19 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   EXPECT_EQ(shape[0], 6u);
   EXPECT_EQ(j["train_split"], "run");
   EXPECT_EQ(j["sensor_weights"], "reliability");  // the default: w_s of each sensor's CV score
-  // The MRF's weights chosen by held-out accuracy on the training patches: the best candidate.
+  // The MRF's weights chosen by held-out accuracy on the training patches: the best candidate
+  // of its kind (fusion, or a sensor alone: the guarded choice of a short drive), and never
+  // below the best sensor alone.
   const std::string chosen = j["fusion_choice"].get<std::string>();
   ASSERT_TRUE(j["fusion_cv"].contains(chosen)) << chosen;
-  for (const auto& [name, a] : j["fusion_cv"].items())
-    EXPECT_LE(a.get<double>(), j["fusion_cv"][chosen].get<double>()) << name;
+  auto is_sensor = [](const std::string& n) {
+    return n == "accelerometer" || n == "camera" || n == "lrf1" || n == "lrf2";
+  };
+  for (const auto& [name, a] : j["fusion_cv"].items()) {
+    if (is_sensor(name) || is_sensor(name) == is_sensor(chosen)) {
+      EXPECT_LE(a.get<double>(), j["fusion_cv"][chosen].get<double>()) << name;
+    }
+  }
   for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {
     const auto& m = j["sensors"][s];
     EXPECT_NEAR(m["weight"].get<double>(), reliability_weight(m["cv_score"].get<double>()), 1e-12)

@@ -182,6 +182,29 @@ TEST(ChainMrf, ExactMinimiserFindsTheBruteForceMinimumAndIcmIsNeverBelowIt) {
 
 // Synthetic sensors: each reports the true terrain of a patch with its own accuracy and a
 // confidence that is higher when right. The fused chain must beat every sensor.
+TEST(ChainMrf, UnaryStartLeavesAConstantForwardChainThatForwardStartCannot) {
+  // LRF1 gives one label everywhere (weak), two others agree on another label for a run of 3
+  // patches: from x = y each single change costs 2 p and ICM stays constant; from the weighted
+  // vote it starts on the run, which the others' evidence keeps.
+  const size_t n = 9;
+  ChainMrf m;
+  m.forward.label.assign(n, 0);
+  m.forward.confidence.assign(n, 0.4f);
+  for (PatchLabels& o : m.others) {
+    o.label.assign(n, 0);
+    o.confidence.assign(n, 0.1f);
+  }
+  for (int k = 0; k < 2; ++k)
+    for (size_t j = 3; j < 6; ++j) m.others[k].label[j] = 2, m.others[k].confidence[j] = 0.9f;
+  EXPECT_EQ(chain_mrf_icm(m).labels, std::vector<int32_t>(n, 0));
+  m.start = ChainMrf::Start::Unary;
+  ChainMrfResult u = chain_mrf_icm(m);
+  EXPECT_EQ(u.labels, (std::vector<int32_t>{0, 0, 0, 2, 2, 2, 0, 0, 0}));
+  m.start = ChainMrf::Start::Forward;
+  EXPECT_LT(u.final_energy, chain_mrf_icm(m).final_energy);
+  EXPECT_NEAR(chain_mrf_exact(m).final_energy, u.final_energy, 1e-9);
+}
+
 TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {
   std::mt19937 g(21);
   std::uniform_real_distribution<float> u(0, 1);

@@ -151,6 +151,8 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
     ChainMrf mrf{w(kLrfForward), {w(kCamera), w(kAccelerometer), w(kLrfDown)}};
     mrf.cost = {d.cpu.sensor[kLrfForward].cost, d.cpu.sensor[kCamera].cost,
                 d.cpu.sensor[kAccelerometer].cost, d.cpu.sensor[kLrfDown].cost};
+    mrf.start = d.config.icm_start;
+    EXPECT_EQ((*d.cpu.models)[kLrfForward].icm_start, d.config.icm_start);
     EXPECT_EQ(o.fused, chain_mrf_icm(mrf).labels.back()) << "patch " << j;
   }
 }
@@ -158,18 +160,26 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
 TEST(FusionChoice, FusedIsAtLeastTheBestSingleSensorOnASmallDrive) {
   const SmallDrive& d = small_drive();
   const FuseResult& r = d.cpu;
-  // The weights chosen by held-out accuracy on the training patches: the best candidate there,
-  // so never below a sensor alone (each sensor alone is a candidate).
+  // The weights chosen by held-out accuracy on the training patches (FuseConfig::Guarded): on
+  // a drive this short (the warning's condition) the best sensor alone unless the best fusion
+  // candidate beats it by more than a standard error, so never below a sensor alone there.
   ASSERT_FALSE(r.fusion_cv.empty());
-  double chosen = -1, best_alone = -1;
+  EXPECT_TRUE(r.fusion_uncertain);
+  double chosen = -1, best_alone = -1, best_fusion = -1;
+  bool alone = false;
   for (const auto& [name, a] : r.fusion_cv) {
-    if (name == r.fusion_choice) chosen = a;
-    for (int s = 0; s < kSensorCount; ++s)
-      if (name == sensor_key(s)) best_alone = std::max(best_alone, a);
+    bool is_sensor = false;
+    for (int s = 0; s < kSensorCount; ++s) is_sensor |= name == sensor_key(s);
+    if (name == r.fusion_choice) chosen = a, alone = is_sensor;
+    (is_sensor ? best_alone : best_fusion) = std::max(is_sensor ? best_alone : best_fusion, a);
   }
   ASSERT_GE(chosen, 0.0) << r.fusion_choice;
   EXPECT_GE(chosen, best_alone);
-  for (const auto& [name, a] : r.fusion_cv) EXPECT_LE(a, chosen) << name;
+  EXPECT_EQ(chosen, alone ? best_alone : best_fusion);
+  EXPECT_NEAR(r.fusion_margin, best_fusion - best_alone, 1e-12);
+  if (!alone) {
+    EXPECT_GT(r.fusion_margin, r.fusion_margin_se);
+  }
   // On the drive's test patches too, against every sensor.
   for (int s = 0; s < kSensorCount; ++s)
     EXPECT_GE(r.fused.average, r.sensor[s].accuracy.average) << sensor_key(s);
