@@ -73,13 +73,13 @@ struct NuisanceConfig {
   // Forward scanner (001: "the tilt angle of LRF1 magnifies the vibration amplitude").
   double roof_noise_per_mps =
       0.0001;                     // range noise per m/s of speed, m (on top of 3 mm + 4 mm/(m/s^2))
-  double roof_resonance = 0.55;   // roof vibration x exp(roof_resonance z(t)), z AR(1)
+  double roof_resonance = 0.75;   // roof vibration x exp(roof_resonance z(t)), z AR(1)
   double roof_resonance_s = 0.7;  //   with this correlation time
   // Downward scanner (001: weakest on concrete, 72.8 %): ambient sunlight on the spot a beam
   // meets adds range noise, this much in full sun (x the illumination, so not in shadows and
   // tunnels), x exp(down_sun_variation z(t)) with z an AR(1) process of correlation time
   // down_sun_s.
-  double down_sun_noise_m = 0.0015;
+  double down_sun_noise_m = 0.0025;  // session 7 (balanced route): 1.5 mm before
   double down_sun_variation = 0.5;
   double down_sun_s = 2.0;
 };
