@@ -457,6 +457,18 @@ TEST(TrainSplit, TooFewTrainingPatchesGetOneWarningLineNamingTheTerrains) {
     for (int t = 0; t < 4; ++t) many.insert(many.end(), 40, t);
   EXPECT_EQ(too_few_patches_warning(many, vkt::fusion::test_mask_for(many, 0.25), 10), "");
   EXPECT_THROW(too_few_patches_warning(many, test, 10), std::invalid_argument);
+  // A terrain with no training patch at all (one patch at the drive's end): named, one line.
+  std::vector<int32_t> tail;
+  for (int rep = 0; rep < 2; ++rep)
+    for (int t = 0; t < 3; ++t) tail.insert(tail.end(), 40, t);
+  tail.push_back(3);
+  std::string wt = too_few_patches_warning(tail, vkt::fusion::test_mask_for(tail, 0.25), 10);
+  EXPECT_EQ(wt.rfind("few training patches (gravel ", 0), 0u) << wt;
+  EXPECT_EQ(wt.find('\n'), std::string::npos);
+  // min_patches 0: the stretch condition alone (the guarded choice's, FuseConfig::Guarded).
+  EXPECT_EQ(too_few_patches_warning(truth, test, 0).find("grass"), std::string::npos);
+  EXPECT_NE(too_few_patches_warning(truth, test, 0).find("gravel 10 in 1 stretch"),
+            std::string::npos);
 }
 
 TEST(SensorFeatures, BandLimitSetsTheBinsFromNHiToZeroInEveryRow) {

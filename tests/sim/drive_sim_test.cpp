@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "host/io/npy.h"
+#include "host/sim/drive_road.h"
 #include "host/sim/drive_sim.h"
 #include "tests/support/vk_test.h"
 
@@ -149,6 +150,17 @@ TEST(DriveSim, TheFirstFourStretchesCoverAllTerrainsInPatchMultiples) {
   int seen = 0;
   for (int k = 0; k < 4; ++k) seen |= 1 << log.stretches[k].terrain;
   EXPECT_EQ(seen, 15);
+  // The balanced route (DriveSimConfig::balanced_route): every 4 stretches from the start hold
+  // each terrain once, never one terrain twice in a row.
+  const drive::Road road = drive::plan_road(7, 3000.0, NuisanceConfig{});
+  ASSERT_GE(road.stretches.size(), 20u);
+  for (size_t a = 0; a + 4 <= road.stretches.size(); a += 4) {
+    int block = 0;
+    for (size_t k = a; k < a + 4; ++k) block |= 1 << road.stretches[k].terrain;
+    EXPECT_EQ(block, 15) << "stretches " << a << "-" << a + 3;
+  }
+  for (size_t k = 1; k < road.stretches.size(); ++k)
+    EXPECT_NE(road.stretches[k].terrain, road.stretches[k - 1].terrain) << k;
   for (const Stretch& s : log.stretches) {
     EXPECT_DOUBLE_EQ(std::fmod(s.start_m, kPatchLength), 0.0);
     EXPECT_DOUBLE_EQ(std::fmod(s.end_m, kPatchLength), 0.0);
