@@ -40,6 +40,25 @@ const char* const kTimeFeatures[] = {"std",
                                      "autocorr_8"};
 constexpr size_t kLags[] = {1, 2, 3, 5, 8};
 
+// The bag of symbolic patterns' scales (accel_window.h): subsequence width, segments, letters.
+struct PatternScale {
+  size_t width, segments, letters;
+};
+constexpr PatternScale kPatternScales[] = {{8, 2, 4}, {16, 4, 3}, {32, 4, 3}};
+
+// Breakpoints that cut the standard normal into `letters` equally likely parts.
+std::vector<double> normal_breakpoints(size_t letters) {
+  if (letters == 3) return {-0.4307272992954576, 0.4307272992954576};
+  if (letters == 4) return {-0.6744897501960817, 0.0, 0.6744897501960817};
+  throw std::logic_error("pattern alphabet of " + std::to_string(letters) + " letters");
+}
+
+size_t power(size_t base, size_t exponent) {
+  size_t p = 1;
+  while (exponent--) p *= base;
+  return p;
+}
+
 // Least-squares line removed (spectrum.h's linear detrend, in double).
 std::vector<double> detrended(std::span<const double> a) {
   const size_t n = a.size();
@@ -119,6 +138,46 @@ std::vector<double> time_statistics(const std::vector<double>& d, double rate) {
   return stats;
 }
 
+// The share of the subsequences of width w spelling each word (accel_window.h, "patterns"); z is
+// the detrended signal over its standard deviation. Letter = the number of breakpoints strictly
+// below the segment mean (numpy's searchsorted, side left).
+std::vector<double> pattern_shares(const std::vector<double>& z, const PatternScale& scale) {
+  const std::vector<double> cut = normal_breakpoints(scale.letters);
+  std::vector<double> shares(power(scale.letters, scale.segments), 0.0);
+  if (z.size() < scale.width) return shares;
+  const size_t count = z.size() - scale.width + 1, part = scale.width / scale.segments;
+  for (size_t start = 0; start < count; ++start) {
+    size_t word = 0;
+    for (size_t s = 0; s < scale.segments; ++s) {
+      double mean = 0;
+      for (size_t i = 0; i < part; ++i) mean += z[start + s * part + i];
+      mean /= double(part);
+      word = word * scale.letters +
+             size_t(std::lower_bound(cut.begin(), cut.end(), mean) - cut.begin());
+    }
+    shares[word] += 1;
+  }
+  for (double& v : shares) v /= double(count);
+  return shares;
+}
+
+// `scale` is the raw window's RMS: a detrended standard deviation below 1e-9 of it is rounding
+// (a straight line), and the window counts as flat: every segment mean 0, the middle letters.
+std::vector<double> pattern_features(const std::vector<double>& d, double scale) {
+  double m2 = 0;
+  for (double v : d) m2 += v * v;
+  const double sd = std::sqrt(m2 / double(d.size()));
+  std::vector<double> z(d.size(), 0.0);
+  if (sd > 1e-9 * scale)
+    for (size_t i = 0; i < d.size(); ++i) z[i] = d[i] / sd;
+  std::vector<double> out;
+  for (const PatternScale& scale : kPatternScales) {
+    auto shares = pattern_shares(z, scale);
+    out.insert(out.end(), shares.begin(), shares.end());
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> window_feature_names(const WindowFeatureOptions& o) {
@@ -130,6 +189,14 @@ std::vector<std::string> window_feature_names(const WindowFeatureOptions& o) {
     names.push_back(s.str());
   }
   for (const char* t : kTimeFeatures) names.push_back(t);
+  if (!o.patterns) return names;
+  for (const PatternScale& scale : kPatternScales)
+    for (size_t word = 0; word < power(scale.letters, scale.segments); ++word) {
+      std::string spelling(scale.segments, 'a');
+      for (size_t s = scale.segments, w = word; s-- > 0; w /= scale.letters)
+        spelling[s] = char('a' + w % scale.letters);
+      names.push_back("sax" + std::to_string(scale.width) + "_" + spelling);
+    }
   return names;
 }
 
@@ -152,7 +219,14 @@ std::vector<float> window_features(std::span<const double> a, const WindowFeatur
   std::vector<float> out(bins.begin(), bins.end());
   flush_psd_rounding(out, out.size());
   psd_to_db(out);
-  for (double v : time_statistics(detrended(a), o.rate_hz)) out.push_back(float(v));
+  const std::vector<double> d = detrended(a);
+  for (double v : time_statistics(d, o.rate_hz)) out.push_back(float(v));
+  if (o.patterns) {
+    double raw2 = 0;
+    for (double v : a) raw2 += v * v;
+    for (double v : pattern_features(d, std::sqrt(raw2 / double(a.size()))))
+      out.push_back(float(v));
+  }
   return out;
 }
 

@@ -12,6 +12,14 @@
 //          (per second), the share of |d| above 2 standard deviations, the 5th, 25th, 50th, 75th
 //          and 95th percentiles (numpy's linear rule), the jerk's skewness and excess kurtosis, and
 //          the autocorrelation sum d[i] d[i+k] / sum d^2 at lags of 1, 2, 3, 5 and 8 samples.
+//   patterns: a bag of symbolic patterns (SAX, Lin et al. 2007; González et al.'s bag of words
+//          with a codebook fixed in advance instead of learned): the detrended signal divided by
+//          its standard deviation, every subsequence of w samples (step 1) reduced to s segment
+//          means and each mean coded by the standard normal's equal-probability breakpoints into
+//          one of a letters; the share of the subsequences that spell each word. Three scales:
+//          w 8 (s 2, a 4: 16 words), w 16 and w 32 (s 4, a 3: 81 words each). The codebook is
+//          fixed, so nothing is fitted to the data outside a training fold. A window shorter than
+//          w gives zeros at that scale. Names: sax<w>_<word>, letters a, b, c, d low to high.
 // The window's length is never a feature: the data set's classes were cut to different lengths,
 // so the length (or any sum that grows with it) would leak the label. Every statistic is a mean,
 // a rate or an extreme.
@@ -27,6 +35,7 @@ namespace vkt::fusion {
 struct WindowFeatureOptions {
   double rate_hz = 50;
   spectral::BinGrid grid{0, 25, 1};
+  bool patterns = true;  // the bag of symbolic patterns (off: PSD and time statistics only)
 };
 
 std::vector<std::string> window_feature_names(const WindowFeatureOptions& options = {});

@@ -1,6 +1,7 @@
 // vkterrain features window: accelerometer windows of any length -> one feature row each
 // (host/fusion/accel_window.h).
 //   features window --input A.csv B.csv ... --rate 50 --out F.npy [--labels-out y.npy] [--bins]
+//                   [--no-patterns]
 //   features window --list
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +20,7 @@ struct WindowArgs {
   std::vector<std::string> inputs;
   std::string out, labels_out, bins = "0:25:1";
   double rate = 50;
-  bool list = false;
+  bool list = false, no_patterns = false;
   CommonOptions common;
 };
 
@@ -45,6 +46,7 @@ void run_window(const WindowArgs& a) {
   Session session(a.common, false);
   WindowFeatureOptions o;
   o.rate_hz = a.rate;
+  o.patterns = !a.no_patterns;
   try {
     o.grid = spectral::BinGrid::parse(a.bins);
   } catch (const std::exception& e) {
@@ -101,7 +103,8 @@ void register_window_commands(CommandGroups& groups) {
   CLI::App* c = groups.features->add_subcommand(
       "window",
       "accelerometer windows of any length -> PSD on a fixed frequency grid (dB) and time "
-      "statistics of the detrended signal; the length is not a feature");
+      "statistics of the detrended signal and a bag of symbolic patterns at three scales; the "
+      "length is not a feature");
   c->add_option("--input", a.inputs,
                 "windows: .csv/.txt (one value a line, optional header) or "
                 "1-D .npy, m/s^2");
@@ -112,6 +115,8 @@ void register_window_commands(CommandGroups& groups) {
   c->add_option("--out", a.out, "output .npy, float32, windows x features");
   c->add_option("--labels-out", a.labels_out,
                 "int32 label per window: its folder's index among the sorted folder names");
+  c->add_flag("--no-patterns", a.no_patterns,
+              "leave out the bag of symbolic patterns (PSD and time statistics only)");
   c->add_flag("--list", a.list, "name the features and exit");
   add_common_options(c, a.common, false);
   c->callback([] { run_window(a); });
