@@ -113,7 +113,12 @@ TEST(CliWindow, ListsFeaturesWritesRowsAndRejectsBadWindows) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<size_t> shape;
   io::read_npy_as<float>(dir + "/F.npy", &shape);
-  EXPECT_EQ(shape, (std::vector<size_t>{4, 49}));
+  EXPECT_EQ(shape, (std::vector<size_t>{4, 49 + 178}));  // PSD, time statistics, patterns
+  auto plain = run_vkterrain("features window --no-patterns --input " + dir + "/a/0.csv --out " +
+                             dir + "/P.npy");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  io::read_npy_as<float>(dir + "/P.npy", &shape);
+  EXPECT_EQ(shape, (std::vector<size_t>{1, 49}));
   EXPECT_EQ(io::read_npy_as<int32_t>(dir + "/y.npy", nullptr), (std::vector<int32_t>{0, 1, 0, 1}));
   {
     std::ofstream f(dir + "/short.csv");
