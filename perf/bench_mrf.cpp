@@ -3,6 +3,10 @@
 //                                     (the feature energies of a simulated rural scan), one
 //                                     submission each; gibbs_chromatic vs the naive
 //                                     one-invocation-per-cell gibbs_naive, same labels.
+//   BM_SweepKernels/kernel:K/side:N  100 sweeps (fixed schedule) on N x N (200: the field above,
+//                                     800: it repeated 4 x 4), kernel 0 gibbs_chromatic, 1
+//                                     gibbs_tiled T 16 k 2 (the default tiling), 2 T 16 k 1,
+//                                     3 T 32 k 1, 4 T 8 k 2; counters dispatches, barriers.
 //   BM_ScanToLabels/cpu:0, /cpu:1     TerrainClassifier::classify on Vulkan and on the CPU
 //                                     reference path: a ~120k-point scan in memory -> labels in
 //                                     memory, 200 x 200 cells, 100 sweeps, 60 timed scans (the
@@ -14,7 +18,9 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <map>
 #include <memory>
+#include <stdexcept>
 
 #include "host/grid/cell_features.h"
 #include "host/grid/class_model.h"
@@ -106,6 +112,85 @@ BENCHMARK(BM_Sweeps)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+
+// The 200 x 200 field, or it repeated 4 x 4 (800 x 800).
+const mrf::EnergyField& field_of(int side) {
+  if (side == 200) return field();
+  static mrf::EnergyField big = [] {
+    const auto& f = field();
+    mrf::EnergyField b;
+    b.rows = b.cols = 4 * f.rows;
+    b.ef.resize(size_t(b.rows) * size_t(b.cols) * 4);
+    b.initial.resize(size_t(b.rows) * size_t(b.cols));
+    for (int y = 0; y < b.rows; ++y)
+      for (int x = 0; x < b.cols; ++x) {
+        size_t from = size_t(y % f.rows) * size_t(f.cols) + size_t(x % f.cols);
+        size_t to = size_t(y) * size_t(b.cols) + size_t(x);
+        b.initial[to] = f.initial[from];
+        std::copy_n(f.ef.data() + from * 4, 4, b.ef.data() + to * 4);
+      }
+    return b;
+  }();
+  if (side != big.rows) throw std::invalid_argument("bench_mrf: side must be 200 or 800");
+  return big;
+}
+
+// gibbs_chromatic against gibbs_tiled (tilings below), same field, same 100 sweeps, labels
+// checked against the CPU reference first.
+void BM_SweepKernels(benchmark::State& state) {
+  auto& ctx = context();
+  const auto& f = field_of(int(state.range(1)));
+  struct Variant {
+    mrf::GibbsKernel kernel;
+    mrf::GibbsTiling tiling;
+    const char* name;
+  };
+  static const Variant variants[] = {{mrf::GibbsKernel::Fast, {}, "gibbs_chromatic"},
+                                     {mrf::GibbsKernel::Tiled, {16, 2}, "gibbs_tiled T16 k2"},
+                                     {mrf::GibbsKernel::Tiled, {16, 1}, "gibbs_tiled T16 k1"},
+                                     {mrf::GibbsKernel::Tiled, {32, 1}, "gibbs_tiled T32 k1"},
+                                     {mrf::GibbsKernel::Tiled, {8, 2}, "gibbs_tiled T8 k2"}};
+  const Variant& v = variants[state.range(0)];
+  auto o = fixed_100_sweeps();
+  mrf::GibbsPass pass(ctx, f.rows, f.cols, o, v.kernel, v.tiling);
+  if (pass.kernel() != v.kernel) {
+    state.SkipWithError("the tiling does not fit this device's shared memory");
+    return;
+  }
+  static std::map<int, std::vector<uint8_t>> reference;  // the CPU's labels, per side
+  auto& cpu = reference[f.rows];
+  if (cpu.empty()) {
+    cpu = f.initial;
+    mrf::gibbs_cpu(f, cpu, o);
+  }
+  auto gpu = f.initial;
+  mrf::gibbs_vulkan(ctx, f, gpu, o, nullptr, v.kernel, v.tiling);
+  if (cpu != gpu) {
+    state.SkipWithError("labels differ from the CPU reference");
+    return;
+  }
+  Buffer<float> ef(ctx, f.ef);
+  std::vector<uint32_t> wide(f.initial.begin(), f.initial.end());
+  Buffer<uint32_t> initial(ctx, wide), labels(ctx, wide.size());
+  CommandList list(ctx);
+  list.begin();
+  list.copy(initial, labels);
+  pass.record(list, ef, labels);
+  list.end();
+  const double cpu0 = process_cpu_ms();
+  for (auto _ : state) list.run();
+  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
+  state.counters["dispatches"] = double(list.dispatch_count());
+  state.counters["barriers"] = double(list.barrier_count());
+  state.counters["shared_bytes"] = double(pass.tiled().shared_bytes);
+  state.SetLabel(std::string(v.name) + " on " + ctx.info().name);
+}
+BENCHMARK(BM_SweepKernels)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {200, 800}})
+    ->ArgNames({"kernel", "side"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 // Arg 0: Vulkan, 1: the CPU reference path (Feature sweeps), same scan, same schedule. Every
 // iteration is timed on its own: median_ms, max_ms over the iterations (>= 50), and first_ms =

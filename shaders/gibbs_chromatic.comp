@@ -38,6 +38,7 @@ layout(push_constant) uniform Push {
   uint rows, cols, colour, sweep;
   uint seed, stream, eight, stop_threshold;
   float alpha, inv_t;
+  uint stop_sweep;  // first sweep of this sweep's stop group (Schedule::stop_group_start)
 } pc;
 // 0..3: this pipeline updates that colour of an 8-neighbourhood (pc.colour and pc.eight are
 // then not read); 4: colour and neighbourhood from the push constants.
@@ -58,7 +59,7 @@ uvec4 load_row(uint y, uint first_word, uint pitch) {
 }
 
 void main() {
-  if (pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold) return;
+  if (pc.stop_threshold > 0u && pc.stop_sweep > 0u && counts[pc.stop_sweep - 1u] < pc.stop_threshold) return;
   const uint blocks_per_row = kBlocksPerRow;
   uint bx = gl_GlobalInvocationID.x % blocks_per_row, ry = gl_GlobalInvocationID.x / blocks_per_row;
   const bool fixed_colour = kFixedColour < 4u;

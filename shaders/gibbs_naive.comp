@@ -14,12 +14,13 @@ layout(push_constant) uniform Push {
   uint rows, cols, colour, sweep;
   uint seed, stream, eight, stop_threshold;
   float alpha, inv_t;
+  uint stop_sweep;  // first sweep of this sweep's stop group (Schedule::stop_group_start)
 } pc;
 
 uint neighbour_label(uint index) { return labels[index]; }
 
 void main() {
-  if (pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold) return;
+  if (pc.stop_threshold > 0u && pc.stop_sweep > 0u && counts[pc.stop_sweep - 1u] < pc.stop_threshold) return;
   uint x = gl_GlobalInvocationID.x, y = gl_GlobalInvocationID.y;
   if (x >= pc.cols || y >= pc.rows) return;
   uint colour = pc.eight != 0u ? (x & 1u) + 2u * (y & 1u) : ((x + y) & 1u);

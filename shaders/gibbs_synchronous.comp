@@ -16,6 +16,7 @@ layout(push_constant) uniform Push {
   uint rows, cols, colour, sweep;
   uint seed, stream, eight, stop_threshold;
   float alpha, inv_t;
+  uint stop_sweep;  // first sweep of this sweep's stop group (Schedule::stop_group_start)
 } pc;
 
 uint neighbour_label(uint index) { return labels_in[index]; }
@@ -25,7 +26,7 @@ void main() {
   if (x >= pc.cols || y >= pc.rows) return;
   uint index = y * pc.cols + x;
   uint old = labels_in[index];
-  bool stopped = pc.stop_threshold > 0u && pc.sweep > 0u && counts[pc.sweep - 1u] < pc.stop_threshold;
+  bool stopped = pc.stop_threshold > 0u && pc.stop_sweep > 0u && counts[pc.stop_sweep - 1u] < pc.stop_threshold;
   if (old == kUnknown || stopped) {
     labels_out[index] = old;
     return;

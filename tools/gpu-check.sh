@@ -138,7 +138,7 @@ if [ $quick -eq 1 ]; then
   bench texture 'BM_GlcmImage_Vulkan/32'
 else
   bench grid 'BM_CellFeaturesVulkan'
-  bench mrf 'BM_Sweeps/naive:0|BM_ScanToLabels'
+  bench mrf 'BM_Sweeps/naive:0|BM_SweepKernels/kernel:[012]/|BM_ScanToLabels'
   bench spectral 'BM_VulkanRealFft|BM_VulkanPsdPipeline|BM_FftwRealFft'
   bench texture 'BM_GlcmImage|BM_GlcmPatches_Vulkan'
   bench classify 'BM_PnnVulkan|BM_SvmVulkan'

@@ -4,6 +4,8 @@
 //   gibbs_synchronous          one sweep from a snapshot (000 Sec. IV-B)
 //   gibbs_stop_args            the early stop: the next sweeps' indirect workgroup counts
 //   gibbs_naive                the naive baseline of perf/bench_mrf.cpp
+//   gibbs_tiled                several sweeps per dispatch over tiles with halos (GPUs)
+//   gibbs_tiled_final          gibbs_tiled with the early stop: the last output copied back
 #include "host/mrf/gibbs.h"
 
 #include <algorithm>
@@ -37,6 +39,44 @@ void Schedule::check() const {
   if (max_sweeps < 0 || max_sweeps > 100000)
     bad("sweeps must be in [0, 100000], got " + std::to_string(max_sweeps));
   if (!(stop_fraction >= 0.0 && stop_fraction <= 1.0)) bad("stop fraction must be in [0, 1]");
+  if (stop_every < 1 || stop_every > 100000)
+    bad("stop_every must be in [1, 100000], got " + std::to_string(stop_every));
+}
+
+const char* to_string(GibbsKernel k) {
+  switch (k) {
+    case GibbsKernel::Fast: return "gibbs_chromatic";
+    case GibbsKernel::Naive: return "gibbs_naive";
+    case GibbsKernel::Tiled: return "gibbs_tiled";
+    case GibbsKernel::Auto: return "auto";
+  }
+  return "?";
+}
+
+TiledShape tiled_shape(const MrfOptions& o, GibbsTiling tiling, uint32_t shared_limit) {
+  if (tiling.tile <= 0 || tiling.tile % 8 != 0 || tiling.tile > 1024)
+    throw std::invalid_argument(
+        "gibbs: the tile must be a positive multiple of 8 up to 1024, got " +
+        std::to_string(tiling.tile));
+  if (tiling.sweeps < 1 || tiling.sweeps > 64)
+    throw std::invalid_argument("gibbs: sweeps per dispatch must be in [1, 64], got " +
+                                std::to_string(tiling.sweeps));
+  TiledShape t;
+  t.tile = tiling.tile;
+  t.sweeps = tiling.sweeps;
+  // The early stop is tested between dispatches only: k must divide stop_every.
+  if (o.schedule.stop_fraction > 0.0) {
+    while (o.schedule.stop_every % t.sweeps != 0) --t.sweeps;
+  }
+  const int colours = o.eight() ? 4 : 2;
+  t.halo_y = colours * t.sweeps;
+  t.halo_x = (t.halo_y + 7) / 8 * 8;
+  t.width = t.tile + 2 * t.halo_x;
+  t.height = t.tile + 2 * t.halo_y;
+  // Per loaded cell a label and three energies; the per-sweep change counters.
+  t.shared_bytes = size_t(t.width) * size_t(t.height) * 16 + size_t(t.sweeps) * 4;
+  t.fits = o.update == Update::Chromatic && t.shared_bytes <= shared_limit;
+  return t;
 }
 
 std::vector<float> Schedule::temperatures() const {
@@ -194,7 +234,9 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
     colour = 0;
     ++sweep;
     stats.sweeps = sweep;
-    if (sweep >= int(temps.size()) || (threshold > 0 && total < threshold)) stop = true;
+    if (sweep >= int(temps.size()) ||
+        (threshold > 0 && total < threshold && o.schedule.stop_tested_after(sweep - 1)))
+      stop = true;
   };
   auto work = [&](int t, auto&& sync) {
     while (!stop) {
@@ -229,13 +271,22 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
 // ---- Vulkan ---------------------------------------------------------------------------------
 
 namespace {
+// Auto: Tiled on GPU paths, Fast on CPU devices; Tiled falls back to Fast where it does not fit
+// or for the synchronous update.
+GibbsKernel resolve_kernel(Context& ctx, const MrfOptions& o, GibbsKernel k, GibbsTiling tiling) {
+  if (k == GibbsKernel::Auto) k = ctx.info().cpu_paths() ? GibbsKernel::Fast : GibbsKernel::Tiled;
+  if (k == GibbsKernel::Tiled && !tiled_shape(o, tiling, ctx.info().shared_memory_bytes).fits)
+    k = GibbsKernel::Fast;
+  return k;
+}
 const char* shader_for(const MrfOptions& o, GibbsKernel k) {
   if (o.update == Update::Synchronous) return "gibbs_synchronous";
+  if (k == GibbsKernel::Tiled) return "gibbs_tiled";
   return k == GibbsKernel::Naive ? "gibbs_naive" : "gibbs_chromatic";
 }
 std::array<uint32_t, 3> local_size_for(const MrfOptions& o, GibbsKernel k) {
   if (o.update == Update::Synchronous || k == GibbsKernel::Naive) return {8, 8, 1};
-  return {64, 1, 1};  // gibbs_chromatic: one-dimensional over the colour's blocks
+  return {64, 1, 1};  // gibbs_chromatic: one-dimensional over the colour's blocks; gibbs_tiled
 }
 bool uses_packed(const MrfOptions& o, GibbsKernel k) {
   return o.update == Update::Chromatic && k == GibbsKernel::Fast;
@@ -246,26 +297,52 @@ uint32_t pitch_for(int cols) { return (uint32_t(cols) + 3) / 4; }
 std::vector<uint32_t> chromatic_constants(uint32_t colour, int cols) {
   return {colour, blocks_per_row(cols)};
 }
-std::vector<uint32_t> constants_for(const MrfOptions& o, GibbsKernel k, int cols) {
+// Specialization constants 3..7 of gibbs_tiled: T, the halo's columns and rows, k, eight.
+std::vector<uint32_t> constants_for(const MrfOptions& o, GibbsKernel k, int cols,
+                                    const TiledShape& t) {
+  if (k == GibbsKernel::Tiled && o.update == Update::Chromatic) {
+    return {uint32_t(t.tile), uint32_t(t.halo_x), uint32_t(t.halo_y), uint32_t(t.sweeps),
+            o.eight() ? 1u : 0u};
+  }
   return uses_packed(o, k) ? chromatic_constants(4, cols) : std::vector<uint32_t>{};
+}
+bool tiled_run(const MrfOptions& o, GibbsKernel k) {
+  return k == GibbsKernel::Tiled && o.update == Update::Chromatic;
 }
 }  // namespace
 
 GibbsPass::GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
-                     GibbsKernel kernel)
+                     GibbsKernel kernel, GibbsTiling tiling)
     : rows_(rows),
       cols_(cols),
       options_(options),
-      which_(kernel),
+      which_(resolve_kernel(ctx, options, kernel, tiling)),
+      shape_(tiled_run(options, which_)
+                 ? tiled_shape(options, tiling, ctx.info().shared_memory_bytes)
+                 : TiledShape{}),
       temperatures_(options.schedule.temperatures()),
       stop_threshold_(options.schedule.stop_threshold(size_t(rows) * size_t(cols))),
-      counts_(ctx, std::max<size_t>(1, temperatures_.size())),
-      scratch_(ctx, options.update == Update::Synchronous ? size_t(rows) * size_t(cols) : 1),
-      packed_(ctx, uses_packed(options, kernel) ? size_t(rows) * pitch_for(cols) : 1),
+      // gibbs_tiled: one more slot, the marker of the last dispatch that ran
+      counts_(ctx, std::max<size_t>(1, temperatures_.size()) + 1),
+      scratch_(ctx, options.update == Update::Synchronous || tiled_run(options, which_)
+                        ? size_t(rows) * size_t(cols)
+                        : 1),
+      packed_(ctx, uses_packed(options, which_) ? size_t(rows) * pitch_for(cols) : 1),
       stop_args_(ctx, skips_stopped_sweeps() ? std::max<size_t>(1, temperatures_.size()) * 12 : 1),
-      kernel_(ctx, shader_for(options, kernel), local_size_for(options, kernel),
-              constants_for(options, kernel, cols)) {
+      kernel_(ctx, shader_for(options, which_), local_size_for(options, which_),
+              constants_for(options, which_, cols, shape_)) {
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
+  kernel = which_;
+  if (tiled_run(options, kernel)) {
+    std::vector<float> inv(std::max<size_t>(1, temperatures_.size()), 0.0f);
+    for (size_t s = 0; s < temperatures_.size(); ++s)
+      inv[s] = float(1.0 / double(temperatures_[s]));
+    inv_t_ = std::make_unique<Buffer<float>>(ctx, inv);
+    if (stop_threshold_ > 0) {
+      tiled_final_ =
+          std::make_unique<Kernel>(ctx, "gibbs_tiled_final", std::array<uint32_t, 3>{64, 1, 1});
+    }
+  }
   if (uses_packed(options, kernel)) {
     // One pipeline per colour (specialization constant 3): byte positions fold to constants.
     if (options.eight()) {
@@ -307,6 +384,10 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
     throw std::invalid_argument("gibbs: buffers smaller than the grid");
   if (temperatures_.empty()) return;
   list.fill(counts_, 0);
+  if (tiled_run(options_, which_)) {
+    record_tiled(list, ef, labels);
+    return;
+  }
   const GibbsPackPush pack{uint32_t(rows_), uint32_t(cols_), pitch_for(cols_), 0};
   if (pack_) {
     list.concurrent();
@@ -321,7 +402,8 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
                  options_.eight() ? 1u : 0u,
                  stop_threshold_,
                  options_.alpha,
-                 0.0f};
+                 0.0f,
+                 0};
   const std::vector<SweepDispatch> dispatches = sweep_dispatches();
   GibbsStopArgsPush args{0, stop_threshold_, uint32_t(dispatches.size()), 0, {}, {}};
   for (size_t d = 0; d < dispatches.size(); ++d) {
@@ -331,8 +413,12 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   for (size_t s = 0; s < temperatures_.size(); ++s) {
     push.sweep = uint32_t(s);
     push.inv_t = float(1.0 / double(temperatures_[s]));
+    // The stop is tested before the first sweep of each stop group (every sweep by default);
+    // the group's other sweeps use the workgroup counts written for its first.
+    const size_t group = size_t(options_.schedule.stop_group_start(int(s)));
+    push.stop_sweep = uint32_t(group);
     const bool indirect = skips_stopped_sweeps() && s > 0;
-    if (indirect) {
+    if (indirect && group == s) {
       args.sweep = uint32_t(s);
       list.dispatch(*stop_args_kernel_, {&counts_, &stop_args_}, args, {1});
     }
@@ -341,7 +427,7 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
       push.colour = options_.update == Update::Synchronous ? 4u : uint32_t(d);
       Kernel& k = *dispatches[d].kernel;
       if (indirect) {
-        list.dispatch_indirect(k, buffers, push, stop_args_, (s * 4 + d) * 12);
+        list.dispatch_indirect(k, buffers, push, stop_args_, (group * 4 + d) * 12);
       } else {
         list.dispatch(k, buffers, push, dispatches[d].elements);
       }
@@ -363,6 +449,48 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
   if (unpack_) list.dispatch(*unpack_, {&packed_, &labels}, pack, {pack.cols, pack.rows});
 }
 
+// gibbs_tiled: dispatch d runs sweeps d k .. d k + k - 1 (fewer in the last), reads label
+// buffer d mod 2 (0: `labels`, 1: scratch_) and writes the other. With the early stop, dispatch
+// d > 0 is indirect: gibbs_stop_args writes its workgroup counts before the first dispatch of
+// each stop group (k divides stop_every), and gibbs_tiled_final copies the last output back.
+void GibbsPass::record_tiled(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels) {
+  const int k = shape_.sweeps, sweeps = int(temperatures_.size());
+  const int dispatches = (sweeps + k - 1) / k;
+  const Extent groups{uint32_t((cols_ + shape_.tile - 1) / shape_.tile),
+                      uint32_t((rows_ + shape_.tile - 1) / shape_.tile)};
+  kernel_.check_groups(groups);
+  const uint32_t marker_slot = uint32_t(std::max<size_t>(1, temperatures_.size()));
+  GibbsTiledPush push{uint32_t(rows_), uint32_t(cols_), 0, 0,
+                      options_.seed,   options_.stream, 0, marker_slot,
+                      options_.alpha,  {0, 0, 0}};
+  GibbsStopArgsPush args{0, stop_threshold_, 1, 0, {groups.x, 0, 0, 0}, {groups.y, 0, 0, 0}};
+  for (int d = 0; d < dispatches; ++d) {
+    const int first = d * k;
+    push.first_sweep = uint32_t(first);
+    push.sweeps = uint32_t(std::min(k, sweeps - first));
+    push.marker = uint32_t(d + 1);
+    Buffer<uint32_t>& in = (d & 1) ? scratch_ : labels;
+    Buffer<uint32_t>& out = (d & 1) ? labels : scratch_;
+    const size_t group = size_t(options_.schedule.stop_group_start(first));
+    if (stop_threshold_ > 0 && d > 0) {
+      if (group == size_t(first)) {
+        args.sweep = uint32_t(first);
+        list.dispatch(*stop_args_kernel_, {&counts_, &stop_args_}, args, {1});
+      }
+      list.dispatch_indirect(kernel_, {&ef, &in, &out, &counts_, inv_t_.get()}, push, stop_args_,
+                             group * 4 * 12);
+    } else {
+      list.dispatch_groups(kernel_, {&ef, &in, &out, &counts_, inv_t_.get()}, push, groups);
+    }
+  }
+  if (stop_threshold_ > 0) {
+    const GibbsTiledFinalPush fin{uint32_t(size_t(rows_) * size_t(cols_)), marker_slot, {0, 0}};
+    list.dispatch(*tiled_final_, {&counts_, &scratch_, &labels}, fin, {fin.cells});
+  } else if (dispatches & 1) {
+    list.copy(scratch_, labels);
+  }
+}
+
 SweepStats GibbsPass::stats() const {
   SweepStats st;
   st.sweeps = int(temperatures_.size());
@@ -370,7 +498,7 @@ SweepStats GibbsPass::stats() const {
   auto counts = counts_.download();
   for (size_t s = 0; s < temperatures_.size(); ++s) {
     st.changes.push_back(counts[s]);
-    if (counts[s] < stop_threshold_) {
+    if (counts[s] < stop_threshold_ && options_.schedule.stop_tested_after(int(s))) {
       st.sweeps = int(s) + 1;
       break;
     }
@@ -379,13 +507,14 @@ SweepStats GibbsPass::stats() const {
 }
 
 SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
-                        const MrfOptions& options, Profiler* profiler, GibbsKernel kernel) {
+                        const MrfOptions& options, Profiler* profiler, GibbsKernel kernel,
+                        GibbsTiling tiling) {
   if (labels.size() != field.cells())
     throw std::invalid_argument("gibbs: label count differs from the grid");
   Buffer<float> ef(ctx, field.ef);
   std::vector<uint32_t> wide(labels.begin(), labels.end());
   Buffer<uint32_t> lab(ctx, wide);
-  GibbsPass pass(ctx, field.rows, field.cols, options, kernel);
+  GibbsPass pass(ctx, field.rows, field.cols, options, kernel, tiling);
   CommandList list(ctx);
   list.begin();
   list.begin_region("gibbs");

@@ -5,7 +5,9 @@
 // Sweep s runs at temperature T_s = t0 * rate^s (computed in double, used as float 1/T_s),
 // for s = 0, 1, ... while T_s >= tmin, at most max_sweeps sweeps. With stop_fraction > 0 the
 // schedule also ends after the first sweep in which fewer than
-// ceil(stop_fraction * rows * cols) cells changed (that sweep counts as run).
+// ceil(stop_fraction * rows * cols) cells changed (that sweep counts as run). With stop_every
+// = m > 1 the test is made only after sweeps m, 2m, 3m, ... (the tiled GPU pass runs k sweeps
+// per dispatch and can test only between dispatches: it needs m to be a multiple of k).
 //
 // Chromatic update (default): an 8-neighbourhood uses four colours, colour = (x mod 2) +
 // 2 (y mod 2), updated one after the other; a 4-neighbourhood two, colour = (x + y) mod 2.
@@ -41,10 +43,16 @@ struct Schedule {
   float tmin = 0.05f;
   int max_sweeps = 100;
   double stop_fraction = 0.0;  // 0: no early stop
+  int stop_every = 1;          // the early stop is tested after every stop_every-th sweep only
 
   void check() const;  // throws std::invalid_argument with the offending value
   std::vector<float> temperatures() const;
   uint32_t stop_threshold(size_t cells) const;  // 0 when the early stop is off
+  // Whether the early stop is tested after sweep s (0-based): (s + 1) mod stop_every == 0.
+  bool stop_tested_after(int s) const { return (s + 1) % stop_every == 0; }
+  // The first sweep of the stop group of sweep s: s - s mod stop_every. Sweep s runs unless
+  // that sweep is > 0 and the sweep before it changed fewer cells than the threshold.
+  int stop_group_start(int s) const { return s - s % stop_every; }
 };
 
 struct MrfOptions {
@@ -71,13 +79,32 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
                      CpuAlgorithm algorithm = CpuAlgorithm::Feature, int threads = 0,
                      const FeatureGrid* features = nullptr, const EnergyModel* model = nullptr);
 
-// Push constants of shaders/gibbs_{chromatic,naive,synchronous}.comp.
+// Push constants of shaders/gibbs_{chromatic,naive,synchronous}.comp. stop_sweep: the first
+// sweep of this sweep's stop group (Schedule::stop_group_start); the sweep is skipped when
+// stop_sweep > 0 and counts[stop_sweep - 1] < stop_threshold.
 struct GibbsPush {
   uint32_t rows, cols, colour, sweep;
   uint32_t seed, stream, eight, stop_threshold;
   float alpha, inv_t;
+  uint32_t stop_sweep;
 };
-static_assert(sizeof(GibbsPush) == 40);
+static_assert(sizeof(GibbsPush) == 44);
+
+// Push constants of shaders/gibbs_tiled.comp: sweeps first_sweep .. first_sweep + sweeps - 1
+// in one dispatch; `marker` (dispatch index + 1) goes to counts[marker_slot] (workgroup 0).
+struct GibbsTiledPush {
+  uint32_t rows, cols, first_sweep, sweeps;
+  uint32_t seed, stream, marker, marker_slot;
+  float alpha;
+  uint32_t pad[3];
+};
+static_assert(sizeof(GibbsTiledPush) == 48);
+
+// Push constants of shaders/gibbs_tiled_final.comp.
+struct GibbsTiledFinalPush {
+  uint32_t cells, marker_slot, pad[2];
+};
+static_assert(sizeof(GibbsTiledFinalPush) == 16);
 
 // Push constants of shaders/gibbs_pack.comp and gibbs_unpack.comp.
 struct GibbsPackPush {
@@ -92,7 +119,33 @@ struct GibbsStopArgsPush {
 };
 static_assert(sizeof(GibbsStopArgsPush) == 48);
 
-enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf baseline)
+// Fast: gibbs_chromatic, one dispatch per colour per sweep. Naive: one invocation per cell (perf
+// baseline). Tiled: gibbs_tiled, several sweeps per dispatch over tiles with halos (below);
+// falls back to Fast where the device's shared memory is too small, and runs gibbs_synchronous
+// for the synchronous update. Auto: Tiled on devices that take the GPU paths
+// (DeviceInfo::paths, VKTERRAIN_PATHS=gpu), Fast on CPU devices.
+enum class GibbsKernel { Fast, Naive, Tiled, Auto };
+const char* to_string(GibbsKernel k);
+
+// gibbs_tiled: a workgroup owns a tile x tile block of cells, loads it with a halo of
+// H = colours * sweeps cells on each side into shared memory (the halo's width rounded up to 8
+// columns), runs `sweeps` sweeps on the whole block (a workgroup barrier between colours) and
+// writes back its tile only. A wrong value can travel one cell per colour, so after `sweeps`
+// sweeps the tile is still exact: labels are identical to the CPU reference. With the early
+// stop the sweeps per dispatch are lowered to the largest divisor of Schedule::stop_every
+// (1 by default: one dispatch per sweep, colours fused).
+struct GibbsTiling {
+  int tile = 16;   // multiple of 8
+  int sweeps = 2;  // sweeps per dispatch (k)
+};
+struct TiledShape {
+  int tile = 0, sweeps = 0;    // T, k (after the early-stop rule)
+  int halo_x = 0, halo_y = 0;  // H rounded up to 8, and H
+  int width = 0, height = 0;   // the loaded block
+  size_t shared_bytes = 0;
+  bool fits = false;  // within maxComputeSharedMemorySize
+};
+TiledShape tiled_shape(const MrfOptions& options, GibbsTiling tiling, uint32_t shared_limit);
 
 // The Vulkan pass. record() puts the whole schedule into `list` (one dispatch per colour per
 // sweep, barriers between them, the change counters cleared first); the labels are updated in
@@ -103,10 +156,12 @@ enum class GibbsKernel { Fast, Naive };  // Naive: one invocation per cell (perf
 class GibbsPass {
  public:
   GibbsPass(Context& ctx, int rows, int cols, const MrfOptions& options,
-            GibbsKernel kernel = GibbsKernel::Fast);
+            GibbsKernel kernel = GibbsKernel::Fast, GibbsTiling tiling = {});
   void record(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels);
   SweepStats stats() const;  // after the list ran
   int planned_sweeps() const { return int(temperatures_.size()); }
+  GibbsKernel kernel() const { return which_; }  // the one in use (Auto and fallbacks resolved)
+  const TiledShape& tiled() const { return shape_; }
 
  private:
   struct SweepDispatch {  // one of a sweep's dispatches (one per colour; 1 when synchronous)
@@ -119,25 +174,29 @@ class GibbsPass {
   bool skips_stopped_sweeps() const {
     return stop_threshold_ > 0 && options_.update == Update::Chromatic;
   }
+  void record_tiled(CommandList& list, const Buffer<float>& ef, Buffer<uint32_t>& labels);
 
   int rows_, cols_;
   MrfOptions options_;
   GibbsKernel which_;
+  TiledShape shape_;  // gibbs_tiled's (fits = false when another kernel runs)
   std::vector<float> temperatures_;
   uint32_t stop_threshold_;
   Buffer<uint32_t> counts_;
-  Buffer<uint32_t> scratch_;    // the synchronous variant's second label buffer
+  Buffer<uint32_t> scratch_;    // the second label buffer (synchronous, tiled)
   Buffer<uint32_t> packed_;     // the fast chromatic kernel's byte labels (4 per word)
   Buffer<uint32_t> stop_args_;  // with the early stop: x, y, z of each dispatch, 4 per sweep
   std::unique_ptr<Kernel> stop_args_kernel_;
   Kernel kernel_;
   std::vector<std::unique_ptr<Kernel>> colour_kernels_;  // fast 8-neighbourhood: one per colour
   std::unique_ptr<Kernel> pack_, unpack_;
+  std::unique_ptr<Buffer<float>> inv_t_;  // gibbs_tiled: 1 / T_s of every sweep
+  std::unique_ptr<Kernel> tiled_, tiled_final_;
 };
 
 // Convenience: uploads field.ef and `labels`, runs the pass once, downloads the labels.
 SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
                         const MrfOptions& options, Profiler* profiler = nullptr,
-                        GibbsKernel kernel = GibbsKernel::Fast);
+                        GibbsKernel kernel = GibbsKernel::Fast, GibbsTiling tiling = {});
 
 }  // namespace vkt::mrf

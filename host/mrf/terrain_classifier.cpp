@@ -56,7 +56,7 @@ struct TerrainClassifier::Gpu {
   Gpu(Context& ctx, const ClassifierOptions& o, const EnergyModel& model, int n)
       : features(ctx, o.grid, o.max_points),
         energy(ctx, n, n, grid::kCellFeatureCount, model),
-        gibbs(ctx, n, n, o.mrf),
+        gibbs(ctx, n, n, o.mrf, o.gibbs_kernel),
         ef(ctx, size_t(n) * n * 4),
         labels(ctx, size_t(n) * n),
         ml(ctx, o.keep_ml_labels ? size_t(n) * n : 1),

@@ -46,6 +46,9 @@ struct ClassifierOptions {
   size_t max_points = 262144;   // the largest scan the buffers hold
   bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
   CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
+  // The Vulkan path's sweeps (gibbs.h): Fast = gibbs_chromatic; Tiled = gibbs_tiled (k sweeps
+  // per dispatch, same labels); Auto = Tiled on GPU paths, Fast on CPU devices.
+  GibbsKernel gibbs_kernel = GibbsKernel::Fast;
   bool min_count_rule = true;       // sparse cells: leave out features they cannot have (energy.h)
   bool one_sided_obstacle = false;  // obstacle terms one-sided (energy.h, EnergyModel::one_sided)
 };
