@@ -417,7 +417,8 @@ void GibbsPass::record(CommandList& list, const Buffer<float>& ef, Buffer<uint32
     // the group's other sweeps use the workgroup counts written for its first.
     const size_t group = size_t(options_.schedule.stop_group_start(int(s)));
     push.stop_sweep = uint32_t(group);
-    const bool indirect = skips_stopped_sweeps() && s > 0;
+    // (Sweeps of the first group have nothing to test: they run directly.)
+    const bool indirect = skips_stopped_sweeps() && group > 0;
     if (indirect && group == s) {
       args.sweep = uint32_t(s);
       list.dispatch(*stop_args_kernel_, {&counts_, &stop_args_}, args, {1});
@@ -472,7 +473,7 @@ void GibbsPass::record_tiled(CommandList& list, const Buffer<float>& ef, Buffer<
     Buffer<uint32_t>& in = (d & 1) ? scratch_ : labels;
     Buffer<uint32_t>& out = (d & 1) ? labels : scratch_;
     const size_t group = size_t(options_.schedule.stop_group_start(first));
-    if (stop_threshold_ > 0 && d > 0) {
+    if (stop_threshold_ > 0 && group > 0) {  // the first stop group runs directly
       if (group == size_t(first)) {
         args.sweep = uint32_t(first);
         list.dispatch(*stop_args_kernel_, {&counts_, &stop_args_}, args, {1});
