@@ -249,16 +249,6 @@ double paired_recall_se(const std::vector<int32_t>& truth, const std::vector<int
   return present ? std::sqrt(var) / present : 0.0;
 }
 
-const char* choice_rule_name(FuseConfig::ChoiceRule rule) {
-  switch (rule) {
-    case FuseConfig::ChoiceRule::Argmax: return "argmax";
-    case FuseConfig::ChoiceRule::Nested: return "nested";
-    case FuseConfig::ChoiceRule::NestedSe: return "nested-se";
-    case FuseConfig::ChoiceRule::Guarded: return "guarded";
-  }
-  return "?";
-}
-
 // FuseConfig::choose_by_cv: sets every sensor's label_weight and cost to the candidate the
 // configured choice_rule picks; r.choice_rules gets every rule's pick (applied by run_fusion).
 struct CvChoice {
@@ -414,6 +404,16 @@ CvChoice choose_weights_by_cv(const FuseConfig& config, FuseResult& r, bool unce
 }
 
 }  // namespace
+
+const char* choice_rule_name(FuseConfig::ChoiceRule rule) {
+  switch (rule) {
+    case FuseConfig::ChoiceRule::Argmax: return "argmax";
+    case FuseConfig::ChoiceRule::Nested: return "nested";
+    case FuseConfig::ChoiceRule::NestedSe: return "nested-se";
+    case FuseConfig::ChoiceRule::Guarded: return "guarded";
+  }
+  return "?";
+}
 
 void terrain_probabilities(const classify::SvmModel& model, const classify::SvmPrediction& pred,
                            std::vector<int32_t>& label, std::vector<float>& probs) {

@@ -158,6 +158,10 @@ struct FuseResult {
   std::vector<std::string> warnings;
 };
 
+// "argmax", "nested", "nested-se", "guarded": the rule's name in fusion.json and on the command
+// line (vkterrain fuse --fusion-rule).
+const char* choice_rule_name(FuseConfig::ChoiceRule rule);
+
 // The one-line warning for terrains whose training patches are fewer than min_patches or lie in
 // a single stretch (run of one terrain), empty when every terrain has enough; names each such
 // terrain with its patch and stretch counts.

@@ -62,10 +62,19 @@ nlohmann::json fusion_report(const FuseResult& r) {
   for (uint8_t m : r.test_mask) test += m;
   nlohmann::json cv = nlohmann::json::object();
   for (const auto& [name, a] : r.fusion_cv) cv[name] = a;
+  nlohmann::json rules = nlohmann::json::array();  // every rule's pick and its test accuracy
+  for (const auto& o : r.choice_rules)
+    rules.push_back({{"rule", o.rule}, {"choice", o.choice}, {"accuracy", o.accuracy}});
   return {{"accuracy", acc},
           {"fusion_choice",
            r.fusion_choice.empty() ? nlohmann::json() : nlohmann::json(r.fusion_choice)},
           {"fusion_cv", cv},
+          {"fusion_margin",
+           r.fusion_choice.empty() ? nlohmann::json() : nlohmann::json(r.fusion_margin)},
+          {"fusion_margin_se",
+           r.fusion_choice.empty() ? nlohmann::json() : nlohmann::json(r.fusion_margin_se)},
+          {"fusion_uncertain", r.fusion_uncertain},
+          {"choice_rules", rules},
           {"warnings", r.warnings},
           {"patches", r.patches},
           {"test_patches", test},
@@ -147,6 +156,8 @@ nlohmann::json write_fuse_outputs(const FuseResult& r, const FuseConfig& config,
                         : sw == SW::Probability ? "probability"
                         : sw == SW::ClassRecall ? "class-recall"
                                                 : "class-precision";
+  j["fusion_rule"] =
+      config.choose_by_cv ? nlohmann::json(choice_rule_name(config.choice_rule)) : nlohmann::json();
   j["per_patch_ms"] =
       (j["feature_ms"].get<double>() + j["classify_ms"].get<double>() + r.fusion_ms) /
       double(std::max<size_t>(1, r.patches));

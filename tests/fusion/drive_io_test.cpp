@@ -169,6 +169,15 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   // below the best sensor alone.
   const std::string chosen = j["fusion_choice"].get<std::string>();
   ASSERT_TRUE(j["fusion_cv"].contains(chosen)) << chosen;
+  EXPECT_EQ(j["fusion_rule"], "guarded");
+  ASSERT_EQ(j["choice_rules"].size(), 4u);  // every rule's pick, the configured one's as used
+  EXPECT_EQ(j["choice_rules"][3]["rule"], "guarded");
+  EXPECT_EQ(j["choice_rules"][3]["choice"], chosen);
+  EXPECT_DOUBLE_EQ(j["choice_rules"][3]["accuracy"].get<double>(),
+                   j["accuracy"]["fused"]["average"].get<double>());
+  EXPECT_TRUE(j["fusion_margin"].is_number());
+  EXPECT_TRUE(j["fusion_margin_se"].is_number());
+  EXPECT_TRUE(j["fusion_uncertain"].is_boolean());
   auto is_sensor = [](const std::string& n) {
     return n == "accelerometer" || n == "camera" || n == "lrf1" || n == "lrf2";
   };
@@ -203,6 +212,19 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
     }
     ASSERT_GT(present, 1) << s;
     EXPECT_NEAR(recall / present, m["cv_score"].get<double>(), 1e-9) << s;
+  }
+  {  // Another rule on the same drive gives what the comparison said it would.
+    auto rn = test::run_vkterrain("fuse --drive " + dir +
+                                  " --train-fraction 0.3 --fusion-rule nested --json --out " + out);
+    ASSERT_EQ(rn.exit_code, 0) << rn.err;
+    auto jn = nlohmann::json::parse(rn.out);
+    EXPECT_EQ(jn["fusion_rule"], "nested");
+    EXPECT_EQ(jn["fusion_choice"], j["choice_rules"][1]["choice"]);
+    EXPECT_DOUBLE_EQ(jn["accuracy"]["fused"]["average"].get<double>(),
+                     j["choice_rules"][1]["accuracy"].get<double>());
+    EXPECT_EQ(
+        test::run_vkterrain("fuse --drive " + dir + " --fusion-rule best --out " + out).exit_code,
+        2);
   }
   {  // Per class (an option): the log-odds weight of the precision of the label given; without
      // the CV's choice (--fusion-choice mrf) the MRF takes the configured weights.

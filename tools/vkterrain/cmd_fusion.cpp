@@ -143,6 +143,17 @@ void register_fusion_commands(CommandGroups& groups) {
                    "patches among the configured ones, equal, per-label precision and each sensor "
                    "alone (default); mrf: the configured weights")
       ->transform(choice(std::map<std::string, bool>{{"cv", true}, {"mrf", false}}));
+  using Rule = fusion::FuseConfig::ChoiceRule;
+  fuse->add_option("--fusion-rule", fo->config.choice_rule,
+                   "how --fusion-choice cv picks among the candidates (host/fusion/README.md "
+                   "\"Fusion that holds\"): guarded (default: nested cross-validation, but the "
+                   "best sensor alone when a terrain's training patches lie in one stretch), "
+                   "nested, nested-se (fusion only when it beats the best sensor by more than one "
+                   "standard error) or argmax (sessions 5-6)")
+      ->transform(choice(std::map<std::string, Rule>{{"guarded", Rule::Guarded},
+                                                     {"nested", Rule::Nested},
+                                                     {"nested-se", Rule::NestedSe},
+                                                     {"argmax", Rule::Argmax}}));
   fuse->add_option("--C", fo->config.svm.C, "SVM cost C, with --no-svm-search")
       ->check(CLI::PositiveNumber);
   fuse->add_option("--gamma", fo->config.svm.gamma,
