@@ -132,6 +132,10 @@ void TerrainClassifier::warm_up() {
   result_.timings = {};
 }
 
+std::string TerrainClassifier::sweep_kernel() const {
+  return gpu_ ? to_string(gpu_->gibbs.kernel()) : "cpu";
+}
+
 TerrainClassifier::~TerrainClassifier() = default;
 
 const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points) {

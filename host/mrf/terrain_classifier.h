@@ -82,6 +82,8 @@ class TerrainClassifier {
   const ScanResult& classify(std::span<const io::Point> points);
   const ClassifierOptions& options() const { return options_; }
   bool vulkan() const { return ctx_ != nullptr; }
+  // The Vulkan sweeps' shader in use (Auto and fallbacks resolved), "cpu" on the CPU path.
+  std::string sweep_kernel() const;
 
  private:
   void classify_vulkan(std::span<const io::Point> points);

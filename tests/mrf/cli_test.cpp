@@ -2,6 +2,7 @@
 // eval, demo, bench table1 (tiny), the onboard example, and bad input of every kind.
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -69,6 +70,39 @@ TEST(MrfCli, ClassifyJsonAndOptions) {
   size_t total = 0;
   for (auto& [k, v] : j["cells"].items()) total += v.get<size_t>();
   EXPECT_EQ(total, 6400u);
+}
+
+// --sweep-kernel tiled (several sweeps per dispatch over tiles with halos) and --stop-every give
+// the CPU reference's labels, bit for bit, with the early stop on; JSON names the kernel used.
+TEST(MrfCli, TiledSweepsAndStopEveryGiveTheCpuLabels) {
+  std::string base = test::temp_dir("mrf_cli_tiled");
+  const std::string common = "classify " + scan_dir() +
+                             "/scan.bin --model sim --grid-size 40 --sweeps 12 --stop-fraction "
+                             "0.02 --stop-every 2 --json ";
+  std::map<std::string, std::vector<uint8_t>> labels;
+  for (const char* run : {"cpu", "chromatic", "tiled"}) {
+    const std::string out = base + "/" + run;
+    auto r = test::run_vkterrain(common +
+                                 (std::string(run) == "cpu"
+                                      ? "--backend cpu"
+                                      : "--backend vulkan --sweep-kernel " + std::string(run)) +
+                                 " --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << run << ": " << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["sweep_kernel"], std::string(run) == "cpu"         ? "cpu"
+                                 : std::string(run) == "chromatic" ? "gibbs_chromatic"
+                                                                   : "gibbs_tiled")
+        << run;
+    labels[run] = io::read_npy_as<uint8_t>(out + "/labels.npy", nullptr);
+  }
+  EXPECT_EQ(labels["chromatic"], labels["cpu"]);
+  EXPECT_EQ(labels["tiled"], labels["cpu"]);
+  auto bad = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --stop-every 0 --out " +
+                                 base + "/bad");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  bad = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --sweep-kernel fast --out " +
+                            base + "/bad");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
 }
 
 // Many scans through one classifier: DIR/<stem>/ equal to one run per scan; a bad scan among

@@ -35,7 +35,8 @@ struct ClassifyArgs {
   float t0 = 3.0f, rate = 0.96f, tmin = 0.05f;
   double stop_fraction = 0.0;
   int neighbourhood = 8;
-  std::string schedule = "chromatic";
+  std::string schedule = "chromatic", sweep_kernel = "chromatic";
+  int stop_every = 1;
   uint32_t seed = 1;
   bool schedule_given = false;  // --t0/--rate/--tmin/--stop-fraction: else the model's sweeps
 };
@@ -52,7 +53,11 @@ mrf::ClassifierOptions classifier_options(const ClassifyArgs& a, size_t points) 
   o.mrf.schedule.tmin = a.tmin;
   o.mrf.schedule.max_sweeps = a.sweeps;
   o.mrf.schedule.stop_fraction = a.stop_fraction;
+  o.mrf.schedule.stop_every = a.stop_every;
   o.mrf.seed = a.seed;
+  o.gibbs_kernel = a.sweep_kernel == "tiled"  ? mrf::GibbsKernel::Tiled
+                   : a.sweep_kernel == "auto" ? mrf::GibbsKernel::Auto
+                                              : mrf::GibbsKernel::Fast;
   o.max_points = std::max<size_t>(1, points);
   if (!std::isfinite(a.alpha) || a.alpha < 0)
     throw std::runtime_error("--alpha must be a finite number >= 0");
@@ -132,6 +137,7 @@ void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
   if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
+  j["sweep_kernel"] = classifier.sweep_kernel();
   session.finish(j);
 }
 
@@ -225,6 +231,17 @@ void register_classify_commands(CommandGroups& groups) {
   c->add_option("--schedule", ca.schedule,
                 "chromatic (colours in turn) or synchronous (one snapshot per sweep)")
       ->check(CLI::IsMember({"chromatic", "synchronous"}))
+      ->capture_default_str();
+  c->add_option("--sweep-kernel", ca.sweep_kernel,
+                "Vulkan sweeps: chromatic (one dispatch per colour, default), tiled (several "
+                "sweeps per dispatch over tiles with halos, for launch-bound GPUs; same labels) "
+                "or auto (tiled on GPU paths, chromatic on CPU devices)")
+      ->check(CLI::IsMember({"chromatic", "tiled", "auto"}))
+      ->capture_default_str();
+  c->add_option("--stop-every", ca.stop_every,
+                "test the early stop after every M-th sweep only (tiled runs up to M sweeps a "
+                "dispatch; the CPU reference follows the same rule)")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   c->add_option("--seed", ca.seed, "random seed (Philox key)")->capture_default_str();
   c->add_option("--out", ca.out, "output directory")->required();
