@@ -38,7 +38,8 @@
 // height_disturbance of rough cells (x, y quantisation times a steep fitted slope: up to
 // 1.6e-5 relative seen; test CellFeatures.MomentsMatchTheFloatDefinitions allows 3e-5).
 //
-// GPU (no float atomics), one recorded list of six dispatches, no fills:
+// GPU (no float atomics), one recorded list of six dispatches, no fills (Int64; Int32Pairs has
+// seven, see below):
 // bin_points_count (per point its cell and a 32-bit integer atomic count per cell whose
 // return value is the point's rank) -> bin_points_scan (exclusive prefix sum of the counts,
 // each rounded up to 4; clears the counts) -> bin_points_scatter (the point quantised and
