@@ -71,6 +71,26 @@ const mrf::EnergyField& field() {
   return f;
 }
 
+// Records the initial copy and `pass`'s whole schedule once and times its resubmissions; counters
+// cpu_ms (process CPU per run, lavapipe's threads included) and the recording's dispatches and
+// barriers (per 100-sweep schedule: the initial copy and the schedule's dispatches).
+void time_recorded_schedule(benchmark::State& state, Context& ctx, const mrf::EnergyField& f,
+                            mrf::GibbsPass& pass) {
+  Buffer<float> ef(ctx, f.ef);
+  std::vector<uint32_t> wide(f.initial.begin(), f.initial.end());
+  Buffer<uint32_t> initial(ctx, wide), labels(ctx, wide.size());
+  CommandList list(ctx);
+  list.begin();
+  list.copy(initial, labels);
+  pass.record(list, ef, labels);
+  list.end();
+  const double cpu0 = process_cpu_ms();
+  for (auto _ : state) list.run();
+  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
+  state.counters["dispatches"] = double(list.dispatch_count());
+  state.counters["barriers"] = double(list.barrier_count());
+}
+
 void BM_Sweeps(benchmark::State& state) {
   auto& ctx = context();
   const auto& f = field();
@@ -84,21 +104,8 @@ void BM_Sweeps(benchmark::State& state) {
     state.SkipWithError("labels differ from the CPU reference");
     return;
   }
-  Buffer<float> ef(ctx, f.ef);
-  std::vector<uint32_t> wide(f.initial.begin(), f.initial.end());
-  Buffer<uint32_t> initial(ctx, wide), labels(ctx, wide.size());
   mrf::GibbsPass pass(ctx, f.rows, f.cols, o, kernel);
-  CommandList list(ctx);
-  list.begin();
-  list.copy(initial, labels);
-  pass.record(list, ef, labels);
-  list.end();
-  const double cpu0 = process_cpu_ms();
-  for (auto _ : state) list.run();
-  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
-  // Per 100-sweep schedule (the recording: the initial copy and the schedule's dispatches).
-  state.counters["dispatches"] = double(list.dispatch_count());
-  state.counters["barriers"] = double(list.barrier_count());
+  time_recorded_schedule(state, ctx, f, pass);
   state.counters["ms_per_sweep"] =
       benchmark::Counter(double(pass.planned_sweeps()) * double(state.iterations()) * 1e-3,
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
@@ -169,19 +176,7 @@ void BM_SweepKernels(benchmark::State& state) {
     state.SkipWithError("labels differ from the CPU reference");
     return;
   }
-  Buffer<float> ef(ctx, f.ef);
-  std::vector<uint32_t> wide(f.initial.begin(), f.initial.end());
-  Buffer<uint32_t> initial(ctx, wide), labels(ctx, wide.size());
-  CommandList list(ctx);
-  list.begin();
-  list.copy(initial, labels);
-  pass.record(list, ef, labels);
-  list.end();
-  const double cpu0 = process_cpu_ms();
-  for (auto _ : state) list.run();
-  state.counters["cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
-  state.counters["dispatches"] = double(list.dispatch_count());
-  state.counters["barriers"] = double(list.barrier_count());
+  time_recorded_schedule(state, ctx, f, pass);
   state.counters["shared_bytes"] = double(pass.tiled().shared_bytes);
   state.SetLabel(std::string(v.name) + " on " + ctx.info().name);
 }
