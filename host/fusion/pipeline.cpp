@@ -260,6 +260,20 @@ struct CvChoice {
   std::array<size_t, 4> pick{};  // per ChoiceRule
 };
 
+// The chain MRF over every patch (in driving order), each sensor's patch labels scaled by w[s]
+// with costs cost[s]: the fused labels of run_fusion and of each choice rule's comparison.
+ChainMrfResult fuse_all_patches(const std::array<SensorOutcome, kSensorCount>& sensor,
+                                const CvChoice::Weights& w, const CvChoice::Costs& cost,
+                                const FuseConfig& config) {
+  auto weighted = [&](int s) { return scaled(sensor[s].patches, w[s]); };
+  ChainMrf mrf;
+  mrf.forward = weighted(kLrfForward);
+  mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
+  mrf.cost = {cost[kLrfForward], cost[kCamera], cost[kAccelerometer], cost[kLrfDown]};
+  mrf.start = config.icm_start;
+  return config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
+}
+
 CvChoice choose_weights_by_cv(const FuseConfig& config, FuseResult& r, bool uncertain) {
   using Weights = CvChoice::Weights;
   using Costs = CvChoice::Costs;
@@ -557,27 +571,19 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
     (*r.models)[s].cost = r.sensor[s].cost;
     (*r.models)[s].icm_start = config.icm_start;
   }
-  auto weighted = [&](int s) { return scaled(r.sensor[s].patches, r.sensor[s].label_weight); };
-  ChainMrf mrf;
-  mrf.forward = weighted(kLrfForward);
-  mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
-  mrf.cost = {r.sensor[kLrfForward].cost, r.sensor[kCamera].cost, r.sensor[kAccelerometer].cost,
-              r.sensor[kLrfDown].cost};
-  mrf.start = config.icm_start;
-  r.mrf = config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
+  CvChoice::Weights used_w;
+  CvChoice::Costs used_cost;
+  for (int s = 0; s < kSensorCount; ++s) {
+    used_w[s] = r.sensor[s].label_weight;
+    used_cost[s] = r.sensor[s].cost;
+  }
+  r.mrf = fuse_all_patches(r.sensor, used_w, used_cost, config);
   // Every choice rule's pick and its fused accuracy on the test patches (a comparison; the
   // labels above are the configured rule's).
   const size_t rules = cv.names.empty() ? 0 : cv.pick.size();
   for (size_t k = 0; k < rules; ++k) {
-    ChainMrf m;
     const size_t c = cv.pick[k];
-    auto sc = [&](int s) { return scaled(r.sensor[s].patches, cv.w[c][s]); };
-    m.forward = sc(kLrfForward);
-    m.others = {sc(kCamera), sc(kAccelerometer), sc(kLrfDown)};
-    m.cost = {cv.cost[c][kLrfForward], cv.cost[c][kCamera], cv.cost[c][kAccelerometer],
-              cv.cost[c][kLrfDown]};
-    m.start = config.icm_start;
-    std::vector<int32_t> x = config.exact_mrf ? chain_mrf_exact(m).labels : chain_mrf_icm(m).labels;
+    std::vector<int32_t> x = fuse_all_patches(r.sensor, cv.w[c], cv.cost[c], config).labels;
     r.choice_rules.push_back({choice_rule_name(FuseConfig::ChoiceRule(k)), cv.names[c],
                               accuracy(r.truth, x, r.test_mask).average});
   }
