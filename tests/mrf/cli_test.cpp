@@ -287,7 +287,8 @@ TEST(MrfCli, BadInputGetsOneClearLine) {
   }
 }
 
-// Issue 16's figure on the two labelled SemanticKITTI dev scans (../shared; skipped without it):
+// Issue 16's figure on the two labelled SemanticKITTI dev scans (../shared; skipped without it),
+// scored by issue 16's truth rule (v1; by v2 the built-in features fall short, issue 25):
 // `train` with no options on one scan, `classify` (the CPU reference) and `eval` on the other,
 // and the reverse: obstacle and drivable cell recall both >= 0.90. Trained on both, `train`
 // chooses the level recipe by leave-one-scan-out and reports both trials.
@@ -302,9 +303,9 @@ TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
     fs::create_directories(dir + "/" + s);
     fs::copy_file(dev + "/velodyne/" + s + ".npy", dir + "/" + s + "/scan.npy",
                   fs::copy_options::overwrite_existing);
-    auto t =
-        test::run_vkterrain("truth --points " + dev + "/velodyne/" + s + ".npy --point-labels " +
-                            dev + "/labels/" + s + ".npy --out " + dir + "/" + s + "/truth.npy");
+    auto t = test::run_vkterrain("truth --points " + dev + "/velodyne/" + s +
+                                 ".npy --point-labels " + dev + "/labels/" + s +
+                                 ".npy --rule v1 --out " + dir + "/" + s + "/truth.npy");
     ASSERT_EQ(t.exit_code, 0) << t.err;
   }
   for (size_t k = 0; k < 2; ++k) {
@@ -319,7 +320,7 @@ TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
     ASSERT_EQ(c.exit_code, 0) << c.err;
     auto e = test::run_vkterrain("eval --labels " + dir + "/o/labels.npy --points " + dev +
                                  "/velodyne/" + test_scan + ".npy --point-labels " + dev +
-                                 "/labels/" + test_scan + ".npy --json");
+                                 "/labels/" + test_scan + ".npy --rule v1 --json");
     ASSERT_EQ(e.exit_code, 0) << e.err;
     auto j = nlohmann::json::parse(e.out);
     EXPECT_GE(j["obstacle_recall"].get<double>(), 0.90) << "trained on " << train << ": " << e.out;

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -168,6 +170,14 @@ TEST(GroundEvalCli, BadInputIsOneLine) {
       {"eval --ground-mask " + s.dir + "/mask.npy", "--ground-mask needs --points"},
       {"eval --labels " + s.dir + "/t.npy --truth " + s.dir + "/t.npy", "t.npy: class id 9"},
       {"eval --labels " + s.dir + "/mask.npy" + pts, "--points and --point-labels go together"},
+      {"truth" + pts + " --point-labels " + s.label + " --rule v3 --out " + s.dir + "/t.npy",
+       "--rule: v3 not in {v1,v2}"},
+      {"truth" + pts + " --point-labels " + s.label + " --rule --out " + s.dir + "/t.npy",
+       "--rule"},
+      {"eval --labels " + s.dir + "/t.npy" + pts + " --point-labels " + s.label + " --rule V2",
+       "--rule: V2 not in {v1,v2}"},
+      {"eval --labels " + s.dir + "/t.npy --truth " + s.dir + "/t.npy --rule v1",
+       "--rule makes the truth from --point-labels: not with --truth"},
   };
   for (const auto& [args, what] : cases) {
     auto r = test::run_vkterrain(args);
@@ -177,6 +187,68 @@ TEST(GroundEvalCli, BadInputIsOneLine) {
     EXPECT_EQ(l[0].rfind("vkterrain: error: ", 0), 0u) << l[0];
     EXPECT_NE(l[0].find(what), std::string::npos) << args << "\n" << l[0];
   }
+}
+
+// `truth --rule v1` is issue 16's rule; the default is v2, and on this scan (ground at the
+// sensor level) both give the same cells. The summary line and the JSON name the rule.
+TEST(GroundEvalCli, TruthRuleOption) {
+  TinyScan s("ground_cli_rule");
+  const std::string base =
+      "truth --points " + s.scan + " --point-labels " + s.label + " --grid-size 20 --out " + s.dir;
+  auto v2 = test::run_vkterrain(base + "/v2.npy --json");
+  auto v1 = test::run_vkterrain(base + "/v1.npy --rule v1 --json");
+  ASSERT_EQ(v2.exit_code, 0) << v2.err;
+  ASSERT_EQ(v1.exit_code, 0) << v1.err;
+  auto j2 = nlohmann::json::parse(v2.out), j1 = nlohmann::json::parse(v1.out);
+  EXPECT_EQ(j2["rule"], "v2");
+  EXPECT_EQ(j1["rule"], "v1");
+  EXPECT_EQ(j1["cells"], j2["cells"]);
+  auto text = test::run_vkterrain(base + "/t.npy --rule v1");
+  EXPECT_NE(text.out.find("rule v1: obstacle points at z <= 0.27 m"), std::string::npos)
+      << text.out;
+  text = test::run_vkterrain(base + "/t.npy");
+  EXPECT_NE(text.out.find("rule v2: obstacle points up to 2.00 m above the local ground"),
+            std::string::npos)
+      << text.out;
+  std::vector<uint8_t> unknown(40 * 40, grid::kUnknown);
+  io::write_npy<uint8_t>(s.dir + "/labels.npy", unknown, {40, 40});
+  auto e = test::run_vkterrain("eval --labels " + s.dir + "/labels.npy --points " + s.scan +
+                               " --point-labels " + s.label + " --rule v1 --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(nlohmann::json::parse(e.out)["truth_rule"], "v1");
+}
+
+// Truth rule v2 of `vkterrain truth` cell for cell against its plain NumPy implementation
+// (tests/eval/truth_rule_v2.py) on three real scans of ../shared (skipped without them or
+// without NumPy): a highway through fields, a country road, a suburb.
+TEST(GroundEvalCli, TruthRuleV2EqualsTheNumpyReferenceOnRealScans) {
+  const char* src = std::getenv("VKT_SOURCE_DIR");
+  const std::string root = src ? src : ".";
+  const std::string seqs = root + "/../shared/data/real/semantickitti/sequences";
+  std::string args;
+  for (const char* scan : {"01/%s/000000", "04/%s/000005", "08/%s/000000"}) {
+    char bin[64], label[64];
+    std::snprintf(bin, sizeof bin, scan, "velodyne");
+    std::snprintf(label, sizeof label, scan, "labels");
+    const std::string b = seqs + "/" + bin + ".bin", l = seqs + "/" + label + ".label";
+    if (!std::filesystem::exists(b) || !std::filesystem::exists(l))
+      GTEST_SKIP() << b << " or its labels are absent (real scans live in ../shared)";
+    args += " " + b + " " + l;
+  }
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 cannot import numpy (Debian package python3-numpy)";
+  const std::string cmd = "/usr/bin/python3 " + root + "/tests/eval/truth_rule_v2.py --vkterrain " +
+                          test::bin_dir() + "/vkterrain" + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  const int rc = pclose(pipe);
+  EXPECT_EQ(rc, 0) << out;
+  size_t equal = 0;
+  for (const auto& line : test::lines(out)) equal += line.find(": equal (") != std::string::npos;
+  EXPECT_EQ(equal, 3u) << out;
 }
 
 }  // namespace

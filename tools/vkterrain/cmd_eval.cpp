@@ -1,7 +1,7 @@
 // Label maps against truth (host/mrf/evaluate.h) and ground points against per-point labels
 // (host/mrf/ground_eval.h):
 //   vkterrain eval --truth T.npy --labels L.npy                      cell confusion and recalls
-//   vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy]
+//   vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy | --rule v1|v2]
 //                                                                    + ground precision/recall/F1
 //   vkterrain eval --ground-mask M.npy --points SCAN --point-labels FILE [--grid-size G]
 //                                                                    another method's ground mask
@@ -22,6 +22,8 @@ namespace {
 struct EvalArgs {
   std::string truth, labels, points, point_labels, ground_mask;
   float cell = 0.5f, grid_size = 0.0f;  // grid_size 0: rows x cell of the labels (else 100 m)
+  std::string rule = "v2";              // the truth rule when the truth comes from the points
+  bool rule_given = false;
 };
 
 std::vector<uint8_t> read_label_grid(const std::string& path, std::vector<size_t>& shape,
@@ -68,6 +70,10 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
     throw std::runtime_error("--ground-mask needs --points and --point-labels");
   if (a.truth.empty() && !points)
     throw std::runtime_error("--truth (or --points with --point-labels) is required");
+  if (a.rule_given && !a.truth.empty())
+    throw std::runtime_error("--rule makes the truth from --point-labels: not with --truth");
+  grid::TruthRule rule;
+  rule.version = grid::parse_truth_version(a.rule);
   nlohmann::json j = nlohmann::json::object();
   std::vector<size_t> ls{0, 0};
   std::vector<uint8_t> labels;
@@ -89,11 +95,17 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
                                  "truth's " + shape_text(ts));
       }
     } else {
-      truth = grid::truth_from_point_labels(cloud, ids, g);
+      truth = grid::truth_from_point_labels(cloud, ids, g, rule);
     }
     mrf::Evaluation e = mrf::evaluate_labels(truth, labels);
-    if (!co.json) std::printf("%s", e.table().c_str());
+    if (!co.json) {
+      if (a.truth.empty())
+        std::printf("truth from the point labels, rule %s\n",
+                    grid::truth_version_name(rule.version));
+      std::printf("%s", e.table().c_str());
+    }
     j = e.to_json();
+    if (a.truth.empty()) j["truth_rule"] = grid::truth_version_name(rule.version);
   }
   if (points) {
     std::vector<uint8_t> in_grid = mrf::ground_mask_from_labels(
@@ -146,11 +158,18 @@ void register_eval_commands(CommandGroups& groups) {
   e->add_option("--ground-mask", a.ground_mask,
                 "instead of --labels: uint8 .npy, 1 per ground point (another method's output), "
                 "scored on the points inside the grid");
+  e->add_option("--rule", a.rule,
+                "truth rule when the truth comes from --point-labels (vkterrain truth --rule)")
+      ->check(CLI::IsMember({"v1", "v2"}))
+      ->capture_default_str();
   e->add_option("--cell", a.cell, "cell side in metres")->capture_default_str();
   e->add_option("--grid-size", a.grid_size,
                 "grid side in metres (default: the labels' rows x --cell, else 100)");
   add_common_options(e, opts, false);
-  e->callback([] { run_eval(opts, a); });
+  e->callback([e] {
+    a.rule_given = e->count("--rule") > 0;
+    run_eval(opts, a);
+  });
 }
 
 }  // namespace vkt::cli

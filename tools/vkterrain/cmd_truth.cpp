@@ -1,5 +1,5 @@
 // Terrain truth from per-point labels (host/grid/label_truth.h):
-//   vkterrain truth --points SCAN --point-labels FILE --out truth.npy
+//   vkterrain truth --points SCAN --point-labels FILE --out truth.npy [--rule v1|v2]
 #include <cmath>
 #include <cstdio>
 
@@ -16,11 +16,25 @@ namespace {
 struct TruthArgs {
   std::string points, labels, out;
   float size = 100.0f, cell = 0.5f;
+  std::string rule_name = "v2";
   grid::TruthRule rule;
 };
 
-void run_truth(const CommonOptions& o, const TruthArgs& a) {
+// What the height test of the rule says, for the summary line.
+std::string height_test_text(const grid::TruthRule& r) {
+  char buf[160];
+  if (r.version == grid::TruthVersion::V1) {
+    std::snprintf(buf, sizeof buf, "obstacle points at z <= %.2f m", r.obstacle_max_z());
+  } else {
+    std::snprintf(buf, sizeof buf, "obstacle points up to %.2f m above the local ground",
+                  r.obstacle_max_height_m);
+  }
+  return std::string("rule ") + grid::truth_version_name(r.version) + ": " + buf;
+}
+
+void run_truth(const CommonOptions& o, TruthArgs a) {
   Session session(o, false);
+  a.rule.version = grid::parse_truth_version(a.rule_name);
   grid::GridSpec g{a.size, a.cell};
   try {
     g.validate();
@@ -39,13 +53,15 @@ void run_truth(const CommonOptions& o, const TruthArgs& a) {
   if (!o.json) {
     std::printf(
         "%s + %s: %zu points -> %zu x %zu truth cells: road %zu, rough %zu, obstacle %zu, unknown "
-        "%zu, ignored %zu (obstacle points at z <= %.2f m) -> %s\n",
+        "%zu, ignored %zu (%s) -> %s\n",
         a.points.c_str(), a.labels.c_str(), cloud.size(), n, n, cells[0], cells[1], cells[2],
-        cells[3], cells[4], a.rule.obstacle_max_z(), a.out.c_str());
+        cells[3], cells[4], height_test_text(a.rule).c_str(), a.out.c_str());
   }
   session.finish({{"points", cloud.size()},
                   {"rows", n},
                   {"cols", n},
+                  {"rule", grid::truth_version_name(a.rule.version)},
+                  {"obstacle_max_height", a.rule.obstacle_max_height_m},
                   {"obstacle_max_z", a.rule.obstacle_max_z()},
                   {"ignored_value", grid::kIgnored},
                   {"cells",
@@ -71,10 +87,17 @@ void register_truth_commands(CommandGroups& groups) {
   t->add_option("--out", a.out, "truth .npy (uint8 rows x cols; 255 = ignored)")->required();
   t->add_option("--grid-size", a.size, "grid side in metres")->capture_default_str();
   t->add_option("--cell", a.cell, "cell side in metres")->capture_default_str();
-  t->add_option("--sensor-height", a.rule.sensor_height_m, "sensor height above the road (m)")
+  t->add_option("--rule", a.rule_name,
+                "v2: obstacle points count up to --obstacle-max-height above the local ground "
+                "(median z of the ground points of the 5 x 5 cells around, else 21 x 21, else "
+                "-sensor-height); v1: above -sensor-height everywhere")
+      ->check(CLI::IsMember({"v1", "v2"}))
+      ->capture_default_str();
+  t->add_option("--sensor-height", a.rule.sensor_height_m,
+                "sensor height above the road (m; v2: where no ground point is near)")
       ->capture_default_str();
   t->add_option("--obstacle-max-height", a.rule.obstacle_max_height_m,
-                "obstacle points count up to this height above the road (m)")
+                "obstacle points count up to this height above the ground (m)")
       ->capture_default_str();
   t->add_option("--min-obstacle-points", a.rule.min_obstacle_points,
                 "obstacle points that make a cell obstacle")
