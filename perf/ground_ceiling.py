@@ -3,7 +3,7 @@
 
   ground_ceiling.py SCAN.npy LABELS.npy TRUTH.npy NAME  -> two Markdown rows
 
-A point is predicted ground when its cell is road or rough (host/mrf/ground_eval.h). Row 1, the
+A point is predicted ground when its cell is road or rough (host/eval/ground_eval.h). Row 1, the
 ceiling: each cell ground when most of its labelled points are ground. Row 2: the labels equal
 the scoring truth (`vkterrain truth`; ignored cells counted as not ground). Same grid as
 host/grid/grid_spec.h (100 m, 0.5 m, row = floor((50 - x) / 0.5)); unlabelled points left out.

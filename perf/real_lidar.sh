@@ -47,7 +47,7 @@ score() {  # model scan -> one Markdown row
     --point-labels "$dev/labels/$s.npy" --json |
     j "'| $name | $s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |' % (obstacle_recall, drivable_recall, recall['road'], precision['obstacle'], ground_precision, ground_recall, ground_f1)"
 }
-echo "### Quality (0.5 m cells, 100 m grid, CPU reference; truth by host/grid/label_truth.h)"
+echo "### Quality (0.5 m cells, 100 m grid, CPU reference; truth by host/eval/label_truth.h)"
 echo
 echo "| model | scored on | obstacle recall | drivable recall | road recall | obstacle precision | ground precision | ground recall | ground F1 |"
 echo "|---|---|---|---|---|---|---|---|---|"

@@ -59,9 +59,11 @@ foreach(dir ${VKT_TEST_AREAS})
   else()  # e.g. tests/cli: drives bin/vkterrain, links only the runtime
     target_link_libraries(test_${area} PRIVATE vkt_test_support vkt_runtime nlohmann_json::nlohmann_json)
   endif()
-  # Tests that make their scenes with the simulators (e.g. the fusion tests' simulated drives) or
-  # check the experiments link those too; the onboard libraries never do.
+  # Tests that make their scenes with the simulators (e.g. the fusion tests' simulated drives),
+  # score with the evaluation area or check the experiments link those too; the onboard
+  # libraries never do.
   vkt_link_if_included(test_${area} "${srcs}" "host/sim/" vkt_sim)
+  vkt_link_if_included(test_${area} "${srcs}" "host/eval/" vkt_eval)
   vkt_link_if_included(test_${area} "${srcs}" "perf/repro/" vkt_experiments)
   # Test folders that run bin/vkterrain (through run_vkterrain) rebuild it first, so that a
   # `--target test_<area>` build never tests a stale binary.
@@ -123,6 +125,38 @@ endforeach()
 add_test(NAME layout.onboard_no_sim
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${onboard_libs}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/layout/no_sim_symbols.cmake)
+
+# Nor the evaluation area (host/eval: truth rules, scoring, recipe choice), which sits above them
+# (the CLI, the experiments and the tests may use it): by symbol, by include and by link. The
+# three layout.eval_check_* cases run the same check on the experiments, which do use it, so
+# that each of its three ways is seen to fail.
+function(vkt_link_list out)
+  set(list "")
+  foreach(target ${ARGN})
+    list(APPEND list "${target}=$<JOIN:$<TARGET_PROPERTY:${target},LINK_LIBRARIES>,+>")
+  endforeach()
+  set(${out} "${list}" PARENT_SCOPE)
+endfunction()
+set(onboard_targets "")
+set(onboard_sources "")
+foreach(area ${VKT_ONBOARD_AREAS})
+  list(APPEND onboard_targets vkt_${area})
+  list(APPEND onboard_sources ${CMAKE_SOURCE_DIR}/host/${area})
+endforeach()
+vkt_link_list(onboard_links ${onboard_targets})
+set(VKT_NOT_ABOVE ${CMAKE_CURRENT_SOURCE_DIR}/layout/onboard_not_above.cmake)
+add_test(NAME layout.onboard_no_eval
+         COMMAND ${CMAKE_COMMAND} -DAREA=eval -DNM=${CMAKE_NM} "-DLIBS=${onboard_libs}"
+                 "-DSOURCES=${onboard_sources}" "-DLINKS=${onboard_links}" -P ${VKT_NOT_ABOVE})
+function(vkt_eval_check name expect definition)
+  add_test(NAME layout.eval_check_${name}
+           COMMAND ${CMAKE_COMMAND} -DAREA=eval -DNM=${CMAKE_NM} "${definition}" -P ${VKT_NOT_ABOVE})
+  set_tests_properties(layout.eval_check_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}")
+endfunction()
+vkt_link_list(experiments_links vkt_experiments)
+vkt_eval_check(symbols "libvkt_experiments.a uses host/eval: " "-DLIBS=$<TARGET_FILE:vkt_experiments>")
+vkt_eval_check(includes "includes host/eval: #include" "-DSOURCES=${CMAKE_SOURCE_DIR}/perf/repro")
+vkt_eval_check(links "vkt_experiments links vkt_eval" "-DLINKS=${experiments_links}")
 
 # tests/python: pytest with Debian's interpreter (VKT_PYTHON, python/CMakeLists.txt), the one the
 # module is built for, whatever python3 comes first on PATH; the environment above, plus the

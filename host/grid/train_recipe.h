@@ -1,6 +1,6 @@
 // The recipes class models are trained with. `vkterrain train` with no options tries the
 // candidates by leave-one-scan-out on the user's own scans and keeps the better one
-// (host/mrf/recipe_choice.h), so a user retraining on their own data gets the good recipe
+// (host/eval/recipe_choice.h), so a user retraining on their own data gets the good recipe
 // without knowing its flags:
 // - "level" (builtin_recipe(), the built-in real model's): for a level sensor over streets; the
 //   relative features without max_step, plus mean_height, road and rough mixtures split at

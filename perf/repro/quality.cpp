@@ -165,8 +165,8 @@ double SceneQuality::visible_obstacle_recall(bool mrf_labels) const {
 }
 
 void SceneQuality::finish() {
-  mrf = evaluate_labels(truth, mrf_labels);
-  ml = evaluate_labels(truth, ml_labels);
+  mrf = eval::evaluate_labels(truth, mrf_labels);
+  ml = eval::evaluate_labels(truth, ml_labels);
 }
 
 std::vector<SceneQuality> run_quality(const QualityOptions& o, Context* ctx,

@@ -26,8 +26,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/eval/evaluate.h"
 #include "host/grid/class_model.h"
-#include "host/mrf/evaluate.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 #include "runtime/vkt.h"
@@ -71,7 +71,7 @@ struct QualityBucket {
 
 struct SceneQuality {
   std::string scene;
-  Evaluation mrf, ml;
+  eval::Evaluation mrf, ml;
   uint64_t isolated = 0, isolated_kept = 0;
   std::vector<QualityBucket> obstacle_by_source, obstacle_by_count, obstacle_by_height,
       drivable_by_count;

@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "host/eval/evaluate.h"
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
 #include "host/io/class_picture.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
-#include "host/mrf/evaluate.h"
 #include "host/mrf/outputs.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
@@ -169,8 +169,8 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
   std::array<io::ClassGrid, 2> both{io::ClassGrid{scan.truth, scan.rows, scan.cols, "truth"},
                                     io::ClassGrid{r.labels, r.rows, r.cols, "labels"}};
   io::write_class_picture(compare, both);
-  mrf::Evaluation e = mrf::evaluate_labels(scan.truth, r.labels);
-  mrf::Evaluation ml = mrf::evaluate_labels(scan.truth, r.ml_labels);
+  eval::Evaluation e = eval::evaluate_labels(scan.truth, r.labels);
+  eval::Evaluation ml = eval::evaluate_labels(scan.truth, r.ml_labels);
   if (!co.json) {
     std::printf(
         "vkterrain demo: simulated a %s scan (seed %llu, %zu points), classified it with the "

@@ -1,5 +1,5 @@
-// Label maps against truth (host/mrf/evaluate.h) and ground points against per-point labels
-// (host/mrf/ground_eval.h):
+// Label maps against truth (host/eval/evaluate.h) and ground points against per-point labels
+// (host/eval/ground_eval.h):
 //   vkterrain eval --truth T.npy --labels L.npy                      cell confusion and recalls
 //   vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy | --rule v1|v2]
 //                                                                    + ground precision/recall/F1
@@ -8,12 +8,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "host/grid/label_truth.h"
+#include "host/eval/evaluate.h"
+#include "host/eval/ground_eval.h"
+#include "host/eval/label_truth.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/io/point_labels.h"
-#include "host/mrf/evaluate.h"
-#include "host/mrf/ground_eval.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
@@ -32,7 +32,7 @@ std::vector<uint8_t> read_label_grid(const std::string& path, std::vector<size_t
   if (shape.size() != 2 || shape[0] != shape[1])
     throw std::runtime_error(path + ": expected a square 2-D (rows, cols) array");
   for (uint8_t l : v) {
-    if (l > 3 && !(truth && l == grid::kIgnored)) {
+    if (l > 3 && !(truth && l == eval::kIgnored)) {
       throw std::runtime_error(path + ": class id " + std::to_string(l) + " is not 0..3" +
                                (truth ? " or 255 (ignored)" : ""));
     }
@@ -72,8 +72,8 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
     throw std::runtime_error("--truth (or --points with --point-labels) is required");
   if (a.rule_given && !a.truth.empty())
     throw std::runtime_error("--rule makes the truth from --point-labels: not with --truth");
-  grid::TruthRule rule;
-  rule.version = grid::parse_truth_version(a.rule);
+  eval::TruthRule rule;
+  rule.version = eval::parse_truth_version(a.rule);
   nlohmann::json j = nlohmann::json::object();
   std::vector<size_t> ls{0, 0};
   std::vector<uint8_t> labels;
@@ -95,20 +95,20 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
                                  "truth's " + shape_text(ts));
       }
     } else {
-      truth = grid::truth_from_point_labels(cloud, ids, g, rule);
+      truth = eval::truth_from_point_labels(cloud, ids, g, rule);
     }
-    mrf::Evaluation e = mrf::evaluate_labels(truth, labels);
+    eval::Evaluation e = eval::evaluate_labels(truth, labels);
     if (!co.json) {
       if (a.truth.empty())
         std::printf("truth from the point labels, rule %s\n",
-                    grid::truth_version_name(rule.version));
+                    eval::truth_version_name(rule.version));
       std::printf("%s", e.table().c_str());
     }
     j = e.to_json();
-    if (a.truth.empty()) j["truth_rule"] = grid::truth_version_name(rule.version);
+    if (a.truth.empty()) j["truth_rule"] = eval::truth_version_name(rule.version);
   }
   if (points) {
-    std::vector<uint8_t> in_grid = mrf::ground_mask_from_labels(
+    std::vector<uint8_t> in_grid = eval::ground_mask_from_labels(
         cloud,
         labels.empty()
             ? std::vector<uint8_t>(size_t(g.cells_per_side()) * size_t(g.cells_per_side()), 0)
@@ -124,7 +124,7 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
       }
       for (uint8_t& m : predicted) m = m != 0;
     }
-    mrf::GroundEvaluation ge = mrf::evaluate_ground(ids, predicted, in_grid);
+    eval::GroundEvaluation ge = eval::evaluate_ground(ids, predicted, in_grid);
     if (!co.json) {
       std::printf(
           "ground points (inside the %g m grid, labelled): precision %.4f, recall %.4f, F1 %.4f "

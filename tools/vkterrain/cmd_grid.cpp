@@ -11,14 +11,14 @@
 #include <filesystem>
 #include <sstream>
 
+#include "host/eval/label_truth.h"
+#include "host/eval/recipe_choice.h"
 #include "host/grid/cell_features.h"
 #include "host/grid/class_model.h"
-#include "host/grid/label_truth.h"
 #include "host/grid/point_filter.h"
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
-#include "host/mrf/recipe_choice.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/commands.h"
 
@@ -291,7 +291,7 @@ TrainingScan load_training_scan(const std::string& dir, const grid::GridSpec& g)
                              " grid (set --grid-size and --cell as in the simulation)");
   }
   for (uint8_t v : t.truth) {
-    if (v > 3 && v != grid::kIgnored)
+    if (v > 3 && v != eval::kIgnored)
       throw std::runtime_error(dir + "/truth.npy: class id " + std::to_string(v) +
                                " is not 0..3 or 255 (ignored)");
   }
@@ -304,13 +304,13 @@ std::string choose_recipe(const std::vector<TrainingScan>& scans, const grid::Gr
   std::vector<io::PointCloud> clouds;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& s : scans) clouds.push_back(s.cloud), truths.push_back(s.truth);
-  std::vector<mrf::RecipeTrial> trials;
+  std::vector<eval::RecipeTrial> trials;
   try {
-    trials = mrf::try_recipes(grid::candidate_recipes(), clouds, truths, g);
+    trials = eval::try_recipes(grid::candidate_recipes(), clouds, truths, g);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
-  const size_t best = mrf::best_trial(trials);
+  const size_t best = eval::best_trial(trials);
   const char* how = scans.size() > 1 ? "leave-one-scan-out" : "in-sample (one scan)";
   if (!quiet) std::printf("recipe choice, %s over %zu scans:\n", how, scans.size());
   report = nlohmann::json::array();

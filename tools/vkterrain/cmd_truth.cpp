@@ -1,10 +1,10 @@
-// Terrain truth from per-point labels (host/grid/label_truth.h):
+// Terrain truth from per-point labels (host/eval/label_truth.h):
 //   vkterrain truth --points SCAN --point-labels FILE --out truth.npy [--rule v1|v2]
 #include <cmath>
 #include <cstdio>
 
+#include "host/eval/label_truth.h"
 #include "host/grid/class_model.h"
-#include "host/grid/label_truth.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/io/point_labels.h"
@@ -17,24 +17,24 @@ struct TruthArgs {
   std::string points, labels, out;
   float size = 100.0f, cell = 0.5f;
   std::string rule_name = "v2";
-  grid::TruthRule rule;
+  eval::TruthRule rule;
 };
 
 // What the height test of the rule says, for the summary line.
-std::string height_test_text(const grid::TruthRule& r) {
+std::string height_test_text(const eval::TruthRule& r) {
   char buf[160];
-  if (r.version == grid::TruthVersion::V1) {
+  if (r.version == eval::TruthVersion::V1) {
     std::snprintf(buf, sizeof buf, "obstacle points at z <= %.2f m", r.obstacle_max_z());
   } else {
     std::snprintf(buf, sizeof buf, "obstacle points up to %.2f m above the local ground",
                   r.obstacle_max_height_m);
   }
-  return std::string("rule ") + grid::truth_version_name(r.version) + ": " + buf;
+  return std::string("rule ") + eval::truth_version_name(r.version) + ": " + buf;
 }
 
 void run_truth(const CommonOptions& o, TruthArgs a) {
   Session session(o, false);
-  a.rule.version = grid::parse_truth_version(a.rule_name);
+  a.rule.version = eval::parse_truth_version(a.rule_name);
   grid::GridSpec g{a.size, a.cell};
   try {
     g.validate();
@@ -45,11 +45,11 @@ void run_truth(const CommonOptions& o, TruthArgs a) {
     throw std::runtime_error("--sensor-height and --obstacle-max-height must be finite");
   io::PointCloud cloud = io::read_point_cloud(a.points);
   std::vector<uint8_t> ids = io::read_point_labels(a.labels, cloud.size());
-  std::vector<uint8_t> truth = grid::truth_from_point_labels(cloud, ids, g, a.rule);
+  std::vector<uint8_t> truth = eval::truth_from_point_labels(cloud, ids, g, a.rule);
   const size_t n = size_t(g.cells_per_side());
   io::write_npy<uint8_t>(a.out, truth, {n, n});
   size_t cells[5] = {0, 0, 0, 0, 0};
-  for (uint8_t t : truth) ++cells[t == grid::kIgnored ? 4 : t];
+  for (uint8_t t : truth) ++cells[t == eval::kIgnored ? 4 : t];
   if (!o.json) {
     std::printf(
         "%s + %s: %zu points -> %zu x %zu truth cells: road %zu, rough %zu, obstacle %zu, unknown "
@@ -60,10 +60,10 @@ void run_truth(const CommonOptions& o, TruthArgs a) {
   session.finish({{"points", cloud.size()},
                   {"rows", n},
                   {"cols", n},
-                  {"rule", grid::truth_version_name(a.rule.version)},
+                  {"rule", eval::truth_version_name(a.rule.version)},
                   {"obstacle_max_height", a.rule.obstacle_max_height_m},
                   {"obstacle_max_z", a.rule.obstacle_max_z()},
-                  {"ignored_value", grid::kIgnored},
+                  {"ignored_value", eval::kIgnored},
                   {"cells",
                    {{"road", cells[0]},
                     {"rough", cells[1]},

@@ -1,11 +1,11 @@
-#include "host/mrf/evaluate.h"
+#include "host/eval/evaluate.h"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
-namespace vkt::mrf {
+namespace vkt::eval {
 namespace {
 constexpr const char* kNames[4] = {"road", "rough", "obstacle", "unknown"};
 double ratio(uint64_t a, uint64_t b) {
@@ -116,4 +116,4 @@ std::string Evaluation::table() const {
   return out;
 }
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

@@ -1,4 +1,4 @@
-#include "host/grid/label_truth.h"
+#include "host/eval/label_truth.h"
 
 #include <algorithm>
 #include <array>
@@ -9,7 +9,7 @@
 
 #include "host/grid/class_model.h"
 
-namespace vkt::grid {
+namespace vkt::eval {
 
 PointClass point_class(uint8_t id) {
   switch (id) {
@@ -108,8 +108,8 @@ std::vector<float> obstacle_limits(std::span<const io::Point> points,
 }  // namespace
 
 std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
-                                             std::span<const uint8_t> ids, const GridSpec& grid,
-                                             const TruthRule& rule) {
+                                             std::span<const uint8_t> ids,
+                                             const grid::GridSpec& grid, const TruthRule& rule) {
   if (points.size() != ids.size()) {
     throw std::invalid_argument(std::to_string(ids.size()) + " labels for " +
                                 std::to_string(points.size()) + " points");
@@ -119,7 +119,7 @@ std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
   std::vector<int64_t> cell_of(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const io::Point& p = points[i];
-    cell_of[i] = std::isfinite(p.z) ? cell_index(grid, p.x, p.y) : -1;
+    cell_of[i] = std::isfinite(p.z) ? grid::cell_index(grid, p.x, p.y) : -1;
   }
   const std::vector<float> limit = obstacle_limits(points, cell_of, ids, n, rule);
   // per cell: points, road points, rough points, low obstacle points
@@ -142,11 +142,11 @@ std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
   for (size_t c = 0; c < tally.size(); ++c) {
     const auto& t = tally[c];
     if (t[0] == 0) {
-      truth[c] = kUnknown;
+      truth[c] = grid::kUnknown;
     } else if (t[3] >= uint32_t(rule.min_obstacle_points)) {
-      truth[c] = kObstacle;
+      truth[c] = grid::kObstacle;
     } else if (t[1] + t[2] > 0) {
-      truth[c] = t[1] >= t[2] ? kRoad : kRough;
+      truth[c] = t[1] >= t[2] ? grid::kRoad : grid::kRough;
     } else {
       truth[c] = kIgnored;
     }
@@ -154,4 +154,4 @@ std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
   return truth;
 }
 
-}  // namespace vkt::grid
+}  // namespace vkt::eval

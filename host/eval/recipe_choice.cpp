@@ -1,4 +1,4 @@
-#include "host/mrf/recipe_choice.h"
+#include "host/eval/recipe_choice.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "host/grid/point_filter.h"
 #include "host/mrf/terrain_classifier.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 namespace {
 
 Evaluation pooled(const std::vector<Evaluation>& folds) {
@@ -59,11 +59,11 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
         train_t.push_back(truths[k]);
       }
       grid::ClassModel m = grid::train_with_recipe(train_f, train_t, c.recipe);
-      ClassifierOptions o;
+      mrf::ClassifierOptions o;
       o.grid = grid;
       o.max_points = std::max<size_t>(clouds[out].size(), 1);
-      use_model_sweeps(o, m);
-      TerrainClassifier classifier(nullptr, m, o);
+      mrf::use_model_sweeps(o, m);
+      mrf::TerrainClassifier classifier(nullptr, m, o);
       folds.push_back(evaluate_labels(truths[out], classifier.classify(clouds[out]).labels));
     }
     trials.push_back({c.name, pooled(folds)});
@@ -78,4 +78,4 @@ size_t best_trial(const std::vector<RecipeTrial>& trials) {
   return best;
 }
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

@@ -1,7 +1,7 @@
-// Point-level ground scores (host/mrf/ground_eval.h), cell scores with ignored truth cells,
+// Point-level ground scores (host/eval/ground_eval.h), cell scores with ignored truth cells,
 // and `vkterrain truth` / `vkterrain eval --points --point-labels` end to end, on small files
 // made here and on the SemanticKITTI dev scans when ../shared is there.
-#include "host/mrf/ground_eval.h"
+#include "host/eval/ground_eval.h"
 
 #include <gtest/gtest.h>
 
@@ -13,13 +13,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/eval/evaluate.h"
+#include "host/eval/label_truth.h"
 #include "host/grid/class_model.h"
-#include "host/grid/label_truth.h"
 #include "host/io/npy.h"
-#include "host/mrf/evaluate.h"
 #include "tests/support/vk_test.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 namespace {
 
 TEST(GroundEval, CountsEveryPointOnce) {
@@ -252,4 +252,4 @@ TEST(GroundEvalCli, TruthRuleV2EqualsTheNumpyReferenceOnRealScans) {
 }
 
 }  // namespace
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

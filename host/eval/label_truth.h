@@ -25,7 +25,7 @@
 #include "host/grid/grid_spec.h"
 #include "host/io/point_cloud.h"
 
-namespace vkt::grid {
+namespace vkt::eval {
 
 // Truth value of a cell that only unlabeled or overhead points fall in: left out of every
 // evaluation and of training (eval, train).
@@ -65,6 +65,7 @@ float median_of(std::vector<float>& v);
 // Throws std::invalid_argument when the sizes differ.
 std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
                                              std::span<const uint8_t> learning_ids,
-                                             const GridSpec& grid, const TruthRule& rule = {});
+                                             const grid::GridSpec& grid,
+                                             const TruthRule& rule = {});
 
-}  // namespace vkt::grid
+}  // namespace vkt::eval

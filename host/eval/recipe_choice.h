@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "host/eval/evaluate.h"
 #include "host/grid/grid_spec.h"
 #include "host/grid/train_recipe.h"
 #include "host/io/point_cloud.h"
-#include "host/mrf/evaluate.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 
 struct RecipeTrial {
   std::string recipe;
@@ -31,4 +31,4 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
 // The index of the best trial (the first of equal scores; a NaN score never wins).
 size_t best_trial(const std::vector<RecipeTrial>& trials);
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

@@ -1,6 +1,6 @@
 // Point-level ground segmentation scores, as ground-segmentation benchmarks report them
 // (`vkterrain eval --points --point-labels`): a point is truly ground when its learning id is
-// road, parking, sidewalk, other-ground or terrain (host/grid/label_truth.h); unlabeled points
+// road, parking, sidewalk, other-ground or terrain (host/eval/label_truth.h); unlabeled points
 // and points outside the grid do not count. A point is predicted ground when its cell is
 // labelled road or rough (ground_mask_from_labels), or by a per-point mask from another method
 // (Patchwork++'s, perf/), scored on the same points.
@@ -14,7 +14,7 @@
 #include "host/grid/grid_spec.h"
 #include "host/io/point_cloud.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 
 constexpr uint8_t kOutsideGrid = 2;  // ground_mask_from_labels: the point has no cell
 
@@ -38,4 +38,4 @@ GroundEvaluation evaluate_ground(std::span<const uint8_t> learning_ids,
                                  std::span<const uint8_t> predicted,
                                  std::span<const uint8_t> in_grid = {});
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

@@ -1,7 +1,7 @@
-// The training recipe's leave-one-scan-out choice (host/mrf/recipe_choice.h): each trial is
+// The training recipe's leave-one-scan-out choice (host/eval/recipe_choice.h): each trial is
 // exactly "train on the other scans, classify the one left out, pool the confusion", and the
 // best trial wins.
-#include "host/mrf/recipe_choice.h"
+#include "host/eval/recipe_choice.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 namespace {
 
 constexpr float kSize = 30.0f;
@@ -39,11 +39,11 @@ Evaluation held_out_by_hand(const grid::TrainRecipe& recipe,
     t.push_back(scans[k].truth);
   }
   grid::ClassModel m = grid::train_with_recipe(f, t, recipe);
-  ClassifierOptions o;
+  mrf::ClassifierOptions o;
   o.grid = g;
   o.max_points = scans[out].points.size();
-  use_model_sweeps(o, m);
-  TerrainClassifier c(nullptr, m, o);
+  mrf::use_model_sweeps(o, m);
+  mrf::TerrainClassifier c(nullptr, m, o);
   return evaluate_labels(scans[out].truth, c.classify(scans[out].points).labels);
 }
 
@@ -98,4 +98,4 @@ TEST(RecipeChoice, BadInputThrows) {
 }
 
 }  // namespace
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

@@ -1,6 +1,6 @@
-// Truth from per-point labels, the scoring rules of host/grid/label_truth.h, cell by cell: v1
+// Truth from per-point labels, the scoring rules of host/eval/label_truth.h, cell by cell: v1
 // (obstacle heights above the sensor-frame level) and v2 (above the local ground).
-#include "host/grid/label_truth.h"
+#include "host/eval/label_truth.h"
 
 #include <gtest/gtest.h>
 
@@ -12,10 +12,13 @@
 
 #include "host/common/random.h"
 #include "host/grid/class_model.h"
+#include "host/grid/train_recipe.h"
 #include "host/io/point_labels.h"
 
-namespace vkt::grid {
+namespace vkt::eval {
 namespace {
+
+using grid::GridSpec, grid::kRoad, grid::kRough, grid::kObstacle, grid::kUnknown;
 
 // 10 m grid of 1 m cells (by default): the cell of row r, col c has its centre at x = 4.5 - r,
 // y = 4.5 - c.
@@ -202,6 +205,12 @@ TEST(LabelTruth, RuleNames) {
   }
 }
 
+// The level recipe's point filter (host/grid/train_recipe.cpp) repeats the truth's limit,
+// since the onboard libraries do not use this area: the two must stay equal.
+TEST(LabelTruth, LevelRecipeFiltersAtTheTruthsLimit) {
+  EXPECT_EQ(grid::builtin_recipe().max_z, TruthRule{}.obstacle_max_z());
+}
+
 TEST(LabelTruth, PointClassesAndSizeCheck) {
   for (uint8_t id : {9, 10, 11}) EXPECT_EQ(point_class(id), PointClass::GroundRoad);
   for (uint8_t id : {12, 17}) EXPECT_EQ(point_class(id), PointClass::GroundRough);
@@ -253,4 +262,4 @@ TEST(LabelTruth, DevScanCountsV2) {
 }
 
 }  // namespace
-}  // namespace vkt::grid
+}  // namespace vkt::eval

@@ -1,13 +1,13 @@
-#include "host/mrf/ground_eval.h"
+#include "host/eval/ground_eval.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "host/eval/label_truth.h"
 #include "host/grid/class_model.h"
-#include "host/grid/label_truth.h"
 
-namespace vkt::mrf {
+namespace vkt::eval {
 
 std::vector<uint8_t> ground_mask_from_labels(std::span<const io::Point> points,
                                              std::span<const uint8_t> labels,
@@ -44,11 +44,11 @@ GroundEvaluation evaluate_ground(std::span<const uint8_t> ids, std::span<const u
       ++e.outside_grid;
       continue;
     }
-    if (grid::point_class(ids[i]) == grid::PointClass::Unlabeled) {
+    if (point_class(ids[i]) == PointClass::Unlabeled) {
       ++e.unlabeled;
       continue;
     }
-    const bool truth = grid::is_ground(ids[i]), pred = predicted[i] != 0;
+    const bool truth = is_ground(ids[i]), pred = predicted[i] != 0;
     if (truth && pred) ++e.true_positive;
     if (!truth && pred) ++e.false_positive;
     if (truth && !pred) ++e.false_negative;
@@ -73,4 +73,4 @@ nlohmann::json GroundEvaluation::to_json() const {
             {"outside_grid", outside_grid}}}};
 }
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval

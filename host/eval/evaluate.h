@@ -4,7 +4,7 @@
 // confusion[c][c] / sum_t confusion[t][c] (NaN when the denominator is 0, null in JSON).
 // drivable_recall: of the truth road-or-rough cells, the fraction labelled road or rough (000's
 // "drivable"); obstacle_recall = recall[obstacle]. Truth cells holding kIgnoredTruth (255, the
-// "ignored" cells of truth from point labels, host/grid/label_truth.h) are left out and counted.
+// "ignored" cells of truth from point labels, host/eval/label_truth.h) are left out and counted.
 // Observed cells are those with points: a truth or a label other than unknown. Most of a 100 m
 // grid has no points (unknown in both, trivially right), so observed_accuracy is the figure to
 // read; accuracy counts every cell and is kept for comparison with earlier runs.
@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace vkt::mrf {
+namespace vkt::eval {
 
-constexpr uint8_t kIgnoredTruth = 255;  // == grid::kIgnored
+constexpr uint8_t kIgnoredTruth = 255;  // == kIgnored (label_truth.h)
 
 struct Evaluation {
   std::array<std::array<uint64_t, 4>, 4> confusion{};
@@ -39,4 +39,4 @@ Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8
 Evaluation evaluation_from_confusion(const std::array<std::array<uint64_t, 4>, 4>& confusion,
                                      uint64_t ignored_cells = 0);
 
-}  // namespace vkt::mrf
+}  // namespace vkt::eval
