@@ -1,5 +1,6 @@
 #include "host/eval/evaluate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -13,6 +14,22 @@ double ratio(uint64_t a, uint64_t b) {
 }
 nlohmann::json number_or_null(double v) {
   return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
+std::string percent(double v) {
+  if (std::isnan(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * v);
+  return buf;
+}
+
+// A truth obstacle cell is isolated when no cell of its 8-neighbourhood inside the grid is one.
+bool isolated_obstacle(std::span<const uint8_t> truth, size_t rows, size_t cols, size_t r,
+                       size_t c) {
+  if (truth[r * cols + c] != 2) return false;
+  for (size_t y = r ? r - 1 : 0; y <= std::min(rows - 1, r + 1); ++y)
+    for (size_t x = c ? c - 1 : 0; x <= std::min(cols - 1, c + 1); ++x)
+      if ((y != r || x != c) && truth[y * cols + x] == 2) return false;
+  return true;
 }
 }  // namespace
 
@@ -92,28 +109,76 @@ std::string Evaluation::table() const {
       "| truth \\ label | road | rough | obstacle | unknown | recall "
       "|\n|---|---|---|---|---|---|\n";
   char buf[256];
-  auto fmt = [&](double v) {
-    if (std::isnan(v)) return std::string("-");
-    std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * v);
-    return std::string(buf);
-  };
   for (int t = 0; t < 4; ++t) {
     std::snprintf(buf, sizeof buf, "| %s | %llu | %llu | %llu | %llu | ", kNames[t],
                   (unsigned long long)confusion[t][0], (unsigned long long)confusion[t][1],
                   (unsigned long long)confusion[t][2], (unsigned long long)confusion[t][3]);
     out += buf;
-    out += fmt(recall[t]) + " |\n";
+    out += percent(recall[t]) + " |\n";
   }
   out += "| precision |";
-  for (int c = 0; c < 4; ++c) out += " " + fmt(precision[c]) + " |";
-  out += "  |\n\ndrivable recall " + fmt(drivable_recall) + ", obstacle recall " +
-         fmt(obstacle_recall) + ", accuracy " + fmt(observed_accuracy) + " over the " +
+  for (int c = 0; c < 4; ++c) out += " " + percent(precision[c]) + " |";
+  out += "  |\n\ndrivable recall " + percent(drivable_recall) + ", obstacle recall " +
+         percent(obstacle_recall) + ", accuracy " + percent(observed_accuracy) + " over the " +
          std::to_string(observed_cells) + " observed cells (with points); " +
          std::to_string(unknown_cells) + " of " + std::to_string(cells) +
          " cells have no points (unknown in truth and labels)" +
          (ignored_cells ? "; " + std::to_string(ignored_cells) + " ignored cells left out" : "") +
          "\n";
   return out;
+}
+
+SegmentationScores segmentation_scores(const Evaluation& e, std::span<const uint8_t> truth,
+                                       std::span<const uint8_t> labels, size_t rows, size_t cols) {
+  if (truth.size() != rows * cols || labels.size() != rows * cols) {
+    throw std::invalid_argument("truth " + std::to_string(truth.size()) + " and labels " +
+                                std::to_string(labels.size()) + " cells are not " +
+                                std::to_string(rows) + " x " + std::to_string(cols));
+  }
+  SegmentationScores s;
+  double sum = 0;
+  int defined = 0;
+  for (int c = 0; c < 3; ++c) {
+    uint64_t union_cells = 0;  // TP + FP + FN: truth c or label c
+    for (int k = 0; k < 4; ++k) union_cells += e.confusion[c][k] + e.confusion[k][c];
+    union_cells -= e.confusion[c][c];
+    s.iou[c] = ratio(e.confusion[c][c], union_cells);
+    if (!std::isnan(s.iou[c])) sum += s.iou[c], ++defined;
+  }
+  s.mean_iou = defined ? sum / defined : std::numeric_limits<double>::quiet_NaN();
+  s.rough_recall = e.recall[1];
+  s.obstacle_precision = e.precision[2];
+  for (size_t r = 0; r < rows; ++r) {
+    for (size_t c = 0; c < cols; ++c) {
+      if (!isolated_obstacle(truth, rows, cols, r, c)) continue;
+      ++s.isolated_obstacles;
+      s.isolated_kept += labels[r * cols + c] == 2;
+    }
+  }
+  s.isolated_obstacle_recall = ratio(s.isolated_kept, s.isolated_obstacles);
+  return s;
+}
+
+nlohmann::json SegmentationScores::to_json() const {
+  nlohmann::json j;
+  j["iou"] = {{"road", number_or_null(iou[0])},
+              {"rough", number_or_null(iou[1])},
+              {"obstacle", number_or_null(iou[2])}};
+  j["mean_iou"] = number_or_null(mean_iou);
+  j["rough_recall"] = number_or_null(rough_recall);
+  j["obstacle_precision"] = number_or_null(obstacle_precision);
+  j["isolated_obstacles"] = {{"cells", isolated_obstacles}, {"kept", isolated_kept}};
+  j["isolated_obstacle_recall"] = number_or_null(isolated_obstacle_recall);
+  return j;
+}
+
+std::string SegmentationScores::summary() const {
+  return "IoU road " + percent(iou[0]) + ", rough " + percent(iou[1]) + ", obstacle " +
+         percent(iou[2]) + ", mean " + percent(mean_iou) + "; rough recall " +
+         percent(rough_recall) + ", obstacle precision " + percent(obstacle_precision) +
+         "\nisolated obstacles (truth obstacle cells without an obstacle neighbour) kept " +
+         std::to_string(isolated_kept) + " of " + std::to_string(isolated_obstacles) + " (" +
+         percent(isolated_obstacle_recall) + ")\n";
 }
 
 }  // namespace vkt::eval

@@ -39,4 +39,26 @@ Evaluation evaluate_labels(std::span<const uint8_t> truth, std::span<const uint8
 Evaluation evaluation_from_confusion(const std::array<std::array<uint64_t, 4>, 4>& confusion,
                                      uint64_t ignored_cells = 0);
 
+// What segmentation benchmarks report beside the confusion (`vkterrain eval`, issue 25):
+//   iou[c] = TP / (TP + FP + FN) of road, rough and obstacle over the cells the Evaluation
+//     scored (ignored truth left out; a truth or label unknown counts against the other class),
+//     NaN when TP + FP + FN = 0; mean_iou: the mean of the defined ones (NaN if none).
+//   rough_recall = recall[rough], obstacle_precision = precision[obstacle].
+//   isolated obstacles: truth obstacle cells none of whose 8 neighbours (inside the grid) is a
+//     truth obstacle (a pole, a trunk, a post: seed 000 asks that they stay obstacles); kept when
+//     labelled obstacle; isolated_obstacle_recall = kept / cells (NaN without any).
+struct SegmentationScores {
+  std::array<double, 3> iou{};
+  double mean_iou = 0, rough_recall = 0, obstacle_precision = 0;
+  uint64_t isolated_obstacles = 0, isolated_kept = 0;
+  double isolated_obstacle_recall = 0;
+  nlohmann::json to_json() const;  // iou {road, rough, obstacle}, mean_iou, rough_recall, ...
+  std::string summary() const;     // two lines of text
+};
+
+// truth and labels are rows x cols (row-major), e the Evaluation of the same pair. Throws
+// std::invalid_argument when a size is not rows x cols.
+SegmentationScores segmentation_scores(const Evaluation& e, std::span<const uint8_t> truth,
+                                       std::span<const uint8_t> labels, size_t rows, size_t cols);
+
 }  // namespace vkt::eval

@@ -1,7 +1,8 @@
 // Label maps against truth (host/eval/evaluate.h) and ground points against per-point labels
 // (host/eval/ground_eval.h):
-//   vkterrain eval --truth T.npy --labels L.npy                      cell confusion and recalls
-//   vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy | --rule v1|v2]
+//   vkterrain eval --truth T.npy --labels L.npy      cell confusion, recalls, IoU, isolated
+//   obstacles vkterrain eval --labels L.npy --points SCAN --point-labels FILE [--truth T.npy |
+//   --rule v1|v2]
 //                                                                    + ground precision/recall/F1
 //   vkterrain eval --ground-mask M.npy --points SCAN --point-labels FILE [--grid-size G]
 //                                                                    another method's ground mask
@@ -98,13 +99,15 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
       truth = eval::truth_from_point_labels(cloud, ids, g, rule);
     }
     eval::Evaluation e = eval::evaluate_labels(truth, labels);
+    eval::SegmentationScores seg = eval::segmentation_scores(e, truth, labels, ls[0], ls[1]);
     if (!co.json) {
       if (a.truth.empty())
         std::printf("truth from the point labels, rule %s\n",
                     eval::truth_version_name(rule.version));
-      std::printf("%s", e.table().c_str());
+      std::printf("%s%s", e.table().c_str(), seg.summary().c_str());
     }
     j = e.to_json();
+    j.update(seg.to_json());
     if (a.truth.empty()) j["truth_rule"] = eval::truth_version_name(rule.version);
   }
   if (points) {
@@ -146,8 +149,8 @@ void register_eval_commands(CommandGroups& groups) {
   static EvalArgs a;
   CLI::App* e = groups.app->add_subcommand(
       "eval",
-      "compare a label grid with the truth (confusion, precision, recall) and, with per-point "
-      "labels, score the ground points");
+      "compare a label grid with the truth (confusion, precision, recall, IoU, isolated obstacles "
+      "kept) and, with per-point labels, score the ground points");
   e->add_option("--truth", a.truth,
                 "truth labels, uint8 .npy (rows, cols; 255 = ignored); default with "
                 "--point-labels: the truth from the points' labels (vkterrain truth)");
