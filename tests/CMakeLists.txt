@@ -38,7 +38,7 @@ function(vkt_link_if_included target srcs prefix lib)
 endfunction()
 
 set(VKT_TEST_ENV_SCRIPT "")
-set(VKT_CPU_ONLY_TEST_AREAS common io)
+set(VKT_CPU_ONLY_TEST_AREAS common io eval)
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
