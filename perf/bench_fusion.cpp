@@ -212,10 +212,9 @@ void BM_PatchResident(benchmark::State& state) {
   const Trained& t = trained(state.range(1) == 1);
   bool gpu = state.range(0) == 1;
   fusion::FeatureConfig fcfg;
-  fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log.down_geo,
-                             t.log.fwd_geo);
+  fusion::PatchClassifier pc(gpu ? &ctx() : nullptr, *t.result.models, fcfg, t.log);
   if (gpu) {  // the device path agrees with the CPU reference on this patch
-    fusion::PatchClassifier ref(nullptr, *t.result.models, fcfg, t.log.down_geo, t.log.fwd_geo);
+    fusion::PatchClassifier ref(nullptr, *t.result.models, fcfg, t.log);
     auto a = pc.classify(t.input), b = ref.classify(t.input);
     for (int s = 0; s < fusion::kSensorCount; ++s)
       if (a.label[s] != b.label[s] || std::fabs(a.confidence[s] - b.confidence[s]) > 1e-3f) {
@@ -224,12 +223,13 @@ void BM_PatchResident(benchmark::State& state) {
         std::exit(1);
       }
   }
-  std::vector<double> total, feat[4], cls[4], fus;
+  constexpr int kSensors = fusion::kSensorCount;
+  std::vector<double> total, feat[kSensors], cls[kSensors], fus;
   for (auto _ : state) {
     benchmark::DoNotOptimize(pc.classify(t.input));
     const auto& ms = pc.last_ms();
     total.push_back(ms.total);
-    for (int s = 0; s < 4; ++s) {
+    for (int s = 0; s < kSensors; ++s) {
       feat[s].push_back(ms.features[s]);
       cls[s].push_back(ms.classify[s]);
     }
@@ -243,16 +243,14 @@ void BM_PatchResident(benchmark::State& state) {
       sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
   state.counters["over_200ms"] =
       double(std::count_if(total.begin(), total.end(), [](double v) { return v > 200.0; }));
-  const char* key[] = {"acc", "cam", "lrf1", "lrf2"};
-  for (int s = 0; s < 4; ++s) {
-    state.counters[std::string(key[s]) + "_feat_ms"] = median(feat[s]);
-    state.counters[std::string(key[s]) + "_svm_ms"] = median(cls[s]);
+  for (int s = 0; s < kSensors; ++s) {
+    const std::string key = fusion::kSensors[s].cli;
+    state.counters[key + "_feat_ms"] = median(feat[s]);
+    state.counters[key + "_svm_ms"] = median(cls[s]);
+    state.counters[key + "_svs"] = double((*t.result.models)[s].svm.support_vectors());
   }
   state.counters["fusion_ms"] = median(fus);
   state.counters["patches"] = double(total.size());
-  for (int s = 0; s < 4; ++s)
-    state.counters[std::string(key[s]) + "_svs"] =
-        double((*t.result.models)[s].svm.support_vectors());
 }
 
 void BM_ChainMrf300Patches(benchmark::State& state) {
@@ -268,7 +266,7 @@ void BM_ChainMrf300Patches(benchmark::State& state) {
     return p;
   };
   m.forward = make();
-  for (auto& o : m.others) o = make();
+  for (int k = 0; k < 3; ++k) m.others.push_back(make());  // 001's u, w, v
   for (auto _ : state) benchmark::DoNotOptimize(fusion::chain_mrf_icm(m));
 }
 

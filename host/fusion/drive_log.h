@@ -37,15 +37,20 @@ struct LrfGeometry {
   double roi_m = 1.3;      // width of the region of interest (001 Sec. 2.3.2)
 };
 
-struct DriveLog {
-  uint64_t seed = 0;
-  double duration_s = 0;
-  std::vector<Stretch> stretches;
+// The sensors' rates, mounts and geometry: what a sensor's per-patch feature stage needs besides
+// the patch's data (sensors.h, PatchClassifier).
+struct SensorRig {
   double accel_hz = 1000, gps_hz = 10;
   double accel_lateral_m = 0.7;
   double camera_footprint_m = -0.6, camera_pixel_m = 0.01;
   int camera_width = 64, camera_height = 64;
   LrfGeometry down_geo, fwd_geo;  // lrf_down, lrf_fwd
+};
+
+struct DriveLog : SensorRig {
+  uint64_t seed = 0;
+  double duration_s = 0;
+  std::vector<Stretch> stretches;
 
   std::vector<double> accel_t;
   std::vector<float> accel;  // m/s^2

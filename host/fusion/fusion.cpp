@@ -48,28 +48,29 @@ PatchLabels majority_vote(std::span<const int32_t> sample_patch,
 
 void check_chain(const ChainMrf& m) {
   size_t n = m.forward.size();
-  auto check = [&](const PatchLabels& p, const char* what) {
+  auto check = [&](const PatchLabels& p, const std::string& what) {
     if (p.label.size() != n || p.confidence.size() != n)
-      throw std::invalid_argument(std::string("chain MRF: ") + what + " has " +
-                                  std::to_string(p.label.size()) +
-                                  " patches, the forward scanner " + std::to_string(n));
+      throw std::invalid_argument("chain MRF: " + what + " has " + std::to_string(p.label.size()) +
+                                  " patches, the forward node " + std::to_string(n));
     for (size_t i = 0; i < n; ++i) {
       if (p.label[i] < -1 || p.label[i] >= m.classes)
-        throw std::invalid_argument(std::string("chain MRF: ") + what +
-                                    " label out of range at patch " + std::to_string(i));
+        throw std::invalid_argument("chain MRF: " + what + " label out of range at patch " +
+                                    std::to_string(i));
       if (!(p.confidence[i] >= 0) || !std::isfinite(p.confidence[i]))
-        throw std::invalid_argument(std::string("chain MRF: ") + what +
-                                    " weight not finite and >= 0 at patch " + std::to_string(i));
+        throw std::invalid_argument("chain MRF: " + what + " weight not finite and >= 0 at patch " +
+                                    std::to_string(i));
     }
   };
   if (m.forward.confidence.size() != n)
     throw std::invalid_argument("chain MRF: forward weights and labels differ in length");
-  check(m.forward, "forward scanner");
-  check(m.others[0], "camera");
-  check(m.others[1], "accelerometer");
-  check(m.others[2], "downward scanner");
+  check(m.forward, "forward node");
+  for (size_t k = 0; k < m.others.size(); ++k) check(m.others[k], "node " + std::to_string(k + 1));
   if (m.classes < 2 || m.classes > 4)
     throw std::invalid_argument("chain MRF: 2..4 classes (one-hot codes of 4 bits)");
+  if (!m.cost.empty() && m.cost.size() != m.others.size() + 1)
+    throw std::invalid_argument("chain MRF: " + std::to_string(m.cost.size()) +
+                                " cost tables for " + std::to_string(m.others.size() + 1) +
+                                " nodes");
   for (const std::vector<double>& c : m.cost) {
     if (!c.empty() && c.size() != size_t(m.classes) * m.classes)
       throw std::invalid_argument("chain MRF: a cost table is not classes x classes");
@@ -129,10 +130,10 @@ std::vector<double> confusion_costs(const std::array<std::array<uint32_t, 4>, 4>
 
 namespace {
 
-// Node k's term (0 forward, 1..3 others) for x = state against its label y, weight w.
-inline double node_term(const ChainMrf& m, int k, int state, int y, float w) {
-  const std::vector<double>& c = m.cost[k];
-  return w * (c.empty() ? label_differs(state, y) : c[size_t(y) * m.classes + state]);
+// Node k's term (0 forward, 1 + j others[j]) for x = state against its label y, weight w.
+inline double node_term(const ChainMrf& m, size_t k, int state, int y, float w) {
+  if (k >= m.cost.size() || m.cost[k].empty()) return w * label_differs(state, y);
+  return w * m.cost[k][size_t(y) * m.classes + state];
 }
 
 // The unary terms of x_i = state (Phi_i + Lambda_i).
@@ -142,7 +143,7 @@ double unary_energy(const ChainMrf& m, size_t n, size_t i, int state) {
     e += node_term(m, 0, state, m.forward.label[i], m.forward.confidence[i]);
   ptrdiff_t o = ptrdiff_t(i) - m.lag;
   if (o >= 0 && size_t(o) < n)
-    for (int k = 0; k < 3; ++k)
+    for (size_t k = 0; k < m.others.size(); ++k)
       if (m.others[k].label[o] >= 0)
         e += node_term(m, k + 1, state, m.others[k].label[o], m.others[k].confidence[o]);
   return e;
@@ -220,8 +221,10 @@ ChainMrfResult chain_mrf_icm(const ChainMrf& m) {
 }
 
 ChainMrfResult chain_mrf_exact(const ChainMrf& m) {
-  ChainMrfResult r =
-      chain_mrf_icm(ChainMrf{m.forward, m.others, m.p, m.lag, m.classes, 0, m.cost});  // x = y
+  ChainMrf start = m;  // x = y, no sweep: initial_energy as ICM's from 001's start
+  start.max_sweeps = 0;
+  start.start = ChainMrf::Start::Forward;
+  ChainMrfResult r = chain_mrf_icm(start);
   const size_t n = m.forward.size();
   const int C = m.classes;
   if (n == 0) return r;

@@ -9,12 +9,14 @@
 //
 // Chain MRF (001 Sec. 3.1-3.6). Labels are one-hot codes (asphalt 1000b, concrete 0100b, grass
 // 0010b, gravel 0001b); f(x, y) = 1 when x XOR y is non-zero, i.e. when the labels differ (for
-// one-hot codes, the Potts indicator). Nodes: x_i the reset labels, y_i the forward scanner's
-// (LRF1) labels, u, w, v the camera's, accelerometer's and downward scanner's. Energy (Eq. 5-7):
+// one-hot codes, the Potts indicator). Nodes: x_i the reset labels, y_i the forward node's labels
+// (001: the forward scanner LRF1), and any number of other observation nodes o_k (001: u, w, v,
+// the camera's, accelerometer's and downward scanner's; pipeline B puts each sensor of its table
+// at its node, sensors.h). Energy (Eq. 5-7):
 //   E(x) = Psi + Phi + Lambda
-//   Phi    = sum_i r_i f(x_i, y_i)                         r_i: LRF1's patch confidence
-//   Lambda = sum_i k1 f(x_i, u_{i-lag}) + k2 f(x_i, w_{i-lag}) + k3 f(x_i, v_{i-lag})
-//            k1..k3: the camera's, accelerometer's, downward scanner's patch confidences
+//   Phi    = sum_i r_i f(x_i, y_i)                         r_i: the forward node's confidence
+//   Lambda = sum_i sum_k k_k f(x_i, o_k,{i-lag})            k_k: node k's patch confidences
+//            (001: k1 f(x_i, u_{i-lag}) + k2 f(x_i, w_{i-lag}) + k3 f(x_i, v_{i-lag}))
 //   Psi    = sum_{i>=1} p f(x_i, x_{i-1}),  p = 1             (001 leaves Psi undefined; we read
 //            it as the x_i - x_{i-1} clique weighted by p, the only clique left in Fig. 4)
 // A missing observation (label -1) contributes nothing. ICM (001 Sec. 3.6): start from x = y
@@ -50,19 +52,20 @@ PatchLabels majority_vote(std::span<const int32_t> sample_patch,
                           std::span<const float> sample_probs, size_t patches, int classes);
 
 struct ChainMrf {
-  PatchLabels forward;                // y, r
-  std::array<PatchLabels, 3> others;  // u (camera), w (accelerometer), v (downward scanner): k1..k3
+  PatchLabels forward;              // y, r
+  std::vector<PatchLabels> others;  // o_k, weights k_k (001: u camera, w accelerometer, v LRF2)
   double p = 1.0;
-  int lag = 0;  // x_i is linked to others[i - lag]
+  int lag = 0;  // x_i is linked to others[k][i - lag]
   int classes = 4;
   int max_sweeps = 100;
-  // Not 001's: per observation node (0 forward, 1..3 others), empty = f (the Potts indicator,
-  // 001), or classes x classes costs c[y * classes + x] >= 0 that replace f(x, y): the term is
-  // weight_i c(x_i, y_i). Used with a sensor's confusion (confusion_costs).
-  std::array<std::vector<double>, 4> cost{};
+  // Not 001's: per observation node (0 forward, 1 + k others[k]), empty = f (the Potts
+  // indicator, 001), or classes x classes costs c[y * classes + x] >= 0 that replace f(x, y): the
+  // term is weight_i c(x_i, y_i). Used with a sensor's confusion (confusion_costs). No entries at
+  // all: f for every node; else one per node.
+  std::vector<std::vector<double>> cost;
   // ICM's start (chain_mrf_icm): Forward = x = y, the forward scanner's labels (001; the
   // others' weighted choice where it has none); Unary = per patch the label of least unary
-  // energy, the weighted vote of all four under their weights and costs (Besag's start from the
+  // energy, the weighted vote of all nodes under their weights and costs (Besag's start from the
   // maximum-likelihood labels; ties to y). From a constant y (a forward scanner that gives one
   // label everywhere) ICM cannot leave the constant chain: each single change costs 2 p.
   enum class Start { Forward, Unary } start = Start::Forward;

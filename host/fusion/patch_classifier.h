@@ -1,22 +1,22 @@
 // Pipeline B per road patch on the device, everything resident (issue 8, "Speed"): what a
-// vehicle runs every 4 m. Built once from the trained per-sensor models (pipeline.h); per patch:
-//   accelerometer  the patch's road profile (profile_samples heights; the quarter-car inverse
-//                  runs on the host before) -> PSD on 0:150:0.5 (host/spectral SpectrumPlan)
-//   lrf1, lrf2     the patch's raw scans -> lateral profiles (host, lateral_profiles) -> one PSD
-//                  per scan on 0:35:0.1 (SpectrumPlan) -> their mean (host)
-//   camera         the patch's frames -> 16 grey levels -> GLCM features (host/texture GlcmVulkan)
-//   each sensor    [0,1] normalisation and PCA (classify::PreprocessPass) and the SVM with
+// vehicle runs every 4 m. Built once from the trained per-sensor models (pipeline.h); per patch,
+// for each sensor of kSensors (sensors.h):
+//   features       its per-patch stage (patch_stage): accelerometer, the patch's road profile
+//                  (the quarter-car inverse runs on the host before) -> PSD on 0:150:0.5
+//                  (host/spectral SpectrumPlan); lrf1, lrf2, the patch's raw scans -> lateral
+//                  profiles (host) -> one PSD per scan on 0:35:0.1 (SpectrumPlan) -> their mean;
+//                  camera, the patch's frames -> 16 grey levels -> GLCM features (GlcmVulkan)
+//   classification [0,1] normalisation and PCA (classify::PreprocessPass) and the SVM with
 //                  probabilities (classify::SvmPredictor: pipeline and support vectors uploaded
-//                  once), then the camera's frames vote (majority_vote)
+//                  once), then the vote of its rows (majority_vote; the camera's frames)
 //   fusion         the patch joins a window of the last `window` patches, chain MRF by ICM on
-//                  the window (fusion.h), each sensor's confidences scaled by its model's
+//                  the window (sensor_chain), each sensor's confidences scaled by its model's
 //                  weight as run_fusion does; the fused label of the newest patch is reported.
 // Plans are cached per row count (scan and frame counts vary with speed). Features, PCA and
 // SVM are the same definitions as extract_features + run_fusion (a test checks the labels
 // against the CPU reference path). Stage wall times of the last patch are kept for the bench.
 #pragma once
 #include <array>
-#include <map>
 #include <memory>
 #include <vector>
 
@@ -24,10 +24,6 @@
 #include "host/classify/svm.h"
 #include "host/fusion/fusion.h"
 #include "host/fusion/sensor_features.h"
-
-namespace vkt::texture {
-class GlcmVulkan;
-}
 
 namespace vkt::fusion {
 
@@ -38,22 +34,15 @@ struct SensorModel {
   // The sensor's factor in the chain MRF's weights per label it gives (r_i = weight[y_i] *
   // confidence_i, k_j likewise; FuseConfig::sensor_weights): 1 = probability only, or
   // reliability_weight of its CV score (the same for every label unless per class).
-  std::array<double, kTerrainCount> weight{1, 1, 1, 1};
+  LabelWeights weight{1, 1, 1, 1};
   // Its costs in the chain MRF (ChainMrf::cost): empty = 001's f, or the confusion costs the
   // fusion's choice took (FuseConfig::choose_by_cv).
   std::vector<double> cost;
   // ICM's start (ChainMrf::start, FuseConfig::icm_start): the same in every sensor's model; the
-  // per-patch path uses the forward scanner's.
+  // per-patch path uses the first's.
   ChainMrf::Start icm_start = ChainMrf::Start::Forward;
 };
 using TrainedModels = std::array<SensorModel, kSensorCount>;
-
-struct PatchInput {
-  std::vector<float> road;               // profile_samples heights, m
-  std::vector<float> lrf_down, lrf_fwd;  // scans x beams raw ranges, m
-  std::vector<uint8_t> frames;           // frames x H x W grey
-  int height = 64, width = 64;
-};
 
 struct PatchOutput {
   std::array<int32_t, kSensorCount> label{};  // per sensor, -1 = no sample
@@ -71,7 +60,7 @@ class PatchClassifier {
   // models must outlive the classifier. ctx null: the CPU reference of every stage
   // (spectrum_cpu, glcm_cpu + features_cpu, Preprocessor::apply_cpu, svm_predict_cpu).
   PatchClassifier(Context* ctx, const TrainedModels& models, const FeatureConfig& features,
-                  const LrfGeometry& down, const LrfGeometry& fwd, size_t window = 32);
+                  const SensorRig& rig, size_t window = 32);
   ~PatchClassifier();
   PatchOutput classify(const PatchInput& patch);
   // The features alone (per sensor: rows x dims), as extract_features would give them.
@@ -80,16 +69,9 @@ class PatchClassifier {
 
  private:
   struct Sensor;
-  std::vector<float> psd(size_t rows, size_t length, double dx, const spectral::BinGrid& grid,
-                         const std::vector<float>& profiles,
-                         std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>>& cache);
-  Context* ctx_;
   const TrainedModels& models_;
-  FeatureConfig fc_;
-  LrfGeometry down_, fwd_;
   size_t window_;
-  std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>> road_plans_, down_plans_, fwd_plans_;
-  std::map<size_t, std::unique_ptr<texture::GlcmVulkan>> glcm_;
+  std::array<std::unique_ptr<PatchFeatureStage>, kSensorCount> stage_;
   std::array<std::unique_ptr<Sensor>, kSensorCount> sensor_;
   std::array<PatchLabels, kSensorCount> chain_;
   PatchStageMs ms_;

@@ -92,27 +92,21 @@ PatchLabels held_out_patch_labels(const std::vector<float>& x, uint32_t dims,
 
 // The chain MRF on the training patches alone (in driving order), each sensor's held-out patch
 // labels scaled by w[s] with costs cost[s]; its labels there (-1 on the test patches).
-std::vector<int32_t> held_out_fusion_labels(
-    const std::array<SensorOutcome, kSensorCount>& sensor, const std::vector<int32_t>& truth,
-    const std::vector<uint8_t>& test,
-    const std::array<std::array<double, kTerrainCount>, kSensorCount>& w,
-    const std::array<std::vector<double>, kSensorCount>& cost, bool exact, ChainMrf::Start start) {
+std::vector<int32_t> held_out_fusion_labels(const std::array<SensorOutcome, kSensorCount>& sensor,
+                                            const std::vector<int32_t>& truth,
+                                            const std::vector<uint8_t>& test, const ChainWeights& w,
+                                            const ChainCosts& cost, bool exact,
+                                            ChainMrf::Start start) {
   std::vector<size_t> train;
   for (size_t j = 0; j < truth.size(); ++j)
     if (!test[j] && truth[j] >= 0) train.push_back(j);
-  auto seq = [&](int s) {
-    PatchLabels p;
+  std::array<PatchLabels, kSensorCount> seq;
+  for (int s = 0; s < kSensorCount; ++s)
     for (size_t j : train) {
-      p.label.push_back(sensor[s].cv_patches.label[j]);
-      p.confidence.push_back(sensor[s].cv_patches.confidence[j]);
+      seq[s].label.push_back(sensor[s].cv_patches.label[j]);
+      seq[s].confidence.push_back(sensor[s].cv_patches.confidence[j]);
     }
-    return scaled(p, w[s]);
-  };
-  ChainMrf mrf;
-  mrf.forward = seq(kLrfForward);
-  mrf.others = {seq(kCamera), seq(kAccelerometer), seq(kLrfDown)};
-  mrf.cost = {cost[kLrfForward], cost[kCamera], cost[kAccelerometer], cost[kLrfDown]};
-  mrf.start = start;
+  ChainMrf mrf = sensor_chain(seq, w, cost, start);
   std::vector<int32_t> x = exact ? chain_mrf_exact(mrf).labels : chain_mrf_icm(mrf).labels;
   std::vector<int32_t> out(truth.size(), -1);
   for (size_t i = 0; i < train.size(); ++i) out[train[i]] = x[i];
@@ -252,8 +246,8 @@ double paired_recall_se(const std::vector<int32_t>& truth, const std::vector<int
 // FuseConfig::choose_by_cv: sets every sensor's label_weight and cost to the candidate the
 // configured choice_rule picks; r.choice_rules gets every rule's pick (applied by run_fusion).
 struct CvChoice {
-  using Weights = std::array<std::array<double, kTerrainCount>, kSensorCount>;
-  using Costs = std::array<std::vector<double>, kSensorCount>;
+  using Weights = ChainWeights;
+  using Costs = ChainCosts;
   std::vector<std::string> names;
   std::vector<Weights> w;
   std::vector<Costs> cost;
@@ -265,12 +259,9 @@ struct CvChoice {
 ChainMrfResult fuse_all_patches(const std::array<SensorOutcome, kSensorCount>& sensor,
                                 const CvChoice::Weights& w, const CvChoice::Costs& cost,
                                 const FuseConfig& config) {
-  auto weighted = [&](int s) { return scaled(sensor[s].patches, w[s]); };
-  ChainMrf mrf;
-  mrf.forward = weighted(kLrfForward);
-  mrf.others = {weighted(kCamera), weighted(kAccelerometer), weighted(kLrfDown)};
-  mrf.cost = {cost[kLrfForward], cost[kCamera], cost[kAccelerometer], cost[kLrfDown]};
-  mrf.start = config.icm_start;
+  std::array<PatchLabels, kSensorCount> labels;
+  for (int s = 0; s < kSensorCount; ++s) labels[s] = sensor[s].patches;
+  ChainMrf mrf = sensor_chain(labels, w, cost, config.icm_start);
   return config.exact_mrf ? chain_mrf_exact(mrf) : chain_mrf_icm(mrf);
 }
 

@@ -13,8 +13,9 @@
 // 4-minute drive is about one stretch per terrain, one speed. All other patches are the test
 // patches the accuracies are computed on. A sensor's training rows are its rows whose patch is
 // a training patch, labelled with that patch's true terrain.
-// PCA: 28 components for the accelerometer and 75 for the camera (001 Sec. 4.3), none for the
-// scanners; capped at the feature count and at training rows - 1. SVM: C and gamma from a
+// PCA: each sensor's row of kSensors (sensors.h): 28 components for the accelerometer and 75
+// for the camera (001 Sec. 4.3), none for the scanners; capped at the feature count and at
+// training rows - 1. SVM: C and gamma from a
 // 5-fold cross-validated grid search on the (normalised, projected) training rows, folds by road
 // patch; then trained on all training rows with libsvm's probabilities (Platt's sigmoids fitted
 // on libsvm's own internal 5-fold cross-validated decision values, svm_binary_svc_probability).
@@ -36,8 +37,8 @@ enum class TrainSplit { Run, Terrain };
 struct FuseConfig {
   double train_fraction = 0.25;
   TrainSplit split = TrainSplit::Run;
-  std::array<uint32_t, kSensorCount> pca{28, 75, 0, 0};  // 0: none
-  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};    // C and gamma used when svm_search is off
+  std::array<uint32_t, kSensorCount> pca = default_pca();  // 0: none
+  classify::SvmParams svm{10.0, 0.0, 1, 100.0, 1e-3};  // C and gamma used when svm_search is off
   // C and gamma per sensor by libsvm's cross-validated grid search on the training part (folds by
   // road patch, so a patch's camera frames stay in one fold; classify::svm_grid_search).
   // The search uses at most 400 rows (every k-th; the camera has ~1600 frames on a 4-minute drive).
@@ -115,7 +116,7 @@ struct SensorOutcome {
   // The factor of its confidences in the chain MRF's weights, per label the sensor gave: the
   // chosen candidate's (FuseConfig::choose_by_cv; without the choice, w_s for every label, or
   // per class for ClassRecall / ClassPrecision).
-  std::array<double, kTerrainCount> label_weight{1, 1, 1, 1};
+  LabelWeights label_weight{1, 1, 1, 1};
   // Its held-out labels of the training patches (-1 elsewhere; empty without choose_by_cv) and
   // their mean per-terrain recall.
   PatchLabels cv_patches;

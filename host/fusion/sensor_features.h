@@ -24,12 +24,16 @@
 //                  feature's scale independent of speed). One row per patch.
 // Ground truth per patch: the terrain under the reference point when x(t) crosses the
 // patch's middle (truth_terrain.npy).
+// Which sensors there are, and the function of each that computes them: sensors.h.
 #pragma once
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "host/fusion/drive_log.h"
+#include "host/fusion/sensors.h"
 #include "host/spectral/spectrum.h"
 #include "host/texture/glcm.h"
 #include "runtime/vkt.h"
@@ -57,23 +61,6 @@ struct FeatureConfig {
   spectral::BinGrid lrf_grid{0, 35, 0.1};
   size_t lateral_samples = 64;  // across the ROI
   int glcm_levels = 16;
-};
-
-enum Sensor : int {
-  kAccelerometer = 0,
-  kCamera = 1,
-  kLrfForward = 2,
-  kLrfDown = 3,
-  kSensorCount = 4
-};
-const char* sensor_key(int sensor);  // "accelerometer", "camera", "lrf1", "lrf2" (001's names)
-
-// One sensor's feature rows and the road patch of each.
-struct SensorFeatures {
-  std::vector<float> x;  // rows x dims
-  uint32_t dims = 0;
-  std::vector<int32_t> patch;
-  size_t rows() const { return patch.size(); }
 };
 
 struct DriveFeatures {
@@ -112,7 +99,33 @@ std::vector<float> binned_psd(Context* ctx, const std::vector<float>& profiles, 
                               double dx, const spectral::BinGrid& grid, Profiler* profiler,
                               const char* region);
 
-// ctx null: CPU reference for every pass.
+// The patch a sample taken at time t by a sensor whose footprint lies footprint_m ahead of the
+// reference point belongs to (-1: none of the drive's patches).
+int32_t patch_at(const DriveInput& drive, double t, double footprint_m);
+
+// The mean of the rows of `rows` x `bins` values per patch (row_patch[r] < 0: left out), in patch
+// order, one row per patch that has rows; out.dims = bins.
+SensorFeatures patch_mean_rows(const std::vector<float>& rows, size_t bins,
+                               const std::vector<int32_t>& row_patch, size_t patches);
+
+// The per-patch path's binned_psd of rows of `length` samples at spacing dx: one device plan per
+// row count, built on first use (ctx null: binned_psd's CPU reference).
+class PsdPlans {
+ public:
+  PsdPlans(Context* ctx, size_t length, double dx, const spectral::BinGrid& grid);
+  ~PsdPlans();
+  std::vector<float> run(const std::vector<float>& profiles, size_t rows);
+
+ private:
+  Context* ctx_;
+  size_t length_;
+  double dx_;
+  spectral::BinGrid grid_;
+  std::map<size_t, std::unique_ptr<spectral::SpectrumPlan>> plans_;
+};
+
+// Every sensor's features (kSensors' drive_features), each timed. ctx null: CPU reference for
+// every pass.
 DriveFeatures extract_features(const DriveLog& log, const FeatureConfig& config, Context* ctx,
                                Profiler* profiler = nullptr);
 

@@ -99,8 +99,7 @@ std::string fusion_table_markdown(const FuseResult& r) {
     cells.push_back(percent(a.average));
     t.row(cells);
   };
-  const char* names[] = {"accelerometer", "camera", "LRF1 (forward)", "LRF2 (downward)"};
-  for (int s = 0; s < kSensorCount; ++s) row(names[s], r.sensor[s].accuracy);
+  for (int s = 0; s < kSensorCount; ++s) row(kSensors[s].title, r.sensor[s].accuracy);
   row("majority vote of the four", r.vote);
   row("MRF-based (fused)", r.fused);
   return t.str();
@@ -109,7 +108,7 @@ std::string fusion_table_markdown(const FuseResult& r) {
 void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
   static const uint8_t colour[5][3] = {
       {70, 70, 70}, {190, 190, 190}, {60, 170, 60}, {150, 110, 60}, {0, 0, 0}};
-  const int rows = 6, row_h = 3 * cell, gap = 2;
+  const int rows = kSensorCount + 2, row_h = 3 * cell, gap = 2;  // truth, sensors, fused
   io::RgbImage img;
   img.width = int(r.patches) * cell;
   img.height = rows * (row_h + gap) + gap;
@@ -121,9 +120,9 @@ void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
   };
   for (int row = 0; row < rows; ++row) {
     for (size_t j = 0; j < r.patches; ++j) {
-      int32_t l = row == 0   ? r.truth[j]
-                  : row == 5 ? r.mrf.labels[j]
-                             : r.sensor[row - 1].patches.label[j];
+      int32_t l = row == 0          ? r.truth[j]
+                  : row == rows - 1 ? r.mrf.labels[j]
+                                    : r.sensor[row - 1].patches.label[j];
       const uint8_t* c = colour[l < 0 || l > 3 ? 4 : l];
       for (int y = 0; y < row_h; ++y)
         for (int x = 0; x < cell; ++x) put(int(j) * cell + x, gap + row * (row_h + gap) + y, c);
@@ -178,7 +177,7 @@ nlohmann::json write_fuse_outputs(const FuseResult& r, const FuseConfig& config,
   for (int s = 0; s < kSensorCount; ++s)
     labels.insert(labels.end(), r.sensor[s].patches.label.begin(), r.sensor[s].patches.label.end());
   labels.insert(labels.end(), r.mrf.labels.begin(), r.mrf.labels.end());
-  io::write_npy<int32_t>(path("labels.npy"), labels, {6, r.patches});
+  io::write_npy<int32_t>(path("labels.npy"), labels, {size_t(kSensorCount) + 2, r.patches});
   std::vector<float> confidence;
   for (int s = 0; s < kSensorCount; ++s)
     confidence.insert(confidence.end(), r.sensor[s].patches.confidence.begin(),

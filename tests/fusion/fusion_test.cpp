@@ -78,7 +78,7 @@ TEST(ChainMrf, LagOneOnReportIndexedSequencesEqualsLagZeroOnAlignedOnes) {
   const size_t n = 60;
   ChainMrf aligned;
   aligned.forward = patches(std::vector<int32_t>(n), 0);
-  for (auto& o : aligned.others) o = patches(std::vector<int32_t>(n), 0);
+  aligned.others.assign(3, patches(std::vector<int32_t>(n), 0));
   for (size_t i = 0; i < n; ++i) {
     aligned.forward.label[i] = int(g() % 4);
     aligned.forward.confidence[i] = float(g() % 1000) / 1000.0f;
@@ -106,7 +106,7 @@ TEST(ChainMrf, LagOneOnReportIndexedSequencesEqualsLagZeroOnAlignedOnes) {
 // Random labels (-1 = missing .. 3) and confidences for all four sensors over n patches.
 void randomise_observations(ChainMrf& m, size_t n, std::mt19937& g) {
   m.forward = patches(std::vector<int32_t>(n), 0);
-  for (auto& o : m.others) o = patches(std::vector<int32_t>(n), 0);
+  m.others.assign(3, patches(std::vector<int32_t>(n), 0));
   for (size_t i = 0; i < n; ++i) {
     m.forward.label[i] = int(g() % 5) - 1;
     m.forward.confidence[i] = float(g() % 100) / 100.0f;
@@ -165,7 +165,7 @@ TEST(ChainMrf, ExactMinimiserFindsTheBruteForceMinimumAndIcmIsNeverBelowIt) {
   const size_t n = 14;
   ChainMrf m;
   m.forward = patches(std::vector<int32_t>(n, 1), 0.9f);
-  for (auto& o : m.others) o = patches(std::vector<int32_t>(n, 1), 0.9f);
+  m.others.assign(3, patches(std::vector<int32_t>(n, 1), 0.9f));
   for (size_t i = 2; i < 12; ++i) {
     m.forward.label[i] = 1, m.forward.confidence[i] = 0.57f;
     m.others[1].label[i] = 1, m.others[1].confidence[i] = 0.6f;
@@ -190,6 +190,7 @@ TEST(ChainMrf, UnaryStartLeavesAConstantForwardChainThatForwardStartCannot) {
   ChainMrf m;
   m.forward.label.assign(n, 0);
   m.forward.confidence.assign(n, 0.4f);
+  m.others.resize(3);
   for (PatchLabels& o : m.others) {
     o.label.assign(n, 0);
     o.confidence.assign(n, 0.1f);
@@ -228,7 +229,7 @@ TEST(ChainMrf, FusionBeatsEverySensorOnSyntheticLabels) {
   };
   ChainMrf m;
   m.forward = sensor(rates[0]);
-  for (int s = 0; s < 3; ++s) m.others[s] = sensor(rates[s + 1]);
+  for (int s = 0; s < 3; ++s) m.others.push_back(sensor(rates[s + 1]));
   auto r = chain_mrf_icm(m);
   double fused = accuracy(truth, r.labels).average;
   EXPECT_GT(fused, accuracy(truth, m.forward.label).average);

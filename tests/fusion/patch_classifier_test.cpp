@@ -96,8 +96,8 @@ PatchInput patch_input(const DriveLog& log, size_t j) {
 TEST_F(FusionBackends, ResidentPatchPathMatchesItsCpuReference) {
   const SmallDrive& d = small_drive();
   FeatureConfig fc;
-  PatchClassifier gpu(&ctx(), *d.cpu.models, fc, d.log.down_geo, d.log.fwd_geo);
-  PatchClassifier cpu(nullptr, *d.cpu.models, fc, d.log.down_geo, d.log.fwd_geo);
+  PatchClassifier gpu(&ctx(), *d.cpu.models, fc, d.log);
+  PatchClassifier cpu(nullptr, *d.cpu.models, fc, d.log);
   size_t differing = 0, checked = 0;
   for (size_t j : {3u, 11u, 19u, 27u}) {
     PatchInput p = patch_input(d.log, j);
@@ -139,7 +139,7 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
         std::abs(d.cpu.sensor[s].label_weight[0] - 1.0) > 1e-3 || !d.cpu.sensor[s].cost.empty();
   }
   EXPECT_TRUE(any_not_one);
-  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log.down_geo, d.log.fwd_geo);
+  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log);
   std::array<PatchLabels, kSensorCount> seq;
   for (size_t j = 4; j < 10; ++j) {
     PatchOutput o = cpu.classify(patch_input(d.log, j));
@@ -147,13 +147,15 @@ TEST(PatchClassifierInput, FusesWithTheSensorWeightsOfRunFusion) {
       seq[s].label.push_back(o.label[s]);
       seq[s].confidence.push_back(o.confidence[s]);
     }
-    auto w = [&](int s) { return scaled(seq[s], d.cpu.sensor[s].label_weight); };
-    ChainMrf mrf{w(kLrfForward), {w(kCamera), w(kAccelerometer), w(kLrfDown)}};
-    mrf.cost = {d.cpu.sensor[kLrfForward].cost, d.cpu.sensor[kCamera].cost,
-                d.cpu.sensor[kAccelerometer].cost, d.cpu.sensor[kLrfDown].cost};
-    mrf.start = d.config.icm_start;
-    EXPECT_EQ((*d.cpu.models)[kLrfForward].icm_start, d.config.icm_start);
-    EXPECT_EQ(o.fused, chain_mrf_icm(mrf).labels.back()) << "patch " << j;
+    ChainWeights w;
+    ChainCosts cost;
+    for (int s = 0; s < kSensorCount; ++s) {
+      w[s] = d.cpu.sensor[s].label_weight;
+      cost[s] = d.cpu.sensor[s].cost;
+      EXPECT_EQ((*d.cpu.models)[s].icm_start, d.config.icm_start);
+    }
+    EXPECT_EQ(o.fused, chain_mrf_icm(sensor_chain(seq, w, cost, d.config.icm_start)).labels.back())
+        << "patch " << j;
   }
 }
 
@@ -202,7 +204,7 @@ TEST(FusionChoice, FusedIsAtLeastTheBestSingleSensorOnASmallDrive) {
 
 TEST(PatchClassifierInput, BadShapesAreRejected) {
   const SmallDrive& d = small_drive();
-  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log.down_geo, d.log.fwd_geo);
+  PatchClassifier cpu(nullptr, *d.cpu.models, FeatureConfig{}, d.log);
   PatchInput p = patch_input(d.log, 5);
   PatchInput bad = p;
   bad.road.resize(100);

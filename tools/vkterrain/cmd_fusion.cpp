@@ -112,10 +112,11 @@ void register_fusion_commands(CommandGroups& groups) {
                    "accelerometer PSD bins from this spatial frequency (cycles/m) up set to the "
                    "floor (0: none)")
       ->check(CLI::NonNegativeNumber);
-  fuse->add_option("--pca-accel", fo->config.pca[fusion::kAccelerometer],
-                   "PCA components, accelerometer (0: none)");
-  fuse->add_option("--pca-camera", fo->config.pca[fusion::kCamera],
-                   "PCA components, camera (0: none)");
+  for (int s = 0; s < fusion::kSensorCount; ++s) {
+    const fusion::SensorSpec& sensor = fusion::kSensors[s];
+    fuse->add_option(std::string("--pca-") + sensor.cli, fo->config.pca[s],
+                     std::string("PCA components, ") + sensor.key + " (0: none)");
+  }
   fuse->add_flag(
       "--no-svm-search", [fo](int64_t) { fo->config.svm_search = false; },
       "fixed SVM C and gamma (--C, --gamma) instead of the cross-validated grid search");
