@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "host/fusion/pipeline.h"
+#include "host/fusion/sensor_training.h"
 
 namespace vkt::fusion {
 namespace {

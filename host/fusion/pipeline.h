@@ -1,24 +1,16 @@
-// Pipeline B end to end (seed 001): features of the four sensors (sensor_features.h), per
-// sensor [0,1] normalisation, PCA and an SVM with probabilities trained on a small part of
-// the drive, the majority vote per road patch and the chain MRF (fusion.h), evaluated as 001
-// Table 1 (the tables, fusion.json and the strip picture: perf/repro/fusion_tables.h).
+// Pipeline B end to end (seed 001): every sensor's features (sensors.h, sensor_features.h), its
+// classifier trained on a small part of the drive (sensor_training.h; the training split:
+// training_split.h), the majority vote per road patch and the chain MRF (fusion.h) with weights
+// chosen on held-out labels of the training patches (fusion_choice.h); accuracies on the test
+// patches as 001 Table 1 (the tables, fusion.json and the strip picture:
+// perf/repro/fusion_tables.h).
 //
-// Training split (001 Sec. 4.3.1: "a small part of the data sets were used for training and all
-// the others were arranged in collecting sequence"). TrainSplit::Run (default): the first
-// train_fraction of every run of one terrain (a stretch: maximal sequence of patches with the
-// same true terrain) in driving order, at least one patch per run, at least one test patch left
-// per run, at least 2 per terrain; so the training part samples every stretch's speed, ISO class
-// and texture, as 001's several data sets per terrain did. TrainSplit::Terrain (session 1-2):
-// the first train_fraction of each terrain's patches in driving order (at least 2), which on a
-// 4-minute drive is about one stretch per terrain, one speed. All other patches are the test
-// patches the accuracies are computed on. A sensor's training rows are its rows whose patch is
-// a training patch, labelled with that patch's true terrain.
-// PCA: each sensor's row of kSensors (sensors.h): 28 components for the accelerometer and 75
-// for the camera (001 Sec. 4.3), none for the scanners; capped at the feature count and at
-// training rows - 1. SVM: C and gamma from a
-// 5-fold cross-validated grid search on the (normalised, projected) training rows, folds by road
-// patch; then trained on all training rows with libsvm's probabilities (Platt's sigmoids fitted
-// on libsvm's own internal 5-fold cross-validated decision values, svm_binary_svc_probability).
+// PCA: each sensor's row of kSensors (sensors.h): 28 components for the accelerometer and 75 for
+// the camera (001 Sec. 4.3), none for the scanners; capped at the feature count and at training
+// rows - 1. SVM: C and gamma from a 5-fold cross-validated grid search on the (normalised,
+// projected) training rows, folds by road patch; then trained on all training rows with
+// libsvm's probabilities (Platt's sigmoids fitted on libsvm's own internal 5-fold
+// cross-validated decision values, svm_binary_svc_probability).
 #pragma once
 #include <array>
 #include <memory>
@@ -29,10 +21,9 @@
 #include "host/fusion/fusion.h"
 #include "host/fusion/patch_classifier.h"
 #include "host/fusion/sensor_features.h"
+#include "host/fusion/training_split.h"
 
 namespace vkt::fusion {
-
-enum class TrainSplit { Run, Terrain };
 
 struct FuseConfig {
   double train_fraction = 0.25;
@@ -68,16 +59,14 @@ struct FuseConfig {
     ClassRecall,
     ClassPrecision
   } sensor_weights = SensorWeights::Reliability;
-  // The fused labels' weights by cross-validation on the training patches (svm_search only):
-  // each sensor's training patches get held-out labels (held_out_patch_labels below), and the
-  // chain MRF runs on them with every candidate set of weights: the configured sensor_weights,
-  // the log-odds weights of each sensor's held-out patch accuracy, equal weights (w = 1), per-label
-  // precision weights, equal weights with each sensor's held-out confusion costs
-  // (confusion_costs, fusion.h), and each sensor alone (weight
-  // kSoleSensorWeight on it, 0 on the others: the MRF then returns that sensor's labels). The
-  // candidate with the highest mean per-terrain recall on the held-out training patches is
-  // used (ties: the earlier in that order), so on those patches the fusion is never below the
-  // best single sensor. false: the configured weights, no choice.
+  // The fused labels' weights chosen by cross-validation on the training patches (svm_search
+  // only; fusion_choice.h): each sensor's training patches get held-out labels
+  // (sensor_training.h), and the chain MRF runs on them with every candidate set of weights: the
+  // configured sensor_weights, the log-odds weights of each sensor's held-out patch accuracy,
+  // equal weights (w = 1), per-label precision weights, equal weights with each sensor's
+  // held-out confusion costs (confusion_costs, fusion.h), and each sensor alone (weight
+  // kSoleSensorWeight on it, 0 on the others: the MRF then returns that sensor's labels);
+  // choice_rule picks one. false: the configured weights, no choice.
   bool choose_by_cv = true;
   // How the held-out accuracies pick a candidate (issue 19: "it never falls below the best
   // single sensor, whatever the size of the training set"; host/fusion/README.md, "Fusion that
@@ -100,6 +89,7 @@ struct FuseConfig {
   size_t min_train_patches = 10;
   FeatureConfig features;
 };
+inline constexpr size_t kChoiceRuleCount = size_t(FuseConfig::ChoiceRule::Guarded) + 1;
 
 // The weight of the sensor chosen alone: above 2 p / (smallest patch confidence) so that the
 // chain's two Psi cliques never overrule it (confidences are mean probabilities, >= 1/100 here).
@@ -129,23 +119,34 @@ struct SensorOutcome {
   double feature_ms = 0, classify_ms = 0;
 };
 
+// A candidate of the fusion's choice ("mrf" = the configured weights; "mrf-equal",
+// "mrf-class-precision", ...; a sensor's key = that sensor alone): its mean per-terrain recall on
+// the held-out training patches (nested for every rule but Argmax), and the chain MRF's weights
+// and costs it stands for.
+struct FusionCandidate {
+  std::string name;
+  double cv_accuracy = 0;
+  ChainWeights weight{};
+  ChainCosts cost;
+};
+
 struct FuseResult {
   size_t patches = 0;
   std::vector<int32_t> truth;
   std::vector<uint8_t> test_mask;  // 1 = test patch
   std::array<SensorOutcome, kSensorCount> sensor;
   ChainMrfResult mrf;
-  Accuracy fused, vote;  // chain MRF; plain majority vote of the four sensors' patch labels
+  Accuracy fused, vote;  // chain MRF; plain majority vote of the sensors' patch labels
   double fusion_ms = 0;  // majority votes + chain MRF
   std::shared_ptr<TrainedModels> models;  // each sensor's normalisation, PCA and SVM
-  // choose_by_cv: each candidate's mean per-terrain recall on the held-out training patches, in
-  // the order tried, and the one used ("mrf" = the configured weights; "mrf-equal",
-  // "mrf-class-precision"; a sensor's key = that sensor alone). Empty without the choice.
-  std::vector<std::pair<std::string, double>> fusion_cv;
+  // choose_by_cv (fusion_choice.h): every candidate in the order tried, the one used and each
+  // ChoiceRule's pick (an index into fusion_cv). Empty without the choice.
+  std::vector<FusionCandidate> fusion_cv;
   std::string fusion_choice;
+  std::array<size_t, kChoiceRuleCount> rule_pick{};
   // NestedSe's margin: the best fusion candidate's nested score minus the best single sensor's,
-  // and its standard error.
-  // fusion_margin_se: with stretches as units where fusion_uncertain (the warning's condition).
+  // and its standard error (with stretches as units where fusion_uncertain, the warning's
+  // condition).
   double fusion_margin = 0, fusion_margin_se = 0;
   bool fusion_uncertain = false;
   // Every ChoiceRule's pick and the fused mean per-terrain recall on the test patches it gives
@@ -163,20 +164,12 @@ struct FuseResult {
 // line (vkterrain fuse --fusion-rule).
 const char* choice_rule_name(FuseConfig::ChoiceRule rule);
 
-// The one-line warning for terrains whose training patches are fewer than min_patches or lie in
-// a single stretch (run of one terrain), empty when every terrain has enough; names each such
-// terrain with its patch and stretch counts.
-std::string too_few_patches_warning(const std::vector<int32_t>& truth,
-                                    const std::vector<uint8_t>& test_mask, size_t min_patches);
-
-// An SVM prediction as probabilities in terrain order (rows x 4; terrains the model lacks get 0)
-// and labels = their argmax (ties to the smaller terrain id).
-void terrain_probabilities(const classify::SvmModel& model, const classify::SvmPrediction& pred,
-                           std::vector<int32_t>& label, std::vector<float>& probs);
-
-// Training patches (see TrainSplit above) -> 0 in the returned test mask, test patches -> 1.
-std::vector<uint8_t> test_mask_for(const std::vector<int32_t>& truth, double train_fraction,
-                                   TrainSplit split = TrainSplit::Run);
+// The chain MRF over every patch (in driving order), each sensor's patch labels with weights w[s]
+// and costs cost[s] (sensor_chain), minimised by config's exact_mrf / icm_start: run_fusion's
+// fused labels with the weights it chose.
+ChainMrfResult fuse_patches(const std::array<SensorOutcome, kSensorCount>& sensor,
+                            const ChainWeights& w, const ChainCosts& cost,
+                            const FuseConfig& config);
 
 FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ctx,
                       Profiler* profiler = nullptr);

@@ -61,7 +61,7 @@ nlohmann::json fusion_report(const FuseResult& r) {
   size_t test = 0;
   for (uint8_t m : r.test_mask) test += m;
   nlohmann::json cv = nlohmann::json::object();
-  for (const auto& [name, a] : r.fusion_cv) cv[name] = a;
+  for (const FusionCandidate& c : r.fusion_cv) cv[c.name] = c.cv_accuracy;
   nlohmann::json rules = nlohmann::json::array();  // every rule's pick and its test accuracy
   for (const auto& o : r.choice_rules)
     rules.push_back({{"rule", o.rule}, {"choice", o.choice}, {"accuracy", o.accuracy}});

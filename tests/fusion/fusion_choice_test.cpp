@@ -83,7 +83,8 @@ TEST(FusionChoice, DISABLED_CompareChoiceRules) {
       for (const auto& o : r.choice_rules)
         std::printf(" %s %s %.1f", o.rule.c_str(), o.choice.c_str(), 100 * o.accuracy);
       std::printf(" | margin %.3f se %.3f |", r.fusion_margin, r.fusion_margin_se);
-      for (const auto& [name, a] : r.fusion_cv) std::printf(" %s %.3f", name.c_str(), a);
+      for (const FusionCandidate& c : r.fusion_cv)
+        std::printf(" %s %.3f", c.name.c_str(), c.cv_accuracy);
       std::printf("\n");
       std::fflush(stdout);
     }

@@ -169,7 +169,9 @@ TEST(FusionChoice, FusedIsAtLeastTheBestSingleSensorOnASmallDrive) {
   EXPECT_TRUE(r.fusion_uncertain);
   double chosen = -1, best_alone = -1, best_fusion = -1;
   bool alone = false;
-  for (const auto& [name, a] : r.fusion_cv) {
+  for (const FusionCandidate& c : r.fusion_cv) {
+    const std::string& name = c.name;
+    const double a = c.cv_accuracy;
     bool is_sensor = false;
     for (int s = 0; s < kSensorCount; ++s) is_sensor |= name == sensor_key(s);
     if (name == r.fusion_choice) chosen = a, alone = is_sensor;
