@@ -59,18 +59,6 @@ void keep_in_models(const FuseConfig& config, FuseResult& r) {
   }
 }
 
-// Every choice rule's pick and its fused accuracy on the test patches (a comparison; the fused
-// labels are the configured rule's).
-void compare_choice_rules(const FuseConfig& config, FuseResult& r) {
-  const size_t rules = r.fusion_cv.empty() ? 0 : kChoiceRuleCount;
-  for (size_t k = 0; k < rules; ++k) {
-    const FusionCandidate& c = r.fusion_cv[r.rule_pick[k]];
-    std::vector<int32_t> x = fuse_patches(r.sensor, c.weight, c.cost, config).labels;
-    r.choice_rules.push_back({choice_rule_name(FuseConfig::ChoiceRule(k)), c.name,
-                              accuracy(r.truth, x, r.test_mask).average});
-  }
-}
-
 // The sensors' plain majority vote per patch, for comparison.
 PatchLabels plain_vote(const FuseResult& r) {
   std::vector<int32_t> vp, vl;
@@ -133,7 +121,6 @@ FuseResult run_fusion(const DriveLog& log, const FuseConfig& config, Context* ct
   keep_in_models(config, r);
   auto [w, cost] = chosen_weights(r);
   r.mrf = fuse_patches(r.sensor, w, cost, config);
-  compare_choice_rules(config, r);
   PatchLabels vote = plain_vote(r);
   r.fusion_ms = ms_since(t0);
   for (SensorOutcome& o : r.sensor) o.accuracy = accuracy(r.truth, o.patches.label, r.test_mask);

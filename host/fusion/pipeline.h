@@ -41,7 +41,7 @@ struct FuseConfig {
   // false: ICM from x = y (001); true: the exact minimum of the same energy (chain_mrf_exact), a
   // comparison only, not 001's method.
   bool exact_mrf = false;
-  // ICM's start (ChainMrf::start): Unary (session 7) = the weighted vote of the four under the
+  // ICM's start (ChainMrf::start): Unary (session 7) = the weighted vote of the sensors under the
   // chosen weights and costs; Forward = 001's x = y, which on a 1-minute drive of seed 3, where
   // LRF1 gave one label to every test patch, left the fused labels constant (25 %).
   ChainMrf::Start icm_start = ChainMrf::Start::Unary;
@@ -140,7 +140,8 @@ struct FuseResult {
   double fusion_ms = 0;  // majority votes + chain MRF
   std::shared_ptr<TrainedModels> models;  // each sensor's normalisation, PCA and SVM
   // choose_by_cv (fusion_choice.h): every candidate in the order tried, the one used and each
-  // ChoiceRule's pick (an index into fusion_cv). Empty without the choice.
+  // ChoiceRule's pick (an index into fusion_cv; what each rule would give on the test patches is
+  // evaluation: host/eval). Empty without the choice.
   std::vector<FusionCandidate> fusion_cv;
   std::string fusion_choice;
   std::array<size_t, kChoiceRuleCount> rule_pick{};
@@ -149,13 +150,6 @@ struct FuseResult {
   // condition).
   double fusion_margin = 0, fusion_margin_se = 0;
   bool fusion_uncertain = false;
-  // Every ChoiceRule's pick and the fused mean per-terrain recall on the test patches it gives
-  // (a comparison; fused / mrf are the configured rule's).
-  struct RuleOutcome {
-    std::string rule, choice;
-    double accuracy;
-  };
-  std::vector<RuleOutcome> choice_rules;
   // One line each: terrains with too few training patches (FuseConfig::min_train_patches).
   std::vector<std::string> warnings;
 };

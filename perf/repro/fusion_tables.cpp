@@ -31,7 +31,8 @@ std::string percent(double v) {
 
 }  // namespace
 
-nlohmann::json fusion_report(const FuseResult& r) {
+nlohmann::json fusion_report(const FuseResult& r,
+                             const std::vector<eval::ChoiceRuleOutcome>& choice_rules) {
   nlohmann::json acc, sensors;
   double feature_ms = 0, classify_ms = 0;
   for (int s = 0; s < kSensorCount; ++s) {
@@ -63,7 +64,7 @@ nlohmann::json fusion_report(const FuseResult& r) {
   nlohmann::json cv = nlohmann::json::object();
   for (const FusionCandidate& c : r.fusion_cv) cv[c.name] = c.cv_accuracy;
   nlohmann::json rules = nlohmann::json::array();  // every rule's pick and its test accuracy
-  for (const auto& o : r.choice_rules)
+  for (const auto& o : choice_rules)
     rules.push_back({{"rule", o.rule}, {"choice", o.choice}, {"accuracy", o.accuracy}});
   return {{"accuracy", acc},
           {"fusion_choice",
@@ -136,13 +137,15 @@ void write_strip_png(const FuseResult& r, const std::string& path, int cell) {
   io::write_png(path, img);
 }
 
-nlohmann::json write_fuse_outputs(const FuseResult& r, const FuseConfig& config,
-                                  const std::string& drive, const std::string& out) {
+nlohmann::json write_fuse_outputs(const FuseResult& r,
+                                  const std::vector<eval::ChoiceRuleOutcome>& rules,
+                                  const FuseConfig& config, const std::string& drive,
+                                  const std::string& out) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) throw std::runtime_error(out + ": cannot create directory: " + ec.message());
   auto path = [&](const char* name) { return (std::filesystem::path(out) / name).string(); };
-  nlohmann::json j = fusion_report(r);
+  nlohmann::json j = fusion_report(r, rules);
   j["drive"] = drive;
   j["train_fraction"] = config.train_fraction;
   j["train_split"] = config.split == TrainSplit::Run ? "run" : "terrain";

@@ -6,6 +6,7 @@
 
 #include "host/sim/drive_sim.h"
 #include "host/fusion/pipeline.h"
+#include "host/eval/fusion_choice.h"
 #include "perf/repro/fusion_tables.h"
 #include "tools/vkterrain/commands.h"
 
@@ -64,7 +65,9 @@ void run_fuse(const FuseOptions& o) {
   }
   fusion::FuseResult r = fusion::run_fusion(log, o.config, session.context(), session.profiler());
   for (const std::string& w : r.warnings) warn(w);
-  nlohmann::json j = fusion::write_fuse_outputs(r, o.config, o.drive, o.out);
+  // Every choice rule's test accuracy beside the configured one's (evaluation, not onboard).
+  std::vector<eval::ChoiceRuleOutcome> rules = eval::compare_choice_rules(r, o.config);
+  nlohmann::json j = fusion::write_fuse_outputs(r, rules, o.config, o.drive, o.out);
   if (!o.common.json) std::printf("%s", fusion::fusion_table_markdown(r).c_str());
   session.finish(j);
 }
