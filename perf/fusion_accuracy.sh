@@ -44,11 +44,14 @@ python3 - "$work" "$md" "$seeds" "$start" "$tree" "$load0" "$load1" "${VKT_SIM_A
 import json, sys, os
 work, md, seeds, start, tree, load0, load1, sim_args, fuse_args = sys.argv[1:]
 seeds = seeds.split()
-rows = ["accelerometer", "camera", "lrf1", "lrf2", "vote", "fused"]
-names = {"accelerometer": "accelerometer", "camera": "camera", "lrf1": "LRF1 (forward)",
-         "lrf2": "LRF2 (downward)", "vote": "vote of the four", "fused": "fused"}
-table1 = {"accelerometer": 69.4, "camera": 88.8, "lrf1": 67.9, "lrf2": 82.3, "fused": 97.5}
 res = {s: json.load(open(os.path.join(work, s + ".json"))) for s in seeds}
+# The sensors fusion.json lists (host/fusion/sensors.h; a sensor 001 lacks shows its key and no
+# Table 1 figure).
+sensors = list(res[seeds[0]]["sensors"])
+rows = sensors + ["vote", "fused"]
+count = {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(len(sensors), str(len(sensors)))
+names = {"lrf1": "LRF1 (forward)", "lrf2": "LRF2 (downward)", "vote": "vote of the " + count}
+table1 = {"accelerometer": 69.4, "camera": 88.8, "lrf1": 67.9, "lrf2": 82.3, "fused": 97.5}
 acc = {r: [100 * res[s]["accuracy"][r]["average"] for s in seeds] for r in rows}
 mean = lambda v: sum(v) / len(v)
 out = ["# Pipeline B: fused accuracy against each sensor, default settings", ""]
@@ -70,9 +73,9 @@ out.append("| --- |" + " --- |" * (len(seeds) + 3))
 for r in rows:
     m = mean(acc[r])
     t = table1.get(r)
-    out.append("| %s | %s | %.1f | %s | %s |" % (names[r], " | ".join("%.1f" % v for v in acc[r]), m,
+    out.append("| %s | %s | %.1f | %s | %s |" % (names.get(r, r), " | ".join("%.1f" % v for v in acc[r]), m,
                "%.1f" % t if t else "-", "%+.1f" % (m - t) if t else "-"))
-best = [max(acc[r][i] for r in rows[:4]) for i in range(len(seeds))]
+best = [max(acc[r][i] for r in sensors) for i in range(len(seeds))]
 margin = [acc["fused"][i] - best[i] for i in range(len(seeds))]
 out.append("| fused - best sensor | %s | %+.1f | | |" % (" | ".join("%+.1f" % v for v in margin), mean(margin)))
 out.append("| fusion chosen by CV | %s | | | |" % " | ".join(res[s].get("fusion_choice", "-") for s in seeds))

@@ -29,6 +29,12 @@ std::string percent(double v) {
   return b;
 }
 
+// "four" for the vote's row of table.md.
+std::string count_word(int n) {
+  static const char* words[] = {"zero", "one", "two", "three", "four", "five", "six", "seven"};
+  return n >= 0 && n < 8 ? words[n] : std::to_string(n);
+}
+
 }  // namespace
 
 nlohmann::json fusion_report(const FuseResult& r,
@@ -101,7 +107,7 @@ std::string fusion_table_markdown(const FuseResult& r) {
     t.row(cells);
   };
   for (int s = 0; s < kSensorCount; ++s) row(kSensors[s].title, r.sensor[s].accuracy);
-  row("majority vote of the four", r.vote);
+  row(std::string("majority vote of the ") + count_word(kSensorCount), r.vote);
   row("MRF-based (fused)", r.fused);
   return t.str();
 }
