@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -18,28 +17,10 @@
 namespace vkt::fusion {
 namespace {
 
-using sim::DriveSimConfig;
-using sim::simulate_drive;
 namespace fs = std::filesystem;
 
-// The CLI tests run bin/vkterrain from VKT_BIN_DIR, which ctest sets; run by hand from another
-// working directory, the binary next to this test executable (both are built into bin/) is used.
-const bool kBinDirSet = [] {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) ::setenv("VKT_BIN_DIR", exe.parent_path().c_str(), 0);
-  return true;
-}();
-
-DriveLog simulate(uint64_t seed, double minutes) {
-  DriveSimConfig c;
-  c.seed = seed;
-  c.minutes = minutes;
-  return simulate_drive(c);
-}
-
 const DriveLog& short_drive() {
-  static const DriveLog log = simulate(7, 0.25);
+  static const DriveLog log = sim::simulate_drive({.seed = 7, .minutes = 0.25});
   return log;
 }
 

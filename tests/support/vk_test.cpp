@@ -84,8 +84,11 @@ void VulkanTest::TearDown() {
 }
 
 std::string bin_dir() {
-  const char* d = std::getenv("VKT_BIN_DIR");
-  return d ? d : "bin";
+  if (const char* d = std::getenv("VKT_BIN_DIR")) return d;
+  // Run by hand (ctest sets VKT_BIN_DIR): the binaries are built next to this test executable.
+  std::error_code ec;
+  std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? "bin" : exe.parent_path().string();
 }
 
 std::string temp_root() {
