@@ -130,7 +130,9 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["warnings"].size(), 1u);
-  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2", "fused"}) {
+  std::vector<std::string> keys{"fused", "vote"};  // and every sensor of the table
+  for (const SensorSpec& s : kSensors) keys.push_back(s.key);
+  for (const std::string& s : keys) {
     ASSERT_TRUE(j["accuracy"].contains(s)) << s;
     double avg = j["accuracy"][s]["average"].get<double>();
     EXPECT_GE(avg, 0.0);
@@ -142,7 +144,7 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   std::vector<size_t> shape;
   auto labels = io::read_npy_as<int32_t>((fs::path(out) / "labels.npy").string(), &shape);
   ASSERT_EQ(shape.size(), 2u);
-  EXPECT_EQ(shape[0], 6u);
+  EXPECT_EQ(shape[0], size_t(kSensorCount) + 2);  // truth, the sensors, fused
   EXPECT_EQ(j["train_split"], "run");
   EXPECT_EQ(j["sensor_weights"], "reliability");  // the default: w_s of each sensor's CV score
   // The MRF's weights chosen by held-out accuracy on the training patches: the best candidate
@@ -159,20 +161,18 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   EXPECT_TRUE(j["fusion_margin"].is_number());
   EXPECT_TRUE(j["fusion_margin_se"].is_number());
   EXPECT_TRUE(j["fusion_uncertain"].is_boolean());
-  auto is_sensor = [](const std::string& n) {
-    return n == "accelerometer" || n == "camera" || n == "lrf1" || n == "lrf2";
-  };
+  auto is_sensor = [](const std::string& n) { return sensor_index(n) >= 0; };
   for (const auto& [name, a] : j["fusion_cv"].items()) {
     if (is_sensor(name) || is_sensor(name) == is_sensor(chosen)) {
       EXPECT_LE(a.get<double>(), j["fusion_cv"][chosen].get<double>()) << name;
     }
   }
-  for (const char* s : {"accelerometer", "camera", "lrf1", "lrf2"}) {
+  for (const SensorSpec& spec : kSensors) {
+    const char* s = spec.key;
     const auto& m = j["sensors"][s];
     EXPECT_NEAR(m["weight"].get<double>(), reliability_weight(m["cv_score"].get<double>()), 1e-12)
         << s;
-    bool alone = false;  // the choice is one sensor alone
-    for (const char* t : {"accelerometer", "camera", "lrf1", "lrf2"}) alone |= chosen == t;
+    const bool alone = is_sensor(chosen);  // the choice is one sensor alone
     for (int l = 0; l < 4; ++l) {
       double w = m["label_weight"][l].get<double>();
       if (chosen == "mrf") {
@@ -226,8 +226,8 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
       EXPECT_NEAR(m["label_weight"][l].get<double>(), expect, 1e-12) << l;
     }
   }
-  for (const char* s :
-       {"accelerometer", "camera", "lrf1", "lrf2"}) {  // C and gamma from the grid search
+  for (const SensorSpec& spec : kSensors) {  // C and gamma from the grid search
+    const char* s = spec.key;
     const auto& m = j["sensors"][s];
     ASSERT_TRUE(m["cv_score"].is_number()) << s;
     EXPECT_GE(m["cv_score"].get<double>(), 0.0);
@@ -238,7 +238,7 @@ TEST(FuseCli, RunsOnAShortDriveAndWritesTableJsonLabelsAndPicture) {
   }
   auto confidence = io::read_npy_as<float>((fs::path(out) / "confidence.npy").string(), &shape);
   ASSERT_EQ(shape.size(), 2u);
-  EXPECT_EQ(shape[0], 4u);
+  EXPECT_EQ(shape[0], size_t(kSensorCount));
   EXPECT_EQ(shape[1], size_t(j["patches"].get<int>()));
   for (float c : confidence) {
     EXPECT_GE(c, 0.0f);

@@ -36,8 +36,8 @@ TEST(SensorTable, OneRowPerSensorWithUniqueNamesAndChainNodes) {
   EXPECT_EQ(default_pca()[kCamera], 75u);
 }
 
-// 001's chain: y = LRF1 (forward), then u = camera, w = accelerometer, v = LRF2, each sensor's
-// confidences scaled by its weight of the label it gave, its costs at its node.
+// Each sensor at its node of the chain with its weights and costs; 001's chain: y = LRF1
+// (forward), then u = camera, w = accelerometer, v = LRF2.
 TEST(SensorTable, ChainPutsEverySensorAtItsNodeWithItsWeightsAndCosts) {
   std::array<PatchLabels, kSensorCount> labels;
   ChainWeights w;
@@ -48,18 +48,18 @@ TEST(SensorTable, ChainPutsEverySensorAtItsNodeWithItsWeightsAndCosts) {
     cost[s].assign(16, double(s));
   }
   ChainMrf m = sensor_chain(labels, w, cost, ChainMrf::Start::Unary);
-  ASSERT_EQ(m.others.size(), 3u);
-  ASSERT_EQ(m.cost.size(), 4u);
+  ASSERT_EQ(m.others.size(), size_t(kSensorCount - 1));
+  ASSERT_EQ(m.cost.size(), size_t(kSensorCount));
   EXPECT_EQ(m.start, ChainMrf::Start::Unary);
-  const int order[] = {kLrfForward, kCamera, kAccelerometer, kLrfDown};
-  for (int node = 0; node < 4; ++node) {
+  for (int s = 0; s < kSensorCount; ++s) {
+    const int node = kSensors[s].chain_node;
     const PatchLabels& p = node == 0 ? m.forward : m.others[node - 1];
-    const int s = order[node];
-    EXPECT_EQ(kSensors[s].chain_node, node);
     EXPECT_EQ(p.label, labels[s].label) << node;
     EXPECT_FLOAT_EQ(p.confidence[0], 0.5f * float(s + 1)) << node;
     EXPECT_EQ(m.cost[node], cost[s]) << node;
   }
+  const int order[] = {kLrfForward, kCamera, kAccelerometer, kLrfDown};  // 001 Fig. 4
+  for (int node = 0; node < 4; ++node) EXPECT_EQ(kSensors[order[node]].chain_node, node);
 }
 
 // Any number of observation nodes: none (the forward node alone), or five that outvote it.
