@@ -1,4 +1,4 @@
-# Compiles every shaders/*.comp with glslangValidator (Vulkan 1.1 target), validates it with
+# Compiles every shaders/*.comp (and its variants, below) with glslangValidator (Vulkan 1.1 target), validates it with
 # spirv-val and embeds the words in a generated C++ source. A GLSL error fails the build with
 # the shader's file:line (glslang prints it). Lookup at run time: vkt::shader_code("name").
 file(GLOB VKT_SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
@@ -10,20 +10,26 @@ file(MAKE_DIRECTORY ${gen})
 set(VKT_SHADER_SOURCES "")
 set(registry_decls "")
 set(registry_entries "")
-foreach(src ${VKT_SHADER_FILES})
-  get_filename_component(name ${src} NAME_WE)
+
+# One embedded shader NAME from SRC, compiled with DEFINES (a list of -D flags, may be empty).
+macro(vkt_embed_shader name src defines)
   set(spv ${gen}/${name}.spv)
   set(hdr ${gen}/${name}.spv.h)
   set(cpp ${gen}/${name}.spv.cpp)
+  set(comment "glslang ${name}")
+  if(NOT "${defines}" STREQUAL "")
+    string(REPLACE ";" " " flags "${defines}")
+    set(comment "${comment} (${src_name}.comp ${flags})")
+  endif()
   add_custom_command(
     OUTPUT ${hdr} ${spv}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/shaders
-            --quiet -o ${spv} ${src}
+            ${defines} --quiet -o ${spv} ${src}
     COMMAND ${SPIRV_VAL} --target-env vulkan1.1 ${spv}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -I${CMAKE_SOURCE_DIR}/shaders
-            --quiet --vn vkt_spirv_${name} -o ${hdr} ${src}
+            ${defines} --quiet --vn vkt_spirv_${name} -o ${hdr} ${src}
     DEPENDS ${src} ${VKT_SHADER_INCLUDES}
-    COMMENT "glslang ${name}.comp"
+    COMMENT "${comment}"
     VERBATIM)
   file(WRITE ${cpp}.in "#include <cstdint>\n#include <cstddef>\n#include \"shaders/${name}.spv.h\"\n"
        "namespace vkt::generated { const uint32_t* ${name}_words = vkt_spirv_${name}; "
@@ -34,6 +40,25 @@ foreach(src ${VKT_SHADER_FILES})
   list(APPEND VKT_SHADER_HEADERS ${hdr})
   string(APPEND registry_decls "extern const uint32_t* ${name}_words; extern size_t ${name}_count;\n")
   string(APPEND registry_entries "    {\"${name}\", {${name}_words, ${name}_count}},\n")
+endmacro()
+
+# Every shaders/NAME.comp gives the shader NAME; each line
+#   // vkt-shader-variant OTHER_NAME -DMACRO[=VALUE] ...
+# in it gives one more shader, OTHER_NAME, from the same source with those defines (e.g. the
+# int32-pair variants of the cell-feature passes: one source, two moment paths).
+foreach(src ${VKT_SHADER_FILES})
+  get_filename_component(src_name ${src} NAME_WE)
+  vkt_embed_shader(${src_name} ${src} "")
+  file(STRINGS ${src} variant_lines REGEX "^// vkt-shader-variant ")
+  foreach(line ${variant_lines})
+    string(REGEX REPLACE "^// vkt-shader-variant +" "" spec "${line}")
+    separate_arguments(spec UNIX_COMMAND "${spec}")
+    list(POP_FRONT spec variant_name)
+    if(NOT variant_name MATCHES "^[a-z0-9_]+$" OR NOT spec)
+      message(FATAL_ERROR "${src}: expected '// vkt-shader-variant NAME -DMACRO...', got '${line}'")
+    endif()
+    vkt_embed_shader(${variant_name} ${src} "${spec}")
+  endforeach()
 endforeach()
 
 set(registry ${gen}/registry.cpp)

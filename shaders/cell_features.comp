@@ -5,12 +5,127 @@
 // host/grid/cell_features.h), then the same double operations as features_from_moments in
 // host/grid/cell_features.cpp. Also, for the neighbourhood passes, ext[cell] = (min Z, max Z,
 // mean height bits, 0), (INT_MAX, INT_MIN, +inf, 0) for an empty cell.
+//
+// cell_features_i32, the int32-pair path's variant (MomentPath::Int32Pairs: no shaderInt64 or
+// shaderFloat64), runs over the occupied cells that cell_features_bin_scan_i32 listed (1-D
+// indirect dispatch; cell_features_i32_clear wrote the empty cells), 2 points per 16-byte load,
+// keeps the sums as 32-bit word pairs with carries and does the same double operations in
+// soft_f64.glsl's correctly rounded binary64, so that every feature has the CPU's bits (GPUs
+// and CPU devices alike). Every operand and result there is zero or a normal double, so it
+// takes the lean sf_mul_n / sf_add_n / sf_sub_n: the sums are integers below 2^87 (at least 1
+// when nonzero), 1 / n >= 2^-24, hx >= 0.1 m / 65536 > 2^-20, so every nonzero product, sum and
+// difference lies between 2^-300 and 2^300 (a difference of two doubles is a multiple of the
+// smaller one's ulp); lambda = n * 0.0025 > 0 keeps det >= lambda^2 > 0. Written branch-free
+// where it matters: lavapipe runs every branch under a lane mask, and its build time grows with
+// the branchy code (the generic sf_* straight-line form took 16-20 s to build, this one about
+// 0.2 s: perf/results/gpu-ready.md).
+//
+// The feature formulas (moment_features() below) are written once, on the type D and the operations
+// d_* that each path defines: double with `precise` (no contraction), or soft double.
+// vkt-shader-variant cell_features_i32 -DVKT_INT32_PAIRS
 #extension GL_GOOGLE_include_directive : require
+#ifndef VKT_INT32_PAIRS
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#endif
 #include "common.glsl"
+#include "cell_feature_count.glsl"
 
-const uint F = 8;  // kCellFeatureCount
-layout(std430, binding = 0) readonly buffer Sorted { u64vec4 pts4[]; };
+#ifdef VKT_INT32_PAIRS
+#include "soft_f64.glsl"
+
+layout(std430, binding = 0) readonly buffer Sorted { uvec4 pts[]; };  // 2 points per load: (Z, U | V << 16)
+layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
+layout(std430, binding = 2) writeonly buffer Features { float features[]; };
+layout(std430, binding = 3) writeonly buffer Ext { ivec4 ext[]; };
+layout(std430, binding = 4) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
+layout(std430, binding = 5) readonly buffer List { uint list[]; };   // the occupied cells
+// Per n < pc.table_n: the CPU's 1.0 / double(n) and double(n) * double(ridge) (host-computed, so
+// its bits; larger n divide and multiply in soft double).
+layout(std430, binding = 6) readonly buffer NTable { uvec4 ntab[]; };
+layout(push_constant) uniform Push {
+  uint table_n;
+  uint pad;
+  uvec2 hx;     // double(cell_m) / 65536 (exact)
+  uvec2 ridge;  // double(ridge)
+} pc;
+
+// ---- the int32-pair path: sums as (low, high) words, soft double ----
+#define D uvec2
+#define U64 uvec2
+#define I64 uvec2
+#define Load uvec4
+const uint kPointsPerLoad = 2u;
+uint point_uv(Load w, uint k) { return k == 0u ? w.y : w.w; }
+int point_z(Load w, uint k) { return int(k == 0u ? w.x : w.z); }
+
+// a += b (64-bit words)
+void acc(inout uvec2 a, uint b) {
+  uint c;
+  a.x = uaddCarry(a.x, b, c);
+  a.y += c;
+}
+// a += b sign-extended (a two's complement 64-bit integer)
+void acc_signed(inout uvec2 a, int b) {
+  uint c;
+  a.x = uaddCarry(a.x, uint(b), c);
+  a.y += c + (b < 0 ? 0xffffffffu : 0u);
+}
+// x * 2^k for a double x that is zero or normal with a normal result: exact, the exponent moved.
+uvec2 times_pow2(uvec2 x, int k) { return sf_is_zero(x) ? x : uvec2(x.x, x.y + uint(k << 20)); }
+// The CPU's pair_value of a product sum T kept as (high words, low words): h * 2^32 + lo,
+// h = hi + the carry word of lo = floor(T / 2^32), lo = T mod 2^32.
+uvec2 pair_value(uvec2 hi, uvec2 lo) {
+  uint c;
+  uvec2 h = uvec2(uaddCarry(hi.x, lo.y, c), 0u);
+  h.y = hi.y + c;
+  return sf_add_n(times_pow2(sf_from_i64_n(h), 32), sf_from_u64_n(uvec2(lo.x, 0u)));
+}
+
+const uvec2 kOne = uvec2(0u, 0x3ff00000u);
+D d_zero() { return uvec2(0u); }
+D d_u32(uint x) { return sf_from_u64_n(uvec2(x, 0u)); }
+D d_u64(U64 x) { return sf_from_u64_n(x); }
+D d_i64(I64 x) { return sf_from_i64_n(x); }
+D d_add(D a, D b) { return sf_add_n(a, b); }
+D d_sub(D a, D b) { return sf_sub_n(a, b); }
+D d_mul(D a, D b) { return sf_mul_n(a, b); }
+D d_recip(D a) { return sf_div(kOne, a); }
+D d_max(D a, D b) { return sf_max(a, b); }
+float d_to_f32(D a) { return sf_to_f32_n(a); }
+float d_sqrt_to_f32(D a) { return sf_sqrt_to_f32(a); }
+// Multiplications by powers of two are exact (every value here is zero or normal, and so are
+// the products): 2^-20 (hz) and 2 always; hx = cell_m / 65536 when cell_m is a power of two (the
+// default 0.5 m; specialization constants from CellFeaturePass).
+layout(constant_id = 4) const bool HX_POW2 = false;
+layout(constant_id = 5) const int HX_LOG2 = 0;
+D d_times_hz(D x) { return times_pow2(x, -20); }
+D d_times_hx(D x) { return HX_POW2 ? times_pow2(x, HX_LOG2) : sf_mul_n(x, pc.hx); }
+D d_times_2(D x) { return times_pow2(x, 1); }
+// 1 / n and n * ridge: tabled for small n (n >= 1 here).
+void n_terms(uint n, D dn, out D inv_n, out D lambda) {
+  if (n < pc.table_n) {
+    uvec4 t = ntab[n];
+    inv_n = t.xy;
+    lambda = t.zw;
+  } else {
+    inv_n = sf_div(kOne, dn);
+    lambda = sf_mul_n(dn, pc.ridge);
+  }
+}
+// height_range: max Z - min Z < 2^32 as an unsigned word, converted once (correctly rounded)
+// and scaled by 2^-20 exactly; the CPU's (double(max Z) - double(min Z)) * 2^-20 is exact in
+// double, so its float is the same correctly rounded value.
+float height_range(int zmin, int zmax) { return float(uint(zmax) - uint(zmin)) * (1.0 / 1048576.0); }
+// This invocation's cell: the i-th listed one (false past the list).
+bool this_cell(out uint cell) {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= work[3]) return false;
+  cell = list[i];
+  return true;
+}
+
+#else
+layout(std430, binding = 0) readonly buffer Sorted { u64vec4 pts[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
 layout(std430, binding = 3) writeonly buffer Ext { ivec4 ext[]; };
@@ -21,86 +136,157 @@ layout(push_constant) uniform Push {
   float ridge;
 } pc;
 
+// ---- the int64 path: 64-bit sums, double ----
+#define D double
+#define U64 uint64_t
+#define I64 int64_t
+#define Load u64vec4
+const uint kPointsPerLoad = 4u;
+uint point_uv(Load w, uint k) { return uint(w[k] >> 32); }
+int point_z(Load w, uint k) { return int(uint(w[k] & 0xffffffffUL)); }
+
+void acc(inout uint64_t a, uint b) { a += b; }
+void acc_signed(inout int64_t a, int b) { a += b; }
 // hi * 2^32 + lo of a sum kept as (sum of high halves, sum of low halves), carry moved up.
 double pair_value(int64_t hi, uint64_t lo) {
   int64_t h = hi + int64_t(lo >> 32);
   return double(h) * 4294967296.0LF + double(lo & 0xffffffffUL);
 }
 
-void main() {
+D d_zero() { return 0.0LF; }
+D d_u32(uint x) { return double(x); }
+D d_u64(U64 x) { return double(x); }
+D d_i64(I64 x) { return double(x); }
+D d_add(D a, D b) {
+  precise D r = a + b;
+  return r;
+}
+D d_sub(D a, D b) {
+  precise D r = a - b;
+  return r;
+}
+D d_mul(D a, D b) {
+  precise D r = a * b;
+  return r;
+}
+D d_recip(D a) {
+  precise D r = 1.0LF / a;
+  return r;
+}
+D d_max(D a, D b) { return max(a, b); }
+float d_to_f32(D a) { return float(a); }
+float d_sqrt_to_f32(D a) { return float(sqrt(a)); }
+D d_times_hz(D x) { return d_mul(x, 1.0LF / 1048576.0LF); }
+D d_times_hx(D x) { return d_mul(x, double(pc.cell_m) / 65536.0LF); }
+D d_times_2(D x) { return d_mul(2.0LF, x); }
+void n_terms(uint n, D dn, out D inv_n, out D lambda) {
+  inv_n = d_recip(dn);
+  lambda = d_mul(dn, double(pc.ridge));
+}
+float height_range(int zmin, int zmax) {
+  precise double range = (double(zmax) - double(zmin)) * (1.0LF / 1048576.0LF);
+  return float(range);
+}
+// This invocation's cell: 2-D over the grid, x = column, y = row (false outside it).
+bool this_cell(out uint cell) {
   uint col = gl_GlobalInvocationID.x, row = gl_GlobalInvocationID.y;
   uint n_side = pc.cells_per_side;
-  if (col >= n_side || row >= n_side) return;
-  uint cell = row * n_side + col;
-  uvec2 o = offs[cell];
-  uint n = o.y, first = o.x >> 2;
-  uint64_t su = 0, sv = 0, suu = 0, svv = 0, suv = 0, szzlo = 0, suzlo = 0, svzlo = 0;
-  int64_t sz = 0, szzhi = 0, suzhi = 0, svzhi = 0;
-  int zmin = 0x7fffffff, zmax = -0x7fffffff - 1;
-  for (uint j = 0u; j < n; j += 4u) {
-    u64vec4 w = pts4[first + (j >> 2)];
-    for (uint k = 0u; k < 4u; ++k) {
-      if (j + k < n) {
-        uint uv = uint(w[k] >> 32);
-        uint U = uv & 0xffffu, V = uv >> 16;
-        int Zi = int(uint(w[k] & 0xffffffffUL));
-        su += U;
-        sv += V;
-        sz += Zi;
-        suu += U * U;  // < 2^32: 32-bit products
-        svv += V * V;
-        suv += U * V;
-        // 32 x 32 -> 64-bit products as (high, low) words: exactly the pairs the sums keep.
-        int hi;
-        uint lo;
-        imulExtended(int(U), Zi, hi, lo);
-        suzhi += hi;
-        suzlo += lo;
-        imulExtended(int(V), Zi, hi, lo);
-        svzhi += hi;
-        svzlo += lo;
-        imulExtended(Zi, Zi, hi, lo);
-        szzhi += hi;
-        szzlo += lo;
-        zmin = min(zmin, Zi);
-        zmax = max(zmax, Zi);
-      }
-    }
+  cell = row * n_side + col;
+  return col < n_side && row < n_side;
+}
+#endif
+
+// The exact sums of CellMoments (the UZ, VZ, ZZ products as imulExtended's (high, low) words
+// summed apart: exactly the pairs pair_value takes).
+struct Sums {
+  U64 su, sv, suu, svv, suv, suzlo, svzlo, szzlo;
+  I64 sz, suzhi, svzhi, szzhi;
+  int zmin, zmax;
+};
+
+void add_point(inout Sums s, uint uv, int Zi) {
+  uint U = uv & 0xffffu, V = uv >> 16;
+  acc(s.su, U);
+  acc(s.sv, V);
+  acc_signed(s.sz, Zi);
+  acc(s.suu, U * U);  // < 2^32: 32-bit products
+  acc(s.svv, V * V);
+  acc(s.suv, U * V);
+  int hi;
+  uint lo;
+  imulExtended(int(U), Zi, hi, lo);
+  acc_signed(s.suzhi, hi);
+  acc(s.suzlo, lo);
+  imulExtended(int(V), Zi, hi, lo);
+  acc_signed(s.svzhi, hi);
+  acc(s.svzlo, lo);
+  imulExtended(Zi, Zi, hi, lo);
+  acc_signed(s.szzhi, hi);
+  acc(s.szzlo, lo);
+  s.zmin = min(s.zmin, Zi);
+  s.zmax = max(s.zmax, Zi);
+}
+
+// The n points of a cell from slot `first` on (a multiple of 4).
+Sums cell_sums(uint first, uint n) {
+  Sums s;
+  s.su = s.sv = s.suu = s.svv = s.suv = s.suzlo = s.svzlo = s.szzlo = U64(0);
+  s.sz = s.suzhi = s.svzhi = s.szzhi = I64(0);
+  s.zmin = 0x7fffffff;
+  s.zmax = -0x7fffffff - 1;
+  uint base = first / kPointsPerLoad;
+  for (uint j = 0u; j < n; j += kPointsPerLoad) {
+    Load w = pts[base + j / kPointsPerLoad];
+    for (uint k = 0u; k < kPointsPerLoad; ++k)
+      if (j + k < n) add_point(s, point_uv(w, k), point_z(w, k));
   }
-  float f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, f4 = 0.0;
-  float mean_out = uintBitsToFloat(0x7f800000u);
-  if (n != 0u) {
-    precise double dn = double(n), inv_n = 1.0LF / dn;
-    precise double dsu = double(su), dsv = double(sv), dsz = double(sz);
-    precise double Suu = double(suu) - dsu * dsu * inv_n;
-    precise double Svv = double(svv) - dsv * dsv * inv_n;
-    precise double Suv = double(suv) - dsu * dsv * inv_n;
-    precise double Suz = pair_value(suzhi, suzlo) - dsu * dsz * inv_n;
-    precise double Svz = pair_value(svzhi, svzlo) - dsv * dsz * inv_n;
-    precise double Szz = pair_value(szzhi, szzlo) - dsz * dsz * inv_n;
-    precise double hx = double(pc.cell_m) / 65536.0LF, hz = 1.0LF / 1048576.0LF;
-    precise double sxx = Suu * hx * hx, syy = Svv * hx * hx, sxy = Suv * hx * hx;
-    precise double sxz = Suz * hx * hz, syz = Svz * hx * hz, szz = max(Szz, 0.0LF) * hz * hz;
-    precise double lambda = dn * double(pc.ridge);
-    precise double A = sxx + lambda, C = syy + lambda;
-    precise double inv_det = 1.0LF / (A * C - sxy * sxy);
-    precise double sa = (C * sxz - sxy * syz) * inv_det, sb = (A * syz - sxy * sxz) * inv_det;
-    precise double fit = sa * (sa * sxx + sb * sxy) + sb * (sa * sxy + sb * syy);
-    precise double ssr = max(0.0LF, szz - 2.0LF * (sa * sxz + sb * syz) + fit);
-    precise double range = (double(zmax) - double(zmin)) * hz;
-    float mean = float(dsz * inv_n * hz);
-    f0 = float(n);
-    f1 = mean;
-    f2 = float(sqrt(szz * inv_n));
-    f3 = float(range);
-    f4 = float(sqrt(ssr * inv_n));
-    mean_out = mean;
+  return s;
+}
+
+// Features 0..4 of an occupied cell (n >= 1): features_from_moments' double operations in its
+// order (the CPU reference is built with -ffp-contract=off), each correctly rounded, so each
+// result has the CPU's bits.
+void moment_features(Sums s, uint n, out float f[5]) {
+  D dn = d_u32(n), inv_n, lambda;
+  n_terms(n, dn, inv_n, lambda);
+  D dsu = d_u64(s.su), dsv = d_u64(s.sv), dsz = d_i64(s.sz);
+  D Suu = d_sub(d_u64(s.suu), d_mul(d_mul(dsu, dsu), inv_n));
+  D Svv = d_sub(d_u64(s.svv), d_mul(d_mul(dsv, dsv), inv_n));
+  D Suv = d_sub(d_u64(s.suv), d_mul(d_mul(dsu, dsv), inv_n));
+  D Suz = d_sub(pair_value(s.suzhi, s.suzlo), d_mul(d_mul(dsu, dsz), inv_n));
+  D Svz = d_sub(pair_value(s.svzhi, s.svzlo), d_mul(d_mul(dsv, dsz), inv_n));
+  D Szz = d_sub(pair_value(s.szzhi, s.szzlo), d_mul(d_mul(dsz, dsz), inv_n));
+  D sxx = d_times_hx(d_times_hx(Suu)), syy = d_times_hx(d_times_hx(Svv)),
+    sxy = d_times_hx(d_times_hx(Suv));
+  D sxz = d_times_hz(d_times_hx(Suz)), syz = d_times_hz(d_times_hx(Svz)),
+    szz = d_times_hz(d_times_hz(d_max(Szz, d_zero())));
+  D A = d_add(sxx, lambda), C = d_add(syy, lambda);
+  D inv_det = d_recip(d_sub(d_mul(A, C), d_mul(sxy, sxy)));
+  D a = d_mul(d_sub(d_mul(C, sxz), d_mul(sxy, syz)), inv_det);
+  D b = d_mul(d_sub(d_mul(A, syz), d_mul(sxy, sxz)), inv_det);
+  D fit = d_add(d_mul(a, d_add(d_mul(a, sxx), d_mul(b, sxy))),
+                d_mul(b, d_add(d_mul(a, sxy), d_mul(b, syy))));
+  D ssr = d_max(d_zero(), d_add(d_sub(szz, d_times_2(d_add(d_mul(a, sxz), d_mul(b, syz)))), fit));
+  f[0] = float(n);
+  f[1] = d_to_f32(d_times_hz(d_mul(dsz, inv_n)));  // |mean| in [2^-44, 2^11] or 0
+  f[2] = d_sqrt_to_f32(d_mul(szz, inv_n));
+  f[3] = height_range(s.zmin, s.zmax);
+  f[4] = d_sqrt_to_f32(d_mul(ssr, inv_n));
+}
+
+void main() {
+  uint cell;
+  if (!this_cell(cell)) return;
+  uvec2 o = offs[cell];
+  uint n = o.y;
+  Sums s = cell_sums(o.x, n);
+  float f[5] = float[5](0.0, 0.0, 0.0, 0.0, 0.0);
+  float mean = uintBitsToFloat(0x7f800000u);  // +inf marks an empty cell in ext
+  if (n != 0u) {  // always, for a listed cell
+    moment_features(s, n, f);
+    mean = f[1];
   }
   uint base = cell * F;
-  features[base + 0] = f0;
-  features[base + 1] = f1;
-  features[base + 2] = f2;
-  features[base + 3] = f3;
-  features[base + 4] = f4;
-  ext[cell] = ivec4(zmin, zmax, floatBitsToInt(mean_out), 0);
+  for (uint k = 0u; k < 5u; ++k) features[base + k] = f[k];
+  ext[cell] = ivec4(s.zmin, s.zmax, floatBitsToInt(mean), 0);
 }

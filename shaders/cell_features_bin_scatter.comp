@@ -6,15 +6,26 @@
 // pass (on llvmpipe every memory access is a per-lane scalar fetch, arithmetic is cheap). The
 // order inside a cell is that of the atomics (not fixed); cell_features sums exact integers,
 // so it does not matter.
+//
+// cell_features_bin_scatter_i32, for devices without shaderInt64 (cell_features_i32 reads its
+// output): the same slots and the same bytes, each point written as uvec2(Z, U | V << 16), i.e.
+// the little-endian words of the 64-bit (U | V << 16) << 32 | Z.
+// vkt-shader-variant cell_features_bin_scatter_i32 -DVKT_INT32_PAIRS
 #extension GL_GOOGLE_include_directive : require
+#ifndef VKT_INT32_PAIRS
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#endif
 #include "common.glsl"
 #include "grid_cell.glsl"
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = 1) readonly buffer Rank { uint rank[]; };
 layout(std430, binding = 2) readonly buffer Offsets { uvec2 offs[]; };
+#ifdef VKT_INT32_PAIRS
+layout(std430, binding = 3) writeonly buffer Sorted { uvec2 sorted_points[]; };
+#else
 layout(std430, binding = 3) writeonly buffer Sorted { uint64_t sorted_points[]; };
+#endif
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -31,5 +42,9 @@ void main() {
   if (cell == 0xffffffffu || !(abs(q.z) < 2048.0)) return;
   uint U = uint(frac.x * 65536.0), V = uint(frac.y * 65536.0);
   int Z = int(roundEven(q.z * 1048576.0));
+#ifdef VKT_INT32_PAIRS
+  sorted_points[offs[cell].x + rank[i]] = uvec2(uint(Z), U | (V << 16));
+#else
   sorted_points[offs[cell].x + rank[i]] = (uint64_t(U | (V << 16)) << 32) | uint64_t(uint(Z));
+#endif
 }

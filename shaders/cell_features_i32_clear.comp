@@ -6,8 +6,8 @@
 // most of a 200 x 200 grid, cost no soft-double operation.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "cell_feature_count.glsl"
 
-const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 1) writeonly buffer Features { float features[]; };
 layout(std430, binding = 2) writeonly buffer Ext { ivec4 ext[]; };

@@ -11,32 +11,96 @@
 //   7 height_above_neighbours: (the cell's max Z - the mean min Z of its occupied 8-neighbours
 //     inside the grid) * 2^-20 m, 0 without one; the sum is an exact 64-bit integer.
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
+//
+// cell_features_step_i32, for devices without shaderInt64 and shaderFloat64: over the occupied
+// cells that cell_features_bin_scan_i32 listed (1-D indirect dispatch over the list;
+// cell_features_i32_clear wrote zeros for the empty cells), the 64-bit sum as a word pair and
+// the double operations in soft_f64.glsl (correctly rounded, so the CPU's bits; the lean sf_*_n
+// forms: every operand and result here is zero or a normal double). Feature 6 needs no double
+// there: the difference is an exact integer in [0, 2^32), and so is the CPU's double
+// difference; times 2^-20 it is exact too, so one correctly rounded conversion to float gives
+// its bits.
+// vkt-shader-variant cell_features_step_i32 -DVKT_INT32_PAIRS
 #extension GL_GOOGLE_include_directive : require
+#ifndef VKT_INT32_PAIRS
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#endif
 #include "common.glsl"
+#include "cell_feature_count.glsl"
+#ifdef VKT_INT32_PAIRS
+#include "soft_f64.glsl"
+#endif
 
-const uint F = 8;  // kCellFeatureCount
 layout(std430, binding = 0) writeonly buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
 layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
+#ifdef VKT_INT32_PAIRS
+layout(std430, binding = 3) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
+layout(std430, binding = 4) readonly buffer List { uint list[]; };   // the occupied cells
+#endif
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
   uint pad0, pad1;
 } pc;
 
+#ifdef VKT_INT32_PAIRS
+// A two's complement 64-bit sum as a (low, high) word pair.
+#define Sum64 uvec2
+void add_signed(inout uvec2 a, int b) {
+  uint c;
+  a.x = uaddCarry(a.x, uint(b), c);
+  a.y += c + (b < 0 ? 0xffffffffu : 0u);
+}
+// This invocation's cell: the i-th listed one (false past the list).
+bool this_cell(int n, out int row, out int col) {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= work[3]) return false;
+  int cell = int(list[i]);
+  row = cell / n;
+  col = cell - row * n;
+  return true;
+}
+// (max Z - ground) * 2^-20 and (max Z - nsum / ncnt) * 2^-20 as the CPU computes them in double.
+float above_ground(int zmax, int ground) {
+  return float(uint(zmax) - uint(ground)) * (1.0 / 1048576.0);
+}
+float above_mean(int zmax, uvec2 nsum, int ncnt) {
+  const uvec2 hz = uvec2(0u, 0x3eb00000u);  // 2^-20
+  // |result| is 0 or in [2^-45, 2^12]: a normal float
+  return sf_to_f32_n(sf_mul_n(
+      sf_sub_n(sf_from_i32_n(zmax), sf_div(sf_from_i64_n(nsum), sf_from_i32_n(ncnt))), hz));
+}
+#else
+#define Sum64 int64_t
+void add_signed(inout int64_t a, int b) { a += int64_t(b); }
+// This invocation's cell: 2-D over the grid, x = column, y = row (false outside it).
+bool this_cell(int n, out int row, out int col) {
+  col = int(gl_GlobalInvocationID.x);
+  row = int(gl_GlobalInvocationID.y);
+  return col < n && row < n;
+}
+float above_ground(int zmax, int ground) {
+  return float((double(zmax) - double(ground)) * (1.0LF / 1048576.0LF));
+}
+float above_mean(int zmax, int64_t nsum, int ncnt) {
+  precise double above = (double(zmax) - double(nsum) / double(ncnt)) * (1.0LF / 1048576.0LF);
+  return float(above);
+}
+#endif
+
 void main() {
   const float inf = uintBitsToFloat(0x7f800000u);
   int n = int(pc.cells_per_side), R = pc.ground_r;
-  int col = int(gl_GlobalInvocationID.x), row = int(gl_GlobalInvocationID.y);
-  if (col >= n || row >= n) return;
+  int row, col;
+  if (!this_cell(n, row, col)) return;
   int cell = row * n + col;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
   float f5 = 0.0, f6 = 0.0, f7 = 0.0;
-  if (h != inf) {
+  if (h != inf) {  // occupied (always, for a listed cell)
     float lo = h, hi = h;
-    int64_t nsum = 0;  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
+    Sum64 nsum = Sum64(0);  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
     int ncnt = 0;
     int cl = max(col - 1, 0), cr = min(col + 1, n - 1);
     bool left = col > 0, right = col + 1 < n;
@@ -49,18 +113,15 @@ void main() {
       if (m0 != inf) lo = min(lo, m0), hi = max(hi, m0);
       if (m1 != inf) lo = min(lo, m1), hi = max(hi, m1);
       if (m2 != inf) lo = min(lo, m2), hi = max(hi, m2);
-      if (inside && left && m0 != inf) nsum += int64_t(z0), ++ncnt;
-      if (inside && d != 0 && m1 != inf) nsum += int64_t(z1), ++ncnt;
-      if (inside && right && m2 != inf) nsum += int64_t(z2), ++ncnt;
+      if (inside && left && m0 != inf) add_signed(nsum, z0), ++ncnt;
+      if (inside && d != 0 && m1 != inf) add_signed(nsum, z1), ++ncnt;
+      if (inside && right && m2 != inf) add_signed(nsum, z2), ++ncnt;
     }
     int ground = 0x7fffffff;
     for (int d = -R; d <= R; ++d) ground = min(ground, rowmin[clamp(row + d, 0, n - 1) * n + col]);
     f5 = max(hi - h, h - lo);
-    f6 = float((double(e.y) - double(ground)) * (1.0LF / 1048576.0LF));
-    if (ncnt > 0) {
-      precise double above = (double(e.y) - double(nsum) / double(ncnt)) * (1.0LF / 1048576.0LF);
-      f7 = float(above);
-    }
+    f6 = above_ground(e.y, ground);
+    if (ncnt > 0) f7 = above_mean(e.y, nsum, ncnt);
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;

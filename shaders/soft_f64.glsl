@@ -364,7 +364,8 @@ uvec2 sf_sqrt(uvec2 a) {
 // when both operands are zero or normal (finite) and the exact result is zero or of normal
 // magnitude (no overflow, no subnormal result), without the special-case code. On llvmpipe,
 // which runs every branch of a shader under a lane mask, that code costs as much as the
-// arithmetic. The grid's features stay far inside that domain (cell_features_i32.glsl).
+// arithmetic. The grid's features stay far inside that domain (cell_features.comp's
+// cell_features_i32 variant).
 
 // Round sig (leading 1 at bit 62, bits below 10 the round and sticky bits) to nearest even
 // and pack with ex = biased exponent - 1 (sf_round_pack for a normal, finite result).

@@ -9,7 +9,8 @@
 // lists the occupied cells), cell_features_bin_scatter_i32, cell_features_i32_clear (the empty
 // cells' values), cell_features_i32 (over the listed cells, indirect dispatch: the exact sums
 // as 32-bit word pairs, features 0..4 in soft double), cell_features_rowmin,
-// cell_features_step_i32 (over the list).
+// cell_features_step_i32 (over the list). Each _i32 shader is built from its int64 pass's source
+// with -DVKT_INT32_PAIRS (its `// vkt-shader-variant` line; cmake/Shaders.cmake).
 #include "host/grid/cell_features.h"
 
 #include <algorithm>
@@ -90,23 +91,6 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
 }
 
 }  // namespace
-
-std::vector<std::string> cell_feature_names() {
-  return {"count",
-          "mean_height",
-          "height_std",
-          "height_range",
-          "height_disturbance",
-          "max_step",
-          "height_above_ground",
-          "height_above_neighbours"};
-}
-
-int cell_feature_index(const std::string& name) {
-  auto names = cell_feature_names();
-  auto it = std::find(names.begin(), names.end(), name);
-  return it == names.end() ? -1 : int(it - names.begin());
-}
 
 namespace {
 // bin_point with the grid's constants computed once per cloud, not per point.
@@ -234,8 +218,9 @@ MomentPath resolve_moment_path(MomentPath path, const DeviceInfo& info) {
 }
 
 namespace {
-constexpr size_t kMomentWords = 24;    // per listed cell (cell_features_i32_moments.comp)
 constexpr uint32_t kNTableMax = 4096;  // 1/n, n * ridge tabled for n < this
+// Specialization constant 3 (F) of every cell_features* shader that writes features.
+constexpr uint32_t kFeaturesPerCell = kCellFeatureCount;
 bool int32_pairs(MomentPath p) { return p == MomentPath::Int32Pairs; }
 // The int32-pair path's feature shaders, by step.
 std::string features_shader(MomentPath path) {
@@ -266,23 +251,25 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       count_k_(ctx, "cell_features_bin_count", {64, 1, 1}),
       scan_k_(ctx, variant("cell_features_bin_scan", path_), {256, 1, 1}),
       scatter_k_(ctx, variant("cell_features_bin_scatter", path_), {64, 1, 1}),
-      features_k_(ctx, features_shader(path_), {8, 8, 1}),
+      features_k_(ctx, features_shader(path_), {8, 8, 1}, {kFeaturesPerCell}),
       rowmin_k_(ctx, "cell_features_rowmin", {8, 8, 1}),
-      step_k_(ctx, variant("cell_features_step", path_),
-              int32_pairs(path_) ? std::array<uint32_t, 3>{64, 1, 1}
-                                 : std::array<uint32_t, 3>{8, 8, 1}),
+      step_k_(
+          ctx, variant("cell_features_step", path_),
+          int32_pairs(path_) ? std::array<uint32_t, 3>{64, 1, 1} : std::array<uint32_t, 3>{8, 8, 1},
+          {kFeaturesPerCell}),
       list_(ctx) {
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
   if (int32_pairs(path_)) {
     // The soft-double features of the listed cells (straight-line lean soft double, on GPUs and
     // CPU devices alike); hx = cell_m / 65536 a power of two (0.5 m, 0.25 m, ...) makes its
-    // multiplications exponent shifts (specialization constants 3 and 4).
+    // multiplications exponent shifts (specialization constants 4 and 5).
     int e = 0;
     const double hx = double(grid_.cell_m) / 65536.0;
     const bool pow2 = std::frexp(hx, &e) == 0.5;
-    soft_k_ = std::make_unique<Kernel>(ctx, "cell_features_i32", std::array<uint32_t, 3>{64, 1, 1},
-                                       std::vector<uint32_t>{pow2 ? 1u : 0u, uint32_t(e - 1)});
+    soft_k_ = std::make_unique<Kernel>(
+        ctx, "cell_features_i32", std::array<uint32_t, 3>{64, 1, 1},
+        std::vector<uint32_t>{kFeaturesPerCell, pow2 ? 1u : 0u, uint32_t(e - 1)});
     // 1 / n and n * ridge as the CPU computes them (features_from_moments), for small n.
     std::vector<uint32_t> t(size_t(kNTableMax) * 4, 0);
     for (uint32_t k = 1; k < kNTableMax; ++k) {

@@ -1,28 +1,6 @@
 // Cell features of pipeline A (000 Sec. III): points are binned into the sensor-centred grid
-// (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first:
-//
-//   0 count               number of points in the cell
-//   1 mean_height         mean z (m, sensor frame)
-//   2 height_std          population standard deviation of z: sqrt(sum (z - mean)^2 / n)
-//   3 height_range        max z - min z
-//   4 height_disturbance  "local height disturbance" (000 cites its ref. [12] for it; we take
-//                         the usual reading: roughness left after removing the local slope):
-//                         RMS residual of z about a least-squares plane z = m + a dx + b dy
-//                         through the cell's points (dx, dy from the points' mean x, y),
-//                         ridge-regularised with lambda = n * (0.05 m)^2 on a and b so that
-//                         the collinear points of one scan ring give a stable, flat fit.
-//   5 max_step            largest |mean_height - mean_height of an 8-neighbour| over the
-//                         occupied neighbours (cells outside the grid are not neighbours).
-//   6 height_above_ground max z of the cell - the lowest min z over the occupied cells of the
-//                         (2r+1) x (2r+1) window centred on it (the cell included, cells outside
-//                         the grid left out), r = GridSpec::ground_window_cells() (default
-//                         1.5 m: 3 cells of 0.5 m, a 3.5 m window). Sparse returns on top of a
-//                         rock or a bush look flat to features 2..5; this one sees them stand
-//                         above the ground around them.
-//   7 height_above_neighbours max z of the cell - the mean min z of its occupied 8-neighbours
-//                         (inside the grid; 0 without one): the height above the local ground
-//                         without the window minimum's pull towards ditches and downhill.
-// An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
+// (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first,
+// the rows of cell_feature_table.h (names, minimum counts, what each one is).
 // Points outside the grid, with NaN/Inf x, y, z or with |z| >= 2048 m (kMaxAbsZ: the grid's
 // vertical extent) are dropped and counted (dropped_points).
 //
@@ -33,8 +11,8 @@
 // exact (CellMoments), so they do not depend on the order of the points. Features 1, 2 and 4
 // are evaluated from them in double (features_from_moments: centred sums S = sum - sum*sum/n,
 // then the closed-form ridge plane fit), height_range and the window minimum from the exact
-// float min and max z. Against a double-precision two-pass evaluation of the formulas above
-// on the unquantised points the differences are below 1e-5 relative + 1e-6 m, except
+// float min and max z. Against a double-precision two-pass evaluation of cell_feature_table.h's
+// formulas on the unquantised points the differences are below 1e-5 relative + 1e-6 m, except
 // height_disturbance of rough cells (x, y quantisation times a steep fitted slope: up to
 // 1.6e-5 relative seen; test CellFeatures.MomentsMatchTheFloatDefinitions allows 3e-5).
 //
@@ -62,28 +40,15 @@
 #include <string>
 #include <vector>
 
+#include "host/grid/cell_feature_table.h"
 #include "host/grid/grid_spec.h"
 #include "host/io/point_cloud.h"
 #include "runtime/vkt.h"
 
 namespace vkt::grid {
 
-constexpr int kCellFeatureCount = 8;
-enum CellFeature : int {
-  kCount,
-  kMeanHeight,
-  kHeightStd,
-  kHeightRange,
-  kHeightDisturbance,
-  kMaxStep,
-  kHeightAboveGround,
-  kHeightAboveNeighbours
-};
 // Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
 constexpr float kDisturbanceRidge = 0.0025f;
-
-std::vector<std::string> cell_feature_names();    // in order, "count" first
-int cell_feature_index(const std::string& name);  // -1 if unknown
 
 struct CellFeatures {
   int rows = 0, cols = 0, features = 0;

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "host/grid/cell_feature_table.h"
 #include "host/mrf/gibbs_math.h"
 
 namespace vkt::mrf {
@@ -90,9 +91,8 @@ void EnergyModel::prepare(int stride, const std::string& what) {
 }
 
 uint32_t feature_min_count(const std::string& name) {
-  if (name == "height_std" || name == "height_range") return 2;
-  if (name == "height_disturbance") return 3;
-  return 1;
+  const grid::CellFeatureInfo* f = grid::find_cell_feature(name);
+  return f ? f->min_count : 1u;
 }
 
 namespace {

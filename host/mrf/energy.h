@@ -80,8 +80,9 @@ struct EnergyModel {
   void prepare(int stride, const std::string& what = "model");
 };
 
-// The points a cell feature needs to carry information (the minimum-count rule above): 2 for
-// height_std and height_range, 3 for height_disturbance, 1 otherwise.
+// The points a cell feature needs to carry information (the minimum-count rule above): its
+// min_count in host/grid/cell_feature_table.h (2 for height_std and height_range, 3 for
+// height_disturbance, ...), 1 for a name the table lacks.
 uint32_t feature_min_count(const std::string& feature_name);
 
 // Ef for one cell and one class (the Basic algorithm calls this inside its sweeps).

@@ -173,8 +173,9 @@ void register_features(pb::module_& root) {
   m.def("cells", &cells, pb::arg("points"), pb::arg("grid_size") = 100.0f, pb::arg("cell") = 0.5f,
         pb::arg("backend") = "auto", pb::arg("device") = pb::none(),
         "Per-cell features of a scan, as `vkterrain features cells` writes them.\n\n"
-        "points: (N, 3) or (N, 4) float32. Returns (rows, cols, 8) float32 in the order of\n"
-        "features.cell_feature_names (count first; host/grid/cell_features.h defines them).\n"
+        "points: (N, 3) or (N, 4) float32. Returns (rows, cols, len(cell_feature_names))\n"
+        "float32 in the order of features.cell_feature_names (count first;\n"
+        "host/grid/cell_feature_table.h defines them).\n"
         "Vulkan and the CPU give the same values bit for bit.");
   m.def("psd", &psd, pb::arg("profiles"), pb::arg("dx"), pb::arg("detrend") = "linear",
         pb::arg("window") = "none", pb::arg("scaling") = "density", pb::arg("bins") = pb::none(),

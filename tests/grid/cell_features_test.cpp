@@ -160,6 +160,40 @@ TEST(CellFeatures, NamesCountFirst) {
   EXPECT_EQ(cell_feature_index("nope"), -1);
 }
 
+// The table is what the energy, the training and the CLI read: one well-formed row a feature.
+TEST(CellFeatures, TableRowsAreWellFormed) {
+  auto names = cell_feature_names();
+  for (size_t k = 0; k < kCellFeatureTable.size(); ++k) {
+    const CellFeatureInfo& f = kCellFeatureTable[k];
+    EXPECT_EQ(cell_feature_index(f.name), int(k)) << f.name << " named twice";
+    EXPECT_EQ(find_cell_feature(f.name), &f);
+    EXPECT_GE(f.min_count, 1u) << f.name;
+    EXPECT_NE(std::string(f.help), "") << f.name;
+    EXPECT_EQ(std::string(f.help).find('\n'), std::string::npos) << f.name << ": one line";
+  }
+  EXPECT_EQ(find_cell_feature("nope"), nullptr);
+  EXPECT_EQ(find_cell_feature("height_disturbance")->min_count, 3u);
+}
+
+// The int32-pair variants are built from the int64 passes' sources with -DVKT_INT32_PAIRS: they
+// must need neither 64-bit integers nor doubles, and every pass that writes features declares
+// the feature count as specialization constant 3.
+TEST(CellFeatures, Int32PairVariantsNeedNo64BitTypes) {
+  for (const char* name :
+       {"cell_features_bin_scan_i32", "cell_features_bin_scatter_i32", "cell_features_i32",
+        "cell_features_i32_clear", "cell_features_step_i32"}) {
+    const ShaderInterface s = reflect(shader_code(name));
+    EXPECT_FALSE(s.int64 || s.float64) << name;
+  }
+  for (const char* name : {"cell_features", "cell_features_step"}) {
+    const ShaderInterface s = reflect(shader_code(name));
+    EXPECT_TRUE(s.int64 && s.float64) << name;
+  }
+  for (const char* name : {"cell_features", "cell_features_i32", "cell_features_i32_clear",
+                           "cell_features_step", "cell_features_step_i32"})
+    EXPECT_TRUE(reflect(shader_code(name)).specialization_ids >> 3 & 1u) << name;
+}
+
 TEST(CellFeatures, OrientationRowZeroAheadColZeroLeft) {
   GridSpec g{20.0f, 0.5f};
   ASSERT_EQ(g.cells_per_side(), 40);
@@ -434,7 +468,7 @@ INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan,
 // VKTERRAIN_NO_INT64=1 is tested through the CLI).
 class CellFeaturesInt32Pairs : public test::VulkanTest {};
 
-// The occupied-cell list of the int32-pair path (cell_features_i32_moments lists the occupied
+// The occupied-cell list of the int32-pair path (cell_features_bin_scan_i32 lists the occupied
 // cells; cell_features_i32 and cell_features_step_i32 run over the list only, by indirect
 // dispatch) on fresh random clouds each run (the seed is printed): mostly empty cells, single
 // points, a few points, dense cells on both sides of the 1/n table's end (4095, 4096, 4097 and

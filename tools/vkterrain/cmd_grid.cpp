@@ -130,6 +130,39 @@ grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& c
   return grid::compute_cell_features_cpu(cloud, g);
 }
 
+// Every cell feature with its one-line help, from the feature table (`features cells --help`).
+std::string cell_feature_help() {
+  std::string s = "Features, in the order of the .npy's last axis:\n";
+  for (const auto& f : grid::kCellFeatureTable) {
+    std::string line = "  " + std::string(f.name);
+    line.resize(std::max<size_t>(line.size() + 1, 27), ' ');
+    line += f.help;
+    if (f.min_count > 1) line += "; needs " + std::to_string(f.min_count) + " points";
+    if (f.needs_remission) line += "; needs remission";
+    s += line + "\n";
+  }
+  return s;
+}
+
+// The names joined by commas (the `train --features` help).
+std::string cell_feature_list() {
+  std::string s;
+  for (const auto& f : grid::kCellFeatureTable) s += (s.empty() ? "" : ",") + std::string(f.name);
+  return s;
+}
+
+// The table as JSON (`features cells --list --json`).
+nlohmann::json cell_feature_table_json() {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& f : grid::kCellFeatureTable) {
+    rows.push_back({{"name", f.name},
+                    {"min_count", f.min_count},
+                    {"needs_remission", f.needs_remission},
+                    {"help", f.help}});
+  }
+  return rows;
+}
+
 struct CellArgs {
   std::string scan, out;
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
@@ -142,7 +175,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
     auto names = grid::cell_feature_names();
     if (!o.json)
       for (const auto& n : names) std::printf("%s\n", n.c_str());
-    session.finish({{"features", names}});
+    session.finish({{"features", names}, {"table", cell_feature_table_json()}});
     return;
   }
   if (a.scan.empty())
@@ -440,6 +473,7 @@ void register_grid_commands(CommandGroups& groups) {
        "half-width in metres of the height_above_ground window (rounded to cells, <= 24 cells)")
       ->capture_default_str();
   f->add_flag("--list", cell.list, "print the feature names in order and exit");
+  f->footer(cell_feature_help());
   f->add_flag("--drop-invalid", cell.drop_invalid,
               "drop points with NaN/Inf values (with a counted warning)");
   add_common_options(f, cell_opts);
@@ -457,8 +491,8 @@ void register_grid_commands(CommandGroups& groups) {
       ->expected(1, -1);
   t->add_option("--out", train.out, "output model JSON")->required();
   t->add_option("--features", train.features,
-                "comma-separated feature names (default: height_std,height_range,"
-                "height_disturbance,max_step,height_above_ground,height_above_neighbours)");
+                "comma-separated feature names, of " + cell_feature_list() +
+                    " (default: the recipe's; `features cells --help` says what each is)");
   t->add_option("--grid-size", train.size, "grid side in metres, as simulated")
       ->capture_default_str();
   t->add_option("--cell", train.cell, "cell side in metres, as simulated")->capture_default_str();

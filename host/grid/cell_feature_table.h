@@ -1,0 +1,82 @@
+// The cell features of pipeline A: one row each, in the order of a cell's values (count first).
+// Everything that names, counts or describes the features reads this table: the feature count
+// of the buffers and of the shaders (specialization constant 3 of every cell_features* shader),
+// the energy's minimum-count rule (host/mrf energy.h feature_min_count), the class models and
+// recipes (names checked against it), `vkterrain features cells --list` and its help.
+// Adding a feature: host/grid/README.md "Adding a cell feature".
+//
+// What each feature is (the exact definitions, which both backends compute bit for bit, are in
+// cell_features.h "EXACT MOMENTS" and host/grid/README.md):
+//   count                   number of points in the cell
+//   mean_height             mean z (m, sensor frame)
+//   height_std              population standard deviation of z: sqrt(sum (z - mean)^2 / n)
+//   height_range            max z - min z
+//   height_disturbance      "local height disturbance" (000 cites its ref. [12] for it; we take
+//                           the usual reading: roughness left after removing the local slope):
+//                           RMS residual of z about a least-squares plane z = m + a dx + b dy
+//                           through the cell's points (dx, dy from the points' mean x, y),
+//                           ridge-regularised with lambda = n * (0.05 m)^2 on a and b so that
+//                           the collinear points of one scan ring give a stable, flat fit.
+//   max_step                largest |mean_height - mean_height of an 8-neighbour| over the
+//                           occupied neighbours (cells outside the grid are not neighbours).
+//   height_above_ground     max z of the cell - the lowest min z over the occupied cells of the
+//                           (2r+1) x (2r+1) window centred on it (the cell included, cells
+//                           outside the grid left out), r = GridSpec::ground_window_cells()
+//                           (default 1.5 m: 3 cells of 0.5 m, a 3.5 m window). Sparse returns on
+//                           a rock or a bush look flat to features 2..5; this one sees them stand
+//                           above the ground around them.
+//   height_above_neighbours max z of the cell - the mean min z of its occupied 8-neighbours
+//                           (inside the grid; 0 without one): the height above the local ground
+//                           without the window minimum's pull towards ditches and downhill.
+// An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vkt::grid {
+
+// A feature's index in a cell's values: one enumerator per row of kCellFeatureTable, in its
+// order. New features go at the end (the class models store feature_index, and a model file
+// whose indices moved is refused on load).
+enum CellFeature : int {
+  kCount,
+  kMeanHeight,
+  kHeightStd,
+  kHeightRange,
+  kHeightDisturbance,
+  kMaxStep,
+  kHeightAboveGround,
+  kHeightAboveNeighbours,
+  kCellFeatureCount  // not a feature: how many there are
+};
+
+struct CellFeatureInfo {
+  const char* name;
+  // The points a cell needs before the feature carries information (the energy leaves the term
+  // out below it: host/mrf/README.md "minimum-count rule"): a spread needs 2, a plane fit 3.
+  uint32_t min_count;
+  bool needs_remission;  // computed from the points' remission (intensity), not x, y, z alone
+  const char* help;      // one line, for `vkterrain features cells --help`
+};
+
+inline constexpr std::array<CellFeatureInfo, kCellFeatureCount> kCellFeatureTable{{
+    {"count", 1, false, "number of points in the cell"},
+    {"mean_height", 1, false, "mean z (m, sensor frame)"},
+    {"height_std", 2, false, "population standard deviation of z (m)"},
+    {"height_range", 2, false, "max z - min z (m)"},
+    {"height_disturbance", 3, false, "RMS residual of z about a ridge-regularised plane fit (m)"},
+    {"max_step", 1, false, "largest |mean_height difference| to an occupied 8-neighbour (m)"},
+    {"height_above_ground", 1, false,
+     "max z - the lowest min z of the occupied cells in the ground window (m)"},
+    {"height_above_neighbours", 1, false,
+     "max z - the mean min z of the occupied 8-neighbours (m; 0 without one)"},
+}};
+
+std::vector<std::string> cell_feature_names();    // in order, "count" first
+int cell_feature_index(const std::string& name);  // -1 if unknown
+// The row of a feature; nullptr if unknown.
+const CellFeatureInfo* find_cell_feature(const std::string& name);
+
+}  // namespace vkt::grid
