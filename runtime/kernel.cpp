@@ -6,6 +6,21 @@
 #include "runtime/vk_loader.h"
 
 namespace vkt {
+namespace {
+// A value for a specialization constant the shader does not declare would be dropped without a
+// word (Vulkan ignores it): e.g. a shader that kept a hard-coded constant the host now passes.
+void check_extra_constants(const std::string& shader, const ShaderInterface& iface,
+                           const std::vector<uint32_t>& extra) {
+  for (size_t i = 0; i < extra.size(); ++i) {
+    const size_t id = 3 + i;
+    if (id >= 64 || !(iface.specialization_ids >> id & 1u)) {
+      throw VulkanError(
+          shader + ": given a value for specialization constant " + std::to_string(id) +
+          ", which it does not declare (layout(constant_id = " + std::to_string(id) + "))");
+    }
+  }
+}
+}  // namespace
 
 Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t, 3> local_size,
                std::vector<uint32_t> extra_constants)
@@ -20,6 +35,7 @@ Kernel::Kernel(Context& context, const std::string& shader, std::array<uint32_t,
     throw VulkanError(shader + ": needs shaderInt64 and shaderFloat64, which " +
                       context.info().name + " does not have enabled");
   }
+  check_extra_constants(shader, interface_, extra_constants);
   const auto& lim = context.limits();
   uint64_t invocations = uint64_t(local_size[0]) * local_size[1] * local_size[2];
   for (int i = 0; i < 3; ++i) {

@@ -3,7 +3,8 @@
 // buffers or a push struct of the wrong size gets an error naming the shader, not a crash.
 // The local size is given through specialization constants 0, 1, 2 (the shader declares
 // `layout(local_size_x_id = 0, local_size_y_id = 1, local_size_z_id = 2) in;`); further
-// specialization constants take ids 3, 4, ...
+// specialization constants take ids 3, 4, ... (extra_constants[i] is id 3 + i; the shader must
+// declare each one it is given, else the constructor throws).
 #pragma once
 #include <vulkan/vulkan.h>
 

@@ -33,6 +33,7 @@ enum : uint32_t {
   OpMemberDecorate = 72,
   CapabilityFloat64 = 10,
   CapabilityInt64 = 11,
+  DecorationSpecId = 1,
   DecorationArrayStride = 6,
   DecorationMatrixStride = 7,
   DecorationBinding = 33,
@@ -106,6 +107,7 @@ ShaderInterface reflect(const ShaderCode& code) {
   std::unordered_map<uint32_t, std::pair<uint32_t, uint32_t>> var_info;
   uint32_t out_subgroup = 0;
   bool out_int64 = false, out_float64 = false;
+  uint64_t out_spec_ids = 0;
   for (size_t i = 5; i < code.count;) {
     uint32_t op = code.words[i] & 0xffff, len = code.words[i] >> 16;
     if (len == 0 || i + len > code.count) throw VulkanError("truncated SPIR-V module");
@@ -124,6 +126,7 @@ ShaderInterface reflect(const ShaderCode& code) {
       case OpDecorate:
         if (len >= 4 && w[2] == DecorationArrayStride) m.array_stride[w[1]] = w[3];
         if (len >= 4 && w[2] == DecorationBinding) m.binding[w[1]] = w[3];
+        if (len >= 4 && w[2] == DecorationSpecId && w[3] < 64) out_spec_ids |= uint64_t(1) << w[3];
         break;
       case OpMemberDecorate:
         if (len >= 5 && w[3] == DecorationOffset)
@@ -144,6 +147,7 @@ ShaderInterface reflect(const ShaderCode& code) {
   out.subgroup_operations = out_subgroup;
   out.int64 = out_int64;
   out.float64 = out_float64;
+  out.specialization_ids = out_spec_ids;
   for (const auto& [id, info] : var_info) {
     auto [pointer_type, storage] = info;
     if (storage == StoragePushConstant) {

@@ -27,6 +27,8 @@ struct ShaderInterface {
   // OpCapability Int64 / Float64: 64-bit integers or doubles, which a device must have enabled
   // (DeviceInfo::int64_float64).
   bool int64 = false, float64 = false;
+  // Bit i: the shader declares specialization constant i (`layout(constant_id = i)`; ids < 64).
+  uint64_t specialization_ids = 0;
 };
 // Reads OpCapability/OpDecorate/OpVariable/OpTypeStruct from the SPIR-V words.
 ShaderInterface reflect(const ShaderCode& code);

@@ -155,6 +155,15 @@ TEST_F(CommandListTest, ReflectsWhetherAShaderNeeds64BitTypes) {
   }
 }
 
+TEST_F(CommandListTest, SpecializationConstantsGivenMustBeDeclared) {
+  // saxpy declares only the local size (0, 1, 2); cell_features_i32 also 3, 4, 5.
+  EXPECT_EQ(reflect(shader_code("saxpy")).specialization_ids, 7u);
+  EXPECT_EQ(reflect(shader_code("cell_features_i32")).specialization_ids, 63u);
+  EXPECT_NO_THROW(Kernel(ctx(), "cell_features_i32", {64, 1, 1}, {8u, 0u, 0u}));
+  EXPECT_THROW(Kernel(ctx(), "saxpy", {64, 1, 1}, {1u}), VulkanError);
+  EXPECT_THROW(Kernel(ctx(), "cell_features_i32", {64, 1, 1}, {8u, 0u, 0u, 0u}), VulkanError);
+}
+
 TEST_F(CommandListTest, GroupCountsAreCheckedAgainstDeviceLimits) {
   Kernel k(ctx(), "saxpy", {1, 1, 1});
   uint32_t too_many = ctx().limits().maxComputeWorkGroupCount[1] + 1u;
