@@ -243,10 +243,16 @@ Sums cell_sums(uint first, uint n) {
   return s;
 }
 
-// Features 0..4 of an occupied cell (n >= 1): features_from_moments' double operations in its
+// The features this pass writes, in the order of moment_features' f[]: their rows in
+// host/grid/cell_feature_table.h (count, mean_height, height_std, height_range,
+// height_disturbance).
+const uint kMomentFeatures = 5u;
+const uint kMomentFeature[kMomentFeatures] = uint[](0u, 1u, 2u, 3u, 4u);
+
+// The features of an occupied cell (n >= 1): features_from_moments' double operations in its
 // order (the CPU reference is built with -ffp-contract=off), each correctly rounded, so each
 // result has the CPU's bits.
-void moment_features(Sums s, uint n, out float f[5]) {
+void moment_features(Sums s, uint n, out float f[kMomentFeatures]) {
   D dn = d_u32(n), inv_n, lambda;
   n_terms(n, dn, inv_n, lambda);
   D dsu = d_u64(s.su), dsv = d_u64(s.sv), dsz = d_i64(s.sz);
@@ -280,13 +286,14 @@ void main() {
   uvec2 o = offs[cell];
   uint n = o.y;
   Sums s = cell_sums(o.x, n);
-  float f[5] = float[5](0.0, 0.0, 0.0, 0.0, 0.0);
-  float mean = uintBitsToFloat(0x7f800000u);  // +inf marks an empty cell in ext
+  float f[kMomentFeatures];
+  for (uint k = 0u; k < kMomentFeatures; ++k) f[k] = 0.0;  // an empty cell's
+  float mean = uintBitsToFloat(0x7f800000u);                // +inf marks an empty cell in ext
   if (n != 0u) {  // always, for a listed cell
     moment_features(s, n, f);
     mean = f[1];
   }
   uint base = cell * F;
-  for (uint k = 0u; k < 5u; ++k) features[base + k] = f[k];
+  for (uint k = 0u; k < kMomentFeatures; ++k) features[base + kMomentFeature[k]] = f[k];
   ext[cell] = ivec4(s.zmin, s.zmax, floatBitsToInt(mean), 0);
 }

@@ -137,8 +137,7 @@ void CellMoments::add(const BinnedPoint& p) {
   z_max = std::max(z_max, p.z);
 }
 
-void features_from_moments(const CellMoments& m, float cell_m, float ridge, float out[5]) {
-  for (int k = 0; k < 5; ++k) out[k] = 0.0f;
+void features_from_moments(const CellMoments& m, float cell_m, float ridge, float* out) {
   if (m.n == 0) return;
   // The same double operations, in the same order, as shaders/cell_features.comp.
   constexpr double hz = 1.0 / 1048576.0;

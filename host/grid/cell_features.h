@@ -81,8 +81,10 @@ struct CellMoments {
   int32_t z_min = 0x7fffffff, z_max = -0x7fffffff - 1;
   void add(const BinnedPoint& p);
 };
-// Features 0..4 of a cell from its moments (all 0 for an empty cell).
-void features_from_moments(const CellMoments& m, float cell_m, float ridge, float out[5]);
+// The features that come from a cell's moments alone (0..4: count .. height_disturbance), into
+// its row `out` of kCellFeatureCount values, which starts all 0 (an empty cell leaves it so);
+// the neighbourhood features are add_neighbourhood's (cell_features.cpp).
+void features_from_moments(const CellMoments& m, float cell_m, float ridge, float* out);
 
 // Push constants of the shaders.
 struct BinPush {

@@ -37,7 +37,7 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   }
   std::vector<size_t> shape;
   auto cpu = io::read_npy_as<float>(dir + "/f_cpu.npy", &shape);
-  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, 8}));
+  EXPECT_EQ(shape, (std::vector<size_t>{60, 60, size_t(grid::kCellFeatureCount)}));
   auto gpu = io::read_npy_as<float>(dir + "/f_vulkan.npy", &shape);
   EXPECT_LT(test::normwise_relative_error(gpu, cpu), 1e-6);
 
