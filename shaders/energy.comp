@@ -6,8 +6,8 @@
 // min_count exceeds the cell's point count is left out (both parts); a one-sided term adds
 // nothing when the feature is above the mean (the obstacle class). A class with several mixture
 // components takes the least (component energy + its -log weight); then the class offset. A cell is
-// empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A feature
-// that is not finite adds nothing. Ef is clamped to 1e30 so that no inf reaches the sweeps.
+// empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A term whose
+// feature is not finite (remission of a scan without it) is left out too, both parts. Ef is clamped to 1e30 so that no inf reaches the sweeps.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -36,9 +36,9 @@ layout(push_constant) uniform Push {
 void add_term(uint index, float count, float f, inout float e, inout float logs) {
   Term t = terms[index];
   if (count < float(t.feature >> 16)) return;  // the minimum-count rule
+  if (isnan(f) || isinf(f)) return;            // a feature the cell lacks: marginalised too
   precise float nl = logs + t.log_term;
   logs = nl;
-  if (isnan(f) || isinf(f)) return;
   precise float d = f - t.mean;
   if ((t.feature & 0x8000u) != 0u && d > 0.0) d = 0.0;  // one-sided: only below the mean
   precise float term = d * d * t.inv_two_var;

@@ -35,20 +35,23 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
   for (const auto& t : truths)
     if (t.size() != cells)
       throw std::invalid_argument("try_recipes: a truth is not the grid's size");
-  // Features depend on the point filter only: computed once per scan and max_z.
-  std::map<float, std::vector<grid::CellFeatures>> features;
+  // Features depend on the point filters only: computed once per scan and (max_z, cap).
+  using Filters = std::pair<float, float>;
+  std::map<Filters, std::vector<grid::CellFeatures>> features;
   for (const auto& c : candidates) {
-    auto& f = features[c.recipe.max_z];
+    auto& f = features[{c.recipe.max_z, c.recipe.height_cap_m}];
     if (!f.empty()) continue;
     io::PointCloud kept;
+    grid::GridSpec g = grid;
+    g.height_cap_m = c.recipe.height_cap_m;
     for (const auto& cloud : clouds) {
       grid::keep_points_below(cloud, c.recipe.max_z, kept);
-      f.push_back(grid::compute_cell_features_cpu(kept, grid));
+      f.push_back(grid::compute_cell_features_cpu(kept, g));
     }
   }
   std::vector<RecipeTrial> trials;
   for (const auto& c : candidates) {
-    const auto& f = features[c.recipe.max_z];
+    const auto& f = features[{c.recipe.max_z, c.recipe.height_cap_m}];
     std::vector<Evaluation> folds;
     for (size_t out = 0; out < clouds.size(); ++out) {
       std::vector<grid::CellFeatures> train_f;

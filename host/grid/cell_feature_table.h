@@ -28,6 +28,21 @@
 //   height_above_neighbours max z of the cell - the mean min z of its occupied 8-neighbours
 //                           (inside the grid; 0 without one): the height above the local ground
 //                           without the window minimum's pull towards ditches and downhill.
+//   remission_mean          mean remission of the cell's points, each quantised to R = round(255 r)
+//                           (r clamped to [0, 1], NaN as 0: KITTI's scale); NaN for every
+//                           occupied cell of a scan without remission (has_remission() false):
+//                           a feature the scan cannot have, left out of the energy and training.
+//   remission_neighbourhood mean remission of the points of the occupied cells of the 3 x 3
+//                           block centred on the cell (inside the grid): sparse far cells borrow
+//                           their neighbours' returns. NaN without remission.
+//   range                   horizontal distance of the cell's centre from the sensor (m): lets a
+//                           model's mixtures follow what changes with range (remission falls
+//                           with the incidence angle, returns thin out).
+//   height_above_local_ground  mean_height - the local ground level, the mean min z of the
+//                           window's "low" occupied cells (min z within kLocalGroundBand, 0.25 m,
+//                           of the window's lowest min z; the window of height_above_ground).
+//                           Relative, so hills above the sensor's level stay ground, and a wide
+//                           flat hedge or wall top stands above the ground around it.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 #pragma once
 #include <array>
@@ -49,6 +64,10 @@ enum CellFeature : int {
   kMaxStep,
   kHeightAboveGround,
   kHeightAboveNeighbours,
+  kRemissionMean,
+  kRemissionNeighbourhood,
+  kRange,
+  kHeightAboveLocalGround,
   kCellFeatureCount  // not a feature: how many there are
 };
 
@@ -72,6 +91,12 @@ inline constexpr std::array<CellFeatureInfo, kCellFeatureCount> kCellFeatureTabl
      "max z - the lowest min z of the occupied cells in the ground window (m)"},
     {"height_above_neighbours", 1, false,
      "max z - the mean min z of the occupied 8-neighbours (m; 0 without one)"},
+    {"remission_mean", 1, true, "mean remission (0..1; NaN for a scan without remission)"},
+    {"remission_neighbourhood", 1, true,
+     "mean remission of the points of the occupied 3 x 3 block (NaN without remission)"},
+    {"range", 1, false, "horizontal distance of the cell's centre from the sensor (m)"},
+    {"height_above_local_ground", 1, false,
+     "mean z - the mean min z of the low cells of the ground window (m)"},
 }};
 
 std::vector<std::string> cell_feature_names();    // in order, "count" first

@@ -32,12 +32,57 @@ double pair_value(__int128 t) {
   return double(hi) * kTwo32 + double(lo);
 }
 
+// Feature 9: the mean remission over the occupied cells of the 3 x 3 block (inside the grid);
+// the sums are exact integers (< 2^32 for a scan of < 2^24 points), divided in double.
+float block_remission(const CellFeatures& f, const std::vector<uint64_t>& rsum, int r, int c) {
+  const int n = f.rows, F = f.features;
+  uint64_t s = 0, cnt = 0;
+  for (int rr = std::max(0, r - 1); rr <= std::min(n - 1, r + 1); ++rr) {
+    for (int cc = std::max(0, c - 1); cc <= std::min(n - 1, c + 1); ++cc) {
+      const size_t k = size_t(rr) * n + cc;
+      s += rsum[k];
+      cnt += uint64_t(f.values[k * F + kCount]);  // 0 for an empty cell
+    }
+  }
+  return float(double(s) / double(cnt) * (1.0 / double(kRemissionScale)));
+}
+
+// Feature 11's ground level: the exact integer sum and count of the min Z of the occupied cells
+// of the (2R+1) x (2R+1) window whose min Z is within the band of the window minimum `wmin`
+// (the cell that gives wmin always counts).
+struct LocalGround {
+  int64_t sum = 0;
+  int64_t count = 0;
+};
+LocalGround local_ground_z(const CellFeatures& f, const std::vector<int32_t>& zlo, int r, int c,
+                           int R, int32_t wmin) {
+  const int n = f.rows;
+  const int64_t limit = int64_t(wmin) + int64_t(std::llround(double(kLocalGroundBand) * 1048576.0));
+  LocalGround g;
+  for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr) {
+    for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) {
+      const int32_t z = zlo[size_t(rr) * n + cc];  // INT32_MAX for an empty cell
+      if (z == std::numeric_limits<int32_t>::max() || int64_t(z) > limit) continue;
+      g.sum += z;
+      ++g.count;
+    }
+  }
+  return g;
+}
+float height_above_local_ground(float mean, const LocalGround& g, double hz) {
+  return float(double(mean) - double(g.sum) / double(g.count) * hz);
+}
+
 // Features 5 (from features 0 and 1 of the 8-neighbours), 6 (from the min/max Z of the
 // cells in the window; the window minimum taken separably, rows then columns) and 7 (max Z and
 // the 8-neighbours' min Z) as shaders/cell_features_rowmin.comp and cell_features_step.comp
 // compute them.
+// Also 9 (the 3 x 3 block's remission sums and counts), 10 (the cell's range) and 11 (the
+// window's low cells: min Z within kLocalGroundBand of the window minimum).
 void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
-                       const std::vector<int32_t>& zhi, int R) {
+                       const std::vector<int32_t>& zhi, const std::vector<uint64_t>& rsum,
+                       bool remission, const GridSpec& grid) {
+  const int R = grid.ground_window_cells();
   const int n = f.rows, F = f.features;
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
   std::vector<int32_t> across(zlo.size());
@@ -86,6 +131,10 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
                         (1.0 / 1048576.0))
                 : 0.0f;
       }
+      cell[kRemissionNeighbourhood] = remission ? block_remission(f, rsum, r, c) : NAN;
+      cell[kRange] = cell_range(grid, r, c);
+      cell[kHeightAboveLocalGround] = height_above_local_ground(
+          cell[kMeanHeight], local_ground_z(f, zlo, r, c, R, ground), 1.0 / 1048576.0);
     }
   }
 }
@@ -114,6 +163,7 @@ inline bool bin_point(const GridConstants& g, const io::Point& p, BinnedPoint* o
   out->u = uint32_t((u - float(row)) * 65536.0f);  // exact difference, exact scaling, floor
   out->v = uint32_t((v - float(col)) * 65536.0f);
   out->z = int32_t(std::nearbyint(p.z * 1048576.0f));  // round half to even (default mode)
+  out->r = quantise_remission(p.intensity);
   return true;
 }
 }  // namespace
@@ -135,6 +185,7 @@ void CellMoments::add(const BinnedPoint& p) {
   szz += __int128(int64_t(p.z) * p.z);
   z_min = std::min(z_min, p.z);
   z_max = std::max(z_max, p.z);
+  sr += p.r;
 }
 
 void features_from_moments(const CellMoments& m, float cell_m, float ridge, float* out) {
@@ -165,6 +216,61 @@ void features_from_moments(const CellMoments& m, float cell_m, float ridge, floa
   out[kHeightDisturbance] = float(std::sqrt(ssr * inv_n));
 }
 
+uint32_t quantise_remission(float r) {
+  const float c = std::isnan(r) ? 0.0f : std::clamp(r, 0.0f, 1.0f);
+  return uint32_t(std::nearbyint(c * kRemissionScale));  // round half to even, as roundEven
+}
+
+bool has_remission(std::span<const io::Point> points) {
+  for (const auto& p : points)
+    if (std::isfinite(p.intensity) && p.intensity != 0.0f) return true;
+  return false;
+}
+
+float cell_range(const GridSpec& grid, int row, int col) {
+  const int n = grid.cells_per_side();
+  const double ri = double(n - 1 - 2 * row), ci = double(n - 1 - 2 * col);  // 2 x centre / cell
+  return float(std::sqrt(ri * ri + ci * ci) * (0.5 * double(grid.cell_m)));
+}
+
+float remission_mean(const CellMoments& m) {
+  return float(double(m.sr) * (1.0 / double(m.n)) * (1.0 / double(kRemissionScale)));
+}
+
+namespace {
+// The exact moments of every cell over the points the overhead cut keeps: with a finite
+// GridSpec::height_cap_m a first pass finds each cell's lowest Z, the second leaves out the
+// points more than the cap above it (as the shaders do, reading each cell's points twice).
+std::vector<CellMoments> cell_moments(const io::PointCloud& cloud, const GridSpec& grid,
+                                      size_t* dropped) {
+  const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
+  std::vector<CellMoments> moments(cells);
+  const GridConstants gc(grid);
+  BinnedPoint b;
+  if (!std::isfinite(grid.height_cap_m)) {
+    for (const auto& p : cloud) {
+      if (bin_point(gc, p, &b))
+        moments[b.cell].add(b);
+      else
+        ++*dropped;
+    }
+    return moments;
+  }
+  std::vector<int32_t> lowest(cells, std::numeric_limits<int32_t>::max());
+  for (const auto& p : cloud) {
+    if (bin_point(gc, p, &b))
+      lowest[b.cell] = std::min(lowest[b.cell], b.z);
+    else
+      ++*dropped;
+  }
+  const int64_t cap = grid.height_cap_z();
+  for (const auto& p : cloud)
+    if (bin_point(gc, p, &b) && int64_t(b.z) - int64_t(lowest[b.cell]) <= cap)
+      moments[b.cell].add(b);
+  return moments;
+}
+}  // namespace
+
 CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid) {
   grid.validate();
   const int n = grid.cells_per_side();
@@ -173,24 +279,20 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
-  // One pass over the points: the exact integer moments of every cell.
-  std::vector<CellMoments> moments(cells);
-  const GridConstants gc(grid);
-  BinnedPoint b;
-  for (const auto& p : cloud) {
-    if (bin_point(gc, p, &b))
-      moments[b.cell].add(b);
-    else
-      ++f.dropped_points;
-  }
+  const bool remission = has_remission(cloud);
+  std::vector<CellMoments> moments = cell_moments(cloud, grid, &f.dropped_points);
   std::vector<int32_t> zlo(cells), zhi(cells);
+  std::vector<uint64_t> rsum(cells);
   for (size_t cell = 0; cell < cells; ++cell) {
     const CellMoments& m = moments[cell];
-    features_from_moments(m, grid.cell_m, kDisturbanceRidge, &f.values[cell * kCellFeatureCount]);
+    float* out = &f.values[cell * kCellFeatureCount];
+    features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
+    if (m.n != 0) out[kRemissionMean] = remission ? remission_mean(m) : NAN;
     zlo[cell] = m.z_min;  // INT32_MAX for an empty cell
     zhi[cell] = m.z_max;
+    rsum[cell] = m.sr;
   }
-  add_neighbourhood(f, zlo, zhi, grid.ground_window_cells());
+  add_neighbourhood(f, zlo, zhi, rsum, remission, grid);
   return f;
 }
 

@@ -1,6 +1,8 @@
 // Cell features of pipeline A (000 Sec. III): points are binned into the sensor-centred grid
 // (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first,
 // the rows of cell_feature_table.h (names, minimum counts, what each one is).
+// Overhead cut (GridSpec::height_cap_m): points more than that above their cell's lowest point
+// are left out of the cell's features, count included (the lowest point always stays).
 // Points outside the grid, with NaN/Inf x, y, z or with |z| >= 2048 m (kMaxAbsZ: the grid's
 // vertical extent) are dropped and counted (dropped_points).
 //
@@ -47,6 +49,15 @@
 
 namespace vkt::grid {
 
+// height_above_local_ground: cells within this of the window's lowest min z are ground (m).
+constexpr float kLocalGroundBand = 0.25f;
+// Remission is quantised to R = round(kRemissionScale * clamp(r, 0, 1)) (8 bits: every sum of
+// a scan of < 2^24 points fits 32 bits) and averaged as double(sum R) / n / kRemissionScale.
+constexpr float kRemissionScale = 255.0f;
+uint32_t quantise_remission(float r);
+// Whether a scan carries remission: some point has a finite, nonzero intensity. A scan read
+// without it (.npy N x 3, PCD without intensity) or whose values are all 0 or NaN has none.
+bool has_remission(std::span<const io::Point> points);
 // Ridge parameter of height_disturbance: lambda = n * kDisturbanceRidge (m^2).
 constexpr float kDisturbanceRidge = 0.0025f;
 
@@ -69,6 +80,7 @@ struct BinnedPoint {
   uint32_t cell;
   uint32_t u, v;  // 0 .. 65535
   int32_t z;      // z in units of 2^-20 m
+  uint32_t r;     // quantised remission (quantise_remission)
 };
 bool bin_point(const GridSpec& grid, const io::Point& p, BinnedPoint* out);
 
@@ -79,12 +91,18 @@ struct CellMoments {
   uint64_t suu = 0, svv = 0, suv = 0;
   __int128 suz = 0, svz = 0, szz = 0;
   int32_t z_min = 0x7fffffff, z_max = -0x7fffffff - 1;
+  uint64_t sr = 0;  // sum of the quantised remission R
   void add(const BinnedPoint& p);
 };
 // The features that come from a cell's moments alone (0..4: count .. height_disturbance), into
 // its row `out` of kCellFeatureCount values, which starts all 0 (an empty cell leaves it so);
 // the neighbourhood features are add_neighbourhood's (cell_features.cpp).
 void features_from_moments(const CellMoments& m, float cell_m, float ridge, float* out);
+// Feature remission_mean of an occupied cell (of a scan with remission) from its moments.
+float remission_mean(const CellMoments& m);
+// Feature range of cell (row, col): sqrt(ri^2 + ci^2) * cell_m / 2 in double, ri = n - 1 - 2 row,
+// ci = n - 1 - 2 col (twice the centre's x and y in cells), rounded to float once.
+float cell_range(const GridSpec& grid, int row, int col);
 
 // Push constants of the shaders.
 struct BinPush {

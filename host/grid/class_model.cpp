@@ -154,6 +154,8 @@ std::string ClassModel::to_json() const {
     }
   }
   if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
+  if (version >= 2 && std::isfinite(height_cap_m))
+    j["point_filter"]["height_cap_m"] = height_cap_m;
   if (version >= 2 && sweeps.set) {
     j["sweeps"] = {{"t0", sweeps.t0},
                    {"rate", sweeps.rate},
@@ -228,8 +230,18 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
     }
     if (j.contains("point_filter")) {
       if (m.version < 2) bad("\"point_filter\" needs version 2");
-      m.max_z = j["point_filter"].at("max_z").get<float>();
-      if (!std::isfinite(m.max_z)) bad("point_filter.max_z must be a finite number");
+      const auto& pf = j["point_filter"];
+      if (!pf.contains("max_z") && !pf.contains("height_cap_m"))
+        bad("point_filter needs max_z or height_cap_m");
+      if (pf.contains("max_z")) {
+        m.max_z = pf["max_z"].get<float>();
+        if (!std::isfinite(m.max_z)) bad("point_filter.max_z must be a finite number");
+      }
+      if (pf.contains("height_cap_m")) {
+        m.height_cap_m = pf["height_cap_m"].get<float>();
+        if (!(std::isfinite(m.height_cap_m) && m.height_cap_m > 0.0f))
+          bad("point_filter.height_cap_m must be a finite number > 0");
+      }
     }
     if (j.contains("sweeps")) {
       if (m.version < 2) bad("\"sweeps\" needs version 2");
@@ -357,9 +369,12 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
   }
   if (names.empty()) throw std::invalid_argument("train: no features chosen");
   const size_t K = names.size();
-  std::array<std::vector<double>, 3> sum, sum2;
+  // Per class and term: sums over the cells whose value is finite (a scan without remission
+  // has NaN remission features: those cells train the other terms only).
+  std::array<std::vector<double>, 3> sum, sum2, cnt;
   for (auto& s : sum) s.assign(K, 0.0);
   for (auto& s : sum2) s.assign(K, 0.0);
+  for (auto& s : cnt) s.assign(K, 0.0);
   for (size_t s = 0; s < features.size(); ++s) {
     const CellFeatures& f = features[s];
     size_t cells = size_t(f.rows) * size_t(f.cols);
@@ -376,8 +391,10 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
       ++m.training_cells[t];
       for (size_t k = 0; k < K; ++k) {
         double x = v[m.feature_index[k]];
+        if (!std::isfinite(x)) continue;
         sum[t][k] += x;
         sum2[t][k] += x * x;
+        cnt[t][k] += 1.0;
       }
     }
   }
@@ -387,8 +404,13 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
       throw std::invalid_argument(std::string("train: no occupied cells of class ") +
                                   terrain_name(t));
     for (size_t k = 0; k < K; ++k) {
-      double mu = sum[size_t(t)][k] / double(n);
-      double var = std::max(0.0, sum2[size_t(t)][k] / double(n) - mu * mu);
+      const double nk = cnt[size_t(t)][k];
+      if (nk == 0.0)
+        throw std::invalid_argument("train: feature " + names[k] + " has no value in the " +
+                                    terrain_name(t) +
+                                    " cells (remission features need scans with remission)");
+      double mu = sum[size_t(t)][k] / nk;
+      double var = std::max(0.0, sum2[size_t(t)][k] / nk - mu * mu);
       m.mean[size_t(t)].push_back(float(mu));
       m.stddev[size_t(t)].push_back(std::max(kMinStddev, float(std::sqrt(var))));
     }
@@ -415,7 +437,8 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
     const int mf = mix ? cell_feature_index(mix->feature) : -1;
     if (mix && mf < 0)
       throw std::invalid_argument("train: unknown split feature '" + mix->feature + "'");
-    std::vector<std::vector<double>> bsum(ng * nm, std::vector<double>(K, 0.0)), bsum2 = bsum;
+    std::vector<std::vector<double>> bsum(ng * nm, std::vector<double>(K, 0.0)), bsum2 = bsum,
+                                     bcnt = bsum;
     std::vector<size_t> bn(ng * nm, 0);
     auto band = [](const ComponentSplit* sp, float v) {
       size_t b = 0;
@@ -432,8 +455,10 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
         ++bn[b];
         for (size_t k = 0; k < K; ++k) {
           double x = v[m.feature_index[k]];
+          if (!std::isfinite(x)) continue;
           bsum[b][k] += x;
           bsum2[b][k] += x * x;
+          bcnt[b][k] += 1.0;
         }
       }
     }
@@ -460,10 +485,14 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
         k.count_to = hi(gate, g);
         k.cells = bn[b];
         for (size_t e = 0; e < K; ++e) {
-          double mu = bsum[b][e] / double(bn[b]);
-          double var = std::max(0.0, bsum2[b][e] / double(bn[b]) - mu * mu);
+          // A term with no finite value in the component (its cells all from scans without
+          // remission) takes the whole class's Gaussian.
+          const double ne = bcnt[b][e];
+          double mu = ne > 0.0 ? bsum[b][e] / ne : double(m.mean[size_t(t)][e]);
+          double sd = ne > 0.0 ? std::sqrt(std::max(0.0, bsum2[b][e] / ne - mu * mu))
+                               : double(m.stddev[size_t(t)][e]);
           k.mean.push_back(float(mu));
-          k.stddev.push_back(std::max(kMinStddev, float(std::sqrt(var))));
+          k.stddev.push_back(std::max(kMinStddev, float(sd)));
         }
         kept += bn[b];
         m.components.push_back(std::move(k));

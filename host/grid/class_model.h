@@ -69,6 +69,10 @@ struct ClassModel {
   // and signs over the road do not make the cells under them look like obstacles (real scans;
   // host/grid/README.md "Real scans"). +inf: every point is used (the simulator's model).
   float max_z = INFINITY;
+  // Version 2, optional ("point_filter": {"height_cap_m": H}): the overhead cut of the features
+  // the model was trained on (GridSpec::height_cap_m: points more than H above their cell's
+  // lowest point are left out); classification uses the model's. +inf: none.
+  float height_cap_m = INFINITY;
   // Version 2, optional ("sweeps": {"t0", "rate", "tmin", "stop_fraction"}): the annealing
   // schedule to classify with (host/mrf use_model_sweeps; the caller's own options win).
   // Unset: the MRF's defaults (t0 3, rate 0.96, tmin 0.05, no early stop).

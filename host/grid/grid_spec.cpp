@@ -23,6 +23,10 @@ void GridSpec::validate() const {
                                 std::to_string(cell_m) + " m, more than " +
                                 std::to_string(kMaxGroundWindowCells));
   }
+  if (!(height_cap_m > 0.0f) || (std::isfinite(height_cap_m) && height_cap_m > 4096.0f)) {
+    throw std::invalid_argument("height cap " + std::to_string(height_cap_m) +
+                                " m must be > 0 (at most 4096 m, or none)");
+  }
 }
 
 }  // namespace vkt::grid

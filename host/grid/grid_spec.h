@@ -25,6 +25,11 @@ struct GridSpec {
   // is (2r+1) x (2r+1) cells with r = round(ground_window_m / cell_m), 0 <= r <= 24
   // (default 1.5 m: r = 3 at 0.5 m cells, a 3.5 m x 3.5 m window).
   float ground_window_m = 1.5f;
+  // Overhead cut: a point more than height_cap_m above the lowest point of its cell is left out
+  // of that cell's features (canopies, roofs, signs over the ground; seed 000's grid is about
+  // what a vehicle can drive under or into). Relative to each cell's own lowest return, so no
+  // ground is dropped for lying above the sensor's level (hills). +inf: every point counts.
+  float height_cap_m = INFINITY;
   int cells_per_side() const { return int(std::lround(double(size_m) / double(cell_m))); }
   float half_extent() const { return float(cells_per_side()) * cell_m * 0.5f; }
   float inv_cell() const { return 1.0f / cell_m; }
@@ -32,9 +37,15 @@ struct GridSpec {
     return int(std::lround(double(ground_window_m) / double(cell_m)));
   }
   static constexpr int kMaxGroundWindowCells = 24;
+  // height_cap_m in units of 2^-20 m (the quantised Z of cell_features.h), saturated: points
+  // whose Z exceeds the cell's lowest Z by more than this are left out.
+  int64_t height_cap_z() const {
+    return std::isfinite(height_cap_m) ? int64_t(std::llround(double(height_cap_m) * 1048576.0))
+                                       : int64_t(1) << 40;
+  }
   // Throws std::invalid_argument naming the bad value (size outside 10..200, cell < 0.1,
-  // a cell larger than the grid, or a ground window that is negative or wider than
-  // kMaxGroundWindowCells cells).
+  // a cell larger than the grid, a ground window that is negative or wider than
+  // kMaxGroundWindowCells cells, or a height cap that is not > 0).
   void validate() const;
   // Centre of cell (row, col) in the sensor frame.
   float cell_center_x(int row) const { return half_extent() - (float(row) + 0.5f) * cell_m; }

@@ -78,8 +78,10 @@ ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
     if (!recipe.band_offsets[size_t(c)].empty())
       apply_band_offsets(m, c, recipe.band_offsets[size_t(c)]);
   if (recipe.drivable_prior) apply_drivable_prior(m);
-  if (std::isfinite(recipe.max_z) || recipe.sweeps.set) m.version = kClassModelVersion;
+  if (std::isfinite(recipe.max_z) || std::isfinite(recipe.height_cap_m) || recipe.sweeps.set)
+    m.version = kClassModelVersion;
   m.max_z = recipe.max_z;
+  m.height_cap_m = recipe.height_cap_m;
   m.sweeps = recipe.sweeps;
   return m;
 }

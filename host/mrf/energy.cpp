@@ -104,9 +104,9 @@ float gaussian_energy(const float* f, const EnergyModel& model, const std::vecto
   const float count = f[0];
   for (size_t t = 0; t < model.feature_index.size(); ++t) {
     if (count < float(model.min_count[t])) continue;
-    logs = logs + lt[t];
     float v = f[model.feature_index[t]];
-    if (!std::isfinite(v)) continue;
+    if (!std::isfinite(v)) continue;  // a feature the cell lacks: marginalised, both parts
+    logs = logs + lt[t];
     float d = v - mean[t];
     if (one_sided[t] && d > 0.0f) d = 0.0f;
     float term = d * d * inv[t];

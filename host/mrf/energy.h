@@ -12,7 +12,9 @@
 // they stay unknown and are never sampled. Cells with returns are only ever sampled among road,
 // rough and obstacle, so neighbours can never turn them unknown (an unknown neighbour adds +1 to
 // every candidate label's Potts energy, so it does not change the draw).
-// A feature value that is NaN or inf contributes nothing to Ef; Ef is clamped to 1e30.
+// A feature value that is NaN or inf (remission_mean of a scan without remission) is a feature
+// the cell lacks: its term is left out for every class, both parts, as by the minimum-count
+// rule below; Ef is clamped to 1e30.
 //
 // Minimum-count rule (sparse cells): a term whose feature needs more points than the cell has
 // (min_count, e.g. 2 for a spread, 3 for a plane residual: with fewer points the feature is 0 by

@@ -89,6 +89,7 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
       options_(options),
       model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)),
       max_z_(model.max_z) {
+  options_.grid.height_cap_m = model.height_cap_m;  // the cut the model's features were made with
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");

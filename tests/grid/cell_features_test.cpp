@@ -47,6 +47,7 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
     int64_t c = std::isfinite(p.z) && std::abs(p.z) < kMaxAbsZ ? cell_index(g, p.x, p.y) : -1;
     if (c >= 0) by_cell[size_t(c)].push_back(p);
   }
+  const bool remission = has_remission(cloud);
   CellFeatures f;
   f.dropped_points = cloud.size();
   for (const auto& v : by_cell) f.dropped_points -= v.size();
@@ -104,6 +105,24 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
       f.values[k * kCellFeatureCount + kHeightAboveGround] = float(zhi[k] - ground);
       f.values[k * kCellFeatureCount + kHeightAboveNeighbours] =
           ncount ? float(zhi[k] - nsum / ncount) : 0.0f;
+      // 8-11: remission of the cell and of its 3 x 3 block (quantised values, the definition),
+      // the centre's range, the mean height above the window's low cells.
+      double rs = 0, bs = 0, bn = 0, gsum = 0, gcnt = 0;
+      for (const auto& p : by_cell[k]) rs += quantise_remission(p.intensity);
+      for (int rr = std::max(0, r - 1); rr <= std::min(n - 1, r + 1); ++rr)
+        for (int cc = std::max(0, c - 1); cc <= std::min(n - 1, c + 1); ++cc)
+          for (const auto& p : by_cell[size_t(rr) * n + cc])
+            bs += quantise_remission(p.intensity), ++bn;
+      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
+        for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc) {
+          const double z = zlo[size_t(rr) * n + cc];
+          if (std::isfinite(z) && z <= ground + double(kLocalGroundBand)) gsum += z, ++gcnt;
+        }
+      float* o = &f.values[k * kCellFeatureCount];
+      o[kRemissionMean] = remission ? float(rs / double(by_cell[k].size()) / 255.0) : NAN;
+      o[kRemissionNeighbourhood] = remission ? float(bs / bn / 255.0) : NAN;
+      o[kRange] = float(std::hypot(double(g.cell_center_x(r)), double(g.cell_center_y(c))));
+      o[kHeightAboveLocalGround] = float(mean[k] - gsum / gcnt);
     }
   return f;
 }
@@ -135,6 +154,11 @@ void expect_equivalent(const CellFeatures& got, const CellFeatures& ref,
   for (size_t i = 0; i < ref.values.size(); ++i) {
     int k = int(i % size_t(ref.features));
     float g = got.values[i], r = ref.values[i];
+    if (std::isnan(r)) {  // remission features of a scan without remission
+      ASSERT_TRUE(std::isnan(g)) << cell_feature_names()[size_t(k)] << " of cell "
+                                 << i / size_t(ref.features);
+      continue;
+    }
     ASSERT_FALSE(std::isnan(g)) << "element " << i;
     if (k == kCount) {
       ASSERT_EQ(g, r) << "count of cell " << i / size_t(ref.features);
@@ -308,6 +332,106 @@ TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
     SCOPED_TRACE("cell " + std::to_string(k.g.cell_m));
     expect_equivalent(compute_cell_features_cpu(k.c, k.g), float_definitions(k.c, k.g), 3e-5f);
   }
+}
+
+TEST(CellFeatures, WithoutRemissionTheRemissionFeaturesAreNaN) {
+  io::PointCloud c = random_cloud(3000, 6.0f, 21);
+  for (auto& p : c) p.intensity = 0.0f;
+  c[5].intensity = NAN;  // all zero or NaN: no remission
+  EXPECT_FALSE(has_remission(c));
+  const GridSpec g{20.0f, 0.5f};
+  CellFeatures f = compute_cell_features_cpu(c, g);
+  expect_equivalent(f, float_definitions(c, g), 3e-5f);
+  size_t occupied = 0;
+  for (int r = 0; r < f.rows; ++r)
+    for (int k = 0; k < f.cols; ++k) {
+      if (f.at(r, k, kCount) == 0.0f) {
+        EXPECT_EQ(f.at(r, k, kRemissionMean), 0.0f);  // empty cells stay all zeros
+        continue;
+      }
+      ++occupied;
+      EXPECT_TRUE(std::isnan(f.at(r, k, kRemissionMean)));
+      EXPECT_TRUE(std::isnan(f.at(r, k, kRemissionNeighbourhood)));
+      EXPECT_GT(f.at(r, k, kRange), 0.0f);
+    }
+  EXPECT_GT(occupied, 100u);
+  c[9].intensity = 0.25f;
+  EXPECT_TRUE(has_remission(c));
+}
+
+TEST(CellFeatures, RemissionIsQuantisedToEightBits) {
+  EXPECT_EQ(quantise_remission(0.0f), 0u);
+  EXPECT_EQ(quantise_remission(1.0f), 255u);
+  EXPECT_EQ(quantise_remission(7.0f), 255u);  // clamped
+  EXPECT_EQ(quantise_remission(-1.0f), 0u);
+  EXPECT_EQ(quantise_remission(NAN), 0u);
+  EXPECT_EQ(quantise_remission(100.0f / 255.0f), 100u);
+  EXPECT_EQ(quantise_remission(0.5f), 128u);  // 127.5: half to even
+}
+
+TEST(CellFeatures, RemissionRangeAndLocalGroundOnHandMadeCells) {
+  // A 10 m grid of 0.5 m cells (20 x 20, ground window r = 3): flat ground at z = -2 with
+  // remission 0.2 on the left half and 0.6 on the right, and a 1.5 m wide flat block (a hedge
+  // top) at z = -1.4 in its middle: 0.6 m above the ground around it.
+  const GridSpec g{10.0f, 0.5f};
+  io::PointCloud c;
+  for (int r = 0; r < 20; ++r)
+    for (int k = 0; k < 20; ++k) {
+      const float x = g.cell_center_x(r), y = g.cell_center_y(k);
+      const bool block = r >= 9 && r <= 11 && k >= 9 && k <= 11;
+      for (int q = 0; q < 4; ++q)
+        c.push_back({x + 0.1f * float(q % 2), y + 0.1f * float(q / 2), block ? -1.4f : -2.0f,
+                     k < 10 ? 0.2f : 0.6f});
+    }
+  CellFeatures f = compute_cell_features_cpu(c, g);
+  EXPECT_NEAR(f.at(2, 2, kRemissionMean), 51.0f / 255.0f, 1e-7f);      // round(0.2 * 255) = 51
+  EXPECT_NEAR(f.at(2, 15, kRemissionMean), 153.0f / 255.0f, 1e-7f);    // 0.6 * 255 = 153
+  EXPECT_NEAR(f.at(2, 10, kRemissionNeighbourhood), (51.0f + 2 * 153.0f) / 3.0f / 255.0f, 1e-6f);
+  EXPECT_NEAR(f.at(2, 9, kRemissionNeighbourhood), (2 * 51.0f + 153.0f) / 3.0f / 255.0f, 1e-6f);
+  EXPECT_NEAR(f.at(0, 0, kRemissionNeighbourhood), 51.0f / 255.0f, 1e-7f);  // corner: 2 x 2
+  EXPECT_NEAR(f.at(0, 0, kRange), std::hypot(4.75f, 4.75f), 1e-5f);
+  EXPECT_NEAR(f.at(9, 10, kRange), std::hypot(0.25f, 0.25f), 1e-6f);
+  EXPECT_NEAR(f.at(10, 10, kHeightAboveLocalGround), 0.6f, 1e-5f);  // the block's centre
+  EXPECT_NEAR(f.at(9, 9, kHeightAboveLocalGround), 0.6f, 1e-5f);     // and its corner
+  EXPECT_NEAR(f.at(3, 3, kHeightAboveLocalGround), 0.0f, 1e-6f);     // open ground
+  EXPECT_NEAR(f.at(8, 8, kHeightAboveLocalGround), 0.0f, 1e-6f);     // ground by the block
+  // A slope (0.3 m per cell, steeper than the 0.25 m band): the low cells are the downhill
+  // side of the window, so the level is the mean of those alone, never the uphill cells.
+  io::PointCloud slope;
+  for (int r = 0; r < 20; ++r)
+    for (int k = 0; k < 20; ++k)
+      slope.push_back({g.cell_center_x(r), g.cell_center_y(k), 0.3f * float(k), 0.5f});
+  CellFeatures s = compute_cell_features_cpu(slope, g);
+  EXPECT_NEAR(s.at(5, 10, kHeightAboveLocalGround), 0.9f, 1e-5f);  // 3 cells above the lowest
+  EXPECT_NEAR(s.at(5, 0, kHeightAboveLocalGround), 0.0f, 1e-6f);
+}
+
+TEST(CellFeatures, HeightCapLeavesOutPointsHighAboveTheCellsLowest) {
+  // A cell with ground at -1.7 m and a canopy at +1 m (2.7 m above): with a 2 m cap only the
+  // ground counts, as if the canopy were not there; a cell of canopy alone keeps its points.
+  GridSpec g{10.0f, 0.5f};
+  io::PointCloud ground = {{1.1f, 1.1f, -1.7f, 0.3f}, {1.2f, 1.2f, -1.68f, 0.3f}};
+  io::PointCloud both = ground;
+  both.push_back({1.15f, 1.1f, 1.0f, 0.9f});
+  both.push_back({1.15f, 1.2f, 1.1f, 0.9f});
+  both.push_back({-2.1f, -2.1f, 1.0f, 0.9f});  // canopy alone elsewhere
+  both.push_back({-2.2f, -2.1f, 1.5f, 0.9f});
+  g.height_cap_m = 2.0f;
+  CellFeatures capped = compute_cell_features_cpu(both, g);
+  ground.push_back({-2.1f, -2.1f, 1.0f, 0.9f});
+  ground.push_back({-2.2f, -2.1f, 1.5f, 0.9f});
+  CellFeatures without = compute_cell_features_cpu(ground, g);
+  EXPECT_EQ(capped.values, without.values);
+  EXPECT_EQ(capped.dropped_points, 0u);  // left out of the features, not dropped from the grid
+  const int64_t cell = cell_index(g, 1.1f, 1.1f);
+  EXPECT_EQ(capped.values[size_t(cell) * kCellFeatureCount + kCount], 2.0f);
+  g.height_cap_m = INFINITY;  // no cap: the canopy counts
+  EXPECT_EQ(compute_cell_features_cpu(both, g).values[size_t(cell) * kCellFeatureCount + kCount],
+            4.0f);
+  g.height_cap_m = 0.0f;
+  EXPECT_THROW(compute_cell_features_cpu(both, g), std::invalid_argument);
+  g.height_cap_m = NAN;
+  EXPECT_THROW(compute_cell_features_cpu(both, g), std::invalid_argument);
 }
 
 TEST(CellFeatures, PointsBeyondTheVerticalExtentAreDropped) {

@@ -373,10 +373,12 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   const grid::TrainRecipe recipe = train_recipe(a, base);
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
+  grid::GridSpec fg = g;
+  fg.height_cap_m = recipe.height_cap_m;  // the features the model will be used with
   for (auto& s : scans) {
     io::PointCloud kept;
     grid::keep_points_below(s.cloud, recipe.max_z, kept);
-    feats.push_back(features_on_backend(session, kept, g));
+    feats.push_back(features_on_backend(session, kept, fg));
     truths.push_back(std::move(s.truth));
   }
   grid::ClassModel m;
