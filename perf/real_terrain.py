@@ -85,6 +85,9 @@ def main():
     ap.add_argument("--json-out")
     ap.add_argument("--pictures", help="keep each held-out scan's compare.png here")
     ap.add_argument("--keep", help="work directory to keep (default: a temporary one)")
+    ap.add_argument("--no-remission", action="store_true",
+                    help="classify the held-out scans as x, y, z only (.npy N x 3), as a scan "
+                         "without remission reads; the models are trained as usual")
     a = ap.parse_args()
     if not os.path.isdir(DATA):
         print("real_terrain: skipped: %s is absent" % DATA)
@@ -122,7 +125,12 @@ def main():
         acc = {"conf": np.zeros((4, 4)), "ground": None, "iso": [0, 0]}
         for fr, d in dirs[s]:
             out = os.path.join(work, "out", "%s_%s" % (s, fr))
-            run([vkt, "classify", os.path.join(d, "scan.bin"), "--model", model, "--backend",
+            scan = os.path.join(d, "scan.bin")
+            if a.no_remission:
+                xyz = np.fromfile(scan, np.float32).reshape(-1, 4)[:, :3]
+                scan = os.path.join(work, "xyz_%s_%s.npy" % (s, fr))
+                np.save(scan, np.ascontiguousarray(xyz))
+            run([vkt, "classify", scan, "--model", model, "--backend",
                  a.backend, "--out", out, "--json"] + a.classify.split())
             e = json.loads(run([vkt, "eval", "--truth", os.path.join(d, "truth.npy"), "--labels",
                                 os.path.join(out, "labels.npy"), "--points",

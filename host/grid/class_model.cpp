@@ -135,9 +135,20 @@ std::string ClassModel::to_json() const {
       for (const auto& k : components) {
         nlohmann::ordered_json jc;
         jc["class"] = kClassNames[k.cls];
-        jc["split"] = {{"feature", k.split_feature},
-                       {"from", std::isfinite(k.from) ? nlohmann::ordered_json(k.from) : nullptr},
-                       {"to", std::isfinite(k.to) ? nlohmann::ordered_json(k.to) : nullptr}};
+        // One split: "split": {feature, from, to} (as version 2 always wrote); several:
+        // "splits": [{...}, ...]; none: "split" with an empty feature.
+        auto range_json = [](const ClassModel::SplitRange& r) {
+          return nlohmann::ordered_json{
+              {"feature", r.feature},
+              {"from", std::isfinite(r.from) ? nlohmann::ordered_json(r.from) : nullptr},
+              {"to", std::isfinite(r.to) ? nlohmann::ordered_json(r.to) : nullptr}};
+        };
+        if (k.splits.size() <= 1) {
+          jc["split"] = range_json(k.splits.empty() ? ClassModel::SplitRange{} : k.splits[0]);
+        } else {
+          jc["splits"] = nlohmann::ordered_json::array();
+          for (const auto& r : k.splits) jc["splits"].push_back(range_json(r));
+        }
         jc["weight"] = k.weight;
         if (std::isfinite(k.count_from) || std::isfinite(k.count_to)) {
           jc["count"] = {
@@ -207,13 +218,18 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         const std::string cls = jc.at("class").get<std::string>();
         k.cls = model_class_from_name(cls);
         if (k.cls < 0) bad("unknown component class '" + cls + "'");
-        if (jc.contains("split")) {
-          const auto& sp = jc["split"];
-          k.split_feature = sp.value("feature", "");
-          k.from =
+        auto range_from = [](const nlohmann::json& sp) {
+          ClassModel::SplitRange r;
+          r.feature = sp.value("feature", "");
+          r.from =
               sp.contains("from") && !sp["from"].is_null() ? sp["from"].get<float>() : -INFINITY;
-          k.to = sp.contains("to") && !sp["to"].is_null() ? sp["to"].get<float>() : INFINITY;
-        }
+          r.to = sp.contains("to") && !sp["to"].is_null() ? sp["to"].get<float>() : INFINITY;
+          return r;
+        };
+        if (jc.contains("split") && !jc["split"].value("feature", "").empty())
+          k.splits.push_back(range_from(jc["split"]));
+        if (jc.contains("splits"))
+          for (const auto& sp : jc["splits"]) k.splits.push_back(range_from(sp));
         k.weight = jc.at("weight").get<float>();
         if (jc.contains("count")) {
           const auto& cn = jc["count"];
@@ -353,10 +369,60 @@ ComponentSplit parse_component_split(const std::string& spec) {
   return s;
 }
 
+namespace {
+// The training cells' values of K terms, kept as sums (mean and population deviation) or, for a
+// robust fit, whole (median and 1.4826 x the median absolute deviation: the Gaussian's
+// parameters where most cells follow one and a few are far off, such as the walls and cars
+// that border every road in the truth's ground cells). Non-finite values are skipped: a scan
+// without remission has NaN remission features, its cells train the other terms only.
+class TermStats {
+ public:
+  TermStats(size_t terms, bool robust)
+      : robust_(robust), sum_(terms, 0.0), sum2_(terms, 0.0), count_(terms, 0.0),
+        values_(robust ? terms : 0) {}
+  void add(size_t k, double x) {
+    if (!std::isfinite(x)) return;
+    if (robust_) {
+      values_[k].push_back(float(x));
+    } else {
+      sum_[k] += x;
+      sum2_[k] += x * x;
+    }
+    count_[k] += 1.0;
+  }
+  bool empty(size_t k) const { return count_[k] == 0.0; }
+  // (mean, deviation) of term k; its count must be > 0.
+  std::pair<float, float> gaussian(size_t k) {
+    if (!robust_) {
+      const double mu = sum_[k] / count_[k];
+      const double var = std::max(0.0, sum2_[k] / count_[k] - mu * mu);
+      return {float(mu), std::max(kMinStddev, float(std::sqrt(var)))};
+    }
+    std::vector<float>& v = values_[k];
+    const float med = median(v);
+    for (float& x : v) x = std::abs(x - med);
+    return {med, std::max(kMinStddev, float(1.4826 * double(median(v))))};
+  }
+
+ private:
+  static float median(std::vector<float>& v) {  // the mean of the two middle values when even
+    const size_t h = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + long(h), v.end());
+    const float hi = v[h];
+    if (v.size() % 2) return hi;
+    const float lo = *std::max_element(v.begin(), v.begin() + long(h));
+    return float(0.5 * (double(lo) + double(hi)));
+  }
+  bool robust_;
+  std::vector<double> sum_, sum2_, count_;
+  std::vector<std::vector<float>> values_;
+};
+}  // namespace
+
 ClassModel train_class_model(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
                              const std::vector<std::string>& names,
-                             const std::vector<ComponentSplit>& splits) {
+                             const std::vector<ComponentSplit>& splits, bool robust) {
   if (features.size() != truths.size())
     throw std::invalid_argument("train: features and truths differ in number");
   if (features.empty()) throw std::invalid_argument("train: no scans");
@@ -369,12 +435,7 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
   }
   if (names.empty()) throw std::invalid_argument("train: no features chosen");
   const size_t K = names.size();
-  // Per class and term: sums over the cells whose value is finite (a scan without remission
-  // has NaN remission features: those cells train the other terms only).
-  std::array<std::vector<double>, 3> sum, sum2, cnt;
-  for (auto& s : sum) s.assign(K, 0.0);
-  for (auto& s : sum2) s.assign(K, 0.0);
-  for (auto& s : cnt) s.assign(K, 0.0);
+  std::vector<TermStats> whole(3, TermStats(K, robust));
   for (size_t s = 0; s < features.size(); ++s) {
     const CellFeatures& f = features[s];
     size_t cells = size_t(f.rows) * size_t(f.cols);
@@ -389,13 +450,7 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
       const float* v = &f.values[c * size_t(f.features)];
       if (t > kObstacle || v[kCount] == 0.0f) continue;
       ++m.training_cells[t];
-      for (size_t k = 0; k < K; ++k) {
-        double x = v[m.feature_index[k]];
-        if (!std::isfinite(x)) continue;
-        sum[t][k] += x;
-        sum2[t][k] += x * x;
-        cnt[t][k] += 1.0;
-      }
+      for (size_t k = 0; k < K; ++k) whole[t].add(k, v[m.feature_index[k]]);
     }
   }
   for (int t = 0; t < 3; ++t) {
@@ -404,15 +459,13 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
       throw std::invalid_argument(std::string("train: no occupied cells of class ") +
                                   terrain_name(t));
     for (size_t k = 0; k < K; ++k) {
-      const double nk = cnt[size_t(t)][k];
-      if (nk == 0.0)
+      if (whole[size_t(t)].empty(k))
         throw std::invalid_argument("train: feature " + names[k] + " has no value in the " +
                                     terrain_name(t) +
                                     " cells (remission features need scans with remission)");
-      double mu = sum[size_t(t)][k] / nk;
-      double var = std::max(0.0, sum2[size_t(t)][k] / nk - mu * mu);
-      m.mean[size_t(t)].push_back(float(mu));
-      m.stddev[size_t(t)].push_back(std::max(kMinStddev, float(std::sqrt(var))));
+      auto [mu, sd] = whole[size_t(t)].gaussian(k);
+      m.mean[size_t(t)].push_back(mu);
+      m.stddev[size_t(t)].push_back(sd);
     }
   }
   m.training_scans = features.size();
@@ -421,24 +474,34 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
   // without a split is one component, its whole-class Gaussian).
   m.version = 2;
   for (int t = 0; t < 3; ++t) {
-    // At most one split on the point count (hard bands: the count is observed) and one on
-    // another feature (a mixture within each count band).
-    const ComponentSplit *gate = nullptr, *mix = nullptr;
+    // At most one split on the point count (hard bands: the count is observed) and any number
+    // on other features, each once (a mixture within each count band over the product of their
+    // bands: split q of the class has band (q / stride_j) % bands_j on split j).
+    const ComponentSplit* gate = nullptr;
+    std::vector<const ComponentSplit*> mixes;
     for (const auto& s : splits) {
       if (s.cls != t) continue;
-      const ComponentSplit*& slot = s.feature == "count" ? gate : mix;
-      if (slot)
+      bool twice = s.feature == "count" ? gate != nullptr : false;
+      for (const auto* x : mixes) twice = twice || x->feature == s.feature;
+      if (twice)
         throw std::invalid_argument(std::string("train: class ") + terrain_name(t) +
-                                    " split twice on the " +
-                                    (s.feature == "count" ? "point count" : "features"));
-      slot = &s;
+                                    " split twice on " +
+                                    (s.feature == "count" ? "the point count" : s.feature));
+      if (s.feature == "count")
+        gate = &s;
+      else
+        mixes.push_back(&s);
     }
-    const size_t ng = gate ? gate->edges.size() + 1 : 1, nm = mix ? mix->edges.size() + 1 : 1;
-    const int mf = mix ? cell_feature_index(mix->feature) : -1;
-    if (mix && mf < 0)
-      throw std::invalid_argument("train: unknown split feature '" + mix->feature + "'");
-    std::vector<std::vector<double>> bsum(ng * nm, std::vector<double>(K, 0.0)), bsum2 = bsum,
-                                     bcnt = bsum;
+    const size_t ng = gate ? gate->edges.size() + 1 : 1;
+    size_t nm = 1;
+    std::vector<int> mf;
+    for (const auto* x : mixes) {
+      nm *= x->edges.size() + 1;
+      mf.push_back(cell_feature_index(x->feature));
+      if (mf.back() < 0)
+        throw std::invalid_argument("train: unknown split feature '" + x->feature + "'");
+    }
+    std::vector<TermStats> bstats(ng * nm, TermStats(K, robust));
     std::vector<size_t> bn(ng * nm, 0);
     auto band = [](const ComponentSplit* sp, float v) {
       size_t b = 0;
@@ -446,20 +509,20 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
         while (b < sp->edges.size() && v >= sp->edges[b]) ++b;
       return b;
     };
+    auto mix_band = [&](const float* v) {
+      size_t q = 0;
+      for (size_t j = 0; j < mixes.size(); ++j)
+        q = q * (mixes[j]->edges.size() + 1) + band(mixes[j], v[mf[j]]);
+      return q;
+    };
     for (size_t s = 0; s < features.size(); ++s) {
       const CellFeatures& f = features[s];
       for (size_t c = 0; c < truths[s].size(); ++c) {
         const float* v = &f.values[c * size_t(f.features)];
         if (truths[s][c] != t || v[kCount] == 0.0f) continue;
-        const size_t b = band(gate, v[kCount]) * nm + (mix ? band(mix, v[mf]) : 0);
+        const size_t b = band(gate, v[kCount]) * nm + mix_band(v);
         ++bn[b];
-        for (size_t k = 0; k < K; ++k) {
-          double x = v[m.feature_index[k]];
-          if (!std::isfinite(x)) continue;
-          bsum[b][k] += x;
-          bsum2[b][k] += x * x;
-          bcnt[b][k] += 1.0;
-        }
+        for (size_t k = 0; k < K; ++k) bstats[b].add(k, v[m.feature_index[k]]);
       }
     }
     auto lo = [](const ComponentSplit* sp, size_t b) {
@@ -467,6 +530,15 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
     };
     auto hi = [](const ComponentSplit* sp, size_t b) {
       return !sp || b == sp->edges.size() ? INFINITY : sp->edges[b];
+    };
+    auto ranges = [&](size_t q) {  // the bands of mixture part q, split by split
+      std::vector<ClassModel::SplitRange> r(mixes.size());
+      for (size_t j = mixes.size(); j-- > 0;) {
+        const size_t nb = mixes[j]->edges.size() + 1, b = q % nb;
+        r[j] = {mixes[j]->feature, lo(mixes[j], b), hi(mixes[j], b)};
+        q /= nb;
+      }
+      return r;
     };
     for (size_t g = 0; g < ng; ++g) {
       const size_t first = m.components.size();
@@ -478,21 +550,18 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
         if (bn[b] < kMinComponentCells) break;  // the count band's fallback, below
         ClassModel::Component k;
         k.cls = t;
-        k.split_feature = mix ? mix->feature : "";
-        k.from = lo(mix, q);
-        k.to = hi(mix, q);
+        k.splits = ranges(q);
         k.count_from = lo(gate, g);
         k.count_to = hi(gate, g);
         k.cells = bn[b];
         for (size_t e = 0; e < K; ++e) {
           // A term with no finite value in the component (its cells all from scans without
           // remission) takes the whole class's Gaussian.
-          const double ne = bcnt[b][e];
-          double mu = ne > 0.0 ? bsum[b][e] / ne : double(m.mean[size_t(t)][e]);
-          double sd = ne > 0.0 ? std::sqrt(std::max(0.0, bsum2[b][e] / ne - mu * mu))
-                               : double(m.stddev[size_t(t)][e]);
-          k.mean.push_back(float(mu));
-          k.stddev.push_back(std::max(kMinStddev, float(sd)));
+          auto [mu, sd] = bstats[b].empty(e)
+                              ? std::pair{m.mean[size_t(t)][e], m.stddev[size_t(t)][e]}
+                              : bstats[b].gaussian(e);
+          k.mean.push_back(mu);
+          k.stddev.push_back(sd);
         }
         kept += bn[b];
         m.components.push_back(std::move(k));
@@ -501,8 +570,6 @@ ClassModel train_class_model(const std::vector<CellFeatures>& features,
         // A count band with too few cells of the class: its whole-class Gaussian.
         ClassModel::Component k;
         k.cls = t;
-        k.from = -INFINITY;
-        k.to = INFINITY;
         k.count_from = lo(gate, g);
         k.count_to = hi(gate, g);
         k.mean = m.mean[size_t(t)];

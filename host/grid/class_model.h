@@ -51,10 +51,13 @@ struct ClassModel {
   // Gaussian over `features` of the class's training cells whose split feature lies in
   // [from, to); weight = its share of the class's cells. The energy takes, per class, the
   // least (Eq. 4 of a component - log weight) (host/mrf/README.md "Class model").
+  struct SplitRange {
+    std::string feature;
+    float from = -INFINITY, to = INFINITY;  // [from, to); +-inf at the ends
+  };
   struct Component {
     int cls = 0;
-    std::string split_feature;     // cell feature the class was split on
-    float from = 0.0f, to = 0.0f;  // its range, [from, to); +-inf at the ends
+    std::vector<SplitRange> splits;  // the cell features the class was split on, and ranges
     float weight = 1.0f;
     // Point-count band (a split on "count"): the component scores only cells whose count is in
     // [count_from, count_to); +-inf: every cell.
@@ -129,10 +132,14 @@ constexpr size_t kMinComponentCells = 30;
 
 // truths[i] is rows x cols class ids of features[i] (same orientation). Throws
 // std::invalid_argument on mismatched sizes, unknown features or a class without cells.
-// With splits: the model also gets mixture components (version 2).
+// With splits: the model also gets mixture components (version 2). robust: each Gaussian's mean
+// and deviation are the median and 1.4826 x the median absolute deviation of its cells' values
+// (a few far-off cells, such as walls and cars in the truth's ground cells, no longer widen the
+// Gaussian of the many); else the mean and population deviation. Non-finite values are skipped.
 ClassModel train_class_model(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
                              const std::vector<std::string>& feature_names,
-                             const std::vector<ComponentSplit>& splits = {});
+                             const std::vector<ComponentSplit>& splits = {},
+                             bool robust = false);
 
 }  // namespace vkt::grid

@@ -57,10 +57,28 @@ TrainRecipe terrain_recipe() {
   return banded_recipe(std::move(f));
 }
 
+TrainRecipe relative_recipe() {
+  // Heights relative to the local ground only (no sensor-frame height, no max_z: hills above
+  // the sensor's level stay ground), the overhead cut 2 m above each cell's lowest point (the
+  // truth rule's 2 m), remission of the cell and of its 3 x 3 block, and the range, on which
+  // the drivable classes' mixtures are split: remission falls with the incidence angle (asphalt
+  // beyond 30 m returns almost none) while grass keeps some (host/grid/README.md "Recipes").
+  TrainRecipe r = banded_recipe({"height_std", "height_range", "height_disturbance",
+                                 "height_above_ground", "height_above_neighbours",
+                                 "height_above_local_ground", "remission_mean",
+                                 "remission_neighbourhood", "range"});
+  for (const char* spec : {"road:range:15,25,35", "rough:range:15,25,35"})
+    r.splits.push_back(parse_component_split(spec));
+  r.height_cap_m = TruthRule{}.obstacle_max_height_m;
+  r.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};
+  return r;
+}
+
 TrainRecipe builtin_recipe() { return level_road_recipe(); }
 
 std::vector<NamedRecipe> candidate_recipes() {
-  return {{"level", level_road_recipe()}, {"terrain", terrain_recipe()}};
+  return {{"level", level_road_recipe()}, {"terrain", terrain_recipe()},
+          {"relative", relative_recipe()}};
 }
 
 TrainRecipe plain_recipe() {
@@ -73,7 +91,8 @@ TrainRecipe plain_recipe() {
 ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
                              const TrainRecipe& recipe) {
-  ClassModel m = train_class_model(features, truths, recipe.features, recipe.splits);
+  ClassModel m =
+      train_class_model(features, truths, recipe.features, recipe.splits, recipe.robust);
   for (int c = 0; c < 3; ++c)
     if (!recipe.band_offsets[size_t(c)].empty())
       apply_band_offsets(m, c, recipe.band_offsets[size_t(c)]);

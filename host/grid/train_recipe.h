@@ -29,18 +29,20 @@ struct TrainRecipe {
   bool drivable_prior = true;
   float max_z = INFINITY;     // the model's point filter (ClassModel::max_z); the caller filters
   float height_cap_m = INFINITY;  // the features' overhead cut (GridSpec::height_cap_m)
+  bool robust = false;            // median / MAD Gaussians (train_class_model)
   ClassModel::Sweeps sweeps;  // the model's annealing schedule (unset: the MRF's defaults)
 };
 
 TrainRecipe level_road_recipe();
 TrainRecipe terrain_recipe();
+TrainRecipe relative_recipe();
 TrainRecipe builtin_recipe();  // level_road_recipe()
 
 struct NamedRecipe {
   std::string name;
   TrainRecipe recipe;
 };
-std::vector<NamedRecipe> candidate_recipes();  // level, terrain
+std::vector<NamedRecipe> candidate_recipes();  // level, terrain, relative
 // 000 Eq. 4 as is: default_model_features(), one Gaussian per class, no offsets, no prior.
 TrainRecipe plain_recipe();
 

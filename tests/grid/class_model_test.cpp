@@ -203,7 +203,7 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     }
     if (k.cls == kObstacle) {
       (k.count_to == 10.0f ? w_low : w_high) += k.weight;
-      EXPECT_NEAR(k.mean[1], k.to == 2.0f ? 1.0f : 3.0f, 1e-6);  // the mixture part's max_step
+      EXPECT_NEAR(k.mean[1], k.splits.at(0).to == 2.0f ? 1.0f : 3.0f, 1e-6);  // the mixture part's max_step
       EXPECT_EQ(k.stddev[1], kMinStddev);
     }
   }
@@ -231,7 +231,12 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     EXPECT_EQ(b.count_to, a.count_to);
     EXPECT_EQ(b.from, a.from);
     EXPECT_EQ(b.to, a.to);
-    EXPECT_EQ(b.split_feature, a.split_feature);
+    ASSERT_EQ(b.splits.size(), a.splits.size());
+    for (size_t j = 0; j < a.splits.size(); ++j) {
+      EXPECT_EQ(b.splits[j].feature, a.splits[j].feature);
+      EXPECT_EQ(b.splits[j].from, a.splits[j].from);
+      EXPECT_EQ(b.splits[j].to, a.splits[j].to);
+    }
     EXPECT_EQ(b.weight, a.weight);
     EXPECT_EQ(b.offset, a.offset);
     EXPECT_EQ(b.mean, a.mean);

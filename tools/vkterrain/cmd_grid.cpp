@@ -166,6 +166,7 @@ nlohmann::json cell_feature_table_json() {
 struct CellArgs {
   std::string scan, out;
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
+  float height_cap = INFINITY;  // GridSpec::height_cap_m
   bool list = false, drop_invalid = false;
 };
 
@@ -184,6 +185,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
   if (a.out.size() < 4 || a.out.substr(a.out.size() - 4) != ".npy")
     throw std::runtime_error(a.out + ": --out must end in .npy");
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
+  g.height_cap_m = a.height_cap;
   Session session(o);
   io::PointCloud cloud;
   {
@@ -223,19 +225,23 @@ struct TrainArgs {
   bool no_drivable_prior = false;  // leave the road/rough prior out
   bool plain = false;              // 000 Eq. 4 as is: one Gaussian per class, no offsets
   std::string max_z;               // "none" or metres; empty: the recipe's
+  std::string height_cap;          // "none" or metres; empty: the recipe's
+  std::string fit;                 // "robust" or "moments"; empty: the recipe's
   std::string recipe = "auto";     // auto (leave-one-scan-out choice), level or terrain
 };
 
 // Options that shape the recipe: with any of them `--recipe auto` means level, no choice.
 bool shapes_recipe(const TrainArgs& a) {
   return a.plain || !a.features.empty() || !a.splits.empty() || !a.band_offsets.empty() ||
-         !a.class_offset.empty() || a.no_drivable_prior || !a.max_z.empty();
+         !a.class_offset.empty() || a.no_drivable_prior || !a.max_z.empty() ||
+         !a.height_cap.empty() || !a.fit.empty();
 }
 
 grid::TrainRecipe named_recipe(const std::string& name) {
   for (auto& c : grid::candidate_recipes())
     if (c.name == name) return c.recipe;
-  throw std::runtime_error("--recipe: unknown recipe '" + name + "' (auto, level or terrain)");
+  throw std::runtime_error("--recipe: unknown recipe '" + name +
+                           "' (auto, level, terrain or relative)");
 }
 
 std::pair<int, std::vector<float>> parse_band_offsets(const std::string& s) {
@@ -302,6 +308,17 @@ grid::TrainRecipe train_recipe(const TrainArgs& a, const std::string& base) {
     r.max_z = std::strtof(a.max_z.c_str(), &end);
     if (end == a.max_z.c_str() || *end || !std::isfinite(r.max_z))
       throw std::runtime_error("--max-z: '" + a.max_z + "' is not a number of metres or none");
+  }
+  if (!a.fit.empty()) r.robust = a.fit == "robust";
+  if (a.height_cap == "none") {
+    r.height_cap_m = INFINITY;
+  } else if (!a.height_cap.empty()) {
+    char* end = nullptr;
+    r.height_cap_m = std::strtof(a.height_cap.c_str(), &end);
+    if (end == a.height_cap.c_str() || *end || !(r.height_cap_m > 0.0f) ||
+        !(r.height_cap_m <= 4096.0f))
+      throw std::runtime_error("--height-cap: '" + a.height_cap +
+                               "' is not a number of metres in (0, 4096] or none");
   }
   return r;
 }
@@ -408,8 +425,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     for (const auto& k : m.components) {
       std::printf("  component %-8s points [%g, %g)", grid::terrain_name(k.cls), k.count_from,
                   k.count_to);
-      if (!k.split_feature.empty())
-        std::printf("  %s [%g, %g)", k.split_feature.c_str(), k.from, k.to);
+      for (const auto& r : k.splits) std::printf("  %s [%g, %g)", r.feature.c_str(), r.from, r.to);
       std::printf("  weight %.3f  offset %g  cells %zu\n", k.weight, k.offset, k.cells);
     }
   }
@@ -474,6 +490,10 @@ void register_grid_commands(CommandGroups& groups) {
        "--ground-window", cell.ground,
        "half-width in metres of the height_above_ground window (rounded to cells, <= 24 cells)")
       ->capture_default_str();
+  f->add_option("--height-cap", cell.height_cap,
+                "leave out of each cell's features the points more than this many metres above "
+                "its lowest point (default: none; the built-in real model's: 2)")
+      ->check(CLI::Range(1e-3, 4096.0));
   f->add_flag("--list", cell.list, "print the feature names in order and exit");
   f->footer(cell_feature_help());
   f->add_flag("--drop-invalid", cell.drop_invalid,
@@ -521,12 +541,20 @@ void register_grid_commands(CommandGroups& groups) {
   t->add_option("--max-z", train.max_z,
                 "leave out points above this z (sensor frame, m) in training and, through the "
                 "model, in classification; none: keep every point (default: the recipe's)");
+  t->add_option("--height-cap", train.height_cap,
+                "leave out of each cell's features the points more than this many metres above "
+                "the cell's lowest point (canopies, roofs), in training and, through the model, "
+                "in classification; none: keep every point (default: the recipe's)");
+  t->add_option("--fit", train.fit,
+                "robust: each Gaussian from the median and median absolute deviation of its cells; "
+                "moments: from their mean and deviation (000 Eq. 4; default: the recipe's)")
+      ->check(CLI::IsMember({"robust", "moments"}));
   t->add_option("--recipe", train.recipe,
                 "auto: try level and terrain by leave-one-scan-out on these scans and keep the "
                 "better (with any option above: level); level: for a level sensor over streets "
                 "(the built-in real model's); terrain: heights relative to the cells around, "
                 "every point (the simulator's model's); host/grid/README.md")
-      ->check(CLI::IsMember({"auto", "level", "terrain"}));
+      ->check(CLI::IsMember({"auto", "level", "terrain", "relative"}));
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }
