@@ -58,18 +58,36 @@ TrainRecipe terrain_recipe() {
 }
 
 TrainRecipe relative_recipe() {
-  // Heights relative to the local ground only (no sensor-frame height, no max_z: hills above
-  // the sensor's level stay ground), the overhead cut 2 m above each cell's lowest point (the
-  // truth rule's 2 m), remission of the cell and of its 3 x 3 block, and the range, on which
-  // the drivable classes' mixtures are split: remission falls with the incidence angle (asphalt
-  // beyond 30 m returns almost none) while grass keeps some (host/grid/README.md "Recipes").
-  TrainRecipe r = banded_recipe({"height_std", "height_range", "height_disturbance",
-                                 "height_above_ground", "height_above_neighbours",
-                                 "height_above_local_ground", "remission_mean",
-                                 "remission_neighbourhood", "range"});
-  for (const char* spec : {"road:range:15,25,35", "rough:range:15,25,35"})
+  // Heights relative to the local ground only (no sensor-frame height and no max_z, so hills
+  // above the sensor's level stay ground), the overhead cut 2 m above each cell's lowest point
+  // (the truth rule's 2 m), the remission of the cell and of its 3 x 3 block, and the range.
+  // Measured by leaving one sequence out over the 24 labelled SemanticKITTI scans
+  // (perf/results/real-terrain.md; host/grid/README.md "Recipes" gives every step).
+  TrainRecipe r;
+  r.features = {"height_std",
+                "height_range",
+                "height_disturbance",
+                "height_above_ground",
+                "height_above_neighbours",
+                "height_above_local_ground",
+                "remission_mean",
+                "remission_neighbourhood",
+                "range"};
+  // Every class: one Gaussian per point-count band. Road and rough: a mixture over the product
+  // of level / above a step (height_above_ground 0.15 m, as the level recipe) and four range
+  // bands: remission falls with the incidence angle (asphalt beyond 30 m returns almost none,
+  // grass keeps some), so one Gaussian over all ranges called far grass road. Obstacle: low /
+  // tall (height_above_ground 1 m) times near / far (25 m).
+  for (const char* spec :
+       {"road:count:4,30", "rough:count:4,30", "obstacle:count:4,30",
+        "road:height_above_ground:0.15", "rough:height_above_ground:0.15", "road:range:15,25,35",
+        "rough:range:15,25,35", "obstacle:height_above_ground:1", "obstacle:range:25"})
     r.splits.push_back(parse_component_split(spec));
-  r.height_cap_m = TruthRule{}.obstacle_max_height_m;
+  // A mild cost for a missed obstacle in every band (the level recipe's -1.5 in the sparse
+  // band made far ground cells with 1-3 returns obstacles: obstacle precision 0.72 -> 0.83).
+  r.band_offsets[kObstacle] = {-0.5f, -0.5f, -0.5f};
+  r.drivable_prior = true;
+  r.height_cap_m = kObstacleMaxHeight;  // the truth rule's 2 m
   r.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};
   return r;
 }
