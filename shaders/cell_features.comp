@@ -3,8 +3,11 @@
 // every cell (2-D dispatch, x = column, y = row; an empty cell gets zeros) from its binned
 // points, 4 packed points per 32-byte load: exact integer sums (CellMoments in
 // host/grid/cell_features.h), then the same double operations as features_from_moments in
-// host/grid/cell_features.cpp. Also, for the neighbourhood passes, ext[cell] = (min Z, max Z,
-// mean height bits, 0), (INT_MAX, INT_MIN, +inf, 0) for an empty cell.
+// host/grid/cell_features.cpp, and remission_mean from the quantised remission of each slot
+// (cell_features_bin_scatter writes it beside the point). Points more than the height cap above
+// the cell's lowest point are left out (GridSpec::height_cap_m). Also, for the neighbourhood
+// passes, ext[cell] = (min Z, max Z, mean height bits, sum of R), (INT_MAX, INT_MIN, +inf, 0)
+// for an empty cell.
 //
 // cell_features_i32, the int32-pair path's variant (MomentPath::Int32Pairs: no shaderInt64 or
 // shaderFloat64), runs over the occupied cells that cell_features_bin_scan_i32 listed (1-D
@@ -42,11 +45,14 @@ layout(std430, binding = 5) readonly buffer List { uint list[]; };   // the occu
 // Per n < pc.table_n: the CPU's 1.0 / double(n) and double(n) * double(ridge) (host-computed, so
 // its bits; larger n divide and multiply in soft double).
 layout(std430, binding = 6) readonly buffer NTable { uvec4 ntab[]; };
+layout(std430, binding = 7) readonly buffer Rem { uint rem[]; };  // per slot: quantised remission
 layout(push_constant) uniform Push {
   uint table_n;
   uint pad;
   uvec2 hx;     // double(cell_m) / 65536 (exact)
   uvec2 ridge;  // double(ridge)
+  uint cap;        // GridSpec::height_cap_z(), saturated to 2^32 - 1 (no cap)
+  uint remission;  // 1: the scan has remission (has_remission); 0: remission_mean is NaN
 } pc;
 
 // ---- the int32-pair path: sums as (low, high) words, soft double ----
@@ -91,6 +97,7 @@ D d_sub(D a, D b) { return sf_sub_n(a, b); }
 D d_mul(D a, D b) { return sf_mul_n(a, b); }
 D d_recip(D a) { return sf_div(kOne, a); }
 D d_max(D a, D b) { return sf_max(a, b); }
+D d_from_f32(float a) { return sf_from_f32(a); }
 float d_to_f32(D a) { return sf_to_f32_n(a); }
 float d_sqrt_to_f32(D a) { return sf_sqrt_to_f32(a); }
 // Multiplications by powers of two are exact (every value here is zero or normal, and so are
@@ -129,11 +136,15 @@ layout(std430, binding = 0) readonly buffer Sorted { u64vec4 pts[]; };
 layout(std430, binding = 1) readonly buffer Offsets { uvec2 offs[]; };
 layout(std430, binding = 2) writeonly buffer Features { float features[]; };
 layout(std430, binding = 3) writeonly buffer Ext { ivec4 ext[]; };
+layout(std430, binding = 4) readonly buffer Rem { uint rem[]; };  // per slot: quantised remission
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
   float cell_m;
   float ridge;
+  uint cap;        // GridSpec::height_cap_z(), saturated to 2^32 - 1 (no cap)
+  uint remission;  // 1: the scan has remission (has_remission); 0: remission_mean is NaN
+  uint pad0, pad1;
 } pc;
 
 // ---- the int64 path: 64-bit sums, double ----
@@ -174,6 +185,7 @@ D d_recip(D a) {
   return r;
 }
 D d_max(D a, D b) { return max(a, b); }
+D d_from_f32(float a) { return double(a); }
 float d_to_f32(D a) { return float(a); }
 float d_sqrt_to_f32(D a) { return float(sqrt(a)); }
 D d_times_hz(D x) { return d_mul(x, 1.0LF / 1048576.0LF); }
@@ -202,6 +214,8 @@ struct Sums {
   U64 su, sv, suu, svv, suv, suzlo, svzlo, szzlo;
   I64 sz, suzhi, svzhi, szzhi;
   int zmin, zmax;
+  uint n;   // the points kept (all but those above the height cap)
+  uint sr;  // their quantised remission, summed (< 2^32: at most 255 x (2^24 - 1))
 };
 
 void add_point(inout Sums s, uint uv, int Zi) {
@@ -227,27 +241,51 @@ void add_point(inout Sums s, uint uv, int Zi) {
   s.zmax = max(s.zmax, Zi);
 }
 
-// The n points of a cell from slot `first` on (a multiple of 4).
+// The lowest Z of the n points of a cell from slot `first` on (the height cap's reference).
+int lowest_z(uint first, uint n) {
+  int lowest = 0x7fffffff;
+  uint base = first / kPointsPerLoad;
+  for (uint j = 0u; j < n; j += kPointsPerLoad) {
+    Load w = pts[base + j / kPointsPerLoad];
+    for (uint k = 0u; k < kPointsPerLoad; ++k)
+      if (j + k < n) lowest = min(lowest, point_z(w, k));
+  }
+  return lowest;
+}
+
+// The n points of a cell from slot `first` on (a multiple of 4), but those more than the height
+// cap above the cell's lowest point (as the CPU's cell_moments: a second read of the points;
+// the difference is exact as a 32-bit word, since it lies in [0, 2^32)).
 Sums cell_sums(uint first, uint n) {
   Sums s;
   s.su = s.sv = s.suu = s.svv = s.suv = s.suzlo = s.svzlo = s.szzlo = U64(0);
   s.sz = s.suzhi = s.svzhi = s.szzhi = I64(0);
   s.zmin = 0x7fffffff;
   s.zmax = -0x7fffffff - 1;
+  s.n = 0u;
+  s.sr = 0u;
+  const bool capped = pc.cap != 0xffffffffu;
+  int lowest = capped ? lowest_z(first, n) : 0;
   uint base = first / kPointsPerLoad;
   for (uint j = 0u; j < n; j += kPointsPerLoad) {
     Load w = pts[base + j / kPointsPerLoad];
-    for (uint k = 0u; k < kPointsPerLoad; ++k)
-      if (j + k < n) add_point(s, point_uv(w, k), point_z(w, k));
+    for (uint k = 0u; k < kPointsPerLoad; ++k) {
+      int z = point_z(w, k);
+      if (j + k < n && (!capped || uint(z) - uint(lowest) <= pc.cap)) {
+        add_point(s, point_uv(w, k), z);
+        s.n += 1u;
+        if (pc.remission != 0u) s.sr += rem[first + j + k];
+      }
+    }
   }
   return s;
 }
 
 // The features this pass writes, in the order of moment_features' f[]: their rows in
 // host/grid/cell_feature_table.h (count, mean_height, height_std, height_range,
-// height_disturbance).
-const uint kMomentFeatures = 5u;
-const uint kMomentFeature[kMomentFeatures] = uint[](0u, 1u, 2u, 3u, 4u);
+// height_disturbance, remission_mean).
+const uint kMomentFeatures = 6u;
+const uint kMomentFeature[kMomentFeatures] = uint[](0u, 1u, 2u, 3u, 4u, 8u);
 
 // The features of an occupied cell (n >= 1): features_from_moments' double operations in its
 // order (the CPU reference is built with -ffp-contract=off), each correctly rounded, so each
@@ -278,22 +316,24 @@ void moment_features(Sums s, uint n, out float f[kMomentFeatures]) {
   f[2] = d_sqrt_to_f32(d_mul(szz, inv_n));
   f[3] = height_range(s.zmin, s.zmax);
   f[4] = d_sqrt_to_f32(d_mul(ssr, inv_n));
+  // remission_mean: the CPU's double(sum R) * (1 / n) * (1 / 255), NaN without remission.
+  f[5] = pc.remission != 0u ? d_to_f32(d_mul(d_mul(d_u32(s.sr), inv_n), d_recip(d_u32(255u))))
+                            : uintBitsToFloat(0x7fc00000u);
 }
 
 void main() {
   uint cell;
   if (!this_cell(cell)) return;
   uvec2 o = offs[cell];
-  uint n = o.y;
-  Sums s = cell_sums(o.x, n);
+  Sums s = cell_sums(o.x, o.y);
   float f[kMomentFeatures];
   for (uint k = 0u; k < kMomentFeatures; ++k) f[k] = 0.0;  // an empty cell's
   float mean = uintBitsToFloat(0x7f800000u);                // +inf marks an empty cell in ext
-  if (n != 0u) {  // always, for a listed cell
-    moment_features(s, n, f);
+  if (s.n != 0u) {  // always, for a listed cell (the lowest point is always kept)
+    moment_features(s, s.n, f);
     mean = f[1];
   }
   uint base = cell * F;
   for (uint k = 0u; k < kMomentFeatures; ++k) features[base + kMomentFeature[k]] = f[k];
-  ext[cell] = ivec4(s.zmin, s.zmax, floatBitsToInt(mean), 0);
+  ext[cell] = ivec4(s.zmin, s.zmax, floatBitsToInt(mean), int(s.sr));
 }

@@ -2,7 +2,7 @@
 // Binning, step 3 of 3: every binned point is quantised (grid_cell.glsl; the same operations
 // as vkt::grid::bin_point: U, V = the position inside the cell in 1/65536 of a cell, Z = z in
 // units of 2^-20 m, round half to even) and goes, packed in 64 bits as (U | V << 16) << 32 | Z,
-// to slot offs[cell].first + rank. The cell is recomputed rather than stored by the count
+// to slot offs[cell].first + rank, and its quantised remission R to the same slot of rem. The cell is recomputed rather than stored by the count
 // pass (on llvmpipe every memory access is a per-lane scalar fetch, arithmetic is cheap). The
 // order inside a cell is that of the atomics (not fixed); cell_features sums exact integers,
 // so it does not matter.
@@ -26,6 +26,7 @@ layout(std430, binding = 3) writeonly buffer Sorted { uvec2 sorted_points[]; };
 #else
 layout(std430, binding = 3) writeonly buffer Sorted { uint64_t sorted_points[]; };
 #endif
+layout(std430, binding = 4) writeonly buffer Rem { uint rem[]; };  // beside each slot: R
 layout(push_constant) uniform Push {
   uint points;
   uint cells_per_side;
@@ -42,9 +43,15 @@ void main() {
   if (cell == 0xffffffffu || !(abs(q.z) < 2048.0)) return;
   uint U = uint(frac.x * 65536.0), V = uint(frac.y * 65536.0);
   int Z = int(roundEven(q.z * 1048576.0));
+  uint slot = offs[cell].x + rank[i];
 #ifdef VKT_INT32_PAIRS
-  sorted_points[offs[cell].x + rank[i]] = uvec2(uint(Z), U | (V << 16));
+  sorted_points[slot] = uvec2(uint(Z), U | (V << 16));
 #else
-  sorted_points[offs[cell].x + rank[i]] = (uint64_t(U | (V << 16)) << 32) | uint64_t(uint(Z));
+  sorted_points[slot] = (uint64_t(U | (V << 16)) << 32) | uint64_t(uint(Z));
 #endif
+  // The remission quantised as vkt::grid::quantise_remission: NaN as 0, clamped to [0, 1], then
+  // round(255 r) half to even (one correctly rounded product, then roundEven).
+  float r = points[i].w;
+  r = isnan(r) ? 0.0 : clamp(r, 0.0, 1.0);
+  rem[slot] = uint(roundEven(r * 255.0));
 }

@@ -16,6 +16,7 @@ layout(push_constant) uniform Push {
   int ground_r;
   float cell_m;
   float ridge;
+  uint cap, remission, pad0, pad1;  // CellFeaturePush (used by cell_features)
 } pc;
 
 void main() {

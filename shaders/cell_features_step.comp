@@ -10,6 +10,9 @@
 //     (2R+1) x (2R+1) window centred on it) * 2^-20 m: the column minimum of the row minima.
 //   7 height_above_neighbours: (the cell's max Z - the mean min Z of its occupied 8-neighbours
 //     inside the grid) * 2^-20 m, 0 without one; the sum is an exact 64-bit integer.
+//   9 remission_neighbourhood: the block's remission sums (ext.w) over its counts (feature 0).
+//   10 range: the host's table (cell_range), copied.
+//   11 height_above_local_ground: mean - the mean min Z of the window's low cells.
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
 //
 // cell_features_step_i32, for devices without shaderInt64 and shaderFloat64: over the occupied
@@ -31,17 +34,21 @@
 #include "soft_f64.glsl"
 #endif
 
-layout(std430, binding = 0) writeonly buffer Features { float features[]; };
+// Features: this pass writes 5, 6, 7, 9, 10, 11 of its cell and reads the count (0) of the
+// cells around, which no invocation writes here.
+layout(std430, binding = 0) buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
 layout(std430, binding = 2) readonly buffer RowMin { int rowmin[]; };
+layout(std430, binding = 3) readonly buffer Range { float range_of[]; };  // per cell (host)
 #ifdef VKT_INT32_PAIRS
-layout(std430, binding = 3) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
-layout(std430, binding = 4) readonly buffer List { uint list[]; };   // the occupied cells
+layout(std430, binding = 4) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
+layout(std430, binding = 5) readonly buffer List { uint list[]; };   // the occupied cells
 #endif
 layout(push_constant) uniform Push {
   uint cells_per_side;
   int ground_r;
-  uint pad0, pad1;
+  uint remission;  // 1: the scan has remission; 0: remission_neighbourhood is NaN
+  uint band_z;     // kLocalGroundBand in units of 2^-20 m
 } pc;
 
 #ifdef VKT_INT32_PAIRS
@@ -71,6 +78,18 @@ float above_mean(int zmax, uvec2 nsum, int ncnt) {
   return sf_to_f32_n(sf_mul_n(
       sf_sub_n(sf_from_i32_n(zmax), sf_div(sf_from_i64_n(nsum), sf_from_i32_n(ncnt))), hz));
 }
+// remission_neighbourhood: double(sum R) / double(count) * (1 / 255) (count >= 1).
+float block_remission(uint sr, uint cnt) {
+  const uvec2 one = uvec2(0u, 0x3ff00000u);
+  uvec2 k = sf_div(one, sf_from_i32_n(255));
+  return sf_to_f32_n(sf_mul_n(sf_div(sf_from_i64_n(uvec2(sr, 0u)), sf_from_i64_n(uvec2(cnt, 0u))), k));
+}
+// height_above_local_ground: double(mean) - double(gsum) / double(gcnt) * 2^-20 (gcnt >= 1).
+float above_local_ground(float mean, uvec2 gsum, int gcnt) {
+  const uvec2 hz = uvec2(0u, 0x3eb00000u);  // 2^-20
+  uvec2 level = sf_mul_n(sf_div(sf_from_i64_n(gsum), sf_from_i32_n(gcnt)), hz);
+  return sf_to_f32_n(sf_sub_n(sf_from_f32(mean), level));
+}
 #else
 #define Sum64 int64_t
 void add_signed(inout int64_t a, int b) { a += int64_t(b); }
@@ -87,6 +106,16 @@ float above_mean(int zmax, int64_t nsum, int ncnt) {
   precise double above = (double(zmax) - double(nsum) / double(ncnt)) * (1.0LF / 1048576.0LF);
   return float(above);
 }
+float block_remission(uint sr, uint cnt) {
+  precise double k = 1.0LF / double(255u);
+  precise double m = double(sr) / double(cnt) * k;
+  return float(m);
+}
+float above_local_ground(float mean, int64_t gsum, int gcnt) {
+  precise double level = double(gsum) / double(gcnt) * (1.0LF / 1048576.0LF);
+  precise double above = double(mean) - level;
+  return float(above);
+}
 #endif
 
 void main() {
@@ -97,7 +126,7 @@ void main() {
   int cell = row * n + col;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
-  float f5 = 0.0, f6 = 0.0, f7 = 0.0;
+  float f5 = 0.0, f6 = 0.0, f7 = 0.0, f9 = 0.0, f10 = 0.0, f11 = 0.0;
   if (h != inf) {  // occupied (always, for a listed cell)
     float lo = h, hi = h;
     Sum64 nsum = Sum64(0);  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
@@ -122,9 +151,31 @@ void main() {
     f5 = max(hi - h, h - lo);
     f6 = above_ground(e.y, ground);
     if (ncnt > 0) f7 = above_mean(e.y, nsum, ncnt);
+    // 9: the remission sums and counts of the 3 x 3 block inside the grid (exact: < 2^32).
+    uint bsum = 0u, bcnt = 0u;
+    for (int r = max(row - 1, 0); r <= min(row + 1, n - 1); ++r)
+      for (int c = max(col - 1, 0); c <= min(col + 1, n - 1); ++c) {
+        bsum += uint(ext[r * n + c].w);
+        bcnt += uint(features[uint(r * n + c) * F]);
+      }
+    f9 = pc.remission != 0u ? block_remission(bsum, bcnt) : uintBitsToFloat(0x7fc00000u);
+    f10 = range_of[cell];
+    // 11: the mean min Z of the window's low cells (min Z within the band of the window's
+    // lowest, which every cell of the window is at or above: the difference is exact unsigned).
+    Sum64 gsum = Sum64(0);
+    int gcnt = 0;
+    for (int r = max(row - R, 0); r <= min(row + R, n - 1); ++r)
+      for (int c = max(col - R, 0); c <= min(col + R, n - 1); ++c) {
+        int z = ext[r * n + c].x;  // INT_MAX for an empty cell
+        if (z != 0x7fffffff && uint(z) - uint(ground) <= pc.band_z) add_signed(gsum, z), ++gcnt;
+      }
+    f11 = above_local_ground(h, gsum, gcnt);
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;
   features[base + 6] = f6;
   features[base + 7] = f7;
+  features[base + 9] = f9;
+  features[base + 10] = f10;
+  features[base + 11] = f11;
 }

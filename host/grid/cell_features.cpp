@@ -342,6 +342,8 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       counts_(ctx, round4(cells_)),
       offsets_(ctx, round4(cells_) * 2),
       sorted_(ctx, max_points + 3 * size_t(cells_) + 4),  // each cell's run padded to 4 slots
+      rem_(ctx, max_points + 3 * size_t(cells_) + 4),
+      range_(ctx, cells_),
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       ext_(ctx, size_t(cells_) * 4),
       rowmin_(ctx, cells_),
@@ -361,6 +363,11 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       list_(ctx) {
   counts_.fill_bytes(0);  // from here on bin_points_scan leaves the counts zero after every scan
   sorted_.fill_bytes(0);  // padding slots are never read, but keep them defined
+  rem_.fill_bytes(0);
+  std::vector<float> ranges(cells_);
+  for (uint32_t r = 0; r < n_; ++r)
+    for (uint32_t c = 0; c < n_; ++c) ranges[size_t(r) * n_ + c] = cell_range(grid_, int(r), int(c));
+  range_.upload(ranges);
   if (int32_pairs(path_)) {
     // The soft-double features of the listed cells (straight-line lean soft double, on GPUs and
     // CPU devices alike); hx = cell_m / 65536 a power of two (0.5 m, 0.25 m, ...) makes its
@@ -390,15 +397,20 @@ void CellFeaturePass::upload(std::span<const io::Point> points) {
                                 " it was made for");
   }
   points_ = uint32_t(points.size());
+  remission_ = has_remission(points);
   points_buf_.upload(points);
-  if (points_ != recorded_points_)
-    list_recorded_ = false;  // the count is baked into the push constants
+  if (points_ != recorded_points_ || remission_ != recorded_remission_)
+    list_recorded_ = false;  // the count and the remission flag are in the push constants
 }
 
 void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
-  const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge};
-  const NeighbourhoodPush np{n_, grid_.ground_window_cells(), 0, 0};
+  const uint32_t cap = uint32_t(std::min<int64_t>(grid_.height_cap_z(), 0xffffffffll));
+  const uint32_t rem = remission_ ? 1u : 0u;
+  const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge, cap,
+                           rem, 0, 0};
+  const NeighbourhoodPush np{n_, grid_.ground_window_cells(), rem,
+                             uint32_t(std::llround(double(kLocalGroundBand) * 1048576.0))};
   const bool i32 = int32_pairs(path_);
   list.begin_region("bin_points_count");
   list.dispatch(count_k_, {&points_buf_, &rank_, &counts_}, bin, {std::max(points_, 1u)});
@@ -410,7 +422,7 @@ void CellFeaturePass::record(CommandList& list) {
     list.dispatch_groups(scan_k_, {&counts_, &offsets_}, bin, {1, 1, 1});
   list.end_region();
   list.begin_region("bin_points_scatter");
-  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_}, bin,
+  list.dispatch(scatter_k_, {&points_buf_, &rank_, &offsets_, &sorted_, &rem_}, bin,
                 {std::max(points_, 1u)});
   list.end_region();
   if (i32) {
@@ -418,18 +430,19 @@ void CellFeaturePass::record(CommandList& list) {
     list.begin_region("cell_features_clear");
     list.dispatch(features_k_, {&offsets_, &features_, &ext_}, fp, {n_, n_});
     list.end_region();
-    SoftFeaturePush sp{table_n_, 0, {0, 0}, {0, 0}};
+    SoftFeaturePush sp{table_n_, 0, {0, 0}, {0, 0}, cap, rem};
     const double hx = double(grid_.cell_m) / 65536.0, ridge = double(kDisturbanceRidge);
     std::memcpy(sp.hx, &hx, 8);
     std::memcpy(sp.ridge, &ridge, 8);
     list.begin_region("cell_features");
     list.dispatch_indirect(*soft_k_,
-                           {&sorted_, &offsets_, &features_, &ext_, &work_, &occupied_, &ntable_},
+                           {&sorted_, &offsets_, &features_, &ext_, &work_, &occupied_, &ntable_,
+                            &rem_},
                            sp, work_, 0);
     list.end_region();
   } else {
     list.begin_region("cell_features");
-    list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_}, fp, {n_, n_});
+    list.dispatch(features_k_, {&sorted_, &offsets_, &features_, &ext_, &rem_}, fp, {n_, n_});
     list.end_region();
   }
   list.begin_region("cell_features_rowmin");
@@ -437,12 +450,13 @@ void CellFeaturePass::record(CommandList& list) {
   list.end_region();
   list.begin_region("cell_features_step");
   if (i32)
-    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &work_, &occupied_}, np, work_,
-                           0);
+    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &range_, &work_, &occupied_}, np,
+                           work_, 0);
   else
-    list.dispatch(step_k_, {&features_, &ext_, &rowmin_}, np, {n_, n_});
+    list.dispatch(step_k_, {&features_, &ext_, &rowmin_, &range_}, np, {n_, n_});
   list.end_region();
   recorded_points_ = points_;
+  recorded_remission_ = remission_;
 }
 
 void CellFeaturePass::run(std::span<const io::Point> points, Profiler* profiler) {
@@ -461,8 +475,10 @@ CellFeatures CellFeaturePass::download() const {
   f.rows = f.cols = int(n_);
   f.features = kCellFeatureCount;
   f.values = features_.download();
+  // The points binned (the count feature leaves out those above the height cap).
+  const std::vector<uint32_t> offs = offsets_.download();
   size_t binned = 0;
-  for (size_t c = 0; c < f.values.size(); c += kCellFeatureCount) binned += size_t(f.values[c]);
+  for (size_t c = 0; c < size_t(cells_); ++c) binned += offs[2 * c + 1];
   f.dropped_points = points_ - binned;
   return f;
 }

@@ -117,12 +117,16 @@ struct CellFeaturePush {
   int32_t ground_r;  // GridSpec::ground_window_cells()
   float cell_m;
   float ridge;
+  uint32_t cap;        // GridSpec::height_cap_z() saturated to 2^32 - 1 (no cap)
+  uint32_t remission;  // 1 when the scan has remission (has_remission), else 0
+  uint32_t pad0, pad1;
 };
-static_assert(sizeof(CellFeaturePush) == 16);
+static_assert(sizeof(CellFeaturePush) == 32);
 struct NeighbourhoodPush {
   uint32_t cells_per_side;
   int32_t ground_r;
-  uint32_t pad0, pad1;
+  uint32_t remission;  // as CellFeaturePush::remission
+  uint32_t band_z;     // kLocalGroundBand in units of 2^-20 m
 };
 static_assert(sizeof(NeighbourhoodPush) == 16);
 // cell_features_i32 (the int32-pair path's soft-double pass over the occupied cells).
@@ -131,8 +135,10 @@ struct SoftFeaturePush {
   uint32_t pad;
   uint32_t hx[2];     // double(cell_m) / 65536 as (low, high) words
   uint32_t ridge[2];  // double(kDisturbanceRidge)
+  uint32_t cap;        // as CellFeaturePush
+  uint32_t remission;  // as CellFeaturePush
 };
-static_assert(sizeof(SoftFeaturePush) == 24);
+static_assert(sizeof(SoftFeaturePush) == 32);
 
 // Which variant of the 64-bit passes CellFeaturePass runs: Auto takes Int64 where the device
 // has 64-bit integers and doubles (faster: perf/results/gpu-ready.md), else Int32Pairs.
@@ -167,12 +173,15 @@ class CellFeaturePass {
   MomentPath path_;
   uint32_t n_ = 0, cells_;
   uint32_t points_ = 0, recorded_points_ = 0xffffffffu;
+  bool remission_ = false, recorded_remission_ = false;  // has_remission() of the uploaded scan
   Buffer<io::Point> points_buf_;
   Buffer<uint32_t> rank_;  // per binned point: its rank in its cell (the counting atomic's value)
   Buffer<uint32_t> counts_, offsets_;  // per cell (padded to 4 cells): count; (first slot, count)
   Buffer<uint64_t> sorted_;            // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
-  Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, 0
+  Buffer<uint32_t> rem_;    // per slot of sorted_: the point's quantised remission
+  Buffer<float> range_;     // per cell: its range (cell_range), uploaded once
+  Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, sum of remission
   Buffer<int32_t> rowmin_;  // per cell: lowest min Z over the window's columns of its row
   // Int32Pairs only (a few words otherwise): the occupied cells in cell order and their count as
   // indirect dispatch counts (workgroups of 64, 1, 1, cells), both from cell_features_bin_scan_i32,

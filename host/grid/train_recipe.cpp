@@ -92,7 +92,7 @@ TrainRecipe relative_recipe() {
   return r;
 }
 
-TrainRecipe builtin_recipe() { return level_road_recipe(); }
+TrainRecipe builtin_recipe() { return relative_recipe(); }
 
 std::vector<NamedRecipe> candidate_recipes() {
   return {{"level", level_road_recipe()}, {"terrain", terrain_recipe()},

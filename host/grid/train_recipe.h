@@ -36,7 +36,7 @@ struct TrainRecipe {
 TrainRecipe level_road_recipe();
 TrainRecipe terrain_recipe();
 TrainRecipe relative_recipe();
-TrainRecipe builtin_recipe();  // level_road_recipe()
+TrainRecipe builtin_recipe();  // relative_recipe(): both built-in models'
 
 struct NamedRecipe {
   std::string name;

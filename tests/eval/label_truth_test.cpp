@@ -205,10 +205,12 @@ TEST(LabelTruth, RuleNames) {
   }
 }
 
-// The level recipe's point filter (host/grid/train_recipe.cpp) repeats the truth's limit,
-// since the onboard libraries do not use this area: the two must stay equal.
-TEST(LabelTruth, LevelRecipeFiltersAtTheTruthsLimit) {
-  EXPECT_EQ(grid::builtin_recipe().max_z, TruthRule{}.obstacle_max_z());
+// The level recipe's point filter and the relative recipe's height cap (host/grid/
+// train_recipe.cpp) repeat the truth's limits, since the onboard libraries do not use this
+// area: they must stay equal.
+TEST(LabelTruth, RecipesFilterAtTheTruthsLimits) {
+  EXPECT_EQ(grid::level_road_recipe().max_z, TruthRule{}.obstacle_max_z());
+  EXPECT_EQ(grid::relative_recipe().height_cap_m, TruthRule{}.obstacle_max_height_m);
 }
 
 TEST(LabelTruth, PointClassesAndSizeCheck) {

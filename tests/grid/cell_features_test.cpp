@@ -335,7 +335,7 @@ TEST(CellFeatures, MomentsMatchTheFloatDefinitions) {
 }
 
 TEST(CellFeatures, WithoutRemissionTheRemissionFeaturesAreNaN) {
-  io::PointCloud c = random_cloud(3000, 6.0f, 21);
+  io::PointCloud c = smooth_cloud(3000, 6.0f, 21);
   for (auto& p : c) p.intensity = 0.0f;
   c[5].intensity = NAN;  // all zero or NaN: no remission
   EXPECT_FALSE(has_remission(c));
@@ -580,6 +580,34 @@ TEST_P(CellFeaturesVulkan, ResolvesTheMomentPath) {
 
 TEST_P(CellFeaturesVulkan, BitForBitInAnyOrderAndWithLargeSums) {
   expect_bit_for_bit(ctx(), GetParam());
+}
+
+// The height cap (canopy points high above the ground of their cell left out) and scans with
+// and without remission on one pass: its recorded list follows the remission flag, and the
+// remission features are NaN with the CPU's bits where the scan has none.
+TEST_P(CellFeaturesVulkan, HeightCapAndRemissionBitForBit) {
+  GridSpec g = kBitsGrid;
+  g.height_cap_m = 0.6f;  // the random cloud's bumps reach 1.5 m above its ground
+  io::PointCloud c = mixed_cloud();
+  io::PointCloud bare = c;
+  for (auto& p : bare) p.intensity = 0.0f;
+  bare[3].intensity = NAN;
+  io::PointCloud wild = c;  // remission outside 0..1, infinite and NaN: clamped, NaN as 0
+  for (size_t i = 0; i < wild.size(); i += 7) wild[i].intensity = float(i % 5) - 2.0f;
+  wild[1].intensity = INFINITY;
+  wild[2].intensity = NAN;
+  CellFeaturePass pass(ctx(), g, c.size(), GetParam());
+  expect_bits(pass, c, "capped");
+  expect_bits(pass, bare, "capped, no remission");
+  expect_bits(pass, wild, "capped, remission out of range");
+  CellFeatures f = pass.download();
+  size_t capped = 0;
+  for (size_t k = 0; k < f.values.size(); k += size_t(f.features)) capped += size_t(f.values[k]);
+  EXPECT_LT(capped + f.dropped_points, c.size());  // some points were left out by the cap
+  GridSpec open = kBitsGrid;
+  CellFeaturePass uncapped(ctx(), open, c.size(), GetParam());
+  expect_bits(uncapped, bare, "no remission");
+  expect_bits(uncapped, c, "remission again");
 }
 
 INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan,

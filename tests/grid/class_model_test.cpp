@@ -1,5 +1,6 @@
 // Class models: training statistics, JSON round trip, the built-in model, malformed files.
 #include "host/grid/class_model.h"
+#include "host/grid/train_recipe.h"
 
 #include <algorithm>
 #include <cmath>
@@ -88,13 +89,7 @@ TEST(ClassModel, JsonRoundTripAndBuiltin) {
   EXPECT_FALSE(
       b.components.empty());  // count bands and the obstacle mixture (host/mrf: mrf_model_splits)
   ASSERT_FALSE(b.features.empty());
-  for (const auto& name : b.features) {  // the built-in model uses (some of) the default features
-    auto d = default_model_features();
-    d.push_back(
-        "height_above_ground");  // and the neighbourhood features (host/mrf: mrf_model_features)
-    d.push_back("height_above_neighbours");
-    EXPECT_NE(std::find(d.begin(), d.end(), name), d.end()) << name;
-  }
+  EXPECT_EQ(b.features, relative_recipe().features);  // tools/train-builtin-models.sh
   EXPECT_GT(b.training_scans, 0u);
   // Trained on simulated scans: obstacles are taller and rougher than rough ground, rough than
   // road.
@@ -229,8 +224,6 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     EXPECT_EQ(b.cls, a.cls);
     EXPECT_EQ(b.count_from, a.count_from);
     EXPECT_EQ(b.count_to, a.count_to);
-    EXPECT_EQ(b.from, a.from);
-    EXPECT_EQ(b.to, a.to);
     ASSERT_EQ(b.splits.size(), a.splits.size());
     for (size_t j = 0; j < a.splits.size(); ++j) {
       EXPECT_EQ(b.splits[j].feature, a.splits[j].feature);

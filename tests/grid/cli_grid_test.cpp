@@ -54,13 +54,14 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   // no options: one of the built-in recipes (bands, obstacle mixture, prior), chosen by
   // leave-one-scan-out, as the JSON names it
   const auto j = nlohmann::json::parse(train.out);
-  ASSERT_EQ(j["recipe_trials"].size(), 2u);
+  ASSERT_EQ(j["recipe_trials"].size(), grid::candidate_recipes().size());
   bool found = false;
   for (const auto& c : grid::candidate_recipes()) {
     if (c.name != j["recipe"]) continue;
     found = true;
     EXPECT_EQ(m.features, c.recipe.features);
     EXPECT_EQ(m.max_z, c.recipe.max_z);
+    EXPECT_EQ(m.height_cap_m, c.recipe.height_cap_m);
   }
   EXPECT_TRUE(found) << train.out;
   EXPECT_FALSE(m.components.empty());
@@ -68,8 +69,8 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   auto level = test::run_vkterrain("train --scans " + dir + "/s --recipe level --grid-size 30 " +
                                    "--backend cpu --out " + dir + "/l.json");
   ASSERT_EQ(level.exit_code, 0) << level.err;
-  EXPECT_EQ(grid::ClassModel::load(dir + "/l.json").features, grid::builtin_recipe().features);
-  EXPECT_EQ(grid::ClassModel::load(dir + "/l.json").max_z, grid::builtin_recipe().max_z);
+  EXPECT_EQ(grid::ClassModel::load(dir + "/l.json").features, grid::level_road_recipe().features);
+  EXPECT_EQ(grid::ClassModel::load(dir + "/l.json").max_z, grid::level_road_recipe().max_z);
   auto plain = test::run_vkterrain("train --plain --scans " + dir + "/s " + dir +
                                    "/t --grid-size 30 --backend cpu --out " + dir + "/p.json");
   ASSERT_EQ(plain.exit_code, 0) << plain.err;

@@ -10,12 +10,14 @@ namespace {
 
 TEST(TrainRecipe, ModelsCarryThePointFilterAndSweepsThroughJson) {
   ClassModel m = ClassModel::builtin();
-  EXPECT_FALSE(std::isfinite(m.max_z));  // the simulator's model keeps every point
-  EXPECT_FALSE(m.sweeps.set);
+  EXPECT_FALSE(std::isfinite(m.max_z));  // the simulator's model: no sensor-frame filter,
+  EXPECT_EQ(m.height_cap_m, 2.0f);       // the relative recipe's height cap
   m.max_z = 0.27f;
+  m.height_cap_m = 1.5f;
   m.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};
   ClassModel r = ClassModel::from_json(m.to_json(), "round trip");
   EXPECT_EQ(r.max_z, 0.27f);
+  EXPECT_EQ(r.height_cap_m, 1.5f);
   EXPECT_TRUE(r.sweeps.set);
   EXPECT_EQ(r.sweeps.t0, 1.0f);
   EXPECT_EQ(r.sweeps.rate, 0.85f);
@@ -24,13 +26,17 @@ TEST(TrainRecipe, ModelsCarryThePointFilterAndSweepsThroughJson) {
   std::string bad = m.to_json();
   bad.replace(bad.find("\"rate\": 0.85"), 12, "\"rate\": 1.50");
   EXPECT_THROW(ClassModel::from_json(bad, "bad"), std::runtime_error);
+  bad = m.to_json();
+  bad.replace(bad.find("\"height_cap_m\": 1.5"), 19, "\"height_cap_m\": -1.");
+  EXPECT_THROW(ClassModel::from_json(bad, "bad cap"), std::runtime_error);
 }
 
 TEST(TrainRecipe, NamedModels) {
   ClassModel real = ClassModel::named("real");
   const TrainRecipe recipe = builtin_recipe();
   EXPECT_EQ(real.features, recipe.features);
-  EXPECT_NEAR(real.max_z, recipe.max_z, 1e-6);
+  EXPECT_EQ(real.max_z, recipe.max_z);
+  EXPECT_EQ(real.height_cap_m, recipe.height_cap_m);
   EXPECT_TRUE(real.sweeps.set);
   EXPECT_GT(real.training_scans, 0u);
   EXPECT_EQ(ClassModel::named("sim").to_json(), ClassModel::builtin().to_json());
