@@ -32,10 +32,12 @@ Evaluation held_out_by_hand(const grid::TrainRecipe& recipe,
   std::vector<grid::CellFeatures> f;
   std::vector<std::vector<uint8_t>> t;
   io::PointCloud kept;
+  grid::GridSpec capped = g;  // the recipe's height cap shapes the features it trains on
+  capped.height_cap_m = recipe.height_cap_m;
   for (size_t k = 0; k < scans.size(); ++k) {
     if (k == out) continue;
     grid::keep_points_below(scans[k].points, recipe.max_z, kept);
-    f.push_back(grid::compute_cell_features_cpu(kept, g));
+    f.push_back(grid::compute_cell_features_cpu(kept, capped));
     t.push_back(scans[k].truth);
   }
   grid::ClassModel m = grid::train_with_recipe(f, t, recipe);
@@ -56,7 +58,7 @@ TEST(RecipeChoice, EachTrialIsTheLeaveOneScanOutScore) {
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& s : scans) clouds.push_back(s.points), truths.push_back(s.truth);
   const auto candidates = grid::candidate_recipes();
-  ASSERT_EQ(candidates.size(), 2u);
+  ASSERT_EQ(candidates.size(), 3u);  // level, terrain, relative
   const auto trials = try_recipes(candidates, clouds, truths, g);
   ASSERT_EQ(trials.size(), candidates.size());
   for (size_t r = 0; r < candidates.size(); ++r) {
