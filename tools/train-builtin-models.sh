@@ -57,8 +57,9 @@ for scene in urban rural forest; do
     sims+=("$work/sim/$scene-$seed")
   done
 done
-"$vkt" train --scans "${sims[@]}" --recipe relative --backend cpu --out "$work/sim.json" \
-  --json >/dev/null
+# --no-schedule: the demo and bench table1 run the MRF's 100 annealed sweeps with this model.
+"$vkt" train --scans "${sims[@]}" --recipe relative --no-schedule --backend cpu \
+  --out "$work/sim.json" --json >/dev/null
 embed "$work/sim.json" "the simulator's class model, six simulated scans" \
   >"$root/host/grid/builtin_model.inc"
 echo "train-builtin-models: wrote host/grid/builtin_real_model.inc (${#dirs[@]} scans) and" \

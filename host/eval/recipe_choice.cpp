@@ -5,6 +5,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "host/grid/cell_feature_table.h"
 #include "host/grid/cell_features.h"
 #include "host/grid/point_filter.h"
 #include "host/mrf/terrain_classifier.h"
@@ -21,6 +22,14 @@ Evaluation pooled(const std::vector<Evaluation>& folds) {
     ignored += f.ignored_cells;
   }
   return evaluation_from_confusion(confusion, ignored);
+}
+
+bool needs_remission(const grid::TrainRecipe& r) {
+  for (const auto& name : r.features) {
+    const grid::CellFeatureInfo* f = grid::find_cell_feature(name);
+    if (f && f->needs_remission) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -49,8 +58,14 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
       f.push_back(grid::compute_cell_features_cpu(kept, g));
     }
   }
+  bool any_remission = false;
+  for (const auto& cloud : clouds) any_remission = any_remission || grid::has_remission(cloud);
   std::vector<RecipeTrial> trials;
   for (const auto& c : candidates) {
+    if (!any_remission && needs_remission(c.recipe)) {
+      trials.push_back({c.name, {}, "its features need remission, which none of the scans has"});
+      continue;
+    }
     const auto& f = features[{c.recipe.max_z, c.recipe.height_cap_m}];
     std::vector<Evaluation> folds;
     for (size_t out = 0; out < clouds.size(); ++out) {
@@ -69,7 +84,7 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
       mrf::TerrainClassifier classifier(nullptr, m, o);
       folds.push_back(evaluate_labels(truths[out], classifier.classify(clouds[out]).labels));
     }
-    trials.push_back({c.name, pooled(folds)});
+    trials.push_back({c.name, pooled(folds), {}});
   }
   return trials;
 }

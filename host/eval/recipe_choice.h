@@ -4,6 +4,7 @@
 // the larger mean of pooled obstacle and drivable recall wins (the two recalls 000 reports).
 // With one scan there is nothing to leave out: it is scored in-sample, and the caller says so.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,12 @@ namespace vkt::eval {
 struct RecipeTrial {
   std::string recipe;
   Evaluation held_out;  // pooled over the scans left out (confusion summed, recalls from it)
-  double score() const { return 0.5 * (held_out.obstacle_recall + held_out.drivable_recall); }
+  // Why the candidate was not tried (empty: it was): a recipe with remission features on scans
+  // none of which has remission (grid::has_remission).
+  std::string skipped;
+  double score() const {
+    return skipped.empty() ? 0.5 * (held_out.obstacle_recall + held_out.drivable_recall) : NAN;
+  }
 };
 
 // One trial per candidate, in the candidates' order. Truths are rows x cols of `grid`

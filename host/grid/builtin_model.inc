@@ -2134,12 +2134,6 @@ R"json(
   "point_filter": {
     "height_cap_m": 2.0
   },
-  "sweeps": {
-    "t0": 1.0,
-    "rate": 0.8500000238418579,
-    "tmin": 0.05000000074505806,
-    "stop_fraction": 0.001
-  },
   "training": {
     "scans": 6,
     "cells": {

@@ -12,6 +12,7 @@ TEST(TrainRecipe, ModelsCarryThePointFilterAndSweepsThroughJson) {
   ClassModel m = ClassModel::builtin();
   EXPECT_FALSE(std::isfinite(m.max_z));  // the simulator's model: no sensor-frame filter,
   EXPECT_EQ(m.height_cap_m, 2.0f);       // the relative recipe's height cap
+  EXPECT_FALSE(m.sweeps.set);            // and the MRF's default schedule (--no-schedule)
   m.max_z = 0.27f;
   m.height_cap_m = 1.5f;
   m.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};

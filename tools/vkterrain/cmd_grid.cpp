@@ -227,6 +227,7 @@ struct TrainArgs {
   std::string max_z;               // "none" or metres; empty: the recipe's
   std::string height_cap;          // "none" or metres; empty: the recipe's
   std::string fit;                 // "robust" or "moments"; empty: the recipe's
+  bool no_schedule = false;        // leave the recipe's annealing schedule out of the model
   std::string recipe = "auto";     // auto (leave-one-scan-out choice), level or terrain
 };
 
@@ -310,6 +311,7 @@ grid::TrainRecipe train_recipe(const TrainArgs& a, const std::string& base) {
       throw std::runtime_error("--max-z: '" + a.max_z + "' is not a number of metres or none");
   }
   if (!a.fit.empty()) r.robust = a.fit == "robust";
+  if (a.no_schedule) r.sweeps = {};
   if (a.height_cap == "none") {
     r.height_cap_m = INFINITY;
   } else if (!a.height_cap.empty()) {
@@ -365,6 +367,11 @@ std::string choose_recipe(const std::vector<TrainingScan>& scans, const grid::Gr
   if (!quiet) std::printf("recipe choice, %s over %zu scans:\n", how, scans.size());
   report = nlohmann::json::array();
   for (const auto& t : trials) {
+    if (!t.skipped.empty()) {
+      if (!quiet) std::printf("  %-8s skipped: %s\n", t.recipe.c_str(), t.skipped.c_str());
+      report.push_back({{"recipe", t.recipe}, {"skipped", t.skipped}});
+      continue;
+    }
     if (!quiet)
       std::printf("  %-8s obstacle recall %.3f  drivable recall %.3f%s\n", t.recipe.c_str(),
                   t.held_out.obstacle_recall, t.held_out.drivable_recall,
@@ -545,6 +552,10 @@ void register_grid_commands(CommandGroups& groups) {
                 "leave out of each cell's features the points more than this many metres above "
                 "the cell's lowest point (canopies, roofs), in training and, through the model, "
                 "in classification; none: keep every point (default: the recipe's)");
+  t->add_flag("--no-schedule", train.no_schedule,
+              "leave the recipe's annealing schedule out of the model: classify then runs the "
+              "MRF's default (100 sweeps from t0 3), as demo and bench table1 expect of the "
+              "simulator's model");
   t->add_option("--fit", train.fit,
                 "robust: each Gaussian from the median and median absolute deviation of its cells; "
                 "moments: from their mean and deviation (000 Eq. 4; default: the recipe's)")
