@@ -366,7 +366,8 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
   rem_.fill_bytes(0);
   std::vector<float> ranges(cells_);
   for (uint32_t r = 0; r < n_; ++r)
-    for (uint32_t c = 0; c < n_; ++c) ranges[size_t(r) * n_ + c] = cell_range(grid_, int(r), int(c));
+    for (uint32_t c = 0; c < n_; ++c)
+      ranges[size_t(r) * n_ + c] = cell_range(grid_, int(r), int(c));
   range_.upload(ranges);
   if (int32_pairs(path_)) {
     // The soft-double features of the listed cells (straight-line lean soft double, on GPUs and
@@ -407,8 +408,8 @@ void CellFeaturePass::record(CommandList& list) {
   const BinPush bin{points_, n_, grid_.half_extent(), grid_.inv_cell()};
   const uint32_t cap = uint32_t(std::min<int64_t>(grid_.height_cap_z(), 0xffffffffll));
   const uint32_t rem = remission_ ? 1u : 0u;
-  const CellFeaturePush fp{n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge, cap,
-                           rem, 0, 0};
+  const CellFeaturePush fp{
+      n_, grid_.ground_window_cells(), grid_.cell_m, kDisturbanceRidge, cap, rem, 0, 0};
   const NeighbourhoodPush np{n_, grid_.ground_window_cells(), rem,
                              uint32_t(std::llround(double(kLocalGroundBand) * 1048576.0))};
   const bool i32 = int32_pairs(path_);
@@ -435,10 +436,9 @@ void CellFeaturePass::record(CommandList& list) {
     std::memcpy(sp.hx, &hx, 8);
     std::memcpy(sp.ridge, &ridge, 8);
     list.begin_region("cell_features");
-    list.dispatch_indirect(*soft_k_,
-                           {&sorted_, &offsets_, &features_, &ext_, &work_, &occupied_, &ntable_,
-                            &rem_},
-                           sp, work_, 0);
+    list.dispatch_indirect(
+        *soft_k_, {&sorted_, &offsets_, &features_, &ext_, &work_, &occupied_, &ntable_, &rem_}, sp,
+        work_, 0);
     list.end_region();
   } else {
     list.begin_region("cell_features");

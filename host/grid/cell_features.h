@@ -133,8 +133,8 @@ static_assert(sizeof(NeighbourhoodPush) == 16);
 struct SoftFeaturePush {
   uint32_t table_n;  // entries of the 1/n, n * ridge table
   uint32_t pad;
-  uint32_t hx[2];     // double(cell_m) / 65536 as (low, high) words
-  uint32_t ridge[2];  // double(kDisturbanceRidge)
+  uint32_t hx[2];      // double(cell_m) / 65536 as (low, high) words
+  uint32_t ridge[2];   // double(kDisturbanceRidge)
   uint32_t cap;        // as CellFeaturePush
   uint32_t remission;  // as CellFeaturePush
 };

@@ -165,8 +165,7 @@ std::string ClassModel::to_json() const {
     }
   }
   if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
-  if (version >= 2 && std::isfinite(height_cap_m))
-    j["point_filter"]["height_cap_m"] = height_cap_m;
+  if (version >= 2 && std::isfinite(height_cap_m)) j["point_filter"]["height_cap_m"] = height_cap_m;
   if (version >= 2 && sweeps.set) {
     j["sweeps"] = {{"t0", sweeps.t0},
                    {"rate", sweeps.rate},
@@ -378,7 +377,10 @@ namespace {
 class TermStats {
  public:
   TermStats(size_t terms, bool robust)
-      : robust_(robust), sum_(terms, 0.0), sum2_(terms, 0.0), count_(terms, 0.0),
+      : robust_(robust),
+        sum_(terms, 0.0),
+        sum2_(terms, 0.0),
+        count_(terms, 0.0),
         values_(robust ? terms : 0) {}
   void add(size_t k, double x) {
     if (!std::isfinite(x)) return;

@@ -139,7 +139,6 @@ constexpr size_t kMinComponentCells = 30;
 ClassModel train_class_model(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
                              const std::vector<std::string>& feature_names,
-                             const std::vector<ComponentSplit>& splits = {},
-                             bool robust = false);
+                             const std::vector<ComponentSplit>& splits = {}, bool robust = false);
 
 }  // namespace vkt::grid

@@ -95,7 +95,8 @@ TrainRecipe relative_recipe() {
 TrainRecipe builtin_recipe() { return relative_recipe(); }
 
 std::vector<NamedRecipe> candidate_recipes() {
-  return {{"level", level_road_recipe()}, {"terrain", terrain_recipe()},
+  return {{"level", level_road_recipe()},
+          {"terrain", terrain_recipe()},
           {"relative", relative_recipe()}};
 }
 
@@ -109,8 +110,7 @@ TrainRecipe plain_recipe() {
 ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
                              const std::vector<std::vector<uint8_t>>& truths,
                              const TrainRecipe& recipe) {
-  ClassModel m =
-      train_class_model(features, truths, recipe.features, recipe.splits, recipe.robust);
+  ClassModel m = train_class_model(features, truths, recipe.features, recipe.splits, recipe.robust);
   for (int c = 0; c < 3; ++c)
     if (!recipe.band_offsets[size_t(c)].empty())
       apply_band_offsets(m, c, recipe.band_offsets[size_t(c)]);

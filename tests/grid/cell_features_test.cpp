@@ -384,17 +384,17 @@ TEST(CellFeatures, RemissionRangeAndLocalGroundOnHandMadeCells) {
                      k < 10 ? 0.2f : 0.6f});
     }
   CellFeatures f = compute_cell_features_cpu(c, g);
-  EXPECT_NEAR(f.at(2, 2, kRemissionMean), 51.0f / 255.0f, 1e-7f);      // round(0.2 * 255) = 51
-  EXPECT_NEAR(f.at(2, 15, kRemissionMean), 153.0f / 255.0f, 1e-7f);    // 0.6 * 255 = 153
+  EXPECT_NEAR(f.at(2, 2, kRemissionMean), 51.0f / 255.0f, 1e-7f);    // round(0.2 * 255) = 51
+  EXPECT_NEAR(f.at(2, 15, kRemissionMean), 153.0f / 255.0f, 1e-7f);  // 0.6 * 255 = 153
   EXPECT_NEAR(f.at(2, 10, kRemissionNeighbourhood), (51.0f + 2 * 153.0f) / 3.0f / 255.0f, 1e-6f);
   EXPECT_NEAR(f.at(2, 9, kRemissionNeighbourhood), (2 * 51.0f + 153.0f) / 3.0f / 255.0f, 1e-6f);
   EXPECT_NEAR(f.at(0, 0, kRemissionNeighbourhood), 51.0f / 255.0f, 1e-7f);  // corner: 2 x 2
   EXPECT_NEAR(f.at(0, 0, kRange), std::hypot(4.75f, 4.75f), 1e-5f);
   EXPECT_NEAR(f.at(9, 10, kRange), std::hypot(0.25f, 0.25f), 1e-6f);
   EXPECT_NEAR(f.at(10, 10, kHeightAboveLocalGround), 0.6f, 1e-5f);  // the block's centre
-  EXPECT_NEAR(f.at(9, 9, kHeightAboveLocalGround), 0.6f, 1e-5f);     // and its corner
-  EXPECT_NEAR(f.at(3, 3, kHeightAboveLocalGround), 0.0f, 1e-6f);     // open ground
-  EXPECT_NEAR(f.at(8, 8, kHeightAboveLocalGround), 0.0f, 1e-6f);     // ground by the block
+  EXPECT_NEAR(f.at(9, 9, kHeightAboveLocalGround), 0.6f, 1e-5f);    // and its corner
+  EXPECT_NEAR(f.at(3, 3, kHeightAboveLocalGround), 0.0f, 1e-6f);    // open ground
+  EXPECT_NEAR(f.at(8, 8, kHeightAboveLocalGround), 0.0f, 1e-6f);    // ground by the block
   // A slope (0.3 m per cell, steeper than the 0.25 m band): the low cells are the downhill
   // side of the window, so the level is the mean of those alone, never the uphill cells.
   io::PointCloud slope;

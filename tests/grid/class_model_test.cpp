@@ -198,7 +198,8 @@ TEST(ClassModel, CountBandsAndMixtureComponents) {
     }
     if (k.cls == kObstacle) {
       (k.count_to == 10.0f ? w_low : w_high) += k.weight;
-      EXPECT_NEAR(k.mean[1], k.splits.at(0).to == 2.0f ? 1.0f : 3.0f, 1e-6);  // the mixture part's max_step
+      EXPECT_NEAR(k.mean[1], k.splits.at(0).to == 2.0f ? 1.0f : 3.0f,
+                  1e-6);  // the mixture part's max_step
       EXPECT_EQ(k.stddev[1], kMinStddev);
     }
   }

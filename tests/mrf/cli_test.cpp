@@ -332,8 +332,11 @@ TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
   ASSERT_EQ(both.exit_code, 0) << both.err;
   auto j = nlohmann::json::parse(both.out);
   EXPECT_EQ(j["recipe"], "level");
-  ASSERT_EQ(j["recipe_trials"].size(), 2u);
+  ASSERT_EQ(j["recipe_trials"].size(), 3u);
   EXPECT_EQ(j["recipe_trials"][0]["scored"], "leave-one-scan-out");
+  // The dev scans are x, y, z only: the relative recipe's remission features cannot be trained.
+  EXPECT_EQ(j["recipe_trials"][2]["recipe"], "relative");
+  EXPECT_TRUE(j["recipe_trials"][2].contains("skipped")) << both.out;
   auto bad = test::run_vkterrain("train --scans " + dir + "/000001 --recipe hills --out " + dir +
                                  "/m3.json");
   EXPECT_NE(bad.exit_code, 0);
