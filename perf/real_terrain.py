@@ -83,7 +83,7 @@ def main():
     ap.add_argument("--rule", default="v2")
     ap.add_argument("--sequences", nargs="*", help="the folds (default: every sequence)")
     ap.add_argument("--json-out")
-    ap.add_argument("--pictures", help="keep each held-out scan's compare.png here")
+    ap.add_argument("--pictures", help="write each held-out scan's truth | labels PNG here")
     ap.add_argument("--keep", help="work directory to keep (default: a temporary one)")
     ap.add_argument("--no-remission", action="store_true",
                     help="classify the held-out scans as x, y, z only (.npy N x 3), as a scan "
@@ -132,8 +132,12 @@ def main():
                 np.save(scan, np.ascontiguousarray(xyz))
             run([vkt, "classify", scan, "--model", model, "--backend",
                  a.backend, "--out", out, "--json"] + a.classify.split())
+            picture = ["--picture", os.path.join(a.pictures, "%s_%s.png" % (s, fr))] \
+                if a.pictures else []
+            if a.pictures:
+                os.makedirs(a.pictures, exist_ok=True)
             e = json.loads(run([vkt, "eval", "--truth", os.path.join(d, "truth.npy"), "--labels",
-                                os.path.join(out, "labels.npy"), "--points",
+                                os.path.join(out, "labels.npy")] + picture + ["--points",
                                 os.path.join(d, "scan.bin"), "--point-labels",
                                 os.path.join(DATA, s, "labels", fr + ".label"), "--json"]))
             truth = np.load(os.path.join(d, "truth.npy"))
@@ -144,10 +148,6 @@ def main():
                 k["ground"] = add_ground(k["ground"], e["points"])
                 k["iso"][0] += kept
                 k["iso"][1] += total
-            if a.pictures:
-                os.makedirs(a.pictures, exist_ok=True)
-                shutil.copy(os.path.join(out, "compare.png"),
-                            os.path.join(a.pictures, "%s_%s.png" % (s, fr)))
         rows[s] = figures(acc["conf"], acc["ground"], acc["iso"])
     rows["pooled"] = figures(pooled["conf"], pooled["ground"], pooled["iso"])
     cols = ["obstacle_recall", "drivable_recall", "road_recall", "rough_recall",

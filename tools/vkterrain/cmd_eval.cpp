@@ -6,12 +6,14 @@
 //                                                                    + ground precision/recall/F1
 //   vkterrain eval --ground-mask M.npy --points SCAN --point-labels FILE [--grid-size G]
 //                                                                    another method's ground mask
+#include <array>
 #include <cmath>
 #include <cstdio>
 
 #include "host/eval/evaluate.h"
 #include "host/eval/ground_eval.h"
 #include "host/eval/label_truth.h"
+#include "host/io/class_picture.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/io/point_labels.h"
@@ -22,6 +24,7 @@ namespace {
 
 struct EvalArgs {
   std::string truth, labels, points, point_labels, ground_mask;
+  std::string picture;  // truth | labels PNG
   float cell = 0.5f, grid_size = 0.0f;  // grid_size 0: rows x cell of the labels (else 100 m)
   std::string rule = "v2";              // the truth rule when the truth comes from the points
   bool rule_given = false;
@@ -60,6 +63,17 @@ grid::GridSpec grid_for(const EvalArgs& a, size_t rows) {
   return g;
 }
 
+// Truth and labels side by side with one legend (as the demo's compare.png); ignored truth
+// cells (255) are drawn as unknown.
+void write_comparison(const std::string& path, std::vector<uint8_t> truth,
+                      const std::vector<uint8_t>& labels, int rows, int cols) {
+  for (uint8_t& t : truth)
+    if (t > 3) t = 3;
+  std::array<io::ClassGrid, 2> both{io::ClassGrid{truth, rows, cols, "truth"},
+                                    io::ClassGrid{labels, rows, cols, "labels"}};
+  io::write_class_picture(path, both);
+}
+
 void run_eval(const CommonOptions& co, const EvalArgs& a) {
   Session session(co, false);
   const bool points = !a.points.empty() || !a.point_labels.empty();
@@ -69,6 +83,8 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
     throw std::runtime_error("give one of --labels (a label grid) and --ground-mask (per point)");
   if (!a.ground_mask.empty() && !points)
     throw std::runtime_error("--ground-mask needs --points and --point-labels");
+  if (!a.picture.empty() && a.labels.empty())
+    throw std::runtime_error("--picture draws --labels beside the truth: --labels is required");
   if (a.truth.empty() && !points)
     throw std::runtime_error("--truth (or --points with --point-labels) is required");
   if (a.rule_given && !a.truth.empty())
@@ -98,6 +114,7 @@ void run_eval(const CommonOptions& co, const EvalArgs& a) {
     } else {
       truth = eval::truth_from_point_labels(cloud, ids, g, rule);
     }
+    if (!a.picture.empty()) write_comparison(a.picture, truth, labels, int(ls[0]), int(ls[1]));
     eval::Evaluation e = eval::evaluate_labels(truth, labels);
     eval::SegmentationScores seg = eval::segmentation_scores(e, truth, labels, ls[0], ls[1]);
     if (!co.json) {
@@ -155,6 +172,9 @@ void register_eval_commands(CommandGroups& groups) {
                 "truth labels, uint8 .npy (rows, cols; 255 = ignored); default with "
                 "--point-labels: the truth from the points' labels (vkterrain truth)");
   e->add_option("--labels", a.labels, "labels to evaluate, uint8 .npy (rows, cols)");
+  e->add_option("--picture", a.picture,
+                "also write truth | labels side by side as a PNG (ignored truth cells drawn as "
+                "unknown)");
   e->add_option("--points", a.points, "the scan the labels came from (.bin, .pcd, .npy)");
   e->add_option("--point-labels", a.point_labels,
                 "per-point labels of the scan: SemanticKITTI .label or learning-id .npy");

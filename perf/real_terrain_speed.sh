@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# Pipeline A's speed on the ten raw KITTI scans side by side with Patchwork++ (issue 25 item 8):
+# ROUNDS rounds, each timing Patchwork++ (its estimateGround, REPEAT calls a scan), then
+# `vkterrain bench scans` with the default real model on the CPU path and on Vulkan (REPEAT
+# passes over the ten scans, one warmed classifier); per round the median per scan of each and
+# the ratios to Patchwork++'s, so that load changes between rounds do not enter a ratio.
+#   bash perf/real_terrain_speed.sh [BUILD_DIR] [REPEAT] [ROUNDS]   -> Markdown on stdout
+# PWPP_DRIVER=path reuses a Patchwork++ driver built before (../shared/peers/build-patchworkpp.sh).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+repeat=${2:-5}
+rounds=${3:-3}
+shared=$(cd .. && pwd)/shared
+raw=$shared/data/real/kitti_raw_10
+if [ ! -d "$raw" ] || [ ! -f "$shared/peers/build-patchworkpp.sh" ]; then
+  echo "real_terrain_speed: skipped: $shared (raw scans, Patchwork++) is absent"
+  exit 0
+fi
+vkt=$build/bin/vkterrain
+export VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
+export VKTERRAIN_PROGRESS=0
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+pwpp=${PWPP_DRIVER:-$(bash "$shared/peers/build-patchworkpp.sh" "$work/pwpp" | tail -1)}
+median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+bench() {  # backend -> median ms per scan
+  "$vkt" bench scans "$raw"/*.bin --repeat "$repeat" --backend "$1" --json 2>/dev/null |
+    python3 -c "import json, sys; print(json.load(sys.stdin)['per_scan_ms']['median'])"
+}
+echo "tree $(git rev-parse --short HEAD), $(date -u +%F), load $(cut -d' ' -f1-3 /proc/loadavg), $("$vkt" devices --json 2>/dev/null | python3 -c "import json, sys; d = json.load(sys.stdin); print(d['devices'][0]['name'])" 2>/dev/null || echo lavapipe)"
+echo
+echo "| round | Patchwork++ median ms | CPU path median ms | CPU / Patchwork++ | Vulkan median ms | Vulkan / Patchwork++ | load |"
+echo "|---|---|---|---|---|---|---|"
+for r in $(seq "$rounds"); do
+  p=$("$pwpp" --reps "$repeat" "$raw"/*.bin 2>/dev/null | awk 'NF >= 6 {print $6}' | median)
+  c=$(bench cpu)
+  v=$(bench vulkan)
+  awk -v r="$r" -v p="$p" -v c="$c" -v v="$v" -v l="$(cut -d' ' -f1 /proc/loadavg)" \
+    'BEGIN {printf "| %d | %.2f | %.2f | %.2fx | %.2f | %.2fx | %s |\n", r, p, c, c / p, v, v / p, l}'
+done
