@@ -85,6 +85,8 @@ def main():
     ap.add_argument("--json-out")
     ap.add_argument("--pictures", help="write each held-out scan's truth | labels PNG here")
     ap.add_argument("--keep", help="work directory to keep (default: a temporary one)")
+    ap.add_argument("--pwpp", help="a Patchwork++ driver (../shared/peers/build-patchworkpp.sh): "
+                    "also score its per-point ground mask on the same points")
     ap.add_argument("--no-remission", action="store_true",
                     help="classify the held-out scans as x, y, z only (.npy N x 3), as a scan "
                          "without remission reads; the models are trained as usual")
@@ -143,16 +145,30 @@ def main():
             truth = np.load(os.path.join(d, "truth.npy"))
             labels = np.load(os.path.join(out, "labels.npy"))
             kept, total = isolated_counts(truth, labels)
+            if a.pwpp:
+                run([a.pwpp, "--reps", "1", "--out", work, scan])
+                stem = os.path.splitext(os.path.basename(scan))[0]
+                g = json.loads(run([vkt, "eval", "--ground-mask",
+                                    os.path.join(work, stem + "_first.npy"), "--points", scan,
+                                    "--point-labels",
+                                    os.path.join(DATA, s, "labels", fr + ".label"), "--json"]))
+                for k in (acc, pooled):
+                    k["pwpp"] = add_ground(k.get("pwpp"), g["points"])
             for k in (acc, pooled):
                 k["conf"] += np.array(e["confusion"])
                 k["ground"] = add_ground(k["ground"], e["points"])
                 k["iso"][0] += kept
                 k["iso"][1] += total
         rows[s] = figures(acc["conf"], acc["ground"], acc["iso"])
+        if a.pwpp:
+            rows[s]["pwpp_ground_f1"] = figures(acc["conf"], acc["pwpp"], acc["iso"])["ground_f1"]
     rows["pooled"] = figures(pooled["conf"], pooled["ground"], pooled["iso"])
+    if a.pwpp:
+        rows["pooled"]["pwpp_ground_f1"] = figures(pooled["conf"], pooled["pwpp"],
+                                                   pooled["iso"])["ground_f1"]
     cols = ["obstacle_recall", "drivable_recall", "road_recall", "rough_recall",
             "obstacle_precision", "isolated_obstacles_kept", "road_iou", "rough_iou",
-            "obstacle_iou", "ground_f1"]
+            "obstacle_iou", "ground_f1"] + (["pwpp_ground_f1"] if a.pwpp else [])
     print("| sequence | " + " | ".join(c.replace("_", " ") for c in cols) + " |")
     print("|---" * (len(cols) + 1) + "|")
     for s, f in rows.items():
