@@ -128,6 +128,24 @@ TEST(GroundEvalCli, TruthThenEvalWithPointLabels) {
   for (const char* k : {"ground_precision", "ground_recall", "ground_f1", "recall", "precision",
                         "ignored_cells", "obstacle_recall", "drivable_recall"})
     EXPECT_TRUE(j.contains(k)) << k << " in " << r.out;
+  // --picture: truth | labels side by side (ignored truth cells drawn as unknown); it needs
+  // --labels, and a path it cannot write is one error line
+  r = test::run_vkterrain("eval --labels " + s.dir + "/o/labels.npy --points " + s.scan +
+                          " --point-labels " + s.label + " --picture " + s.dir + "/cmp.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<uint8_t> png = io::read_file_bytes(s.dir + "/cmp.png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(std::string(png.begin() + 1, png.begin() + 4), "PNG");
+  auto nopic =
+      test::run_vkterrain("eval --ground-mask " + s.dir + "/o/labels.npy --points " + s.scan +
+                          " --point-labels " + s.label + " --picture " + s.dir + "/x.png");
+  EXPECT_NE(nopic.exit_code, 0);
+  EXPECT_EQ(test::lines(nopic.err).size(), 1u) << nopic.err;
+  auto badpath =
+      test::run_vkterrain("eval --labels " + s.dir + "/o/labels.npy --points " + s.scan +
+                          " --point-labels " + s.label + " --picture /no/such/dir/cmp.png");
+  EXPECT_NE(badpath.exit_code, 0);
+  EXPECT_EQ(test::lines(badpath.err).size(), 1u) << badpath.err;
   // the same with the truth file given: identical cell scores
   auto r2 = test::run_vkterrain("eval --labels " + s.dir + "/o/labels.npy --truth " + s.dir +
                                 "/truth.npy --points " + s.scan + " --point-labels " + s.label +

@@ -138,6 +138,18 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
                         "must end in .npy");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"),
                         "no scan.bin");
+  // The options of issue 25: the height cap, the fit, the features' cap.
+  for (const char* cap : {"0", "-1", "5000", "tall"})
+    expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --height-cap " + cap +
+                                              " --out " + dir + "/m.json"),
+                          "--height-cap");
+  expect_one_error_line(
+      test::run_vkterrain("train --scans " + dir + " --fit median --out " + dir + "/m.json"),
+      "--fit");
+  expect_one_error_line(
+      test::run_vkterrain("features cells " + dir +
+                          "/nan.bin --drop-invalid --height-cap 0 --out " + dir + "/f.npy"),
+      "--height-cap");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir +
                                             "/m.json --split tree:count:4"),
                         "--split");
