@@ -11,18 +11,8 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 repeat=${2:-5}
 rounds=${3:-3}
-shared=$(cd .. && pwd)/shared
-data=$shared/data/real
-if [ ! -d "$data/semantickitti_dev" ] || [ ! -f "$shared/peers/build-patchworkpp.sh" ]; then
-  echo "real_lidar: skipped: $shared (real scans, Patchwork++) is absent"
-  exit 0
-fi
-vkt=$build/bin/vkterrain
-export VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
-export VKTERRAIN_PROGRESS=0
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pwpp=${PWPP_DRIVER:-$(bash "$shared/peers/build-patchworkpp.sh" "$work/pwpp" | tail -1)}
+source perf/real_common.sh
+real_setup real_lidar semantickitti_dev "$build"
 dev=$data/semantickitti_dev
 scans=(000001 000002)
 j() { python3 -c "import json,sys; d=json.load(sys.stdin); print(' '.join(str(eval(e, {}, d)) for e in sys.argv[1:]))" "$@"; }

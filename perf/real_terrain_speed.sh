@@ -12,18 +12,9 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 repeat=${2:-5}
 rounds=${3:-3}
-shared=$(cd .. && pwd)/shared
-raw=$shared/data/real/kitti_raw_10
-if [ ! -d "$raw" ] || [ ! -f "$shared/peers/build-patchworkpp.sh" ]; then
-  echo "real_terrain_speed: skipped: $shared (raw scans, Patchwork++) is absent"
-  exit 0
-fi
-vkt=$build/bin/vkterrain
-export VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
-export VKTERRAIN_PROGRESS=0
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-pwpp=${PWPP_DRIVER:-$(bash "$shared/peers/build-patchworkpp.sh" "$work/pwpp" | tail -1)}
+source perf/real_common.sh
+real_setup real_terrain_speed kitti_raw_10 "$build"
+raw=$data/kitti_raw_10
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 bench() {  # backend -> median ms per scan
   "$vkt" bench scans "$raw"/*.bin --repeat "$repeat" --backend "$1" --json 2>/dev/null |

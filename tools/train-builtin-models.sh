@@ -25,25 +25,22 @@ embed() {  # model.json description -> stdout, the .inc form
 }
 
 dirs=()
+add_scan() {  # NAME SCAN LABELS: a training directory with the scan and its truth (rule v2)
+  local d=$work/real/$1
+  mkdir -p "$d"
+  ln -s "$2" "$d/scan.${2##*.}"
+  "$vkt" truth --rule v2 --points "$2" --point-labels "$3" --out "$d/truth.npy" --json >/dev/null
+  dirs+=("$d")
+}
 for seq in "$real"/semantickitti/sequences/*; do
   for scan in "$seq"/velodyne/*.bin; do
     f=$(basename "$scan" .bin)
-    d=$work/real/$(basename "$seq")_$f
-    mkdir -p "$d"
-    ln -s "$scan" "$d/scan.bin"
-    "$vkt" truth --rule v2 --points "$scan" --point-labels "$seq/labels/$f.label" \
-      --out "$d/truth.npy" --json >/dev/null
-    dirs+=("$d")
+    add_scan "$(basename "$seq")_$f" "$scan" "$seq/labels/$f.label"
   done
 done
 for scan in "$real"/semantickitti_dev/velodyne/*.npy; do
   f=$(basename "$scan" .npy)
-  d=$work/real/dev_$f
-  mkdir -p "$d"
-  ln -s "$scan" "$d/scan.npy"
-  "$vkt" truth --rule v2 --points "$scan" --point-labels "$real/semantickitti_dev/labels/$f.npy" \
-    --out "$d/truth.npy" --json >/dev/null
-  dirs+=("$d")
+  add_scan "dev_$f" "$scan" "$real/semantickitti_dev/labels/$f.npy"
 done
 "$vkt" train --scans "${dirs[@]}" --recipe relative --backend cpu --out "$work/real.json" \
   --json >/dev/null
