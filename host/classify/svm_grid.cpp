@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <random>
 #include <stdexcept>
 
 #include "host/classify/svm_libsvm.h"
+#include "host/common/random.h"
 
 namespace vkt::classify {
 
@@ -35,14 +35,14 @@ std::vector<uint32_t> group_folds(std::span<const int32_t> labels, std::span<con
   std::sort(classes.begin(), classes.end());
   classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
   // Stratified fold of each group: per label, its groups shuffled, dealt round-robin.
-  std::mt19937 rng(seed);
+  Mt19937 rng(seed);
   std::vector<uint32_t> group_fold(group_label.size());
   uint32_t next = 0;
   for (int32_t c : classes) {
     std::vector<size_t> gs;
     for (size_t g = 0; g < group_label.size(); ++g)
       if (group_label[g] == c) gs.push_back(g);
-    std::shuffle(gs.begin(), gs.end(), rng);
+    vkt::shuffle(std::span<size_t>(gs), rng);
     for (size_t g : gs) group_fold[g] = next++ % used;
   }
   std::vector<uint32_t> fold(n);

@@ -1,18 +1,22 @@
-// Seeded random numbers for the simulators: our own engines and distributions, so that a seed
-// gives the same bytes on every platform and standard library (std's distributions differ
-// between libraries). One distribution layer, Random<Engine, Real>, over three engines, each
-// the one a simulator has used since its first version (changing it would change every
-// simulated scene, and so every figure measured on them):
-//   SplitMix64    host/sim/scan_sim.cpp (Real = float), host/spectral/iso8608.cpp
+// Seeded random numbers for the simulators and the SVM folds: our own engines and
+// distributions, so that a seed gives the same bytes on every platform and standard library
+// (std's distributions differ between libraries). One distribution layer, Random<Engine, Real>,
+// over three engines, each the one a simulator has used since its first version (changing it
+// would change every simulated scene, and so every figure measured on them):
+//   SplitMix64    host/sim/scan_sim.cpp (Real = float), host/spectral/iso8608.cpp, selfcheck
 //   Xoshiro256ss  host/sim/striper_sim.cpp
-//   Mt19937_64    host/fusion/drive_sim.cpp
+//   Mt19937_64    host/sim/drive_random.h (the drive simulator)
+// and, for the same reason, Mt19937 with shuffle() for host/classify/svm_grid.cpp's folds.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <span>
+#include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 namespace vkt {
 
@@ -71,6 +75,51 @@ class Mt19937_64 {
  private:
   std::mt19937_64 g_;
 };
+
+// std::mt19937's 32-bit words (the sequence is fixed by the standard) and integers in [0, range)
+// drawn from them as libstdc++ 12's uniform_int_distribution draws them (Lemire's nearly
+// divisionless method), written out so that shuffle() gives the same order on every library.
+class Mt19937 {
+ public:
+  explicit Mt19937(uint32_t seed) : g_(seed) {}
+  uint32_t next32() { return uint32_t(g_()); }
+  // Uniform in [0, range), range >= 1 (Lemire 2019, "Fast random integer generation in an
+  // interval"): a word times range, redrawn while the low half falls in the biased sliver.
+  uint32_t below(uint32_t range) {
+    uint64_t product = uint64_t(next32()) * range;
+    if (uint32_t(product) < range) {
+      const uint32_t threshold = uint32_t(-range) % range;
+      while (uint32_t(product) < threshold) product = uint64_t(next32()) * range;
+    }
+    return uint32_t(product >> 32);
+  }
+
+ private:
+  std::mt19937 g_;
+};
+
+// Fisher-Yates as libstdc++ 12's std::shuffle runs it over std::mt19937: the same order, on
+// any standard library (svm_grid.cpp's folds have been drawn this way since its first version,
+// and every SVM and fusion figure depends on them). Short ranges (n * n below 2^32) take two
+// swap positions from one draw, as libstdc++ does.
+template <class T>
+void shuffle(std::span<T> v, Mt19937& g) {
+  const uint64_t n = v.size();
+  if (n < 2) return;
+  if (n >= (uint64_t(1) << 32)) throw std::length_error("shuffle: more than 2^32 - 1 elements");
+  size_t i = 1;
+  if (0xffffffffull / n >= n) {
+    if (n % 2 == 0) std::swap(v[i++], v[g.below(2)]);  // the rest then comes in pairs
+    while (i != n) {
+      const uint64_t r = i + 1;  // positions [0, r) for element i, [0, r + 1) for i + 1
+      const uint32_t x = g.below(uint32_t(r * (r + 1)));
+      std::swap(v[i++], v[x / (r + 1)]);
+      std::swap(v[i++], v[x % (r + 1)]);
+    }
+    return;
+  }
+  for (; i < n; ++i) std::swap(v[i], v[g.below(uint32_t(i + 1))]);
+}
 
 // Uniform and normal numbers of type Real (float or double) from Engine's 64-bit words.
 template <class Engine, class Real = double>

@@ -3,9 +3,9 @@
 // the CPU reference (the quick start's first check that Vulkan works here).
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <vector>
 
+#include "host/common/random.h"
 #include "host/selfcheck/reduce_sum.h"
 #include "host/selfcheck/saxpy.h"
 #include "tools/vkterrain/auto_backend.h"
@@ -67,11 +67,10 @@ void run_devices(const CommonOptions& o) {
 
 void run_selfcheck(const CommonOptions& o, size_t n) {
   Session session(o);
-  std::mt19937 rng(12345);
-  std::uniform_real_distribution<float> dist(-1.0f, 1.0f);
+  Random<SplitMix64, float> rng(12345);  // the same inputs on every standard library
   std::vector<float> x(n), y(n);
-  for (auto& v : x) v = dist(rng);
-  for (auto& v : y) v = dist(rng);
+  for (auto& v : x) v = rng.uniform(-1.0f, 1.0f);
+  for (auto& v : y) v = rng.uniform(-1.0f, 1.0f);
   std::vector<float> expect = y;
   selfcheck::saxpy_cpu(1.5f, x, expect);
   double sum_ref = selfcheck::reduce_sum_cpu(x);
