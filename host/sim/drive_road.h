@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "host/common/units.h"
 #include "host/fusion/drive_log.h"
 #include "host/sim/drive_random.h"
 #include "host/sim/drive_sim.h"
@@ -23,7 +24,6 @@ using fusion::kPatchLength;
 using fusion::kTerrainCount;
 using fusion::Stretch;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kGridDx = 0.01;  // road profile grid, m
 
 // A sum of plane waves: texture of one stretch.

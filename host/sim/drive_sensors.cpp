@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "host/common/units.h"
 #include "host/fusion/road_models.h"
 
 namespace vkt::sim::drive {

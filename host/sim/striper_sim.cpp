@@ -13,12 +13,12 @@
 #include <thread>
 
 #include "host/common/random.h"
+#include "host/common/units.h"
 #include "host/io/npy.h"
 
 namespace vkt::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // xoshiro256** and double Box-Muller (host/common/random.h), so that a seed gives the same
