@@ -11,10 +11,10 @@
 //   Weighted: out[q][b][w] = sum_{r in b} coef[r][w] K(q, r),  w < W <= kMaxWeights
 //
 // Distance form: Direct sums (x - r)^2; Expansion computes |x|^2 + |r|^2 - 2 x.r clamped at 0.
-// Direct is the default: on lavapipe it is as fast (see perf/RESULTS.md) and it has no
-// cancellation: its error is a few ulp of the distance, while Expansion loses
-// ~eps * |x|^2 absolutely, which for near neighbours (distance << |x|^2) is a large relative
-// error in exactly the terms that dominate a PNN sum.
+// Direct is the default: on lavapipe it is as fast (perf/results/bench_classify.md and its
+// history in git) and it has no cancellation: its error is a few ulp of the distance, while
+// Expansion loses ~eps * |x|^2 absolutely, which for near neighbours (distance << |x|^2) is a
+// large relative error in exactly the terms that dominate a PNN sum.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -82,7 +82,7 @@ class KernelDistancePass {
   // each invocation's query registers stay <= 1024 floats (tuned on lavapipe; a discrete GPU
   // would want a smaller QT for occupancy). Each staged reference value is reused
   // QT times: on lavapipe every shared/storage load is a per-lane gather, so this reuse is what
-  // makes the pass fast (see perf/RESULTS.md).
+  // makes the pass fast (perf/results/bench_classify.md).
   static uint32_t queries_per_invocation(uint32_t dims);
 
  private:

@@ -55,7 +55,8 @@ struct FeatureConfig {
   // The accelerometer's and scanners' patch PSDs in dB (10 log10, floor -140 dB) before the
   // [0, 1] normalisation: the PSDs span decades between asphalt and gravel; on the linear scale
   // the SVMs gave asphalt and concrete mostly one label, which one depending on the training
-  // patches (perf/RESULTS.md, issue 8). false: linear, as before.
+  // patches (in dB the fused mean on seeds 11-13 rose from 83.9 % to 90.2 %: the history of
+  // perf/results/fusion_accuracy.md in git). false: linear PSDs.
   bool psd_db = true;
   size_t profile_samples = 1024;  // per 4 m patch (3.9 mm spacing, Nyquist 128 cycles/m)
   spectral::BinGrid lrf_grid{0, 35, 0.1};

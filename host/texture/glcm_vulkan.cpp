@@ -49,8 +49,9 @@ uint32_t rows_bands(int height, int width) {
 // CPU devices: the atomic-free private pass where its per-band histograms are small or not
 // needed (one band: a batch of small images), the row pass (atomics, no band histograms to clear
 // and sum) for big images at many levels; other devices: one atomic per pixel and offset.
-// (Measured on lavapipe, perf/RESULTS.md: at 32 levels private needs half the CPU time of rows;
-// at 256 levels on 640 x 480, where private clears and sums 4 MiB of band histograms, rows wins.)
+// (Measured on lavapipe, perf/results/bench_texture.md and its history in git: at 32 levels
+// private needs half the CPU time of rows; at 256 levels on 640 x 480, where private clears and
+// sums 4 MiB of band histograms, rows wins.)
 CountMethod resolve(CountMethod m, const Context& ctx, size_t count, size_t offsets, int height,
                     int width, int levels) {
   if (m != CountMethod::Auto) return m;

@@ -1,5 +1,5 @@
-// 000 Table I and Fig. 4 reproduced (`vkterrain bench table1`, perf/RESULTS.md): grids of 20 to
-// 100 m at 0.5 m; the Basic, Feature and Multicore CPU algorithms and Vulkan; mean, standard
+// 000 Table I and Fig. 4 reproduced (`vkterrain bench table1`, perf/results/table1.md): grids of
+// 20 to 100 m at 0.5 m; the Basic, Feature and Multicore CPU algorithms and Vulkan; mean, standard
 // deviation (population), minimum and maximum over `frames` simulated scans (scenes urban,
 // rural, forest in turn, seeds 1, 2, ...; the same clouds for every grid, each classifier bins
 // them into its own grid), after one warm-up scan per configuration.

@@ -4,10 +4,11 @@ namespace vkt::cli {
 namespace {
 
 // Commands that run faster on the CPU backend than on a CPU-type Vulkan device, with the
-// side-by-side measurement (perf/RESULTS.md, llvmpipe on the 2-core VM). Everything else stays
-// on Vulkan: there llvmpipe was measured faster (scan to labels: Vulkan 40-127 ms against the
-// CPU path's 148-152 ms; PNN 17 ms against 548 ms; SVM prediction 9.6x libsvm), and every
-// command on a GPU.
+// side-by-side measurement (llvmpipe on the 2-core VM: perf/results/bench_texture.md and
+// bench_classify.md; the cell features and scan to labels in the history of bench_grid.md and
+// bench_mrf.md in git). Everything else stays on Vulkan: there llvmpipe was measured faster
+// (scan to labels: Vulkan 40-127 ms against the CPU path's 148-152 ms; PNN 17 ms against
+// 548 ms; SVM prediction 9.6x libsvm), and every command on a GPU.
 struct Row {
   const char* command;
   const char* reason;
