@@ -1,6 +1,7 @@
-# compare_trees.py BASE NEW: every output file byte for byte; stdout of each command (paired by
-# order in the logs) byte for byte, except files/lines that carry wall-clock timings, which are
-# compared with every number that follows "ms" / "_ms" keys masked.
+# compare.py BASE_OUT NEW_OUT (two runs of perf/compare/outputs.sh): every output file byte for
+# byte; stdout of each command (paired by order in the logs) byte for byte, except files/lines
+# that carry wall-clock timings, which are compared with every number that follows "ms" / "_ms"
+# keys masked.
 import sys, os, re, hashlib
 base, new = sys.argv[1], sys.argv[2]
 def cmds(d):

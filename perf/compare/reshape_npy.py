@@ -1,4 +1,4 @@
-# reshape_npy.py IN OUT ROWS COLS: float64 1-D .npy -> float32 ROWS x COLS .npy (first ROWS*COLS values)
+# reshape_npy.py IN OUT ROWS COLS (perf/compare/outputs.sh): float64 1-D .npy -> float32 ROWS x COLS .npy (first ROWS*COLS values)
 import sys, ast, array
 src, dst, rows, cols = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 b = open(src, 'rb').read()

@@ -1,9 +1,10 @@
 // Prints every experiments table and plot for fixed inputs (table1 Markdown + SVG, quality with
 // and without the breakdown, the striper report of each result.json given, the sequence bars, the
-// Pareto plane), so that two trees' writers can be compared byte for byte (house-layout.md,
-// "One table writer"). Not part of the build; from a build folder B of tree T:
+// Pareto plane), so that two trees' writers can be compared byte for byte
+// (perf/results/house-layout.md, "One table writer"). Not part of the build; from a build folder
+// B of tree T:
 //   c++ -O1 -std=gnu++20 [-DNEW_PARETO] -DVK_NO_PROTOTYPES -IT -I/usr/include/liblzf -IB/generated
-//     -isystem /usr/include/eigen3 T/perf/results/house-layout-writer-dump.cpp -o dump
+//     -isystem /usr/include/eigen3 T/perf/compare/writer_dump.cpp -o dump
 //     -Wl,--start-group B/perf/repro/libvkt_experiments.a B/host/*/libvkt_*.a B/libvkt_runtime.a
 //     -Wl,--end-group -ldl -lpng -lz -lsvm -llzf -lpthread
 //   ./dump STRIPER_OUT/result.json > writers.txt
