@@ -163,8 +163,8 @@ struct Trained {
   fusion::FuseResult result;
   fusion::PatchInput input;
 };
-// search: the session-3 models (stretch split, cross-validated C and gamma); false: round 2's
-// (terrain split, C = 10, gamma = 1/dims), for a side-by-side figure.
+// search: the default models (stretch split, cross-validated C and gamma); false: a terrain
+// split with C = 10 and gamma = 1/dims (fewer support vectors), for a side-by-side figure.
 Trained make_trained(bool search) {
   {
     Trained t;
@@ -207,7 +207,7 @@ double median(std::vector<double> v) {
 // sensors, normalisation + PCA and SVM per sensor on the device, the camera's vote and the chain
 // MRF step on the host. Counters: median and max per patch, and the median of each stage.
 // Arg 0: the CPU reference of the same path (every stage on the host), for comparison. Second
-// arg: 1 the session-3 models, 0 round 2's (fewer support vectors, C = 10).
+// arg: 1 the default models, 0 the fixed C = 10 ones (fewer support vectors).
 void BM_PatchResident(benchmark::State& state) {
   const Trained& t = trained(state.range(1) == 1);
   bool gpu = state.range(0) == 1;

@@ -150,10 +150,11 @@ void register_fusion_commands(CommandGroups& groups) {
   using Rule = fusion::FuseConfig::ChoiceRule;
   fuse->add_option("--fusion-rule", fo->config.choice_rule,
                    "how --fusion-choice cv picks among the candidates (host/fusion/README.md "
-                   "\"Fusion that holds\"): guarded (default: nested cross-validation, but the "
-                   "best sensor alone when a terrain's training patches lie in one stretch), "
-                   "nested, nested-se (fusion only when it beats the best sensor by more than one "
-                   "standard error) or argmax (sessions 5-6)")
+                   "\"Choosing when the held-out estimates are uncertain\"): guarded (default: "
+                   "nested cross-validation, but the best sensor alone when a terrain's training "
+                   "patches lie in one stretch), nested, nested-se (fusion only when it beats the "
+                   "best sensor by more than one standard error) or argmax (the highest held-out "
+                   "accuracy, each candidate scored on the labels it was fitted on)")
       ->transform(choice(std::map<std::string, Rule>{{"guarded", Rule::Guarded},
                                                      {"nested", Rule::Nested},
                                                      {"nested-se", Rule::NestedSe},
