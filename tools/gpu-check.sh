@@ -17,6 +17,8 @@
 # On a 16-core one-GPU machine the full run takes well under 8 minutes, build included.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+# VKT_BUILD_DIR: relative to the checkout, or absolute.
+build="$(cd "$root" && realpath -m -- "${VKT_BUILD_DIR:-build}")"
 if [ $# -lt 1 ] || [ "${1:0:1}" = "-" ]; then
   echo "usage: bash tools/gpu-check.sh OUT_DIR [--quick]" >&2
   exit 2
@@ -53,9 +55,9 @@ run_step() {
 if [ $quick -eq 0 ]; then
   # setup.sh builds with -j $(nproc): every core.
   run_step build bash "$root/tools/setup.sh"
-  bin="$root/${VKT_BUILD_DIR:-build}/bin"
+  bin="$build/bin"
 else
-  bin="${VKT_BIN_DIR:-$root/${VKT_BUILD_DIR:-build}/bin}"
+  bin="${VKT_BIN_DIR:-$build/bin}"
 fi
 vkt="$bin/vkterrain"
 # Timings run without the validation layer; only the tests turn it on.

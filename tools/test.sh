@@ -5,10 +5,12 @@
 # suite's fast areas under ASan + UBSan and a short run of every fuzz target.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+# VKT_BUILD_DIR: relative to the checkout, or absolute.
+build="$(cd "$root" && realpath -m -- "${VKT_BUILD_DIR:-build}")"
 if [ "${CI:-}" = true ]; then export VKT_WERROR=${VKT_WERROR:-ON}; fi
 bash "$root/tools/setup.sh"
 # Every system file the build used must come from a package setup.sh installs (CI guard).
-bash "$root/tools/check-packages.sh" "$root/${VKT_BUILD_DIR:-build}" "$root/tools/setup.sh"
-cd "$root/${VKT_BUILD_DIR:-build}"
+bash "$root/tools/check-packages.sh" "$build" "$root/tools/setup.sh"
+cd "$build"
 ctest --output-on-failure -j "$(nproc)" "$@"
 if [ "${CI:-}" = true ]; then bash "$root/tools/ci-extra.sh"; fi
