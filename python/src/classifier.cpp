@@ -1,23 +1,108 @@
 // vkterrain.TerrainClassifier: pipeline A's onboard classifier (host/mrf/terrain_classifier.h)
-// built once, then classify() per scan. The options are the CLI's `classify` flags by the same
-// names and defaults, and the model names are the CLI's (host/grid/model_names.h), so that the
-// same scan and seed give the CLI's labels byte for byte.
+// built once, then classify() per scan. Its keywords are the CLI's `classify` options, from the
+// same table (host/mrf/classify_options.h: names, defaults, ranges, help), and the model names
+// are the CLI's (host/grid/model_names.h), so that the same scan and seed give the CLI's labels
+// byte for byte. vkterrain.classify_options() hands the table to Python (the Dask runner's flags).
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
 #include "host/grid/model_names.h"
+#include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
 #include "python/src/bindings.h"
 
 namespace vkt::py {
 namespace {
 
-// The scan size the buffers are first made for: one HDL-64E scan (about 120k points) fits.
-constexpr size_t kDefaultMaxPoints = size_t(1) << 17;
+// The arguments that may come by position, in this order; the rest are keyword-only.
+constexpr const char* kPositional[] = {"model", "grid_size", "cell", "backend", "device"};
+
+// A Python value for a numeric option: an int (or anything with __index__, not a bool) for an
+// integer option, a real number for the rest. ValueError naming the option otherwise.
+double number_arg(const mrf::ClassifyOption& o, pb::handle v) {
+  const bool text = pb::isinstance<pb::str>(v) || pb::isinstance<pb::bytes>(v);
+  if (o.is_integer()) {
+    if (text || pb::isinstance<pb::bool_>(v) || !PyIndex_Check(v.ptr()))
+      bad_argument(o.name, "must be an integer, got " + pb::repr(v).cast<std::string>());
+    pb::object i = pb::reinterpret_steal<pb::object>(PyNumber_Index(v.ptr()));
+    if (!i) throw pb::error_already_set();
+    return PyLong_AsDouble(i.ptr());  // beyond 2^53 inexact, and refused by the range anyway
+  }
+  if (text || pb::isinstance<pb::bool_>(v) || !PyNumber_Check(v.ptr()))
+    bad_argument(o.name, "must be a number, got " + pb::repr(v).cast<std::string>());
+  const double x = PyFloat_AsDouble(v.ptr());
+  if (x == -1.0 && PyErr_Occurred()) throw pb::error_already_set();
+  return x;
+}
+
+// One classify option from Python: None leaves the default (for t0, rate, tmin and
+// stop_fraction: the model's own schedule); a float option stores the C++ cast of the value.
+void set_from_python(mrf::ClassifyValues& values, const mrf::ClassifyOption& o, pb::handle v) {
+  if (v.is_none()) return;
+  if (o.is_text()) {
+    if (!pb::isinstance<pb::str>(v))
+      bad_argument(o.name, "must be a string, got " + pb::repr(v).cast<std::string>());
+    mrf::set_option(values, o, v.cast<std::string>());  // std::invalid_argument: ValueError
+  } else {
+    mrf::set_option(values, o, number_arg(o, v));
+  }
+}
+
+// backend, device, max_points: TypeError naming the argument for a value of another type.
+template <class T>
+T cast_arg(const std::string& name, pb::handle v, const char* expected) {
+  try {
+    return v.cast<T>();
+  } catch (const pb::cast_error&) {
+    throw pb::type_error(name + ": expected " + expected + ", got " +
+                         pb::repr(v).cast<std::string>());
+  }
+}
+
+// TerrainClassifier's arguments, by position (kPositional) or keyword.
+struct ClassifierArgs {
+  mrf::ClassifyValues values;
+  std::string backend = "auto";
+  std::optional<int> device;
+  std::optional<size_t> max_points;
+};
+
+ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
+  const size_t positional = std::size(kPositional);
+  if (args.size() > positional)
+    throw pb::type_error("TerrainClassifier() takes at most " + std::to_string(positional) +
+                         " positional arguments (" + std::to_string(args.size()) + " given)");
+  pb::dict all;
+  for (size_t k = 0; k < args.size(); ++k) all[kPositional[k]] = args[k];
+  for (auto [key, value] : kwargs) {
+    if (all.contains(key))
+      throw pb::type_error("TerrainClassifier() got multiple values for argument '" +
+                           pb::str(key).cast<std::string>() + "'");
+    all[key] = value;
+  }
+  ClassifierArgs a;
+  for (auto [key, value] : all) {
+    const std::string name = pb::str(key);
+    if (name == "backend") {
+      a.backend = cast_arg<std::string>(name, value, "a string");
+    } else if (name == "device") {
+      if (!value.is_none()) a.device = cast_arg<int>(name, value, "an int or None");
+    } else if (name == "max_points") {
+      if (!value.is_none()) a.max_points = cast_arg<size_t>(name, value, "an int >= 0 or None");
+    } else if (const mrf::ClassifyOption* o = mrf::find_classify_option(name)) {
+      set_from_python(a.values, *o, value);
+    } else {
+      throw pb::type_error("TerrainClassifier() got an unexpected keyword argument '" + name + "'");
+    }
+  }
+  return a;
+}
 
 struct ScanResult {
   pb::array_t<uint8_t> labels;
@@ -28,46 +113,17 @@ struct ScanResult {
 
 class Classifier {
  public:
-  Classifier(const std::optional<std::string>& model, float grid_size, float cell,
-             const std::string& backend, std::optional<int> device, float alpha, int sweeps,
-             std::optional<float> t0, std::optional<float> rate, std::optional<float> tmin,
-             std::optional<double> stop_fraction, int neighbourhood, const std::string& schedule,
-             uint32_t seed, std::optional<size_t> max_points)
-      : model_name_(model.value_or(grid::default_model_name())) {
+  explicit Classifier(const ClassifierArgs& a) : model_name_(a.values.model) {
     if (!grid::is_builtin_model_name(model_name_)) require_file(model_name_);
     try {
       model_ = grid::class_model_named(model_name_);
     } catch (const std::runtime_error& e) {
       bad_argument("model", e.what());
     }
-    o_.grid.size_m = grid_size;
-    o_.grid.cell_m = cell;
-    check_grid("grid_size", "cell");
-    if (!std::isfinite(alpha) || alpha < 0) bad_argument("alpha", "must be a finite number >= 0");
-    o_.mrf.alpha = alpha;
-    if (neighbourhood != 4 && neighbourhood != 8) bad_argument("neighbourhood", "must be 8 or 4");
-    o_.mrf.neighbourhood =
-        neighbourhood == 4 ? mrf::Neighbourhood::Four : mrf::Neighbourhood::Eight;
-    if (schedule != "chromatic" && schedule != "synchronous")
-      bad_argument("schedule", "'" + schedule + "' is not one of: chromatic, synchronous");
-    o_.mrf.update = schedule == "synchronous" ? mrf::Update::Synchronous : mrf::Update::Chromatic;
-    // As `vkterrain classify`: the CLI's defaults, and the model's own schedule (a real-scan
-    // model's short one) unless the caller sets any of t0, rate, tmin, stop_fraction.
-    o_.mrf.schedule.t0 = t0.value_or(3.0f);
-    o_.mrf.schedule.rate = rate.value_or(0.96f);
-    o_.mrf.schedule.tmin = tmin.value_or(0.05f);
-    o_.mrf.schedule.max_sweeps = sweeps;
-    o_.mrf.schedule.stop_fraction = stop_fraction.value_or(0.0);
-    if (!t0 && !rate && !tmin && !stop_fraction) mrf::use_model_sweeps(o_, model_);
-    try {
-      o_.mrf.schedule.check();
-    } catch (const std::invalid_argument& e) {
-      bad_argument("sweeps/t0/rate/tmin/stop_fraction", e.what());
-    }
-    o_.mrf.seed = seed;
-    if (max_points && *max_points == 0) bad_argument("max_points", "must be > 0");
-    o_.max_points = max_points.value_or(kDefaultMaxPoints);
-    choice_ = choose(backend, device);  // every Vulkan device runs the grid (MomentPath)
+    o_ = mrf::classifier_options(a.values, model_);  // std::invalid_argument: ValueError
+    if (a.max_points && *a.max_points == 0) bad_argument("max_points", "must be > 0");
+    o_.max_points = a.max_points.value_or(mrf::kFirstMaxPoints);
+    choice_ = choose(a.backend, a.device);  // every Vulkan device runs the grid (MomentPath)
     build();
   }
 
@@ -115,16 +171,9 @@ class Classifier {
   size_t max_points() const { return o_.max_points; }
   double setup_ms() const { return setup_ms_; }
   float cell() const { return o_.grid.cell_m; }
+  std::string sweep_kernel() const { return impl_->sweep_kernel(); }
 
  private:
-  void check_grid(const char* size_arg, const char* cell_arg) {
-    try {
-      o_.grid.validate();
-    } catch (const std::invalid_argument& e) {
-      std::string what = e.what();
-      bad_argument(what.rfind("cell", 0) == 0 ? cell_arg : size_arg, what);
-    }
-  }
   void build() {
     pb::gil_scoped_release release;
     build_locked();
@@ -145,6 +194,129 @@ class Classifier {
   std::mutex lock_;
   double setup_ms_ = 0;
 };
+
+// The default as a Python value: str, float or int by the option's type.
+pb::object default_value(const mrf::ClassifyOption& o, const std::string& text) {
+  if (o.is_text()) return pb::str(text);
+  if (o.is_integer()) return pb::int_(std::stoll(text));
+  return pb::float_(std::stod(text));
+}
+
+const char* type_name(const mrf::ClassifyOption& o) {
+  return o.is_text() ? "str" : o.is_integer() ? "int" : "float";
+}
+
+pb::list classify_options_list() {
+  pb::list out;
+  for (const auto& o : mrf::classify_options()) {
+    pb::dict d;
+    d["name"] = o.name;
+    d["flag"] = o.flag();
+    d["type"] = type_name(o);
+    d["default"] = default_value(o, o.default_text);
+    pb::list choices;
+    for (const auto& c : o.choices) choices.append(default_value(o, c));
+    d["choices"] = choices;
+    d["min"] = o.min;
+    d["max"] = o.max;
+    d["min_exclusive"] = o.min_exclusive;
+    d["allowed"] = o.allowed();
+    d["help"] = o.help;
+    d["schedule"] = o.schedule;
+    out.append(d);
+  }
+  return out;
+}
+
+// `text` after `lead`, wrapped at 96 columns with the following lines indented by `indent`.
+std::string wrapped(const std::string& lead, const std::string& text, size_t indent) {
+  constexpr size_t kWidth = 96;
+  std::string out = lead;
+  size_t column = lead.size();
+  bool line_empty = true;  // nothing written after the lead or the indent yet
+  std::istringstream words(text);
+  for (std::string word; words >> word;) {
+    if (!line_empty && column + 1 + word.size() > kWidth) {
+      out += "\n" + std::string(indent, ' ');
+      column = indent;
+      line_empty = true;
+    }
+    if (!line_empty) {
+      out += ' ';
+      ++column;
+    }
+    out += word;
+    column += word.size();
+    line_empty = false;
+  }
+  return out + "\n";
+}
+
+// "  name           text", the text in a column of its own.
+std::string doc_row(const std::string& name, const std::string& text) {
+  constexpr size_t kColumn = 17;
+  const size_t pad = name.size() + 3 <= kColumn ? kColumn - 2 - name.size() : 1;
+  return wrapped("  " + name + std::string(pad, ' '), text, kColumn);
+}
+
+std::string quoted_default(const mrf::ClassifyOption& o) {
+  return o.is_text() ? "\"" + o.default_text + "\"" : o.default_text;
+}
+
+std::string option_doc(const mrf::ClassifyOption& o) {
+  std::string d =
+      o.schedule ? "None: the model's own schedule, else " + o.default_text : quoted_default(o);
+  std::string text = o.help + " (default " + d;
+  if (!o.allowed().empty()) text += "; " + o.allowed();
+  return doc_row(o.name, text + ")");
+}
+
+// The class's docstring: the signature and one row per classify option from the table.
+std::string classifier_doc() {
+  std::string args;
+  for (const char* name : kPositional)
+    if (const mrf::ClassifyOption* o = mrf::find_classify_option(name))
+      args += name + ("=" + quoted_default(*o)) + ", ";
+  args += "backend=\"auto\", device=None, *, ";
+  for (const auto& o : mrf::classify_options()) {
+    if (std::find(std::begin(kPositional), std::end(kPositional), o.name) != std::end(kPositional))
+      continue;
+    args += o.name + "=" + (o.schedule ? "None" : quoted_default(o)) + ", ";
+  }
+  const std::string sig = wrapped("TerrainClassifier(", args + "max_points=None)", 18);
+  std::string doc = sig + R"doc(
+Pipeline A: a lidar scan to a sensor-centred grid of road / rough / obstacle / unknown cells
+(cell features, the class model's feature energy, then annealed Gibbs sweeps of a Potts MRF).
+
+Build one and reuse it: the constructor creates the device context, every pipeline and buffer
+and runs one synthetic scan (a few hundred ms); classify() then costs only the scan's work.
+
+Arguments: the `vkterrain classify` options by the same names, defaults and ranges
+(vkterrain.classify_options() lists them), then backend, device and max_points. None leaves an
+option at its default; t0, rate, tmin and stop_fraction all None take the model's own annealing
+schedule where it has one, as `vkterrain classify` does without those flags.
+)doc";
+  for (const auto& o : mrf::classify_options()) doc += option_doc(o);
+  doc += doc_row("backend",
+                 "\"auto\" (Vulkan if it works, else the CPU with a RuntimeWarning), \"vulkan\" or "
+                 "\"cpu\" (the CPU reference: same labels)");
+  doc += doc_row("device",
+                 "Vulkan device index (vkterrain.devices()); None: VKTERRAIN_DEVICE or the best");
+  doc += doc_row("max_points", "points the buffers are made for (default " +
+                                   std::to_string(mrf::kFirstMaxPoints) +
+                                   "); a bigger scan remakes them once, for the next power of two");
+  return doc + R"doc(
+Raises ValueError naming a bad argument, TypeError for an unknown one, FileNotFoundError for a
+missing model file and RuntimeError carrying the Vulkan error when the device fails. One
+classifier serves one thread at a time (calls from several threads take turns); the GIL is
+released while it works, so classifiers on several devices run in parallel.
+
+Example:
+    clf = vkterrain.TerrainClassifier(model="sim", backend="cpu")
+    result = clf.classify(vkterrain.read_points("scan.bin"))
+    result.labels          # (200, 200) uint8
+)doc";
+}
 
 }  // namespace
 
@@ -168,53 +340,11 @@ void register_classifier(pb::module_& m) {
                " sweeps, " + pb::repr(r.cells).cast<std::string>() + ">";
       });
 
-  pb::class_<Classifier>(m, "TerrainClassifier", R"doc(
-Pipeline A: a lidar scan to a sensor-centred grid of road / rough / obstacle / unknown cells
-(cell features, the class model's feature energy, then annealed Gibbs sweeps of a Potts MRF).
-
-Build one and reuse it: the constructor creates the device context, every pipeline and buffer
-and runs one synthetic scan (a few hundred ms); classify() then costs only the scan's work.
-
-Arguments (the `vkterrain classify` flags by the same names and defaults):
-  model          "sim" (the simulator's built-in model), None (the CLI's default model) or the
-                 path of a model JSON written by `vkterrain train`
-  grid_size      grid side in metres (100: 200 x 200 cells of 0.5 m)
-  cell           cell side in metres
-  backend        "auto" (Vulkan if it works, else the CPU with a RuntimeWarning), "vulkan" or
-                 "cpu" (the CPU reference: same labels)
-  device         Vulkan device index (vkterrain.devices()); None: VKTERRAIN_DEVICE or the best
-  alpha          weight of the feature energy (000 Eq. 1)
-  sweeps, t0, rate, tmin   the annealing schedule: at most `sweeps` sweeps, temperature t0 *
-                 rate^k down to tmin
-  stop_fraction  stop once fewer than this fraction of cells change in a sweep (0: off)
-                 t0, rate, tmin, stop_fraction: None (all four) takes the model's own schedule
-                 where it has one, as `vkterrain classify` does; else 3.0, 0.96, 0.05 and 0
-  neighbourhood  8 or 4;  schedule: "chromatic" or "synchronous"
-  seed           the Gibbs sampler's seed (the same seed gives the same labels)
-  max_points     points the buffers are made for (default 131072); a bigger scan remakes
-                 them once, for the next power of two
-
-Raises ValueError naming a bad argument, FileNotFoundError for a missing model file and
-RuntimeError carrying the Vulkan error when the device fails. One classifier serves one thread
-at a time (calls from several threads take turns); the GIL is released while it works, so
-classifiers on several devices run in parallel.
-
-Example:
-    clf = vkterrain.TerrainClassifier(model="sim", backend="cpu")
-    result = clf.classify(vkterrain.read_points("scan.bin"))
-    result.labels          # (200, 200) uint8
-)doc")
-      .def(pb::init<const std::optional<std::string>&, float, float, const std::string&,
-                    std::optional<int>, float, int, std::optional<float>, std::optional<float>,
-                    std::optional<float>, std::optional<double>, int, const std::string&, uint32_t,
-                    std::optional<size_t>>(),
-           pb::arg("model") = pb::none(), pb::arg("grid_size") = 100.0f, pb::arg("cell") = 0.5f,
-           pb::arg("backend") = "auto", pb::arg("device") = pb::none(), pb::kw_only(),
-           pb::arg("alpha") = 0.8f, pb::arg("sweeps") = 100, pb::arg("t0") = pb::none(),
-           pb::arg("rate") = pb::none(), pb::arg("tmin") = pb::none(),
-           pb::arg("stop_fraction") = pb::none(), pb::arg("neighbourhood") = 8,
-           pb::arg("schedule") = "chromatic", pb::arg("seed") = 1u,
-           pb::arg("max_points") = pb::none())
+  static const std::string doc = classifier_doc();
+  pb::class_<Classifier>(m, "TerrainClassifier", doc.c_str())
+      .def(pb::init([](const pb::args& args, const pb::kwargs& kwargs) {
+        return std::make_unique<Classifier>(classifier_args(args, kwargs));
+      }))
       .def("classify", &Classifier::classify, pb::arg("points"), R"doc(
 Classifies one scan.
 
@@ -227,12 +357,24 @@ shape, an empty array or a NaN/Inf raises ValueError naming `points`. Returns a 
       .def_property_readonly("model", &Classifier::model, "the model's name or path")
       .def_property_readonly("cell", &Classifier::cell, "cell side in metres")
       .def_property_readonly("max_points", &Classifier::max_points, "points the buffers hold")
+      .def_property_readonly("sweep_kernel", &Classifier::sweep_kernel,
+                             "the Vulkan sweeps' shader in use (gibbs_chromatic, gibbs_tiled; "
+                             "sweep_kernel=\"auto\" resolved), or \"cpu\"")
       .def_property_readonly("setup_ms", &Classifier::setup_ms,
                              "milliseconds the last set-up of pipelines and buffers took")
       .def("__repr__", [](const Classifier& c) -> std::string {
         return "<TerrainClassifier model=" + c.model() + " backend=" + c.backend() + " device='" +
                c.device() + "'>";
       });
+  m.def("classify_options", &classify_options_list, R"doc(
+Pipeline A's classify options, the one table the CLI's `classify` and `bench scans` flags,
+TerrainClassifier's keywords and `python3 -m vkterrain.batch` are made from.
+
+Returns a list of dicts, in the CLI's order: name (the keyword), flag (the CLI's), type ("str",
+"float" or "int"), default, choices (the only values allowed, or []), min, max and
+min_exclusive (the range of a number), allowed (the range or choices in words), help, and
+schedule (True for t0, rate, tmin, stop_fraction: given, they replace the model's own schedule).
+)doc");
 }
 
 }  // namespace vkt::py

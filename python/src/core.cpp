@@ -1,9 +1,12 @@
-// vkterrain.devices(), read_points() and write_outputs(): the module's file and device calls.
+// vkterrain.devices(), read_points(), write_outputs() and expand_scans(): the module's file and
+// device calls.
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <cstring>
 
 #include "host/io/point_cloud.h"
+#include "host/io/scan_list.h"
 #include "host/mrf/atomic_outputs.h"
 #include "python/src/bindings.h"
 
@@ -68,6 +71,23 @@ pb::dict write_outputs(const std::string& dir, pb::handle labels, float cell) {
   return d;
 }
 
+pb::list expand_scans(const std::vector<std::filesystem::path>& paths) {
+  std::vector<std::string> args;
+  for (const auto& p : paths) {
+    args.push_back(p.string());
+    require_file(args.back());
+  }
+  std::vector<io::ScanJob> jobs;
+  try {
+    jobs = io::expand_scans(args);
+  } catch (const std::invalid_argument& e) {
+    throw pb::value_error(e.what());
+  }
+  pb::list out;
+  for (const auto& j : jobs) out.append(pb::make_tuple(j.path, j.stem));
+  return out;
+}
+
 }  // namespace
 
 void register_core(pb::module_& m) {
@@ -92,6 +112,13 @@ void register_core(pb::module_& m) {
         "Each file is written under a temporary name and renamed into place, labels.npy last,\n"
         "so that no partial file is ever visible. `labels`: (rows, cols) uint8 class ids 0..3,\n"
         "a square grid. Returns the paths as a dict.");
+  m.def("expand_scans", &expand_scans, pb::arg("paths"),
+        "The scans that `vkterrain classify SCAN...` reads for these paths, as [(path, stem)]:\n"
+        "a file is itself; a directory gives its .bin, .pcd and .npy files sorted by name; a\n"
+        "SemanticKITTI sequence folder (one holding velodyne/) its velodyne/ scans. Each stem\n"
+        "names an output folder (DIR/<stem>/).\n\n"
+        "Raises FileNotFoundError for a missing path and ValueError for a directory without\n"
+        "scans or two scans with the same stem.");
 }
 
 }  // namespace vkt::py

@@ -10,18 +10,18 @@ even where another python3 comes first on PATH:
         r = clf.classify(vkterrain.read_points(path))       # (N, 4) float32 in
         r.labels                                            # (rows, cols) uint8 out
 
-Public names: devices, read_points, write_outputs, TerrainClassifier, ScanResult,
-features (cells, psd, glcm), classify (Pnn, Svm), update_rule; vkterrain.batch runs many scans
-on a Dask cluster.
+Public names: devices, read_points, write_outputs, expand_scans, TerrainClassifier, ScanResult,
+classify_options, features (cells, psd, glcm), classify (Pnn, Svm), update_rule; vkterrain.batch
+runs many scans on a Dask cluster.
 """
 import sys as _sys
 
-from ._core import (ScanResult, TerrainClassifier, classify, devices, features, read_points,
-                    update_rule, write_outputs)
+from ._core import (ScanResult, TerrainClassifier, classify, classify_options, devices,
+                    expand_scans, features, read_points, update_rule, write_outputs)
 
 # `import vkterrain.features` / `from vkterrain.classify import Pnn` work like submodules.
 _sys.modules[__name__ + ".features"] = features
 _sys.modules[__name__ + ".classify"] = classify
 
-__all__ = ["devices", "read_points", "write_outputs", "TerrainClassifier", "ScanResult",
-           "features", "classify", "update_rule"]
+__all__ = ["devices", "read_points", "write_outputs", "expand_scans", "TerrainClassifier",
+           "ScanResult", "classify_options", "features", "classify", "update_rule"]

@@ -9,9 +9,9 @@ python3-numpy live there), e.g.::
 SCAN arguments are read as ``vkterrain classify`` reads them (files; a directory's .bin, .pcd
 and .npy files; a SemanticKITTI sequence folder's velodyne/*.bin) and the outputs are the same:
 DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, byte for byte the CLI's for the same
-options and seed. The classify options are the CLI's (--model, --grid-size, --cell, --alpha,
---sweeps, --t0, --rate, --tmin, --stop-fraction, --neighbourhood, --schedule, --seed,
---backend, --device).
+options and seed. The classify options are the CLI's, made from the same table
+(vkterrain.classify_options(): --model, --grid-size, --cell, --alpha, --sweeps, ...), plus
+--backend and --device.
 
 --scheduler local:N starts N worker processes on this machine, one thread each; every worker
 builds one TerrainClassifier (one Vulkan context) the first time it gets a scan and keeps it
@@ -32,35 +32,20 @@ import time
 
 import vkterrain
 
-SCAN_EXTENSIONS = (".bin", ".pcd", ".npy")
-
 # Per worker process: classify options -> the TerrainClassifier made for them (made once).
 _CLASSIFIERS = {}
 _GPUS = None
 
 
 def expand_scans(args):
-    """[(path, stem)] for SCAN arguments, as `vkterrain classify` expands them."""
-    jobs, seen = [], {}
-    for a in args:
-        if not os.path.exists(a):
-            raise SystemExit(f"vkterrain: error: {a}: no such file or directory")
-        if os.path.isdir(a):
-            d = os.path.join(a, "velodyne") if os.path.isdir(os.path.join(a, "velodyne")) else a
-            files = sorted(os.path.join(d, f) for f in os.listdir(d)
-                           if f.lower().endswith(SCAN_EXTENSIONS)
-                           and os.path.isfile(os.path.join(d, f)))
-            if not files:
-                raise SystemExit(f"vkterrain: error: {d}: no .bin, .pcd or .npy scans in it")
-        else:
-            files = [a]
-        for f in files:
-            stem = os.path.splitext(os.path.basename(f))[0]
-            if stem in seen:
-                raise SystemExit(f"vkterrain: error: {f} and {seen[stem]} would both write {stem}/")
-            seen[stem] = f
-            jobs.append((f, stem))
-    return jobs
+    """[(path, stem)] for SCAN arguments, as `vkterrain classify` expands them (the same C++,
+    vkterrain.expand_scans); a bad argument exits with the CLI's one-line error."""
+    try:
+        return vkterrain.expand_scans(args)
+    except FileNotFoundError as e:
+        raise SystemExit(f"vkterrain: error: {e.filename}: no such file or directory")
+    except ValueError as e:
+        raise SystemExit(f"vkterrain: error: {e}")
 
 
 def _spread_device(options):
@@ -109,12 +94,24 @@ def classify_one(path, stem, out, options):
             "classify_ms": r.timings["classify"], "pid": os.getpid(), "device": clf.device}
 
 
+_TYPES = {"str": str, "float": float, "int": int}
+
+
+def add_classify_options(parser):
+    """One flag per classify option (vkterrain.classify_options(): the CLI's table). The
+    schedule's options default to None: the model's own schedule, as the CLI without them."""
+    for o in vkterrain.classify_options():
+        kw = {"type": _TYPES[o["type"]], "default": None if o["schedule"] else o["default"],
+              "help": o["help"] + (f" ({o['allowed']})" if o["allowed"] else "")}
+        if o["choices"]:
+            kw["choices"] = o["choices"]
+        parser.add_argument(o["flag"], **kw)
+
+
 def options_from(ns):
-    return {"model": ns.model, "grid_size": ns.grid_size, "cell": ns.cell,
-            "backend": ns.backend, "device": ns.device, "alpha": ns.alpha,
-            "sweeps": ns.sweeps, "t0": ns.t0, "rate": ns.rate, "tmin": ns.tmin,
-            "stop_fraction": ns.stop_fraction, "neighbourhood": ns.neighbourhood,
-            "schedule": ns.schedule, "seed": ns.seed}
+    """TerrainClassifier's arguments from the parsed flags."""
+    options = {o["name"]: getattr(ns, o["name"]) for o in vkterrain.classify_options()}
+    return dict(options, backend=ns.backend, device=ns.device)
 
 
 def make_client(scheduler):
@@ -176,7 +173,8 @@ def _progress_line():
     return show
 
 
-def main(argv=None):
+def parser():
+    """The command line of `python3 -m vkterrain.batch`."""
     p = argparse.ArgumentParser(prog="python3 -m vkterrain.batch",
                                 description="classify many scans on a Dask cluster "
                                             "(labels identical to `vkterrain classify`)")
@@ -184,27 +182,24 @@ def main(argv=None):
     p.add_argument("--out", required=True, help="output directory: OUT/<stem>/labels.npy ...")
     p.add_argument("--scheduler", default="local:1",
                    help="local:N (N worker processes here) or tcp://HOST:PORT")
-    p.add_argument("--model", default=None, help="\"sim\" or a model JSON (default: the CLI's)")
-    p.add_argument("--grid-size", type=float, default=100.0)
-    p.add_argument("--cell", type=float, default=0.5)
-    p.add_argument("--alpha", type=float, default=0.8)
-    p.add_argument("--sweeps", type=int, default=100)
-    # None: the model's own schedule (as the CLI), else 3.0, 0.96, 0.05 and 0.
-    p.add_argument("--t0", type=float, default=None)
-    p.add_argument("--rate", type=float, default=None)
-    p.add_argument("--tmin", type=float, default=None)
-    p.add_argument("--stop-fraction", type=float, default=None)
-    p.add_argument("--neighbourhood", type=int, choices=(8, 4), default=8)
-    p.add_argument("--schedule", choices=("chromatic", "synchronous"), default="chromatic")
-    p.add_argument("--seed", type=int, default=1)
+    add_classify_options(p)
     p.add_argument("--backend", choices=("auto", "vulkan", "cpu"), default="auto")
     p.add_argument("--device", type=int, default=None)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    return p
+
+
+def main(argv=None):
+    p = parser()
     ns = p.parse_args(argv)
     jobs = expand_scans(ns.scans)
     options = options_from(ns)
-    # Bad options fail here, once, with the module's ValueError, not on every worker.
-    vkterrain.TerrainClassifier(**dict(options, backend="cpu"))
+    # Bad options fail here, once, not on every worker: the module's ValueError names the
+    # option, and the exit is argparse's (2) for a bad command line.
+    try:
+        vkterrain.TerrainClassifier(**dict(options, backend="cpu"))
+    except (ValueError, OSError) as e:
+        p.error(str(e))
     t0 = time.perf_counter()
     with make_client(ns.scheduler) as client:
         workers = len(client.scheduler_info()["workers"])

@@ -41,6 +41,8 @@ def test_bad_points_raise_value_error_naming_points(clf, points, needle):
     ({"cell": 0.0}, "cell"), ({"grid_size": 1e6}, "grid_size"), ({"alpha": float("nan")}, "alpha"),
     ({"neighbourhood": 6}, "neighbourhood"), ({"schedule": "random"}, "schedule"),
     ({"rate": 1.5}, "rate"), ({"backend": "gpu"}, "backend"), ({"max_points": 0}, "max_points"),
+    ({"stop_every": 0}, "stop_every"), ({"sweep_kernel": "fast"}, "sweep_kernel"),
+    ({"sweeps": 1.5}, "sweeps"), ({"seed": -1}, "seed"), ({"schedule": 4}, "schedule"),
 ])
 def test_bad_options_raise_value_error_naming_them(kwargs, arg):
     with pytest.raises(ValueError, match=arg):

@@ -5,37 +5,16 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 
 #include "host/common/progress.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/classify_options.h"
 
 namespace vkt::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The scan size the buffers are first made for (one HDL-64E scan, about 120k points, fits);
-// the Python module uses the same.
-constexpr size_t kFirstMaxPoints = size_t(1) << 17;
-
-bool is_scan_file(const fs::path& p) {
-  std::string ext = p.extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".bin" || ext == ".pcd" || ext == ".npy";
-}
-
-std::vector<fs::path> scans_in(const fs::path& dir) {
-  fs::path from = fs::is_directory(dir / "velodyne") ? dir / "velodyne" : dir;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(from))
-    if (e.is_regular_file() && is_scan_file(e.path())) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  if (files.empty())
-    throw CLI::ValidationError("SCAN", from.string() + ": no .bin, .pcd or .npy scans in it");
-  return files;
-}
 
 double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -68,28 +47,17 @@ std::string named(const std::string& path, const std::string& what) {
 }  // namespace
 
 std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
-  std::vector<ScanJob> jobs;
-  std::map<std::string, std::string> seen;  // stem -> path
-  for (const auto& a : args) {
-    std::error_code ec;
-    if (!fs::exists(a, ec)) throw CLI::ValidationError("SCAN", a + ": no such file or directory");
-    std::vector<fs::path> files = fs::is_directory(a) ? scans_in(a) : std::vector<fs::path>{a};
-    for (const auto& f : files) {
-      std::string stem = f.stem().string();
-      auto [it, fresh] = seen.emplace(stem, f.string());
-      if (!fresh)
-        throw CLI::ValidationError(
-            "SCAN", f.string() + " and " + it->second + " would both write " + stem + "/");
-      jobs.push_back({f.string(), stem});
-    }
+  try {
+    return io::expand_scans(args);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("SCAN", e.what());
   }
-  return jobs;
 }
 
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
                     const std::vector<ScanJob>& jobs, const std::string& out) {
   const auto start = std::chrono::steady_clock::now();
-  options.max_points = kFirstMaxPoints;
+  options.max_points = mrf::kFirstMaxPoints;
   auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;

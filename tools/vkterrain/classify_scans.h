@@ -1,7 +1,7 @@
 // `vkterrain classify` on many scans: one classifier, built once, streams every scan through
 // it (the set-up costs ten scans' work: pipelines, buffers and lavapipe's shader compiles).
-//   SCAN arguments: files as given; a directory: its .bin, .pcd and .npy files sorted by name;
-//   a SemanticKITTI sequence folder (one holding velodyne/): velodyne/*.bin sorted.
+//   SCAN arguments: host/io/scan_list.h (files as given; a directory's .bin, .pcd and .npy
+//   files sorted by name; a SemanticKITTI sequence folder's velodyne/*.bin).
 //   Outputs: DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, each written under a
 //   temporary name and renamed (host/mrf/atomic_outputs.h), so a killed run leaves no partial
 //   file. A bad scan is reported by name ("vkterrain: error: <file>: <fault>"), skipped, and
@@ -13,17 +13,16 @@
 #include <vector>
 
 #include "host/grid/class_model.h"
+#include "host/io/scan_list.h"
 #include "host/mrf/terrain_classifier.h"
 #include "tools/vkterrain/cli_common.h"
 
 namespace vkt::cli {
 
-struct ScanJob {
-  std::string path, stem;
-};
+using io::ScanJob;
 
-// Throws CLI::ValidationError (exit 2) for a missing path, a directory without scans, or two
-// scans with the same stem (their outputs would collide).
+// io::expand_scans (host/io/scan_list.h), its faults as CLI::ValidationError (exit 2): a
+// missing path, a directory without scans, two scans with the same stem.
 std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 
 // Runs every job through one classifier made from `options` (max_points grows, once, when a

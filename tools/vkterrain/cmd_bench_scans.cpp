@@ -1,5 +1,5 @@
 // Speed on logged scans (issue 16): one warmed classifier over the given files.
-//   vkterrain bench scans SCAN... [--repeat K] [--model real|sim|M.json] [--backend B] [--json]
+//   vkterrain bench scans SCAN... [--repeat K] [classify's options] [--backend B] [--json]
 // Prints backend, device, scans and per_scan_ms {median, mean, max} over every classify() call
 // (K calls per scan, the scans in turn); the files are read before timing.
 #include <algorithm>
@@ -8,8 +8,11 @@
 
 #include "host/grid/cell_features.h"
 #include "host/grid/class_model.h"
+#include "host/grid/model_names.h"
 #include "host/io/point_cloud.h"
+#include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
+#include "tools/vkterrain/classify_flags.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
@@ -18,7 +21,7 @@ namespace {
 struct BenchScansArgs {
   std::vector<std::string> scans;
   int repeat = 5;
-  std::string model = "real";
+  mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
 };
 
 nlohmann::json stats_json(std::vector<double> v) {
@@ -29,7 +32,7 @@ nlohmann::json stats_json(std::vector<double> v) {
   return {{"median", median}, {"mean", mean}, {"max", v.back()}, {"min", v.front()}};
 }
 
-void run_bench_scans(const CommonOptions& co, const BenchScansArgs& a) {
+void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
   Session session(co);
   std::vector<io::PointCloud> clouds;
   size_t most = 1;
@@ -37,10 +40,9 @@ void run_bench_scans(const CommonOptions& co, const BenchScansArgs& a) {
     clouds.push_back(io::read_point_cloud(s));
     most = std::max(most, clouds.back().size());
   }
-  mrf::ClassifierOptions o;
+  const grid::ClassModel model = grid::class_model_named(a.values.model);
+  mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
-  const grid::ClassModel model = grid::ClassModel::named(a.model);
-  mrf::use_model_sweeps(o, model);
   mrf::TerrainClassifier classifier(session.context(), model, o);
   std::vector<double> total, features, energy, sweeps;
   Profiler* p = session.profiler();
@@ -65,12 +67,12 @@ void run_bench_scans(const CommonOptions& co, const BenchScansArgs& a) {
         "%zu scans x %d on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max %.2f "
         "ms\n",
         clouds.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
-        a.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
+        a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
         per["max"].get<double>());
   }
   session.finish({{"scans", a.scans.size()},
                   {"repeat", a.repeat},
-                  {"model", a.model},
+                  {"model", a.values.model},
                   {"per_scan_ms", per},
                   {"cell_features_ms", stats_json(features)},
                   {"feature_energy_ms", stats_json(energy)},
@@ -88,9 +90,9 @@ void register_bench_scans_commands(CommandGroups& groups) {
   b->add_option("--repeat", a.repeat, "classify each scan this many times")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  b->add_option("--model", a.model, "real, sim or a class model JSON")->capture_default_str();
+  add_classify_flags(b, a.values);
   add_common_options(b, opts);
-  b->callback([] { run_bench_scans(opts, a); });
+  b->callback([b] { run_bench_scans(b, opts, a); });
 }
 
 }  // namespace vkt::cli

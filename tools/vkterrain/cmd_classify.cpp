@@ -18,9 +18,11 @@
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/classify_options.h"
 #include "host/mrf/outputs.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
+#include "tools/vkterrain/classify_flags.h"
 #include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
 
@@ -29,46 +31,9 @@ namespace {
 
 struct ClassifyArgs {
   std::vector<std::string> scans;
-  std::string model, out;
-  float grid_size = 100.0f, cell = 0.5f, alpha = 0.8f;
-  int sweeps = 100;
-  float t0 = 3.0f, rate = 0.96f, tmin = 0.05f;
-  double stop_fraction = 0.0;
-  int neighbourhood = 8;
-  std::string schedule = "chromatic", sweep_kernel = "chromatic";
-  int stop_every = 1;
-  uint32_t seed = 1;
-  bool schedule_given = false;  // --t0/--rate/--tmin/--stop-fraction: else the model's sweeps
+  std::string out;
+  mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
 };
-
-mrf::ClassifierOptions classifier_options(const ClassifyArgs& a, size_t points) {
-  mrf::ClassifierOptions o;
-  o.grid.size_m = a.grid_size;
-  o.grid.cell_m = a.cell;
-  o.mrf.alpha = a.alpha;
-  o.mrf.neighbourhood = a.neighbourhood == 4 ? mrf::Neighbourhood::Four : mrf::Neighbourhood::Eight;
-  o.mrf.update = a.schedule == "synchronous" ? mrf::Update::Synchronous : mrf::Update::Chromatic;
-  o.mrf.schedule.t0 = a.t0;
-  o.mrf.schedule.rate = a.rate;
-  o.mrf.schedule.tmin = a.tmin;
-  o.mrf.schedule.max_sweeps = a.sweeps;
-  o.mrf.schedule.stop_fraction = a.stop_fraction;
-  o.mrf.schedule.stop_every = a.stop_every;
-  o.mrf.seed = a.seed;
-  o.gibbs_kernel = a.sweep_kernel == "tiled"  ? mrf::GibbsKernel::Tiled
-                   : a.sweep_kernel == "auto" ? mrf::GibbsKernel::Auto
-                                              : mrf::GibbsKernel::Fast;
-  o.max_points = std::max<size_t>(1, points);
-  if (!std::isfinite(a.alpha) || a.alpha < 0)
-    throw std::runtime_error("--alpha must be a finite number >= 0");
-  try {
-    o.grid.validate();
-    o.mrf.schedule.check();
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("bad option: ") + e.what());
-  }
-  return o;
-}
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
   double now = p->now_ms();
@@ -114,21 +79,19 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
   return buf;
 }
 
-void run_classify(const CommonOptions& co, const ClassifyArgs& a) {
+void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
   Session session(co);
-  grid::ClassModel model = grid::class_model_named(a.model);
+  grid::ClassModel model = grid::class_model_named(a.values.model);
+  mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
-    auto options = classifier_options(a, 1);
-    if (!a.schedule_given) mrf::use_model_sweeps(options, model);
     classify_scans(session, model, options, jobs, a.out);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
   const std::string& scan = a.scans[0];
   io::PointCloud cloud = io::read_point_cloud(scan);  // throws "<path>: ..." on bad files
-  auto options = classifier_options(a, cloud.size());
-  if (!a.schedule_given) mrf::use_model_sweeps(options, model);
+  options.max_points = std::max<size_t>(1, cloud.size());
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
   record_timings(session.profiler(), r.timings);
@@ -210,47 +173,10 @@ void register_classify_commands(CommandGroups& groups) {
                 "DIR/<stem>/ through one classifier")
       ->required()
       ->expected(1, -1);
-  c->add_option("--model", ca.model,
-                "\"real\" (built in, learned from real labelled HDL-64E scans), \"sim\" (built in, "
-                "learned from simulated scans) or a class model JSON (default: " +
-                    grid::default_model_name() + ")");
-  c->add_option("--grid-size", ca.grid_size, "grid side in metres")->capture_default_str();
-  c->add_option("--cell", ca.cell, "cell side in metres")->capture_default_str();
-  c->add_option("--alpha", ca.alpha, "weight of the feature energy (000 Eq. 1)")
-      ->capture_default_str();
-  c->add_option("--sweeps", ca.sweeps, "maximum number of sweeps")->capture_default_str();
-  c->add_option("--t0", ca.t0, "start temperature")->capture_default_str();
-  c->add_option("--rate", ca.rate, "geometric cooling rate per sweep")->capture_default_str();
-  c->add_option("--tmin", ca.tmin, "end temperature (0: run all sweeps)")->capture_default_str();
-  c->add_option("--stop-fraction", ca.stop_fraction,
-                "stop once fewer than this fraction of cells change in a sweep (0: off)")
-      ->capture_default_str();
-  c->add_option("--neighbourhood", ca.neighbourhood, "8 or 4 neighbours")
-      ->check(CLI::IsMember({4, 8}))
-      ->capture_default_str();
-  c->add_option("--schedule", ca.schedule,
-                "chromatic (colours in turn) or synchronous (one snapshot per sweep)")
-      ->check(CLI::IsMember({"chromatic", "synchronous"}))
-      ->capture_default_str();
-  c->add_option("--sweep-kernel", ca.sweep_kernel,
-                "Vulkan sweeps: chromatic (one dispatch per colour, default), tiled (several "
-                "sweeps per dispatch over tiles with halos, for launch-bound GPUs; same labels) "
-                "or auto (tiled on GPU paths, chromatic on CPU devices)")
-      ->check(CLI::IsMember({"chromatic", "tiled", "auto"}))
-      ->capture_default_str();
-  c->add_option("--stop-every", ca.stop_every,
-                "test the early stop after every M-th sweep only (tiled runs up to M sweeps a "
-                "dispatch; the CPU reference follows the same rule)")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  c->add_option("--seed", ca.seed, "random seed (Philox key)")->capture_default_str();
+  add_classify_flags(c, ca.values);
   c->add_option("--out", ca.out, "output directory")->required();
   add_common_options(c, classify_opts);
-  c->callback([c] {
-    for (const char* o : {"--t0", "--rate", "--tmin", "--stop-fraction"})
-      ca.schedule_given |= c->count(o) > 0;
-    run_classify(classify_opts, ca);
-  });
+  c->callback([c] { run_classify(c, classify_opts, ca); });
 
   static CommonOptions demo_opts;
   static DemoArgs da;
