@@ -115,6 +115,9 @@ endif()
 add_test(NAME tools.check_packages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_packages_test.sh)
 set_tests_properties(tools.check_packages PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}"
                      SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The licence-line fixer and check (tools/spdx.py: tools/format.sh --spdx and --check).
+add_test(NAME tools.spdx COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/spdx_test.sh)
+set_tests_properties(tools.spdx PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS tools TIMEOUT 60)
 
 # The onboard libraries never use the simulators (the simulators and the experiments use them).
 set(VKT_ONBOARD_AREAS io common grid mrf spectral texture classify fusion striper)

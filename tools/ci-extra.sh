@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # CI's checks beyond the Release suite (tools/test.sh runs them all when CI=true):
 #   format  clang-format: every C++ file changed since .clang-format last changed is formatted
+#           and every source file carries its SPDX licence line (tools/spdx.py)
 #   asan    the suite's areas in VKT_ASAN_AREAS again, built with AddressSanitizer +
 #           UndefinedBehaviorSanitizer (build-asan: -O1, no benchmarks, no Python module; a report
 #           or a UB trap fails its case); without the validation layer, which the Release run had
