@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """`pip install --no-build-isolation --no-index .`: builds the CMake target vkterrain_python for
 the interpreter running pip (the venv's, created with --system-site-packages so that Debian's
 numpy, pybind11 and dask are seen) in build-pip/, and installs python/vkterrain with it."""

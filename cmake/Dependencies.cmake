@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The system libraries and tools the build uses, each found with the Debian package that
 # provides it (tools/setup.sh installs them all; tools/check-packages.sh checks that list).
 # A required one that is missing stops configure with one line naming its package; one that

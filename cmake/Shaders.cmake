@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Compiles every shaders/*.comp (and its variants, below) with glslangValidator (Vulkan 1.1 target), validates it with
 # spirv-val and embeds the words in a generated C++ source. A GLSL error fails the build with
 # the shader's file:line (glslang prints it). Lookup at run time: vkt::shader_code("name").

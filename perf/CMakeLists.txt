@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # perf/bench_*.cpp: one Google Benchmark binary each (bin/bench_*). Speed targets live here,
 # never in the unit tests. Results: perf/RESULTS.md.
 find_package(benchmark QUIET)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Classifiers (issue 7) on the current device (VK_ICD_FILENAMES picks lavapipe here):
 //   BM_PnnVulkan/form     PNN, 2,000 queries x 6,000 references x 14 dims, 4 classes, two sigma
 //                         groups (10 + 4): the kernel-distance pass resubmitted (inputs resident)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B per-patch latency (issue 8): the features of all four sensors for one 4 m road
 // patch, their normalisation + PCA and SVM predictions, and the fusion step, on lavapipe (or the
 // chosen device); BM_PatchResident/1 is the resident path, /0 its CPU reference,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Binning + cell features of one simulated HDL-64E scan (rural, seed 1, ~112k returns) into
 // a 100 m grid of 0.5 m cells (200 x 200), on the Vulkan device and with the CPU reference,
 // in one run. Both are checked to agree bit for bit (exact integer moments, cell_features.h)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Before/after of the grid pass, side by side: bench_grid of two builds (BASE_BIN, NEW_BIN), the
 # Vulkan benchmarks (both moment paths interleaved in each process, 5 repetitions) by default
 # and under VKTERRAIN_PATHS=gpu, run in turn for two rounds, then the pass build times; prints

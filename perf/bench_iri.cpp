@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The IRI of 10,000 profiles of 2,048 samples (0.25 m: 512 m each, 100 m segments), side by side
 // in one run (issue 19):
 //   BM_IriVulkan        iri_batch_vulkan: upload, one dispatch (one invocation per profile),

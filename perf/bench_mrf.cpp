@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline A's sweeps and whole path on the current device (VK_ICD_FILENAMES picks lavapipe):
 //   BM_Sweeps/fast, BM_Sweeps/naive   100 sweeps of the 4-colour schedule on a 200 x 200 field
 //                                     (the feature energies of a simulated rural scan), one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cost of the runtime itself on the current device (VK_ICD_FILENAMES picks lavapipe here):
 //   BM_CommandListDispatch/N  N empty dispatches (with barriers) in one CommandList, recorded,
 //                             submitted once and waited for; time per dispatch reported.

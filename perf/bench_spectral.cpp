@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spectral passes on 4096 profiles of 512 samples (issue 5), side by side in one run:
 //   BM_VulkanRealFft/P      the batched real FFT alone, resubmitted list (P: path, below)
 //   BM_VulkanPsdPipeline    detrend + FFT + PSD + binning onto 0:150:0.5 (dx = 4 m / 512)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline C (seed 002, issue 9): one laser-line image to a terrain class on the current device
 // (VK_ICD_FILENAMES picks lavapipe here). The striper runs at 15 Hz: the budget is 66.7 ms.
 //   BM_LineExtract/gpu|cpu   the laser-line pass alone (640 x 480 -> 640 points)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // GLCM + Haralick features, Vulkan pipeline against the CPU reference, in one run (issue 6):
 //   BM_GlcmImage_{Vulkan,Cpu}/L     one 640 x 480 image (002's camera), 4 angles (d = 1,
 //                                   symmetric), all twenty features, L = 256 and 32 levels

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Pipeline B's accuracy table (issue 19): per seed, `vkterrain simulate drive --seed S` and
 # `vkterrain fuse` at default settings (CPU reference; the accuracies do not depend on the load),
 # then one Markdown table of each sensor's, the vote's and the fused mean per-terrain recall on

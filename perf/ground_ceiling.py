@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Per-point ground F1 that a 0.5 m cell labeller can reach on a labelled scan (issue 16).
 
   ground_ceiling.py SCAN.npy LABELS.npy TRUTH.npy NAME  -> two Markdown rows

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Issue 18's figures, side by side in one run, written to perf/results/python-scale.md.
 
     PYTHONPATH=build/python /usr/bin/python3 perf/python_scale.py [--scans 100] [--out FILE]

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Pipeline A on real HDL-64E scans side by side with Patchwork++ (issue 16): quality on the two
 # labelled SemanticKITTI dev scans (train on one, score on the other, and the reverse) and speed
 # on the ten raw KITTI scans, both measured in this one run. Patchwork++ is built from

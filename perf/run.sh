@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Regenerates the measured figures. Each benchmark below runs on the default Vulkan device
 # (lavapipe unless VK_ICD_FILENAMES says otherwise); its raw output and one Markdown table,
 # headed by the command, device, date, tree and load, go to perf/results/NAME.{json,md}; then

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Markdown for perf/run.sh: one table per benchmark, and perf/RESULTS.md from every table.
 
   tables.py bench RESULT.json TITLE META.json > perf/results/NAME.md

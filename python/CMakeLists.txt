@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python module `vkterrain` (pybind11) and its Dask batch runner, for Debian's interpreter.
 #
 # It is built for /usr/bin/python3 (VKT_PYTHON), the interpreter Debian's python3-numpy,

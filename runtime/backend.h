@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Backend choice shared by every command: auto (Vulkan if it works, else the CPU with a
 // warning), vulkan (fail with one line if it does not work) or cpu.
 #pragma once

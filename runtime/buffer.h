@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Buffer<T>: a typed storage buffer. On CPU and unified-memory devices (lavapipe, integrated
 // GPUs) the memory is mapped directly; on discrete GPUs it is device-local and uploads and
 // downloads go through the context's staging buffer (Context::staging).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CommandList: many dispatches recorded into one command buffer, submitted once, resubmittable
 // (a whole annealing schedule is one submission). Dependent dispatches are separated by a
 // compute-to-compute barrier automatically; call concurrent() before a dispatch that does not

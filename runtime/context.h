@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Context: one Vulkan instance, one device, one compute queue, one descriptor pool and one
 // on-disk pipeline cache. Not thread-safe: use one context from one thread at a time.
 #pragma once

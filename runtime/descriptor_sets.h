@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Descriptor sets of one kernel, cached per combination of buffers. A recorded CommandList can
 // be resubmitted any number of times, so the sets it binds must outlive the recording: the list
 // holds a shared reference to each set it records, and the cache, when it trims itself, frees

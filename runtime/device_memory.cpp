@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "runtime/device_memory.h"
 
 #include "runtime/context.h"

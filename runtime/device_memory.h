@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A VkBuffer with its own VkDeviceMemory, and the flush/invalidate of non-coherent mappings:
 // what Buffer and the context's staging buffer both allocate.
 #pragma once

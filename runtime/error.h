@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Errors of the runtime. Every VkResult is checked; a failure throws with the call and the
 // result's name, e.g. "vkCreateDevice: VK_ERROR_INITIALIZATION_FAILED".
 #pragma once

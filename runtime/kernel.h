@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kernel: one compute pipeline built from an embedded shader. The buffer bindings and the
 // push-constant size are read from the SPIR-V, so a C++ caller that passes the wrong number of
 // buffers or a push struct of the wrong size gets an error naming the shader, not a crash.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Profiler: named regions timed on the GPU (timestamp queries written by a CommandList) or on
 // the CPU (CpuScope), aggregated into a per-pass table and exportable as a Chrome trace
 // (chrome://tracing, Perfetto: "ui.perfetto.dev" opens the JSON file).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Embedded SPIR-V by shader name (the file name of shaders/NAME.comp), and the little
 // reflection the runtime needs to check a kernel's interface against its C++ caller.
 #pragma once

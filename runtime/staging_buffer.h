@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The context's staging buffer: host-visible memory that uploads and downloads of device-local
 // buffers (discrete GPUs, or VKTERRAIN_FORCE_STAGING=1) copy through. The Context owns one,
 // grown on demand and reused, and frees it before its device goes away.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "runtime/vk_loader.h"
 
 #include <dlfcn.h>

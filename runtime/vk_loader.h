@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Loads libvulkan.so.1 at run time and resolves the entry points the runtime uses.
 // Why not link the loader: a machine without it must still run the CPU backend and get a
 // one-line message naming the missing package, not a dynamic-linker failure at start-up.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The runtime in one include.
 #pragma once
 #include "runtime/backend.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared by the cell_features* passes: F, the number of features per cell (kCellFeatureCount,
 // the rows of host/grid/cell_feature_table.h), is specialization constant 3, set by
 // CellFeaturePass; cell c's feature k is features[c * F + k]. The default 0 is never used: a pass

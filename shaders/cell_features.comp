@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Cell features 0..4 (count, mean_height, height_std, height_range, height_disturbance) of
 // every cell (2-D dispatch, x = column, y = row; an empty cell gets zeros) from its binned

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Binning, step 1 of 3: an integer atomic count per cell (the cell from grid_cell.glsl, the
 // same operations as vkt::grid::bin_point; |z| >= 2048 m is dropped too). The value the

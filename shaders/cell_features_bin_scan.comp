@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Binning, step 2 of 3: exclusive prefix sum of the per-cell counts, each rounded up to a
 // multiple of 4 so that every cell's points start on a 32-byte boundary (cell_features reads

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Binning, step 3 of 3: every binned point is quantised (grid_cell.glsl; the same operations
 // as vkt::grid::bin_point: U, V = the position inside the cell in 1/65536 of a cell, Z = z in

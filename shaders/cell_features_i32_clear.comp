@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The int32-pair path (MomentPath::Int32Pairs): the empty cells' values, every cell (2-D
 // dispatch, x = column, y = row): features all 0 and ext = (INT_MAX, INT_MIN, +inf, 0) where a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The first, separable half of the height_above_ground window (cell_features_step does the
 // second): per cell the lowest min Z (ext.x, INT_MAX for an empty cell) over columns

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The neighbourhood features of every cell (2-D dispatch, x = column, y = row; zeros for an
 // empty cell), from ext = (min Z, max Z, mean bits, -) of cell_features and the row minima of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared by every pass. The local size comes from specialization constants 0, 1, 2, set by
 // vkt::Kernel from C++ (runtime/kernel.h).
 #ifndef VKT_COMMON_GLSL

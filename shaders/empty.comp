@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Does nothing: the dispatch-overhead benchmark (perf/bench_runtime.cpp) times it.
 #extension GL_GOOGLE_include_directive : require

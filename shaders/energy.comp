@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Feature energy Ef[cell][class] (000 Eq. 4), once per scan, and the initial labels (the
 // per-cell maximum-likelihood class). Ef(c) = sum_k (f_k - mu_ck)^2 * inv_two_var_ck

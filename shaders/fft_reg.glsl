@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Register-resident complex FFT of M = 2^LOG2M values for one invocation (spectrum_fft_r2c_reg.comp,
 // spectrum_psd_reg.comp): for CPU Vulkan drivers (lavapipe), where invocations are SIMD lanes and every
 // buffer, shared or private-array access with a computed index costs a loop over the lanes.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // One colour of one Gibbs sweep, updated in place (000 Sec. IV-C, chromatic form): with an
 // 8-neighbourhood colour = (x mod 2) + 2 (y mod 2), with a 4-neighbourhood colour = (x + y)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The heat-bath step shared by the gibbs_* shaders; host/mrf/gibbs_math.h is the same code in
 // C++ (operation for operation, `precise` everywhere so nothing is contracted into an fma).
 // Labels: 0 road, 1 rough, 2 obstacle, 3 unknown (cells without returns, never sampled).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The naive baseline kept for perf/bench_mrf.cpp: one invocation per cell over the whole grid,
 // the cells of other colours return at once, a Philox draw per cell. Same numbers and the same

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // labels (one uint per cell) -> packed bytes for gibbs_chromatic (4 cells per word, row pitch
 // ceil(cols / 4) words; padding bytes hold 3 = unknown). One invocation per word.

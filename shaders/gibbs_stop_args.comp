@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The early stop of the Gibbs schedule (host/mrf/gibbs.cpp) without running the stopped sweeps:
 // before sweep s >= 1, one invocation reads counts[s - 1] (the cells sweep s - 1 changed) and

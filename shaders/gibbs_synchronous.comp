@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The synchronous variant (000 Sec. IV-B: every cell updated from one snapshot of the grid per
 // sweep): reads labels_in, writes every cell of labels_out; the host ping-pongs the two.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Several chromatic Gibbs sweeps in one dispatch, over tiles with halos (issue 20, item 4;
 // host/mrf/README.md "Code paths, and a sweep design for launch-bound GPUs").

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // After gibbs_tiled's dispatches with the early stop (host/mrf/gibbs.cpp): how many of them ran
 // is known only on the device. Dispatch d reads label buffer d mod 2 (0: the caller's labels,

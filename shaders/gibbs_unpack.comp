@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Packed bytes of gibbs_chromatic -> labels (one uint per cell). One invocation per cell.
 #extension GL_GOOGLE_include_directive : require

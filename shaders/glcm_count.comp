@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // GLCM counting (host/texture/glcm_vulkan.cpp): one invocation per reference pixel of one image,
 // one atomic increment per offset whose neighbour lies inside the image. Counts are raw

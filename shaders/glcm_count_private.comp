@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // GLCM counting without atomics, for CPU devices (lavapipe), where an atomic costs ~17 cycles
 // per lane and few long-running invocations are cheap: invocation g = ((image n x bands + band

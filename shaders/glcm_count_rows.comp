@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // GLCM counting for CPU devices (lavapipe), host/texture/glcm_vulkan.cpp: invocation (band b,
 // offset a, image n) walks the rows of band b of image n and counts the pairs of offset a into

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Float-float ("double-float", two-float) arithmetic for glcm_features.comp: a value is
 // vec2(hi, lo) with hi + lo exact and |lo| <= ulp(hi) / 2, about 48 significant bits, from
 // float operations only (no shaderFloat64). Error-free transformations: Knuth's TwoSum,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Haralick features of GLCMs (host/texture/glcm_vulkan.cpp; definitions and sources in
 // host/texture/features.h). One workgroup per output matrix, reading the raw integer counts c_a

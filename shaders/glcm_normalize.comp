@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // GLCM normalisation (host/texture/glcm_vulkan.cpp): counts -> p(i,j) = (c(i,j) [+ c(j,i)]) *
 // scale[offset], where scale = 1 / (pairs x (2 if symmetric)) [/ offsets when averaging].

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Sums the per-band histograms of glcm_count_private.comp: out[n][e] = sum_b in[n][b][e], e over
 // offsets x L x L. Invocation (e, image n): a 2-D grid, so no integer division (lavapipe divides

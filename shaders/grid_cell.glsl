@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The cell of a point in the sensor-centred grid, or 0xffffffff when it is outside the grid or
 // not finite (the same float operations as vkt::grid::cell_index and bin_point in
 // host/grid), and its position inside the cell: frac = (u - row, v - col) in [0, 1), exact

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The IRI of one profile per invocation (host/spectral/iri.h): slopes over the moving-average
 // base, the golden car's exact discretisation x' = ST x + PR s, the rectified suspension stroke

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Kernel-distance pass (host/classify/kernel_distance.h): for every query q and every reference
 // block b (a class; references are sorted by block), over the references r of the block:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Laser-line extraction (seed 002 Sec. 2.2.1): one invocation per image column (x) and image (y).
 // Peak finder: the brightest row of the column (the middle of its first run of equal maxima);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Test kernel for the Gibbs sweeps' generator (tests/common/philox_test.cpp): out[i] =
 // philox4x32_10(counters[i], key) and the exp_neg() of a given argument, so the C++ and GLSL

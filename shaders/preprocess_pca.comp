@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Preprocessing projection (host/classify/preprocess.h): for query q and output column k,
 //   y[q][k] = sum_d (x[q][d] * a[d] + c[d]) * W[d][k]        (project = 1)

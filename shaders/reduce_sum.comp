@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // One level of a parallel sum: each workgroup adds up to 2 * local_size_x inputs in shared
 // memory (a tree, so no assumption on the subgroup size) and writes one partial sum. The host

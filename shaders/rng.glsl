@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Philox4x32-10 counter-based generator, bit-identical to host/common/philox.h, and the
 // uniform float built from it. key = (seed, stream); counter = four words naming the draw.
 #ifndef VKT_RNG_GLSL

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // y[i] = a * x[i] + y[i]: the map kernel of the runtime's tests and `vkterrain selfcheck`.
 #extension GL_GOOGLE_include_directive : require

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // dst[i] = src[(i + 1) % n] + 1: each dispatch reads what its neighbour invocation of the
 // previous dispatch wrote, so a missing barrier between dispatches gives a wrong result.

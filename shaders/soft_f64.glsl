@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // IEEE 754 binary64 arithmetic on 32-bit integers, correctly rounded (round to nearest, ties to
 // even, subnormals included), for devices without shaderFloat64 / shaderInt64. A double is a
 // uvec2 of its bits: .x the low word, .y the high word (sign, 11 exponent bits, 20 fraction

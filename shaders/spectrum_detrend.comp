@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Detrend and window each profile (host/spectral/spectrum.h): one workgroup per profile.
 // mode 2: the least-squares line is removed. With centred abscissae t = n - (L-1)/2 the line's

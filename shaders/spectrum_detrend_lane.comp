@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // spectrum_detrend.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so eight
 // profiles share a SIMD vector and no barrier is needed. Same definitions as spectrum_detrend.comp.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Post-twiddle of the real FFT (global-memory path): Z = FFT_M of the packed profile ->
 // X[k] = E[k] + W_L^k O[k], k = 0..M (see spectrum_fft_r2c.comp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Batched real FFT of length L = 2M in shared memory (host/spectral/spectrum.h).
 // The real profile x[0..L) is read as M complex values z[n] = x[2n] + i x[2n+1]; Z = FFT_M(z) by

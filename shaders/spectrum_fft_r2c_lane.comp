@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Batched real FFT, one invocation per profile (host/spectral/spectrum.h): for CPU Vulkan
 // drivers (lavapipe), where invocations are SIMD lanes. Eight lanes run the same radix-4

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Batched real FFT, one invocation per profile, held in registers (fft_reg.glsl): for CPU
 // Vulkan drivers (lavapipe). One vec4 load per two packed inputs, one vec2 store per output.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // One Stockham stage (radix 2 or 4) of the batched complex FFT of length M in global memory,
 // for lengths whose M complex values do not fit in shared memory (host/spectral/spectrum.h).

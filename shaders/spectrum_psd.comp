@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // One-sided spectrum from the real FFT (host/spectral/spectrum.h): density
 // P[k] = c_k |X[k]|^2 scale, scale = dx / sum(w^2), c_k = 2 except DC and Nyquist (L even);

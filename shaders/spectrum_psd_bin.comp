@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // The spectrum averaged onto a frequency grid (host/spectral/spectrum.h, BandRule): a band
 // with bins takes their mean, an empty band the spectrum interpolated at its centre, a band

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // spectrum_psd_bin.comp for CPU Vulkan drivers (lavapipe): one invocation per profile, so the eight
 // lanes of a SIMD vector walk the same band rule together (uniform loop bounds, no integer

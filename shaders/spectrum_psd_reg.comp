@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Detrend, window, real FFT and one-sided spectrum in one pass, one invocation per profile held
 // in registers (fft_reg.glsl): for CPU Vulkan drivers (lavapipe), where each separate pass

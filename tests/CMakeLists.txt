@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # One GoogleTest binary per folder (tests/<area>/*_test.cpp -> test_<area>), run on lavapipe
 # with the validation layer on: any validation message fails the test. ctest lists every
 # GoogleTest case as its own test, named <area>.<Suite>.<Case> and labelled <area>, so a failure

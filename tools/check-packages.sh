@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # CI guard: every system file the build used comes from a Debian package that tools/setup.sh
 # installs, directly or as a dependency. Essential packages (libc6, dpkg, ...) are exempt.
 #

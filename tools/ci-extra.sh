@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # CI's checks beyond the Release suite (tools/test.sh runs them all when CI=true):
 #   format  clang-format: every C++ file changed since .clang-format last changed is formatted
 #           and every source file carries its SPDX licence line (tools/spdx.py)

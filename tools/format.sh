@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # clang-format on the project's C++ files (.clang-format at the root), and the licence line of
 # every source file (tools/spdx.py).
 #   bash tools/format.sh                 # format the files changed since main's merge base

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Everything we want to know from one machine with a Vulkan GPU, in one command:
 #   bash tools/gpu-check.sh OUT_DIR [--quick]
 # Builds with every core (tools/setup.sh), then on the default device (VKTERRAIN_DEVICE picks

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """summary.json and summary.md of a tools/gpu-check.sh run from the files it left in OUT_DIR:
 the device and its driver, every step's status and time, every figure, every failure.
 Exit status 1 when any step or test failed."""

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # vkterrain set-up: installs the Debian 12 packages the project needs (as root, idempotent,
 # skipping what is already there), then configures and builds with CMake.
 #   bash tools/setup.sh            # packages + Release build of everything in ./build

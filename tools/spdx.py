@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The licence line of every source file: `SPDX-License-Identifier: Apache-2.0` in the file's
 comment syntax, as its first line (after a shebang line where there is one).
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The whole test suite after doing all set-up itself: packages, a Release build, then ctest
 # on lavapipe with the validation layer on (tests/CMakeLists.txt sets the environment).
 # In CI (CI=true) warnings are errors, and tools/ci-extra.sh follows: the format check, the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A whole classifier as `vkterrain classifier fit/predict` uses it: preprocessing (normaliser,
 // PCA per feature group) + PNN or RBF-SVM, saved as a model directory:
 //   MODEL_DIR/model.json      kind, labels, preprocessor, feature groups, PNN sigma/priors or

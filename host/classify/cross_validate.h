@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stratified k-fold cross-validation of a whole classifier (classifier.h: normaliser, optional PCA,
 // PNN or RBF-SVM), with everything that is fitted fitted inside each training fold only:
 //   * folds: group_folds (svm_grid.h) with every row its own group: per class, the rows shuffled

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   kernel_distance  kernel values between every query and every reference row
 #include "host/classify/kernel_distance.h"

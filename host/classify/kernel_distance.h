@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kernel-distance pass: the one GPU pass behind the PNN (seed 002 Eq. 11, 14-15) and RBF-SVM
 // prediction (libsvm's decision values). shaders/kernel_distance.comp; CPU reference in double.
 //

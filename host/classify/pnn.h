@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Probabilistic neural network (seed 002 Sec. 2.3-2.4, Eq. 10-16), one smoothing factor per
 // feature group. The class sums run through the kernel-distance pass (kernel_distance.h).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   preprocess_pca  normalisation and projection of query rows (PcaProjector)
 #include "host/classify/preprocess.h"

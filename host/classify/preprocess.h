@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Preprocessing before a classifier: per-column normalisation fitted on the training data, then
 // optional PCA (Eigen), fitted per feature group; the projection runs on the GPU
 // (shaders/preprocess_pca.comp) or on the CPU (the reference, in double).

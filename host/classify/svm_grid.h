@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Model selection of the RBF SVM's (C, gamma) by grouped, stratified k-fold cross-validation.
 #pragma once
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libsvm glue shared by the SVM's files (model, grid search, Platt fitting): parameter blocks,
 // dense rows as libsvm nodes, a fold's training set, and the input checks of every predictor.
 // Internal to host/classify.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/classify/svm_model.h"
 
 #include <libsvm/svm.h>

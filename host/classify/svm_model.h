@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RBF C-SVC: trained by libsvm (svm_train, probability estimates on, srand(seed) first so the
 // internal 5-fold cross-validation for Platt's sigmoids is reproducible); predicted on the GPU
 // through the kernel-distance pass in Weighted mode.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Platt's sigmoids of the SVM's pairs, refitted on grouped cross-validation folds.
 #pragma once
 #include <cstdint>

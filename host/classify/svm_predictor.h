@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SVM resident on a device (SvmPredictor).
 #pragma once
 #include <memory>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Update rule (seed 002 Sec. 2.5, after its ref. [26]): turns a sequence of per-sample terrain
 // classifications into control modes that ignore isolated misclassifications.
 //

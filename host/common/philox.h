@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Philox4x32-10 (Salmon et al., "Parallel random numbers: as easy as 1, 2, 3", SC'11): a
 // counter-based generator. The same function is written in shaders/rng.glsl, so the CPU
 // reference and the GPU draw bit-identical numbers for the same (key, counter).

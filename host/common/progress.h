@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A progress line on stderr ("label  42%  1234.5 items/s  ETA 12 s") for long work, shown only when
 // stderr is a terminal, so logs and CI output stay quiet.
 #pragma once

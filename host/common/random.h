@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Seeded random numbers for the simulators and the SVM folds: our own engines and
 // distributions, so that a seed gives the same bytes on every platform and standard library
 // (std's distributions differ between libraries). One distribution layer, Random<Engine, Real>,

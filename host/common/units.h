@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Radians per degree, once for the code that takes angles in degrees (the simulators' sensor
 // mounts, scan lines and camera pitch): `angle_deg * kDeg`.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Label maps against ground truth (`vkterrain eval`, the quality tests, `vkterrain demo`).
 // confusion[t][p] counts cells of truth class t labelled p (ids 0 road, 1 rough, 2 obstacle,
 // 3 unknown). recall[c] = confusion[c][c] / sum_p confusion[c][p]; precision[c] =

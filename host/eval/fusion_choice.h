@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B's offline comparison of the fusion's choice rules (FuseConfig::ChoiceRule;
 // host/fusion/README.md, "Choosing when the held-out estimates are uncertain"): evaluation, not
 // onboard. run_fusion (host/fusion) fuses with the configured rule's pick and records every

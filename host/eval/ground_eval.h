@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Point-level ground segmentation scores, as ground-segmentation benchmarks report them
 // (`vkterrain eval --points --point-labels`): a point is truly ground when its learning id is
 // road, parking, sidewalk, other-ground or terrain (host/eval/label_truth.h); unlabeled points

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Terrain truth of a grid from per-point semantic labels (SemanticKITTI learning ids,
 // host/io/point_labels.h): the rule real scans are scored with (v1: issue 16, v2: issue 25).
 //   point classes: ground-road = road, parking, sidewalk (9, 10, 11); ground-rough =

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which training recipe fits the user's scans (`vkterrain train` with no recipe options):
 // every candidate (grid::candidate_recipes(): level, terrain) is trained on all scans but one
 // and scored on the one left out, for each scan in turn, on the CPU reference; the recipe with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Accelerometer windows as a pipeline-B sensor on real recordings (e.g. González et al. 2017's
 // smartphone windows): one feature row per window of vertical acceleration, whatever its length.
 //

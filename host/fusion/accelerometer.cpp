@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The accelerometer's features (sensor_features.h): the road profile from the quarter car's
 // inverse, one PSD per 4 m patch.
 #include <algorithm>

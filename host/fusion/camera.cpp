@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The camera's features (sensor_features.h): GLCM texture features per frame; frames vote per
 // patch.
 #include <map>

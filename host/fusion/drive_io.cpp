@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Drive directory format (host/fusion/README.md): manifest.json plus one .npy per stream.
 #include <algorithm>
 #include <cmath>

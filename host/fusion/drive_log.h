@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A multi-sensor drive as pipeline B reads it (seed 001 Sec. 2): the sensors of 001's CRUISE
 // vehicle, time-stamped, with ground truth per road position. host/sim's drive simulator makes
 // one (its header describes the road, the vehicle and each sensor); `read_drive` reads one from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fusion stage of seed 001 (Sec. 3): a majority vote of each sensor's labels per road
 // patch, then the chain MRF of 001 Fig. 4 minimised by ICM. Host only (a few hundred nodes).
 //

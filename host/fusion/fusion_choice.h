@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fused labels' weights chosen by cross-validation on the training patches
 // (FuseConfig::choose_by_cv and choice_rule; host/fusion/README.md, "Fusion that holds"). Each
 // sensor's held-out labels of the training patches (sensor_training.h) are fused by the chain

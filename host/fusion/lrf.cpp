@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The laser scanners' features (sensor_features.h): one lateral profile per scan, one PSD per
 // scan, their mean per 4 m patch.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B per road patch on the device, everything resident (issue 8, "Speed"): what a
 // vehicle runs every 4 m. Built once from the trained per-sensor models (pipeline.h); per patch,
 // for each sensor of kSensors (sensors.h):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B end to end (seed 001): every sensor's features (sensors.h, sensor_features.h), its
 // classifier trained on a small part of the drive (sensor_training.h; the training split:
 // training_split.h), the majority vote per road patch and the chain MRF (fusion.h) with weights

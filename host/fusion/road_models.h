@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Road and vehicle models the drive simulator and the accelerometer stage need: ISO 8608 road
 // profiles, the quarter-car model (forward and inverse) and speed-to-displacement integration.
 //

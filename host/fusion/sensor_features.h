@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The single-sensor feature stage of seed 001 (Sec. 2) on a simulated or logged drive, with
 // every feature pass on the GPU (host/spectral's PSD, host/texture's GLCM) or on the CPU
 // reference when no Vulkan context is given.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Each sensor's classifier in pipeline B (pipeline.h): the rows of its training patches,
 // labelled with their patch's true terrain; [0,1] normalisation and PCA fitted on them; an SVM
 // with probabilities (C and gamma by a cross-validated grid search, folds by stretch); its labels

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B's sensors as data: one row each in kSensors, the one list of them. Everything done
 // per sensor loops over it: the features of a drive (extract_features) and of one patch
 // (PatchClassifier), the PCA size, each sensor's classifier (run_fusion), its node in the chain

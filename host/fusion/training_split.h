@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which road patches pipeline B trains on (001 Sec. 4.3.1: "a small part of the data sets were
 // used for training and all the others were arranged in collecting sequence"), and the
 // stretches and folds the held-out estimates are cut along.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Generated: the built-in class model (host/grid/README.md, "Built-in model", has the command).
 R"json(
 {

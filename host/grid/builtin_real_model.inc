@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Generated: the built-in real-scan class model (host/grid/README.md, "Real scans", has the command).
 R"json(
 {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/grid/cell_feature_table.h"
 
 namespace vkt::grid {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The cell features of pipeline A: one row each, in the order of a cell's values (count first).
 // Everything that names, counts or describes the features reads this table: the feature count
 // of the buffers and of the shaders (specialization constant 3 of every cell_features* shader),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives, in dispatch order:
 //   cell_features_bin_count    points -> atomic count per cell
 //   cell_features_bin_scan     exclusive prefix sum of the counts (each cell's slot range)

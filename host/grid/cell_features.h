@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cell features of pipeline A (000 Sec. III): points are binned into the sensor-centred grid
 // (grid_spec.h for the orientation) and every cell gets kCellFeatureCount features, count first,
 // the rows of cell_feature_table.h (names, minimum counts, what each one is).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Class models of pipeline A: per class (road, rough, obstacle) and per used cell feature, the
 // mean and standard deviation of the feature over training cells ("initial learning", 000
 // Sec. III, feeding the Gaussian feature energy of its Eq. 4).

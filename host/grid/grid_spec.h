@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The terrain grid of pipeline A: a square of size_m x size_m metres centred on the sensor,
 // cut into cells of cell_m x cell_m metres (cells_per_side() = round(size_m / cell_m)).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/grid/model_names.h"
 
 namespace vkt::grid {

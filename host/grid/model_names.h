@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Class models by name, as `vkterrain classify --model` and `vkterrain.TerrainClassifier(model=)`
 // take them (one table, so the CLI and Python agree):
 //   "real"     the built-in model learned from real labelled scans (ClassModel::builtin_real())

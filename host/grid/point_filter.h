@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The class model's point filter (ClassModel::max_z): points above max_z in the sensor frame
 // are left out before binning, in training and in classification alike.
 #pragma once

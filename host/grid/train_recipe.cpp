@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/grid/train_recipe.h"
 
 namespace vkt::grid {

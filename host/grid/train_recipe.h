@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The recipes class models are trained with. `vkterrain train` with no options tries the
 // candidates by leave-one-scan-out on the user's own scans and keeps the better one
 // (host/eval/recipe_choice.h), so a user retraining on their own data gets the good recipe

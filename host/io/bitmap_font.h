@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A 5 x 7 pixel bitmap font for the few words our pictures carry (titles, legends): lower-case
 // letters, digits, space and . , : % - / ( ). Upper case is drawn as lower case; any other
 // character as a blank. Here because no font library is needed for a legend of four words.

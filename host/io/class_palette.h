@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The colours and names of the terrain classes in every picture of a label grid (truth.png,
 // labels.png, the demo's compare.png): 000 Fig. 1's road grey (128,128,128), rough brown
 // (139,90,43), obstacle red (220,0,0), unknown black, for class ids 0..3 (grid::Terrain).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Label-grid pictures a person can read (labels.png, truth.png and the demo's compare.png):
 // each cell a square of picture_scale() pixels, a title above each grid, grids side by side,
 // and a legend of the classes (kClassColours with kClassNames) under them, on white.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Grey and colour images in and out: PNG (libpng) and PGM (Netpbm P2 ascii / P5 binary).
 // Pixels are row-major, row 0 at the top of the picture (the file's first row).
 // read_gray_image: PNG of any colour type and bit depth is converted to 8-bit luminance by

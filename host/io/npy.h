@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // NumPy .npy arrays in and out (format versions 1.0 and 2.0; 3.0 is read like 2.0).
 // Supported: little-endian (or byte-order-free '|u1'), C order, dtypes u1, i4, f4, f8.
 // Every fault (missing file, bad magic, truncated header or data, big-endian or Fortran order,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Point clouds in and out, chosen by file extension:
 //   .bin  KITTI Velodyne: float32 x, y, z, reflectance per point, little-endian, no header;
 //         the file size must be a multiple of 16 bytes.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-point semantic labels of SemanticKITTI scans, read as the dataset's *learning ids* 0..19:
 //   0 unlabeled, 1 car, 2 bicycle, 3 motorcycle, 4 truck, 5 other-vehicle, 6 person,
 //   7 bicyclist, 8 motorcyclist, 9 road, 10 parking, 11 sidewalk, 12 other-ground, 13 building,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scans a list of paths names, as `vkterrain classify SCAN...`, Python's
 // vkterrain.expand_scans() and the Dask runner (python/vkterrain/batch.py) read it:
 //   a file: itself;

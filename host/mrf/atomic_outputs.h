@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // write_label_outputs (outputs.h) without partial files: the four files are written into a
 // temporary directory inside `dir` (.tmp-<host>-<pid>-<n>, the same filesystem) and renamed
 // into place one by one, labels.npy last, so that a reader that sees labels.npy sees every

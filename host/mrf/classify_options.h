@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline A's classify options, defined once: name, type, default, range and help of each live
 // in classify_options() only. The CLI's `classify` and `bench scans` flags
 // (tools/vkterrain/classify_flags.h), the keywords of Python's TerrainClassifier

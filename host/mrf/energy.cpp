@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   energy  the feature energy Ef[cell][class] (000 Eq. 4) and the initial labels
 #include "host/mrf/energy.h"

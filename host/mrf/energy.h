@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Feature energy (000 Eq. 4) and the total MRF energy (Eq. 1-3).
 //
 // Ef[cell][c] = sum_k ( (f_k - mu_ck)^2 / (2 sigma_ck^2) + log(sqrt(2 pi) sigma_ck) ), computed

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   gibbs_pack / gibbs_unpack  labels <-> the packed bytes gibbs_chromatic updates in place
 //   gibbs_chromatic            one colour of one sweep (the default schedule)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Gibbs sweeps with simulated annealing over the terrain MRF (000 Sec. III-IV): the CPU
 // reference (and the Basic, Feature and Multicore algorithms of 000 Table I) and the Vulkan
 // pass, side by side. Same seed and schedule give identical labels on the CPU and lavapipe.

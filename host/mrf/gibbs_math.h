@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The heat-bath step of the Gibbs sweeps, the C++ twin of shaders/gibbs_common.glsl: the same
 // operations in the same order (the project compiles with -ffp-contract=off, the shader marks
 // them `precise`), so CPU and GPU pick the same label for the same draw.

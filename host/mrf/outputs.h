@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What `vkterrain classify` and `vkterrain demo` write for a label grid (grid_spec.h
 // orientation: row 0 ahead, col 0 left):
 //   labels.npy  uint8, shape (rows, cols), class ids 0 road, 1 rough, 2 obstacle, 3 unknown

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The onboard library API of pipeline A: points in, terrain labels out, once per scan.
 //
 //   vkt::Context ctx;                                   // or nullptr: the CPU reference path

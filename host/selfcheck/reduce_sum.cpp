@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   reduce_sum  one level of a parallel sum
 #include "host/selfcheck/reduce_sum.h"

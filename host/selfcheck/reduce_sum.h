@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reduce_sum: the sum of a float array. CPU reference in double; Vulkan by repeated
 // workgroup tree reductions (shaders/reduce_sum.comp) recorded into one command list.
 #pragma once

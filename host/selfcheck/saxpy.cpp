@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   saxpy  y = a x + y
 #include "host/selfcheck/saxpy.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // saxpy: y = a x + y. The smallest pass: CPU reference and Vulkan side by side, as every pass
 // in host/ is laid out. `vkterrain selfcheck` and tests/selfcheck use it.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator's random numbers and noise fields: one RNG per (seed, stream), so each
 // sensor draws from its own stream and adding a draw to one sensor leaves the others' drives
 // unchanged; lattice hashes for noise fields fixed in road coordinates (value noise, Worley).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator's road (host/sim/drive_sim.h describes it): stretches of one terrain each,
 // their ISO 8608 longitudinal profile, texture waves, concrete joints, turns, and the nuisance
 // fields in road coordinates (tunnels, shadows, wet spots, wheel-track defects) that the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator's vehicle and sensors (host/sim/drive_sim.h describes each), one function
 // per sensor. Each sensor draws from its own random stream (drive_random.h), so the functions
 // are independent of each other and of their order.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator of pipeline B (seed 001 Sec. 2 and 4.2): a vehicle driving over
 // stretches of asphalt, concrete, grass and gravel with turns, starts and stops, logging the
 // sensors of 001's CRUISE vehicle, time-stamped, with ground truth per road position.

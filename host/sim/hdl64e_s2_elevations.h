@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The 64 laser elevations (degrees, positive = up) of a real Velodyne HDL-64E S2.1, laser 0..63.
 // Source (copied from the project's shared data file hdl64e_s2_elevations.csv, whose header says):
 //   Velodyne HDL-64E S2.1: vertical angle of each of the 64 lasers, in degrees (positive = up).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Simulated Velodyne HDL-64E S2 scans with ground truth (pipeline A, 000 Sec. III).
 //
 // A procedural scene is built as a 2.5-D surface on a 0.1 m raster covering +-122 m around

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/sim/striper_sim.h"
 
 #include <algorithm>

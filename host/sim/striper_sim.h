@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Laser line striper image simulator (seed 002, Sec. 2.1 and 3.1): 640 x 480 grey infrared
 // images of a laser line on asphalt, grass, gravel and sand, with the calibration (laser-plane
 // homography) and the ground truth (class, true line row per column).

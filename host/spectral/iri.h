@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The International Roughness Index of a longitudinal road profile (ASTM E1926, after Sayers,
 // "On the calculation of IRI from longitudinal road profile", TRR 1501, 1995):
 //

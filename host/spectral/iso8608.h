@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ISO 8608 road profiles: displacement PSD Gd(n) = Gd(n0) (n / n0)^-w, n0 = 0.1 cycles/m,
 // waviness w = 2, classes A-H by Gd(n0) (geometric means 16e-6 .. 262144e-6 m^3, a factor 4 per
 // class), plus a short-wavelength texture term per surface, Gt(n) = Gt(nt) (n / nt)^-wt.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Lateral road profiles from a laser range finder (seed 001 Sec. 2.3.2, 3.1). A scan is a set
 // of ranges r_i (m) at known beam angles theta_i (radians from the scanner's downward axis,
 // positive to the right). For a scanner at height H whose scan plane is tilted forward by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Quarter-car model (seed 001 Sec. 2.1.1): road height under the wheel <-> body (sprung-mass)
 // acceleration. Parameters per unit sprung mass; the default is the 'golden car'
 // (ks/ms 63.3 1/s^2, kt/ms 653 1/s^2, cs/ms 6 1/s, mu/ms 0.15).

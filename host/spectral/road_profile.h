@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Road profile y(x) from an accelerometer and a speed sensor (seed 001 Sec. 2.1.1-2.1.4):
 //   1. acceleration (rate_hz) -> road height y(t) by the inverse quarter car (quarter_car.h);
 //   2. speed (speed_rate_hz, 10 Hz GPS in 001) low-pass filtered (2nd-order Butterworth run

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives, per path (spectrum.h):
 //   shared memory  spectrum_detrend, spectrum_fft_r2c (or spectrum_fft_stage + spectrum_fft_post
 //                  when L/2 complex values exceed shared memory), spectrum_psd, spectrum_psd_bin

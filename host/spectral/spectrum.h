@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spectral features of profiles (seed 001 Sec. 2.1.4, 2.3.3; seed 002 Sec. 2.2.1): detrend,
 // optional Hann window, real FFT, one-sided PSD (or |Y|), and the PSD averaged onto a
 // frequency grid. CPU reference (Eigen's FFT, double) and the Vulkan passes side by side:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Striper calibration: the laser-plane homography H that maps an image point (u = column,
 // v = row, pixel centres at integer coordinates) to laser-plane coordinates (x, y):
 //   [X, Y, W]^T = H [u, v, 1]^T,  x = X / W (lateral, m, positive left),  y = Y / W (height, m).

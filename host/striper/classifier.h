@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The striper classifier (seed 002 Sec. 2.2-2.4): x_f = PCA(10) of the FFT magnitude, x_t = the
 // four GLCM features, x_c = [x_f, x_t], and a PNN with one smoothing factor per feature group
 // (Eq. 14-16), sigma_f and sigma_t chosen on the validation set.

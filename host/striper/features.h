@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Striper features (seed 002 Sec. 2.2): per image, the laser line -> terrain profile ->
 // detrended FFT magnitude (x_f before PCA), and the GLCM texture of the image (x_t).
 //

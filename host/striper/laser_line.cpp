@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   laser_line_extract  the line's row per image column, triangulated onto the laser plane
 #include "host/striper/laser_line.h"

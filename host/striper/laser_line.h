@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Laser-line extraction (shaders/laser_line_extract.comp): the line's sub-pixel row in every
 // image column, then its laser-plane coordinates (x, y) through the calibration (002 Sec. 2.2.1).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Haralick texture features of normalised GLCMs: the twenty of seed 001 (Sec. 2.2.2, its
 // ref. [10]) and the four of seed 002 (Eq. 2-8), plus skimage's ASM. CPU reference in double.
 //

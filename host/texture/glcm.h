@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Grey-level co-occurrence matrices (GLCM): seed 001 Sec. 2.2, seed 002 Sec. 2.2.2, after
 // Haralick, Shanmugam and Dinstein (1973). CPU reference and Vulkan pass side by side.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shaders (shaders/<name>.comp) this file drives:
 //   glcm_count          counting with atomics (GPUs)
 //   glcm_count_private  counting without atomics, per band (CPU devices), then

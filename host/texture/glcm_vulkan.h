@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Vulkan GLCM pipeline: a counting pass (shaders/glcm_count.comp with atomics on GPUs;
 // glcm_count_private.comp + glcm_reduce_bands.comp or glcm_count_rows.comp on CPU devices, see
 // CountMethod) and glcm_features.comp (one workgroup per matrix, reading the integer counts:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # compare.py BASE_OUT NEW_OUT (two runs of perf/compare/outputs.sh): every output file byte for
 # byte; stdout of each command (paired by order in the logs) byte for byte, except files/lines
 # that carry wall-clock timings, which are compared with every number that follows "ms" / "_ms"

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Runs the same scenes through one tree's bin/vkterrain, so that two trees' outputs can be
 # compared byte for byte (perf/compare/compare.py):
 #   bash perf/compare/outputs.sh BIN OUTDIR

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # reshape_npy.py IN OUT ROWS COLS (perf/compare/outputs.sh): float64 1-D .npy -> float32 ROWS x COLS .npy (first ROWS*COLS values)
 import sys, ast, array
 src, dst, rows, cols = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Prints every experiments table and plot for fixed inputs (table1 Markdown + SVG, quality with
 // and without the breakdown, the striper report of each result.json given, the sequence bars, the
 // Pareto plane), so that two trees' writers can be compared byte for byte

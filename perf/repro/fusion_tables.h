@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B's evaluation record (`vkterrain fuse`, host/fusion/README.md): what run_fusion
 // (host/fusion/pipeline.h, onboard) gives, written as 001 Table 1 (table.md), fusion.json, the
 // label and confidence arrays and the strip picture. Experiment code: the vehicle needs the

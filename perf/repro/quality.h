@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Quality of pipeline A on simulated scans (issue 4 "Quality"; tests/mrf, `vkterrain bench
 // quality`).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one writer of the experiments' tables and plots (issue 17): Markdown pipe tables (bench
 // table1, bench quality, the striper report) and self-contained SVG pictures (000 Fig. 4, the
 // update rule's Pareto plane, the striper's sequence bars). Numbers are formatted by the caller,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain striper`: the experiments of seed 002 Sec. 3 on a data set written by
 // `vkterrain simulate striper` (layout: host/striper/README.md).
 //  * outdoor: per feature set, a classifier fitted on "train", sigma chosen on "validation",

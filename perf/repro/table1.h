@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // 000 Table I and Fig. 4 reproduced (`vkterrain bench table1`, perf/results/table1.md): grids of
 // 20 to 100 m at 0.5 m; the Basic, Feature and Multicore CPU algorithms and Vulkan; mean, standard
 // deviation (population), minimum and maximum over `frames` simulated scans (scenes urban,

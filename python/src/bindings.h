@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the binding files share: argument checks that raise the Python exceptions users expect
 // (a ValueError naming the argument, FileNotFoundError for a missing file), the backend choice
 // with its fallback warning, and one registration function per file (module.cpp calls them).

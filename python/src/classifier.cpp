@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain.TerrainClassifier: pipeline A's onboard classifier (host/mrf/terrain_classifier.h)
 // built once, then classify() per scan. Its keywords are the CLI's `classify` options, from the
 // same table (host/mrf/classify_options.h: names, defaults, ranges, help), and the model names

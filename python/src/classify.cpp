@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain.classify.Pnn / Svm (the CLI's `vkterrain classifier fit|predict`: normalisation,
 // optional PCA per feature group, then seed 002's PNN or libsvm's RBF C-SVC, predicted through
 // the kernel-distance pass) and vkterrain.update_rule (seed 002's update rule).

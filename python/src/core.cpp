@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain.devices(), read_points(), write_outputs() and expand_scans(): the module's file and
 // device calls.
 #include <pybind11/stl.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain.features: the CLI's `features cells | psd | glcm` on NumPy arrays, through the
 // same host functions (so they equal their C++ counterparts), on one shared backend per
 // (backend, device).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pybind11 module vkterrain._core; python/vkterrain/__init__.py re-exports it.
 #include "python/src/bindings.h"
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """vkterrain: terrain classification on the GPU through Vulkan compute, with a CPU reference.
 
 Built for Debian's /usr/bin/python3 (where python3-numpy lives); run it with that interpreter

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Many scans on a Dask cluster: ``python3 -m vkterrain.batch SCAN... --out DIR --scheduler S``.
 
 Run it with Debian's interpreter (/usr/bin/python3: python3-dask, python3-distributed and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthetic labelled data for the classifier tests: Gaussian blobs, one per class, with
 // arbitrary int32 labels (negative and large ones too: labels must come back unchanged).
 #pragma once

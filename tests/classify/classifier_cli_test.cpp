@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain classifier fit/predict` and `vkterrain update-rule` end to end, as a user runs
 // them, and every kind of bad input they must refuse with one line and a non-zero exit.
 #include <nlohmann/json.hpp>

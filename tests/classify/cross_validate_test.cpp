@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/classify/cross_validate.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // kernel_distance.comp against its double-precision CPU reference: both modes, both distance
 // forms, awkward sizes (queries not a multiple of 64, blocks not a multiple of the tile, D up to
 // 512), poisoned outputs, and a far query whose kernel values all underflow in float.

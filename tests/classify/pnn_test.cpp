@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PNN (seed 002 Eq. 11, 14-15): GPU posteriors against the CPU reference and against the
 // formula written out naively; priors; labels unchanged; the GPU sigma sweep.
 #include "host/classify/pnn.h"

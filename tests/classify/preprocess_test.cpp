@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Normalisation and PCA (Eigen) on the host, the projection on the GPU against the CPU.
 // Shaders exercised against their CPU reference here: preprocess_pca.
 #include "host/classify/preprocess.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // SVM model selection (additive to issue 7, used by host/fusion): folds that keep groups
 // together, libsvm's cross-validated grid search for C and gamma, Platt's sigmoid fit, and
 // Platt's sigmoids refitted on group-wise folds.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // RBF-SVM prediction on the GPU against libsvm itself: decision values, labels, probabilities;
 // reproducible training; the libsvm model file round trip.
 #include "host/classify/svm.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The update rule on a sequence with known transitions and planted misclassifications, against
 // values worked out by hand (the derivations are in the comments).
 #include "host/classify/update_rule.h"

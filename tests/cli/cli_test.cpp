@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The CLI as a user meets it: devices, selfcheck, the JSON contract, --help, bad flags and a
 // machine without a Vulkan driver.
 #include <nlohmann/json.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Philox4x32-10: known answers (Random123 kat_vectors), and C++ == GLSL word for word on
 // random counters; the explicit exp used by the sweeps, C++ == GLSL and close to std::exp.
 #include "host/common/philox.h"

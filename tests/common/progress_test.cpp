@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Progress prints a percent-and-rate line only when enabled (stderr a terminal, or forced).
 #include "host/common/progress.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SVM folds' shuffle (host/common/random.h): the order libstdc++'s std::shuffle gives over
 // std::mt19937, on both of its paths (two swap positions a draw below n = 65536, one above),
 // and a known answer that holds on any standard library.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain eval` on hand-made grids: the segmentation scores (IoU, rough recall, obstacle
 // precision, isolated obstacles kept) in the text and in --json, beside the confusion.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cell scores of a label grid against the truth (host/eval/evaluate.h).
 #include "host/eval/evaluate.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The comparison of the fusion's choice rules (host/eval, evaluation): each rule's pick
 // fused and scored on the test patches, the configured one's as run_fusion fused it; and,
 // disabled, the comparison of host/fusion/README.md ("Choosing when the held-out estimates are

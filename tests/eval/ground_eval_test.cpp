@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Point-level ground scores (host/eval/ground_eval.h), cell scores with ignored truth cells,
 // and `vkterrain truth` / `vkterrain eval --points --point-labels` end to end, on small files
 // made here and on the SemanticKITTI dev scans when ../shared is there.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Truth from per-point labels, the scoring rules of host/eval/label_truth.h, cell by cell: v1
 // (obstacle heights above the sensor-frame level) and v2 (above the local ground).
 #include "host/eval/label_truth.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The training recipe's leave-one-scan-out choice (host/eval/recipe_choice.h): each trial is
 // exactly "train on the other scans, classify the one left out, pool the confusion", and the
 // best trial wins.

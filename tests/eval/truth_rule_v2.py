@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Truth rule v2 (issue 25) written out plainly in NumPy, the reference `vkterrain truth` must equal.
 
   truth_rule_v2.py SCAN LABELS --out truth.npy            the reference truth of one scan

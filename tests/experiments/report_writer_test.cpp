@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The experiments' one table and plot writer (perf/repro/report_writer.h) and the figures made
 // with it: exact text for small inputs, escaping, a row of the wrong width rejected.
 #include "perf/repro/report_writer.h"

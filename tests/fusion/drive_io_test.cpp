@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive directory (write_drive / read_drive): the round trip and each kind of bad file, and
 // `vkterrain fuse` on a short simulated drive with its bad input.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The held-out choice of the fused labels' weights (FuseConfig::choice_rule, issue 19: "it never
 // falls below the best single sensor, whatever the size of the training set") on a short
 // simulated drive, CPU reference. The comparison of the rules is evaluation: tests/eval.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Majority vote and the chain MRF of 001 (host/fusion/fusion.h) on hand cases and on
 // synthetic per-sensor labels and probabilities.
 #include <gtest/gtest.h>

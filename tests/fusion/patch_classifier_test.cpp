@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B on both backends: the fused labels of run_fusion on the CPU reference and on
 // Vulkan, and the resident per-patch path (PatchClassifier) on the device against its CPU
 // reference, on a small simulated drive; and the per-patch path's bad input.

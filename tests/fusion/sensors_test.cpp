@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B's sensor table (host/fusion/sensors.h) and the chain MRF over any number of nodes.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets for the parsers, one per tests/fuzz/fuzz_*.cpp (configure with
 # CC=clang CXX=clang++ -DVKT_FUZZ=ON; tools/ci-extra.sh fuzz builds and runs every one):
 #   build/bin/fuzz_point_cloud -max_total_time=600 corpus/

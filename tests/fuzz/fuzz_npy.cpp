@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the .npy parser must throw std::runtime_error or succeed, never crash.
 #include <cstdint>
 #include <stdexcept>

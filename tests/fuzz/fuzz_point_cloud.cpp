@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the KITTI .bin, PCD and .npy point-cloud parsers (the first byte picks the
 // format and drop_invalid) must throw std::runtime_error or succeed, never crash.
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the per-point label parsers (.label through the learning map, learning-id
 // .npy) must throw std::runtime_error or succeed, never crash. The first byte picks the format.
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Binning and cell features: definitions on hand-made cells, the documented orientation, and
 // the Vulkan passes against the CPU reference (counts exact, features within 1e-5 relative).
 // Shaders exercised against their CPU reference here: cell_features_bin_count,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Class models: training statistics, JSON round trip, the built-in model, malformed files.
 #include "host/grid/class_model.h"
 

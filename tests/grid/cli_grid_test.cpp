@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The grid commands end to end, as a user runs them: simulate -> features -> train -> convert,
 // and each bad input giving one error line and a non-zero exit.
 #include <nlohmann/json.hpp>

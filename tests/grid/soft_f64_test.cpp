@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // shaders/soft_f64.glsl compiled as C++ (with glm's uvec2) against the host's double: every
 // operation the grid's no-int64 shaders use, on random operands of every magnitude and on
 // the special cases, must give the same bits.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The built-in recipe, the class model's point filter and sweeps in JSON, the named models.
 #include "host/grid/train_recipe.h"
 

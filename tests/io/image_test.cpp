@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PNG and PGM round trips, colour PNG to luminance, and malformed files.
 #include "host/io/image.h"
 

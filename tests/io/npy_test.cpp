@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // .npy round trips and every malformed-file case: one clear error naming the file.
 #include "host/io/npy.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Point-cloud formats: round trips through every writer, hand-written PCD variants (field
 // order, types, counts, ascii, binary_compressed), and every bad-input case of issue 3.
 #include "host/io/point_cloud.h"

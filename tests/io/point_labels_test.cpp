@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-point SemanticKITTI labels: the learning map, .label and learning-id .npy files, and every
 // malformed file (one clear error naming the file).
 #include "host/io/point_labels.h"

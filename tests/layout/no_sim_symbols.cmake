@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ctest `onboard_no_sim`: the onboard libraries (what runs on the robot) must not use the
 # simulators. Fails naming the library and the first vkt::sim:: symbol it leaves undefined.
 #   cmake -DNM=nm -DLIBS="a.a;b.a" -P no_sim_symbols.cmake

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ctest `layout.onboard_no_eval`: the onboard libraries (what runs on the robot) must not use an
 # area above them (AREA, e.g. eval: host/eval, the offline evaluation). Checked three ways, since
 # each alone misses a use: a symbol of vkt::AREA:: left undefined in the library (a call), an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The classify options' one table (host/mrf/classify_options.h): its defaults are the library's,
 // every option reaches the classifier, its ranges are what the grid and the schedule accept, a
 // bad value names its option, and every command that classifies takes every option.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The mrf commands end to end, as a user runs them: classify (outputs, summary line, JSON),
 // eval, demo, bench table1 (tiny), the onboard example, and bad input of every kind.
 #include <filesystem>

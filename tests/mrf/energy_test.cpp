@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Feature energy (000 Eq. 4): CPU against a double-precision transcription of the equation,
 // shader against CPU bit for bit, empty cells, bad models and bad features.
 // Shaders exercised against their CPU reference here: feature_energy.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Random test fields for the MRF tests: blocky ground truth, noisy Gaussian features, some
 // cells without returns, and a matching random class model.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Gibbs sweeps: CPU Basic == Feature == Multicore; lavapipe == CPU (identical labels, energy
 // within 1e-5) for 8 and 4 neighbourhoods, chromatic and synchronous, the fast and the naive
 // shader, with and without the early stop, on odd sizes; unknown cells stay unknown, cells

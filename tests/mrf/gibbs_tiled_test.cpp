@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // gibbs_tiled (several Gibbs sweeps per dispatch over tiles with halos; host/mrf/gibbs.h) against
 // the CPU reference and gibbs_chromatic: identical labels, sweep counts and per-sweep changes on
 // fresh random fields, for grids that are not a multiple of the tile, 1 x N and N x 1, tiny

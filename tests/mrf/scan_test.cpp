@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Simulated scans (host/sim): CPU == lavapipe on real feature fields, the onboard classifier
 // on both backends, and the quality targets of issue 4 with models trained on other seeds.
 #include <chrono>

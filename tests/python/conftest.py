@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures of the Python tests: the CLI's path and a few small simulated scans.
 
 ctest runs these with Debian's /usr/bin/python3 -m pytest (tests/CMakeLists.txt) and sets

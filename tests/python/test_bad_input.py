@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Every bad-input class gets the exception users expect, never a crash: a wrong dtype, shape or
 NaN is a ValueError naming the argument, a missing file FileNotFoundError, a device failure a
 RuntimeError carrying the Vulkan error."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Many scans: `vkterrain classify SCAN... --out DIR` (one classifier) equals one process per
 scan, reports a bad file by name and skips it; `python3 -m vkterrain.batch` on a local Dask
 cluster of 2 workers equals the CLI byte for byte, also with a worker killed mid-run."""

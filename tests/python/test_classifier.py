@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """TerrainClassifier against the CLI: the same scan and seed give the same labels, byte for byte;
 one classifier over many scans equals a fresh one per scan; the GIL is released while it works."""
 import threading

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """vkterrain.features and vkterrain.classify equal their C++ counterparts (the CLI's
 `features cells | psd | glcm`, `classifier fit | predict`, `update-rule`)."""
 import numpy as np

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The classify options are one table (host/mrf/classify_options.h, vkterrain.classify_options()):
 `vkterrain classify`, `vkterrain bench scans`, TerrainClassifier and `python3 -m vkterrain.batch`
 take the same options with the same defaults, and fail here when one of them lacks one; the scan

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The README's offline install route ("Installing"), run as written with ~ in a temporary folder:
 a venv with --system-site-packages from /usr/bin/python3, `pip install --no-build-isolation
 --no-index .`, then `import vkterrain` from the venv, whose labels must equal this build's module.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The README's Python and Dask examples, run as written (in a folder holding scans/*.bin),
 with build/python replaced by this build's module directory."""
 import os

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CommandList: dependent dispatches, resubmission, interface checks.
 #include "runtime/command_list.h"
 

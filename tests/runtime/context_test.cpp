@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Several Vulkan instances in one process: Context::list_devices() (a throw-away instance) and
 // a second Context, with or without the validation layer, while a Context lives. Each context
 // keeps working and is destroyed cleanly (the process-wide entry points are never replaced by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kernel's descriptor-set cache: a recorded CommandList stays valid however many buffer
 // combinations the kernel sees afterwards (the cache trims itself past 256 sets).
 #include "runtime/command_list.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // VKTERRAIN_PATHS: the code paths the passes take (DeviceInfo::paths), forced to the
 // discrete-GPU ones (staging included) or to the CPU-device ones, or left to the device type.
 #include <cstdlib>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Profiler: GPU timestamps are positive and consistent with wall time; tables and traces.
 #include "runtime/profiler.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The staging buffer belongs to its Context: two staged contexts used in turn keep their own,
 // and each round-trips data exactly.
 #include "runtime/staging_buffer.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The validation layer is really on in the tests, and it catches a missing barrier.
 #include "runtime/command_list.h"
 

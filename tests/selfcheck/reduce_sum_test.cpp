@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // reduce_sum (shaders/reduce_sum.comp) against a double-precision CPU sum.
 #include "host/selfcheck/reduce_sum.h"
 

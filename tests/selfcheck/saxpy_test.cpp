@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // saxpy (shaders/saxpy.comp) against its CPU reference on awkward sizes.
 #include "host/selfcheck/saxpy.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator: determinism per seed, sensor rates and shapes, speeds per terrain as
 // 001 Sec. 4.2, terrain signatures in the data, `vkterrain simulate drive` and its bad input.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scan simulator: determinism, sensor geometry, occlusion, truth, and the cell-feature
 // passes agreeing on the CPU and on lavapipe for scans of all three scenes.
 #include "host/sim/scan_sim.h"

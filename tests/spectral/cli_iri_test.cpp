@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // features iri, features window and classifier cv end to end: results against the library and
 // one clear error line (exit 1) for each kind of bad input.
 #include <cmath>

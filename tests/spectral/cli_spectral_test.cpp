@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The spectral commands end to end, as a user runs them: results against the library's CPU
 // reference, and one clear error line for each kind of bad input.
 #include <cmath>

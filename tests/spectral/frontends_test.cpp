@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Signal front-ends: ISO 8608 synthesis, the quarter car (forward, inverse, round trip through
 // the whole road-profile chain of 001 Sec. 2.1), speed to displacement, lateral laser profiles.
 #include <cmath>

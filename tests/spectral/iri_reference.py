@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """An independent IRI (ASTM E1926, Sayers 1995) of a profile file "x elevation" per line.
 
 Written apart from host/spectral/iri.cpp so that each checks the other (tests/spectral/iri_test.cpp

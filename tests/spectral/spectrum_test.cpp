@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spectral passes: the CPU reference against closed forms (sinusoid peak, white-noise level,
 // Parseval), and the Vulkan passes against the CPU reference on random profiles for every
 // power-of-two length 8..8192, shared-memory and global-memory FFTs, poisoned outputs.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Laser-line extraction (shaders/laser_line_extract.comp) against its CPU reference, and both
 // against the simulator's ground truth; calibration file faults.
 #include "host/striper/laser_line.h"

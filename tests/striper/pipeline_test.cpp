@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Striper features and classifier: GPU stages against the CPU references, the profile
 // resampling, the PNN runner, a small end-to-end classification, and `vkterrain striper` /
 // `vkterrain simulate striper` with their bad-input cases.

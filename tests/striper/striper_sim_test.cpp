@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The striper image simulator: determinism per seed, data-set layout, what the images hold.
 #include "host/sim/striper_sim.h"
 

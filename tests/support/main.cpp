@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // main() of every test binary: GoogleTest, plus a final check that the validation layer
 // stayed silent for the whole run (a message outside any VulkanTest still fails the binary).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "tests/support/vk_test.h"
 
 #include <sys/wait.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test support shared by every test binary: the shared lavapipe context, random inputs,
 // error norms, and running the CLI as a user would.
 #pragma once

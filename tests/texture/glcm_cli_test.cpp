@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain features glcm` end to end: output shapes and values against the library, both
 // backends, skimage's docstring numbers through the CLI, and one clear line for bad input.
 #include <cmath>

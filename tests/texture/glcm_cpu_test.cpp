@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CPU reference of the GLCM and its features: scikit-image's documented examples, closed forms
 // (constant image, stripes, checkerboard), the conventions, and bad input.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Vulkan GLCM pipeline against the CPU reference on fresh random images: matrices and
 // every feature within 1e-5 (normwise relative, per feature over all matrices), outputs
 // poisoned before the run; plus the closed forms on the GPU and chunked batches.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Test of the CI package guard (tools/check-packages.sh): a build that uses FFTW passes with
 # the project's setup.sh and fails, naming libfftw3-dev and libfftw3-single3, with a setup.sh
 # that does not list libfftw3-dev.  Exit 77 (ctest: skipped) off Debian or without FFTW.

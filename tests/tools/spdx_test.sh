@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Test of the licence-line fixer and check (tools/spdx.py, run by tools/format.sh --spdx and
 # --check): every kind of source file gets the line in its comment syntax, after a shebang, once;
 # files that are not source are left alone; the check fails naming a file without it.

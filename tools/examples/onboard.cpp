@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The onboard library API in a short program (README, "Library"): a vehicle's software holds
 // one TerrainClassifier for its lifetime and calls classify() once per scan.
 //   bin/example_onboard [--cpu] [scans]

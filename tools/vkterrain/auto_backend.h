@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What `--backend auto` runs per command: Vulkan on GPUs; on CPU-type Vulkan devices (lavapipe)
 // the path the benchmarks found faster there (README "Commands", perf/results/gpu-ready.md).
 #pragma once

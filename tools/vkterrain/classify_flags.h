@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline A's classify options as command-line flags, made from the one table
 // (host/mrf/classify_options.h): `vkterrain classify` and `vkterrain bench scans` take the same
 // flags, with the same defaults, ranges and help.

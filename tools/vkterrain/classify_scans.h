@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain classify` on many scans: one classifier, built once, streams every scan through
 // it (the set-up costs ten scans' work: pipelines, buffers and lavapipe's shader compiles).
 //   SCAN arguments: host/io/scan_list.h (files as given; a directory's .bin, .pcd and .npy

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What every vkterrain command shares: --backend, --device, --profile, --trace, --json, and
 // the Session that picks the backend, times the run and prints the result. The contract
 // (README "Commands"): with --json a command prints exactly one JSON object on

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The papers' experiments on the command line (perf/repro, vkt_experiments):
 //   vkterrain bench table1 [--frames N]          000 Table I and Fig. 4 (Markdown + SVG)
 //   vkterrain bench quality [--seeds ...]        recall on simulated scans, models from other seeds

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Speed on logged scans (issue 16): one warmed classifier over the given files.
 //   vkterrain bench scans SCAN... [--repeat K] [classify's options] [--backend B] [--json]
 // Prints backend, device, scans and per_scan_ms {median, mean, max} over every classify() call

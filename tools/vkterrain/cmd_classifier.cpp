@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Classifiers of seeds 001 and 002 (issue 7), on .npy features:
 //   vkterrain classifier fit --kind pnn|svm --train X.npy --labels y.npy --out MODEL_DIR ...
 //   vkterrain classifier predict --model MODEL_DIR --input X.npy --out P.npy [--labels-out y.npy]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain classifier cv: stratified k-fold cross-validation of a whole classifier, everything
 // fitted inside the training folds (host/classify/cross_validate.h).
 //   classifier cv --features F.npy --labels y.npy --model svm|pnn --folds 10 --seed S [--json]

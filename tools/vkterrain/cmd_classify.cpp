@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline A's back half on the command line (host/mrf):
 //   vkterrain classify SCAN... --out DIR [...]  points -> labels.npy, labels.png, map.pgm/yaml
 //                                                (many scans: classify_scans.h)

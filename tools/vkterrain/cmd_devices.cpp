@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain devices: every Vulkan device, the one that would be used marked with '*'.
 // vkterrain selfcheck: a map kernel and a reduction on the chosen backend, checked against
 // the CPU reference (the quick start's first check that Vulkan works here).

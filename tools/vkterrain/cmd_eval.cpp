@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Label maps against truth (host/eval/evaluate.h) and ground points against per-point labels
 // (host/eval/ground_eval.h):
 //   vkterrain eval --truth T.npy --labels L.npy      cell confusion, recalls, IoU, isolated

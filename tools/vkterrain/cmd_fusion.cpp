@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline B (seed 001): `vkterrain simulate drive` writes a simulated multi-sensor drive;
 // `vkterrain fuse` runs the per-sensor classifiers and the fusion on one (host/fusion/).
 #include <chrono>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline A, front half (issue 3):
 //   vkterrain convert IN OUT            point clouds between .bin, .pcd and .npy
 //   vkterrain simulate scan             HDL-64E S2 scan of a procedural scene with truth

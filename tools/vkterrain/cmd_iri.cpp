@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain features iri: the International Roughness Index of road profiles (host/spectral/iri.h).
 //   features iri --profile FILE(.txt|.csv|.npy) [--segment 100] [--json]   one profile, CPU
 //   reference features iri --batch P.npy --dx DX --out I.npy [--segment 100]        N x L profiles,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Spectral commands (host/spectral/README.md):
 //   vkterrain features psd           N x L profiles -> N x (L/2+1) PSD or |Y|, or N x bands
 //   vkterrain features road-profile  accelerometer + speed -> 4 m road-profile segments

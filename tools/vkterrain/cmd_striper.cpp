@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Pipeline C, the laser line striper of seed 002 (issue 9):
 //   vkterrain simulate striper --seed S [--samples N] --out DIR
 //       640 x 480 infrared laser-line images of asphalt, grass, gravel and sand with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain features glcm: grey-level co-occurrence matrices and Haralick features of a batch
 // of images (.npy N x H x W or H x W, uint8 or float in [0, 1]) or of one PNG/PGM, on Vulkan
 // or the CPU reference. Output: float32 .npy, N [x TY x TX] [x A] x F (A offsets in the order

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Terrain truth from per-point labels (host/eval/label_truth.h):
 //   vkterrain truth --points SCAN --point-labels FILE --out truth.npy [--rule v1|v2]
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain features window: accelerometer windows of any length -> one feature row each
 // (host/fusion/accel_window.h).
 //   features window --input A.csv B.csv ... --rate 50 --out F.npy [--labels-out y.npy] [--bins]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One registration function per command family; main.cpp calls them all. Each lives in the
 // file named after its first command: cmd_classify.cpp registers `classify`, cmd_classifier.cpp
 // `classifier`, cmd_fusion.cpp `simulate drive` and `fuse`.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // vkterrain: terrain classification for ground robots on the GPU (Vulkan) with a CPU
 // reference. Subcommands are registered per capability (commands.h).
 #include <CLI/CLI.hpp>
