@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Everything we want to know from one machine with a Vulkan GPU, in one command:
 #   bash tools/gpu-check.sh OUT_DIR [--quick]
 # Builds with every core (tools/setup.sh), then on the default device (VKTERRAIN_DEVICE picks
@@ -17,6 +18,8 @@
 # On a 16-core one-GPU machine the full run takes well under 8 minutes, build included.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+# VKT_BUILD_DIR: relative to the checkout, or absolute.
+build="$(cd "$root" && realpath -m -- "${VKT_BUILD_DIR:-build}")"
 if [ $# -lt 1 ] || [ "${1:0:1}" = "-" ]; then
   echo "usage: bash tools/gpu-check.sh OUT_DIR [--quick]" >&2
   exit 2
@@ -53,9 +56,9 @@ run_step() {
 if [ $quick -eq 0 ]; then
   # setup.sh builds with -j $(nproc): every core.
   run_step build bash "$root/tools/setup.sh"
-  bin="$root/${VKT_BUILD_DIR:-build}/bin"
+  bin="$build/bin"
 else
-  bin="${VKT_BIN_DIR:-$root/${VKT_BUILD_DIR:-build}/bin}"
+  bin="${VKT_BIN_DIR:-$build/bin}"
 fi
 vkt="$bin/vkterrain"
 # Timings run without the validation layer; only the tests turn it on.

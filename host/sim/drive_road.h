@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The drive simulator's road (host/sim/drive_sim.h describes it): stretches of one terrain each,
 // their ISO 8608 longitudinal profile, texture waves, concrete joints, turns, and the nuisance
 // fields in road coordinates (tunnels, shadows, wet spots, wheel-track defects) that the
@@ -9,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "host/common/units.h"
 #include "host/fusion/drive_log.h"
 #include "host/sim/drive_random.h"
 #include "host/sim/drive_sim.h"
@@ -23,7 +25,6 @@ using fusion::kPatchLength;
 using fusion::kTerrainCount;
 using fusion::Stretch;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kGridDx = 0.01;  // road profile grid, m
 
 // A sum of plane waves: texture of one stretch.

@@ -1,9 +1,11 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "host/sim/drive_sensors.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "host/common/units.h"
 #include "host/fusion/road_models.h"
 
 namespace vkt::sim::drive {

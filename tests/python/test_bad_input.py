@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Every bad-input class gets the exception users expect, never a crash: a wrong dtype, shape or
 NaN is a ValueError naming the argument, a missing file FileNotFoundError, a device failure a
 RuntimeError carrying the Vulkan error."""
@@ -41,6 +42,8 @@ def test_bad_points_raise_value_error_naming_points(clf, points, needle):
     ({"cell": 0.0}, "cell"), ({"grid_size": 1e6}, "grid_size"), ({"alpha": float("nan")}, "alpha"),
     ({"neighbourhood": 6}, "neighbourhood"), ({"schedule": "random"}, "schedule"),
     ({"rate": 1.5}, "rate"), ({"backend": "gpu"}, "backend"), ({"max_points": 0}, "max_points"),
+    ({"stop_every": 0}, "stop_every"), ({"sweep_kernel": "fast"}, "sweep_kernel"),
+    ({"sweeps": 1.5}, "sweeps"), ({"seed": -1}, "seed"), ({"schedule": 4}, "schedule"),
 ])
 def test_bad_options_raise_value_error_naming_them(kwargs, arg):
     with pytest.raises(ValueError, match=arg):
