@@ -343,9 +343,9 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       counts_(ctx, round4(cells_)),
       offsets_(ctx, round4(cells_) * 2),
       sorted_(ctx, max_points + 3 * size_t(cells_) + 4),  // each cell's run padded to 4 slots
+      features_(ctx, size_t(cells_) * kCellFeatureCount),
       rem_(ctx, max_points + 3 * size_t(cells_) + 4),
       range_(ctx, cells_),
-      features_(ctx, size_t(cells_) * kCellFeatureCount),
       ext_(ctx, size_t(cells_) * 4),
       rowmin_(ctx, cells_),
       occupied_(ctx,

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/grid/cell_feature_table.h"
 #include "host/grid/point_filter.h"
 #include "host/mrf/gibbs_math.h"
 
@@ -93,6 +94,10 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   options_.grid.height_cap_m = model.height_cap_m;  // the cut the model's features were made with
   options_.grid.validate();
   options_.mrf.schedule.check();
+  for (const auto& name : model.features) {
+    const grid::CellFeatureInfo* f = grid::find_cell_feature(name);
+    uses_remission_ = uses_remission_ || (f && f->needs_remission);
+  }
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
   n_ = options_.grid.cells_per_side();
   size_t cells = size_t(n_) * size_t(n_);
@@ -147,6 +152,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points)
   }
   auto t0 = std::chrono::steady_clock::now();
   result_.timings = {};
+  result_.remission = grid::has_remission(points);  // stops at the first nonzero remission
   if (std::isfinite(max_z_)) {
     grid::keep_points_below(points, max_z_, filtered_);
     points = filtered_;

@@ -67,6 +67,7 @@ struct ScanResult {
   std::span<const uint8_t> labels;     // rows x cols: 0 road, 1 rough, 2 obstacle, 3 unknown
   std::span<const uint8_t> ml_labels;  // per-cell ML (only with keep_ml_labels)
   std::array<size_t, 4> cells{};       // cells per class
+  bool remission = false;  // the scan had remission (grid::has_remission): its terms were used
   SweepStats sweeps;
   ScanTimings timings;
 };
@@ -83,6 +84,8 @@ class TerrainClassifier {
   const ScanResult& classify(std::span<const io::Point> points);
   const ClassifierOptions& options() const { return options_; }
   bool vulkan() const { return ctx_ != nullptr; }
+  // Whether the model has remission terms (left out on scans without remission).
+  bool uses_remission() const { return uses_remission_; }
   // The Vulkan sweeps' shader in use (Auto and fallbacks resolved), "cpu" on the CPU path.
   std::string sweep_kernel() const;
 
@@ -96,7 +99,8 @@ class TerrainClassifier {
   ClassifierOptions options_;
   EnergyModel model_;
   int n_;
-  float max_z_;                      // the model's point filter (ClassModel::max_z)
+  float max_z_;  // the model's point filter (ClassModel::max_z)
+  bool uses_remission_ = false;
   std::vector<io::Point> filtered_;  // the points below it (storage reused)
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;

@@ -30,6 +30,36 @@ std::string scan_dir() {
   return dir;
 }
 
+// The default real model has remission terms: a scan with remission uses them, the same points
+// without it (.npy N x 3) leave them out with one warning line, and --json says which.
+TEST(MrfCli, SaysWhetherTheRemissionTermsWereUsed) {
+  const std::string dir = scan_dir(), out = test::temp_dir("mrf_cli_remission");
+  io::PointCloud c = io::read_point_cloud(dir + "/scan.bin");
+  std::vector<float> xyz;
+  for (const auto& p : c) xyz.insert(xyz.end(), {p.x, p.y, p.z});
+  io::write_npy<float>(out + "/xyz.npy", xyz, {c.size(), 3});
+  auto with = test::run_vkterrain(
+      "classify " + dir + "/scan.bin --grid-size 40 --backend cpu --out " + out + "/a --json");
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  EXPECT_EQ(nlohmann::json::parse(with.out)["remission_terms"], "used");
+  EXPECT_TRUE(nlohmann::json::parse(with.out)["remission"].get<bool>());
+  EXPECT_EQ(with.err.find("warning"), std::string::npos) << with.err;
+  auto without = test::run_vkterrain(
+      "classify " + out + "/xyz.npy --grid-size 40 --backend cpu --out " + out + "/b --json");
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  EXPECT_EQ(nlohmann::json::parse(without.out)["remission_terms"], "left out");
+  EXPECT_EQ(test::lines(without.err).size(), 1u) << without.err;
+  EXPECT_NE(without.err.find("has no remission"), std::string::npos) << without.err;
+  auto text = test::run_vkterrain("classify " + out +
+                                  "/xyz.npy --grid-size 40 --backend cpu --out " + out + "/c");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("remission terms left out"), std::string::npos) << text.out;
+  auto sim = test::run_vkterrain("classify " + out + "/xyz.npy --model sim --grid-size 40 " +
+                                 "--backend cpu --out " + out + "/d --json");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  EXPECT_EQ(nlohmann::json::parse(sim.out)["remission_terms"], "left out");  // it has them too
+}
+
 TEST(MrfCli, ClassifyWritesEverythingAndOneSummaryLine) {
   std::string out = test::temp_dir("mrf_cli_classify");
   for (const char* backend : {"vulkan", "cpu"}) {

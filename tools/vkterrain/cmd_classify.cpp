@@ -54,6 +54,7 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"obstacle", r.cells[2]},
             {"unknown", r.cells[3]}}},
           {"sweeps", r.sweeps.sweeps},
+          {"remission", r.remission},
           {"timings_ms",
            {{"upload", r.timings.upload_ms},
             {"cell_features", r.timings.features_ms},
@@ -68,15 +69,33 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"map_yaml", paths.yaml}}}};
 }
 
+// What the model did with remission, in one word for --json: "used", "left out" (a model with
+// remission terms on a scan without remission) or "none" (a model without remission terms).
+const char* remission_terms(const mrf::TerrainClassifier& c, const mrf::ScanResult& r) {
+  return !c.uses_remission() ? "none" : r.remission ? "used" : "left out";
+}
+
+// One warning line where a model with remission terms met a scan without remission (read
+// without it, or all zero or NaN): the labels then come from the other terms alone.
+void warn_without_remission(const mrf::TerrainClassifier& c, const mrf::ScanResult& r,
+                            const std::string& scan) {
+  if (c.uses_remission() && !r.remission)
+    std::fprintf(stderr,
+                 "vkterrain: warning: %s has no remission (none read, or all zero or NaN): the "
+                 "model's remission terms are left out\n",
+                 scan.c_str());
+}
+
+// remission: what the model did with it (remission_terms).
 std::string summary_line(const mrf::ScanResult& r, size_t points, const Session& s,
-                         const std::string& out) {
-  char buf[512];
+                         const std::string& out, const char* remission) {
+  char buf[640];
   std::snprintf(buf, sizeof buf,
                 "%zu points -> %d x %d cells: road %zu, rough %zu, obstacle %zu, unknown %zu; %d "
-                "sweeps; %.1f ms on %s (%s); wrote %s",
+                "sweeps; remission terms %s; %.1f ms on %s (%s); wrote %s",
                 points, r.rows, r.cols, r.cells[0], r.cells[1], r.cells[2], r.cells[3],
-                r.sweeps.sweeps, r.timings.total_ms, s.device().c_str(), s.backend().c_str(),
-                out.c_str());
+                r.sweeps.sweeps, remission, r.timings.total_ms, s.device().c_str(),
+                s.backend().c_str(), out.c_str());
   return buf;
 }
 
@@ -98,9 +117,14 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   record_timings(session.profiler(), r.timings);
   auto paths =
       mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
-  if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
+  if (!co.json)
+    std::printf(
+        "%s\n",
+        summary_line(r, cloud.size(), session, a.out, remission_terms(classifier, r)).c_str());
+  warn_without_remission(classifier, r, scan);
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
+  j["remission_terms"] = remission_terms(classifier, r);
   j["sweep_kernel"] = classifier.sweep_kernel();
   session.finish(j);
 }
@@ -145,7 +169,9 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
         "per-cell maximum likelihood (no MRF): drivable recall %.1f %%, obstacle recall %.1f %%, "
         "accuracy %.1f %% over the observed cells\n",
         100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.observed_accuracy);
-    std::printf("%s\n", summary_line(r, scan.points.size(), session, a.out).c_str());
+    std::printf("%s\n",
+                summary_line(r, scan.points.size(), session, a.out, remission_terms(classifier, r))
+                    .c_str());
     std::printf(
         "pictures: %s (truth | labels), %s (labels), %s/truth.png (truth), %s + %s (ROS map); "
         "scan: %s/scan.bin, truth: %s/truth.npy\n",
