@@ -39,7 +39,7 @@ function(vkt_link_if_included target srcs prefix lib)
 endfunction()
 
 set(VKT_TEST_ENV_SCRIPT "")
-set(VKT_CPU_ONLY_TEST_AREAS common io eval)
+set(VKT_CPU_ONLY_TEST_AREAS common io eval sensors)
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
@@ -121,7 +121,7 @@ add_test(NAME tools.spdx COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/spdx_tes
 set_tests_properties(tools.spdx PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS tools TIMEOUT 60)
 
 # The onboard libraries never use the simulators (the simulators and the experiments use them).
-set(VKT_ONBOARD_AREAS io common grid mrf spectral texture classify fusion striper)
+set(VKT_ONBOARD_AREAS io common grid mrf spectral texture classify fusion striper sensors)
 set(onboard_libs "")
 foreach(area ${VKT_ONBOARD_AREAS})
   list(APPEND onboard_libs $<TARGET_FILE:vkt_${area}>)

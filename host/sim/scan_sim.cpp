@@ -16,7 +16,7 @@
 #include "host/io/class_picture.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
-#include "host/sim/hdl64e_s2_elevations.h"
+#include "host/sensors/hdl64e_s2_elevations.h"
 
 namespace vkt::sim {
 namespace {
@@ -542,7 +542,7 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   for (int a = 0; a < o.azimuth_steps; ++a) {
     float az = 2 * std::numbers::pi_v<float> * float(a) / float(o.azimuth_steps);
     for (int laser = 0; laser < 64; ++laser) {
-      float el = kHdl64eS2ElevationsDeg[laser] * std::numbers::pi_v<float> / 180.0f;
+      float el = sensors::kHdl64eS2ElevationsDeg[laser] * std::numbers::pi_v<float> / 180.0f;
       glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       glm::vec3 dw = R * ds;
       ++out.shots;

@@ -16,13 +16,13 @@
 // undergrowth, curbs, ditches, slopes up to 45 deg), obstacle (any object part >= 0.25 m above
 // its ground, and terrain steeper than 45 deg).
 //
-// Sensor: HDL-64E S2 with the 64 elevations of a real calibration (hdl64e_s2_elevations.h,
-// +4.97 .. -24.85 deg), `azimuth_steps` shots per laser and turn (2048: ~131k shots, ~100-125k
-// returns), returns between 2.5 m and max_range, Gaussian range noise (sigma range_noise_m),
-// mounted sensor_height_m above the ground at the origin; the vehicle's pitch and roll are drawn
-// from N(0, attitude_sigma_deg) clipped to 3 sigma. Points are given in the sensor frame (x
-// forward, y left, z up, tilted with the vehicle), as the sensor reports them; intensity is a
-// material reflectance in [0, 1] with noise.
+// Sensor: HDL-64E S2 with the 64 elevations of a real calibration
+// (host/sensors/hdl64e_s2_elevations.h, +4.97 .. -24.85 deg), `azimuth_steps` shots per laser and
+// turn (2048: ~131k shots, ~100-125k returns), returns between 2.5 m and max_range, Gaussian range
+// noise (sigma range_noise_m), mounted sensor_height_m above the ground at the origin; the
+// vehicle's pitch and roll are drawn from N(0, attitude_sigma_deg) clipped to 3 sigma. Points are
+// given in the sensor frame (x forward, y left, z up, tilted with the vehicle), as the sensor
+// reports them; intensity is a material reflectance in [0, 1] with noise.
 //
 // Truth: grid rows x cols (grid_spec.h orientation) in the gravity-aligned frame at the sensor:
 // obstacle if a return binned into the cell hit an obstacle pixel, or if obstacle pixels cover

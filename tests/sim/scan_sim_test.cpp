@@ -9,7 +9,7 @@
 #include "host/grid/class_model.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
-#include "host/sim/hdl64e_s2_elevations.h"
+#include "host/sensors/hdl64e_s2_elevations.h"
 #include "tests/support/vk_test.h"
 
 namespace vkt::sim {

@@ -56,7 +56,8 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
 }
 
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
-                    const std::vector<ScanJob>& jobs, const std::string& out) {
+                    const std::vector<ScanJob>& jobs, const std::string& out,
+                    const SensorFlags& sensor) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
   auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
@@ -64,6 +65,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
   size_t points = 0;
+  nlohmann::json sensors = nlohmann::json::object();  // sensor name (or "unknown") -> scans
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
@@ -83,6 +85,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
+        nlohmann::json found = sensor_report(sensor, cloud);
+        std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
+        sensors[name] = sensors.value(name, 0) + 1;
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
       } catch (const std::exception& e) {
@@ -109,6 +114,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"classified", scan_ms.size()},
                   {"failed", failed},
                   {"points", points},
+                  {"sensors", sensors},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},

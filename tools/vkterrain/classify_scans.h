@@ -17,6 +17,7 @@
 #include "host/io/scan_list.h"
 #include "host/mrf/terrain_classifier.h"
 #include "tools/vkterrain/cli_common.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 
@@ -28,8 +29,10 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 
 // Runs every job through one classifier made from `options` (max_points grows, once, when a
 // scan needs it) and writes DIR/<stem>/. Throws std::runtime_error after the summary when a
-// scan failed; a Vulkan failure stops the run at once.
+// scan failed; a Vulkan failure stops the run at once. --json's `sensors` counts the scans by the
+// sensor given or detected (sensor_flags.h).
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
-                    const std::vector<ScanJob>& jobs, const std::string& out);
+                    const std::vector<ScanJob>& jobs, const std::string& out,
+                    const SensorFlags& sensor = {});
 
 }  // namespace vkt::cli

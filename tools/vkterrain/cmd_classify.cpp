@@ -26,6 +26,7 @@
 #include "tools/vkterrain/classify_flags.h"
 #include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -34,6 +35,7 @@ struct ClassifyArgs {
   std::vector<std::string> scans;
   std::string out;
   mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
+  SensorFlags sensor;  // --sensor (sensor_flags.h), beside the table's options
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -86,7 +88,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
-    classify_scans(session, model, options, jobs, a.out);  // DIR/<stem>/
+    classify_scans(session, model, options, jobs, a.out, a.sensor);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -102,6 +104,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
   j["sweep_kernel"] = classifier.sweep_kernel();
+  j["sensor"] = sensor_report(a.sensor, cloud);
   session.finish(j);
 }
 
@@ -176,6 +179,7 @@ void register_classify_commands(CommandGroups& groups) {
       ->expected(1, -1);
   add_classify_flags(c, ca.values);
   c->add_option("--out", ca.out, "output directory")->required();
+  add_sensor_flags(c, ca.sensor);
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 

@@ -9,7 +9,7 @@
 //   model's specification.
 #pragma once
 
-namespace vkt::sim {
+namespace vkt::sensors {
 
 inline constexpr float kHdl64eS2ElevationsDeg[64] = {
     -8.77f,  -8.36f,  2.49f,   2.98f,   -7.78f,  -7.26f,  -10.86f, -10.36f, -6.86f,  -6.26f,
@@ -21,4 +21,4 @@ inline constexpr float kHdl64eS2ElevationsDeg[64] = {
     -9.62f,  -9.07f,  -12.42f, -12.07f,
 };
 
-}  // namespace vkt::sim
+}  // namespace vkt::sensors

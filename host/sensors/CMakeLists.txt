@@ -1,0 +1,1 @@
+vkt_area(sensors DEPENDS io common)
