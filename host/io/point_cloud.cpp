@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -86,6 +87,8 @@ PointCloud parse_npy_cloud(std::span<const uint8_t> f, const std::string& name) 
 
 // ---- PCD ---------------------------------------------------------------------------------
 
+constexpr int kSlots = 7, kExtra = 3;  // x y z intensity | ring t reflectivity
+
 struct PcdField {
   std::string name;
   int size = 4;
@@ -101,7 +104,15 @@ struct PcdHeader {
   std::string data;
   size_t data_start = 0;  // byte offset of the data after the DATA line
   size_t point_bytes = 0;
-  int coord[4] = {-1, -1, -1, -1};  // field index of x, y, z, intensity
+  // Field index of x, y, z, intensity, then of the extra fields ring, t, reflectivity (-1: none).
+  int coord[kSlots] = {-1, -1, -1, -1, -1, -1, -1};
+};
+
+// A PCD's points and the extra fields it has (empty where it has not), before any check.
+struct RawPcd {
+  PointCloud points;
+  std::vector<double> extra[kExtra];
+  size_t width = 0, height = 1;
 };
 
 std::vector<std::string> split_words(const std::string& line) {
@@ -198,6 +209,9 @@ PcdHeader parse_pcd_header(std::span<const uint8_t> f, const std::string& name) 
                : n == "y"                                             ? 1
                : n == "z"                                             ? 2
                : (n == "intensity" || n == "i" || n == "reflectance") ? 3
+               : n == "ring"                                          ? 4
+               : (n == "t" || n == "time")                            ? 5
+               : n == "reflectivity"                                  ? 6
                                                                       : -1;
     if (slot >= 0 && h.coord[slot] < 0) h.coord[slot] = int(i);
   }
@@ -277,24 +291,35 @@ double load_scalar(const uint8_t* p, const PcdField& f) {
 // Point records laid out one after another (binary): record i at base + i * stride, field
 // k of point i at base + i * stride + offset(k). For the field-after-field layout of
 // binary_compressed the caller passes per-field bases instead.
-void points_from_records(const PcdHeader& h, PointCloud& cloud, const uint8_t* const field_base[4],
-                         const size_t field_stride[4]) {
+void points_from_records(const PcdHeader& h, RawPcd& raw, const uint8_t* const field_base[kSlots],
+                         const size_t field_stride[kSlots]) {
   for (size_t i = 0; i < h.points; ++i) {
-    float v[4] = {0, 0, 0, 0};
-    for (int k = 0; k < 4; ++k) {
+    double v[kSlots] = {};
+    for (int k = 0; k < kSlots; ++k) {
       if (h.coord[k] < 0) continue;
-      v[k] = float(load_scalar(field_base[k] + i * field_stride[k], h.fields[size_t(h.coord[k])]));
+      v[k] = load_scalar(field_base[k] + i * field_stride[k], h.fields[size_t(h.coord[k])]);
     }
-    cloud[i] = {v[0], v[1], v[2], v[3]};
+    raw.points[i] = {float(v[0]), float(v[1]), float(v[2]), float(v[3])};
+    for (int e = 0; e < kExtra; ++e)
+      if (h.coord[4 + e] >= 0) raw.extra[e][i] = v[4 + e];
   }
 }
 
-PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
+RawPcd parse_pcd(std::span<const uint8_t> f, const std::string& name) {
   PcdHeader h = parse_pcd_header(f, name);
   std::span<const uint8_t> data = f.subspan(h.data_start);
-  PointCloud cloud(h.points);
-  const uint8_t* base[4] = {};
-  size_t stride[4] = {};
+  RawPcd raw;
+  raw.width = h.have_width ? h.width : h.points;
+  raw.height = h.have_width ? h.height : 1;
+  // Called once the data is known to hold the declared points: a header may declare billions of
+  // points over a few bytes.
+  auto allocate = [&] {
+    raw.points.resize(h.points);
+    for (int e = 0; e < kExtra; ++e)
+      if (h.coord[4 + e] >= 0) raw.extra[e].resize(h.points);
+  };
+  const uint8_t* base[kSlots] = {};
+  size_t stride[kSlots] = {};
   if (h.data == "binary") {
     size_t need = h.points * h.point_bytes;
     if (data.size() < need) {
@@ -302,20 +327,21 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
                      " points of " + std::to_string(h.point_bytes) + " bytes (" +
                      std::to_string(need) + " bytes), file has " + std::to_string(data.size()));
     }
-    for (int k = 0; k < 4; ++k) {
+    allocate();
+    for (int k = 0; k < kSlots; ++k) {
       if (h.coord[k] < 0) continue;
       base[k] = data.data() + h.fields[size_t(h.coord[k])].offset;
       stride[k] = h.point_bytes;
     }
-    points_from_records(h, cloud, base, stride);
+    points_from_records(h, raw, base, stride);
   } else if (h.data == "binary_compressed") {
     if (data.size() < 8) fail(name, "truncated PCD binary_compressed data (no size words)");
-    uint32_t compressed = 0, raw = 0;
+    uint32_t compressed = 0, raw_size = 0;
     std::memcpy(&compressed, data.data(), 4);
-    std::memcpy(&raw, data.data() + 4, 4);
+    std::memcpy(&raw_size, data.data() + 4, 4);
     size_t need = h.points * h.point_bytes;
-    if (raw != need) {
-      fail(name, "PCD binary_compressed: uncompressed size " + std::to_string(raw) +
+    if (raw_size != need) {
+      fail(name, "PCD binary_compressed: uncompressed size " + std::to_string(raw_size) +
                      " disagrees with the header (" + std::to_string(h.points) + " points x " +
                      std::to_string(h.point_bytes) + " bytes = " + std::to_string(need) + ")");
     }
@@ -323,6 +349,12 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
       fail(name, "truncated PCD binary_compressed data: " + std::to_string(compressed) +
                      " compressed bytes declared, " + std::to_string(data.size() - 8) + " present");
     }
+    // LZF encodes at most 264 bytes in 3 (a back reference), so a larger claim is corrupt.
+    if (need > size_t(compressed) * 88 + 64)
+      fail(name, "PCD binary_compressed: " + std::to_string(need) +
+                     " uncompressed bytes cannot come from " + std::to_string(compressed) +
+                     " LZF bytes (corrupt)");
+    allocate();
     std::vector<uint8_t> buffer(need);
     if (need > 0) {
       unsigned got = lzf_decompress(data.data() + 8, compressed, buffer.data(), unsigned(need));
@@ -335,16 +367,21 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
       starts.push_back(field_start);
       field_start += h.points * size_t(fd.size) * size_t(fd.count);
     }
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < kSlots; ++k) {
       if (h.coord[k] < 0) continue;
       const PcdField& fd = h.fields[size_t(h.coord[k])];
       base[k] = buffer.data() + starts[size_t(h.coord[k])];
       stride[k] = size_t(fd.size) * size_t(fd.count);
     }
-    points_from_records(h, cloud, base, stride);
+    points_from_records(h, raw, base, stride);
   } else if (h.data == "ascii") {
     size_t values_per_point = 0;
     for (const auto& fd : h.fields) values_per_point += size_t(fd.count);
+    if (h.points * values_per_point > data.size() / 2 + 1)  // a value and a separator each
+      fail(name, "truncated PCD ascii data: header declares " + std::to_string(h.points) +
+                     " points of " + std::to_string(values_per_point) + " values in " +
+                     std::to_string(data.size()) + " bytes");
+    allocate();
     std::vector<size_t> first_value(h.fields.size());
     for (size_t j = 0, acc = 0; j < h.fields.size(); ++j)
       first_value[j] = acc, acc += size_t(h.fields[j].count);
@@ -382,7 +419,9 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
       for (int k = 0; k < 4; ++k) {
         if (h.coord[k] >= 0) out[k] = float(row[first_value[size_t(h.coord[k])]]);
       }
-      cloud[i] = {out[0], out[1], out[2], out[3]};
+      raw.points[i] = {out[0], out[1], out[2], out[3]};
+      for (int e = 0; e < kExtra; ++e)
+        if (h.coord[4 + e] >= 0) raw.extra[e][i] = row[first_value[size_t(h.coord[4 + e])]];
     }
     while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
     if (p != end)
@@ -390,14 +429,198 @@ PointCloud parse_pcd(std::span<const uint8_t> f, const std::string& name) {
   } else {
     fail(name, "PCD DATA '" + h.data + "' is not ascii, binary or binary_compressed");
   }
-  return cloud;
+  return raw;
 }
 
-std::string pcd_header(size_t n, const char* data) {
+// ---- scans (read_scan): no-returns, extra fields, organised layouts -------------------------
+
+// An organised cloud's rows are its beams: more rows than any lidar has beams is another layout
+// (an image, or a cloud stored transposed).
+constexpr size_t kMaxBeams = 1024;
+
+RawPcd parse_npy_scan(std::span<const uint8_t> f, const std::string& name) {
+  NpyArray a = parse_npy(f, name);
+  if (a.dtype != "f4") fail(name, "point array dtype is " + a.dtype + ", expected f4 (float32)");
+  const size_t dims = a.shape.size(), cols = dims ? a.shape.back() : 0;
+  if ((dims != 2 && dims != 3) || (cols != 3 && cols != 4)) {
+    std::string s;
+    for (size_t d : a.shape) s += (s.empty() ? "" : ", ") + std::to_string(d);
+    fail(name, "point array has shape (" + s +
+                   "), expected (N, 3), (N, 4) or organised (rows, columns, 3 or 4)");
+  }
+  RawPcd raw;
+  raw.height = dims == 3 ? a.shape[0] : 1;
+  raw.width = dims == 3 ? a.shape[1] : a.shape[0];
+  raw.points.resize(raw.width * raw.height);
+  for (size_t i = 0; i < raw.points.size(); ++i) {
+    float v[4] = {0, 0, 0, 0};
+    std::memcpy(v, a.bytes.data() + i * cols * 4, cols * 4);
+    raw.points[i] = {v[0], v[1], v[2], v[3]};
+  }
+  return raw;
+}
+
+RawPcd parse_raw(std::span<const uint8_t> file, CloudFormat format, const std::string& name) {
+  switch (format) {
+    case CloudFormat::Pcd: return parse_pcd(file, name);
+    case CloudFormat::Npy: return parse_npy_scan(file, name);
+    default: {
+      RawPcd raw;
+      raw.points = parse_kitti(file, name);
+      raw.width = raw.points.size();
+      return raw;
+    }
+  }
+}
+
+bool no_return(const Point& p) {
+  bool origin = p.x == 0.0f && p.y == 0.0f && p.z == 0.0f;
+  return origin || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z);
+}
+
+uint16_t ring_id(double v, size_t i, const std::string& name) {
+  if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
+    fail(name, "point " + std::to_string(i) + " has ring " + std::to_string(v) +
+                   ", not a beam number in 0..65535");
+  return uint16_t(v);
+}
+
+// The point's values that must be finite besides x, y, z: intensity and the extra fields.
+bool fields_finite(const RawPcd& raw, size_t i) {
+  if (!std::isfinite(raw.points[i].intensity)) return false;
+  for (const auto& e : raw.extra)
+    if (!e.empty() && !std::isfinite(e[i])) return false;
+  return true;
+}
+
+void check_layout(const RawPcd& raw, const std::string& name) {
+  if (raw.points.empty()) fail(name, "no points");
+  if (raw.height > kMaxBeams) {
+    fail(name, "organised cloud of " + std::to_string(raw.height) + " rows x " +
+                   std::to_string(raw.width) + " columns: the rows are beams, at most " +
+                   std::to_string(kMaxBeams) + " (stored transposed?)");
+  }
+}
+
+Scan scan_from_raw(const RawPcd& raw, const std::string& name, bool drop_invalid) {
+  check_layout(raw, name);
+  Scan scan;
+  scan.file_points = raw.points.size();
+  if (raw.height > 1) scan.rows = raw.height, scan.cols = raw.width;
+  const bool ring_field = !raw.extra[0].empty(), rows_as_rings = !ring_field && raw.height > 1;
+  for (size_t i = 0; i < raw.points.size(); ++i) {
+    if (no_return(raw.points[i])) {
+      ++scan.no_returns;
+      continue;
+    }
+    if (!fields_finite(raw, i)) {
+      if (!drop_invalid)
+        fail(name, "point " + std::to_string(i) +
+                       " has a NaN or infinite intensity, t or reflectivity (--drop-invalid "
+                       "skips such points)");
+      ++scan.invalid;
+      continue;
+    }
+    scan.points.push_back(raw.points[i]);
+    if (ring_field) scan.ring.push_back(ring_id(raw.extra[0][i], i, name));
+    if (rows_as_rings) scan.ring.push_back(uint16_t(i / raw.width));
+    if (!raw.extra[1].empty()) scan.t.push_back(raw.extra[1][i]);
+    if (!raw.extra[2].empty()) scan.reflectivity.push_back(float(raw.extra[2][i]));
+  }
+  if (scan.points.empty()) {
+    fail(name, "no returns: all " + std::to_string(scan.file_points) +
+                   " points are no-returns ((0, 0, 0) or NaN) or invalid");
+  }
+  return scan;
+}
+
+// One PCD field to write: F4 (float), F8 (double) or U2 (uint16), value i from `value`.
+struct PcdColumn {
+  const char* name;
+  char type;
+  int size;
+  std::function<double(size_t)> value;
+};
+
+std::string pcd_header(size_t n, const std::vector<PcdColumn>& cols, const char* data) {
+  std::string names, sizes, types, counts;
+  for (const PcdColumn& c : cols) {
+    names += std::string(" ") + c.name;
+    sizes += " " + std::to_string(c.size);
+    types += std::string(" ") + c.type;
+    counts += " 1";
+  }
   return "# .PCD v0.7 - Point Cloud Data file format (written by vkterrain)\nVERSION 0.7\n"
-         "FIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " +
+         "FIELDS" +
+         names + "\nSIZE" + sizes + "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " +
          std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
          "\nDATA " + data + "\n";
+}
+
+void append_value(std::vector<uint8_t>& out, const PcdColumn& c, double v) {
+  uint8_t b[8];
+  if (c.type == 'F' && c.size == 4) {
+    float f = float(v);
+    std::memcpy(b, &f, 4);
+  } else if (c.type == 'F') {
+    std::memcpy(b, &v, 8);
+  } else {
+    uint16_t u = uint16_t(v);
+    std::memcpy(b, &u, 2);
+  }
+  out.insert(out.end(), b, b + c.size);
+}
+
+std::string ascii_value(const PcdColumn& c, double v) {
+  char buf[40];
+  if (c.type == 'U')
+    std::snprintf(buf, sizeof buf, "%u", unsigned(v));
+  else
+    std::snprintf(buf, sizeof buf, c.size == 4 ? "%.9g" : "%.17g",
+                  c.size == 4 ? double(float(v)) : v);
+  return buf;
+}
+
+std::vector<uint8_t> pcd_bytes(const std::string& path, size_t n,
+                               const std::vector<PcdColumn>& cols, PcdEncoding encoding) {
+  std::vector<uint8_t> out;
+  auto put = [&](const std::string& text) { out.insert(out.end(), text.begin(), text.end()); };
+  if (encoding == PcdEncoding::Ascii) {
+    put(pcd_header(n, cols, "ascii"));
+    for (size_t i = 0; i < n; ++i) {
+      std::string line;
+      for (size_t k = 0; k < cols.size(); ++k)
+        line += (k ? " " : "") + ascii_value(cols[k], cols[k].value(i));
+      put(line + "\n");
+    }
+  } else if (encoding == PcdEncoding::Binary) {
+    put(pcd_header(n, cols, "binary"));
+    for (size_t i = 0; i < n; ++i)
+      for (const PcdColumn& c : cols) append_value(out, c, c.value(i));
+  } else {  // field after field, LZF-compressed, as PCL writes binary_compressed
+    put(pcd_header(n, cols, "binary_compressed"));
+    std::vector<uint8_t> soa;
+    for (const PcdColumn& c : cols)
+      for (size_t i = 0; i < n; ++i) append_value(soa, c, c.value(i));
+    uint32_t raw = uint32_t(soa.size());
+    std::vector<uint8_t> packed(raw + raw / 16 + 64);
+    uint32_t compressed =
+        raw ? lzf_compress(soa.data(), raw, packed.data(), unsigned(packed.size())) : 0;
+    if (raw && compressed == 0) fail(path, "LZF compression failed");
+    uint8_t words[8];
+    std::memcpy(words, &compressed, 4);
+    std::memcpy(words + 4, &raw, 4);
+    out.insert(out.end(), words, words + 8);
+    out.insert(out.end(), packed.begin(), packed.begin() + compressed);
+  }
+  return out;
+}
+
+std::vector<PcdColumn> point_columns(const PointCloud& c) {
+  return {{"x", 'F', 4, [&c](size_t i) { return double(c[i].x); }},
+          {"y", 'F', 4, [&c](size_t i) { return double(c[i].y); }},
+          {"z", 'F', 4, [&c](size_t i) { return double(c[i].z); }},
+          {"intensity", 'F', 4, [&c](size_t i) { return double(c[i].intensity); }}};
 }
 
 }  // namespace
@@ -419,7 +642,7 @@ PointCloud parse_point_cloud(std::span<const uint8_t> file, CloudFormat format,
   PointCloud cloud;
   switch (format) {
     case CloudFormat::KittiBin: cloud = parse_kitti(file, name); break;
-    case CloudFormat::Pcd: cloud = parse_pcd(file, name); break;
+    case CloudFormat::Pcd: cloud = parse_pcd(file, name).points; break;
     case CloudFormat::Npy: cloud = parse_npy_cloud(file, name); break;
   }
   check_points(cloud, name, drop_invalid, dropped);
@@ -435,45 +658,18 @@ PointCloud read_point_cloud(const std::string& path, bool drop_invalid) {
   return read_point_cloud(path, drop_invalid, nullptr);
 }
 
+Scan parse_scan(std::span<const uint8_t> file, CloudFormat format, const std::string& name,
+                bool drop_invalid) {
+  return scan_from_raw(parse_raw(file, format, name), name, drop_invalid);
+}
+
+Scan read_scan(const std::string& path, bool drop_invalid) {
+  CloudFormat format = cloud_format_for(path);
+  return parse_scan(read_file_bytes(path), format, path, drop_invalid);
+}
+
 void write_pcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
-  std::string header;
-  std::vector<uint8_t> out;
-  size_t n = cloud.size();
-  if (encoding == PcdEncoding::Ascii) {
-    std::string text = pcd_header(n, "ascii");
-    char buf[160];
-    for (const Point& p : cloud) {
-      std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g %.9g\n", p.x, p.y, p.z, p.intensity);
-      text += buf;
-    }
-    out.assign(text.begin(), text.end());
-  } else if (encoding == PcdEncoding::Binary) {
-    header = pcd_header(n, "binary");
-    out.assign(header.begin(), header.end());
-    const uint8_t* b = reinterpret_cast<const uint8_t*>(cloud.data());
-    out.insert(out.end(), b, b + n * sizeof(Point));
-  } else {
-    header = pcd_header(n, "binary_compressed");
-    out.assign(header.begin(), header.end());
-    std::vector<float> soa(n * 4);
-    for (size_t i = 0; i < n; ++i) {
-      soa[i] = cloud[i].x;
-      soa[n + i] = cloud[i].y;
-      soa[2 * n + i] = cloud[i].z;
-      soa[3 * n + i] = cloud[i].intensity;
-    }
-    uint32_t raw = uint32_t(soa.size() * 4);
-    std::vector<uint8_t> packed(raw + raw / 16 + 64);
-    uint32_t compressed =
-        raw ? lzf_compress(soa.data(), raw, packed.data(), unsigned(packed.size())) : 0;
-    if (raw && compressed == 0) fail(path, "LZF compression failed");
-    uint8_t words[8];
-    std::memcpy(words, &compressed, 4);
-    std::memcpy(words + 4, &raw, 4);
-    out.insert(out.end(), words, words + 8);
-    out.insert(out.end(), packed.begin(), packed.begin() + compressed);
-  }
-  write_file_bytes(path, out);
+  write_file_bytes(path, pcd_bytes(path, cloud.size(), point_columns(cloud), encoding));
 }
 
 void write_point_cloud(const std::string& path, const PointCloud& cloud) {
@@ -490,6 +686,20 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud) {
       break;
     }
   }
+}
+
+void write_scan(const std::string& path, const Scan& scan, PcdEncoding encoding) {
+  if (cloud_format_for(path) != CloudFormat::Pcd) return write_point_cloud(path, scan.points);
+  std::vector<PcdColumn> cols = point_columns(scan.points);
+  const size_t n = scan.points.size();
+  if (scan.ring.size() == n)
+    cols.push_back({"ring", 'U', 2, [&scan](size_t i) { return double(scan.ring[i]); }});
+  if (scan.t.size() == n) cols.push_back({"t", 'F', 8, [&scan](size_t i) { return scan.t[i]; }});
+  if (scan.reflectivity.size() == n) {
+    cols.push_back(
+        {"reflectivity", 'F', 4, [&scan](size_t i) { return double(scan.reflectivity[i]); }});
+  }
+  write_file_bytes(path, pcd_bytes(path, n, cols, encoding));
 }
 
 }  // namespace vkt::io

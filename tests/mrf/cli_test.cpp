@@ -235,8 +235,8 @@ TEST(MrfCli, BadInputGetsOneClearLine) {
     std::ofstream f(dir + "/trunc.bin", std::ios::binary);
     f << "0123456789";
   }
-  {  // a NaN point
-    float p[8] = {1, 2, 0, 0, NAN, 1, 0, 0};
+  {                                             // a NaN point
+    float p[8] = {NAN, 2, 0, 0, NAN, 1, 0, 0};  // every point a no-return
     std::ofstream f(dir + "/nan.bin", std::ios::binary);
     f.write(reinterpret_cast<const char*>(p), sizeof p);
   }

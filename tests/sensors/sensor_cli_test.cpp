@@ -1,9 +1,13 @@
 // classify's --sensor (issue 28 item 1) on the command line: what --json reports, bad values.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "host/io/npy.h"
+#include "host/io/point_cloud.h"
+#include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
 #include "tests/support/vk_test.h"
 
@@ -68,6 +72,85 @@ TEST(SensorCli, AnUnknownSensorIsOneErrorLineAndExitTwo) {
   auto l = test::lines(r.err);
   ASSERT_EQ(l.size(), 1u) << r.err;
   EXPECT_EQ(l[0].rfind("vkterrain: error: --sensor", 0), 0u) << l[0];
+}
+
+// An Ouster OS1-64 scan as its driver organises it: 64 rows (beams) x `cols` columns of x, y, z,
+// intensity, over flat ground 1.3 m down, with a wall 15 m away for the upward beams; every
+// fifth shot of the upper half is a no-return (0, 0, 0). Returns the no-returns written.
+size_t write_organised_os1(const std::string& path, size_t cols) {
+  const sensors::SensorSpec& os1 = *sensors::find_sensor("os1-64");
+  std::vector<float> v(64 * cols * 4, 0.0f);
+  size_t empty = 0;
+  for (size_t r = 0; r < 64; ++r) {
+    float e = os1.elevations_deg[63 - r] * 0.017453293f;  // row 0 is the top beam
+    for (size_t c = 0; c < cols; ++c) {
+      float az = 6.2831853f * float(c) / float(cols);
+      float range = e < -0.02f ? std::min(1.3f / std::sin(-e), 60.0f) : 15.0f / std::cos(e);
+      if (r < 32 && c % 5 == 0) {
+        ++empty;
+        continue;
+      }
+      float* p = &v[(r * cols + c) * 4];
+      p[0] = range * std::cos(e) * std::cos(az);
+      p[1] = range * std::cos(e) * std::sin(az);
+      p[2] = range * std::sin(e);
+      p[3] = 50.0f;
+    }
+  }
+  io::write_npy<float>(path, v, {64, cols, 4});
+  return empty;
+}
+
+TEST(SensorCli, ClassifyDropsNoReturnsAndTellsTheOrganisedOuster) {
+  std::string dir = test::temp_dir("sensors_cli_os1");
+  size_t empty = write_organised_os1(dir + "/os1.npy", 512);
+  auto r = test::run_vkterrain("classify " + dir +
+                               "/os1.npy --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                               dir + "/o");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["dropped"], empty);
+  EXPECT_EQ(j["points"], 64 * 512 - empty);
+  EXPECT_EQ(j["sensor"]["method"], "ring field");
+  EXPECT_EQ(j["sensor"]["name"], "os1-64") << j["sensor"].dump();
+  EXPECT_EQ(j["sensor"]["beams"], 64);
+}
+
+TEST(SensorCli, ConvertKeepsTheRingsInPcdAndSaysWhatABinLoses) {
+  std::string dir = test::temp_dir("sensors_cli_convert");
+  size_t empty = write_organised_os1(dir + "/os1.npy", 64);
+  auto pcd = test::run_vkterrain("convert " + dir + "/os1.npy " + dir + "/os1.pcd --json");
+  ASSERT_EQ(pcd.exit_code, 0) << pcd.err;
+  EXPECT_EQ(nlohmann::json::parse(pcd.out)["dropped"], empty);
+  io::Scan back = io::read_scan(dir + "/os1.pcd");
+  EXPECT_EQ(back.points.size(), 64 * 64 - empty);
+  ASSERT_EQ(back.ring.size(), back.points.size());
+  EXPECT_EQ(back.ring.front(), 0);
+  EXPECT_EQ(back.ring.back(), 63);
+  auto bin = test::run_vkterrain("convert " + dir + "/os1.pcd " + dir + "/os1.bin");
+  ASSERT_EQ(bin.exit_code, 0) << bin.err;
+  EXPECT_NE(bin.err.find("fields ring are not kept"), std::string::npos) << bin.err;
+  EXPECT_EQ(io::read_scan(dir + "/os1.bin").points.size(), back.points.size());
+}
+
+TEST(SensorCli, BadScanLayoutsAreOneErrorLine) {
+  std::string dir = test::temp_dir("sensors_cli_bad_layout");
+  std::vector<float> tall(2048 * 2 * 3, 1.0f);
+  io::write_npy<float>(dir + "/tall.npy", tall, {2048, 2, 3});
+  io::write_point_cloud(dir + "/none.bin", io::PointCloud{{0, 0, 0, 0}, {0, 0, 0, 0}});
+  for (const auto& [file, needle] : {std::pair<std::string, std::string>{"tall.npy", "transposed"},
+                                     {"none.bin", "no returns"}}) {
+    for (const char* cmd : {"classify ", "convert "}) {
+      std::string args = std::string(cmd) + dir + "/" + file + " " +
+                         (cmd[1] == 'l' ? "--backend cpu --out " + dir + "/o" : dir + "/o.pcd");
+      auto r = test::run_vkterrain(args);
+      EXPECT_EQ(r.exit_code, 1) << args;
+      auto l = test::lines(r.err);
+      ASSERT_EQ(l.size(), 1u) << args << "\n" << r.err;
+      EXPECT_EQ(l[0].rfind("vkterrain: error: " + dir + "/" + file, 0), 0u) << l[0];
+      EXPECT_NE(l[0].find(needle), std::string::npos) << l[0];
+    }
+  }
 }
 
 }  // namespace

@@ -64,14 +64,15 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
-  size_t points = 0;
+  size_t points = 0, dropped = 0;
   nlohmann::json sensors = nlohmann::json::object();  // sensor name (or "unknown") -> scans
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
       const auto t0 = std::chrono::steady_clock::now();
       try {
-        io::PointCloud cloud = io::read_point_cloud(job.path);
+        io::Scan read = io::read_scan(job.path);  // no-returns dropped and counted
+        const io::PointCloud& cloud = read.points;
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());
           classifier.reset();
@@ -85,7 +86,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
-        nlohmann::json found = sensor_report(sensor, cloud);
+        dropped += read.no_returns;
+        nlohmann::json found = sensor_report(sensor, cloud, read.ring);
         std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
         sensors[name] = sensors.value(name, 0) + 1;
       } catch (const VulkanError&) {
@@ -114,6 +116,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"classified", scan_ms.size()},
                   {"failed", failed},
                   {"points", points},
+                  {"dropped", dropped},
                   {"sensors", sensors},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},

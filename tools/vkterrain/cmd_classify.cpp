@@ -93,7 +93,8 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   }
   // One scan file: its outputs go into DIR itself.
   const std::string& scan = a.scans[0];
-  io::PointCloud cloud = io::read_point_cloud(scan);  // throws "<path>: ..." on bad files
+  io::Scan read = io::read_scan(scan);  // throws "<path>: ..." on bad files; drops no-returns
+  const io::PointCloud& cloud = read.points;
   options.max_points = std::max<size_t>(1, cloud.size());
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
@@ -103,8 +104,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
+  j["dropped"] = read.no_returns;
   j["sweep_kernel"] = classifier.sweep_kernel();
-  j["sensor"] = sensor_report(a.sensor, cloud);
+  j["sensor"] = sensor_report(a.sensor, cloud, read.ring);
   session.finish(j);
 }
 

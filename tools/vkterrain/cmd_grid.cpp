@@ -52,27 +52,47 @@ struct ConvertArgs {
   bool drop_invalid = false;
 };
 
+// What a conversion keeps: no-returns are dropped (counted), ring, t and reflectivity survive
+// into a .pcd only.
+std::string lost_fields(const io::Scan& scan, const std::string& out) {
+  if (io::cloud_format_for(out) == io::CloudFormat::Pcd) return "";
+  std::string lost;
+  if (!scan.ring.empty()) lost += " ring";
+  if (!scan.t.empty()) lost += " t";
+  if (!scan.reflectivity.empty()) lost += " reflectivity";
+  return lost;
+}
+
 void run_convert(const CommonOptions& o, const ConvertArgs& a) {
   Session session(o, false);
   io::cloud_format_for(a.out);  // refuse an unknown output extension before reading
-  io::PointCloud cloud;
+  io::Scan scan;
   {
     Profiler::CpuScope s(session.profiler(), "read");
-    cloud = load_cloud(a.in, a.drop_invalid);
+    scan = io::read_scan(a.in, a.drop_invalid);
   }
+  if (scan.invalid)
+    warn(a.in + ": dropped " + std::to_string(scan.invalid) +
+         " points with NaN or infinite values");
+  const std::string lost = lost_fields(scan, a.out);
+  if (!lost.empty())
+    warn(a.in + ": fields" + lost + " are not kept in " + a.out + " (a .pcd keeps them)");
   {
     Profiler::CpuScope s(session.profiler(), "write");
-    if (io::cloud_format_for(a.out) == io::CloudFormat::Pcd) {
-      io::PcdEncoding e = a.encoding == "ascii"               ? io::PcdEncoding::Ascii
-                          : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
-                                                              : io::PcdEncoding::Binary;
-      io::write_pcd(a.out, cloud, e);
-    } else {
-      io::write_point_cloud(a.out, cloud);
-    }
+    io::PcdEncoding e = a.encoding == "ascii"               ? io::PcdEncoding::Ascii
+                        : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
+                                                            : io::PcdEncoding::Binary;
+    io::write_scan(a.out, scan, e);
   }
-  if (!o.json) std::printf("%s -> %s: %zu points\n", a.in.c_str(), a.out.c_str(), cloud.size());
-  session.finish({{"input", a.in}, {"output", a.out}, {"points", cloud.size()}});
+  if (!o.json) {
+    std::printf("%s -> %s: %zu points (%zu no-returns dropped)\n", a.in.c_str(), a.out.c_str(),
+                scan.points.size(), scan.no_returns);
+  }
+  session.finish({{"input", a.in},
+                  {"output", a.out},
+                  {"points", scan.points.size()},
+                  {"dropped", scan.no_returns + scan.invalid},
+                  {"fields_lost", lost}});
 }
 
 // ---- simulate scan ---------------------------------------------------------------------------
@@ -453,7 +473,8 @@ void register_grid_commands(CommandGroups& groups) {
   c->add_option("IN", conv.in, "input point cloud (.bin, .pcd, .npy)")->required();
   c->add_option("OUT", conv.out, "output point cloud (.bin, .pcd, .npy)")->required();
   c->add_flag("--drop-invalid", conv.drop_invalid,
-              "drop points with NaN/Inf values (with a counted warning) instead of failing");
+              "drop points with a NaN/Inf intensity, t or reflectivity (with a counted warning) "
+              "instead of failing; no-returns, (0, 0, 0) or NaN x, y, z, are always dropped");
   c->add_option("--pcd-encoding", conv.encoding, "DATA of a .pcd output")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
       ->capture_default_str();
