@@ -16,7 +16,7 @@
 #include "host/io/class_picture.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
-#include "host/sensors/hdl64e_s2_elevations.h"
+#include "host/sensors/sensor_table.h"
 
 namespace vkt::sim {
 namespace {
@@ -503,14 +503,44 @@ std::vector<std::string> truth_source_names() {
   return {"none", "ground", "rock", "bush", "wall", "tree", "post", "car", "steep"};
 }
 
+// The sensor's figures with the options' overrides, and the simulator's stand-ins where the
+// table has none (ScanSimOptions).
+struct SimSensor {
+  const std::vector<float>* elevations_deg;
+  int azimuth_steps;
+  float min_range_m, max_range_m, range_noise_m;
+};
+
+float figure_or(std::optional<float> given, float table, float fallback) {
+  return given ? *given : std::isfinite(table) ? table : fallback;
+}
+
+SimSensor sim_sensor(const ScanSimOptions& o) {
+  const sensors::SensorSpec* s = sensors::find_sensor(o.sensor);
+  if (!s)
+    throw std::invalid_argument("unknown sensor '" + o.sensor + "' (one of " +
+                                sensors::sensor_names() + ")");
+  SimSensor r{&s->elevations_deg, o.azimuth_steps.value_or(s->azimuth_steps),
+              figure_or(o.min_range_m, s->min_range_m, 2.5f),
+              figure_or(o.max_range_m, s->max_range_m, 120.0f),
+              figure_or(o.range_noise_m, s->range_noise_m, 0.02f)};
+  if (!o.max_range_m) r.max_range_m = std::min(r.max_range_m, 120.0f);  // the scene's edge
+  if (r.azimuth_steps < 16 || r.azimuth_steps > 100000)
+    throw std::invalid_argument("azimuth steps must be 16 .. 100000");
+  if (!(r.max_range_m > 3.0f && r.max_range_m <= 120.0f))
+    throw std::invalid_argument("max range must be in (3, 120] m");
+  if (!(r.min_range_m >= 0.0f && r.min_range_m < 3.0f))
+    throw std::invalid_argument("min range must be in [0, 3) m");
+  if (!(r.range_noise_m >= 0.0f && r.range_noise_m < 1.0f))
+    throw std::invalid_argument("range noise must be in [0, 1) m");
+  return r;
+}
+
 SimulatedScan simulate_scan(const ScanSimOptions& o) {
   o.grid.validate();
-  if (o.azimuth_steps < 16 || o.azimuth_steps > 100000)
-    throw std::invalid_argument("azimuth steps must be 16 .. 100000");
-  if (!(o.max_range_m > 3.0f && o.max_range_m <= 120.0f))
-    throw std::invalid_argument("max range must be in (3, 120] m");
-  if (!(o.range_noise_m >= 0.0f && o.range_noise_m < 1.0f))
-    throw std::invalid_argument("range noise must be in [0, 1) m");
+  const SimSensor sensor = sim_sensor(o);
+  const std::vector<float>& elevations = *sensor.elevations_deg;
+  const size_t beams = elevations.size();
   if (!(o.sensor_height_m > 0.3f && o.sensor_height_m < 10.0f))
     throw std::invalid_argument("sensor height must be in (0.3, 10) m");
   if (!(o.attitude_sigma_deg >= 0.0f && o.attitude_sigma_deg <= 10.0f))
@@ -532,27 +562,27 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   const size_t o_idx = r.index(r.to_pixel(0.0f), r.to_pixel(0.0f));
   glm::vec3 origin(0.0f, 0.0f, r.height[o_idx] + o.sensor_height_m);
 
-  out.points.reserve(size_t(o.azimuth_steps) * 64);
+  out.points.reserve(size_t(sensor.azimuth_steps) * beams);
   constexpr uint32_t kOutside = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> hit_pixel;  // per point: the raster pixel the return came from
   std::vector<float>
       hit_above;  // per point: height of the (noise-free) hit above the ground under it
-  hit_pixel.reserve(size_t(o.azimuth_steps) * 64);
-  hit_above.reserve(size_t(o.azimuth_steps) * 64);
-  for (int a = 0; a < o.azimuth_steps; ++a) {
-    float az = 2 * std::numbers::pi_v<float> * float(a) / float(o.azimuth_steps);
-    for (int laser = 0; laser < 64; ++laser) {
-      float el = sensors::kHdl64eS2ElevationsDeg[laser] * std::numbers::pi_v<float> / 180.0f;
+  hit_pixel.reserve(size_t(sensor.azimuth_steps) * beams);
+  hit_above.reserve(size_t(sensor.azimuth_steps) * beams);
+  for (int a = 0; a < sensor.azimuth_steps; ++a) {
+    float az = 2 * std::numbers::pi_v<float> * float(a) / float(sensor.azimuth_steps);
+    for (size_t laser = 0; laser < beams; ++laser) {
+      float el = elevations[laser] * std::numbers::pi_v<float> / 180.0f;
       glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       glm::vec3 dw = R * ds;
       ++out.shots;
-      float noise = rng.normal() * o.range_noise_m;
+      float noise = rng.normal() * sensor.range_noise_m;
       float intensity_noise = rng.normal() * 0.03f;
       size_t px = 0;
-      float t = cast(r, origin, dw, o.max_range_m, px);
+      float t = cast(r, origin, dw, sensor.max_range_m, px);
       if (t < 0) continue;
       float range = t + noise;
-      if (range < 2.5f || range > o.max_range_m) continue;
+      if (range < sensor.min_range_m || range > sensor.max_range_m) continue;
       float refl = kReflectance[r.material[px]];
       hit_pixel.push_back(uint32_t(px));
       hit_above.push_back(origin.z + dw.z * t - r.ground[px]);

@@ -33,6 +33,7 @@
 // Deterministic: the same options give the same points and truth on every platform (own RNG).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,14 +44,21 @@ namespace vkt::sim {
 
 using grid::GridSpec;
 
+// The sensor (issue 28 item 5): any of host/sensors' table. Its beams are cast; the shots a turn,
+// the range limits and the range noise are the table's unless set here, and where the table has
+// no figure (a data sheet we could not find) the HDL-64E S2 simulator's own: 2.5 m minimum range,
+// 120 m maximum (also the scene's edge), 2 cm noise. The default, the HDL-64E S2 2 m up, gives
+// the same bytes as before the table existed.
 struct ScanSimOptions {
   std::string scene = "rural";  // urban | rural | forest
   uint64_t seed = 1;
   GridSpec grid;
+  std::string sensor = "hdl64e-s2";  // host/sensors/sensor_table.h name
   float sensor_height_m = 2.0f;
-  int azimuth_steps = 2048;
-  float max_range_m = 120.0f;
-  float range_noise_m = 0.02f;
+  std::optional<int> azimuth_steps;    // the sensor's when unset (HDL-64E S2: 2048)
+  std::optional<float> min_range_m;    // the sensor's when unset (HDL-64E S2: 2.5 m)
+  std::optional<float> max_range_m;    // the sensor's when unset, at most 120 m
+  std::optional<float> range_noise_m;  // the sensor's when unset (HDL-64E S2: 0.02 m)
   float attitude_sigma_deg = 1.0f;
   float obstacle_density = 1.0f;  // multiplies the number of rocks, bushes, trees, poles, cars
 };

@@ -153,5 +153,32 @@ TEST(SensorCli, BadScanLayoutsAreOneErrorLine) {
   }
 }
 
+// simulate scan --sensor --height (issue 28 item 5): the JSON names them, the scan has the
+// sensor's shots, and classify tells the sensor back.
+TEST(SensorCli, SimulateScanPerSensorAndHeight) {
+  std::string dir = test::temp_dir("sensors_cli_sim");
+  auto r = test::run_vkterrain(
+      "simulate scan --scene forest --seed 2 --grid-size 40 --sensor "
+      "vlp32c --height 0.9 --azimuth-steps 600 --json --out " +
+      dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["sensor"], "vlp32c");
+  EXPECT_NEAR(j["sensor_height_m"].get<double>(), 0.9, 1e-6);
+  EXPECT_EQ(j["shots"], 600 * 32);
+  auto c = test::run_vkterrain("classify " + dir +
+                               "/scan.bin --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                               dir + "/o");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(c.out)["sensor"]["name"], "vlp32c");
+  for (const char* bad : {"--sensor vlp99", "--height nan", "--max-range 500"}) {
+    auto b = test::run_vkterrain(std::string("simulate scan ") + bad + " --out " + dir + "/b");
+    EXPECT_NE(b.exit_code, 0) << bad;
+    auto l = test::lines(b.err);
+    ASSERT_EQ(l.size(), 1u) << bad << "\n" << b.err;
+    EXPECT_EQ(l[0].rfind("vkterrain: error: ", 0), 0u) << l[0];
+  }
+}
+
 }  // namespace
 }  // namespace vkt

@@ -9,7 +9,8 @@
 #include "host/grid/class_model.h"
 #include "host/io/image.h"
 #include "host/io/npy.h"
-#include "host/sensors/hdl64e_s2_elevations.h"
+#include "host/sensors/sensor_detect.h"
+#include "host/sensors/sensor_table.h"
 #include "tests/support/vk_test.h"
 
 namespace vkt::sim {
@@ -146,6 +147,73 @@ TEST(ScanSim, BadOptionsAreRefused) {
   o = small("rural", 1);
   o.range_noise_m = NAN;
   EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+  o = small("rural", 1);
+  o.sensor = "hdl-64";
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+  o = small("rural", 1);
+  o.max_range_m = 200.0f;  // past the scene's edge
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+  o = small("rural", 1);
+  o.min_range_m = -1.0f;
+  EXPECT_THROW(simulate_scan(o), std::invalid_argument);
+}
+
+// Issue 28 item 5: the default is the HDL-64E S2 with the figures it always had, so its scans
+// keep their bytes (checked on the CLI too: perf/results/sensors.md).
+TEST(ScanSim, TheDefaultSensorIsTheHdl64eS2AsBefore) {
+  ScanSimOptions plain = small("forest", 3, 256), spelled = plain;
+  spelled.sensor = "hdl64e-s2";
+  spelled.min_range_m = 2.5f;
+  spelled.max_range_m = 120.0f;
+  spelled.range_noise_m = 0.02f;
+  SimulatedScan a = simulate_scan(plain), b = simulate_scan(spelled);
+  EXPECT_EQ(a.shots, 256u * 64u);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(0, std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(io::Point)));
+  EXPECT_EQ(a.truth, b.truth);
+}
+
+// Every sensor of the table casts its own beams: as many shots as beams x steps, returns within
+// its range, and --sensor auto tells it from the points (the HDL-64E S3 has the S2's table).
+TEST(ScanSim, EverySensorCastsItsOwnBeams) {
+  for (const sensors::SensorSpec& spec : sensors::sensor_table()) {
+    ScanSimOptions o = small("rural", 5, 360);
+    o.sensor = spec.name;
+    o.sensor_height_m = 1.3f;
+    SimulatedScan s = simulate_scan(o);
+    EXPECT_EQ(s.shots, 360u * size_t(spec.beams())) << spec.name;
+    EXPECT_GT(s.points.size(), s.shots / 4) << spec.name;
+    const float min_range = std::isfinite(spec.min_range_m) ? spec.min_range_m : 2.5f;
+    for (const io::Point& p : s.points) {
+      float r = std::sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+      ASSERT_GE(r, min_range) << spec.name;
+      ASSERT_LE(r, 120.0f) << spec.name;
+    }
+    sensors::SensorDetection d = sensors::detect_sensor(s.points);
+    ASSERT_NE(d.closest, nullptr) << spec.name;
+    EXPECT_EQ(d.closest->name, spec.name == "hdl64e-s3" ? "hdl64e-s2" : spec.name)
+        << d.beams_deg.size() << " beams, distance " << d.match_distance;
+  }
+}
+
+// The height is the sensor's above the ground under it: on the flat calibration scene, level,
+// the ground returns lie that far below the sensor.
+TEST(ScanSim, TheSensorHeightIsTheGroundsDepthBelowTheSensor) {
+  for (float height : {0.6f, 1.73f, 3.0f}) {
+    ScanSimOptions o = small("test-wall", 1, 256);
+    o.sensor = "vlp16";
+    o.attitude_sigma_deg = 0.0f;
+    o.range_noise_m = 0.0f;
+    o.sensor_height_m = height;
+    SimulatedScan s = simulate_scan(o);
+    size_t ground = 0;
+    for (const io::Point& p : s.points) {
+      if (p.x > 0) continue;  // behind the sensor: no wall
+      EXPECT_NEAR(p.z, -height, 0.02f) << height;
+      ++ground;
+    }
+    EXPECT_GT(ground, 100u) << height;
+  }
 }
 
 TEST(ScanSim, WritesScanTruthAndPicture) {

@@ -20,6 +20,7 @@
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/commands.h"
 
@@ -127,6 +128,8 @@ void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, flo
   }
   session.finish({{"scene", s.scene},
                   {"seed", s.seed},
+                  {"sensor", s.sensor},
+                  {"sensor_height_m", s.sensor_height_m},
                   {"points", scan.points.size()},
                   {"shots", scan.shots},
                   {"pitch_deg", scan.pitch_deg},
@@ -486,7 +489,9 @@ void register_grid_commands(CommandGroups& groups) {
   static float sim_size = 100.0f, sim_cell = 0.5f;
   static std::string sim_out;
   CLI::App* s = groups.simulate->add_subcommand(
-      "scan", "simulate an HDL-64E S2 scan with ground truth (scan.bin, truth.npy, truth.png)");
+      "scan",
+      "simulate a lidar scan (default: an HDL-64E S2 2 m up) with ground truth (scan.bin, "
+      "truth.npy, truth.png)");
   s->add_option("--scene", so.scene, "urban, rural or forest")
       ->check(CLI::IsMember(sim::scene_names()))
       ->capture_default_str();
@@ -494,12 +499,25 @@ void register_grid_commands(CommandGroups& groups) {
   s->add_option("--grid-size", sim_size, "truth grid side in metres (10 .. 200)")
       ->capture_default_str();
   s->add_option("--cell", sim_cell, "truth cell side in metres (>= 0.1)")->capture_default_str();
-  s->add_option("--azimuth-steps", so.azimuth_steps, "shots per laser and turn")
+  std::vector<std::string> sensor_names;
+  for (const auto& t : sensors::sensor_table()) sensor_names.push_back(t.name);
+  s->add_option(
+       "--sensor", so.sensor,
+       "the lidar whose beams are cast (host/sensors/README.md): " + sensors::sensor_names())
+      ->check(CLI::IsMember(sensor_names))
       ->capture_default_str();
-  s->add_option("--range-noise", so.range_noise_m, "range noise sigma (m)")->capture_default_str();
+  s->add_option("--azimuth-steps", so.azimuth_steps,
+                "shots per beam and turn (default: the sensor's; HDL-64E S2 2048)");
+  s->add_option("--min-range", so.min_range_m, "nearest return (m; default: the sensor's)");
+  s->add_option("--max-range", so.max_range_m,
+                "farthest return (m, <= 120; default: the sensor's)");
+  s->add_option(
+      "--range-noise", so.range_noise_m,
+      "range noise sigma (m; default: the sensor's, 0.02 where its data sheet says none)");
   s->add_option("--attitude-sigma", so.attitude_sigma_deg, "pitch and roll sigma (degrees)")
       ->capture_default_str();
-  s->add_option("--sensor-height", so.sensor_height_m, "sensor height above the ground (m)")
+  s->add_option("--sensor-height,--height", so.sensor_height_m,
+                "sensor height above the ground under it (m)")
       ->capture_default_str();
   s->add_option("--obstacle-density", so.obstacle_density, "multiplies the number of objects")
       ->capture_default_str();
