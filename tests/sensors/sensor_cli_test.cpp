@@ -62,7 +62,10 @@ TEST(SensorCli, ManyScansCountTheirSensors) {
   auto r = test::run_vkterrain("classify " + in +
                                " --grid-size 40 --sweeps 5 --backend cpu --json --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["sensors"], (nlohmann::json{{"hdl64e-s2", 2}}));
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["sensors"], (nlohmann::json{{"hdl64e-s2", 2}}));
+  ASSERT_EQ(j["ground_planes"].size(), 2u);
+  EXPECT_EQ(j["ground_planes"][0]["scan"], "a");
 }
 
 TEST(SensorCli, AnUnknownSensorIsOneErrorLineAndExitTwo) {
@@ -150,6 +153,35 @@ TEST(SensorCli, BadScanLayoutsAreOneErrorLine) {
       EXPECT_EQ(l[0].rfind("vkterrain: error: " + dir + "/" + file, 0), 0u) << l[0];
       EXPECT_NE(l[0].find(needle), std::string::npos) << l[0];
     }
+  }
+}
+
+// classify's ground_plane (issue 28 item 2): estimated per scan, or given.
+TEST(SensorCli, GroundPlaneEstimatedOrGiven) {
+  std::string out = test::temp_dir("sensors_cli_plane");
+  const std::string run =
+      "classify " + scan_dir() + "/scan.bin --grid-size 40 --sweeps 5 --backend cpu --json ";
+  auto r = test::run_vkterrain(run + "--out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto g = nlohmann::json::parse(r.out)["ground_plane"];
+  EXPECT_EQ(g["height_source"], "estimated");
+  EXPECT_TRUE(g["found"].get<bool>());
+  EXPECT_NEAR(g["height_m"].get<double>(), 2.0, 0.3) << g.dump();  // rural: the local plane
+  auto given = test::run_vkterrain(run + "--sensor-height 1.5 --sensor-tilt 1,-2 --out " + out);
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  g = nlohmann::json::parse(given.out)["ground_plane"];
+  EXPECT_EQ(g["height_source"], "given");
+  EXPECT_EQ(g["tilt_source"], "given");
+  EXPECT_EQ(g["height_m"], 1.5);
+  EXPECT_EQ(g["roll_deg"], 1.0);
+  EXPECT_EQ(g["pitch_deg"], -2.0);
+  for (const char* bad : {"--sensor-height nan", "--sensor-height 0", "--sensor-tilt 1",
+                          "--sensor-tilt 1,2,3", "--sensor-tilt 1,nan", "--sensor-tilt 90,0"}) {
+    auto b = test::run_vkterrain(run + bad + " --out " + out);
+    EXPECT_EQ(b.exit_code, 2) << bad;
+    auto l = test::lines(b.err);
+    ASSERT_EQ(l.size(), 1u) << bad << "\n" << b.err;
+    EXPECT_EQ(l[0].rfind("vkterrain: error: --sensor-", 0), 0u) << l[0];
   }
 }
 

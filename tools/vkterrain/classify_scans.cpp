@@ -65,7 +65,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
   size_t points = 0, dropped = 0;
-  nlohmann::json sensors = nlohmann::json::object();  // sensor name (or "unknown") -> scans
+  nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
+  nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
@@ -90,6 +91,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         nlohmann::json found = sensor_report(sensor, cloud, read.ring);
         std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
         sensors[name] = sensors.value(name, 0) + 1;
+        nlohmann::json plane = ground_plane_report(sensor, cloud);
+        plane["scan"] = job.stem;
+        ground_planes.push_back(plane);
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
       } catch (const std::exception& e) {
@@ -118,6 +122,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"points", points},
                   {"dropped", dropped},
                   {"sensors", sensors},
+                  {"ground_planes", ground_planes},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},

@@ -107,6 +107,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   j["dropped"] = read.no_returns;
   j["sweep_kernel"] = classifier.sweep_kernel();
   j["sensor"] = sensor_report(a.sensor, cloud, read.ring);
+  j["ground_plane"] = ground_plane_report(a.sensor, cloud);
   session.finish(j);
 }
 

@@ -5,19 +5,29 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "host/io/point_cloud.h"
 
 namespace vkt::cli {
 
 struct SensorFlags {
-  std::string sensor = "auto";  // a sensor table name, or auto: told from the scan
+  std::string sensor = "auto";              // a sensor table name, or auto: told from the scan
+  std::optional<double> height_m;           // --sensor-height: else estimated per scan
+  std::optional<std::vector<double>> tilt;  // --sensor-tilt ROLL,PITCH (deg): else estimated
 };
 
-// Adds --sensor to `app`, bound to `flags` (a name the table lacks: exit 2).
+// Adds --sensor, --sensor-height and --sensor-tilt to `app`, bound to `flags` (a name the table
+// lacks, a height outside (0, 10] m, a tilt that is not two finite degrees within +-45: exit 2).
 void add_sensor_flags(CLI::App* app, SensorFlags& flags);
+
+// `ground_plane` of classify's --json: {height_m, roll_deg, pitch_deg, height_source,
+// tilt_source (estimated | given), found, support, bins, ms}; host/sensors/ground_plane.h. The
+// values are null where the scan holds too little ground and nothing was given.
+nlohmann::json ground_plane_report(const SensorFlags& flags, std::span<const io::Point> points);
 
 // `sensor` of classify's --json: the sensor given, or the one detected from the points (and the
 // ring ids, when the file has them): {name, source, method, beams, matched, match_distance,
