@@ -56,20 +56,24 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
 }
 
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
-                    const std::vector<ScanJob>& jobs, const std::string& out) {
+                    const std::vector<ScanJob>& jobs, const std::string& out,
+                    const SensorFlags& sensor) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
   auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
-  size_t points = 0;
+  size_t points = 0, dropped = 0;
+  nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
+  nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
       const auto t0 = std::chrono::steady_clock::now();
       try {
-        io::PointCloud cloud = io::read_point_cloud(job.path);
+        io::Scan read = io::read_scan(job.path);  // no-returns dropped and counted
+        const io::PointCloud& cloud = read.points;
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());
           classifier.reset();
@@ -83,6 +87,13 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
+        dropped += read.no_returns;
+        nlohmann::json found = sensor_report(sensor, cloud, read.ring);
+        std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
+        sensors[name] = sensors.value(name, 0) + 1;
+        nlohmann::json plane = ground_plane_report(sensor, cloud);
+        plane["scan"] = job.stem;
+        ground_planes.push_back(plane);
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
       } catch (const std::exception& e) {
@@ -109,6 +120,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"classified", scan_ms.size()},
                   {"failed", failed},
                   {"points", points},
+                  {"dropped", dropped},
+                  {"sensors", sensors},
+                  {"ground_planes", ground_planes},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},

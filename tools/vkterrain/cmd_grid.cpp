@@ -20,6 +20,7 @@
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/commands.h"
 
@@ -52,27 +53,47 @@ struct ConvertArgs {
   bool drop_invalid = false;
 };
 
+// What a conversion keeps: no-returns are dropped (counted), ring, t and reflectivity survive
+// into a .pcd only.
+std::string lost_fields(const io::Scan& scan, const std::string& out) {
+  if (io::cloud_format_for(out) == io::CloudFormat::Pcd) return "";
+  std::string lost;
+  if (!scan.ring.empty()) lost += " ring";
+  if (!scan.t.empty()) lost += " t";
+  if (!scan.reflectivity.empty()) lost += " reflectivity";
+  return lost;
+}
+
 void run_convert(const CommonOptions& o, const ConvertArgs& a) {
   Session session(o, false);
   io::cloud_format_for(a.out);  // refuse an unknown output extension before reading
-  io::PointCloud cloud;
+  io::Scan scan;
   {
     Profiler::CpuScope s(session.profiler(), "read");
-    cloud = load_cloud(a.in, a.drop_invalid);
+    scan = io::read_scan(a.in, a.drop_invalid);
   }
+  if (scan.invalid)
+    warn(a.in + ": dropped " + std::to_string(scan.invalid) +
+         " points with NaN or infinite values");
+  const std::string lost = lost_fields(scan, a.out);
+  if (!lost.empty())
+    warn(a.in + ": fields" + lost + " are not kept in " + a.out + " (a .pcd keeps them)");
   {
     Profiler::CpuScope s(session.profiler(), "write");
-    if (io::cloud_format_for(a.out) == io::CloudFormat::Pcd) {
-      io::PcdEncoding e = a.encoding == "ascii"               ? io::PcdEncoding::Ascii
-                          : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
-                                                              : io::PcdEncoding::Binary;
-      io::write_pcd(a.out, cloud, e);
-    } else {
-      io::write_point_cloud(a.out, cloud);
-    }
+    io::PcdEncoding e = a.encoding == "ascii"               ? io::PcdEncoding::Ascii
+                        : a.encoding == "binary_compressed" ? io::PcdEncoding::BinaryCompressed
+                                                            : io::PcdEncoding::Binary;
+    io::write_scan(a.out, scan, e);
   }
-  if (!o.json) std::printf("%s -> %s: %zu points\n", a.in.c_str(), a.out.c_str(), cloud.size());
-  session.finish({{"input", a.in}, {"output", a.out}, {"points", cloud.size()}});
+  if (!o.json) {
+    std::printf("%s -> %s: %zu points (%zu no-returns dropped)\n", a.in.c_str(), a.out.c_str(),
+                scan.points.size(), scan.no_returns);
+  }
+  session.finish({{"input", a.in},
+                  {"output", a.out},
+                  {"points", scan.points.size()},
+                  {"dropped", scan.no_returns + scan.invalid},
+                  {"fields_lost", lost}});
 }
 
 // ---- simulate scan ---------------------------------------------------------------------------
@@ -107,6 +128,8 @@ void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, flo
   }
   session.finish({{"scene", s.scene},
                   {"seed", s.seed},
+                  {"sensor", s.sensor},
+                  {"sensor_height_m", s.sensor_height_m},
                   {"points", scan.points.size()},
                   {"shots", scan.shots},
                   {"pitch_deg", scan.pitch_deg},
@@ -453,7 +476,8 @@ void register_grid_commands(CommandGroups& groups) {
   c->add_option("IN", conv.in, "input point cloud (.bin, .pcd, .npy)")->required();
   c->add_option("OUT", conv.out, "output point cloud (.bin, .pcd, .npy)")->required();
   c->add_flag("--drop-invalid", conv.drop_invalid,
-              "drop points with NaN/Inf values (with a counted warning) instead of failing");
+              "drop points with a NaN/Inf intensity, t or reflectivity (with a counted warning) "
+              "instead of failing; no-returns, (0, 0, 0) or NaN x, y, z, are always dropped");
   c->add_option("--pcd-encoding", conv.encoding, "DATA of a .pcd output")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
       ->capture_default_str();
@@ -465,7 +489,9 @@ void register_grid_commands(CommandGroups& groups) {
   static float sim_size = 100.0f, sim_cell = 0.5f;
   static std::string sim_out;
   CLI::App* s = groups.simulate->add_subcommand(
-      "scan", "simulate an HDL-64E S2 scan with ground truth (scan.bin, truth.npy, truth.png)");
+      "scan",
+      "simulate a lidar scan (default: an HDL-64E S2 2 m up) with ground truth (scan.bin, "
+      "truth.npy, truth.png)");
   s->add_option("--scene", so.scene, "urban, rural or forest")
       ->check(CLI::IsMember(sim::scene_names()))
       ->capture_default_str();
@@ -473,12 +499,25 @@ void register_grid_commands(CommandGroups& groups) {
   s->add_option("--grid-size", sim_size, "truth grid side in metres (10 .. 200)")
       ->capture_default_str();
   s->add_option("--cell", sim_cell, "truth cell side in metres (>= 0.1)")->capture_default_str();
-  s->add_option("--azimuth-steps", so.azimuth_steps, "shots per laser and turn")
+  std::vector<std::string> sensor_names;
+  for (const auto& t : sensors::sensor_table()) sensor_names.push_back(t.name);
+  s->add_option(
+       "--sensor", so.sensor,
+       "the lidar whose beams are cast (host/sensors/README.md): " + sensors::sensor_names())
+      ->check(CLI::IsMember(sensor_names))
       ->capture_default_str();
-  s->add_option("--range-noise", so.range_noise_m, "range noise sigma (m)")->capture_default_str();
+  s->add_option("--azimuth-steps", so.azimuth_steps,
+                "shots per beam and turn (default: the sensor's; HDL-64E S2 2048)");
+  s->add_option("--min-range", so.min_range_m, "nearest return (m; default: the sensor's)");
+  s->add_option("--max-range", so.max_range_m,
+                "farthest return (m, <= 120; default: the sensor's)");
+  s->add_option(
+      "--range-noise", so.range_noise_m,
+      "range noise sigma (m; default: the sensor's, 0.02 where its data sheet says none)");
   s->add_option("--attitude-sigma", so.attitude_sigma_deg, "pitch and roll sigma (degrees)")
       ->capture_default_str();
-  s->add_option("--sensor-height", so.sensor_height_m, "sensor height above the ground (m)")
+  s->add_option("--sensor-height,--height", so.sensor_height_m,
+                "sensor height above the ground under it (m)")
       ->capture_default_str();
   s->add_option("--obstacle-density", so.obstacle_density, "multiplies the number of objects")
       ->capture_default_str();
