@@ -74,4 +74,41 @@ nlohmann::json GroundEvaluation::to_json() const {
             {"outside_grid", outside_grid}}}};
 }
 
+namespace {
+// The column of a point label in PointConfusion; throws for a value that is not one.
+int predicted_column(uint8_t label) {
+  if (label <= 4) return label;
+  if (label == 255) return 5;
+  throw std::invalid_argument("point label " + std::to_string(label) +
+                              " is not 0..4 or 255 (point_labels.npy)");
+}
+}  // namespace
+
+std::vector<uint8_t> ground_mask_from_point_labels(std::span<const uint8_t> point_labels) {
+  std::vector<uint8_t> mask(point_labels.size());
+  for (size_t i = 0; i < mask.size(); ++i) {
+    const int c = predicted_column(point_labels[i]);
+    mask[i] = c <= 1 ? 1 : c <= 3 ? 0 : kOutsideGrid;
+  }
+  return mask;
+}
+
+PointConfusion point_confusion(std::span<const uint8_t> ids, std::span<const uint8_t> labels) {
+  if (ids.size() != labels.size())
+    throw std::invalid_argument(std::to_string(labels.size()) + " point labels for " +
+                                std::to_string(ids.size()) + " labelled points");
+  PointConfusion c;
+  for (size_t i = 0; i < ids.size(); ++i)
+    ++c.count[int(point_class(ids[i]))][predicted_column(labels[i])];
+  return c;
+}
+
+nlohmann::json PointConfusion::to_json() const {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : count) rows.push_back(std::vector<uint64_t>(r, r + kPredicted));
+  return {{"truth", {"unlabeled", "road", "rough", "obstacle"}},
+          {"predicted", {"road", "rough", "obstacle", "overhead", "outside", "invalid"}},
+          {"counts", rows}};
+}
+
 }  // namespace vkt::eval

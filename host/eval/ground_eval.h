@@ -39,4 +39,20 @@ GroundEvaluation evaluate_ground(std::span<const uint8_t> learning_ids,
                                  std::span<const uint8_t> predicted,
                                  std::span<const uint8_t> in_grid = {});
 
+// Per-point labels (host/mrf/point_labels.h: 0 road, 1 rough, 2 obstacle, 3 overhead, 4
+// outside the grid, 255 invalid) as a ground mask: 0/1 ground, 2..3 not ground, 4 and 255
+// kOutsideGrid (left out). Throws std::invalid_argument naming a value outside that set.
+std::vector<uint8_t> ground_mask_from_point_labels(std::span<const uint8_t> point_labels);
+
+// Points per true class (unlabeled, road ground, rough ground, obstacle: point_class of the
+// learning id) and predicted point label (road, rough, obstacle, overhead, outside, invalid).
+struct PointConfusion {
+  static constexpr int kTruth = 4, kPredicted = 6;
+  uint64_t count[kTruth][kPredicted] = {};
+  nlohmann::json to_json() const;  // {"truth": [...], "predicted": [...], "counts": [[...]]}
+};
+// Throws std::invalid_argument when the sizes differ or a label is outside the set above.
+PointConfusion point_confusion(std::span<const uint8_t> learning_ids,
+                               std::span<const uint8_t> point_labels);
+
 }  // namespace vkt::eval

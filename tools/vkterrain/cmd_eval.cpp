@@ -7,6 +7,8 @@
 //                                                                    + ground precision/recall/F1
 //   vkterrain eval --ground-mask M.npy --points SCAN --point-labels FILE [--grid-size G]
 //                                                                    another method's ground mask
+//   vkterrain eval --predicted-points point_labels.npy --points SCAN --point-labels FILE
+//                                        our per-point labels: ground scores + point confusion
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -24,7 +26,7 @@ namespace vkt::cli {
 namespace {
 
 struct EvalArgs {
-  std::string truth, labels, points, point_labels, ground_mask;
+  std::string truth, labels, points, point_labels, ground_mask, predicted_points;
   std::string picture;  // truth | labels PNG
   float cell = 0.5f, grid_size = 0.0f;  // grid_size 0: rows x cell of the labels (else 100 m)
   std::string rule = "v2";              // the truth rule when the truth comes from the points
@@ -75,13 +77,61 @@ void write_comparison(const std::string& path, std::vector<uint8_t> truth,
   io::write_class_picture(path, both);
 }
 
-void run_eval(const CommonOptions& co, const EvalArgs& a) {
+// --predicted-points: our point_labels.npy scored per point (ground and the point confusion).
+void run_eval_points(const CommonOptions& co, const EvalArgs& a) {
   Session session(co, false);
+  const io::PointCloud cloud = io::read_point_cloud(a.points);
+  const std::vector<uint8_t> ids = io::read_point_labels(a.point_labels, cloud.size());
+  std::vector<size_t> shape;
+  const auto predicted = io::read_npy_as<uint8_t>(a.predicted_points, &shape);
+  if (shape.size() != 1 || shape[0] != cloud.size())
+    throw std::runtime_error(a.predicted_points + ": expected " + std::to_string(cloud.size()) +
+                             " uint8 point labels (the scan's point count), got shape " +
+                             (shape.empty()
+                                  ? std::string("()")
+                                  : std::to_string(shape[0]) + (shape.size() > 1 ? " x ..." : "")));
+  std::vector<uint8_t> mask;
+  eval::PointConfusion pc;
+  try {
+    mask = eval::ground_mask_from_point_labels(predicted);
+    pc = eval::point_confusion(ids, predicted);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(a.predicted_points + ": " + e.what());
+  }
+  const eval::GroundEvaluation ge = eval::evaluate_ground(ids, mask);
+  if (!co.json) {
+    std::printf("ground points (labelled, inside the grid): precision %.4f, recall %.4f, F1 %.4f\n",
+                ge.precision, ge.recall, ge.f1);
+    const char* truth[] = {"unlabeled", "road", "rough", "obstacle"};
+    std::printf("%-10s %9s %9s %9s %9s %9s %9s\n", "truth", "road", "rough", "obstacle", "overhead",
+                "outside", "invalid");
+    for (int t = 0; t < eval::PointConfusion::kTruth; ++t) {
+      std::printf("%-10s", truth[t]);
+      for (int p = 0; p < eval::PointConfusion::kPredicted; ++p)
+        std::printf(" %9llu", (unsigned long long)pc.count[t][p]);
+      std::printf("\n");
+    }
+  }
+  nlohmann::json j = ge.to_json();
+  j["point_confusion"] = pc.to_json();
+  session.finish(j);
+}
+
+void run_eval(const CommonOptions& co, const EvalArgs& a) {
   const bool points = !a.points.empty() || !a.point_labels.empty();
   if (points && (a.points.empty() || a.point_labels.empty()))
     throw std::runtime_error("--points and --point-labels go together");
-  if (a.labels.empty() == a.ground_mask.empty())
+  const int given = int(!a.labels.empty()) + int(!a.ground_mask.empty());
+  if (!a.predicted_points.empty()) {
+    if (given)
+      throw std::runtime_error("--predicted-points goes without --labels and --ground-mask");
+    if (!points) throw std::runtime_error("--predicted-points needs --points and --point-labels");
+    run_eval_points(co, a);
+    return;
+  }
+  if (given != 1)
     throw std::runtime_error("give one of --labels (a label grid) and --ground-mask (per point)");
+  Session session(co, false);
   if (!a.ground_mask.empty() && !points)
     throw std::runtime_error("--ground-mask needs --points and --point-labels");
   if (!a.picture.empty() && a.labels.empty())
@@ -182,6 +232,9 @@ void register_eval_commands(CommandGroups& groups) {
   e->add_option("--ground-mask", a.ground_mask,
                 "instead of --labels: uint8 .npy, 1 per ground point (another method's output), "
                 "scored on the points inside the grid");
+  e->add_option("--predicted-points", a.predicted_points,
+                "instead of --labels: point_labels.npy of `vkterrain classify --point-labels` "
+                "(per-point ground scores and a per-class point confusion)");
   e->add_option("--rule", a.rule,
                 "truth rule when the truth comes from --point-labels (vkterrain truth --rule)")
       ->check(CLI::IsMember({"v1", "v2"}))
