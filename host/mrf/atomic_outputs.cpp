@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "host/mrf/atomic_outputs.h"
 
+#include "host/io/npy.h"
+
 #include <unistd.h>
 
 #include <atomic>
@@ -29,14 +31,20 @@ void move_into_place(const std::string& from, const std::string& to) {
 }  // namespace
 
 OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const uint8_t> labels,
-                                       int rows, int cols, float cell_m) {
+                                       int rows, int cols, float cell_m,
+                                       std::span<const uint8_t> point_labels,
+                                       const CellLayers* layers) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create the directory: " + ec.message());
   const std::string tmp = (fs::path(dir) / temporary_name()).string();
   OutputPaths t;
   try {
-    t = write_label_outputs(tmp, labels, rows, cols, cell_m);
+    t = write_label_outputs(tmp, labels, rows, cols, cell_m, layers);
+    if (!point_labels.empty()) {
+      t.point_labels = tmp + "/point_labels.npy";
+      io::write_npy(t.point_labels, point_labels, {point_labels.size()});
+    }
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
@@ -45,6 +53,14 @@ OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const u
   move_into_place(t.png, p.png);
   move_into_place(t.pgm, p.pgm);
   move_into_place(t.yaml, p.yaml);
+  for (const std::string& f : t.layers) {
+    p.layers.push_back(dir + "/" + fs::path(f).filename().string());
+    move_into_place(f, p.layers.back());
+  }
+  if (!t.point_labels.empty()) {
+    p.point_labels = dir + "/point_labels.npy";
+    move_into_place(t.point_labels, p.point_labels);
+  }
   move_into_place(t.npy, p.npy);
   fs::remove_all(tmp, ec);
   return p;

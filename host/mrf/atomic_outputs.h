@@ -13,8 +13,12 @@
 
 namespace vkt::mrf {
 
+// point_labels, when not empty: also point_labels.npy (uint8, one per input point), renamed
+// into place before labels.npy.
 OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const uint8_t> labels,
-                                       int rows, int cols, float cell_m);
+                                       int rows, int cols, float cell_m,
+                                       std::span<const uint8_t> point_labels = {},
+                                       const CellLayers* layers = nullptr);
 
 // Removes the .tmp-* directories a killed writer left in `dir`; returns how many.
 size_t remove_stale_temporaries(const std::string& dir);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "host/mrf/outputs.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -12,8 +14,45 @@
 
 namespace vkt::mrf {
 
+CellLayers cell_layers(std::span<const io::Point> points, std::span<const float> ground_height,
+                       const grid::GridSpec& grid) {
+  const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
+  if (ground_height.size() != cells)
+    throw std::invalid_argument("cell layers: " + std::to_string(ground_height.size()) +
+                                " ground heights for " + std::to_string(cells) + " cells");
+  CellLayers l{{ground_height.begin(), ground_height.end()},
+               std::vector<float>(cells, NAN),
+               std::vector<int32_t>(cells, 0)};
+  for (const io::Point& p : points) {
+    const int64_t c = grid::cell_index(grid, p.x, p.y);
+    if (c < 0 || !(std::abs(p.z) < 2048.0f)) continue;
+    float& m = l.max_height[size_t(c)];
+    m = l.point_count[size_t(c)]++ ? std::max(m, p.z) : p.z;
+  }
+  return l;
+}
+
+namespace {
+// The layer files and map.yaml's `layers:` block naming them.
+void write_layers(const std::string& dir, const CellLayers& l, size_t n, std::ofstream& yaml,
+                  OutputPaths& p) {
+  const std::vector<size_t> shape{n, n};
+  if (l.ground_height.size() != n * n || l.max_height.size() != n * n ||
+      l.point_count.size() != n * n)
+    throw std::runtime_error(dir + ": cell layers of another grid size");
+  p.layers = {dir + "/ground_height.npy", dir + "/max_height.npy", dir + "/point_count.npy"};
+  io::write_npy<float>(p.layers[0], l.ground_height, shape);
+  io::write_npy<float>(p.layers[1], l.max_height, shape);
+  io::write_npy<int32_t>(p.layers[2], l.point_count, shape);
+  yaml << "layers:  # (rows, cols) as labels.npy: row 0 ahead (largest x), col 0 left\n"
+          "  ground_height: ground_height.npy  # float32 m, NaN: no ground cell near\n"
+          "  max_height: max_height.npy  # float32 m, NaN: empty cell\n"
+          "  point_count: point_count.npy  # int32\n";
+}
+}  // namespace
+
 OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows,
-                                int cols, float cell_m) {
+                                int cols, float cell_m, const CellLayers* layers) {
   if (rows <= 0 || rows != cols || labels.size() != size_t(rows) * size_t(cols)) {
     throw std::runtime_error(dir + ": a square label grid is needed, got " +
                              std::to_string(labels.size()) + " cells for " + std::to_string(rows) +
@@ -43,6 +82,7 @@ OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t>
   float half = float(n) * cell_m * 0.5f;
   yaml << "image: map.pgm\nresolution: " << cell_m << "\norigin: [" << -half << ", " << -half
        << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  if (layers) write_layers(dir, *layers, size_t(n), yaml, p);
   if (!yaml) throw std::runtime_error(p.yaml + ": cannot write");
   return p;
 }

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "host/grid/point_filter.h"
@@ -62,7 +63,9 @@ struct TerrainClassifier::Gpu {
         labels(ctx, size_t(n) * n),
         ml(ctx, o.keep_ml_labels ? size_t(n) * n : 1),
         bin_list(ctx, 16),
-        mrf_list(ctx, 16) {
+        mrf_list(ctx, 16),
+        point_list(ctx, 8) {
+    if (o.point_labels) points.emplace(ctx, o.grid, o.point_label, o.max_points);
     // Recorded once: energies and initial labels, the whole annealing schedule.
     mrf_list.begin();
     mrf_list.barrier();  // after the binning list submitted just before
@@ -80,7 +83,8 @@ struct TerrainClassifier::Gpu {
   GibbsPass gibbs;
   Buffer<float> ef;
   Buffer<uint32_t> labels, ml;
-  CommandList bin_list, mrf_list;
+  CommandList bin_list, mrf_list, point_list;
+  std::optional<PointLabelPass> points;  // with options.point_labels
   Profiler profiler;
 };
 
@@ -94,6 +98,13 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   options_.grid.validate();
   options_.mrf.schedule.check();
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
+  if (options_.point_labels) {
+    options_.point_label.validate();
+    // Sized once: classify() only resizes within the capacity (no allocation once warm).
+    points_out_.labels.reserve(options_.max_points);
+    points_out_.ground_height.reserve(size_t(options_.grid.cells_per_side()) *
+                                      size_t(options_.grid.cells_per_side()));
+  }
   n_ = options_.grid.cells_per_side();
   size_t cells = size_t(n_) * size_t(n_);
   labels_.assign(cells, kUnknownLabel);
@@ -147,6 +158,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points)
   }
   auto t0 = std::chrono::steady_clock::now();
   result_.timings = {};
+  const std::span<const io::Point> input = points;
   if (std::isfinite(max_z_)) {
     grid::keep_points_below(points, max_z_, filtered_);
     points = filtered_;
@@ -157,6 +169,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points)
     classify_cpu(points);
   }
   finish_counts();
+  if (options_.point_labels) label_points(input);
   result_.timings.total_ms = ms_since(t0);
   return result_;
 }
@@ -206,6 +219,28 @@ void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   if (options_.keep_ml_labels) ml_ = field.initial;
   result_.sweeps = gibbs_cpu(field, labels_, options_.mrf, options_.cpu_algorithm, 0, &fg, &model_);
   result_.timings.sweeps_ms = ms_since(t);
+}
+
+// After the cell labels: every input point (those above max_z included) from the labels of
+// its cell and the ground level of the cells around it.
+void TerrainClassifier::label_points(std::span<const io::Point> input) {
+  auto t = std::chrono::steady_clock::now();
+  if (ctx_) {
+    Gpu& g = *gpu_;
+    g.points->upload(input);
+    g.point_list.begin();
+    g.point_list.barrier();  // after the sweeps' list, which wrote the cell labels
+    g.points->record(g.point_list, g.labels);
+    g.point_list.end();
+    g.point_list.submit();
+    g.point_list.wait();
+    g.points->download(points_out_);
+  } else {
+    point_labels_cpu(input, labels_, options_.grid, options_.point_label, points_out_);
+  }
+  result_.point_labels = points_out_.labels;
+  result_.ground_height = points_out_.ground_height;
+  result_.timings.point_labels_ms = ms_since(t);
 }
 
 void TerrainClassifier::finish_counts() {

@@ -31,6 +31,7 @@
 #include "host/io/point_cloud.h"
 #include "host/mrf/energy.h"
 #include "host/mrf/gibbs.h"
+#include "host/mrf/point_labels.h"
 #include "runtime/vkt.h"
 
 namespace vkt::mrf {
@@ -52,6 +53,10 @@ struct ClassifierOptions {
   GibbsKernel gibbs_kernel = GibbsKernel::Fast;
   bool min_count_rule = true;       // sparse cells: leave out features they cannot have (energy.h)
   bool one_sided_obstacle = false;  // obstacle terms one-sided (energy.h, EnergyModel::one_sided)
+  // Also label every input point (point_labels.h) and make the ground layer. A classify option:
+  // when host/mrf/classify_options lands, it moves there with the others.
+  bool point_labels = false;
+  PointLabelOptions point_label;
 };
 
 // The model's annealing schedule (ClassModel::sweeps), when it has one, into options.mrf.
@@ -59,7 +64,7 @@ void use_model_sweeps(ClassifierOptions& options, const grid::ClassModel& model)
 
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
   double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0,
-         total_ms = 0;
+         point_labels_ms = 0, total_ms = 0;
 };
 
 struct ScanResult {
@@ -67,6 +72,10 @@ struct ScanResult {
   std::span<const uint8_t> labels;     // rows x cols: 0 road, 1 rough, 2 obstacle, 3 unknown
   std::span<const uint8_t> ml_labels;  // per-cell ML (only with keep_ml_labels)
   std::array<size_t, 4> cells{};       // cells per class
+  // With point_labels: one per input point (kPointRoad ...), and the ground level per cell
+  // (rows x cols, m, NaN without a ground reference).
+  std::span<const uint8_t> point_labels;
+  std::span<const float> ground_height;
   SweepStats sweeps;
   ScanTimings timings;
 };
@@ -89,6 +98,7 @@ class TerrainClassifier {
  private:
   void classify_vulkan(std::span<const io::Point> points);
   void classify_cpu(std::span<const io::Point> points);
+  void label_points(std::span<const io::Point> input);
   void finish_counts();
   void warm_up();  // the constructor runs one synthetic scan through the Vulkan passes
 
@@ -101,6 +111,7 @@ class TerrainClassifier {
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;
+  PointLabelOutput points_out_;
   struct Gpu;
   std::unique_ptr<Gpu> gpu_;
 };

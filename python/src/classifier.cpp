@@ -107,6 +107,7 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
 
 struct ScanResult {
   pb::array_t<uint8_t> labels;
+  pb::object point_labels = pb::none();  // (N,) uint8 with classify(..., point_labels=True)
   pb::dict cells, timings;
   int sweeps = 0;
   size_t points = 0;
@@ -128,24 +129,28 @@ class Classifier {
     build();
   }
 
-  ScanResult classify(pb::handle points_obj) {
+  ScanResult classify(pb::handle points_obj, bool point_labels) {
     PointsArg pts = points_arg(points_obj);
     // The lock is taken with the GIL released (else a second thread waiting for it would hold
     // the GIL that the first needs to return), and the result is copied out before it is let go.
-    std::vector<uint8_t> labels;
+    std::vector<uint8_t> labels, per_point;
     int rows = 0, cols = 0, sweeps = 0;
     std::array<size_t, 4> cells{};
     mrf::ScanTimings t;
     {
       pb::gil_scoped_release release;
       std::lock_guard<std::mutex> hold(lock_);
-      if (pts.points.size() > o_.max_points) {
-        // A bigger scan than the buffers hold: make them once for the next power of two.
-        o_.max_points = std::bit_ceil(pts.points.size());
+      const bool grow = pts.points.size() > o_.max_points;
+      // A bigger scan than the buffers hold: make them once for the next power of two; the
+      // first call that asks for point labels adds their pass once (later calls keep it).
+      if (grow) o_.max_points = std::bit_ceil(pts.points.size());
+      if (grow || (point_labels && !o_.point_labels)) {
+        o_.point_labels |= point_labels;
         build_locked();
       }
       const mrf::ScanResult& res = impl_->classify(pts.points);
       labels.assign(res.labels.begin(), res.labels.end());
+      if (point_labels) per_point.assign(res.point_labels.begin(), res.point_labels.end());
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
       cells = res.cells;
       t = res.timings;
@@ -154,6 +159,11 @@ class Classifier {
     r.points = pts.points.size();
     r.labels = pb::array_t<uint8_t>({pb::ssize_t(rows), pb::ssize_t(cols)});
     std::memcpy(r.labels.mutable_data(), labels.data(), labels.size());
+    if (point_labels) {
+      pb::array_t<uint8_t> a(pb::ssize_t(per_point.size()));
+      std::memcpy(a.mutable_data(), per_point.data(), per_point.size());
+      r.point_labels = a;
+    }
     const char* names[4] = {"road", "rough", "obstacle", "unknown"};
     for (int c = 0; c < 4; ++c) r.cells[names[c]] = cells[c];
     r.sweeps = sweeps;
@@ -162,6 +172,7 @@ class Classifier {
     r.timings["feature_energy"] = t.energy_ms;
     r.timings["gibbs_sweeps"] = t.sweeps_ms;
     r.timings["download"] = t.download_ms;
+    if (point_labels) r.timings["point_labels"] = t.point_labels_ms;
     r.timings["classify"] = t.total_ms;
     return r;
   }
@@ -328,6 +339,10 @@ void register_classifier(pb::module_& m) {
       .def_readonly("labels", &ScanResult::labels,
                     "(rows, cols) uint8 class ids: 0 road, 1 rough, 2 obstacle, 3 unknown. Row 0 "
                     "is ahead\nof the sensor, column 0 on its left (host/grid/README.md).")
+      .def_readonly("point_labels", &ScanResult::point_labels,
+                    "(N,) uint8 per input point, in input order, with classify(..., "
+                    "point_labels=True), else None:\n0 road, 1 rough, 2 obstacle, 3 overhead, 4 "
+                    "outside the grid, 255 invalid\n(host/mrf/point_labels.h)")
       .def_readonly("cells", &ScanResult::cells,
                     "cells per class: {road, rough, obstacle, unknown}")
       .def_readonly("sweeps", &ScanResult::sweeps, "Gibbs sweeps run (fewer with stop_fraction)")
@@ -346,8 +361,12 @@ void register_classifier(pb::module_& m) {
       .def(pb::init([](const pb::args& args, const pb::kwargs& kwargs) {
         return std::make_unique<Classifier>(classifier_args(args, kwargs));
       }))
-      .def("classify", &Classifier::classify, pb::arg("points"), R"doc(
+      .def("classify", &Classifier::classify, pb::arg("points"), pb::kw_only(),
+           pb::arg("point_labels") = false, R"doc(
 Classifies one scan.
+
+point_labels=True also labels every point (ScanResult.point_labels); the first such call
+adds that pass to the classifier once.
 
 points: (N, 4) float32 x, y, z, intensity (used in place, no copy, when C-contiguous) or
 (N, 3) float32 x, y, z (one copy, intensity 0), metres in the sensor frame. A wrong dtype or

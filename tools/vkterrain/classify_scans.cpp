@@ -56,7 +56,7 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
 }
 
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
-                    const std::vector<ScanJob>& jobs, const std::string& out) {
+                    const std::vector<ScanJob>& jobs, const std::string& out, bool layers) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
   auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
@@ -78,8 +78,11 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
           setup_ms += ms_since(s);
         }
         const mrf::ScanResult& r = classifier->classify(cloud);
+        const mrf::CellLayers cl =
+            layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
         mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
-                                        r.cols, options.grid.cell_m);
+                                        r.cols, options.grid.cell_m, r.point_labels,
+                                        layers ? &cl : nullptr);
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();

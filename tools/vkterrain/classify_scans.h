@@ -28,8 +28,9 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 
 // Runs every job through one classifier made from `options` (max_points grows, once, when a
 // scan needs it) and writes DIR/<stem>/. Throws std::runtime_error after the summary when a
-// scan failed; a Vulkan failure stops the run at once.
+// scan failed; a Vulkan failure stops the run at once. With options.point_labels each
+// DIR/<stem>/ gets point_labels.npy, with layers the cell layers (host/mrf/outputs.h).
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
-                    const std::vector<ScanJob>& jobs, const std::string& out);
+                    const std::vector<ScanJob>& jobs, const std::string& out, bool layers = false);
 
 }  // namespace vkt::cli

@@ -23,6 +23,7 @@ struct BenchScansArgs {
   std::vector<std::string> scans;
   int repeat = 5;
   mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
+  bool point_labels = false;
 };
 
 nlohmann::json stats_json(std::vector<double> v) {
@@ -44,8 +45,9 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   const grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
+  o.point_labels = a.point_labels;
   mrf::TerrainClassifier classifier(session.context(), model, o);
-  std::vector<double> total, features, energy, sweeps;
+  std::vector<double> total, features, energy, sweeps, point_labels;
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
     for (const auto& cloud : clouds) {
@@ -55,10 +57,12 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
       features.push_back(t.features_ms);
       energy.push_back(t.energy_ms);
       sweeps.push_back(t.sweeps_ms);
+      point_labels.push_back(t.point_labels_ms);
       const double now = p->now_ms();
       p->record("cell_features", now, t.features_ms);
       p->record("feature_energy", now, t.energy_ms);
       p->record("gibbs_sweeps", now, t.sweeps_ms);
+      if (a.point_labels) p->record("point_labels", now, t.point_labels_ms);
       p->record("classify", now, t.total_ms);
     }
   }
@@ -71,13 +75,15 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
         a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
         per["max"].get<double>());
   }
-  session.finish({{"scans", a.scans.size()},
-                  {"repeat", a.repeat},
-                  {"model", a.values.model},
-                  {"per_scan_ms", per},
-                  {"cell_features_ms", stats_json(features)},
-                  {"feature_energy_ms", stats_json(energy)},
-                  {"gibbs_sweeps_ms", stats_json(sweeps)}});
+  nlohmann::json j = {{"scans", a.scans.size()},
+                      {"repeat", a.repeat},
+                      {"model", a.values.model},
+                      {"per_scan_ms", per},
+                      {"cell_features_ms", stats_json(features)},
+                      {"feature_energy_ms", stats_json(energy)},
+                      {"gibbs_sweeps_ms", stats_json(sweeps)}};
+  if (a.point_labels) j["point_labels_ms"] = stats_json(point_labels);
+  session.finish(j);
 }
 
 }  // namespace
@@ -92,6 +98,8 @@ void register_bench_scans_commands(CommandGroups& groups) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   add_classify_flags(b, a.values);
+  b->add_flag("--point-labels", a.point_labels,
+              "also label every point (included in the per-scan time; point_labels_ms apart)");
   add_common_options(b, opts);
   b->callback([b] { run_bench_scans(b, opts, a); });
 }

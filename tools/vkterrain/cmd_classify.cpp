@@ -16,11 +16,13 @@
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
 #include "host/io/class_picture.h"
+#include "host/io/image.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/outputs.h"
+#include "host/mrf/point_picture.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/classify_flags.h"
@@ -34,6 +36,9 @@ struct ClassifyArgs {
   std::vector<std::string> scans;
   std::string out;
   mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
+  bool point_labels = false;    // also point_labels.npy (host/mrf/point_labels.h)
+  std::string point_picture;    // a bird's-eye PNG of the points by label (one scan)
+  bool layers = false;          // ground_height, max_height, point_count .npy (outputs.h)
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -60,12 +65,15 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"feature_energy", r.timings.energy_ms},
             {"gibbs_sweeps", r.timings.sweeps_ms},
             {"download", r.timings.download_ms},
+            {"point_labels", r.timings.point_labels_ms},
             {"classify", r.timings.total_ms}}},
           {"outputs",
            {{"labels_npy", paths.npy},
             {"labels_png", paths.png},
             {"map_pgm", paths.pgm},
-            {"map_yaml", paths.yaml}}}};
+            {"map_yaml", paths.yaml},
+            {"point_labels_npy", paths.point_labels},
+            {"layers", paths.layers}}}};
 }
 
 std::string summary_line(const mrf::ScanResult& r, size_t points, const Session& s,
@@ -85,8 +93,12 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   Session session(co);
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
+  // The ground layer and the picture come from the point-label pass.
+  options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
-    classify_scans(session, model, options, jobs, a.out);  // DIR/<stem>/
+    if (!a.point_picture.empty())
+      throw std::runtime_error("--point-picture draws one scan: give one scan file");
+    classify_scans(session, model, options, jobs, a.out, a.layers);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -96,8 +108,12 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
   record_timings(session.profiler(), r.timings);
-  auto paths =
-      mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
+  const mrf::CellLayers layers =
+      a.layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
+  auto paths = mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m,
+                                               r.point_labels, a.layers ? &layers : nullptr);
+  if (!a.point_picture.empty())
+    io::write_png(a.point_picture, mrf::point_label_picture(cloud, r.point_labels, options.grid));
   if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
@@ -176,6 +192,16 @@ void register_classify_commands(CommandGroups& groups) {
       ->expected(1, -1);
   add_classify_flags(c, ca.values);
   c->add_option("--out", ca.out, "output directory")->required();
+  c->add_flag("--point-labels", ca.point_labels,
+              "also write point_labels.npy: uint8 per input point, in input order (0 road, 1 "
+              "rough, 2 obstacle, 3 overhead, 4 outside the grid, 255 invalid)");
+  c->add_flag("--layers", ca.layers,
+              "also write the cell layers ground_height.npy (float32 m, NaN: no ground near), "
+              "max_height.npy (float32 m) and point_count.npy (int32), named in map.yaml (implies "
+              "--point-labels)");
+  c->add_option("--point-picture", ca.point_picture,
+                "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
+                "legend (implies --point-labels)");
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 

@@ -1,0 +1,90 @@
+// Per-point labels from the cell labels of the same scan (issue 26): every input point, in
+// input order, gets 0 road ground, 1 rough ground, 2 obstacle, 3 overhead, 4 outside the grid
+// (or |z| >= 2048 m, the grid's vertical extent) or 255 invalid (a non-finite coordinate).
+//
+// Method (host/mrf/README.md "Per-point labels" has the measured effect of each choice):
+//  1. Per cell its lowest point, Zmin (quantised z, 2^-20 m, as the cell features quantise it).
+//  2. Per cell a ground level G: the lowest Zmin of the road and rough cells of the
+//     (2r+1) x (2r+1) window around it (r = ground_window_cells), and the cell's own Zmin when
+//     that is lower (the foot of a wall is its own lowest return). A cell with no road or rough
+//     cell in its window has no ground reference: G = its own Zmin.
+//  3. A point of a road or rough cell is its cell's class up to ground_band_m above G (the MRF
+//     judged the cell drivable: grass and kerbs stay ground), an obstacle above that. A point of
+//     an obstacle or unknown cell that has a ground reference is rough ground up to
+//     foot_band_m above G (the ground at the foot of a car or a wall), an obstacle above.
+//     Any point more than overhead_m above G is overhead (canopies, signs, roofs).
+// Everything is integer arithmetic on the quantised z (32-bit on the GPU), so the Vulkan pass
+// and the CPU reference give the same labels on every device and moment path.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "host/grid/grid_spec.h"
+#include "host/io/point_cloud.h"
+#include "runtime/vkt.h"
+
+namespace vkt::mrf {
+
+constexpr uint8_t kPointRoad = 0, kPointRough = 1, kPointObstacle = 2, kPointOverhead = 3,
+                  kPointOutside = 4, kPointInvalid = 255;
+
+struct PointLabelOptions {
+  int ground_window_cells = 2;  // r of the ground-level window (2: 5 x 5 cells)
+  float ground_band_m = 0.5f;   // road/rough cells: ground up to this above G
+  float foot_band_m = 0.2f;     // obstacle/unknown cells with a ground reference: ground up to this
+  float overhead_m = 2.0f;      // overhead above this
+  // Throws std::invalid_argument naming the bad value (window outside 0..24, a band that is
+  // not finite and >= 0, overhead below a band).
+  void validate() const;
+};
+
+// The thresholds in units of 2^-20 m and the window, as the shaders take them.
+struct PointLabelBands {
+  int32_t window, ground, foot, overhead;
+};
+PointLabelBands point_label_bands(const PointLabelOptions& o);
+
+struct PointLabelOutput {
+  std::vector<uint8_t> labels;       // one per point
+  std::vector<float> ground_height;  // rows x cols, m: G where the cell has a reference, else NaN
+};
+
+// The CPU reference. cell_labels: rows x cols (0 road, 1 rough, 2 obstacle, 3 unknown).
+// Throws std::invalid_argument when cell_labels is not the grid's size.
+void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
+                      const grid::GridSpec& grid, const PointLabelOptions& options,
+                      PointLabelOutput& out);
+
+// The Vulkan pass: per-cell minimum (integer atomicMin), ground level, per-point labels packed
+// four to a word. Allocated once for max_points; record() after the cell labels are written.
+class PointLabelPass {
+ public:
+  PointLabelPass(Context& ctx, const grid::GridSpec& grid, const PointLabelOptions& options,
+                 size_t max_points);
+  // Throws std::invalid_argument for more than max_points points.
+  void upload(std::span<const io::Point> points);
+  void record(CommandList& list, const Buffer<uint32_t>& cell_labels);
+  // After the list ran: the labels of the uploaded points and the ground layer.
+  void download(PointLabelOutput& out);
+  size_t max_points() const { return max_points_; }
+
+ private:
+  grid::GridSpec grid_;
+  PointLabelBands bands_;
+  size_t max_points_;
+  uint32_t n_, points_ = 0;
+  Buffer<io::Point> points_buf_;
+  Buffer<int32_t> cell_min_, ground_;
+  Buffer<uint32_t> packed_;
+  Kernel min_k_, ground_k_, label_k_;
+  std::vector<uint32_t> packed_host_;
+  std::vector<int32_t> ground_host_;
+};
+
+// Convenience for tests: one scan through a fresh pass.
+void point_labels_vulkan(Context& ctx, std::span<const io::Point> points,
+                         std::span<const uint8_t> cell_labels, const grid::GridSpec& grid,
+                         const PointLabelOptions& options, PointLabelOutput& out);
+
+}  // namespace vkt::mrf

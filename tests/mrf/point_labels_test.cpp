@@ -1,0 +1,177 @@
+// Per-point labels (host/mrf/point_labels.h): the definition on hand-placed points, the Vulkan
+// pass bit for bit against the CPU reference on fresh random scans, and the classifier option.
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "host/grid/class_model.h"
+#include "host/mrf/point_labels.h"
+#include "host/mrf/terrain_classifier.h"
+#include "host/sim/scan_sim.h"
+#include "tests/support/vk_test.h"
+
+namespace vkt::mrf {
+namespace {
+
+grid::GridSpec small_grid() {
+  grid::GridSpec g;
+  g.size_m = 10.0f;  // 20 x 20 cells of 0.5 m
+  return g;
+}
+
+// The centre of cell (row, col) at height z.
+io::Point at(const grid::GridSpec& g, int row, int col, float z) {
+  return {g.cell_center_x(row), g.cell_center_y(col), z, 0.0f};
+}
+
+TEST(PointLabels, DefinitionOnHandPlacedPoints) {
+  const grid::GridSpec g = small_grid();
+  const int n = g.cells_per_side();
+  std::vector<uint8_t> cells(size_t(n) * n, kPointOverhead);  // unknown everywhere
+  cells[5 * n + 5] = 0;                                       // a road cell
+  cells[5 * n + 6] = 2;                                       // an obstacle beside it
+  cells[15 * n + 15] = 2;                                     // an obstacle far from ground
+  std::vector<io::Point> p = {
+      at(g, 5, 5, 0.0f),     // road, at its ground level
+      at(g, 5, 5, 0.45f),    // road cell, inside the 0.5 m band: still road
+      at(g, 5, 5, 0.7f),     // road cell, above the band: obstacle
+      at(g, 5, 5, 2.5f),     // more than 2 m above the ground: overhead
+      at(g, 5, 6, 0.15f),    // foot of the obstacle: rough ground
+      at(g, 5, 6, 0.9f),     // the obstacle itself
+      at(g, 15, 15, 0.0f),   // an obstacle cell with no ground cell in its window: obstacle
+      at(g, 15, 15, 2.2f),   // ... 2.2 m above its own lowest point: overhead
+      at(g, 6, 5, -0.05f),   // unknown cell beside the road, below its level: rough ground
+      {NAN, 0.0f, 0.0f, 0},  // invalid
+      {0.0f, 0.0f, INFINITY, 0}, {6.0f, 0.0f, 0.0f, 0},  // outside the grid
+      {0.0f, 0.0f, 3000.0f, 0},                          // outside its vertical extent
+  };
+  PointLabelOutput out;
+  point_labels_cpu(p, cells, g, {}, out);
+  const std::vector<uint8_t> want = {0, 0, 2, 3, 1, 2, 2, 3, 1, 255, 255, 4, 4};
+  EXPECT_EQ(out.labels, want);
+  EXPECT_FLOAT_EQ(out.ground_height[5 * n + 6], 0.0f);      // carried from the road cell
+  EXPECT_NEAR(out.ground_height[6 * n + 5], -0.05f, 1e-6);  // its own lower point (2^-20 m)
+  EXPECT_TRUE(std::isnan(out.ground_height[15 * n + 15]));
+}
+
+TEST(PointLabels, BadOptionsAndSizesThrow) {
+  PointLabelOutput out;
+  std::vector<uint8_t> cells(7);
+  EXPECT_THROW(point_labels_cpu({}, cells, small_grid(), {}, out), std::invalid_argument);
+  PointLabelOptions o;
+  o.ground_window_cells = 25;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = {};
+  o.foot_band_m = NAN;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = {};
+  o.overhead_m = 0.1f;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+// Points over the grid and beyond it, at heights that put points on every band edge, a few
+// invalid, some at |z| near 2048 m (the integer comparisons' extremes); random cell labels.
+std::vector<io::Point> random_points(std::mt19937& rng, size_t count, const grid::GridSpec& g) {
+  const float half = g.half_extent();
+  std::uniform_real_distribution<float> xy(-1.1f * half, 1.1f * half), z(-1.0f, 3.0f);
+  std::uniform_int_distribution<int> kind(0, 99), step(-3, 3);
+  std::vector<io::Point> p(count);
+  for (auto& q : p) {
+    q = {xy(rng), xy(rng), z(rng), 0.0f};
+    const int k = kind(rng);
+    if (k < 20)
+      q.z = float(std::lround(q.z * 20.0f)) / 20.0f + float(step(rng)) * 9.5367431640625e-7f;
+    if (k == 20) q.x = NAN;
+    if (k == 21) q.z = -INFINITY;
+    if (k == 22) q.z = 2047.9f;
+    if (k == 23) q.z = -2047.9f;
+  }
+  return p;
+}
+
+class PointLabelsVulkan : public vkt::test::VulkanTest {};
+
+TEST_F(PointLabelsVulkan, EqualsTheCpuOnFreshRandomScans) {
+  const uint32_t seed = std::random_device{}();
+  std::printf("seed %u\n", seed);
+  std::mt19937 rng(seed);
+  grid::GridSpec g;
+  g.size_m = 20.0f;
+  const int n = g.cells_per_side();
+  PointLabelOptions o;
+  PointLabelPass pass(ctx(), g, o, 20000);
+  std::uniform_int_distribution<int> cls(0, 3);
+  for (size_t count : {size_t(20000), size_t(4097), size_t(5), size_t(0)}) {
+    SCOPED_TRACE(count);
+    auto points = random_points(rng, count, g);
+    std::vector<uint8_t> cells(size_t(n) * n);
+    for (auto& c : cells) c = uint8_t(cls(rng));
+    std::vector<uint32_t> wide(cells.begin(), cells.end());
+    Buffer<uint32_t> labels(ctx(), std::span<const uint32_t>(wide));
+    pass.upload(points);
+    CommandList list(ctx());
+    list.begin();
+    pass.record(list, labels);
+    list.end();
+    list.run();
+    PointLabelOutput gpu, cpu;
+    pass.download(gpu);
+    point_labels_cpu(points, cells, g, o, cpu);
+    ASSERT_EQ(gpu.labels, cpu.labels);
+    ASSERT_EQ(gpu.ground_height.size(), cpu.ground_height.size());
+    for (size_t k = 0; k < cpu.ground_height.size(); ++k)
+      ASSERT_TRUE(std::bit_cast<uint32_t>(gpu.ground_height[k]) ==
+                  std::bit_cast<uint32_t>(cpu.ground_height[k]))
+          << k;
+  }
+}
+
+TEST_F(PointLabelsVulkan, OtherWindowsAndBandsEqualTheCpu) {
+  std::mt19937 rng(std::random_device{}());
+  const grid::GridSpec g = small_grid();
+  const int n = g.cells_per_side();
+  auto points = random_points(rng, 3000, g);
+  std::vector<uint8_t> cells(size_t(n) * n);
+  for (auto& c : cells) c = uint8_t(rng() % 4);
+  for (PointLabelOptions o :
+       {PointLabelOptions{0, 0.0f, 0.0f, 0.0f}, PointLabelOptions{5, 0.3f, 0.1f, 1.0f},
+        PointLabelOptions{24, 900.0f, 900.0f, 999.0f}}) {
+    PointLabelOutput gpu, cpu;
+    point_labels_vulkan(ctx(), points, cells, g, o, gpu);
+    point_labels_cpu(points, cells, g, o, cpu);
+    ASSERT_EQ(gpu.labels, cpu.labels) << o.ground_window_cells;
+  }
+}
+
+// The classifier's option on both backends: the same point labels (its cell labels are equal
+// already), one per input point, the points above the model's max_z included.
+TEST_F(PointLabelsVulkan, ClassifierLabelsEveryInputPointOnBothBackends) {
+  sim::ScanSimOptions so;
+  so.scene = "urban";
+  so.seed = 7;
+  so.grid.size_m = 40.0f;
+  auto s = sim::simulate_scan(so);
+  ClassifierOptions o;
+  o.grid.size_m = 40.0f;
+  o.max_points = s.points.size() + 10;
+  o.point_labels = true;
+  const auto model = grid::ClassModel::builtin();
+  TerrainClassifier cpu(nullptr, model, o), gpu(&ctx(), model, o);
+  for (int scan = 0; scan < 2; ++scan) {
+    std::span<const io::Point> pts(s.points.data(), s.points.size() - size_t(scan) * 1000);
+    const auto& a = cpu.classify(pts);
+    std::vector<uint8_t> cells(a.labels.begin(), a.labels.end()),
+        labels(a.point_labels.begin(), a.point_labels.end());
+    const auto& b = gpu.classify(pts);
+    ASSERT_EQ(std::vector<uint8_t>(b.labels.begin(), b.labels.end()), cells);
+    ASSERT_EQ(labels.size(), pts.size());
+    ASSERT_EQ(std::vector<uint8_t>(b.point_labels.begin(), b.point_labels.end()), labels);
+    PointLabelOutput ref;
+    point_labels_cpu(pts, cells, o.grid, o.point_label, ref);
+    ASSERT_EQ(ref.labels, labels);
+  }
+}
+
+}  // namespace
+}  // namespace vkt::mrf
