@@ -97,3 +97,18 @@ def test_docstrings_everywhere():
     text = vkterrain.TerrainClassifier.__doc__
     for word in ("model", "grid_size", "backend", "seed", "ValueError", "GIL"):
         assert word in text, word
+
+
+@pytest.mark.parametrize("backend", ["vulkan", "cpu"])
+def test_point_labels_equal_the_cli(scans, tmp_path, backend):
+    scan = scans[0]
+    run_cli("classify", scan, *SMALL_FLAGS, "--model", "sim", "--backend", backend, "--out",
+            tmp_path, "--point-labels")
+    cli = np.load(tmp_path / "point_labels.npy")
+    clf = vkterrain.TerrainClassifier(model="sim", backend=backend, **SMALL_KW)
+    points = vkterrain.read_points(scan)
+    assert clf.classify(points).point_labels is None
+    r = clf.classify(points, point_labels=True)
+    assert r.point_labels.dtype == np.uint8 and r.point_labels.shape == (len(points),)
+    assert np.array_equal(r.point_labels, cli)
+    assert "point_labels" in r.timings
