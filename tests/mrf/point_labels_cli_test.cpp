@@ -119,6 +119,10 @@ TEST(PointLabelsCli, BadInputsGetOneErrorLine) {
   expect_one_error_line("classify " + s.dir + "/sim --out " + s.dir + "/many --point-picture x.png",
                         "one scan");
   expect_one_error_line("eval" + pts + " --predicted-points", "predicted-points");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-foot-band -1",
+                        "point labels: band");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-overhead 0.1",
+                        "overhead height");
 }
 
 }  // namespace
