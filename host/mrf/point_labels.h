@@ -30,9 +30,9 @@ constexpr uint8_t kPointRoad = 0, kPointRough = 1, kPointObstacle = 2, kPointOve
                   kPointOutside = 4, kPointInvalid = 255;
 
 struct PointLabelOptions {
-  int ground_window_cells = 2;  // r of the ground-level window (2: 5 x 5 cells)
-  float ground_band_m = 0.5f;   // road/rough cells: ground up to this above G
-  float foot_band_m = 0.2f;     // obstacle/unknown cells with a ground reference: ground up to this
+  int ground_window_cells = 1;  // r of the ground-level window (1: 3 x 3 cells)
+  float ground_band_m = 0.3f;   // road/rough cells: ground up to this above G
+  float foot_band_m = 0.1f;     // obstacle/unknown cells with a ground reference: ground up to this
   float overhead_m = 2.0f;      // overhead above this
   // Throws std::invalid_argument naming the bad value (window outside 0..24, a band that is
   // not finite and >= 0, overhead below a band).

@@ -34,10 +34,10 @@ TEST(PointLabels, DefinitionOnHandPlacedPoints) {
   cells[15 * n + 15] = 2;                                     // an obstacle far from ground
   std::vector<io::Point> p = {
       at(g, 5, 5, 0.0f),     // road, at its ground level
-      at(g, 5, 5, 0.45f),    // road cell, inside the 0.5 m band: still road
-      at(g, 5, 5, 0.7f),     // road cell, above the band: obstacle
+      at(g, 5, 5, 0.25f),    // road cell, inside the 0.3 m band: still road
+      at(g, 5, 5, 0.4f),     // road cell, above the band: obstacle
       at(g, 5, 5, 2.5f),     // more than 2 m above the ground: overhead
-      at(g, 5, 6, 0.15f),    // foot of the obstacle: rough ground
+      at(g, 5, 6, 0.08f),    // foot of the obstacle (within 0.1 m): rough ground
       at(g, 5, 6, 0.9f),     // the obstacle itself
       at(g, 15, 15, 0.0f),   // an obstacle cell with no ground cell in its window: obstacle
       at(g, 15, 15, 2.2f),   // ... 2.2 m above its own lowest point: overhead
