@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Per-point labels against Patchwork++ (issue 26 item 5): quality by leave one sequence out on
 # the labelled SemanticKITTI scans (perf/real_points.py) and speed on the ten raw KITTI scans
 # (Patchwork++'s driver and `vkterrain bench scans --point-labels`, interleaved in one run).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Per-point labels, step 3 of 3: four points per invocation, one label byte each, packed into
 // one word (point 4w + k in byte k). The height h = z - G compares with each band without

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared by the per-point label passes (host/mrf/point_labels.h): the push constants and a
 // point's cell and quantised z, the same operations as bin_point (host/grid/cell_features.cpp).
 #ifndef VKT_POINT_LABELS_GLSL

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Per-point labels, step 2 of 3: per cell the ground level G (the lowest Zmin of the road and
 // rough cells of the window, or the cell's own Zmin when lower) and whether the window has a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #version 450
 // Per-point labels, step 1 of 3: each cell's lowest quantised z (32-bit integer atomicMin;
 // the buffer is filled with kNoPoint before).

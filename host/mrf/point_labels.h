@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-point labels from the cell labels of the same scan (issue 26): every input point, in
 // input order, gets 0 road ground, 1 rough ground, 2 obstacle, 3 overhead, 4 outside the grid
 // (or |z| >= 2048 m, the grid's vertical extent) or 255 invalid (a non-finite coordinate).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A bird's-eye picture of one scan's points coloured by their point label (point_labels.h):
 // the grid's square seen from above in the grid's orientation (forward up, left on the left),
 // `px_per_m` pixels a metre on a white ground, later points drawn over earlier ones, and a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `vkterrain classify --point-labels --layers` and `vkterrain eval --predicted-points` as a
 // user runs them: the files, their sizes and the one-line errors.
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-point labels (host/mrf/point_labels.h): the definition on hand-placed points, the Vulkan
 // pass bit for bit against the CPU reference on fresh random scans, and the classifier option.
 #include <bit>

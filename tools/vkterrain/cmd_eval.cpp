@@ -27,7 +27,7 @@ namespace {
 
 struct EvalArgs {
   std::string truth, labels, points, point_labels, ground_mask, predicted_points;
-  std::string picture;  // truth | labels PNG
+  std::string picture;                  // truth | labels PNG
   float cell = 0.5f, grid_size = 0.0f;  // grid_size 0: rows x cell of the labels (else 100 m)
   std::string rule = "v2";              // the truth rule when the truth comes from the points
   bool rule_given = false;
