@@ -16,11 +16,13 @@
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
 #include "host/io/class_picture.h"
+#include "host/io/image.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/outputs.h"
+#include "host/mrf/point_picture.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/classify_flags.h"
@@ -34,8 +36,12 @@ namespace {
 struct ClassifyArgs {
   std::vector<std::string> scans;
   std::string out;
-  mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
-  SensorFlags sensor;  // --sensor (sensor_flags.h), beside the table's options
+  mrf::ClassifyValues values;          // the classify options (host/mrf/classify_options.h)
+  bool point_labels = false;           // also point_labels.npy (host/mrf/point_labels.h)
+  std::string point_picture;           // a bird's-eye PNG of the points by label (one scan)
+  bool layers = false;                 // ground_height, max_height, point_count .npy (outputs.h)
+  mrf::PointLabelOptions point_label;  // the per-point bands (point_labels.h)
+  SensorFlags sensor;                  // --sensor (sensor_flags.h), beside the table's options
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -63,12 +69,15 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"feature_energy", r.timings.energy_ms},
             {"gibbs_sweeps", r.timings.sweeps_ms},
             {"download", r.timings.download_ms},
+            {"point_labels", r.timings.point_labels_ms},
             {"classify", r.timings.total_ms}}},
           {"outputs",
            {{"labels_npy", paths.npy},
             {"labels_png", paths.png},
             {"map_pgm", paths.pgm},
-            {"map_yaml", paths.yaml}}}};
+            {"map_yaml", paths.yaml},
+            {"point_labels_npy", paths.point_labels},
+            {"layers", paths.layers}}}};
 }
 
 // What the model did with remission, in one word for --json: "used", "left out" (a model with
@@ -106,8 +115,18 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   Session session(co);
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
+  // The ground layer and the picture come from the point-label pass.
+  options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
+  options.point_label = a.point_label;
+  try {
+    options.point_label.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("bad option: ") + e.what());
+  }
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
-    classify_scans(session, model, options, jobs, a.out, a.sensor);  // DIR/<stem>/
+    if (!a.point_picture.empty())
+      throw std::runtime_error("--point-picture draws one scan: give one scan file");
+    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -118,8 +137,12 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::TerrainClassifier classifier(session.context(), model, options);
   const mrf::ScanResult& r = classifier.classify(cloud);
   record_timings(session.profiler(), r.timings);
-  auto paths =
-      mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
+  const mrf::CellLayers layers =
+      a.layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
+  auto paths = mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m,
+                                               r.point_labels, a.layers ? &layers : nullptr);
+  if (!a.point_picture.empty())
+    io::write_png(a.point_picture, mrf::point_label_picture(cloud, r.point_labels, options.grid));
   if (!co.json)
     std::printf(
         "%s\n",
@@ -209,6 +232,29 @@ void register_classify_commands(CommandGroups& groups) {
   add_classify_flags(c, ca.values);
   c->add_option("--out", ca.out, "output directory")->required();
   add_sensor_flags(c, ca.sensor);
+  c->add_flag("--point-labels", ca.point_labels,
+              "also write point_labels.npy: uint8 per input point, in input order (0 road, 1 "
+              "rough, 2 obstacle, 3 overhead, 4 outside the grid, 255 invalid)");
+  c->add_flag("--layers", ca.layers,
+              "also write the cell layers ground_height.npy (float32 m, NaN: no ground near), "
+              "max_height.npy (float32 m) and point_count.npy (int32), named in map.yaml (implies "
+              "--point-labels)");
+  c->add_option("--point-window", ca.point_label.ground_window_cells,
+                "point labels: half-width r in cells of the ground-level window ((2r+1)^2 cells)")
+      ->capture_default_str();
+  c->add_option("--point-ground-band", ca.point_label.ground_band_m,
+                "point labels: a point of a road/rough cell is ground up to this above the "
+                "local ground (m)")
+      ->capture_default_str();
+  c->add_option("--point-foot-band", ca.point_label.foot_band_m,
+                "point labels: a point of an obstacle/unknown cell is ground up to this (m)")
+      ->capture_default_str();
+  c->add_option("--point-overhead", ca.point_label.overhead_m,
+                "point labels: overhead above this height over the local ground (m)")
+      ->capture_default_str();
+  c->add_option("--point-picture", ca.point_picture,
+                "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
+                "legend (implies --point-labels)");
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 
