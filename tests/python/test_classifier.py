@@ -97,3 +97,21 @@ def test_docstrings_everywhere():
     text = vkterrain.TerrainClassifier.__doc__
     for word in ("model", "grid_size", "backend", "seed", "ValueError", "GIL"):
         assert word in text, word
+
+
+def test_devices_listed_while_two_classifiers_live(scans):
+    """Issue 30 item 5: vkterrain.devices() (a throw-away Vulkan instance) between two live
+    classifiers, each with its own context; both keep working and are freed in either order."""
+    points = vkterrain.read_points(scans[0])
+    listed = len(vkterrain.devices())
+    first = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+    assert len(vkterrain.devices()) == listed
+    second = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+    assert len(vkterrain.devices()) == listed
+    expected = first.classify(points).labels.copy()
+    assert np.array_equal(second.classify(points).labels, expected)
+    del first
+    assert len(vkterrain.devices()) == listed
+    assert np.array_equal(second.classify(points).labels, expected)
+    del second
+    assert len(vkterrain.devices()) == listed

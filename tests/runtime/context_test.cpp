@@ -60,6 +60,30 @@ TEST_F(ContextTest, ListDevicesWhileAContextLives) {
   EXPECT_FALSE(Context::list_devices().empty());
 }
 
+// Issue 30 item 5: two contexts of this test's own (three with the shared one), devices listed
+// before, between and after they are made, and each destroyed first in turn while the other lives.
+TEST_F(ContextTest, TwoContextsWithDevicesListedBetween) {
+  for (bool first_goes_first : {true, false}) {
+    SCOPED_TRACE(first_goes_first ? "first made, first destroyed" : "last made, first destroyed");
+    const ContextOptions o = options(ctx().validation_enabled());
+    const size_t listed = Context::list_devices().size();
+    auto first = std::make_unique<Context>(o);
+    EXPECT_EQ(Context::list_devices().size(), listed);
+    auto second = std::make_unique<Context>(o);
+    EXPECT_EQ(Context::list_devices().size(), listed);
+    expect_dispatch_works(*first);
+    expect_dispatch_works(*second);
+    std::unique_ptr<Context>& gone = first_goes_first ? first : second;
+    std::unique_ptr<Context>& kept = first_goes_first ? second : first;
+    gone.reset();
+    EXPECT_EQ(Context::list_devices().size(), listed);
+    expect_dispatch_works(*kept);
+    kept.reset();
+    EXPECT_EQ(Context::list_devices().size(), listed);
+  }
+  expect_dispatch_works(ctx());
+}
+
 TEST_F(ContextTest, ContextsWithAndWithoutValidationOutliveEachOther) {
   if (!ctx().validation_enabled()) GTEST_SKIP() << "validation off (run through ctest)";
   // VKTERRAIN_VALIDATION=1 switches every context's layer on; a context without it is made
