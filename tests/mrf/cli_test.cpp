@@ -138,6 +138,52 @@ TEST(MrfCli, ClassifyManyScansEqualsOneByOneAndSkipsABadOne) {
   }
 }
 
+// --backend auto on a CPU-type device (lavapipe, as ctest runs): several scans time both paths
+// on the first one and say so in --json; one scan takes the CPU unmeasured; a forced backend
+// has no `auto`. The labels are the CPU reference's whichever path ran.
+TEST(MrfCli, AutoMeasuresBothPathsOnTheFirstScan) {
+  auto devices = nlohmann::json::parse(test::run_vkterrain("devices --json").out);
+  bool cpu_device = false;
+  for (const auto& d : devices["devices"])
+    if (d["chosen"].get<bool>()) cpu_device = d["type"] == "cpu";
+  if (!cpu_device) GTEST_SKIP() << "not a CPU-type Vulkan device: auto takes Vulkan";
+  std::string in = test::temp_dir("mrf_cli_auto_in"), base = test::temp_dir("mrf_cli_auto");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/a.bin");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/b.bin");
+  const std::string flags = " --model sim --grid-size 40 --sweeps 20 --json --out ";
+  ASSERT_EQ(test::run_vkterrain("classify " + in + "/a.bin --backend cpu" + flags + base + "/cpu")
+                .exit_code,
+            0);
+  const auto expect = io::read_npy_as<uint8_t>(base + "/cpu/labels.npy", nullptr);
+
+  auto many = test::run_vkterrain("classify " + in + flags + base + "/many");
+  ASSERT_EQ(many.exit_code, 0) << many.err;
+  auto j = nlohmann::json::parse(many.out);
+  const auto& a = j["auto"];
+  EXPECT_TRUE(a["measured"].get<bool>()) << a;
+  EXPECT_TRUE(a["choice"] == "cpu" || a["choice"] == "vulkan") << a;
+  EXPECT_EQ(j["backend"], a["choice"]);
+  for (const char* k : {"cpu_ms", "vulkan_ms", "vulkan_setup_ms"}) EXPECT_GT(a[k], 0.0) << k;
+  EXPECT_NE(a["reason"].get<std::string>().find("first scan"), std::string::npos) << a;
+  for (const char* stem : {"a", "b"})
+    EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/many/" + stem + "/labels.npy", nullptr), expect);
+
+  auto one = test::run_vkterrain("classify " + in + "/a.bin" + flags + base + "/one");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  j = nlohmann::json::parse(one.out);
+  EXPECT_EQ(j["auto"]["choice"], "cpu") << j["auto"];
+  EXPECT_FALSE(j["auto"]["measured"].get<bool>());
+  EXPECT_EQ(j["backend"], "cpu");
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/one/labels.npy", nullptr), expect);
+
+  auto forced = test::run_vkterrain("classify " + in + " --backend vulkan" + flags + base + "/vk");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  j = nlohmann::json::parse(forced.out);
+  EXPECT_EQ(j["backend"], "vulkan");
+  EXPECT_FALSE(j.contains("auto")) << j["auto"];
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/vk/a/labels.npy", nullptr), expect);
+}
+
 TEST(MrfCli, EvalPrintsTableAndJson) {
   std::string out = test::temp_dir("mrf_cli_eval");
   ASSERT_EQ(test::run_vkterrain("classify " + scan_dir() + "/scan.bin --grid-size 40 --out " + out)

@@ -5,11 +5,11 @@ namespace vkt::cli {
 namespace {
 
 // Commands that run faster on the CPU backend than on a CPU-type Vulkan device, with the
-// side-by-side measurement (llvmpipe on the 2-core VM: perf/results/bench_texture.md and
-// bench_classify.md; the cell features and scan to labels in the history of bench_grid.md and
-// bench_mrf.md in git). Everything else stays on Vulkan: there llvmpipe was measured faster
-// (scan to labels: Vulkan 40-127 ms against the CPU path's 148-152 ms; PNN 17 ms against
-// 548 ms; SVM prediction 9.6x libsvm), and every command on a GPU.
+// side-by-side measurement (perf/auto_backend.sh regenerates them: perf/results/auto-backend.md).
+// Pipeline A's commands are not in it: which path wins there depends on the model's schedule,
+// so they measure both on their first scan (kMeasured, host/mrf/auto_path.h). Everything else
+// stays on Vulkan (PNN 17 ms against 548 ms; SVM prediction 9.6x libsvm), and every command on a
+// GPU.
 struct Row {
   const char* command;
   const char* reason;
@@ -23,10 +23,15 @@ constexpr Row kCpuFaster[] = {
      "llvmpipe 7.07 / 2.00 ms"},
 };
 
+// Pipeline A: the classifier's two paths timed on the first scan (AutoPathClassifier).
+constexpr const char* kMeasured[] = {"classify", "demo", "bench scans"};
+
 }  // namespace
 
 AutoChoice auto_backend(const std::string& command, const DeviceInfo& device) {
   if (device.type == "cpu") {
+    for (const char* m : kMeasured)
+      if (command == m) return {command, "measured", "measured on the first scan"};
     for (const Row& r : kCpuFaster)
       if (command == r.command) return {command, "cpu", r.reason};
   }
@@ -37,6 +42,7 @@ AutoChoice auto_backend(const std::string& command, const DeviceInfo& device) {
 std::vector<AutoChoice> auto_table(const DeviceInfo& device) {
   std::vector<AutoChoice> t;
   for (const Row& r : kCpuFaster) t.push_back(auto_backend(r.command, device));
+  for (const char* m : kMeasured) t.push_back(auto_backend(m, device));
   return t;
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // What `--backend auto` runs per command: Vulkan on GPUs; on CPU-type Vulkan devices (lavapipe)
-// the path the benchmarks found faster there (README "Commands", perf/results/gpu-ready.md).
+// the path the benchmarks found faster there (README "Commands", perf/results/auto-backend.md),
+// or, for pipeline A's commands, "measured": both paths timed on the first scan
+// (host/mrf/auto_path.h; Session::settle_auto reports the outcome).
 #pragma once
 #include <string>
 #include <vector>
@@ -11,7 +13,7 @@ namespace vkt::cli {
 
 struct AutoChoice {
   std::string command;  // "classify", "features glcm", ...
-  std::string backend;  // "vulkan" or "cpu"
+  std::string backend;  // "vulkan", "cpu" or "measured" (decided by the command, on its input)
   std::string reason;   // the measurement behind it, one line
 };
 

@@ -10,6 +10,7 @@
 #include "host/common/progress.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 
 namespace vkt::cli {
@@ -59,7 +60,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                     const std::vector<ScanJob>& jobs, const std::string& out) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
-  auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+  mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
+                                     session.auto_measured());
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
@@ -72,12 +74,12 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         io::PointCloud cloud = io::read_point_cloud(job.path);
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());
-          classifier.reset();
           const auto s = std::chrono::steady_clock::now();
-          classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+          classifier.rebuild(options);
           setup_ms += ms_since(s);
         }
-        const mrf::ScanResult& r = classifier->classify(cloud);
+        const mrf::ScanResult& r = classifier.classify(cloud);
+        session.settle_auto(classifier.choice());
         mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
                                         r.cols, options.grid.cell_m);
         classify_ms.push_back(r.timings.total_ms);

@@ -42,7 +42,8 @@ Session::Session(const CommonOptions& options, bool needs_backend) : options_(op
   choice_ = choose_backend(parse_backend(options.backend), co, warn);
   if (options.backend == "auto" && choice_.context) {
     AutoChoice a = auto_backend(options.command, choice_.context->info());
-    auto_reason_ = a.reason;
+    auto_measured_ = a.backend == "measured";
+    auto_json_ = {{"choice", a.backend}, {"reason", a.reason}};
     if (a.backend == "cpu") {
       choice_.context.reset();
       choice_.backend = "cpu";
@@ -51,12 +52,25 @@ Session::Session(const CommonOptions& options, bool needs_backend) : options_(op
   }
 }
 
+void Session::settle_auto(const mrf::PathChoice& c) {
+  if (!auto_measured_) return;  // a forced backend, a GPU or no Vulkan: said already
+  auto_json_ = {{"choice", c.choice}, {"reason", c.reason}, {"measured", c.measured}};
+  if (c.measured) {
+    auto_json_["cpu_ms"] = c.cpu_ms;
+    auto_json_["vulkan_ms"] = c.vulkan_ms;
+    auto_json_["vulkan_setup_ms"] = c.vulkan_setup_ms;
+  }
+  if (c.choice == "cpu") {
+    choice_.backend = "cpu";
+    choice_.device = "cpu";
+  }
+}
+
 void Session::finish(nlohmann::json result) {
   result["backend"] = choice_.backend;
   result["device"] = choice_.device;
   result["total_ms"] = profiler_.now_ms();
-  if (!auto_reason_.empty())
-    result["auto"] = {{"backend", choice_.backend}, {"reason", auto_reason_}};
+  if (!auto_json_.empty()) result["auto"] = auto_json_;
   if (options_.profile) {
     result["passes"] = profiler_.passes_json();
     profiler_.print_table(std::cerr);

@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "host/mrf/auto_path.h"
 #include "runtime/vkt.h"
 
 namespace vkt::cli {
@@ -35,6 +36,12 @@ class Session {
   const std::string& backend() const { return choice_.backend; }
   const std::string& device() const { return choice_.device; }
   bool json() const { return options_.json; }
+  // --backend auto left the choice to the command's first input (pipeline A on a CPU-type
+  // device): the context stays until settle_auto() says which path ran.
+  bool auto_measured() const { return auto_measured_; }
+  // What AutoPathClassifier chose (any backend: on a GPU or --backend cpu it says so too);
+  // backend() and device() then name the path that classifies, and --json holds `auto`.
+  void settle_auto(const mrf::PathChoice& choice);
 
   // Adds backend, device, total_ms (and passes with --profile) to `result`, prints it on stdout
   // with --json, prints the pass table on stderr with --profile, writes --trace.
@@ -43,7 +50,8 @@ class Session {
  private:
   CommonOptions options_;
   BackendChoice choice_;
-  std::string auto_reason_;  // why --backend auto took this backend (README "Commands")
+  bool auto_measured_ = false;
+  nlohmann::json auto_json_;  // `auto` in --json: {choice, reason, ...} (README "Commands")
   Profiler profiler_;
 };
 

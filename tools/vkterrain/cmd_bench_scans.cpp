@@ -11,6 +11,7 @@
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
 #include "host/io/point_cloud.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
 #include "tools/vkterrain/classify_flags.h"
@@ -44,12 +45,14 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   const grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
-  mrf::TerrainClassifier classifier(session.context(), model, o);
+  mrf::AutoPathClassifier classifier(session.context(), model, o, clouds.size() * size_t(a.repeat),
+                                     session.auto_measured());
   std::vector<double> total, features, energy, sweeps;
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
     for (const auto& cloud : clouds) {
       const mrf::ScanResult& res = classifier.classify(cloud);
+      session.settle_auto(classifier.choice());  // after the first scan: which path measures
       const mrf::ScanTimings& t = res.timings;
       total.push_back(t.total_ms);
       features.push_back(t.features_ms);

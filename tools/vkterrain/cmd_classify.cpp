@@ -19,6 +19,7 @@
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/outputs.h"
 #include "host/mrf/terrain_classifier.h"
@@ -93,15 +94,16 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   const std::string& scan = a.scans[0];
   io::PointCloud cloud = io::read_point_cloud(scan);  // throws "<path>: ..." on bad files
   options.max_points = std::max<size_t>(1, cloud.size());
-  mrf::TerrainClassifier classifier(session.context(), model, options);
+  mrf::AutoPathClassifier classifier(session.context(), model, options, 1, session.auto_measured());
   const mrf::ScanResult& r = classifier.classify(cloud);
+  session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   auto paths =
       mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m);
   if (!co.json) std::printf("%s\n", summary_line(r, cloud.size(), session, a.out).c_str());
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
-  j["sweep_kernel"] = classifier.sweep_kernel();
+  j["sweep_kernel"] = classifier.classifier().sweep_kernel();
   session.finish(j);
 }
 
@@ -123,8 +125,10 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
   mrf::ClassifierOptions o;
   o.max_points = scan.points.size();
   o.keep_ml_labels = true;
-  mrf::TerrainClassifier classifier(session.context(), grid::ClassModel::builtin(), o);
+  mrf::AutoPathClassifier classifier(session.context(), grid::ClassModel::builtin(), o, 1,
+                                     session.auto_measured());
   const mrf::ScanResult& r = classifier.classify(scan.points);
+  session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   auto paths = mrf::write_label_outputs(a.out, r.labels, r.rows, r.cols, o.grid.cell_m);
   sim::write_simulated_scan(a.out, scan);

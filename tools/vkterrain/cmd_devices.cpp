@@ -55,12 +55,15 @@ void run_devices(const CommonOptions& o) {
     }
     for (const auto& d : devices) {
       if (d.index != chosen) continue;
-      std::string cpu;
-      for (const AutoChoice& c : auto_table(d))
+      std::string cpu, measured;
+      for (const AutoChoice& c : auto_table(d)) {
         if (c.backend == "cpu") cpu += (cpu.empty() ? "" : ", ") + c.command;
-      std::printf("--backend auto on device %d: %s\n", d.index,
-                  cpu.empty() ? "Vulkan for every command"
-                              : ("the CPU for " + cpu + "; Vulkan for the rest").c_str());
+        if (c.backend == "measured") measured += (measured.empty() ? "" : ", ") + c.command;
+      }
+      std::string text = cpu.empty() ? "" : "the CPU for " + cpu + "; ";
+      if (!measured.empty()) text += "the faster path on the first scan for " + measured + "; ";
+      text += text.empty() ? "Vulkan for every command" : "Vulkan for the rest";
+      std::printf("--backend auto on device %d: %s\n", d.index, text.c_str());
     }
   }
   session.finish({{"devices", list}});

@@ -1,0 +1,59 @@
+// `--backend auto` for pipeline A on a CPU-type Vulkan device (lavapipe): which of
+// TerrainClassifier's two paths runs is measured, once per process, on the first scan, because
+// the faster one depends on the model (a real-scan model stops after a few sweeps, the
+// simulator's runs 100; a user's model brings its own schedule) and on the machine. Both paths
+// give identical labels (tests/mrf), so the choice changes only the time, never a result.
+//
+//   one scan expected:   the CPU path, unmeasured: it has no set-up, while the Vulkan path's
+//                        (pipelines, then a warm-up scan through them) already costs about a
+//                        scan before the real one starts (perf/results/auto-backend.md);
+//   several or a stream: the first scan on the CPU path, timed; the Vulkan classifier built,
+//                        timed, and the same scan through it, timed; the faster per scan
+//                        classifies the rest (the other is freed). The first scan's result is
+//                        the Vulkan run's (identical to the CPU's).
+// A GPU (any device not of CPU type) always takes Vulkan, and no context takes the CPU.
+#pragma once
+#include <memory>
+#include <span>
+#include <string>
+
+#include "host/mrf/terrain_classifier.h"
+
+namespace vkt::mrf {
+
+struct PathChoice {
+  std::string choice;  // "vulkan" or "cpu"
+  std::string reason;  // one line: why
+  bool measured = false;
+  double cpu_ms = -1, vulkan_ms = -1, vulkan_setup_ms = -1;  // the first scan's (-1: not run)
+};
+
+class AutoPathClassifier {
+ public:
+  // expected_scans: how many scans the caller will classify (0: unknown, a stream). measure:
+  // false where the caller forced the path (--backend vulkan): then ctx decides alone.
+  AutoPathClassifier(Context* ctx, const grid::ClassModel& model, const ClassifierOptions& options,
+                     size_t expected_scans, bool measure = true);
+  ~AutoPathClassifier();
+
+  // As TerrainClassifier::classify; the first call on a CPU-type device decides the path.
+  const ScanResult& classify(std::span<const io::Point> points);
+  // Settled after the first classify() (before it, on a CPU device: choice "undecided").
+  const PathChoice& choice() const { return choice_; }
+  // The classifier in use (the chosen one once settled).
+  const TerrainClassifier& classifier() const { return *current_; }
+  // Frees the chosen path's buffers and makes new ones for `options` (bigger scans), same path.
+  void rebuild(const ClassifierOptions& options);
+
+ private:
+  const ScanResult& measure_first(std::span<const io::Point> points);
+
+  Context* ctx_;
+  grid::ClassModel model_;
+  ClassifierOptions options_;
+  size_t expected_scans_;
+  PathChoice choice_;
+  std::unique_ptr<TerrainClassifier> current_;
+};
+
+}  // namespace vkt::mrf
