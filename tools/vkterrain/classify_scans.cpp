@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "host/common/progress.h"
 #include "host/io/point_cloud.h"
@@ -23,7 +26,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 }
 
 struct Latency {
-  double median = 0, mean = 0, max = 0;
+  double median = 0, mean = 0, p99 = 0, max = 0;
 };
 
 Latency summarise(std::vector<double> v) {
@@ -33,12 +36,24 @@ Latency summarise(std::vector<double> v) {
   size_t n = v.size();
   l.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   for (double x : v) l.mean += x / double(n);
+  l.p99 = v[std::min(n - 1, size_t(std::ceil(0.99 * double(n))) - 1)];  // nearest rank
   l.max = v.back();
   return l;
 }
 
 nlohmann::json latency_json(const Latency& l) {
-  return {{"median", l.median}, {"mean", l.mean}, {"max", l.max}};
+  return {{"median", l.median}, {"mean", l.mean}, {"p99", l.p99}, {"max", l.max}};
+}
+
+// The process's resident memory in kB (VmRSS of /proc/self/status; 0 where there is none): a
+// long run's growth shows in --json's resident_kb, one sample every kResidentEvery scans.
+constexpr size_t kResidentEvery = 100;
+size_t resident_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtoull(line.c_str() + 6, nullptr, 10);
+  return 0;
 }
 
 // "<file>: <fault>" (the readers already name the file; the classifier does not).
@@ -65,6 +80,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
+  std::vector<size_t> resident;  // kB after every kResidentEvery-th scan
   size_t points = 0;
   {
     Progress progress("classify", jobs.size(), "scans");
@@ -92,6 +108,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         failed.push_back(job.path);
       }
       progress.advance();
+      if ((&job - jobs.data() + 1) % kResidentEvery == 0) resident.push_back(resident_kb());
     }
   }
   const double total_ms = ms_since(start);
@@ -115,6 +132,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},
                   {"classify_ms", latency_json(inner)},
+                  {"resident_kb", resident},
+                  {"resident_every", kResidentEvery},
                   {"out", out}});
   if (!failed.empty()) {
     std::string list;

@@ -8,7 +8,8 @@
 //   file. A bad scan is reported by name ("vkterrain: error: <file>: <fault>"), skipped, and
 //   makes the run exit 1 at the end; the other scans' outputs are complete.
 //   On a terminal a progress line (scans/s, ETA); at the end one summary of throughput and
-//   per-scan latency (with --json: one object holding the same).
+//   per-scan latency (with --json: one object holding the same, per-scan p99 included, and the
+//   resident memory every 100 scans, resident_kb: what perf/soak.sh watches over 10,000).
 #pragma once
 #include <string>
 #include <vector>
