@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
 
 namespace vkt::mrf {
 namespace {
@@ -26,6 +28,18 @@ double time_one(TerrainClassifier& c, std::span<const io::Point> points,
   return ms_since(t);
 }
 
+// VKTERRAIN_AUTO_MEASURE_MS, else kMeasureWorthMs.
+double measure_worth_ms() {
+  const char* v = std::getenv("VKTERRAIN_AUTO_MEASURE_MS");
+  if (!v || !*v) return kMeasureWorthMs;
+  char* end = nullptr;
+  double ms = std::strtod(v, &end);
+  if (*end != '\0' || !(ms >= 0))
+    throw std::invalid_argument(std::string("VKTERRAIN_AUTO_MEASURE_MS='") + v +
+                                "' is not a number of milliseconds >= 0");
+  return ms;
+}
+
 }  // namespace
 
 AutoPathClassifier::AutoPathClassifier(Context* ctx, const grid::ClassModel& model,
@@ -39,11 +53,10 @@ AutoPathClassifier::AutoPathClassifier(Context* ctx, const grid::ClassModel& mod
   } else if (ctx_->info().type != "cpu") {
     choice_ = {"vulkan", "a GPU"};
   } else if (expected_scans_ == 1) {
-    choice_ = {"cpu",
-               "one scan on a CPU-type device: the CPU path has no set-up, Vulkan's (pipelines "
-               "and a warm-up scan) costs about a scan before the real one"};
+    choice_ = {"cpu", kOneScanReason};
   } else {
     choice_ = {"undecided", "measured on the first scan"};
+    measure_worth_ms();  // a bad VKTERRAIN_AUTO_MEASURE_MS fails here, before any scan
   }
   Context* first = choice_.choice == "vulkan" ? ctx_ : nullptr;
   current_ = std::make_unique<TerrainClassifier>(first, model_, options_);
@@ -65,6 +78,15 @@ const ScanResult& AutoPathClassifier::measure_first(std::span<const io::Point> p
   TerrainClassifier& cpu = *current_;
   const ScanResult *on_cpu = nullptr, *on_vulkan = nullptr;
   double cpu_ms = time_one(cpu, points, &on_cpu);
+  const double batch_ms = double(expected_scans_) * cpu_ms;
+  if (expected_scans_ > 0 && batch_ms < measure_worth_ms()) {
+    choice_ = {"cpu",
+               format("the whole run on the CPU path, %.0f scans x %.1f ms (the first) = %.1f s, "
+                      "is too short to repay Vulkan's set-up: not measured",
+                      double(expected_scans_), cpu_ms, batch_ms / 1000),
+               false, cpu_ms};
+    return *on_cpu;
+  }
   auto t = std::chrono::steady_clock::now();
   auto vulkan = std::make_unique<TerrainClassifier>(ctx_, model_, options_);
   choice_.vulkan_setup_ms = ms_since(t);

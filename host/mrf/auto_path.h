@@ -7,10 +7,12 @@
 //   one scan expected:   the CPU path, unmeasured: it has no set-up, while the Vulkan path's
 //                        (pipelines, then a warm-up scan through them) already costs about a
 //                        scan before the real one starts (perf/results/auto-backend.md);
-//   several or a stream: the first scan on the CPU path, timed; the Vulkan classifier built,
-//                        timed, and the same scan through it, timed; the faster per scan
-//                        classifies the rest (the other is freed). The first scan's result is
-//                        the Vulkan run's (identical to the CPU's).
+//   a known number N:    the first scan on the CPU path, timed (t); when N x t is under
+//                        kMeasureWorthMs the run stays there unmeasured: Vulkan's set-up (about
+//                        a second on lavapipe) could not be repaid. Otherwise, as a stream:
+//   a stream (N = 0):    the Vulkan classifier built, timed, and the first scan through both
+//                        paths twice, interleaved; the faster per scan classifies the rest (the
+//                        other is freed). The result returned is the chosen path's.
 // A GPU (any device not of CPU type) always takes Vulkan, and no context takes the CPU.
 #pragma once
 #include <memory>
@@ -20,6 +22,16 @@
 #include "host/mrf/terrain_classifier.h"
 
 namespace vkt::mrf {
+
+// Why one scan takes the CPU path on a CPU-type device (also said by the CLI, which then makes
+// no Vulkan context at all).
+inline constexpr const char* kOneScanReason =
+    "one scan on a CPU-type device: the CPU path has no set-up, Vulkan's (pipelines and a warm-up "
+    "scan) costs about a scan before the real one";
+// The CPU path's estimated whole run (N x the first scan) below which Vulkan is not measured:
+// its set-up and the measurement then cost at most about a tenth of the run.
+// VKTERRAIN_AUTO_MEASURE_MS overrides it (0: always measure; the tests use that).
+inline constexpr double kMeasureWorthMs = 10000;
 
 struct PathChoice {
   std::string choice;  // "vulkan" or "cpu"

@@ -138,9 +138,10 @@ TEST(MrfCli, ClassifyManyScansEqualsOneByOneAndSkipsABadOne) {
   }
 }
 
-// --backend auto on a CPU-type device (lavapipe, as ctest runs): several scans time both paths
-// on the first one and say so in --json; one scan takes the CPU unmeasured; a forced backend
-// has no `auto`. The labels are the CPU reference's whichever path ran.
+// --backend auto on a CPU-type device (lavapipe, as ctest runs): a short run stays on the CPU,
+// a long one (here: VKTERRAIN_AUTO_MEASURE_MS=0) times both paths on the first scan and says so
+// in --json; one scan takes the CPU unmeasured; a forced backend has no `auto`. The labels are
+// the CPU reference's whichever path ran.
 TEST(MrfCli, AutoMeasuresBothPathsOnTheFirstScan) {
   auto devices = nlohmann::json::parse(test::run_vkterrain("devices --json").out);
   bool cpu_device = false;
@@ -156,9 +157,20 @@ TEST(MrfCli, AutoMeasuresBothPathsOnTheFirstScan) {
             0);
   const auto expect = io::read_npy_as<uint8_t>(base + "/cpu/labels.npy", nullptr);
 
-  auto many = test::run_vkterrain("classify " + in + flags + base + "/many");
+  // Two small scans are too short a run to repay Vulkan's set-up: the CPU, unmeasured ...
+  auto shorter = test::run_vkterrain("classify " + in + flags + base + "/short");
+  ASSERT_EQ(shorter.exit_code, 0) << shorter.err;
+  auto j = nlohmann::json::parse(shorter.out);
+  EXPECT_EQ(j["auto"]["choice"], "cpu") << j["auto"];
+  EXPECT_FALSE(j["auto"]["measured"].get<bool>());
+  EXPECT_GT(j["auto"]["cpu_ms"], 0.0);
+  EXPECT_NE(j["auto"]["reason"].get<std::string>().find("too short"), std::string::npos);
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/short/b/labels.npy", nullptr), expect);
+  // ... unless measuring is made worth it at any length.
+  auto many =
+      test::run_vkterrain("classify " + in + flags + base + "/many", "VKTERRAIN_AUTO_MEASURE_MS=0");
   ASSERT_EQ(many.exit_code, 0) << many.err;
-  auto j = nlohmann::json::parse(many.out);
+  j = nlohmann::json::parse(many.out);
   const auto& a = j["auto"];
   EXPECT_TRUE(a["measured"].get<bool>()) << a;
   EXPECT_TRUE(a["choice"] == "cpu" || a["choice"] == "vulkan") << a;

@@ -8,8 +8,7 @@ namespace {
 // side-by-side measurement (perf/auto_backend.sh regenerates them: perf/results/auto-backend.md).
 // Pipeline A's commands are not in it: which path wins there depends on the model's schedule,
 // so they measure both on their first scan (kMeasured, host/mrf/auto_path.h). Everything else
-// stays on Vulkan (PNN 17 ms against 548 ms; SVM prediction 9.6x libsvm), and every command on a
-// GPU.
+// stays on Vulkan, and every command on a GPU.
 struct Row {
   const char* command;
   const char* reason;
@@ -21,6 +20,13 @@ constexpr Row kCpuFaster[] = {
     {"features glcm",
      "GLCM + 20 features of 640 x 480 at 256 / 32 levels: CPU reference 5.06 / 0.95 ms, "
      "llvmpipe 7.07 / 2.00 ms"},
+    // Whole commands, process start to exit (perf/results/auto-backend.md): on lavapipe the
+    // context and pipeline set-up outweighs the faster kernels at these sizes.
+    {"features psd", "4096 x 512 profiles in one call, end to end: CPU 1.14 s, llvmpipe 3.57 s"},
+    {"features iri", "a batch of 2000 x 2000 samples, end to end: CPU 0.71 s, llvmpipe 1.39 s"},
+    {"classifier predict",
+     "PNN of 2000 training rows on 5000 x 20, end to end: CPU 1.19 s, llvmpipe 1.90 s"},
+    {"fuse", "a 1-minute drive (fixed SVM), end to end: CPU 3.2 s, llvmpipe 6.8 s"},
 };
 
 // Pipeline A: the classifier's two paths timed on the first scan (AutoPathClassifier).

@@ -3,6 +3,8 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <vector>
 
 #include "tools/vkterrain/auto_backend.h"
 
@@ -31,11 +33,42 @@ void add_common_options(CLI::App* command, CommonOptions& o, bool with_backend) 
   command->add_flag("--json", o.json, "print one JSON object on stdout");
 }
 
-Session::Session(const CommonOptions& options, bool needs_backend) : options_(options) {
+namespace {
+
+// The device a context would open, described through a throw-away instance: much cheaper than a
+// context (no device, no pipeline cache), which a command auto sends to the CPU then never makes.
+std::optional<DeviceInfo> device_to_open(int option) {
+  try {
+    int chosen = -1;
+    std::vector<DeviceInfo> list = Context::list_devices(&chosen);
+    const int index = option >= 0 ? option : chosen;
+    if (index >= 0 && index < int(list.size())) return list[size_t(index)];
+  } catch (const VulkanError&) {
+    // no loader, driver or device: choose_backend says so and falls back
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Session::Session(const CommonOptions& options, bool needs_backend, size_t scans)
+    : options_(options) {
   if (!needs_backend) {
     choice_.backend = "cpu";
     choice_.device = "cpu";
     return;
+  }
+  if (options.backend == "auto") {
+    if (auto d = device_to_open(options.device)) {
+      AutoChoice a = auto_backend(options.command, *d);
+      if (a.backend == "measured" && scans == 1) a = {a.command, "cpu", mrf::kOneScanReason};
+      if (a.backend == "cpu") {
+        choice_.backend = "cpu";
+        choice_.device = "cpu";
+        auto_json_ = {{"choice", "cpu"}, {"reason", a.reason}, {"measured", false}};
+        return;
+      }
+    }
   }
   ContextOptions co;
   co.device = options.device;
@@ -44,22 +77,15 @@ Session::Session(const CommonOptions& options, bool needs_backend) : options_(op
     AutoChoice a = auto_backend(options.command, choice_.context->info());
     auto_measured_ = a.backend == "measured";
     auto_json_ = {{"choice", a.backend}, {"reason", a.reason}};
-    if (a.backend == "cpu") {
-      choice_.context.reset();
-      choice_.backend = "cpu";
-      choice_.device = "cpu";
-    }
   }
 }
 
 void Session::settle_auto(const mrf::PathChoice& c) {
   if (!auto_measured_) return;  // a forced backend, a GPU or no Vulkan: said already
   auto_json_ = {{"choice", c.choice}, {"reason", c.reason}, {"measured", c.measured}};
-  if (c.measured) {
-    auto_json_["cpu_ms"] = c.cpu_ms;
-    auto_json_["vulkan_ms"] = c.vulkan_ms;
-    auto_json_["vulkan_setup_ms"] = c.vulkan_setup_ms;
-  }
+  if (c.cpu_ms >= 0) auto_json_["cpu_ms"] = c.cpu_ms;
+  if (c.vulkan_ms >= 0) auto_json_["vulkan_ms"] = c.vulkan_ms;
+  if (c.vulkan_setup_ms >= 0) auto_json_["vulkan_setup_ms"] = c.vulkan_setup_ms;
   if (c.choice == "cpu") {
     choice_.backend = "cpu";
     choice_.device = "cpu";

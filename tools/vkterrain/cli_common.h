@@ -29,7 +29,9 @@ void add_common_options(CLI::App* command, CommonOptions& options, bool with_bac
 class Session {
  public:
   // Chooses the backend now (when needs_backend), so a Vulkan problem is reported before work.
-  explicit Session(const CommonOptions& options, bool needs_backend = true);
+  // scans: how many scans a pipeline A command will classify (0: not one of those, or unknown);
+  // one scan on a CPU-type device takes the CPU under auto without making a Vulkan context.
+  explicit Session(const CommonOptions& options, bool needs_backend = true, size_t scans = 0);
 
   Context* context() { return choice_.context.get(); }  // null on the CPU backend
   Profiler* profiler() { return &profiler_; }

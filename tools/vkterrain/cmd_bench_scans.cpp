@@ -35,7 +35,7 @@ nlohmann::json stats_json(std::vector<double> v) {
 }
 
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
-  Session session(co);
+  Session session(co, true, a.scans.size() * size_t(a.repeat));
   std::vector<io::PointCloud> clouds;
   size_t most = 1;
   for (const auto& s : a.scans) {

@@ -83,7 +83,7 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 
 void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
-  Session session(co);
+  Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
@@ -113,7 +113,7 @@ struct DemoArgs {
 };
 
 void run_demo(const CommonOptions& co, const DemoArgs& a) {
-  Session session(co);
+  Session session(co, true, 1);
   sim::ScanSimOptions so;
   so.scene = a.scene;
   so.seed = a.seed;
