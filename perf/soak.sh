@@ -25,9 +25,12 @@ trap 'rm -rf "$work"' EXIT
 # FRAMES links frame_00000.bin ... cycling the scans (distinct stems: distinct output folders).
 mkdir "$work/frames"
 mapfile -t files < <(ls "$scans"/*.bin)
-for ((k = 0; k < frames; ++k)); do
-  ln -s "${files[k % ${#files[@]}]}" "$(printf '%s/frames/frame_%05d.bin' "$work" "$k")"
-done
+python3 - "$work/frames" "$frames" "${files[@]}" <<'PY'  # one process: 10,000 ln forks take minutes
+import os, sys
+d, n, files = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+for k in range(n):
+    os.symlink(files[k % len(files)], os.path.join(d, f"frame_{k:05d}.bin"))
+PY
 
 load() { cut -d' ' -f1 /proc/loadavg; }
 results=()
