@@ -151,9 +151,9 @@ void write_png_pixels(const std::string& path, int width, int height, uint32_t f
   img.height = uint32_t(height);
   img.format = format;
   if (!png_image_write_to_file(&img, path.c_str(), 0, data, 0, nullptr)) {
-    std::string msg = img.message;
+    std::string msg = img.message;  // libpng has removed the file it could not finish
     png_image_free(&img);
-    fail(path, "cannot write PNG (" + msg + ")");
+    throw WriteError(path + ": cannot write PNG (" + msg + ")");
   }
 }
 }  // namespace

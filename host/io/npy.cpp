@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "host/io/npy.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -137,11 +141,24 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
   return bytes;
 }
 
+// POSIX rather than a stream: a full disk shows in write(2) or close(2) with its errno, where an
+// ofstream's buffered last block would fail unseen in its destructor.
 void write_file_bytes(const std::string& path, std::span<const uint8_t> bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) fail(path, "cannot create file");
-  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  if (!out) fail(path, "write error");
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(path + ": cannot create file: " + std::strerror(errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += size_t(n);
+  }
+  const int write_errno = done < bytes.size() ? (errno ? errno : EIO) : 0;
+  const bool closed = ::close(fd) == 0;
+  if (write_errno == 0 && closed) return;
+  const int e = write_errno ? write_errno : errno;
+  ::unlink(path.c_str());  // no half-written file stays
+  throw WriteError(path + ": cannot write: " + std::strerror(e));
 }
 
 NpyArray parse_npy(std::span<const uint8_t> f, const std::string& name) {

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,17 @@ std::vector<T> read_npy_as(const std::string& path, std::vector<size_t>* shape);
 template <class T>
 void write_npy(const std::string& path, std::span<const T> data, const std::vector<size_t>& shape);
 
+// An output that could not be written (a full disk, a read-only or vanished directory): the
+// message names the file and the system's reason. A batch stops on it, since every later
+// write would fail the same way, where a bad input only skips its scan.
+class WriteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Whole file into memory; throws "<path>: cannot open" / "<path>: read error".
 std::vector<uint8_t> read_file_bytes(const std::string& path);
+// Throws WriteError "<path>: cannot write: <reason>" and removes what it wrote of the file.
 void write_file_bytes(const std::string& path, std::span<const uint8_t> bytes);
 
 }  // namespace vkt::io

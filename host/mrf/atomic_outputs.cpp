@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "host/io/npy.h"
+
 namespace vkt::mrf {
 namespace fs = std::filesystem;
 
@@ -26,6 +28,13 @@ void move_into_place(const std::string& from, const std::string& to) {
   if (ec) throw std::runtime_error(to + ": cannot rename the temporary file: " + ec.message());
 }
 
+// A message about DIR/.tmp-.../labels.npy names DIR/labels.npy: the file the user asked for.
+std::string final_names(std::string what, const std::string& tmp, const std::string& dir) {
+  for (size_t at = what.find(tmp); at != std::string::npos; at = what.find(tmp, at + dir.size()))
+    what.replace(at, tmp.size(), dir);
+  return what;
+}
+
 }  // namespace
 
 OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const uint8_t> labels,
@@ -37,6 +46,9 @@ OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const u
   OutputPaths t;
   try {
     t = write_label_outputs(tmp, labels, rows, cols, cell_m);
+  } catch (const io::WriteError& e) {
+    fs::remove_all(tmp, ec);  // nothing of this scan's outputs stays
+    throw io::WriteError(final_names(e.what(), tmp, dir));
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -2,7 +2,7 @@
 #include "host/mrf/outputs.h"
 
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <vector>
 
@@ -39,11 +39,13 @@ OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t>
     }
   }
   io::write_pgm(p.pgm, map);
-  std::ofstream yaml(p.yaml);
+  std::ostringstream yaml;
   float half = float(n) * cell_m * 0.5f;
   yaml << "image: map.pgm\nresolution: " << cell_m << "\norigin: [" << -half << ", " << -half
        << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
-  if (!yaml) throw std::runtime_error(p.yaml + ": cannot write");
+  const std::string text = yaml.str();
+  io::write_file_bytes(p.yaml,
+                       std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
   return p;
 }
 

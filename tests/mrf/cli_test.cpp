@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // The mrf commands end to end, as a user runs them: classify (outputs, summary line, JSON),
 // eval, demo, bench table1 (tiny), the onboard example, and bad input of every kind.
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -194,6 +197,73 @@ TEST(MrfCli, AutoMeasuresBothPathsOnTheFirstScan) {
   EXPECT_EQ(j["backend"], "vulkan");
   EXPECT_FALSE(j.contains("auto")) << j["auto"];
   EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/vk/a/labels.npy", nullptr), expect);
+}
+
+// A small tmpfs mounted on `dir` for one test (root only; unmounted when it goes).
+class SmallDisk {
+ public:
+  SmallDisk(const std::string& dir, size_t bytes) : dir_(dir) {
+    if (geteuid() != 0) return;
+    const std::string cmd =
+        "mount -t tmpfs -o size=" + std::to_string(bytes) + " vkt-full " + dir + " 2>/dev/null";
+    mounted_ = std::system(cmd.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) std::system(("umount " + dir_).c_str());
+  }
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
+};
+
+size_t pages_of(const std::string& dir) {  // what the files of `dir` take on a tmpfs
+  size_t bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) bytes += (e.file_size() + 4095) / 4096 * 4096;
+  return bytes;
+}
+
+// Issue 30 item 4: an output directory that runs out of space gives one error line naming the
+// file, leaves nothing half-written (no partial file, no temporary) and exits 1; a many-scan run
+// stops there, the scans before it complete.
+TEST(MrfCli, AFullDiskGivesOneLineAndNoHalfWrittenOutput) {
+  std::string in = test::temp_dir("mrf_cli_full_in"), ref = test::temp_dir("mrf_cli_full_ref");
+  for (const char* stem : {"a", "b", "c"})
+    fs::copy_file(scan_dir() + "/scan.bin", in + "/" + stem + ".bin");
+  const std::string flags = " --model sim --grid-size 40 --sweeps 5 --backend cpu --out ";
+  ASSERT_EQ(test::run_vkterrain("classify " + in + "/a.bin" + flags + ref).exit_code, 0);
+  const size_t one_scan = pages_of(ref);
+
+  std::string out = test::temp_dir("mrf_cli_full");
+  SmallDisk disk(out, one_scan + 4096);  // one scan's outputs and a page: the second runs out
+  if (!disk.mounted())
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root and mount -t tmpfs)";
+  auto r = test::run_vkterrain("classify " + in + flags + out);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  auto err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_EQ(err[0].rfind("vkterrain: error: " + out + "/b/", 0), 0u) << err[0];
+  EXPECT_NE(err[0].find("No space left on device"), std::string::npos) << err[0];
+  EXPECT_EQ(err[0].find(".tmp-"), std::string::npos) << err[0];
+  for (const char* f : {"labels.npy", "labels.png", "map.pgm", "map.yaml"})
+    EXPECT_EQ(fs::file_size(out + "/a/" + f), fs::file_size(ref + "/" + f)) << f;
+  EXPECT_EQ(io::read_npy_as<uint8_t>(out + "/a/labels.npy", nullptr),
+            io::read_npy_as<uint8_t>(ref + "/labels.npy", nullptr));
+  EXPECT_FALSE(fs::exists(out + "/c"));
+  if (fs::exists(out + "/b")) EXPECT_TRUE(fs::is_empty(out + "/b")) << "half-written b/";
+
+  // One scan into a disk too small for it: the same line, nothing left.
+  std::string single = test::temp_dir("mrf_cli_full_single");
+  SmallDisk tiny(single, 4096);
+  ASSERT_TRUE(tiny.mounted());
+  r = test::run_vkterrain("classify " + in + "/a.bin" + flags + single);
+  EXPECT_EQ(r.exit_code, 1);
+  err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_EQ(err[0].rfind("vkterrain: error: " + single + "/", 0), 0u) << err[0];
+  EXPECT_TRUE(fs::is_empty(single)) << "half-written output";
 }
 
 TEST(MrfCli, EvalPrintsTableAndJson) {

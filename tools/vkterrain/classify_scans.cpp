@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "host/common/progress.h"
+#include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
 #include "host/mrf/auto_path.h"
@@ -103,6 +104,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         points += cloud.size();
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
+      } catch (const io::WriteError&) {
+        throw;  // a full or vanished output disk: the same
       } catch (const std::exception& e) {
         std::fprintf(stderr, "vkterrain: error: %s\n", named(job.path, e.what()).c_str());
         failed.push_back(job.path);

@@ -6,7 +6,9 @@
 //   Outputs: DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, each written under a
 //   temporary name and renamed (host/mrf/atomic_outputs.h), so a killed run leaves no partial
 //   file. A bad scan is reported by name ("vkterrain: error: <file>: <fault>"), skipped, and
-//   makes the run exit 1 at the end; the other scans' outputs are complete.
+//   makes the run exit 1 at the end; the other scans' outputs are complete. An output that cannot
+//   be written (a full disk: io::WriteError) stops the run at once with that one line, leaving
+//   the scans before it complete and nothing of its own.
 //   On a terminal a progress line (scans/s, ETA); at the end one summary of throughput and
 //   per-scan latency (with --json: one object holding the same, per-scan p99 included, and the
 //   resident memory every 100 scans, resident_kb: what perf/soak.sh watches over 10,000).
