@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Soak of pipeline A (issue 30 item 2): FRAMES frames through one classifier, resident memory
 every 100 frames and the per-frame p50 / p99 / max.
 

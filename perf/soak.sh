@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Soak of pipeline A (issue 30 item 2): FRAMES frames (default 10,000) through one classifier,
 # the raw HDL-64E scans of ../shared/data/real/kitti_raw_10 in turn, four runs: the many-scan
 # CLI (`vkterrain classify DIR`: read, classify, write each frame; FRAMES links to the scans) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `--backend auto` for pipeline A on a CPU-type Vulkan device (lavapipe): which of
 // TerrainClassifier's two paths runs is measured, once per process, on the first scan, because
 // the faster one depends on the model (a real-scan model stops after a few sweeps, the
