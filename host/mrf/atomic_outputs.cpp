@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "host/io/npy.h"
+
 namespace vkt::mrf {
 namespace fs = std::filesystem;
 
@@ -28,6 +30,13 @@ void move_into_place(const std::string& from, const std::string& to) {
   if (ec) throw std::runtime_error(to + ": cannot rename the temporary file: " + ec.message());
 }
 
+// A message about DIR/.tmp-.../labels.npy names DIR/labels.npy: the file the user asked for.
+std::string final_names(std::string what, const std::string& tmp, const std::string& dir) {
+  for (size_t at = what.find(tmp); at != std::string::npos; at = what.find(tmp, at + dir.size()))
+    what.replace(at, tmp.size(), dir);
+  return what;
+}
+
 }  // namespace
 
 OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const uint8_t> labels,
@@ -45,6 +54,9 @@ OutputPaths write_label_outputs_atomic(const std::string& dir, std::span<const u
       t.point_labels = tmp + "/point_labels.npy";
       io::write_npy(t.point_labels, point_labels, {point_labels.size()});
     }
+  } catch (const io::WriteError& e) {
+    fs::remove_all(tmp, ec);  // nothing of this scan's outputs stays
+    throw io::WriteError(final_names(e.what(), tmp, dir));
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

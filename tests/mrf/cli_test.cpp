@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // The mrf commands end to end, as a user runs them: classify (outputs, summary line, JSON),
 // eval, demo, bench table1 (tiny), the onboard example, and bad input of every kind.
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -166,6 +169,131 @@ TEST(MrfCli, ClassifyManyScansEqualsOneByOneAndSkipsABadOne) {
     for (const auto& e : fs::directory_iterator(out + "/" + stem))
       EXPECT_NE(e.path().filename().string().rfind(".tmp-", 0), 0u) << e.path();
   }
+}
+
+// --backend auto on a CPU-type device (lavapipe, as ctest runs): a short run stays on the CPU,
+// a long one (here: VKTERRAIN_AUTO_MEASURE_MS=0) times both paths on the first scan and says so
+// in --json; one scan takes the CPU unmeasured; a forced backend has no `auto`. The labels are
+// the CPU reference's whichever path ran.
+TEST(MrfCli, AutoMeasuresBothPathsOnTheFirstScan) {
+  auto devices = nlohmann::json::parse(test::run_vkterrain("devices --json").out);
+  bool cpu_device = false;
+  for (const auto& d : devices["devices"])
+    if (d["chosen"].get<bool>()) cpu_device = d["type"] == "cpu";
+  if (!cpu_device) GTEST_SKIP() << "not a CPU-type Vulkan device: auto takes Vulkan";
+  std::string in = test::temp_dir("mrf_cli_auto_in"), base = test::temp_dir("mrf_cli_auto");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/a.bin");
+  fs::copy_file(scan_dir() + "/scan.bin", in + "/b.bin");
+  const std::string flags = " --model sim --grid-size 40 --sweeps 20 --json --out ";
+  ASSERT_EQ(test::run_vkterrain("classify " + in + "/a.bin --backend cpu" + flags + base + "/cpu")
+                .exit_code,
+            0);
+  const auto expect = io::read_npy_as<uint8_t>(base + "/cpu/labels.npy", nullptr);
+
+  // Two small scans are too short a run to repay Vulkan's set-up: the CPU, unmeasured ...
+  auto shorter = test::run_vkterrain("classify " + in + flags + base + "/short");
+  ASSERT_EQ(shorter.exit_code, 0) << shorter.err;
+  auto j = nlohmann::json::parse(shorter.out);
+  EXPECT_EQ(j["auto"]["choice"], "cpu") << j["auto"];
+  EXPECT_FALSE(j["auto"]["measured"].get<bool>());
+  EXPECT_GT(j["auto"]["cpu_ms"], 0.0);
+  EXPECT_NE(j["auto"]["reason"].get<std::string>().find("too short"), std::string::npos);
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/short/b/labels.npy", nullptr), expect);
+  // ... unless measuring is made worth it at any length.
+  auto many =
+      test::run_vkterrain("classify " + in + flags + base + "/many", "VKTERRAIN_AUTO_MEASURE_MS=0");
+  ASSERT_EQ(many.exit_code, 0) << many.err;
+  j = nlohmann::json::parse(many.out);
+  const auto& a = j["auto"];
+  EXPECT_TRUE(a["measured"].get<bool>()) << a;
+  EXPECT_TRUE(a["choice"] == "cpu" || a["choice"] == "vulkan") << a;
+  EXPECT_EQ(j["backend"], a["choice"]);
+  for (const char* k : {"cpu_ms", "vulkan_ms", "vulkan_setup_ms"}) EXPECT_GT(a[k], 0.0) << k;
+  EXPECT_NE(a["reason"].get<std::string>().find("first scan"), std::string::npos) << a;
+  for (const char* stem : {"a", "b"})
+    EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/many/" + stem + "/labels.npy", nullptr), expect);
+
+  auto one = test::run_vkterrain("classify " + in + "/a.bin" + flags + base + "/one");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  j = nlohmann::json::parse(one.out);
+  EXPECT_EQ(j["auto"]["choice"], "cpu") << j["auto"];
+  EXPECT_FALSE(j["auto"]["measured"].get<bool>());
+  EXPECT_EQ(j["backend"], "cpu");
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/one/labels.npy", nullptr), expect);
+
+  auto forced = test::run_vkterrain("classify " + in + " --backend vulkan" + flags + base + "/vk");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  j = nlohmann::json::parse(forced.out);
+  EXPECT_EQ(j["backend"], "vulkan");
+  EXPECT_FALSE(j.contains("auto")) << j["auto"];
+  EXPECT_EQ(io::read_npy_as<uint8_t>(base + "/vk/a/labels.npy", nullptr), expect);
+}
+
+// A small tmpfs mounted on `dir` for one test (root only; unmounted when it goes).
+class SmallDisk {
+ public:
+  SmallDisk(const std::string& dir, size_t bytes) : dir_(dir) {
+    if (geteuid() != 0) return;
+    const std::string cmd =
+        "mount -t tmpfs -o size=" + std::to_string(bytes) + " vkt-full " + dir + " 2>/dev/null";
+    mounted_ = std::system(cmd.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) std::system(("umount " + dir_).c_str());
+  }
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
+};
+
+size_t pages_of(const std::string& dir) {  // what the files of `dir` take on a tmpfs
+  size_t bytes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) bytes += (e.file_size() + 4095) / 4096 * 4096;
+  return bytes;
+}
+
+// Issue 30 item 4: an output directory that runs out of space gives one error line naming the
+// file, leaves nothing half-written (no partial file, no temporary) and exits 1; a many-scan run
+// stops there, the scans before it complete.
+TEST(MrfCli, AFullDiskGivesOneLineAndNoHalfWrittenOutput) {
+  std::string in = test::temp_dir("mrf_cli_full_in"), ref = test::temp_dir("mrf_cli_full_ref");
+  for (const char* stem : {"a", "b", "c"})
+    fs::copy_file(scan_dir() + "/scan.bin", in + "/" + stem + ".bin");
+  const std::string flags = " --model sim --grid-size 40 --sweeps 5 --backend cpu --out ";
+  ASSERT_EQ(test::run_vkterrain("classify " + in + "/a.bin" + flags + ref).exit_code, 0);
+  const size_t one_scan = pages_of(ref);
+
+  std::string out = test::temp_dir("mrf_cli_full");
+  SmallDisk disk(out, one_scan + 4096);  // one scan's outputs and a page: the second runs out
+  if (!disk.mounted())
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root and mount -t tmpfs)";
+  auto r = test::run_vkterrain("classify " + in + flags + out);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  auto err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_EQ(err[0].rfind("vkterrain: error: " + out + "/b/", 0), 0u) << err[0];
+  EXPECT_NE(err[0].find("No space left on device"), std::string::npos) << err[0];
+  EXPECT_EQ(err[0].find(".tmp-"), std::string::npos) << err[0];
+  for (const char* f : {"labels.npy", "labels.png", "map.pgm", "map.yaml"})
+    EXPECT_EQ(fs::file_size(out + "/a/" + f), fs::file_size(ref + "/" + f)) << f;
+  EXPECT_EQ(io::read_npy_as<uint8_t>(out + "/a/labels.npy", nullptr),
+            io::read_npy_as<uint8_t>(ref + "/labels.npy", nullptr));
+  EXPECT_FALSE(fs::exists(out + "/c"));
+  if (fs::exists(out + "/b")) EXPECT_TRUE(fs::is_empty(out + "/b")) << "half-written b/";
+
+  // One scan into a disk too small for it: the same line, nothing left.
+  std::string single = test::temp_dir("mrf_cli_full_single");
+  SmallDisk tiny(single, 4096);
+  ASSERT_TRUE(tiny.mounted());
+  r = test::run_vkterrain("classify " + in + "/a.bin" + flags + single);
+  EXPECT_EQ(r.exit_code, 1);
+  err = test::lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_EQ(err[0].rfind("vkterrain: error: " + single + "/", 0), 0u) << err[0];
+  EXPECT_TRUE(fs::is_empty(single)) << "half-written output";
 }
 
 TEST(MrfCli, EvalPrintsTableAndJson) {

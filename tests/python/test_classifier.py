@@ -112,3 +112,21 @@ def test_point_labels_equal_the_cli(scans, tmp_path, backend):
     assert r.point_labels.dtype == np.uint8 and r.point_labels.shape == (len(points),)
     assert np.array_equal(r.point_labels, cli)
     assert "point_labels" in r.timings
+
+
+def test_devices_listed_while_two_classifiers_live(scans):
+    """Issue 30 item 5: vkterrain.devices() (a throw-away Vulkan instance) between two live
+    classifiers, each with its own context; both keep working and are freed in either order."""
+    points = vkterrain.read_points(scans[0])
+    listed = len(vkterrain.devices())
+    first = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+    assert len(vkterrain.devices()) == listed
+    second = vkterrain.TerrainClassifier(model="sim", backend="vulkan", **SMALL_KW)
+    assert len(vkterrain.devices()) == listed
+    expected = first.classify(points).labels.copy()
+    assert np.array_equal(second.classify(points).labels, expected)
+    del first
+    assert len(vkterrain.devices()) == listed
+    assert np.array_equal(second.classify(points).labels, expected)
+    del second
+    assert len(vkterrain.devices()) == listed

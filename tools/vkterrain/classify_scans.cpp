@@ -4,12 +4,17 @@
 #include <algorithm>
 #include <bit>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "host/common/progress.h"
+#include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 
 namespace vkt::cli {
@@ -22,7 +27,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 }
 
 struct Latency {
-  double median = 0, mean = 0, max = 0;
+  double median = 0, mean = 0, p99 = 0, max = 0;
 };
 
 Latency summarise(std::vector<double> v) {
@@ -32,12 +37,24 @@ Latency summarise(std::vector<double> v) {
   size_t n = v.size();
   l.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   for (double x : v) l.mean += x / double(n);
+  l.p99 = v[std::min(n - 1, size_t(std::ceil(0.99 * double(n))) - 1)];  // nearest rank
   l.max = v.back();
   return l;
 }
 
 nlohmann::json latency_json(const Latency& l) {
-  return {{"median", l.median}, {"mean", l.mean}, {"max", l.max}};
+  return {{"median", l.median}, {"mean", l.mean}, {"p99", l.p99}, {"max", l.max}};
+}
+
+// The process's resident memory in kB (VmRSS of /proc/self/status; 0 where there is none): a
+// long run's growth shows in --json's resident_kb, one sample every kResidentEvery scans.
+constexpr size_t kResidentEvery = 100;
+size_t resident_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtoull(line.c_str() + 6, nullptr, 10);
+  return 0;
 }
 
 // "<file>: <fault>" (the readers already name the file; the classifier does not).
@@ -60,10 +77,12 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                     const SensorFlags& sensor, bool layers) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
-  auto classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+  mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
+                                     session.auto_measured());
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
+  std::vector<size_t> resident;  // kB after every kResidentEvery-th scan
   size_t points = 0, dropped = 0;
   nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
   nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
@@ -76,12 +95,12 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         const io::PointCloud& cloud = read.points;
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());
-          classifier.reset();
           const auto s = std::chrono::steady_clock::now();
-          classifier = std::make_unique<mrf::TerrainClassifier>(session.context(), model, options);
+          classifier.rebuild(options);
           setup_ms += ms_since(s);
         }
-        const mrf::ScanResult& r = classifier->classify(cloud);
+        const mrf::ScanResult& r = classifier.classify(cloud);
+        session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
             layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
         mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
@@ -99,11 +118,14 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         ground_planes.push_back(plane);
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
+      } catch (const io::WriteError&) {
+        throw;  // a full or vanished output disk: the same
       } catch (const std::exception& e) {
         std::fprintf(stderr, "vkterrain: error: %s\n", named(job.path, e.what()).c_str());
         failed.push_back(job.path);
       }
       progress.advance();
+      if ((&job - jobs.data() + 1) % kResidentEvery == 0) resident.push_back(resident_kb());
     }
   }
   const double total_ms = ms_since(start);
@@ -130,6 +152,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},
                   {"classify_ms", latency_json(inner)},
+                  {"resident_kb", resident},
+                  {"resident_every", kResidentEvery},
                   {"out", out}});
   if (!failed.empty()) {
     std::string list;

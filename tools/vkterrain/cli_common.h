@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 
+#include "host/mrf/auto_path.h"
 #include "runtime/vkt.h"
 
 namespace vkt::cli {
@@ -28,13 +29,21 @@ void add_common_options(CLI::App* command, CommonOptions& options, bool with_bac
 class Session {
  public:
   // Chooses the backend now (when needs_backend), so a Vulkan problem is reported before work.
-  explicit Session(const CommonOptions& options, bool needs_backend = true);
+  // scans: how many scans a pipeline A command will classify (0: not one of those, or unknown);
+  // one scan on a CPU-type device takes the CPU under auto without making a Vulkan context.
+  explicit Session(const CommonOptions& options, bool needs_backend = true, size_t scans = 0);
 
   Context* context() { return choice_.context.get(); }  // null on the CPU backend
   Profiler* profiler() { return &profiler_; }
   const std::string& backend() const { return choice_.backend; }
   const std::string& device() const { return choice_.device; }
   bool json() const { return options_.json; }
+  // --backend auto left the choice to the command's first input (pipeline A on a CPU-type
+  // device): the context stays until settle_auto() says which path ran.
+  bool auto_measured() const { return auto_measured_; }
+  // What AutoPathClassifier chose (any backend: on a GPU or --backend cpu it says so too);
+  // backend() and device() then name the path that classifies, and --json holds `auto`.
+  void settle_auto(const mrf::PathChoice& choice);
 
   // Adds backend, device, total_ms (and passes with --profile) to `result`, prints it on stdout
   // with --json, prints the pass table on stderr with --profile, writes --trace.
@@ -43,7 +52,8 @@ class Session {
  private:
   CommonOptions options_;
   BackendChoice choice_;
-  std::string auto_reason_;  // why --backend auto took this backend (README "Commands")
+  bool auto_measured_ = false;
+  nlohmann::json auto_json_;  // `auto` in --json: {choice, reason, ...} (README "Commands")
   Profiler profiler_;
 };
 

@@ -20,6 +20,7 @@
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/outputs.h"
 #include "host/mrf/point_picture.h"
@@ -112,7 +113,7 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 
 void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
-  Session session(co);
+  Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
@@ -134,8 +135,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   io::Scan read = io::read_scan(scan);  // throws "<path>: ..." on bad files; drops no-returns
   const io::PointCloud& cloud = read.points;
   options.max_points = std::max<size_t>(1, cloud.size());
-  mrf::TerrainClassifier classifier(session.context(), model, options);
+  mrf::AutoPathClassifier classifier(session.context(), model, options, 1, session.auto_measured());
   const mrf::ScanResult& r = classifier.classify(cloud);
+  session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   const mrf::CellLayers layers =
       a.layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
@@ -146,13 +148,14 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   if (!co.json)
     std::printf(
         "%s\n",
-        summary_line(r, cloud.size(), session, a.out, remission_terms(classifier, r)).c_str());
-  warn_without_remission(classifier, r, scan);
+        summary_line(r, cloud.size(), session, a.out, remission_terms(classifier.classifier(), r))
+            .c_str());
+  warn_without_remission(classifier.classifier(), r, scan);
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
-  j["remission_terms"] = remission_terms(classifier, r);
+  j["remission_terms"] = remission_terms(classifier.classifier(), r);
   j["dropped"] = read.no_returns;
-  j["sweep_kernel"] = classifier.sweep_kernel();
+  j["sweep_kernel"] = classifier.classifier().sweep_kernel();
   j["sensor"] = sensor_report(a.sensor, cloud, read.ring);
   j["ground_plane"] = ground_plane_report(a.sensor, cloud);
   session.finish(j);
@@ -164,7 +167,7 @@ struct DemoArgs {
 };
 
 void run_demo(const CommonOptions& co, const DemoArgs& a) {
-  Session session(co);
+  Session session(co, true, 1);
   sim::ScanSimOptions so;
   so.scene = a.scene;
   so.seed = a.seed;
@@ -176,8 +179,10 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
   mrf::ClassifierOptions o;
   o.max_points = scan.points.size();
   o.keep_ml_labels = true;
-  mrf::TerrainClassifier classifier(session.context(), grid::ClassModel::builtin(), o);
+  mrf::AutoPathClassifier classifier(session.context(), grid::ClassModel::builtin(), o, 1,
+                                     session.auto_measured());
   const mrf::ScanResult& r = classifier.classify(scan.points);
+  session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   auto paths = mrf::write_label_outputs(a.out, r.labels, r.rows, r.cols, o.grid.cell_m);
   sim::write_simulated_scan(a.out, scan);
