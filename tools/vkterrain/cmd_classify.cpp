@@ -146,10 +146,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   if (!a.point_picture.empty())
     io::write_png(a.point_picture, mrf::point_label_picture(cloud, r.point_labels, options.grid));
   if (!co.json)
-    std::printf(
-        "%s\n",
-        summary_line(r, cloud.size(), session, a.out, remission_terms(classifier.classifier(), r))
-            .c_str());
+    std::printf("%s\n", summary_line(r, cloud.size(), session, a.out,
+                                     remission_terms(classifier.classifier(), r))
+                            .c_str());
   warn_without_remission(classifier.classifier(), r, scan);
   nlohmann::json j = result_json(r, paths);
   j["points"] = cloud.size();
@@ -203,9 +202,9 @@ void run_demo(const CommonOptions& co, const DemoArgs& a) {
         "per-cell maximum likelihood (no MRF): drivable recall %.1f %%, obstacle recall %.1f %%, "
         "accuracy %.1f %% over the observed cells\n",
         100 * ml.drivable_recall, 100 * ml.obstacle_recall, 100 * ml.observed_accuracy);
-    std::printf("%s\n",
-                summary_line(r, scan.points.size(), session, a.out, remission_terms(classifier, r))
-                    .c_str());
+    std::printf("%s\n", summary_line(r, scan.points.size(), session, a.out,
+                                     remission_terms(classifier.classifier(), r))
+                            .c_str());
     std::printf(
         "pictures: %s (truth | labels), %s (labels), %s/truth.png (truth), %s + %s (ROS map); "
         "scan: %s/scan.bin, truth: %s/truth.npy\n",
