@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What `--backend auto` picks on this device, against both paths (issue 30 item 1), written to
 perf/results/auto-backend.md.
 

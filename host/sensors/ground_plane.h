@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ground plane under the sensor, found from the scan (issue 28 item 2): the sensor's height
 // above it and the sensor's roll and pitch against it, per scan, on the CPU (this function is the
 // only implementation: a few ms a scan, perf/results/sensors.md).

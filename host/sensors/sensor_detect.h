@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which sensor took a scan (issue 28 item 1, `--sensor auto`): the beams are found from the scan
 // itself, then matched to the sensor table (sensor_table.h).
 //   - With ring ids (a PCD `ring` field, or the rows of an organised cloud): one beam per ring

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The spinning lidars pipeline A knows (issue 28 item 1): beam elevations, azimuth resolution,
 // range and range noise of each, from the makers' public data sheets and manuals (sources and
 // the figures we could not find: host/sensors/README.md). A figure no source gave is NaN

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: read_scan's parsers (issue 28 item 4: no-returns, the PCD fields ring, t and
 // reflectivity, organised PCD and .npy layouts); the first byte picks the format and
 // drop_invalid. They must throw std::runtime_error or give a scan whose counts add up.

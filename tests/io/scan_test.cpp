@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // read_scan (issue 28 item 4): no-returns dropped and counted, the PCD fields ring, t and
 // reflectivity, organised layouts (Ouster's rows x columns), write_scan, and the bad layouts.
 #include <gtest/gtest.h>

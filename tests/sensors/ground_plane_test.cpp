@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ground plane from the scan (issue 28 item 2): synthetic planes with curbs, walls, slopes
 // and clutter; simulated scans of known height and attitude; the real HDL-64E scans.
 #include "host/sensors/ground_plane.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // classify's --sensor (issue 28 item 1) on the command line: what --json reports, bad values.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sensor table (issue 28 item 1) and `--sensor auto`'s detection.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "tools/vkterrain/sensor_flags.h"
 
 #include <chrono>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `--sensor NAME|auto` (issue 28 item 1) and, with the ground plane, `--sensor-height` and
 // `--sensor-tilt` (item 2) for pipeline A's classify. Kept apart from classify's own flags so that
 // it moves as one piece into the one definition of classify's options (host/mrf/classify_options,
