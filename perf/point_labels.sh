@@ -5,7 +5,8 @@
 # (Patchwork++'s driver and `vkterrain bench scans --point-labels`, interleaved in one run).
 # Patchwork++ is built from ../shared/peers into the work directory; skips where it is absent.
 #   bash perf/point_labels.sh [BUILD_DIR] [REPEAT] [ROUNDS]   -> Markdown on stdout
-# PWPP_DRIVER=path reuses a built driver; KEEP=DIR keeps (and reuses) the work directory.
+# PWPP_DRIVER=path reuses a built driver; KEEP=DIR keeps (and reuses) the work directory;
+# QUALITY=0 times only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -25,10 +26,12 @@ echo "## Per-point labels against Patchwork++"
 echo
 echo "tree $(git rev-parse --short HEAD), $(date -u +%F), load $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
 echo
-echo "### Ground points, leave one sequence out (CPU reference; rule v2 truth for training)"
-echo
-/usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real"
-echo
+if [ "${QUALITY:-1}" != 0 ]; then
+  echo "### Ground points, leave one sequence out (CPU reference; rule v2 truth for training)"
+  echo
+  /usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real"
+  echo
+fi
 echo "### Speed on kitti_raw_10 (10 scans x $repeat calls per round; ms per scan)"
 echo
 echo "| round | Patchwork++ median | CPU path + point labels median | ratio | lavapipe + point labels median | ratio |"

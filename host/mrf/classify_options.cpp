@@ -75,6 +75,41 @@ std::vector<ClassifyOption> make_table() {
        "test the early stop after every M-th sweep only (tiled runs up to M sweeps a dispatch; "
        "the CPU reference follows the same rule)"});
   add({"seed", &V::seed, "1", 0, 4294967295.0, false, {}, "random seed (Philox key)"});
+  // The per-point labels (point_labels.h), used where point labels are asked for.
+  add({"point_window",
+       &V::point_window,
+       "1",
+       0,
+       24,
+       false,
+       {},
+       "point labels: half-width r in cells of the ground-level window ((2r+1)^2 cells)"});
+  add({"point_ground_band",
+       &V::point_ground_band,
+       "0.3",
+       0,
+       1000,
+       false,
+       {},
+       "point labels: a point of a road/rough cell is ground up to this above the local ground "
+       "(m)"});
+  add({"point_foot_band",
+       &V::point_foot_band,
+       "0.1",
+       0,
+       1000,
+       false,
+       {},
+       "point labels: a point of an obstacle/unknown cell is ground up to this (m)"});
+  add({"point_overhead",
+       &V::point_overhead,
+       "2",
+       0,
+       1000,
+       false,
+       {},
+       "point labels: overhead above this height over the local ground (m; tested before the "
+       "bands)"});
   return t;
 }
 
@@ -148,6 +183,7 @@ ClassifierOptions apply(const V& v) {
   o.mrf.schedule.stop_fraction = v.stop_fraction;
   o.mrf.schedule.stop_every = v.stop_every;
   o.mrf.seed = v.seed;
+  o.point_label = {v.point_window, v.point_ground_band, v.point_foot_band, v.point_overhead};
   o.gibbs_kernel = v.sweep_kernel == "tiled"  ? GibbsKernel::Tiled
                    : v.sweep_kernel == "auto" ? GibbsKernel::Auto
                                               : GibbsKernel::Fast;

@@ -64,10 +64,8 @@ void PointLabelOptions::validate() const {
   if (ground_window_cells < 0 || ground_window_cells > grid::GridSpec::kMaxGroundWindowCells)
     bad("ground window " + std::to_string(ground_window_cells) + " cells is outside 0..24");
   for (float v : {ground_band_m, foot_band_m, overhead_m})
-    if (!(std::isfinite(v) && v >= 0.0f && v < 1000.0f))
-      bad("band " + std::to_string(v) + " m is not in 0..1000");
-  if (overhead_m < ground_band_m || overhead_m < foot_band_m)
-    bad("overhead height " + std::to_string(overhead_m) + " m is below a ground band");
+    if (!(std::isfinite(v) && v >= 0.0f && v <= 1000.0f))
+      bad("height " + std::to_string(v) + " m is not in 0..1000");
 }
 
 PointLabelBands point_label_bands(const PointLabelOptions& o) {

@@ -35,8 +35,8 @@ struct PointLabelOptions {
   float ground_band_m = 0.3f;   // road/rough cells: ground up to this above G
   float foot_band_m = 0.1f;     // obstacle/unknown cells with a ground reference: ground up to this
   float overhead_m = 2.0f;      // overhead above this
-  // Throws std::invalid_argument naming the bad value (window outside 0..24, a band that is
-  // not finite and >= 0, overhead below a band).
+  // Throws std::invalid_argument naming the bad value (window outside 0..24, a height outside
+  // 0..1000 m). Overhead is tested first: a band above it leaves no ground above overhead_m.
   void validate() const;
 };
 

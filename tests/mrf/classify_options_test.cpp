@@ -21,7 +21,9 @@ std::string describe(const ClassifierOptions& o) {
   s << o.grid.size_m << ' ' << o.grid.cell_m << ' ' << o.mrf.alpha << ' '
     << int(o.mrf.neighbourhood) << ' ' << int(o.mrf.update) << ' ' << k.t0 << ' ' << k.rate << ' '
     << k.tmin << ' ' << k.max_sweeps << ' ' << k.stop_fraction << ' ' << k.stop_every << ' '
-    << o.mrf.seed << ' ' << int(o.gibbs_kernel);
+    << o.mrf.seed << ' ' << int(o.gibbs_kernel) << ' ' << o.point_label.ground_window_cells << ' '
+    << o.point_label.ground_band_m << ' ' << o.point_label.foot_band_m << ' '
+    << o.point_label.overhead_m;
   return s.str();
 }
 

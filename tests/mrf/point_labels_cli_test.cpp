@@ -121,9 +121,9 @@ TEST(PointLabelsCli, BadInputsGetOneErrorLine) {
                         "one scan");
   expect_one_error_line("eval" + pts + " --predicted-points", "predicted-points");
   expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-foot-band -1",
-                        "point labels: band");
-  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-overhead 0.1",
-                        "overhead height");
+                        "point-foot-band");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-overhead 2000",
+                        "point-overhead");
 }
 
 }  // namespace

@@ -67,7 +67,7 @@ TEST(PointLabels, BadOptionsAndSizesThrow) {
   o.foot_band_m = NAN;
   EXPECT_THROW(o.validate(), std::invalid_argument);
   o = {};
-  o.overhead_m = 0.1f;
+  o.overhead_m = 1001.0f;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 

@@ -14,7 +14,9 @@ from vkterrain import batch
 from conftest import SMALL_FLAGS, SMALL_KW, run_cli
 
 COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
-OWN = {"classify": {"--out"}, "bench scans": {"--repeat"}}
+# Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"},
+       "bench scans": {"--repeat", "--point-labels"}}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
 TABLE = vkterrain.classify_options()
 

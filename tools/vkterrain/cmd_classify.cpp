@@ -41,7 +41,6 @@ struct ClassifyArgs {
   bool point_labels = false;           // also point_labels.npy (host/mrf/point_labels.h)
   std::string point_picture;           // a bird's-eye PNG of the points by label (one scan)
   bool layers = false;                 // ground_height, max_height, point_count .npy (outputs.h)
-  mrf::PointLabelOptions point_label;  // the per-point bands (point_labels.h)
   SensorFlags sensor;                  // --sensor (sensor_flags.h), beside the table's options
 };
 
@@ -118,12 +117,6 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
-  options.point_label = a.point_label;
-  try {
-    options.point_label.validate();
-  } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(std::string("bad option: ") + e.what());
-  }
   if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
@@ -243,19 +236,6 @@ void register_classify_commands(CommandGroups& groups) {
               "also write the cell layers ground_height.npy (float32 m, NaN: no ground near), "
               "max_height.npy (float32 m) and point_count.npy (int32), named in map.yaml (implies "
               "--point-labels)");
-  c->add_option("--point-window", ca.point_label.ground_window_cells,
-                "point labels: half-width r in cells of the ground-level window ((2r+1)^2 cells)")
-      ->capture_default_str();
-  c->add_option("--point-ground-band", ca.point_label.ground_band_m,
-                "point labels: a point of a road/rough cell is ground up to this above the "
-                "local ground (m)")
-      ->capture_default_str();
-  c->add_option("--point-foot-band", ca.point_label.foot_band_m,
-                "point labels: a point of an obstacle/unknown cell is ground up to this (m)")
-      ->capture_default_str();
-  c->add_option("--point-overhead", ca.point_label.overhead_m,
-                "point labels: overhead above this height over the local ground (m)")
-      ->capture_default_str();
   c->add_option("--point-picture", ca.point_picture,
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
                 "legend (implies --point-labels)");
