@@ -37,11 +37,11 @@ namespace {
 struct ClassifyArgs {
   std::vector<std::string> scans;
   std::string out;
-  mrf::ClassifyValues values;          // the classify options (host/mrf/classify_options.h)
-  bool point_labels = false;           // also point_labels.npy (host/mrf/point_labels.h)
-  std::string point_picture;           // a bird's-eye PNG of the points by label (one scan)
-  bool layers = false;                 // ground_height, max_height, point_count .npy (outputs.h)
-  SensorFlags sensor;                  // --sensor (sensor_flags.h), beside the table's options
+  mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
+  bool point_labels = false;   // also point_labels.npy (host/mrf/point_labels.h)
+  std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
+  bool layers = false;         // ground_height, max_height, point_count .npy (outputs.h)
+  SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
