@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What `--backend auto` picks on this device, against both paths (issue 30 item 1), written to
 perf/results/auto-backend.md.
 
@@ -155,6 +156,7 @@ def main():
 - device: {dev['name']} ({dev['type']}), {os.cpu_count()} cores shared with other work
 - date: {stamp}
 - tree: {tree}
+- load: per row, the 1-minute average before -> after it
 - each figure: the wall time of the whole command (process start to exit), median of {a.reps},
   the three backends' runs interleaved; auto is right when it took the faster path by median or
   one within 10 % of it; auto's own time includes its measurement where it measures

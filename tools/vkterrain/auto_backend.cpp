@@ -27,6 +27,7 @@ constexpr Row kCpuFaster[] = {
     {"classifier predict",
      "PNN of 2000 training rows on 5000 x 20, end to end: CPU 1.19 s, llvmpipe 1.90 s"},
     {"fuse", "a 1-minute drive (fixed SVM), end to end: CPU 3.2 s, llvmpipe 6.8 s"},
+    {"striper", "20 samples a class, end to end: CPU 10.4 s, llvmpipe 64.5 s"},
 };
 
 // Pipeline A: the classifier's two paths timed on the first scan (AutoPathClassifier).
