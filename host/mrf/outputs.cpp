@@ -34,7 +34,7 @@ CellLayers cell_layers(std::span<const io::Point> points, std::span<const float>
 
 namespace {
 // The layer files and map.yaml's `layers:` block naming them.
-void write_layers(const std::string& dir, const CellLayers& l, size_t n, std::ofstream& yaml,
+void write_layers(const std::string& dir, const CellLayers& l, size_t n, std::ostream& yaml,
                   OutputPaths& p) {
   const std::vector<size_t> shape{n, n};
   if (l.ground_height.size() != n * n || l.max_height.size() != n * n ||
