@@ -282,7 +282,9 @@ TEST(MrfCli, AFullDiskGivesOneLineAndNoHalfWrittenOutput) {
   EXPECT_EQ(io::read_npy_as<uint8_t>(out + "/a/labels.npy", nullptr),
             io::read_npy_as<uint8_t>(ref + "/labels.npy", nullptr));
   EXPECT_FALSE(fs::exists(out + "/c"));
-  if (fs::exists(out + "/b")) EXPECT_TRUE(fs::is_empty(out + "/b")) << "half-written b/";
+  if (fs::exists(out + "/b")) {
+    EXPECT_TRUE(fs::is_empty(out + "/b")) << "half-written b/";
+  }
 
   // One scan into a disk too small for it: the same line, nothing left.
   std::string single = test::temp_dir("mrf_cli_full_single");
