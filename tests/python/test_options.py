@@ -15,7 +15,9 @@ from conftest import SMALL_FLAGS, SMALL_KW, run_cli
 
 COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
-OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"},
+# The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
+SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
        "bench scans": {"--repeat", "--point-labels"}}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
 TABLE = vkterrain.classify_options()

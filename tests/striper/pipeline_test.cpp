@@ -190,7 +190,9 @@ TEST_F(StriperCli, RunsEndToEndWithJson) {
   EXPECT_TRUE(j["red_sand"]["frequency"].contains("sand"));
   EXPECT_TRUE(j["indoor"]["texture"].contains("0.24"));
   EXPECT_GT(j["latency"]["median_ms"].get<double>(), 0.0);
-  EXPECT_EQ(j["backend"], "vulkan");
+  // auto: Vulkan on a GPU; on a CPU device (lavapipe) the CPU path, faster end to end there
+  // (tools/vkterrain/auto_backend.cpp, perf/results/auto-backend.md).
+  EXPECT_TRUE(j["backend"] == "vulkan" || j["backend"] == "cpu") << j["backend"];
   EXPECT_TRUE(fs::exists(out + "/report.md"));
   EXPECT_TRUE(fs::exists(out + "/result.json"));
 }
