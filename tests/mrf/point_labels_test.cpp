@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Per-point labels (host/mrf/point_labels.h): the definition on hand-placed points, the Vulkan
 // pass bit for bit against the CPU reference on fresh random scans, and the classifier option.
+// Shaders exercised against their CPU reference here (PointLabelsVulkan.*): point_labels_min,
+// point_labels_ground and point_labels.
 #include <bit>
 #include <cmath>
 #include <cstdio>
