@@ -110,10 +110,13 @@ foreach(area ${VKT_AREAS})
   target_link_libraries(vkt_host INTERFACE vkt_${area})
 endforeach()
 
+# ---- ROS (ros/: the PointCloud2 core, bag input; the node where ROS 1 is found) ----
+add_subdirectory(ros)
+
 # ---- CLI -------------------------------------------------------------------
 file(GLOB VKT_CLI_SOURCES CONFIGURE_DEPENDS tools/vkterrain/*.cpp)
 add_executable(vkterrain ${VKT_CLI_SOURCES})
-target_link_libraries(vkterrain PRIVATE vkt_host CLI11::CLI11)
+target_link_libraries(vkterrain PRIVATE vkt_host vkt_ros_bag CLI11::CLI11)
 # CLI11 is header-only and heavy: every command file parsed it again, and together they were
 # most of the CLI's build time (issue 15: the demo's first build). One precompiled header.
 target_precompile_headers(vkterrain PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)

@@ -39,7 +39,7 @@ function(vkt_link_if_included target srcs prefix lib)
 endfunction()
 
 set(VKT_TEST_ENV_SCRIPT "")
-set(VKT_CPU_ONLY_TEST_AREAS common io eval sensors)
+set(VKT_CPU_ONLY_TEST_AREAS common io eval sensors ros)
 file(GLOB VKT_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VKT_TEST_AREAS})
   get_filename_component(area ${dir} NAME)
@@ -110,6 +110,19 @@ set_tests_properties(gpu_check_quick PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LA
 
 if(VKT_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+# vkterrain_node in a real ROS 1 graph (tests/ros/graph_test.py: roscore on the loopback
+# address, rosbag play, the CLI's labels compared byte for byte); skipped (77, one line) where
+# ROS 1 or the node is absent. test_ros builds the CLI and the node it runs.
+add_test(NAME ros.graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros/graph_test.py)
+set_tests_properties(ros.graph PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS ros
+                     SKIP_RETURN_CODE 77 TIMEOUT 900)
+if(TARGET test_ros)
+  add_dependencies(test_ros vkterrain)
+  if(TARGET vkterrain_node)
+    add_dependencies(test_ros vkterrain_node)
+  endif()
 endif()
 
 # The CI package guard's own test (tools/check-packages.sh, run by tools/test.sh after the build).

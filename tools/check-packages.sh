@@ -21,8 +21,8 @@ command -v dpkg >/dev/null || { echo "check-packages: not a Debian system (no dp
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-# --- the packages setup.sh installs: the words of its PACKAGES=( ... ) array ---------------
-sed -n '/^PACKAGES=(/,/^)/p' "$setup" | sed 's/#.*//; s/PACKAGES=(//; s/)//' | tr -s ' \t' '\n' |
+# --- the packages setup.sh installs: the words of its PACKAGES=( ... ) arrays (ROS_PACKAGES too)
+sed -n '/^[A-Z_]*PACKAGES=(/,/^)/p' "$setup" | sed 's/#.*//; s/[A-Z_]*PACKAGES=(//; s/)//' | tr -s ' \t' '\n' |
   grep -E '^[a-z0-9][a-z0-9.+-]+$' | sort -u >"$tmp/listed"
 [ -s "$tmp/listed" ] || { echo "check-packages: no PACKAGES=( ... ) list in $setup" >&2; exit 2; }
 

@@ -7,6 +7,8 @@
 #   VKT_BUILD_TYPE=Debug VKT_BUILD_DIR=build-debug bash tools/setup.sh
 #   VKT_SANITIZE=ON VKT_BUILD_DIR=build-asan bash tools/setup.sh   # ASan + UBSan
 #   VKT_WERROR=ON bash tools/setup.sh   # warnings are errors (CI)
+#   bash tools/setup.sh --ros [targets]  # also the Debian ROS 1 packages: ros/ (vkterrain_node,
+#                                        # the graph test) builds where they are (ROS_PACKAGES)
 # clang and libclang-rt-14-dev: the libFuzzer targets (tools/ci-extra.sh fuzz); python3:
 # perf/run.sh's tables.
 set -euo pipefail
@@ -24,6 +26,16 @@ PACKAGES=(
   pybind11-dev python3-dev python3-pybind11 python3-numpy python3-pytest
   python3-dask python3-distributed python3-venv python3-pip python3-setuptools
 )
+# Debian 12's ROS 1 (Noetic-era roscpp 1.15): the node, bag input through librosbag, roscore and
+# `rosbag` for the graph test. Installed with --ros (tools/test.sh passes it in CI).
+ROS_PACKAGES=(
+  ros-core-dev libroscpp-dev librosbag-dev libtf2-ros-dev libsensor-msgs-dev libnav-msgs-dev
+  ros-core python3-rosbag python3-rostest python3-sensor-msgs python3-nav-msgs
+)
+if [ "${1:-}" = --ros ]; then
+  shift
+  PACKAGES+=("${ROS_PACKAGES[@]}")
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -13,6 +13,10 @@ namespace vkt::io {
 
 struct ScanJob {
   std::string path, stem;
+  // A message of a ROS bag (ros/bag/bag_io.h: the CLI's bag input): the topic and the cloud's
+  // index on it; message < 0 for a scan file.
+  std::string topic;
+  long message = -1;
 };
 
 // Throws std::invalid_argument naming the path: "<p>: no such file or directory", "<dir>: no

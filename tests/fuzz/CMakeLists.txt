@@ -2,7 +2,7 @@
 # libFuzzer targets for the parsers, one per tests/fuzz/fuzz_*.cpp (configure with
 # CC=clang CXX=clang++ -DVKT_FUZZ=ON; tools/ci-extra.sh fuzz builds and runs every one):
 #   build/bin/fuzz_point_cloud -max_total_time=600 corpus/
-# Each links only the I/O library, built here with the fuzzer and sanitizer instrumentation.
+# Each links only the I/O library (fuzz_cloud2 also ros/core/cloud2.cpp), built here with the fuzzer and sanitizer instrumentation.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VKT_FUZZ needs clang (libFuzzer)")
 endif()
@@ -16,3 +16,5 @@ foreach(src ${VKT_FUZZ_TARGETS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${name} PRIVATE PNG::PNG ${LZF_LIBRARY} nlohmann_json::nlohmann_json)
 endforeach()
+# The PointCloud2 reader of the ROS node and bag input (no ROS type in it).
+target_sources(fuzz_cloud2 PRIVATE ${CMAKE_SOURCE_DIR}/ros/core/cloud2.cpp)

@@ -16,6 +16,7 @@
 #include "host/mrf/atomic_outputs.h"
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
+#include "ros/bag/bag_io.h"
 
 namespace vkt::cli {
 namespace fs = std::filesystem;
@@ -91,7 +92,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
     for (const auto& job : jobs) {
       const auto t0 = std::chrono::steady_clock::now();
       try {
-        io::Scan read = io::read_scan(job.path);  // no-returns dropped and counted
+        io::Scan read = ros::read_job_scan(job);  // a file or a bag's cloud; no-returns dropped
         const io::PointCloud& cloud = read.points;
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());

@@ -4,6 +4,7 @@
 //                                                (many scans: classify_scans.h)
 //   vkterrain demo [--out DIR]                   simulate a rural scan, classify, evaluate
 // (`vkterrain bench table1` and `bench quality`: cmd_bench.cpp.)
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "host/mrf/point_picture.h"
 #include "host/mrf/terrain_classifier.h"
 #include "host/sim/scan_sim.h"
+#include "ros/bag/bag_io.h"
 #include "tools/vkterrain/classify_flags.h"
 #include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
@@ -42,6 +44,7 @@ struct ClassifyArgs {
   std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
   bool layers = false;         // ground_height, max_height, point_count .npy (outputs.h)
   SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
+  std::string topic;           // a bag's PointCloud2 topic (ros/bag/bag_io.h)
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -112,12 +115,23 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 
 void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
+  const bool bag = std::any_of(jobs.begin(), jobs.end(),
+                               [](const ScanJob& j) { return ros::is_bag_path(j.path); });
+  if (bag) {
+    try {
+      jobs = ros::expand_bags(jobs, a.topic);  // one job a cloud of --topic
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError("SCAN", e.what());
+    }
+  } else if (!a.topic.empty()) {
+    throw CLI::ValidationError("--topic", "--topic is for a ROS bag input (BAG.bag)");
+  }
   Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
-  if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
+  if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0]) || bag) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
     classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers);  // DIR/<stem>/
@@ -221,13 +235,16 @@ void register_classify_commands(CommandGroups& groups) {
   CLI::App* c = groups.app->add_subcommand(
       "classify", "classify a scan into road/rough/obstacle/unknown cells (MRF, Gibbs sweeps)");
   c->add_option("SCAN", ca.scans,
-                "point clouds (KITTI .bin, .pcd or .npy), directories of them or SemanticKITTI "
-                "sequence folders (velodyne/*.bin); one file writes into DIR, several into "
-                "DIR/<stem>/ through one classifier")
+                "point clouds (KITTI .bin, .pcd or .npy), directories of them, SemanticKITTI "
+                "sequence folders (velodyne/*.bin) or ROS bags (with --topic); one file writes "
+                "into DIR, several (or a bag) into DIR/<stem>/ through one classifier")
       ->required()
       ->expected(1, -1);
   add_classify_flags(c, ca.values);
   c->add_option("--out", ca.out, "output directory")->required();
+  c->add_option("--topic", ca.topic,
+                "a ROS bag input (BAG.bag): its sensor_msgs/PointCloud2 topic; each cloud writes "
+                "DIR/<index>/ (000000, ...)");
   add_sensor_flags(c, ca.sensor);
   c->add_flag("--point-labels", ca.point_labels,
               "also write point_labels.npy: uint8 per input point, in input order (0 road, 1 "

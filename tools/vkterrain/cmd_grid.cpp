@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Pipeline A, front half (issue 3):
-//   vkterrain convert IN OUT            point clouds between .bin, .pcd and .npy
+//   vkterrain convert IN OUT            point clouds between .bin, .pcd and .npy; OUT.bag: a
+//                                       scan or a sequence folder as a ROS bag (ros/bag/bag_io.h)
 //   vkterrain simulate scan             HDL-64E S2 scan of a procedural scene with truth
 //   vkterrain features cells SCAN       binning + cell features -> rows x cols x features .npy
 //   vkterrain train --scans DIR...      class model (per class mean/stddev) -> JSON
@@ -22,6 +23,7 @@
 #include "host/io/point_cloud.h"
 #include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
+#include "ros/bag/bag_io.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
@@ -51,7 +53,38 @@ io::PointCloud load_cloud(const std::string& path, bool drop_invalid) {
 struct ConvertArgs {
   std::string in, out, encoding = "binary";
   bool drop_invalid = false;
+  ros::BagWriteOptions bag;  // OUT.bag: --topic, --frame, --rate
 };
+
+// IN (a scan, a folder of them or a sequence folder, as classify reads them) -> OUT.bag, one
+// PointCloud2 message a scan, in name order.
+void run_convert_bag(const CommonOptions& o, const ConvertArgs& a) {
+  Session session(o, false);
+  std::vector<io::ScanJob> jobs;
+  try {
+    jobs = io::expand_scans({a.in});
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
+  std::vector<io::Scan> scans;
+  size_t points = 0, dropped = 0;
+  for (const auto& j : jobs) {
+    scans.push_back(io::read_scan(j.path, a.drop_invalid));
+    points += scans.back().points.size();
+    dropped += scans.back().no_returns + scans.back().invalid;
+  }
+  ros::write_bag(a.out, scans, a.bag);
+  if (!o.json)
+    std::printf("%s -> %s: %zu scans on %s (frame %s, %g Hz), %zu points (%zu dropped)\n",
+                a.in.c_str(), a.out.c_str(), scans.size(), a.bag.topic.c_str(), a.bag.frame.c_str(),
+                a.bag.rate_hz, points, dropped);
+  session.finish({{"input", a.in},
+                  {"output", a.out},
+                  {"scans", scans.size()},
+                  {"topic", a.bag.topic},
+                  {"points", points},
+                  {"dropped", dropped}});
+}
 
 // What a conversion keeps: no-returns are dropped (counted), ring, t and reflectivity survive
 // into a .pcd only.
@@ -65,6 +98,7 @@ std::string lost_fields(const io::Scan& scan, const std::string& out) {
 }
 
 void run_convert(const CommonOptions& o, const ConvertArgs& a) {
+  if (ros::is_bag_path(a.out)) return run_convert_bag(o, a);
   Session session(o, false);
   io::cloud_format_for(a.out);  // refuse an unknown output extension before reading
   io::Scan scan;
@@ -471,15 +505,26 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
 void register_grid_commands(CommandGroups& groups) {
   static CommonOptions conv_opts;
   static ConvertArgs conv;
-  CLI::App* c = groups.app->add_subcommand(
-      "convert", "convert a point cloud between KITTI .bin, PCD and .npy (by extension)");
-  c->add_option("IN", conv.in, "input point cloud (.bin, .pcd, .npy)")->required();
+  CLI::App* c = groups.app->add_subcommand("convert",
+                                           "convert a point cloud between KITTI .bin, PCD and .npy "
+                                           "(by extension), or scans to a ROS bag "
+                                           "(OUT.bag)");
+  c->add_option("IN", conv.in,
+                "input point cloud (.bin, .pcd, .npy); for OUT.bag also a folder of them")
+      ->required();
   c->add_option("OUT", conv.out, "output point cloud (.bin, .pcd, .npy)")->required();
   c->add_flag("--drop-invalid", conv.drop_invalid,
               "drop points with a NaN/Inf intensity, t or reflectivity (with a counted warning) "
               "instead of failing; no-returns, (0, 0, 0) or NaN x, y, z, are always dropped");
   c->add_option("--pcd-encoding", conv.encoding, "DATA of a .pcd output")
       ->check(CLI::IsMember({"ascii", "binary", "binary_compressed"}))
+      ->capture_default_str();
+  c->add_option("--topic", conv.bag.topic, "a .bag output: the PointCloud2 topic")
+      ->capture_default_str();
+  c->add_option("--frame", conv.bag.frame, "a .bag output: the clouds' frame_id")
+      ->capture_default_str();
+  c->add_option("--rate", conv.bag.rate_hz, "a .bag output: scans per second (their stamps)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   add_common_options(c, conv_opts, false);
   c->callback([] { run_convert(conv_opts, conv); });

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: Apache-2.0
+// bag_ros1.h through librosbag; built as C++17 (ROS 1's message headers need it).
+#include "ros/bag/bag_ros1.h"
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <set>
+#include <stdexcept>
+
+#include "ros/ros1/cloud2_msg.h"
+
+namespace vkt::ros {
+namespace {
+
+constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
+
+template <typename F>
+auto bag_call(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(e.what());
+  } catch (const ::ros::Exception& e) {  // a record that does not deserialise
+    throw std::runtime_error(e.what());
+  }
+}
+
+}  // namespace
+
+Cloud2View BagCloud::view() const {
+  Cloud2View v;
+  v.height = height;
+  v.width = width;
+  v.point_step = point_step;
+  v.row_step = row_step;
+  v.is_bigendian = is_bigendian;
+  v.fields = fields.data();
+  v.field_count = fields.size();
+  v.data = data.data();
+  v.size = data.size();
+  return v;
+}
+
+struct BagCloudReader::Impl {
+  rosbag::Bag bag;
+  std::unique_ptr<rosbag::View> view;
+  std::vector<rosbag::MessageInstance> messages;
+};
+
+BagCloudReader::BagCloudReader(const std::string& path, const std::string& topic)
+    : impl_(std::make_unique<Impl>()) {
+  bag_call([&] {
+    impl_->bag.open(path, rosbag::bagmode::Read);
+    impl_->view = std::make_unique<rosbag::View>(impl_->bag, rosbag::TopicQuery(topic));
+    for (const rosbag::MessageInstance& m : *impl_->view) impl_->messages.push_back(m);
+    return 0;
+  });
+}
+
+BagCloudReader::~BagCloudReader() = default;
+
+size_t BagCloudReader::size() const { return impl_->messages.size(); }
+
+std::string BagCloudReader::datatype(size_t k) const { return impl_->messages.at(k).getDataType(); }
+
+void BagCloudReader::read(size_t k, BagCloud& out) const {
+  sensor_msgs::PointCloud2::ConstPtr msg =
+      bag_call([&] { return impl_->messages.at(k).instantiate<sensor_msgs::PointCloud2>(); });
+  if (!msg) throw std::runtime_error(std::string("not a ") + kCloudType);
+  out.frame = msg->header.frame_id;
+  out.stamp_s = msg->header.stamp.toSec();
+  out.seq = msg->header.seq;
+  out.height = msg->height;
+  out.width = msg->width;
+  out.point_step = msg->point_step;
+  out.row_step = msg->row_step;
+  out.is_bigendian = msg->is_bigendian != 0;
+  fields_of(*msg, out.fields);
+  out.data = msg->data;
+}
+
+std::vector<std::string> bag_cloud_topics(const std::string& path) {
+  return bag_call([&] {
+    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    rosbag::View all(bag);
+    std::set<std::string> topics;
+    for (const rosbag::ConnectionInfo* c : all.getConnections())
+      if (c->datatype == kCloudType) topics.insert(c->topic);
+    return std::vector<std::string>(topics.begin(), topics.end());
+  });
+}
+
+struct BagCloudWriter::Impl {
+  rosbag::Bag bag;
+  sensor_msgs::PointCloud2 msg;  // reused
+};
+
+BagCloudWriter::BagCloudWriter(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  bag_call([&] {
+    impl_->bag.open(path, rosbag::bagmode::Write);
+    return 0;
+  });
+}
+
+BagCloudWriter::~BagCloudWriter() = default;
+
+void BagCloudWriter::write(const std::string& topic, const BagCloud& c) {
+  sensor_msgs::PointCloud2& m = impl_->msg;
+  m.header.frame_id = c.frame;
+  m.header.stamp = ::ros::Time(c.stamp_s);
+  m.header.seq = c.seq;
+  m.height = c.height;
+  m.width = c.width;
+  m.point_step = c.point_step;
+  m.row_step = c.row_step;
+  m.is_bigendian = c.is_bigendian;
+  m.is_dense = true;
+  set_fields(m, c.fields.data(), c.fields.size());
+  m.data = c.data;
+  bag_call([&] {
+    impl_->bag.write(topic, m.header.stamp, m);
+    return 0;
+  });
+}
+
+void BagCloudWriter::close() {
+  bag_call([&] {
+    impl_->bag.close();
+    return 0;
+  });
+}
+
+}  // namespace vkt::ros

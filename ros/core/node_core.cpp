@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "ros/core/node_core.h"
+
+#include <bit>
+#include <stdexcept>
+
+#include "ros/core/cloud2.h"
+#include "ros/core/node_settings.h"
+#include "host/mrf/auto_path.h"
+
+#include "host/grid/model_names.h"
+#include "host/sensors/sensor_detect.h"
+#include "host/sensors/sensor_table.h"
+
+namespace vkt::ros {
+namespace {
+
+bool parse_bool(const std::string& name, const std::string& t) {
+  if (t == "true" || t == "1") return true;
+  if (t == "false" || t == "0") return false;
+  throw std::invalid_argument(name + ": must be true or false, got " + t);
+}
+
+}  // namespace
+
+int8_t occupancy_of(uint8_t label) {
+  switch (label) {
+    case 0: return kOccupancyRoad;
+    case 1: return kOccupancyRough;
+    case 2: return kOccupancyObstacle;
+    default: return kOccupancyUnknown;
+  }
+}
+
+void occupancy_from_labels(std::span<const uint8_t> labels, int rows, int cols,
+                           std::vector<int8_t>& out) {
+  if (rows != cols || labels.size() != size_t(rows) * size_t(cols))
+    throw std::invalid_argument("occupancy: the label grid must be square and rows x cols");
+  const int n = rows;
+  out.resize(labels.size());
+  // Cell i along x (from -half) is row n-1-i; cell j along y (from -half) is col n-1-j.
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      out[size_t(j) * n + i] = occupancy_of(labels[size_t(n - 1 - i) * n + (n - 1 - j)]);
+}
+
+void set_node_setting(NodeSettings& s, const std::string& name, const std::string& text) {
+  if (name == "backend") {
+    if (text != "auto" && text != "vulkan" && text != "cpu")
+      throw std::invalid_argument("backend: must be one of auto, vulkan, cpu, got " + text);
+    s.backend = text;
+  } else if (name == "device") {
+    try {
+      size_t used = 0;
+      s.device = std::stoi(text, &used);
+      if (used != text.size() || s.device < -1) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      throw std::invalid_argument("device: must be a device index (or -1), got " + text);
+    }
+  } else if (name == "point_labels") {
+    s.point_labels = parse_bool(name, text);
+  } else if (name == "sensor") {
+    if (text != "auto" && !sensors::find_sensor(text))
+      throw std::invalid_argument("sensor: must be auto or one of " + sensors::sensor_names() +
+                                  ", got " + text);
+    s.sensor = text;
+  } else if (const mrf::ClassifyOption* o = mrf::find_classify_option(name)) {
+    mrf::set_option(s.values, *o, text);
+  } else {
+    throw std::invalid_argument(name + ": no such parameter");
+  }
+}
+
+std::vector<std::string> parameter_names() {
+  std::vector<std::string> names = {"backend", "device", "point_labels", "sensor"};
+  for (const auto& o : mrf::classify_options()) names.push_back(o.name);
+  return names;
+}
+
+struct NodeCore::Impl {
+  NodeSettings settings;
+  std::unique_ptr<Context> ctx;
+  mrf::ClassifierOptions options;
+  std::unique_ptr<mrf::AutoPathClassifier> classifier;
+  io::Scan scan;  // storage reused cloud after cloud
+  std::vector<int8_t> occupancy;
+  std::vector<uint8_t> points;
+  NodeOutput out;
+  std::string sensor;
+  uint32_t faults_seen = 0;  // a bit per CloudFault kind
+  size_t skipped = 0;
+
+  explicit Impl(const NodeSettings& s);
+  const NodeOutput* process(const Cloud2View& cloud, CloudError* error);
+};
+
+namespace {
+
+NodeSettings settings_of(const Parameters& parameters) {
+  NodeSettings s;
+  for (const auto& [name, text] : parameters) set_node_setting(s, name, text);
+  return s;
+}
+
+}  // namespace
+
+NodeCore::NodeCore(const Parameters& p) : impl_(std::make_unique<Impl>(settings_of(p))) {}
+NodeCore::NodeCore(const NodeSettings& s) : impl_(std::make_unique<Impl>(s)) {}
+NodeCore::~NodeCore() = default;
+
+NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
+  mrf::check(settings.values);
+  const grid::ClassModel model = grid::class_model_named(settings.values.model);
+  options = mrf::classifier_options(settings.values, model);
+  options.max_points = mrf::kFirstMaxPoints;
+  options.point_labels = settings.point_labels;
+  if (settings.backend != "cpu") {
+    ContextOptions co;
+    co.device = settings.device;
+    ctx = std::make_unique<Context>(co);
+  }
+  // A stream: on a CPU-type device auto times both paths on the first cloud and keeps the faster.
+  classifier = std::make_unique<mrf::AutoPathClassifier>(ctx.get(), model, options, 0,
+                                                         settings.backend == "auto");
+  sensor = settings.sensor;
+  out.cells = options.grid.cells_per_side();
+  out.cell_m = options.grid.cell_m;
+  out.origin_m[0] = out.origin_m[1] = -options.grid.half_extent();
+}
+
+const NodeOutput* NodeCore::process(const Cloud2View& cloud, CloudError* error) {
+  return impl_->process(cloud, error);
+}
+
+const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* error) {
+  CloudError e = cloud2_to_scan(cloud, scan);
+  if (e) {
+    ++skipped;
+    if (error) *error = std::move(e);
+    return nullptr;
+  }
+  if (scan.points.size() > options.max_points) {  // once: buffers for the next power of two
+    options.max_points = std::bit_ceil(scan.points.size());
+    classifier->rebuild(options);
+  }
+  if (sensor == "auto") {  // told once, from the first cloud (its rings where it has them)
+    sensors::SensorDetection d = sensors::detect_sensor(scan.points, scan.ring);
+    sensor = d.matched && d.closest ? d.closest->name : "unknown";
+  }
+  const mrf::ScanResult& r = classifier->classify(scan.points);
+  occupancy_from_labels(r.labels, r.rows, r.cols, occupancy);
+  out.occupancy = occupancy.data();
+  out.classify_ms = r.timings.total_ms;
+  for (int c = 0; c < 4; ++c) out.cells_per_class[c] = r.cells[size_t(c)];
+  out.point_count = 0;
+  out.points = nullptr;
+  if (settings.point_labels) {
+    labelled_cloud(scan.points, r.point_labels, points);
+    out.points = points.data();
+    out.point_count = scan.points.size();
+  }
+  return &out;
+}
+
+bool NodeCore::first_of_kind(const CloudError& e) {
+  const uint32_t bit = 1u << unsigned(e.fault);
+  const bool first = !(impl_->faults_seen & bit);
+  impl_->faults_seen |= bit;
+  return first;
+}
+
+std::string NodeCore::backend() const {
+  return impl_->classifier->classifier().vulkan() ? "vulkan" : "cpu";
+}
+std::string NodeCore::device() const { return impl_->ctx ? impl_->ctx->info().name : "cpu"; }
+std::string NodeCore::sensor() const { return impl_->sensor; }
+bool NodeCore::point_labels() const { return impl_->settings.point_labels; }
+size_t NodeCore::skipped() const { return impl_->skipped; }
+
+}  // namespace vkt::ros

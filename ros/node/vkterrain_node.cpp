@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: Apache-2.0
+// vkterrain_node: the ROS 1 node (ros/README.md). A thin wrapper over ros/core/node_core.h:
+// parameters in, PointCloud2 in, OccupancyGrid and the labelled cloud out.
+//   rosrun vkterrain vkterrain_node cloud:=/velodyne_points _backend:=cpu
+// Subscribes `cloud`; publishes `~grid` (nav_msgs/OccupancyGrid) and `~points` (the labelled
+// cloud) per cloud, in the cloud's frame with the cloud's stamp.
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "ros/core/node_core.h"
+#include "ros/ros1/cloud2_msg.h"
+
+namespace {
+
+using vkt::ros::NodeCore;
+
+// A private parameter as the text set_node_setting takes (rosrun's `_name:=value` arrives
+// typed: int, double, bool or string).
+bool param_text(const ::ros::NodeHandle& pnh, const std::string& name, std::string& text) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return false;
+  char buf[64];
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeString: text = std::string(v); break;
+    case XmlRpc::XmlRpcValue::TypeInt: text = std::to_string(int(v)); break;
+    case XmlRpc::XmlRpcValue::TypeBoolean: text = bool(v) ? "true" : "false"; break;
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      std::snprintf(buf, sizeof buf, "%.9g", double(v));
+      text = buf;
+      break;
+    default: text = "<not a scalar>"; break;
+  }
+  return true;
+}
+
+class Node {
+ public:
+  Node(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh, const vkt::ros::Parameters& parameters,
+       int queue_size, const std::string& latency_csv)
+      : core_(parameters) {
+    grid_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("grid", 10);
+    if (core_.point_labels()) points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("points", 10);
+    vkt::ros::set_fields(points_msg_, vkt::ros::labelled_fields(), vkt::ros::kLabelledFieldCount);
+    if (!latency_csv.empty()) {
+      latency_ = std::fopen(latency_csv.c_str(), "w");
+      if (!latency_) throw std::runtime_error(latency_csv + ": cannot be written");
+      std::fprintf(latency_, "seq,stamp,points,classify_ms,node_ms\n");
+    }
+    sub_ = nh.subscribe("cloud", uint32_t(queue_size), &Node::on_cloud, this,
+                        ::ros::TransportHints().tcpNoDelay());
+    ROS_INFO("vkterrain_node: listening on %s (queue %d), publishing %s%s", sub_.getTopic().c_str(),
+             queue_size, grid_pub_.getTopic().c_str(),
+             core_.point_labels() ? (" and " + points_pub_.getTopic()).c_str() : "");
+  }
+  ~Node() {
+    if (latency_) std::fclose(latency_);
+  }
+
+ private:
+  void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+    const auto arrived = std::chrono::steady_clock::now();
+    vkt::ros::CloudError error;
+    const vkt::ros::NodeOutput* out = nullptr;
+    try {
+      out = core_.process(vkt::ros::view_of(*msg, fields_), &error);
+    } catch (const std::exception& e) {  // a Vulkan failure included: logged, the cloud skipped
+      ROS_ERROR("vkterrain_node: cloud %u skipped: %s", msg->header.seq, e.what());
+      return;
+    }
+    if (!out) {
+      if (core_.first_of_kind(error))
+        ROS_WARN(
+            "vkterrain_node: skipped a malformed cloud (seq %u, %s): %s; later clouds with "
+            "this fault are skipped without a message",
+            msg->header.seq, vkt::ros::fault_name(error.fault), error.text.c_str());
+      return;
+    }
+    if (first_) {
+      ROS_INFO("vkterrain_node: first cloud classified on %s (%s), sensor %s",
+               core_.device().c_str(), core_.backend().c_str(), core_.sensor().c_str());
+      first_ = false;
+    }
+    publish_grid(*msg, *out);
+    const double node_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - arrived)
+            .count();
+    if (out->point_count) publish_points(*msg, *out);
+    if (latency_)
+      std::fprintf(latency_, "%u,%.9f,%zu,%.3f,%.3f\n", msg->header.seq, msg->header.stamp.toSec(),
+                   out->point_count, out->classify_ms, node_ms),
+          std::fflush(latency_);
+  }
+
+  void publish_grid(const sensor_msgs::PointCloud2& cloud, const vkt::ros::NodeOutput& out) {
+    grid_msg_.header.stamp = cloud.header.stamp;
+    grid_msg_.header.frame_id = cloud.header.frame_id;
+    grid_msg_.header.seq = cloud.header.seq;
+    auto& info = grid_msg_.info;
+    info.map_load_time = cloud.header.stamp;
+    info.resolution = out.cell_m;
+    info.width = info.height = uint32_t(out.cells);
+    info.origin.position.x = out.origin_m[0];
+    info.origin.position.y = out.origin_m[1];
+    info.origin.position.z = 0;
+    info.origin.orientation.w = 1;
+    grid_msg_.data.assign(out.occupancy, out.occupancy + size_t(out.cells) * size_t(out.cells));
+    grid_pub_.publish(grid_msg_);
+  }
+
+  void publish_points(const sensor_msgs::PointCloud2& cloud, const vkt::ros::NodeOutput& out) {
+    points_msg_.header = cloud.header;
+    points_msg_.height = 1;
+    points_msg_.width = uint32_t(out.point_count);
+    points_msg_.point_step = vkt::ros::kLabelledPointStep;
+    points_msg_.row_step = points_msg_.point_step * points_msg_.width;
+    points_msg_.is_bigendian = false;
+    points_msg_.is_dense = true;
+    points_msg_.data.assign(out.points,
+                            out.points + out.point_count * vkt::ros::kLabelledPointStep);
+    points_pub_.publish(points_msg_);
+  }
+
+  NodeCore core_;
+  ::ros::Subscriber sub_;
+  ::ros::Publisher grid_pub_, points_pub_;
+  nav_msgs::OccupancyGrid grid_msg_;     // reused: its data keeps its capacity
+  sensor_msgs::PointCloud2 points_msg_;  // the same
+  std::vector<vkt::ros::Cloud2Field> fields_;
+  std::FILE* latency_ = nullptr;
+  bool first_ = true;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::ros::init(argc, argv, "vkterrain_node");
+  ::ros::NodeHandle nh, pnh("~");
+  vkt::ros::Parameters parameters;
+  int queue_size = 10;
+  std::string latency_csv;
+  try {
+    std::string text;
+    for (const std::string& name : vkt::ros::parameter_names())
+      if (param_text(pnh, name, text)) parameters.emplace_back(name, text);
+    pnh.param("queue_size", queue_size, queue_size);
+    if (queue_size < 1) throw std::invalid_argument("queue_size: must be >= 1");
+    pnh.param("latency_csv", latency_csv, latency_csv);
+    Node node(nh, pnh, parameters, queue_size, latency_csv);
+    ::ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("vkterrain_node: %s", e.what());
+    std::fprintf(stderr, "vkterrain_node: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
