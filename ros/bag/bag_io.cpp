@@ -18,19 +18,22 @@ namespace {
 constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
 
 // The bag last read, kept open: classify reads its messages one after another, and opening a
-// bag reads its whole index.
+// bag reads its whole index. Never destroyed at exit, on purpose: a rosbag::Bag closed during
+// static destruction, after librosbag's plugin loader is gone, corrupted the heap (an abort at
+// exit); the process's end closes the file.
 BagCloudReader& open_bag(const std::string& path, const std::string& topic) {
-  static std::string open_path, open_topic;
-  static std::unique_ptr<BagCloudReader> open;
-  if (open && open_path == path && open_topic == topic) return *open;
-  open.reset();
+  static auto *open_path = new std::string, *open_topic = new std::string;
+  static BagCloudReader* open = nullptr;
+  if (open && *open_path == path && *open_topic == topic) return *open;
+  delete open;
+  open = nullptr;
   try {
-    open = std::make_unique<BagCloudReader>(path, topic);
+    open = new BagCloudReader(path, topic);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(path + ": " + e.what());
   }
-  open_path = path;
-  open_topic = topic;
+  *open_path = path;
+  *open_topic = topic;
   return *open;
 }
 

@@ -50,7 +50,7 @@ class Node {
     if (!latency_csv.empty()) {
       latency_ = std::fopen(latency_csv.c_str(), "w");
       if (!latency_) throw std::runtime_error(latency_csv + ": cannot be written");
-      std::fprintf(latency_, "seq,stamp,points,classify_ms,node_ms\n");
+      std::fprintf(latency_, "seq,stamp,points,classify_ms,callback_ms,arrival_ms\n");
     }
     sub_ = nh.subscribe("cloud", uint32_t(queue_size), &Node::on_cloud, this,
                         ::ros::TransportHints().tcpNoDelay());
@@ -63,8 +63,12 @@ class Node {
   }
 
  private:
-  void on_cloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
-    const auto arrived = std::chrono::steady_clock::now();
+  // Latency, per cloud: arrival_ms from the message's receipt by roscpp (MessageEvent's receipt
+  // time: before it waited in the subscriber's queue) and callback_ms from this callback's
+  // start, both to the grid's publication.
+  void on_cloud(const ::ros::MessageEvent<sensor_msgs::PointCloud2 const>& event) {
+    const auto called = std::chrono::steady_clock::now();
+    const sensor_msgs::PointCloud2::ConstPtr& msg = event.getConstMessage();
     vkt::ros::CloudError error;
     const vkt::ros::NodeOutput* out = nullptr;
     try {
@@ -87,14 +91,17 @@ class Node {
       first_ = false;
     }
     publish_grid(*msg, *out);
-    const double node_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - arrived)
+    const double callback_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - called)
             .count();
+    const double arrival_ms = (::ros::Time::now() - event.getReceiptTime()).toSec() * 1000.0;
     if (out->point_count) publish_points(*msg, *out);
-    if (latency_)
-      std::fprintf(latency_, "%u,%.9f,%zu,%.3f,%.3f\n", msg->header.seq, msg->header.stamp.toSec(),
-                   out->point_count, out->classify_ms, node_ms),
-          std::fflush(latency_);
+    if (latency_) {
+      std::fprintf(latency_, "%u,%.9f,%zu,%.3f,%.3f,%.3f\n", msg->header.seq,
+                   msg->header.stamp.toSec(), out->point_count, out->classify_ms, callback_ms,
+                   arrival_ms);
+      std::fflush(latency_);
+    }
   }
 
   void publish_grid(const sensor_msgs::PointCloud2& cloud, const vkt::ros::NodeOutput& out) {
