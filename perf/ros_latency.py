@@ -9,7 +9,8 @@ roscpp (arrival) and from the callback's start, each to the grid's publication, 
 classifier's own time (classify_ms) inside it; p50 / p99 / max. Then `vkterrain bench scans`
 on the same ten scans and backend (one warmed classifier, --repeat, --point-labels: the node
 labels points too) for the overhead.
-  /usr/bin/python3 perf/ros_latency.py [--seconds 60] [--backends cpu,vulkan] [--out FILE]
+  /usr/bin/python3 perf/ros_latency.py [--seconds 60] [--backends cpu,vulkan] [--rate 1]
+      [--queue 20] [--out FILE.json]
 """
 import argparse
 import csv
@@ -66,7 +67,7 @@ def wait_for_topic(env, topic, node, timeout=120):
     raise RuntimeError(f"{topic} never appeared")
 
 
-def run_node(backend, bag, seconds, tmp):
+def run_node(backend, bag, seconds, tmp, rate, queue):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_IP="127.0.0.1",
                ROS_HOME=os.path.join(tmp, "ros_home"))
@@ -77,12 +78,12 @@ def run_node(backend, bag, seconds, tmp):
     try:
         time.sleep(3)
         node = subprocess.Popen([os.path.join(BIN, "vkterrain_node"), f"cloud:={TOPIC}",
-                                 "__name:=vkterrain", f"_backend:={backend}", "_queue_size:=20",
+                                 "__name:=vkterrain", f"_backend:={backend}", f"_queue_size:={queue}",
                                  f"_latency_csv:={csv_path}"], env=env,
                                 stdout=open(os.path.join(tmp, f"node-{backend}.log"), "w"),
                                 stderr=subprocess.STDOUT)
         wait_for_topic(env, "/vkterrain/grid", node)
-        play = subprocess.Popen(["rosbag", "play", "-q", "-l", bag], env=env,
+        play = subprocess.Popen(["rosbag", "play", "-q", "-l", "-r", str(rate), bag], env=env,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(seconds)
         stop(play)
@@ -107,6 +108,8 @@ def main():
     ap.add_argument("--seconds", type=float, default=60)
     ap.add_argument("--backends", default="cpu,vulkan")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--rate", type=float, default=1.0, help="rosbag play -r (1: the bag's 10 Hz)")
+    ap.add_argument("--queue", type=int, default=20, help="the node's _queue_size")
     ap.add_argument("--out", default="")
     a = ap.parse_args()
     for tool in ("roscore", "rosbag", "rostopic"):
@@ -122,7 +125,8 @@ def main():
     lines = []
     results = {}
     for backend in a.backends.split(","):
-        rows = run_node(backend, bag, a.seconds, tmp)
+        rows = run_node(backend, bag, a.seconds, tmp, a.rate, a.queue)
+        received = len(rows)
         rows = rows[10:] if len(rows) > 20 else rows  # the first loop warms (auto settles)
         arrival = [float(r["arrival_ms"]) for r in rows]
         callback = [float(r["callback_ms"]) for r in rows]
@@ -131,10 +135,12 @@ def main():
         b = bench(backend, a.repeat)
         results[backend] = {"arrival": stats(arrival), "callback": stats(callback),
                             "classify": stats(classify), "overhead": stats(over),
-                            "bench": b.get("per_scan_ms", b)}
+                            "bench": b.get("per_scan_ms", b), "classified": received,
+                            "sent_about": int(a.seconds * 10 * a.rate)}
         print(json.dumps({backend: results[backend]}), flush=True)
     load1 = os.getloadavg()
     results["load"] = [load0, load1]
+    results["rate_factor"], results["queue"] = a.rate, a.queue
     text = json.dumps(results, indent=1)
     if a.out:
         open(a.out, "w").write(text + "\n")

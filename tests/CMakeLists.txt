@@ -119,6 +119,7 @@ add_test(NAME ros.graph COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros
 set_tests_properties(ros.graph PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS ros
                      SKIP_RETURN_CODE 77 TIMEOUT 900)
 if(TARGET test_ros)
+  target_link_libraries(test_ros PRIVATE vkt_ros_bag)
   add_dependencies(test_ros vkterrain)
   if(TARGET vkterrain_node)
     add_dependencies(test_ros vkterrain_node)

@@ -23,7 +23,12 @@ bool named(const Cloud2Field& f, std::initializer_list<const char*> names) {
 bool integer_type(uint8_t t) { return t >= kInt8 && t <= kUInt32; }
 
 // One field's first element as a double, in the message's byte order.
-double read_value(const uint8_t* p, uint8_t type, bool big) {
+inline double read_value(const uint8_t* p, uint8_t type, bool big) {
+  if (type == kFloat32 && big == (std::endian::native == std::endian::big)) {
+    float v;  // the common case (every driver's x, y, z): no swap, no switch
+    std::memcpy(&v, p, 4);
+    return v;
+  }
   uint8_t b[8];
   const size_t n = datatype_size(type);
   std::memcpy(b, p, n);
