@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -37,6 +38,21 @@ bool param_text(const ::ros::NodeHandle& pnh, const std::string& name, std::stri
     default: text = "<not a scalar>"; break;
   }
   return true;
+}
+
+// A private parameter the node does not know (a typo such as _backnd:=cpu) is an error, not a
+// silent default.
+void check_parameter_names(const ::ros::NodeHandle& pnh) {
+  std::vector<std::string> known = vkt::ros::parameter_names(), all;
+  known.insert(known.end(), {"queue_size", "latency_csv"});
+  if (!pnh.getParamNames(all)) return;
+  const std::string prefix = pnh.getNamespace() + "/";
+  for (const std::string& full : all) {
+    if (full.rfind(prefix, 0) != 0) continue;
+    const std::string name = full.substr(prefix.size());
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      throw std::invalid_argument("~" + name + ": no such parameter");
+  }
 }
 
 class Node {
@@ -152,6 +168,7 @@ int main(int argc, char** argv) {
   int queue_size = 10;
   std::string latency_csv;
   try {
+    check_parameter_names(pnh);
     std::string text;
     for (const std::string& name : vkt::ros::parameter_names())
       if (param_text(pnh, name, text)) parameters.emplace_back(name, text);
@@ -161,8 +178,7 @@ int main(int argc, char** argv) {
     Node node(nh, pnh, parameters, queue_size, latency_csv);
     ::ros::spin();
   } catch (const std::exception& e) {
-    ROS_FATAL("vkterrain_node: %s", e.what());
-    std::fprintf(stderr, "vkterrain_node: error: %s\n", e.what());
+    ROS_FATAL("vkterrain_node: error: %s", e.what());  // one line, on stderr and /rosout
     return 1;
   }
   return 0;

@@ -44,8 +44,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     f.datatype = r.u8() % 10;
     f.count = r.u8() % 3;
   }
-  v.fields = fields;
-  v.data = {r.p, r.n};
+  v.fields = fields.data();
+  v.field_count = fields.size();
+  v.data = r.p;
+  v.size = r.n;
   vkt::io::Scan scan;
   vkt::ros::CloudError e = vkt::ros::cloud2_to_scan(v, scan);
   if (!e && scan.points.empty()) __builtin_trap();  // success means points

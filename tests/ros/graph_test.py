@@ -12,7 +12,8 @@ with `rosbag play`, and checks:
     labelled cloud's labels equal the CLI's point_labels.npy;
   - stamps and frames are the clouds'; no cloud dropped (ten grids, one per cloud);
   - each malformed kind was logged once, and the node kept running;
-  - a bad parameter (_backend:=gpu) stops a node at start with one line naming it;
+  - a bad parameter (_backend:=gpu) or an unknown one (_backnd:=cpu) stops a node at start
+    with one line naming it;
   - the bag's labels equal those of the sequence folder itself (bag input == file input).
 Every process it starts is stopped at the end. Exit 77 (ctest: skipped) with one line where
 ROS 1 or the node is not installed.
@@ -207,6 +208,10 @@ def main():
                              capture_output=True, text=True, timeout=60)
         if bad.returncode != 1 or "backend: must be one of auto, vulkan, cpu" not in bad.stderr:
             failures.append(f"_backend:=gpu: exit {bad.returncode}, {bad.stderr.strip()!r}")
+        bad = subprocess.run([NODE, "__name:=vkterrain_typo", "_backnd:=cpu"], env=env,
+                             capture_output=True, text=True, timeout=60)
+        if bad.returncode != 1 or "~backnd: no such parameter" not in bad.stderr:
+            failures.append(f"_backnd:=cpu: exit {bad.returncode}, {bad.stderr.strip()!r}")
         stop(node, "vkterrain_node")
         node_log.close()
         log = open(node_log_path).read()
