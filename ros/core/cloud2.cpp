@@ -103,13 +103,13 @@ CloudError find_fields(const Cloud2View& c, FieldAt (&at)[5]) {
 
 CloudError check_size(const Cloud2View& c) {
   const uint64_t row = uint64_t(c.width) * c.point_step;
-  const std::string shape =
-      "width x height " + std::to_string(c.width) + " x " + std::to_string(c.height) +
-      " at point_step " + std::to_string(c.point_step) + ", row_step " +
-      std::to_string(c.row_step) + " and " + std::to_string(c.size) + " bytes of data disagree";
-  if (c.row_step < row || uint64_t(c.row_step) * c.height != c.size)
-    return fault(CloudFault::SizeMismatch, shape);
-  return {};
+  if (c.row_step >= row && uint64_t(c.row_step) * c.height == c.size) return {};
+  // The text only on a fault: a good cloud allocates nothing here.
+  return fault(CloudFault::SizeMismatch, "width x height " + std::to_string(c.width) + " x " +
+                                             std::to_string(c.height) + " at point_step " +
+                                             std::to_string(c.point_step) + ", row_step " +
+                                             std::to_string(c.row_step) + " and " +
+                                             std::to_string(c.size) + " bytes of data disagree");
 }
 
 }  // namespace

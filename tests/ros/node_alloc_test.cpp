@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: Apache-2.0
+// Issue 31: "no allocation per message once warm". Every operator new of this test binary is
+// counted. NodeCore on the Vulkan path (lavapipe here) classifies the same cloud a few times;
+// once warm, the node's layer (the reader, the occupancy and labelled-cloud buffers) must add no
+// allocation to what the library's classifier itself makes per scan, measured the same way on a
+// TerrainClassifier with the same options. The library's count is printed, not asserted: its
+// Vulkan path still allocates a few small blocks per scan (CellFeaturePass::record, host/grid:
+// not this layer's). The CPU path allocates per scan by design (terrain_classifier.h).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <cstdio>
+#include <new>
+
+#include "host/grid/class_model.h"
+#include "host/mrf/classify_options.h"
+#include "host/mrf/terrain_classifier.h"
+#include "host/sim/scan_sim.h"
+#include "ros/core/cloud2.h"
+#include "ros/core/node_core.h"
+
+namespace {
+std::atomic<size_t> g_news{0};
+std::atomic<bool> g_trap{false};
+}  // namespace
+
+// The replacements below pair malloc with free; GCC 12 flags the inlined free as mismatched with
+// the new-expression it sees (a false positive for replaced global operators).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(size_t n) {
+  ++g_news;
+  if (g_trap && std::getenv("VKT_TRAP_NEW")) __builtin_trap();  // gdb: who allocates
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+namespace vkt::ros {
+namespace {
+
+TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
+  sim::ScanSimOptions so;
+  so.seed = 2;
+  const sim::SimulatedScan scan = sim::simulate_scan(so);
+  std::vector<Cloud2Field> fields = {{"x", 0, kFloat32, 1},
+                                     {"y", 4, kFloat32, 1},
+                                     {"z", 8, kFloat32, 1},
+                                     {"intensity", 12, kFloat32, 1}};
+  Cloud2View v;
+  v.height = 1;
+  v.width = uint32_t(scan.points.size());
+  v.point_step = 16;
+  v.row_step = 16 * v.width;
+  v.fields = fields.data();
+  v.field_count = fields.size();
+  v.data = reinterpret_cast<const uint8_t*>(scan.points.data());
+  v.size = scan.points.size() * 16;
+  std::unique_ptr<NodeCore> core;
+  try {
+    core = std::make_unique<NodeCore>(Parameters{{"backend", "vulkan"}, {"model", "sim"}});
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "no Vulkan device: " << e.what();
+  }
+  CloudError e;
+  for (int k = 0; k < 2; ++k) ASSERT_NE(core->process(v, &e), nullptr) << e.text;  // warm
+  size_t before = g_news.load();
+  g_trap = true;
+  for (int k = 0; k < 3; ++k) ASSERT_NE(core->process(v, &e), nullptr) << e.text;
+  g_trap = false;
+  const size_t node = g_news.load() - before;
+  EXPECT_EQ(core->backend(), "vulkan");
+  core.reset();
+
+  // The library alone, the same options (the node's: model sim, point labels, 2^17 points).
+  Context ctx;
+  const grid::ClassModel model = grid::ClassModel::builtin();
+  mrf::ClassifyValues values;
+  values.model = "sim";
+  mrf::ClassifierOptions o = mrf::classifier_options(values, model);
+  o.max_points = mrf::kFirstMaxPoints;
+  o.point_labels = true;
+  mrf::TerrainClassifier ref(&ctx, model, o);
+  for (int k = 0; k < 2; ++k) ref.classify(scan.points);
+  before = g_news.load();
+  for (int k = 0; k < 3; ++k) ref.classify(scan.points);
+  const size_t library = g_news.load() - before;
+  std::printf("allocations in 3 warm clouds: node %zu, the library's classifier alone %zu\n", node,
+              library);
+  EXPECT_EQ(node, library) << "the node's layer allocates per cloud";
+}
+
+}  // namespace
+}  // namespace vkt::ros
