@@ -9,6 +9,7 @@
 #include "host/mrf/auto_path.h"
 
 #include "host/grid/model_names.h"
+#include "host/mrf/outputs.h"
 #include "host/sensors/sensor_detect.h"
 #include "host/sensors/sensor_table.h"
 
@@ -59,6 +60,8 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
     }
   } else if (name == "point_labels") {
     s.point_labels = parse_bool(name, text);
+  } else if (name == "layers") {
+    s.layers = parse_bool(name, text);
   } else if (name == "sensor") {
     if (text != "auto" && !sensors::find_sensor(text))
       throw std::invalid_argument("sensor: must be auto or one of " + sensors::sensor_names() +
@@ -72,7 +75,7 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
 }
 
 std::vector<std::string> parameter_names() {
-  std::vector<std::string> names = {"backend", "device", "point_labels", "sensor"};
+  std::vector<std::string> names = {"backend", "device", "point_labels", "layers", "sensor"};
   for (const auto& o : mrf::classify_options()) names.push_back(o.name);
   return names;
 }
@@ -85,6 +88,7 @@ struct NodeCore::Impl {
   io::Scan scan;  // storage reused cloud after cloud
   std::vector<int8_t> occupancy;
   std::vector<uint8_t> points;
+  mrf::CellLayers layers;
   NodeOutput out;
   std::string sensor;
   uint32_t faults_seen = 0;  // a bit per CloudFault kind
@@ -113,7 +117,7 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   const grid::ClassModel model = grid::class_model_named(settings.values.model);
   options = mrf::classifier_options(settings.values, model);
   options.max_points = mrf::kFirstMaxPoints;
-  options.point_labels = settings.point_labels;
+  options.point_labels = settings.point_labels || settings.layers;  // the ground layer needs them
   if (settings.backend != "cpu") {
     ContextOptions co;
     co.device = settings.device;
@@ -159,6 +163,12 @@ const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* e
     out.points = points.data();
     out.point_count = scan.points.size();
   }
+  if (settings.layers) {  // allocates (cell_layers returns new vectors): only when asked for
+    layers = mrf::cell_layers(scan.points, r.ground_height, options.grid);
+    out.ground_height = layers.ground_height.data();
+    out.max_height = layers.max_height.data();
+    out.cell_points = layers.point_count.data();
+  }
   return &out;
 }
 
@@ -175,6 +185,7 @@ std::string NodeCore::backend() const {
 std::string NodeCore::device() const { return impl_->ctx ? impl_->ctx->info().name : "cpu"; }
 std::string NodeCore::sensor() const { return impl_->sensor; }
 bool NodeCore::point_labels() const { return impl_->settings.point_labels; }
+bool NodeCore::layers() const { return impl_->settings.layers; }
 size_t NodeCore::skipped() const { return impl_->skipped; }
 
 }  // namespace vkt::ros

@@ -31,7 +31,7 @@ struct NodeSettings;  // node_settings.h
 
 // Parameters as (name, text) pairs: every classify option by its table name
 // (host/mrf/classify_options.h: model, grid_size, cell, alpha, sweeps, seed, ...) and backend
-// (auto | vulkan | cpu), device, point_labels, sensor.
+// (auto | vulkan | cpu), device, point_labels, layers, sensor.
 using Parameters = std::vector<std::pair<std::string, std::string>>;
 std::vector<std::string> parameter_names();
 
@@ -44,6 +44,12 @@ struct NodeOutput {
   size_t point_count = 0;
   double classify_ms = 0;
   size_t cells_per_class[4] = {0, 0, 0, 0};
+  // With the layers parameter: the cell layers of `vkterrain classify --layers`
+  // (host/mrf/outputs.h), cells x cells each in labels.npy's orientation (row 0 ahead, col 0
+  // left); nullptr without it.
+  const float* ground_height = nullptr;  // m, NaN without a ground reference
+  const float* max_height = nullptr;     // m, NaN in an empty cell
+  const int32_t* cell_points = nullptr;  // returns in the cell (point_count.npy)
 };
 
 class NodeCore {
@@ -64,6 +70,7 @@ class NodeCore {
   std::string device() const;
   std::string sensor() const;  // given, or detected on the first cloud ("unknown": no match)
   bool point_labels() const;
+  bool layers() const;
   size_t skipped() const;
 
  private:

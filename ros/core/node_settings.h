@@ -28,6 +28,7 @@ struct NodeSettings {
   std::string backend = "auto";  // auto | vulkan | cpu
   int device = -1;               // a Vulkan device index (-1: the default rule)
   bool point_labels = true;      // also the labelled cloud
+  bool layers = false;           // also the cell layers (ground height, max height, point count)
   std::string sensor = "auto";   // a sensor table name (host/sensors), or auto: detected once
 };
 

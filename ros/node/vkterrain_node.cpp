@@ -6,6 +6,7 @@
 // cloud) per cloud, in the cloud's frame with the cloud's stamp.
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
 
 #include <algorithm>
@@ -62,6 +63,11 @@ class Node {
       : core_(parameters) {
     grid_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("grid", 10);
     if (core_.point_labels()) points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("points", 10);
+    if (core_.layers()) {
+      ground_pub_ = pnh.advertise<sensor_msgs::Image>("ground_height", 10);
+      max_pub_ = pnh.advertise<sensor_msgs::Image>("max_height", 10);
+      count_pub_ = pnh.advertise<sensor_msgs::Image>("point_count", 10);
+    }
     vkt::ros::set_fields(points_msg_, vkt::ros::labelled_fields(), vkt::ros::kLabelledFieldCount);
     if (!latency_csv.empty()) {
       latency_ = std::fopen(latency_csv.c_str(), "w");
@@ -112,6 +118,11 @@ class Node {
             .count();
     const double arrival_ms = (::ros::Time::now() - event.getReceiptTime()).toSec() * 1000.0;
     if (out->point_count) publish_points(*msg, *out);
+    if (out->ground_height) {
+      publish_layer(ground_pub_, *msg, out->cells, "32FC1", out->ground_height);
+      publish_layer(max_pub_, *msg, out->cells, "32FC1", out->max_height);
+      publish_layer(count_pub_, *msg, out->cells, "32SC1", out->cell_points);
+    }
     if (latency_) {
       std::fprintf(latency_, "%u,%.9f,%zu,%.3f,%.3f,%.3f\n", msg->header.seq,
                    msg->header.stamp.toSec(), out->point_count, out->classify_ms, callback_ms,
@@ -149,7 +160,23 @@ class Node {
     points_pub_.publish(points_msg_);
   }
 
+  // A cell layer as an image: cells x cells, 4-byte values, labels.npy's orientation (row 0
+  // ahead, col 0 left), the cloud's header.
+  void publish_layer(::ros::Publisher& pub, const sensor_msgs::PointCloud2& cloud, int cells,
+                     const char* encoding, const void* values) {
+    layer_msg_.header = cloud.header;
+    layer_msg_.height = layer_msg_.width = uint32_t(cells);
+    layer_msg_.encoding = encoding;
+    layer_msg_.is_bigendian = 0;
+    layer_msg_.step = uint32_t(cells) * 4;
+    const auto* bytes = static_cast<const uint8_t*>(values);
+    layer_msg_.data.assign(bytes, bytes + size_t(cells) * size_t(cells) * 4);
+    pub.publish(layer_msg_);
+  }
+
   NodeCore core_;
+  ::ros::Publisher ground_pub_, max_pub_, count_pub_;
+  sensor_msgs::Image layer_msg_;  // reused
   ::ros::Subscriber sub_;
   ::ros::Publisher grid_pub_, points_pub_;
   nav_msgs::OccupancyGrid grid_msg_;     // reused: its data keeps its capacity

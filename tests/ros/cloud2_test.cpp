@@ -393,7 +393,7 @@ TEST(NodeCore, BadParametersFailAtConstruction) {
     EXPECT_STREQ(e.what(), "grid_sise: no such parameter");
   }
   const auto names = parameter_names();
-  for (const char* n : {"backend", "device", "model", "grid_size", "cell", "sensor"})
+  for (const char* n : {"backend", "device", "model", "grid_size", "cell", "sensor", "layers"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
 }
 

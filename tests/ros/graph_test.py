@@ -8,8 +8,9 @@ that folder is absent), classifies the bag with the CLI (`vkterrain classify BAG
 runs vkterrain_node, sends it malformed clouds (each kind twice), plays the bag at its 10 Hz
 with `rosbag play`, and checks:
   - every grid equals the CLI's labels.npy for that scan byte for byte as occupancy values
-    (road 0, rough 50, obstacle 100, unknown -1; the test's own orientation transform), and the
-    labelled cloud's labels equal the CLI's point_labels.npy;
+    (road 0, rough 50, obstacle 100, unknown -1; the test's own orientation transform), the
+    labelled cloud's labels equal the CLI's point_labels.npy, and the three layer images
+    (_layers:=true) equal the CLI's --layers .npy files byte for byte;
   - stamps and frames are the clouds'; no cloud dropped (ten grids, one per cloud);
   - each malformed kind was logged once, and the node kept running;
   - a bad parameter (_backend:=gpu) or an unknown one (_backnd:=cpu) stops a node at start
@@ -50,7 +51,7 @@ try:
     import numpy as np
     import rospy
     from nav_msgs.msg import OccupancyGrid
-    from sensor_msgs.msg import PointCloud2, PointField
+    from sensor_msgs.msg import Image, PointCloud2, PointField
 except ImportError as e:
     skip(f"ROS 1's Python modules are not installed ({e}: bash tools/setup.sh --ros)")
 NODE = os.path.join(BIN, "vkterrain_node")
@@ -126,7 +127,7 @@ def main():
         run([CLI, "convert", scans, bag, "--topic", TOPIC, "--frame", FRAME, "--rate", str(RATE)])
         cli_bag, cli_dir = os.path.join(tmp, "cli-bag"), os.path.join(tmp, "cli-dir")
         run([CLI, "classify", bag, "--topic", TOPIC, "--out", cli_bag, "--backend", "cpu",
-             "--point-labels"], stdout=subprocess.DEVNULL)
+             "--point-labels", "--layers"], stdout=subprocess.DEVNULL)
         run([CLI, "classify", scans, "--out", cli_dir, "--backend", "cpu"],
             stdout=subprocess.DEVNULL)
         stems = sorted(os.listdir(cli_bag))
@@ -149,10 +150,13 @@ def main():
         grids, points = [], []
         rospy.Subscriber("/vkterrain/grid", OccupancyGrid, grids.append, queue_size=100)
         rospy.Subscriber("/vkterrain/points", PointCloud2, points.append, queue_size=100)
+        layers = {name: [] for name in ("ground_height", "max_height", "point_count")}
+        for name, got in layers.items():
+            rospy.Subscriber(f"/vkterrain/{name}", Image, got.append, queue_size=100)
         node_log_path = os.path.join(tmp, "node.log")
         node_log = open(node_log_path, "w")
         node = subprocess.Popen([NODE, f"cloud:={TOPIC}", "__name:=vkterrain", "_backend:=cpu",
-                                 "_queue_size:=20"], env=env, stdout=node_log,
+                                 "_queue_size:=20", "_layers:=true"], env=env, stdout=node_log,
                                 stderr=subprocess.STDOUT)
         procs.append(("vkterrain_node", node))
         pub = rospy.Publisher(TOPIC, PointCloud2, queue_size=10)
@@ -212,6 +216,13 @@ def main():
                              capture_output=True, text=True, timeout=60)
         if bad.returncode != 1 or "~backnd: no such parameter" not in bad.stderr:
             failures.append(f"_backnd:=cpu: exit {bad.returncode}, {bad.stderr.strip()!r}")
+        for name, got in layers.items():
+            if len(got) != len(want):
+                failures.append(f"{len(got)} {name} layers for {len(want)} clouds")
+            for k, img in enumerate(got[: len(want)]):
+                cli = np.load(os.path.join(cli_bag, stems[k], f"{name}.npy"))
+                if img.header.stamp != grids[k].header.stamp or bytes(img.data) != cli.tobytes():
+                    failures.append(f"{name} layer {k}: differs from the CLI's {name}.npy")
         stop(node, "vkterrain_node")
         node_log.close()
         log = open(node_log_path).read()
