@@ -17,7 +17,8 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
 # The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
-OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
+# A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--topic"} | SENSOR,
        "bench scans": {"--repeat", "--point-labels"}}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
 TABLE = vkterrain.classify_options()
