@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "host/common/progress.h"
 #include "host/io/npy.h"
@@ -16,6 +17,8 @@
 #include "host/mrf/atomic_outputs.h"
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
+#include "host/temporal/drive_map.h"
+#include "host/temporal/drive_poses.h"
 
 namespace vkt::cli {
 namespace fs = std::filesystem;
@@ -74,7 +77,17 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
 
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
                     const std::vector<ScanJob>& jobs, const std::string& out,
-                    const SensorFlags& sensor, bool layers) {
+                    const SensorFlags& sensor, bool layers, const TemporalRun& drive) {
+  // --temporal: every pose first (a bad pose file fails before any set-up).
+  temporal::DrivePoses poses;
+  std::optional<temporal::TemporalFusion> fusion;
+  std::optional<temporal::DriveMap> drive_map;
+  if (drive.on) {
+    poses = temporal::drive_poses(jobs, drive.poses);
+    fusion.emplace(drive.options, options.grid);
+    if (!drive.map_out.empty()) drive_map.emplace(options.grid);
+  }
+  size_t fused = 0;
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
   mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
@@ -93,19 +106,29 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
       try {
         io::Scan read = io::read_scan(job.path);  // no-returns dropped and counted
         const io::PointCloud& cloud = read.points;
-        if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
-          options.max_points = std::bit_ceil(cloud.size());
+        const size_t k = size_t(&job - jobs.data());
+        std::span<const io::Point> input = cloud;
+        if (fusion) {  // the scan, then the earlier scans' points (a new drive starts afresh)
+          if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
+          input = fusion->fuse(cloud, poses.pose[k]);
+          fused += fusion->stats().fused;
+        }
+        if (input.size() > options.max_points) {  // once: buffers for the next power of two
+          options.max_points = std::bit_ceil(input.size());
           const auto s = std::chrono::steady_clock::now();
           classifier.rebuild(options);
           setup_ms += ms_since(s);
         }
-        const mrf::ScanResult& r = classifier.classify(cloud);
+        const mrf::ScanResult& r = classifier.classify(input);
         session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
             layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
+        // The scan's own points lead the input: their labels are the first cloud.size().
+        const auto own =
+            r.point_labels.empty() ? r.point_labels : r.point_labels.first(cloud.size());
         mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
-                                        r.cols, options.grid.cell_m, r.point_labels,
-                                        layers ? &cl : nullptr);
+                                        r.cols, options.grid.cell_m, own, layers ? &cl : nullptr);
+        if (drive_map) drive_map->add(r.labels, r.rows, r.cols, poses.pose[k]);
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
@@ -128,6 +151,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
       if ((&job - jobs.data() + 1) % kResidentEvery == 0) resident.push_back(resident_kb());
     }
   }
+  if (drive_map) drive_map->write(drive.map_out);
   const double total_ms = ms_since(start);
   const double work_s = (total_ms - setup_ms) / 1000.0;
   const double rate = work_s > 0 ? double(scan_ms.size()) / work_s : 0.0;
@@ -154,7 +178,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"classify_ms", latency_json(inner)},
                   {"resident_kb", resident},
                   {"resident_every", kResidentEvery},
-                  {"out", out}});
+                  {"out", out},
+                  {"temporal", drive.on},
+                  {"fused_points", fused}});
   if (!failed.empty()) {
     std::string list;
     for (size_t k = 0; k < failed.size() && k < 5; ++k) list += (k ? ", " : "") + failed[k];

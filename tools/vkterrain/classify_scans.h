@@ -19,6 +19,7 @@
 #include "host/grid/class_model.h"
 #include "host/io/scan_list.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/temporal/temporal_fusion.h"
 #include "tools/vkterrain/cli_common.h"
 #include "tools/vkterrain/sensor_flags.h"
 
@@ -30,6 +31,16 @@ using io::ScanJob;
 // missing path, a directory without scans, two scans with the same stem.
 std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 
+// classify --temporal (host/temporal/README.md): each scan classified with the points of the
+// scans before it, fused through the poses (a sequence folder's, or --poses FILE's); --map-out
+// DIR also writes the drive's map in the world frame (host/temporal/drive_map.h).
+struct TemporalRun {
+  bool on = false;
+  std::string poses;    // --poses FILE (sensor-to-world); empty: the sequence folders' own
+  std::string map_out;  // --map-out DIR; empty: none
+  temporal::TemporalOptions options;
+};
+
 // Runs every job through one classifier made from `options` (max_points grows, once, when a
 // scan needs it) and writes DIR/<stem>/. Throws std::runtime_error after the summary when a
 // scan failed; a Vulkan failure stops the run at once. --json's `sensors` counts the scans by the
@@ -37,6 +48,7 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 // point_labels.npy, with layers the cell layers (host/mrf/outputs.h).
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
                     const std::vector<ScanJob>& jobs, const std::string& out,
-                    const SensorFlags& sensor = {}, bool layers = false);
+                    const SensorFlags& sensor = {}, bool layers = false,
+                    const TemporalRun& drive = {});
 
 }  // namespace vkt::cli

@@ -4,6 +4,8 @@
 // Prints backend, device, scans and per_scan_ms {median, mean, max} over every classify() call
 // (K calls per scan, the scans in turn); the files are read before timing.
 #include <algorithm>
+#include <bit>
+#include <optional>
 #include <cstdio>
 #include <numeric>
 
@@ -14,7 +16,11 @@
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/temporal/drive_poses.h"
+#include "host/temporal/temporal_fusion.h"
 #include "tools/vkterrain/classify_flags.h"
+#include "tools/vkterrain/classify_scans.h"
+#include "tools/vkterrain/temporal_flags.h"
 #include "tools/vkterrain/commands.h"
 
 namespace vkt::cli {
@@ -25,6 +31,7 @@ struct BenchScansArgs {
   int repeat = 5;
   mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
   bool point_labels = false;
+  TemporalRun drive;  // --temporal, --poses (temporal_flags.h)
 };
 
 nlohmann::json stats_json(std::vector<double> v) {
@@ -36,27 +43,53 @@ nlohmann::json stats_json(std::vector<double> v) {
 }
 
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
-  Session session(co, true, a.scans.size() * size_t(a.repeat));
+  if (!a.drive.on && !a.drive.poses.empty()) throw CLI::ValidationError("--poses needs --temporal");
+  const std::vector<ScanJob> jobs = expand_scans(a.scans);  // as classify takes them
+  Session session(co, true, jobs.size() * size_t(a.repeat));
   std::vector<io::PointCloud> clouds;
   size_t most = 1;
-  for (const auto& s : a.scans) {
-    clouds.push_back(io::read_point_cloud(s));
+  for (const auto& job : jobs) {
+    clouds.push_back(io::read_point_cloud(job.path));
     most = std::max(most, clouds.back().size());
+  }
+  // --temporal: each repeat drives the scans in order from an empty store; the time per scan
+  // then includes the fusion (fusion_ms apart).
+  temporal::DrivePoses poses;
+  std::optional<temporal::TemporalFusion> fusion;
+  if (a.drive.on) {
+    poses = temporal::drive_poses(jobs, a.drive.poses);
+    most = std::bit_ceil(most * 2);  // room for the fused points (grown below if not)
   }
   const grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
+  if (a.drive.on) fusion.emplace(a.drive.options, o.grid);
   o.point_labels = a.point_labels;
   mrf::AutoPathClassifier classifier(session.context(), model, o, clouds.size() * size_t(a.repeat),
                                      session.auto_measured());
-  std::vector<double> total, features, energy, sweeps, point_labels;
+  std::vector<double> total, features, energy, sweeps, point_labels, fusion_ms, fused;
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
-    for (const auto& cloud : clouds) {
-      const mrf::ScanResult& res = classifier.classify(cloud);
+    if (fusion) fusion->reset();
+    for (size_t k = 0; k < clouds.size(); ++k) {
+      std::span<const io::Point> input = clouds[k];
+      double fuse_ms = 0;
+      if (fusion) {
+        if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
+        const double t0 = p->now_ms();
+        input = fusion->fuse(clouds[k], poses.pose[k]);
+        fuse_ms = p->now_ms() - t0;
+        fusion_ms.push_back(fuse_ms);
+        fused.push_back(double(fusion->stats().fused));
+        if (input.size() > o.max_points) {  // not timed: a rebuild, once
+          o.max_points = std::bit_ceil(input.size());
+          classifier.rebuild(o);
+        }
+      }
+      const mrf::ScanResult& res = classifier.classify(input);
       session.settle_auto(classifier.choice());  // after the first scan: which path measures
       const mrf::ScanTimings& t = res.timings;
-      total.push_back(t.total_ms);
+      total.push_back(t.total_ms + fuse_ms);
       features.push_back(t.features_ms);
       energy.push_back(t.energy_ms);
       sweeps.push_back(t.sweeps_ms);
@@ -66,6 +99,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
       p->record("feature_energy", now, t.energy_ms);
       p->record("gibbs_sweeps", now, t.sweeps_ms);
       if (a.point_labels) p->record("point_labels", now, t.point_labels_ms);
+      if (fusion) p->record("temporal_fusion", now, fuse_ms);
       p->record("classify", now, t.total_ms);
     }
   }
@@ -78,7 +112,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
         a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
         per["max"].get<double>());
   }
-  nlohmann::json j = {{"scans", a.scans.size()},
+  nlohmann::json j = {{"scans", jobs.size()},
                       {"repeat", a.repeat},
                       {"model", a.values.model},
                       {"per_scan_ms", per},
@@ -86,6 +120,11 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
                       {"feature_energy_ms", stats_json(energy)},
                       {"gibbs_sweeps_ms", stats_json(sweeps)}};
   if (a.point_labels) j["point_labels_ms"] = stats_json(point_labels);
+  j["temporal"] = a.drive.on;
+  if (fusion) {
+    j["fusion_ms"] = stats_json(fusion_ms);
+    j["fused_points"] = stats_json(fused);
+  }
   session.finish(j);
 }
 
@@ -96,13 +135,18 @@ void register_bench_scans_commands(CommandGroups& groups) {
   static BenchScansArgs a;
   CLI::App* b = groups.bench->add_subcommand(
       "scans", "time one warmed classifier over logged scans (per-scan median, mean, max)");
-  b->add_option("SCAN", a.scans, "point clouds (.bin, .pcd, .npy)")->required()->expected(1, -1);
+  b->add_option("SCAN", a.scans,
+                "point clouds (.bin, .pcd, .npy), directories of them or SemanticKITTI sequence "
+                "folders, as classify takes them")
+      ->required()
+      ->expected(1, -1);
   b->add_option("--repeat", a.repeat, "classify each scan this many times")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   add_classify_flags(b, a.values);
   b->add_flag("--point-labels", a.point_labels,
               "also label every point (included in the per-scan time; point_labels_ms apart)");
+  add_temporal_flags(b, a.drive, false);
   add_common_options(b, opts);
   b->callback([b] { run_bench_scans(b, opts, a); });
 }

@@ -30,6 +30,7 @@
 #include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
 #include "tools/vkterrain/sensor_flags.h"
+#include "tools/vkterrain/temporal_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -42,6 +43,7 @@ struct ClassifyArgs {
   std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
   bool layers = false;         // ground_height, max_height, point_count .npy (outputs.h)
   SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
+  TemporalRun drive;           // --temporal, --poses, --map-out (classify_scans.h)
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -117,10 +119,13 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
-  if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
+  if (!a.drive.on && (!a.drive.poses.empty() || !a.drive.map_out.empty()))
+    throw CLI::ValidationError("--poses and --map-out need --temporal");
+  if (a.drive.on || a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
-    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers);  // DIR/<stem>/
+    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers,
+                   a.drive);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -239,6 +244,7 @@ void register_classify_commands(CommandGroups& groups) {
   c->add_option("--point-picture", ca.point_picture,
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
                 "legend (implies --point-labels)");
+  add_temporal_flags(c, ca.drive);
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 

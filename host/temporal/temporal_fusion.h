@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: Apache-2.0
+// Terrain over a drive (issue 27): the points of earlier scans, kept in a world-fixed scrolling
+// store and moved into the current sensor frame by the poses, are added to the current scan
+// before it is classified. The classifier is unchanged, so its CPU and Vulkan paths stay
+// bit-identical on the fused points as they are on a single scan (host/temporal/README.md).
+//
+//   vkt::temporal::TemporalFusion fusion({}, options.grid);
+//   for (k...) {
+//     auto points = fusion.fuse(scan_k, pose_k);   // scan_k first, then the fused points
+//     classifier.classify(points);                 // labels in scan k's sensor-centred grid
+//   }
+//
+// The store: W x W world cells of cell_m (W = ceil(extent_m / cell_m)), a cell at world index
+// (i, j) in slot (i mod W, j mod W), tagged with (i, j) so that a slot reused after the vehicle
+// moved on is recognised and emptied (the store scrolls; its size never changes). Each cell
+// keeps at most points_per_cell points, freshest frame first. What decays (fuse()):
+//   age:   a point older than max_age frames is dropped;
+//   carve: a beam of the current scan that crosses a cell at height zb (world z, lowest over the
+//          cell) removes the stored points of that cell above zb - carve_margin_m, except those
+//          within ground_keep_m of the cell's lowest stored point (the ground under a beam that
+//          grazes it stays); the last carve_stop_m before the beam's return is not carved;
+//   seen:  a cell where the current scan has at least fill_below returns gets none of its stored
+//          points (the current scan speaks for it); they stay stored for later frames, pushed
+//          out by the current points (freshest first).
+// A moving object's points therefore vanish once a beam passes through where it was, once its
+// cell is seen again, or after max_age frames. Memory: fixed at construction (store, scratch and
+// the output buffer sized for max_scan_points), no allocation per frame after the first.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "host/grid/grid_spec.h"
+#include "host/io/point_cloud.h"
+#include "host/io/sequence.h"
+
+namespace vkt::temporal {
+
+struct TemporalOptions {
+  float extent_m = 150.0f;  // store side; at least the grid's diagonal (checked)
+  int points_per_cell = 8;  // per world cell of the grid's cell size
+  int max_age = 10;         // frames a point is kept
+  int fill_below = 2;       // fuse into world cells with fewer current returns than this
+  float carve_margin_m = 0.15f;
+  float ground_keep_m = 0.2f;
+  float carve_stop_m = 1.0f;
+  bool carve = true;
+  // Throws std::invalid_argument naming the value.
+  void validate(const grid::GridSpec& grid) const;
+};
+
+struct FusionStats {
+  size_t scan = 0, fused = 0;   // points of the scan, fused points appended after them
+  size_t stored = 0;            // points in the store after the update
+  size_t aged = 0, carved = 0;  // points dropped this frame
+};
+
+class TemporalFusion {
+ public:
+  TemporalFusion(const TemporalOptions& options, const grid::GridSpec& grid);
+
+  // The scan (sensor frame) followed by the stored points that fall in the grid around it, in
+  // the scan's sensor frame; then the store takes the scan's points. Valid until the next call.
+  std::span<const io::Point> fuse(std::span<const io::Point> scan, const io::Pose& sensor_to_world);
+  const FusionStats& stats() const { return stats_; }
+  size_t store_bytes() const;  // the fixed store and scratch
+  void reset();                // forget every frame
+
+ private:
+  size_t slot_of(int64_t i, int64_t j) const;
+  void count_current(std::span<const io::Point> world);
+  void carve(std::span<const io::Point> world, const io::Point& origin);
+  void emit_and_decay(const io::Pose& world_to_sensor);
+  void store_current(std::span<const io::Point> world);
+
+  TemporalOptions o_;
+  grid::GridSpec grid_;
+  int w_ = 0, k_ = 0;
+  uint32_t frame_ = 0;
+  // The store, one entry a slot (key = world cell tag) and k_ point places a slot.
+  std::vector<int64_t> key_;
+  std::vector<uint8_t> count_;
+  std::vector<io::Point> pts_;
+  std::vector<uint32_t> born_;
+  // Per-frame scratch, one a slot: the current scan's returns, the lowest beam height over it,
+  // the start of its current points in order_.
+  std::vector<uint32_t> cur_, start_;
+  std::vector<float> beam_;
+  std::vector<uint32_t> order_;  // current points sorted by slot
+  std::vector<io::Point> world_, out_;
+  FusionStats stats_;
+};
+
+}  // namespace vkt::temporal
