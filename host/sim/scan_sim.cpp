@@ -168,6 +168,8 @@ struct Scene {
   // Base terrain before objects: ground height and whether a pixel is road.
   virtual void ground(float x, float y, float& h, uint8_t& cls, uint8_t& material) const = 0;
   virtual void objects(Stamper& s, Rng& rng, float density) const = 0;
+  // The centre line of the drivable way through x (simulate scans drives along it).
+  virtual float route_y(float) const { return 0.0f; }
   virtual ~Scene() = default;
 };
 
@@ -213,6 +215,7 @@ struct RuralScene : Scene {
     return amp *
            (std::sin(2 * std::numbers::pi_v<float> * x / wavelength + phase) - std::sin(phase));
   }
+  float route_y(float x) const override { return center(x); }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
     float base = t.hills(x, y) - t.hills(0, 0);
@@ -358,6 +361,7 @@ struct ForestScene : Scene {
     return amp *
            (std::sin(2 * std::numbers::pi_v<float> * x / wavelength + phase) - std::sin(phase));
   }
+  float route_y(float x) const override { return center(x); }
   void ground(float x, float y, float& h, uint8_t& cls, uint8_t& mat) const override {
     float d = std::abs(y - center(x));
     float base = t.hills(x, y) - t.hills(0, 0);
@@ -536,11 +540,41 @@ SimSensor sim_sensor(const ScanSimOptions& o) {
   return r;
 }
 
+// Every shot of one turn from `origin` with the sensor-to-world rotation R; the returns in the
+// sensor frame, with the raster pixel each hit and its height above the ground there. Returns
+// the shots fired. The random draws are two a shot, in shot order (a seed's bytes depend on it).
+size_t cast_scan(const Raster& r, const SimSensor& sensor, glm::vec3 origin, const glm::mat3& R,
+                 Rng& rng, io::PointCloud& points, std::vector<uint32_t>& hit_pixel,
+                 std::vector<float>& hit_above) {
+  const std::vector<float>& elevations = *sensor.elevations_deg;
+  size_t shots = 0;
+  for (int a = 0; a < sensor.azimuth_steps; ++a) {
+    float az = 2 * std::numbers::pi_v<float> * float(a) / float(sensor.azimuth_steps);
+    for (size_t laser = 0; laser < elevations.size(); ++laser) {
+      float el = elevations[laser] * std::numbers::pi_v<float> / 180.0f;
+      glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      glm::vec3 dw = R * ds;
+      ++shots;
+      float noise = rng.normal() * sensor.range_noise_m;
+      float intensity_noise = rng.normal() * 0.03f;
+      size_t px = 0;
+      float t = cast(r, origin, dw, sensor.max_range_m, px);
+      if (t < 0) continue;
+      float range = t + noise;
+      if (range < sensor.min_range_m || range > sensor.max_range_m) continue;
+      float refl = kReflectance[r.material[px]];
+      hit_pixel.push_back(uint32_t(px));
+      hit_above.push_back(origin.z + dw.z * t - r.ground[px]);
+      glm::vec3 p = ds * range;  // the sensor measures along its own beam
+      points.push_back({p.x, p.y, p.z, std::clamp(refl + intensity_noise, 0.0f, 1.0f)});
+    }
+  }
+  return shots;
+}
+
 SimulatedScan simulate_scan(const ScanSimOptions& o) {
   o.grid.validate();
   const SimSensor sensor = sim_sensor(o);
-  const std::vector<float>& elevations = *sensor.elevations_deg;
-  const size_t beams = elevations.size();
   if (!(o.sensor_height_m > 0.3f && o.sensor_height_m < 10.0f))
     throw std::invalid_argument("sensor height must be in (0.3, 10) m");
   if (!(o.attitude_sigma_deg >= 0.0f && o.attitude_sigma_deg <= 10.0f))
@@ -562,6 +596,7 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   const size_t o_idx = r.index(r.to_pixel(0.0f), r.to_pixel(0.0f));
   glm::vec3 origin(0.0f, 0.0f, r.height[o_idx] + o.sensor_height_m);
 
+  const size_t beams = sensor.elevations_deg->size();
   out.points.reserve(size_t(sensor.azimuth_steps) * beams);
   constexpr uint32_t kOutside = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> hit_pixel;  // per point: the raster pixel the return came from
@@ -569,27 +604,7 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
       hit_above;  // per point: height of the (noise-free) hit above the ground under it
   hit_pixel.reserve(size_t(sensor.azimuth_steps) * beams);
   hit_above.reserve(size_t(sensor.azimuth_steps) * beams);
-  for (int a = 0; a < sensor.azimuth_steps; ++a) {
-    float az = 2 * std::numbers::pi_v<float> * float(a) / float(sensor.azimuth_steps);
-    for (size_t laser = 0; laser < beams; ++laser) {
-      float el = elevations[laser] * std::numbers::pi_v<float> / 180.0f;
-      glm::vec3 ds(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      glm::vec3 dw = R * ds;
-      ++out.shots;
-      float noise = rng.normal() * sensor.range_noise_m;
-      float intensity_noise = rng.normal() * 0.03f;
-      size_t px = 0;
-      float t = cast(r, origin, dw, sensor.max_range_m, px);
-      if (t < 0) continue;
-      float range = t + noise;
-      if (range < sensor.min_range_m || range > sensor.max_range_m) continue;
-      float refl = kReflectance[r.material[px]];
-      hit_pixel.push_back(uint32_t(px));
-      hit_above.push_back(origin.z + dw.z * t - r.ground[px]);
-      glm::vec3 p = ds * range;  // the sensor measures along its own beam
-      out.points.push_back({p.x, p.y, p.z, std::clamp(refl + intensity_noise, 0.0f, 1.0f)});
-    }
-  }
+  out.shots = cast_scan(r, sensor, origin, R, rng, out.points, hit_pixel, hit_above);
 
   // Truth in the level frame at the sensor, then unknown where no return was binned.
   const GridSpec& g = o.grid;
@@ -678,6 +693,214 @@ void write_simulated_scan(const std::string& dir, const SimulatedScan& scan) {
   io::write_npy<uint8_t>(dir + "/truth.npy", scan.truth, {size_t(scan.rows), size_t(scan.cols)});
   io::ClassGrid grid{scan.truth, scan.rows, scan.cols, "truth"};
   io::write_class_picture(dir + "/truth.png", std::span<const io::ClassGrid>(&grid, 1));
+}
+
+namespace {
+
+constexpr float kRouteHalf = 80.0f;  // the drive goes back and forth over x in +-80 m
+constexpr float kMoverLateral = 3.0f, kMoverHalfLength = 2.25f, kMoverHalfWidth = 0.9f;
+constexpr float kMoverHeight = 1.5f;
+
+// Where the vehicle is after driving s metres: x, y on the route and the heading.
+struct RoutePoint {
+  float x, y, yaw;
+};
+RoutePoint route_at(const Scene& scene, double s) {
+  const double period = 4.0 * kRouteHalf;
+  double p = std::fmod(s + kRouteHalf, period);  // frame 0 at x = 0, heading +x
+  const bool forward = p < 2 * kRouteHalf;
+  const float x = float(forward ? p - kRouteHalf : 3 * kRouteHalf - p);
+  const float dy = scene.route_y(x + 0.5f) - scene.route_y(x - 0.5f);
+  const float yaw = std::atan2(forward ? dy : -dy, forward ? 1.0f : -1.0f);
+  return {x, scene.route_y(x), yaw};
+}
+
+// SemanticKITTI raw id of a return from pixel px (moving: a mover's pixel).
+uint32_t raw_label(const Raster& r, size_t px, bool moving) {
+  if (moving) return 252;
+  if (r.cls[px] == grid::kRoad) return 40;
+  if (r.cls[px] == grid::kRough) return 72;
+  switch (r.material[px]) {
+    case kCar: return 10;
+    case kWall: return 50;
+    case kWood: return 71;
+    case kBush: return 70;
+    case kPost:
+    case kMetal: return 80;
+    default: return 51;  // rocks, steep ground: "fence", an obstacle class of the truth rule
+  }
+}
+
+// A mover stamped into the raster for one frame, and taken out again (the pixels it changed
+// and the blocks over them restored).
+class MoverStamp {
+ public:
+  MoverStamp(Raster& r, float cx, float cy, float yaw) : r_(r) {
+    const float reach = std::hypot(kMoverHalfLength, kMoverHalfWidth) + kRes;
+    x0_ = std::max(0, r.to_pixel(cx - reach)), x1_ = std::min(r.n - 1, r.to_pixel(cx + reach));
+    y0_ = std::max(0, r.to_pixel(cy - reach)), y1_ = std::min(r.n - 1, r.to_pixel(cy + reach));
+    for (int iy = y0_; iy <= y1_; ++iy)
+      for (int ix = x0_; ix <= x1_; ++ix) {
+        const size_t i = r.index(ix, iy);
+        saved_.push_back({i, r.height[i], r.cls[i], r.material[i]});
+      }
+    Stamper{r}.box(cx, cy, kMoverHalfLength, kMoverHalfWidth, yaw, kMoverHeight, kCar);
+    refresh();
+  }
+  ~MoverStamp() {
+    for (const Saved& v : saved_) r_.height[v.i] = v.h, r_.cls[v.i] = v.c, r_.material[v.i] = v.m;
+    refresh();
+  }
+  MoverStamp(const MoverStamp&) = delete;
+  MoverStamp& operator=(const MoverStamp&) = delete;
+  bool covers(size_t px) const {  // a pixel the mover raised
+    for (const Saved& v : saved_)
+      if (v.i == px) return r_.height[px] != v.h;
+    return false;
+  }
+  bool near(size_t px) const {
+    const int ix = int(px % size_t(r_.n)), iy = int(px / size_t(r_.n));
+    return ix >= x0_ && ix <= x1_ && iy >= y0_ && iy <= y1_;
+  }
+
+ private:
+  struct Saved {
+    size_t i;
+    float h;
+    uint8_t c, m;
+  };
+  void refresh() {  // the max-height blocks over the box
+    for (int by = y0_ / kBlock; by <= y1_ / kBlock; ++by)
+      for (int bx = x0_ / kBlock; bx <= x1_ / kBlock; ++bx) {
+        float m = -std::numeric_limits<float>::infinity();
+        for (int iy = by * kBlock; iy < std::min(r_.n, (by + 1) * kBlock); ++iy)
+          for (int ix = bx * kBlock; ix < std::min(r_.n, (bx + 1) * kBlock); ++ix)
+            m = std::max(m, r_.height[r_.index(ix, iy)]);
+        r_.block_max[size_t(by) * size_t(r_.nb) + size_t(bx)] = m;
+      }
+  }
+  Raster& r_;
+  int x0_ = 0, x1_ = 0, y0_ = 0, y1_ = 0;
+  std::vector<Saved> saved_;
+};
+
+}  // namespace
+
+void simulate_drive(const DriveSimOptions& o, const std::function<void(const DriveFrame&)>& each) {
+  const SimSensor sensor = sim_sensor(o.scan);
+  if (o.frames < 1 || o.frames > 100000) throw std::invalid_argument("frames must be 1 .. 100000");
+  if (!(o.speed_mps >= 0.0f && o.speed_mps <= 50.0f))
+    throw std::invalid_argument("speed must be in [0, 50] m/s");
+  if (o.movers < 0 || o.movers > 16) throw std::invalid_argument("movers must be 0 .. 16");
+  if (!(o.scan.sensor_height_m > 0.3f && o.scan.sensor_height_m < 10.0f))
+    throw std::invalid_argument("sensor height must be in (0.3, 10) m");
+  if (!(o.scan.obstacle_density >= 0.0f && o.scan.obstacle_density <= 10.0f))
+    throw std::invalid_argument("obstacle density must be in [0, 10]");
+  Rng rng(o.scan.seed);
+  auto scene = make_scene(o.scan.scene, rng);
+  Raster r = build_raster(*scene, rng, o.scan.obstacle_density);
+  DriveFrame f;
+  std::vector<uint32_t> hit_pixel;
+  std::vector<float> hit_above;
+  for (int k = 0; k < o.frames; ++k) {
+    f.index = k;
+    f.time_s = 0.1 * k;
+    const double s = double(o.speed_mps) * f.time_s;
+    const RoutePoint v = route_at(*scene, s);
+    std::vector<std::unique_ptr<MoverStamp>> movers;
+    for (int m = 0; m < o.movers; ++m) {  // ahead by 40 m, closing at 2 v, every 80 m anew
+      const double ahead = 40.0 - std::fmod(2.0 * s + 80.0 * m / o.movers, 80.0);
+      const RoutePoint c = route_at(*scene, s + ahead);
+      const float lx = -std::sin(v.yaw) * kMoverLateral, ly = std::cos(v.yaw) * kMoverLateral;
+      movers.push_back(std::make_unique<MoverStamp>(r, c.x + lx, c.y + ly, c.yaw));
+    }
+    const size_t under = r.index(r.to_pixel(v.x), r.to_pixel(v.y));
+    const glm::vec3 origin(v.x, v.y, r.height[under] + o.scan.sensor_height_m);
+    const glm::mat3 R(glm::rotate(glm::mat4(1.0f), v.yaw, glm::vec3(0, 0, 1)));
+    f.points.clear();
+    hit_pixel.clear();
+    hit_above.clear();
+    cast_scan(r, sensor, origin, R, rng, f.points, hit_pixel, hit_above);
+    f.labels.resize(f.points.size());
+    for (size_t i = 0; i < f.points.size(); ++i) {
+      bool moving = false;
+      for (const auto& m : movers)
+        moving = moving || (m->near(hit_pixel[i]) && m->covers(hit_pixel[i]));
+      f.labels[i] = raw_label(r, hit_pixel[i], moving);
+    }
+    const float c = std::cos(v.yaw), sn = std::sin(v.yaw);
+    f.pose = {c, -sn, 0, origin.x, sn, c, 0, origin.y, 0, 0, 1, origin.z};
+    movers.clear();  // out of the scene before the next frame
+    each(f);
+  }
+}
+
+int write_simulated_drive(const std::string& dir, const DriveSimOptions& o) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "velodyne", ec);
+  if (!ec) fs::create_directories(fs::path(dir) / "labels", ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
+  // KITTI's velodyne -> camera-0 axes (x_cam = -y, y_cam = -z, z_cam = x) and a small offset.
+  const std::array<double, 12> tr{0, -1, 0, 0.0, 0, 0, -1, -0.08, 1, 0, 0, -0.27};
+  auto line = [](const std::array<double, 12>& m) {
+    std::string s;
+    char buf[32];
+    for (size_t k = 0; k < 12; ++k) {
+      std::snprintf(buf, sizeof buf, "%s%.9e", k ? " " : "", m[k]);
+      s += buf;
+    }
+    return s + "\n";
+  };
+  // P = Tr * T * Tr^-1 (so that inv(Tr) * P * Tr = T); Tr^-1 of a rotation with offset.
+  auto mul = [](const std::array<double, 12>& a, const std::array<double, 12>& b) {
+    std::array<double, 12> c{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) {
+        double v = j == 3 ? a[size_t(4 * i + 3)] : 0.0;
+        for (int k = 0; k < 3; ++k) v += a[size_t(4 * i + k)] * b[size_t(4 * k + j)];
+        c[size_t(4 * i + j)] = v;
+      }
+    return c;
+  };
+  std::array<double, 12> tr_inv{};
+  for (int i = 0; i < 3; ++i) {
+    double t = 0;
+    for (int j = 0; j < 3; ++j) {
+      tr_inv[size_t(4 * i + j)] = tr[size_t(4 * j + i)];
+      t -= tr[size_t(4 * j + i)] * tr[size_t(4 * j + 3)];
+    }
+    tr_inv[size_t(4 * i + 3)] = t;
+  }
+  std::string poses, sensor_poses, times;
+  int frames = 0;
+  simulate_drive(o, [&](const DriveFrame& f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d", f.index);
+    io::write_point_cloud((fs::path(dir) / "velodyne" / (std::string(name) + ".bin")).string(),
+                          f.points);
+    io::write_file_bytes(
+        (fs::path(dir) / "labels" / (std::string(name) + ".label")).string(),
+        std::span(reinterpret_cast<const uint8_t*>(f.labels.data()), f.labels.size() * 4));
+    poses += line(mul(mul(tr, f.pose), tr_inv));
+    sensor_poses += line(f.pose);
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6e\n", f.time_s);
+    times += t;
+    ++frames;
+  });
+  auto text = [&](const std::string& file, const std::string& body) {
+    io::write_file_bytes((fs::path(dir) / file).string(),
+                         std::span(reinterpret_cast<const uint8_t*>(body.data()), body.size()));
+  };
+  text("poses.txt", poses);
+  text("sensor_poses.txt", sensor_poses);
+  text("times.txt", times);
+  const std::string p0 =
+      "7.188560000e+02 0 6.071928000e+02 0 0 7.188560000e+02 1.852157000e+02 0 0 0 1 0";
+  text("calib.txt",
+       "P0: " + p0 + "\nP1: " + p0 + "\nP2: " + p0 + "\nP3: " + p0 + "\nTr: " + line(tr));
+  return frames;
 }
 
 }  // namespace vkt::sim

@@ -32,7 +32,9 @@
 // touch a cell but that no return in the cell hit is invisible to any classifier there.)
 // Deterministic: the same options give the same points and truth on every platform (own RNG).
 #pragma once
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,6 +102,38 @@ struct SimulatedScan {
 std::vector<std::string> scene_names();  // urban, rural, forest, test-wall
 // Throws std::invalid_argument for an unknown scene or out-of-range options.
 SimulatedScan simulate_scan(const ScanSimOptions& options);
+
+// A drive (issue 27 item 6): the sensor moves along the scene's road (rural, forest: the winding
+// road or track; urban: the street along x), level, sensor_height_m above the road, at speed_mps,
+// one scan every 0.1 s (10 Hz), back and forth over x in [-80, 80] m (a U-turn at each end) so
+// that any number of frames stays inside the scene. `movers` cars (4.5 x 1.8 x 1.5 m) drive
+// the other way 3 m to the left of the route, passing the vehicle every 80 m / (2 v): each is
+// stamped into the scene for its frame only, so a scan sees it where it is now.
+// Per frame: the points (sensor frame), the sensor-to-world pose (row-major 3 x 4; world = the
+// scene's level frame) and a SemanticKITTI raw label a point: road 40, rough 72 (terrain),
+// obstacles by what was hit (car 10, a moving car 252, wall 50, trunk 71, bush 70, post 80,
+// rock and steep ground 51), so that `vkterrain truth` and the scoring of real sequences apply.
+struct DriveSimOptions {
+  ScanSimOptions scan;  // scene, seed, sensor, range, density (attitude is not used: level)
+  int frames = 10;
+  float speed_mps = 10.0f;
+  int movers = 1;
+};
+struct DriveFrame {
+  int index = 0;
+  io::PointCloud points;
+  std::vector<uint32_t> labels;   // SemanticKITTI raw ids, one a point
+  std::array<double, 12> pose{};  // sensor-to-world, row-major 3 x 4
+  double time_s = 0;
+};
+// Calls each(frame) for every frame in order. Throws std::invalid_argument for bad options.
+void simulate_drive(const DriveSimOptions& options,
+                    const std::function<void(const DriveFrame&)>& each);
+// Writes a SemanticKITTI sequence folder into DIR: velodyne/NNNNNN.bin, labels/NNNNNN.label,
+// poses.txt (camera-0 poses, KITTI's convention, through calib.txt's Tr: a KITTI-like
+// velodyne-to-camera rotation), calib.txt, times.txt, and sensor_poses.txt (the same poses as
+// sensor-to-world lines, the --poses FILE form). Returns the frames written.
+int write_simulated_drive(const std::string& dir, const DriveSimOptions& options);
 
 // Writes DIR/scan.bin, DIR/truth.npy (uint8 rows x cols) and DIR/truth.png
 // (io::write_class_picture; creates DIR).

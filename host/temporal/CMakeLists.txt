@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: Apache-2.0
-vkt_area(temporal DEPENDS io grid)
+vkt_area(temporal DEPENDS io grid mrf)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -32,7 +33,6 @@ void TemporalOptions::validate(const grid::GridSpec& grid) const {
   if (fill_below < 1 || fill_below > 65535) bad("fill below must be in [1, 65535]");
   if (!(carve_margin_m >= 0 && carve_margin_m < 10)) bad("carve margin must be in [0, 10) m");
   if (!(ground_keep_m >= 0 && ground_keep_m < 10)) bad("ground keep must be in [0, 10) m");
-  if (!(carve_stop_m >= 0 && carve_stop_m < 100)) bad("carve stop must be in [0, 100) m");
 }
 
 TemporalFusion::TemporalFusion(const TemporalOptions& options, const grid::GridSpec& grid)
@@ -48,13 +48,13 @@ TemporalFusion::TemporalFusion(const TemporalOptions& options, const grid::GridS
   born_.resize(slots * size_t(k_));
   cur_.assign(slots, 0);
   start_.assign(slots + 1, 0);
-  beam_.assign(slots, kNoBeam);
+  image_.assign(size_t(kAzimuthBins) * kElevationBins, kNoBeam);
 }
 
 size_t TemporalFusion::store_bytes() const {
   return key_.size() * sizeof(int64_t) + count_.size() + pts_.size() * sizeof(io::Point) +
          born_.size() * sizeof(uint32_t) + (cur_.size() + start_.size()) * sizeof(uint32_t) +
-         beam_.size() * sizeof(float);
+         image_.size() * sizeof(float);
 }
 
 void TemporalFusion::reset() {
@@ -79,10 +79,7 @@ std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,
   for (size_t i = 0; i < scan.size(); ++i) world_[i] = io::apply(sensor_to_world, scan[i]);
   out_.assign(scan.begin(), scan.end());
   count_current(world_);
-  const io::Point origin{float(sensor_to_world.t(0)), float(sensor_to_world.t(1)),
-                         float(sensor_to_world.t(2)), 0.0f};
-  std::fill(beam_.begin(), beam_.end(), kNoBeam);
-  if (o_.carve) carve(world_, origin);
+  if (o_.carve) build_range_image(scan);
   emit_and_decay(io::inverse(sensor_to_world));
   store_current(world_);
   stats_.fused = out_.size() - scan.size();
@@ -103,47 +100,45 @@ void TemporalFusion::count_current(std::span<const io::Point> world) {
   }
 }
 
-// Lowest beam height over every stored cell a beam crosses (a 2-D Amanatides-Woo walk of the
-// beam's horizontal projection), stopping carve_stop_m short of its return.
-void TemporalFusion::carve(std::span<const io::Point> world, const io::Point& o) {
-  const double cell = grid_.cell_m, reach = 0.5 * double(w_) * cell;
-  for (const io::Point& p : world) {
-    if (!finite(p)) continue;
-    const double dx = double(p.x) - o.x, dy = double(p.y) - o.y;
-    const double len = std::hypot(dx, dy), end = std::min(len - o_.carve_stop_m, reach);
-    if (end <= 0) continue;
-    const double ux = dx / len, uy = dy / len, slope = (double(p.z) - o.z) / len;
-    int64_t i = int64_t(std::floor(o.x / cell)), j = int64_t(std::floor(o.y / cell));
-    const int si = ux > 0 ? 1 : -1, sj = uy > 0 ? 1 : -1;
-    const double inf = std::numeric_limits<double>::infinity();
-    const double tdi = ux != 0 ? cell / std::abs(ux) : inf,
-                 tdj = uy != 0 ? cell / std::abs(uy) : inf;
-    double ti = ux != 0 ? (double(i + (si > 0)) * cell - o.x) / ux : inf;
-    double tj = uy != 0 ? (double(j + (sj > 0)) * cell - o.y) / uy : inf;
-    double t = 0;
-    while (t < end) {
-      const double tn = std::min({ti, tj, end});
-      const size_t s = slot_of(i, j);
-      if (count_[s] && key_[s] == key_of(i, j)) {
-        const float zlow = float(o.z + slope * (slope < 0 ? tn : t));
-        beam_[s] = std::min(beam_[s], zlow);
-      }
-      t = tn;
-      if (ti <= tj)
-        i += si, ti += tdi;
-      else
-        j += sj, tj += tdj;
-    }
+// The range image of the current scan: per direction bin (azimuth x tangent of elevation),
+// the nearest return. A stored point whose direction holds a return well beyond it lies where
+// a beam of this scan passed through: free space now.
+int TemporalFusion::bin_of(const io::Point& q, float& range) const {
+  const float rho = std::sqrt(q.x * q.x + q.y * q.y);
+  range = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  if (!(rho > 0.1f)) return -1;
+  const float tan_el = q.z / rho;
+  const int e = int(std::floor((tan_el - kTanLow) * (1.0f / kTanStep)));
+  if (e < 0 || e >= kElevationBins) return -1;
+  float az = std::atan2(q.y, q.x) * (0.5f / std::numbers::pi_v<float>)+0.5f;  // [0, 1]
+  const int a = std::min(kAzimuthBins - 1, int(az * float(kAzimuthBins)));
+  return e * kAzimuthBins + a;
+}
+
+void TemporalFusion::build_range_image(std::span<const io::Point> scan) {
+  std::fill(image_.begin(), image_.end(), kNoBeam);
+  for (const io::Point& q : scan) {
+    if (!finite(q)) continue;
+    float range = 0;
+    const int b = bin_of(q, range);
+    if (b >= 0) image_[size_t(b)] = std::min(image_[size_t(b)], range);
   }
 }
 
-// Drops the aged and carved points of every slot and appends the rest, moved into the sensor
-// frame, where the current scan left the cell (nearly) empty and the point lies in the grid.
+bool TemporalFusion::seen_through(const io::Point& q) const {
+  float range = 0;
+  const int b = bin_of(q, range);
+  return b >= 0 && image_[size_t(b)] > range * 1.05f + o_.carve_margin_m;
+}
+
+// Drops the aged and carved points of every slot the current scan leaves (nearly) empty and
+// appends the rest, moved into the sensor frame, where they lie in the grid. (Slots the scan
+// fills keep their points for later frames, behind the scan's own.)
 void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
   const float half = grid_.half_extent();
   const uint32_t fill = uint32_t(o_.fill_below);
   for (size_t s = 0; s < key_.size(); ++s) {
-    if (!count_[s]) continue;
+    if (!count_[s] || cur_[s] >= fill) continue;
     io::Point* p = &pts_[s * size_t(k_)];
     uint32_t* born = &born_[s * size_t(k_)];
     int n = 0;
@@ -157,19 +152,15 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
     }
     int kept = 0;
     for (int k = 0; k < n; ++k) {
-      const bool under_beam = p[k].z > beam_[s] - o_.carve_margin_m;
-      if (under_beam && p[k].z > lowest + o_.ground_keep_m) {
+      const io::Point q = io::apply(world_to_sensor, p[k]);
+      if (o_.carve && p[k].z > lowest + o_.ground_keep_m && seen_through(q)) {
         ++stats_.carved;
         continue;
       }
       p[kept] = p[k], born[kept] = born[k], ++kept;
-    }
-    count_[s] = uint8_t(kept);
-    if (cur_[s] >= fill) continue;
-    for (int k = 0; k < kept; ++k) {
-      const io::Point q = io::apply(world_to_sensor, p[k]);
       if (std::abs(q.x) < half && std::abs(q.y) < half) out_.push_back(q);
     }
+    count_[s] = uint8_t(kept);
   }
 }
 
@@ -200,7 +191,8 @@ void TemporalFusion::store_current(std::span<const io::Point> world) {
         keep_p[c] = world[order_[start_[s] + uint64_t(k) * n / m]], keep_b[c++] = frame_;
       io::Point* p = &pts_[s * size_t(k_)];
       uint32_t* born = &born_[s * size_t(k_)];
-      for (int k = 0; k < count_[s] && c < k_; ++k) keep_p[c] = p[k], keep_b[c++] = born[k];
+      for (int k = 0; o_.mix_frames && k < count_[s] && c < k_; ++k)
+        keep_p[c] = p[k], keep_b[c++] = born[k];
       std::copy(keep_p, keep_p + c, p);
       std::copy(keep_b, keep_b + c, born);
       count_[s] = uint8_t(c);

@@ -15,10 +15,11 @@
 // moved on is recognised and emptied (the store scrolls; its size never changes). Each cell
 // keeps at most points_per_cell points, freshest frame first. What decays (fuse()):
 //   age:   a point older than max_age frames is dropped;
-//   carve: a beam of the current scan that crosses a cell at height zb (world z, lowest over the
-//          cell) removes the stored points of that cell above zb - carve_margin_m, except those
-//          within ground_keep_m of the cell's lowest stored point (the ground under a beam that
-//          grazes it stays); the last carve_stop_m before the beam's return is not carved;
+//   carve: a stored point in whose direction (a bin of the current scan's range image, 2048
+//          azimuths x 0.4 deg of elevation) the current scan's nearest return lies more than
+//          carve_margin_m + 5 % beyond it is in free space now (a beam passed through it) and
+//          is dropped, except the points within ground_keep_m of the cell's lowest stored point
+//          (the ground a grazing beam passes just above stays);
 //   seen:  a cell where the current scan has at least fill_below returns gets none of its stored
 //          points (the current scan speaks for it); they stay stored for later frames, pushed
 //          out by the current points (freshest first).
@@ -38,14 +39,14 @@
 namespace vkt::temporal {
 
 struct TemporalOptions {
-  float extent_m = 150.0f;  // store side; at least the grid's diagonal (checked)
-  int points_per_cell = 8;  // per world cell of the grid's cell size
-  int max_age = 10;         // frames a point is kept
-  int fill_below = 2;       // fuse into world cells with fewer current returns than this
-  float carve_margin_m = 0.15f;
+  float extent_m = 150.0f;      // store side; at least the grid's diagonal (checked)
+  int points_per_cell = 8;      // per world cell of the grid's cell size
+  int max_age = 10;             // frames a point is kept
+  int fill_below = 2;           // fuse into world cells with fewer current returns than this
+  float carve_margin_m = 0.5f;  // plus 5 % of the range
   float ground_keep_m = 0.2f;
-  float carve_stop_m = 1.0f;
   bool carve = true;
+  bool mix_frames = false;  // keep older points behind a cell's current ones (else: replaced)
   // Throws std::invalid_argument naming the value.
   void validate(const grid::GridSpec& grid) const;
 };
@@ -70,7 +71,9 @@ class TemporalFusion {
  private:
   size_t slot_of(int64_t i, int64_t j) const;
   void count_current(std::span<const io::Point> world);
-  void carve(std::span<const io::Point> world, const io::Point& origin);
+  int bin_of(const io::Point& sensor_point, float& range) const;
+  void build_range_image(std::span<const io::Point> scan);
+  bool seen_through(const io::Point& sensor_point) const;
   void emit_and_decay(const io::Pose& world_to_sensor);
   void store_current(std::span<const io::Point> world);
 
@@ -83,10 +86,12 @@ class TemporalFusion {
   std::vector<uint8_t> count_;
   std::vector<io::Point> pts_;
   std::vector<uint32_t> born_;
-  // Per-frame scratch, one a slot: the current scan's returns, the lowest beam height over it,
-  // the start of its current points in order_.
+  // Per-frame scratch, one a slot: the current scan's returns, the start of its current points
+  // in order_; the current scan's range image (nearest return per direction bin).
   std::vector<uint32_t> cur_, start_;
-  std::vector<float> beam_;
+  static constexpr int kAzimuthBins = 2048, kElevationBins = 96;
+  static constexpr float kTanLow = -0.52f, kTanStep = 0.007f;  // -27.5 .. +6 deg, 0.4 deg
+  std::vector<float> image_;
   std::vector<uint32_t> order_;  // current points sorted by slot
   std::vector<io::Point> world_, out_;
   FusionStats stats_;

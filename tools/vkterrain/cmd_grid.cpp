@@ -98,6 +98,25 @@ void run_convert(const CommonOptions& o, const ConvertArgs& a) {
 
 // ---- simulate scan ---------------------------------------------------------------------------
 
+// `simulate scans`: a drive through the scene written as a sequence folder (scan_sim.h).
+void run_simulate_drive(const CommonOptions& o, const sim::DriveSimOptions& d,
+                        const std::string& out) {
+  Session session(o, false);
+  int frames = 0;
+  try {
+    frames = sim::write_simulated_drive(out, d);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("simulate scans: ") + e.what());
+  }
+  if (!o.json)
+    std::printf(
+        "%s scene, seed %llu: %d frames at %.1f m/s, %d movers -> %s/{velodyne,labels}/, "
+        "poses.txt, calib.txt, sensor_poses.txt\n",
+        d.scan.scene.c_str(), (unsigned long long)d.scan.seed, frames, d.speed_mps, d.movers,
+        out.c_str());
+  session.finish({{"frames", frames}, {"out", out}, {"scene", d.scan.scene}});
+}
+
 void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, float cell,
                   const std::string& out) {
   Session session(o, false);
@@ -524,6 +543,33 @@ void register_grid_commands(CommandGroups& groups) {
   s->add_option("--out", sim_out, "output directory")->required();
   add_common_options(s, sim_opts, false);
   s->callback([] { run_simulate(sim_opts, so, sim_size, sim_cell, sim_out); });
+
+  static CommonOptions drive_opts;
+  static sim::DriveSimOptions drive;
+  static std::string drive_out;
+  CLI::App* ds = groups.simulate->add_subcommand(
+      "scans",
+      "simulate a drive: consecutive HDL-64E scans along the scene's road with poses and "
+      "per-point labels, as a SemanticKITTI sequence folder (classify --temporal reads it)");
+  ds->add_option("--scene", drive.scan.scene, "urban, rural or forest")
+      ->check(CLI::IsMember({"urban", "rural", "forest"}))
+      ->capture_default_str();
+  ds->add_option("--frames", drive.frames, "scans, 10 a second")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  ds->add_option("--speed", drive.speed_mps, "m/s")
+      ->check(CLI::Range(0.0, 50.0))
+      ->capture_default_str();
+  ds->add_option("--movers", drive.movers, "cars driving the other way (0 .. 16)")
+      ->check(CLI::Range(0, 16))
+      ->capture_default_str();
+  ds->add_option("--seed", drive.scan.seed, "random seed (same seed, same files)")
+      ->capture_default_str();
+  ds->add_option("--azimuth-steps", drive.scan.azimuth_steps,
+                 "shots per beam and turn (default: the sensor's; HDL-64E S2 2048)");
+  ds->add_option("--out", drive_out, "output sequence folder")->required();
+  add_common_options(ds, drive_opts, false);
+  ds->callback([] { run_simulate_drive(drive_opts, drive, drive_out); });
 
   static CommonOptions cell_opts;
   static CellArgs cell;

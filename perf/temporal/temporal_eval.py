@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+"""Terrain over a drive (issue 27): single-scan `classify` against `classify --temporal`, side by
+side in one run, on a SemanticKITTI sequence folder (real, or `simulate scans`).
+
+Truth of frame k: the labelled points of every frame so far (of those given) moved into frame k
+by the poses (inv(Tr) P Tr, computed here independently of the C++ reader), moving classes
+(raw ids 252-259) only from frame k itself, through `vkterrain truth` (rule v2). Scores, pooled
+over the scored frames, over the cells within 40 m of the sensor whose truth is known (road,
+rough, obstacle): coverage (labelled other than unknown), obstacle / drivable / rough recall,
+obstacle precision; and the per-point ground F1 of each frame's own points (ground: raw ids
+40 road, 44 parking, 48 sidewalk, 49 other-ground, 60 lane-marking, 72 terrain; 0, 1, 52, 99
+unlabelled; predicted ground: the point's cell labelled road or rough).
+Speed: `bench scans` with and without --temporal on the same scans, CPU and Vulkan.
+
+  /usr/bin/python3 perf/temporal/temporal_eval.py SEQ --frames 0-9 --score 5-9 --out DIR
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+MOVING = range(252, 260)
+GROUND = {40, 44, 48, 49, 60, 72}
+UNLABELLED = {0, 1, 52, 99}
+
+
+def frame_range(text):
+    a, _, b = text.partition("-")
+    return list(range(int(a), int(b or a) + 1))
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("failed: %s\n%s" % (" ".join(cmd), r.stderr))
+    return r.stdout
+
+
+def poses_of(seq):
+    """Sensor-to-world 4 x 4 poses, line k = frame k: inv(Tr) P Tr."""
+    tr = None
+    for line in open(os.path.join(seq, "calib.txt")):
+        if line.startswith("Tr:"):
+            tr = np.vstack([np.array(line.split()[1:], float).reshape(3, 4), [0, 0, 0, 1]])
+    p = np.loadtxt(os.path.join(seq, "poses.txt")).reshape(-1, 3, 4)
+    p = np.concatenate([p, np.tile([[[0, 0, 0, 1.0]]], (len(p), 1, 1))], axis=1)
+    return [np.linalg.inv(tr) @ pk @ tr for pk in p]
+
+
+def scan(seq, k):
+    pts = np.fromfile(os.path.join(seq, "velodyne", "%06d.bin" % k), np.float32).reshape(-1, 4)
+    lab = np.fromfile(os.path.join(seq, "labels", "%06d.label" % k), np.uint32) & 0xFFFF
+    return pts, lab
+
+
+def truth_of(args, seq, poses, frames, k, work):
+    """Accumulated truth of frame k in its own grid (rows x cols, 255 ignored)."""
+    inv_k = np.linalg.inv(poses[k])
+    clouds, labels = [], []
+    for j in frames:
+        if j > k:
+            break
+        pts, lab = scan(seq, j)
+        if j != k:
+            keep = ~np.isin(lab, list(MOVING))
+            pts, lab = pts[keep], lab[keep]
+        m = inv_k @ poses[j]
+        xyz = pts[:, :3].astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+        clouds.append(np.hstack([xyz.astype(np.float32), pts[:, 3:4]]))
+        labels.append(lab.astype(np.uint32))
+    pb, lb, tb = (os.path.join(work, "acc_%06d.%s" % (k, e)) for e in ("bin", "label", "npy"))
+    np.concatenate(clouds).astype(np.float32).tofile(pb)
+    np.concatenate(labels).tofile(lb)
+    run([args.bin, "truth", "--points", pb, "--point-labels", lb, "--out", tb])
+    return np.load(tb)
+
+
+def within(n, cell, radius):
+    half = n * cell / 2
+    c = half - (np.arange(n) + 0.5) * cell
+    return np.hypot(c[:, None], c[None, :]) <= radius
+
+
+def point_cells(pts, n, cell):
+    half = np.float32(n * cell / 2)
+    row = np.floor((half - pts[:, 0]) * np.float32(1 / cell)).astype(np.int64)
+    col = np.floor((half - pts[:, 1]) * np.float32(1 / cell)).astype(np.int64)
+    ok = (row >= 0) & (row < n) & (col >= 0) & (col < n)
+    return row, col, ok
+
+
+class Score:
+    def __init__(self):
+        self.c = {}
+
+    def add(self, name, num, den):
+        a, b = self.c.get(name, (0, 0))
+        self.c[name] = (a + int(num), b + int(den))
+
+    def figures(self):
+        return {k: (a / b if b else float("nan")) for k, (a, b) in self.c.items()}
+
+
+def score_frame(s, truth, labels, pts, lab, args):
+    n = truth.shape[0]
+    near = within(n, args.cell, 40.0)
+    known = near & (truth <= 2)
+    s.add("coverage", np.sum(known & (labels != 3)), np.sum(known))
+    for name, t, ok in (("obstacle_recall", [2], [2]), ("drivable_recall", [0, 1], [0, 1]),
+                        ("rough_recall", [1], [1]), ("road_recall", [0], [0])):
+        tm = near & np.isin(truth, t)
+        s.add(name, np.sum(tm & np.isin(labels, ok)), np.sum(tm))
+    pred_obst = known & (labels == 2)
+    s.add("obstacle_precision", np.sum(pred_obst & (truth == 2)), np.sum(pred_obst))
+    row, col, ok = point_cells(pts, n, args.cell)
+    ok &= ~np.isin(lab, list(UNLABELLED))
+    pred = np.isin(labels[row[ok], col[ok]], [0, 1])
+    true = np.isin(lab[ok], list(GROUND))
+    tp, fp, fn = np.sum(pred & true), np.sum(pred & ~true), np.sum(~pred & true)
+    s.add("ground_precision", tp, tp + fp)
+    s.add("ground_recall", tp, tp + fn)
+    s.add("_tp", tp, 1), s.add("_fp", fp, 1), s.add("_fn", fn, 1)
+
+
+def f1(s):
+    tp, fp, fn = (s.c[k][0] for k in ("_tp", "_fp", "_fn"))
+    return 2 * tp / (2 * tp + fp + fn)
+
+
+def bench(args, files, temporal, backend):
+    cmd = [args.bin, "bench", "scans", *files, "--repeat", str(args.repeat), "--backend", backend,
+           "--json"] + (["--temporal"] + args.extra.split() if temporal else [])
+    j = json.loads(run(cmd))
+    return j["per_scan_ms"]["median"], j.get("fusion_ms", {}).get("median")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("seq")
+    ap.add_argument("--frames", default="0-9")
+    ap.add_argument("--score", default="5-9")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--bin", default="build/bin/vkterrain")
+    ap.add_argument("--cell", type=float, default=0.5)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--backends", default="cpu,vulkan")
+    ap.add_argument("--extra", default="", help="more flags for classify --temporal, one string")
+    args = ap.parse_args()
+    frames, scored = frame_range(args.frames), frame_range(args.score)
+    files = [os.path.join(args.seq, "velodyne", "%06d.bin" % k) for k in frames]
+    os.makedirs(args.out, exist_ok=True)
+    outs = {"single": os.path.join(args.out, "single"), "temporal": os.path.join(args.out, "temporal")}
+    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"])
+    run([args.bin, "classify", *files, "--out", outs["temporal"], "--backend", "cpu", "--temporal",
+         "--map-out", os.path.join(args.out, "map")] + args.extra.split())
+    poses = poses_of(args.seq)
+    scores = {m: Score() for m in outs}
+    for k in scored:
+        truth = truth_of(args, args.seq, poses, frames, k, args.out)
+        pts, lab = scan(args.seq, k)
+        for m, d in outs.items():
+            labels = np.load(os.path.join(d, "%06d" % k, "labels.npy"))
+            score_frame(scores[m], truth, labels, pts, lab, args)
+    result = {}
+    for m, s in scores.items():
+        fig = {k: v for k, v in s.figures().items() if not k.startswith("_")}
+        fig["ground_f1"] = f1(s)
+        result[m] = fig
+    for backend in filter(None, args.backends.split(",")):
+        one, _ = bench(args, files, False, backend)
+        fused, fusion = bench(args, files, True, backend)
+        result["speed_" + backend] = {"single_ms": one, "temporal_ms": fused, "fusion_ms": fusion,
+                                      "ratio": fused / one}
+    s, t = result["single"], result["temporal"]
+    print("| figure | single-scan | temporal | ratio / difference |\n|---|---|---|---|")
+    print("| coverage (<= 40 m) | %.3f | %.3f | %.2fx |" % (s["coverage"], t["coverage"],
+                                                           t["coverage"] / s["coverage"]))
+    for k in ("obstacle_recall", "drivable_recall", "rough_recall", "road_recall",
+              "obstacle_precision", "ground_f1"):
+        print("| %s | %.3f | %.3f | %+.3f |" % (k, s[k], t[k], t[k] - s[k]))
+    for backend in filter(None, args.backends.split(",")):
+        v = result["speed_" + backend]
+        print("| per-frame ms, %s (median) | %.1f | %.1f (fusion %.1f) | %.2fx |" %
+              (backend, v["single_ms"], v["temporal_ms"], v["fusion_ms"], v["ratio"]))
+    with open(os.path.join(args.out, "result.json"), "w") as f:
+        json.dump(result, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
