@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: Apache-2.0
+// `classify --temporal`, `--poses`, `--map-out`, `bench scans --temporal` and `simulate scans`
+// as a user runs them: outputs, the sequence folder and pose file agreeing, and one clear error
+// line with a non-zero exit for every bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/vk_test.h"
+
+namespace vkt {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// One simulated drive for the whole binary (3 frames, 512 shots a beam: small and quick).
+const std::string& drive() {
+  static const std::string dir = [] {
+    std::string d = test::temp_dir("cli_drive");
+    auto r = test::run_vkterrain(
+        "simulate scans --scene rural --frames 3 --azimuth-steps 512 "
+        "--out " +
+        d);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return d;
+  }();
+  return dir;
+}
+
+void expect_one_error(const test::CommandResult& r, int code, const std::string& part) {
+  EXPECT_EQ(r.exit_code, code) << r.err;
+  ASSERT_EQ(test::lines(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(part), std::string::npos) << r.err;
+}
+
+TEST(TemporalCli, SequenceFolderAndPoseFileGiveTheSameLabels) {
+  const std::string out = test::temp_dir("cli_temporal");
+  auto a = test::run_vkterrain("classify " + drive() +
+                               " --temporal --sweeps 10 --backend cpu "
+                               "--map-out " +
+                               out + "/map --out " + out + "/a --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto j = nlohmann::json::parse(a.out);
+  EXPECT_TRUE(j.at("temporal").get<bool>());
+  EXPECT_GT(j.at("fused_points").get<size_t>(), 0u);
+  auto b = test::run_vkterrain("classify " + drive() +
+                               "/velodyne --temporal --sweeps 10 "
+                               "--backend vulkan --poses " +
+                               drive() + "/sensor_poses.txt --out " + out + "/b");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  for (const char* f : {"000000", "000001", "000002"}) {
+    const std::string la = read_all(out + "/a/" + f + "/labels.npy");
+    EXPECT_FALSE(la.empty());
+    EXPECT_EQ(la, read_all(out + "/b/" + f + "/labels.npy")) << f;
+  }
+  for (const char* f : {"labels.npy", "labels.png", "map.pgm", "map.yaml"})
+    EXPECT_TRUE(fs::exists(out + "/map/" + f)) << f;
+}
+
+TEST(TemporalCli, BenchScansTemporal) {
+  auto r = test::run_vkterrain("bench scans " + drive() +
+                               " --temporal --repeat 1 --sweeps 5 --backend cpu --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"fusion_ms\""), std::string::npos) << r.out;
+}
+
+TEST(TemporalCli, BadInput) {
+  const std::string d = test::temp_dir("cli_temporal_bad");
+  expect_one_error(test::run_vkterrain("classify " + drive() + " --poses x.txt --out " + d), 2,
+                   "--poses and --map-out need --temporal");
+  expect_one_error(test::run_vkterrain("bench scans " + drive() + " --poses x.txt"), 2,
+                   "--poses needs --temporal");
+  std::ofstream(d + "/two.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 0\n";
+  expect_one_error(test::run_vkterrain("classify " + drive() + " --temporal --poses " + d +
+                                       "/two.txt --out " + d + "/o"),
+                   1, d + "/two.txt: 2 poses for 3 scans");
+  std::ofstream(d + "/bent.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n2 0 0 0 0 1 0 0 0 0 1 0\n"
+                                 << "1 0 0 0 0 1 0 0 0 0 1 0\n";
+  expect_one_error(test::run_vkterrain("classify " + drive() + " --temporal --poses " + d +
+                                       "/bent.txt --out " + d + "/o"),
+                   1, d + "/bent.txt: line 2: not rigid");
+  // A sequence folder without its Tr: line.
+  const std::string seq = d + "/seq";
+  fs::create_directories(seq);
+  fs::copy(drive() + "/velodyne", seq + "/velodyne");
+  fs::copy_file(drive() + "/poses.txt", seq + "/poses.txt");
+  std::ofstream(seq + "/calib.txt") << "P0: 1 0 0 0 0 1 0 0 0 0 1 0\n";
+  expect_one_error(test::run_vkterrain("classify " + seq + " --temporal --out " + d + "/o"), 1,
+                   seq + "/calib.txt: no Tr: line");
+  fs::create_directories(d + "/bare");
+  fs::copy(drive() + "/velodyne", d + "/bare");
+  expect_one_error(test::run_vkterrain("classify " + d + "/bare --temporal --out " + d + "/o"), 1,
+                   "no poses for it");
+  expect_one_error(test::run_vkterrain("classify " + drive() +
+                                       " --temporal --temporal-max-age 0 --out " + d + "/o"),
+                   2, "--temporal-max-age");
+  expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
+                   "--frames");
+  expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,
+                   "--speed");
+}
+
+}  // namespace
+}  // namespace vkt
