@@ -16,6 +16,7 @@
 #include "host/grid/model_names.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/temporal/temporal_fusion.h"
 #include "python/src/bindings.h"
 
 namespace vkt::py {
@@ -72,6 +73,7 @@ struct ClassifierArgs {
   std::string backend = "auto";
   std::optional<int> device;
   std::optional<size_t> max_points;
+  bool temporal = false;  // fuse each scan with the earlier ones (classify(points, pose=T))
 };
 
 ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
@@ -94,6 +96,8 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
       a.backend = cast_arg<std::string>(name, value, "a string");
     } else if (name == "device") {
       if (!value.is_none()) a.device = cast_arg<int>(name, value, "an int or None");
+    } else if (name == "temporal") {
+      a.temporal = cast_arg<bool>(name, value, "a bool");
     } else if (name == "max_points") {
       if (!value.is_none()) a.max_points = cast_arg<size_t>(name, value, "an int >= 0 or None");
     } else if (const mrf::ClassifyOption* o = mrf::find_classify_option(name)) {
@@ -126,11 +130,37 @@ class Classifier {
     if (a.max_points && *a.max_points == 0) bad_argument("max_points", "must be > 0");
     o_.max_points = a.max_points.value_or(mrf::kFirstMaxPoints);
     choice_ = choose(a.backend, a.device);  // every Vulkan device runs the grid (MomentPath)
+    if (a.temporal)
+      fusion_ = std::make_unique<temporal::TemporalFusion>(temporal::TemporalOptions{}, o_.grid);
     build();
   }
 
-  ScanResult classify(pb::handle points_obj, bool point_labels) {
+  // A 4 x 4 sensor-to-world pose (any real dtype, bottom row 0 0 0 1, rigid); ValueError else.
+  static io::Pose pose_arg(pb::handle v) {
+    pb::array_t<double, pb::array::c_style | pb::array::forcecast> a;
+    try {
+      a = v.cast<pb::array_t<double, pb::array::c_style | pb::array::forcecast>>();
+    } catch (const pb::cast_error&) {
+      bad_argument("pose", "must be a 4 x 4 array");
+    }
+    if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
+      bad_argument("pose", "must be a 4 x 4 array");
+    const double* m = a.data();
+    if (m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1)
+      bad_argument("pose", "the bottom row must be 0 0 0 1");
+    io::Pose p;
+    std::copy(m, m + 12, p.m.begin());
+    if (std::string why = io::rigid_error(p); !why.empty()) bad_argument("pose", why);
+    return p;
+  }
+
+  ScanResult classify(pb::handle points_obj, bool point_labels, pb::handle pose_obj) {
     PointsArg pts = points_arg(points_obj);
+    if (!fusion_ && !pose_obj.is_none())
+      bad_argument("pose", "needs TerrainClassifier(temporal=True)");
+    if (fusion_ && pose_obj.is_none())
+      bad_argument("pose", "a temporal classifier needs each scan's pose (pose=T, 4 x 4)");
+    const io::Pose pose = fusion_ ? pose_arg(pose_obj) : io::Pose{};
     // The lock is taken with the GIL released (else a second thread waiting for it would hold
     // the GIL that the first needs to return), and the result is copied out before it is let go.
     std::vector<uint8_t> labels, per_point;
@@ -140,17 +170,21 @@ class Classifier {
     {
       pb::gil_scoped_release release;
       std::lock_guard<std::mutex> hold(lock_);
-      const bool grow = pts.points.size() > o_.max_points;
+      // temporal: the scan, then the earlier scans' points in its frame (host/temporal).
+      const std::span<const io::Point> input =
+          fusion_ ? fusion_->fuse(pts.points, pose) : pts.points;
+      const bool grow = input.size() > o_.max_points;
       // A bigger scan than the buffers hold: make them once for the next power of two; the
       // first call that asks for point labels adds their pass once (later calls keep it).
-      if (grow) o_.max_points = std::bit_ceil(pts.points.size());
+      if (grow) o_.max_points = std::bit_ceil(input.size());
       if (grow || (point_labels && !o_.point_labels)) {
         o_.point_labels |= point_labels;
         build_locked();
       }
-      const mrf::ScanResult& res = impl_->classify(pts.points);
+      const mrf::ScanResult& res = impl_->classify(input);
       labels.assign(res.labels.begin(), res.labels.end());
-      if (point_labels) per_point.assign(res.point_labels.begin(), res.point_labels.end());
+      if (point_labels)  // the scan's own points lead the input
+        per_point.assign(res.point_labels.begin(), res.point_labels.begin() + pts.points.size());
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
       cells = res.cells;
       t = res.timings;
@@ -203,6 +237,7 @@ class Classifier {
   mrf::ClassifierOptions o_;
   BackendChoice choice_;  // declared before impl_: the classifier goes first
   std::unique_ptr<mrf::TerrainClassifier> impl_;
+  std::unique_ptr<temporal::TemporalFusion> fusion_;  // temporal=True
   std::mutex lock_;
   double setup_ms_ = 0;
 };
@@ -295,7 +330,8 @@ std::string classifier_doc() {
       continue;
     args += o.name + "=" + (o.schedule ? "None" : quoted_default(o)) + ", ";
   }
-  const std::string sig = wrapped("TerrainClassifier(", args + "max_points=None)", 18);
+  const std::string sig =
+      wrapped("TerrainClassifier(", args + "max_points=None, temporal=False)", 18);
   std::string doc = sig + R"doc(
 Pipeline A: a lidar scan to a sensor-centred grid of road / rough / obstacle / unknown cells
 (cell features, the class model's feature energy, then annealed Gibbs sweeps of a Potts MRF).
@@ -317,6 +353,9 @@ schedule where it has one, as `vkterrain classify` does without those flags.
   doc += doc_row("max_points", "points the buffers are made for (default " +
                                    std::to_string(mrf::kFirstMaxPoints) +
                                    "); a bigger scan remakes them once, for the next power of two");
+  doc += doc_row("temporal",
+                 "True: terrain over a drive, each classify(points, pose=T) fuses the earlier "
+                 "scans' points through the poses (host/temporal/README.md)");
   return doc + R"doc(
 Raises ValueError naming a bad argument, TypeError for an unknown one, FileNotFoundError for a
 missing model file and RuntimeError carrying the Vulkan error when the device fails. One
@@ -362,8 +401,12 @@ void register_classifier(pb::module_& m) {
         return std::make_unique<Classifier>(classifier_args(args, kwargs));
       }))
       .def("classify", &Classifier::classify, pb::arg("points"), pb::kw_only(),
-           pb::arg("point_labels") = false, R"doc(
+           pb::arg("point_labels") = false, pb::arg("pose") = pb::none(), R"doc(
 Classifies one scan.
+
+pose: with TerrainClassifier(temporal=True), the scan's 4 x 4 sensor-to-world pose (rigid,
+bottom row 0 0 0 1): the scan is classified with the points of the earlier scans moved into
+its frame (host/temporal/README.md); labels stay in the scan's own grid. Scans in drive order.
 
 point_labels=True also labels every point (ScanResult.point_labels); the first such call
 adds that pass to the classifier once.

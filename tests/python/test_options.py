@@ -17,8 +17,12 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
 # The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
-OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
-       "bench scans": {"--repeat", "--point-labels"}}
+# Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
+TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
+            "--temporal-points", "--no-carve"}
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--map-out"} | SENSOR
+       | TEMPORAL,
+       "bench scans": {"--repeat", "--point-labels"} | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
 TABLE = vkterrain.classify_options()
 
