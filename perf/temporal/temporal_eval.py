@@ -133,7 +133,7 @@ def f1(s):
 
 def bench(args, files, temporal, backend):
     cmd = [args.bin, "bench", "scans", *files, "--repeat", str(args.repeat), "--backend", backend,
-           "--json"] + (["--temporal"] + args.extra.split() if temporal else [])
+           "--json"] + args.common.split() + (["--temporal"] + args.extra.split() if temporal else [])
     j = json.loads(run(cmd))
     return j["per_scan_ms"]["median"], j.get("fusion_ms", {}).get("median")
 
@@ -149,13 +149,16 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--backends", default="cpu,vulkan")
     ap.add_argument("--extra", default="", help="more flags for classify --temporal, one string")
+    ap.add_argument("--common", default="", help="flags for both runs (e.g. '--model sim')")
     args = ap.parse_args()
     frames, scored = frame_range(args.frames), frame_range(args.score)
     files = [os.path.join(args.seq, "velodyne", "%06d.bin" % k) for k in frames]
     os.makedirs(args.out, exist_ok=True)
     outs = {"single": os.path.join(args.out, "single"), "temporal": os.path.join(args.out, "temporal")}
-    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"])
-    run([args.bin, "classify", *files, "--out", outs["temporal"], "--backend", "cpu", "--temporal",
+    common = args.common.split()
+    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common)
+    run([args.bin, "classify", *files, "--out", outs["temporal"], "--backend", "cpu"] + common + [
+         "--temporal",
          "--map-out", os.path.join(args.out, "map")] + args.extra.split())
     poses = poses_of(args.seq)
     scores = {m: Score() for m in outs}
