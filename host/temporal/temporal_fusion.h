@@ -21,8 +21,8 @@
 //          is dropped, except the points within ground_keep_m of the cell's lowest stored point
 //          (the ground a grazing beam passes just above stays);
 //   seen:  a cell where the current scan has at least fill_below returns gets none of its stored
-//          points (the current scan speaks for it); they stay stored for later frames, pushed
-//          out by the current points (freshest first).
+//          points (the current scan speaks for it); a cell the scan hits at all has its stored
+//          points replaced by the scan's (mix_frames: kept behind them, freshest first).
 // A moving object's points therefore vanish once a beam passes through where it was, once its
 // cell is seen again, or after max_age frames. Memory: fixed at construction (store, scratch and
 // the output buffer sized for max_scan_points), no allocation per frame after the first.
