@@ -16,6 +16,8 @@ layout(push_constant) uniform Push {
   int ground;    // bands in 2^-20 m: road/rough cells' ground band
   int foot;      // obstacle/unknown cells' ground band
   int overhead;  // overhead above this
+  int surface;   // R of the surface window of obstacle/unknown cells, cells
+  int tolerance; // an obstacle/unknown cell's Zmin at most this above S is its ground level
 } pc;
 
 // The point's cell, or 0xffffffff outside the grid or its vertical extent (|z| >= 2048 m).

@@ -95,12 +95,13 @@ std::vector<ClassifyOption> make_table() {
        "(m)"});
   add({"point_foot_band",
        &V::point_foot_band,
-       "0.1",
+       "0.05",
        0,
        1000,
        false,
        {},
-       "point labels: a point of an obstacle/unknown cell is ground up to this (m)"});
+       "point labels: a point of an obstacle/unknown cell is ground up to this above its ground "
+       "level (m)"});
   add({"point_overhead",
        &V::point_overhead,
        "2",
@@ -110,6 +111,24 @@ std::vector<ClassifyOption> make_table() {
        {},
        "point labels: overhead above this height over the local ground (m; tested before the "
        "bands)"});
+  add({"point_surface_window",
+       &V::point_surface_window,
+       "2",
+       0,
+       kMaxSurfaceWindowCells,
+       false,
+       {},
+       "point labels: half-width R in cells of the window whose road/rough cells' mean lowest "
+       "return is the ground surface of an obstacle/unknown cell"});
+  add({"point_foot_tolerance",
+       &V::point_foot_tolerance,
+       "0.1",
+       0,
+       1000,
+       false,
+       {},
+       "point labels: an obstacle/unknown cell whose lowest return is at most this above the "
+       "surface measures its foot band from that return (m)"});
   return t;
 }
 
@@ -183,7 +202,8 @@ ClassifierOptions apply(const V& v) {
   o.mrf.schedule.stop_fraction = v.stop_fraction;
   o.mrf.schedule.stop_every = v.stop_every;
   o.mrf.seed = v.seed;
-  o.point_label = {v.point_window, v.point_ground_band, v.point_foot_band, v.point_overhead};
+  o.point_label = {v.point_window,   v.point_ground_band,    v.point_foot_band,
+                   v.point_overhead, v.point_surface_window, v.point_foot_tolerance};
   o.gibbs_kernel = v.sweep_kernel == "tiled"  ? GibbsKernel::Tiled
                    : v.sweep_kernel == "auto" ? GibbsKernel::Auto
                                               : GibbsKernel::Fast;

@@ -40,6 +40,8 @@ struct ClassifyValues {
   // The per-point labels' window and bands (point_labels.h; used with point labels only).
   int point_window = 0;
   float point_ground_band = 0, point_foot_band = 0, point_overhead = 0;
+  int point_surface_window = 0;
+  float point_foot_tolerance = 0;
   // No option of the annealing schedule (ClassifyOption::schedule) set: the model's own
   // schedule where it has one (use_model_sweeps), else the defaults.
   bool model_schedule = true;

@@ -27,26 +27,70 @@ bool finite_point(const io::Point& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
+// Zmin differences above this (16 m) are clamped before the surface mean, so that the sum of up
+// to 81 of them fits 32 bits on the GPU; no real window of ground cells spans 16 m.
+constexpr uint32_t kMaxSurfaceDiff = 1u << 24;
+
 struct CellGround {
-  int32_t level = kNoPoint;
-  bool reference = false;  // a road or rough cell in the window
+  int32_t level = kNoPoint;  // the level the cell's points are measured from
+  bool reference = false;    // a ground level from road/rough cells (else level = own Zmin)
 };
 
+bool ground_cell(std::span<const int32_t> zmin, std::span<const uint8_t> labels, size_t k) {
+  return (labels[k] & 3u) <= 1 && zmin[k] != kNoPoint;
+}
+
+// The lowest Zmin of the ground cells of the (2r+1)^2 window, kNoPoint when it has none.
+int32_t window_min(std::span<const int32_t> zmin, std::span<const uint8_t> labels, int n, int row,
+                   int col, int r) {
+  int32_t m = kNoPoint;
+  for (int i = std::max(0, row - r); i <= std::min(n - 1, row + r); ++i)
+    for (int j = std::max(0, col - r); j <= std::min(n - 1, col + r); ++j)
+      if (ground_cell(zmin, labels, size_t(i) * n + j)) m = std::min(m, zmin[size_t(i) * n + j]);
+  return m;
+}
+
+// The local ground surface S: the mean Zmin of the ground cells of the (2R+1)^2 window (floor,
+// as lowest + mean difference), kNoPoint when it has none. A mean, not the lowest: on a slope
+// the window's lowest cell lies below the centre, its mean does not.
+int32_t surface_mean(std::span<const int32_t> zmin, std::span<const uint8_t> labels, int n, int row,
+                     int col, int R) {
+  const int32_t low = window_min(zmin, labels, n, row, col, R);
+  if (low == kNoPoint) return kNoPoint;
+  uint32_t sum = 0, count = 0;
+  for (int i = std::max(0, row - R); i <= std::min(n - 1, row + R); ++i)
+    for (int j = std::max(0, col - R); j <= std::min(n - 1, col + R); ++j) {
+      const size_t k = size_t(i) * n + j;
+      if (!ground_cell(zmin, labels, k)) continue;
+      sum += std::min(uint32_t(int64_t(zmin[k]) - low), kMaxSurfaceDiff);
+      ++count;
+    }
+  return int32_t(int64_t(low) + sum / count);
+}
+
+// Road/rough cell: G = the window's lowest ground Zmin (r), or its own when lower. Obstacle or
+// unknown cell with a surface S (R): its own Zmin when that lies at most `tolerance` above S
+// (the foot of a car or a wall: its lowest return is the ground), else S. No surface: own Zmin,
+// no reference.
+CellGround cell_ground(std::span<const int32_t> zmin, std::span<const uint8_t> labels, int n,
+                       int row, int col, const PointLabelBands& b) {
+  const size_t c = size_t(row) * n + col;
+  if ((labels[c] & 3u) <= 1) {
+    const int32_t g = std::min(window_min(zmin, labels, n, row, col, b.window), zmin[c]);
+    return {g, g != kNoPoint};
+  }
+  const int32_t s = surface_mean(zmin, labels, n, row, col, b.surface);
+  if (s == kNoPoint) return {zmin[c], false};
+  return {int64_t(zmin[c]) - s <= b.tolerance ? zmin[c] : s, true};
+}
+
 std::vector<CellGround> ground_levels(std::span<const int32_t> zmin,
-                                      std::span<const uint8_t> labels, int n, int r) {
+                                      std::span<const uint8_t> labels, int n,
+                                      const PointLabelBands& b) {
   std::vector<CellGround> g(zmin.size());
   for (int row = 0; row < n; ++row)
-    for (int col = 0; col < n; ++col) {
-      CellGround& c = g[size_t(row) * n + col];
-      for (int i = std::max(0, row - r); i <= std::min(n - 1, row + r); ++i)
-        for (int j = std::max(0, col - r); j <= std::min(n - 1, col + r); ++j) {
-          const size_t k = size_t(i) * n + j;
-          if (labels[k] > 1 || zmin[k] == kNoPoint) continue;
-          c.reference = true;
-          c.level = std::min(c.level, zmin[k]);
-        }
-      c.level = std::min(c.level, zmin[size_t(row) * n + col]);
-    }
+    for (int col = 0; col < n; ++col)
+      g[size_t(row) * n + col] = cell_ground(zmin, labels, n, row, col, b);
   return g;
 }
 
@@ -63,15 +107,17 @@ void PointLabelOptions::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("point labels: " + what); };
   if (ground_window_cells < 0 || ground_window_cells > grid::GridSpec::kMaxGroundWindowCells)
     bad("ground window " + std::to_string(ground_window_cells) + " cells is outside 0..24");
-  for (float v : {ground_band_m, foot_band_m, overhead_m})
+  if (surface_window_cells < 0 || surface_window_cells > kMaxSurfaceWindowCells)
+    bad("surface window " + std::to_string(surface_window_cells) + " cells is outside 0..4");
+  for (float v : {ground_band_m, foot_band_m, overhead_m, foot_tolerance_m})
     if (!(std::isfinite(v) && v >= 0.0f && v <= 1000.0f))
       bad("height " + std::to_string(v) + " m is not in 0..1000");
 }
 
 PointLabelBands point_label_bands(const PointLabelOptions& o) {
   o.validate();
-  return {o.ground_window_cells, to_z_units(o.ground_band_m), to_z_units(o.foot_band_m),
-          to_z_units(o.overhead_m)};
+  return {o.ground_window_cells,    to_z_units(o.ground_band_m), to_z_units(o.foot_band_m),
+          to_z_units(o.overhead_m), o.surface_window_cells,      to_z_units(o.foot_tolerance_m)};
 }
 
 void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
@@ -87,7 +133,7 @@ void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t
   int32_t z;
   for (const io::Point& p : points)
     if (point_cell(grid, p, &cell, &z)) zmin[size_t(cell)] = std::min(zmin[size_t(cell)], z);
-  const std::vector<CellGround> g = ground_levels(zmin, cell_labels, n, b.window);
+  const std::vector<CellGround> g = ground_levels(zmin, cell_labels, n, b);
   out.labels.resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const io::Point& p = points[i];
@@ -107,7 +153,7 @@ namespace {
 struct PointLabelPush {
   uint32_t points, cells_per_side;
   float half_extent, inv_cell;
-  int32_t window, ground, foot, overhead;
+  int32_t window, ground, foot, overhead, surface, tolerance;
 };
 }  // namespace
 
@@ -143,7 +189,7 @@ void PointLabelPass::record(CommandList& list, const Buffer<uint32_t>& cell_labe
     throw std::invalid_argument("PointLabelPass: cell labels smaller than the grid");
   const PointLabelPush push{
       points_,       n_,          grid_.half_extent(), grid_.inv_cell(), bands_.window,
-      bands_.ground, bands_.foot, bands_.overhead};
+      bands_.ground, bands_.foot, bands_.overhead,     bands_.surface,   bands_.tolerance};
   list.fill(cell_min_, uint32_t(kNoPoint));
   list.barrier();
   list.begin_region("point_labels");

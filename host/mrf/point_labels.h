@@ -5,14 +5,17 @@
 //
 // Method (host/mrf/README.md "Per-point labels" has the measured effect of each choice):
 //  1. Per cell its lowest point, Zmin (quantised z, 2^-20 m, as the cell features quantise it).
-//  2. Per cell a ground level G: the lowest Zmin of the road and rough cells of the
-//     (2r+1) x (2r+1) window around it (r = ground_window_cells), and the cell's own Zmin when
-//     that is lower (the foot of a wall is its own lowest return). A cell with no road or rough
-//     cell in its window has no ground reference: G = its own Zmin.
+//  2. Per cell a ground level G. Road or rough cell: the lowest Zmin of the road and rough
+//     cells of the (2r+1) x (2r+1) window around it (r = ground_window_cells), or its own Zmin
+//     when that is lower. Obstacle or unknown cell: the local ground surface S is the mean Zmin
+//     of the road and rough cells of the (2R+1) x (2R+1) window (R = surface_window_cells);
+//     G = the cell's own Zmin when that lies at most foot_tolerance_m above S (its lowest
+//     return is the ground at the foot of a car or a wall), else S. A cell with no road or
+//     rough cell in its window has no ground reference: G = its own Zmin.
 //  3. A point of a road or rough cell is its cell's class up to ground_band_m above G (the MRF
 //     judged the cell drivable: grass and kerbs stay ground), an obstacle above that. A point of
 //     an obstacle or unknown cell that has a ground reference is rough ground up to
-//     foot_band_m above G (the ground at the foot of a car or a wall), an obstacle above.
+//     foot_band_m above G, an obstacle above.
 //     Any point more than overhead_m above G is overhead (canopies, signs, roofs).
 // Everything is integer arithmetic on the quantised z (32-bit on the GPU), so the Vulkan pass
 // and the CPU reference give the same labels on every device and moment path.
@@ -27,22 +30,26 @@
 
 namespace vkt::mrf {
 
+constexpr int kMaxSurfaceWindowCells = 4;  // 9 x 9: the GPU's 32-bit surface sum stays exact
 constexpr uint8_t kPointRoad = 0, kPointRough = 1, kPointObstacle = 2, kPointOverhead = 3,
                   kPointOutside = 4, kPointInvalid = 255;
 
 struct PointLabelOptions {
   int ground_window_cells = 1;  // r of the ground-level window (1: 3 x 3 cells)
   float ground_band_m = 0.3f;   // road/rough cells: ground up to this above G
-  float foot_band_m = 0.1f;     // obstacle/unknown cells with a ground reference: ground up to this
+  float foot_band_m = 0.05f;    // obstacle/unknown cells with a ground reference: ground up to this
   float overhead_m = 2.0f;      // overhead above this
-  // Throws std::invalid_argument naming the bad value (window outside 0..24, a height outside
+  int surface_window_cells = 2;   // R of the surface window of obstacle/unknown cells (5 x 5)
+  float foot_tolerance_m = 0.1f;  // an obstacle cell's Zmin at most this above S is its ground
+  // Throws std::invalid_argument naming the bad value (window outside 0..24, surface window
+  // outside 0..4, a height outside
   // 0..1000 m). Overhead is tested first: a band above it leaves no ground above overhead_m.
   void validate() const;
 };
 
 // The thresholds in units of 2^-20 m and the window, as the shaders take them.
 struct PointLabelBands {
-  int32_t window, ground, foot, overhead;
+  int32_t window, ground, foot, overhead, surface, tolerance;
 };
 PointLabelBands point_label_bands(const PointLabelOptions& o);
 

@@ -23,7 +23,8 @@ std::string describe(const ClassifierOptions& o) {
     << k.tmin << ' ' << k.max_sweeps << ' ' << k.stop_fraction << ' ' << k.stop_every << ' '
     << o.mrf.seed << ' ' << int(o.gibbs_kernel) << ' ' << o.point_label.ground_window_cells << ' '
     << o.point_label.ground_band_m << ' ' << o.point_label.foot_band_m << ' '
-    << o.point_label.overhead_m;
+    << o.point_label.overhead_m << ' ' << o.point_label.surface_window_cells << ' '
+    << o.point_label.foot_tolerance_m;
   return s.str();
 }
 

@@ -34,28 +34,50 @@ TEST(PointLabels, DefinitionOnHandPlacedPoints) {
   std::vector<uint8_t> cells(size_t(n) * n, kPointOverhead);  // unknown everywhere
   cells[5 * n + 5] = 0;                                       // a road cell
   cells[5 * n + 6] = 2;                                       // an obstacle beside it
+  cells[5 * n + 7] = 2;                                       // a car body two cells away
   cells[15 * n + 15] = 2;                                     // an obstacle far from ground
+  cells[12 * n + 10] = 0;                                     // a slope: road at 0 m ...
+  cells[12 * n + 12] = 1;                                     // ... rough at 0.2 m ...
+  cells[12 * n + 11] = 2;                                     // ... an obstacle between them
   std::vector<io::Point> p = {
       at(g, 5, 5, 0.0f),     // road, at its ground level
       at(g, 5, 5, 0.25f),    // road cell, inside the 0.3 m band: still road
       at(g, 5, 5, 0.4f),     // road cell, above the band: obstacle
       at(g, 5, 5, 2.5f),     // more than 2 m above the ground: overhead
-      at(g, 5, 6, 0.08f),    // foot of the obstacle (within 0.1 m): rough ground
+      at(g, 5, 6, 0.08f),    // obstacle cell's lowest, 0.08 m over the surface: its ground level
+      at(g, 5, 6, 0.12f),    // within the 0.05 m foot band of that level: rough ground
       at(g, 5, 6, 0.9f),     // the obstacle itself
+      at(g, 5, 7, 0.5f),     // lowest return 0.5 m over the surface (no ground seen): obstacle
       at(g, 15, 15, 0.0f),   // an obstacle cell with no ground cell in its window: obstacle
       at(g, 15, 15, 2.2f),   // ... 2.2 m above its own lowest point: overhead
       at(g, 6, 5, -0.05f),   // unknown cell beside the road, below its level: rough ground
+      at(g, 12, 10, 0.0f),   // the slope's road
+      at(g, 12, 12, 0.2f),   // the slope's rough cell
+      at(g, 12, 11, 0.14f),  // 0.04 m over the mean of the two (0.1 m): ground level, rough
       {NAN, 0.0f, 0.0f, 0},  // invalid
       {0.0f, 0.0f, INFINITY, 0}, {6.0f, 0.0f, 0.0f, 0},  // outside the grid
       {0.0f, 0.0f, 3000.0f, 0},                          // outside its vertical extent
   };
   PointLabelOutput out;
   point_labels_cpu(p, cells, g, {}, out);
-  const std::vector<uint8_t> want = {0, 0, 2, 3, 1, 2, 2, 3, 1, 255, 255, 4, 4};
+  const std::vector<uint8_t> want = {0, 0, 2, 3, 1, 1, 2, 2, 2, 3, 1, 0, 1, 1, 255, 255, 4, 4};
   EXPECT_EQ(out.labels, want);
-  EXPECT_FLOAT_EQ(out.ground_height[5 * n + 6], 0.0f);      // carried from the road cell
+  EXPECT_NEAR(out.ground_height[5 * n + 6], 0.08f, 1e-6);   // its own lowest return
+  EXPECT_FLOAT_EQ(out.ground_height[5 * n + 7], 0.0f);      // the surface: the road's level
   EXPECT_NEAR(out.ground_height[6 * n + 5], -0.05f, 1e-6);  // its own lower point (2^-20 m)
+  EXPECT_NEAR(out.ground_height[12 * n + 11], 0.14f, 1e-6);
   EXPECT_TRUE(std::isnan(out.ground_height[15 * n + 15]));
+  // The surface is the window's mean, not its lowest: 0.25 m over the slope's lowest cell but
+  // 0.15 m over the mean (beyond the 0.1 m tolerance): the level is the mean, 0.1 m.
+  p = {at(g, 12, 10, 0.0f), at(g, 12, 12, 0.2f), at(g, 12, 11, 0.25f)};
+  point_labels_cpu(p, cells, g, {}, out);
+  EXPECT_EQ(out.labels, (std::vector<uint8_t>{0, 1, 2}));
+  EXPECT_NEAR(out.ground_height[12 * n + 11], 0.1f, 1e-6);
+  // Surface window 0: an obstacle cell has no road/rough cell in its window, no reference.
+  PointLabelOptions o;
+  o.surface_window_cells = 0;
+  point_labels_cpu(p, cells, g, o, out);
+  EXPECT_TRUE(std::isnan(out.ground_height[12 * n + 11]));
 }
 
 TEST(PointLabels, BadOptionsAndSizesThrow) {
@@ -70,6 +92,12 @@ TEST(PointLabels, BadOptionsAndSizesThrow) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
   o = {};
   o.overhead_m = 1001.0f;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = {};
+  o.surface_window_cells = kMaxSurfaceWindowCells + 1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = {};
+  o.foot_tolerance_m = -0.1f;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
@@ -137,13 +165,17 @@ TEST_F(PointLabelsVulkan, OtherWindowsAndBandsEqualTheCpu) {
   auto points = random_points(rng, 3000, g);
   std::vector<uint8_t> cells(size_t(n) * n);
   for (auto& c : cells) c = uint8_t(rng() % 4);
-  for (PointLabelOptions o :
-       {PointLabelOptions{0, 0.0f, 0.0f, 0.0f}, PointLabelOptions{5, 0.3f, 0.1f, 1.0f},
-        PointLabelOptions{24, 900.0f, 900.0f, 999.0f}}) {
+  for (PointLabelOptions o : {PointLabelOptions{0, 0.0f, 0.0f, 0.0f, 0, 0.0f},
+                              PointLabelOptions{5, 0.3f, 0.1f, 1.0f, 4, 0.2f},
+                              PointLabelOptions{24, 900.0f, 900.0f, 999.0f, 1, 900.0f}}) {
     PointLabelOutput gpu, cpu;
     point_labels_vulkan(ctx(), points, cells, g, o, gpu);
     point_labels_cpu(points, cells, g, o, cpu);
     ASSERT_EQ(gpu.labels, cpu.labels) << o.ground_window_cells;
+    for (size_t k = 0; k < cpu.ground_height.size(); ++k)
+      ASSERT_EQ(std::bit_cast<uint32_t>(gpu.ground_height[k]),
+                std::bit_cast<uint32_t>(cpu.ground_height[k]))
+          << k;
   }
 }
 
