@@ -54,6 +54,8 @@ def main():
     ap.add_argument("--rule", default="v2")
     ap.add_argument("--train", default="", help="extra `vkterrain train` arguments")
     ap.add_argument("--classify", default="", help="extra `vkterrain classify` arguments")
+    ap.add_argument("--fold-classify", help="JSON {sequence: extra classify arguments}: per "
+                    "held-out sequence (thresholds chosen without it, perf/point_thresholds.py)")
     ap.add_argument("--sequences", nargs="*")
     ap.add_argument("--pwpp", help="a built Patchwork++ driver (default: build one)")
     ap.add_argument("--no-pwpp", action="store_true")
@@ -83,6 +85,7 @@ def main():
                      os.path.join(d, "truth.npy"), "--json", "--rule", a.rule])
             dirs.setdefault(s, []).append((fr, d))
     rows, pooled = {}, {"cell": {}, "point": {}, "pwpp": {}}
+    fold = json.load(open(a.fold_classify)) if a.fold_classify else {}
     for s in a.sequences or seqs:
         model = os.path.join(work, "model-%s.json" % s)
         if not os.path.exists(model):
@@ -99,7 +102,8 @@ def main():
             labels = os.path.join(DATA, s, "labels", fr + ".label")
             if not os.path.exists(os.path.join(out, "point_labels.npy")):  # kept work: reused
                 run([vkt, "classify", scan, "--model", model, "--backend", a.backend, "--out",
-                     out, "--point-labels", "--json"] + a.classify.split())
+                     out, "--point-labels", "--json"] + a.classify.split()
+                    + fold.get(s, "").split())
             pts = ["--points", scan, "--point-labels", labels, "--json"]
             ours = json.loads(run([vkt, "eval", "--predicted-points",
                                    os.path.join(out, "point_labels.npy")] + pts))

@@ -86,7 +86,7 @@ std::vector<ClassifyOption> make_table() {
        "point labels: half-width r in cells of the ground-level window ((2r+1)^2 cells)"});
   add({"point_ground_band",
        &V::point_ground_band,
-       "0.3",
+       "0.25",
        0,
        1000,
        false,
@@ -95,7 +95,7 @@ std::vector<ClassifyOption> make_table() {
        "(m)"});
   add({"point_foot_band",
        &V::point_foot_band,
-       "0.05",
+       "0.1",
        0,
        1000,
        false,
@@ -122,7 +122,7 @@ std::vector<ClassifyOption> make_table() {
        "return is the ground surface of an obstacle/unknown cell"});
   add({"point_foot_tolerance",
        &V::point_foot_tolerance,
-       "0.1",
+       "0.2",
        0,
        1000,
        false,

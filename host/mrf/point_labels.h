@@ -36,11 +36,11 @@ constexpr uint8_t kPointRoad = 0, kPointRough = 1, kPointObstacle = 2, kPointOve
 
 struct PointLabelOptions {
   int ground_window_cells = 1;  // r of the ground-level window (1: 3 x 3 cells)
-  float ground_band_m = 0.3f;   // road/rough cells: ground up to this above G
-  float foot_band_m = 0.05f;    // obstacle/unknown cells with a ground reference: ground up to this
+  float ground_band_m = 0.25f;  // road/rough cells: ground up to this above G
+  float foot_band_m = 0.1f;     // obstacle/unknown cells with a ground reference: ground up to this
   float overhead_m = 2.0f;      // overhead above this
   int surface_window_cells = 2;   // R of the surface window of obstacle/unknown cells (5 x 5)
-  float foot_tolerance_m = 0.1f;  // an obstacle cell's Zmin at most this above S is its ground
+  float foot_tolerance_m = 0.2f;  // an obstacle cell's Zmin at most this above S is its ground
   // Throws std::invalid_argument naming the bad value (window outside 0..24, surface window
   // outside 0..4, a height outside
   // 0..1000 m). Overhead is tested first: a band above it leaves no ground above overhead_m.

@@ -10,7 +10,6 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <sstream>
 
 #include "host/grid/model_names.h"
@@ -105,6 +104,15 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
   return a;
 }
 
+// A NumPy array over `v`'s own storage (no copy): the vector moves into a capsule that frees it
+// when the array is collected. The classifier reuses its result buffers between scans, so the
+// one copy out of them (under its lock) is needed; this saves the second one.
+pb::array_t<uint8_t> owning_array(std::vector<uint8_t>&& v, std::vector<pb::ssize_t> shape) {
+  auto* owned = new std::vector<uint8_t>(std::move(v));
+  pb::capsule free_it(owned, [](void* q) { delete static_cast<std::vector<uint8_t>*>(q); });
+  return pb::array_t<uint8_t>(std::move(shape), owned->data(), free_it);
+}
+
 struct ScanResult {
   pb::array_t<uint8_t> labels;
   pb::object point_labels = pb::none();  // (N,) uint8 with classify(..., point_labels=True)
@@ -157,12 +165,10 @@ class Classifier {
     }
     ScanResult r;
     r.points = pts.points.size();
-    r.labels = pb::array_t<uint8_t>({pb::ssize_t(rows), pb::ssize_t(cols)});
-    std::memcpy(r.labels.mutable_data(), labels.data(), labels.size());
+    r.labels = owning_array(std::move(labels), {pb::ssize_t(rows), pb::ssize_t(cols)});
     if (point_labels) {
-      pb::array_t<uint8_t> a(pb::ssize_t(per_point.size()));
-      std::memcpy(a.mutable_data(), per_point.data(), per_point.size());
-      r.point_labels = a;
+      const auto n = pb::ssize_t(per_point.size());
+      r.point_labels = owning_array(std::move(per_point), {n});
     }
     const char* names[4] = {"road", "rough", "obstacle", "unknown"};
     for (int c = 0; c < 4; ++c) r.cells[names[c]] = cells[c];

@@ -80,19 +80,33 @@ def classifier_for(options):
     return clf
 
 
-def classify_one(path, stem, out, options):
-    """Classifies one scan into out/<stem>/; returns a dict (with "error" for a bad scan)."""
+def classify_one(path, stem, out, options, point_labels=False):
+    """Classifies one scan into out/<stem>/ (with point_labels, point_labels.npy too, as the
+    CLI's --point-labels); returns a dict (with "error" for a bad scan)."""
     t0 = time.perf_counter()
     clf = classifier_for(options)
     try:
         points = vkterrain.read_points(path)
-        r = clf.classify(points)
+        r = clf.classify(points, point_labels=point_labels)
     except (ValueError, OSError) as e:
         msg = str(e)
         return {"path": path, "error": msg if msg.startswith(path) else f"{path}: {msg}"}
     vkterrain.write_outputs(os.path.join(out, stem), r.labels, clf.cell)
+    if point_labels:
+        _save_point_labels(os.path.join(out, stem), r.point_labels)
     return {"path": path, "stem": stem, "ms": 1000 * (time.perf_counter() - t0),
             "classify_ms": r.timings["classify"], "pid": os.getpid(), "device": clf.device}
+
+
+def _save_point_labels(d, labels):
+    """d/point_labels.npy, written in a .tmp- folder and moved into place (a killed worker
+    leaves no half file; run() removes what it left)."""
+    import numpy as np
+    tmp = os.path.join(d, f".tmp-point-labels-{os.getpid()}")
+    os.makedirs(tmp, exist_ok=True)
+    np.save(os.path.join(tmp, "point_labels.npy"), labels)
+    os.replace(os.path.join(tmp, "point_labels.npy"), os.path.join(d, "point_labels.npy"))
+    os.rmdir(tmp)
 
 
 _TYPES = {"str": str, "float": float, "int": int}
@@ -131,10 +145,10 @@ def make_client(scheduler):
     return Client(scheduler)
 
 
-def run(jobs, out, options, client, progress=None):
+def run(jobs, out, options, client, progress=None, point_labels=False):
     """Maps every job over the cluster; returns (results, errors) in job order."""
     from distributed import as_completed
-    futures = [client.submit(classify_one, path, stem, out, options, pure=False)
+    futures = [client.submit(classify_one, path, stem, out, options, point_labels, pure=False)
                for path, stem in jobs]
     done = {}
     for future in as_completed(futures):
@@ -187,6 +201,8 @@ def parser():
     p.add_argument("--backend", choices=("auto", "vulkan", "cpu"), default="auto")
     p.add_argument("--device", type=int, default=None)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--point-labels", action="store_true",
+                   help="also write OUT/<stem>/point_labels.npy (uint8 a point, as classify's)")
     return p
 
 
@@ -205,7 +221,7 @@ def main(argv=None):
     with make_client(ns.scheduler) as client:
         workers = len(client.scheduler_info()["workers"])
         t1 = time.perf_counter()
-        ok, bad = run(jobs, ns.out, options, client, _progress_line())
+        ok, bad = run(jobs, ns.out, options, client, _progress_line(), ns.point_labels)
     t2 = time.perf_counter()
     for r in bad:
         print(f"vkterrain: error: {r['error']}", file=sys.stderr)

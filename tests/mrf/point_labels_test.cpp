@@ -41,11 +41,11 @@ TEST(PointLabels, DefinitionOnHandPlacedPoints) {
   cells[12 * n + 11] = 2;                                     // ... an obstacle between them
   std::vector<io::Point> p = {
       at(g, 5, 5, 0.0f),     // road, at its ground level
-      at(g, 5, 5, 0.25f),    // road cell, inside the 0.3 m band: still road
+      at(g, 5, 5, 0.2f),     // road cell, inside the 0.25 m band: still road
       at(g, 5, 5, 0.4f),     // road cell, above the band: obstacle
       at(g, 5, 5, 2.5f),     // more than 2 m above the ground: overhead
       at(g, 5, 6, 0.08f),    // obstacle cell's lowest, 0.08 m over the surface: its ground level
-      at(g, 5, 6, 0.12f),    // within the 0.05 m foot band of that level: rough ground
+      at(g, 5, 6, 0.15f),    // within the 0.1 m foot band of that level: rough ground
       at(g, 5, 6, 0.9f),     // the obstacle itself
       at(g, 5, 7, 0.5f),     // lowest return 0.5 m over the surface (no ground seen): obstacle
       at(g, 15, 15, 0.0f),   // an obstacle cell with no ground cell in its window: obstacle
@@ -67,9 +67,9 @@ TEST(PointLabels, DefinitionOnHandPlacedPoints) {
   EXPECT_NEAR(out.ground_height[6 * n + 5], -0.05f, 1e-6);  // its own lower point (2^-20 m)
   EXPECT_NEAR(out.ground_height[12 * n + 11], 0.14f, 1e-6);
   EXPECT_TRUE(std::isnan(out.ground_height[15 * n + 15]));
-  // The surface is the window's mean, not its lowest: 0.25 m over the slope's lowest cell but
-  // 0.15 m over the mean (beyond the 0.1 m tolerance): the level is the mean, 0.1 m.
-  p = {at(g, 12, 10, 0.0f), at(g, 12, 12, 0.2f), at(g, 12, 11, 0.25f)};
+  // The surface is the window's mean, not its lowest: 0.35 m over the slope's lowest cell,
+  // 0.25 m over the mean (beyond the 0.2 m tolerance): the level is the mean, 0.1 m.
+  p = {at(g, 12, 10, 0.0f), at(g, 12, 12, 0.2f), at(g, 12, 11, 0.35f)};
   point_labels_cpu(p, cells, g, {}, out);
   EXPECT_EQ(out.labels, (std::vector<uint8_t>{0, 1, 2}));
   EXPECT_NEAR(out.ground_height[12 * n + 11], 0.1f, 1e-6);

@@ -101,6 +101,20 @@ def test_dask_batch_equals_the_cli(scans, one_by_one, tmp_path):
     assert_same_outputs(one_by_one, tmp_path, ["s1", "s2", "s3"])
 
 
+def test_dask_batch_writes_the_clis_point_labels(scans, tmp_path):
+    r = run_batch(*scans[:2], *SMALL_FLAGS, "--backend", "cpu", "--scheduler", "local:2",
+                  "--out", tmp_path / "dask", "--point-labels")
+    assert "classified 2 of 2 scans" in r.stdout, r.stdout
+    for s in scans[:2]:
+        stem = os.path.splitext(os.path.basename(s))[0]
+        run_cli("classify", s, *SMALL_FLAGS, "--backend", "cpu", "--out", tmp_path / stem,
+                "--point-labels")
+        want = np.load(tmp_path / stem / "point_labels.npy")
+        got = np.load(tmp_path / "dask" / stem / "point_labels.npy")
+        assert got.dtype == np.uint8 and np.array_equal(got, want), stem
+        assert not [e for e in os.listdir(tmp_path / "dask" / stem) if e.startswith(".tmp-")]
+
+
 def test_dask_reports_bad_scans(scans, tmp_path):
     (tmp_path / "trunc.bin").write_bytes(b"\0" * 10)
     r = run_batch(scans[0], tmp_path / "trunc.bin", *SMALL_FLAGS, "--backend", "cpu",

@@ -114,6 +114,23 @@ def test_point_labels_equal_the_cli(scans, tmp_path, backend):
     assert "point_labels" in r.timings
 
 
+def test_result_arrays_own_their_memory_without_a_copy(scans):
+    """The label arrays are NumPy views of the vectors the classifier filled (a capsule frees
+    them): no second copy, and they outlive the result, the classifier and later scans."""
+    points = vkterrain.read_points(scans[0])
+    clf = vkterrain.TerrainClassifier(model="sim", backend="cpu", **SMALL_KW)
+    r = clf.classify(points, point_labels=True)
+    labels, per_point = r.labels, r.point_labels
+    for a in (labels, per_point):
+        assert not a.flags.owndata and type(a.base).__name__ == "PyCapsule"
+        assert a.flags.writeable and a.flags.c_contiguous
+    want = labels.copy(), per_point.copy()
+    again = clf.classify(points[: len(points) // 2], point_labels=True)
+    assert again.point_labels.shape == (len(points) // 2,)
+    del r, again, clf
+    assert np.array_equal(labels, want[0]) and np.array_equal(per_point, want[1])
+
+
 def test_devices_listed_while_two_classifiers_live(scans):
     """Issue 30 item 5: vkterrain.devices() (a throw-away Vulkan instance) between two live
     classifiers, each with its own context; both keep working and are freed in either order."""
