@@ -19,7 +19,8 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
        "bench scans": {"--repeat", "--point-labels"}}
-BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
+BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
+             "--point-labels"}
 TABLE = vkterrain.classify_options()
 
 
