@@ -27,9 +27,17 @@ echo
 echo "tree $(git rev-parse --short HEAD), $(date -u +%F), load $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
 echo
 if [ "${QUALITY:-1}" != 0 ]; then
-  echo "### Ground points, leave one sequence out (CPU reference; rule v2 truth for training)"
+  echo "### Ground points, leave one sequence out, default thresholds (CPU reference; rule v2 truth for training)"
   echo
-  /usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real"
+  /usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real" \
+    --json-out "$work/default.json"
+  echo
+  echo "### The same, thresholds chosen per fold on the other 7 sequences (perf/point_thresholds.py)"
+  echo
+  /usr/bin/python3 perf/point_thresholds.py --build "$build" --work "$work/real" \
+    --pwpp-json "$work/default.json" >"$work/folds.json"
+  /usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real" \
+    --tag nested --fold-classify "$work/folds.json"
   echo
 fi
 echo "### Speed on kitti_raw_10 (10 scans x $repeat calls per round; ms per scan)"
