@@ -124,6 +124,10 @@ TEST(PointLabelsCli, BadInputsGetOneErrorLine) {
                         "point-foot-band");
   expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-overhead 2000",
                         "point-overhead");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-surface-window 5",
+                        "point-surface-window");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-foot-tolerance x",
+                        "point-foot-tolerance");
 }
 
 }  // namespace
