@@ -24,7 +24,8 @@ TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-belo
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--map-out",
                     "--topic"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | TEMPORAL}
-BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
+BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
+             "--point-labels"}
 TABLE = vkterrain.classify_options()
 
 
