@@ -12,11 +12,14 @@
 #           grid, mrf, fusion, striper, sim and cli add their test binaries and the longest
 #           cases (lavapipe's soft-double pipelines, whole scans at -O1); not timed to the end on
 #           2 cores yet, so it stays out of CI, which must stay well under 60 minutes.
+#   asan-all  the same build over the whole suite (every test binary, every ctest case): by hand
+#           or weekly, not in CI (its last full run: perf/results/asan-all.md); VKT_ASAN_JOBS sets
+#           ctest's parallelism (default nproc), VKT_ASAN_CTEST_ARGS adds ctest arguments (-R ...)
 #   fuzz    every libFuzzer target (tests/fuzz/fuzz_*.cpp, built with clang in build-fuzz) for
 #           VKT_FUZZ_SECONDS (default 60) each; a crash prints its input's path and fails
 #
 #   bash tools/ci-extra.sh                # CI's list: format, asan, fuzz
-#   VKT_ASAN_AREAS=all bash tools/ci-extra.sh asan   # the whole suite under the sanitizers
+#   bash tools/ci-extra.sh asan-all       # the whole suite under the sanitizers
 #   bash tools/ci-extra.sh fuzz           # one of them
 #   VKT_FUZZ_SECONDS=600 bash tools/ci-extra.sh fuzz
 # Packages (clang, libclang-rt-14-dev for libFuzzer) come from tools/setup.sh, which runs first.
@@ -48,13 +51,18 @@ step_asan() {
     -DVKT_TEST_VALIDATION=OFF >/dev/null
   if [ "${areas[*]}" = all ]; then
     cmake --build "$dir" -j "$jobs"
-    (cd "$dir" && ctest --output-on-failure -j "$jobs")
+    # shellcheck disable=SC2086 # VKT_ASAN_CTEST_ARGS is a list of words on purpose
+    (cd "$dir" && ctest --output-on-failure -j "${VKT_ASAN_JOBS:-$jobs}" ${VKT_ASAN_CTEST_ARGS:-})
   else
     for a in "${areas[@]}"; do targets+=("test_$a"); done
     cmake --build "$dir" -j "$jobs" --target "${targets[@]}"
     (cd "$dir" && ctest --output-on-failure -j "$jobs" -L "^($(IFS='|'; echo "${areas[*]}"))\$")
   fi
   bash tools/check-packages.sh "$dir" tools/setup.sh
+}
+
+step_asan-all() {
+  VKT_ASAN_AREAS=all step_asan
 }
 
 step_fuzz() {
@@ -80,11 +88,11 @@ steps=("$@")
 [ "${#steps[@]}" -gt 0 ] || steps=(format asan fuzz)
 for s in "${steps[@]}"; do
   case "$s" in
-    format | asan | fuzz)
+    format | asan | asan-all | fuzz)
       echo "ci-extra: $s" >&2
       start=$SECONDS
       "step_$s"
       echo "ci-extra: $s passed in $((SECONDS - start)) s" >&2 ;;
-    *) echo "ci-extra: unknown step '$s' (format, asan, fuzz)" >&2; exit 2 ;;
+    *) echo "ci-extra: unknown step '$s' (format, asan, asan-all, fuzz)" >&2; exit 2 ;;
   esac
 done
