@@ -74,8 +74,11 @@ step_fuzz() {
   for t in "${targets[@]}"; do
     # The corpus grows across runs in the same build folder; crashes land in $dir/crashes.
     mkdir -p "$dir/corpus/$t" "$dir/crashes"
+    # tests/fuzz/seeds/<target>/: valid inputs to start from (read only; new finds go to corpus)
+    local seeds=()
+    [ -d "tests/fuzz/seeds/$t" ] && seeds=("tests/fuzz/seeds/$t")
     if ! "$dir/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -artifact_prefix="$dir/crashes/$t-" "$dir/corpus/$t" >"$dir/$t.log" 2>&1; then
+      -artifact_prefix="$dir/crashes/$t-" "$dir/corpus/$t" "${seeds[@]}" >"$dir/$t.log" 2>&1; then
       tail -n 40 "$dir/$t.log" >&2
       echo "ci-extra: $t failed; its input: $(ls -t "$dir/crashes/$t-"* 2>/dev/null | head -n 1)" >&2
       return 1

@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tools/vkterrain/classify_scans.h"
 
+#include <signal.h>
+
 #include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -57,6 +60,61 @@ size_t resident_kb() {
   return 0;
 }
 
+// SIGINT / SIGTERM while the scans run. The handler only records the signal; the loop looks at
+// it before each scan and between its read and its classification, so the scan in hand writes
+// all its outputs or none, and the run stops within one stage of one scan. SA_RESTART: a read
+// the signal lands in carries on rather than failing the scan with EINTR. SA_RESETHAND: a second
+// signal takes the default action (the process ends at once, leaving at most a hidden .tmp-
+// directory, which --resume clears).
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void record_signal(int s) { g_signal = s; }
+
+class StopOnSignal {
+ public:
+  StopOnSignal() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = record_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    install(SIGINT, sa, &old_int_);
+    install(SIGTERM, sa, &old_term_);
+  }
+  ~StopOnSignal() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+  int signal() const { return g_signal; }
+
+ private:
+  // A signal ignored when the process started (a shell's `cmd &` ignores SIGINT) stays ignored.
+  static void install(int s, const struct sigaction& sa, struct sigaction* old) {
+    sigaction(s, nullptr, old);
+    if (old->sa_handler != SIG_IGN) sigaction(s, &sa, nullptr);
+  }
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
+const char* signal_name(int s) {
+  return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal";
+}
+
+// Whether DIR/<stem>/ already holds every output this run writes: labels.npy is renamed into place
+// last (host/mrf/atomic_outputs.h), so with it there the files before it are complete; the others
+// are looked for too, in case the earlier run wrote fewer (no --point-labels, no --layers).
+bool outputs_complete(const fs::path& dir, bool point_labels, bool layers) {
+  std::vector<const char*> names = {"labels.npy", "labels.png", "map.pgm", "map.yaml"};
+  if (point_labels) names.push_back("point_labels.npy");
+  if (layers) names.insert(names.end(), {"ground_height.npy", "max_height.npy", "point_count.npy"});
+  std::error_code ec;
+  for (const char* n : names)
+    if (!fs::is_regular_file(dir / n, ec)) return false;
+  return true;
+}
+
 // "<file>: <fault>" (the readers already name the file; the classifier does not).
 std::string named(const std::string& path, const std::string& what) {
   return what.rfind(path, 0) == 0 ? what : path + ": " + what;
@@ -72,26 +130,42 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
   }
 }
 
+Interrupted::Interrupted(int signal, const std::string& what)
+    : std::runtime_error(what), signal(signal) {}
+
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
                     const std::vector<ScanJob>& jobs, const std::string& out,
-                    const SensorFlags& sensor, bool layers) {
+                    const SensorFlags& sensor, bool layers, bool resume) {
   const auto start = std::chrono::steady_clock::now();
+  const StopOnSignal stop;  // from here: set-up, then the scans
   options.max_points = mrf::kFirstMaxPoints;
   mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
                                      session.auto_measured());
   double setup_ms = ms_since(start);
   std::vector<double> scan_ms, classify_ms;
   std::vector<std::string> failed;
-  std::vector<size_t> resident;  // kB after every kResidentEvery-th scan
-  size_t points = 0, dropped = 0;
+  std::vector<size_t> resident;                            // kB after every kResidentEvery-th scan
+  size_t points = 0, dropped = 0, skipped = 0;             // skipped: complete already (--resume)
   nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
   nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
+      if (stop.signal()) break;
+      const fs::path dir = fs::path(out) / job.stem;
+      if (resume) {
+        std::error_code ec;
+        if (fs::is_directory(dir, ec)) mrf::remove_stale_temporaries(dir.string());
+        if (outputs_complete(dir, options.point_labels, layers)) {
+          ++skipped;
+          progress.advance();
+          continue;
+        }
+      }
       const auto t0 = std::chrono::steady_clock::now();
       try {
         io::Scan read = io::read_scan(job.path);  // no-returns dropped and counted
+        if (stop.signal()) break;                 // before the longest stage
         const io::PointCloud& cloud = read.points;
         if (cloud.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(cloud.size());
@@ -103,9 +177,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
             layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
-        mrf::write_label_outputs_atomic((fs::path(out) / job.stem).string(), r.labels, r.rows,
-                                        r.cols, options.grid.cell_m, r.point_labels,
-                                        layers ? &cl : nullptr);
+        mrf::write_label_outputs_atomic(dir.string(), r.labels, r.rows, r.cols, options.grid.cell_m,
+                                        r.point_labels, layers ? &cl : nullptr);
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
@@ -132,7 +205,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   const double work_s = (total_ms - setup_ms) / 1000.0;
   const double rate = work_s > 0 ? double(scan_ms.size()) / work_s : 0.0;
   Latency whole = summarise(scan_ms), inner = summarise(classify_ms);
+  const size_t not_done = jobs.size() - scan_ms.size() - failed.size() - skipped;
   if (!session.json()) {
+    if (skipped) std::printf("skipped %zu scans whose outputs were complete (--resume)\n", skipped);
     std::printf(
         "classified %zu of %zu scans in %.2f s on %s (%s): set-up %.0f ms, then %.1f scans/s; "
         "per scan (read, classify, write) median %.1f ms, mean %.1f ms, max %.1f ms; classify "
@@ -143,6 +218,10 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   }
   session.finish({{"scans", jobs.size()},
                   {"classified", scan_ms.size()},
+                  {"skipped", skipped},
+                  {"not_done", not_done},
+                  {"interrupted",
+                   stop.signal() ? nlohmann::json(signal_name(stop.signal())) : nlohmann::json()},
                   {"failed", failed},
                   {"points", points},
                   {"dropped", dropped},
@@ -155,6 +234,15 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"resident_kb", resident},
                   {"resident_every", kResidentEvery},
                   {"out", out}});
+  if (stop.signal()) {
+    throw Interrupted(stop.signal(),
+                      std::string("interrupted by ") + signal_name(stop.signal()) + ": " +
+                          std::to_string(scan_ms.size()) + " of " + std::to_string(jobs.size()) +
+                          " scans classified, " + std::to_string(skipped) + " complete already, " +
+                          std::to_string(not_done) +
+                          " not done (their outputs untouched); the same command with --resume "
+                          "does the rest");
+  }
   if (!failed.empty()) {
     std::string list;
     for (size_t k = 0; k < failed.size() && k < 5; ++k) list += (k ? ", " : "") + failed[k];

@@ -9,10 +9,16 @@
 //   makes the run exit 1 at the end; the other scans' outputs are complete. An output that cannot
 //   be written (a full disk: io::WriteError) stops the run at once with that one line, leaving
 //   the scans before it complete and nothing of its own.
+//   SIGINT or SIGTERM: the scan in hand is finished or left untouched (never half-written), the
+//   summary says what was done (--json: interrupted, not_done) and the run exits 128 + the signal
+//   (130, 143: main.cpp catches Interrupted). --resume skips the scans whose DIR/<stem>/ holds
+//   every output this command writes (labels.npy is renamed last) and clears a killed run's
+//   .tmp- directories; it trusts that the earlier run was the same command (model, options).
 //   On a terminal a progress line (scans/s, ETA); at the end one summary of throughput and
 //   per-scan latency (with --json: one object holding the same, per-scan p99 included, and the
 //   resident memory every 100 scans, resident_kb: what perf/soak.sh watches over 10,000).
 #pragma once
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,13 +36,20 @@ using io::ScanJob;
 // missing path, a directory without scans, two scans with the same stem.
 std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 
+// The run stopped on SIGINT or SIGTERM after writing its summary; what() says what was done.
+struct Interrupted : std::runtime_error {
+  Interrupted(int signal, const std::string& what);
+  int signal;
+};
+
 // Runs every job through one classifier made from `options` (max_points grows, once, when a
 // scan needs it) and writes DIR/<stem>/. Throws std::runtime_error after the summary when a
 // scan failed; a Vulkan failure stops the run at once. --json's `sensors` counts the scans by the
 // sensor given or detected (sensor_flags.h). With options.point_labels each DIR/<stem>/ gets
-// point_labels.npy, with layers the cell layers (host/mrf/outputs.h).
+// point_labels.npy, with layers the cell layers (host/mrf/outputs.h). Throws Interrupted on
+// SIGINT / SIGTERM; resume: skip the scans whose outputs are complete.
 void classify_scans(Session& session, const grid::ClassModel& model, mrf::ClassifierOptions options,
                     const std::vector<ScanJob>& jobs, const std::string& out,
-                    const SensorFlags& sensor = {}, bool layers = false);
+                    const SensorFlags& sensor = {}, bool layers = false, bool resume = false);
 
 }  // namespace vkt::cli

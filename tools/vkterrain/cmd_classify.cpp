@@ -42,6 +42,7 @@ struct ClassifyArgs {
   std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
   bool layers = false;         // ground_height, max_height, point_count .npy (outputs.h)
   SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
+  bool resume = false;         // many scans: skip those whose outputs are complete
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -112,15 +113,21 @@ std::string summary_line(const mrf::ScanResult& r, size_t points, const Session&
 
 void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyArgs& a) {
   std::vector<ScanJob> jobs = expand_scans(a.scans);  // bad paths: exit 2, before any set-up
+  const bool many = a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0]);
+  if (a.resume && !many)
+    throw CLI::ValidationError("--resume",
+                               "resumes a run of many scans: give several scans or a "
+                               "directory");
   Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
-  if (a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0])) {
+  if (many) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
-    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers);  // DIR/<stem>/
+    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers,
+                   a.resume);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -239,6 +246,9 @@ void register_classify_commands(CommandGroups& groups) {
   c->add_option("--point-picture", ca.point_picture,
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
                 "legend (implies --point-labels)");
+  c->add_flag("--resume", ca.resume,
+              "many scans: skip those whose DIR/<stem>/ outputs are complete (an interrupted run "
+              "of the same command: SIGINT or SIGTERM stops it cleanly), classify the rest");
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 

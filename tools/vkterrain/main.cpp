@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/commands.h"
 
 int main(int argc, char** argv) {
@@ -53,6 +54,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "vkterrain: error: %s (see --help)\n", e.what());
     return 2;
+  } catch (const vkt::cli::Interrupted& e) {  // a shell's convention: 128 + the signal
+    std::fprintf(stderr, "vkterrain: error: %s\n", e.what());
+    return 128 + e.signal;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vkterrain: error: %s\n", e.what());
     return 1;
