@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "host/grid/model_names.h"
+#include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
 #include "python/src/bindings.h"
@@ -126,6 +127,10 @@ class Classifier {
     if (a.max_points && *a.max_points == 0) bad_argument("max_points", "must be > 0");
     o_.max_points = a.max_points.value_or(mrf::kFirstMaxPoints);
     choice_ = choose(a.backend, a.device);  // every Vulkan device runs the grid (MomentPath)
+    // "auto" with a Vulkan context: the CLI's measured choice (host/mrf/auto_path.h) for a
+    // stream of scans, decided on the first classify(); "vulkan" forces it, no context: the CPU.
+    measure_ = a.backend == "auto" && choice_.context;
+    auto_ = a.backend == "auto";
     build();
   }
 
@@ -149,6 +154,7 @@ class Classifier {
         build_locked();
       }
       const mrf::ScanResult& res = impl_->classify(pts.points);
+      settle();
       labels.assign(res.labels.begin(), res.labels.end());
       if (point_labels) per_point.assign(res.point_labels.begin(), res.point_labels.end());
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
@@ -177,13 +183,30 @@ class Classifier {
     return r;
   }
 
-  const std::string& backend() const { return choice_.backend; }
+  // The path that classifies: "undecided" until the first classify() where auto measures.
+  std::string backend() const {
+    return impl_->choice().choice == "undecided" ? "undecided" : choice_.backend;
+  }
   const std::string& device() const { return choice_.device; }
+  // backend="auto": {choice, reason, measured, cpu_ms, vulkan_ms, vulkan_setup_ms} as the CLI's
+  // --json `auto` (a GPU: Vulkan, unmeasured; no Vulkan: the CPU); None for a forced backend.
+  pb::object auto_choice() const {
+    if (!auto_) return pb::none();
+    const mrf::PathChoice& c = impl_->choice();
+    pb::dict d;
+    d["choice"] = c.choice;
+    d["reason"] = c.reason;
+    d["measured"] = c.measured;
+    if (c.cpu_ms >= 0) d["cpu_ms"] = c.cpu_ms;
+    if (c.vulkan_ms >= 0) d["vulkan_ms"] = c.vulkan_ms;
+    if (c.vulkan_setup_ms >= 0) d["vulkan_setup_ms"] = c.vulkan_setup_ms;
+    return d;
+  }
   const std::string& model() const { return model_name_; }
   size_t max_points() const { return o_.max_points; }
   double setup_ms() const { return setup_ms_; }
   float cell() const { return o_.grid.cell_m; }
-  std::string sweep_kernel() const { return impl_->sweep_kernel(); }
+  std::string sweep_kernel() const { return impl_->classifier().sweep_kernel(); }
 
  private:
   void build() {
@@ -192,17 +215,28 @@ class Classifier {
   }
   void build_locked() {
     auto t0 = std::chrono::steady_clock::now();
-    impl_.reset();
-    impl_ = std::make_unique<mrf::TerrainClassifier>(choice_.context.get(), model_, o_);
+    if (impl_) {
+      impl_->rebuild(o_);  // bigger buffers or the point-label pass, on the path in use
+    } else {
+      impl_ =
+          std::make_unique<mrf::AutoPathClassifier>(choice_.context.get(), model_, o_, 0, measure_);
+    }
     setup_ms_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  // Once the first scan settled auto's choice, backend and device name the chosen path.
+  void settle() {
+    if (auto_ && impl_->choice().choice == "cpu") choice_.backend = choice_.device = "cpu";
   }
 
   std::string model_name_;
   grid::ClassModel model_;
   mrf::ClassifierOptions o_;
+  bool measure_ = false;  // backend="auto" with a Vulkan context (measured on a CPU-type one)
+  bool auto_ = false;     // backend="auto"
   BackendChoice choice_;  // declared before impl_: the classifier goes first
-  std::unique_ptr<mrf::TerrainClassifier> impl_;
+  std::unique_ptr<mrf::AutoPathClassifier> impl_;
   std::mutex lock_;
   double setup_ms_ = 0;
 };
@@ -310,8 +344,10 @@ schedule where it has one, as `vkterrain classify` does without those flags.
 )doc";
   for (const auto& o : mrf::classify_options()) doc += option_doc(o);
   doc += doc_row("backend",
-                 "\"auto\" (Vulkan if it works, else the CPU with a RuntimeWarning), \"vulkan\" or "
-                 "\"cpu\" (the CPU reference: same labels)");
+                 "\"auto\" (a GPU: Vulkan; a CPU-type Vulkan device such as lavapipe: the faster "
+                 "path measured on the first scan, as `vkterrain classify --backend auto` does on "
+                 "a stream of scans, the reason in .auto; no Vulkan: the CPU with a "
+                 "RuntimeWarning), \"vulkan\" or \"cpu\" (the CPU reference: same labels)");
   doc += doc_row("device",
                  "Vulkan device index (vkterrain.devices()); None: VKTERRAIN_DEVICE or the best");
   doc += doc_row("max_points", "points the buffers are made for (default " +
@@ -372,7 +408,13 @@ points: (N, 4) float32 x, y, z, intensity (used in place, no copy, when C-contig
 (N, 3) float32 x, y, z (one copy, intensity 0), metres in the sensor frame. A wrong dtype or
 shape, an empty array or a NaN/Inf raises ValueError naming `points`. Returns a ScanResult.
 )doc")
-      .def_property_readonly("backend", &Classifier::backend, "\"vulkan\" or \"cpu\"")
+      .def_property_readonly("backend", &Classifier::backend,
+                             "\"vulkan\" or \"cpu\": the path that classifies (\"undecided\" "
+                             "before the first classify() where backend=\"auto\" measures)")
+      .def_property_readonly("auto", &Classifier::auto_choice,
+                             "backend=\"auto\": a dict of what it chose and why (choice, reason, "
+                             "measured, cpu_ms, vulkan_ms, vulkan_setup_ms: "
+                             "the CLI's --json `auto`); None otherwise")
       .def_property_readonly("device", &Classifier::device, "the device's name, or \"cpu\"")
       .def_property_readonly("model", &Classifier::model, "the model's name or path")
       .def_property_readonly("cell", &Classifier::cell, "cell side in metres")

@@ -38,6 +38,7 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& out, const 
   std::vector<char*> argv{const_cast<char*>(bin.c_str())};
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  std::fflush(nullptr);  // else the child's freopen writes our buffered lines a second time
   const pid_t pid = fork();
   if (pid == 0) {
     signal(SIGINT, SIG_DFL);

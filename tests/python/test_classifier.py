@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """TerrainClassifier against the CLI: the same scan and seed give the same labels, byte for byte;
 one classifier over many scans equals a fresh one per scan; the GIL is released while it works."""
+import json
+import os
 import threading
 import time
 
@@ -130,3 +132,31 @@ def test_devices_listed_while_two_classifiers_live(scans):
     assert np.array_equal(second.classify(points).labels, expected)
     del second
     assert len(vkterrain.devices()) == listed
+
+
+def test_auto_measures_the_first_scan_like_the_cli(scans, tmp_path):
+    """backend="auto" on a CPU-type device: the CLI's measured choice for a stream of scans
+    (host/mrf/auto_path.h), the reason in .auto; the labels are the CPU reference's."""
+    chosen = [d for d in vkterrain.devices() if d["chosen"]]
+    if not chosen or chosen[0]["type"] != "cpu":
+        pytest.skip("not a CPU-type Vulkan device: auto takes Vulkan unmeasured")
+    clf = vkterrain.TerrainClassifier(model="sim", backend="auto", **SMALL_KW)
+    assert clf.backend == "undecided" and clf.auto["choice"] == "undecided"
+    points = [vkterrain.read_points(s) for s in scans]
+    labels = [clf.classify(p).labels for p in points]
+    a = clf.auto
+    assert a["measured"] and a["choice"] in ("cpu", "vulkan") and clf.backend == a["choice"], a
+    assert a["cpu_ms"] > 0 and a["vulkan_ms"] > 0 and a["vulkan_setup_ms"] > 0, a
+    assert a["reason"].startswith("measured on the first scan (best of 2 each): CPU path"), a
+    assert (clf.device == "cpu") == (a["choice"] == "cpu")
+    ref = vkterrain.TerrainClassifier(model="sim", backend="cpu", **SMALL_KW)
+    for p, got in zip(points, labels):
+        assert np.array_equal(got, ref.classify(p).labels)
+    # The CLI on a stream (VKTERRAIN_AUTO_MEASURE_MS=0: measure however short) says the same.
+    r = run_cli("classify", os.path.dirname(scans[0]), *SMALL_FLAGS, "--model", "sim",
+                "--json", "--out", tmp_path, env={"VKTERRAIN_AUTO_MEASURE_MS": "0"})
+    cli = json.loads(r.stdout)["auto"]
+    assert cli["measured"] and cli["reason"].split(":")[0] == a["reason"].split(":")[0], cli
+    # Forced backends are not auto's.
+    assert ref.auto is None
+    assert vkterrain.TerrainClassifier(backend="vulkan", **SMALL_KW).auto is None
