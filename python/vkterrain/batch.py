@@ -25,9 +25,17 @@ GPU k mod (number of discrete or integrated devices).
 Each output file is written under a temporary name and renamed, so a worker killed in the middle
 of a scan leaves no partial file; Dask runs its task again on another worker, which writes the
 same bytes. A bad scan is reported by name and skipped; the run then exits 1.
+
+SIGINT or SIGTERM stops the run: the scans not started are cancelled, the cluster is closed (a
+local one's workers end; a scan a worker was writing leaves at most a hidden .tmp- directory,
+removed here), the summary says how many scans were done and the exit is 128 + the signal.
+--resume skips the scans whose OUT/<stem>/ already holds every output (labels.npy is renamed
+into place last) and classifies the rest: with the same command, the result equals an
+uninterrupted run's byte for byte.
 """
 import argparse
 import os
+import signal
 import sys
 import time
 
@@ -131,21 +139,73 @@ def make_client(scheduler):
     return Client(scheduler)
 
 
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived while the scans ran; `done` holds the results so far."""
+
+    def __init__(self, signum, done):
+        super().__init__(signal.Signals(signum).name)
+        self.signum, self.done = signum, done
+
+
+class _Signal(Exception):
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_signal(signum, frame):
+    # Once: a second signal, while the cluster closes, takes the default action (ends at once).
+    for s in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(s) is _raise_signal:
+            signal.signal(s, signal.SIG_DFL)
+    raise _Signal(signum)
+
+
+def _catch_signals():
+    """SIGINT and SIGTERM raise in the main thread, where run() waits; a signal ignored when the
+    process started (a shell's `cmd &` ignores SIGINT) stays ignored. Returns the old handlers."""
+    old = {}
+    for s in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(s) is not signal.SIG_IGN:
+            old[s] = signal.signal(s, _raise_signal)
+    return old
+
+
+# What classify_one writes into OUT/<stem>/, labels.npy last (vkterrain.write_outputs renames
+# each file into place, labels.npy after the others).
+OUTPUTS = ("labels.npy", "labels.png", "map.pgm", "map.yaml")
+
+
+def outputs_complete(stem_dir, names=OUTPUTS):
+    """Whether a scan's outputs are all there (what --resume skips)."""
+    return all(os.path.isfile(os.path.join(stem_dir, n)) for n in names)
+
+
 def run(jobs, out, options, client, progress=None):
-    """Maps every job over the cluster; returns (results, errors) in job order."""
+    """Maps every job over the cluster; returns (results, errors) in job order. SIGINT or
+    SIGTERM: the futures not done are cancelled and Interrupted carries the results so far."""
     from distributed import as_completed
     futures = [client.submit(classify_one, path, stem, out, options, pure=False)
                for path, stem in jobs]
     done = {}
-    for future in as_completed(futures):
-        r = future.result()
-        done[r["path"]] = r
-        if progress:
-            progress(len(done), len(jobs))
+    try:
+        for future in as_completed(futures):
+            r = future.result()
+            done[r["path"]] = r
+            if progress:
+                progress(len(done), len(jobs))
+    except _Signal as e:  # main() catches the signals (_catch_signals)
+        client.cancel([f for f in futures if not f.done()])
+        raise Interrupted(e.signum, [done[p] for p, _ in jobs if p in done]) from None
     results = [done[path] for path, _ in jobs]
-    for stem_dir in {os.path.join(out, stem) for _, stem in jobs}:
-        _remove_temporaries(stem_dir)  # what a killed worker left behind
+    remove_temporaries(out, jobs)
     return [r for r in results if "error" not in r], [r for r in results if "error" in r]
+
+
+def remove_temporaries(out, jobs):
+    """What a killed worker left behind in the jobs' OUT/<stem>/."""
+    for stem_dir in {os.path.join(out, stem) for _, stem in jobs}:
+        _remove_temporaries(stem_dir)
 
 
 def _remove_temporaries(d):
@@ -187,6 +247,9 @@ def parser():
     p.add_argument("--backend", choices=("auto", "vulkan", "cpu"), default="auto")
     p.add_argument("--device", type=int, default=None)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--resume", action="store_true",
+                   help="skip the scans whose OUT/<stem>/ outputs are complete (an interrupted "
+                        "run of the same command), classify the rest")
     return p
 
 
@@ -201,17 +264,33 @@ def main(argv=None):
         vkterrain.TerrainClassifier(**dict(options, backend="cpu"))
     except (ValueError, OSError) as e:
         p.error(str(e))
+    todo = jobs
+    if ns.resume:
+        remove_temporaries(ns.out, jobs)
+        todo = [j for j in jobs if not outputs_complete(os.path.join(ns.out, j[1]))]
     t0 = time.perf_counter()
-    with make_client(ns.scheduler) as client:
+    client = None
+    old = _catch_signals()
+    try:
+        client = make_client(ns.scheduler)
         workers = len(client.scheduler_info()["workers"])
         t1 = time.perf_counter()
-        ok, bad = run(jobs, ns.out, options, client, _progress_line())
+        ok, bad = run(todo, ns.out, options, client, _progress_line())
+        _close(client)
+    except _Signal as e:  # while the cluster started or closed
+        return _stopped(Interrupted(e.signum, []), client, ns.out, jobs, todo)
+    except Interrupted as e:
+        return _stopped(e, client, ns.out, jobs, todo)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
     t2 = time.perf_counter()
     for r in bad:
         print(f"vkterrain: error: {r['error']}", file=sys.stderr)
     ms = sorted(r["ms"] for r in ok)
     median = ms[len(ms) // 2] if ms else 0.0
-    summary = {"scans": len(jobs), "classified": len(ok), "failed": [r["path"] for r in bad],
+    summary = {"scans": len(jobs), "classified": len(ok), "skipped": len(jobs) - len(todo),
+               "failed": [r["path"] for r in bad],
                "workers": workers, "cluster_start_s": t1 - t0, "run_s": t2 - t1,
                "scans_per_s": len(ok) / (t2 - t1) if t2 > t1 else 0.0,
                "per_scan_ms": {"median": median, "max": ms[-1] if ms else 0.0}, "out": ns.out}
@@ -227,6 +306,29 @@ def main(argv=None):
         print(f"vkterrain: error: {len(bad)} of {len(jobs)} scans failed", file=sys.stderr)
         return 1
     return 0
+
+
+def _close(client):
+    """Closes the client and, for local:N, its cluster (the workers end)."""
+    cluster = getattr(client, "cluster", None)
+    client.close(timeout=2)
+    if cluster is not None:
+        cluster.close(timeout=2)
+
+
+def _stopped(e, client, out, jobs, todo):
+    """After SIGINT / SIGTERM: the cluster closed, a killed writer's temporaries gone, one line
+    saying what was done; the exit status 128 + the signal."""
+    if client is not None:
+        _close(client)
+    remove_temporaries(out, todo)
+    # Counted on disk: a worker may have finished a scan whose result never came back.
+    written = sum(outputs_complete(os.path.join(out, stem)) for _, stem in todo)
+    failed = sum("error" in r for r in e.done)
+    print(f"vkterrain: error: interrupted by {e}: {written} of {len(jobs)} scans classified, "
+          f"{len(jobs) - len(todo)} complete already, {len(todo) - written - failed} not done; the "
+          f"same command with --resume does the rest", file=sys.stderr)
+    return 128 + e.signum
 
 
 if __name__ == "__main__":

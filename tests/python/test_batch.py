@@ -2,11 +2,13 @@
 """Many scans: `vkterrain classify SCAN... --out DIR` (one classifier) equals one process per
 scan, reports a bad file by name and skips it; `python3 -m vkterrain.batch` on a local Dask
 cluster of 2 workers equals the CLI byte for byte, also with a worker killed mid-run."""
+import json
 import os
 import shutil
 import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -144,3 +146,58 @@ def test_dask_survives_a_worker_killed_mid_run(scans, one_by_one, tmp_path):
         base = os.path.splitext(os.path.basename(p))[0]
         for f in OUTPUTS:
             assert (tmp_path / stem / f).read_bytes() == (one_by_one / base / f).read_bytes()
+
+
+def _complete(d):
+    return sum(all((d / e / f).is_file() for f in OUTPUTS) for e in stems(d)) if d.is_dir() else 0
+
+
+def _stop_batch(args, out, after, sig):
+    """Starts the runner (SIGINT and SIGTERM at their defaults, whatever pytest inherited), sends
+    `sig` once `after` more scans than now are complete; returns (exit code, s to stop, stderr)."""
+
+    start = _complete(out)
+    p = subprocess.Popen([sys.executable, "-m", "vkterrain.batch", *map(str, args)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=python_env(), preexec_fn=lambda: (
+                             signal.signal(signal.SIGINT, signal.SIG_DFL),
+                             signal.signal(signal.SIGTERM, signal.SIG_DFL)))
+    deadline = time.monotonic() + 300
+    while _complete(out) < start + after and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert p.poll() is None, "the run ended before the signal: " + p.stderr.read()
+    p.send_signal(sig)
+    t = time.monotonic()
+    _, err = p.communicate(timeout=120)
+    return p.returncode, time.monotonic() - t, err
+
+
+def test_dask_interrupted_then_resumed_equals_the_cli(scans, tmp_path):
+    """SIGINT, then SIGTERM on the resumed run, then --resume to the end: exit 130 and 143 with
+    one line each saying what was done, no temporary left, and the outputs byte for byte those
+    of one uninterrupted CLI run (issue 30 item 3)."""
+    (tmp_path / "in").mkdir()
+    for k in range(30):  # the three scans ten times over: long enough to stop midway
+        os.symlink(scans[k % 3], tmp_path / "in" / f"s{k:02d}.bin")
+    out = tmp_path / "out"
+    args = [tmp_path / "in", "--model", "sim", "--backend", "cpu", "--scheduler", "local:1",
+            "--out", out]
+    code, stop_s, err = _stop_batch(args, out, 2, signal.SIGINT)
+    assert code == 130, err
+    print(f"SIGINT: stopped {stop_s:.2f} s after the signal, {_complete(out)} of 30 done")
+    assert stop_s < 30, stop_s  # a hang guard; the figure measured is in perf/results/soak.md
+    assert f"interrupted by SIGINT: {_complete(out)} of 30 scans classified" in err, err
+    code, stop_s, err = _stop_batch(args + ["--resume"], out, 1, signal.SIGTERM)
+    assert code == 143, err
+    print(f"SIGTERM: stopped {stop_s:.2f} s after the signal, {_complete(out)} of 30 done")
+    done = _complete(out)
+    assert done < 30 and "interrupted by SIGTERM" in err, err
+    for d in stems(out):
+        assert sorted(os.listdir(out / d)) == sorted(OUTPUTS), d  # nothing half-written
+    r = run_batch(*args, "--resume", "--json")
+    summary = json.loads(r.stdout)
+    assert summary["skipped"] == done and summary["classified"] == 30 - done, summary
+    run_cli("classify", tmp_path / "in", "--model", "sim", "--backend", "cpu", "--out",
+            tmp_path / "cli")
+    assert stems(out) == stems(tmp_path / "cli")
+    assert_same_outputs(tmp_path / "cli", out, stems(out))
