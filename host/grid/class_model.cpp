@@ -183,7 +183,7 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e99999
     bad(std::string("not valid JSON (") + e.what() + ")");
   }
   ClassModel m;

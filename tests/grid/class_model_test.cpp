@@ -122,6 +122,8 @@ TEST(ClassModel, MalformedFilesGiveOneClearError) {
       R"("mean": {"road": [0], "rough": [1], "obstacle": [2]}, "stddev": {"road": [1], "rough": [1], "obstacle": [1]}})";
   expect_load_error(dir, "missing.json", "", "not valid JSON");
   expect_load_error(dir, "garbage.json", "{nope", "not valid JSON");
+  // A number beyond double's range (fuzz_class_model found it escaping as nlohmann's own type).
+  expect_load_error(dir, "overflow.json", head + R"("mean": 1E99999})", "not valid JSON");
   expect_load_error(dir, "format.json", R"({"version": 1})", "not a class model");
   expect_load_error(dir, "version.json", R"({"format": "vkterrain-class-model", "version": 7})",
                     "version 7");
