@@ -3,6 +3,7 @@
 perf/results/auto-backend.md.
 
     /usr/bin/python3 perf/auto_backend.py [--reps 3] [--only classify,psd] [--out FILE]
+    /usr/bin/python3 perf/auto_backend.py --python [--reps 3]   # -> auto-backend-python.md
 
 Every command that takes --backend, on a small representative input made here: its wall time end
 to end (process start to exit, as a user waits for it) with --backend cpu, --backend vulkan and
@@ -109,6 +110,37 @@ def inputs(tmp):
     return rows
 
 
+# One process: a TerrainClassifier(backend=B, model=M) over the scans FRAMES times; prints the
+# path taken and auto's reason (PYTHONPATH: build/python).
+PYTHON_STREAM = """
+import json, sys, vkterrain
+backend, model, frames, scans = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
+points = [vkterrain.read_points(p) for p in scans]
+clf = vkterrain.TerrainClassifier(backend=backend, model=model)
+for k in range(frames):
+    clf.classify(points[k % len(points)])
+print(json.dumps({"backend": clf.backend, "auto": clf.auto or {}}))
+"""
+
+
+def run_python(backend, model, frames, scans):
+    """Wall seconds of one Python stream and its JSON."""
+    env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(BIN), "python"))
+    t = time.perf_counter()
+    r = subprocess.run(["/usr/bin/python3", "-c", PYTHON_STREAM, backend, model, str(frames),
+                        *scans], capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t
+    if r.returncode != 0:
+        raise SystemExit(f"python stream {backend} {model} -> {r.returncode}\n{r.stderr}")
+    return wall, json.loads(r.stdout)
+
+
+def python_rows():
+    """(name, model, frames): TerrainClassifier streams over the ten raw scans."""
+    return [(f"TerrainClassifier, {n} frames of the raw scans, model {m}", m, n)
+            for m in ("real", "sim") for n in (10, 100)]
+
+
 def measure(args, reps):
     wall = {"cpu": [], "vulkan": [], "auto": []}
     chosen, reason = None, ""
@@ -128,7 +160,11 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--only", default="", help="comma-separated substrings of the rows to run")
     ap.add_argument("--out", default=os.path.join(HERE, "results", "auto-backend.md"))
+    ap.add_argument("--python", action="store_true",
+                    help="the Python classifier's rows instead (auto-backend-python.md)")
     a = ap.parse_args()
+    if a.python:
+        return main_python(a)
     device = json.loads(subprocess.run([CLI, "devices", "--json"], capture_output=True,
                                        text=True).stdout)
     dev = next(d for d in device["devices"] if d["chosen"])
@@ -162,6 +198,56 @@ def main():
   one within 10 % of it; auto's own time includes its measurement where it measures
 
 | command and input | cpu ms | vulkan ms | auto ms | auto took | right | auto's reason | load before -> after |
+| --- | --- | --- | --- | --- | --- | --- | --- |
+""" + "\n".join(lines) + "\n")
+
+
+def main_python(a):
+    """TerrainClassifier(backend=...) on streams of the raw scans: the three backends
+    interleaved, medians of --reps, into perf/results/auto-backend-python.md."""
+    scans = sorted(os.path.join(RAW, f) for f in os.listdir(RAW) if f.endswith(".bin"))
+    device = json.loads(subprocess.run([CLI, "devices", "--json"], capture_output=True,
+                                       text=True).stdout)
+    dev = next(d for d in device["devices"] if d["chosen"])
+    tree = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    lines = []
+    for name, model, frames in python_rows():
+        if a.only and not any(s in name for s in a.only.split(",")):
+            continue
+        before = load()
+        wall = {"cpu": [], "vulkan": [], "auto": []}
+        for _ in range(a.reps):
+            for b in ("cpu", "vulkan", "auto"):
+                w, j = run_python(b, model, frames, scans)
+                wall[b].append(w)
+                if b == "auto":
+                    chosen, reason = j["backend"], j["auto"].get("reason", "")
+        med = {b: statistics.median(v) for b, v in wall.items()}
+        faster = "cpu" if med["cpu"] <= med["vulkan"] else "vulkan"
+        other = "vulkan" if chosen == "cpu" else "cpu"
+        right = chosen == faster or med[chosen] <= 1.1 * med[other]
+        lines.append(f"| {name} | {1000 * med['cpu']:.0f} | {1000 * med['vulkan']:.0f} | "
+                     f"{1000 * med['auto']:.0f} | {chosen} | {'yes' if right else 'NO'} | "
+                     f"{reason} | {before} -> {load()} |")
+        print(lines[-1], file=sys.stderr)
+    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    out = os.path.join(HERE, "results", "auto-backend-python.md")
+    with open(out, "w") as f:
+        f.write(f"""# What `TerrainClassifier(backend="auto")` picks, against both paths (issue 30 item 1)
+
+- command: `/usr/bin/python3 perf/auto_backend.py --python --reps {a.reps}`
+- device: {dev['name']} ({dev['type']}), {os.cpu_count()} cores shared with other work
+- date: {stamp}
+- tree: {tree}
+- load: per row, the 1-minute average before -> after it
+- each figure: the wall time of one Python process (start, read the ten raw scans, build the
+  classifier, classify the frames cycling them, exit), median of {a.reps}, the three backends'
+  runs interleaved; auto is right when it took the faster path by median or one within 10 % of
+  it; auto's time includes its measurement (host/mrf/auto_path.h: a stream, so always measured
+  on a CPU-type device)
+
+| stream | cpu ms | vulkan ms | auto ms | auto took | right | auto's reason | load before -> after |
 | --- | --- | --- | --- | --- | --- | --- | --- |
 """ + "\n".join(lines) + "\n")
 
