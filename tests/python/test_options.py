@@ -17,9 +17,10 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
 # The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
-OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture",
+                    "--resume"} | SENSOR,
        "bench scans": {"--repeat", "--point-labels"}}
-BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
+BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json", "--resume"}
 TABLE = vkterrain.classify_options()
 
 

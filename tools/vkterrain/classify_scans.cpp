@@ -70,10 +70,12 @@ volatile std::sig_atomic_t g_signal = 0;
 extern "C" void record_signal(int s) { g_signal = s; }
 
 class StopOnSignal {
+  using Action = struct sigaction;
+
  public:
   StopOnSignal() {
     g_signal = 0;
-    struct sigaction sa {};
+    Action sa{};
     sa.sa_handler = record_signal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESTART | SA_RESETHAND;
@@ -90,12 +92,11 @@ class StopOnSignal {
 
  private:
   // A signal ignored when the process started (a shell's `cmd &` ignores SIGINT) stays ignored.
-  static void install(int s, const struct sigaction& sa, struct sigaction* old) {
+  static void install(int s, const Action& sa, Action* old) {
     sigaction(s, nullptr, old);
     if (old->sa_handler != SIG_IGN) sigaction(s, &sa, nullptr);
   }
-  struct sigaction old_int_ {
-  }, old_term_{};
+  Action old_int_{}, old_term_{};
 };
 
 const char* signal_name(int s) {
