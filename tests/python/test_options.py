@@ -22,10 +22,10 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
             "--temporal-points", "--no-carve"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--map-out",
-                    "--topic"} | SENSOR | TEMPORAL,
+                    "--topic", "--resume"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
-             "--point-labels"}
+             "--point-labels", "--resume"}
 TABLE = vkterrain.classify_options()
 
 

@@ -47,6 +47,7 @@ struct ClassifyArgs {
   SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
   std::string topic;           // a bag's PointCloud2 topic (ros/bag/bag_io.h)
   TemporalRun drive;           // --temporal, --poses, --map-out (classify_scans.h)
+  bool resume = false;         // many scans: skip those whose outputs are complete
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -128,6 +129,16 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   } else if (!a.topic.empty()) {
     throw CLI::ValidationError("--topic", "--topic is for a ROS bag input (BAG.bag)");
   }
+  const bool many =
+      a.drive.on || a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0]) || bag;
+  if (a.resume && !many)
+    throw CLI::ValidationError("--resume",
+                               "resumes a run of many scans: give several scans or a "
+                               "directory");
+  if (a.resume && a.drive.on)
+    throw CLI::ValidationError("--resume",
+                               "--resume and --temporal: a drive fuses every scan before the "
+                               "current one, so none can be skipped");
   Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
@@ -135,11 +146,11 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
   if (!a.drive.on && (!a.drive.poses.empty() || !a.drive.map_out.empty()))
     throw CLI::ValidationError("--poses and --map-out need --temporal");
-  if (a.drive.on || a.scans.size() > 1 || std::filesystem::is_directory(a.scans[0]) || bag) {
+  if (many) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
-    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers,
-                   a.drive);  // DIR/<stem>/
+    classify_scans(session, model, options, jobs, a.out, a.sensor, a.layers, a.drive,
+                   a.resume);  // DIR/<stem>/
     return;
   }
   // One scan file: its outputs go into DIR itself.
@@ -262,6 +273,9 @@ void register_classify_commands(CommandGroups& groups) {
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
                 "legend (implies --point-labels)");
   add_temporal_flags(c, ca.drive);
+  c->add_flag("--resume", ca.resume,
+              "many scans: skip those whose DIR/<stem>/ outputs are complete (an interrupted run "
+              "of the same command: SIGINT or SIGTERM stops it cleanly), classify the rest");
   add_common_options(c, classify_opts);
   c->callback([c] { run_classify(c, classify_opts, ca); });
 
