@@ -14,6 +14,8 @@
 //   9 remission_neighbourhood: the block's remission sums (ext.w) over its counts (feature 0).
 //   10 range: the host's table (cell_range), copied.
 //   11 height_above_local_ground: mean - the mean min Z of the window's low cells.
+//   12 height_above_sloped_ground: mean - half the lowest sum of the min Z of two occupied
+//     cells opposite each other about the cell in the window (the cell with itself first).
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
 //
 // cell_features_step_i32, for devices without shaderInt64 and shaderFloat64: over the occupied
@@ -35,7 +37,7 @@
 #include "soft_f64.glsl"
 #endif
 
-// Features: this pass writes 5, 6, 7, 9, 10, 11 of its cell and reads the count (0) of the
+// Features: this pass writes 5, 6, 7, 9, 10, 11, 12 of its cell and reads the count (0) of the
 // cells around, which no invocation writes here.
 layout(std430, binding = 0) buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
@@ -91,9 +93,21 @@ float above_local_ground(float mean, uvec2 gsum, int gcnt) {
   uvec2 level = sf_mul_n(sf_div(sf_from_i64_n(gsum), sf_from_i32_n(gcnt)), hz);
   return sf_to_f32_n(sf_sub_n(sf_from_f32(mean), level));
 }
+// a + b as a word pair, and a < b of two such (signed: high words signed, low unsigned).
+uvec2 pair_sum(int a, int b) {
+  uvec2 s = uvec2(0u);
+  add_signed(s, a);
+  add_signed(s, b);
+  return s;
+}
+bool less64(uvec2 a, uvec2 b) {
+  return int(a.y) < int(b.y) || (a.y == b.y && a.x < b.x);
+}
 #else
 #define Sum64 int64_t
 void add_signed(inout int64_t a, int b) { a += int64_t(b); }
+int64_t pair_sum(int a, int b) { return int64_t(a) + int64_t(b); }
+bool less64(int64_t a, int64_t b) { return a < b; }
 // This invocation's cell: 2-D over the grid, x = column, y = row (false outside it).
 bool this_cell(int n, out int row, out int col) {
   col = int(gl_GlobalInvocationID.x);
@@ -127,7 +141,7 @@ void main() {
   int cell = row * n + col;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
-  float f5 = 0.0, f6 = 0.0, f7 = 0.0, f9 = 0.0, f10 = 0.0, f11 = 0.0;
+  float f5 = 0.0, f6 = 0.0, f7 = 0.0, f9 = 0.0, f10 = 0.0, f11 = 0.0, f12 = 0.0;
   if (h != inf) {  // occupied (always, for a listed cell)
     float lo = h, hi = h;
     Sum64 nsum = Sum64(0);  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
@@ -171,6 +185,19 @@ void main() {
         if (z != 0x7fffffff && uint(z) - uint(ground) <= pc.band_z) add_signed(gsum, z), ++gcnt;
       }
     f11 = above_local_ground(h, gsum, gcnt);
+    // 12: the lowest pair sum over the half window (each opposite pair once), exact integers.
+    Sum64 best = pair_sum(e.x, e.x);
+    for (int dr = 0; dr <= R; ++dr)
+      for (int dc = -R; dc <= R; ++dc) {
+        if (dr == 0 && dc <= 0) continue;
+        int r1 = row + dr, c1 = col + dc, r2 = row - dr, c2 = col - dc;
+        if (r1 >= n || r2 < 0 || c1 < 0 || c1 >= n || c2 < 0 || c2 >= n) continue;
+        int a = ext[r1 * n + c1].x, b = ext[r2 * n + c2].x;
+        if (a == 0x7fffffff || b == 0x7fffffff) continue;
+        Sum64 s = pair_sum(a, b);
+        if (less64(s, best)) best = s;
+      }
+    f12 = above_local_ground(h, best, 2);
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;
@@ -179,4 +206,5 @@ void main() {
   features[base + 9] = f9;
   features[base + 10] = f10;
   features[base + 11] = f11;
+  features[base + 12] = f12;
 }

@@ -7,7 +7,9 @@
 // min_count exceeds the cell's point count is left out (both parts); a one-sided term adds
 // nothing when the feature is above the mean (the obstacle class). A class with several mixture
 // components takes the least (component energy + its -log weight); then the class offset. A cell is
-// empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). A term whose
+// empty when its point count (feature 0) is not > 0: Ef = 0 and label unknown (3). The obstacle
+// lock (EnergyModel::obstacle_lock) then raises the drivable energies of a cell whose obstacle
+// energy is below both by more than the margin. A term whose
 // feature is not finite (remission of a scan without it) is left out too, both parts. Ef is clamped to 1e30 so that no inf reaches the sweeps.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -25,7 +27,8 @@ layout(std430, binding = 2) writeonly buffer Energy { vec4 ef[]; };
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };
 layout(push_constant) uniform Push {
   uint cells, stride, terms_per_class, extras;
-  float offset0, offset1, offset2, pad2;  // per class, added after the terms (EnergyModel::offset)
+  float offset0, offset1, offset2;  // per class, added after the terms (EnergyModel::offset)
+  float obstacle_lock;              // EnergyModel::obstacle_lock (+inf: off)
   float weight0, weight1, weight2, pad3;  // per class, -log weight of its first component
   float from0, from1, from2, pad4;        // per class, the count band of its first component
   float to0, to1, to2, pad5;
@@ -51,6 +54,12 @@ float component_energy(float e, float logs, float weight) {
   precise float total = e + logs;
   precise float weighted = total + weight;
   return weighted;
+}
+
+// kObstacleLockEnergy (host/mrf/energy.h) added to a locked cell's drivable energy, clamped.
+float locked(float e) {
+  precise float raised = e + 1000.0;
+  return min(raised, uintBitsToFloat(0x7149f2cau));
 }
 
 float finish_energy(float best, float offset) {
@@ -100,6 +109,12 @@ void main() {
   float e0 = finish_energy(b0, pc.offset0);
   float e1 = finish_energy(b1, pc.offset1);
   float e2 = finish_energy(b2, pc.offset2);
+  // The obstacle lock: strong obstacle evidence outweighs any Potts term (energy.h).
+  precise float margin = e2 + pc.obstacle_lock;
+  if (margin < min(e0, e1)) {
+    e0 = locked(e0);
+    e1 = locked(e1);
+  }
   ef[cell] = vec4(e0, e1, e2, 0.0);
   labels[cell] = e0 <= e1 && e0 <= e2 ? 0u : (e1 <= e2 ? 1u : 2u);
 }

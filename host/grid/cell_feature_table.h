@@ -44,6 +44,13 @@
 //                           of the window's lowest min z; the window of height_above_ground).
 //                           Relative, so hills above the sensor's level stay ground, and a wide
 //                           flat hedge or wall top stands above the ground around it.
+//   height_above_sloped_ground  mean_height - the ground of a slope through the cell: the lowest
+//                           mean min z of two occupied cells opposite each other about the cell
+//                           in the ground window (the cell with itself among them). On a plane
+//                           every such pair means the plane's height at the centre, so a cell of
+//                           a hillside or a field rising from the road is at 0 where the window
+//                           minimum puts it 0.3-1 m up; a wall or a hedge stands above the pairs
+//                           that cross it.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 #pragma once
 #include <array>
@@ -69,6 +76,7 @@ enum CellFeature : int {
   kRemissionNeighbourhood,
   kRange,
   kHeightAboveLocalGround,
+  kHeightAboveSlopedGround,
   kCellFeatureCount  // not a feature: how many there are
 };
 
@@ -98,6 +106,8 @@ inline constexpr std::array<CellFeatureInfo, kCellFeatureCount> kCellFeatureTabl
     {"range", 1, false, "horizontal distance of the cell's centre from the sensor (m)"},
     {"height_above_local_ground", 1, false,
      "mean z - the mean min z of the low cells of the ground window (m)"},
+    {"height_above_sloped_ground", 1, false,
+     "mean z - the lowest mean min z of two opposite cells of the ground window (m)"},
 }};
 
 std::vector<std::string> cell_feature_names();    // in order, "count" first

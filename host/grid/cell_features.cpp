@@ -74,6 +74,25 @@ float height_above_local_ground(float mean, const LocalGround& g, double hz) {
   return float(double(mean) - double(g.sum) / double(g.count) * hz);
 }
 
+// 12: twice the ground of a slope through cell (r, c), the lowest sum of the min Z of two
+// occupied cells opposite each other about it in the window (the cell itself counts as its own
+// opposite; the caller's cell is occupied). Integer sums: exact on every backend.
+int64_t sloped_ground_z2(const std::vector<int32_t>& zlo, int n, int r, int c, int R) {
+  constexpr int32_t kEmpty = std::numeric_limits<int32_t>::max();
+  int64_t best = 2 * int64_t(zlo[size_t(r) * n + c]);
+  for (int dr = 0; dr <= R; ++dr) {
+    for (int dc = -R; dc <= R; ++dc) {
+      if (dr == 0 && dc <= 0) continue;  // each pair once; the cell itself is `best` already
+      const int r1 = r + dr, c1 = c + dc, r2 = r - dr, c2 = c - dc;
+      if (r1 >= n || r2 < 0 || c1 < 0 || c1 >= n || c2 < 0 || c2 >= n) continue;
+      const int32_t a = zlo[size_t(r1) * n + c1], b = zlo[size_t(r2) * n + c2];
+      if (a == kEmpty || b == kEmpty) continue;
+      best = std::min(best, int64_t(a) + int64_t(b));
+    }
+  }
+  return best;
+}
+
 // Features 5 (from features 0 and 1 of the 8-neighbours), 6 (from the min/max Z of the
 // cells in the window; the window minimum taken separably, rows then columns) and 7 (max Z and
 // the 8-neighbours' min Z) as shaders/cell_features_rowmin.comp and cell_features_step.comp
@@ -136,6 +155,9 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
       cell[kRange] = cell_range(grid, r, c);
       cell[kHeightAboveLocalGround] = height_above_local_ground(
           cell[kMeanHeight], local_ground_z(f, zlo, r, c, R, ground), 1.0 / 1048576.0);
+      // The pair's mean as a two-cell local ground: the same double operations as feature 11.
+      cell[kHeightAboveSlopedGround] = height_above_local_ground(
+          cell[kMeanHeight], LocalGround{sloped_ground_z2(zlo, n, r, c, R), 2}, 1.0 / 1048576.0);
     }
   }
 }

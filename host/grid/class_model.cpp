@@ -173,6 +173,7 @@ std::string ClassModel::to_json() const {
                    {"tmin", sweeps.tmin},
                    {"stop_fraction", sweeps.stop_fraction}};
   }
+  if (version >= 2 && std::isfinite(obstacle_lock)) j["obstacle_lock"] = obstacle_lock;
   j["training"]["scans"] = training_scans;
   for (int c = 0; c < 3; ++c) j["training"]["cells"][kClassNames[c]] = training_cells[size_t(c)];
   return j.dump(2) + "\n";
@@ -258,6 +259,12 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         if (!(std::isfinite(m.height_cap_m) && m.height_cap_m > 0.0f))
           bad("point_filter.height_cap_m must be a finite number > 0");
       }
+    }
+    if (j.contains("obstacle_lock")) {
+      if (m.version < 2) bad("\"obstacle_lock\" needs version 2");
+      if (!j["obstacle_lock"].is_number()) bad("obstacle_lock must be a number");
+      m.obstacle_lock = j["obstacle_lock"].get<float>();
+      if (!std::isfinite(m.obstacle_lock)) bad("obstacle_lock must be a finite number");
     }
     if (j.contains("sweeps")) {
       if (m.version < 2) bad("\"sweeps\" needs version 2");

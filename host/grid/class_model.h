@@ -85,6 +85,9 @@ struct ClassModel {
     float t0 = 0, rate = 0, tmin = 0;
     double stop_fraction = 0;
   } sweeps;
+  // Version 2, optional ("obstacle_lock": M): the energy's obstacle lock margin
+  // (host/mrf/energy.h EnergyModel::obstacle_lock). +inf: off.
+  float obstacle_lock = INFINITY;
   size_t training_scans = 0;
   std::array<size_t, 3> training_cells{};
 

@@ -71,6 +71,7 @@ TrainRecipe relative_recipe() {
                 "height_above_ground",
                 "height_above_neighbours",
                 "height_above_local_ground",
+                "height_above_sloped_ground",
                 "remission_mean",
                 "remission_neighbourhood",
                 "range"};
@@ -90,6 +91,9 @@ TrainRecipe relative_recipe() {
   r.drivable_prior = true;
   r.height_cap_m = kObstacleMaxHeight;  // the truth rule's 2 m
   r.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};
+  // A cell whose obstacle energy is 8 below both drivable ones stays obstacle through the
+  // sweeps (seed 000's single obstacle cells; host/grid/README.md "Recipes" has the effect).
+  r.obstacle_lock = 8.0f;
   return r;
 }
 
@@ -116,11 +120,13 @@ ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
     if (!recipe.band_offsets[size_t(c)].empty())
       apply_band_offsets(m, c, recipe.band_offsets[size_t(c)]);
   if (recipe.drivable_prior) apply_drivable_prior(m);
-  if (std::isfinite(recipe.max_z) || std::isfinite(recipe.height_cap_m) || recipe.sweeps.set)
+  if (std::isfinite(recipe.max_z) || std::isfinite(recipe.height_cap_m) || recipe.sweeps.set ||
+      std::isfinite(recipe.obstacle_lock))
     m.version = kClassModelVersion;
   m.max_z = recipe.max_z;
   m.height_cap_m = recipe.height_cap_m;
   m.sweeps = recipe.sweeps;
+  m.obstacle_lock = recipe.obstacle_lock;
   return m;
 }
 

@@ -29,9 +29,10 @@ struct TrainRecipe {
   std::array<std::vector<float>, 3> band_offsets;  // per class, per point-count band
   bool drivable_prior = true;
   float max_z = INFINITY;  // the model's point filter (ClassModel::max_z); the caller filters
-  float height_cap_m = INFINITY;  // the features' overhead cut (GridSpec::height_cap_m)
-  bool robust = false;            // median / MAD Gaussians (train_class_model)
-  ClassModel::Sweeps sweeps;      // the model's annealing schedule (unset: the MRF's defaults)
+  float height_cap_m = INFINITY;   // the features' overhead cut (GridSpec::height_cap_m)
+  bool robust = false;             // median / MAD Gaussians (train_class_model)
+  ClassModel::Sweeps sweeps;       // the model's annealing schedule (unset: the MRF's defaults)
+  float obstacle_lock = INFINITY;  // the model's obstacle lock margin (ClassModel::obstacle_lock)
 };
 
 TrainRecipe level_road_recipe();

@@ -68,6 +68,7 @@ void EnergyModel::prepare(int stride, const std::string& what) {
     if (std::isnan(count_from[c]) || std::isnan(count_to[c]))
       throw std::invalid_argument(what + ": count gates must not be NaN");
   }
+  if (std::isnan(obstacle_lock)) throw std::invalid_argument(what + ": obstacle_lock is NaN");
   for (auto& x : extra) {
     if (x.cls < 0 || x.cls > 2)
       throw std::invalid_argument(what + ": a mixture component's class must be 0, 1 or 2");
@@ -136,6 +137,14 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
   return std::min(best, kEnergyClamp);
 }
 
+void cell_feature_energies(const float* f, const EnergyModel& model, float* e) {
+  for (int c = 0; c < 3; ++c) e[c] = class_feature_energy(f, model, c);
+  // The lock, as energy.comp: the sum, the comparison and the clamp in float.
+  if (e[2] + model.obstacle_lock < std::min(e[0], e[1])) {
+    for (int c = 0; c < 2; ++c) e[c] = std::min(e[c] + kObstacleLockEnergy, kEnergyClamp);
+  }
+}
+
 void check_features(const FeatureGrid& g, const std::string& what) {
   if (g.rows <= 0 || g.cols <= 0) throw std::invalid_argument(what + ": empty grid");
   if (g.stride < 1) throw std::invalid_argument(what + ": no features per cell");
@@ -157,7 +166,7 @@ EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
     const float* f = g.values.data() + cell * size_t(g.stride);
     if (!(f[0] > 0.0f)) continue;
     float* e = field.ef.data() + cell * 4;
-    for (int c = 0; c < 3; ++c) e[c] = class_feature_energy(f, model, c);
+    cell_feature_energies(f, model, e);
     field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
   }
   return field;
@@ -229,6 +238,7 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   push_.terms_per_class = uint32_t(k);
   push_.extras = uint32_t(model.extra.size());
   for (int c = 0; c < 3; ++c) push_.offset[c] = model.offset[c];
+  push_.obstacle_lock = model.obstacle_lock;
   for (int c = 0; c < 3; ++c) push_.weight_energy[c] = model.weight_energy[c];
   for (int c = 0; c < 3; ++c) push_.count_from[c] = model.count_from[c];
   for (int c = 0; c < 3; ++c) push_.count_to[c] = model.count_to[c];

@@ -73,6 +73,11 @@ struct EnergyModel {
     std::vector<float> inv_two_var, log_term;  // derived by prepare()
   };
   std::vector<Extra> extra;
+  // The obstacle lock (seed 000: a single cell with strong obstacle evidence stays an obstacle
+  // whatever its neighbours): a cell whose obstacle energy is below both drivable energies by
+  // more than this margin gets kObstacleLockEnergy added to them, which no Potts term of 8
+  // neighbours outweighs. +inf: off. Must not be NaN.
+  float obstacle_lock = INFINITY;
 
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
   std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)
@@ -90,6 +95,10 @@ uint32_t feature_min_count(const std::string& feature_name);
 
 // Ef for one cell and one class (the Basic algorithm calls this inside its sweeps).
 float class_feature_energy(const float* cell_features, const EnergyModel& model, int c);
+// Energy added to a locked cell's road and rough energies (EnergyModel::obstacle_lock).
+constexpr float kObstacleLockEnergy = 1000.0f;
+// Ef of all three classes of an occupied cell (class_feature_energy), then the obstacle lock.
+void cell_feature_energies(const float* cell_features, const EnergyModel& model, float* ef);
 
 // Ef (4 floats per cell: road, rough, obstacle, 0) and the initial labels (per-cell maximum
 // likelihood: the class of least Ef, ties to the lower id; unknown for empty cells).
@@ -112,8 +121,8 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
 struct FeatureEnergyPush {
   uint32_t cells, stride, terms_per_class, extras;  // extras: EnergyModel::extra.size()
   float offset[3];                                  // EnergyModel::offset
-  float pad2;
-  float weight_energy[3];  // EnergyModel::weight_energy
+  float obstacle_lock;                              // EnergyModel::obstacle_lock
+  float weight_energy[3];                           // EnergyModel::weight_energy
   float pad3;
   float count_from[3];  // EnergyModel::count_from, count_to
   float pad4;

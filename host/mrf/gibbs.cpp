@@ -117,7 +117,7 @@ struct Sweeper {
       return;
     }
     const float* f = features->values.data() + index * size_t(features->stride);
-    for (int c = 0; c < 3; ++c) ef[c] = class_feature_energy(f, *model, c);
+    cell_feature_energies(f, *model, ef);
   }
 
   // Rows of a phase: chromatic 8-neighbourhood colours use every other row.

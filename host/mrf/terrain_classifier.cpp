@@ -43,6 +43,7 @@ EnergyModel energy_model_from(const grid::ClassModel& model, bool min_count_rule
       m.extra.push_back({k.cls, we, lo, hi, k.mean, k.stddev, {}, {}});
     }
   }
+  m.obstacle_lock = model.obstacle_lock;
   m.prepare(grid::kCellFeatureCount, "class model");
   return m;
 }

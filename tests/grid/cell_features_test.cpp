@@ -124,6 +124,17 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
       o[kRemissionNeighbourhood] = remission ? float(bs / bn / 255.0) : NAN;
       o[kRange] = float(std::hypot(double(g.cell_center_x(r)), double(g.cell_center_y(c))));
       o[kHeightAboveLocalGround] = float(mean[k] - gsum / gcnt);
+      // 12: the lowest mean min z of two occupied cells opposite about the cell (itself too).
+      double pair = zlo[k];
+      for (int dr = -R; dr <= R; ++dr)
+        for (int dc = -R; dc <= R; ++dc) {
+          const int r1 = r + dr, c1 = c + dc, r2 = r - dr, c2 = c - dc;
+          if (std::min({r1, c1, r2, c2}) < 0 || std::max({r1, c1, r2, c2}) >= n) continue;
+          const size_t q1 = size_t(r1) * n + c1, q2 = size_t(r2) * n + c2;
+          if (!by_cell[q1].empty() && !by_cell[q2].empty())
+            pair = std::min(pair, (zlo[q1] + zlo[q2]) / 2);
+        }
+      o[kHeightAboveSlopedGround] = float(mean[k] - pair);
     }
   return f;
 }
@@ -405,6 +416,15 @@ TEST(CellFeatures, RemissionRangeAndLocalGroundOnHandMadeCells) {
   CellFeatures s = compute_cell_features_cpu(slope, g);
   EXPECT_NEAR(s.at(5, 10, kHeightAboveLocalGround), 0.9f, 1e-5f);  // 3 cells above the lowest
   EXPECT_NEAR(s.at(5, 0, kHeightAboveLocalGround), 0.0f, 1e-6f);
+  // The sloped ground: on a plane every opposite pair means the centre's height, so the slope
+  // is at 0 (the window-minimum features put it 0.9 m up); at the grid's edge the cell pairs
+  // with itself. The hedge top stands above the pairs that cross it; ground beside it is 0.
+  EXPECT_NEAR(s.at(5, 10, kHeightAboveSlopedGround), 0.0f, 1e-5f);
+  EXPECT_NEAR(s.at(5, 0, kHeightAboveSlopedGround), 0.0f, 1e-6f);
+  EXPECT_NEAR(f.at(10, 10, kHeightAboveSlopedGround), 0.6f, 1e-5f);
+  EXPECT_NEAR(f.at(9, 9, kHeightAboveSlopedGround), 0.6f, 1e-5f);
+  EXPECT_NEAR(f.at(3, 3, kHeightAboveSlopedGround), 0.0f, 1e-6f);
+  EXPECT_NEAR(f.at(8, 8, kHeightAboveSlopedGround), 0.0f, 1e-6f);
 }
 
 TEST(CellFeatures, HeightCapLeavesOutPointsHighAboveTheCellsLowest) {
@@ -422,7 +442,10 @@ TEST(CellFeatures, HeightCapLeavesOutPointsHighAboveTheCellsLowest) {
   ground.push_back({-2.1f, -2.1f, 1.0f, 0.9f});
   ground.push_back({-2.2f, -2.1f, 1.5f, 0.9f});
   CellFeatures without = compute_cell_features_cpu(ground, g);
-  EXPECT_EQ(capped.values, without.values);
+  ASSERT_EQ(capped.values.size(), without.values.size());
+  for (size_t i = 0; i < capped.values.size(); ++i)  // bit for bit (NaN-safe)
+    ASSERT_EQ(std::bit_cast<uint32_t>(capped.values[i]), std::bit_cast<uint32_t>(without.values[i]))
+        << "value " << i;
   EXPECT_EQ(capped.dropped_points, 0u);  // left out of the features, not dropped from the grid
   const int64_t cell = cell_index(g, 1.1f, 1.1f);
   EXPECT_EQ(capped.values[size_t(cell) * kCellFeatureCount + kCount], 2.0f);

@@ -141,6 +141,35 @@ TEST_F(FeatureEnergyRuleTest, ShaderAppliesTheMinimumCountRuleBitForBit) {
   EXPECT_EQ(gpu.initial, cpu.initial);
 }
 
+// The obstacle lock: a cell whose obstacle energy is below both drivable energies by more than
+// the margin gets kObstacleLockEnergy on both (the definition, on fresh random fields), the
+// shader to the bit; off (+inf) changes nothing; NaN is refused.
+TEST_F(FeatureEnergyRuleTest, ObstacleLockRaisesTheDrivableEnergiesOfStrongObstacleCells) {
+  auto f = test::random_field(41, 29, 20261222u, 2.0f);
+  const EnergyField open = feature_energy_cpu(f.grid(), f.model);
+  f.model.obstacle_lock = 0.5f;
+  f.model.prepare(f.stride);
+  const EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
+  size_t locked = 0, free_cells = 0;
+  for (size_t i = 0; i < cpu.cells(); ++i) {
+    const float* e = &open.ef[i * 4];
+    const bool lock = f.values[i * size_t(f.stride)] > 0 && e[2] + 0.5f < std::min(e[0], e[1]);
+    for (int c = 0; c < 2; ++c)
+      ASSERT_EQ(cpu.ef[i * 4 + c], lock ? std::min(e[c] + kObstacleLockEnergy, 1e30f) : e[c]);
+    ASSERT_EQ(cpu.ef[i * 4 + 2], e[2]);
+    locked += lock;
+    free_cells += !lock;
+  }
+  EXPECT_GT(locked, 20u);  // the field has both kinds of cell
+  EXPECT_GT(free_cells, 20u);
+  const EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
+  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+  EXPECT_EQ(gpu.initial, cpu.initial);
+  f.model.obstacle_lock = NAN;
+  EXPECT_THROW(f.model.prepare(f.stride), std::invalid_argument);
+}
+
 // One-sided terms (the obstacle class's option): d = 0 above the mean, the Gaussian below it;
 // the log part stays. CPU against a double reference, the shader to the bit.
 TEST_F(FeatureEnergyRuleTest, OneSidedTermsPenaliseOnlyValuesBelowTheMean) {

@@ -251,15 +251,17 @@ struct TrainArgs {
   std::string max_z;               // "none" or metres; empty: the recipe's
   std::string height_cap;          // "none" or metres; empty: the recipe's
   std::string fit;                 // "robust" or "moments"; empty: the recipe's
+  std::string obstacle_lock;       // "none" or an energy margin; empty: the recipe's
   bool no_schedule = false;        // leave the recipe's annealing schedule out of the model
-  std::string recipe = "auto";     // auto (leave-one-scan-out choice), level or terrain
+  std::string recipe = "auto";     // auto (leave-one-scan-out choice), level, terrain, relative
 };
 
-// Options that shape the recipe: with any of them `--recipe auto` means level, no choice.
+// Options that shape the recipe: with any of them `--recipe auto` means the built-in models'
+// recipe (relative), no choice.
 bool shapes_recipe(const TrainArgs& a) {
   return a.plain || !a.features.empty() || !a.splits.empty() || !a.band_offsets.empty() ||
          !a.class_offset.empty() || a.no_drivable_prior || !a.max_z.empty() ||
-         !a.height_cap.empty() || !a.fit.empty();
+         !a.height_cap.empty() || !a.fit.empty() || !a.obstacle_lock.empty();
 }
 
 grid::TrainRecipe named_recipe(const std::string& name) {
@@ -346,6 +348,15 @@ grid::TrainRecipe train_recipe(const TrainArgs& a, const std::string& base) {
       throw std::runtime_error("--height-cap: '" + a.height_cap +
                                "' is not a number of metres in (0, 4096] or none");
   }
+  if (a.obstacle_lock == "none") {
+    r.obstacle_lock = INFINITY;
+  } else if (!a.obstacle_lock.empty()) {
+    char* end = nullptr;
+    r.obstacle_lock = std::strtof(a.obstacle_lock.c_str(), &end);
+    if (end == a.obstacle_lock.c_str() || *end || !std::isfinite(r.obstacle_lock))
+      throw std::runtime_error("--obstacle-lock: '" + a.obstacle_lock +
+                               "' is not a finite energy margin or none");
+  }
   return r;
 }
 
@@ -411,13 +422,14 @@ std::string choose_recipe(const std::vector<TrainingScan>& scans, const grid::Gr
 void run_train(const CommonOptions& o, const TrainArgs& a) {
   grid::GridSpec g = checked_grid(a.size, a.cell, a.ground);
   // Every option is checked before any file is read.
-  train_recipe(a, a.recipe == "auto" ? "level" : a.recipe);
+  train_recipe(a, a.recipe == "auto" ? "relative" : a.recipe);
   Session session(o);
   std::vector<TrainingScan> scans;
   for (const auto& dir : a.scans) scans.push_back(load_training_scan(dir, g));
   nlohmann::json trials;
   std::string base = a.recipe;
-  if (base == "auto") base = shapes_recipe(a) ? "level" : choose_recipe(scans, g, o.json, trials);
+  if (base == "auto")
+    base = shapes_recipe(a) ? "relative" : choose_recipe(scans, g, o.json, trials);
   const grid::TrainRecipe recipe = train_recipe(a, base);
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
@@ -600,11 +612,16 @@ void register_grid_commands(CommandGroups& groups) {
                 "robust: each Gaussian from the median and median absolute deviation of its cells; "
                 "moments: from their mean and deviation (000 Eq. 4; default: the recipe's)")
       ->check(CLI::IsMember({"robust", "moments"}));
+  t->add_option("--obstacle-lock", train.obstacle_lock,
+                "energy margin: a cell whose obstacle energy is below both drivable energies by "
+                "more than this stays obstacle whatever its neighbours; none: off (default: the "
+                "recipe's)");
   t->add_option("--recipe", train.recipe,
-                "auto: try level and terrain by leave-one-scan-out on these scans and keep the "
-                "better (with any option above: level); level: for a level sensor over streets "
-                "(the built-in real model's); terrain: heights relative to the cells around, "
-                "every point (the simulator's model's); host/grid/README.md")
+                "auto: try level, terrain and relative by leave-one-scan-out on these scans and "
+                "keep the best (with any option above: relative); relative: heights relative to "
+                "the local ground, remission and range (both built-in models'); level: for a "
+                "level sensor over streets; terrain: heights relative to the cells around, every "
+                "point; host/grid/README.md")
       ->check(CLI::IsMember({"auto", "level", "terrain", "relative"}));
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
