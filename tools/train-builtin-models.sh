@@ -56,8 +56,14 @@ for scene in urban rural forest; do
   done
 done
 # --no-schedule: the demo and bench table1 run the MRF's 100 annealed sweeps with this model.
-"$vkt" train --scans "${sims[@]}" --recipe relative --no-schedule --backend cpu \
-  --out "$work/sim.json" --json >/dev/null
+# The recipe's features but height_above_sloped_ground: on unseen simulated scans (validation
+# seeds 2001-2006) it kept fewer isolated obstacles (rural 77 against 78 of 98, forest 148
+# against 155 of 164; host/grid/README.md "Built-in models"); the simulator's hills are gentle.
+sim_features=height_std,height_range,height_disturbance,height_above_ground
+sim_features+=,height_above_neighbours,height_above_local_ground,remission_mean
+sim_features+=,remission_neighbourhood,range
+"$vkt" train --scans "${sims[@]}" --recipe relative --features "$sim_features" --no-schedule \
+  --backend cpu --out "$work/sim.json" --json >/dev/null
 embed "$work/sim.json" "the simulator's class model, six simulated scans" \
   >"$root/host/grid/builtin_model.inc"
 echo "train-builtin-models: wrote host/grid/builtin_real_model.inc (${#dirs[@]} scans) and" \

@@ -2135,6 +2135,7 @@ R"json(
   "point_filter": {
     "height_cap_m": 2.0
   },
+  "obstacle_lock": 8.0,
   "training": {
     "scans": 6,
     "cells": {

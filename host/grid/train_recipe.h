@@ -3,16 +3,21 @@
 // candidates by leave-one-scan-out on the user's own scans and keeps the better one
 // (host/eval/recipe_choice.h), so a user retraining on their own data gets the good recipe
 // without knowing its flags:
-// - "level" (builtin_recipe(), the built-in real model's): for a level sensor over streets; the
-//   relative features without max_step, plus mean_height, road and rough mixtures split at
-//   height_above_ground 0.15 m, the point filter max_z = 0.27 m (the truth rule's) and a short
-//   annealing schedule (t0 1, rate 0.85, early stop below 0.1 % changed cells);
-// - "terrain" (the simulator's built-in model's): the relative features only, every point kept,
-//   the MRF's default schedule: hills and tilted sensors.
-// Both give every class one Gaussian per point-count band 1-3, 4-29, 30+, split the obstacle
-// class into a mixture at height_above_ground 1 m, add an obstacle offset of -1.5 in the 1-3
-// point band and the road/rough prior (apply_drivable_prior). host/mrf/README.md "Class model"
-// and host/grid/README.md "Real scans" say why each part is there.
+// - "relative" (builtin_recipe(), both built-in models'): heights relative to the local ground
+//   (window minimum, low cells and the sloped ground of opposite cells), remission of the cell
+//   and of its 3 x 3 block, range; road and rough mixtures over level / above a step times
+//   four range bands, obstacle low / tall times near / far; the height cap 2 m above each
+//   cell's lowest point, an obstacle offset -0.5, the obstacle lock 8 and a short schedule;
+// - "level": for a level sensor over streets; the relative features without max_step, plus
+//   mean_height, road and rough mixtures split at height_above_ground 0.15 m, the point filter
+//   max_z = 0.27 m (the truth rule v1's) and the short schedule (t0 1, rate 0.85, early stop
+//   below 0.1 % changed cells);
+// - "terrain": the five default features + height_above_neighbours, every point kept, the MRF's
+//   default schedule.
+// All give every class one Gaussian per point-count band 1-3, 4-29, 30+, split the obstacle
+// class into a mixture at height_above_ground 1 m and add the road/rough prior
+// (apply_drivable_prior). host/mrf/README.md "Class model" and host/grid/README.md "Recipes"
+// say why each part is there.
 #pragma once
 #include <array>
 #include <cmath>
