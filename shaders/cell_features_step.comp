@@ -14,6 +14,7 @@
 //   9 remission_neighbourhood: the block's remission sums (ext.w) over its counts (feature 0).
 //   10 range: the host's table (cell_range), copied.
 //   11 height_above_local_ground: mean - the mean min Z of the window's low cells.
+//   12 count_ratio: count x the host's per-scan count scale (one float product).
 // Exact: the same operations as add_neighbourhood in host/grid/cell_features.cpp.
 //
 // cell_features_step_i32, for devices without shaderInt64 and shaderFloat64: over the occupied
@@ -35,7 +36,7 @@
 #include "soft_f64.glsl"
 #endif
 
-// Features: this pass writes 5, 6, 7, 9, 10, 11 of its cell and reads the count (0) of the
+// Features: this pass writes 5, 6, 7, 9, 10, 11, 12 of its cell and reads the count (0) of the
 // cells around, which no invocation writes here.
 layout(std430, binding = 0) buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Ext { ivec4 ext[]; };
@@ -44,6 +45,9 @@ layout(std430, binding = 3) readonly buffer Range { float range_of[]; };  // per
 #ifdef VKT_INT32_PAIRS
 layout(std430, binding = 4) readonly buffer Work { uint work[4]; };  // work[3]: listed cells
 layout(std430, binding = 5) readonly buffer List { uint list[]; };   // the occupied cells
+layout(std430, binding = 6) readonly buffer Scale { float count_scale[]; };  // per cell (host)
+#else
+layout(std430, binding = 4) readonly buffer Scale { float count_scale[]; };  // per cell (host)
 #endif
 layout(push_constant) uniform Push {
   uint cells_per_side;
@@ -127,7 +131,7 @@ void main() {
   int cell = row * n + col;
   ivec4 e = ext[cell];
   float h = intBitsToFloat(e.z);
-  float f5 = 0.0, f6 = 0.0, f7 = 0.0, f9 = 0.0, f10 = 0.0, f11 = 0.0;
+  float f5 = 0.0, f6 = 0.0, f7 = 0.0, f9 = 0.0, f10 = 0.0, f11 = 0.0, f12 = 0.0;
   if (h != inf) {  // occupied (always, for a listed cell)
     float lo = h, hi = h;
     Sum64 nsum = Sum64(0);  // feature 7: the occupied 8-neighbours' min Z (not the clamped repeats)
@@ -171,6 +175,8 @@ void main() {
         if (z != 0x7fffffff && uint(z) - uint(ground) <= pc.band_z) add_signed(gsum, z), ++gcnt;
       }
     f11 = above_local_ground(h, gsum, gcnt);
+    precise float ratio = features[uint(cell) * F] * count_scale[cell];
+    f12 = ratio;
   }
   uint base = uint(cell) * F;
   features[base + 5] = f5;
@@ -179,4 +185,5 @@ void main() {
   features[base + 9] = f9;
   features[base + 10] = f10;
   features[base + 11] = f11;
+  features[base + 12] = f12;
 }

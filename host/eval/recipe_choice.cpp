@@ -38,13 +38,21 @@ bool needs_remission(const grid::TrainRecipe& r) {
 std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candidates,
                                      const std::vector<io::PointCloud>& clouds,
                                      const std::vector<std::vector<uint8_t>>& truths,
-                                     const grid::GridSpec& grid) {
+                                     const grid::GridSpec& grid, const sensors::SensorSetup& sensor,
+                                     bool ground_frame) {
   if (clouds.empty() || clouds.size() != truths.size())
     throw std::invalid_argument("try_recipes: needs one truth for each of one or more scans");
   const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
   for (const auto& t : truths)
     if (t.size() != cells)
       throw std::invalid_argument("try_recipes: a truth is not the grid's size");
+  // Each scan in the ground frame the recipes train in, as the classifier will see it (or as
+  // read, with heights in the sensor frame).
+  std::vector<sensors::FramedScan> framed;
+  for (const auto& cloud : clouds) {
+    framed.push_back(sensors::frame_scan(cloud, {}, sensor, grid));
+    if (!ground_frame) framed.back().points = cloud;
+  }
   // Features depend on the point filters only: computed once per scan and (max_z, cap).
   using Filters = std::pair<float, float>;
   std::map<Filters, std::vector<grid::CellFeatures>> features;
@@ -54,9 +62,9 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
     io::PointCloud kept;
     grid::GridSpec g = grid;
     g.height_cap_m = c.recipe.height_cap_m;
-    for (const auto& cloud : clouds) {
-      grid::keep_points_below(cloud, c.recipe.max_z, kept);
-      f.push_back(grid::compute_cell_features_cpu(kept, g));
+    for (const auto& s : framed) {
+      grid::keep_points_below(s.points, c.recipe.max_z, kept);
+      f.push_back(grid::compute_cell_features_cpu(kept, g, s.count_scale));
     }
   }
   bool any_remission = false;
@@ -77,10 +85,13 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
         train_f.push_back(f[k]);
         train_t.push_back(truths[k]);
       }
-      grid::ClassModel m = grid::train_with_recipe(train_f, train_t, c.recipe);
+      grid::TrainRecipe recipe = c.recipe;
+      recipe.ground_frame = ground_frame;
+      grid::ClassModel m = grid::train_with_recipe(train_f, train_t, recipe);
       mrf::ClassifierOptions o;
       o.grid = grid;
       o.max_points = std::max<size_t>(clouds[out].size(), 1);
+      o.sensor = sensor;
       mrf::use_model_sweeps(o, m);
       mrf::TerrainClassifier classifier(nullptr, m, o);
       folds.push_back(evaluate_labels(truths[out], classifier.classify(clouds[out]).labels));

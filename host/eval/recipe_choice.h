@@ -13,6 +13,7 @@
 #include "host/grid/grid_spec.h"
 #include "host/grid/train_recipe.h"
 #include "host/io/point_cloud.h"
+#include "host/sensors/scan_frame.h"
 
 namespace vkt::eval {
 
@@ -33,7 +34,9 @@ struct RecipeTrial {
 std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candidates,
                                      const std::vector<io::PointCloud>& clouds,
                                      const std::vector<std::vector<uint8_t>>& truths,
-                                     const grid::GridSpec& grid);
+                                     const grid::GridSpec& grid,
+                                     const sensors::SensorSetup& sensor = {},
+                                     bool ground_frame = true);
 
 // The index of the best trial (the first of equal scores; a NaN score never wins).
 size_t best_trial(const std::vector<RecipeTrial>& trials);

@@ -44,6 +44,10 @@
 //                           of the window's lowest min z; the window of height_above_ground).
 //                           Relative, so hills above the sensor's level stay ground, and a wide
 //                           flat hedge or wall top stands above the ground around it.
+//   count_ratio             count x the cell's count scale: 1 / the returns the scan's sensor
+//                           puts on level ground in that cell at that range (host/sensors
+//                           scan_frame.h count_scale_table), so that a cell means the same on a
+//                           VLP-16 as on an HDL-64E; NaN where the sensor is not known.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 #pragma once
 #include <array>
@@ -69,6 +73,7 @@ enum CellFeature : int {
   kRemissionNeighbourhood,
   kRange,
   kHeightAboveLocalGround,
+  kCountRatio,
   kCellFeatureCount  // not a feature: how many there are
 };
 
@@ -98,6 +103,8 @@ inline constexpr std::array<CellFeatureInfo, kCellFeatureCount> kCellFeatureTabl
     {"range", 1, false, "horizontal distance of the cell's centre from the sensor (m)"},
     {"height_above_local_ground", 1, false,
      "mean z - the mean min z of the low cells of the ground window (m)"},
+    {"count_ratio", 1, false,
+     "count / the returns the sensor puts on level ground there (NaN: sensor not known)"},
 }};
 
 std::vector<std::string> cell_feature_names();    // in order, "count" first

@@ -82,7 +82,7 @@ float height_above_local_ground(float mean, const LocalGround& g, double hz) {
 // window's low cells: min Z within kLocalGroundBand of the window minimum).
 void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
                        const std::vector<int32_t>& zhi, const std::vector<uint64_t>& rsum,
-                       bool remission, const GridSpec& grid) {
+                       bool remission, const GridSpec& grid, std::span<const float> count_scale) {
   const int R = grid.ground_window_cells();
   const int n = f.rows, F = f.features;
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
@@ -136,6 +136,8 @@ void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
       cell[kRange] = cell_range(grid, r, c);
       cell[kHeightAboveLocalGround] = height_above_local_ground(
           cell[kMeanHeight], local_ground_z(f, zlo, r, c, R, ground), 1.0 / 1048576.0);
+      // 12: one float product, as cell_features_step.comp
+      cell[kCountRatio] = count_scale.empty() ? NAN : cell[kCount] * count_scale[size_t(r) * n + c];
     }
   }
 }
@@ -272,10 +274,15 @@ std::vector<CellMoments> cell_moments(const io::PointCloud& cloud, const GridSpe
 }
 }  // namespace
 
-CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid) {
+CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid,
+                                       std::span<const float> count_scale) {
   grid.validate();
   const int n = grid.cells_per_side();
   const size_t cells = size_t(n) * size_t(n);
+  if (!count_scale.empty() && count_scale.size() != cells)
+    throw std::invalid_argument("cell features: the count scale has " +
+                                std::to_string(count_scale.size()) + " entries for " +
+                                std::to_string(cells) + " cells");
   CellFeatures f;
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
@@ -293,7 +300,7 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
     zhi[cell] = m.z_max;
     rsum[cell] = m.sr;
   }
-  add_neighbourhood(f, zlo, zhi, rsum, remission, grid);
+  add_neighbourhood(f, zlo, zhi, rsum, remission, grid, count_scale);
   return f;
 }
 
@@ -346,6 +353,7 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
       features_(ctx, size_t(cells_) * kCellFeatureCount),
       rem_(ctx, max_points + 3 * size_t(cells_) + 4),
       range_(ctx, cells_),
+      count_scale_(ctx, cells_),
       ext_(ctx, size_t(cells_) * 4),
       rowmin_(ctx, cells_),
       occupied_(ctx,
@@ -392,11 +400,23 @@ CellFeaturePass::CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_
   }
 }
 
-void CellFeaturePass::upload(std::span<const io::Point> points) {
+void CellFeaturePass::upload(std::span<const io::Point> points,
+                             std::span<const float> count_scale) {
   if (points.size() > max_points_) {
     throw std::invalid_argument("CellFeaturePass: " + std::to_string(points.size()) +
                                 " points exceed the " + std::to_string(max_points_) +
                                 " it was made for");
+  }
+  if (!count_scale.empty() && count_scale.size() != cells_)
+    throw std::invalid_argument("CellFeaturePass: the count scale has " +
+                                std::to_string(count_scale.size()) + " entries for " +
+                                std::to_string(cells_) + " cells");
+  if (!count_scale.empty()) {
+    count_scale_.upload(count_scale);
+    count_scale_nan_ = false;
+  } else if (!count_scale_nan_) {
+    count_scale_.upload(std::vector<float>(cells_, NAN));
+    count_scale_nan_ = true;
   }
   points_ = uint32_t(points.size());
   remission_ = has_remission(points);
@@ -451,17 +471,19 @@ void CellFeaturePass::record(CommandList& list) {
   list.end_region();
   list.begin_region("cell_features_step");
   if (i32)
-    list.dispatch_indirect(step_k_, {&features_, &ext_, &rowmin_, &range_, &work_, &occupied_}, np,
-                           work_, 0);
+    list.dispatch_indirect(
+        step_k_, {&features_, &ext_, &rowmin_, &range_, &work_, &occupied_, &count_scale_}, np,
+        work_, 0);
   else
-    list.dispatch(step_k_, {&features_, &ext_, &rowmin_, &range_}, np, {n_, n_});
+    list.dispatch(step_k_, {&features_, &ext_, &rowmin_, &range_, &count_scale_}, np, {n_, n_});
   list.end_region();
   recorded_points_ = points_;
   recorded_remission_ = remission_;
 }
 
-void CellFeaturePass::run(std::span<const io::Point> points, Profiler* profiler) {
-  upload(points);
+void CellFeaturePass::run(std::span<const io::Point> points, Profiler* profiler,
+                          std::span<const float> count_scale) {
+  upload(points, count_scale);
   if (!list_recorded_) {
     list_.begin();
     record(list_);
@@ -485,10 +507,10 @@ CellFeatures CellFeaturePass::download() const {
 }
 
 CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
-                                          const GridSpec& grid, Profiler* profiler,
-                                          MomentPath path) {
+                                          const GridSpec& grid, Profiler* profiler, MomentPath path,
+                                          std::span<const float> count_scale) {
   CellFeaturePass pass(ctx, grid, cloud.size(), path);
-  pass.run(cloud, profiler);
+  pass.run(cloud, profiler, count_scale);
   return pass.download();
 }
 

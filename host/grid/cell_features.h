@@ -71,7 +71,10 @@ struct CellFeatures {
   }
 };
 
-CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid);
+// count_scale: per cell, the factor of count_ratio (host/sensors scan_frame.h
+// count_scale_table); empty: count_ratio is NaN in every occupied cell (no known sensor).
+CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid,
+                                       std::span<const float> count_scale = {});
 
 // The vertical extent of the grid: points with |z| >= kMaxAbsZ m are dropped (Z fits 32 bits).
 constexpr float kMaxAbsZ = 2048.0f;
@@ -156,12 +159,14 @@ class CellFeaturePass {
   CellFeaturePass(Context& ctx, const GridSpec& grid, size_t max_points,
                   MomentPath path = MomentPath::Auto);
   MomentPath moment_path() const { return path_; }
-  // Copies the points into the device buffer (throws if more than max_points).
-  void upload(std::span<const io::Point> points);
+  // Copies the points into the device buffer (throws if more than max_points), and the count
+  // scale (one per cell, as compute_cell_features_cpu's; empty: NaN, uploaded once).
+  void upload(std::span<const io::Point> points, std::span<const float> count_scale = {});
   // Appends the binning and feature dispatches (with their own timing regions).
   void record(CommandList& list);
   // upload + record + submit + wait with a list owned by the pass.
-  void run(std::span<const io::Point> points, Profiler* profiler = nullptr);
+  void run(std::span<const io::Point> points, Profiler* profiler = nullptr,
+           std::span<const float> count_scale = {});
   Buffer<float>& features() { return features_; }
   CellFeatures download() const;
   const GridSpec& grid() const { return grid_; }
@@ -180,10 +185,12 @@ class CellFeaturePass {
   Buffer<uint32_t> counts_, offsets_;  // per cell (padded to 4 cells): count; (first slot, count)
   Buffer<uint64_t> sorted_;            // packed points (U | V << 16) << 32 | Z in cell order
   Buffer<float> features_;
-  Buffer<uint32_t> rem_;    // per slot of sorted_: the point's quantised remission
-  Buffer<float> range_;     // per cell: its range (cell_range), uploaded once
-  Buffer<int32_t> ext_;     // per cell: min Z, max Z, mean height bits, sum of remission
-  Buffer<int32_t> rowmin_;  // per cell: lowest min Z over the window's columns of its row
+  Buffer<uint32_t> rem_;          // per slot of sorted_: the point's quantised remission
+  Buffer<float> range_;           // per cell: its range (cell_range), uploaded once
+  Buffer<float> count_scale_;     // per cell: count_ratio's factor, uploaded with each scan
+  bool count_scale_nan_ = false;  // count_scale_ holds NaN (the last scan gave no table)
+  Buffer<int32_t> ext_;           // per cell: min Z, max Z, mean height bits, sum of remission
+  Buffer<int32_t> rowmin_;        // per cell: lowest min Z over the window's columns of its row
   // Int32Pairs only (a few words otherwise): the occupied cells in cell order and their count as
   // indirect dispatch counts (workgroups of 64, 1, 1, cells), both from cell_features_bin_scan_i32,
   // and the 1/n, n * ridge table of cell_features_i32.
@@ -197,6 +204,7 @@ class CellFeaturePass {
 
 CellFeatures compute_cell_features_vulkan(Context& ctx, const io::PointCloud& cloud,
                                           const GridSpec& grid, Profiler* profiler = nullptr,
-                                          MomentPath path = MomentPath::Auto);
+                                          MomentPath path = MomentPath::Auto,
+                                          std::span<const float> count_scale = {});
 
 }  // namespace vkt::grid

@@ -167,6 +167,7 @@ std::string ClassModel::to_json() const {
   }
   if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
   if (version >= 2 && std::isfinite(height_cap_m)) j["point_filter"]["height_cap_m"] = height_cap_m;
+  if (version >= 2 && ground_frame) j["heights"] = "ground";
   if (version >= 2 && sweeps.set) {
     j["sweeps"] = {{"t0", sweeps.t0},
                    {"rate", sweeps.rate},
@@ -258,6 +259,12 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         if (!(std::isfinite(m.height_cap_m) && m.height_cap_m > 0.0f))
           bad("point_filter.height_cap_m must be a finite number > 0");
       }
+    }
+    if (j.contains("heights")) {
+      if (m.version < 2) bad("\"heights\" needs version 2");
+      if (!j["heights"].is_string() || (j["heights"] != "ground" && j["heights"] != "sensor"))
+        bad("heights must be \"ground\" or \"sensor\"");
+      m.ground_frame = j["heights"] == "ground";
     }
     if (j.contains("sweeps")) {
       if (m.version < 2) bad("\"sweeps\" needs version 2");

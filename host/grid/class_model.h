@@ -77,6 +77,12 @@ struct ClassModel {
   // the model was trained on (GridSpec::height_cap_m: points more than H above their cell's
   // lowest point are left out); classification uses the model's. +inf: none.
   float height_cap_m = INFINITY;
+  // Version 2, optional ("heights": "ground"): the model was trained on scans levelled to their
+  // ground plane (host/sensors scan_frame.h: z = height above the plane found per scan, or
+  // given), so its heights and max_z are above the ground, and classification levels each scan
+  // the same way. false ("heights" absent, every older model file): heights in the sensor frame,
+  // the scan is binned as read.
+  bool ground_frame = false;
   // Version 2, optional ("sweeps": {"t0", "rate", "tmin", "stop_fraction"}): the annealing
   // schedule to classify with (host/mrf use_model_sweeps; the caller's own options win).
   // Unset: the MRF's defaults (t0 3, rate 0.96, tmin 0.05, no early stop).

@@ -5,10 +5,9 @@ namespace vkt::grid {
 
 namespace {
 
-// KITTI's sensor height and the highest obstacle the truth counts above the road: the defaults
-// of host/eval/label_truth.h's TruthRule, repeated here because the onboard libraries do not
-// use the evaluation area (tests/eval checks that the two agree).
-constexpr float kKittiSensorHeight = 1.73f, kObstacleMaxHeight = 2.0f;
+// The highest obstacle the truth counts above the road: the default of host/eval/label_truth.h's
+// TruthRule, repeated here because the onboard libraries do not use the evaluation area.
+constexpr float kObstacleMaxHeight = 2.0f;
 
 // What both recipes share: one Gaussian per point-count band 1-3, 4-29, 30+ for every class, the
 // obstacle mixture split at height_above_ground 1 m, the obstacle offset -1.5 in the sparse band
@@ -41,9 +40,10 @@ TrainRecipe level_road_recipe() {
   // 0.884 -> 0.953 / 0.933, ground F1 0.932 / 0.931 -> 0.936 / 0.940 (host/grid/README.md).
   for (const char* spec : {"road:height_above_ground:0.15", "rough:height_above_ground:0.15"})
     r.splits.push_back(parse_component_split(spec));
-  // Obstacle points count up to 2.0 m above the road (truth rule v1: z <= 0.27 m for KITTI's
-  // sensor 1.73 m up): points above are left out (ClassModel::max_z).
-  r.max_z = kObstacleMaxHeight - kKittiSensorHeight;
+  // Obstacle points count up to 2.0 m above the road (the truth rule's): points above are left
+  // out (ClassModel::max_z), in the ground frame every recipe trains in (the scan levelled to the
+  // ground plane found per scan: host/sensors scan_frame.h), so for any sensor height.
+  r.max_z = kObstacleMaxHeight;
   // Starting cold from the per-cell ML labels: the dev scans' labels and scores were those of
   // the 100-sweep default with 10-12 sweeps (host/mrf/README.md "Schedule").
   r.sweeps = {true, 1.0f, 0.85f, 0.05f, 0.001};
@@ -118,6 +118,8 @@ ClassModel train_with_recipe(const std::vector<CellFeatures>& features,
   if (recipe.drivable_prior) apply_drivable_prior(m);
   if (std::isfinite(recipe.max_z) || std::isfinite(recipe.height_cap_m) || recipe.sweeps.set)
     m.version = kClassModelVersion;
+  if (recipe.ground_frame) m.version = kClassModelVersion;
+  m.ground_frame = recipe.ground_frame;
   m.max_z = recipe.max_z;
   m.height_cap_m = recipe.height_cap_m;
   m.sweeps = recipe.sweeps;

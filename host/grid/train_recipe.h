@@ -5,8 +5,8 @@
 // without knowing its flags:
 // - "level" (builtin_recipe(), the built-in real model's): for a level sensor over streets; the
 //   relative features without max_step, plus mean_height, road and rough mixtures split at
-//   height_above_ground 0.15 m, the point filter max_z = 0.27 m (the truth rule's) and a short
-//   annealing schedule (t0 1, rate 0.85, early stop below 0.1 % changed cells);
+//   height_above_ground 0.15 m, the point filter max_z = 2 m above the ground plane (the truth
+//   rule's) and a short annealing schedule (t0 1, rate 0.85, early stop below 0.1 % changed cells);
 // - "terrain" (the simulator's built-in model's): the relative features only, every point kept,
 //   the MRF's default schedule: hills and tilted sensors.
 // Both give every class one Gaussian per point-count band 1-3, 4-29, 30+, split the obstacle
@@ -32,6 +32,9 @@ struct TrainRecipe {
   float height_cap_m = INFINITY;  // the features' overhead cut (GridSpec::height_cap_m)
   bool robust = false;            // median / MAD Gaussians (train_class_model)
   ClassModel::Sweeps sweeps;      // the model's annealing schedule (unset: the MRF's defaults)
+  // The features come from scans levelled to their ground plane (ClassModel::ground_frame; the
+  // caller levels them: host/sensors scan_frame.h level_to_ground).
+  bool ground_frame = true;
 };
 
 TrainRecipe level_road_recipe();

@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: Apache-2.0
-vkt_area(mrf DEPENDS grid io common)
+vkt_area(mrf DEPENDS sensors grid io common)

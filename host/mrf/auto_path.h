@@ -50,7 +50,8 @@ class AutoPathClassifier {
   ~AutoPathClassifier();
 
   // As TerrainClassifier::classify; the first call on a CPU-type device decides the path.
-  const ScanResult& classify(std::span<const io::Point> points);
+  const ScanResult& classify(std::span<const io::Point> points,
+                             std::span<const uint16_t> rings = {});
   // Settled after the first classify() (before it, on a CPU device: choice "undecided").
   const PathChoice& choice() const { return choice_; }
   // The classifier in use (the chosen one once settled).
@@ -59,7 +60,8 @@ class AutoPathClassifier {
   void rebuild(const ClassifierOptions& options);
 
  private:
-  const ScanResult& measure_first(std::span<const io::Point> points);
+  const ScanResult& measure_first(std::span<const io::Point> points,
+                                  std::span<const uint16_t> rings);
 
   Context* ctx_;
   grid::ClassModel model_;

@@ -94,13 +94,17 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
     : ctx_(ctx),
       options_(options),
       model_(energy_model_from(model, options.min_count_rule, options.one_sided_obstacle)),
-      max_z_(model.max_z) {
+      max_z_(model.max_z),
+      ground_frame_(model.ground_frame) {
   options_.grid.height_cap_m = model.height_cap_m;  // the cut the model's features were made with
   options_.grid.validate();
   options_.mrf.schedule.check();
+  options_.sensor.validate();
   for (const auto& name : model.features) {
     const grid::CellFeatureInfo* f = grid::find_cell_feature(name);
     uses_remission_ = uses_remission_ || (f && f->needs_remission);
+    uses_count_ratio_ =
+        uses_count_ratio_ || name == grid::kCellFeatureTable[grid::kCountRatio].name;
   }
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
   if (options_.point_labels) {
@@ -116,6 +120,7 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   ml_.assign(options_.keep_ml_labels ? cells : 0, kUnknownLabel);
   wide_.assign(cells, 0);
   if (std::isfinite(max_z_)) filtered_.reserve(options_.max_points);
+  if (ground_frame_) levelled_.reserve(options_.max_points);
   result_.rows = result_.cols = n_;
   result_.labels = labels_;
   result_.ml_labels = ml_;
@@ -156,15 +161,46 @@ std::string TerrainClassifier::sweep_kernel() const {
 
 TerrainClassifier::~TerrainClassifier() = default;
 
-const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points) {
+// The sensor and ground plane of the scan (always: they are reported), then, for a model of the
+// ground frame, the scan levelled to that plane; the count scale when the model uses it
+// (remade only when the sensor or its height changed).
+std::span<const io::Point> TerrainClassifier::to_model_frame(std::span<const io::Point> points,
+                                                             std::span<const uint16_t> rings) {
+  result_.frame = sensors::find_scan_frame(points, rings, options_.sensor);
+  result_.timings.sensor_ms = result_.frame.sensor_ms;
+  result_.timings.plane_ms = result_.frame.plane_ms;
+  const auto t = std::chrono::steady_clock::now();
+  result_.levelled = ground_frame_;
+  if (ground_frame_) {
+    sensors::level_to_ground(points, result_.frame, levelled_);
+    points = levelled_;
+  }
+  if (!uses_count_ratio_) {
+    count_scale_.clear();
+  } else if (result_.frame.sensor != scale_sensor_ || result_.frame.height_m != scale_height_ ||
+             count_scale_.empty()) {
+    sensors::count_scale_table(result_.frame, options_.grid, count_scale_);
+    scale_sensor_ = result_.frame.sensor;
+    scale_height_ = result_.frame.height_m;
+  }
+  result_.timings.level_ms = ms_since(t);
+  return points;
+}
+
+const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
+                                              std::span<const uint16_t> rings) {
   if (points.size() > options_.max_points) {
     throw std::invalid_argument("classifier: " + std::to_string(points.size()) +
                                 " points exceed max_points " + std::to_string(options_.max_points));
   }
+  if (!rings.empty() && rings.size() != points.size())
+    throw std::invalid_argument("classifier: " + std::to_string(rings.size()) + " ring ids for " +
+                                std::to_string(points.size()) + " points");
   auto t0 = std::chrono::steady_clock::now();
   result_.timings = {};
   result_.remission = grid::has_remission(points);  // stops at the first nonzero remission
   const std::span<const io::Point> input = points;
+  points = to_model_frame(points, rings);
   if (std::isfinite(max_z_)) {
     grid::keep_points_below(points, max_z_, filtered_);
     points = filtered_;
@@ -183,7 +219,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points)
 void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   Gpu& g = *gpu_;
   auto t = std::chrono::steady_clock::now();
-  g.features.upload(points);
+  g.features.upload(points, count_scale_);
   g.bin_list.begin();
   g.bin_list.begin_region("features");
   g.features.record(g.bin_list);
@@ -214,7 +250,7 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
 void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   auto t = std::chrono::steady_clock::now();
   io::PointCloud cloud(points.begin(), points.end());
-  grid::CellFeatures f = grid::compute_cell_features_cpu(cloud, options_.grid);
+  grid::CellFeatures f = grid::compute_cell_features_cpu(cloud, options_.grid, count_scale_);
   result_.timings.features_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   FeatureGrid fg{f.rows, f.cols, f.features, f.values};

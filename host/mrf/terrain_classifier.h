@@ -32,6 +32,7 @@
 #include "host/mrf/energy.h"
 #include "host/mrf/gibbs.h"
 #include "host/mrf/point_labels.h"
+#include "host/sensors/scan_frame.h"
 #include "runtime/vkt.h"
 
 namespace vkt::mrf {
@@ -57,6 +58,10 @@ struct ClassifierOptions {
   // when host/mrf/classify_options lands, it moves there with the others.
   bool point_labels = false;
   PointLabelOptions point_label;
+  // The sensor and its mounting (host/sensors scan_frame.h): found from each scan unless given.
+  // A model trained in the ground frame (ClassModel::ground_frame) gets each scan levelled to
+  // the ground plane and its count_ratio scaled for the sensor; every model gets them reported.
+  sensors::SensorSetup sensor;
 };
 
 // The model's annealing schedule (ClassModel::sweeps), when it has one, into options.mrf.
@@ -65,6 +70,9 @@ void use_model_sweeps(ClassifierOptions& options, const grid::ClassModel& model)
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
   double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0,
          point_labels_ms = 0, total_ms = 0;
+  // The sensor and ground estimation (ScanFrame's sensor_ms + plane_ms), and the levelling and
+  // count scale table after it: all inside total_ms.
+  double sensor_ms = 0, plane_ms = 0, level_ms = 0;
 };
 
 struct ScanResult {
@@ -79,6 +87,8 @@ struct ScanResult {
   std::span<const float> ground_height;
   SweepStats sweeps;
   ScanTimings timings;
+  sensors::ScanFrame frame;  // the sensor and ground plane found (or given) for this scan
+  bool levelled = false;     // the features were computed on the scan levelled to that plane
 };
 
 class TerrainClassifier {
@@ -89,8 +99,10 @@ class TerrainClassifier {
   TerrainClassifier& operator=(const TerrainClassifier&) = delete;
 
   // Throws std::invalid_argument for more than max_points points (no partial result). Points
-  // above the model's max_z (ClassModel::max_z) are left out first.
-  const ScanResult& classify(std::span<const io::Point> points);
+  // above the model's max_z (ClassModel::max_z) are left out first. rings: empty, or one ring
+  // id per point (a PCD ring field, an organised cloud's rows) for telling the sensor.
+  const ScanResult& classify(std::span<const io::Point> points,
+                             std::span<const uint16_t> rings = {});
   const ClassifierOptions& options() const { return options_; }
   bool vulkan() const { return ctx_ != nullptr; }
   // Whether the model has remission terms (left out on scans without remission).
@@ -101,6 +113,9 @@ class TerrainClassifier {
  private:
   void classify_vulkan(std::span<const io::Point> points);
   void classify_cpu(std::span<const io::Point> points);
+  // The scan in the model's frame (levelled when ground_frame_) and the count scale.
+  std::span<const io::Point> to_model_frame(std::span<const io::Point> points,
+                                            std::span<const uint16_t> rings);
   void label_points(std::span<const io::Point> input);
   void finish_counts();
   void warm_up();  // the constructor runs one synthetic scan through the Vulkan passes
@@ -109,8 +124,14 @@ class TerrainClassifier {
   ClassifierOptions options_;
   EnergyModel model_;
   int n_;
-  float max_z_;  // the model's point filter (ClassModel::max_z)
+  float max_z_;                    // the model's point filter (ClassModel::max_z)
+  bool ground_frame_ = false;      // ClassModel::ground_frame
+  bool uses_count_ratio_ = false;  // the model has count_ratio terms
   bool uses_remission_ = false;
+  std::vector<io::Point> levelled_;  // the scan levelled to its ground plane (storage reused)
+  std::vector<float> count_scale_;   // per cell (empty: count_ratio NaN)
+  const sensors::SensorSpec* scale_sensor_ = nullptr;  // what count_scale_ was made for
+  double scale_height_ = -1;
   std::vector<io::Point> filtered_;  // the points below it (storage reused)
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;

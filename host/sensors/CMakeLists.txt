@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: Apache-2.0
-vkt_area(sensors DEPENDS io common)
+vkt_area(sensors DEPENDS grid io common)

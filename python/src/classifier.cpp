@@ -69,6 +69,7 @@ T cast_arg(const std::string& name, pb::handle v, const char* expected) {
 // TerrainClassifier's arguments, by position (kPositional) or keyword.
 struct ClassifierArgs {
   mrf::ClassifyValues values;
+  sensors::SensorSetup sensor;  // sensor, sensor_height, sensor_tilt (the CLI's --sensor flags)
   std::string backend = "auto";
   std::optional<int> device;
   std::optional<size_t> max_points;
@@ -96,11 +97,28 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
       if (!value.is_none()) a.device = cast_arg<int>(name, value, "an int or None");
     } else if (name == "max_points") {
       if (!value.is_none()) a.max_points = cast_arg<size_t>(name, value, "an int >= 0 or None");
+    } else if (name == "sensor") {
+      if (!value.is_none()) a.sensor.sensor = cast_arg<std::string>(name, value, "a string");
+    } else if (name == "sensor_height") {
+      if (!value.is_none()) a.sensor.height_m = cast_arg<double>(name, value, "a number or None");
+    } else if (name == "sensor_tilt") {
+      if (!value.is_none()) {
+        auto t = cast_arg<std::vector<double>>(name, value, "(roll, pitch) in degrees or None");
+        if (t.size() != 2) bad_argument(name, "must be (roll, pitch) in degrees");
+        a.sensor.roll_deg = t[0], a.sensor.pitch_deg = t[1];
+      }
     } else if (const mrf::ClassifyOption* o = mrf::find_classify_option(name)) {
       set_from_python(a.values, *o, value);
     } else {
       throw pb::type_error("TerrainClassifier() got an unexpected keyword argument '" + name + "'");
     }
+  }
+  try {
+    a.sensor.validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const size_t colon = what.find(':');
+    bad_argument(what.substr(0, colon), what.substr(colon + 2));
   }
   return a;
 }
@@ -108,7 +126,7 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
 struct ScanResult {
   pb::array_t<uint8_t> labels;
   pb::object point_labels = pb::none();  // (N,) uint8 with classify(..., point_labels=True)
-  pb::dict cells, timings;
+  pb::dict cells, timings, frame;
   int sweeps = 0;
   size_t points = 0;
 };
@@ -125,6 +143,7 @@ class Classifier {
     o_ = mrf::classifier_options(a.values, model_);  // std::invalid_argument: ValueError
     if (a.max_points && *a.max_points == 0) bad_argument("max_points", "must be > 0");
     o_.max_points = a.max_points.value_or(mrf::kFirstMaxPoints);
+    o_.sensor = a.sensor;
     choice_ = choose(a.backend, a.device);  // every Vulkan device runs the grid (MomentPath)
     build();
   }
@@ -137,6 +156,8 @@ class Classifier {
     int rows = 0, cols = 0, sweeps = 0;
     std::array<size_t, 4> cells{};
     mrf::ScanTimings t;
+    sensors::ScanFrame frame;
+    bool levelled = false;
     {
       pb::gil_scoped_release release;
       std::lock_guard<std::mutex> hold(lock_);
@@ -154,6 +175,8 @@ class Classifier {
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
       cells = res.cells;
       t = res.timings;
+      frame = res.frame;
+      levelled = res.levelled;
     }
     ScanResult r;
     r.points = pts.points.size();
@@ -173,7 +196,15 @@ class Classifier {
     r.timings["gibbs_sweeps"] = t.sweeps_ms;
     r.timings["download"] = t.download_ms;
     if (point_labels) r.timings["point_labels"] = t.point_labels_ms;
+    r.timings["sensor"] = t.sensor_ms;
+    r.timings["ground_plane"] = t.plane_ms;
     r.timings["classify"] = t.total_ms;
+    r.frame["sensor"] = frame.sensor ? pb::object(pb::str(frame.sensor->name)) : pb::none();
+    r.frame["height_m"] = frame.height_m;
+    r.frame["roll_deg"] = frame.roll_deg;
+    r.frame["pitch_deg"] = frame.pitch_deg;
+    r.frame["fallback"] = frame.fallback;
+    r.frame["levelled"] = levelled;
     return r;
   }
 
@@ -289,7 +320,8 @@ std::string classifier_doc() {
   for (const char* name : kPositional)
     if (const mrf::ClassifyOption* o = mrf::find_classify_option(name))
       args += name + ("=" + quoted_default(*o)) + ", ";
-  args += "backend=\"auto\", device=None, *, ";
+  args +=
+      "backend=\"auto\", device=None, *, sensor=\"auto\", sensor_height=None, sensor_tilt=None, ";
   for (const auto& o : mrf::classify_options()) {
     if (std::find(std::begin(kPositional), std::end(kPositional), o.name) != std::end(kPositional))
       continue;
@@ -309,6 +341,13 @@ option at its default; t0, rate, tmin and stop_fraction all None take the model'
 schedule where it has one, as `vkterrain classify` does without those flags.
 )doc";
   for (const auto& o : mrf::classify_options()) doc += option_doc(o);
+  doc += doc_row("sensor",
+                 "the lidar: \"auto\" (default: told from each scan) or a name of "
+                 "the sensor table (vkterrain classify --sensor)");
+  doc += doc_row("sensor_height",
+                 "the sensor's height above the ground, m (None: estimated per scan)");
+  doc += doc_row("sensor_tilt",
+                 "(roll, pitch) against the ground, degrees (None: estimated per scan)");
   doc += doc_row("backend",
                  "\"auto\" (Vulkan if it works, else the CPU with a RuntimeWarning), \"vulkan\" or "
                  "\"cpu\" (the CPU reference: same labels)");
@@ -350,6 +389,9 @@ void register_classifier(pb::module_& m) {
                     "milliseconds: upload, cell_features, feature_energy, gibbs_sweeps, download\n"
                     "(GPU passes from timestamps) and classify (the whole call in C++)")
       .def_readonly("points", &ScanResult::points, "points classified")
+      .def_readonly("frame", &ScanResult::frame,
+                    "the sensor and ground plane used: {sensor (None: no known sensor), height_m,\n"
+                    "roll_deg, pitch_deg, fallback, levelled} (host/sensors/scan_frame.h)")
       .def("__repr__", [](const ScanResult& r) -> std::string {
         return "<ScanResult " + std::to_string(r.labels.shape(0)) + " x " +
                std::to_string(r.labels.shape(1)) + " cells, " + std::to_string(r.sweeps) +

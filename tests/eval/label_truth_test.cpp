@@ -206,11 +206,12 @@ TEST(LabelTruth, RuleNames) {
   }
 }
 
-// The level recipe's point filter and the relative recipe's height cap (host/grid/
-// train_recipe.cpp) repeat the truth's limits, since the onboard libraries do not use this
-// area: they must stay equal.
+// The level recipe's point filter (above the ground plane: recipes train in the ground frame)
+// and the relative recipe's height cap (host/grid/train_recipe.cpp) repeat the truth's limit,
+// since the onboard libraries do not use this area: they must stay equal.
 TEST(LabelTruth, RecipesFilterAtTheTruthsLimits) {
-  EXPECT_EQ(grid::level_road_recipe().max_z, TruthRule{}.obstacle_max_z());
+  EXPECT_TRUE(grid::level_road_recipe().ground_frame);
+  EXPECT_EQ(grid::level_road_recipe().max_z, TruthRule{}.obstacle_max_height_m);
   EXPECT_EQ(grid::relative_recipe().height_cap_m, TruthRule{}.obstacle_max_height_m);
 }
 

@@ -611,6 +611,51 @@ TEST_P(CellFeaturesVulkan, HeightCapAndRemissionBitForBit) {
   expect_bits(uncapped, c, "remission again");
 }
 
+// count_ratio (count x the host's per-scan count scale) on fresh random scale tables (the seed
+// is printed), one pass reused: a table, another table, none (NaN: no known sensor), a table
+// again. Every feature has the CPU's bits (poisoned first); a table of the wrong size is refused.
+TEST_P(CellFeaturesVulkan, CountRatioBitForBitWithFreshScaleTables) {
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> scale(1e-3f, 4.0f);
+  const GridSpec g = kBitsGrid;
+  const size_t cells = size_t(g.cells_per_side()) * size_t(g.cells_per_side());
+  io::PointCloud c = mixed_cloud();
+  CellFeaturePass pass(ctx(), g, c.size(), GetParam());
+  auto check = [&](std::span<const float> table, const char* what) {
+    CellFeatures ref = compute_cell_features_cpu(c, g, table);
+    pass.features().fill_bytes(0xff);
+    pass.run(c, nullptr, table);
+    CellFeatures got = pass.download();
+    size_t occupied = 0;
+    for (size_t i = 0; i < ref.values.size(); ++i)
+      ASSERT_EQ(std::bit_cast<uint32_t>(got.values[i]), std::bit_cast<uint32_t>(ref.values[i]))
+          << what << ": element " << i << ", " << got.values[i] << " vs " << ref.values[i];
+    for (size_t k = 0; k < cells; ++k) {
+      const float* cell = &ref.values[k * size_t(ref.features)];
+      if (cell[kCount] == 0.0f) continue;
+      ++occupied;
+      if (table.empty())
+        EXPECT_TRUE(std::isnan(cell[kCountRatio])) << what;
+      else
+        EXPECT_EQ(cell[kCountRatio], cell[kCount] * table[k]) << what;
+    }
+    EXPECT_GT(occupied, 100u) << what;
+  };
+  for (int round = 0; round < 2; ++round) {
+    std::vector<float> table(cells);
+    for (float& v : table) v = scale(rng);
+    check(table, round ? "another table" : "a table");
+  }
+  check({}, "no table");
+  std::vector<float> again(cells, 0.25f);
+  check(again, "a table again");
+  std::vector<float> short_table(cells - 1, 1.0f);
+  EXPECT_THROW(pass.upload(c, short_table), std::invalid_argument);
+  EXPECT_THROW(compute_cell_features_cpu(c, g, short_table), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(MomentPaths, CellFeaturesVulkan,
                          ::testing::Values(MomentPath::Int64, MomentPath::Int32Pairs),
                          [](const auto& p) {

@@ -15,10 +15,12 @@ from conftest import SMALL_FLAGS, SMALL_KW, run_cli
 
 COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
-# The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
+# The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table, whose
+# numbers have no "estimated per scan"; TerrainClassifier takes them as sensor, sensor_height,
+# sensor_tilt, the Dask runner not yet).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture"} | SENSOR,
-       "bench scans": {"--repeat", "--point-labels"}}
+       "bench scans": {"--repeat", "--point-labels"} | SENSOR}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json"}
 TABLE = vkterrain.classify_options()
 

@@ -215,3 +215,58 @@ TEST(SensorCli, SimulateScanPerSensorAndHeight) {
 
 }  // namespace
 }  // namespace vkt
+
+namespace vkt {
+namespace {
+
+// train and bench scans take --sensor, --sensor-height, --sensor-tilt (issue 28 item 3): a model
+// trained with them is of the ground frame ("heights": "ground", the default; --heights sensor
+// keeps the sensor frame), classify then levels each scan with it and says so; bad values are
+// one error line and exit 2 on each command.
+TEST(SensorCli, TrainAndBenchTakeTheSensorFlags) {
+  const std::string out = test::temp_dir("sensors_cli_train");
+  const std::string train = "train --scans " + scan_dir() +
+                            " --grid-size 40 --recipe terrain --backend cpu --json --out ";
+  auto t = test::run_vkterrain(train + out + "/m.json --sensor hdl64e-s2");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  auto tj = nlohmann::json::parse(t.out);
+  EXPECT_EQ(tj["heights"], "ground");
+  ASSERT_EQ(tj["scan_frames"].size(), 1u);
+  EXPECT_EQ(tj["scan_frames"][0]["sensor"], "hdl64e-s2");
+  EXPECT_NEAR(tj["scan_frames"][0]["height_m"].get<double>(), 2.0, 0.3);
+  auto c = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --model " + out +
+                               "/m.json --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                               out + "/c");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_TRUE(nlohmann::json::parse(c.out)["levelled"].get<bool>());
+  auto s = test::run_vkterrain(train + out + "/s.json --heights sensor");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_FALSE(nlohmann::json::parse(s.out).contains("heights"));
+  auto cs = test::run_vkterrain("classify " + scan_dir() + "/scan.bin --model " + out +
+                                "/s.json --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                                out + "/cs");
+  ASSERT_EQ(cs.exit_code, 0) << cs.err;
+  EXPECT_FALSE(nlohmann::json::parse(cs.out)["levelled"].get<bool>());
+  auto b = test::run_vkterrain("bench scans " + scan_dir() +
+                               "/scan.bin --grid-size 40 --sweeps 5 --repeat 2 --backend cpu "
+                               "--json --sensor-height 1.9 --sensor-tilt 0.5,0.5");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  auto bj = nlohmann::json::parse(b.out);
+  EXPECT_GE(bj["sensor_frame_ms"]["median"].get<double>(), 0.0);
+  EXPECT_LT(bj["sensor_frame_share"]["median"].get<double>(), 1.0);
+  const std::string bench = "bench scans " + scan_dir() + "/scan.bin --backend cpu --repeat 1 ";
+  for (const std::string& cmd : {train + out + "/x.json ", bench}) {
+    for (const char* bad : {"--sensor vlp99", "--sensor-height -1", "--sensor-tilt 1",
+                            "--sensor-tilt 0,91", "--heights level"}) {
+      if (cmd == bench && std::string(bad) == "--heights level") continue;
+      auto r = test::run_vkterrain(cmd + bad);
+      EXPECT_EQ(r.exit_code, 2) << cmd << bad;
+      auto l = test::lines(r.err);
+      ASSERT_EQ(l.size(), 1u) << cmd << bad << "\n" << r.err;
+      EXPECT_EQ(l[0].rfind("vkterrain: error: --", 0), 0u) << l[0];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vkt

@@ -77,6 +77,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                     const SensorFlags& sensor, bool layers) {
   const auto start = std::chrono::steady_clock::now();
   options.max_points = mrf::kFirstMaxPoints;
+  options.sensor = sensor.setup();
   mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
                                      session.auto_measured());
   double setup_ms = ms_since(start);
@@ -99,7 +100,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
           classifier.rebuild(options);
           setup_ms += ms_since(s);
         }
-        const mrf::ScanResult& r = classifier.classify(cloud);
+        const mrf::ScanResult& r = classifier.classify(cloud, read.ring);
         session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
             layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
@@ -110,10 +111,10 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();
         dropped += read.no_returns;
-        nlohmann::json found = sensor_report(sensor, cloud, read.ring);
+        nlohmann::json found = sensor_report(sensor, r.frame);
         std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
         sensors[name] = sensors.value(name, 0) + 1;
-        nlohmann::json plane = ground_plane_report(sensor, cloud);
+        nlohmann::json plane = ground_plane_report(sensor, r.frame);
         plane["scan"] = job.stem;
         ground_planes.push_back(plane);
       } catch (const VulkanError&) {

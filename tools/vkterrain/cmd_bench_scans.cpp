@@ -16,6 +16,7 @@
 #include "host/mrf/terrain_classifier.h"
 #include "tools/vkterrain/classify_flags.h"
 #include "tools/vkterrain/commands.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -25,6 +26,7 @@ struct BenchScansArgs {
   int repeat = 5;
   mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
   bool point_labels = false;
+  SensorFlags sensor;  // --sensor, --sensor-height, --sensor-tilt (sensor_flags.h)
 };
 
 nlohmann::json stats_json(std::vector<double> v) {
@@ -35,25 +37,33 @@ nlohmann::json stats_json(std::vector<double> v) {
   return {{"median", median}, {"mean", mean}, {"max", v.back()}, {"min", v.front()}};
 }
 
+// Per run: part / whole (the share of each classify spent on the sensor frame).
+std::vector<double> share(const std::vector<double>& part, const std::vector<double>& whole) {
+  std::vector<double> s(part.size());
+  for (size_t k = 0; k < part.size(); ++k) s[k] = whole[k] > 0 ? part[k] / whole[k] : 0.0;
+  return s;
+}
+
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
   Session session(co, true, a.scans.size() * size_t(a.repeat));
-  std::vector<io::PointCloud> clouds;
+  std::vector<io::Scan> scans;
   size_t most = 1;
   for (const auto& s : a.scans) {
-    clouds.push_back(io::read_point_cloud(s));
-    most = std::max(most, clouds.back().size());
+    scans.push_back(io::read_scan(s));  // no-returns dropped, ring ids kept (for --sensor auto)
+    most = std::max(most, scans.back().points.size());
   }
   const grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
   o.point_labels = a.point_labels;
-  mrf::AutoPathClassifier classifier(session.context(), model, o, clouds.size() * size_t(a.repeat),
+  o.sensor = a.sensor.setup();
+  mrf::AutoPathClassifier classifier(session.context(), model, o, scans.size() * size_t(a.repeat),
                                      session.auto_measured());
-  std::vector<double> total, features, energy, sweeps, point_labels;
+  std::vector<double> total, features, energy, sweeps, point_labels, frame;
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
-    for (const auto& cloud : clouds) {
-      const mrf::ScanResult& res = classifier.classify(cloud);
+    for (const auto& scan : scans) {
+      const mrf::ScanResult& res = classifier.classify(scan.points, scan.ring);
       session.settle_auto(classifier.choice());  // after the first scan: which path measures
       const mrf::ScanTimings& t = res.timings;
       total.push_back(t.total_ms);
@@ -61,6 +71,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
       energy.push_back(t.energy_ms);
       sweeps.push_back(t.sweeps_ms);
       point_labels.push_back(t.point_labels_ms);
+      frame.push_back(t.sensor_ms + t.plane_ms + t.level_ms);
       const double now = p->now_ms();
       p->record("cell_features", now, t.features_ms);
       p->record("feature_energy", now, t.energy_ms);
@@ -74,7 +85,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
     std::printf(
         "%zu scans x %d on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max %.2f "
         "ms\n",
-        clouds.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
+        scans.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
         a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
         per["max"].get<double>());
   }
@@ -84,7 +95,10 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
                       {"per_scan_ms", per},
                       {"cell_features_ms", stats_json(features)},
                       {"feature_energy_ms", stats_json(energy)},
-                      {"gibbs_sweeps_ms", stats_json(sweeps)}};
+                      {"gibbs_sweeps_ms", stats_json(sweeps)},
+                      // the sensor, the ground plane, the levelling and the count scale
+                      {"sensor_frame_ms", stats_json(frame)},
+                      {"sensor_frame_share", stats_json(share(frame, total))}};
   if (a.point_labels) j["point_labels_ms"] = stats_json(point_labels);
   session.finish(j);
 }
@@ -101,6 +115,7 @@ void register_bench_scans_commands(CommandGroups& groups) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   add_classify_flags(b, a.values);
+  add_sensor_flags(b, a.sensor);
   b->add_flag("--point-labels", a.point_labels,
               "also label every point (included in the per-scan time; point_labels_ms apart)");
   add_common_options(b, opts);

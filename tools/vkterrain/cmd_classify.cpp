@@ -70,6 +70,9 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"gibbs_sweeps", r.timings.sweeps_ms},
             {"download", r.timings.download_ms},
             {"point_labels", r.timings.point_labels_ms},
+            {"sensor", r.timings.sensor_ms},
+            {"ground_plane", r.timings.plane_ms},
+            {"level", r.timings.level_ms},
             {"classify", r.timings.total_ms}}},
           {"outputs",
            {{"labels_npy", paths.npy},
@@ -128,8 +131,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   io::Scan read = io::read_scan(scan);  // throws "<path>: ..." on bad files; drops no-returns
   const io::PointCloud& cloud = read.points;
   options.max_points = std::max<size_t>(1, cloud.size());
+  options.sensor = a.sensor.setup();
   mrf::AutoPathClassifier classifier(session.context(), model, options, 1, session.auto_measured());
-  const mrf::ScanResult& r = classifier.classify(cloud);
+  const mrf::ScanResult& r = classifier.classify(cloud, read.ring);
   session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   const mrf::CellLayers layers =
@@ -148,8 +152,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   j["remission_terms"] = remission_terms(classifier.classifier(), r);
   j["dropped"] = read.no_returns;
   j["sweep_kernel"] = classifier.classifier().sweep_kernel();
-  j["sensor"] = sensor_report(a.sensor, cloud, read.ring);
-  j["ground_plane"] = ground_plane_report(a.sensor, cloud);
+  j["sensor"] = sensor_report(a.sensor, r.frame);
+  j["ground_plane"] = ground_plane_report(a.sensor, r.frame);
+  j["levelled"] = r.levelled;
   session.finish(j);
 }
 

@@ -20,9 +20,11 @@
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/sensors/scan_frame.h"
 #include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
 #include "tools/vkterrain/commands.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -147,11 +149,13 @@ void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, flo
 // ---- features cells ---------------------------------------------------------------------------
 
 grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& cloud,
-                                       const grid::GridSpec& g) {
+                                       const grid::GridSpec& g,
+                                       std::span<const float> count_scale = {}) {
   if (Context* ctx = session.context())
-    return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler());
+    return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler(),
+                                              grid::MomentPath::Auto, count_scale);
   Profiler::CpuScope p(session.profiler(), "cell_features_cpu");
-  return grid::compute_cell_features_cpu(cloud, g);
+  return grid::compute_cell_features_cpu(cloud, g, count_scale);
 }
 
 // Every cell feature with its one-line help, from the feature table (`features cells --help`).
@@ -248,6 +252,9 @@ struct TrainArgs {
   bool drivable_prior = false;     // accepted for old scripts: the recipe's prior is on anyway
   bool no_drivable_prior = false;  // leave the road/rough prior out
   bool plain = false;              // 000 Eq. 4 as is: one Gaussian per class, no offsets
+  SensorFlags
+      sensor;  // --sensor, --sensor-height, --sensor-tilt: the scans' frame (sensor_flags.h)
+  std::string heights = "ground";  // ground: levelled to the ground plane; sensor: as read
   std::string max_z;               // "none" or metres; empty: the recipe's
   std::string height_cap;          // "none" or metres; empty: the recipe's
   std::string fit;                 // "robust" or "moments"; empty: the recipe's
@@ -376,13 +383,14 @@ TrainingScan load_training_scan(const std::string& dir, const grid::GridSpec& g)
 
 // `--recipe auto` without shaping options: leave-one-scan-out over the candidates (CPU).
 std::string choose_recipe(const std::vector<TrainingScan>& scans, const grid::GridSpec& g,
-                          bool quiet, nlohmann::json& report) {
+                          const sensors::SensorSetup& sensor, bool ground_frame, bool quiet,
+                          nlohmann::json& report) {
   std::vector<io::PointCloud> clouds;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& s : scans) clouds.push_back(s.cloud), truths.push_back(s.truth);
   std::vector<eval::RecipeTrial> trials;
   try {
-    trials = eval::try_recipes(grid::candidate_recipes(), clouds, truths, g);
+    trials = eval::try_recipes(grid::candidate_recipes(), clouds, truths, g, sensor, ground_frame);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
@@ -417,16 +425,31 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   for (const auto& dir : a.scans) scans.push_back(load_training_scan(dir, g));
   nlohmann::json trials;
   std::string base = a.recipe;
-  if (base == "auto") base = shapes_recipe(a) ? "level" : choose_recipe(scans, g, o.json, trials);
-  const grid::TrainRecipe recipe = train_recipe(a, base);
+  const sensors::SensorSetup sensor = a.sensor.setup();
+  const bool ground_frame = a.heights == "ground";
+  if (base == "auto")
+    base =
+        shapes_recipe(a) ? "level" : choose_recipe(scans, g, sensor, ground_frame, o.json, trials);
+  grid::TrainRecipe recipe = train_recipe(a, base);
+  recipe.ground_frame = ground_frame;
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
   grid::GridSpec fg = g;
   fg.height_cap_m = recipe.height_cap_m;  // the features the model will be used with
+  nlohmann::json frames = nlohmann::json::array();
   for (auto& s : scans) {
+    // In the ground frame, as the classifier of the model will see each scan.
+    sensors::FramedScan framed = sensors::frame_scan(s.cloud, {}, sensor, g);
+    frames.push_back({{"sensor", framed.frame.sensor ? nlohmann::json(framed.frame.sensor->name)
+                                                     : nlohmann::json()},
+                      {"height_m", framed.frame.height_m},
+                      {"roll_deg", framed.frame.roll_deg},
+                      {"pitch_deg", framed.frame.pitch_deg},
+                      {"fallback", framed.frame.fallback}});
+    if (!ground_frame) framed.points = s.cloud;  // heights in the sensor frame, as read
     io::PointCloud kept;
-    grid::keep_points_below(s.cloud, recipe.max_z, kept);
-    feats.push_back(features_on_backend(session, kept, fg));
+    grid::keep_points_below(framed.points, recipe.max_z, kept);
+    feats.push_back(features_on_backend(session, kept, fg, framed.count_scale));
     truths.push_back(std::move(s.truth));
   }
   grid::ClassModel m;
@@ -463,6 +486,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   nlohmann::json out = nlohmann::json::parse(m.to_json());
   out["recipe"] = a.plain ? "plain" : base;
   if (!trials.is_null()) out["recipe_trials"] = trials;
+  out["scan_frames"] = frames;
   session.finish(out);
 }
 
@@ -586,8 +610,9 @@ void register_grid_commands(CommandGroups& groups) {
               "000 Eq. 4 as is: one Gaussian per class of the grid's default features, no "
               "components, offsets or prior (options above still apply)");
   t->add_option("--max-z", train.max_z,
-                "leave out points above this z (sensor frame, m) in training and, through the "
-                "model, in classification; none: keep every point (default: the recipe's)");
+                "leave out points above this height over the ground plane found per scan (m) in "
+                "training and, through the model, in classification; none: keep every point "
+                "(default: the recipe's)");
   t->add_option("--height-cap", train.height_cap,
                 "leave out of each cell's features the points more than this many metres above "
                 "the cell's lowest point (canopies, roofs), in training and, through the model, "
@@ -606,6 +631,14 @@ void register_grid_commands(CommandGroups& groups) {
                 "(the built-in real model's); terrain: heights relative to the cells around, "
                 "every point (the simulator's model's); host/grid/README.md")
       ->check(CLI::IsMember({"auto", "level", "terrain", "relative"}));
+  add_sensor_flags(t, train.sensor);
+  t->add_option("--heights", train.heights,
+                "ground: each scan levelled to the ground plane found in it (or given: --sensor-"
+                "height, --sensor-tilt), heights and --max-z above that plane, as classify then "
+                "does with the model; sensor: heights in the sensor frame as read (models before "
+                "this option; --max-z then in the sensor frame)")
+      ->check(CLI::IsMember({"ground", "sensor"}))
+      ->capture_default_str();
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }

@@ -1,13 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tools/vkterrain/sensor_flags.h"
 
-#include <chrono>
 #include <cstdlib>
 #include <cmath>
 #include <vector>
 
-#include "host/sensors/ground_plane.h"
-#include "host/sensors/sensor_detect.h"
 #include "host/sensors/sensor_table.h"
 
 namespace vkt::cli {
@@ -45,20 +42,27 @@ void add_sensor_flags(CLI::App* app, SensorFlags& flags) {
       ->check(finite_in(-45.0, 45.0));
 }
 
-nlohmann::json ground_plane_report(const SensorFlags& flags, std::span<const io::Point> points) {
-  const auto start = std::chrono::steady_clock::now();
-  sensors::GroundPlane g;
-  if (!flags.height_m || !flags.tilt) g = sensors::estimate_ground_plane(points);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+sensors::SensorSetup SensorFlags::setup() const {
+  sensors::SensorSetup s;
+  s.sensor = sensor;
+  if (height_m) s.height_m = *height_m;
+  if (tilt) s.roll_deg = (*tilt)[0], s.pitch_deg = (*tilt)[1];
+  return s;
+}
+
+nlohmann::json ground_plane_report(const SensorFlags& flags, const sensors::ScanFrame& f) {
+  const sensors::GroundPlane& g = f.plane;
   auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  nlohmann::json j{{"height_m", number(flags.height_m ? *flags.height_m : g.height_m)},
-                   {"roll_deg", number(flags.tilt ? (*flags.tilt)[0] : g.roll_deg)},
-                   {"pitch_deg", number(flags.tilt ? (*flags.tilt)[1] : g.pitch_deg)},
+  auto estimate = [&](double v) { return f.estimated && g.found ? number(v) : nlohmann::json(); };
+  nlohmann::json j{{"height_m", flags.height_m ? number(*flags.height_m) : estimate(g.height_m)},
+                   {"roll_deg", flags.tilt ? number((*flags.tilt)[0]) : estimate(g.roll_deg)},
+                   {"pitch_deg", flags.tilt ? number((*flags.tilt)[1]) : estimate(g.pitch_deg)},
                    {"height_source", flags.height_m ? "given" : "estimated"},
                    {"tilt_source", flags.tilt ? "given" : "estimated"},
-                   {"ms", ms}};
-  if (!flags.height_m || !flags.tilt) {
+                   {"fallback", f.fallback},
+                   {"ms", f.plane_ms}};
+  if (f.fallback) j["fallback_height_m"] = f.height_m;
+  if (f.estimated) {
     j["found"] = g.found;
     j["bins"] = g.bins;
     j["support"] = g.support;
@@ -66,18 +70,14 @@ nlohmann::json ground_plane_report(const SensorFlags& flags, std::span<const io:
   return j;
 }
 
-nlohmann::json sensor_report(const SensorFlags& flags, std::span<const io::Point> points,
-                             std::span<const uint16_t> rings) {
+nlohmann::json sensor_report(const SensorFlags& flags, const sensors::ScanFrame& f) {
   if (flags.sensor != "auto") return {{"name", flags.sensor}, {"source", "given"}};
-  const auto start = std::chrono::steady_clock::now();
-  sensors::SensorDetection d = sensors::detect_sensor(points, rings);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const sensors::SensorDetection& d = f.detection;
   nlohmann::json j{{"source", "detected"},
                    {"method", d.method},
                    {"beams", d.beams_deg.size()},
                    {"matched", d.matched},
-                   {"ms", ms}};
+                   {"ms", f.sensor_ms}};
   j["name"] = d.matched ? nlohmann::json(d.closest->name) : nlohmann::json(nullptr);
   if (d.closest) {
     j["closest"] = d.closest->name;
