@@ -58,13 +58,19 @@ double beam_density(const std::vector<double>& beams, double e) {
   return 1.0 / spacing(std::min(i, m - 2));
 }
 
+// A beam's ring puts `across` returns in every cell it crosses, however far apart the rings lie:
+// where fewer than one beam lands on a cell's radial extent (a VLP-16 beyond 3 m, an HDL-64E
+// beyond about 15 m), a cell that a ring crosses holds one ring's returns and the cells between
+// rings none, so the returns the sensor puts in a cell it reaches are one ring's, not the
+// average over rings and gaps.
 double expected_returns(const std::vector<double>& beams, int azimuth_steps, double height,
                         double range, double cell) {
   const double rho = std::max(range, 0.5 * cell);
   const double elevation = -std::atan2(height, rho);  // where level ground is seen at rho
   const double across = cell / (2.0 * std::numbers::pi * rho) * double(azimuth_steps);
   const double subtended = height / (rho * rho + height * height) * cell;  // d(elevation)/d(rho)
-  return across * beam_density(beams, elevation) * subtended;
+  const double beams_on_cell = beam_density(beams, elevation) * subtended;
+  return beams_on_cell > 0.0 ? across * std::max(1.0, beams_on_cell) : 0.0;
 }
 
 std::vector<double> sorted_beams(const SensorSpec& s) {

@@ -63,9 +63,11 @@ void level_to_ground(std::span<const io::Point> in, const ScanFrame& frame,
                      std::vector<io::Point>& out);
 
 // Expected returns of `sensor`, mounted height_m above level ground, in a cell of side cell_m
-// whose centre lies at horizontal range range_m: the azimuth steps across the cell times the
-// beams that land on its radial extent (beam density in elevation, from the table's spacing,
-// times the elevation the cell subtends). 0 where no beam reaches the ground there.
+// whose centre lies at horizontal range range_m, where a beam reaches it: the azimuth steps
+// across the cell times the beams that land on its radial extent (beam density in elevation,
+// from the table's spacing, times the elevation the cell subtends), at least one (a cell a ring
+// crosses holds that ring's returns, however sparse the rings). 0 where no beam reaches the
+// ground there.
 double expected_ground_returns(const SensorSpec& sensor, double height_m, double range_m,
                                double cell_m);
 

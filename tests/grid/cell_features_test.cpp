@@ -124,6 +124,7 @@ CellFeatures float_definitions(const io::PointCloud& cloud, const GridSpec& g) {
       o[kRemissionNeighbourhood] = remission ? float(bs / bn / 255.0) : NAN;
       o[kRange] = float(std::hypot(double(g.cell_center_x(r)), double(g.cell_center_y(c))));
       o[kHeightAboveLocalGround] = float(mean[k] - gsum / gcnt);
+      o[kCountRatio] = NAN;  // no count scale given: the sensor is not known
     }
   return f;
 }
@@ -418,10 +419,11 @@ TEST(CellFeatures, HeightCapLeavesOutPointsHighAboveTheCellsLowest) {
   both.push_back({-2.1f, -2.1f, 1.0f, 0.9f});  // canopy alone elsewhere
   both.push_back({-2.2f, -2.1f, 1.5f, 0.9f});
   g.height_cap_m = 2.0f;
-  CellFeatures capped = compute_cell_features_cpu(both, g);
+  const std::vector<float> scale(size_t(g.cells_per_side() * g.cells_per_side()), 0.5f);
+  CellFeatures capped = compute_cell_features_cpu(both, g, scale);  // count_ratio finite
   ground.push_back({-2.1f, -2.1f, 1.0f, 0.9f});
   ground.push_back({-2.2f, -2.1f, 1.5f, 0.9f});
-  CellFeatures without = compute_cell_features_cpu(ground, g);
+  CellFeatures without = compute_cell_features_cpu(ground, g, scale);
   EXPECT_EQ(capped.values, without.values);
   EXPECT_EQ(capped.dropped_points, 0u);  // left out of the features, not dropped from the grid
   const int64_t cell = cell_index(g, 1.1f, 1.1f);

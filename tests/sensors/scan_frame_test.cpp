@@ -92,8 +92,9 @@ TEST(ScanFrame, BadSetupsAreRefused) {
 }
 
 // The expected returns: the azimuth steps across the cell times the beams on its radial
-// extent. An HDL-64E at 1.73 m puts about 16 x 1 returns in a 0.5 m cell 10 m away; a VLP-16 at
-// 0.7 m, with 2-degree beams, a small fraction of one; none under the lowest beam.
+// extent, at least one ring's. An HDL-64E at 1.73 m puts about 16 x 1 returns in a 0.5 m cell
+// 10 m away; a VLP-16 at 0.7 m one ring's (its 1808 steps: 14 returns); none under the lowest
+// beam.
 TEST(ScanFrame, ExpectedReturnsFollowTheBeamLayout) {
   const SensorSpec& hdl = *find_sensor("hdl64e-s2");
   const SensorSpec& vlp = *find_sensor("vlp16");
@@ -101,7 +102,8 @@ TEST(ScanFrame, ExpectedReturnsFollowTheBeamLayout) {
   EXPECT_GT(e10, 8.0);
   EXPECT_LT(e10, 40.0);
   EXPECT_GT(expected_ground_returns(hdl, 1.73, 5.0, 0.5), e10);  // nearer: more
-  EXPECT_LT(expected_ground_returns(vlp, 0.7, 10.0, 0.5), 0.2 * e10);
+  EXPECT_NEAR(expected_ground_returns(vlp, 0.7, 10.0, 0.5),
+              1808 * 0.5 / (2 * std::numbers::pi * 10), 1e-9);
   EXPECT_EQ(expected_ground_returns(vlp, 0.7, 1.0, 0.5), 0.0);  // under -15 degrees
   ScanFrame none;
   std::vector<float> t;
@@ -111,8 +113,8 @@ TEST(ScanFrame, ExpectedReturnsFollowTheBeamLayout) {
 }
 
 // What the count scale is for: on simulated scans of every sensor, at its own height, the
-// median count_ratio of the simulator's road cells 5-30 m away is about 1 (the counts of the
-// same ground differ by 10 times between the VLP-16 and the OS1-128).
+// median count_ratio of the simulator's road cells 5-30 m away (those a ring reaches) is about
+// 1, where the counts of the same ground differ by several times between the sensors.
 TEST(ScanFrame, CountRatioOfSimulatedRoadIsAboutOneOnEverySensor) {
   struct Case {
     const char* sensor;
