@@ -11,6 +11,7 @@
 #include "host/grid/cell_features.h"
 #include "host/grid/point_filter.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/sensors/scan_frame.h"
 #include "host/sim/scan_sim.h"
 
 namespace vkt::eval {
@@ -26,7 +27,8 @@ sim::SimulatedScan small_scan(const std::string& scene, uint64_t seed) {
   return sim::simulate_scan(o);
 }
 
-// The held-out labels of `scans[out]` by hand: train on the others, classify it.
+// The held-out labels of `scans[out]` by hand: train on the others (levelled to their ground
+// planes), classify it.
 Evaluation held_out_by_hand(const grid::TrainRecipe& recipe,
                             const std::vector<sim::SimulatedScan>& scans, size_t out,
                             const grid::GridSpec& g) {
@@ -37,8 +39,10 @@ Evaluation held_out_by_hand(const grid::TrainRecipe& recipe,
   capped.height_cap_m = recipe.height_cap_m;
   for (size_t k = 0; k < scans.size(); ++k) {
     if (k == out) continue;
-    grid::keep_points_below(scans[k].points, recipe.max_z, kept);
-    f.push_back(grid::compute_cell_features_cpu(kept, capped));
+    // In the ground frame, as try_recipes and the classifier of the model level each scan.
+    sensors::FramedScan framed = sensors::frame_scan(scans[k].points, {}, {}, g);
+    grid::keep_points_below(framed.points, recipe.max_z, kept);
+    f.push_back(grid::compute_cell_features_cpu(kept, capped, framed.count_scale));
     t.push_back(scans[k].truth);
   }
   grid::ClassModel m = grid::train_with_recipe(f, t, recipe);

@@ -26,11 +26,32 @@ def test_labels_equal_the_cli(scans, tmp_path, backend):
     assert r.cells["road"] == int((r.labels == 0).sum())
     assert r.sweeps == 30
     assert set(r.timings) == {"upload", "cell_features", "feature_energy", "gibbs_sweeps",
-                              "download", "classify"}
+                              "download", "sensor", "ground_plane", "classify"}
     # write_outputs writes the CLI's bytes
     vkterrain.write_outputs(str(tmp_path / "py"), r.labels, 0.5)
     for f in ("labels.npy", "labels.png", "map.pgm", "map.yaml"):
         assert (tmp_path / "py" / f).read_bytes() == (tmp_path / f).read_bytes(), f
+
+
+def test_sensor_keywords_are_the_clis_flags(scans, tmp_path):
+    """sensor, sensor_height, sensor_tilt: the CLI's --sensor flags (the same labels), what was
+    used in ScanResult.frame, and one ValueError naming the keyword for a bad value."""
+    run_cli("classify", scans[0], *SMALL_FLAGS, "--backend", "cpu", "--sensor", "hdl64e-s2",
+            "--sensor-height", "1.9", "--sensor-tilt", "0.5,-0.5", "--out", tmp_path)
+    clf = vkterrain.TerrainClassifier(backend="cpu", sensor="hdl64e-s2", sensor_height=1.9,
+                                      sensor_tilt=(0.5, -0.5), **SMALL_KW)
+    r = clf.classify(vkterrain.read_points(scans[0]))
+    assert np.array_equal(r.labels, np.load(tmp_path / "labels.npy"))
+    assert r.frame["sensor"] == "hdl64e-s2" and r.frame["height_m"] == 1.9
+    assert (r.frame["roll_deg"], r.frame["pitch_deg"]) == (0.5, -0.5)
+    auto = vkterrain.TerrainClassifier(backend="cpu", **SMALL_KW)
+    f = auto.classify(vkterrain.read_points(scans[0])).frame
+    assert f["sensor"] == "hdl64e-s2" and 1.5 < f["height_m"] < 2.5 and not f["fallback"]
+    for bad, name in (({"sensor": "vlp99"}, "sensor"), ({"sensor_height": 0.0}, "sensor_height"),
+                      ({"sensor_tilt": (1.0,)}, "sensor_tilt"),
+                      ({"sensor_tilt": (0.0, 90.0)}, "sensor_tilt")):
+        with pytest.raises(ValueError, match=name):
+            vkterrain.TerrainClassifier(backend="cpu", **bad, **SMALL_KW)
 
 
 def test_default_model_is_the_clis(scans, tmp_path):
