@@ -35,7 +35,7 @@ bool needs_remission(const grid::TrainRecipe& r) {
 
 }  // namespace
 
-std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candidates,
+std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candidates_in,
                                      const std::vector<io::PointCloud>& clouds,
                                      const std::vector<std::vector<uint8_t>>& truths,
                                      const grid::GridSpec& grid, const sensors::SensorSetup& sensor,
@@ -49,10 +49,19 @@ std::vector<RecipeTrial> try_recipes(const std::vector<grid::NamedRecipe>& candi
   // Each scan in the ground frame the recipes train in, as the classifier will see it (or as
   // read, with heights in the sensor frame).
   std::vector<sensors::FramedScan> framed;
+  double heights = 0;
   for (const auto& cloud : clouds) {
     framed.push_back(sensors::frame_scan(cloud, {}, sensor, grid));
+    heights += framed.back().frame.height_m;
     if (!ground_frame) framed.back().points = cloud;
   }
+  // In the sensor frame a point filter above the ground (the level recipe's 2 m) sits at the
+  // scans' mean sensor height found.
+  std::vector<grid::NamedRecipe> recipes = candidates_in;
+  if (!ground_frame)
+    for (auto& c : recipes)
+      if (std::isfinite(c.recipe.max_z)) c.recipe.max_z -= float(heights / double(clouds.size()));
+  const std::vector<grid::NamedRecipe>& candidates = recipes;
   // Features depend on the point filters only: computed once per scan and (max_z, cap).
   using Filters = std::pair<float, float>;
   std::map<Filters, std::vector<grid::CellFeatures>> features;

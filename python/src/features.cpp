@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "host/grid/cell_features.h"
+#include "host/sensors/scan_frame.h"
 #include "host/spectral/spectrum.h"
 #include "host/texture/features.h"
 #include "host/texture/glcm.h"
@@ -33,8 +34,13 @@ pb::array_t<float> cells(pb::handle points, float grid_size, float cell, const s
     pb::gil_scoped_release release;
     std::lock_guard<std::mutex> hold(b.lock);
     io::PointCloud cloud(pts.points.begin(), pts.points.end());  // the host API takes a vector
-    f = ctx ? grid::compute_cell_features_vulkan(*ctx, cloud, g)
-            : grid::compute_cell_features_cpu(cloud, g);
+    // count_ratio's scale for the sensor told from the scan, as `vkterrain features cells`.
+    std::vector<float> scale;
+    sensors::count_scale_table(sensors::find_scan_frame(cloud, {}, sensors::SensorSetup{}), g,
+                               scale);
+    f = ctx ? grid::compute_cell_features_vulkan(*ctx, cloud, g, nullptr, grid::MomentPath::Auto,
+                                                 scale)
+            : grid::compute_cell_features_cpu(cloud, g, scale);
   }
   return to_array(f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
 }

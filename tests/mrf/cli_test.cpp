@@ -450,9 +450,11 @@ TEST(MrfCli, BadInputGetsOneClearLine) {
 
 // Issue 16's figure on the two labelled SemanticKITTI dev scans (../shared; skipped without it),
 // scored by issue 16's truth rule (v1; by v2 the built-in features fall short, issue 25):
-// `train` with no options on one scan, `classify` (the CPU reference) and `eval` on the other,
-// and the reverse: obstacle and drivable cell recall both >= 0.90. Trained on both, `train`
-// chooses the level recipe by leave-one-scan-out and reports both trials.
+// `train` with no options but `--heights sensor` on one scan (v1 cuts the truth in the sensor
+// frame, z <= 0.27 m, so the model's point filter must be cut there too: levelled to the ground
+// plane, obstacle recall was 0.85-0.86), `classify` (the CPU reference) and `eval` on the
+// other, and the reverse: obstacle and drivable cell recall both >= 0.90. Trained on both,
+// `train` chooses the level recipe by leave-one-scan-out and reports both trials.
 TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
   const char* src = std::getenv("VKT_SOURCE_DIR");
   const std::string dev = std::string(src ? src : ".") + "/../shared/data/real/semantickitti_dev";
@@ -472,8 +474,8 @@ TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
   for (size_t k = 0; k < 2; ++k) {
     const std::string& train = scans[1 - k];
     const std::string& test_scan = scans[k];
-    auto m = test::run_vkterrain("train --scans " + dir + "/" + train + " --backend cpu --out " +
-                                 dir + "/m.json --json");
+    auto m = test::run_vkterrain("train --scans " + dir + "/" + train +
+                                 " --heights sensor --backend cpu --out " + dir + "/m.json --json");
     ASSERT_EQ(m.exit_code, 0) << m.err;
     EXPECT_EQ(nlohmann::json::parse(m.out)["recipe"], "level") << m.out;
     auto c = test::run_vkterrain("classify " + dev + "/velodyne/" + test_scan + ".npy --model " +
@@ -489,7 +491,8 @@ TEST(MrfCli, RealDevScansCrossValidatedMeetTheRecallTargets) {
     EXPECT_GE(j["ground_precision"].get<double>(), 0.95) << e.out;
   }
   auto both = test::run_vkterrain("train --scans " + dir + "/000001 " + dir +
-                                  "/000002 --backend cpu --out " + dir + "/m2.json --json");
+                                  "/000002 --heights sensor --backend cpu --out " + dir +
+                                  "/m2.json --json");
   ASSERT_EQ(both.exit_code, 0) << both.err;
   auto j = nlohmann::json::parse(both.out);
   EXPECT_EQ(j["recipe"], "level");

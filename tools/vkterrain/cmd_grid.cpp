@@ -220,7 +220,12 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
     Profiler::CpuScope p(session.profiler(), "read");
     cloud = load_cloud(a.scan, a.drop_invalid);
   }
-  grid::CellFeatures f = features_on_backend(session, cloud, g);
+  // count_ratio's scale for the sensor told from the scan (NaN where none matches); the points
+  // are binned as read (a ground-frame model's classifier levels them first: train, classify).
+  const sensors::ScanFrame frame = sensors::find_scan_frame(cloud, {}, sensors::SensorSetup{});
+  std::vector<float> scale;
+  sensors::count_scale_table(frame, g, scale);
+  grid::CellFeatures f = features_on_backend(session, cloud, g, scale);
   io::write_npy<float>(a.out, f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
   size_t occupied = 0;
   for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
@@ -237,6 +242,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
                   {"features", grid::cell_feature_names()},
                   {"occupied_cells", occupied},
                   {"dropped_points", f.dropped_points},
+                  {"sensor", frame.sensor ? nlohmann::json(frame.sensor->name) : nlohmann::json()},
                   {"out", a.out}});
 }
 
@@ -437,20 +443,29 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   grid::GridSpec fg = g;
   fg.height_cap_m = recipe.height_cap_m;  // the features the model will be used with
   nlohmann::json frames = nlohmann::json::array();
+  std::vector<sensors::FramedScan> framed;
+  double heights = 0;
   for (auto& s : scans) {
     // In the ground frame, as the classifier of the model will see each scan.
-    sensors::FramedScan framed = sensors::frame_scan(s.cloud, {}, sensor, g);
-    frames.push_back({{"sensor", framed.frame.sensor ? nlohmann::json(framed.frame.sensor->name)
-                                                     : nlohmann::json()},
-                      {"height_m", framed.frame.height_m},
-                      {"roll_deg", framed.frame.roll_deg},
-                      {"pitch_deg", framed.frame.pitch_deg},
-                      {"fallback", framed.frame.fallback}});
-    if (!ground_frame) framed.points = s.cloud;  // heights in the sensor frame, as read
+    framed.push_back(sensors::frame_scan(s.cloud, {}, sensor, g));
+    const sensors::ScanFrame& f = framed.back().frame;
+    frames.push_back({{"sensor", f.sensor ? nlohmann::json(f.sensor->name) : nlohmann::json()},
+                      {"height_m", f.height_m},
+                      {"roll_deg", f.roll_deg},
+                      {"pitch_deg", f.pitch_deg},
+                      {"fallback", f.fallback}});
+    heights += f.height_m;
+  }
+  // The sensor frame: the recipe's point filter (2 m above the ground) at the scans' mean
+  // sensor height found, not an assumed one; a --max-z given is the user's own.
+  if (!ground_frame && a.max_z.empty() && std::isfinite(recipe.max_z))
+    recipe.max_z -= float(heights / double(scans.size()));
+  for (size_t k = 0; k < scans.size(); ++k) {
+    if (!ground_frame) framed[k].points = scans[k].cloud;  // heights in the sensor frame, as read
     io::PointCloud kept;
-    grid::keep_points_below(framed.points, recipe.max_z, kept);
-    feats.push_back(features_on_backend(session, kept, fg, framed.count_scale));
-    truths.push_back(std::move(s.truth));
+    grid::keep_points_below(framed[k].points, recipe.max_z, kept);
+    feats.push_back(features_on_backend(session, kept, fg, framed[k].count_scale));
+    truths.push_back(std::move(scans[k].truth));
   }
   grid::ClassModel m;
   try {
@@ -632,11 +647,13 @@ void register_grid_commands(CommandGroups& groups) {
                 "every point (the simulator's model's); host/grid/README.md")
       ->check(CLI::IsMember({"auto", "level", "terrain", "relative"}));
   add_sensor_flags(t, train.sensor);
-  t->add_option("--heights", train.heights,
-                "ground: each scan levelled to the ground plane found in it (or given: --sensor-"
-                "height, --sensor-tilt), heights and --max-z above that plane, as classify then "
-                "does with the model; sensor: heights in the sensor frame as read (models before "
-                "this option; --max-z then in the sensor frame)")
+  t->add_option(
+       "--heights", train.heights,
+       "ground: each scan levelled to the ground plane found in it (or given: --sensor-"
+       "height, --sensor-tilt), heights and --max-z above that plane, as classify then "
+       "does with the model; sensor: heights in the sensor frame as read (models before "
+       "this option; the recipe's point filter then 2 m above the ground at the scans' mean "
+       "sensor height found, a --max-z given in the sensor frame)")
       ->check(CLI::IsMember({"ground", "sensor"}))
       ->capture_default_str();
   add_common_options(t, train_opts);
