@@ -51,6 +51,10 @@
 //                           a hillside or a field rising from the road is at 0 where the window
 //                           minimum puts it 0.3-1 m up; a wall or a hedge stands above the pairs
 //                           that cross it.
+//   count_ratio             count x the cell's count scale: 1 / the returns the scan's sensor
+//                           puts on level ground in that cell at that range (host/sensors
+//                           scan_frame.h count_scale_table), so that a cell means the same on a
+//                           VLP-16 as on an HDL-64E; NaN where the sensor is not known.
 // An empty cell has every feature 0 (count 0 marks it; the MRF calls it unknown).
 #pragma once
 #include <array>
@@ -77,6 +81,7 @@ enum CellFeature : int {
   kRange,
   kHeightAboveLocalGround,
   kHeightAboveSlopedGround,
+  kCountRatio,
   kCellFeatureCount  // not a feature: how many there are
 };
 
@@ -108,6 +113,8 @@ inline constexpr std::array<CellFeatureInfo, kCellFeatureCount> kCellFeatureTabl
      "mean z - the mean min z of the low cells of the ground window (m)"},
     {"height_above_sloped_ground", 1, false,
      "mean z - the lowest mean min z of two opposite cells of the ground window (m)"},
+    {"count_ratio", 1, false,
+     "count / the returns the sensor puts on level ground there (NaN: sensor not known)"},
 }};
 
 std::vector<std::string> cell_feature_names();    // in order, "count" first

@@ -167,6 +167,7 @@ std::string ClassModel::to_json() const {
   }
   if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
   if (version >= 2 && std::isfinite(height_cap_m)) j["point_filter"]["height_cap_m"] = height_cap_m;
+  if (version >= 2 && ground_frame) j["heights"] = "ground";
   if (version >= 2 && sweeps.set) {
     j["sweeps"] = {{"t0", sweeps.t0},
                    {"rate", sweeps.rate},
@@ -265,6 +266,12 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
       if (!j["obstacle_lock"].is_number()) bad("obstacle_lock must be a number");
       m.obstacle_lock = j["obstacle_lock"].get<float>();
       if (!std::isfinite(m.obstacle_lock)) bad("obstacle_lock must be a finite number");
+    }
+    if (j.contains("heights")) {
+      if (m.version < 2) bad("\"heights\" needs version 2");
+      if (!j["heights"].is_string() || (j["heights"] != "ground" && j["heights"] != "sensor"))
+        bad("heights must be \"ground\" or \"sensor\"");
+      m.ground_frame = j["heights"] == "ground";
     }
     if (j.contains("sweeps")) {
       if (m.version < 2) bad("\"sweeps\" needs version 2");

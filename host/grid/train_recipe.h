@@ -38,6 +38,9 @@ struct TrainRecipe {
   bool robust = false;             // median / MAD Gaussians (train_class_model)
   ClassModel::Sweeps sweeps;       // the model's annealing schedule (unset: the MRF's defaults)
   float obstacle_lock = INFINITY;  // the model's obstacle lock margin (ClassModel::obstacle_lock)
+  // The features come from scans levelled to their ground plane (ClassModel::ground_frame; the
+  // caller levels them: host/sensors scan_frame.h level_to_ground).
+  bool ground_frame = true;
 };
 
 TrainRecipe level_road_recipe();

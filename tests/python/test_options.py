@@ -15,7 +15,9 @@ from conftest import SMALL_FLAGS, SMALL_KW, run_cli
 
 COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
-# The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table yet).
+# The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table, whose
+# numbers have no "estimated per scan"; TerrainClassifier takes them as sensor, sensor_height,
+# sensor_tilt, the Dask runner not yet).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
@@ -23,7 +25,7 @@ TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-belo
             "--temporal-points", "--no-carve"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--map-out",
                     "--topic", "--resume"} | SENSOR | TEMPORAL,
-       "bench scans": {"--repeat", "--point-labels"} | TEMPORAL}
+       "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
              "--point-labels", "--resume"}
 TABLE = vkterrain.classify_options()

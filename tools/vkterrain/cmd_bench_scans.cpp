@@ -22,6 +22,7 @@
 #include "tools/vkterrain/classify_scans.h"
 #include "tools/vkterrain/temporal_flags.h"
 #include "tools/vkterrain/commands.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -31,7 +32,8 @@ struct BenchScansArgs {
   int repeat = 5;
   mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
   bool point_labels = false;
-  TemporalRun drive;  // --temporal, --poses (temporal_flags.h)
+  TemporalRun drive;   // --temporal, --poses (temporal_flags.h)
+  SensorFlags sensor;  // --sensor, --sensor-height, --sensor-tilt (sensor_flags.h)
 };
 
 nlohmann::json stats_json(std::vector<double> v) {
@@ -42,15 +44,22 @@ nlohmann::json stats_json(std::vector<double> v) {
   return {{"median", median}, {"mean", mean}, {"max", v.back()}, {"min", v.front()}};
 }
 
+// Per run: part / whole (the share of each classify spent on the sensor frame).
+std::vector<double> share(const std::vector<double>& part, const std::vector<double>& whole) {
+  std::vector<double> s(part.size());
+  for (size_t k = 0; k < part.size(); ++k) s[k] = whole[k] > 0 ? part[k] / whole[k] : 0.0;
+  return s;
+}
+
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
   if (!a.drive.on && !a.drive.poses.empty()) throw CLI::ValidationError("--poses needs --temporal");
   const std::vector<ScanJob> jobs = expand_scans(a.scans);  // as classify takes them
   Session session(co, true, jobs.size() * size_t(a.repeat));
-  std::vector<io::PointCloud> clouds;
+  std::vector<io::Scan> scans;
   size_t most = 1;
   for (const auto& job : jobs) {
-    clouds.push_back(io::read_point_cloud(job.path));
-    most = std::max(most, clouds.back().size());
+    scans.push_back(io::read_scan(job.path));  // no-returns dropped, ring ids kept (--sensor auto)
+    most = std::max(most, scans.back().points.size());
   }
   // --temporal: each repeat drives the scans in order from an empty store; the time per scan
   // then includes the fusion (fusion_ms apart).
@@ -65,19 +74,22 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   o.max_points = most;
   if (a.drive.on) fusion.emplace(a.drive.options, o.grid);
   o.point_labels = a.point_labels;
-  mrf::AutoPathClassifier classifier(session.context(), model, o, clouds.size() * size_t(a.repeat),
+  o.sensor = a.sensor.setup();
+  mrf::AutoPathClassifier classifier(session.context(), model, o, scans.size() * size_t(a.repeat),
                                      session.auto_measured());
-  std::vector<double> total, features, energy, sweeps, point_labels, fusion_ms, fused;
+  std::vector<double> total, features, energy, sweeps, point_labels, fusion_ms, fused, frame;
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
     if (fusion) fusion->reset();
-    for (size_t k = 0; k < clouds.size(); ++k) {
-      std::span<const io::Point> input = clouds[k];
+    for (size_t k = 0; k < scans.size(); ++k) {
+      std::span<const io::Point> input = scans[k].points;
+      std::span<const uint16_t> rings = scans[k].ring;
       double fuse_ms = 0;
       if (fusion) {
         if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
         const double t0 = p->now_ms();
-        input = fusion->fuse(clouds[k], poses.pose[k]);
+        input = fusion->fuse(scans[k].points, poses.pose[k]);
+        rings = {};  // the ring ids are the scan's own
         fuse_ms = p->now_ms() - t0;
         fusion_ms.push_back(fuse_ms);
         fused.push_back(double(fusion->stats().fused));
@@ -86,7 +98,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
           classifier.rebuild(o);
         }
       }
-      const mrf::ScanResult& res = classifier.classify(input);
+      const mrf::ScanResult& res = classifier.classify(input, rings);
       session.settle_auto(classifier.choice());  // after the first scan: which path measures
       const mrf::ScanTimings& t = res.timings;
       total.push_back(t.total_ms + fuse_ms);
@@ -94,6 +106,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
       energy.push_back(t.energy_ms);
       sweeps.push_back(t.sweeps_ms);
       point_labels.push_back(t.point_labels_ms);
+      frame.push_back(t.sensor_ms + t.plane_ms + t.level_ms);
       const double now = p->now_ms();
       p->record("cell_features", now, t.features_ms);
       p->record("feature_energy", now, t.energy_ms);
@@ -108,7 +121,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
     std::printf(
         "%zu scans x %d on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max %.2f "
         "ms\n",
-        clouds.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
+        scans.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
         a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
         per["max"].get<double>());
   }
@@ -118,7 +131,10 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
                       {"per_scan_ms", per},
                       {"cell_features_ms", stats_json(features)},
                       {"feature_energy_ms", stats_json(energy)},
-                      {"gibbs_sweeps_ms", stats_json(sweeps)}};
+                      {"gibbs_sweeps_ms", stats_json(sweeps)},
+                      // the sensor, the ground plane, the levelling and the count scale
+                      {"sensor_frame_ms", stats_json(frame)},
+                      {"sensor_frame_share", stats_json(share(frame, total))}};
   if (a.point_labels) j["point_labels_ms"] = stats_json(point_labels);
   j["temporal"] = a.drive.on;
   if (fusion) {
@@ -144,6 +160,7 @@ void register_bench_scans_commands(CommandGroups& groups) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   add_classify_flags(b, a.values);
+  add_sensor_flags(b, a.sensor);
   b->add_flag("--point-labels", a.point_labels,
               "also label every point (included in the per-scan time; point_labels_ms apart)");
   add_temporal_flags(b, a.drive, false);

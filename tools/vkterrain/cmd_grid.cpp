@@ -21,10 +21,12 @@
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/sensors/scan_frame.h"
 #include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
 #include "ros/bag/bag_io.h"
 #include "tools/vkterrain/commands.h"
+#include "tools/vkterrain/sensor_flags.h"
 
 namespace vkt::cli {
 namespace {
@@ -200,11 +202,13 @@ void run_simulate(const CommonOptions& o, sim::ScanSimOptions s, float size, flo
 // ---- features cells ---------------------------------------------------------------------------
 
 grid::CellFeatures features_on_backend(Session& session, const io::PointCloud& cloud,
-                                       const grid::GridSpec& g) {
+                                       const grid::GridSpec& g,
+                                       std::span<const float> count_scale = {}) {
   if (Context* ctx = session.context())
-    return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler());
+    return grid::compute_cell_features_vulkan(*ctx, cloud, g, session.profiler(),
+                                              grid::MomentPath::Auto, count_scale);
   Profiler::CpuScope p(session.profiler(), "cell_features_cpu");
-  return grid::compute_cell_features_cpu(cloud, g);
+  return grid::compute_cell_features_cpu(cloud, g, count_scale);
 }
 
 // Every cell feature with its one-line help, from the feature table (`features cells --help`).
@@ -269,7 +273,12 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
     Profiler::CpuScope p(session.profiler(), "read");
     cloud = load_cloud(a.scan, a.drop_invalid);
   }
-  grid::CellFeatures f = features_on_backend(session, cloud, g);
+  // count_ratio's scale for the sensor told from the scan (NaN where none matches); the points
+  // are binned as read (a ground-frame model's classifier levels them first: train, classify).
+  const sensors::ScanFrame frame = sensors::find_scan_frame(cloud, {}, sensors::SensorSetup{});
+  std::vector<float> scale;
+  sensors::count_scale_table(frame, g, scale);
+  grid::CellFeatures f = features_on_backend(session, cloud, g, scale);
   io::write_npy<float>(a.out, f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
   size_t occupied = 0;
   for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
@@ -286,6 +295,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
                   {"features", grid::cell_feature_names()},
                   {"occupied_cells", occupied},
                   {"dropped_points", f.dropped_points},
+                  {"sensor", frame.sensor ? nlohmann::json(frame.sensor->name) : nlohmann::json()},
                   {"out", a.out}});
 }
 
@@ -301,6 +311,9 @@ struct TrainArgs {
   bool drivable_prior = false;     // accepted for old scripts: the recipe's prior is on anyway
   bool no_drivable_prior = false;  // leave the road/rough prior out
   bool plain = false;              // 000 Eq. 4 as is: one Gaussian per class, no offsets
+  SensorFlags
+      sensor;  // --sensor, --sensor-height, --sensor-tilt: the scans' frame (sensor_flags.h)
+  std::string heights = "ground";  // ground: levelled to the ground plane; sensor: as read
   std::string max_z;               // "none" or metres; empty: the recipe's
   std::string height_cap;          // "none" or metres; empty: the recipe's
   std::string fit;                 // "robust" or "moments"; empty: the recipe's
@@ -440,13 +453,14 @@ TrainingScan load_training_scan(const std::string& dir, const grid::GridSpec& g)
 
 // `--recipe auto` without shaping options: leave-one-scan-out over the candidates (CPU).
 std::string choose_recipe(const std::vector<TrainingScan>& scans, const grid::GridSpec& g,
-                          bool quiet, nlohmann::json& report) {
+                          const sensors::SensorSetup& sensor, bool ground_frame, bool quiet,
+                          nlohmann::json& report) {
   std::vector<io::PointCloud> clouds;
   std::vector<std::vector<uint8_t>> truths;
   for (const auto& s : scans) clouds.push_back(s.cloud), truths.push_back(s.truth);
   std::vector<eval::RecipeTrial> trials;
   try {
-    trials = eval::try_recipes(grid::candidate_recipes(), clouds, truths, g);
+    trials = eval::try_recipes(grid::candidate_recipes(), clouds, truths, g, sensor, ground_frame);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
@@ -481,18 +495,41 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   for (const auto& dir : a.scans) scans.push_back(load_training_scan(dir, g));
   nlohmann::json trials;
   std::string base = a.recipe;
+  const sensors::SensorSetup sensor = a.sensor.setup();
+  const bool ground_frame = a.heights == "ground";
   if (base == "auto")
-    base = shapes_recipe(a) ? "relative" : choose_recipe(scans, g, o.json, trials);
-  const grid::TrainRecipe recipe = train_recipe(a, base);
+    base = shapes_recipe(a) ? "relative"
+                            : choose_recipe(scans, g, sensor, ground_frame, o.json, trials);
+  grid::TrainRecipe recipe = train_recipe(a, base);
+  recipe.ground_frame = ground_frame;
   std::vector<grid::CellFeatures> feats;
   std::vector<std::vector<uint8_t>> truths;
   grid::GridSpec fg = g;
   fg.height_cap_m = recipe.height_cap_m;  // the features the model will be used with
+  nlohmann::json frames = nlohmann::json::array();
+  std::vector<sensors::FramedScan> framed;
+  double heights = 0;
   for (auto& s : scans) {
+    // In the ground frame, as the classifier of the model will see each scan.
+    framed.push_back(sensors::frame_scan(s.cloud, {}, sensor, g));
+    const sensors::ScanFrame& f = framed.back().frame;
+    frames.push_back({{"sensor", f.sensor ? nlohmann::json(f.sensor->name) : nlohmann::json()},
+                      {"height_m", f.height_m},
+                      {"roll_deg", f.roll_deg},
+                      {"pitch_deg", f.pitch_deg},
+                      {"fallback", f.fallback}});
+    heights += f.height_m;
+  }
+  // The sensor frame: the recipe's point filter (2 m above the ground) at the scans' mean
+  // sensor height found, not an assumed one; a --max-z given is the user's own.
+  if (!ground_frame && a.max_z.empty() && std::isfinite(recipe.max_z))
+    recipe.max_z -= float(heights / double(scans.size()));
+  for (size_t k = 0; k < scans.size(); ++k) {
+    if (!ground_frame) framed[k].points = scans[k].cloud;  // heights in the sensor frame, as read
     io::PointCloud kept;
-    grid::keep_points_below(s.cloud, recipe.max_z, kept);
-    feats.push_back(features_on_backend(session, kept, fg));
-    truths.push_back(std::move(s.truth));
+    grid::keep_points_below(framed[k].points, recipe.max_z, kept);
+    feats.push_back(features_on_backend(session, kept, fg, framed[k].count_scale));
+    truths.push_back(std::move(scans[k].truth));
   }
   grid::ClassModel m;
   try {
@@ -528,6 +565,7 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
   nlohmann::json out = nlohmann::json::parse(m.to_json());
   out["recipe"] = a.plain ? "plain" : base;
   if (!trials.is_null()) out["recipe_trials"] = trials;
+  out["scan_frames"] = frames;
   session.finish(out);
 }
 
@@ -689,8 +727,9 @@ void register_grid_commands(CommandGroups& groups) {
               "000 Eq. 4 as is: one Gaussian per class of the grid's default features, no "
               "components, offsets or prior (options above still apply)");
   t->add_option("--max-z", train.max_z,
-                "leave out points above this z (sensor frame, m) in training and, through the "
-                "model, in classification; none: keep every point (default: the recipe's)");
+                "leave out points above this height over the ground plane found per scan (m) in "
+                "training and, through the model, in classification; none: keep every point "
+                "(default: the recipe's)");
   t->add_option("--height-cap", train.height_cap,
                 "leave out of each cell's features the points more than this many metres above "
                 "the cell's lowest point (canopies, roofs), in training and, through the model, "
@@ -714,6 +753,16 @@ void register_grid_commands(CommandGroups& groups) {
                 "level sensor over streets; terrain: heights relative to the cells around, every "
                 "point; host/grid/README.md")
       ->check(CLI::IsMember({"auto", "level", "terrain", "relative"}));
+  add_sensor_flags(t, train.sensor);
+  t->add_option(
+       "--heights", train.heights,
+       "ground: each scan levelled to the ground plane found in it (or given: --sensor-"
+       "height, --sensor-tilt), heights and --max-z above that plane, as classify then "
+       "does with the model; sensor: heights in the sensor frame as read (models before "
+       "this option; the recipe's point filter then 2 m above the ground at the scans' mean "
+       "sensor height found, a --max-z given in the sensor frame)")
+      ->check(CLI::IsMember({"ground", "sensor"}))
+      ->capture_default_str();
   add_common_options(t, train_opts);
   t->callback([] { run_train(train_opts, train); });
 }
