@@ -90,7 +90,12 @@ TEST(ClassModel, JsonRoundTripAndBuiltin) {
   EXPECT_FALSE(
       b.components.empty());  // count bands and the obstacle mixture (host/mrf: mrf_model_splits)
   ASSERT_FALSE(b.features.empty());
-  EXPECT_EQ(b.features, relative_recipe().features);  // tools/train-builtin-models.sh
+  // tools/train-builtin-models.sh: the real model the relative recipe's features, the sim model
+  // those but height_above_sloped_ground (chosen on validation seeds: host/grid/README.md).
+  std::vector<std::string> sim_features = relative_recipe().features;
+  std::erase(sim_features, std::string("height_above_sloped_ground"));
+  EXPECT_EQ(b.features, sim_features);
+  EXPECT_EQ(ClassModel::builtin_real().features, relative_recipe().features);
   EXPECT_GT(b.training_scans, 0u);
   // Trained on simulated scans: obstacles are taller and rougher than rough ground, rough than
   // road.
