@@ -167,7 +167,12 @@ TerrainClassifier::~TerrainClassifier() = default;
 // (remade only when the sensor or its height changed).
 std::span<const io::Point> TerrainClassifier::to_model_frame(std::span<const io::Point> points,
                                                              std::span<const uint16_t> rings) {
-  result_.frame = sensors::find_scan_frame(points, rings, options_.sensor);
+  const bool have_rings = !rings.empty();
+  const sensors::SensorDetection* known =
+      options_.sensor.sensor == "auto" ? redetect_.reuse(points.size(), have_rings) : nullptr;
+  result_.frame = sensors::find_scan_frame(points, rings, options_.sensor, known);
+  if (result_.frame.detected && !result_.frame.detection_reused)
+    redetect_.remember(result_.frame.detection, points.size(), have_rings);
   result_.timings.sensor_ms = result_.frame.sensor_ms;
   result_.timings.plane_ms = result_.frame.plane_ms;
   const auto t = std::chrono::steady_clock::now();

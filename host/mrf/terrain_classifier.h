@@ -132,7 +132,8 @@ class TerrainClassifier {
   std::vector<float> count_scale_;   // per cell (empty: count_ratio NaN)
   const sensors::SensorSpec* scale_sensor_ = nullptr;  // what count_scale_ was made for
   double scale_height_ = -1;
-  std::vector<io::Point> filtered_;  // the points below it (storage reused)
+  sensors::SensorRedetect redetect_;  // --sensor auto: the stream's detection, reused
+  std::vector<io::Point> filtered_;   // the points below it (storage reused)
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;

@@ -24,8 +24,15 @@ std::vector<Low> lowest_per_bin(std::span<const io::Point> points, const GroundP
   const size_t bins = size_t(rings) * size_t(o.sectors);
   std::vector<Low> low(bins, {0, 0, std::numeric_limits<double>::infinity(), 0});
   const float to_sector = float(o.sectors) / (2 * std::numbers::pi_v<float>);
-  for (const io::Point& p : points) {
-    float r = std::sqrt(p.x * p.x + p.y * p.y);
+  // A cheap test on r^2 first, with a margin, so that the sqrt below decides as before.
+  const float lo2 = 0.99f * o.min_range_m * o.min_range_m,
+              hi2 = 1.01f * o.max_range_m * o.max_range_m;
+  const size_t stride = size_t(std::max(1, o.stride));
+  for (size_t i = 0; i < points.size(); i += stride) {
+    const io::Point& p = points[i];
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (!(r2 >= lo2 && r2 < hi2)) continue;
+    float r = std::sqrt(r2);
     if (!(r >= o.min_range_m && r < o.max_range_m) || !std::isfinite(p.z)) continue;
     int ring = std::min(rings - 1, int((r - o.min_range_m) / o.ring_m));
     int sector = std::clamp(int((std::atan2(p.y, p.x) + std::numbers::pi_v<float>)*to_sector), 0,
@@ -103,11 +110,17 @@ constexpr float kRefineRangeM = 8.0f;
 
 Plane refine(std::span<const io::Point> points, Plane plane, const GroundPlaneOptions& o) {
   const float near2 = kRefineRangeM * kRefineRangeM, min2 = o.min_range_m * o.min_range_m;
+  // The near points once (every stride-th), in scan order, for both passes.
+  std::vector<io::Point> near;
+  const size_t stride = size_t(std::max(1, o.stride));
+  for (size_t i = 0; i < points.size(); i += stride) {
+    const io::Point& p = points[i];
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (r2 >= min2 && r2 < near2) near.push_back(p);
+  }
   for (int pass = 0; pass < 2; ++pass) {
     NormalEquations e;
-    for (const io::Point& p : points) {
-      float r2 = p.x * p.x + p.y * p.y;
-      if (!(r2 >= min2 && r2 < near2)) continue;
+    for (const io::Point& p : near) {
       double u = (p.z - (plane.a * p.x + plane.b * p.y + plane.c)) / kBand;
       if (std::abs(u) < 1) e.add(p.x, p.y, p.z, (1 - u * u) * (1 - u * u));
     }

@@ -33,6 +33,11 @@ struct GroundPlaneOptions {
   float min_range_m = 2.0f, max_range_m = 12.0f;  // horizontal range of the bins
   int sectors = 36;
   float ring_m = 1.5f;
+  // Every stride-th point of the scan feeds the bins and the refit (deterministic: points 0,
+  // stride, 2 stride, ...). 1: every point. The default 2 halves the cost; on the 24 real
+  // HDL-64E scans the plane stays within 1 cm and 0.1 deg of stride 1's (tests/sensors
+  // ground_plane_test.cpp, GroundPlane.SubsampledPlaneMatchesFullOnRealScans).
+  int stride = 2;
 };
 
 struct GroundPlane {

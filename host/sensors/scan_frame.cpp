@@ -97,12 +97,13 @@ void SensorSetup::validate() const {
 }
 
 ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
-                          const SensorSetup& setup) {
+                          const SensorSetup& setup, const SensorDetection* known) {
   ScanFrame f;
   auto t = std::chrono::steady_clock::now();
   if (setup.sensor == "auto") {
     f.detected = true;
-    f.detection = detect_sensor(points, rings);
+    f.detection_reused = known != nullptr;
+    f.detection = known ? *known : detect_sensor(points, rings);
     f.sensor = f.detection.matched ? f.detection.closest : nullptr;
   } else {
     f.sensor = find_sensor(setup.sensor);
@@ -122,6 +123,23 @@ ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uin
   f.roll_deg = setup.tilt_given() ? setup.roll_deg : found ? f.plane.roll_deg : 0.0;
   f.pitch_deg = setup.tilt_given() ? setup.pitch_deg : found ? f.plane.pitch_deg : 0.0;
   return f;
+}
+
+const SensorDetection* SensorRedetect::reuse(size_t scan_points, bool scan_rings) {
+  if (!have || scan_rings != rings || since + 1 >= kEvery) return nullptr;
+  const double change =
+      std::abs(double(scan_points) - double(points)) / std::max(1.0, double(points));
+  if (change > kCountChange) return nullptr;
+  ++since;
+  return &detection;
+}
+
+void SensorRedetect::remember(const SensorDetection& d, size_t scan_points, bool scan_rings) {
+  have = true;
+  since = 0;
+  points = scan_points;
+  rings = scan_rings;
+  detection = d;
 }
 
 void level_to_ground(std::span<const io::Point> in, const ScanFrame& frame,

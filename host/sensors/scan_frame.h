@@ -52,11 +52,32 @@ struct ScanFrame {
   // ground (plane.found false) and nothing was given: level, at the fallback height.
   double height_m = 0, roll_deg = 0, pitch_deg = 0;
   bool fallback = false;               // the height is the 2nd percentile of near points' depth
+  bool detection_reused = false;       // auto: an earlier scan's detection of the stream
   double sensor_ms = 0, plane_ms = 0;  // time of detection and of the estimate
 };
 
+// `known`: with setup.sensor auto, an earlier scan's detection to use instead of detecting
+// again (a stream's scans come from one sensor: SensorRedetect says when to look again).
 ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
-                          const SensorSetup& setup);
+                          const SensorSetup& setup, const SensorDetection* known = nullptr);
+
+// When a stream of scans (TerrainClassifier) tells its sensor again with --sensor auto: the
+// first scan, every kEvery-th scan after the last detection, and any scan whose point count
+// is off the detected scan's by more than kCountChange (relative) or whose ring ids appear or
+// vanish. Between them the detection is reused (telling a sensor costs a few ms a scan:
+// perf/results/sensors.md).
+struct SensorRedetect {
+  static constexpr int kEvery = 64;
+  static constexpr double kCountChange = 0.25;
+  bool have = false;
+  int since = 0;  // scans since the detection
+  size_t points = 0;
+  bool rings = false;
+  SensorDetection detection;
+  // The detection to reuse for this scan, or nullptr to detect; counts the scan.
+  const SensorDetection* reuse(size_t scan_points, bool scan_rings);
+  void remember(const SensorDetection& d, size_t scan_points, bool scan_rings);
+};
 
 // out = in with z replaced by the height above the frame's ground plane (out's storage reused).
 void level_to_ground(std::span<const io::Point> in, const ScanFrame& frame,

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 
@@ -131,6 +132,40 @@ TEST(GroundPlane, RealHdl64eScansAreAbout173mUpAndNearlyLevel) {
     }
   }
   EXPECT_EQ(scans, 16);
+}
+
+// The default stride (every 2nd point into the bins and the refit) against every point, on all
+// the real scans held (24: KITTI sequences 00-10's velodyne/*.bin): within 1 cm and 0.1 deg.
+TEST(GroundPlane, SubsampledPlaneMatchesFullOnRealScans) {
+  if (!std::filesystem::is_directory(real_dir()))
+    GTEST_SKIP() << real_dir() << " is absent (real scans live in ../shared/data/real)";
+  ASSERT_GT(GroundPlaneOptions{}.stride, 1);
+  GroundPlaneOptions every;
+  every.stride = 1;
+  int scans = 0;
+  double dh = 0, dr = 0, dp = 0;
+  for (const auto& seq : std::filesystem::directory_iterator(real_dir())) {
+    const std::filesystem::path dir = seq.path() / "velodyne";
+    if (!std::filesystem::is_directory(dir)) continue;
+    for (const auto& f : std::filesystem::directory_iterator(dir)) {
+      if (f.path().extension() != ".bin") continue;
+      const io::PointCloud c = io::read_point_cloud(f.path().string());
+      const GroundPlane full = estimate_ground_plane(c, every), sub = estimate_ground_plane(c);
+      ASSERT_TRUE(full.found && sub.found) << f.path();
+      EXPECT_NEAR(sub.height_m, full.height_m, 0.01) << f.path();
+      EXPECT_NEAR(sub.roll_deg, full.roll_deg, 0.1) << f.path();
+      EXPECT_NEAR(sub.pitch_deg, full.pitch_deg, 0.1) << f.path();
+      dh = std::max(dh, std::abs(sub.height_m - full.height_m));
+      dr = std::max(dr, std::abs(sub.roll_deg - full.roll_deg));
+      dp = std::max(dp, std::abs(sub.pitch_deg - full.pitch_deg));
+      ++scans;
+    }
+  }
+  EXPECT_GE(scans, 16);
+  std::printf(
+      "stride %d vs 1 over %d real scans: max |dh| %.4f m, |droll| %.4f deg, "
+      "|dpitch| %.4f deg\n",
+      GroundPlaneOptions{}.stride, scans, dh, dr, dp);
 }
 
 }  // namespace

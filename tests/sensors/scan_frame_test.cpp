@@ -149,5 +149,40 @@ TEST(ScanFrame, CountRatioOfSimulatedRoadIsAboutOneOnEverySensor) {
   }
 }
 
+// A stream's detection is reused until kEvery scans have passed, the point count moves by more
+// than kCountChange or ring ids appear; find_scan_frame then copies it without detecting.
+TEST(ScanFrame, StreamReusesTheDetectionUntilTheScansChange) {
+  SensorRedetect r;
+  EXPECT_EQ(r.reuse(1000, false), nullptr);  // the first scan detects
+  SensorDetection d;
+  d.closest = find_sensor("vlp16");
+  d.matched = true;
+  d.method = "elevation histogram";
+  r.remember(d, 1000, false);
+  for (int i = 1; i < SensorRedetect::kEvery; ++i) {
+    const SensorDetection* k = r.reuse(1000 + size_t(i % 3) * 100, false);
+    ASSERT_NE(k, nullptr) << i;
+    EXPECT_EQ(k->closest, d.closest);
+  }
+  EXPECT_EQ(r.reuse(1000, false), nullptr);  // the kEvery-th scan detects again
+  r.remember(d, 1000, false);
+  EXPECT_EQ(r.reuse(1300, false), nullptr);  // 30 % more points
+  EXPECT_EQ(r.reuse(700, false), nullptr);   // 30 % fewer
+  EXPECT_EQ(r.reuse(1000, true), nullptr);   // ring ids appeared
+  EXPECT_NE(r.reuse(1200, false), nullptr);  // 20 %: the same stream
+
+  io::PointCloud c;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j)
+      c.push_back(tilted(-15.0 + 0.5 * i, -15.0 + 0.5 * j, 0.0, 1.7, 0, 0));
+  ScanFrame f = find_scan_frame(c, {}, SensorSetup{}, &d);
+  EXPECT_TRUE(f.detected && f.detection_reused);
+  EXPECT_EQ(f.sensor, find_sensor("vlp16"));  // the flat grid alone matches no sensor
+  EXPECT_EQ(f.detection.method, "elevation histogram");
+  ScanFrame g = find_scan_frame(c, {}, SensorSetup{});
+  EXPECT_TRUE(g.detected && !g.detection_reused);
+  EXPECT_NE(g.sensor, find_sensor("vlp16"));
+}
+
 }  // namespace
 }  // namespace vkt::sensors
