@@ -247,8 +247,12 @@ TEST_F(ScanFeaturesVulkan, AllScenesBinAndFeaturiseIdentically) {
     EXPECT_GT(ref.dropped_points, 0u);
     for (size_t i = 0; i < ref.values.size(); ++i) {
       float r = ref.values[i], v = got.values[i];
+      if (std::isnan(r)) {  // count_ratio without a count scale (and remission without any)
+        ASSERT_TRUE(std::isnan(v)) << scene << " element " << i << ": " << v;
+        continue;
+      }
       if (i % size_t(ref.features) == 0)
-        ASSERT_EQ(v, r) << scene << " count of cell " << i / 6;
+        ASSERT_EQ(v, r) << scene << " count of cell " << i / size_t(ref.features);
       else
         ASSERT_LE(std::abs(v - r), 1e-5f * std::abs(r) + 1e-6f)
             << scene << " element " << i << ": " << v << " vs " << r;
