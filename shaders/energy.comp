@@ -22,11 +22,11 @@ struct Term {
 };
 
 layout(std430, binding = 0) readonly buffer Features { float features[]; };
-layout(std430, binding = 1) readonly buffer Terms { Term terms[]; };  // 3 classes x terms_per_class
+layout(std430, binding = 1) readonly buffer Terms { Term terms[]; };  // 3 classes x terms_per_class, bands
 layout(std430, binding = 2) writeonly buffer Energy { vec4 ef[]; };
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };
 layout(push_constant) uniform Push {
-  uint cells, stride, terms_per_class, extras;
+  uint cells, stride, terms_per_class, bands;
   float offset0, offset1, offset2;  // per class, added after the terms (EnergyModel::offset)
   float obstacle_lock;              // EnergyModel::obstacle_lock (+inf: off)
   float weight0, weight1, weight2, pad3;  // per class, -log weight of its first component
@@ -90,12 +90,24 @@ void main() {
   float b0 = count >= pc.from0 && count < pc.to0 ? component_energy(s0, l0, pc.weight0) : inf;
   float b1 = count >= pc.from1 && count < pc.to1 ? component_energy(s1, l1, pc.weight1) : inf;
   float b2 = count >= pc.from2 && count < pc.to2 ? component_energy(s2, l2, pc.weight2) : inf;
-  // Further mixture components: a header term (class, weight energy, count band), then n terms.
-  for (uint x = 0u; x < pc.extras; ++x) {
-    uint head = 3u * n + x * (n + 1u);
+  // Further mixture components, grouped by count band on the host (energy.cpp band_intervals):
+  // a table of pc.bands disjoint intervals (first term index, lo, hi, end term index), then each
+  // interval's components (a header term: class, weight energy; then n terms) in model order.
+  // A cell's count lies in at most one interval, whose components are exactly those the C++
+  // class_feature_energy takes, in its order, so the min sees the same sequence. Each lane
+  // loops over its own band only: a subgroup pays for its largest band, not for every
+  // component of every band its cells are in (the table scan is uniform).
+  uint table = 3u * n, first = 0u, end = 0u;
+  for (uint j = 0u; j < pc.bands; ++j) {
+    Term band = terms[table + j];
+    if (count >= band.mean && count < band.inv_two_var) {
+      first = band.feature;
+      end = floatBitsToUint(band.log_term);
+    }
+  }
+  for (uint head = first; head < end; head += n + 1u) {
     uint c = terms[head].feature;
     float w = terms[head].mean;
-    if (!(count >= terms[head].inv_two_var && count < terms[head].log_term)) continue;
     precise float s = 0.0, l = 0.0;
     for (uint k = 0u; k < n; ++k) {
       float f = features[base + (terms[head + 1u + k].feature & 0x7fffu)];

@@ -3,6 +3,8 @@
 //   energy  the feature energy Ef[cell][class] (000 Eq. 4) and the initial labels
 #include "host/mrf/energy.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -192,20 +194,57 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
   return total;
 }
 
+namespace {
+// The extra mixture components grouped by count band for the shader: the sorted distinct band
+// ends cut the count axis into intervals [lo, hi); each interval lists, in model order, the
+// components whose band holds all of it (a component of overlapping bands is listed in each).
+// A cell's count lies in at most one interval, and the components listed there are exactly those
+// class_feature_energy takes for it, in its order, so the per-class min sees the same sequence.
+struct BandInterval {
+  float lo, hi;
+  std::vector<size_t> components;  // indices into EnergyModel::extra
+};
+
+std::vector<BandInterval> band_intervals(const EnergyModel& model) {
+  std::vector<float> ends;
+  for (const auto& x : model.extra) {
+    ends.push_back(x.count_from);
+    ends.push_back(x.count_to);
+  }
+  std::sort(ends.begin(), ends.end());
+  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  std::vector<BandInterval> out;
+  for (size_t j = 0; j + 1 < ends.size(); ++j) {
+    BandInterval b{ends[j], ends[j + 1], {}};
+    for (size_t x = 0; x < model.extra.size(); ++x) {
+      const auto& e = model.extra[x];
+      if (e.count_from <= b.lo && e.count_to >= b.hi) b.components.push_back(x);
+    }
+    if (!b.components.empty()) out.push_back(std::move(b));
+  }
+  return out;
+}
+
+size_t term_count(const EnergyModel& model) {
+  size_t k = model.feature_index.size(), n = 3 * k;
+  for (const auto& b : band_intervals(model)) n += 1 + b.components.size() * (k + 1);
+  return n;
+}
+}  // namespace
+
 FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int stride,
                                      const EnergyModel& model)
     : rows_(rows),
       cols_(cols),
       stride_(stride),
-      terms_(ctx, (3 * model.feature_index.size() +
-                   model.extra.size() * (model.feature_index.size() + 1)) *
-                      4),
+      terms_(ctx, term_count(model) * 4),
       kernel_(ctx, "energy", {64, 1, 1}) {
   if (model.inv_two_var[0].size() != model.feature_index.size()) {
     throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
   }
   size_t k = model.feature_index.size();
-  std::vector<float> terms((3 * k + model.extra.size() * (k + 1)) * 4, 0.0f);
+  const std::vector<BandInterval> bands = band_intervals(model);
+  std::vector<float> terms(term_count(model) * 4, 0.0f);
   auto put = [&](float* term, int c, size_t t, float mean, float inv_two_var, float log_term) {
     // feature index (bits 0-14), one-sided flag (bit 15), min_count (bits 16-31)
     term[0] = std::bit_cast<float>(uint32_t(model.feature_index[t]) |
@@ -221,22 +260,31 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
           model.log_term[c][t]);
     }
   }
-  // Each extra component: a header (class, weight energy) and its k terms.
-  for (size_t x = 0; x < model.extra.size(); ++x) {
-    const auto& e = model.extra[x];
-    float* head = terms.data() + (3 * k + x * (k + 1)) * 4;
-    head[0] = std::bit_cast<float>(uint32_t(e.cls));
-    head[1] = e.weight_energy;
-    head[2] = e.count_from;
-    head[3] = e.count_to;
-    for (size_t t = 0; t < k; ++t)
-      put(head + (t + 1) * 4, e.cls, t, e.mean[t], e.inv_two_var[t], e.log_term[t]);
+  // The band table (one entry per interval: first term index of its components, lo, hi, end),
+  // then each interval's components: a header (class, weight energy) and its k terms.
+  size_t next = 3 * k + bands.size();
+  for (size_t j = 0; j < bands.size(); ++j) {
+    float* entry = terms.data() + (3 * k + j) * 4;
+    entry[0] = std::bit_cast<float>(uint32_t(next));
+    entry[1] = bands[j].lo;
+    entry[2] = bands[j].hi;
+    for (size_t x : bands[j].components) {
+      const auto& e = model.extra[x];
+      float* head = terms.data() + next * 4;
+      head[0] = std::bit_cast<float>(uint32_t(e.cls));
+      head[1] = e.weight_energy;
+      for (size_t t = 0; t < k; ++t)
+        put(head + (t + 1) * 4, e.cls, t, e.mean[t], e.inv_two_var[t], e.log_term[t]);
+      next += k + 1;
+    }
+    entry[3] = std::bit_cast<float>(uint32_t(next));
   }
+  if (next > UINT32_MAX) throw std::invalid_argument("FeatureEnergyPass: too many components");
   terms_.upload(terms);
   push_.cells = uint32_t(size_t(rows) * size_t(cols));
   push_.stride = uint32_t(stride);
   push_.terms_per_class = uint32_t(k);
-  push_.extras = uint32_t(model.extra.size());
+  push_.bands = uint32_t(bands.size());
   for (int c = 0; c < 3; ++c) push_.offset[c] = model.offset[c];
   push_.obstacle_lock = model.obstacle_lock;
   for (int c = 0; c < 3; ++c) push_.weight_energy[c] = model.weight_energy[c];

@@ -119,10 +119,11 @@ double total_energy(const EnergyField& field, std::span<const uint8_t> labels, f
 
 // Push constants of shaders/energy.comp.
 struct FeatureEnergyPush {
-  uint32_t cells, stride, terms_per_class, extras;  // extras: EnergyModel::extra.size()
-  float offset[3];                                  // EnergyModel::offset
-  float obstacle_lock;                              // EnergyModel::obstacle_lock
-  float weight_energy[3];                           // EnergyModel::weight_energy
+  uint32_t cells, stride, terms_per_class;
+  uint32_t bands;       // count-band intervals of the extra components (energy.cpp band_intervals)
+  float offset[3];      // EnergyModel::offset
+  float obstacle_lock;  // EnergyModel::obstacle_lock
+  float weight_energy[3];  // EnergyModel::weight_energy
   float pad3;
   float count_from[3];  // EnergyModel::count_from, count_to
   float pad4;

@@ -202,6 +202,88 @@ TEST_F(FeatureEnergyRuleTest, OneSidedTermsPenaliseOnlyValuesBelowTheMean) {
   EXPECT_THROW(m.prepare(f.stride), std::invalid_argument);
 }
 
+// Many components over several count bands, as the built-in real model (3 classes x count bands
+// x further splits; the shader groups them by band on the host): disjoint bands, a band that
+// overlaps two others, a band no cell reaches and an empty band (from > to), on fresh random
+// fields with non-finite features. CPU against the definition (min over the components whose
+// band holds the cell, double), the shader to the bit.
+TEST_F(FeatureEnergyRuleTest, ManyComponentsInSeveralCountBandsMatchBitForBit) {
+  for (uint32_t seed : {20261222u, 7u}) {
+    auto f = sparse_field(53, 47, seed);
+    std::mt19937 rng(seed + 1);
+    std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+    for (size_t i = 0; i < f.values.size(); i += 4) {
+      if (uni(rng) < 0.03f) f.values[i + 1 + rng() % 3] = uni(rng) < 0.5f ? NAN : INFINITY;
+    }
+    f.model.count_to = {3.0f, 8.0f, INFINITY};
+    f.model.weight_energy = {0.1f, 0.4f, 0.9f};
+    f.model.obstacle_lock = 0.8f;
+    const std::vector<std::pair<float, float>> bands = {
+        {0.0f, 3.0f},  {3.0f, 8.0f},     {8.0f, 20.0f}, {20.0f, INFINITY},
+        {5.0f, 30.0f}, {100.0f, 200.0f}, {9.0f, 4.0f}};
+    for (int x = 0; x < 66; ++x) {
+      EnergyModel::Extra e;
+      e.cls = x % 3;  // with x % 7 bands: every class in every band
+      const auto& band = bands[size_t(x) % bands.size()];
+      e.count_from = band.first;
+      e.count_to = band.second;
+      e.weight_energy = 2.0f * uni(rng);
+      for (int k = 0; k < 3; ++k) {
+        e.mean.push_back(float(e.cls) * 1.5f + 2.0f * uni(rng) - 1.0f);
+        e.stddev.push_back(0.3f + uni(rng));
+      }
+      f.model.extra.push_back(e);
+    }
+    f.model.prepare(f.stride);
+    auto gauss = [&](const float* v, const std::vector<float>& mean, const std::vector<float>& sd) {
+      double e = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        double value = v[f.model.feature_index[k]];
+        if (v[0] < float(f.model.min_count[k]) || !std::isfinite(value)) continue;
+        double d = value - mean[k], s = sd[k];
+        e += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
+      }
+      return e;
+    };
+    const EnergyField open = [&] {
+      EnergyModel m = f.model;
+      m.obstacle_lock = INFINITY;
+      m.prepare(f.stride);
+      return feature_energy_cpu(f.grid(), m);
+    }();
+    std::array<size_t, 5> cells_in_band{};  // cells in [0,3), [3,5), [5,8), [8,20), [20,30)
+    for (size_t i = 0; i < open.cells(); ++i) {
+      const float* v = f.values.data() + i * 4;
+      if (v[0] == 0) continue;
+      const float n = v[0];
+      cells_in_band[n < 3 ? 0 : n < 5 ? 1 : n < 8 ? 2 : n < 20 ? 3 : 4] += n < 30;
+      for (int c = 0; c < 3; ++c) {
+        double best = INFINITY;
+        if (n >= f.model.count_from[c] && n < f.model.count_to[c])
+          best = gauss(v, f.model.mean[c], f.model.stddev[c]) + f.model.weight_energy[c];
+        for (const auto& e : f.model.extra) {
+          if (e.cls == c && n >= e.count_from && n < e.count_to)
+            best = std::min(best, gauss(v, e.mean, e.stddev) + e.weight_energy);
+        }
+        ASSERT_FALSE(std::isinf(best)) << "cell " << i;  // every count has a component
+        EXPECT_NEAR(open.ef[i * 4 + c], best, 1e-4 * std::max(1.0, std::abs(best)))
+            << "cell " << i << " class " << c;
+      }
+    }
+    for (size_t b : cells_in_band) EXPECT_GT(b, 20u);
+    for (bool lock : {false, true}) {
+      EnergyModel m = f.model;
+      if (!lock) m.obstacle_lock = INFINITY;
+      m.prepare(f.stride);
+      const EnergyField cpu = lock ? feature_energy_cpu(f.grid(), m) : open;
+      const EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), m);
+      ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+      for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+      EXPECT_EQ(gpu.initial, cpu.initial);
+    }
+  }
+}
+
 // Mixture components, point-count gates and class offsets (host/mrf/README.md "Class model"):
 // Ef(c) = min over the class's components whose count band holds the cell of (Eq. 4 + weight
 // energy), + offset[c]; 1e30 when no component applies. CPU against a double reference, the
