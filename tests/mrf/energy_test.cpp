@@ -13,6 +13,23 @@
 namespace vkt::mrf {
 namespace {
 
+// The shader's Ef and initial labels equal the CPU's bit for bit.
+void expect_same_bits(const EnergyField& gpu, const EnergyField& cpu) {
+  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
+  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
+  EXPECT_EQ(gpu.initial, cpu.initial);
+}
+
+// A random Gaussian over 3 features for a mixture component of class e.cls: means about
+// 1.5 * cls, deviations 0.3-1.3 (the classes overlap, so every component wins some cells).
+void random_gaussian(EnergyModel::Extra& e, std::mt19937& rng) {
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  for (int k = 0; k < 3; ++k) {
+    e.mean.push_back(float(e.cls) * 1.5f + 2.0f * uni(rng) - 1.0f);
+    e.stddev.push_back(0.3f + uni(rng));
+  }
+}
+
 double eq4(const float* f, const EnergyModel& m, int c) {
   double e = 0;
   for (size_t k = 0; k < m.feature_index.size(); ++k) {
@@ -127,18 +144,14 @@ TEST_P(FeatureEnergyVulkanTest, ShaderMatchesCpuBitForBit) {
   if (rows * cols > 3) f.values[4 * 2 + 1] = NAN;  // a non-finite feature in a cell with returns
   EnergyField cpu = feature_energy_cpu(f.grid(), f.model);
   EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
-  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
-  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
-  EXPECT_EQ(gpu.initial, cpu.initial);
+  ASSERT_NO_FATAL_FAILURE(expect_same_bits(gpu, cpu));
 }
 
 TEST_F(FeatureEnergyRuleTest, ShaderAppliesTheMinimumCountRuleBitForBit) {
   auto f = sparse_field(37, 23, 9);
   EnergyField cpu = feature_energy_cpu(f.grid(), f.model),
               gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
-  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
-  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
-  EXPECT_EQ(gpu.initial, cpu.initial);
+  ASSERT_NO_FATAL_FAILURE(expect_same_bits(gpu, cpu));
 }
 
 // The obstacle lock: a cell whose obstacle energy is below both drivable energies by more than
@@ -163,9 +176,7 @@ TEST_F(FeatureEnergyRuleTest, ObstacleLockRaisesTheDrivableEnergiesOfStrongObsta
   EXPECT_GT(locked, 20u);  // the field has both kinds of cell
   EXPECT_GT(free_cells, 20u);
   const EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
-  ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
-  for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
-  EXPECT_EQ(gpu.initial, cpu.initial);
+  ASSERT_NO_FATAL_FAILURE(expect_same_bits(gpu, cpu));
   f.model.obstacle_lock = NAN;
   EXPECT_THROW(f.model.prepare(f.stride), std::invalid_argument);
 }
@@ -228,10 +239,7 @@ TEST_F(FeatureEnergyRuleTest, ManyComponentsInSeveralCountBandsMatchBitForBit) {
       e.count_from = band.first;
       e.count_to = band.second;
       e.weight_energy = 2.0f * uni(rng);
-      for (int k = 0; k < 3; ++k) {
-        e.mean.push_back(float(e.cls) * 1.5f + 2.0f * uni(rng) - 1.0f);
-        e.stddev.push_back(0.3f + uni(rng));
-      }
+      random_gaussian(e, rng);
       f.model.extra.push_back(e);
     }
     f.model.prepare(f.stride);
@@ -277,9 +285,7 @@ TEST_F(FeatureEnergyRuleTest, ManyComponentsInSeveralCountBandsMatchBitForBit) {
       m.prepare(f.stride);
       const EnergyField cpu = lock ? feature_energy_cpu(f.grid(), m) : open;
       const EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), m);
-      ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
-      for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
-      EXPECT_EQ(gpu.initial, cpu.initial);
+      ASSERT_NO_FATAL_FAILURE(expect_same_bits(gpu, cpu));
     }
   }
 }
@@ -303,10 +309,7 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
       e.weight_energy = 0.2f + uni(rng);
       e.count_from = x == 3 ? 1.0f : 0.0f;
       e.count_to = x == 3 ? 10.0f : INFINITY;
-      for (int k = 0; k < 3; ++k) {
-        e.mean.push_back(float(e.cls) * 1.5f + 2.0f * uni(rng) - 1.0f);
-        e.stddev.push_back(0.3f + uni(rng));
-      }
+      random_gaussian(e, rng);
       f.model.extra.push_back(e);
     }
     f.model.prepare(f.stride);
@@ -349,9 +352,7 @@ TEST_F(FeatureEnergyRuleTest, MixturesGatesAndOffsetsMatchTheirDefinitionBitForB
     EXPECT_GT(none,
               50u);  // rough from 25 points: no component (obstacle below 10: the gated extra)
     EnergyField gpu = feature_energy_vulkan(ctx(), f.grid(), f.model);
-    ASSERT_EQ(gpu.ef.size(), cpu.ef.size());
-    for (size_t i = 0; i < cpu.ef.size(); ++i) ASSERT_EQ(gpu.ef[i], cpu.ef[i]) << "value " << i;
-    EXPECT_EQ(gpu.initial, cpu.initial);
+    ASSERT_NO_FATAL_FAILURE(expect_same_bits(gpu, cpu));
   }
   // A class left without any component for some counts gets 1e30 on both backends.
   auto f = sparse_field(9, 7, 2);
