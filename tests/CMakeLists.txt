@@ -172,8 +172,9 @@ function(vkt_eval_check name expect definition)
   set_tests_properties(layout.eval_check_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expect}")
 endfunction()
 vkt_link_list(experiments_links vkt_experiments)
-vkt_eval_check(symbols "libvkt_experiments.a uses host/eval: " "-DLIBS=$<TARGET_FILE:vkt_experiments>")
-vkt_eval_check(includes "includes host/eval: #include" "-DSOURCES=${CMAKE_SOURCE_DIR}/perf/repro")
+# The expected text may wrap where the checkout's path is long (cmake breaks message lines).
+vkt_eval_check(symbols "libvkt_experiments.a uses host/eval:" "-DLIBS=$<TARGET_FILE:vkt_experiments>")
+vkt_eval_check(includes "includes host/eval:[ \n]+#include" "-DSOURCES=${CMAKE_SOURCE_DIR}/perf/repro")
 vkt_eval_check(links "vkt_experiments links vkt_eval" "-DLINKS=${experiments_links}")
 
 # tests/python: pytest with Debian's interpreter (VKT_PYTHON, python/CMakeLists.txt), the one the
