@@ -2,6 +2,7 @@
 #include "host/striper/calibration.h"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -54,10 +55,17 @@ Calibration read_calibration(const std::string& path) {
     if (!j.value("width", nlohmann::json()).is_number_integer() ||
         !j.value("height", nlohmann::json()).is_number_integer())
       throw std::runtime_error(path + ": \"width\" and \"height\" must be integers");
-    c.width = j["width"].get<int>();
-    c.height = j["height"].get<int>();
-    if (c.width < 1 || c.height < 1 || c.width > 16384 || c.height > 16384)
+    // Checked as the 64-bit integers JSON holds, before narrowing to int: get<int>() would
+    // wrap 4294967936 to 640 and let a corrupt size through.
+    auto in_range = [](const nlohmann::json& v) {
+      if (v.is_number_unsigned()) return v.get<uint64_t>() >= 1 && v.get<uint64_t>() <= 16384;
+      return v.get<int64_t>() >= 1 && v.get<int64_t>() <= 16384;
+    };
+    if (!in_range(j["width"]) || !in_range(j["height"]))
       throw std::runtime_error(path + ": image size out of range");
+    const int64_t w = j["width"].get<int64_t>(), hgt = j["height"].get<int64_t>();
+    c.width = static_cast<int>(w);
+    c.height = static_cast<int>(hgt);
   }
   return c;
 }

@@ -157,6 +157,13 @@ TEST(Calibration, FaultsNameTheFile) {
   expect_error("{\"homography\": [[1,0,0],[0,1,0]]}", "3 rows");
   expect_error("{\"homography\": [[1,0,0],[0,1,0],[0,0,\"a\"]]}", "non-number");
   expect_error("{\"homography\": [[1,2,3],[2,4,6],[0,0,1]]}", "singular");
+  // Sizes beyond int's range must not wrap into range (4294967936 = 2^32 + 640).
+  const std::string h = "\"homography\": [[1,0,0],[0,1,0],[0,0,1]]";
+  expect_error("{" + h + ", \"width\": 4294967936, \"height\": 480}", "out of range");
+  expect_error("{" + h + ", \"width\": 640, \"height\": 4294967776}", "out of range");
+  expect_error("{" + h + ", \"width\": -4294966656, \"height\": 480}", "out of range");
+  expect_error("{" + h + ", \"width\": 18446744073709551615, \"height\": 480}", "out of range");
+  expect_error("{" + h + ", \"width\": 0, \"height\": 480}", "out of range");
   EXPECT_THROW(striper::read_calibration(dir + "/missing.json"), std::runtime_error);
 }
 
