@@ -12,7 +12,10 @@ and .npy files; a SemanticKITTI sequence folder's velodyne/*.bin) and the output
 DIR/<stem>/labels.npy, labels.png, map.pgm, map.yaml, byte for byte the CLI's for the same
 options and seed. The classify options are the CLI's, made from the same table
 (vkterrain.classify_options(): --model, --grid-size, --cell, --alpha, --sweeps, ...), plus
---backend and --device.
+--backend and --device, and the CLI's sensor flags (tools/vkterrain/sensor_flags.h: not rows of
+that table, because they have no single default value): --sensor NAME|auto, --sensor-height M
+and --sensor-tilt ROLL,PITCH (degrees), TerrainClassifier's sensor, sensor_height and
+sensor_tilt; a bad value is refused once, before any worker starts (exit 2, one line).
 
 --scheduler local:N starts N worker processes on this machine, one thread each; every worker
 builds one TerrainClassifier (one Vulkan context) the first time it gets a scan and keeps it
@@ -34,6 +37,7 @@ into place last) and classifies the rest: with the same command, the result equa
 uninterrupted run's byte for byte.
 """
 import argparse
+import math
 import os
 import signal
 import sys
@@ -131,10 +135,47 @@ def add_classify_options(parser):
         parser.add_argument(o["flag"], **kw)
 
 
+def _finite(text):
+    """A finite number (float() takes 'nan', which the classifier would read as 'not given')."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
+    return v
+
+
+def _tilt(text):
+    """--sensor-tilt ROLL,PITCH (the CLI's form) -> (roll, pitch) in degrees."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError("")
+        return tuple(_finite(v) for v in parts)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not ROLL,PITCH (two numbers, degrees)")
+
+
+def add_sensor_options(parser):
+    """The CLI's --sensor, --sensor-height and --sensor-tilt (their ranges are checked by
+    TerrainClassifier, as the CLI's by the same SensorSetup::validate)."""
+    parser.add_argument("--sensor", default="auto",
+                        help="the lidar: auto (told from the scan) or a sensor table name "
+                             "(vkterrain classify --help lists them)")
+    parser.add_argument("--sensor-height", type=_finite, default=None,
+                        help="the sensor's height above the ground, m (default: estimated "
+                             "from each scan)")
+    parser.add_argument("--sensor-tilt", type=_tilt, default=None, metavar="ROLL,PITCH",
+                        help="the sensor's roll and pitch against the ground, degrees (pitch "
+                             "> 0: nose down; default: estimated from each scan)")
+
+
 def options_from(ns):
     """TerrainClassifier's arguments from the parsed flags."""
     options = {o["name"]: getattr(ns, o["name"]) for o in vkterrain.classify_options()}
-    return dict(options, backend=ns.backend, device=ns.device)
+    return dict(options, backend=ns.backend, device=ns.device, sensor=ns.sensor,
+                sensor_height=ns.sensor_height, sensor_tilt=ns.sensor_tilt)
 
 
 def make_client(scheduler):
@@ -258,6 +299,7 @@ def parser():
     p.add_argument("--scheduler", default="local:1",
                    help="local:N (N worker processes here) or tcp://HOST:PORT")
     add_classify_options(p)
+    add_sensor_options(p)
     p.add_argument("--backend", choices=("auto", "vulkan", "cpu"), default="auto")
     p.add_argument("--device", type=int, default=None)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")

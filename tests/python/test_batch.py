@@ -215,3 +215,47 @@ def test_dask_interrupted_then_resumed_equals_the_cli(scans, tmp_path):
             tmp_path / "cli")
     assert stems(out) == stems(tmp_path / "cli")
     assert_same_outputs(tmp_path / "cli", out, stems(out))
+
+
+def test_dask_sensor_flags_equal_the_cli(scans, tmp_path):
+    """--sensor, --sensor-height and --sensor-tilt reach every worker's classifier: the outputs
+    equal the CLI's with the same flags, and differ from the estimated frame's where the given
+    frame differs (a model trained in the ground frame levels the scan by it)."""
+    model = tmp_path / "ground.json"
+    run_cli("simulate", "scan", "--scene", "rural", "--seed", 5, "--grid-size", 40,
+            "--azimuth-steps", 300, "--out", tmp_path / "train")
+    run_cli("train", "--scans", tmp_path / "train", "--backend", "cpu", "--grid-size", 40,
+            "--recipe", "relative", "--out", model)
+    assert json.loads(model.read_text())["heights"] == "ground"
+    flags = ["--sensor", "hdl64e-s2", "--sensor-height", "1.2", "--sensor-tilt", "3,-2"]
+    for s in scans[:2]:
+        stem = os.path.splitext(os.path.basename(s))[0]
+        run_cli("classify", s, *SMALL_FLAGS, "--model", model, "--backend", "cpu", *flags,
+                "--out", tmp_path / "cli" / stem)
+        run_cli("classify", s, *SMALL_FLAGS, "--model", model, "--backend", "cpu",
+                "--out", tmp_path / "est" / stem)
+    r = run_batch(*scans[:2], *SMALL_FLAGS, "--model", model, "--backend", "cpu", *flags,
+                  "--scheduler", "local:2", "--out", tmp_path / "dask")
+    assert "classified 2 of 2 scans" in r.stdout, r.stdout
+    assert_same_outputs(tmp_path / "cli", tmp_path / "dask", ["s1", "s2"])
+    assert any((tmp_path / "est" / s / "labels.npy").read_bytes() !=
+               (tmp_path / "dask" / s / "labels.npy").read_bytes() for s in ["s1", "s2"])
+
+
+@pytest.mark.parametrize("flags,what", [
+    (["--sensor", "hdl65"], "sensor"),
+    (["--sensor-height", "0"], "sensor_height"),
+    (["--sensor-height", "nan"], "--sensor-height"),
+    (["--sensor-height", "high"], "--sensor-height"),
+    (["--sensor-tilt", "1"], "--sensor-tilt"),
+    (["--sensor-tilt", "1,2,3"], "--sensor-tilt"),
+    (["--sensor-tilt", "1,inf"], "--sensor-tilt"),
+    (["--sensor-tilt", "50,0"], "sensor_tilt"),
+])
+def test_dask_bad_sensor_flags_fail_once(scans, tmp_path, flags, what):
+    r = run_batch(scans[0], *flags, "--backend", "cpu", "--scheduler", "local:1",
+                  "--out", tmp_path / "o", check=False)
+    assert r.returncode == 2, r.stdout + r.stderr
+    err = r.stderr.strip().splitlines()
+    assert what in err[-1] and "error" in err[-1], r.stderr
+    assert not (tmp_path / "o").exists()
