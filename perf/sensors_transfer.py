@@ -7,7 +7,9 @@ height) of rural and forest scenes; obstacle and drivable recall pooled per sens
       [--train-seeds 11 12] [--test-seeds 21 22 23] [--json-out F] [--keep DIR]
 
 Every number comes from the CLI (`simulate scan`, `train`, `classify`, `eval --json`); this
-script only pools the confusion matrices over the scans of a sensor and scene.
+script only pools the confusion matrices over the scans of a sensor and scene, and splits the
+truth obstacle cells by what the scan shows of them (obstacle_kinds: standing, flat, no ground
+seen; the simulator's default 100 m grid of 0.5 m cells).
 """
 import argparse
 import json
@@ -43,6 +45,42 @@ def recalls(conf):
             "obstacle_precision": ratio(c[2, 2], c[:, 2].sum())}
 
 
+GRID_M, CELL_M, WINDOW = 100.0, 0.5, 3  # the simulator's and classify's defaults; 3 cells: 1.5 m
+
+
+def obstacle_kinds(scan_bin, truth, labels):
+    """Truth obstacle cells by what the scan shows of them, with the cells labelled obstacle:
+    rows (cells, hit) for "standing" (the cell's highest return at least 0.25 m, the simulator's
+    clearance, above the lowest return of the truth road/rough cells of the 7 x 7 window
+    around), "flat" (below that: a return on the foot of a rock, the ground beside a bush) and
+    "no ground seen" (no truth road/rough return in the window: a sparse sensor far out). The
+    sensor frame's z: a tilt of 3 deg moves the window's edge 9 cm."""
+    p = np.fromfile(scan_bin, np.float32).reshape(-1, 4)
+    n = truth.shape[0]
+    r = np.floor((GRID_M / 2 - p[:, 0]) / CELL_M).astype(int)  # row 0 ahead, column 0 left
+    c = np.floor((GRID_M / 2 - p[:, 1]) / CELL_M).astype(int)
+    ok = (r >= 0) & (r < n) & (c >= 0) & (c < n)
+    r, c, z = r[ok], c[ok], p[ok, 2]
+    zmax = np.full((n, n), -np.inf)
+    np.maximum.at(zmax, (r, c), z)
+    zmin = np.full((n, n), np.inf)
+    np.minimum.at(zmin, (r, c), z)
+    pad = np.pad(np.where(truth <= 1, zmin, np.inf), WINDOW, constant_values=np.inf)
+    ground = np.full((n, n), np.inf)
+    for a in range(2 * WINDOW + 1):
+        for b in range(2 * WINDOW + 1):
+            ground = np.minimum(ground, pad[a:a + n, b:b + n])
+    ob = (truth == 2) & np.isfinite(zmax)
+    seen = np.isfinite(ground)
+    with np.errstate(invalid="ignore"):
+        up = zmax - ground >= 0.25
+    kinds = [ob & seen & up, ob & seen & ~up, ob & ~seen]
+    return np.array([[m.sum(), (m & (labels == 2)).sum()] for m in kinds])
+
+
+KINDS = ["standing", "flat", "no ground seen"]
+
+
 def simulate(vkt, out, scene, seed, sensor, height):
     if not os.path.exists(os.path.join(out, "truth.npy")):
         run([vkt, "simulate", "scan", "--scene", scene, "--seed", str(seed), "--sensor", sensor,
@@ -72,6 +110,7 @@ def main():
     for sensor, height in SENSORS:
         for scene in SCENES:
             conf = np.zeros((4, 4))
+            kinds = np.zeros((3, 2))
             detected = []
             for seed in a.test_seeds:
                 d = simulate(vkt, os.path.join(work, "test", "%s-%s%d" % (sensor, scene, seed)),
@@ -84,7 +123,14 @@ def main():
                 e = json.loads(run([vkt, "eval", "--truth", os.path.join(d, "truth.npy"),
                                     "--labels", os.path.join(out, "labels.npy"), "--json"]))
                 conf += np.array(e["confusion"])
+                kinds += obstacle_kinds(os.path.join(d, "scan.bin"),
+                                        np.load(os.path.join(d, "truth.npy")),
+                                        np.load(os.path.join(out, "labels.npy")))
             f = recalls(conf)
+            f["obstacle_kinds"] = {k: {"cells": int(kinds[i, 0]),
+                                       "recall": float(kinds[i, 1] / kinds[i, 0])
+                                       if kinds[i, 0] else float("nan")}
+                                   for i, k in enumerate(KINDS)}
             f["detected"] = sorted(set(str(x) for x in detected))
             rows["%s %s" % (sensor, scene)] = f
     cols = ["obstacle_recall", "drivable_recall", "rough_recall", "obstacle_precision"]
@@ -94,6 +140,13 @@ def main():
     for k, f in rows.items():
         print("| %s | %s | " % (k, ", ".join(f["detected"])) +
               " | ".join("%.3f" % f[c] for c in cols) + " |")
+    print("\nTruth obstacle cells by what the scan shows of them (cells, recall):")
+    print("| sensor, scene | " + " | ".join(KINDS) + " |")
+    print("|---" * (len(KINDS) + 1) + "|")
+    for k, f in rows.items():
+        print("| %s | " % k + " | ".join("%d, %.3f" % (f["obstacle_kinds"][x]["cells"],
+                                                     f["obstacle_kinds"][x]["recall"])
+                                         for x in KINDS) + " |")
     if a.json_out:
         with open(a.json_out, "w") as fh:
             json.dump({"train": a.train, "classify": a.classify, "train_seeds": a.train_seeds,

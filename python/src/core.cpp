@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "host/io/point_cloud.h"
+#include "host/io/remission.h"
 #include "host/io/scan_list.h"
 #include "host/mrf/atomic_outputs.h"
 #include "python/src/bindings.h"
@@ -44,6 +45,7 @@ pb::array_t<float> read_points(const std::string& path, bool drop_invalid) {
   try {
     pb::gil_scoped_release release;
     cloud = io::read_point_cloud(path, drop_invalid);
+    io::normalise_remission(cloud);  // intensity on KITTI's 0..1 scale, as the CLI reads it
   } catch (const std::runtime_error& e) {
     throw pb::value_error(e.what());  // "<path>: <what is wrong>": bad content, not a bad device
   }

@@ -2,8 +2,11 @@
 // classify's --sensor (issue 28 item 1) on the command line: what --json reports, bad values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "host/io/npy.h"
@@ -135,6 +138,56 @@ TEST(SensorCli, ConvertKeepsTheRingsInPcdAndSaysWhatABinLoses) {
   ASSERT_EQ(bin.exit_code, 0) << bin.err;
   EXPECT_NE(bin.err.find("fields ring are not kept"), std::string::npos) << bin.err;
   EXPECT_EQ(io::read_scan(dir + "/os1.bin").points.size(), back.points.size());
+}
+
+// Remission at read time (host/io/remission.h): the simulated scan with its remission as
+// k / 255 in a KITTI .bin, as k in a Velodyne-style 0..255 PCD, and as an Ouster PCD whose
+// intensity is photon counts and whose reflectivity is k: all three classify alike, and --json
+// says what was done with each.
+TEST(SensorCli, RemissionOfEverySensorScaleClassifiesAlike) {
+  const std::string dir = test::temp_dir("sensors_cli_remission");
+  io::Scan kitti;
+  kitti.points = io::read_point_cloud(scan_dir() + "/scan.bin");
+  io::Scan velodyne = kitti, ouster = kitti;
+  for (size_t i = 0; i < kitti.points.size(); ++i) {
+    float k = std::round(std::clamp(kitti.points[i].intensity, 0.0f, 1.0f) * 255.0f);
+    kitti.points[i].intensity = k / 255.0f;
+    velodyne.points[i].intensity = k;
+    ouster.points[i].intensity = 700.0f + 3.0f * k;  // signal photons: not the remission
+    ouster.reflectivity.push_back(k);
+  }
+  io::write_point_cloud(dir + "/kitti.bin", kitti.points);
+  io::write_scan(dir + "/velodyne.pcd", velodyne);
+  io::write_scan(dir + "/ouster.pcd", ouster);
+  const std::string want[3][3] = {{"kitti.bin", "intensity", "0-1"},
+                                  {"velodyne.pcd", "intensity", "0-255"},
+                                  {"ouster.pcd", "reflectivity", "0-255"}};
+  for (const auto& w : want) {
+    auto r = test::run_vkterrain("classify " + dir + "/" + w[0] +
+                                 " --grid-size 40 --sweeps 5 --backend cpu --json --out " + dir +
+                                 "/" + w[0] + ".o");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["remission_scale"]["source"], w[1]) << w[0];
+    EXPECT_EQ(j["remission_scale"]["input"], w[2]) << w[0];
+    EXPECT_EQ(j["remission_terms"], "used") << w[0];
+  }
+  auto labels = [&](const std::string& f) {
+    std::ifstream in(dir + "/" + f + ".o/labels.npy", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  ASSERT_FALSE(labels("kitti.bin").empty());
+  EXPECT_EQ(labels("velodyne.pcd"), labels("kitti.bin"));
+  EXPECT_EQ(labels("ouster.pcd"), labels("kitti.bin"));
+  // Many scans count the scales.
+  auto m = test::run_vkterrain("classify " + dir + "/kitti.bin " + dir + "/velodyne.pcd " + dir +
+                               "/ouster.pcd --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                               dir + "/many");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  auto jm = nlohmann::json::parse(m.out);
+  EXPECT_EQ(jm["remission_scales"]["intensity 0-1"], 1) << jm["remission_scales"].dump();
+  EXPECT_EQ(jm["remission_scales"]["intensity 0-255"], 1);
+  EXPECT_EQ(jm["remission_scales"]["reflectivity 0-255"], 1);
 }
 
 TEST(SensorCli, BadScanLayoutsAreOneErrorLine) {

@@ -163,6 +163,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   std::vector<size_t> resident;                            // kB after every kResidentEvery-th scan
   size_t points = 0, dropped = 0, skipped = 0;             // skipped: complete already (--resume)
   nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
+  nlohmann::json remissions = nlohmann::json::object();    // remission_key -> scans
   nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
   {
     Progress progress("classify", jobs.size(), "scans");
@@ -181,7 +182,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
       const auto t0 = std::chrono::steady_clock::now();
       try {
         io::Scan read = ros::read_job_scan(job);  // a file or a bag's cloud; no-returns dropped
-        if (stop.signal()) break;                 // before the longest stage
+        const std::string scale =
+            remission_key(io::normalise_remission(read.points, read.reflectivity));
+        if (stop.signal()) break;  // before the longest stage
         const io::PointCloud& cloud = read.points;
         const size_t k = size_t(&job - jobs.data());
         std::span<const io::Point> input = cloud;
@@ -217,6 +220,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         nlohmann::json found = sensor_report(sensor, r.frame);
         std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
         sensors[name] = sensors.value(name, 0) + 1;
+        remissions[scale] = remissions.value(scale, 0) + 1;
         nlohmann::json plane = ground_plane_report(sensor, r.frame);
         plane["scan"] = job.stem;
         ground_planes.push_back(plane);
@@ -258,6 +262,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"points", points},
                   {"dropped", dropped},
                   {"sensors", sensors},
+                  {"remission_scales", remissions},
                   {"ground_planes", ground_planes},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},

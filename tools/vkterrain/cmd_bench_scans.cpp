@@ -13,6 +13,7 @@
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
 #include "host/io/point_cloud.h"
+#include "host/io/remission.h"
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
@@ -59,6 +60,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   size_t most = 1;
   for (const auto& job : jobs) {
     scans.push_back(io::read_scan(job.path));  // no-returns dropped, ring ids kept (--sensor auto)
+    io::normalise_remission(scans.back().points, scans.back().reflectivity);  // as classify
     most = std::max(most, scans.back().points.size());
   }
   // --temporal: each repeat drives the scans in order from an empty store; the time per scan

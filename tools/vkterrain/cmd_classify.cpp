@@ -159,6 +159,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   // One scan file: its outputs go into DIR itself.
   const std::string& scan = a.scans[0];
   io::Scan read = io::read_scan(scan);  // throws "<path>: ..." on bad files; drops no-returns
+  const io::RemissionScale remission = io::normalise_remission(read.points, read.reflectivity);
   const io::PointCloud& cloud = read.points;
   options.max_points = std::max<size_t>(1, cloud.size());
   options.sensor = a.sensor.setup();
@@ -181,6 +182,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   j["points"] = cloud.size();
   j["remission_terms"] = remission_terms(classifier.classifier(), r);
   j["dropped"] = read.no_returns;
+  j["remission_scale"] = remission_report(remission);
   j["sweep_kernel"] = classifier.classifier().sweep_kernel();
   j["sensor"] = sensor_report(a.sensor, r.frame);
   j["ground_plane"] = ground_plane_report(a.sensor, r.frame);

@@ -21,6 +21,7 @@
 #include "host/grid/train_recipe.h"
 #include "host/io/npy.h"
 #include "host/io/point_cloud.h"
+#include "host/io/remission.h"
 #include "host/sensors/scan_frame.h"
 #include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
@@ -47,6 +48,7 @@ io::PointCloud load_cloud(const std::string& path, bool drop_invalid) {
   io::PointCloud cloud = io::read_point_cloud(path, drop_invalid, &dropped);
   if (dropped)
     warn(path + ": dropped " + std::to_string(dropped) + " points with NaN or infinite values");
+  io::normalise_remission(cloud);  // the intensity on KITTI's 0..1 scale, as classify reads it
   return cloud;
 }
 

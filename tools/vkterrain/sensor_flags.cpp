@@ -88,4 +88,15 @@ nlohmann::json sensor_report(const SensorFlags& flags, const sensors::ScanFrame&
   return j;
 }
 
+nlohmann::json remission_report(const io::RemissionScale& scale) {
+  return {{"source", scale.source},
+          {"input", scale.input},
+          {"divisor", scale.divisor},
+          {"input_max", scale.input_max}};
+}
+
+std::string remission_key(const io::RemissionScale& scale) {
+  return scale.source + " " + scale.input;
+}
+
 }  // namespace vkt::cli

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "host/io/point_cloud.h"
+#include "host/io/remission.h"
 #include "host/sensors/scan_frame.h"
 
 namespace vkt::cli {
@@ -40,5 +41,12 @@ nlohmann::json ground_plane_report(const SensorFlags& flags, const sensors::Scan
 // ring ids, when the file has them): {name, source, method, beams, matched, match_distance,
 // elevation_min_deg, elevation_max_deg}; name is null where no table entry matches.
 nlohmann::json sensor_report(const SensorFlags& flags, const sensors::ScanFrame& frame);
+
+// `remission_scale` of classify's --json: what was done to the scan's remission at read time
+// (host/io/remission.h): {source (intensity | reflectivity), input (0-1 | 0-255 | 0-65535),
+// divisor, input_max}.
+nlohmann::json remission_report(const io::RemissionScale& scale);
+// A run over many scans counts them by "SOURCE INPUT" in `remission_scales` ("intensity 0-1": 24).
+std::string remission_key(const io::RemissionScale& scale);
 
 }  // namespace vkt::cli
