@@ -168,6 +168,7 @@ std::string ClassModel::to_json() const {
   if (version >= 2 && std::isfinite(max_z)) j["point_filter"]["max_z"] = max_z;
   if (version >= 2 && std::isfinite(height_cap_m)) j["point_filter"]["height_cap_m"] = height_cap_m;
   if (version >= 2 && ground_frame) j["heights"] = "ground";
+  if (version >= 2 && std::isfinite(ground_window_m)) j["ground_window_m"] = ground_window_m;
   if (version >= 2 && sweeps.set) {
     j["sweeps"] = {{"t0", sweeps.t0},
                    {"rate", sweeps.rate},
@@ -260,6 +261,14 @@ ClassModel ClassModel::from_json(const std::string& text, const std::string& nam
         if (!(std::isfinite(m.height_cap_m) && m.height_cap_m > 0.0f))
           bad("point_filter.height_cap_m must be a finite number > 0");
       }
+    }
+    if (j.contains("ground_window_m")) {
+      if (m.version < 2) bad("\"ground_window_m\" needs version 2");
+      if (!j["ground_window_m"].is_number()) bad("ground_window_m must be a number");
+      m.ground_window_m = j["ground_window_m"].get<float>();
+      if (!(std::isfinite(m.ground_window_m) && m.ground_window_m >= 0.0f &&
+            m.ground_window_m <= 24.0f))
+        bad("ground_window_m must be a finite number of metres in [0, 24]");
     }
     if (j.contains("obstacle_lock")) {
       if (m.version < 2) bad("\"obstacle_lock\" needs version 2");

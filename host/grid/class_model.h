@@ -77,6 +77,10 @@ struct ClassModel {
   // the model was trained on (GridSpec::height_cap_m: points more than H above their cell's
   // lowest point are left out); classification uses the model's. +inf: none.
   float height_cap_m = INFINITY;
+  // Version 2, optional ("ground_window_m": W): the ground window the model's features were
+  // made with (GridSpec::ground_window_m, `train --ground-window`); classification uses the
+  // model's, as it does height_cap_m. NaN: the default window (every model before this key).
+  float ground_window_m = NAN;
   // Version 2, optional ("heights": "ground"): the model was trained on scans levelled to their
   // ground plane (host/sensors scan_frame.h: z = height above the plane found per scan, or
   // given), so its heights and max_z are above the ground, and classification levels each scan

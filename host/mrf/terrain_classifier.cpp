@@ -98,6 +98,7 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
       max_z_(model.max_z),
       ground_frame_(model.ground_frame) {
   options_.grid.height_cap_m = model.height_cap_m;  // the cut the model's features were made with
+  if (std::isfinite(model.ground_window_m)) options_.grid.ground_window_m = model.ground_window_m;
   options_.grid.validate();
   options_.mrf.schedule.check();
   options_.sensor.validate();

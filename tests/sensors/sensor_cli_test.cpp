@@ -239,6 +239,53 @@ TEST(SensorCli, GroundPlaneEstimatedOrGiven) {
   }
 }
 
+// train --ground-window W: the model carries W ("ground_window_m") and classify bins with it,
+// so the features it scores are the ones it learned (before, classify used 1.5 m whatever the
+// model was trained with). Bad values in a model file are one error line.
+TEST(SensorCli, TheGroundWindowTravelsWithTheModel) {
+  const std::string out = test::temp_dir("sensors_cli_window");
+  auto t = test::run_vkterrain("train --scans " + scan_dir() +
+                               " --grid-size 40 --backend cpu --recipe relative --ground-window "
+                               "3 --out " +
+                               out + "/w3.json");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  std::ifstream in(out + "/w3.json");
+  nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["ground_window_m"], 3.0);
+  nlohmann::json plain = m;
+  plain.erase("ground_window_m");
+  std::ofstream(out + "/w_default.json") << plain.dump();
+  auto run = [&](const std::string& model, const std::string& dir) {
+    return test::run_vkterrain("classify " + scan_dir() + "/scan.bin --model " + model +
+                               " --grid-size 40 --sweeps 5 --backend cpu --out " + dir);
+  };
+  ASSERT_EQ(run(out + "/w3.json", out + "/a").exit_code, 0);
+  ASSERT_EQ(run(out + "/w_default.json", out + "/b").exit_code, 0);
+  auto bytes = [](const std::string& f) {
+    std::ifstream i(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(i), {});
+  };
+  EXPECT_NE(bytes(out + "/a/labels.npy"), bytes(out + "/b/labels.npy"));
+  // The default window writes no key: every model trained before reads as it did.
+  auto d = test::run_vkterrain("train --scans " + scan_dir() +
+                               " --grid-size 40 --backend cpu --recipe relative --out " + out +
+                               "/d.json");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_EQ(bytes(out + "/d.json").find("ground_window_m"), std::string::npos);
+  for (const char* bad : {"-1", "25", "\"wide\""}) {
+    std::string text = bytes(out + "/w3.json");
+    const size_t at = text.find("\"ground_window_m\": 3.0");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 22, std::string("\"ground_window_m\": ") + bad);
+    std::ofstream(out + "/bad.json") << text;
+    auto b = run(out + "/bad.json", out + "/c");
+    EXPECT_NE(b.exit_code, 0) << bad;
+    auto l = test::lines(b.err);
+    ASSERT_EQ(l.size(), 1u) << bad << "\n" << b.err;
+    EXPECT_NE(l[0].find("ground_window_m"), std::string::npos) << l[0];
+  }
+}
+
 // simulate scan --sensor --height (issue 28 item 5): the JSON names them, the scan has the
 // sensor's shots, and classify tells the sensor back.
 TEST(SensorCli, SimulateScanPerSensorAndHeight) {

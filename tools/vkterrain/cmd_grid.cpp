@@ -543,6 +543,10 @@ void run_train(const CommonOptions& o, const TrainArgs& a) {
     m.version = 2;
     m.class_offset = {a.class_offset[0], a.class_offset[1], a.class_offset[2]};
   }
+  if (g.ground_window_m != grid::GridSpec{}.ground_window_m) {  // the window classify must use
+    m.version = 2;
+    m.ground_window_m = g.ground_window_m;
+  }
   m.save(a.out);
   if (!o.json) {
     std::printf("trained on %zu scans (road %zu, rough %zu, obstacle %zu cells) -> %s\n",
