@@ -17,7 +17,7 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # Which outputs to write (per call, not classifier options: Python's classify(point_labels=True)).
 # The lidar and its mounting (tools/vkterrain/sensor_flags.h: not rows of the table, whose
 # numbers have no "estimated per scan"; TerrainClassifier takes them as sensor, sensor_height,
-# sensor_tilt, the Dask runner not yet).
+# sensor_tilt, the Dask runner as the same three flags).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
@@ -27,7 +27,7 @@ OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "-
                     "--topic", "--resume"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
-             "--point-labels", "--resume"}
+             "--point-labels", "--resume"} | SENSOR
 TABLE = vkterrain.classify_options()
 
 
@@ -84,7 +84,10 @@ def test_batch_passes_every_option_on():
     ns = batch.parser().parse_args(["s.bin", "--out", "o", "--sweep-kernel", "tiled",
                                     "--stop-every", "2", "--neighbourhood", "4", "--rate", "0.9"])
     options = batch.options_from(ns)
-    assert set(options) == {o["name"] for o in TABLE} | {"backend", "device"}
+    assert set(options) == {o["name"] for o in TABLE} | {"backend", "device", "sensor",
+                                                          "sensor_height", "sensor_tilt"}
+    assert options["sensor"] == "auto" and options["sensor_height"] is None
+    assert options["sensor_tilt"] is None
     assert options["sweep_kernel"] == "tiled" and options["stop_every"] == 2
     assert options["neighbourhood"] == 4 and options["rate"] == 0.9 and options["t0"] is None
 
