@@ -49,12 +49,16 @@ TemporalFusion::TemporalFusion(const TemporalOptions& options, const grid::GridS
   cur_.assign(slots, 0);
   start_.assign(slots + 1, 0);
   image_.assign(size_t(kAzimuthBins) * kElevationBins, kNoBeam);
+  if (o_.fill_in != FillRule::World) {
+    const size_t n = size_t(grid.cells_per_side());
+    own_.assign(n * n, 0);
+  }
 }
 
 size_t TemporalFusion::store_bytes() const {
   return key_.size() * sizeof(int64_t) + count_.size() + pts_.size() * sizeof(io::Point) +
          born_.size() * sizeof(uint32_t) + (cur_.size() + start_.size()) * sizeof(uint32_t) +
-         image_.size() * sizeof(float);
+         image_.size() * sizeof(float) + own_.size() * sizeof(uint16_t);
 }
 
 void TemporalFusion::reset() {
@@ -79,6 +83,7 @@ std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,
   for (size_t i = 0; i < scan.size(); ++i) world_[i] = io::apply(sensor_to_world, scan[i]);
   out_.assign(scan.begin(), scan.end());
   count_current(world_);
+  if (o_.fill_in != FillRule::World) count_sensor_cells(scan);
   if (o_.carve) build_range_image(scan);
   emit_and_decay(io::inverse(sensor_to_world));
   store_current(world_);
@@ -97,6 +102,15 @@ void TemporalFusion::count_current(std::span<const io::Point> world) {
     const size_t s = slot_of(i, j);
     if (key_[s] != key_of(i, j)) key_[s] = key_of(i, j), count_[s] = 0;
     ++cur_[s];
+  }
+}
+
+// Current returns per sensor cell (the classifier's binning, grid::cell_index).
+void TemporalFusion::count_sensor_cells(std::span<const io::Point> scan) {
+  std::fill(own_.begin(), own_.end(), 0);
+  for (const io::Point& q : scan) {
+    const int64_t c = grid::cell_index(grid_, q.x, q.y);
+    if (c >= 0 && own_[size_t(c)] < 0xffff) ++own_[size_t(c)];
   }
 }
 
@@ -131,14 +145,15 @@ bool TemporalFusion::seen_through(const io::Point& q) const {
   return b >= 0 && image_[size_t(b)] > range * 1.05f + o_.carve_margin_m;
 }
 
-// Drops the aged and carved points of every slot the current scan leaves (nearly) empty and
-// appends the rest, moved into the sensor frame, where they lie in the grid. (Slots the scan
-// fills keep their points for later frames, behind the scan's own.)
+// Drops the aged and carved points and appends the rest, moved into the sensor frame, where they
+// lie in the grid and the fill rule lets them in. (With the world rule, slots the scan fills are
+// skipped: store_current replaces their points.)
 void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
   const float half = grid_.half_extent();
   const uint32_t fill = uint32_t(o_.fill_below);
+  const bool by_world = o_.fill_in != FillRule::Sensor, by_sensor = o_.fill_in != FillRule::World;
   for (size_t s = 0; s < key_.size(); ++s) {
-    if (!count_[s] || cur_[s] >= fill) continue;
+    if (!count_[s] || (by_world && cur_[s] >= fill)) continue;
     io::Point* p = &pts_[s * size_t(k_)];
     uint32_t* born = &born_[s * size_t(k_)];
     int n = 0;
@@ -158,7 +173,12 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
         continue;
       }
       p[kept] = p[k], born[kept] = born[k], ++kept;
-      if (std::abs(q.x) < half && std::abs(q.y) < half) out_.push_back(q);
+      if (!(std::abs(q.x) < half && std::abs(q.y) < half)) continue;
+      if (by_sensor) {
+        const int64_t c = grid::cell_index(grid_, q.x, q.y);
+        if (c < 0 || own_[size_t(c)] >= fill) continue;
+      }
+      out_.push_back(q);
     }
     count_[s] = uint8_t(kept);
   }

@@ -20,9 +20,11 @@
 //          carve_margin_m + 5 % beyond it is in free space now (a beam passed through it) and
 //          is dropped, except the points within ground_keep_m of the cell's lowest stored point
 //          (the ground a grazing beam passes just above stays);
-//   seen:  a cell where the current scan has at least fill_below returns gets none of its stored
-//          points (the current scan speaks for it); a cell the scan hits at all has its stored
-//          points replaced by the scan's (mix_frames: kept behind them, freshest first).
+//   seen:  a stored point goes to the classifier only if the sensor cell it falls into (fill_in
+//          Sensor, the default) or its world cell (World) holds fewer than fill_below returns of
+//          the current scan (the current scan speaks for the cells it sees); a world cell the
+//          scan hits at all has its stored points replaced by the scan's (mix_frames: kept
+//          behind them, freshest first).
 // A moving object's points therefore vanish once a beam passes through where it was, once its
 // cell is seen again, or after max_age frames. Memory: fixed at construction (store, scratch and
 // the output buffer sized for max_scan_points), no allocation per frame after the first.
@@ -38,11 +40,17 @@
 
 namespace vkt::temporal {
 
+// Where fill_below counts the current scan's returns: in the world cell a stored point lies in
+// (world: the first rule; a world cell the scan hits in one corner keeps its points out of all
+// the sensor cells it overlaps), in the sensor cell it falls into (sensor), or both must hold.
+enum class FillRule { World, Sensor, Both };
+
 struct TemporalOptions {
-  float extent_m = 150.0f;      // store side; at least the grid's diagonal (checked)
-  int points_per_cell = 8;      // per world cell of the grid's cell size
-  int max_age = 10;             // frames a point is kept
-  int fill_below = 2;           // fuse into world cells with fewer current returns than this
+  float extent_m = 150.0f;  // store side; at least the grid's diagonal (checked)
+  int points_per_cell = 8;  // per world cell of the grid's cell size
+  int max_age = 10;         // frames a point is kept
+  int fill_below = 2;       // fuse into cells with fewer current returns than this
+  FillRule fill_in = FillRule::Sensor;
   float carve_margin_m = 0.5f;  // plus 5 % of the range
   float ground_keep_m = 0.2f;
   bool carve = true;
@@ -71,6 +79,7 @@ class TemporalFusion {
  private:
   size_t slot_of(int64_t i, int64_t j) const;
   void count_current(std::span<const io::Point> world);
+  void count_sensor_cells(std::span<const io::Point> scan);
   int bin_of(const io::Point& sensor_point, float& range) const;
   void build_range_image(std::span<const io::Point> scan);
   bool seen_through(const io::Point& sensor_point) const;
@@ -89,6 +98,7 @@ class TemporalFusion {
   // Per-frame scratch, one a slot: the current scan's returns, the start of its current points
   // in order_; the current scan's range image (nearest return per direction bin).
   std::vector<uint32_t> cur_, start_;
+  std::vector<uint16_t> own_;  // the current scan's returns per sensor cell (saturating)
   static constexpr int kAzimuthBins = 2048, kElevationBins = 96;
   static constexpr float kTanLow = -0.52f, kTanStep = 0.007f;  // -27.5 .. +6 deg, 0.4 deg
   std::vector<float> image_;

@@ -13,7 +13,16 @@ obstacle precision; and the per-point ground F1 of each frame's own points (grou
 unlabelled; predicted ground: the point's cell labelled road or rough).
 Speed: `bench scans` with and without --temporal on the same scans, CPU and Vulkan.
 
+--heldout: the models are trained here, leaving SEQ's sequence out (never scoring a scan a model
+saw): on frames 0 and 5 of every other sequence folder beside SEQ (`vkterrain train --recipe
+relative`). The single-scan model learns from each scan alone (truth of the scan); the fused
+model from what `classify --temporal` gives the classifier: frame 0 alone, frame 5 with frame 0's
+points fused into it (`--fused-out`), truth of frame 5 from the labelled points of both. The
+single-scan run uses the single-scan model; the temporal run the fused model (and, for
+comparison, the single-scan model: "temporal_single_model", scores only).
+
   /usr/bin/python3 perf/temporal/temporal_eval.py SEQ --frames 0-9 --score 5-9 --out DIR
+  /usr/bin/python3 perf/temporal/temporal_eval.py SEQ --heldout --out DIR
 """
 import argparse
 import json
@@ -79,6 +88,43 @@ def truth_of(args, seq, poses, frames, k, work):
     return np.load(tb)
 
 
+def train_heldout(args, work):
+    """Single-scan and fused models from frames 0 and 5 of the sequences beside args.seq."""
+    root, held = os.path.split(os.path.normpath(args.seq))
+    single, fused = [], []
+    for t in sorted(os.listdir(root)):
+        seq = os.path.join(root, t)
+        if t == held or not os.path.isfile(os.path.join(seq, "poses.txt")):
+            continue
+        frames = [0, 5]
+        files = [os.path.join(seq, "velodyne", "%06d.bin" % k) for k in frames]
+        if not all(os.path.exists(f) for f in files):
+            continue
+        fdir = os.path.join(work, "fused_" + t)
+        run([args.bin, "classify", *files, "--out", os.path.join(work, "out_" + t), "--backend",
+             "cpu", "--temporal", "--fused-out", fdir] + args.extra.split())
+        poses = poses_of(seq)
+        for k in frames:
+            d = os.path.join(work, "single_%s_%06d" % (t, k))
+            os.makedirs(d, exist_ok=True)
+            if not os.path.exists(os.path.join(d, "scan.bin")):
+                os.symlink(os.path.abspath(files[frames.index(k)]), os.path.join(d, "scan.bin"))
+            run([args.bin, "truth", "--points", files[frames.index(k)], "--point-labels",
+                 os.path.join(seq, "labels", "%06d.label" % k), "--out",
+                 os.path.join(d, "truth.npy")])
+            single.append(d)
+            fd = os.path.join(fdir, "%06d" % k)
+            np.save(os.path.join(fd, "truth.npy"), truth_of(args, seq, poses, frames, k, fd))
+            fused.append(fd)
+    models = {}
+    for name, dirs in (("single", single), ("fused", fused)):
+        models[name] = os.path.join(work, "model-%s.json" % name)
+        run([args.bin, "train", "--scans", *dirs, "--recipe", "relative", "--backend", "cpu",
+             "--out", models[name]] + args.train.split() +
+            (args.train_fused.split() if name == "fused" else []))
+    return models
+
+
 def within(n, cell, radius):
     half = n * cell / 2
     c = half - (np.arange(n) + 0.5) * cell
@@ -109,14 +155,19 @@ def score_frame(s, truth, labels, pts, lab, args):
     n = truth.shape[0]
     near = within(n, args.cell, 40.0)
     known = near & (truth <= 2)
+    row, col, ok = point_cells(pts, n, args.cell)
+    own = np.zeros((n, n), np.int64)
+    np.add.at(own, (row[ok], col[ok]), 1)
+    for name, band in (("0", own == 0), ("1-3", (own >= 1) & (own <= 3)), ("4+", own >= 4)):
+        pred = known & band & (labels == 2)
+        s.add("obstacle_precision_own_" + name, np.sum(pred & (truth == 2)), np.sum(pred))
     s.add("coverage", np.sum(known & (labels != 3)), np.sum(known))
-    for name, t, ok in (("obstacle_recall", [2], [2]), ("drivable_recall", [0, 1], [0, 1]),
-                        ("rough_recall", [1], [1]), ("road_recall", [0], [0])):
+    for name, t in (("obstacle_recall", [2]), ("drivable_recall", [0, 1]), ("rough_recall", [1]),
+                    ("road_recall", [0])):
         tm = near & np.isin(truth, t)
-        s.add(name, np.sum(tm & np.isin(labels, ok)), np.sum(tm))
+        s.add(name, np.sum(tm & np.isin(labels, t)), np.sum(tm))
     pred_obst = known & (labels == 2)
     s.add("obstacle_precision", np.sum(pred_obst & (truth == 2)), np.sum(pred_obst))
-    row, col, ok = point_cells(pts, n, args.cell)
     ok &= ~np.isin(lab, list(UNLABELLED))
     pred = np.isin(labels[row[ok], col[ok]], [0, 1])
     true = np.isin(lab[ok], list(GROUND))
@@ -131,9 +182,11 @@ def f1(s):
     return 2 * tp / (2 * tp + fp + fn)
 
 
-def bench(args, files, temporal, backend):
+def bench(args, files, temporal, backend, models):
+    model = ["--model", models["temporal" if temporal else "single"]] if models else []
     cmd = [args.bin, "bench", "scans", *files, "--repeat", str(args.repeat), "--backend", backend,
-           "--json"] + args.common.split() + (["--temporal"] + args.extra.split() if temporal else [])
+           "--json"] + args.common.split() + model + (
+               ["--temporal"] + args.extra.split() if temporal else [])
     j = json.loads(run(cmd))
     return j["per_scan_ms"]["median"], j.get("fusion_ms", {}).get("median")
 
@@ -150,16 +203,31 @@ def main():
     ap.add_argument("--backends", default="cpu,vulkan")
     ap.add_argument("--extra", default="", help="more flags for classify --temporal, one string")
     ap.add_argument("--common", default="", help="flags for both runs (e.g. '--model sim')")
+    ap.add_argument("--heldout", action="store_true",
+                    help="train the single-scan and fused models on the sequences beside SEQ")
+    ap.add_argument("--train", default="", help="more flags for `vkterrain train`, one string")
+    ap.add_argument("--train-fused", default="", help="more flags for the fused model's training")
     args = ap.parse_args()
     frames, scored = frame_range(args.frames), frame_range(args.score)
     files = [os.path.join(args.seq, "velodyne", "%06d.bin" % k) for k in frames]
     os.makedirs(args.out, exist_ok=True)
     outs = {"single": os.path.join(args.out, "single"), "temporal": os.path.join(args.out, "temporal")}
     common = args.common.split()
-    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common)
-    run([args.bin, "classify", *files, "--out", outs["temporal"], "--backend", "cpu"] + common + [
-         "--temporal",
-         "--map-out", os.path.join(args.out, "map")] + args.extra.split())
+    models = None
+    if args.heldout:
+        trained = train_heldout(args, os.path.join(args.out, "train"))
+        models = {"single": trained["single"], "temporal": trained["fused"]}
+        outs["temporal_single_model"] = os.path.join(args.out, "temporal_single_model")
+
+    def model_of(m):
+        return ["--model", models[m if m in models else "single"]] if models else []
+
+    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common +
+        model_of("single"))
+    for m in [m for m in outs if m != "single"]:
+        run([args.bin, "classify", *files, "--out", outs[m], "--backend", "cpu"] + common +
+            model_of(m) + ["--temporal", "--map-out", os.path.join(args.out, "map_" + m)] +
+            args.extra.split())
     poses = poses_of(args.seq)
     scores = {m: Score() for m in outs}
     for k in scored:
@@ -174,8 +242,8 @@ def main():
         fig["ground_f1"] = f1(s)
         result[m] = fig
     for backend in filter(None, args.backends.split(",")):
-        one, _ = bench(args, files, False, backend)
-        fused, fusion = bench(args, files, True, backend)
+        one, _ = bench(args, files, False, backend, models)
+        fused, fusion = bench(args, files, True, backend, models)
         result["speed_" + backend] = {"single_ms": one, "temporal_ms": fused, "fusion_ms": fusion,
                                       "ratio": fused / one}
     s, t = result["single"], result["temporal"]
@@ -183,8 +251,12 @@ def main():
     print("| coverage (<= 40 m) | %.3f | %.3f | %.2fx |" % (s["coverage"], t["coverage"],
                                                            t["coverage"] / s["coverage"]))
     for k in ("obstacle_recall", "drivable_recall", "rough_recall", "road_recall",
-              "obstacle_precision", "ground_f1"):
+              "obstacle_precision", "obstacle_precision_own_0", "obstacle_precision_own_1-3",
+              "obstacle_precision_own_4+", "ground_f1"):
         print("| %s | %.3f | %.3f | %+.3f |" % (k, s[k], t[k], t[k] - s[k]))
+    if "temporal_single_model" in result:
+        print("temporal run with the single-scan model: " + ", ".join(
+            "%s %.3f" % (k, v) for k, v in result["temporal_single_model"].items()))
     for backend in filter(None, args.backends.split(",")):
         v = result["speed_" + backend]
         print("| per-frame ms, %s (median) | %.1f | %.1f (fusion %.1f) | %.2fx |" %

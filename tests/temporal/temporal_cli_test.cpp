@@ -65,6 +65,24 @@ TEST(TemporalCli, SequenceFolderAndPoseFileGiveTheSameLabels) {
     EXPECT_TRUE(fs::exists(out + "/map/" + f)) << f;
 }
 
+// --fused-out writes what the classifier was given: each scan's points, then the fused ones.
+TEST(TemporalCli, FusedOutHoldsTheScanAndTheFusedPoints) {
+  const std::string out = test::temp_dir("cli_fused_out");
+  auto r = test::run_vkterrain("classify " + drive() +
+                               " --temporal --temporal-fill-in sensor --sweeps 5 --backend cpu "
+                               "--fused-out " +
+                               out + "/f --out " + out + "/o --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  size_t written = 0;
+  for (const char* f : {"000000", "000001", "000002"})
+    written += fs::file_size(out + "/f/" + f + "/scan.bin") / 16;  // x y z intensity, float
+  EXPECT_GT(j.at("fused_points").get<size_t>(), 0u);
+  EXPECT_EQ(written, j.at("points").get<size_t>() + j.at("fused_points").get<size_t>());
+  EXPECT_EQ(fs::file_size(out + "/f/000000/scan.bin") / 16,
+            fs::file_size(drive() + "/velodyne/000000.bin") / 16);  // nothing before frame 0
+}
+
 TEST(TemporalCli, BenchScansTemporal) {
   auto r = test::run_vkterrain("bench scans " + drive() +
                                " --temporal --repeat 1 --sweeps 5 --backend cpu --json");
@@ -75,7 +93,7 @@ TEST(TemporalCli, BenchScansTemporal) {
 TEST(TemporalCli, BadInput) {
   const std::string d = test::temp_dir("cli_temporal_bad");
   expect_one_error(test::run_vkterrain("classify " + drive() + " --poses x.txt --out " + d), 2,
-                   "--poses and --map-out need --temporal");
+                   "--poses, --map-out and --fused-out need --temporal");
   expect_one_error(test::run_vkterrain("bench scans " + drive() + " --poses x.txt"), 2,
                    "--poses needs --temporal");
   std::ofstream(d + "/two.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 0 0 1 0 0 0 0 1 0\n";
@@ -102,6 +120,12 @@ TEST(TemporalCli, BadInput) {
   expect_one_error(test::run_vkterrain("classify " + drive() +
                                        " --temporal --temporal-max-age 0 --out " + d + "/o"),
                    2, "--temporal-max-age");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() + " --fused-out " + d + "/f --out " + d + "/o"), 2,
+      "--fused-out need --temporal");
+  expect_one_error(test::run_vkterrain("classify " + drive() +
+                                       " --temporal --temporal-fill-in diagonal --out " + d + "/o"),
+                   2, "--temporal-fill-in");
   expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
                    "--frames");
   expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,

@@ -176,6 +176,28 @@ TEST(TemporalFusion, FreeSpaceCarvesAndAgeForgets) {
   EXPECT_GE(f.stats().aged, 1u);
 }
 
+// fill_below counted in the world cell or in the sensor cell: the world cell [10, 10.5) m seen
+// from 0.25 m further on straddles two sensor cells, and the scan's two returns lie in one.
+TEST(TemporalFusion, FillRuleWorldOrSensorCell) {
+  grid::GridSpec g;
+  const io::PointCloud before{{10.1f, 0.1f, -1.7f, 0}, {10.4f, 0.1f, -1.7f, 0}};
+  const io::PointCloud now{{10.2f, 0.1f, -1.7f, 0}, {10.2f, 0.2f, -1.7f, 0}};  // world x 10.45
+  const Pose on = yaw_pose(0, 0.25, 0, 0);
+  auto fused_with = [&](temporal::FillRule rule) {
+    temporal::TemporalOptions o;
+    o.fill_in = rule;
+    temporal::TemporalFusion f(o, g);
+    f.fuse(before, Pose{});
+    const auto out = f.fuse(now, on);
+    return std::vector<Point>(out.begin() + std::ptrdiff_t(now.size()), out.end());
+  };
+  EXPECT_TRUE(fused_with(temporal::FillRule::World).empty());  // the world cell has 2 returns
+  EXPECT_TRUE(fused_with(temporal::FillRule::Both).empty());
+  const auto sensor = fused_with(temporal::FillRule::Sensor);
+  ASSERT_EQ(sensor.size(), 1u);  // x 9.85: the sensor cell [9.5, 10) the scan left empty
+  EXPECT_NEAR(sensor[0].x, 9.85f, 1e-5f);
+}
+
 TEST(TemporalFusion, BadOptionsAndPoses) {
   grid::GridSpec g;
   temporal::TemporalOptions o;

@@ -125,6 +125,18 @@ std::string named(const std::string& path, const std::string& what) {
   return what.rfind(path, 0) == 0 ? what : path + ": " + what;
 }
 
+// --fused-out: the classifier's input (the scan, then the fused points), as a training scan.
+void write_fused(const std::string& out, const std::string& stem,
+                 std::span<const io::Point> points) {
+  const fs::path dir = fs::path(out) / stem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw io::WriteError(dir.string() + ": cannot create the directory: " + ec.message());
+  io::Scan scan;
+  scan.points.assign(points.begin(), points.end());
+  io::write_scan((dir / "scan.bin").string(), scan);
+}
+
 }  // namespace
 
 std::vector<ScanJob> expand_scans(const std::vector<std::string>& args) {
@@ -189,6 +201,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
           if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
           input = fusion->fuse(cloud, poses.pose[k]);
           fused += fusion->stats().fused;
+          if (!drive.fused_out.empty()) write_fused(drive.fused_out, job.stem, input);
         }
         if (input.size() > options.max_points) {  // once: buffers for the next power of two
           options.max_points = std::bit_ceil(input.size());

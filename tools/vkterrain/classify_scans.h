@@ -42,8 +42,9 @@ std::vector<ScanJob> expand_scans(const std::vector<std::string>& args);
 // DIR also writes the drive's map in the world frame (host/temporal/drive_map.h).
 struct TemporalRun {
   bool on = false;
-  std::string poses;    // --poses FILE (sensor-to-world); empty: the sequence folders' own
-  std::string map_out;  // --map-out DIR; empty: none
+  std::string poses;      // --poses FILE (sensor-to-world); empty: the sequence folders' own
+  std::string map_out;    // --map-out DIR; empty: none
+  std::string fused_out;  // --fused-out DIR: each scan's fused point list, DIR/<stem>/scan.bin
   temporal::TemporalOptions options;
 };
 

@@ -147,8 +147,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
-  if (!a.drive.on && (!a.drive.poses.empty() || !a.drive.map_out.empty()))
-    throw CLI::ValidationError("--poses and --map-out need --temporal");
+  if (!a.drive.on &&
+      (!a.drive.poses.empty() || !a.drive.map_out.empty() || !a.drive.fused_out.empty()))
+    throw CLI::ValidationError("--poses, --map-out and --fused-out need --temporal");
   if (many) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");

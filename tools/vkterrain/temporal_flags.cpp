@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tools/vkterrain/temporal_flags.h"
 
+#include <map>
+#include <string>
+
 namespace vkt::cli {
 
 void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
@@ -16,6 +19,11 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
     app->add_option("--map-out", run.map_out,
                     "with --temporal: also write the drive's map in the world frame (labels.npy, "
                     "labels.png, map.pgm, map.yaml) into this directory");
+  if (map_out)
+    app->add_option("--fused-out", run.fused_out,
+                    "with --temporal: also write each scan's fused points (the scan's, then the "
+                    "earlier scans' in its sensor frame) as DIR/<scan>/scan.bin, for `vkterrain "
+                    "train --scans` on fused cells (perf/temporal/temporal_eval.py)");
   app->add_option("--temporal-max-age", o.max_age, "with --temporal: frames a point is kept")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -24,6 +32,14 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
                   "fewer returns than this")
       ->check(CLI::Range(1, 65535))
       ->capture_default_str();
+  const std::map<std::string, temporal::FillRule> rules = {{"world", temporal::FillRule::World},
+                                                           {"sensor", temporal::FillRule::Sensor},
+                                                           {"both", temporal::FillRule::Both}};
+  app->add_option(
+         "--temporal-fill-in", o.fill_in,
+         "with --temporal: where --temporal-fill-below counts the scan's returns: the "
+         "world cell of the stored point, the sensor cell it falls into (default), or both")
+      ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case));
   app->add_option("--temporal-points", o.points_per_cell,
                   "with --temporal: points kept per world cell")
       ->check(CLI::Range(1, 64))
