@@ -13,6 +13,23 @@ namespace {
 
 constexpr int64_t kEmpty = std::numeric_limits<int64_t>::min();
 constexpr float kNoBeam = std::numeric_limits<float>::infinity();
+constexpr uint32_t kNoSlot = std::numeric_limits<uint32_t>::max();
+
+// atan2(y, x) / (2 pi) + 0.5 in [0, 1], from an odd polynomial of degree 11 for atan on [0, 1]
+// (fitted here; error under 2e-6 rad, the azimuth bins are 3e-3 rad wide): libm's atan2f was
+// about a sixth of the fusion's time (perf). Needs (x, y) != (0, 0).
+float azimuth_turns(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float a = std::min(ax, ay) / std::max(ax, ay), s = a * a;
+  float r = -0.0117191058f;
+  for (float c : {0.0526472852f, -0.116426431f, 0.193540365f, -0.332622826f, 0.999977231f})
+    r = r * s + c;
+  r *= a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = 3.14159274f - r;
+  if (y < 0) r = -r;
+  return r * (0.5f / std::numbers::pi_v<float>)+0.5f;
+}
 
 int64_t key_of(int64_t i, int64_t j) { return (i << 32) ^ (j & 0xffffffff); }
 
@@ -96,10 +113,14 @@ std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,
 void TemporalFusion::count_current(std::span<const io::Point> world) {
   std::fill(cur_.begin(), cur_.end(), 0);
   const float inv = grid_.inv_cell();
-  for (const io::Point& p : world) {
+  slot_.resize(world.size());
+  for (size_t k = 0; k < world.size(); ++k) {
+    const io::Point& p = world[k];
+    slot_[k] = kNoSlot;
     if (!finite(p)) continue;
     const int64_t i = int64_t(std::floor(p.x * inv)), j = int64_t(std::floor(p.y * inv));
     const size_t s = slot_of(i, j);
+    slot_[k] = uint32_t(s);
     if (key_[s] != key_of(i, j)) key_[s] = key_of(i, j), count_[s] = 0;
     ++cur_[s];
   }
@@ -124,7 +145,7 @@ int TemporalFusion::bin_of(const io::Point& q, float& range) const {
   const float tan_el = q.z / rho;
   const int e = int(std::floor((tan_el - kTanLow) * (1.0f / kTanStep)));
   if (e < 0 || e >= kElevationBins) return -1;
-  float az = std::atan2(q.y, q.x) * (0.5f / std::numbers::pi_v<float>)+0.5f;  // [0, 1]
+  const float az = azimuth_turns(q.y, q.x);
   const int a = std::min(kAzimuthBins - 1, int(az * float(kAzimuthBins)));
   return e * kAzimuthBins + a;
 }
@@ -168,12 +189,15 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
     int kept = 0;
     for (int k = 0; k < n; ++k) {
       const io::Point q = io::apply(world_to_sensor, p[k]);
-      if (o_.carve && p[k].z > lowest + o_.ground_keep_m && seen_through(q)) {
+      // Carved only inside the grid, where it could be used: a point beyond it is tested in
+      // every frame that has it inside, before it is used.
+      const bool inside = std::abs(q.x) < half && std::abs(q.y) < half;
+      if (o_.carve && inside && p[k].z > lowest + o_.ground_keep_m && seen_through(q)) {
         ++stats_.carved;
         continue;
       }
       p[kept] = p[k], born[kept] = born[k], ++kept;
-      if (!(std::abs(q.x) < half && std::abs(q.y) < half)) continue;
+      if (!inside) continue;
       if (by_sensor) {
         const int64_t c = grid::cell_index(grid_, q.x, q.y);
         if (c < 0 || own_[size_t(c)] >= fill) continue;
@@ -187,18 +211,13 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
 // The current points go in front of each cell's list (at most points_per_cell of them, evenly
 // spaced through the cell's returns); the freshest stored points fill what is left.
 void TemporalFusion::store_current(std::span<const io::Point> world) {
-  const float inv = grid_.inv_cell();
   start_[0] = 0;
   for (size_t s = 0; s < cur_.size(); ++s) start_[s + 1] = start_[s] + cur_[s];
   order_.resize(start_.back());
   std::vector<uint32_t>& fill = cur_;  // reused as the running position per slot
   for (size_t s = 0; s < cur_.size(); ++s) fill[s] = start_[s];
-  for (size_t i = 0; i < world.size(); ++i) {
-    const io::Point& p = world[i];
-    if (!finite(p)) continue;
-    const size_t s = slot_of(int64_t(std::floor(p.x * inv)), int64_t(std::floor(p.y * inv)));
-    order_[fill[s]++] = uint32_t(i);
-  }
+  for (size_t i = 0; i < world.size(); ++i)  // the slots count_current found
+    if (slot_[i] != kNoSlot) order_[fill[slot_[i]]++] = uint32_t(i);
   io::Point keep_p[64];
   uint32_t keep_b[64];
   stats_.stored = 0;

@@ -103,6 +103,7 @@ class TemporalFusion {
   static constexpr float kTanLow = -0.52f, kTanStep = 0.007f;  // -27.5 .. +6 deg, 0.4 deg
   std::vector<float> image_;
   std::vector<uint32_t> order_;  // current points sorted by slot
+  std::vector<uint32_t> slot_;   // each current point's slot (count_current), or none
   std::vector<io::Point> world_, out_;
   FusionStats stats_;
 };
