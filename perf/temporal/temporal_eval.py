@@ -91,7 +91,7 @@ def truth_of(args, seq, poses, frames, k, work):
 def train_heldout(args, work):
     """Single-scan and fused models from frames 0 and 5 of the sequences beside args.seq."""
     root, held = os.path.split(os.path.normpath(args.seq))
-    single, fused = [], []
+    groups = {}  # sequence -> its single and fused training dirs
     for t in sorted(os.listdir(root)):
         seq = os.path.join(root, t)
         if t == held or not os.path.isfile(os.path.join(seq, "poses.txt")):
@@ -104,6 +104,7 @@ def train_heldout(args, work):
         run([args.bin, "classify", *files, "--out", os.path.join(work, "out_" + t), "--backend",
              "cpu", "--temporal", "--fused-out", fdir] + args.extra.split())
         poses = poses_of(seq)
+        g = groups[t] = {"seq": seq, "single": [], "fused": []}
         for k in frames:
             d = os.path.join(work, "single_%s_%06d" % (t, k))
             os.makedirs(d, exist_ok=True)
@@ -112,17 +113,71 @@ def train_heldout(args, work):
             run([args.bin, "truth", "--points", files[frames.index(k)], "--point-labels",
                  os.path.join(seq, "labels", "%06d.label" % k), "--out",
                  os.path.join(d, "truth.npy")])
-            single.append(d)
+            g["single"].append(d)
             fd = os.path.join(fdir, "%06d" % k)
             np.save(os.path.join(fd, "truth.npy"), truth_of(args, seq, poses, frames, k, fd))
-            fused.append(fd)
+            g["fused"].append(fd)
+    fused_flags = args.train_fused.split()
+    cv = None
+    if args.choose_band_offset:
+        cv = choose_band_offset(args, work, groups)
+        fused_flags += ["--band-offset", "obstacle:%s,0,0" % cv["chosen"]]
     models = {}
-    for name, dirs in (("single", single), ("fused", fused)):
+    for name in ("single", "fused"):
         models[name] = os.path.join(work, "model-%s.json" % name)
-        run([args.bin, "train", "--scans", *dirs, "--recipe", "relative", "--backend", "cpu",
-             "--out", models[name]] + args.train.split() +
-            (args.train_fused.split() if name == "fused" else []))
-    return models
+        train(args, [d for g in groups.values() for d in g[name]], models[name],
+              fused_flags if name == "fused" else [])
+    return models, cv
+
+
+def train(args, dirs, out, flags):
+    run([args.bin, "train", "--scans", *dirs, "--recipe", "relative", "--backend", "cpu", "--out",
+         out] + args.train.split() + flags)
+
+
+def choose_band_offset(args, work, groups):
+    """The fused model's obstacle energy offset for cells of fewer than 4 points, chosen by
+    leave-one-sequence-out over the training sequences only (their frame 5 with frame 0 fused,
+    classified as the temporal run's classifier input, --fused-out): of the candidates whose
+    pooled obstacle precision is at most 0.02 below the single-scan model's on the same cells,
+    the one of the highest obstacle recall (else the most precise)."""
+    def fold_scores(kind, flags, fold):
+        model = os.path.join(work, "cv-%s-%s.json" % (kind, fold))
+        train(args, [d for t, g in groups.items() if t != fold for d in g[kind]], model, flags)
+        g = groups[fold]
+        scan_bin = os.path.join(g[kind][1], "scan.bin")  # frame 5 (fused or alone)
+        out = os.path.join(work, "cv-out-%s-%s" % (kind, fold))
+        run([args.bin, "classify", scan_bin, "--model", model, "--backend", "cpu", "--out", out])
+        return np.load(os.path.join(out, "labels.npy")), g
+
+    rows = {}
+    single = Score()
+    for fold in groups:
+        labels, g = fold_scores("single", [], fold)
+        truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
+        pts, lab = scan(g["seq"], 5)
+        score_frame(single, truth, labels, pts, lab, args)
+    rows["single"] = single.figures()
+    for v in args.choose_band_offset.split(","):
+        sc = Score()
+        for fold in groups:
+            labels, g = fold_scores("fused", args.train_fused.split() + [
+                "--band-offset", "obstacle:%s,0,0" % v], fold)
+            truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
+            pts, lab = scan(g["seq"], 5)
+            score_frame(sc, truth, labels, pts, lab, args)
+        rows[v] = sc.figures()
+    floor = rows["single"]["obstacle_precision"] - 0.02
+    cands = [v for v in rows if v != "single"]
+    ok = [v for v in cands if rows[v]["obstacle_precision"] >= floor]
+    chosen = (max(ok, key=lambda v: rows[v]["obstacle_recall"]) if ok else
+              max(cands, key=lambda v: rows[v]["obstacle_precision"]))
+    for v, r in rows.items():
+        print("band offset %s (leave-one-sequence-out on the training sequences): obstacle "
+              "precision %.3f, recall %.3f, drivable recall %.3f" %
+              (v, r["obstacle_precision"], r["obstacle_recall"], r["drivable_recall"]))
+    print("chosen: obstacle:%s,0,0" % chosen)
+    return {"rows": rows, "chosen": chosen}
 
 
 def within(n, cell, radius):
@@ -207,6 +262,9 @@ def main():
                     help="train the single-scan and fused models on the sequences beside SEQ")
     ap.add_argument("--train", default="", help="more flags for `vkterrain train`, one string")
     ap.add_argument("--train-fused", default="", help="more flags for the fused model's training")
+    ap.add_argument("--choose-band-offset", default="",
+                    help="with --heldout: candidate obstacle offsets (comma-separated) for the fused "
+                         "model's sparse cells, chosen on the training sequences only")
     args = ap.parse_args()
     frames, scored = frame_range(args.frames), frame_range(args.score)
     files = [os.path.join(args.seq, "velodyne", "%06d.bin" % k) for k in frames]
@@ -215,7 +273,7 @@ def main():
     common = args.common.split()
     models = None
     if args.heldout:
-        trained = train_heldout(args, os.path.join(args.out, "train"))
+        trained, cv = train_heldout(args, os.path.join(args.out, "train"))
         models = {"single": trained["single"], "temporal": trained["fused"]}
         outs["temporal_single_model"] = os.path.join(args.out, "temporal_single_model")
 
@@ -236,7 +294,7 @@ def main():
         for m, d in outs.items():
             labels = np.load(os.path.join(d, "%06d" % k, "labels.npy"))
             score_frame(scores[m], truth, labels, pts, lab, args)
-    result = {}
+    result = {"band_offset_cv": cv} if args.heldout else {}
     for m, s in scores.items():
         fig = {k: v for k, v in s.figures().items() if not k.startswith("_")}
         fig["ground_f1"] = f1(s)
