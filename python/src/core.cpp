@@ -9,6 +9,7 @@
 #include "host/io/point_cloud.h"
 #include "host/io/scan_list.h"
 #include "host/mrf/atomic_outputs.h"
+#include "host/temporal/drive_poses.h"
 #include "python/src/bindings.h"
 
 namespace vkt::py {
@@ -89,6 +90,32 @@ pb::list expand_scans(const std::vector<std::filesystem::path>& paths) {
   return out;
 }
 
+// [(pose 4 x 4 float64, drive)] for the scans of expand_scans(paths), as classify --temporal
+// takes them (host/temporal/drive_poses.h); RuntimeError names the file of a bad pose.
+pb::list drive_poses(const std::vector<std::filesystem::path>& paths, const std::string& poses) {
+  std::vector<std::string> args;
+  for (const auto& p : paths) {
+    args.push_back(p.string());
+    require_file(args.back());
+  }
+  std::vector<io::ScanJob> jobs;
+  try {
+    jobs = io::expand_scans(args);
+  } catch (const std::invalid_argument& e) {
+    throw pb::value_error(e.what());
+  }
+  const temporal::DrivePoses d = temporal::drive_poses(jobs, poses);
+  pb::list out;
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    pb::array_t<double> a({pb::ssize_t(4), pb::ssize_t(4)});
+    double* m = a.mutable_data();
+    std::copy(d.pose[k].m.begin(), d.pose[k].m.end(), m);
+    m[12] = m[13] = m[14] = 0, m[15] = 1;
+    out.append(pb::make_tuple(a, d.drive[k]));
+  }
+  return out;
+}
+
 }  // namespace
 
 void register_core(pb::module_& m) {
@@ -120,6 +147,12 @@ void register_core(pb::module_& m) {
         "names an output folder (DIR/<stem>/).\n\n"
         "Raises FileNotFoundError for a missing path and ValueError for a directory without\n"
         "scans or two scans with the same stem.");
+  m.def("drive_poses", &drive_poses, pb::arg("paths"), pb::arg("poses") = "",
+        "The sensor-to-world pose of every scan of expand_scans(paths), as `classify --temporal`\n"
+        "takes them (host/temporal/README.md): [(pose, drive)], pose a 4 x 4 float64 array\n"
+        "(a sequence folder's poses.txt through calib.txt's Tr:, or line k of the file `poses`\n"
+        "for the k-th scan), drive the number of the sequence folder (scans of different ones\n"
+        "are different drives). Raises RuntimeError naming the file of a missing or bad pose.");
 }
 
 }  // namespace vkt::py

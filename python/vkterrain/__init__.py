@@ -18,11 +18,12 @@ runs many scans on a Dask cluster.
 import sys as _sys
 
 from ._core import (ScanResult, TerrainClassifier, classify, classify_options, devices,
-                    expand_scans, features, read_points, update_rule, write_outputs)
+                    drive_poses, expand_scans, features, read_points, update_rule, write_outputs)
 
 # `import vkterrain.features` / `from vkterrain.classify import Pnn` work like submodules.
 _sys.modules[__name__ + ".features"] = features
 _sys.modules[__name__ + ".classify"] = classify
 
-__all__ = ["devices", "read_points", "write_outputs", "expand_scans", "TerrainClassifier",
+__all__ = ["devices", "read_points", "write_outputs", "expand_scans", "drive_poses",
+           "TerrainClassifier",
            "ScanResult", "classify_options", "features", "classify", "update_rule"]

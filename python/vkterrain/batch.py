@@ -26,6 +26,14 @@ Each output file is written under a temporary name and renamed, so a worker kill
 of a scan leaves no partial file; Dask runs its task again on another worker, which writes the
 same bytes. A bad scan is reported by name and skipped; the run then exits 1.
 
+--temporal (terrain over a drive, host/temporal/README.md): one task a drive instead of one a
+scan: the scans of each sequence folder (or, with --poses FILE, all the scans) go to one
+worker, in order, through a TerrainClassifier(temporal=True) made for that drive, each with its
+pose (vkterrain.drive_poses: poses.txt through calib.txt's Tr:, or the file's line k for the
+k-th scan); the outputs are `vkterrain classify --temporal`'s byte for byte. Drives run in
+parallel; the scans of one drive cannot (each needs the ones before it), and --resume refuses
+--temporal as the CLI does.
+
 SIGINT or SIGTERM stops the run: the scans not started are cancelled, the cluster is closed (a
 local one's workers end; a scan a worker was writing leaves at most a hidden .tmp- directory,
 removed here), the summary says how many scans were done and the exit is 128 + the signal.
@@ -104,6 +112,44 @@ def classify_one(path, stem, out, options, point_labels=False):
         _save_point_labels(os.path.join(out, stem), r.point_labels)
     return {"path": path, "stem": stem, "ms": 1000 * (time.perf_counter() - t0),
             "classify_ms": r.timings["classify"], "pid": os.getpid(), "device": clf.device}
+
+
+def classify_drive(jobs, out, options, point_labels=False):
+    """Classifies one drive's scans in order, [(path, stem, pose)], through a fresh temporal
+    classifier (the fusion's store belongs to the drive); returns one dict a scan, as
+    classify_one's. A bad scan is reported and skipped, as the CLI skips it."""
+    clf = vkterrain.TerrainClassifier(**dict(_spread_device(options), temporal=True))
+    results = []
+    for path, stem, pose in jobs:
+        t0 = time.perf_counter()
+        try:
+            points = vkterrain.read_points(path)
+            r = clf.classify(points, point_labels=point_labels, pose=pose)
+        except (ValueError, OSError) as e:
+            msg = str(e)
+            results.append({"path": path,
+                            "error": msg if msg.startswith(path) else f"{path}: {msg}"})
+            continue
+        vkterrain.write_outputs(os.path.join(out, stem), r.labels, clf.cell)
+        if point_labels:
+            _save_point_labels(os.path.join(out, stem), r.point_labels)
+        results.append({"path": path, "stem": stem, "ms": 1000 * (time.perf_counter() - t0),
+                        "classify_ms": r.timings["classify"], "pid": os.getpid(),
+                        "device": clf.device})
+    return results
+
+
+def drives_of(scans, jobs, pose_file=None):
+    """The jobs grouped into drives, each [(path, stem, pose)] in order; a bad pose exits with
+    one line naming the file."""
+    try:
+        poses = vkterrain.drive_poses(scans, pose_file or "")
+    except (RuntimeError, ValueError) as e:
+        raise SystemExit(f"vkterrain: error: {e}")
+    drives = {}
+    for (path, stem), (pose, drive) in zip(jobs, poses):
+        drives.setdefault(drive, []).append((path, stem, pose))
+    return list(drives.values())
 
 
 def _save_point_labels(d, labels):
@@ -195,17 +241,23 @@ def outputs_complete(stem_dir, names=OUTPUTS):
     return all(os.path.isfile(os.path.join(stem_dir, n)) for n in names)
 
 
-def run(jobs, out, options, client, progress=None, point_labels=False):
-    """Maps every job over the cluster; returns (results, errors) in job order. SIGINT or
-    SIGTERM: the futures not done are cancelled and Interrupted carries the results so far."""
+def run(jobs, out, options, client, progress=None, point_labels=False, drives=None):
+    """Maps every job over the cluster (with drives, from drives_of: one task a drive); returns
+    (results, errors) in job order. SIGINT or SIGTERM: the futures not done are cancelled and
+    Interrupted carries the results so far."""
     from distributed import as_completed
-    futures = [client.submit(classify_one, path, stem, out, options, point_labels, pure=False)
-               for path, stem in jobs]
+    if drives is None:
+        futures = [client.submit(classify_one, path, stem, out, options, point_labels,
+                                 pure=False) for path, stem in jobs]
+    else:
+        futures = [client.submit(classify_drive, d, out, options, point_labels, pure=False)
+                   for d in drives]
     done = {}
     try:
         for future in as_completed(futures):
             r = future.result()
-            done[r["path"]] = r
+            for one in (r if isinstance(r, list) else [r]):
+                done[one["path"]] = one
             if progress:
                 progress(len(done), len(jobs))
     except _Signal as e:  # main() catches the signals (_catch_signals)
@@ -263,6 +315,12 @@ def parser():
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--point-labels", action="store_true",
                    help="also write OUT/<stem>/point_labels.npy (uint8 a point, as classify's)")
+    p.add_argument("--temporal", action="store_true",
+                   help="terrain over a drive: each sequence folder's scans in order on one "
+                        "worker, fused through the poses (classify --temporal's outputs)")
+    p.add_argument("--poses", default=None,
+                   help="with --temporal: one row-major 3 x 4 sensor-to-world pose a line, one a "
+                        "scan (default: each sequence folder's poses.txt through calib.txt's Tr:)")
     p.add_argument("--resume", action="store_true",
                    help="skip the scans whose OUT/<stem>/ outputs are complete (an interrupted "
                         "run of the same command), classify the rest")
@@ -274,6 +332,12 @@ def main(argv=None):
     ns = p.parse_args(argv)
     jobs = expand_scans(ns.scans)
     options = options_from(ns)
+    if ns.poses and not ns.temporal:
+        p.error("--poses needs --temporal")
+    if ns.resume and ns.temporal:
+        p.error("--resume and --temporal: a drive fuses every scan before the current one, "
+                "so it cannot skip scans")
+    drives = drives_of(ns.scans, jobs, ns.poses) if ns.temporal else None
     # Bad options fail here, once, not on every worker: the module's ValueError names the
     # option, and the exit is argparse's (2) for a bad command line.
     try:
@@ -292,7 +356,7 @@ def main(argv=None):
         client = make_client(ns.scheduler)
         workers = len(client.scheduler_info()["workers"])
         t1 = time.perf_counter()
-        ok, bad = run(todo, ns.out, options, client, _progress_line(), ns.point_labels)
+        ok, bad = run(todo, ns.out, options, client, _progress_line(), ns.point_labels, drives)
         _close(client)
     except _Signal as e:  # while the cluster started or closed
         return _stopped(Interrupted(e.signum, []), client, ns.out, jobs, todo)

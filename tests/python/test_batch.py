@@ -215,3 +215,47 @@ def test_dask_interrupted_then_resumed_equals_the_cli(scans, tmp_path):
             tmp_path / "cli")
     assert stems(out) == stems(tmp_path / "cli")
     assert_same_outputs(tmp_path / "cli", out, stems(out))
+
+
+@pytest.fixture(scope="module")
+def two_drives(tmp_path_factory):
+    """Two simulated drives as sequence folders with different stems (frames 0-2 and 10-12;
+    the second's poses.txt holds lines for frames 0-12, line k = frame k)."""
+    root = tmp_path_factory.mktemp("drives")
+    for name, seed in (("a", 1), ("b", 2)):
+        run_cli("simulate", "scans", "--scene", "urban", "--frames", "3", "--azimuth-steps",
+                "512", "--seed", str(seed), "--out", root / name)
+    b = root / "b"
+    for k in range(3):
+        os.rename(b / "velodyne" / ("%06d.bin" % k), b / "velodyne" / ("%06d.bin" % (k + 10)))
+    lines = (b / "poses.txt").read_text().splitlines()
+    (b / "poses.txt").write_text("\n".join(["1 0 0 0 0 1 0 0 0 0 1 0"] * 10 + lines) + "\n")
+    return root / "a", root / "b"
+
+
+def test_dask_temporal_per_drive_equals_the_cli(two_drives, tmp_path):
+    a, b = two_drives
+    run_cli("classify", a, b, "--temporal", *SMALL_FLAGS, "--backend", "cpu", "--out",
+            tmp_path / "cli")
+    r = run_batch(a, b, "--temporal", *SMALL_FLAGS, "--backend", "cpu", "--scheduler", "local:2",
+                  "--out", tmp_path / "dask")
+    assert "classified 6 of 6 scans on 2 workers" in r.stdout, r.stdout
+    names = ["000000", "000001", "000002", "000010", "000011", "000012"]
+    assert stems(tmp_path / "dask") == names
+    assert_same_outputs(tmp_path / "cli", tmp_path / "dask", names)
+    # The fusion did something: frame 2 differs from the scan classified alone.
+    run_cli("classify", a / "velodyne" / "000002.bin", *SMALL_FLAGS, "--backend", "cpu", "--out",
+            tmp_path / "alone")
+    assert (tmp_path / "alone" / "labels.npy").read_bytes() != \
+        (tmp_path / "dask" / "000002" / "labels.npy").read_bytes()
+
+
+def test_dask_temporal_bad_command_lines(two_drives, scans, tmp_path):
+    a, _ = two_drives
+    for args, part in ((["--poses", "x.txt"], "--poses needs --temporal"),
+                       (["--temporal", "--resume"], "--resume and --temporal"),
+                       (["--temporal"], "no poses for it")):
+        src = scans[0] if part == "no poses for it" else a
+        r = run_batch(src, *args, "--backend", "cpu", "--out", tmp_path, check=False)
+        assert r.returncode != 0 and part in r.stderr, r.stderr
+        assert sum("error" in line for line in r.stderr.splitlines()) == 1, r.stderr

@@ -22,12 +22,12 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
-            "--temporal-points", "--no-carve"}
+            "--temporal-fill-in", "--temporal-points", "--no-carve"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--point-picture", "--map-out",
-                    "--topic", "--resume"} | SENSOR | TEMPORAL,
+                    "--topic", "--resume", "--fused-out"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
-             "--point-labels", "--resume"}
+             "--point-labels", "--resume", "--temporal", "--poses"}
 TABLE = vkterrain.classify_options()
 
 
