@@ -256,6 +256,9 @@ def main():
     ap.add_argument("--cell", type=float, default=0.5)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--backends", default="cpu,vulkan")
+    ap.add_argument("--speed-rounds", type=int, default=1,
+                    help="single-scan and temporal bench runs back to back this many times; the "
+                         "medians and the median of the rounds' ratios are reported")
     ap.add_argument("--extra", default="", help="more flags for classify --temporal, one string")
     ap.add_argument("--common", default="", help="flags for both runs (e.g. '--model sim')")
     ap.add_argument("--heldout", action="store_true",
@@ -300,10 +303,14 @@ def main():
         fig["ground_f1"] = f1(s)
         result[m] = fig
     for backend in filter(None, args.backends.split(",")):
-        one, _ = bench(args, files, False, backend, models)
-        fused, fusion = bench(args, files, True, backend, models)
-        result["speed_" + backend] = {"single_ms": one, "temporal_ms": fused, "fusion_ms": fusion,
-                                      "ratio": fused / one}
+        runs = []  # single-scan and temporal back to back, --speed-rounds times: a shared machine
+        for _ in range(args.speed_rounds):
+            one, _ = bench(args, files, False, backend, models)
+            fused, fusion = bench(args, files, True, backend, models)
+            runs.append((one, fused, fusion, fused / one))
+        med = [float(np.median([r[i] for r in runs])) for i in range(4)]
+        result["speed_" + backend] = {"single_ms": med[0], "temporal_ms": med[1],
+                                      "fusion_ms": med[2], "ratio": med[3], "rounds": runs}
     s, t = result["single"], result["temporal"]
     print("| figure | single-scan | temporal | ratio / difference |\n|---|---|---|---|")
     print("| coverage (<= 40 m) | %.3f | %.3f | %.2fx |" % (s["coverage"], t["coverage"],
@@ -317,7 +324,7 @@ def main():
             "%s %.3f" % (k, v) for k, v in result["temporal_single_model"].items()))
     for backend in filter(None, args.backends.split(",")):
         v = result["speed_" + backend]
-        print("| per-frame ms, %s (median) | %.1f | %.1f (fusion %.1f) | %.2fx |" %
+        print("| per-frame ms, %s (median of rounds) | %.1f | %.1f (fusion %.1f) | %.2fx |" %
               (backend, v["single_ms"], v["temporal_ms"], v["fusion_ms"], v["ratio"]))
     with open(os.path.join(args.out, "result.json"), "w") as f:
         json.dump(result, f, indent=1)

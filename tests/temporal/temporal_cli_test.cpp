@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "host/io/npy.h"
 #include "tests/support/vk_test.h"
 
 namespace vkt {
@@ -70,8 +71,8 @@ TEST(TemporalCli, FusedOutHoldsTheScanAndTheFusedPoints) {
   const std::string out = test::temp_dir("cli_fused_out");
   auto r = test::run_vkterrain("classify " + drive() +
                                " --temporal --temporal-fill-in sensor --sweeps 5 --backend cpu "
-                               "--fused-out " +
-                               out + "/f --out " + out + "/o --json");
+                               "--layers --map-out " +
+                               out + "/map --fused-out " + out + "/f --out " + out + "/o --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   size_t written = 0;
@@ -81,6 +82,13 @@ TEST(TemporalCli, FusedOutHoldsTheScanAndTheFusedPoints) {
   EXPECT_EQ(written, j.at("points").get<size_t>() + j.at("fused_points").get<size_t>());
   EXPECT_EQ(fs::file_size(out + "/f/000000/scan.bin") / 16,
             fs::file_size(drive() + "/velodyne/000000.bin") / 16);  // nothing before frame 0
+  // --layers with --map-out: the layers of the drive map, of its labels' shape
+  const io::NpyArray labels = io::read_npy(out + "/map/labels.npy");
+  for (const char* f : {"ground_height.npy", "max_height.npy", "point_count.npy"}) {
+    const io::NpyArray layer = io::read_npy(out + "/map/" + f);
+    EXPECT_EQ(layer.shape, labels.shape) << f;
+    EXPECT_EQ(layer.bytes.size(), 4 * labels.bytes.size()) << f;  // float32, int32
+  }
 }
 
 TEST(TemporalCli, BenchScansTemporal) {

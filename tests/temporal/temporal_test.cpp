@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "host/grid/class_model.h"
 #include "host/io/npy.h"
@@ -256,6 +257,38 @@ TEST(DriveMap, WorldCellsAndFiles) {
   temporal::DriveMap empty(g);
   EXPECT_NE(thrown([&] { empty.write(dir + "/e"); }).find("the drive map is empty"),
             std::string::npos);
+}
+
+// --map-out with --layers: the frame's cell layers follow its labels into the world cells,
+// heights moved into the world frame (here: the pose raises the sensor 2 m).
+TEST(DriveMap, LayersInWorldHeights) {
+  grid::GridSpec g;
+  g.size_m = 10, g.cell_m = 1;
+  temporal::DriveMap map(g, 20000, true);
+  std::vector<uint8_t> labels(100, 3);
+  labels[0] = 2, labels[99] = 0;
+  mrf::CellLayers l;
+  l.ground_height.assign(100, std::numeric_limits<float>::quiet_NaN());
+  l.max_height.assign(100, std::numeric_limits<float>::quiet_NaN());
+  l.point_count.assign(100, 0);
+  l.ground_height[0] = -1.5f, l.max_height[0] = 0.25f, l.point_count[0] = 7;
+  l.max_height[99] = -1.75f, l.point_count[99] = 3;  // no ground near: NaN stays NaN
+  map.add(labels, 10, 10, yaw_pose(0, 100, 0, 2), &l);
+  const std::string dir = test::temp_dir("drive_map_layers");
+  map.write(dir);
+  const std::vector<float> ground = io::read_npy_as<float>(dir + "/ground_height.npy", nullptr);
+  const std::vector<float> top = io::read_npy_as<float>(dir + "/max_height.npy", nullptr);
+  const std::vector<int32_t> count = io::read_npy_as<int32_t>(dir + "/point_count.npy", nullptr);
+  ASSERT_EQ(ground.size(), 100u);
+  EXPECT_FLOAT_EQ(ground[9], 0.5f);  // row 0 col 9: the obstacle cell, -1.5 + 2
+  EXPECT_FLOAT_EQ(top[9], 2.25f);
+  EXPECT_EQ(count[9], 7);
+  EXPECT_TRUE(std::isnan(ground[90]));  // the road cell had no ground height
+  EXPECT_FLOAT_EQ(top[90], 0.25f);
+  EXPECT_EQ(count[90], 3);
+  EXPECT_TRUE(std::isnan(ground[50]));  // never labelled
+  EXPECT_EQ(count[50], 0);
+  EXPECT_THROW(map.add(labels, 10, 10, Pose{}), std::logic_error);
 }
 
 sim::DriveSimOptions small_drive(int frames) {

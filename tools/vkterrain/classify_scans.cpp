@@ -160,7 +160,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   if (drive.on) {
     poses = temporal::drive_poses(jobs, drive.poses);
     fusion.emplace(drive.options, options.grid);
-    if (!drive.map_out.empty()) drive_map.emplace(options.grid);
+    if (!drive.map_out.empty()) drive_map.emplace(options.grid, 20000, layers);
   }
   size_t fused = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -222,7 +222,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
             r.point_labels.empty() ? r.point_labels : r.point_labels.first(cloud.size());
         mrf::write_label_outputs_atomic(dir.string(), r.labels, r.rows, r.cols, options.grid.cell_m,
                                         own, layers ? &cl : nullptr);
-        if (drive_map) drive_map->add(r.labels, r.rows, r.cols, poses.pose[k]);
+        if (drive_map)
+          drive_map->add(r.labels, r.rows, r.cols, poses.pose[k], layers ? &cl : nullptr);
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();

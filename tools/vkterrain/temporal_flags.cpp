@@ -18,7 +18,8 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
   if (map_out)
     app->add_option("--map-out", run.map_out,
                     "with --temporal: also write the drive's map in the world frame (labels.npy, "
-                    "labels.png, map.pgm, map.yaml) into this directory");
+                    "labels.png, map.pgm, map.yaml; with --layers also ground_height.npy, "
+                    "max_height.npy in world heights and point_count.npy) into this directory");
   if (map_out)
     app->add_option("--fused-out", run.fused_out,
                     "with --temporal: also write each scan's fused points (the scan's, then the "
