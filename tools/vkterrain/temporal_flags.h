@@ -3,9 +3,12 @@
 //   --temporal            fuse each scan with the earlier scans' points through the poses
 //   --poses FILE          one row-major 3 x 4 sensor-to-world pose a line (default: a sequence
 //                         folder's poses.txt + calib.txt)
-//   --temporal-max-age N, --temporal-fill-below N, --temporal-points N, --no-carve
-//                         the store's decay (host/temporal/temporal_fusion.h)
-//   --map-out DIR         (classify only) the drive's map in the world frame
+//   --temporal-max-age N, --temporal-fill-below N, --temporal-fill-in world|sensor|both,
+//   --temporal-points N, --no-carve
+//                         the store's decay and fill rule (host/temporal/temporal_fusion.h)
+//   --map-out DIR         (classify only) the drive's map in the world frame (with --layers,
+//                         its cell layers too)
+//   --fused-out DIR       (classify only) each scan's fused classifier input, for training
 #pragma once
 #include <CLI/CLI.hpp>
 
