@@ -70,9 +70,7 @@ def truth_of(args, seq, poses, frames, k, work):
     """Accumulated truth of frame k in its own grid (rows x cols, 255 ignored)."""
     inv_k = np.linalg.inv(poses[k])
     clouds, labels = [], []
-    for j in frames:
-        if j > k:
-            break
+    for j in frames[:frames.index(k) + 1]:  # the frames so far, in drive order
         pts, lab = scan(seq, j)
         if j != k:
             keep = ~np.isin(lab, list(MOVING))
@@ -105,6 +103,15 @@ def train_heldout(args, work):
              "cpu", "--temporal", "--fused-out", fdir] + args.extra.split())
         poses = poses_of(seq)
         g = groups[t] = {"seq": seq, "single": [], "fused": []}
+        if args.both_directions:  # frame 0 with frame 5 fused: the drive backwards
+            bdir = os.path.join(work, "fused_back_" + t)
+            run([args.bin, "classify", files[1], files[0], "--out",
+                 os.path.join(work, "out_back_" + t), "--backend", "cpu", "--temporal",
+                 "--fused-out", bdir] + args.extra.split())
+            fd = os.path.join(bdir, "%06d" % frames[0])
+            np.save(os.path.join(fd, "truth.npy"),
+                    truth_of(args, seq, poses, frames[::-1], frames[0], fd))
+            g["fused_back"] = fd
         for k in frames:
             d = os.path.join(work, "single_%s_%06d" % (t, k))
             os.makedirs(d, exist_ok=True)
@@ -117,6 +124,9 @@ def train_heldout(args, work):
             fd = os.path.join(fdir, "%06d" % k)
             np.save(os.path.join(fd, "truth.npy"), truth_of(args, seq, poses, frames, k, fd))
             g["fused"].append(fd)
+    if args.both_directions:  # extra training cells, never a fold's test scan
+        for g in groups.values():
+            g["fused_train"] = g["fused"] + [g["fused_back"]]
     fused_flags = args.train_fused.split()
     cv = None
     if args.choose_band_offset:
@@ -125,8 +135,8 @@ def train_heldout(args, work):
     models = {}
     for name in ("single", "fused"):
         models[name] = os.path.join(work, "model-%s.json" % name)
-        train(args, [d for g in groups.values() for d in g[name]], models[name],
-              fused_flags if name == "fused" else [])
+        train(args, [d for g in groups.values() for d in g.get(name + "_train", g[name])],
+              models[name], fused_flags if name == "fused" else [])
     return models, cv
 
 
@@ -143,7 +153,8 @@ def choose_band_offset(args, work, groups):
     the one of the highest obstacle recall (else the most precise)."""
     def fold_scores(kind, flags, fold):
         model = os.path.join(work, "cv-%s-%s.json" % (kind, fold))
-        train(args, [d for t, g in groups.items() if t != fold for d in g[kind]], model, flags)
+        train(args, [d for t, g in groups.items() if t != fold
+                     for d in g.get(kind + "_train", g[kind])], model, flags)
         g = groups[fold]
         scan_bin = os.path.join(g[kind][1], "scan.bin")  # frame 5 (fused or alone)
         out = os.path.join(work, "cv-out-%s-%s" % (kind, fold))
@@ -265,6 +276,9 @@ def main():
                     help="train the single-scan and fused models on the sequences beside SEQ")
     ap.add_argument("--train", default="", help="more flags for `vkterrain train`, one string")
     ap.add_argument("--train-fused", default="", help="more flags for the fused model's training")
+    ap.add_argument("--both-directions", action="store_true",
+                    help="with --heldout: the fused model also learns frame 0 with frame 5 fused "
+                         "(each training sequence driven backwards)")
     ap.add_argument("--choose-band-offset", default="",
                     help="with --heldout: candidate obstacle offsets (comma-separated) for the fused "
                          "model's sparse cells, chosen on the training sequences only")
