@@ -13,7 +13,16 @@ obstacle precision; and the per-point ground F1 of each frame's own points (grou
 unlabelled; predicted ground: the point's cell labelled road or rough).
 Speed: `bench scans` with and without --temporal on the same scans, CPU and Vulkan.
 
+--heldout: the models are trained here, leaving SEQ's sequence out (never scoring a scan a model
+saw): on frames 0 and 5 of every other sequence folder beside SEQ (`vkterrain train --recipe
+relative`). The single-scan model learns from each scan alone (truth of the scan); the fused
+model from what `classify --temporal` gives the classifier: frame 0 alone, frame 5 with frame 0's
+points fused into it (`--fused-out`), truth of frame 5 from the labelled points of both. The
+single-scan run uses the single-scan model; the temporal run the fused model (and, for
+comparison, the single-scan model: "temporal_single_model", scores only).
+
   /usr/bin/python3 perf/temporal/temporal_eval.py SEQ --frames 0-9 --score 5-9 --out DIR
+  /usr/bin/python3 perf/temporal/temporal_eval.py SEQ --heldout --out DIR
 """
 import argparse
 import json
@@ -61,9 +70,7 @@ def truth_of(args, seq, poses, frames, k, work):
     """Accumulated truth of frame k in its own grid (rows x cols, 255 ignored)."""
     inv_k = np.linalg.inv(poses[k])
     clouds, labels = [], []
-    for j in frames:
-        if j > k:
-            break
+    for j in frames[:frames.index(k) + 1]:  # the frames so far, in drive order
         pts, lab = scan(seq, j)
         if j != k:
             keep = ~np.isin(lab, list(MOVING))
@@ -77,6 +84,111 @@ def truth_of(args, seq, poses, frames, k, work):
     np.concatenate(labels).tofile(lb)
     run([args.bin, "truth", "--points", pb, "--point-labels", lb, "--out", tb])
     return np.load(tb)
+
+
+def train_heldout(args, work):
+    """Single-scan and fused models from frames 0 and 5 of the sequences beside args.seq."""
+    root, held = os.path.split(os.path.normpath(args.seq))
+    groups = {}  # sequence -> its single and fused training dirs
+    for t in sorted(os.listdir(root)):
+        seq = os.path.join(root, t)
+        if t == held or not os.path.isfile(os.path.join(seq, "poses.txt")):
+            continue
+        frames = [0, 5]
+        files = [os.path.join(seq, "velodyne", "%06d.bin" % k) for k in frames]
+        if not all(os.path.exists(f) for f in files):
+            continue
+        fdir = os.path.join(work, "fused_" + t)
+        run([args.bin, "classify", *files, "--out", os.path.join(work, "out_" + t), "--backend",
+             "cpu", "--temporal", "--fused-out", fdir] + args.extra.split())
+        poses = poses_of(seq)
+        g = groups[t] = {"seq": seq, "single": [], "fused": []}
+        if args.both_directions:  # frame 0 with frame 5 fused: the drive backwards
+            bdir = os.path.join(work, "fused_back_" + t)
+            run([args.bin, "classify", files[1], files[0], "--out",
+                 os.path.join(work, "out_back_" + t), "--backend", "cpu", "--temporal",
+                 "--fused-out", bdir] + args.extra.split())
+            fd = os.path.join(bdir, "%06d" % frames[0])
+            np.save(os.path.join(fd, "truth.npy"),
+                    truth_of(args, seq, poses, frames[::-1], frames[0], fd))
+            g["fused_back"] = fd
+        for k in frames:
+            d = os.path.join(work, "single_%s_%06d" % (t, k))
+            os.makedirs(d, exist_ok=True)
+            if not os.path.exists(os.path.join(d, "scan.bin")):
+                os.symlink(os.path.abspath(files[frames.index(k)]), os.path.join(d, "scan.bin"))
+            run([args.bin, "truth", "--points", files[frames.index(k)], "--point-labels",
+                 os.path.join(seq, "labels", "%06d.label" % k), "--out",
+                 os.path.join(d, "truth.npy")])
+            g["single"].append(d)
+            fd = os.path.join(fdir, "%06d" % k)
+            np.save(os.path.join(fd, "truth.npy"), truth_of(args, seq, poses, frames, k, fd))
+            g["fused"].append(fd)
+    if args.both_directions:  # extra training cells, never a fold's test scan
+        for g in groups.values():
+            g["fused_train"] = g["fused"] + [g["fused_back"]]
+    fused_flags = args.train_fused.split()
+    cv = None
+    if args.choose_band_offset:
+        cv = choose_band_offset(args, work, groups)
+        fused_flags += ["--band-offset", "obstacle:%s,0,0" % cv["chosen"]]
+    models = {}
+    for name in ("single", "fused"):
+        models[name] = os.path.join(work, "model-%s.json" % name)
+        train(args, [d for g in groups.values() for d in g.get(name + "_train", g[name])],
+              models[name], fused_flags if name == "fused" else [])
+    return models, cv
+
+
+def train(args, dirs, out, flags):
+    run([args.bin, "train", "--scans", *dirs, "--recipe", "relative", "--backend", "cpu", "--out",
+         out] + args.train.split() + flags)
+
+
+def choose_band_offset(args, work, groups):
+    """The fused model's obstacle energy offset for cells of fewer than 4 points, chosen by
+    leave-one-sequence-out over the training sequences only (their frame 5 with frame 0 fused,
+    classified as the temporal run's classifier input, --fused-out): of the candidates whose
+    pooled obstacle precision is at most 0.02 below the single-scan model's on the same cells,
+    the one of the highest obstacle recall (else the most precise)."""
+    def fold_scores(kind, flags, fold):
+        model = os.path.join(work, "cv-%s-%s.json" % (kind, fold))
+        train(args, [d for t, g in groups.items() if t != fold
+                     for d in g.get(kind + "_train", g[kind])], model, flags)
+        g = groups[fold]
+        scan_bin = os.path.join(g[kind][1], "scan.bin")  # frame 5 (fused or alone)
+        out = os.path.join(work, "cv-out-%s-%s" % (kind, fold))
+        run([args.bin, "classify", scan_bin, "--model", model, "--backend", "cpu", "--out", out])
+        return np.load(os.path.join(out, "labels.npy")), g
+
+    rows = {}
+    single = Score()
+    for fold in groups:
+        labels, g = fold_scores("single", [], fold)
+        truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
+        pts, lab = scan(g["seq"], 5)
+        score_frame(single, truth, labels, pts, lab, args)
+    rows["single"] = single.figures()
+    for v in args.choose_band_offset.split(","):
+        sc = Score()
+        for fold in groups:
+            labels, g = fold_scores("fused", args.train_fused.split() + [
+                "--band-offset", "obstacle:%s,0,0" % v], fold)
+            truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
+            pts, lab = scan(g["seq"], 5)
+            score_frame(sc, truth, labels, pts, lab, args)
+        rows[v] = sc.figures()
+    floor = rows["single"]["obstacle_precision"] - 0.02
+    cands = [v for v in rows if v != "single"]
+    ok = [v for v in cands if rows[v]["obstacle_precision"] >= floor]
+    chosen = (max(ok, key=lambda v: rows[v]["obstacle_recall"]) if ok else
+              max(cands, key=lambda v: rows[v]["obstacle_precision"]))
+    for v, r in rows.items():
+        print("band offset %s (leave-one-sequence-out on the training sequences): obstacle "
+              "precision %.3f, recall %.3f, drivable recall %.3f" %
+              (v, r["obstacle_precision"], r["obstacle_recall"], r["drivable_recall"]))
+    print("chosen: obstacle:%s,0,0" % chosen)
+    return {"rows": rows, "chosen": chosen}
 
 
 def within(n, cell, radius):
@@ -109,14 +221,19 @@ def score_frame(s, truth, labels, pts, lab, args):
     n = truth.shape[0]
     near = within(n, args.cell, 40.0)
     known = near & (truth <= 2)
+    row, col, ok = point_cells(pts, n, args.cell)
+    own = np.zeros((n, n), np.int64)
+    np.add.at(own, (row[ok], col[ok]), 1)
+    for name, band in (("0", own == 0), ("1-3", (own >= 1) & (own <= 3)), ("4+", own >= 4)):
+        pred = known & band & (labels == 2)
+        s.add("obstacle_precision_own_" + name, np.sum(pred & (truth == 2)), np.sum(pred))
     s.add("coverage", np.sum(known & (labels != 3)), np.sum(known))
-    for name, t, ok in (("obstacle_recall", [2], [2]), ("drivable_recall", [0, 1], [0, 1]),
-                        ("rough_recall", [1], [1]), ("road_recall", [0], [0])):
+    for name, t in (("obstacle_recall", [2]), ("drivable_recall", [0, 1]), ("rough_recall", [1]),
+                    ("road_recall", [0])):
         tm = near & np.isin(truth, t)
-        s.add(name, np.sum(tm & np.isin(labels, ok)), np.sum(tm))
+        s.add(name, np.sum(tm & np.isin(labels, t)), np.sum(tm))
     pred_obst = known & (labels == 2)
     s.add("obstacle_precision", np.sum(pred_obst & (truth == 2)), np.sum(pred_obst))
-    row, col, ok = point_cells(pts, n, args.cell)
     ok &= ~np.isin(lab, list(UNLABELLED))
     pred = np.isin(labels[row[ok], col[ok]], [0, 1])
     true = np.isin(lab[ok], list(GROUND))
@@ -131,9 +248,11 @@ def f1(s):
     return 2 * tp / (2 * tp + fp + fn)
 
 
-def bench(args, files, temporal, backend):
+def bench(args, files, temporal, backend, models):
+    model = ["--model", models["temporal" if temporal else "single"]] if models else []
     cmd = [args.bin, "bench", "scans", *files, "--repeat", str(args.repeat), "--backend", backend,
-           "--json"] + args.common.split() + (["--temporal"] + args.extra.split() if temporal else [])
+           "--json"] + args.common.split() + model + (
+               ["--temporal"] + args.extra.split() if temporal else [])
     j = json.loads(run(cmd))
     return j["per_scan_ms"]["median"], j.get("fusion_ms", {}).get("median")
 
@@ -148,18 +267,42 @@ def main():
     ap.add_argument("--cell", type=float, default=0.5)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--backends", default="cpu,vulkan")
+    ap.add_argument("--speed-rounds", type=int, default=1,
+                    help="single-scan and temporal bench runs back to back this many times; the "
+                         "medians and the median of the rounds' ratios are reported")
     ap.add_argument("--extra", default="", help="more flags for classify --temporal, one string")
     ap.add_argument("--common", default="", help="flags for both runs (e.g. '--model sim')")
+    ap.add_argument("--heldout", action="store_true",
+                    help="train the single-scan and fused models on the sequences beside SEQ")
+    ap.add_argument("--train", default="", help="more flags for `vkterrain train`, one string")
+    ap.add_argument("--train-fused", default="", help="more flags for the fused model's training")
+    ap.add_argument("--both-directions", action="store_true",
+                    help="with --heldout: the fused model also learns frame 0 with frame 5 fused "
+                         "(each training sequence driven backwards)")
+    ap.add_argument("--choose-band-offset", default="",
+                    help="with --heldout: candidate obstacle offsets (comma-separated) for the fused "
+                         "model's sparse cells, chosen on the training sequences only")
     args = ap.parse_args()
     frames, scored = frame_range(args.frames), frame_range(args.score)
     files = [os.path.join(args.seq, "velodyne", "%06d.bin" % k) for k in frames]
     os.makedirs(args.out, exist_ok=True)
     outs = {"single": os.path.join(args.out, "single"), "temporal": os.path.join(args.out, "temporal")}
     common = args.common.split()
-    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common)
-    run([args.bin, "classify", *files, "--out", outs["temporal"], "--backend", "cpu"] + common + [
-         "--temporal",
-         "--map-out", os.path.join(args.out, "map")] + args.extra.split())
+    models = None
+    if args.heldout:
+        trained, cv = train_heldout(args, os.path.join(args.out, "train"))
+        models = {"single": trained["single"], "temporal": trained["fused"]}
+        outs["temporal_single_model"] = os.path.join(args.out, "temporal_single_model")
+
+    def model_of(m):
+        return ["--model", models[m if m in models else "single"]] if models else []
+
+    run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common +
+        model_of("single"))
+    for m in [m for m in outs if m != "single"]:
+        run([args.bin, "classify", *files, "--out", outs[m], "--backend", "cpu"] + common +
+            model_of(m) + ["--temporal", "--map-out", os.path.join(args.out, "map_" + m)] +
+            args.extra.split())
     poses = poses_of(args.seq)
     scores = {m: Score() for m in outs}
     for k in scored:
@@ -168,26 +311,34 @@ def main():
         for m, d in outs.items():
             labels = np.load(os.path.join(d, "%06d" % k, "labels.npy"))
             score_frame(scores[m], truth, labels, pts, lab, args)
-    result = {}
+    result = {"band_offset_cv": cv} if args.heldout else {}
     for m, s in scores.items():
         fig = {k: v for k, v in s.figures().items() if not k.startswith("_")}
         fig["ground_f1"] = f1(s)
         result[m] = fig
     for backend in filter(None, args.backends.split(",")):
-        one, _ = bench(args, files, False, backend)
-        fused, fusion = bench(args, files, True, backend)
-        result["speed_" + backend] = {"single_ms": one, "temporal_ms": fused, "fusion_ms": fusion,
-                                      "ratio": fused / one}
+        runs = []  # single-scan and temporal back to back, --speed-rounds times: a shared machine
+        for _ in range(args.speed_rounds):
+            one, _ = bench(args, files, False, backend, models)
+            fused, fusion = bench(args, files, True, backend, models)
+            runs.append((one, fused, fusion, fused / one))
+        med = [float(np.median([r[i] for r in runs])) for i in range(4)]
+        result["speed_" + backend] = {"single_ms": med[0], "temporal_ms": med[1],
+                                      "fusion_ms": med[2], "ratio": med[3], "rounds": runs}
     s, t = result["single"], result["temporal"]
     print("| figure | single-scan | temporal | ratio / difference |\n|---|---|---|---|")
     print("| coverage (<= 40 m) | %.3f | %.3f | %.2fx |" % (s["coverage"], t["coverage"],
                                                            t["coverage"] / s["coverage"]))
     for k in ("obstacle_recall", "drivable_recall", "rough_recall", "road_recall",
-              "obstacle_precision", "ground_f1"):
+              "obstacle_precision", "obstacle_precision_own_0", "obstacle_precision_own_1-3",
+              "obstacle_precision_own_4+", "ground_f1"):
         print("| %s | %.3f | %.3f | %+.3f |" % (k, s[k], t[k], t[k] - s[k]))
+    if "temporal_single_model" in result:
+        print("temporal run with the single-scan model: " + ", ".join(
+            "%s %.3f" % (k, v) for k, v in result["temporal_single_model"].items()))
     for backend in filter(None, args.backends.split(",")):
         v = result["speed_" + backend]
-        print("| per-frame ms, %s (median) | %.1f | %.1f (fusion %.1f) | %.2fx |" %
+        print("| per-frame ms, %s (median of rounds) | %.1f | %.1f (fusion %.1f) | %.2fx |" %
               (backend, v["single_ms"], v["temporal_ms"], v["fusion_ms"], v["ratio"]))
     with open(os.path.join(args.out, "result.json"), "w") as f:
         json.dump(result, f, indent=1)
