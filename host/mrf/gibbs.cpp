@@ -7,6 +7,7 @@
 //   gibbs_naive                the naive baseline of perf/bench_mrf.cpp
 //   gibbs_tiled                several sweeps per dispatch over tiles with halos (GPUs)
 //   gibbs_tiled_final          gibbs_tiled with the early stop: the last output copied back
+//   gibbs_posterior            the posterior counts' sweeps at the final temperature
 #include "host/mrf/gibbs.h"
 
 #include <algorithm>
@@ -267,6 +268,54 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
   if (o.update == Update::Synchronous && (stats.sweeps & 1))
     std::copy(other.begin(), other.end(), labels.begin());
   return stats;
+}
+
+namespace {
+void check_posterior_sweeps(int sweeps) {
+  if (sweeps < 1 || sweeps > 10000)
+    throw std::invalid_argument("gibbs: posterior sweeps must be in [1, 10000], got " +
+                                std::to_string(sweeps));
+}
+// The chain's options: the chromatic update of the schedule's neighbourhood.
+MrfOptions posterior_options(const MrfOptions& o) {
+  MrfOptions c = o;
+  c.update = Update::Chromatic;
+  c.schedule.stop_fraction = 0.0;
+  return c;
+}
+}  // namespace
+
+std::vector<uint32_t> posterior_counts_cpu(const EnergyField& field,
+                                           std::span<const uint8_t> labels, const MrfOptions& o,
+                                           int sweeps) {
+  check_posterior_sweeps(sweeps);
+  if (labels.size() != field.cells())
+    throw std::invalid_argument("gibbs: label count differs from the grid");
+  const std::vector<float> temps = o.schedule.temperatures();
+  if (temps.empty()) throw std::invalid_argument("gibbs: posterior counts need a schedule");
+  const MrfOptions c = posterior_options(o);
+  const float inv_t = float(1.0 / double(temps.back()));
+  Sweeper sw{field, c, CpuAlgorithm::Feature, nullptr, nullptr, field.rows, field.cols};
+  std::vector<uint8_t> chain(labels.begin(), labels.end());
+  std::vector<uint32_t> counts(field.cells() * 3, 0);
+  for (int k = 0; k < sweeps; ++k) {
+    const int sweep = int(temps.size()) + k;
+    for (int colour = 0; colour < c.colours(); ++colour)
+      sw.chromatic(chain.data(), colour, sweep, inv_t, 0, sw.phase_rows(colour));
+    for (size_t i = 0; i < chain.size(); ++i)
+      if (chain[i] != kUnknownLabel) ++counts[i * 3 + chain[i]];
+  }
+  return counts;
+}
+
+void posterior_from_counts(std::span<const uint32_t> counts, std::span<const uint8_t> labels,
+                           int sweeps, std::span<float> out) {
+  check_posterior_sweeps(sweeps);
+  if (counts.size() != labels.size() * 3 || out.size() != counts.size())
+    throw std::invalid_argument("gibbs: posterior counts of another grid size");
+  for (size_t i = 0; i < labels.size(); ++i)
+    for (size_t l = 0; l < 3; ++l)
+      out[i * 3 + l] = labels[i] == kUnknownLabel ? NAN : float(counts[i * 3 + l]) / float(sweeps);
 }
 
 // ---- Vulkan ---------------------------------------------------------------------------------
@@ -531,6 +580,69 @@ SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_
     labels[i] = uint8_t(wide[i]);
   }
   return pass.stats();
+}
+
+GibbsPosteriorPass::GibbsPosteriorPass(Context& ctx, int rows, int cols, const MrfOptions& options,
+                                       int sweeps)
+    : rows_(rows),
+      cols_(cols),
+      sweeps_(sweeps),
+      options_(posterior_options(options)),
+      first_sweep_(uint32_t(options.schedule.temperatures().size())),
+      inv_t_(first_sweep_ ? float(1.0 / double(options.schedule.temperatures().back())) : 0.0f),
+      chain_(ctx, std::max<size_t>(1, size_t(rows) * size_t(cols))),
+      counts_(ctx, std::max<size_t>(1, size_t(rows) * size_t(cols) * 3)),
+      kernel_(ctx, "gibbs_posterior", std::array<uint32_t, 3>{8, 8, 1}) {
+  check_posterior_sweeps(sweeps);
+  if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
+  if (first_sweep_ == 0) throw std::invalid_argument("gibbs: posterior counts need a schedule");
+}
+
+void GibbsPosteriorPass::record(CommandList& list, const Buffer<float>& ef,
+                                const Buffer<uint32_t>& labels) {
+  const size_t cells = size_t(rows_) * size_t(cols_);
+  if (ef.size() < cells * 4 || labels.size() < cells)
+    throw std::invalid_argument("gibbs: buffers smaller than the grid");
+  list.copy(labels, chain_);
+  list.concurrent();
+  list.fill(counts_, 0);
+  GibbsPosteriorPush push{uint32_t(rows_),
+                          uint32_t(cols_),
+                          0,
+                          0,
+                          options_.seed,
+                          options_.stream,
+                          options_.eight() ? 1u : 0u,
+                          options_.alpha,
+                          inv_t_};
+  // One invocation per cell of the colour: x = px + 2 xx, y from the colour's rows.
+  const uint32_t half_cols = (uint32_t(cols_) + 1) / 2;
+  for (int k = 0; k < sweeps_; ++k) {
+    push.sweep = first_sweep_ + uint32_t(k);
+    for (int c = 0; c < options_.colours(); ++c) {
+      push.colour = uint32_t(c);
+      const uint32_t colour_rows =
+          options_.eight() ? (uint32_t(rows_) - uint32_t(c >> 1) + 1) / 2 : uint32_t(rows_);
+      list.dispatch(kernel_, {&ef, &chain_, &counts_}, push, {half_cols, colour_rows});
+    }
+  }
+}
+
+std::vector<uint32_t> posterior_counts_vulkan(Context& ctx, const EnergyField& field,
+                                              std::span<const uint8_t> labels,
+                                              const MrfOptions& options, int sweeps) {
+  if (labels.size() != field.cells())
+    throw std::invalid_argument("gibbs: label count differs from the grid");
+  Buffer<float> ef(ctx, field.ef);
+  std::vector<uint32_t> wide(labels.begin(), labels.end());
+  Buffer<uint32_t> lab(ctx, wide);
+  GibbsPosteriorPass pass(ctx, field.rows, field.cols, options, sweeps);
+  CommandList list(ctx);
+  list.begin();
+  pass.record(list, ef, lab);
+  list.end();
+  list.run();
+  return pass.counts().download();
 }
 
 }  // namespace vkt::mrf

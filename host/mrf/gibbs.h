@@ -195,6 +195,57 @@ class GibbsPass {
   std::unique_ptr<Kernel> tiled_, tiled_final_;
 };
 
+// ---- The posterior counts (optional; nothing runs without them) ----------------------------
+// After the schedule, K more chromatic sweeps at the schedule's last planned temperature
+// T_final (temperatures().back(); also with the early stop) on a COPY of the final labels,
+// counting per cell how often road, rough and obstacle were drawn: counts[3 i + l] over the K
+// sweeps (cells labelled 3 are never sampled: their counts stay 0). The labels the schedule
+// returned are not changed. The chain always uses the chromatic update of the options'
+// neighbourhood (the synchronous update's two-colour oscillation would make the counts say
+// nothing about the cell); its sweep numbers for Philox are N .. N + K - 1, N the schedule's
+// planned sweeps, so no draw repeats one of the schedule's. K in [1, 10000].
+std::vector<uint32_t> posterior_counts_cpu(const EnergyField& field,
+                                           std::span<const uint8_t> labels,
+                                           const MrfOptions& options, int sweeps);
+
+// The fraction of the K sweeps each label was drawn into `out` (rows x cols x 3, float32, the
+// size of counts); NaN for the cells labelled 3 (unknown) in `labels`.
+void posterior_from_counts(std::span<const uint32_t> counts, std::span<const uint8_t> labels,
+                           int sweeps, std::span<float> out);
+
+// Push constants of shaders/gibbs_posterior.comp.
+struct GibbsPosteriorPush {
+  uint32_t rows, cols, colour, sweep;
+  uint32_t seed, stream, eight;
+  float alpha, inv_t;
+};
+static_assert(sizeof(GibbsPosteriorPush) == 36);
+
+// The Vulkan twin of posterior_counts_cpu: record() after GibbsPass::record on the same list
+// copies `labels` into its own chain, clears the counts and runs the K sweeps (one dispatch
+// of gibbs_posterior per colour per sweep, one invocation per cell of the colour).
+class GibbsPosteriorPass {
+ public:
+  GibbsPosteriorPass(Context& ctx, int rows, int cols, const MrfOptions& options, int sweeps);
+  void record(CommandList& list, const Buffer<float>& ef, const Buffer<uint32_t>& labels);
+  const Buffer<uint32_t>& counts() const { return counts_; }  // 3 per cell, after the list ran
+  int sweeps() const { return sweeps_; }
+
+ private:
+  int rows_, cols_, sweeps_;
+  MrfOptions options_;
+  uint32_t first_sweep_;  // N
+  float inv_t_;
+  Buffer<uint32_t> chain_, counts_;
+  Kernel kernel_;
+};
+
+// Convenience: uploads field.ef and `labels`, runs the posterior pass once, downloads the
+// counts (as posterior_counts_cpu).
+std::vector<uint32_t> posterior_counts_vulkan(Context& ctx, const EnergyField& field,
+                                              std::span<const uint8_t> labels,
+                                              const MrfOptions& options, int sweeps);
+
 // Convenience: uploads field.ef and `labels`, runs the pass once, downloads the labels.
 SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,
                         const MrfOptions& options, Profiler* profiler = nullptr,

@@ -15,14 +15,18 @@
 namespace vkt::mrf {
 
 CellLayers cell_layers(std::span<const io::Point> points, std::span<const float> ground_height,
-                       const grid::GridSpec& grid) {
+                       const grid::GridSpec& grid, std::span<const float> posterior) {
   const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
   if (ground_height.size() != cells)
     throw std::invalid_argument("cell layers: " + std::to_string(ground_height.size()) +
                                 " ground heights for " + std::to_string(cells) + " cells");
+  if (!posterior.empty() && posterior.size() != cells * 3)
+    throw std::invalid_argument("cell layers: " + std::to_string(posterior.size()) +
+                                " posterior values for " + std::to_string(cells) + " cells");
   CellLayers l{{ground_height.begin(), ground_height.end()},
                std::vector<float>(cells, NAN),
-               std::vector<int32_t>(cells, 0)};
+               std::vector<int32_t>(cells, 0),
+               {posterior.begin(), posterior.end()}};
   for (const io::Point& p : points) {
     const int64_t c = grid::cell_index(grid, p.x, p.y);
     if (c < 0 || !(std::abs(p.z) < 2048.0f)) continue;
@@ -38,7 +42,7 @@ void write_layers(const std::string& dir, const CellLayers& l, size_t n, std::os
                   OutputPaths& p) {
   const std::vector<size_t> shape{n, n};
   if (l.ground_height.size() != n * n || l.max_height.size() != n * n ||
-      l.point_count.size() != n * n)
+      l.point_count.size() != n * n || (!l.posterior.empty() && l.posterior.size() != n * n * 3))
     throw std::runtime_error(dir + ": cell layers of another grid size");
   p.layers = {dir + "/ground_height.npy", dir + "/max_height.npy", dir + "/point_count.npy"};
   io::write_npy<float>(p.layers[0], l.ground_height, shape);
@@ -48,6 +52,11 @@ void write_layers(const std::string& dir, const CellLayers& l, size_t n, std::os
           "  ground_height: ground_height.npy  # float32 m, NaN: no ground cell near\n"
           "  max_height: max_height.npy  # float32 m, NaN: empty cell\n"
           "  point_count: point_count.npy  # int32\n";
+  if (l.posterior.empty()) return;
+  p.layers.push_back(dir + "/posterior.npy");
+  io::write_npy<float>(p.layers.back(), l.posterior, {n, n, 3});
+  yaml << "  posterior: posterior.npy  # float32 (rows, cols, 3): road, rough, obstacle "
+          "fractions of the posterior sweeps, NaN: unknown\n";
 }
 }  // namespace
 

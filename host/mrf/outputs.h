@@ -14,6 +14,10 @@
 //                      the lowest return of the road/rough cells around; NaN without one
 //   max_height.npy     float32 m, the highest return of the cell; NaN in an empty cell
 //   point_count.npy    int32, returns in the cell
+//   posterior.npy      float32, (rows, cols, 3): the fraction of the posterior sweeps (gibbs.h,
+//                      the posterior counts; --posterior-sweeps K) in which the cell was road,
+//                      rough, obstacle: a per-cell uncertainty (1 - the largest: how unsure);
+//                      NaN in unknown cells. Written when the classifier made it.
 // (heights in the sensor frame, z up, every valid return of the scan, before any filter).
 #pragma once
 #include <cstdint>
@@ -35,11 +39,12 @@ struct OutputPaths {
 struct CellLayers {
   std::vector<float> ground_height, max_height;
   std::vector<int32_t> point_count;
+  std::vector<float> posterior;  // rows x cols x 3, or empty (no posterior.npy)
 };
-// max_height and point_count of the scan's points (finite, inside the grid, |z| < 2048 m) and
-// the given ground_height (rows x cols).
+// max_height and point_count of the scan's points (finite, inside the grid, |z| < 2048 m), the
+// given ground_height (rows x cols) and posterior (rows x cols x 3, or empty).
 CellLayers cell_layers(std::span<const io::Point> points, std::span<const float> ground_height,
-                       const grid::GridSpec& grid);
+                       const grid::GridSpec& grid, std::span<const float> posterior = {});
 
 // Creates `dir`; throws std::runtime_error "<path>: <what>" on I/O failure.
 OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows,

@@ -68,6 +68,7 @@ struct TerrainClassifier::Gpu {
         mrf_list(ctx, 16),
         point_list(ctx, 8) {
     if (o.point_labels) points.emplace(ctx, o.grid, o.point_label, o.max_points);
+    if (o.posterior_sweeps > 0) posterior.emplace(ctx, n, n, o.mrf, o.posterior_sweeps);
     // Recorded once: energies and initial labels, the whole annealing schedule.
     mrf_list.begin();
     mrf_list.barrier();  // after the binning list submitted just before
@@ -78,6 +79,11 @@ struct TerrainClassifier::Gpu {
     mrf_list.begin_region("gibbs_sweeps");
     gibbs.record(mrf_list, ef, labels);
     mrf_list.end_region();
+    if (posterior) {
+      mrf_list.begin_region("gibbs_posterior");
+      posterior->record(mrf_list, ef, labels);
+      mrf_list.end_region();
+    }
     mrf_list.end();
   }
   grid::CellFeaturePass features;
@@ -86,7 +92,8 @@ struct TerrainClassifier::Gpu {
   Buffer<float> ef;
   Buffer<uint32_t> labels, ml;
   CommandList bin_list, mrf_list, point_list;
-  std::optional<PointLabelPass> points;  // with options.point_labels
+  std::optional<PointLabelPass> points;         // with options.point_labels
+  std::optional<GibbsPosteriorPass> posterior;  // with options.posterior_sweeps
   Profiler profiler;
 };
 
@@ -108,6 +115,9 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
         uses_count_ratio_ || name == grid::kCellFeatureTable[grid::kCountRatio].name;
   }
   if (options_.max_points == 0) throw std::invalid_argument("classifier: max_points must be > 0");
+  if (options_.posterior_sweeps < 0 || options_.posterior_sweeps > 10000)
+    throw std::invalid_argument("classifier: posterior sweeps must be in [0, 10000], got " +
+                                std::to_string(options_.posterior_sweeps));
   if (options_.point_labels) {
     options_.point_label.validate();
     // Sized once: classify() only resizes within the capacity (no allocation once warm).
@@ -120,6 +130,10 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   labels_.assign(cells, kUnknownLabel);
   ml_.assign(options_.keep_ml_labels ? cells : 0, kUnknownLabel);
   wide_.assign(cells, 0);
+  if (options_.posterior_sweeps > 0) {
+    posterior_counts_.assign(cells * 3, 0);
+    posterior_.assign(cells * 3, NAN);
+  }
   if (std::isfinite(max_z_)) filtered_.reserve(options_.max_points);
   if (ground_frame_) levelled_.reserve(options_.max_points);
   result_.rows = result_.cols = n_;
@@ -217,6 +231,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
     classify_cpu(points);
   }
   finish_counts();
+  finish_posterior();
   if (options_.point_labels) label_points(input);
   result_.timings.total_ms = ms_since(t0);
   return result_;
@@ -241,6 +256,7 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
     if (p.name == "features") result_.timings.features_ms = p.total_ms;
     if (p.name == "feature_energy") result_.timings.energy_ms = p.total_ms;
     if (p.name == "gibbs_sweeps") result_.timings.sweeps_ms = p.total_ms;
+    if (p.name == "gibbs_posterior") result_.timings.posterior_ms = p.total_ms;
   }
   t = std::chrono::steady_clock::now();
   g.labels.download(std::span<uint32_t>(wide_));
@@ -249,6 +265,7 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
     g.ml.download(std::span<uint32_t>(wide_));
     for (size_t i = 0; i < wide_.size(); ++i) ml_[i] = uint8_t(wide_[i] & 3u);
   }
+  if (g.posterior) g.posterior->counts().download(std::span<uint32_t>(posterior_counts_));
   result_.sweeps = g.gibbs.stats();
   result_.timings.download_ms = ms_since(t);
 }
@@ -267,6 +284,12 @@ void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   if (options_.keep_ml_labels) ml_ = field.initial;
   result_.sweeps = gibbs_cpu(field, labels_, options_.mrf, options_.cpu_algorithm, 0, &fg, &model_);
   result_.timings.sweeps_ms = ms_since(t);
+  if (options_.posterior_sweeps > 0) {
+    t = std::chrono::steady_clock::now();
+    posterior_counts_ =
+        posterior_counts_cpu(field, labels_, options_.mrf, options_.posterior_sweeps);
+    result_.timings.posterior_ms = ms_since(t);
+  }
 }
 
 // After the cell labels: every input point (those above max_z included) from the labels of
@@ -289,6 +312,12 @@ void TerrainClassifier::label_points(std::span<const io::Point> input) {
   result_.point_labels = points_out_.labels;
   result_.ground_height = points_out_.ground_height;
   result_.timings.point_labels_ms = ms_since(t);
+}
+
+void TerrainClassifier::finish_posterior() {
+  if (options_.posterior_sweeps <= 0) return;
+  posterior_from_counts(posterior_counts_, labels_, options_.posterior_sweeps, posterior_);
+  result_.posterior = posterior_;
 }
 
 void TerrainClassifier::finish_counts() {

@@ -58,6 +58,10 @@ struct ClassifierOptions {
   // when host/mrf/classify_options lands, it moves there with the others.
   bool point_labels = false;
   PointLabelOptions point_label;
+  // > 0: after the sweeps, that many more at the final temperature on a copy of the labels,
+  // counting per cell how often each label was drawn (gibbs.h, the posterior counts): the
+  // posterior layer. 0: nothing of it is created or run.
+  int posterior_sweeps = 0;
   // The sensor and its mounting (host/sensors scan_frame.h): found from each scan unless given.
   // A model trained in the ground frame (ClassModel::ground_frame) gets each scan levelled to
   // the ground plane and its count_ratio scaled for the sensor; every model gets them reported.
@@ -69,7 +73,7 @@ void use_model_sweeps(ClassifierOptions& options, const grid::ClassModel& model)
 
 struct ScanTimings {  // milliseconds; GPU passes from timestamps, the rest wall-clock
   double upload_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, download_ms = 0,
-         point_labels_ms = 0, total_ms = 0;
+         point_labels_ms = 0, posterior_ms = 0, total_ms = 0;
   // The sensor and ground estimation (ScanFrame's sensor_ms + plane_ms), and the levelling and
   // count scale table after it: all inside total_ms.
   double sensor_ms = 0, plane_ms = 0, level_ms = 0;
@@ -85,6 +89,9 @@ struct ScanResult {
   // (rows x cols, m, NaN without a ground reference).
   std::span<const uint8_t> point_labels;
   std::span<const float> ground_height;
+  // With posterior_sweeps: rows x cols x 3, the fraction of those sweeps each cell was road,
+  // rough, obstacle (NaN in unknown cells).
+  std::span<const float> posterior;
   SweepStats sweeps;
   ScanTimings timings;
   sensors::ScanFrame frame;  // the sensor and ground plane found (or given) for this scan
@@ -118,7 +125,8 @@ class TerrainClassifier {
                                             std::span<const uint16_t> rings);
   void label_points(std::span<const io::Point> input);
   void finish_counts();
-  void warm_up();  // the constructor runs one synthetic scan through the Vulkan passes
+  void finish_posterior();  // posterior_ from posterior_counts_
+  void warm_up();           // the constructor runs one synthetic scan through the Vulkan passes
 
   Context* ctx_;
   ClassifierOptions options_;
@@ -137,6 +145,8 @@ class TerrainClassifier {
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;
+  std::vector<uint32_t> posterior_counts_;
+  std::vector<float> posterior_;
   PointLabelOutput points_out_;
   struct Gpu;
   std::unique_ptr<Gpu> gpu_;

@@ -66,8 +66,26 @@ TEST(PointLabelsCli, ClassifyWritesPointLabelsAndLayers) {
   }
   std::ifstream yaml(s.dir + "/out/map.yaml");
   std::string text((std::istreambuf_iterator<char>(yaml)), {});
-  for (const char* f : {"ground_height.npy", "max_height.npy", "point_count.npy"})
+  for (const char* f : {"ground_height.npy", "max_height.npy", "point_count.npy", "posterior.npy"})
     EXPECT_NE(text.find(f), std::string::npos) << f;
+  // posterior.npy: three fractions of the 32 sweeps per cell adding to 1, NaN where unknown.
+  auto cells = io::read_npy_as<uint8_t>(s.dir + "/out/labels.npy", &shape);
+  auto post = io::read_npy_as<float>(s.dir + "/out/posterior.npy", &shape);
+  ASSERT_EQ(shape, (std::vector<size_t>{80, 80, 3}));
+  size_t sampled = 0;
+  for (size_t k = 0; k < cells.size(); ++k) {
+    if (cells[k] == 3) {
+      EXPECT_TRUE(std::isnan(post[3 * k])) << k;
+      continue;
+    }
+    ++sampled;
+    EXPECT_FLOAT_EQ(post[3 * k] + post[3 * k + 1] + post[3 * k + 2], 1.0f) << k;
+    for (int l = 0; l < 3; ++l) {
+      const float c = post[3 * k + l] * 32.0f;
+      EXPECT_EQ(c, std::round(c)) << "not a count of 32 sweeps: " << post[3 * k + l];
+    }
+  }
+  EXPECT_GT(sampled, 100u);
   EXPECT_GT(std::filesystem::file_size(s.dir + "/points.png"), 1000u);
 }
 
@@ -128,6 +146,14 @@ TEST(PointLabelsCli, BadInputsGetOneErrorLine) {
                         "point-surface-window");
   expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --point-foot-tolerance x",
                         "point-foot-tolerance");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --posterior-sweeps 8",
+                        "is for --layers");
+  expect_one_error_line(
+      "classify " + s.scan + " --out " + s.dir + "/o --layers --posterior-sweeps 0",
+      "posterior-sweeps");
+  expect_one_error_line(
+      "classify " + s.scan + " --out " + s.dir + "/o --layers --posterior-sweeps 10001",
+      "posterior-sweeps");
 }
 
 }  // namespace

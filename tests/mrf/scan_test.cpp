@@ -2,6 +2,7 @@
 // Simulated scans (host/sim): CPU == lavapipe on real feature fields, the onboard classifier
 // on both backends, and the quality targets of issue 4 with models trained on other seeds.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 
@@ -110,6 +111,39 @@ TEST_F(ScanTest, ClassifierAgreesAcrossBackendsAndReusesItsStorage) {
   }
   std::vector<io::Point> too_many(o.max_points + 1, io::Point{1, 1, 0, 0});
   EXPECT_THROW(gpu.classify(too_many), std::invalid_argument);
+}
+
+// The posterior counts inside the classifier (lavapipe and CPU): the labels are those of a
+// classifier without them; the posterior is a fraction of the 8 sweeps, adds to 1 in sampled
+// cells, is NaN in unknown ones, and at the final (cold) temperature mostly agrees with the label.
+TEST_F(ScanTest, PosteriorLeavesTheLabelsAndAgreesWithThem) {
+  const auto& model = trained_model();
+  auto o = classifier_options(60.0f);
+  auto with = o;
+  with.posterior_sweeps = 8;
+  auto s = scan("forest", 13);
+  for (Context* c : {&ctx(), static_cast<Context*>(nullptr)}) {
+    TerrainClassifier plain(c, model, o), post(c, model, with);
+    const std::vector<uint8_t> want(plain.classify(s.points).labels.begin(),
+                                    plain.classify(s.points).labels.end());
+    EXPECT_TRUE(plain.classify(s.points).posterior.empty());
+    const ScanResult& r = post.classify(s.points);
+    ASSERT_EQ(std::vector<uint8_t>(r.labels.begin(), r.labels.end()), want);
+    ASSERT_EQ(r.posterior.size(), want.size() * 3);
+    size_t sampled = 0, agree = 0;
+    for (size_t i = 0; i < want.size(); ++i) {
+      const float* p = r.posterior.data() + 3 * i;
+      if (want[i] == kUnknownLabel) {
+        EXPECT_TRUE(std::isnan(p[0]));
+        continue;
+      }
+      ++sampled;
+      EXPECT_FLOAT_EQ(p[0] + p[1] + p[2], 1.0f);
+      EXPECT_EQ(p[0] * 8.0f, std::round(p[0] * 8.0f));
+      agree += p[want[i]] >= 0.5f;
+    }
+    EXPECT_GE(double(agree), 0.95 * double(sampled)) << (c ? "lavapipe" : "cpu");
+  }
 }
 
 // One seed (1) of `scene` at 60 m, model trained on seeds 1001-1002 of the same scene, on

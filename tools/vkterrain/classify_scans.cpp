@@ -113,7 +113,9 @@ const char* signal_name(int s) {
 bool outputs_complete(const fs::path& dir, bool point_labels, bool layers) {
   std::vector<const char*> names = {"labels.npy", "labels.png", "map.pgm", "map.yaml"};
   if (point_labels) names.push_back("point_labels.npy");
-  if (layers) names.insert(names.end(), {"ground_height.npy", "max_height.npy", "point_count.npy"});
+  if (layers)
+    names.insert(names.end(),
+                 {"ground_height.npy", "max_height.npy", "point_count.npy", "posterior.npy"});
   std::error_code ec;
   for (const char* n : names)
     if (!fs::is_regular_file(dir / n, ec)) return false;
@@ -203,7 +205,8 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         const mrf::ScanResult& r = classifier.classify(input, rings);
         session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
-            layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
+            layers ? mrf::cell_layers(cloud, r.ground_height, options.grid, r.posterior)
+                   : mrf::CellLayers{};
         // The scan's own points lead the input: their labels are the first cloud.size().
         const auto own =
             r.point_labels.empty() ? r.point_labels : r.point_labels.first(cloud.size());

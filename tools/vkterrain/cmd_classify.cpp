@@ -43,7 +43,8 @@ struct ClassifyArgs {
   mrf::ClassifyValues values;  // the classify options (host/mrf/classify_options.h)
   bool point_labels = false;   // also point_labels.npy (host/mrf/point_labels.h)
   std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
-  bool layers = false;         // ground_height, max_height, point_count .npy (outputs.h)
+  bool layers = false;         // ground_height, max_height, point_count, posterior .npy (outputs.h)
+  int posterior_sweeps = 32;   // with --layers: the posterior counts' sweeps (gibbs.h)
   SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
   std::string topic;           // a bag's PointCloud2 topic (ros/bag/bag_io.h)
   TemporalRun drive;           // --temporal, --poses, --map-out (classify_scans.h)
@@ -76,6 +77,7 @@ nlohmann::json result_json(const mrf::ScanResult& r, const mrf::OutputPaths& pat
             {"gibbs_sweeps", r.timings.sweeps_ms},
             {"download", r.timings.download_ms},
             {"point_labels", r.timings.point_labels_ms},
+            {"gibbs_posterior", r.timings.posterior_ms},
             {"sensor", r.timings.sensor_ms},
             {"ground_plane", r.timings.plane_ms},
             {"level", r.timings.level_ms},
@@ -147,6 +149,9 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
   // The ground layer and the picture come from the point-label pass.
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
+  if (app->count("--posterior-sweeps") && !a.layers)
+    throw CLI::ValidationError("--posterior-sweeps", "--posterior-sweeps is for --layers");
+  options.posterior_sweeps = a.layers ? a.posterior_sweeps : 0;
   if (!a.drive.on && (!a.drive.poses.empty() || !a.drive.map_out.empty()))
     throw CLI::ValidationError("--poses and --map-out need --temporal");
   if (many) {
@@ -167,7 +172,8 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   session.settle_auto(classifier.choice());
   record_timings(session.profiler(), r.timings);
   const mrf::CellLayers layers =
-      a.layers ? mrf::cell_layers(cloud, r.ground_height, options.grid) : mrf::CellLayers{};
+      a.layers ? mrf::cell_layers(cloud, r.ground_height, options.grid, r.posterior)
+               : mrf::CellLayers{};
   auto paths = mrf::write_label_outputs_atomic(a.out, r.labels, r.rows, r.cols, options.grid.cell_m,
                                                r.point_labels, a.layers ? &layers : nullptr);
   if (!a.point_picture.empty())
@@ -272,8 +278,14 @@ void register_classify_commands(CommandGroups& groups) {
               "rough, 2 obstacle, 3 overhead, 4 outside the grid, 255 invalid)");
   c->add_flag("--layers", ca.layers,
               "also write the cell layers ground_height.npy (float32 m, NaN: no ground near), "
-              "max_height.npy (float32 m) and point_count.npy (int32), named in map.yaml (implies "
-              "--point-labels)");
+              "max_height.npy (float32 m), point_count.npy (int32) and posterior.npy (float32 rows "
+              "x cols x 3: how often each cell was road, rough, obstacle over --posterior-sweeps "
+              "more sweeps at the final temperature), named in map.yaml (implies --point-labels)");
+  c->add_option("--posterior-sweeps", ca.posterior_sweeps,
+                "with --layers: the sweeps posterior.npy counts, after the schedule, on a copy of "
+                "its labels (the labels are unchanged)")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   c->add_option("--point-picture", ca.point_picture,
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
                 "legend (implies --point-labels)");
