@@ -276,6 +276,15 @@ void check_posterior_sweeps(int sweeps) {
     throw std::invalid_argument("gibbs: posterior sweeps must be in [1, 10000], got " +
                                 std::to_string(sweeps));
 }
+// 1 / the chain's temperature: `temperature` when > 0, else the schedule's last.
+float posterior_inv_t(const MrfOptions& o, float temperature) {
+  if (!(temperature >= 0.0f) || !std::isfinite(temperature) || temperature > 1e6f)
+    throw std::invalid_argument("gibbs: the posterior temperature must be in [0, 1e6], got " +
+                                std::to_string(temperature));
+  const std::vector<float> temps = o.schedule.temperatures();
+  if (temps.empty()) throw std::invalid_argument("gibbs: posterior counts need a schedule");
+  return float(1.0 / double(temperature > 0.0f ? temperature : temps.back()));
+}
 // The chain's options: the chromatic update of the schedule's neighbourhood.
 MrfOptions posterior_options(const MrfOptions& o) {
   MrfOptions c = o;
@@ -287,14 +296,13 @@ MrfOptions posterior_options(const MrfOptions& o) {
 
 std::vector<uint32_t> posterior_counts_cpu(const EnergyField& field,
                                            std::span<const uint8_t> labels, const MrfOptions& o,
-                                           int sweeps) {
+                                           int sweeps, float temperature) {
   check_posterior_sweeps(sweeps);
   if (labels.size() != field.cells())
     throw std::invalid_argument("gibbs: label count differs from the grid");
+  const float inv_t = posterior_inv_t(o, temperature);
   const std::vector<float> temps = o.schedule.temperatures();
-  if (temps.empty()) throw std::invalid_argument("gibbs: posterior counts need a schedule");
   const MrfOptions c = posterior_options(o);
-  const float inv_t = float(1.0 / double(temps.back()));
   Sweeper sw{field, c, CpuAlgorithm::Feature, nullptr, nullptr, field.rows, field.cols};
   std::vector<uint8_t> chain(labels.begin(), labels.end());
   std::vector<uint32_t> counts(field.cells() * 3, 0);
@@ -583,19 +591,18 @@ SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_
 }
 
 GibbsPosteriorPass::GibbsPosteriorPass(Context& ctx, int rows, int cols, const MrfOptions& options,
-                                       int sweeps)
+                                       int sweeps, float temperature)
     : rows_(rows),
       cols_(cols),
       sweeps_(sweeps),
       options_(posterior_options(options)),
       first_sweep_(uint32_t(options.schedule.temperatures().size())),
-      inv_t_(first_sweep_ ? float(1.0 / double(options.schedule.temperatures().back())) : 0.0f),
+      inv_t_(posterior_inv_t(options, temperature)),
       chain_(ctx, std::max<size_t>(1, size_t(rows) * size_t(cols))),
       counts_(ctx, std::max<size_t>(1, size_t(rows) * size_t(cols) * 3)),
       kernel_(ctx, "gibbs_posterior", std::array<uint32_t, 3>{8, 8, 1}) {
   check_posterior_sweeps(sweeps);
   if (rows <= 0 || cols <= 0) throw std::invalid_argument("gibbs: empty grid");
-  if (first_sweep_ == 0) throw std::invalid_argument("gibbs: posterior counts need a schedule");
 }
 
 void GibbsPosteriorPass::record(CommandList& list, const Buffer<float>& ef,
@@ -630,13 +637,14 @@ void GibbsPosteriorPass::record(CommandList& list, const Buffer<float>& ef,
 
 std::vector<uint32_t> posterior_counts_vulkan(Context& ctx, const EnergyField& field,
                                               std::span<const uint8_t> labels,
-                                              const MrfOptions& options, int sweeps) {
+                                              const MrfOptions& options, int sweeps,
+                                              float temperature) {
   if (labels.size() != field.cells())
     throw std::invalid_argument("gibbs: label count differs from the grid");
   Buffer<float> ef(ctx, field.ef);
   std::vector<uint32_t> wide(labels.begin(), labels.end());
   Buffer<uint32_t> lab(ctx, wide);
-  GibbsPosteriorPass pass(ctx, field.rows, field.cols, options, sweeps);
+  GibbsPosteriorPass pass(ctx, field.rows, field.cols, options, sweeps, temperature);
   CommandList list(ctx);
   list.begin();
   pass.record(list, ef, lab);

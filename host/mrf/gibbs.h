@@ -203,10 +203,13 @@ class GibbsPass {
 // returned are not changed. The chain always uses the chromatic update of the options'
 // neighbourhood (the synchronous update's two-colour oscillation would make the counts say
 // nothing about the cell); its sweep numbers for Philox are N .. N + K - 1, N the schedule's
-// planned sweeps, so no draw repeats one of the schedule's. K in [1, 10000].
+// planned sweeps, so no draw repeats one of the schedule's. K in [1, 10000]. temperature > 0
+// runs the chain at that temperature instead of T_final (T = 1: the MRF's own distribution);
+// 0: T_final.
 std::vector<uint32_t> posterior_counts_cpu(const EnergyField& field,
                                            std::span<const uint8_t> labels,
-                                           const MrfOptions& options, int sweeps);
+                                           const MrfOptions& options, int sweeps,
+                                           float temperature = 0.0f);
 
 // The fraction of the K sweeps each label was drawn into `out` (rows x cols x 3, float32, the
 // size of counts); NaN for the cells labelled 3 (unknown) in `labels`.
@@ -226,7 +229,8 @@ static_assert(sizeof(GibbsPosteriorPush) == 36);
 // of gibbs_posterior per colour per sweep, one invocation per cell of the colour).
 class GibbsPosteriorPass {
  public:
-  GibbsPosteriorPass(Context& ctx, int rows, int cols, const MrfOptions& options, int sweeps);
+  GibbsPosteriorPass(Context& ctx, int rows, int cols, const MrfOptions& options, int sweeps,
+                     float temperature = 0.0f);
   void record(CommandList& list, const Buffer<float>& ef, const Buffer<uint32_t>& labels);
   const Buffer<uint32_t>& counts() const { return counts_; }  // 3 per cell, after the list ran
   int sweeps() const { return sweeps_; }
@@ -244,7 +248,8 @@ class GibbsPosteriorPass {
 // counts (as posterior_counts_cpu).
 std::vector<uint32_t> posterior_counts_vulkan(Context& ctx, const EnergyField& field,
                                               std::span<const uint8_t> labels,
-                                              const MrfOptions& options, int sweeps);
+                                              const MrfOptions& options, int sweeps,
+                                              float temperature = 0.0f);
 
 // Convenience: uploads field.ef and `labels`, runs the pass once, downloads the labels.
 SweepStats gibbs_vulkan(Context& ctx, const EnergyField& field, std::span<uint8_t> labels,

@@ -68,7 +68,8 @@ struct TerrainClassifier::Gpu {
         mrf_list(ctx, 16),
         point_list(ctx, 8) {
     if (o.point_labels) points.emplace(ctx, o.grid, o.point_label, o.max_points);
-    if (o.posterior_sweeps > 0) posterior.emplace(ctx, n, n, o.mrf, o.posterior_sweeps);
+    if (o.posterior_sweeps > 0)
+      posterior.emplace(ctx, n, n, o.mrf, o.posterior_sweeps, o.posterior_temperature);
     // Recorded once: energies and initial labels, the whole annealing schedule.
     mrf_list.begin();
     mrf_list.barrier();  // after the binning list submitted just before
@@ -118,6 +119,9 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   if (options_.posterior_sweeps < 0 || options_.posterior_sweeps > 10000)
     throw std::invalid_argument("classifier: posterior sweeps must be in [0, 10000], got " +
                                 std::to_string(options_.posterior_sweeps));
+  if (!(options_.posterior_temperature >= 0.0f && options_.posterior_temperature <= 1e6f))
+    throw std::invalid_argument("classifier: the posterior temperature must be in [0, 1e6], got " +
+                                std::to_string(options_.posterior_temperature));
   if (options_.point_labels) {
     options_.point_label.validate();
     // Sized once: classify() only resizes within the capacity (no allocation once warm).
@@ -286,8 +290,8 @@ void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   result_.timings.sweeps_ms = ms_since(t);
   if (options_.posterior_sweeps > 0) {
     t = std::chrono::steady_clock::now();
-    posterior_counts_ =
-        posterior_counts_cpu(field, labels_, options_.mrf, options_.posterior_sweeps);
+    posterior_counts_ = posterior_counts_cpu(
+        field, labels_, options_.mrf, options_.posterior_sweeps, options_.posterior_temperature);
     result_.timings.posterior_ms = ms_since(t);
   }
 }

@@ -62,6 +62,7 @@ struct ClassifierOptions {
   // counting per cell how often each label was drawn (gibbs.h, the posterior counts): the
   // posterior layer. 0: nothing of it is created or run.
   int posterior_sweeps = 0;
+  float posterior_temperature = 0.0f;  // the chain's temperature; 0: the schedule's last
   // The sensor and its mounting (host/sensors scan_frame.h): found from each scan unless given.
   // A model trained in the ground frame (ClassModel::ground_frame) gets each scan levelled to
   // the ground plane and its count_ratio scaled for the sensor; every model gets them reported.

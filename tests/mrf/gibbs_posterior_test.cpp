@@ -67,6 +67,15 @@ TEST(GibbsPosteriorCpu, HotChainsSpreadColdChainsStay) {
     }
     return std::pair{n, double(agree) / (20.0 * double(labels.size()))};
   };
+  auto mixed_at = [&](float temperature) {
+    auto c = posterior_counts_cpu(field, labels, o, 20, temperature);
+    size_t n = 0, agree = 0;
+    for (size_t i = 0; i < labels.size(); ++i) {
+      n += c[3 * i + labels[i]] != 20u;
+      agree += c[3 * i + labels[i]];
+    }
+    return std::pair{n, double(agree) / (20.0 * double(labels.size()))};
+  };
   MrfOptions cold = o, hot = o;
   cold.schedule.tmin = 0.05f;  // the last temperature about 0.05
   hot.schedule.t0 = 50.0f;
@@ -74,6 +83,12 @@ TEST(GibbsPosteriorCpu, HotChainsSpreadColdChainsStay) {
   hot.schedule.tmin = 50.0f;
   auto [cold_mixed, cold_agree] = mixed(cold);
   auto [hot_mixed, hot_agree] = mixed(hot);
+  // The same hot chain by the temperature argument instead of the schedule.
+  EXPECT_EQ(posterior_counts_cpu(field, labels, o, 20, 50.0f),
+            posterior_counts_cpu(field, labels, hot, 20));
+  auto [warm_mixed, warm_agree] = mixed_at(1.0f);
+  EXPECT_GT(warm_mixed, cold_mixed);
+  EXPECT_LT(warm_mixed, hot_mixed);
   EXPECT_GT(cold_agree, 0.95) << "a cold chain should keep the schedule's labels";
   EXPECT_LT(hot_agree, 0.6) << "a chain at T = 50 should draw nearly uniformly";
   EXPECT_GT(hot_mixed, cold_mixed);
@@ -87,6 +102,8 @@ TEST(GibbsPosteriorCpu, RejectsBadInput) {
   EXPECT_THROW(posterior_counts_cpu(field, wrong, o, 4), std::invalid_argument);
   EXPECT_THROW(posterior_counts_cpu(field, field.initial, o, 0), std::invalid_argument);
   EXPECT_THROW(posterior_counts_cpu(field, field.initial, o, 10001), std::invalid_argument);
+  EXPECT_THROW(posterior_counts_cpu(field, field.initial, o, 4, -1.0f), std::invalid_argument);
+  EXPECT_THROW(posterior_counts_cpu(field, field.initial, o, 4, NAN), std::invalid_argument);
   o.schedule.max_sweeps = 0;
   EXPECT_THROW(posterior_counts_cpu(field, field.initial, o, 4), std::invalid_argument);
   std::vector<uint32_t> counts(5, 0);
@@ -110,12 +127,15 @@ TEST_P(GibbsPosteriorVulkanTest, IdenticalToCpu) {
     o.schedule.tmin = 0.5f;  // a warm final temperature: the chain moves
     auto labels = field.initial;
     gibbs_cpu(field, labels, o);
-    auto cpu = posterior_counts_cpu(field, labels, o, 9);
-    auto gpu = posterior_counts_vulkan(ctx(), field, labels, o, 9);
-    ASSERT_EQ(gpu.size(), cpu.size());
-    size_t differ = 0;
-    for (size_t i = 0; i < cpu.size(); ++i) differ += cpu[i] != gpu[i];
-    EXPECT_EQ(differ, 0u) << "counts differing, seed " << seed;
+    // The schedule's final temperature (about 1.4 here) and a given one.
+    for (float temperature : {0.0f, 0.7f}) {
+      auto cpu = posterior_counts_cpu(field, labels, o, 9, temperature);
+      auto gpu = posterior_counts_vulkan(ctx(), field, labels, o, 9, temperature);
+      ASSERT_EQ(gpu.size(), cpu.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < cpu.size(); ++i) differ += cpu[i] != gpu[i];
+      EXPECT_EQ(differ, 0u) << "counts differing, seed " << seed << ", T " << temperature;
+    }
   }
 }
 

@@ -154,6 +154,11 @@ TEST(PointLabelsCli, BadInputsGetOneErrorLine) {
   expect_one_error_line(
       "classify " + s.scan + " --out " + s.dir + "/o --layers --posterior-sweeps 10001",
       "posterior-sweeps");
+  expect_one_error_line("classify " + s.scan + " --out " + s.dir + "/o --posterior-temperature 1",
+                        "is for --layers");
+  expect_one_error_line(
+      "classify " + s.scan + " --out " + s.dir + "/o --layers --posterior-temperature -1",
+      "posterior-temperature");
 }
 
 }  // namespace

@@ -23,8 +23,9 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
             "--temporal-points", "--no-carve"}
-OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps", "--point-picture",
-                    "--map-out", "--topic", "--resume"} | SENSOR | TEMPORAL,
+OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
+                    "--posterior-temperature", "--point-picture", "--map-out", "--topic",
+                    "--resume"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
              "--point-labels", "--resume"}

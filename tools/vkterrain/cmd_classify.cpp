@@ -45,10 +45,11 @@ struct ClassifyArgs {
   std::string point_picture;   // a bird's-eye PNG of the points by label (one scan)
   bool layers = false;         // ground_height, max_height, point_count, posterior .npy (outputs.h)
   int posterior_sweeps = 32;   // with --layers: the posterior counts' sweeps (gibbs.h)
-  SensorFlags sensor;          // --sensor (sensor_flags.h), beside the table's options
-  std::string topic;           // a bag's PointCloud2 topic (ros/bag/bag_io.h)
-  TemporalRun drive;           // --temporal, --poses, --map-out (classify_scans.h)
-  bool resume = false;         // many scans: skip those whose outputs are complete
+  float posterior_temperature = 0;  // their temperature; 0: the schedule's last
+  SensorFlags sensor;               // --sensor (sensor_flags.h), beside the table's options
+  std::string topic;                // a bag's PointCloud2 topic (ros/bag/bag_io.h)
+  TemporalRun drive;                // --temporal, --poses, --map-out (classify_scans.h)
+  bool resume = false;              // many scans: skip those whose outputs are complete
 };
 
 void record_timings(Profiler* p, const mrf::ScanTimings& t) {
@@ -151,7 +152,11 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   options.point_labels = a.point_labels || a.layers || !a.point_picture.empty();
   if (app->count("--posterior-sweeps") && !a.layers)
     throw CLI::ValidationError("--posterior-sweeps", "--posterior-sweeps is for --layers");
+  if (app->count("--posterior-temperature") && !a.layers)
+    throw CLI::ValidationError("--posterior-temperature",
+                               "--posterior-temperature is for --layers");
   options.posterior_sweeps = a.layers ? a.posterior_sweeps : 0;
+  options.posterior_temperature = a.posterior_temperature;
   if (!a.drive.on && (!a.drive.poses.empty() || !a.drive.map_out.empty()))
     throw CLI::ValidationError("--poses and --map-out need --temporal");
   if (many) {
@@ -285,6 +290,11 @@ void register_classify_commands(CommandGroups& groups) {
                 "with --layers: the sweeps posterior.npy counts, after the schedule, on a copy of "
                 "its labels (the labels are unchanged)")
       ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  c->add_option("--posterior-temperature", ca.posterior_temperature,
+                "with --layers: the posterior sweeps' temperature (1: the MRF's own distribution; "
+                "0: the schedule's final temperature)")
+      ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   c->add_option("--point-picture", ca.point_picture,
                 "one scan: also a bird's-eye PNG of its points coloured by point label, with a "
