@@ -6,7 +6,8 @@
 # Patchwork++ is built from ../shared/peers into the work directory; skips where it is absent.
 #   bash perf/point_labels.sh [BUILD_DIR] [REPEAT] [ROUNDS]   -> Markdown on stdout
 # PWPP_DRIVER=path reuses a built driver; KEEP=DIR keeps (and reuses) the work directory;
-# QUALITY=0 times only.
+# QUALITY=0 times only; POSTERIOR=1 adds posterior.npy's reliability tables (perf/point_posterior.py,
+# the final temperature and T = 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -39,6 +40,15 @@ if [ "${QUALITY:-1}" != 0 ]; then
   /usr/bin/python3 perf/real_points.py --build "$build" --pwpp "$pwpp" --keep "$work/real" \
     --tag nested --fold-classify "$work/folds.json"
   echo
+fi
+if [ "${POSTERIOR:-0}" = 1 ]; then
+  for t in 0 3; do
+    echo "### posterior.npy, leave one sequence out, --posterior-temperature $t (0: the final one)"
+    echo
+    /usr/bin/python3 perf/point_posterior.py --build "$build" --keep "$work/real" \
+      --posterior-temperature "$t" --tag "posterior-t$t"
+    echo
+  done
 fi
 echo "### Speed on kitti_raw_10 (10 scans x $repeat calls per round; ms per scan)"
 echo
