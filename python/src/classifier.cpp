@@ -12,6 +12,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "host/common/long_run.h"
 #include "host/grid/model_names.h"
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
@@ -147,6 +148,7 @@ struct ScanResult {
 class Classifier {
  public:
   explicit Classifier(const ClassifierArgs& a) : model_name_(a.values.model) {
+    tune_heap_for_long_run();  // a classifier lives for a stream of scans: no heap creep
     if (!grid::is_builtin_model_name(model_name_)) require_file(model_name_);
     try {
       model_ = grid::class_model_named(model_name_);

@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "host/common/long_run.h"
 #include "ros/core/node_core.h"
 #include "ros/ros1/cloud2_msg.h"
 
@@ -189,6 +190,7 @@ class Node {
 }  // namespace
 
 int main(int argc, char** argv) {
+  vkt::tune_heap_for_long_run();  // the node runs for hours: no heap creep (host/common)
   ::ros::init(argc, argv, "vkterrain_node");
   ::ros::NodeHandle nh, pnh("~");
   vkt::ros::Parameters parameters;

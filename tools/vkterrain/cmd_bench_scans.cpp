@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "host/common/long_run.h"
 #include "host/grid/cell_features.h"
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
@@ -54,6 +55,7 @@ std::vector<double> share(const std::vector<double>& part, const std::vector<dou
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
   if (!a.drive.on && !a.drive.poses.empty()) throw CLI::ValidationError("--poses needs --temporal");
   const std::vector<ScanJob> jobs = expand_scans(a.scans);  // as classify takes them
+  tune_heap_for_long_run();  // as the many-scan classify and the node: the same heap
   Session session(co, true, jobs.size() * size_t(a.repeat));
   std::vector<io::Scan> scans;
   size_t most = 1;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "host/common/long_run.h"
 #include "host/eval/evaluate.h"
 #include "host/grid/class_model.h"
 #include "host/grid/model_names.h"
@@ -142,6 +143,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
     throw CLI::ValidationError("--resume",
                                "--resume and --temporal: a drive fuses every scan before the "
                                "current one, so none can be skipped");
+  if (many) tune_heap_for_long_run();  // before the context: its set-up blocks too
   Session session(co, true, jobs.size());
   grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions options = classify_flag_options(app, a.values, model);
