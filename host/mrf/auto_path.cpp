@@ -99,12 +99,15 @@ const ScanResult& AutoPathClassifier::measure_first(std::span<const io::Point> p
   choice_.cpu_ms = cpu_ms;
   choice_.vulkan_ms = vulkan_ms;
   choice_.measured = true;
-  const bool vulkan_faster = vulkan_ms < cpu_ms;
+  const bool vulkan_faster = vulkan_chosen(cpu_ms, vulkan_ms);
   choice_.choice = vulkan_faster ? "vulkan" : "cpu";
   choice_.reason = format(
       "measured on the first scan (best of 2 each): CPU path %.1f ms, Vulkan %.1f ms (its set-up "
       "%.0f ms)",
       cpu_ms, vulkan_ms, choice_.vulkan_setup_ms);
+  if (!vulkan_faster && vulkan_ms < cpu_ms)
+    choice_.reason += format("; Vulkan only %.0f %% faster, under the %.0f %% margin: the CPU path",
+                             100.0 * (1.0 - vulkan_ms / cpu_ms), 100.0 * kVulkanMargin, 0);
   if (!vulkan_faster) return *on_cpu;  // the Vulkan classifier goes; the CPU one keeps its result
   current_ = std::move(vulkan);
   return *on_vulkan;

@@ -12,8 +12,9 @@
 //                        kMeasureWorthMs the run stays there unmeasured: Vulkan's set-up (about
 //                        a second on lavapipe) could not be repaid. Otherwise, as a stream:
 //   a stream (N = 0):    the Vulkan classifier built, timed, and the first scan through both
-//                        paths twice, interleaved; the faster per scan classifies the rest (the
-//                        other is freed). The result returned is the chosen path's.
+//                        paths twice, interleaved; Vulkan classifies the rest only where it was
+//                        faster by kVulkanMargin, else the CPU path (the other is freed). The
+//                        result returned is the chosen path's.
 // A GPU (any device not of CPU type) always takes Vulkan, and no context takes the CPU.
 #pragma once
 #include <memory>
@@ -33,6 +34,19 @@ inline constexpr const char* kOneScanReason =
 // its set-up and the measurement then cost at most about a tenth of the run.
 // VKTERRAIN_AUTO_MEASURE_MS overrides it (0: always measure; the tests use that).
 inline constexpr double kMeasureWorthMs = 10000;
+
+// How much faster than the CPU path Vulkan must be on the first scan to be chosen: a fraction
+// of the CPU path's time. A near tie goes to the CPU path: on a shared machine one scan's
+// timing is off by more than that now and then (perf/results/auto-backend.md: `--model sim`
+// once took Vulkan on a first scan within a few per cent, then ran slower), and the CPU path
+// holds no device memory and needs no driver threads.
+inline constexpr double kVulkanMargin = 0.15;
+
+// Whether the first scan's best times (ms) choose Vulkan: faster than the CPU path by at least
+// kVulkanMargin of the CPU path's time.
+inline bool vulkan_chosen(double cpu_ms, double vulkan_ms) {
+  return vulkan_ms <= (1.0 - kVulkanMargin) * cpu_ms;
+}
 
 struct PathChoice {
   std::string choice;  // "vulkan" or "cpu"
