@@ -26,9 +26,10 @@ Each output file is written under a temporary name and renamed, so a worker kill
 of a scan leaves no partial file; Dask runs its task again on another worker, which writes the
 same bytes. A bad scan is reported by name and skipped; the run then exits 1.
 
-SIGINT or SIGTERM stops the run: the scans not started are cancelled, the cluster is closed (a
-local one's workers end; a scan a worker was writing leaves at most a hidden .tmp- directory,
-removed here), the summary says how many scans were done and the exit is 128 + the signal.
+SIGINT or SIGTERM stops the run within a second: the scans not started are cancelled, a local
+cluster's worker processes are killed at once (a scan a worker was writing leaves at most a
+hidden .tmp- directory, removed here) and the cluster closed, the summary says how many scans were
+done and the exit is 128 + the signal.
 --resume skips the scans whose OUT/<stem>/ already holds every output (labels.npy is renamed
 into place last) and classifies the rest: with the same command, the result equals an
 uninterrupted run's byte for byte.
@@ -151,6 +152,45 @@ def make_client(scheduler):
                                dashboard_address=None)
         return Client(cluster)
     return Client(scheduler)
+
+
+def local_worker_pids(client):
+    """The process ids of a local:N cluster's workers (our children); none for a remote one."""
+    if getattr(client, "cluster", None) is None:
+        return []
+    return sorted(client.run(os.getpid).values())
+
+
+def _kill_workers(client, pids):
+    """SIGKILL to each local worker, then wait until each is gone: a graceful close waits for the
+    scan in hand (0.4-1.1 s on a loaded machine), and a killed scan leaves only its .tmp-
+    directory (atomic outputs), which must not reappear once removed. Their nannies are told
+    first that the cluster is closing (else they start new workers), and the cluster's own
+    complaints about the killed workers are silenced: the run's one line says what happened."""
+    if not pids:
+        return
+    import logging
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    for nanny in getattr(client.cluster, "workers", {}).values():
+        if hasattr(nanny, "close_gracefully"):
+            nanny.close_gracefully(reason="vkterrain interrupted")
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + 2
+    for pid in pids:
+        while time.monotonic() < deadline and _alive(pid):
+            time.sleep(0.005)
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie holds no files
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
 
 
 class Interrupted(Exception):
@@ -287,17 +327,19 @@ def main(argv=None):
         todo = [j for j in jobs if not outputs_complete(os.path.join(ns.out, j[1]), names)]
     t0 = time.perf_counter()
     client = None
+    pids = []
     old = _catch_signals()
     try:
         client = make_client(ns.scheduler)
+        pids = local_worker_pids(client)
         workers = len(client.scheduler_info()["workers"])
         t1 = time.perf_counter()
         ok, bad = run(todo, ns.out, options, client, _progress_line(), ns.point_labels)
         _close(client)
     except _Signal as e:  # while the cluster started or closed
-        return _stopped(Interrupted(e.signum, []), client, ns.out, jobs, todo)
+        return _stopped(Interrupted(e.signum, []), client, pids, ns.out, jobs, todo)
     except Interrupted as e:
-        return _stopped(e, client, ns.out, jobs, todo)
+        return _stopped(e, client, pids, ns.out, jobs, todo)
     finally:
         for s, h in old.items():
             signal.signal(s, h)
@@ -333,9 +375,10 @@ def _close(client):
         cluster.close(timeout=2)
 
 
-def _stopped(e, client, out, jobs, todo):
-    """After SIGINT / SIGTERM: the cluster closed, a killed writer's temporaries gone, one line
-    saying what was done; the exit status 128 + the signal."""
+def _stopped(e, client, pids, out, jobs, todo):
+    """After SIGINT / SIGTERM: the local workers killed, the cluster closed, a killed writer's
+    temporaries gone, one line saying what was done; the exit status 128 + the signal."""
+    _kill_workers(client, pids)
     if client is not None:
         _close(client)
     remove_temporaries(out, todo)
