@@ -120,6 +120,37 @@ bool outputs_complete(const fs::path& dir, bool point_labels, bool layers) {
   return true;
 }
 
+// What --json's ground_planes says of one scan (ground_plane_report's fields), kept per scan as
+// plain numbers and turned into JSON once at the end: a JSON object a scan held through the
+// run grew a 10,000-scan soak's resident memory by about 1.2 kB a scan (perf/results/soak.md).
+struct PlaneRecord {
+  size_t job = 0;  // index into the jobs (its stem)
+  sensors::GroundPlane plane;
+  bool estimated = false, fallback = false;
+  double height_m = 0, plane_ms = 0;
+};
+
+PlaneRecord plane_record(size_t job, const sensors::ScanFrame& f) {
+  return {job, f.plane, f.estimated, f.fallback, f.height_m, f.plane_ms};
+}
+
+nlohmann::json ground_planes_json(const SensorFlags& sensor, const std::vector<ScanJob>& jobs,
+                                  const std::vector<PlaneRecord>& records) {
+  nlohmann::json all = nlohmann::json::array();
+  for (const PlaneRecord& r : records) {
+    sensors::ScanFrame f;
+    f.plane = r.plane;
+    f.estimated = r.estimated;
+    f.fallback = r.fallback;
+    f.height_m = r.height_m;
+    f.plane_ms = r.plane_ms;
+    nlohmann::json plane = ground_plane_report(sensor, f);
+    plane["scan"] = jobs[r.job].stem;
+    all.push_back(std::move(plane));
+  }
+  return all;
+}
+
 // "<file>: <fault>" (the readers already name the file; the classifier does not).
 std::string named(const std::string& path, const std::string& what) {
   return what.rfind(path, 0) == 0 ? what : path + ": " + what;
@@ -158,12 +189,17 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   mrf::AutoPathClassifier classifier(session.context(), model, options, jobs.size(),
                                      session.auto_measured());
   double setup_ms = ms_since(start);
+  // Per scan, reserved for every scan at once: a long run's records grow by their own bytes
+  // only (about 100 a scan), never by a vector's doubling.
   std::vector<double> scan_ms, classify_ms;
+  std::vector<PlaneRecord> planes;  // one a scan classified (--json's ground_planes)
+  scan_ms.reserve(jobs.size());
+  classify_ms.reserve(jobs.size());
+  planes.reserve(jobs.size());
   std::vector<std::string> failed;
-  std::vector<size_t> resident;                            // kB after every kResidentEvery-th scan
-  size_t points = 0, dropped = 0, skipped = 0;             // skipped: complete already (--resume)
-  nlohmann::json sensors = nlohmann::json::object();       // sensor name (or "unknown") -> scans
-  nlohmann::json ground_planes = nlohmann::json::array();  // one a scan classified
+  std::vector<size_t> resident;                       // kB after every kResidentEvery-th scan
+  size_t points = 0, dropped = 0, skipped = 0;        // skipped: complete already (--resume)
+  nlohmann::json sensors = nlohmann::json::object();  // sensor name (or "unknown") -> scans
   {
     Progress progress("classify", jobs.size(), "scans");
     for (const auto& job : jobs) {
@@ -217,9 +253,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         nlohmann::json found = sensor_report(sensor, r.frame);
         std::string name = found["name"].is_null() ? "unknown" : found["name"].get<std::string>();
         sensors[name] = sensors.value(name, 0) + 1;
-        nlohmann::json plane = ground_plane_report(sensor, r.frame);
-        plane["scan"] = job.stem;
-        ground_planes.push_back(plane);
+        planes.push_back(plane_record(k, r.frame));
       } catch (const VulkanError&) {
         throw;  // the device is gone: every later scan would fail the same way
       } catch (const io::WriteError&) {
@@ -258,7 +292,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
                   {"points", points},
                   {"dropped", dropped},
                   {"sensors", sensors},
-                  {"ground_planes", ground_planes},
+                  {"ground_planes", ground_planes_json(sensor, jobs, planes)},
                   {"setup_ms", setup_ms},
                   {"scans_per_s", rate},
                   {"per_scan_ms", latency_json(whole)},
