@@ -41,7 +41,7 @@ void CommandList::begin() {
   // Queries are reset inside the command buffer, so every (re)submission starts clean.
   if (queries_) vkCmdResetQueryPool(cmd_, queries_, 0, max_timestamps_);
   used_timestamps_ = 0;
-  regions_.clear();
+  region_count_ = 0;
   open_regions_.clear();
   held_sets_.clear();  // the old recording is gone (the wait above made sure it finished)
   dispatches_ = barriers_ = 0;
@@ -148,18 +148,20 @@ void CommandList::fill(BufferBase& dst, uint32_t word) {
   vkCmdFillBuffer(cmd_, dst.handle(), 0, VK_WHOLE_SIZE, word);
 }
 
-void CommandList::begin_region(const std::string& name) {
+void CommandList::begin_region(std::string_view name) {
   if (!recording_) throw VulkanError("CommandList: record between begin() and end()");
-  open_regions_.push_back(regions_.size());
-  regions_.push_back({name, UINT32_MAX, UINT32_MAX});
+  open_regions_.push_back(region_count_);
+  if (region_count_ == regions_.size()) regions_.emplace_back();
+  Region& r = regions_[region_count_++];
+  r.name.assign(name);  // within the old name's capacity: no allocation
+  r.begin_query = r.end_query = UINT32_MAX;
   if (!queries_) return;
   if (used_timestamps_ + 2 > max_timestamps_) {
     throw VulkanError("CommandList: more than " + std::to_string(max_timestamps_ / 2) +
                       " timed regions in one recording");
   }
-  regions_.back().begin_query = used_timestamps_++;
-  vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_,
-                      regions_.back().begin_query);
+  r.begin_query = used_timestamps_++;
+  vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, r.begin_query);
 }
 
 void CommandList::end_region() {
@@ -194,7 +196,8 @@ void CommandList::wait() {
 void CommandList::collect_timestamps() {
   last_gpu_ms_ = 0;
   if (!queries_ || used_timestamps_ == 0) return;
-  std::vector<uint64_t> ticks(used_timestamps_);
+  std::vector<uint64_t>& ticks = ticks_;
+  ticks.resize(used_timestamps_);
   VKT_CHECK(vkGetQueryPoolResults(context_.device(), queries_, 0, used_timestamps_,
                                   ticks.size() * sizeof(uint64_t), ticks.data(), sizeof(uint64_t),
                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
@@ -209,7 +212,8 @@ void CommandList::collect_timestamps() {
   uint64_t first = ticks.front();
   last_gpu_ms_ = ms_between(first, ticks.back());
   if (!profiler_) return;
-  for (const Region& r : regions_) {
+  for (size_t k = 0; k < region_count_; ++k) {
+    const Region& r = regions_[k];
     if (r.begin_query == UINT32_MAX || r.end_query == UINT32_MAX) continue;
     profiler_->record(r.name, submit_ms_ + ms_between(first, ticks[r.begin_query]),
                       ms_between(ticks[r.begin_query], ticks[r.end_query]), "gpu");

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -74,7 +75,7 @@ class CommandList {
   void fill(BufferBase& dst, uint32_t word);
 
   // Timestamped regions (nestable). Names repeat freely: the profiler aggregates them.
-  void begin_region(const std::string& name);
+  void begin_region(std::string_view name);
   void end_region();
 
   void submit(Profiler* profiler = nullptr);  // returns at once
@@ -122,7 +123,11 @@ class CommandList {
   VkQueryPool queries_ = VK_NULL_HANDLE;
   uint32_t max_timestamps_;
   uint32_t used_timestamps_ = 0;
+  // The recording's regions are the first region_count_; the entries after them keep their
+  // names' storage, so that re-recording the same regions allocates nothing.
   std::vector<Region> regions_;
+  size_t region_count_ = 0;
+  std::vector<uint64_t> ticks_;              // collect_timestamps()'s, reused
   std::vector<DescriptorSetRef> held_sets_;  // every set the current recording binds
   std::vector<size_t> open_regions_;
   bool recording_ = false, recorded_ = false, in_flight_ = false;

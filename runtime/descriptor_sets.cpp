@@ -13,13 +13,12 @@ DescriptorSet::~DescriptorSet() {
 }
 
 DescriptorSetRef DescriptorSetCache::get(std::span<const BufferBase* const> buffers) {
-  std::vector<uint64_t> key;
-  key.reserve(buffers.size());
-  for (const BufferBase* b : buffers) key.push_back(b->id());
-  if (auto it = sets_.find(key); it != sets_.end()) return it->second;
+  key_.clear();
+  for (const BufferBase* b : buffers) key_.push_back(b->id());
+  if (auto it = sets_.find(key_); it != sets_.end()) return it->second;
   if (sets_.size() >= kTrimAbove) trim();
   DescriptorSetRef set = allocate(buffers);
-  sets_.emplace(std::move(key), set);
+  sets_.emplace(key_, set);
   return set;
 }
 

@@ -54,6 +54,7 @@ class DescriptorSetCache {
   Context& context_;
   VkDescriptorSetLayout layout_;
   std::map<std::vector<uint64_t>, DescriptorSetRef> sets_;
+  std::vector<uint64_t> key_;  // get()'s lookup key, reused: a hit allocates nothing
 };
 
 }  // namespace vkt

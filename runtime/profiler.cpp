@@ -8,6 +8,7 @@
 namespace vkt {
 
 Profiler::Profiler() : origin_(std::chrono::steady_clock::now()) {}
+Profiler::Profiler(bool keep_events) : Profiler() { keep_events_ = keep_events; }
 
 double Profiler::now_ms() const {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - origin_)
@@ -28,11 +29,17 @@ void Profiler::record(const std::string& name, double start_ms, double duration_
   stats->total_ms += duration_ms;
   if (duration_ms > stats->max_ms) stats->max_ms = duration_ms;
   // Bounded so that a long run does not grow without limit; the table keeps every call.
-  if (events_.size() < 200000) events_.push_back({name, track, start_ms, duration_ms});
+  if (keep_events_ && events_.size() < 200000)
+    events_.push_back({name, track, start_ms, duration_ms});
 }
 
 void Profiler::clear() {
   passes_.clear();
+  events_.clear();
+}
+
+void Profiler::zero() {
+  for (PassStats& p : passes_) p.calls = 0, p.total_ms = p.max_ms = 0;
   events_.clear();
 }
 

@@ -31,12 +31,18 @@ struct TraceEvent {
 class Profiler {
  public:
   Profiler();
+  // keep_events false: the pass table only, no trace events (a classifier's own profiler, read
+  // per scan and zeroed: nothing allocated once every pass has been seen).
+  explicit Profiler(bool keep_events);
 
   // Milliseconds since this profiler was created (steady clock).
   double now_ms() const;
   void record(const std::string& name, double start_ms, double duration_ms,
               const std::string& track = "cpu");
   void clear();
+  // Every pass's figures back to 0, the passes (their names) kept, the events cleared: a loop
+  // that records the same passes each round then allocates nothing (clear() frees the names).
+  void zero();
 
   // In order of first appearance.
   const std::vector<PassStats>& passes() const { return passes_; }
@@ -66,6 +72,7 @@ class Profiler {
   std::chrono::steady_clock::time_point origin_;
   std::vector<PassStats> passes_;
   std::vector<TraceEvent> events_;
+  bool keep_events_ = true;
 };
 
 }  // namespace vkt

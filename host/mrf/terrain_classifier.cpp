@@ -87,7 +87,7 @@ struct TerrainClassifier::Gpu {
   Buffer<uint32_t> labels, ml;
   CommandList bin_list, mrf_list, point_list;
   std::optional<PointLabelPass> points;  // with options.point_labels
-  Profiler profiler;
+  Profiler profiler{false};  // the pass table only, zeroed per scan (no allocation once warm)
 };
 
 TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model,
@@ -170,7 +170,7 @@ std::span<const io::Point> TerrainClassifier::to_model_frame(std::span<const io:
   const bool have_rings = !rings.empty();
   const sensors::SensorDetection* known =
       options_.sensor.sensor == "auto" ? redetect_.reuse(points.size(), have_rings) : nullptr;
-  result_.frame = sensors::find_scan_frame(points, rings, options_.sensor, known);
+  sensors::find_scan_frame(points, rings, options_.sensor, known, result_.frame);
   if (result_.frame.detected && !result_.frame.detection_reused)
     redetect_.remember(result_.frame.detection, points.size(), have_rings);
   result_.timings.sensor_ms = result_.frame.sensor_ms;
@@ -232,7 +232,7 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   g.bin_list.end_region();
   g.bin_list.end();
   result_.timings.upload_ms = ms_since(t);
-  g.profiler.clear();
+  g.profiler.zero();
   g.bin_list.submit(&g.profiler);
   g.mrf_list.submit(&g.profiler);
   g.bin_list.wait();

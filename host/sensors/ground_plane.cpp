@@ -18,11 +18,26 @@ struct Low {
   int ring;
 };
 
-// The lowest point of every polar bin that holds one.
-std::vector<Low> lowest_per_bin(std::span<const io::Point> points, const GroundPlaneOptions& o) {
+// The estimate's working arrays, kept per thread and reused scan after scan, so that a stream
+// (a classifier's every scan, a ROS node's every message) allocates nothing here once warm;
+// the values and their order are those of fresh arrays, so the plane is the same to the bit.
+struct Scratch {
+  std::vector<Low> low;
+  std::vector<double> z, w, r;
+  std::vector<io::Point> near;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// The lowest point of every polar bin that holds one, into `low`.
+void lowest_per_bin(std::span<const io::Point> points, const GroundPlaneOptions& o,
+                    std::vector<Low>& low) {
   const int rings = std::max(1, int(std::ceil((o.max_range_m - o.min_range_m) / o.ring_m)));
   const size_t bins = size_t(rings) * size_t(o.sectors);
-  std::vector<Low> low(bins, {0, 0, std::numeric_limits<double>::infinity(), 0});
+  low.assign(bins, {0, 0, std::numeric_limits<double>::infinity(), 0});
   const float to_sector = float(o.sectors) / (2 * std::numbers::pi_v<float>);
   // A cheap test on r^2 first, with a margin, so that the sqrt below decides as before.
   const float lo2 = 0.99f * o.min_range_m * o.min_range_m,
@@ -41,7 +56,6 @@ std::vector<Low> lowest_per_bin(std::span<const io::Point> points, const GroundP
     if (p.z < l.z) l = {p.x, p.y, p.z, ring};
   }
   std::erase_if(low, [](const Low& l) { return !std::isfinite(l.z); });
-  return low;
 }
 
 struct Plane {
@@ -90,17 +104,18 @@ bool fit(const std::vector<Low>& p, const std::vector<double>& w, Plane& out) {
   return e.solve(out);
 }
 
-double median(std::vector<double> v) {
+// The median of v, reordering v.
+double median_in_place(std::vector<double>& v) {
   auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
 }
 
 // Robust sigma of the residuals (1.4826 x the median absolute residual).
-double robust_sigma(const std::vector<Low>& p, const Plane& plane) {
-  std::vector<double> r(p.size());
+double robust_sigma(const std::vector<Low>& p, const Plane& plane, std::vector<double>& r) {
+  r.resize(p.size());
   for (size_t i = 0; i < p.size(); ++i) r[i] = std::abs(plane.at(p[i]));
-  return 1.4826 * median(r);
+  return 1.4826 * median_in_place(r);
 }
 
 // The lowest point of a bin lies below the ground by its noise (about 2 sigma of the range
@@ -108,10 +123,11 @@ double robust_sigma(const std::vector<Low>& p, const Plane& plane) {
 constexpr double kBand = 0.08;
 constexpr float kRefineRangeM = 8.0f;
 
-Plane refine(std::span<const io::Point> points, Plane plane, const GroundPlaneOptions& o) {
+Plane refine(std::span<const io::Point> points, Plane plane, const GroundPlaneOptions& o,
+             std::vector<io::Point>& near) {
   const float near2 = kRefineRangeM * kRefineRangeM, min2 = o.min_range_m * o.min_range_m;
   // The near points once (every stride-th), in scan order, for both passes.
-  std::vector<io::Point> near;
+  near.clear();
   const size_t stride = size_t(std::max(1, o.stride));
   for (size_t i = 0; i < points.size(); i += stride) {
     const io::Point& p = points[i];
@@ -147,20 +163,24 @@ GroundPlane from_plane(const Plane& q, size_t bins, size_t support, double sigma
 GroundPlane estimate_ground_plane(std::span<const io::Point> points, const GroundPlaneOptions& o) {
   GroundPlane none;
   none.height_m = none.roll_deg = none.pitch_deg = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Low> low = lowest_per_bin(points, o);
+  Scratch& s = scratch();
+  std::vector<Low>& low = s.low;
+  lowest_per_bin(points, o, low);
   none.bins = low.size();
   if (low.size() < kMinBins) return none;
   // The start: the level plane at the median of the nearest bins (2-6 m), the ground the
   // vehicle stands on, so that a field below a road's ditches or a slope beside it cannot win.
-  std::vector<double> z, w(low.size(), 1.0);
+  std::vector<double>&z = s.z, &w = s.w;
+  z.clear();
+  w.assign(low.size(), 1.0);
   for (const Low& l : low)
     if (l.ring < 2) z.push_back(l.z);
   if (z.size() < 4)
     for (const Low& l : low) z.push_back(l.z);
-  Plane plane{0, 0, median(z)};
+  Plane plane{0, 0, median_in_place(z)};
   double sigma = 0;
   for (int iteration = 0; iteration < 12; ++iteration) {
-    sigma = std::max(robust_sigma(low, plane), iteration < 4 ? 0.10 : 0.03);
+    sigma = std::max(robust_sigma(low, plane, s.r), iteration < 4 ? 0.10 : 0.03);
     for (size_t i = 0; i < low.size(); ++i) {
       double u = plane.at(low[i]) / (kTukey * sigma);
       // Nearer bins count more: the plane sought is the one under the sensor.
@@ -171,7 +191,7 @@ GroundPlane estimate_ground_plane(std::span<const io::Point> points, const Groun
   }
   size_t support = size_t(std::count_if(w.begin(), w.end(), [](double v) { return v > 0; }));
   if (support < kMinBins) return none;
-  return from_plane(refine(points, plane, o), low.size(), support, sigma);
+  return from_plane(refine(points, plane, o, s.near), low.size(), support, sigma);
 }
 
 }  // namespace vkt::sensors

@@ -99,13 +99,30 @@ void SensorSetup::validate() const {
 ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
                           const SensorSetup& setup, const SensorDetection* known) {
   ScanFrame f;
+  find_scan_frame(points, rings, setup, known, f);
+  return f;
+}
+
+void find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
+                     const SensorSetup& setup, const SensorDetection* known, ScanFrame& f) {
+  SensorDetection kept = std::move(f.detection);  // its string's and vector's storage
+  f = ScanFrame{};
+  f.detection = std::move(kept);
   auto t = std::chrono::steady_clock::now();
   if (setup.sensor == "auto") {
     f.detected = true;
     f.detection_reused = known != nullptr;
-    f.detection = known ? *known : detect_sensor(points, rings);
+    if (known)
+      f.detection = *known;  // copied into the kept storage
+    else
+      f.detection = detect_sensor(points, rings);
     f.sensor = f.detection.matched ? f.detection.closest : nullptr;
   } else {
+    f.detection.closest = nullptr;  // as a fresh frame's: no detection
+    f.detection.matched = false;
+    f.detection.method.clear();
+    f.detection.beams_deg.clear();
+    f.detection.match_distance = 0;
     f.sensor = find_sensor(setup.sensor);
   }
   f.sensor_ms = ms_since(t);
@@ -122,7 +139,6 @@ ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uin
                                     : fallback_height(points);
   f.roll_deg = setup.tilt_given() ? setup.roll_deg : found ? f.plane.roll_deg : 0.0;
   f.pitch_deg = setup.tilt_given() ? setup.pitch_deg : found ? f.plane.pitch_deg : 0.0;
-  return f;
 }
 
 const SensorDetection* SensorRedetect::reuse(size_t scan_points, bool scan_rings) {

@@ -60,6 +60,10 @@ struct ScanFrame {
 // again (a stream's scans come from one sensor: SensorRedetect says when to look again).
 ScanFrame find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
                           const SensorSetup& setup, const SensorDetection* known = nullptr);
+// The same into `frame` (every field set), whose detection's storage is reused: a stream that
+// reuses its detection allocates nothing here (TerrainClassifier's every scan).
+void find_scan_frame(std::span<const io::Point> points, std::span<const uint16_t> rings,
+                     const SensorSetup& setup, const SensorDetection* known, ScanFrame& frame);
 
 // When a stream of scans (TerrainClassifier) tells its sensor again with --sensor auto: the
 // first scan, every kEvery-th scan after the last detection, and any scan whose point count

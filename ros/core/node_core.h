@@ -14,7 +14,9 @@
 //   points     the labelled cloud (cloud2_types.h: x, y, z, intensity, label) of the cloud's
 //              valid points, in order, when the point_labels parameter is on (default).
 // Where it allocates: the classifier's CPU path per scan (host/mrf/terrain_classifier.h); the
-// Vulkan path and everything here allocate nothing once the largest cloud has passed.
+// Vulkan path and everything here allocate nothing once the largest cloud has passed (no C++
+// allocation: tests/ros node_alloc_test.cpp; the sensor is told again every 64th cloud, which
+// allocates then), the layers parameter per cloud.
 #pragma once
 #include <cstddef>
 #include <cstdint>

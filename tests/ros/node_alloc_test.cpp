@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 // Issue 31: "no allocation per message once warm". Every operator new of this test binary is
 // counted. NodeCore on the Vulkan path (lavapipe here) classifies the same cloud a few times;
-// once warm, the node's layer (the reader, the occupancy and labelled-cloud buffers) must add no
-// allocation to what the library's classifier itself makes per scan, measured the same way on a
-// TerrainClassifier with the same options. The library's count is printed, not asserted: its
-// Vulkan path still allocates a few small blocks per scan (CellFeaturePass::record, host/grid:
-// not this layer's). The CPU path allocates per scan by design (terrain_classifier.h).
+// once warm, neither the node's layer (the reader, the occupancy and labelled-cloud buffers) nor
+// the library's classifier under it (TerrainClassifier with the same options, counted alone)
+// may allocate: no per-scan strings, keys, timestamp arrays or ground-plane arrays (runtime/,
+// host/sensors keep theirs). Counted: our C++ allocations; the driver's own (lavapipe's malloc)
+// are not ours. The CPU path allocates per scan by design (terrain_classifier.h).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -85,11 +85,15 @@ TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
   mrf::TerrainClassifier ref(&ctx, model, o);
   for (int k = 0; k < 2; ++k) ref.classify(scan.points);
   before = g_news.load();
+  g_trap = true;
   for (int k = 0; k < 3; ++k) ref.classify(scan.points);
+  g_trap = false;
   const size_t library = g_news.load() - before;
   std::printf("allocations in 3 warm clouds: node %zu, the library's classifier alone %zu\n", node,
               library);
-  EXPECT_EQ(node, library) << "the node's layer allocates per cloud";
+  EXPECT_EQ(library, 0u) << "the classifier allocates per scan once warm (VKT_TRAP_NEW=1 under "
+                            "gdb: who)";
+  EXPECT_EQ(node, 0u) << "the node allocates per cloud once warm";
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "host/selfcheck/saxpy.h"
 #include "tests/support/vk_test.h"
@@ -77,6 +78,64 @@ TEST(ProfilerCpu, TableJsonAndTrace) {
   for (auto& e : trace["traceEvents"]) complete += e["ph"] == "X";
   EXPECT_EQ(complete, 3);
   EXPECT_THROW(p.write_trace("/nonexistent-dir/x/t.json"), std::runtime_error);
+}
+
+// A list recorded again with other regions reports only the new recording's (its region
+// entries are reused, not cleared: CommandList keeps their names' storage).
+TEST_F(ProfilerTest, ARerecordedListReportsOnlyItsNewRegions) {
+  if (!ctx().info().timestamps) GTEST_SKIP() << "device without timestamps";
+  const uint32_t n = 1 << 12;
+  auto x = test::random_floats(n, 3), y = test::random_floats(n, 4);
+  Buffer<float> bx(ctx(), std::span<const float>(x)), by(ctx(), std::span<const float>(y));
+  Kernel k(ctx(), "saxpy", {256, 1, 1});
+  CommandList list(ctx());
+  for (const std::vector<const char*>& names :
+       {std::vector<const char*>{"a_region_name_longer_than_sso", "second", "third"},
+        std::vector<const char*>{"x"}}) {
+    list.begin();
+    for (const char* name : names) {
+      list.begin_region(name);
+      list.dispatch(k, {&bx, &by}, selfcheck::SaxpyPush{n, 0.5f}, {n});
+      list.end_region();
+    }
+    list.end();
+    Profiler p;
+    list.run(&p);
+    ASSERT_EQ(p.passes().size(), names.size());
+    for (size_t i = 0; i < names.size(); ++i) {
+      EXPECT_EQ(p.passes()[i].name, names[i]);
+      EXPECT_EQ(p.passes()[i].calls, 1u);
+    }
+  }
+}
+
+// zero(): the passes stay, their figures start again (what a classifier does per scan);
+// Profiler(false) keeps the table and no trace events.
+TEST(ProfilerCpu, ZeroKeepsThePassesAndATableOnlyProfilerKeepsNoEvents) {
+  Profiler p(false);
+  p.record("bin_points_scatter", 0, 2.0);
+  p.record("cell_features_clear", 2, 1.0, "gpu");
+  p.record("bin_points_scatter", 3, 4.0);
+  EXPECT_TRUE(p.events().empty());
+  ASSERT_EQ(p.passes().size(), 2u);
+  EXPECT_EQ(p.passes()[0].calls, 2u);
+  EXPECT_DOUBLE_EQ(p.passes()[0].total_ms, 6.0);
+  EXPECT_DOUBLE_EQ(p.passes()[0].max_ms, 4.0);
+  p.zero();
+  ASSERT_EQ(p.passes().size(), 2u);
+  for (const PassStats& s : p.passes()) {
+    EXPECT_EQ(s.calls, 0u) << s.name;
+    EXPECT_EQ(s.total_ms, 0.0) << s.name;
+    EXPECT_EQ(s.max_ms, 0.0) << s.name;
+  }
+  p.record("cell_features_clear", 5, 0.5);
+  EXPECT_EQ(p.passes()[1].calls, 1u);
+  EXPECT_DOUBLE_EQ(p.passes()[1].total_ms, 0.5);
+  Profiler traced;
+  traced.record("a", 0, 1.0);
+  traced.zero();
+  EXPECT_TRUE(traced.events().empty());
+  EXPECT_EQ(traced.passes().size(), 1u);
 }
 
 TEST(ProfilerCpu, NullProfilerScopeIsANoOp) {
