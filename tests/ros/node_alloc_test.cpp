@@ -42,6 +42,10 @@ namespace vkt::ros {
 namespace {
 
 TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
+  // The validation layer (ctest turns it on) is C++ and allocates per command through the
+  // operator new counted here: this count is ours, so the layer is off for this case (every
+  // other case, and the graph test, runs the same path with it on).
+  setenv("VKTERRAIN_VALIDATION", "0", 1);
   sim::ScanSimOptions so;
   so.seed = 2;
   const sim::SimulatedScan scan = sim::simulate_scan(so);
