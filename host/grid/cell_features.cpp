@@ -99,13 +99,16 @@ int64_t sloped_ground_z2(const std::vector<int32_t>& zlo, int n, int r, int c, i
 // compute them.
 // Also 9 (the 3 x 3 block's remission sums and counts), 10 (the cell's range) and 11 (the
 // window's low cells: min Z within kLocalGroundBand of the window minimum).
-void add_neighbourhood(CellFeatures& f, const std::vector<int32_t>& zlo,
-                       const std::vector<int32_t>& zhi, const std::vector<uint64_t>& rsum,
-                       bool remission, const GridSpec& grid, std::span<const float> count_scale) {
+void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission,
+                       const GridSpec& grid, std::span<const float> count_scale) {
   const int R = grid.ground_window_cells();
   const int n = f.rows, F = f.features;
+  const std::vector<int32_t>& zlo = s.zlo;
+  const std::vector<int32_t>& zhi = s.zhi;
+  const std::vector<uint64_t>& rsum = s.rsum;
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
-  std::vector<int32_t> across(zlo.size());
+  std::vector<int32_t>& across = s.across;
+  across.resize(zlo.size());
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       int32_t m = std::numeric_limits<int32_t>::max();
@@ -266,38 +269,48 @@ namespace {
 // The exact moments of every cell over the points the overhead cut keeps: with a finite
 // GridSpec::height_cap_m a first pass finds each cell's lowest Z, the second leaves out the
 // points more than the cap above it (as the shaders do, reading each cell's points twice).
-std::vector<CellMoments> cell_moments(const io::PointCloud& cloud, const GridSpec& grid,
-                                      size_t* dropped) {
+// The moments of the cells the previous call occupied are reset first; the rest stay reset.
+void cell_moments(std::span<const io::Point> points, const GridSpec& grid, size_t* dropped,
+                  CellFeatureScratch& s) {
   const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
-  std::vector<CellMoments> moments(cells);
-  const GridConstants gc(grid);
-  BinnedPoint b;
-  if (!std::isfinite(grid.height_cap_m)) {
-    for (const auto& p : cloud) {
-      if (bin_point(gc, p, &b))
-        moments[b.cell].add(b);
-      else
-        ++*dropped;
-    }
-    return moments;
+  if (s.moments.size() != cells) {
+    s.moments.assign(cells, CellMoments{});
+    s.occupied.clear();
   }
-  std::vector<int32_t> lowest(cells, std::numeric_limits<int32_t>::max());
-  for (const auto& p : cloud) {
-    if (bin_point(gc, p, &b))
-      lowest[b.cell] = std::min(lowest[b.cell], b.z);
+  for (uint32_t cell : s.occupied) s.moments[cell] = CellMoments{};
+  s.occupied.clear();
+  const GridConstants gc(grid);
+  s.binned.resize(points.size());
+  size_t kept = 0;
+  for (const auto& p : points) {
+    if (bin_point(gc, p, &s.binned[kept]))
+      ++kept;
     else
       ++*dropped;
   }
+  const auto add = [&s](const BinnedPoint& b) {
+    CellMoments& m = s.moments[b.cell];
+    if (m.n == 0) s.occupied.push_back(b.cell);
+    m.add(b);
+  };
+  if (!std::isfinite(grid.height_cap_m)) {
+    for (size_t i = 0; i < kept; ++i) add(s.binned[i]);
+    return;
+  }
+  s.lowest.assign(cells, std::numeric_limits<int32_t>::max());
+  for (size_t i = 0; i < kept; ++i)
+    s.lowest[s.binned[i].cell] = std::min(s.lowest[s.binned[i].cell], s.binned[i].z);
   const int64_t cap = grid.height_cap_z();
-  for (const auto& p : cloud)
-    if (bin_point(gc, p, &b) && int64_t(b.z) - int64_t(lowest[b.cell]) <= cap)
-      moments[b.cell].add(b);
-  return moments;
+  for (size_t i = 0; i < kept; ++i) {
+    const BinnedPoint& b = s.binned[i];
+    if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
+  }
 }
 }  // namespace
 
-CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid,
-                                       std::span<const float> count_scale) {
+void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
+                               std::span<const float> count_scale, CellFeatureScratch& scratch,
+                               CellFeatures& f) {
   grid.validate();
   const int n = grid.cells_per_side();
   const size_t cells = size_t(n) * size_t(n);
@@ -305,24 +318,32 @@ CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSp
     throw std::invalid_argument("cell features: the count scale has " +
                                 std::to_string(count_scale.size()) + " entries for " +
                                 std::to_string(cells) + " cells");
-  CellFeatures f;
   f.rows = f.cols = n;
   f.features = kCellFeatureCount;
+  f.dropped_points = 0;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
-  const bool remission = has_remission(cloud);
-  std::vector<CellMoments> moments = cell_moments(cloud, grid, &f.dropped_points);
-  std::vector<int32_t> zlo(cells), zhi(cells);
-  std::vector<uint64_t> rsum(cells);
-  for (size_t cell = 0; cell < cells; ++cell) {
-    const CellMoments& m = moments[cell];
-    float* out = &f.values[cell * kCellFeatureCount];
+  const bool remission = has_remission(points);
+  cell_moments(points, grid, &f.dropped_points, scratch);
+  scratch.zlo.assign(cells, std::numeric_limits<int32_t>::max());  // an empty cell's min Z
+  scratch.zhi.assign(cells, -std::numeric_limits<int32_t>::max() - 1);
+  scratch.rsum.assign(cells, 0);
+  for (uint32_t cell : scratch.occupied) {
+    const CellMoments& m = scratch.moments[cell];
+    float* out = &f.values[size_t(cell) * kCellFeatureCount];
     features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
-    if (m.n != 0) out[kRemissionMean] = remission ? remission_mean(m) : NAN;
-    zlo[cell] = m.z_min;  // INT32_MAX for an empty cell
-    zhi[cell] = m.z_max;
-    rsum[cell] = m.sr;
+    out[kRemissionMean] = remission ? remission_mean(m) : NAN;
+    scratch.zlo[cell] = m.z_min;
+    scratch.zhi[cell] = m.z_max;
+    scratch.rsum[cell] = m.sr;
   }
-  add_neighbourhood(f, zlo, zhi, rsum, remission, grid, count_scale);
+  add_neighbourhood(f, scratch, remission, grid, count_scale);
+}
+
+CellFeatures compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
+                                       std::span<const float> count_scale) {
+  CellFeatureScratch scratch;
+  CellFeatures f;
+  compute_cell_features_cpu(points, grid, count_scale, scratch, f);
   return f;
 }
 

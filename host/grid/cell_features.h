@@ -73,8 +73,17 @@ struct CellFeatures {
 
 // count_scale: per cell, the factor of count_ratio (host/sensors scan_frame.h
 // count_scale_table); empty: count_ratio is NaN in every occupied cell (no known sensor).
-CellFeatures compute_cell_features_cpu(const io::PointCloud& cloud, const GridSpec& grid,
+CellFeatures compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
                                        std::span<const float> count_scale = {});
+
+struct CellFeatureScratch;
+// The same into `out` with the working buffers of `scratch`, both kept by the caller between
+// scans: a warm caller (TerrainClassifier's CPU path) allocates and page-faults nothing per scan,
+// and only the cells the last scan occupied are cleared (fresh 8 MB of moments and features a
+// scan were a third of the CPU path's time: perf/results/real-terrain.md, "CPU path buffers").
+void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
+                               std::span<const float> count_scale, CellFeatureScratch& scratch,
+                               CellFeatures& out);
 
 // The vertical extent of the grid: points with |z| >= kMaxAbsZ m are dropped (Z fits 32 bits).
 constexpr float kMaxAbsZ = 2048.0f;
@@ -102,6 +111,14 @@ struct CellMoments {
 // its row `out` of kCellFeatureCount values, which starts all 0 (an empty cell leaves it so);
 // the neighbourhood features are add_neighbourhood's (cell_features.cpp).
 void features_from_moments(const CellMoments& m, float cell_m, float ridge, float* out);
+// compute_cell_features_cpu's working buffers (one set per caller; not shared between threads).
+struct CellFeatureScratch {
+  std::vector<CellMoments> moments;  // per cell; all but the `occupied` ones are as constructed
+  std::vector<uint32_t> occupied;    // the cells with points, in the order first binned
+  std::vector<BinnedPoint> binned;   // the points kept, binned once (the height cap reads twice)
+  std::vector<int32_t> lowest, zlo, zhi, across;
+  std::vector<uint64_t> rsum;
+};
 // Feature remission_mean of an occupied cell (of a scan with remission) from its moments.
 float remission_mean(const CellMoments& m);
 // Feature range of cell (row, col): sqrt(ri^2 + ci^2) * cell_m / 2 in double, ri = n - 1 - 2 row,

@@ -158,8 +158,13 @@ void check_features(const FeatureGrid& g, const std::string& what) {
 }
 
 EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
-  check_features(g);
   EnergyField field;
+  feature_energy_cpu(g, model, field);
+  return field;
+}
+
+void feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model, EnergyField& field) {
+  check_features(g);
   field.rows = g.rows;
   field.cols = g.cols;
   field.ef.assign(g.cells() * 4, 0.0f);
@@ -171,7 +176,6 @@ EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
     cell_feature_energies(f, model, e);
     field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
   }
-  return field;
 }
 
 double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha,

@@ -111,6 +111,8 @@ struct EnergyField {
 
 void check_features(const FeatureGrid& grid, const std::string& what = "features");
 EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model);
+// The same into `field`, whose storage a warm caller reuses (no allocation per scan).
+void feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model, EnergyField& field);
 
 // Total energy sum over all cells of EN + alpha * Ef(label) (unknown cells: EN only), in double.
 // EN over the 8 (eight = true) or 4 neighbours, each pair counted from both sides, as in Eq. 1.

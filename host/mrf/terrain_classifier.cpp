@@ -255,12 +255,13 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
 
 void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   auto t = std::chrono::steady_clock::now();
-  io::PointCloud cloud(points.begin(), points.end());
-  grid::CellFeatures f = grid::compute_cell_features_cpu(cloud, options_.grid, count_scale_);
+  grid::CellFeatures& f = cpu_features_;
+  grid::compute_cell_features_cpu(points, options_.grid, count_scale_, cpu_scratch_, f);
   result_.timings.features_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   FeatureGrid fg{f.rows, f.cols, f.features, f.values};
-  EnergyField field = feature_energy_cpu(fg, model_);
+  EnergyField& field = cpu_field_;
+  feature_energy_cpu(fg, model_, field);
   result_.timings.energy_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   std::copy(field.initial.begin(), field.initial.end(), labels_.begin());

@@ -134,6 +134,10 @@ class TerrainClassifier {
   double scale_height_ = -1;
   sensors::SensorRedetect redetect_;  // --sensor auto: the stream's detection, reused
   std::vector<io::Point> filtered_;   // the points below it (storage reused)
+  // The CPU path's per-scan buffers, reused: a warm classifier allocates none of them again.
+  grid::CellFeatureScratch cpu_scratch_;
+  grid::CellFeatures cpu_features_;
+  EnergyField cpu_field_;
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;

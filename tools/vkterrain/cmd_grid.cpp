@@ -248,6 +248,7 @@ struct CellArgs {
   std::string scan, out;
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
   float height_cap = INFINITY;  // GridSpec::height_cap_m
+  std::string heights = "sensor";  // sensor: binned as read; ground: levelled as classify does
   bool list = false, drop_invalid = false;
 };
 
@@ -273,12 +274,13 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
     Profiler::CpuScope p(session.profiler(), "read");
     cloud = load_cloud(a.scan, a.drop_invalid);
   }
-  // count_ratio's scale for the sensor told from the scan (NaN where none matches); the points
-  // are binned as read (a ground-frame model's classifier levels them first: train, classify).
-  const sensors::ScanFrame frame = sensors::find_scan_frame(cloud, {}, sensors::SensorSetup{});
-  std::vector<float> scale;
-  sensors::count_scale_table(frame, g, scale);
-  grid::CellFeatures f = features_on_backend(session, cloud, g, scale);
+  // count_ratio's scale for the sensor told from the scan (NaN where none matches). With
+  // --heights sensor the points are binned as read; with ground they are levelled to the ground
+  // plane found in the scan first, as a ground-frame model's classifier does (train, classify).
+  sensors::FramedScan framed = sensors::frame_scan(cloud, {}, sensors::SensorSetup{}, g);
+  const sensors::ScanFrame& frame = framed.frame;
+  if (a.heights == "sensor") framed.points = cloud;
+  grid::CellFeatures f = features_on_backend(session, framed.points, g, framed.count_scale);
   io::write_npy<float>(a.out, f.values, {size_t(f.rows), size_t(f.cols), size_t(f.features)});
   size_t occupied = 0;
   for (size_t c = 0; c < f.values.size(); c += size_t(f.features)) occupied += f.values[c] > 0;
@@ -296,6 +298,7 @@ void run_cells(const CommonOptions& o, const CellArgs& a) {
                   {"occupied_cells", occupied},
                   {"dropped_points", f.dropped_points},
                   {"sensor", frame.sensor ? nlohmann::json(frame.sensor->name) : nlohmann::json()},
+                  {"heights", a.heights},
                   {"out", a.out}});
 }
 
@@ -682,6 +685,12 @@ void register_grid_commands(CommandGroups& groups) {
                 "leave out of each cell's features the points more than this many metres above "
                 "its lowest point (default: none; the built-in real model's: 2)")
       ->check(CLI::Range(1e-3, 4096.0));
+  f->add_option("--heights", cell.heights,
+                "sensor: the points binned as read; ground: levelled to the ground plane found "
+                "in the scan first, as classify does for a ground-frame model (both built-in "
+                "models)")
+      ->check(CLI::IsMember({"ground", "sensor"}))
+      ->capture_default_str();
   f->add_flag("--list", cell.list, "print the feature names in order and exit");
   f->footer(cell_feature_help());
   f->add_flag("--drop-invalid", cell.drop_invalid,
