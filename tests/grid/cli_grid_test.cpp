@@ -3,6 +3,7 @@
 // and each bad input giving one error line and a non-zero exit.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 #include "host/grid/class_model.h"
@@ -41,6 +42,24 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   EXPECT_EQ(shape, (std::vector<size_t>{60, 60, size_t(grid::kCellFeatureCount)}));
   auto gpu = io::read_npy_as<float>(dir + "/f_vulkan.npy", &shape);
   EXPECT_LT(test::normwise_relative_error(gpu, cpu), 1e-6);
+
+  // --heights ground: levelled to the ground plane found in the scan (the simulated sensor is
+  // 1.73 m above level ground), as classify bins the scan for a ground-frame model.
+  auto levelled = test::run_vkterrain("features cells " + dir +
+                                      "/s/scan.bin --grid-size 30 --heights ground --backend cpu "
+                                      "--json --out " + dir + "/f_ground.npy");
+  ASSERT_EQ(levelled.exit_code, 0) << levelled.err;
+  EXPECT_EQ(nlohmann::json::parse(levelled.out)["heights"], "ground");
+  auto ground = io::read_npy_as<float>(dir + "/f_ground.npy", &shape);
+  auto median_mean_height = [](const std::vector<float>& v) {
+    std::vector<float> h;
+    for (size_t c = 0; c < v.size(); c += grid::kCellFeatureCount)
+      if (v[c + grid::kCount] > 0) h.push_back(v[c + grid::kMeanHeight]);
+    std::nth_element(h.begin(), h.begin() + long(h.size() / 2), h.end());
+    return h[h.size() / 2];
+  };
+  EXPECT_LT(median_mean_height(cpu), -1.4f);
+  EXPECT_NEAR(median_mean_height(ground), 0.0f, 0.2f);
 
   auto list = test::run_vkterrain("features cells --list");
   ASSERT_EQ(list.exit_code, 0);
@@ -137,6 +156,10 @@ TEST(GridCli, BadInputGivesOneErrorLine) {
   expect_one_error_line(test::run_vkterrain("features cells " + dir +
                                             "/nan.bin --drop-invalid --out " + dir + "/f.png"),
                         "must end in .npy");
+  expect_one_error_line(
+      test::run_vkterrain("features cells " + dir +
+                          "/nan.bin --drop-invalid --heights level --out " + dir + "/f.npy"),
+      "--heights");
   expect_one_error_line(test::run_vkterrain("train --scans " + dir + " --out " + dir + "/m.json"),
                         "no scan.bin");
   // The options of issue 25: the height cap, the fit, the features' cap.
