@@ -2,8 +2,11 @@
 // classify's --sensor (issue 28 item 1) on the command line: what --json reports, bad values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "host/io/npy.h"
@@ -137,6 +140,56 @@ TEST(SensorCli, ConvertKeepsTheRingsInPcdAndSaysWhatABinLoses) {
   EXPECT_EQ(io::read_scan(dir + "/os1.bin").points.size(), back.points.size());
 }
 
+// Remission at read time (host/io/remission.h): the simulated scan with its remission as
+// k / 255 in a KITTI .bin, as k in a Velodyne-style 0..255 PCD, and as an Ouster PCD whose
+// intensity is photon counts and whose reflectivity is k: all three classify alike, and --json
+// says what was done with each.
+TEST(SensorCli, RemissionOfEverySensorScaleClassifiesAlike) {
+  const std::string dir = test::temp_dir("sensors_cli_remission");
+  io::Scan kitti;
+  kitti.points = io::read_point_cloud(scan_dir() + "/scan.bin");
+  io::Scan velodyne = kitti, ouster = kitti;
+  for (size_t i = 0; i < kitti.points.size(); ++i) {
+    float k = std::round(std::clamp(kitti.points[i].intensity, 0.0f, 1.0f) * 255.0f);
+    kitti.points[i].intensity = k / 255.0f;
+    velodyne.points[i].intensity = k;
+    ouster.points[i].intensity = 700.0f + 3.0f * k;  // signal photons: not the remission
+    ouster.reflectivity.push_back(k);
+  }
+  io::write_point_cloud(dir + "/kitti.bin", kitti.points);
+  io::write_scan(dir + "/velodyne.pcd", velodyne);
+  io::write_scan(dir + "/ouster.pcd", ouster);
+  const std::string want[3][3] = {{"kitti.bin", "intensity", "0-1"},
+                                  {"velodyne.pcd", "intensity", "0-255"},
+                                  {"ouster.pcd", "reflectivity", "0-255"}};
+  for (const auto& w : want) {
+    auto r = test::run_vkterrain("classify " + dir + "/" + w[0] +
+                                 " --grid-size 40 --sweeps 5 --backend cpu --json --out " + dir +
+                                 "/" + w[0] + ".o");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["remission_scale"]["source"], w[1]) << w[0];
+    EXPECT_EQ(j["remission_scale"]["input"], w[2]) << w[0];
+    EXPECT_EQ(j["remission_terms"], "used") << w[0];
+  }
+  auto labels = [&](const std::string& f) {
+    std::ifstream in(dir + "/" + f + ".o/labels.npy", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  ASSERT_FALSE(labels("kitti.bin").empty());
+  EXPECT_EQ(labels("velodyne.pcd"), labels("kitti.bin"));
+  EXPECT_EQ(labels("ouster.pcd"), labels("kitti.bin"));
+  // Many scans count the scales.
+  auto m = test::run_vkterrain("classify " + dir + "/kitti.bin " + dir + "/velodyne.pcd " + dir +
+                               "/ouster.pcd --grid-size 40 --sweeps 5 --backend cpu --json --out " +
+                               dir + "/many");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  auto jm = nlohmann::json::parse(m.out);
+  EXPECT_EQ(jm["remission_scales"]["intensity 0-1"], 1) << jm["remission_scales"].dump();
+  EXPECT_EQ(jm["remission_scales"]["intensity 0-255"], 1);
+  EXPECT_EQ(jm["remission_scales"]["reflectivity 0-255"], 1);
+}
+
 TEST(SensorCli, BadScanLayoutsAreOneErrorLine) {
   std::string dir = test::temp_dir("sensors_cli_bad_layout");
   std::vector<float> tall(2048 * 2 * 3, 1.0f);
@@ -183,6 +236,53 @@ TEST(SensorCli, GroundPlaneEstimatedOrGiven) {
     auto l = test::lines(b.err);
     ASSERT_EQ(l.size(), 1u) << bad << "\n" << b.err;
     EXPECT_EQ(l[0].rfind("vkterrain: error: --sensor-", 0), 0u) << l[0];
+  }
+}
+
+// train --ground-window W: the model carries W ("ground_window_m") and classify bins with it,
+// so the features it scores are the ones it learned (before, classify used 1.5 m whatever the
+// model was trained with). Bad values in a model file are one error line.
+TEST(SensorCli, TheGroundWindowTravelsWithTheModel) {
+  const std::string out = test::temp_dir("sensors_cli_window");
+  auto t = test::run_vkterrain("train --scans " + scan_dir() +
+                               " --grid-size 40 --backend cpu --recipe relative --ground-window "
+                               "3 --out " +
+                               out + "/w3.json");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  std::ifstream in(out + "/w3.json");
+  nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["ground_window_m"], 3.0);
+  nlohmann::json plain = m;
+  plain.erase("ground_window_m");
+  std::ofstream(out + "/w_default.json") << plain.dump();
+  auto run = [&](const std::string& model, const std::string& dir) {
+    return test::run_vkterrain("classify " + scan_dir() + "/scan.bin --model " + model +
+                               " --grid-size 40 --sweeps 5 --backend cpu --out " + dir);
+  };
+  ASSERT_EQ(run(out + "/w3.json", out + "/a").exit_code, 0);
+  ASSERT_EQ(run(out + "/w_default.json", out + "/b").exit_code, 0);
+  auto bytes = [](const std::string& f) {
+    std::ifstream i(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(i), {});
+  };
+  EXPECT_NE(bytes(out + "/a/labels.npy"), bytes(out + "/b/labels.npy"));
+  // The default window writes no key: every model trained before reads as it did.
+  auto d = test::run_vkterrain("train --scans " + scan_dir() +
+                               " --grid-size 40 --backend cpu --recipe relative --out " + out +
+                               "/d.json");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_EQ(bytes(out + "/d.json").find("ground_window_m"), std::string::npos);
+  for (const char* bad : {"-1", "25", "\"wide\""}) {
+    std::string text = bytes(out + "/w3.json");
+    const size_t at = text.find("\"ground_window_m\": 3.0");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 22, std::string("\"ground_window_m\": ") + bad);
+    std::ofstream(out + "/bad.json") << text;
+    auto b = run(out + "/bad.json", out + "/c");
+    EXPECT_NE(b.exit_code, 0) << bad;
+    auto l = test::lines(b.err);
+    ASSERT_EQ(l.size(), 1u) << bad << "\n" << b.err;
+    EXPECT_NE(l[0].find("ground_window_m"), std::string::npos) << l[0];
   }
 }
 
