@@ -99,8 +99,8 @@ int64_t sloped_ground_z2(const std::vector<int32_t>& zlo, int n, int r, int c, i
 // compute them.
 // Also 9 (the 3 x 3 block's remission sums and counts), 10 (the cell's range) and 11 (the
 // window's low cells: min Z within kLocalGroundBand of the window minimum).
-void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission,
-                       const GridSpec& grid, std::span<const float> count_scale) {
+void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission, const GridSpec& grid,
+                       std::span<const float> count_scale) {
   const int R = grid.ground_window_cells();
   const int n = f.rows, F = f.features;
   const std::vector<int32_t>& zlo = s.zlo;

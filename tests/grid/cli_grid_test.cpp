@@ -47,7 +47,8 @@ TEST(GridCli, SimulateFeaturesTrainConvert) {
   // 1.73 m above level ground), as classify bins the scan for a ground-frame model.
   auto levelled = test::run_vkterrain("features cells " + dir +
                                       "/s/scan.bin --grid-size 30 --heights ground --backend cpu "
-                                      "--json --out " + dir + "/f_ground.npy");
+                                      "--json --out " +
+                                      dir + "/f_ground.npy");
   ASSERT_EQ(levelled.exit_code, 0) << levelled.err;
   EXPECT_EQ(nlohmann::json::parse(levelled.out)["heights"], "ground");
   auto ground = io::read_npy_as<float>(dir + "/f_ground.npy", &shape);

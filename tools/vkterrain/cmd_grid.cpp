@@ -249,7 +249,7 @@ nlohmann::json cell_feature_table_json() {
 struct CellArgs {
   std::string scan, out;
   float size = 100.0f, cell = 0.5f, ground = grid::GridSpec{}.ground_window_m;
-  float height_cap = INFINITY;  // GridSpec::height_cap_m
+  float height_cap = INFINITY;     // GridSpec::height_cap_m
   std::string heights = "sensor";  // sensor: binned as read; ground: levelled as classify does
   bool list = false, drop_invalid = false;
 };
