@@ -36,7 +36,11 @@ TEST(ScanFrame, LevelsAFreshRandomTiltToHeightsAboveTheGround) {
   const double height = h(rng), roll = t(rng), pitch = t(rng);
   io::PointCloud c;
   std::vector<double> truth;
-  for (int k = 0; k < 2000; ++k) {
+  // 12,000 points over 60 x 60 m: about 1,500 in the 2-12 m ring the plane is found in (three
+  // of every second point a bin; a real scan has tens of thousands there). With 2,000 most bins
+  // held one point or none, a third of those above the ground, and 4 of 300 seeds lost the
+  // plane (height off by up to 0.19 m); 12,000: 0 of 500.
+  for (int k = 0; k < 12000; ++k) {
     const double a = k % 3 ? 0.0 : above(rng);  // ground, and points above it
     c.push_back(tilted(xy(rng), xy(rng), a, height, roll, pitch));
     truth.push_back(a);
