@@ -211,9 +211,9 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   classify_ms.reserve(jobs.size());
   planes.reserve(jobs.size());
   std::vector<std::string> failed;
-  std::vector<size_t> resident;                        // kB after every kResidentEvery-th scan
-  size_t points = 0, dropped = 0, skipped = 0;         // skipped: complete already (--resume)
-  nlohmann::json sensors = nlohmann::json::object();   // sensor name (or "unknown") -> scans
+  std::vector<size_t> resident;                          // kB after every kResidentEvery-th scan
+  size_t points = 0, dropped = 0, skipped = 0;           // skipped: complete already (--resume)
+  nlohmann::json sensors = nlohmann::json::object();     // sensor name (or "unknown") -> scans
   nlohmann::json remissions = nlohmann::json::object();  // remission_key -> scans
   {
     Progress progress("classify", jobs.size(), "scans");
