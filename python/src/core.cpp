@@ -75,18 +75,22 @@ pb::dict write_outputs(const std::string& dir, pb::handle labels, float cell) {
   return d;
 }
 
-pb::list expand_scans(const std::vector<std::filesystem::path>& paths) {
+// The scans of the paths as classify takes them (io::expand_scans); ValueError for a bad one.
+std::vector<io::ScanJob> scan_jobs(const std::vector<std::filesystem::path>& paths) {
   std::vector<std::string> args;
   for (const auto& p : paths) {
     args.push_back(p.string());
     require_file(args.back());
   }
-  std::vector<io::ScanJob> jobs;
   try {
-    jobs = io::expand_scans(args);
+    return io::expand_scans(args);
   } catch (const std::invalid_argument& e) {
     throw pb::value_error(e.what());
   }
+}
+
+pb::list expand_scans(const std::vector<std::filesystem::path>& paths) {
+  const std::vector<io::ScanJob> jobs = scan_jobs(paths);
   pb::list out;
   for (const auto& j : jobs) out.append(pb::make_tuple(j.path, j.stem));
   return out;
@@ -95,17 +99,7 @@ pb::list expand_scans(const std::vector<std::filesystem::path>& paths) {
 // [(pose 4 x 4 float64, drive)] for the scans of expand_scans(paths), as classify --temporal
 // takes them (host/temporal/drive_poses.h); RuntimeError names the file of a bad pose.
 pb::list drive_poses(const std::vector<std::filesystem::path>& paths, const std::string& poses) {
-  std::vector<std::string> args;
-  for (const auto& p : paths) {
-    args.push_back(p.string());
-    require_file(args.back());
-  }
-  std::vector<io::ScanJob> jobs;
-  try {
-    jobs = io::expand_scans(args);
-  } catch (const std::invalid_argument& e) {
-    throw pb::value_error(e.what());
-  }
+  const std::vector<io::ScanJob> jobs = scan_jobs(paths);
   const temporal::DrivePoses d = temporal::drive_poses(jobs, poses);
   pb::list out;
   for (size_t k = 0; k < jobs.size(); ++k) {
