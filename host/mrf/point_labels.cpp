@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -16,12 +17,31 @@ int32_t to_z_units(float m) { return int32_t(std::llround(double(m) * 1048576.0)
 
 // The cell and quantised z of a point as bin_point computes them (cell_features.cpp); false
 // for a point outside the grid or its vertical extent. Mirrored by shaders/point_labels.glsl.
-bool point_cell(const grid::GridSpec& g, const io::Point& p, int64_t* cell, int32_t* z) {
-  *cell = grid::cell_index(g, p.x, p.y);
-  if (*cell < 0 || !std::isfinite(p.z) || !(std::abs(p.z) < 2048.0f)) return false;
-  *z = int32_t(std::nearbyint(p.z * 1048576.0f));  // round half to even, as roundEven
-  return true;
-}
+// The grid's constants are taken once per scan: grid::cell_index derives them per call (a
+// double division and two lround calls a point, most of this step's time on the CPU).
+struct CellBinner {
+  explicit CellBinner(const grid::GridSpec& g)
+      : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
+  int n;
+  float half, inv;
+
+  // grid::cell_index's operations, in the same order and precision.
+  int64_t cell_index(float x, float y) const {
+    if (!std::isfinite(x) || !std::isfinite(y)) return -1;
+    const float u = (half - x) * inv, v = (half - y) * inv;
+    if (!(u >= 0.0f && u < float(n) && v >= 0.0f && v < float(n))) return -1;
+    const int row = int(u), col = int(v);
+    if (row >= n || col >= n) return -1;
+    return int64_t(row) * n + col;
+  }
+
+  bool point_cell(const io::Point& p, int64_t* cell, int32_t* z) const {
+    *cell = cell_index(p.x, p.y);
+    if (*cell < 0 || !std::isfinite(p.z) || !(std::abs(p.z) < 2048.0f)) return false;
+    *z = int32_t(std::nearbyint(p.z * 1048576.0f));  // round half to even, as roundEven
+    return true;
+  }
+};
 
 bool finite_point(const io::Point& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
@@ -31,10 +51,7 @@ bool finite_point(const io::Point& p) {
 // to 81 of them fits 32 bits on the GPU; no real window of ground cells spans 16 m.
 constexpr uint32_t kMaxSurfaceDiff = 1u << 24;
 
-struct CellGround {
-  int32_t level = kNoPoint;  // the level the cell's points are measured from
-  bool reference = false;    // a ground level from road/rough cells (else level = own Zmin)
-};
+using CellGround = PointGroundLevel;
 
 bool ground_cell(std::span<const int32_t> zmin, std::span<const uint8_t> labels, size_t k) {
   return (labels[k] & 3u) <= 1 && zmin[k] != kNoPoint;
@@ -84,14 +101,91 @@ CellGround cell_ground(std::span<const int32_t> zmin, std::span<const uint8_t> l
   return {int64_t(zmin[c]) - s <= b.tolerance ? zmin[c] : s, true};
 }
 
-std::vector<CellGround> ground_levels(std::span<const int32_t> zmin,
-                                      std::span<const uint8_t> labels, int n,
-                                      const PointLabelBands& b) {
+// The direct definition: every cell's windows looped over (the shader does the same).
+std::vector<CellGround> ground_levels_direct(std::span<const int32_t> zmin,
+                                             std::span<const uint8_t> labels, int n,
+                                             const PointLabelBands& b) {
   std::vector<CellGround> g(zmin.size());
   for (int row = 0; row < n; ++row)
     for (int col = 0; col < n; ++col)
       g[size_t(row) * n + col] = cell_ground(zmin, labels, n, row, col, b);
   return g;
+}
+
+// out[k] = op over the cells of k's row (along_rows) or column within w of k, clamped to the
+// grid: one pass of a separable (2w+1) x (2w+1) window.
+template <typename T, typename Op>
+void window_pass(const std::vector<T>& in, std::vector<T>& out, int n, int w, bool along_rows,
+                 T init, Op op) {
+  out.resize(in.size());
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      T v = init;
+      for (int c = std::max(0, b - w); c <= std::min(n - 1, b + w); ++c)
+        v = op(v, along_rows ? in[size_t(a) * n + c] : in[size_t(c) * n + a]);
+      out[along_rows ? size_t(a) * n + b : size_t(b) * n + a] = v;
+    }
+}
+
+// The (2w+1) x (2w+1) window fold of `in` into `out`, through `rows` (the pass along rows).
+template <typename T, typename Op>
+void window_fold(const std::vector<T>& in, std::vector<T>& rows, std::vector<T>& out, int n, int w,
+                 T init, Op op) {
+  window_pass(in, rows, n, w, true, init, op);
+  window_pass(rows, out, n, w, false, init, op);
+}
+
+// The ground cells' Zmin (kNoPoint elsewhere; INT32_MIN elsewhere for the maximum), as int64
+// for the sums (0 elsewhere) and their count.
+void ground_z(std::span<const int32_t> zmin, std::span<const uint8_t> labels,
+              PointLabelScratch& w) {
+  const size_t cells = zmin.size();
+  w.ground_z.resize(cells);
+  w.ground_high.resize(cells);
+  w.sum.resize(cells);
+  w.count.resize(cells);
+  for (size_t k = 0; k < cells; ++k) {
+    const bool ground = ground_cell(zmin, labels, k);
+    w.ground_z[k] = ground ? zmin[k] : kNoPoint;
+    w.ground_high[k] = ground ? zmin[k] : INT32_MIN;
+    w.sum[k] = ground ? zmin[k] : 0;
+    w.count[k] = ground;
+  }
+}
+
+// The same levels as ground_levels_direct, by separable window passes (a 5 x 5 window is two
+// passes of 5 cells, not 25 + 25 per cell). The surface mean is lowest + floor(sum of clamped
+// differences / count); where no difference reaches the clamp (the window's highest ground Zmin
+// at most kMaxSurfaceDiff above its lowest) that sum is the window's sum - count * lowest, exact
+// in int64; the rare windows that reach it are summed directly.
+void ground_levels(std::span<const int32_t> zmin, std::span<const uint8_t> labels, int n,
+                   const PointLabelBands& b, PointLabelScratch& w, std::vector<CellGround>& g) {
+  ground_z(zmin, labels, w);
+  auto lower = [](int32_t x, int32_t y) { return std::min(x, y); };
+  auto higher = [](int32_t x, int32_t y) { return std::max(x, y); };
+  window_fold(w.ground_z, w.pass32, w.low_r, n, b.window, kNoPoint, lower);
+  window_fold(w.ground_z, w.pass32, w.low_s, n, b.surface, kNoPoint, lower);
+  window_fold(w.ground_high, w.pass32, w.high_s, n, b.surface, INT32_MIN, higher);
+  window_fold(w.sum, w.pass64, w.sum_s, n, b.surface, int64_t(0), std::plus<int64_t>());
+  window_fold(w.count, w.pass32, w.count_s, n, b.surface, int32_t(0), std::plus<int32_t>());
+  g.resize(zmin.size());
+  for (size_t c = 0; c < g.size(); ++c) {
+    if ((labels[c] & 3u) <= 1) {
+      const int32_t level = std::min(w.low_r[c], zmin[c]);
+      g[c] = {level, level != kNoPoint};
+      continue;
+    }
+    const int32_t low = w.low_s[c];
+    if (low == kNoPoint) {
+      g[c] = {zmin[c], false};
+      continue;
+    }
+    const int32_t s =
+        int64_t(w.high_s[c]) - low <= int64_t(kMaxSurfaceDiff)
+            ? int32_t(low + (w.sum_s[c] - int64_t(w.count_s[c]) * low) / w.count_s[c])
+            : surface_mean(zmin, labels, n, int(c / size_t(n)), int(c % size_t(n)), b.surface);
+    g[c] = {int64_t(zmin[c]) - s <= b.tolerance ? zmin[c] : s, true};
+  }
 }
 
 uint8_t label_point(int32_t z, uint8_t cell_label, const CellGround& g, const PointLabelBands& b) {
@@ -120,26 +214,36 @@ PointLabelBands point_label_bands(const PointLabelOptions& o) {
           to_z_units(o.overhead_m), o.surface_window_cells,      to_z_units(o.foot_tolerance_m)};
 }
 
-void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
-                      const grid::GridSpec& grid, const PointLabelOptions& options,
+namespace {
+
+void label_points_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
+                      const grid::GridSpec& grid, const PointLabelOptions& options, bool separable,
                       PointLabelOutput& out) {
   const PointLabelBands b = point_label_bands(options);
-  const int n = grid.cells_per_side();
+  const CellBinner bin(grid);
+  const int n = bin.n;
   if (cell_labels.size() != size_t(n) * n)
     throw std::invalid_argument("point labels: " + std::to_string(cell_labels.size()) +
                                 " cell labels for a grid of " + std::to_string(size_t(n) * n));
-  std::vector<int32_t> zmin(cell_labels.size(), kNoPoint);
+  PointLabelScratch& w = out.scratch;
+  std::vector<int32_t>& zmin = w.zmin;
+  zmin.assign(cell_labels.size(), kNoPoint);
   int64_t cell;
   int32_t z;
   for (const io::Point& p : points)
-    if (point_cell(grid, p, &cell, &z)) zmin[size_t(cell)] = std::min(zmin[size_t(cell)], z);
-  const std::vector<CellGround> g = ground_levels(zmin, cell_labels, n, b);
+    if (bin.point_cell(p, &cell, &z)) zmin[size_t(cell)] = std::min(zmin[size_t(cell)], z);
+  std::vector<CellGround> direct;
+  if (separable)
+    ground_levels(zmin, cell_labels, n, b, w, w.levels);
+  else
+    direct = ground_levels_direct(zmin, cell_labels, n, b);
+  const std::vector<CellGround>& g = separable ? w.levels : direct;
   out.labels.resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const io::Point& p = points[i];
     if (!finite_point(p))
       out.labels[i] = kPointInvalid;
-    else if (!point_cell(grid, p, &cell, &z))
+    else if (!bin.point_cell(p, &cell, &z))
       out.labels[i] = kPointOutside;
     else
       out.labels[i] = label_point(z, cell_labels[size_t(cell)] & 3u, g[size_t(cell)], b);
@@ -147,6 +251,20 @@ void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t
   out.ground_height.resize(g.size());
   for (size_t k = 0; k < g.size(); ++k)
     out.ground_height[k] = g[k].reference ? float(double(g[k].level) / 1048576.0) : NAN;
+}
+
+}  // namespace
+
+void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
+                      const grid::GridSpec& grid, const PointLabelOptions& options,
+                      PointLabelOutput& out) {
+  label_points_cpu(points, cell_labels, grid, options, true, out);
+}
+
+void point_labels_cpu_direct(std::span<const io::Point> points,
+                             std::span<const uint8_t> cell_labels, const grid::GridSpec& grid,
+                             const PointLabelOptions& options, PointLabelOutput& out) {
+  label_points_cpu(points, cell_labels, grid, options, false, out);
 }
 
 namespace {

@@ -53,9 +53,22 @@ struct PointLabelBands {
 };
 PointLabelBands point_label_bands(const PointLabelOptions& o);
 
+// The CPU reference's per-cell working storage (its separable window passes), kept in the
+// output so that a classifier that reuses its output allocates none of it again.
+struct PointGroundLevel {
+  int32_t level;   // the level the cell's points are measured from (2^-20 m)
+  bool reference;  // a ground level from road/rough cells (else level = the cell's own Zmin)
+};
+struct PointLabelScratch {
+  std::vector<int32_t> zmin, ground_z, ground_high, count, low_r, low_s, high_s, count_s, pass32;
+  std::vector<int64_t> sum, sum_s, pass64;
+  std::vector<PointGroundLevel> levels;
+};
+
 struct PointLabelOutput {
   std::vector<uint8_t> labels;       // one per point
   std::vector<float> ground_height;  // rows x cols, m: G where the cell has a reference, else NaN
+  PointLabelScratch scratch;         // point_labels_cpu's working storage, reused
 };
 
 // The CPU reference. cell_labels: rows x cols (0 road, 1 rough, 2 obstacle, 3 unknown).
@@ -63,6 +76,12 @@ struct PointLabelOutput {
 void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
                       const grid::GridSpec& grid, const PointLabelOptions& options,
                       PointLabelOutput& out);
+// The same labels and layer by the definition's loops over every cell's windows (as the shader
+// runs them); point_labels_cpu gets the windows by separable passes instead (its 5 x 5 surface
+// window costs 10 cells per cell, not 25 + 25). For the tests that hold the two equal.
+void point_labels_cpu_direct(std::span<const io::Point> points,
+                             std::span<const uint8_t> cell_labels, const grid::GridSpec& grid,
+                             const PointLabelOptions& options, PointLabelOutput& out);
 
 // The Vulkan pass: per-cell minimum (integer atomicMin), ground level, per-point labels packed
 // four to a word. Allocated once for max_points; record() after the cell labels are written.

@@ -121,6 +121,38 @@ std::vector<io::Point> random_points(std::mt19937& rng, size_t count, const grid
   return p;
 }
 
+// The reference's separable windows against the definition's direct loops (no device needed):
+// fresh random scans, random cell labels with runs of one class (so that windows hold many
+// ground cells or none), |z| near 2048 m (the surface clamp's fallback), every window size.
+TEST(PointLabels, SeparableWindowsEqualTheDefinition) {
+  const uint32_t seed = std::random_device{}();
+  std::printf("seed %u\n", seed);
+  std::mt19937 rng(seed);
+  grid::GridSpec g;
+  g.size_m = 20.0f;  // 40 x 40 cells
+  const int n = g.cells_per_side();
+  for (PointLabelOptions o : {PointLabelOptions{}, PointLabelOptions{0, 0.0f, 0.0f, 0.0f, 0, 0.0f},
+                              PointLabelOptions{5, 0.3f, 0.1f, 1.0f, 4, 0.2f},
+                              PointLabelOptions{24, 900.0f, 900.0f, 999.0f, 1, 900.0f},
+                              PointLabelOptions{2, 0.25f, 0.08f, 2.0f, 3, 0.1f}}) {
+    SCOPED_TRACE(o.ground_window_cells * 10 + o.surface_window_cells);
+    for (int run : {1, 7}) {
+      const auto points = random_points(rng, 12000, g);
+      std::vector<uint8_t> cells(size_t(n) * n);
+      for (size_t k = 0; k < cells.size(); ++k)
+        cells[k] = k % run == 0 ? uint8_t(rng() % 4) : cells[k - 1];
+      PointLabelOutput direct, separable;
+      point_labels_cpu_direct(points, cells, g, o, direct);
+      point_labels_cpu(points, cells, g, o, separable);
+      ASSERT_EQ(direct.labels, separable.labels);
+      for (size_t k = 0; k < direct.ground_height.size(); ++k)
+        ASSERT_EQ(std::bit_cast<uint32_t>(direct.ground_height[k]),
+                  std::bit_cast<uint32_t>(separable.ground_height[k]))
+            << k;
+    }
+  }
+}
+
 class PointLabelsVulkan : public vkt::test::VulkanTest {};
 
 TEST_F(PointLabelsVulkan, EqualsTheCpuOnFreshRandomScans) {
