@@ -131,15 +131,49 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
 // A NumPy array over `v`'s own storage (no copy): the vector moves into a capsule that frees it
 // when the array is collected. The classifier reuses its result buffers between scans, so the
 // one copy out of them (under its lock) is needed; this saves the second one.
-pb::array_t<uint8_t> owning_array(std::vector<uint8_t>&& v, std::vector<pb::ssize_t> shape) {
-  auto* owned = new std::vector<uint8_t>(std::move(v));
-  pb::capsule free_it(owned, [](void* q) { delete static_cast<std::vector<uint8_t>*>(q); });
-  return pb::array_t<uint8_t>(std::move(shape), owned->data(), free_it);
+template <typename T>
+pb::array_t<T> owning_array(std::vector<T>&& v, std::vector<pb::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(v));
+  pb::capsule free_it(owned, [](void* q) { delete static_cast<std::vector<T>*>(q); });
+  return pb::array_t<T>(std::move(shape), owned->data(), free_it);
+}
+
+// classify()'s posterior keywords: how many sweeps and at which temperature (0: the schedule's
+// last), checked as the CLI's --posterior-sweeps / --posterior-temperature; ValueError naming
+// the keyword for a bad value or for either one without posterior=True.
+struct PosteriorArgs {
+  int sweeps = 0;  // 0: no posterior asked for
+  float temperature = 0.0f;
+};
+
+PosteriorArgs posterior_args(bool posterior, pb::handle sweeps, pb::handle temperature) {
+  if (!posterior) {
+    if (!sweeps.is_none()) bad_argument("posterior_sweeps", "is for posterior=True");
+    if (!temperature.is_none()) bad_argument("posterior_temperature", "is for posterior=True");
+    return {};
+  }
+  PosteriorArgs a{32, 0.0f};  // the CLI's defaults
+  if (!sweeps.is_none()) {
+    if (!pb::isinstance<pb::int_>(sweeps) || pb::isinstance<pb::bool_>(sweeps))
+      bad_argument("posterior_sweeps", "must be an int");
+    const long long k = sweeps.cast<long long>();
+    if (k < 1 || k > 10000) bad_argument("posterior_sweeps", "must be in 1..10000");
+    a.sweeps = int(k);
+  }
+  if (!temperature.is_none()) {
+    if (!pb::isinstance<pb::float_>(temperature) && !pb::isinstance<pb::int_>(temperature))
+      bad_argument("posterior_temperature", "must be a number");
+    const double t = temperature.cast<double>();
+    if (!(t >= 0.0 && t <= 1e6)) bad_argument("posterior_temperature", "must be in 0..1e6");
+    a.temperature = float(t);
+  }
+  return a;
 }
 
 struct ScanResult {
   pb::array_t<uint8_t> labels;
   pb::object point_labels = pb::none();  // (N,) uint8 with classify(..., point_labels=True)
+  pb::object posterior = pb::none();     // (rows, cols, 3) float32 with posterior=True
   pb::dict cells, timings, frame;
   int sweeps = 0;
   size_t points = 0;
@@ -188,8 +222,11 @@ class Classifier {
     return p;
   }
 
-  ScanResult classify(pb::handle points_obj, bool point_labels, pb::handle pose_obj) {
+  ScanResult classify(pb::handle points_obj, bool point_labels, bool posterior,
+                      pb::handle posterior_sweeps, pb::handle posterior_temperature,
+                      pb::handle pose_obj) {
     PointsArg pts = points_arg(points_obj);
+    const PosteriorArgs post = posterior_args(posterior, posterior_sweeps, posterior_temperature);
     if (!fusion_ && !pose_obj.is_none())
       bad_argument("pose", "needs TerrainClassifier(temporal=True)");
     if (fusion_ && pose_obj.is_none())
@@ -198,6 +235,7 @@ class Classifier {
     // The lock is taken with the GIL released (else a second thread waiting for it would hold
     // the GIL that the first needs to return), and the result is copied out before it is let go.
     std::vector<uint8_t> labels, per_point;
+    std::vector<float> per_cell;  // posterior: rows x cols x 3
     int rows = 0, cols = 0, sweeps = 0;
     std::array<size_t, 4> cells{};
     mrf::ScanTimings t;
@@ -213,8 +251,13 @@ class Classifier {
       // A bigger scan than the buffers hold: make them once for the next power of two; the
       // first call that asks for point labels adds their pass once (later calls keep it).
       if (grow) o_.max_points = std::bit_ceil(input.size());
-      if (grow || (point_labels && !o_.point_labels)) {
+      // Likewise the posterior pass, remade when the sweeps or temperature asked for differ.
+      const bool new_posterior = posterior && (o_.posterior_sweeps != post.sweeps ||
+                                               o_.posterior_temperature != post.temperature);
+      if (grow || (point_labels && !o_.point_labels) || new_posterior) {
         o_.point_labels |= point_labels;
+        if (new_posterior) o_.posterior_sweeps = post.sweeps;
+        if (new_posterior) o_.posterior_temperature = post.temperature;
         build_locked();
       }
       const mrf::ScanResult& res = impl_->classify(input);
@@ -222,6 +265,7 @@ class Classifier {
       labels.assign(res.labels.begin(), res.labels.end());
       if (point_labels)  // the scan's own points lead the input
         per_point.assign(res.point_labels.begin(), res.point_labels.begin() + pts.points.size());
+      if (posterior) per_cell.assign(res.posterior.begin(), res.posterior.end());
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
       cells = res.cells;
       t = res.timings;
@@ -235,6 +279,8 @@ class Classifier {
       const auto n = pb::ssize_t(per_point.size());
       r.point_labels = owning_array(std::move(per_point), {n});
     }
+    if (posterior)
+      r.posterior = owning_array(std::move(per_cell), {pb::ssize_t(rows), pb::ssize_t(cols), 3});
     const char* names[4] = {"road", "rough", "obstacle", "unknown"};
     for (int c = 0; c < 4; ++c) r.cells[names[c]] = cells[c];
     r.sweeps = sweeps;
@@ -244,6 +290,7 @@ class Classifier {
     r.timings["gibbs_sweeps"] = t.sweeps_ms;
     r.timings["download"] = t.download_ms;
     if (point_labels) r.timings["point_labels"] = t.point_labels_ms;
+    if (posterior) r.timings["gibbs_posterior"] = t.posterior_ms;
     r.timings["sensor"] = t.sensor_ms;
     r.timings["ground_plane"] = t.plane_ms;
     r.timings["classify"] = t.total_ms;
@@ -465,6 +512,11 @@ void register_classifier(pb::module_& m) {
                     "(N,) uint8 per input point, in input order, with classify(..., "
                     "point_labels=True), else None:\n0 road, 1 rough, 2 obstacle, 3 overhead, 4 "
                     "outside the grid, 255 invalid\n(host/mrf/point_labels.h)")
+      .def_readonly("posterior", &ScanResult::posterior,
+                    "(rows, cols, 3) float32 with classify(..., posterior=True), else None: per "
+                    "cell the fraction\nof the posterior sweeps in which it was road, rough, "
+                    "obstacle (NaN in unknown cells;\nthe CLI's posterior.npy, "
+                    "host/mrf/README.md \"Posterior counts\")")
       .def_readonly("cells", &ScanResult::cells,
                     "cells per class: {road, rough, obstacle, unknown}")
       .def_readonly("sweeps", &ScanResult::sweeps, "Gibbs sweeps run (fewer with stop_fraction)")
@@ -487,7 +539,9 @@ void register_classifier(pb::module_& m) {
         return std::make_unique<Classifier>(classifier_args(args, kwargs));
       }))
       .def("classify", &Classifier::classify, pb::arg("points"), pb::kw_only(),
-           pb::arg("point_labels") = false, pb::arg("pose") = pb::none(), R"doc(
+           pb::arg("point_labels") = false, pb::arg("posterior") = false,
+           pb::arg("posterior_sweeps") = pb::none(), pb::arg("posterior_temperature") = pb::none(),
+           pb::arg("pose") = pb::none(), R"doc(
 Classifies one scan.
 
 pose: with TerrainClassifier(temporal=True), the scan's 4 x 4 sensor-to-world pose (rigid,
@@ -496,6 +550,13 @@ its frame (host/temporal/README.md); labels stay in the scan's own grid. Scans i
 
 point_labels=True also labels every point (ScanResult.point_labels); the first such call
 adds that pass to the classifier once.
+
+posterior=True also returns ScanResult.posterior, (rows, cols, 3) float32: how often each cell
+was road, rough, obstacle over posterior_sweeps (default 32) more sweeps after the schedule at
+posterior_temperature (default 0: the schedule's last; 3 is better calibrated on real scans),
+on a copy of the labels (the labels are the same with or without it). The CLI's posterior.npy.
+The first such call (or one with other sweeps or temperature) adds that pass once; later calls
+run it too (it costs about 4x the schedule's sweeps on the CPU).
 
 points: (N, 4) float32 x, y, z, intensity (used in place, no copy, when C-contiguous) or
 (N, 3) float32 x, y, z (one copy, intensity 0), metres in the sensor frame. A wrong dtype or

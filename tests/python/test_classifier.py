@@ -137,6 +137,47 @@ def test_point_labels_equal_the_cli(scans, tmp_path, backend):
     assert "point_labels" in r.timings
 
 
+@pytest.mark.parametrize("backend", ["vulkan", "cpu"])
+def test_posterior_equals_the_cli(scans, tmp_path, backend):
+    """Issue 26 item 3: classify(..., posterior=True) gives the CLI's posterior.npy (--layers),
+    the labels are those without it, and other sweeps or a temperature remake the pass."""
+    scan = scans[0]
+    run_cli("classify", scan, *SMALL_FLAGS, "--model", "sim", "--backend", backend, "--out",
+            tmp_path, "--layers", "--posterior-sweeps", "8", "--posterior-temperature", "3")
+    cli = np.load(tmp_path / "posterior.npy")
+    clf = vkterrain.TerrainClassifier(model="sim", backend=backend, **SMALL_KW)
+    points = vkterrain.read_points(scan)
+    plain = clf.classify(points)
+    assert plain.posterior is None and "gibbs_posterior" not in plain.timings
+    r = clf.classify(points, posterior=True, posterior_sweeps=8, posterior_temperature=3)
+    assert r.posterior.dtype == np.float32 and r.posterior.shape == (80, 80, 3)
+    assert np.array_equal(r.posterior, cli, equal_nan=True)
+    assert np.array_equal(r.labels, plain.labels) and "gibbs_posterior" in r.timings
+    sampled = r.labels != 3
+    assert np.allclose(r.posterior[sampled].sum(axis=1), 1.0)
+    assert np.isnan(r.posterior[~sampled]).all()
+    # every count is a multiple of 1/8; the default 32 sweeps: of 1/32
+    assert np.array_equal(r.posterior[sampled] * 8, np.round(r.posterior[sampled] * 8))
+    default = clf.classify(points, posterior=True).posterior
+    assert np.array_equal(default[sampled] * 32, np.round(default[sampled] * 32))
+
+
+@pytest.mark.parametrize("kwargs, arg", [
+    ({"posterior_sweeps": 8}, "posterior_sweeps: is for posterior=True"),
+    ({"posterior_temperature": 3.0}, "posterior_temperature: is for posterior=True"),
+    ({"posterior": True, "posterior_sweeps": 0}, "posterior_sweeps: must be in 1..10000"),
+    ({"posterior": True, "posterior_sweeps": 2.5}, "posterior_sweeps: must be an int"),
+    ({"posterior": True, "posterior_sweeps": True}, "posterior_sweeps: must be an int"),
+    ({"posterior": True, "posterior_temperature": -1.0}, "posterior_temperature: must be in"),
+    ({"posterior": True, "posterior_temperature": float("nan")}, "posterior_temperature: must"),
+    ({"posterior": True, "posterior_temperature": "3"}, "posterior_temperature: must be a "),
+])
+def test_bad_posterior_keywords_raise_value_error(scans, kwargs, arg):
+    clf = vkterrain.TerrainClassifier(model="sim", backend="cpu", **SMALL_KW)
+    with pytest.raises(ValueError, match="^" + arg):
+        clf.classify(vkterrain.read_points(scans[0]), **kwargs)
+
+
 def test_result_arrays_own_their_memory_without_a_copy(scans):
     """The label arrays are NumPy views of the vectors the classifier filled (a capsule frees
     them): no second copy, and they outlive the result, the classifier and later scans."""
