@@ -112,27 +112,40 @@ std::vector<CellGround> ground_levels_direct(std::span<const int32_t> zmin,
   return g;
 }
 
-// out[k] = op over the cells of k's row (along_rows) or column within w of k, clamped to the
-// grid: one pass of a separable (2w+1) x (2w+1) window.
+// out[k] = op over the cells of k's row within w of k, clamped to the grid (the first pass of a
+// separable (2w+1) x (2w+1) window).
 template <typename T, typename Op>
-void window_pass(const std::vector<T>& in, std::vector<T>& out, int n, int w, bool along_rows,
-                 T init, Op op) {
+void row_pass(const std::vector<T>& in, std::vector<T>& out, int n, int w, T init, Op op) {
   out.resize(in.size());
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b) {
+  for (int row = 0; row < n; ++row) {
+    const T* line = in.data() + size_t(row) * n;
+    for (int col = 0; col < n; ++col) {
       T v = init;
-      for (int c = std::max(0, b - w); c <= std::min(n - 1, b + w); ++c)
-        v = op(v, along_rows ? in[size_t(a) * n + c] : in[size_t(c) * n + a]);
-      out[along_rows ? size_t(a) * n + b : size_t(b) * n + a] = v;
+      for (int c = std::max(0, col - w); c <= std::min(n - 1, col + w); ++c) v = op(v, line[c]);
+      out[size_t(row) * n + col] = v;
     }
+  }
+}
+
+// The same along columns, a whole row at a time (contiguous, so the compiler vectorises it).
+template <typename T, typename Op>
+void column_pass(const std::vector<T>& in, std::vector<T>& out, int n, int w, T init, Op op) {
+  out.assign(in.size(), init);
+  for (int row = 0; row < n; ++row) {
+    T* dst = out.data() + size_t(row) * n;
+    for (int r = std::max(0, row - w); r <= std::min(n - 1, row + w); ++r) {
+      const T* src = in.data() + size_t(r) * n;
+      for (int col = 0; col < n; ++col) dst[col] = op(dst[col], src[col]);
+    }
+  }
 }
 
 // The (2w+1) x (2w+1) window fold of `in` into `out`, through `rows` (the pass along rows).
 template <typename T, typename Op>
 void window_fold(const std::vector<T>& in, std::vector<T>& rows, std::vector<T>& out, int n, int w,
                  T init, Op op) {
-  window_pass(in, rows, n, w, true, init, op);
-  window_pass(rows, out, n, w, false, init, op);
+  row_pass(in, rows, n, w, init, op);
+  column_pass(rows, out, n, w, init, op);
 }
 
 // The ground cells' Zmin (kNoPoint elsewhere; INT32_MIN elsewhere for the maximum), as int64
