@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "host/temporal/cell_binner.h"
+
 namespace vkt::temporal {
 namespace {
 
@@ -96,14 +98,17 @@ std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,
   ++frame_;
   stats_ = {};
   stats_.scan = scan.size();
-  world_.resize(scan.size());
-  for (size_t i = 0; i < scan.size(); ++i) world_[i] = io::apply(sensor_to_world, scan[i]);
+  // world_ and slot_ only grow: resize() to a scan's size zeroed the tail again whenever a scan
+  // was larger than the one before (perf: std::vector's default_append, 1.5 % of a frame).
+  if (world_.size() < scan.size()) world_.resize(scan.size()), slot_.resize(scan.size());
+  const std::span<io::Point> world(world_.data(), scan.size());
+  for (size_t i = 0; i < scan.size(); ++i) world[i] = io::apply(sensor_to_world, scan[i]);
   out_.assign(scan.begin(), scan.end());
-  count_current(world_);
+  count_current(world);
   if (o_.fill_in != FillRule::World) count_sensor_cells(scan);
   if (o_.carve) build_range_image(scan);
   emit_and_decay(io::inverse(sensor_to_world));
-  store_current(world_);
+  store_current(world);
   stats_.fused = out_.size() - scan.size();
   return out_;
 }
@@ -113,7 +118,6 @@ std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,
 void TemporalFusion::count_current(std::span<const io::Point> world) {
   std::fill(cur_.begin(), cur_.end(), 0);
   const float inv = grid_.inv_cell();
-  slot_.resize(world.size());
   for (size_t k = 0; k < world.size(); ++k) {
     const io::Point& p = world[k];
     slot_[k] = kNoSlot;
@@ -129,8 +133,9 @@ void TemporalFusion::count_current(std::span<const io::Point> world) {
 // Current returns per sensor cell (the classifier's binning, grid::cell_index).
 void TemporalFusion::count_sensor_cells(std::span<const io::Point> scan) {
   std::fill(own_.begin(), own_.end(), 0);
+  const SensorCellBinner bin(grid_);
   for (const io::Point& q : scan) {
-    const int64_t c = grid::cell_index(grid_, q.x, q.y);
+    const int64_t c = bin.index(q.x, q.y);
     if (c >= 0 && own_[size_t(c)] < 0xffff) ++own_[size_t(c)];
   }
 }
@@ -173,6 +178,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
   const float half = grid_.half_extent();
   const uint32_t fill = uint32_t(o_.fill_below);
   const bool by_world = o_.fill_in != FillRule::Sensor, by_sensor = o_.fill_in != FillRule::World;
+  const SensorCellBinner bin(grid_);
   for (size_t s = 0; s < key_.size(); ++s) {
     if (!count_[s] || (by_world && cur_[s] >= fill)) continue;
     io::Point* p = &pts_[s * size_t(k_)];
@@ -199,7 +205,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
       p[kept] = p[k], born[kept] = born[k], ++kept;
       if (!inside) continue;
       if (by_sensor) {
-        const int64_t c = grid::cell_index(grid_, q.x, q.y);
+        const int64_t c = bin.index(q.x, q.y);
         if (c < 0 || own_[size_t(c)] >= fill) continue;
       }
       out_.push_back(q);
@@ -213,7 +219,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
 void TemporalFusion::store_current(std::span<const io::Point> world) {
   start_[0] = 0;
   for (size_t s = 0; s < cur_.size(); ++s) start_[s + 1] = start_[s] + cur_[s];
-  order_.resize(start_.back());
+  if (order_.size() < start_.back()) order_.resize(start_.back());  // grows only, as world_
   std::vector<uint32_t>& fill = cur_;  // reused as the running position per slot
   for (size_t s = 0; s < cur_.size(); ++s) fill[s] = start_[s];
   for (size_t i = 0; i < world.size(); ++i)  // the slots count_current found

@@ -156,10 +156,18 @@ def choose_band_offset(args, work, groups):
         train(args, [d for t, g in groups.items() if t != fold
                      for d in g.get(kind + "_train", g[kind])], model, flags)
         g = groups[fold]
-        scan_bin = os.path.join(g[kind][1], "scan.bin")  # frame 5 (fused or alone)
         out = os.path.join(work, "cv-out-%s-%s" % (kind, fold))
-        run([args.bin, "classify", scan_bin, "--model", model, "--backend", "cpu", "--out", out])
-        return np.load(os.path.join(out, "labels.npy")), g
+        if kind == "single":  # frame 5 alone
+            scan_bin = os.path.join(g[kind][1], "scan.bin")
+            run([args.bin, "classify", scan_bin, "--model", model, "--backend", "cpu", "--out",
+                 out])
+            return np.load(os.path.join(out, "labels.npy")), g
+        # frame 5 after frame 0, as the temporal run classifies it (the same fused input as
+        # --fused-out gave the training, and --extra's label carry, if any)
+        files = [os.path.join(g["seq"], "velodyne", "%06d.bin" % k) for k in (0, 5)]
+        run([args.bin, "classify", *files, "--model", model, "--backend", "cpu", "--temporal",
+             "--out", out] + args.extra.split())
+        return np.load(os.path.join(out, "000005", "labels.npy")), g
 
     rows = {}
     single = Score()

@@ -91,6 +91,39 @@ TEST(TemporalCli, FusedOutHoldsTheScanAndTheFusedPoints) {
   }
 }
 
+// --carry-labels changes only cells without returns of the frame itself, and the CPU and Vulkan
+// paths give the same labels with it.
+TEST(TemporalCli, CarryLabelsChangesOnlyCellsWithoutOwnReturns) {
+  const std::string out = test::temp_dir("cli_carry");
+  const std::string common = " --temporal --sweeps 5 --layers --out " + out;
+  auto plain = test::run_vkterrain("classify " + drive() + common + "/plain --backend cpu");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  auto cpu =
+      test::run_vkterrain("classify " + drive() + common + "/cpu --backend cpu --carry-labels");
+  ASSERT_EQ(cpu.exit_code, 0) << cpu.err;
+  auto gpu =
+      test::run_vkterrain("classify " + drive() + common + "/gpu --backend vulkan --carry-labels");
+  ASSERT_EQ(gpu.exit_code, 0) << gpu.err;
+  size_t changed = 0;
+  for (const char* f : {"000000", "000001", "000002"}) {
+    const io::NpyArray a = io::read_npy(out + "/plain/" + f + "/labels.npy");
+    const io::NpyArray b = io::read_npy(out + "/cpu/" + f + "/labels.npy");
+    const io::NpyArray count = io::read_npy(out + "/plain/" + f + "/point_count.npy");
+    ASSERT_EQ(a.bytes.size(), b.bytes.size());
+    ASSERT_EQ(count.bytes.size(), 4 * a.bytes.size());  // int32 own returns per cell
+    const auto* own = reinterpret_cast<const int32_t*>(count.bytes.data());
+    for (size_t c = 0; c < a.bytes.size(); ++c) {
+      if (a.bytes[c] == b.bytes[c]) continue;
+      ++changed;
+      EXPECT_EQ(own[c], 0) << f << " cell " << c;
+    }
+    EXPECT_EQ(read_all(out + "/cpu/" + f + "/labels.npy"),
+              read_all(out + "/gpu/" + f + "/labels.npy"))
+        << f;
+  }
+  EXPECT_GT(changed, 0u);  // the simulated drive has cells seen well once and then not at all
+}
+
 TEST(TemporalCli, BenchScansTemporal) {
   auto r = test::run_vkterrain("bench scans " + drive() +
                                " --temporal --repeat 1 --sweeps 5 --backend cpu --json");
@@ -134,6 +167,18 @@ TEST(TemporalCli, BadInput) {
   expect_one_error(test::run_vkterrain("classify " + drive() +
                                        " --temporal --temporal-fill-in diagonal --out " + d + "/o"),
                    2, "--temporal-fill-in");
+  expect_one_error(test::run_vkterrain("classify " + drive() + " --carry-labels --out " + d + "/o"),
+                   2, "--carry-labels needs --temporal");
+  expect_one_error(test::run_vkterrain("bench scans " + drive() + " --carry-labels"), 2,
+                   "--carry-labels needs --temporal");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() +
+                          " --temporal --carry-labels --carry-strong 0 --out " + d + "/o"),
+      2, "--carry-strong");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() +
+                          " --temporal --carry-labels --carry-max-age x --out " + d + "/o"),
+      2, "--carry-max-age");
   expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
                    "--frames");
   expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,

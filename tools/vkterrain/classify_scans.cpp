@@ -190,9 +190,11 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   temporal::DrivePoses poses;
   std::optional<temporal::TemporalFusion> fusion;
   std::optional<temporal::DriveMap> drive_map;
+  std::optional<temporal::LabelCarry> carry;
   if (drive.on) {
     poses = temporal::drive_poses(jobs, drive.poses);
     fusion.emplace(drive.options, options.grid);
+    if (drive.carry_labels) carry.emplace(drive.carry, options.grid);
     if (!drive.map_out.empty()) drive_map.emplace(options.grid, 20000, layers);
   }
   size_t fused = 0;
@@ -239,7 +241,10 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         const size_t k = size_t(&job - jobs.data());
         std::span<const io::Point> input = cloud;
         if (fusion) {  // the scan, then the earlier scans' points (a new drive starts afresh)
-          if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
+          if (k > 0 && poses.drive[k] != poses.drive[k - 1]) {
+            fusion->reset();
+            if (carry) carry->reset();
+          }
           input = fusion->fuse(cloud, poses.pose[k]);
           fused += fusion->stats().fused;
           if (!drive.fused_out.empty()) write_fused(drive.fused_out, job.stem, input);
@@ -262,10 +267,13 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         // The scan's own points lead the input: their labels are the first cloud.size().
         const auto own =
             r.point_labels.empty() ? r.point_labels : r.point_labels.first(cloud.size());
-        mrf::write_label_outputs_atomic(dir.string(), r.labels, r.rows, r.cols, options.grid.cell_m,
+        // --carry-labels: cells without own returns take their world cell's remembered label.
+        const std::span<const uint8_t> labels =
+            carry ? carry->apply(r.labels, r.rows, r.cols, cloud, poses.pose[k]) : r.labels;
+        mrf::write_label_outputs_atomic(dir.string(), labels, r.rows, r.cols, options.grid.cell_m,
                                         own, layers ? &cl : nullptr);
         if (drive_map)
-          drive_map->add(r.labels, r.rows, r.cols, poses.pose[k], layers ? &cl : nullptr);
+          drive_map->add(labels, r.rows, r.cols, poses.pose[k], layers ? &cl : nullptr);
         classify_ms.push_back(r.timings.total_ms);
         scan_ms.push_back(ms_since(t0));
         points += cloud.size();

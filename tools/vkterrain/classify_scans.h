@@ -25,6 +25,7 @@
 #include "host/grid/class_model.h"
 #include "host/io/scan_list.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/temporal/label_carry.h"
 #include "host/temporal/temporal_fusion.h"
 #include "tools/vkterrain/cli_common.h"
 #include "tools/vkterrain/sensor_flags.h"
@@ -46,6 +47,8 @@ struct TemporalRun {
   std::string map_out;    // --map-out DIR; empty: none
   std::string fused_out;  // --fused-out DIR: each scan's fused point list, DIR/<stem>/scan.bin
   temporal::TemporalOptions options;
+  bool carry_labels = false;  // --carry-labels: the previous labels as a prior (label_carry.h)
+  temporal::LabelCarryOptions carry;
 };
 
 // The run stopped on SIGINT or SIGTERM after writing its summary; what() says what was done.

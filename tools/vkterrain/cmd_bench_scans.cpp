@@ -55,6 +55,8 @@ std::vector<double> share(const std::vector<double>& part, const std::vector<dou
 
 void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchScansArgs& a) {
   if (!a.drive.on && !a.drive.poses.empty()) throw CLI::ValidationError("--poses needs --temporal");
+  if (!a.drive.on && a.drive.carry_labels)
+    throw CLI::ValidationError("--carry-labels", "--carry-labels needs --temporal");
   const std::vector<ScanJob> jobs = expand_scans(a.scans);  // as classify takes them
   tune_heap_for_long_run();  // as the many-scan classify and the node: the same heap
   Session session(co, true, jobs.size() * size_t(a.repeat));
@@ -77,6 +79,8 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
   if (a.drive.on) fusion.emplace(a.drive.options, o.grid);
+  std::optional<temporal::LabelCarry> carry;
+  if (a.drive.on && a.drive.carry_labels) carry.emplace(a.drive.carry, o.grid);
   o.point_labels = a.point_labels;
   o.sensor = a.sensor.setup();
   mrf::AutoPathClassifier classifier(session.context(), model, o, scans.size() * size_t(a.repeat),
@@ -85,12 +89,16 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   Profiler* p = session.profiler();
   for (int r = 0; r < a.repeat; ++r) {
     if (fusion) fusion->reset();
+    if (carry) carry->reset();
     for (size_t k = 0; k < scans.size(); ++k) {
       std::span<const io::Point> input = scans[k].points;
       std::span<const uint16_t> rings = scans[k].ring;
       double fuse_ms = 0;
       if (fusion) {
-        if (k > 0 && poses.drive[k] != poses.drive[k - 1]) fusion->reset();
+        if (k > 0 && poses.drive[k] != poses.drive[k - 1]) {
+          fusion->reset();
+          if (carry) carry->reset();
+        }
         const double t0 = p->now_ms();
         input = fusion->fuse(scans[k].points, poses.pose[k]);
         rings = {};  // the ring ids are the scan's own
@@ -104,6 +112,13 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
       }
       const mrf::ScanResult& res = classifier.classify(input, rings);
       session.settle_auto(classifier.choice());  // after the first scan: which path measures
+      if (carry) {  // part of the temporal step: in fusion_ms and the per-scan time
+        const double t0 = p->now_ms();
+        carry->apply(res.labels, res.rows, res.cols, scans[k].points, poses.pose[k]);
+        const double carry_ms = p->now_ms() - t0;
+        fuse_ms += carry_ms;
+        fusion_ms.back() += carry_ms;
+      }
       const mrf::ScanTimings& t = res.timings;
       total.push_back(t.total_ms + fuse_ms);
       features.push_back(t.features_ms);

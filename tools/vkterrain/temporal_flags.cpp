@@ -45,6 +45,19 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
                   "with --temporal: points kept per world cell")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  app->add_flag("--carry-labels", run.carry_labels,
+                "with --temporal: the previous labels as a prior: a cell without returns of the "
+                "scan takes the label its world cell got when a scan last had "
+                "--carry-strong returns there, if at most --carry-max-age scans ago "
+                "(host/temporal/label_carry.h)");
+  app->add_option("--carry-strong", run.carry.strong_returns,
+                  "with --carry-labels: own returns a cell needs for its label to be remembered")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  app->add_option("--carry-max-age", run.carry.max_age,
+                  "with --carry-labels: scans a remembered label is used for")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   app->add_flag(
       "--no-carve", [&o](int64_t) { o.carve = false; },
       "with --temporal: keep stored points the scan's beams pass through (for "
