@@ -55,8 +55,12 @@ void LabelCarry::reset() {
 }
 
 size_t LabelCarry::slot_of(int64_t i, int64_t j) const {
+  // One division a coordinate (perf: the two of ((i % w + w) % w) showed in count_current).
   const int64_t w = w_;
-  return size_t(((i % w + w) % w) * w + (j % w + w) % w);
+  int64_t a = i % w, b = j % w;
+  a += a < 0 ? w : 0;
+  b += b < 0 ? w : 0;
+  return size_t(a * w + b);
 }
 
 std::span<const uint8_t> LabelCarry::apply(std::span<const uint8_t> labels, int rows, int cols,

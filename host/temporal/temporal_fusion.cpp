@@ -87,8 +87,12 @@ void TemporalFusion::reset() {
 }
 
 size_t TemporalFusion::slot_of(int64_t i, int64_t j) const {
+  // One division a coordinate (perf: the two of ((i % w + w) % w) showed in count_current).
   const int64_t w = w_;
-  return size_t(((i % w + w) % w) * w + (j % w + w) % w);
+  int64_t a = i % w, b = j % w;
+  a += a < 0 ? w : 0;
+  b += b < 0 ? w : 0;
+  return size_t(a * w + b);
 }
 
 std::span<const io::Point> TemporalFusion::fuse(std::span<const io::Point> scan,

@@ -100,6 +100,8 @@ def main():
     ap.add_argument("--frames", default="0-9")
     ap.add_argument("--score", default="5-9")
     ap.add_argument("--cell", type=float, default=0.5)
+    ap.add_argument("--run", default="temporal",
+                    help="the eval's run to diagnose (temporal, temporal_single_model)")
     args = ap.parse_args()
     frames, scored = te.frame_range(args.frames), te.frame_range(args.score)
     tally, total, temporal_label = Tally(), 0, {}
@@ -107,7 +109,7 @@ def main():
         truth = np.load(os.path.join(args.eval, "acc_%06d.npy" % k))
         n = truth.shape[0]
         single = np.load(os.path.join(args.eval, "single", "%06d" % k, "labels.npy"))
-        temporal = np.load(os.path.join(args.eval, "temporal", "%06d" % k, "labels.npy"))
+        temporal = np.load(os.path.join(args.eval, args.run, "%06d" % k, "labels.npy"))
         own_pts, _ = te.scan(args.seq, k)
         fused = np.fromfile(os.path.join(args.fused, "%06d" % k, "scan.bin"),
                             np.float32).reshape(-1, 4)[len(own_pts):]
