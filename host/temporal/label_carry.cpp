@@ -12,7 +12,7 @@ namespace vkt::temporal {
 namespace {
 
 constexpr int64_t kEmpty = std::numeric_limits<int64_t>::min();
-constexpr uint8_t kUnknown = 3;
+constexpr uint8_t kObstacle = 2, kUnknown = 3;
 
 int64_t key_of(int64_t i, int64_t j) { return (i << 32) ^ (j & 0xffffffff); }
 
@@ -98,10 +98,12 @@ std::span<const uint8_t> LabelCarry::apply(std::span<const uint8_t> labels, int 
     if (own_[cell] != 0) continue;  // the frame's own returns speak for the cell
     const auto [i, j] = world_[cell];
     const size_t s = slot_of(i, j);
-    if (key_[s] == key_of(i, j) && given_[s] != 0 && frame_ - given_[s] <= uint32_t(o_.max_age)) {
-      out_[cell] = label_[s];
-      ++stats_.carried;
-    }
+    if (key_[s] != key_of(i, j) || given_[s] == 0 || frame_ - given_[s] > uint32_t(o_.max_age))
+      continue;
+    const bool obstacle_over_a_label = label_[s] == kObstacle && labels[cell] != kUnknown;
+    if (o_.rule == LabelCarryOptions::Rule::DrivableFirst && obstacle_over_a_label) continue;
+    out_[cell] = label_[s];
+    ++stats_.carried;
   }
   for (size_t cell = 0; cell < out_.size(); ++cell) {
     if (own_[cell] < uint32_t(o_.strong_returns) || labels[cell] == kUnknown) continue;

@@ -37,6 +37,11 @@ struct LabelCarryOptions {
   float extent_m = 150.0f;  // store side; at least the grid's diagonal (checked)
   int strong_returns = 4;   // own returns a cell needs for its label to be remembered
   int max_age = 10;         // frames a remembered label is used after it was given
+  // How a remembered obstacle is used: in any cell without own returns (Any), or only where the
+  // classifier left the cell unknown (DrivableFirst: a remembered road or rough label replaces
+  // the classifier's label, a remembered obstacle only fills a cell without any input; the
+  // false obstacles of fused-only cells are what costs precision, host/temporal/README.md).
+  enum class Rule { Any, DrivableFirst } rule = Rule::Any;
   // Throws std::invalid_argument naming the value.
   void validate(const grid::GridSpec& grid) const;
 };

@@ -109,6 +109,34 @@ TEST(LabelCarry, ALabelGivesWayAfterMaxAgeAndIsNotRenewedByItsCopies) {
   EXPECT_EQ(out[cell(g, 8.2f, 8.2f)], kUnknown);
 }
 
+// drivable-first: a remembered road or rough label replaces the classifier's, a remembered
+// obstacle only fills a cell the classifier left unknown; any: both replace.
+TEST(LabelCarry, DrivableFirstKeepsTheClassifiersLabelAgainstARememberedObstacle) {
+  const grid::GridSpec g;
+  for (auto rule :
+       {temporal::LabelCarryOptions::Rule::Any, temporal::LabelCarryOptions::Rule::DrivableFirst}) {
+    temporal::LabelCarryOptions o;
+    o.rule = rule;
+    temporal::LabelCarry carry(o, g);
+    Frame f0 = frame_with(g, 10.2f, 2.2f, 4, kObstacle);
+    for (int k = 0; k < 4; ++k) f0.scan.push_back({-10.2f, 2.2f, -1.5f, 0.f});
+    f0.labels[cell(g, -10.2f, 2.2f)] = kRoad;
+    Frame f1 = frame_with(g, 10.2f, 2.2f, 0, kUnknown);  // no own returns anywhere
+    carry.apply(f0.labels, 200, 200, f0.scan, moved(0, 0));
+    f1.labels[cell(g, 10.2f, 2.2f)] = kRough;      // fused points said rough
+    f1.labels[cell(g, -10.2f, 2.2f)] = kObstacle;  // fused points said obstacle
+    auto out = carry.apply(f1.labels, 200, 200, f1.scan, moved(0, 0));
+    const bool any = rule == temporal::LabelCarryOptions::Rule::Any;
+    EXPECT_EQ(out[cell(g, 10.2f, 2.2f)], any ? kObstacle : kRough);
+    EXPECT_EQ(out[cell(g, -10.2f, 2.2f)], kRoad);
+    carry.reset();
+    carry.apply(f0.labels, 200, 200, f0.scan, moved(0, 0));
+    f1.labels[cell(g, 10.2f, 2.2f)] = kUnknown;  // no input at all: the obstacle fills it
+    out = carry.apply(f1.labels, 200, 200, f1.scan, moved(0, 0));
+    EXPECT_EQ(out[cell(g, 10.2f, 2.2f)], kObstacle);
+  }
+}
+
 TEST(LabelCarry, TheStoreScrollsAndKeepsItsSize) {
   const grid::GridSpec g;
   temporal::LabelCarry carry({}, g);

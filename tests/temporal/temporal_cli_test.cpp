@@ -179,6 +179,10 @@ TEST(TemporalCli, BadInput) {
       test::run_vkterrain("classify " + drive() +
                           " --temporal --carry-labels --carry-max-age x --out " + d + "/o"),
       2, "--carry-max-age");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() +
+                          " --temporal --carry-labels --carry-rule most --out " + d + "/o"),
+      2, "--carry-rule");
   expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
                    "--frames");
   expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,

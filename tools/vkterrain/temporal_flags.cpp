@@ -58,6 +58,13 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
                   "with --carry-labels: scans a remembered label is used for")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  const std::map<std::string, temporal::LabelCarryOptions::Rule> carry_rules = {
+      {"any", temporal::LabelCarryOptions::Rule::Any},
+      {"drivable-first", temporal::LabelCarryOptions::Rule::DrivableFirst}};
+  app->add_option("--carry-rule", run.carry.rule,
+                  "with --carry-labels: any (a remembered label replaces the classifier's) or "
+                  "drivable-first (a remembered obstacle only fills a cell left unknown)")
+      ->transform(CLI::CheckedTransformer(carry_rules, CLI::ignore_case));
   app->add_flag(
       "--no-carve", [&o](int64_t) { o.carve = false; },
       "with --temporal: keep stored points the scan's beams pass through (for "

@@ -6,7 +6,7 @@
 //   --temporal-max-age N, --temporal-fill-below N, --temporal-fill-in world|sensor|both,
 //   --temporal-points N, --no-carve
 //                         the store's decay and fill rule (host/temporal/temporal_fusion.h)
-//   --carry-labels, --carry-strong N, --carry-max-age N
+//   --carry-labels, --carry-strong N, --carry-max-age N, --carry-rule any|drivable-first
 //                         the previous labels as a prior (host/temporal/label_carry.h)
 //   --map-out DIR         (classify only) the drive's map in the world frame (with --layers,
 //                         its cell layers too)
