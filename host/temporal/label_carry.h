@@ -41,7 +41,8 @@ struct LabelCarryOptions {
   // classifier left the cell unknown (DrivableFirst: a remembered road or rough label replaces
   // the classifier's label, a remembered obstacle only fills a cell without any input; the
   // false obstacles of fused-only cells are what costs precision, host/temporal/README.md).
-  enum class Rule { Any, DrivableFirst } rule = Rule::Any;
+  // DrivableFirst was the more precise on the training folds, real and simulated.
+  enum class Rule { Any, DrivableFirst } rule = Rule::DrivableFirst;
   // Throws std::invalid_argument naming the value.
   void validate(const grid::GridSpec& grid) const;
 };

@@ -63,7 +63,8 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
       {"drivable-first", temporal::LabelCarryOptions::Rule::DrivableFirst}};
   app->add_option("--carry-rule", run.carry.rule,
                   "with --carry-labels: any (a remembered label replaces the classifier's) or "
-                  "drivable-first (a remembered obstacle only fills a cell left unknown)")
+                  "drivable-first (the default: a remembered obstacle only fills a cell left "
+                  "unknown)")
       ->transform(CLI::CheckedTransformer(carry_rules, CLI::ignore_case));
   app->add_flag(
       "--no-carve", [&o](int64_t) { o.carve = false; },
