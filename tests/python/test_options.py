@@ -22,7 +22,8 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
-            "--temporal-fill-in", "--temporal-points", "--no-carve"}
+            "--temporal-fill-in", "--temporal-points", "--no-carve", "--carry-labels",
+            "--carry-strong", "--carry-max-age", "--carry-rule"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--posterior-temperature", "--point-picture", "--map-out", "--topic",
                     "--resume", "--fused-out"} | SENSOR | TEMPORAL,
