@@ -17,6 +17,7 @@
 #include "host/mrf/auto_path.h"
 #include "host/mrf/classify_options.h"
 #include "host/mrf/terrain_classifier.h"
+#include "host/temporal/label_carry.h"
 #include "host/temporal/temporal_fusion.h"
 #include "python/src/bindings.h"
 
@@ -75,7 +76,8 @@ struct ClassifierArgs {
   std::string backend = "auto";
   std::optional<int> device;
   std::optional<size_t> max_points;
-  bool temporal = false;  // fuse each scan with the earlier ones (classify(points, pose=T))
+  bool temporal = false;      // fuse each scan with the earlier ones (classify(points, pose=T))
+  bool carry_labels = false;  // with temporal: the previous labels as a prior (label_carry.h)
 };
 
 ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
@@ -100,6 +102,8 @@ ClassifierArgs classifier_args(const pb::args& args, const pb::kwargs& kwargs) {
       if (!value.is_none()) a.device = cast_arg<int>(name, value, "an int or None");
     } else if (name == "temporal") {
       a.temporal = cast_arg<bool>(name, value, "a bool");
+    } else if (name == "carry_labels") {
+      a.carry_labels = cast_arg<bool>(name, value, "a bool");
     } else if (name == "max_points") {
       if (!value.is_none()) a.max_points = cast_arg<size_t>(name, value, "an int >= 0 or None");
     } else if (name == "sensor") {
@@ -160,8 +164,11 @@ class Classifier {
     o_.max_points = a.max_points.value_or(mrf::kFirstMaxPoints);
     o_.sensor = a.sensor;
     choice_ = choose(a.backend, a.device);  // every Vulkan device runs the grid (MomentPath)
+    if (a.carry_labels && !a.temporal) bad_argument("carry_labels", "needs temporal=True");
     if (a.temporal)
       fusion_ = std::make_unique<temporal::TemporalFusion>(temporal::TemporalOptions{}, o_.grid);
+    if (a.carry_labels)  // as `classify --temporal --carry-labels` (its defaults)
+      carry_ = std::make_unique<temporal::LabelCarry>(temporal::LabelCarryOptions{}, o_.grid);
     // "auto" with a Vulkan context: the CLI's measured choice (host/mrf/auto_path.h) for a
     // stream of scans, decided on the first classify(); "vulkan" forces it, no context: the CPU.
     measure_ = a.backend == "auto" && choice_.context;
@@ -219,11 +226,18 @@ class Classifier {
       }
       const mrf::ScanResult& res = impl_->classify(input);
       settle();
-      labels.assign(res.labels.begin(), res.labels.end());
+      // carry_labels: cells without own returns take their world cell's remembered label.
+      const std::span<const uint8_t> out =
+          carry_ ? carry_->apply(res.labels, res.rows, res.cols, pts.points, pose) : res.labels;
+      labels.assign(out.begin(), out.end());
       if (point_labels)  // the scan's own points lead the input
         per_point.assign(res.point_labels.begin(), res.point_labels.begin() + pts.points.size());
       rows = res.rows, cols = res.cols, sweeps = res.sweeps.sweeps;
       cells = res.cells;
+      if (carry_) {  // counted again: the carry changed labels
+        cells = {};
+        for (uint8_t l : labels) ++cells[l < 4 ? l : 3];
+      }
       t = res.timings;
       frame = res.frame;
       levelled = res.levelled;
@@ -311,6 +325,7 @@ class Classifier {
   BackendChoice choice_;  // declared before impl_: the classifier goes first
   std::unique_ptr<mrf::AutoPathClassifier> impl_;
   std::unique_ptr<temporal::TemporalFusion> fusion_;  // temporal=True
+  std::unique_ptr<temporal::LabelCarry> carry_;       // carry_labels=True
   std::mutex lock_;
   double setup_ms_ = 0;
 };
@@ -404,8 +419,8 @@ std::string classifier_doc() {
       continue;
     args += o.name + "=" + (o.schedule ? "None" : quoted_default(o)) + ", ";
   }
-  const std::string sig =
-      wrapped("TerrainClassifier(", args + "max_points=None, temporal=False)", 18);
+  const std::string sig = wrapped(
+      "TerrainClassifier(", args + "max_points=None, temporal=False, carry_labels=False)", 18);
   std::string doc = sig + R"doc(
 Pipeline A: a lidar scan to a sensor-centred grid of road / rough / obstacle / unknown cells
 (cell features, the class model's feature energy, then annealed Gibbs sweeps of a Potts MRF).
@@ -439,6 +454,9 @@ schedule where it has one, as `vkterrain classify` does without those flags.
   doc += doc_row("temporal",
                  "True: terrain over a drive, each classify(points, pose=T) fuses the earlier "
                  "scans' points through the poses (host/temporal/README.md)");
+  doc += doc_row("carry_labels",
+                 "with temporal=True, True: the previous labels as a prior, as `vkterrain "
+                 "classify --temporal --carry-labels` (host/temporal/label_carry.h)");
   return doc + R"doc(
 Raises ValueError naming a bad argument, TypeError for an unknown one, FileNotFoundError for a
 missing model file and RuntimeError carrying the Vulkan error when the device fails. One

@@ -119,11 +119,12 @@ def classify_one(path, stem, out, options, point_labels=False):
             "classify_ms": r.timings["classify"], "pid": os.getpid(), "device": clf.device}
 
 
-def classify_drive(jobs, out, options, point_labels=False):
+def classify_drive(jobs, out, options, point_labels=False, carry_labels=False):
     """Classifies one drive's scans in order, [(path, stem, pose)], through a fresh temporal
     classifier (the fusion's store belongs to the drive); returns one dict a scan, as
     classify_one's. A bad scan is reported and skipped, as the CLI skips it."""
-    clf = vkterrain.TerrainClassifier(**dict(_spread_device(options), temporal=True))
+    clf = vkterrain.TerrainClassifier(**dict(_spread_device(options), temporal=True,
+                                             carry_labels=carry_labels))
     results = []
     for path, stem, pose in jobs:
         t0 = time.perf_counter()
@@ -322,7 +323,8 @@ def outputs_complete(stem_dir, names=OUTPUTS):
     return all(os.path.isfile(os.path.join(stem_dir, n)) for n in names)
 
 
-def run(jobs, out, options, client, progress=None, point_labels=False, drives=None):
+def run(jobs, out, options, client, progress=None, point_labels=False, drives=None,
+        carry_labels=False):
     """Maps every job over the cluster (with drives, from drives_of: one task a drive); returns
     (results, errors) in job order. SIGINT or SIGTERM: the futures not done are cancelled and
     Interrupted carries the results so far."""
@@ -331,8 +333,8 @@ def run(jobs, out, options, client, progress=None, point_labels=False, drives=No
         futures = [client.submit(classify_one, path, stem, out, options, point_labels,
                                  pure=False) for path, stem in jobs]
     else:
-        futures = [client.submit(classify_drive, d, out, options, point_labels, pure=False)
-                   for d in drives]
+        futures = [client.submit(classify_drive, d, out, options, point_labels, carry_labels,
+                                 pure=False) for d in drives]
     done = {}
     try:
         for future in as_completed(futures):
@@ -403,6 +405,9 @@ def parser():
     p.add_argument("--poses", default=None,
                    help="with --temporal: one row-major 3 x 4 sensor-to-world pose a line, one a "
                         "scan (default: each sequence folder's poses.txt through calib.txt's Tr:)")
+    p.add_argument("--carry-labels", action="store_true",
+                   help="with --temporal: the previous labels as a prior (classify --temporal "
+                        "--carry-labels, host/temporal/label_carry.h)")
     p.add_argument("--resume", action="store_true",
                    help="skip the scans whose OUT/<stem>/ outputs are complete (an interrupted "
                         "run of the same command), classify the rest")
@@ -416,6 +421,8 @@ def main(argv=None):
     options = options_from(ns)
     if ns.poses and not ns.temporal:
         p.error("--poses needs --temporal")
+    if ns.carry_labels and not ns.temporal:
+        p.error("--carry-labels needs --temporal")
     if ns.resume and ns.temporal:
         p.error("--resume and --temporal: a drive fuses every scan before the current one, "
                 "so it cannot skip scans")
@@ -440,7 +447,8 @@ def main(argv=None):
         pids = local_worker_pids(client)
         workers = len(client.scheduler_info()["workers"])
         t1 = time.perf_counter()
-        ok, bad = run(todo, ns.out, options, client, _progress_line(), ns.point_labels, drives)
+        ok, bad = run(todo, ns.out, options, client, _progress_line(), ns.point_labels, drives,
+                      ns.carry_labels)
         _close(client)
     except _Signal as e:  # while the cluster started or closed
         return _stopped(Interrupted(e.signum, []), client, pids, ns.out, jobs, todo)

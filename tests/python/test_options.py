@@ -29,7 +29,7 @@ OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--resume", "--fused-out"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
-             "--point-labels", "--resume", "--temporal", "--poses"} | SENSOR
+             "--point-labels", "--resume", "--temporal", "--poses", "--carry-labels"} | SENSOR
 TABLE = vkterrain.classify_options()
 
 

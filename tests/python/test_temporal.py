@@ -2,12 +2,14 @@
 """TerrainClassifier(temporal=True) and classify(points, pose=T) (host/temporal): the labels of a
 simulated drive are `vkterrain classify --temporal`'s byte for byte; bad poses raise ValueError."""
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 import vkterrain
-from conftest import run_cli
+from conftest import python_env, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +32,36 @@ def test_temporal_labels_are_the_clis(drive, tmp_path):
         want = np.load(tmp_path / ("%06d" % k) / "labels.npy")
         assert np.array_equal(r.labels, want), k
         assert r.point_labels.shape == (len(pts),)  # the scan's own points only
+
+
+def test_carry_labels_are_the_clis(drive, tmp_path):
+    """carry_labels=True and `batch --temporal --carry-labels` give `classify --temporal
+    --carry-labels`'s labels byte for byte."""
+    run_cli("classify", str(drive), "--temporal", "--carry-labels", "--sweeps", "5", "--backend",
+            "cpu", "--out", str(tmp_path / "cli"))
+    poses = np.loadtxt(drive / "sensor_poses.txt").reshape(-1, 3, 4)
+    clf = vkterrain.TerrainClassifier(sweeps=5, backend="cpu", temporal=True, carry_labels=True)
+    plain = vkterrain.TerrainClassifier(sweeps=5, backend="cpu", temporal=True)
+    changed = 0
+    for k, p in enumerate(poses):
+        pts = np.fromfile(drive / "velodyne" / ("%06d.bin" % k), np.float32).reshape(-1, 4)
+        pose = np.vstack([p, [0, 0, 0, 1]])
+        r = clf.classify(pts, pose=pose)
+        want = np.load(tmp_path / "cli" / ("%06d" % k) / "labels.npy")
+        assert np.array_equal(r.labels, want), k
+        assert r.cells["obstacle"] == np.sum(r.labels == 2), k
+        changed += np.sum(r.labels != plain.classify(pts, pose=pose).labels)
+    assert changed > 0
+    r = subprocess.run([sys.executable, "-m", "vkterrain.batch", str(drive), "--temporal",
+                        "--carry-labels", "--sweeps", "5", "--backend", "cpu", "--scheduler",
+                        "local:1", "--out", str(tmp_path / "batch")],
+                       capture_output=True, text=True, env=python_env(), timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    for k in range(len(poses)):
+        name = os.path.join("%06d" % k, "labels.npy")
+        assert (tmp_path / "batch" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    with pytest.raises(ValueError, match="carry_labels: needs temporal=True"):
+        vkterrain.TerrainClassifier(backend="cpu", carry_labels=True)
 
 
 def test_bad_poses(drive):
