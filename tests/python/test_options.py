@@ -22,13 +22,14 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
-            "--temporal-fill-in", "--temporal-points", "--no-carve"}
+            "--temporal-fill-in", "--temporal-points", "--no-carve", "--carry-labels",
+            "--carry-strong", "--carry-max-age", "--carry-rule"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--posterior-temperature", "--point-picture", "--map-out", "--topic",
                     "--resume", "--fused-out"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
-             "--point-labels", "--resume", "--temporal", "--poses"} | SENSOR
+             "--point-labels", "--resume", "--temporal", "--poses", "--carry-labels"} | SENSOR
 TABLE = vkterrain.classify_options()
 
 
