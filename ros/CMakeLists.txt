@@ -12,7 +12,7 @@ set(VKT_ROS AUTO CACHE STRING "Build the ROS 1 node and bag input: AUTO, ON or O
 
 file(GLOB core CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_library(vkt_ros STATIC ${core})
-target_link_libraries(vkt_ros PUBLIC vkt_mrf vkt_sensors)
+target_link_libraries(vkt_ros PUBLIC vkt_mrf vkt_sensors vkt_temporal)
 
 set(VKT_HAVE_ROS OFF CACHE INTERNAL "")
 if(NOT VKT_ROS STREQUAL "OFF")

@@ -16,6 +16,13 @@ namespace vkt::mrf {
 
 CellLayers cell_layers(std::span<const io::Point> points, std::span<const float> ground_height,
                        const grid::GridSpec& grid, std::span<const float> posterior) {
+  CellLayers l;
+  cell_layers_into(points, ground_height, grid, posterior, l);
+  return l;
+}
+
+void cell_layers_into(std::span<const io::Point> points, std::span<const float> ground_height,
+                      const grid::GridSpec& grid, std::span<const float> posterior, CellLayers& l) {
   const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
   if (ground_height.size() != cells)
     throw std::invalid_argument("cell layers: " + std::to_string(ground_height.size()) +
@@ -23,17 +30,17 @@ CellLayers cell_layers(std::span<const io::Point> points, std::span<const float>
   if (!posterior.empty() && posterior.size() != cells * 3)
     throw std::invalid_argument("cell layers: " + std::to_string(posterior.size()) +
                                 " posterior values for " + std::to_string(cells) + " cells");
-  CellLayers l{{ground_height.begin(), ground_height.end()},
-               std::vector<float>(cells, NAN),
-               std::vector<int32_t>(cells, 0),
-               {posterior.begin(), posterior.end()}};
+  // assign(): the vectors keep their storage from one call to the next (the node's case).
+  l.ground_height.assign(ground_height.begin(), ground_height.end());
+  l.max_height.assign(cells, NAN);
+  l.point_count.assign(cells, 0);
+  l.posterior.assign(posterior.begin(), posterior.end());
   for (const io::Point& p : points) {
     const int64_t c = grid::cell_index(grid, p.x, p.y);
     if (c < 0 || !(std::abs(p.z) < 2048.0f)) continue;
     float& m = l.max_height[size_t(c)];
     m = l.point_count[size_t(c)]++ ? std::max(m, p.z) : p.z;
   }
-  return l;
 }
 
 namespace {

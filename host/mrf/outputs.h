@@ -45,6 +45,10 @@ struct CellLayers {
 // given ground_height (rows x cols) and posterior (rows x cols x 3, or empty).
 CellLayers cell_layers(std::span<const io::Point> points, std::span<const float> ground_height,
                        const grid::GridSpec& grid, std::span<const float> posterior = {});
+// The same into `out`, reusing its vectors' storage (no allocation once they are large enough).
+void cell_layers_into(std::span<const io::Point> points, std::span<const float> ground_height,
+                      const grid::GridSpec& grid, std::span<const float> posterior,
+                      CellLayers& out);
 
 // Creates `dir`; throws std::runtime_error "<path>: <what>" on I/O failure.
 OutputPaths write_label_outputs(const std::string& dir, std::span<const uint8_t> labels, int rows,

@@ -11,6 +11,7 @@
 
 #include "ros/bag/bag_ros1.h"
 #include "ros/core/cloud2.h"
+#include "ros/core/transform.h"
 
 namespace vkt::ros {
 namespace {
@@ -102,10 +103,59 @@ io::Scan read_job_scan(const io::ScanJob& job) {
   return scan;
 }
 
+std::vector<io::Pose> bag_poses(const std::vector<io::ScanJob>& jobs, const std::string& odom_frame,
+                                std::vector<int>& drive) {
+  std::vector<io::Pose> poses;
+  drive.clear();
+  std::unique_ptr<BagTransforms> tf;
+  std::string tf_path;
+  BagCloud cloud;
+  for (const io::ScanJob& job : jobs) {
+    if (job.message < 0)
+      throw std::runtime_error("--temporal reads a bag's poses from its /tf: " + job.path +
+                               " is not a bag's cloud (classify bags and files apart)");
+    const std::string where = job.path + " message " + std::to_string(job.message);
+    if (!tf || tf_path != job.path) {
+      try {
+        tf = std::make_unique<BagTransforms>(job.path);
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(job.path + ": " + e.what());
+      }
+      tf_path = job.path;
+      drive.push_back(drive.empty() ? 0 : drive.back() + 1);
+    } else {
+      drive.push_back(drive.back());
+    }
+    try {
+      open_bag(job.path, job.topic).read(size_t(job.message), cloud);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+    RigidTransform t;
+    std::string why;
+    if (!tf->lookup(odom_frame, cloud.frame, cloud.stamp_sec, cloud.stamp_nsec, t, why)) {
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "%.6f", cloud.stamp_s);
+      throw std::runtime_error(where + ": no pose " + odom_frame + " -> " + cloud.frame + " at " +
+                               stamp + " (" + std::to_string(tf->messages()) +
+                               " /tf messages in the bag; tf2: " + why + ")");
+    }
+    io::Pose p;
+    pose_of(t, p.m.data());
+    if (const std::string bad = io::rigid_error(p); !bad.empty())
+      throw std::runtime_error(where + ": its pose " + bad);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
 void write_bag(const std::string& path, const std::vector<io::Scan>& scans,
                const BagWriteOptions& o) {
   if (!(o.rate_hz > 0) || !std::isfinite(o.rate_hz))
     throw std::invalid_argument("--rate: must be > 0");
+  if (!o.poses.empty() && o.poses.size() != scans.size())
+    throw std::invalid_argument(path + ": " + std::to_string(o.poses.size()) + " poses for " +
+                                std::to_string(scans.size()) + " scans");
   try {
     BagCloudWriter bag(path);
     BagCloud c;
@@ -130,6 +180,8 @@ void write_bag(const std::string& path, const std::vector<io::Scan>& scans,
       }
       c.seq = uint32_t(k);
       c.stamp_s = o.start_s + double(k) / o.rate_hz;
+      if (!o.poses.empty())  // first, so that a player sends the pose before its cloud
+        bag.write_tf(o.odom_frame, o.frame, c.stamp_s, transform_of(o.poses[k].m.data()));
       bag.write(o.topic, c);
     }
     bag.close();

@@ -28,6 +28,13 @@ io::Scan read_job_scan(const io::ScanJob& job) {
   return io::read_scan(job.path);
 }
 
+std::vector<io::Pose> bag_poses(const std::vector<io::ScanJob>& jobs, const std::string&,
+                                std::vector<int>&) {
+  for (const auto& j : jobs)
+    if (j.message >= 0) no_ros(j.path);
+  throw std::runtime_error("--temporal reads poses from a bag's /tf: no bag given");
+}
+
 void write_bag(const std::string& path, const std::vector<io::Scan>&, const BagWriteOptions&) {
   no_ros(path);
 }

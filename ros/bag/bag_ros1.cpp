@@ -5,6 +5,9 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <set>
 #include <stdexcept>
@@ -71,6 +74,8 @@ void BagCloudReader::read(size_t k, BagCloud& out) const {
   if (!msg) throw std::runtime_error(std::string("not a ") + kCloudType);
   out.frame = msg->header.frame_id;
   out.stamp_s = msg->header.stamp.toSec();
+  out.stamp_sec = msg->header.stamp.sec;
+  out.stamp_nsec = msg->header.stamp.nsec;
   out.seq = msg->header.seq;
   out.height = msg->height;
   out.width = msg->width;
@@ -92,9 +97,58 @@ std::vector<std::string> bag_cloud_topics(const std::string& path) {
   });
 }
 
+struct BagTransforms::Impl {
+  std::unique_ptr<tf2::BufferCore> buffer;
+  size_t messages = 0;
+};
+
+BagTransforms::BagTransforms(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  bag_call([&] {
+    rosbag::Bag bag(path, rosbag::bagmode::Read);
+    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf", "/tf_static"}));
+    // tf2 drops what is older than its cache time before the newest stamp: keep the whole bag.
+    const ::ros::Duration span =
+        view.size() ? view.getEndTime() - view.getBeginTime() : ::ros::Duration(0);
+    impl_->buffer = std::make_unique<tf2::BufferCore>(span + ::ros::Duration(60));
+    for (const rosbag::MessageInstance& m : view) {
+      tf2_msgs::TFMessage::ConstPtr tf = m.instantiate<tf2_msgs::TFMessage>();
+      if (!tf) continue;  // another type on /tf: not ours to read
+      const bool is_static = m.getTopic() == "/tf_static";
+      for (const geometry_msgs::TransformStamped& t : tf->transforms)
+        impl_->buffer->setTransform(t, "bag", is_static);
+      ++impl_->messages;
+    }
+    return 0;
+  });
+}
+
+BagTransforms::~BagTransforms() = default;
+
+size_t BagTransforms::messages() const { return impl_->messages; }
+
+bool BagTransforms::lookup(const std::string& target, const std::string& source, uint32_t sec,
+                           uint32_t nsec, RigidTransform& out, std::string& why) const {
+  try {
+    const geometry_msgs::Transform t =
+        impl_->buffer->lookupTransform(target, source, ::ros::Time(sec, nsec)).transform;
+    out.translation[0] = t.translation.x;
+    out.translation[1] = t.translation.y;
+    out.translation[2] = t.translation.z;
+    out.rotation[0] = t.rotation.x;
+    out.rotation[1] = t.rotation.y;
+    out.rotation[2] = t.rotation.z;
+    out.rotation[3] = t.rotation.w;
+    return true;
+  } catch (const tf2::TransformException& e) {
+    why = e.what();
+    return false;
+  }
+}
+
 struct BagCloudWriter::Impl {
   rosbag::Bag bag;
   sensor_msgs::PointCloud2 msg;  // reused
+  tf2_msgs::TFMessage tf;        // the same
 };
 
 BagCloudWriter::BagCloudWriter(const std::string& path) : impl_(std::make_unique<Impl>()) {
@@ -121,6 +175,27 @@ void BagCloudWriter::write(const std::string& topic, const BagCloud& c) {
   m.data = c.data;
   bag_call([&] {
     impl_->bag.write(topic, m.header.stamp, m);
+    return 0;
+  });
+}
+
+void BagCloudWriter::write_tf(const std::string& parent, const std::string& child, double stamp_s,
+                              const RigidTransform& t) {
+  tf2_msgs::TFMessage& m = impl_->tf;
+  m.transforms.resize(1);
+  geometry_msgs::TransformStamped& s = m.transforms[0];
+  s.header.frame_id = parent;
+  s.header.stamp = ::ros::Time(stamp_s);
+  s.child_frame_id = child;
+  s.transform.translation.x = t.translation[0];
+  s.transform.translation.y = t.translation[1];
+  s.transform.translation.z = t.translation[2];
+  s.transform.rotation.x = t.rotation[0];
+  s.transform.rotation.y = t.rotation[1];
+  s.transform.rotation.z = t.rotation[2];
+  s.transform.rotation.w = t.rotation[3];
+  bag_call([&] {
+    impl_->bag.write("/tf", s.header.stamp, m);
     return 0;
   });
 }

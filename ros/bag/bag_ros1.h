@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ros/core/cloud2_types.h"
+#include "ros/core/transform.h"
 
 namespace vkt::ros {
 
@@ -15,6 +16,7 @@ namespace vkt::ros {
 struct BagCloud {
   std::string frame;
   double stamp_s = 0;
+  uint32_t stamp_sec = 0, stamp_nsec = 0;  // as read, exactly (a double is 0.1 us coarse here)
   uint32_t seq = 0;
   uint32_t height = 0, width = 0, point_step = 0, row_step = 0;
   bool is_bigendian = false;
@@ -42,11 +44,32 @@ class BagCloudReader {
 // The topics of the bag that carry sensor_msgs/PointCloud2, sorted.
 std::vector<std::string> bag_cloud_topics(const std::string& path);
 
+// Every /tf and /tf_static message of a bag in one tf2::BufferCore (tf2's own lookup, as the
+// node's tf2_ros::Buffer does it off the wire: chains of frames, interpolation between stamps;
+// its cache holds the whole bag).
+class BagTransforms {
+ public:
+  explicit BagTransforms(const std::string& path);  // throws std::runtime_error
+  ~BagTransforms();
+  size_t messages() const;  // /tf and /tf_static messages read
+  // The transform that takes points of `source` into `target` at the stamp (sec, nsec); false
+  // and `why` (tf2's words) where the bag cannot give it.
+  bool lookup(const std::string& target, const std::string& source, uint32_t sec, uint32_t nsec,
+              RigidTransform& out, std::string& why) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 class BagCloudWriter {
  public:
   explicit BagCloudWriter(const std::string& path);  // throws std::runtime_error
   ~BagCloudWriter();
   void write(const std::string& topic, const BagCloud& cloud);  // stamped with cloud.stamp_s
+  // One tf2_msgs/TFMessage on /tf: parent -> child (points of child into parent) at stamp_s.
+  void write_tf(const std::string& parent, const std::string& child, double stamp_s,
+                const RigidTransform& t);
   void close();
 
  private:

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "ros/core/node_core.h"
 
+#include <algorithm>
 #include <bit>
+#include <chrono>
+#include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "ros/core/cloud2.h"
@@ -12,6 +16,7 @@
 #include "host/mrf/outputs.h"
 #include "host/sensors/sensor_detect.h"
 #include "host/sensors/sensor_table.h"
+#include "host/temporal/temporal_fusion.h"
 
 namespace vkt::ros {
 namespace {
@@ -20,6 +25,22 @@ bool parse_bool(const std::string& name, const std::string& t) {
   if (t == "true" || t == "1") return true;
   if (t == "false" || t == "0") return false;
   throw std::invalid_argument(name + ": must be true or false, got " + t);
+}
+
+template <typename T>
+T parse_number(const std::string& name, const std::string& t, T low, T high, const char* what) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(t, &used);
+    if (used == t.size() && std::isfinite(v) && v >= double(low) && v <= double(high) &&
+        (std::is_floating_point_v<T> || v == std::floor(v)))
+      return T(v);
+  } catch (const std::exception&) {}
+  throw std::invalid_argument(name + ": must be " + what + ", got " + t);
+}
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
@@ -62,6 +83,18 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
     s.point_labels = parse_bool(name, text);
   } else if (name == "layers") {
     s.layers = parse_bool(name, text);
+  } else if (name == "posterior_sweeps") {  // the ranges of classify --posterior-sweeps
+    s.posterior_sweeps = parse_number<int>(name, text, 0, 10000, "an integer 0..10000");
+  } else if (name == "posterior_temperature") {
+    s.posterior_temperature = parse_number<float>(name, text, 0.0f, 1e6f, "a number 0..1e6");
+  } else if (name == "temporal") {
+    s.temporal = parse_bool(name, text);
+  } else if (name == "odom_frame") {
+    if (text.empty() || text.find_first_of(" \t") != std::string::npos)
+      throw std::invalid_argument("odom_frame: must be a frame name, got '" + text + "'");
+    s.odom_frame = text;
+  } else if (name == "tf_wait") {
+    s.tf_wait_s = parse_number<double>(name, text, 0.0, 10.0, "seconds 0..10");
   } else if (name == "sensor") {
     if (text != "auto" && !sensors::find_sensor(text))
       throw std::invalid_argument("sensor: must be auto or one of " + sensors::sensor_names() +
@@ -75,7 +108,9 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
 }
 
 std::vector<std::string> parameter_names() {
-  std::vector<std::string> names = {"backend", "device", "point_labels", "layers", "sensor"};
+  std::vector<std::string> names = {
+      "backend", "device",   "point_labels", "layers", "posterior_sweeps", "posterior_temperature",
+      "sensor",  "temporal", "odom_frame",   "tf_wait"};
   for (const auto& o : mrf::classify_options()) names.push_back(o.name);
   return names;
 }
@@ -85,7 +120,8 @@ struct NodeCore::Impl {
   std::unique_ptr<Context> ctx;
   mrf::ClassifierOptions options;
   std::unique_ptr<mrf::AutoPathClassifier> classifier;
-  io::Scan scan;  // storage reused cloud after cloud
+  std::optional<temporal::TemporalFusion> fusion;  // the temporal parameter
+  io::Scan scan;                                   // storage reused cloud after cloud
   std::vector<int8_t> occupancy;
   std::vector<uint8_t> points;
   mrf::CellLayers layers;
@@ -95,7 +131,10 @@ struct NodeCore::Impl {
   size_t skipped = 0;
 
   explicit Impl(const NodeSettings& s);
-  const NodeOutput* process(const Cloud2View& cloud, CloudError* error);
+  const NodeOutput* process(const Cloud2View& cloud, CloudError* error,
+                            const RigidTransform* sensor_to_odom);
+  std::span<const io::Point> fuse(const RigidTransform* sensor_to_odom);
+  void fill_outputs(const mrf::ScanResult& r);
 };
 
 namespace {
@@ -118,6 +157,10 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   options = mrf::classifier_options(settings.values, model);
   options.max_points = mrf::kFirstMaxPoints;
   options.point_labels = settings.point_labels || settings.layers;  // the ground layer needs them
+  options.posterior_sweeps = settings.layers ? settings.posterior_sweeps : 0;
+  options.posterior_temperature = settings.posterior_temperature;
+  // classify --temporal's defaults (host/temporal/temporal_fusion.h).
+  if (settings.temporal) fusion.emplace(temporal::TemporalOptions{}, options.grid);
   if (settings.backend != "cpu") {
     ContextOptions co;
     co.device = settings.device;
@@ -132,44 +175,82 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   out.origin_m[0] = out.origin_m[1] = -options.grid.half_extent();
 }
 
-const NodeOutput* NodeCore::process(const Cloud2View& cloud, CloudError* error) {
-  return impl_->process(cloud, error);
+const NodeOutput* NodeCore::process(const Cloud2View& cloud, CloudError* error,
+                                    const RigidTransform* sensor_to_odom) {
+  return impl_->process(cloud, error, sensor_to_odom);
 }
 
-const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* error) {
+// The classifier's input: the cloud alone, or with temporal and a pose, the cloud followed by the
+// earlier clouds' points in its frame (the store then takes this cloud). Without a pose the store
+// is left as it was: the cloud cannot be placed in odom.
+std::span<const io::Point> NodeCore::Impl::fuse(const RigidTransform* sensor_to_odom) {
+  out.fused = false;
+  out.fused_points = 0;
+  if (!fusion || !sensor_to_odom) return scan.points;
+  io::Pose pose;
+  pose_of(*sensor_to_odom, pose.m.data());
+  if (const std::string why = io::rigid_error(pose); !why.empty())
+    throw std::invalid_argument("the cloud's pose in " + settings.odom_frame + ": " + why);
+  std::span<const io::Point> input = fusion->fuse(scan.points, pose);
+  out.fused = true;
+  out.fused_points = fusion->stats().fused;
+  return input;
+}
+
+const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* error,
+                                          const RigidTransform* sensor_to_odom) {
+  auto t = std::chrono::steady_clock::now();
   CloudError e = cloud2_to_scan(cloud, scan);
   if (e) {
     ++skipped;
     if (error) *error = std::move(e);
     return nullptr;
   }
-  if (scan.points.size() > options.max_points) {  // once: buffers for the next power of two
-    options.max_points = std::bit_ceil(scan.points.size());
+  out.convert_ms = ms_since(t);
+  t = std::chrono::steady_clock::now();
+  const std::span<const io::Point> input = fuse(sensor_to_odom);
+  out.fuse_ms = fusion ? ms_since(t) : 0.0;
+  if (input.size() > options.max_points) {  // once: buffers for the next power of two
+    options.max_points = std::bit_ceil(input.size());
     classifier->rebuild(options);
   }
   if (sensor == "auto") {  // told once, from the first cloud (its rings where it has them)
     sensors::SensorDetection d = sensors::detect_sensor(scan.points, scan.ring);
     sensor = d.matched && d.closest ? d.closest->name : "unknown";
   }
-  const mrf::ScanResult& r = classifier->classify(scan.points);
+  // Ring ids are the cloud's own, as classify passes them: none once fused points follow it.
+  const std::span<const uint16_t> rings = input.size() == scan.ring.size()
+                                              ? std::span<const uint16_t>(scan.ring)
+                                              : std::span<const uint16_t>();
+  const mrf::ScanResult& r = classifier->classify(input, rings);
+  out.classify_ms = r.timings.total_ms;
+  t = std::chrono::steady_clock::now();
+  fill_outputs(r);
+  out.output_ms = ms_since(t);
+  return &out;
+}
+
+// The occupancy, labelled cloud and layers of the cloud's own points (the fused ones lead to
+// labels in the grid only), as classify writes labels.npy, point_labels.npy and the layers.
+void NodeCore::Impl::fill_outputs(const mrf::ScanResult& r) {
   occupancy_from_labels(r.labels, r.rows, r.cols, occupancy);
   out.occupancy = occupancy.data();
-  out.classify_ms = r.timings.total_ms;
   for (int c = 0; c < 4; ++c) out.cells_per_class[c] = r.cells[size_t(c)];
   out.point_count = 0;
   out.points = nullptr;
+  const auto own = r.point_labels.first(std::min(r.point_labels.size(), scan.points.size()));
   if (settings.point_labels) {
-    labelled_cloud(scan.points, r.point_labels, points);
+    labelled_cloud(scan.points, own, points);
     out.points = points.data();
     out.point_count = scan.points.size();
   }
-  if (settings.layers) {  // allocates (cell_layers returns new vectors): only when asked for
-    layers = mrf::cell_layers(scan.points, r.ground_height, options.grid);
+  if (settings.layers) {
+    mrf::cell_layers_into(scan.points, r.ground_height, options.grid, r.posterior, layers);
     out.ground_height = layers.ground_height.data();
     out.max_height = layers.max_height.data();
     out.cell_points = layers.point_count.data();
+    out.posterior = layers.posterior.empty() ? nullptr : layers.posterior.data();
   }
-  return &out;
 }
 
 bool NodeCore::first_of_kind(const CloudError& e) {
@@ -186,6 +267,9 @@ std::string NodeCore::device() const { return impl_->ctx ? impl_->ctx->info().na
 std::string NodeCore::sensor() const { return impl_->sensor; }
 bool NodeCore::point_labels() const { return impl_->settings.point_labels; }
 bool NodeCore::layers() const { return impl_->settings.layers; }
+bool NodeCore::temporal() const { return impl_->settings.temporal; }
+std::string NodeCore::odom_frame() const { return impl_->settings.odom_frame; }
+double NodeCore::tf_wait_s() const { return impl_->settings.tf_wait_s; }
 size_t NodeCore::skipped() const { return impl_->skipped; }
 
 }  // namespace vkt::ros

@@ -4,8 +4,13 @@
 // cloud2_types.h explains (the classifier behind it is C++20: an opaque Impl).
 //
 //   NodeCore core(parameters);                  // one classifier for the node's life
-//   if (const NodeOutput* o = core.process(view, &error)) publish(o->occupancy, o->points);
+//   if (const NodeOutput* o = core.process(view, &error, pose)) publish(o->occupancy, o->points);
 //   else if (core.first_of_kind(error)) log(error.text);   // malformed: logged once per kind
+//
+// With the temporal parameter each cloud is fused with the earlier ones (host/temporal, as
+// `vkterrain classify SEQ --temporal` does) through `pose`, the cloud's frame -> odom at the
+// cloud's stamp; a cloud without a pose (nullptr: tf2 had none in time) is classified alone and
+// leaves the store as it was (the node logs that once).
 //
 // Outputs, all storage owned and reused by the core (valid until the next process()):
 //   occupancy  nav_msgs/OccupancyGrid's data: road 0, rough 50, obstacle 100, unknown -1;
@@ -16,7 +21,7 @@
 // Where it allocates: the classifier's CPU path per scan (host/mrf/terrain_classifier.h); the
 // Vulkan path and everything here allocate nothing once the largest cloud has passed (no C++
 // allocation: tests/ros node_alloc_test.cpp; the sensor is told again every 64th cloud, which
-// allocates then), the layers parameter per cloud.
+// allocates then). The layers parameter's buffers are reused too.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -26,6 +31,7 @@
 #include <vector>
 
 #include "ros/core/cloud2_types.h"
+#include "ros/core/transform.h"
 
 namespace vkt::ros {
 
@@ -33,7 +39,8 @@ struct NodeSettings;  // node_settings.h
 
 // Parameters as (name, text) pairs: every classify option by its table name
 // (host/mrf/classify_options.h: model, grid_size, cell, alpha, sweeps, seed, ...) and backend
-// (auto | vulkan | cpu), device, point_labels, layers, sensor.
+// (auto | vulkan | cpu), device, point_labels, layers, posterior_sweeps, posterior_temperature,
+// sensor, temporal, odom_frame, tf_wait (node_settings.h).
 using Parameters = std::vector<std::pair<std::string, std::string>>;
 std::vector<std::string> parameter_names();
 
@@ -44,7 +51,11 @@ struct NodeOutput {
   float origin_m[2] = {0, 0};         // the grid's lower-left corner in the cloud's frame
   const uint8_t* points = nullptr;    // kLabelledPointStep bytes a point
   size_t point_count = 0;
-  double classify_ms = 0;
+  // Where the time went (ms): the PointCloud2 reader, the temporal fusion (0 without it), the
+  // classifier, and the outputs (occupancy, labelled cloud, layers).
+  double convert_ms = 0, fuse_ms = 0, classify_ms = 0, output_ms = 0;
+  bool fused = false;       // temporal and a pose: the earlier clouds' points were used
+  size_t fused_points = 0;  // how many were added to the cloud's own
   size_t cells_per_class[4] = {0, 0, 0, 0};
   // With the layers parameter: the cell layers of `vkterrain classify --layers`
   // (host/mrf/outputs.h), cells x cells each in labels.npy's orientation (row 0 ahead, col 0
@@ -52,6 +63,9 @@ struct NodeOutput {
   const float* ground_height = nullptr;  // m, NaN without a ground reference
   const float* max_height = nullptr;     // m, NaN in an empty cell
   const int32_t* cell_points = nullptr;  // returns in the cell (point_count.npy)
+  // With layers and posterior_sweeps > 0: cells x cells x 3 (road, rough, obstacle), the
+  // fraction of the posterior sweeps each cell was drawn as each (posterior.npy); else nullptr.
+  const float* posterior = nullptr;
 };
 
 class NodeCore {
@@ -65,7 +79,9 @@ class NodeCore {
   NodeCore& operator=(const NodeCore&) = delete;
 
   // Classifies one cloud; nullptr and `error` set for a malformed cloud (nothing to publish).
-  const NodeOutput* process(const Cloud2View& cloud, CloudError* error);
+  // sensor_to_odom: the cloud's pose for the temporal parameter (ignored without it).
+  const NodeOutput* process(const Cloud2View& cloud, CloudError* error,
+                            const RigidTransform* sensor_to_odom = nullptr);
   // True the first time a fault of this kind is seen (the node logs it then, once).
   bool first_of_kind(const CloudError& e);
   std::string backend() const;  // "cpu" or "vulkan" (auto settles on the first cloud)
@@ -73,6 +89,9 @@ class NodeCore {
   std::string sensor() const;  // given, or detected on the first cloud ("unknown": no match)
   bool point_labels() const;
   bool layers() const;
+  bool temporal() const;
+  std::string odom_frame() const;
+  double tf_wait_s() const;
   size_t skipped() const;
 
  private:

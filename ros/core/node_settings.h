@@ -30,6 +30,15 @@ struct NodeSettings {
   bool point_labels = true;      // also the labelled cloud
   bool layers = false;           // also the cell layers (ground height, max height, point count)
   std::string sensor = "auto";   // a sensor table name (host/sensors), or auto: detected once
+  // With layers: the posterior layer from this many extra sweeps (classify --posterior-sweeps;
+  // 0: none) at this temperature (0: the schedule's last).
+  int posterior_sweeps = 32;
+  float posterior_temperature = 0;
+  // temporal: each cloud fused with the earlier ones (host/temporal, classify --temporal), moved
+  // by the pose odom_frame -> the cloud's frame at its stamp (tf2), waited for up to tf_wait_s.
+  bool temporal = false;
+  std::string odom_frame = "odom";
+  double tf_wait_s = 0.1;
 };
 
 // Sets one setting from its parameter name and text. Throws std::invalid_argument("<name>:

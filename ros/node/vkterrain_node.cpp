@@ -3,11 +3,15 @@
 // parameters in, PointCloud2 in, OccupancyGrid and the labelled cloud out.
 //   rosrun vkterrain vkterrain_node cloud:=/velodyne_points _backend:=cpu
 // Subscribes `cloud`; publishes `~grid` (nav_msgs/OccupancyGrid) and `~points` (the labelled
-// cloud) per cloud, in the cloud's frame with the cloud's stamp.
+// cloud) per cloud, in the cloud's frame with the cloud's stamp. With `_temporal:=true` the pose
+// of each cloud comes from tf2 (odom_frame -> the cloud's frame at the cloud's stamp).
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2/exceptions.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
 #include <chrono>
@@ -62,24 +66,34 @@ class Node {
   Node(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh, const vkt::ros::Parameters& parameters,
        int queue_size, const std::string& latency_csv)
       : core_(parameters) {
+    if (core_.temporal()) {  // its own thread fills the buffer while a callback waits
+      tf_ = std::make_unique<tf2_ros::Buffer>();
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_);
+    }
     grid_pub_ = pnh.advertise<nav_msgs::OccupancyGrid>("grid", 10);
     if (core_.point_labels()) points_pub_ = pnh.advertise<sensor_msgs::PointCloud2>("points", 10);
     if (core_.layers()) {
       ground_pub_ = pnh.advertise<sensor_msgs::Image>("ground_height", 10);
       max_pub_ = pnh.advertise<sensor_msgs::Image>("max_height", 10);
       count_pub_ = pnh.advertise<sensor_msgs::Image>("point_count", 10);
+      posterior_pub_ = pnh.advertise<sensor_msgs::Image>("posterior", 10);
     }
     vkt::ros::set_fields(points_msg_, vkt::ros::labelled_fields(), vkt::ros::kLabelledFieldCount);
     if (!latency_csv.empty()) {
       latency_ = std::fopen(latency_csv.c_str(), "w");
       if (!latency_) throw std::runtime_error(latency_csv + ": cannot be written");
-      std::fprintf(latency_, "seq,stamp,points,classify_ms,callback_ms,arrival_ms\n");
+      std::fprintf(latency_,
+                   "seq,stamp,points,fused,tf_ms,convert_ms,fuse_ms,classify_ms,output_ms,"
+                   "publish_ms,callback_ms,arrival_ms\n");
     }
     sub_ = nh.subscribe("cloud", uint32_t(queue_size), &Node::on_cloud, this,
                         ::ros::TransportHints().tcpNoDelay());
-    ROS_INFO("vkterrain_node: listening on %s (queue %d), publishing %s%s", sub_.getTopic().c_str(),
-             queue_size, grid_pub_.getTopic().c_str(),
-             core_.point_labels() ? (" and " + points_pub_.getTopic()).c_str() : "");
+    ROS_INFO("vkterrain_node: listening on %s (queue %d), publishing %s%s%s",
+             sub_.getTopic().c_str(), queue_size, grid_pub_.getTopic().c_str(),
+             core_.point_labels() ? (" and " + points_pub_.getTopic()).c_str() : "",
+             core_.temporal()
+                 ? ("; temporal, poses " + core_.odom_frame() + " -> the cloud's frame").c_str()
+                 : "");
   }
   ~Node() {
     if (latency_) std::fclose(latency_);
@@ -92,10 +106,12 @@ class Node {
   void on_cloud(const ::ros::MessageEvent<sensor_msgs::PointCloud2 const>& event) {
     const auto called = std::chrono::steady_clock::now();
     const sensor_msgs::PointCloud2::ConstPtr& msg = event.getConstMessage();
+    const vkt::ros::RigidTransform* pose = core_.temporal() ? cloud_pose(msg->header) : nullptr;
+    const double tf_ms = ms_since(called);
     vkt::ros::CloudError error;
     const vkt::ros::NodeOutput* out = nullptr;
     try {
-      out = core_.process(vkt::ros::view_of(*msg, fields_), &error);
+      out = core_.process(vkt::ros::view_of(*msg, fields_), &error, pose);
     } catch (const std::exception& e) {  // a Vulkan failure included: logged, the cloud skipped
       ROS_ERROR("vkterrain_node: cloud %u skipped: %s", msg->header.seq, e.what());
       return;
@@ -113,21 +129,22 @@ class Node {
                core_.device().c_str(), core_.backend().c_str(), core_.sensor().c_str());
       first_ = false;
     }
+    const auto publishing = std::chrono::steady_clock::now();
     publish_grid(*msg, *out);
-    const double callback_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - called)
-            .count();
+    const double publish_ms = ms_since(publishing), callback_ms = ms_since(called);
     const double arrival_ms = (::ros::Time::now() - event.getReceiptTime()).toSec() * 1000.0;
     if (out->point_count) publish_points(*msg, *out);
     if (out->ground_height) {
       publish_layer(ground_pub_, *msg, out->cells, "32FC1", out->ground_height);
       publish_layer(max_pub_, *msg, out->cells, "32FC1", out->max_height);
       publish_layer(count_pub_, *msg, out->cells, "32SC1", out->cell_points);
+      if (out->posterior) publish_layer(posterior_pub_, *msg, out->cells, "32FC3", out->posterior);
     }
     if (latency_) {
-      std::fprintf(latency_, "%u,%.9f,%zu,%.3f,%.3f,%.3f\n", msg->header.seq,
-                   msg->header.stamp.toSec(), out->point_count, out->classify_ms, callback_ms,
-                   arrival_ms);
+      std::fprintf(latency_, "%u,%.9f,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                   msg->header.seq, msg->header.stamp.toSec(), out->point_count, out->fused_points,
+                   tf_ms, out->convert_ms, out->fuse_ms, out->classify_ms, out->output_ms,
+                   publish_ms, callback_ms, arrival_ms);
       std::fflush(latency_);
     }
   }
@@ -161,22 +178,63 @@ class Node {
     points_pub_.publish(points_msg_);
   }
 
-  // A cell layer as an image: cells x cells, 4-byte values, labels.npy's orientation (row 0
-  // ahead, col 0 left), the cloud's header.
+  // A cell layer as an image: cells x cells, 4-byte values (three a cell for 32FC3: the
+  // posterior), labels.npy's orientation (row 0 ahead, col 0 left), the cloud's header.
   void publish_layer(::ros::Publisher& pub, const sensor_msgs::PointCloud2& cloud, int cells,
                      const char* encoding, const void* values) {
+    const uint32_t channels = std::string(encoding) == "32FC3" ? 3 : 1;
     layer_msg_.header = cloud.header;
     layer_msg_.height = layer_msg_.width = uint32_t(cells);
     layer_msg_.encoding = encoding;
     layer_msg_.is_bigendian = 0;
-    layer_msg_.step = uint32_t(cells) * 4;
+    layer_msg_.step = uint32_t(cells) * 4 * channels;
     const auto* bytes = static_cast<const uint8_t*>(values);
-    layer_msg_.data.assign(bytes, bytes + size_t(cells) * size_t(cells) * 4);
+    layer_msg_.data.assign(bytes, bytes + size_t(cells) * layer_msg_.step);
     pub.publish(layer_msg_);
   }
 
+  // The cloud's pose for the temporal fusion: odom_frame -> the cloud's frame at its stamp,
+  // waited for up to tf_wait (the player or the driver may send /tf just after the cloud).
+  // nullptr when tf2 has none by then: the cloud is classified alone (logged once, with tf2's
+  // reason, and again every 100th time with the count).
+  const vkt::ros::RigidTransform* cloud_pose(const std_msgs::Header& h) {
+    std::string why;
+    try {
+      if (tf_->canTransform(core_.odom_frame(), h.frame_id, h.stamp,
+                            ::ros::Duration(core_.tf_wait_s()), &why)) {
+        const geometry_msgs::Transform t =
+            tf_->lookupTransform(core_.odom_frame(), h.frame_id, h.stamp).transform;
+        pose_.translation[0] = t.translation.x;
+        pose_.translation[1] = t.translation.y;
+        pose_.translation[2] = t.translation.z;
+        pose_.rotation[0] = t.rotation.x;
+        pose_.rotation[1] = t.rotation.y;
+        pose_.rotation[2] = t.rotation.z;
+        pose_.rotation[3] = t.rotation.w;
+        return &pose_;
+      }
+    } catch (const tf2::TransformException& e) {
+      why = e.what();
+    }
+    if (no_pose_++ % 100 == 0)
+      ROS_WARN(
+          "vkterrain_node: no pose %s -> %s at %.6f within %.3f s (%s): cloud %u classified "
+          "alone, not fused (%zu so far)",
+          core_.odom_frame().c_str(), h.frame_id.c_str(), h.stamp.toSec(), core_.tf_wait_s(),
+          why.empty() ? "no reason given" : why.c_str(), h.seq, no_pose_);
+    return nullptr;
+  }
+
+  static double ms_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  }
+
   NodeCore core_;
-  ::ros::Publisher ground_pub_, max_pub_, count_pub_;
+  std::unique_ptr<tf2_ros::Buffer> tf_;  // with temporal
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  vkt::ros::RigidTransform pose_;
+  size_t no_pose_ = 0;  // clouds classified alone for want of a pose
+  ::ros::Publisher ground_pub_, max_pub_, count_pub_, posterior_pub_;
   sensor_msgs::Image layer_msg_;  // reused
   ::ros::Subscriber sub_;
   ::ros::Publisher grid_pub_, points_pub_;

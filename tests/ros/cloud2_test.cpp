@@ -17,6 +17,8 @@
 #include "ros/core/cloud2.h"
 #include "ros/core/node_core.h"
 #include "ros/core/node_settings.h"
+#include "ros/core/transform.h"
+#include "host/temporal/temporal_fusion.h"
 
 namespace vkt::ros {
 namespace {
@@ -320,6 +322,13 @@ TEST(NodeSettings, ParametersAreCheckedByTheOptionTable) {
                             {"device", "-2"},
                             {"point_labels", "yes"},
                             {"sensor", "lidar"},
+                            {"temporal", "on"},
+                            {"odom_frame", ""},
+                            {"tf_wait", "-1"},
+                            {"tf_wait", "nan"},
+                            {"posterior_sweeps", "2.5"},
+                            {"posterior_sweeps", "10001"},
+                            {"posterior_temperature", "-1"},
                             {"no_such", "1"}}) {
     try {
       set_node_setting(s, name, text);
@@ -395,6 +404,98 @@ TEST(NodeCore, BadParametersFailAtConstruction) {
   const auto names = parameter_names();
   for (const char* n : {"backend", "device", "model", "grid_size", "cell", "sensor", "layers"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+}
+
+TEST(NodeSettings, TemporalAndPosteriorParameters) {
+  NodeSettings s;
+  EXPECT_FALSE(s.temporal);
+  EXPECT_EQ(s.odom_frame, "odom");
+  set_node_setting(s, "temporal", "true");
+  set_node_setting(s, "odom_frame", "map");
+  set_node_setting(s, "tf_wait", "0.25");
+  set_node_setting(s, "posterior_sweeps", "8");
+  set_node_setting(s, "posterior_temperature", "1");
+  EXPECT_TRUE(s.temporal);
+  EXPECT_EQ(s.odom_frame, "map");
+  EXPECT_DOUBLE_EQ(s.tf_wait_s, 0.25);
+  EXPECT_EQ(s.posterior_sweeps, 8);
+  EXPECT_EQ(s.posterior_temperature, 1.0f);
+}
+
+// Fresh random rotations: the quaternion of a pose gives back the pose (to rounding), and a
+// quaternion not of unit length is normalised; a zero one gives NaNs (refused as not rigid).
+TEST(Transform, PoseAndQuaternionRoundTrip) {
+  std::mt19937 rng(std::random_device{}());
+  std::normal_distribution<double> g(0, 1);
+  for (int k = 0; k < 1000; ++k) {
+    RigidTransform t;
+    double n = 0;
+    for (double& q : t.rotation) q = g(rng), n += q * q;
+    for (double& q : t.rotation) q *= (k % 2 ? 3.0 : 1.0) / std::sqrt(n);  // odd: length 3
+    for (double& x : t.translation) x = 100 * g(rng);
+    double m[12], back_m[12];
+    pose_of(t, m);
+    io::Pose p;
+    std::copy(m, m + 12, p.m.begin());
+    ASSERT_EQ(io::rigid_error(p), "") << k;
+    const RigidTransform back = transform_of(m);
+    pose_of(back, back_m);
+    for (int i = 0; i < 12; ++i) ASSERT_NEAR(back_m[i], m[i], 1e-12) << k << " " << i;
+    EXPECT_GE(back.rotation[3], 0.0);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(back.translation[i], t.translation[i]);
+  }
+  RigidTransform zero;
+  zero.rotation[3] = 0;
+  double m[12];
+  pose_of(zero, m);
+  EXPECT_TRUE(std::isnan(m[0]));
+}
+
+// With temporal, each cloud's grid is the temporal fusion's (host/temporal) with the library
+// classifier, frame after frame; a cloud without a pose is classified alone and leaves the store
+// as it was (the next frame fuses as if that cloud had not come).
+TEST(NodeCore, TemporalEqualsTheFusionAndACloudWithoutAPoseIsAlone) {
+  sim::ScanSimOptions so;
+  so.seed = 7;
+  const sim::SimulatedScan scan = sim::simulate_scan(so);
+  NodeSettings s;
+  s.backend = "cpu";
+  s.values.model = "sim";
+  s.temporal = true;
+  NodeCore core(s);
+  const grid::ClassModel model = grid::ClassModel::builtin();
+  mrf::ClassifierOptions o = mrf::classifier_options(s.values, model);
+  o.max_points = 4 * scan.points.size();
+  o.point_labels = true;
+  mrf::TerrainClassifier ref(nullptr, model, o);
+  temporal::TemporalFusion fusion({}, o.grid);
+  Builder b = cloud_of(scan.points);
+  for (int k = 0; k < 5; ++k) {
+    RigidTransform t;  // forward 0.7 m a frame, turning a little
+    t.translation[0] = 0.7 * k;
+    t.rotation[2] = std::sin(0.01 * k);
+    t.rotation[3] = std::cos(0.01 * k);
+    const bool posed = k != 2;
+    CloudError e;
+    const NodeOutput* out = core.process(b.view(), &e, posed ? &t : nullptr);
+    ASSERT_NE(out, nullptr) << e.text;
+    io::Pose p;
+    pose_of(t, p.m.data());
+    const std::span<const io::Point> input =
+        posed ? fusion.fuse(scan.points, p) : std::span<const io::Point>(scan.points);
+    const mrf::ScanResult& want = ref.classify(input);
+    std::vector<int8_t> want_occ;
+    occupancy_from_labels(want.labels, want.rows, want.cols, want_occ);
+    EXPECT_EQ(out->fused, posed) << k;
+    EXPECT_EQ(out->fused_points, posed ? fusion.stats().fused : 0u) << k;
+    if (k > 2) {
+      EXPECT_GT(out->fused_points, 0u) << k;
+    }
+    ASSERT_TRUE(std::equal(want_occ.begin(), want_occ.end(), out->occupancy)) << k;
+    ASSERT_EQ(out->point_count, scan.points.size()) << k;  // the cloud's own points only
+    for (size_t i = 0; i < out->point_count; ++i)
+      ASSERT_EQ(out->points[i * kLabelledPointStep + 16], want.point_labels[i]) << k << " " << i;
+  }
 }
 
 }  // namespace

@@ -9,13 +9,22 @@ runs vkterrain_node, sends it malformed clouds (each kind twice), plays the bag 
 with `rosbag play`, and checks:
   - every grid equals the CLI's labels.npy for that scan byte for byte as occupancy values
     (road 0, rough 50, obstacle 100, unknown -1; the test's own orientation transform), the
-    labelled cloud's labels equal the CLI's point_labels.npy, and the three layer images
-    (_layers:=true) equal the CLI's --layers .npy files byte for byte;
+    labelled cloud's labels equal the CLI's point_labels.npy, and the four layer images
+    (_layers:=true: ground_height, max_height, point_count and the posterior of 32 sweeps, as
+    classify --layers) equal the CLI's --layers .npy files byte for byte;
   - stamps and frames are the clouds'; no cloud dropped (ten grids, one per cloud);
   - each malformed kind was logged once, and the node kept running;
   - a bad parameter (_backend:=gpu) or an unknown one (_backnd:=cpu) stops a node at start
     with one line naming it;
-  - the bag's labels equal those of the sequence folder itself (bag input == file input).
+  - the bag's labels equal those of the sequence folder itself (bag input == file input);
+  - temporal (_temporal:=true): a bag of a drive with its poses as /tf (`convert` of
+    ../shared's semantickitti sequence 00, frames 0-9, or `simulate scans` where it is absent)
+    played to a second node, whose every grid equals `vkterrain classify BAG --temporal`'s
+    labels byte for byte (poses through tf2 on both sides); `classify BAG --temporal` against
+    `classify SEQ --temporal` (the folder's own 3 x 4 poses) is reported cell for cell, equal
+    where the folder's rotations are orthonormal to 1e-9, else within 0.1 % of the cells (a
+    quaternion cannot carry a rotation that is not one: KITTI's poses.txt holds 6 digits); a
+    cloud in a frame without a transform is classified alone, logged once, and published.
 Every process it starts is stopped at the end. Exit 77 (ctest: skipped) with one line where
 ROS 1 or the node is not installed.
 """
@@ -39,6 +48,7 @@ def skip(why):
 BIN = os.environ.get("VKT_BIN_DIR", "build/bin")
 SOURCE = os.environ.get("VKT_SOURCE_DIR", ".")
 REAL = os.path.join(SOURCE, "..", "shared", "data", "real", "kitti_raw_10")
+DRIVE = os.path.join(SOURCE, "..", "shared", "data", "real", "semantickitti", "sequences", "00")
 TOPIC = "/velodyne_points"
 FRAME = "velodyne"
 START_S = 1000000000.0  # convert's default first stamp
@@ -117,6 +127,101 @@ def stop(p, name):
             p.wait()
 
 
+def make_drive(tmp):
+    if os.path.isdir(DRIVE):
+        print(f"drive: {DRIVE}")
+        return DRIVE
+    print("drive: ../shared's semantickitti sequence 00 absent: a simulated drive of ten scans")
+    out = os.path.join(tmp, "drive")
+    run([CLI, "simulate", "scans", "--frames", "10", "--out", out], stdout=subprocess.DEVNULL)
+    return out
+
+
+def rotations_orthonormal(seq):
+    poses = np.loadtxt(os.path.join(seq, "poses.txt")).reshape(-1, 3, 4)
+    return max(np.abs(p[:, :3].T @ p[:, :3] - np.eye(3)).max() for p in poses) < 1e-9
+
+
+def grid_cells(g):
+    return np.frombuffer(bytes(np.array(g.data, dtype=np.int8).tobytes()), dtype=np.int8)
+
+
+def temporal_phase(tmp, env, failures):
+    """A second node with _temporal:=true against classify BAG --temporal (module docstring)."""
+    import rosbag
+    seq = make_drive(tmp)
+    bag = os.path.join(tmp, "drive.bag")
+    run([CLI, "convert", seq, bag, "--topic", TOPIC, "--frame", FRAME, "--rate", str(RATE)])
+    cli_bag, cli_seq = os.path.join(tmp, "cli-tbag"), os.path.join(tmp, "cli-tseq")
+    run([CLI, "classify", bag, "--topic", TOPIC, "--temporal", "--out", cli_bag, "--backend",
+         "cpu"], stdout=subprocess.DEVNULL)
+    run([CLI, "classify", seq, "--temporal", "--out", cli_seq, "--backend", "cpu"],
+        stdout=subprocess.DEVNULL)
+    stems = sorted(os.listdir(cli_bag))
+    want = [np.load(os.path.join(cli_bag, s, "labels.npy")) for s in stems]
+    differ = sum(int((w != np.load(os.path.join(cli_seq, s, "labels.npy"))).sum())
+                 for s, w in zip(stems, want))
+    cells = sum(w.size for w in want)
+    exact = rotations_orthonormal(seq)
+    print(f"temporal: classify BAG --temporal against classify SEQ --temporal: {differ} of "
+          f"{cells} cells differ (rotations orthonormal to 1e-9: {exact})", flush=True)
+    if (exact and differ) or differ > cells // 1000:
+        failures.append(f"temporal: {differ} of {cells} cells differ between the bag's /tf poses "
+                        "and the folder's")
+    grids = []
+    rospy.Subscriber("/vkterrain_t/grid", OccupancyGrid, grids.append, queue_size=100)
+    log_path = os.path.join(tmp, "node-temporal.log")
+    log = open(log_path, "w")
+    node = subprocess.Popen([NODE, f"cloud:={TOPIC}", "__name:=vkterrain_t", "_backend:=cpu",
+                             "_queue_size:=20", "_temporal:=true", "_point_labels:=false"],
+                            env=env, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.time() + 120
+        while "/vkterrain_t/grid" not in [t for t, _ in rospy.get_published_topics()]:
+            if node.poll() is not None or time.time() > deadline:
+                raise RuntimeError("the temporal node did not come up: " + open(log_path).read())
+            time.sleep(0.2)
+        time.sleep(1.0)
+        # A cloud in a frame no transform reaches: classified alone, logged once, published.
+        first = next(m for _, m, _ in rosbag.Bag(bag).read_messages(topics=[TOPIC]))
+        first.header.frame_id = "nowhere"
+        pub = rospy.Publisher(TOPIC, PointCloud2, queue_size=10)
+        while pub.get_num_connections() == 0 and time.time() < deadline:
+            time.sleep(0.1)
+        pub.publish(first)
+        while not grids and time.time() < deadline and node.poll() is None:
+            time.sleep(0.1)
+        # -d 1: a second after advertising, so that the node's tf listener is connected before
+        # the first /tf (a lost pose would leave frame 0 out of the store).
+        run(["rosbag", "play", "-q", "-d", "1", bag], env=env)
+        while len(grids) < len(want) + 1 and time.time() < deadline and node.poll() is None:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        if node.poll() is not None:
+            failures.append(f"temporal node exited ({node.returncode})")
+    finally:
+        stop(node, "vkterrain_node (temporal)")
+        log.close()
+    text = open(log_path).read()
+    alone = [g for g in grids if g.header.frame_id == "nowhere"]
+    fused = [g for g in grids if g.header.frame_id == FRAME]
+    print(f"temporal: {len(fused)} grids of the drive, {len(alone)} without a pose", flush=True)
+    if len(alone) != 1 or text.count("vkterrain_node: no pose odom -> nowhere") != 1:
+        failures.append(f"temporal: the cloud without a pose: {len(alone)} grids, log:\n{text}")
+    if "no pose odom -> " + FRAME in text:
+        failures.append("temporal: a cloud of the drive went without its pose")
+    if len(fused) != len(want):
+        failures.append(f"temporal: {len(fused)} grids for {len(want)} clouds")
+    for k, g in enumerate(fused[: len(want)]):
+        if abs(g.header.stamp.to_sec() - (START_S + k / RATE)) > 1e-6:
+            failures.append(f"temporal grid {k}: stamp {g.header.stamp.to_sec()}")
+        got = grid_cells(g)
+        if got.size != want[k].size or not np.array_equal(got, occupancy_of(want[k])):
+            failures.append(f"temporal grid {k}: differs from classify BAG --temporal's "
+                            f"{stems[k]}/labels.npy")
+    print("temporal node log:\n" + text, flush=True)
+
+
 def main():
     tmp = tempfile.mkdtemp(prefix="vkt-ros-graph-")
     procs = []
@@ -150,7 +255,7 @@ def main():
         grids, points = [], []
         rospy.Subscriber("/vkterrain/grid", OccupancyGrid, grids.append, queue_size=100)
         rospy.Subscriber("/vkterrain/points", PointCloud2, points.append, queue_size=100)
-        layers = {name: [] for name in ("ground_height", "max_height", "point_count")}
+        layers = {name: [] for name in ("ground_height", "max_height", "point_count", "posterior")}
         for name, got in layers.items():
             rospy.Subscriber(f"/vkterrain/{name}", Image, got.append, queue_size=100)
         node_log_path = os.path.join(tmp, "node.log")
@@ -232,6 +337,7 @@ def main():
             if c != 1:
                 failures.append(f"malformed kind {kind!r} logged {c} times (want 1; {n} in all)")
         print("node log:\n" + log, flush=True)
+        temporal_phase(tmp, env, failures)
     finally:
         for name, p in reversed(procs):
             stop(p, name)

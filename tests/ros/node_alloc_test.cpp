@@ -100,5 +100,49 @@ TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
   EXPECT_EQ(node, 0u) << "the node allocates per cloud once warm";
 }
 
+// The layers (with the posterior of 32 sweeps, as classify --layers) and the temporal fusion
+// (a pose a cloud, as tf2 gives it) once warm: their buffers are reused too.
+TEST(NodeAlloc, LayersAndTemporalAllocateNothingPerCloudOnceWarmOnVulkan) {
+  setenv("VKTERRAIN_VALIDATION", "0", 1);  // as above: the layer's allocations are not ours
+  sim::ScanSimOptions so;
+  so.seed = 3;
+  const sim::SimulatedScan scan = sim::simulate_scan(so);
+  std::vector<Cloud2Field> fields = {{"x", 0, kFloat32, 1},
+                                     {"y", 4, kFloat32, 1},
+                                     {"z", 8, kFloat32, 1},
+                                     {"intensity", 12, kFloat32, 1}};
+  Cloud2View v;
+  v.height = 1;
+  v.width = uint32_t(scan.points.size());
+  v.point_step = 16;
+  v.row_step = 16 * v.width;
+  v.fields = fields.data();
+  v.field_count = fields.size();
+  v.data = reinterpret_cast<const uint8_t*>(scan.points.data());
+  v.size = scan.points.size() * 16;
+  std::unique_ptr<NodeCore> core;
+  try {
+    core = std::make_unique<NodeCore>(Parameters{
+        {"backend", "vulkan"}, {"model", "sim"}, {"layers", "true"}, {"temporal", "true"}});
+  } catch (const std::exception& e) {
+    GTEST_SKIP() << "no Vulkan device: " << e.what();
+  }
+  CloudError e;
+  RigidTransform t;
+  auto cloud = [&](int k) {
+    t.translation[0] = 0.5 * (k % 4);  // back and forth: the store's cells are reused
+    const NodeOutput* out = core->process(v, &e, &t);
+    ASSERT_NE(out, nullptr) << e.text;
+    ASSERT_NE(out->posterior, nullptr);
+    ASSERT_TRUE(out->fused);
+  };
+  for (int k = 0; k < 8; ++k) cloud(k);  // warm
+  const size_t before = g_news.load();
+  for (int k = 8; k < 11; ++k) cloud(k);
+  const size_t node = g_news.load() - before;
+  std::printf("allocations in 3 warm clouds with layers and temporal: %zu\n", node);
+  EXPECT_EQ(node, 0u) << "the layers or the temporal fusion allocate per cloud once warm";
+}
+
 }  // namespace
 }  // namespace vkt::ros

@@ -191,7 +191,14 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
   std::optional<temporal::TemporalFusion> fusion;
   std::optional<temporal::DriveMap> drive_map;
   if (drive.on) {
-    poses = temporal::drive_poses(jobs, drive.poses);
+    const bool bag =
+        std::any_of(jobs.begin(), jobs.end(), [](const ScanJob& j) { return j.message >= 0; });
+    if (bag && !drive.poses.empty())
+      throw std::runtime_error("--poses: a bag's poses come from its /tf (--odom-frame)");
+    if (bag)  // through tf2, as vkterrain_node gets them (ros/bag/bag_io.h)
+      poses.pose = ros::bag_poses(jobs, drive.odom_frame, poses.drive);
+    else
+      poses = temporal::drive_poses(jobs, drive.poses);
     fusion.emplace(drive.options, options.grid);
     if (!drive.map_out.empty()) drive_map.emplace(options.grid, 20000, layers);
   }

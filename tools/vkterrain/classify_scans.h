@@ -45,6 +45,7 @@ struct TemporalRun {
   std::string poses;      // --poses FILE (sensor-to-world); empty: the sequence folders' own
   std::string map_out;    // --map-out DIR; empty: none
   std::string fused_out;  // --fused-out DIR: each scan's fused point list, DIR/<stem>/scan.bin
+  std::string odom_frame = "odom";  // --odom-frame: a bag's poses, this frame -> the cloud's
   temporal::TemporalOptions options;
 };
 

@@ -25,6 +25,7 @@
 #include "host/sensors/scan_frame.h"
 #include "host/sensors/sensor_table.h"
 #include "host/sim/scan_sim.h"
+#include "host/temporal/drive_poses.h"
 #include "ros/bag/bag_io.h"
 #include "tools/vkterrain/commands.h"
 #include "tools/vkterrain/sensor_flags.h"
@@ -57,8 +58,26 @@ io::PointCloud load_cloud(const std::string& path, bool drop_invalid) {
 struct ConvertArgs {
   std::string in, out, encoding = "binary";
   bool drop_invalid = false;
-  ros::BagWriteOptions bag;  // OUT.bag: --topic, --frame, --rate
+  ros::BagWriteOptions bag;  // OUT.bag: --topic, --frame, --rate, --odom-frame
+  std::string poses;         // OUT.bag: --poses FILE
 };
+
+// A scan job's sequence folder (SEQ/velodyne/NNNNNN.bin -> SEQ), as drive_poses finds it.
+std::filesystem::path sequence_of(const io::ScanJob& job) {
+  const std::filesystem::path scan(job.path);
+  return scan.parent_path().filename() == "velodyne" ? scan.parent_path().parent_path()
+                                                     : scan.parent_path();
+}
+
+// The poses a bag gets as /tf: --poses FILE, or the sequence folders' poses.txt + calib.txt
+// (host/temporal/drive_poses.h: its errors name the file); none where the scans have none.
+std::vector<io::Pose> convert_poses(const std::vector<io::ScanJob>& jobs, const std::string& file) {
+  const bool posed = std::any_of(jobs.begin(), jobs.end(), [](const io::ScanJob& j) {
+    return io::has_sequence_poses(sequence_of(j).string());
+  });
+  if (file.empty() && !posed) return {};
+  return temporal::drive_poses(jobs, file).pose;
+}
 
 // IN (a scan, a folder of them or a sequence folder, as classify reads them) -> OUT.bag, one
 // PointCloud2 message a scan, in name order.
@@ -77,15 +96,20 @@ void run_convert_bag(const CommonOptions& o, const ConvertArgs& a) {
     points += scans.back().points.size();
     dropped += scans.back().no_returns + scans.back().invalid;
   }
-  ros::write_bag(a.out, scans, a.bag);
+  ros::BagWriteOptions bag = a.bag;
+  bag.poses = convert_poses(jobs, a.poses);
+  ros::write_bag(a.out, scans, bag);
+  const std::string tf =
+      bag.poses.empty() ? "no poses: no /tf" : "/tf " + bag.odom_frame + " -> " + bag.frame;
   if (!o.json)
-    std::printf("%s -> %s: %zu scans on %s (frame %s, %g Hz), %zu points (%zu dropped)\n",
+    std::printf("%s -> %s: %zu scans on %s (frame %s, %g Hz; %s), %zu points (%zu dropped)\n",
                 a.in.c_str(), a.out.c_str(), scans.size(), a.bag.topic.c_str(), a.bag.frame.c_str(),
-                a.bag.rate_hz, points, dropped);
+                a.bag.rate_hz, tf.c_str(), points, dropped);
   session.finish({{"input", a.in},
                   {"output", a.out},
                   {"scans", scans.size()},
                   {"topic", a.bag.topic},
+                  {"tf", !bag.poses.empty()},
                   {"points", points},
                   {"dropped", dropped}});
 }
@@ -604,6 +628,13 @@ void register_grid_commands(CommandGroups& groups) {
   c->add_option("--rate", conv.bag.rate_hz, "a .bag output: scans per second (their stamps)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  c->add_option("--odom-frame", conv.bag.odom_frame,
+                "a .bag output from a sequence folder (poses.txt + calib.txt) or with --poses: "
+                "each scan's pose as /tf, this frame -> --frame, at the cloud's stamp")
+      ->capture_default_str();
+  c->add_option("--poses", conv.poses,
+                "a .bag output: one row-major 3 x 4 sensor-to-world pose a line, one a scan, "
+                "written as /tf (default: a sequence folder's own)");
   add_common_options(c, conv_opts, false);
   c->callback([] { run_convert(conv_opts, conv); });
 

@@ -16,6 +16,11 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
                   "(default: each sequence folder's poses.txt, camera frame, through calib.txt's "
                   "Tr:)");
   if (map_out)
+    app->add_option("--odom-frame", run.odom_frame,
+                    "with --temporal and a bag: the poses are this frame -> the cloud's frame at "
+                    "the cloud's stamp, from the bag's /tf and /tf_static (through tf2)")
+        ->capture_default_str();
+  if (map_out)
     app->add_option("--map-out", run.map_out,
                     "with --temporal: also write the drive's map in the world frame (labels.npy, "
                     "labels.png, map.pgm, map.yaml; with --layers also ground_height.npy, "
