@@ -134,7 +134,9 @@ struct NodeCore::Impl {
   const NodeOutput* process(const Cloud2View& cloud, CloudError* error,
                             const RigidTransform* sensor_to_odom);
   std::span<const io::Point> fuse(const RigidTransform* sensor_to_odom);
-  void fill_outputs(const mrf::ScanResult& r);
+  void fill_grid(const mrf::ScanResult& r);
+  void finish_outputs();
+  const mrf::ScanResult* last = nullptr;  // the cloud process() classified, for finish_outputs
 };
 
 namespace {
@@ -177,7 +179,19 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
 
 const NodeOutput* NodeCore::process(const Cloud2View& cloud, CloudError* error,
                                     const RigidTransform* sensor_to_odom) {
+  const NodeOutput* out = impl_->process(cloud, error, sensor_to_odom);
+  if (out) impl_->finish_outputs();
+  return out;
+}
+
+const NodeOutput* NodeCore::process_grid(const Cloud2View& cloud, CloudError* error,
+                                         const RigidTransform* sensor_to_odom) {
   return impl_->process(cloud, error, sensor_to_odom);
+}
+
+const NodeOutput& NodeCore::finish_outputs() {
+  impl_->finish_outputs();
+  return impl_->out;
 }
 
 // The classifier's input: the cloud alone, or with temporal and a pose, the cloud followed by the
@@ -225,19 +239,29 @@ const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* e
   const mrf::ScanResult& r = classifier->classify(input, rings);
   out.classify_ms = r.timings.total_ms;
   t = std::chrono::steady_clock::now();
-  fill_outputs(r);
+  fill_grid(r);
   out.output_ms = ms_since(t);
+  last = &r;
   return &out;
 }
 
-// The occupancy, labelled cloud and layers of the cloud's own points (the fused ones lead to
-// labels in the grid only), as classify writes labels.npy, point_labels.npy and the layers.
-void NodeCore::Impl::fill_outputs(const mrf::ScanResult& r) {
+void NodeCore::Impl::fill_grid(const mrf::ScanResult& r) {
   occupancy_from_labels(r.labels, r.rows, r.cols, occupancy);
   out.occupancy = occupancy.data();
   for (int c = 0; c < 4; ++c) out.cells_per_class[c] = r.cells[size_t(c)];
   out.point_count = 0;
   out.points = nullptr;
+  out.ground_height = out.max_height = out.posterior = nullptr;
+  out.cell_points = nullptr;
+}
+
+// The labelled cloud and layers of the cloud's own points (the fused ones lead to labels in the
+// grid only), as classify writes point_labels.npy and the layers.
+void NodeCore::Impl::finish_outputs() {
+  if (!last) return;
+  const mrf::ScanResult& r = *last;
+  last = nullptr;
+  const auto t = std::chrono::steady_clock::now();
   const auto own = r.point_labels.first(std::min(r.point_labels.size(), scan.points.size()));
   if (settings.point_labels) {
     labelled_cloud(scan.points, own, points);
@@ -251,6 +275,7 @@ void NodeCore::Impl::fill_outputs(const mrf::ScanResult& r) {
     out.cell_points = layers.point_count.data();
     out.posterior = layers.posterior.empty() ? nullptr : layers.posterior.data();
   }
+  out.output_ms += ms_since(t);
 }
 
 bool NodeCore::first_of_kind(const CloudError& e) {

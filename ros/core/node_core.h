@@ -82,6 +82,13 @@ class NodeCore {
   // sensor_to_odom: the cloud's pose for the temporal parameter (ignored without it).
   const NodeOutput* process(const Cloud2View& cloud, CloudError* error,
                             const RigidTransform* sensor_to_odom = nullptr);
+  // process() in two steps, so that the grid goes out before the rest is made: the grid alone
+  // (occupancy, cells_per_class, the timings but output_ms; points and layers not yet filled),
+  // then finish_outputs() fills the labelled cloud and the layers of that cloud (output_ms
+  // includes both steps' output work). process() is process_grid() + finish_outputs().
+  const NodeOutput* process_grid(const Cloud2View& cloud, CloudError* error,
+                                 const RigidTransform* sensor_to_odom = nullptr);
+  const NodeOutput& finish_outputs();
   // True the first time a fault of this kind is seen (the node logs it then, once).
   bool first_of_kind(const CloudError& e);
   std::string backend() const;  // "cpu" or "vulkan" (auto settles on the first cloud)

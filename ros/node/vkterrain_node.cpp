@@ -111,7 +111,7 @@ class Node {
     vkt::ros::CloudError error;
     const vkt::ros::NodeOutput* out = nullptr;
     try {
-      out = core_.process(vkt::ros::view_of(*msg, fields_), &error, pose);
+      out = core_.process_grid(vkt::ros::view_of(*msg, fields_), &error, pose);
     } catch (const std::exception& e) {  // a Vulkan failure included: logged, the cloud skipped
       ROS_ERROR("vkterrain_node: cloud %u skipped: %s", msg->header.seq, e.what());
       return;
@@ -132,7 +132,17 @@ class Node {
     const auto publishing = std::chrono::steady_clock::now();
     publish_grid(*msg, *out);
     const double publish_ms = ms_since(publishing), callback_ms = ms_since(called);
+    const double grid_output_ms = out->output_ms;  // the occupancy: what the grid waited for
     const double arrival_ms = (::ros::Time::now() - event.getReceiptTime()).toSec() * 1000.0;
+    // The labelled cloud and the layers after the grid: the grid's latency does not wait for
+    // them (perf/results/ros.md).
+    try {
+      core_.finish_outputs();
+    } catch (const std::exception& e) {
+      ROS_ERROR("vkterrain_node: cloud %u: its labelled cloud or layers: %s", msg->header.seq,
+                e.what());
+      return;
+    }
     if (out->point_count) publish_points(*msg, *out);
     if (out->ground_height) {
       publish_layer(ground_pub_, *msg, out->cells, "32FC1", out->ground_height);
@@ -143,7 +153,7 @@ class Node {
     if (latency_) {
       std::fprintf(latency_, "%u,%.9f,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
                    msg->header.seq, msg->header.stamp.toSec(), out->point_count, out->fused_points,
-                   tf_ms, out->convert_ms, out->fuse_ms, out->classify_ms, out->output_ms,
+                   tf_ms, out->convert_ms, out->fuse_ms, out->classify_ms, grid_output_ms,
                    publish_ms, callback_ms, arrival_ms);
       std::fflush(latency_);
     }
