@@ -100,5 +100,43 @@ TEST(BagCli, BadBagsAndFlagsAreOneErrorLine) {
   expect_error(run_vkterrain("convert " + scans + " " + dir + "/no/such/dir/x.bag"), 1, "x.bag");
 }
 
+// A sequence folder's poses go into the bag as /tf, and `classify BAG --temporal` reads them
+// through tf2: on a simulated drive (rotations exact to the 10 digits of its poses.txt) the
+// labels equal `classify SEQ --temporal`'s byte for byte. A bag without /tf, a frame the bag
+// lacks, --poses with a bag, and a pose file of the wrong length are one error line each.
+TEST(BagCli, TemporalPosesFromTheBagsTfAndTheirErrors) {
+  if (!bag_support()) GTEST_SKIP() << "built without ROS 1 (bash tools/setup.sh --ros)";
+  const std::string dir = test::temp_dir("bag_temporal");
+  const std::string drive = dir + "/drive", bag = dir + "/drive.bag",
+                    topic = " --topic /velodyne_points";
+  ASSERT_EQ(run_vkterrain("simulate scans --frames 3 --out " + drive).exit_code, 0);
+  auto r = run_vkterrain("convert " + drive + " " + bag + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["tf"], true);
+  r = run_vkterrain("classify " + bag + topic + " --temporal --backend cpu --out " + dir + "/b");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_vkterrain("classify " + drive + " --temporal --backend cpu --out " + dir + "/s");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* stem : {"000000", "000001", "000002"}) {
+    const std::string a = read_all(fs::path(dir) / "b" / stem / "labels.npy");
+    ASSERT_FALSE(a.empty()) << stem;
+    EXPECT_EQ(a, read_all(fs::path(dir) / "s" / stem / "labels.npy")) << stem;
+  }
+  const std::string out = " --out " + dir + "/o";
+  const std::string plain = scan_folder(dir), plain_bag = dir + "/plain.bag";
+  r = run_vkterrain("convert " + plain + " " + plain_bag + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["tf"], false);
+  expect_error(run_vkterrain("classify " + plain_bag + topic + " --temporal" + out), 1,
+               "message 0: no pose odom -> velodyne at 1000000000.000000 (0 /tf messages");
+  expect_error(run_vkterrain("classify " + bag + topic + " --temporal --odom-frame map" + out), 1,
+               "no pose map -> velodyne");
+  expect_error(run_vkterrain("classify " + bag + topic + " --temporal --poses x.txt" + out), 1,
+               "--poses: a bag's poses come from its /tf");
+  std::ofstream(dir + "/two.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1 0 1 0 0 0 0 1 0\n";
+  expect_error(run_vkterrain("convert " + drive + " " + dir + "/x.bag --poses " + dir + "/two.txt"),
+               1, "2 poses for 3 scans");
+}
+
 }  // namespace
 }  // namespace vkt::ros
