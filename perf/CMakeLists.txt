@@ -24,3 +24,8 @@ if(TARGET bench_spectral)
   target_include_directories(bench_spectral PRIVATE ${VKT_FFTW3_INCLUDE})
   target_link_libraries(bench_spectral PRIVATE ${VKT_FFTW3F})
 endif()
+# bench_node times the ROS node's core (ros/core, no ROS needed) against the classifier.
+if(TARGET bench_node)
+  target_link_libraries(bench_node PRIVATE vkt_ros)
+  target_include_directories(bench_node PRIVATE ${CMAKE_SOURCE_DIR})
+endif()
