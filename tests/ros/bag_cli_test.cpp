@@ -133,6 +133,8 @@ TEST(BagCli, TemporalPosesFromTheBagsTfAndTheirErrors) {
                "no pose map -> velodyne");
   expect_error(run_vkterrain("classify " + bag + topic + " --temporal --poses x.txt" + out), 1,
                "--poses: a bag's poses come from its /tf");
+  expect_error(run_vkterrain("classify " + bag + topic + " --odom-frame map" + out), 2,
+               "--odom-frame is for --temporal with a bag");
   std::ofstream(dir + "/two.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1 0 1 0 0 0 0 1 0\n";
   expect_error(run_vkterrain("convert " + drive + " " + dir + "/x.bag --poses " + dir + "/two.txt"),
                1, "2 poses for 3 scans");

@@ -162,6 +162,8 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
   if (!a.drive.on &&
       (!a.drive.poses.empty() || !a.drive.map_out.empty() || !a.drive.fused_out.empty()))
     throw CLI::ValidationError("--poses, --map-out and --fused-out need --temporal");
+  if (!a.drive.on && app->count("--odom-frame"))
+    throw CLI::ValidationError("--odom-frame", "--odom-frame is for --temporal with a bag");
   if (many) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");
