@@ -15,7 +15,9 @@ the grid's publication, and the parts inside the callback (tf lookup, PointCloud
 fusion, classify, outputs, publish); p50 / p99 / max. The overhead: the callback's p50 against
 the median of the bench blocks' per-scan medians, both measured in this one run.
   /usr/bin/python3 perf/ros_latency.py [--seconds 60] [--block 10] [--backends cpu,vulkan]
-      [--node PATH] [--rate 1] [--queue 20] [--out FILE.json]
+      [--node PATH] [--rate 1] [--queue 20] [--temporal] [--out FILE.json]
+With --temporal: sequence 00's frames 0-9 (the same scans) with their poses as /tf, the node
+with _temporal:=true (a pose a cloud from tf2), and `bench scans SEQ --temporal`.
 """
 import argparse
 import csv
@@ -32,6 +34,8 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.environ.get("VKT_BIN_DIR", os.path.join(ROOT, "build", "bin"))
 SCANS = os.path.join(ROOT, "..", "shared", "data", "real", "kitti_raw_10")
+# --temporal: the same scans with their poses (sequence 00, frames 0-9), written as /tf.
+DRIVE = os.path.join(ROOT, "..", "shared", "data", "real", "semantickitti", "sequences", "00")
 TOPIC = "/velodyne_points"
 
 
@@ -80,8 +84,9 @@ def csv_lines(path):
         return 0
 
 
-def bench(backend, repeat):
-    scans = sorted(os.path.join(SCANS, f) for f in os.listdir(SCANS) if f.endswith(".bin"))
+def bench(backend, repeat, temporal):
+    scans = [DRIVE, "--temporal"] if temporal else sorted(
+        os.path.join(SCANS, f) for f in os.listdir(SCANS) if f.endswith(".bin"))
     out = subprocess.run([os.path.join(BIN, "vkterrain"), "bench", "scans", *scans, "--repeat",
                           str(repeat), "--backend", backend, "--point-labels", "--json"],
                          capture_output=True, text=True, check=True)
@@ -102,7 +107,8 @@ def run_side_by_side(node_bin, backend, bag, a, tmp):
         time.sleep(3)
         node = subprocess.Popen([node_bin, f"cloud:={TOPIC}", "__name:=vkterrain",
                                  f"_backend:={backend}", f"_queue_size:={a.queue}",
-                                 f"_latency_csv:={csv_path}"], env=env,
+                                 f"_latency_csv:={csv_path}",
+                                 f"_temporal:={'true' if a.temporal else 'false'}"], env=env,
                                 stdout=open(os.path.join(tmp, f"node-{backend}.log"), "w"),
                                 stderr=subprocess.STDOUT)
         wait_for_topic(env, "/vkterrain/grid", node)
@@ -119,7 +125,7 @@ def run_side_by_side(node_bin, backend, bag, a, tmp):
             node.send_signal(signal.SIGSTOP)
             time.sleep(0.5)  # the node's last callback is done or frozen
             try:
-                benches.append(bench(backend, a.repeat))
+                benches.append(bench(backend, a.repeat, a.temporal))
             finally:
                 node.send_signal(signal.SIGCONT)
         stop(play)
@@ -150,6 +156,9 @@ def main():
     ap.add_argument("--node", default=os.path.join(BIN, "vkterrain_node"))
     ap.add_argument("--rate", type=float, default=1.0, help="rosbag play -r (1: the bag's 10 Hz)")
     ap.add_argument("--queue", type=int, default=20, help="the node's _queue_size")
+    ap.add_argument("--temporal", action="store_true",
+                    help="the node with _temporal:=true on sequence 00 with its /tf; bench scans "
+                         "SEQ --temporal")
     ap.add_argument("--out", default="")
     a = ap.parse_args()
     for tool in ("roscore", "rosbag", "rostopic"):
@@ -158,10 +167,10 @@ def main():
     if not os.path.isdir(SCANS):
         sys.exit(f"ros_latency: {SCANS} not found")
     tmp = tempfile.mkdtemp(prefix="vkt-ros-latency-")
-    bag = os.path.join(tmp, "kitti_raw_10.bag")
-    subprocess.run([os.path.join(BIN, "vkterrain"), "convert", SCANS, bag, "--topic", TOPIC],
-                   check=True, stdout=subprocess.DEVNULL)
-    results = {"node": a.node, "load_before": os.getloadavg()}
+    bag = os.path.join(tmp, "scans.bag")
+    subprocess.run([os.path.join(BIN, "vkterrain"), "convert", DRIVE if a.temporal else SCANS,
+                    bag, "--topic", TOPIC], check=True, stdout=subprocess.DEVNULL)
+    results = {"node": a.node, "temporal": a.temporal, "load_before": os.getloadavg()}
     parts = ["tf_ms", "convert_ms", "fuse_ms", "classify_ms", "output_ms", "publish_ms"]
     for backend in a.backends.split(","):
         rows, received, benches = run_side_by_side(a.node, backend, bag, a, tmp)
