@@ -101,9 +101,11 @@ TEST(BagCli, BadBagsAndFlagsAreOneErrorLine) {
 }
 
 // A sequence folder's poses go into the bag as /tf, and `classify BAG --temporal` reads them
-// through tf2: on a simulated drive (rotations exact to the 10 digits of its poses.txt) the
-// labels equal `classify SEQ --temporal`'s byte for byte. A bag without /tf, a frame the bag
-// lacks, --poses with a bag, and a pose file of the wrong length are one error line each.
+// through tf2: on a simulated drive the labels equal `classify SEQ --temporal`'s but for at
+// most 0.1 % of the cells (a quaternion carries only the rotation part of poses.txt's 10-digit
+// matrices: ros/README.md; 0 of 3 x 40,000 here, 1 of 10 x 40,000 in the graph test). A bag
+// without /tf, a frame the bag lacks, --poses with a bag, --odom-frame without --temporal and a
+// pose file of the wrong length are one error line each.
 TEST(BagCli, TemporalPosesFromTheBagsTfAndTheirErrors) {
   if (!bag_support()) GTEST_SKIP() << "built without ROS 1 (bash tools/setup.sh --ros)";
   const std::string dir = test::temp_dir("bag_temporal");
@@ -117,11 +119,16 @@ TEST(BagCli, TemporalPosesFromTheBagsTfAndTheirErrors) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_vkterrain("classify " + drive + " --temporal --backend cpu --out " + dir + "/s");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  size_t differ = 0, cells = 0;
   for (const char* stem : {"000000", "000001", "000002"}) {
     const std::string a = read_all(fs::path(dir) / "b" / stem / "labels.npy");
+    const std::string b = read_all(fs::path(dir) / "s" / stem / "labels.npy");
     ASSERT_FALSE(a.empty()) << stem;
-    EXPECT_EQ(a, read_all(fs::path(dir) / "s" / stem / "labels.npy")) << stem;
+    ASSERT_EQ(a.size(), b.size()) << stem;  // the same header: the same grid
+    for (size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+    cells += a.size();
   }
+  EXPECT_LE(differ, cells / 1000) << differ << " of " << cells << " cells differ";
   const std::string out = " --out " + dir + "/o";
   const std::string plain = scan_folder(dir), plain_bag = dir + "/plain.bag";
   r = run_vkterrain("convert " + plain + " " + plain_bag + " --json");
