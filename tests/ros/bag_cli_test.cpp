@@ -100,5 +100,52 @@ TEST(BagCli, BadBagsAndFlagsAreOneErrorLine) {
   expect_error(run_vkterrain("convert " + scans + " " + dir + "/no/such/dir/x.bag"), 1, "x.bag");
 }
 
+// A sequence folder's poses go into the bag as /tf, and `classify BAG --temporal` reads them
+// through tf2: on a simulated drive the labels equal `classify SEQ --temporal`'s but for at
+// most 0.1 % of the cells (a quaternion carries only the rotation part of poses.txt's 10-digit
+// matrices: ros/README.md; 0 of 3 x 40,000 here, 1 of 10 x 40,000 in the graph test). A bag
+// without /tf, a frame the bag lacks, --poses with a bag, --odom-frame without --temporal and a
+// pose file of the wrong length are one error line each.
+TEST(BagCli, TemporalPosesFromTheBagsTfAndTheirErrors) {
+  if (!bag_support()) GTEST_SKIP() << "built without ROS 1 (bash tools/setup.sh --ros)";
+  const std::string dir = test::temp_dir("bag_temporal");
+  const std::string drive = dir + "/drive", bag = dir + "/drive.bag",
+                    topic = " --topic /velodyne_points";
+  ASSERT_EQ(run_vkterrain("simulate scans --frames 3 --out " + drive).exit_code, 0);
+  auto r = run_vkterrain("convert " + drive + " " + bag + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["tf"], true);
+  r = run_vkterrain("classify " + bag + topic + " --temporal --backend cpu --out " + dir + "/b");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_vkterrain("classify " + drive + " --temporal --backend cpu --out " + dir + "/s");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  size_t differ = 0, cells = 0;
+  for (const char* stem : {"000000", "000001", "000002"}) {
+    const std::string a = read_all(fs::path(dir) / "b" / stem / "labels.npy");
+    const std::string b = read_all(fs::path(dir) / "s" / stem / "labels.npy");
+    ASSERT_FALSE(a.empty()) << stem;
+    ASSERT_EQ(a.size(), b.size()) << stem;  // the same header: the same grid
+    for (size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+    cells += a.size();
+  }
+  EXPECT_LE(differ, cells / 1000) << differ << " of " << cells << " cells differ";
+  const std::string out = " --out " + dir + "/o";
+  const std::string plain = scan_folder(dir), plain_bag = dir + "/plain.bag";
+  r = run_vkterrain("convert " + plain + " " + plain_bag + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["tf"], false);
+  expect_error(run_vkterrain("classify " + plain_bag + topic + " --temporal" + out), 1,
+               "message 0: no pose odom -> velodyne at 1000000000.000000 (0 /tf messages");
+  expect_error(run_vkterrain("classify " + bag + topic + " --temporal --odom-frame map" + out), 1,
+               "no pose map -> velodyne");
+  expect_error(run_vkterrain("classify " + bag + topic + " --temporal --poses x.txt" + out), 1,
+               "--poses: a bag's poses come from its /tf");
+  expect_error(run_vkterrain("classify " + bag + topic + " --odom-frame map" + out), 2,
+               "--odom-frame is for --temporal with a bag");
+  std::ofstream(dir + "/two.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 1 0 1 0 0 0 0 1 0\n";
+  expect_error(run_vkterrain("convert " + drive + " " + dir + "/x.bag --poses " + dir + "/two.txt"),
+               1, "2 poses for 3 scans");
+}
+
 }  // namespace
 }  // namespace vkt::ros
