@@ -14,7 +14,10 @@
 // with -DVKT_INT32_PAIRS (its `// vkt-shader-variant` line; cmake/Shaders.cmake).
 #include "host/grid/cell_features.h"
 
+#include "host/common/worker_pool.h"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -22,6 +25,15 @@
 
 namespace vkt::grid {
 namespace {
+
+// job(t) for each part of the pool, or job(0) alone without one.
+template <class Job>
+void for_parts(WorkerPool* pool, Job&& job) {
+  if (pool)
+    pool->run(job);
+  else
+    job(0);
+}
 
 constexpr double kTwo32 = 4294967296.0;
 
@@ -100,7 +112,7 @@ int64_t sloped_ground_z2(const std::vector<int32_t>& zlo, int n, int r, int c, i
 // Also 9 (the 3 x 3 block's remission sums and counts), 10 (the cell's range) and 11 (the
 // window's low cells: min Z within kLocalGroundBand of the window minimum).
 void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission, const GridSpec& grid,
-                       std::span<const float> count_scale) {
+                       std::span<const float> count_scale, WorkerPool* pool) {
   const int R = grid.ground_window_cells();
   const int n = f.rows, F = f.features;
   const std::vector<int32_t>& zlo = s.zlo;
@@ -109,62 +121,72 @@ void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission, c
   // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
   std::vector<int32_t>& across = s.across;
   across.resize(zlo.size());
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) {
-      int32_t m = std::numeric_limits<int32_t>::max();
-      for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc)
-        m = std::min(m, zlo[size_t(r) * n + cc]);
-      across[size_t(r) * n + c] = m;
-    }
-  }
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) {
-      float* cell = &f.values[(size_t(r) * n + c) * F];
-      if (cell[kCount] == 0.0f) continue;
-      float step = 0.0f;
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          int rr = r + dr, cc = c + dc;
-          if ((dr == 0 && dc == 0) || rr < 0 || cc < 0 || rr >= n || cc >= n) continue;
-          const float* nb = &f.values[(size_t(rr) * n + cc) * F];
-          if (nb[kCount] == 0.0f) continue;
-          step = std::max(step, std::abs(nb[kMeanHeight] - cell[kMeanHeight]));
-        }
+  const int parts = pool ? pool->size() : 1;
+  for_parts(pool, [&](int t) {
+    const auto [r0, r1] = WorkerPool::split(n, t, parts);
+    for (int r = r0; r < r1; ++r) {
+      for (int c = 0; c < n; ++c) {
+        int32_t m = std::numeric_limits<int32_t>::max();
+        for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc)
+          m = std::min(m, zlo[size_t(r) * n + cc]);
+        across[size_t(r) * n + c] = m;
       }
-      cell[kMaxStep] = step;
-      int32_t ground = std::numeric_limits<int32_t>::max();
-      for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
-        ground = std::min(ground, across[size_t(rr) * n + c]);
-      cell[kHeightAboveGround] =
-          float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
-      {  // 7: max Z - the mean min Z of the occupied 8-neighbours (exact integer sum)
-        int64_t sum = 0;
-        int64_t cnt = 0;
+    }
+  });
+  // Each part writes its own rows' cells and reads its neighbours' count, mean and Z range,
+  // which the moments wrote before: no part reads what another writes.
+  for_parts(pool, [&](int t) {
+    const auto [r0, r1] = WorkerPool::split(n, t, parts);
+    for (int r = r0; r < r1; ++r) {
+      for (int c = 0; c < n; ++c) {
+        float* cell = &f.values[(size_t(r) * n + c) * F];
+        if (cell[kCount] == 0.0f) continue;
+        float step = 0.0f;
         for (int dr = -1; dr <= 1; ++dr) {
           for (int dc = -1; dc <= 1; ++dc) {
             int rr = r + dr, cc = c + dc;
             if ((dr == 0 && dc == 0) || rr < 0 || cc < 0 || rr >= n || cc >= n) continue;
-            if (f.values[(size_t(rr) * n + cc) * F] == 0.0f) continue;
-            sum += zlo[size_t(rr) * n + cc];
-            ++cnt;
+            const float* nb = &f.values[(size_t(rr) * n + cc) * F];
+            if (nb[kCount] == 0.0f) continue;
+            step = std::max(step, std::abs(nb[kMeanHeight] - cell[kMeanHeight]));
           }
         }
-        cell[kHeightAboveNeighbours] =
-            cnt ? float((double(zhi[size_t(r) * n + c]) - double(sum) / double(cnt)) *
-                        (1.0 / 1048576.0))
-                : 0.0f;
+        cell[kMaxStep] = step;
+        int32_t ground = std::numeric_limits<int32_t>::max();
+        for (int rr = std::max(0, r - R); rr <= std::min(n - 1, r + R); ++rr)
+          ground = std::min(ground, across[size_t(rr) * n + c]);
+        cell[kHeightAboveGround] =
+            float((double(zhi[size_t(r) * n + c]) - double(ground)) * (1.0 / 1048576.0));
+        {  // 7: max Z - the mean min Z of the occupied 8-neighbours (exact integer sum)
+          int64_t sum = 0;
+          int64_t cnt = 0;
+          for (int dr = -1; dr <= 1; ++dr) {
+            for (int dc = -1; dc <= 1; ++dc) {
+              int rr = r + dr, cc = c + dc;
+              if ((dr == 0 && dc == 0) || rr < 0 || cc < 0 || rr >= n || cc >= n) continue;
+              if (f.values[(size_t(rr) * n + cc) * F] == 0.0f) continue;
+              sum += zlo[size_t(rr) * n + cc];
+              ++cnt;
+            }
+          }
+          cell[kHeightAboveNeighbours] =
+              cnt ? float((double(zhi[size_t(r) * n + c]) - double(sum) / double(cnt)) *
+                          (1.0 / 1048576.0))
+                  : 0.0f;
+        }
+        cell[kRemissionNeighbourhood] = remission ? block_remission(f, rsum, r, c) : NAN;
+        cell[kRange] = cell_range(grid, r, c);
+        cell[kHeightAboveLocalGround] = height_above_local_ground(
+            cell[kMeanHeight], local_ground_z(f, zlo, r, c, R, ground), 1.0 / 1048576.0);
+        // The pair's mean as a two-cell local ground: the same double operations as feature 11.
+        cell[kHeightAboveSlopedGround] = height_above_local_ground(
+            cell[kMeanHeight], LocalGround{sloped_ground_z2(zlo, n, r, c, R), 2}, 1.0 / 1048576.0);
+        // 13: one float product, as cell_features_step.comp
+        cell[kCountRatio] =
+            count_scale.empty() ? NAN : cell[kCount] * count_scale[size_t(r) * n + c];
       }
-      cell[kRemissionNeighbourhood] = remission ? block_remission(f, rsum, r, c) : NAN;
-      cell[kRange] = cell_range(grid, r, c);
-      cell[kHeightAboveLocalGround] = height_above_local_ground(
-          cell[kMeanHeight], local_ground_z(f, zlo, r, c, R, ground), 1.0 / 1048576.0);
-      // The pair's mean as a two-cell local ground: the same double operations as feature 11.
-      cell[kHeightAboveSlopedGround] = height_above_local_ground(
-          cell[kMeanHeight], LocalGround{sloped_ground_z2(zlo, n, r, c, R), 2}, 1.0 / 1048576.0);
-      // 13: one float product, as cell_features_step.comp
-      cell[kCountRatio] = count_scale.empty() ? NAN : cell[kCount] * count_scale[size_t(r) * n + c];
     }
-  }
+  });
 }
 
 }  // namespace
@@ -270,47 +292,74 @@ namespace {
 // GridSpec::height_cap_m a first pass finds each cell's lowest Z, the second leaves out the
 // points more than the cap above it (as the shaders do, reading each cell's points twice).
 // The moments of the cells the previous call occupied are reset first; the rest stay reset.
+// With parts: each part bins its share of the points, then accumulates the cells of its share of
+// the rows from every part's points in input order (integer sums: the same moments whatever the
+// split; `occupied` lists each part's cells after the previous part's).
 void cell_moments(std::span<const io::Point> points, const GridSpec& grid, size_t* dropped,
-                  CellFeatureScratch& s) {
-  const size_t cells = size_t(grid.cells_per_side()) * size_t(grid.cells_per_side());
+                  CellFeatureScratch& s, WorkerPool* pool) {
+  const int n = grid.cells_per_side();
+  const size_t cells = size_t(n) * size_t(n);
   if (s.moments.size() != cells) {
     s.moments.assign(cells, CellMoments{});
     s.occupied.clear();
   }
   for (uint32_t cell : s.occupied) s.moments[cell] = CellMoments{};
   s.occupied.clear();
+  const int parts = pool ? pool->size() : 1;
+  s.part_occupied.resize(size_t(parts));
   const GridConstants gc(grid);
   s.binned.resize(points.size());
-  size_t kept = 0;
-  for (const auto& p : points) {
-    if (bin_point(gc, p, &s.binned[kept]))
-      ++kept;
-    else
-      ++*dropped;
-  }
-  const auto add = [&s](const BinnedPoint& b) {
-    CellMoments& m = s.moments[b.cell];
-    if (m.n == 0) s.occupied.push_back(b.cell);
-    m.add(b);
-  };
-  if (!std::isfinite(grid.height_cap_m)) {
-    for (size_t i = 0; i < kept; ++i) add(s.binned[i]);
-    return;
-  }
-  s.lowest.assign(cells, std::numeric_limits<int32_t>::max());
-  for (size_t i = 0; i < kept; ++i)
-    s.lowest[s.binned[i].cell] = std::min(s.lowest[s.binned[i].cell], s.binned[i].z);
+  const bool capped = std::isfinite(grid.height_cap_m);
+  if (capped) s.lowest.resize(cells);
+  std::array<size_t, WorkerPool::kMaxThreads> kept{}, lost{};
+  for_parts(pool, [&](int t) {  // bin part t's points into its own span of `binned`
+    const auto [p0, p1] = WorkerPool::split(int(points.size()), t, parts);
+    size_t k = size_t(p0);
+    for (int i = p0; i < p1; ++i) {
+      if (bin_point(gc, points[size_t(i)], &s.binned[k]))
+        ++k;
+      else
+        ++lost[size_t(t)];
+    }
+    kept[size_t(t)] = k;
+  });
+  for (int t = 0; t < parts; ++t) *dropped += lost[size_t(t)];
   const int64_t cap = grid.height_cap_z();
-  for (size_t i = 0; i < kept; ++i) {
-    const BinnedPoint& b = s.binned[i];
-    if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
-  }
+  for_parts(pool, [&](int t) {  // the cells of part t's rows, from every part's points
+    const auto [r0, r1] = WorkerPool::split(n, t, parts);
+    const uint32_t c0 = uint32_t(r0) * uint32_t(n), c1 = uint32_t(r1) * uint32_t(n);
+    const auto each_point = [&](auto&& fn) {
+      for (int q = 0; q < parts; ++q) {
+        const size_t b0 = size_t(WorkerPool::split(int(points.size()), q, parts).first);
+        for (size_t i = b0; i < kept[size_t(q)]; ++i)
+          if (s.binned[i].cell >= c0 && s.binned[i].cell < c1) fn(s.binned[i]);
+      }
+    };
+    std::vector<uint32_t>& occupied = s.part_occupied[size_t(t)];
+    occupied.clear();
+    const auto add = [&](const BinnedPoint& b) {
+      CellMoments& m = s.moments[b.cell];
+      if (m.n == 0) occupied.push_back(b.cell);
+      m.add(b);
+    };
+    if (!capped) {
+      each_point(add);
+      return;
+    }
+    std::fill(s.lowest.begin() + c0, s.lowest.begin() + c1, std::numeric_limits<int32_t>::max());
+    each_point([&](const BinnedPoint& b) { s.lowest[b.cell] = std::min(s.lowest[b.cell], b.z); });
+    each_point([&](const BinnedPoint& b) {
+      if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
+    });
+  });
+  for (const auto& part : s.part_occupied)
+    s.occupied.insert(s.occupied.end(), part.begin(), part.end());
 }
 }  // namespace
 
 void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
                                std::span<const float> count_scale, CellFeatureScratch& scratch,
-                               CellFeatures& f) {
+                               CellFeatures& f, WorkerPool* pool) {
   grid.validate();
   const int n = grid.cells_per_side();
   const size_t cells = size_t(n) * size_t(n);
@@ -323,20 +372,25 @@ void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec
   f.dropped_points = 0;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
   const bool remission = has_remission(points);
-  cell_moments(points, grid, &f.dropped_points, scratch);
+  cell_moments(points, grid, &f.dropped_points, scratch, pool);
   scratch.zlo.assign(cells, std::numeric_limits<int32_t>::max());  // an empty cell's min Z
   scratch.zhi.assign(cells, -std::numeric_limits<int32_t>::max() - 1);
   scratch.rsum.assign(cells, 0);
-  for (uint32_t cell : scratch.occupied) {
-    const CellMoments& m = scratch.moments[cell];
-    float* out = &f.values[size_t(cell) * kCellFeatureCount];
-    features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
-    out[kRemissionMean] = remission ? remission_mean(m) : NAN;
-    scratch.zlo[cell] = m.z_min;
-    scratch.zhi[cell] = m.z_max;
-    scratch.rsum[cell] = m.sr;
-  }
-  add_neighbourhood(f, scratch, remission, grid, count_scale);
+  const int parts = pool ? pool->size() : 1;
+  for_parts(pool, [&](int t) {
+    const auto [i0, i1] = WorkerPool::split(int(scratch.occupied.size()), t, parts);
+    for (int i = i0; i < i1; ++i) {
+      const uint32_t cell = scratch.occupied[size_t(i)];
+      const CellMoments& m = scratch.moments[cell];
+      float* out = &f.values[size_t(cell) * kCellFeatureCount];
+      features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
+      out[kRemissionMean] = remission ? remission_mean(m) : NAN;
+      scratch.zlo[cell] = m.z_min;
+      scratch.zhi[cell] = m.z_max;
+      scratch.rsum[cell] = m.sr;
+    }
+  });
+  add_neighbourhood(f, scratch, remission, grid, count_scale, pool);
 }
 
 CellFeatures compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,

@@ -48,6 +48,10 @@
 #include "host/io/point_cloud.h"
 #include "runtime/vkt.h"
 
+namespace vkt {
+class WorkerPool;  // host/common/worker_pool.h
+}
+
 namespace vkt::grid {
 
 // height_above_local_ground: cells within this of the window's lowest min z are ground (m).
@@ -81,9 +85,11 @@ struct CellFeatureScratch;
 // scans: a warm caller (TerrainClassifier's CPU path) allocates and page-faults nothing per scan,
 // and only the cells the last scan occupied are cleared (fresh 8 MB of moments and features a
 // scan were a third of the CPU path's time: perf/results/real-terrain.md, "CPU path buffers").
+// With a pool, the points and the rows are split over its threads: the same features bit for bit
+// (tests/grid: CellFeaturesCpu.ThePartsOfAPoolGiveTheSameFeatures).
 void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
                                std::span<const float> count_scale, CellFeatureScratch& scratch,
-                               CellFeatures& out);
+                               CellFeatures& out, WorkerPool* pool = nullptr);
 
 // The vertical extent of the grid: points with |z| >= kMaxAbsZ m are dropped (Z fits 32 bits).
 constexpr float kMaxAbsZ = 2048.0f;
@@ -114,8 +120,9 @@ void features_from_moments(const CellMoments& m, float cell_m, float ridge, floa
 // compute_cell_features_cpu's working buffers (one set per caller; not shared between threads).
 struct CellFeatureScratch {
   std::vector<CellMoments> moments;  // per cell; all but the `occupied` ones are as constructed
-  std::vector<uint32_t> occupied;    // the cells with points, in the order first binned
-  std::vector<BinnedPoint> binned;   // the points kept, binned once (the height cap reads twice)
+  std::vector<uint32_t> occupied;    // the cells with points: by part, in the order first binned
+  std::vector<std::vector<uint32_t>> part_occupied;  // each part's, kept so that no scan allocates
+  std::vector<BinnedPoint> binned;  // the points kept, binned once (the height cap reads twice)
   std::vector<int32_t> lowest, zlo, zhi, across;
   std::vector<uint64_t> rsum;
 };

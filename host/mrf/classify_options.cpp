@@ -75,6 +75,15 @@ std::vector<ClassifyOption> make_table() {
        "test the early stop after every M-th sweep only (tiled runs up to M sweeps a dispatch; "
        "the CPU reference follows the same rule)"});
   add({"seed", &V::seed, "1", 0, 4294967295.0, false, {}, "random seed (Philox key)"});
+  add({"cpu_threads",
+       &V::cpu_threads,
+       "0",
+       0,
+       16,
+       false,
+       {},
+       "the CPU path's threads (0: one a hardware thread; 1: the calling thread alone); the "
+       "labels do not depend on it"});
   // The per-point labels (point_labels.h), used where point labels are asked for.
   add({"point_window",
        &V::point_window,
@@ -202,6 +211,7 @@ ClassifierOptions apply(const V& v) {
   o.mrf.schedule.stop_fraction = v.stop_fraction;
   o.mrf.schedule.stop_every = v.stop_every;
   o.mrf.seed = v.seed;
+  o.cpu_threads = v.cpu_threads;
   o.point_label = {v.point_window,   v.point_ground_band,    v.point_foot_band,
                    v.point_overhead, v.point_surface_window, v.point_foot_tolerance};
   o.gibbs_kernel = v.sweep_kernel == "tiled"  ? GibbsKernel::Tiled

@@ -37,6 +37,7 @@ struct ClassifyValues {
   std::string schedule, sweep_kernel;
   int stop_every = 0;
   uint32_t seed = 0;
+  int cpu_threads = 0;  // ClassifierOptions::cpu_threads
   // The per-point labels' window and bands (point_labels.h; used with point labels only).
   int point_window = 0;
   float point_ground_band = 0, point_foot_band = 0, point_overhead = 0;

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "host/common/worker_pool.h"
 #include "host/grid/cell_feature_table.h"
 #include "host/mrf/gibbs_math.h"
 
@@ -163,19 +164,28 @@ EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
   return field;
 }
 
-void feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model, EnergyField& field) {
+void feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model, EnergyField& field,
+                        WorkerPool* pool) {
   check_features(g);
   field.rows = g.rows;
   field.cols = g.cols;
   field.ef.assign(g.cells() * 4, 0.0f);
   field.initial.assign(g.cells(), kUnknownLabel);
-  for (size_t cell = 0; cell < g.cells(); ++cell) {
-    const float* f = g.values.data() + cell * size_t(g.stride);
-    if (!(f[0] > 0.0f)) continue;
-    float* e = field.ef.data() + cell * 4;
-    cell_feature_energies(f, model, e);
-    field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
-  }
+  const int parts = pool ? pool->size() : 1;
+  const auto cells = [&](int t) {  // each cell's energies depend on its own features only
+    const auto [c0, c1] = WorkerPool::split(int(g.cells()), t, parts);
+    for (size_t cell = size_t(c0); cell < size_t(c1); ++cell) {
+      const float* f = g.values.data() + cell * size_t(g.stride);
+      if (!(f[0] > 0.0f)) continue;
+      float* e = field.ef.data() + cell * 4;
+      cell_feature_energies(f, model, e);
+      field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
+    }
+  };
+  if (pool)
+    pool->run(cells);
+  else
+    cells(0);
 }
 
 double total_energy(const EnergyField& field, std::span<const uint8_t> labels, float alpha,

@@ -32,6 +32,10 @@
 
 #include "runtime/vkt.h"
 
+namespace vkt {
+class WorkerPool;  // host/common/worker_pool.h
+}
+
 namespace vkt::mrf {
 
 // Per-cell features, rows x cols x stride floats, row-major, feature 0 = point count.
@@ -111,8 +115,10 @@ struct EnergyField {
 
 void check_features(const FeatureGrid& grid, const std::string& what = "features");
 EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model);
-// The same into `field`, whose storage a warm caller reuses (no allocation per scan).
-void feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model, EnergyField& field);
+// The same into `field`, whose storage a warm caller reuses (no allocation per scan); with a
+// pool the cells are split over its threads (the same energies: each cell's are its own).
+void feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model, EnergyField& field,
+                        WorkerPool* pool = nullptr);
 
 // Total energy sum over all cells of EN + alpha * Ef(label) (unknown cells: EN only), in double.
 // EN over the 8 (eight = true) or 4 neighbours, each pair counted from both sides, as in Eq. 1.

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "host/common/philox.h"
+#include "host/common/worker_pool.h"
 #include "host/mrf/gibbs_math.h"
 
 namespace vkt::mrf {
@@ -197,9 +198,10 @@ struct Sweeper {
 
 }  // namespace
 
-SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
-                     CpuAlgorithm algorithm, int threads, const FeatureGrid* features,
-                     const EnergyModel* model) {
+namespace {
+SweepStats run_gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
+                         CpuAlgorithm algorithm, int threads, const FeatureGrid* features,
+                         const EnergyModel* model, WorkerPool* pool) {
   if (labels.size() != field.cells())
     throw std::invalid_argument("gibbs: label count differs from the grid");
   if (algorithm == CpuAlgorithm::Basic) {
@@ -215,7 +217,8 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
   Sweeper sw{field, o, algorithm, features, model, field.rows, field.cols};
   const int colours = o.colours();
   int workers =
-      algorithm == CpuAlgorithm::Multicore
+      pool ? pool->size()
+      : algorithm == CpuAlgorithm::Multicore
           ? (threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))
           : 1;
   workers = std::min(workers, std::max(1, field.rows / 2));
@@ -240,34 +243,56 @@ SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const 
         (threshold > 0 && total < threshold && o.schedule.stop_tested_after(sweep - 1)))
       stop = true;
   };
+  auto phase = [&](int t) {  // part t of the current colour's rows
+    int n = sw.phase_rows(colour);
+    int r0 = int(int64_t(n) * t / workers), r1 = int(int64_t(n) * (t + 1) / workers);
+    float inv_t = float(1.0 / double(temps[size_t(sweep)]));
+    if (o.update == Update::Synchronous) {
+      changed[size_t(t)] +=
+          sw.synchronous(buffers[sweep & 1], buffers[(sweep + 1) & 1], sweep, inv_t, r0, r1);
+    } else {
+      changed[size_t(t)] += sw.chromatic(labels.data(), colour, sweep, inv_t, r0, r1);
+    }
+  };
   auto work = [&](int t, auto&& sync) {
     while (!stop) {
-      int n = sw.phase_rows(colour);
-      int r0 = int(int64_t(n) * t / workers), r1 = int(int64_t(n) * (t + 1) / workers);
-      float inv_t = float(1.0 / double(temps[size_t(sweep)]));
-      if (o.update == Update::Synchronous) {
-        changed[size_t(t)] +=
-            sw.synchronous(buffers[sweep & 1], buffers[(sweep + 1) & 1], sweep, inv_t, r0, r1);
-      } else {
-        changed[size_t(t)] += sw.chromatic(labels.data(), colour, sweep, inv_t, r0, r1);
-      }
+      phase(t);
       sync();
     }
   };
   if (temps.empty()) return stats;
-  if (workers == 1) {
+  if (pool && workers > 1) {  // a phase a job: the pool's return is the barrier
+    while (!stop) {
+      pool->run([&](int t) {
+        if (t < workers) phase(t);
+      });
+      phase_done();
+    }
+  } else if (workers == 1) {
     work(0, [&] { phase_done(); });
   } else {
     std::barrier barrier(workers, phase_done);
-    std::vector<std::thread> pool;
+    std::vector<std::thread> threads;
     for (int t = 1; t < workers; ++t)
-      pool.emplace_back([&, t] { work(t, [&] { barrier.arrive_and_wait(); }); });
+      threads.emplace_back([&, t] { work(t, [&] { barrier.arrive_and_wait(); }); });
     work(0, [&] { barrier.arrive_and_wait(); });
-    for (auto& th : pool) th.join();
+    for (auto& th : threads) th.join();
   }
   if (o.update == Update::Synchronous && (stats.sweeps & 1))
     std::copy(other.begin(), other.end(), labels.begin());
   return stats;
+}
+}  // namespace
+
+SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
+                     CpuAlgorithm algorithm, int threads, const FeatureGrid* features,
+                     const EnergyModel* model) {
+  return run_gibbs_cpu(field, labels, o, algorithm, threads, features, model, nullptr);
+}
+
+SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& o,
+                     WorkerPool& pool) {
+  return run_gibbs_cpu(field, labels, o, CpuAlgorithm::Feature, 0, nullptr, nullptr, &pool);
 }
 
 namespace {

@@ -79,6 +79,10 @@ struct SweepStats {
 SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& options,
                      CpuAlgorithm algorithm = CpuAlgorithm::Feature, int threads = 0,
                      const FeatureGrid* features = nullptr, const EnergyModel* model = nullptr);
+// Feature's sweeps with each colour's rows split over the parts of a pool the caller keeps
+// (TerrainClassifier's CPU path: no thread started per scan); identical labels.
+SweepStats gibbs_cpu(const EnergyField& field, std::span<uint8_t> labels, const MrfOptions& options,
+                     WorkerPool& pool);
 
 // Push constants of shaders/gibbs_{chromatic,naive,synchronous}.comp. stop_sweep: the first
 // sweep of this sweep's stop group (Schedule::stop_group_start); the sweep is skipped when

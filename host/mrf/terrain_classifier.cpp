@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "host/common/worker_pool.h"
 #include "host/grid/cell_feature_table.h"
 #include "host/grid/point_filter.h"
 #include "host/mrf/gibbs_math.h"
@@ -145,6 +146,12 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
   result_.labels = labels_;
   result_.ml_labels = ml_;
   result_.sweeps.changes.reserve(size_t(options_.mrf.schedule.max_sweeps));
+  if (options_.cpu_threads < 0 || options_.cpu_threads > WorkerPool::kMaxThreads)
+    throw std::invalid_argument("classifier: cpu threads must be in [0, " +
+                                std::to_string(WorkerPool::kMaxThreads) + "], got " +
+                                std::to_string(options_.cpu_threads));
+  if (!ctx_ && options_.cpu_threads != 1)
+    cpu_pool_ = std::make_unique<WorkerPool>(options_.cpu_threads);
   if (ctx_) {
     gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, n_);
     warm_up();
@@ -278,17 +285,21 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
 void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   auto t = std::chrono::steady_clock::now();
   grid::CellFeatures& f = cpu_features_;
-  grid::compute_cell_features_cpu(points, options_.grid, count_scale_, cpu_scratch_, f);
+  grid::compute_cell_features_cpu(points, options_.grid, count_scale_, cpu_scratch_, f,
+                                  cpu_pool_.get());
   result_.timings.features_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   FeatureGrid fg{f.rows, f.cols, f.features, f.values};
   EnergyField& field = cpu_field_;
-  feature_energy_cpu(fg, model_, field);
+  feature_energy_cpu(fg, model_, field, cpu_pool_.get());
   result_.timings.energy_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   std::copy(field.initial.begin(), field.initial.end(), labels_.begin());
   if (options_.keep_ml_labels) ml_ = field.initial;
-  result_.sweeps = gibbs_cpu(field, labels_, options_.mrf, options_.cpu_algorithm, 0, &fg, &model_);
+  result_.sweeps =
+      cpu_pool_ && options_.cpu_algorithm == CpuAlgorithm::Feature
+          ? gibbs_cpu(field, labels_, options_.mrf, *cpu_pool_)
+          : gibbs_cpu(field, labels_, options_.mrf, options_.cpu_algorithm, 0, &fg, &model_);
   result_.timings.sweeps_ms = ms_since(t);
   if (options_.posterior_sweeps > 0) {
     t = std::chrono::steady_clock::now();

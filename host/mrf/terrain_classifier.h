@@ -49,6 +49,11 @@ struct ClassifierOptions {
   size_t max_points = 262144;   // the largest scan the buffers hold
   bool keep_ml_labels = false;  // also return the per-cell maximum-likelihood labels
   CpuAlgorithm cpu_algorithm = CpuAlgorithm::Feature;  // the CPU path's sweeps
+  // The CPU path's threads: the cell features, energies and sweeps split by rows over a pool the
+  // classifier keeps (host/common/worker_pool.h); the same labels for any count. 1: none (the
+  // caller's thread alone); 0: one a hardware thread (the default of the library, the CLI's
+  // `--cpu-threads`, Python and the ROS node; the Dask runner gives each worker 1).
+  int cpu_threads = 0;
   // The Vulkan path's sweeps (gibbs.h): Fast = gibbs_chromatic; Tiled = gibbs_tiled (k sweeps
   // per dispatch, same labels); Auto = Tiled on GPU paths, Fast on CPU devices.
   GibbsKernel gibbs_kernel = GibbsKernel::Fast;
@@ -147,6 +152,7 @@ class TerrainClassifier {
   grid::CellFeatureScratch cpu_scratch_;
   grid::CellFeatures cpu_features_;
   EnergyField cpu_field_;
+  std::unique_ptr<WorkerPool> cpu_pool_;  // cpu_threads != 1 on the CPU path
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
   std::vector<uint32_t> wide_;

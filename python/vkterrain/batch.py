@@ -177,6 +177,9 @@ def add_classify_options(parser):
     for o in vkterrain.classify_options():
         kw = {"type": _TYPES[o["type"]], "default": None if o["schedule"] else o["default"],
               "help": o["help"] + (f" ({o['allowed']})" if o["allowed"] else "")}
+        if o["name"] == "cpu_threads":  # a worker a core already: one thread a classifier
+            kw["default"], kw["help"] = 1, kw["help"] + "; default 1 here, one a Dask worker"
+
         if o["choices"]:
             kw["choices"] = o["choices"]
         parser.add_argument(o["flag"], **kw)

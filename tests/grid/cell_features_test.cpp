@@ -11,12 +11,15 @@
 #include "host/grid/cell_features.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <algorithm>
 #include <bit>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "host/common/worker_pool.h"
 #include "tests/support/vk_test.h"
 
 namespace vkt::grid {
@@ -471,6 +474,30 @@ TEST(CellFeatures, PointsBeyondTheVerticalExtentAreDropped) {
   const int64_t cell = cell_index(g, 1.0f, 1.0f);
   EXPECT_EQ(f.values[size_t(cell) * kCellFeatureCount + kCount], 2.0f);
   EXPECT_NEAR(f.values[size_t(cell) * kCellFeatureCount + kHeightRange], 2048.0f, 1e-3f);
+}
+
+// The CPU path split over a pool (points binned by parts, cells by rows): the same features bit
+// for bit as without one, for several pool sizes, with and without the height cap, on a fresh
+// random cloud each run; the scratch reused across sizes and scans.
+TEST(CellFeaturesCpu, ThePartsOfAPoolGiveTheSameFeatures) {
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const io::PointCloud cloud = random_cloud(20000, 11.0f, seed);
+  CellFeatureScratch scratch;
+  for (float cap : {std::numeric_limits<float>::infinity(), 0.5f}) {
+    GridSpec g{20.0f, 0.5f};
+    g.height_cap_m = cap;
+    const CellFeatures want = compute_cell_features_cpu(cloud, g);
+    for (int threads : {1, 2, 3, 7}) {
+      WorkerPool pool(threads);
+      CellFeatures got;
+      compute_cell_features_cpu(cloud, g, {}, scratch, got, &pool);
+      EXPECT_EQ(got.dropped_points, want.dropped_points) << threads << " threads";
+      ASSERT_EQ(got.values.size(), want.values.size());
+      EXPECT_EQ(std::memcmp(got.values.data(), want.values.data(), want.values.size() * 4), 0)
+          << threads << " threads, cap " << cap;
+    }
+  }
 }
 
 TEST(CellFeatures, BadGridsAreRefused) {

@@ -24,7 +24,7 @@ std::string describe(const ClassifierOptions& o) {
     << o.mrf.seed << ' ' << int(o.gibbs_kernel) << ' ' << o.point_label.ground_window_cells << ' '
     << o.point_label.ground_band_m << ' ' << o.point_label.foot_band_m << ' '
     << o.point_label.overhead_m << ' ' << o.point_label.surface_window_cells << ' '
-    << o.point_label.foot_tolerance_m;
+    << o.point_label.foot_tolerance_m << ' ' << o.cpu_threads;
   return s.str();
 }
 

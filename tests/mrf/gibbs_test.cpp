@@ -8,8 +8,11 @@
 #include "host/mrf/gibbs.h"
 
 #include <cmath>
+#include <random>
+#include <string>
 #include <tuple>
 
+#include "host/common/worker_pool.h"
 #include "tests/mrf/field_support.h"
 #include "tests/support/vk_test.h"
 
@@ -63,6 +66,33 @@ TEST(GibbsCpu, BasicFeatureAndMulticoreAgree) {
       EXPECT_EQ(sa.changes, sc.changes);
       EXPECT_EQ(sa.sweeps, sc.sweeps);
       EXPECT_NE(a, field.initial) << "the sweeps changed nothing";
+    }
+  }
+}
+
+// The classifier's pooled sweeps (a phase a pool job) and the pooled energies equal the
+// single-threaded Feature path for any pool size, both updates, with and without the early stop.
+TEST(GibbsCpu, APoolOfAnySizeGivesTheFeatureLabels) {
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  auto f = test::random_field(37, 23, seed, 1.5f);
+  const EnergyField field = feature_energy_cpu(f.grid(), f.model);
+  for (int threads : {1, 2, 3, 5}) {
+    WorkerPool pool(threads);
+    EnergyField pooled;
+    feature_energy_cpu(f.grid(), f.model, pooled, &pool);
+    EXPECT_EQ(pooled.ef, field.ef);
+    EXPECT_EQ(pooled.initial, field.initial);
+    for (auto u : {Update::Chromatic, Update::Synchronous}) {
+      for (double stop : {0.0, 0.002}) {
+        MrfOptions o = options(Neighbourhood::Eight, u, 30, stop, seed);
+        auto a = field.initial, b = field.initial;
+        auto sa = gibbs_cpu(field, a, o, CpuAlgorithm::Feature);
+        auto sb = gibbs_cpu(field, b, o, pool);
+        EXPECT_EQ(a, b) << threads << " threads";
+        EXPECT_EQ(sa.changes, sb.changes);
+        EXPECT_EQ(sa.sweeps, sb.sweeps);
+      }
     }
   }
 }

@@ -113,6 +113,34 @@ TEST_F(ScanTest, ClassifierAgreesAcrossBackendsAndReusesItsStorage) {
   EXPECT_THROW(gpu.classify(too_many), std::invalid_argument);
 }
 
+// The CPU path with a pool of threads: the labels, ML labels and sweeps of the single-threaded
+// path on simulated scans, a warm pool reused over scans; a bad thread count is refused.
+TEST_F(ScanTest, CpuThreadsGiveTheSingleThreadedLabels) {
+  const auto& model = trained_model();
+  auto o = classifier_options(60.0f);
+  o.keep_ml_labels = true;
+  o.cpu_threads = 1;
+  auto threaded = o;
+  threaded.cpu_threads = 3;
+  TerrainClassifier one(nullptr, model, o), three(nullptr, model, threaded);
+  for (uint64_t seed : {21, 22}) {
+    auto s = scan("rural", seed);
+    const ScanResult& a = one.classify(s.points);
+    const std::vector<uint8_t> labels(a.labels.begin(), a.labels.end()),
+        ml(a.ml_labels.begin(), a.ml_labels.end());
+    const int sweeps = a.sweeps.sweeps;
+    const ScanResult& b = three.classify(s.points);
+    EXPECT_EQ(std::vector<uint8_t>(b.labels.begin(), b.labels.end()), labels);
+    EXPECT_EQ(std::vector<uint8_t>(b.ml_labels.begin(), b.ml_labels.end()), ml);
+    EXPECT_EQ(b.sweeps.sweeps, sweeps);
+  }
+  auto bad = o;
+  bad.cpu_threads = -1;
+  EXPECT_THROW(TerrainClassifier(nullptr, model, bad), std::invalid_argument);
+  bad.cpu_threads = 17;
+  EXPECT_THROW(TerrainClassifier(nullptr, model, bad), std::invalid_argument);
+}
+
 // The posterior counts inside the classifier (lavapipe and CPU): the labels are those of a
 // classifier without them; the posterior is a fraction of the 8 sweeps, adds to 1 in sampled
 // cells, is NaN in unknown ones, and at the final (cold) temperature mostly agrees with the label.

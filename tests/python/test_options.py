@@ -74,7 +74,9 @@ def test_defaults_and_choices_agree():
     help_text = run_cli("classify", "--help").stdout
     for o in TABLE:
         a = actions[o["flag"]]
-        assert a.default == (None if o["schedule"] else o["default"]), o["name"]
+        # the Dask runner's workers are one a core: one thread a classifier there
+        batch_default = 1 if o["name"] == "cpu_threads" else o["default"]
+        assert a.default == (None if o["schedule"] else batch_default), o["name"]
         assert list(a.choices or []) == o["choices"], o["name"]
         line = next(l for l in help_text.splitlines() if re.match(rf"\s+{o['flag']} ", l))
         shown = f"{o['default']:g}" if o["type"] == "float" else str(o["default"])

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: Apache-2.0
+// WorkerPool: every part runs once a job, on size() distinct threads (part 0 on the caller's),
+// many jobs in a row, the split covers a range in order, an exception reaches the caller.
+#include "host/common/worker_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace vkt {
+namespace {
+
+TEST(WorkerPool, EveryPartRunsOnceAJobOnItsOwnThread) {
+  for (int threads : {1, 2, 4}) {
+    WorkerPool pool(threads);
+    ASSERT_EQ(pool.size(), threads);
+    for (int job = 0; job < 200; ++job) {
+      std::vector<std::atomic<int>> runs(size_t(pool.size()));
+      std::vector<std::thread::id> ids(size_t(pool.size()));
+      pool.run([&](int t) {
+        runs[size_t(t)]++;
+        ids[size_t(t)] = std::this_thread::get_id();
+      });
+      for (auto& r : runs) EXPECT_EQ(r.load(), 1);
+      EXPECT_EQ(ids[0], std::this_thread::get_id()) << "part 0 runs on the caller's thread";
+      EXPECT_EQ(std::set<std::thread::id>(ids.begin(), ids.end()).size(), size_t(threads));
+    }
+  }
+}
+
+TEST(WorkerPool, ZeroTakesTheHardwareThreadsAndTheSplitCoversTheRange) {
+  WorkerPool pool(0);
+  EXPECT_GE(pool.size(), 1);
+  EXPECT_LE(pool.size(), WorkerPool::kMaxThreads);
+  for (int n : {0, 1, 7, 200}) {
+    for (int parts : {1, 2, 3, 16}) {
+      int next = 0;
+      for (int t = 0; t < parts; ++t) {
+        const auto [a, b] = WorkerPool::split(n, t, parts);
+        EXPECT_EQ(a, next);
+        EXPECT_GE(b, a);
+        next = b;
+      }
+      EXPECT_EQ(next, n);
+    }
+  }
+}
+
+TEST(WorkerPool, APartsExceptionReachesTheCallerAndThePoolGoesOn) {
+  WorkerPool pool(3);
+  EXPECT_THROW(pool.run([](int t) {
+    if (t == 2) throw std::runtime_error("part 2");
+  }),
+               std::runtime_error);
+  std::atomic<int> sum{0};
+  pool.run([&](int t) { sum += t; });
+  EXPECT_EQ(sum.load(), 0 + 1 + 2);
+}
+
+}  // namespace
+}  // namespace vkt
