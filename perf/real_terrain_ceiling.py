@@ -17,9 +17,12 @@ reports, pooled over the 24 scans:
    energy the least over components), and with --knn a 25-nearest-neighbour vote (standardised
    features, 40,000 training cells, the 4-29 point band only; minutes).
    The gap between the two is what a richer likelihood could gain on the same features.
+   With --likelihoods also richer class densities on the same folds: K = 64 hard, K = 16 and 64
+   soft (log-sum-exp over the components instead of the least), and a Gaussian kernel density
+   over 1,000 training cells a class and band (bandwidth h x the band's spread); minutes each.
 
   python3 perf/real_terrain.py --train "--recipe relative" --keep DIR
-  python3 perf/real_terrain_ceiling.py DIR [--build build] [--knn]
+  python3 perf/real_terrain_ceiling.py DIR [--build build] [--knn] [--likelihoods]
 """
 import argparse
 import glob
@@ -105,6 +108,25 @@ def fit_mixture(X, K, rng):
     return comps
 
 
+def soft_energy(X, comps):
+    """-log of the mixture's density (the components' energies combined by log-sum-exp)."""
+    E = np.stack([energy(X, q) for q in comps], 1)
+    m = E.min(1, keepdims=True)
+    return m[:, 0] - np.log(np.exp(-(E - m)).sum(1))
+
+
+def kde_energy(X, prototypes, h, spread):
+    """-log of a Gaussian kernel density over `prototypes` (bandwidth h x spread per feature,
+    NaN terms left out as in Ef; the constant normalisation is the same for every class)."""
+    out = np.empty(len(X))
+    for i in range(0, len(X), 2000):
+        z = (X[i:i + 2000, None, :] - prototypes[None]) / (h * spread)
+        e = np.nansum(0.5 * z * z, -1)
+        m = e.min(1, keepdims=True)
+        out[i:i + 2000] = m[:, 0] - np.log(np.exp(-(e - m)).mean(1))
+    return out
+
+
 def band_of(count):
     return np.select([count < 4, count < 30], [0, 1], 2)
 
@@ -120,6 +142,8 @@ def main():
     ap.add_argument("work", help="a `perf/real_terrain.py --keep` directory")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--knn", action="store_true", help="also the 25-nearest-neighbour vote")
+    ap.add_argument("--likelihoods", action="store_true",
+                    help="also K = 64 hard, K = 16 / 64 soft mixtures and kernel densities")
     a = ap.parse_args()
     warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns of tiny groups
     if not os.path.isdir(DATA):
@@ -160,8 +184,14 @@ def main():
     rng = np.random.default_rng(0)
     sequences = sorted({n.split("_")[0] for n in cells})
     print("## Per-cell classifiers, leave one sequence out (no MRF)\n")
-    runs = [("diagonal mixture K=%d" % K, K) for K in (1, 4, 16)] + ([("kNN 25", 0)] if a.knn else [])
-    for title, K in runs:
+    runs = [("diagonal mixture K=%d" % K, K, "hard", 0) for K in (1, 4, 16)]
+    if a.likelihoods:
+        runs += [("diagonal mixture K=64", 64, "hard", 0), ("soft mixture K=16", 16, "soft", 0),
+                 ("soft mixture K=64", 64, "soft", 0),
+                 ("kernel density 1000, h=0.3", 1000, "kde", 0.3),
+                 ("kernel density 1000, h=0.5", 1000, "kde", 0.5)]
+    runs += [("kNN 25", 0, "knn", 0)] if a.knn else []
+    for title, K, form, h in runs:
         conf, conf_mid = np.zeros((3, 3)), np.zeros((3, 3))
         for s in sequences:
             def stack(names_):
@@ -174,7 +204,7 @@ def main():
                 return np.concatenate(Xs), np.concatenate(ts), np.concatenate(bs)
             X, t, b = stack([n for n in cells if not n.startswith(s + "_")])
             Xt, tt, bt = stack([n for n in cells if n.startswith(s + "_")])
-            if K == 0:
+            if form == "knn":
                 sel, tsel = b == 1, bt == 1
                 mu, sd = X[sel].mean(0), X[sel].std(0) + 1e-9
                 idx = rng.choice(int(sel.sum()), min(int(sel.sum()), 40000), replace=False)
@@ -193,14 +223,23 @@ def main():
                     m = (t == c) & (b == band)
                     if m.sum() < 15 or not sel.any():
                         continue
-                    comps = fit_mixture(X[m], K, rng)
                     prior = np.log(m.sum() / (b == band).sum())
-                    E[sel, c] = np.min(np.stack([energy(Xt[sel], q) for q in comps], 1), 1) - prior
+                    if form == "kde":
+                        pick = rng.choice(int(m.sum()), min(K, int(m.sum())), replace=False)
+                        spread = np.nanstd(X[b == band], 0) + 1e-6
+                        E[sel, c] = kde_energy(Xt[sel], X[m][pick], h, spread) - prior
+                        continue
+                    comps = fit_mixture(X[m], K, rng)
+                    if form == "soft":
+                        E[sel, c] = soft_energy(Xt[sel], comps) - prior
+                    else:
+                        E[sel, c] = np.min(np.stack([energy(Xt[sel], q) for q in comps], 1),
+                                           1) - prior
             p = E.argmin(1)
             np.add.at(conf, (tt, p), 1)
             np.add.at(conf_mid, (tt[bt == 1], p[bt == 1]), 1)
         line = "- %s: 4-29 points %s" % (title, confusion_figures(conf_mid))
-        if K:
+        if form != "knn":
             line += "; every band %s" % confusion_figures(conf)
         print(line, flush=True)
     return 0
