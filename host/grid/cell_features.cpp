@@ -118,21 +118,8 @@ void add_neighbourhood(CellFeatures& f, CellFeatureScratch& s, bool remission, c
   const std::vector<int32_t>& zlo = s.zlo;
   const std::vector<int32_t>& zhi = s.zhi;
   const std::vector<uint64_t>& rsum = s.rsum;
-  // Lowest min Z over columns c-R..c+R of each row, then over rows r-R..r+R of that.
-  std::vector<int32_t>& across = s.across;
-  across.resize(zlo.size());
+  const std::vector<int32_t>& across = s.across;  // row minima (own_rows_features)
   const int parts = pool ? pool->size() : 1;
-  for_parts(pool, [&](int t) {
-    const auto [r0, r1] = WorkerPool::split(n, t, parts);
-    for (int r = r0; r < r1; ++r) {
-      for (int c = 0; c < n; ++c) {
-        int32_t m = std::numeric_limits<int32_t>::max();
-        for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc)
-          m = std::min(m, zlo[size_t(r) * n + cc]);
-        across[size_t(r) * n + c] = m;
-      }
-    }
-  });
   // Each part writes its own rows' cells and reads its neighbours' count, mean and Z range,
   // which the moments wrote before: no part reads what another writes.
   for_parts(pool, [&](int t) {
@@ -288,32 +275,33 @@ float remission_mean(const CellMoments& m) {
 }
 
 namespace {
-// The exact moments of every cell over the points the overhead cut keeps: with a finite
-// GridSpec::height_cap_m a first pass finds each cell's lowest Z, the second leaves out the
-// points more than the cap above it (as the shaders do, reading each cell's points twice).
+// The CPU path in parts (one part without a pool), as three jobs:
+// 1. bin_part: each part bins its share of the points into its own span of `binned`;
+// 2. own_rows: each part accumulates the moments of the cells of its share of the rows from
+//    every part's points in input order (exact integer sums: the same moments whatever the
+//    split), with a finite GridSpec::height_cap_m first each cell's lowest Z and then only the
+//    points within the cap (as the shaders read each cell's points twice); then its cells'
+//    features 0..4 and remission_mean, their Z range and remission sums, and the row minima of
+//    the height_above_ground window (the separable window's first half, along its own rows);
+// 3. add_neighbourhood: the features that read other rows.
 // The moments of the cells the previous call occupied are reset first; the rest stay reset.
-// With parts: each part bins its share of the points, then accumulates the cells of its share of
-// the rows from every part's points in input order (integer sums: the same moments whatever the
-// split; `occupied` lists each part's cells after the previous part's).
-void cell_moments(std::span<const io::Point> points, const GridSpec& grid, size_t* dropped,
-                  CellFeatureScratch& s, WorkerPool* pool) {
-  const int n = grid.cells_per_side();
-  const size_t cells = size_t(n) * size_t(n);
-  if (s.moments.size() != cells) {
-    s.moments.assign(cells, CellMoments{});
-    s.occupied.clear();
-  }
-  for (uint32_t cell : s.occupied) s.moments[cell] = CellMoments{};
-  s.occupied.clear();
-  const int parts = pool ? pool->size() : 1;
-  s.part_occupied.resize(size_t(parts));
-  const GridConstants gc(grid);
-  s.binned.resize(points.size());
-  const bool capped = std::isfinite(grid.height_cap_m);
-  if (capped) s.lowest.resize(cells);
+// `occupied` lists each part's cells after the previous part's, in the order first binned.
+struct CpuJob {
+  std::span<const io::Point> points;
+  const GridSpec& grid;
+  CellFeatureScratch& s;
+  CellFeatures& f;
+  GridConstants gc;
+  int n, parts;
+  bool remission;
   std::array<size_t, WorkerPool::kMaxThreads> kept{}, lost{};
-  for_parts(pool, [&](int t) {  // bin part t's points into its own span of `binned`
-    const auto [p0, p1] = WorkerPool::split(int(points.size()), t, parts);
+
+  std::pair<int, int> point_span(int t) const {
+    return WorkerPool::split(int(points.size()), t, parts);
+  }
+
+  void bin_part(int t) {
+    const auto [p0, p1] = point_span(t);
     size_t k = size_t(p0);
     for (int i = p0; i < p1; ++i) {
       if (bin_point(gc, points[size_t(i)], &s.binned[k]))
@@ -322,19 +310,18 @@ void cell_moments(std::span<const io::Point> points, const GridSpec& grid, size_
         ++lost[size_t(t)];
     }
     kept[size_t(t)] = k;
-  });
-  for (int t = 0; t < parts; ++t) *dropped += lost[size_t(t)];
-  const int64_t cap = grid.height_cap_z();
-  for_parts(pool, [&](int t) {  // the cells of part t's rows, from every part's points
+  }
+
+  template <class Fn>
+  void each_point_in(uint32_t c0, uint32_t c1, Fn&& fn) const {
+    for (int q = 0; q < parts; ++q)
+      for (size_t i = size_t(point_span(q).first); i < kept[size_t(q)]; ++i)
+        if (s.binned[i].cell >= c0 && s.binned[i].cell < c1) fn(s.binned[i]);
+  }
+
+  void own_rows(int t) {
     const auto [r0, r1] = WorkerPool::split(n, t, parts);
     const uint32_t c0 = uint32_t(r0) * uint32_t(n), c1 = uint32_t(r1) * uint32_t(n);
-    const auto each_point = [&](auto&& fn) {
-      for (int q = 0; q < parts; ++q) {
-        const size_t b0 = size_t(WorkerPool::split(int(points.size()), q, parts).first);
-        for (size_t i = b0; i < kept[size_t(q)]; ++i)
-          if (s.binned[i].cell >= c0 && s.binned[i].cell < c1) fn(s.binned[i]);
-      }
-    };
     std::vector<uint32_t>& occupied = s.part_occupied[size_t(t)];
     occupied.clear();
     const auto add = [&](const BinnedPoint& b) {
@@ -342,19 +329,41 @@ void cell_moments(std::span<const io::Point> points, const GridSpec& grid, size_
       if (m.n == 0) occupied.push_back(b.cell);
       m.add(b);
     };
-    if (!capped) {
-      each_point(add);
-      return;
+    if (!std::isfinite(grid.height_cap_m)) {
+      each_point_in(c0, c1, add);
+    } else {
+      const int64_t cap = grid.height_cap_z();
+      std::fill(s.lowest.begin() + c0, s.lowest.begin() + c1, std::numeric_limits<int32_t>::max());
+      each_point_in(c0, c1, [&](const BinnedPoint& b) {
+        s.lowest[b.cell] = std::min(s.lowest[b.cell], b.z);
+      });
+      each_point_in(c0, c1, [&](const BinnedPoint& b) {
+        if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
+      });
     }
-    std::fill(s.lowest.begin() + c0, s.lowest.begin() + c1, std::numeric_limits<int32_t>::max());
-    each_point([&](const BinnedPoint& b) { s.lowest[b.cell] = std::min(s.lowest[b.cell], b.z); });
-    each_point([&](const BinnedPoint& b) {
-      if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
-    });
-  });
-  for (const auto& part : s.part_occupied)
-    s.occupied.insert(s.occupied.end(), part.begin(), part.end());
-}
+    std::fill(s.zlo.begin() + c0, s.zlo.begin() + c1, std::numeric_limits<int32_t>::max());
+    std::fill(s.zhi.begin() + c0, s.zhi.begin() + c1, -std::numeric_limits<int32_t>::max() - 1);
+    std::fill(s.rsum.begin() + c0, s.rsum.begin() + c1, 0);
+    for (uint32_t cell : occupied) {
+      const CellMoments& m = s.moments[cell];
+      float* out = &f.values[size_t(cell) * kCellFeatureCount];
+      features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
+      out[kRemissionMean] = remission ? remission_mean(m) : NAN;
+      s.zlo[cell] = m.z_min;
+      s.zhi[cell] = m.z_max;
+      s.rsum[cell] = m.sr;
+    }
+    const int R = grid.ground_window_cells();  // lowest min Z over columns c-R..c+R of a row
+    for (int r = r0; r < r1; ++r) {
+      for (int c = 0; c < n; ++c) {
+        int32_t m = std::numeric_limits<int32_t>::max();
+        for (int cc = std::max(0, c - R); cc <= std::min(n - 1, c + R); ++cc)
+          m = std::min(m, s.zlo[size_t(r) * n + cc]);
+        s.across[size_t(r) * n + c] = m;
+      }
+    }
+  }
+};
 }  // namespace
 
 void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
@@ -371,26 +380,28 @@ void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec
   f.features = kCellFeatureCount;
   f.dropped_points = 0;
   f.values.assign(cells * kCellFeatureCount, 0.0f);
-  const bool remission = has_remission(points);
-  cell_moments(points, grid, &f.dropped_points, scratch, pool);
-  scratch.zlo.assign(cells, std::numeric_limits<int32_t>::max());  // an empty cell's min Z
-  scratch.zhi.assign(cells, -std::numeric_limits<int32_t>::max() - 1);
-  scratch.rsum.assign(cells, 0);
+  CellFeatureScratch& s = scratch;
+  if (s.moments.size() != cells) {
+    s.moments.assign(cells, CellMoments{});
+    s.occupied.clear();
+  }
+  for (uint32_t cell : s.occupied) s.moments[cell] = CellMoments{};
+  s.occupied.clear();
   const int parts = pool ? pool->size() : 1;
-  for_parts(pool, [&](int t) {
-    const auto [i0, i1] = WorkerPool::split(int(scratch.occupied.size()), t, parts);
-    for (int i = i0; i < i1; ++i) {
-      const uint32_t cell = scratch.occupied[size_t(i)];
-      const CellMoments& m = scratch.moments[cell];
-      float* out = &f.values[size_t(cell) * kCellFeatureCount];
-      features_from_moments(m, grid.cell_m, kDisturbanceRidge, out);
-      out[kRemissionMean] = remission ? remission_mean(m) : NAN;
-      scratch.zlo[cell] = m.z_min;
-      scratch.zhi[cell] = m.z_max;
-      scratch.rsum[cell] = m.sr;
-    }
-  });
-  add_neighbourhood(f, scratch, remission, grid, count_scale, pool);
+  s.part_occupied.resize(size_t(parts));
+  s.binned.resize(points.size());
+  s.lowest.resize(std::isfinite(grid.height_cap_m) ? cells : 0);
+  s.zlo.resize(cells);
+  s.zhi.resize(cells);
+  s.rsum.resize(cells);
+  s.across.resize(cells);
+  CpuJob job{points, grid, s, f, GridConstants(grid), n, parts, has_remission(points)};
+  for_parts(pool, [&](int t) { job.bin_part(t); });
+  for (int t = 0; t < parts; ++t) f.dropped_points += job.lost[size_t(t)];
+  for_parts(pool, [&](int t) { job.own_rows(t); });
+  for (const auto& part : s.part_occupied)
+    s.occupied.insert(s.occupied.end(), part.begin(), part.end());
+  add_neighbourhood(f, s, job.remission, grid, count_scale, pool);
 }
 
 CellFeatures compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec& grid,
