@@ -53,19 +53,29 @@ struct GridSpec {
   float cell_center_y(int col) const { return half_extent() - (float(col) + 0.5f) * cell_m; }
 };
 
-// Linear cell index row * n + col, or -1 when the point is outside the grid or not finite.
-// The exact operations are mirrored by shaders/grid_cell.glsl (bin_points_count).
+// Linear cell index row * n + col, or -1 when the point is outside the grid or not finite, with
+// the grid's constants taken once (GridSpec derives cells_per_side() with an lround and
+// inv_cell() with a division each call: the binning loops over every point of a scan use one
+// CellIndexer). The exact operations are mirrored by shaders/grid_cell.glsl (bin_points_count).
+struct CellIndexer {
+  explicit CellIndexer(const GridSpec& g)
+      : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
+  int64_t index(float x, float y) const {
+    if (!std::isfinite(x) || !std::isfinite(y)) return -1;
+    const float u = (half - x) * inv;  // rounded per operation (-ffp-contract=off)
+    const float v = (half - y) * inv;
+    if (!(u >= 0.0f && u < float(n) && v >= 0.0f && v < float(n))) return -1;
+    const int row = int(u), col = int(v);
+    if (row >= n || col >= n) return -1;
+    return int64_t(row) * n + col;
+  }
+  int n;
+  float half, inv;
+};
+
+// The same for one point (a loop over many uses a CellIndexer).
 inline int64_t cell_index(const GridSpec& g, float x, float y) {
-  if (!std::isfinite(x) || !std::isfinite(y)) return -1;
-  const int n = g.cells_per_side();
-  const float half = g.half_extent(), inv = g.inv_cell();
-  const float u = (half - x) * inv;  // rounded per operation (-ffp-contract=off)
-  const float v = (half - y) * inv;
-  const float fu = u, fv = v;
-  if (!(fu >= 0.0f && fu < float(n) && fv >= 0.0f && fv < float(n))) return -1;
-  int row = int(fu), col = int(fv);
-  if (row >= n || col >= n) return -1;
-  return int64_t(row) * n + col;
+  return CellIndexer(g).index(x, y);
 }
 
 }  // namespace vkt::grid

@@ -17,23 +17,11 @@ int32_t to_z_units(float m) { return int32_t(std::llround(double(m) * 1048576.0)
 
 // The cell and quantised z of a point as bin_point computes them (cell_features.cpp); false
 // for a point outside the grid or its vertical extent. Mirrored by shaders/point_labels.glsl.
-// The grid's constants are taken once per scan: grid::cell_index derives them per call (a
-// double division and two lround calls a point, most of this step's time on the CPU).
-struct CellBinner {
-  explicit CellBinner(const grid::GridSpec& g)
-      : n(g.cells_per_side()), half(g.half_extent()), inv(g.inv_cell()) {}
-  int n;
-  float half, inv;
-
-  // grid::cell_index's operations, in the same order and precision.
-  int64_t cell_index(float x, float y) const {
-    if (!std::isfinite(x) || !std::isfinite(y)) return -1;
-    const float u = (half - x) * inv, v = (half - y) * inv;
-    if (!(u >= 0.0f && u < float(n) && v >= 0.0f && v < float(n))) return -1;
-    const int row = int(u), col = int(v);
-    if (row >= n || col >= n) return -1;
-    return int64_t(row) * n + col;
-  }
+// The grid's constants are taken once per scan (grid::CellIndexer): grid::cell_index derives
+// them per call (a double division and two lround calls a point, most of this step's time).
+struct CellBinner : grid::CellIndexer {
+  using grid::CellIndexer::CellIndexer;
+  int64_t cell_index(float x, float y) const { return index(x, y); }
 
   bool point_cell(const io::Point& p, int64_t* cell, int32_t* z) const {
     *cell = cell_index(p.x, p.y);

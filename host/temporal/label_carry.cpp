@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "host/temporal/cell_binner.h"
 
 namespace vkt::temporal {
 namespace {
@@ -75,7 +74,7 @@ std::span<const uint8_t> LabelCarry::apply(std::span<const uint8_t> labels, int 
   ++frame_;
   stats_ = {};
   std::fill(own_.begin(), own_.end(), 0);
-  const SensorCellBinner bin(grid_);
+  const grid::CellIndexer bin(grid_);
   for (const io::Point& q : scan) {  // the classifier's binning (grid::cell_index)
     const int64_t c = bin.index(q.x, q.y);
     if (c >= 0 && own_[size_t(c)] < 0xffff) ++own_[size_t(c)];

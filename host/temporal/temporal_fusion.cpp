@@ -8,7 +8,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "host/temporal/cell_binner.h"
 
 namespace vkt::temporal {
 namespace {
@@ -137,7 +136,7 @@ void TemporalFusion::count_current(std::span<const io::Point> world) {
 // Current returns per sensor cell (the classifier's binning, grid::cell_index).
 void TemporalFusion::count_sensor_cells(std::span<const io::Point> scan) {
   std::fill(own_.begin(), own_.end(), 0);
-  const SensorCellBinner bin(grid_);
+  const grid::CellIndexer bin(grid_);
   for (const io::Point& q : scan) {
     const int64_t c = bin.index(q.x, q.y);
     if (c >= 0 && own_[size_t(c)] < 0xffff) ++own_[size_t(c)];
@@ -182,7 +181,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
   const float half = grid_.half_extent();
   const uint32_t fill = uint32_t(o_.fill_below);
   const bool by_world = o_.fill_in != FillRule::Sensor, by_sensor = o_.fill_in != FillRule::World;
-  const SensorCellBinner bin(grid_);
+  const grid::CellIndexer bin(grid_);
   for (size_t s = 0; s < key_.size(); ++s) {
     if (!count_[s] || (by_world && cur_[s] >= fill)) continue;
     io::Point* p = &pts_[s * size_t(k_)];

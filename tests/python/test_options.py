@@ -19,14 +19,15 @@ COMMON = {"--help", "--backend", "--device", "--profile", "--trace", "--json"}
 # numbers have no "estimated per scan"; TerrainClassifier takes them as sensor, sensor_height,
 # sensor_tilt, the Dask runner as the same three flags).
 SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
-# A ROS bag input's topic (ros/bag/bag_io.h): which input to read, not a classifier option.
+# A ROS bag input's topic and, with --temporal, its fixed frame (ros/bag/bag_io.h): which input
+# to read, not classifier options.
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
             "--temporal-fill-in", "--temporal-points", "--no-carve", "--carry-labels",
             "--carry-strong", "--carry-max-age", "--carry-rule"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--posterior-temperature", "--point-picture", "--map-out", "--topic",
-                    "--resume", "--fused-out"} | SENSOR | TEMPORAL,
+                    "--odom-frame", "--resume", "--fused-out"} | SENSOR | TEMPORAL,
        "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
              "--point-labels", "--resume", "--temporal", "--poses", "--carry-labels"} | SENSOR

@@ -13,7 +13,6 @@
 #include "host/grid/grid_spec.h"
 #include "host/io/point_cloud.h"
 #include "host/io/sequence.h"
-#include "host/temporal/cell_binner.h"
 #include "host/temporal/label_carry.h"
 
 namespace vkt {
@@ -42,23 +41,6 @@ Frame frame_with(const grid::GridSpec& g, float x, float y, int returns, uint8_t
 }
 
 size_t cell(const grid::GridSpec& g, float x, float y) { return size_t(grid::cell_index(g, x, y)); }
-
-// The fusion's and the carry's binning must be the classifier's, point for point.
-TEST(SensorCellBinner, MatchesCellIndex) {
-  for (const grid::GridSpec& g : {grid::GridSpec{}, grid::GridSpec{60.0f, 0.2f}}) {
-    const temporal::SensorCellBinner bin(g);
-    std::mt19937 rng(std::random_device{}());
-    std::uniform_real_distribution<float> u(-0.6f * g.size_m, 0.6f * g.size_m);
-    for (int k = 0; k < 200000; ++k) {
-      const float x = u(rng), y = u(rng);
-      ASSERT_EQ(bin.index(x, y), grid::cell_index(g, x, y)) << x << " " << y;
-    }
-    const float h = g.half_extent(), inf = std::numeric_limits<float>::infinity();
-    for (float x : {h, -h, std::nextafter(h, 0.f), std::nextafter(-h, 0.f), 0.f, NAN, inf})
-      for (float y : {h, -h, std::nextafter(-h, 0.f), 0.25f, -inf})
-        EXPECT_EQ(bin.index(x, y), grid::cell_index(g, x, y)) << x << " " << y;
-  }
-}
 
 TEST(LabelCarry, RemembersWellSeenCellsAndCarriesThemThroughThePose) {
   const grid::GridSpec g;
