@@ -389,6 +389,11 @@ void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec
   s.occupied.clear();
   const int parts = pool ? pool->size() : 1;
   s.part_occupied.resize(size_t(parts));
+  for (int t = 0; t < parts; ++t) {  // room for every cell of a part's rows: no growth later
+    const auto [r0, r1] = WorkerPool::split(n, t, parts);
+    s.part_occupied[size_t(t)].reserve(size_t(r1 - r0) * size_t(n));
+  }
+  s.occupied.reserve(cells);
   s.binned.resize(points.size());
   s.lowest.resize(std::isfinite(grid.height_cap_m) ? cells : 0);
   s.zlo.resize(cells);

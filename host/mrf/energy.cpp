@@ -93,6 +93,67 @@ void EnergyModel::prepare(int stride, const std::string& what) {
       x.log_term[t] = float(std::log(std::sqrt(2.0 * std::numbers::pi) * double(s)));
     }
   }
+  group_components();
+}
+
+void EnergyModel::group_components() {
+  const size_t k = feature_index.size();
+  std::vector<float> cuts{-INFINITY, INFINITY};
+  for (int c = 0; c < 3; ++c) cuts.insert(cuts.end(), {count_from[c], count_to[c]});
+  for (const auto& x : extra) cuts.insert(cuts.end(), {x.count_from, x.count_to});
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  struct Column {
+    const float *mean, *inv, *log;
+    float weight;
+  };
+  std::vector<std::vector<Column>> table;  // per interval and class: the columns in model order
+  intervals.clear();
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+    CountInterval band;
+    band.from = cuts[i];
+    band.to = cuts[i + 1];
+    const float count = band.from;  // every count of [from, to) is in the same components' bands
+    for (int c = 0; c < 3; ++c) {
+      std::vector<Column> cols;
+      if (count >= count_from[c] && count < count_to[c])
+        cols.push_back(
+            {mean[c].data(), inv_two_var[c].data(), log_term[c].data(), weight_energy[c]});
+      for (const auto& x : extra)
+        if (x.cls == c && count >= x.count_from && count < x.count_to)
+          cols.push_back({x.mean.data(), x.inv_two_var.data(), x.log_term.data(), x.weight_energy});
+      table.push_back(std::move(cols));
+    }
+    intervals.push_back(band);
+  }
+  columns = 0;
+  for (size_t i = 0; i < intervals.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const size_t n = table[i * 3 + size_t(c)].size();
+      intervals[i].classes[size_t(c)] = {
+          columns, uint32_t((n + kGroupWidth - 1) / kGroupWidth * kGroupWidth)};
+      columns += intervals[i].classes[size_t(c)].width;
+    }
+  }
+  group_mean.assign(k * columns, 0.0f);
+  group_inv.assign(k * columns, 0.0f);
+  group_log.assign(k * columns, 0.0f);
+  group_weight.assign(columns, INFINITY);  // padding: never the least
+  for (size_t i = 0; i < intervals.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const Group& g = intervals[i].classes[size_t(c)];
+      const std::vector<Column>& cols = table[i * 3 + size_t(c)];
+      for (size_t j = 0; j < cols.size(); ++j) {
+        const size_t col = g.first + j;
+        group_weight[col] = cols[j].weight;
+        for (size_t t = 0; t < k; ++t) {
+          group_mean[t * columns + col] = cols[j].mean[t];
+          group_inv[t * columns + col] = cols[j].inv[t];
+          group_log[t * columns + col] = cols[j].log[t];
+        }
+      }
+    }
+  }
 }
 
 uint32_t feature_min_count(const std::string& name) {
@@ -140,8 +201,55 @@ float class_feature_energy(const float* f, const EnergyModel& model, int c) {
   return std::min(best, kEnergyClamp);
 }
 
+namespace {
+// class_feature_energy of every class from the model's count-band groups: the same sums in the
+// same order per component (columns side by side, kGroupWidth at a time), the least over the
+// same components (exact, so its order does not matter).
+void grouped_energies(const float* f, const EnergyModel& model, float* e) {
+  constexpr int W = EnergyModel::kGroupWidth;
+  const float count = f[0];
+  const EnergyModel::CountInterval* band = nullptr;
+  for (const auto& b : model.intervals)
+    if (count >= b.from && count < b.to) band = &b;
+  const size_t k = model.feature_index.size(), columns = model.columns;
+  for (int c = 0; c < 3; ++c) {
+    float best = INFINITY;
+    const EnergyModel::Group g = band ? band->classes[size_t(c)] : EnergyModel::Group{};
+    for (uint32_t j0 = g.first; j0 < g.first + g.width; j0 += W) {
+      float sum[W] = {}, logs[W] = {};
+      for (size_t t = 0; t < k; ++t) {
+        if (count < float(model.min_count[t])) continue;
+        const float v = f[model.feature_index[t]];
+        if (!std::isfinite(v)) continue;  // a feature the cell lacks: both parts left out
+        const bool one_sided = model.one_sided[size_t(c)][t] != 0;
+        const float* mu = &model.group_mean[t * columns + j0];
+        const float* inv = &model.group_inv[t * columns + j0];
+        const float* lt = &model.group_log[t * columns + j0];
+        for (int j = 0; j < W; ++j) {
+          logs[j] = logs[j] + lt[j];
+          float d = v - mu[j];
+          if (one_sided && d > 0.0f) d = 0.0f;
+          sum[j] = sum[j] + d * d * inv[j];
+        }
+      }
+      for (int j = 0; j < W; ++j) {
+        float x = sum[j] + logs[j];
+        x = x + model.group_weight[j0 + uint32_t(j)];
+        best = std::min(best, x);
+      }
+    }
+    best = best + model.offset[size_t(c)];
+    e[c] = std::min(best, kEnergyClamp);
+  }
+}
+}  // namespace
+
 void cell_feature_energies(const float* f, const EnergyModel& model, float* e) {
-  for (int c = 0; c < 3; ++c) e[c] = class_feature_energy(f, model, c);
+  if (model.columns > 0 || !model.intervals.empty()) {
+    grouped_energies(f, model, e);
+  } else {
+    for (int c = 0; c < 3; ++c) e[c] = class_feature_energy(f, model, c);
+  }
   // The lock, as energy.comp: the sum, the comparison and the clamp in float.
   if (e[2] + model.obstacle_lock < std::min(e[0], e[1])) {
     for (int c = 0; c < 2; ++c) e[c] = std::min(e[c] + kObstacleLockEnergy, kEnergyClamp);

@@ -86,10 +86,28 @@ struct EnergyModel {
   // Derived (by prepare()): 1 / (2 sigma^2) per class and term, sum_k log(sqrt(2 pi) sigma).
   std::array<std::vector<float>, 3> inv_two_var, log_term;  // log_term = log(sqrt(2 pi) sigma)
   std::array<float, 3> log_sum{};                           // sum of log_term (all terms active)
+  // Derived: the components grouped by point-count band for the CPU path (as the shader takes
+  // them): the count axis cut at every component's band ends; for each interval and class, the
+  // components that score it, their means, 1 / (2 sigma^2), log terms (term-major: value t of
+  // column j at [t * columns + j]) and weight energies, padded to kGroupWidth columns with
+  // components of infinite weight (which never win the least). The columns of a group are
+  // evaluated side by side, each its own sum in term order, so every energy is the scalar one.
+  static constexpr int kGroupWidth = 8;
+  struct Group {
+    uint32_t first = 0, width = 0;  // columns [first, first + width), width a multiple of 8
+  };
+  struct CountInterval {
+    float from = 0, to = 0;
+    std::array<Group, 3> classes;
+  };
+  std::vector<CountInterval> intervals;
+  std::vector<float> group_mean, group_inv, group_log, group_weight;
+  uint32_t columns = 0;
 
   // Checks sizes, indices (< stride) and sigma > 0 (finite); throws std::invalid_argument
   // naming `what`. Fills the derived fields.
   void prepare(int stride, const std::string& what = "model");
+  void group_components();  // fills intervals and the group_* arrays (prepare's last step)
 };
 
 // The points a cell feature needs to carry information (the minimum-count rule above): its

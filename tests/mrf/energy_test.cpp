@@ -5,6 +5,8 @@
 #include "host/mrf/energy.h"
 
 #include <cmath>
+#include <string>
+#include <bit>
 #include <random>
 
 #include "tests/mrf/field_support.h"
@@ -37,6 +39,53 @@ double eq4(const float* f, const EnergyModel& m, int c) {
     e += d * d / (2 * s * s) + std::log(std::sqrt(2 * M_PI) * s);
   }
   return e;
+}
+
+// The CPU path's grouped energies (components by count band, eight side by side) equal the
+// one-component-at-a-time class_feature_energy bit for bit: many components a class and band
+// (several groups of eight), overlapping and empty bands, one-sided terms, the minimum-count
+// rule and NaN / Inf features, on a fresh random model each run.
+TEST(FeatureEnergy, GroupedComponentsEqualTheScalarEnergyBitForBit) {
+  const uint32_t seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  auto f = test::random_field(31, 17, seed);
+  for (size_t i = 0; i < f.values.size(); i += 4) {
+    f.values[i] = float(1 + rng() % 40);  // point counts across every band
+    if (uni(rng) < 0.05f) f.values[i + 1 + rng() % 3] = uni(rng) < 0.5f ? NAN : -INFINITY;
+  }
+  f.model.min_count = {1, 2, 3};
+  f.model.one_sided[2] = {1, 0, 1};
+  f.model.count_from = {0.0f, 4.0f, 0.0f};
+  f.model.count_to = {30.0f, INFINITY, 4.0f};
+  const std::vector<std::pair<float, float>> bands = {
+      {0.0f, 4.0f}, {4.0f, 30.0f}, {30.0f, INFINITY}, {2.0f, 12.0f}, {9.0f, 4.0f}};
+  for (int x = 0; x < 90; ++x) {
+    EnergyModel::Extra e;
+    e.cls = int(rng() % 3);
+    const auto& band = bands[rng() % bands.size()];
+    e.count_from = band.first;
+    e.count_to = band.second;
+    e.weight_energy = 3.0f * uni(rng) - 1.0f;
+    random_gaussian(e, rng);
+    f.model.extra.push_back(e);
+  }
+  f.model.obstacle_lock = 1.0f;
+  f.model.prepare(f.stride);
+  ASSERT_GT(f.model.columns, 0u);
+  for (size_t cell = 0; cell < f.values.size() / 4; ++cell) {
+    const float* v = &f.values[cell * 4];
+    float grouped[3], scalar[3];
+    cell_feature_energies(v, f.model, grouped);
+    for (int c = 0; c < 3; ++c) scalar[c] = class_feature_energy(v, f.model, c);
+    if (scalar[2] + f.model.obstacle_lock < std::min(scalar[0], scalar[1]))
+      for (int c = 0; c < 2; ++c)  // 1e30: energy.cpp's clamp
+        scalar[c] = std::min(scalar[c] + kObstacleLockEnergy, 1e30f);
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(std::bit_cast<uint32_t>(grouped[c]), std::bit_cast<uint32_t>(scalar[c]))
+          << "cell " << cell << " class " << c << " count " << v[0];
+  }
 }
 
 TEST(FeatureEnergy, MatchesEquation4AndMarksEmptyCells) {
