@@ -4,6 +4,21 @@
 #include <algorithm>
 
 namespace vkt {
+namespace {
+// A short busy wait before sleeping: a scan's jobs follow each other within microseconds, and
+// waking a sleeping thread (a futex and, in a VM, an interrupt to an idle vCPU) took longer than
+// a Gibbs phase's work, so that two threads were no faster than one (perf/results/
+// real-terrain.md, "The CPU path's threads"). About 50 us; then the thread sleeps on the
+// condition variable, so an idle pool costs nothing.
+constexpr int kSpins = 2000;
+inline void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+}  // namespace
 
 WorkerPool::WorkerPool(int threads) {
   if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -15,7 +30,7 @@ WorkerPool::WorkerPool(int threads) {
 WorkerPool::~WorkerPool() {
   {
     std::lock_guard lock(mutex_);
-    stop_ = true;
+    stop_.store(true);
   }
   start_.notify_all();
   for (auto& th : threads_) th.join();
@@ -35,37 +50,45 @@ void WorkerPool::run_erased(void (*fn)(void*, int), void* job) {
     fn(job, 0);
     return;
   }
+  fn_ = fn;
+  job_ = job;
+  error_ = nullptr;
+  pending_.store(size_ - 1, std::memory_order_relaxed);
   {
     std::lock_guard lock(mutex_);
-    fn_ = fn;
-    job_ = job;
-    pending_ = size_ - 1;
-    error_ = nullptr;
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);  // publishes fn_, job_, pending_
   }
   start_.notify_all();
   run_part(0);
-  std::unique_lock lock(mutex_);
-  done_.wait(lock, [this] { return pending_ == 0; });
+  for (int i = 0; i < kSpins && pending_.load(std::memory_order_acquire) != 0; ++i) relax();
+  if (pending_.load(std::memory_order_acquire) != 0) {
+    std::unique_lock lock(mutex_);
+    done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
+  }
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
 void WorkerPool::worker(int t) {
   uint64_t seen = 0;
   for (;;) {
-    {
+    for (int i = 0; i < kSpins && generation_.load(std::memory_order_acquire) == seen &&
+                    !stop_.load(std::memory_order_relaxed);
+         ++i)
+      relax();
+    if (generation_.load(std::memory_order_acquire) == seen) {
       std::unique_lock lock(mutex_);
-      start_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
+      start_.wait(lock, [&] {
+        return stop_.load(std::memory_order_relaxed) ||
+               generation_.load(std::memory_order_acquire) != seen;
+      });
     }
+    if (stop_.load()) return;
+    seen = generation_.load(std::memory_order_acquire);
     run_part(t);
-    bool last;
-    {
-      std::lock_guard lock(mutex_);
-      last = --pending_ == 0;
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      std::lock_guard lock(mutex_);  // the caller may be between its test and its wait
+      done_.notify_one();
     }
-    if (last) done_.notify_one();
   }
 }
 

@@ -6,6 +6,7 @@
 // results do not depend on the split (per-cell values, exact integer sums, counter-based random
 // numbers), so the labels are the same for any number of threads (tests/common).
 #pragma once
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -57,10 +58,10 @@ class WorkerPool {
   std::condition_variable start_, done_;
   void (*fn_)(void*, int) = nullptr;
   void* job_ = nullptr;
-  uint64_t generation_ = 0;  // one a job: a worker runs each generation once
-  int pending_ = 0;          // workers still in the current job
-  bool stop_ = false;
-  std::exception_ptr error_;
+  std::atomic<uint64_t> generation_{0};  // one a job: a worker runs each generation once
+  std::atomic<int> pending_{0};          // workers still in the current job
+  std::atomic<bool> stop_{false};
+  std::exception_ptr error_;  // written under mutex_, read by the caller after the job
 };
 
 }  // namespace vkt

@@ -276,7 +276,7 @@ float remission_mean(const CellMoments& m) {
 
 namespace {
 // The CPU path in parts (one part without a pool), as three jobs:
-// 1. bin_part: each part bins its share of the points into its own span of `binned`;
+// 1. bin_part: each part bins its share of the points into a bucket per part of the rows;
 // 2. own_rows: each part accumulates the moments of the cells of its share of the rows from
 //    every part's points in input order (exact integer sums: the same moments whatever the
 //    split), with a finite GridSpec::height_cap_m first each cell's lowest Z and then only the
@@ -294,29 +294,32 @@ struct CpuJob {
   GridConstants gc;
   int n, parts;
   bool remission;
-  std::array<size_t, WorkerPool::kMaxThreads> kept{}, lost{};
+  std::array<size_t, WorkerPool::kMaxThreads> lost{};
 
   std::pair<int, int> point_span(int t) const {
     return WorkerPool::split(int(points.size()), t, parts);
   }
 
+  // Part t's points into one bucket per part whose rows hold their cells (in input order).
   void bin_part(int t) {
     const auto [p0, p1] = point_span(t);
-    size_t k = size_t(p0);
+    std::vector<BinnedPoint>* buckets = &s.part_points[size_t(t) * size_t(parts)];
+    for (int d = 0; d < parts; ++d) buckets[d].clear();
+    BinnedPoint b;
     for (int i = p0; i < p1; ++i) {
-      if (bin_point(gc, points[size_t(i)], &s.binned[k]))
-        ++k;
+      if (bin_point(gc, points[size_t(i)], &b))
+        buckets[s.row_part[b.cell / uint32_t(n)]].push_back(b);
       else
         ++lost[size_t(t)];
     }
-    kept[size_t(t)] = k;
   }
 
+  // Every point whose cell lies in part t's rows, in input order (part q's bucket for t, q in
+  // order).
   template <class Fn>
-  void each_point_in(uint32_t c0, uint32_t c1, Fn&& fn) const {
+  void each_point_of(int t, Fn&& fn) const {
     for (int q = 0; q < parts; ++q)
-      for (size_t i = size_t(point_span(q).first); i < kept[size_t(q)]; ++i)
-        if (s.binned[i].cell >= c0 && s.binned[i].cell < c1) fn(s.binned[i]);
+      for (const BinnedPoint& b : s.part_points[size_t(q) * size_t(parts) + size_t(t)]) fn(b);
   }
 
   void own_rows(int t) {
@@ -330,14 +333,13 @@ struct CpuJob {
       m.add(b);
     };
     if (!std::isfinite(grid.height_cap_m)) {
-      each_point_in(c0, c1, add);
+      each_point_of(t, add);
     } else {
       const int64_t cap = grid.height_cap_z();
       std::fill(s.lowest.begin() + c0, s.lowest.begin() + c1, std::numeric_limits<int32_t>::max());
-      each_point_in(c0, c1, [&](const BinnedPoint& b) {
-        s.lowest[b.cell] = std::min(s.lowest[b.cell], b.z);
-      });
-      each_point_in(c0, c1, [&](const BinnedPoint& b) {
+      each_point_of(
+          t, [&](const BinnedPoint& b) { s.lowest[b.cell] = std::min(s.lowest[b.cell], b.z); });
+      each_point_of(t, [&](const BinnedPoint& b) {
         if (int64_t(b.z) - int64_t(s.lowest[b.cell]) <= cap) add(b);
       });
     }
@@ -394,7 +396,12 @@ void compute_cell_features_cpu(std::span<const io::Point> points, const GridSpec
     s.part_occupied[size_t(t)].reserve(size_t(r1 - r0) * size_t(n));
   }
   s.occupied.reserve(cells);
-  s.binned.resize(points.size());
+  s.part_points.resize(size_t(parts) * size_t(parts));
+  s.row_part.resize(size_t(n));
+  for (int t = 0; t < parts; ++t) {
+    const auto [r0, r1] = WorkerPool::split(n, t, parts);
+    std::fill(s.row_part.begin() + r0, s.row_part.begin() + r1, uint16_t(t));
+  }
   s.lowest.resize(std::isfinite(grid.height_cap_m) ? cells : 0);
   s.zlo.resize(cells);
   s.zhi.resize(cells);

@@ -122,7 +122,10 @@ struct CellFeatureScratch {
   std::vector<CellMoments> moments;  // per cell; all but the `occupied` ones are as constructed
   std::vector<uint32_t> occupied;    // the cells with points: by part, in the order first binned
   std::vector<std::vector<uint32_t>> part_occupied;  // each part's, kept so that no scan allocates
-  std::vector<BinnedPoint> binned;  // the points kept, binned once (the height cap reads twice)
+  // The points kept, binned once (the height cap reads them twice): part_points[t * parts + d]
+  // holds part t's points whose cells are in part d's rows, in input order; row_part: a row's part.
+  std::vector<std::vector<BinnedPoint>> part_points;
+  std::vector<uint16_t> row_part;
   std::vector<int32_t> lowest, zlo, zhi, across;
   std::vector<uint64_t> rsum;
 };
