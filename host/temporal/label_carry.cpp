@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-
 namespace vkt::temporal {
 namespace {
 
