@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "ros/ros1/cloud2_msg.h"
+#include "ros/ros1/transform_msg.h"
 
 namespace vkt::ros {
 namespace {
@@ -129,15 +130,8 @@ size_t BagTransforms::messages() const { return impl_->messages; }
 bool BagTransforms::lookup(const std::string& target, const std::string& source, uint32_t sec,
                            uint32_t nsec, RigidTransform& out, std::string& why) const {
   try {
-    const geometry_msgs::Transform t =
-        impl_->buffer->lookupTransform(target, source, ::ros::Time(sec, nsec)).transform;
-    out.translation[0] = t.translation.x;
-    out.translation[1] = t.translation.y;
-    out.translation[2] = t.translation.z;
-    out.rotation[0] = t.rotation.x;
-    out.rotation[1] = t.rotation.y;
-    out.rotation[2] = t.rotation.z;
-    out.rotation[3] = t.rotation.w;
+    rigid_transform_of(
+        impl_->buffer->lookupTransform(target, source, ::ros::Time(sec, nsec)).transform, out);
     return true;
   } catch (const tf2::TransformException& e) {
     why = e.what();

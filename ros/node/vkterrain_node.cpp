@@ -22,6 +22,7 @@
 #include "host/common/long_run.h"
 #include "ros/core/node_core.h"
 #include "ros/ros1/cloud2_msg.h"
+#include "ros/ros1/transform_msg.h"
 
 namespace {
 
@@ -212,15 +213,8 @@ class Node {
     try {
       if (tf_->canTransform(core_.odom_frame(), h.frame_id, h.stamp,
                             ::ros::Duration(core_.tf_wait_s()), &why)) {
-        const geometry_msgs::Transform t =
-            tf_->lookupTransform(core_.odom_frame(), h.frame_id, h.stamp).transform;
-        pose_.translation[0] = t.translation.x;
-        pose_.translation[1] = t.translation.y;
-        pose_.translation[2] = t.translation.z;
-        pose_.rotation[0] = t.rotation.x;
-        pose_.rotation[1] = t.rotation.y;
-        pose_.rotation[2] = t.rotation.z;
-        pose_.rotation[3] = t.rotation.w;
+        rigid_transform_of(tf_->lookupTransform(core_.odom_frame(), h.frame_id, h.stamp).transform,
+                           pose_);
         return &pose_;
       }
     } catch (const tf2::TransformException& e) {

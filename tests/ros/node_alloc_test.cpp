@@ -41,27 +41,39 @@ void operator delete(void* p, size_t) noexcept { std::free(p); }
 namespace vkt::ros {
 namespace {
 
+// A simulated scan as an unorganised PointCloud2 of x, y, z, intensity floats (16-byte points).
+struct SimCloud {
+  explicit SimCloud(uint64_t seed) {
+    sim::ScanSimOptions so;
+    so.seed = seed;
+    scan = sim::simulate_scan(so);
+    view.height = 1;
+    view.width = uint32_t(scan.points.size());
+    view.point_step = 16;
+    view.row_step = 16 * view.width;
+    view.fields = fields.data();
+    view.field_count = fields.size();
+    view.data = reinterpret_cast<const uint8_t*>(scan.points.data());
+    view.size = scan.points.size() * 16;
+  }
+  SimCloud(const SimCloud&) = delete;  // the view points into this object's vectors
+  SimCloud& operator=(const SimCloud&) = delete;
+  sim::SimulatedScan scan;
+  std::vector<Cloud2Field> fields = {{"x", 0, kFloat32, 1},
+                                     {"y", 4, kFloat32, 1},
+                                     {"z", 8, kFloat32, 1},
+                                     {"intensity", 12, kFloat32, 1}};
+  Cloud2View view;
+};
+
 TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
   // The validation layer (ctest turns it on) is C++ and allocates per command through the
   // operator new counted here: this count is ours, so the layer is off for this case (every
   // other case, and the graph test, runs the same path with it on).
   setenv("VKTERRAIN_VALIDATION", "0", 1);
-  sim::ScanSimOptions so;
-  so.seed = 2;
-  const sim::SimulatedScan scan = sim::simulate_scan(so);
-  std::vector<Cloud2Field> fields = {{"x", 0, kFloat32, 1},
-                                     {"y", 4, kFloat32, 1},
-                                     {"z", 8, kFloat32, 1},
-                                     {"intensity", 12, kFloat32, 1}};
-  Cloud2View v;
-  v.height = 1;
-  v.width = uint32_t(scan.points.size());
-  v.point_step = 16;
-  v.row_step = 16 * v.width;
-  v.fields = fields.data();
-  v.field_count = fields.size();
-  v.data = reinterpret_cast<const uint8_t*>(scan.points.data());
-  v.size = scan.points.size() * 16;
+  const SimCloud input(2);
+  const sim::SimulatedScan& scan = input.scan;
+  const Cloud2View& v = input.view;
   std::unique_ptr<NodeCore> core;
   try {
     core = std::make_unique<NodeCore>(Parameters{{"backend", "vulkan"}, {"model", "sim"}});
@@ -104,22 +116,8 @@ TEST(NodeAlloc, NodeLayerAllocatesNothingPerCloudOnceWarmOnVulkan) {
 // (a pose a cloud, as tf2 gives it) once warm: their buffers are reused too.
 TEST(NodeAlloc, LayersAndTemporalAllocateNothingPerCloudOnceWarmOnVulkan) {
   setenv("VKTERRAIN_VALIDATION", "0", 1);  // as above: the layer's allocations are not ours
-  sim::ScanSimOptions so;
-  so.seed = 3;
-  const sim::SimulatedScan scan = sim::simulate_scan(so);
-  std::vector<Cloud2Field> fields = {{"x", 0, kFloat32, 1},
-                                     {"y", 4, kFloat32, 1},
-                                     {"z", 8, kFloat32, 1},
-                                     {"intensity", 12, kFloat32, 1}};
-  Cloud2View v;
-  v.height = 1;
-  v.width = uint32_t(scan.points.size());
-  v.point_step = 16;
-  v.row_step = 16 * v.width;
-  v.fields = fields.data();
-  v.field_count = fields.size();
-  v.data = reinterpret_cast<const uint8_t*>(scan.points.data());
-  v.size = scan.points.size() * 16;
+  const SimCloud input(3);
+  const Cloud2View& v = input.view;
   std::unique_ptr<NodeCore> core;
   try {
     core = std::make_unique<NodeCore>(Parameters{
