@@ -19,8 +19,9 @@ std::vector<uint8_t> ground_mask_from_labels(std::span<const io::Point> points,
                                 std::to_string(n) + " x " + std::to_string(n) + " grid");
   }
   std::vector<uint8_t> mask(points.size(), kOutsideGrid);
+  const grid::CellIndexer cells_of(grid);
   for (size_t i = 0; i < points.size(); ++i) {
-    const int64_t c = grid::cell_index(grid, points[i].x, points[i].y);
+    const int64_t c = cells_of.index(points[i].x, points[i].y);
     if (c < 0) continue;
     const uint8_t l = labels[size_t(c)];
     mask[i] = l == grid::kRoad || l == grid::kRough ? 1 : 0;

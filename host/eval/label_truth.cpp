@@ -118,9 +118,10 @@ std::vector<uint8_t> truth_from_point_labels(std::span<const io::Point> points,
   const int n = grid.cells_per_side();
   // Points outside the grid or without a finite z count for nothing (-1).
   std::vector<int64_t> cell_of(points.size());
+  const grid::CellIndexer indexer(grid);
   for (size_t i = 0; i < points.size(); ++i) {
     const io::Point& p = points[i];
-    cell_of[i] = std::isfinite(p.z) ? grid::cell_index(grid, p.x, p.y) : -1;
+    cell_of[i] = std::isfinite(p.z) ? indexer.index(p.x, p.y) : -1;
   }
   const std::vector<float> limit = obstacle_limits(points, cell_of, ids, n, rule);
   // per cell: points, road points, rough points, low obstacle points

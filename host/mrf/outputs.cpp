@@ -35,8 +35,9 @@ void cell_layers_into(std::span<const io::Point> points, std::span<const float> 
   l.max_height.assign(cells, NAN);
   l.point_count.assign(cells, 0);
   l.posterior.assign(posterior.begin(), posterior.end());
+  const grid::CellIndexer cells_of(grid);
   for (const io::Point& p : points) {
-    const int64_t c = grid::cell_index(grid, p.x, p.y);
+    const int64_t c = cells_of.index(p.x, p.y);
     if (c < 0 || !(std::abs(p.z) < 2048.0f)) continue;
     float& m = l.max_height[size_t(c)];
     m = l.point_count[size_t(c)]++ ? std::max(m, p.z) : p.z;

@@ -632,8 +632,9 @@ SimulatedScan simulate_scan(const ScanSimOptions& o) {
   std::vector<uint8_t> has_points(size_t(n) * n, 0);
   std::vector<uint32_t> tallest_hit(size_t(n) * n,
                                     kOutside);  // tallest obstacle pixel a return hit
+  const grid::CellIndexer cells_of(g);
   for (size_t i = 0; i < out.points.size(); ++i) {
-    int64_t c = grid::cell_index(g, out.points[i].x, out.points[i].y);
+    int64_t c = cells_of.index(out.points[i].x, out.points[i].y);
     if (c < 0) continue;
     has_points[size_t(c)] = 1;
     uint32_t px = hit_pixel[i];
