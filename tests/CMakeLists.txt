@@ -102,11 +102,15 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
              ${CMAKE_CURRENT_BINARY_DIR}/test_environment.cmake)
 
 # tools/gpu-check.sh in its short mode (on lavapipe, a few small cases of every step), so that
-# the one command a GPU machine runs cannot rot; label gpu_check.
-add_test(NAME gpu_check_quick
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tools/gpu-check.sh ${CMAKE_BINARY_DIR}/gpu-check-quick --quick)
-set_tests_properties(gpu_check_quick PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS gpu_check
-                     TIMEOUT 900)
+# the one command a GPU machine runs cannot rot; label gpu_check. Its quick mode runs the
+# benchmarks, so the case exists only where they are built (the sanitizer and fuzz builds leave
+# them out).
+if(VKT_BUILD_PERF)
+  add_test(NAME gpu_check_quick
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tools/gpu-check.sh ${CMAKE_BINARY_DIR}/gpu-check-quick --quick)
+  set_tests_properties(gpu_check_quick PROPERTIES ENVIRONMENT "${VKT_TEST_ENV}" LABELS gpu_check
+                       TIMEOUT 900)
+endif()
 
 if(VKT_FUZZ)
   add_subdirectory(fuzz)

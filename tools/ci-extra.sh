@@ -13,8 +13,8 @@
 #           cases (lavapipe's soft-double pipelines, whole scans at -O1); not timed to the end on
 #           2 cores yet, so it stays out of CI, which must stay well under 60 minutes.
 #   asan-all  the same build over the whole suite (every test binary, every ctest case): by hand
-#           or weekly, not in CI (a full run goes in perf/results/asan-all.md; none finished yet: the
-#           build alone took over an hour on the shared 2-core VM at load 12-19); VKT_ASAN_JOBS sets
+#           or weekly, not in CI (each full run goes in perf/results/asan-all.md: the build takes
+#           1-2 h and ctest ~35 min on the shared 2-core VM under load); VKT_ASAN_JOBS sets
 #           ctest's parallelism (default nproc), VKT_ASAN_CTEST_ARGS adds ctest arguments (-R ...)
 #   fuzz    every libFuzzer target (tests/fuzz/fuzz_*.cpp, built with clang in build-fuzz) for
 #           VKT_FUZZ_SECONDS (default 60) each; a crash prints its input's path and fails
