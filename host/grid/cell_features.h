@@ -195,6 +195,8 @@ class CellFeaturePass {
   void run(std::span<const io::Point> points, Profiler* profiler = nullptr,
            std::span<const float> count_scale = {});
   Buffer<float>& features() { return features_; }
+  // The uploaded points, as upload() got them (the per-point label pass reads them too).
+  const Buffer<io::Point>& points() const { return points_buf_; }
   CellFeatures download() const;
   const GridSpec& grid() const { return grid_; }
   size_t max_points() const { return max_points_; }

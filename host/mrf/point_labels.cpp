@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "host/common/worker_pool.h"
+
 namespace vkt::mrf {
 namespace {
 
@@ -217,9 +219,65 @@ PointLabelBands point_label_bands(const PointLabelOptions& o) {
 
 namespace {
 
+// Runs job(part, first, last) over `parts` contiguous ranges of [0, n): on the pool when there
+// is one, else as one part on this thread.
+template <typename Job>
+void over_parts(WorkerPool* pool, size_t n, Job&& job) {
+  const int parts = pool ? pool->size() : 1;
+  auto part = [&](int t) {
+    const auto [first, last] = WorkerPool::split(int(n), t, parts);
+    job(t, size_t(first), size_t(last));
+  };
+  if (pool && parts > 1)
+    pool->run(part);
+  else
+    part(0);
+}
+
+constexpr int32_t kInvalidCell = -1, kOutsideCell = -2;  // point_cell of such points
+
+// Per point its cell (or kInvalidCell / kOutsideCell) and quantised z, and per cell the lowest
+// z. Split by point ranges: each part keeps its own lowest z per cell, merged by cell ranges
+// (a minimum does not depend on the order or the split, so any number of parts gives the same
+// Zmin).
+void bin_points(std::span<const io::Point> points, const CellBinner& bin, size_t cells,
+                WorkerPool* pool, PointLabelScratch& w) {
+  const int parts = pool ? pool->size() : 1;
+  w.point_cell.resize(points.size());
+  w.point_z.resize(points.size());
+  w.zmin.resize(cells);
+  if (parts > 1) w.part_zmin.resize(size_t(parts) * cells);
+  over_parts(pool, points.size(), [&](int t, size_t first, size_t last) {
+    int32_t* zmin = parts > 1 ? w.part_zmin.data() + size_t(t) * cells : w.zmin.data();
+    std::fill(zmin, zmin + cells, kNoPoint);
+    int64_t cell;
+    int32_t z;
+    for (size_t i = first; i < last; ++i) {
+      const io::Point& p = points[i];
+      if (!finite_point(p)) {
+        w.point_cell[i] = kInvalidCell;
+      } else if (!bin.point_cell(p, &cell, &z)) {
+        w.point_cell[i] = kOutsideCell;
+      } else {
+        w.point_cell[i] = int32_t(cell);
+        w.point_z[i] = z;
+        zmin[size_t(cell)] = std::min(zmin[size_t(cell)], z);
+      }
+    }
+  });
+  if (parts == 1) return;
+  over_parts(pool, cells, [&](int, size_t first, size_t last) {
+    for (size_t k = first; k < last; ++k) {
+      int32_t m = kNoPoint;
+      for (int t = 0; t < parts; ++t) m = std::min(m, w.part_zmin[size_t(t) * cells + k]);
+      w.zmin[k] = m;
+    }
+  });
+}
+
 void label_points_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
                       const grid::GridSpec& grid, const PointLabelOptions& options, bool separable,
-                      PointLabelOutput& out) {
+                      WorkerPool* pool, PointLabelOutput& out) {
   const PointLabelBands b = point_label_bands(options);
   const CellBinner bin(grid);
   const int n = bin.n;
@@ -227,28 +285,24 @@ void label_points_cpu(std::span<const io::Point> points, std::span<const uint8_t
     throw std::invalid_argument("point labels: " + std::to_string(cell_labels.size()) +
                                 " cell labels for a grid of " + std::to_string(size_t(n) * n));
   PointLabelScratch& w = out.scratch;
-  std::vector<int32_t>& zmin = w.zmin;
-  zmin.assign(cell_labels.size(), kNoPoint);
-  int64_t cell;
-  int32_t z;
-  for (const io::Point& p : points)
-    if (bin.point_cell(p, &cell, &z)) zmin[size_t(cell)] = std::min(zmin[size_t(cell)], z);
+  bin_points(points, bin, cell_labels.size(), pool, w);
   std::vector<CellGround> direct;
   if (separable)
-    ground_levels(zmin, cell_labels, n, b, w, w.levels);
+    ground_levels(w.zmin, cell_labels, n, b, w, w.levels);
   else
-    direct = ground_levels_direct(zmin, cell_labels, n, b);
+    direct = ground_levels_direct(w.zmin, cell_labels, n, b);
   const std::vector<CellGround>& g = separable ? w.levels : direct;
   out.labels.resize(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    const io::Point& p = points[i];
-    if (!finite_point(p))
-      out.labels[i] = kPointInvalid;
-    else if (!bin.point_cell(p, &cell, &z))
-      out.labels[i] = kPointOutside;
-    else
-      out.labels[i] = label_point(z, cell_labels[size_t(cell)] & 3u, g[size_t(cell)], b);
-  }
+  over_parts(pool, points.size(), [&](int, size_t first, size_t last) {
+    for (size_t i = first; i < last; ++i) {
+      const int32_t cell = w.point_cell[i];
+      out.labels[i] =
+          cell == kInvalidCell ? kPointInvalid
+          : cell == kOutsideCell
+              ? kPointOutside
+              : label_point(w.point_z[i], cell_labels[size_t(cell)] & 3u, g[size_t(cell)], b);
+    }
+  });
   out.ground_height.resize(g.size());
   for (size_t k = 0; k < g.size(); ++k)
     out.ground_height[k] = g[k].reference ? float(double(g[k].level) / 1048576.0) : NAN;
@@ -258,14 +312,14 @@ void label_points_cpu(std::span<const io::Point> points, std::span<const uint8_t
 
 void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
                       const grid::GridSpec& grid, const PointLabelOptions& options,
-                      PointLabelOutput& out) {
-  label_points_cpu(points, cell_labels, grid, options, true, out);
+                      PointLabelOutput& out, WorkerPool* pool) {
+  label_points_cpu(points, cell_labels, grid, options, true, pool, out);
 }
 
 void point_labels_cpu_direct(std::span<const io::Point> points,
                              std::span<const uint8_t> cell_labels, const grid::GridSpec& grid,
                              const PointLabelOptions& options, PointLabelOutput& out) {
-  label_points_cpu(points, cell_labels, grid, options, false, out);
+  label_points_cpu(points, cell_labels, grid, options, false, nullptr, out);
 }
 
 namespace {
@@ -301,6 +355,16 @@ void PointLabelPass::upload(std::span<const io::Point> points) {
                                 " it was made for");
   points_ = uint32_t(points.size());
   points_buf_.upload(points);
+  source_ = &points_buf_;
+}
+
+void PointLabelPass::use_points(const Buffer<io::Point>& points, size_t count) {
+  if (count > max_points_ || count > points.size())
+    throw std::invalid_argument("PointLabelPass: " + std::to_string(count) +
+                                " points exceed the pass's " + std::to_string(max_points_) +
+                                " or the buffer's " + std::to_string(points.size()));
+  points_ = uint32_t(count);
+  source_ = &points;
 }
 
 void PointLabelPass::record(CommandList& list, const Buffer<uint32_t>& cell_labels) {
@@ -312,9 +376,9 @@ void PointLabelPass::record(CommandList& list, const Buffer<uint32_t>& cell_labe
   list.fill(cell_min_, uint32_t(kNoPoint));
   list.barrier();
   list.begin_region("point_labels");
-  list.dispatch(min_k_, {&points_buf_, &cell_min_}, push, {std::max(points_, 1u)});
+  list.dispatch(min_k_, {source_, &cell_min_}, push, {std::max(points_, 1u)});
   list.dispatch(ground_k_, {&cell_min_, &cell_labels, &ground_}, push, {n_, n_});
-  list.dispatch(label_k_, {&points_buf_, &cell_labels, &ground_, &packed_}, push,
+  list.dispatch(label_k_, {source_, &cell_labels, &ground_, &packed_}, push,
                 {std::max((points_ + 3) / 4, 1u)});
   list.end_region();
 }

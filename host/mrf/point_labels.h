@@ -28,6 +28,10 @@
 #include "host/io/point_cloud.h"
 #include "runtime/vkt.h"
 
+namespace vkt {
+class WorkerPool;
+}
+
 namespace vkt::mrf {
 
 constexpr int kMaxSurfaceWindowCells = 4;  // 9 x 9: the GPU's 32-bit surface sum stays exact
@@ -60,6 +64,8 @@ struct PointGroundLevel {
   bool reference;  // a ground level from road/rough cells (else level = the cell's own Zmin)
 };
 struct PointLabelScratch {
+  std::vector<int32_t> point_cell, point_z;  // per point: its cell (< 0: invalid, outside), z
+  std::vector<int32_t> part_zmin;            // per pool part: its points' lowest z per cell
   std::vector<int32_t> zmin, ground_z, ground_high, count, low_r, low_s, high_s, count_s, pass32;
   std::vector<int64_t> sum, sum_s, pass64;
   std::vector<PointGroundLevel> levels;
@@ -72,10 +78,12 @@ struct PointLabelOutput {
 };
 
 // The CPU reference. cell_labels: rows x cols (0 road, 1 rough, 2 obstacle, 3 unknown).
-// Throws std::invalid_argument when cell_labels is not the grid's size.
+// Throws std::invalid_argument when cell_labels is not the grid's size. With a pool, the
+// per-point steps (binning with the lowest z per cell, labelling) are split over its parts by
+// point ranges: the same labels and layer for any number of parts (integer minima).
 void point_labels_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
                       const grid::GridSpec& grid, const PointLabelOptions& options,
-                      PointLabelOutput& out);
+                      PointLabelOutput& out, WorkerPool* pool = nullptr);
 // The same labels and layer by the definition's loops over every cell's windows (as the shader
 // runs them); point_labels_cpu gets the windows by separable passes instead (its 5 x 5 surface
 // window costs 10 cells per cell, not 25 + 25). For the tests that hold the two equal.
@@ -91,6 +99,11 @@ class PointLabelPass {
                  size_t max_points);
   // Throws std::invalid_argument for more than max_points points.
   void upload(std::span<const io::Point> points);
+  // Instead of upload(): the next record() reads the `count` points another pass uploaded into
+  // `points` (the classifier's cell-feature pass, when it bins the input points unchanged), so
+  // a scan is uploaded once. `points` must outlive the recorded list. Throws for more than
+  // max_points points or a buffer smaller than count.
+  void use_points(const Buffer<io::Point>& points, size_t count);
   void record(CommandList& list, const Buffer<uint32_t>& cell_labels);
   // After the list ran: the labels of the uploaded points and the ground layer.
   void download(PointLabelOutput& out);
@@ -102,6 +115,7 @@ class PointLabelPass {
   size_t max_points_;
   uint32_t n_, points_ = 0;
   Buffer<io::Point> points_buf_;
+  const Buffer<io::Point>* source_ = &points_buf_;  // points_buf_, or use_points()'s buffer
   Buffer<int32_t> cell_min_, ground_;
   Buffer<uint32_t> packed_;
   Kernel min_k_, ground_k_, label_k_;

@@ -238,7 +238,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
     points = filtered_;
   }
   if (ctx_) {
-    classify_vulkan(points);
+    classify_vulkan(points, input);
   } else {
     classify_cpu(points);
   }
@@ -249,7 +249,8 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
   return result_;
 }
 
-void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
+void TerrainClassifier::classify_vulkan(std::span<const io::Point> points,
+                                        std::span<const io::Point> input) {
   Gpu& g = *gpu_;
   auto t = std::chrono::steady_clock::now();
   g.features.upload(points, count_scale_);
@@ -259,16 +260,20 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   g.bin_list.end_region();
   g.bin_list.end();
   result_.timings.upload_ms = ms_since(t);
+  if (options_.point_labels) record_point_labels(points, input);
   g.profiler.zero();
   g.bin_list.submit(&g.profiler);
   g.mrf_list.submit(&g.profiler);
+  if (options_.point_labels) g.point_list.submit(&g.profiler);
   g.bin_list.wait();
   g.mrf_list.wait();
+  if (options_.point_labels) g.point_list.wait();
   for (const PassStats& p : g.profiler.passes()) {
     if (p.name == "features") result_.timings.features_ms = p.total_ms;
     if (p.name == "feature_energy") result_.timings.energy_ms = p.total_ms;
     if (p.name == "gibbs_sweeps") result_.timings.sweeps_ms = p.total_ms;
     if (p.name == "gibbs_posterior") result_.timings.posterior_ms = p.total_ms;
+    if (p.name == "point_labels") result_.timings.point_labels_ms = p.total_ms;
   }
   t = std::chrono::steady_clock::now();
   g.labels.download(std::span<uint32_t>(wide_));
@@ -309,26 +314,40 @@ void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
   }
 }
 
+// The point-label pass, submitted right after the sweeps' list and waited for with it (one
+// submit-and-wait a scan, not two). When the cell features bin the input points unchanged (no
+// levelling to a ground frame, no max_z filter) the pass reads the points the features pass
+// uploaded; else it uploads the input (every point, those above max_z included).
+void TerrainClassifier::record_point_labels(std::span<const io::Point> points,
+                                            std::span<const io::Point> input) {
+  auto t = std::chrono::steady_clock::now();
+  Gpu& g = *gpu_;
+  if (points.data() == input.data() && points.size() == input.size())
+    g.points->use_points(g.features.points(), input.size());
+  else
+    g.points->upload(input);
+  g.point_list.begin();
+  g.point_list.barrier();  // after the sweeps' list (submitted before it), which wrote the labels
+  g.points->record(g.point_list, g.labels);  // its own region, "point_labels"
+  g.point_list.end();
+  point_record_ms_ = ms_since(t);
+}
+
 // After the cell labels: every input point (those above max_z included) from the labels of
-// its cell and the ground level of the cells around it.
+// its cell and the ground level of the cells around it. On the GPU the pass ran with the
+// sweeps (classify_vulkan): its time is the pass's own plus its recording and download.
 void TerrainClassifier::label_points(std::span<const io::Point> input) {
   auto t = std::chrono::steady_clock::now();
   if (ctx_) {
-    Gpu& g = *gpu_;
-    g.points->upload(input);
-    g.point_list.begin();
-    g.point_list.barrier();  // after the sweeps' list, which wrote the cell labels
-    g.points->record(g.point_list, g.labels);
-    g.point_list.end();
-    g.point_list.submit();
-    g.point_list.wait();
-    g.points->download(points_out_);
+    gpu_->points->download(points_out_);
   } else {
-    point_labels_cpu(input, labels_, options_.grid, options_.point_label, points_out_);
+    point_labels_cpu(input, labels_, options_.grid, options_.point_label, points_out_,
+                     cpu_pool_.get());
   }
   result_.point_labels = points_out_.labels;
   result_.ground_height = points_out_.ground_height;
-  result_.timings.point_labels_ms = ms_since(t);
+  result_.timings.point_labels_ms =
+      (ctx_ ? result_.timings.point_labels_ms + point_record_ms_ : 0.0) + ms_since(t);
 }
 
 void TerrainClassifier::finish_posterior() {

@@ -124,7 +124,8 @@ class TerrainClassifier {
   std::string sweep_kernel() const;
 
  private:
-  void classify_vulkan(std::span<const io::Point> points);
+  void classify_vulkan(std::span<const io::Point> points, std::span<const io::Point> input);
+  void record_point_labels(std::span<const io::Point> points, std::span<const io::Point> input);
   void classify_cpu(std::span<const io::Point> points);
   // The scan in the model's frame (levelled when ground_frame_) and the count scale.
   std::span<const io::Point> to_model_frame(std::span<const io::Point> points,
@@ -146,6 +147,7 @@ class TerrainClassifier {
   std::vector<float> count_scale_;   // per cell (empty: count_ratio NaN)
   const sensors::SensorSpec* scale_sensor_ = nullptr;  // what count_scale_ was made for
   double scale_height_ = -1;
+  double point_record_ms_ = 0;        // the point-label pass's upload and recording (GPU)
   sensors::SensorRedetect redetect_;  // --sensor auto: the stream's detection, reused
   std::vector<io::Point> filtered_;   // the points below it (storage reused)
   // The CPU path's per-scan buffers, reused: a warm classifier allocates none of them again.

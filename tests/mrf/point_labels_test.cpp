@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 
+#include "host/common/worker_pool.h"
 #include "host/grid/class_model.h"
 #include "host/mrf/point_labels.h"
 #include "host/mrf/terrain_classifier.h"
@@ -153,6 +154,36 @@ TEST(PointLabels, SeparableWindowsEqualTheDefinition) {
   }
 }
 
+// The reference split over a worker pool (by point ranges: per-part lowest z per cell, merged)
+// gives the labels and layer of one part, for every number of parts: fresh random scans, point
+// counts that do not divide evenly, NaN and outside points among them.
+TEST(PointLabels, WorkerPoolPartsEqualOnePart) {
+  const uint32_t seed = std::random_device{}();
+  std::printf("seed %u\n", seed);
+  std::mt19937 rng(seed);
+  grid::GridSpec g;
+  g.size_m = 20.0f;
+  const int n = g.cells_per_side();
+  for (int threads : {2, 3, 5}) {
+    WorkerPool pool(threads);
+    PointLabelOutput parts;  // reused across scans, as the classifier reuses it
+    for (size_t count : {size_t(12001), size_t(7), size_t(0)}) {
+      SCOPED_TRACE(threads * 100000 + int(count));
+      const auto points = random_points(rng, count, g);
+      std::vector<uint8_t> cells(size_t(n) * n);
+      for (auto& c : cells) c = uint8_t(rng() % 4);
+      PointLabelOutput one;
+      point_labels_cpu(points, cells, g, {}, one);
+      point_labels_cpu(points, cells, g, {}, parts, &pool);
+      ASSERT_EQ(one.labels, parts.labels);
+      for (size_t k = 0; k < one.ground_height.size(); ++k)
+        ASSERT_EQ(std::bit_cast<uint32_t>(one.ground_height[k]),
+                  std::bit_cast<uint32_t>(parts.ground_height[k]))
+            << k;
+    }
+  }
+}
+
 class PointLabelsVulkan : public vkt::test::VulkanTest {};
 
 TEST_F(PointLabelsVulkan, EqualsTheCpuOnFreshRandomScans) {
@@ -190,6 +221,48 @@ TEST_F(PointLabelsVulkan, EqualsTheCpuOnFreshRandomScans) {
   }
 }
 
+// use_points(): the pass reads points another pass uploaded (the classifier's cell-feature
+// buffer) instead of its own; the same labels as the CPU, and upload() after it takes the pass's
+// own buffer again.
+TEST_F(PointLabelsVulkan, PointsOfAnotherBufferEqualTheCpu) {
+  const uint32_t seed = std::random_device{}();
+  std::printf("seed %u\n", seed);
+  std::mt19937 rng(seed);
+  grid::GridSpec g;
+  g.size_m = 20.0f;
+  const int n = g.cells_per_side();
+  PointLabelPass pass(ctx(), g, {}, 9000);
+  for (bool shared : {true, false, true}) {
+    SCOPED_TRACE(shared);
+    const auto points = random_points(rng, shared ? 9000 : 3001, g);
+    std::vector<uint8_t> cells(size_t(n) * n);
+    for (auto& c : cells) c = uint8_t(rng() % 4);
+    std::vector<uint32_t> wide(cells.begin(), cells.end());
+    Buffer<uint32_t> labels(ctx(), std::span<const uint32_t>(wide));
+    Buffer<io::Point> other(ctx(), std::span<const io::Point>(points));
+    if (shared)
+      pass.use_points(other, points.size());
+    else
+      pass.upload(points);
+    CommandList list(ctx());
+    list.begin();
+    pass.record(list, labels);
+    list.end();
+    list.run();
+    PointLabelOutput gpu, cpu;
+    pass.download(gpu);
+    point_labels_cpu(points, cells, g, {}, cpu);
+    ASSERT_EQ(gpu.labels, cpu.labels);
+    for (size_t k = 0; k < cpu.ground_height.size(); ++k)
+      ASSERT_EQ(std::bit_cast<uint32_t>(gpu.ground_height[k]),
+                std::bit_cast<uint32_t>(cpu.ground_height[k]))
+          << k;
+  }
+  Buffer<io::Point> small(ctx(), 10);
+  EXPECT_THROW(pass.use_points(small, 11), std::invalid_argument);
+  EXPECT_THROW(pass.use_points(small, 9001), std::invalid_argument);
+}
+
 TEST_F(PointLabelsVulkan, OtherWindowsAndBandsEqualTheCpu) {
   std::mt19937 rng(std::random_device{}());
   const grid::GridSpec g = small_grid();
@@ -223,20 +296,27 @@ TEST_F(PointLabelsVulkan, ClassifierLabelsEveryInputPointOnBothBackends) {
   o.grid.size_m = 40.0f;
   o.max_points = s.points.size() + 10;
   o.point_labels = true;
-  const auto model = grid::ClassModel::builtin();
-  TerrainClassifier cpu(nullptr, model, o), gpu(&ctx(), model, o);
-  for (int scan = 0; scan < 2; ++scan) {
-    std::span<const io::Point> pts(s.points.data(), s.points.size() - size_t(scan) * 1000);
-    const auto& a = cpu.classify(pts);
-    std::vector<uint8_t> cells(a.labels.begin(), a.labels.end()),
-        labels(a.point_labels.begin(), a.point_labels.end());
-    const auto& b = gpu.classify(pts);
-    ASSERT_EQ(std::vector<uint8_t>(b.labels.begin(), b.labels.end()), cells);
-    ASSERT_EQ(labels.size(), pts.size());
-    ASSERT_EQ(std::vector<uint8_t>(b.point_labels.begin(), b.point_labels.end()), labels);
-    PointLabelOutput ref;
-    point_labels_cpu(pts, cells, o.grid, o.point_label, ref);
-    ASSERT_EQ(ref.labels, labels);
+  // The built-in model bins the input unchanged (the pass reads the features' points); with a
+  // max_z filter the pass uploads the input itself. The CPU side on the default pool.
+  auto model = grid::ClassModel::builtin();
+  for (float max_z : {INFINITY, 0.5f}) {
+    SCOPED_TRACE(max_z);
+    model.max_z = max_z;
+    o.cpu_threads = 0;
+    TerrainClassifier cpu(nullptr, model, o), gpu(&ctx(), model, o);
+    for (int scan = 0; scan < 2; ++scan) {
+      std::span<const io::Point> pts(s.points.data(), s.points.size() - size_t(scan) * 1000);
+      const auto& a = cpu.classify(pts);
+      std::vector<uint8_t> cells(a.labels.begin(), a.labels.end()),
+          labels(a.point_labels.begin(), a.point_labels.end());
+      const auto& b = gpu.classify(pts);
+      ASSERT_EQ(std::vector<uint8_t>(b.labels.begin(), b.labels.end()), cells);
+      ASSERT_EQ(labels.size(), pts.size());
+      ASSERT_EQ(std::vector<uint8_t>(b.point_labels.begin(), b.point_labels.end()), labels);
+      PointLabelOutput ref;
+      point_labels_cpu(pts, cells, o.grid, o.point_label, ref);
+      ASSERT_EQ(ref.labels, labels);
+    }
   }
 }
 
