@@ -237,7 +237,7 @@ void over_parts(WorkerPool* pool, size_t n, Job&& job) {
 constexpr int32_t kInvalidCell = -1, kOutsideCell = -2;  // point_cell of such points
 
 // Per point its cell (or kInvalidCell / kOutsideCell) and quantised z, and per cell the lowest
-// z. Split by point ranges: each part keeps its own lowest z per cell, merged by cell ranges
+// z. Split by point ranges: each part keeps its own lowest z per cell, then merged
 // (a minimum does not depend on the order or the split, so any number of parts gives the same
 // Zmin).
 void bin_points(std::span<const io::Point> points, const CellBinner& bin, size_t cells,
@@ -266,13 +266,12 @@ void bin_points(std::span<const io::Point> points, const CellBinner& bin, size_t
     }
   });
   if (parts == 1) return;
-  over_parts(pool, cells, [&](int, size_t first, size_t last) {
-    for (size_t k = first; k < last; ++k) {
-      int32_t m = kNoPoint;
-      for (int t = 0; t < parts; ++t) m = std::min(m, w.part_zmin[size_t(t) * cells + k]);
-      w.zmin[k] = m;
-    }
-  });
+  // On this thread: a pool job of its own cost more than the merge (a wake-up on a loaded core).
+  std::copy_n(w.part_zmin.data(), cells, w.zmin.data());
+  for (int t = 1; t < parts; ++t) {
+    const int32_t* part = w.part_zmin.data() + size_t(t) * cells;
+    for (size_t k = 0; k < cells; ++k) w.zmin[k] = std::min(w.zmin[k], part[k]);
+  }
 }
 
 void label_points_cpu(std::span<const io::Point> points, std::span<const uint8_t> cell_labels,
