@@ -341,8 +341,9 @@ void TerrainClassifier::label_points(std::span<const io::Point> input) {
   if (ctx_) {
     gpu_->points->download(points_out_);
   } else {
-    point_labels_cpu(input, labels_, options_.grid, options_.point_label, points_out_,
-                     cpu_pool_.get());
+    // One thread, not the pool: split over the pool's two parts the step was slower in 7 of 8
+    // runs on 2 loaded cores (perf/results/point-labels.md "Session 12").
+    point_labels_cpu(input, labels_, options_.grid, options_.point_label, points_out_);
   }
   result_.point_labels = points_out_.labels;
   result_.ground_height = points_out_.ground_height;
