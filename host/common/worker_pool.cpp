@@ -18,7 +18,24 @@ inline void relax() {
   std::this_thread::yield();
 #endif
 }
+int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 }  // namespace
+
+void WorkerPool::warm_for(std::chrono::microseconds d) {
+  if (size_ == 1) return;
+  const int64_t until = now_ns() + std::chrono::duration_cast<std::chrono::nanoseconds>(d).count();
+  {
+    std::lock_guard lock(mutex_);  // a thread between its test and its wait sees it
+    warm_until_ns_.store(until, std::memory_order_release);
+  }
+  if (d.count() > 0) start_.notify_all();
+}
+
+bool WorkerPool::warm() const { return now_ns() < warm_until_ns_.load(std::memory_order_acquire); }
 
 WorkerPool::WorkerPool(int threads) {
   if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -71,18 +88,22 @@ void WorkerPool::run_erased(void (*fn)(void*, int), void* job) {
 void WorkerPool::worker(int t) {
   uint64_t seen = 0;
   for (;;) {
-    for (int i = 0; i < kSpins && generation_.load(std::memory_order_acquire) == seen &&
-                    !stop_.load(std::memory_order_relaxed);
+    // Spin: kSpins pauses, and on while warm_for's deadline is ahead (the clock read once in 64).
+    for (int64_t i = 0;
+         generation_.load(std::memory_order_acquire) == seen &&
+         !stop_.load(std::memory_order_relaxed) && (i < kSpins || (i % 64 != 0 || warm()));
          ++i)
       relax();
-    if (generation_.load(std::memory_order_acquire) == seen) {
+    if (generation_.load(std::memory_order_acquire) == seen &&
+        !stop_.load(std::memory_order_relaxed)) {
       std::unique_lock lock(mutex_);
       start_.wait(lock, [&] {
         return stop_.load(std::memory_order_relaxed) ||
-               generation_.load(std::memory_order_acquire) != seen;
+               generation_.load(std::memory_order_acquire) != seen || warm();
       });
     }
     if (stop_.load()) return;
+    if (generation_.load(std::memory_order_acquire) == seen) continue;  // woken to spin
     seen = generation_.load(std::memory_order_acquire);
     run_part(t);
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {

@@ -7,6 +7,7 @@
 // numbers), so the labels are the same for any number of threads (tests/common).
 #pragma once
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -42,6 +43,14 @@ class WorkerPool {
                const_cast<void*>(static_cast<const void*>(&job)));
   }
 
+  /// Keeps the threads awake for `d` from now: a sleeping thread is woken, and until then an idle
+  /// thread spins instead of sleeping, so that a job that comes within `d` finds them running.
+  /// For a caller that knows a job is near after an idle spell (the ROS node, as a cloud arrives
+  /// after 90 ms without one: it calls this before reading the cloud, and warm_for(0) after the
+  /// scan so that the threads sleep again at once). Jobs and results are unaffected; the cost is
+  /// the spinning threads' CPU time. Call it from the thread that calls run().
+  void warm_for(std::chrono::microseconds d);
+
   /// Part t of `parts` of the range [0, n): [first, second), contiguous and in order.
   static std::pair<int, int> split(int n, int t, int parts) {
     return {int(int64_t(n) * t / parts), int(int64_t(n) * (t + 1) / parts)};
@@ -51,6 +60,7 @@ class WorkerPool {
   void run_erased(void (*fn)(void*, int), void* job);
   void worker(int t);
   void run_part(int t);
+  bool warm() const;  // warm_for's deadline is ahead
 
   int size_ = 1;
   std::vector<std::thread> threads_;
@@ -61,7 +71,8 @@ class WorkerPool {
   std::atomic<uint64_t> generation_{0};  // one a job: a worker runs each generation once
   std::atomic<int> pending_{0};          // workers still in the current job
   std::atomic<bool> stop_{false};
-  std::exception_ptr error_;  // written under mutex_, read by the caller after the job
+  std::atomic<int64_t> warm_until_ns_{0};  // steady_clock: idle threads spin until then
+  std::exception_ptr error_;               // written under mutex_, read by the caller after the job
 };
 
 }  // namespace vkt

@@ -70,6 +70,8 @@ class AutoPathClassifier {
   const PathChoice& choice() const { return choice_; }
   // The classifier in use (the chosen one once settled).
   const TerrainClassifier& classifier() const { return *current_; }
+  // TerrainClassifier::warm_threads of the classifier in use.
+  void warm_threads(std::chrono::microseconds d) { current_->warm_threads(d); }
   // Frees the chosen path's buffers and makes new ones for `options` (bigger scans), same path.
   void rebuild(const ClassifierOptions& options);
 

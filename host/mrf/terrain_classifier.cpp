@@ -249,6 +249,10 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
   return result_;
 }
 
+void TerrainClassifier::warm_threads(std::chrono::microseconds d) {
+  if (cpu_pool_ && !ctx_) cpu_pool_->warm_for(d);
+}
+
 void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   Gpu& g = *gpu_;
   auto t = std::chrono::steady_clock::now();

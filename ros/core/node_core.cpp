@@ -87,6 +87,8 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
     s.posterior_sweeps = parse_number<int>(name, text, 0, 10000, "an integer 0..10000");
   } else if (name == "posterior_temperature") {
     s.posterior_temperature = parse_number<float>(name, text, 0.0f, 1e6f, "a number 0..1e6");
+  } else if (name == "warm_threads") {
+    s.warm_threads = parse_bool(name, text);
   } else if (name == "temporal") {
     s.temporal = parse_bool(name, text);
   } else if (name == "odom_frame") {
@@ -109,8 +111,8 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
 
 std::vector<std::string> parameter_names() {
   std::vector<std::string> names = {
-      "backend", "device",   "point_labels", "layers", "posterior_sweeps", "posterior_temperature",
-      "sensor",  "temporal", "odom_frame",   "tf_wait"};
+      "backend", "device",   "point_labels", "layers",  "posterior_sweeps", "posterior_temperature",
+      "sensor",  "temporal", "odom_frame",   "tf_wait", "warm_threads"};
   for (const auto& o : mrf::classify_options()) names.push_back(o.name);
   return names;
 }
@@ -211,8 +213,26 @@ std::span<const io::Point> NodeCore::Impl::fuse(const RigidTransform* sensor_to_
   return input;
 }
 
+// The CPU path's threads kept awake from the cloud's arrival to the end of its classification
+// (warm_threads): after the idle time between clouds they sleep, and waking them took longer than
+// the first job (perf/results/ros.md). At most kWarmLimit, so that a slow call spins no longer.
+namespace {
+constexpr std::chrono::milliseconds kWarmLimit{100};  // one period of a 10 Hz lidar
+
+struct ThreadsWarm {
+  mrf::AutoPathClassifier* classifier;  // nullptr: the warm_threads parameter is off
+  explicit ThreadsWarm(mrf::AutoPathClassifier* c) : classifier(c) {
+    if (classifier) classifier->warm_threads(kWarmLimit);
+  }
+  ~ThreadsWarm() {
+    if (classifier) classifier->warm_threads(std::chrono::microseconds(0));
+  }
+};
+}  // namespace
+
 const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* error,
                                           const RigidTransform* sensor_to_odom) {
+  const ThreadsWarm warm(settings.warm_threads ? classifier.get() : nullptr);
   auto t = std::chrono::steady_clock::now();
   CloudError e = cloud2_to_scan(cloud, scan);
   if (e) {
@@ -238,6 +258,9 @@ const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* e
                                               : std::span<const uint16_t>();
   const mrf::ScanResult& r = classifier->classify(input, rings);
   out.classify_ms = r.timings.total_ms;
+  const mrf::ScanTimings& k = r.timings;
+  out.classify_parts = {k.sensor_ms + k.plane_ms + k.level_ms, k.features_ms, k.energy_ms,
+                        k.sweeps_ms, k.point_labels_ms};
   t = std::chrono::steady_clock::now();
   fill_grid(r);
   out.output_ms = ms_since(t);

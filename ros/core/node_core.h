@@ -40,7 +40,7 @@ struct NodeSettings;  // node_settings.h
 // Parameters as (name, text) pairs: every classify option by its table name
 // (host/mrf/classify_options.h: model, grid_size, cell, alpha, sweeps, seed, ...) and backend
 // (auto | vulkan | cpu), device, point_labels, layers, posterior_sweeps, posterior_temperature,
-// sensor, temporal, odom_frame, tf_wait (node_settings.h).
+// sensor, temporal, odom_frame, tf_wait, warm_threads (node_settings.h).
 using Parameters = std::vector<std::pair<std::string, std::string>>;
 std::vector<std::string> parameter_names();
 
@@ -54,6 +54,12 @@ struct NodeOutput {
   // Where the time went (ms): the PointCloud2 reader, the temporal fusion (0 without it), the
   // classifier, and the outputs (occupancy, labelled cloud, layers).
   double convert_ms = 0, fuse_ms = 0, classify_ms = 0, output_ms = 0;
+  // classify_ms's parts (mrf::ScanTimings): the sensor frame (sensor, plane, levelling), the
+  // cell features, the feature energies, the sweeps and the point labels, as `bench scans
+  // --json` reports them, so that the node's and the bench's can be set side by side.
+  struct ClassifyParts {
+    double frame_ms = 0, features_ms = 0, energy_ms = 0, sweeps_ms = 0, point_labels_ms = 0;
+  } classify_parts;
   bool fused = false;       // temporal and a pose: the earlier clouds' points were used
   size_t fused_points = 0;  // how many were added to the cloud's own
   size_t cells_per_class[4] = {0, 0, 0, 0};

@@ -39,6 +39,9 @@ struct NodeSettings {
   bool temporal = false;
   std::string odom_frame = "odom";
   double tf_wait_s = 0.1;
+  // The CPU path's threads woken as a cloud arrives and kept spinning until it is classified
+  // (WorkerPool::warm_for), instead of sleeping from the idle time between clouds.
+  bool warm_threads = true;
 };
 
 // Sets one setting from its parameter name and text. Throws std::invalid_argument("<name>:

@@ -85,7 +85,8 @@ class Node {
       if (!latency_) throw std::runtime_error(latency_csv + ": cannot be written");
       std::fprintf(latency_,
                    "seq,stamp,points,fused,tf_ms,convert_ms,fuse_ms,classify_ms,output_ms,"
-                   "publish_ms,callback_ms,arrival_ms\n");
+                   "publish_ms,callback_ms,arrival_ms,frame_ms,features_ms,energy_ms,sweeps_ms,"
+                   "point_labels_ms\n");
     }
     sub_ = nh.subscribe("cloud", uint32_t(queue_size), &Node::on_cloud, this,
                         ::ros::TransportHints().tcpNoDelay());
@@ -152,10 +153,14 @@ class Node {
       if (out->posterior) publish_layer(posterior_pub_, *msg, out->cells, "32FC3", out->posterior);
     }
     if (latency_) {
-      std::fprintf(latency_, "%u,%.9f,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+      const auto& k = out->classify_parts;
+      std::fprintf(latency_,
+                   "%u,%.9f,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
+                   "%.3f\n",
                    msg->header.seq, msg->header.stamp.toSec(), out->point_count, out->fused_points,
                    tf_ms, out->convert_ms, out->fuse_ms, out->classify_ms, grid_output_ms,
-                   publish_ms, callback_ms, arrival_ms);
+                   publish_ms, callback_ms, arrival_ms, k.frame_ms, k.features_ms, k.energy_ms,
+                   k.sweeps_ms, k.point_labels_ms);
       std::fflush(latency_);
     }
   }

@@ -329,6 +329,7 @@ TEST(NodeSettings, ParametersAreCheckedByTheOptionTable) {
                             {"posterior_sweeps", "2.5"},
                             {"posterior_sweeps", "10001"},
                             {"posterior_temperature", "-1"},
+                            {"warm_threads", "yes"},
                             {"no_such", "1"}}) {
     try {
       set_node_setting(s, name, text);
@@ -393,6 +394,54 @@ TEST(NodeCore, GridsEqualTheClassifiersAndMalformedCloudsAreSkippedOnce) {
   EXPECT_EQ(core.backend(), "cpu");
 }
 
+// The CPU threads woken per cloud (warm_threads, the default) or not: the same grids and point
+// labels as the classifier's, on two threads and on one; the classify call's parts reported.
+TEST(NodeCore, WarmThreadsOnOrOffGiveTheClassifiersLabels) {
+  sim::ScanSimOptions so;
+  so.seed = 9;
+  const sim::SimulatedScan scan = sim::simulate_scan(so);
+  const Builder cloud = cloud_of(scan.points);
+  NodeSettings s;
+  s.backend = "cpu";
+  s.values.model = "sim";
+  const grid::ClassModel model = grid::ClassModel::builtin();
+  mrf::ClassifierOptions o = mrf::classifier_options(s.values, model);
+  o.max_points = scan.points.size();
+  o.point_labels = true;
+  o.cpu_threads = 1;
+  mrf::TerrainClassifier ref(nullptr, model, o);
+  const mrf::ScanResult& want = ref.classify(scan.points);
+  std::vector<int8_t> want_occ;
+  occupancy_from_labels(want.labels, want.rows, want.cols, want_occ);
+  for (const char* threads : {"2", "1"}) {
+    for (bool warm : {true, false}) {
+      NodeSettings w = s;
+      w.warm_threads = warm;
+      set_node_setting(w, "cpu_threads", threads);
+      NodeCore core(w);
+      for (int k = 0; k < 3; ++k) {
+        CloudError e;
+        const NodeOutput* out = core.process(cloud.view(), &e);
+        ASSERT_NE(out, nullptr) << e.text;
+        EXPECT_TRUE(std::equal(out->occupancy, out->occupancy + want_occ.size(), want_occ.begin()))
+            << threads << " threads, warm " << warm << ", cloud " << k;
+        ASSERT_EQ(out->point_count, want.point_labels.size());
+        for (size_t i = 0; i < out->point_count; ++i)
+          ASSERT_EQ(out->points[i * kLabelledPointStep + 16], want.point_labels[i]) << i;
+        const auto& p = out->classify_parts;
+        EXPECT_GT(p.features_ms, 0);
+        EXPECT_GT(p.sweeps_ms, 0);
+        EXPECT_LE(p.frame_ms + p.features_ms + p.energy_ms + p.sweeps_ms + p.point_labels_ms,
+                  out->classify_ms + 1e-3);
+      }
+    }
+  }
+  NodeSettings d;
+  EXPECT_TRUE(d.warm_threads);  // the default
+  set_node_setting(d, "warm_threads", "false");
+  EXPECT_FALSE(d.warm_threads);
+}
+
 TEST(NodeCore, BadParametersFailAtConstruction) {
   EXPECT_ANY_THROW(NodeCore(Parameters{{"backend", "cpu"}, {"model", "/no/such/model.json"}}));
   try {
@@ -402,7 +451,8 @@ TEST(NodeCore, BadParametersFailAtConstruction) {
     EXPECT_STREQ(e.what(), "grid_sise: no such parameter");
   }
   const auto names = parameter_names();
-  for (const char* n : {"backend", "device", "model", "grid_size", "cell", "sensor", "layers"})
+  for (const char* n :
+       {"backend", "device", "model", "grid_size", "cell", "sensor", "layers", "warm_threads"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
 }
 

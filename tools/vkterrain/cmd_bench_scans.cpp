@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
 // Speed on logged scans (issue 16): one warmed classifier over the given files.
-//   vkterrain bench scans SCAN... [--repeat K] [classify's options] [--backend B] [--json]
+//   vkterrain bench scans SCAN... [--repeat K] [--interval-ms MS] [classify's options]
+//       [--backend B] [--json]
 // Prints backend, device, scans and per_scan_ms {median, mean, max} over every classify() call
-// (K calls per scan, the scans in turn); the files are read before timing.
+// (K calls per scan, the scans in turn); the files are read before timing. --interval-ms: an
+// idle MS between calls (not timed), as a live sensor paces them (the ROS node's clouds come
+// every 100 ms): back to back (0, the default) the classifier's threads and caches stay warm.
 #include <algorithm>
 #include <bit>
 #include <optional>
 #include <cstdio>
+#include <chrono>
 #include <numeric>
+#include <thread>
 
 #include "host/common/long_run.h"
 #include "host/grid/cell_features.h"
@@ -32,6 +37,7 @@ namespace {
 struct BenchScansArgs {
   std::vector<std::string> scans;
   int repeat = 5;
+  double interval_ms = 0;      // idle time between classify() calls (not timed)
   mrf::ClassifyValues values;  // classify's options (host/mrf/classify_options.h)
   bool point_labels = false;
   TemporalRun drive;   // --temporal, --poses (temporal_flags.h)
@@ -44,6 +50,12 @@ nlohmann::json stats_json(std::vector<double> v) {
   const size_t m = v.size() / 2;
   const double median = v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
   return {{"median", median}, {"mean", mean}, {"max", v.back()}, {"min", v.front()}};
+}
+
+std::string fmt_ms(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g ms", ms);
+  return buf;
 }
 
 // Per run: part / whole (the share of each classify spent on the sensor frame).
@@ -91,6 +103,8 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
     if (fusion) fusion->reset();
     if (carry) carry->reset();
     for (size_t k = 0; k < scans.size(); ++k) {
+      if (a.interval_ms > 0 && !total.empty())
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(a.interval_ms));
       std::span<const io::Point> input = scans[k].points;
       std::span<const uint16_t> rings = scans[k].ring;
       double fuse_ms = 0;
@@ -138,14 +152,16 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   nlohmann::json per = stats_json(total);
   if (!co.json) {
     std::printf(
-        "%zu scans x %d on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max %.2f "
-        "ms\n",
-        scans.size(), a.repeat, session.device().c_str(), session.backend().c_str(),
-        a.values.model.c_str(), per["median"].get<double>(), per["mean"].get<double>(),
-        per["max"].get<double>());
+        "%zu scans x %d%s on %s (%s), model %s: per scan median %.2f ms, mean %.2f ms, max "
+        "%.2f ms\n",
+        scans.size(), a.repeat,
+        a.interval_ms > 0 ? (", " + fmt_ms(a.interval_ms) + " apart").c_str() : "",
+        session.device().c_str(), session.backend().c_str(), a.values.model.c_str(),
+        per["median"].get<double>(), per["mean"].get<double>(), per["max"].get<double>());
   }
   nlohmann::json j = {{"scans", jobs.size()},
                       {"repeat", a.repeat},
+                      {"interval_ms", a.interval_ms},
                       {"model", a.values.model},
                       {"per_scan_ms", per},
                       {"cell_features_ms", stats_json(features)},
@@ -177,6 +193,11 @@ void register_bench_scans_commands(CommandGroups& groups) {
       ->expected(1, -1);
   b->add_option("--repeat", a.repeat, "classify each scan this many times")
       ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  b->add_option("--interval-ms", a.interval_ms,
+                "idle milliseconds between classify calls, not timed (a live sensor's pacing: "
+                "the ROS node's clouds come 100 ms apart; 0: back to back)")
+      ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   add_classify_flags(b, a.values);
   add_sensor_flags(b, a.sensor);
