@@ -28,7 +28,7 @@ TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-belo
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--posterior-temperature", "--point-picture", "--map-out", "--topic",
                     "--odom-frame", "--resume", "--fused-out"} | SENSOR | TEMPORAL,
-       "bench scans": {"--repeat", "--point-labels"} | SENSOR | TEMPORAL}
+       "bench scans": {"--repeat", "--interval-ms", "--point-labels"} | SENSOR | TEMPORAL}
 BATCH_OWN = {"--help", "--out", "--scheduler", "--backend", "--device", "--json",
              "--point-labels", "--resume", "--temporal", "--poses", "--carry-labels"} | SENSOR
 TABLE = vkterrain.classify_options()

@@ -11,6 +11,7 @@
 #include <optional>
 #include <cstdio>
 #include <chrono>
+#include <cmath>
 #include <numeric>
 #include <thread>
 
@@ -69,6 +70,8 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   if (!a.drive.on && !a.drive.poses.empty()) throw CLI::ValidationError("--poses needs --temporal");
   if (!a.drive.on && a.drive.carry_labels)
     throw CLI::ValidationError("--carry-labels", "--carry-labels needs --temporal");
+  if (!std::isfinite(a.interval_ms))  // CLI::Range lets a NaN through
+    throw CLI::ValidationError("--interval-ms", "must be a number of milliseconds 0..10000");
   const std::vector<ScanJob> jobs = expand_scans(a.scans);  // as classify takes them
   tune_heap_for_long_run();  // as the many-scan classify and the node: the same heap
   Session session(co, true, jobs.size() * size_t(a.repeat));
