@@ -87,6 +87,23 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
     s.posterior_sweeps = parse_number<int>(name, text, 0, 10000, "an integer 0..10000");
   } else if (name == "posterior_temperature") {
     s.posterior_temperature = parse_number<float>(name, text, 0.0f, 1e6f, "a number 0..1e6");
+  } else if (name == "temporal_max_age") {  // the ranges of classify's flags
+    s.temporal_options.max_age = parse_number<int>(name, text, 1, 100000, "frames 1..100000");
+  } else if (name == "temporal_fill_below") {
+    s.temporal_options.fill_below = parse_number<int>(name, text, 1, 65535, "returns 1..65535");
+  } else if (name == "temporal_fill_in") {
+    if (text == "world")
+      s.temporal_options.fill_in = temporal::FillRule::World;
+    else if (text == "sensor")
+      s.temporal_options.fill_in = temporal::FillRule::Sensor;
+    else if (text == "both")
+      s.temporal_options.fill_in = temporal::FillRule::Both;
+    else
+      throw std::invalid_argument(name + ": must be one of world, sensor, both, got " + text);
+  } else if (name == "temporal_points") {
+    s.temporal_options.points_per_cell = parse_number<int>(name, text, 1, 64, "points 1..64");
+  } else if (name == "temporal_carve") {
+    s.temporal_options.carve = parse_bool(name, text);
   } else if (name == "warm_threads") {
     s.warm_threads = parse_bool(name, text);
   } else if (name == "temporal") {
@@ -110,9 +127,22 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
 }
 
 std::vector<std::string> parameter_names() {
-  std::vector<std::string> names = {
-      "backend", "device",   "point_labels", "layers",  "posterior_sweeps", "posterior_temperature",
-      "sensor",  "temporal", "odom_frame",   "tf_wait", "warm_threads"};
+  std::vector<std::string> names = {"backend",
+                                    "device",
+                                    "point_labels",
+                                    "layers",
+                                    "posterior_sweeps",
+                                    "posterior_temperature",
+                                    "sensor",
+                                    "temporal",
+                                    "odom_frame",
+                                    "tf_wait",
+                                    "warm_threads",
+                                    "temporal_max_age",
+                                    "temporal_fill_below",
+                                    "temporal_fill_in",
+                                    "temporal_points",
+                                    "temporal_carve"};
   for (const auto& o : mrf::classify_options()) names.push_back(o.name);
   return names;
 }
@@ -163,8 +193,11 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   options.point_labels = settings.point_labels || settings.layers;  // the ground layer needs them
   options.posterior_sweeps = settings.layers ? settings.posterior_sweeps : 0;
   options.posterior_temperature = settings.posterior_temperature;
-  // classify --temporal's defaults (host/temporal/temporal_fusion.h).
-  if (settings.temporal) fusion.emplace(temporal::TemporalOptions{}, options.grid);
+  // classify --temporal's store (host/temporal/temporal_fusion.h; its defaults unless given).
+  if (settings.temporal) {
+    settings.temporal_options.validate(options.grid);
+    fusion.emplace(settings.temporal_options, options.grid);
+  }
   if (settings.backend != "cpu") {
     ContextOptions co;
     co.device = settings.device;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/mrf/classify_options.h"
+#include "host/temporal/temporal_fusion.h"
 #include "ros/core/node_core.h"
 
 namespace vkt::ros {
@@ -39,6 +40,9 @@ struct NodeSettings {
   bool temporal = false;
   std::string odom_frame = "odom";
   double tf_wait_s = 0.1;
+  // With temporal: the store's decay and fill rule (classify's --temporal-max-age,
+  // --temporal-fill-below, --temporal-fill-in, --temporal-points, --no-carve; the same defaults).
+  temporal::TemporalOptions temporal_options;
   // The CPU path's threads woken as a cloud arrives and kept spinning until it is classified
   // (WorkerPool::warm_for), instead of sleeping from the idle time between clouds.
   bool warm_threads = true;

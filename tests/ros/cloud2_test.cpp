@@ -504,7 +504,9 @@ TEST(Transform, PoseAndQuaternionRoundTrip) {
 // With temporal, each cloud's grid is the temporal fusion's (host/temporal) with the library
 // classifier, frame after frame; a cloud without a pose is classified alone and leaves the store
 // as it was (the next frame fuses as if that cloud had not come).
-TEST(NodeCore, TemporalEqualsTheFusionAndACloudWithoutAPoseIsAlone) {
+// The store's options as parameters (temporal_max_age, ...): classify's defaults, or others
+// given, and the node fuses as host/temporal's fusion with those options.
+void expect_temporal_equals_the_fusion(const Parameters& store) {
   sim::ScanSimOptions so;
   so.seed = 7;
   const sim::SimulatedScan scan = sim::simulate_scan(so);
@@ -512,13 +514,14 @@ TEST(NodeCore, TemporalEqualsTheFusionAndACloudWithoutAPoseIsAlone) {
   s.backend = "cpu";
   s.values.model = "sim";
   s.temporal = true;
+  for (const auto& [name, text] : store) set_node_setting(s, name, text);
   NodeCore core(s);
   const grid::ClassModel model = grid::ClassModel::builtin();
   mrf::ClassifierOptions o = mrf::classifier_options(s.values, model);
   o.max_points = 4 * scan.points.size();
   o.point_labels = true;
   mrf::TerrainClassifier ref(nullptr, model, o);
-  temporal::TemporalFusion fusion({}, o.grid);
+  temporal::TemporalFusion fusion(s.temporal_options, o.grid);
   Builder b = cloud_of(scan.points);
   for (int k = 0; k < 5; ++k) {
     RigidTransform t;  // forward 0.7 m a frame, turning a little
@@ -545,6 +548,43 @@ TEST(NodeCore, TemporalEqualsTheFusionAndACloudWithoutAPoseIsAlone) {
     ASSERT_EQ(out->point_count, scan.points.size()) << k;  // the cloud's own points only
     for (size_t i = 0; i < out->point_count; ++i)
       ASSERT_EQ(out->points[i * kLabelledPointStep + 16], want.point_labels[i]) << k << " " << i;
+  }
+}
+
+TEST(NodeCore, TemporalEqualsTheFusionAndACloudWithoutAPoseIsAlone) {
+  expect_temporal_equals_the_fusion({});  // classify --temporal's defaults
+  expect_temporal_equals_the_fusion({{"temporal_max_age", "2"},
+                                     {"temporal_fill_below", "6"},
+                                     {"temporal_fill_in", "world"},
+                                     {"temporal_points", "3"},
+                                     {"temporal_carve", "false"}});
+}
+
+TEST(NodeSettings, TheTemporalStoresOptions) {
+  NodeSettings s;
+  EXPECT_EQ(s.temporal_options.max_age, temporal::TemporalOptions{}.max_age);  // classify's
+  set_node_setting(s, "temporal_max_age", "3");
+  set_node_setting(s, "temporal_fill_below", "5");
+  set_node_setting(s, "temporal_fill_in", "both");
+  set_node_setting(s, "temporal_points", "16");
+  set_node_setting(s, "temporal_carve", "false");
+  EXPECT_EQ(s.temporal_options.max_age, 3);
+  EXPECT_EQ(s.temporal_options.fill_below, 5);
+  EXPECT_EQ(s.temporal_options.fill_in, temporal::FillRule::Both);
+  EXPECT_EQ(s.temporal_options.points_per_cell, 16);
+  EXPECT_FALSE(s.temporal_options.carve);
+  for (auto [name, text] : {std::pair{"temporal_max_age", "0"},
+                            {"temporal_max_age", "1.5"},
+                            {"temporal_fill_below", "65536"},
+                            {"temporal_fill_in", "sideways"},
+                            {"temporal_points", "65"},
+                            {"temporal_carve", "maybe"}}) {
+    try {
+      set_node_setting(s, name, text);
+      ADD_FAILURE() << name << " " << text << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(name, 0), 0u) << e.what();
+    }
   }
 }
 
