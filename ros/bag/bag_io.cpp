@@ -127,7 +127,7 @@ std::vector<io::Pose> bag_poses(const std::vector<io::ScanJob>& jobs, const std:
       drive.push_back(drive.back());
     }
     try {
-      open_bag(job.path, job.topic).read(size_t(job.message), cloud);
+      open_bag(job.path, job.topic).read_header(size_t(job.message), cloud);  // not its points
     } catch (const std::exception& e) {
       throw std::runtime_error(where + ": " + e.what());
     }

@@ -16,6 +16,43 @@
 #include "ros/ros1/transform_msg.h"
 
 namespace vkt::ros {
+// A PointCloud2 record read as its header alone (frame, stamp, seq): what classify BAG
+// --temporal needs for a cloud's pose, without deserialising and copying its points, which
+// read_job_scan then reads once for the classifier.
+struct CloudHeaderOnly {
+  std_msgs::Header header;
+};
+}  // namespace vkt::ros
+
+namespace ros::message_traits {  // the record's type is PointCloud2: librosbag checks the MD5
+template <>
+struct MD5Sum<vkt::ros::CloudHeaderOnly> {
+  static const char* value() { return MD5Sum<sensor_msgs::PointCloud2>::value(); }
+  static const char* value(const vkt::ros::CloudHeaderOnly&) { return value(); }
+};
+template <>
+struct DataType<vkt::ros::CloudHeaderOnly> {
+  static const char* value() { return DataType<sensor_msgs::PointCloud2>::value(); }
+  static const char* value(const vkt::ros::CloudHeaderOnly&) { return value(); }
+};
+template <>
+struct Definition<vkt::ros::CloudHeaderOnly> {
+  static const char* value() { return Definition<sensor_msgs::PointCloud2>::value(); }
+  static const char* value(const vkt::ros::CloudHeaderOnly&) { return value(); }
+};
+}  // namespace ros::message_traits
+
+namespace ros::serialization {
+template <>
+struct Serializer<vkt::ros::CloudHeaderOnly> {  // the header leads the record; the rest is left
+  template <typename Stream>
+  static void read(Stream& stream, vkt::ros::CloudHeaderOnly& m) {
+    stream.next(m.header);
+  }
+};
+}  // namespace ros::serialization
+
+namespace vkt::ros {
 namespace {
 
 constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
@@ -85,6 +122,17 @@ void BagCloudReader::read(size_t k, BagCloud& out) const {
   out.is_bigendian = msg->is_bigendian != 0;
   fields_of(*msg, out.fields);
   out.data = msg->data;
+}
+
+void BagCloudReader::read_header(size_t k, BagCloud& out) const {
+  boost::shared_ptr<CloudHeaderOnly> msg =
+      bag_call([&] { return impl_->messages.at(k).instantiate<CloudHeaderOnly>(); });
+  if (!msg) throw std::runtime_error(std::string("not a ") + kCloudType);
+  out.frame = msg->header.frame_id;
+  out.stamp_s = msg->header.stamp.toSec();
+  out.stamp_sec = msg->header.stamp.sec;
+  out.stamp_nsec = msg->header.stamp.nsec;
+  out.seq = msg->header.seq;
 }
 
 std::vector<std::string> bag_cloud_topics(const std::string& path) {

@@ -35,6 +35,9 @@ class BagCloudReader {
   // The datatype of message k's connection ("sensor_msgs/PointCloud2" for a cloud).
   std::string datatype(size_t k) const;
   void read(size_t k, BagCloud& out) const;
+  // Message k's header alone (frame, stamps, seq; the rest of `out` left as it was): its points
+  // are not deserialised.
+  void read_header(size_t k, BagCloud& out) const;
 
  private:
   struct Impl;
