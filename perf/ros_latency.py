@@ -24,11 +24,12 @@ callback (tf lookup, PointCloud2 reader, fusion, classify, outputs, publish) and
 The overhead: the callback's p50 against the median of the bench blocks' per-scan medians, all
 measured in this one run.
   /usr/bin/python3 perf/ros_latency.py [--seconds 60] [--block 10] [--backends cpu,vulkan]
-      [--variant 'NAME|NODE PARAMS|BENCH ARGS']... [--bench-variant 'NAME|BENCH ARGS']...
+      [--variant 'NAME|NODE PARAMS|BENCH ARGS[|ENV=VALUE ...]']... [--bench-variant 'NAME|BENCH ARGS']...
       [--node PATH] [--rate 1] [--queue 20] [--temporal] [--out FILE.json]
 e.g. --variant 'warm||' --variant 'cold|_warm_threads:=false|' --variant 't1|_cpu_threads:=1|
---cpu-threads 1' --bench-variant 'paced|--interval-ms 85' (a variant's bench arguments name the
-bench it is compared with; the first variant is also compared with the plain bench).
+--cpu-threads 1' --bench-variant 'paced|--interval-ms 85' (a variant's bench arguments and
+environment name the bench it is compared with; the first variant is also compared with the
+plain bench; ENV, e.g. LP_NUM_THREADS=1, is set for that node and its bench).
 With --temporal: sequence 00's frames 0-9 (the same scans) with their poses as /tf, the node
 with _temporal:=true (a pose a cloud from tf2), and `bench scans SEQ --temporal`.
 """
@@ -97,12 +98,12 @@ def csv_lines(path):
         return 0
 
 
-def bench(backend, repeat, temporal, extra):
+def bench(backend, repeat, temporal, extra, env):
     scans = [DRIVE, "--temporal"] if temporal else sorted(
         os.path.join(SCANS, f) for f in os.listdir(SCANS) if f.endswith(".bin"))
     out = subprocess.run([os.path.join(BIN, "vkterrain"), "bench", "scans", *scans, "--repeat",
                           str(repeat), "--backend", backend, "--point-labels", "--json", *extra],
-                         capture_output=True, text=True, check=True)
+                         capture_output=True, text=True, check=True, env=dict(os.environ, **env))
     return json.loads(out.stdout)
 
 
@@ -111,18 +112,20 @@ def parse_variants(a):
     variants = []
     for spec in a.variant or ["default||"]:
         parts = spec.split("|")
-        if len(parts) != 3 or not parts[0]:
-            sys.exit(f"ros_latency: --variant {spec!r}: must be NAME|NODE PARAMS|BENCH ARGS")
-        variants.append((parts[0], parts[1].split(), parts[2].split()))
-    benches = {"plain": []}
-    for name, _, args in variants:
-        if args:
-            benches.setdefault(name, args)
+        if len(parts) not in (3, 4) or not parts[0]:
+            sys.exit(f"ros_latency: --variant {spec!r}: must be NAME|NODE PARAMS|BENCH ARGS"
+                     "[|ENV=VALUE ...]")
+        env = dict(e.split("=", 1) for e in (parts[3].split() if len(parts) == 4 else []))
+        variants.append((parts[0], parts[1].split(), parts[2].split(), env))
+    benches = {"plain": ([], {})}
+    for name, _, args, env in variants:
+        if args or env:
+            benches.setdefault(name, (args, env))
     for spec in a.bench_variant or []:
         parts = spec.split("|")
         if len(parts) != 2 or not parts[0] or parts[0] in benches:
             sys.exit(f"ros_latency: --bench-variant {spec!r}: must be NAME|BENCH ARGS, a new name")
-        benches[parts[0]] = parts[1].split()
+        benches[parts[0]] = (parts[1].split(), {})
     names = [v[0] for v in variants]
     if len(set(names)) != len(names):
         sys.exit("ros_latency: two --variant with one name")
@@ -131,8 +134,8 @@ def parse_variants(a):
 
 def bench_of(variant, benches):
     """The bench a node variant is compared with: the one with its bench arguments."""
-    name, _, args = variant
-    return name if args else "plain"
+    name, _, args, env = variant
+    return name if args or env else "plain"
 
 
 def run_side_by_side(node_bin, backend, bag, a, tmp, variants, benches):
@@ -149,12 +152,12 @@ def run_side_by_side(node_bin, backend, bag, a, tmp, variants, benches):
     csv_of = lambda name: os.path.join(tmp, f"latency-{backend}-{name}.csv")
     try:
         time.sleep(3)
-        for name, params, _ in variants:
+        for name, params, _, node_env in variants:
             node = subprocess.Popen([node_bin, f"cloud:={TOPIC}", f"__name:=vkterrain_{name}",
                                      f"_backend:={backend}", f"_queue_size:={a.queue}",
                                      f"_latency_csv:={csv_of(name)}",
                                      f"_temporal:={'true' if a.temporal else 'false'}", *params],
-                                    env=env, stderr=subprocess.STDOUT,
+                                    env=dict(env, **node_env), stderr=subprocess.STDOUT,
                                     stdout=open(os.path.join(tmp, f"node-{backend}-{name}.log"),
                                                 "w"))
             nodes[name] = node
@@ -167,7 +170,7 @@ def run_side_by_side(node_bin, backend, bag, a, tmp, variants, benches):
         ran = 0.0
         while ran < a.seconds:
             block = min(a.block, a.seconds - ran)
-            for name, _, _ in variants:
+            for name, *_ in variants:
                 node = nodes[name]
                 node.send_signal(signal.SIGCONT)
                 time.sleep(a.settle)  # the clouds that waited while it was stopped
@@ -176,8 +179,8 @@ def run_side_by_side(node_bin, backend, bag, a, tmp, variants, benches):
                 windows[name].append((first, csv_lines(csv_of(name))))
                 node.send_signal(signal.SIGSTOP)
                 time.sleep(0.5)  # its last callback is done or frozen
-                for b, args in benches.items():
-                    results[b].append(bench(backend, a.repeat, a.temporal, args))
+                for b, (args, benv) in benches.items():
+                    results[b].append(bench(backend, a.repeat, a.temporal, args, benv))
                 loads.append(os.getloadavg()[0])
             ran += block
         stop(play)

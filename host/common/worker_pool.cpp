@@ -71,6 +71,7 @@ void WorkerPool::run_erased(void (*fn)(void*, int), void* job) {
   job_ = job;
   error_ = nullptr;
   pending_.store(size_ - 1, std::memory_order_relaxed);
+  warm_until_ns_.store(0, std::memory_order_relaxed);  // the job warm_for was for has come
   {
     std::lock_guard lock(mutex_);
     generation_.fetch_add(1, std::memory_order_release);  // publishes fn_, job_, pending_

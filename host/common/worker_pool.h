@@ -43,12 +43,13 @@ class WorkerPool {
                const_cast<void*>(static_cast<const void*>(&job)));
   }
 
-  /// Keeps the threads awake for `d` from now: a sleeping thread is woken, and until then an idle
-  /// thread spins instead of sleeping, so that a job that comes within `d` finds them running.
-  /// For a caller that knows a job is near after an idle spell (the ROS node, as a cloud arrives
-  /// after 90 ms without one: it calls this before reading the cloud, and warm_for(0) after the
-  /// scan so that the threads sleep again at once). Jobs and results are unaffected; the cost is
-  /// the spinning threads' CPU time. Call it from the thread that calls run().
+  /// Keeps the threads awake until the next job, for at most `d` from now: a sleeping thread is
+  /// woken and spins instead of sleeping, so that a job that comes within `d` finds it running;
+  /// that job ends the warm spell (after it the threads spin briefly and sleep as always). For a
+  /// caller that knows a job is near after an idle spell (the ROS node, as a cloud arrives after
+  /// 90 ms without one: it calls this before reading the cloud). warm_for(0) ends it early. Jobs
+  /// and results are unaffected; the cost is the spinning threads' CPU time until the job.
+  /// Call it from the thread that calls run().
   void warm_for(std::chrono::microseconds d);
 
   /// Part t of `parts` of the range [0, n): [first, second), contiguous and in order.
@@ -71,7 +72,7 @@ class WorkerPool {
   std::atomic<uint64_t> generation_{0};  // one a job: a worker runs each generation once
   std::atomic<int> pending_{0};          // workers still in the current job
   std::atomic<bool> stop_{false};
-  std::atomic<int64_t> warm_until_ns_{0};  // steady_clock: idle threads spin until then
+  std::atomic<int64_t> warm_until_ns_{0};  // steady_clock: idle threads spin until then or a job
   std::exception_ptr error_;               // written under mutex_, read by the caller after the job
 };
 

@@ -121,9 +121,10 @@ class TerrainClassifier {
   bool vulkan() const { return ctx_ != nullptr; }
   // Whether the model has remission terms (left out on scans without remission).
   bool uses_remission() const { return uses_remission_; }
-  // The CPU path's threads kept awake for d (WorkerPool::warm_for): for a caller that knows a
-  // scan is near after an idle spell (the ROS node, while it reads a cloud); 0: they may sleep
-  // again. Nothing on the Vulkan path or with one thread; the labels are unaffected.
+  // The CPU path's threads kept awake until its next job, at most d (WorkerPool::warm_for): for
+  // a caller that knows a scan is near after an idle spell (the ROS node, while it reads a
+  // cloud); 0: they may sleep again. Nothing on the Vulkan path or with one thread; the labels
+  // are unaffected.
   void warm_threads(std::chrono::microseconds d);
   // The Vulkan sweeps' shader in use (Auto and fallbacks resolved), "cpu" on the CPU path.
   std::string sweep_kernel() const;

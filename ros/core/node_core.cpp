@@ -246,11 +246,12 @@ std::span<const io::Point> NodeCore::Impl::fuse(const RigidTransform* sensor_to_
   return input;
 }
 
-// The CPU path's threads kept awake from the cloud's arrival to the end of its classification
-// (warm_threads): after the idle time between clouds they sleep, and waking them took longer than
-// the first job (perf/results/ros.md). At most kWarmLimit, so that a slow call spins no longer.
+// The CPU path's threads woken as the cloud arrives and kept spinning until the classifier's
+// first job (warm_threads): after the idle time between clouds they sleep, and the first job
+// waited for them to wake (perf/results/ros.md). The reader and the sensor frame come first
+// (about 2 ms quiet); at most kWarmLimit of spinning (a loaded machine), and none after the scan.
 namespace {
-constexpr std::chrono::milliseconds kWarmLimit{100};  // one period of a 10 Hz lidar
+constexpr std::chrono::milliseconds kWarmLimit{5};
 
 struct ThreadsWarm {
   mrf::AutoPathClassifier* classifier;  // nullptr: the warm_threads parameter is off

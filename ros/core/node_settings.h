@@ -43,8 +43,9 @@ struct NodeSettings {
   // With temporal: the store's decay and fill rule (classify's --temporal-max-age,
   // --temporal-fill-below, --temporal-fill-in, --temporal-points, --no-carve; the same defaults).
   temporal::TemporalOptions temporal_options;
-  // The CPU path's threads woken as a cloud arrives and kept spinning until it is classified
-  // (WorkerPool::warm_for), instead of sleeping from the idle time between clouds.
+  // The CPU path's threads woken as a cloud arrives and kept spinning until the classifier's
+  // first job (WorkerPool::warm_for, at most 5 ms), instead of sleeping from the idle time
+  // between clouds.
   bool warm_threads = true;
 };
 
