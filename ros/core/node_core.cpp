@@ -246,10 +246,11 @@ std::span<const io::Point> NodeCore::Impl::fuse(const RigidTransform* sensor_to_
   return input;
 }
 
-// The CPU path's threads woken as the cloud arrives and kept spinning until the classifier's
-// first job (warm_threads): after the idle time between clouds they sleep, and the first job
-// waited for them to wake (perf/results/ros.md). The reader and the sensor frame come first
-// (about 2 ms quiet); at most kWarmLimit of spinning (a loaded machine), and none after the scan.
+// With warm_threads: the CPU path's threads woken as the cloud arrives and kept spinning until
+// the classifier's first job, so that it does not wait for them to wake from the idle time
+// between clouds. The reader and the sensor frame come first (about 2 ms quiet); at most
+// kWarmLimit of spinning, none after the scan. Off by default (perf/results/ros.md: on the
+// loaded 2-core VM the spinning thread took the core the reader needed).
 namespace {
 constexpr std::chrono::milliseconds kWarmLimit{5};
 

@@ -45,8 +45,10 @@ struct NodeSettings {
   temporal::TemporalOptions temporal_options;
   // The CPU path's threads woken as a cloud arrives and kept spinning until the classifier's
   // first job (WorkerPool::warm_for, at most 5 ms), instead of sleeping from the idle time
-  // between clouds.
-  bool warm_threads = true;
+  // between clouds. Off by default: on the loaded 2-core VM it cost 25 ms a cloud at p50 (the
+  // spinning thread takes the core the reader needs; perf/results/ros.md); a quiet machine with
+  // spare cores is where it could pay.
+  bool warm_threads = false;
 };
 
 // Sets one setting from its parameter name and text. Throws std::invalid_argument("<name>:

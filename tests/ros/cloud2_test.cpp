@@ -394,7 +394,7 @@ TEST(NodeCore, GridsEqualTheClassifiersAndMalformedCloudsAreSkippedOnce) {
   EXPECT_EQ(core.backend(), "cpu");
 }
 
-// The CPU threads woken per cloud (warm_threads, the default) or not: the same grids and point
+// The CPU threads woken per cloud (warm_threads) or not (the default): the same grids and point
 // labels as the classifier's, on two threads and on one; the classify call's parts reported.
 TEST(NodeCore, WarmThreadsOnOrOffGiveTheClassifiersLabels) {
   sim::ScanSimOptions so;
@@ -437,9 +437,9 @@ TEST(NodeCore, WarmThreadsOnOrOffGiveTheClassifiersLabels) {
     }
   }
   NodeSettings d;
-  EXPECT_TRUE(d.warm_threads);  // the default
-  set_node_setting(d, "warm_threads", "false");
-  EXPECT_FALSE(d.warm_threads);
+  EXPECT_FALSE(d.warm_threads);  // the default: off (perf/results/ros.md)
+  set_node_setting(d, "warm_threads", "true");
+  EXPECT_TRUE(d.warm_threads);
 }
 
 TEST(NodeCore, BadParametersFailAtConstruction) {
