@@ -5,7 +5,8 @@
 The target: the node's callback p50 (the cloud's arrival in the callback -> the grid's
 publication) at most 2 ms over the median of plain, back-to-back `vkterrain bench scans` on the
 same scans and backend. The summary's TARGET line states that comparison for the first --variant
-(the node as users run it) against the plain bench.
+(the node as users run it) against the plain bench, and says so where the plain bench's own
+block medians spread more than the target (a loaded machine: no figure to quote).
 
 For each backend (cpu, vulkan: lavapipe here): roscore on the loopback address, one
 vkterrain_node a --variant (its extra private parameters) with _latency_csv, and `rosbag play
@@ -245,10 +246,13 @@ def print_summary(backend, res, variants):
         blocks = ", ".join(f"{x['median']:.2f}" for x in b["blocks"])
         print(f"  bench {name:10s}: median {b['p50']:.2f} (blocks {blocks})", flush=True)
     t = res["target"]
+    verdict = "MET" if t["met"] else "NOT MET"
+    if t["bench_spread"] > TARGET_MS:  # the bench alone moves by more than the target
+        verdict += (f" as measured, but the plain bench's blocks spread {t['bench_spread']:.2f} ms"
+                    " (over the target): not a figure to quote; rerun quiet")
     print(f"  TARGET (issue 31 item 4, {backend}): node '{t['node']}' callback p50 "
           f"{t['callback_p50']:.2f} - plain back-to-back bench scans median {t['bench_p50']:.2f} "
-          f"= {t['overhead_p50']:+.2f} ms (at most +{TARGET_MS:.0f}): "
-          f"{'MET' if t['met'] else 'NOT MET'}", flush=True)
+          f"= {t['overhead_p50']:+.2f} ms (at most +{TARGET_MS:.0f}): {verdict}", flush=True)
 
 
 def main():
@@ -301,9 +305,11 @@ def main():
             res["nodes"][v[0]] = node
         first = res["nodes"][variants[0][0]]
         plain = res["benches"]["plain"]["p50"]
+        blocks = [b["median"] for b in res["benches"]["plain"]["blocks"]]
         res["target"] = {"node": variants[0][0], "callback_p50": first["callback"]["p50"],
                          "bench_p50": plain, "overhead_p50": first["callback"]["p50"] - plain,
-                         "met": first["callback"]["p50"] - plain <= TARGET_MS}
+                         "met": first["callback"]["p50"] - plain <= TARGET_MS,
+                         "bench_spread": max(blocks) - min(blocks)}
         results[backend] = res
         print_summary(backend, res, variants)
     results["load_after"] = os.getloadavg()
