@@ -87,6 +87,25 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
     s.posterior_sweeps = parse_number<int>(name, text, 0, 10000, "an integer 0..10000");
   } else if (name == "posterior_temperature") {
     s.posterior_temperature = parse_number<float>(name, text, 0.0f, 1e6f, "a number 0..1e6");
+  } else if (name == "temporal_max_age") {  // the ranges of classify's flags
+    s.temporal_options.max_age = parse_number<int>(name, text, 1, 100000, "frames 1..100000");
+  } else if (name == "temporal_fill_below") {
+    s.temporal_options.fill_below = parse_number<int>(name, text, 1, 65535, "returns 1..65535");
+  } else if (name == "temporal_fill_in") {
+    if (text == "world")
+      s.temporal_options.fill_in = temporal::FillRule::World;
+    else if (text == "sensor")
+      s.temporal_options.fill_in = temporal::FillRule::Sensor;
+    else if (text == "both")
+      s.temporal_options.fill_in = temporal::FillRule::Both;
+    else
+      throw std::invalid_argument(name + ": must be one of world, sensor, both, got " + text);
+  } else if (name == "temporal_points") {
+    s.temporal_options.points_per_cell = parse_number<int>(name, text, 1, 64, "points 1..64");
+  } else if (name == "temporal_carve") {
+    s.temporal_options.carve = parse_bool(name, text);
+  } else if (name == "warm_threads") {
+    s.warm_threads = parse_bool(name, text);
   } else if (name == "temporal") {
     s.temporal = parse_bool(name, text);
   } else if (name == "odom_frame") {
@@ -108,9 +127,22 @@ void set_node_setting(NodeSettings& s, const std::string& name, const std::strin
 }
 
 std::vector<std::string> parameter_names() {
-  std::vector<std::string> names = {
-      "backend", "device",   "point_labels", "layers", "posterior_sweeps", "posterior_temperature",
-      "sensor",  "temporal", "odom_frame",   "tf_wait"};
+  std::vector<std::string> names = {"backend",
+                                    "device",
+                                    "point_labels",
+                                    "layers",
+                                    "posterior_sweeps",
+                                    "posterior_temperature",
+                                    "sensor",
+                                    "temporal",
+                                    "odom_frame",
+                                    "tf_wait",
+                                    "warm_threads",
+                                    "temporal_max_age",
+                                    "temporal_fill_below",
+                                    "temporal_fill_in",
+                                    "temporal_points",
+                                    "temporal_carve"};
   for (const auto& o : mrf::classify_options()) names.push_back(o.name);
   return names;
 }
@@ -161,8 +193,11 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   options.point_labels = settings.point_labels || settings.layers;  // the ground layer needs them
   options.posterior_sweeps = settings.layers ? settings.posterior_sweeps : 0;
   options.posterior_temperature = settings.posterior_temperature;
-  // classify --temporal's defaults (host/temporal/temporal_fusion.h).
-  if (settings.temporal) fusion.emplace(temporal::TemporalOptions{}, options.grid);
+  // classify --temporal's store (host/temporal/temporal_fusion.h; its defaults unless given).
+  if (settings.temporal) {
+    settings.temporal_options.validate(options.grid);
+    fusion.emplace(settings.temporal_options, options.grid);
+  }
   if (settings.backend != "cpu") {
     ContextOptions co;
     co.device = settings.device;
@@ -211,8 +246,28 @@ std::span<const io::Point> NodeCore::Impl::fuse(const RigidTransform* sensor_to_
   return input;
 }
 
+// With warm_threads: the CPU path's threads woken as the cloud arrives and kept spinning until
+// the classifier's first job, so that it does not wait for them to wake from the idle time
+// between clouds. The reader and the sensor frame come first (about 2 ms quiet); at most
+// kWarmLimit of spinning, none after the scan. Off by default (perf/results/ros.md: on the
+// loaded 2-core VM the spinning thread took the core the reader needed).
+namespace {
+constexpr std::chrono::milliseconds kWarmLimit{5};
+
+struct ThreadsWarm {
+  mrf::AutoPathClassifier* classifier;  // nullptr: the warm_threads parameter is off
+  explicit ThreadsWarm(mrf::AutoPathClassifier* c) : classifier(c) {
+    if (classifier) classifier->warm_threads(kWarmLimit);
+  }
+  ~ThreadsWarm() {
+    if (classifier) classifier->warm_threads(std::chrono::microseconds(0));
+  }
+};
+}  // namespace
+
 const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* error,
                                           const RigidTransform* sensor_to_odom) {
+  const ThreadsWarm warm(settings.warm_threads ? classifier.get() : nullptr);
   auto t = std::chrono::steady_clock::now();
   CloudError e = cloud2_to_scan(cloud, scan);
   if (e) {
@@ -238,6 +293,9 @@ const NodeOutput* NodeCore::Impl::process(const Cloud2View& cloud, CloudError* e
                                               : std::span<const uint16_t>();
   const mrf::ScanResult& r = classifier->classify(input, rings);
   out.classify_ms = r.timings.total_ms;
+  const mrf::ScanTimings& k = r.timings;
+  out.classify_parts = {k.sensor_ms + k.plane_ms + k.level_ms, k.features_ms, k.energy_ms,
+                        k.sweeps_ms, k.point_labels_ms};
   t = std::chrono::steady_clock::now();
   fill_grid(r);
   out.output_ms = ms_since(t);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/mrf/classify_options.h"
+#include "host/temporal/temporal_fusion.h"
 #include "ros/core/node_core.h"
 
 namespace vkt::ros {
@@ -39,6 +40,15 @@ struct NodeSettings {
   bool temporal = false;
   std::string odom_frame = "odom";
   double tf_wait_s = 0.1;
+  // With temporal: the store's decay and fill rule (classify's --temporal-max-age,
+  // --temporal-fill-below, --temporal-fill-in, --temporal-points, --no-carve; the same defaults).
+  temporal::TemporalOptions temporal_options;
+  // The CPU path's threads woken as a cloud arrives and kept spinning until the classifier's
+  // first job (WorkerPool::warm_for, at most 5 ms), instead of sleeping from the idle time
+  // between clouds. Off by default: on the loaded 2-core VM it cost 25 ms a cloud at p50 (the
+  // spinning thread takes the core the reader needs; perf/results/ros.md); a quiet machine with
+  // spare cores is where it could pay.
+  bool warm_threads = false;
 };
 
 // Sets one setting from its parameter name and text. Throws std::invalid_argument("<name>:
