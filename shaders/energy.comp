@@ -25,11 +25,16 @@ layout(std430, binding = 0) readonly buffer Features { float features[]; };
 layout(std430, binding = 1) readonly buffer Terms { Term terms[]; };  // 3 classes x terms_per_class, bands
 layout(std430, binding = 2) writeonly buffer Energy { vec4 ef[]; };
 layout(std430, binding = 3) writeonly buffer Labels { uint labels[]; };
+// Two class models (the temporal classifier): a cell is scored only when cell_select is all
+// (0xffffffff) or its entry equals cell_select; a second dispatch with the other model and
+// select writes the rest (host/mrf/energy.h FeatureEnergyPass::record).
+layout(std430, binding = 4) readonly buffer CellModel { uint cell_model[]; };
 layout(push_constant) uniform Push {
   uint cells, stride, terms_per_class, bands;
   float offset0, offset1, offset2;  // per class, added after the terms (EnergyModel::offset)
   float obstacle_lock;              // EnergyModel::obstacle_lock (+inf: off)
-  float weight0, weight1, weight2, pad3;  // per class, -log weight of its first component
+  float weight0, weight1, weight2;  // per class, -log weight of its first component
+  uint cell_select;                  // 0xffffffff: every cell; else only cells of that model
   float from0, from1, from2, pad4;        // per class, the count band of its first component
   float to0, to1, to2, pad5;
 } pc;
@@ -70,6 +75,7 @@ float finish_energy(float best, float offset) {
 void main() {
   uint cell = gl_GlobalInvocationID.x;
   if (cell >= pc.cells) return;
+  if (pc.cell_select != 0xffffffffu && cell_model[cell] != pc.cell_select) return;
   uint base = cell * pc.stride;
   if (!(features[base] > 0.0)) {
     ef[cell] = vec4(0.0);

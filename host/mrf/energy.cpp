@@ -3,6 +3,8 @@
 //   energy  the feature energy Ef[cell][class] (000 Eq. 4) and the initial labels
 #include "host/mrf/energy.h"
 
+#include <optional>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -272,21 +274,40 @@ EnergyField feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model) {
   return field;
 }
 
+namespace {
+void check_choice(const FeatureGrid& g, const CellModelChoice& second) {
+  if (!second.model) throw std::invalid_argument("feature_energy: the second model is missing");
+  if (second.choice.size() != g.cells())
+    throw std::invalid_argument("feature_energy: " + std::to_string(second.choice.size()) +
+                                " model choices for " + std::to_string(g.cells()) + " cells");
+  if (second.features) {
+    check_features(*second.features, "the second model's features");
+    if (second.features->rows != g.rows || second.features->cols != g.cols ||
+        second.features->stride != g.stride)
+      throw std::invalid_argument("feature_energy: the second model's features differ in shape");
+  }
+}
+}  // namespace
+
 void feature_energy_cpu(const FeatureGrid& g, const EnergyModel& model, EnergyField& field,
-                        WorkerPool* pool) {
+                        WorkerPool* pool, const CellModelChoice* second) {
   check_features(g);
+  if (second) check_choice(g, *second);
   field.rows = g.rows;
   field.cols = g.cols;
   field.ef.assign(g.cells() * 4, 0.0f);
   field.initial.assign(g.cells(), kUnknownLabel);
   const int parts = pool ? pool->size() : 1;
+  const float* second_values =
+      second && second->features ? second->features->values.data() : g.values.data();
   const auto cells = [&](int t) {  // each cell's energies depend on its own features only
     const auto [c0, c1] = WorkerPool::split(int(g.cells()), t, parts);
     for (size_t cell = size_t(c0); cell < size_t(c1); ++cell) {
-      const float* f = g.values.data() + cell * size_t(g.stride);
+      const bool other = second && second->choice[cell] != 0;
+      const float* f = (other ? second_values : g.values.data()) + cell * size_t(g.stride);
       if (!(f[0] > 0.0f)) continue;
       float* e = field.ef.data() + cell * 4;
-      cell_feature_energies(f, model, e);
+      cell_feature_energies(f, other ? *second->model : model, e);
       field.initial[cell] = e[0] <= e[1] && e[0] <= e[2] ? 0 : (e[1] <= e[2] ? 1 : 2);
     }
   };
@@ -360,6 +381,7 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
       cols_(cols),
       stride_(stride),
       terms_(ctx, term_count(model) * 4),
+      no_choice_(ctx, 1),
       kernel_(ctx, "energy", {64, 1, 1}) {
   if (model.inv_two_var[0].size() != model.feature_index.size()) {
     throw std::invalid_argument("FeatureEnergyPass: call EnergyModel::prepare() first");
@@ -412,6 +434,8 @@ FeatureEnergyPass::FeatureEnergyPass(Context& ctx, int rows, int cols, int strid
   for (int c = 0; c < 3; ++c) push_.weight_energy[c] = model.weight_energy[c];
   for (int c = 0; c < 3; ++c) push_.count_from[c] = model.count_from[c];
   for (int c = 0; c < 3; ++c) push_.count_to[c] = model.count_to[c];
+  push_.cell_select = kAllCells;
+  no_choice_.fill_bytes(0);
 }
 
 void FeatureEnergyPass::record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
@@ -420,7 +444,21 @@ void FeatureEnergyPass::record(CommandList& list, const Buffer<float>& features,
   if (features.size() < cells * size_t(stride_) || ef.size() < cells * 4 || labels.size() < cells) {
     throw std::invalid_argument("FeatureEnergyPass: buffers smaller than the grid");
   }
-  list.dispatch(kernel_, {&features, &terms_, &ef, &labels}, push_, {uint32_t(cells)});
+  list.dispatch(kernel_, {&features, &terms_, &ef, &labels, &no_choice_}, push_, {uint32_t(cells)});
+}
+
+void FeatureEnergyPass::record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
+                               Buffer<uint32_t>& labels, const Buffer<uint32_t>& cell_model,
+                               uint32_t select) {
+  size_t cells = size_t(rows_) * size_t(cols_);
+  if (features.size() < cells * size_t(stride_) || ef.size() < cells * 4 || labels.size() < cells ||
+      cell_model.size() < cells) {
+    throw std::invalid_argument("FeatureEnergyPass: buffers smaller than the grid");
+  }
+  if (select == kAllCells) throw std::invalid_argument("FeatureEnergyPass: select a model");
+  FeatureEnergyPush push = push_;
+  push.cell_select = select;
+  list.dispatch(kernel_, {&features, &terms_, &ef, &labels, &cell_model}, push, {uint32_t(cells)});
 }
 
 EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& g, const EnergyModel& model,
@@ -436,6 +474,41 @@ EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& g, const Ener
   list.begin();
   list.begin_region("feature_energy");
   pass.record(list, features, ef, labels);
+  list.end_region();
+  list.end();
+  list.run(profiler);
+  EnergyField field;
+  field.rows = g.rows;
+  field.cols = g.cols;
+  field.ef = ef.download();
+  auto l = labels.download();
+  field.initial.assign(l.begin(), l.end());
+  for (uint32_t v : l) {
+    if (v > 3) throw std::runtime_error("feature_energy: the shader left a label unwritten");
+  }
+  return field;
+}
+
+EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& g, const EnergyModel& model,
+                                  const CellModelChoice& second, Profiler* profiler) {
+  check_features(g);
+  check_choice(g, second);
+  Buffer<float> features(ctx, g.values);
+  std::optional<Buffer<float>> other;
+  if (second.features) other.emplace(ctx, second.features->values);
+  std::vector<uint32_t> wide(second.choice.begin(), second.choice.end());
+  Buffer<uint32_t> choice(ctx, std::span<const uint32_t>(wide));
+  Buffer<float> ef(ctx, g.cells() * 4);
+  Buffer<uint32_t> labels(ctx, g.cells());
+  ef.fill_bytes(0xff);  // poison: an unwritten element shows up as NaN
+  labels.fill_bytes(0xff);
+  FeatureEnergyPass first_pass(ctx, g.rows, g.cols, g.stride, model);
+  FeatureEnergyPass second_pass(ctx, g.rows, g.cols, g.stride, *second.model);
+  CommandList list(ctx);
+  list.begin();
+  list.begin_region("feature_energy");
+  first_pass.record(list, features, ef, labels, choice, 0);
+  second_pass.record(list, other ? *other : features, ef, labels, choice, 1);
   list.end_region();
   list.end();
   list.run(profiler);

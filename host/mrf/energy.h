@@ -131,12 +131,23 @@ struct EnergyField {
   size_t cells() const { return size_t(rows) * size_t(cols); }
 };
 
+// A second class model for some cells (the temporal classifier, host/temporal/README.md "Two
+// class models"): a cell whose choice is 1 takes its energies from `model`, on `features` when
+// given (the same rows, cols and stride; else the grid of the first model), and its empty-cell
+// test from those features; a cell whose choice is 0 from the first model, as without a choice.
+struct CellModelChoice {
+  std::span<const uint8_t> choice;        // rows x cols, 0 or 1
+  const EnergyModel* model = nullptr;     // the second model (prepared)
+  const FeatureGrid* features = nullptr;  // the second model's features (nullptr: the same)
+};
+
 void check_features(const FeatureGrid& grid, const std::string& what = "features");
 EnergyField feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model);
 // The same into `field`, whose storage a warm caller reuses (no allocation per scan); with a
 // pool the cells are split over its threads (the same energies: each cell's are its own).
+// With `second`, its chosen cells from its model (above).
 void feature_energy_cpu(const FeatureGrid& grid, const EnergyModel& model, EnergyField& field,
-                        WorkerPool* pool = nullptr);
+                        WorkerPool* pool = nullptr, const CellModelChoice* second = nullptr);
 
 // Total energy sum over all cells of EN + alpha * Ef(label) (unknown cells: EN only), in double.
 // EN over the 8 (eight = true) or 4 neighbours, each pair counted from both sides, as in Eq. 1.
@@ -150,13 +161,15 @@ struct FeatureEnergyPush {
   float offset[3];      // EnergyModel::offset
   float obstacle_lock;  // EnergyModel::obstacle_lock
   float weight_energy[3];  // EnergyModel::weight_energy
-  float pad3;
-  float count_from[3];  // EnergyModel::count_from, count_to
+  uint32_t cell_select;    // kAllCells, or only the cells whose CellModel entry equals it
+  float count_from[3];     // EnergyModel::count_from, count_to
   float pad4;
   float count_to[3];
   float pad5;
 };
 static_assert(sizeof(FeatureEnergyPush) == 80);
+
+constexpr uint32_t kAllCells = 0xffffffffu;
 
 // The Vulkan pass: features buffer (cells x stride) -> ef (4 floats per cell) + labels (uint).
 class FeatureEnergyPass {
@@ -164,16 +177,24 @@ class FeatureEnergyPass {
   FeatureEnergyPass(Context& ctx, int rows, int cols, int stride, const EnergyModel& model);
   void record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
               Buffer<uint32_t>& labels);
+  // Only the cells whose `cell_model` entry (one uint a cell) equals `select`; the others'
+  // ef and labels are left as they are (a second pass with another model writes them).
+  void record(CommandList& list, const Buffer<float>& features, Buffer<float>& ef,
+              Buffer<uint32_t>& labels, const Buffer<uint32_t>& cell_model, uint32_t select);
 
  private:
   int rows_, cols_, stride_;
   FeatureEnergyPush push_{};
   Buffer<float> terms_;
+  Buffer<uint32_t> no_choice_;  // bound when every cell is scored
   Kernel kernel_;
 };
 
 // Convenience for tests and the CLI: uploads `grid`, runs the pass, downloads the field.
 EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& grid, const EnergyModel& model,
                                   Profiler* profiler = nullptr);
+// With a second model for the chosen cells (CellModelChoice): two dispatches into one field.
+EnergyField feature_energy_vulkan(Context& ctx, const FeatureGrid& grid, const EnergyModel& model,
+                                  const CellModelChoice& second, Profiler* profiler = nullptr);
 
 }  // namespace vkt::mrf
