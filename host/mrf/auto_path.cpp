@@ -23,9 +23,9 @@ std::string format(const char* pattern, double a, double b, double c) {
 // Milliseconds of one classify() of `points` on `c`; `result` gets its result (the classifier's
 // own storage, the same object on every call).
 double time_one(TerrainClassifier& c, std::span<const io::Point> points,
-                std::span<const uint16_t> rings, const ScanResult** result) {
+                std::span<const uint16_t> rings, size_t own_points, const ScanResult** result) {
   auto t = std::chrono::steady_clock::now();
-  *result = &c.classify(points, rings);
+  *result = &c.classify(points, rings, own_points);
   return ms_since(t);
 }
 
@@ -51,6 +51,8 @@ AutoPathClassifier::AutoPathClassifier(Context* ctx, const grid::ClassModel& mod
     choice_ = {"cpu", "no Vulkan context"};
   } else if (!measure) {
     choice_ = {"vulkan", "Vulkan asked for"};
+  } else if (options.own_cell_model && options.own_cell_features) {
+    choice_ = {"cpu", "own-cell features are the CPU path's only"};
   } else if (ctx_->info().type != "cpu") {
     choice_ = {"vulkan", "a GPU"};
   } else if (expected_scans_ == 1) {
@@ -66,9 +68,9 @@ AutoPathClassifier::AutoPathClassifier(Context* ctx, const grid::ClassModel& mod
 AutoPathClassifier::~AutoPathClassifier() = default;
 
 const ScanResult& AutoPathClassifier::classify(std::span<const io::Point> points,
-                                               std::span<const uint16_t> rings) {
-  if (choice_.choice == "undecided") return measure_first(points, rings);
-  return current_->classify(points, rings);
+                                               std::span<const uint16_t> rings, size_t own_points) {
+  if (choice_.choice == "undecided") return measure_first(points, rings, own_points);
+  return current_->classify(points, rings, own_points);
 }
 
 // The first scan through both paths, twice each in turn, the faster of each pair kept: one
@@ -77,10 +79,11 @@ const ScanResult& AutoPathClassifier::classify(std::span<const io::Point> points
 // rest of the run is what the choice decides. Each classifier keeps its own result, so the
 // chosen one's is returned as it is.
 const ScanResult& AutoPathClassifier::measure_first(std::span<const io::Point> points,
-                                                    std::span<const uint16_t> rings) {
+                                                    std::span<const uint16_t> rings,
+                                                    size_t own_points) {
   TerrainClassifier& cpu = *current_;
   const ScanResult *on_cpu = nullptr, *on_vulkan = nullptr;
-  double cpu_ms = time_one(cpu, points, rings, &on_cpu);
+  double cpu_ms = time_one(cpu, points, rings, own_points, &on_cpu);
   const double batch_ms = double(expected_scans_) * cpu_ms;
   if (expected_scans_ > 0 && batch_ms < measure_worth_ms()) {
     choice_ = {"cpu",
@@ -93,9 +96,9 @@ const ScanResult& AutoPathClassifier::measure_first(std::span<const io::Point> p
   auto t = std::chrono::steady_clock::now();
   auto vulkan = std::make_unique<TerrainClassifier>(ctx_, model_, options_);
   choice_.vulkan_setup_ms = ms_since(t);
-  double vulkan_ms = time_one(*vulkan, points, rings, &on_vulkan);
-  cpu_ms = std::min(cpu_ms, time_one(cpu, points, rings, &on_cpu));
-  vulkan_ms = std::min(vulkan_ms, time_one(*vulkan, points, rings, &on_vulkan));
+  double vulkan_ms = time_one(*vulkan, points, rings, own_points, &on_vulkan);
+  cpu_ms = std::min(cpu_ms, time_one(cpu, points, rings, own_points, &on_cpu));
+  vulkan_ms = std::min(vulkan_ms, time_one(*vulkan, points, rings, own_points, &on_vulkan));
   choice_.cpu_ms = cpu_ms;
   choice_.vulkan_ms = vulkan_ms;
   choice_.measured = true;

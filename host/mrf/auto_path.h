@@ -65,7 +65,8 @@ class AutoPathClassifier {
 
   // As TerrainClassifier::classify; the first call on a CPU-type device decides the path.
   const ScanResult& classify(std::span<const io::Point> points,
-                             std::span<const uint16_t> rings = {});
+                             std::span<const uint16_t> rings = {},
+                             size_t own_points = kAllOwnPoints);
   // Settled after the first classify() (before it, on a CPU device: choice "undecided").
   const PathChoice& choice() const { return choice_; }
   // The classifier in use (the chosen one once settled).
@@ -75,7 +76,7 @@ class AutoPathClassifier {
 
  private:
   const ScanResult& measure_first(std::span<const io::Point> points,
-                                  std::span<const uint16_t> rings);
+                                  std::span<const uint16_t> rings, size_t own_points);
 
   Context* ctx_;
   grid::ClassModel model_;

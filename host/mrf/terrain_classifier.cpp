@@ -58,7 +58,8 @@ void use_model_sweeps(ClassifierOptions& o, const grid::ClassModel& m) {
 }
 
 struct TerrainClassifier::Gpu {
-  Gpu(Context& ctx, const ClassifierOptions& o, const EnergyModel& model, int n)
+  Gpu(Context& ctx, const ClassifierOptions& o, const EnergyModel& model,
+      const EnergyModel* own_model, int n)
       : features(ctx, o.grid, o.max_points),
         energy(ctx, n, n, grid::kCellFeatureCount, model),
         gibbs(ctx, n, n, o.mrf, o.gibbs_kernel),
@@ -71,11 +72,20 @@ struct TerrainClassifier::Gpu {
     if (o.point_labels) points.emplace(ctx, o.grid, o.point_label, o.max_points);
     if (o.posterior_sweeps > 0)
       posterior.emplace(ctx, n, n, o.mrf, o.posterior_sweeps, o.posterior_temperature);
+    if (own_model) {
+      own_energy.emplace(ctx, n, n, grid::kCellFeatureCount, *own_model);
+      choice.emplace(ctx, size_t(n) * n);
+    }
     // Recorded once: energies and initial labels, the whole annealing schedule.
     mrf_list.begin();
     mrf_list.barrier();  // after the binning list submitted just before
     mrf_list.begin_region("feature_energy");
-    energy.record(mrf_list, features.features(), ef, labels);
+    if (own_energy) {  // two models: each writes its own cells
+      energy.record(mrf_list, features.features(), ef, labels, *choice, 0);
+      own_energy->record(mrf_list, features.features(), ef, labels, *choice, 1);
+    } else {
+      energy.record(mrf_list, features.features(), ef, labels);
+    }
     mrf_list.end_region();
     if (o.keep_ml_labels) mrf_list.copy(labels, ml);
     mrf_list.begin_region("gibbs_sweeps");
@@ -96,6 +106,8 @@ struct TerrainClassifier::Gpu {
   CommandList bin_list, mrf_list, point_list;
   std::optional<PointLabelPass> points;         // with options.point_labels
   std::optional<GibbsPosteriorPass> posterior;  // with options.posterior_sweeps
+  std::optional<FeatureEnergyPass> own_energy;  // with options.own_cell_model
+  std::optional<Buffer<uint32_t>> choice;       // its cells (1), uploaded per scan
   Profiler profiler{false};  // the pass table only, zeroed per scan (no allocation once warm)
 };
 
@@ -152,10 +164,57 @@ TerrainClassifier::TerrainClassifier(Context* ctx, const grid::ClassModel& model
                                 std::to_string(options_.cpu_threads));
   if (!ctx_ && options_.cpu_threads != 1)
     cpu_pool_ = std::make_unique<WorkerPool>(options_.cpu_threads);
+  if (options_.own_cell_model) prepare_own_model(model);
   if (ctx_) {
-    gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, n_);
+    gpu_ = std::make_unique<Gpu>(*ctx_, options_, model_, own_model_ ? &*own_model_ : nullptr, n_);
     warm_up();
   }
+}
+
+namespace {
+bool same_float(float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+}  // namespace
+
+// The second model bins and filters exactly as the first (its features are the same cells'),
+// so what differs between them is the class model alone.
+void TerrainClassifier::prepare_own_model(const grid::ClassModel& model) {
+  const grid::ClassModel& own = *options_.own_cell_model;
+  if (!same_float(own.height_cap_m, model.height_cap_m) ||
+      !same_float(own.ground_window_m, model.ground_window_m) ||
+      !same_float(own.max_z, model.max_z) || own.ground_frame != model.ground_frame)
+    throw std::invalid_argument(
+        "classifier: the own-cell model's grid (height cap, ground window, max_z, frame) differs "
+        "from the model's");
+  if (options_.own_cell_min < 1 || options_.own_cell_min > 65535)
+    throw std::invalid_argument("classifier: own-cell returns must be in [1, 65535], got " +
+                                std::to_string(options_.own_cell_min));
+  if (options_.own_cell_features && ctx_)
+    throw std::invalid_argument("classifier: own-cell features are the CPU path's only");
+  if (!ctx_ && options_.cpu_algorithm == CpuAlgorithm::Basic)  // Basic scores in its sweeps
+    throw std::invalid_argument("classifier: two class models need the field's sweeps, not basic");
+  own_model_ = energy_model_from(own, options_.min_count_rule, options_.one_sided_obstacle);
+  const size_t cells = size_t(n_) * size_t(n_);
+  own_choice_.assign(cells, 0);
+  own_choice_wide_.assign(cells, 0);
+  own_count_.assign(cells, 0);
+}
+
+size_t TerrainClassifier::choose_cell_models(std::span<const io::Point> model_points,
+                                             size_t own_points) {
+  std::fill(own_count_.begin(), own_count_.end(), uint16_t(0));
+  const grid::CellIndexer bin(options_.grid);
+  const size_t n = std::min(own_points, model_points.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const io::Point& p = model_points[i];
+    if (p.z > max_z_) continue;  // keep_points_below's rule (NaN z kept)
+    ++kept;
+    const int64_t cell = bin.index(p.x, p.y);
+    if (cell >= 0 && own_count_[size_t(cell)] < UINT16_MAX) ++own_count_[size_t(cell)];
+  }
+  const auto min = uint16_t(options_.own_cell_min);
+  for (size_t c = 0; c < own_count_.size(); ++c) own_choice_[c] = own_count_[c] >= min ? 1 : 0;
+  return kept;
 }
 
 // One whole scan through every pass before the first real one: lavapipe (llvmpipe) compiles a
@@ -220,7 +279,7 @@ std::span<const io::Point> TerrainClassifier::to_model_frame(std::span<const io:
 }
 
 const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
-                                              std::span<const uint16_t> rings) {
+                                              std::span<const uint16_t> rings, size_t own_points) {
   if (points.size() > options_.max_points) {
     throw std::invalid_argument("classifier: " + std::to_string(points.size()) +
                                 " points exceed max_points " + std::to_string(options_.max_points));
@@ -233,6 +292,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
   result_.remission = grid::has_remission(points);  // stops at the first nonzero remission
   const std::span<const io::Point> input = points;
   points = to_model_frame(points, rings);
+  const size_t own_kept = own_model_ ? choose_cell_models(points, own_points) : points.size();
   if (std::isfinite(max_z_)) {
     grid::keep_points_below(points, max_z_, filtered_);
     points = filtered_;
@@ -240,7 +300,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
   if (ctx_) {
     classify_vulkan(points);
   } else {
-    classify_cpu(points);
+    classify_cpu(points, points.first(std::min(own_kept, points.size())));
   }
   finish_counts();
   finish_posterior();
@@ -253,6 +313,10 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   Gpu& g = *gpu_;
   auto t = std::chrono::steady_clock::now();
   g.features.upload(points, count_scale_);
+  if (g.choice) {
+    std::copy(own_choice_.begin(), own_choice_.end(), own_choice_wide_.begin());
+    g.choice->upload(std::span<const uint32_t>(own_choice_wide_));
+  }
   g.bin_list.begin();
   g.bin_list.begin_region("features");
   g.features.record(g.bin_list);
@@ -282,16 +346,26 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   result_.timings.download_ms = ms_since(t);
 }
 
-void TerrainClassifier::classify_cpu(std::span<const io::Point> points) {
+void TerrainClassifier::classify_cpu(std::span<const io::Point> points,
+                                     std::span<const io::Point> own) {
   auto t = std::chrono::steady_clock::now();
   grid::CellFeatures& f = cpu_features_;
   grid::compute_cell_features_cpu(points, options_.grid, count_scale_, cpu_scratch_, f,
                                   cpu_pool_.get());
+  FeatureGrid own_fg;
+  if (own_model_ && options_.own_cell_features) {
+    grid::CellFeatures& o = own_features_;
+    grid::compute_cell_features_cpu(own, options_.grid, count_scale_, own_scratch_, o,
+                                    cpu_pool_.get());
+    own_fg = FeatureGrid{o.rows, o.cols, o.features, o.values};
+  }
   result_.timings.features_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   FeatureGrid fg{f.rows, f.cols, f.features, f.values};
   EnergyField& field = cpu_field_;
-  feature_energy_cpu(fg, model_, field, cpu_pool_.get());
+  const CellModelChoice choice{own_choice_, own_model_ ? &*own_model_ : nullptr,
+                               options_.own_cell_features ? &own_fg : nullptr};
+  feature_energy_cpu(fg, model_, field, cpu_pool_.get(), own_model_ ? &choice : nullptr);
   result_.timings.energy_ms = ms_since(t);
   t = std::chrono::steady_clock::now();
   std::copy(field.initial.begin(), field.initial.end(), labels_.begin());

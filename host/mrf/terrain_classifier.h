@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -72,7 +73,18 @@ struct ClassifierOptions {
   // A model trained in the ground frame (ClassModel::ground_frame) gets each scan levelled to
   // the ground plane and its count_ratio scaled for the sensor; every model gets them reported.
   sensors::SensorSetup sensor;
+  // The temporal classifier's second class model (host/temporal/README.md "Two class models"):
+  // a cell with at least own_cell_min of the scan's own returns (the first `own_points` points
+  // of classify's input) takes its feature energies from own_cell_model, every other cell from
+  // the constructor's model. With own_cell_features (the CPU path only) those cells' features
+  // come from the own points alone. Null: one model, as before.
+  std::shared_ptr<const grid::ClassModel> own_cell_model;
+  int own_cell_min = 4;
+  bool own_cell_features = false;
 };
+
+// classify()'s own_points when every input point is the scan's own.
+constexpr size_t kAllOwnPoints = SIZE_MAX;
 
 // The model's annealing schedule (ClassModel::sweeps), when it has one, into options.mrf.
 void use_model_sweeps(ClassifierOptions& options, const grid::ClassModel& model);
@@ -114,8 +126,11 @@ class TerrainClassifier {
   // Throws std::invalid_argument for more than max_points points (no partial result). Points
   // above the model's max_z (ClassModel::max_z) are left out first. rings: empty, or one ring
   // id per point (a PCD ring field, an organised cloud's rows) for telling the sensor.
+  // own_points: the input's leading points that are the scan's own (ClassifierOptions::
+  // own_cell_model; the rest fused from earlier scans).
   const ScanResult& classify(std::span<const io::Point> points,
-                             std::span<const uint16_t> rings = {});
+                             std::span<const uint16_t> rings = {},
+                             size_t own_points = kAllOwnPoints);
   const ClassifierOptions& options() const { return options_; }
   bool vulkan() const { return ctx_ != nullptr; }
   // Whether the model has remission terms (left out on scans without remission).
@@ -125,11 +140,15 @@ class TerrainClassifier {
 
  private:
   void classify_vulkan(std::span<const io::Point> points);
-  void classify_cpu(std::span<const io::Point> points);
+  void classify_cpu(std::span<const io::Point> points, std::span<const io::Point> own);
   // The scan in the model's frame (levelled when ground_frame_) and the count scale.
   std::span<const io::Point> to_model_frame(std::span<const io::Point> points,
                                             std::span<const uint16_t> rings);
   void label_points(std::span<const io::Point> input);
+  void prepare_own_model(const grid::ClassModel& model);  // checks, own_model_ and its scratch
+  // own_choice_ from the own points (model frame, before the max_z filter); returns how many of
+  // them the filter keeps (they lead the filtered points).
+  size_t choose_cell_models(std::span<const io::Point> model_points, size_t own_points);
   void finish_counts();
   void finish_posterior();  // posterior_ from posterior_counts_
   void warm_up();           // the constructor runs one synthetic scan through the Vulkan passes
@@ -152,6 +171,12 @@ class TerrainClassifier {
   grid::CellFeatureScratch cpu_scratch_;
   grid::CellFeatures cpu_features_;
   EnergyField cpu_field_;
+  std::optional<EnergyModel> own_model_;  // options_.own_cell_model
+  std::vector<uint8_t> own_choice_;       // per cell: 1 = own_model_
+  std::vector<uint32_t> own_choice_wide_;
+  std::vector<uint16_t> own_count_;
+  grid::CellFeatures own_features_;  // own_cell_features
+  grid::CellFeatureScratch own_scratch_;
   std::unique_ptr<WorkerPool> cpu_pool_;  // cpu_threads != 1 on the CPU path
   ScanResult result_;
   std::vector<uint8_t> labels_, ml_;
