@@ -50,6 +50,7 @@ void TemporalOptions::validate(const grid::GridSpec& grid) const {
   if (fill_below < 1 || fill_below > 65535) bad("fill below must be in [1, 65535]");
   if (!(carve_margin_m >= 0 && carve_margin_m < 10)) bad("carve margin must be in [0, 10) m");
   if (!(ground_keep_m >= 0 && ground_keep_m < 10)) bad("ground keep must be in [0, 10) m");
+  if (!(use_range_m > 0)) bad("use range must be > 0 m (inf: the whole grid)");
 }
 
 TemporalFusion::TemporalFusion(const TemporalOptions& options, const grid::GridSpec& grid)
@@ -181,6 +182,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
   const uint32_t fill = uint32_t(o_.fill_below);
   const bool by_world = o_.fill_in != FillRule::Sensor, by_sensor = o_.fill_in != FillRule::World;
   const grid::CellIndexer bin(grid_);
+  const float range2 = o_.use_range_m * o_.use_range_m;  // inf stays inf
   for (size_t s = 0; s < key_.size(); ++s) {
     if (!count_[s] || (by_world && cur_[s] >= fill)) continue;
     io::Point* p = &pts_[s * size_t(k_)];
@@ -205,7 +207,7 @@ void TemporalFusion::emit_and_decay(const io::Pose& world_to_sensor) {
         continue;
       }
       p[kept] = p[k], born[kept] = born[k], ++kept;
-      if (!inside) continue;
+      if (!inside || q.x * q.x + q.y * q.y > range2) continue;
       if (by_sensor) {
         const int64_t c = bin.index(q.x, q.y);
         if (c < 0 || own_[size_t(c)] >= fill) continue;

@@ -29,6 +29,7 @@
 // cell is seen again, or after max_age frames. Memory: fixed at construction (store, scratch and
 // the output buffer sized for max_scan_points), no allocation per frame after the first.
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -55,6 +56,10 @@ struct TemporalOptions {
   float ground_keep_m = 0.2f;
   bool carve = true;
   bool mix_frames = false;  // keep older points behind a cell's current ones (else: replaced)
+  // Stored points go to the classifier only within this horizontal range of the sensor (they
+  // stay in the store beyond it): the classifier's time grows with the cells it is given, and
+  // the far fused cells are the most (host/temporal/README.md "Time"). +inf: the whole grid.
+  float use_range_m = INFINITY;
   // Throws std::invalid_argument naming the value.
   void validate(const grid::GridSpec& grid) const;
 };

@@ -137,7 +137,17 @@ def train_heldout(args, work):
         models[name] = os.path.join(work, "model-%s.json" % name)
         train(args, [d for g in groups.values() for d in g.get(name + "_train", g[name])],
               models[name], fused_flags if name == "fused" else [])
+    if cv and cv.get("own"):  # the second model of own cells: the single-scan model
+        cv["own_flags"] = own_flags(cv["own"], models["single"])
     return models, cv
+
+
+def own_flags(own, single_model):
+    """classify's flags of an own-cell choice ("4" or "4+own": threshold, feature source)."""
+    if own == "none":
+        return []
+    n, _, src = own.partition("+")
+    return ["--own-model", single_model, "--own-min", n] + (["--own-features"] if src else [])
 
 
 def train(args, dirs, out, flags):
@@ -150,11 +160,26 @@ def choose_band_offset(args, work, groups):
     leave-one-sequence-out over the training sequences only (their frame 5 with frame 0 fused,
     classified as the temporal run's classifier input, --fused-out): of the candidates whose
     pooled obstacle precision is at most 0.02 below the single-scan model's on the same cells,
-    the one of the highest obstacle recall (else the most precise)."""
-    def fold_scores(kind, flags, fold):
-        model = os.path.join(work, "cv-%s-%s.json" % (kind, fold))
-        train(args, [d for t, g in groups.items() if t != fold
-                     for d in g.get(kind + "_train", g[kind])], model, flags)
+    the one of the highest obstacle recall (else the most precise).
+    With --own-models the candidates are pairs (offset, own-cell choice): "none" (the fused
+    model everywhere) or N[+own] (cells of N own returns or more scored by the fold's single-scan
+    model, on the fused or +own the own points' features). Rule (written before any run): of the
+    pairs whose pooled obstacle precision is at most 0.02 below the single-scan model's and whose
+    per-point ground F1 is at least the single-scan model's, the one of the highest obstacle
+    recall; if none has that F1, the highest F1 of those within the precision; else the most
+    precise."""
+    trained = {}
+
+    def fold_model(kind, flags, fold):
+        key = (kind, tuple(flags), fold)
+        if key not in trained:
+            trained[key] = os.path.join(work, "cv-%s-%s-%d.json" % (kind, fold, len(trained)))
+            train(args, [d for t, g in groups.items() if t != fold
+                         for d in g.get(kind + "_train", g[kind])], trained[key], flags)
+        return trained[key]
+
+    def fold_scores(kind, flags, fold, own="none"):
+        model = fold_model(kind, flags, fold)
         g = groups[fold]
         out = os.path.join(work, "cv-out-%s-%s" % (kind, fold))
         if kind == "single":  # frame 5 alone
@@ -166,37 +191,50 @@ def choose_band_offset(args, work, groups):
         # --fused-out gave the training, and --extra's label carry, if any)
         files = [os.path.join(g["seq"], "velodyne", "%06d.bin" % k) for k in (0, 5)]
         run([args.bin, "classify", *files, "--model", model, "--backend", "cpu", "--temporal",
-             "--out", out] + args.extra.split())
+             "--out", out] + args.extra.split() +
+            own_flags(own, fold_model("single", [], fold)))
         return np.load(os.path.join(out, "000005", "labels.npy")), g
 
-    rows = {}
-    single = Score()
-    for fold in groups:
-        labels, g = fold_scores("single", [], fold)
-        truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
-        pts, lab = scan(g["seq"], 5)
-        score_frame(single, truth, labels, pts, lab, args)
-    rows["single"] = single.figures()
-    for v in args.choose_band_offset.split(","):
+    def pooled(kind, flags, own="none"):
         sc = Score()
         for fold in groups:
-            labels, g = fold_scores("fused", args.train_fused.split() + [
-                "--band-offset", "obstacle:%s,0,0" % v], fold)
+            labels, g = fold_scores(kind, flags, fold, own)
             truth = np.load(os.path.join(g["fused"][1], "truth.npy"))
             pts, lab = scan(g["seq"], 5)
             score_frame(sc, truth, labels, pts, lab, args)
-        rows[v] = sc.figures()
-    floor = rows["single"]["obstacle_precision"] - 0.02
+        r = sc.figures()
+        r["ground_f1"] = f1(sc)
+        return r
+
+    rows = {"single": pooled("single", [])}
+    owns = ["none"] + [o for o in args.own_models.split(",") if o]
+    for v in args.choose_band_offset.split(","):
+        for own in owns:
+            key = v if own == "none" else "%s/%s" % (v, own)
+            rows[key] = pooled("fused", args.train_fused.split() +
+                               ["--band-offset", "obstacle:%s,0,0" % v], own)
+            r = rows[key]
+            print("band offset %s, own cells %s (leave-one-sequence-out on the training "
+                  "sequences): obstacle precision %.3f, recall %.3f, drivable recall %.3f, "
+                  "ground F1 %.4f" % (v, own, r["obstacle_precision"], r["obstacle_recall"],
+                                      r["drivable_recall"], r["ground_f1"]), flush=True)
+    single = rows["single"]
+    floor = single["obstacle_precision"] - 0.02
     cands = [v for v in rows if v != "single"]
     ok = [v for v in cands if rows[v]["obstacle_precision"] >= floor]
-    chosen = (max(ok, key=lambda v: rows[v]["obstacle_recall"]) if ok else
-              max(cands, key=lambda v: rows[v]["obstacle_precision"]))
-    for v, r in rows.items():
-        print("band offset %s (leave-one-sequence-out on the training sequences): obstacle "
-              "precision %.3f, recall %.3f, drivable recall %.3f" %
-              (v, r["obstacle_precision"], r["obstacle_recall"], r["drivable_recall"]))
-    print("chosen: obstacle:%s,0,0" % chosen)
-    return {"rows": rows, "chosen": chosen}
+    f1_ok = [v for v in ok if rows[v]["ground_f1"] >= single["ground_f1"]]
+    if args.own_models and f1_ok:
+        chosen = max(f1_ok, key=lambda v: rows[v]["obstacle_recall"])
+    elif args.own_models and ok:
+        chosen = max(ok, key=lambda v: rows[v]["ground_f1"])
+    else:
+        chosen = (max(ok, key=lambda v: rows[v]["obstacle_recall"]) if ok else
+                  max(cands, key=lambda v: rows[v]["obstacle_precision"]))
+    print("single-scan model on the folds: obstacle precision %.3f, recall %.3f, ground F1 %.4f"
+          % (single["obstacle_precision"], single["obstacle_recall"], single["ground_f1"]))
+    offset, _, own = chosen.partition("/")
+    print("chosen: obstacle:%s,0,0, own cells %s" % (offset, own or "none"))
+    return {"rows": rows, "chosen": offset, "own": own or "none"}
 
 
 def within(n, cell, radius):
@@ -260,7 +298,8 @@ def bench(args, files, temporal, backend, models):
     model = ["--model", models["temporal" if temporal else "single"]] if models else []
     cmd = [args.bin, "bench", "scans", *files, "--repeat", str(args.repeat), "--backend", backend,
            "--json"] + args.common.split() + model + (
-               ["--temporal"] + args.extra.split() if temporal else [])
+               ["--temporal"] + getattr(args, "temporal_flags", args.extra.split())
+               if temporal else [])
     j = json.loads(run(cmd))
     return j["per_scan_ms"]["median"], j.get("fusion_ms", {}).get("median")
 
@@ -287,6 +326,10 @@ def main():
     ap.add_argument("--both-directions", action="store_true",
                     help="with --heldout: the fused model also learns frame 0 with frame 5 fused "
                          "(each training sequence driven backwards)")
+    ap.add_argument("--own-models", default="",
+                    help="with --choose-band-offset: own-cell choices to try on the folds "
+                         "(comma-separated N or N+own: cells of N own returns or more scored by "
+                         "the single-scan model, on the fused or the own features)")
     ap.add_argument("--choose-band-offset", default="",
                     help="with --heldout: candidate obstacle offsets (comma-separated) for the fused "
                          "model's sparse cells, chosen on the training sequences only")
@@ -305,12 +348,18 @@ def main():
     def model_of(m):
         return ["--model", models[m if m in models else "single"]] if models else []
 
+    two = cv.get("own_flags", []) if args.heldout and cv else []
+    args.temporal_flags = args.extra.split() + two
+    if two:
+        outs["temporal_one_model"] = os.path.join(args.out, "temporal_one_model")
+
     run([args.bin, "classify", *files, "--out", outs["single"], "--backend", "cpu"] + common +
         model_of("single"))
     for m in [m for m in outs if m != "single"]:
+        model = "temporal" if m == "temporal_one_model" else m
         run([args.bin, "classify", *files, "--out", outs[m], "--backend", "cpu"] + common +
-            model_of(m) + ["--temporal", "--map-out", os.path.join(args.out, "map_" + m)] +
-            args.extra.split())
+            model_of(model) + ["--temporal", "--map-out", os.path.join(args.out, "map_" + m)] +
+            (args.temporal_flags if m == "temporal" else args.extra.split()))
     poses = poses_of(args.seq)
     scores = {m: Score() for m in outs}
     for k in scored:
@@ -341,9 +390,9 @@ def main():
               "obstacle_precision", "obstacle_precision_own_0", "obstacle_precision_own_1-3",
               "obstacle_precision_own_4+", "ground_f1"):
         print("| %s | %.3f | %.3f | %+.3f |" % (k, s[k], t[k], t[k] - s[k]))
-    if "temporal_single_model" in result:
-        print("temporal run with the single-scan model: " + ", ".join(
-            "%s %.3f" % (k, v) for k, v in result["temporal_single_model"].items()))
+    for m in ("temporal_single_model", "temporal_one_model"):
+        if m in result:
+            print("%s: " % m + ", ".join("%s %.3f" % (k, v) for k, v in result[m].items()))
     for backend in filter(None, args.backends.split(",")):
         v = result["speed_" + backend]
         print("| per-frame ms, %s (median of rounds) | %.1f | %.1f (fusion %.1f) | %.2fx |" %

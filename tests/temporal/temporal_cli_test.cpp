@@ -124,6 +124,29 @@ TEST(TemporalCli, CarryLabelsChangesOnlyCellsWithoutOwnReturns) {
   EXPECT_GT(changed, 0u);  // the simulated drive has cells seen well once and then not at all
 }
 
+// --own-model: the CPU and Vulkan paths give the same labels with two class models, and the
+// second model changes some cells (those with the scan's own returns).
+TEST(TemporalCli, OwnModelSameLabelsOnBothPaths) {
+  const std::string d = test::temp_dir("cli_own_model");
+  const std::string common = " --temporal --model real --out " + d;
+  auto one = test::run_vkterrain("classify " + drive() + common + "/one --backend cpu");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const std::string own = " --own-model sim --own-min 2";
+  auto cpu = test::run_vkterrain("classify " + drive() + common + "/cpu --backend cpu" + own);
+  ASSERT_EQ(cpu.exit_code, 0) << cpu.err;
+  auto gpu = test::run_vkterrain("classify " + drive() + common + "/gpu --backend vulkan" + own);
+  ASSERT_EQ(gpu.exit_code, 0) << gpu.err;
+  bool changed = false;
+  for (const auto& e : fs::directory_iterator(d + "/cpu")) {
+    const std::string stem = e.path().filename().string();
+    const std::string labels = read_all(e.path().string() + "/labels.npy");
+    ASSERT_FALSE(labels.empty()) << stem;
+    EXPECT_EQ(labels, read_all(d + "/gpu/" + stem + "/labels.npy")) << stem;
+    changed = changed || labels != read_all(d + "/one/" + stem + "/labels.npy");
+  }
+  EXPECT_TRUE(changed);
+}
+
 TEST(TemporalCli, BenchScansTemporal) {
   auto r = test::run_vkterrain("bench scans " + drive() +
                                " --temporal --repeat 1 --sweeps 5 --backend cpu --json");
@@ -183,6 +206,28 @@ TEST(TemporalCli, BadInput) {
       test::run_vkterrain("classify " + drive() +
                           " --temporal --carry-labels --carry-rule most --out " + d + "/o"),
       2, "--carry-rule");
+  expect_one_error(test::run_vkterrain("classify " + drive() +
+                                       " --temporal --temporal-range 0 --out " + d + "/o"),
+                   2, "--temporal-range");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() + " --own-model sim --out " + d + "/o"), 2,
+      "--own-model: needs --temporal");
+  expect_one_error(test::run_vkterrain("bench scans " + drive() + " --own-model sim"), 2,
+                   "--own-model: needs --temporal");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() + " --temporal --own-features --out " + d + "/o"),
+      2, "--own-features: needs --own-model");
+  expect_one_error(test::run_vkterrain("classify " + drive() + " --temporal --own-model " + d +
+                                       "/none.json --out " + d + "/o"),
+                   2, "none.json");
+  expect_one_error(test::run_vkterrain("classify " + drive() +
+                                       " --temporal --own-model sim --own-min 0 --out " + d + "/o"),
+                   2, "--own-min");
+  expect_one_error(
+      test::run_vkterrain("classify " + drive() +
+                          " --temporal --own-model sim --own-features --backend vulkan --out " + d +
+                          "/o"),
+      1, "own-cell features are the CPU path's only");
   expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
                    "--frames");
   expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,

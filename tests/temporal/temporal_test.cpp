@@ -143,6 +143,38 @@ TEST(TemporalFusion, EarlierPointsMoveIntoTheCurrentFrame) {
   for (size_t i = 0; i < b.size(); ++i) EXPECT_EQ(out[i].x, b[i].x);  // the scan leads
 }
 
+// --temporal-range: stored points beyond the range are kept in the store but not given to the
+// classifier; within it nothing changes.
+TEST(TemporalFusion, UseRangeKeepsFarPointsOutOfTheClassifier) {
+  grid::GridSpec g;
+  temporal::TemporalOptions o;
+  o.use_range_m = 20.0f;
+  temporal::TemporalFusion near(o, g), all({}, g);
+  io::PointCloud a = ground_patch(10, 0, 1.7f, 10);
+  const io::PointCloud far = ground_patch(30, 10, 1.7f, 10);
+  a.insert(a.end(), far.begin(), far.end());
+  near.fuse(a, Pose{});
+  all.fuse(a, Pose{});
+  const io::PointCloud b = ground_patch(-5, 5, 1.7f, 4);
+  const auto kept = near.fuse(b, yaw_pose(0.1, 1, 0, 0));
+  const std::vector<Point> within(kept.begin(), kept.end());
+  const auto every = all.fuse(b, yaw_pose(0.1, 1, 0, 0));
+  size_t inside = 0;
+  for (size_t i = b.size(); i < every.size(); ++i)
+    inside += std::hypot(every[i].x, every[i].y) <= 20.0f;
+  ASSERT_GT(inside, 0u);
+  EXPECT_GT(every.size() - b.size(), inside);  // some beyond 20 m without the range
+  ASSERT_EQ(within.size() - b.size(), inside);
+  for (size_t i = b.size(); i < within.size(); ++i)
+    EXPECT_LE(std::hypot(within[i].x, within[i].y), 20.0f);
+  o.use_range_m = 0.0f;
+  EXPECT_EQ(thrown([&] { temporal::TemporalFusion(o, g); }),
+            "temporal: use range must be > 0 m (inf: the whole grid)");
+  o.use_range_m = NAN;
+  EXPECT_EQ(thrown([&] { temporal::TemporalFusion(o, g); }),
+            "temporal: use range must be > 0 m (inf: the whole grid)");
+}
+
 TEST(TemporalFusion, FreeSpaceCarvesAndAgeForgets) {
   grid::GridSpec g;
   temporal::TemporalOptions o;

@@ -266,7 +266,7 @@ void classify_scans(Session& session, const grid::ClassModel& model, mrf::Classi
         const std::span<const uint16_t> rings = input.size() == read.ring.size()
                                                     ? std::span<const uint16_t>(read.ring)
                                                     : std::span<const uint16_t>();
-        const mrf::ScanResult& r = classifier.classify(input, rings);
+        const mrf::ScanResult& r = classifier.classify(input, rings, cloud.size());
         session.settle_auto(classifier.choice());
         const mrf::CellLayers cl =
             layers ? mrf::cell_layers(cloud, r.ground_height, options.grid, r.posterior)

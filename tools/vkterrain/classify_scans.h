@@ -50,6 +50,11 @@ struct TemporalRun {
   temporal::TemporalOptions options;
   bool carry_labels = false;  // --carry-labels: the previous labels as a prior (label_carry.h)
   temporal::LabelCarryOptions carry;
+  // --own-model NAME|FILE: the cells with --own-min own returns or more are scored by this
+  // model (ClassifierOptions::own_cell_model), on their own points' features with --own-features.
+  std::string own_model;
+  int own_min = 4;
+  bool own_features = false;
 };
 
 // The run stopped on SIGINT or SIGTERM after writing its summary; what() says what was done.

@@ -78,6 +78,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
   const grid::ClassModel model = grid::class_model_named(a.values.model);
   mrf::ClassifierOptions o = classify_flag_options(app, a.values, model);
   o.max_points = most;
+  apply_own_model(a.drive, o);
   if (a.drive.on) fusion.emplace(a.drive.options, o.grid);
   std::optional<temporal::LabelCarry> carry;
   if (a.drive.on && a.drive.carry_labels) carry.emplace(a.drive.carry, o.grid);
@@ -110,7 +111,7 @@ void run_bench_scans(const CLI::App* app, const CommonOptions& co, const BenchSc
           classifier.rebuild(o);
         }
       }
-      const mrf::ScanResult& res = classifier.classify(input, rings);
+      const mrf::ScanResult& res = classifier.classify(input, rings, scans[k].points.size());
       session.settle_auto(classifier.choice());  // after the first scan: which path measures
       if (carry) {  // part of the temporal step: in fusion_ms and the per-scan time
         const double t0 = p->now_ms();

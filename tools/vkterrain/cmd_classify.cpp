@@ -166,6 +166,7 @@ void run_classify(const CLI::App* app, const CommonOptions& co, const ClassifyAr
     throw CLI::ValidationError("--carry-labels", "--carry-labels needs --temporal");
   if (!a.drive.on && app->count("--odom-frame"))
     throw CLI::ValidationError("--odom-frame", "--odom-frame is for --temporal with a bag");
+  apply_own_model(a.drive, options);
   if (many) {
     if (!a.point_picture.empty())
       throw std::runtime_error("--point-picture draws one scan: give one scan file");

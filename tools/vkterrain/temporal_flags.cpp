@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "tools/vkterrain/temporal_flags.h"
 
+#include "host/grid/model_names.h"
+
 #include <map>
+#include <memory>
 #include <string>
 
 namespace vkt::cli {
@@ -46,6 +49,10 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
          "with --temporal: where --temporal-fill-below counts the scan's returns: the "
          "world cell of the stored point, the sensor cell it falls into (default), or both")
       ->transform(CLI::CheckedTransformer(rules, CLI::ignore_case));
+  app->add_option("--temporal-range", o.use_range_m,
+                  "with --temporal: earlier points go to the classifier only within this "
+                  "horizontal range of the sensor, m (default inf: the whole grid)")
+      ->check(CLI::PositiveNumber);
   app->add_option("--temporal-points", o.points_per_cell,
                   "with --temporal: points kept per world cell")
       ->check(CLI::Range(1, 64))
@@ -71,10 +78,37 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
                   "drivable-first (the default: a remembered obstacle only fills a cell left "
                   "unknown)")
       ->transform(CLI::CheckedTransformer(carry_rules, CLI::ignore_case));
+  app->add_option("--own-model", run.own_model,
+                  "with --temporal: a second class model (a built-in name or a file) for the "
+                  "cells with --own-min returns of the scan itself or more; the --model scores "
+                  "the rest (host/temporal/README.md \"Two class models\")");
+  app->add_option("--own-min", run.own_min,
+                  "with --own-model: the scan's own returns a cell needs for that model")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  app->add_flag("--own-features", run.own_features,
+                "with --own-model: those cells' features from the scan's own points alone (the "
+                "CPU path only; default: from the fused points)");
   app->add_flag(
       "--no-carve", [&o](int64_t) { o.carve = false; },
       "with --temporal: keep stored points the scan's beams pass through (for "
       "comparison: moving objects then leave trails until they age out)");
+}
+
+void apply_own_model(const TemporalRun& run, mrf::ClassifierOptions& options) {
+  if (run.own_model.empty()) {
+    if (run.own_features) throw CLI::ValidationError("--own-features", "needs --own-model");
+    return;
+  }
+  if (!run.on) throw CLI::ValidationError("--own-model", "needs --temporal");
+  try {
+    options.own_cell_model =
+        std::make_shared<const grid::ClassModel>(grid::class_model_named(run.own_model));
+  } catch (const std::exception& e) {
+    throw CLI::ValidationError("--own-model", e.what());
+  }
+  options.own_cell_min = run.own_min;
+  options.own_cell_features = run.own_features;
 }
 
 }  // namespace vkt::cli
