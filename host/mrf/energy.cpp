@@ -3,12 +3,11 @@
 //   energy  the feature energy Ef[cell][class] (000 Eq. 4) and the initial labels
 #include "host/mrf/energy.h"
 
-#include <optional>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "host/common/worker_pool.h"
