@@ -51,8 +51,6 @@ AutoPathClassifier::AutoPathClassifier(Context* ctx, const grid::ClassModel& mod
     choice_ = {"cpu", "no Vulkan context"};
   } else if (!measure) {
     choice_ = {"vulkan", "Vulkan asked for"};
-  } else if (options.own_cell_model && options.own_cell_features) {
-    choice_ = {"cpu", "own-cell features are the CPU path's only"};
   } else if (ctx_->info().type != "cpu") {
     choice_ = {"vulkan", "a GPU"};
   } else if (expected_scans_ == 1) {

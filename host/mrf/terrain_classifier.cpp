@@ -66,7 +66,7 @@ struct TerrainClassifier::Gpu {
         ef(ctx, size_t(n) * n * 4),
         labels(ctx, size_t(n) * n),
         ml(ctx, o.keep_ml_labels ? size_t(n) * n : 1),
-        bin_list(ctx, 16),
+        bin_list(ctx, own_model && o.own_cell_features ? 32 : 16),  // the own features' regions
         mrf_list(ctx, 16),
         point_list(ctx, 8) {
     if (o.point_labels) points.emplace(ctx, o.grid, o.point_label, o.max_points);
@@ -75,6 +75,7 @@ struct TerrainClassifier::Gpu {
     if (own_model) {
       own_energy.emplace(ctx, n, n, grid::kCellFeatureCount, *own_model);
       choice.emplace(ctx, size_t(n) * n);
+      if (o.own_cell_features) own_features.emplace(ctx, o.grid, o.max_points);
     }
     // Recorded once: energies and initial labels, the whole annealing schedule.
     mrf_list.begin();
@@ -82,7 +83,8 @@ struct TerrainClassifier::Gpu {
     mrf_list.begin_region("feature_energy");
     if (own_energy) {  // two models: each writes its own cells
       energy.record(mrf_list, features.features(), ef, labels, *choice, 0);
-      own_energy->record(mrf_list, features.features(), ef, labels, *choice, 1);
+      own_energy->record(mrf_list, own_features ? own_features->features() : features.features(),
+                         ef, labels, *choice, 1);
     } else {
       energy.record(mrf_list, features.features(), ef, labels);
     }
@@ -104,10 +106,11 @@ struct TerrainClassifier::Gpu {
   Buffer<float> ef;
   Buffer<uint32_t> labels, ml;
   CommandList bin_list, mrf_list, point_list;
-  std::optional<PointLabelPass> points;         // with options.point_labels
-  std::optional<GibbsPosteriorPass> posterior;  // with options.posterior_sweeps
-  std::optional<FeatureEnergyPass> own_energy;  // with options.own_cell_model
-  std::optional<Buffer<uint32_t>> choice;       // its cells (1), uploaded per scan
+  std::optional<PointLabelPass> points;               // with options.point_labels
+  std::optional<GibbsPosteriorPass> posterior;        // with options.posterior_sweeps
+  std::optional<FeatureEnergyPass> own_energy;        // with options.own_cell_model
+  std::optional<Buffer<uint32_t>> choice;             // its cells (1), uploaded per scan
+  std::optional<grid::CellFeaturePass> own_features;  // with options.own_cell_features
   Profiler profiler{false};  // the pass table only, zeroed per scan (no allocation once warm)
 };
 
@@ -188,8 +191,6 @@ void TerrainClassifier::prepare_own_model(const grid::ClassModel& model) {
   if (options_.own_cell_min < 1 || options_.own_cell_min > 65535)
     throw std::invalid_argument("classifier: own-cell returns must be in [1, 65535], got " +
                                 std::to_string(options_.own_cell_min));
-  if (options_.own_cell_features && ctx_)
-    throw std::invalid_argument("classifier: own-cell features are the CPU path's only");
   if (!ctx_ && options_.cpu_algorithm == CpuAlgorithm::Basic)  // Basic scores in its sweeps
     throw std::invalid_argument("classifier: two class models need the field's sweeps, not basic");
   own_model_ = energy_model_from(own, options_.min_count_rule, options_.one_sided_obstacle);
@@ -298,7 +299,7 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
     points = filtered_;
   }
   if (ctx_) {
-    classify_vulkan(points);
+    classify_vulkan(points, points.first(std::min(own_kept, points.size())));
   } else {
     classify_cpu(points, points.first(std::min(own_kept, points.size())));
   }
@@ -309,7 +310,8 @@ const ScanResult& TerrainClassifier::classify(std::span<const io::Point> points,
   return result_;
 }
 
-void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
+void TerrainClassifier::classify_vulkan(std::span<const io::Point> points,
+                                        std::span<const io::Point> own) {
   Gpu& g = *gpu_;
   auto t = std::chrono::steady_clock::now();
   g.features.upload(points, count_scale_);
@@ -320,6 +322,10 @@ void TerrainClassifier::classify_vulkan(std::span<const io::Point> points) {
   g.bin_list.begin();
   g.bin_list.begin_region("features");
   g.features.record(g.bin_list);
+  if (g.own_features) {  // the own points' features for the second model's cells
+    g.own_features->upload(own, count_scale_);
+    g.own_features->record(g.bin_list);
+  }
   g.bin_list.end_region();
   g.bin_list.end();
   result_.timings.upload_ms = ms_since(t);

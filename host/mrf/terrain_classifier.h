@@ -76,8 +76,8 @@ struct ClassifierOptions {
   // The temporal classifier's second class model (host/temporal/README.md "Two class models"):
   // a cell with at least own_cell_min of the scan's own returns (the first `own_points` points
   // of classify's input) takes its feature energies from own_cell_model, every other cell from
-  // the constructor's model. With own_cell_features (the CPU path only) those cells' features
-  // come from the own points alone. Null: one model, as before.
+  // the constructor's model. With own_cell_features those cells' features come from the own
+  // points alone (a second feature pass). Null: one model, as before.
   std::shared_ptr<const grid::ClassModel> own_cell_model;
   int own_cell_min = 4;
   bool own_cell_features = false;
@@ -139,7 +139,7 @@ class TerrainClassifier {
   std::string sweep_kernel() const;
 
  private:
-  void classify_vulkan(std::span<const io::Point> points);
+  void classify_vulkan(std::span<const io::Point> points, std::span<const io::Point> own);
   void classify_cpu(std::span<const io::Point> points, std::span<const io::Point> own);
   // The scan in the model's frame (levelled when ground_frame_) and the count scale.
   std::span<const io::Point> to_model_frame(std::span<const io::Point> points,

@@ -223,11 +223,6 @@ TEST(TemporalCli, BadInput) {
   expect_one_error(test::run_vkterrain("classify " + drive() +
                                        " --temporal --own-model sim --own-min 0 --out " + d + "/o"),
                    2, "--own-min");
-  expect_one_error(
-      test::run_vkterrain("classify " + drive() +
-                          " --temporal --own-model sim --own-features --backend vulkan --out " + d +
-                          "/o"),
-      1, "own-cell features are the CPU path's only");
   expect_one_error(test::run_vkterrain("simulate scans --frames 0 --out " + d + "/s"), 2,
                    "--frames");
   expect_one_error(test::run_vkterrain("simulate scans --speed -1 --out " + d + "/s"), 2,

@@ -216,7 +216,8 @@ TEST(TwoModelsClassifier, FaultsAreNamed) {
             "classifier: two class models need the field's sweeps, not basic");
 }
 
-// The Vulkan path with two models: the CPU reference's labels, frame by frame, on a fused drive.
+// The Vulkan path with two models: the CPU reference's labels, frame by frame, on a fused drive,
+// on the fused and on the own points' features.
 TEST_F(TwoModelsVulkan, FusedDriveLabelsBitIdenticalToTheCpu) {
   mrf::ClassifierOptions o = drive_options();
   o.own_cell_model = shifted_builtin(-1.5f);
@@ -224,9 +225,8 @@ TEST_F(TwoModelsVulkan, FusedDriveLabelsBitIdenticalToTheCpu) {
   const uint32_t seed = std::random_device{}();
   SCOPED_TRACE("seed " + std::to_string(seed));
   EXPECT_EQ(drive_labels(&ctx(), o, seed), drive_labels(nullptr, o, seed));
-  o.own_cell_features = true;
-  EXPECT_EQ(thrown([&] { mrf::TerrainClassifier(&ctx(), grid::ClassModel::builtin(), o); }),
-            "classifier: own-cell features are the CPU path's only");
+  o.own_cell_features = true;  // the second model on the own points' features (a second pass)
+  EXPECT_EQ(drive_labels(&ctx(), o, seed), drive_labels(nullptr, o, seed));
 }
 
 }  // namespace

@@ -87,8 +87,8 @@ void add_temporal_flags(CLI::App* app, TemporalRun& run, bool map_out) {
       ->check(CLI::Range(1, 65535))
       ->capture_default_str();
   app->add_flag("--own-features", run.own_features,
-                "with --own-model: those cells' features from the scan's own points alone (the "
-                "CPU path only; default: from the fused points)");
+                "with --own-model: those cells' features from the scan's own points alone (a "
+                "second feature pass; default: from the fused points)");
   app->add_flag(
       "--no-carve", [&o](int64_t) { o.carve = false; },
       "with --temporal: keep stored points the scan's beams pass through (for "
