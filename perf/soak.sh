@@ -8,6 +8,9 @@
 # perf/results/soak.md gets one table (command, device, date, tree, load).
 #   bash perf/soak.sh [FRAMES]          # about 10 to 20 minutes a run at 10,000 on 2 loaded cores
 #   VKT_SOAK_RUNS="cli-cpu py-cpu" bash perf/soak.sh 1000   # some runs only
+#   VKT_SOAK_FIFO=10 bash perf/soak.sh   # each run at SCHED_FIFO priority 10 (chrt, root): on a
+#                                        # shared machine, the classifier's own tail, not the
+#                                        # other tenants' time slices (as an onboard process runs)
 # Targets: resident growth after the first 100 frames <= 2 MB; p99 <= 1.5 x p50.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -16,6 +19,15 @@ bin=${VKT_BIN_DIR:-$root/build/bin}
 scans=${VKT_SOAK_SCANS:-$root/../shared/data/real/kitti_raw_10}
 runs=${VKT_SOAK_RUNS:-cli-vulkan cli-cpu py-vulkan py-cpu}
 out=${VKT_SOAK_OUT:-$root/perf/results/soak.md}
+fifo=${VKT_SOAK_FIFO:-}
+run_as=()
+if [ -n "$fifo" ]; then
+  [[ $fifo =~ ^[0-9]+$ ]] && [ "$fifo" -ge 1 ] && [ "$fifo" -le 99 ] ||
+    { echo "soak: VKT_SOAK_FIFO must be a priority in 1..99, got '$fifo'" >&2; exit 2; }
+  chrt -f "$fifo" true 2>/dev/null ||
+    { echo "soak: cannot run at SCHED_FIFO $fifo here (chrt needs root or CAP_SYS_NICE)" >&2; exit 1; }
+  run_as=(chrt -f "$fifo")
+fi
 export VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
 export VKTERRAIN_PROGRESS=0
 [ -x "$bin/vkterrain" ] || { echo "soak: no $bin/vkterrain (bash tools/setup.sh vkterrain)" >&2; exit 1; }
@@ -40,7 +52,7 @@ for run in $runs; do
   before=$(load)
   case $run in
     cli-*)
-      "$bin/vkterrain" classify "$work/frames" --backend "$backend" --out "$work/out" --json \
+      "${run_as[@]}" "$bin/vkterrain" classify "$work/frames" --backend "$backend" --out "$work/out" --json \
         > "$work/$run.raw"
       rm -rf "$work/out"
       python3 - "$work/$run.raw" "$run" > "$work/$run.json" <<'PY'
@@ -51,7 +63,7 @@ json.dump({"run": "cli", "backend": r["backend"], "device": r["device"], "frames
 PY
       ;;
     py-*)
-      PYTHONPATH=$(dirname "$bin")/python /usr/bin/python3 "$root/perf/soak.py" python "$backend" \
+      PYTHONPATH=$(dirname "$bin")/python "${run_as[@]}" /usr/bin/python3 "$root/perf/soak.py" python "$backend" \
         "$frames" "${files[@]}" > "$work/$run.json" ;;
     *) echo "soak: unknown run $run (cli-vulkan, cli-cpu, py-vulkan, py-cpu)" >&2; exit 2 ;;
   esac
@@ -68,7 +80,7 @@ done
   echo
   echo "## Soak, $frames frames ($(date -u '+%Y-%m-%d %H:%M UTC'), tree $(git -C "$root" rev-parse --short HEAD))"
   echo
-  echo "- command: \`bash perf/soak.sh $frames\` (runs: $runs); cli = \`vkterrain classify DIR --backend B --json\`"
+  echo "- command: \`${fifo:+VKT_SOAK_FIFO=$fifo }bash perf/soak.sh $frames\` (runs: $runs${fifo:+, each at SCHED_FIFO priority $fifo}); cli = \`vkterrain classify DIR --backend B --json\`"
   echo "  over $frames links cycling $(basename "$scans") (read, classify, write per frame); python = TerrainClassifier.classify() alone"
   echo "- device: lavapipe for vulkan (the CLI's device column), the CPU reference for cpu; $(nproc) cores shared"
   echo "- resident: VmRSS every 100 frames; growth = the largest sample after the first minus the first"

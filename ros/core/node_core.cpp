@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "ros/core/cloud2.h"
 #include "ros/core/node_settings.h"
@@ -173,6 +174,16 @@ struct NodeCore::Impl {
 
 namespace {
 
+// The node's CPU threads for cpu_threads 0: one a core less one, at least one. In a ROS graph the
+// classifier shares its cores with roscpp's receive thread and the driver or player; a pool of one
+// thread a core waits, at every Gibbs phase, for the core one of them holds (quiet 2-core VM:
+// callback p50 14.4 ms with two threads, 12.2 ms with one; perf/results/ros.md, session 12).
+int node_cpu_threads(int given) {
+  if (given != 0) return given;
+  const unsigned cores = std::thread::hardware_concurrency();  // 0: not known
+  return cores > 1 ? int(cores - 1) : 1;
+}
+
 NodeSettings settings_of(const Parameters& parameters) {
   NodeSettings s;
   for (const auto& [name, text] : parameters) set_node_setting(s, name, text);
@@ -189,6 +200,7 @@ NodeCore::Impl::Impl(const NodeSettings& s) : settings(s) {
   mrf::check(settings.values);
   const grid::ClassModel model = grid::class_model_named(settings.values.model);
   options = mrf::classifier_options(settings.values, model);
+  options.cpu_threads = node_cpu_threads(options.cpu_threads);
   options.max_points = mrf::kFirstMaxPoints;
   options.point_labels = settings.point_labels || settings.layers;  // the ground layer needs them
   options.posterior_sweeps = settings.layers ? settings.posterior_sweeps : 0;
@@ -348,6 +360,7 @@ std::string NodeCore::backend() const {
 }
 std::string NodeCore::device() const { return impl_->ctx ? impl_->ctx->info().name : "cpu"; }
 std::string NodeCore::sensor() const { return impl_->sensor; }
+int NodeCore::cpu_threads() const { return impl_->options.cpu_threads; }
 bool NodeCore::point_labels() const { return impl_->settings.point_labels; }
 bool NodeCore::layers() const { return impl_->settings.layers; }
 bool NodeCore::temporal() const { return impl_->settings.temporal; }

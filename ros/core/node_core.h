@@ -100,6 +100,9 @@ class NodeCore {
   std::string backend() const;  // "cpu" or "vulkan" (auto settles on the first cloud)
   std::string device() const;
   std::string sensor() const;  // given, or detected on the first cloud ("unknown": no match)
+  // The CPU path's threads: cpu_threads, or for 0 one a core less one (at least one), so that
+  // roscpp's receive thread and the driver keep a core.
+  int cpu_threads() const;
   bool point_labels() const;
   bool layers() const;
   bool temporal() const;

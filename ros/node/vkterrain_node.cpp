@@ -127,8 +127,9 @@ class Node {
       return;
     }
     if (first_) {
-      ROS_INFO("vkterrain_node: first cloud classified on %s (%s), sensor %s",
-               core_.device().c_str(), core_.backend().c_str(), core_.sensor().c_str());
+      ROS_INFO("vkterrain_node: first cloud classified on %s (%s, %d CPU threads), sensor %s",
+               core_.device().c_str(), core_.backend().c_str(), core_.cpu_threads(),
+               core_.sensor().c_str());
       first_ = false;
     }
     const auto publishing = std::chrono::steady_clock::now();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <thread>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -440,6 +441,20 @@ TEST(NodeCore, WarmThreadsOnOrOffGiveTheClassifiersLabels) {
   EXPECT_FALSE(d.warm_threads);  // the default: off (perf/results/ros.md)
   set_node_setting(d, "warm_threads", "true");
   EXPECT_TRUE(d.warm_threads);
+}
+
+TEST(NodeCore, CpuThreadsDefaultLeavesACoreToTheGraph) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  const int want = cores > 1 ? int(cores - 1) : 1;
+  EXPECT_EQ(NodeCore(Parameters{{"backend", "cpu"}, {"model", "sim"}}).cpu_threads(), want);
+  EXPECT_EQ(NodeCore(Parameters{{"backend", "cpu"}, {"model", "sim"}, {"cpu_threads", "0"}})
+                .cpu_threads(),
+            want);
+  for (const char* given : {"1", "3"})
+    EXPECT_EQ(NodeCore(Parameters{{"backend", "cpu"}, {"model", "sim"}, {"cpu_threads", given}})
+                  .cpu_threads(),
+              std::stoi(given));
+  EXPECT_ANY_THROW(NodeCore(Parameters{{"backend", "cpu"}, {"cpu_threads", "-1"}}));
 }
 
 TEST(NodeCore, BadParametersFailAtConstruction) {
