@@ -24,7 +24,8 @@ SENSOR = {"--sensor", "--sensor-height", "--sensor-tilt"}
 # Terrain over a drive (tools/vkterrain/temporal_flags.h; Python: temporal=True, pose=T).
 TEMPORAL = {"--temporal", "--poses", "--temporal-max-age", "--temporal-fill-below",
             "--temporal-fill-in", "--temporal-points", "--no-carve", "--carry-labels",
-            "--carry-strong", "--carry-max-age", "--carry-rule"}
+            "--carry-strong", "--carry-max-age", "--carry-rule", "--temporal-range", "--own-model",
+            "--own-min", "--own-features"}
 OWN = {"classify": {"--out", "--point-labels", "--layers", "--posterior-sweeps",
                     "--posterior-temperature", "--point-picture", "--map-out", "--topic",
                     "--odom-frame", "--resume", "--fused-out"} | SENSOR | TEMPORAL,
